@@ -1,0 +1,18 @@
+# Example 2 of Nanos & Papadopoulos: the spatial 3-dof system of Table II.
+robot:
+  urdf: ../robots/spatial_3dof.urdf
+  end_effector: ee
+path:
+  start: [1.0, 0.0, 0.0]        # A [m]
+  end: [-0.5, 0.8, 0.3317]      # B [m]
+  duration: 200.0               # t_fin [s]
+momentum: [0.0, 0.0, 0.0]
+singularity:
+  measure: in_plane             # the paper's S of eq (34): det of the in-plane block of A
+  margin: -5.0                  # S0 = -5
+initial:
+  quaternion: [0.0431, -0.3657, -0.3598, -0.8573]   # the paper's admissible initial attitude
+  # The paper's labelling: end-effector on the +u side of joint 1's axis, elbow q3 < 0.
+  branch: ["q3 < 0", "cos(q2) + cos(q2 + q3) > 0"]
+scan:
+  samples: 4096

@@ -1,0 +1,101 @@
+"""Spacecraft attitude as Euler parameters (paper section III, eq 9).
+
+The Euler parameters are stored as ``[e1, e2, e3, n]``: vector part ``eps`` first, scalar ``n`` last. This is
+exactly Pinocchio's free-flyer ``q[3:7] = (x, y, z, w)``. ``R0`` maps base-frame vectors to the inertial frame.
+``q`` and ``-q`` describe one attitude.
+"""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+
+from .errors import InputValueError
+
+UNIT_TOLERANCE = 1e-3
+"""A quaternion whose norm differs from 1 by more than this is refused; closer ones are normalised."""
+
+
+def skew(v: np.ndarray) -> np.ndarray:
+    """The cross-product matrix [v×], so that skew(v) @ w = v × w."""
+    return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
+
+
+def check_quaternion(quaternion, what: str = "quaternion") -> np.ndarray:
+    """Validate Euler parameters [e1, e2, e3, n] and return them normalised.
+
+    A norm within ``UNIT_TOLERANCE`` of 1 (such as a value printed with four digits) is normalised silently;
+    anything further from unit length is refused, because it most likely is a typo or the wrong order.
+    """
+    quaternion = np.asarray(quaternion, dtype=float).reshape(-1)
+    if quaternion.shape != (4,):
+        raise InputValueError(f"{what} must have 4 entries [e1, e2, e3, n], got {quaternion.size}")
+    if not np.all(np.isfinite(quaternion)):
+        raise InputValueError(f"{what} {quaternion.tolist()} contains NaN or infinity")
+    norm = float(np.linalg.norm(quaternion))
+    if abs(norm - 1.0) > UNIT_TOLERANCE:
+        raise InputValueError(
+            f"{what} {quaternion.tolist()} has norm {norm:.6g}, not 1: give unit Euler parameters "
+            "[e1, e2, e3, n] with the scalar part n last"
+        )
+    return quaternion / norm
+
+
+def rotation_matrix(quaternion: np.ndarray) -> np.ndarray:
+    """R0(eps, n) = (n² − epsᵀeps) I + 2 eps epsᵀ + 2 n [eps×]: base frame -> inertial frame."""
+    eps, n = quaternion[:3], quaternion[3]
+    return (n * n - eps @ eps) * np.eye(3) + 2.0 * np.outer(eps, eps) + 2.0 * n * skew(eps)
+
+
+def quaternion_from_matrix(R: np.ndarray) -> np.ndarray:
+    """Euler parameters [e1, e2, e3, n] of a rotation matrix, with n ≥ 0."""
+    import pinocchio as pin
+
+    coeffs = pin.Quaternion(np.asarray(R, dtype=float)).coeffs()  # (x, y, z, w)
+    coeffs = np.array(coeffs, dtype=float)
+    return coeffs if coeffs[3] >= 0 else -coeffs
+
+
+def quaternion_rate(quaternion: np.ndarray, omega_base: np.ndarray) -> np.ndarray:
+    """Eq (9): eps_dot = ½ [eps× + n I] ⁰ω0,  n_dot = −½ epsᵀ ⁰ω0; ⁰ω0 [rad/s] in the base frame."""
+    eps, n = quaternion[:3], quaternion[3]
+    eps_dot = 0.5 * (np.cross(eps, omega_base) + n * omega_base)
+    n_dot = -0.5 * eps @ omega_base
+    return np.array([eps_dot[0], eps_dot[1], eps_dot[2], n_dot])
+
+
+def planar_quaternion(theta0: float) -> np.ndarray:
+    """Attitude of a planar base turned by θ0 [rad] about the inertial z axis."""
+    return np.array([0.0, 0.0, np.sin(theta0 / 2.0), np.cos(theta0 / 2.0)])
+
+
+def planar_angle(quaternion: np.ndarray) -> float:
+    """θ0 [rad] in [0, 2π) of an attitude that turns about z only."""
+    angle = 2.0 * np.arctan2(quaternion[2], quaternion[3])
+    return float(np.mod(angle, 2.0 * np.pi))
+
+
+def same_attitude_distance(q1: np.ndarray, q2: np.ndarray) -> float:
+    """Rotation angle [rad] between two attitudes, treating q and −q as one."""
+    dot = min(1.0, abs(float(np.dot(q1, q2))))
+    return 2.0 * float(np.arccos(dot))
+
+
+def xyz_euler_angles(quaternion: np.ndarray) -> np.ndarray:
+    """x-y-z Euler angles [rad] (R0 = Rx(a) Ry(b) Rz(c)), as in the paper's Fig. 10(c)."""
+    R = rotation_matrix(quaternion)
+    b = np.arcsin(np.clip(R[0, 2], -1.0, 1.0))
+    a = np.arctan2(-R[1, 2], R[2, 2])
+    c = np.arctan2(-R[0, 1], R[0, 0])
+    return np.array([a, b, c])
+
+
+def normalised(quaternion: np.ndarray) -> np.ndarray:
+    return quaternion / np.linalg.norm(quaternion)
+
+
+def warn_normalised(quaternion: np.ndarray, what: str) -> None:
+    norm = float(np.linalg.norm(quaternion))
+    if abs(norm - 1.0) > 1e-12:
+        warnings.warn(f"{what} had norm {norm:.8f}; normalised to unit length", stacklevel=2)

@@ -1,0 +1,132 @@
+"""``ffsr info`` and ``ffsr follow`` (paper sections II–III)."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import numpy as np
+
+from . import add_attitude_flags, add_json_flag, emit, load_problem
+from ..errors import InputValueError
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    info = subparsers.add_parser("info", help="model summary: bodies, masses, joints, end-effector, planar?")
+    info.add_argument("config", metavar="CONFIG|URDF", help="a configuration file, a URDF, or example-robot-data:NAME")
+    info.add_argument("--end-effector", help="end-effector frame when a URDF is given (default: the last frame)")
+    add_json_flag(info)
+    info.set_defaults(func=run_info)
+
+    follow = subparsers.add_parser("follow", help="integrate eqs (8)-(9) along the path and report any DS")
+    follow.add_argument("config", metavar="CONFIG")
+    add_attitude_flags(follow)
+    follow.add_argument("--q", type=float, nargs="+", metavar="Q", help="start joint angles [rad]; the state must lie on the path")
+    follow.add_argument("--to", choices=("end", "start"), default="end", help="integrate to the path's end (default) or back to its start")
+    add_json_flag(follow)
+    follow.set_defaults(func=run_follow)
+
+
+# -- info ---------------------------------------------------------------------------------------------------
+
+def robot_summary(robot) -> dict:
+    model = robot.model
+    bodies = []
+    for joint_id in range(1, model.njoints):
+        inertia = model.inertias[joint_id]
+        bodies.append(
+            {
+                "joint": model.names[joint_id],
+                "type": model.joints[joint_id].shortname().replace("JointModel", ""),
+                "mass": float(inertia.mass),
+                "com": [float(x) for x in inertia.lever],
+                "inertia_diagonal": [float(x) for x in np.diag(inertia.inertia)],
+            }
+        )
+    frames = [f.name for f in model.frames if f.name not in ("universe", "root_joint")]
+    return {
+        "source": robot.source,
+        "dof": robot.dof,
+        "planar": robot.planar,
+        "total_mass": robot.total_mass,
+        "end_effector": robot.end_effector,
+        "joints": robot.joint_names,
+        "bodies": bodies,
+        "frames": frames,
+    }
+
+
+def _info_table(payload: dict) -> str:
+    lines = [
+        f"robot       {payload['source']}",
+        f"joints      {payload['dof']} ({', '.join(payload['joints'])})",
+        f"system      {'planar (base xy-plane)' if payload['planar'] else 'spatial'}",
+        f"total mass  {payload['total_mass']:.4g} kg",
+        f"end-effector frame  {payload['end_effector']}",
+        "",
+        f"{'body of joint':<22}{'type':<22}{'mass [kg]':>10}   CM in joint frame [m]",
+    ]
+    for body in payload["bodies"]:
+        com = ", ".join(f"{x:.3f}" for x in body["com"])
+        lines.append(f"{body['joint']:<22}{body['type']:<22}{body['mass']:>10.4g}   [{com}]")
+    return "\n".join(lines)
+
+
+def run_info(args: argparse.Namespace) -> int:
+    from ..robot import EXAMPLE_ROBOT_DATA_PREFIX, load_robot
+
+    spec = args.config
+    if spec.startswith(EXAMPLE_ROBOT_DATA_PREFIX) or spec.lower().endswith(".urdf"):
+        robot = load_robot(spec, args.end_effector or "__probe__", load_visuals=False) if args.end_effector else _load_with_last_frame(spec)
+    else:
+        robot = load_problem(args).robot
+    return emit(args, robot_summary(robot), _info_table)
+
+
+def _load_with_last_frame(spec: str):
+    from ..errors import FrameNotFound
+    from ..robot import load_robot
+
+    try:
+        return load_robot(spec, "__no_such_frame__", load_visuals=False)
+    except FrameNotFound as missing:
+        return load_robot(spec, missing.available[-1], load_visuals=False, relative_to=Path.cwd())
+
+
+# -- follow -------------------------------------------------------------------------------------------------
+
+def _follow_table(payload: dict) -> str:
+    def state(s: dict) -> str:
+        extra = f", θ0 = {s['theta0_deg']:.3f}°" if "theta0_deg" in s else ""
+        return f"q = {np.round(s['q'], 4).tolist()}, quaternion = {np.round(s['quaternion'], 4).tolist()}{extra}, ee = {np.round(s['ee'], 4).tolist()}"
+
+    verdict = "ADMISSIBLE" if payload["admissible"] else ("reached, but inside the margin" if payload["reached"] else "DYNAMIC SINGULARITY")
+    lines = [
+        f"result      {verdict}",
+        f"measure     {payload['measure']}, margin S0 = {payload['margin']:g}, min |measure| = {payload['min_abs_measure']:.4f}",
+        f"stopped at  fraction {payload['stop_fraction']:.4f} of the path ({payload['stop_reason']})",
+    ]
+    if payload["singular_point"] is not None:
+        lines.append(f"singular at {np.round(payload['singular_point'], 4).tolist()} m")
+    lines += [
+        f"start       {state(payload['start'])}",
+        f"end         {state(payload['end'])}",
+        f"checks      momentum drift {payload['momentum_drift']:.2e} N m s, path error {payload['path_error_max']:.2e} m, "
+        f"|quaternion| drift {payload['quaternion_norm_drift']:.2e}",
+    ]
+    return "\n".join(lines)
+
+
+def run_follow(args: argparse.Namespace) -> int:
+    problem = load_problem(args)
+    quaternion = problem.attitude(args.theta0, args.quat)
+    if args.q is not None:
+        joint_angles = np.array(args.q, dtype=float)
+        if joint_angles.size != problem.robot.dof or not np.all(np.isfinite(joint_angles)):
+            raise InputValueError(f"--q needs {problem.robot.dof} finite joint angles [rad], got {args.q}")
+        fraction = problem.follower.check_on_path(joint_angles, quaternion)
+    else:
+        fraction = 0.0 if args.to == "end" else 1.0
+        joint_angles = problem.start_joint_angles(quaternion, fraction)
+    result = problem.follower.follow(joint_angles, quaternion, start_fraction=fraction, to=args.to)
+    return emit(args, result.to_json(), _follow_table)

@@ -1,0 +1,215 @@
+"""YAML configuration -> validated dataclasses. Every error names the file and the key.
+
+A configuration (paths are relative to the file)::
+
+    robot:
+      urdf: ../robots/planar_2dof.urdf   # or example-robot-data:NAME
+      end_effector: ee
+      planar: null                       # optional: true / false; detected from the joint axes when absent
+    path:
+      start: [2.0, 0.0]                  # [m], inertial frame, origin at the CM (2 or 3 coordinates)
+      end: [-1.0, 1.5]
+      duration: 10.0                     # [s], quintic rest-to-rest time law (eq 31)
+    momentum: [0.0, 0.0, 0.0]            # h_CM [N m s], inertial frame
+    singularity:
+      measure: augmented                 # augmented | generalized_jacobian | in_plane | manipulability
+      margin: 5.0                        # S0 on that measure's scale
+    initial:
+      theta0_deg: 10                     # planar; spatial: quaternion: [e1, e2, e3, n]
+      branch: ["q2 > 0"]                 # conditions that pick the inverse-kinematics branch
+    scan:
+      samples: 720
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from .errors import ConfigError
+from .momentum import MEASURES
+
+KNOWN_KEYS = {
+    "": {"robot", "path", "momentum", "singularity", "initial", "scan", "plan", "output", "description", "base", "arm"},
+    "robot": {"urdf", "end_effector", "planar"},
+    "path": {"start", "end", "duration"},
+    "singularity": {"measure", "margin"},
+    "initial": {"theta0_deg", "quaternion", "branch", "q"},
+    "scan": {"samples", "workers"},
+}
+
+
+@dataclass
+class RobotConfig:
+    urdf: str
+    end_effector: str
+    planar: bool | None = None
+
+
+@dataclass
+class PathConfig:
+    start: list[float]
+    end: list[float]
+    duration: float = 10.0
+
+
+@dataclass
+class SingularityConfig:
+    measure: str = "generalized_jacobian"
+    margin: float = 0.0
+
+
+@dataclass
+class InitialConfig:
+    theta0_deg: float | None = None
+    quaternion: list[float] | None = None
+    branch: list[str] = field(default_factory=list)
+    q: list[float] | None = None
+
+
+@dataclass
+class ScanConfig:
+    samples: int = 360
+    workers: int = 0  # 0: all cores
+
+
+@dataclass
+class Config:
+    """A whole configuration; ``folder`` is where relative paths start; ``raw`` keeps the parsed YAML."""
+
+    robot: RobotConfig
+    path: PathConfig
+    momentum: list[float]
+    singularity: SingularityConfig
+    initial: InitialConfig
+    scan: ScanConfig
+    source: str
+    folder: Path
+    raw: dict[str, Any] = field(default_factory=dict)
+
+
+def _number(value: Any, where: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ConfigError(f"{where} must be a number, got {value!r}")
+    if not math.isfinite(value):
+        raise ConfigError(f"{where} is {value}; it must be a finite number")
+    return float(value)
+
+
+def _vector(value: Any, where: str, sizes: tuple[int, ...]) -> list[float]:
+    if not isinstance(value, (list, tuple)):
+        raise ConfigError(f"{where} must be a list of {' or '.join(map(str, sizes))} numbers, got {value!r}")
+    if len(value) not in sizes:
+        raise ConfigError(f"{where} must have {' or '.join(map(str, sizes))} entries, got {len(value)}")
+    return [_number(v, f"{where}[{i}]") for i, v in enumerate(value)]
+
+
+def _section(data: dict, key: str, source: str, required: bool = True) -> dict:
+    section = data.get(key)
+    if section is None:
+        if required:
+            raise ConfigError(f"{source}: missing section '{key}:'")
+        return {}
+    if not isinstance(section, dict):
+        raise ConfigError(f"{source}: '{key}' must be a mapping of keys, got {section!r}")
+    unknown = set(section) - KNOWN_KEYS.get(key, set(section))
+    if unknown:
+        raise ConfigError(
+            f"{source}: unknown key {key}.{sorted(unknown)[0]}; known keys of '{key}': {', '.join(sorted(KNOWN_KEYS[key]))}"
+        )
+    return section
+
+
+def load_config(path: str | Path) -> Config:
+    """Read and validate a YAML configuration file."""
+    path = Path(path)
+    source = str(path)
+    if not path.is_file():
+        raise ConfigError(f"configuration file not found: {source}")
+    try:
+        data = yaml.safe_load(path.read_text())
+    except yaml.YAMLError as error:
+        mark = getattr(error, "problem_mark", None)
+        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
+        raise ConfigError(f"{source}: not valid YAML{where} ({getattr(error, 'problem', None) or error})") from None
+    except UnicodeDecodeError:
+        raise ConfigError(f"{source}: not a text file") from None
+    if not isinstance(data, dict):
+        raise ConfigError(f"{source}: a configuration is a mapping with robot:, path:, ... at the top, got {type(data).__name__}")
+    unknown = set(data) - KNOWN_KEYS[""]
+    if unknown:
+        raise ConfigError(f"{source}: unknown top-level key {sorted(unknown)[0]!r}; known keys: {', '.join(sorted(KNOWN_KEYS['']))}")
+    return parse_config(data, source, path.resolve().parent)
+
+
+def parse_config(data: dict, source: str, folder: Path) -> Config:
+    robot = _section(data, "robot", source, required="arm" not in data)
+    if "arm" in data:
+        urdf, end_effector = "", str(robot.get("end_effector", ""))
+    else:
+        for key in ("urdf", "end_effector"):
+            if not isinstance(robot.get(key), str) or not robot.get(key):
+                raise ConfigError(f"{source}: robot.{key} must be given as a string")
+        urdf, end_effector = robot["urdf"], robot["end_effector"]
+    planar = robot.get("planar")
+    if planar is not None and not isinstance(planar, bool):
+        raise ConfigError(f"{source}: robot.planar must be true or false, got {planar!r}")
+
+    path = _section(data, "path", source)
+    for key in ("start", "end"):
+        if key not in path:
+            raise ConfigError(f"{source}: missing path.{key} (a list of 2 or 3 coordinates [m])")
+    start = _vector(path["start"], f"{source}: path.start", (2, 3))
+    end = _vector(path["end"], f"{source}: path.end", (2, 3))
+    if len(start) != len(end):
+        raise ConfigError(f"{source}: path.start has {len(start)} coordinates but path.end has {len(end)}")
+    if start == end:
+        raise ConfigError(f"{source}: path.start and path.end are both {start}: the path has zero length")
+    duration = _number(path.get("duration", 10.0), f"{source}: path.duration")
+    if duration <= 0:
+        raise ConfigError(f"{source}: path.duration must be positive [s], got {duration}")
+
+    momentum = _vector(data.get("momentum", [0.0, 0.0, 0.0]), f"{source}: momentum", (3,))
+
+    singularity = _section(data, "singularity", source, required=False)
+    measure = singularity.get("measure", "generalized_jacobian")
+    if measure not in MEASURES:
+        raise ConfigError(f"{source}: singularity.measure {measure!r} is unknown; choose one of {', '.join(MEASURES)}")
+    margin = _number(singularity.get("margin", 0.0), f"{source}: singularity.margin")
+
+    initial = _section(data, "initial", source, required=False)
+    theta0 = initial.get("theta0_deg")
+    theta0 = None if theta0 is None else _number(theta0, f"{source}: initial.theta0_deg")
+    quaternion = initial.get("quaternion")
+    quaternion = None if quaternion is None else _vector(quaternion, f"{source}: initial.quaternion", (4,))
+    branch = initial.get("branch", [])
+    if isinstance(branch, str):
+        branch = [branch]
+    if not isinstance(branch, list) or not all(isinstance(b, str) for b in branch):
+        raise ConfigError(f"{source}: initial.branch must be a condition like 'q2 > 0' or a list of them")
+    q = initial.get("q")
+    q = None if q is None else _vector(q, f"{source}: initial.q", tuple(range(1, 13)))
+
+    scan = _section(data, "scan", source, required=False)
+    samples = scan.get("samples", 360)
+    if isinstance(samples, bool) or not isinstance(samples, int) or samples < 1:
+        raise ConfigError(f"{source}: scan.samples must be a positive integer, got {samples!r}")
+    workers = scan.get("workers", 0)
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 0:
+        raise ConfigError(f"{source}: scan.workers must be a non-negative integer, got {workers!r}")
+
+    return Config(
+        robot=RobotConfig(urdf=urdf, end_effector=end_effector, planar=planar),
+        path=PathConfig(start=start, end=end, duration=duration),
+        momentum=momentum,
+        singularity=SingularityConfig(measure=measure, margin=margin),
+        initial=InitialConfig(theta0_deg=theta0, quaternion=quaternion, branch=branch, q=q),
+        scan=ScanConfig(samples=samples, workers=workers),
+        source=source,
+        folder=folder,
+        raw=data,
+    )

@@ -1,0 +1,42 @@
+"""Exception hierarchy. Every message names the bad file, key or value and says how to fix it.
+
+The CLI turns any :class:`FfsrError` into a one-line message on stderr and exit status 2.
+"""
+
+from __future__ import annotations
+
+
+class FfsrError(Exception):
+    """Base class of every user-facing error of ffsr_pin."""
+
+
+class ConfigError(FfsrError):
+    """A configuration file is missing, malformed, or has a bad key or value."""
+
+
+class RobotError(FfsrError):
+    """A URDF cannot be loaded or describes a robot the toolkit cannot use."""
+
+
+class FrameNotFound(RobotError):
+    """The end-effector frame does not exist in the model."""
+
+    def __init__(self, name: str, available: list[str], source: str) -> None:
+        self.name = name
+        self.available = available
+        super().__init__(
+            f"{source}: no frame named {name!r}; frames that exist: {', '.join(available)}. "
+            "Set robot.end_effector to one of them."
+        )
+
+
+class UnreachableError(FfsrError):
+    """A path point lies outside what the arm can reach with the CM fixed."""
+
+
+class SingularStartError(FfsrError):
+    """The motion would start at (or numerically at) a dynamic singularity."""
+
+
+class InputValueError(FfsrError):
+    """A numeric input is NaN, infinite, of the wrong size, or otherwise unusable."""

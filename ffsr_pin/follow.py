@@ -1,0 +1,419 @@
+"""Path following by integrating eqs (8)–(9), with dynamic-singularity (DS) detection (paper section III).
+
+Along the straight path r_E(σ) = A + σ (B − A), eq (8) gives the joint rates and the base angular velocity,
+and eq (9) the rate of the Euler parameters. With zero angular momentum the configuration-space path depends
+on the geometry only, so the integration runs in the path fraction σ; with h_CM ≠ 0 it runs in time t under
+the quintic law (eq 31).
+
+Near a DS the rates grow like 1/det S, so the integration is *regularised*: with the independent variable λ,
+
+    dσ/dλ = r(q) / r(q_start),   d(q, ε, n)/dλ = (r(q) / r(q_start)) · d(q, ε, n)/dσ
+
+where r = det S (or det(S Sᵀ) for a wide S). r·S⁻¹ is the adjugate of S, smooth through the singularity, so
+the integrator steps right up to r = 0 and locates the singular point precisely: there dσ/dλ = 0 and the
+end-effector cannot advance along the path any further.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from . import attitude as att
+from .errors import FfsrError, InputValueError, SingularStartError, UnreachableError
+from .momentum import MomentumModel, MomentumTerms, singularity_measure
+from .path import StraightPath, quintic_rate, quintic_time
+from .robot import FreeFloatingRobot
+
+ACCURATE = dict(method="DOP853", rtol=1e-11, atol=1e-12)
+"""Tolerances for a single follow: path error ~1e-9 m and momentum drift ~1e-12."""
+FAST = dict(method="RK45", rtol=1e-7, atol=1e-9)
+"""Tolerances for scans, where only the classification and min |measure| (to ~1e-4) are needed."""
+
+SINGULAR_START_RATIO = 1e-9
+"""A start whose |r| is below this fraction of the Hadamard bound of S is declared already singular."""
+
+
+def adjugate(matrix: np.ndarray) -> np.ndarray:
+    """adj(M), with M adj(M) = det(M) I; closed forms for 1×1, 2×2 and 3×3."""
+    n = matrix.shape[0]
+    if n == 1:
+        return np.ones((1, 1))
+    if n == 2:
+        return np.array([[matrix[1, 1], -matrix[0, 1]], [-matrix[1, 0], matrix[0, 0]]])
+    if n == 3:
+        c0, c1, c2 = matrix[:, 0], matrix[:, 1], matrix[:, 2]
+        return np.array([np.cross(c1, c2), np.cross(c2, c0), np.cross(c0, c1)])
+    return np.linalg.det(matrix) * np.linalg.inv(matrix)
+
+
+@dataclass
+class State:
+    """A system state on the path: joint angles [rad], attitude [e1, e2, e3, n], end-effector [m]."""
+
+    joint_angles: np.ndarray
+    quaternion: np.ndarray
+    ee: np.ndarray
+    fraction: float
+    planar: bool
+
+    @property
+    def theta0(self) -> float:
+        return att.planar_angle(self.quaternion)
+
+    def to_json(self) -> dict:
+        out = {
+            "q": [float(x) for x in self.joint_angles],
+            "quaternion": [float(x) for x in self.quaternion],
+            "ee": [float(x) for x in (self.ee[:2] if self.planar else self.ee)],
+            "fraction": float(self.fraction),
+        }
+        if self.planar:
+            out["theta0_deg"] = float(np.degrees(self.theta0))
+        return out
+
+
+@dataclass
+class FollowResult:
+    """Outcome of one integration along the path (see :meth:`PathFollower.follow`).
+
+    ``reached``: got to the target end without meeting a DS. ``admissible``: reached, with
+    min |measure| ≥ |margin| and no change of sign. ``singular_point`` [m]: end-effector position where the
+    measure reaches 0, or None. ``stop_fraction``: where the integration stopped (fraction from A to B).
+    Arrays (one row per integrator step): ``fractions``, ``times`` [s] (time law applied), ``joint_angles``,
+    ``quaternions``, ``measures``.
+    """
+
+    measure: str
+    margin: float
+    reached: bool
+    admissible: bool
+    min_abs_measure: float
+    singular_point: np.ndarray | None
+    stop_fraction: float
+    stop_reason: str
+    start: State
+    end: State
+    fractions: np.ndarray
+    times: np.ndarray
+    joint_angles: np.ndarray
+    quaternions: np.ndarray
+    measures: np.ndarray
+    momentum_drift: float = 0.0
+    quaternion_norm_drift: float = 0.0
+    path_error_max: float = 0.0
+    sign_changed: bool = False
+    extras: dict = field(default_factory=dict)
+
+    def to_json(self) -> dict:
+        planar = self.start.planar
+        return {
+            "measure": self.measure,
+            "margin": self.margin,
+            "reached": self.reached,
+            "admissible": self.admissible,
+            "min_abs_measure": self.min_abs_measure,
+            "singular_point": None
+            if self.singular_point is None
+            else [float(x) for x in (self.singular_point[:2] if planar else self.singular_point)],
+            "stop_fraction": self.stop_fraction,
+            "stop_reason": self.stop_reason,
+            "start": self.start.to_json(),
+            "end": self.end.to_json(),
+            "momentum_drift": self.momentum_drift,
+            "quaternion_norm_drift": self.quaternion_norm_drift,
+            "path_error_max": self.path_error_max,
+            "steps": int(self.fractions.size),
+        }
+
+
+class PathFollower:
+    """Follows a straight path with a robot, for a measure and margin S0, and angular momentum h_CM.
+
+    Args:
+        robot: the free-floating robot.
+        path: the straight path (inertial frame, origin at the CM).
+        measure: name of the singularity measure reported against ``margin``.
+        margin: S0, on that measure's scale.
+        h_cm: angular momentum [N m s] in the inertial frame (3 entries).
+        tolerances: ``ACCURATE`` (default) or ``FAST``.
+    """
+
+    def __init__(
+        self,
+        robot: FreeFloatingRobot,
+        path: StraightPath,
+        measure: str = "generalized_jacobian",
+        margin: float = 0.0,
+        h_cm: np.ndarray | None = None,
+        tolerances: dict | None = None,
+        damping: float = 0.0,
+    ) -> None:
+        self.robot = robot
+        self.mm = MomentumModel(robot)
+        self.path = path
+        self.measure_name = measure
+        self.margin = float(margin)
+        self.h_cm = np.zeros(3) if h_cm is None else np.asarray(h_cm, dtype=float)
+        self.tolerances = dict(tolerances or ACCURATE)
+        self.timed = bool(np.any(self.h_cm != 0.0))
+        if path.dimension != robot.task_dimension:
+            raise InputValueError(
+                f"path points have {path.dimension} coordinates but the robot is "
+                f"{'planar (give 2)' if robot.planar else 'spatial (give 3)'}"
+            )
+        self.displacement3 = np.concatenate([path.displacement, np.zeros(3 - path.dimension)])
+        self.substeps = 8 if self.tolerances.get("rtol", 1e-7) < 1e-9 else 3
+        self._cache_key: bytes | None = None
+        self._cache_terms: MomentumTerms | None = None
+        singularity_measure(self.mm, measure, np.zeros(robot.dof))  # fails early on a measure that does not apply
+
+    # -- kinematics helpers ---------------------------------------------------------------------------------
+    def _terms(self, joint_angles: np.ndarray) -> MomentumTerms:
+        key = joint_angles.tobytes()
+        if key != self._cache_key:
+            self._cache_terms = self.mm.terms(joint_angles)
+            self._cache_key = key
+        return self._cache_terms
+
+    def ee_inertial(self, joint_angles: np.ndarray, quaternion: np.ndarray) -> np.ndarray:
+        """End-effector position [m] relative to the CM in the inertial frame: R0 p(q)."""
+        return att.rotation_matrix(att.normalised(quaternion)) @ self._terms(joint_angles).ee
+
+    def measure(self, joint_angles: np.ndarray) -> float:
+        return singularity_measure(self.mm, self.measure_name, joint_angles, self._terms(joint_angles))
+
+    def regulariser(self, terms: MomentumTerms) -> tuple[float, np.ndarray]:
+        """r(q) and r·S⁺ (r = det S for a square S, det(S Sᵀ) for a wide one)."""
+        S = terms.generalized_jacobian
+        if S.shape[0] == S.shape[1]:
+            return float(np.linalg.det(S)), adjugate(S)
+        SSt = S @ S.T
+        return float(np.linalg.det(SSt)), S.T @ adjugate(SSt)
+
+    def _ee_velocity(self, p: float) -> np.ndarray:
+        """ṙ_E per unit of the independent variable: per unit σ, or per second under the time law."""
+        if self.timed:
+            return self.displacement3 * float(quintic_rate(p, self.path.duration))
+        return self.displacement3
+
+    def scaled_rates(self, p: float, joint_angles: np.ndarray, quaternion: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
+        """(r, r·q̇, r·⁰ω0): eq (8) multiplied by the regulariser r, so smooth through a DS."""
+        terms = self._terms(joint_angles)
+        mm = self.mm
+        R0 = att.rotation_matrix(att.normalised(quaternion))
+        b_h = (R0.T @ self.h_cm)[mm.h_rows]
+        b_v = (R0.T @ self._ee_velocity(p))[mm.v_rows]
+        D_inv_Dq = np.linalg.solve(terms.D, terms.Dq)
+        D_inv_bh = np.linalg.solve(terms.D, b_h)
+        r, r_S_pinv = self.regulariser(terms)
+        r_qdot = r_S_pinv @ (b_v - terms.J11 @ D_inv_bh)
+        r_omega = np.zeros(3)
+        r_omega[mm.w_cols] = r * D_inv_bh - D_inv_Dq @ r_qdot
+        return r, r_qdot, r_omega
+
+    def rates(self, p: float, joint_angles: np.ndarray, quaternion: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(q̇, ⁰ω0) of eq (8) per unit of the independent variable."""
+        r, r_qdot, r_omega = self.scaled_rates(p, joint_angles, quaternion)
+        return r_qdot / r, r_omega / r
+
+    # -- the integration ------------------------------------------------------------------------------------
+    def state(self, joint_angles: np.ndarray, quaternion: np.ndarray, fraction: float) -> State:
+        quaternion = att.normalised(np.asarray(quaternion, dtype=float))
+        return State(
+            joint_angles=np.array(joint_angles, dtype=float),
+            quaternion=quaternion,
+            ee=self.ee_inertial(np.asarray(joint_angles, dtype=float), quaternion),
+            fraction=float(fraction),
+            planar=self.robot.planar,
+        )
+
+    def check_on_path(self, joint_angles: np.ndarray, quaternion: np.ndarray, tolerance: float = 1e-3) -> float:
+        """The fraction of the state's end-effector on the path; an error if it is off the path or beyond it."""
+        ee = self.ee_inertial(joint_angles, quaternion)
+        d = self.path.dimension
+        distance = self.path.distance_to_line(ee[:d])
+        fraction = self.path.fraction_of(ee[:d])
+        if distance > tolerance:
+            raise UnreachableError(
+                f"the end-effector of this state is at {np.round(ee[:d], 4).tolist()}, {distance:.4g} m off the path "
+                f"line (tolerance {tolerance} m): give joint angles and attitude that put it on the path"
+            )
+        if not -1e-6 <= fraction <= 1 + 1e-6:
+            raise UnreachableError(
+                f"the end-effector of this state lies on the path's line but outside the segment A→B "
+                f"(fraction {fraction:.4f}, needs 0…1)"
+            )
+        return float(np.clip(fraction, 0.0, 1.0))
+
+    def follow(
+        self,
+        joint_angles: np.ndarray,
+        quaternion: np.ndarray,
+        start_fraction: float = 0.0,
+        to: str = "end",
+        stop_at_margin: bool = False,
+        max_steps_hint: float = 1e7,
+    ) -> FollowResult:
+        """Integrate eqs (8)–(9) from a state at ``start_fraction`` to the path's ``to`` end ('end' or 'start').
+
+        With ``stop_at_margin`` it stops as soon as |measure| falls to |margin| (enough to classify a start).
+        """
+        joint_angles = np.asarray(joint_angles, dtype=float)
+        quaternion = att.check_quaternion(quaternion, "initial quaternion")
+        if not np.all(np.isfinite(joint_angles)) or joint_angles.size != self.robot.dof:
+            raise InputValueError(f"joint angles {joint_angles.tolist()} must be {self.robot.dof} finite numbers")
+        if to not in ("end", "start"):
+            raise InputValueError(f"--to must be 'end' or 'start', got {to!r}")
+        direction = 1.0 if to == "end" else -1.0
+        duration = self.path.duration
+        to_p = (lambda s: float(quintic_time(s, duration))) if self.timed else (lambda s: float(s))
+        p0 = to_p(start_fraction)
+        p_target = to_p(1.0 if to == "end" else 0.0)
+
+        r0, _, _ = self.scaled_rates(p0, joint_angles, quaternion)
+        S = self._terms(joint_angles).generalized_jacobian
+        hadamard = float(np.prod(np.linalg.norm(S, axis=0)))
+        if S.shape[0] != S.shape[1]:
+            hadamard = hadamard**2
+        if abs(r0) <= SINGULAR_START_RATIO * max(hadamard, 1e-300):
+            raise SingularStartError(
+                f"the start q = {np.round(joint_angles, 4).tolist()} is already at a dynamic singularity "
+                f"(det = {r0:.3g}); choose another start attitude or branch"
+            )
+        n = self.robot.dof
+        scale = direction / r0
+        start_measure = self.measure(joint_angles)
+
+        def rhs(_lam: float, y: np.ndarray) -> np.ndarray:
+            r, r_qdot, r_omega = self.scaled_rates(y[0], y[1 : 1 + n], y[1 + n :])
+            out = np.empty_like(y)
+            out[0] = r
+            out[1 : 1 + n] = r_qdot
+            out[1 + n :] = att.quaternion_rate(y[1 + n :], r_omega)
+            return scale * out
+
+        def reached(_lam: float, y: np.ndarray) -> float:
+            return y[0] - p_target
+
+        reached.terminal, reached.direction = True, direction
+
+        def singular(_lam: float, y: np.ndarray) -> float:
+            r, _ = self.regulariser(self._terms(y[1 : 1 + n]))
+            return r / r0 if S.shape[0] == S.shape[1] else r / r0 - 1e-10
+
+        singular.terminal, singular.direction = True, -1
+
+        events = [reached, singular]
+        if stop_at_margin and self.margin != 0.0:
+            def margin_met(_lam: float, y: np.ndarray) -> float:
+                return abs(self.measure(y[1 : 1 + n])) - abs(self.margin)
+
+            margin_met.terminal, margin_met.direction = True, -1
+            events.append(margin_met)
+
+        # λ needed is about |Δp| where the path is clear; give room for the slow-down near a DS.
+        span = abs(p_target - p0)
+        y0 = np.concatenate([[p0], joint_angles, quaternion])
+        if span == 0.0:
+            sol_y, status_event = y0[:, None], None
+        else:
+            sol = solve_ivp(rhs, (0.0, span * max_steps_hint), y0, events=events, dense_output=True, **self.tolerances)
+            if sol.status == -1:
+                raise FfsrError(f"integration failed: {sol.message}")
+            status_event = next((i for i, ev in enumerate(sol.t_events) if ev.size), None)
+            lam_end = sol.t_events[status_event][0] if status_event is not None else sol.t[-1]
+            # Sample every step at a few interior points too, so that min |measure| is not missed between steps.
+            knots = np.append(sol.t[sol.t < lam_end], lam_end)
+            lam = np.concatenate([np.linspace(a, b, self.substeps, endpoint=False) for a, b in zip(knots[:-1], knots[1:])] + [[lam_end]])
+            sol_y = sol.sol(lam)
+            if status_event is not None:
+                sol_y[:, -1] = sol.y_events[status_event][0]
+        return self._result(sol_y, status_event, start_measure, direction)
+
+    def _result(self, ys: np.ndarray, status_event: int | None, start_measure: float, direction: float) -> FollowResult:
+        n = self.robot.dof
+        p, qs, quats = ys[0], ys[1 : 1 + n].T, ys[1 + n :].T
+        duration = self.path.duration
+        if self.timed:
+            times = p.copy()
+            fractions = np.clip(np.asarray([float(x) for x in np.atleast_1d(_fraction(p, duration))]), 0.0, 1.0)
+        else:
+            fractions = np.clip(p, 0.0, 1.0)
+            times = quintic_time(fractions, duration)
+        measures = np.array([self.measure(q) for q in qs])
+        if np.any(measures == 0.0):
+            measures = measures.copy()
+        reached = status_event == 0
+        sign_changed = bool(np.any(np.sign(measures) != np.sign(start_measure)))
+        singular_hit = status_event == 1
+        min_abs = float(np.min(np.abs(measures)))
+        if singular_hit:
+            min_abs = 0.0
+        admissible = bool(reached and not sign_changed and min_abs >= abs(self.margin))
+        norms = np.linalg.norm(quats, axis=1)
+        ee = np.array([self.ee_inertial(q, e) for q, e in zip(qs, quats)])
+        d = self.path.dimension
+        path_error = np.linalg.norm(ee[:, :d] - self.path.point(fractions), axis=1)
+        start = self.state(qs[0], quats[0], fractions[0])
+        end = self.state(qs[-1], quats[-1], fractions[-1])
+        reason = {0: "reached", 1: "singularity", 2: "margin"}.get(status_event, "stalled")
+        result = FollowResult(
+            measure=self.measure_name,
+            margin=self.margin,
+            reached=reached,
+            admissible=admissible,
+            min_abs_measure=min_abs,
+            singular_point=end.ee.copy() if singular_hit else None,
+            stop_fraction=float(fractions[-1]),
+            stop_reason=reason,
+            start=start,
+            end=end,
+            fractions=fractions,
+            times=times,
+            joint_angles=qs,
+            quaternions=quats / norms[:, None],
+            measures=measures,
+            quaternion_norm_drift=float(np.max(np.abs(norms - 1.0))),
+            path_error_max=float(np.max(path_error)),
+            sign_changed=sign_changed,
+        )
+        result.momentum_drift = self.momentum_drift(result)
+        return result
+
+    def momentum_drift(self, result: FollowResult) -> float:
+        """Largest |h − h_CM| [N m s] along the result, from Pinocchio's own centroidal momentum."""
+        import pinocchio as pin
+
+        model, data = self.robot.model, self.mm.data
+        worst = 0.0
+        stride = max(1, len(result.fractions) // 50)
+        for k in sorted(set(range(0, len(result.fractions), stride)) | {len(result.fractions) - 1}):
+            q_arm, quat = result.joint_angles[k], result.quaternions[k]
+            p = result.times[k] if self.timed else result.fractions[k]
+            if p >= (self.path.duration if self.timed else 1.0) and self.timed:
+                p = p - 1e-9
+            r, r_qdot, r_omega = self.scaled_rates(p, q_arm, quat)
+            if result.stop_reason == "singularity" and k == len(result.fractions) - 1:
+                continue  # the rates are unbounded at the DS itself
+            qdot, omega = r_qdot / r, r_omega / r
+            q = self.robot.pinocchio_configuration(q_arm, quat)
+            q[:3] = self.robot.base_position_for_fixed_cm(q_arm, quat)
+            v = np.concatenate([np.zeros(3), omega, qdot])
+            Ag = pin.computeCentroidalMap(model, data, q)
+            # Base linear velocity (body frame) from zero linear momentum.
+            v[:3] = -np.linalg.solve(Ag[:3, :3], Ag[:3, 3:] @ v[3:])
+            h = np.array(pin.computeCentroidalMomentum(model, data, q, v).angular)
+            h_expected = self.h_cm if self.timed else np.zeros(3)
+            if self.robot.planar:
+                h, h_expected = h[2:], h_expected[2:]
+            worst = max(worst, float(np.linalg.norm(h - h_expected)))
+        return worst
+
+
+def _fraction(t: np.ndarray, duration: float) -> np.ndarray:
+    from .path import quintic_fraction
+
+    return quintic_fraction(t, duration)

@@ -1,0 +1,142 @@
+"""Inverse kinematics at a path point for a given base attitude, with the system CM fixed (eq 28).
+
+With zero linear momentum the CM stays at the inertial origin, so the end-effector position relative to the
+CM is r_E = R0 p(q), where p(q) (base frame) depends on the joint angles only. Solving p(q) = R0ᵀ r_E is a
+fixed-base problem; it is solved by Gauss–Newton from many starts, which returns every branch.
+
+A *branch* is chosen by conditions on the joint angles written as text, for example ``"q2 > 0"`` (Example 1)
+or ``["q3 < 0", "cos(q2) + cos(q2 + q3) > 0"]`` (Example 2). They may use q1 … qN, numbers, + − * / **,
+sin, cos, tan, abs, pi and comparisons.
+"""
+
+from __future__ import annotations
+
+import ast
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import ConfigError, UnreachableError
+from .momentum import MomentumModel
+
+POSITION_TOLERANCE = 1e-10  # [m]
+
+
+@dataclass(frozen=True)
+class IKSolution:
+    """One inverse-kinematics branch: joint angles [rad], wrapped to (−π, π]."""
+
+    joint_angles: np.ndarray
+    residual: float
+
+
+def wrap_angles(angles: np.ndarray) -> np.ndarray:
+    return np.mod(np.asarray(angles) + np.pi, 2.0 * np.pi) - np.pi
+
+
+def _start_points(dof: int, count: int) -> np.ndarray:
+    """Deterministic starts spread over (−π, π]^N (a Halton sequence)."""
+    primes = [2, 3, 5, 7, 11, 13, 17, 19, 23, 29][:dof]
+    points = np.empty((count, dof))
+    for j, base in enumerate(primes):
+        for i in range(count):
+            f, r, k = 1.0, 0.0, i + 1
+            while k > 0:
+                f /= base
+                r += f * (k % base)
+                k //= base
+            points[i, j] = r
+    return (points - 0.5) * 2.0 * np.pi
+
+
+def solve_ik(
+    mm: MomentumModel,
+    target_base: np.ndarray,
+    starts: int | None = None,
+    extra_starts: list[np.ndarray] | None = None,
+) -> tuple[list[IKSolution], float]:
+    """All joint-angle solutions of p(q) = ``target_base`` (base frame, relative to the CM) [m].
+
+    Returns the distinct solutions and the smallest residual [m] met (the distance by which the point is out
+    of reach when there is no solution). For a planar robot only x and y are matched.
+    """
+    dims = [0, 1] if mm.robot.planar else [0, 1, 2]
+    target = np.asarray(target_base, dtype=float)[dims]
+    count = starts or (12 if mm.dof <= 2 else 24 if mm.dof == 3 else 48)
+    candidates = list(_start_points(mm.dof, count)) + list(extra_starts or [])
+    solutions: list[IKSolution] = []
+    best_residual = np.inf
+    for q in candidates:
+        q = np.array(q, dtype=float)
+        for _ in range(60):
+            error = target - mm.end_effector_position(q)[dims]
+            norm = float(np.linalg.norm(error))
+            if norm < POSITION_TOLERANCE:
+                break
+            J = mm.end_effector_jacobian(q)[dims]
+            damping = 1e-6 + 1e-3 * min(norm, 1.0)
+            step = J.T @ np.linalg.solve(J @ J.T + damping * np.eye(len(dims)), error)
+            q = q + step
+        residual = float(np.linalg.norm(target - mm.end_effector_position(q)[dims]))
+        best_residual = min(best_residual, residual)
+        if residual < 1e-9:
+            q = wrap_angles(q)
+            if not any(np.max(np.abs(wrap_angles(q - s.joint_angles))) < 1e-6 for s in solutions):
+                solutions.append(IKSolution(joint_angles=q, residual=residual))
+    solutions.sort(key=lambda s: tuple(np.round(s.joint_angles, 9)))
+    return solutions, best_residual
+
+
+# -- branch conditions --------------------------------------------------------------------------------------
+
+_ALLOWED_FUNCTIONS = {"sin": np.sin, "cos": np.cos, "tan": np.tan, "abs": abs}
+_ALLOWED_NODES = (
+    ast.Expression, ast.Compare, ast.BinOp, ast.UnaryOp, ast.BoolOp, ast.Name, ast.Load, ast.Constant, ast.Call,
+    ast.Add, ast.Sub, ast.Mult, ast.Div, ast.Pow, ast.USub, ast.UAdd, ast.Lt, ast.LtE, ast.Gt, ast.GtE, ast.And, ast.Or,
+)
+
+
+@dataclass(frozen=True)
+class BranchCondition:
+    """A condition such as ``"q2 > 0"`` on the joint angles, parsed once and checked safely."""
+
+    text: str
+    code: object
+
+    @classmethod
+    def parse(cls, text: str, dof: int) -> "BranchCondition":
+        try:
+            tree = ast.parse(text, mode="eval")
+        except SyntaxError:
+            raise ConfigError(f"initial.branch: cannot read the condition {text!r}; write e.g. 'q2 > 0'") from None
+        names = {f"q{i + 1}" for i in range(dof)} | set(_ALLOWED_FUNCTIONS) | {"pi"}
+        for node in ast.walk(tree):
+            if not isinstance(node, _ALLOWED_NODES):
+                raise ConfigError(f"initial.branch: {text!r} uses {type(node).__name__}, which a condition may not use")
+            if isinstance(node, ast.Name) and node.id not in names:
+                raise ConfigError(
+                    f"initial.branch: {text!r} names {node.id!r}; use q1 … q{dof}, sin, cos, tan, abs or pi"
+                )
+        if not isinstance(tree.body, (ast.Compare, ast.BoolOp)):
+            raise ConfigError(f"initial.branch: {text!r} is not a comparison; write e.g. 'q2 > 0'")
+        return cls(text=text, code=compile(tree, "<branch>", "eval"))
+
+    def holds(self, joint_angles: np.ndarray) -> bool:
+        scope = {f"q{i + 1}": float(a) for i, a in enumerate(joint_angles)}
+        scope.update(_ALLOWED_FUNCTIONS, pi=np.pi)
+        return bool(eval(self.code, {"__builtins__": {}}, scope))  # noqa: S307 - parsed and whitelisted above
+
+
+def select_branch(solutions: list[IKSolution], conditions: list[BranchCondition], where: str) -> IKSolution:
+    """The one solution that meets every condition; an error that lists the solutions otherwise."""
+    matching = [s for s in solutions if all(c.holds(s.joint_angles) for c in conditions)]
+    if len(matching) == 1 or (matching and not conditions):
+        return matching[0]
+    listed = "; ".join(np.array2string(s.joint_angles, precision=4) for s in solutions) or "none"
+    wanted = " and ".join(c.text for c in conditions) or "no condition"
+    if not matching:
+        raise UnreachableError(f"{where}: no inverse-kinematics branch satisfies {wanted} (branches: {listed}); change initial.branch")
+    raise ConfigError(
+        f"{where}: {len(matching)} inverse-kinematics branches satisfy {wanted} (branches: {listed}); "
+        "add a condition to initial.branch to pick one"
+    )

@@ -1,0 +1,234 @@
+"""Momentum conservation, the generalized Jacobian and the rates of eq (8) (paper sections II–III).
+
+Everything here is expressed in the base frame (the paper's superscript 0) and does not depend on the base
+attitude, so it is evaluated with the base at the identity attitude: there the base frame and the inertial
+axes coincide. With zero linear momentum the CM is fixed; the base's linear velocity is eliminated from
+Pinocchio's centroidal momentum map ``A_g`` (rows [linear; angular], about the CM):
+
+    M ċ = A_g,lin [v0; ω0; q̇] = 0  ⇒  v0 = −A_g,lin,v⁻¹ (A_g,lin,ω ω0 + A_g,lin,q q̇)
+
+Then
+    ⁰D  = A_g,ang,ω          ⁰D_q  = A_g,ang,q                        (eq 1)
+    ⁰J11 = J_E,ω − J_E,v A_g,lin,v⁻¹ A_g,lin,ω   (likewise ⁰J12 with q)   (eq 2)
+where J_E is the end-effector's linear frame Jacobian (LOCAL_WORLD_ALIGNED). A (eq 5) stacks them; the
+generalized Jacobian is S = ⁰J12 − ⁰J11 ⁰D⁻¹ ⁰D_q (eq 7).
+
+For a planar system the toolkit keeps the z row of the angular momentum, the ω_z column and the x, y rows
+of the end-effector velocity: A is then the paper's 3×3 matrix of Example 1, and det A its S(q1, q2) (eq 12).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from .errors import FfsrError
+from .robot import FreeFloatingRobot
+
+MEASURES = ("augmented", "generalized_jacobian", "in_plane", "manipulability")
+"""Names of the singularity measures (see :func:`singularity_measure`)."""
+
+IDENTITY_QUATERNION = np.array([0.0, 0.0, 0.0, 1.0])
+
+
+@dataclass(frozen=True)
+class MomentumTerms:
+    """The matrices of eqs (1), (2), (5) and (7) at one configuration, in the base frame.
+
+    ``D`` (k×k), ``Dq`` (k×N), ``J11`` (m×k), ``J12`` (m×N) with k = 3, m = 3 for a spatial system and
+    k = 1, m = 2 for a planar one. ``ee`` [m] is the end-effector position relative to the CM, in the base
+    frame (3 entries always). ``full_*`` keep the spatial 3-row versions.
+    """
+
+    D: np.ndarray
+    Dq: np.ndarray
+    J11: np.ndarray
+    J12: np.ndarray
+    ee: np.ndarray
+
+    @property
+    def augmented(self) -> np.ndarray:
+        """A of eq (5): [[D, Dq], [J11, J12]]."""
+        return np.block([[self.D, self.Dq], [self.J11, self.J12]])
+
+    @property
+    def generalized_jacobian(self) -> np.ndarray:
+        """S of eq (7): ⁰J12 − ⁰J11 ⁰D⁻¹ ⁰D_q (m×N)."""
+        return self.J12 - self.J11 @ np.linalg.solve(self.D, self.Dq)
+
+
+class MomentumModel:
+    """Evaluates the momentum terms of a :class:`FreeFloatingRobot` (one Pinocchio data, not thread-safe)."""
+
+    def __init__(self, robot: FreeFloatingRobot) -> None:
+        self.robot = robot
+        self.model = robot.model
+        self.data = robot.model.createData()
+        self.dof = robot.dof
+        if robot.planar:
+            self.h_rows, self.w_cols, self.v_rows = [2], [2], [0, 1]
+        else:
+            self.h_rows, self.w_cols, self.v_rows = [0, 1, 2], [0, 1, 2], [0, 1, 2]
+        self._q = robot.pinocchio_configuration(np.zeros(self.dof), IDENTITY_QUATERNION)
+
+    # -- eqs (1), (2) ---------------------------------------------------------------------------------------
+    def full_terms(self, joint_angles: np.ndarray) -> MomentumTerms:
+        """The spatial (3-row) D, Dq, J11, J12 and the end-effector position relative to the CM."""
+        q = self._q
+        q[7:] = joint_angles
+        model, data = self.model, self.data
+        Ag = pin.computeCentroidalMap(model, data, q)  # also fills data.J and data.oMi
+        pin.updateFramePlacements(model, data)
+        J_ee = pin.getFrameJacobian(model, data, self.robot.ee_frame_id, pin.LOCAL_WORLD_ALIGNED)[:3]
+        com = data.com[0] if len(data.com) and np.any(data.com[0]) else pin.centerOfMass(model, data, q, False)
+        ee = data.oMf[self.robot.ee_frame_id].translation - com
+        lin, ang = Ag[:3], Ag[3:]
+        # Zero linear momentum: v0 = −lin[:, :3]⁻¹ lin[:, 3:] [ω0; q̇]; at identity attitude lin[:, :3] = M I.
+        v0_map = -np.linalg.solve(lin[:, :3], lin[:, 3:])
+        J_rel = J_ee[:, 3:] + J_ee[:, :3] @ v0_map  # end-effector velocity relative to the fixed CM
+        return MomentumTerms(D=ang[:, 3:6].copy(), Dq=ang[:, 6:].copy(), J11=J_rel[:, :3], J12=J_rel[:, 3:], ee=ee.copy())
+
+    def terms(self, joint_angles: np.ndarray) -> MomentumTerms:
+        """The terms on the system's task space: spatial as they are, planar sliced (see module doc)."""
+        full = self.full_terms(joint_angles)
+        if not self.robot.planar:
+            return full
+        h, w, v = self.h_rows, self.w_cols, self.v_rows
+        return MomentumTerms(
+            D=full.D[np.ix_(h, w)], Dq=full.Dq[h], J11=full.J11[np.ix_(v, w)], J12=full.J12[v], ee=full.ee
+        )
+
+    def end_effector_position(self, joint_angles: np.ndarray) -> np.ndarray:
+        """r_E [m] relative to the CM, in the base frame (3 entries)."""
+        q = self._q
+        q[7:] = joint_angles
+        pin.forwardKinematics(self.model, self.data, q)
+        pin.updateFramePlacement(self.model, self.data, self.robot.ee_frame_id)
+        com = pin.centerOfMass(self.model, self.data, q, False)
+        return self.data.oMf[self.robot.ee_frame_id].translation - com
+
+    def end_effector_jacobian(self, joint_angles: np.ndarray) -> np.ndarray:
+        """∂r_E/∂q (3×N) with the base held still (the kinematic Jacobian used by inverse kinematics)."""
+        q = self._q
+        q[7:] = joint_angles
+        J_com = pin.jacobianCenterOfMass(self.model, self.data, q, False)
+        pin.updateFramePlacement(self.model, self.data, self.robot.ee_frame_id)
+        J_ee = pin.getFrameJacobian(self.model, self.data, self.robot.ee_frame_id, pin.LOCAL_WORLD_ALIGNED)[:3]
+        return J_ee[:, 6:] - J_com[:, 6:]
+
+    # -- measures ---------------------------------------------------------------------------------------------
+    def measure(self, name: str, joint_angles: np.ndarray, terms: MomentumTerms | None = None) -> float:
+        return singularity_measure(self, name, joint_angles, terms)
+
+
+@dataclass(frozen=True)
+class Rates:
+    """Eq (8): the base angular velocity ``omega`` [rad/s] (3, base frame) and joint rates ``qdot`` [rad/s]."""
+
+    omega: np.ndarray
+    qdot: np.ndarray
+
+
+def solve_rates(
+    mm: MomentumModel,
+    terms: MomentumTerms,
+    R0: np.ndarray,
+    h_cm: np.ndarray,
+    ee_velocity: np.ndarray,
+    damping: float = 0.0,
+) -> Rates:
+    """Eq (8): ⁰ω0 and q̇ from h_CM (inertial, [N m s]) and ṙ_E (inertial, [m/s]).
+
+    ω0 = D⁻¹ (R0ᵀ h − Dq q̇) and S q̇ = R0ᵀ ṙ_E − J11 D⁻¹ R0ᵀ h, which is eq (8) rearranged. A square S is
+    solved exactly; a wide S (a redundant arm) by its minimum-norm solution, or damped least squares
+    (reference [7]) when ``damping`` > 0.
+    """
+    b_h = (R0.T @ h_cm)[mm.h_rows]
+    b_v = (R0.T @ np.concatenate([ee_velocity, np.zeros(3 - ee_velocity.size)]))[mm.v_rows]
+    D_inv_Dq = np.linalg.solve(terms.D, terms.Dq)
+    D_inv_bh = np.linalg.solve(terms.D, b_h)
+    S = terms.J12 - terms.J11 @ D_inv_Dq
+    rhs = b_v - terms.J11 @ D_inv_bh
+    if damping > 0.0:
+        qdot = S.T @ np.linalg.solve(S @ S.T + damping**2 * np.eye(S.shape[0]), rhs)
+    elif S.shape[0] == S.shape[1]:
+        qdot = np.linalg.solve(S, rhs)
+    else:
+        qdot = np.linalg.lstsq(S, rhs, rcond=None)[0]
+    omega = np.zeros(3)
+    omega[mm.w_cols] = D_inv_bh - D_inv_Dq @ qdot
+    return Rates(omega=omega, qdot=qdot)
+
+
+def arm_plane_direction(mm: MomentumModel, azimuth: float) -> np.ndarray:
+    """u: the horizontal unit vector (⟂ joint 1's axis) along which the arm reaches when q2 = q3 = 0."""
+    stretched = np.zeros(mm.dof)
+    stretched[0] = azimuth
+    z = mm.robot.joint_axes_in_base(stretched)[0]
+    reach = mm.end_effector_position(stretched) - joint_one_position(mm, stretched)
+    horizontal = reach - (reach @ z) * z
+    return horizontal / np.linalg.norm(horizontal)
+
+
+def joint_one_position(mm: MomentumModel, joint_angles: np.ndarray) -> np.ndarray:
+    """Position [m] of the first manipulator joint relative to the CM, in the base frame."""
+    q = mm._q
+    q[7:] = joint_angles
+    pin.forwardKinematics(mm.model, mm.data, q)
+    com = pin.centerOfMass(mm.model, mm.data, q, False)
+    return mm.data.oMi[2].translation - com
+
+
+def in_plane_block(mm: MomentumModel, joint_angles: np.ndarray, terms: MomentumTerms | None = None) -> np.ndarray:
+    """The in-plane 3×3 block of A for an azimuth–elevation–elevation arm (the paper's S of Example 2).
+
+    z is joint 1's axis, u the horizontal direction of the arm's plane (where the arm reaches at q2 = q3 = 0) and
+    w = z × u, normal to the arm's plane. Rows (h·w, ṙ_E·u, ṙ_E·z), columns (ω0·w, q̇2, q̇3).
+    """
+    if mm.robot.planar or mm.dof != 3:
+        raise FfsrError("the in_plane measure applies to spatial 3-dof arms only; use augmented or generalized_jacobian")
+    terms = terms or mm.full_terms(joint_angles)
+    axes = mm.robot.joint_axes_in_base(joint_angles)
+    z = axes[0]
+    if abs(z @ axes[1]) > 1e-6 or np.linalg.norm(np.cross(axes[1], axes[2])) > 1e-6:
+        raise FfsrError(
+            "the in_plane measure needs joint 2 normal to joint 1 and joint 3 parallel to joint 2 "
+            "(an azimuth-elevation-elevation arm); use augmented or generalized_jacobian"
+        )
+    u = arm_plane_direction(mm, joint_angles[0])
+    w = np.cross(z, u)
+    return np.array(
+        [
+            [w @ terms.D @ w, w @ terms.Dq[:, 1], w @ terms.Dq[:, 2]],
+            [u @ terms.J11 @ w, u @ terms.J12[:, 1], u @ terms.J12[:, 2]],
+            [z @ terms.J11 @ w, z @ terms.J12[:, 1], z @ terms.J12[:, 2]],
+        ]
+    )
+
+
+def singularity_measure(mm: MomentumModel, name: str, joint_angles: np.ndarray, terms: MomentumTerms | None = None) -> float:
+    """A scalar that vanishes at a dynamic singularity.
+
+    - ``augmented``: det A (eq 5); for a planar system the paper's S(q1, q2) of eq (12).
+    - ``generalized_jacobian``: det S (eqs 6–7).
+    - ``in_plane``: the paper's S of Example 2 (eq 34), see :func:`in_plane_block`.
+    - ``manipulability``: sqrt(det(S Sᵀ)) ≥ 0, for arms that are not square.
+    """
+    if name == "in_plane":
+        return float(np.linalg.det(in_plane_block(mm, joint_angles, None)))
+    terms = terms or mm.terms(joint_angles)
+    if name == "augmented":
+        A = terms.augmented
+        if A.shape[0] != A.shape[1]:
+            raise FfsrError(f"the augmented measure needs a square A; this arm has {mm.dof} joints: use manipulability")
+        return float(np.linalg.det(A))
+    S = terms.generalized_jacobian
+    if name == "generalized_jacobian":
+        if S.shape[0] != S.shape[1]:
+            raise FfsrError(f"the generalized_jacobian measure needs a square S; this arm has {mm.dof} joints: use manipulability")
+        return float(np.linalg.det(S))
+    if name == "manipulability":
+        return float(np.sqrt(max(np.linalg.det(S @ S.T), 0.0)))
+    raise FfsrError(f"unknown singularity measure {name!r}; choose one of {', '.join(MEASURES)}")

@@ -1,0 +1,110 @@
+"""A planning problem: the robot, the path and the follower built from one configuration.
+
+This is the glue between a :class:`~ffsr_pin.config.Config` and the paper's layers: it loads the robot,
+builds the straight path, and finds the start state (inverse kinematics at A on the configured branch).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import attitude as att
+from .config import Config
+from .errors import ConfigError, InputValueError, UnreachableError
+from .follow import ACCURATE, FollowResult, PathFollower
+from .ik import BranchCondition, IKSolution, select_branch, solve_ik
+from .path import StraightPath
+from .robot import FreeFloatingRobot, load_robot
+
+
+@dataclass
+class Problem:
+    config: Config
+    robot: FreeFloatingRobot
+    path: StraightPath
+    follower: PathFollower
+    branch: list[BranchCondition]
+
+    @classmethod
+    def from_config(cls, config: Config, tolerances: dict | None = None, load_visuals: bool = False) -> "Problem":
+        robot = build_robot(config, load_visuals=load_visuals)
+        path = StraightPath(config.path.start, config.path.end, config.path.duration)
+        if path.dimension != robot.task_dimension:
+            kind = "planar" if robot.planar else "spatial"
+            raise ConfigError(
+                f"{config.source}: path.start has {path.dimension} coordinates but {robot.source} is {kind}: "
+                f"give {robot.task_dimension} coordinates"
+            )
+        follower = PathFollower(
+            robot,
+            path,
+            measure=config.singularity.measure,
+            margin=config.singularity.margin,
+            h_cm=np.array(config.momentum),
+            tolerances=tolerances or ACCURATE,
+        )
+        branch = [BranchCondition.parse(text, robot.dof) for text in config.initial.branch]
+        return cls(config=config, robot=robot, path=path, follower=follower, branch=branch)
+
+    # -- attitudes -----------------------------------------------------------------------------------------
+    def attitude(self, theta0_deg: float | None = None, quaternion=None) -> np.ndarray:
+        """The start attitude: from the arguments if given, else from the configuration's ``initial``."""
+        if theta0_deg is not None and quaternion is not None:
+            raise InputValueError("give either --theta0 or --quat, not both")
+        if theta0_deg is None and quaternion is None:
+            theta0_deg, quaternion = self.config.initial.theta0_deg, self.config.initial.quaternion
+        if theta0_deg is not None:
+            if not self.robot.planar:
+                raise InputValueError("theta0 applies to planar systems; this robot is spatial: give a quaternion [e1, e2, e3, n]")
+            if not np.isfinite(theta0_deg):
+                raise InputValueError(f"theta0 is {theta0_deg}; give a finite angle in degrees")
+            return att.planar_quaternion(np.radians(theta0_deg))
+        if quaternion is not None:
+            quaternion = att.check_quaternion(quaternion, "quaternion")
+            if self.robot.planar and np.linalg.norm(quaternion[:2]) > 1e-9:
+                raise InputValueError(
+                    f"quaternion {quaternion.tolist()} turns a planar base out of its plane: only [0, 0, sin(θ0/2), cos(θ0/2)] is allowed"
+                )
+            return quaternion
+        return np.array([0.0, 0.0, 0.0, 1.0])
+
+    # -- inverse kinematics --------------------------------------------------------------------------------
+    def branches_at(self, quaternion: np.ndarray, fraction: float = 0.0) -> list[IKSolution]:
+        """Every inverse-kinematics solution with the end-effector at the path point of ``fraction``."""
+        point = self.path.point(fraction)
+        point3 = np.concatenate([point, np.zeros(3 - point.size)])
+        if self.robot.planar:
+            point3[2] = self.follower.mm.end_effector_position(np.zeros(self.robot.dof))[2]
+        target = att.rotation_matrix(quaternion).T @ point3
+        solutions, residual = solve_ik(self.follower.mm, target)
+        if not solutions:
+            raise UnreachableError(
+                f"path point {np.round(point, 4).tolist()} is out of reach by {residual:.4g} m "
+                f"(closest the end-effector gets with the CM fixed); move path.start / path.end"
+            )
+        return solutions
+
+    def start_joint_angles(self, quaternion: np.ndarray, fraction: float = 0.0) -> np.ndarray:
+        where = "path.start" if fraction == 0.0 else f"path point at fraction {fraction:g}"
+        return select_branch(self.branches_at(quaternion, fraction), self.branch, where).joint_angles
+
+    def follow_from_attitude(self, quaternion: np.ndarray, stop_at_margin: bool = False) -> FollowResult:
+        """Inverse kinematics at A on the configured branch, then follow to B."""
+        return self.follower.follow(self.start_joint_angles(quaternion), quaternion, stop_at_margin=stop_at_margin)
+
+
+def build_robot(config: Config, load_visuals: bool = False) -> FreeFloatingRobot:
+    """The configuration's robot (a URDF, or an arm mounted on a spacecraft base: see ``mount``)."""
+    if "arm" in config.raw:
+        from .mount import robot_from_config  # composed robots (issue: any URDF)
+
+        return robot_from_config(config, load_visuals=load_visuals)
+    return load_robot(
+        config.robot.urdf,
+        config.robot.end_effector,
+        planar=config.robot.planar,
+        relative_to=config.folder,
+        load_visuals=load_visuals,
+    )
