@@ -1,0 +1,146 @@
+"""Scans of initial attitudes: each sample is followed along the path and classified.
+
+For every initial attitude (a θ0 grid for a planar system, a grid on SO(3) for a spatial one) the start
+configuration comes from inverse kinematics at A on the configured branch; the path is then followed with
+the fast tolerances and stopped as soon as the outcome is known (|measure| falls to |S0|).
+The samples are spread over the machine's cores with the standard library's process pool.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import attitude as att
+from .config import Config
+from .errors import FfsrError
+from .follow import FAST
+
+_WORKER_PROBLEM = None
+
+
+@dataclass
+class ScanSample:
+    """One initial attitude and its outcome. ``min_abs_measure`` is down to |S0| at most when stopped early."""
+
+    quaternion: np.ndarray
+    admissible: bool
+    reached: bool
+    min_abs_measure: float
+    stop_fraction: float
+    stop_reason: str
+    joint_angles: np.ndarray | None = None
+    theta0_deg: float | None = None
+
+    def to_json(self) -> dict:
+        out = {
+            "admissible": self.admissible,
+            "reached": self.reached,
+            "min_abs_measure": self.min_abs_measure,
+            "stop_fraction": self.stop_fraction,
+            "stop_reason": self.stop_reason,
+        }
+        if self.theta0_deg is not None:
+            out["theta0_deg"] = self.theta0_deg
+        else:
+            out["quaternion"] = [float(x) for x in self.quaternion]
+        return out
+
+
+@dataclass
+class ScanResult:
+    samples: list[ScanSample]
+    measure: str
+    margin: float
+
+    @property
+    def admissible_fraction(self) -> float:
+        return float(np.mean([s.admissible for s in self.samples])) if self.samples else 0.0
+
+    def to_json(self) -> dict:
+        return {
+            "measure": self.measure,
+            "margin": self.margin,
+            "samples": len(self.samples),
+            "admissible_fraction": self.admissible_fraction,
+            "results": [s.to_json() for s in self.samples],
+        }
+
+
+def theta0_grid(samples: int) -> np.ndarray:
+    """θ0 [deg] evenly spaced over [0°, 360°)."""
+    return np.arange(samples) * 360.0 / samples
+
+
+def classify(problem, quaternion: np.ndarray, stop_at_margin: bool = True) -> ScanSample:
+    """Inverse kinematics at A on the configured branch, follow, classify."""
+    theta0 = float(np.degrees(att.planar_angle(quaternion))) if problem.robot.planar else None
+    try:
+        joint_angles = problem.start_joint_angles(quaternion)
+        result = problem.follower.follow(joint_angles, quaternion, stop_at_margin=stop_at_margin)
+    except FfsrError as error:  # no branch at A, singular start: this attitude cannot be used
+        reason = type(error).__name__
+        return ScanSample(quaternion, False, False, 0.0, 0.0, reason, None, theta0)
+    return ScanSample(
+        quaternion=quaternion,
+        admissible=result.admissible,
+        reached=result.reached,
+        min_abs_measure=result.min_abs_measure,
+        stop_fraction=result.stop_fraction,
+        stop_reason=result.stop_reason,
+        joint_angles=result.start.joint_angles,
+        theta0_deg=theta0,
+    )
+
+
+def _init_worker(config: Config) -> None:
+    global _WORKER_PROBLEM
+    from .problem import Problem
+
+    _WORKER_PROBLEM = Problem.from_config(config, tolerances=FAST)
+
+
+def _classify_in_worker(quaternion: np.ndarray) -> ScanSample:
+    return classify(_WORKER_PROBLEM, quaternion)
+
+
+def scan_attitudes(
+    config: Config,
+    quaternions: np.ndarray,
+    workers: int = 0,
+    progress: bool = True,
+    chunksize: int = 16,
+) -> ScanResult:
+    """Classify every initial attitude in ``quaternions`` (K×4); ``workers`` = 0 uses every core."""
+    workers = workers or os.cpu_count() or 1
+    quaternions = np.asarray(quaternions, dtype=float)
+    bar = _progress(len(quaternions), progress)
+    samples: list[ScanSample] = []
+    if workers == 1:
+        _init_worker(config)
+        for quaternion in quaternions:
+            samples.append(_classify_in_worker(quaternion))
+            bar.update(1)
+    else:
+        with ProcessPoolExecutor(max_workers=workers, initializer=_init_worker, initargs=(config,)) as pool:
+            for sample in pool.map(_classify_in_worker, quaternions, chunksize=chunksize):
+                samples.append(sample)
+                bar.update(1)
+    bar.close()
+    return ScanResult(samples=samples, measure=config.singularity.measure, margin=config.singularity.margin)
+
+
+def scan_theta0(config: Config, samples: int, workers: int = 0, progress: bool = True) -> ScanResult:
+    """Planar scan: θ0 evenly spaced over [0°, 360°)."""
+    quaternions = np.array([att.planar_quaternion(np.radians(t)) for t in theta0_grid(samples)])
+    return scan_attitudes(config, quaternions, workers, progress)
+
+
+def _progress(total: int, enabled: bool):
+    from tqdm import tqdm
+
+    return tqdm(total=total, desc="scan", unit="attitude", file=sys.stderr, disable=not enabled, leave=False)
