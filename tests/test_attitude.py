@@ -1,0 +1,79 @@
+"""Euler parameters, R0 and eq (9), against Pinocchio's quaternion and exponential map."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+from scipy.integrate import solve_ivp
+
+from ffsr_pin import attitude as att
+from ffsr_pin.errors import InputValueError
+
+RNG = np.random.default_rng(3)
+
+
+def test_rotation_matrix_is_pinocchios():
+    for _ in range(20):
+        quat = att.normalised(RNG.normal(size=4))
+        expected = pin.Quaternion(quat[3], quat[0], quat[1], quat[2]).toRotationMatrix()
+        assert att.rotation_matrix(quat) == pytest.approx(expected, abs=1e-12)
+        assert att.rotation_matrix(-quat) == pytest.approx(expected, abs=1e-12)
+
+
+def test_quaternion_from_matrix_round_trip():
+    for _ in range(20):
+        quat = att.normalised(RNG.normal(size=4))
+        back = att.quaternion_from_matrix(att.rotation_matrix(quat))
+        assert att.same_attitude_distance(back, quat) < 1e-7
+
+
+def test_eq_9_integrates_to_pinocchios_exponential_map():
+    """A constant body rate ω for time T turns the base by R0 exp3(ω T) (ω in the base frame)."""
+    for _ in range(5):
+        quat0 = att.normalised(RNG.normal(size=4))
+        omega = RNG.normal(size=3)
+        sol = solve_ivp(lambda t, y: att.quaternion_rate(y, omega), (0, 1.3), quat0, rtol=1e-12, atol=1e-14)
+        R_end = att.rotation_matrix(sol.y[:, -1])
+        assert R_end == pytest.approx(att.rotation_matrix(quat0) @ pin.exp3(omega * 1.3), abs=1e-9)
+        assert np.linalg.norm(sol.y[:, -1]) == pytest.approx(1.0, abs=1e-10)
+
+
+def test_eq_9_matches_pinocchios_free_flyer_integration():
+    model = pin.Model()
+    model.addJoint(0, pin.JointModelFreeFlyer(), pin.SE3.Identity(), "base")
+    quat0 = att.normalised(RNG.normal(size=4))
+    omega = np.array([0.3, -0.2, 0.5])
+    q0 = np.concatenate([np.zeros(3), quat0])
+    dt = 1e-6
+    q1 = pin.integrate(model, q0, np.concatenate([np.zeros(3), omega * dt]))
+    assert (q1[3:] - quat0) / dt == pytest.approx(att.quaternion_rate(quat0, omega), abs=1e-6)
+
+
+def test_planar_angle_round_trip():
+    for theta in (0.0, 0.3, 2.5, 4.0, 6.1):
+        assert att.planar_angle(att.planar_quaternion(theta)) == pytest.approx(theta)
+    assert att.rotation_matrix(att.planar_quaternion(0.7))[:2, :2] == pytest.approx(
+        np.array([[np.cos(0.7), -np.sin(0.7)], [np.sin(0.7), np.cos(0.7)]])
+    )
+
+
+def test_check_quaternion_normalises_printed_values_and_refuses_others():
+    printed = att.check_quaternion([0.2, 0.5, 0.3, -0.7874])  # the paper's four digits: norm 0.99999...
+    assert np.linalg.norm(printed) == pytest.approx(1.0, abs=1e-15)
+    with pytest.raises(InputValueError, match="norm"):
+        att.check_quaternion([0.2, 0.5, 0.3, 0.7])
+    with pytest.raises(InputValueError, match="NaN"):
+        att.check_quaternion([0.0, 0.0, np.nan, 1.0])
+    with pytest.raises(InputValueError, match="4 entries"):
+        att.check_quaternion([0.0, 0.0, 1.0])
+
+
+def test_xyz_euler_angles_rebuild_the_rotation():
+    for _ in range(10):
+        quat = att.normalised(RNG.normal(size=4))
+        a, b, c = att.xyz_euler_angles(quat)
+        Rx = pin.utils.rotate("x", a)
+        Ry = pin.utils.rotate("y", b)
+        Rz = pin.utils.rotate("z", c)
+        assert Rx @ Ry @ Rz == pytest.approx(att.rotation_matrix(quat), abs=1e-10)
