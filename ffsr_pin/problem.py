@@ -73,6 +73,7 @@ class Problem:
     # -- inverse kinematics --------------------------------------------------------------------------------
     def branches_at(self, quaternion: np.ndarray, fraction: float = 0.0) -> list[IKSolution]:
         """Every inverse-kinematics solution with the end-effector at the path point of ``fraction``."""
+        quaternion = att.check_quaternion(quaternion)
         point = self.path.point(fraction)
         point3 = np.concatenate([point, np.zeros(3 - point.size)])
         if self.robot.planar:

@@ -1,0 +1,71 @@
+"""Inverse kinematics with the CM fixed: every branch, branch conditions, and out-of-reach errors."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from ffsr_pin import attitude as att
+from ffsr_pin.errors import ConfigError, UnreachableError
+from ffsr_pin.ik import BranchCondition, select_branch
+
+
+def test_example1_has_two_branches_and_the_papers_is_q2_positive(example1):
+    quat = att.planar_quaternion(np.radians(10))
+    solutions = example1.branches_at(quat)
+    assert len(solutions) == 2
+    assert sorted(np.sign([s.joint_angles[1] for s in solutions])) == [-1, 1]
+    chosen = example1.start_joint_angles(quat)
+    assert chosen[1] > 0
+    ee = example1.follower.ee_inertial(chosen, quat)
+    assert ee[:2] == pytest.approx([2.0, 0.0], abs=1e-9)
+
+
+def test_example2_has_four_solutions_and_the_papers_branch(example2):
+    """paper-facts.md: two postures × two labellings; the paper's branch at eps0 is ≈ [1.1266, −0.1515, −1.5631]."""
+    quat = att.check_quaternion([0.2, 0.5, 0.3, -0.7874])
+    solutions = example2.branches_at(quat)
+    assert len(solutions) == 4
+    chosen = example2.start_joint_angles(quat)
+    assert chosen == pytest.approx([1.1266, -0.1515, -1.5631], abs=2e-4)
+    # The relabelling (q1 + π, π − q2, −q3) of a solution is a solution too.
+    for s in solutions:
+        q1, q2, q3 = s.joint_angles
+        twin = np.array([q1 + np.pi, np.pi - q2, -q3])
+        assert any(np.allclose(np.mod(twin - o.joint_angles + np.pi, 2 * np.pi) - np.pi, 0, atol=1e-7) for o in solutions)
+
+
+def test_sign_of_S_in_alone_does_not_pick_one_solution(example2):
+    """At the paper's initial attitude two solutions have q3 < 0 and S_in < 0; the +u condition separates them."""
+    quat = att.check_quaternion([0.0431, -0.3657, -0.3598, -0.8573])
+    solutions = example2.branches_at(quat)
+    negative = [s for s in solutions if s.joint_angles[2] < 0 and example2.follower.mm.measure("in_plane", s.joint_angles) < 0]
+    assert len(negative) == 2
+    assert example2.start_joint_angles(quat) == pytest.approx([-0.9399, 1.4067, -2.2317], abs=2e-4)
+
+
+def test_out_of_reach_says_by_how_much(example1):
+    import dataclasses
+
+    from ffsr_pin.problem import Problem
+
+    config = dataclasses.replace(example1.config, path=dataclasses.replace(example1.config.path, start=[3.5, 0.0]))
+    far = Problem.from_config(config)
+    with pytest.raises(UnreachableError) as error:
+        far.start_joint_angles(att.planar_quaternion(0.0))
+    # Reach is a + b + c = 3.181 m, so (3.5, 0) is 0.319 m out.
+    assert "out of reach by 0.319" in str(error.value)
+
+
+def test_branch_conditions_are_parsed_safely():
+    assert BranchCondition.parse("q2 > 0", 2).holds(np.array([0.0, 0.5]))
+    assert not BranchCondition.parse("cos(q2) + cos(q2 + q3) > 0", 3).holds(np.array([0.0, 3.0, 0.0]))
+    for bad in ("__import__('os')", "q9 > 0", "q2 +", "q2"):
+        with pytest.raises(ConfigError, match="initial.branch"):
+            BranchCondition.parse(bad, 3)
+
+
+def test_select_branch_explains_no_match(example1):
+    quat = att.planar_quaternion(0.0)
+    with pytest.raises(UnreachableError, match="no inverse-kinematics branch satisfies q2 > 5"):
+        select_branch(example1.branches_at(quat), [BranchCondition.parse("q2 > 5", 2)], "path.start")
