@@ -1,0 +1,509 @@
+"""Joint torques along a followed motion (paper eq 3) and their forward-dynamics replay.
+
+Once eqs (8)–(9) have given the joint angles q(t) and the attitude (ε, n)(t) under the quintic law (eq 31),
+eq (3) gives the torques that make the motion happen:
+
+    H(q) q̈ + c_h(ε, n, q, q̇, h_CM) = τ                                                      (3)
+
+Here they are computed twice, on Pinocchio's free-floating model (free-flyer root, gravity off):
+
+1. **Inverse dynamics (RNEA)** of the full N + 6 system with the base motion that momentum conservation
+   imposes. Its six base components are the wrench the free-floating base would need; it must be ≈ 0.
+2. **The reduced form of eq (3).** With the CRBA blocks M = [[M_bb, M_bq], [M_qb, M_qq]] and the
+   nonlinear effects c = [c_b; c_q] (Coriolis and centrifugal terms of the full state, in which the base
+   velocity follows from q̇ and h_CM), a zero base wrench gives
+
+       H = M_qq − M_qb M_bb⁻¹ M_bq,     c_h = c_q − M_qb M_bb⁻¹ c_b.
+
+The trajectory's accelerations are not differences of samples. The velocity is fixed by the constraints of
+the motion, the momentum (eq 1, with the CM fixed) and the end-effector velocity (eq 2) along the path:
+
+    A_g(q) v = [0; h_CM],     J_E(q) v = ṙ_E(t) = (B − A) σ̇(t)
+
+(A_g the centroidal momentum map, about the CM with inertial axes; J_E the end-effector's linear Jacobian).
+Their time derivatives give the accelerations exactly, which are the analytic derivatives of the eq-(8) rates:
+
+    A_g a + Ȧ_g v = 0,     J_E a + J̇_E v = r̈_E(t) = (B − A) σ̈(t).
+
+**Replay.** From the same initial state, ``pin.aba`` integrates the free-floating forward dynamics under the
+RNEA joint torques, interpolated in time by cubic splines, and with no base wrench. The replayed end-effector
+is compared with the path, and the linear and angular momentum with their values 0 and h_CM.
+
+Non-zero angular momentum h_CM (the configuration's ``momentum``) is honoured throughout: the follower then
+integrates in time, and the configuration-space path depends on the timing.
+"""
+
+from __future__ import annotations
+
+import csv
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+from scipy.integrate import solve_ivp
+from scipy.interpolate import CubicSpline
+
+from . import attitude as att
+from .errors import FfsrError, InputValueError
+from .follow import FollowResult, PathFollower
+from .path import StraightPath, quintic_acceleration, quintic_fraction, quintic_rate
+
+TIME_INTEGRATION = dict(method="DOP853", rtol=1e-12, atol=1e-13)
+"""Tolerances of the time integration of eqs (8)–(9) on the torque grid and of the replay."""
+
+DEFAULT_SAMPLES = 801
+"""Time samples of the trajectory (and knots of the torque splines) when none is asked for."""
+
+
+class DynamicSingularityError(FfsrError):
+    """The motion meets a dynamic singularity, where the rates and torques are unbounded."""
+
+
+@dataclass
+class Trajectory:
+    """The planned motion on a time grid (K samples), for Pinocchio's free-floating model.
+
+    ``times`` [s], ``fractions`` σ(t); ``joint_angles`` q [rad], ``joint_rates`` q̇ [rad/s],
+    ``joint_accelerations`` q̈ [rad/s²] (K×N); ``quaternions`` [e1, e2, e3, n] (K×4); ``base_angular_velocity``
+    ⁰ω0 [rad/s] in the base frame (K×3); ``ee`` [m], the end-effector relative to the CM (K×3, inertial).
+    ``configurations`` (K×nq), ``velocities`` and ``accelerations`` (K×nv) are the full Pinocchio state
+    (free-flyer velocities in the base frame: v[0:3] linear, v[3:6] angular).
+    """
+
+    times: np.ndarray
+    fractions: np.ndarray
+    joint_angles: np.ndarray
+    joint_rates: np.ndarray
+    joint_accelerations: np.ndarray
+    quaternions: np.ndarray
+    base_angular_velocity: np.ndarray
+    ee: np.ndarray
+    configurations: np.ndarray
+    velocities: np.ndarray
+    accelerations: np.ndarray
+
+
+@dataclass
+class ReplayResult:
+    """Forward dynamics (``pin.aba``) driven by the interpolated torques, sampled at the trajectory's times.
+
+    ``max_path_error`` [m]: largest distance of the replayed end-effector from the segment A→B;
+    ``max_tracking_error`` [m]: from the planned end-effector position at the same time;
+    ``linear_momentum_drift`` [N s] and ``angular_momentum_drift`` [N m s]: largest |p − 0| and |h − h_CM|.
+    """
+
+    times: np.ndarray
+    configurations: np.ndarray
+    velocities: np.ndarray
+    ee: np.ndarray
+    max_path_error: float
+    max_tracking_error: float
+    final_joint_error: float
+    linear_momentum_drift: float
+    angular_momentum_drift: float
+
+
+@dataclass
+class TorqueResult:
+    """Joint torques of eq (3) along a followed motion, their checks, and the replay.
+
+    ``torques`` τ [N m] (K×N, from RNEA); ``base_wrench`` (K×6, [N] and [N m], the base components of RNEA);
+    ``reduced_torques`` from H q̈ + c_h. Momentum scales: ``linear_momentum_scale`` [N s] is the largest sum
+    over the bodies of m_i |v_i| along the motion, ``angular_momentum_scale`` [N m s] the largest sum of the
+    bodies' |h_i| about the CM (at least |h_CM|): the size of the terms that must cancel.
+    """
+
+    trajectory: Trajectory
+    torques: np.ndarray
+    base_wrench: np.ndarray
+    reduced_torques: np.ndarray
+    h_cm: np.ndarray
+    duration: float
+    follow: FollowResult
+    linear_momentum_scale: float
+    angular_momentum_scale: float
+    planned_linear_momentum_drift: float
+    planned_angular_momentum_drift: float
+    path_error_max: float = 0.0
+    replay: ReplayResult | None = None
+    planar: bool = False
+    joint_names: list[str] = field(default_factory=list)
+
+    @property
+    def max_abs_torque(self) -> np.ndarray:
+        """Largest |τ_i| [N m] of each joint over the motion."""
+        return np.max(np.abs(self.torques), axis=0)
+
+    @property
+    def base_wrench_max(self) -> float:
+        """Largest |component| of the base force [N] or moment [N m] that RNEA asks of the free base."""
+        return float(np.max(np.abs(self.base_wrench)))
+
+    @property
+    def reduced_form_difference(self) -> float:
+        """Largest |τ_RNEA − (H q̈ + c_h)| [N m]."""
+        return float(np.max(np.abs(self.torques - self.reduced_torques)))
+
+    def to_json(self, trajectory: bool = True) -> dict:
+        tr = self.trajectory
+        out = {
+            "duration": self.duration,
+            "samples": int(tr.times.size),
+            "momentum": [float(x) for x in self.h_cm],
+            "admissible": self.follow.admissible,
+            "min_abs_measure": self.follow.min_abs_measure,
+            "max_abs_torque": [float(x) for x in self.max_abs_torque],
+            "base_wrench_max": self.base_wrench_max,
+            "reduced_form_difference": self.reduced_form_difference,
+            "linear_momentum_scale": self.linear_momentum_scale,
+            "angular_momentum_scale": self.angular_momentum_scale,
+            "planned_linear_momentum_drift": self.planned_linear_momentum_drift,
+            "planned_angular_momentum_drift": self.planned_angular_momentum_drift,
+            "path_error_max": self.path_error_max,
+        }
+        if self.replay is not None:
+            out.update(
+                replay_max_error=self.replay.max_path_error,
+                replay_max_tracking_error=self.replay.max_tracking_error,
+                replay_final_joint_error=self.replay.final_joint_error,
+                replay_linear_momentum_drift=self.replay.linear_momentum_drift,
+                replay_angular_momentum_drift=self.replay.angular_momentum_drift,
+            )
+        else:
+            out["replay_max_error"] = None
+        out["start"] = self.follow.start.to_json()
+        out["end"] = self.follow.end.to_json()
+        if trajectory:
+            out["trajectory"] = {
+                "time": tr.times.tolist(),
+                "q": tr.joint_angles.tolist(),
+                "qdot": tr.joint_rates.tolist(),
+                "qddot": tr.joint_accelerations.tolist(),
+                "quaternion": tr.quaternions.tolist(),
+                "omega0": tr.base_angular_velocity.tolist(),
+                "tau": self.torques.tolist(),
+                "ee": tr.ee.tolist(),
+            }
+        return out
+
+    def write_csv(self, path: str | Path, force: bool = False) -> Path:
+        """The whole trajectory as CSV: time, q, q̇, q̈, quaternion, ⁰ω0, τ, end-effector position.
+
+        Refuses to overwrite an existing file unless ``force``.
+        """
+        path = Path(path)
+        if path.exists() and not force:
+            raise InputValueError(f"{path} exists; choose another file name or pass --force to overwrite it")
+        tr = self.trajectory
+        n = tr.joint_angles.shape[1]
+        header = (
+            ["time_s"]
+            + [f"q{i + 1}_rad" for i in range(n)]
+            + [f"qdot{i + 1}_rad_s" for i in range(n)]
+            + [f"qddot{i + 1}_rad_s2" for i in range(n)]
+            + ["e1", "e2", "e3", "n"]
+            + ["omega0_x_rad_s", "omega0_y_rad_s", "omega0_z_rad_s"]
+            + [f"tau{i + 1}_Nm" for i in range(n)]
+            + ["ee_x_m", "ee_y_m", "ee_z_m"]
+        )
+        rows = np.column_stack(
+            [tr.times, tr.joint_angles, tr.joint_rates, tr.joint_accelerations, tr.quaternions,
+             tr.base_angular_velocity, self.torques, tr.ee]
+        )
+        try:
+            with path.open("w", newline="") as handle:
+                writer = csv.writer(handle)
+                writer.writerow(header)
+                writer.writerows([[repr(float(x)) for x in row] for row in rows])
+        except OSError as error:
+            raise InputValueError(f"cannot write {path}: {error.strerror}") from None
+        return path
+
+
+# -- the free-floating model ------------------------------------------------------------------------------------
+
+def space_model(model: pin.Model) -> pin.Model:
+    """A copy of the model with gravity off (no external forces act on a free-floating system)."""
+    copy = pin.Model(model)
+    copy.gravity = pin.Motion.Zero()
+    return copy
+
+
+def rates_in_time(follower: PathFollower, t: float, joint_angles: np.ndarray, quaternion: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(q̇ [rad/s], ⁰ω0 [rad/s]) of eq (8) at time t under the quintic law.
+
+    With h_CM = 0 the follower's rates are per unit σ and are scaled by σ̇(t); with h_CM ≠ 0 they are per second.
+    """
+    duration = follower.path.duration
+    if follower.timed:
+        return follower.rates(t, joint_angles, quaternion)
+    qdot, omega = follower.rates(float(quintic_fraction(t, duration)), joint_angles, quaternion)
+    rate = float(quintic_rate(t, duration))
+    return qdot * rate, omega * rate
+
+
+def _base_linear_velocity(model: pin.Model, data: pin.Data, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """v0 [m/s] (base frame) from zero linear momentum, given the angular and joint entries of v."""
+    Ag = pin.computeCentroidalMap(model, data, q)
+    return -np.linalg.solve(Ag[:3, :3], Ag[:3, 3:] @ v[3:])
+
+
+def constrained_acceleration(
+    model: pin.Model,
+    data: pin.Data,
+    ee_frame_id: int,
+    q: np.ndarray,
+    v: np.ndarray,
+    ee_acceleration: np.ndarray,
+    ee_rows: list[int],
+) -> np.ndarray:
+    """a = dv/dt from A_g a + Ȧ_g v = 0 (momentum conserved) and J_E a + J̇_E v = r̈_E (path followed)."""
+    nv = model.nv
+    pin.computeCentroidalMapTimeVariation(model, data, q, v)
+    Ag, dAg = data.Ag.copy(), data.dAg.copy()
+    pin.forwardKinematics(model, data, q, v, np.zeros(nv))
+    pin.updateFramePlacements(model, data)
+    J = pin.computeFrameJacobian(model, data, q, ee_frame_id, pin.LOCAL_WORLD_ALIGNED)[:3]
+    drift = pin.getFrameClassicalAcceleration(model, data, ee_frame_id, pin.LOCAL_WORLD_ALIGNED).linear
+    lhs = np.vstack([Ag, J[ee_rows]])
+    rhs = np.concatenate([-dAg @ v, (ee_acceleration - drift)[ee_rows]])
+    return np.linalg.solve(lhs, rhs)
+
+
+def _ee_position(model: pin.Model, data: pin.Data, ee_frame_id: int, q: np.ndarray) -> np.ndarray:
+    pin.forwardKinematics(model, data, q)
+    pin.updateFramePlacement(model, data, ee_frame_id)
+    return data.oMf[ee_frame_id].translation.copy()
+
+
+def body_momentum_sums(model: pin.Model, data: pin.Data, q: np.ndarray, v: np.ndarray) -> tuple[float, float]:
+    """(Σ m_i |v_i| [N s], Σ |h_i| [N m s]): the bodies' linear momenta and angular momenta about the origin."""
+    pin.forwardKinematics(model, data, q, v)
+    linear = angular = 0.0
+    for i in range(1, model.njoints):
+        momentum = data.oMi[i].act(model.inertias[i] * data.v[i])
+        linear += float(np.linalg.norm(momentum.linear))
+        angular += float(np.linalg.norm(momentum.angular))
+    return linear, angular
+
+
+# -- the planned trajectory -------------------------------------------------------------------------------------
+
+def plan_trajectory(
+    follower: PathFollower,
+    joint_angles: np.ndarray,
+    quaternion: np.ndarray,
+    samples: int = DEFAULT_SAMPLES,
+) -> Trajectory:
+    """Integrate eqs (8)–(9) in time under the quintic law and build the full free-floating state on a grid.
+
+    The base position puts the CM at the origin, the base linear velocity gives zero linear momentum, and the
+    accelerations come from :func:`constrained_acceleration`.
+    """
+    if samples < 3:
+        raise InputValueError(f"--samples must be at least 3, got {samples}")
+    robot = follower.robot
+    model = space_model(robot.model)
+    data = model.createData()
+    n, duration = robot.dof, follower.path.duration
+    times = np.linspace(0.0, duration, samples)
+
+    def rhs(t: float, y: np.ndarray) -> np.ndarray:
+        quat = att.normalised(y[n:])
+        qdot, omega = rates_in_time(follower, t, y[:n], quat)
+        return np.concatenate([qdot, att.quaternion_rate(quat, omega)])
+
+    y0 = np.concatenate([np.asarray(joint_angles, dtype=float), att.normalised(np.asarray(quaternion, dtype=float))])
+    sol = solve_ivp(rhs, (0.0, duration), y0, t_eval=times, **TIME_INTEGRATION)
+    if sol.status != 0 or sol.y.shape[1] != samples:
+        raise FfsrError(f"time integration of eqs (8)-(9) failed: {sol.message}")
+
+    ee_rows = [0, 1] if robot.planar else [0, 1, 2]
+    displacement = follower.displacement3
+    K = samples
+    qs, quats = sol.y[:n].T.copy(), sol.y[n:].T.copy()
+    quats /= np.linalg.norm(quats, axis=1)[:, None]
+    qdots, omegas = np.empty((K, n)), np.empty((K, 3))
+    configurations, velocities, accelerations = np.empty((K, model.nq)), np.empty((K, model.nv)), np.empty((K, model.nv))
+    ee = np.empty((K, 3))
+    for k, t in enumerate(times):
+        qdots[k], omegas[k] = rates_in_time(follower, t, qs[k], quats[k])
+        q = robot.pinocchio_configuration(qs[k], quats[k], robot.base_position_for_fixed_cm(qs[k], quats[k]))
+        v = np.concatenate([np.zeros(3), omegas[k], qdots[k]])
+        v[:3] = _base_linear_velocity(model, data, q, v)
+        ee_acceleration = displacement * float(quintic_acceleration(t, duration))
+        accelerations[k] = constrained_acceleration(model, data, robot.ee_frame_id, q, v, ee_acceleration, ee_rows)
+        configurations[k], velocities[k] = q, v
+        ee[k] = _ee_position(model, data, robot.ee_frame_id, q)
+    return Trajectory(
+        times=times,
+        fractions=quintic_fraction(times, duration),
+        joint_angles=qs,
+        joint_rates=qdots,
+        joint_accelerations=accelerations[:, 6:].copy(),
+        quaternions=quats,
+        base_angular_velocity=omegas,
+        ee=ee,
+        configurations=configurations,
+        velocities=velocities,
+        accelerations=accelerations,
+    )
+
+
+# -- eq (3) -------------------------------------------------------------------------------------------------------
+
+def inverse_dynamics(model: pin.Model, trajectory: Trajectory) -> np.ndarray:
+    """RNEA on the free-floating model: the generalized forces (K×nv); [:, :6] is the base wrench."""
+    data = model.createData()
+    return np.array(
+        [pin.rnea(model, data, q, v, a).copy() for q, v, a in zip(trajectory.configurations, trajectory.velocities, trajectory.accelerations)]
+    )
+
+
+def reduced_dynamics(model: pin.Model, q: np.ndarray, v: np.ndarray, data: pin.Data | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """H(q) and c_h of eq (3) from the CRBA blocks and the nonlinear effects of the full state (q, v)."""
+    data = data or model.createData()
+    M = pin.crba(model, data, q).copy()
+    M = np.triu(M) + np.triu(M, 1).T
+    c = pin.nonLinearEffects(model, data, q, v).copy()
+    M_bb, M_bq, M_qb, M_qq = M[:6, :6], M[:6, 6:], M[6:, :6], M[6:, 6:]
+    H = M_qq - M_qb @ np.linalg.solve(M_bb, M_bq)
+    c_h = c[6:] - M_qb @ np.linalg.solve(M_bb, c[:6])
+    return H, c_h
+
+
+def reduced_torques(model: pin.Model, trajectory: Trajectory) -> np.ndarray:
+    """τ = H q̈ + c_h (eq 3) at every sample (K×N)."""
+    data = model.createData()
+    out = []
+    for q, v, qddot in zip(trajectory.configurations, trajectory.velocities, trajectory.joint_accelerations):
+        H, c_h = reduced_dynamics(model, q, v, data)
+        out.append(H @ qddot + c_h)
+    return np.array(out)
+
+
+# -- the replay ---------------------------------------------------------------------------------------------------
+
+def path_distance(path: StraightPath, points: np.ndarray) -> np.ndarray:
+    """Distance [m] of each point (K×3) from the segment A→B (for a planar path, also off the start's plane)."""
+    d = path.dimension
+    rel = points[:, :d] - path.start
+    s = np.clip(rel @ path.displacement / (path.displacement @ path.displacement), 0.0, 1.0)
+    distance = np.linalg.norm(rel - np.outer(s, path.displacement), axis=1)
+    if d == 2:
+        distance = np.hypot(distance, points[:, 2] - points[0, 2])
+    return distance
+
+
+def replay(
+    model: pin.Model,
+    robot,
+    path,
+    trajectory: Trajectory,
+    torques: np.ndarray,
+    h_cm: np.ndarray,
+) -> ReplayResult:
+    """Integrate ``pin.aba`` from the trajectory's initial state under the joint torques (cubic splines in t)."""
+    data = model.createData()
+    nq, nv = model.nq, model.nv
+    spline = CubicSpline(trajectory.times, torques, axis=0)
+    tau = np.zeros(nv)
+
+    def rhs(t: float, x: np.ndarray) -> np.ndarray:
+        q, v = x[:nq].copy(), x[nq:]
+        q[3:7] /= np.linalg.norm(q[3:7])
+        tau[6:] = spline(t)
+        out = np.empty_like(x)
+        out[:3] = att.rotation_matrix(q[3:7]) @ v[:3]
+        out[3:7] = att.quaternion_rate(q[3:7], v[3:6])
+        out[7:nq] = v[6:]
+        out[nq:] = pin.aba(model, data, q, v, tau)
+        return out
+
+    x0 = np.concatenate([trajectory.configurations[0], trajectory.velocities[0]])
+    times = trajectory.times
+    sol = solve_ivp(rhs, (times[0], times[-1]), x0, t_eval=times, **TIME_INTEGRATION)
+    if sol.status != 0:
+        raise FfsrError(f"forward-dynamics replay failed: {sol.message}")
+    qs, vs = sol.y[:nq].T.copy(), sol.y[nq:].T.copy()
+    qs[:, 3:7] /= np.linalg.norm(qs[:, 3:7], axis=1)[:, None]
+    ee = np.array([_ee_position(model, data, robot.ee_frame_id, q) for q in qs])
+    linear_drift = angular_drift = 0.0
+    for q, v in zip(qs, vs):
+        momentum = pin.computeCentroidalMomentum(model, data, q, v)
+        linear_drift = max(linear_drift, float(np.linalg.norm(momentum.linear)))
+        angular_drift = max(angular_drift, float(np.linalg.norm(momentum.angular - h_cm)))
+    return ReplayResult(
+        times=times,
+        configurations=qs,
+        velocities=vs,
+        ee=ee,
+        max_path_error=float(np.max(path_distance(path, ee))),
+        max_tracking_error=float(np.max(np.linalg.norm(ee - trajectory.ee, axis=1))),
+        final_joint_error=float(np.max(np.abs(qs[-1, 7:] - trajectory.configurations[-1, 7:]))),
+        linear_momentum_drift=linear_drift,
+        angular_momentum_drift=angular_drift,
+    )
+
+
+# -- everything together ------------------------------------------------------------------------------------------
+
+def check_no_singularity(follow: FollowResult) -> None:
+    """Torques are unbounded at a DS: refuse a motion that meets one, saying where."""
+    if follow.reached:
+        return
+    where = "" if follow.singular_point is None else f" at {np.round(follow.singular_point[: 2 if follow.start.planar else 3], 4).tolist()} m"
+    raise DynamicSingularityError(
+        f"the motion meets a dynamic singularity{where}, {follow.stop_fraction:.3f} of the way along the path "
+        f"({follow.stop_reason}): the joint torques are unbounded there. Choose an admissible initial attitude "
+        "(see ffsr plan / ffsr scan) with --theta0 or --quat"
+    )
+
+
+def joint_torques(
+    follower: PathFollower,
+    joint_angles: np.ndarray,
+    quaternion: np.ndarray,
+    samples: int = DEFAULT_SAMPLES,
+    with_replay: bool = True,
+) -> TorqueResult:
+    """Follow the path from (q, attitude) at A, then the torques of eq (3) by RNEA and by H q̈ + c_h, and the replay.
+
+    Raises :class:`DynamicSingularityError` when the motion meets a DS.
+    """
+    follow = follower.follow(joint_angles, quaternion)
+    check_no_singularity(follow)
+    robot = follower.robot
+    model = space_model(robot.model)
+    trajectory = plan_trajectory(follower, follow.start.joint_angles, follow.start.quaternion, samples)
+    generalized = inverse_dynamics(model, trajectory)
+    h_cm = follower.h_cm.copy()
+    data = model.createData()
+    linear_scale = angular_scale = 0.0
+    planned_linear = planned_angular = 0.0
+    for q, v in zip(trajectory.configurations, trajectory.velocities):
+        lin, ang = body_momentum_sums(model, data, q, v)
+        linear_scale, angular_scale = max(linear_scale, lin), max(angular_scale, ang)
+        momentum = pin.computeCentroidalMomentum(model, data, q, v)
+        planned_linear = max(planned_linear, float(np.linalg.norm(momentum.linear)))
+        planned_angular = max(planned_angular, float(np.linalg.norm(momentum.angular - h_cm)))
+    result = TorqueResult(
+        trajectory=trajectory,
+        torques=generalized[:, 6:].copy(),
+        base_wrench=generalized[:, :6].copy(),
+        reduced_torques=reduced_torques(model, trajectory),
+        h_cm=h_cm,
+        duration=follower.path.duration,
+        follow=follow,
+        linear_momentum_scale=linear_scale,
+        angular_momentum_scale=max(angular_scale, float(np.linalg.norm(h_cm))),
+        planned_linear_momentum_drift=planned_linear,
+        planned_angular_momentum_drift=planned_angular,
+        path_error_max=float(np.max(path_distance(follower.path, trajectory.ee))),
+        planar=robot.planar,
+        joint_names=list(robot.joint_names),
+    )
+    if with_replay:
+        result.replay = replay(model, robot, follower.path, trajectory, result.torques, h_cm)
+    return result
