@@ -1,0 +1,384 @@
+"""Singularity avoidance for spatial systems (paper section V, Example 2).
+
+The end-effector follows the straight line AB (eqs 29–32). Its position is r_E = R0(ε, n) p(q) (eq 28), with
+p(q) [m] the end-effector relative to the fixed CM in the base frame. As it moves, the joint angles trace a
+configuration-space curve with tangent c = q̇ (eq 33). The margin surface S(q) = S0 (eq 34) bounds the joint
+angles that are too close to a dynamic singularity. At the limit the curve just touches the surface:
+
+    ∇S · q̇ = ∂S/∂q1 q̇1 + ∂S/∂q2 q̇2 + ∂S/∂q3 q̇3 = 0                       (eqs 35–36)
+
+The method, for every (q1, q2) of a grid:
+
+1. q3 from S(q1, q2, q3) = S0. For the ``in_plane`` measure S = f0(q2) + f1(q2) s3 + f2(q2) c3 (eq 34); f0, f1,
+   f2 are read off the momentum layer (S at q3 = 0, π/2, π) and the equation is solved in closed form. Any
+   other measure is solved numerically (bracketing over q3 and Brent's method).
+2. The base attitudes R0 that put R0 p(q) on the line AB (eqs 28–29) and make the curve tangent (eq 36).
+   |R0 p| = |p| fixes the point x on AB (a quadratic in the path fraction σ, at most two roots); the
+   attitudes that carry p to x are one circle, R0 = Rot(x̂, ψ) R_min; on it eq (36) is one scalar equation
+   in ψ, solved by bracketing over the whole circle and Brent's method. This finds every solution.
+3. Each tangent state is integrated back to A (its initial attitude) and the whole path A → B is followed
+   from there, which tells whether that start is admissible.
+
+Beyond the paper, :func:`most_robust_attitude` searches SO(3) for the start on the configured branch whose
+smallest |S| along the whole path is largest: the best samples of an SO(3) scan (:mod:`ffsr_pin.so3`) are
+refined by Nelder–Mead on a rotation-vector perturbation.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.optimize import brentq, minimize
+
+from . import attitude as att
+from .errors import ConfigError, FfsrError
+from .follow import FAST, FollowResult
+from .momentum import singularity_measure
+from .path import quintic_time
+from .so3 import quaternion_from_rotation_vector, quaternion_product, so3_grid
+
+DEFAULT_Q1 = (0.1,)
+DEFAULT_Q2 = (2.3,)
+"""The (q1, q2) grid tried when the configuration has no ``plan:`` section [rad]."""
+GRADIENT_STEP = 1e-6
+"""Central-difference step [rad] for ∂S/∂q (eq 35)."""
+CIRCLE_SAMPLES = 180
+"""Brackets per circle of attitudes when solving eq (36) for ψ."""
+Q3_SAMPLES = 720
+"""Brackets over q3 ∈ (−π, π] when the margin surface is solved numerically."""
+BOUNDARY_TOLERANCE = 1e-6
+"""A tangent start touches |S| = |S0|; it counts as admissible when min |S| ≥ |S0| (1 − this)."""
+
+
+# -- step 1: the margin surface (eq 34) ---------------------------------------------------------------------
+def in_plane_coefficients(mm, q1: float, q2: float) -> tuple[float, float, float]:
+    """f0(q2), f1(q2), f2(q2) of eq (34), from S at q3 = 0, π/2 and π."""
+    S = [singularity_measure(mm, "in_plane", np.array([q1, q2, q3])) for q3 in (0.0, 0.5 * np.pi, np.pi)]
+    return 0.5 * (S[0] + S[2]), S[1] - 0.5 * (S[0] + S[2]), 0.5 * (S[0] - S[2])
+
+
+def margin_q3(follower, q1: float, q2: float, margin: float | None = None) -> list[float]:
+    """Every q3 ∈ (−π, π] [rad] with S(q1, q2, q3) = S0 (eq 34)."""
+    margin = follower.margin if margin is None else margin
+    mm = follower.mm
+    if follower.measure_name == "in_plane":
+        f0, f1, f2 = in_plane_coefficients(mm, q1, q2)
+        rho, phase = np.hypot(f1, f2), np.arctan2(f1, f2)  # f1 s3 + f2 c3 = ρ cos(q3 − phase)
+        if rho == 0.0 or abs(margin - f0) > rho:
+            return []
+        spread = float(np.arccos((margin - f0) / rho))
+        roots = {float(np.angle(np.exp(1j * (phase + k * spread)))) for k in (1.0, -1.0)}
+        return sorted(roots)
+
+    def gap(q3: float) -> float:
+        return follower.measure(np.array([q1, q2, q3])) - margin
+
+    grid = np.linspace(-np.pi, np.pi, Q3_SAMPLES + 1)
+    values = [gap(x) for x in grid]
+    return [float(brentq(gap, a, b, xtol=1e-14)) for a, b, fa, fb in zip(grid[:-1], grid[1:], values[:-1], values[1:]) if fa * fb < 0]
+
+
+def measure_gradient(follower, joint_angles: np.ndarray, step: float = GRADIENT_STEP) -> np.ndarray:
+    """n = ∇S = [∂S/∂q1, ∂S/∂q2, ∂S/∂q3] (eq 35), by central differences."""
+    joint_angles = np.asarray(joint_angles, dtype=float)
+    gradient = np.empty(joint_angles.size)
+    for i in range(joint_angles.size):
+        dq = np.zeros(joint_angles.size)
+        dq[i] = step
+        gradient[i] = (follower.measure(joint_angles + dq) - follower.measure(joint_angles - dq)) / (2.0 * step)
+    return gradient
+
+
+def _path_parameter(follower, fraction: float) -> float:
+    """The independent variable of ``follower.rates`` at a path fraction: σ itself, or the time [s]."""
+    return float(quintic_time(fraction, follower.path.duration)) if follower.timed else float(fraction)
+
+
+def tangency_cosine(follower, joint_angles: np.ndarray, quaternion: np.ndarray, fraction: float) -> float:
+    """cos(∇S, q̇): zero where the configuration curve is tangent to the surface S = const (eq 36)."""
+    gradient = measure_gradient(follower, joint_angles)
+    qdot, _ = follower.rates(_path_parameter(follower, fraction), np.asarray(joint_angles, dtype=float), quaternion)
+    return float(gradient @ qdot / (np.linalg.norm(gradient) * np.linalg.norm(qdot)))
+
+
+# -- step 2: attitudes that put the end-effector on AB and make the curve tangent (eqs 28, 29, 36) ----------
+def _rotation_between(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """The smallest rotation (as [e1, e2, e3, n]) that turns unit vector a into unit vector b."""
+    axis = np.cross(a, b)
+    s, c = np.linalg.norm(axis), float(a @ b)
+    if s < 1e-12:
+        if c > 0:
+            return np.array([0.0, 0.0, 0.0, 1.0])
+        normal = np.cross(a, np.eye(3)[np.argmin(np.abs(a))])
+        return np.concatenate([normal / np.linalg.norm(normal), [0.0]])
+    return quaternion_from_rotation_vector(axis / s * np.arctan2(s, c))
+
+
+def path_fractions_at_radius(path, radius: float) -> list[float]:
+    """The fractions σ ∈ [0, 1] of the points of AB at distance ``radius`` [m] from the CM."""
+    A, d = np.asarray(path.start, dtype=float), path.displacement
+    a, b, c = d @ d, 2.0 * A @ d, A @ A - radius**2
+    disc = b * b - 4.0 * a * c
+    if disc < 0:
+        return []
+    roots = {(-b + sign * np.sqrt(disc)) / (2.0 * a) for sign in (1.0, -1.0)}
+    return sorted(float(s) for s in roots if -1e-12 <= s <= 1.0 + 1e-12)
+
+
+@dataclass
+class TangentState:
+    """A state on AB where the configuration curve touches S = S0: q [rad], attitude, path fraction σ."""
+
+    joint_angles: np.ndarray
+    quaternion: np.ndarray
+    fraction: float
+    cosine: float
+    path_distance: float
+
+
+def tangent_attitudes(follower, joint_angles: np.ndarray) -> list[TangentState]:
+    """Every attitude with R0 p(q) on AB (eqs 28–29) at which ∇S · q̇ = 0 (eq 36), for the given q."""
+    joint_angles = np.asarray(joint_angles, dtype=float)
+    p = follower.mm.full_terms(joint_angles).ee
+    radius = float(np.linalg.norm(p))
+    gradient = measure_gradient(follower, joint_angles)
+    d3 = follower.path.dimension
+    states: list[TangentState] = []
+    for fraction in path_fractions_at_radius(follower.path, radius):
+        x = np.concatenate([follower.path.point(fraction), np.zeros(3 - d3)])
+        base = _rotation_between(p / radius, x / np.linalg.norm(x))
+        axis = x / np.linalg.norm(x)
+        parameter = _path_parameter(follower, fraction)
+
+        def attitude_at(psi: float) -> np.ndarray:
+            return quaternion_product(quaternion_from_rotation_vector(axis * psi), base)
+
+        def cosine(psi: float) -> float:
+            qdot, _ = follower.rates(parameter, joint_angles, attitude_at(psi))
+            return float(gradient @ qdot / (np.linalg.norm(gradient) * np.linalg.norm(qdot)))
+
+        grid = np.linspace(-np.pi, np.pi, CIRCLE_SAMPLES + 1)
+        values = np.array([cosine(psi) for psi in grid])
+        for a, b, fa, fb in zip(grid[:-1], grid[1:], values[:-1], values[1:]):
+            if fa * fb < 0 and abs(fa - fb) < 1.0:  # a sign change, not a jump through a singular S
+                psi = brentq(cosine, a, b, xtol=1e-15, rtol=1e-15)
+                quaternion = att.normalised(attitude_at(psi))
+                if quaternion[3] > 0:
+                    quaternion = -quaternion  # the paper prints n < 0
+                ee = att.rotation_matrix(quaternion) @ p
+                if any(att.same_attitude_distance(quaternion, s.quaternion) < 1e-9 for s in states):
+                    continue
+                states.append(
+                    TangentState(joint_angles.copy(), quaternion, fraction, cosine(psi), follower.path.distance_to_line(ee[:d3]))
+                )
+    return states
+
+
+# -- step 3: integrate back to A and along the whole path ----------------------------------------------------
+@dataclass
+class TangentSolution:
+    """A tangent state of the method and the start it gives at A (``initial_*``, None if A is not reached)."""
+
+    tangent: TangentState
+    initial_q: np.ndarray | None
+    initial_quaternion: np.ndarray | None
+    on_branch: bool
+    admissible: bool
+    reached: bool
+    min_abs_measure: float
+    stop_reason: str
+
+    def to_json(self) -> dict:
+        vector = lambda v: None if v is None else [float(x) for x in v]  # noqa: E731
+        return {
+            "tangent_q": vector(self.tangent.joint_angles),
+            "tangent_quaternion": vector(self.tangent.quaternion),
+            "tangent_fraction": self.tangent.fraction,
+            "tangency_cosine": self.tangent.cosine,
+            "tangent_path_distance": self.tangent.path_distance,
+            "initial_q": vector(self.initial_q),
+            "initial_quaternion": vector(self.initial_quaternion),
+            "on_branch": self.on_branch,
+            "reached": self.reached,
+            "admissible": self.admissible,
+            "min_abs_measure": self.min_abs_measure,
+            "stop_reason": self.stop_reason,
+        }
+
+
+def boundary_admissible(result: FollowResult, margin: float) -> bool:
+    """Admissible, allowing a start that touches the margin (a tangent state) to round-off."""
+    return bool(result.reached and not result.sign_changed and result.min_abs_measure >= abs(margin) * (1.0 - BOUNDARY_TOLERANCE))
+
+
+def integrate_solution(problem, tangent: TangentState) -> TangentSolution:
+    """Back from the tangent state to A (its initial attitude), then the whole path A → B from there."""
+    follower = problem.follower
+    try:
+        back = follower.follow(tangent.joint_angles, tangent.quaternion, start_fraction=tangent.fraction, to="start")
+    except FfsrError as error:
+        return TangentSolution(tangent, None, None, False, False, False, 0.0, type(error).__name__)
+    if not back.reached:
+        return TangentSolution(tangent, None, None, False, False, False, back.min_abs_measure, "back: " + back.stop_reason)
+    q_start, quat_start = back.end.joint_angles, back.end.quaternion
+    on_branch = all(c.holds(q_start) for c in problem.branch)
+    forward = follower.follow(q_start, quat_start)
+    return TangentSolution(
+        tangent=tangent,
+        initial_q=q_start,
+        initial_quaternion=quat_start,
+        on_branch=on_branch,
+        admissible=boundary_admissible(forward, follower.margin),
+        reached=forward.reached,
+        min_abs_measure=forward.min_abs_measure,
+        stop_reason=forward.stop_reason,
+    )
+
+
+# -- beyond the paper: the most robust start ------------------------------------------------------------------
+@dataclass
+class Recommendation:
+    """The start on the configured branch that maximises the smallest |S| along the whole path."""
+
+    initial_q: np.ndarray
+    initial_quaternion: np.ndarray
+    min_abs_measure: float
+    admissible: bool
+    evaluations: int
+    scan_best: float
+
+    def to_json(self) -> dict:
+        return {
+            "initial_q": [float(x) for x in self.initial_q],
+            "initial_quaternion": [float(x) for x in self.initial_quaternion],
+            "min_abs_measure": self.min_abs_measure,
+            "admissible": self.admissible,
+            "evaluations": self.evaluations,
+            "scan_best_min_abs_measure": self.scan_best,
+        }
+
+
+def robustness(problem, quaternion: np.ndarray) -> float:
+    """min |S| along A → B from this attitude on the configured branch; negative when the path fails.
+
+    A failed run scores −(1 − stop fraction), so that the optimiser is pulled towards runs that get further.
+    """
+    try:
+        result = problem.follow_from_attitude(quaternion)
+    except FfsrError:
+        return -1.0
+    if not result.reached:
+        return -(1.0 - result.stop_fraction)
+    return 0.0 if result.sign_changed else result.min_abs_measure
+
+
+def most_robust_attitude(problem, samples: int = 128, starts: int = 2, evaluations: int = 60, workers: int = 0) -> Recommendation:
+    """Maximise min |S| over SO(3): the best ``starts`` of an SO(3) scan, refined by Nelder–Mead."""
+    from .problem import Problem
+    from .scan import scan_attitudes
+
+    scan = scan_attitudes(problem.config, so3_grid(samples), workers=workers, progress=False)
+    ranked = sorted(scan.samples, key=lambda s: -s.min_abs_measure if s.admissible else np.inf)
+    fast = Problem.from_config(problem.config, tolerances=FAST)
+    best_quat, best_value, count = ranked[0].quaternion, -np.inf, 0
+    for sample in ranked[:starts]:
+        centre = sample.quaternion
+
+        def cost(vector: np.ndarray) -> float:
+            return -robustness(fast, quaternion_product(quaternion_from_rotation_vector(vector), centre))
+
+        res = minimize(cost, np.zeros(3), method="Nelder-Mead",
+                       options=dict(maxfev=evaluations, xatol=1e-4, fatol=1e-4, initial_simplex=0.05 * np.vstack([np.zeros(3), np.eye(3)])))
+        count += res.nfev
+        if -res.fun > best_value:
+            best_value, best_quat = -res.fun, att.normalised(quaternion_product(quaternion_from_rotation_vector(res.x), centre))
+    if best_quat[3] > 0:
+        best_quat = -best_quat
+    final = problem.follow_from_attitude(best_quat)  # the configured (accurate) tolerances
+    return Recommendation(
+        initial_q=final.start.joint_angles,
+        initial_quaternion=best_quat,
+        min_abs_measure=final.min_abs_measure,
+        admissible=final.admissible,
+        evaluations=count + samples,
+        scan_best=float(ranked[0].min_abs_measure),
+    )
+
+
+# -- the planner -------------------------------------------------------------------------------------------
+@dataclass
+class SpatialPlan:
+    measure: str
+    margin: float
+    grid: list[tuple[float, float]]
+    solutions: list[TangentSolution]
+    recommended: Recommendation | None
+    skipped: list[dict] = field(default_factory=list)
+
+    def to_json(self) -> dict:
+        return {
+            "measure": self.measure,
+            "margin": self.margin,
+            "grid": [[float(a), float(b)] for a, b in self.grid],
+            "solutions": [s.to_json() for s in self.solutions],
+            "recommended": None if self.recommended is None else self.recommended.to_json(),
+        }
+
+    def table(self) -> str:
+        fmt = lambda v, k=4: "-" if v is None else "[" + ", ".join(f"{x:.{k}f}" for x in v) + "]"  # noqa: E731
+        lines = [f"spatial plan (section V): measure {self.measure}, margin S0 = {self.margin:g}, {len(self.grid)} (q1, q2) points",
+                 f"{'tangent q [rad]':>28}  {'tangent quaternion':>34}  {'sigma':>5}  {'initial quaternion':>34}  {'branch':>6}  {'admissible':>10}  {'min |S|':>8}"]
+        for s in self.solutions:
+            lines.append(
+                f"{fmt(s.tangent.joint_angles):>28}  {fmt(s.tangent.quaternion):>34}  {s.tangent.fraction:5.3f}  "
+                f"{fmt(s.initial_quaternion):>34}  {str(s.on_branch):>6}  {str(s.admissible):>10}  {s.min_abs_measure:8.3f}"
+            )
+        if self.recommended is not None:
+            r = self.recommended
+            lines.append(f"recommended start (most robust on the configured branch): quaternion {fmt(r.initial_quaternion)}, "
+                         f"q {fmt(r.initial_q)}, min |S| {r.min_abs_measure:.3f}, admissible {r.admissible}")
+        return "\n".join(lines)
+
+
+def plan_grid(problem) -> list[tuple[float, float]]:
+    """The (q1, q2) points [rad] to try: ``plan: {q1: [...], q2: [...]}`` of the configuration, else (0.1, 2.3)."""
+    raw = problem.config.raw.get("plan", {}) or {}
+    if not isinstance(raw, dict):
+        raise ConfigError(f"{problem.config.source}: plan must be a mapping such as plan: {{q1: [0.1], q2: [2.3]}}")
+    values = {}
+    for key, default in (("q1", DEFAULT_Q1), ("q2", DEFAULT_Q2)):
+        value = raw.get(key, default)
+        value = [value] if isinstance(value, (int, float)) else value
+        try:
+            values[key] = [float(v) for v in value]
+        except (TypeError, ValueError):
+            raise ConfigError(f"{problem.config.source}: plan.{key} must be a number or a list of numbers [rad], got {value!r}") from None
+        if not values[key] or not np.all(np.isfinite(values[key])):
+            raise ConfigError(f"{problem.config.source}: plan.{key} must hold finite angles [rad], got {value!r}")
+    unknown = set(raw) - {"q1", "q2", "samples", "starts", "evaluations"}
+    if unknown:
+        raise ConfigError(f"{problem.config.source}: plan has unknown keys {sorted(unknown)}; use q1, q2, samples, starts, evaluations")
+    return [(a, b) for a in values["q1"] for b in values["q2"]]
+
+
+def plan_spatial(problem, recommend: bool = True) -> SpatialPlan:
+    """Section V: tangent states over the (q1, q2) grid, their initial attitudes, and the most robust start."""
+    follower = problem.follower
+    grid = plan_grid(problem)
+    solutions: list[TangentSolution] = []
+    for q1, q2 in grid:
+        for q3 in margin_q3(follower, q1, q2):
+            for tangent in tangent_attitudes(follower, np.array([q1, q2, q3])):
+                solutions.append(integrate_solution(problem, tangent))
+    recommended = None
+    if recommend:
+        raw = problem.config.raw.get("plan", {}) or {}
+        recommended = most_robust_attitude(
+            problem,
+            samples=int(raw.get("samples", 128)),
+            starts=int(raw.get("starts", 2)),
+            evaluations=int(raw.get("evaluations", 60)),
+            workers=problem.config.scan.workers,
+        )
+    return SpatialPlan(follower.measure_name, follower.margin, grid, solutions, recommended)
