@@ -456,7 +456,7 @@ def check_no_singularity(follow: FollowResult) -> None:
     where = "" if follow.singular_point is None else f" at {np.round(follow.singular_point[: 2 if follow.start.planar else 3], 4).tolist()} m"
     raise DynamicSingularityError(
         f"the motion meets a dynamic singularity{where}, {follow.stop_fraction:.3f} of the way along the path "
-        f"({follow.stop_reason}): the joint torques are unbounded there. Choose an admissible initial attitude "
+        f"(stopped: {follow.stop_reason}): the joint torques are unbounded there. Choose an admissible initial attitude "
         "(see ffsr plan / ffsr scan) with --theta0 or --quat"
     )
 
