@@ -43,9 +43,15 @@ def check_quaternion(quaternion, what: str = "quaternion") -> np.ndarray:
 
 
 def rotation_matrix(quaternion: np.ndarray) -> np.ndarray:
-    """R0(eps, n) = (n² − epsᵀeps) I + 2 eps epsᵀ + 2 n [eps×]: base frame -> inertial frame."""
-    eps, n = quaternion[:3], quaternion[3]
-    return (n * n - eps @ eps) * np.eye(3) + 2.0 * np.outer(eps, eps) + 2.0 * n * skew(eps)
+    """R0(eps, n) = (n² − epsᵀeps) I + 2 eps epsᵀ + 2 n [eps×]: base frame -> inertial frame (written out)."""
+    x, y, z, n = quaternion
+    return np.array(
+        [
+            [n * n + x * x - y * y - z * z, 2.0 * (x * y - n * z), 2.0 * (x * z + n * y)],
+            [2.0 * (x * y + n * z), n * n - x * x + y * y - z * z, 2.0 * (y * z - n * x)],
+            [2.0 * (x * z - n * y), 2.0 * (y * z + n * x), n * n - x * x - y * y + z * z],
+        ]
+    )
 
 
 def quaternion_from_matrix(R: np.ndarray) -> np.ndarray:
@@ -60,9 +66,11 @@ def quaternion_from_matrix(R: np.ndarray) -> np.ndarray:
 def quaternion_rate(quaternion: np.ndarray, omega_base: np.ndarray) -> np.ndarray:
     """Eq (9): eps_dot = ½ [eps× + n I] ⁰ω0,  n_dot = −½ epsᵀ ⁰ω0; ⁰ω0 [rad/s] in the base frame."""
     eps, n = quaternion[:3], quaternion[3]
-    eps_dot = 0.5 * (np.cross(eps, omega_base) + n * omega_base)
-    n_dot = -0.5 * eps @ omega_base
-    return np.array([eps_dot[0], eps_dot[1], eps_dot[2], n_dot])
+    e1, e2, e3 = eps
+    w1, w2, w3 = omega_base
+    return 0.5 * np.array(
+        [e2 * w3 - e3 * w2 + n * w1, e3 * w1 - e1 * w3 + n * w2, e1 * w2 - e2 * w1 + n * w3, -(e1 * w1 + e2 * w2 + e3 * w3)]
+    )
 
 
 def planar_quaternion(theta0: float) -> np.ndarray:

@@ -23,6 +23,7 @@ from scipy.integrate import solve_ivp
 
 from . import attitude as att
 from .errors import FfsrError, InputValueError, SingularStartError, UnreachableError
+from .linalg import adjugate, det_small
 from .momentum import MomentumModel, MomentumTerms, singularity_measure
 from .path import StraightPath, quintic_rate, quintic_time
 from .robot import FreeFloatingRobot
@@ -34,19 +35,6 @@ FAST = dict(method="RK45", rtol=1e-7, atol=1e-9)
 
 SINGULAR_START_RATIO = 1e-9
 """A start whose |r| is below this fraction of the Hadamard bound of S is declared already singular."""
-
-
-def adjugate(matrix: np.ndarray) -> np.ndarray:
-    """adj(M), with M adj(M) = det(M) I; closed forms for 1×1, 2×2 and 3×3."""
-    n = matrix.shape[0]
-    if n == 1:
-        return np.ones((1, 1))
-    if n == 2:
-        return np.array([[matrix[1, 1], -matrix[0, 1]], [-matrix[1, 0], matrix[0, 0]]])
-    if n == 3:
-        c0, c1, c2 = matrix[:, 0], matrix[:, 1], matrix[:, 2]
-        return np.array([np.cross(c1, c2), np.cross(c2, c0), np.cross(c0, c1)])
-    return np.linalg.det(matrix) * np.linalg.inv(matrix)
 
 
 @dataclass
@@ -189,9 +177,9 @@ class PathFollower:
         """r(q) and r·S⁺ (r = det S for a square S, det(S Sᵀ) for a wide one)."""
         S = terms.generalized_jacobian
         if S.shape[0] == S.shape[1]:
-            return float(np.linalg.det(S)), adjugate(S)
+            return det_small(S), adjugate(S)
         SSt = S @ S.T
-        return float(np.linalg.det(SSt)), S.T @ adjugate(SSt)
+        return det_small(SSt), S.T @ adjugate(SSt)
 
     def _ee_velocity(self, p: float) -> np.ndarray:
         """ṙ_E per unit of the independent variable: per unit σ, or per second under the time law."""
@@ -206,8 +194,8 @@ class PathFollower:
         R0 = att.rotation_matrix(att.normalised(quaternion))
         b_h = (R0.T @ self.h_cm)[mm.h_rows]
         b_v = (R0.T @ self._ee_velocity(p))[mm.v_rows]
-        D_inv_Dq = np.linalg.solve(terms.D, terms.Dq)
-        D_inv_bh = np.linalg.solve(terms.D, b_h)
+        D_inv_Dq = terms.D_inverse @ terms.Dq
+        D_inv_bh = terms.D_inverse @ b_h
         r, r_S_pinv = self.regulariser(terms)
         r_qdot = r_S_pinv @ (b_v - terms.J11 @ D_inv_bh)
         r_omega = np.zeros(3)

@@ -20,11 +20,13 @@ of the end-effector velocity: A is then the paper's 3×3 matrix of Example 1, an
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 import pinocchio as pin
 
 from .errors import FfsrError
+from .linalg import cross3, det_small, inverse_small
 from .robot import FreeFloatingRobot
 
 MEASURES = ("augmented", "generalized_jacobian", "in_plane", "manipulability")
@@ -53,10 +55,15 @@ class MomentumTerms:
         """A of eq (5): [[D, Dq], [J11, J12]]."""
         return np.block([[self.D, self.Dq], [self.J11, self.J12]])
 
-    @property
+    @cached_property
+    def D_inverse(self) -> np.ndarray:
+        """⁰D⁻¹ [1/(kg m²)]."""
+        return inverse_small(self.D)
+
+    @cached_property
     def generalized_jacobian(self) -> np.ndarray:
         """S of eq (7): ⁰J12 − ⁰J11 ⁰D⁻¹ ⁰D_q (m×N)."""
-        return self.J12 - self.J11 @ np.linalg.solve(self.D, self.Dq)
+        return self.J12 - self.J11 @ (self.D_inverse @ self.Dq)
 
 
 class MomentumModel:
@@ -72,6 +79,8 @@ class MomentumModel:
         else:
             self.h_rows, self.w_cols, self.v_rows = [0, 1, 2], [0, 1, 2], [0, 1, 2]
         self._q = robot.pinocchio_configuration(np.zeros(self.dof), IDENTITY_QUATERNION)
+        self._inverse_mass = 1.0 / robot.total_mass
+        self._arm_plane: tuple[np.ndarray, np.ndarray] | None = None
 
     # -- eqs (1), (2) ---------------------------------------------------------------------------------------
     def full_terms(self, joint_angles: np.ndarray) -> MomentumTerms:
@@ -82,11 +91,10 @@ class MomentumModel:
         Ag = pin.computeCentroidalMap(model, data, q)  # also fills data.J and data.oMi
         pin.updateFramePlacements(model, data)
         J_ee = pin.getFrameJacobian(model, data, self.robot.ee_frame_id, pin.LOCAL_WORLD_ALIGNED)[:3]
-        com = data.com[0] if len(data.com) and np.any(data.com[0]) else pin.centerOfMass(model, data, q, False)
-        ee = data.oMf[self.robot.ee_frame_id].translation - com
+        ee = data.oMf[self.robot.ee_frame_id].translation - data.com[0]  # the centroidal map computed the CM
         lin, ang = Ag[:3], Ag[3:]
         # Zero linear momentum: v0 = −lin[:, :3]⁻¹ lin[:, 3:] [ω0; q̇]; at identity attitude lin[:, :3] = M I.
-        v0_map = -np.linalg.solve(lin[:, :3], lin[:, 3:])
+        v0_map = -self._inverse_mass * lin[:, 3:]
         J_rel = J_ee[:, 3:] + J_ee[:, :3] @ v0_map  # end-effector velocity relative to the fixed CM
         return MomentumTerms(D=ang[:, 3:6].copy(), Dq=ang[:, 6:].copy(), J11=J_rel[:, :3], J12=J_rel[:, 3:], ee=ee.copy())
 
@@ -147,9 +155,9 @@ def solve_rates(
     """
     b_h = (R0.T @ h_cm)[mm.h_rows]
     b_v = (R0.T @ np.concatenate([ee_velocity, np.zeros(3 - ee_velocity.size)]))[mm.v_rows]
-    D_inv_Dq = np.linalg.solve(terms.D, terms.Dq)
-    D_inv_bh = np.linalg.solve(terms.D, b_h)
-    S = terms.J12 - terms.J11 @ D_inv_Dq
+    D_inv_Dq = terms.D_inverse @ terms.Dq
+    D_inv_bh = terms.D_inverse @ b_h
+    S = terms.generalized_jacobian
     rhs = b_v - terms.J11 @ D_inv_bh
     if damping > 0.0:
         qdot = S.T @ np.linalg.solve(S @ S.T + damping**2 * np.eye(S.shape[0]), rhs)
@@ -162,16 +170,6 @@ def solve_rates(
     return Rates(omega=omega, qdot=qdot)
 
 
-def arm_plane_direction(mm: MomentumModel, azimuth: float) -> np.ndarray:
-    """u: the horizontal unit vector (⟂ joint 1's axis) along which the arm reaches when q2 = q3 = 0."""
-    stretched = np.zeros(mm.dof)
-    stretched[0] = azimuth
-    z = mm.robot.joint_axes_in_base(stretched)[0]
-    reach = mm.end_effector_position(stretched) - joint_one_position(mm, stretched)
-    horizontal = reach - (reach @ z) * z
-    return horizontal / np.linalg.norm(horizontal)
-
-
 def joint_one_position(mm: MomentumModel, joint_angles: np.ndarray) -> np.ndarray:
     """Position [m] of the first manipulator joint relative to the CM, in the base frame."""
     q = mm._q
@@ -181,24 +179,49 @@ def joint_one_position(mm: MomentumModel, joint_angles: np.ndarray) -> np.ndarra
     return mm.data.oMi[2].translation - com
 
 
+def _arm_plane_geometry(mm: MomentumModel) -> tuple[np.ndarray, np.ndarray]:
+    """(z, u0): joint 1's axis (fixed in the base) and the arm's reach direction at q = 0, checked once.
+
+    The in-plane measure needs an azimuth–elevation–elevation arm: joint 2 normal to joint 1, joint 3
+    parallel to joint 2. Checked at several configurations.
+    """
+    if mm._arm_plane is None:
+        if mm.robot.planar or mm.dof != 3:
+            raise FfsrError("the in_plane measure applies to spatial 3-dof arms only; use augmented or generalized_jacobian")
+        rng = np.random.default_rng(1)
+        for joint_angles in [np.zeros(3)] + [rng.uniform(-np.pi, np.pi, 3) for _ in range(3)]:
+            axes = mm.robot.joint_axes_in_base(joint_angles)
+            if abs(axes[0] @ axes[1]) > 1e-6 or np.linalg.norm(np.cross(axes[1], axes[2])) > 1e-6:
+                raise FfsrError(
+                    "the in_plane measure needs joint 2 normal to joint 1 and joint 3 parallel to joint 2 "
+                    "(an azimuth-elevation-elevation arm); use augmented or generalized_jacobian"
+                )
+        z = mm.robot.joint_axes_in_base(np.zeros(3))[0]
+        reach = mm.end_effector_position(np.zeros(3)) - joint_one_position(mm, np.zeros(3))
+        horizontal = reach - (reach @ z) * z
+        mm._arm_plane = (z, horizontal / np.linalg.norm(horizontal))
+    return mm._arm_plane
+
+
+def arm_plane_direction(mm: MomentumModel, azimuth: float) -> np.ndarray:
+    """u: the horizontal unit vector (⟂ joint 1's axis) along which the arm reaches when q2 = q3 = 0.
+
+    Joint 1 turns everything after it about z, so u is u0 turned by q1 about z (Rodrigues' formula).
+    """
+    z, u0 = _arm_plane_geometry(mm)
+    return np.cos(azimuth) * u0 + np.sin(azimuth) * cross3(z, u0) + (1.0 - np.cos(azimuth)) * (z @ u0) * z
+
+
 def in_plane_block(mm: MomentumModel, joint_angles: np.ndarray, terms: MomentumTerms | None = None) -> np.ndarray:
     """The in-plane 3×3 block of A for an azimuth–elevation–elevation arm (the paper's S of Example 2).
 
     z is joint 1's axis, u the horizontal direction of the arm's plane (where the arm reaches at q2 = q3 = 0) and
     w = z × u, normal to the arm's plane. Rows (h·w, ṙ_E·u, ṙ_E·z), columns (ω0·w, q̇2, q̇3).
     """
-    if mm.robot.planar or mm.dof != 3:
-        raise FfsrError("the in_plane measure applies to spatial 3-dof arms only; use augmented or generalized_jacobian")
-    terms = terms or mm.full_terms(joint_angles)
-    axes = mm.robot.joint_axes_in_base(joint_angles)
-    z = axes[0]
-    if abs(z @ axes[1]) > 1e-6 or np.linalg.norm(np.cross(axes[1], axes[2])) > 1e-6:
-        raise FfsrError(
-            "the in_plane measure needs joint 2 normal to joint 1 and joint 3 parallel to joint 2 "
-            "(an azimuth-elevation-elevation arm); use augmented or generalized_jacobian"
-        )
+    z, _ = _arm_plane_geometry(mm)
+    terms = terms if terms is not None and terms.D.shape == (3, 3) else mm.full_terms(joint_angles)
     u = arm_plane_direction(mm, joint_angles[0])
-    w = np.cross(z, u)
+    w = cross3(z, u)
     return np.array(
         [
             [w @ terms.D @ w, w @ terms.Dq[:, 1], w @ terms.Dq[:, 2]],
@@ -217,18 +240,18 @@ def singularity_measure(mm: MomentumModel, name: str, joint_angles: np.ndarray, 
     - ``manipulability``: sqrt(det(S Sᵀ)) ≥ 0, for arms that are not square.
     """
     if name == "in_plane":
-        return float(np.linalg.det(in_plane_block(mm, joint_angles, None)))
+        return det_small(in_plane_block(mm, joint_angles, terms))
     terms = terms or mm.terms(joint_angles)
     if name == "augmented":
         A = terms.augmented
         if A.shape[0] != A.shape[1]:
             raise FfsrError(f"the augmented measure needs a square A; this arm has {mm.dof} joints: use manipulability")
-        return float(np.linalg.det(A))
+        return float(np.linalg.det(A)) if A.shape[0] > 3 else det_small(A)
     S = terms.generalized_jacobian
     if name == "generalized_jacobian":
         if S.shape[0] != S.shape[1]:
             raise FfsrError(f"the generalized_jacobian measure needs a square S; this arm has {mm.dof} joints: use manipulability")
-        return float(np.linalg.det(S))
+        return det_small(S)
     if name == "manipulability":
         return float(np.sqrt(max(np.linalg.det(S @ S.T), 0.0)))
     raise FfsrError(f"unknown singularity measure {name!r}; choose one of {', '.join(MEASURES)}")

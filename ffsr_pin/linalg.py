@@ -1,0 +1,45 @@
+"""Closed-form linear algebra for the tiny (1×1 … 3×3) matrices of the momentum layer.
+
+numpy's per-call overhead (≈ 20 µs for a 3×3 solve) is ten times a Pinocchio call, so determinants,
+adjugates and inverses of these matrices are written out.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def cross3(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a × b for 3-vectors (np.cross costs ≈ 30 µs a call in numpy 2)."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
+
+
+def det_small(matrix: np.ndarray) -> float:
+    n = matrix.shape[0]
+    if n == 1:
+        return float(matrix[0, 0])
+    if n == 2:
+        return float(matrix[0, 0] * matrix[1, 1] - matrix[0, 1] * matrix[1, 0])
+    if n == 3:
+        c0, c1, c2 = matrix[:, 0], matrix[:, 1], matrix[:, 2]
+        return float(c0[0] * (c1[1] * c2[2] - c1[2] * c2[1]) - c1[0] * (c0[1] * c2[2] - c0[2] * c2[1]) + c2[0] * (c0[1] * c1[2] - c0[2] * c1[1]))
+    return float(np.linalg.det(matrix))
+
+
+def adjugate(matrix: np.ndarray) -> np.ndarray:
+    """adj(M), with M adj(M) = det(M) I; closed forms up to 3×3."""
+    n = matrix.shape[0]
+    if n == 1:
+        return np.ones((1, 1))
+    if n == 2:
+        return np.array([[matrix[1, 1], -matrix[0, 1]], [-matrix[1, 0], matrix[0, 0]]])
+    if n == 3:
+        c0, c1, c2 = matrix[:, 0], matrix[:, 1], matrix[:, 2]
+        return np.array([cross3(c1, c2), cross3(c2, c0), cross3(c0, c1)])
+    return np.linalg.det(matrix) * np.linalg.inv(matrix)
+
+
+def inverse_small(matrix: np.ndarray) -> np.ndarray:
+    if matrix.shape[0] > 3:
+        return np.linalg.inv(matrix)
+    return adjugate(matrix) / det_small(matrix)
