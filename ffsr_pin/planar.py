@@ -1,0 +1,576 @@
+"""Singularity avoidance for a planar 2-dof free-floating robot (paper section IV).
+
+The singularity function of eq (12) is ``S(q1, q2) = det A``, the determinant of the planar 3×3 matrix A of
+eq (5). For a planar two-link arm it has the form
+
+    S(q1, q2) = k0(q1) + k1(q1) sin q2 + k2(q1) cos q2                                    (12)–(13)
+
+Here the k_i are *not* taken from the paper's formulas for Table I: they are fitted from Pinocchio's det A at a
+grid of (q1, q2), as Fourier series in q1 (exact, since det A is a trigonometric polynomial), and the fit is
+checked against det A at other configurations. Then
+
+- the margin curves S = S* (eq 14) are ``q2 = asin((S* − k0)/R) − φ`` and ``π − asin((S* − k0)/R) − φ`` with
+  ``R cos φ = k1``, ``R sin φ = k2``; the two branches meet where |S* − k0| = R, and are traced here as
+  closed loops in (q1, q2) (see :func:`level_set_loops`);
+- the slope of a configuration curve (eqs 15–19) comes from the rates of eq (8) (``PathFollower.rates``),
+  and that of the margin curve from the gradient of S (eq 21). The tangency λ1 = λ2 of eq (22) is written
+  without divisions as ``dS/dσ = ∂S/∂q1 q̇1 + ∂S/∂q2 q̇2 = 0``;
+- the path constraint (eqs 23–27) puts the end-effector R(θ0) p(q) on the path's line n·r = n·A. With
+  p = ρ (cos α, sin α) in the base frame and n = (cos β, sin β) it reads ρ cos(θ0 + α − β) = n·A, so
+  ``θ0 = β − α ± acos(n·A / ρ)``: the two roots of eq (26) (whose middle term has the opposite sign in the
+  paper's text), valid for any straight path, vertical ones included.
+
+Every tangent configuration on the path segment is integrated back to A (eq 11 backwards, ``to="start"``),
+which gives a candidate edge of the band of inadmissible θ0. Besides tangencies, the band can also change
+where the configuration curve meets the margin curve exactly at A or at B; these give candidate edges too.
+Each interval between consecutive candidate edges is then classified by following the path from one θ0
+inside it, so the band is right however many tangencies there are.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+from scipy.optimize import brentq
+
+from . import attitude as att
+from .errors import FfsrError
+from .ik import wrap_angles
+from .momentum import MomentumModel
+from .path import quintic_time
+
+FIT_Q1_SAMPLES = 24
+"""q1 samples of the fit of the k_i (resolves harmonics of q1 up to order 11)."""
+FIT_Q2_SAMPLES = 8
+"""q2 samples per q1 of the fit; harmonics 2 and 3 of q2 are fitted too and must vanish (eq 12's form)."""
+FIT_TOLERANCE = 1e-8
+"""Largest fit error allowed, relative to max |S|."""
+LOOP_SAMPLES = 600
+"""Samples along each closed margin curve where the tangency and end-point conditions are bracketed."""
+
+
+# -- eqs (12)–(14): the singularity function and its level curves ---------------------------------------------
+@dataclass(frozen=True)
+class SingularityFunction:
+    """S(q1, q2) = k0(q1) + k1(q1) s2 + k2(q1) c2 (eqs 12–13), the k_i as Fourier series in q1.
+
+    ``cos_coeffs`` and ``sin_coeffs`` have shape (3, H + 1): k_i(q1) = Σ_h cos_coeffs[i, h] cos(h q1) +
+    sin_coeffs[i, h] sin(h q1).
+    """
+
+    cos_coeffs: np.ndarray
+    sin_coeffs: np.ndarray
+    fit_error: float
+
+    @classmethod
+    def fit(cls, measure: Callable[[np.ndarray], float], q1_samples: int = FIT_Q1_SAMPLES, q2_samples: int = FIT_Q2_SAMPLES) -> "SingularityFunction":
+        """Fit the k_i of eq (13) from the measure ``measure(q)`` (det A) of a planar 2-dof robot."""
+        q1 = 2.0 * np.pi * np.arange(q1_samples) / q1_samples
+        q2 = 2.0 * np.pi * np.arange(q2_samples) / q2_samples
+        values = np.array([[measure(np.array([a, b])) for b in q2] for a in q1])
+        basis = np.column_stack([np.ones_like(q2), np.sin(q2), np.cos(q2), np.sin(2 * q2), np.cos(2 * q2), np.sin(3 * q2), np.cos(3 * q2)])
+        coeffs = np.linalg.lstsq(basis, values.T, rcond=None)[0]  # (7, q1_samples)
+        scale = max(float(np.max(np.abs(values))), 1e-300)
+        higher = float(np.max(np.abs(coeffs[3:]))) / scale
+        if higher > FIT_TOLERANCE:
+            raise FfsrError(
+                f"the singularity measure is not of the form k0(q1) + k1(q1) sin q2 + k2(q1) cos q2 of eq (12) "
+                f"(harmonics of q2 above 1 reach {higher:.2g} of max |S|); section IV needs measure: augmented (det A)"
+            )
+        k = coeffs[:3]  # (3, q1_samples): k_i at the q1 samples
+        spectrum = np.fft.rfft(k, axis=1) / q1_samples
+        harmonics = q1_samples // 2 - 1
+        cos_coeffs = 2.0 * spectrum.real[:, : harmonics + 1]
+        sin_coeffs = -2.0 * spectrum.imag[:, : harmonics + 1]
+        cos_coeffs[:, 0] /= 2.0
+        sin_coeffs[:, 0] = 0.0
+        function = cls(cos_coeffs=cos_coeffs, sin_coeffs=sin_coeffs, fit_error=0.0)
+        # Check the fit where it was not fitted.
+        rng = np.random.default_rng(0)
+        checks = rng.uniform(-np.pi, np.pi, size=(16, 2))
+        error = max(abs(function(a, b) - measure(np.array([a, b]))) for a, b in checks) / scale
+        if error > FIT_TOLERANCE:
+            raise FfsrError(
+                f"the fit of eq (13)'s k_i to det A misses by {error:.2g} of max |S|: this robot's S(q1, q2) is not "
+                "a low-order trigonometric polynomial; section IV needs a planar 2-dof arm with revolute joints"
+            )
+        return cls(cos_coeffs=cos_coeffs, sin_coeffs=sin_coeffs, fit_error=float(error))
+
+    def _harmonics(self, q1: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        h = np.arange(self.cos_coeffs.shape[1])
+        angle = np.multiply.outer(np.asarray(q1, dtype=float), h)
+        return h, np.cos(angle), np.sin(angle)
+
+    def k(self, q1: np.ndarray | float) -> np.ndarray:
+        """(k0, k1, k2) at q1 (eq 13); shape (3,) + shape of q1."""
+        _, c, s = self._harmonics(q1)
+        return np.moveaxis(c @ self.cos_coeffs.T + s @ self.sin_coeffs.T, -1, 0)
+
+    def dk(self, q1: np.ndarray | float) -> np.ndarray:
+        """d(k0, k1, k2)/dq1."""
+        h, c, s = self._harmonics(q1)
+        return np.moveaxis(-s @ (self.cos_coeffs * h).T + c @ (self.sin_coeffs * h).T, -1, 0)
+
+    def __call__(self, q1, q2):
+        k0, k1, k2 = self.k(q1)
+        return k0 + k1 * np.sin(q2) + k2 * np.cos(q2)
+
+    def gradient(self, q1, q2) -> tuple[np.ndarray, np.ndarray]:
+        """(∂S/∂q1, ∂S/∂q2); the margin curve's slope of eq (21) is −∂S/∂q1 / ∂S/∂q2."""
+        k0, k1, k2 = self.k(q1)
+        d0, d1, d2 = self.dk(q1)
+        s2, c2 = np.sin(q2), np.cos(q2)
+        return d0 + d1 * s2 + d2 * c2, k1 * c2 - k2 * s2
+
+    def margin_slope(self, q1, q2):
+        """λ2 of eq (21)."""
+        dS1, dS2 = self.gradient(q1, q2)
+        return -dS1 / dS2
+
+    def amplitude(self, q1) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(k0, R, φ) with k1 s2 + k2 c2 = R sin(q2 + φ) (eq 14c, with the quadrant of atan2)."""
+        k0, k1, k2 = self.k(q1)
+        return k0, np.hypot(k1, k2), np.arctan2(k2, k1)
+
+    def margin_q2(self, q1, level: float, clip: bool = False) -> tuple[np.ndarray, np.ndarray]:
+        """The two branches of eq (14) for S* = ``level``; NaN where S = S* has no solution at this q1
+        (``clip``: take the fold's value there instead, for points known to lie on the curve up to round-off)."""
+        k0, R, phi = self.amplitude(q1)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            u = (level - k0) / R
+        a = np.arcsin(np.clip(u, -1.0, 1.0))
+        if not clip:
+            a = np.where(np.abs(u) <= 1.0, a, np.nan)
+        return a - phi, np.pi - a - phi
+
+    def extremes(self) -> tuple[float, float]:
+        """(S_min, S_max) over the torus: the extremes over q1 of k0 ∓ R."""
+        from scipy.optimize import minimize_scalar
+
+        q1 = np.linspace(-np.pi, np.pi, 2001)
+        step = q1[1] - q1[0]
+        found = []
+        for sign in (-1.0, 1.0):
+            envelope = lambda x: -sign * (self.amplitude(x)[0] + sign * self.amplitude(x)[1])
+            best = q1[int(np.argmin(envelope(q1)))]
+            result = minimize_scalar(envelope, bounds=(best - step, best + step), method="bounded", options={"xatol": 1e-12})
+            found.append(float(-sign * result.fun))
+        return found[0], found[1]
+
+
+@dataclass
+class LevelLoop:
+    """One closed curve of S = S* in (q1, q2), parametrised by s ∈ [0, span].
+
+    Where eq (14) has solutions only on q1 ∈ [qa, qb], branch (14a) runs from qa to qb for s ∈ [0, 1] and
+    branch (14b) back for s ∈ [1, 2], with q1 = qa + (qb − qa)(1 − cos πs)/2, which keeps the curve smooth
+    through the folds at qa and qb. Where eq (14) has solutions for every q1, each branch is its own loop
+    around the torus, q1 = q1_0 + 2π s, s ∈ [0, 1].
+    """
+
+    function: SingularityFunction
+    level: float
+    qa: float
+    qb: float
+    branch: int | None  # None: a folded loop of both branches; 0 / 1: branch (14a) / (14b) around the torus
+
+    @property
+    def span(self) -> float:
+        return 2.0 if self.branch is None else 1.0
+
+    def point(self, s: np.ndarray | float) -> tuple[np.ndarray, np.ndarray]:
+        s = np.asarray(s, dtype=float)
+        if self.branch is None:
+            first = s <= 1.0
+            t = np.where(first, s, s - 1.0)
+            w = (1.0 - np.cos(np.pi * t)) / 2.0
+            q1 = np.where(first, self.qa + (self.qb - self.qa) * w, self.qb - (self.qb - self.qa) * w)
+            a, b = self.function.margin_q2(q1, self.level, clip=True)  # the folds are met up to round-off
+            q2 = np.where(first, a, b)
+        else:
+            q1 = self.qa + 2.0 * np.pi * s
+            q2 = self.function.margin_q2(q1, self.level)[self.branch]
+        return q1, q2
+
+
+def level_set_loops(function: SingularityFunction, level: float, grid: int = 4096) -> list[LevelLoop]:
+    """The closed curves of S(q1, q2) = ``level`` (eq 14; eq 20 for the margin S0, the singularity curves for 0)."""
+    q1 = np.linspace(-np.pi, np.pi, grid, endpoint=False)
+    k0, R, _ = function.amplitude(q1)
+    excess = np.abs(level - k0) - R  # ≤ 0 where eq (14) has solutions
+    inside = excess <= 0.0
+    if inside.all():
+        return [LevelLoop(function, level, -np.pi, np.pi, branch) for branch in (0, 1)]
+    if not inside.any():
+        return []
+
+    def edge(i: int) -> float:  # the fold between samples i and i + 1 (cyclic)
+        x0, x1 = q1[i], q1[i] + 2.0 * np.pi / grid
+        g = lambda x: abs(level - function.amplitude(x)[0]) - function.amplitude(x)[1]
+        return float(brentq(g, x0, x1, xtol=1e-14))
+
+    start = int(np.argmin(inside))  # an outside sample: runs of inside samples start after it
+    order = (start + np.arange(grid)) % grid
+    loops, run_start = [], None
+    for j, i in enumerate(order):
+        prev = order[j - 1]
+        if inside[i] and not inside[prev]:
+            run_start = edge(prev)
+        if not inside[i] and inside[prev] and run_start is not None:
+            qb = edge(prev)
+            if qb < run_start:
+                qb += 2.0 * np.pi
+            loops.append(LevelLoop(function, level, run_start, qb, None))
+            run_start = None
+    if run_start is not None:  # the run wraps to the first outside sample
+        qb = edge(order[-1])
+        loops.append(LevelLoop(function, level, run_start, qb + (2.0 * np.pi if qb < run_start else 0.0), None))
+    return loops
+
+
+# -- eqs (15)–(27): tangency with the path constraint -----------------------------------------------------------
+@dataclass
+class Candidate:
+    """A configuration on a margin curve that may bound the band: a tangency (eq 22) or an end point.
+
+    ``kind``: "tangent" (configuration curve tangent to S = ``level``), "start" or "end" (the margin curve met
+    exactly at A or B). ``theta0`` [rad], ``joint_angles`` [rad], ``fraction`` on the path. ``status``:
+    "edge" (integrated back to A on the configured branch), "outside path", "singular going back",
+    "other branch" (back at A on another inverse-kinematics branch), "not an edge" (the classes on both
+    sides agree). ``initial_theta0_deg`` and ``initial_q`` are the state reached at A.
+    """
+
+    kind: str
+    level: float
+    theta0: float
+    joint_angles: np.ndarray
+    fraction: float
+    status: str = "edge"
+    initial_theta0_deg: float | None = None
+    initial_q: np.ndarray | None = None
+
+    def to_json(self) -> dict:
+        return {
+            "kind": self.kind,
+            "level": self.level,
+            "theta0": float(np.mod(self.theta0, 2 * np.pi)),
+            "q": [float(x) for x in wrap_angles(self.joint_angles)],
+            "fraction": self.fraction,
+            "status": self.status,
+            "initial_theta0_deg": self.initial_theta0_deg,
+            "initial_q": None if self.initial_q is None else [float(x) for x in self.initial_q],
+        }
+
+
+@dataclass
+class IntervalCheck:
+    """One θ0 [deg] inside an interval between candidate edges, followed from A and classified."""
+
+    theta0_deg: float
+    admissible: bool
+    min_abs_measure: float
+    stop_reason: str
+
+
+@dataclass
+class PlanarPlan:
+    """The result of section IV: the band of inadmissible initial base angles θ0 at A.
+
+    Intervals are ``[from, to]`` in degrees in [0, 360), running counter-clockwise from ``from`` to ``to``;
+    an interval with from > to wraps through 0°. One interval [0, 360] means every θ0.
+    """
+
+    measure: str
+    margin: float
+    s_min: float
+    s_max: float
+    fit_error: float
+    levels: list[float]
+    candidates: list[Candidate]
+    checks: list[IntervalCheck]
+    inadmissible_deg: list[list[float]]
+    admissible_deg: list[list[float]]
+    seconds: float = 0.0
+    extras: dict = field(default_factory=dict)
+
+    @property
+    def tangent_configurations(self) -> list[list[float]]:
+        """[θ0, q1, q2] [rad] of every tangency on the path segment (θ0 in [0, 2π), q in (−π, π])."""
+        return [
+            [float(np.mod(c.theta0, 2 * np.pi))] + [float(x) for x in wrap_angles(c.joint_angles)]
+            for c in self.candidates
+            if c.kind == "tangent" and c.status != "outside path"
+        ]
+
+    @property
+    def edges_deg(self) -> list[float]:
+        return sorted({x for interval in self.inadmissible_deg for x in interval if interval != [0.0, 360.0]})
+
+    def to_json(self) -> dict:
+        return {
+            "measure": self.measure,
+            "margin": self.margin,
+            "s_min": self.s_min,
+            "s_max": self.s_max,
+            "fit_error": self.fit_error,
+            "levels": self.levels,
+            "tangent_configurations": self.tangent_configurations,
+            "inadmissible_deg": self.inadmissible_deg,
+            "admissible_deg": self.admissible_deg,
+            "candidates": [c.to_json() for c in self.candidates],
+            "checks": [vars(c) for c in self.checks],
+            "seconds": self.seconds,
+        }
+
+    def table(self) -> str:
+        lines = [
+            f"section IV plan: measure {self.measure}, margin S0 = {self.margin:g}, "
+            f"S_min = {self.s_min:.4g}, S_max = {self.s_max:.4g}",
+            "",
+            f"{'kind':<8} {'S*':>6} {'theta0':>8} {'q1':>8} {'q2':>8} {'fraction':>8}  {'status':<20} {'theta0 at A [deg]':>17}",
+        ]
+        for c in self.candidates:
+            q = wrap_angles(c.joint_angles)
+            at_a = "" if c.initial_theta0_deg is None else f"{c.initial_theta0_deg:.3f}"
+            lines.append(
+                f"{c.kind:<8} {c.level:>6g} {np.mod(c.theta0, 2 * np.pi):>8.4f} {q[0]:>8.4f} {q[1]:>8.4f} "
+                f"{c.fraction:>8.4f}  {c.status:<20} {at_a:>17}"
+            )
+        fmt = lambda intervals: ", ".join(f"[{a:.2f}, {b:.2f}]" for a, b in intervals) or "none"
+        lines += ["", f"inadmissible theta0 at A [deg]: {fmt(self.inadmissible_deg)}", f"admissible theta0 at A [deg]:   {fmt(self.admissible_deg)}"]
+        lines.append(f"(intervals run counter-clockwise; from > to wraps through 0; {self.seconds:.2f} s)")
+        return "\n".join(lines)
+
+
+class TangencySolver:
+    """Eqs (15)–(27) along the margin curves of one planar problem."""
+
+    def __init__(self, problem, function: SingularityFunction) -> None:
+        self.problem = problem
+        self.follower = problem.follower
+        self.mm: MomentumModel = problem.follower.mm
+        self.function = function
+        path = problem.path
+        direction = path.displacement / path.length
+        self.normal = np.array([-direction[1], direction[0]])
+        self.offset = float(self.normal @ path.start)  # the line: n·r = offset (eqs 16a / 23)
+        self.beta = float(np.arctan2(self.normal[1], self.normal[0]))
+
+    # -- kinematics at a configuration ----------------------------------------------------------------------
+    def ee_base(self, q1: float, q2: float) -> np.ndarray:
+        """p(q) [m]: the end-effector relative to the CM in the base frame (x, y) — h1, h2 of eq (25)."""
+        return self.follower._terms(np.array([q1, q2], dtype=float)).ee[:2]
+
+    def path_angles(self, q1: float, q2: float) -> tuple[float, float, float]:
+        """The two θ0 of eqs (24)–(27) that put R(θ0) p(q) on the path's line, and w = n·A / ρ (|w| ≤ 1 needed)."""
+        p = self.ee_base(q1, q2)
+        rho, alpha = float(np.hypot(*p)), float(np.arctan2(p[1], p[0]))
+        w = self.offset / rho
+        spread = float(np.arccos(np.clip(w, -1.0, 1.0)))
+        return self.beta - alpha + spread, self.beta - alpha - spread, w
+
+    def fraction(self, theta0: float, q1: float, q2: float) -> float:
+        p = self.ee_base(q1, q2)
+        c, s = np.cos(theta0), np.sin(theta0)
+        return self.problem.path.fraction_of(np.array([c * p[0] - s * p[1], s * p[0] + c * p[1]]))
+
+    def tangency(self, theta0: float, q1: float, q2: float) -> float:
+        """dS/dσ = ∇S · q̇ (eq 22 without divisions: λ1 = λ2 ⇔ ∂S/∂q1 q̇1 + ∂S/∂q2 q̇2 = 0)."""
+        q = np.array([q1, q2], dtype=float)
+        quat = att.planar_quaternion(theta0)
+        p = self.follower.path  # rates per unit σ, or per second at the path point's time when timed
+        sigma = float(np.clip(self.fraction(theta0, q1, q2), 0.0, 1.0))
+        t = float(quintic_time(sigma, p.duration)) if self.follower.timed else sigma
+        _r, r_qdot, _ = self.follower.scaled_rates(t, q, quat)  # r q̇: same zeros, smooth
+        dS1, dS2 = self.function.gradient(q1, q2)
+        return float(dS1 * r_qdot[0] + dS2 * r_qdot[1]) * np.sign(_r)
+
+    def configuration_slope(self, theta0: float, q1: float, q2: float) -> float:
+        """λ1 of eqs (15)/(19): dq2/dq1 of the configuration curve, from the rates of eq (8)."""
+        qdot, _ = self.follower.rates(0.0, np.array([q1, q2], dtype=float), att.planar_quaternion(theta0))
+        return float(qdot[1] / qdot[0])
+
+    def _sample(self, q1: float, q2: float) -> tuple[float, float, float, float, float, float]:
+        """(θ+, θ−, w, f+, f−, ρ) at one point of a margin curve (f± = dS/dσ at θ±, NaN off the line)."""
+        theta_plus, theta_minus, w = self.path_angles(q1, q2)
+        rho = float(np.hypot(*self.ee_base(q1, q2)))
+        if abs(w) > 1.0:
+            return theta_plus, theta_minus, w, np.nan, np.nan, rho
+        return theta_plus, theta_minus, w, self.tangency(theta_plus, q1, q2), self.tangency(theta_minus, q1, q2), rho
+
+    # -- solving along one loop -----------------------------------------------------------------------------
+    def solve_loop(self, loop: LevelLoop, samples: int = LOOP_SAMPLES) -> list[Candidate]:
+        """Every tangency and end-point meeting on one margin loop, by bracketing on a fine grid.
+
+        On the grid s_i along the loop, the two roots θ± of eq (27) give two functions f±(s) = dS/dσ; a sign
+        change between neighbours brackets a tangency, refined by Brent's method. Where |n·A| = ρ the roots θ±
+        meet (a fold), and f+ continues into f−: u ∈ [−1, 1] ↦ s = s_fold + (s_inner − s_fold) u², root θ_sign(u),
+        brackets a tangency across the fold. Meetings with the margin curve at A or B are where ρ(q) = |A|, |B|.
+        """
+        s = np.linspace(0.0, loop.span, samples + 1)
+        q1s, q2s = loop.point(s)
+        table = np.array([self._sample(a, b) for a, b in zip(q1s, q2s)])  # columns θ+, θ−, w, f+, f−, ρ
+        valid = np.abs(table[:, 2]) <= 1.0
+        f = {1: table[:, 3], -1: table[:, 4]}
+        rho = table[:, 5]
+        found: list[Candidate] = []
+
+        def at(x: float, sign: int) -> tuple[float, float, float]:
+            q1, q2 = (float(v) for v in loop.point(x))
+            return self.path_angles(q1, q2)[0 if sign > 0 else 1], q1, q2
+
+        def tangency_at(x: float, sign: int) -> float:
+            return self.tangency(*at(x, sign))
+
+        def add(kind: str, x: float, sign: int) -> None:
+            theta0, q1, q2 = at(x, sign)
+            found.append(Candidate(kind, loop.level, theta0, np.array([q1, q2]), self.fraction(theta0, q1, q2)))
+
+        for i in range(s.size - 1):
+            if valid[i] and valid[i + 1]:
+                for sign in (1, -1):
+                    fa, fb = f[sign][i], f[sign][i + 1]
+                    if fa * fb < 0.0 or fa == 0.0:
+                        add("tangent", brentq(tangency_at, s[i], s[i + 1], args=(sign,), xtol=1e-13), sign)
+            elif valid[i] != valid[i + 1]:  # a fold of eq (27) between s_i and s_i+1
+                inner = i if valid[i] else i + 1
+                if f[1][inner] * f[-1][inner] < 0.0:
+                    w_edge = lambda x: abs(self.path_angles(*(float(v) for v in loop.point(x)))[2]) - 1.0
+                    s_fold = brentq(w_edge, s[i], s[i + 1], xtol=1e-15)
+                    to_s = lambda u: (s_fold + (s[inner] - s_fold) * u * u, 1 if u >= 0 else -1)
+                    u = brentq(lambda u: tangency_at(*to_s(u)), -1.0, 1.0, xtol=1e-13)
+                    add("tangent", *to_s(u))
+        for kind, point in (("start", self.problem.path.start), ("end", self.problem.path.end)):
+            radius = float(np.linalg.norm(point))
+            gap = lambda x: float(np.hypot(*self.ee_base(*(float(v) for v in loop.point(x))))) - radius
+            for i in np.flatnonzero((rho[:-1] - radius) * (rho[1:] - radius) < 0.0):
+                q1, q2 = (float(v) for v in loop.point(brentq(gap, s[i], s[i + 1], xtol=1e-14)))
+                p = self.ee_base(q1, q2)
+                theta0 = float(np.arctan2(point[1], point[0]) - np.arctan2(p[1], p[0]))
+                found.append(Candidate(kind, loop.level, theta0, np.array([q1, q2]), 0.0 if kind == "start" else 1.0))
+        return found
+
+
+# -- the whole method -----------------------------------------------------------------------------------------
+def singularity_function(problem) -> SingularityFunction:
+    """Eq (13)'s k_i for the problem's robot, fitted from its measure (det A)."""
+    robot = problem.robot
+    if not robot.planar or robot.dof != 2:
+        kind = "planar" if robot.planar else "spatial"
+        raise FfsrError(
+            f"{robot.source}: section IV applies to planar robots with 2 joints; this one is {kind} with "
+            f"{robot.dof} joints (use the spatial planner, or ffsr scan)"
+        )
+    follower = problem.follower
+    return SingularityFunction.fit(follower.measure)
+
+
+def _same_angle(a: float, b: float, tol: float = 1e-6) -> bool:
+    return abs((a - b + 180.0) % 360.0 - 180.0) < tol
+
+
+def plan_planar(problem, loop_samples: int = LOOP_SAMPLES) -> PlanarPlan:
+    """Section IV: the band of initial base angles θ0 at A whose path comes closer than |S0| to S = 0."""
+    from .scan import classify
+
+    started = time.perf_counter()
+    follower = problem.follower
+    function = singularity_function(problem)
+    margin = float(follower.margin)
+    if margin == 0.0:
+        raise FfsrError("singularity.margin is 0: section IV needs a margin S0 ≠ 0 (the paper uses S0 = 5)")
+    s_min, s_max = function.extremes()
+    # Admissible means |S| ≥ |S0| with no change of sign, so both margin curves S = ±|S0| can bound the band.
+    levels = [abs(margin), -abs(margin)]
+    levels = [lvl for lvl in levels if s_min < lvl < s_max]
+    solver = TangencySolver(problem, function)
+    candidates: list[Candidate] = []
+    for level in levels:
+        for loop in level_set_loops(function, level):
+            candidates += solver.solve_loop(loop, loop_samples)
+
+    # Integrate each candidate back to A (eq 11 backwards): its θ0 there is a candidate edge.
+    for c in candidates:
+        if c.kind == "tangent" and not -1e-9 <= c.fraction <= 1.0 + 1e-9:
+            c.status = "outside path"
+            continue
+        quat = att.planar_quaternion(c.theta0)
+        if c.kind == "start":
+            q_a, quat_a = c.joint_angles, quat
+        else:
+            try:
+                back = follower.follow(c.joint_angles, quat, start_fraction=float(np.clip(c.fraction, 0, 1)), to="start")
+            except FfsrError:
+                c.status = "singular going back"
+                continue
+            if not back.reached:
+                c.status = "singular going back"
+                continue
+            q_a, quat_a = back.end.joint_angles, back.end.quaternion
+        c.initial_theta0_deg = float(np.degrees(att.planar_angle(quat_a)))
+        c.initial_q = wrap_angles(q_a)
+        try:
+            configured = problem.start_joint_angles(quat_a)
+        except FfsrError:
+            configured = None
+        if configured is None or np.max(np.abs(wrap_angles(configured - q_a))) > 1e-5:
+            c.status = "other branch"
+
+    # Classify one θ0 inside each interval between consecutive candidate edges.
+    edges: list[float] = []
+    for c in candidates:
+        if c.status == "edge" and not any(_same_angle(c.initial_theta0_deg, e) for e in edges):
+            edges.append(c.initial_theta0_deg % 360.0)
+    edges.sort()
+    checks: list[IntervalCheck] = []
+    if not edges:
+        probes = [0.0]
+    else:
+        probes = [(a + ((b - a) % 360.0) / 2.0) % 360.0 for a, b in zip(edges, edges[1:] + edges[:1])]
+        if len(edges) == 1:
+            probes = [(edges[0] + 180.0) % 360.0]
+    for theta in probes:
+        sample = classify(problem, att.planar_quaternion(np.radians(theta)))
+        checks.append(IntervalCheck(float(theta), bool(sample.admissible), float(sample.min_abs_measure), sample.stop_reason))
+    inadmissible, admissible = _merge(edges, [c.admissible for c in checks])
+    kept = {round(x, 9) for interval in inadmissible + admissible for x in interval}
+    for c in candidates:
+        if c.status == "edge" and round(c.initial_theta0_deg % 360.0, 9) not in kept:
+            c.status = "not an edge"
+    return PlanarPlan(
+        measure=follower.measure_name,
+        margin=margin,
+        s_min=s_min,
+        s_max=s_max,
+        fit_error=function.fit_error,
+        levels=levels,
+        candidates=candidates,
+        checks=checks,
+        inadmissible_deg=inadmissible,
+        admissible_deg=admissible,
+        seconds=time.perf_counter() - started,
+    )
+
+
+def _merge(edges: list[float], classes: list[bool]) -> tuple[list[list[float]], list[list[float]]]:
+    """Intervals [edges[i], edges[i+1]] (cyclic) of class classes[i], merged where neighbours agree."""
+    if len(edges) <= 1 or len(set(classes)) == 1:
+        whole = [[0.0, 360.0]]
+        return ([], whole) if classes[0] else (whole, [])
+    n = len(edges)
+    first = next(i for i in range(n) if classes[i] != classes[i - 1])  # an interval that starts a run
+    inadmissible, admissible = [], []
+    i = first
+    while True:
+        j = i
+        while classes[(j + 1) % n] == classes[i] and (j + 1) % n != first:
+            j = (j + 1) % n
+        interval = [round(edges[i], 9), round(edges[(j + 1) % n], 9)]
+        (admissible if classes[i] else inadmissible).append(interval)
+        i = (j + 1) % n
+        if i == first:
+            break
+    return inadmissible, admissible
