@@ -25,7 +25,7 @@ from . import attitude as att
 from .errors import FfsrError, InputValueError, SingularStartError, UnreachableError
 from .linalg import adjugate, det_small
 from .momentum import MomentumModel, MomentumTerms, singularity_measure
-from .path import StraightPath, quintic_rate, quintic_time
+from .path import StraightPath, quintic_fraction, quintic_rate, quintic_time
 from .robot import FreeFloatingRobot
 
 ACCURATE = dict(method="DOP853", rtol=1e-11, atol=1e-12)
@@ -327,13 +327,11 @@ class PathFollower:
         duration = self.path.duration
         if self.timed:
             times = p.copy()
-            fractions = np.clip(np.asarray([float(x) for x in np.atleast_1d(_fraction(p, duration))]), 0.0, 1.0)
+            fractions = quintic_fraction(p, duration)
         else:
             fractions = np.clip(p, 0.0, 1.0)
             times = quintic_time(fractions, duration)
         measures = np.array([self.measure(q) for q in qs])
-        if np.any(measures == 0.0):
-            measures = measures.copy()
         reached = status_event == 0
         sign_changed = bool(np.any(np.sign(measures) != np.sign(start_measure)))
         singular_hit = status_event == 1
@@ -381,8 +379,6 @@ class PathFollower:
         for k in sorted(set(range(0, len(result.fractions), stride)) | {len(result.fractions) - 1}):
             q_arm, quat = result.joint_angles[k], result.quaternions[k]
             p = result.times[k] if self.timed else result.fractions[k]
-            if p >= (self.path.duration if self.timed else 1.0) and self.timed:
-                p = p - 1e-9
             r, r_qdot, r_omega = self.scaled_rates(p, q_arm, quat)
             if result.stop_reason == "singularity" and k == len(result.fractions) - 1:
                 continue  # the rates are unbounded at the DS itself
@@ -400,8 +396,3 @@ class PathFollower:
             worst = max(worst, float(np.linalg.norm(h - h_expected)))
         return worst
 
-
-def _fraction(t: np.ndarray, duration: float) -> np.ndarray:
-    from .path import quintic_fraction
-
-    return quintic_fraction(t, duration)
