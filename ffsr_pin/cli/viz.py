@@ -1,0 +1,98 @@
+"""``ffsr viz``: the motion in meshcat, as a self-contained HTML page or in a live viewer (section V, Figs. 5–8)."""
+
+from __future__ import annotations
+
+import argparse
+import signal
+import sys
+import time
+
+import numpy as np
+
+from . import add_attitude_flags, add_json_flag, emit, load_problem
+from ..errors import InputValueError
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    viz = subparsers.add_parser("viz", help="meshcat scene and animation of the motion (HTML page or live viewer)")
+    viz.add_argument("config", metavar="CONFIG")
+    add_attitude_flags(viz)
+    compare = viz.add_mutually_exclusive_group()
+    compare.add_argument("--compare-theta0", type=float, metavar="DEG", help="also show the run from this θ0 [deg] (planar systems)")
+    compare.add_argument("--compare-quat", type=float, nargs=4, metavar=("E1", "E2", "E3", "N"), help="also show the run from this attitude")
+    viz.add_argument("--layout", choices=("side-by-side", "sequence"), default="side-by-side", help="how two runs are shown (default side-by-side)")
+    viz.add_argument("--playback", type=float, default=6.0, metavar="SECONDS", help="the motion plays in this many seconds (default 6)")
+    viz.add_argument("--html", metavar="FILE", help="write one self-contained HTML page")
+    viz.add_argument("--force", action="store_true", help="overwrite an existing --html file")
+    viz.add_argument("--serve", action="store_true", help="run the live viewer on 127.0.0.1 until Ctrl-C")
+    viz.add_argument("--port", type=int, default=7000, help="web port of the live viewer (default 7000; 0 = any free port)")
+    add_json_flag(viz)
+    viz.set_defaults(func=run_viz)
+
+
+def _run(problem, theta0, quaternion, label_prefix: str):
+    from ..viz import Run
+
+    attitude = problem.attitude(theta0, quaternion)
+    result = problem.follower.follow(problem.start_joint_angles(attitude), attitude)
+    label = f"θ0 = {theta0:g}°" if theta0 is not None else f"ε = {np.round(attitude, 4).tolist()}"
+    return Run(f"{label_prefix}{label}", result)
+
+
+def _table(payload: dict) -> str:
+    lines = []
+    for run in payload["scene"]["runs"]:
+        outcome = "reaches B" if run["reached"] else f"meets a DS at {np.round(run['singular_point'], 4).tolist()} m"
+        lines.append(f"run         {run['label']}: {outcome}; motion {run['motion_s']:.4g} s plays in {run['plays_for_s']:.3g} s")
+    if payload.get("html"):
+        lines.append(f"html        {payload['html']} ({payload['html_bytes'] / 1e6:.2f} MB, self-contained)")
+    if payload.get("url"):
+        lines.append(f"viewer      {payload['url']} (Ctrl-C to stop)")
+    return "\n".join(lines)
+
+
+def run_viz(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from ..viz import LoopbackServer, build_scene, scene_html, write_html
+
+    if not args.html and not args.serve:
+        raise InputValueError("ffsr viz needs --html FILE (a self-contained page) or --serve (the live viewer), or both")
+    if args.html and Path(args.html).exists() and not args.force:
+        raise InputValueError(f"{args.html} exists; pass --force to overwrite it")
+    if not args.playback > 0 or not np.isfinite(args.playback):
+        raise InputValueError(f"--playback is {args.playback}; give a positive number of seconds")
+    problem = load_problem(args, load_visuals=True)
+    runs = [_run(problem, args.theta0, args.quat, "")]
+    if args.compare_theta0 is not None or args.compare_quat is not None:
+        runs.append(_run(problem, args.compare_theta0, args.compare_quat, "compare: "))
+    payload: dict = {"config": str(args.config)}
+
+    if args.html:
+        html, info = scene_html(problem.robot, problem.path, runs, layout=args.layout, playback=args.playback)
+        payload["html_bytes"] = write_html(html, Path(args.html), force=args.force)
+        payload["html"] = str(args.html)
+        payload["scene"] = info.to_json()
+    if not args.serve:
+        return emit(args, payload, _table)
+
+    def stop_on_sigterm(signum, frame):  # so that the context manager kills the server
+        raise KeyboardInterrupt
+
+    previous = signal.signal(signal.SIGTERM, stop_on_sigterm)
+    try:
+        with LoopbackServer(web_port=args.port) as server:
+            info = build_scene(server.visualizer, problem.robot, problem.path, runs, layout=args.layout, playback=args.playback)
+            payload.update(url=server.web_url, server_pid=server.pid, scene=info.to_json())
+            emit(args, payload, _table)
+            sys.stdout.flush()
+            try:
+                while server.alive():
+                    time.sleep(0.2)
+            except KeyboardInterrupt:
+                return 0
+            from ..viz import ViewerError
+
+            raise ViewerError(f"the meshcat server (pid {server.pid}) stopped unexpectedly")
+    finally:
+        signal.signal(signal.SIGTERM, previous)
