@@ -257,11 +257,21 @@ def constrained_acceleration(
     v: np.ndarray,
     ee_acceleration: np.ndarray,
     ee_rows: list[int],
+    joint_accelerations: np.ndarray | None = None,
 ) -> np.ndarray:
-    """a = dv/dt from A_g a + Ȧ_g v = 0 (momentum conserved) and J_E a + J̇_E v = r̈_E (path followed)."""
+    """a = dv/dt from A_g a + Ȧ_g v = 0 (momentum conserved) and J_E a + J̇_E v = r̈_E (path followed).
+
+    When the task rows and momentum rows do not fix a (a redundant arm, whose rates are the minimum-norm solution
+    of eq 8), give ``joint_accelerations`` q̈; the base part then follows from momentum conservation alone.
+    """
     nv = model.nv
     pin.computeCentroidalMapTimeVariation(model, data, q, v)
     Ag, dAg = data.Ag.copy(), data.dAg.copy()
+    if joint_accelerations is not None:
+        a = np.empty(nv)
+        a[6:] = joint_accelerations
+        a[:6] = np.linalg.solve(Ag[:, :6], -dAg @ v - Ag[:, 6:] @ joint_accelerations)
+        return a
     pin.forwardKinematics(model, data, q, v, np.zeros(nv))
     pin.updateFramePlacements(model, data)
     J = pin.computeFrameJacobian(model, data, q, ee_frame_id, pin.LOCAL_WORLD_ALIGNED)[:3]
@@ -269,6 +279,23 @@ def constrained_acceleration(
     lhs = np.vstack([Ag, J[ee_rows]])
     rhs = np.concatenate([-dAg @ v, (ee_acceleration - drift)[ee_rows]])
     return np.linalg.solve(lhs, rhs)
+
+
+def rate_derivative(follower: PathFollower, t: float, joint_angles: np.ndarray, quaternion: np.ndarray) -> np.ndarray:
+    """q̈ [rad/s²]: d/dt of the eq-(8) joint rates along the motion, by a directional central difference of the
+    smooth rate function (with one Richardson step, error ∝ δ⁴). Used for redundant arms."""
+    n = joint_angles.size
+    qdot, omega = rates_in_time(follower, t, joint_angles, quaternion)
+    ydot = np.concatenate([qdot, att.quaternion_rate(quaternion, omega)])
+    y = np.concatenate([joint_angles, quaternion])
+
+    def central(delta: float) -> np.ndarray:
+        plus = rates_in_time(follower, t + delta, *np.split(y + delta * ydot, [n]))[0]
+        minus = rates_in_time(follower, t - delta, *np.split(y - delta * ydot, [n]))[0]
+        return (plus - minus) / (2.0 * delta)
+
+    delta = 1e-3 * follower.path.duration
+    return (4.0 * central(delta / 2.0) - central(delta)) / 3.0
 
 
 def _ee_position(model: pin.Model, data: pin.Data, ee_frame_id: int, q: np.ndarray) -> np.ndarray:
@@ -299,7 +326,8 @@ def plan_trajectory(
     """Integrate eqs (8)–(9) in time under the quintic law and build the full free-floating state on a grid.
 
     The base position puts the CM at the origin, the base linear velocity gives zero linear momentum, and the
-    accelerations come from :func:`constrained_acceleration`.
+    accelerations come from :func:`constrained_acceleration` (for a redundant arm, q̈ from
+    :func:`rate_derivative` and the base's from momentum conservation).
     """
     if samples < 3:
         raise InputValueError(f"--samples must be at least 3, got {samples}")
@@ -320,6 +348,7 @@ def plan_trajectory(
         raise FfsrError(f"time integration of eqs (8)-(9) failed: {sol.message}")
 
     ee_rows = [0, 1] if robot.planar else [0, 1, 2]
+    redundant = len(ee_rows) + 6 != model.nv
     displacement = follower.displacement3
     K = samples
     qs, quats = sol.y[:n].T.copy(), sol.y[n:].T.copy()
@@ -333,7 +362,8 @@ def plan_trajectory(
         v = np.concatenate([np.zeros(3), omegas[k], qdots[k]])
         v[:3] = _base_linear_velocity(model, data, q, v)
         ee_acceleration = displacement * float(quintic_acceleration(t, duration))
-        accelerations[k] = constrained_acceleration(model, data, robot.ee_frame_id, q, v, ee_acceleration, ee_rows)
+        qddot = rate_derivative(follower, t, qs[k], quats[k]) if redundant else None
+        accelerations[k] = constrained_acceleration(model, data, robot.ee_frame_id, q, v, ee_acceleration, ee_rows, qddot)
         configurations[k], velocities[k] = q, v
         ee[k] = _ee_position(model, data, robot.ee_frame_id, q)
     return Trajectory(

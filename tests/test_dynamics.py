@@ -29,7 +29,9 @@ from ffsr_pin.dynamics import (
     DEFAULT_SAMPLES,
     DynamicSingularityError,
     joint_torques,
+    constrained_acceleration,
     plan_trajectory,
+    rate_derivative,
     rates_in_time,
     reduced_dynamics,
     space_model,
@@ -147,6 +149,22 @@ def test_accelerations_are_the_time_derivative_of_the_eq8_rates(motions, problem
         wdot = (plus[1] - minus[1]) / (2 * delta)
         assert np.max(np.abs(qddot - tr.joint_accelerations[k])) < 1e-5 * q_scale
         assert np.max(np.abs(wdot - tr.accelerations[k, 3:6])) < 1e-5 * w_scale
+
+
+@pytest.mark.parametrize("name", ["example2", "example1_h"])
+def test_redundant_arm_route_matches_the_constraint_solve(motions, problems, name):
+    """For redundant arms q̈ comes from rate_derivative and the base acceleration from momentum alone;
+    on these square arms both must give the exact constrained acceleration."""
+    problem, tr = problems[name], motions[name].trajectory
+    model = space_model(problem.robot.model)
+    data = model.createData()
+    scale = np.max(np.abs(tr.accelerations))
+    for k in np.linspace(3, tr.times.size - 4, 5).astype(int):
+        qddot = rate_derivative(problem.follower, tr.times[k], tr.joint_angles[k], tr.quaternions[k])
+        assert np.max(np.abs(qddot - tr.joint_accelerations[k])) < 1e-7 * scale
+        a = constrained_acceleration(model, data, problem.robot.ee_frame_id, tr.configurations[k], tr.velocities[k],
+                                     np.zeros(3), [], joint_accelerations=tr.joint_accelerations[k])
+        assert np.max(np.abs(a - tr.accelerations[k])) < 1e-9 * scale
 
 
 @pytest.mark.parametrize("name", ALL)
