@@ -1,0 +1,106 @@
+"""The scan engine: the fast follower equals the core's eq (8), and its classification is right."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from ffsr_pin import attitude as att
+from ffsr_pin.config import load_config
+from ffsr_pin.follow import PathFollower
+from ffsr_pin.scan import ScanFollower, classify, cofactors3, scan_attitudes, scan_problem
+from ffsr_pin.so3 import so3_grid
+
+EPS0 = [0.2, 0.5, 0.3, -0.7874]  # the paper's random attitude (singular at C)
+PAPER_INITIAL = [0.0431, -0.3657, -0.3598, -0.8573]
+EXACT_INITIAL = [0.0367, -0.3687, -0.3638, -0.8546]  # back from the exact tangent state (paper-facts.md)
+
+
+@pytest.fixture(scope="module")
+def config2(root):
+    return load_config(root / "configs" / "example2.yaml")
+
+
+@pytest.fixture(scope="module")
+def scan_problem2(config2):
+    return scan_problem(config2)
+
+
+@pytest.fixture(scope="module")
+def small_scan(config2):
+    return scan_attitudes(config2, so3_grid(256), workers=2, progress=False)
+
+
+def test_cofactors_give_adjugate_and_determinant():
+    M = np.random.default_rng(3).normal(size=(3, 3))
+    C = cofactors3(M)
+    np.testing.assert_allclose(C.T, np.linalg.det(M) * np.linalg.inv(M), atol=1e-12)
+    assert abs(M[0] @ C[0] - np.linalg.det(M)) < 1e-12
+
+
+def test_scan_follower_rates_equal_core(example2, scan_problem2):
+    core: PathFollower = example2.follower
+    fast: ScanFollower = scan_problem2.follower
+    rng = np.random.default_rng(7)
+    for quaternion in so3_grid(8):
+        q = rng.uniform(-np.pi, np.pi, 3)
+        for a, b in zip(core.scaled_rates(0.3, q, quaternion), fast.scaled_rates(0.3, q, quaternion)):
+            np.testing.assert_allclose(a, b, rtol=1e-10, atol=1e-12)
+        r_core, adj_core = core.regulariser(core.mm.terms(q))
+        r_fast, adj_fast = fast.regulariser(fast.mm.terms(q))
+        assert r_fast == pytest.approx(r_core, rel=1e-10)
+        np.testing.assert_allclose(adj_fast, adj_core, rtol=1e-10, atol=1e-12)
+        assert fast.measure(q) == pytest.approx(core.measure(q), rel=1e-12)
+
+
+def test_scan_follower_with_momentum_matches_core(example2):
+    """h_CM ≠ 0 (the timed case) takes the same closed-form path."""
+    f = example2.follower
+    h = np.array([0.3, -0.2, 0.5])
+    core = PathFollower(f.robot, f.path, f.measure_name, f.margin, h)
+    fast = ScanFollower(f.robot, f.path, f.measure_name, f.margin, h)
+    q, quaternion = np.array([0.4, 1.1, -2.0]), so3_grid(5)[2]
+    for a, b in zip(core.scaled_rates(50.0, q, quaternion), fast.scaled_rates(50.0, q, quaternion)):
+        np.testing.assert_allclose(a, b, rtol=1e-10, atol=1e-12)
+
+
+def test_paper_attitudes_are_classified(scan_problem2):
+    singular = classify(scan_problem2, att.check_quaternion(EPS0))
+    assert not singular.admissible and not singular.reached
+    assert singular.stop_reason == "margin" and singular.stop_fraction < 0.568
+    # Without the early stop the run meets S = 0 near the paper's C, 0.568 of the way.
+    full = classify(scan_problem2, att.check_quaternion(EPS0), stop_at_margin=False)
+    assert full.stop_reason == "singularity" and full.stop_fraction == pytest.approx(0.568, abs=2e-3)
+
+    paper = classify(scan_problem2, att.check_quaternion(PAPER_INITIAL))
+    # The paper's start is free of dynamic singularities; its approximate tangency dips to |S| = 4.975,
+    # just under |S0| = 5 (paper-facts.md), so with the configured margin it is not admissible.
+    assert paper.reached and paper.stop_reason == "reached"
+    assert paper.min_abs_measure == pytest.approx(4.975, abs=3e-3)
+    exact = classify(scan_problem2, att.check_quaternion(EXACT_INITIAL))
+    assert exact.admissible and exact.min_abs_measure >= 5.0 - 2e-3
+
+
+def test_parallel_scan_equals_serial(config2, small_scan):
+    serial = scan_attitudes(config2, so3_grid(256)[:24], workers=1, progress=False)
+    for a, b in zip(serial.samples, small_scan.samples[:24]):
+        assert a.admissible == b.admissible
+        assert a.min_abs_measure == pytest.approx(b.min_abs_measure, rel=1e-12)
+    assert 0.0 < small_scan.admissible_fraction < 1.0
+    payload = small_scan.to_json()
+    assert payload["samples"] == 256 and len(payload["results"]) == 256
+    assert set(payload["results"][0]) >= {"quaternion", "admissible", "min_abs_measure", "stop_fraction"}
+
+
+def test_scan_agrees_with_accurate_reintegration(example2, small_scan):
+    """A random subset, re-integrated with the ACCURATE tolerances and no early stop."""
+    rng = np.random.default_rng(2024)
+    picked = rng.choice(len(small_scan.samples), size=16, replace=False)
+    for k in picked:
+        sample = small_scan.samples[k]
+        accurate = classify(example2, sample.quaternion, stop_at_margin=False)
+        assert accurate.admissible == sample.admissible, sample.quaternion
+        if accurate.admissible:
+            assert sample.min_abs_measure == pytest.approx(accurate.min_abs_measure, abs=0.03)
+        else:
+            assert sample.min_abs_measure <= abs(small_scan.margin) + 1e-9
