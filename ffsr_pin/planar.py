@@ -39,6 +39,7 @@ from scipy.optimize import brentq
 from . import attitude as att
 from .errors import FfsrError
 from .ik import wrap_angles
+from .follow import PathFollower
 from .momentum import MomentumModel
 from .path import quintic_time
 
@@ -50,6 +51,8 @@ FIT_TOLERANCE = 1e-8
 """Largest fit error allowed, relative to max |S|."""
 LOOP_SAMPLES = 600
 """Samples along each closed margin curve where the tangency and end-point conditions are bracketed."""
+BACK_INTEGRATION = dict(method="DOP853", rtol=1e-9, atol=1e-10)
+"""Tolerances of the integration from a tangency back to A: its θ0 there to about 1e-6 rad."""
 
 
 # -- eqs (12)–(14): the singularity function and its level curves ---------------------------------------------
@@ -487,6 +490,9 @@ def plan_planar(problem, loop_samples: int = LOOP_SAMPLES) -> PlanarPlan:
     levels = [abs(margin), -abs(margin)]
     levels = [lvl for lvl in levels if s_min < lvl < s_max]
     solver = TangencySolver(problem, function)
+    backwards = PathFollower(
+        problem.robot, problem.path, follower.measure_name, margin, follower.h_cm, tolerances=BACK_INTEGRATION
+    )
     candidates: list[Candidate] = []
     for level in levels:
         for loop in level_set_loops(function, level):
@@ -502,7 +508,7 @@ def plan_planar(problem, loop_samples: int = LOOP_SAMPLES) -> PlanarPlan:
             q_a, quat_a = c.joint_angles, quat
         else:
             try:
-                back = follower.follow(c.joint_angles, quat, start_fraction=float(np.clip(c.fraction, 0, 1)), to="start")
+                back = backwards.follow(c.joint_angles, quat, start_fraction=float(np.clip(c.fraction, 0, 1)), to="start")
             except FfsrError:
                 c.status = "singular going back"
                 continue

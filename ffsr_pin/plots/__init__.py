@@ -1,0 +1,33 @@
+"""Matplotlib figures (Agg backend, no display needed). Shared helpers only; one module per topic."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+from matplotlib.figure import Figure
+
+
+def new_figure(rows: int = 1, cols: int = 1, size: tuple[float, float] = (6.4, 4.8), **subplot_kw):
+    """A figure on the Agg canvas (no pyplot state) and its axes (an array when rows·cols > 1)."""
+    figure = Figure(figsize=size, layout="constrained")
+    axes = figure.subplots(rows, cols, squeeze=True, subplot_kw=subplot_kw or None)
+    return figure, axes
+
+
+def save(figure: Figure, path: str | Path, dpi: int = 120) -> Path:
+    """Write ``figure`` as PNG to ``path`` (folders created) and return the path."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    figure.savefig(path, dpi=dpi)
+    return path
+
+
+def break_wraps(values: np.ndarray, period: float = 2 * np.pi) -> np.ndarray:
+    """Angles wrapped to (−π, π] with NaN inserted where they jump by a period, so a line plot does not
+    draw across the plot. Works on an (n,) array or on the columns of (n, k)."""
+    values = np.asarray(values, dtype=float)
+    wrapped = np.mod(values + period / 2, period) - period / 2
+    jumps = np.abs(np.diff(wrapped, axis=0)) > period / 2
+    jump_rows = np.flatnonzero(jumps.any(axis=1) if wrapped.ndim > 1 else jumps) + 1
+    return np.insert(wrapped, jump_rows, np.nan, axis=0)
