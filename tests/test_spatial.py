@@ -1,0 +1,136 @@
+"""Section V: margin surface (eq 34), tangency (eq 36), tangent attitudes, initial attitudes, robust start."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from ffsr_pin import attitude as att
+from ffsr_pin import spatial
+from ffsr_pin.errors import ConfigError
+from ffsr_pin.follow import PathFollower
+from ffsr_pin.momentum import singularity_measure
+
+PAPER_TANGENT_Q3 = -2.9417
+PAPER_TANGENT = att.normalised(np.array([0.0697, -0.4808, -0.3066, -0.8186]))
+EXACT_TANGENT = att.normalised(np.array([0.0648, -0.4820, -0.3108, -0.8166]))
+PAPER_INITIAL = att.normalised(np.array([0.0431, -0.3657, -0.3598, -0.8573]))
+
+
+def degrees_apart(a, b) -> float:
+    return float(np.degrees(att.same_attitude_distance(att.normalised(np.asarray(a)), b)))
+
+
+@pytest.fixture(scope="module")
+def plan(example2):
+    return spatial.plan_spatial(example2, recommend=False)
+
+
+@pytest.fixture(scope="module")
+def paper_solution(plan):
+    return min(plan.solutions, key=lambda s: degrees_apart(s.tangent.quaternion, PAPER_TANGENT))
+
+
+def test_in_plane_measure_has_the_form_of_eq34(example2):
+    mm = example2.follower.mm
+    f0, f1, f2 = spatial.in_plane_coefficients(mm, 0.1, 2.3)
+    for q1, q3 in [(0.1, -2.9417), (1.7, 0.4), (-2.5, 2.0)]:
+        S = singularity_measure(mm, "in_plane", np.array([q1, 2.3, q3]))
+        assert S == pytest.approx(f0 + f1 * np.sin(q3) + f2 * np.cos(q3), rel=1e-10)
+
+
+def test_margin_q3_closed_form_and_numeric(example2):
+    f = example2.follower
+    roots = spatial.margin_q3(f, 0.1, 2.3)
+    assert min(abs(r - PAPER_TANGENT_Q3) for r in roots) < 1e-3
+    for r in roots:
+        assert f.measure(np.array([0.1, 2.3, r])) == pytest.approx(f.margin, abs=1e-9)
+    # Another measure has no closed form: solved by bracketing, with the same defining property.
+    other = PathFollower(f.robot, f.path, "augmented", margin=5000.0)
+    numeric = spatial.margin_q3(other, 0.1, 2.3)
+    assert numeric
+    for r in numeric:
+        assert other.measure(np.array([0.1, 2.3, r])) == pytest.approx(5000.0, abs=1e-6)
+    # The numeric route agrees with the closed form on the in_plane measure.
+    class Numeric(PathFollower):
+        pass
+
+    numeric_in_plane = Numeric(f.robot, f.path, "in_plane", margin=f.margin)
+    numeric_in_plane.measure_name = "in_plane_numeric"
+    numeric_in_plane.measure = f.measure
+    np.testing.assert_allclose(sorted(spatial.margin_q3(numeric_in_plane, 0.1, 2.3)), sorted(roots), atol=1e-10)
+
+
+def test_measure_gradient_against_finer_differences(example2):
+    f, q = example2.follower, np.array([0.1, 2.3, -2.9417])
+    g = spatial.measure_gradient(f, q)
+    assert abs(g[0]) < 1e-6  # S of eq (34) does not depend on q1
+    f0, f1, f2 = spatial.in_plane_coefficients(f.mm, 0.1, 2.3)
+    assert g[2] == pytest.approx(f1 * np.cos(q[2]) - f2 * np.sin(q[2]), rel=1e-7)
+
+
+def test_paper_tangent_solution(example2, paper_solution):
+    s = paper_solution
+    assert abs(s.tangent.joint_angles[2] - PAPER_TANGENT_Q3) < 1e-3
+    np.testing.assert_allclose(s.tangent.joint_angles[:2], [0.1, 2.3])
+    # Exact tangency, checked with a fresh gradient (a different step) and the rates of eq (8).
+    f, q = example2.follower, s.tangent.joint_angles
+    h = 1e-5
+    gradient = np.array([(f.measure(q + h * e) - f.measure(q - h * e)) / (2 * h) for e in np.eye(3)])
+    qdot, _ = f.rates(s.tangent.fraction, q, s.tangent.quaternion)
+    assert abs(gradient @ qdot) / (np.linalg.norm(gradient) * np.linalg.norm(qdot)) < 1e-6
+    # On the path line AB (eqs 28–29) and at the margin.
+    ee = f.ee_inertial(q, s.tangent.quaternion)
+    assert f.path.distance_to_line(ee) < 1e-9
+    assert f.measure(q) == pytest.approx(f.margin, abs=1e-9)
+    assert np.linalg.norm(ee - f.path.start) == pytest.approx(0.654, abs=1e-3)
+    assert degrees_apart(PAPER_TANGENT, s.tangent.quaternion) < 1.5
+    assert degrees_apart(EXACT_TANGENT, s.tangent.quaternion) < 0.05
+    # Integrated back to A: the paper's initial attitude, on the configured branch, admissible.
+    assert degrees_apart(PAPER_INITIAL, s.initial_quaternion) < 2.0
+    assert s.on_branch and s.admissible and s.reached
+    assert s.min_abs_measure == pytest.approx(5.0, abs=2e-3)
+    assert f.path.distance_to_line(f.ee_inertial(s.initial_q, s.initial_quaternion)) < 1e-7
+
+
+def test_every_solution_is_a_tangency_on_the_path(example2, plan):
+    f = example2.follower
+    assert len(plan.solutions) >= 2
+    for s in plan.solutions:
+        assert abs(s.tangent.cosine) < 1e-9
+        assert s.tangent.path_distance < 1e-9
+        assert 0.0 <= s.tangent.fraction <= 1.0
+    # No duplicate attitudes (q ≡ −q) at one configuration.
+    for i, a in enumerate(plan.solutions):
+        for b in plan.solutions[i + 1 :]:
+            same_q = np.allclose(a.tangent.joint_angles, b.tangent.joint_angles)
+            assert not same_q or att.same_attitude_distance(a.tangent.quaternion, b.tangent.quaternion) > 1e-6
+    payload = plan.to_json()
+    assert set(payload["solutions"][0]) >= {"tangent_q", "tangent_quaternion", "initial_q", "initial_quaternion", "admissible", "min_abs_measure"}
+    assert "tangent q" in plan.table()
+
+
+def test_recommended_start_is_admissible_and_beats_the_paper(example2):
+    paper = example2.follow_from_attitude(PAPER_INITIAL)
+    best = spatial.most_robust_attitude(example2, samples=64, starts=1, evaluations=25, workers=2)
+    assert best.admissible
+    assert best.min_abs_measure >= paper.min_abs_measure
+    assert best.min_abs_measure >= best.scan_best - 0.05  # refinement never loses the scan's best
+    check = example2.follow_from_attitude(best.initial_quaternion)
+    assert check.min_abs_measure == pytest.approx(best.min_abs_measure, rel=1e-9)
+    assert all(c.holds(best.initial_q) for c in example2.branch)
+
+
+def test_plan_grid_from_configuration(example2):
+    import dataclasses
+
+    def with_plan(raw_plan):
+        config = dataclasses.replace(example2.config, raw={**example2.config.raw, "plan": raw_plan})
+        return dataclasses.replace(example2, config=config)
+
+    assert spatial.plan_grid(example2) == [(0.1, 2.3)]
+    assert spatial.plan_grid(with_plan({"q1": [0.0, 0.5], "q2": 2.0})) == [(0.0, 2.0), (0.5, 2.0)]
+    with pytest.raises(ConfigError, match="plan.q2"):
+        spatial.plan_grid(with_plan({"q2": ["x"]}))
+    with pytest.raises(ConfigError, match="unknown keys"):
+        spatial.plan_grid(with_plan({"q4": [1.0]}))
