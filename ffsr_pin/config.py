@@ -10,10 +10,12 @@ A configuration (paths are relative to the file)::
       start: [2.0, 0.0]                  # [m], inertial frame, origin at the CM (2 or 3 coordinates)
       end: [-1.0, 1.5]
       duration: 10.0                     # [s], quintic rest-to-rest time law (eq 31)
+      orientation: free                  # free | hold | slerp (then end_rpy: [r, p, y] [rad] at B)
     momentum: [0.0, 0.0, 0.0]            # h_CM [N m s], inertial frame
     singularity:
       measure: augmented                 # augmented | generalized_jacobian | in_plane | manipulability
       margin: 5.0                        # S0 on that measure's scale
+      damping: 0.0                       # optional λ of damped least squares (ref. [7])
     initial:
       theta0_deg: 10                     # planar; spatial: quaternion: [e1, e2, e3, n]
       branch: ["q2 > 0"]                 # conditions that pick the inverse-kinematics branch
@@ -36,8 +38,8 @@ from .momentum import MEASURES
 KNOWN_KEYS = {
     "": {"robot", "path", "momentum", "singularity", "initial", "scan", "plan", "output", "description", "base", "arm"},
     "robot": {"urdf", "end_effector", "planar"},
-    "path": {"start", "end", "duration"},
-    "singularity": {"measure", "margin"},
+    "path": {"start", "end", "duration", "orientation", "end_rpy"},
+    "singularity": {"measure", "margin", "damping"},
     "initial": {"theta0_deg", "quaternion", "branch", "q"},
     "scan": {"samples", "workers"},
 }
@@ -55,12 +57,15 @@ class PathConfig:
     start: list[float]
     end: list[float]
     duration: float = 10.0
+    orientation: str = "free"  # free: position task; hold / slerp: 6-D task (end-effector orientation too)
+    end_rpy: list[float] | None = None  # [rad] the end-effector's orientation at B, for slerp
 
 
 @dataclass
 class SingularityConfig:
     measure: str = "generalized_jacobian"
     margin: float = 0.0
+    damping: float = 0.0  # λ of damped least squares (reference [7]); 0: exact rates, stop at a DS
 
 
 @dataclass
@@ -172,6 +177,13 @@ def parse_config(data: dict, source: str, folder: Path) -> Config:
     duration = _number(path.get("duration", 10.0), f"{source}: path.duration")
     if duration <= 0:
         raise ConfigError(f"{source}: path.duration must be positive [s], got {duration}")
+    orientation = path.get("orientation", "free")
+    if orientation not in ("free", "hold", "slerp"):
+        raise ConfigError(f"{source}: path.orientation {orientation!r} is unknown; choose free, hold or slerp")
+    end_rpy = path.get("end_rpy")
+    end_rpy = None if end_rpy is None else _vector(end_rpy, f"{source}: path.end_rpy", (3,))
+    if orientation == "slerp" and end_rpy is None:
+        raise ConfigError(f"{source}: path.orientation slerp needs path.end_rpy, the end-effector's roll-pitch-yaw at B [rad]")
 
     momentum = _vector(data.get("momentum", [0.0, 0.0, 0.0]), f"{source}: momentum", (3,))
 
@@ -180,6 +192,9 @@ def parse_config(data: dict, source: str, folder: Path) -> Config:
     if measure not in MEASURES:
         raise ConfigError(f"{source}: singularity.measure {measure!r} is unknown; choose one of {', '.join(MEASURES)}")
     margin = _number(singularity.get("margin", 0.0), f"{source}: singularity.margin")
+    damping = _number(singularity.get("damping", 0.0), f"{source}: singularity.damping")
+    if damping < 0:
+        raise ConfigError(f"{source}: singularity.damping must be ≥ 0, got {damping}")
 
     initial = _section(data, "initial", source, required=False)
     theta0 = initial.get("theta0_deg")
@@ -204,9 +219,9 @@ def parse_config(data: dict, source: str, folder: Path) -> Config:
 
     return Config(
         robot=RobotConfig(urdf=urdf, end_effector=end_effector, planar=planar),
-        path=PathConfig(start=start, end=end, duration=duration),
+        path=PathConfig(start=start, end=end, duration=duration, orientation=orientation, end_rpy=end_rpy),
         momentum=momentum,
-        singularity=SingularityConfig(measure=measure, margin=margin),
+        singularity=SingularityConfig(measure=measure, margin=margin, damping=damping),
         initial=InitialConfig(theta0_deg=theta0, quaternion=quaternion, branch=branch, q=q),
         scan=ScanConfig(samples=samples, workers=workers),
         source=source,

@@ -23,7 +23,7 @@ from scipy.integrate import solve_ivp
 
 from . import attitude as att
 from .errors import FfsrError, InputValueError, SingularStartError, UnreachableError
-from .linalg import adjugate, det_small
+from .linalg import adjugate, det_small, inverse_small
 from .momentum import MomentumModel, MomentumTerms, singularity_measure
 from .path import StraightPath, quintic_fraction, quintic_rate, quintic_time
 from .robot import FreeFloatingRobot
@@ -32,6 +32,8 @@ ACCURATE = dict(method="DOP853", rtol=1e-11, atol=1e-12)
 """Tolerances for a single follow: path error ~1e-9 m and momentum drift ~1e-12."""
 FAST = dict(method="RK45", rtol=1e-7, atol=1e-9)
 """Tolerances for scans, where only the classification and min |measure| (to ~1e-4) are needed."""
+
+ORIENTATION_MODES = ("free", "hold", "slerp")
 
 SINGULAR_START_RATIO = 1e-9
 """A start whose |r| is below this fraction of the Hadamard bound of S is declared already singular."""
@@ -114,6 +116,7 @@ class FollowResult:
             "quaternion_norm_drift": self.quaternion_norm_drift,
             "path_error_max": self.path_error_max,
             "steps": int(self.fractions.size),
+            **self.extras,
         }
 
 
@@ -127,6 +130,12 @@ class PathFollower:
         margin: S0, on that measure's scale.
         h_cm: angular momentum [N m s] in the inertial frame (3 entries).
         tolerances: ``ACCURATE`` (default) or ``FAST``.
+        orientation: ``free`` (a 3-D position task), ``hold`` (keep the end-effector's start orientation)
+            or ``slerp`` (turn it at a constant rate to ``end_rotation`` at B): a 6-D task, 6×N S.
+        end_rotation: the end-effector's orientation at B (inertial frame), for ``slerp``.
+        damping: λ > 0 replaces S⁺ by damped least squares Sᵀ(S Sᵀ + λ² I)⁻¹ (reference [7]): the motion
+            passes near a DS without stopping, and the end-effector leaves the path; ``path_error_max`` says
+            by how much.
     """
 
     def __init__(
@@ -138,9 +147,21 @@ class PathFollower:
         h_cm: np.ndarray | None = None,
         tolerances: dict | None = None,
         damping: float = 0.0,
+        orientation: str = "free",
+        end_rotation: np.ndarray | None = None,
     ) -> None:
+        if orientation not in ORIENTATION_MODES:
+            raise InputValueError(f"path.orientation {orientation!r} is unknown; choose one of {', '.join(ORIENTATION_MODES)}")
+        if orientation == "slerp" and end_rotation is None:
+            raise InputValueError("path.orientation slerp needs path.end_rpy, the end-effector's orientation at B [rad]")
+        if not (np.isfinite(damping) and damping >= 0.0):
+            raise InputValueError(f"damping must be a non-negative number, got {damping}")
         self.robot = robot
-        self.mm = MomentumModel(robot)
+        self.orientation = orientation
+        self.end_rotation = None if end_rotation is None else np.asarray(end_rotation, dtype=float)
+        self.damping = float(damping)
+        self.mm = MomentumModel(robot, orientation_task=orientation != "free")
+        self.ee_angular_per_fraction = np.zeros(3)  # [rad] per unit σ, inertial frame (set by follow for slerp)
         self.path = path
         self.measure_name = measure
         self.margin = float(margin)
@@ -174,8 +195,11 @@ class PathFollower:
         return singularity_measure(self.mm, self.measure_name, joint_angles, self._terms(joint_angles))
 
     def regulariser(self, terms: MomentumTerms) -> tuple[float, np.ndarray]:
-        """r(q) and r·S⁺ (r = det S for a square S, det(S Sᵀ) for a wide one)."""
+        """r(q) and r·S⁺ (r = det S for a square S, det(S Sᵀ) for a wide one; r = 1 with damping)."""
         S = terms.generalized_jacobian
+        if self.damping > 0.0:
+            SSt = S @ S.T + self.damping**2 * np.eye(S.shape[0])
+            return 1.0, S.T @ inverse_small(SSt)
         if S.shape[0] == S.shape[1]:
             return det_small(S), adjugate(S)
         SSt = S @ S.T
@@ -187,13 +211,23 @@ class PathFollower:
             return self.displacement3 * float(quintic_rate(p, self.path.duration))
         return self.displacement3
 
+    def _ee_angular_velocity(self, p: float) -> np.ndarray:
+        """ω_E (inertial) per unit of the independent variable, for a pose task."""
+        if self.timed:
+            return self.ee_angular_per_fraction * float(quintic_rate(p, self.path.duration))
+        return self.ee_angular_per_fraction
+
+    def ee_rotation_inertial(self, joint_angles: np.ndarray, quaternion: np.ndarray) -> np.ndarray:
+        """The end-effector's orientation in the inertial frame: R0 R_E⁰(q)."""
+        return att.rotation_matrix(att.normalised(quaternion)) @ self._terms(joint_angles).ee_rotation
+
     def scaled_rates(self, p: float, joint_angles: np.ndarray, quaternion: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
         """(r, r·q̇, r·⁰ω0): eq (8) multiplied by the regulariser r, so smooth through a DS."""
         terms = self._terms(joint_angles)
         mm = self.mm
         R0 = att.rotation_matrix(att.normalised(quaternion))
         b_h = (R0.T @ self.h_cm)[mm.h_rows]
-        b_v = (R0.T @ self._ee_velocity(p))[mm.v_rows]
+        b_v = mm.task_velocity_in_base(R0, self._ee_velocity(p), self._ee_angular_velocity(p) if mm.orientation_task else None)
         D_inv_Dq = terms.D_inverse @ terms.Dq
         D_inv_bh = terms.D_inverse @ b_h
         r, r_S_pinv = self.regulariser(terms)
@@ -260,6 +294,7 @@ class PathFollower:
         to_p = (lambda s: float(quintic_time(s, duration))) if self.timed else (lambda s: float(s))
         p0 = to_p(start_fraction)
         p_target = to_p(1.0 if to == "end" else 0.0)
+        self._set_orientation_reference(joint_angles, quaternion, start_fraction, to)
 
         r0, _, _ = self.scaled_rates(p0, joint_angles, quaternion)
         S = self._terms(joint_angles).generalized_jacobian
@@ -321,6 +356,31 @@ class PathFollower:
                 sol_y[:, -1] = sol.y_events[status_event][0]
         return self._result(sol_y, status_event, start_measure, direction)
 
+    def _set_orientation_reference(self, joint_angles: np.ndarray, quaternion: np.ndarray, start_fraction: float, to: str) -> None:
+        """For a pose task: the start orientation, and for slerp the constant ω_E per unit σ that reaches B's."""
+        import pinocchio as pin
+
+        self.ee_angular_per_fraction = np.zeros(3)
+        self._orientation_start = (self.ee_rotation_inertial(joint_angles, quaternion), float(start_fraction))
+        if self.orientation == "slerp":
+            if to != "end":
+                raise InputValueError("path.orientation slerp interpolates towards B's orientation: integrate to the end")
+            remaining = 1.0 - start_fraction
+            if remaining > 0.0:
+                self.ee_angular_per_fraction = pin.log3(self.end_rotation @ self._orientation_start[0].T) / remaining
+
+    def orientation_errors(self, fractions: np.ndarray, joint_angles: np.ndarray, quaternions: np.ndarray) -> np.ndarray:
+        """Angle [rad] between the end-effector's orientation and the task's, along a result."""
+        import pinocchio as pin
+
+        R_start, sigma0 = self._orientation_start
+        errors = []
+        for fraction, q, quat in zip(fractions, joint_angles, quaternions):
+            wanted = pin.exp3(self.ee_angular_per_fraction * (fraction - sigma0)) @ R_start
+            actual = self.ee_rotation_inertial(q, quat)
+            errors.append(np.linalg.norm(pin.log3(actual @ wanted.T)))
+        return np.array(errors)
+
     def _result(self, ys: np.ndarray, status_event: int | None, start_measure: float, direction: float) -> FollowResult:
         n = self.robot.dof
         p, qs, quats = ys[0], ys[1 : 1 + n].T, ys[1 + n :].T
@@ -367,6 +427,8 @@ class PathFollower:
             sign_changed=sign_changed,
         )
         result.momentum_drift = self.momentum_drift(result)
+        if self.orientation != "free":
+            result.extras["orientation_error_max"] = float(np.max(self.orientation_errors(fractions, qs, quats / norms[:, None])))
         return result
 
     def momentum_drift(self, result: FollowResult) -> float:

@@ -41,7 +41,12 @@ class MomentumTerms:
 
     ``D`` (k×k), ``Dq`` (k×N), ``J11`` (m×k), ``J12`` (m×N) with k = 3, m = 3 for a spatial system and
     k = 1, m = 2 for a planar one. ``ee`` [m] is the end-effector position relative to the CM, in the base
-    frame (3 entries always). ``full_*`` keep the spatial 3-row versions.
+    frame (3 entries always). ``Jw12`` (3×N) maps q̇ to the end-effector's angular velocity relative to the
+    base and ``ee_rotation`` is its orientation, both in the base frame.
+
+    For a *pose* task (end-effector orientation held or interpolated too) the rows of the end-effector's
+    angular velocity ω_E = ω0 + Jw12 q̇ are stacked under J11 and J12, so m = 6 (3 in the plane) and S is
+    the 6×N generalized Jacobian of position and orientation.
     """
 
     D: np.ndarray
@@ -49,6 +54,8 @@ class MomentumTerms:
     J11: np.ndarray
     J12: np.ndarray
     ee: np.ndarray
+    Jw12: np.ndarray | None = None
+    ee_rotation: np.ndarray | None = None
 
     @property
     def augmented(self) -> np.ndarray:
@@ -69,8 +76,9 @@ class MomentumTerms:
 class MomentumModel:
     """Evaluates the momentum terms of a :class:`FreeFloatingRobot` (one Pinocchio data, not thread-safe)."""
 
-    def __init__(self, robot: FreeFloatingRobot) -> None:
+    def __init__(self, robot: FreeFloatingRobot, orientation_task: bool = False) -> None:
         self.robot = robot
+        self.orientation_task = orientation_task
         self.model = robot.model
         self.data = robot.model.createData()
         self.dof = robot.dof
@@ -78,6 +86,7 @@ class MomentumModel:
             self.h_rows, self.w_cols, self.v_rows = [2], [2], [0, 1]
         else:
             self.h_rows, self.w_cols, self.v_rows = [0, 1, 2], [0, 1, 2], [0, 1, 2]
+        self.task_rows = len(self.v_rows) + (len(self.w_cols) if orientation_task else 0)
         self._q = robot.pinocchio_configuration(np.zeros(self.dof), IDENTITY_QUATERNION)
         self._inverse_mass = 1.0 / robot.total_mass
         self._arm_plane: tuple[np.ndarray, np.ndarray] | None = None
@@ -90,23 +99,43 @@ class MomentumModel:
         model, data = self.model, self.data
         Ag = pin.computeCentroidalMap(model, data, q)  # also fills data.J and data.oMi
         pin.updateFramePlacements(model, data)
-        J_ee = pin.getFrameJacobian(model, data, self.robot.ee_frame_id, pin.LOCAL_WORLD_ALIGNED)[:3]
-        ee = data.oMf[self.robot.ee_frame_id].translation - data.com[0]  # the centroidal map computed the CM
+        J_full = pin.getFrameJacobian(model, data, self.robot.ee_frame_id, pin.LOCAL_WORLD_ALIGNED)
+        J_ee = J_full[:3]
+        placement = data.oMf[self.robot.ee_frame_id]
+        ee = placement.translation - data.com[0]  # the centroidal map computed the CM
         lin, ang = Ag[:3], Ag[3:]
         # Zero linear momentum: v0 = −lin[:, :3]⁻¹ lin[:, 3:] [ω0; q̇]; at identity attitude lin[:, :3] = M I.
         v0_map = -self._inverse_mass * lin[:, 3:]
         J_rel = J_ee[:, 3:] + J_ee[:, :3] @ v0_map  # end-effector velocity relative to the fixed CM
-        return MomentumTerms(D=ang[:, 3:6].copy(), Dq=ang[:, 6:].copy(), J11=J_rel[:, :3], J12=J_rel[:, 3:], ee=ee.copy())
+        return MomentumTerms(
+            D=ang[:, 3:6].copy(), Dq=ang[:, 6:].copy(), J11=J_rel[:, :3], J12=J_rel[:, 3:], ee=ee.copy(),
+            Jw12=J_full[3:, 6:].copy(), ee_rotation=placement.rotation.copy(),
+        )
 
     def terms(self, joint_angles: np.ndarray) -> MomentumTerms:
         """The terms on the system's task space: spatial as they are, planar sliced (see module doc)."""
         full = self.full_terms(joint_angles)
-        if not self.robot.planar:
+        if self.robot.planar:
+            h, w, v = self.h_rows, self.w_cols, self.v_rows
+            full = MomentumTerms(
+                D=full.D[np.ix_(h, w)], Dq=full.Dq[h], J11=full.J11[np.ix_(v, w)], J12=full.J12[v], ee=full.ee,
+                Jw12=full.Jw12[w], ee_rotation=full.ee_rotation,
+            )
+        if not self.orientation_task:
             return full
-        h, w, v = self.h_rows, self.w_cols, self.v_rows
+        identity = np.eye(len(self.w_cols))  # ω_E = ω0 + Jw12 q̇
         return MomentumTerms(
-            D=full.D[np.ix_(h, w)], Dq=full.Dq[h], J11=full.J11[np.ix_(v, w)], J12=full.J12[v], ee=full.ee
+            D=full.D, Dq=full.Dq, J11=np.vstack([full.J11, identity]), J12=np.vstack([full.J12, full.Jw12]),
+            ee=full.ee, Jw12=full.Jw12, ee_rotation=full.ee_rotation,
         )
+
+    def task_velocity_in_base(self, R0: np.ndarray, ee_velocity: np.ndarray, ee_angular_velocity: np.ndarray | None = None) -> np.ndarray:
+        """The task's right-hand side R0ᵀ ṙ_E (and R0ᵀ ω_E for a pose task), sliced to the task rows."""
+        linear = R0.T @ np.concatenate([ee_velocity, np.zeros(3 - ee_velocity.size)])
+        if not self.orientation_task:
+            return linear[self.v_rows]
+        angular = R0.T @ (np.zeros(3) if ee_angular_velocity is None else ee_angular_velocity)
+        return np.concatenate([linear[self.v_rows], angular[self.w_cols]])
 
     def end_effector_position(self, joint_angles: np.ndarray) -> np.ndarray:
         """r_E [m] relative to the CM, in the base frame (3 entries)."""
@@ -146,15 +175,16 @@ def solve_rates(
     h_cm: np.ndarray,
     ee_velocity: np.ndarray,
     damping: float = 0.0,
+    ee_angular_velocity: np.ndarray | None = None,
 ) -> Rates:
-    """Eq (8): ⁰ω0 and q̇ from h_CM (inertial, [N m s]) and ṙ_E (inertial, [m/s]).
+    """Eq (8): ⁰ω0 and q̇ from h_CM (inertial, [N m s]) and ṙ_E (inertial, [m/s]); ω_E [rad/s] for a pose task.
 
     ω0 = D⁻¹ (R0ᵀ h − Dq q̇) and S q̇ = R0ᵀ ṙ_E − J11 D⁻¹ R0ᵀ h, which is eq (8) rearranged. A square S is
     solved exactly; a wide S (a redundant arm) by its minimum-norm solution, or damped least squares
     (reference [7]) when ``damping`` > 0.
     """
     b_h = (R0.T @ h_cm)[mm.h_rows]
-    b_v = (R0.T @ np.concatenate([ee_velocity, np.zeros(3 - ee_velocity.size)]))[mm.v_rows]
+    b_v = mm.task_velocity_in_base(R0, ee_velocity, ee_angular_velocity)
     D_inv_Dq = terms.D_inverse @ terms.Dq
     D_inv_bh = terms.D_inverse @ b_h
     S = terms.generalized_jacobian

@@ -9,6 +9,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import pinocchio as pin
 
 from . import attitude as att
 from .config import Config
@@ -44,6 +45,9 @@ class Problem:
             margin=config.singularity.margin,
             h_cm=np.array(config.momentum),
             tolerances=tolerances or ACCURATE,
+            damping=config.singularity.damping,
+            orientation=config.path.orientation,
+            end_rotation=None if config.path.end_rpy is None else pin.rpy.rpyToMatrix(*config.path.end_rpy),
         )
         branch = [BranchCondition.parse(text, robot.dof) for text in config.initial.branch]
         return cls(config=config, robot=robot, path=path, follower=follower, branch=branch)

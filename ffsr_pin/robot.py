@@ -199,6 +199,7 @@ def load_robot(
             visual_model = pin.buildGeomFromUrdf(model, str(path), pin.GeometryType.VISUAL, package_dirs=package_dirs)
         except (RuntimeError, ValueError) as error:
             raise RobotError(f"{source}: cannot load its visual geometry ({str(error).strip().splitlines()[0]}); check the mesh files it names") from None
+    model.gravity = pin.Motion.Zero()  # in orbit: free fall, no gravity in the equations of motion (eq 3)
     data = model.createData()
     joint_names = _arm_joint_checks(model, source)
     _check_inertias(model, source)
