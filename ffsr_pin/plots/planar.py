@@ -1,0 +1,123 @@
+"""Figures of Example 1 (paper Figs. 4a, 4b, 5, 6 and 7) for any planar 2-dof problem."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+from matplotlib.patches import Polygon, Wedge
+
+from .. import attitude as att
+from ..path import quintic_rate
+from . import break_wraps, new_figure
+
+
+def workspace_figure(problem, workspace):
+    """Fig. 4a: the PDW and PIW annuli about the CM, with the path A→B drawn on them."""
+    figure, ax = new_figure(size=(6.0, 6.0))
+    for a, b in workspace.pdw:
+        ax.add_patch(Wedge((0, 0), b, 0, 360, width=b - a, facecolor="tab:red", alpha=0.25, edgecolor="tab:red"))
+    for a, b in workspace.piw:
+        ax.add_patch(Wedge((0, 0), b, 0, 360, width=b - a, facecolor="tab:green", alpha=0.25, edgecolor="tab:green"))
+    path = problem.path
+    ax.plot(*np.column_stack([path.start, path.end]), "k-", lw=2, label="path A→B")
+    ax.annotate("A", path.start, textcoords="offset points", xytext=(6, -12))
+    ax.annotate("B", path.end, textcoords="offset points", xytext=(6, 4))
+    ax.plot([0], [0], "k+", ms=12, label="system CM")
+    ax.plot([], [], "s", color="tab:red", alpha=0.4, label="PDW (S = 0 possible)")
+    ax.plot([], [], "s", color="tab:green", alpha=0.4, label="PIW (no dynamic singularity)")
+    limit = 1.08 * workspace.reach[1]
+    ax.set(xlim=(-limit, limit), ylim=(-limit, limit), aspect="equal", xlabel="x [m]", ylabel="y [m]",
+           title="Path independent / dependent workspace")
+    ax.legend(loc="upper right", fontsize=8)
+    return figure
+
+
+def singularity_curves_figure(problem, function, runs: dict):
+    """Fig. 4b: S = 0 and S = ±S0 in (q1, q2), with the configuration curves of the given runs (label -> FollowResult)."""
+    figure, ax = new_figure(size=(6.4, 5.6))
+    grid = np.linspace(-np.pi, np.pi, 721)
+    Q1, Q2 = np.meshgrid(grid, grid)
+    S = function(Q1, Q2)
+    margin = abs(problem.follower.margin)
+    ax.contour(Q1, Q2, S, levels=[0.0], colors="k", linewidths=2.0)
+    ax.contour(Q1, Q2, S, levels=[-margin, margin], colors="tab:orange", linestyles="--", linewidths=1.2)
+    ax.plot([], [], "k-", lw=2, label="singularity curves S = 0")
+    ax.plot([], [], "--", color="tab:orange", label=f"margin curves S = ±{margin:g}")
+    for (label, result), color in zip(runs.items(), ("tab:blue", "tab:red", "tab:green", "tab:purple")):
+        q = break_wraps(result.joint_angles)
+        ax.plot(q[:, 0], q[:, 1], color=color, lw=1.8, label=label)
+        ax.plot(*result.joint_angles[0], "o", color=color)
+        if result.singular_point is not None:
+            ax.plot(*break_wraps(result.joint_angles[-1:])[0], "x", color=color, ms=10, mew=2)
+    ax.set(xlim=(-np.pi, np.pi), ylim=(-np.pi, np.pi), xlabel="q1 [rad]", ylabel="q2 [rad]",
+           title="Singularity and margin curves, configuration curves (o: start at A, x: DS)")
+    ax.legend(loc="lower left", fontsize=8)
+    return figure
+
+
+def _body_points(problem, joint_angles: np.ndarray, quaternion: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(base origin, [joint 1, …, end-effector]) in the inertial plane [m], with the CM at the origin."""
+    robot = problem.robot
+    q = robot.pinocchio_configuration(joint_angles, quaternion)
+    q[:3] = robot.base_position_for_fixed_cm(joint_angles, quaternion)
+    data = robot.model.createData()
+    pin.forwardKinematics(robot.model, data, q)
+    pin.updateFramePlacements(robot.model, data)
+    chain = [data.oMi[j].translation[:2] for j in range(2, robot.model.njoints)]
+    chain.append(data.oMf[robot.ee_frame_id].translation[:2])
+    return data.oMi[1].translation[:2].copy(), np.array(chain)
+
+
+def snapshots_figure(problem, result, count: int = 7, title: str = ""):
+    """Figs. 5/6: the arm and base at ``count`` instants along the path; a DS (point C) is marked."""
+    figure, ax = new_figure(size=(6.4, 6.0))
+    path = problem.path
+    ax.plot(*np.column_stack([path.start, path.end]), "k:", lw=1, label="desired path")
+    indices = np.unique(np.linspace(0, len(result.fractions) - 1, count).round().astype(int))
+    shades = np.linspace(0.25, 1.0, len(indices))
+    for k, shade in zip(indices, shades):
+        base, chain = _body_points(problem, result.joint_angles[k], result.quaternions[k])
+        half = np.linalg.norm(chain[0] - base) / 1.4142
+        R = att.rotation_matrix(result.quaternions[k])[:2, :2]
+        corners = base + (R @ (half * np.array([[1, 1], [-1, 1], [-1, -1], [1, -1]]).T)).T
+        color = (0.1, 0.2, 0.6, shade)
+        ax.add_patch(Polygon(corners, closed=True, facecolor=(0.6, 0.7, 0.9, 0.35 * shade), edgecolor=color))
+        ax.plot(*np.vstack([base, chain]).T, "-o", color=color, ms=3, lw=1.6)
+    ee = np.array([problem.follower.ee_inertial(q, e)[:2] for q, e in zip(result.joint_angles, result.quaternions)])
+    ax.plot(ee[:, 0], ee[:, 1], "g-", lw=1.5, label="end-effector")
+    ax.annotate("A", path.start, textcoords="offset points", xytext=(6, -12))
+    ax.annotate("B", path.end, textcoords="offset points", xytext=(6, 4))
+    if result.singular_point is not None:
+        c = result.singular_point[:2]
+        ax.plot(*c, "rx", ms=12, mew=2.5, label=f"C: DS at ({c[0]:.3f}, {c[1]:.3f}) m")
+    ax.plot([0], [0], "k+", ms=10, label="system CM")
+    ax.set(aspect="equal", xlabel="x [m]", ylabel="y [m]", title=title)
+    ax.autoscale_view()
+    ax.legend(loc="best", fontsize=8)
+    return figure
+
+
+def time_histories_figure(problem, result, title: str = ""):
+    """Fig. 7: θ0, q1, q2 (a) and their rates (b) against time under the quintic law (eq 31)."""
+    follower = problem.follower
+    duration = problem.path.duration
+    times = result.times
+    theta0 = np.unwrap([att.planar_angle(e) for e in result.quaternions])
+    angles = np.column_stack([theta0, np.unwrap(result.joint_angles, axis=0)])
+    rates = []
+    for t, sigma, q, e in zip(times, result.fractions, result.joint_angles, result.quaternions):
+        qdot, omega = follower.rates(t if follower.timed else sigma, q, e)
+        scale = 1.0 if follower.timed else float(quintic_rate(t, duration))  # per unit σ -> per second
+        rates.append(np.concatenate([[omega[2]], qdot]) * scale)
+    rates = np.array(rates)
+    figure, (ax_a, ax_b) = new_figure(2, 1, size=(6.4, 6.4))
+    labels = ("θ0", "q1", "q2")
+    for j, label in enumerate(labels):
+        ax_a.plot(times, np.degrees(angles[:, j]), label=label)
+        ax_b.plot(times, np.degrees(rates[:, j]), label=f"d{label}/dt")
+    ax_a.set(ylabel="angle [deg]", title=title or "(a) base attitude and joint angles")
+    ax_b.set(xlabel="t [s]", ylabel="rate [deg/s]", title="(b) rates")
+    for ax in (ax_a, ax_b):
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    return figure
