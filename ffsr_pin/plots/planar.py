@@ -50,7 +50,7 @@ def singularity_curves_figure(problem, function, runs: dict):
         if result.singular_point is not None:
             ax.plot(*break_wraps(result.joint_angles[-1:])[0], "x", color=color, ms=10, mew=2)
     ax.set(xlim=(-np.pi, np.pi), ylim=(-np.pi, np.pi), xlabel="q1 [rad]", ylabel="q2 [rad]",
-           title="Singularity and margin curves, configuration curves (o: start at A, x: DS)")
+           title="S = 0, S = ±S0 and configuration curves\n(o: start at A, x: dynamic singularity)")
     ax.legend(loc="lower left", fontsize=8)
     return figure
 
@@ -73,7 +73,8 @@ def snapshots_figure(problem, result, count: int = 7, title: str = ""):
     figure, ax = new_figure(size=(6.4, 6.0))
     path = problem.path
     ax.plot(*np.column_stack([path.start, path.end]), "k:", lw=1, label="desired path")
-    indices = np.unique(np.linspace(0, len(result.fractions) - 1, count).round().astype(int))
+    targets = np.linspace(result.fractions[0], result.fractions[-1], count)  # evenly along the path travelled
+    indices = np.unique([int(np.argmin(np.abs(result.fractions - f))) for f in targets])
     shades = np.linspace(0.25, 1.0, len(indices))
     for k, shade in zip(indices, shades):
         base, chain = _body_points(problem, result.joint_angles[k], result.quaternions[k])
