@@ -1,0 +1,141 @@
+"""Figures of the spatial planner (paper section V, Example 2).
+
+- :func:`scan_figure`: the SO(3) scan, each sampled initial attitude drawn as its rotation vector (a ball of
+  radius π) and coloured by min |S| along the path; inadmissible starts in grey.
+- :func:`snapshots_figure`: Fig. 8/9-style 3-D snapshots of the base (a box) and the arm along the path, with
+  the path AB and, for a singular run, the point C where S = 0.
+- :func:`motion_figure`: Fig. 10(a)–(e) under the quintic time law: end-effector position, joint angles, base
+  attitude as x-y-z Euler angles, joint rates, and the base angular velocity in the inertial frame.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import numpy as np  # noqa: E402
+import pinocchio as pin  # noqa: E402
+
+from .. import attitude as att  # noqa: E402
+from ..path import quintic_rate  # noqa: E402
+from ..so3 import rotation_vectors  # noqa: E402
+from . import new_figure, save  # noqa: E402
+
+
+def scan_figure(scan, path: str | Path, title: str = "initial attitudes on SO(3)") -> Path:
+    """3-D scatter of the sampled attitudes' rotation vectors [rad], coloured by min |measure|."""
+    quaternions = np.array([s.quaternion for s in scan.samples])
+    vectors = rotation_vectors(quaternions)
+    admissible = np.array([s.admissible for s in scan.samples])
+    values = np.array([s.min_abs_measure for s in scan.samples])
+    figure, ax = new_figure(size=(7.0, 6.0), projection="3d")
+    bad = ~admissible
+    ax.scatter(*vectors[bad].T, s=5, c="0.45", alpha=0.6, marker="x", label=f"inadmissible ({bad.sum()})")
+    points = ax.scatter(*vectors[admissible].T, s=6, c=values[admissible], cmap="viridis", label=f"admissible ({admissible.sum()})")
+    figure.colorbar(points, ax=ax, shrink=0.7, label=f"min |{scan.measure}| along the path")
+    ax.set(xlabel="θ e_x [rad]", ylabel="θ e_y [rad]", zlabel="θ e_z [rad]", title=f"{title}: {len(scan.samples)} samples, margin {scan.margin:g}")
+    ax.legend(loc="upper left", fontsize=8)
+    return save(figure, path)
+
+
+def _box_edges(centre: np.ndarray, R: np.ndarray, side: float) -> list[np.ndarray]:
+    corners = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)]) * side / 2.0
+    world = centre + corners @ R.T
+    return [world[[i, j]] for i in range(8) for j in range(i + 1, 8) if np.sum(np.abs(corners[i] - corners[j]) > 0) == 1]
+
+
+def _skeleton(robot, joint_angles: np.ndarray, quaternion: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(base position, points base CM → joints → end-effector) [m] in the inertial frame, CM at the origin."""
+    q = robot.pinocchio_configuration(joint_angles, quaternion, robot.base_position_for_fixed_cm(joint_angles, quaternion))
+    data = robot.model.createData()
+    pin.forwardKinematics(robot.model, data, q)
+    pin.updateFramePlacements(robot.model, data)
+    joints = [data.oMi[i].translation.copy() for i in range(1, robot.model.njoints)]
+    points = np.array(joints + [data.oMf[robot.ee_frame_id].translation.copy()])
+    return points[0], points
+
+
+def snapshots_figure(problem, result, path: str | Path, title: str, snapshots: int = 6, base_side: float = 1.0) -> Path:
+    """System snapshots along ``result`` (a FollowResult): base box, arm links, path AB, and C if singular."""
+    robot = problem.robot
+    figure, ax = new_figure(size=(7.0, 6.0), projection="3d")
+    picks = np.unique(np.linspace(0, len(result.fractions) - 1, snapshots).round().astype(int))
+    colours = matplotlib.colormaps["plasma"](np.linspace(0.0, 0.85, len(picks)))
+    for colour, k in zip(colours, picks):
+        base, points = _skeleton(robot, result.joint_angles[k], result.quaternions[k])
+        for edge in _box_edges(base, att.rotation_matrix(result.quaternions[k]), base_side):
+            ax.plot(*edge.T, color=colour, lw=0.6, alpha=0.6)
+        ax.plot(*points.T, "-o", color=colour, lw=2.0, ms=3, label=f"t = {result.times[k]:.0f} s")
+    A, B = problem.path.start, problem.path.end
+    ax.plot(*np.array([A, B]).T, "k--", lw=1.0)
+    ax.text(*A, " A")
+    ax.text(*B, " B")
+    ee = np.array([problem.follower.ee_inertial(q, e) for q, e in zip(result.joint_angles, result.quaternions)])
+    ax.plot(*ee.T, "k-", lw=1.5)
+    if result.singular_point is not None:
+        C = result.singular_point
+        ax.scatter(*C, s=60, c="red", marker="x", depthshade=False)
+        ax.text(*C, f"  C ({C[0]:.3f}, {C[1]:.3f}, {C[2]:.3f})", color="red")
+    ax.scatter(0, 0, 0, c="k", s=10)
+    ax.set(xlabel="x [m]", ylabel="y [m]", zlabel="z [m]", title=title)
+    ax.set_box_aspect((1, 1, 1))
+    lo, hi = ax.get_xlim3d(), ax.get_ylim3d()
+    span = max(hi[1] - hi[0], lo[1] - lo[0], np.ptp(ax.get_zlim3d()))
+    for setter, lim in ((ax.set_xlim3d, lo), (ax.set_ylim3d, hi), (ax.set_zlim3d, ax.get_zlim3d())):
+        mid = 0.5 * (lim[0] + lim[1])
+        setter(mid - span / 2, mid + span / 2)
+    ax.legend(loc="upper left", fontsize=7)
+    return save(figure, path)
+
+
+def motion_curves(problem, result) -> dict[str, np.ndarray]:
+    """Time histories of Fig. 10(a)–(e) under the quintic law (zero momentum: rates = d/dσ · dσ/dt)."""
+    follower = problem.follower
+    times = result.times
+    speed = quintic_rate(times, problem.path.duration)
+    ee, qdot, omega = [], [], []
+    for sigma, q, e in zip(result.fractions, result.joint_angles, result.quaternions):
+        ee.append(follower.ee_inertial(q, e))
+        parameter = float(times[len(ee) - 1]) if follower.timed else float(sigma)
+        rate_q, rate_w = follower.rates(parameter, q, e)
+        qdot.append(rate_q)
+        omega.append(att.rotation_matrix(e) @ rate_w)
+    scale = np.ones_like(speed) if follower.timed else speed
+    return {
+        "t": times,
+        "ee": np.array(ee),
+        "q": result.joint_angles,
+        "euler": np.unwrap(np.array([att.xyz_euler_angles(e) for e in result.quaternions]), axis=0),
+        "qdot": np.array(qdot) * scale[:, None],
+        "omega_inertial": np.array(omega) * scale[:, None],
+    }
+
+
+def motion_figure(problem, result, path: str | Path, title: str = "Example 2: admissible motion") -> Path:
+    """Fig. 10(a)–(e): r_E [m], q [rad], x-y-z Euler angles [rad], q̇ [rad/s], ω0 (inertial) [rad/s] vs t [s]."""
+    curves = motion_curves(problem, result)
+    figure, axes = new_figure(3, 2, size=(10.0, 10.0))
+    t = curves["t"]
+    panels = [
+        ("(a) end-effector position", "[m]", curves["ee"], ["x_E", "y_E", "z_E"]),
+        ("(b) joint angles", "[rad]", curves["q"], ["q1", "q2", "q3"]),
+        ("(c) base attitude, x-y-z Euler angles", "[rad]", curves["euler"], ["α (x)", "β (y)", "γ (z)"]),
+        ("(d) joint rates", "[rad/s]", curves["qdot"], ["dq1/dt", "dq2/dt", "dq3/dt"]),
+        ("(e) base angular velocity, inertial frame", "[rad/s]", curves["omega_inertial"], ["ω_x", "ω_y", "ω_z"]),
+    ]
+    for ax, (name, unit, values, labels) in zip(axes.flat, panels):
+        for column, label in zip(values.T, labels):
+            ax.plot(t, column, label=label)
+        ax.set(title=name, xlabel="t [s]", ylabel=unit)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    ax = axes.flat[5]
+    ax.plot(t, result.measures, "k-")
+    ax.axhline(problem.follower.margin, color="r", ls="--", label=f"S0 = {problem.follower.margin:g}")
+    ax.set(title=f"{problem.follower.measure_name} measure S along the path", xlabel="t [s]", ylabel="S")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    figure.suptitle(title)
+    return save(figure, path)
