@@ -132,3 +132,14 @@ def test_console_script_runs_as_a_process(root):
         capture_output=True, text=True,
     )
     assert proc.returncode == 2 and "Traceback" not in proc.stderr and "norm" in proc.stderr
+
+
+def test_plan_plot_writes_fig_4b_and_keeps_existing_files(tmp_path, root, capsys):
+    figure = tmp_path / "fig4b.png"
+    assert main(["plan", str(root / "configs/example1.yaml"), "--plot", str(figure)]) == 0
+    assert figure.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and figure.stat().st_size > 20000
+    capsys.readouterr()
+    before = figure.read_bytes()
+    assert main(["plan", str(root / "configs/example1.yaml"), "--plot", str(figure)]) == 2
+    assert "--force" in capsys.readouterr().err
+    assert figure.read_bytes() == before

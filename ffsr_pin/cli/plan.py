@@ -3,25 +3,55 @@
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
+
+import numpy as np
 
 from . import add_json_flag, emit, load_problem
+from ..errors import InputValueError
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser("plan", help="the paper's method: tangencies and admissible initial attitudes")
     parser.add_argument("config", metavar="CONFIG")
+    parser.add_argument(
+        "--plot", type=Path, metavar="FILE.png",
+        help="planar systems: Fig. 4b, the S = 0 and S = ±S0 curves with the configuration curves of the band's edges",
+    )
+    parser.add_argument("--force", action="store_true", help="overwrite an existing --plot file")
     add_json_flag(parser)
     parser.set_defaults(func=run_plan)
 
 
 def run_plan(args: argparse.Namespace) -> int:
     problem = load_problem(args)
+    if args.plot is not None and args.plot.exists() and not args.force:
+        raise InputValueError(f"{args.plot} exists; choose another file or add --force to overwrite it")
     if problem.robot.planar:
         from ..planar import plan_planar
 
         result = plan_planar(problem)
+        if args.plot is not None:
+            _plot_planar(problem, result, args.plot)
     else:
         from ..spatial import plan_spatial
 
+        if args.plot is not None:
+            raise InputValueError("--plot draws Fig. 4b of a planar system; for a spatial one use scripts/reproduce_example2.py")
         result = plan_spatial(problem)
     return emit(args, result.to_json(), lambda _payload: result.table())
+
+
+def _plot_planar(problem, plan, path: Path) -> None:
+    """Fig. 4b with one run just outside each edge of the band and one inside it."""
+    from ..planar import singularity_function
+    from ..plots import save
+    from ..plots.planar import singularity_curves_figure
+
+    runs = {}
+    for lo, hi in plan.to_json()["inadmissible_deg"][:1]:
+        width = (hi - lo) % 360.0
+        for label, theta0 in (("admissible, below the band", lo - 5.0), ("inside the band", lo + width / 2), ("admissible, above the band", hi + 5.0)):
+            theta0 = float(np.mod(theta0, 360.0))
+            runs[f"θ0 = {theta0:.1f}° ({label})"] = problem.follow_from_attitude(problem.attitude(theta0))
+    save(singularity_curves_figure(problem, singularity_function(problem), runs), path)
