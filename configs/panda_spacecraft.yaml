@@ -21,7 +21,7 @@ path:                              # inertial frame, origin at the system CM
 momentum: [0.0, 0.0, 0.0]
 singularity:
   measure: manipulability
-  margin: 0.02
+  margin: 0.01                     # S0 on the manipulability scale; below the smallest start value of the 256-sample scan
 initial:
   quaternion: [0.0, 0.0, 0.0, 1.0]
 scan:

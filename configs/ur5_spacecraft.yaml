@@ -21,7 +21,7 @@ path:                              # inertial frame, origin at the system CM
 momentum: [0.0, 0.0, 0.0]
 singularity:
   measure: manipulability
-  margin: 0.02                     # S0 on the manipulability scale [m/rad]
+  margin: 0.005                    # S0 on the manipulability scale; below the smallest start value of the 256-sample scan
 initial:
   quaternion: [0.0, 0.0, 0.0, 1.0]
   # No branch condition: a redundant arm has a continuum of solutions; the first one found is used.
