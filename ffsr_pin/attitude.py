@@ -85,8 +85,8 @@ def planar_angle(quaternion: np.ndarray) -> float:
 
 
 def same_attitude_distance(q1: np.ndarray, q2: np.ndarray) -> float:
-    """Rotation angle [rad] between two attitudes, treating q and −q as one."""
-    dot = min(1.0, abs(float(np.dot(q1, q2))))
+    """Rotation angle [rad] between two attitudes, treating q and −q as one (inputs normalised first)."""
+    dot = min(1.0, abs(float(np.dot(q1, q2)) / float(np.linalg.norm(q1) * np.linalg.norm(q2))))
     return 2.0 * float(np.arccos(dot))
 
 

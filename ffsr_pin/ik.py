@@ -17,6 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import ConfigError, UnreachableError
+from .linalg import inverse_small
 from .momentum import MomentumModel
 
 POSITION_TOLERANCE = 1e-10  # [m]
@@ -62,29 +63,52 @@ def solve_ik(
     """
     dims = [0, 1] if mm.robot.planar else [0, 1, 2]
     target = np.asarray(target_base, dtype=float)[dims]
-    count = starts or (12 if mm.dof <= 2 else 24 if mm.dof == 3 else 48)
-    candidates = list(_start_points(mm.dof, count)) + list(extra_starts or [])
+    count = starts or (16 if mm.dof <= 2 else 32 if mm.dof == 3 else 48)
+    candidates = list(extra_starts or []) + list(_start_points(mm.dof, count))
     solutions: list[IKSolution] = []
     best_residual = np.inf
+    identity = np.eye(len(dims))
+    closest = None
     for q in candidates:
         q = np.array(q, dtype=float)
+        duplicate = False
         for _ in range(60):
-            error = target - mm.end_effector_position(q)[dims]
-            norm = float(np.linalg.norm(error))
+            position, J = mm.end_effector_position_and_jacobian(q)
+            error = target - position[dims]
+            norm = float(np.sqrt(error @ error))
             if norm < POSITION_TOLERANCE:
                 break
-            J = mm.end_effector_jacobian(q)[dims]
+            if norm < 1e-3 and any(np.max(np.abs(wrap_angles(q - s.joint_angles))) < 1e-2 for s in solutions):
+                duplicate = True  # converging onto a branch already found: stop early
+                break
+            J = J[dims]
             damping = 1e-6 + 1e-3 * min(norm, 1.0)
-            step = J.T @ np.linalg.solve(J @ J.T + damping * np.eye(len(dims)), error)
-            q = q + step
+            q = q + J.T @ (inverse_small(J @ J.T + damping * identity) @ error)
+        if duplicate:
+            continue
         residual = float(np.linalg.norm(target - mm.end_effector_position(q)[dims]))
-        best_residual = min(best_residual, residual)
+        if residual < best_residual:
+            best_residual, closest = residual, q
         if residual < 1e-9:
             q = wrap_angles(q)
             if not any(np.max(np.abs(wrap_angles(q - s.joint_angles))) < 1e-6 for s in solutions):
                 solutions.append(IKSolution(joint_angles=q, residual=residual))
+    if solutions:
+        best_residual = min(s.residual for s in solutions)
+    elif closest is not None:
+        best_residual = _distance_to_reach(mm, target, dims, closest)
     solutions.sort(key=lambda s: tuple(np.round(s.joint_angles, 9)))
     return solutions, best_residual
+
+
+def _distance_to_reach(mm: MomentumModel, target: np.ndarray, dims: list[int], guess: np.ndarray) -> float:
+    """The smallest distance [m] between ``target`` and the end-effector, polished by a trust-region solver
+    (Gauss–Newton slows down at the stretched-arm singularity where the closest point usually lies)."""
+    from scipy.optimize import least_squares
+
+    fit = least_squares(lambda q: mm.end_effector_position(q)[dims] - target, guess,
+                        jac=lambda q: mm.end_effector_jacobian(q)[dims], xtol=1e-12, ftol=1e-12, gtol=1e-12)
+    return float(np.linalg.norm(fit.fun))
 
 
 # -- branch conditions --------------------------------------------------------------------------------------

@@ -146,6 +146,16 @@ class MomentumModel:
         com = pin.centerOfMass(self.model, self.data, q, False)
         return self.data.oMf[self.robot.ee_frame_id].translation - com
 
+    def end_effector_position_and_jacobian(self, joint_angles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(r_E, ∂r_E/∂q) in one kinematics pass (for inverse kinematics)."""
+        q = self._q
+        q[7:] = joint_angles
+        J_com = pin.jacobianCenterOfMass(self.model, self.data, q, False)  # also runs forward kinematics
+        pin.updateFramePlacement(self.model, self.data, self.robot.ee_frame_id)
+        J_ee = pin.getFrameJacobian(self.model, self.data, self.robot.ee_frame_id, pin.LOCAL_WORLD_ALIGNED)[:3]
+        position = self.data.oMf[self.robot.ee_frame_id].translation - self.data.com[0]
+        return position, J_ee[:, 6:] - J_com[:, 6:]
+
     def end_effector_jacobian(self, joint_angles: np.ndarray) -> np.ndarray:
         """∂r_E/∂q (3×N) with the base held still (the kinematic Jacobian used by inverse kinematics)."""
         q = self._q
