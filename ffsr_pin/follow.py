@@ -130,6 +130,8 @@ class PathFollower:
         margin: S0, on that measure's scale.
         h_cm: angular momentum [N m s] in the inertial frame (3 entries).
         tolerances: ``ACCURATE`` (default) or ``FAST``.
+        substeps: points per integrator step at which the measure is sampled for min |measure|.
+        diagnostics: compute the momentum drift of each result (a scan, which only classifies, skips it: NaN).
         orientation: ``free`` (a 3-D position task), ``hold`` (keep the end-effector's start orientation)
             or ``slerp`` (turn it at a constant rate to ``end_rotation`` at B): a 6-D task, 6×N S.
         end_rotation: the end-effector's orientation at B (inertial frame), for ``slerp``.
@@ -149,6 +151,8 @@ class PathFollower:
         damping: float = 0.0,
         orientation: str = "free",
         end_rotation: np.ndarray | None = None,
+        substeps: int | None = None,
+        diagnostics: bool = True,
     ) -> None:
         if orientation not in ORIENTATION_MODES:
             raise InputValueError(f"path.orientation {orientation!r} is unknown; choose one of {', '.join(ORIENTATION_MODES)}")
@@ -174,7 +178,8 @@ class PathFollower:
                 f"{'planar (give 2)' if robot.planar else 'spatial (give 3)'}"
             )
         self.displacement3 = np.concatenate([path.displacement, np.zeros(3 - path.dimension)])
-        self.substeps = 8 if self.tolerances.get("rtol", 1e-7) < 1e-9 else 3
+        self.substeps = substeps or (8 if self.tolerances.get("rtol", 1e-7) < 1e-9 else 3)
+        self.diagnostics = diagnostics
         self._cache_key: bytes | None = None
         self._cache_terms: MomentumTerms | None = None
         singularity_measure(self.mm, measure, np.zeros(robot.dof))  # fails early on a measure that does not apply
@@ -225,7 +230,7 @@ class PathFollower:
         """(r, r·q̇, r·⁰ω0): eq (8) multiplied by the regulariser r, so smooth through a DS."""
         terms = self._terms(joint_angles)
         mm = self.mm
-        R0 = att.rotation_matrix(att.normalised(quaternion))
+        R0 = att.rotation_matrix(quaternion / np.sqrt(quaternion @ quaternion))
         b_h = (R0.T @ self.h_cm)[mm.h_rows]
         b_v = mm.task_velocity_in_base(R0, self._ee_velocity(p), self._ee_angular_velocity(p) if mm.orientation_task else None)
         D_inv_Dq = terms.D_inverse @ terms.Dq
@@ -426,7 +431,7 @@ class PathFollower:
             path_error_max=float(np.max(path_error)),
             sign_changed=sign_changed,
         )
-        result.momentum_drift = self.momentum_drift(result)
+        result.momentum_drift = self.momentum_drift(result) if self.diagnostics else float("nan")
         if self.orientation != "free":
             result.extras["orientation_error_max"] = float(np.max(self.orientation_errors(fractions, qs, quats / norms[:, None])))
         return result

@@ -9,6 +9,18 @@ from __future__ import annotations
 import numpy as np
 
 
+# Cofactor C_ij = M[i+1, j+1] M[i+2, j+2] − M[i+1, j+2] M[i+2, j+1] (indices mod 3) of a 3×3 matrix.
+_NEXT = (np.arange(3) + 1) % 3
+_AFTER = (np.arange(3) + 2) % 3
+_R1, _C1 = np.meshgrid(_NEXT, _NEXT, indexing="ij")
+_R2, _C2 = np.meshgrid(_AFTER, _AFTER, indexing="ij")
+
+
+def cofactors3(matrix: np.ndarray) -> np.ndarray:
+    """The cofactor matrix C of a 3×3 matrix M: adj(M) = Cᵀ and det(M) = M[0] · C[0]."""
+    return matrix[_R1, _C1] * matrix[_R2, _C2] - matrix[_R1, _C2] * matrix[_R2, _C1]
+
+
 def cross3(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """a × b for 3-vectors (np.cross costs ≈ 30 µs a call in numpy 2)."""
     return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
@@ -34,12 +46,14 @@ def adjugate(matrix: np.ndarray) -> np.ndarray:
     if n == 2:
         return np.array([[matrix[1, 1], -matrix[0, 1]], [-matrix[1, 0], matrix[0, 0]]])
     if n == 3:
-        c0, c1, c2 = matrix[:, 0], matrix[:, 1], matrix[:, 2]
-        return np.array([cross3(c1, c2), cross3(c2, c0), cross3(c0, c1)])
+        return cofactors3(matrix).T
     return np.linalg.det(matrix) * np.linalg.inv(matrix)
 
 
 def inverse_small(matrix: np.ndarray) -> np.ndarray:
+    if matrix.shape[0] == 3:
+        C = cofactors3(matrix)
+        return C.T / float(matrix[0] @ C[0])
     if matrix.shape[0] > 3:
         return np.linalg.inv(matrix)
     return adjugate(matrix) / det_small(matrix)

@@ -82,11 +82,13 @@ class MomentumModel:
         self.model = robot.model
         self.data = robot.model.createData()
         self.dof = robot.dof
+        # Rows of h and columns of ω0 kept, rows of ṙ_E kept (slices: cheaper than index lists).
         if robot.planar:
-            self.h_rows, self.w_cols, self.v_rows = [2], [2], [0, 1]
+            self.h_rows, self.w_cols, self.v_rows = slice(2, 3), slice(2, 3), slice(0, 2)
         else:
-            self.h_rows, self.w_cols, self.v_rows = [0, 1, 2], [0, 1, 2], [0, 1, 2]
-        self.task_rows = len(self.v_rows) + (len(self.w_cols) if orientation_task else 0)
+            self.h_rows, self.w_cols, self.v_rows = slice(0, 3), slice(0, 3), slice(0, 3)
+        task = 2 if robot.planar else 3
+        self.task_rows = task + ((1 if robot.planar else 3) if orientation_task else 0)
         self._q = robot.pinocchio_configuration(np.zeros(self.dof), IDENTITY_QUATERNION)
         self._inverse_mass = 1.0 / robot.total_mass
         self._arm_plane: tuple[np.ndarray, np.ndarray] | None = None
@@ -118,12 +120,12 @@ class MomentumModel:
         if self.robot.planar:
             h, w, v = self.h_rows, self.w_cols, self.v_rows
             full = MomentumTerms(
-                D=full.D[np.ix_(h, w)], Dq=full.Dq[h], J11=full.J11[np.ix_(v, w)], J12=full.J12[v], ee=full.ee,
+                D=full.D[h, w], Dq=full.Dq[h], J11=full.J11[v, w], J12=full.J12[v], ee=full.ee,
                 Jw12=full.Jw12[w], ee_rotation=full.ee_rotation,
             )
         if not self.orientation_task:
             return full
-        identity = np.eye(len(self.w_cols))  # ω_E = ω0 + Jw12 q̇
+        identity = np.eye(full.D.shape[1])  # ω_E = ω0 + Jw12 q̇
         return MomentumTerms(
             D=full.D, Dq=full.Dq, J11=np.vstack([full.J11, identity]), J12=np.vstack([full.J12, full.Jw12]),
             ee=full.ee, Jw12=full.Jw12, ee_rotation=full.ee_rotation,
@@ -131,7 +133,7 @@ class MomentumModel:
 
     def task_velocity_in_base(self, R0: np.ndarray, ee_velocity: np.ndarray, ee_angular_velocity: np.ndarray | None = None) -> np.ndarray:
         """The task's right-hand side R0ᵀ ṙ_E (and R0ᵀ ω_E for a pose task), sliced to the task rows."""
-        linear = R0.T @ np.concatenate([ee_velocity, np.zeros(3 - ee_velocity.size)])
+        linear = R0.T @ (ee_velocity if ee_velocity.size == 3 else np.concatenate([ee_velocity, np.zeros(3 - ee_velocity.size)]))
         if not self.orientation_task:
             return linear[self.v_rows]
         angular = R0.T @ (np.zeros(3) if ee_angular_velocity is None else ee_angular_velocity)

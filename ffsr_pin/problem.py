@@ -29,7 +29,8 @@ class Problem:
     branch: list[BranchCondition]
 
     @classmethod
-    def from_config(cls, config: Config, tolerances: dict | None = None, load_visuals: bool = False) -> "Problem":
+    def from_config(cls, config: Config, tolerances: dict | None = None, load_visuals: bool = False, **follower_options) -> "Problem":
+        """Build the problem; ``follower_options`` go to :class:`PathFollower` (e.g. ``substeps``, ``diagnostics``)."""
         robot = build_robot(config, load_visuals=load_visuals)
         path = StraightPath(config.path.start, config.path.end, config.path.duration)
         if path.dimension != robot.task_dimension:
@@ -48,6 +49,7 @@ class Problem:
             damping=config.singularity.damping,
             orientation=config.path.orientation,
             end_rotation=None if config.path.end_rpy is None else pin.rpy.rpyToMatrix(*config.path.end_rpy),
+            **follower_options,
         )
         branch = [BranchCondition.parse(text, robot.dof) for text in config.initial.branch]
         return cls(config=config, robot=robot, path=path, follower=follower, branch=branch)

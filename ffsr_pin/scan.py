@@ -5,10 +5,8 @@ configuration comes from inverse kinematics at A on the configured branch; the p
 the fast tolerances and stopped as soon as the outcome is known (|measure| falls to |S0|).
 The samples are spread over the machine's cores with the standard library's process pool.
 
-Speed: the scan follows with :class:`ScanFollower`, a :class:`~ffsr_pin.follow.PathFollower` that evaluates
-eq (8) with closed-form 3×3 algebra (cofactors instead of ``np.linalg.solve`` and ``np.cross``, whose
-per-call overhead dominates these tiny matrices) and skips the momentum-drift diagnostic, which a
-classification does not use. Its rates equal the core's to round-off (tests/test_scan.py).
+Speed: the scan's follower uses looser tolerances (``SCAN_TOLERANCES``), samples |measure| densely within
+each step, and skips the momentum-drift diagnostic, which a classification does not use.
 """
 
 from __future__ import annotations
@@ -23,8 +21,6 @@ import numpy as np
 from . import attitude as att
 from .config import Config
 from .errors import FfsrError
-from .follow import FAST, FollowResult, PathFollower
-from .momentum import MomentumTerms, in_plane_block
 
 SCAN_TOLERANCES = dict(method="DOP853", rtol=1e-6, atol=1e-8)
 """Tolerances of a scan: about 8 steps along the path; the classification agrees with ACCURATE re-integration."""
@@ -32,65 +28,6 @@ SCAN_SUBSTEPS = 12
 """Points per integrator step at which |measure| is sampled for min |measure|."""
 
 _WORKER_PROBLEM = None
-
-# Cofactor C_ij = M[i+1, j+1] M[i+2, j+2] − M[i+1, j+2] M[i+2, j+1] (indices mod 3) of a 3×3 matrix.
-_NEXT = (np.arange(3) + 1) % 3
-_AFTER = (np.arange(3) + 2) % 3
-_R1, _C1 = np.meshgrid(_NEXT, _NEXT, indexing="ij")
-_R2, _C2 = np.meshgrid(_AFTER, _AFTER, indexing="ij")
-
-
-def cofactors3(matrix: np.ndarray) -> np.ndarray:
-    """The cofactor matrix C of a 3×3 matrix M: adj(M) = Cᵀ and det(M) = M[0] · C[0]."""
-    return matrix[_R1, _C1] * matrix[_R2, _C2] - matrix[_R1, _C2] * matrix[_R2, _C1]
-
-
-class ScanFollower(PathFollower):
-    """A :class:`PathFollower` for scans: the same eq (8), with closed-form 3×3 algebra for spatial square arms."""
-
-    def __init__(self, *args, **kwargs) -> None:
-        super().__init__(*args, **kwargs)
-        self.substeps = SCAN_SUBSTEPS
-
-    def measure(self, joint_angles: np.ndarray) -> float:
-        if self.measure_name == "in_plane":  # reuse the cached terms instead of recomputing them
-            return float(np.linalg.det(in_plane_block(self.mm, joint_angles, self._terms(joint_angles))))
-        return super().measure(joint_angles)
-
-    def _square_spatial(self, terms: MomentumTerms) -> bool:
-        return terms.D.shape == (3, 3) and terms.J12.shape == (3, 3)
-
-    def regulariser(self, terms: MomentumTerms) -> tuple[float, np.ndarray]:
-        if not self._square_spatial(terms):
-            return super().regulariser(terms)
-        S = self._generalized_jacobian(terms)
-        C = cofactors3(S)
-        return float(S[0] @ C[0]), C.T
-
-    def _generalized_jacobian(self, terms: MomentumTerms) -> np.ndarray:
-        """S = J12 − J11 D⁻¹ Dq (eq 7), with D⁻¹ = adj(D)/det(D)."""
-        CD = cofactors3(terms.D)
-        return terms.J12 - terms.J11 @ (CD.T @ terms.Dq) / float(terms.D[0] @ CD[0])
-
-    def scaled_rates(self, p: float, joint_angles: np.ndarray, quaternion: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
-        terms = self._terms(joint_angles)
-        if not self._square_spatial(terms):
-            return super().scaled_rates(p, joint_angles, quaternion)
-        R0 = att.rotation_matrix(quaternion / np.linalg.norm(quaternion))
-        CD = cofactors3(terms.D)
-        D_inv = CD.T / float(terms.D[0] @ CD[0])
-        D_inv_Dq = D_inv @ terms.Dq
-        S = terms.J12 - terms.J11 @ D_inv_Dq
-        CS = cofactors3(S)
-        r = float(S[0] @ CS[0])
-        D_inv_bh = D_inv @ (R0.T @ self.h_cm)
-        r_qdot = CS.T @ (R0.T @ self._ee_velocity(p) - terms.J11 @ D_inv_bh)
-        return r, r_qdot, r * D_inv_bh - D_inv_Dq @ r_qdot
-
-    def momentum_drift(self, result: FollowResult) -> float:
-        """Not evaluated in a scan (NaN); :class:`PathFollower` reports it for single runs."""
-        return float("nan")
-
 
 @dataclass
 class ScanSample:
@@ -172,13 +109,10 @@ def _init_worker(config: Config) -> None:
 
 
 def scan_problem(config: Config):
-    """The problem of a configuration, following with :class:`ScanFollower` and ``SCAN_TOLERANCES``."""
+    """The problem of a configuration, following with ``SCAN_TOLERANCES`` and no momentum diagnostic."""
     from .problem import Problem
 
-    problem = Problem.from_config(config, tolerances=FAST)
-    f = problem.follower
-    problem.follower = ScanFollower(f.robot, f.path, f.measure_name, f.margin, f.h_cm, SCAN_TOLERANCES)
-    return problem
+    return Problem.from_config(config, tolerances=SCAN_TOLERANCES, substeps=SCAN_SUBSTEPS, diagnostics=False)
 
 
 def _classify_in_worker(quaternion: np.ndarray) -> ScanSample:

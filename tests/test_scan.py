@@ -8,7 +8,8 @@ import pytest
 from ffsr_pin import attitude as att
 from ffsr_pin.config import load_config
 from ffsr_pin.follow import PathFollower
-from ffsr_pin.scan import ScanFollower, classify, cofactors3, scan_attitudes, scan_problem
+from ffsr_pin.linalg import cofactors3, inverse_small
+from ffsr_pin.scan import classify, scan_attitudes, scan_problem
 from ffsr_pin.so3 import so3_grid
 
 EPS0 = [0.2, 0.5, 0.3, -0.7874]  # the paper's random attitude (singular at C)
@@ -36,32 +37,20 @@ def test_cofactors_give_adjugate_and_determinant():
     C = cofactors3(M)
     np.testing.assert_allclose(C.T, np.linalg.det(M) * np.linalg.inv(M), atol=1e-12)
     assert abs(M[0] @ C[0] - np.linalg.det(M)) < 1e-12
+    np.testing.assert_allclose(inverse_small(M), np.linalg.inv(M), atol=1e-12)
 
 
-def test_scan_follower_rates_equal_core(example2, scan_problem2):
+def test_scan_follower_rates_equal_the_accurate_followers(example2, scan_problem2):
+    """The scan's follower differs only in tolerances and diagnostics: the same eq (8)."""
     core: PathFollower = example2.follower
-    fast: ScanFollower = scan_problem2.follower
+    fast: PathFollower = scan_problem2.follower
+    assert not fast.diagnostics and fast.tolerances != core.tolerances
     rng = np.random.default_rng(7)
     for quaternion in so3_grid(8):
         q = rng.uniform(-np.pi, np.pi, 3)
         for a, b in zip(core.scaled_rates(0.3, q, quaternion), fast.scaled_rates(0.3, q, quaternion)):
             np.testing.assert_allclose(a, b, rtol=1e-10, atol=1e-12)
-        r_core, adj_core = core.regulariser(core.mm.terms(q))
-        r_fast, adj_fast = fast.regulariser(fast.mm.terms(q))
-        assert r_fast == pytest.approx(r_core, rel=1e-10)
-        np.testing.assert_allclose(adj_fast, adj_core, rtol=1e-10, atol=1e-12)
         assert fast.measure(q) == pytest.approx(core.measure(q), rel=1e-12)
-
-
-def test_scan_follower_with_momentum_matches_core(example2):
-    """h_CM ≠ 0 (the timed case) takes the same closed-form path."""
-    f = example2.follower
-    h = np.array([0.3, -0.2, 0.5])
-    core = PathFollower(f.robot, f.path, f.measure_name, f.margin, h)
-    fast = ScanFollower(f.robot, f.path, f.measure_name, f.margin, h)
-    q, quaternion = np.array([0.4, 1.1, -2.0]), so3_grid(5)[2]
-    for a, b in zip(core.scaled_rates(50.0, q, quaternion), fast.scaled_rates(50.0, q, quaternion)):
-        np.testing.assert_allclose(a, b, rtol=1e-10, atol=1e-12)
 
 
 def test_paper_attitudes_are_classified(scan_problem2):
