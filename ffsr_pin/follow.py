@@ -131,7 +131,8 @@ class PathFollower:
         h_cm: angular momentum [N m s] in the inertial frame (3 entries).
         tolerances: ``ACCURATE`` (default) or ``FAST``.
         substeps: points per integrator step at which the measure is sampled for min |measure|.
-        diagnostics: compute the momentum drift of each result (a scan, which only classifies, skips it: NaN).
+        diagnostics: compute the momentum drift and path error of each result (a scan, which only classifies,
+            skips them: NaN).
         orientation: ``free`` (a 3-D position task), ``hold`` (keep the end-effector's start orientation)
             or ``slerp`` (turn it at a constant rate to ``end_rotation`` at B): a 6-D task, 6×N S.
         end_rotation: the end-effector's orientation at B (inertial frame), for ``slerp``.
@@ -405,9 +406,12 @@ class PathFollower:
             min_abs = 0.0
         admissible = bool(reached and not sign_changed and min_abs >= abs(self.margin))
         norms = np.linalg.norm(quats, axis=1)
-        ee = np.array([self.ee_inertial(q, e) for q, e in zip(qs, quats)])
-        d = self.path.dimension
-        path_error = np.linalg.norm(ee[:, :d] - self.path.point(fractions), axis=1)
+        if self.diagnostics:
+            ee = np.array([self.ee_inertial(q, e) for q, e in zip(qs, quats)])
+            d = self.path.dimension
+            path_error = np.linalg.norm(ee[:, :d] - self.path.point(fractions), axis=1)
+        else:
+            path_error = np.array([np.nan])
         start = self.state(qs[0], quats[0], fractions[0])
         end = self.state(qs[-1], quats[-1], fractions[-1])
         reason = {0: "reached", 1: "singularity", 2: "margin"}.get(status_event, "stalled")

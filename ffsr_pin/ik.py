@@ -63,7 +63,7 @@ def solve_ik(
     """
     dims = [0, 1] if mm.robot.planar else [0, 1, 2]
     target = np.asarray(target_base, dtype=float)[dims]
-    count = starts or (16 if mm.dof <= 2 else 32 if mm.dof == 3 else 48)
+    count = starts or (16 if mm.dof <= 2 else 24 if mm.dof == 3 else 48)
     candidates = list(extra_starts or []) + list(_start_points(mm.dof, count))
     solutions: list[IKSolution] = []
     best_residual = np.inf

@@ -20,6 +20,10 @@ from .path import StraightPath
 from .robot import FreeFloatingRobot, load_robot
 
 
+RETRY_STARTS = 128
+"""Inverse-kinematics starts of the second, thorough search."""
+
+
 @dataclass
 class Problem:
     config: Config
@@ -77,7 +81,7 @@ class Problem:
         return np.array([0.0, 0.0, 0.0, 1.0])
 
     # -- inverse kinematics --------------------------------------------------------------------------------
-    def branches_at(self, quaternion: np.ndarray, fraction: float = 0.0) -> list[IKSolution]:
+    def branches_at(self, quaternion: np.ndarray, fraction: float = 0.0, starts: int | None = None) -> list[IKSolution]:
         """Every inverse-kinematics solution with the end-effector at the path point of ``fraction``."""
         quaternion = att.check_quaternion(quaternion)
         point = self.path.point(fraction)
@@ -85,7 +89,7 @@ class Problem:
         if self.robot.planar:
             point3[2] = self.follower.mm.end_effector_position(np.zeros(self.robot.dof))[2]
         target = att.rotation_matrix(quaternion).T @ point3
-        solutions, residual = solve_ik(self.follower.mm, target)
+        solutions, residual = solve_ik(self.follower.mm, target, starts=starts)
         if not solutions:
             raise UnreachableError(
                 f"path point {np.round(point, 4).tolist()} is out of reach by {residual:.4g} m "
@@ -94,8 +98,17 @@ class Problem:
         return solutions
 
     def start_joint_angles(self, quaternion: np.ndarray, fraction: float = 0.0) -> np.ndarray:
+        """The configured branch at the path point of ``fraction``.
+
+        The multi-start search is quick but may miss a branch at an unlucky attitude; when the configured
+        branch is not found exactly once, the search is repeated with four times as many starts.
+        """
         where = "path.start" if fraction == 0.0 else f"path point at fraction {fraction:g}"
-        return select_branch(self.branches_at(quaternion, fraction), self.branch, where).joint_angles
+        try:
+            return select_branch(self.branches_at(quaternion, fraction), self.branch, where).joint_angles
+        except (UnreachableError, ConfigError):
+            solutions = self.branches_at(quaternion, fraction, starts=RETRY_STARTS)
+            return select_branch(solutions, self.branch, where).joint_angles
 
     def follow_from_attitude(self, quaternion: np.ndarray, stop_at_margin: bool = False) -> FollowResult:
         """Inverse kinematics at A on the configured branch, then follow to B."""

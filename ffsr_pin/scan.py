@@ -89,7 +89,9 @@ def classify(problem, quaternion: np.ndarray, stop_at_margin: bool = True) -> Sc
         joint_angles = problem.start_joint_angles(quaternion)
         result = problem.follower.follow(joint_angles, quaternion, stop_at_margin=stop_at_margin)
     except FfsrError as error:  # no branch at A, singular start: this attitude cannot be used
-        reason = type(error).__name__
+        reason = {"UnreachableError": "no_branch", "ConfigError": "ambiguous_branch", "SingularStartError": "singular_start"}.get(
+            type(error).__name__, type(error).__name__
+        )
         return ScanSample(quaternion, False, False, 0.0, 0.0, reason, None, theta0)
     return ScanSample(
         quaternion=quaternion,
