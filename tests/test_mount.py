@@ -217,3 +217,13 @@ def test_follow_on_the_mounted_arms(name: str, dof: int) -> None:
     assert result.momentum_drift < 1e-10
     assert result.path_error_max < 1e-8
     np.testing.assert_allclose(result.end.ee, problem.path.end, atol=1e-8)
+
+
+def test_six_d_task_holds_the_orientation_on_the_ur5() -> None:
+    problem = Problem.from_config(load_config(REPO / "configs" / "ur5_spacecraft_pose.yaml"))
+    joint_angles = problem.start_joint_angles(problem.attitude())
+    assert problem.follower.mm.terms(joint_angles).generalized_jacobian.shape == (6, 6)
+    result = problem.follow_from_attitude(problem.attitude())
+    assert result.reached and result.admissible
+    assert result.momentum_drift < 1e-10 and result.path_error_max < 1e-8
+    assert result.extras["orientation_error_max"] < 1e-8
