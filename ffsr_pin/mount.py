@@ -265,14 +265,21 @@ def _mesh_filename(filename: str, urdf_dir: Path, package_dirs: list[str], link:
     return str(resolved)
 
 
-def compose_urdf(base: BaseSpec, arm: ArmSpec, relative_to: Path) -> tuple[str, list[str], Path]:
+def compose_urdf(base: BaseSpec, arm: ArmSpec, relative_to: Path, source: str = "") -> tuple[str, list[str], Path]:
     """The composed URDF text, the package folders its meshes need, and the arm's URDF path."""
     import yourdfpy
     from yourdfpy import urdf as yu
 
-    arm_path, package_dirs = resolve_urdf(arm.urdf, relative_to)
+    where = f"{source}: " if source else ""
+    try:
+        arm_path, package_dirs = resolve_urdf(arm.urdf, relative_to)
+    except RobotError as error:
+        raise RobotError(f"{where}arm.urdf: {error}") from None
     parsed = _read_arm(arm_path).robot
-    root = _choose_root(parsed, arm.root_link, arm_path)
+    try:
+        root = _choose_root(parsed, arm.root_link, arm_path)
+    except ConfigError as error:
+        raise ConfigError(f"{where}{error}") from None
 
     # The arm's subtree below the root link.
     keep, frontier = {root}, [root]
@@ -286,11 +293,11 @@ def compose_urdf(base: BaseSpec, arm: ArmSpec, relative_to: Path) -> tuple[str, 
     joints = [joint for joint in parsed.joints if joint.parent in keep and joint.child in keep]
     names = {link.name for link in links} | {joint.name for joint in joints}
     if base.name in names:
-        raise ConfigError(f"base.name {base.name!r} is already a link or joint of {arm_path}; choose another base.name")
+        raise ConfigError(f"{where}base.name {base.name!r} is already a link or joint of {arm_path}; choose another base.name")
     unknown = sorted(set(arm.locked_joints) - {joint.name for joint in joints})
     if unknown:
         raise ConfigError(
-            f"arm.locked_joints names {unknown[0]!r}, which is not a joint below {root!r} in {arm_path}; "
+            f"{where}arm.locked_joints names {unknown[0]!r}, which is not a joint below {root!r} in {arm_path}; "
             f"joints: {', '.join(j.name for j in joints)}"
         )
 
@@ -373,7 +380,7 @@ def robot_from_config(config: Config, load_visuals: bool = False) -> FreeFloatin
     import pinocchio as pin
 
     base, arm = parse_mount_config(config)
-    text, package_dirs, arm_path = compose_urdf(base, arm, config.folder)
+    text, package_dirs, arm_path = compose_urdf(base, arm, config.folder, config.source)
     path = arm.composed_urdf
     write_composed(text, path, config.source, arm_path)
     try:

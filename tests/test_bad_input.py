@@ -211,7 +211,22 @@ def test_prismatic_joint_in_a_mounted_arm_names_locked_joints(capsys, tmp_path):
 
 def test_unknown_example_robot_data_name(capsys, tmp_path):
     bad = config_file(tmp_path, UR5, arm__urdf="example-robot-data:ur55")
-    fails_cleanly(capsys, ["info", str(bad)], "'example-robot-data:ur55'", "known names", "ur5")
+    fails_cleanly(capsys, ["info", str(bad)], "arm.urdf", "'example-robot-data:ur55'", "known names", "ur5")
+
+
+def test_missing_arm_urdf_file(capsys, tmp_path):
+    bad = config_file(tmp_path, UR5, arm__urdf="arms/missing.urdf")
+    fails_cleanly(capsys, ["follow", str(bad)], str(bad), "arm.urdf", "URDF file not found", "missing.urdf")
+
+
+def test_arm_without_a_base(capsys, tmp_path):
+    bad = config_file(tmp_path, UR5, base=DELETE)
+    fails_cleanly(capsys, ["info", str(bad)], "needs a base: section")
+
+
+def test_mount_position_with_the_wrong_size(capsys, tmp_path):
+    bad = config_file(tmp_path, UR5, base__mount__xyz=[0.0, 0.5])
+    fails_cleanly(capsys, ["info", str(bad)], "base.mount.xyz must be a list of 3 numbers", "[0.0, 0.5]")
 
 
 def test_composed_urdf_would_overwrite_a_user_file(capsys, tmp_path):
