@@ -16,3 +16,8 @@ initial:
   branch: ["q3 < 0", "cos(q2) + cos(q2 + q3) > 0"]
 scan:
   samples: 4096
+plan:
+  # (q1, q2) [rad] at which eq (34) gives q3 on the margin surface and eq (36) the tangent attitudes:
+  # the paper's point, then a few more azimuths and elevations along the boundary.
+  q1: [0.1, 1.2, -1.0]
+  q2: [2.3, 1.6]

@@ -97,7 +97,8 @@ class Config:
     raw: dict[str, Any] = field(default_factory=dict)
 
 
-def _number(value: Any, where: str) -> float:
+def require_number(value: Any, where: str) -> float:
+    """A finite number (not a bool), or a ConfigError naming ``where``."""
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise ConfigError(f"{where} must be a number, got {value!r}")
     if not math.isfinite(value):
@@ -110,7 +111,7 @@ def _vector(value: Any, where: str, sizes: tuple[int, ...]) -> list[float]:
         raise ConfigError(f"{where} must be a list of {' or '.join(map(str, sizes))} numbers, got {value!r}")
     if len(value) not in sizes:
         raise ConfigError(f"{where} must have {' or '.join(map(str, sizes))} entries, got {len(value)}")
-    return [_number(v, f"{where}[{i}]") for i, v in enumerate(value)]
+    return [require_number(v, f"{where}[{i}]") for i, v in enumerate(value)]
 
 
 def _section(data: dict, key: str, source: str, required: bool = True) -> dict:
@@ -174,7 +175,7 @@ def parse_config(data: dict, source: str, folder: Path) -> Config:
         raise ConfigError(f"{source}: path.start has {len(start)} coordinates but path.end has {len(end)}")
     if start == end:
         raise ConfigError(f"{source}: path.start and path.end are both {start}: the path has zero length")
-    duration = _number(path.get("duration", 10.0), f"{source}: path.duration")
+    duration = require_number(path.get("duration", 10.0), f"{source}: path.duration")
     if duration <= 0:
         raise ConfigError(f"{source}: path.duration must be positive [s], got {duration}")
     orientation = path.get("orientation", "free")
@@ -191,14 +192,14 @@ def parse_config(data: dict, source: str, folder: Path) -> Config:
     measure = singularity.get("measure", "generalized_jacobian")
     if measure not in MEASURES:
         raise ConfigError(f"{source}: singularity.measure {measure!r} is unknown; choose one of {', '.join(MEASURES)}")
-    margin = _number(singularity.get("margin", 0.0), f"{source}: singularity.margin")
-    damping = _number(singularity.get("damping", 0.0), f"{source}: singularity.damping")
+    margin = require_number(singularity.get("margin", 0.0), f"{source}: singularity.margin")
+    damping = require_number(singularity.get("damping", 0.0), f"{source}: singularity.damping")
     if damping < 0:
         raise ConfigError(f"{source}: singularity.damping must be ≥ 0, got {damping}")
 
     initial = _section(data, "initial", source, required=False)
     theta0 = initial.get("theta0_deg")
-    theta0 = None if theta0 is None else _number(theta0, f"{source}: initial.theta0_deg")
+    theta0 = None if theta0 is None else require_number(theta0, f"{source}: initial.theta0_deg")
     quaternion = initial.get("quaternion")
     quaternion = None if quaternion is None else _vector(quaternion, f"{source}: initial.quaternion", (4,))
     branch = initial.get("branch", [])

@@ -36,6 +36,17 @@ FAST = dict(method="RK45", rtol=1e-7, atol=1e-9)
 ORIENTATION_MODES = ("free", "hold", "slerp")
 
 SINGULAR_START_RATIO = 1e-9
+WIDE_SINGULAR_RATIO = 1e-4
+"""For a wide S (a redundant arm), r = det(S Sᵀ) never changes sign: the motion is declared singular when r
+falls to this fraction of its start value (the manipulability to 1 % of its start). There the minimum-norm
+joint rates per metre of path exceed a hundred times their start value, and the integration would
+otherwise creep towards a singularity it may only reach asymptotically."""
+MAX_EVALUATIONS = 50_000
+"""Right-hand-side evaluations after which an integration is abandoned as stalled."""
+
+
+class IntegrationStalled(FfsrError):
+    """The integration made no progress along the path (see ``MAX_EVALUATIONS``)."""
 """A start whose |r| is below this fraction of the Hadamard bound of S is declared already singular."""
 
 
@@ -183,7 +194,10 @@ class PathFollower:
         self.diagnostics = diagnostics
         self._cache_key: bytes | None = None
         self._cache_terms: MomentumTerms | None = None
-        singularity_measure(self.mm, measure, np.zeros(robot.dof))  # fails early on a measure that does not apply
+        try:  # fail early on a measure that does not apply to this robot
+            singularity_measure(self.mm, measure, np.zeros(robot.dof))
+        except FfsrError as error:
+            raise FfsrError(f"singularity.measure {measure!r}: {error}") from None
 
     # -- kinematics helpers ---------------------------------------------------------------------------------
     def _terms(self, joint_angles: np.ndarray) -> MomentumTerms:
@@ -316,7 +330,15 @@ class PathFollower:
         scale = direction / r0
         start_measure = self.measure(joint_angles)
 
+        evaluations = [0]
+
         def rhs(_lam: float, y: np.ndarray) -> np.ndarray:
+            evaluations[0] += 1
+            if evaluations[0] > MAX_EVALUATIONS:
+                raise IntegrationStalled(
+                    f"the integration stalled at fraction {y[0]:.4g} of the path after {MAX_EVALUATIONS} evaluations "
+                    "(the motion creeps towards a singularity); choose another start attitude"
+                )
             r, r_qdot, r_omega = self.scaled_rates(y[0], y[1 : 1 + n], y[1 + n :])
             out = np.empty_like(y)
             out[0] = r
@@ -331,7 +353,7 @@ class PathFollower:
 
         def singular(_lam: float, y: np.ndarray) -> float:
             r, _ = self.regulariser(self._terms(y[1 : 1 + n]))
-            return r / r0 if S.shape[0] == S.shape[1] else r / r0 - 1e-10
+            return r / r0 if S.shape[0] == S.shape[1] or self.damping > 0.0 else r / r0 - WIDE_SINGULAR_RATIO
 
         singular.terminal, singular.direction = True, -1
 
@@ -346,8 +368,10 @@ class PathFollower:
         # λ needed is about |Δp| where the path is clear; give room for the slow-down near a DS.
         span = abs(p_target - p0)
         y0 = np.concatenate([[p0], joint_angles, quaternion])
-        if span == 0.0:
-            sol_y, status_event = y0[:, None], None
+        if stop_at_margin and self.margin != 0.0 and abs(start_measure) <= abs(self.margin):
+            sol_y, status_event = y0[:, None], 2  # already inside the margin: the outcome is known
+        elif span == 0.0:
+            sol_y, status_event = y0[:, None], 0  # already at the target end
         else:
             sol = solve_ivp(rhs, (0.0, span * max_steps_hint), y0, events=events, dense_output=True, **self.tolerances)
             if sol.status == -1:
@@ -402,8 +426,8 @@ class PathFollower:
         sign_changed = bool(np.any(np.sign(measures) != np.sign(start_measure)))
         singular_hit = status_event == 1
         min_abs = float(np.min(np.abs(measures)))
-        if singular_hit:
-            min_abs = 0.0
+        if singular_hit and self.mm.task_rows == self.robot.dof and self.damping == 0.0:
+            min_abs = 0.0  # a square S: the measure crossed zero exactly there
         admissible = bool(reached and not sign_changed and min_abs >= abs(self.margin))
         norms = np.linalg.norm(quats, axis=1)
         if self.diagnostics:

@@ -68,6 +68,7 @@ def solve_ik(
     solutions: list[IKSolution] = []
     best_residual = np.inf
     identity = np.eye(len(dims))
+    lower, upper = mm.model.lowerPositionLimit[7:], mm.model.upperPositionLimit[7:]
     closest = None
     for q in candidates:
         q = np.array(q, dtype=float)
@@ -90,7 +91,9 @@ def solve_ik(
         if residual < best_residual:
             best_residual, closest = residual, q
         if residual < 1e-9:
-            q = wrap_angles(q)
+            q = _within_limits(wrap_angles(q), lower, upper)
+            if q is None:
+                continue  # a solution outside the joint limits
             if not any(np.max(np.abs(wrap_angles(q - s.joint_angles))) < 1e-6 for s in solutions):
                 solutions.append(IKSolution(joint_angles=q, residual=residual))
     if solutions:
@@ -99,6 +102,19 @@ def solve_ik(
         best_residual = _distance_to_reach(mm, target, dims, closest)
     solutions.sort(key=lambda s: tuple(np.round(s.joint_angles, 9)))
     return solutions, best_residual
+
+
+def _within_limits(q: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> np.ndarray | None:
+    """The 2π-equivalent of each angle that lies within the URDF's joint limits, or None if one has none."""
+    out = q.copy()
+    for k in range(q.size):
+        for candidate in (q[k], q[k] - 2 * np.pi, q[k] + 2 * np.pi):
+            if lower[k] - 1e-9 <= candidate <= upper[k] + 1e-9:
+                out[k] = candidate
+                break
+        else:
+            return None
+    return out
 
 
 def _distance_to_reach(mm: MomentumModel, target: np.ndarray, dims: list[int], guess: np.ndarray) -> float:
@@ -151,16 +167,26 @@ class BranchCondition:
         return bool(eval(self.code, {"__builtins__": {}}, scope))  # noqa: S307 - parsed and whitelisted above
 
 
-def select_branch(solutions: list[IKSolution], conditions: list[BranchCondition], where: str) -> IKSolution:
-    """The one solution that meets every condition; an error that lists the solutions otherwise."""
+def select_branch(
+    solutions: list[IKSolution], conditions: list[BranchCondition], where: str, posture: np.ndarray | None = None
+) -> IKSolution:
+    """The solution that meets every condition; an error that lists the solutions otherwise.
+
+    With a ``posture`` (``initial.q``) the matching solution nearest to it is chosen, which is how a redundant
+    arm, with a whole family of solutions, is given its start.
+    """
     matching = [s for s in solutions if all(c.holds(s.joint_angles) for c in conditions)]
+    if matching and posture is not None:
+        return min(matching, key=lambda s: float(np.linalg.norm(wrap_angles(s.joint_angles - posture))))
     if len(matching) == 1 or (matching and not conditions):
         return matching[0]
-    listed = "; ".join(np.array2string(s.joint_angles, precision=4) for s in solutions) or "none"
+    shown = "; ".join(np.array2string(s.joint_angles, precision=4) for s in solutions[:6]) or "none"
+    if len(solutions) > 6:
+        shown += f"; … ({len(solutions)} in all)"
     wanted = " and ".join(c.text for c in conditions) or "no condition"
     if not matching:
-        raise UnreachableError(f"{where}: no inverse-kinematics branch satisfies {wanted} (branches: {listed}); change initial.branch")
+        raise UnreachableError(f"{where}: no inverse-kinematics branch satisfies {wanted} (branches: {shown}); change initial.branch")
     raise ConfigError(
-        f"{where}: {len(matching)} inverse-kinematics branches satisfy {wanted} (branches: {listed}); "
-        "add a condition to initial.branch to pick one"
+        f"{where}: {len(matching)} inverse-kinematics branches satisfy {wanted} (branches: {shown}); "
+        "add a condition to initial.branch, or give initial.q, a posture to start near"
     )

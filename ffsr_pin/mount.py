@@ -38,7 +38,7 @@ from typing import Any
 
 import numpy as np
 
-from .config import Config
+from .config import Config, require_number
 from .errors import ConfigError, FrameNotFound, RobotError
 from .robot import FreeFloatingRobot, load_robot, resolve_urdf
 
@@ -77,18 +77,10 @@ class ArmSpec:
     composed_urdf: Path | None = None
 
 
-def _number(value: Any, where: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise ConfigError(f"{where} must be a number, got {value!r}")
-    if not math.isfinite(value):
-        raise ConfigError(f"{where} is {value}; it must be a finite number")
-    return float(value)
-
-
 def _vector(value: Any, where: str, size: int) -> np.ndarray:
     if not isinstance(value, (list, tuple)) or len(value) != size:
         raise ConfigError(f"{where} must be a list of {size} numbers, got {value!r}")
-    return np.array([_number(v, f"{where}[{i}]") for i, v in enumerate(value)])
+    return np.array([require_number(v, f"{where}[{i}]") for i, v in enumerate(value)])
 
 
 def _mapping(data: dict, key: str, known: set[str], source: str, where: str) -> dict:
@@ -138,7 +130,7 @@ def parse_mount_config(config: Config) -> tuple[BaseSpec, ArmSpec]:
     for key in ("mass", "inertia"):
         if key not in base:
             raise ConfigError(f"{source}: missing base.{key}")
-    mass = _number(base["mass"], f"{source}: base.mass")
+    mass = require_number(base["mass"], f"{source}: base.mass")
     if mass <= 0.0:
         raise ConfigError(f"{source}: base.mass must be positive [kg], got {mass:g}")
     inertia = inertia_matrix(base["inertia"], f"{source}: base.inertia")
@@ -166,7 +158,7 @@ def parse_mount_config(config: Config) -> tuple[BaseSpec, ArmSpec]:
         locked = {n: 0.0 for n in locked}
     if not isinstance(locked, dict) or not all(isinstance(n, str) for n in locked):
         raise ConfigError(f"{source}: arm.locked_joints must be a list of joint names or a mapping name: value, got {locked!r}")
-    locked = {n: _number(v, f"{source}: arm.locked_joints.{n}") for n, v in locked.items()}
+    locked = {n: require_number(v, f"{source}: arm.locked_joints.{n}") for n, v in locked.items()}
     composed = arm.get("composed_urdf")
     if composed is not None and (not isinstance(composed, str) or not composed):
         raise ConfigError(f"{source}: arm.composed_urdf must be a file path, got {composed!r}")

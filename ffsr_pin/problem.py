@@ -56,6 +56,8 @@ class Problem:
             **follower_options,
         )
         branch = [BranchCondition.parse(text, robot.dof) for text in config.initial.branch]
+        if config.initial.q is not None and len(config.initial.q) != robot.dof:
+            raise ConfigError(f"{config.source}: initial.q has {len(config.initial.q)} angles but the arm has {robot.dof} joints")
         return cls(config=config, robot=robot, path=path, follower=follower, branch=branch)
 
     # -- attitudes -----------------------------------------------------------------------------------------
@@ -81,7 +83,9 @@ class Problem:
         return np.array([0.0, 0.0, 0.0, 1.0])
 
     # -- inverse kinematics --------------------------------------------------------------------------------
-    def branches_at(self, quaternion: np.ndarray, fraction: float = 0.0, starts: int | None = None) -> list[IKSolution]:
+    def branches_at(
+        self, quaternion: np.ndarray, fraction: float = 0.0, starts: int | None = None, posture: np.ndarray | None = None
+    ) -> list[IKSolution]:
         """Every inverse-kinematics solution with the end-effector at the path point of ``fraction``."""
         quaternion = att.check_quaternion(quaternion)
         point = self.path.point(fraction)
@@ -89,7 +93,7 @@ class Problem:
         if self.robot.planar:
             point3[2] = self.follower.mm.end_effector_position(np.zeros(self.robot.dof))[2]
         target = att.rotation_matrix(quaternion).T @ point3
-        solutions, residual = solve_ik(self.follower.mm, target, starts=starts)
+        solutions, residual = solve_ik(self.follower.mm, target, starts=starts, extra_starts=None if posture is None else [posture])
         if not solutions:
             raise UnreachableError(
                 f"path point {np.round(point, 4).tolist()} is out of reach by {residual:.4g} m "
@@ -104,11 +108,12 @@ class Problem:
         branch is not found exactly once, the search is repeated with four times as many starts.
         """
         where = "path.start" if fraction == 0.0 else f"path point at fraction {fraction:g}"
+        posture = None if self.config.initial.q is None else np.array(self.config.initial.q)
         try:
-            return select_branch(self.branches_at(quaternion, fraction), self.branch, where).joint_angles
+            return select_branch(self.branches_at(quaternion, fraction, posture=posture), self.branch, where, posture).joint_angles
         except (UnreachableError, ConfigError):
-            solutions = self.branches_at(quaternion, fraction, starts=RETRY_STARTS)
-            return select_branch(solutions, self.branch, where).joint_angles
+            solutions = self.branches_at(quaternion, fraction, starts=RETRY_STARTS, posture=posture)
+            return select_branch(solutions, self.branch, where, posture).joint_angles
 
     def follow_from_attitude(self, quaternion: np.ndarray, stop_at_margin: bool = False) -> FollowResult:
         """Inverse kinematics at A on the configured branch, then follow to B."""

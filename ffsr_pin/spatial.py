@@ -38,8 +38,10 @@ from .momentum import singularity_measure
 from .path import quintic_time
 from .so3 import quaternion_from_rotation_vector, quaternion_product, so3_grid
 
-DEFAULT_Q1 = (0.1,)
-DEFAULT_Q2 = (2.3,)
+DEFAULT_Q1 = tuple(np.linspace(-np.pi, np.pi, 6, endpoint=False) + np.pi / 6)
+"""Default q1 grid [rad] of the tangency search when the configuration has no ``plan.q1``: 6 azimuths."""
+DEFAULT_Q2 = tuple(np.linspace(-np.pi, np.pi, 4, endpoint=False) + np.pi / 4)
+"""Default q2 grid [rad] when the configuration has no ``plan.q2``: 4 elevations."""
 """The (q1, q2) grid tried when the configuration has no ``plan:`` section [rad]."""
 GRADIENT_STEP = 1e-6
 """Central-difference step [rad] for ∂S/∂q (eq 35)."""
@@ -315,11 +317,14 @@ class SpatialPlan:
     solutions: list[TangentSolution]
     recommended: Recommendation | None
     skipped: list[dict] = field(default_factory=list)
+    note: str = ""
 
     def to_json(self) -> dict:
         return {
             "measure": self.measure,
             "margin": self.margin,
+            "method": "scan and optimisation" if self.note else "tangency (section V)",
+            "note": self.note,
             "grid": [[float(a), float(b)] for a, b in self.grid],
             "solutions": [s.to_json() for s in self.solutions],
             "recommended": None if self.recommended is None else self.recommended.to_json(),
@@ -327,8 +332,9 @@ class SpatialPlan:
 
     def table(self) -> str:
         fmt = lambda v, k=4: "-" if v is None else "[" + ", ".join(f"{x:.{k}f}" for x in v) + "]"  # noqa: E731
-        lines = [f"spatial plan (section V): measure {self.measure}, margin S0 = {self.margin:g}, {len(self.grid)} (q1, q2) points",
-                 f"{'tangent q [rad]':>28}  {'tangent quaternion':>34}  {'sigma':>5}  {'initial quaternion':>34}  {'branch':>6}  {'admissible':>10}  {'min |S|':>8}"]
+        lines = [self.note] if self.note else [
+            f"spatial plan (section V): measure {self.measure}, margin S0 = {self.margin:g}, {len(self.grid)} (q1, q2) points",
+            f"{'tangent q [rad]':>28}  {'tangent quaternion':>34}  {'sigma':>5}  {'initial quaternion':>34}  {'branch':>6}  {'admissible':>10}  {'min |S|':>8}"]
         for s in self.solutions:
             lines.append(
                 f"{fmt(s.tangent.joint_angles):>28}  {fmt(s.tangent.quaternion):>34}  {s.tangent.fraction:5.3f}  "
@@ -342,10 +348,10 @@ class SpatialPlan:
 
 
 def plan_grid(problem) -> list[tuple[float, float]]:
-    """The (q1, q2) points [rad] to try: ``plan: {q1: [...], q2: [...]}`` of the configuration, else (0.1, 2.3)."""
+    """The (q1, q2) points [rad] to try: ``plan: {q1: [...], q2: [...]}`` of the configuration, else a coarse grid."""
     raw = problem.config.raw.get("plan", {}) or {}
     if not isinstance(raw, dict):
-        raise ConfigError(f"{problem.config.source}: plan must be a mapping such as plan: {{q1: [0.1], q2: [2.3]}}")
+        raise ConfigError(f"{problem.config.source}: plan must be a mapping such as plan: {{q1: [0.0, 1.0], q2: [2.0]}}")
     values = {}
     for key, default in (("q1", DEFAULT_Q1), ("q2", DEFAULT_Q2)):
         value = raw.get(key, default)
@@ -362,23 +368,40 @@ def plan_grid(problem) -> list[tuple[float, float]]:
     return [(a, b) for a in values["q1"] for b in values["q2"]]
 
 
+def tangency_applies(problem) -> bool:
+    """Section V's tangency method needs a square 3×3 S: a 3-dof arm on a position task."""
+    return problem.robot.dof == 3 and problem.follower.mm.task_rows == 3
+
+
 def plan_spatial(problem, recommend: bool = True) -> SpatialPlan:
-    """Section V: tangent states over the (q1, q2) grid, their initial attitudes, and the most robust start."""
+    """Section V: tangent states over the (q1, q2) grid, their initial attitudes, and the most robust start.
+
+    Where the tangency method does not apply (an arm that is not 3-dof, or a 6-D task), the plan says so
+    and gives the most robust start found by the SO(3) scan and its optimisation.
+    """
     follower = problem.follower
+    if not tangency_applies(problem):
+        note = (
+            f"note: the tangency method of section V needs a 3-dof arm on a position task (square 3×3 S); this one has "
+            f"{problem.robot.dof} joints and a {follower.mm.task_rows}-row task, so the plan comes from an SO(3) scan "
+            "and its optimisation"
+        )
+        return SpatialPlan(follower.measure_name, follower.margin, [], [], _recommend(problem), note=note)
     grid = plan_grid(problem)
     solutions: list[TangentSolution] = []
     for q1, q2 in grid:
         for q3 in margin_q3(follower, q1, q2):
             for tangent in tangent_attitudes(follower, np.array([q1, q2, q3])):
                 solutions.append(integrate_solution(problem, tangent))
-    recommended = None
-    if recommend:
-        raw = problem.config.raw.get("plan", {}) or {}
-        recommended = most_robust_attitude(
-            problem,
-            samples=int(raw.get("samples", 128)),
-            starts=int(raw.get("starts", 2)),
-            evaluations=int(raw.get("evaluations", 60)),
-            workers=problem.config.scan.workers,
-        )
-    return SpatialPlan(follower.measure_name, follower.margin, grid, solutions, recommended)
+    return SpatialPlan(follower.measure_name, follower.margin, grid, solutions, _recommend(problem) if recommend else None)
+
+
+def _recommend(problem) -> Recommendation:
+    raw = problem.config.raw.get("plan", {}) or {}
+    return most_robust_attitude(
+        problem,
+        samples=int(raw.get("samples", 128)),
+        starts=int(raw.get("starts", 2)),
+        evaluations=int(raw.get("evaluations", 60)),
+        workers=problem.config.scan.workers,
+    )

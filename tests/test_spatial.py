@@ -128,7 +128,11 @@ def test_plan_grid_from_configuration(example2):
         config = dataclasses.replace(example2.config, raw={**example2.config.raw, "plan": raw_plan})
         return dataclasses.replace(example2, config=config)
 
-    assert spatial.plan_grid(example2) == [(0.1, 2.3)]
+    grid = spatial.plan_grid(example2)
+    assert grid[0] == (0.1, 2.3) and len(grid) == 6  # configs/example2.yaml: the paper's point first
+    without = {k: v for k, v in example2.config.raw.items() if k != "plan"}
+    default = spatial.plan_grid(dataclasses.replace(example2, config=dataclasses.replace(example2.config, raw=without)))
+    assert len(default) == 24 and len({q1 for q1, _ in default}) == 6  # no paper numbers: a generic grid
     assert spatial.plan_grid(with_plan({"q1": [0.0, 0.5], "q2": 2.0})) == [(0.0, 2.0), (0.5, 2.0)]
     with pytest.raises(ConfigError, match="plan.q2"):
         spatial.plan_grid(with_plan({"q2": ["x"]}))

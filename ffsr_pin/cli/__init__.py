@@ -67,7 +67,8 @@ def add_json_flag(parser: argparse.ArgumentParser) -> None:
 
 class _Parser(argparse.ArgumentParser):
     def error(self, message: str) -> None:  # argparse's usage errors also exit with status 2, on one line
-        self.exit(2, f"ffsr: error: {message} (see ffsr {self.prog.split()[-1] if ' ' in self.prog else ''} --help)\n")
+        command = f"ffsr {self.prog.split()[-1]}" if " " in self.prog else "ffsr"
+        self.exit(2, f"ffsr: error: {message} (see {command} --help)\n")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -95,6 +96,11 @@ def main(argv: list[str] | None = None) -> int:
     except FfsrError as error:
         print(f"ffsr: error: {error}", file=sys.stderr)
         return 2
+    except BrokenPipeError:  # e.g. `ffsr ... | head`: the reader left; not an error of ours
+        import os
+
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
     except KeyboardInterrupt:
         print("ffsr: interrupted", file=sys.stderr)
         return 130
