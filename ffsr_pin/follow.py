@@ -359,8 +359,11 @@ class PathFollower:
 
         events = [reached, singular]
         if stop_at_margin and self.margin != 0.0:
+            start_sign = 1.0 if start_measure >= 0 else -1.0
+
             def margin_met(_lam: float, y: np.ndarray) -> float:
-                return abs(self.measure(y[1 : 1 + n])) - abs(self.margin)
+                # Smooth (no |·|): a step that carries the measure across zero still shows the crossing.
+                return start_sign * self.measure(y[1 : 1 + n]) - abs(self.margin)
 
             margin_met.terminal, margin_met.direction = True, -1
             events.append(margin_met)
@@ -376,7 +379,8 @@ class PathFollower:
             sol = solve_ivp(rhs, (0.0, span * max_steps_hint), y0, events=events, dense_output=True, **self.tolerances)
             if sol.status == -1:
                 raise FfsrError(f"integration failed: {sol.message}")
-            status_event = next((i for i, ev in enumerate(sol.t_events) if ev.size), None)
+            fired = [(ev[0], i) for i, ev in enumerate(sol.t_events) if ev.size]
+            status_event = min(fired)[1] if fired else None  # the earliest event ended the integration
             lam_end = sol.t_events[status_event][0] if status_event is not None else sol.t[-1]
             # Sample every step at a few interior points too, so that min |measure| is not missed between steps.
             knots = np.append(sol.t[sol.t < lam_end], lam_end)

@@ -93,3 +93,24 @@ def test_scan_agrees_with_accurate_reintegration(example2, small_scan):
             assert sample.min_abs_measure == pytest.approx(accurate.min_abs_measure, abs=0.03)
         else:
             assert sample.min_abs_measure <= abs(small_scan.margin) + 1e-9
+
+
+def test_early_stop_catches_a_margin_crossed_within_one_step(example1):
+    """θ0 = 150°: S falls from > 5 through 0 within few regularised steps; the scan must stop at S = S0,
+    not at the DS (|S| − S0 does not change sign across such a step, a smooth event does)."""
+    problem = scan_problem(example1.config)
+    sample = classify(problem, att.planar_quaternion(np.radians(150)))
+    assert sample.stop_reason == "margin"
+    assert sample.min_abs_measure == pytest.approx(5.0, abs=1e-6)
+    accurate = example1.follow_from_attitude(att.planar_quaternion(np.radians(150)))
+    assert sample.stop_fraction < accurate.stop_fraction  # S = 5 comes before S = 0 along the path
+
+
+def test_scan_plot_cli(tmp_path, root, capsys):
+    from ffsr_pin.cli import main
+
+    figure = tmp_path / "scan.png"
+    assert main(["scan", str(root / "configs/example1.yaml"), "--samples", "36", "--no-progress", "--plot", str(figure)]) == 0
+    assert figure.read_bytes()[:4] == b"\x89PNG"
+    assert main(["scan", str(root / "configs/example1.yaml"), "--samples", "36", "--no-progress", "--plot", str(figure)]) == 2
+    assert "--force" in capsys.readouterr().err

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
 
 from . import add_json_flag, emit
 from ..config import load_config
@@ -14,6 +15,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--samples", type=int, help="number of attitudes (default: scan.samples of the configuration)")
     parser.add_argument("--workers", type=int, help="processes (default: every core)")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+    parser.add_argument("--plot", type=Path, metavar="FILE.png", help="min |measure| against θ0 (planar) or the SO(3) samples as rotation vectors (spatial)")
+    parser.add_argument("--force", action="store_true", help="overwrite an existing --plot file")
     add_json_flag(parser)
     parser.set_defaults(func=run_scan)
 
@@ -46,6 +49,8 @@ def run_scan(args: argparse.Namespace) -> int:
     samples = args.samples if args.samples is not None else config.scan.samples
     if samples < 1:
         raise InputValueError(f"--samples must be a positive integer, got {samples}")
+    if args.plot is not None and args.plot.exists() and not args.force:
+        raise InputValueError(f"{args.plot} exists; choose another file or add --force to overwrite it")
     workers = args.workers if args.workers is not None else config.scan.workers
     problem = Problem.from_config(config)
     if problem.robot.planar:
@@ -54,4 +59,15 @@ def run_scan(args: argparse.Namespace) -> int:
         from ..so3 import so3_grid  # spatial grid (issue 4)
 
         result = scan_attitudes(config, so3_grid(samples), workers, progress=not args.no_progress)
+    if args.plot is not None:
+        from ..plots import save
+
+        if problem.robot.planar:
+            from ..plots.planar import scan_figure
+
+            save(scan_figure(result), args.plot)
+        else:
+            from ..plots.spatial import scan_figure
+
+            scan_figure(result, args.plot)
     return emit(args, result.to_json(), _intervals_table)

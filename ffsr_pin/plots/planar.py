@@ -122,3 +122,19 @@ def time_histories_figure(problem, result, title: str = ""):
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
     return figure
+
+
+def scan_figure(scan, title: str = "initial base angles θ0"):
+    """min |S| along the path against the initial θ0 of a planar scan, inadmissible starts marked."""
+    figure, ax = new_figure(size=(7.0, 4.2))
+    theta0 = np.array([s.theta0_deg for s in scan.samples])
+    values = np.array([s.min_abs_measure for s in scan.samples])
+    admissible = np.array([s.admissible for s in scan.samples])
+    ax.plot(theta0, values, "-", color="0.6", lw=0.8)
+    ax.plot(theta0[admissible], values[admissible], ".", color="tab:green", ms=4, label=f"admissible ({admissible.sum()})")
+    ax.plot(theta0[~admissible], values[~admissible], "x", color="tab:red", ms=4, label=f"inadmissible ({(~admissible).sum()})")
+    ax.axhline(abs(scan.margin), color="tab:orange", ls="--", lw=1.2, label=f"|S0| = {abs(scan.margin):g}")
+    ax.set(xlim=(0, 360), xlabel="θ0 at A [deg]", ylabel=f"min |{scan.measure}| along the path",
+           title=f"{title}: {len(scan.samples)} samples")
+    ax.legend(loc="upper right", fontsize=8)
+    return figure
