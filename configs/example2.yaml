@@ -11,7 +11,10 @@ singularity:
   measure: in_plane             # the paper's S of eq (34): det of the in-plane block of A
   margin: -5.0                  # S0 = -5
 initial:
-  quaternion: [0.0431, -0.3657, -0.3598, -0.8573]   # the paper's admissible initial attitude
+  # The paper's initial attitude. It reaches B free of singularities, but its tangency is approximate: S_in
+  # peaks at -4.975, just inside S0 = -5, so `follow` reports "reached, but inside the margin". `ffsr plan`
+  # finds the exact tangent start, ~0.9 deg away, [0.0367, -0.3687, -0.3638, -0.8546], which is admissible.
+  quaternion: [0.0431, -0.3657, -0.3598, -0.8573]
   # The paper's labelling: end-effector on the +u side of joint 1's axis, elbow q3 < 0.
   branch: ["q3 < 0", "cos(q2) + cos(q2 + q3) > 0"]
 scan:

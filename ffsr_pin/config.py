@@ -98,7 +98,16 @@ class Config:
 
 
 def require_number(value: Any, where: str) -> float:
-    """A finite number (not a bool), or a ConfigError naming ``where``."""
+    """A finite number (not a bool), or a ConfigError naming ``where``.
+
+    YAML 1.1 (PyYAML) reads ``1e-3`` or ``1.0e3`` (an exponent without a sign) as a string; such strings are
+    accepted as the numbers they spell.
+    """
+    if isinstance(value, str):
+        try:
+            value = float(value)
+        except ValueError:
+            raise ConfigError(f"{where} must be a number, got {value!r}") from None
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise ConfigError(f"{where} must be a number, got {value!r}")
     if not math.isfinite(value):
@@ -135,6 +144,8 @@ def load_config(path: str | Path) -> Config:
     path = Path(path)
     source = str(path)
     if not path.is_file():
+        if path.is_dir():
+            raise ConfigError(f"{source} is a folder; give a configuration file (YAML), such as configs/example1.yaml")
         raise ConfigError(f"configuration file not found: {source}")
     try:
         data = yaml.safe_load(path.read_text())
@@ -145,6 +156,8 @@ def load_config(path: str | Path) -> Config:
     except UnicodeDecodeError:
         raise ConfigError(f"{source}: not a text file") from None
     if not isinstance(data, dict):
+        if path.suffix.lower() == ".urdf":
+            raise ConfigError(f"{source} is a URDF; this command needs a configuration YAML that names it under robot.urdf (only `ffsr info` takes a URDF)")
         raise ConfigError(f"{source}: a configuration is a mapping with robot:, path:, ... at the top, got {type(data).__name__}")
     unknown = set(data) - KNOWN_KEYS[""]
     if unknown:
@@ -173,8 +186,8 @@ def parse_config(data: dict, source: str, folder: Path) -> Config:
     end = _vector(path["end"], f"{source}: path.end", (2, 3))
     if len(start) != len(end):
         raise ConfigError(f"{source}: path.start has {len(start)} coordinates but path.end has {len(end)}")
-    if start == end:
-        raise ConfigError(f"{source}: path.start and path.end are both {start}: the path has zero length")
+    if math.dist(start, end) < 1e-9:
+        raise ConfigError(f"{source}: path.start {start} and path.end {end} coincide: the path has zero length")
     duration = require_number(path.get("duration", 10.0), f"{source}: path.duration")
     if duration <= 0:
         raise ConfigError(f"{source}: path.duration must be positive [s], got {duration}")

@@ -34,6 +34,14 @@ class UnreachableError(FfsrError):
     """A path point lies outside what the arm can reach with the CM fixed."""
 
 
+class OutOfReachError(UnreachableError):
+    """No joint angles put the end-effector at the point (with the CM fixed, at this attitude)."""
+
+
+class BranchNotFound(UnreachableError):
+    """The point is reachable, but not on the inverse-kinematics branch the configuration names."""
+
+
 class SingularStartError(FfsrError):
     """The motion would start at (or numerically at) a dynamic singularity."""
 

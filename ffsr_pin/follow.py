@@ -378,7 +378,10 @@ class PathFollower:
         else:
             sol = solve_ivp(rhs, (0.0, span * max_steps_hint), y0, events=events, dense_output=True, **self.tolerances)
             if sol.status == -1:
-                raise FfsrError(f"integration failed: {sol.message}")
+                raise FfsrError(
+                    f"the integration failed ({sol.message}); check that path.end is within reach and that momentum "
+                    "and path.duration are sensible"
+                )
             fired = [(ev[0], i) for i, ev in enumerate(sol.t_events) if ev.size]
             status_event = min(fired)[1] if fired else None  # the earliest event ended the integration
             lam_end = sol.t_events[status_event][0] if status_event is not None else sol.t[-1]

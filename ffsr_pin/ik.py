@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import ConfigError, UnreachableError
+from .errors import BranchNotFound, ConfigError
 from .linalg import inverse_small
 from .momentum import MomentumModel
 
@@ -185,7 +185,7 @@ def select_branch(
         shown += f"; … ({len(solutions)} in all)"
     wanted = " and ".join(c.text for c in conditions) or "no condition"
     if not matching:
-        raise UnreachableError(f"{where}: no inverse-kinematics branch satisfies {wanted} (branches: {shown}); change initial.branch")
+        raise BranchNotFound(f"{where}: no inverse-kinematics branch satisfies {wanted} (branches: {shown}); change initial.branch")
     raise ConfigError(
         f"{where}: {len(matching)} inverse-kinematics branches satisfy {wanted} (branches: {shown}); "
         "add a condition to initial.branch, or give initial.q, a posture to start near"

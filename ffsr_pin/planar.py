@@ -525,11 +525,15 @@ def plan_planar(problem, loop_samples: int = LOOP_SAMPLES) -> PlanarPlan:
         if configured is None or np.max(np.abs(wrap_angles(configured - q_a))) > 1e-5:
             c.status = "other branch"
 
-    # Classify one θ0 inside each interval between consecutive candidate edges.
+    # Classify one θ0 inside each interval between consecutive candidate edges. Where the start A itself
+    # leaves the configured branch's reach (the base-frame workspace turns with θ0), the band has edges too.
     edges: list[float] = []
     for c in candidates:
         if c.status == "edge" and not any(_same_angle(c.initial_theta0_deg, e) for e in edges):
             edges.append(c.initial_theta0_deg % 360.0)
+    for theta in start_reach_edges(problem):
+        if not any(_same_angle(theta, e) for e in edges):
+            edges.append(theta % 360.0)
     edges.sort()
     checks: list[IntervalCheck] = []
     if not edges:
@@ -559,6 +563,40 @@ def plan_planar(problem, loop_samples: int = LOOP_SAMPLES) -> PlanarPlan:
         admissible_deg=admissible,
         seconds=time.perf_counter() - started,
     )
+
+
+REACH_GRID = 120
+"""θ0 samples (3° apart) at which the start's inverse kinematics is tried when looking for reach edges."""
+
+
+def start_reach_edges(problem, grid: int = REACH_GRID) -> list[float]:
+    """θ0 [deg] where the configured inverse-kinematics branch at A appears or disappears.
+
+    The arm's workspace relative to the CM is fixed in the base frame, so turning the base by θ0 can carry A
+    out of it; there the path cannot even start, and the band of inadmissible θ0 gains an edge. Found on a
+    grid and refined by bisection to 1e-6 rad.
+    """
+
+    def startable(theta_rad: float) -> bool:
+        try:
+            problem.start_joint_angles(att.planar_quaternion(theta_rad))
+        except FfsrError:
+            return False
+        return True
+
+    thetas = np.linspace(0.0, 2.0 * np.pi, grid, endpoint=False)
+    states = [startable(t) for t in thetas]
+    edges = []
+    for k in range(grid):
+        a, b = thetas[k], thetas[k] + 2.0 * np.pi / grid
+        if states[k] == states[(k + 1) % grid]:
+            continue
+        state_a = states[k]
+        while b - a > 1e-6:
+            mid = 0.5 * (a + b)
+            a, b = (mid, b) if startable(mid) == state_a else (a, mid)
+        edges.append(float(np.degrees(0.5 * (a + b))) % 360.0)
+    return edges
 
 
 def _merge(edges: list[float], classes: list[bool]) -> tuple[list[list[float]], list[list[float]]]:

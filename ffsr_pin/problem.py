@@ -13,7 +13,7 @@ import pinocchio as pin
 
 from . import attitude as att
 from .config import Config
-from .errors import ConfigError, InputValueError, UnreachableError
+from .errors import BranchNotFound, ConfigError, InputValueError, OutOfReachError
 from .follow import ACCURATE, FollowResult, PathFollower
 from .ik import BranchCondition, IKSolution, select_branch, solve_ik
 from .path import StraightPath
@@ -95,7 +95,7 @@ class Problem:
         target = att.rotation_matrix(quaternion).T @ point3
         solutions, residual = solve_ik(self.follower.mm, target, starts=starts, extra_starts=None if posture is None else [posture])
         if not solutions:
-            raise UnreachableError(
+            raise OutOfReachError(
                 f"path point {np.round(point, 4).tolist()} is out of reach by {residual:.4g} m "
                 f"(closest the end-effector gets with the CM fixed); move path.start / path.end"
             )
@@ -111,7 +111,7 @@ class Problem:
         posture = None if self.config.initial.q is None else np.array(self.config.initial.q)
         try:
             return select_branch(self.branches_at(quaternion, fraction, posture=posture), self.branch, where, posture).joint_angles
-        except (UnreachableError, ConfigError):
+        except (BranchNotFound, ConfigError):  # reachable, but the branch was not found exactly once
             solutions = self.branches_at(quaternion, fraction, starts=RETRY_STARTS, posture=posture)
             return select_branch(solutions, self.branch, where, posture).joint_angles
 

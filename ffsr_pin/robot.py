@@ -168,6 +168,24 @@ def is_planar(robot_model: pin.Model, data: pin.Data, dof: int, tolerance: float
     return True
 
 
+class _quiet_stderr:
+    """Silence file descriptor 2 for a block (C++ libraries write there directly)."""
+
+    def __enter__(self):
+        import sys
+
+        sys.stderr.flush()
+        self._saved = os.dup(2)
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, 2)
+        os.close(devnull)
+        return self
+
+    def __exit__(self, *exc) -> None:
+        os.dup2(self._saved, 2)
+        os.close(self._saved)
+
+
 def load_robot(
     urdf: str | Path,
     end_effector: str,
@@ -189,7 +207,8 @@ def load_robot(
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            model = pin.buildModelFromUrdf(str(path), root_joint=pin.JointModelFreeFlyer())
+            with _quiet_stderr():  # urdfdom prints its own parse errors on the C++ stderr
+                model = pin.buildModelFromUrdf(str(path), root_joint=pin.JointModelFreeFlyer())
     except (RuntimeError, ValueError) as error:
         first_line = str(error).strip().splitlines()[0] if str(error).strip() else type(error).__name__
         raise RobotError(f"{source}: not a valid URDF ({first_line})") from None

@@ -89,10 +89,13 @@ def classify(problem, quaternion: np.ndarray, stop_at_margin: bool = True) -> Sc
         joint_angles = problem.start_joint_angles(quaternion)
         result = problem.follower.follow(joint_angles, quaternion, stop_at_margin=stop_at_margin)
     except FfsrError as error:  # no branch at A, singular start: this attitude cannot be used
-        reason = {"UnreachableError": "no_branch", "ConfigError": "ambiguous_branch", "SingularStartError": "singular_start"}.get(
+        reason = {
+            "OutOfReachError": "out_of_reach", "BranchNotFound": "no_branch", "ConfigError": "ambiguous_branch",
+            "SingularStartError": "singular_start",
+        }.get(
             type(error).__name__, type(error).__name__
         )
-        return ScanSample(quaternion, False, False, 0.0, 0.0, reason, None, theta0)
+        return ScanSample(quaternion, False, False, np.nan, np.nan, reason, None, theta0)  # nothing followed: null in JSON
     return ScanSample(
         quaternion=quaternion,
         admissible=result.admissible,
@@ -156,4 +159,5 @@ def scan_theta0(config: Config, samples: int, workers: int = 0, progress: bool =
 def _progress(total: int, enabled: bool):
     from tqdm import tqdm
 
+    enabled = enabled and sys.stderr.isatty()  # a log file gets no bar
     return tqdm(total=total, desc="scan", unit="attitude", file=sys.stderr, disable=not enabled, leave=False)

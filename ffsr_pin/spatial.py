@@ -382,7 +382,7 @@ def plan_spatial(problem, recommend: bool = True) -> SpatialPlan:
     follower = problem.follower
     if not tangency_applies(problem):
         note = (
-            f"note: the tangency method of section V needs a 3-dof arm on a position task (square 3×3 S); this one has "
+            f"the tangency method of section V needs a 3-dof arm on a position task (square 3×3 S); this one has "
             f"{problem.robot.dof} joints and a {follower.mm.task_rows}-row task, so the plan comes from an SO(3) scan "
             "and its optimisation"
         )

@@ -262,3 +262,35 @@ def test_nonzero_momentum_agrees_with_scan(tmp_path, root):
     assert abs(low - EXACT_EDGES[0]) > 10  # the momentum really changes the answer
     scan = scan_theta0(config, 90, workers=2, progress=False)
     assert_plan_agrees_with_scan(plan, scan)
+
+
+def test_band_edges_where_the_start_leaves_the_workspace(example1):
+    """A start near the inner workspace: for some θ0 the base-frame workspace does not contain A at all.
+
+    Those θ0 are inadmissible too, and their limits are band edges: plan must agree with a scan.
+    """
+    import dataclasses
+
+    from ffsr_pin.planar import plan_planar
+    from ffsr_pin.problem import Problem
+    from ffsr_pin.scan import scan_theta0
+
+    config = dataclasses.replace(example1.config, path=dataclasses.replace(example1.config.path, start=[0.72, 0.64]))
+    problem = Problem.from_config(config)
+    plan = plan_planar(problem).to_json()
+    scan = scan_theta0(config, 90, workers=2, progress=False)
+    assert any(s.stop_reason == "out_of_reach" for s in scan.samples)
+    assert any(s.admissible for s in scan.samples)
+
+    def planned_admissible(theta):
+        return any(_in_interval(theta, lo, hi) for lo, hi in plan["admissible_deg"])
+
+    edges = [x for interval in plan["inadmissible_deg"] for x in interval]
+    for sample in scan.samples:
+        if min(abs((sample.theta0_deg - e + 180) % 360 - 180) for e in edges) < 1.0:
+            continue  # too close to an edge for a 4° scan to say
+        assert planned_admissible(sample.theta0_deg) == sample.admissible, sample
+
+
+def _in_interval(theta, lo, hi):
+    return (theta - lo) % 360.0 <= (hi - lo) % 360.0

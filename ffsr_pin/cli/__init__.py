@@ -66,6 +66,10 @@ def add_json_flag(parser: argparse.ArgumentParser) -> None:
 
 
 class _Parser(argparse.ArgumentParser):
+    def __init__(self, *args, **kwargs) -> None:
+        kwargs.setdefault("allow_abbrev", False)  # `torques --q` must not silently mean --quat
+        super().__init__(*args, **kwargs)
+
     def error(self, message: str) -> None:  # argparse's usage errors also exit with status 2, on one line
         command = f"ffsr {self.prog.split()[-1]}" if " " in self.prog else "ffsr"
         self.exit(2, f"ffsr: error: {message} (see {command} --help)\n")

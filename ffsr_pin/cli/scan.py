@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import argparse
+
+import numpy as np
 from pathlib import Path
 
 from . import add_json_flag, emit
@@ -28,12 +30,15 @@ def _intervals_table(payload: dict) -> str:
     ]
     results = payload["results"]
     if results and "theta0_deg" in results[0]:
-        lines.append(f"{'theta0 [deg]':>12}  {'admissible':>10}  {'min |measure|':>13}  {'stop at':>7}")
+        lines.append(f"{'theta0 [deg]':>12}  {'admissible':>10}  {'min |measure|':>13}  {'stop at':>7}  reason")
         step = max(1, len(results) // 36)
         for r in results[::step]:
-            lines.append(f"{r['theta0_deg']:>12.2f}  {str(r['admissible']):>10}  {r['min_abs_measure']:>13.4f}  {r['stop_fraction']:>7.3f}")
+            lines.append(
+                f"{r['theta0_deg']:>12.2f}  {str(r['admissible']):>10}  {r['min_abs_measure']:>13.4f}  {r['stop_fraction']:>7.3f}  {r['stop_reason']}"
+            )
+        lines.append("(min |measure| is |S0| where a run was stopped as soon as it reached the margin)")
     else:
-        best = sorted(results, key=lambda r: -r["min_abs_measure"])[:10]
+        best = sorted(results, key=lambda r: -r["min_abs_measure"] if r["min_abs_measure"] == r["min_abs_measure"] else np.inf)[:10]
         lines.append("the 10 most robust initial attitudes:")
         for r in best:
             lines.append(f"  {[round(x, 4) for x in r['quaternion']]}  min |measure| {r['min_abs_measure']:.4f}  admissible {r['admissible']}")
