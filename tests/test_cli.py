@@ -143,3 +143,34 @@ def test_plan_plot_writes_fig_4b_and_keeps_existing_files(tmp_path, root, capsys
     assert main(["plan", str(root / "configs/example1.yaml"), "--plot", str(figure)]) == 2
     assert "--force" in capsys.readouterr().err
     assert figure.read_bytes() == before
+
+
+def test_yaml_exponents_without_a_sign_are_numbers(tmp_path, root, capsys):
+    """PyYAML reads 1.0e-3 as a string (YAML 1.1); a user writing it means the number."""
+    config = tmp_path / "sci.yaml"
+    config.write_text(
+        f"robot:\n  urdf: {root}/robots/planar_2dof.urdf\n  end_effector: ee\npath:\n  start: [2, 0]\n  end: [-1, 1.5]\n"
+        "  duration: 1e1\nmomentum: [0, 0, 1.0e-3]\nsingularity:\n  measure: augmented\n  margin: 5e0\n"
+    )
+    out = run_json(capsys, "follow", str(config), "--theta0", "10")
+    assert out["margin"] == 5.0 and out["reached"]
+
+
+@pytest.mark.parametrize(
+    "make, argv, expected",
+    [
+        (lambda d: d, ["follow", "{x}"], "is a folder"),
+        (lambda d: d / "r.urdf", ["follow", "{x}"], "is a URDF; this command needs a configuration YAML"),
+        (lambda d: d / "broken.urdf", ["info", "{x}"], "not a valid URDF"),
+        (lambda d: d, ["torques", "{root}/configs/example1.yaml", "--q", "0", "0"], "unrecognized arguments: --q"),
+    ],
+)
+def test_more_bad_input_is_one_line(make, argv, expected, tmp_path, root, capsys):
+    (tmp_path / "r.urdf").write_text((root / "robots/planar_2dof.urdf").read_text())
+    (tmp_path / "broken.urdf").write_text("<robot")
+    target = make(tmp_path)
+    argv = [a.format(x=target, root=root) for a in argv]
+    proc = subprocess.run([sys.executable, "-m", "ffsr_pin", *argv], capture_output=True, text=True)
+    assert proc.returncode == 2
+    assert expected in proc.stderr
+    assert len(proc.stderr.strip().splitlines()) == 1, proc.stderr  # urdfdom's own C++ output is silenced
