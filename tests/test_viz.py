@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import re
+import os
 import shutil
 import signal
 import socket
@@ -28,6 +29,12 @@ EXAMPLE1 = ROOT / "configs" / "example1.yaml"
 EXAMPLE2 = ROOT / "configs" / "example2.yaml"
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
 needs_chromium = pytest.mark.skipif(CHROMIUM is None, reason="chromium is not installed (apt-get install -y chromium)")
+
+
+def test_chromium_is_present_where_required():
+    """.ci/run installs chromium and sets FFSR_REQUIRE_CHROMIUM=1: there the browser tests must not skip."""
+    if os.environ.get("FFSR_REQUIRE_CHROMIUM") == "1":
+        assert CHROMIUM is not None, "FFSR_REQUIRE_CHROMIUM=1 but no chromium on PATH"
 
 MB = 1_000_000
 
