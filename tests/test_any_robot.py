@@ -73,3 +73,26 @@ def test_plan_says_the_tangency_method_does_not_apply_and_recommends_a_start(ur5
     assert plan["solutions"] == []
     best = plan["recommended"]
     assert best["admissible"] and best["min_abs_measure"] >= ur5.config.singularity.margin
+
+
+@pytest.mark.parametrize("name", ["ur5_spacecraft", "panda_spacecraft", "ur5_spacecraft_pose"])
+def test_every_command_runs_on_the_mounted_arms(name, root, tmp_path, capsys):
+    """info, follow, scan and viz --html end to end on each arm-on-a-spacecraft configuration."""
+    import json
+
+    from ffsr_pin.cli import main
+
+    config = str(root / "configs" / f"{name}.yaml")
+    assert main(["info", config, "--json"]) == 0
+    info = json.loads(capsys.readouterr().out)
+    assert info["dof"] in (6, 7) and not info["planar"]
+    assert main(["follow", config, "--json"]) == 0
+    follow = json.loads(capsys.readouterr().out)
+    assert follow["reached"] and follow["path_error_max"] < 1e-6
+    assert main(["scan", config, "--samples", "8", "--no-progress", "--json"]) == 0
+    scan = json.loads(capsys.readouterr().out)
+    assert scan["samples"] == 8 and len(scan["results"]) == 8
+    page = tmp_path / f"{name}.html"
+    assert main(["viz", config, "--html", str(page)]) == 0
+    capsys.readouterr()
+    assert page.stat().st_size > 1_000_000  # the arm's meshes are embedded: the page is self-contained
