@@ -79,7 +79,7 @@ def test_example2_from_the_papers_initial_attitude_is_singularity_free(example2)
     result = _follow_from(example2, PAPER_INITIAL_QUAT)
     assert result.reached and not result.sign_changed
     assert np.all(result.measures < 0)
-    assert result.min_abs_measure == pytest.approx(4.98, abs=0.01)
+    assert result.min_abs_measure == pytest.approx(4.975, abs=1e-3)  # paper-facts.md: S_in peaks at −4.975
     assert np.max(np.abs(result.measures)) == pytest.approx(67.3, abs=0.1)
 
 
@@ -150,3 +150,60 @@ def test_state_off_the_path_is_refused_with_the_distance(example2):
 def test_singular_start_is_refused(example1):
     with pytest.raises(SingularStartError, match="already at a dynamic singularity"):
         example1.follower.follow(np.array([0.0, 0.0]), att.planar_quaternion(0.0))
+
+
+def test_spatial_follow_with_angular_momentum(example2):
+    """h_CM ≠ 0 on the spatial robot (the timed integration): the rates of eq (8) give Pinocchio's momentum
+    h_CM at generic attitudes, and the whole motion keeps it."""
+    from ffsr_pin.follow import PathFollower
+
+    h_cm = np.array([0.02, -0.01, 0.03])
+    follower = PathFollower(example2.robot, example2.path, "in_plane", -5.0, h_cm=h_cm)
+    assert follower.timed
+    robot = example2.robot
+    data = robot.model.createData()
+    rng = np.random.default_rng(11)
+    for _ in range(4):
+        q_arm = rng.uniform(-np.pi, np.pi, 3)
+        quat = att.normalised(rng.normal(size=4))
+        qdot, omega = follower.rates(60.0, q_arm, quat)
+        q = robot.pinocchio_configuration(q_arm, quat, robot.base_position_for_fixed_cm(q_arm, quat))
+        v = np.concatenate([np.zeros(3), omega, qdot])
+        Ag = pin.computeCentroidalMap(robot.model, data, q)
+        v[:3] = -np.linalg.solve(Ag[:3, :3], Ag[:3, 3:] @ v[3:])
+        assert np.array(pin.computeCentroidalMomentum(robot.model, data, q, v).angular) == pytest.approx(h_cm, abs=1e-12)
+        pin.forwardKinematics(robot.model, data, q, v)
+        ee_v = pin.getFrameVelocity(robot.model, data, robot.ee_frame_id, pin.LOCAL_WORLD_ALIGNED).linear
+        assert ee_v == pytest.approx(example2.path.velocity(60.0), abs=1e-12)
+    quat0 = att.check_quaternion(PAPER_INITIAL_QUAT)
+    result = follower.follow(example2.start_joint_angles(quat0), quat0)
+    assert result.momentum_drift < 1e-9 * np.linalg.norm(h_cm)
+    assert result.path_error_max < 1e-6
+
+
+def test_momentum_drift_check_can_fail(example1, monkeypatch):
+    """The drift diagnostic is live: rates that break momentum conservation are reported."""
+    result = _follow_from(example1, att.planar_quaternion(np.radians(10)))
+    follower = example1.follower
+    honest = follower.momentum_drift(result)
+    original = follower.scaled_rates
+
+    def biased(p, q, quat):
+        r, r_qdot, r_omega = original(p, q, quat)
+        return r, r_qdot, r_omega * 1.01  # 1 % too much base rotation
+    monkeypatch.setattr(follower, "scaled_rates", biased)
+    assert follower.momentum_drift(result) > 1e3 * max(honest, 1e-15)
+
+
+def test_a_change_of_sign_makes_a_run_inadmissible(example1, monkeypatch):
+    """The bookkeeping of `sign_changed`: a measure that changes sign along the path (here one that is not
+    the regulariser, so nothing stops the run) must make the run inadmissible even though it reached B."""
+    follower = example1.follower
+    quat = att.planar_quaternion(np.radians(10))
+    q0 = example1.start_joint_angles(quat)
+    reference = follower.follow(q0, quat)
+    assert reference.admissible and not reference.sign_changed
+    true_measure = follower.measure
+    monkeypatch.setattr(follower, "measure", lambda q: true_measure(q) - 0.5 * (reference.measures[0] + reference.measures.min()))
+    changed = follower.follow(q0, quat)
+    assert changed.reached and changed.sign_changed and not changed.admissible

@@ -294,3 +294,10 @@ def test_band_edges_where_the_start_leaves_the_workspace(example1):
 
 def _in_interval(theta, lo, hi):
     return (theta - lo) % 360.0 <= (hi - lo) % 360.0
+
+
+def test_candidates_on_the_other_branch_are_rejected(plan1):
+    """Tangencies whose back-integration lands on the q2 < 0 branch at A are not edges of this branch's band."""
+    other = [c for c in plan1.candidates if c.status == "other branch"]
+    assert other, "expected tangencies of the other elbow branch among the candidates"
+    assert all(c.initial_q is not None and c.initial_q[1] < 0 for c in other)

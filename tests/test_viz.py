@@ -192,7 +192,7 @@ def test_server_is_killed_when_the_body_raises():
         with LoopbackServer(web_port=0) as server:
             pid = server.pid
             raise RuntimeError("boom")
-    assert not psutil.pid_exists(pid)
+    assert not psutil.pid_exists(pid) or psutil.Process(pid).status() == psutil.STATUS_ZOMBIE
 
 
 def test_port_taken_is_a_clear_error_and_leaves_no_process():

@@ -26,6 +26,8 @@ def test_example1_pdw_and_piw(workspace1):
     assert a == pytest.approx(0.394, abs=1e-3) and d == pytest.approx(3.181, abs=1e-3)
     assert b == pytest.approx(1.26, abs=0.01)
     assert c == pytest.approx(2.31, abs=0.025)
+    # The exact edges (cross-checked by SLSQP below) to the digits this computation gives.
+    assert b == pytest.approx(1.2553, abs=1e-3) and c == pytest.approx(2.3298, abs=1e-3)
     assert workspace1.reach == pytest.approx([a, d], abs=1e-9)
     assert workspace1.piw == [[b, c]]
     assert workspace1.path_in_pdw  # the paper's path runs into the inner PDW
