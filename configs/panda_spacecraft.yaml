@@ -24,5 +24,8 @@ singularity:
   margin: 0.01                     # S0 on the manipulability scale; below the smallest start value of the 256-sample scan
 initial:
   quaternion: [0.0, 0.0, 0.0, 1.0]
+  # A posture to start near (a redundant arm has a continuum of solutions): the Panda's "ready" pose. The
+  # first solution found from no posture drives joint 1 past its limit along this path.
+  q: [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785]
 scan:
   samples: 256

@@ -106,6 +106,7 @@ class FollowResult:
     quaternion_norm_drift: float = 0.0
     path_error_max: float = 0.0
     sign_changed: bool = False
+    joint_limit_violation: float = 0.0
     extras: dict = field(default_factory=dict)
 
     def to_json(self) -> dict:
@@ -126,6 +127,7 @@ class FollowResult:
             "momentum_drift": self.momentum_drift,
             "quaternion_norm_drift": self.quaternion_norm_drift,
             "path_error_max": self.path_error_max,
+            "joint_limit_violation": self.joint_limit_violation,
             "steps": int(self.fractions.size),
             **self.extras,
         }
@@ -435,7 +437,8 @@ class PathFollower:
         min_abs = float(np.min(np.abs(measures)))
         if singular_hit and self.mm.task_rows == self.robot.dof and self.damping == 0.0:
             min_abs = 0.0  # a square S: the measure crossed zero exactly there
-        admissible = bool(reached and not sign_changed and min_abs >= abs(self.margin))
+        limit_violation = self.joint_limit_violation(qs)
+        admissible = bool(reached and not sign_changed and min_abs >= abs(self.margin) and limit_violation == 0.0)
         norms = np.linalg.norm(quats, axis=1)
         if self.diagnostics:
             ee = np.array([self.ee_inertial(q, e) for q, e in zip(qs, quats)])
@@ -465,11 +468,22 @@ class PathFollower:
             quaternion_norm_drift=float(np.max(np.abs(norms - 1.0))),
             path_error_max=float(np.max(path_error)),
             sign_changed=sign_changed,
+            joint_limit_violation=limit_violation,
         )
         result.momentum_drift = self.momentum_drift(result) if self.diagnostics else float("nan")
         if self.orientation != "free":
             result.extras["orientation_error_max"] = float(np.max(self.orientation_errors(fractions, qs, quats / norms[:, None])))
         return result
+
+    def joint_limit_violation(self, joint_angles: np.ndarray) -> float:
+        """Largest excursion [rad] of the motion beyond the URDF's joint limits (0 when it stays inside).
+
+        An admissible motion must stay inside them: a real arm cannot follow the path otherwise.
+        """
+        lower = self.robot.model.lowerPositionLimit[7:]
+        upper = self.robot.model.upperPositionLimit[7:]
+        excess = np.maximum(lower - joint_angles, joint_angles - upper)
+        return float(max(0.0, np.max(excess)))
 
     def momentum_drift(self, result: FollowResult) -> float:
         """Largest |h − h_CM| [N m s] along the result, from Pinocchio's own centroidal momentum."""

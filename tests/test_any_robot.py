@@ -96,3 +96,13 @@ def test_every_command_runs_on_the_mounted_arms(name, root, tmp_path, capsys):
     assert main(["viz", config, "--html", str(page)]) == 0
     capsys.readouterr()
     assert page.stat().st_size > 1_000_000  # the arm's meshes are embedded: the page is self-contained
+
+
+def test_a_motion_beyond_the_joint_limits_is_not_admissible(panda):
+    """Without a posture the Panda's first IK solution carries joint 1 past its limit along the path."""
+    no_posture = dataclasses.replace(panda.config, initial=dataclasses.replace(panda.config.initial, q=None))
+    problem = dataclasses.replace(panda, config=no_posture)
+    result = problem.follow_from_attitude(problem.attitude())
+    assert result.reached and result.joint_limit_violation > 0.1 and not result.admissible
+    posed = panda.follow_from_attitude(panda.attitude())  # configs/panda_spacecraft.yaml: the ready posture
+    assert posed.admissible and posed.joint_limit_violation == 0.0

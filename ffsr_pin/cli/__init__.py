@@ -76,7 +76,10 @@ class _Parser(argparse.ArgumentParser):
 
 
 def build_parser() -> argparse.ArgumentParser:
+    from .. import __version__
+
     parser = _Parser(prog="ffsr", description="Path planning for free-floating space robots avoiding dynamic singularities.")
+    parser.add_argument("--version", action="version", version=f"ffsr_pin {__version__}")
     subparsers = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     for module_info in sorted(pkgutil.iter_modules([str(Path(__file__).parent)]), key=lambda m: m.name):
         module = importlib.import_module(f"{__name__}.{module_info.name}")

@@ -108,6 +108,8 @@ def _follow_table(payload: dict) -> str:
     ]
     if payload["singular_point"] is not None:
         lines.append(f"singular at {np.round(payload['singular_point'], 4).tolist()} m")
+    if payload.get("joint_limit_violation", 0.0) > 0.0:
+        lines.append(f"joint limits exceeded by up to {payload['joint_limit_violation']:.4f} rad: not admissible")
     lines += [
         f"start       {state(payload['start'])}",
         f"end         {state(payload['end'])}",
