@@ -43,15 +43,12 @@ def check_quaternion(quaternion, what: str = "quaternion") -> np.ndarray:
 
 
 def rotation_matrix(quaternion: np.ndarray) -> np.ndarray:
-    """R0(eps, n) = (n² − epsᵀeps) I + 2 eps epsᵀ + 2 n [eps×]: base frame -> inertial frame (written out)."""
-    x, y, z, n = quaternion
-    return np.array(
-        [
-            [n * n + x * x - y * y - z * z, 2.0 * (x * y - n * z), 2.0 * (x * z + n * y)],
-            [2.0 * (x * y + n * z), n * n - x * x + y * y - z * z, 2.0 * (y * z - n * x)],
-            [2.0 * (x * z - n * y), 2.0 * (y * z + n * x), n * n - x * x - y * y + z * z],
-        ]
-    )
+    """R0(eps, n) = (n² − epsᵀeps) I + 2 eps epsᵀ + 2 n [eps×] for unit Euler parameters: base frame -> inertial
+    frame. Evaluated by Pinocchio's (Eigen's) quaternion, whose coefficient order is the same (x, y, z, w);
+    the formula itself is checked against this in tests/test_attitude.py."""
+    import pinocchio as pin
+
+    return pin.Quaternion(np.asarray(quaternion, dtype=float)).toRotationMatrix()
 
 
 def quaternion_from_matrix(R: np.ndarray) -> np.ndarray:

@@ -13,6 +13,15 @@ from ffsr_pin.errors import InputValueError
 RNG = np.random.default_rng(3)
 
 
+def test_rotation_matrix_is_the_papers_formula():
+    """R0 = (n² − εᵀε) I + 2 εεᵀ + 2 n [ε×] (paper-facts.md), written out here independently."""
+    for _ in range(20):
+        quat = att.normalised(RNG.normal(size=4))
+        eps, n = quat[:3], quat[3]
+        formula = (n * n - eps @ eps) * np.eye(3) + 2 * np.outer(eps, eps) + 2 * n * att.skew(eps)
+        assert att.rotation_matrix(quat) == pytest.approx(formula, abs=1e-12)
+
+
 def test_rotation_matrix_is_pinocchios():
     for _ in range(20):
         quat = att.normalised(RNG.normal(size=4))
