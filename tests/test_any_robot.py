@@ -77,7 +77,7 @@ def test_plan_says_the_tangency_method_does_not_apply_and_recommends_a_start(ur5
 
 @pytest.mark.parametrize("name", ["ur5_spacecraft", "panda_spacecraft", "ur5_spacecraft_pose"])
 def test_every_command_runs_on_the_mounted_arms(name, root, tmp_path, capsys):
-    """info, follow, scan and viz --html end to end on each arm-on-a-spacecraft configuration."""
+    """info, follow, scan, torques and viz --html end to end on each arm-on-a-spacecraft configuration."""
     import json
 
     from ffsr_pin.cli import main
@@ -92,6 +92,11 @@ def test_every_command_runs_on_the_mounted_arms(name, root, tmp_path, capsys):
     assert main(["scan", config, "--samples", "8", "--no-progress", "--json"]) == 0
     scan = json.loads(capsys.readouterr().out)
     assert scan["samples"] == 8 and len(scan["results"]) == 8
+    assert main(["torques", config, "--json", "--samples", "201", "--no-trajectory"]) == 0
+    torques = json.loads(capsys.readouterr().out)
+    assert len(torques["max_abs_torque"]) == info["dof"]
+    assert torques["base_wrench_max"] < 1e-6 * max(torques["max_abs_torque"])
+    assert torques["replay_max_error"] < 1e-3
     page = tmp_path / f"{name}.html"
     assert main(["viz", config, "--html", str(page)]) == 0
     capsys.readouterr()
