@@ -174,3 +174,13 @@ def test_more_bad_input_is_one_line(make, argv, expected, tmp_path, root, capsys
     assert proc.returncode == 2
     assert expected in proc.stderr
     assert len(proc.stderr.strip().splitlines()) == 1, proc.stderr  # urdfdom's own C++ output is silenced
+
+
+@pytest.mark.parametrize("config, extra", [("example1.yaml", ["--theta0", "150"]), ("example2.yaml", [])])
+def test_follow_plot(config, extra, tmp_path, root, capsys):
+    """Fig. 7 / Fig. 10(a)-(e) of a run; a singular run is drawn up to the DS without infinities."""
+    figure = tmp_path / "run.png"
+    assert main(["follow", str(root / "configs" / config), *extra, "--plot", str(figure)]) == 0
+    assert figure.read_bytes()[:4] == b"\x89PNG" and figure.stat().st_size > 30000
+    capsys.readouterr()
+    assert main(["follow", str(root / "configs" / config), *extra, "--plot", str(figure)]) == 2

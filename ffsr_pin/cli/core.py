@@ -23,6 +23,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     add_attitude_flags(follow)
     follow.add_argument("--q", type=float, nargs="+", metavar="Q", help="start joint angles [rad]; the state must lie on the path")
     follow.add_argument("--to", choices=("end", "start"), default="end", help="integrate to the path's end (default) or back to its start")
+    follow.add_argument("--plot", type=Path, metavar="FILE.png", help="angles and rates against time (Fig. 7 planar, Fig. 10(a)-(e) spatial)")
+    follow.add_argument("--force", action="store_true", help="overwrite an existing --plot file")
     add_json_flag(follow)
     follow.set_defaults(func=run_follow)
 
@@ -121,6 +123,8 @@ def _follow_table(payload: dict) -> str:
 
 def run_follow(args: argparse.Namespace) -> int:
     problem = load_problem(args)
+    if args.plot is not None and args.plot.exists() and not args.force:
+        raise InputValueError(f"{args.plot} exists; choose another file or add --force to overwrite it")
     quaternion = problem.attitude(args.theta0, args.quat)
     if args.q is not None:
         joint_angles = np.array(args.q, dtype=float)
@@ -131,4 +135,29 @@ def run_follow(args: argparse.Namespace) -> int:
         fraction = 0.0 if args.to == "end" else 1.0
         joint_angles = problem.start_joint_angles(quaternion, fraction)
     result = problem.follower.follow(joint_angles, quaternion, start_fraction=fraction, to=args.to)
+    if args.plot is not None:
+        _plot_follow(problem, result, args.plot)
     return emit(args, result.to_json(), _follow_table)
+
+
+def _plot_follow(problem, result, path: Path) -> None:
+    """Fig. 7 (planar) or Fig. 10(a)–(e) (spatial) of the run; a singular run is drawn up to just before the
+    DS, where the rates are unbounded."""
+    import dataclasses
+
+    from ..plots import save
+
+    if result.singular_point is not None and len(result.fractions) > 2:
+        cut = slice(0, -1)
+        result = dataclasses.replace(
+            result, fractions=result.fractions[cut], times=result.times[cut], joint_angles=result.joint_angles[cut],
+            quaternions=result.quaternions[cut], measures=result.measures[cut],
+        )
+    if problem.robot.planar:
+        from ..plots.planar import time_histories_figure
+
+        save(time_histories_figure(problem, result), path)
+    else:
+        from ..plots.spatial import motion_figure
+
+        motion_figure(problem, result, path, title="angles, rates and the measure along the motion")

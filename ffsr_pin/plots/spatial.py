@@ -116,13 +116,14 @@ def motion_curves(problem, result) -> dict[str, np.ndarray]:
 def motion_figure(problem, result, path: str | Path, title: str = "Example 2: admissible motion") -> Path:
     """Fig. 10(a)–(e): r_E [m], q [rad], x-y-z Euler angles [rad], q̇ [rad/s], ω0 (inertial) [rad/s] vs t [s]."""
     curves = motion_curves(problem, result)
+    joints = problem.robot.dof
     figure, axes = new_figure(3, 2, size=(10.0, 10.0))
     t = curves["t"]
     panels = [
         ("(a) end-effector position", "[m]", curves["ee"], ["x_E", "y_E", "z_E"]),
-        ("(b) joint angles", "[rad]", curves["q"], ["q1", "q2", "q3"]),
+        ("(b) joint angles", "[rad]", curves["q"], [f"q{k + 1}" for k in range(joints)]),
         ("(c) base attitude, x-y-z Euler angles", "[rad]", curves["euler"], ["α (x)", "β (y)", "γ (z)"]),
-        ("(d) joint rates", "[rad/s]", curves["qdot"], ["dq1/dt", "dq2/dt", "dq3/dt"]),
+        ("(d) joint rates", "[rad/s]", curves["qdot"], [f"dq{k + 1}/dt" for k in range(joints)]),
         ("(e) base angular velocity, inertial frame", "[rad/s]", curves["omega_inertial"], ["ω_x", "ω_y", "ω_z"]),
     ]
     for ax, (name, unit, values, labels) in zip(axes.flat, panels):
