@@ -159,5 +159,4 @@ def scan_theta0(config: Config, samples: int, workers: int = 0, progress: bool =
 def _progress(total: int, enabled: bool):
     from tqdm import tqdm
 
-    enabled = enabled and sys.stderr.isatty()  # a log file gets no bar
     return tqdm(total=total, desc="scan", unit="attitude", file=sys.stderr, disable=not enabled, leave=False)
