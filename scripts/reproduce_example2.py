@@ -66,7 +66,8 @@ def main() -> None:
     started = time.perf_counter()
     scan = scan_attitudes(config, so3_grid(args.samples), progress=True)
     summary["scan"] = {"samples": args.samples, "seconds": time.perf_counter() - started, "admissible_fraction": scan.admissible_fraction}
-    scan_figure(scan, out / "so3_scan.png", "Example 2")
+    boundary = [s.initial_quaternion for s in plan.solutions if s.initial_quaternion is not None]
+    scan_figure(scan, out / "so3_scan.png", "Example 2", boundary=np.array(boundary) if boundary else None)
     (out / "summary.json").write_text(json.dumps(summary, indent=2))
     print(json.dumps({k: v for k, v in summary.items() if k != "plan"}, indent=2))
 

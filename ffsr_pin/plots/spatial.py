@@ -24,8 +24,12 @@ from ..so3 import rotation_vectors  # noqa: E402
 from . import new_figure, save  # noqa: E402
 
 
-def scan_figure(scan, path: str | Path, title: str = "initial attitudes on SO(3)") -> Path:
-    """3-D scatter of the sampled attitudes' rotation vectors [rad], coloured by min |measure|."""
+def scan_figure(scan, path: str | Path, title: str = "initial attitudes on SO(3)", boundary: np.ndarray | None = None) -> Path:
+    """3-D scatter of the sampled attitudes' rotation vectors [rad], coloured by min |measure|.
+
+    ``boundary`` (K×4 quaternions): initial attitudes found by the tangency method (section V), which lie on
+    the boundary of the inadmissible set; drawn as red stars.
+    """
     quaternions = np.array([s.quaternion for s in scan.samples])
     vectors = rotation_vectors(quaternions)
     admissible = np.array([s.admissible for s in scan.samples])
@@ -35,6 +39,8 @@ def scan_figure(scan, path: str | Path, title: str = "initial attitudes on SO(3)
     ax.scatter(*vectors[bad].T, s=5, c="0.45", alpha=0.6, marker="x", label=f"inadmissible ({bad.sum()})")
     points = ax.scatter(*vectors[admissible].T, s=6, c=values[admissible], cmap="viridis", label=f"admissible ({admissible.sum()})")
     figure.colorbar(points, ax=ax, shrink=0.7, label=f"min |{scan.measure}| along the path")
+    if boundary is not None and len(boundary):
+        ax.scatter(*rotation_vectors(np.asarray(boundary)).T, s=40, c="red", marker="*", label=f"tangent starts, section V ({len(boundary)})")
     ax.set(xlabel="θ e_x [rad]", ylabel="θ e_y [rad]", zlabel="θ e_z [rad]", title=f"{title}: {len(scan.samples)} samples, margin {scan.margin:g}")
     ax.legend(loc="upper left", fontsize=8)
     return save(figure, path)
