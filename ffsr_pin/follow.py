@@ -23,8 +23,7 @@ from scipy.integrate import solve_ivp
 
 from . import attitude as att
 from .errors import FfsrError, InputValueError, SingularStartError, UnreachableError
-from .linalg import adjugate, det_small, inverse_small
-from .momentum import MomentumModel, MomentumTerms, singularity_measure
+from .momentum import MomentumModel, MomentumTerms, regularised_inverse, scaled_rates, singularity_measure
 from .path import StraightPath, quintic_fraction, quintic_rate, quintic_time
 from .robot import FreeFloatingRobot
 
@@ -218,14 +217,7 @@ class PathFollower:
 
     def regulariser(self, terms: MomentumTerms) -> tuple[float, np.ndarray]:
         """r(q) and r·S⁺ (r = det S for a square S, det(S Sᵀ) for a wide one; r = 1 with damping)."""
-        S = terms.generalized_jacobian
-        if self.damping > 0.0:
-            SSt = S @ S.T + self.damping**2 * np.eye(S.shape[0])
-            return 1.0, S.T @ inverse_small(SSt)
-        if S.shape[0] == S.shape[1]:
-            return det_small(S), adjugate(S)
-        SSt = S @ S.T
-        return det_small(SSt), S.T @ adjugate(SSt)
+        return regularised_inverse(terms.generalized_jacobian, self.damping)
 
     def _ee_velocity(self, p: float) -> np.ndarray:
         """ṙ_E per unit of the independent variable: per unit σ, or per second under the time law."""
@@ -245,18 +237,9 @@ class PathFollower:
 
     def scaled_rates(self, p: float, joint_angles: np.ndarray, quaternion: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
         """(r, r·q̇, r·⁰ω0): eq (8) multiplied by the regulariser r, so smooth through a DS."""
-        terms = self._terms(joint_angles)
-        mm = self.mm
         R0 = att.rotation_matrix(quaternion / np.sqrt(quaternion @ quaternion))
-        b_h = (R0.T @ self.h_cm)[mm.h_rows]
-        b_v = mm.task_velocity_in_base(R0, self._ee_velocity(p), self._ee_angular_velocity(p) if mm.orientation_task else None)
-        D_inv_Dq = terms.D_inverse @ terms.Dq
-        D_inv_bh = terms.D_inverse @ b_h
-        r, r_S_pinv = self.regulariser(terms)
-        r_qdot = r_S_pinv @ (b_v - terms.J11 @ D_inv_bh)
-        r_omega = np.zeros(3)
-        r_omega[mm.w_cols] = r * D_inv_bh - D_inv_Dq @ r_qdot
-        return r, r_qdot, r_omega
+        angular = self._ee_angular_velocity(p) if self.mm.orientation_task else None
+        return scaled_rates(self.mm, self._terms(joint_angles), R0, self.h_cm, self._ee_velocity(p), self.damping, angular)
 
     def rates(self, p: float, joint_angles: np.ndarray, quaternion: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(q̇, ⁰ω0) of eq (8) per unit of the independent variable."""

@@ -26,7 +26,7 @@ import numpy as np
 import pinocchio as pin
 
 from .errors import FfsrError
-from .linalg import cross3, det_small, inverse_small
+from .linalg import adjugate, cross3, det_small, inverse_small
 from .robot import FreeFloatingRobot
 
 MEASURES = ("augmented", "generalized_jacobian", "in_plane", "manipulability")
@@ -180,6 +180,44 @@ class Rates:
     qdot: np.ndarray
 
 
+def regularised_inverse(S: np.ndarray, damping: float = 0.0) -> tuple[float, np.ndarray]:
+    """(r, r·S⁺): the regulariser r and r times the inverse used by eq (8), smooth through a DS.
+
+    A square S gives r = det S and adj S; a wide S (a redundant arm) r = det(S Sᵀ) and Sᵀ adj(S Sᵀ), its
+    minimum-norm inverse times r; ``damping`` λ > 0 gives r = 1 and the damped least squares
+    Sᵀ (S Sᵀ + λ² I)⁻¹ of reference [7].
+    """
+    if damping > 0.0:
+        return 1.0, S.T @ inverse_small(S @ S.T + damping**2 * np.eye(S.shape[0]))
+    if S.shape[0] == S.shape[1]:
+        return det_small(S), adjugate(S)
+    SSt = S @ S.T
+    return det_small(SSt), S.T @ adjugate(SSt)
+
+
+def scaled_rates(
+    mm: MomentumModel,
+    terms: MomentumTerms,
+    R0: np.ndarray,
+    h_cm: np.ndarray,
+    ee_velocity: np.ndarray,
+    damping: float = 0.0,
+    ee_angular_velocity: np.ndarray | None = None,
+) -> tuple[float, np.ndarray, np.ndarray]:
+    """Eq (8) multiplied by the regulariser r of :func:`regularised_inverse`: (r, r·q̇, r·⁰ω0).
+
+    ω0 = D⁻¹ (R0ᵀ h − Dq q̇) and S q̇ = R0ᵀ ṙ_E − J11 D⁻¹ R0ᵀ h, which is eq (8) rearranged.
+    """
+    b_h = (R0.T @ h_cm)[mm.h_rows]
+    b_v = mm.task_velocity_in_base(R0, ee_velocity, ee_angular_velocity)
+    D_inv_bh = terms.D_inverse @ b_h
+    r, r_S_inverse = regularised_inverse(terms.generalized_jacobian, damping)
+    r_qdot = r_S_inverse @ (b_v - terms.J11 @ D_inv_bh)
+    r_omega = np.zeros(3)
+    r_omega[mm.w_cols] = r * D_inv_bh - terms.D_inverse @ (terms.Dq @ r_qdot)
+    return r, r_qdot, r_omega
+
+
 def solve_rates(
     mm: MomentumModel,
     terms: MomentumTerms,
@@ -189,27 +227,11 @@ def solve_rates(
     damping: float = 0.0,
     ee_angular_velocity: np.ndarray | None = None,
 ) -> Rates:
-    """Eq (8): ⁰ω0 and q̇ from h_CM (inertial, [N m s]) and ṙ_E (inertial, [m/s]); ω_E [rad/s] for a pose task.
-
-    ω0 = D⁻¹ (R0ᵀ h − Dq q̇) and S q̇ = R0ᵀ ṙ_E − J11 D⁻¹ R0ᵀ h, which is eq (8) rearranged. A square S is
-    solved exactly; a wide S (a redundant arm) by its minimum-norm solution, or damped least squares
-    (reference [7]) when ``damping`` > 0.
-    """
-    b_h = (R0.T @ h_cm)[mm.h_rows]
-    b_v = mm.task_velocity_in_base(R0, ee_velocity, ee_angular_velocity)
-    D_inv_Dq = terms.D_inverse @ terms.Dq
-    D_inv_bh = terms.D_inverse @ b_h
-    S = terms.generalized_jacobian
-    rhs = b_v - terms.J11 @ D_inv_bh
-    if damping > 0.0:
-        qdot = S.T @ np.linalg.solve(S @ S.T + damping**2 * np.eye(S.shape[0]), rhs)
-    elif S.shape[0] == S.shape[1]:
-        qdot = np.linalg.solve(S, rhs)
-    else:
-        qdot = np.linalg.lstsq(S, rhs, rcond=None)[0]
-    omega = np.zeros(3)
-    omega[mm.w_cols] = D_inv_bh - D_inv_Dq @ qdot
-    return Rates(omega=omega, qdot=qdot)
+    """Eq (8): ⁰ω0 and q̇ [rad/s] from h_CM (inertial, [N m s]) and ṙ_E (inertial, [m/s]); ω_E [rad/s] for a
+    pose task. A square S is solved exactly; a wide S by its minimum-norm solution, or damped least squares
+    when ``damping`` > 0 (see :func:`regularised_inverse`)."""
+    r, r_qdot, r_omega = scaled_rates(mm, terms, R0, h_cm, ee_velocity, damping, ee_angular_velocity)
+    return Rates(omega=r_omega / r, qdot=r_qdot / r)
 
 
 def joint_one_position(mm: MomentumModel, joint_angles: np.ndarray) -> np.ndarray:
