@@ -7,8 +7,6 @@ exactly Pinocchio's free-flyer ``q[3:7] = (x, y, z, w)``. ``R0`` maps base-frame
 
 from __future__ import annotations
 
-import warnings
-
 import numpy as np
 
 from .errors import InputValueError
@@ -98,9 +96,3 @@ def xyz_euler_angles(quaternion: np.ndarray) -> np.ndarray:
 
 def normalised(quaternion: np.ndarray) -> np.ndarray:
     return quaternion / np.linalg.norm(quaternion)
-
-
-def warn_normalised(quaternion: np.ndarray, what: str) -> None:
-    norm = float(np.linalg.norm(quaternion))
-    if abs(norm - 1.0) > 1e-12:
-        warnings.warn(f"{what} had norm {norm:.8f}; normalised to unit length", stacklevel=2)
