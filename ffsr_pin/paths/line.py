@@ -1,0 +1,77 @@
+"""A straight line from A to B (the paper's paths, eqs 16 and 29): p(σ) = A + σ (B − A)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import InputValueError
+from .base import Path, check_duration, check_points
+
+
+class Line(Path):
+    """The segment from ``start`` (A) to ``end`` (B) [m], followed in ``duration`` [s] (eq 31)."""
+
+    kind = "line"
+
+    def __init__(self, start: np.ndarray, end: np.ndarray, duration: float = 10.0) -> None:
+        points = check_points([start, end], "path start and end", 2)
+        self._start, self._end = points[0], points[1]
+        self.dimension = points.shape[1]
+        self.duration = check_duration(duration)
+
+    def __reduce__(self):  # picklable without the cached properties
+        return (Line, (self._start, self._end, self.duration))
+
+    @property
+    def displacement(self) -> np.ndarray:
+        """B − A [m]: the end-effector velocity per unit rate of σ (constant on a line)."""
+        return self._end - self._start
+
+    def position(self, sigma):
+        return self._start + np.multiply.outer(np.asarray(sigma, dtype=float), self.displacement)
+
+    def tangent(self, sigma):
+        return np.broadcast_to(self.displacement, np.shape(sigma) + (self.dimension,)).copy()
+
+    def second_derivative(self, sigma):
+        return np.zeros(np.shape(sigma) + (self.dimension,))
+
+    @property
+    def length(self) -> float:
+        return float(np.linalg.norm(self.displacement))
+
+    def point(self, sigma):
+        """p(σ) [m] (the name the straight-line planners use)."""
+        return self.position(sigma)
+
+    def closest(self, point: np.ndarray) -> tuple[float, float]:
+        """Closed form: the orthogonal projection onto the segment."""
+        point = np.asarray(point, dtype=float)[: self.dimension]
+        d = self.displacement
+        sigma = float(np.clip(np.dot(point - self._start, d) / np.dot(d, d), 0.0, 1.0))
+        return sigma, float(np.linalg.norm(point - self.position(sigma)))
+
+    def fraction_of(self, point: np.ndarray) -> float:
+        """The fraction of the orthogonal projection of ``point`` onto the (infinite) line."""
+        d = self.displacement
+        return float(np.dot(np.asarray(point)[: d.size] - self._start, d) / np.dot(d, d))
+
+    def distance_to_line(self, point: np.ndarray) -> float:
+        """Distance [m] of ``point`` from the infinite line AB."""
+        point = np.asarray(point)[: self.dimension]
+        return float(np.linalg.norm(point - self.position(self.fraction_of(point))))
+
+    def slope_form(self) -> dict[str, float]:
+        """Eq (16a) / (29): y = K1 x + L1 (and z = K2 x + L2 in space). Needs x_A ≠ x_B."""
+        dx = self.displacement[0]
+        if abs(dx) < 1e-12:
+            raise InputValueError("the slope form y = K x + L of eqs (16)/(29) needs a path that is not parallel to y")
+        K1 = self.displacement[1] / dx
+        form = {"K1": float(K1), "L1": float(self._start[1] - K1 * self._start[0])}
+        if self.dimension == 3:
+            K2 = self.displacement[2] / dx
+            form.update(K2=float(K2), L2=float(self._start[2] - K2 * self._start[0]))
+        return form
+
+    def describe(self) -> dict:
+        return {"start": self._start.tolist(), "end": self._end.tolist()}
