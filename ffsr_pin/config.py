@@ -11,6 +11,10 @@ A configuration (paths are relative to the file)::
       end: [-1.0, 1.5]
       duration: 10.0                     # [s], quintic rest-to-rest time law (eq 31)
       orientation: free                  # free | hold | slerp (then end_rpy: [r, p, y] [rad] at B)
+                                         # | waypoints (then rpy: one [r, p, y] per point after the start)
+    # or any path type (ffsr_pin.paths.PATH_TYPES), through points:
+    #   type: polyline                   # line (default) | polyline | arc | spline
+    #   points: [[1.9, 0.3], [0.4, 0.6], [-0.6, 1.6]]
     momentum: [0.0, 0.0, 0.0]            # h_CM [N m s], inertial frame
     singularity:
       measure: augmented                 # augmented | generalized_jacobian | in_plane | manipulability
@@ -38,7 +42,7 @@ from .momentum import MEASURES
 KNOWN_KEYS = {
     "": {"robot", "path", "momentum", "singularity", "initial", "scan", "plan", "output", "description", "base", "arm"},
     "robot": {"urdf", "end_effector", "planar"},
-    "path": {"start", "end", "duration", "orientation", "end_rpy"},
+    "path": {"type", "points", "start", "end", "duration", "orientation", "end_rpy", "rpy"},
     "singularity": {"measure", "margin", "damping"},
     "initial": {"theta0_deg", "quaternion", "branch", "q"},
     "scan": {"samples", "workers"},
@@ -54,11 +58,28 @@ class RobotConfig:
 
 @dataclass
 class PathConfig:
-    start: list[float]
-    end: list[float]
+    """``type`` names a class of :data:`ffsr_pin.paths.PATH_TYPES`; ``points`` [m] define it (a line: A, B)."""
+
+    points: list[list[float]]
+    type: str = "line"
     duration: float = 10.0
-    orientation: str = "free"  # free: position task; hold / slerp: 6-D task (end-effector orientation too)
+    orientation: str = "free"  # free: position task; hold / slerp / waypoints: 6-D task (orientation too)
     end_rpy: list[float] | None = None  # [rad] the end-effector's orientation at B, for slerp
+    rpy: list[list[float]] | None = None  # [rad] one orientation per point after the start, for waypoints
+
+    @property
+    def start(self) -> list[float]:
+        return self.points[0]
+
+    @property
+    def end(self) -> list[float]:
+        return self.points[-1]
+
+    def point_names(self) -> list[str]:
+        """How each defining point is called in messages: ``path.start``/``path.end`` or ``path.points[k]``."""
+        if self.type == "line" and len(self.points) == 2:
+            return ["path.start", "path.end"]
+        return [f"path.points[{k}]" for k in range(len(self.points))]
 
 
 @dataclass
@@ -139,6 +160,42 @@ def _section(data: dict, key: str, source: str, required: bool = True) -> dict:
     return section
 
 
+def _path_points(path: dict, source: str) -> tuple[list[list[float]], str]:
+    """(points, type) of the ``path:`` section: ``start``/``end`` (a line) or ``type`` with ``points``.
+
+    The geometric checks (enough points, no repeated consecutive points, an arc's points not collinear) are
+    the path class's own, run when the problem builds it.
+    """
+    from .paths import PATH_TYPES
+
+    kind = path.get("type", "line")
+    if kind not in PATH_TYPES:
+        raise ConfigError(f"{source}: path.type {kind!r} is unknown; choose one of {', '.join(PATH_TYPES)}")
+    if "points" in path:
+        if "start" in path or "end" in path:
+            raise ConfigError(f"{source}: give either path.points or path.start / path.end, not both")
+        raw = path["points"]
+        if not isinstance(raw, list):
+            raise ConfigError(f"{source}: path.points must be a list of points, each of 2 or 3 coordinates [m], got {raw!r}")
+        points = [_vector(p, f"{source}: path.points[{k}]", (2, 3)) for k, p in enumerate(raw)]
+        sizes = {len(p) for p in points}
+        if len(sizes) > 1:
+            raise ConfigError(f"{source}: path.points mixes points of {' and '.join(map(str, sorted(sizes)))} coordinates; give all 2 or all 3")
+        return points, kind
+    if kind != "line":
+        raise ConfigError(f"{source}: path.type {kind} needs path.points (a list of points [m])")
+    for key in ("start", "end"):
+        if key not in path:
+            raise ConfigError(f"{source}: missing path.{key} (a list of 2 or 3 coordinates [m])")
+    start = _vector(path["start"], f"{source}: path.start", (2, 3))
+    end = _vector(path["end"], f"{source}: path.end", (2, 3))
+    if len(start) != len(end):
+        raise ConfigError(f"{source}: path.start has {len(start)} coordinates but path.end has {len(end)}")
+    if math.dist(start, end) < 1e-9:
+        raise ConfigError(f"{source}: path.start {start} and path.end {end} coincide: the path has zero length")
+    return [start, end], kind
+
+
 def load_config(path: str | Path) -> Config:
     """Read and validate a YAML configuration file."""
     path = Path(path)
@@ -179,25 +236,27 @@ def parse_config(data: dict, source: str, folder: Path) -> Config:
         raise ConfigError(f"{source}: robot.planar must be true or false, got {planar!r}")
 
     path = _section(data, "path", source)
-    for key in ("start", "end"):
-        if key not in path:
-            raise ConfigError(f"{source}: missing path.{key} (a list of 2 or 3 coordinates [m])")
-    start = _vector(path["start"], f"{source}: path.start", (2, 3))
-    end = _vector(path["end"], f"{source}: path.end", (2, 3))
-    if len(start) != len(end):
-        raise ConfigError(f"{source}: path.start has {len(start)} coordinates but path.end has {len(end)}")
-    if math.dist(start, end) < 1e-9:
-        raise ConfigError(f"{source}: path.start {start} and path.end {end} coincide: the path has zero length")
+    points, kind = _path_points(path, source)
     duration = require_number(path.get("duration", 10.0), f"{source}: path.duration")
     if duration <= 0:
         raise ConfigError(f"{source}: path.duration must be positive [s], got {duration}")
     orientation = path.get("orientation", "free")
-    if orientation not in ("free", "hold", "slerp"):
-        raise ConfigError(f"{source}: path.orientation {orientation!r} is unknown; choose free, hold or slerp")
+    if orientation not in ("free", "hold", "slerp", "waypoints"):
+        raise ConfigError(f"{source}: path.orientation {orientation!r} is unknown; choose free, hold, slerp or waypoints")
     end_rpy = path.get("end_rpy")
     end_rpy = None if end_rpy is None else _vector(end_rpy, f"{source}: path.end_rpy", (3,))
     if orientation == "slerp" and end_rpy is None:
         raise ConfigError(f"{source}: path.orientation slerp needs path.end_rpy, the end-effector's roll-pitch-yaw at B [rad]")
+    rpy = path.get("rpy")
+    if rpy is not None:
+        if not isinstance(rpy, list):
+            raise ConfigError(f"{source}: path.rpy must be a list of [r, p, y] [rad], one per point after the start")
+        rpy = [_vector(v, f"{source}: path.rpy[{k}]", (3,)) for k, v in enumerate(rpy)]
+    if orientation == "waypoints" and (rpy is None or len(rpy) != len(points) - 1):
+        raise ConfigError(
+            f"{source}: path.orientation waypoints needs path.rpy with one [r, p, y] [rad] per point after the start "
+            f"({len(points) - 1}), got {0 if rpy is None else len(rpy)}"
+        )
 
     momentum = _vector(data.get("momentum", [0.0, 0.0, 0.0]), f"{source}: momentum", (3,))
 
@@ -233,7 +292,7 @@ def parse_config(data: dict, source: str, folder: Path) -> Config:
 
     return Config(
         robot=RobotConfig(urdf=urdf, end_effector=end_effector, planar=planar),
-        path=PathConfig(start=start, end=end, duration=duration, orientation=orientation, end_rpy=end_rpy),
+        path=PathConfig(points=points, type=kind, duration=duration, orientation=orientation, end_rpy=end_rpy, rpy=rpy),
         momentum=momentum,
         singularity=SingularityConfig(measure=measure, margin=margin, damping=damping),
         initial=InitialConfig(theta0_deg=theta0, quaternion=quaternion, branch=branch, q=q),

@@ -1,6 +1,6 @@
 """Joint torques along a followed motion (paper eq 3) and their forward-dynamics replay.
 
-Once eqs (8)–(9) have given the joint angles q(t) and the attitude (ε, n)(t) under the quintic law (eq 31),
+Once eqs (8)–(9) have given the joint angles q(t) and the attitude (ε, n)(t) under the path's time law (eq 31),
 eq (3) gives the torques that make the motion happen:
 
     H(q) q̈ + c_h(ε, n, q, q̇, h_CM) = τ                                                      (3)
@@ -18,12 +18,15 @@ Here they are computed twice, on Pinocchio's free-floating model (free-flyer roo
 The trajectory's accelerations are not differences of samples. The velocity is fixed by the constraints of
 the motion, the momentum (eq 1, with the CM fixed) and the end-effector velocity (eq 2) along the path:
 
-    A_g(q) v = [0; h_CM],     J_E(q) v = ṙ_E(t) = (B − A) σ̇(t)
+    A_g(q) v = [0; h_CM],     J_E(q) v = ṙ_E(t) = p′(σ) σ̇(t)
 
 (A_g the centroidal momentum map, about the CM with inertial axes; J_E the end-effector's linear Jacobian).
 Their time derivatives give the accelerations exactly, which are the analytic derivatives of the eq-(8) rates:
 
-    A_g a + Ȧ_g v = 0,     J_E a + J̇_E v = r̈_E(t) = (B − A) σ̈(t).
+    A_g a + Ȧ_g v = 0,     J_E a + J̇_E v = r̈_E(t) = p″(σ) σ̇² + p′(σ) σ̈     (``Path.acceleration``).
+
+The time integration runs span by span between the path's rest fractions (a polyline's corners), where p′
+may jump and the motion is at rest.
 
 **Replay.** From the same initial state, ``pin.aba`` integrates the free-floating forward dynamics under the
 RNEA joint torques, interpolated in time by cubic splines, and with no base wrench. The replayed end-effector
@@ -47,7 +50,8 @@ from scipy.interpolate import CubicSpline
 from . import attitude as att
 from .errors import FfsrError, InputValueError
 from .follow import FollowResult, PathFollower
-from .path import StraightPath, quintic_acceleration, quintic_fraction, quintic_rate
+from .orientation import OrientationProfile
+from .paths import Path as EndEffectorPath
 
 TIME_INTEGRATION = dict(method="DOP853", rtol=1e-12, atol=1e-13)
 """Tolerances of the time integration of eqs (8)–(9) on the torque grid and of the replay."""
@@ -230,16 +234,32 @@ def space_model(model: pin.Model) -> pin.Model:
     return copy
 
 
-def rates_in_time(follower: PathFollower, t: float, joint_angles: np.ndarray, quaternion: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(q̇ [rad/s], ⁰ω0 [rad/s]) of eq (8) at time t under the quintic law.
+def time_span(path: EndEffectorPath, t: float) -> tuple[float, float]:
+    """(σ from, σ to) of the span between rest fractions that time t [s] lies in."""
+    law = path.time_law
+    k = int(np.clip(np.searchsorted(law.knot_times, t, side="right") - 1, 0, law.knot_times.size - 2))
+    return float(law.rest_fractions[k]), float(law.rest_fractions[k + 1])
+
+
+def rates_in_time(
+    follower: PathFollower,
+    t: float,
+    joint_angles: np.ndarray,
+    quaternion: np.ndarray,
+    span: tuple[float, float] | None = None,
+    orientation: OrientationProfile | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
+    """(q̇ [rad/s], ⁰ω0 [rad/s]) of eq (8) at time t under the path's time law.
 
     With h_CM = 0 the follower's rates are per unit σ and are scaled by σ̇(t); with h_CM ≠ 0 they are per second.
+    ``span`` (default: the one t lies in) picks the side of a polyline's corner.
     """
-    duration = follower.path.duration
+    span = time_span(follower.path, t) if span is None else span
     if follower.timed:
-        return follower.rates(t, joint_angles, quaternion)
-    qdot, omega = follower.rates(float(quintic_fraction(t, duration)), joint_angles, quaternion)
-    rate = float(quintic_rate(t, duration))
+        return follower.rates(t, joint_angles, quaternion, span, orientation)
+    law = follower.path.time_law
+    qdot, omega = follower.rates(float(law.fraction(t)), joint_angles, quaternion, span, orientation)
+    rate = float(law.rate(t))
     return qdot * rate, omega * rate
 
 
@@ -281,17 +301,20 @@ def constrained_acceleration(
     return np.linalg.solve(lhs, rhs)
 
 
-def rate_derivative(follower: PathFollower, t: float, joint_angles: np.ndarray, quaternion: np.ndarray) -> np.ndarray:
+def rate_derivative(
+    follower: PathFollower, t: float, joint_angles: np.ndarray, quaternion: np.ndarray, orientation: OrientationProfile | None = None
+) -> np.ndarray:
     """q̈ [rad/s²]: d/dt of the eq-(8) joint rates along the motion, by a directional central difference of the
     smooth rate function (with one Richardson step, error ∝ δ⁴). Used for redundant arms."""
     n = joint_angles.size
-    qdot, omega = rates_in_time(follower, t, joint_angles, quaternion)
+    span = time_span(follower.path, t)
+    qdot, omega = rates_in_time(follower, t, joint_angles, quaternion, span, orientation)
     ydot = np.concatenate([qdot, att.quaternion_rate(quaternion, omega)])
     y = np.concatenate([joint_angles, quaternion])
 
     def central(delta: float) -> np.ndarray:
-        plus = rates_in_time(follower, t + delta, *np.split(y + delta * ydot, [n]))[0]
-        minus = rates_in_time(follower, t - delta, *np.split(y - delta * ydot, [n]))[0]
+        plus = rates_in_time(follower, t + delta, *np.split(y + delta * ydot, [n]), span, orientation)[0]
+        minus = rates_in_time(follower, t - delta, *np.split(y - delta * ydot, [n]), span, orientation)[0]
         return (plus - minus) / (2.0 * delta)
 
     delta = 1e-3 * follower.path.duration
@@ -322,8 +345,12 @@ def plan_trajectory(
     joint_angles: np.ndarray,
     quaternion: np.ndarray,
     samples: int = DEFAULT_SAMPLES,
+    orientation: OrientationProfile | None = None,
 ) -> Trajectory:
-    """Integrate eqs (8)–(9) in time under the quintic law and build the full free-floating state on a grid.
+    """Integrate eqs (8)–(9) in time under the path's time law and build the full free-floating state on a grid.
+
+    The integration runs span by span between the rest fractions' times. ``orientation``: a 6-D task's profile
+    (``FollowResult.orientation``; by default anchored at this start state).
 
     The base position puts the CM at the origin, the base linear velocity gives zero linear momentum, and the
     accelerations come from :func:`constrained_acceleration` (for a redundant arm, q̈ from
@@ -334,41 +361,56 @@ def plan_trajectory(
     robot = follower.robot
     model = space_model(robot.model)
     data = model.createData()
-    n, duration = robot.dof, follower.path.duration
+    path = follower.path
+    law = path.time_law
+    n, duration = robot.dof, path.duration
     times = np.linspace(0.0, duration, samples)
+    if orientation is None:
+        orientation = follower.orientation_profile(np.asarray(joint_angles, dtype=float), quaternion, 0.0)
+    span = (0.0, 1.0)
 
     def rhs(t: float, y: np.ndarray) -> np.ndarray:
         quat = att.normalised(y[n:])
-        qdot, omega = rates_in_time(follower, t, y[:n], quat)
+        qdot, omega = rates_in_time(follower, t, y[:n], quat, span, orientation)
         return np.concatenate([qdot, att.quaternion_rate(quat, omega)])
 
-    y0 = np.concatenate([np.asarray(joint_angles, dtype=float), att.normalised(np.asarray(quaternion, dtype=float))])
-    sol = solve_ivp(rhs, (0.0, duration), y0, t_eval=times, **TIME_INTEGRATION)
-    if sol.status != 0 or sol.y.shape[1] != samples:
-        raise FfsrError(f"time integration of eqs (8)-(9) failed: {sol.message}")
+    y = np.concatenate([np.asarray(joint_angles, dtype=float), att.normalised(np.asarray(quaternion, dtype=float))])
+    columns = []
+    knot_times = law.knot_times
+    for k in range(knot_times.size - 1):  # ``rhs`` reads the current span
+        span = (float(law.rest_fractions[k]), float(law.rest_fractions[k + 1]))
+        t0, t1 = float(knot_times[k]), float(knot_times[k + 1])
+        inside = times[(times >= t0) & ((times < t1) | (k == knot_times.size - 2))]
+        sol = solve_ivp(rhs, (t0, t1), y, dense_output=True, **TIME_INTEGRATION)
+        if sol.status != 0:
+            raise FfsrError(f"time integration of eqs (8)-(9) failed: {sol.message}")
+        if inside.size:
+            columns.append(sol.sol(inside))
+        y = sol.y[:, -1]
+    states = np.concatenate(columns, axis=1)
 
     ee_rows = [0, 1] if robot.planar else [0, 1, 2]
     redundant = len(ee_rows) + 6 != model.nv
-    displacement = follower.displacement3
     K = samples
-    qs, quats = sol.y[:n].T.copy(), sol.y[n:].T.copy()
+    qs, quats = states[:n].T.copy(), states[n:].T.copy()
     quats /= np.linalg.norm(quats, axis=1)[:, None]
     qdots, omegas = np.empty((K, n)), np.empty((K, 3))
     configurations, velocities, accelerations = np.empty((K, model.nq)), np.empty((K, model.nv)), np.empty((K, model.nv))
     ee = np.empty((K, 3))
     for k, t in enumerate(times):
-        qdots[k], omegas[k] = rates_in_time(follower, t, qs[k], quats[k])
+        qdots[k], omegas[k] = rates_in_time(follower, t, qs[k], quats[k], orientation=orientation)
         q = robot.pinocchio_configuration(qs[k], quats[k], robot.base_position_for_fixed_cm(qs[k], quats[k]))
         v = np.concatenate([np.zeros(3), omegas[k], qdots[k]])
         v[:3] = _base_linear_velocity(model, data, q, v)
-        ee_acceleration = displacement * float(quintic_acceleration(t, duration))
-        qddot = rate_derivative(follower, t, qs[k], quats[k]) if redundant else None
+        ee_acceleration = np.zeros(3)
+        ee_acceleration[: path.dimension] = path.acceleration(t)  # r̈_E = p″ σ̇² + p′ σ̈
+        qddot = rate_derivative(follower, t, qs[k], quats[k], orientation) if redundant else None
         accelerations[k] = constrained_acceleration(model, data, robot.ee_frame_id, q, v, ee_acceleration, ee_rows, qddot)
         configurations[k], velocities[k] = q, v
         ee[k] = _ee_position(model, data, robot.ee_frame_id, q)
     return Trajectory(
         times=times,
-        fractions=quintic_fraction(times, duration),
+        fractions=law.fraction(times),
         joint_angles=qs,
         joint_rates=qdots,
         joint_accelerations=accelerations[:, 6:].copy(),
@@ -415,12 +457,10 @@ def reduced_torques(model: pin.Model, trajectory: Trajectory) -> np.ndarray:
 
 # -- the replay ---------------------------------------------------------------------------------------------------
 
-def path_distance(path: StraightPath, points: np.ndarray) -> np.ndarray:
-    """Distance [m] of each point (K×3) from the segment A→B (for a planar path, also off the start's plane)."""
+def path_distance(path: EndEffectorPath, points: np.ndarray) -> np.ndarray:
+    """Distance [m] of each point (K×3) from the path (for a planar path, also off the start's plane)."""
     d = path.dimension
-    rel = points[:, :d] - path.start
-    s = np.clip(rel @ path.displacement / (path.displacement @ path.displacement), 0.0, 1.0)
-    distance = np.linalg.norm(rel - np.outer(s, path.displacement), axis=1)
+    distance = path.distance(points[:, :d])
     if d == 2:
         distance = np.hypot(distance, points[:, 2] - points[0, 2])
     return distance
@@ -506,7 +546,7 @@ def joint_torques(
     check_no_singularity(follow)
     robot = follower.robot
     model = space_model(robot.model)
-    trajectory = plan_trajectory(follower, follow.start.joint_angles, follow.start.quaternion, samples)
+    trajectory = plan_trajectory(follower, follow.start.joint_angles, follow.start.quaternion, samples, follow.orientation)
     generalized = inverse_dynamics(model, trajectory)
     h_cm = follower.h_cm.copy()
     data = model.createData()

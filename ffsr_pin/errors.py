@@ -48,3 +48,7 @@ class SingularStartError(FfsrError):
 
 class InputValueError(FfsrError):
     """A numeric input is NaN, infinite, of the wrong size, or otherwise unusable."""
+
+
+class StraightLineRequired(FfsrError):
+    """A method of the paper that holds on straight paths only (sections IV and V) was given another path."""

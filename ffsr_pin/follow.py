@@ -1,9 +1,13 @@
 """Path following by integrating eqs (8)–(9), with dynamic-singularity (DS) detection (paper section III).
 
-Along the straight path r_E(σ) = A + σ (B − A), eq (8) gives the joint rates and the base angular velocity,
-and eq (9) the rate of the Euler parameters. With zero angular momentum the configuration-space path depends
-on the geometry only, so the integration runs in the path fraction σ; with h_CM ≠ 0 it runs in time t under
-the quintic law (eq 31).
+Along any path r_E = p(σ) (:class:`~ffsr_pin.paths.Path`), eq (8) gives the joint rates and the base angular
+velocity for the end-effector velocity ṙ_E = p′(σ) σ̇, and eq (9) the rate of the Euler parameters. With zero
+angular momentum the configuration-space path depends on the geometry only, so the integration runs in the
+path fraction σ (ṙ_E per unit σ is p′(σ)); with h_CM ≠ 0 it runs in time t under the path's time law
+(eq 31, generalised: ṙ_E = p′(σ(t)) σ̇(t)).
+
+The integration runs span by span between the path's rest fractions (and a 6-D task's orientation waypoints):
+p′ may jump there (a polyline's corners), and each span's integration ends exactly on it.
 
 Near a DS the rates grow like 1/det S, so the integration is *regularised*: with the independent variable λ,
 
@@ -24,7 +28,8 @@ from scipy.integrate import solve_ivp
 from . import attitude as att
 from .errors import FfsrError, InputValueError, SingularStartError, UnreachableError
 from .momentum import MomentumModel, MomentumTerms, regularised_inverse, scaled_rates, singularity_measure
-from .path import StraightPath, quintic_fraction, quintic_rate, quintic_time
+from .orientation import ORIENTATION_MODES, OrientationProfile, OrientationTask
+from .paths import Path
 from .robot import FreeFloatingRobot
 
 ACCURATE = dict(method="DOP853", rtol=1e-11, atol=1e-12)
@@ -32,7 +37,8 @@ ACCURATE = dict(method="DOP853", rtol=1e-11, atol=1e-12)
 FAST = dict(method="RK45", rtol=1e-7, atol=1e-9)
 """Tolerances for scans, where only the classification and min |measure| (to ~1e-4) are needed."""
 
-ORIENTATION_MODES = ("free", "hold", "slerp")
+SPAN_NUDGE = 1e-12
+"""p′ is evaluated this far (in σ) inside the current span, so that a corner's two tangents are not mixed."""
 
 SINGULAR_START_RATIO = 1e-9
 WIDE_SINGULAR_RATIO = 1e-4
@@ -107,6 +113,8 @@ class FollowResult:
     sign_changed: bool = False
     joint_limit_violation: float = 0.0
     extras: dict = field(default_factory=dict)
+    orientation: OrientationProfile | None = field(default=None, repr=False)
+    """The 6-D task's orientation profile of this integration (None for a position task); not in the JSON."""
 
     def to_json(self) -> dict:
         planar = self.start.planar
@@ -133,11 +141,14 @@ class FollowResult:
 
 
 class PathFollower:
-    """Follows a straight path with a robot, for a measure and margin S0, and angular momentum h_CM.
+    """Follows a path with a robot, for a measure and margin S0, and angular momentum h_CM.
+
+    The follower keeps no state between calls: each :meth:`follow` builds its own orientation profile from its
+    start state and passes it down (see :mod:`ffsr_pin.orientation`).
 
     Args:
         robot: the free-floating robot.
-        path: the straight path (inertial frame, origin at the CM).
+        path: any :class:`~ffsr_pin.paths.Path` (inertial frame, origin at the CM).
         measure: name of the singularity measure reported against ``margin``.
         margin: S0, on that measure's scale.
         h_cm: angular momentum [N m s] in the inertial frame (3 entries).
@@ -145,9 +156,12 @@ class PathFollower:
         substeps: points per integrator step at which the measure is sampled for min |measure|.
         diagnostics: compute the momentum drift and path error of each result (a scan, which only classifies,
             skips them: NaN).
-        orientation: ``free`` (a 3-D position task), ``hold`` (keep the end-effector's start orientation)
-            or ``slerp`` (turn it at a constant rate to ``end_rotation`` at B): a 6-D task, 6×N S.
+        orientation: ``free`` (a 3-D position task), ``hold`` (keep the end-effector's start orientation),
+            ``slerp`` (turn it at a constant rate to ``end_rotation`` at B) or ``waypoints`` (turn to
+            ``waypoint_rotations[k]`` at the path's k-th waypoint after the start, slerp per segment): a 6-D
+            task, 6×N S.
         end_rotation: the end-effector's orientation at B (inertial frame), for ``slerp``.
+        waypoint_rotations: one orientation (inertial frame) per waypoint after the start, for ``waypoints``.
         damping: λ > 0 replaces S⁺ by damped least squares Sᵀ(S Sᵀ + λ² I)⁻¹ (reference [7]): the motion
             passes near a DS without stopping, and the end-effector leaves the path; ``path_error_max`` says
             by how much.
@@ -156,7 +170,7 @@ class PathFollower:
     def __init__(
         self,
         robot: FreeFloatingRobot,
-        path: StraightPath,
+        path: Path,
         measure: str = "generalized_jacobian",
         margin: float = 0.0,
         h_cm: np.ndarray | None = None,
@@ -166,19 +180,33 @@ class PathFollower:
         end_rotation: np.ndarray | None = None,
         substeps: int | None = None,
         diagnostics: bool = True,
+        waypoint_rotations: list[np.ndarray] | None = None,
     ) -> None:
         if orientation not in ORIENTATION_MODES:
             raise InputValueError(f"path.orientation {orientation!r} is unknown; choose one of {', '.join(ORIENTATION_MODES)}")
         if orientation == "slerp" and end_rotation is None:
             raise InputValueError("path.orientation slerp needs path.end_rpy, the end-effector's orientation at B [rad]")
+        waypoints = path.waypoint_fractions[1:]
+        if orientation == "waypoints" and (waypoint_rotations is None or len(waypoint_rotations) != waypoints.size):
+            raise InputValueError(
+                f"path.orientation waypoints needs path.rpy: one [r, p, y] [rad] per point after the start ({waypoints.size})"
+            )
         if not (np.isfinite(damping) and damping >= 0.0):
             raise InputValueError(f"damping must be a non-negative number, got {damping}")
         self.robot = robot
         self.orientation = orientation
         self.end_rotation = None if end_rotation is None else np.asarray(end_rotation, dtype=float)
+        if orientation == "slerp":
+            self.orientation_task = OrientationTask("slerp", (self.end_rotation,), (1.0,))
+        elif orientation == "waypoints":
+            rotations = tuple(np.asarray(R, dtype=float) for R in waypoint_rotations)
+            self.orientation_task = OrientationTask("waypoints", rotations, tuple(float(f) for f in waypoints))
+        elif orientation == "hold":
+            self.orientation_task = OrientationTask("hold")
+        else:
+            self.orientation_task = None
         self.damping = float(damping)
         self.mm = MomentumModel(robot, orientation_task=orientation != "free")
-        self.ee_angular_per_fraction = np.zeros(3)  # [rad] per unit σ, inertial frame (set by follow for slerp)
         self.path = path
         self.measure_name = measure
         self.margin = float(margin)
@@ -190,7 +218,6 @@ class PathFollower:
                 f"path points have {path.dimension} coordinates but the robot is "
                 f"{'planar (give 2)' if robot.planar else 'spatial (give 3)'}"
             )
-        self.displacement3 = np.concatenate([path.displacement, np.zeros(3 - path.dimension)])
         self.substeps = substeps or (8 if self.tolerances.get("rtol", 1e-7) < 1e-9 else 3)
         self.diagnostics = diagnostics
         self._cache_key: bytes | None = None
@@ -219,32 +246,89 @@ class PathFollower:
         """r(q) and r·S⁺ (r = det S for a square S, det(S Sᵀ) for a wide one; r = 1 with damping)."""
         return regularised_inverse(terms.generalized_jacobian, self.damping)
 
-    def _ee_velocity(self, p: float) -> np.ndarray:
-        """ṙ_E per unit of the independent variable: per unit σ, or per second under the time law."""
-        if self.timed:
-            return self.displacement3 * float(quintic_rate(p, self.path.duration))
-        return self.displacement3
+    # -- the independent variable p: σ, or the time t [s] when h_CM ≠ 0 -------------------------------------
+    def parameter(self, fraction: float) -> float:
+        """p at a path fraction: σ itself, or the time t(σ) [s] of the time law when timed."""
+        return float(self.path.time_law.time(fraction)) if self.timed else float(fraction)
 
-    def _ee_angular_velocity(self, p: float) -> np.ndarray:
-        """ω_E (inertial) per unit of the independent variable, for a pose task."""
+    def fraction(self, p: float | np.ndarray) -> np.ndarray:
+        """σ at p (the inverse of :meth:`parameter`)."""
+        return self.path.time_law.fraction(p) if self.timed else np.clip(p, 0.0, 1.0)
+
+    def per_second(self, p: float) -> float:
+        """The factor that turns rates per unit p into rates per second: σ̇ at σ = p, or 1 when timed."""
+        return 1.0 if self.timed else float(self.path.time_law.rate(self.path.time_law.time(p)))
+
+    def ee_motion(
+        self, p: float, span: tuple[float, float] = (0.0, 1.0), orientation: OrientationProfile | None = None
+    ) -> tuple[np.ndarray, np.ndarray | None]:
+        """(ṙ_E, ω_E) per unit p: p′(σ) (and ω_E(σ)) per unit σ, times σ̇(t) under the time law when timed.
+
+        p′ is evaluated just inside ``span`` (σ from–to), so a polyline's corner takes the current segment's.
+        """
         if self.timed:
-            return self.ee_angular_per_fraction * float(quintic_rate(p, self.path.duration))
-        return self.ee_angular_per_fraction
+            law = self.path.time_law
+            sigma, rate = float(law.fraction(p)), float(law.rate(p))
+        else:
+            sigma, rate = float(p), 1.0
+        lo, hi = min(span), max(span)
+        nudge = min(SPAN_NUDGE, 0.25 * (hi - lo))
+        sigma = min(max(sigma, lo + nudge), hi - nudge)
+        tangent = self.path.tangent(sigma)
+        velocity = np.zeros(3)
+        velocity[: tangent.size] = tangent * rate
+        if not self.mm.orientation_task:
+            return velocity, None
+        angular = np.zeros(3) if orientation is None else orientation.angular_rate(sigma) * rate
+        return velocity, angular
 
     def ee_rotation_inertial(self, joint_angles: np.ndarray, quaternion: np.ndarray) -> np.ndarray:
         """The end-effector's orientation in the inertial frame: R0 R_E⁰(q)."""
         return att.rotation_matrix(att.normalised(quaternion)) @ self._terms(joint_angles).ee_rotation
 
-    def scaled_rates(self, p: float, joint_angles: np.ndarray, quaternion: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
-        """(r, r·q̇, r·⁰ω0): eq (8) multiplied by the regulariser r, so smooth through a DS."""
+    def scaled_rates(
+        self,
+        p: float,
+        joint_angles: np.ndarray,
+        quaternion: np.ndarray,
+        span: tuple[float, float] = (0.0, 1.0),
+        orientation: OrientationProfile | None = None,
+    ) -> tuple[float, np.ndarray, np.ndarray]:
+        """(r, r·q̇, r·⁰ω0): eq (8) multiplied by the regulariser r, so smooth through a DS (see :meth:`ee_motion`)."""
         R0 = att.rotation_matrix(quaternion / np.sqrt(quaternion @ quaternion))
-        angular = self._ee_angular_velocity(p) if self.mm.orientation_task else None
-        return scaled_rates(self.mm, self._terms(joint_angles), R0, self.h_cm, self._ee_velocity(p), self.damping, angular)
+        velocity, angular = self.ee_motion(p, span, orientation)
+        return scaled_rates(self.mm, self._terms(joint_angles), R0, self.h_cm, velocity, self.damping, angular)
 
-    def rates(self, p: float, joint_angles: np.ndarray, quaternion: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(q̇, ⁰ω0) of eq (8) per unit of the independent variable."""
-        r, r_qdot, r_omega = self.scaled_rates(p, joint_angles, quaternion)
+    def rates(
+        self,
+        p: float,
+        joint_angles: np.ndarray,
+        quaternion: np.ndarray,
+        span: tuple[float, float] = (0.0, 1.0),
+        orientation: OrientationProfile | None = None,
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """(q̇, ⁰ω0) of eq (8) per unit of the independent variable p."""
+        r, r_qdot, r_omega = self.scaled_rates(p, joint_angles, quaternion, span, orientation)
         return r_qdot / r, r_omega / r
+
+    def orientation_profile(self, joint_angles: np.ndarray, quaternion: np.ndarray, start_fraction: float, to: str = "end") -> OrientationProfile | None:
+        """The 6-D task's orientation profile anchored at this start state (None for a position task)."""
+        if self.orientation_task is None:
+            return None
+        return self.orientation_task.profile(self.ee_rotation_inertial(joint_angles, quaternion), start_fraction, to)
+
+    def spans(self, start_fraction: float, to: str, orientation: OrientationProfile | None = None) -> list[tuple[float, float]]:
+        """(σ from, σ to) of each span from ``start_fraction`` to the ``to`` end, broken at the rest fractions."""
+        knots = np.asarray(self.path.rest_fractions, dtype=float)
+        if orientation is not None:
+            knots = np.union1d(knots, orientation.breakpoints)
+        if to == "end":
+            ahead = [float(k) for k in knots if k > start_fraction + 1e-12]
+        else:
+            ahead = [float(k) for k in knots[::-1] if k < start_fraction - 1e-12]
+        ends = ahead or [1.0 if to == "end" else 0.0]
+        starts = [float(start_fraction)] + ends[:-1]
+        return list(zip(starts, ends))
 
     # -- the integration ------------------------------------------------------------------------------------
     def state(self, joint_angles: np.ndarray, quaternion: np.ndarray, fraction: float) -> State:
@@ -258,20 +342,15 @@ class PathFollower:
         )
 
     def check_on_path(self, joint_angles: np.ndarray, quaternion: np.ndarray, tolerance: float = 1e-3) -> float:
-        """The fraction of the state's end-effector on the path; an error if it is off the path or beyond it."""
+        """The fraction σ of the path point closest to the state's end-effector; an error if it is off the path."""
         ee = self.ee_inertial(joint_angles, quaternion)
         d = self.path.dimension
-        distance = self.path.distance_to_line(ee[:d])
-        fraction = self.path.fraction_of(ee[:d])
+        fraction, distance = self.path.closest(ee[:d])
         if distance > tolerance:
             raise UnreachableError(
                 f"the end-effector of this state is at {np.round(ee[:d], 4).tolist()}, {distance:.4g} m off the path "
-                f"line (tolerance {tolerance} m): give joint angles and attitude that put it on the path"
-            )
-        if not -1e-6 <= fraction <= 1 + 1e-6:
-            raise UnreachableError(
-                f"the end-effector of this state lies on the path's line but outside the segment A→B "
-                f"(fraction {fraction:.4f}, needs 0…1)"
+                f"(closest path point at fraction {fraction:.4f}; tolerance {tolerance} m): give joint angles and "
+                "attitude that put it on the path"
             )
         return float(np.clip(fraction, 0.0, 1.0))
 
@@ -295,13 +374,14 @@ class PathFollower:
         if to not in ("end", "start"):
             raise InputValueError(f"--to must be 'end' or 'start', got {to!r}")
         direction = 1.0 if to == "end" else -1.0
-        duration = self.path.duration
-        to_p = (lambda s: float(quintic_time(s, duration))) if self.timed else (lambda s: float(s))
-        p0 = to_p(start_fraction)
-        p_target = to_p(1.0 if to == "end" else 0.0)
-        self._set_orientation_reference(joint_angles, quaternion, start_fraction, to)
+        if not -1e-9 <= start_fraction <= 1.0 + 1e-9:
+            raise InputValueError(f"start fraction {start_fraction} must lie in [0, 1]")
+        start_fraction = float(np.clip(start_fraction, 0.0, 1.0))
+        orientation = self.orientation_profile(joint_angles, quaternion, start_fraction, to)
+        spans = self.spans(start_fraction, to, orientation)
+        p0 = self.parameter(start_fraction)
 
-        r0, _, _ = self.scaled_rates(p0, joint_angles, quaternion)
+        r0, _, _ = self.scaled_rates(p0, joint_angles, quaternion, spans[0], orientation)
         S = self._terms(joint_angles).generalized_jacobian
         hadamard = float(np.prod(np.linalg.norm(S, axis=0)))
         if S.shape[0] != S.shape[1]:
@@ -314,25 +394,27 @@ class PathFollower:
         n = self.robot.dof
         scale = direction / r0
         start_measure = self.measure(joint_angles)
-
         evaluations = [0]
+        span = spans[0]
 
         def rhs(_lam: float, y: np.ndarray) -> np.ndarray:
             evaluations[0] += 1
             if evaluations[0] > MAX_EVALUATIONS:
                 raise IntegrationStalled(
-                    f"the integration stalled at fraction {y[0]:.4g} of the path after {MAX_EVALUATIONS} evaluations "
-                    "(the motion creeps towards a singularity); choose another start attitude"
+                    f"the integration stalled at fraction {float(self.fraction(y[0])):.4g} of the path after "
+                    f"{MAX_EVALUATIONS} evaluations (the motion creeps towards a singularity); choose another start attitude"
                 )
-            r, r_qdot, r_omega = self.scaled_rates(y[0], y[1 : 1 + n], y[1 + n :])
+            r, r_qdot, r_omega = self.scaled_rates(y[0], y[1 : 1 + n], y[1 + n :], span, orientation)
             out = np.empty_like(y)
             out[0] = r
             out[1 : 1 + n] = r_qdot
             out[1 + n :] = att.quaternion_rate(y[1 + n :], r_omega)
             return scale * out
 
+        p_target = [0.0]
+
         def reached(_lam: float, y: np.ndarray) -> float:
-            return y[0] - p_target
+            return y[0] - p_target[0]
 
         reached.terminal, reached.direction = True, direction
 
@@ -353,66 +435,67 @@ class PathFollower:
             margin_met.terminal, margin_met.direction = True, -1
             events.append(margin_met)
 
-        # λ needed is about |Δp| where the path is clear; give room for the slow-down near a DS.
-        span = abs(p_target - p0)
         y0 = np.concatenate([[p0], joint_angles, quaternion])
+        pieces: list[np.ndarray] = []
         if stop_at_margin and self.margin != 0.0 and abs(start_measure) <= abs(self.margin):
-            sol_y, status_event = y0[:, None], 2  # already inside the margin: the outcome is known
-        elif span == 0.0:
-            sol_y, status_event = y0[:, None], 0  # already at the target end
+            pieces, status_event = [y0[:, None]], 2  # already inside the margin: the outcome is known
         else:
-            sol = solve_ivp(rhs, (0.0, span * max_steps_hint), y0, events=events, dense_output=True, **self.tolerances)
-            if sol.status == -1:
-                raise FfsrError(
-                    f"the integration failed ({sol.message}); check that path.end is within reach and that momentum "
-                    "and path.duration are sensible"
-                )
-            fired = [(ev[0], i) for i, ev in enumerate(sol.t_events) if ev.size]
-            status_event = min(fired)[1] if fired else None  # the earliest event ended the integration
-            lam_end = sol.t_events[status_event][0] if status_event is not None else sol.t[-1]
-            # Sample every step at a few interior points too, so that min |measure| is not missed between steps.
-            knots = np.append(sol.t[sol.t < lam_end], lam_end)
-            lam = np.concatenate([np.linspace(a, b, self.substeps, endpoint=False) for a, b in zip(knots[:-1], knots[1:])] + [[lam_end]])
-            sol_y = sol.sol(lam)
-            if status_event is not None:
-                sol_y[:, -1] = sol.y_events[status_event][0]
-        return self._result(sol_y, status_event, start_measure, direction)
+            for span in spans:  # ``rhs`` reads the current span
+                p_target[0] = self.parameter(span[1])
+                piece, status_event = self._integrate_span(rhs, events, y0, p_target[0], max_steps_hint)
+                pieces.append(piece if not pieces else piece[:, 1:])
+                if status_event != 0:
+                    break
+                y0 = piece[:, -1].copy()
+                y0[0] = p_target[0]  # exactly on the rest fraction
+        sol_y = np.concatenate(pieces, axis=1)
+        return self._result(sol_y, status_event, start_measure, orientation)
 
-    def _set_orientation_reference(self, joint_angles: np.ndarray, quaternion: np.ndarray, start_fraction: float, to: str) -> None:
-        """For a pose task: the start orientation, and for slerp the constant ω_E per unit σ that reaches B's."""
-        import pinocchio as pin
+    def _integrate_span(self, rhs, events, y0: np.ndarray, p_target: float, max_steps_hint: float) -> tuple[np.ndarray, int | None]:
+        """One span: the samples (columns of (p, q, ε, n)) and the event that ended it (0 reached, 1 DS, 2 margin)."""
+        # λ needed is about |Δp| where the path is clear; give room for the slow-down near a DS.
+        span = abs(p_target - y0[0])
+        if span == 0.0:
+            return y0[:, None], 0  # already at the target end
+        sol = solve_ivp(rhs, (0.0, span * max_steps_hint), y0, events=events, dense_output=True, **self.tolerances)
+        if sol.status == -1:
+            raise FfsrError(
+                f"the integration failed ({sol.message}); check that the path is within reach and that momentum "
+                "and path.duration are sensible"
+            )
+        fired = [(ev[0], i) for i, ev in enumerate(sol.t_events) if ev.size]
+        status_event = min(fired)[1] if fired else None  # the earliest event ended the integration
+        lam_end = sol.t_events[status_event][0] if status_event is not None else sol.t[-1]
+        # Sample every step at a few interior points too, so that min |measure| is not missed between steps.
+        knots = np.append(sol.t[sol.t < lam_end], lam_end)
+        lam = np.concatenate([np.linspace(a, b, self.substeps, endpoint=False) for a, b in zip(knots[:-1], knots[1:])] + [[lam_end]])
+        sol_y = sol.sol(lam)
+        if status_event is not None:
+            sol_y[:, -1] = sol.y_events[status_event][0]
+        return sol_y, status_event
 
-        self.ee_angular_per_fraction = np.zeros(3)
-        self._orientation_start = (self.ee_rotation_inertial(joint_angles, quaternion), float(start_fraction))
-        if self.orientation == "slerp":
-            if to != "end":
-                raise InputValueError("path.orientation slerp interpolates towards B's orientation: integrate to the end")
-            remaining = 1.0 - start_fraction
-            if remaining > 0.0:
-                self.ee_angular_per_fraction = pin.log3(self.end_rotation @ self._orientation_start[0].T) / remaining
-
-    def orientation_errors(self, fractions: np.ndarray, joint_angles: np.ndarray, quaternions: np.ndarray) -> np.ndarray:
+    def orientation_errors(
+        self, orientation: OrientationProfile, fractions: np.ndarray, joint_angles: np.ndarray, quaternions: np.ndarray
+    ) -> np.ndarray:
         """Angle [rad] between the end-effector's orientation and the task's, along a result."""
         import pinocchio as pin
 
-        R_start, sigma0 = self._orientation_start
         errors = []
         for fraction, q, quat in zip(fractions, joint_angles, quaternions):
-            wanted = pin.exp3(self.ee_angular_per_fraction * (fraction - sigma0)) @ R_start
             actual = self.ee_rotation_inertial(q, quat)
-            errors.append(np.linalg.norm(pin.log3(actual @ wanted.T)))
+            errors.append(np.linalg.norm(pin.log3(actual @ orientation.rotation(fraction).T)))
         return np.array(errors)
 
-    def _result(self, ys: np.ndarray, status_event: int | None, start_measure: float, direction: float) -> FollowResult:
+    def _result(self, ys: np.ndarray, status_event: int | None, start_measure: float, orientation: OrientationProfile | None) -> FollowResult:
         n = self.robot.dof
         p, qs, quats = ys[0], ys[1 : 1 + n].T, ys[1 + n :].T
-        duration = self.path.duration
+        law = self.path.time_law
         if self.timed:
             times = p.copy()
-            fractions = quintic_fraction(p, duration)
+            fractions = law.fraction(p)
         else:
             fractions = np.clip(p, 0.0, 1.0)
-            times = quintic_time(fractions, duration)
+            times = law.time(fractions)
         measures = np.array([self.measure(q) for q in qs])
         reached = status_event == 0
         sign_changed = bool(np.any(np.sign(measures) != np.sign(start_measure)))
@@ -426,7 +509,7 @@ class PathFollower:
         if self.diagnostics:
             ee = np.array([self.ee_inertial(q, e) for q, e in zip(qs, quats)])
             d = self.path.dimension
-            path_error = np.linalg.norm(ee[:, :d] - self.path.point(fractions), axis=1)
+            path_error = np.linalg.norm(ee[:, :d] - self.path.position(fractions), axis=1)
         else:
             path_error = np.array([np.nan])
         start = self.state(qs[0], quats[0], fractions[0])
@@ -452,10 +535,11 @@ class PathFollower:
             path_error_max=float(np.max(path_error)),
             sign_changed=sign_changed,
             joint_limit_violation=limit_violation,
+            orientation=orientation,
         )
         result.momentum_drift = self.momentum_drift(result) if self.diagnostics else float("nan")
         if self.orientation != "free":
-            result.extras["orientation_error_max"] = float(np.max(self.orientation_errors(fractions, qs, quats / norms[:, None])))
+            result.extras["orientation_error_max"] = float(np.max(self.orientation_errors(orientation, fractions, qs, quats / norms[:, None])))
         return result
 
     def joint_limit_violation(self, joint_angles: np.ndarray) -> float:
@@ -478,7 +562,7 @@ class PathFollower:
         for k in sorted(set(range(0, len(result.fractions), stride)) | {len(result.fractions) - 1}):
             q_arm, quat = result.joint_angles[k], result.quaternions[k]
             p = result.times[k] if self.timed else result.fractions[k]
-            r, r_qdot, r_omega = self.scaled_rates(p, q_arm, quat)
+            r, r_qdot, r_omega = self.scaled_rates(p, q_arm, quat, orientation=result.orientation)
             if result.stop_reason == "singularity" and k == len(result.fractions) - 1:
                 continue  # the rates are unbounded at the DS itself
             qdot, omega = r_qdot / r, r_omega / r

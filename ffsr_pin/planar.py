@@ -41,7 +41,7 @@ from .errors import FfsrError
 from .ik import wrap_angles
 from .follow import PathFollower
 from .momentum import MomentumModel
-from .path import quintic_time
+from .paths.line import require_line
 
 FIT_Q1_SAMPLES = 24
 """q1 samples of the fit of the k_i (resolves harmonics of q1 up to order 11)."""
@@ -356,7 +356,7 @@ class TangencySolver:
         self.follower = problem.follower
         self.mm: MomentumModel = problem.follower.mm
         self.function = function
-        path = problem.path
+        path = require_line(problem.path, "the tangency method of section IV (eqs 15-27)")
         direction = path.displacement / path.length
         self.normal = np.array([-direction[1], direction[0]])
         self.offset = float(self.normal @ path.start)  # the line: n·r = offset (eqs 16a / 23)
@@ -384,9 +384,8 @@ class TangencySolver:
         """dS/dσ = ∇S · q̇ (eq 22 without divisions: λ1 = λ2 ⇔ ∂S/∂q1 q̇1 + ∂S/∂q2 q̇2 = 0)."""
         q = np.array([q1, q2], dtype=float)
         quat = att.planar_quaternion(theta0)
-        p = self.follower.path  # rates per unit σ, or per second at the path point's time when timed
         sigma = float(np.clip(self.fraction(theta0, q1, q2), 0.0, 1.0))
-        t = float(quintic_time(sigma, p.duration)) if self.follower.timed else sigma
+        t = self.follower.parameter(sigma)  # rates per unit σ, or per second at the path point's time when timed
         _r, r_qdot, _ = self.follower.scaled_rates(t, q, quat)  # r q̇: same zeros, smooth
         dS1, dS2 = self.function.gradient(q1, q2)
         return float(dS1 * r_qdot[0] + dS2 * r_qdot[1]) * np.sign(_r)
@@ -480,6 +479,7 @@ def plan_planar(problem, loop_samples: int = LOOP_SAMPLES) -> PlanarPlan:
     from .scan import classify
 
     started = time.perf_counter()
+    require_line(problem.path, "the tangency method of section IV (eqs 15-27)")
     follower = problem.follower
     function = singularity_function(problem)
     margin = float(follower.margin)

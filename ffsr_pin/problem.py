@@ -1,12 +1,16 @@
 """A planning problem: the robot, the path and the follower built from one configuration.
 
 This is the glue between a :class:`~ffsr_pin.config.Config` and the paper's layers: it loads the robot,
-builds the straight path, and finds the start state (inverse kinematics at A on the configured branch).
+builds the path (any type of :data:`~ffsr_pin.paths.PATH_TYPES`), checks that it stays within the arm's reach,
+and finds the start state (inverse kinematics at p(0) on the configured branch).
+
+:class:`ProblemSpec` is the immutable, picklable description a problem is built from. A :class:`Problem`
+pickles as its description: a worker process that receives one builds its model and data once, from it.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import pinocchio as pin
@@ -16,7 +20,8 @@ from .config import Config
 from .errors import BranchNotFound, ConfigError, InputValueError, OutOfReachError
 from .follow import ACCURATE, FollowResult, PathFollower
 from .ik import BranchCondition, IKSolution, select_branch, solve_ik
-from .path import StraightPath
+from .paths import PATH_TYPES, Line, Path
+from .reach import arm_reach, check_path_in_reach
 from .robot import FreeFloatingRobot, load_robot
 
 
@@ -24,25 +29,61 @@ RETRY_STARTS = 128
 """Inverse-kinematics starts of the second, thorough search."""
 
 
+def build_path(config: Config) -> Path:
+    """The configured path, its geometric errors (too few points, repeated points, ...) named by file and key."""
+    kind = PATH_TYPES[config.path.type]
+    where = "path start and end" if config.path.type == "line" and "points" not in (config.raw.get("path") or {}) else "path.points"
+    try:
+        return kind.from_points(config.path.points, config.path.duration, where=where)
+    except InputValueError as error:
+        raise ConfigError(f"{config.source}: {error}") from None
+
+
+@dataclass(frozen=True)
+class ProblemSpec:
+    """What a problem is built from (immutable, picklable): the configuration and the follower's options."""
+
+    config: Config
+    tolerances: dict | None = None
+    load_visuals: bool = False
+    follower_options: dict = field(default_factory=dict)
+
+    def build(self) -> "Problem":
+        return Problem.build(self)
+
+
 @dataclass
 class Problem:
     config: Config
     robot: FreeFloatingRobot
-    path: StraightPath
+    path: Path
     follower: PathFollower
     branch: list[BranchCondition]
+    spec: ProblemSpec | None = field(default=None, repr=False)
+
+    def __reduce__(self):  # pickles as its description; unpickling builds model and data again, once
+        if self.spec is None:
+            raise TypeError("this Problem was not built from a ProblemSpec and cannot be pickled")
+        return (ProblemSpec.build, (self.spec,))
 
     @classmethod
     def from_config(cls, config: Config, tolerances: dict | None = None, load_visuals: bool = False, **follower_options) -> "Problem":
         """Build the problem; ``follower_options`` go to :class:`PathFollower` (e.g. ``substeps``, ``diagnostics``)."""
-        robot = build_robot(config, load_visuals=load_visuals)
-        path = StraightPath(config.path.start, config.path.end, config.path.duration)
+        return cls.build(ProblemSpec(config, tolerances, load_visuals, dict(follower_options)))
+
+    @classmethod
+    def build(cls, spec: ProblemSpec) -> "Problem":
+        config, tolerances, follower_options = spec.config, spec.tolerances, spec.follower_options
+        robot = build_robot(config, load_visuals=spec.load_visuals)
+        path = build_path(config)
         if path.dimension != robot.task_dimension:
             kind = "planar" if robot.planar else "spatial"
+            key = "path.start" if config.path.point_names()[0] == "path.start" else "path.points"
             raise ConfigError(
-                f"{config.source}: path.start has {path.dimension} coordinates but {robot.source} is {kind}: "
+                f"{config.source}: {key} has {path.dimension} coordinates but {robot.source} is {kind}: "
                 f"give {robot.task_dimension} coordinates"
             )
+        waypoint_rotations = None if config.path.rpy is None else [pin.rpy.rpyToMatrix(*rpy) for rpy in config.path.rpy]
         follower = PathFollower(
             robot,
             path,
@@ -53,12 +94,18 @@ class Problem:
             damping=config.singularity.damping,
             orientation=config.path.orientation,
             end_rotation=None if config.path.end_rpy is None else pin.rpy.rpyToMatrix(*config.path.end_rpy),
+            waypoint_rotations=waypoint_rotations,
             **follower_options,
         )
+        if not isinstance(path, Line):  # a line's ends are checked by the inverse kinematics at its start
+            try:
+                check_path_in_reach(path, arm_reach(follower.mm), config.path.point_names())
+            except OutOfReachError as error:
+                raise ConfigError(f"{config.source}: {error}") from None
         branch = [BranchCondition.parse(text, robot.dof) for text in config.initial.branch]
         if config.initial.q is not None and len(config.initial.q) != robot.dof:
             raise ConfigError(f"{config.source}: initial.q has {len(config.initial.q)} angles but the arm has {robot.dof} joints")
-        return cls(config=config, robot=robot, path=path, follower=follower, branch=branch)
+        return cls(config=config, robot=robot, path=path, follower=follower, branch=branch, spec=spec)
 
     # -- attitudes -----------------------------------------------------------------------------------------
     def attitude(self, theta0_deg: float | None = None, quaternion=None) -> np.ndarray:
@@ -88,7 +135,7 @@ class Problem:
     ) -> list[IKSolution]:
         """Every inverse-kinematics solution with the end-effector at the path point of ``fraction``."""
         quaternion = att.check_quaternion(quaternion)
-        point = self.path.point(fraction)
+        point = self.path.position(fraction)
         point3 = np.concatenate([point, np.zeros(3 - point.size)])
         if self.robot.planar:
             point3[2] = self.follower.mm.end_effector_position(np.zeros(self.robot.dof))[2]
@@ -97,7 +144,7 @@ class Problem:
         if not solutions:
             raise OutOfReachError(
                 f"path point {np.round(point, 4).tolist()} is out of reach by {residual:.4g} m "
-                f"(closest the end-effector gets with the CM fixed); move path.start / path.end"
+                f"(closest the end-effector gets with the CM fixed); move {'path.start / path.end' if isinstance(self.path, Line) else 'the path points'}"
             )
         return solutions
 
@@ -107,7 +154,7 @@ class Problem:
         The multi-start search is quick but may miss a branch at an unlucky attitude; when the configured
         branch is not found exactly once, the search is repeated with four times as many starts.
         """
-        where = "path.start" if fraction == 0.0 else f"path point at fraction {fraction:g}"
+        where = self.config.path.point_names()[0] if fraction == 0.0 else f"path point at fraction {fraction:g}"
         posture = None if self.config.initial.q is None else np.array(self.config.initial.q)
         try:
             return select_branch(self.branches_at(quaternion, fraction, posture=posture), self.branch, where, posture).joint_angles

@@ -35,7 +35,7 @@ from . import attitude as att
 from .errors import ConfigError, FfsrError
 from .follow import FAST, FollowResult
 from .momentum import singularity_measure
-from .path import quintic_time
+from .paths.line import require_line
 from .so3 import quaternion_from_rotation_vector, quaternion_product, so3_grid
 
 DEFAULT_Q1 = tuple(np.linspace(-np.pi, np.pi, 6, endpoint=False) + np.pi / 6)
@@ -94,7 +94,7 @@ def measure_gradient(follower, joint_angles: np.ndarray, step: float = GRADIENT_
 
 def _path_parameter(follower, fraction: float) -> float:
     """The independent variable of ``follower.rates`` at a path fraction: σ itself, or the time [s]."""
-    return float(quintic_time(fraction, follower.path.duration)) if follower.timed else float(fraction)
+    return follower.parameter(fraction)
 
 
 def tangency_cosine(follower, joint_angles: np.ndarray, quaternion: np.ndarray, fraction: float) -> float:
@@ -119,6 +119,7 @@ def _rotation_between(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 def path_fractions_at_radius(path, radius: float) -> list[float]:
     """The fractions σ ∈ [0, 1] of the points of AB at distance ``radius`` [m] from the CM."""
+    path = require_line(path, "the tangency method of section V (eqs 28-29)")
     A, d = np.asarray(path.start, dtype=float), path.displacement
     a, b, c = d @ d, 2.0 * A @ d, A @ A - radius**2
     disc = b * b - 4.0 * a * c
@@ -172,7 +173,7 @@ def tangent_attitudes(follower, joint_angles: np.ndarray) -> list[TangentState]:
                 if any(att.same_attitude_distance(quaternion, s.quaternion) < 1e-9 for s in states):
                     continue
                 states.append(
-                    TangentState(joint_angles.copy(), quaternion, fraction, cosine(psi), follower.path.distance_to_line(ee[:d3]))
+                    TangentState(joint_angles.copy(), quaternion, fraction, cosine(psi), float(follower.path.distance(ee[:d3])[0]))
                 )
     return states
 
@@ -387,6 +388,7 @@ def plan_spatial(problem, recommend: bool = True) -> SpatialPlan:
             "and its optimisation"
         )
         return SpatialPlan(follower.measure_name, follower.margin, [], [], _recommend(problem), note=note)
+    require_line(problem.path, "the tangency method of section V (eqs 28-36)")
     grid = plan_grid(problem)
     solutions: list[TangentSolution] = []
     for q1, q2 in grid:

@@ -4,7 +4,8 @@ The scene shows, in the inertial frame whose origin is the system CM:
 
 * the robot with its URDF visuals, base included, moved by the integrated motion of eqs (8)–(9): joint
   angles q(t), base attitude ε(t), and the base position that keeps the CM at the origin;
-* the straight path from A to B (a thin rod), markers at A and B, and a marker at the dynamic singularity
+* the path (a chain of thin rods through ``Path.points_to_draw``), markers at its start A and end B, and a
+  marker at the dynamic singularity
   when the motion meets one (``FollowResult.singular_point``);
 * the system CM and the inertial frame axes.
 
@@ -290,6 +291,17 @@ class SceneInfo:
         return {"layout": self.layout, "playback_s": self.playback, "scene_radius_m": self.radius, "runs": self.runs}
 
 
+def drawn_polyline(points: np.ndarray, tolerance: float = 1e-9) -> np.ndarray:
+    """The points to draw without those where the direction does not change (a straight run is one rod)."""
+    keep = [0]
+    for k in range(1, len(points) - 1):
+        u, v = points[k] - points[keep[-1]], points[k + 1] - points[k]
+        if np.linalg.norm(np.cross(u, v)) > tolerance * np.linalg.norm(u) * np.linalg.norm(v) or u @ v < 0:
+            keep.append(k)
+    keep.append(len(points) - 1)
+    return points[keep]
+
+
 def _translation(p: Sequence[float]) -> np.ndarray:
     return mtf.translation_matrix(np.asarray(p, dtype=float))
 
@@ -355,7 +367,7 @@ def build_scene(
     Args:
         vis: a connected meshcat visualizer (see :class:`LoopbackServer`).
         robot: the :class:`~ffsr_pin.robot.FreeFloatingRobot`, loaded with its visual model.
-        path: the :class:`~ffsr_pin.path.StraightPath`.
+        path: any :class:`~ffsr_pin.paths.Path` (drawn as a chain of rods through its points to draw).
         runs: one or two motions.
         layout: ``"side-by-side"`` (one robot per run, the second offset along x) or ``"sequence"`` (one
             robot plays the runs one after the other, ``pause`` [s] apart).
@@ -387,10 +399,11 @@ def build_scene(
         times = run.result.times[0] + np.arange(n_frames) / (fps * scale)
         samples.append(configurations(robot, *resample(run.result, np.minimum(times, run.result.times[-1]))))
 
-    a, b = task_point(robot, path.start), task_point(robot, path.end)
+    curve = drawn_polyline(np.array([task_point(robot, p) for p in path.points_to_draw()]))
+    a, b = curve[0], curve[-1]
     boxes = [_reach(robot, qs) for qs in samples]
-    low = np.minimum.reduce([box[0] for box in boxes] + [np.minimum(a, b)])
-    high = np.maximum.reduce([box[1] for box in boxes] + [np.maximum(a, b)])
+    low = np.minimum.reduce([box[0] for box in boxes] + [curve.min(axis=0)])
+    high = np.maximum.reduce([box[1] for box in boxes] + [curve.max(axis=0)])
     gap = 0.25 * float(np.max(high - low))
     offsets = [np.zeros(3)]
     if layout == "side-by-side" and len(runs) == 2:
@@ -413,7 +426,8 @@ def build_scene(
     for k in range(copies):
         scene = root[f"scene_{k}"]
         scene.set_transform(_translation(offsets[k]))
-        _rod(scene["path"], a, b, 0.006 * size, PATH_COLOR)
+        for i, (p, q) in enumerate(zip(curve[:-1], curve[1:])):
+            _rod(scene[f"path/{i}"], p, q, 0.006 * size, PATH_COLOR)
         _sphere(scene["A"], a, 0.02 * size, START_COLOR)
         _sphere(scene["B"], b, 0.02 * size, END_COLOR)
         _sphere(scene["cm"], np.zeros(3), 0.015 * size, CM_COLOR)

@@ -120,11 +120,10 @@ def planar_workspace(problem) -> Workspace:
         lower = max(lower, b)
     if lower < total[1] - 1e-9:
         piw.append([lower, total[1]])
-    path = problem.path
-    d = path.displacement
-    nearest = float(np.clip(-np.dot(path.start, d) / np.dot(d, d), 0.0, 1.0))
-    radii = np.linalg.norm(path.point(np.array([0.0, nearest, 1.0])), axis=1)
-    path_radius = [float(radii.min()), float(radii.max())]
+    path = problem.path  # any path: its sampled points, and its point nearest the CM exactly
+    radii = np.linalg.norm(path.points_to_draw(), axis=1)
+    nearest = path.closest(np.zeros(path.dimension))[1]
+    path_radius = [float(min(radii.min(), nearest)), float(radii.max())]
     in_pdw = any(a <= path_radius[1] and b >= path_radius[0] for a, b in pdw)
     return Workspace(
         reach=total, pdw=pdw, piw=piw, singular_curves=len(loops), path_radius=path_radius, path_in_pdw=in_pdw

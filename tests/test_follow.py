@@ -130,11 +130,11 @@ def _state_at(follower, q0, quat0, fraction):
 
     short = StraightPath(follower.path.start, follower.path.point(fraction), follower.path.duration)
     original = follower.path
-    follower.path, follower.displacement3 = short, short.displacement
+    follower.path = short
     try:
         result = follower.follow(q0, quat0)
     finally:
-        follower.path, follower.displacement3 = original, original.displacement
+        follower.path = original
     assert result.reached
     return result.end.joint_angles, result.end.quaternion
 
@@ -188,8 +188,8 @@ def test_momentum_drift_check_can_fail(example1, monkeypatch):
     honest = follower.momentum_drift(result)
     original = follower.scaled_rates
 
-    def biased(p, q, quat):
-        r, r_qdot, r_omega = original(p, q, quat)
+    def biased(p, q, quat, *args, **kwargs):
+        r, r_qdot, r_omega = original(p, q, quat, *args, **kwargs)
         return r, r_qdot, r_omega * 1.01  # 1 % too much base rotation
     monkeypatch.setattr(follower, "scaled_rates", biased)
     assert follower.momentum_drift(result) > 1e3 * max(honest, 1e-15)

@@ -49,7 +49,7 @@ def test_out_of_reach_says_by_how_much(example1):
 
     from ffsr_pin.problem import Problem
 
-    config = dataclasses.replace(example1.config, path=dataclasses.replace(example1.config.path, start=[3.5, 0.0]))
+    config = dataclasses.replace(example1.config, path=dataclasses.replace(example1.config.path, points=[[3.5, 0.0], example1.config.path.end]))
     far = Problem.from_config(config)
     with pytest.raises(UnreachableError) as error:
         far.start_joint_angles(att.planar_quaternion(0.0))

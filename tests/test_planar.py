@@ -275,7 +275,7 @@ def test_band_edges_where_the_start_leaves_the_workspace(example1):
     from ffsr_pin.problem import Problem
     from ffsr_pin.scan import scan_theta0
 
-    config = dataclasses.replace(example1.config, path=dataclasses.replace(example1.config.path, start=[0.72, 0.64]))
+    config = dataclasses.replace(example1.config, path=dataclasses.replace(example1.config.path, points=[[0.72, 0.64], example1.config.path.end]))
     problem = Problem.from_config(config)
     plan = plan_planar(problem).to_json()
     scan = scan_theta0(config, 90, workers=2, progress=False)

@@ -137,7 +137,7 @@ def run_follow(args: argparse.Namespace) -> int:
     result = problem.follower.follow(joint_angles, quaternion, start_fraction=fraction, to=args.to)
     if args.plot is not None:
         _plot_follow(problem, result, args.plot)
-    return emit(args, result.to_json(), _follow_table)
+    return emit(args, {**result.to_json(), "path": problem.path.to_json()}, _follow_table)
 
 
 def _plot_follow(problem, result, path: Path) -> None:

@@ -39,7 +39,7 @@ def run_plan(args: argparse.Namespace) -> int:
         if args.plot is not None:
             raise InputValueError("--plot draws Fig. 4b of a planar system; for a spatial one use scripts/reproduce_example2.py")
         result = plan_spatial(problem)
-    return emit(args, result.to_json(), lambda _payload: result.table())
+    return emit(args, {**result.to_json(), "path": problem.path.to_json()}, lambda _payload: result.table())
 
 
 def _plot_planar(problem, plan, path: Path) -> None:

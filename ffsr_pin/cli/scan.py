@@ -75,4 +75,4 @@ def run_scan(args: argparse.Namespace) -> int:
             from ..plots.spatial import scan_figure
 
             scan_figure(result, args.plot)
-    return emit(args, result.to_json(), _intervals_table)
+    return emit(args, {**result.to_json(), "path": problem.path.to_json()}, _intervals_table)

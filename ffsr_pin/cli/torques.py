@@ -75,7 +75,7 @@ def run_torques(args: argparse.Namespace) -> int:
     quaternion = problem.attitude(args.theta0, args.quat)
     joint_angles = problem.start_joint_angles(quaternion)
     result = joint_torques(problem.follower, joint_angles, quaternion, samples=args.samples)
-    payload = result.to_json(trajectory=not args.no_trajectory)
+    payload = {**result.to_json(trajectory=not args.no_trajectory), "path": problem.path.to_json()}
     if csv_path is not None:
         result.write_csv(csv_path, force=args.force)
         payload["csv"] = str(csv_path)

@@ -66,7 +66,7 @@ def run_viz(args: argparse.Namespace) -> int:
     runs = [_run(problem, args.theta0, args.quat, "")]
     if args.compare_theta0 is not None or args.compare_quat is not None:
         runs.append(_run(problem, args.compare_theta0, args.compare_quat, "compare: "))
-    payload: dict = {"config": str(args.config)}
+    payload: dict = {"config": str(args.config), "path": problem.path.to_json()}
 
     if args.html:
         html, info = scene_html(problem.robot, problem.path, runs, layout=args.layout, playback=args.playback)

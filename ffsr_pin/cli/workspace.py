@@ -21,7 +21,7 @@ def run_workspace(args: argparse.Namespace) -> int:
 
     problem = load_problem(args)
     workspace = planar_workspace(problem)
-    payload = workspace.to_json()
+    payload = {**workspace.to_json(), "path": problem.path.to_json()}
     if args.plot:
         from ..plots import save
         from ..plots.planar import workspace_figure

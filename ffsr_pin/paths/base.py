@@ -59,6 +59,17 @@ class Path(ABC):
         """The σ at which the motion comes to rest, increasing, from 0 to 1 (the time law's knots)."""
         return np.array([0.0, 1.0])
 
+    @classmethod
+    def from_points(cls, points: object, duration: float = 10.0, where: str = "path.points") -> "Path":
+        """The path through the defining ``points`` (the YAML ``path.points``); ``where`` names them in errors."""
+        return cls(points, duration, where=where)
+
+    @property
+    def waypoint_fractions(self) -> np.ndarray:
+        """σ of the points that define the path, start and end included (a 6-D task may give one orientation
+        per point after the start); the rest fractions by default."""
+        return self.rest_fractions
+
     # -- derived (shared by every path) ------------------------------------------------------------------------
     @cached_property
     def time_law(self) -> QuinticTimeLaw:

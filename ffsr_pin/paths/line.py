@@ -19,6 +19,13 @@ class Line(Path):
         self.dimension = points.shape[1]
         self.duration = check_duration(duration)
 
+    @classmethod
+    def from_points(cls, points: object, duration: float = 10.0, where: str = "path.points") -> "Line":
+        points = check_points(points, where, 2)
+        if points.shape[0] != 2:
+            raise InputValueError(f"{where}: a line has 2 points (start and end), got {points.shape[0]}; use type polyline for more")
+        return cls(points[0], points[1], duration)
+
     def __reduce__(self):  # picklable without the cached properties
         return (Line, (self._start, self._end, self.duration))
 
@@ -75,3 +82,12 @@ class Line(Path):
 
     def describe(self) -> dict:
         return {"start": self._start.tolist(), "end": self._end.tolist()}
+
+
+def require_line(path: Path, method: str) -> Line:
+    """``path`` if it is a :class:`Line`; else the error that ``method`` (e.g. section IV's tangency) assumes one."""
+    if isinstance(path, Line):
+        return path
+    from ..errors import StraightLineRequired
+
+    raise StraightLineRequired(f"{method} assumes a straight path (a line from start to end); this path is a {path.kind}")

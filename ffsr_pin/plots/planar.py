@@ -7,8 +7,14 @@ import pinocchio as pin
 from matplotlib.patches import Polygon, Wedge
 
 from .. import attitude as att
-from ..path import quintic_rate
 from . import break_wraps, new_figure
+
+
+def draw_path(ax, path, style: str = "k-", label: str = "path", **kwargs) -> None:
+    """The path as a curve through its points to draw, with A and B marked."""
+    ax.plot(*path.points_to_draw()[:, :2].T, style, label=label, **kwargs)
+    ax.annotate("A", path.start[:2], textcoords="offset points", xytext=(6, -12))
+    ax.annotate("B", path.end[:2], textcoords="offset points", xytext=(6, 4))
 
 
 def workspace_figure(problem, workspace):
@@ -18,10 +24,7 @@ def workspace_figure(problem, workspace):
         ax.add_patch(Wedge((0, 0), b, 0, 360, width=b - a, facecolor="tab:red", alpha=0.25, edgecolor="tab:red"))
     for a, b in workspace.piw:
         ax.add_patch(Wedge((0, 0), b, 0, 360, width=b - a, facecolor="tab:green", alpha=0.25, edgecolor="tab:green"))
-    path = problem.path
-    ax.plot(*np.column_stack([path.start, path.end]), "k-", lw=2, label="path A→B")
-    ax.annotate("A", path.start, textcoords="offset points", xytext=(6, -12))
-    ax.annotate("B", path.end, textcoords="offset points", xytext=(6, 4))
+    draw_path(ax, problem.path, "k-", label="path A→B", lw=2)
     ax.plot([0], [0], "k+", ms=12, label="system CM")
     ax.plot([], [], "s", color="tab:red", alpha=0.4, label="PDW (S = 0 possible)")
     ax.plot([], [], "s", color="tab:green", alpha=0.4, label="PIW (no dynamic singularity)")
@@ -71,8 +74,7 @@ def _body_points(problem, joint_angles: np.ndarray, quaternion: np.ndarray) -> t
 def snapshots_figure(problem, result, count: int = 7, title: str = ""):
     """Figs. 5/6: the arm and base at ``count`` instants along the path; a DS (point C) is marked."""
     figure, ax = new_figure(size=(6.4, 6.0))
-    path = problem.path
-    ax.plot(*np.column_stack([path.start, path.end]), "k:", lw=1, label="desired path")
+    draw_path(ax, problem.path, "k:", label="desired path", lw=1)
     targets = np.linspace(result.fractions[0], result.fractions[-1], count)  # evenly along the path travelled
     indices = np.unique([int(np.argmin(np.abs(result.fractions - f))) for f in targets])
     shades = np.linspace(0.25, 1.0, len(indices))
@@ -86,8 +88,6 @@ def snapshots_figure(problem, result, count: int = 7, title: str = ""):
         ax.plot(*np.vstack([base, chain]).T, "-o", color=color, ms=3, lw=1.6)
     ee = np.array([problem.follower.ee_inertial(q, e)[:2] for q, e in zip(result.joint_angles, result.quaternions)])
     ax.plot(ee[:, 0], ee[:, 1], "g-", lw=1.5, label="end-effector")
-    ax.annotate("A", path.start, textcoords="offset points", xytext=(6, -12))
-    ax.annotate("B", path.end, textcoords="offset points", xytext=(6, 4))
     if result.singular_point is not None:
         c = result.singular_point[:2]
         ax.plot(*c, "rx", ms=12, mew=2.5, label=f"C: DS at ({c[0]:.3f}, {c[1]:.3f}) m")
@@ -99,17 +99,17 @@ def snapshots_figure(problem, result, count: int = 7, title: str = ""):
 
 
 def time_histories_figure(problem, result, title: str = ""):
-    """Fig. 7: θ0, q1, q2 (a) and their rates (b) against time under the quintic law (eq 31)."""
+    """Fig. 7: θ0, q1, q2 (a) and their rates (b) against time under the path's time law (eq 31)."""
+    from ..dynamics import rates_in_time
+
     follower = problem.follower
-    duration = problem.path.duration
     times = result.times
     theta0 = np.unwrap([att.planar_angle(e) for e in result.quaternions])
     angles = np.column_stack([theta0, np.unwrap(result.joint_angles, axis=0)])
     rates = []
-    for t, sigma, q, e in zip(times, result.fractions, result.joint_angles, result.quaternions):
-        qdot, omega = follower.rates(t if follower.timed else sigma, q, e)
-        scale = 1.0 if follower.timed else float(quintic_rate(t, duration))  # per unit σ -> per second
-        rates.append(np.concatenate([[omega[2]], qdot]) * scale)
+    for t, q, e in zip(times, result.joint_angles, result.quaternions):
+        qdot, omega = rates_in_time(follower, t, q, e, orientation=result.orientation)  # per second
+        rates.append(np.concatenate([[omega[2]], qdot]))
     rates = np.array(rates)
     figure, (ax_a, ax_b) = new_figure(2, 1, size=(6.4, 6.4))
     labels = ("θ0", "q1", "q2")

@@ -19,7 +19,6 @@ import numpy as np  # noqa: E402
 import pinocchio as pin  # noqa: E402
 
 from .. import attitude as att  # noqa: E402
-from ..path import quintic_rate  # noqa: E402
 from ..so3 import rotation_vectors  # noqa: E402
 from . import new_figure, save  # noqa: E402
 
@@ -64,7 +63,7 @@ def _skeleton(robot, joint_angles: np.ndarray, quaternion: np.ndarray) -> tuple[
 
 
 def snapshots_figure(problem, result, path: str | Path, title: str, snapshots: int = 6, base_side: float = 1.0) -> Path:
-    """System snapshots along ``result`` (a FollowResult): base box, arm links, path AB, and C if singular."""
+    """System snapshots along ``result`` (a FollowResult): base box, arm links, the path, and C if singular."""
     robot = problem.robot
     figure, ax = new_figure(size=(7.0, 6.0), projection="3d")
     picks = np.unique(np.linspace(0, len(result.fractions) - 1, snapshots).round().astype(int))
@@ -75,7 +74,7 @@ def snapshots_figure(problem, result, path: str | Path, title: str, snapshots: i
             ax.plot(*edge.T, color=colour, lw=0.6, alpha=0.6)
         ax.plot(*points.T, "-o", color=colour, lw=2.0, ms=3, label=f"t = {result.times[k]:.0f} s")
     A, B = problem.path.start, problem.path.end
-    ax.plot(*np.array([A, B]).T, "k--", lw=1.0)
+    ax.plot(*problem.path.points_to_draw().T, "k--", lw=1.0)
     ax.text(*A, " A")
     ax.text(*B, " B")
     ee = np.array([problem.follower.ee_inertial(q, e) for q, e in zip(result.joint_angles, result.quaternions)])
@@ -97,25 +96,24 @@ def snapshots_figure(problem, result, path: str | Path, title: str, snapshots: i
 
 
 def motion_curves(problem, result) -> dict[str, np.ndarray]:
-    """Time histories of Fig. 10(a)–(e) under the quintic law (zero momentum: rates = d/dσ · dσ/dt)."""
+    """Time histories of Fig. 10(a)–(e) under the path's time law (zero momentum: rates = d/dσ · dσ/dt)."""
+    from ..dynamics import rates_in_time
+
     follower = problem.follower
     times = result.times
-    speed = quintic_rate(times, problem.path.duration)
     ee, qdot, omega = [], [], []
-    for sigma, q, e in zip(result.fractions, result.joint_angles, result.quaternions):
+    for t, q, e in zip(times, result.joint_angles, result.quaternions):
         ee.append(follower.ee_inertial(q, e))
-        parameter = float(times[len(ee) - 1]) if follower.timed else float(sigma)
-        rate_q, rate_w = follower.rates(parameter, q, e)
+        rate_q, rate_w = rates_in_time(follower, float(t), q, e, orientation=result.orientation)  # per second
         qdot.append(rate_q)
         omega.append(att.rotation_matrix(e) @ rate_w)
-    scale = np.ones_like(speed) if follower.timed else speed
     return {
         "t": times,
         "ee": np.array(ee),
         "q": result.joint_angles,
         "euler": np.unwrap(np.array([att.xyz_euler_angles(e) for e in result.quaternions]), axis=0),
-        "qdot": np.array(qdot) * scale[:, None],
-        "omega_inertial": np.array(omega) * scale[:, None],
+        "qdot": np.array(qdot),
+        "omega_inertial": np.array(omega),
     }
 
 
