@@ -4,12 +4,14 @@
 """
 
 from .base import Path
+from .arc import Arc
 from .line import Line
+from .polyline import Polyline
 from .timelaw import QuinticTimeLaw, quintic_acceleration, quintic_fraction, quintic_rate, quintic_time
 
-PATH_TYPES: dict[str, type[Path]] = {"line": Line}
+PATH_TYPES: dict[str, type[Path]] = {"line": Line, "polyline": Polyline, "arc": Arc}
 
 __all__ = [
-    "Path", "Line", "PATH_TYPES", "QuinticTimeLaw",
+    "Path", "Line", "Polyline", "Arc", "PATH_TYPES", "QuinticTimeLaw",
     "quintic_fraction", "quintic_rate", "quintic_acceleration", "quintic_time",
 ]

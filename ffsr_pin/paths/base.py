@@ -88,10 +88,10 @@ class Path(ABC):
 
     @cached_property
     def length(self) -> float:
-        """Arc length [m], by Gauss–Legendre quadrature of |p′(σ)| on each span between rest fractions."""
+        """Arc length [m], by Gauss–Legendre quadrature of |p′(σ)| on each span between rest and waypoint fractions."""
         nodes, weights = np.polynomial.legendre.leggauss(32)
         total = 0.0
-        knots = self.rest_fractions
+        knots = np.union1d(self.rest_fractions, self.waypoint_fractions)
         for a, b in zip(knots[:-1], knots[1:]):
             sigma = 0.5 * (b - a) * nodes + 0.5 * (a + b)
             total += 0.5 * (b - a) * float(weights @ np.linalg.norm(self.tangent(sigma), axis=-1))
