@@ -7,9 +7,10 @@ from .base import Path
 from .arc import Arc
 from .line import Line
 from .polyline import Polyline
+from .spline import Spline
 from .timelaw import QuinticTimeLaw, quintic_acceleration, quintic_fraction, quintic_rate, quintic_time
 
-PATH_TYPES: dict[str, type[Path]] = {"line": Line, "polyline": Polyline, "arc": Arc}
+PATH_TYPES: dict[str, type[Path]] = {"line": Line, "polyline": Polyline, "arc": Arc, "spline": Spline}
 
 __all__ = [
     "Path", "Line", "Polyline", "Arc", "PATH_TYPES", "QuinticTimeLaw",
