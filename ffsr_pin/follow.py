@@ -443,11 +443,12 @@ class PathFollower:
             for span in spans:  # ``rhs`` reads the current span
                 p_target[0] = self.parameter(span[1])
                 piece, status_event = self._integrate_span(rhs, events, y0, p_target[0], max_steps_hint)
+                if status_event == 0:
+                    piece[0, -1] = p_target[0]  # exactly on the rest fraction (the event is found to ~1e-16)
                 pieces.append(piece if not pieces else piece[:, 1:])
                 if status_event != 0:
                     break
                 y0 = piece[:, -1].copy()
-                y0[0] = p_target[0]  # exactly on the rest fraction
         sol_y = np.concatenate(pieces, axis=1)
         return self._result(sol_y, status_event, start_measure, orientation)
 

@@ -77,7 +77,7 @@ def check_path_in_reach(path: Path, reach: Reach, names: list[str]) -> None:
     excess = reach.excess(radius)
     for name, point, r, e in zip(names, points, radius, excess):
         if e > TOLERANCE:
-            side = "beyond" if r > reach.outer else "inside"
+            side = "beyond" if r > reach.outer else "closer to the CM than"
             raise OutOfReachError(
                 f"{name} {np.round(point, 4).tolist()} is out of reach by {e:.4g} m: it lies {r:.4g} m from the CM, "
                 f"{side} the arm's reach of {reach.inner:.4g}…{reach.outer:.4g} m (with the CM fixed); move it"

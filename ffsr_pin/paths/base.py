@@ -20,7 +20,6 @@ from abc import ABC, abstractmethod
 from functools import cached_property
 
 import numpy as np
-from scipy.optimize import minimize_scalar
 
 from ..errors import InputValueError
 from .timelaw import QuinticTimeLaw
@@ -116,20 +115,29 @@ class Path(ABC):
     def closest(self, point: np.ndarray) -> tuple[float, float]:
         """(σ, distance [m]) of the path point closest to ``point`` (its first ``dimension`` coordinates).
 
-        Sampled at :data:`DRAW_POINTS`, then refined by a bounded scalar minimisation around the best sample.
+        Sampled at :data:`DRAW_POINTS`, then refined by Newton's method on the stationarity condition
+        g(σ) = (p(σ) − x) · p′(σ) = 0 (g′ = |p′|² + (p − x) · p″), kept within the best sample's neighbours.
         """
         point = np.asarray(point, dtype=float)[: self.dimension]
-        sigma = np.linspace(0.0, 1.0, DRAW_POINTS)
+        sigma = np.union1d(np.linspace(0.0, 1.0, DRAW_POINTS), np.union1d(self.rest_fractions, self.waypoint_fractions))
         distances = np.linalg.norm(self.position(sigma) - point, axis=1)
         k = int(np.argmin(distances))
-        lo, hi = sigma[max(k - 1, 0)], sigma[min(k + 1, DRAW_POINTS - 1)]
-        best = minimize_scalar(
-            lambda s: float(np.linalg.norm(self.position(s) - point)), bounds=(lo, hi), method="bounded",
-            options={"xatol": 1e-12},
-        )
-        if best.fun < distances[k]:
-            return float(best.x), float(best.fun)
-        return float(sigma[k]), float(distances[k])
+        lo, hi = sigma[max(k - 1, 0)], sigma[min(k + 1, sigma.size - 1)]
+        best_s, best_d = float(sigma[k]), float(distances[k])
+        s = best_s
+        for _ in range(30):
+            r, t = self.position(s) - point, self.tangent(s)
+            slope = float(t @ t + r @ self.second_derivative(s))
+            if slope <= 0.0:
+                break
+            step = float(r @ t) / slope
+            s = float(np.clip(s - step, lo, hi))
+            d = float(np.linalg.norm(self.position(s) - point))
+            if d < best_d:
+                best_s, best_d = s, d
+            if abs(step) < 1e-15:
+                break
+        return best_s, best_d
 
     def distance(self, points: np.ndarray) -> np.ndarray:
         """Distance [m] of each point (K×≥d) from the path."""

@@ -52,7 +52,9 @@ def quintic_time(sigma: np.ndarray | float, duration: float) -> np.ndarray:
         below = quintic_fraction(mid, 1.0) < sigma
         lo = np.where(below, mid, lo)
         hi = np.where(below, hi, mid)
-    return 0.5 * (lo + hi) * duration
+    # The law is flat at both ends (σ = 1 − O((1 − τ)³)): bisection stops ~1e-6 short there; the ends are exact.
+    tau = np.where(sigma >= 1.0, 1.0, np.where(sigma <= 0.0, 0.0, 0.5 * (lo + hi)))
+    return tau * duration
 
 
 @dataclass(frozen=True)
