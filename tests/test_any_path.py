@@ -352,3 +352,34 @@ def test_readme_path_examples_build():
         base = "example2" if len((path.get("points") or [path.get("start")])[0]) == 3 else "example1"
         problem = variant(base, path=path)
         assert problem.path.kind == path.get("type", "line")
+
+
+def test_waypoint_orientations_from_the_configuration(tmp_path, capsys):
+    """path.orientation: waypoints with path.rpy on the UR5's 6-D task, through the CLI."""
+    source = CONFIGS / "ur5_spacecraft_pose.yaml"
+    hold = Problem.from_config(load_config(source))
+    quat = hold.attitude()
+    q0 = hold.start_joint_angles(quat)
+    R_start = hold.follower.ee_rotation_inertial(q0, quat)
+    goals = [pin.exp3(np.array([0.0, 0.0, 0.15])) @ R_start, pin.exp3(np.array([0.1, 0.0, 0.15])) @ R_start]
+    points = [[0.6, 0.1, 0.7], [0.5, -0.05, 0.78], [0.35, -0.25, 0.85]]
+    edits = dict(path__start=DELETE, path__end=DELETE, path__type="polyline", path__points=points, path__orientation="waypoints")
+    short = config_file(tmp_path, source, name="short.yaml", path__rpy=[[0.0, 0.0, 0.0]], **edits)
+    fails_cleanly(capsys, ["follow", str(short)], "path.rpy", "one [r, p, y] [rad] per point after the start (2), got 1")
+    good = config_file(tmp_path, source, path__rpy=[pin.rpy.matrixToRpy(R).tolist() for R in goals], **edits)
+    assert main(["follow", str(good), "--json"]) == 0
+    payload = json.loads(capsys.readouterr().out)
+    assert payload["reached"] and payload["path"]["type"] == "polyline"
+    assert payload["orientation_error_max"] < 1e-8 and payload["path_error_max"] < 1e-6
+    problem = Problem.from_config(load_config(good))
+    R_end = problem.follower.ee_rotation_inertial(np.array(payload["end"]["q"]), np.array(payload["end"]["quaternion"]))
+    assert R_end == pytest.approx(goals[-1], abs=1e-8)
+
+
+def test_polyline_backwards_returns_to_the_start(problems, follows):
+    """--to start on a polyline: the spans in reverse order, back to the state the forward run started from."""
+    problem, forward = problems["polyline"], follows["polyline"]
+    back = problem.follower.follow(forward.end.joint_angles, forward.end.quaternion, start_fraction=1.0, to="start")
+    assert back.reached and back.stop_fraction == 0.0
+    assert back.end.joint_angles == pytest.approx(forward.start.joint_angles, abs=1e-7)
+    assert att.same_attitude_distance(back.end.quaternion, forward.start.quaternion) < 1e-7

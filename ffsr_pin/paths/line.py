@@ -90,4 +90,4 @@ def require_line(path: Path, method: str) -> Line:
         return path
     from ..errors import StraightLineRequired
 
-    raise StraightLineRequired(f"{method} assumes a straight path (a line from start to end); this path is a {path.kind}")
+    raise StraightLineRequired(f"{method} assumes a straight path (a line from start to end); this path is {'an' if path.kind[0] in 'aeiou' else 'a'} {path.kind}")
