@@ -6,7 +6,7 @@ is |p(q)| whatever the base attitude: the arm reaches the shell (annulus for a p
     ρ_min = min_q |p(q)|  …  ρ_max = max_q |p(q)|     [m]
 
 (q within the URDF's joint limits). A path point outside that shell is out of reach at every attitude. The
-radii are found by bounded quasi-Newton from a spread of starts (the Halton starts of inverse kinematics).
+radii are found by bounded truncated Newton (TNC) from the best of a spread of joint-space samples (a Halton sequence).
 """
 
 from __future__ import annotations
@@ -21,8 +21,10 @@ from .ik import _start_points
 from .momentum import MomentumModel
 from .paths import Path
 
-REACH_STARTS = 24
-"""Starts of each of the two radius optimisations."""
+REACH_SAMPLES = 512
+"""Joint-space samples (a Halton sequence) from which the radius optimisations start."""
+REACH_POLISHED = 3
+"""The best samples of each of the two optimisations that are polished by truncated Newton."""
 CHECK_POINTS = 2001
 """Points at which a path is checked against the reach between its defining points."""
 TOLERANCE = 1e-6
@@ -48,7 +50,8 @@ def arm_reach(mm: MomentumModel) -> Reach:
     dims = [0, 1] if robot.planar else [0, 1, 2]
     lower = np.maximum(robot.model.lowerPositionLimit[7:], -np.pi)
     upper = np.minimum(robot.model.upperPositionLimit[7:], np.pi)
-    starts = np.clip(_start_points(robot.dof, REACH_STARTS), lower, upper)
+    samples = lower + (upper - lower) * (0.5 + _start_points(robot.dof, REACH_SAMPLES) / (2.0 * np.pi))
+    radii_sampled = np.array([np.linalg.norm(mm.end_effector_position(q)[dims]) for q in samples])
 
     def squared(q: np.ndarray, sign: float) -> tuple[float, np.ndarray]:
         p, J = mm.end_effector_position_and_jacobian(q)
@@ -57,9 +60,10 @@ def arm_reach(mm: MomentumModel) -> Reach:
 
     radii = {}
     for sign in (1.0, -1.0):
-        best = np.inf
-        for q0 in starts:
-            fit = minimize(squared, q0, args=(sign,), jac=True, method="L-BFGS-B", bounds=list(zip(lower, upper)))
+        order = np.argsort(sign * radii_sampled)[:REACH_POLISHED]
+        best = float(np.min(sign * radii_sampled[order] ** 2))
+        for q0 in samples[order]:
+            fit = minimize(squared, q0, args=(sign,), jac=True, method="TNC", bounds=list(zip(lower, upper)))
             best = min(best, float(fit.fun))
         radii[sign] = np.sqrt(max(sign * best, 0.0))
     return Reach(inner=float(radii[1.0]), outer=float(radii[-1.0]))

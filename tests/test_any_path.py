@@ -383,3 +383,12 @@ def test_polyline_backwards_returns_to_the_start(problems, follows):
     assert back.reached and back.stop_fraction == 0.0
     assert back.end.joint_angles == pytest.approx(forward.start.joint_angles, abs=1e-7)
     assert att.same_attitude_distance(back.end.quaternion, forward.start.quaternion) < 1e-7
+
+
+def test_reach_of_example1_is_the_barycentric_annulus(problems):
+    """paper-facts: a = 0.42553, b = 1.78723, c = 0.96809 m; the reach is b − a − c … a + b + c (to 5 digits)."""
+    from ffsr_pin.reach import arm_reach
+
+    reach = arm_reach(problems["arc"].follower.mm)
+    assert reach.inner == pytest.approx(1.78723 - 0.42553 - 0.96809, abs=2e-5)
+    assert reach.outer == pytest.approx(0.42553 + 1.78723 + 0.96809, abs=2e-5)
