@@ -271,12 +271,14 @@ class PathFollower:
             sigma, rate = float(law.fraction(p)), float(law.rate(p))
         else:
             sigma, rate = float(p), 1.0
-        lo, hi = min(span), max(span)
-        nudge = min(SPAN_NUDGE, 0.25 * (hi - lo))
-        sigma = min(max(sigma, lo + nudge), hi - nudge)
+        lo, hi = span if span[0] <= span[1] else (span[1], span[0])
+        nudge = SPAN_NUDGE if hi - lo > 4.0 * SPAN_NUDGE else 0.25 * (hi - lo)
+        if sigma < lo + nudge:
+            sigma = lo + nudge
+        elif sigma > hi - nudge:
+            sigma = hi - nudge
         tangent = self.path.tangent(sigma)
-        velocity = np.zeros(3)
-        velocity[: tangent.size] = tangent * rate
+        velocity = tangent * rate if tangent.size == 3 else np.array([tangent[0] * rate, tangent[1] * rate, 0.0])
         if not self.mm.orientation_task:
             return velocity, None
         angular = np.zeros(3) if orientation is None else orientation.angular_rate(sigma) * rate

@@ -16,6 +16,7 @@ class Line(Path):
     def __init__(self, start: np.ndarray, end: np.ndarray, duration: float = 10.0) -> None:
         points = check_points([start, end], "path start and end", 2)
         self._start, self._end = points[0], points[1]
+        self._displacement = self._end - self._start
         self.dimension = points.shape[1]
         self.duration = check_duration(duration)
 
@@ -32,13 +33,15 @@ class Line(Path):
     @property
     def displacement(self) -> np.ndarray:
         """B − A [m]: the end-effector velocity per unit rate of σ (constant on a line)."""
-        return self._end - self._start
+        return self._displacement.copy()
 
     def position(self, sigma):
         return self._start + np.multiply.outer(np.asarray(sigma, dtype=float), self.displacement)
 
     def tangent(self, sigma):
-        return np.broadcast_to(self.displacement, np.shape(sigma) + (self.dimension,)).copy()
+        if np.ndim(sigma) == 0:  # the follower's case, once per right-hand side: keep it cheap
+            return self._displacement.copy()
+        return np.tile(self._displacement, (np.size(sigma), 1)).reshape(np.shape(sigma) + (self.dimension,))
 
     def second_derivative(self, sigma):
         return np.zeros(np.shape(sigma) + (self.dimension,))
