@@ -251,3 +251,26 @@ def test_cli_serve_prints_the_loopback_url_and_cleans_up_on_ctrl_c():
         cli.wait()
         cli.stdout.close()
         cli.stderr.close()
+
+
+def _off_line_pixels(mask: np.ndarray) -> float:
+    """95th percentile distance [px] of the mask's pixels from their best-fitting straight line."""
+    ys, xs = np.nonzero(mask)
+    points = np.column_stack([xs, ys]).astype(float)
+    points -= points.mean(axis=0)
+    normal = np.linalg.svd(points, full_matrices=False)[2][1]
+    return float(np.percentile(np.abs(points @ normal), 95))
+
+
+@needs_chromium
+def test_the_page_draws_a_curved_path_as_a_curve(tmp_path):
+    """The arc of configs/example1_arc.yaml is drawn bent, the line of example1.yaml straight (same view)."""
+    bends = {}
+    for name in ("example1", "example1_arc"):
+        page = tmp_path / f"{name}.html"
+        assert main(["viz", str(EXAMPLE1.parent / f"{name}.yaml"), "--theta0", "10", "--html", str(page)]) == 0
+        path = _masks(_screenshot(page, 500, tmp_path / f"{name}.png"))["path"]
+        assert path.sum() > 500
+        bends[name] = _off_line_pixels(path)
+    assert bends["example1"] < 4.0  # a rod a few pixels thick
+    assert bends["example1_arc"] > 8.0  # the arc's sagitta is ~17 px in this view
