@@ -13,7 +13,6 @@ arm:
   urdf: example-robot-data:panda
   end_effector: panda_hand_tcp
   locked_joints: [panda_finger_joint1, panda_finger_joint2]   # closed gripper
-  composed_urdf: ../robots/panda_spacecraft.urdf   # generated; rewritten when it differs
 path:                              # inertial frame, origin at the system CM
   start: [0.45, 0.1, 1.0]          # [m]
   end: [0.3, -0.25, 0.85]          # [m], a 0.41 m move

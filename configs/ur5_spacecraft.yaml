@@ -13,7 +13,6 @@ arm:
   urdf: example-robot-data:ur5
   root_link: base_link             # below the URDF's massless 'world' link
   end_effector: tool0
-  composed_urdf: ../robots/ur5_spacecraft.urdf   # generated; rewritten when it differs
 path:                              # inertial frame, origin at the system CM
   start: [0.6, 0.1, 0.7]           # [m]
   end: [0.35, -0.25, 0.85]         # [m], a 0.45 m move

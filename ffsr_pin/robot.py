@@ -204,21 +204,43 @@ def load_robot(
     """
     path, package_dirs = resolve_urdf(str(urdf), relative_to)
     source = str(path)
-    try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            with _quiet_stderr():  # urdfdom prints its own parse errors on the C++ stderr
-                model = pin.buildModelFromUrdf(str(path), root_joint=pin.JointModelFreeFlyer())
-    except (RuntimeError, ValueError) as error:
-        first_line = str(error).strip().splitlines()[0] if str(error).strip() else type(error).__name__
-        raise RobotError(f"{source}: not a valid URDF ({first_line})") from None
-    visual_model = collision_model = None
+    model = _build_model(lambda: pin.buildModelFromUrdf(str(path), root_joint=pin.JointModelFreeFlyer()), source)
+    visual_model = None
     if load_visuals:
         try:
             visual_model = pin.buildGeomFromUrdf(model, str(path), pin.GeometryType.VISUAL, package_dirs=package_dirs)
         except (RuntimeError, ValueError) as error:
             raise RobotError(f"{source}: cannot load its visual geometry ({str(error).strip().splitlines()[0]}); check the mesh files it names") from None
+    return _free_floating(model, end_effector, planar, source, visual_model)
+
+
+def robot_from_urdf_text(text: str, end_effector: str, planar: bool | None = None, source: str = "URDF text") -> FreeFloatingRobot:
+    """A free-floating robot from the URDF's XML text (no file: what a campaign's worker receives).
+
+    ``source`` names the model in messages. Visual geometry is not loaded (its meshes are files).
+    """
+    model = _build_model(lambda: pin.buildModelFromXML(text, root_joint=pin.JointModelFreeFlyer()), source)
+    return _free_floating(model, end_effector, planar, source, None)
+
+
+def _build_model(build, source: str) -> pin.Model:
+    """Run a Pinocchio model builder quietly; a parse failure becomes a :class:`RobotError` naming ``source``."""
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            with _quiet_stderr():  # urdfdom prints its own parse errors on the C++ stderr
+                model = build()
+    except (RuntimeError, ValueError) as error:
+        first_line = str(error).strip().splitlines()[0] if str(error).strip() else type(error).__name__
+        raise RobotError(f"{source}: not a valid URDF ({first_line})") from None
     model.gravity = pin.Motion.Zero()  # in orbit: free fall, no gravity in the equations of motion (eq 3)
+    return model
+
+
+def _free_floating(
+    model: pin.Model, end_effector: str, planar: bool | None, source: str, visual_model: pin.GeometryModel | None
+) -> FreeFloatingRobot:
+    """Check the model (revolute arm joints, inertias, the end-effector frame) and decide planarity."""
     data = model.createData()
     joint_names = _arm_joint_checks(model, source)
     _check_inertias(model, source)
@@ -242,6 +264,5 @@ def load_robot(
         planar=bool(planar),
         source=source,
         visual_model=visual_model,
-        collision_model=collision_model,
         joint_names=joint_names,
     )

@@ -46,8 +46,6 @@ def load_yaml(path: Path) -> dict:
     data = yaml.safe_load(path.read_text())
     if "robot" in data and "urdf" in data["robot"]:
         data["robot"]["urdf"] = str((path.parent / data["robot"]["urdf"]).resolve())
-    if "arm" in data:
-        data["arm"].pop("composed_urdf", None)  # a fresh cache next to the test's config
     return data
 
 
@@ -229,12 +227,10 @@ def test_mount_position_with_the_wrong_size(capsys, tmp_path):
     fails_cleanly(capsys, ["info", str(bad)], "base.mount.xyz must be a list of 3 numbers", "[0.0, 0.5]")
 
 
-def test_composed_urdf_would_overwrite_a_user_file(capsys, tmp_path):
-    mine = write(tmp_path, "mine.urdf", two_link_urdf())
-    before = mine.read_text()
+def test_the_retired_composed_urdf_key_is_refused(capsys, tmp_path):
     bad = config_file(tmp_path, UR5, arm__composed_urdf="mine.urdf")
-    fails_cleanly(capsys, ["info", str(bad)], "arm.composed_urdf", "mine.urdf", "not written by ffsr")
-    assert mine.read_text() == before
+    fails_cleanly(capsys, ["info", str(bad)], "arm.composed_urdf", "built in memory", "remove the key")
+    assert not (tmp_path / "mine.urdf").exists()
 
 
 def test_planar_flag_on_a_non_planar_robot(capsys, tmp_path):

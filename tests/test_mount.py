@@ -12,9 +12,9 @@ import yaml
 
 from ffsr_pin.config import load_config
 from ffsr_pin.errors import ConfigError, RobotError
-from ffsr_pin.mount import GENERATED_MARKER, inertia_matrix, robot_from_config
+from ffsr_pin.mount import GENERATED_MARKER, composed_text, inertia_matrix, robot_from_config
 from ffsr_pin.problem import Problem
-from ffsr_pin.robot import resolve_urdf
+from ffsr_pin.robot import resolve_urdf, robot_from_urdf_text
 
 REPO = Path(__file__).resolve().parents[1]
 CONFIGS = {"ur5": REPO / "configs" / "ur5_spacecraft.yaml", "panda": REPO / "configs" / "panda_spacecraft.yaml"}
@@ -130,25 +130,25 @@ def test_user_files_are_not_modified_and_continuous_joints_become_revolute(tmp_p
     before = sha256(user_arm)
     config_path = user_config(tmp_path)
     config_before = sha256(config_path)
+    files_before = sorted(p.name for p in tmp_path.iterdir())
     robot = robot_from_config(load_config(config_path))
     assert sha256(user_arm) == before and sha256(config_path) == config_before
     assert robot.dof == 2 and robot.joint_names == ["turn", "elbow"]
     assert [robot.model.joints[i].nq for i in range(2, robot.model.njoints)] == [1, 1]
-    composed = config_path.with_suffix(".composed.urdf")
-    text = composed.read_text()
+    assert sorted(p.name for p in tmp_path.iterdir()) == files_before  # nothing written next to the configuration
+    text, _ = composed_text(load_config(config_path))
     assert GENERATED_MARKER in text
     assert 'type="continuous"' not in text
     assert str((tmp_path / "meshes" / "plate.stl").resolve()) in text  # the relative mesh still resolves
-    # Loading again leaves the generated file as it is.
-    robot_from_config(load_config(config_path))
-    assert composed.read_text() == text
+    # The model built from the text is the one a campaign's worker builds from it.
+    again = robot_from_urdf_text(text, "tip", source="text")
+    assert again.model.nq == robot.model.nq and again.total_mass == pytest.approx(robot.total_mass, rel=1e-15)
 
 
 def test_example_robot_data_file_is_not_modified_and_meshes_resolve(tmp_path: Path) -> None:
     urdf, _ = resolve_urdf("example-robot-data:ur5")
     before = sha256(urdf)
     data = yaml.safe_load(CONFIGS["ur5"].read_text())
-    data["arm"]["composed_urdf"] = str(tmp_path / "ur5.urdf")
     robot = robot_from_config(load_config(write_config(tmp_path, data)), load_visuals=True)
     assert sha256(urdf) == before
     assert robot.visual_model is not None and robot.visual_model.ngeoms >= 8  # 7 arm meshes and the base box
@@ -156,25 +156,18 @@ def test_example_robot_data_file_is_not_modified_and_meshes_resolve(tmp_path: Pa
     assert len(meshes) == 7 and all(Path(mesh).is_file() for mesh in meshes)
 
 
-def test_the_committed_composed_urdfs_match_what_mount_writes() -> None:
+def test_loading_the_mounted_configs_writes_nothing() -> None:
+    folders = {path.parent for path in CONFIGS.values()} | {REPO / "robots"}
+    before = {folder: sorted(p.name for p in folder.iterdir()) for folder in folders}
     for path in CONFIGS.values():
-        config = load_config(path)
-        composed = (config.folder / config.raw["arm"]["composed_urdf"]).resolve()
-        before = composed.read_text()
-        robot_from_config(config)
-        assert composed.read_text() == before, f"{composed} is out of date"
+        robot_from_config(load_config(path))
+    assert {folder: sorted(p.name for p in folder.iterdir()) for folder in folders} == before
 
 
-def test_a_file_not_written_by_mount_is_never_overwritten(tmp_path: Path, user_arm: Path) -> None:
-    other = tmp_path / "mine.urdf"
-    other.write_text(USER_ARM)
-    before = sha256(other)
-    with pytest.raises(ConfigError, match="not written by ffsr"):
+def test_the_retired_composed_urdf_key_is_refused(tmp_path: Path, user_arm: Path) -> None:
+    with pytest.raises(ConfigError, match="arm.composed_urdf is no longer used"):
         robot_from_config(load_config(user_config(tmp_path, composed_urdf="mine.urdf")))
-    assert sha256(other) == before
-    with pytest.raises(ConfigError, match="the arm's own URDF"):
-        robot_from_config(load_config(user_config(tmp_path, composed_urdf="user_arm.urdf")))
-    assert sha256(user_arm) == sha256(other)
+    assert not (tmp_path / "mine.urdf").exists()
 
 
 def test_locked_joints_and_bad_arm_keys(tmp_path: Path, user_arm: Path) -> None:
