@@ -52,3 +52,15 @@ class InputValueError(FfsrError):
 
 class StraightLineRequired(FfsrError):
     """A method of the paper that holds on straight paths only (sections IV and V) was given another path."""
+
+
+class CampaignError(FfsrError):
+    """A campaign file, its database, or its cluster cannot be used as asked.
+
+    ``reason`` says why, for callers that add advice (the CLI names its flags): ``axis``, ``case``,
+    ``too_many_tasks``, ``db_exists``, ``db_other``, ``db_changed``, ``db_invalid``, ``scheduler``.
+    """
+
+    def __init__(self, message: str, reason: str = "campaign") -> None:
+        super().__init__(message)
+        self.reason = reason

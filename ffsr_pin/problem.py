@@ -22,7 +22,7 @@ from .follow import ACCURATE, FollowResult, PathFollower
 from .ik import BranchCondition, IKSolution, select_branch, solve_ik
 from .paths import PATH_TYPES, Line, Path
 from .reach import arm_reach, check_path_in_reach
-from .robot import FreeFloatingRobot, load_robot
+from .robot import FreeFloatingRobot, load_robot, robot_from_urdf_text
 
 
 RETRY_STARTS = 128
@@ -47,6 +47,9 @@ class ProblemSpec:
     tolerances: dict | None = None
     load_visuals: bool = False
     follower_options: dict = field(default_factory=dict)
+    urdf_text: str | None = None
+    """The robot's URDF text (composed, for a mounted arm); when given, the robot is built from it and no file
+    is read: what a campaign's worker on another machine receives."""
 
     def build(self) -> "Problem":
         return Problem.build(self)
@@ -67,14 +70,27 @@ class Problem:
         return (ProblemSpec.build, (self.spec,))
 
     @classmethod
-    def from_config(cls, config: Config, tolerances: dict | None = None, load_visuals: bool = False, **follower_options) -> "Problem":
-        """Build the problem; ``follower_options`` go to :class:`PathFollower` (e.g. ``substeps``, ``diagnostics``)."""
-        return cls.build(ProblemSpec(config, tolerances, load_visuals, dict(follower_options)))
+    def from_config(
+        cls,
+        config: Config,
+        tolerances: dict | None = None,
+        load_visuals: bool = False,
+        urdf_text: str | None = None,
+        **follower_options,
+    ) -> "Problem":
+        """Build the problem; ``follower_options`` go to :class:`PathFollower` (e.g. ``substeps``, ``diagnostics``).
+
+        ``urdf_text``: the robot's URDF text, to build it from instead of the files the configuration names.
+        """
+        return cls.build(ProblemSpec(config, tolerances, load_visuals, dict(follower_options), urdf_text))
 
     @classmethod
     def build(cls, spec: ProblemSpec) -> "Problem":
         config, tolerances, follower_options = spec.config, spec.tolerances, spec.follower_options
-        robot = build_robot(config, load_visuals=spec.load_visuals)
+        if spec.urdf_text is None:
+            robot = build_robot(config, load_visuals=spec.load_visuals)
+        else:
+            robot = robot_from_urdf_text(spec.urdf_text, robot_end_effector(config), planar=config.robot.planar, source=config.source)
         path = build_path(config)
         if path.dimension != robot.task_dimension:
             kind = "planar" if robot.planar else "spatial"
@@ -180,3 +196,22 @@ def build_robot(config: Config, load_visuals: bool = False) -> FreeFloatingRobot
         relative_to=config.folder,
         load_visuals=load_visuals,
     )
+
+
+def robot_end_effector(config: Config) -> str:
+    """The end-effector frame's name: ``arm.end_effector`` for a mounted arm, else ``robot.end_effector``."""
+    if "arm" in config.raw and isinstance(config.raw["arm"], dict):
+        return str(config.raw["arm"].get("end_effector", ""))
+    return config.robot.end_effector
+
+
+def robot_urdf_text(config: Config) -> str:
+    """The URDF text of the configuration's robot: the file's text, or the arm composed on its base in memory."""
+    if "arm" in config.raw:
+        from .mount import composed_text
+
+        return composed_text(config)[0]
+    from .robot import resolve_urdf
+
+    path, _ = resolve_urdf(config.robot.urdf, config.folder)
+    return path.read_text()

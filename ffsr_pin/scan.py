@@ -113,11 +113,16 @@ def _init_worker(config: Config) -> None:
     _WORKER_PROBLEM = scan_problem(config)
 
 
-def scan_problem(config: Config):
-    """The problem of a configuration, following with ``SCAN_TOLERANCES`` and no momentum diagnostic."""
+def scan_problem(config: Config, urdf_text: str | None = None):
+    """The problem of a configuration, following with ``SCAN_TOLERANCES`` and no momentum diagnostic.
+
+    ``urdf_text``: the robot's URDF text, to build it from instead of the configuration's files.
+    """
     from .problem import Problem
 
-    return Problem.from_config(config, tolerances=SCAN_TOLERANCES, substeps=SCAN_SUBSTEPS, diagnostics=False)
+    return Problem.from_config(
+        config, tolerances=SCAN_TOLERANCES, urdf_text=urdf_text, substeps=SCAN_SUBSTEPS, diagnostics=False
+    )
 
 
 def _classify_in_worker(quaternion: np.ndarray) -> ScanSample:

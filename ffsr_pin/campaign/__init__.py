@@ -1,0 +1,12 @@
+"""Campaigns: many scans (robots × paths × margins × momenta × samples) on Dask, with results in SQLite.
+
+- :mod:`.cases`: a campaign file -> self-contained cases (configuration mapping + URDF text);
+- :mod:`.tasks`: what a worker runs, one chunk of attitudes of one case;
+- :mod:`.executor`: the Dask client (embedded LocalCluster or a scheduler) and the run loop;
+- :mod:`.store`: the SQLite database (campaign, cases, samples, summary) and resuming.
+"""
+
+from .cases import AXES, Campaign, Case, load_campaign
+from .store import Store
+
+__all__ = ["AXES", "Campaign", "Case", "Store", "load_campaign"]

@@ -1,0 +1,325 @@
+"""A campaign file -> its cases: one base configuration and the axes it sweeps.
+
+A campaign asks one question many times: which initial attitudes are admissible (section IV/V), for every
+combination of path, margin S0, momentum h_CM, robot and number of attitudes. The file (YAML; paths are
+relative to it)::
+
+    description: Example 2 under momentum     # optional
+    configuration: example2.yaml               # the base configuration
+    chunk: 256                                 # attitudes per task (default 256)
+    samples: 512                               # attitudes per case (default: the configuration's scan.samples)
+    axes:                                      # the cases are the Cartesian product of the axes
+      path:                                    # each entry replaces the whole path: section (optional name:)
+        - {name: A-B, start: [1.0, 0.0, 0.0], end: [-0.5, 0.8, 0.3317], duration: 200.0}
+      singularity.margin: [-5.0, -10.0]        # S0, on the measure's scale
+      momentum: [[0, 0, 0], [0, 0, 0.5]]       # h_CM [N m s]
+      robot: [other.yaml, ../robots/x.urdf]    # a configuration (its robot:, base:, arm:, initial:,
+                                               # singularity:) or a URDF
+      samples: [64, 256]
+    # or, instead of axes:, an explicit list:
+    cases:
+      - {name: slow, path: {...}, momentum: [0, 0, 0.1]}
+
+Each :class:`Case` is self-contained: the whole configuration mapping, the robot's URDF text (composed in
+memory for a mounted arm) and every parameter, so a worker on another machine needs no file of the client.
+Its ``key`` is a hash of what decides its samples (not of file locations), which lets a database be resumed.
+"""
+
+from __future__ import annotations
+
+import copy
+import hashlib
+import itertools
+import json
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from ..config import Config, load_config, parse_config
+from ..errors import CampaignError, FfsrError
+from ..robot import EXAMPLE_ROBOT_DATA_PREFIX
+
+AXES = ("path", "singularity.margin", "momentum", "robot", "samples")
+"""The keys a campaign may sweep."""
+CAMPAIGN_KEYS = {"description", "configuration", "chunk", "samples", "axes", "cases"}
+DEFAULT_CHUNK = 256
+"""Attitudes per task: a few seconds of work, large against Dask's per-task overhead (~1 ms)."""
+ROBOT_SECTIONS = ("robot", "base", "arm", "initial", "singularity")
+"""What a ``robot`` entry that is a configuration brings along: the inverse-kinematics branch and the measure
+(with its margin) belong to the robot. A swept ``singularity.margin`` is applied after it."""
+
+
+@dataclass(frozen=True, eq=False)
+class Case:
+    """One cell of a campaign: a whole configuration, its robot's URDF text, and its attitudes.
+
+    Picklable and equal (and hashed) by ``key``, so a worker can cache the model it builds from it.
+    """
+
+    index: int
+    name: str
+    values: dict[str, Any]
+    config_data: dict[str, Any]
+    urdf_text: str
+    end_effector: str
+    planar: bool
+    samples: int
+    key: str
+
+    def __hash__(self) -> int:
+        return hash(self.key)
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, Case) and other.key == self.key
+
+    def config(self) -> Config:
+        """The case's configuration, parsed from its mapping alone (no file is read)."""
+        return parse_config(copy.deepcopy(self.config_data), f"case {self.name!r}", Path("."))
+
+    def attitudes(self) -> np.ndarray:
+        """The initial attitudes [e1, e2, e3, n] (samples×4): a θ0 grid if planar, a super-Fibonacci SO(3) grid if not."""
+        from .. import attitude as att
+        from ..scan import theta0_grid
+        from ..so3 import so3_grid
+
+        if self.planar:
+            return np.array([att.planar_quaternion(np.radians(t)) for t in theta0_grid(self.samples)])
+        return so3_grid(self.samples)
+
+    def params(self) -> dict[str, Any]:
+        """What the database keeps of the case (JSON): the swept values and the whole configuration."""
+        return {"values": self.values, "samples": self.samples, "planar": self.planar, "configuration": self.config_data}
+
+
+@dataclass
+class Campaign:
+    """A parsed campaign file: its text and hash, the chunk size, the swept axes, and the cases."""
+
+    source: str
+    text: str
+    hash: str
+    chunk: int
+    axes: list[str]
+    cases: list[Case] = field(default_factory=list)
+
+    def chunks(self, case: Case) -> int:
+        return math.ceil(case.samples / self.chunk)
+
+    @property
+    def tasks(self) -> int:
+        return sum(self.chunks(case) for case in self.cases)
+
+
+def _label(axis: str, value: Any, position: int) -> str:
+    if isinstance(value, dict):
+        return str(value.get("name", f"#{position}"))
+    if isinstance(value, str) and axis == "robot":
+        return Path(value).stem if not value.startswith(EXAMPLE_ROBOT_DATA_PREFIX) else value
+    if isinstance(value, list):
+        return "[" + ", ".join(f"{v:g}" if isinstance(v, (int, float)) else str(v) for v in value) + "]"
+    return f"{value:g}" if isinstance(value, (int, float)) and not isinstance(value, bool) else str(value)
+
+
+def _absolute(spec: str, folder: Path) -> str:
+    """A URDF reference made independent of the folder it was written in."""
+    if spec.startswith(EXAMPLE_ROBOT_DATA_PREFIX) or Path(spec).is_absolute():
+        return spec
+    return str((folder / spec).resolve())
+
+
+def _robot_sections(entry: Any, base: dict, folder: Path, source: str) -> dict[str, Any]:
+    """The robot, base, arm and initial sections a ``robot`` axis entry puts in place of the base's."""
+    if isinstance(entry, str) and Path(entry).suffix.lower() in (".yaml", ".yml"):
+        path = (folder / entry).resolve()
+        other = load_config(path)  # checks the file; its relative paths are relative to it
+        sections = {key: copy.deepcopy(other.raw[key]) for key in ROBOT_SECTIONS if key in other.raw}
+        return _absolute_robot(sections, other.folder)
+    if isinstance(entry, str):
+        robot = dict(base.get("robot") or {})
+        robot["urdf"] = _absolute(entry, folder)
+        robot.pop("planar", None)
+        sections = {"robot": robot}
+        if "initial" in base:
+            sections["initial"] = copy.deepcopy(base["initial"])
+        return sections
+    if isinstance(entry, dict):
+        sections = {"robot": dict(entry)}
+        if "initial" in base:
+            sections["initial"] = copy.deepcopy(base["initial"])
+        return _absolute_robot(sections, folder)
+    raise CampaignError(f"{source}: a robot entry is a configuration file, a URDF or a robot: mapping, got {entry!r}", "axis")
+
+
+def _absolute_robot(sections: dict, folder: Path) -> dict:
+    for section in ("robot", "arm"):
+        if isinstance(sections.get(section), dict) and isinstance(sections[section].get("urdf"), str):
+            sections[section]["urdf"] = _absolute(sections[section]["urdf"], folder)
+    return sections
+
+
+def _apply(base: dict, values: dict[str, Any], base_folder: Path, campaign_folder: Path, source: str) -> dict:
+    """The base configuration mapping with a case's axis values put in."""
+    data = _absolute_robot(copy.deepcopy(base), base_folder)
+    for axis, value in sorted(values.items(), key=lambda item: item[0] != "robot"):  # the robot first
+        if axis == "path":
+            if not isinstance(value, dict):
+                raise CampaignError(f"{source}: a path entry is a mapping like the path: section, got {value!r}", "axis")
+            data["path"] = {k: copy.deepcopy(v) for k, v in value.items() if k != "name"}
+        elif axis == "singularity.margin":
+            data["singularity"] = dict(data.get("singularity") or {}, margin=value)
+        elif axis == "momentum":
+            data["momentum"] = value
+        elif axis == "robot":
+            for key in ROBOT_SECTIONS:
+                data.pop(key, None)
+            data.update(_robot_sections(value, base, campaign_folder, source))
+        elif axis == "samples":
+            data["scan"] = dict(data.get("scan") or {}, samples=value)
+    return data
+
+
+def _key(data: dict, urdf_text: str, samples: int) -> str:
+    """A hash of what decides a case's samples: the configuration (without file locations), URDF text, samples."""
+    stripped = copy.deepcopy(data)
+    for section in ("robot", "arm"):
+        if isinstance(stripped.get(section), dict):
+            stripped[section].pop("urdf", None)
+    stripped.pop("description", None)
+    blob = json.dumps(
+        {"configuration": stripped, "urdf_sha256": hashlib.sha256(urdf_text.encode()).hexdigest(), "samples": samples},
+        sort_keys=True,
+        default=str,
+    )
+    return hashlib.sha256(blob.encode()).hexdigest()
+
+
+def _positive_int(value: Any, where: str) -> int:
+    if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+        raise CampaignError(f"{where} must be a positive integer, got {value!r}", "axis")
+    return value
+
+
+def _combinations(data: dict, source: str) -> tuple[list[str], list[tuple[str | None, dict[str, Any]]]]:
+    """The swept axes and each case's (explicit name or None, {axis: value})."""
+    if "axes" in data and "cases" in data:
+        raise CampaignError(f"{source}: give axes: (a Cartesian product) or cases: (an explicit list), not both", "axis")
+    if "cases" in data:
+        entries = data["cases"]
+        if not isinstance(entries, list) or not entries:
+            raise CampaignError(f"{source}: cases: must be a non-empty list of mappings of {', '.join(AXES)}", "axis")
+        out, axes = [], []
+        for i, entry in enumerate(entries):
+            if not isinstance(entry, dict):
+                raise CampaignError(f"{source}: cases[{i}] must be a mapping of {', '.join(AXES)}, got {entry!r}", "axis")
+            unknown = sorted(set(entry) - set(AXES) - {"name"})
+            if unknown:
+                raise CampaignError(f"{source}: cases[{i}]: unknown axis key {unknown[0]!r}; known axes: {', '.join(AXES)}", "axis")
+            name = entry.get("name")
+            out.append((None if name is None else str(name), {k: v for k, v in entry.items() if k != "name"}))
+            axes += [k for k in entry if k != "name" and k not in axes]
+        return [a for a in AXES if a in axes], out
+    axes = data.get("axes", {}) or {}
+    if not isinstance(axes, dict):
+        raise CampaignError(f"{source}: axes: must be a mapping of axis key to a list of values, got {axes!r}", "axis")
+    for axis, values in axes.items():
+        if axis not in AXES:
+            raise CampaignError(f"{source}: unknown axis key {axis!r}; known axes: {', '.join(AXES)}", "axis")
+        if not isinstance(values, list):
+            raise CampaignError(f"{source}: axes.{axis} must be a list of values, got {values!r}", "axis")
+        if not values:
+            raise CampaignError(f"{source}: axes.{axis} is empty; give at least one value or remove the axis", "axis")
+    names = [a for a in AXES if a in axes]
+    product = itertools.product(*(list(enumerate(axes[a])) for a in names))
+    return names, [(None, {a: v for a, (_, v) in zip(names, combo)}) for combo in product]
+
+
+def _case_name(values: dict, positions: dict[str, int]) -> str:
+    return ", ".join(f"{a}={_label(a, v, positions.get(a, 0))}" for a, v in values.items()) or "base"
+
+
+def load_campaign(path: str | Path) -> Campaign:
+    """Read a campaign file and build every case, each checked as a configuration; errors name the case."""
+    path = Path(path)
+    source = str(path)
+    if not path.is_file():
+        raise CampaignError(f"campaign file not found: {source}", "axis")
+    text = path.read_text()
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as error:
+        raise CampaignError(f"{source}: not valid YAML ({getattr(error, 'problem', None) or error})", "axis") from None
+    if not isinstance(data, dict):
+        raise CampaignError(f"{source}: a campaign is a mapping with configuration: and axes: (or cases:)", "axis")
+    unknown = sorted(set(data) - CAMPAIGN_KEYS)
+    if unknown:
+        raise CampaignError(f"{source}: unknown key {unknown[0]!r}; known keys: {', '.join(sorted(CAMPAIGN_KEYS))}", "axis")
+    if not isinstance(data.get("configuration"), str):
+        raise CampaignError(f"{source}: configuration: must name the base configuration file (relative to the campaign)", "axis")
+    folder = path.resolve().parent
+    base_config = load_config(folder / data["configuration"])
+    chunk = _positive_int(data.get("chunk", DEFAULT_CHUNK), f"{source}: chunk")
+    default_samples = _positive_int(data.get("samples", base_config.scan.samples), f"{source}: samples")
+    axes, combos = _combinations(data, source)
+
+    # Each axis entry's position, for names like path=#1.
+    positions: list[dict[str, int]] = []
+    for _, values in combos:
+        positions.append({a: _position(data, a, v) for a, v in values.items()})
+    campaign = Campaign(source=source, text=text, hash=hashlib.sha256(text.encode()).hexdigest(), chunk=chunk, axes=axes)
+    robots: dict[str, str] = {}  # URDF text per distinct robot
+    for index, ((name, values), where) in enumerate(zip(combos, positions)):
+        name = name or _case_name(values, where)
+        samples = _positive_int(values.get("samples", default_samples), f"{source}: case {name!r}: samples")
+        try:
+            case_data = _apply(base_config.raw, values, base_config.folder, folder, source)
+            case_data.setdefault("scan", {})
+            if isinstance(case_data["scan"], dict):
+                case_data["scan"] = dict(case_data["scan"], samples=samples)
+            case = _build_case(index, name, values, case_data, samples, base_config.folder, robots)
+        except CampaignError:
+            raise
+        except FfsrError as error:
+            raise CampaignError(f"{source}: case {name!r}: {error}", "case") from None
+        campaign.cases.append(case)
+    keys = {}
+    for case in campaign.cases:
+        if case.key in keys:
+            raise CampaignError(f"{source}: cases {keys[case.key]!r} and {case.name!r} are the same; remove one", "case")
+        keys[case.key] = case.name
+    return campaign
+
+
+def _position(data: dict, axis: str, value: Any) -> int:
+    entries = (data.get("axes") or {}).get(axis, [])
+    for i, entry in enumerate(entries):
+        if entry == value:
+            return i
+    return 0
+
+
+def _build_case(index: int, name: str, values: dict, case_data: dict, samples: int, folder: Path, robots: dict) -> Case:
+    """Check the case as a configuration (robot, path, branch), and make it self-contained."""
+    from ..problem import Problem, robot_end_effector, robot_urdf_text
+
+    config = parse_config(copy.deepcopy(case_data), f"case {name!r}", folder)
+    robot_key = json.dumps({k: case_data.get(k) for k in ("robot", "base", "arm")}, sort_keys=True, default=str)
+    if robot_key not in robots:  # read or compose each distinct robot once
+        robots[robot_key] = robot_urdf_text(config)
+    urdf_text = robots[robot_key]
+    # The checks a worker would meet: the model, the path's dimension and reach, the branch conditions, initial.q.
+    robot = Problem.from_config(config, urdf_text=urdf_text).robot
+    return Case(
+        index=index,
+        name=name,
+        values=values,
+        config_data=case_data,
+        urdf_text=urdf_text,
+        end_effector=robot_end_effector(config),
+        planar=robot.planar,
+        samples=samples,
+        key=_key(case_data, urdf_text, samples),
+    )

@@ -1,0 +1,120 @@
+"""Running a campaign's chunks on Dask distributed: an embedded LocalCluster, or an existing scheduler.
+
+The embedded default is a ``LocalCluster`` with one single-threaded worker process per core, every socket on
+127.0.0.1 and no dashboard. Its worker processes are children of this process and leave with it, also on
+SIGKILL (distributed's ``AsyncProcess`` exits a child when the pipe from its parent closes). With a scheduler
+address (``dask scheduler`` + ``dask worker``, or dask-jobqueue on SLURM) the workers are the cluster's.
+
+Dask schedules the tasks and re-runs those of a worker that died; the client here only submits a bounded
+window of chunks, and writes each result to the store as it arrives (``as_completed``).
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+import sys
+from contextlib import contextmanager
+from dataclasses import dataclass
+from typing import Iterator
+
+import numpy as np
+
+from ..errors import CampaignError
+from .cases import Campaign, Case
+from .store import Store
+from .tasks import chunk_task
+
+IN_FLIGHT_PER_THREAD = 4
+"""Chunks submitted ahead per worker thread: enough to keep every worker busy, few enough for 10⁶ tasks."""
+CONNECT_TIMEOUT = "10s"
+
+
+@dataclass
+class RunStats:
+    """What one run did: chunks in the campaign, already in the database, and computed now."""
+
+    chunks: int
+    already_done: int
+    computed: int
+    workers: int
+
+
+@contextmanager
+def dask_client(scheduler: str | None = None, workers: int = 0) -> Iterator:
+    """A Dask client on ``scheduler`` (an address such as tcp://127.0.0.1:8786), or on an embedded LocalCluster."""
+    from dask.distributed import Client, LocalCluster
+
+    if scheduler:
+        try:
+            client = Client(scheduler, timeout=CONNECT_TIMEOUT)
+        except (OSError, TimeoutError, ValueError) as error:
+            raise CampaignError(f"cannot reach the Dask scheduler at {scheduler} ({error})", "scheduler") from None
+        try:
+            yield client
+        finally:
+            client.close()
+        return
+    cluster = LocalCluster(
+        n_workers=workers or os.cpu_count() or 1,
+        threads_per_worker=1,
+        processes=True,
+        host="127.0.0.1",
+        dashboard_address=None,
+        silence_logs=logging.ERROR,
+        preload=["ffsr_pin.campaign.worker_setup"],
+    )
+    try:
+        client = Client(cluster)
+        try:
+            yield client
+        finally:
+            client.close()
+    finally:
+        cluster.close()
+
+
+def run_campaign(campaign: Campaign, store: Store, client, progress: bool = True) -> RunStats:
+    """Compute every chunk missing from ``store`` on ``client``'s cluster, committing each as it finishes."""
+    from dask.distributed import as_completed
+    from distributed import KilledWorker
+    from tqdm import tqdm
+
+    done = store.done_chunks(campaign.chunk)
+    todo = iter([(case, chunk) for case in campaign.cases for chunk in range(campaign.chunks(case)) if (case.index, chunk) not in done])
+    threads = max(1, sum(client.nthreads().values()))
+    attitudes: dict[str, np.ndarray] = {}
+
+    def submit(case: Case, chunk: int):
+        if case.key not in attitudes:
+            attitudes.clear()  # the chunks come case by case: keep one grid
+            attitudes[case.key] = case.attitudes()
+        start = chunk * campaign.chunk
+        quaternions = attitudes[case.key][start:start + campaign.chunk]
+        return client.submit(chunk_task, case, chunk, start, quaternions, key=f"ffsr-chunk-{case.key[:20]}-{chunk}", pure=False)
+
+    bar = tqdm(total=campaign.tasks, initial=len(done), desc="campaign", unit="chunk", file=sys.stderr, disable=not progress, leave=False)
+    cases = {case.index: case for case in campaign.cases}
+    computed = 0
+    pending = as_completed()
+    try:
+        for _ in range(IN_FLIGHT_PER_THREAD * threads):
+            item = next(todo, None)
+            if item is None:
+                break
+            pending.add(submit(*item))
+        for future in pending:
+            try:
+                result = future.result()
+            except KilledWorker as error:
+                raise CampaignError(f"a chunk's workers kept dying ({error}); the database keeps every finished chunk", "worker") from None
+            store.add_chunk(cases[result.case_index], result.start, result.samples, campaign)
+            future.release()
+            computed += 1
+            bar.update(1)
+            item = next(todo, None)
+            if item is not None:
+                pending.add(submit(*item))
+    finally:
+        bar.close()
+    return RunStats(chunks=campaign.tasks, already_done=len(done), computed=computed, workers=len(client.nthreads()))

@@ -1,0 +1,286 @@
+"""A campaign's results in one SQLite file (the standard library's sqlite3, WAL mode).
+
+Tables:
+
+- ``campaign``: the campaign file's name, text and SHA-256, the package version, the chunk size;
+- ``cases``: each case's name, hash ``key``, parameters (JSON), samples, chunks and ``status``
+  (``pending`` until its last chunk is in, then ``done``);
+- ``samples``: one row per (case, attitude index): the attitude [e1, e2, e3, n] (and θ0 [deg] if planar),
+  admissible, min |measure| (NULL where nothing could be followed), stop fraction, reason;
+- ``summary``: per finished case, the admissible fraction, the best attitude (the admissible one of largest
+  min |measure|) and ``robustness_deg`` (NULL until the engine provides it).
+
+The client writes each finished chunk in one transaction, so the file never holds part of a chunk: a chunk is
+done exactly when its rows are there, which is what a resumed run looks at.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import sqlite3
+from dataclasses import dataclass
+from datetime import datetime, timezone
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import CampaignError
+from ..scan import ScanSample
+from .cases import Campaign, Case
+
+SCHEMA = """
+CREATE TABLE campaign (
+    id INTEGER PRIMARY KEY CHECK (id = 1),
+    file TEXT NOT NULL, text TEXT NOT NULL, hash TEXT NOT NULL, version TEXT NOT NULL,
+    chunk INTEGER NOT NULL, axes TEXT NOT NULL, created TEXT NOT NULL
+);
+CREATE TABLE cases (
+    id INTEGER PRIMARY KEY, name TEXT NOT NULL, key TEXT NOT NULL UNIQUE, params TEXT NOT NULL,
+    samples INTEGER NOT NULL, chunks INTEGER NOT NULL, status TEXT NOT NULL
+);
+CREATE TABLE samples (
+    case_id INTEGER NOT NULL REFERENCES cases(id), attitude INTEGER NOT NULL,
+    e1 REAL NOT NULL, e2 REAL NOT NULL, e3 REAL NOT NULL, n REAL NOT NULL, theta0_deg REAL,
+    admissible INTEGER NOT NULL, min_abs_measure REAL, stop_fraction REAL, reason TEXT NOT NULL,
+    PRIMARY KEY (case_id, attitude)
+) WITHOUT ROWID;
+CREATE TABLE summary (
+    case_id INTEGER PRIMARY KEY REFERENCES cases(id), samples INTEGER NOT NULL, admissible INTEGER NOT NULL,
+    admissible_fraction REAL NOT NULL, best_attitude INTEGER, best_min_abs_measure REAL, robustness_deg REAL
+);
+"""
+TABLES = ("campaign", "cases", "samples", "summary")
+
+
+@dataclass
+class CaseSummary:
+    """One row of the final table."""
+
+    case_id: int
+    name: str
+    values: dict
+    samples: int
+    done: int
+    admissible_fraction: float | None
+    best_quaternion: list[float] | None
+    best_theta0_deg: float | None
+    best_min_abs_measure: float | None
+    robustness_deg: float | None
+
+    def to_json(self) -> dict:
+        return {
+            "case": self.case_id, "name": self.name, "values": self.values, "samples": self.samples,
+            "samples_done": self.done, "admissible_fraction": self.admissible_fraction,
+            "best_quaternion": self.best_quaternion, "best_theta0_deg": self.best_theta0_deg,
+            "best_min_abs_measure": self.best_min_abs_measure, "robustness_deg": self.robustness_deg,
+        }
+
+
+def _finite(value: float) -> float | None:
+    return float(value) if value is not None and math.isfinite(value) else None
+
+
+def connect(path: Path) -> sqlite3.Connection:
+    connection = sqlite3.connect(str(path), timeout=30.0, isolation_level=None)  # transactions are explicit
+    connection.execute("PRAGMA journal_mode=WAL")
+    connection.execute("PRAGMA synchronous=NORMAL")
+    connection.execute("PRAGMA foreign_keys=ON")
+    return connection
+
+
+def _is_campaign_db(path: Path) -> bool:
+    try:
+        connection = sqlite3.connect(f"file:{path}?mode=ro", uri=True)
+        try:
+            names = {row[0] for row in connection.execute("SELECT name FROM sqlite_master WHERE type='table'")}
+            return set(TABLES) <= names and connection.execute("SELECT COUNT(*) FROM campaign").fetchone()[0] == 1
+        finally:
+            connection.close()
+    except sqlite3.DatabaseError:
+        return False
+
+
+def remove_db(path: Path) -> None:
+    for suffix in ("", "-wal", "-shm"):
+        Path(f"{path}{suffix}").unlink(missing_ok=True)
+
+
+class Store:
+    """The results database of one campaign, opened for a run or for a report."""
+
+    def __init__(self, path: Path, connection: sqlite3.Connection) -> None:
+        self.path = path
+        self.db = connection
+
+    # -- opening --------------------------------------------------------------------------------------------
+    @classmethod
+    def open_for_run(cls, path: str | Path, campaign: Campaign, resume: bool = False, force: bool = False) -> "Store":
+        """Create the database, or reopen it to resume the same campaign.
+
+        Refused (:class:`CampaignError`): an existing database without ``resume`` (reason ``db_exists`` for the
+        same campaign, ``db_other`` for another), one that is not a campaign's (``db_invalid``), and a resume
+        whose cases differ from the stored ones (``db_changed``, naming the cases). ``force`` starts over.
+        """
+        path = Path(path)
+        if path.exists() and force:
+            remove_db(path)
+        if not path.exists() or path.stat().st_size == 0:
+            path.unlink(missing_ok=True)
+            store = cls(path, connect(path))
+            store._create(campaign)
+            return store
+        if not _is_campaign_db(path):
+            raise CampaignError(f"{path} exists and is not a campaign database; it is not overwritten", "db_invalid")
+        store = cls(path, connect(path))
+        stored_hash, stored_file, chunk = store.db.execute("SELECT hash, file, chunk FROM campaign").fetchone()
+        if not resume:
+            store.close()
+            if stored_hash == campaign.hash:
+                done, total = store_progress(path)
+                raise CampaignError(f"{path} already holds this campaign ({done} of {total} chunks done)", "db_exists")
+            raise CampaignError(f"{path} holds another campaign (from {stored_file})", "db_other")
+        differences = store._differences(campaign, chunk)
+        if differences:
+            store.close()
+            raise CampaignError(f"{path} holds a different campaign than {campaign.source}: {differences}", "db_changed")
+        return store
+
+    @classmethod
+    def open_for_report(cls, path: str | Path) -> "Store":
+        path = Path(path)
+        if not path.is_file():
+            raise CampaignError(f"campaign database not found: {path}", "db_invalid")
+        if not _is_campaign_db(path):
+            raise CampaignError(f"{path} is not a campaign database (no campaign, cases, samples and summary tables)", "db_invalid")
+        return cls(path, connect(path))
+
+    def _create(self, campaign: Campaign) -> None:
+        from .. import __version__
+
+        with self.transaction():
+            for statement in SCHEMA.split(";"):
+                if statement.strip():
+                    self.db.execute(statement)
+            self.db.execute(
+                "INSERT INTO campaign VALUES (1, ?, ?, ?, ?, ?, ?, ?)",
+                (campaign.source, campaign.text, campaign.hash, __version__, campaign.chunk, json.dumps(campaign.axes),
+                 datetime.now(timezone.utc).isoformat(timespec="seconds")),
+            )
+            self.db.executemany(
+                "INSERT INTO cases VALUES (?, ?, ?, ?, ?, ?, 'pending')",
+                [(c.index, c.name, c.key, json.dumps(c.params(), sort_keys=True, default=str), c.samples, campaign.chunks(c))
+                 for c in campaign.cases],
+            )
+
+    def _differences(self, campaign: Campaign, chunk: int) -> str:
+        """'' when the stored cases are the campaign's, else which cases differ."""
+        stored = {row[0]: (row[1], row[2]) for row in self.db.execute("SELECT id, name, key FROM cases")}
+        new = {c.index: (c.name, c.key) for c in campaign.cases}
+        differ = [new[i][0] for i in sorted(new) if i not in stored or stored[i][1] != new[i][1]]
+        gone = [stored[i][0] for i in sorted(stored) if i not in new]
+        parts = []
+        if differ:
+            parts.append(f"{len(differ)} case(s) differ or are new: " + "; ".join(differ[:5]) + (" ..." if len(differ) > 5 else ""))
+        if gone:
+            parts.append(f"{len(gone)} stored case(s) are not in the file: " + "; ".join(gone[:5]) + (" ..." if len(gone) > 5 else ""))
+        if chunk != campaign.chunk:
+            parts.append(f"chunk is {campaign.chunk}, the database's is {chunk}")
+        if not parts and self.db.execute("SELECT hash FROM campaign").fetchone()[0] != campaign.hash:
+            parts.append("every case is the same but the file's text changed")
+        return ", ".join(parts)
+
+    def transaction(self):
+        return _Transaction(self.db)
+
+    def close(self) -> None:
+        self.db.close()
+
+    # -- a run ----------------------------------------------------------------------------------------------
+    def done_chunks(self, chunk: int) -> set[tuple[int, int]]:
+        """(case id, chunk index) of every chunk whose rows are in."""
+        rows = self.db.execute("SELECT case_id, attitude / ? AS c FROM samples GROUP BY case_id, c", (chunk,))
+        return {(int(case), int(c)) for case, c in rows}
+
+    def add_chunk(self, case: Case, start: int, samples: list[ScanSample], campaign: Campaign) -> None:
+        """One finished chunk, in one transaction; the case's summary too when it was the last one."""
+        rows = []
+        for offset, s in enumerate(samples):
+            q = [float(x) for x in s.quaternion]
+            rows.append((case.index, start + offset, *q, s.theta0_deg, int(bool(s.admissible)),
+                         _finite(s.min_abs_measure), _finite(s.stop_fraction), s.stop_reason))
+        with self.transaction():
+            self.db.executemany("INSERT INTO samples VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)", rows)
+            (count,) = self.db.execute("SELECT COUNT(*) FROM samples WHERE case_id = ?", (case.index,)).fetchone()
+            if count == case.samples:
+                self._summarise(case.index)
+
+    def _summarise(self, case_id: int) -> None:
+        samples, admissible = self.db.execute(
+            "SELECT COUNT(*), COALESCE(SUM(admissible), 0) FROM samples WHERE case_id = ?", (case_id,)
+        ).fetchone()
+        best = self.db.execute(
+            "SELECT attitude, min_abs_measure FROM samples WHERE case_id = ? AND admissible = 1 "
+            "ORDER BY min_abs_measure DESC, attitude LIMIT 1",
+            (case_id,),
+        ).fetchone()
+        self.db.execute(
+            "INSERT OR REPLACE INTO summary VALUES (?, ?, ?, ?, ?, ?, NULL)",
+            (case_id, samples, admissible, admissible / samples, best[0] if best else None, best[1] if best else None),
+        )
+        self.db.execute("UPDATE cases SET status = 'done' WHERE id = ?", (case_id,))
+
+    # -- reading --------------------------------------------------------------------------------------------
+    def axes(self) -> list[str]:
+        return json.loads(self.db.execute("SELECT axes FROM campaign").fetchone()[0])
+
+    def summaries(self) -> list[CaseSummary]:
+        out = []
+        query = (
+            "SELECT c.id, c.name, c.params, c.samples, (SELECT COUNT(*) FROM samples s WHERE s.case_id = c.id), "
+            "m.admissible_fraction, m.best_attitude, m.best_min_abs_measure, m.robustness_deg "
+            "FROM cases c LEFT JOIN summary m ON m.case_id = c.id ORDER BY c.id"
+        )
+        for case_id, name, params, samples, done, fraction, best, best_measure, robustness in self.db.execute(query).fetchall():
+            quaternion = theta0 = None
+            if best is not None:
+                row = self.db.execute(
+                    "SELECT e1, e2, e3, n, theta0_deg FROM samples WHERE case_id = ? AND attitude = ?", (case_id, best)
+                ).fetchone()
+                quaternion, theta0 = list(row[:4]), row[4]
+            out.append(CaseSummary(case_id, name, json.loads(params)["values"], samples, done, fraction, quaternion, theta0, best_measure, robustness))
+        return out
+
+    def sample_rows(self) -> list[tuple]:
+        return self.db.execute("SELECT * FROM samples ORDER BY case_id, attitude").fetchall()
+
+
+def store_progress(path: Path) -> tuple[int, int]:
+    """(chunks done, chunks) of a campaign database."""
+    connection = sqlite3.connect(f"file:{path}?mode=ro", uri=True)
+    try:
+        (chunk,) = connection.execute("SELECT chunk FROM campaign").fetchone()
+        (total,) = connection.execute("SELECT COALESCE(SUM(chunks), 0) FROM cases").fetchone()
+        (done,) = connection.execute(
+            "SELECT COUNT(*) FROM (SELECT DISTINCT case_id, attitude / ? FROM samples)", (chunk,)
+        ).fetchone()
+        return int(done), int(total)
+    finally:
+        connection.close()
+
+
+class _Transaction:
+    """BEGIN IMMEDIATE ... COMMIT, or ROLLBACK on any exception (also KeyboardInterrupt)."""
+
+    def __init__(self, connection: sqlite3.Connection) -> None:
+        self.db = connection
+
+    def __enter__(self):
+        self.db.execute("BEGIN IMMEDIATE")
+        return self.db
+
+    def __exit__(self, kind, value, traceback) -> None:
+        if kind is None:
+            self.db.execute("COMMIT")
+        else:
+            self.db.execute("ROLLBACK")

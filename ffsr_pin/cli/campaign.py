@@ -1,0 +1,165 @@
+"""``ffsr campaign``: many scans on Dask (embedded LocalCluster or ``--scheduler``), results in SQLite."""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import io
+import json
+import os
+from pathlib import Path
+
+from . import add_json_flag, emit
+from ..errors import CampaignError, InputValueError
+
+MAX_TASKS_WITHOUT_YES = 10**6
+
+ADVICE = {
+    "db_exists": "add --resume to finish it, or --force to start over",
+    "db_other": "give another --db, or add --force to overwrite it",
+    "db_invalid": "give another --db, or add --force to overwrite it",
+    "db_changed": "run the stored campaign file, give another --db, or add --force to start over",
+}
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser("campaign", help="many scans (paths × margins × momenta × robots) on Dask, results in SQLite")
+    parser.add_argument("campaign", nargs="?", metavar="CAMPAIGN", help="campaign file (YAML)")
+    parser.add_argument("--db", type=Path, metavar="FILE.sqlite", help="results database (default: CAMPAIGN's name with .sqlite, here)")
+    parser.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="an existing Dask scheduler (default: an embedded LocalCluster on 127.0.0.1)")
+    parser.add_argument("--workers", type=int, default=0, help="worker processes of the embedded cluster (default: one per core)")
+    parser.add_argument("--resume", action="store_true", help="run only the chunks missing from --db")
+    parser.add_argument("--force", action="store_true", help="overwrite an existing --db, --csv or --plot")
+    parser.add_argument("--yes", action="store_true", help=f"run a campaign of more than {MAX_TASKS_WITHOUT_YES:,} tasks")
+    parser.add_argument("--report", type=Path, metavar="DB", help="print the table of an existing database (no run)")
+    parser.add_argument("--csv", type=Path, metavar="FILE.csv", help="write the table per case as CSV")
+    parser.add_argument("--plot", type=Path, metavar="FILE.png", help="admissible fraction against each swept axis")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+    add_json_flag(parser)
+    parser.set_defaults(func=run_campaign_command)
+
+
+def _check_outputs(args: argparse.Namespace) -> None:
+    for flag, path in (("--csv", args.csv), ("--plot", args.plot)):
+        if path is not None and path.exists() and not args.force:
+            raise InputValueError(f"{flag} {path} exists; choose another file or add --force to overwrite it")
+
+
+def _with_advice(error: CampaignError) -> CampaignError:
+    advice = ADVICE.get(error.reason)
+    return CampaignError(f"{error}; {advice}", error.reason) if advice else error
+
+
+def run_campaign_command(args: argparse.Namespace) -> int:
+    from ..campaign.store import Store
+
+    _check_outputs(args)
+    if args.report is not None:
+        if args.campaign is not None:
+            raise InputValueError("--report reads a database; give either CAMPAIGN or --report DB, not both")
+        store = Store.open_for_report(args.report)
+        return _finish(args, store, None)
+    if args.campaign is None:
+        raise InputValueError("give a campaign file (CAMPAIGN), or --report DB to print an existing database")
+    if args.workers < 0:
+        raise InputValueError(f"--workers must be ≥ 0 (0: one per core), got {args.workers}")
+    if args.resume and args.force:
+        raise InputValueError("--resume continues a database and --force starts it over: give one of them")
+
+    from ..campaign.cases import load_campaign
+    from ..campaign.executor import dask_client, run_campaign
+
+    campaign = load_campaign(args.campaign)
+    if campaign.tasks > MAX_TASKS_WITHOUT_YES and not args.yes:
+        raise CampaignError(
+            f"{args.campaign}: {campaign.tasks:,} tasks ({len(campaign.cases)} cases in chunks of {campaign.chunk}) is over "
+            f"{MAX_TASKS_WITHOUT_YES:,}; raise chunk: in the file, or add --yes to run them all",
+            "too_many_tasks",
+        )
+    db = args.db if args.db is not None else Path(Path(args.campaign).stem + ".sqlite")
+    try:
+        store = Store.open_for_run(db, campaign, resume=args.resume, force=args.force)
+    except CampaignError as error:
+        raise _with_advice(error) from None
+    try:
+        with dask_client(args.scheduler, args.workers) as client:
+            stats = run_campaign(campaign, store, client, progress=not args.no_progress)
+        return _finish(args, store, stats)
+    finally:
+        store.close()
+
+
+def _best(s) -> str:
+    if s.best_theta0_deg is not None:
+        return f"θ0 = {s.best_theta0_deg:.2f}°"
+    if s.best_quaternion is not None:
+        return "[" + ", ".join(f"{x:.4f}" for x in s.best_quaternion) + "]"
+    return "none admissible"
+
+
+def _number(value, digits: int) -> str:
+    return "—" if value is None else f"{value:.{digits}f}"
+
+
+def _table(payload: dict) -> str:
+    lines = [f"campaign {payload['campaign']} -> {payload['db']}"]
+    run = payload.get("run")
+    if run:
+        lines.append(f"chunks {run['chunks']}: {run['already_done']} already done, {run['computed']} computed on {run['workers']} workers")
+    width = max([len(c["name"]) for c in payload["cases"]] + [4])
+    lines.append(f"{'case':<{width}}  {'samples':>7}  {'admissible':>10}  {'min |measure|':>13}  {'robust [deg]':>12}  best attitude")
+    for c in payload["cases"]:
+        samples = f"{c['samples_done']}/{c['samples']}" if c["samples_done"] != c["samples"] else str(c["samples"])
+        lines.append(
+            f"{c['name']:<{width}}  {samples:>7}  {_number(c['admissible_fraction'], 3):>10}  "
+            f"{_number(c['best_min_abs_measure'], 4):>13}  {_number(c['robustness_deg'], 2):>12}  {c['best']}"
+        )
+    lines.append("(best attitude: the admissible one of largest min |measure|; [e1, e2, e3, n] or θ0)")
+    return "\n".join(lines)
+
+
+def _finish(args: argparse.Namespace, store, stats) -> int:
+    summaries = store.summaries()
+    axes = store.axes()
+    (source,) = store.db.execute("SELECT file FROM campaign").fetchone()
+    cases = []
+    for s in summaries:
+        row = s.to_json()
+        row["best"] = _best(s)
+        cases.append(row)
+    payload = {"campaign": source, "db": str(store.path), "axes": axes, "cases": cases}
+    if stats is not None:
+        payload["run"] = {"chunks": stats.chunks, "already_done": stats.already_done, "computed": stats.computed, "workers": stats.workers}
+    if args.csv is not None:
+        _write_atomic(args.csv, _csv_text(summaries, axes).encode())
+    if args.plot is not None:
+        from ..plots.campaign import admissible_by_axis_figure
+
+        buffer = io.BytesIO()
+        admissible_by_axis_figure(summaries, axes).savefig(buffer, format="png", dpi=120)
+        _write_atomic(args.plot, buffer.getvalue())
+    return emit(args, payload, _table)
+
+
+def _csv_text(summaries, axes: list[str]) -> str:
+    out = io.StringIO()
+    writer = csv.writer(out)
+    writer.writerow(["case", "name", *axes, "samples", "samples_done", "admissible_fraction", "best_e1", "best_e2", "best_e3", "best_n",
+                     "best_theta0_deg", "best_min_abs_measure", "robustness_deg"])
+    for s in summaries:
+        values = [json.dumps(s.values.get(a)) if isinstance(s.values.get(a), (dict, list)) else s.values.get(a) for a in axes]
+        quaternion = s.best_quaternion or [None] * 4
+        writer.writerow([s.case_id, s.name, *values, s.samples, s.done, s.admissible_fraction, *quaternion, s.best_theta0_deg,
+                         s.best_min_abs_measure, s.robustness_deg])
+    return out.getvalue()
+
+
+def _write_atomic(path: Path, data: bytes) -> None:
+    """Write ``data`` to a temporary file next to ``path`` and rename it into place."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    temporary = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    try:
+        temporary.write_bytes(data)
+        os.replace(temporary, path)
+    finally:
+        temporary.unlink(missing_ok=True)
