@@ -198,7 +198,7 @@ def dask_cluster(folder):
     processes = [
         subprocess.Popen(
             [sys.executable, "-m", "distributed.cli.dask_scheduler", "--host", "127.0.0.1", "--port", "0",
-             "--no-dashboard", "--scheduler-file", str(scheduler_file)],
+             "--dashboard-address", "127.0.0.1:0", "--scheduler-file", str(scheduler_file)],
             env=ENV, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, preexec_fn=_die_with_parent,
         )
     ]
@@ -211,13 +211,17 @@ def dask_cluster(folder):
         for _ in range(2):
             processes.append(subprocess.Popen(
                 [sys.executable, "-m", "distributed.cli.dask_worker", "--scheduler-file", str(scheduler_file),
-                 "--nworkers", "1", "--nthreads", "1", "--host", "127.0.0.1", "--no-dashboard"],
+                 "--nworkers", "1", "--nthreads", "1", "--host", "127.0.0.1", "--dashboard-address", "127.0.0.1:0"],
                 env=ENV, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, preexec_fn=_die_with_parent,
             ))
         from distributed import Client
 
         with Client(address, timeout="30s") as client:
             client.wait_for_workers(2, timeout=120)
+        # --no-dashboard still leaves a dashboard on 0.0.0.0: the address is given instead, on loopback.
+        everything = [psutil.Process(p.pid) for p in processes] + [psutil.Process(c) for p in processes for c in descendants(p.pid)]
+        listening = {c.laddr.ip for p in everything for c in p.net_connections(kind="inet") if c.status == psutil.CONN_LISTEN}
+        assert listening == {"127.0.0.1"}
         yield address, processes[1:]
     finally:
         for process in reversed(processes):
@@ -297,14 +301,15 @@ def test_every_listening_socket_of_the_embedded_cluster_is_on_loopback() -> None
     from ffsr_pin.campaign.executor import dask_client
 
     me = psutil.Process()
+    others = {p.pid for p in me.children(recursive=True)}  # e.g. the module's dask scheduler and workers
     with dask_client(workers=2) as client:
         client.wait_for_workers(2, timeout=120)
-        processes = [me] + me.children(recursive=True)
+        processes = [me] + [p for p in me.children(recursive=True) if p.pid not in others]
         listening = [c for p in processes for c in p.net_connections(kind="inet") if c.status == psutil.CONN_LISTEN]
         assert len(listening) >= 3  # the scheduler and each worker (and nanny)
         assert {c.laddr.ip for c in listening} == {"127.0.0.1"}
         # The worker processes; multiprocessing's resource tracker stays until this process exits.
-        workers = [p.pid for p in me.children(recursive=True) if "spawn_main" in " ".join(p.cmdline())]
+        workers = [p.pid for p in processes[1:] if "spawn_main" in " ".join(p.cmdline())]
         assert len(workers) == 2
     assert wait_gone(workers) == []
 
@@ -315,7 +320,7 @@ def test_cases_are_self_contained_and_the_product_of_the_axes(tmp_path) -> None:
     import pickle
 
     from ffsr_pin.campaign import load_campaign
-    from ffsr_pin.campaign.tasks import run_chunk
+    from ffsr_pin.campaign.tasks import case_problem, run_chunk
 
     campaign = load_campaign(write_campaign(tmp_path, axes={
         "path": [PAPER_PATH], "singularity.margin": [-5.0, -10.0], "momentum": [[0, 0, 0], [0, 0, 0.5]], "samples": [8, 16],
@@ -327,6 +332,9 @@ def test_cases_are_self_contained_and_the_product_of_the_axes(tmp_path) -> None:
     assert all(str(ROOT) not in value for value in map(str, case.values.values()))
     samples = run_chunk(case, case.attitudes()[:2])
     assert len(samples) == 2 and all(s.stop_reason for s in samples)
+    # A worker builds a case's model once: another unpickled copy of the case finds it in the cache.
+    assert case_problem(pickle.loads(pickle.dumps(case))) is case_problem(case)
+    assert case_problem(campaign.cases[1]) is not case_problem(case)
     explicit = load_campaign(write_campaign(tmp_path, "explicit.yaml", axes=None, cases=[
         {"name": "drifting", "path": PAPER_PATH, "momentum": [0, 0, 0.5]}, {"singularity.margin": -7},
     ]))

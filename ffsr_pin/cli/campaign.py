@@ -63,6 +63,8 @@ def run_campaign_command(args: argparse.Namespace) -> int:
         raise InputValueError("give a campaign file (CAMPAIGN), or --report DB to print an existing database")
     if args.workers < 0:
         raise InputValueError(f"--workers must be ≥ 0 (0: one per core), got {args.workers}")
+    if args.scheduler and args.workers:
+        raise InputValueError("--workers sizes the embedded cluster; with --scheduler the cluster's workers are used")
     if args.resume and args.force:
         raise InputValueError("--resume continues a database and --force starts it over: give one of them")
 
