@@ -91,7 +91,7 @@ def connect(path: Path) -> sqlite3.Connection:
 
 def _is_campaign_db(path: Path) -> bool:
     try:
-        connection = sqlite3.connect(f"file:{path}?mode=ro", uri=True)
+        connection = _read_only(path)
         try:
             names = {row[0] for row in connection.execute("SELECT name FROM sqlite_master WHERE type='table'")}
             return set(TABLES) <= names and connection.execute("SELECT COUNT(*) FROM campaign").fetchone()[0] == 1
@@ -99,6 +99,10 @@ def _is_campaign_db(path: Path) -> bool:
             connection.close()
     except sqlite3.DatabaseError:
         return False
+
+
+def _read_only(path: Path) -> sqlite3.Connection:
+    return sqlite3.connect(Path(path).resolve().as_uri() + "?mode=ro", uri=True)
 
 
 def remove_db(path: Path) -> None:
@@ -257,7 +261,7 @@ class Store:
 
 def store_progress(path: Path) -> tuple[int, int]:
     """(chunks done, chunks) of a campaign database."""
-    connection = sqlite3.connect(f"file:{path}?mode=ro", uri=True)
+    connection = _read_only(path)
     try:
         (chunk,) = connection.execute("SELECT chunk FROM campaign").fetchone()
         (total,) = connection.execute("SELECT COALESCE(SUM(chunks), 0) FROM cases").fetchone()
