@@ -10,6 +10,7 @@ import ctypes
 import json
 import os
 import signal
+import socket
 import sqlite3
 import subprocess
 import sys
@@ -387,3 +388,13 @@ def test_a_database_is_never_silently_reused(reference, tmp_path, campaign_file)
     junk.write_text("not a database")
     assert "is not a campaign database" in error_of(campaign_file, "--db", junk)
     assert junk.read_text() == "not a database"
+
+
+def test_an_unreachable_scheduler_is_one_line_and_leaves_no_database(tmp_path, campaign_file) -> None:
+    with socket.socket() as closed:  # a free port that nothing listens on
+        closed.bind(("127.0.0.1", 0))
+        port = closed.getsockname()[1]
+    db = tmp_path / "never.sqlite"
+    message = error_of(campaign_file, "--db", db, "--scheduler", f"tcp://127.0.0.1:{port}")
+    assert f"cannot reach the Dask scheduler at tcp://127.0.0.1:{port}" in message
+    assert not db.exists()

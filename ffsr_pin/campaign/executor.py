@@ -61,7 +61,7 @@ def dask_client(scheduler: str | None = None, workers: int = 0) -> Iterator:
         processes=True,
         host="127.0.0.1",
         dashboard_address=None,
-        silence_logs=logging.ERROR,
+        silence_logs=logging.CRITICAL,  # a worker may log a failed heartbeat while the cluster closes
         preload=["ffsr_pin.campaign.worker_setup"],
     )
     try:

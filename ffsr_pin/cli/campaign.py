@@ -51,7 +51,7 @@ def _with_advice(error: CampaignError) -> CampaignError:
 
 
 def run_campaign_command(args: argparse.Namespace) -> int:
-    from ..campaign.store import Store
+    from ..campaign.store import Store, remove_db
 
     _check_outputs(args)
     if args.report is not None:
@@ -79,6 +79,7 @@ def run_campaign_command(args: argparse.Namespace) -> int:
             "too_many_tasks",
         )
     db = args.db if args.db is not None else Path(Path(args.campaign).stem + ".sqlite")
+    created = args.force or not db.exists()
     try:
         store = Store.open_for_run(db, campaign, resume=args.resume, force=args.force)
     except CampaignError as error:
@@ -87,6 +88,11 @@ def run_campaign_command(args: argparse.Namespace) -> int:
         with dask_client(args.scheduler, args.workers) as client:
             stats = run_campaign(campaign, store, client, progress=not args.no_progress)
         return _finish(args, store, stats)
+    except CampaignError as error:
+        if error.reason == "scheduler" and created:  # nothing ran: leave no database behind
+            store.close()
+            remove_db(db)
+        raise
     finally:
         store.close()
 
