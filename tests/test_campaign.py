@@ -343,6 +343,18 @@ def test_cases_are_self_contained_and_the_product_of_the_axes(tmp_path) -> None:
     assert explicit.axes == ["path", "singularity.margin", "momentum"]
 
 
+def test_a_path_axis_takes_any_path_type(tmp_path) -> None:
+    from ffsr_pin.campaign import load_campaign
+    from ffsr_pin.campaign.tasks import case_problem
+
+    corner = {"name": "corner", "type": "polyline", "points": [[1.0, 0.0, 0.0], [0.2, 0.9, 0.3], [-0.5, 0.8, 0.3317]], "duration": 200.0}
+    campaign = load_campaign(write_campaign(tmp_path, axes={"path": [PAPER_PATH, corner]}))
+    assert [c.name for c in campaign.cases] == ["path=paper", "path=corner"]
+    path = case_problem(campaign.cases[1]).path
+    assert type(path).__name__ == "Polyline"
+    np.testing.assert_allclose(path.position(np.array([0.0, 1.0])), [[1.0, 0.0, 0.0], [-0.5, 0.8, 0.3317]], atol=1e-12)
+
+
 def test_a_mounted_arm_case_carries_its_composed_urdf(tmp_path) -> None:
     from ffsr_pin.campaign import load_campaign
 
