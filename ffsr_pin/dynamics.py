@@ -41,6 +41,7 @@ from __future__ import annotations
 import csv
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TextIO
 
 import numpy as np
 import pinocchio as pin
@@ -191,14 +192,10 @@ class TorqueResult:
             }
         return out
 
-    def write_csv(self, path: str | Path, force: bool = False) -> Path:
-        """The whole trajectory as CSV: time, q, q̇, q̈, quaternion, ⁰ω0, τ, end-effector position.
-
-        Refuses to overwrite an existing file unless ``force``.
+    def write_csv(self, stream: TextIO) -> None:
+        """The whole trajectory as CSV on a text stream: time, q, q̇, q̈, quaternion, ⁰ω0, τ, end-effector
+        position, one row per sample (the CLI gives the stream of an atomically written file).
         """
-        path = Path(path)
-        if path.exists() and not force:
-            raise InputValueError(f"{path} exists; choose another file name or pass --force to overwrite it")
         tr = self.trajectory
         n = tr.joint_angles.shape[1]
         header = (
@@ -215,14 +212,10 @@ class TorqueResult:
             [tr.times, tr.joint_angles, tr.joint_rates, tr.joint_accelerations, tr.quaternions,
              tr.base_angular_velocity, self.torques, tr.ee]
         )
-        try:
-            with path.open("w", newline="") as handle:
-                writer = csv.writer(handle)
-                writer.writerow(header)
-                writer.writerows([[repr(float(x)) for x in row] for row in rows])
-        except OSError as error:
-            raise InputValueError(f"cannot write {path}: {error.strerror}") from None
-        return path
+        writer = csv.writer(stream)
+        writer.writerow(header)
+        for row in rows:
+            writer.writerow([repr(float(x)) for x in row])
 
 
 # -- the free-floating model ------------------------------------------------------------------------------------

@@ -21,6 +21,7 @@ import numpy as np
 from . import attitude as att
 from .config import Config
 from .errors import FfsrError
+from .processes import die_with_parent, pool_size, terminate_pool
 
 SCAN_TOLERANCES = dict(method="DOP853", rtol=1e-6, atol=1e-8)
 """Tolerances of a scan: about 8 steps along the path; the classification agrees with ACCURATE re-integration."""
@@ -108,8 +109,10 @@ def classify(problem, quaternion: np.ndarray, stop_at_margin: bool = True) -> Sc
     )
 
 
-def _init_worker(config: Config) -> None:
+def _init_worker(config: Config, parent_pid: int | None = None) -> None:
     global _WORKER_PROBLEM
+    if parent_pid is not None:  # a pool worker: it dies with the scan (also on SIGKILL); Ctrl-C is the parent's
+        die_with_parent(parent_pid, ignore_interrupt=True)
     _WORKER_PROBLEM = scan_problem(config)
 
 
@@ -137,7 +140,7 @@ def scan_attitudes(
     chunksize: int = 16,
 ) -> ScanResult:
     """Classify every initial attitude in ``quaternions`` (K×4); ``workers`` = 0 uses every core."""
-    workers = workers or os.cpu_count() or 1
+    workers = pool_size(workers)
     quaternions = np.asarray(quaternions, dtype=float)
     bar = _progress(len(quaternions), progress)
     samples: list[ScanSample] = []
@@ -147,10 +150,15 @@ def scan_attitudes(
             samples.append(_classify_in_worker(quaternion))
             bar.update(1)
     else:
-        with ProcessPoolExecutor(max_workers=workers, initializer=_init_worker, initargs=(config,)) as pool:
+        pool = ProcessPoolExecutor(max_workers=workers, initializer=_init_worker, initargs=(config, os.getpid()))
+        try:
             for sample in pool.map(_classify_in_worker, quaternions, chunksize=chunksize):
                 samples.append(sample)
                 bar.update(1)
+        except BaseException:  # an error, Ctrl-C or SIGTERM: stop the workers now, not after the queued work
+            terminate_pool(pool)
+            raise
+        pool.shutdown()
     bar.close()
     return ScanResult(samples=samples, measure=config.singularity.measure, margin=config.singularity.margin)
 

@@ -22,9 +22,7 @@ an exception), and the kernel kills it (``PR_SET_PDEATHSIG``) if this process di
 
 from __future__ import annotations
 
-import ctypes
 import os
-import signal
 import subprocess
 import sys
 import warnings
@@ -35,6 +33,7 @@ from typing import Sequence
 import numpy as np
 
 from .errors import FfsrError
+from .processes import die_with_parent
 from .follow import FollowResult
 
 with warnings.catch_warnings():  # zmq's DeprecationWarning on import
@@ -105,16 +104,6 @@ print("web_url=" + bridge.web_url, flush=True)
 bridge.run()
 """
 
-_PR_SET_PDEATHSIG = 1
-
-
-def _die_with_parent() -> None:  # runs in the child between fork and exec
-    try:
-        ctypes.CDLL("libc.so.6", use_errno=True).prctl(_PR_SET_PDEATHSIG, signal.SIGKILL)
-    except OSError:  # not Linux: the context manager and atexit still clean up
-        pass
-
-
 class _LoopbackWindow(ViewerWindow):
     """meshcat's client window on a server we started, with a reply timeout and no print on connect."""
 
@@ -182,7 +171,7 @@ class LoopbackServer:
     def start(self) -> "LoopbackServer":
         command = [sys.executable, "-u", "-c", _BRIDGE_SCRIPT, LOOPBACK, str(self.web_port), str(self.zmq_port), str(os.getpid())]
         self.process = subprocess.Popen(
-            command, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, stdin=subprocess.DEVNULL, preexec_fn=_die_with_parent
+            command, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, stdin=subprocess.DEVNULL, preexec_fn=die_with_parent
         )
         try:
             lines = {}
@@ -511,15 +500,3 @@ def scene_html(robot, path, runs: Sequence[Run], layout: str = "side-by-side", p
     with LoopbackServer(web_port=0) as server:
         info = build_scene(server.visualizer, robot, path, runs, layout=layout, playback=playback)
         return server.visualizer.static_html(), info
-
-
-def write_html(html: str, destination: Path, force: bool = False) -> int:
-    """Write the page; refuse to replace an existing file unless ``force``. Returns its size [bytes]."""
-    destination = Path(destination)
-    if destination.exists() and not force:
-        raise ViewerError(f"{destination} exists; pass --force to overwrite it")
-    if destination.is_dir():
-        raise ViewerError(f"{destination} is a folder; give a file name such as scene.html")
-    data = html.encode("utf-8")
-    destination.write_bytes(data)
-    return len(data)

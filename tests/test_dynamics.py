@@ -230,8 +230,10 @@ def test_motion_through_a_singularity_is_refused(example1):
 
 
 def test_csv_has_the_whole_trajectory_and_refuses_to_overwrite(motions, tmp_path):
+    from ffsr_pin.cli.output import write_text
+
     result = motions["example2"]
-    path = result.write_csv(tmp_path / "ex2.csv")
+    path = write_text(tmp_path / "ex2.csv", result.write_csv, force=False)
     with path.open() as handle:
         rows = list(csv.reader(handle))
     header, body = rows[0], np.array(rows[1:], dtype=float)
@@ -240,8 +242,9 @@ def test_csv_has_the_whole_trajectory_and_refuses_to_overwrite(motions, tmp_path
     assert np.array_equal(body[:, header.index("tau2_Nm")], result.torques[:, 1])
     assert np.array_equal(body[:, header.index("n")], result.trajectory.quaternions[:, 3])
     with pytest.raises(InputValueError, match="--force"):
-        result.write_csv(path)
-    result.write_csv(path, force=True)
+        write_text(path, result.write_csv, force=False)
+    write_text(path, result.write_csv, force=True)
+    assert list(csv.reader(path.open())) == rows
 
 
 def test_plot_draws_the_torques(motions, tmp_path):

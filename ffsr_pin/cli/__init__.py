@@ -1,27 +1,46 @@
 """The ``ffsr`` command. Each subcommand lives in a module of this package that defines ``register``.
 
-A user error (:class:`~ffsr_pin.errors.FfsrError`) prints one line, ``ffsr: error: ...``, and exits with
-status 2; ``--json`` prints one JSON object on stdout.
+Every way out of the program goes through :func:`main`, which turns it into one line on stderr and a status:
+
+=========================================  ======  ====================================================
+what                                       status  line
+=========================================  ======  ====================================================
+success                                    0       (none)
+a user error (:class:`~ffsr_pin.errors.FfsrError`, a bad flag)  2  ``ffsr: error: ...``
+a file that cannot be read or written for permission  2  ``ffsr: error: ...: permission denied``
+the environment fails: a full disk, a file-size limit, no memory  1  ``ffsr: error: ... (disk full?)``
+Ctrl-C (SIGINT), SIGHUP, SIGTERM           130, 129, 143  ``ffsr: interrupted`` ...
+anything else (a bug)                      1       ``ffsr: internal error: ...``
+=========================================  ======  ====================================================
+
+This module imports only the standard library at the top, so that the signal handlers and the catch-all are
+in place before numpy and Pinocchio load (a Ctrl-C in the first half second is still one line). ``--json``
+prints one JSON object on stdout.
 """
 
 from __future__ import annotations
 
 import argparse
+import errno
 import importlib
 import json
 import math
+import os
 import pkgutil
+import re
+import signal
 import sys
 import warnings
 from pathlib import Path
 from typing import Any, Callable
 
-import numpy as np
-
-from ..errors import FfsrError, ConfigError
+from ..errors import ConfigError, FfsrError
+from ..quoting import quoted, shortened
 
 
 def _jsonable(value: Any) -> Any:
+    import numpy as np
+
     if isinstance(value, dict):
         return {k: _jsonable(v) for k, v in value.items()}
     if isinstance(value, (list, tuple)):
@@ -55,6 +74,81 @@ def load_problem(args: argparse.Namespace, **kwargs):
     return Problem.from_config(load_config(args.config), **kwargs)
 
 
+# -- arguments ----------------------------------------------------------------------------------------------
+
+def integer_in(low: int, high: int | None, what: str) -> Callable[[str], int]:
+    """An argparse ``type``: an integer in [low, high] (``high`` None: no upper bound)."""
+
+    kind = {0: "a non-negative integer", 1: "a positive integer"}.get(low, f"an integer ≥ {low}") if high is None else f"an integer from {low} to {high}"
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            value = text
+        if not isinstance(value, int) or value < low or (high is not None and value > high):
+            raise argparse.ArgumentTypeError(f"must be {kind} ({what}), got {quoted(value)}")
+        return value
+
+    return parse
+
+
+def finite_float(low: float, high: float, what: str) -> Callable[[str], float]:
+    """An argparse ``type``: a finite number in [low, high]."""
+
+    def parse(text: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            value = text
+        if not isinstance(value, float) or not (math.isfinite(value) and low <= value <= high):
+            raise argparse.ArgumentTypeError(f"must be a finite number from {low:g} to {high:g} ({what}), got {quoted(value)}")
+        return value
+
+    return parse
+
+
+PORT = integer_in(0, 65535, "a TCP port; 0 picks a free one")
+
+
+def workers_type(text: str) -> int:
+    """``--workers``: 0 (every core) to the cores of this machine."""
+    from ..processes import available_cores
+
+    return integer_in(0, available_cores(), "0 uses every core; more processes than cores only cost memory")(text)
+
+
+def check_sample_memory(samples: int, bytes_per_sample: int, flag: str) -> None:
+    """Refuse a number of samples whose results would not fit in memory (half of the RAM, or of ``ulimit -v``)."""
+    from ..errors import InputValueError
+
+    available = _memory_for_results()
+    if samples * bytes_per_sample > available:
+        raise InputValueError(
+            f"{flag} {quoted(samples)} is too many: the results alone would need about "
+            f"{_gigabytes(samples * bytes_per_sample)}, and {_gigabytes(available)} can be used here; "
+            f"give at most {available // bytes_per_sample}"
+        )
+
+
+def _gigabytes(size: float) -> str:
+    return f"{size / 1e9:.3g} GB" if size < 1e15 else "more than 1000 TB"
+
+
+def _memory_for_results() -> int:
+    """Half of the physical memory, or of the address-space limit when one is set [bytes]."""
+    import resource
+
+    try:
+        memory = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    except (ValueError, OSError, AttributeError):
+        memory = 8 * 2 ** 30
+    soft, _ = resource.getrlimit(resource.RLIMIT_AS)
+    if soft != resource.RLIM_INFINITY:
+        memory = min(memory, soft)
+    return memory // 2
+
+
 def add_attitude_flags(parser: argparse.ArgumentParser) -> None:
     group = parser.add_mutually_exclusive_group()
     group.add_argument("--theta0", type=float, metavar="DEG", help="initial base angle θ0 [deg] (planar systems)")
@@ -65,6 +159,14 @@ def add_json_flag(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", action="store_true", help="print one JSON object instead of a table")
 
 
+def add_output_flags(parser: argparse.ArgumentParser, **outputs: str) -> None:
+    """``--NAME FILE`` for each output (``name=help``) and the ``--force`` that lets them overwrite a file."""
+    for name, help_text in outputs.items():
+        parser.add_argument(f"--{name}", type=Path, metavar="FILE", help=help_text)
+    names = " / ".join(f"--{name}" for name in outputs)
+    parser.add_argument("--force", action="store_true", help=f"overwrite an existing {names} file")
+
+
 class _Parser(argparse.ArgumentParser):
     def __init__(self, *args, **kwargs) -> None:
         kwargs.setdefault("allow_abbrev", False)  # `torques --q` must not silently mean --quat
@@ -72,7 +174,9 @@ class _Parser(argparse.ArgumentParser):
 
     def error(self, message: str) -> None:  # argparse's usage errors also exit with status 2, on one line
         command = f"ffsr {self.prog.split()[-1]}" if " " in self.prog else "ffsr"
-        self.exit(2, f"ffsr: error: {message} (see {command} --help)\n")
+        message = re.sub(r"\S{%d,}" % (2 * 100), lambda m: shortened(m.group(0)), message)  # echoed values, cut
+        message = re.sub(r"^argument ([^:]+): must ", r"\1 must ", message)  # our types' messages read as a sentence
+        self.exit(2, f"ffsr: error: {shortened(message, 400)} (see {command} --help)\n")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -88,32 +192,124 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def refuse_unused(args: argparse.Namespace, unused: dict[str, bool], why: str) -> None:
+    """Refuse flags that were given but that this run would ignore (``unused`` maps flag -> given?)."""
+    given = [flag for flag, is_given in unused.items() if is_given]
+    if given:
+        from ..errors import InputValueError
+
+        raise InputValueError(f"{', '.join(given)} {'is' if len(given) == 1 else 'are'} not used {why}; remove {'it' if len(given) == 1 else 'them'}")
+
+
+# -- the one way out ----------------------------------------------------------------------------------------
+
+class Interrupted(KeyboardInterrupt):
+    """SIGTERM or SIGHUP, raised like Ctrl-C's KeyboardInterrupt so that every ``finally`` runs."""
+
+    def __init__(self, signum: int) -> None:
+        super().__init__(signal.Signals(signum).name)
+        self.signum = signum
+
+
+def _on_signal(signum: int, frame) -> None:
+    for other in (signal.SIGTERM, signal.SIGHUP):  # one clean exit: a second signal does not cut the clean-up
+        signal.signal(other, signal.SIG_IGN)
+    raise Interrupted(signum)
+
+
+_HINTS = {errno.ENOSPC: "disk full?", errno.EFBIG: "file-size limit (ulimit -f)?", errno.EDQUOT: "disk quota exceeded?",
+          errno.EROFS: "read-only file system", errno.EPIPE: "the reader of the output has gone"}
+
+
+def _say(line: str) -> None:
+    try:
+        sys.stderr.write(line + "\n")
+        sys.stderr.flush()
+    except (OSError, ValueError):
+        pass
+
+
+def _silence_stdout() -> None:
+    """After stdout failed: what is left in its buffer goes nowhere, so Python's exit does not fail again."""
+    try:
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+    except (OSError, ValueError, AttributeError):
+        pass
+
+
+def _os_error(error: OSError) -> int:
+    where = "the standard output" if error.filename in (None, "<stdout>") else str(error.filename)
+    reason = error.strerror or type(error).__name__
+    if error.errno in (errno.EACCES, errno.EPERM):
+        _say(f"ffsr: error: {shortened(where)}: permission denied; check the file's and its folder's permissions")
+        return 2
+    if error.errno in (errno.ENOENT, errno.EISDIR, errno.ENOTDIR):
+        _say(f"ffsr: error: {shortened(where)}: {reason}")
+        return 2
+    hint = _HINTS.get(error.errno)
+    _say(f"ffsr: error: cannot write {shortened(where)}: {reason}{f' ({hint})' if hint else ''}")
+    return 1
+
+
 def main(argv: list[str] | None = None) -> int:
+    try:
+        previous = {s: signal.signal(s, _on_signal) for s in (signal.SIGTERM, signal.SIGHUP)}
+    except ValueError:  # not the main thread (main() called from a library thread): signals stay as they are
+        previous = {}
+    try:
+        return _run(argv)
+    except FfsrError as error:
+        _say(f"ffsr: error: {shortened(str(error), 1000)}")
+        return 2
+    except KeyboardInterrupt as interrupt:
+        signum = getattr(interrupt, "signum", signal.SIGINT)
+        _say("ffsr: interrupted" if signum == signal.SIGINT else f"ffsr: stopped by {signal.Signals(signum).name}")
+        return 128 + signum
+    except BrokenPipeError:  # e.g. `ffsr ... | head`: the reader left; not an error of ours
+        _silence_stdout()
+        return 0
+    except OSError as error:
+        _silence_stdout()
+        return _os_error(error)
+    except MemoryError:
+        _say("ffsr: error: out of memory; lower the number of samples, or raise the memory limit (ulimit -v)")
+        return 1
+    except RecursionError:
+        _say("ffsr: error: an input is nested too deeply")
+        return 2
+    except Exception as error:  # a bug: still one line, no traceback (FFSR_TRACEBACK=1 shows it)
+        if os.environ.get("FFSR_TRACEBACK"):
+            raise
+        _say(f"ffsr: internal error: {type(error).__name__}: {shortened(str(error))} (please report it; FFSR_TRACEBACK=1 shows where)")
+        return 1
+    finally:
+        for s, handler in previous.items():
+            try:
+                signal.signal(s, handler)
+            except (TypeError, ValueError):
+                pass
+
+
+def _run(argv: list[str] | None) -> int:
     warnings.filterwarnings("ignore", category=DeprecationWarning)
     parser = build_parser()
     args = parser.parse_args(argv)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", UserWarning)
+        status = args.func(args)
+    for warning in caught:
+        if issubclass(warning.category, UserWarning):
+            _say(f"ffsr: warning: {shortened(str(warning.message), 1000)}")
     try:
-        with warnings.catch_warnings(record=True) as caught:
-            warnings.simplefilter("always", UserWarning)
-            status = args.func(args)
-        for warning in caught:
-            if issubclass(warning.category, UserWarning):
-                print(f"ffsr: warning: {warning.message}", file=sys.stderr)
-        return int(status or 0)
-    except FfsrError as error:
-        print(f"ffsr: error: {error}", file=sys.stderr)
-        return 2
-    except BrokenPipeError:  # e.g. `ffsr ... | head`: the reader left; not an error of ours
-        import os
-
-        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
-        return 0
-    except KeyboardInterrupt:
-        print("ffsr: interrupted", file=sys.stderr)
-        return 130
-    except (FileNotFoundError, IsADirectoryError, PermissionError) as error:
-        print(f"ffsr: error: {error.strerror}: {error.filename}", file=sys.stderr)
-        return 2
+        sys.stdout.flush()  # a full disk behind stdout shows here, while we can still say so
+    except OSError as error:
+        if not isinstance(error, BrokenPipeError):
+            error.filename = "<stdout>"
+        raise
+    return int(status or 0)
 
 
-__all__ = ["main", "emit", "load_problem", "add_attitude_flags", "add_json_flag", "ConfigError"]
+__all__ = [
+    "main", "emit", "load_problem", "check_sample_memory", "add_attitude_flags", "add_json_flag", "add_output_flags", "integer_in",
+    "finite_float", "refuse_unused", "PORT", "workers_type", "ConfigError",
+]

@@ -7,7 +7,8 @@ from pathlib import Path
 
 import numpy as np
 
-from . import add_attitude_flags, add_json_flag, emit, load_problem
+from . import add_attitude_flags, add_json_flag, emit, load_problem, refuse_unused
+from .output import FIGURE_SUFFIXES, destination, write_figure
 from ..errors import InputValueError
 
 
@@ -81,6 +82,7 @@ def run_info(args: argparse.Namespace) -> int:
     if spec.startswith(EXAMPLE_ROBOT_DATA_PREFIX) or spec.lower().endswith(".urdf"):
         robot = load_robot(spec, args.end_effector or "__probe__", load_visuals=False) if args.end_effector else _load_with_last_frame(spec)
     else:
+        refuse_unused(args, {"--end-effector": args.end_effector is not None}, "with a configuration (it names robot.end_effector)")
         robot = load_problem(args).robot
     return emit(args, robot_summary(robot), _info_table)
 
@@ -122,9 +124,9 @@ def _follow_table(payload: dict) -> str:
 
 
 def run_follow(args: argparse.Namespace) -> int:
+    refuse_unused(args, {"--force": args.force and args.plot is None}, "without --plot")
+    plot = destination(args.plot, FIGURE_SUFFIXES, "--plot", args.force)
     problem = load_problem(args)
-    if args.plot is not None and args.plot.exists() and not args.force:
-        raise InputValueError(f"{args.plot} exists; choose another file or add --force to overwrite it")
     quaternion = problem.attitude(args.theta0, args.quat)
     if args.q is not None:
         joint_angles = np.array(args.q, dtype=float)
@@ -135,17 +137,15 @@ def run_follow(args: argparse.Namespace) -> int:
         fraction = 0.0 if args.to == "end" else 1.0
         joint_angles = problem.start_joint_angles(quaternion, fraction)
     result = problem.follower.follow(joint_angles, quaternion, start_fraction=fraction, to=args.to)
-    if args.plot is not None:
-        _plot_follow(problem, result, args.plot)
+    if plot is not None:
+        write_figure(plot, _follow_figure(problem, result), args.force)
     return emit(args, {**result.to_json(), "path": problem.path.to_json()}, _follow_table)
 
 
-def _plot_follow(problem, result, path: Path) -> None:
+def _follow_figure(problem, result):
     """Fig. 7 (planar) or Fig. 10(a)–(e) (spatial) of the run; a singular run is drawn up to just before the
     DS, where the rates are unbounded."""
     import dataclasses
-
-    from ..plots import save
 
     if result.singular_point is not None and len(result.fractions) > 2:
         cut = slice(0, -1)
@@ -156,8 +156,8 @@ def _plot_follow(problem, result, path: Path) -> None:
     if problem.robot.planar:
         from ..plots.planar import time_histories_figure
 
-        save(time_histories_figure(problem, result), path)
+        return time_histories_figure(problem, result)
     else:
         from ..plots.spatial import motion_figure
 
-        motion_figure(problem, result, path, title="angles, rates and the measure along the motion")
+        return motion_figure(problem, result, title="angles, rates and the measure along the motion")

@@ -7,7 +7,8 @@ from pathlib import Path
 
 import numpy as np
 
-from . import add_json_flag, emit, load_problem
+from . import add_json_flag, emit, load_problem, refuse_unused
+from .output import FIGURE_SUFFIXES, destination, write_figure
 from ..errors import InputValueError
 
 
@@ -24,28 +25,27 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run_plan(args: argparse.Namespace) -> int:
+    refuse_unused(args, {"--force": args.force and args.plot is None}, "without --plot")
+    plot = destination(args.plot, FIGURE_SUFFIXES, "--plot", args.force)
     problem = load_problem(args)
-    if args.plot is not None and args.plot.exists() and not args.force:
-        raise InputValueError(f"{args.plot} exists; choose another file or add --force to overwrite it")
     if problem.robot.planar:
         from ..planar import plan_planar
 
         result = plan_planar(problem)
-        if args.plot is not None:
-            _plot_planar(problem, result, args.plot)
+        if plot is not None:
+            write_figure(plot, _planar_figure(problem, result), args.force)
     else:
         from ..spatial import plan_spatial
 
-        if args.plot is not None:
+        if plot is not None:
             raise InputValueError("--plot draws Fig. 4b of a planar system; for a spatial one use scripts/reproduce_example2.py")
         result = plan_spatial(problem)
     return emit(args, {**result.to_json(), "path": problem.path.to_json()}, lambda _payload: result.table())
 
 
-def _plot_planar(problem, plan, path: Path) -> None:
+def _planar_figure(problem, plan):
     """Fig. 4b with one run just outside each edge of the band and one inside it."""
     from ..planar import singularity_function
-    from ..plots import save
     from ..plots.planar import singularity_curves_figure
 
     runs = {}
@@ -54,4 +54,4 @@ def _plot_planar(problem, plan, path: Path) -> None:
         for label, theta0 in (("admissible, below the band", lo - 5.0), ("inside the band", lo + width / 2), ("admissible, above the band", hi + 5.0)):
             theta0 = float(np.mod(theta0, 360.0))
             runs[f"θ0 = {theta0:.1f}° ({label})"] = problem.follow_from_attitude(problem.attitude(theta0))
-    save(singularity_curves_figure(problem, singularity_function(problem), runs), path)
+    return singularity_curves_figure(problem, singularity_function(problem), runs)

@@ -7,15 +7,17 @@ import argparse
 import numpy as np
 from pathlib import Path
 
-from . import add_json_flag, emit
+from . import add_json_flag, check_sample_memory, emit, integer_in, refuse_unused, workers_type
 from ..config import load_config
+from .output import FIGURE_SUFFIXES, destination, write_figure
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser("scan", help="every initial attitude on a grid: admissible or not")
     parser.add_argument("config", metavar="CONFIG")
-    parser.add_argument("--samples", type=int, help="number of attitudes (default: scan.samples of the configuration)")
-    parser.add_argument("--workers", type=int, help="processes (default: every core)")
+    parser.add_argument("--samples", type=integer_in(1, None, "a number of attitudes"), help="number of attitudes (default: scan.samples of the configuration)")
+    parser.add_argument("--workers", type=workers_type, help="processes, at most the number of cores (default: every core)")
+    parser.add_argument("--yes", action="store_true", help="run a scan estimated to take longer than ten minutes")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
     parser.add_argument("--plot", type=Path, metavar="FILE.png", help="min |measure| against θ0 (planar) or the SO(3) samples as rotation vectors (spatial)")
     parser.add_argument("--force", action="store_true", help="overwrite an existing --plot file")
@@ -45,34 +47,73 @@ def _intervals_table(payload: dict) -> str:
     return "\n".join(lines)
 
 
+SCAN_BYTES_PER_SAMPLE = 4_000
+"""Memory of one scanned attitude [bytes]: its sample, its JSON and the table (measured: ~2 kB)."""
+SCAN_ESTIMATE_ABOVE = 20_000
+"""Above this many samples the scan's duration is estimated first (by timing a few samples)."""
+LONG_SCAN_S = 600.0
+"""A scan estimated to last longer than this [s] runs only with --yes."""
+
+
+def _refuse_long_scan(config, samples: int, workers: int, flag: str) -> None:
+    """Time a few samples here and refuse the scan when it would take longer than LONG_SCAN_S."""
+    import time
+
+    from ..errors import InputValueError
+    from ..processes import pool_size
+    from ..scan import classify, scan_problem, theta0_grid
+    from .. import attitude as att
+    from ..so3 import so3_grid
+
+    problem = scan_problem(config)
+    probes = (
+        [att.planar_quaternion(np.radians(t)) for t in theta0_grid(samples)[:: max(1, samples // 4)][:4]]
+        if problem.robot.planar else list(so3_grid(64)[::16])
+    )
+    started = time.perf_counter()
+    for quaternion in probes:
+        classify(problem, quaternion)
+    per_sample = (time.perf_counter() - started) / len(probes)
+    estimate = per_sample * samples / pool_size(workers)
+    if estimate > LONG_SCAN_S:
+        raise InputValueError(
+            f"{flag} {samples}: this scan would take about {_duration(estimate)} on {pool_size(workers)} processes "
+            f"({per_sample * 1e3:.0f} ms per sample, measured now); add --yes to run it, or give fewer samples"
+        )
+
+
+def _duration(seconds: float) -> str:
+    for unit, size in (("days", 86400.0), ("h", 3600.0), ("min", 60.0)):
+        if seconds >= size:
+            return f"{seconds / size:.3g} {unit}"
+    return f"{seconds:.3g} s"
+
+
 def run_scan(args: argparse.Namespace) -> int:
     from ..errors import InputValueError
     from ..problem import Problem
     from ..scan import scan_attitudes, scan_theta0
 
     config = load_config(args.config)
+    refuse_unused(args, {"--force": args.force and args.plot is None}, "without --plot")
     samples = args.samples if args.samples is not None else config.scan.samples
-    if samples < 1:
-        raise InputValueError(f"--samples must be a positive integer, got {samples}")
-    if args.plot is not None and args.plot.exists() and not args.force:
-        raise InputValueError(f"{args.plot} exists; choose another file or add --force to overwrite it")
+    flag = "--samples" if args.samples is not None else f"{config.source}: scan.samples"
+    check_sample_memory(samples, SCAN_BYTES_PER_SAMPLE, flag)
+    plot = destination(args.plot, FIGURE_SUFFIXES, "--plot", args.force)
     workers = args.workers if args.workers is not None else config.scan.workers
     problem = Problem.from_config(config)
+    if samples > SCAN_ESTIMATE_ABOVE and not args.yes:
+        _refuse_long_scan(config, samples, workers, flag)
     if problem.robot.planar:
         result = scan_theta0(config, samples, workers, progress=not args.no_progress)
     else:
         from ..so3 import so3_grid  # spatial grid (issue 4)
 
         result = scan_attitudes(config, so3_grid(samples), workers, progress=not args.no_progress)
-    if args.plot is not None:
-        from ..plots import save
-
+    if plot is not None:
         if problem.robot.planar:
             from ..plots.planar import scan_figure
-
-            save(scan_figure(result), args.plot)
         else:
             from ..plots.spatial import scan_figure
-
-            scan_figure(result, args.plot)
+        write_figure(plot, scan_figure(result), args.force)
     return emit(args, {**result.to_json(), "path": problem.path.to_json()}, _intervals_table)

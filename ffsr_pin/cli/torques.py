@@ -7,7 +7,8 @@ from pathlib import Path
 
 import numpy as np
 
-from . import add_attitude_flags, add_json_flag, emit, load_problem
+from . import add_attitude_flags, add_json_flag, check_sample_memory, emit, integer_in, load_problem, refuse_unused
+from .output import FIGURE_SUFFIXES, destination, write_figure, write_text
 from ..errors import InputValueError
 
 
@@ -17,7 +18,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser("torques", help="joint torques along the motion (eq 3) and their forward-dynamics replay")
     parser.add_argument("config", metavar="CONFIG")
     add_attitude_flags(parser)
-    parser.add_argument("--samples", type=int, default=DEFAULT_SAMPLES, help=f"time samples of the trajectory (default {DEFAULT_SAMPLES})")
+    parser.add_argument("--samples", type=integer_in(3, None, "a number of time samples"), default=DEFAULT_SAMPLES, help=f"time samples of the trajectory (default {DEFAULT_SAMPLES})")
     parser.add_argument("--plot", metavar="FILE.png", help="draw Fig. 7-style angles and rates and Fig. 10(f)-style torques")
     parser.add_argument("--csv", metavar="FILE.csv", help="write the trajectory: time, q, q̇, q̈, quaternion, ω0, τ, end-effector")
     parser.add_argument("--force", action="store_true", help="overwrite existing --plot / --csv files")
@@ -51,38 +52,30 @@ def _table(payload: dict) -> str:
     return "\n".join(lines)
 
 
-def _check_output(path: str | None, force: bool, suffix: str) -> Path | None:
-    if path is None:
-        return None
-    out = Path(path)
-    if out.exists() and not force:
-        raise InputValueError(f"{out} exists; choose another file name or pass --force to overwrite it")
-    if not out.parent.is_dir():
-        raise InputValueError(f"cannot write {out}: folder {out.parent} does not exist")
-    if out.suffix.lower() != suffix:
-        raise InputValueError(f"{out}: give a file name ending in {suffix}")
-    return out
+TORQUE_BYTES_PER_SAMPLE = 20_000
+"""Memory of one time sample [bytes]: the trajectory, the replay and the JSON (measured: 20,000 samples take ~250 MB)."""
 
 
 def run_torques(args: argparse.Namespace) -> int:
     from ..dynamics import joint_torques
 
-    if args.samples < 3:
-        raise InputValueError(f"--samples must be at least 3, got {args.samples}")
-    plot_path = _check_output(args.plot, args.force, ".png")
-    csv_path = _check_output(args.csv, args.force, ".csv")
+    refuse_unused(args, {"--force": args.force and args.plot is None and args.csv is None, "--no-trajectory": args.no_trajectory and not args.json}, "here (--force needs --plot or --csv; --no-trajectory needs --json)")
+    check_sample_memory(args.samples, TORQUE_BYTES_PER_SAMPLE, "--samples")
+    plot_path = destination(args.plot, FIGURE_SUFFIXES, "--plot", args.force)
+    csv_path = destination(args.csv, (".csv",), "--csv", args.force)
     problem = load_problem(args)
     quaternion = problem.attitude(args.theta0, args.quat)
     joint_angles = problem.start_joint_angles(quaternion)
     result = joint_torques(problem.follower, joint_angles, quaternion, samples=args.samples)
     payload = {**result.to_json(trajectory=not args.no_trajectory), "path": problem.path.to_json()}
     if csv_path is not None:
-        result.write_csv(csv_path, force=args.force)
+        write_text(csv_path, result.write_csv, args.force, "--csv")
         payload["csv"] = str(csv_path)
     if plot_path is not None:
-        from ..plots.dynamics import save_torque_figure
+        from ..plots.dynamics import torque_figure
 
         where = f"θ0 = {np.degrees(result.follow.start.theta0):.1f}°" if result.planar else f"quaternion {np.round(quaternion, 4).tolist()}"
-        save_torque_figure(result, plot_path, title=f"{Path(args.config).name}, {where}, t_fin = {result.duration:g} s")
+        figure = torque_figure(result, title=f"{Path(args.config).name}, {where}, t_fin = {result.duration:g} s")
+        write_figure(plot_path, figure, args.force, dpi=110)
         payload["plot"] = str(plot_path)
     return emit(args, payload, _table)

@@ -9,7 +9,8 @@ import time
 
 import numpy as np
 
-from . import add_attitude_flags, add_json_flag, emit, load_problem
+from . import PORT, add_attitude_flags, add_json_flag, emit, load_problem, refuse_unused
+from .output import destination, write_bytes
 from ..errors import InputValueError
 
 
@@ -20,12 +21,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     compare = viz.add_mutually_exclusive_group()
     compare.add_argument("--compare-theta0", type=float, metavar="DEG", help="also show the run from this θ0 [deg] (planar systems)")
     compare.add_argument("--compare-quat", type=float, nargs=4, metavar=("E1", "E2", "E3", "N"), help="also show the run from this attitude")
-    viz.add_argument("--layout", choices=("side-by-side", "sequence"), default="side-by-side", help="how two runs are shown (default side-by-side)")
+    viz.add_argument("--layout", choices=("side-by-side", "sequence"), help="how two runs are shown (default side-by-side)")
     viz.add_argument("--playback", type=float, default=6.0, metavar="SECONDS", help="the motion plays in this many seconds (default 6)")
     viz.add_argument("--html", metavar="FILE", help="write one self-contained HTML page")
     viz.add_argument("--force", action="store_true", help="overwrite an existing --html file")
     viz.add_argument("--serve", action="store_true", help="run the live viewer on 127.0.0.1 until Ctrl-C")
-    viz.add_argument("--port", type=int, default=7000, help="web port of the live viewer (default 7000; 0 = any free port)")
+    viz.add_argument("--port", type=PORT, help="web port of the live viewer (default 7000; 0 = any free port)")
     add_json_flag(viz)
     viz.set_defaults(func=run_viz)
 
@@ -54,12 +55,17 @@ def _table(payload: dict) -> str:
 def run_viz(args: argparse.Namespace) -> int:
     from pathlib import Path
 
-    from ..viz import LoopbackServer, build_scene, scene_html, write_html
+    from ..viz import LoopbackServer, build_scene, scene_html
 
     if not args.html and not args.serve:
         raise InputValueError("ffsr viz needs --html FILE (a self-contained page) or --serve (the live viewer), or both")
-    if args.html and Path(args.html).exists() and not args.force:
-        raise InputValueError(f"{args.html} exists; pass --force to overwrite it")
+    compare = args.compare_theta0 is not None or args.compare_quat is not None
+    refuse_unused(args, {"--port": args.port is not None and not args.serve, "--force": args.force and not args.html,
+                         "--layout": args.layout is not None and not compare},
+                  "here (--port needs --serve, --force needs --html, --layout needs --compare-theta0 or --compare-quat)")
+    args.layout = args.layout or "side-by-side"
+    args.port = 7000 if args.port is None else args.port
+    html_path = destination(args.html, (".html", ".htm"), "--html", args.force)
     if not args.playback > 0 or not np.isfinite(args.playback):
         raise InputValueError(f"--playback is {args.playback}; give a positive number of seconds")
     problem = load_problem(args, load_visuals=True)
@@ -70,8 +76,8 @@ def run_viz(args: argparse.Namespace) -> int:
 
     if args.html:
         html, info = scene_html(problem.robot, problem.path, runs, layout=args.layout, playback=args.playback)
-        payload["html_bytes"] = write_html(html, Path(args.html), force=args.force)
-        payload["html"] = str(args.html)
+        payload["html_bytes"] = write_bytes(html_path, html.encode("utf-8"), args.force, "--html")
+        payload["html"] = str(html_path)
         payload["scene"] = info.to_json()
     if not args.serve:
         return emit(args, payload, _table)

@@ -5,13 +5,15 @@ from __future__ import annotations
 import argparse
 import sys
 
-from . import add_json_flag, emit, load_problem
+from . import add_json_flag, emit, load_problem, refuse_unused
+from .output import FIGURE_SUFFIXES, destination, write_figure
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser("workspace", help="PIW / PDW: end-effector radii where a DS can or cannot occur")
     parser.add_argument("config", metavar="CONFIG")
     parser.add_argument("--plot", metavar="FILE.png", help="draw the annuli and the path into this PNG")
+    parser.add_argument("--force", action="store_true", help="overwrite an existing --plot file")
     add_json_flag(parser)
     parser.set_defaults(func=run_workspace)
 
@@ -19,13 +21,14 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 def run_workspace(args: argparse.Namespace) -> int:
     from ..workspace import planar_workspace
 
+    refuse_unused(args, {"--force": args.force and args.plot is None}, "without --plot")
+    plot = destination(args.plot, FIGURE_SUFFIXES, "--plot", args.force)
     problem = load_problem(args)
     workspace = planar_workspace(problem)
     payload = {**workspace.to_json(), "path": problem.path.to_json()}
-    if args.plot:
-        from ..plots import save
+    if plot is not None:
         from ..plots.planar import workspace_figure
 
-        payload["plot"] = str(save(workspace_figure(problem, workspace), args.plot))
+        payload["plot"] = str(write_figure(plot, workspace_figure(problem, workspace), args.force))
         print(f"wrote {payload['plot']}", file=sys.stderr)
     return emit(args, payload, lambda _payload: workspace.table())

@@ -23,7 +23,7 @@ from ..so3 import rotation_vectors  # noqa: E402
 from . import new_figure, save  # noqa: E402
 
 
-def scan_figure(scan, path: str | Path, title: str = "initial attitudes on SO(3)", boundary: np.ndarray | None = None) -> Path:
+def scan_figure(scan, path: str | Path | None = None, title: str = "initial attitudes on SO(3)", boundary: np.ndarray | None = None):
     """3-D scatter of the sampled attitudes' rotation vectors [rad], coloured by min |measure|.
 
     ``boundary`` (K×4 quaternions): initial attitudes found by the tangency method (section V), which lie on
@@ -42,7 +42,7 @@ def scan_figure(scan, path: str | Path, title: str = "initial attitudes on SO(3)
         ax.scatter(*rotation_vectors(np.asarray(boundary)).T, s=40, c="red", marker="*", label=f"tangent starts, section V ({len(boundary)})")
     ax.set(xlabel="θ e_x [rad]", ylabel="θ e_y [rad]", zlabel="θ e_z [rad]", title=f"{title}: {len(scan.samples)} samples, margin {scan.margin:g}")
     ax.legend(loc="upper left", fontsize=8)
-    return save(figure, path)
+    return figure if path is None else save(figure, path)  # the CLI writes the figure itself
 
 
 def _box_edges(centre: np.ndarray, R: np.ndarray, side: float) -> list[np.ndarray]:
@@ -117,7 +117,7 @@ def motion_curves(problem, result) -> dict[str, np.ndarray]:
     }
 
 
-def motion_figure(problem, result, path: str | Path, title: str = "Example 2: admissible motion") -> Path:
+def motion_figure(problem, result, path: str | Path | None = None, title: str = "Example 2: admissible motion"):
     """Fig. 10(a)–(e): r_E [m], q [rad], x-y-z Euler angles [rad], q̇ [rad/s], ω0 (inertial) [rad/s] vs t [s]."""
     curves = motion_curves(problem, result)
     joints = problem.robot.dof
@@ -143,4 +143,4 @@ def motion_figure(problem, result, path: str | Path, title: str = "Example 2: ad
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     figure.suptitle(title)
-    return save(figure, path)
+    return figure if path is None else save(figure, path)  # the CLI writes the figure itself

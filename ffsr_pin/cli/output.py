@@ -1,0 +1,139 @@
+"""Every file the ``ffsr`` command writes: atomically, and never over an existing file without ``--force``.
+
+An output is written to a temporary file in the destination's folder, flushed to the disk (fsync), and only then
+given its name. A crash, a full disk or a signal in the middle leaves the old file (or none), never a truncated
+one; the temporary file is removed unless the process is killed outright (SIGKILL), and then it is a hidden
+``.NAME.*.tmp`` next to the destination.
+
+The name is claimed at the moment of writing, after the suffix is added: without ``force`` the temporary file is
+hard-linked to the destination, which fails if the destination exists, so of two runs racing for one name only
+one succeeds. :func:`destination` also checks before the computation, so that a long run fails early.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import errno
+import io
+import os
+import tempfile
+from pathlib import Path
+from typing import BinaryIO, Callable, Iterator
+
+from ..errors import InputValueError
+from ..quoting import shortened
+
+
+def destination(path: str | Path | None, suffixes: tuple[str, ...], flag: str, force: bool) -> Path | None:
+    """The file an output flag names, with the first of ``suffixes`` added when it has none.
+
+    Refuses another suffix, a missing folder, a folder as the destination, and an existing file without
+    ``force``. Checked again when the file is written (:func:`write_bytes`).
+    """
+    if path is None:
+        return None
+    path = Path(path)
+    if path.suffix.lower() not in suffixes:
+        if path.suffix and not path.name.startswith("."):
+            raise InputValueError(f"{flag} {shortened(str(path))}: give a file name ending in {' or '.join(suffixes)}")
+        path = path.with_name(path.name + suffixes[0])
+    if path.is_dir():
+        raise InputValueError(f"{flag} {shortened(str(path))} is a folder; give a file name")
+    if not path.parent.is_dir():
+        raise InputValueError(f"{flag} {shortened(str(path))}: the folder {shortened(str(path.parent))} does not exist")
+    if path.exists() and not force:
+        raise InputValueError(f"{flag} {shortened(str(path))} exists; choose another file name or add --force to overwrite it")
+    return path
+
+
+@contextlib.contextmanager
+def atomic_file(path: Path, force: bool, flag: str = "the output") -> Iterator[BinaryIO]:
+    """A binary file to write ``path`` through; it gets its name only when the block ends without an error."""
+    path = Path(path)
+    handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(handle, "wb") as stream:
+            yield stream
+            stream.flush()
+            os.fsync(stream.fileno())
+        _publish(temporary, path, force, flag)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(temporary)
+        raise
+
+
+def _publish(temporary: str, path: Path, force: bool, flag: str) -> None:
+    if force:
+        os.replace(temporary, path)
+    else:
+        try:
+            os.link(temporary, path)  # atomic, and fails if the name is taken
+        except FileExistsError:
+            raise InputValueError(
+                f"{flag} {shortened(str(path))} exists (written while this run was computing?); "
+                "choose another file name or add --force to overwrite it"
+            ) from None
+        except OSError as error:
+            if error.errno not in (errno.EPERM, errno.ENOTSUP, errno.EOPNOTSUPP, errno.EXDEV, errno.EMLINK):
+                raise
+            # a file system without hard links: claim the name exclusively, then move the full file onto it
+            try:
+                os.close(os.open(path, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o666))
+            except FileExistsError:
+                raise InputValueError(f"{flag} {shortened(str(path))} exists; add --force to overwrite it") from None
+            os.replace(temporary, path)
+        else:
+            os.unlink(temporary)
+    with contextlib.suppress(OSError):  # the new name itself survives a crash
+        folder = os.open(path.parent, os.O_RDONLY)
+        try:
+            os.fsync(folder)
+        finally:
+            os.close(folder)
+    with contextlib.suppress(OSError):  # mkstemp makes 0600; an output gets the usual permissions
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(path, 0o666 & ~umask)
+
+
+def write_bytes(path: Path, data: bytes, force: bool, flag: str = "the output") -> int:
+    """Write ``data`` to ``path`` atomically; returns the size [bytes]."""
+    with atomic_file(path, force, flag) as stream:
+        stream.write(data)
+    return len(data)
+
+
+def write_text(path: Path, write: Callable[[io.TextIOBase], None], force: bool, flag: str = "the output") -> Path:
+    """Stream text into ``path`` atomically: ``write`` gets a text stream (UTF-8, newline as written)."""
+    with atomic_file(path, force, flag) as stream:
+        text = io.TextIOWrapper(stream, encoding="utf-8", newline="")
+        write(text)
+        text.flush()
+        text.detach()
+    return path
+
+
+def write_figure(path: Path, figure, force: bool, flag: str = "--plot", dpi: int = 120) -> Path:
+    """Render a Matplotlib figure in memory, in the format of ``path``'s suffix, then write it atomically."""
+    buffer = io.BytesIO()
+    try:
+        figure.savefig(buffer, format=path.suffix.lstrip(".").lower() or "png", dpi=dpi)
+    finally:
+        _close(figure)
+    write_bytes(path, buffer.getvalue(), force, flag)
+    return path
+
+
+def _close(figure) -> None:
+    """Release a pyplot figure (figures made with ``Figure()`` need nothing)."""
+    import sys
+
+    pyplot = sys.modules.get("matplotlib.pyplot")
+    if pyplot is not None:
+        with contextlib.suppress(Exception):
+            pyplot.close(figure)
+
+
+FIGURE_SUFFIXES = (".png", ".pdf", ".svg")
+"""Figure formats by file suffix; a name without one gets ``.png``."""

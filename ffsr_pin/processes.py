@@ -1,0 +1,81 @@
+"""Child processes never outlive their parent.
+
+Every process this toolkit starts (the meshcat viewer, the workers of a scan's process pool, Dask workers of a
+campaign) calls :func:`die_with_parent` first: on Linux the kernel then sends it SIGKILL when its parent dies,
+however the parent dies (``prctl(PR_SET_PDEATHSIG)``, see prctl(2)), so even ``kill -9`` of ``ffsr`` leaves no
+orphan. The parent still stops its children itself on a normal exit, an error or a signal; this is the net
+under that.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import os
+import signal
+
+_PR_SET_PDEATHSIG = 1
+
+
+def die_with_parent(parent_pid: int | None = None, ignore_interrupt: bool = False) -> None:
+    """Ask the kernel to SIGKILL this process when its parent dies.
+
+    Args:
+        parent_pid: the pid the parent had when it started us; if the parent has already gone (this process
+            was reparented before the request took effect) the process exits at once.
+        ignore_interrupt: ignore SIGINT (a Ctrl-C reaches the whole process group; the parent, which owns
+            our lifetime, handles it and stops us).
+
+    Safe to call between fork and exec (``preexec_fn``) and as a pool initializer. A no-op where prctl is
+    not available (not Linux): the parent's own clean-up then remains.
+    """
+    if ignore_interrupt:
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        ctypes.CDLL(None, use_errno=True).prctl(_PR_SET_PDEATHSIG, signal.SIGKILL)
+    except (OSError, AttributeError):
+        return
+    if parent_pid is not None and os.getppid() != parent_pid:
+        os._exit(1)
+
+
+def terminate_pool(pool) -> None:
+    """Stop a ``concurrent.futures.ProcessPoolExecutor`` now: cancel what is queued, kill its workers, wait for them."""
+    processes = list((getattr(pool, "_processes", None) or {}).values())  # the executor keeps its workers here
+    pool.shutdown(wait=False, cancel_futures=True)
+    for process in processes:
+        if process.is_alive():
+            process.kill()
+    for process in processes:
+        process.join(timeout=5)
+
+
+def available_cores() -> int:
+    """The cores this process may run on (its CPU affinity), at least 1."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # not Linux
+        return max(1, os.cpu_count() or 1)
+
+
+def check_workers(workers: object, where: str) -> int:
+    """A process count from the user: 0 (every core) up to the number of cores; otherwise an InputValueError
+    naming ``where``. More processes than cores only add memory and switching, never speed."""
+    from .errors import InputValueError
+    from .quoting import quoted
+
+    cores = available_cores()
+    if isinstance(workers, bool) or not isinstance(workers, int) or not 0 <= workers <= cores:
+        raise InputValueError(
+            f"{where} must be an integer from 0 (every core) to {cores} (the cores of this machine), got {quoted(workers)}"
+        )
+    return workers
+
+
+def pool_size(workers: int) -> int:
+    """The number of processes to start for ``workers`` (0: every core), never more than the cores."""
+    cores = available_cores()
+    if workers < 0:
+        from .errors import InputValueError
+
+        raise InputValueError(f"the number of workers must be ≥ 0 (0: every core), got {workers}")
+    return min(workers or cores, cores)
