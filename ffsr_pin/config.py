@@ -36,8 +36,26 @@ from typing import Any
 
 import yaml
 
-from .errors import ConfigError
+from .errors import ConfigError, FfsrError
+from .processes import check_workers
 from .momentum import MEASURES
+from .quoting import quoted, shortened
+
+# Sane ranges: a value outside is a typo or garbage, and would overflow the quintic law or the integrator.
+MAX_MAGNITUDE = 1e12
+"""Largest |value| of any number in a configuration."""
+MAX_COORDINATE = 1e3
+"""Largest |coordinate| of a path point [m]."""
+DURATION_RANGE = (1e-3, 1e9)
+"""Shortest and longest path duration [s]."""
+MAX_MOMENTUM = 1e9
+"""Largest |h_CM| component [N m s]."""
+MAX_ANGLE = 1e3
+"""Largest |angle| of a roll-pitch-yaw or a joint angle [rad]."""
+MAX_FILE_BYTES = 1_000_000
+"""Largest configuration file [bytes]."""
+MAX_NODES = 100_000
+"""Largest number of YAML values after aliases are expanded (a billion-laughs file has 10^9)."""
 
 KNOWN_KEYS = {
     "": {"robot", "path", "momentum", "singularity", "initial", "scan", "plan", "output", "description", "base", "arm"},
@@ -118,8 +136,8 @@ class Config:
     raw: dict[str, Any] = field(default_factory=dict)
 
 
-def require_number(value: Any, where: str) -> float:
-    """A finite number (not a bool), or a ConfigError naming ``where``.
+def require_number(value: Any, where: str, magnitude: float = MAX_MAGNITUDE, unit: str = "") -> float:
+    """A finite number (not a bool) of at most ``magnitude`` in size, or a ConfigError naming ``where``.
 
     YAML 1.1 (PyYAML) reads ``1e-3`` or ``1.0e3`` (an exponent without a sign) as a string; such strings are
     accepted as the numbers they spell.
@@ -128,20 +146,24 @@ def require_number(value: Any, where: str) -> float:
         try:
             value = float(value)
         except ValueError:
-            raise ConfigError(f"{where} must be a number, got {value!r}") from None
+            raise ConfigError(f"{where} must be a number, got {quoted(value)}") from None
     if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise ConfigError(f"{where} must be a number, got {value!r}")
+        raise ConfigError(f"{where} must be a number, got {quoted(value)}")
+    if isinstance(value, int) and abs(value) > magnitude:
+        raise ConfigError(f"{where} is {quoted(value)}; it must lie within ±{magnitude:g}{unit}")
     if not math.isfinite(value):
         raise ConfigError(f"{where} is {value}; it must be a finite number")
+    if abs(value) > magnitude:
+        raise ConfigError(f"{where} is {value:g}; it must lie within ±{magnitude:g}{unit}")
     return float(value)
 
 
-def _vector(value: Any, where: str, sizes: tuple[int, ...]) -> list[float]:
+def _vector(value: Any, where: str, sizes: tuple[int, ...], magnitude: float = MAX_MAGNITUDE, unit: str = "") -> list[float]:
     if not isinstance(value, (list, tuple)):
-        raise ConfigError(f"{where} must be a list of {' or '.join(map(str, sizes))} numbers, got {value!r}")
+        raise ConfigError(f"{where} must be a list of {' or '.join(map(str, sizes))} numbers, got {quoted(value)}")
     if len(value) not in sizes:
         raise ConfigError(f"{where} must have {' or '.join(map(str, sizes))} entries, got {len(value)}")
-    return [require_number(v, f"{where}[{i}]") for i, v in enumerate(value)]
+    return [require_number(v, f"{where}[{i}]", magnitude, unit) for i, v in enumerate(value)]
 
 
 def _section(data: dict, key: str, source: str, required: bool = True) -> dict:
@@ -151,11 +173,11 @@ def _section(data: dict, key: str, source: str, required: bool = True) -> dict:
             raise ConfigError(f"{source}: missing section '{key}:'")
         return {}
     if not isinstance(section, dict):
-        raise ConfigError(f"{source}: '{key}' must be a mapping of keys, got {section!r}")
+        raise ConfigError(f"{source}: '{key}' must be a mapping of keys, got {quoted(section)}")
     unknown = set(section) - KNOWN_KEYS.get(key, set(section))
     if unknown:
         raise ConfigError(
-            f"{source}: unknown key {key}.{sorted(unknown)[0]}; known keys of '{key}': {', '.join(sorted(KNOWN_KEYS[key]))}"
+            f"{source}: unknown key {key}.{shortened(str(sorted(unknown, key=str)[0]))}; known keys of '{key}': {', '.join(sorted(KNOWN_KEYS[key]))}"
         )
     return section
 
@@ -170,14 +192,14 @@ def _path_points(path: dict, source: str) -> tuple[list[list[float]], str]:
 
     kind = path.get("type", "line")
     if kind not in PATH_TYPES:
-        raise ConfigError(f"{source}: path.type {kind!r} is unknown; choose one of {', '.join(PATH_TYPES)}")
+        raise ConfigError(f"{source}: path.type {quoted(kind)} is unknown; choose one of {', '.join(PATH_TYPES)}")
     if "points" in path:
         if "start" in path or "end" in path:
             raise ConfigError(f"{source}: give either path.points or path.start / path.end, not both")
         raw = path["points"]
         if not isinstance(raw, list):
-            raise ConfigError(f"{source}: path.points must be a list of points, each of 2 or 3 coordinates [m], got {raw!r}")
-        points = [_vector(p, f"{source}: path.points[{k}]", (2, 3)) for k, p in enumerate(raw)]
+            raise ConfigError(f"{source}: path.points must be a list of points, each of 2 or 3 coordinates [m], got {quoted(raw)}")
+        points = [_vector(p, f"{source}: path.points[{k}]", (2, 3), MAX_COORDINATE, " m") for k, p in enumerate(raw)]
         sizes = {len(p) for p in points}
         if len(sizes) > 1:
             raise ConfigError(f"{source}: path.points mixes points of {' and '.join(map(str, sorted(sizes)))} coordinates; give all 2 or all 3")
@@ -187,8 +209,8 @@ def _path_points(path: dict, source: str) -> tuple[list[list[float]], str]:
     for key in ("start", "end"):
         if key not in path:
             raise ConfigError(f"{source}: missing path.{key} (a list of 2 or 3 coordinates [m])")
-    start = _vector(path["start"], f"{source}: path.start", (2, 3))
-    end = _vector(path["end"], f"{source}: path.end", (2, 3))
+    start = _vector(path["start"], f"{source}: path.start", (2, 3), MAX_COORDINATE, " m")
+    end = _vector(path["end"], f"{source}: path.end", (2, 3), MAX_COORDINATE, " m")
     if len(start) != len(end):
         raise ConfigError(f"{source}: path.start has {len(start)} coordinates but path.end has {len(end)}")
     if math.dist(start, end) < 1e-9:
@@ -204,22 +226,90 @@ def load_config(path: str | Path) -> Config:
         if path.is_dir():
             raise ConfigError(f"{source} is a folder; give a configuration file (YAML), such as configs/example1.yaml")
         raise ConfigError(f"configuration file not found: {source}")
-    try:
-        data = yaml.safe_load(path.read_text())
-    except yaml.YAMLError as error:
-        mark = getattr(error, "problem_mark", None)
-        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
-        raise ConfigError(f"{source}: not valid YAML{where} ({getattr(error, 'problem', None) or error})") from None
-    except UnicodeDecodeError:
-        raise ConfigError(f"{source}: not a text file") from None
+    data = read_yaml(path)
     if not isinstance(data, dict):
         if path.suffix.lower() == ".urdf":
             raise ConfigError(f"{source} is a URDF; this command needs a configuration YAML that names it under robot.urdf (only `ffsr info` takes a URDF)")
         raise ConfigError(f"{source}: a configuration is a mapping with robot:, path:, ... at the top, got {type(data).__name__}")
     unknown = set(data) - KNOWN_KEYS[""]
     if unknown:
-        raise ConfigError(f"{source}: unknown top-level key {sorted(unknown)[0]!r}; known keys: {', '.join(sorted(KNOWN_KEYS['']))}")
+        raise ConfigError(f"{source}: unknown top-level key {quoted(sorted(unknown, key=str)[0])}; known keys: {', '.join(sorted(KNOWN_KEYS['']))}")
     return parse_config(data, source, path.resolve().parent)
+
+
+class _ConfigLoader(yaml.SafeLoader):
+    """PyYAML's safe loader, stricter: a key given twice in one mapping is an error (PyYAML keeps the last)."""
+
+    def construct_mapping(self, node, deep=False):
+        if isinstance(node, yaml.MappingNode):
+            seen: dict = {}
+            for key_node, _ in node.value:
+                if key_node.tag == "tag:yaml.org,2002:merge":
+                    continue
+                key = self.construct_object(key_node, deep=True)
+                try:
+                    first = seen.get(key)
+                except TypeError:  # an unhashable key: PyYAML refuses it itself
+                    continue
+                if first is not None:
+                    raise yaml.constructor.ConstructorError(
+                        None, None, f"key {quoted(key)} appears twice (first at line {first}); merge the two into one", key_node.start_mark
+                    )
+                seen[key] = key_node.start_mark.line + 1
+        return super().construct_mapping(node, deep)
+
+
+def _expanded_size(node, sizes: dict) -> int:
+    """Values in ``node`` once every alias is expanded (memoised on the shared nodes: no expansion happens)."""
+    known = sizes.get(id(node))
+    if known is not None:
+        return known
+    sizes[id(node)] = MAX_NODES + 1  # a node that contains itself
+    if isinstance(node, yaml.MappingNode):
+        size = 1 + sum(_expanded_size(k, sizes) + _expanded_size(v, sizes) for k, v in node.value)
+    elif isinstance(node, yaml.SequenceNode):
+        size = 1 + sum(_expanded_size(v, sizes) for v in node.value)
+    else:
+        size = 1
+    sizes[id(node)] = size
+    return size
+
+
+def read_yaml(path: Path) -> Any:
+    """The YAML document of ``path``, safely: no Python tags, no repeated key, a bounded file and expansion."""
+    source = str(path)
+    try:
+        with path.open("rb") as stream:
+            raw = stream.read(MAX_FILE_BYTES + 1)
+    except PermissionError:
+        raise ConfigError(f"{source}: permission denied; make the file readable (chmod u+r)") from None
+    except OSError as error:
+        raise ConfigError(f"{source}: cannot read it ({error.strerror})") from None
+    if len(raw) > MAX_FILE_BYTES:
+        raise ConfigError(f"{source} is larger than {MAX_FILE_BYTES // 1000} kB; a configuration is a short YAML file")
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError:
+        raise ConfigError(f"{source}: not a text file (not UTF-8)") from None
+    loader = _ConfigLoader(text)
+    try:
+        node = loader.get_single_node()
+        if node is None:
+            return None
+        if _expanded_size(node, {}) > MAX_NODES:
+            raise ConfigError(
+                f"{source}: its aliases (*name) expand to more than {MAX_NODES:,} values; a configuration "
+                "is small: write the values out, or use fewer aliases"
+            )
+        return loader.construct_document(node)
+    except yaml.YAMLError as error:
+        mark = getattr(error, "problem_mark", None)
+        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
+        raise ConfigError(f"{source}: not valid YAML{where} ({shortened(str(getattr(error, 'problem', None) or error), 300)})") from None
+    except RecursionError:
+        raise ConfigError(f"{source}: nested too deeply to be a configuration") from None
+    finally:
+        loader.dispose()
 
 
 def parse_config(data: dict, source: str, folder: Path) -> Config:
@@ -233,37 +323,39 @@ def parse_config(data: dict, source: str, folder: Path) -> Config:
         urdf, end_effector = robot["urdf"], robot["end_effector"]
     planar = robot.get("planar")
     if planar is not None and not isinstance(planar, bool):
-        raise ConfigError(f"{source}: robot.planar must be true or false, got {planar!r}")
+        raise ConfigError(f"{source}: robot.planar must be true or false, got {quoted(planar)}")
 
     path = _section(data, "path", source)
     points, kind = _path_points(path, source)
     duration = require_number(path.get("duration", 10.0), f"{source}: path.duration")
-    if duration <= 0:
-        raise ConfigError(f"{source}: path.duration must be positive [s], got {duration}")
+    if not DURATION_RANGE[0] <= duration <= DURATION_RANGE[1]:
+        raise ConfigError(
+            f"{source}: path.duration must be positive, from {DURATION_RANGE[0]:g} to {DURATION_RANGE[1]:g} [s], got {duration:g}"
+        )
     orientation = path.get("orientation", "free")
     if orientation not in ("free", "hold", "slerp", "waypoints"):
-        raise ConfigError(f"{source}: path.orientation {orientation!r} is unknown; choose free, hold, slerp or waypoints")
+        raise ConfigError(f"{source}: path.orientation {quoted(orientation)} is unknown; choose free, hold, slerp or waypoints")
     end_rpy = path.get("end_rpy")
-    end_rpy = None if end_rpy is None else _vector(end_rpy, f"{source}: path.end_rpy", (3,))
+    end_rpy = None if end_rpy is None else _vector(end_rpy, f"{source}: path.end_rpy", (3,), MAX_ANGLE, " rad")
     if orientation == "slerp" and end_rpy is None:
         raise ConfigError(f"{source}: path.orientation slerp needs path.end_rpy, the end-effector's roll-pitch-yaw at B [rad]")
     rpy = path.get("rpy")
     if rpy is not None:
         if not isinstance(rpy, list):
             raise ConfigError(f"{source}: path.rpy must be a list of [r, p, y] [rad], one per point after the start")
-        rpy = [_vector(v, f"{source}: path.rpy[{k}]", (3,)) for k, v in enumerate(rpy)]
+        rpy = [_vector(v, f"{source}: path.rpy[{k}]", (3,), MAX_ANGLE, " rad") for k, v in enumerate(rpy)]
     if orientation == "waypoints" and (rpy is None or len(rpy) != len(points) - 1):
         raise ConfigError(
             f"{source}: path.orientation waypoints needs path.rpy with one [r, p, y] [rad] per point after the start "
             f"({len(points) - 1}), got {0 if rpy is None else len(rpy)}"
         )
 
-    momentum = _vector(data.get("momentum", [0.0, 0.0, 0.0]), f"{source}: momentum", (3,))
+    momentum = _vector(data.get("momentum", [0.0, 0.0, 0.0]), f"{source}: momentum", (3,), MAX_MOMENTUM, " N m s")
 
     singularity = _section(data, "singularity", source, required=False)
     measure = singularity.get("measure", "generalized_jacobian")
-    if measure not in MEASURES:
-        raise ConfigError(f"{source}: singularity.measure {measure!r} is unknown; choose one of {', '.join(MEASURES)}")
+    if not isinstance(measure, str) or measure not in MEASURES:
+        raise ConfigError(f"{source}: singularity.measure {quoted(measure)} is unknown; choose one of {', '.join(MEASURES)}")
     margin = require_number(singularity.get("margin", 0.0), f"{source}: singularity.margin")
     damping = require_number(singularity.get("damping", 0.0), f"{source}: singularity.damping")
     if damping < 0:
@@ -280,15 +372,17 @@ def parse_config(data: dict, source: str, folder: Path) -> Config:
     if not isinstance(branch, list) or not all(isinstance(b, str) for b in branch):
         raise ConfigError(f"{source}: initial.branch must be a condition like 'q2 > 0' or a list of them")
     q = initial.get("q")
-    q = None if q is None else _vector(q, f"{source}: initial.q", tuple(range(1, 13)))
+    q = None if q is None else _vector(q, f"{source}: initial.q", tuple(range(1, 13)), MAX_ANGLE, " rad")
 
     scan = _section(data, "scan", source, required=False)
     samples = scan.get("samples", 360)
     if isinstance(samples, bool) or not isinstance(samples, int) or samples < 1:
-        raise ConfigError(f"{source}: scan.samples must be a positive integer, got {samples!r}")
+        raise ConfigError(f"{source}: scan.samples must be a positive integer, got {quoted(samples)}")
     workers = scan.get("workers", 0)
-    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 0:
-        raise ConfigError(f"{source}: scan.workers must be a non-negative integer, got {workers!r}")
+    try:
+        workers = check_workers(workers, f"{source}: scan.workers")
+    except FfsrError as error:
+        raise ConfigError(str(error)) from None
 
     return Config(
         robot=RobotConfig(urdf=urdf, end_effector=end_effector, planar=planar),
