@@ -9,7 +9,6 @@ the spatial matrices (section IV).
 
 from __future__ import annotations
 
-import glob
 import os
 import warnings
 from dataclasses import dataclass, field
@@ -19,6 +18,8 @@ import numpy as np
 import pinocchio as pin
 
 from .errors import FrameNotFound, RobotError
+from .quoting import quoted
+from .urdf_check import check_urdf_file, check_urdf_text
 
 EXAMPLE_ROBOT_DATA_PREFIX = "example-robot-data:"
 
@@ -52,19 +53,21 @@ def resolve_urdf(spec: str, relative_to: Path | None = None) -> tuple[Path, list
         root = example_robot_data_dir()
         if name in EXAMPLE_ROBOT_DATA_URDFS:
             path = root / "robots" / EXAMPLE_ROBOT_DATA_URDFS[name]
-        else:
-            matches = sorted(glob.glob(str(root / "robots" / "*" / "urdf" / f"{name}.urdf")))
-            if not matches:
-                known = sorted(set(EXAMPLE_ROBOT_DATA_URDFS) | {Path(p).stem for p in glob.glob(str(root / "robots" / "*" / "urdf" / "*.urdf"))})
-                raise RobotError(f"{spec!r}: no such example-robot-data robot; known names: {', '.join(known)}")
-            path = Path(matches[0])
+        else:  # the name is taken literally: compared with the files' names, never used as a pattern
+            files = {p.stem: p for p in sorted((root / "robots").glob("*/urdf/*.urdf"), reverse=True)}
+            if name not in files:
+                known = sorted(set(EXAMPLE_ROBOT_DATA_URDFS) | set(files))
+                raise RobotError(f"{quoted(spec)}: no such example-robot-data robot; known names: {', '.join(known)}")
+            path = files[name]
         return path, [str(root.parent), str(root / "robots")]
     path = Path(spec)
     if not path.is_absolute() and relative_to is not None:
         path = relative_to / path
     path = path.resolve()
     if not path.is_file():
-        raise RobotError(f"URDF file not found: {path}")
+        raise RobotError(f"URDF file not found: {quoted(str(path))}")
+    if not os.access(path, os.R_OK):
+        raise RobotError(f"{path}: permission denied; make the URDF readable (chmod u+r)")
     return path, [str(path.parent), str(path.parent.parent)]
 
 
@@ -204,6 +207,7 @@ def load_robot(
     """
     path, package_dirs = resolve_urdf(str(urdf), relative_to)
     source = str(path)
+    check_urdf_file(path, source)  # urdfdom reads a bad number as 0: every number is checked first
     model = _build_model(lambda: pin.buildModelFromUrdf(str(path), root_joint=pin.JointModelFreeFlyer()), source)
     visual_model = None
     if load_visuals:
@@ -219,6 +223,7 @@ def robot_from_urdf_text(text: str, end_effector: str, planar: bool | None = Non
 
     ``source`` names the model in messages. Visual geometry is not loaded (its meshes are files).
     """
+    check_urdf_text(text, source)
     model = _build_model(lambda: pin.buildModelFromXML(text, root_joint=pin.JointModelFreeFlyer()), source)
     return _free_floating(model, end_effector, planar, source, None)
 

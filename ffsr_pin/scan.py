@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import os
 import sys
+import warnings
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 
@@ -113,6 +114,7 @@ def _init_worker(config: Config, parent_pid: int | None = None) -> None:
     global _WORKER_PROBLEM
     if parent_pid is not None:  # a pool worker: it dies with the scan (also on SIGKILL); Ctrl-C is the parent's
         die_with_parent(parent_pid, ignore_interrupt=True)
+        warnings.simplefilter("ignore", UserWarning)  # the parent loaded the same robot and said it once
     _WORKER_PROBLEM = scan_problem(config)
 
 

@@ -367,7 +367,8 @@ def test_quaternion_within_tolerance_is_normalised_silently(capsys):
     # The paper's four-digit attitude has norm 0.99995: accepted, normalised, no warning.
     status = main(["follow", str(EXAMPLE2), "--quat", "0.0431", "-0.3657", "-0.3598", "-0.8573", "--json"])
     captured = capsys.readouterr()
-    assert status == 0 and captured.err == ""
+    # the only warning: Table II's link 3 breaks the triangle inequality (paper-facts.md), said on every load
+    assert status == 0 and [line for line in captured.err.splitlines() if "triangle inequality" not in line] == []
     import json
 
     quaternion = json.loads(captured.out)["start"]["quaternion"]
