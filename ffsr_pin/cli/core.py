@@ -83,7 +83,7 @@ def run_info(args: argparse.Namespace) -> int:
         robot = load_robot(spec, args.end_effector or "__probe__", load_visuals=False) if args.end_effector else _load_with_last_frame(spec)
     else:
         refuse_unused(args, {"--end-effector": args.end_effector is not None}, "with a configuration (it names robot.end_effector)")
-        robot = load_problem(args).robot
+        robot = load_problem(args, check_reach=False).robot  # a model summary needs no path
     return emit(args, robot_summary(robot), _info_table)
 
 

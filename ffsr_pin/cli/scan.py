@@ -102,6 +102,7 @@ def run_scan(args: argparse.Namespace) -> int:
     plot = destination(args.plot, FIGURE_SUFFIXES, "--plot", args.force)
     workers = args.workers if args.workers is not None else config.scan.workers
     problem = Problem.from_config(config)
+    problem.require_start_in_reach()
     if samples > SCAN_ESTIMATE_ABOVE and not args.yes:
         _refuse_long_scan(config, samples, workers, flag)
     if problem.robot.planar:
