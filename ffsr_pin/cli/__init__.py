@@ -248,14 +248,28 @@ def _os_error(error: OSError) -> int:
         _say(f"ffsr: error: {shortened(where)}: permission denied; check the file's and its folder's permissions")
         return 2
     if error.errno in (errno.ENOENT, errno.EISDIR, errno.ENOTDIR):
-        _say(f"ffsr: error: {shortened(where)}: {reason}")
+        _say(f"ffsr: error: {shortened(where)}: {reason.lower()}")
         return 2
     hint = _HINTS.get(error.errno)
     _say(f"ffsr: error: cannot write {shortened(where)}: {reason}{f' ({hint})' if hint else ''}")
     return 1
 
 
+def _end_now(status: int) -> None:
+    """Exit with ``status`` at once, after flushing the output. An interrupt that lands in code an extension
+    runs while it is imported (Pinocchio's boost.python) leaves CPython's "unhandled KeyboardInterrupt" flag
+    set even though we handled it, and the interpreter would then kill itself with SIGINT at exit. Every
+    clean-up (workers, temporary files) has already run in ``finally`` blocks."""
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):
+            pass
+    os._exit(status)
+
+
 def main(argv: list[str] | None = None) -> int:
+    """Run ``ffsr`` with ``argv`` (None: the command line, as the program; then an interrupt ends the process)."""
     try:
         previous = {s: signal.signal(s, _on_signal) for s in (signal.SIGTERM, signal.SIGHUP)}
     except ValueError:  # not the main thread (main() called from a library thread): signals stay as they are
@@ -268,6 +282,8 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt as interrupt:
         signum = getattr(interrupt, "signum", signal.SIGINT)
         _say("ffsr: interrupted" if signum == signal.SIGINT else f"ffsr: stopped by {signal.Signals(signum).name}")
+        if argv is None:  # the program itself: end now (see _end_now)
+            _end_now(128 + signum)
         return 128 + signum
     except BrokenPipeError:  # e.g. `ffsr ... | head`: the reader left; not an error of ours
         _silence_stdout()

@@ -50,17 +50,29 @@ def destination(path: str | Path | None, suffixes: tuple[str, ...], flag: str, f
 def atomic_file(path: Path, force: bool, flag: str = "the output") -> Iterator[BinaryIO]:
     """A binary file to write ``path`` through; it gets its name only when the block ends without an error."""
     path = Path(path)
-    handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    except OSError as error:
+        raise _naming(error, path) from None
     try:
         with os.fdopen(handle, "wb") as stream:
             yield stream
             stream.flush()
             os.fsync(stream.fileno())
         _publish(temporary, path, force, flag)
+    except OSError as error:
+        with contextlib.suppress(OSError):
+            os.unlink(temporary)
+        raise _naming(error, path) from None
     except BaseException:
         with contextlib.suppress(OSError):
             os.unlink(temporary)
         raise
+
+
+def _naming(error: OSError, path: Path) -> OSError:
+    """The error with the destination's name (not the temporary file's), for the one-line message."""
+    return type(error)(error.errno, error.strerror, str(path)) if error.errno is not None else error
 
 
 def _publish(temporary: str, path: Path, force: bool, flag: str) -> None:
