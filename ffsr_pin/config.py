@@ -327,7 +327,7 @@ def parse_config(data: dict, source: str, folder: Path) -> Config:
 
     path = _section(data, "path", source)
     points, kind = _path_points(path, source)
-    duration = require_number(path.get("duration", 10.0), f"{source}: path.duration")
+    duration = require_number(path.get("duration", 10.0), f"{source}: path.duration", DURATION_RANGE[1], " s")
     if not DURATION_RANGE[0] <= duration <= DURATION_RANGE[1]:
         raise ConfigError(
             f"{source}: path.duration must be positive, from {DURATION_RANGE[0]:g} to {DURATION_RANGE[1]:g} [s], got {duration:g}"

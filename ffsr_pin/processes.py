@@ -12,6 +12,8 @@ from __future__ import annotations
 import ctypes
 import os
 import signal
+import sys
+from typing import Callable
 
 _PR_SET_PDEATHSIG = 1
 
@@ -23,13 +25,15 @@ def die_with_parent(parent_pid: int | None = None, ignore_interrupt: bool = Fals
         parent_pid: the pid the parent had when it started us; if the parent has already gone (this process
             was reparented before the request took effect) the process exits at once.
         ignore_interrupt: ignore SIGINT (a Ctrl-C reaches the whole process group; the parent, which owns
-            our lifetime, handles it and stops us).
+            our lifetime, handles it and stops us), and let SIGTERM and SIGHUP end the process silently.
 
     Safe to call between fork and exec (``preexec_fn``) and as a pool initializer. A no-op where prctl is
     not available (not Linux): the parent's own clean-up then remains.
     """
     if ignore_interrupt:
         signal.signal(signal.SIGINT, signal.SIG_IGN)
+        for inherited in (signal.SIGTERM, signal.SIGHUP):  # a forked child has the parent's handlers: die quietly
+            signal.signal(inherited, signal.SIG_DFL)
     try:
         ctypes.CDLL(None, use_errno=True).prctl(_PR_SET_PDEATHSIG, signal.SIGKILL)
     except (OSError, AttributeError):
@@ -79,3 +83,65 @@ def pool_size(workers: int) -> int:
 
         raise InputValueError(f"the number of workers must be ≥ 0 (0: every core), got {workers}")
     return min(workers or cores, cores)
+
+
+# -- signals ------------------------------------------------------------------------------------------------
+
+class Interrupted(KeyboardInterrupt):
+    """SIGINT, SIGTERM or SIGHUP, raised like Ctrl-C's KeyboardInterrupt so that every ``finally`` runs."""
+
+    def __init__(self, signum: int) -> None:
+        super().__init__(signal.Signals(signum).name)
+        self.signum = signum
+
+
+_pending: int | None = None
+STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
+
+
+def _on_signal(signum: int, frame) -> None:
+    global _pending
+    if _pending is None:  # one clean exit: a second SIGTERM or SIGHUP does not cut the clean-up short
+        for other in (signal.SIGTERM, signal.SIGHUP):
+            signal.signal(other, signal.SIG_IGN)
+    _pending = signum
+    raise Interrupted(signum)
+
+
+def _on_unraisable(unraisable) -> None:
+    """Python swallows an exception raised where it cannot propagate (an at-fork hook while the pool forks a
+    worker, a ``__del__``); an interrupt lost that way stays pending for :func:`raise_if_interrupted`.
+    Anything else is said on one line."""
+    if issubclass(unraisable.exc_type, KeyboardInterrupt):
+        return
+    try:
+        sys.stderr.write(f"ffsr: warning: ignored {unraisable.exc_type.__name__}: {unraisable.exc_value}\n")
+    except (OSError, ValueError):
+        pass
+
+
+def stop_on_signals() -> Callable[[], None]:
+    """Make SIGINT, SIGTERM and SIGHUP raise :class:`Interrupted`; returns the function that restores the
+    previous handlers. Main thread only (``signal.signal`` raises ValueError elsewhere)."""
+    global _pending
+    _pending = None
+    previous = {s: signal.signal(s, _on_signal) for s in STOP_SIGNALS}
+    previous_hook, sys.unraisablehook = sys.unraisablehook, _on_unraisable
+
+    def restore() -> None:
+        global _pending
+        for s, handler in previous.items():
+            try:
+                signal.signal(s, handler)
+            except (TypeError, ValueError):
+                pass
+        sys.unraisablehook = previous_hook
+        _pending = None
+
+    return restore
+
+
+def raise_if_interrupted() -> None:
+    """Raise :class:`Interrupted` if a stop signal arrived but its exception was swallowed."""
+    if _pending is not None:
+        raise Interrupted(_pending)

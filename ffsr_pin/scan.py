@@ -22,7 +22,7 @@ import numpy as np
 from . import attitude as att
 from .config import Config
 from .errors import FfsrError
-from .processes import die_with_parent, pool_size, terminate_pool
+from .processes import die_with_parent, pool_size, raise_if_interrupted, terminate_pool
 
 SCAN_TOLERANCES = dict(method="DOP853", rtol=1e-6, atol=1e-8)
 """Tolerances of a scan: about 8 steps along the path; the classification agrees with ACCURATE re-integration."""
@@ -157,6 +157,7 @@ def scan_attitudes(
             for sample in pool.map(_classify_in_worker, quaternions, chunksize=chunksize):
                 samples.append(sample)
                 bar.update(1)
+                raise_if_interrupted()
         except BaseException:  # an error, Ctrl-C or SIGTERM: stop the workers now, not after the queued work
             terminate_pool(pool)
             raise

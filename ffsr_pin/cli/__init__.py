@@ -207,20 +207,6 @@ def refuse_unused(args: argparse.Namespace, unused: dict[str, bool], why: str) -
 
 # -- the one way out ----------------------------------------------------------------------------------------
 
-class Interrupted(KeyboardInterrupt):
-    """SIGTERM or SIGHUP, raised like Ctrl-C's KeyboardInterrupt so that every ``finally`` runs."""
-
-    def __init__(self, signum: int) -> None:
-        super().__init__(signal.Signals(signum).name)
-        self.signum = signum
-
-
-def _on_signal(signum: int, frame) -> None:
-    for other in (signal.SIGTERM, signal.SIGHUP):  # one clean exit: a second signal does not cut the clean-up
-        signal.signal(other, signal.SIG_IGN)
-    raise Interrupted(signum)
-
-
 _HINTS = {errno.ENOSPC: "disk full?", errno.EFBIG: "file-size limit (ulimit -f)?", errno.EDQUOT: "disk quota exceeded?",
           errno.EROFS: "read-only file system", errno.EPIPE: "the reader of the output has gone"}
 
@@ -270,10 +256,12 @@ def _end_now(status: int) -> None:
 
 def main(argv: list[str] | None = None) -> int:
     """Run ``ffsr`` with ``argv`` (None: the command line, as the program; then an interrupt ends the process)."""
+    from ..processes import stop_on_signals
+
     try:
-        previous = {s: signal.signal(s, _on_signal) for s in (signal.SIGTERM, signal.SIGHUP)}
+        restore = stop_on_signals()
     except ValueError:  # not the main thread (main() called from a library thread): signals stay as they are
-        previous = {}
+        restore = lambda: None  # noqa: E731
     try:
         return _run(argv)
     except FfsrError as error:
@@ -303,20 +291,19 @@ def main(argv: list[str] | None = None) -> int:
         _say(f"ffsr: internal error: {type(error).__name__}: {shortened(str(error))} (please report it; FFSR_TRACEBACK=1 shows where)")
         return 1
     finally:
-        for s, handler in previous.items():
-            try:
-                signal.signal(s, handler)
-            except (TypeError, ValueError):
-                pass
+        restore()
 
 
 def _run(argv: list[str] | None) -> int:
+    from ..processes import raise_if_interrupted
+
     warnings.filterwarnings("ignore", category=DeprecationWarning)
     parser = build_parser()
     args = parser.parse_args(argv)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", UserWarning)
         status = args.func(args)
+    raise_if_interrupted()  # a signal whose exception Python swallowed (see processes.stop_on_signals)
     for warning in caught:
         if issubclass(warning.category, UserWarning):
             _say(f"ffsr: warning: {shortened(str(warning.message), 1000)}")

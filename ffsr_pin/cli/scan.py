@@ -8,7 +8,6 @@ import numpy as np
 from pathlib import Path
 
 from . import add_json_flag, check_sample_memory, emit, integer_in, refuse_unused, workers_type
-from ..config import load_config
 from .output import FIGURE_SUFFIXES, destination, write_figure
 
 
@@ -93,6 +92,8 @@ def run_scan(args: argparse.Namespace) -> int:
     from ..errors import InputValueError
     from ..problem import Problem
     from ..scan import scan_attitudes, scan_theta0
+
+    from ..config import load_config
 
     config = load_config(args.config)
     refuse_unused(args, {"--force": args.force and args.plot is None}, "without --plot")

@@ -13,12 +13,10 @@ from ..errors import InputValueError
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    from ..dynamics import DEFAULT_SAMPLES
-
     parser = subparsers.add_parser("torques", help="joint torques along the motion (eq 3) and their forward-dynamics replay")
     parser.add_argument("config", metavar="CONFIG")
     add_attitude_flags(parser)
-    parser.add_argument("--samples", type=integer_in(3, None, "a number of time samples"), default=DEFAULT_SAMPLES, help=f"time samples of the trajectory (default {DEFAULT_SAMPLES})")
+    parser.add_argument("--samples", type=integer_in(3, None, "a number of time samples"), help="time samples of the trajectory (default: dynamics.DEFAULT_SAMPLES, 801)")
     parser.add_argument("--plot", metavar="FILE.png", help="draw Fig. 7-style angles and rates and Fig. 10(f)-style torques")
     parser.add_argument("--csv", metavar="FILE.csv", help="write the trajectory: time, q, q̇, q̈, quaternion, ω0, τ, end-effector")
     parser.add_argument("--force", action="store_true", help="overwrite existing --plot / --csv files")
@@ -60,6 +58,9 @@ def run_torques(args: argparse.Namespace) -> int:
     from ..dynamics import joint_torques
 
     refuse_unused(args, {"--force": args.force and args.plot is None and args.csv is None, "--no-trajectory": args.no_trajectory and not args.json}, "here (--force needs --plot or --csv; --no-trajectory needs --json)")
+    from ..dynamics import DEFAULT_SAMPLES
+
+    args.samples = DEFAULT_SAMPLES if args.samples is None else args.samples  # imported here: a usage error stays quick
     check_sample_memory(args.samples, TORQUE_BYTES_PER_SAMPLE, "--samples")
     plot_path = destination(args.plot, FIGURE_SUFFIXES, "--plot", args.force)
     csv_path = destination(args.csv, (".csv",), "--csv", args.force)
