@@ -95,16 +95,17 @@ class Interrupted(KeyboardInterrupt):
         self.signum = signum
 
 
-_pending: int | None = None
+_received: int | None = None
+_swallowed: int | None = None
 STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
 
 
 def _on_signal(signum: int, frame) -> None:
-    global _pending
-    if _pending is None:  # one clean exit: a second SIGTERM or SIGHUP does not cut the clean-up short
+    global _received
+    if _received is None:  # one clean exit: a second SIGTERM or SIGHUP does not cut the clean-up short
         for other in (signal.SIGTERM, signal.SIGHUP):
             signal.signal(other, signal.SIG_IGN)
-    _pending = signum
+    _received = signum
     raise Interrupted(signum)
 
 
@@ -112,7 +113,9 @@ def _on_unraisable(unraisable) -> None:
     """Python swallows an exception raised where it cannot propagate (an at-fork hook while the pool forks a
     worker, a ``__del__``); an interrupt lost that way stays pending for :func:`raise_if_interrupted`.
     Anything else is said on one line."""
+    global _swallowed
     if issubclass(unraisable.exc_type, KeyboardInterrupt):
+        _swallowed = getattr(unraisable.exc_value, "signum", signal.SIGINT)
         return
     try:
         sys.stderr.write(f"ffsr: warning: ignored {unraisable.exc_type.__name__}: {unraisable.exc_value}\n")
@@ -123,25 +126,25 @@ def _on_unraisable(unraisable) -> None:
 def stop_on_signals() -> Callable[[], None]:
     """Make SIGINT, SIGTERM and SIGHUP raise :class:`Interrupted`; returns the function that restores the
     previous handlers. Main thread only (``signal.signal`` raises ValueError elsewhere)."""
-    global _pending
-    _pending = None
+    global _received, _swallowed
+    _received = _swallowed = None
     previous = {s: signal.signal(s, _on_signal) for s in STOP_SIGNALS}
     previous_hook, sys.unraisablehook = sys.unraisablehook, _on_unraisable
 
     def restore() -> None:
-        global _pending
+        global _received, _swallowed
         for s, handler in previous.items():
             try:
                 signal.signal(s, handler)
             except (TypeError, ValueError):
                 pass
         sys.unraisablehook = previous_hook
-        _pending = None
+        _received = _swallowed = None
 
     return restore
 
 
 def raise_if_interrupted() -> None:
     """Raise :class:`Interrupted` if a stop signal arrived but its exception was swallowed."""
-    if _pending is not None:
-        raise Interrupted(_pending)
+    if _swallowed is not None:
+        raise Interrupted(_swallowed)
