@@ -130,10 +130,11 @@ def test_huge_sample_counts_are_refused_before_anything_is_allocated():
 
 
 def test_json_to_a_full_disk_is_one_line_and_status_1():
-    with open("/dev/full", "wb") as full:
-        process = start("follow", EXAMPLE1, "--json", stdout=full)
-        _, err = process.communicate(timeout=120)
-    one_line(process.returncode, err.decode(), 1, "standard output", "disk full?")
+    for args in (("follow", EXAMPLE1, "--json"), ("--help",)):  # argparse alone ignored a failed write of --help
+        with open("/dev/full", "wb") as full:
+            process = start(*args, stdout=full)
+            _, err = process.communicate(timeout=120)
+        one_line(process.returncode, err.decode(), 1, "standard output", "disk full?")
 
 
 def test_file_size_limit_on_plot_and_html_leaves_no_file(tmp_path):
@@ -314,6 +315,13 @@ def test_urdf_numbers_are_read_strictly(tmp_path):
 
 def test_robot_names_are_literal():
     fails(2, "info", "example-robot-data:*", texts=("'example-robot-data:*'", "no such example-robot-data robot"))
+
+
+def test_reach_is_the_barycentric_annulus_of_example1(example1):
+    # paper-facts.md, Fig. 3b: a = 0.42553, b = 1.78723, c = 0.96809 m; reach b - a - c ... a + b + c
+    a, b, c = 0.42553, 1.78723, 0.96809
+    nearest, farthest = example1.reach()
+    assert nearest == pytest.approx(b - a - c, abs=2e-5) and farthest == pytest.approx(a + b + c, abs=2e-5)
 
 
 def test_a_start_out_of_reach_has_one_answer_in_every_command(tmp_path):

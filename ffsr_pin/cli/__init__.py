@@ -112,6 +112,7 @@ def finite_float(low: float, high: float, what: str) -> Callable[[str], float]:
     return parse
 
 
+ANGLE_DEG = finite_float(-1e6, 1e6, "an angle in degrees")
 PORT = integer_in(0, 65535, "a TCP port; 0 picks a free one")
 
 
@@ -155,7 +156,7 @@ def _memory_for_results() -> int:
 
 def add_attitude_flags(parser: argparse.ArgumentParser) -> None:
     group = parser.add_mutually_exclusive_group()
-    group.add_argument("--theta0", type=float, metavar="DEG", help="initial base angle θ0 [deg] (planar systems)")
+    group.add_argument("--theta0", type=ANGLE_DEG, metavar="DEG", help="initial base angle θ0 [deg] (planar systems)")
     group.add_argument("--quat", type=float, nargs=4, metavar=("E1", "E2", "E3", "N"), help="initial attitude, Euler parameters, scalar last")
 
 
@@ -175,6 +176,10 @@ class _Parser(argparse.ArgumentParser):
     def __init__(self, *args, **kwargs) -> None:
         kwargs.setdefault("allow_abbrev", False)  # `torques --q` must not silently mean --quat
         super().__init__(*args, **kwargs)
+
+    def _print_message(self, message: str, file=None) -> None:  # argparse ignores a failed write (--help > /dev/full)
+        if message:
+            (file or sys.stderr).write(message)
 
     def error(self, message: str) -> None:  # argparse's usage errors also exit with status 2, on one line
         command = f"ffsr {self.prog.split()[-1]}" if " " in self.prog else "ffsr"
@@ -267,6 +272,16 @@ def main(argv: list[str] | None = None) -> int:
     except FfsrError as error:
         _say(f"ffsr: error: {shortened(str(error), 1000)}")
         return 2
+    except SystemExit:  # argparse's --help, --version and usage errors: their output must reach its reader too
+        try:
+            sys.stdout.flush()
+        except BrokenPipeError:
+            _silence_stdout()
+        except OSError as error:
+            _silence_stdout()
+            error.filename = "<stdout>"
+            return _os_error(error)
+        raise
     except KeyboardInterrupt as interrupt:
         signum = getattr(interrupt, "signum", signal.SIGINT)
         _say("ffsr: interrupted" if signum == signal.SIGINT else f"ffsr: stopped by {signal.Signals(signum).name}")
@@ -318,5 +333,5 @@ def _run(argv: list[str] | None) -> int:
 
 __all__ = [
     "main", "emit", "load_problem", "check_sample_memory", "add_attitude_flags", "add_json_flag", "add_output_flags", "integer_in",
-    "finite_float", "refuse_unused", "PORT", "workers_type", "ConfigError",
+    "finite_float", "refuse_unused", "PORT", "ANGLE_DEG", "workers_type", "ConfigError",
 ]

@@ -9,7 +9,7 @@ import time
 
 import numpy as np
 
-from . import PORT, add_attitude_flags, add_json_flag, emit, load_problem, refuse_unused
+from . import ANGLE_DEG, PORT, add_attitude_flags, add_json_flag, emit, load_problem, refuse_unused
 from .output import destination, write_bytes
 from ..errors import InputValueError
 
@@ -19,7 +19,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     viz.add_argument("config", metavar="CONFIG")
     add_attitude_flags(viz)
     compare = viz.add_mutually_exclusive_group()
-    compare.add_argument("--compare-theta0", type=float, metavar="DEG", help="also show the run from this θ0 [deg] (planar systems)")
+    compare.add_argument("--compare-theta0", type=ANGLE_DEG, metavar="DEG", help="also show the run from this θ0 [deg] (planar systems)")
     compare.add_argument("--compare-quat", type=float, nargs=4, metavar=("E1", "E2", "E3", "N"), help="also show the run from this attitude")
     viz.add_argument("--layout", choices=("side-by-side", "sequence"), help="how two runs are shown (default side-by-side)")
     viz.add_argument("--playback", type=float, default=6.0, metavar="SECONDS", help="the motion plays in this many seconds (default 6)")
