@@ -21,7 +21,7 @@ from .errors import BranchNotFound, ConfigError, InputValueError, OutOfReachErro
 from .follow import ACCURATE, FollowResult, PathFollower
 from .ik import BranchCondition, IKSolution, select_branch, solve_ik
 from .paths import PATH_TYPES, Line, Path
-from .reach import arm_reach, check_path_in_reach
+from .reach import arm_reach, check_path_in_reach, check_point_in_reach
 from .robot import FreeFloatingRobot, load_robot, robot_from_urdf_text
 
 
@@ -164,50 +164,14 @@ class Problem:
             )
         return solutions
 
-    def reach(self, starts: int = 12) -> tuple[float, float]:
-        """[min, max] distance [m] of the end-effector from the CM over every joint configuration (within limits).
-
-        With the CM fixed, p(q) is turned by the base attitude only (r_E = R0 p(q)), so a point is reachable at
-        some attitude exactly when its distance from the CM lies in this interval (in the plane for a planar
-        system). Found by bounded quasi-Newton searches from several starts, on |p(q)|² and its Jacobian.
-        """
-        from scipy.optimize import minimize
-
-        mm = self.follower.mm
-        dims = [0, 1] if self.robot.planar else [0, 1, 2]
-        lower = np.clip(self.robot.model.lowerPositionLimit[7:], -np.pi, np.pi)
-        upper = np.clip(self.robot.model.upperPositionLimit[7:], -np.pi, np.pi)
-        upper = np.maximum(upper, lower)
-        rng = np.random.default_rng(0)
-        extremes = []
-        for sign in (1.0, -1.0):
-            def objective(q: np.ndarray) -> tuple[float, np.ndarray]:
-                position, J = mm.end_effector_position_and_jacobian(q)
-                p = position[dims]
-                return sign * float(p @ p), sign * 2.0 * (p @ J[dims])
-
-            best = np.inf
-            for start in rng.uniform(lower, upper, size=(starts, lower.size)):
-                result = minimize(objective, start, jac=True, method="L-BFGS-B", bounds=list(zip(lower, upper)))
-                best = min(best, float(result.fun))
-            extremes.append(np.sqrt(max(sign * best, 0.0)))
-        return float(extremes[0]), float(extremes[1])
-
-    def require_start_in_reach(self, slack: float = 1e-4) -> None:
-        """Raise :class:`OutOfReachError` when path.start is out of reach at every attitude (see :meth:`reach`).
-
-        Every command asks this first, so a start out of reach has one answer everywhere, rather than an empty
-        band of admissible attitudes in one command and an inverse-kinematics failure in another.
-        """
-        point = np.asarray(self.path.start, dtype=float)
-        radius = float(np.linalg.norm(point[:2] if self.robot.planar else point))
-        nearest, farthest = self.reach()
-        short = max(radius - farthest, nearest - radius)
-        if short > slack:
-            raise OutOfReachError(
-                f"path point {np.round(point, 4).tolist()} is out of reach by {short:.4g} m at every attitude "
-                f"(the end-effector reaches {nearest:.4g} to {farthest:.4g} m from the CM); move path.start"
-            )
+    def require_start_in_reach(self) -> None:
+        """Refuse a path whose start no attitude brings within reach (:mod:`~ffsr_pin.reach`); other path types
+        are checked whole when built. Every command asks this first, so a start out of reach has one answer
+        everywhere, not an empty band of admissible attitudes in one command and an IK failure in another."""
+        try:
+            check_point_in_reach(self.path.start, arm_reach(self.follower.mm), self.config.path.point_names()[0])
+        except OutOfReachError as error:
+            raise ConfigError(f"{self.config.source}: {error}") from None
 
     def start_joint_angles(self, quaternion: np.ndarray, fraction: float = 0.0) -> np.ndarray:
         """The configured branch at the path point of ``fraction``.

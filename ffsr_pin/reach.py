@@ -69,6 +69,19 @@ def arm_reach(mm: MomentumModel) -> Reach:
     return Reach(inner=float(radii[1.0]), outer=float(radii[-1.0]))
 
 
+def check_point_in_reach(point: np.ndarray, reach: Reach, name: str) -> None:
+    """Refuse a point [m] that no attitude brings within reach (``name``: how the message calls it)."""
+    point = np.asarray(point, dtype=float)
+    r = float(np.linalg.norm(point))
+    e = float(reach.excess(r))
+    if e > TOLERANCE:
+        side = "beyond" if r > reach.outer else "closer to the CM than"
+        raise OutOfReachError(
+            f"{name} {np.round(point, 4).tolist()} is out of reach by {e:.4g} m: it lies {r:.4g} m from the CM, "
+            f"{side} the arm's reach of {reach.inner:.4g}…{reach.outer:.4g} m (with the CM fixed); move it"
+        )
+
+
 def check_path_in_reach(path: Path, reach: Reach, names: list[str]) -> None:
     """Refuse a path whose defining points, or the curve between them, leave the reach.
 
@@ -76,16 +89,8 @@ def check_path_in_reach(path: Path, reach: Reach, names: list[str]) -> None:
     :attr:`Path.waypoint_fractions`.
     """
     fractions = np.asarray(path.waypoint_fractions, dtype=float)
-    points = path.position(fractions)
-    radius = np.linalg.norm(points, axis=1)
-    excess = reach.excess(radius)
-    for name, point, r, e in zip(names, points, radius, excess):
-        if e > TOLERANCE:
-            side = "beyond" if r > reach.outer else "closer to the CM than"
-            raise OutOfReachError(
-                f"{name} {np.round(point, 4).tolist()} is out of reach by {e:.4g} m: it lies {r:.4g} m from the CM, "
-                f"{side} the arm's reach of {reach.inner:.4g}…{reach.outer:.4g} m (with the CM fixed); move it"
-            )
+    for name, point in zip(names, path.position(fractions)):
+        check_point_in_reach(point, reach, name)
     sigma = np.linspace(0.0, 1.0, CHECK_POINTS)
     along = path.position(sigma)
     excess = reach.excess(np.linalg.norm(along, axis=1))

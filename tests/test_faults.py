@@ -317,13 +317,6 @@ def test_robot_names_are_literal():
     fails(2, "info", "example-robot-data:*", texts=("'example-robot-data:*'", "no such example-robot-data robot"))
 
 
-def test_reach_is_the_barycentric_annulus_of_example1(example1):
-    # paper-facts.md, Fig. 3b: a = 0.42553, b = 1.78723, c = 0.96809 m; reach b - a - c ... a + b + c
-    a, b, c = 0.42553, 1.78723, 0.96809
-    nearest, farthest = example1.reach()
-    assert nearest == pytest.approx(b - a - c, abs=2e-5) and farthest == pytest.approx(a + b + c, abs=2e-5)
-
-
 def test_a_start_out_of_reach_has_one_answer_in_every_command(tmp_path):
     far = config(tmp_path, path__start=[10.0, 0.0])
     messages = all_fail(2, [((command, far), ("out of reach", "path.start")) for command in ("plan", "follow", "scan", "torques")])
