@@ -82,7 +82,7 @@ def test_info_on_config_and_on_urdf(capsys, root):
 )
 def test_bad_input_exits_2_with_one_line(argv, expected, capsys, root, tmp_path):
     argv = [a.format(root=root, tmp=tmp_path) for a in argv]
-    status = main(argv) if "--to" not in argv else _argparse_status(argv)
+    status = main(argv) if "--to" not in argv and "nan" not in argv else _argparse_status(argv)  # argparse's own checks exit
     err = capsys.readouterr().err
     assert status == 2
     assert expected in err
