@@ -49,7 +49,7 @@ from scipy.integrate import solve_ivp
 from scipy.interpolate import CubicSpline
 
 from . import attitude as att
-from .errors import FfsrError, InputValueError
+from .errors import DynamicSingularityError, FfsrError, InputValueError
 from .follow import FollowResult, PathFollower
 from .orientation import OrientationProfile
 from .paths import Path as EndEffectorPath
@@ -59,10 +59,6 @@ TIME_INTEGRATION = dict(method="DOP853", rtol=1e-12, atol=1e-13)
 
 DEFAULT_SAMPLES = 801
 """Time samples of the trajectory (and knots of the torque splines) when none is asked for."""
-
-
-class DynamicSingularityError(FfsrError):
-    """The motion meets a dynamic singularity, where the rates and torques are unbounded."""
 
 
 @dataclass
@@ -350,7 +346,7 @@ def plan_trajectory(
     :func:`rate_derivative` and the base's from momentum conservation).
     """
     if samples < 3:
-        raise InputValueError(f"--samples must be at least 3, got {samples}")
+        raise InputValueError(f"the trajectory needs at least 3 time samples, got {samples}", option="samples")
     robot = follower.robot
     model = space_model(robot.model)
     data = model.createData()
@@ -520,7 +516,7 @@ def check_no_singularity(follow: FollowResult) -> None:
     raise DynamicSingularityError(
         f"the motion meets a dynamic singularity{where}, {follow.stop_fraction:.3f} of the way along the path "
         f"(stopped: {follow.stop_reason}): the joint torques are unbounded there. Choose an admissible initial attitude "
-        "(see ffsr plan / ffsr scan) with --theta0 or --quat"
+        "(see ffsr plan / ffsr scan)", option="attitude",
     )
 
 

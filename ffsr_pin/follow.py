@@ -26,7 +26,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from . import attitude as att
-from .errors import FfsrError, InputValueError, SingularStartError, UnreachableError
+from .errors import FfsrError, InputValueError, IntegrationStalled, SingularStartError, UnreachableError
 from .momentum import MomentumModel, MomentumTerms, regularised_inverse, scaled_rates, singularity_measure
 from .orientation import ORIENTATION_MODES, OrientationProfile, OrientationTask
 from .paths import Path
@@ -41,6 +41,7 @@ SPAN_NUDGE = 1e-12
 """p′ is evaluated this far (in σ) inside the current span, so that a corner's two tangents are not mixed."""
 
 SINGULAR_START_RATIO = 1e-9
+"""A start whose |r| is below this fraction of the Hadamard bound of S is declared already singular."""
 WIDE_SINGULAR_RATIO = 1e-4
 """For a wide S (a redundant arm), r = det(S Sᵀ) never changes sign: the motion is declared singular when r
 falls to this fraction of its start value (the manipulability to 1 % of its start). There the minimum-norm
@@ -48,11 +49,6 @@ joint rates per metre of path exceed a hundred times their start value, and the 
 otherwise creep towards a singularity it may only reach asymptotically."""
 MAX_EVALUATIONS = 50_000
 """Right-hand-side evaluations after which an integration is abandoned as stalled."""
-
-
-class IntegrationStalled(FfsrError):
-    """The integration made no progress along the path (see ``MAX_EVALUATIONS``)."""
-"""A start whose |r| is below this fraction of the Hadamard bound of S is declared already singular."""
 
 
 @dataclass
@@ -374,7 +370,7 @@ class PathFollower:
         if not np.all(np.isfinite(joint_angles)) or joint_angles.size != self.robot.dof:
             raise InputValueError(f"joint angles {joint_angles.tolist()} must be {self.robot.dof} finite numbers")
         if to not in ("end", "start"):
-            raise InputValueError(f"--to must be 'end' or 'start', got {to!r}")
+            raise InputValueError(f"the target end must be 'end' or 'start', got {to!r}", option="to")
         direction = 1.0 if to == "end" else -1.0
         if not -1e-9 <= start_fraction <= 1.0 + 1e-9:
             raise InputValueError(f"start fraction {start_fraction} must lie in [0, 1]")

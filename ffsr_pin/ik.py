@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import BranchNotFound, ConfigError
+from .errors import AmbiguousBranch, BranchNotFound, ConfigError
 from .linalg import inverse_small
 from .momentum import MomentumModel
 
@@ -186,7 +186,7 @@ def select_branch(
     wanted = " and ".join(c.text for c in conditions) or "no condition"
     if not matching:
         raise BranchNotFound(f"{where}: no inverse-kinematics branch satisfies {wanted} (branches: {shown}); change initial.branch")
-    raise ConfigError(
+    raise AmbiguousBranch(
         f"{where}: {len(matching)} inverse-kinematics branches satisfy {wanted} (branches: {shown}); "
         "add a condition to initial.branch, or give initial.q, a posture to start near"
     )

@@ -17,7 +17,7 @@ import pinocchio as pin
 
 from . import attitude as att
 from .config import Config
-from .errors import BranchNotFound, ConfigError, InputValueError, OutOfReachError
+from .errors import AmbiguousBranch, BranchNotFound, ConfigError, InputValueError, OutOfReachError
 from .follow import ACCURATE, FollowResult, PathFollower
 from .ik import BranchCondition, IKSolution, select_branch, solve_ik
 from .paths import PATH_TYPES, Line, Path
@@ -127,7 +127,7 @@ class Problem:
     def attitude(self, theta0_deg: float | None = None, quaternion=None) -> np.ndarray:
         """The start attitude: from the arguments if given, else from the configuration's ``initial``."""
         if theta0_deg is not None and quaternion is not None:
-            raise InputValueError("give either --theta0 or --quat, not both")
+            raise InputValueError("give either a base angle θ0 or a quaternion, not both", option="attitude")
         if theta0_deg is None and quaternion is None:
             theta0_deg, quaternion = self.config.initial.theta0_deg, self.config.initial.quaternion
         if theta0_deg is not None:
@@ -183,7 +183,7 @@ class Problem:
         posture = None if self.config.initial.q is None else np.array(self.config.initial.q)
         try:
             return select_branch(self.branches_at(quaternion, fraction, posture=posture), self.branch, where, posture).joint_angles
-        except (BranchNotFound, ConfigError):  # reachable, but the branch was not found exactly once
+        except (BranchNotFound, AmbiguousBranch):  # reachable, but the branch was not found exactly once
             solutions = self.branches_at(quaternion, fraction, starts=RETRY_STARTS, posture=posture)
             return select_branch(solutions, self.branch, where, posture).joint_angles
 

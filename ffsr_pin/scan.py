@@ -91,12 +91,7 @@ def classify(problem, quaternion: np.ndarray, stop_at_margin: bool = True) -> Sc
         joint_angles = problem.start_joint_angles(quaternion)
         result = problem.follower.follow(joint_angles, quaternion, stop_at_margin=stop_at_margin)
     except FfsrError as error:  # no branch at A, singular start: this attitude cannot be used
-        reason = {
-            "OutOfReachError": "out_of_reach", "BranchNotFound": "no_branch", "ConfigError": "ambiguous_branch",
-            "SingularStartError": "singular_start",
-        }.get(
-            type(error).__name__, type(error).__name__
-        )
+        reason = error.reason
         return ScanSample(quaternion, False, False, np.nan, np.nan, reason, None, theta0)  # nothing followed: null in JSON
     return ScanSample(
         quaternion=quaternion,

@@ -221,7 +221,7 @@ def integrate_solution(problem, tangent: TangentState) -> TangentSolution:
     try:
         back = follower.follow(tangent.joint_angles, tangent.quaternion, start_fraction=tangent.fraction, to="start")
     except FfsrError as error:
-        return TangentSolution(tangent, None, None, False, False, False, 0.0, type(error).__name__)
+        return TangentSolution(tangent, None, None, False, False, False, 0.0, error.reason)
     if not back.reached:
         return TangentSolution(tangent, None, None, False, False, False, back.min_abs_measure, "back: " + back.stop_reason)
     q_start, quat_start = back.end.joint_angles, back.end.quaternion

@@ -32,7 +32,7 @@ from typing import Sequence
 
 import numpy as np
 
-from .errors import FfsrError
+from .errors import FfsrError, ViewerError
 from .processes import die_with_parent
 from .follow import FollowResult
 
@@ -56,10 +56,6 @@ END_COLOR = 0xFF00FF
 SINGULAR_COLOR = 0xFF2020
 CM_COLOR = 0xFFFFFF
 AXIS_COLORS = (0xFF3030, 0x30FF30, 0x3080FF)  # inertial x, y, z
-
-
-class ViewerError(FfsrError):
-    """The meshcat viewer server cannot start or stopped answering."""
 
 
 # -- the server ---------------------------------------------------------------------------------------------
@@ -184,7 +180,7 @@ class LoopbackServer:
                     if value == "port-taken":
                         raise ViewerError(
                             f"port {self.web_port} on {LOOPBACK} is already in use (another viewer?); "
-                            "stop it or choose another port with --port"
+                            "stop it or choose another port", option="port",
                         )
                     raise ViewerError(f"the meshcat server cannot start: {value}")
                 lines[key] = value

@@ -172,6 +172,23 @@ def add_output_flags(parser: argparse.ArgumentParser, **outputs: str) -> None:
     parser.add_argument("--force", action="store_true", help=f"overwrite an existing {names} file")
 
 
+OPTION_FLAGS = {
+    "attitude": "set it with --theta0 DEG or --quat E1 E2 E3 N",
+    "force": "add --force to overwrite it",
+    "samples": "see --samples",
+    "port": "see --port",
+    "to": "see --to",
+}
+"""How the CLI names the input an error's ``option`` points at (library messages name no flag)."""
+
+
+def describe_error(error: FfsrError) -> str:
+    """The one-line message of a library error, with the command-line flag that fixes it, if any."""
+    message = str(error)
+    hint = OPTION_FLAGS.get(getattr(error, "option", None) or "")
+    return f"{message} ({hint})" if hint else message
+
+
 class _Parser(argparse.ArgumentParser):
     def __init__(self, *args, **kwargs) -> None:
         kwargs.setdefault("allow_abbrev", False)  # `torques --q` must not silently mean --quat
@@ -270,7 +287,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return _run(argv)
     except FfsrError as error:
-        _say(f"ffsr: error: {shortened(str(error), 1000)}")
+        _say(f"ffsr: error: {shortened(describe_error(error), 1000)}")
         return 2
     except SystemExit:  # argparse's --help, --version and usage errors: their output must reach its reader too
         try:
@@ -332,6 +349,6 @@ def _run(argv: list[str] | None) -> int:
 
 
 __all__ = [
-    "main", "emit", "load_problem", "check_sample_memory", "add_attitude_flags", "add_json_flag", "add_output_flags", "integer_in",
+    "main", "describe_error", "emit", "load_problem", "check_sample_memory", "add_attitude_flags", "add_json_flag", "add_output_flags", "integer_in",
     "finite_float", "refuse_unused", "PORT", "ANGLE_DEG", "workers_type", "ConfigError",
 ]
