@@ -27,7 +27,8 @@ from scipy.integrate import solve_ivp
 
 from . import attitude as att
 from .errors import FfsrError, InputValueError, IntegrationStalled, SingularStartError, UnreachableError
-from .momentum import MomentumModel, MomentumTerms, regularised_inverse, scaled_rates, singularity_measure
+from .measures import Measure, get_measure
+from .momentum import MomentumModel, MomentumTerms, regularised_inverse, scaled_rates
 from .orientation import ORIENTATION_MODES, OrientationProfile, OrientationTask
 from .paths import Path
 from .robot import FreeFloatingRobot
@@ -219,7 +220,7 @@ class PathFollower:
         self._cache_key: bytes | None = None
         self._cache_terms: MomentumTerms | None = None
         try:  # fail early on a measure that does not apply to this robot
-            singularity_measure(self.mm, measure, np.zeros(robot.dof))
+            self.measure_object.applies_to(self.mm)
         except FfsrError as error:
             raise FfsrError(f"singularity.measure {measure!r}: {error}") from None
 
@@ -235,8 +236,13 @@ class PathFollower:
         """End-effector position [m] relative to the CM in the inertial frame: R0 p(q)."""
         return att.rotation_matrix(att.normalised(quaternion)) @ self._terms(joint_angles).ee
 
+    @property
+    def measure_object(self) -> Measure:
+        """The registered measure named ``measure_name`` (its value, its DS event)."""
+        return get_measure(self.measure_name)
+
     def measure(self, joint_angles: np.ndarray) -> float:
-        return singularity_measure(self.mm, self.measure_name, joint_angles, self._terms(joint_angles))
+        return self.measure_object.value(self.mm, joint_angles, self._terms(joint_angles))
 
     def regulariser(self, terms: MomentumTerms) -> tuple[float, np.ndarray]:
         """r(q) and r·S⁺ (r = det S for a square S, det(S Sᵀ) for a wide one; r = 1 with damping)."""
@@ -416,8 +422,10 @@ class PathFollower:
 
         reached.terminal, reached.direction = True, direction
 
-        def singular(_lam: float, y: np.ndarray) -> float:
-            r, _ = self.regulariser(self._terms(y[1 : 1 + n]))
+        measure_object = self.measure_object
+
+        def singular(_lam: float, y: np.ndarray) -> float:  # the measure's DS event (r of eq 8, see measures/base.py)
+            r = measure_object.singular_event(self._terms(y[1 : 1 + n]), self.damping)
             return r / r0 if S.shape[0] == S.shape[1] or self.damping > 0.0 else r / r0 - WIDE_SINGULAR_RATIO
 
         singular.terminal, singular.direction = True, -1

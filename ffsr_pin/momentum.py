@@ -25,12 +25,13 @@ from functools import cached_property
 import numpy as np
 import pinocchio as pin
 
-from .errors import FfsrError
-from .linalg import adjugate, cross3, det_small, inverse_small
+from .linalg import adjugate, det_small, inverse_small
+from .measures import REGISTRY, get_measure
+from .measures.in_plane import arm_plane_direction, in_plane_block, joint_one_position  # noqa: F401 (old names)
 from .robot import FreeFloatingRobot
 
-MEASURES = ("augmented", "generalized_jacobian", "in_plane", "manipulability")
-"""Names of the singularity measures (see :func:`singularity_measure`)."""
+MEASURES = tuple(REGISTRY)
+"""Names of the singularity measures (the registry of :mod:`ffsr_pin.measures`)."""
 
 IDENTITY_QUATERNION = np.array([0.0, 0.0, 0.0, 1.0])
 
@@ -91,7 +92,6 @@ class MomentumModel:
         self.task_rows = task + ((1 if robot.planar else 3) if orientation_task else 0)
         self._q = robot.pinocchio_configuration(np.zeros(self.dof), IDENTITY_QUATERNION)
         self._inverse_mass = 1.0 / robot.total_mass
-        self._arm_plane: tuple[np.ndarray, np.ndarray] | None = None
 
     # -- eqs (1), (2) ---------------------------------------------------------------------------------------
     def full_terms(self, joint_angles: np.ndarray) -> MomentumTerms:
@@ -234,88 +234,12 @@ def solve_rates(
     return Rates(omega=r_omega / r, qdot=r_qdot / r)
 
 
-def joint_one_position(mm: MomentumModel, joint_angles: np.ndarray) -> np.ndarray:
-    """Position [m] of the first manipulator joint relative to the CM, in the base frame."""
-    q = mm._q
-    q[7:] = joint_angles
-    pin.forwardKinematics(mm.model, mm.data, q)
-    com = pin.centerOfMass(mm.model, mm.data, q, False)
-    return mm.data.oMi[2].translation - com
-
-
-def _arm_plane_geometry(mm: MomentumModel) -> tuple[np.ndarray, np.ndarray]:
-    """(z, u0): joint 1's axis (fixed in the base) and the arm's reach direction at q = 0, checked once.
-
-    The in-plane measure needs an azimuth–elevation–elevation arm: joint 2 normal to joint 1, joint 3
-    parallel to joint 2. Checked at several configurations.
-    """
-    if mm._arm_plane is None:
-        if mm.robot.planar or mm.dof != 3:
-            raise FfsrError("the in_plane measure applies to spatial 3-dof arms only; use augmented or generalized_jacobian")
-        rng = np.random.default_rng(1)
-        for joint_angles in [np.zeros(3)] + [rng.uniform(-np.pi, np.pi, 3) for _ in range(3)]:
-            axes = mm.robot.joint_axes_in_base(joint_angles)
-            if abs(axes[0] @ axes[1]) > 1e-6 or np.linalg.norm(np.cross(axes[1], axes[2])) > 1e-6:
-                raise FfsrError(
-                    "the in_plane measure needs joint 2 normal to joint 1 and joint 3 parallel to joint 2 "
-                    "(an azimuth-elevation-elevation arm); use augmented or generalized_jacobian"
-                )
-        z = mm.robot.joint_axes_in_base(np.zeros(3))[0]
-        reach = mm.end_effector_position(np.zeros(3)) - joint_one_position(mm, np.zeros(3))
-        horizontal = reach - (reach @ z) * z
-        mm._arm_plane = (z, horizontal / np.linalg.norm(horizontal))
-    return mm._arm_plane
-
-
-def arm_plane_direction(mm: MomentumModel, azimuth: float) -> np.ndarray:
-    """u: the horizontal unit vector (⟂ joint 1's axis) along which the arm reaches when q2 = q3 = 0.
-
-    Joint 1 turns everything after it about z, so u is u0 turned by q1 about z (Rodrigues' formula).
-    """
-    z, u0 = _arm_plane_geometry(mm)
-    return np.cos(azimuth) * u0 + np.sin(azimuth) * cross3(z, u0) + (1.0 - np.cos(azimuth)) * (z @ u0) * z
-
-
-def in_plane_block(mm: MomentumModel, joint_angles: np.ndarray, terms: MomentumTerms | None = None) -> np.ndarray:
-    """The in-plane 3×3 block of A for an azimuth–elevation–elevation arm (the paper's S of Example 2).
-
-    z is joint 1's axis, u the horizontal direction of the arm's plane (where the arm reaches at q2 = q3 = 0) and
-    w = z × u, normal to the arm's plane. Rows (h·w, ṙ_E·u, ṙ_E·z), columns (ω0·w, q̇2, q̇3).
-    """
-    z, _ = _arm_plane_geometry(mm)
-    terms = terms if terms is not None and terms.D.shape == (3, 3) else mm.full_terms(joint_angles)
-    u = arm_plane_direction(mm, joint_angles[0])
-    w = cross3(z, u)
-    return np.array(
-        [
-            [w @ terms.D @ w, w @ terms.Dq[:, 1], w @ terms.Dq[:, 2]],
-            [u @ terms.J11 @ w, u @ terms.J12[:, 1], u @ terms.J12[:, 2]],
-            [z @ terms.J11 @ w, z @ terms.J12[:, 1], z @ terms.J12[:, 2]],
-        ]
-    )
-
-
 def singularity_measure(mm: MomentumModel, name: str, joint_angles: np.ndarray, terms: MomentumTerms | None = None) -> float:
-    """A scalar that vanishes at a dynamic singularity.
+    """A scalar that vanishes at a dynamic singularity: the registered measure ``name`` (see :mod:`ffsr_pin.measures`).
 
     - ``augmented``: det A (eq 5); for a planar system the paper's S(q1, q2) of eq (12).
     - ``generalized_jacobian``: det S (eqs 6–7).
-    - ``in_plane``: the paper's S of Example 2 (eq 34), see :func:`in_plane_block`.
+    - ``in_plane``: the paper's S of Example 2 (eq 34).
     - ``manipulability``: sqrt(det(S Sᵀ)) ≥ 0, for arms that are not square.
     """
-    if name == "in_plane":
-        return det_small(in_plane_block(mm, joint_angles, terms))
-    terms = terms or mm.terms(joint_angles)
-    if name == "augmented":
-        A = terms.augmented
-        if A.shape[0] != A.shape[1]:
-            raise FfsrError(f"the augmented measure needs a square A; this arm has {mm.dof} joints: use manipulability")
-        return float(np.linalg.det(A)) if A.shape[0] > 3 else det_small(A)
-    S = terms.generalized_jacobian
-    if name == "generalized_jacobian":
-        if S.shape[0] != S.shape[1]:
-            raise FfsrError(f"the generalized_jacobian measure needs a square S; this arm has {mm.dof} joints: use manipulability")
-        return det_small(S)
-    if name == "manipulability":
-        return float(np.sqrt(max(np.linalg.det(S @ S.T), 0.0)))
-    raise FfsrError(f"unknown singularity measure {name!r}; choose one of {', '.join(MEASURES)}")
+    return get_measure(name).value(mm, joint_angles, terms)

@@ -34,7 +34,8 @@ from scipy.optimize import brentq, minimize
 from . import attitude as att
 from .errors import ConfigError, FfsrError
 from .follow import FAST, FollowResult
-from .momentum import singularity_measure
+from .measures import get_measure
+from .measures.in_plane import coefficients
 from .paths.line import require_line
 from .so3 import quaternion_from_rotation_vector, quaternion_product, so3_grid
 
@@ -56,22 +57,19 @@ BOUNDARY_TOLERANCE = 1e-6
 # -- step 1: the margin surface (eq 34) ---------------------------------------------------------------------
 def in_plane_coefficients(mm, q1: float, q2: float) -> tuple[float, float, float]:
     """f0(q2), f1(q2), f2(q2) of eq (34), from S at q3 = 0, π/2 and π."""
-    S = [singularity_measure(mm, "in_plane", np.array([q1, q2, q3])) for q3 in (0.0, 0.5 * np.pi, np.pi)]
-    return 0.5 * (S[0] + S[2]), S[1] - 0.5 * (S[0] + S[2]), 0.5 * (S[0] - S[2])
+    return coefficients(get_measure("in_plane"), mm, q1, q2)
 
 
-def margin_q3(follower, q1: float, q2: float, margin: float | None = None) -> list[float]:
-    """Every q3 ∈ (−π, π] [rad] with S(q1, q2, q3) = S0 (eq 34)."""
+def margin_q3(follower, q1: float, q2: float, margin: float | None = None, closed_form: bool = True) -> list[float]:
+    """Every q3 ∈ (−π, π] [rad] with S(q1, q2, q3) = S0 (eq 34).
+
+    The measure's own closed form is used when it has one (``in_plane``: eq 34); otherwise, or with
+    ``closed_form=False``, the equation is solved by bracketing over q3 and Brent's method.
+    """
     margin = follower.margin if margin is None else margin
-    mm = follower.mm
-    if follower.measure_name == "in_plane":
-        f0, f1, f2 = in_plane_coefficients(mm, q1, q2)
-        rho, phase = np.hypot(f1, f2), np.arctan2(f1, f2)  # f1 s3 + f2 c3 = ρ cos(q3 − phase)
-        if rho == 0.0 or abs(margin - f0) > rho:
-            return []
-        spread = float(np.arccos((margin - f0) / rho))
-        roots = {float(np.angle(np.exp(1j * (phase + k * spread)))) for k in (1.0, -1.0)}
-        return sorted(roots)
+    roots = follower.measure_object.margin_q3(follower.mm, q1, q2, margin) if closed_form else None
+    if roots is not None:
+        return roots
 
     def gap(q3: float) -> float:
         return follower.measure(np.array([q1, q2, q3])) - margin

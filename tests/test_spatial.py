@@ -52,13 +52,7 @@ def test_margin_q3_closed_form_and_numeric(example2):
     for r in numeric:
         assert other.measure(np.array([0.1, 2.3, r])) == pytest.approx(5000.0, abs=1e-6)
     # The numeric route agrees with the closed form on the in_plane measure.
-    class Numeric(PathFollower):
-        pass
-
-    numeric_in_plane = Numeric(f.robot, f.path, "in_plane", margin=f.margin)
-    numeric_in_plane.measure_name = "in_plane_numeric"
-    numeric_in_plane.measure = f.measure
-    np.testing.assert_allclose(sorted(spatial.margin_q3(numeric_in_plane, 0.1, 2.3)), sorted(roots), atol=1e-10)
+    np.testing.assert_allclose(sorted(spatial.margin_q3(f, 0.1, 2.3, closed_form=False)), sorted(roots), atol=1e-10)
 
 
 def test_measure_gradient_against_finer_differences(example2):

@@ -1,0 +1,21 @@
+"""``generalized_jacobian``: det S, the generalized Jacobian of eqs (6)–(7); it is the follower's event itself."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..linalg import det_small
+from .base import Measure, square_or_refuse
+
+
+class GeneralizedJacobian(Measure):
+    name = "generalized_jacobian"
+    description = "det S of eqs (6)-(7)"
+
+    def value(self, mm, joint_angles: np.ndarray, terms=None) -> float:
+        S = (terms or mm.terms(joint_angles)).generalized_jacobian
+        square_or_refuse(S, self.name, "S", mm.dof)
+        return det_small(S)
+
+    def applies_to(self, mm) -> None:
+        self.value(mm, np.zeros(mm.dof))
