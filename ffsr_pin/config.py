@@ -24,7 +24,18 @@ A configuration (paths are relative to the file)::
       theta0_deg: 10                     # planar; spatial: quaternion: [e1, e2, e3, n]
       branch: ["q2 > 0"]                 # conditions that pick the inverse-kinematics branch
     scan:
-      samples: 720
+      samples: 720                       # θ0 samples (planar) or SO(3) samples (spatial) of `ffsr scan`
+      workers: 0                         # processes; 0: every core
+    plan:                                # optional settings of `ffsr plan`
+      q1: [0.1]                          # spatial tangency search: the (q1, q2) grid [rad]
+      q2: [2.3]
+      samples: 128                       # SO(3) samples of the most-robust-start search
+      starts: 2                          # best samples refined by Nelder–Mead
+      evaluations: 60                    # Nelder–Mead evaluations per start
+      edge_samples: 360                  # planar: coarse θ0 grid that brackets the edges
+
+A mounted arm replaces ``robot.urdf`` by ``base:`` and ``arm:`` (see :mod:`ffsr_pin.mount`); they are parsed
+here too, into :class:`BaseSpec` and :class:`ArmSpec`. Unknown keys are refused in every section.
 """
 
 from __future__ import annotations
@@ -34,6 +45,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import yaml
 
 from .errors import ConfigError, FfsrError
@@ -58,12 +70,16 @@ MAX_NODES = 100_000
 """Largest number of YAML values after aliases are expanded (a billion-laughs file has 10^9)."""
 
 KNOWN_KEYS = {
-    "": {"robot", "path", "momentum", "singularity", "initial", "scan", "plan", "output", "description", "base", "arm"},
+    "": {"robot", "path", "momentum", "singularity", "initial", "scan", "plan", "description", "base", "arm"},
     "robot": {"urdf", "end_effector", "planar"},
     "path": {"type", "points", "start", "end", "duration", "orientation", "end_rpy", "rpy"},
     "singularity": {"measure", "margin", "damping"},
     "initial": {"theta0_deg", "quaternion", "branch", "q"},
     "scan": {"samples", "workers"},
+    "plan": {"q1", "q2", "samples", "starts", "evaluations", "edge_samples"},
+    "base": {"name", "mass", "inertia", "com", "size", "mount"},
+    "base.mount": {"xyz", "rpy"},
+    "arm": {"urdf", "root_link", "end_effector", "locked_joints"},
 }
 
 
@@ -122,6 +138,41 @@ class ScanConfig:
 
 
 @dataclass
+class PlanConfig:
+    """Settings of ``ffsr plan``; q1/q2 None: the spatial planner's default grid."""
+
+    q1: list[float] | None = None  # [rad]
+    q2: list[float] | None = None  # [rad]
+    samples: int = 128
+    starts: int = 2
+    evaluations: int = 60
+    edge_samples: int = 360
+
+
+@dataclass
+class BaseSpec:
+    """The spacecraft base: mass [kg], inertia [kg m²] about its CM, CM offset and visual box [m], mount pose."""
+
+    name: str
+    mass: float
+    inertia: np.ndarray
+    com: np.ndarray
+    size: np.ndarray | None
+    mount_xyz: np.ndarray
+    mount_rpy: np.ndarray
+
+
+@dataclass
+class ArmSpec:
+    """A fixed-base arm URDF to mount on the base (see :mod:`ffsr_pin.mount`)."""
+
+    urdf: str
+    end_effector: str
+    root_link: str | None = None
+    locked_joints: dict[str, float] = field(default_factory=dict)
+
+
+@dataclass
 class Config:
     """A whole configuration; ``folder`` is where relative paths start; ``raw`` keeps the parsed YAML."""
 
@@ -134,6 +185,9 @@ class Config:
     source: str
     folder: Path
     raw: dict[str, Any] = field(default_factory=dict)
+    plan: PlanConfig = field(default_factory=PlanConfig)
+    base: BaseSpec | None = None
+    arm: ArmSpec | None = None
 
 
 def require_number(value: Any, where: str, magnitude: float = MAX_MAGNITUDE, unit: str = "") -> float:
@@ -174,7 +228,7 @@ def _section(data: dict, key: str, source: str, required: bool = True) -> dict:
         return {}
     if not isinstance(section, dict):
         raise ConfigError(f"{source}: '{key}' must be a mapping of keys, got {quoted(section)}")
-    unknown = set(section) - KNOWN_KEYS.get(key, set(section))
+    unknown = set(section) - KNOWN_KEYS[key]
     if unknown:
         raise ConfigError(
             f"{source}: unknown key {key}.{shortened(str(sorted(unknown, key=str)[0]))}; known keys of '{key}': {', '.join(sorted(KNOWN_KEYS[key]))}"
@@ -216,6 +270,12 @@ def _path_points(path: dict, source: str) -> tuple[list[list[float]], str]:
     if math.dist(start, end) < 1e-9:
         raise ConfigError(f"{source}: path.start {start} and path.end {end} coincide: the path has zero length")
     return [start, end], kind
+def _positive_int(section: dict, key: str, default: int, where: str, minimum: int = 1) -> int:
+    value = section.get(key, default)
+    if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
+        kind = "a positive integer" if minimum == 1 else f"an integer ≥ {minimum}"
+        raise ConfigError(f"{where} must be {kind}, got {quoted(value)}")
+    return value
 
 
 def load_config(path: str | Path) -> Config:
@@ -375,14 +435,13 @@ def parse_config(data: dict, source: str, folder: Path) -> Config:
     q = None if q is None else _vector(q, f"{source}: initial.q", tuple(range(1, 13)), MAX_ANGLE, " rad")
 
     scan = _section(data, "scan", source, required=False)
-    samples = scan.get("samples", 360)
-    if isinstance(samples, bool) or not isinstance(samples, int) or samples < 1:
-        raise ConfigError(f"{source}: scan.samples must be a positive integer, got {quoted(samples)}")
+    samples = _positive_int(scan, "samples", 360, f"{source}: scan.samples")
     workers = scan.get("workers", 0)
     try:
         workers = check_workers(workers, f"{source}: scan.workers")
     except FfsrError as error:
         raise ConfigError(str(error)) from None
+    base, arm = parse_mount(data, source, folder)
 
     return Config(
         robot=RobotConfig(urdf=urdf, end_effector=end_effector, planar=planar),
@@ -394,4 +453,130 @@ def parse_config(data: dict, source: str, folder: Path) -> Config:
         source=source,
         folder=folder,
         raw=data,
+        plan=parse_plan(data, source),
+        base=base,
+        arm=arm,
+    )
+
+
+# -- plan: ------------------------------------------------------------------------------------------------------
+def parse_plan(data: dict, source: str) -> PlanConfig:
+    """The optional ``plan:`` section (see the module docstring)."""
+    plan = _section(data, "plan", source, required=False)
+    angles = {}
+    for key in ("q1", "q2"):
+        value = plan.get(key)
+        if value is None:
+            angles[key] = None
+            continue
+        values = value if isinstance(value, list) else [value]
+        if not values:
+            raise ConfigError(f"{source}: plan.{key} must hold at least one angle [rad], got {quoted(value)}")
+        angles[key] = [require_number(v, f"{source}: plan.{key}") for v in values]
+    return PlanConfig(
+        q1=angles["q1"],
+        q2=angles["q2"],
+        samples=_positive_int(plan, "samples", 128, f"{source}: plan.samples"),
+        starts=_positive_int(plan, "starts", 2, f"{source}: plan.starts"),
+        evaluations=_positive_int(plan, "evaluations", 60, f"{source}: plan.evaluations"),
+        edge_samples=_positive_int(plan, "edge_samples", 360, f"{source}: plan.edge_samples", minimum=8),
+    )
+
+
+# -- base: and arm: of a mounted arm (composed by ffsr_pin.mount) --------------------------------------------------
+def _array(value: Any, where: str, size: int) -> np.ndarray:
+    if not isinstance(value, (list, tuple)) or len(value) != size:
+        raise ConfigError(f"{where} must be a list of {size} numbers, got {quoted(value)}")
+    return np.array([require_number(v, f"{where}[{i}]") for i, v in enumerate(value)])
+
+
+def inertia_matrix(value: Any, where: str) -> np.ndarray:
+    """[ixx, iyy, izz] or a 3×3 matrix [kg m²] -> a symmetric positive-definite matrix that a body can have."""
+    if isinstance(value, (list, tuple)) and len(value) == 3 and all(isinstance(row, (list, tuple)) for row in value):
+        matrix = np.array([_array(row, f"{where}[{i}]", 3) for i, row in enumerate(value)])
+    elif isinstance(value, (list, tuple)) and len(value) == 3:
+        matrix = np.diag(_array(value, where, 3))
+    else:
+        raise ConfigError(f"{where} must be [ixx, iyy, izz] or a 3×3 matrix [kg m²], got {quoted(value)}")
+    if not np.allclose(matrix, matrix.T, rtol=0.0, atol=1e-12 * max(1.0, np.abs(matrix).max())):
+        raise ConfigError(f"{where} {matrix.tolist()} is not symmetric")
+    moments = np.linalg.eigvalsh(matrix)
+    if moments.min() <= 0.0:
+        raise ConfigError(
+            f"{where} is not positive definite (principal moments {np.round(moments, 6).tolist()} kg m²); "
+            "every principal moment of a rigid body is positive"
+        )
+    if moments[2] > moments[0] + moments[1] + 1e-12 * moments[2]:
+        raise ConfigError(
+            f"{where} has principal moments {np.round(moments, 6).tolist()} kg m², which break the triangle "
+            "inequality (the largest must not exceed the sum of the other two): no rigid body has them"
+        )
+    return matrix
+
+
+def _mapping(data: dict, key: str, source: str, where: str) -> dict:
+    section = data.get(key)
+    if not isinstance(section, dict):
+        raise ConfigError(f"{source}: '{where}' must be a mapping of keys, got {quoted(section)}")
+    known = KNOWN_KEYS[where]
+    unknown = sorted(set(section) - known)
+    if unknown:
+        raise ConfigError(f"{source}: unknown key {where}.{unknown[0]}; known keys of '{where}': {', '.join(sorted(known))}")
+    return section
+
+
+def parse_mount(data: dict, source: str, folder: Path) -> tuple[BaseSpec | None, ArmSpec | None]:
+    """The ``base:`` and ``arm:`` sections of a mounted arm, or (None, None); every error names the file and key."""
+    if "arm" not in data:
+        if "base" in data:
+            raise ConfigError(f"{source}: base: describes the spacecraft an arm: is mounted on; add an arm: section or remove base:")
+        return None, None
+    robot = data.get("robot")
+    if isinstance(robot, dict) and "urdf" in robot:
+        raise ConfigError(f"{source}: give either robot.urdf (a whole free-floating robot) or arm: with base:, not both")
+    if "base" not in data:
+        raise ConfigError(f"{source}: an arm: needs a base: section (mass, inertia, mount) for the spacecraft")
+    base = _mapping(data, "base", source, "base")
+    if isinstance(data.get("arm"), dict) and "composed_urdf" in data["arm"]:
+        raise ConfigError(
+            f"{source}: arm.composed_urdf is no longer used: the composed model is built in memory and no file is "
+            "written; remove the key"
+        )
+    arm = _mapping(data, "arm", source, "arm")
+
+    for key in ("mass", "inertia"):
+        if key not in base:
+            raise ConfigError(f"{source}: missing base.{key}")
+    mass = require_number(base["mass"], f"{source}: base.mass")
+    if mass <= 0.0:
+        raise ConfigError(f"{source}: base.mass must be positive [kg], got {mass:g}")
+    inertia = inertia_matrix(base["inertia"], f"{source}: base.inertia")
+    com = _array(base.get("com", [0.0, 0.0, 0.0]), f"{source}: base.com", 3)
+    size = None
+    if base.get("size") is not None:
+        size = _array(base["size"], f"{source}: base.size", 3)
+        if np.any(size <= 0.0):
+            raise ConfigError(f"{source}: base.size must be 3 positive lengths [m], got {size.tolist()}")
+    mount = _mapping(base, "mount", source, "base.mount") if "mount" in base else {}
+    xyz = _array(mount.get("xyz", [0.0, 0.0, 0.0]), f"{source}: base.mount.xyz", 3)
+    rpy = _array(mount.get("rpy", [0.0, 0.0, 0.0]), f"{source}: base.mount.rpy", 3)
+    name = base.get("name", "spacecraft")
+    if not isinstance(name, str) or not name:
+        raise ConfigError(f"{source}: base.name must be a non-empty string, got {quoted(name)}")
+
+    for key in ("urdf", "end_effector"):
+        if not isinstance(arm.get(key), str) or not arm.get(key):
+            raise ConfigError(f"{source}: arm.{key} must be given as a string, got {arm.get(key)!r}")
+    root_link = arm.get("root_link")
+    if root_link is not None and (not isinstance(root_link, str) or not root_link):
+        raise ConfigError(f"{source}: arm.root_link must be a link name, got {root_link!r}")
+    locked = arm.get("locked_joints", {}) or {}
+    if isinstance(locked, list) and all(isinstance(n, str) for n in locked):
+        locked = {n: 0.0 for n in locked}
+    if not isinstance(locked, dict) or not all(isinstance(n, str) for n in locked):
+        raise ConfigError(f"{source}: arm.locked_joints must be a list of joint names or a mapping name: value, got {quoted(locked)}")
+    locked = {n: require_number(v, f"{source}: arm.locked_joints.{n}") for n, v in locked.items()}
+    return (
+        BaseSpec(name=name, mass=mass, inertia=inertia, com=com, size=size, mount_xyz=xyz, mount_rpy=rpy),
+        ArmSpec(urdf=arm["urdf"], end_effector=arm["end_effector"], root_link=root_link, locked_joints=locked),
     )

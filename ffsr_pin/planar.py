@@ -326,6 +326,7 @@ class PlanarPlan:
             "candidates": [c.to_json() for c in self.candidates],
             "checks": [vars(c) for c in self.checks],
             "seconds": self.seconds,
+            **self.extras,
         }
 
     def table(self) -> str:
@@ -345,6 +346,15 @@ class PlanarPlan:
         fmt = lambda intervals: ", ".join(f"[{a:.2f}, {b:.2f}]" for a, b in intervals) or "none"
         lines += ["", f"inadmissible theta0 at A [deg]: {fmt(self.inadmissible_deg)}", f"admissible theta0 at A [deg]:   {fmt(self.admissible_deg)}"]
         lines.append(f"(intervals run counter-clockwise; from > to wraps through 0; {self.seconds:.2f} s)")
+        check = self.extras.get("cross_check")
+        if check is not None:
+            found = ", ".join(f"{x:.4f}" for x in check["edge_finder_edges_deg"]) or "none"
+            difference = check["max_difference_deg"]
+            lines.append(
+                f"edge finder (roots of min S - S0 along the path): edges {found} deg; "
+                + ("a different number of edges: the methods DISAGREE" if difference is None
+                   else f"largest difference {difference:.2e} deg ({'agree' if check['agree'] else 'DISAGREE'} within {check['tolerance_deg']:g} deg)")
+            )
         return "\n".join(lines)
 
 

@@ -194,7 +194,7 @@ class Problem:
 
 def build_robot(config: Config, load_visuals: bool = False) -> FreeFloatingRobot:
     """The configuration's robot (a URDF, or an arm mounted on a spacecraft base: see ``mount``)."""
-    if "arm" in config.raw:
+    if config.arm is not None:
         from .mount import robot_from_config  # composed robots (issue: any URDF)
 
         return robot_from_config(config, load_visuals=load_visuals)

@@ -16,6 +16,7 @@ import sys
 import warnings
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
+from functools import partial
 
 import numpy as np
 
@@ -125,8 +126,8 @@ def scan_problem(config: Config, urdf_text: str | None = None):
     )
 
 
-def _classify_in_worker(quaternion: np.ndarray) -> ScanSample:
-    return classify(_WORKER_PROBLEM, quaternion)
+def _classify_in_worker(quaternion: np.ndarray, stop_at_margin: bool = True) -> ScanSample:
+    return classify(_WORKER_PROBLEM, quaternion, stop_at_margin)
 
 
 def scan_attitudes(
@@ -135,21 +136,26 @@ def scan_attitudes(
     workers: int = 0,
     progress: bool = True,
     chunksize: int = 16,
+    stop_at_margin: bool = True,
 ) -> ScanResult:
-    """Classify every initial attitude in ``quaternions`` (K×4); ``workers`` = 0 uses every core."""
+    """Classify every initial attitude in ``quaternions`` (K×4); ``workers`` = 0 uses every core.
+
+    With ``stop_at_margin=False`` every run goes on to B (or to its DS), so min |measure| is the whole path's.
+    """
     workers = pool_size(workers)
     quaternions = np.asarray(quaternions, dtype=float)
     bar = _progress(len(quaternions), progress)
     samples: list[ScanSample] = []
+    classify_one = partial(_classify_in_worker, stop_at_margin=stop_at_margin)
     if workers == 1:
         _init_worker(config)
         for quaternion in quaternions:
-            samples.append(_classify_in_worker(quaternion))
+            samples.append(classify_one(quaternion))
             bar.update(1)
     else:
         pool = ProcessPoolExecutor(max_workers=workers, initializer=_init_worker, initargs=(config, os.getpid()))
         try:
-            for sample in pool.map(_classify_in_worker, quaternions, chunksize=chunksize):
+            for sample in pool.map(classify_one, quaternions, chunksize=chunksize):
                 samples.append(sample)
                 bar.update(1)
                 raise_if_interrupted()
@@ -161,10 +167,10 @@ def scan_attitudes(
     return ScanResult(samples=samples, measure=config.singularity.measure, margin=config.singularity.margin)
 
 
-def scan_theta0(config: Config, samples: int, workers: int = 0, progress: bool = True) -> ScanResult:
+def scan_theta0(config: Config, samples: int, workers: int = 0, progress: bool = True, stop_at_margin: bool = True) -> ScanResult:
     """Planar scan: θ0 evenly spaced over [0°, 360°)."""
     quaternions = np.array([att.planar_quaternion(np.radians(t)) for t in theta0_grid(samples)])
-    return scan_attitudes(config, quaternions, workers, progress)
+    return scan_attitudes(config, quaternions, workers, progress, stop_at_margin=stop_at_margin)
 
 
 def _progress(total: int, enabled: bool):

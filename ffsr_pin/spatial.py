@@ -32,7 +32,7 @@ import numpy as np
 from scipy.optimize import brentq, minimize
 
 from . import attitude as att
-from .errors import ConfigError, FfsrError
+from .errors import FfsrError
 from .follow import FAST, FollowResult
 from .measures import get_measure
 from .measures.in_plane import coefficients
@@ -348,23 +348,10 @@ class SpatialPlan:
 
 def plan_grid(problem) -> list[tuple[float, float]]:
     """The (q1, q2) points [rad] to try: ``plan: {q1: [...], q2: [...]}`` of the configuration, else a coarse grid."""
-    raw = problem.config.raw.get("plan", {}) or {}
-    if not isinstance(raw, dict):
-        raise ConfigError(f"{problem.config.source}: plan must be a mapping such as plan: {{q1: [0.0, 1.0], q2: [2.0]}}")
-    values = {}
-    for key, default in (("q1", DEFAULT_Q1), ("q2", DEFAULT_Q2)):
-        value = raw.get(key, default)
-        value = [value] if isinstance(value, (int, float)) else value
-        try:
-            values[key] = [float(v) for v in value]
-        except (TypeError, ValueError):
-            raise ConfigError(f"{problem.config.source}: plan.{key} must be a number or a list of numbers [rad], got {value!r}") from None
-        if not values[key] or not np.all(np.isfinite(values[key])):
-            raise ConfigError(f"{problem.config.source}: plan.{key} must hold finite angles [rad], got {value!r}")
-    unknown = set(raw) - {"q1", "q2", "samples", "starts", "evaluations"}
-    if unknown:
-        raise ConfigError(f"{problem.config.source}: plan has unknown keys {sorted(unknown)}; use q1, q2, samples, starts, evaluations")
-    return [(a, b) for a in values["q1"] for b in values["q2"]]
+    plan = problem.config.plan
+    q1 = DEFAULT_Q1 if plan.q1 is None else plan.q1
+    q2 = DEFAULT_Q2 if plan.q2 is None else plan.q2
+    return [(float(a), float(b)) for a in q1 for b in q2]
 
 
 def tangency_applies(problem) -> bool:
@@ -397,11 +384,7 @@ def plan_spatial(problem, recommend: bool = True) -> SpatialPlan:
 
 
 def _recommend(problem) -> Recommendation:
-    raw = problem.config.raw.get("plan", {}) or {}
+    plan = problem.config.plan
     return most_robust_attitude(
-        problem,
-        samples=int(raw.get("samples", 128)),
-        starts=int(raw.get("starts", 2)),
-        evaluations=int(raw.get("evaluations", 60)),
-        workers=problem.config.scan.workers,
+        problem, samples=plan.samples, starts=plan.starts, evaluations=plan.evaluations, workers=problem.config.scan.workers
     )

@@ -66,8 +66,10 @@ def test_posture_picks_the_nearest_solution_and_limits_are_respected(panda):
 def test_plan_says_the_tangency_method_does_not_apply_and_recommends_a_start(ur5):
     from ffsr_pin.spatial import plan_spatial
 
-    quick = dict(ur5.config.raw, plan={"samples": 24, "starts": 1, "evaluations": 8})
-    problem = dataclasses.replace(ur5, config=dataclasses.replace(ur5.config, raw=quick))
+    from ffsr_pin.config import PlanConfig
+
+    quick = PlanConfig(samples=24, starts=1, evaluations=8)
+    problem = dataclasses.replace(ur5, config=dataclasses.replace(ur5.config, plan=quick))
     plan = plan_spatial(problem).to_json()
     assert plan["method"] == "scan and optimisation" and "6 joints" in plan["note"]
     assert plan["solutions"] == []

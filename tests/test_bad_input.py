@@ -445,3 +445,49 @@ def test_the_console_script_exits_2_without_a_traceback(tmp_path, make, expected
     assert "Traceback" not in process.stderr and process.stdout == ""
     lines = process.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("ffsr: error: ") and expected in lines[0]
+
+
+# -- one place parses the whole schema (issue 10): plan:, scan:, base:/arm:, no output: ------------------------
+@pytest.mark.parametrize(
+    "edits, expected",
+    [
+        ({"plan__samples": "many"}, ("plan.samples must be a positive integer", "'many'")),
+        ({"plan__samples": 0}, ("plan.samples must be a positive integer", "0")),
+        ({"plan__edge_samples": 3}, ("plan.edge_samples must be an integer ≥ 8", "3")),
+        ({"plan__q1": ["x"]}, ("plan.q1 must be a number", "'x'")),
+        ({"plan__colour": 1}, ("unknown key plan.colour", "edge_samples")),
+        ({"scan__colour": 1}, ("unknown key scan.colour", "samples")),
+        ({"output": {"folder": "out"}}, ("unknown top-level key 'output'",)),
+        ({"base": {"mass": 10.0}}, ("base: describes the spacecraft an arm: is mounted on",)),
+    ],
+)
+def test_plan_scan_and_mount_sections_are_validated_where_the_configuration_is_read(capsys, tmp_path, edits, expected):
+    bad = config_file(tmp_path, EXAMPLE1, **edits)
+    fails_cleanly(capsys, ["plan", str(bad)], str(bad), *expected)
+
+
+def test_library_messages_name_no_flag_and_the_cli_adds_it(capsys, tmp_path):
+    from ffsr_pin.config import load_config
+    from ffsr_pin.errors import InputValueError
+    from ffsr_pin.problem import Problem
+
+    problem = Problem.from_config(load_config(EXAMPLE1))
+    with pytest.raises(InputValueError) as caught:
+        problem.attitude(10.0, [0.0, 0.0, 0.0, 1.0])
+    assert "--" not in str(caught.value) and caught.value.option == "attitude"
+    # The CLI names the flags (torques refuses a start that meets a DS: set the attitude with a flag).
+    fails_cleanly(capsys, ["torques", str(EXAMPLE1), "--theta0", "150"], "dynamic singularity", "--theta0 DEG or --quat")
+
+
+def test_no_library_module_names_a_command_line_flag():
+    """Flags belong to the CLI (ffsr_pin/cli/); the library names the input (``FfsrError.option``)."""
+    import re
+
+    offenders = [
+        f"{path.relative_to(REPO)}:{number}"
+        for path in sorted((REPO / "ffsr_pin").rglob("*.py"))
+        if "cli" not in path.relative_to(REPO / "ffsr_pin").parts
+        for number, line in enumerate(path.read_text().splitlines(), 1)
+        if re.search(r"(?<![-\w])--[a-z]", line)
+    ]
+    assert offenders == []

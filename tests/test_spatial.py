@@ -118,17 +118,22 @@ def test_recommended_start_is_admissible_and_beats_the_paper(example2):
 def test_plan_grid_from_configuration(example2):
     import dataclasses
 
+    from ffsr_pin.config import parse_config
+
     def with_plan(raw_plan):
-        config = dataclasses.replace(example2.config, raw={**example2.config.raw, "plan": raw_plan})
+        raw = {**example2.config.raw, "plan": raw_plan}
+        config = parse_config(raw, example2.config.source, example2.config.folder)
         return dataclasses.replace(example2, config=config)
 
     grid = spatial.plan_grid(example2)
     assert grid[0] == (0.1, 2.3) and len(grid) == 6  # configs/example2.yaml: the paper's point first
     without = {k: v for k, v in example2.config.raw.items() if k != "plan"}
-    default = spatial.plan_grid(dataclasses.replace(example2, config=dataclasses.replace(example2.config, raw=without)))
+    default = spatial.plan_grid(dataclasses.replace(example2, config=parse_config(without, "x.yaml", example2.config.folder)))
     assert len(default) == 24 and len({q1 for q1, _ in default}) == 6  # no paper numbers: a generic grid
     assert spatial.plan_grid(with_plan({"q1": [0.0, 0.5], "q2": 2.0})) == [(0.0, 2.0), (0.5, 2.0)]
     with pytest.raises(ConfigError, match="plan.q2"):
-        spatial.plan_grid(with_plan({"q2": ["x"]}))
-    with pytest.raises(ConfigError, match="unknown keys"):
-        spatial.plan_grid(with_plan({"q4": [1.0]}))
+        with_plan({"q2": ["x"]})
+    with pytest.raises(ConfigError, match="unknown key plan.q4"):
+        with_plan({"q4": [1.0]})
+    with pytest.raises(ConfigError, match="plan.samples must be a positive integer, got 'many'"):
+        with_plan({"samples": "many"})

@@ -28,18 +28,13 @@ def run_plan(args: argparse.Namespace) -> int:
     refuse_unused(args, {"--force": args.force and args.plot is None}, "without --plot")
     plot = destination(args.plot, FIGURE_SUFFIXES, "--plot", args.force)
     problem = load_problem(args)
-    if problem.robot.planar:
-        from ..planar import plan_planar
+    from ..planners import plan
 
-        result = plan_planar(problem)
-        if plot is not None:
-            write_figure(plot, _planar_figure(problem, result), args.force)
-    else:
-        from ..spatial import plan_spatial
-
-        if plot is not None:
-            raise InputValueError("--plot draws Fig. 4b of a planar system; for a spatial one use scripts/reproduce_example2.py")
-        result = plan_spatial(problem)
+    if plot is not None and not problem.robot.planar:
+        raise InputValueError("--plot draws Fig. 4b of a planar system; for a spatial one use scripts/reproduce_example2.py")
+    result = plan(problem)
+    if plot is not None:
+        write_figure(plot, _planar_figure(problem, result), args.force)
     return emit(args, {**result.to_json(), "path": problem.path.to_json()}, lambda _payload: result.table())
 
 

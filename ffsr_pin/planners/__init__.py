@@ -1,0 +1,63 @@
+"""Planners: which initial attitudes are admissible.
+
+:func:`plan` is what ``ffsr plan`` and :meth:`ffsr_pin.api.Study.plan` run:
+
+- a planar robot on a straight line: the tangency method of section IV (:mod:`ffsr_pin.planar`) *and* the edge
+  finder (:mod:`ffsr_pin.planners.edges`), reported together with their cross-check (they must agree);
+- a planar robot on any other path: the edge finder, the roots of min_σ S(θ0) − S0;
+- a spatial robot: section V (:mod:`ffsr_pin.spatial`), which assumes a straight line; on any other path, or for
+  an arm that is not 3-dof, it says so and recommends the most robust start from an SO(3) scan and its
+  optimisation.
+"""
+
+from __future__ import annotations
+
+from ..paths import Line
+
+AGREEMENT_DEG = 0.01
+"""The two planar methods agree when every edge of one is within this of an edge of the other [deg]."""
+
+
+def is_straight(path) -> bool:
+    """Sections IV and V integrate along, and solve on, a straight line (eqs 16, 23–29)."""
+    return isinstance(path, Line)
+
+
+def cross_check(tangency_deg: list[float], edges_deg: list[float]) -> dict:
+    """How far apart the edges of the two planar methods are [deg] (None when their counts differ)."""
+    def gap(a: float, b: float) -> float:
+        return abs((a - b + 180.0) % 360.0 - 180.0)
+
+    same_count = len(tangency_deg) == len(edges_deg)
+    worst = max((min(gap(a, b) for b in edges_deg) for a in tangency_deg), default=0.0) if same_count and edges_deg else (0.0 if same_count else None)
+    return {
+        "tangency_edges_deg": tangency_deg,
+        "edge_finder_edges_deg": edges_deg,
+        "max_difference_deg": worst,
+        "agree": worst is not None and worst <= AGREEMENT_DEG,
+        "tolerance_deg": AGREEMENT_DEG,
+    }
+
+
+def plan(problem, progress: bool = False):
+    """The plan of the problem: a :class:`~ffsr_pin.planar.PlanarPlan` (with the edge finder's result and the
+    cross-check in ``extras``), an :class:`~ffsr_pin.planners.edges.EdgePlan` or a
+    :class:`~ffsr_pin.spatial.SpatialPlan` (see the module docstring)."""
+    if problem.robot.planar:
+        from .edges import planar_edges
+
+        if not is_straight(problem.path):
+            return planar_edges(problem, progress=progress)
+        from ..planar import plan_planar
+
+        result = plan_planar(problem)
+        edges = planar_edges(problem, progress=progress)
+        result.extras["edge_finder"] = edges.to_json()
+        result.extras["cross_check"] = cross_check(result.edges_deg, edges.edges_deg)
+        return result
+    from ..spatial import plan_spatial
+
+    return plan_spatial(problem)
+
+
+__all__ = ["plan", "is_straight", "cross_check", "AGREEMENT_DEG"]

@@ -1,0 +1,216 @@
+"""Admissible initial attitudes of a planar system on any path: the edges of the inadmissible θ0 set.
+
+The journal version of the paper (Nanos & Papadopoulos, IEEE TAES 51(3), 2015) calls an initial base angle θ0
+admissible when the motion along the whole path keeps |S| ≥ |S0| with no change of sign. Write
+
+    f(θ0) = min_σ s S(q(σ; θ0)) − |S0|,     s = sign S at the start,
+
+where q(σ; θ0) is the configuration curve that eqs (8)–(9) integrate from the start at θ0. f is continuous in
+θ0 where the start exists (a run that meets a DS has min s S = 0), and θ0 is admissible exactly when f ≥ 0.
+The edges of the inadmissible set are therefore the roots of f:
+
+1. a coarse scan (:func:`ffsr_pin.scan.scan_theta0`, every run followed to B, not stopped at the margin)
+   classifies θ0 on a grid and brackets every change of class between neighbouring samples;
+2. each bracket is refined by Brent's method (``scipy.optimize.brentq``) on f to ``EDGE_TOLERANCE_DEG``.
+
+Where f jumps instead of crossing zero (the start leaves the configured branch's reach, the run exceeds the
+joint limits, or a DS appears between two samples) f is set to −|S0| on the inadmissible side; Brent's method
+then converges to the jump as a bisection on the classification would, and the edge is reported with kind
+``jump``. Two edges closer than the coarse grid's step are not resolved (``plan.edge_samples`` sets it).
+
+The minimum over σ is taken on the follower's dense samples and polished by the vertex of the parabola
+through the smallest sample and its neighbours. Nothing here depends on the path's kind: it works on any
+:class:`~ffsr_pin.paths.base.Path`; on a straight line :mod:`ffsr_pin.planar` (section IV) cross-checks it.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.optimize import brentq
+
+from .. import attitude as att
+from ..errors import FfsrError
+
+EDGE_SAMPLES = 360
+"""Coarse θ0 grid of the bracketing scan (1° apart) when the configuration has no ``plan.edge_samples``."""
+EDGE_TOLERANCE_DEG = 1e-4
+"""Brent's tolerance on θ0 [deg]: the edges are located to better than 1e-3°."""
+EDGE_TOLERANCES = dict(method="DOP853", rtol=1e-9, atol=1e-10)
+"""Integration tolerances of f's evaluations: min |S| to about 1e-7 of its scale."""
+EDGE_SUBSTEPS = 16
+"""Points per integrator step at which S is sampled for its minimum along the path."""
+
+
+@dataclass
+class Edge:
+    """One edge of the inadmissible set: θ0 [deg] at A, ``kind`` (``margin``: f crosses 0; ``jump``: f jumps),
+    and f at the edge (0 for a margin edge, up to round-off)."""
+
+    theta0_deg: float
+    kind: str
+    gap: float
+    evaluations: int
+
+    def to_json(self) -> dict:
+        return {"theta0_deg": self.theta0_deg, "kind": self.kind, "gap": self.gap, "evaluations": self.evaluations}
+
+
+@dataclass
+class EdgePlan:
+    """The inadmissible and admissible θ0 intervals at A ([from, to] in degrees, counter-clockwise, as
+    :class:`~ffsr_pin.planar.PlanarPlan`'s), from the roots of f."""
+
+    measure: str
+    margin: float
+    samples: int
+    edges: list[Edge]
+    inadmissible_deg: list[list[float]]
+    admissible_deg: list[list[float]]
+    seconds: float = 0.0
+    unresolved: list[list[float]] = field(default_factory=list)
+
+    @property
+    def edges_deg(self) -> list[float]:
+        return sorted(e.theta0_deg for e in self.edges)
+
+    def to_json(self) -> dict:
+        return {
+            "method": "edges: roots of min S - S0 along the path",
+            "measure": self.measure,
+            "margin": self.margin,
+            "samples": self.samples,
+            "tangent_configurations": [],
+            "edges": [e.to_json() for e in self.edges],
+            "edges_deg": self.edges_deg,
+            "inadmissible_deg": self.inadmissible_deg,
+            "admissible_deg": self.admissible_deg,
+            "unresolved_brackets_deg": self.unresolved,
+            "seconds": self.seconds,
+        }
+
+    def table(self) -> str:
+        fmt = lambda intervals: ", ".join(f"[{a:.3f}, {b:.3f}]" for a, b in intervals) or "none"  # noqa: E731
+        lines = [
+            f"edges of the inadmissible theta0 set (roots of min S - S0 along the path): measure {self.measure}, "
+            f"margin S0 = {self.margin:g}, coarse grid {self.samples} samples",
+        ]
+        for e in self.edges:
+            lines.append(f"  edge at theta0 = {e.theta0_deg:9.4f} deg  ({e.kind}, f = {e.gap:.2e}, {e.evaluations} evaluations)")
+        lines += [f"inadmissible theta0 at A [deg]: {fmt(self.inadmissible_deg)}", f"admissible theta0 at A [deg]:   {fmt(self.admissible_deg)}"]
+        if self.unresolved:
+            lines.append(f"brackets not refined (f has one sign at both ends): {fmt(self.unresolved)}")
+        lines.append(f"(intervals run counter-clockwise; from > to wraps through 0; {self.seconds:.2f} s)")
+        return "\n".join(lines)
+
+
+def signed_minimum(result) -> float:
+    """min_σ s S along a follow result (s = sign of S at its start); 0 where it met a DS."""
+    if result.stop_reason == "singularity":
+        return 0.0
+    values = np.sign(result.measures[0] or 1.0) * result.measures
+    k = int(np.argmin(values))
+    best = float(values[k])
+    if 0 < k < values.size - 1:  # the vertex of the parabola through the smallest sample and its neighbours
+        x, y = result.fractions[k - 1 : k + 2], values[k - 1 : k + 2]
+        if x[0] < x[1] < x[2] or x[0] > x[1] > x[2]:
+            a, b, c = np.polyfit(x - x[1], y, 2)
+            if a > 0:
+                vertex = -b / (2 * a)
+                if min(x - x[1]) <= vertex <= max(x - x[1]):
+                    best = min(best, float(c - b * b / (4 * a)))
+    return best
+
+
+class MarginGap:
+    """f(θ0) [measure's units]: min_σ s S − |S0| from θ0 [deg], or −|S0| where the run cannot start or is not
+    admissible for another reason (joint limits). Counts its evaluations."""
+
+    def __init__(self, problem) -> None:
+        self.problem = problem
+        self.margin = abs(problem.follower.margin)
+        self.evaluations = 0
+
+    def __call__(self, theta0_deg: float) -> float:
+        self.evaluations += 1
+        quaternion = att.planar_quaternion(np.radians(theta0_deg))
+        try:
+            result = self.problem.follower.follow(self.problem.start_joint_angles(quaternion), quaternion)
+        except FfsrError:  # no start on the configured branch, singular start, stalled: inadmissible
+            return -self.margin
+        gap = signed_minimum(result) - self.margin
+        if result.joint_limit_violation > 0.0 or (not result.reached and gap >= 0.0):
+            return min(gap, -self.margin)
+        return gap
+
+
+def edge_problem(config):
+    """The configuration's problem with the tolerances of f's evaluations (``EDGE_TOLERANCES``)."""
+    from ..problem import Problem
+
+    return Problem.from_config(config, tolerances=EDGE_TOLERANCES, substeps=EDGE_SUBSTEPS, diagnostics=False)
+
+
+def planar_edges(problem, samples: int | None = None, workers: int | None = None, progress: bool = False) -> EdgePlan:
+    """The edges of the inadmissible θ0 set of a planar robot on the problem's path (see the module docstring)."""
+    from ..planar import _merge
+    from ..scan import scan_theta0, theta0_grid
+
+    started = time.perf_counter()
+    config = problem.config
+    if not problem.robot.planar:
+        raise FfsrError(f"{problem.robot.source}: the θ0 edge finder applies to planar robots; this one is spatial")
+    margin = float(problem.follower.margin)
+    if margin == 0.0:
+        raise FfsrError("singularity.margin is 0: the edges of the inadmissible set need a margin S0 ≠ 0")
+    samples = samples or config.plan.edge_samples
+    workers = config.scan.workers if workers is None else workers
+    scan = scan_theta0(config, samples, workers, progress=progress, stop_at_margin=False)
+    grid = theta0_grid(samples)
+    step = 360.0 / samples
+    classes = [bool(s.admissible) for s in scan.samples]
+    gap = MarginGap(edge_problem(config))
+    edges: list[Edge] = []
+    unresolved: list[list[float]] = []
+    for k in range(samples):
+        if classes[k] == classes[(k + 1) % samples]:
+            continue
+        a = float(grid[k])
+        b = a + step
+        fa, fb = gap(a), gap(b)
+        if (fa >= 0.0) == (fb >= 0.0):  # the coarse scan's class and f disagree at an end: look one step further
+            for lo, hi in ((a - step, a), (b, b + step)):
+                flo, fhi = gap(lo), gap(hi)
+                if (flo >= 0.0) != (fhi >= 0.0):
+                    a, b, fa, fb = lo, hi, flo, fhi
+                    break
+            else:
+                unresolved.append([a % 360.0, b % 360.0])
+                continue
+        before = gap.evaluations
+        root = float(brentq(gap, a, b, xtol=EDGE_TOLERANCE_DEG, rtol=4 * np.finfo(float).eps))
+        at_root = gap(root)
+        kind = "margin" if abs(at_root) < 1e-3 * gap.margin else "jump"
+        edges.append(Edge(root % 360.0, kind, at_root, gap.evaluations - before))
+    edges.sort(key=lambda e: e.theta0_deg)
+    if not edges:
+        interval_classes = [classes[0]]
+    else:
+        interval_classes = []
+        for e, nxt in zip(edges, edges[1:] + edges[:1]):
+            width = (nxt.theta0_deg - e.theta0_deg) % 360.0 or 360.0
+            inside = [c for t, c in zip(grid, classes) if 0.0 < (t - e.theta0_deg) % 360.0 < width]
+            interval_classes.append(inside[0] if inside else gap((e.theta0_deg + width / 2) % 360.0) >= 0.0)
+    inadmissible, admissible = _merge([e.theta0_deg for e in edges], interval_classes)
+    return EdgePlan(
+        measure=problem.follower.measure_name,
+        margin=margin,
+        samples=samples,
+        edges=edges,
+        inadmissible_deg=inadmissible,
+        admissible_deg=admissible,
+        seconds=time.perf_counter() - started,
+        unresolved=unresolved,
+    )
