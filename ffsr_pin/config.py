@@ -32,7 +32,7 @@ A configuration (paths are relative to the file)::
       samples: 128                       # SO(3) samples of the most-robust-start search
       starts: 2                          # best samples refined by Nelder–Mead
       evaluations: 60                    # Nelder–Mead evaluations per start
-      edge_samples: 360                  # planar: coarse θ0 grid that brackets the edges
+      edge_samples: 180                  # planar: coarse θ0 grid (2° apart) that brackets the edges
 
 A mounted arm replaces ``robot.urdf`` by ``base:`` and ``arm:`` (see :mod:`ffsr_pin.mount`); they are parsed
 here too, into :class:`BaseSpec` and :class:`ArmSpec`. Unknown keys are refused in every section.
@@ -146,7 +146,7 @@ class PlanConfig:
     samples: int = 128
     starts: int = 2
     evaluations: int = 60
-    edge_samples: int = 360
+    edge_samples: int = 180
 
 
 @dataclass
@@ -479,7 +479,7 @@ def parse_plan(data: dict, source: str) -> PlanConfig:
         samples=_positive_int(plan, "samples", 128, f"{source}: plan.samples"),
         starts=_positive_int(plan, "starts", 2, f"{source}: plan.starts"),
         evaluations=_positive_int(plan, "evaluations", 60, f"{source}: plan.evaluations"),
-        edge_samples=_positive_int(plan, "edge_samples", 360, f"{source}: plan.edge_samples", minimum=8),
+        edge_samples=_positive_int(plan, "edge_samples", 180, f"{source}: plan.edge_samples", minimum=8),
     )
 
 

@@ -16,7 +16,7 @@ The edges of the inadmissible set are therefore the roots of f:
 Where f jumps instead of crossing zero (the start leaves the configured branch's reach, the run exceeds the
 joint limits, or a DS appears between two samples) f is set to −|S0| on the inadmissible side; Brent's method
 then converges to the jump as a bisection on the classification would, and the edge is reported with kind
-``jump``. Two edges closer than the coarse grid's step are not resolved (``plan.edge_samples`` sets it).
+``jump``. Two edges closer than the coarse grid's step are not resolved (``plan.edge_samples``, default 180: 2°).
 
 The minimum over σ is taken on the follower's dense samples and polished by the vertex of the parabola
 through the smallest sample and its neighbours. Nothing here depends on the path's kind: it works on any
@@ -34,8 +34,6 @@ from scipy.optimize import brentq
 from .. import attitude as att
 from ..errors import FfsrError
 
-EDGE_SAMPLES = 360
-"""Coarse θ0 grid of the bracketing scan (1° apart) when the configuration has no ``plan.edge_samples``."""
 EDGE_TOLERANCE_DEG = 1e-4
 """Brent's tolerance on θ0 [deg]: the edges are located to better than 1e-3°."""
 EDGE_TOLERANCES = dict(method="DOP853", rtol=1e-9, atol=1e-10)
