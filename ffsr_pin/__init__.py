@@ -15,7 +15,7 @@ _EXPORTS = {
     "Config": "config", "load_config": "config", "FfsrError": "errors", "FollowResult": "follow",
     "PathFollower": "follow", "MomentumModel": "momentum", "MomentumTerms": "momentum",
     "singularity_measure": "momentum", "solve_rates": "momentum", "StraightPath": "path", "Problem": "problem",
-    "FreeFloatingRobot": "robot", "load_robot": "robot",
+    "FreeFloatingRobot": "robot", "load_robot": "robot", "Study": "api", "load": "api",
 }
 
 __all__ = sorted(_EXPORTS)

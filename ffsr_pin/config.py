@@ -291,9 +291,6 @@ def load_config(path: str | Path) -> Config:
         if path.suffix.lower() == ".urdf":
             raise ConfigError(f"{source} is a URDF; this command needs a configuration YAML that names it under robot.urdf (only `ffsr info` takes a URDF)")
         raise ConfigError(f"{source}: a configuration is a mapping with robot:, path:, ... at the top, got {type(data).__name__}")
-    unknown = set(data) - KNOWN_KEYS[""]
-    if unknown:
-        raise ConfigError(f"{source}: unknown top-level key {quoted(sorted(unknown, key=str)[0])}; known keys: {', '.join(sorted(KNOWN_KEYS['']))}")
     return parse_config(data, source, path.resolve().parent)
 
 
@@ -373,6 +370,12 @@ def read_yaml(path: Path) -> Any:
 
 
 def parse_config(data: dict, source: str, folder: Path) -> Config:
+    """Validate a parsed configuration (a mapping, as YAML gives it); ``folder`` is where relative paths start."""
+    if not isinstance(data, dict):
+        raise ConfigError(f"{source}: a configuration is a mapping with robot:, path:, ... at the top, got {type(data).__name__}")
+    unknown = set(data) - KNOWN_KEYS[""]
+    if unknown:
+        raise ConfigError(f"{source}: unknown top-level key {quoted(sorted(unknown, key=str)[0])}; known keys: {', '.join(sorted(KNOWN_KEYS['']))}")
     robot = _section(data, "robot", source, required="arm" not in data)
     if "arm" in data:
         urdf, end_effector = "", str(robot.get("end_effector", ""))

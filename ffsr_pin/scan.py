@@ -22,7 +22,7 @@ import numpy as np
 
 from . import attitude as att
 from .config import Config
-from .errors import FfsrError
+from .errors import FfsrError, InputValueError
 from .processes import die_with_parent, pool_size, raise_if_interrupted, terminate_pool
 
 SCAN_TOLERANCES = dict(method="DOP853", rtol=1e-6, atol=1e-8)
@@ -171,6 +171,17 @@ def scan_theta0(config: Config, samples: int, workers: int = 0, progress: bool =
     """Planar scan: θ0 evenly spaced over [0°, 360°)."""
     quaternions = np.array([att.planar_quaternion(np.radians(t)) for t in theta0_grid(samples)])
     return scan_attitudes(config, quaternions, workers, progress, stop_at_margin=stop_at_margin)
+
+
+def scan_grid(config: Config, samples: int, workers: int = 0, progress: bool = True, planar: bool = True) -> ScanResult:
+    """``ffsr scan``'s grid: ``samples`` θ0 over [0°, 360°) for a planar system, an SO(3) grid for a spatial one."""
+    if samples < 1:
+        raise InputValueError(f"a scan needs a positive number of samples, got {samples}", option="samples")
+    if planar:
+        return scan_theta0(config, samples, workers, progress)
+    from .so3 import so3_grid
+
+    return scan_attitudes(config, so3_grid(samples), workers, progress)
 
 
 def _progress(total: int, enabled: bool):

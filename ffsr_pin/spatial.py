@@ -365,13 +365,22 @@ def plan_spatial(problem, recommend: bool = True) -> SpatialPlan:
     Where the tangency method does not apply (an arm that is not 3-dof, or a 6-D task), the plan says so
     and gives the most robust start found by the SO(3) scan and its optimisation.
     """
+    from .planners import is_straight
+
     follower = problem.follower
+    note = ""
     if not tangency_applies(problem):
         note = (
             f"the tangency method of section V needs a 3-dof arm on a position task (square 3×3 S); this one has "
             f"{problem.robot.dof} joints and a {follower.mm.task_rows}-row task, so the plan comes from an SO(3) scan "
             "and its optimisation"
         )
+    elif not is_straight(problem.path):
+        note = (
+            f"the tangency method of section V assumes a straight line (eqs 28–29); this path is a "
+            f"{getattr(problem.path, 'kind', type(problem.path).__name__)}, so the plan comes from an SO(3) scan and its optimisation"
+        )
+    if note:
         return SpatialPlan(follower.measure_name, follower.margin, [], [], _recommend(problem), note=note)
     require_line(problem.path, "the tangency method of section V (eqs 28-36)")
     grid = plan_grid(problem)

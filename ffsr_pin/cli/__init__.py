@@ -178,6 +178,7 @@ OPTION_FLAGS = {
     "samples": "see --samples",
     "port": "see --port",
     "to": "see --to",
+    "q": "see --q",
 }
 """How the CLI names the input an error's ``option`` points at (library messages name no flag)."""
 

@@ -91,7 +91,7 @@ def _duration(seconds: float) -> str:
 def run_scan(args: argparse.Namespace) -> int:
     from ..errors import InputValueError
     from ..problem import Problem
-    from ..scan import scan_attitudes, scan_theta0
+    from ..scan import scan_grid
 
     from ..config import load_config
 
@@ -106,12 +106,7 @@ def run_scan(args: argparse.Namespace) -> int:
     problem.require_start_in_reach()
     if samples > SCAN_ESTIMATE_ABOVE and not args.yes:
         _refuse_long_scan(config, samples, workers, flag)
-    if problem.robot.planar:
-        result = scan_theta0(config, samples, workers, progress=not args.no_progress)
-    else:
-        from ..so3 import so3_grid  # spatial grid (issue 4)
-
-        result = scan_attitudes(config, so3_grid(samples), workers, progress=not args.no_progress)
+    result = scan_grid(config, samples, workers, progress=not args.no_progress, planar=problem.robot.planar)
     if plot is not None:
         if problem.robot.planar:
             from ..plots.planar import scan_figure

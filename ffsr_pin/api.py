@@ -1,0 +1,93 @@
+"""The Python API, shaped like the CLI: load a problem, then ``follow``, ``plan``, ``scan`` and ``torques``.
+
+Each method returns the result object whose ``to_json()`` is what the matching ``ffsr`` command prints with
+``--json`` (:class:`~ffsr_pin.follow.FollowResult`, :class:`~ffsr_pin.planar.PlanarPlan` /
+:class:`~ffsr_pin.planners.edges.EdgePlan` / :class:`~ffsr_pin.spatial.SpatialPlan`,
+:class:`~ffsr_pin.scan.ScanResult`, :class:`~ffsr_pin.dynamics.TorqueResult`)::
+
+    import ffsr_pin
+
+    study = ffsr_pin.load("configs/example1.yaml")   # or a dict with the same keys
+    run = study.follow(theta0_deg=150.0)              # meets a DS: run.reached is False
+    band = study.plan().inadmissible_deg              # [[80.45, 270.96]]
+
+Errors are :class:`~ffsr_pin.errors.FfsrError` subclasses with a ``reason`` code.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .config import Config, load_config, parse_config
+from .errors import InputValueError
+from .problem import Problem
+
+
+@dataclass(frozen=True)
+class Study:
+    """One configuration's problem (robot, path, measure, margin, h_CM, branch) and what can be asked of it."""
+
+    problem: Problem
+
+    @property
+    def config(self) -> Config:
+        return self.problem.config
+
+    def attitude(self, theta0_deg: float | None = None, quaternion=None) -> np.ndarray:
+        """The start attitude [e1, e2, e3, n]: θ0 [deg] (planar), a quaternion, or the configuration's ``initial``."""
+        return self.problem.attitude(theta0_deg, quaternion)
+
+    def follow(self, theta0_deg: float | None = None, quaternion=None, q=None, to: str = "end"):
+        """``ffsr follow``: integrate eqs (8)–(9) along the path from the start (or from state ``q`` [rad] on the
+        path, at the given attitude) to its ``to`` end; a :class:`~ffsr_pin.follow.FollowResult`."""
+        attitude = self.attitude(theta0_deg, quaternion)
+        follower = self.problem.follower
+        if q is not None:
+            joint_angles = np.asarray(q, dtype=float)
+            if joint_angles.shape != (self.problem.robot.dof,) or not np.all(np.isfinite(joint_angles)):
+                raise InputValueError(f"q needs {self.problem.robot.dof} finite joint angles [rad], got {q}", option="q")
+            fraction = follower.check_on_path(joint_angles, attitude)
+        else:
+            fraction = 0.0 if to == "end" else 1.0
+            joint_angles = self.problem.start_joint_angles(attitude, fraction)
+        return follower.follow(joint_angles, attitude, start_fraction=fraction, to=to)
+
+    def plan(self):
+        """``ffsr plan``: the admissible initial attitudes (see :func:`ffsr_pin.planners.plan`)."""
+        from .planners import plan
+
+        return plan(self.problem)
+
+    def scan(self, samples: int | None = None, workers: int | None = None, progress: bool = False):
+        """``ffsr scan``: every initial attitude on a grid (θ0 planar, SO(3) spatial); a ScanResult."""
+        from .scan import scan_grid
+
+        samples = self.config.scan.samples if samples is None else samples
+        workers = self.config.scan.workers if workers is None else workers
+        return scan_grid(self.config, samples, workers=workers, progress=progress, planar=self.problem.robot.planar)
+
+    def torques(self, theta0_deg: float | None = None, quaternion=None, samples: int | None = None):
+        """``ffsr torques``: joint torques along the motion (eq 3) and their forward-dynamics replay."""
+        from .dynamics import DEFAULT_SAMPLES, joint_torques
+
+        attitude = self.attitude(theta0_deg, quaternion)
+        joint_angles = self.problem.start_joint_angles(attitude)
+        return joint_torques(self.problem.follower, joint_angles, attitude, samples=DEFAULT_SAMPLES if samples is None else samples)
+
+
+def load(source: str | Path | dict[str, Any], folder: str | Path | None = None) -> Study:
+    """A :class:`Study` from a configuration file, or from a dict with the same keys (relative file names in it
+    are taken from ``folder``, default the working directory)."""
+    if isinstance(source, dict):
+        base = Path.cwd() if folder is None else Path(folder)
+        config = parse_config(source, "<configuration dict>", base.resolve())
+    else:
+        config = load_config(source)
+    return Study(Problem.from_config(config))
+
+
+__all__ = ["Study", "load"]
