@@ -1,7 +1,7 @@
 """The Python API, shaped like the CLI: load a problem, then ``follow``, ``plan``, ``scan`` and ``torques``.
 
-Each method returns the result object whose ``to_json()`` is what the matching ``ffsr`` command prints with
-``--json`` (:class:`~ffsr_pin.follow.FollowResult`, :class:`~ffsr_pin.planar.PlanarPlan` /
+Each method returns the result object whose ``to_json()`` is what the matching ``ffsr`` command prints
+as JSON (:class:`~ffsr_pin.follow.FollowResult`, :class:`~ffsr_pin.planar.PlanarPlan` /
 :class:`~ffsr_pin.planners.edges.EdgePlan` / :class:`~ffsr_pin.spatial.SpatialPlan`,
 :class:`~ffsr_pin.scan.ScanResult`, :class:`~ffsr_pin.dynamics.TorqueResult`)::
 

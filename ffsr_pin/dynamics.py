@@ -53,6 +53,7 @@ from .errors import DynamicSingularityError, FfsrError, InputValueError
 from .follow import FollowResult, PathFollower
 from .orientation import OrientationProfile
 from .paths import Path as EndEffectorPath
+from .robot import ARM_Q, ARM_V, BASE_V
 
 TIME_INTEGRATION = dict(method="DOP853", rtol=1e-12, atol=1e-13)
 """Tolerances of the time integration of eqs (8)–(9) on the torque grid and of the replay."""
@@ -278,8 +279,8 @@ def constrained_acceleration(
     Ag, dAg = data.Ag.copy(), data.dAg.copy()
     if joint_accelerations is not None:
         a = np.empty(nv)
-        a[6:] = joint_accelerations
-        a[:6] = np.linalg.solve(Ag[:, :6], -dAg @ v - Ag[:, 6:] @ joint_accelerations)
+        a[ARM_V] = joint_accelerations
+        a[BASE_V] = np.linalg.solve(Ag[:, BASE_V], -dAg @ v - Ag[:, ARM_V] @ joint_accelerations)
         return a
     pin.forwardKinematics(model, data, q, v, np.zeros(nv))
     pin.updateFramePlacements(model, data)
@@ -402,7 +403,7 @@ def plan_trajectory(
         fractions=law.fraction(times),
         joint_angles=qs,
         joint_rates=qdots,
-        joint_accelerations=accelerations[:, 6:].copy(),
+        joint_accelerations=accelerations[:, ARM_V].copy(),
         quaternions=quats,
         base_angular_velocity=omegas,
         ee=ee,
@@ -428,9 +429,9 @@ def reduced_dynamics(model: pin.Model, q: np.ndarray, v: np.ndarray, data: pin.D
     M = pin.crba(model, data, q).copy()
     M = np.triu(M) + np.triu(M, 1).T
     c = pin.nonLinearEffects(model, data, q, v).copy()
-    M_bb, M_bq, M_qb, M_qq = M[:6, :6], M[:6, 6:], M[6:, :6], M[6:, 6:]
+    M_bb, M_bq, M_qb, M_qq = M[BASE_V, BASE_V], M[BASE_V, ARM_V], M[ARM_V, BASE_V], M[ARM_V, ARM_V]
     H = M_qq - M_qb @ np.linalg.solve(M_bb, M_bq)
-    c_h = c[6:] - M_qb @ np.linalg.solve(M_bb, c[:6])
+    c_h = c[ARM_V] - M_qb @ np.linalg.solve(M_bb, c[BASE_V])
     return H, c_h
 
 
@@ -472,11 +473,11 @@ def replay(
     def rhs(t: float, x: np.ndarray) -> np.ndarray:
         q, v = x[:nq].copy(), x[nq:]
         q[3:7] /= np.linalg.norm(q[3:7])
-        tau[6:] = spline(t)
+        tau[ARM_V] = spline(t)
         out = np.empty_like(x)
         out[:3] = att.rotation_matrix(q[3:7]) @ v[:3]
         out[3:7] = att.quaternion_rate(q[3:7], v[3:6])
-        out[7:nq] = v[6:]
+        out[:nq][ARM_Q] = v[ARM_V]  # q̇ of the joints (x holds q then v)
         out[nq:] = pin.aba(model, data, q, v, tau)
         return out
 
@@ -500,7 +501,7 @@ def replay(
         ee=ee,
         max_path_error=float(np.max(path_distance(path, ee))),
         max_tracking_error=float(np.max(np.linalg.norm(ee - trajectory.ee, axis=1))),
-        final_joint_error=float(np.max(np.abs(qs[-1, 7:] - trajectory.configurations[-1, 7:]))),
+        final_joint_error=float(np.max(np.abs(qs[-1, ARM_Q] - trajectory.configurations[-1, ARM_Q]))),
         linear_momentum_drift=linear_drift,
         angular_momentum_drift=angular_drift,
     )
@@ -549,7 +550,7 @@ def joint_torques(
         planned_angular = max(planned_angular, float(np.linalg.norm(momentum.angular - h_cm)))
     result = TorqueResult(
         trajectory=trajectory,
-        torques=generalized[:, 6:].copy(),
+        torques=generalized[:, ARM_V].copy(),
         base_wrench=generalized[:, :6].copy(),
         reduced_torques=reduced_torques(model, trajectory),
         h_cm=h_cm,

@@ -31,7 +31,7 @@ from .measures import Measure, get_measure
 from .momentum import MomentumModel, MomentumTerms, regularised_inverse, scaled_rates
 from .orientation import ORIENTATION_MODES, OrientationProfile, OrientationTask
 from .paths import Path
-from .robot import FreeFloatingRobot
+from .robot import ARM_Q, FreeFloatingRobot
 
 ACCURATE = dict(method="DOP853", rtol=1e-11, atol=1e-12)
 """Tolerances for a single follow: path error ~1e-9 m and momentum drift ~1e-12."""
@@ -554,8 +554,8 @@ class PathFollower:
 
         An admissible motion must stay inside them: a real arm cannot follow the path otherwise.
         """
-        lower = self.robot.model.lowerPositionLimit[7:]
-        upper = self.robot.model.upperPositionLimit[7:]
+        lower = self.robot.model.lowerPositionLimit[ARM_Q]
+        upper = self.robot.model.upperPositionLimit[ARM_Q]
         excess = np.maximum(lower - joint_angles, joint_angles - upper)
         return float(max(0.0, np.max(excess)))
 

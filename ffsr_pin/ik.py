@@ -19,6 +19,7 @@ import numpy as np
 from .errors import AmbiguousBranch, BranchNotFound, ConfigError
 from .linalg import inverse_small
 from .momentum import MomentumModel
+from .robot import ARM_Q
 
 POSITION_TOLERANCE = 1e-10  # [m]
 
@@ -68,7 +69,7 @@ def solve_ik(
     solutions: list[IKSolution] = []
     best_residual = np.inf
     identity = np.eye(len(dims))
-    lower, upper = mm.model.lowerPositionLimit[7:], mm.model.upperPositionLimit[7:]
+    lower, upper = mm.model.lowerPositionLimit[ARM_Q], mm.model.upperPositionLimit[ARM_Q]
     closest = None
     for q in candidates:
         q = np.array(q, dtype=float)

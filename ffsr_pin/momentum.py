@@ -28,7 +28,7 @@ import pinocchio as pin
 from .linalg import adjugate, det_small, inverse_small
 from .measures import REGISTRY, get_measure
 from .measures.in_plane import arm_plane_direction, in_plane_block, joint_one_position  # noqa: F401 (old names)
-from .robot import FreeFloatingRobot
+from .robot import ARM_Q, ARM_V, BASE_ANGULAR_V, FreeFloatingRobot
 
 MEASURES = tuple(REGISTRY)
 """Names of the singularity measures (the registry of :mod:`ffsr_pin.measures`)."""
@@ -97,7 +97,7 @@ class MomentumModel:
     def full_terms(self, joint_angles: np.ndarray) -> MomentumTerms:
         """The spatial (3-row) D, Dq, J11, J12 and the end-effector position relative to the CM."""
         q = self._q
-        q[7:] = joint_angles
+        q[ARM_Q] = joint_angles
         model, data = self.model, self.data
         Ag = pin.computeCentroidalMap(model, data, q)  # also fills data.J and data.oMi
         pin.updateFramePlacements(model, data)
@@ -110,8 +110,8 @@ class MomentumModel:
         v0_map = -self._inverse_mass * lin[:, 3:]
         J_rel = J_ee[:, 3:] + J_ee[:, :3] @ v0_map  # end-effector velocity relative to the fixed CM
         return MomentumTerms(
-            D=ang[:, 3:6].copy(), Dq=ang[:, 6:].copy(), J11=J_rel[:, :3], J12=J_rel[:, 3:], ee=ee.copy(),
-            Jw12=J_full[3:, 6:].copy(), ee_rotation=placement.rotation.copy(),
+            D=ang[:, BASE_ANGULAR_V].copy(), Dq=ang[:, ARM_V].copy(), J11=J_rel[:, :3], J12=J_rel[:, 3:], ee=ee.copy(),
+            Jw12=J_full[3:, ARM_V].copy(), ee_rotation=placement.rotation.copy(),
         )
 
     def terms(self, joint_angles: np.ndarray) -> MomentumTerms:
@@ -142,7 +142,7 @@ class MomentumModel:
     def end_effector_position(self, joint_angles: np.ndarray) -> np.ndarray:
         """r_E [m] relative to the CM, in the base frame (3 entries)."""
         q = self._q
-        q[7:] = joint_angles
+        q[ARM_Q] = joint_angles
         pin.forwardKinematics(self.model, self.data, q)
         pin.updateFramePlacement(self.model, self.data, self.robot.ee_frame_id)
         com = pin.centerOfMass(self.model, self.data, q, False)
@@ -151,21 +151,21 @@ class MomentumModel:
     def end_effector_position_and_jacobian(self, joint_angles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(r_E, ∂r_E/∂q) in one kinematics pass (for inverse kinematics)."""
         q = self._q
-        q[7:] = joint_angles
+        q[ARM_Q] = joint_angles
         J_com = pin.jacobianCenterOfMass(self.model, self.data, q, False)  # also runs forward kinematics
         pin.updateFramePlacement(self.model, self.data, self.robot.ee_frame_id)
         J_ee = pin.getFrameJacobian(self.model, self.data, self.robot.ee_frame_id, pin.LOCAL_WORLD_ALIGNED)[:3]
         position = self.data.oMf[self.robot.ee_frame_id].translation - self.data.com[0]
-        return position, J_ee[:, 6:] - J_com[:, 6:]
+        return position, J_ee[:, ARM_V] - J_com[:, ARM_V]
 
     def end_effector_jacobian(self, joint_angles: np.ndarray) -> np.ndarray:
         """∂r_E/∂q (3×N) with the base held still (the kinematic Jacobian used by inverse kinematics)."""
         q = self._q
-        q[7:] = joint_angles
+        q[ARM_Q] = joint_angles
         J_com = pin.jacobianCenterOfMass(self.model, self.data, q, False)
         pin.updateFramePlacement(self.model, self.data, self.robot.ee_frame_id)
         J_ee = pin.getFrameJacobian(self.model, self.data, self.robot.ee_frame_id, pin.LOCAL_WORLD_ALIGNED)[:3]
-        return J_ee[:, 6:] - J_com[:, 6:]
+        return J_ee[:, ARM_V] - J_com[:, ARM_V]
 
     # -- measures ---------------------------------------------------------------------------------------------
     def measure(self, name: str, joint_angles: np.ndarray, terms: MomentumTerms | None = None) -> float:

@@ -20,6 +20,7 @@ from .errors import OutOfReachError
 from .ik import _start_points
 from .momentum import MomentumModel
 from .paths import Path
+from .robot import ARM_Q
 
 REACH_SAMPLES = 512
 """Joint-space samples (a Halton sequence) from which the radius optimisations start."""
@@ -48,8 +49,8 @@ def arm_reach(mm: MomentumModel) -> Reach:
     """[ρ_min, ρ_max] of |p(q)| over the joint limits (in the motion plane for a planar system)."""
     robot = mm.robot
     dims = [0, 1] if robot.planar else [0, 1, 2]
-    lower = np.maximum(robot.model.lowerPositionLimit[7:], -np.pi)
-    upper = np.minimum(robot.model.upperPositionLimit[7:], np.pi)
+    lower = np.maximum(robot.model.lowerPositionLimit[ARM_Q], -np.pi)
+    upper = np.minimum(robot.model.upperPositionLimit[ARM_Q], np.pi)
     samples = lower + (upper - lower) * (0.5 + _start_points(robot.dof, REACH_SAMPLES) / (2.0 * np.pi))
     radii_sampled = np.array([np.linalg.norm(mm.end_effector_position(q)[dims]) for q in samples])
 

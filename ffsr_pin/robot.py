@@ -71,6 +71,27 @@ def resolve_urdf(spec: str, relative_to: Path | None = None) -> tuple[Path, list
     return path, [str(path.parent), str(path.parent.parent)]
 
 
+# -- Pinocchio's free-flyer coordinates: q = [base position (3), base quaternion (x, y, z, w)], joint angles (N)];
+#    v = [base linear (3), base angular (3) velocity, both in the base frame, joint rates (N)] ---------------------
+BASE_POSITION = slice(0, 3)
+"""q[BASE_POSITION]: the base position [m] (inertial frame)."""
+BASE_QUATERNION = slice(3, 7)
+"""q[BASE_QUATERNION]: the base attitude (x, y, z, w) = the paper's [e1, e2, e3, n]."""
+ARM_Q = slice(7, None)
+"""q[ARM_Q]: the manipulator's joint angles [rad]."""
+BASE_V = slice(0, 6)
+"""v[BASE_V]: the base twist (linear [m/s], angular [rad/s]), base frame; also the base's rows/columns of H."""
+BASE_LINEAR_V = slice(0, 3)
+BASE_ANGULAR_V = slice(3, 6)
+ARM_V = slice(6, None)
+"""v[ARM_V]: the joint rates [rad/s]; also the joints' columns of a Jacobian or of the centroidal map."""
+
+
+def arm_dof(model: pin.Model) -> int:
+    """N, the manipulator joints of a free-flyer model (nv = 6 + N)."""
+    return model.nv - 6
+
+
 @dataclass
 class FreeFloatingRobot:
     """A Pinocchio model with a free-flyer root (the spacecraft base) and a named end-effector frame.
@@ -96,7 +117,7 @@ class FreeFloatingRobot:
     @property
     def dof(self) -> int:
         """N, the number of manipulator joints."""
-        return self.model.nv - 6
+        return arm_dof(self.model)
 
     @property
     def total_mass(self) -> float:
@@ -111,9 +132,9 @@ class FreeFloatingRobot:
     def pinocchio_configuration(self, joint_angles: np.ndarray, quaternion: np.ndarray, base_position=None) -> np.ndarray:
         """Pinocchio's q = [base position, (x, y, z, w), joint angles]."""
         q = np.empty(self.model.nq)
-        q[:3] = 0.0 if base_position is None else base_position
-        q[3:7] = quaternion
-        q[7:] = joint_angles
+        q[BASE_POSITION] = 0.0 if base_position is None else base_position
+        q[BASE_QUATERNION] = quaternion
+        q[ARM_Q] = joint_angles
         return q
 
     def base_position_for_fixed_cm(self, joint_angles: np.ndarray, quaternion: np.ndarray) -> np.ndarray:
@@ -165,7 +186,7 @@ def is_planar(robot_model: pin.Model, data: pin.Data, dof: int, tolerance: float
     for joint_angles in (np.zeros(dof), rng.uniform(-np.pi, np.pi, dof)):
         q = np.concatenate([[0, 0, 0, 0, 0, 0, 1], joint_angles])
         J = pin.computeJointJacobians(robot_model, data, q)
-        axes = J[3:6, 6:]
+        axes = J[BASE_ANGULAR_V, ARM_V]
         if np.max(np.abs(axes[:2])) > tolerance:
             return False
     return True
@@ -252,7 +273,7 @@ def _free_floating(
     frames = [frame.name for frame in model.frames if frame.name not in ("universe", "root_joint")]
     if not model.existFrame(end_effector):
         raise FrameNotFound(end_effector, frames, source)
-    dof = model.nv - 6
+    dof = arm_dof(model)
     detected = is_planar(model, data, dof)
     if planar is None:
         planar = detected

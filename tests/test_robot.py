@@ -107,3 +107,17 @@ def test_example_robot_data_short_name():
     robot = load_robot("example-robot-data:ur5", "tool0", load_visuals=False)
     assert robot.dof == 6 and not robot.planar
     assert isinstance(robot.model, pin.Model)
+
+
+def test_free_flyer_index_helpers_match_pinocchio(example2):
+    """q = [position, quaternion, joints], v = [linear, angular, joint rates]: the named slices cut them right."""
+    import pinocchio as pin
+
+    from ffsr_pin.robot import ARM_Q, ARM_V, BASE_QUATERNION, BASE_V, arm_dof
+
+    model = example2.robot.model
+    assert arm_dof(model) == example2.robot.dof == model.nq - 7
+    q = pin.randomConfiguration(model, -np.ones(model.nq), np.ones(model.nq))
+    np.testing.assert_allclose(np.linalg.norm(q[BASE_QUATERNION]), 1.0)
+    assert q[ARM_Q].size == model.joints[2].nq * arm_dof(model)
+    assert np.zeros(model.nv)[BASE_V].size == model.joints[1].nv == 6 and np.zeros(model.nv)[ARM_V].size == arm_dof(model)
