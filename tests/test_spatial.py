@@ -137,3 +137,40 @@ def test_plan_grid_from_configuration(example2):
         with_plan({"q4": [1.0]})
     with pytest.raises(ConfigError, match="plan.samples must be a positive integer, got 'many'"):
         with_plan({"samples": "many"})
+
+
+def test_tangency_with_momentum_gives_starts_on_the_boundary_of_a_local_scan(example2):
+    """Section V with h_CM ≠ 0 (the rates of eq 8 include D⁻¹R0ᵀh, the path is timed by eq 31), untested before.
+
+    Each tangent start, followed forward, touches |S| = |S0| where the tangency was found, and a local scan of
+    attitudes 0.2° either side of it (rotations about random axes) has one admissible and one inadmissible end
+    on every axis: the start lies on the boundary of the admissible set. The tangency computed for h = 0, followed
+    with the momentum, misses the margin by far, so the check sees the momentum.
+    """
+    from ffsr_pin.config import parse_config
+    from ffsr_pin.problem import Problem
+    from ffsr_pin.so3 import quaternion_from_rotation_vector, quaternion_product
+
+    config = example2.config
+    raw = {**config.raw, "momentum": [0.05, -0.03, 0.04], "plan": {"q1": [0.1], "q2": [2.3]}}
+    problem = Problem.from_config(parse_config(raw, "example2 with h_CM", config.folder))
+    margin = abs(problem.follower.margin)
+    starts = [s for s in spatial.plan_spatial(problem, recommend=False).solutions if s.reached and s.on_branch]
+    assert len(starts) >= 2
+    rng = np.random.default_rng(0)
+    for s in starts:
+        forward = problem.follower.follow(s.initial_q, s.initial_quaternion)
+        k = int(np.argmin(np.abs(forward.measures)))
+        assert abs(forward.measures[k]) == pytest.approx(margin, abs=1e-3)  # sampled minimum, ACCURATE substeps
+        assert forward.fractions[k] == pytest.approx(s.tangent.fraction, abs=0.01)
+    best = min(starts, key=lambda s: abs(s.min_abs_measure - margin))
+    for axis in rng.normal(size=(4, 3)):
+        gaps = []
+        for sign in (1.0, -1.0):
+            turned = quaternion_product(quaternion_from_rotation_vector(sign * np.radians(0.2) * axis / np.linalg.norm(axis)), best.initial_quaternion)
+            gaps.append(problem.follow_from_attitude(turned).min_abs_measure - margin)
+        assert gaps[0] * gaps[1] < 0, gaps
+    still = Problem.from_config(parse_config({**raw, "momentum": [0.0, 0.0, 0.0]}, "example2", config.folder))
+    for s in spatial.plan_spatial(still, recommend=False).solutions:
+        if s.reached and s.on_branch:
+            assert abs(problem.follower.follow(s.initial_q, s.initial_quaternion).min_abs_measure - margin) > 0.1
