@@ -225,15 +225,15 @@ def test_example2_arc_meets_a_singularity_and_reports_where(capsys):
 
 # -- the layers that stay straight-line methods, and the rest -----------------------------------------------------
 
-def test_sections_iv_and_v_refuse_a_curve_naming_the_reason(problems, capsys):
+def test_sections_iv_and_v_refuse_a_curve_naming_the_reason(problems):
+    """The tangency methods themselves hold on lines only; `plan` routes other paths elsewhere (tests/test_edges_any_path.py)."""
     from ffsr_pin.planar import plan_planar
-    from ffsr_pin.spatial import plan_spatial
+    from ffsr_pin.spatial import path_fractions_at_radius
 
     with pytest.raises(StraightLineRequired, match="section IV.*straight path.*polyline"):
         plan_planar(problems["polyline"])
     with pytest.raises(StraightLineRequired, match="section V.*straight path.*arc"):
-        plan_spatial(problems["arc_spatial"])
-    fails_cleanly(capsys, ["plan", str(CONFIGS / "example1_arc.yaml")], "assumes a straight path", "arc")
+        path_fractions_at_radius(problems["arc_spatial"].path, 1.0)
 
 
 def test_problem_pickles_as_its_description(problems, follows):
