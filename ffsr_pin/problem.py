@@ -209,14 +209,12 @@ def build_robot(config: Config, load_visuals: bool = False) -> FreeFloatingRobot
 
 def robot_end_effector(config: Config) -> str:
     """The end-effector frame's name: ``arm.end_effector`` for a mounted arm, else ``robot.end_effector``."""
-    if "arm" in config.raw and isinstance(config.raw["arm"], dict):
-        return str(config.raw["arm"].get("end_effector", ""))
-    return config.robot.end_effector
+    return config.arm.end_effector if config.arm is not None else config.robot.end_effector
 
 
 def robot_urdf_text(config: Config) -> str:
     """The URDF text of the configuration's robot: the file's text, or the arm composed on its base in memory."""
-    if "arm" in config.raw:
+    if config.arm is not None:
         from .mount import composed_text
 
         return composed_text(config)[0]
