@@ -5,7 +5,7 @@ classifies an attitude it cannot follow by ``error.reason`` (``out_of_reach``, `
 ``ambiguous_branch``, ``singular_start``, ``stalled``), never by class name.
 
 Library messages name no command-line flag. Where the fix is an input the user gives on the command line,
-the error names that input in ``option`` (``"attitude"``, ``"force"``, ``"samples"``, ``"port"``, ...) and
+the error names that input in ``option`` (``"attitude"``, ``"samples"``, ``"port"``, ...) and
 the CLI adds its flag to the message (see :func:`ffsr_pin.cli.describe_error`). The CLI turns any
 :class:`FfsrError` into a one-line message on stderr and exit status 2.
 """
@@ -18,7 +18,7 @@ class FfsrError(Exception):
 
     Args:
         message: what is wrong and how to fix it, in library terms.
-        option: the user input that fixes it (``"attitude"``, ``"force"``, ``"samples"``, ...), or None.
+        option: the user input that fixes it (``"attitude"``, ``"samples"``, ...), or None.
     """
 
     reason = "error"
@@ -106,15 +106,6 @@ class InputValueError(FfsrError):
     """A numeric input is NaN, infinite, of the wrong size, or otherwise unusable."""
 
     reason = "input"
-
-
-class OutputExists(InputValueError):
-    """An output file exists and overwriting was not allowed."""
-
-    reason = "output_exists"
-
-    def __init__(self, message: str) -> None:
-        super().__init__(message, option="force")
 
 
 class ViewerError(FfsrError):

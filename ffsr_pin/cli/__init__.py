@@ -174,7 +174,6 @@ def add_output_flags(parser: argparse.ArgumentParser, **outputs: str) -> None:
 
 OPTION_FLAGS = {
     "attitude": "set it with --theta0 DEG or --quat E1 E2 E3 N",
-    "force": "add --force to overwrite it",
     "samples": "see --samples",
     "port": "see --port",
     "to": "see --to",
