@@ -3,7 +3,9 @@
 For every initial attitude (a θ0 grid for a planar system, a grid on SO(3) for a spatial one) the start
 configuration comes from inverse kinematics at A on the configured branch; the path is then followed with
 the fast tolerances and stopped as soon as the outcome is known (|measure| falls to |S0|).
-The samples are spread over the machine's cores with the standard library's process pool.
+The samples are spread over the machine's cores with the standard library's process pool, in chunks of a
+few hundred attitudes that each process classifies with the batched engine (:mod:`ffsr_pin.engine`); the
+per-sample follower (``engine=False``) stays the reference.
 
 Speed: the scan's follower uses looser tolerances (``SCAN_TOLERANCES``), samples |measure| densely within
 each step, and skips the momentum-drift diagnostic, which a classification does not use.
@@ -15,7 +17,7 @@ import os
 import sys
 import warnings
 from concurrent.futures import ProcessPoolExecutor
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import partial
 
 import numpy as np
@@ -29,6 +31,8 @@ SCAN_TOLERANCES = dict(method="DOP853", rtol=1e-6, atol=1e-8)
 """Tolerances of a scan: about 8 steps along the path; the classification agrees with ACCURATE re-integration."""
 SCAN_SUBSTEPS = 12
 """Points per integrator step at which |measure| is sampled for min |measure|."""
+CHUNK = 256
+"""Attitudes per chunk handed to a process by the batched scan."""
 
 _WORKER_PROBLEM = None
 
@@ -62,22 +66,36 @@ class ScanSample:
 
 @dataclass
 class ScanResult:
+    """The samples of the base grid; ``refined``: the extra samples of boundary refinement; ``robustness``:
+    the robustness radius of the best admissible sample (a :class:`~ffsr_pin.robustness.RobustnessRadius`)."""
+
     samples: list[ScanSample]
     measure: str
     margin: float
+    refined: list[ScanSample] = field(default_factory=list)
+    robustness: object = None
 
     @property
     def admissible_fraction(self) -> float:
         return float(np.mean([s.admissible for s in self.samples])) if self.samples else 0.0
 
     def to_json(self) -> dict:
-        return {
+        from .refine import fraction_estimate
+
+        out = {
             "measure": self.measure,
             "margin": self.margin,
             "samples": len(self.samples),
             "admissible_fraction": self.admissible_fraction,
-            "results": [s.to_json() for s in self.samples],
+            **fraction_estimate(self.samples, self.refined),
         }
+        if self.robustness is not None:
+            out.update(self.robustness.to_json())
+            out["robustness_centre"] = self.robustness.centre.to_json()
+        out["results"] = [s.to_json() for s in self.samples]
+        if self.refined:
+            out["refined_results"] = [s.to_json() for s in self.refined]
+        return out
 
 
 def theta0_grid(samples: int) -> np.ndarray:
@@ -130,6 +148,82 @@ def _classify_in_worker(quaternion: np.ndarray, stop_at_margin: bool = True) -> 
     return classify(_WORKER_PROBLEM, quaternion, stop_at_margin)
 
 
+def _classify_chunk_in_worker(quaternions: np.ndarray, stop_at_margin: bool = True) -> list[ScanSample]:
+    from .engine import classify_chunk
+
+    return classify_chunk(_WORKER_PROBLEM, quaternions, stop_at_margin)
+
+
+MIN_CHUNK = 48
+"""Fewest attitudes per chunk: smaller batches lose more to the lockstep's per-step overhead than they gain."""
+
+
+def chunks(quaternions: np.ndarray, workers: int, size: int = CHUNK) -> list[np.ndarray]:
+    """Consecutive chunks of at most ``size`` attitudes, at least two per worker when there are enough."""
+    count = max(1, min(len(quaternions) // MIN_CHUNK, max(-(-len(quaternions) // size), 2 * workers)))
+    return [c for c in np.array_split(quaternions, count) if len(c)]
+
+
+class Classifier:
+    """Classifies batches of initial attitudes over a process pool that lives as long as this object.
+
+    Each process builds the scan problem once (one model and its data); a batch is split into chunks of a few
+    hundred attitudes, each classified by the batched engine (``engine=True``) or sample by sample.
+    """
+
+    def __init__(self, config: Config, workers: int = 0, engine: bool = True, chunksize: int = 16,
+                 stop_at_margin: bool = True) -> None:
+        self.config = config
+        self.stop_at_margin = stop_at_margin
+        self.workers = pool_size(workers)
+        self.engine = engine
+        self.chunksize = chunksize
+        self.pool = None
+        if self.workers == 1:
+            _init_worker(config)
+        else:
+            self.pool = ProcessPoolExecutor(max_workers=self.workers, initializer=_init_worker, initargs=(config, os.getpid()))
+
+    def __enter__(self) -> "Classifier":
+        return self
+
+    def __exit__(self, kind, *exc) -> None:
+        if kind is not None and self.pool is not None:  # an error, Ctrl-C or SIGTERM: stop the workers now
+            terminate_pool(self.pool)
+            self.pool = None
+        self.close()
+
+    def close(self) -> None:
+        if self.pool is not None:
+            self.pool.shutdown()
+            self.pool = None
+
+    def __call__(self, quaternions: np.ndarray, bar=None) -> list[ScanSample]:
+        quaternions = np.asarray(quaternions, dtype=float).reshape(-1, 4)
+        samples: list[ScanSample] = []
+        if self.engine:
+            items = chunks(quaternions, self.workers)
+            work = partial(_classify_chunk_in_worker, stop_at_margin=self.stop_at_margin)
+            results = map(work, items) if self.pool is None else self.pool.map(work, items)
+            for chunk in results:
+                samples.extend(chunk)
+                if bar is not None:
+                    bar.update(len(chunk))
+                raise_if_interrupted()
+        else:
+            work = partial(_classify_in_worker, stop_at_margin=self.stop_at_margin)
+            results = map(work, quaternions) if self.pool is None else self.pool.map(work, quaternions, chunksize=self.chunksize)
+            for sample in results:
+                samples.append(sample)
+                if bar is not None:
+                    bar.update(1)
+                raise_if_interrupted()
+        return samples
+
+    def admissible(self, quaternions: np.ndarray) -> np.ndarray:
+        return np.array([s.admissible for s in self(quaternions)], dtype=bool)
+
+
 def scan_attitudes(
     config: Config,
     quaternions: np.ndarray,
@@ -137,51 +231,73 @@ def scan_attitudes(
     progress: bool = True,
     chunksize: int = 16,
     stop_at_margin: bool = True,
+    engine: bool = True,
+    refine: int = 0,
+    robustness: bool = False,
 ) -> ScanResult:
     """Classify every initial attitude in ``quaternions`` (K×4); ``workers`` = 0 uses every core.
 
     With ``stop_at_margin=False`` every run goes on to B (or to its DS), so min |measure| is the whole path's.
+    ``engine``: the batched engine on chunks of attitudes (default), or the per-sample follower.
+    ``refine``: that many more samples where neighbouring samples disagree (see :mod:`ffsr_pin.refine`).
+    ``robustness``: the robustness radius of the best admissible sample (see :mod:`ffsr_pin.robustness`).
     """
-    workers = pool_size(workers)
     quaternions = np.asarray(quaternions, dtype=float)
-    bar = _progress(len(quaternions), progress)
-    samples: list[ScanSample] = []
-    classify_one = partial(_classify_in_worker, stop_at_margin=stop_at_margin)
-    if workers == 1:
-        _init_worker(config)
-        for quaternion in quaternions:
-            samples.append(classify_one(quaternion))
-            bar.update(1)
-    else:
-        pool = ProcessPoolExecutor(max_workers=workers, initializer=_init_worker, initargs=(config, os.getpid()))
-        try:
-            for sample in pool.map(classify_one, quaternions, chunksize=chunksize):
-                samples.append(sample)
-                bar.update(1)
-                raise_if_interrupted()
-        except BaseException:  # an error, Ctrl-C or SIGTERM: stop the workers now, not after the queued work
-            terminate_pool(pool)
-            raise
-        pool.shutdown()
-    bar.close()
-    return ScanResult(samples=samples, measure=config.singularity.measure, margin=config.singularity.margin)
+    with Classifier(config, workers, engine, chunksize, stop_at_margin) as classifier:
+        bar = _progress(len(quaternions) + refine, progress)
+        samples = classifier(quaternions, bar)
+        result = ScanResult(samples=samples, measure=config.singularity.measure, margin=config.singularity.margin)
+        planar = samples[0].theta0_deg is not None if samples else False
+        if refine > 0:
+            from .refine import refine_boundary
+
+            result.refined = refine_boundary(classifier, samples, refine, planar, bar)
+        bar.close()
+        if robustness:
+            result.robustness = best_robustness(classifier, result, planar)
+    return result
 
 
-def scan_theta0(config: Config, samples: int, workers: int = 0, progress: bool = True, stop_at_margin: bool = True) -> ScanResult:
+def best_robustness(classifier: Classifier, result: ScanResult, planar: bool, centre: ScanSample | None = None):
+    """The robustness radius of ``centre``, by default the admissible sample with the largest min |measure|
+    (None if none is); the nearest inadmissible sample brackets it from above."""
+    from .robustness import robustness_radius
+
+    samples = result.samples + result.refined
+    admissible = [s for s in samples if s.admissible]
+    if not admissible:
+        return None
+    best = centre if centre is not None else max(admissible, key=lambda s: s.min_abs_measure)
+    failing = np.array([s.quaternion for s in samples if not s.admissible])
+    upper = None
+    if failing.size:  # the nearest inadmissible sample brackets δ from above
+        upper = float(np.degrees(2.0 * np.arccos(np.clip(np.max(np.abs(failing @ best.quaternion)), -1.0, 1.0))))
+    radius = robustness_radius(classifier.admissible, best.quaternion, planar, upper_deg=upper)
+    radius.centre = best
+    return radius
+
+
+def scan_theta0(config: Config, samples: int, workers: int = 0, progress: bool = True, stop_at_margin: bool = True,
+                engine: bool = True, refine: int = 0, robustness: bool = False) -> ScanResult:
     """Planar scan: θ0 evenly spaced over [0°, 360°)."""
     quaternions = np.array([att.planar_quaternion(np.radians(t)) for t in theta0_grid(samples)])
-    return scan_attitudes(config, quaternions, workers, progress, stop_at_margin=stop_at_margin)
+    return scan_attitudes(config, quaternions, workers, progress, stop_at_margin=stop_at_margin, engine=engine,
+                          refine=refine, robustness=robustness)
 
 
-def scan_grid(config: Config, samples: int, workers: int = 0, progress: bool = True, planar: bool = True) -> ScanResult:
-    """``ffsr scan``'s grid: ``samples`` θ0 over [0°, 360°) for a planar system, an SO(3) grid for a spatial one."""
+def scan_grid(config: Config, samples: int, workers: int = 0, progress: bool = True, planar: bool = True,
+              **options) -> ScanResult:
+    """``ffsr scan``'s grid: ``samples`` θ0 over [0°, 360°) for a planar system, an SO(3) grid for a spatial one.
+
+    ``options``: ``engine``, ``refine``, ``robustness`` of :func:`scan_attitudes`.
+    """
     if samples < 1:
         raise InputValueError(f"a scan needs a positive number of samples, got {samples}", option="samples")
     if planar:
-        return scan_theta0(config, samples, workers, progress)
+        return scan_theta0(config, samples, workers, progress, **options)
     from .so3 import so3_grid
 
-    return scan_attitudes(config, so3_grid(samples), workers, progress)
+    return scan_attitudes(config, so3_grid(samples), workers, progress, **options)
 
 
 def _progress(total: int, enabled: bool):

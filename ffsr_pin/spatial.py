@@ -21,7 +21,8 @@ The method, for every (q1, q2) of a grid:
 
 Beyond the paper, :func:`most_robust_attitude` searches SO(3) for the start on the configured branch whose
 smallest |S| along the whole path is largest: the best samples of an SO(3) scan (:mod:`ffsr_pin.so3`) are
-refined by Nelder–Mead on a rotation-vector perturbation.
+refined by a batched pattern search on rotation-vector perturbations; its robustness radius says how
+exactly it must be set.
 """
 
 from __future__ import annotations
@@ -29,11 +30,11 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.optimize import brentq, minimize
+from scipy.optimize import brentq
 
 from . import attitude as att
 from .errors import FfsrError
-from .follow import FAST, FollowResult
+from .follow import FollowResult
 from .measures import get_measure
 from .measures.in_plane import coefficients
 from .paths.line import require_line
@@ -213,6 +214,46 @@ def boundary_admissible(result: FollowResult, margin: float) -> bool:
     return bool(result.reached and not result.sign_changed and result.min_abs_measure >= abs(margin) * (1.0 - BOUNDARY_TOLERANCE))
 
 
+PLAN_TOLERANCES = dict(rtol=1e-9, atol=1e-11)
+"""Tolerances of the batched engine for the plan's integrations: initial states to ~1e-9, min |S| to ~1e-8."""
+
+
+def integrate_solutions(problem, tangents: list[TangentState]) -> list[TangentSolution]:
+    """:func:`integrate_solution` for every tangent state at once, with the batched engine (two batches: back
+    to A, then A → B). Falls back to the per-sample follower where the engine does not apply."""
+    from .engine import BatchFollower, supports
+
+    follower = problem.follower
+    if not tangents:
+        return []
+    if not supports(follower):
+        return [integrate_solution(problem, t) for t in tangents]
+    engine = BatchFollower(follower, tolerances=PLAN_TOLERANCES, substeps=8, interpolate_minimum=False)
+    back = engine.follow(np.array([t.joint_angles for t in tangents]), np.array([t.quaternion for t in tangents]),
+                         np.array([t.fraction for t in tangents]), to="start")
+    out: list[TangentSolution | None] = [None] * len(tangents)
+    ok = []
+    for k, t in enumerate(tangents):
+        if back.stop_reason[k] == "singular_start":
+            out[k] = TangentSolution(t, None, None, False, False, False, 0.0, "SingularStartError")
+        elif not back.reached[k]:
+            out[k] = TangentSolution(t, None, None, False, False, False, float(back.min_abs_measure[k]), "back: " + back.stop_reason[k])
+        else:
+            ok.append(k)
+    if ok:
+        q_start, quat_start = back.end_joint_angles[ok], back.end_quaternions[ok]
+        forward = engine.follow(q_start, quat_start)
+        for i, k in enumerate(ok):
+            reached, min_abs = bool(forward.reached[i]), float(forward.min_abs_measure[i])
+            admissible = reached and not forward.sign_changed[i] and min_abs >= abs(follower.margin) * (1.0 - BOUNDARY_TOLERANCE)
+            out[k] = TangentSolution(
+                tangent=tangents[k], initial_q=q_start[i], initial_quaternion=quat_start[i],
+                on_branch=all(c.holds(q_start[i]) for c in problem.branch), admissible=bool(admissible),
+                reached=reached, min_abs_measure=min_abs, stop_reason=forward.stop_reason[i],
+            )
+    return out
+
+
 def integrate_solution(problem, tangent: TangentState) -> TangentSolution:
     """Back from the tangent state to A (its initial attitude), then the whole path A → B from there."""
     follower = problem.follower
@@ -240,7 +281,8 @@ def integrate_solution(problem, tangent: TangentState) -> TangentSolution:
 # -- beyond the paper: the most robust start ------------------------------------------------------------------
 @dataclass
 class Recommendation:
-    """The start on the configured branch that maximises the smallest |S| along the whole path."""
+    """The start on the configured branch that maximises the smallest |S| along the whole path, and its
+    robustness radius (see :mod:`ffsr_pin.robustness`)."""
 
     initial_q: np.ndarray
     initial_quaternion: np.ndarray
@@ -248,6 +290,7 @@ class Recommendation:
     admissible: bool
     evaluations: int
     scan_best: float
+    robustness: object = None
 
     def to_json(self) -> dict:
         return {
@@ -257,6 +300,7 @@ class Recommendation:
             "admissible": self.admissible,
             "evaluations": self.evaluations,
             "scan_best_min_abs_measure": self.scan_best,
+            **({} if self.robustness is None else self.robustness.to_json()),
         }
 
 
@@ -274,37 +318,97 @@ def robustness(problem, quaternion: np.ndarray) -> float:
     return 0.0 if result.sign_changed else result.min_abs_measure
 
 
-def most_robust_attitude(problem, samples: int = 128, starts: int = 2, evaluations: int = 60, workers: int = 0) -> Recommendation:
-    """Maximise min |S| over SO(3): the best ``starts`` of an SO(3) scan, refined by Nelder–Mead."""
-    from .problem import Problem
-    from .scan import scan_attitudes
+def robustness_batch(problem, quaternions: np.ndarray) -> np.ndarray:
+    """:func:`robustness` for a batch of attitudes (K, 4), with the batched engine (IK at A, then A → B)."""
+    from .engine import engine_for
+    from .engine.classify import start_states
 
-    scan = scan_attitudes(problem.config, so3_grid(samples), workers=workers, progress=False)
-    ranked = sorted(scan.samples, key=lambda s: -s.min_abs_measure if s.admissible else np.inf)
-    fast = Problem.from_config(problem.config, tolerances=FAST)
-    best_quat, best_value, count = ranked[0].quaternion, -np.inf, 0
-    for sample in ranked[:starts]:
-        centre = sample.quaternion
+    engine = engine_for(problem)
+    if engine is None:
+        return np.array([robustness(problem, q) for q in quaternions])
+    joints, _ = start_states(problem, quaternions)
+    values = np.full(len(quaternions), -1.0)
+    ok = [k for k, q in enumerate(joints) if q is not None]
+    if ok:
+        result = engine.follow(np.array([joints[k] for k in ok]), quaternions[ok])
+        failed = -(1.0 - np.nan_to_num(result.stop_fraction, nan=0.0))
+        values[ok] = np.where(result.reached, np.where(result.sign_changed, 0.0, result.min_abs_measure), failed)
+    return values
 
-        def cost(vector: np.ndarray) -> float:
-            return -robustness(fast, quaternion_product(quaternion_from_rotation_vector(vector), centre))
 
-        res = minimize(cost, np.zeros(3), method="Nelder-Mead",
-                       options=dict(maxfev=evaluations, xatol=1e-4, fatol=1e-4, initial_simplex=0.05 * np.vstack([np.zeros(3), np.eye(3)])))
-        count += res.nfev
-        if -res.fun > best_value:
-            best_value, best_quat = -res.fun, att.normalised(quaternion_product(quaternion_from_rotation_vector(res.x), centre))
-    if best_quat[3] > 0:
-        best_quat = -best_quat
-    final = problem.follow_from_attitude(best_quat)  # the configured (accurate) tolerances
-    return Recommendation(
-        initial_q=final.start.joint_angles,
-        initial_quaternion=best_quat,
-        min_abs_measure=final.min_abs_measure,
-        admissible=final.admissible,
-        evaluations=count + samples,
-        scan_best=float(ranked[0].min_abs_measure),
-    )
+POOL_SAMPLES = 512
+"""The robust start's SO(3) scan uses the process pool above this many samples."""
+SEARCH_RADIUS = 0.05
+"""First step [rad] of the pattern search around each start (the old simplex's size)."""
+SEARCH_DIRECTIONS = 12
+"""Rotation directions tried per pattern-search iteration."""
+
+
+def pattern_search(evaluate, centres: np.ndarray, values: np.ndarray, evaluations: int) -> tuple[np.ndarray, np.ndarray, int]:
+    """Maximise ``evaluate`` over SO(3) from several starts in lockstep: a compass search on rotation vectors.
+
+    Each iteration tries ``SEARCH_DIRECTIONS`` rotations of the current step about every start still
+    searching (one batch); a start moves to the best one if it improves, else halves its step. A start stops
+    when its step falls below 1e-4 rad or it has spent ``evaluations``.
+    """
+    from .robustness import rotate, sphere_directions
+
+    directions = sphere_directions(SEARCH_DIRECTIONS)
+    best, best_value = centres.copy(), values.copy()
+    step = np.full(len(centres), SEARCH_RADIUS)
+    spent = np.zeros(len(centres), dtype=int)
+    count = 0
+    while True:
+        active = np.flatnonzero((step > 1e-4) & (spent + SEARCH_DIRECTIONS <= evaluations))
+        if not active.size:
+            return best, best_value, count
+        trial = np.vstack([rotate(best[k], step[k] * directions) for k in active])
+        scores = evaluate(trial).reshape(active.size, SEARCH_DIRECTIONS)
+        count += trial.shape[0]
+        spent[active] += SEARCH_DIRECTIONS
+        for i, k in enumerate(active):
+            j = int(np.argmax(scores[i]))
+            if scores[i, j] > best_value[k]:
+                best[k], best_value[k] = trial[i * SEARCH_DIRECTIONS + j], scores[i, j]
+            else:
+                step[k] *= 0.5
+
+
+def most_robust_attitude(problem, samples: int = 128, starts: int = 2, evaluations: int = 60, workers: int = 0,
+                         radius: bool = True) -> Recommendation:
+    """Maximise min |S| over SO(3): the best ``starts`` of an SO(3) scan, refined by a batched pattern search.
+
+    ``radius``: also the robustness radius of the result (:mod:`ffsr_pin.robustness`).
+    """
+    from .scan import Classifier, ScanResult, best_robustness, scan_problem
+
+    # A pool pays off for a large scan only: its start-up costs more than a small scan on one core.
+    with Classifier(problem.config, workers if samples > POOL_SAMPLES else 1) as classifier:
+        scanned = classifier(so3_grid(samples))
+        ranked = sorted(scanned, key=lambda s: -s.min_abs_measure if s.admissible else np.inf)
+        fast = scan_problem(problem.config)
+        centres = np.array([s.quaternion for s in ranked[:starts]])
+        values = robustness_batch(fast, centres)
+        best, best_values, count = pattern_search(lambda q: robustness_batch(fast, q), centres, values, evaluations)
+        best_quat = att.normalised(best[int(np.argmax(best_values))])
+        if best_quat[3] > 0:
+            best_quat = -best_quat
+        final = problem.follow_from_attitude(best_quat)  # the configured (accurate) tolerances
+        recommendation = Recommendation(
+            initial_q=final.start.joint_angles,
+            initial_quaternion=best_quat,
+            min_abs_measure=final.min_abs_measure,
+            admissible=final.admissible,
+            evaluations=count + samples + len(centres),
+            scan_best=float(ranked[0].min_abs_measure),
+        )
+        if radius and final.admissible:
+            from .scan import ScanSample
+
+            centre = ScanSample(best_quat, True, True, final.min_abs_measure, 1.0, "reached", final.start.joint_angles)
+            result = ScanResult(scanned + [centre], problem.config.singularity.measure, problem.config.singularity.margin)
+            recommendation.robustness = best_robustness(classifier, result, planar=False, centre=centre)
+    return recommendation
 
 
 # -- the planner -------------------------------------------------------------------------------------------
@@ -343,6 +447,9 @@ class SpatialPlan:
             r = self.recommended
             lines.append(f"recommended start (most robust on the configured branch): quaternion {fmt(r.initial_quaternion)}, "
                          f"q {fmt(r.initial_q)}, min |S| {r.min_abs_measure:.3f}, admissible {r.admissible}")
+            if r.robustness is not None:
+                lines.append(f"robustness radius: every attitude within {r.robustness.degrees:.2f} deg of it is admissible "
+                             f"({r.robustness.directions} directions per shell, {r.robustness.shells} shells)")
         return "\n".join(lines)
 
 
@@ -384,11 +491,8 @@ def plan_spatial(problem, recommend: bool = True) -> SpatialPlan:
         return SpatialPlan(follower.measure_name, follower.margin, [], [], _recommend(problem), note=note)
     require_line(problem.path, "the tangency method of section V (eqs 28-36)")
     grid = plan_grid(problem)
-    solutions: list[TangentSolution] = []
-    for q1, q2 in grid:
-        for q3 in margin_q3(follower, q1, q2):
-            for tangent in tangent_attitudes(follower, np.array([q1, q2, q3])):
-                solutions.append(integrate_solution(problem, tangent))
+    tangents = [t for q1, q2 in grid for q3 in margin_q3(follower, q1, q2) for t in tangent_attitudes(follower, np.array([q1, q2, q3]))]
+    solutions = integrate_solutions(problem, tangents)
     return SpatialPlan(follower.measure_name, follower.margin, grid, solutions, _recommend(problem) if recommend else None)
 
 

@@ -1,16 +1,30 @@
 """Benchmarks, printed as ratios measured in one run (machines are shared and noisy: no absolute claims).
 
-    python scripts/bench.py [--quick]
+    python scripts/bench.py [--quick] [--baseline REV]
 
 Core: µs per singularity-measure evaluation and per rate evaluation (eq 8) for both paper robots, each as a
-ratio to one bare ``pin.computeCentroidalMap`` call timed in the same run. The planner benchmarks
-(scripts/bench_planar.py, scripts/bench_spatial.py, scripts/bench_dynamics.py) run after it when present.
+ratio to one bare ``pin.computeCentroidalMap`` call timed in the same run; one rate evaluation amortised over
+a batch of 256 (the batched engine's eq 8) against the same bare call.
+
+Engine (issue 11), per attitude on one core, Examples 1 and 2: the batched engine against the per-sample
+follower (both classify: IK at A, follow, stop at the margin), and against a naive peer written here
+(multi-start ``fsolve`` IK, then one ``solve_ivp`` per attitude on eq (8) with ``np.linalg.solve``, stopping at
+the margin).
+
+Without ``--quick``: ``ffsr scan configs/example2.yaml --samples 4096`` on 2 cores with the engine and with
+``--per-sample``, and ``ffsr plan configs/example2.yaml`` of this tree against the tree at ``--baseline``
+(default: the last commit before the engine), then the planner benchmarks (scripts/bench_planar.py,
+scripts/bench_spatial.py, scripts/bench_dynamics.py) when present.
 """
 
 from __future__ import annotations
 
+import os
 import runpy
+import subprocess
 import sys
+import tempfile
+import time
 import timeit
 from pathlib import Path
 
@@ -29,7 +43,7 @@ def best_of(fn, number: int, repeat: int = 5) -> float:
     return min(timeit.repeat(fn, number=number, repeat=repeat)) / number * 1e6
 
 
-def core_ratios(config_name: str, measure_names: list[str]) -> None:
+def core_ratios(config_name: str, measure_names: list[str], scale: float = 1.0) -> None:
     problem = Problem.from_config(load_config(ROOT / "configs" / config_name))
     robot, follower = problem.robot, problem.follower
     rng = np.random.default_rng(0)
@@ -37,28 +51,181 @@ def core_ratios(config_name: str, measure_names: list[str]) -> None:
     quat = problem.attitude()
     q = robot.pinocchio_configuration(q_arm, quat)
     data = robot.model.createData()
-    bare = best_of(lambda: pin.computeCentroidalMap(robot.model, data, q), 20000)
+    bare = best_of(lambda: pin.computeCentroidalMap(robot.model, data, q), int(20000 * scale))
     print(f"\n{config_name} ({robot.dof} joints, {'planar' if robot.planar else 'spatial'})")
     print(f"  pin.computeCentroidalMap            {bare:8.2f} µs   (ratio 1)")
-    terms = best_of(lambda: follower.mm.terms(q_arm), 5000)
+    terms = best_of(lambda: follower.mm.terms(q_arm), int(5000 * scale))
     print(f"  momentum terms D, Dq, J11, J12      {terms:8.2f} µs   ratio {terms / bare:6.1f}")
     for name in measure_names:
-        t = best_of(lambda: follower.mm.measure(name, q_arm), 3000)
+        t = best_of(lambda: follower.mm.measure(name, q_arm), int(3000 * scale))
         print(f"  measure {name:<27} {t:8.2f} µs   ratio {t / bare:6.1f}")
     def rates_uncached():
         follower._cache_key = None  # the follower caches the terms of the last configuration
         return follower.rates(0.0, q_arm, quat)
 
-    t = best_of(rates_uncached, 3000)
+    t = best_of(rates_uncached, int(3000 * scale))
     print(f"  rates of eq (8)                     {t:8.2f} µs   ratio {t / bare:6.1f}")
+
+
+def batched_rates_ratio(config_name: str, batch: int = 256) -> None:
+    """One rate evaluation of eq (8), amortised over a batch, against one bare computeCentroidalMap."""
+    from ffsr_pin.engine.rates import BatchModel
+
+    problem = Problem.from_config(load_config(ROOT / "configs" / config_name))
+    robot, bm = problem.robot, BatchModel(problem.follower.mm)
+    rng = np.random.default_rng(0)
+    joints = rng.uniform(-np.pi, np.pi, (batch, robot.dof))
+    quats = np.tile(problem.attitude(), (batch, 1))
+    velocity = np.tile(np.r_[problem.path.tangent(0.0), np.zeros(3 - robot.task_dimension)], (batch, 1))
+    data = robot.model.createData()
+    q = robot.pinocchio_configuration(joints[0], quats[0])
+    bare = best_of(lambda: pin.computeCentroidalMap(robot.model, data, q), 20000)
+    h_cm = problem.follower.h_cm
+    batched = best_of(lambda: bm.scaled_rates(bm.terms(joints), quats, h_cm, velocity), 20, repeat=5) / batch
+    print(f"  {config_name}: batched rates of eq (8), batch {batch}: {batched:6.2f} µs per evaluation, "
+          f"bare map {bare:5.2f} µs: rates ratio {batched / bare:5.1f} (issue 11 asks <= 10)")
+
+
+def _attitudes(problem, count: int) -> np.ndarray:
+    from ffsr_pin import attitude as att
+    from ffsr_pin.so3 import so3_grid
+
+    if problem.robot.planar:
+        return np.array([att.planar_quaternion(t) for t in np.linspace(0.0, 2 * np.pi, count, endpoint=False)])
+    return so3_grid(4096)[np.random.default_rng(0).choice(4096, count, replace=False)]
+
+
+def naive_peer(problem, quaternion: np.ndarray, seeds: int = 16) -> bool:
+    """A naive research script for one attitude: multi-start fsolve IK (every solution, then the branch), one
+    solve_ivp to the margin."""
+    from scipy.integrate import solve_ivp
+    from scipy.optimize import fsolve
+
+    from ffsr_pin import attitude as att
+    from ffsr_pin.momentum import singularity_measure
+
+    robot, mm, path = problem.robot, problem.follower.mm, problem.path
+    model, data, fid = robot.model, robot.model.createData(), robot.ee_frame_id
+    d, n = robot.task_dimension, robot.dof
+    mass = robot.total_mass
+
+    def ee(qa):
+        q = robot.pinocchio_configuration(qa, np.array([0.0, 0.0, 0.0, 1.0]))
+        pin.forwardKinematics(model, data, q)
+        pin.updateFramePlacements(model, data)
+        return data.oMf[fid].translation - pin.centerOfMass(model, data, q)
+
+    R0 = att.rotation_matrix(quaternion)
+    target = R0.T @ np.r_[path.start, ee(np.zeros(n))[2:3]] if d == 2 else R0.T @ path.start
+    rng = np.random.default_rng(1)
+    solutions = []
+    for seed in rng.uniform(-np.pi, np.pi, (seeds, n)):
+        sol, info, ok, _ = fsolve(lambda qa: (ee(qa) - target)[:n] if n <= d else np.r_[(ee(qa) - target)[:d], np.zeros(n - d)], seed, full_output=True)
+        sol = np.mod(sol + np.pi, 2 * np.pi) - np.pi
+        if ok == 1 and np.linalg.norm(ee(sol)[:d] - target[:d]) < 1e-8 and not any(np.allclose(sol, s, atol=1e-6) for s in solutions):
+            solutions.append(sol)
+    matching = [s for s in solutions if all(c.holds(s) for c in problem.branch)]
+    if len(matching) != 1:
+        return False
+    start = matching[0]
+    rows = slice(2, 3) if d == 2 else slice(0, 3)
+    vrows = slice(0, 2) if d == 2 else slice(0, 3)
+    velocity = np.r_[path.end - path.start, np.zeros(3 - d)]
+
+    def rhs(_s, y):
+        qa, quat = y[:n], y[n:] / np.linalg.norm(y[n:])
+        q = robot.pinocchio_configuration(qa, np.array([0.0, 0.0, 0.0, 1.0]))
+        Ag = pin.computeCentroidalMap(model, data, q)
+        J = pin.computeFrameJacobian(model, data, q, fid, pin.LOCAL_WORLD_ALIGNED)[:3]
+        Jrel = J[:, 3:] - J[:, :3] @ Ag[:3, 3:] / mass
+        D, Dq = Ag[3:, 3:6][rows, rows], Ag[3:, 6:][rows]
+        J11, J12 = Jrel[vrows, :3][:, rows], Jrel[vrows, 3:]
+        S = J12 - J11 @ np.linalg.solve(D, Dq)
+        qdot = np.linalg.solve(S, (att.rotation_matrix(quat).T @ velocity)[vrows])
+        omega = np.zeros(3)
+        omega[rows] = -np.linalg.solve(D, Dq @ qdot)
+        return np.r_[qdot, att.quaternion_rate(quat, omega)]
+
+    sign = np.sign(singularity_measure(mm, problem.follower.measure_name, start))
+
+    def margin(_s, y):
+        return sign * singularity_measure(mm, problem.follower.measure_name, y[:n]) - abs(problem.follower.margin)
+
+    margin.terminal = True
+    sol = solve_ivp(rhs, (0.0, 1.0), np.r_[start, quaternion], method="RK45", rtol=1e-7, atol=1e-9, events=margin)
+    return sol.status == 0
+
+
+def engine_ratios(config_name: str, count: int, naive_count: int) -> None:
+    """Per attitude on one core: the batched engine, the per-sample follower and the naive peer."""
+    from ffsr_pin.engine import classify_chunk
+    from ffsr_pin.scan import classify, scan_problem
+
+    problem = scan_problem(load_config(ROOT / "configs" / config_name))
+    quats = _attitudes(problem, count)
+    classify_chunk(problem, quats[:4])  # build the engine once, outside the timing
+    started = time.perf_counter()
+    batched = classify_chunk(problem, quats)
+    t_batched = (time.perf_counter() - started) / count
+    started = time.perf_counter()
+    per_sample = [classify(problem, q) for q in quats[: max(naive_count, count // 4)]]
+    t_per = (time.perf_counter() - started) / len(per_sample)
+    started = time.perf_counter()
+    naive = [naive_peer(problem, q) for q in quats[:naive_count]]
+    t_naive = (time.perf_counter() - started) / naive_count
+    naive_agree = sum(a == b.reached for a, b in zip(naive, batched))
+    agree = sum(a.admissible == b.admissible for a, b in zip(batched, per_sample))
+    print(f"  {config_name}: per attitude, batched engine {t_batched * 1e3:6.2f} ms ({count} in one batch), "
+          f"per-sample follower {t_per * 1e3:6.2f} ms ({len(per_sample)}), naive peer {t_naive * 1e3:6.1f} ms ({naive_count})")
+    print(f"  {config_name}: engine ratio per-sample/batched {t_per / t_batched:5.1f} (issue 11 asks >= 6); "
+          f"naive ratio naive/batched {t_naive / t_batched:5.1f} (asks >= 30); classified alike: per-sample "
+          f"{agree}/{len(per_sample)}, naive {naive_agree}/{naive_count}")
+
+
+def _timed(command: list[str], cwd: Path, env: dict | None = None) -> float:
+    started = time.perf_counter()
+    subprocess.run(command, cwd=cwd, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env)
+    return time.perf_counter() - started
+
+
+def end_to_end(baseline: str) -> None:
+    """ffsr scan (4096, 2 cores) with and without the engine, and ffsr plan against the baseline tree."""
+    python = sys.executable
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    scan = [python, "-m", "ffsr_pin", "scan", "configs/example2.yaml", "--samples", "4096", "--workers", "2", "--no-progress", "--json"]
+    t_engine = _timed(scan, ROOT, env)
+    t_per = _timed(scan + ["--per-sample", "--no-robustness"], ROOT, env)
+    t_engine_bare = _timed(scan + ["--no-robustness"], ROOT, env)
+    print(f"  ffsr scan example2 --samples 4096 (2 cores): engine {t_engine:.1f} s with the robustness radius, "
+          f"{t_engine_bare:.1f} s without; --per-sample {t_per:.1f} s: scan ratio {t_per / t_engine_bare:.1f} (asks >= 6, <= 10 s)")
+    with tempfile.TemporaryDirectory() as folder:
+        archive = subprocess.run(["git", "archive", baseline], cwd=ROOT, check=True, capture_output=True).stdout
+        subprocess.run(["tar", "-x", "-C", folder], input=archive, check=True)
+        plan = [python, "-m", "ffsr_pin", "plan", "configs/example2.yaml", "--json"]
+        t_old = _timed(plan, Path(folder), {**os.environ, "PYTHONPATH": folder})
+        t_new = _timed(plan, ROOT, env)
+    print(f"  ffsr plan example2: baseline {baseline} {t_old:.1f} s, this tree {t_new:.1f} s (with the robustness radius): "
+          f"plan ratio {t_old / t_new:.1f} (asks >= 3)")
+
+
+BASELINE = "1730bb7"
+"""The last commit before the batched engine (issue 11)."""
 
 
 def main() -> int:
     print("ffsr_pin benchmarks (ratios are to one bare computeCentroidalMap call in the same run)")
-    core_ratios("example1.yaml", ["augmented", "generalized_jacobian"])
-    core_ratios("example2.yaml", ["augmented", "generalized_jacobian", "in_plane"])
-    if "--quick" in sys.argv:
+    quick = "--quick" in sys.argv
+    core_ratios("example1.yaml", ["augmented", "generalized_jacobian"], 0.2 if quick else 1.0)
+    core_ratios("example2.yaml", ["augmented", "generalized_jacobian", "in_plane"], 0.2 if quick else 1.0)
+    print("\nbatched engine (issue 11)")
+    batched_rates_ratio("example1.yaml")
+    batched_rates_ratio("example2.yaml")
+    engine_ratios("example1.yaml", 128 if quick else 256, 2 if quick else 16)
+    engine_ratios("example2.yaml", 128 if quick else 256, 2 if quick else 16)
+    if quick:
         return 0
+    baseline = sys.argv[sys.argv.index("--baseline") + 1] if "--baseline" in sys.argv else BASELINE
+    end_to_end(baseline)
     for script in ("bench_planar.py", "bench_spatial.py", "bench_dynamics.py"):
         path = ROOT / "scripts" / script
         if path.exists():

@@ -156,7 +156,10 @@ def test_a_case_gives_the_samples_of_a_plain_scan(reference) -> None:
     for row, sample in zip(case0, scan):
         np.testing.assert_array_equal(row[2:6], sample["quaternion"])
         assert bool(row[7]) == sample["admissible"] and row[10] == sample["stop_reason"]
-        assert row[8] == sample["min_abs_measure"] and row[9] == sample["stop_fraction"]
+        # Both run the batched engine, on chunks of different sizes: stacked numpy arithmetic is not bit-identical
+        # across batch compositions, so an event located to 1e-13 of a step agrees to round-off, not to the bit.
+        assert row[8] == pytest.approx(sample["min_abs_measure"], rel=1e-9, abs=1e-12, nan_ok=True)
+        assert row[9] == pytest.approx(sample["stop_fraction"], rel=1e-9, abs=1e-12, nan_ok=True)
 
 
 def test_summary_and_report_agree_with_the_samples(reference, folder) -> None:

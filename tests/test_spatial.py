@@ -113,6 +113,10 @@ def test_recommended_start_is_admissible_and_beats_the_paper(example2):
     check = example2.follow_from_attitude(best.initial_quaternion)
     assert check.min_abs_measure == pytest.approx(best.min_abs_measure, rel=1e-9)
     assert all(c.holds(best.initial_q) for c in example2.branch)
+    # Its robustness radius: the attitude just outside it is inadmissible (test_robustness samples inside).
+    radius = best.robustness
+    assert radius is not None and 0.0 < radius.degrees < 180.0
+    assert set(best.to_json()) >= {"robustness_deg", "robustness_directions"}
 
 
 def test_plan_grid_from_configuration(example2):

@@ -12,7 +12,8 @@ from functools import lru_cache
 
 import numpy as np
 
-from ..scan import ScanSample, classify, scan_problem
+from ..engine import classify_chunk
+from ..scan import ScanSample, scan_problem
 from .cases import Case
 
 PROBLEMS_PER_WORKER = 16
@@ -36,9 +37,9 @@ def case_problem(case: Case):
 
 
 def run_chunk(case: Case, quaternions: np.ndarray) -> list[ScanSample]:
-    """Classify each initial attitude of the chunk (the only place a campaign calls the classifier)."""
-    problem = case_problem(case)
-    return [classify(problem, quaternion) for quaternion in quaternions]
+    """Classify each initial attitude of the chunk with the batched engine, as ``ffsr scan`` does (the only place
+    a campaign calls the classifier)."""
+    return classify_chunk(case_problem(case), np.asarray(quaternions, dtype=float))
 
 
 def chunk_task(case: Case, chunk: int, start: int, quaternions: np.ndarray) -> ChunkResult:

@@ -18,6 +18,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--workers", type=workers_type, help="processes, at most the number of cores (default: every core)")
     parser.add_argument("--yes", action="store_true", help="run a scan estimated to take longer than ten minutes")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+    parser.add_argument("--refine", type=integer_in(0, None, "a number of samples"), default=0, metavar="N", help="N more samples where neighbouring samples disagree (the boundary)")
+    parser.add_argument("--no-robustness", action="store_true", help="skip the robustness radius of the best sample")
+    parser.add_argument("--per-sample", action="store_true", help="classify with the per-sample follower instead of the batched engine")
     parser.add_argument("--plot", type=Path, metavar="FILE.png", help="min |measure| against θ0 (planar) or the SO(3) samples as rotation vectors (spatial)")
     parser.add_argument("--force", action="store_true", help="overwrite an existing --plot file")
     add_json_flag(parser)
@@ -29,6 +32,15 @@ def _intervals_table(payload: dict) -> str:
         f"samples {payload['samples']}, admissible fraction {payload['admissible_fraction']:.3f} "
         f"(measure {payload['measure']}, margin {payload['margin']:g})"
     ]
+    lo, hi = payload["admissible_fraction_ci95"]
+    lines.append(f"95 % interval of the admissible fraction: [{lo:.3f}, {hi:.3f}]")
+    if "refined_samples" in payload:
+        lines.append(f"{payload['refined_samples']} boundary samples: refined admissible fraction {payload['refined_admissible_fraction']:.3f}")
+    if "robustness_deg" in payload:
+        centre = payload["robustness_centre"]
+        where = f"theta0 {centre['theta0_deg']:.2f} deg" if "theta0_deg" in centre else f"quaternion {[round(x, 4) for x in centre['quaternion']]}"
+        lines.append(f"robustness radius of the best sample ({where}): {payload['robustness_deg']:.2f} deg "
+                     f"({payload['robustness_directions']} directions per shell, {payload['robustness_shells']} shells)")
     results = payload["results"]
     if results and "theta0_deg" in results[0]:
         lines.append(f"{'theta0 [deg]':>12}  {'admissible':>10}  {'min |measure|':>13}  {'stop at':>7}  reason")
@@ -106,7 +118,8 @@ def run_scan(args: argparse.Namespace) -> int:
     problem.require_start_in_reach()
     if samples > SCAN_ESTIMATE_ABOVE and not args.yes:
         _refuse_long_scan(config, samples, workers, flag)
-    result = scan_grid(config, samples, workers, progress=not args.no_progress, planar=problem.robot.planar)
+    options = dict(engine=not args.per_sample, refine=args.refine, robustness=not args.no_robustness)
+    result = scan_grid(config, samples, workers, progress=not args.no_progress, planar=problem.robot.planar, **options)
     if plot is not None:
         if problem.robot.planar:
             from ..plots.planar import scan_figure

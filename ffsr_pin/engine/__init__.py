@@ -1,0 +1,14 @@
+"""The batched engine: K attitudes integrated in lockstep (see design.md, "engine").
+
+- :mod:`.rates`: eq (8) terms, S, the measures and the rates for a batch of configurations;
+- :mod:`.integrator`: the embedded Runge–Kutta integration with per-sample steps, masks and events;
+- :mod:`.ik`: inverse kinematics at A for a batch of attitudes;
+- :mod:`.classify`: :func:`classify_chunk`, the unit of work of scans and campaigns.
+
+The per-sample follower (:mod:`ffsr_pin.follow`) stays the accurate reference.
+"""
+
+from .classify import classify_chunk, engine_for
+from .integrator import BatchFollower, BatchResult, supports
+
+__all__ = ["BatchFollower", "BatchResult", "classify_chunk", "engine_for", "supports"]

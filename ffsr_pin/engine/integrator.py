@@ -1,0 +1,477 @@
+"""Batched path following: eqs (8)–(9) for K start states in lockstep, each with its own step size.
+
+The formulation is the per-sample follower's (:mod:`ffsr_pin.follow`): the state is y = (p, q, ε, n), with p
+the path fraction σ (h_CM = 0) or the time t [s] (h_CM ≠ 0, through ``path.time_law``), and the independent
+variable is the regularised λ,
+
+    dy/dλ = (direction / r(q_start)) · (r, r q̇, r ε̇, r ṅ),      r = det S (square S) or det(S Sᵀ) (wide S),
+
+smooth through a dynamic singularity (DS), where dσ/dλ = 0.
+
+The integrator is the embedded Dormand–Prince 5(4) pair (the pair of scipy's ``RK45``) with its
+fourth-order dense output. Every sample keeps its own step size, error control and mask: it drops out of
+the lockstep once it is done (reached the end, met the margin, a DS, a joint limit, or the stall guard).
+After each accepted step the measure is sampled at ``substeps`` points of the dense output (min |measure|
+and sign changes, as the follower samples it), and the events of the follower are checked on these samples:
+
+- reached: p − p_target changes sign (also at every intermediate rest fraction, where the integration
+  stops and restarts, because p′(σ) may jump there);
+- singular: r / r_start falls through 0 (square S) or through ``WIDE_SINGULAR_RATIO`` (wide S);
+- margin (``stop_at_margin``): sign(measure_start) · measure − |S0| falls through 0;
+- joint limit (``stop_at_margin`` only; otherwise the violation is recorded).
+
+Between samples, a minimum of |measure| is estimated by the vertex of the parabola through three samples
+(``interpolate_minimum``; without it min |measure| is a sampled value, never below the true one by more
+than the integration error, as the follower's). The earliest event is located on the dense output by the Illinois method (regula falsi), batched over the
+samples that have one, to ``LOCATE_TOLERANCE`` of the step.
+
+The stages are the only per-configuration Python (the Pinocchio loop of :class:`~.rates.BatchModel`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..follow import MAX_EVALUATIONS, SINGULAR_START_RATIO, WIDE_SINGULAR_RATIO, PathFollower
+from ..errors import InputValueError
+from .rates import BatchModel, BatchTerms, det_batch, quaternion_rates
+
+ENGINE_TOLERANCES = dict(rtol=1e-6, atol=1e-8)
+"""Tolerances of a batched scan: min |measure| to about 1e-4, like the follower's scan tolerances."""
+ENGINE_SUBSTEPS = 3
+"""Intervals per step at which the measure is sampled from the dense output."""
+LOCATE_TOLERANCE = 1e-13
+"""Event location: bracket width, as a fraction of the step."""
+MAX_STEPS = MAX_EVALUATIONS // 6
+"""Steps (accepted or rejected) per sample after which it is abandoned as stalled (the follower's guard)."""
+
+# Dormand–Prince 5(4): nodes, coefficients, 5th-order weights, error weights and dense output (as in scipy).
+C = np.array([0.0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0])
+A = [
+    [],
+    [1 / 5],
+    [3 / 40, 9 / 40],
+    [44 / 45, -56 / 15, 32 / 9],
+    [19372 / 6561, -25360 / 2187, 64448 / 6561, -212 / 729],
+    [9017 / 3168, -355 / 33, 46732 / 5247, 49 / 176, -5103 / 18656],
+]
+B = np.array([35 / 384, 0.0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84])
+E = np.array([-71 / 57600, 0.0, 71 / 16695, -71 / 1920, 17253 / 339200, -22 / 525, 1 / 40])
+P = np.array([
+    [1.0, -8048581381 / 2820520608, 8663915743 / 2820520608, -12715105075 / 11282082432],
+    [0.0, 0.0, 0.0, 0.0],
+    [0.0, 131558114200 / 32700410799, -68118460800 / 10900136933, 87487479700 / 32700410799],
+    [0.0, -1754552775 / 470086768, 14199869525 / 1410260304, -10690763975 / 1880347072],
+    [0.0, 127303824393 / 49829197408, -318862633887 / 49829197408, 701980252875 / 199316789632],
+    [0.0, -282668133 / 205662961, 2019193451 / 616988883, -1453857185 / 822651844],
+    [0.0, 40617522 / 29380423, -110615467 / 29380423, 69997945 / 29380423],
+])
+SAFETY, MIN_FACTOR, MAX_FACTOR = 0.9, 0.2, 10.0
+
+REASONS = ("running", "reached", "singularity", "margin", "joint_limit", "stalled", "singular_start")
+
+
+@dataclass
+class BatchResult:
+    """The outcome of each of K integrations (see :class:`~ffsr_pin.follow.FollowResult` for the meanings).
+
+    ``end_*`` is where each stopped; ``singular_point`` [m] (K, 3) is NaN where no DS was met.
+    """
+
+    measure: str
+    margin: float
+    reached: np.ndarray
+    admissible: np.ndarray
+    min_abs_measure: np.ndarray
+    sign_changed: np.ndarray
+    stop_fraction: np.ndarray
+    stop_reason: list[str]
+    start_measure: np.ndarray
+    end_joint_angles: np.ndarray
+    end_quaternions: np.ndarray
+    singular_point: np.ndarray
+    joint_limit_violation: np.ndarray
+    steps: np.ndarray
+
+
+class BatchFollower:
+    """Follows the path of a :class:`~ffsr_pin.follow.PathFollower` from K states at once.
+
+    The follower gives the robot, path, measure, margin and h_CM. Damped least squares and pose tasks are not
+    batched (see :func:`supports`).
+    """
+
+    def __init__(self, follower: PathFollower, tolerances: dict | None = None, substeps: int = ENGINE_SUBSTEPS,
+                 interpolate_minimum: bool = True) -> None:
+        if not supports(follower):
+            raise InputValueError("the batched engine handles undamped position tasks only; follow these per sample")
+        self.follower = follower
+        self.bm = BatchModel(follower.mm)
+        self.n = follower.robot.dof
+        tolerances = dict(ENGINE_TOLERANCES if tolerances is None else tolerances)
+        self.rtol, self.atol = float(tolerances["rtol"]), float(tolerances["atol"])
+        self.substeps = int(substeps)
+        self.interpolate_minimum = interpolate_minimum
+        self.path = follower.path
+        self.timed = follower.timed
+        self.h_cm = follower.h_cm
+        self.measure_name = follower.measure_name
+        self.margin = float(follower.margin)
+        self.square = follower.mm.task_rows == self.n
+        self.law = self.path.time_law
+        knots = np.asarray(self.path.rest_fractions, dtype=float)
+        self.knots = self.law.time(knots) if self.timed else knots  # rest points in p (σ or t)
+
+    # -- the right-hand side ---------------------------------------------------------------------------------
+    def _fraction(self, p: np.ndarray) -> np.ndarray:
+        return self.law.fraction(p) if self.timed else p
+
+    def ee_velocity(self, p: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+        """ṙ_E (K, 3) per unit of p, inside the current span [lo, hi] of p (its one-sided tangent at a knot)."""
+        width = hi - lo
+        p = lo + width * np.clip((p - lo) / width, 1e-9, 1.0 - 1e-9)
+        sigma = self._fraction(p)
+        tangent = np.asarray(self.path.tangent(sigma), dtype=float).reshape(p.size, -1)
+        out = np.zeros((p.size, 3))
+        out[:, : tangent.shape[1]] = tangent
+        if self.timed:
+            out *= np.asarray(self.law.rate(p))[:, None]
+        return out
+
+    def rhs(self, Y: np.ndarray, scale: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, BatchTerms]:
+        """dy/dλ for the states Y (M, 1 + N + 4), and the terms at their configurations."""
+        n = self.n
+        terms = self.bm.terms(Y[:, 1 : 1 + n])
+        quats = Y[:, 1 + n :]
+        r, r_qdot, r_omega = self.bm.scaled_rates(terms, quats, self.h_cm, self.ee_velocity(Y[:, 0], lo, hi))
+        F = np.empty_like(Y)
+        F[:, 0] = r
+        F[:, 1 : 1 + n] = r_qdot
+        F[:, 1 + n :] = quaternion_rates(quats, r_omega)
+        return F * scale[:, None], terms
+
+    def _regulariser(self, terms: BatchTerms) -> np.ndarray:
+        S = terms.S
+        return det_batch(S) if self.square else det_batch(S @ np.swapaxes(S, 1, 2))
+
+    def _events(self, Y: np.ndarray, terms: BatchTerms, r0: np.ndarray, target: np.ndarray, direction: float,
+                sign: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(measure, event values (M, 3)): reached, singular, margin — each fires as it becomes ≥ 0."""
+        measure = self.bm.measure(self.measure_name, terms)
+        g = np.empty((Y.shape[0], 3))
+        g[:, 0] = direction * (Y[:, 0] - target)
+        ratio = self._regulariser(terms) / r0
+        g[:, 1] = -ratio if self.square else WIDE_SINGULAR_RATIO - ratio
+        g[:, 2] = abs(self.margin) - sign * measure
+        return measure, g
+
+    # -- the integration ---------------------------------------------------------------------------------------
+    def follow(
+        self,
+        joint_angles: np.ndarray,
+        quaternions: np.ndarray,
+        start_fraction: float | np.ndarray = 0.0,
+        to: str = "end",
+        stop_at_margin: bool = False,
+    ) -> BatchResult:
+        """Integrate eqs (8)–(9) from K states (joint angles (K, N), attitudes (K, 4)) at ``start_fraction``."""
+        Q0 = np.array(joint_angles, dtype=float).reshape(-1, self.n)
+        E0 = np.array(quaternions, dtype=float).reshape(-1, 4)
+        E0 /= np.linalg.norm(E0, axis=1)[:, None]
+        K, n = Q0.shape[0], self.n
+        direction = 1.0 if to == "end" else -1.0
+        sigma0 = np.broadcast_to(np.asarray(start_fraction, dtype=float), (K,)).copy()
+        p0 = self.law.time(sigma0) if self.timed else sigma0
+        p_final = self.knots[-1] if direction > 0 else self.knots[0]
+        use_margin = stop_at_margin and self.margin != 0.0
+
+        Y = np.concatenate([p0[:, None], Q0, E0], axis=1)
+        reason = np.zeros(K, dtype=int)
+        terms0 = self.bm.terms(Q0)
+        r0 = self._regulariser(terms0)
+        S = terms0.S
+        hadamard = np.prod(np.linalg.norm(S, axis=1), axis=1)
+        if not self.square:
+            hadamard = hadamard**2
+        singular_start = np.abs(r0) <= SINGULAR_START_RATIO * np.maximum(hadamard, 1e-300)
+        r0 = np.where(singular_start, 1.0, r0)
+        start_measure = self.bm.measure(self.measure_name, terms0)
+        sign = np.where(start_measure >= 0, 1.0, -1.0)
+        min_abs = np.abs(start_measure)
+        m_prev = start_measure.copy()
+        sign_changed = np.zeros(K, dtype=bool)
+        limit = self._limit_excess(Q0)
+        reason[singular_start] = REASONS.index("singular_start")
+        if use_margin:
+            reason[(reason == 0) & (np.abs(start_measure) <= abs(self.margin))] = REASONS.index("margin")
+            reason[(reason == 0) & (limit > 0.0)] = REASONS.index("joint_limit")
+        reason[(reason == 0) & (direction * (p_final - p0) <= 0.0)] = REASONS.index("reached")
+        scale = direction / r0
+        lo, hi, target = self._span(p0, direction)
+        steps = np.zeros(K, dtype=int)
+        h = np.zeros(K)
+        F0 = np.zeros_like(Y)
+        g0 = np.zeros((K, 3))
+        active = reason == 0
+        idx = np.flatnonzero(active)
+        if idx.size:
+            F0[idx], g0[idx], h[idx] = self._start(Y[idx], scale[idx], lo[idx], hi[idx], target[idx], r0[idx], direction, sign[idx])
+
+        while idx.size:
+            y, f0, hk = Y[idx], F0[idx], h[idx]
+            sc, lo_k, hi_k = scale[idx], lo[idx], hi[idx]
+            stages = np.empty((idx.size, 7, y.shape[1]))
+            stages[:, 0] = f0
+            for s in range(1, 6):
+                dy = np.einsum("mjd,j->md", stages[:, :s], np.asarray(A[s])) * hk[:, None]
+                stages[:, s], _ = self.rhs(y + dy, sc, lo_k, hi_k)
+            y_new = y + hk[:, None] * np.einsum("mjd,j->md", stages[:, :6], B)
+            stages[:, 6], terms_new = self.rhs(y_new, sc, lo_k, hi_k)
+            error = hk[:, None] * np.einsum("mjd,j->md", stages, E)
+            tol = self.atol + self.rtol * np.maximum(np.abs(y), np.abs(y_new))
+            err = np.sqrt(np.mean((error / tol) ** 2, axis=1))
+            steps[idx] += 1
+            accepted = err <= 1.0
+            factor = np.where(err == 0.0, MAX_FACTOR, SAFETY * np.maximum(err, 1e-300) ** -0.2)
+            h[idx] = hk * np.where(accepted, np.minimum(MAX_FACTOR, np.maximum(MIN_FACTOR, factor)), np.maximum(MIN_FACTOR, factor))
+            stalled = (steps[idx] >= MAX_STEPS) | (h[idx] < 1e-14 * np.maximum(1.0, np.abs(y[:, 0])))
+            reason[idx[stalled & ~accepted]] = REASONS.index("stalled")
+            if np.any(accepted):
+                a = np.flatnonzero(accepted)
+                self._accept(idx[a], y[a], y_new[a], hk[a], stages[a], terms_new, a, Y, F0, g0, r0, target, lo, hi,
+                             scale, sign, direction, p_final, use_margin, min_abs, sign_changed, limit, reason, h, m_prev)
+                reason[idx[a][(steps[idx[a]] >= MAX_STEPS) & (reason[idx[a]] == 0)]] = REASONS.index("stalled")
+            idx = np.flatnonzero(reason == 0)
+
+        return self._result(Y, reason, min_abs, sign_changed, start_measure, limit, steps)
+
+    def _span(self, p: np.ndarray, direction: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """For each p: the span [lo, hi] between rest points it integrates in next, and its target end."""
+        knots = self.knots
+        if direction > 0:
+            k = np.clip(np.searchsorted(knots, p, side="right") - 1, 0, knots.size - 2)
+            return knots[k], knots[k + 1], knots[k + 1]
+        k = np.clip(np.searchsorted(knots, p, side="left"), 1, knots.size - 1)
+        return knots[k - 1], knots[k], knots[k - 1]
+
+    def _start(self, y, scale, lo, hi, target, r0, direction, sign):
+        """First stage, event values and initial step (scipy's ``select_initial_step``) at the start states."""
+        f0, terms = self.rhs(y, scale, lo, hi)
+        _, g = self._events(y, terms, r0, target, direction, sign)
+        tol = self.atol + self.rtol * np.abs(y)
+        d0 = np.sqrt(np.mean((y / tol) ** 2, axis=1))
+        d1 = np.sqrt(np.mean((f0 / tol) ** 2, axis=1))
+        h0 = np.where((d0 < 1e-5) | (d1 < 1e-5), 1e-6, 0.01 * d0 / np.maximum(d1, 1e-300))
+        f1, _ = self.rhs(y + h0[:, None] * f0, scale, lo, hi)
+        d2 = np.sqrt(np.mean(((f1 - f0) / tol) ** 2, axis=1)) / h0
+        big = np.maximum(d1, d2)
+        h1 = np.where(big <= 1e-15, np.maximum(1e-6, h0 * 1e-3), (0.01 / np.maximum(big, 1e-300)) ** 0.2)
+        span = np.abs(target - y[:, 0])
+        return f0, g, np.minimum(np.minimum(100 * h0, h1), np.maximum(span, 1e-6))
+
+    def _limit_excess(self, Q: np.ndarray) -> np.ndarray:
+        return np.maximum(0.0, np.max(np.maximum(self.bm.lower - Q, Q - self.bm.upper), axis=-1))
+
+    def _dense(self, y: np.ndarray, h: np.ndarray, coefficients: np.ndarray, theta: np.ndarray) -> np.ndarray:
+        """The dense output y(λ_old + θ h) for each sample (θ (M,))."""
+        powers = theta[:, None] ** np.arange(1, 5)
+        return y + h[:, None] * np.einsum("mdj,mj->md", coefficients, powers)
+
+    def _accept(self, rows, y, y_new, hk, stages, terms_new, a, Y, F0, g0, r0, target, lo, hi, scale, sign,
+                direction, p_final, use_margin, min_abs, sign_changed, limit, reason, h, m_prev) -> None:
+        """Sample the accepted steps, find and locate their events, and advance or finish each sample."""
+        M, s = rows.size, self.substeps
+        coefficients = np.einsum("msd,sj->mdj", stages, P)
+        thetas = np.arange(1, s) / s
+        # Measure and event values at the interior samples and at the step's end (from the last stage's terms).
+        values = np.empty((M, s + 1, 3))
+        measures = np.empty((M, s + 1))
+        joints = np.empty((M, s + 1, self.n))
+        values[:, 0] = g0[rows]
+        measures[:, 0] = np.nan
+        joints[:, 0] = y[:, 1 : 1 + self.n]
+        if s > 1:
+            theta = np.repeat(thetas[None], M, axis=0).ravel()
+            rep = np.repeat(np.arange(M), s - 1)
+            Yi = self._dense(y[rep], hk[rep], coefficients[rep], theta)
+            terms_i = self.bm.terms(Yi[:, 1 : 1 + self.n])
+            m_i, g_i = self._events(Yi, terms_i, r0[rows][rep], target[rows][rep], direction, sign[rows][rep])
+            values[:, 1:s] = g_i.reshape(M, s - 1, 3)
+            measures[:, 1:s] = m_i.reshape(M, s - 1)
+            joints[:, 1:s] = Yi[:, 1 : 1 + self.n].reshape(M, s - 1, self.n)
+        terms_end = _select(terms_new, a)
+        m_end, g_end = self._events(y_new, terms_end, r0[rows], target[rows], direction, sign[rows])
+        values[:, s], measures[:, s], joints[:, s] = g_end, m_end, y_new[:, 1 : 1 + self.n]
+        excess = self._limit_excess(joints)  # (M, s + 1)
+        if not use_margin:
+            values[:, :, 2] = -1.0  # the margin does not stop the integration
+        fires = (values[:, :-1] < 0) & (values[:, 1:] >= 0)  # (M, s, 3): event e fires in interval j
+        interval_fires = fires.any(axis=2)
+        limit_hit = (excess[:, 1:] > 0) if use_margin else np.zeros((M, s), dtype=bool)
+        stop_interval = interval_fires | limit_hit
+        has_stop = stop_interval.any(axis=1)
+        first = np.where(has_stop, np.argmax(stop_interval, axis=1), s)  # index of the interval, s: none
+
+        # Samples with no event: statistics over the whole step, advance.
+        upto = np.arange(s + 1)[None, :] <= first[:, None]  # samples up to the start of the event interval
+        theta_end = np.ones(M)
+        event = np.full(M, -1)
+        y_end = y_new.copy()
+        m_at_end = m_end.copy()
+        located = has_stop & interval_fires[np.arange(M), np.minimum(first, s - 1)]
+        if np.any(located):
+            k = np.flatnonzero(located)
+            j = first[k]
+            pairs = [(kk, e) for kk, jj in zip(k, j) for e in range(3) if fires[kk, jj, e]]
+            pk = np.array([p[0] for p in pairs])
+            pe = np.array([p[1] for p in pairs])
+            grid = np.linspace(0.0, 1.0, s + 1)
+            a_theta, b_theta = grid[first[pk]], grid[first[pk] + 1]
+            ga, gb = values[pk, first[pk], pe], values[pk, first[pk] + 1, pe]
+            root, y_root, m_root = self._locate(pk, pe, a_theta, b_theta, ga, gb, y, hk, coefficients, rows, target,
+                                                r0, direction, sign)
+            for kk in k:  # the earliest located event of each sample
+                mine = np.flatnonzero(pk == kk)
+                best = mine[np.argmin(root[mine])]
+                theta_end[kk], event[kk], y_end[kk], m_at_end[kk] = root[best], pe[best], y_root[best], m_root[best]
+        # A joint limit met before any located event: stop at the sample where it is first exceeded.
+        limit_only = has_stop & ~located
+        if np.any(limit_only):
+            k = np.flatnonzero(limit_only)
+            jj = first[k] + 1
+            theta_end[k] = jj / s
+            event[k] = 3
+            for kk, j in zip(k, jj):
+                y_end[kk] = self._dense(y[kk : kk + 1], hk[kk : kk + 1], coefficients[kk : kk + 1], np.array([j / s]))[0]
+                m_at_end[kk] = measures[kk, j]
+
+        # Statistics: samples strictly before the event (or all), plus the end point.
+        meas = np.where(upto, measures, np.nan)
+        meas[:, 0] = np.nan
+        with np.errstate(invalid="ignore"):
+            step_min = np.nanmin(np.abs(np.concatenate([meas, m_at_end[:, None]], axis=1)), axis=1)
+            changed = np.any(np.where(upto, np.sign(measures) != sign[rows][:, None], False) & ~np.isnan(measures), axis=1)
+        changed |= np.sign(m_at_end) != sign[rows]
+        # A minimum of |measure| between samples: the vertex of the parabola through its three samples.
+        absm = np.abs(measures)
+        absm[:, 0] = np.abs(m_prev[rows])
+        left, mid, right = absm[:, :-2], absm[:, 1:-1], absm[:, 2:]
+        curvature = left - 2.0 * mid + right
+        dip = (mid <= left) & (mid <= right) & (curvature > 0.0) & upto[:, 2:]
+        if self.interpolate_minimum and np.any(dip):
+            vertex = np.clip(mid - (right - left) ** 2 / (8.0 * np.where(dip, curvature, 1.0)), 0.0, mid)
+            step_min = np.minimum(step_min, np.where(dip, vertex, np.inf).min(axis=1))
+        min_abs[rows] = np.minimum(min_abs[rows], step_min)
+        m_prev[rows] = m_at_end
+        sign_changed[rows] |= changed
+        exc = np.where(upto, excess, 0.0).max(axis=1)
+        exc = np.maximum(exc, self._limit_excess(y_end[:, 1 : 1 + self.n]))
+        limit[rows] = np.maximum(limit[rows], exc)
+
+        Y[rows] = y_end
+        # Finish or continue each sample.
+        done_reason = np.zeros(M, dtype=int)
+        done_reason[event == 1] = REASONS.index("singularity")
+        done_reason[event == 2] = REASONS.index("margin")
+        done_reason[event == 3] = REASONS.index("joint_limit")
+        at_knot = event == 0
+        if np.any(at_knot):
+            k = np.flatnonzero(at_knot)
+            Y[rows[k], 0] = target[rows[k]]  # exactly on the rest point
+            final = target[rows[k]] == p_final
+            done_reason[k[final]] = REASONS.index("reached")
+            restart = k[~final]
+            if restart.size:
+                r_ = rows[restart]
+                lo[r_], hi[r_], target[r_] = self._span(Y[r_, 0] + direction * 1e-12, direction)
+        reason[rows] = np.where(done_reason > 0, done_reason, reason[rows])
+        cont = (done_reason == 0) & (event < 0)
+        F0[rows[cont]] = stages[cont, 6]
+        g0[rows[cont]] = g_end[cont]
+        restarted = at_knot & (done_reason == 0)
+        if np.any(restarted):
+            r_ = rows[restarted]
+            F0[r_], g0[r_], h_start = self._start(Y[r_], scale[r_], lo[r_], hi[r_], target[r_], r0[r_], direction, sign[r_])
+            h[r_] = np.minimum(h[r_], h_start * 10)
+
+    def _locate(self, pk, pe, a, b, ga, gb, y, hk, coefficients, rows, target, r0, direction, sign):
+        """Illinois iterations on the dense output for each (sample, event) pair; (θ, y, measure) at the roots."""
+        root = b.copy()
+        side = np.zeros(pk.size)
+        r_rows = rows[pk]
+        y_root = self._dense(y[pk], hk[pk], coefficients[pk], b)
+        m_root = np.full(pk.size, np.nan)
+        todo = np.arange(pk.size)
+        for _ in range(60):
+            if not todo.size:
+                break
+            t = todo
+            x = (a[t] * gb[t] - b[t] * ga[t]) / (gb[t] - ga[t])
+            x = np.where(np.isfinite(x) & (x > a[t]) & (x < b[t]), x, 0.5 * (a[t] + b[t]))
+            Yx = self._dense(y[pk[t]], hk[pk[t]], coefficients[pk[t]], x)
+            terms = self.bm.terms(Yx[:, 1 : 1 + self.n])
+            m, g = self._events(Yx, terms, r0[r_rows[t]], target[r_rows[t]], direction, sign[r_rows[t]])
+            gx = g[np.arange(t.size), pe[t]]
+            right = gx >= 0  # the root lies in [a, x]
+            b[t] = np.where(right, x, b[t])
+            gb[t] = np.where(right, gx, gb[t])
+            a[t] = np.where(right, a[t], x)
+            ga[t] = np.where(right, ga[t], gx)
+            # Illinois: halve the stale end's value when the same side moves twice.
+            new_side = np.where(right, 1.0, -1.0)
+            ga[t] = np.where(right & (side[t] == 1.0), 0.5 * ga[t], ga[t])
+            gb[t] = np.where(~right & (side[t] == -1.0), 0.5 * gb[t], gb[t])
+            side[t] = new_side
+            root[t] = np.where(right, x, root[t])
+            y_root[t] = np.where(right[:, None], Yx, y_root[t])
+            m_root[t] = np.where(right, m, m_root[t])
+            done = (b[t] - a[t] <= LOCATE_TOLERANCE) | (gx == 0.0)
+            todo = t[~done]
+        missing = np.isnan(m_root)
+        if np.any(missing):  # the bracket's end itself was the first point found past the event
+            terms = self.bm.terms(y_root[missing][:, 1 : 1 + self.n])
+            m_root[missing] = self.bm.measure(self.measure_name, terms)
+        return root, y_root, m_root
+
+    def _result(self, Y, reason, min_abs, sign_changed, start_measure, limit, steps) -> BatchResult:
+        n = self.n
+        names = [REASONS[k] for k in reason]
+        reached = reason == REASONS.index("reached")
+        singular = reason == REASONS.index("singularity")
+        p = Y[:, 0]
+        fraction = np.clip(self._fraction(p), 0.0, 1.0)
+        quats = Y[:, 1 + n :] / np.linalg.norm(Y[:, 1 + n :], axis=1)[:, None]
+        min_abs = min_abs.copy()
+        if self.square:
+            min_abs[singular] = 0.0
+        start = reason == REASONS.index("singular_start")
+        min_abs[start] = np.nan
+        fraction = np.where(start, np.nan, fraction)
+        admissible = reached & ~sign_changed & (min_abs >= abs(self.margin)) & (limit == 0.0)
+        point = np.full((Y.shape[0], 3), np.nan)
+        if np.any(singular):
+            terms = self.bm.terms(Y[singular, 1 : 1 + n])
+            from .rates import rotation_matrices
+
+            point[singular] = np.einsum("kij,kj->ki", rotation_matrices(quats[singular]), terms.ee)
+        return BatchResult(
+            measure=self.measure_name, margin=self.margin, reached=reached, admissible=admissible,
+            min_abs_measure=min_abs, sign_changed=sign_changed, stop_fraction=fraction, stop_reason=names,
+            start_measure=start_measure, end_joint_angles=Y[:, 1 : 1 + n].copy(), end_quaternions=quats,
+            singular_point=point, joint_limit_violation=limit, steps=steps,
+        )
+
+
+def _select(terms: BatchTerms, rows: np.ndarray) -> BatchTerms:
+    """The terms of some rows of a batch."""
+    out = object.__new__(BatchTerms)
+    for name, value in vars(terms).items():
+        setattr(out, name, value[rows])
+    return out
+
+
+def supports(follower: PathFollower) -> bool:
+    """Whether the batched engine can follow for this follower: no damping, a position task."""
+    return follower.damping == 0.0 and not follower.mm.orientation_task

@@ -1,0 +1,254 @@
+"""Eq (8) for a batch of K configurations at once: the momentum terms, S, the measures and the rates.
+
+The per-configuration work is three Pinocchio calls (``computeCentroidalMap``, which also fills ``data.J``,
+``updateFramePlacement`` and ``getFrameJacobian`` in ``LOCAL_WORLD_ALIGNED``): Pinocchio stays the only source
+of ⁰D, ⁰Dq, ⁰J11 and ⁰J12 (eqs 1–2). Everything after it is stacked numpy over the batch, with closed forms for
+the 1×1 … 3×3 matrices:
+
+    S = ⁰J12 − ⁰J11 ⁰D⁻¹ ⁰Dq                                   (eq 7)
+    r S⁺ = adj S (square), Sᵀ adj(S Sᵀ) (wide);  r = det S, det(S Sᵀ)
+    r q̇ = r S⁺ (R0ᵀ ṙ_E − J11 D⁻¹ R0ᵀ h),  r ω0 = r D⁻¹ R0ᵀ h − D⁻¹ Dq (r q̇)      (eq 8 × r)
+    ε̇ = ½ (ε× + n I) ω0,  ṅ = −½ εᵀ ω0                          (eq 9)
+
+The conventions are those of :mod:`ffsr_pin.momentum` (base frame, planar slices); tests check every output
+against it at random configurations.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from ..errors import FfsrError
+from ..momentum import MomentumModel, _arm_plane_geometry
+
+# -- batched closed-form linear algebra (…, n, n) ------------------------------------------------------------
+
+
+def det_batch(M: np.ndarray) -> np.ndarray:
+    """det of each matrix of a stack (…, n, n); closed forms up to 3×3."""
+    n = M.shape[-1]
+    if n == 1:
+        return M[..., 0, 0].copy()
+    if n == 2:
+        return M[..., 0, 0] * M[..., 1, 1] - M[..., 0, 1] * M[..., 1, 0]
+    if n == 3:
+        return (
+            M[..., 0, 0] * (M[..., 1, 1] * M[..., 2, 2] - M[..., 1, 2] * M[..., 2, 1])
+            - M[..., 0, 1] * (M[..., 1, 0] * M[..., 2, 2] - M[..., 1, 2] * M[..., 2, 0])
+            + M[..., 0, 2] * (M[..., 1, 0] * M[..., 2, 1] - M[..., 1, 1] * M[..., 2, 0])
+        )
+    return np.linalg.det(M)
+
+
+def adjugate_batch(M: np.ndarray) -> np.ndarray:
+    """adj(M) of each matrix of a stack, with M adj(M) = det(M) I; closed forms up to 3×3."""
+    n = M.shape[-1]
+    if n == 1:
+        return np.ones_like(M)
+    if n == 2:
+        out = np.empty_like(M)
+        out[..., 0, 0], out[..., 1, 1] = M[..., 1, 1], M[..., 0, 0]
+        out[..., 0, 1], out[..., 1, 0] = -M[..., 0, 1], -M[..., 1, 0]
+        return out
+    if n == 3:
+        out = np.empty_like(M)
+        for i in range(3):
+            i1, i2 = (i + 1) % 3, (i + 2) % 3
+            for j in range(3):
+                j1, j2 = (j + 1) % 3, (j + 2) % 3
+                out[..., j, i] = M[..., i1, j1] * M[..., i2, j2] - M[..., i1, j2] * M[..., i2, j1]
+        return out
+    return det_batch(M)[..., None, None] * np.linalg.inv(M)
+
+
+def inverse_batch(M: np.ndarray) -> np.ndarray:
+    if M.shape[-1] > 3:
+        return np.linalg.inv(M)
+    return adjugate_batch(M) / det_batch(M)[..., None, None]
+
+
+def rotation_matrices(quaternions: np.ndarray) -> np.ndarray:
+    """R0 (K, 3, 3) of Euler parameters [e1, e2, e3, n] (K, 4), normalised first (see attitude.rotation_matrix)."""
+    q = quaternions / np.sqrt(np.einsum("ki,ki->k", quaternions, quaternions))[:, None]
+    x, y, z, w = q[:, 0], q[:, 1], q[:, 2], q[:, 3]
+    R = np.empty((q.shape[0], 3, 3))
+    R[:, 0, 0] = 1 - 2 * (y * y + z * z)
+    R[:, 0, 1] = 2 * (x * y - z * w)
+    R[:, 0, 2] = 2 * (x * z + y * w)
+    R[:, 1, 0] = 2 * (x * y + z * w)
+    R[:, 1, 1] = 1 - 2 * (x * x + z * z)
+    R[:, 1, 2] = 2 * (y * z - x * w)
+    R[:, 2, 0] = 2 * (x * z - y * w)
+    R[:, 2, 1] = 2 * (y * z + x * w)
+    R[:, 2, 2] = 1 - 2 * (x * x + y * y)
+    return R
+
+
+def quaternion_rates(quaternions: np.ndarray, omega: np.ndarray) -> np.ndarray:
+    """Eq (9) for a batch: (K, 4) rates of [e1, e2, e3, n] for base angular velocities ⁰ω0 (K, 3) [rad/s]."""
+    e1, e2, e3, n = quaternions.T
+    w1, w2, w3 = omega.T
+    out = np.empty_like(quaternions)
+    out[:, 0] = 0.5 * (e2 * w3 - e3 * w2 + n * w1)
+    out[:, 1] = 0.5 * (e3 * w1 - e1 * w3 + n * w2)
+    out[:, 2] = 0.5 * (e1 * w2 - e2 * w1 + n * w3)
+    out[:, 3] = -0.5 * (e1 * w1 + e2 * w2 + e3 * w3)
+    return out
+
+
+# -- the terms of eqs (1), (2), (5), (7) for a batch ----------------------------------------------------------
+
+
+@dataclass
+class BatchTerms:
+    """:class:`~ffsr_pin.momentum.MomentumTerms` stacked over K configurations (task-space slices).
+
+    ``D`` (K, k, k), ``Dq`` (K, k, N), ``J11`` (K, m, k), ``J12`` (K, m, N), ``ee`` (K, 3) [m] relative to the
+    CM in the base frame; ``full_*`` keep the spatial 3-row blocks (the in-plane measure needs them).
+    """
+
+    joint_angles: np.ndarray
+    D: np.ndarray
+    Dq: np.ndarray
+    J11: np.ndarray
+    J12: np.ndarray
+    ee: np.ndarray
+    full_D: np.ndarray
+    full_Dq: np.ndarray
+    full_J11: np.ndarray
+    full_J12: np.ndarray
+
+    def __post_init__(self) -> None:
+        self.D_inverse = inverse_batch(self.D)
+        self.S = self.J12 - self.J11 @ (self.D_inverse @ self.Dq)
+
+    @property
+    def augmented(self) -> np.ndarray:
+        """A of eq (5), (K, k + m, k + N)."""
+        return np.concatenate([np.concatenate([self.D, self.Dq], axis=2), np.concatenate([self.J11, self.J12], axis=2)], axis=1)
+
+
+class BatchModel:
+    """Evaluates the momentum terms of a robot for K configurations at once (one Pinocchio data of its own).
+
+    It mirrors :class:`~ffsr_pin.momentum.MomentumModel` (position task only) and uses its row and column slices.
+    """
+
+    def __init__(self, mm: MomentumModel) -> None:
+        if mm.orientation_task:
+            raise FfsrError("the batched engine handles position tasks only; a pose task is followed per sample")
+        self.mm = mm
+        self.robot = mm.robot
+        self.model = mm.robot.model
+        self.data = self.model.createData()
+        self.dof = mm.dof
+        self.frame_id = mm.robot.ee_frame_id
+        self._q = mm.robot.pinocchio_configuration(np.zeros(self.dof), np.array([0.0, 0.0, 0.0, 1.0]))
+        self._inverse_mass = 1.0 / mm.robot.total_mass
+        self.lower = self.model.lowerPositionLimit[7:].copy()
+        self.upper = self.model.upperPositionLimit[7:].copy()
+
+    def terms(self, joint_angles: np.ndarray) -> BatchTerms:
+        """The terms at each row of ``joint_angles`` (K, N): one Pinocchio pass per configuration, the rest stacked."""
+        Q = np.asarray(joint_angles, dtype=float).reshape(-1, self.dof)
+        K, nv = Q.shape[0], self.model.nv
+        Ag = np.empty((K, 6, nv))
+        J = np.empty((K, 6, nv))
+        ee = np.empty((K, 3))
+        model, data, fid, q = self.model, self.data, self.frame_id, self._q
+        centroidal_map, placement, jacobian = pin.computeCentroidalMap, pin.updateFramePlacement, pin.getFrameJacobian
+        frame = pin.LOCAL_WORLD_ALIGNED
+        for k in range(K):
+            q[7:] = Q[k]
+            Ag[k] = centroidal_map(model, data, q)  # also fills data.J and data.oMi
+            ee[k] = placement(model, data, fid).translation
+            J[k] = jacobian(model, data, fid, frame)
+        lin, ang = Ag[:, :3], Ag[:, 3:]
+        ee -= self.centre_of_mass(lin)
+        v0_map = -self._inverse_mass * lin[:, :, 3:]  # zero linear momentum (see MomentumModel.full_terms)
+        J_rel = J[:, :3, 3:] + J[:, :3, :3] @ v0_map
+        full_D, full_Dq, full_J11, full_J12 = ang[:, :, 3:6], ang[:, :, 6:], J_rel[:, :, :3], J_rel[:, :, 3:]
+        mm = self.mm
+        if self.robot.planar:
+            h, w, v = mm.h_rows, mm.w_cols, mm.v_rows
+            D, Dq, J11, J12 = full_D[:, h, w], full_Dq[:, h], full_J11[:, v, w], full_J12[:, v]
+        else:
+            D, Dq, J11, J12 = full_D, full_Dq, full_J11, full_J12
+        return BatchTerms(Q, D, Dq, J11, J12, ee, full_D, full_Dq, full_J11, full_J12)
+
+    def centre_of_mass(self, linear_rows: np.ndarray) -> np.ndarray:
+        """The CM c [m] (K, 3) from the linear rows of the centroidal map at identity base attitude.
+
+        Linear momentum is M (v0 + ω0 × c), so the ω0 columns are −M [c×]; reading c off them is cheaper
+        than asking Pinocchio for ``data.com`` once more per configuration.
+        """
+        c = np.empty((linear_rows.shape[0], 3))
+        c[:, 0], c[:, 1], c[:, 2] = linear_rows[:, 2, 4], linear_rows[:, 0, 5], linear_rows[:, 1, 3]
+        return c * (-self._inverse_mass)
+
+    # -- measures (see momentum.singularity_measure) -------------------------------------------------------
+    def measure(self, name: str, terms: BatchTerms) -> np.ndarray:
+        """The singularity measure ``name`` at each configuration of the batch (K,)."""
+        if name == "in_plane":
+            return det_batch(self.in_plane_blocks(terms))
+        if name == "augmented":
+            return det_batch(terms.augmented)
+        if name == "generalized_jacobian":
+            return det_batch(terms.S)
+        if name == "manipulability":
+            S = terms.S
+            return np.sqrt(np.maximum(det_batch(S @ np.swapaxes(S, 1, 2)), 0.0))
+        raise FfsrError(f"unknown singularity measure {name!r}")
+
+    def in_plane_blocks(self, terms: BatchTerms) -> np.ndarray:
+        """The in-plane 3×3 block of A at each configuration (see momentum.in_plane_block)."""
+        z, u0 = _arm_plane_geometry(self.mm)
+        a = terms.joint_angles[:, 0]
+        zu = np.cross(z, u0)
+        u = np.cos(a)[:, None] * u0 + np.sin(a)[:, None] * zu + ((1.0 - np.cos(a)) * (z @ u0))[:, None] * z
+        w = np.cross(z, u)
+        D, Dq, J11, J12 = terms.full_D, terms.full_Dq, terms.full_J11, terms.full_J12
+        B = np.empty((a.size, 3, 3))
+        B[:, 0, 0] = np.einsum("ki,kij,kj->k", w, D, w)
+        B[:, 0, 1:] = np.einsum("ki,kij->kj", w, Dq[:, :, 1:3])
+        B[:, 1, 0] = np.einsum("ki,kij,kj->k", u, J11, w)
+        B[:, 1, 1:] = np.einsum("ki,kij->kj", u, J12[:, :, 1:3])
+        B[:, 2, 0] = np.einsum("i,kij,kj->k", z, J11, w)
+        B[:, 2, 1:] = np.einsum("i,kij->kj", z, J12[:, :, 1:3])
+        return B
+
+    # -- eq (8) ---------------------------------------------------------------------------------------------
+    @staticmethod
+    def regulariser(S: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(r, r·S⁺) for each S of the batch (see momentum.regularised_inverse, no damping)."""
+        if S.shape[1] == S.shape[2]:
+            return det_batch(S), adjugate_batch(S)
+        SSt = S @ np.swapaxes(S, 1, 2)
+        return det_batch(SSt), np.swapaxes(S, 1, 2) @ adjugate_batch(SSt)
+
+    def scaled_rates(
+        self, terms: BatchTerms, quaternions: np.ndarray, h_cm: np.ndarray, ee_velocity: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Eq (8) × r for the batch: (r (K,), r·q̇ (K, N), r·⁰ω0 (K, 3)).
+
+        ``h_cm`` (3,) [N m s] inertial; ``ee_velocity`` (K, 3) [m per unit of the independent variable] inertial.
+        """
+        mm = self.mm
+        R0T = np.swapaxes(rotation_matrices(quaternions), 1, 2)
+        b_v = np.einsum("kij,kj->ki", R0T, ee_velocity)[:, mm.v_rows]
+        r, rS = self.regulariser(terms.S)
+        K = r.size
+        r_omega = np.zeros((K, 3))
+        if np.any(h_cm != 0.0):
+            b_h = (R0T @ h_cm)[:, mm.h_rows]
+            Dinv_bh = np.einsum("kij,kj->ki", terms.D_inverse, b_h)
+            rhs = b_v - np.einsum("kij,kj->ki", terms.J11, Dinv_bh)
+            r_qdot = np.einsum("kij,kj->ki", rS, rhs)
+            r_omega[:, mm.w_cols] = r[:, None] * Dinv_bh - np.einsum("kij,kj->ki", terms.D_inverse @ terms.Dq, r_qdot)
+        else:
+            r_qdot = np.einsum("kij,kj->ki", rS, b_v)
+            r_omega[:, mm.w_cols] = -np.einsum("kij,kj->ki", terms.D_inverse @ terms.Dq, r_qdot)
+        return r, r_qdot, r_omega

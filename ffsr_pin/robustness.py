@@ -1,0 +1,132 @@
+"""How exactly must the operator set the start attitude? The robustness radius δ of an admissible attitude.
+
+δ is the largest geodesic angle such that every attitude within δ of the centre is admissible: rotation angle
+on SO(3) for a spatial system, ±δ in θ0 for a planar one. It is found by bisection over *shells*: the shell
+of radius δ is the set of attitudes exp(δ u) ⊗ q_centre for ``directions`` unit vectors u spread over the
+sphere (a Fibonacci lattice; the two directions ±z for a planar system). A shell passes when every one of its
+attitudes is admissible. The bracket's upper end is an attitude known to fail (for instance the nearest
+inadmissible sample of a scan) or the first failing shell of a doubling search; after the bisection, inner
+shells at ⅓ and ⅔ of δ are checked too, so that δ does not straddle an inadmissible pocket that the
+bisection's shells missed. δ is a statement about the sampled directions: the result says how many.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+
+from . import attitude as att
+
+DIRECTIONS = 32
+"""Directions per shell (spatial)."""
+TOLERANCE_DEG = 0.25
+"""Bisection stops when the bracket is this narrow [deg]."""
+START_DEG = 2.0
+"""First shell of the doubling search when no failing attitude is known [deg]."""
+MAX_DEG = 180.0
+
+
+@dataclass
+class RobustnessRadius:
+    """δ [deg], the number of directions per shell and of shells tested, and a failing attitude just outside."""
+
+    degrees: float
+    directions: int
+    shells: int
+    outside: np.ndarray | None
+    outside_deg: float | None
+
+    def to_json(self) -> dict:
+        return {
+            "robustness_deg": self.degrees,
+            "robustness_directions": self.directions,
+            "robustness_shells": self.shells,
+            "robustness_outside_deg": self.outside_deg,
+        }
+
+
+def sphere_directions(count: int) -> np.ndarray:
+    """``count`` unit vectors (count, 3) spread evenly over the sphere (a Fibonacci lattice)."""
+    i = np.arange(count) + 0.5
+    z = 1.0 - 2.0 * i / count
+    phi = np.pi * (1.0 + 5.0**0.5) * i
+    rho = np.sqrt(1.0 - z * z)
+    return np.column_stack([rho * np.cos(phi), rho * np.sin(phi), z])
+
+
+def rotate(centre: np.ndarray, vectors: np.ndarray) -> np.ndarray:
+    """exp(v) ⊗ q_centre for each rotation vector v (K, 3) [rad]: attitudes at angle |v| from the centre."""
+    angle = np.linalg.norm(vectors, axis=1)
+    axis = vectors / np.maximum(angle, 1e-300)[:, None]
+    e, n = np.sin(angle / 2)[:, None] * axis, np.cos(angle / 2)
+    c_e, c_n = centre[:3], centre[3]
+    out = np.empty((vectors.shape[0], 4))
+    out[:, :3] = n[:, None] * c_e + c_n * e + np.cross(e, c_e)
+    out[:, 3] = n * c_n - e @ c_e
+    return out / np.linalg.norm(out, axis=1)[:, None]
+
+
+def shell(centre: np.ndarray, degrees: float, planar: bool, directions: int = DIRECTIONS) -> np.ndarray:
+    """The attitudes (D, 4) at ``degrees`` from ``centre``: ±δ in θ0 (planar) or ``directions`` on SO(3)."""
+    units = np.array([[0.0, 0.0, 1.0], [0.0, 0.0, -1.0]]) if planar else sphere_directions(directions)
+    return rotate(att.normalised(np.asarray(centre, dtype=float)), np.radians(degrees) * units)
+
+
+def robustness_radius(
+    admissible: Callable[[np.ndarray], np.ndarray],
+    centre: np.ndarray,
+    planar: bool,
+    directions: int = DIRECTIONS,
+    upper_deg: float | None = None,
+    tolerance_deg: float = TOLERANCE_DEG,
+) -> RobustnessRadius:
+    """δ [deg] around ``centre`` (see the module doc). ``admissible`` classifies a batch of attitudes (K, 4).
+
+    ``upper_deg``: the distance of an attitude known to be inadmissible (a bracket end), if any.
+    """
+    centre = att.normalised(np.asarray(centre, dtype=float))
+    count = 2 if planar else directions
+    tested = [0]
+    failing: dict[float, np.ndarray] = {}
+
+    def passes(degrees: float) -> bool:
+        attitudes = shell(centre, degrees, planar, directions)
+        ok = np.asarray(admissible(attitudes), dtype=bool)
+        tested[0] += 1
+        if not ok.all():
+            failing[degrees] = attitudes[np.argmin(ok)]
+        return bool(ok.all())
+
+    if not bool(np.asarray(admissible(centre[None]))[0]):
+        return RobustnessRadius(0.0, count, 0, centre, 0.0)
+    limit = 180.0 if planar else MAX_DEG
+    lo, hi = 0.0, None
+    if upper_deg is not None and upper_deg < limit:
+        hi = float(upper_deg)
+    else:
+        degrees = START_DEG
+        while hi is None:
+            degrees = min(degrees, limit)
+            if passes(degrees):
+                lo = degrees
+                if degrees >= limit:
+                    return RobustnessRadius(limit, count, tested[0], None, None)
+                degrees *= 2.0
+            else:
+                hi = degrees
+    while True:
+        while hi - lo > tolerance_deg:
+            mid = 0.5 * (lo + hi)
+            if passes(mid):
+                lo = mid
+            else:
+                hi = mid
+        inner = [f * lo for f in (1.0 / 3.0, 2.0 / 3.0)]
+        bad = next((d for d in inner if not passes(d)), None)
+        if bad is None:
+            break
+        lo, hi = 0.0, bad  # an inadmissible pocket inside: bisect below it
+    outside = failing.get(hi)
+    return RobustnessRadius(lo, count, tested[0], outside, hi if outside is not None else None)

@@ -1,0 +1,222 @@
+"""The batched engine against the per-sample references: eq (8), the IK branch, events and classifications."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from ffsr_pin import attitude as att
+from ffsr_pin.config import load_config
+from ffsr_pin.engine import BatchFollower, classify_chunk
+from ffsr_pin.engine.classify import engine_for
+from ffsr_pin.engine.ik import batch_start_joint_angles
+from ffsr_pin.engine.rates import BatchModel
+from ffsr_pin.momentum import singularity_measure, solve_rates
+from ffsr_pin.problem import Problem
+from ffsr_pin.scan import classify, scan_problem
+from ffsr_pin.so3 import so3_grid
+
+EPS0 = [0.2, 0.5, 0.3, -0.7874]  # the paper's random attitude of Example 2 (singular at C)
+PAPER_INITIAL = [0.0431, -0.3657, -0.3598, -0.8573]
+TIGHT = dict(rtol=1e-10, atol=1e-12)
+
+
+@pytest.fixture(scope="module")
+def config2(root):
+    return load_config(root / "configs" / "example2.yaml")
+
+
+@pytest.fixture(scope="module")
+def scan2(config2):
+    return scan_problem(config2)
+
+
+def _random_attitudes(rng, count: int, planar: bool) -> np.ndarray:
+    if planar:
+        return np.array([att.planar_quaternion(t) for t in rng.uniform(0, 2 * np.pi, count)])
+    quats = rng.normal(size=(count, 4))
+    return quats / np.linalg.norm(quats, axis=1)[:, None]
+
+
+@pytest.mark.parametrize("name", ["example1", "example2"])
+def test_batched_rates_and_measures_equal_the_momentum_layer(name, request):
+    """Eq (8) and every measure, batched, against momentum.solve_rates at random states (1e-10)."""
+    problem = request.getfixturevalue(name)
+    mm = problem.follower.mm
+    bm = BatchModel(mm)
+    rng = np.random.default_rng(11)
+    K = 64
+    joints = rng.uniform(-np.pi, np.pi, (K, mm.dof))
+    quats = _random_attitudes(rng, K, mm.robot.planar)
+    h_cm = np.array([0.0, 0.0, 0.7]) if mm.robot.planar else np.array([0.3, -0.2, 0.5])
+    velocity = rng.normal(size=(K, 3))
+    if mm.robot.planar:
+        velocity[:, 2] = 0.0
+    terms = bm.terms(joints)
+    r, r_qdot, r_omega = bm.scaled_rates(terms, quats, h_cm, velocity)
+    measures = ["augmented", "generalized_jacobian"] + ([] if mm.robot.planar else ["in_plane"])
+    batched = {m: bm.measure(m, terms) for m in measures}
+    for k in range(K):
+        reference = solve_rates(mm, mm.terms(joints[k]), att.rotation_matrix(quats[k]), h_cm, velocity[k])
+        np.testing.assert_allclose(r_qdot[k] / r[k], reference.qdot, rtol=1e-10, atol=1e-10)
+        np.testing.assert_allclose(r_omega[k] / r[k], reference.omega, rtol=1e-10, atol=1e-10)
+        for m in measures:
+            assert batched[m][k] == pytest.approx(singularity_measure(mm, m, joints[k]), rel=1e-10, abs=1e-10)
+
+
+def test_wide_S_rates_are_the_minimum_norm_solution(root):
+    """A 7-joint arm (3×7 S): the batched rates equal the per-sample minimum-norm ones."""
+    problem = Problem.from_config(load_config(root / "configs" / "panda_spacecraft.yaml"))
+    mm = problem.follower.mm
+    bm = BatchModel(mm)
+    rng = np.random.default_rng(5)
+    joints = rng.uniform(-1.5, 1.5, (16, mm.dof))
+    quats = _random_attitudes(rng, 16, False)
+    velocity = rng.normal(size=(16, 3))
+    terms = bm.terms(joints)
+    r, r_qdot, _ = bm.scaled_rates(terms, quats, np.zeros(3), velocity)
+    manipulability = bm.measure("manipulability", terms)
+    for k in range(16):
+        reference = solve_rates(mm, mm.terms(joints[k]), att.rotation_matrix(quats[k]), np.zeros(3), velocity[k])
+        np.testing.assert_allclose(r_qdot[k] / r[k], reference.qdot, rtol=1e-9, atol=1e-10)
+        assert manipulability[k] == pytest.approx(singularity_measure(mm, "manipulability", joints[k]), rel=1e-10)
+
+
+@pytest.mark.parametrize("name", ["example1", "example2"])
+def test_batched_ik_finds_the_configured_branch(name, request):
+    problem = request.getfixturevalue(name)
+    rng = np.random.default_rng(2)
+    quats = _random_attitudes(rng, 24, problem.robot.planar)
+    batched = batch_start_joint_angles(problem, quats)
+    found = 0
+    for quaternion, q in zip(quats, batched):
+        try:
+            expected = problem.start_joint_angles(quaternion)
+        except Exception:  # no branch at this attitude: the batched search must not invent one
+            assert q is None
+            continue
+        if q is not None:
+            found += 1
+            np.testing.assert_allclose(q, expected, atol=1e-8)
+    assert found >= 20
+
+
+@pytest.mark.parametrize(
+    "name, attitude",
+    [("example1", att.planar_quaternion(np.radians(150.0))), ("example2", att.check_quaternion(EPS0))],
+)
+def test_singular_point_is_located_like_the_follower(name, attitude, request):
+    """θ0 = 150° (Example 1) and the paper's eps0 (Example 2) meet a DS: the same point within 1e-6 m."""
+    problem = request.getfixturevalue(name)
+    q0 = problem.start_joint_angles(attitude)
+    reference = problem.follower.follow(q0, attitude)
+    assert reference.stop_reason == "singularity"
+    result = BatchFollower(problem.follower, tolerances=TIGHT).follow(q0[None], attitude[None])
+    assert result.stop_reason == ["singularity"] and not result.reached[0]
+    d = reference.singular_point.size
+    assert np.linalg.norm(result.singular_point[0, :d] - reference.singular_point) < 1e-6
+    assert result.stop_fraction[0] == pytest.approx(reference.stop_fraction, abs=1e-6)
+    assert result.min_abs_measure[0] == 0.0
+
+
+def test_timed_integration_with_momentum_matches_the_follower(root, example1):
+    """h_CM ≠ 0: the integration runs in time through path.time_law; its end state is the follower's."""
+    config = dataclasses.replace(example1.config, momentum=[0.0, 0.0, 2.0])
+    problem = Problem.from_config(config)
+    assert problem.follower.timed
+    attitude = att.planar_quaternion(np.radians(10.0))
+    q0 = problem.start_joint_angles(attitude)
+    reference = problem.follower.follow(q0, attitude)
+    result = BatchFollower(problem.follower, tolerances=TIGHT).follow(q0[None], attitude[None])
+    assert result.stop_reason[0] == reference.stop_reason
+    np.testing.assert_allclose(result.end_joint_angles[0], reference.end.joint_angles, atol=1e-7)
+    assert att.same_attitude_distance(result.end_quaternions[0], reference.end.quaternion) < 1e-7
+    assert result.min_abs_measure[0] == pytest.approx(reference.min_abs_measure, rel=1e-4)
+
+
+def test_backwards_from_a_mid_path_state(example2):
+    """to='start' from a fraction inside the path (the spatial plan integrates tangent states back to A)."""
+    attitude = att.check_quaternion(PAPER_INITIAL)
+    q0 = example2.start_joint_angles(attitude)
+    forward = example2.follower.follow(q0, attitude)
+    k = len(forward.fractions) // 2
+    state = (forward.joint_angles[k], forward.quaternions[k], forward.fractions[k])
+    reference = example2.follower.follow(*state[:2], start_fraction=state[2], to="start")
+    result = BatchFollower(example2.follower, tolerances=TIGHT).follow(state[0][None], state[1][None], state[2], to="start")
+    assert result.reached[0] and reference.reached
+    np.testing.assert_allclose(result.end_joint_angles[0], reference.end.joint_angles, atol=1e-7)
+    np.testing.assert_allclose(result.end_joint_angles[0], q0, atol=1e-6)
+
+
+def test_paper_attitudes_are_classified(scan2):
+    singular, inside = classify_chunk(scan2, np.array([att.check_quaternion(EPS0), att.check_quaternion(PAPER_INITIAL)]))
+    assert not singular.admissible and singular.stop_reason == "margin" and singular.stop_fraction < 0.568
+    assert not inside.admissible and inside.stop_reason == "margin"
+    reaching, = classify_chunk(scan2, att.check_quaternion(PAPER_INITIAL)[None], stop_at_margin=False)
+    assert reaching.reached and not reaching.admissible  # the paper's start reaches B (just inside the margin: -4.975)
+    assert reaching.min_abs_measure == pytest.approx(4.975, abs=2e-3)
+
+
+def test_batched_and_per_sample_classify_512_of_the_4096_samples_alike(example2, scan2):
+    """≥ 99.5 % of a random 512 of the 4096 Example-2 samples agree; a disagreement lies within 1 % of S0.
+
+    The reference for the 512 is the per-sample follower with the scan's tolerances (DOP853, rtol 1e-6, 12
+    substeps): the accurate tolerances take ~0.1–0.2 s per sample, too long for 512 in a test; a random 48 of
+    them are also followed with the accurate tolerances.
+    """
+    quats = so3_grid(4096)
+    chosen = np.random.default_rng(0).choice(4096, 512, replace=False)
+    batched = classify_chunk(scan2, quats[chosen])
+    S0 = abs(scan2.follower.margin)
+
+    def compare(reference, samples) -> int:
+        disagree = 0
+        for a, b in zip(samples, reference):
+            if a.admissible != b.admissible:
+                disagree += 1
+                assert abs(b.min_abs_measure - S0) < 0.01 * S0 or abs(a.min_abs_measure - S0) < 0.01 * S0
+        return disagree
+
+    per_sample = [classify(scan2, q) for q in quats[chosen]]
+    assert compare(per_sample, batched) <= 0.005 * 512
+    assert sum(s.admissible for s in batched) > 300  # both classes are represented
+    few = np.random.default_rng(1).choice(512, 48, replace=False)
+    accurate = [classify(example2, quats[chosen][k]) for k in few]
+    assert compare(accurate, [batched[k] for k in few]) == 0
+    both = [(batched[k], b) for k, b in zip(few, accurate) if b.reached and batched[k].reached]
+    assert max(abs(a.min_abs_measure - b.min_abs_measure) for a, b in both) < 0.01 * S0
+
+
+def test_engine_declines_damping_and_falls_back(example1):
+    config = dataclasses.replace(example1.config, singularity=dataclasses.replace(example1.config.singularity, damping=0.05))
+    problem = Problem.from_config(config)
+    assert engine_for(problem) is None
+    sample, = classify_chunk(problem, att.planar_quaternion(np.radians(10.0))[None])
+    reference = classify(problem, att.planar_quaternion(np.radians(10.0)))
+    assert sample.admissible == reference.admissible and sample.min_abs_measure == reference.min_abs_measure
+
+
+def test_rest_fractions_stop_and_restart_the_integration(example2):
+    """On a polyline p′ jumps at the waypoint, where the motion is at rest: the engine stops and restarts there,
+    and ends where the accurate follower ends, with h_CM = 0 (σ domain) and ≠ 0 (time domain)."""
+    from ffsr_pin.follow import PathFollower
+    from ffsr_pin.paths.polyline import Polyline
+
+    robot, f = example2.robot, example2.follower
+    a, b = f.path.start, f.path.end
+    m = 0.5 * (a + b) + np.array([0.05, -0.05, 0.08])
+    path = Polyline([a, m, b], 200.0)
+    assert path.rest_fractions.size == 3
+    attitude = att.check_quaternion(PAPER_INITIAL)
+    q0 = example2.start_joint_angles(attitude)
+    for h_cm in (None, np.array([0.0, 0.0, 0.05])):
+        follower = PathFollower(robot, path, f.measure_name, f.margin, h_cm)
+        reference = follower.follow(q0, attitude)
+        result = BatchFollower(follower, tolerances=TIGHT).follow(q0[None], attitude[None])
+        assert result.stop_reason == [reference.stop_reason] == ["reached"]
+        np.testing.assert_allclose(result.end_joint_angles[0], reference.end.joint_angles, atol=1e-7)
+        assert att.same_attitude_distance(result.end_quaternions[0], reference.end.quaternion) < 1e-7
+        # min |S| is sampled (8 points per step in the follower, 3 and a parabola's vertex in the engine): 1e-3.
+        assert result.min_abs_measure[0] == pytest.approx(reference.min_abs_measure, rel=1e-3)
