@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..errors import BranchNotFound, ConfigError
+from ..errors import AmbiguousBranch, BranchNotFound, ConfigError
 from ..ik import IKSolution, POSITION_TOLERANCE, _start_points, _within_limits, select_branch, wrap_angles
 from .rates import BatchModel, rotation_matrices
 
@@ -106,7 +106,7 @@ def batch_start_joint_angles(problem, quaternions: np.ndarray, bm: BatchModel | 
         except BranchNotFound:
             out.append(None)
             reasons.append("no_branch" if solutions else "out_of_reach")
-        except ConfigError:
+        except (AmbiguousBranch, ConfigError):
             out.append(None)
             reasons.append("ambiguous_branch")
     return (out, reasons) if with_reasons else out

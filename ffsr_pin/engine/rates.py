@@ -22,7 +22,8 @@ import numpy as np
 import pinocchio as pin
 
 from ..errors import FfsrError
-from ..momentum import MomentumModel, _arm_plane_geometry
+from ..measures.in_plane import arm_plane_geometry as _arm_plane_geometry
+from ..momentum import MomentumModel
 
 # -- batched closed-form linear algebra (…, n, n) ------------------------------------------------------------
 
