@@ -336,9 +336,9 @@ def _run(argv: list[str] | None) -> int:
         warnings.simplefilter("always", UserWarning)
         status = args.func(args)
     raise_if_interrupted()  # a signal whose exception Python swallowed (see processes.stop_on_signals)
-    for warning in caught:
-        if issubclass(warning.category, UserWarning):
-            _say(f"ffsr: warning: {shortened(str(warning.message), 1000)}")
+    messages = [str(w.message) for w in caught if issubclass(w.category, UserWarning)]
+    for message in dict.fromkeys(messages):  # once each: a model built twice warns twice
+        _say(f"ffsr: warning: {shortened(message, 1000)}")
     try:
         sys.stdout.flush()  # a full disk behind stdout shows here, while we can still say so
     except OSError as error:
