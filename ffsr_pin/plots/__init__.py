@@ -5,7 +5,15 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+from matplotlib.colors import LinearSegmentedColormap
 from matplotlib.figure import Figure
+
+ADMISSIBLE_COLOR = "#1b9e77"
+"""Admissible starts and motions, in every figure and page (with INADMISSIBLE_COLOR a colour-blind-safe pair)."""
+INADMISSIBLE_COLOR = "#d95f02"
+"""Inadmissible starts, motions that meet the margin or a dynamic singularity."""
+ADMISSIBLE_CMAP = LinearSegmentedColormap.from_list("ffsr_admissible", ["#a6dcc9", ADMISSIBLE_COLOR, "#063d2d"])
+"""Admissible samples shaded by a value (light: close to the margin, dark: far from it)."""
 
 
 def new_figure(rows: int = 1, cols: int = 1, size: tuple[float, float] = (6.4, 4.8), **subplot_kw):
@@ -15,8 +23,10 @@ def new_figure(rows: int = 1, cols: int = 1, size: tuple[float, float] = (6.4, 4
     return figure, axes
 
 
-def save(figure: Figure, path: str | Path, dpi: int = 120) -> Path:
-    """Write ``figure`` as PNG to ``path`` (folders created) and return the path."""
+def save(figure: Figure, path: str | Path | None, dpi: int = 120) -> Path | Figure:
+    """Write ``figure`` as PNG to ``path`` (folders created) and return the path; with no path, return the figure."""
+    if path is None:
+        return figure
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     figure.savefig(path, dpi=dpi)

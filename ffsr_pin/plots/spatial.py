@@ -20,14 +20,14 @@ import pinocchio as pin  # noqa: E402
 
 from .. import attitude as att  # noqa: E402
 from ..so3 import rotation_vectors  # noqa: E402
-from . import new_figure, save  # noqa: E402
+from . import ADMISSIBLE_CMAP, INADMISSIBLE_COLOR, new_figure, save  # noqa: E402
 
 
 def scan_figure(scan, path: str | Path | None = None, title: str = "initial attitudes on SO(3)", boundary: np.ndarray | None = None):
     """3-D scatter of the sampled attitudes' rotation vectors [rad], coloured by min |measure|.
 
     ``boundary`` (K×4 quaternions): initial attitudes found by the tangency method (section V), which lie on
-    the boundary of the inadmissible set; drawn as red stars.
+    the boundary of the inadmissible set; drawn as black stars. With ``path`` None, the figure is returned.
     """
     quaternions = np.array([s.quaternion for s in scan.samples])
     vectors = rotation_vectors(quaternions)
@@ -35,11 +35,11 @@ def scan_figure(scan, path: str | Path | None = None, title: str = "initial atti
     values = np.array([s.min_abs_measure for s in scan.samples])
     figure, ax = new_figure(size=(7.0, 6.0), projection="3d")
     bad = ~admissible
-    ax.scatter(*vectors[bad].T, s=5, c="0.45", alpha=0.6, marker="x", label=f"inadmissible ({bad.sum()})")
-    points = ax.scatter(*vectors[admissible].T, s=6, c=values[admissible], cmap="viridis", label=f"admissible ({admissible.sum()})")
+    ax.scatter(*vectors[bad].T, s=12, c=INADMISSIBLE_COLOR, alpha=0.8, marker="x", label=f"inadmissible ({bad.sum()})")
+    points = ax.scatter(*vectors[admissible].T, s=6, c=values[admissible], cmap=ADMISSIBLE_CMAP, label=f"admissible ({admissible.sum()})")
     figure.colorbar(points, ax=ax, shrink=0.7, label=f"min |{scan.measure}| along the path")
     if boundary is not None and len(boundary):
-        ax.scatter(*rotation_vectors(np.asarray(boundary)).T, s=40, c="red", marker="*", label=f"tangent starts, section V ({len(boundary)})")
+        ax.scatter(*rotation_vectors(np.asarray(boundary)).T, s=40, c="k", marker="*", label=f"tangent starts, section V ({len(boundary)})")
     ax.set(xlabel="θ e_x [rad]", ylabel="θ e_y [rad]", zlabel="θ e_z [rad]", title=f"{title}: {len(scan.samples)} samples, margin {scan.margin:g}")
     ax.legend(loc="upper left", fontsize=8)
     return figure if path is None else save(figure, path)  # the CLI writes the figure itself
@@ -62,7 +62,7 @@ def _skeleton(robot, joint_angles: np.ndarray, quaternion: np.ndarray) -> tuple[
     return points[0], points
 
 
-def snapshots_figure(problem, result, path: str | Path, title: str, snapshots: int = 6, base_side: float = 1.0) -> Path:
+def snapshots_figure(problem, result, path: str | Path | None, title: str, snapshots: int = 6, base_side: float = 1.0) -> Path:
     """System snapshots along ``result`` (a FollowResult): base box, arm links, the path, and C if singular."""
     robot = problem.robot
     figure, ax = new_figure(size=(7.0, 6.0), projection="3d")

@@ -1,0 +1,236 @@
+"""The sections of a study's report, in the order a reader looks at them.
+
+1. the robot (``ffsr info`` as tables) and the path, drawn;
+2. the verdict: admissible θ0 intervals (planar, section IV) or the admissible fraction of an SO(3) scan with
+   its Wilson interval, the SO(3) figure and section V's tangent starts (spatial);
+3. the recommended start, its min |measure| and ``robustness_deg`` (— when the result does not carry it);
+4. the measure along the path, for the recommended start and for the worst sampled start;
+5. the motion figures (joint angles, rates, base attitude);
+6. the joint torques and their forward-dynamics replay error;
+7. the meshcat animation of the recommended motion next to a singular one, where one exists;
+8. how the page was made: the input configuration verbatim, the command and the package versions.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import figures
+from .page import MISSING, Section, badge, embedded_page, escape, figure, key_values, number, paragraph, preformatted, table
+from .study import CONFIDENCE, Study
+
+QUATERNION_HEADERS = ("e1 [-]", "e2 [-]", "e3 [-]", "n [-]")
+
+
+def _vector(values, digits: int = 4) -> list[str]:
+    return [number(x, digits) for x in values]
+
+
+def _bracket(values, digits: int = 4) -> str:
+    return "[" + ", ".join(number(x, digits) for x in values) + "]"
+
+
+def robot_section(study: Study) -> Section:
+    info, problem = study.robot_info, study.problem
+    path = problem.path
+    summary = key_values(
+        [
+            ("robot source", info["source"]),
+            ("system", "planar (base xy-plane)" if info["planar"] else "spatial"),
+            ("arm joints [-]", f"{info['dof']} ({', '.join(info['joints'])})"),
+            ("total mass [kg]", number(info["total_mass"], 4)),
+            ("end-effector frame", info["end_effector"]),
+        ],
+        caption="robot (ffsr info)", key="robot-summary",
+    )
+    bodies = table(
+        ("body of joint", "joint type", "mass [kg]", "CM x [m]", "CM y [m]", "CM z [m]", "Ixx [kg m²]", "Iyy [kg m²]", "Izz [kg m²]"),
+        [[b["joint"], b["type"], number(b["mass"], 4), *_vector(b["com"]), *_vector(b["inertia_diagonal"])] for b in info["bodies"]],
+        caption="bodies (CM in the joint frame; inertia about the CM, diagonal)", key="robot-bodies",
+    )
+    follower = problem.follower
+    kind = path.to_json().get("type", "line") if hasattr(path, "to_json") else "line"
+    path_table = key_values(
+        [
+            ("path type", kind),
+            ("start A [m]", _bracket(path.start)),
+            ("end B [m]", _bracket(path.end)),
+            ("length [m]", number(path.length, 4)),
+            ("duration [s] (quintic rest-to-rest law)", number(path.duration, 3)),
+            ("momentum h_CM [N m s]", _bracket(follower.h_cm, 3)),
+            ("singularity measure", follower.measure_name),
+            ("margin S0 [scale of the measure]", number(follower.margin, 4)),
+        ],
+        caption="path and singularity margin (inertial frame, origin at the system CM)", key="path-table",
+    )
+    drawing = figure(figures.robot_and_path(study), "The system at instants along the recommended motion, and the path A→B [m].", "figure-robot")
+    return Section("robot", "The robot and the path", summary + bodies + path_table + drawing)
+
+
+def _intervals(rows: list[list[float]], admissible: bool) -> str:
+    cls = "admissible" if admissible else "inadmissible"
+    name = "admissible" if admissible else "inadmissible"
+    if not rows:
+        return paragraph(f"No {name} interval of θ0.")
+    return table(
+        ("from θ0 [deg]", "to θ0 [deg]", "width [deg]"),
+        [[number(a, 2), number(b, 2), number((b - a) % 360.0 if [a, b] != [0.0, 360.0] else 360.0, 2)] for a, b in rows],
+        caption=f"{name} initial base angles θ0 at A (section IV; counter-clockwise, from > to wraps through 0°)",
+        row_classes=[cls] * len(rows), key=f"{name}-intervals",
+    )
+
+
+def verdict_section(study: Study) -> Section:
+    plan, scan = study.plan_json, study.scan
+    n = len(scan.samples)
+    admissible = int(sum(s.admissible for s in scan.samples))
+    lo, hi = study.fraction_interval
+    fraction_table = key_values(
+        [
+            ("sampled initial attitudes [-]", str(n)),
+            ("admissible samples [-]", str(admissible)),
+            ("admissible fraction [-]", number(study.admissible_fraction, 4)),
+            (f"{CONFIDENCE:.0%} Wilson interval [-]", f"{number(lo, 4)} … {number(hi, 4)}"),
+        ],
+        caption="scan of initial attitudes (ffsr scan)", key="scan-fraction",
+    )
+    if study.planar:
+        lead = paragraph(
+            f"Section IV of the paper gives the initial base angles θ0 at A from which the path keeps |S| ≥ |S0| = {abs(plan['margin']):g} "
+            f"(measure '{plan['measure']}'). The scan of {n} angles agrees: {number(100 * study.admissible_fraction, 1)} % of them are admissible.",
+        )
+        tangents = table(
+            ("θ0 [rad]", "q1 [rad]", "q2 [rad]"),
+            [_vector(row) for row in plan["tangent_configurations"]],
+            caption="configurations where the path is tangent to S = ±S0 (ffsr plan: tangent_configurations)", key="tangent-configurations",
+        )
+        body = (lead + _intervals(plan["admissible_deg"], True) + _intervals(plan["inadmissible_deg"], False) + tangents
+                + fraction_table)
+        caption = "min |S| along the path against θ0 at A, for the scan's samples; the plan's inadmissible band is shaded."
+    else:
+        lead = paragraph(
+            f"The admissible fraction of SO(3): {number(study.admissible_fraction, 3)} of {n} attitudes on a uniform grid "
+            f"(Wilson {CONFIDENCE:.0%} interval {number(lo, 3)} … {number(hi, 3)}). Section V's tangent states, integrated back to A, "
+            "bound the inadmissible set."
+        )
+        rows, classes = [], []
+        for s in plan.get("solutions", []):
+            initial = s["initial_quaternion"] if s["initial_quaternion"] is not None else [None] * 4
+            rows.append([_bracket(s["tangent_q"]), number(s["tangent_fraction"], 3), *_vector(initial), number(s["on_branch"]),
+                         ("html", badge(bool(s["admissible"]))), number(s["min_abs_measure"], 4)])
+            classes.append("admissible" if s["admissible"] else "inadmissible")
+        solutions = table(
+            ("tangent q [rad]", "tangent σ [-]", *(f"initial {h}" for h in QUATERNION_HEADERS), "on branch", "verdict", "min |S| [scale of S0]"),
+            rows, caption="section V: tangent states and the initial attitudes they give at A (ffsr plan: solutions)",
+            row_classes=classes, key="tangent-solutions",
+        ) if rows else paragraph(plan.get("note") or "Section V's tangency gave no state on this path.")
+        body = lead + fraction_table + solutions
+        caption = ("The sampled initial attitudes as rotation vectors θ·e [rad] (a ball of radius π), coloured by min |S|; "
+                   "inadmissible ones as crosses; section V's tangent starts as stars; the recommended start as a plus.")
+    body += figure(figures.verdict(study), caption, "figure-verdict")
+    return Section("verdict", "The verdict: admissible initial attitudes", body)
+
+
+def recommended_section(study: Study) -> Section:
+    start, run = study.recommended, study.recommended_run
+    rows = [("chosen as", start.label)]
+    if study.planar:
+        rows.append(("initial base angle θ0 [deg]", number(start.theta0_deg, 3)))
+    rows += [
+        ("initial attitude [e1, e2, e3, n] [-]", _bracket(start.quaternion)),
+        ("initial joint angles q [rad]", _bracket(start.joint_angles)),
+        ("min |measure| along the path [scale of S0]", number(run.min_abs_measure, 4)),
+        ("robustness_deg: every start within this angle is admissible [deg]", number(start.robustness_deg, 3) if start.robustness_deg is not None else MISSING),
+        ("verdict", ("html", badge(run.admissible))),
+    ]
+    return Section("recommended", "The recommended start", key_values(rows, caption="recommended initial state at A", key="recommended-table"))
+
+
+def _run_row(name: str, run, planar: bool) -> list:
+    start = run.start
+    attitude = number(np.degrees(start.theta0) % 360.0, 3) if planar else _bracket(start.quaternion)
+    point = MISSING if run.singular_point is None else _bracket(run.singular_point[: 2 if planar else 3])
+    return [name, attitude, ("html", badge(run.admissible)), number(run.reached), number(run.min_abs_measure, 4),
+            number(run.stop_fraction, 4), point]
+
+
+def measure_section(study: Study) -> Section:
+    planar = study.planar
+    rows, classes = [_run_row("recommended", study.recommended_run, planar)], ["admissible" if study.recommended_run.admissible else "inadmissible"]
+    if study.worst_run is not None:
+        rows.append(_run_row("worst sampled", study.worst_run, planar))
+        classes.append("admissible" if study.worst_run.admissible else "inadmissible")
+    runs = table(
+        ("start", "θ0 at A [deg]" if planar else "attitude at A [e1, e2, e3, n] [-]", "verdict", "reached B", "min |S| [scale of S0]",
+         "stopped at σ [-]", "dynamic singularity at [m]"),
+        rows, caption="the two motions (followed accurately, not stopped at the margin)", row_classes=classes, key="measure-runs",
+    )
+    drawing = figure(figures.measure_along_path(study), "The measure S along the path [scale of S0] against the path fraction σ [-].", "figure-measure")
+    return Section("measure", "The measure along the path", runs + drawing)
+
+
+def motion_section(study: Study) -> Section:
+    caption = ("Base attitude θ0 and joint angles [deg], and their rates [deg/s], against time [s] (Fig. 7)." if study.planar else
+               "End-effector position [m], joint angles [rad], base attitude as x-y-z Euler angles [rad], joint rates [rad/s], "
+               "base angular velocity in the inertial frame [rad/s] and the measure, against time [s] (Fig. 10(a)–(e)).")
+    return Section("motion", "The recommended motion", figure(figures.motion(study), caption, "figure-motion"))
+
+
+def torques_section(study: Study) -> Section:
+    result = study.torques
+    if result is None:
+        return Section("torques", "Joint torques", paragraph(f"No torques: {study.torque_error}"))
+    names = result.joint_names or [f"q{i + 1}" for i in range(result.torques.shape[1])]
+    peaks = table(("joint", "max |τ| [N m]"), [[name, number(x, 4)] for name, x in zip(names, result.max_abs_torque)],
+                  caption="largest joint torque of eq (3), by RNEA", key="torque-peaks")
+    replay = result.replay
+    checks = key_values(
+        [
+            ("time samples [-]", str(result.trajectory.times.size)),
+            ("replay: end-effector off the path, max [m]", f"{replay.max_path_error:.3e}" if replay else MISSING),
+            ("replay: off the planned point, max [m]", f"{replay.max_tracking_error:.3e}" if replay else MISSING),
+            ("replay: linear momentum drift [N s]", f"{replay.linear_momentum_drift:.3e}" if replay else MISSING),
+            ("replay: angular momentum drift [N m s]", f"{replay.angular_momentum_drift:.3e}" if replay else MISSING),
+            ("base wrench asked of the free base, max [N, N m]", f"{result.base_wrench_max:.3e}"),
+            ("RNEA against H q̈ + c_h, max difference [N m]", f"{result.reduced_form_difference:.3e}"),
+        ],
+        caption="checks: the torques replayed through forward dynamics (ABA) from the same start", key="torque-replay",
+    )
+    drawing = figure(figures.torques(study), "Joint torques τ [N m] of the recommended motion against time [s] (Fig. 10(f)).", "figure-torques")
+    return Section("torques", "Joint torques and their replay", peaks + checks + drawing)
+
+
+def animation_section(study: Study) -> Section:
+    runs = study.animation_info["runs"]
+    if len(runs) > 1:
+        lead = (f"Left: {runs[0]['label']}, which reaches B. Right: {runs[1]['label']}, which meets a dynamic singularity "
+                "(red sphere). Drag to orbit, scroll to zoom; the viewer's Animations menu replays the motion.")
+    else:
+        lead = f"{runs[0]['label']}. No sampled start meets a dynamic singularity, so there is no singular motion to show next to it."
+    rows = [[r["label"], number(r["motion_s"], 2), number(r["plays_for_s"], 2), number(r["reached"])] for r in runs]
+    info = table(("motion", "motion time [s]", "plays in [s]", "reaches B"), rows, caption="animated motions", key="animation-runs")
+    frame = embedded_page(study.animation_html, "meshcat animation (self-contained, offline)", "animation",
+                          print_note="The animation plays in a browser; open this page there.")
+    return Section("animation", "The motion in 3-D", paragraph(lead) + info + frame)
+
+
+def provenance_section(study: Study, command: str) -> Section:
+    versions = table(("package", "version"), sorted(study.versions.items()), caption="package versions", key="versions")
+    steps = [[k, number(v, 2)] for k, v in study.seconds.items()] + [["total", number(sum(study.seconds.values()), 2)]]
+    timing = table(("step", "time [s]"), steps, caption="computation time", key="timing")
+    config = f"<p>Command: <code>{escape(command)}</code></p><p>Configuration <code>{escape(study.config_path.name)}</code>, verbatim:</p>"
+    return Section("provenance", "How this page was made", config + preformatted(study.config_text, key="config-text") + versions + timing)
+
+
+def study_sections(study: Study, command: str) -> list[Section]:
+    """Every section of a study's report, in order."""
+    return [
+        robot_section(study),
+        verdict_section(study),
+        recommended_section(study),
+        measure_section(study),
+        motion_section(study),
+        torques_section(study),
+        animation_section(study),
+        provenance_section(study, command),
+    ]

@@ -1,0 +1,248 @@
+"""One study of a configuration: every computation a report shows, run once and kept in a small dataclass.
+
+The study answers "which initial attitudes are safe for this motion?" with the toolkit's own functions:
+
+- the paper's method (``plan``): section IV's θ0 intervals for a planar robot, section V's tangent starts and
+  the most robust start for a spatial one;
+- a scan of initial attitudes (a θ0 grid or an SO(3) grid), whose admissible fraction is given with its
+  Wilson score interval (95 %) for a spatial robot, where the fraction is an estimate;
+- the recommended start, followed accurately; the worst sampled start, followed to its end or to the dynamic
+  singularity (DS) it meets; a singular motion to show next to the recommended one, where one exists;
+- the joint torques of the recommended motion (eq 3) and their forward-dynamics replay;
+- the meshcat animation of both motions, as meshcat's self-contained HTML page.
+
+Nothing here writes a file or prints; ``ffsr report`` (cli/report.py) does.
+"""
+
+from __future__ import annotations
+
+import importlib.metadata
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .. import attitude as att
+from ..errors import FfsrError
+
+CONFIDENCE = 0.95
+"""Confidence level of the admissible fraction's interval."""
+SINGULAR_TRIES = 6
+"""Inadmissible samples followed (earliest stop first) when looking for a motion that meets a DS."""
+TORQUE_SAMPLES = 401
+"""Time samples of the torque trajectory: enough for smooth curves on a page."""
+PACKAGES = ("ffsr_pin", "pin", "numpy", "scipy", "matplotlib", "meshcat")
+
+
+@dataclass
+class Start:
+    """An initial state at A: attitude [e1, e2, e3, n], joint angles [rad], and how it was chosen."""
+
+    label: str
+    quaternion: np.ndarray
+    joint_angles: np.ndarray | None
+    min_abs_measure: float
+    robustness_deg: float | None = None
+    planar: bool = False
+
+    @property
+    def theta0_deg(self) -> float:
+        return float(np.degrees(att.planar_angle(self.quaternion)) % 360.0)
+
+
+@dataclass
+class Study:
+    """Everything a report shows about one configuration (see the module docstring)."""
+
+    config_path: Path
+    config_text: str
+    problem: object
+    robot_info: dict
+    plan: object
+    plan_json: dict
+    scan: object
+    admissible_fraction: float
+    fraction_interval: tuple[float, float]
+    recommended: Start
+    recommended_run: object
+    worst: Start | None
+    worst_run: object | None
+    singular_run: object | None
+    torques: object | None
+    torque_error: str | None
+    animation_html: str
+    animation_info: dict
+    versions: dict[str, str]
+    seconds: dict[str, float] = field(default_factory=dict)
+
+    @property
+    def planar(self) -> bool:
+        return bool(self.problem.robot.planar)
+
+
+def wilson_interval(successes: int, trials: int, confidence: float = CONFIDENCE) -> tuple[float, float]:
+    """The Wilson score interval of a binomial proportion (scipy's ``binomtest``)."""
+    from scipy.stats import binomtest
+
+    if trials == 0:
+        return (0.0, 1.0)
+    ci = binomtest(successes, trials).proportion_ci(confidence_level=confidence, method="wilson")
+    return float(ci.low), float(ci.high)
+
+
+def package_versions() -> dict[str, str]:
+    out = {}
+    for name in PACKAGES:
+        try:
+            out[name] = importlib.metadata.version(name)
+        except importlib.metadata.PackageNotFoundError:
+            out[name] = "not installed"
+    return out
+
+
+def _robustness_deg(*payloads: dict) -> float | None:
+    """``robustness_deg`` of a plan's or a scan's recommended start, when the result carries it."""
+    for payload in payloads:
+        for where in (payload.get("recommended") or {}, payload):
+            value = where.get("robustness_deg") if isinstance(where, dict) else None
+            if value is not None:
+                return float(value)
+    return None
+
+
+def _recommended(problem, plan_json: dict, scan) -> Start:
+    """The plan's recommended start if it has one, else the scan's sample with the largest min |measure|."""
+    planar = problem.robot.planar
+    robustness = _robustness_deg(plan_json, scan.to_json())
+    recommended = plan_json.get("recommended")
+    if recommended:
+        return Start(
+            "most robust start of ffsr plan", np.asarray(recommended["initial_quaternion"], dtype=float),
+            np.asarray(recommended["initial_q"], dtype=float), float(recommended["min_abs_measure"]), robustness, planar,
+        )
+    admissible = [s for s in scan.samples if s.admissible]
+    if not admissible:
+        raise FfsrError(f"{problem.config.source}: no sampled initial attitude is admissible, so there is no start to recommend")
+    best = max(admissible, key=lambda s: s.min_abs_measure)
+    return Start("scan sample with the largest min |measure|", best.quaternion, best.joint_angles, best.min_abs_measure, robustness, planar)
+
+
+def _worst_order(scan) -> list:
+    """Followed samples, worst first: smallest min |measure|, then earliest stop (a stopped run is capped at |S0|)."""
+    followed = [s for s in scan.samples if s.joint_angles is not None and np.isfinite(s.min_abs_measure)]
+    return sorted(followed, key=lambda s: (s.min_abs_measure, s.stop_fraction))
+
+
+def _follow(problem, sample) -> object:
+    return problem.follower.follow(sample.joint_angles, sample.quaternion)
+
+
+def run_study(config_path: str | Path, samples: int | None = None, workers: int | None = None, playback: float = 6.0) -> Study:
+    """Run every computation of a report on the configuration at ``config_path``.
+
+    ``samples``: attitudes of the scan (default: ``scan.samples`` of the configuration).
+    """
+    from ..cli.core import robot_summary
+    from ..config import load_config
+    from ..problem import Problem
+    from ..scan import scan_attitudes, scan_theta0
+    from ..so3 import so3_grid
+    from ..viz import Run, scene_html
+
+    seconds: dict[str, float] = {}
+    clock = time.perf_counter()
+
+    def lap(name: str) -> None:
+        nonlocal clock
+        now = time.perf_counter()
+        seconds[name] = now - clock
+        clock = now
+
+    config_path = Path(config_path)
+    config = load_config(config_path)
+    config_text = config_path.read_text(encoding="utf-8")
+    samples = config.scan.samples if samples is None else samples
+    workers = config.scan.workers if workers is None else workers
+    problem = Problem.from_config(config, load_visuals=True)
+    planar = problem.robot.planar
+    lap("load")
+
+    if planar:
+        from ..planar import plan_planar
+
+        plan = plan_planar(problem)
+    else:
+        from ..spatial import plan_spatial
+
+        plan = plan_spatial(problem)
+    plan_json = plan.to_json()
+    lap("plan")
+
+    scan = scan_theta0(config, samples, workers, progress=False) if planar else scan_attitudes(config, so3_grid(samples), workers, progress=False)
+    admissible_count = int(sum(s.admissible for s in scan.samples))
+    lap("scan")
+
+    recommended = _recommended(problem, plan_json, scan)
+    joint_angles = recommended.joint_angles if recommended.joint_angles is not None else problem.start_joint_angles(recommended.quaternion)
+    recommended_run = problem.follower.follow(joint_angles, recommended.quaternion)
+    recommended.joint_angles = recommended_run.start.joint_angles
+    worst = worst_run = singular_run = None
+    ranked = _worst_order(scan)
+    if ranked:
+        sample = ranked[0]
+        worst_run = _follow(problem, sample)
+        worst = Start("scan sample with the smallest min |measure|", sample.quaternion, sample.joint_angles, worst_run.min_abs_measure, planar=planar)
+        if worst_run.singular_point is not None:
+            singular_run = worst_run
+        else:
+            tries = sorted((s for s in ranked if not s.admissible and s is not sample), key=lambda s: s.stop_fraction)
+            for candidate in tries[:SINGULAR_TRIES]:
+                run = _follow(problem, candidate)
+                if run.singular_point is not None:
+                    singular_run = run
+                    break
+    lap("follow")
+
+    from ..dynamics import joint_torques
+
+    torques, torque_error = None, None
+    try:
+        torques = joint_torques(problem.follower, recommended_run.start.joint_angles, recommended.quaternion, samples=TORQUE_SAMPLES)
+    except FfsrError as error:
+        torque_error = str(error)
+    lap("torques")
+
+    def label(prefix: str, start_quaternion) -> str:
+        if planar:
+            return f"{prefix}: θ0 = {float(np.degrees(att.planar_angle(start_quaternion)) % 360.0):.1f}°"
+        return f"{prefix}: ε = {np.round(start_quaternion, 4).tolist()}"
+
+    runs = [Run(label("recommended", recommended.quaternion), recommended_run)]
+    if singular_run is not None:
+        runs.append(Run(label("singular", singular_run.start.quaternion), singular_run))
+    animation_html, info = scene_html(problem.robot, problem.path, runs, playback=playback)
+    lap("animation")
+
+    return Study(
+        config_path=config_path,
+        config_text=config_text,
+        problem=problem,
+        robot_info=robot_summary(problem.robot),
+        plan=plan,
+        plan_json=plan_json,
+        scan=scan,
+        admissible_fraction=scan.admissible_fraction,
+        fraction_interval=wilson_interval(admissible_count, len(scan.samples)),
+        recommended=recommended,
+        recommended_run=recommended_run,
+        worst=worst,
+        worst_run=worst_run,
+        singular_run=singular_run,
+        torques=torques,
+        torque_error=torque_error,
+        animation_html=animation_html,
+        animation_info=info.to_json(),
+        versions=package_versions(),
+        seconds=seconds,
+    )

@@ -1,0 +1,275 @@
+"""``ffsr report``: the self-contained page of a study, checked as a file and in headless Chromium with no network."""
+
+from __future__ import annotations
+
+import html
+import json
+import math
+import os
+import re
+import stat
+import subprocess
+import sys
+from html.parser import HTMLParser
+from pathlib import Path
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from cdp import CHROMIUM, Browser
+from test_viz import _masks
+
+from ffsr_pin.cli import main
+from ffsr_pin.cli.report import write_atomically
+from ffsr_pin.errors import InputValueError
+from ffsr_pin.report.study import wilson_interval
+
+ROOT = Path(__file__).resolve().parents[1]
+CONFIGS = {"example1": ROOT / "configs" / "example1.yaml", "example2": ROOT / "configs" / "example2.yaml"}
+SAMPLES = {"example1": 90, "example2": 64}  # small scans, for the tests' speed
+FIGURES = ("figure-robot", "figure-verdict", "figure-measure", "figure-motion", "figure-torques")
+MB = 1_000_000
+needs_chromium = pytest.mark.skipif(CHROMIUM is None, reason="chromium is not installed (apt-get install -y chromium)")
+
+
+def _cli(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "ffsr_pin", *args], capture_output=True, text=True, cwd=ROOT, timeout=600)
+
+
+@pytest.fixture(scope="module")
+def pages(tmp_path_factory) -> dict[str, Path]:
+    folder = tmp_path_factory.mktemp("report")
+    out = {}
+    for name, config in CONFIGS.items():
+        out[name] = folder / f"{name}.html"
+        done = _cli("report", str(config), "--html", str(out[name]), "--samples", str(SAMPLES[name]), "--json")
+        assert done.returncode == 0, done.stderr
+        payload = json.loads(done.stdout)
+        assert payload["html_bytes"] == out[name].stat().st_size
+    return out
+
+
+@pytest.fixture(scope="module")
+def plans() -> dict[str, dict]:
+    out = {}
+    for name, config in CONFIGS.items():
+        done = _cli("plan", str(config), "--json")
+        assert done.returncode == 0, done.stderr
+        out[name] = json.loads(done.stdout)
+    return out
+
+
+class _Tables(HTMLParser):
+    """Every ``<table id=...>`` of a page as rows of cell text; ``srcdoc`` attributes collected on the side."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.tables: dict[str, list[list[str]]] = {}
+        self.srcdocs: list[str] = []
+        self._table = self._row = self._cell = None
+
+    def handle_starttag(self, tag, attrs):
+        attrs = dict(attrs)
+        if "srcdoc" in attrs:
+            self.srcdocs.append(attrs["srcdoc"])
+        if tag == "table" and "id" in attrs:
+            self._table = self.tables.setdefault(attrs["id"], [])
+        elif tag == "tr" and self._table is not None:
+            self._row = []
+        elif tag in ("td", "th") and self._row is not None:
+            self._cell = []
+
+    def handle_endtag(self, tag):
+        if tag in ("td", "th") and self._cell is not None:
+            self._row.append("".join(self._cell).strip())
+            self._cell = None
+        elif tag == "tr" and self._row is not None:
+            self._table.append(self._row)
+            self._row = None
+        elif tag == "table":
+            self._table = None
+
+    def handle_data(self, data):
+        if self._cell is not None:
+            self._cell.append(data)
+
+
+def _parse(page: Path) -> _Tables:
+    parser = _Tables()
+    parser.feed(page.read_text(encoding="utf-8"))
+    return parser
+
+
+def _section(page: Path, key: str) -> str:
+    match = re.search(rf'<section id="{key}">(.*?)</section>', page.read_text(encoding="utf-8"), re.S)
+    assert match, f"no section {key}"
+    return match.group(1)
+
+
+# -- the file -----------------------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("name", CONFIGS)
+def test_page_is_one_small_self_contained_file(pages, name):
+    page = pages[name]
+    text = page.read_text(encoding="utf-8")
+    assert page.stat().st_size < 5 * MB
+    documents = [text] + [html.unescape(doc) for doc in _parse(page).srcdocs]
+    assert len(documents) == 2  # the page and its meshcat animation
+    for document in documents:
+        assert re.search(r"<script[^>]+src=", document) is None
+        assert re.search(r"<link[^>]+href=", document) is None
+        assert re.search(r"url\(\s*['\"]?(?:https?:)?//", document) is None
+        assert re.search(r"(?:src|href)\s*=\s*[\"'](?:https?:)?//", document) is None
+    assert "MeshCat.Viewer" in documents[1]
+    sections = re.findall(r'<section id="([a-z]+)">', text)
+    assert sections == ["robot", "verdict", "recommended", "measure", "motion", "torques", "animation", "provenance"]
+    for key in FIGURES:
+        assert re.search(rf'<figure id="{key}" class="plot"><img alt="[^"]*" src="data:image/png;base64,', text)
+    assert CONFIGS[name].read_text(encoding="utf-8") in html.unescape(_section(page, "provenance"))  # verbatim
+
+
+@pytest.mark.parametrize("name", CONFIGS)
+def test_tables_have_units_and_the_versions(pages, name):
+    tables = _parse(pages[name]).tables
+    units = re.compile(r"\[[^\]]+\]")
+    for key, rows in tables.items():
+        header = rows[0]
+        if header == ["quantity", "value"]:
+            for quantity, _value in rows[1:]:
+                assert units.search(quantity) or quantity in {"robot source", "system", "end-effector frame", "path type",
+                                                              "singularity measure", "chosen as", "verdict"}, (key, quantity)
+        elif key not in ("versions",):
+            numeric = [i for i, cell in enumerate(rows[1][1:], start=1) if re.fullmatch(r"-?\d+(\.\d+)?(e[-+]\d+)?", cell)]
+            for i in numeric:
+                assert units.search(header[i]), (key, header[i])
+    versions = dict(tables["versions"][1:])
+    assert set(versions) >= {"ffsr_pin", "pin", "numpy", "scipy", "meshcat"}
+    assert all(re.match(r"\d+\.\d+", v) for v in versions.values())
+
+
+def test_planar_verdict_holds_the_numbers_of_ffsr_plan(pages, plans):
+    plan, tables = plans["example1"], _parse(pages["example1"]).tables
+    for key, intervals in (("admissible-intervals", plan["admissible_deg"]), ("inadmissible-intervals", plan["inadmissible_deg"])):
+        assert [row[:2] for row in tables[key][1:]] == [[f"{a:.2f}", f"{b:.2f}"] for a, b in intervals]
+    assert tables["tangent-configurations"][1:] == [[f"{x:.4f}" for x in row] for row in plan["tangent_configurations"]]
+    verdict = html.unescape(re.sub(r"<[^>]+>", " ", _section(pages["example1"], "verdict")))
+    for a, b in plan["admissible_deg"]:
+        assert f"{a:.2f}" in verdict and f"{b:.2f}" in verdict
+    # The recommended start lies inside an admissible interval of the plan.
+    recommended = dict(tables["recommended-table"][1:])
+    theta0 = float(recommended["initial base angle θ0 [deg]"])
+    assert any((theta0 - a) % 360.0 <= (b - a) % 360.0 for a, b in plan["admissible_deg"])
+    assert recommended["verdict"] == "admissible"
+
+
+def test_spatial_verdict_holds_the_numbers_of_ffsr_plan(pages, plans):
+    plan, tables = plans["example2"], _parse(pages["example2"]).tables
+    rows = tables["tangent-solutions"][1:]
+    solutions = plan["solutions"]
+    assert len(rows) == len(solutions) > 0
+    for row, solution in zip(rows, solutions):
+        assert row[2:6] == [f"{x:.4f}" for x in solution["initial_quaternion"]]
+        assert row[7] == ("admissible" if solution["admissible"] else "inadmissible")
+        assert row[8] == f"{solution['min_abs_measure']:.4f}"
+    recommended = dict(tables["recommended-table"][1:])
+    expected = plan["recommended"]
+    assert recommended["initial attitude [e1, e2, e3, n] [-]"] == "[" + ", ".join(f"{x:.4f}" for x in expected["initial_quaternion"]) + "]"
+    robustness = [v for k, v in recommended.items() if k.startswith("robustness_deg")][0]
+    assert robustness == ("—" if expected.get("robustness_deg") is None else f"{expected['robustness_deg']:.3f}")
+    # The admissible fraction and its Wilson interval, from the page's own counts.
+    fraction = dict(tables["scan-fraction"][1:])
+    n, k = int(fraction["sampled initial attitudes [-]"]), int(fraction["admissible samples [-]"])
+    assert n == SAMPLES["example2"]
+    low, high = (float(x) for x in fraction["95% Wilson interval [-]"].split(" … "))
+    assert low <= k / n <= high
+    assert (low, high) == pytest.approx(wilson_interval(k, n), abs=1e-4)
+
+
+def test_wilson_interval_matches_its_closed_form():
+    z = 1.959963984540054  # the 97.5 % quantile of the normal distribution
+    for k, n in ((50, 64), (0, 20), (20, 20), (3, 1000)):
+        p = k / n
+        centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+        half = z / (1 + z * z / n) * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n))
+        assert wilson_interval(k, n) == pytest.approx((max(0.0, centre - half), min(1.0, centre + half)), abs=1e-12)
+
+
+# -- in the browser -----------------------------------------------------------------------------------------
+
+ANIMATION_RECT = """(() => { const r = document.querySelector('#animation iframe').getBoundingClientRect();
+  return {x: r.x + scrollX, y: r.y + scrollY, width: r.width, height: r.height}; })()"""
+FIGURES_LOADED = """[...document.querySelectorAll('figure.plot img')].map(i => [i.closest('figure').id, i.complete && i.naturalWidth > 100])"""
+
+
+@needs_chromium
+@pytest.mark.parametrize("name", CONFIGS)
+def test_page_in_a_browser_offline(pages, name, tmp_path):
+    with Browser(width=1200, height=900) as browser:
+        browser.open(pages[name].as_uri(), budget_ms=1500)
+        browser.fit_to_content()
+        browser.advance(100)
+        assert browser.console_errors() == []
+        assert browser.external_requests() == []
+        assert dict(browser.evaluate(FIGURES_LOADED)) == {key: True for key in FIGURES}
+        assert browser.evaluate("!!document.querySelector('#animation iframe').contentDocument.querySelector('canvas')")
+        full = browser.screenshot(tmp_path / f"{name}-full.png")
+        clip = browser.evaluate(ANIMATION_RECT)
+        early = np.asarray(Image.open(browser.screenshot(tmp_path / "early.png", clip)).convert("RGB")).astype(int)
+        browser.advance(8000)  # past the 6 s playback
+        late = np.asarray(Image.open(browser.screenshot(tmp_path / "late.png", clip)).convert("RGB")).astype(int)
+        assert browser.console_errors() == []
+        assert browser.external_requests() == []
+    assert Image.open(full).size[1] > 4000  # the whole page, not one screen
+    for image in (early, late):
+        assert len(np.unique(image.reshape(-1, 3), axis=0)) > 500  # the WebGL scene is drawn
+        assert _masks(image)["base"].sum() > 500  # with the robot's base
+    changed = np.abs(early - late).sum(axis=-1) > 40
+    assert changed.mean() > 0.005  # the animation played
+    assert (_masks(early)["base"] ^ _masks(late)["base"]).sum() > 200  # ... and it is the robot that moved
+
+
+# -- writing the file ---------------------------------------------------------------------------------------
+
+def test_an_existing_page_needs_force(tmp_path, capsys):
+    page = tmp_path / "r1.html"
+    page.write_text("keep me")
+    assert main(["report", str(CONFIGS["example1"]), "--html", str(page), "--samples", "8"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("ffsr: error: ") and "--force" in err and err.count("\n") == 1
+    assert page.read_text() == "keep me"
+    assert main(["report", str(CONFIGS["example1"]), "--html", str(page), "--samples", "8", "--force"]) == 0
+    assert page.read_text(encoding="utf-8").startswith("<!DOCTYPE html>")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["r1.html"]  # no temporary file left behind
+
+
+def test_atomic_write_checks_existence_when_it_writes(tmp_path):
+    target = tmp_path / "page.html"
+    target.write_text("arrived meanwhile")  # after the CLI's early check, before the write
+    with pytest.raises(InputValueError, match="--force"):
+        write_atomically(target, b"new", force=False)
+    assert target.read_text() == "arrived meanwhile"
+    write_atomically(target, b"new", force=True)
+    assert target.read_bytes() == b"new"
+    fresh = tmp_path / "fresh.html"
+    write_atomically(fresh, b"x", force=False)
+    umask = os.umask(0)
+    os.umask(umask)
+    assert stat.S_IMODE(fresh.stat().st_mode) == 0o666 & ~umask
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["fresh.html", "page.html"]
+
+
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["--html", "{tmp}/r.txt"], "ending in .html"),
+        (["--html", "{tmp}/no/such/folder/r.html"], "does not exist"),
+        (["--html", "{tmp}/r.html", "--samples", "0"], "--samples must be a positive integer"),
+    ],
+)
+def test_bad_input_is_one_line(tmp_path, capsys, args, message):
+    args = [a.replace("{tmp}", str(tmp_path)) for a in args]
+    assert main(["report", str(CONFIGS["example1"]), *args]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("ffsr: error: ") and message in err and err.count("\n") == 1
+    assert list(tmp_path.iterdir()) == []
