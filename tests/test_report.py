@@ -169,9 +169,10 @@ def test_spatial_verdict_holds_the_numbers_of_ffsr_plan(pages, plans):
     solutions = plan["solutions"]
     assert len(rows) == len(solutions) > 0
     for row, solution in zip(rows, solutions):
-        assert row[2:6] == [f"{x:.4f}" for x in solution["initial_quaternion"]]
-        assert row[7] == ("admissible" if solution["admissible"] else "inadmissible")
-        assert row[8] == f"{solution['min_abs_measure']:.4f}"
+        assert row[:3] == [f"{x:.4f}" for x in solution["tangent_q"]]
+        assert row[4:8] == [f"{x:.4f}" for x in solution["initial_quaternion"]]
+        assert row[9] == ("admissible" if solution["admissible"] else "inadmissible")
+        assert row[10] == f"{solution['min_abs_measure']:.4f}"
     recommended = dict(tables["recommended-table"][1:])
     expected = plan["recommended"]
     assert recommended["initial attitude [e1, e2, e3, n] [-]"] == "[" + ", ".join(f"{x:.4f}" for x in expected["initial_quaternion"]) + "]"

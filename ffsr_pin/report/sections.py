@@ -116,11 +116,11 @@ def verdict_section(study: Study) -> Section:
         rows, classes = [], []
         for s in plan.get("solutions", []):
             initial = s["initial_quaternion"] if s["initial_quaternion"] is not None else [None] * 4
-            rows.append([_bracket(s["tangent_q"]), number(s["tangent_fraction"], 3), *_vector(initial), number(s["on_branch"]),
+            rows.append([*_vector(s["tangent_q"]), number(s["tangent_fraction"], 3), *_vector(initial), number(s["on_branch"]),
                          ("html", badge(bool(s["admissible"]))), number(s["min_abs_measure"], 4)])
             classes.append("admissible" if s["admissible"] else "inadmissible")
         solutions = table(
-            ("tangent q [rad]", "tangent σ [-]", *(f"initial {h}" for h in QUATERNION_HEADERS), "on branch", "verdict", "min |S| [scale of S0]"),
+            (*(f"tangent q{i + 1} [rad]" for i in range(study.problem.robot.dof)), "tangent σ [-]", *(f"initial {h}" for h in QUATERNION_HEADERS), "on branch", "verdict", "min |S| [scale of S0]"),
             rows, caption="section V: tangent states and the initial attitudes they give at A (ffsr plan: solutions)",
             row_classes=classes, key="tangent-solutions",
         ) if rows else paragraph(plan.get("note") or "Section V's tangency gave no state on this path.")
