@@ -23,7 +23,9 @@ from test_viz import _masks
 from ffsr_pin.cli import main
 from ffsr_pin.cli.report import write_atomically
 from ffsr_pin.errors import InputValueError
-from ffsr_pin.report.study import wilson_interval
+from ffsr_pin.report import Section, render_page
+from ffsr_pin.report.page import table
+from ffsr_pin.report.study import Start, _robustness_deg, wilson_interval
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIGS = {"example1": ROOT / "configs" / "example1.yaml", "example2": ROOT / "configs" / "example2.yaml"}
@@ -95,9 +97,9 @@ class _Tables(HTMLParser):
             self._cell.append(data)
 
 
-def _parse(page: Path) -> _Tables:
+def _parse(page: Path | str) -> _Tables:
     parser = _Tables()
-    parser.feed(page.read_text(encoding="utf-8"))
+    parser.feed(page.read_text(encoding="utf-8") if isinstance(page, Path) else page)
     return parser
 
 
@@ -149,7 +151,7 @@ def test_tables_have_units_and_the_versions(pages, name):
 
 
 def test_planar_verdict_holds_the_numbers_of_ffsr_plan(pages, plans):
-    plan, tables = plans["example1"], _parse(pages["example1"]).tables
+    plan, tables = plans["example1"], _parse(_section(pages["example1"], "verdict")).tables
     for key, intervals in (("admissible-intervals", plan["admissible_deg"]), ("inadmissible-intervals", plan["inadmissible_deg"])):
         assert [row[:2] for row in tables[key][1:]] == [[f"{a:.2f}", f"{b:.2f}"] for a, b in intervals]
     assert tables["tangent-configurations"][1:] == [[f"{x:.4f}" for x in row] for row in plan["tangent_configurations"]]
@@ -157,14 +159,14 @@ def test_planar_verdict_holds_the_numbers_of_ffsr_plan(pages, plans):
     for a, b in plan["admissible_deg"]:
         assert f"{a:.2f}" in verdict and f"{b:.2f}" in verdict
     # The recommended start lies inside an admissible interval of the plan.
-    recommended = dict(tables["recommended-table"][1:])
+    recommended = dict(_parse(_section(pages["example1"], "recommended")).tables["recommended-table"][1:])
     theta0 = float(recommended["initial base angle θ0 [deg]"])
     assert any((theta0 - a) % 360.0 <= (b - a) % 360.0 for a, b in plan["admissible_deg"])
     assert recommended["verdict"] == "admissible"
 
 
 def test_spatial_verdict_holds_the_numbers_of_ffsr_plan(pages, plans):
-    plan, tables = plans["example2"], _parse(pages["example2"]).tables
+    plan, tables = plans["example2"], _parse(_section(pages["example2"], "verdict")).tables
     rows = tables["tangent-solutions"][1:]
     solutions = plan["solutions"]
     assert len(rows) == len(solutions) > 0
@@ -173,7 +175,7 @@ def test_spatial_verdict_holds_the_numbers_of_ffsr_plan(pages, plans):
         assert row[4:8] == [f"{x:.4f}" for x in solution["initial_quaternion"]]
         assert row[9] == ("admissible" if solution["admissible"] else "inadmissible")
         assert row[10] == f"{solution['min_abs_measure']:.4f}"
-    recommended = dict(tables["recommended-table"][1:])
+    recommended = dict(_parse(_section(pages["example2"], "recommended")).tables["recommended-table"][1:])
     expected = plan["recommended"]
     assert recommended["initial attitude [e1, e2, e3, n] [-]"] == "[" + ", ".join(f"{x:.4f}" for x in expected["initial_quaternion"]) + "]"
     robustness = [v for k, v in recommended.items() if k.startswith("robustness_deg")][0]
@@ -194,6 +196,22 @@ def test_wilson_interval_matches_its_closed_form():
         centre = (p + z * z / (2 * n)) / (1 + z * z / n)
         half = z / (1 + z * z / n) * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n))
         assert wilson_interval(k, n) == pytest.approx((max(0.0, centre - half), min(1.0, centre + half)), abs=1e-12)
+
+
+def test_robustness_is_shown_only_for_the_recommended_start():
+    start = Start("x", np.array([0.0, 0.0, 0.2588190451, 0.9659258263]), None, 10.0, planar=True)  # θ0 = 30°
+    assert _robustness_deg(start, {"recommended": {"robustness_deg": 4.5}}, {}) == 4.5
+    assert _robustness_deg(start, {}, {}) is None
+    assert _robustness_deg(start, {}, {"robustness_deg": 3.0, "robustness_centre": {"theta0_deg": 30.0}}) == 3.0
+    assert _robustness_deg(start, {}, {"robustness_deg": 3.0, "robustness_centre": {"quaternion": [0, 0, -0.2588190451, -0.9659258263]}}) == 3.0
+    assert _robustness_deg(start, {}, {"robustness_deg": 3.0, "robustness_centre": {"theta0_deg": 31.0}}) is None  # another start
+
+
+def test_a_page_is_a_list_of_sections():
+    """A campaign's page is built the same way: a title and sections of tables and figures."""
+    page = render_page("campaign", [Section("cases", "Cases", table(("margin S0 [-]", "admissible fraction [-]"), [["5", "0.47"], ["10", "0.40"]], key="cases"))])
+    assert '<section id="cases"><h2>1. Cases</h2>' in page and '<a href="#cases">Cases</a>' in page
+    assert _parse(page).tables["cases"] == [["margin S0 [-]", "admissible fraction [-]"], ["5", "0.47"], ["10", "0.40"]]
 
 
 # -- in the browser -----------------------------------------------------------------------------------------

@@ -6,7 +6,11 @@ A page is a title and a list of :class:`Section`; each section's body is HTML bu
 meshcat's animation, in an ``<iframe srcdoc>``), :func:`preformatted` and :func:`paragraph`.
 Nothing is loaded from elsewhere: no script, style sheet, font or image comes from a file or the network.
 
-A study's report (``sections.study_sections``) and a campaign's page are both ``render_page(title, sections)``.
+A study's report (``sections.study_sections``) and a campaign's page are both ``render_page(title, sections)``::
+
+    cases = table(("case", "margin S0 [-]", "admissible fraction [-]"), rows, key="cases")
+    html = render_page("campaign", [Section("cases", "Cases", cases),
+                                    Section("fraction", "Admissible fraction", figure(fig, "against S0", "figure-fraction"))])
 """
 
 from __future__ import annotations

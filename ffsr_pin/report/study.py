@@ -101,31 +101,49 @@ def package_versions() -> dict[str, str]:
     return out
 
 
-def _robustness_deg(*payloads: dict) -> float | None:
-    """``robustness_deg`` of a plan's or a scan's recommended start, when the result carries it."""
-    for payload in payloads:
-        for where in (payload.get("recommended") or {}, payload):
-            value = where.get("robustness_deg") if isinstance(where, dict) else None
-            if value is not None:
-                return float(value)
-    return None
+def _same_attitude(a, b) -> bool:
+    """q and −q are one attitude."""
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    return bool(abs(abs(float(a @ b)) - 1.0) < 1e-9)
+
+
+def _robustness_deg(start: "Start", plan_json: dict, scan_json: dict) -> float | None:
+    """``robustness_deg`` of the recommended start, when the plan or the scan result carries it for that start.
+
+    A plan gives it in ``recommended``; a scan at its top level, for the sample in ``robustness_centre``.
+    """
+    recommended = plan_json.get("recommended") or {}
+    if recommended.get("robustness_deg") is not None:
+        return float(recommended["robustness_deg"])
+    if scan_json.get("robustness_deg") is None:
+        return None
+    centre = scan_json.get("robustness_centre") or {}
+    if "quaternion" in centre:
+        quaternion = centre["quaternion"]
+    elif "theta0_deg" in centre:
+        quaternion = att.planar_quaternion(np.radians(centre["theta0_deg"]))
+    else:
+        return None
+    return float(scan_json["robustness_deg"]) if _same_attitude(quaternion, start.quaternion) else None
 
 
 def _recommended(problem, plan_json: dict, scan) -> Start:
     """The plan's recommended start if it has one, else the scan's sample with the largest min |measure|."""
     planar = problem.robot.planar
-    robustness = _robustness_deg(plan_json, scan.to_json())
     recommended = plan_json.get("recommended")
     if recommended:
-        return Start(
+        start = Start(
             "most robust start of ffsr plan", np.asarray(recommended["initial_quaternion"], dtype=float),
-            np.asarray(recommended["initial_q"], dtype=float), float(recommended["min_abs_measure"]), robustness, planar,
+            np.asarray(recommended["initial_q"], dtype=float), float(recommended["min_abs_measure"]), None, planar,
         )
-    admissible = [s for s in scan.samples if s.admissible]
-    if not admissible:
-        raise FfsrError(f"{problem.config.source}: no sampled initial attitude is admissible, so there is no start to recommend")
-    best = max(admissible, key=lambda s: s.min_abs_measure)
-    return Start("scan sample with the largest min |measure|", best.quaternion, best.joint_angles, best.min_abs_measure, robustness, planar)
+    else:
+        admissible = [s for s in scan.samples if s.admissible]
+        if not admissible:
+            raise FfsrError(f"{problem.config.source}: no sampled initial attitude is admissible, so there is no start to recommend")
+        best = max(admissible, key=lambda s: s.min_abs_measure)
+        start = Start("scan sample with the largest min |measure|", best.quaternion, best.joint_angles, best.min_abs_measure, None, planar)
+    start.robustness_deg = _robustness_deg(start, plan_json, scan.to_json())
+    return start
 
 
 def _worst_order(scan) -> list:
