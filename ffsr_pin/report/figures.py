@@ -53,7 +53,15 @@ def verdict(study) -> Figure:
     from ..so3 import rotation_vectors
 
     ax = figure.axes[0]
-    ax.scatter(*rotation_vectors(study.recommended.quaternion).T, s=90, c=ADMISSIBLE_COLOR, marker="P", edgecolors="k", label="recommended start")
+    ax.scatter(*rotation_vectors(study.recommended.quaternion).T, s=120, c=ADMISSIBLE_COLOR, marker="P", edgecolors="k", label="recommended start")
+    # A dense scan hides what matters behind the admissible cloud: draw the inadmissible samples, the tangent
+    # starts and the recommended start over it (the plot's artists: inadmissible, admissible, tangent, ours).
+    ax.computed_zorder = False
+    inadmissible, admissible, *marks = ax.collections
+    admissible.set_alpha(0.45)
+    inadmissible.set_zorder(3)
+    for k, mark in enumerate(marks):
+        mark.set_zorder(4 + k)
     ax.legend(loc="upper left", fontsize=8)
     figure.axes[-1].set_ylabel(measure_axis_label(scan.measure, "min |S| along the path"))
     return figure
