@@ -25,7 +25,8 @@ from ffsr_pin.cli.report import write_atomically
 from ffsr_pin.errors import InputValueError
 from ffsr_pin.report import Section, render_page
 from ffsr_pin.report.page import table
-from ffsr_pin.report.study import Start, _robustness_deg, wilson_interval
+from ffsr_pin.report.study import Start, _robustness_deg, scan_intervals, wilson_interval
+from ffsr_pin.scan import ScanResult, ScanSample
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIGS = {"example1": ROOT / "configs" / "example1.yaml", "example2": ROOT / "configs" / "example2.yaml"}
@@ -205,6 +206,29 @@ def test_robustness_is_shown_only_for_the_recommended_start():
     assert _robustness_deg(start, {}, {"robustness_deg": 3.0, "robustness_centre": {"theta0_deg": 30.0}}) == 3.0
     assert _robustness_deg(start, {}, {"robustness_deg": 3.0, "robustness_centre": {"quaternion": [0, 0, -0.2588190451, -0.9659258263]}}) == 3.0
     assert _robustness_deg(start, {}, {"robustness_deg": 3.0, "robustness_centre": {"theta0_deg": 31.0}}) is None  # another start
+
+
+def test_scan_intervals_put_edges_half_way_between_samples():
+    def scan(admissible_at):
+        samples = [ScanSample(np.zeros(4), admissible_at(t), True, 1.0, 1.0, "reached", None, float(t)) for t in range(0, 360, 10)]
+        return ScanResult(samples=samples[7:] + samples[:7], measure="augmented", margin=5.0)  # any order
+
+    assert scan_intervals(scan(lambda t: 100 <= t <= 200)) == ([[95.0, 205.0]], [[205.0, 95.0]])
+    assert scan_intervals(scan(lambda t: t >= 300 or t <= 20)) == ([[295.0, 25.0]], [[25.0, 295.0]])  # wraps through 0°
+    assert scan_intervals(scan(lambda t: t not in (50, 60))) == ([[65.0, 45.0]], [[45.0, 65.0]])
+    assert scan_intervals(scan(lambda t: True)) == ([[0.0, 360.0]], [])
+    assert scan_intervals(scan(lambda t: False)) == ([], [[0.0, 360.0]])
+
+
+def test_a_path_other_than_a_line_has_a_report_from_the_scan(tmp_path):
+    page = tmp_path / "polyline.html"
+    assert main(["report", str(ROOT / "configs" / "example1_polyline.yaml"), "--html", str(page), "--samples", "36"]) == 0
+    verdict = _section(page, "verdict")
+    assert "assumes a straight path" in html.unescape(verdict)
+    tables = _parse(verdict).tables
+    assert "tangent-configurations" not in tables
+    rows = tables["admissible-intervals"][1:] + tables["inadmissible-intervals"][1:]
+    assert rows and sum(float(width) for _a, _b, width in rows) == pytest.approx(360.0, abs=0.02)
 
 
 def test_a_page_is_a_list_of_sections():

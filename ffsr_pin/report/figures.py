@@ -36,12 +36,15 @@ def verdict(study) -> Figure:
     if study.planar:
         from ..plots.planar import scan_figure
 
+        from .study import scan_intervals
+
         figure = scan_figure(scan, title="initial base angle θ0 at A")
         ax = figure.axes[0]
-        for k, (lo, hi) in enumerate(plan_json["inadmissible_deg"]):
+        band, source = (plan_json["inadmissible_deg"], "section IV") if "inadmissible_deg" in plan_json else (scan_intervals(scan)[1], "scan")
+        for k, (lo, hi) in enumerate(band):
             spans = [(lo, hi)] if lo <= hi else [(lo, 360.0), (0.0, hi)]
             for a, b in spans:
-                ax.axvspan(a, b, color=INADMISSIBLE_COLOR, alpha=0.12, lw=0, label="inadmissible, section IV" if k == 0 and a == spans[0][0] else None)
+                ax.axvspan(a, b, color=INADMISSIBLE_COLOR, alpha=0.12, lw=0, label=f"inadmissible, {source}" if k == 0 and a == spans[0][0] else None)
         ax.axvline(study.recommended.theta0_deg, color=ADMISSIBLE_COLOR, lw=1.5, ls=":", label="recommended start")
         ax.set_ylabel(measure_axis_label(scan.measure, "min |S| on the path"))
         ax.legend(loc="upper right", fontsize=8)

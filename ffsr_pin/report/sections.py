@@ -17,7 +17,7 @@ import numpy as np
 
 from . import figures
 from .page import MISSING, Section, badge, embedded_page, escape, figure, key_values, number, paragraph, preformatted, table
-from .study import CONFIDENCE, Study
+from .study import CONFIDENCE, Study, scan_intervals
 
 QUATERNION_HEADERS = ("e1 [-]", "e2 [-]", "e3 [-]", "n [-]")
 
@@ -53,6 +53,7 @@ def robot_section(study: Study) -> Section:
     path_table = key_values(
         [
             ("path type", kind),
+            *([("points [m]", "; ".join(_bracket(p, 3) for p in path.describe()["points"]))] if "points" in getattr(path, "describe", dict)() else []),
             ("start A [m]", _bracket(path.start)),
             ("end B [m]", _bracket(path.end)),
             ("length [m]", number(path.length, 4)),
@@ -67,7 +68,7 @@ def robot_section(study: Study) -> Section:
     return Section("robot", "The robot and the path", summary + bodies + path_table + drawing)
 
 
-def _intervals(rows: list[list[float]], admissible: bool) -> str:
+def _intervals(rows: list[list[float]], admissible: bool, source: str) -> str:
     cls = "admissible" if admissible else "inadmissible"
     name = "admissible" if admissible else "inadmissible"
     if not rows:
@@ -75,7 +76,7 @@ def _intervals(rows: list[list[float]], admissible: bool) -> str:
     return table(
         ("from θ0 [deg]", "to θ0 [deg]", "width [deg]"),
         [[number(a, 2), number(b, 2), number((b - a) % 360.0 if [a, b] != [0.0, 360.0] else 360.0, 2)] for a, b in rows],
-        caption=f"{name} initial base angles θ0 at A (section IV; counter-clockwise, from > to wraps through 0°)",
+        caption=f"{name} initial base angles θ0 at A ({source}; counter-clockwise, from > to wraps through 0°)",
         row_classes=[cls] * len(rows), key=f"{name}-intervals",
     )
 
@@ -94,19 +95,26 @@ def verdict_section(study: Study) -> Section:
         ],
         caption="scan of initial attitudes (ffsr scan)", key="scan-fraction",
     )
-    if study.planar:
+    if study.planar and "admissible_deg" in plan:
         lead = paragraph(
             f"Section IV of the paper gives the initial base angles θ0 at A from which the path keeps |S| ≥ |S0| = {abs(plan['margin']):g} "
-            f"(measure '{plan['measure']}'). The scan of {n} angles agrees: {number(100 * study.admissible_fraction, 1)} % of them are admissible.",
+            f"(measure '{plan['measure']}'). In the scan of {n} angles, {number(100 * study.admissible_fraction, 1)} % are admissible.",
         )
         tangents = table(
             ("θ0 [rad]", "q1 [rad]", "q2 [rad]"),
             [_vector(row) for row in plan["tangent_configurations"]],
             caption="configurations where the path is tangent to S = ±S0 (ffsr plan: tangent_configurations)", key="tangent-configurations",
         )
-        body = (lead + _intervals(plan["admissible_deg"], True) + _intervals(plan["inadmissible_deg"], False) + tangents
-                + fraction_table)
+        body = (lead + _intervals(plan["admissible_deg"], True, "section IV") + _intervals(plan["inadmissible_deg"], False, "section IV")
+                + tangents + fraction_table)
         caption = "min |S| along the path against θ0 at A, for the scan's samples; the plan's inadmissible band is shaded."
+    elif study.planar:
+        admissible_rows, inadmissible_rows = scan_intervals(scan)
+        source = f"scan, edges to ±{180.0 / n:.2f}°"
+        note = plan.get("note") or "the plan of section IV did not run"
+        lead = paragraph(f"{note[:1].upper()}{note[1:]}: the intervals come from the scan of {n} angles, to within half its spacing.")
+        body = lead + _intervals(admissible_rows, True, source) + _intervals(inadmissible_rows, False, source) + fraction_table
+        caption = "min |S| along the path against θ0 at A, for the scan's samples; the scan's inadmissible intervals are shaded."
     else:
         lead = paragraph(
             f"The admissible fraction of SO(3): {number(study.admissible_fraction, 3)} of {n} attitudes on a uniform grid "

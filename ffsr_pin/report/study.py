@@ -146,6 +146,23 @@ def _recommended(problem, plan_json: dict, scan) -> Start:
     return start
 
 
+def scan_intervals(scan) -> tuple[list[list[float]], list[list[float]]]:
+    """(admissible, inadmissible) θ0 intervals [deg] of a planar scan on an even grid: runs of samples of one
+    class, each edge half-way between two samples of different classes (the grid's resolution)."""
+    theta = np.array([s.theta0_deg for s in scan.samples]) % 360.0
+    order = np.argsort(theta)
+    theta, classes = theta[order], [bool(scan.samples[i].admissible) for i in order]
+    if all(classes) or not any(classes):
+        return ([[0.0, 360.0]], []) if classes[0] else ([], [[0.0, 360.0]])
+    n = len(theta)
+    edges = [((theta[k] + (theta[(k + 1) % n] + (360.0 if k + 1 == n else 0.0))) / 2.0) % 360.0 for k in range(n)]
+    admissible, inadmissible = [], []
+    changes = [k for k in range(n) if classes[k] != classes[(k + 1) % n]]  # the class changes after sample k
+    for a, b in zip(changes, changes[1:] + changes[:1]):
+        (admissible if classes[(a + 1) % n] else inadmissible).append([float(edges[a]), float(edges[b])])
+    return admissible, inadmissible
+
+
 def _worst_order(scan) -> list:
     """Followed samples, worst first: smallest min |measure|, then earliest stop (a stopped run is capped at |S0|)."""
     followed = [s for s in scan.samples if s.joint_angles is not None and np.isfinite(s.min_abs_measure)]
@@ -186,15 +203,21 @@ def run_study(config_path: str | Path, samples: int | None = None, workers: int 
     planar = problem.robot.planar
     lap("load")
 
-    if planar:
-        from ..planar import plan_planar
+    from ..errors import StraightLineRequired
 
-        plan = plan_planar(problem)
-    else:
-        from ..spatial import plan_spatial
+    try:
+        if planar:
+            from ..planar import plan_planar
 
-        plan = plan_spatial(problem)
-    plan_json = plan.to_json()
+            plan = plan_planar(problem)
+        else:
+            from ..spatial import plan_spatial
+
+            plan = plan_spatial(problem)
+        plan_json = plan.to_json()
+    except StraightLineRequired as error:  # sections IV and V hold on lines: the verdict comes from the scan alone
+        plan = None
+        plan_json = {"measure": problem.follower.measure_name, "margin": float(problem.follower.margin), "note": str(error)}
     lap("plan")
 
     scan = scan_theta0(config, samples, workers, progress=False) if planar else scan_attitudes(config, so3_grid(samples), workers, progress=False)
