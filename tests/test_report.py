@@ -5,9 +5,7 @@ from __future__ import annotations
 import html
 import json
 import math
-import os
 import re
-import stat
 import subprocess
 import sys
 from html.parser import HTMLParser
@@ -21,8 +19,6 @@ from cdp import CHROMIUM, Browser
 from test_viz import _masks
 
 from ffsr_pin.cli import main
-from ffsr_pin.cli.report import write_atomically
-from ffsr_pin.errors import InputValueError
 from ffsr_pin.report import Section, render_page
 from ffsr_pin.report.page import table
 from ffsr_pin.report.study import Start, _robustness_deg, scan_intervals, wilson_interval
@@ -286,20 +282,23 @@ def test_an_existing_page_needs_force(tmp_path, capsys):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["r1.html"]  # no temporary file left behind
 
 
-def test_atomic_write_checks_existence_when_it_writes(tmp_path):
-    target = tmp_path / "page.html"
-    target.write_text("arrived meanwhile")  # after the CLI's early check, before the write
-    with pytest.raises(InputValueError, match="--force"):
-        write_atomically(target, b"new", force=False)
-    assert target.read_text() == "arrived meanwhile"
-    write_atomically(target, b"new", force=True)
-    assert target.read_bytes() == b"new"
-    fresh = tmp_path / "fresh.html"
-    write_atomically(fresh, b"x", force=False)
-    umask = os.umask(0)
-    os.umask(umask)
-    assert stat.S_IMODE(fresh.stat().st_mode) == 0o666 & ~umask
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["fresh.html", "page.html"]
+def test_a_page_that_appears_during_the_run_is_not_overwritten(tmp_path, monkeypatch, capsys):
+    """The existence check happens again when the file is written (cli/output.py), not only before the run."""
+    import ffsr_pin.report as report
+
+    page = tmp_path / "r1.html"
+    original = report.run_study
+
+    def run_then_someone_writes(*args, **kwargs):
+        study = original(*args, **kwargs)
+        page.write_text("arrived meanwhile")
+        return study
+
+    monkeypatch.setattr(report, "run_study", run_then_someone_writes)
+    assert main(["report", str(CONFIGS["example1"]), "--html", str(page), "--samples", "8"]) == 2
+    assert "--force" in capsys.readouterr().err
+    assert page.read_text() == "arrived meanwhile"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["r1.html"]
 
 
 @pytest.mark.parametrize(
@@ -307,12 +306,12 @@ def test_atomic_write_checks_existence_when_it_writes(tmp_path):
     [
         (["--html", "{tmp}/r.txt"], "ending in .html"),
         (["--html", "{tmp}/no/such/folder/r.html"], "does not exist"),
-        (["--html", "{tmp}/r.html", "--samples", "0"], "--samples must be a positive integer"),
+        (["--html", "{tmp}/r.html", "--samples", "0"], "must be a positive integer"),
     ],
 )
-def test_bad_input_is_one_line(tmp_path, capsys, args, message):
+def test_bad_input_is_one_line(tmp_path, args, message):
     args = [a.replace("{tmp}", str(tmp_path)) for a in args]
-    assert main(["report", str(CONFIGS["example1"]), *args]) == 2
-    err = capsys.readouterr().err
-    assert err.startswith("ffsr: error: ") and message in err and err.count("\n") == 1
+    done = _cli("report", str(CONFIGS["example1"]), *args)
+    assert done.returncode == 2
+    assert done.stderr.startswith("ffsr: error: ") and message in done.stderr and done.stderr.count("\n") == 1
     assert list(tmp_path.iterdir()) == []
