@@ -216,11 +216,11 @@ def test_scan_intervals_put_edges_half_way_between_samples():
     assert scan_intervals(scan(lambda t: False)) == ([], [[0.0, 360.0]])
 
 
-def test_a_path_other_than_a_line_has_a_report_from_the_scan(tmp_path):
+def test_a_path_other_than_a_line_has_a_report(tmp_path):
     page = tmp_path / "polyline.html"
     assert main(["report", str(ROOT / "configs" / "example1_polyline.yaml"), "--html", str(page), "--samples", "36"]) == 0
     verdict = _section(page, "verdict")
-    assert "assumes a straight path" in html.unescape(verdict)
+    assert "edge finder" in html.unescape(verdict)  # section IV needs a line; ffsr plan's edge finder does not
     tables = _parse(verdict).tables
     assert "tangent-configurations" not in tables
     rows = tables["admissible-intervals"][1:] + tables["inadmissible-intervals"][1:]

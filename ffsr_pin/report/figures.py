@@ -40,7 +40,7 @@ def verdict(study) -> Figure:
 
         figure = scan_figure(scan, title="initial base angle θ0 at A")
         ax = figure.axes[0]
-        band, source = (plan_json["inadmissible_deg"], "section IV") if "inadmissible_deg" in plan_json else (scan_intervals(scan)[1], "scan")
+        band, source = (plan_json["inadmissible_deg"], "ffsr plan") if "inadmissible_deg" in plan_json else (scan_intervals(scan)[1], "scan")
         for k, (lo, hi) in enumerate(band):
             spans = [(lo, hi)] if lo <= hi else [(lo, 360.0), (0.0, hi)]
             for a, b in spans:

@@ -96,16 +96,19 @@ def verdict_section(study: Study) -> Section:
         caption="scan of initial attitudes (ffsr scan)", key="scan-fraction",
     )
     if study.planar and "admissible_deg" in plan:
+        tangency = not str(plan.get("method", "")).startswith("edges")  # section IV on a line, else ffsr plan's edge finder
+        method = "Section IV of the paper" if tangency else "The edge finder of ffsr plan (roots of min S − S0 along the path)"
+        source = "section IV" if tangency else "edge finder"
         lead = paragraph(
-            f"Section IV of the paper gives the initial base angles θ0 at A from which the path keeps |S| ≥ |S0| = {abs(plan['margin']):g} "
+            f"{method} gives the initial base angles θ0 at A from which the path keeps |S| ≥ |S0| = {abs(plan['margin']):g} "
             f"(measure '{plan['measure']}'). In the scan of {n} angles, {number(100 * study.admissible_fraction, 1)} % are admissible.",
         )
         tangents = table(
             ("θ0 [rad]", "q1 [rad]", "q2 [rad]"),
             [_vector(row) for row in plan["tangent_configurations"]],
             caption="configurations where the path is tangent to S = ±S0 (ffsr plan: tangent_configurations)", key="tangent-configurations",
-        )
-        body = (lead + _intervals(plan["admissible_deg"], True, "section IV") + _intervals(plan["inadmissible_deg"], False, "section IV")
+        ) if tangency else ""
+        body = (lead + _intervals(plan["admissible_deg"], True, source) + _intervals(plan["inadmissible_deg"], False, source)
                 + tangents + fraction_table)
         caption = "min |S| along the path against θ0 at A, for the scan's samples; the plan's inadmissible band is shaded."
     elif study.planar:

@@ -205,18 +205,12 @@ def run_study(config_path: str | Path, samples: int | None = None, workers: int 
     lap("load")
 
     from ..errors import StraightLineRequired
+    from ..planners import plan as make_plan
 
-    try:
-        if planar:
-            from ..planar import plan_planar
-
-            plan = plan_planar(problem)
-        else:
-            from ..spatial import plan_spatial
-
-            plan = plan_spatial(problem)
+    try:  # what ``ffsr plan`` runs: section IV (and the edge finder) or section V; on curves their fallbacks
+        plan = make_plan(problem)
         plan_json = plan.to_json()
-    except StraightLineRequired as error:  # sections IV and V hold on lines: the verdict comes from the scan alone
+    except StraightLineRequired as error:  # a method that holds on lines only: the verdict comes from the scan
         plan = None
         plan_json = {"measure": problem.follower.measure_name, "margin": float(problem.follower.margin), "note": str(error)}
     lap("plan")
