@@ -129,29 +129,28 @@ def paragraph(text: str, html_ok: bool = False) -> str:
 
 
 CSS = """
-:root { --admissible: %(admissible)s; --inadmissible: %(inadmissible)s; --ink: #1d1d1f; --rule: #c8c8cc; }
 * { box-sizing: border-box; }
-body { font: 15px/1.45 system-ui, -apple-system, "Segoe UI", Roboto, "DejaVu Sans", sans-serif; color: var(--ink);
+body { font: 15px/1.45 system-ui, -apple-system, "Segoe UI", Roboto, "DejaVu Sans", sans-serif; color: %(ink)s;
        max-width: 1100px; margin: 0 auto; padding: 1.2em 1.6em 3em; background: #fff; }
 header h1 { font-size: 1.6em; margin: 0 0 .2em; }
 header p { margin: .1em 0; color: #555; }
 nav ol { columns: 2; margin: .6em 0 0; padding-left: 1.4em; }
-section { border-top: 1px solid var(--rule); margin-top: 1.6em; padding-top: .4em; }
+section { border-top: 1px solid %(rule)s; margin-top: 1.6em; padding-top: .4em; }
 h2 { font-size: 1.25em; margin: .4em 0 .5em; }
 table { border-collapse: collapse; margin: .6em 0 1em; font-variant-numeric: tabular-nums; }
 p.table-title { font-weight: 600; margin: 1em 0 .2em; }
-th, td { border: 1px solid var(--rule); padding: .25em .6em; text-align: left; vertical-align: top; }
+th, td { border: 1px solid %(rule)s; padding: .25em .6em; text-align: left; vertical-align: top; }
 th { background: #f2f2f4; font-weight: 600; }
-tr.admissible td:first-child { border-left: 5px solid var(--admissible); }
-tr.inadmissible td:first-child { border-left: 5px solid var(--inadmissible); }
+tr.admissible td:first-child { border-left: 5px solid %(admissible)s; }
+tr.inadmissible td:first-child { border-left: 5px solid %(inadmissible)s; }
 .badge { font-weight: 700; padding: 0 .35em; border-radius: 3px; color: #fff; }
-.badge.admissible { background: var(--admissible); }
-.badge.inadmissible { background: var(--inadmissible); }
+.badge.admissible { background: %(admissible)s; }
+.badge.inadmissible { background: %(inadmissible)s; }
 figure { margin: .8em 0 1.2em; }
 figure.plot img { max-width: 100%%; height: auto; display: block; }
 figcaption { font-size: .9em; color: #444; margin-top: .3em; }
-figure.embedded iframe { width: 100%%; border: 1px solid var(--rule); display: block; background: #fff; }
-pre { background: #f6f6f8; border: 1px solid var(--rule); padding: .7em; overflow-x: auto; font-size: .85em; white-space: pre-wrap; }
+figure.embedded iframe { width: 100%%; border: 1px solid %(rule)s; display: block; background: #fff; }
+pre { background: #f6f6f8; border: 1px solid %(rule)s; padding: .7em; overflow-x: auto; font-size: .85em; white-space: pre-wrap; }
 .verdict { font-size: 1.1em; }
 .print-only { display: none; }
 @media print {
@@ -167,7 +166,7 @@ pre { background: #f6f6f8; border: 1px solid var(--rule); padding: .7em; overflo
   .badge, th, tr td:first-child { -webkit-print-color-adjust: exact; print-color-adjust: exact; }
   a { color: inherit; text-decoration: none; }
 }
-""" % {"admissible": ADMISSIBLE_COLOR, "inadmissible": INADMISSIBLE_COLOR}
+""" % {"admissible": ADMISSIBLE_COLOR, "inadmissible": INADMISSIBLE_COLOR, "ink": "#1d1d1f", "rule": "#c8c8cc"}
 
 
 def render_page(title: str, sections: Sequence[Section], subtitle: Sequence[str] = ()) -> str:
