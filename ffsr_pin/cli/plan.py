@@ -37,30 +37,11 @@ def run_plan(args: argparse.Namespace) -> int:
         write_figure(plot, _planar_figure(problem, result), args.force)
     payload = {**result.to_json(), "path": problem.path.to_json()}
     table = result.table()
-    if problem.robot.planar and "recommended" not in payload:
-        recommended = planar_recommendation(problem, payload.get("admissible_deg", []))
-        payload["recommended"] = recommended
-        if recommended is not None:
+    recommended = payload.get("recommended")
+    if problem.robot.planar and recommended is not None:
             table += (f"\nrecommended theta0 {recommended['theta0_deg']:.2f} deg (the middle of the widest admissible interval): "
                       f"every theta0 within ±{recommended['robustness_deg']:.2f} deg of it is admissible")
     return emit(args, payload, lambda _payload: table)
-
-
-def planar_recommendation(problem, admissible_deg: list[list[float]]) -> dict | None:
-    """The middle of the widest admissible θ0 interval and its robustness radius ±δ (batched engine)."""
-    if not admissible_deg:
-        return None
-    from ..attitude import planar_quaternion
-    from ..engine import classify_chunk
-    from ..robustness import robustness_radius
-    from ..scan import scan_problem
-
-    lo, hi = max(admissible_deg, key=lambda ab: (ab[1] - ab[0]) % 360.0 or 360.0)
-    width = (hi - lo) % 360.0 or 360.0
-    theta0 = float((lo + width / 2.0) % 360.0)
-    fast = scan_problem(problem.config)
-    radius = robustness_radius(lambda q: [s.admissible for s in classify_chunk(fast, q)], planar_quaternion(np.radians(theta0)), planar=True)
-    return {"theta0_deg": theta0, **radius.to_json()}
 
 
 def _planar_figure(problem, plan):

@@ -5,6 +5,8 @@
 - a planar robot on a straight line: the tangency method of section IV (:mod:`ffsr_pin.planar`) *and* the edge
   finder (:mod:`ffsr_pin.planners.edges`), reported together with their cross-check (they must agree);
 - a planar robot on any other path: the edge finder, the roots of min_σ S(θ0) − S0;
+- for a planar robot, either way, the recommended θ0 (the middle of the widest admissible interval) and its
+  robustness radius (:mod:`ffsr_pin.planners.recommend`);
 - a spatial robot: section V (:mod:`ffsr_pin.spatial`), which assumes a straight line; on any other path, or for
   an arm that is not 3-dof, it says so and recommends the most robust start from an SO(3) scan and its
   optimisation.
@@ -46,14 +48,18 @@ def plan(problem, progress: bool = False):
     if problem.robot.planar:
         from .edges import planar_edges
 
-        if not is_straight(problem.path):
-            return planar_edges(problem, progress=progress)
-        from ..planar import plan_planar
+        from .recommend import planar_recommendation
 
-        result = plan_planar(problem)
-        edges = planar_edges(problem, progress=progress)
-        result.extras["edge_finder"] = edges.to_json()
-        result.extras["cross_check"] = cross_check(result.edges_deg, edges.edges_deg)
+        if not is_straight(problem.path):
+            result = planar_edges(problem, progress=progress)
+        else:
+            from ..planar import plan_planar
+
+            result = plan_planar(problem)
+            edges = planar_edges(problem, progress=progress)
+            result.extras["edge_finder"] = edges.to_json()
+            result.extras["cross_check"] = cross_check(result.edges_deg, edges.edges_deg)
+        result.extras["recommended"] = planar_recommendation(problem, result.admissible_deg)
         return result
     from ..spatial import plan_spatial
 

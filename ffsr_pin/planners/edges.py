@@ -69,6 +69,7 @@ class EdgePlan:
     admissible_deg: list[list[float]]
     seconds: float = 0.0
     unresolved: list[list[float]] = field(default_factory=list)
+    extras: dict = field(default_factory=dict)
 
     @property
     def edges_deg(self) -> list[float]:
@@ -87,6 +88,7 @@ class EdgePlan:
             "admissible_deg": self.admissible_deg,
             "unresolved_brackets_deg": self.unresolved,
             "seconds": self.seconds,
+            **self.extras,
         }
 
     def table(self) -> str:

@@ -131,7 +131,12 @@ def _recommended(problem, plan_json: dict, scan) -> Start:
     """The plan's recommended start if it has one, else the scan's sample with the largest min |measure|."""
     planar = problem.robot.planar
     recommended = plan_json.get("recommended")
-    if recommended:
+    if recommended and "theta0_deg" in recommended:  # planar: the middle of the widest admissible interval
+        start = Start(
+            "middle of the widest admissible θ0 interval (ffsr plan)", att.planar_quaternion(np.radians(recommended["theta0_deg"])),
+            None, float("nan"), None, planar,
+        )
+    elif recommended:
         start = Start(
             "most robust start of ffsr plan", np.asarray(recommended["initial_quaternion"], dtype=float),
             np.asarray(recommended["initial_q"], dtype=float), float(recommended["min_abs_measure"]), None, planar,
@@ -223,6 +228,8 @@ def run_study(config_path: str | Path, samples: int | None = None, workers: int 
     joint_angles = recommended.joint_angles if recommended.joint_angles is not None else problem.start_joint_angles(recommended.quaternion)
     recommended_run = problem.follower.follow(joint_angles, recommended.quaternion)
     recommended.joint_angles = recommended_run.start.joint_angles
+    if not np.isfinite(recommended.min_abs_measure):  # a planar plan's recommendation: min |S| of its motion
+        recommended.min_abs_measure = recommended_run.min_abs_measure
     worst = worst_run = singular_run = None
     ranked = _worst_order(scan)
     if ranked:

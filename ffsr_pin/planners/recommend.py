@@ -1,0 +1,28 @@
+"""The recommended initial base angle of a planar robot, and how exactly it must be set.
+
+The recommendation is the middle of the widest admissible θ0 interval at A; its robustness radius ±δ [deg]
+(:mod:`ffsr_pin.robustness`, classified by the batched engine) says how far the base may turn from it before
+the motion meets the margin S0 or a dynamic singularity.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def planar_recommendation(problem, admissible_deg: list[list[float]]) -> dict | None:
+    """``{"theta0_deg", "robustness_deg", ...}`` for the widest of ``admissible_deg`` ([from, to] in degrees,
+    counter-clockwise), or None when no θ0 is admissible."""
+    if not admissible_deg:
+        return None
+    from ..attitude import planar_quaternion
+    from ..engine import classify_chunk
+    from ..robustness import robustness_radius
+    from ..scan import scan_problem
+
+    lo, hi = max(admissible_deg, key=lambda ab: (ab[1] - ab[0]) % 360.0 or 360.0)
+    width = (hi - lo) % 360.0 or 360.0
+    theta0 = float((lo + width / 2.0) % 360.0)
+    fast = scan_problem(problem.config)
+    radius = robustness_radius(lambda q: [s.admissible for s in classify_chunk(fast, q)], planar_quaternion(np.radians(theta0)), planar=True)
+    return {"theta0_deg": theta0, **radius.to_json()}
