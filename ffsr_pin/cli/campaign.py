@@ -6,10 +6,12 @@ import argparse
 import csv
 import io
 import json
-import os
+import shlex
+import sys
 from pathlib import Path
 
 from . import add_json_flag, emit
+from .output import destination, write_bytes
 from ..errors import CampaignError, InputValueError
 
 MAX_TASKS_WITHOUT_YES = 10**6
@@ -29,20 +31,25 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="an existing Dask scheduler (default: an embedded LocalCluster on 127.0.0.1)")
     parser.add_argument("--workers", type=int, default=0, help="worker processes of the embedded cluster (default: one per core)")
     parser.add_argument("--resume", action="store_true", help="run only the chunks missing from --db")
-    parser.add_argument("--force", action="store_true", help="overwrite an existing --db, --csv or --plot")
+    parser.add_argument("--force", action="store_true", help="overwrite an existing --db, --csv, --plot or --html")
     parser.add_argument("--yes", action="store_true", help=f"run a campaign of more than {MAX_TASKS_WITHOUT_YES:,} tasks")
     parser.add_argument("--report", type=Path, metavar="DB", help="print the table of an existing database (no run)")
     parser.add_argument("--csv", type=Path, metavar="FILE.csv", help="write the table per case as CSV")
     parser.add_argument("--plot", type=Path, metavar="FILE.png", help="admissible fraction against each swept axis")
+    parser.add_argument("--html", type=Path, metavar="FILE.html", help="one self-contained page: the cases, the figure, the best case, the campaign file")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
     add_json_flag(parser)
     parser.set_defaults(func=run_campaign_command)
 
 
+OUTPUTS = (("csv", (".csv",)), ("plot", (".png",)), ("html", (".html", ".htm")))
+"""The output flags and their file suffixes (a name without one gets the first)."""
+
+
 def _check_outputs(args: argparse.Namespace) -> None:
-    for flag, path in (("--csv", args.csv), ("--plot", args.plot)):
-        if path is not None and path.exists() and not args.force:
-            raise InputValueError(f"{flag} {path} exists; choose another file or add --force to overwrite it")
+    """Each output's file name, checked before the run (and again when it is written, cli/output.py)."""
+    for name, suffixes in OUTPUTS:
+        setattr(args, name, destination(getattr(args, name), suffixes, f"--{name}", args.force))
 
 
 def _with_advice(error: CampaignError) -> CampaignError:
@@ -123,6 +130,8 @@ def _table(payload: dict) -> str:
             f"{_number(c['best_min_abs_measure'], 4):>13}  {_number(c['robustness_deg'], 2):>12}  {c['best']}"
         )
     lines.append("(best attitude: the admissible one of largest min |measure|; [e1, e2, e3, n] or θ0)")
+    if payload.get("html"):
+        lines.append(f"page {payload['html']} ({payload['html_bytes'] / 1e6:.2f} MB, self-contained)")
     return "\n".join(lines)
 
 
@@ -139,13 +148,19 @@ def _finish(args: argparse.Namespace, store, stats) -> int:
     if stats is not None:
         payload["run"] = {"chunks": stats.chunks, "already_done": stats.already_done, "computed": stats.computed, "workers": stats.workers}
     if args.csv is not None:
-        _write_atomic(args.csv, _csv_text(summaries, axes).encode())
+        write_bytes(args.csv, _csv_text(summaries, axes).encode(), args.force, "--csv")
     if args.plot is not None:
         from ..plots.campaign import admissible_by_axis_figure
 
         buffer = io.BytesIO()
         admissible_by_axis_figure(summaries, axes).savefig(buffer, format="png", dpi=120)
-        _write_atomic(args.plot, buffer.getvalue())
+        write_bytes(args.plot, buffer.getvalue(), args.force, "--plot")
+    if args.html is not None:
+        from ..report.campaign import campaign_html
+
+        command = "ffsr " + " ".join(shlex.quote(a) for a in sys.argv[1:]) if sys.argv[1:2] == ["campaign"] else f"ffsr campaign --report {store.path}"
+        payload["html"] = str(args.html)
+        payload["html_bytes"] = write_bytes(args.html, campaign_html(store, command).encode("utf-8"), args.force, "--html")
     return emit(args, payload, _table)
 
 
@@ -161,13 +176,3 @@ def _csv_text(summaries, axes: list[str]) -> str:
                          s.best_min_abs_measure, s.robustness_deg])
     return out.getvalue()
 
-
-def _write_atomic(path: Path, data: bytes) -> None:
-    """Write ``data`` to a temporary file next to ``path`` and rename it into place."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    temporary = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    try:
-        temporary.write_bytes(data)
-        os.replace(temporary, path)
-    finally:
-        temporary.unlink(missing_ok=True)

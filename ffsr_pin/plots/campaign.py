@@ -6,7 +6,7 @@ import json
 
 import numpy as np
 
-from . import new_figure
+from . import ADMISSIBLE_COLOR, new_figure
 
 
 def _label(value) -> str:
@@ -17,10 +17,11 @@ def _label(value) -> str:
     return f"{value:g}" if isinstance(value, (int, float)) and not isinstance(value, bool) else str(value)
 
 
-def admissible_by_axis_figure(summaries, axes: list[str]):
+def admissible_by_axis_figure(summaries, axes: list[str], best: int | None = None):
     """One panel per swept axis: every case's admissible fraction (dots) and their mean per axis value (line).
 
     ``summaries``: :class:`~ffsr_pin.campaign.store.CaseSummary` rows; unfinished cases are left out.
+    ``best``: the index in ``summaries`` of a case to ring in every panel.
     """
     axes = axes or ["case"]
     figure, panels = new_figure(1, len(axes), size=(4.2 * len(axes), 3.8))
@@ -38,9 +39,12 @@ def admissible_by_axis_figure(summaries, axes: list[str]):
         position = (lambda s: float(s.values[axis])) if numeric else (lambda s: labels.index(_label(s.values.get(axis)) if axis != "case" else s.name))
         x = np.array([position(s) for s in finished], dtype=float)
         y = np.array([s.admissible_fraction for s in finished], dtype=float)
-        panel.plot(x, y, "o", color="tab:blue", alpha=0.55, label="a case")
+        panel.plot(x, y, "o", color=ADMISSIBLE_COLOR, alpha=0.65, label="a case")
         keys = np.unique(x)
-        panel.plot(keys, [y[x == k].mean() for k in keys], "-", color="tab:red", lw=1.5, label="mean over the other axes")
+        panel.plot(keys, [y[x == k].mean() for k in keys], "-", color="#1d1d1f", lw=1.5, label="mean over the other axes")
+        if best is not None and summaries[best].admissible_fraction is not None:
+            panel.plot([position(summaries[best])], [summaries[best].admissible_fraction], "o", ms=14, mfc="none", mec="#1d1d1f",
+                       mew=2, label="best case")
         if not numeric:
             panel.set_xticks(range(len(labels)), labels, rotation=30, ha="right", fontsize=8)
         panel.set(xlabel=axis, ylabel="admissible fraction", ylim=(-0.03, 1.03))

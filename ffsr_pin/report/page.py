@@ -143,6 +143,7 @@ th, td { border: 1px solid %(rule)s; padding: .25em .6em; text-align: left; vert
 th { background: #f2f2f4; font-weight: 600; }
 tr.admissible td:first-child { border-left: 5px solid %(admissible)s; }
 tr.inadmissible td:first-child { border-left: 5px solid %(inadmissible)s; }
+tr.best td { background: #e3f3ec; font-weight: 600; }
 .badge { font-weight: 700; padding: 0 .35em; border-radius: 3px; color: #fff; }
 .badge.admissible { background: %(admissible)s; }
 .badge.inadmissible { background: %(inadmissible)s; }
