@@ -1,7 +1,7 @@
 """How exactly must the operator set the start attitude? The robustness radius δ of an admissible attitude.
 
 δ is the largest geodesic angle such that every attitude within δ of the centre is admissible: rotation angle
-on SO(3) for a spatial system, ±δ in θ0 for a planar one. It is found by bisection over *shells*: the shell
+on SO(3) for a spatial system, ±δ in θ0 for a planar one. It is found by bisection (k-section) over *shells*: the shell
 of radius δ is the set of attitudes exp(δ u) ⊗ q_centre for ``directions`` unit vectors u spread over the
 sphere (a Fibonacci lattice; the two directions ±z for a planar system). A shell passes when every one of its
 attitudes is admissible. The bracket's upper end is an attitude known to fail (for instance the nearest
@@ -26,6 +26,9 @@ TOLERANCE_DEG = 0.25
 START_DEG = 2.0
 """First shell of the doubling search when no failing attitude is known [deg]."""
 MAX_DEG = 180.0
+SECTIONS = 4
+"""The bracket is cut into this many parts per round: its 3 inner shells are classified in one batch, which
+keeps both cores busy and needs half the rounds of a bisection."""
 
 
 @dataclass
@@ -91,13 +94,15 @@ def robustness_radius(
     tested = [0]
     failing: dict[float, np.ndarray] = {}
 
-    def passes(degrees: float) -> bool:
-        attitudes = shell(centre, degrees, planar, directions)
-        ok = np.asarray(admissible(attitudes), dtype=bool)
-        tested[0] += 1
-        if not ok.all():
-            failing[degrees] = attitudes[np.argmin(ok)]
-        return bool(ok.all())
+    def passing(radii: list[float]) -> list[bool]:
+        """Whether each shell passes; all of them classified in one batch (so over every core at once)."""
+        attitudes = np.concatenate([shell(centre, d, planar, directions) for d in radii])
+        ok = np.asarray(admissible(attitudes), dtype=bool).reshape(len(radii), -1)
+        tested[0] += len(radii)
+        for d, row, shell_attitudes in zip(radii, ok, attitudes.reshape(len(radii), -1, 4)):
+            if not row.all():
+                failing[d] = shell_attitudes[np.argmin(row)]
+        return [bool(row.all()) for row in ok]
 
     if not bool(np.asarray(admissible(centre[None]))[0]):
         return RobustnessRadius(0.0, count, 0, centre, 0.0)
@@ -109,7 +114,7 @@ def robustness_radius(
         degrees = START_DEG
         while hi is None:
             degrees = min(degrees, limit)
-            if passes(degrees):
+            if passing([degrees])[0]:
                 lo = degrees
                 if degrees >= limit:
                     return RobustnessRadius(limit, count, tested[0], None, None)
@@ -117,16 +122,15 @@ def robustness_radius(
             else:
                 hi = degrees
     while True:
-        while hi - lo > tolerance_deg:
-            mid = 0.5 * (lo + hi)
-            if passes(mid):
-                lo = mid
-            else:
-                hi = mid
+        while hi - lo > tolerance_deg:  # k-section: SECTIONS − 1 shells per round, the first failing one is hi
+            radii = list(np.linspace(lo, hi, SECTIONS + 1)[1:-1])
+            ok = passing(radii)
+            first_fail = next((i for i, passed in enumerate(ok) if not passed), len(radii))
+            lo, hi = (radii[first_fail - 1] if first_fail > 0 else lo), (radii[first_fail] if first_fail < len(radii) else hi)
         inner = [f * lo for f in (1.0 / 3.0, 2.0 / 3.0)]
-        bad = next((d for d in inner if not passes(d)), None)
+        bad = next((d for d, passed in zip(inner, passing(inner)) if not passed), None)
         if bad is None:
             break
-        lo, hi = 0.0, bad  # an inadmissible pocket inside: bisect below it
+        lo, hi = 0.0, bad  # an inadmissible pocket inside: search below it
     outside = failing.get(hi)
     return RobustnessRadius(lo, count, tested[0], outside, hi if outside is not None else None)
