@@ -382,8 +382,9 @@ def most_robust_attitude(problem, samples: int = 128, starts: int = 2, evaluatio
     """
     from .scan import Classifier, ScanResult, best_robustness, scan_problem
 
-    # A pool pays off for a large scan only: its start-up costs more than a small scan on one core.
-    with Classifier(problem.config, workers if samples > POOL_SAMPLES else 1) as classifier:
+    # A pool pays off for a large scan, or for the radius's rounds of shells; its start-up costs more than a
+    # small scan on one core.
+    with Classifier(problem.config, workers if samples > POOL_SAMPLES or radius else 1) as classifier:
         scanned = classifier(so3_grid(samples))
         ranked = sorted(scanned, key=lambda s: -s.min_abs_measure if s.admissible else np.inf)
         fast = scan_problem(problem.config)
