@@ -7,6 +7,7 @@ once and keeps it (:func:`case_problem`, keyed on the case's hash).
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -32,8 +33,13 @@ class ChunkResult:
 
 @lru_cache(maxsize=PROBLEMS_PER_WORKER)
 def case_problem(case: Case):
-    """The case's problem (robot from its URDF text, path, follower with the scan's tolerances), built once."""
-    return scan_problem(case.config(), urdf_text=case.urdf_text)
+    """The case's problem (robot from its URDF text, path, follower with the scan's tolerances), built once.
+
+    The client built every case before submitting it and showed the user its warnings (such as Table II's
+    inertia); a worker would print them again on its own stderr, once per case and worker."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)
+        return scan_problem(case.config(), urdf_text=case.urdf_text)
 
 
 def run_chunk(case: Case, quaternions: np.ndarray) -> list[ScanSample]:
