@@ -331,7 +331,10 @@ def _run(argv: list[str] | None) -> int:
 
     warnings.filterwarnings("ignore", category=DeprecationWarning)
     parser = build_parser()
-    args = parser.parse_args(argv)
+    args, extras = parser.parse_known_args(argv)
+    if extras:  # said by the subcommand's parser, so the message points at its --help
+        subcommand = parser._subparsers._group_actions[0].choices[args.command]
+        subcommand.error(f"unrecognized arguments: {' '.join(extras)}")
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", UserWarning)
         status = args.func(args)
