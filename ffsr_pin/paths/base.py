@@ -172,6 +172,15 @@ def check_points(points: object, where: str, minimum: int) -> np.ndarray:
     return array
 
 
+def chord_fractions(points: np.ndarray) -> tuple[np.ndarray, float]:
+    """(σ_k, total): each waypoint's share of the total chord length [m], from exactly 0 to exactly 1."""
+    chords = np.linalg.norm(np.diff(points, axis=0), axis=1)
+    total = float(chords.sum())
+    fractions = np.concatenate([[0.0], np.cumsum(chords) / total])
+    fractions[-1] = 1.0
+    return fractions, total
+
+
 def check_duration(duration: float) -> float:
     duration = float(duration)
     if not (np.isfinite(duration) and duration > 0):

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .base import Path, check_duration, check_points
+from .base import Path, check_duration, check_points, chord_fractions
 
 
 class Polyline(Path):
@@ -25,10 +25,7 @@ class Polyline(Path):
         self._points = check_points(points, where, 2)
         self.dimension = self._points.shape[1]
         self.duration = check_duration(duration)
-        lengths = np.linalg.norm(np.diff(self._points, axis=0), axis=1)
-        self._length = float(lengths.sum())
-        self._knots = np.concatenate([[0.0], np.cumsum(lengths) / self._length])
-        self._knots[-1] = 1.0
+        self._knots, self._length = chord_fractions(self._points)  # σ is the arc-length fraction
 
     def __reduce__(self):  # picklable without the cached properties
         return (Polyline, (self._points, self.duration))

@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.interpolate import CubicSpline
 
-from .base import Path, check_duration, check_points
+from .base import Path, check_duration, check_points, chord_fractions
 
 
 class Spline(Path):
@@ -26,9 +26,7 @@ class Spline(Path):
         self._points = check_points(points, where, 2)
         self.dimension = self._points.shape[1]
         self.duration = check_duration(duration)
-        chords = np.linalg.norm(np.diff(self._points, axis=0), axis=1)
-        self._knots = np.concatenate([[0.0], np.cumsum(chords) / chords.sum()])
-        self._knots[-1] = 1.0
+        self._knots, _ = chord_fractions(self._points)
         self._spline = CubicSpline(self._knots, self._points, axis=0, bc_type="natural")
         self._first = self._spline.derivative(1)
         self._second = self._spline.derivative(2)
