@@ -1,20 +1,25 @@
 """Campaign benchmark, printed as ratios measured in one run (machines are shared and noisy).
 
-    python scripts/bench_campaign.py [--samples 512] [--chunk 64] [--repeat 2]
+    python scripts/bench_campaign.py [--samples 4096] [--chunk 256] [--repeat 2]
 
 One case (Example 2, its own path and margin) of ``--samples`` attitudes on the SO(3) grid:
 
 - the plain local scan (``scan_attitudes``, a process pool of 2) of those attitudes;
 - the same attitudes as an embedded campaign on 2 workers (cluster start-up, Dask, SQLite included);
-- the campaign on 1 worker.
+- the campaign on 1 worker;
+- and as whole commands, what a user runs and waits for: ``ffsr campaign`` against
+  ``ffsr scan --no-robustness`` (a campaign's cases carry no robustness radius), both with their imports.
 
-Prints campaign(2) / scan(2), which is the campaign's overhead (the goal: under 1.15), and campaign(1) /
-campaign(2), the speed-up of a second worker (at most 2 on 2 cores; less when other work shares them).
+Prints campaign(2) / scan(2), which is the campaign's overhead (the goal: under 1.15), in process and as
+commands, and campaign(1) / campaign(2), the speed-up of a second worker (at most 2 on 2 cores; less when
+other work shares them). The overhead is mostly a fixed cost (the cluster's start-up, about 1 s), so it falls
+as ``--samples`` grows.
 """
 
 from __future__ import annotations
 
 import argparse
+import subprocess
 import sys
 import tempfile
 import time
@@ -45,10 +50,16 @@ def campaign_seconds(campaign_file: Path, workers: int, folder: Path) -> tuple[f
     return seconds, rows
 
 
+def command_seconds(command: list[str], cwd: Path) -> float:
+    start = time.perf_counter()
+    subprocess.run(command, cwd=cwd, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    return time.perf_counter() - start
+
+
 def main() -> None:
     parser = argparse.ArgumentParser()
-    parser.add_argument("--samples", type=int, default=512)
-    parser.add_argument("--chunk", type=int, default=64)
+    parser.add_argument("--samples", type=int, default=4096)
+    parser.add_argument("--chunk", type=int, default=256)
     parser.add_argument("--repeat", type=int, default=2, help="interleaved rounds; the best time of each is kept")
     args = parser.parse_args()
     config = load_config(ROOT / "configs" / "example2.yaml")
@@ -61,7 +72,11 @@ def main() -> None:
         (case,) = load_campaign(campaign_file).cases
         quaternions = case.attitudes()
 
-        scan_2 = campaign_2 = campaign_1 = float("inf")
+        ffsr = str(Path(sys.executable).with_name("ffsr"))
+        scan_command = [ffsr, "scan", str(ROOT / "configs" / "example2.yaml"), "--samples", str(args.samples),
+                        "--no-robustness", "--no-progress"]
+        campaign_command = [ffsr, "campaign", str(campaign_file), "--db", str(folder / "command.sqlite"), "--force", "--no-progress"]
+        scan_2 = campaign_2 = campaign_1 = scan_command_2 = campaign_command_2 = float("inf")
         for _ in range(args.repeat):  # interleaved, best of each: the load of a shared machine drifts
             start = time.perf_counter()
             scan = scan_attitudes(config, quaternions, workers=2, progress=False)
@@ -70,6 +85,8 @@ def main() -> None:
             campaign_2 = min(campaign_2, seconds)
             seconds, rows_1 = campaign_seconds(campaign_file, 1, folder)
             campaign_1 = min(campaign_1, seconds)
+            scan_command_2 = min(scan_command_2, command_seconds(scan_command, folder))
+            campaign_command_2 = min(campaign_command_2, command_seconds(campaign_command, folder))
 
     same = rows == rows_1 and [bool(r[7]) for r in rows] == [s.admissible for s in scan.samples]
     print(f"{args.samples} attitudes of Example 2, chunks of {args.chunk}, best of {args.repeat} interleaved rounds; "
@@ -77,7 +94,10 @@ def main() -> None:
     print(f"  plain scan, process pool of 2 : {scan_2:7.2f} s")
     print(f"  campaign, 2 workers           : {campaign_2:7.2f} s")
     print(f"  campaign, 1 worker            : {campaign_1:7.2f} s")
-    print(f"campaign(2 workers) / plain scan(2)   = {campaign_2 / scan_2:.3f}  (overhead; goal < 1.15)")
+    print(f"  ffsr scan --no-robustness     : {scan_command_2:7.2f} s  (the whole command)")
+    print(f"  ffsr campaign                 : {campaign_command_2:7.2f} s  (the whole command)")
+    print(f"campaign(2 workers) / plain scan(2)   = {campaign_2 / scan_2:.3f}  (overhead in process; goal < 1.15)")
+    print(f"ffsr campaign / ffsr scan             = {campaign_command_2 / scan_command_2:.3f}  (overhead of the commands; goal < 1.15)")
     print(f"campaign(1 worker) / campaign(2)      = {campaign_1 / campaign_2:.3f}  (speed-up of the second worker)")
 
 

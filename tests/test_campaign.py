@@ -312,9 +312,10 @@ def test_every_listening_socket_of_the_embedded_cluster_is_on_loopback() -> None
         listening = [c for p in processes for c in p.net_connections(kind="inet") if c.status == psutil.CONN_LISTEN]
         assert len(listening) >= 3  # the scheduler and each worker (and nanny)
         assert {c.laddr.ip for c in listening} == {"127.0.0.1"}
-        # The worker processes; multiprocessing's resource tracker stays until this process exits.
-        workers = [p.pid for p in processes[1:] if "spawn_main" in " ".join(p.cmdline())]
-        assert len(workers) == 2
+        # The worker processes, descendants of this one (forks of the forkserver, which stays until this
+        # process exits, as multiprocessing's resource tracker does).
+        workers = sorted(client.run(os.getpid).values())
+        assert len(workers) == 2 and set(workers) <= {p.pid for p in processes[1:]}
     assert wait_gone(workers) == []
 
 
@@ -413,3 +414,17 @@ def test_an_unreachable_scheduler_is_one_line_and_leaves_no_database(tmp_path, c
     message = error_of(campaign_file, "--db", db, "--scheduler", f"tcp://127.0.0.1:{port}")
     assert f"cannot reach the Dask scheduler at tcp://127.0.0.1:{port}" in message
     assert not db.exists()
+
+
+def test_a_robot_shared_by_cases_warns_about_its_model_once(tmp_path) -> None:
+    """Example 2's Table II inertia breaks the triangle inequality: said once per robot, not once per case."""
+    import warnings
+
+    from ffsr_pin.campaign import load_campaign
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        campaign = load_campaign(write_campaign(tmp_path))
+    inertia = [w for w in caught if "triangle inequality" in str(w.message)]
+    assert len(campaign.cases) == 4 and len(inertia) == 1
+    assert campaign.cases[0].name in str(inertia[0].message)

@@ -32,6 +32,7 @@ import hashlib
 import itertools
 import json
 import math
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -307,11 +308,15 @@ def _build_case(index: int, name: str, values: dict, case_data: dict, samples: i
 
     config = parse_config(copy.deepcopy(case_data), f"case {name!r}", folder)
     robot_key = json.dumps({k: case_data.get(k) for k in ("robot", "base", "arm")}, sort_keys=True, default=str)
-    if robot_key not in robots:  # read or compose each distinct robot once
+    seen = robot_key in robots
+    if not seen:  # read or compose each distinct robot once
         robots[robot_key] = robot_urdf_text(config)
     urdf_text = robots[robot_key]
     # The checks a worker would meet: the model, the path's dimension and reach, the branch conditions, initial.q.
-    robot = Problem.from_config(config, urdf_text=urdf_text).robot
+    with warnings.catch_warnings():
+        if seen:  # the model's warnings (such as Table II's inertia) were shown with the robot's first case
+            warnings.filterwarnings("ignore", category=UserWarning, module=r"ffsr_pin\.urdf_check")
+        robot = Problem.from_config(config, urdf_text=urdf_text).robot
     return Case(
         index=index,
         name=name,

@@ -22,12 +22,20 @@ import numpy as np
 
 from ..errors import CampaignError
 from .cases import Campaign, Case
+from .forkserver import METHOD, start_worker_forkserver
 from .store import Store
 from .tasks import chunk_task
 
 IN_FLIGHT_PER_THREAD = 4
 """Chunks submitted ahead per worker thread: enough to keep every worker busy, few enough for 10⁶ tasks."""
 CONNECT_TIMEOUT = "10s"
+EMBEDDED_WORKER_CONFIG = {"distributed.worker.multiprocessing-method": METHOD}
+"""The embedded cluster's workers are forks of the warm server of :mod:`.forkserver`.
+
+They inherit the client's environment, not distributed's ``pre-spawn-environ``: in particular not glibc's
+``MALLOC_TRIM_THRESHOLD_=65536``, which also fixes the mmap threshold at 128 kB. The engine's batched arrays
+cross it at every stage, and with it a chunk took 5-10 % longer than in a plain process (16.1 core-s against
+15.2 for Example 2's 4096 attitudes on 1 worker). A ``--scheduler`` cluster's workers are the cluster's own."""
 
 
 @dataclass
@@ -55,15 +63,19 @@ def dask_client(scheduler: str | None = None, workers: int = 0) -> Iterator:
         finally:
             client.close()
         return
-    cluster = LocalCluster(
-        n_workers=workers or os.cpu_count() or 1,
-        threads_per_worker=1,
-        processes=True,
-        host="127.0.0.1",
-        dashboard_address=None,
-        silence_logs=logging.CRITICAL,  # a worker may log a failed heartbeat while the cluster closes
-        preload=["ffsr_pin.campaign.worker_setup"],
-    )
+    import dask
+
+    start_worker_forkserver()  # at once if ``ffsr campaign`` started it already
+    with dask.config.set(EMBEDDED_WORKER_CONFIG):  # read as the cluster creates its nannies
+        cluster = LocalCluster(
+            n_workers=workers or os.cpu_count() or 1,
+            threads_per_worker=1,
+            processes=True,
+            host="127.0.0.1",
+            dashboard_address=None,
+            silence_logs=logging.CRITICAL,  # a worker may log a failed heartbeat while the cluster closes
+            preload=["ffsr_pin.campaign.worker_setup"],
+        )
     try:
         client = Client(cluster)
         try:

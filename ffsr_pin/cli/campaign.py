@@ -74,6 +74,10 @@ def run_campaign_command(args: argparse.Namespace) -> int:
         raise InputValueError("--workers sizes the embedded cluster; with --scheduler the cluster's workers are used")
     if args.resume and args.force:
         raise InputValueError("--resume continues a database and --force starts it over: give one of them")
+    if not args.scheduler:
+        from ..campaign.forkserver import start_worker_forkserver
+
+        start_worker_forkserver()  # its imports overlap the client's, just below
 
     from ..campaign.cases import load_campaign
     from ..campaign.executor import dask_client, run_campaign
