@@ -158,9 +158,10 @@ MIN_CHUNK = 48
 """Fewest attitudes per chunk: smaller batches lose more to the lockstep's per-step overhead than they gain."""
 
 
-def chunks(quaternions: np.ndarray, workers: int, size: int = CHUNK) -> list[np.ndarray]:
-    """Consecutive chunks of at most ``size`` attitudes, at least two per worker when there are enough."""
-    count = max(1, min(len(quaternions) // MIN_CHUNK, max(-(-len(quaternions) // size), 2 * workers)))
+def chunks(quaternions: np.ndarray, workers: int, size: int = CHUNK, smallest: int = MIN_CHUNK) -> list[np.ndarray]:
+    """Consecutive chunks of at most ``size`` attitudes, at least two per worker when there are enough (chunks
+    of at least ``smallest``)."""
+    count = max(1, min(len(quaternions) // smallest, max(-(-len(quaternions) // size), 2 * workers)))
     return [c for c in np.array_split(quaternions, count) if len(c)]
 
 
@@ -198,11 +199,13 @@ class Classifier:
             self.pool.shutdown()
             self.pool = None
 
-    def __call__(self, quaternions: np.ndarray, bar=None) -> list[ScanSample]:
+    def __call__(self, quaternions: np.ndarray, bar=None, smallest_chunk: int = MIN_CHUNK) -> list[ScanSample]:
+        """The samples of ``quaternions`` (K, 4), in order. ``smallest_chunk``: the fewest attitudes worth a
+        process of the pool (a small batch that must come back quickly may split finer)."""
         quaternions = np.asarray(quaternions, dtype=float).reshape(-1, 4)
         samples: list[ScanSample] = []
         if self.engine:
-            items = chunks(quaternions, self.workers)
+            items = chunks(quaternions, self.workers, smallest=smallest_chunk)
             work = partial(_classify_chunk_in_worker, stop_at_margin=self.stop_at_margin)
             results = map(work, items) if self.pool is None else self.pool.map(work, items)
             for chunk in results:

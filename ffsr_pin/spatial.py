@@ -304,36 +304,13 @@ class Recommendation:
         }
 
 
-def robustness(problem, quaternion: np.ndarray) -> float:
-    """min |S| along A → B from this attitude on the configured branch; negative when the path fails.
-
-    A failed run scores −(1 − stop fraction), so that the optimiser is pulled towards runs that get further.
-    """
-    try:
-        result = problem.follow_from_attitude(quaternion)
-    except FfsrError:
-        return -1.0
-    if not result.reached:
-        return -(1.0 - result.stop_fraction)
-    return 0.0 if result.sign_changed else result.min_abs_measure
-
-
-def robustness_batch(problem, quaternions: np.ndarray) -> np.ndarray:
-    """:func:`robustness` for a batch of attitudes (K, 4), with the batched engine (IK at A, then A → B)."""
-    from .engine import engine_for
-    from .engine.classify import start_states
-
-    engine = engine_for(problem)
-    if engine is None:
-        return np.array([robustness(problem, q) for q in quaternions])
-    joints, _ = start_states(problem, quaternions)
-    values = np.full(len(quaternions), -1.0)
-    ok = [k for k, q in enumerate(joints) if q is not None]
-    if ok:
-        result = engine.follow(np.array([joints[k] for k in ok]), quaternions[ok])
-        failed = -(1.0 - np.nan_to_num(result.stop_fraction, nan=0.0))
-        values[ok] = np.where(result.reached, np.where(result.sign_changed, 0.0, result.min_abs_measure), failed)
-    return values
+def sample_robustness(sample) -> float:
+    """What the robust start maximises, read off a scan sample (a :class:`~ffsr_pin.scan.ScanSample`): min |S|
+    along A → B on the configured branch; 0 if S changed sign; when the path fails, −(1 − stop fraction), so
+    that the search is pulled towards runs that get further."""
+    if sample.reached:
+        return sample.min_abs_measure if sample.admissible else 0.0
+    return -(1.0 - float(np.nan_to_num(sample.stop_fraction, nan=0.0)))
 
 
 POOL_SAMPLES = 512
@@ -380,17 +357,20 @@ def most_robust_attitude(problem, samples: int = 128, starts: int = 2, evaluatio
 
     ``radius``: also the robustness radius of the result (:mod:`ffsr_pin.robustness`).
     """
-    from .scan import Classifier, ScanResult, best_robustness, scan_problem
+    from .scan import Classifier, ScanResult, best_robustness
 
     # A pool pays off for a large scan, or for the radius's rounds of shells; its start-up costs more than a
     # small scan on one core.
     with Classifier(problem.config, workers if samples > POOL_SAMPLES or radius else 1) as classifier:
         scanned = classifier(so3_grid(samples))
         ranked = sorted(scanned, key=lambda s: -s.min_abs_measure if s.admissible else np.inf)
-        fast = scan_problem(problem.config)
         centres = np.array([s.quaternion for s in ranked[:starts]])
-        values = robustness_batch(fast, centres)
-        best, best_values, count = pattern_search(lambda q: robustness_batch(fast, q), centres, values, evaluations)
+        values = np.array([sample_robustness(s) for s in ranked[:starts]])
+
+        def evaluate(quaternions: np.ndarray) -> np.ndarray:  # each iteration's few trials, split over the pool
+            return np.array([sample_robustness(s) for s in classifier(quaternions, smallest_chunk=SEARCH_DIRECTIONS)])
+
+        best, best_values, count = pattern_search(evaluate, centres, values, evaluations)
         best_quat = att.normalised(best[int(np.argmax(best_values))])
         if best_quat[3] > 0:
             best_quat = -best_quat

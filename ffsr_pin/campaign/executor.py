@@ -35,7 +35,7 @@ EMBEDDED_WORKER_CONFIG = {"distributed.worker.multiprocessing-method": METHOD}
 They inherit the client's environment, not distributed's ``pre-spawn-environ``: in particular not glibc's
 ``MALLOC_TRIM_THRESHOLD_=65536``, which also fixes the mmap threshold at 128 kB. The engine's batched arrays
 cross it at every stage, and with it a chunk took 5-10 % longer than in a plain process (16.1 core-s against
-15.2 for Example 2's 4096 attitudes on 1 worker). A ``--scheduler`` cluster's workers are the cluster's own."""
+15.2 for Example 2's 4096 attitudes on 1 worker). An existing cluster's workers (a scheduler address) are that cluster's own."""
 
 
 @dataclass
