@@ -4,6 +4,11 @@ With zero linear momentum the CM stays at the inertial origin, so the end-effect
 CM is r_E = R0 p(q), where p(q) (base frame) depends on the joint angles only. Solving p(q) = R0ᵀ r_E is a
 fixed-base problem; it is solved by Gauss–Newton from many starts, which returns every branch.
 
+Each start descends monotonically: a damped Gauss–Newton step (:func:`gauss_newton_steps`) is taken only if it
+lowers the residual |p(q) − target|, and halved otherwise (backtracking). Without it a start near a singular
+configuration wandered in steps of several radians at a residual of metres for all its iterations; with it
+such a start stops at its local minimum of the residual, where the step has shrunk below ``STALLED_STEP``.
+
 A *branch* is chosen by conditions on the joint angles written as text, for example ``"q2 > 0"`` (Example 1)
 or ``["q3 < 0", "cos(q2) + cos(q2 + q3) > 0"]`` (Example 2). They may use q1 … qN, numbers, + − * / **,
 sin, cos, tan, abs, pi and comparisons.
@@ -17,11 +22,16 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import AmbiguousBranch, BranchNotFound, ConfigError
-from .linalg import inverse_small
 from .momentum import MomentumModel
 from .robot import ARM_Q
 
 POSITION_TOLERANCE = 1e-10  # [m]
+ITERATIONS = 60
+"""Evaluations of p(q) per start after the first (a rejected step costs one, as an accepted one does)."""
+STALLED_STEP = 1e-12
+"""[rad] A start whose step had to be halved below this is at a local minimum of the residual."""
+DUPLICATE_RESIDUAL, DUPLICATE_ANGLE = 1e-3, 1e-2
+"""[m], [rad]: a start this close to a solution already found converges onto it; it stops early."""
 
 
 @dataclass(frozen=True)
@@ -68,33 +78,40 @@ def solve_ik(
     candidates = list(extra_starts or []) + list(_start_points(mm.dof, count))
     solutions: list[IKSolution] = []
     best_residual = np.inf
-    identity = np.eye(len(dims))
     lower, upper = mm.model.lowerPositionLimit[ARM_Q], mm.model.upperPositionLimit[ARM_Q]
     closest = None
     for q in candidates:
         q = np.array(q, dtype=float)
-        duplicate = False
-        for _ in range(60):
-            position, J = mm.end_effector_position_and_jacobian(q)
-            error = target - position[dims]
-            norm = float(np.sqrt(error @ error))
+        position, J = mm.end_effector_position_and_jacobian(q)
+        error = target - position[dims]
+        norm, step, duplicate = float(np.sqrt(error @ error)), None, False
+        for _ in range(ITERATIONS):
             if norm < POSITION_TOLERANCE:
                 break
-            if norm < 1e-3 and any(np.max(np.abs(wrap_angles(q - s.joint_angles))) < 1e-2 for s in solutions):
+            if norm < DUPLICATE_RESIDUAL and any(np.max(np.abs(wrap_angles(q - s.joint_angles))) < DUPLICATE_ANGLE for s in solutions):
                 duplicate = True  # converging onto a branch already found: stop early
                 break
-            J = J[dims]
-            damping = 1e-6 + 1e-3 * min(norm, 1.0)
-            q = q + J.T @ (inverse_small(J @ J.T + damping * identity) @ error)
+            if step is None:
+                step = gauss_newton_steps(J[None, dims], error[None], np.array([norm]))[0]
+            if np.sqrt(step @ step) < STALLED_STEP:
+                break
+            trial_position, trial_J = mm.end_effector_position_and_jacobian(q + step)
+            trial_error = target - trial_position[dims]
+            trial_norm = float(np.sqrt(trial_error @ trial_error))
+            if trial_norm < norm:
+                q, error, norm, J, step = q + step, trial_error, trial_norm, trial_J, None
+            else:
+                step = 0.5 * step
         if duplicate:
             continue
-        residual = float(np.linalg.norm(target - mm.end_effector_position(q)[dims]))
+        residual = norm
         if residual < best_residual:
             best_residual, closest = residual, q
         if residual < 1e-9:
-            q = _within_limits(wrap_angles(q), lower, upper)
-            if q is None:
+            inside, fits = within_limits(q[None], lower, upper)
+            if not fits[0]:
                 continue  # a solution outside the joint limits
+            q = inside[0]
             if not any(np.max(np.abs(wrap_angles(q - s.joint_angles))) < 1e-6 for s in solutions):
                 solutions.append(IKSolution(joint_angles=q, residual=residual))
     if solutions:
@@ -105,17 +122,22 @@ def solve_ik(
     return solutions, best_residual
 
 
-def _within_limits(q: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> np.ndarray | None:
-    """The 2π-equivalent of each angle that lies within the URDF's joint limits, or None if one has none."""
-    out = q.copy()
-    for k in range(q.size):
-        for candidate in (q[k], q[k] - 2 * np.pi, q[k] + 2 * np.pi):
-            if lower[k] - 1e-9 <= candidate <= upper[k] + 1e-9:
-                out[k] = candidate
-                break
-        else:
-            return None
-    return out
+def gauss_newton_steps(J: np.ndarray, error: np.ndarray, norm: np.ndarray) -> np.ndarray:
+    """Damped Gauss–Newton steps Δq = Jᵀ (J Jᵀ + λ I)⁻¹ e for a stack of starts: J (K, d, N), e (K, d) [m], |e| (K,).
+
+    λ = 10⁻⁶ + 10⁻³ min(|e|, 1) keeps the step finite at a singular configuration and vanishes near a solution."""
+    damping = 1e-6 + 1e-3 * np.minimum(norm, 1.0)
+    JJt = J @ np.swapaxes(J, 1, 2) + damping[:, None, None] * np.eye(J.shape[1])
+    return np.einsum("kji,kj->ki", J, np.linalg.solve(JJt, error[:, :, None])[:, :, 0])
+
+
+def within_limits(Q: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """For each row of joint angles (M, N) [rad], wrapped to (−π, π], the 2π-equivalent of every angle that lies
+    within the URDF's joint limits (M, N), and whether each row has one for every joint (M,)."""
+    candidates = wrap_angles(Q)[:, None, :] + np.array([0.0, -2.0 * np.pi, 2.0 * np.pi])[None, :, None]
+    fits = (candidates >= lower - 1e-9) & (candidates <= upper + 1e-9)
+    first = np.argmax(fits, axis=1)  # the wrapped angle itself where it fits
+    return np.take_along_axis(candidates, first[:, None, :], axis=1)[:, 0], fits.any(axis=1).all(axis=1)
 
 
 def _distance_to_reach(mm: MomentumModel, target: np.ndarray, dims: list[int], guess: np.ndarray) -> float:

@@ -35,6 +35,40 @@ def test_example2_has_four_solutions_and_the_papers_branch(example2):
         assert any(np.allclose(np.mod(twin - o.joint_angles + np.pi, 2 * np.pi) - np.pi, 0, atol=1e-7) for o in solutions)
 
 
+# Attitudes of Example 2 at which undamped-step Gauss-Newton (every step taken, even uphill) wandered at a
+# residual of metres and found only 3 of the 4 solutions; the backtracking descent finds all 4.
+WANDERING_ATTITUDES = [
+    [-0.4499258036871752, -0.27613999097187897, -0.849070822143391, 0.019804432515124135],
+    [0.8147155901873326, -0.32839755239375096, 0.3567422957415771, 0.31800705828099035],
+    [-0.5299812688197458, -0.6171410039551029, 0.5792907430430557, 0.05175974267830641],
+    [-0.6478637703435162, -0.6023830247556649, -0.0759555652247784, 0.4600412793151116],
+    [-0.20121131828694033, -0.7974368984162519, -0.4481928265564707, 0.35033068472633305],
+]
+
+
+def test_every_example2_solution_is_found_where_gauss_newton_used_to_wander(example2):
+    """Each point of Example 2 has its solutions in twin pairs, so 4, never 3; an independent solver (scipy's
+    fsolve from 64 starts) finds none that the multi-start descent misses, and the batched IK picks the same branch."""
+    from scipy.optimize import fsolve
+
+    from ffsr_pin.engine.ik import batch_start_joint_angles
+
+    mm = example2.follower.mm
+    quats = np.array([att.check_quaternion(q) for q in WANDERING_ATTITUDES])
+    starts = np.random.default_rng(3).uniform(-np.pi, np.pi, (64, 3))
+    for quat in quats:
+        solutions = [s.joint_angles for s in example2.branches_at(quat)]
+        assert len(solutions) == 4
+        target = att.rotation_matrix(quat).T @ example2.path.start
+        for start in starts:
+            q, _, ok, _ = fsolve(lambda q: mm.end_effector_position(q) - target, start, full_output=True)
+            if ok == 1 and np.linalg.norm(mm.end_effector_position(q) - target) < 1e-9:
+                assert any(np.max(np.abs(np.mod(q - s + np.pi, 2 * np.pi) - np.pi)) < 1e-6 for s in solutions)
+    batched = batch_start_joint_angles(example2, quats)
+    for quat, q in zip(quats, batched):
+        assert q is not None and q == pytest.approx(example2.start_joint_angles(quat), abs=1e-9)
+
+
 def test_sign_of_S_in_alone_does_not_pick_one_solution(example2):
     """At the paper's initial attitude two solutions have q3 < 0 and S_in < 0; the +u condition separates them."""
     quat = att.check_quaternion([0.0431, -0.3657, -0.3598, -0.8573])

@@ -1,8 +1,8 @@
 """Batched inverse kinematics at a path point (eq 28) for K base attitudes at once.
 
 For each attitude, p(q) = R0ᵀ r_E is solved by the damped Gauss–Newton iteration of :mod:`ffsr_pin.ik` from
-the same deterministic seeds (a Halton sequence over (−π, π]^N), all K × seeds iterations in lockstep; a seed
-drops out once it has converged. The distinct solutions of each attitude then go through the same
+the same deterministic seeds (a Halton sequence over (−π, π]^N), all K × seeds backtracking descents in lockstep;
+a seed drops out once it has converged, stalled at a local minimum of the residual or met a solution already found. The distinct solutions of each attitude then go through the same
 :func:`~ffsr_pin.ik.select_branch` as a single start, so the branch is chosen exactly as today. An attitude
 whose branch is not found exactly once is handed back (``None``) for the thorough per-sample search of
 :meth:`~ffsr_pin.problem.Problem.start_joint_angles`.
@@ -13,25 +13,14 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import AmbiguousBranch, BranchNotFound, ConfigError
-from ..ik import IKSolution, POSITION_TOLERANCE, _start_points, _within_limits, select_branch, wrap_angles
+from ..ik import (
+    DUPLICATE_ANGLE, DUPLICATE_RESIDUAL, ITERATIONS, POSITION_TOLERANCE, STALLED_STEP, IKSolution, _start_points,
+    gauss_newton_steps, select_branch, within_limits, wrap_angles,
+)
 from .rates import BatchModel, rotation_matrices
-
-ITERATIONS = 60
-"""Gauss–Newton iterations per seed (as in ik.solve_ik)."""
-
 
 def seed_count(dof: int) -> int:
     return 16 if dof <= 2 else 24 if dof == 3 else 48
-
-
-def _positions_and_jacobians(bm: BatchModel, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """r_E relative to the CM (M, 3) and ∂r_E/∂q (M, 3, N), base frame, base held still.
-
-    With the base still, ∂r_E/∂q is the end-effector Jacobian minus the CM's, i.e. ⁰J12 of the momentum
-    terms before the base's reaction is eliminated (the same Pinocchio pass as the rates).
-    """
-    terms = bm.terms(Q)
-    return terms.ee, terms.full_J12
 
 
 def batch_start_joint_angles(problem, quaternions: np.ndarray, bm: BatchModel | None = None, seeds: int | None = None,
@@ -59,44 +48,47 @@ def batch_start_joint_angles(problem, quaternions: np.ndarray, bm: BatchModel | 
     S = seeds.shape[0]
     Q = np.tile(seeds, (K, 1))  # attitude-major: row k*S + s
     T = np.repeat(targets, S, axis=0)
-    norm = np.full(K * S, np.inf)
+    X, J = bm.positions_and_jacobians(Q)
+    error = T - X[:, dims]
+    norm = np.sqrt(np.einsum("ki,ki->k", error, error))
+    J = J[:, dims]
+    step = gauss_newton_steps(J, error, norm)
+    found = np.zeros((K, S, n))  # converged seeds, per attitude (where ``has_found``)
+    has_found = np.zeros((K, S), dtype=bool)
     active = np.arange(K * S)
-    identity = np.eye(len(dims))
-    found = np.full((K, S, n), np.nan)  # converged seeds, per attitude
-    for _ in range(ITERATIONS + 1):
-        X, J = _positions_and_jacobians(bm, Q[active])
-        error = T[active] - X[:, dims]
-        norm[active] = np.sqrt(np.einsum("ki,ki->k", error, error))
+    for iteration in range(ITERATIONS + 1):
         converged = norm[active] < POSITION_TOLERANCE
         found[active[converged] // S, active[converged] % S] = Q[active[converged]]
-        moving = ~converged
+        has_found[active[converged] // S, active[converged] % S] = True
+        moving = ~converged & (np.sqrt(np.einsum("ki,ki->k", step[active], step[active])) >= STALLED_STEP)
         # A seed converging onto a solution its attitude already has stops early (as in ik.solve_ik).
-        close = moving & (norm[active] < 1e-3)
+        close = moving & (norm[active] < DUPLICATE_RESIDUAL)
         if np.any(close):
             c = active[close]
             gap = np.abs(wrap_angles(Q[c][:, None, :] - found[c // S]))
-            with np.errstate(invalid="ignore"):
-                duplicate = np.any(np.all(gap < 1e-2, axis=2), axis=1)
+            duplicate = np.any(np.all(gap < DUPLICATE_ANGLE, axis=2) & has_found[c // S], axis=1)
             moving[np.flatnonzero(close)[duplicate]] = False
-        if not np.any(moving) or _ == ITERATIONS:
+        active = active[moving]
+        if active.size == 0 or iteration == ITERATIONS:
             break
-        active, error, J = active[moving], error[moving], J[moving][:, dims]
-        damping = 1e-6 + 1e-3 * np.minimum(norm[active], 1.0)
-        JJt = J @ np.swapaxes(J, 1, 2) + damping[:, None, None] * identity
-        step = np.einsum("kji,kj->ki", J, np.linalg.solve(JJt, error[:, :, None])[:, :, 0])
-        Q[active] = Q[active] + step
+        trial = Q[active] + step[active]  # backtracking: a step is taken only if it lowers the residual
+        X, J_trial = bm.positions_and_jacobians(trial)
+        trial_error = T[active] - X[:, dims]
+        trial_norm = np.sqrt(np.einsum("ki,ki->k", trial_error, trial_error))
+        better = trial_norm < norm[active]
+        a = active[better]
+        Q[a], error[a], norm[a], J[a] = trial[better], trial_error[better], trial_norm[better], J_trial[better][:, dims]
+        step[a] = gauss_newton_steps(J[a], error[a], norm[a])
+        step[active[~better]] *= 0.5
     lower, upper = robot.model.lowerPositionLimit[7:], robot.model.upperPositionLimit[7:]
+    inside, fits = within_limits(Q, lower, upper)
+    solved = (norm < 1e-9) & fits
     out: list[np.ndarray | None] = []
     reasons: list[str | None] = []
     for k in range(K):
         solutions: list[IKSolution] = []
-        for s in range(S):
-            i = k * S + s
-            if norm[i] >= 1e-9:
-                continue
-            q = _within_limits(wrap_angles(Q[i]), lower, upper)
-            if q is None:
-                continue
+        for i in k * S + np.flatnonzero(solved[k * S:(k + 1) * S]):
+            q = inside[i]
             if not any(np.max(np.abs(wrap_angles(q - o.joint_angles))) < 1e-6 for o in solutions):
                 solutions.append(IKSolution(joint_angles=q, residual=float(norm[i])))
         solutions.sort(key=lambda sol: tuple(np.round(sol.joint_angles, 9)))

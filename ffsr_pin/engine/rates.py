@@ -152,9 +152,9 @@ class BatchModel:
         self.lower = self.model.lowerPositionLimit[7:].copy()
         self.upper = self.model.upperPositionLimit[7:].copy()
 
-    def terms(self, joint_angles: np.ndarray) -> BatchTerms:
-        """The terms at each row of ``joint_angles`` (K, N): one Pinocchio pass per configuration, the rest stacked."""
-        Q = np.asarray(joint_angles, dtype=float).reshape(-1, self.dof)
+    def _pinocchio_pass(self, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The centroidal map Ag (K, 6, nv), the end-effector Jacobian (K, 6, nv) in ``LOCAL_WORLD_ALIGNED`` and
+        its position (K, 3) [m], at identity base attitude: the only per-configuration Python of the engine."""
         K, nv = Q.shape[0], self.model.nv
         Ag = np.empty((K, 6, nv))
         J = np.empty((K, 6, nv))
@@ -167,6 +167,21 @@ class BatchModel:
             Ag[k] = centroidal_map(model, data, q)  # also fills data.J and data.oMi
             ee[k] = placement(model, data, fid).translation
             J[k] = jacobian(model, data, fid, frame)
+        return Ag, J, ee
+
+    def positions_and_jacobians(self, joint_angles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """r_E relative to the CM (K, 3) [m] and ∂r_E/∂q (K, 3, N), base frame, base held still: what inverse
+        kinematics needs, without S and D⁻¹ (the ⁰J12 of :meth:`terms`)."""
+        Q = np.asarray(joint_angles, dtype=float).reshape(-1, self.dof)
+        Ag, J, ee = self._pinocchio_pass(Q)
+        lin = Ag[:, :3]
+        ee -= self.centre_of_mass(lin)
+        return ee, J[:, :3, 6:] - self._inverse_mass * (J[:, :3, :3] @ lin[:, :, 6:])
+
+    def terms(self, joint_angles: np.ndarray) -> BatchTerms:
+        """The terms at each row of ``joint_angles`` (K, N): one Pinocchio pass per configuration, the rest stacked."""
+        Q = np.asarray(joint_angles, dtype=float).reshape(-1, self.dof)
+        Ag, J, ee = self._pinocchio_pass(Q)
         lin, ang = Ag[:, :3], Ag[:, 3:]
         ee -= self.centre_of_mass(lin)
         v0_map = -self._inverse_mass * lin[:, :, 3:]  # zero linear momentum (see MomentumModel.full_terms)
