@@ -19,6 +19,7 @@ import warnings
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from functools import partial
+from typing import Iterator
 
 import numpy as np
 
@@ -199,29 +200,34 @@ class Classifier:
             self.pool.shutdown()
             self.pool = None
 
-    def __call__(self, quaternions: np.ndarray, bar=None, smallest_chunk: int = MIN_CHUNK) -> list[ScanSample]:
-        """The samples of ``quaternions`` (K, 4), in order. ``smallest_chunk``: the fewest attitudes worth a
-        process of the pool (a small batch that must come back quickly may split finer)."""
+    def submit(self, quaternions: np.ndarray, smallest_chunk: int = MIN_CHUNK) -> Iterator[list[ScanSample]]:
+        """Start classifying ``quaternions`` (K, 4) on the pool at once, and return their samples chunk by chunk,
+        in order, as :meth:`collect` waits for them (the caller may work meanwhile). Without a pool nothing is
+        computed until then. ``smallest_chunk``: the fewest attitudes worth a process of the pool (a small batch
+        that must come back quickly may split finer)."""
         quaternions = np.asarray(quaternions, dtype=float).reshape(-1, 4)
-        samples: list[ScanSample] = []
         if self.engine:
-            items = chunks(quaternions, self.workers, smallest=smallest_chunk)
             work = partial(_classify_chunk_in_worker, stop_at_margin=self.stop_at_margin)
-            results = map(work, items) if self.pool is None else self.pool.map(work, items)
-            for chunk in results:
-                samples.extend(chunk)
-                if bar is not None:
-                    bar.update(len(chunk))
-                raise_if_interrupted()
-        else:
-            work = partial(_classify_in_worker, stop_at_margin=self.stop_at_margin)
-            results = map(work, quaternions) if self.pool is None else self.pool.map(work, quaternions, chunksize=self.chunksize)
-            for sample in results:
-                samples.append(sample)
-                if bar is not None:
-                    bar.update(1)
-                raise_if_interrupted()
+            items = chunks(quaternions, self.workers, smallest=smallest_chunk)
+            return map(work, items) if self.pool is None else self.pool.map(work, items)
+        work = partial(_classify_in_worker, stop_at_margin=self.stop_at_margin)
+        samples = map(work, quaternions) if self.pool is None else self.pool.map(work, quaternions, chunksize=self.chunksize)
+        return ([sample] for sample in samples)
+
+    @staticmethod
+    def collect(pending: Iterator[list[ScanSample]], bar=None) -> list[ScanSample]:
+        """The samples of a :meth:`submit`, in order, once they are all classified."""
+        samples: list[ScanSample] = []
+        for chunk in pending:
+            samples.extend(chunk)
+            if bar is not None:
+                bar.update(len(chunk))
+            raise_if_interrupted()
         return samples
+
+    def __call__(self, quaternions: np.ndarray, bar=None, smallest_chunk: int = MIN_CHUNK) -> list[ScanSample]:
+        """The samples of ``quaternions`` (K, 4), in order (see :meth:`submit`)."""
+        return self.collect(self.submit(quaternions, smallest_chunk), bar)
 
     def admissible(self, quaternions: np.ndarray) -> np.ndarray:
         return np.array([s.admissible for s in self(quaternions)], dtype=bool)

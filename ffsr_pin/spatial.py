@@ -351,44 +351,54 @@ def pattern_search(evaluate, centres: np.ndarray, values: np.ndarray, evaluation
                 step[k] *= 0.5
 
 
+def robust_start_classifier(problem, samples: int, workers: int = 0, radius: bool = True):
+    """The :class:`~ffsr_pin.scan.Classifier` of :func:`most_robust_attitude`: a pool pays off for a large scan,
+    or for the radius's rounds of shells; its start-up costs more than a small scan on one core."""
+    from .scan import Classifier
+
+    return Classifier(problem.config, workers if samples > POOL_SAMPLES or radius else 1)
+
+
 def most_robust_attitude(problem, samples: int = 128, starts: int = 2, evaluations: int = 60, workers: int = 0,
-                         radius: bool = True) -> Recommendation:
+                         radius: bool = True, classifier=None, scanned: list | None = None) -> Recommendation:
     """Maximise min |S| over SO(3): the best ``starts`` of an SO(3) scan, refined by a batched pattern search.
 
-    ``radius``: also the robustness radius of the result (:mod:`ffsr_pin.robustness`).
+    ``radius``: also the robustness radius of the result (:mod:`ffsr_pin.robustness`). ``classifier``: a
+    :func:`robust_start_classifier` to use (else one is started and closed here); ``scanned``: the samples
+    of its scan of ``so3_grid(samples)``, if already classified.
     """
-    from .scan import Classifier, ScanResult, best_robustness
+    from .scan import ScanResult, best_robustness
 
-    # A pool pays off for a large scan, or for the radius's rounds of shells; its start-up costs more than a
-    # small scan on one core.
-    with Classifier(problem.config, workers if samples > POOL_SAMPLES or radius else 1) as classifier:
-        scanned = classifier(so3_grid(samples))
-        ranked = sorted(scanned, key=lambda s: -s.min_abs_measure if s.admissible else np.inf)
-        centres = np.array([s.quaternion for s in ranked[:starts]])
-        values = np.array([sample_robustness(s) for s in ranked[:starts]])
+    if classifier is None:
+        with robust_start_classifier(problem, samples, workers, radius) as own:
+            return most_robust_attitude(problem, samples, starts, evaluations, workers, radius, own)
+    scanned = classifier(so3_grid(samples)) if scanned is None else scanned
+    ranked = sorted(scanned, key=lambda s: -s.min_abs_measure if s.admissible else np.inf)
+    centres = np.array([s.quaternion for s in ranked[:starts]])
+    values = np.array([sample_robustness(s) for s in ranked[:starts]])
 
-        def evaluate(quaternions: np.ndarray) -> np.ndarray:  # each iteration's few trials, split over the pool
-            return np.array([sample_robustness(s) for s in classifier(quaternions, smallest_chunk=SEARCH_DIRECTIONS)])
+    def evaluate(quaternions: np.ndarray) -> np.ndarray:  # each iteration's few trials, split over the pool
+        return np.array([sample_robustness(s) for s in classifier(quaternions, smallest_chunk=SEARCH_DIRECTIONS)])
 
-        best, best_values, count = pattern_search(evaluate, centres, values, evaluations)
-        best_quat = att.normalised(best[int(np.argmax(best_values))])
-        if best_quat[3] > 0:
-            best_quat = -best_quat
-        final = problem.follow_from_attitude(best_quat)  # the configured (accurate) tolerances
-        recommendation = Recommendation(
-            initial_q=final.start.joint_angles,
-            initial_quaternion=best_quat,
-            min_abs_measure=final.min_abs_measure,
-            admissible=final.admissible,
-            evaluations=count + samples + len(centres),
-            scan_best=float(ranked[0].min_abs_measure),
-        )
-        if radius and final.admissible:
-            from .scan import ScanSample
+    best, best_values, count = pattern_search(evaluate, centres, values, evaluations)
+    best_quat = att.normalised(best[int(np.argmax(best_values))])
+    if best_quat[3] > 0:
+        best_quat = -best_quat
+    final = problem.follow_from_attitude(best_quat)  # the configured (accurate) tolerances
+    recommendation = Recommendation(
+        initial_q=final.start.joint_angles,
+        initial_quaternion=best_quat,
+        min_abs_measure=final.min_abs_measure,
+        admissible=final.admissible,
+        evaluations=count + samples + len(centres),
+        scan_best=float(ranked[0].min_abs_measure),
+    )
+    if radius and final.admissible:
+        from .scan import ScanSample
 
-            centre = ScanSample(best_quat, True, True, final.min_abs_measure, 1.0, "reached", final.start.joint_angles)
-            result = ScanResult(scanned + [centre], problem.config.singularity.measure, problem.config.singularity.margin)
-            recommendation.robustness = best_robustness(classifier, result, planar=False, centre=centre)
+        centre = ScanSample(best_quat, True, True, final.min_abs_measure, 1.0, "reached", final.start.joint_angles)
+        result = ScanResult(scanned + [centre], problem.config.singularity.measure, problem.config.singularity.margin)
+        recommendation.robustness = best_robustness(classifier, result, planar=False, centre=centre)
     return recommendation
 
 
@@ -473,12 +483,19 @@ def plan_spatial(problem, recommend: bool = True) -> SpatialPlan:
     require_line(problem.path, "the tangency method of section V (eqs 28-36)")
     grid = plan_grid(problem)
     tangents = [t for q1, q2 in grid for q3 in margin_q3(follower, q1, q2) for t in tangent_attitudes(follower, np.array([q1, q2, q3]))]
-    solutions = integrate_solutions(problem, tangents)
-    return SpatialPlan(follower.measure_name, follower.margin, grid, solutions, _recommend(problem) if recommend else None)
+    if not recommend:
+        return SpatialPlan(follower.measure_name, follower.margin, grid, integrate_solutions(problem, tangents), None)
+    plan = problem.config.plan
+    with robust_start_classifier(problem, plan.samples, problem.config.scan.workers) as classifier:
+        scanning = classifier.submit(so3_grid(plan.samples))  # the pool scans SO(3) while section V integrates here
+        solutions = integrate_solutions(problem, tangents)
+        recommendation = _recommend(problem, classifier, classifier.collect(scanning))
+    return SpatialPlan(follower.measure_name, follower.margin, grid, solutions, recommendation)
 
 
-def _recommend(problem) -> Recommendation:
+def _recommend(problem, classifier=None, scanned: list | None = None) -> Recommendation:
     plan = problem.config.plan
     return most_robust_attitude(
-        problem, samples=plan.samples, starts=plan.starts, evaluations=plan.evaluations, workers=problem.config.scan.workers
+        problem, samples=plan.samples, starts=plan.starts, evaluations=plan.evaluations, workers=problem.config.scan.workers,
+        classifier=classifier, scanned=scanned,
     )
