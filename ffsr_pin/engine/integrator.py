@@ -36,7 +36,7 @@ import numpy as np
 
 from ..follow import MAX_EVALUATIONS, SINGULAR_START_RATIO, WIDE_SINGULAR_RATIO, PathFollower
 from ..errors import InputValueError
-from .rates import BatchModel, BatchTerms, det_batch, quaternion_rates
+from .rates import BatchModel, BatchTerms, quaternion_rates
 
 ENGINE_TOLERANCES = dict(rtol=1e-6, atol=1e-8)
 """Tolerances of a batched scan: min |measure| to about 1e-4, like the follower's scan tolerances."""
@@ -152,9 +152,9 @@ class BatchFollower:
         F[:, 1 + n :] = quaternion_rates(quats, r_omega)
         return F * scale[:, None], terms
 
-    def _regulariser(self, terms: BatchTerms) -> np.ndarray:
-        S = terms.S
-        return det_batch(S) if self.square else det_batch(S @ np.swapaxes(S, 1, 2))
+    @staticmethod
+    def _regulariser(terms: BatchTerms) -> np.ndarray:
+        return terms.regularised()[0]
 
     def _events(self, Y: np.ndarray, terms: BatchTerms, r0: np.ndarray, target: np.ndarray, direction: float,
                 sign: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -411,9 +411,15 @@ class BatchFollower:
             x = (a[t] * gb[t] - b[t] * ga[t]) / (gb[t] - ga[t])
             x = np.where(np.isfinite(x) & (x > a[t]) & (x < b[t]), x, 0.5 * (a[t] + b[t]))
             Yx = self._dense(y[pk[t]], hk[pk[t]], coefficients[pk[t]], x)
-            terms = self.bm.terms(Yx[:, 1 : 1 + self.n])
-            m, g = self._events(Yx, terms, r0[r_rows[t]], target[r_rows[t]], direction, sign[r_rows[t]])
-            gx = g[np.arange(t.size), pe[t]]
+            # "reached" is read off p alone; the other events need the terms at the configuration.
+            gx = direction * (Yx[:, 0] - target[r_rows[t]])
+            m = np.full(t.size, np.nan)  # the measure at a root of "reached" is evaluated once, below
+            kinematic = np.flatnonzero(pe[t] != 0)
+            if kinematic.size:
+                tk = t[kinematic]
+                terms = self.bm.terms(Yx[kinematic, 1 : 1 + self.n])
+                m[kinematic], g = self._events(Yx[kinematic], terms, r0[r_rows[tk]], target[r_rows[tk]], direction, sign[r_rows[tk]])
+                gx[kinematic] = g[np.arange(kinematic.size), pe[tk]]
             right = gx >= 0  # the root lies in [a, x]
             b[t] = np.where(right, x, b[t])
             gb[t] = np.where(right, gx, gb[t])
@@ -430,7 +436,7 @@ class BatchFollower:
             done = (b[t] - a[t] <= LOCATE_TOLERANCE) | (gx == 0.0)
             todo = t[~done]
         missing = np.isnan(m_root)
-        if np.any(missing):  # the bracket's end itself was the first point found past the event
+        if np.any(missing):  # a root of "reached", or the bracket's end itself was the first point found past the event
             terms = self.bm.terms(y_root[missing][:, 1 : 1 + self.n])
             m_root[missing] = self.bm.measure(self.measure_name, terms)
         return root, y_root, m_root

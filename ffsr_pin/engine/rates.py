@@ -28,47 +28,58 @@ from ..momentum import MomentumModel
 # -- batched closed-form linear algebra (…, n, n) ------------------------------------------------------------
 
 
-def det_batch(M: np.ndarray) -> np.ndarray:
-    """det of each matrix of a stack (…, n, n); closed forms up to 3×3."""
-    n = M.shape[-1]
-    if n == 1:
-        return M[..., 0, 0].copy()
-    if n == 2:
-        return M[..., 0, 0] * M[..., 1, 1] - M[..., 0, 1] * M[..., 1, 0]
-    if n == 3:
-        return (
-            M[..., 0, 0] * (M[..., 1, 1] * M[..., 2, 2] - M[..., 1, 2] * M[..., 2, 1])
-            - M[..., 0, 1] * (M[..., 1, 0] * M[..., 2, 2] - M[..., 1, 2] * M[..., 2, 0])
-            + M[..., 0, 2] * (M[..., 1, 0] * M[..., 2, 1] - M[..., 1, 1] * M[..., 2, 0])
-        )
-    return np.linalg.det(M)
+def _adjugate_indices_3x3() -> np.ndarray:
+    """Flat indices (4, 9) such that adj(M)[j, i] = M[i1, j1] M[i2, j2] − M[i1, j2] M[i2, j1] (i1 = i + 1 …, cyclic)."""
+    out = np.empty((4, 9), dtype=int)
+    for i in range(3):
+        i1, i2 = (i + 1) % 3, (i + 2) % 3
+        for j in range(3):
+            j1, j2 = (j + 1) % 3, (j + 2) % 3
+            out[:, 3 * j + i] = (3 * i1 + j1, 3 * i2 + j2, 3 * i1 + j2, 3 * i2 + j1)
+    return out
 
 
-def adjugate_batch(M: np.ndarray) -> np.ndarray:
-    """adj(M) of each matrix of a stack, with M adj(M) = det(M) I; closed forms up to 3×3."""
+_ADJUGATE_3X3 = _adjugate_indices_3x3()
+
+
+def det_and_adjugate(M: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(det M, adj M) of each matrix of a stack (…, n, n), with M adj(M) = det(M) I; closed forms up to 3×3
+    (det expanded along the first row)."""
     n = M.shape[-1]
     if n == 1:
-        return np.ones_like(M)
+        return M[..., 0, 0].copy(), np.ones_like(M)
     if n == 2:
         out = np.empty_like(M)
         out[..., 0, 0], out[..., 1, 1] = M[..., 1, 1], M[..., 0, 0]
         out[..., 0, 1], out[..., 1, 0] = -M[..., 0, 1], -M[..., 1, 0]
-        return out
+        return M[..., 0, 0] * M[..., 1, 1] - M[..., 0, 1] * M[..., 1, 0], out
     if n == 3:
-        out = np.empty_like(M)
-        for i in range(3):
-            i1, i2 = (i + 1) % 3, (i + 2) % 3
-            for j in range(3):
-                j1, j2 = (j + 1) % 3, (j + 2) % 3
-                out[..., j, i] = M[..., i1, j1] * M[..., i2, j2] - M[..., i1, j2] * M[..., i2, j1]
-        return out
-    return det_batch(M)[..., None, None] * np.linalg.inv(M)
+        flat = M.reshape(-1, 9)
+        a, b, c, d = (np.take(flat, i, axis=1) for i in _ADJUGATE_3X3)  # C-ordered, as einsum's sums expect
+        adjugate = (a * b - c * d).reshape(M.shape)
+        det = M[..., 0, 0] * adjugate[..., 0, 0] + M[..., 0, 1] * adjugate[..., 1, 0] + M[..., 0, 2] * adjugate[..., 2, 0]
+        return det, adjugate
+    det = np.linalg.det(M)
+    return det, det[..., None, None] * np.linalg.inv(M)
+
+
+def det_batch(M: np.ndarray) -> np.ndarray:
+    """det of each matrix of a stack (…, n, n); closed forms up to 3×3."""
+    if M.shape[-1] > 3:
+        return np.linalg.det(M)
+    return det_and_adjugate(M)[0]
+
+
+def adjugate_batch(M: np.ndarray) -> np.ndarray:
+    """adj(M) of each matrix of a stack, with M adj(M) = det(M) I; closed forms up to 3×3."""
+    return det_and_adjugate(M)[1]
 
 
 def inverse_batch(M: np.ndarray) -> np.ndarray:
     if M.shape[-1] > 3:
         return np.linalg.inv(M)
-    return adjugate_batch(M) / det_batch(M)[..., None, None]
+    det, adjugate = det_and_adjugate(M)
+    return adjugate / det[..., None, None]
 
 
 def rotation_matrices(quaternions: np.ndarray) -> np.ndarray:
@@ -124,7 +135,14 @@ class BatchTerms:
 
     def __post_init__(self) -> None:
         self.D_inverse = inverse_batch(self.D)
-        self.S = self.J12 - self.J11 @ (self.D_inverse @ self.Dq)
+        self.D_inverse_Dq = self.D_inverse @ self.Dq
+        self.S = self.J12 - self.J11 @ self.D_inverse_Dq
+
+    def regularised(self) -> tuple[np.ndarray, np.ndarray]:
+        """(r, r·S⁺) of :meth:`BatchModel.regulariser` at each configuration, computed once per batch."""
+        if "r" not in vars(self):
+            self.r, self.r_pinv = BatchModel.regulariser(self.S)
+        return self.r, self.r_pinv
 
     @property
     def augmented(self) -> np.ndarray:
@@ -219,13 +237,22 @@ class BatchModel:
             return np.sqrt(np.maximum(det_batch(S @ np.swapaxes(S, 1, 2)), 0.0))
         raise FfsrError(f"unknown singularity measure {name!r}")
 
+    @property
+    def _arm_plane(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """z, u0 of the arm's plane (see measures.in_plane), z × u0 and z × (z × u0), computed once."""
+        if not hasattr(self, "_arm_plane_vectors"):
+            z, u0 = _arm_plane_geometry(self.mm)
+            zu = np.cross(z, u0)
+            self._arm_plane_vectors = (z, u0, zu, np.cross(z, zu))
+        return self._arm_plane_vectors
+
     def in_plane_blocks(self, terms: BatchTerms) -> np.ndarray:
         """The in-plane 3×3 block of A at each configuration (see momentum.in_plane_block)."""
-        z, u0 = _arm_plane_geometry(self.mm)
+        z, u0, zu, zzu = self._arm_plane
         a = terms.joint_angles[:, 0]
-        zu = np.cross(z, u0)
-        u = np.cos(a)[:, None] * u0 + np.sin(a)[:, None] * zu + ((1.0 - np.cos(a)) * (z @ u0))[:, None] * z
-        w = np.cross(z, u)
+        cos, sin = np.cos(a)[:, None], np.sin(a)[:, None]
+        u = cos * u0 + sin * zu + ((1.0 - cos) * (z @ u0)) * z  # u0 turned by q1 about z (Rodrigues)
+        w = cos * zu + sin * zzu  # z × u
         D, Dq, J11, J12 = terms.full_D, terms.full_Dq, terms.full_J11, terms.full_J12
         B = np.empty((a.size, 3, 3))
         B[:, 0, 0] = np.einsum("ki,kij,kj->k", w, D, w)
@@ -241,9 +268,9 @@ class BatchModel:
     def regulariser(S: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(r, r·S⁺) for each S of the batch (see momentum.regularised_inverse, no damping)."""
         if S.shape[1] == S.shape[2]:
-            return det_batch(S), adjugate_batch(S)
-        SSt = S @ np.swapaxes(S, 1, 2)
-        return det_batch(SSt), np.swapaxes(S, 1, 2) @ adjugate_batch(SSt)
+            return det_and_adjugate(S)
+        det, adjugate = det_and_adjugate(S @ np.swapaxes(S, 1, 2))
+        return det, np.swapaxes(S, 1, 2) @ adjugate
 
     def scaled_rates(
         self, terms: BatchTerms, quaternions: np.ndarray, h_cm: np.ndarray, ee_velocity: np.ndarray
@@ -255,16 +282,16 @@ class BatchModel:
         mm = self.mm
         R0T = np.swapaxes(rotation_matrices(quaternions), 1, 2)
         b_v = np.einsum("kij,kj->ki", R0T, ee_velocity)[:, mm.v_rows]
-        r, rS = self.regulariser(terms.S)
+        r, rS = terms.regularised()
         K = r.size
         r_omega = np.zeros((K, 3))
-        if np.any(h_cm != 0.0):
+        if np.any(h_cm):
             b_h = (R0T @ h_cm)[:, mm.h_rows]
             Dinv_bh = np.einsum("kij,kj->ki", terms.D_inverse, b_h)
             rhs = b_v - np.einsum("kij,kj->ki", terms.J11, Dinv_bh)
             r_qdot = np.einsum("kij,kj->ki", rS, rhs)
-            r_omega[:, mm.w_cols] = r[:, None] * Dinv_bh - np.einsum("kij,kj->ki", terms.D_inverse @ terms.Dq, r_qdot)
+            r_omega[:, mm.w_cols] = r[:, None] * Dinv_bh - np.einsum("kij,kj->ki", terms.D_inverse_Dq, r_qdot)
         else:
             r_qdot = np.einsum("kij,kj->ki", rS, b_v)
-            r_omega[:, mm.w_cols] = -np.einsum("kij,kj->ki", terms.D_inverse @ terms.Dq, r_qdot)
+            r_omega[:, mm.w_cols] = -np.einsum("kij,kj->ki", terms.D_inverse_Dq, r_qdot)
         return r, r_qdot, r_omega
