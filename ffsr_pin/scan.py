@@ -267,22 +267,37 @@ def scan_attitudes(
     return result
 
 
+def best_sample(admissible: np.ndarray, min_abs_measure: np.ndarray) -> int | None:
+    """Index of the admissible sample with the largest min |measure| (the first of equals); None if none is."""
+    admissible = np.asarray(admissible, dtype=bool)
+    if not admissible.any():
+        return None
+    return int(np.argmax(np.where(admissible, np.asarray(min_abs_measure, dtype=float), -np.inf)))
+
+
+def nearest_failing_deg(quaternions: np.ndarray, admissible: np.ndarray, centre: np.ndarray) -> float | None:
+    """Geodesic angle [deg] from ``centre`` to the nearest inadmissible sample of ``quaternions`` (K, 4), the
+    robustness radius's upper bracket; None if every sample is admissible."""
+    failing = np.asarray(quaternions, dtype=float).reshape(-1, 4)[~np.asarray(admissible, dtype=bool)]
+    if not failing.size:
+        return None
+    return float(np.degrees(2.0 * np.arccos(np.clip(np.max(np.abs(failing @ centre)), -1.0, 1.0))))
+
+
 def best_robustness(classifier: Classifier, result: ScanResult, planar: bool, centre: ScanSample | None = None):
     """The robustness radius of ``centre``, by default the admissible sample with the largest min |measure|
     (None if none is); the nearest inadmissible sample brackets it from above."""
     from .robustness import robustness_radius
 
     samples = result.samples + result.refined
-    admissible = [s for s in samples if s.admissible]
-    if not admissible:
+    admissible = np.array([s.admissible for s in samples], dtype=bool)
+    best = best_sample(admissible, [s.min_abs_measure for s in samples])
+    if best is None:
         return None
-    best = centre if centre is not None else max(admissible, key=lambda s: s.min_abs_measure)
-    failing = np.array([s.quaternion for s in samples if not s.admissible])
-    upper = None
-    if failing.size:  # the nearest inadmissible sample brackets δ from above
-        upper = float(np.degrees(2.0 * np.arccos(np.clip(np.max(np.abs(failing @ best.quaternion)), -1.0, 1.0))))
-    radius = robustness_radius(classifier.admissible, best.quaternion, planar, upper_deg=upper)
-    radius.centre = best
+    centre = centre if centre is not None else samples[best]
+    upper = nearest_failing_deg(np.array([s.quaternion for s in samples]), admissible, centre.quaternion)
+    radius = robustness_radius(classifier.admissible, centre.quaternion, planar, upper_deg=upper)
+    radius.centre = centre
     return radius
 
 
