@@ -70,6 +70,11 @@ def sample_rows(db: Path) -> list[tuple]:
         return connection.execute("SELECT * FROM samples ORDER BY case_id, attitude").fetchall()
 
 
+def summary_rows(db: Path) -> list[tuple]:
+    with sqlite3.connect(db) as connection:
+        return connection.execute("SELECT * FROM summary ORDER BY case_id").fetchall()
+
+
 def done_chunks(db: Path) -> int:
     try:
         connection = sqlite3.connect(f"file:{db}?mode=ro", uri=True)
@@ -135,7 +140,7 @@ def reference(folder, campaign_file) -> tuple[Path, list[tuple]]:
     db = folder / "reference.sqlite"
     result = ffsr(campaign_file, "--db", db, "--workers", 2, "--json", "--no-progress")
     payload = json.loads(result.stdout)
-    assert payload["run"] == {"chunks": CHUNKS, "already_done": 0, "computed": CHUNKS, "workers": 2}
+    assert payload["run"] == {"chunks": CHUNKS, "already_done": 0, "computed": CHUNKS, "workers": 2, "radii": 4}
     rows = sample_rows(db)
     assert len(rows) == 4 * 64 and len({(r[0], r[1]) for r in rows}) == len(rows)
     return db, rows
@@ -177,7 +182,7 @@ def test_summary_and_report_agree_with_the_samples(reference, folder) -> None:
         admissible = [r for r in mine if r[7]]
         best = max(admissible, key=lambda r: r[8])
         assert case["best_min_abs_measure"] == best[8] and case["best_quaternion"] == list(best[2:6])
-        assert case["robustness_deg"] is None
+        assert case["robustness_deg"] > 0 and case["robustness_note"] is None  # its value: test_campaign_robustness.py
     # A larger margin |S0| can only remove admissible attitudes (the same runs, a stricter test).
     fractions = [c["admissible_fraction"] for c in payload["cases"]]
     assert fractions[1] <= fractions[0] and fractions[3] <= fractions[2]
@@ -244,6 +249,7 @@ def test_scheduler_and_workers_give_the_rows_of_the_embedded_cluster(dask_cluste
     payload = json.loads(ffsr(campaign_file, "--db", db, "--scheduler", address, "--json", "--no-progress").stdout)
     assert payload["run"]["workers"] == 2 and payload["run"]["computed"] == CHUNKS
     assert sample_rows(db) == reference[1]
+    assert summary_rows(db) == summary_rows(reference[0])  # the robustness radii too
 
 
 def test_a_worker_killed_during_the_campaign_changes_nothing(dask_cluster, reference, folder, campaign_file) -> None:
@@ -261,6 +267,7 @@ def test_a_worker_killed_during_the_campaign_changes_nothing(dask_cluster, refer
     assert done_at_kill < CHUNKS - 2
     assert json.loads(out)["run"]["computed"] == CHUNKS
     assert sample_rows(db) == reference[1]
+    assert summary_rows(db) == summary_rows(reference[0])
 
 
 # -- the embedded cluster -------------------------------------------------------------------------------------

@@ -6,7 +6,9 @@ SIGKILL (distributed's ``AsyncProcess`` exits a child when the pipe from its par
 address (``dask scheduler`` + ``dask worker``, or dask-jobqueue on SLURM) the workers are the cluster's.
 
 Dask schedules the tasks and re-runs those of a worker that died; the client here only submits a bounded
-window of chunks, and writes each result to the store as it arrives (``as_completed``).
+window of chunks, and writes each result to the store as it arrives (``as_completed``). When a case's last chunk
+is in, one more task of the same loop computes the robustness radius of its best attitude (a finished case whose
+radius is missing, as after a killed client, gets it on the next run).
 """
 
 from __future__ import annotations
@@ -24,7 +26,7 @@ from ..errors import CampaignError
 from .cases import Campaign, Case
 from .forkserver import METHOD, start_worker_forkserver
 from .store import Store
-from .tasks import chunk_task
+from .tasks import ChunkResult, chunk_task, radius_task
 
 IN_FLIGHT_PER_THREAD = 4
 """Chunks submitted ahead per worker thread: enough to keep every worker busy, few enough for 10⁶ tasks."""
@@ -46,6 +48,8 @@ class RunStats:
     already_done: int
     computed: int
     workers: int
+    radii: int = 0
+    """Robustness radii computed now."""
 
 
 @contextmanager
@@ -86,8 +90,15 @@ def dask_client(scheduler: str | None = None, workers: int = 0) -> Iterator:
         cluster.close()
 
 
-def run_campaign(campaign: Campaign, store: Store, client, progress: bool = True) -> RunStats:
-    """Compute every chunk missing from ``store`` on ``client``'s cluster, committing each as it finishes."""
+RADIUS_PRIORITY = 1
+"""Dask priority of a radius task over the chunks (0): one radius runs serially in one worker, so it starts as soon
+as a worker is free rather than last."""
+
+
+def run_campaign(campaign: Campaign, store: Store, client, progress: bool = True, robustness: bool = True) -> RunStats:
+    """Compute every chunk missing from ``store`` on ``client``'s cluster, committing each as it finishes.
+
+    ``robustness``: also the robustness radius of each finished case's best attitude, where it is missing."""
     from dask.distributed import as_completed
     from distributed import KilledWorker
     from tqdm import tqdm
@@ -105,11 +116,21 @@ def run_campaign(campaign: Campaign, store: Store, client, progress: bool = True
         quaternions = attitudes[case.key][start:start + campaign.chunk]
         return client.submit(chunk_task, case, chunk, start, quaternions, key=f"ffsr-chunk-{case.key[:20]}-{chunk}", pure=False)
 
-    bar = tqdm(total=campaign.tasks, initial=len(done), desc="campaign", unit="chunk", file=sys.stderr, disable=not progress, leave=False)
+    def submit_radius(case: Case):
+        centre, upper = store.radius_bracket(case.index)
+        bar.total += 1
+        bar.refresh()
+        return client.submit(radius_task, case, centre, upper, key=f"ffsr-radius-{case.key[:20]}", pure=False,
+                             priority=RADIUS_PRIORITY)
+
+    bar = tqdm(total=campaign.tasks, initial=len(done), desc="campaign", unit="task", file=sys.stderr, disable=not progress, leave=False)
     cases = {case.index: case for case in campaign.cases}
-    computed = 0
+    computed = radii = 0
     pending = as_completed()
     try:
+        if robustness:
+            for case_id in store.missing_radii():
+                pending.add(submit_radius(cases[case_id]))
         for _ in range(IN_FLIGHT_PER_THREAD * threads):
             item = next(todo, None)
             if item is None:
@@ -119,14 +140,21 @@ def run_campaign(campaign: Campaign, store: Store, client, progress: bool = True
             try:
                 result = future.result()
             except KilledWorker as error:
-                raise CampaignError(f"a chunk's workers kept dying ({error}); the database keeps every finished chunk", "worker") from None
-            store.add_chunk(cases[result.case_index], result.start, result.samples, campaign)
+                raise CampaignError(f"a task's workers kept dying ({error}); the database keeps every finished chunk", "worker") from None
             future.release()
-            computed += 1
             bar.update(1)
+            if not isinstance(result, ChunkResult):  # a radius: its own transaction; no chunk left the window
+                store.add_radius(result.case_index, result.radius.degrees)
+                radii += 1
+                continue
+            case = cases[result.case_index]
+            finished = store.add_chunk(case, result.start, result.samples, campaign)
+            computed += 1
+            if finished and robustness and store.missing_radii(case.index):
+                pending.add(submit_radius(case))
             item = next(todo, None)
             if item is not None:
                 pending.add(submit(*item))
     finally:
         bar.close()
-    return RunStats(chunks=campaign.tasks, already_done=len(done), computed=computed, workers=len(client.nthreads()))
+    return RunStats(chunks=campaign.tasks, already_done=len(done), computed=computed, workers=len(client.nthreads()), radii=radii)

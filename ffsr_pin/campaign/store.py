@@ -8,10 +8,14 @@ Tables:
 - ``samples``: one row per (case, attitude index): the attitude [e1, e2, e3, n] (and θ0 [deg] if planar),
   admissible, min |measure| (NULL where nothing could be followed), stop fraction, reason;
 - ``summary``: per finished case, the admissible fraction, the best attitude (the admissible one of largest
-  min |measure|) and ``robustness_deg`` (NULL until the engine provides it).
+  min |measure|) and ``robustness_deg``, the robustness radius δ [deg] of that attitude over
+  :data:`~ffsr_pin.robustness.DIRECTIONS` directions per shell (±θ0 if planar); NULL while it is not computed,
+  or when no attitude is admissible.
 
 The client writes each finished chunk in one transaction, so the file never holds part of a chunk: a chunk is
-done exactly when its rows are there, which is what a resumed run looks at.
+done exactly when its rows are there, which is what a resumed run looks at. A case's radius is computed once its
+last chunk is in and written in a transaction of its own: a finished case with a best attitude and a NULL
+``robustness_deg`` is one whose radius is still missing.
 """
 
 from __future__ import annotations
@@ -26,7 +30,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import CampaignError
-from ..scan import ScanSample
+from ..scan import ScanSample, best_sample, nearest_failing_deg
 from .cases import Campaign, Case
 
 SCHEMA = """
@@ -68,12 +72,22 @@ class CaseSummary:
     best_min_abs_measure: float | None
     robustness_deg: float | None
 
+    @property
+    def robustness_note(self) -> str | None:
+        """Why ``robustness_deg`` is missing (None when it is there)."""
+        if self.robustness_deg is not None:
+            return None
+        if self.admissible_fraction is None:
+            return "case unfinished"
+        return "none admissible" if self.best_quaternion is None else "not computed"
+
     def to_json(self) -> dict:
         return {
             "case": self.case_id, "name": self.name, "values": self.values, "samples": self.samples,
             "samples_done": self.done, "admissible_fraction": self.admissible_fraction,
             "best_quaternion": self.best_quaternion, "best_theta0_deg": self.best_theta0_deg,
             "best_min_abs_measure": self.best_min_abs_measure, "robustness_deg": self.robustness_deg,
+            "robustness_note": self.robustness_note,
         }
 
 
@@ -206,8 +220,8 @@ class Store:
         rows = self.db.execute("SELECT case_id, attitude / ? AS c FROM samples GROUP BY case_id, c", (chunk,))
         return {(int(case), int(c)) for case, c in rows}
 
-    def add_chunk(self, case: Case, start: int, samples: list[ScanSample], campaign: Campaign) -> None:
-        """One finished chunk, in one transaction; the case's summary too when it was the last one."""
+    def add_chunk(self, case: Case, start: int, samples: list[ScanSample], campaign: Campaign) -> bool:
+        """One finished chunk, in one transaction; the case's summary too when it was the last one (then True)."""
         rows = []
         for offset, s in enumerate(samples):
             q = [float(x) for x in s.quaternion]
@@ -218,21 +232,48 @@ class Store:
             (count,) = self.db.execute("SELECT COUNT(*) FROM samples WHERE case_id = ?", (case.index,)).fetchone()
             if count == case.samples:
                 self._summarise(case.index)
+                return True
+        return False
+
+    def _case_samples(self, case_id: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """A case's stored samples in attitude order: attitude indices, quaternions (K, 4), admissible, min |measure|."""
+        rows = self.db.execute(
+            "SELECT attitude, e1, e2, e3, n, admissible, min_abs_measure FROM samples WHERE case_id = ? ORDER BY attitude",
+            (case_id,),
+        ).fetchall()
+        table = np.array([[np.nan if v is None else v for v in row] for row in rows], dtype=float).reshape(-1, 7)
+        return table[:, 0].astype(int), table[:, 1:5], table[:, 5].astype(bool), table[:, 6]
 
     def _summarise(self, case_id: int) -> None:
-        samples, admissible = self.db.execute(
-            "SELECT COUNT(*), COALESCE(SUM(admissible), 0) FROM samples WHERE case_id = ?", (case_id,)
-        ).fetchone()
-        best = self.db.execute(
-            "SELECT attitude, min_abs_measure FROM samples WHERE case_id = ? AND admissible = 1 "
-            "ORDER BY min_abs_measure DESC, attitude LIMIT 1",
-            (case_id,),
-        ).fetchone()
+        attitudes, _, admissible, measures = self._case_samples(case_id)
+        best = best_sample(admissible, measures)  # as ffsr scan picks the robustness radius's centre
+        count = int(admissible.sum())
         self.db.execute(
             "INSERT OR REPLACE INTO summary VALUES (?, ?, ?, ?, ?, ?, NULL)",
-            (case_id, samples, admissible, admissible / samples, best[0] if best else None, best[1] if best else None),
+            (case_id, len(attitudes), count, count / len(attitudes),
+             None if best is None else int(attitudes[best]), None if best is None else float(measures[best])),
         )
         self.db.execute("UPDATE cases SET status = 'done' WHERE id = ?", (case_id,))
+
+    def missing_radii(self, case_id: int | None = None) -> list[int]:
+        """Finished cases (of all, or just ``case_id``) with a best attitude whose robustness radius is not stored yet."""
+        query = "SELECT case_id FROM summary WHERE best_attitude IS NOT NULL AND robustness_deg IS NULL"
+        rows = self.db.execute(query + " ORDER BY case_id") if case_id is None else self.db.execute(query + " AND case_id = ?", (case_id,))
+        return [int(found) for (found,) in rows]
+
+    def radius_bracket(self, case_id: int) -> tuple[np.ndarray, float | None]:
+        """The robustness radius's centre (the case's best attitude) and the distance [deg] of its nearest
+        inadmissible sample, or None if every sample is admissible (see :func:`~ffsr_pin.scan.best_robustness`)."""
+        _, quaternions, admissible, measures = self._case_samples(case_id)
+        best = best_sample(admissible, measures)
+        if best is None:
+            raise CampaignError(f"case {case_id} has no admissible attitude, hence no robustness radius", "no_admissible")
+        return quaternions[best], nearest_failing_deg(quaternions, admissible, quaternions[best])
+
+    def add_radius(self, case_id: int, degrees: float) -> None:
+        """A finished case's robustness radius δ [deg], in one transaction."""
+        with self.transaction():
+            self.db.execute("UPDATE summary SET robustness_deg = ? WHERE case_id = ?", (float(degrees), case_id))
 
     # -- reading --------------------------------------------------------------------------------------------
     def axes(self) -> list[str]:

@@ -1,7 +1,8 @@
-"""What a worker runs: one chunk of one case's attitudes, classified.
+"""What a worker runs: one chunk of one case's attitudes, classified; or the robustness radius of a case's best
+attitude once all its chunks are in.
 
 A task receives a :class:`~ffsr_pin.campaign.cases.Case` (URDF text and every parameter) and the chunk's
-attitudes; nothing is read from the client's disk. Each worker process builds a case's model and follower
+attitudes, or the radius's centre and upper bracket; nothing is read from the client's disk. Each worker process builds a case's model and follower
 once and keeps it (:func:`case_problem`, keyed on the case's hash).
 """
 
@@ -14,6 +15,7 @@ from functools import lru_cache
 import numpy as np
 
 from ..engine import classify_chunk
+from ..robustness import RobustnessRadius, robustness_radius
 from ..scan import ScanSample, scan_problem
 from .cases import Case
 
@@ -29,6 +31,14 @@ class ChunkResult:
     chunk: int
     start: int
     samples: list[ScanSample]
+
+
+@dataclass
+class RadiusResult:
+    """The robustness radius of case ``case_index``'s best attitude."""
+
+    case_index: int
+    radius: RobustnessRadius
 
 
 @lru_cache(maxsize=PROBLEMS_PER_WORKER)
@@ -51,3 +61,15 @@ def run_chunk(case: Case, quaternions: np.ndarray) -> list[ScanSample]:
 def chunk_task(case: Case, chunk: int, start: int, quaternions: np.ndarray) -> ChunkResult:
     """The Dask task: one chunk of one case."""
     return ChunkResult(case_index=case.index, chunk=chunk, start=start, samples=run_chunk(case, quaternions))
+
+
+def radius_task(case: Case, centre: np.ndarray, upper_deg: float | None) -> RadiusResult:
+    """The Dask task: the robustness radius δ [deg] of ``centre`` (the case's best admissible attitude
+    [e1, e2, e3, n]) as ``ffsr scan`` computes it (:func:`~ffsr_pin.scan.best_robustness`), its shells classified
+    here in one process. ``upper_deg``: the distance of the case's nearest inadmissible sample, if any."""
+    problem = case_problem(case)
+    radius = robustness_radius(
+        lambda quaternions: [s.admissible for s in run_chunk(case, quaternions)],
+        np.asarray(centre, dtype=float), problem.robot.planar, upper_deg=upper_deg,
+    )
+    return RadiusResult(case_index=case.index, radius=radius)

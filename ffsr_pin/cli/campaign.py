@@ -10,9 +10,10 @@ import shlex
 import sys
 from pathlib import Path
 
-from . import add_json_flag, emit
+from . import add_json_flag, emit, refuse_unused
 from .output import destination, write_bytes
 from ..errors import CampaignError, InputValueError
+from ..robustness import DIRECTIONS
 
 MAX_TASKS_WITHOUT_YES = 10**6
 
@@ -33,6 +34,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--resume", action="store_true", help="run only the chunks missing from --db")
     parser.add_argument("--force", action="store_true", help="overwrite an existing --db, --csv, --plot or --html")
     parser.add_argument("--yes", action="store_true", help=f"run a campaign of more than {MAX_TASKS_WITHOUT_YES:,} tasks")
+    parser.add_argument("--no-robustness", action="store_true",
+                        help="skip the robustness radius of each case's best attitude (robustness_deg stays empty; a "
+                             "later --resume without this flag computes the missing ones)")
     parser.add_argument("--report", type=Path, metavar="DB", help="print the table of an existing database (no run)")
     parser.add_argument("--csv", type=Path, metavar="FILE.csv", help="write the table per case as CSV")
     parser.add_argument("--plot", type=Path, metavar="FILE.png", help="admissible fraction against each swept axis")
@@ -64,6 +68,9 @@ def run_campaign_command(args: argparse.Namespace) -> int:
     if args.report is not None:
         if args.campaign is not None:
             raise InputValueError("--report reads a database; give either CAMPAIGN or --report DB, not both")
+        refuse_unused(args, {"--db": args.db is not None, "--scheduler": args.scheduler is not None, "--workers": args.workers != 0,
+                             "--resume": args.resume, "--yes": args.yes, "--no-robustness": args.no_robustness},
+                      "with --report (it prints the stored table and runs nothing)")
         store = Store.open_for_report(args.report)
         return _finish(args, store, None)
     if args.campaign is None:
@@ -97,7 +104,7 @@ def run_campaign_command(args: argparse.Namespace) -> int:
         raise _with_advice(error) from None
     try:
         with dask_client(args.scheduler, args.workers) as client:
-            stats = run_campaign(campaign, store, client, progress=not args.no_progress)
+            stats = run_campaign(campaign, store, client, progress=not args.no_progress, robustness=not args.no_robustness)
         return _finish(args, store, stats)
     except CampaignError as error:
         if error.reason == "scheduler" and created:  # nothing ran: leave no database behind
@@ -124,7 +131,8 @@ def _table(payload: dict) -> str:
     lines = [f"campaign {payload['campaign']} -> {payload['db']}"]
     run = payload.get("run")
     if run:
-        lines.append(f"chunks {run['chunks']}: {run['already_done']} already done, {run['computed']} computed on {run['workers']} workers")
+        lines.append(f"chunks {run['chunks']}: {run['already_done']} already done, {run['computed']} computed on {run['workers']} workers; "
+                     f"{run['radii']} robustness radii computed")
     width = max([len(c["name"]) for c in payload["cases"]] + [4])
     lines.append(f"{'case':<{width}}  {'samples':>7}  {'admissible':>10}  {'min |measure|':>13}  {'robust [deg]':>12}  best attitude")
     for c in payload["cases"]:
@@ -134,6 +142,14 @@ def _table(payload: dict) -> str:
             f"{_number(c['best_min_abs_measure'], 4):>13}  {_number(c['robustness_deg'], 2):>12}  {c['best']}"
         )
     lines.append("(best attitude: the admissible one of largest min |measure|; [e1, e2, e3, n] or θ0)")
+    lines.append(f"(robust: the robustness radius δ of the best attitude, over {DIRECTIONS} directions per shell on SO(3), ±θ0 if planar)")
+    notes = {}
+    for c in payload["cases"]:
+        if c["robustness_note"] is not None:
+            notes.setdefault(c["robustness_note"], []).append(c["name"])
+    for note, names in notes.items():
+        advice = "; --resume without --no-robustness computes them" if note == "not computed" else ""
+        lines.append(f"(robust —: {note}: " + "; ".join(names[:3]) + (f" and {len(names) - 3} more" if len(names) > 3 else "") + f"{advice})")
     if payload.get("html"):
         lines.append(f"page {payload['html']} ({payload['html_bytes'] / 1e6:.2f} MB, self-contained)")
     return "\n".join(lines)
@@ -150,7 +166,8 @@ def _finish(args: argparse.Namespace, store, stats) -> int:
         cases.append(row)
     payload = {"campaign": source, "db": str(store.path), "axes": axes, "cases": cases}
     if stats is not None:
-        payload["run"] = {"chunks": stats.chunks, "already_done": stats.already_done, "computed": stats.computed, "workers": stats.workers}
+        payload["run"] = {"chunks": stats.chunks, "already_done": stats.already_done, "computed": stats.computed, "workers": stats.workers,
+                          "radii": stats.radii}
     if args.csv is not None:
         write_bytes(args.csv, _csv_text(summaries, axes).encode(), args.force, "--csv")
     if args.plot is not None:
