@@ -153,3 +153,17 @@ def test_report_refuses_the_flags_of_a_run(reference) -> None:
     message = error_of("--report", reference["db"], "--no-robustness")
     assert "--no-robustness is not used with --report" in message
     assert "--resume, --no-robustness are not used" in error_of("--report", reference["db"], "--resume", "--no-robustness")
+
+
+def test_a_planar_case_has_the_radius_in_theta0_of_a_scan(tmp_path) -> None:
+    """Example 1 (planar): the radius is ±δ in θ0 (two directions per shell), as `ffsr scan` gives it."""
+    from ffsr_pin.campaign import load_campaign
+    from ffsr_pin.scan import scan_attitudes
+
+    campaign = tmp_path / "planar.yaml"
+    campaign.write_text(yaml.safe_dump({"configuration": str(EXAMPLE2.with_name("example1.yaml")), "samples": 90, "chunk": 45}))
+    payload = json.loads(ffsr(campaign, "--db", tmp_path / "planar.sqlite", "--workers", 1, "--json", "--no-progress").stdout)
+    (case,) = load_campaign(campaign).cases
+    scan = scan_attitudes(case.config(), case.attitudes(), workers=1, progress=False, robustness=True)
+    assert scan.robustness.directions == 2 and scan.robustness.centre.theta0_deg == payload["cases"][0]["best_theta0_deg"]
+    assert payload["cases"][0]["robustness_deg"] == pytest.approx(scan.robustness.degrees, abs=1e-9)

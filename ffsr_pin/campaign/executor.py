@@ -123,7 +123,8 @@ def run_campaign(campaign: Campaign, store: Store, client, progress: bool = True
         return client.submit(radius_task, case, centre, upper, key=f"ffsr-radius-{case.key[:20]}", pure=False,
                              priority=RADIUS_PRIORITY)
 
-    bar = tqdm(total=campaign.tasks, initial=len(done), desc="campaign", unit="task", file=sys.stderr, disable=not progress, leave=False)
+    bar = tqdm(total=campaign.tasks, initial=len(done), desc="campaign", unit="task", file=sys.stderr,
+               disable=not progress, leave=False)  # a radius task adds one when it is submitted
     cases = {case.index: case for case in campaign.cases}
     computed = radii = 0
     pending = as_completed()
@@ -140,7 +141,8 @@ def run_campaign(campaign: Campaign, store: Store, client, progress: bool = True
             try:
                 result = future.result()
             except KilledWorker as error:
-                raise CampaignError(f"a task's workers kept dying ({error}); the database keeps every finished chunk", "worker") from None
+                raise CampaignError(f"a task's workers kept dying ({error}); the database keeps every finished chunk",
+                                    "worker") from None
             future.release()
             bar.update(1)
             if not isinstance(result, ChunkResult):  # a radius: its own transaction; no chunk left the window

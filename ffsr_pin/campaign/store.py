@@ -258,7 +258,10 @@ class Store:
     def missing_radii(self, case_id: int | None = None) -> list[int]:
         """Finished cases (of all, or just ``case_id``) with a best attitude whose robustness radius is not stored yet."""
         query = "SELECT case_id FROM summary WHERE best_attitude IS NOT NULL AND robustness_deg IS NULL"
-        rows = self.db.execute(query + " ORDER BY case_id") if case_id is None else self.db.execute(query + " AND case_id = ?", (case_id,))
+        if case_id is None:
+            rows = self.db.execute(query + " ORDER BY case_id")
+        else:
+            rows = self.db.execute(query + " AND case_id = ?", (case_id,))
         return [int(found) for (found,) in rows]
 
     def radius_bracket(self, case_id: int) -> tuple[np.ndarray, float | None]:

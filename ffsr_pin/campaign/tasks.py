@@ -2,8 +2,8 @@
 attitude once all its chunks are in.
 
 A task receives a :class:`~ffsr_pin.campaign.cases.Case` (URDF text and every parameter) and the chunk's
-attitudes, or the radius's centre and upper bracket; nothing is read from the client's disk. Each worker process builds a case's model and follower
-once and keeps it (:func:`case_problem`, keyed on the case's hash).
+attitudes, or the radius's centre and upper bracket; nothing is read from the client's disk. Each worker process
+builds a case's model and follower once and keeps it (:func:`case_problem`, keyed on the case's hash).
 """
 
 from __future__ import annotations

@@ -26,7 +26,9 @@ ADVICE = {
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    parser = subparsers.add_parser("campaign", help="many scans (paths × margins × momenta × robots) on Dask, results in SQLite")
+    parser = subparsers.add_parser(
+        "campaign", help="many scans (paths × margins × momenta × robots) on Dask, results and each case's robustness radius in SQLite"
+    )
     parser.add_argument("campaign", nargs="?", metavar="CAMPAIGN", help="campaign file (YAML)")
     parser.add_argument("--db", type=Path, metavar="FILE.sqlite", help="results database (default: CAMPAIGN's name with .sqlite, here)")
     parser.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="an existing Dask scheduler (default: an embedded LocalCluster on 127.0.0.1)")
@@ -142,14 +144,16 @@ def _table(payload: dict) -> str:
             f"{_number(c['best_min_abs_measure'], 4):>13}  {_number(c['robustness_deg'], 2):>12}  {c['best']}"
         )
     lines.append("(best attitude: the admissible one of largest min |measure|; [e1, e2, e3, n] or θ0)")
-    lines.append(f"(robust: the robustness radius δ of the best attitude, over {DIRECTIONS} directions per shell on SO(3), ±θ0 if planar)")
+    lines.append(f"(robust: the robustness radius δ of the best attitude, over {DIRECTIONS} directions per shell on SO(3), "
+                 "±θ0 if planar)")
     notes = {}
     for c in payload["cases"]:
         if c["robustness_note"] is not None:
             notes.setdefault(c["robustness_note"], []).append(c["name"])
     for note, names in notes.items():
         advice = "; --resume without --no-robustness computes them" if note == "not computed" else ""
-        lines.append(f"(robust —: {note}: " + "; ".join(names[:3]) + (f" and {len(names) - 3} more" if len(names) > 3 else "") + f"{advice})")
+        more = f" and {len(names) - 3} more" if len(names) > 3 else ""
+        lines.append(f"(robust —: {note}: " + "; ".join(names[:3]) + f"{more}{advice})")
     if payload.get("html"):
         lines.append(f"page {payload['html']} ({payload['html_bytes'] / 1e6:.2f} MB, self-contained)")
     return "\n".join(lines)
