@@ -7,8 +7,11 @@ One case (Example 2, its own path and margin) of ``--samples`` attitudes on the 
 - the plain local scan (``scan_attitudes``, a process pool of 2) of those attitudes;
 - the same attitudes as an embedded campaign on 2 workers (cluster start-up, Dask, SQLite included);
 - the campaign on 1 worker;
-- and as whole commands, what a user runs and waits for: ``ffsr campaign`` against
-  ``ffsr scan --no-robustness`` (a campaign's cases carry no robustness radius), both with their imports.
+- and as whole commands, what a user runs and waits for: ``ffsr campaign --no-robustness`` against
+  ``ffsr scan --no-robustness``, both with their imports.
+
+Neither computes the best attitude's robustness radius (the campaign's ``robustness=False``, the scan's
+default), so both classify the same attitudes and nothing more.
 
 Prints campaign(2) / scan(2), which is the campaign's overhead (the goal: under 1.15), in process and as
 commands, and campaign(1) / campaign(2), the speed-up of a second worker (at most 2 on 2 cores; less when
@@ -43,7 +46,7 @@ def campaign_seconds(campaign_file: Path, workers: int, folder: Path) -> tuple[f
     campaign = load_campaign(campaign_file)
     store = Store.open_for_run(db, campaign, force=True)
     with dask_client(workers=workers) as client:
-        run_campaign(campaign, store, client, progress=False)
+        run_campaign(campaign, store, client, progress=False, robustness=False)
     seconds = time.perf_counter() - start
     rows = store.sample_rows()
     store.close()
@@ -75,7 +78,8 @@ def main() -> None:
         ffsr = str(Path(sys.executable).with_name("ffsr"))
         scan_command = [ffsr, "scan", str(ROOT / "configs" / "example2.yaml"), "--samples", str(args.samples),
                         "--no-robustness", "--no-progress"]
-        campaign_command = [ffsr, "campaign", str(campaign_file), "--db", str(folder / "command.sqlite"), "--force", "--no-progress"]
+        campaign_command = [ffsr, "campaign", str(campaign_file), "--db", str(folder / "command.sqlite"), "--force",
+                            "--no-robustness", "--no-progress"]
         scan_2 = campaign_2 = campaign_1 = scan_command_2 = campaign_command_2 = float("inf")
         for _ in range(args.repeat):  # interleaved, best of each: the load of a shared machine drifts
             start = time.perf_counter()
@@ -95,7 +99,7 @@ def main() -> None:
     print(f"  campaign, 2 workers           : {campaign_2:7.2f} s")
     print(f"  campaign, 1 worker            : {campaign_1:7.2f} s")
     print(f"  ffsr scan --no-robustness     : {scan_command_2:7.2f} s  (the whole command)")
-    print(f"  ffsr campaign                 : {campaign_command_2:7.2f} s  (the whole command)")
+    print(f"  ffsr campaign --no-robustness : {campaign_command_2:7.2f} s  (the whole command)")
     print(f"campaign(2 workers) / plain scan(2)   = {campaign_2 / scan_2:.3f}  (overhead in process; goal < 1.15)")
     print(f"ffsr campaign / ffsr scan             = {campaign_command_2 / scan_command_2:.3f}  (overhead of the commands; goal < 1.15)")
     print(f"campaign(1 worker) / campaign(2)      = {campaign_1 / campaign_2:.3f}  (speed-up of the second worker)")
