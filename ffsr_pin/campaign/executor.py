@@ -90,11 +90,6 @@ def dask_client(scheduler: str | None = None, workers: int = 0) -> Iterator:
         cluster.close()
 
 
-RADIUS_PRIORITY = 1
-"""Dask priority of a radius task over the chunks (0): one radius runs serially in one worker, so it starts as soon
-as a worker is free rather than last."""
-
-
 def run_campaign(campaign: Campaign, store: Store, client, progress: bool = True, robustness: bool = True) -> RunStats:
     """Compute every chunk missing from ``store`` on ``client``'s cluster, committing each as it finishes.
 
@@ -120,8 +115,7 @@ def run_campaign(campaign: Campaign, store: Store, client, progress: bool = True
         centre, upper = store.radius_bracket(case.index)
         bar.total += 1
         bar.refresh()
-        return client.submit(radius_task, case, centre, upper, key=f"ffsr-radius-{case.key[:20]}", pure=False,
-                             priority=RADIUS_PRIORITY)
+        return client.submit(radius_task, case, centre, upper, key=f"ffsr-radius-{case.key[:20]}", pure=False)
 
     bar = tqdm(total=campaign.tasks, initial=len(done), desc="campaign", unit="task", file=sys.stderr,
                disable=not progress, leave=False)  # a radius task adds one when it is submitted
