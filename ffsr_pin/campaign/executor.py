@@ -31,13 +31,27 @@ from .tasks import ChunkResult, chunk_task, radius_task
 IN_FLIGHT_PER_THREAD = 4
 """Chunks submitted ahead per worker thread: enough to keep every worker busy, few enough for 10⁶ tasks."""
 CONNECT_TIMEOUT = "10s"
-EMBEDDED_WORKER_CONFIG = {"distributed.worker.multiprocessing-method": METHOD}
-"""The embedded cluster's workers are forks of the warm server of :mod:`.forkserver`.
+EMBEDDED_WORKER_CONFIG = {
+    "distributed.worker.multiprocessing-method": METHOD,
+    "distributed.admin.tick.interval": "500ms",
+    "distributed.worker.memory.monitor-interval": "1s",
+    "distributed.admin.system-monitor.interval": "2s",
+    "distributed.worker.profile.enabled": False,
+}
+"""The embedded cluster's workers are forks of the warm server of :mod:`.forkserver`, and its event loops wake
+less often.
 
-They inherit the client's environment, not distributed's ``pre-spawn-environ``: in particular not glibc's
+The workers inherit the client's environment, not distributed's ``pre-spawn-environ``: in particular not glibc's
 ``MALLOC_TRIM_THRESHOLD_=65536``, which also fixes the mmap threshold at 128 kB. The engine's batched arrays
 cross it at every stage, and with it a chunk took 5-10 % longer than in a plain process (16.1 core-s against
-15.2 for Example 2's 4096 attitudes on 1 worker). An existing cluster's workers (a scheduler address) are that cluster's own."""
+15.2 for Example 2's 4096 attitudes on 1 worker).
+
+Each of the cluster's event loops (the scheduler's and nannies' in the client, each worker's) otherwise wakes
+every 20 ms to time itself, every 100 ms to read its worker's memory and every 500 ms for the dashboard's
+metrics (there is no dashboard), and each worker samples its task's stack every 10 ms for a profile nobody
+shows. On 2 cores busy with 2 workers that took CPU from the chunks: 0.32 s of the client's and about 4 % of
+the workers' over 4096 attitudes of Example 2 (run 6.0 s, 5.7 s with these settings). An existing cluster's
+workers (a scheduler address) keep that cluster's own configuration."""
 
 
 @dataclass
