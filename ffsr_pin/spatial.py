@@ -27,6 +27,7 @@ exactly it must be set.
 
 from __future__ import annotations
 
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -485,11 +486,17 @@ def plan_spatial(problem, recommend: bool = True) -> SpatialPlan:
     tangents = [t for q1, q2 in grid for q3 in margin_q3(follower, q1, q2) for t in tangent_attitudes(follower, np.array([q1, q2, q3]))]
     if not recommend:
         return SpatialPlan(follower.measure_name, follower.margin, grid, integrate_solutions(problem, tangents), None)
+    # Section V's integrations run in a thread beside the robust start, which mostly waits on its process pool.
+    # They get a problem of their own (own Pinocchio data), so the two share no mutable state, and the thread
+    # starts only once the pool's workers are forked (a fork beside a running thread can inherit its locks).
+    own = problem.spec.build() if problem.spec is not None else None
     plan = problem.config.plan
     with robust_start_classifier(problem, plan.samples, problem.config.scan.workers) as classifier:
-        scanning = classifier.submit(so3_grid(plan.samples))  # the pool scans SO(3) while section V integrates here
-        solutions = integrate_solutions(problem, tangents)
-        recommendation = _recommend(problem, classifier, classifier.collect(scanning))
+        scanning = classifier.submit(so3_grid(plan.samples))  # forks the pool's workers, all at once
+        with ThreadPoolExecutor(max_workers=1) as beside:
+            integrating = beside.submit(integrate_solutions, own, tangents) if own is not None else None
+            recommendation = _recommend(problem, classifier, classifier.collect(scanning))
+            solutions = integrating.result() if integrating is not None else integrate_solutions(problem, tangents)
     return SpatialPlan(follower.measure_name, follower.margin, grid, solutions, recommendation)
 
 

@@ -119,6 +119,23 @@ def test_recommended_start_is_admissible_and_beats_the_paper(example2):
     assert set(best.to_json()) >= {"robustness_deg", "robustness_directions"}
 
 
+def test_the_whole_plan_integrates_section_v_beside_the_robust_start_with_the_same_results(plan):
+    """plan_spatial integrates the tangent states in a thread while the robust start drives its pool; the states,
+    verdicts and min |S| are those of the section V plan alone, and the recommendation that of the robust start
+    alone (same scan, same search)."""
+    from ffsr_pin.config import load_config
+    from ffsr_pin.problem import Problem
+
+    from conftest import ROOT
+
+    problem = Problem.from_config(load_config(ROOT / "configs" / "example2.yaml"))
+    whole = spatial.plan_spatial(problem)
+    assert [s.to_json() for s in whole.solutions] == [s.to_json() for s in plan.solutions]
+    alone = spatial.most_robust_attitude(problem, samples=problem.config.plan.samples, starts=problem.config.plan.starts,
+                                         evaluations=problem.config.plan.evaluations, workers=problem.config.scan.workers)
+    assert whole.recommended.to_json() == alone.to_json()
+
+
 def test_plan_grid_from_configuration(example2):
     import dataclasses
 

@@ -177,11 +177,12 @@ class BatchModel:
         Ag = np.empty((K, 6, nv))
         J = np.empty((K, 6, nv))
         ee = np.empty((K, 3))
-        model, data, fid, q = self.model, self.data, self.frame_id, self._q
+        configurations = np.tile(self._q, (K, 1))  # base at rest at the origin, identity attitude
+        configurations[:, 7:] = Q
+        model, data, fid = self.model, self.data, self.frame_id
         centroidal_map, placement, jacobian = pin.computeCentroidalMap, pin.updateFramePlacement, pin.getFrameJacobian
         frame = pin.LOCAL_WORLD_ALIGNED
-        for k in range(K):
-            q[7:] = Q[k]
+        for k, q in enumerate(configurations):
             Ag[k] = centroidal_map(model, data, q)  # also fills data.J and data.oMi
             ee[k] = placement(model, data, fid).translation
             J[k] = jacobian(model, data, fid, frame)
