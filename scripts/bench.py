@@ -198,14 +198,27 @@ def end_to_end(baseline: str) -> None:
     t_engine_bare = _timed(scan + ["--no-robustness"], ROOT, env)
     print(f"  ffsr scan example2 --samples 4096 (2 cores): engine {t_engine:.1f} s with the robustness radius, "
           f"{t_engine_bare:.1f} s without; --per-sample {t_per:.1f} s: scan ratio {t_per / t_engine_bare:.1f} (asks >= 6, <= 10 s)")
+    plan_end_to_end(baseline)
+
+
+PLAN_ROUNDS = 3
+"""Rounds of the plan comparison, baseline and this tree alternated; the best time of each is kept (a shared
+machine's load drifts, and one run of each is at its mercy)."""
+
+
+def plan_end_to_end(baseline: str) -> None:
+    """ffsr plan configs/example2.yaml in the baseline tree and in this one, alternated."""
+    python = sys.executable
     with tempfile.TemporaryDirectory() as folder:
         archive = subprocess.run(["git", "archive", baseline], cwd=ROOT, check=True, capture_output=True).stdout
         subprocess.run(["tar", "-x", "-C", folder], input=archive, check=True)
         plan = [python, "-m", "ffsr_pin", "plan", "configs/example2.yaml", "--json"]
-        t_old = _timed(plan, Path(folder), {**os.environ, "PYTHONPATH": folder})
-        t_new = _timed(plan, ROOT, env)
-    print(f"  ffsr plan example2: baseline {baseline} {t_old:.1f} s, this tree {t_new:.1f} s (with the robustness radius): "
-          f"plan ratio {t_old / t_new:.1f} (asks >= 3)")
+        t_old = t_new = float("inf")
+        for _ in range(PLAN_ROUNDS):
+            t_old = min(t_old, _timed(plan, Path(folder), {**os.environ, "PYTHONPATH": folder}))
+            t_new = min(t_new, _timed(plan, ROOT, {**os.environ, "PYTHONPATH": str(ROOT)}))
+    print(f"  ffsr plan example2 (best of {PLAN_ROUNDS}, alternated): baseline {baseline} {t_old:.2f} s, this tree "
+          f"{t_new:.2f} s (with the robustness radius): plan ratio {t_old / t_new:.2f} (asks >= 3)")
 
 
 BASELINE = "1730bb7"

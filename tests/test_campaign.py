@@ -75,11 +75,12 @@ def summary_rows(db: Path) -> list[tuple]:
         return connection.execute("SELECT * FROM summary ORDER BY case_id").fetchall()
 
 
-def done_chunks(db: Path) -> int:
+def done_chunks(db: Path, chunk: int = 16) -> int:
+    """Chunks of ``chunk`` attitudes with at least one row in ``db`` (read-only; 0 while it does not exist yet)."""
     try:
         connection = sqlite3.connect(f"file:{db}?mode=ro", uri=True)
         try:
-            return connection.execute("SELECT COUNT(DISTINCT case_id * 1000 + attitude / 16) FROM samples").fetchone()[0]
+            return connection.execute(f"SELECT COUNT(DISTINCT case_id * 1000 + attitude / {int(chunk)}) FROM samples").fetchone()[0]
         finally:
             connection.close()
     except sqlite3.Error:

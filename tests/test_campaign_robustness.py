@@ -17,15 +17,10 @@ from pathlib import Path
 import pytest
 import yaml
 
-from test_campaign import EXAMPLE2, error_of, ffsr, start_campaign, wait_gone, wait_for_workers
+from test_campaign import EXAMPLE2, done_chunks, error_of, ffsr, start_campaign, summary_rows, wait_gone, wait_for_workers
 
 MARGINS = [-5.0, -10.0, -100.0]
 CHUNKS = 6  # 3 cases × 64 attitudes / 32 per chunk
-
-
-def summary_rows(db: Path) -> list[tuple]:
-    with sqlite3.connect(db) as connection:
-        return connection.execute("SELECT * FROM summary ORDER BY case_id").fetchall()
 
 
 def radii(db: Path) -> list[float | None]:
@@ -33,14 +28,7 @@ def radii(db: Path) -> list[float | None]:
 
 
 def chunks_done(db: Path) -> int:
-    try:
-        connection = sqlite3.connect(f"file:{db}?mode=ro", uri=True)
-        try:
-            return connection.execute("SELECT COUNT(DISTINCT case_id * 1000 + attitude / 32) FROM samples").fetchone()[0]
-        finally:
-            connection.close()
-    except sqlite3.Error:
-        return 0
+    return done_chunks(db, chunk=32)
 
 
 @pytest.fixture(scope="module")
