@@ -2,8 +2,9 @@
 
 For each attitude, p(q) = R0ᵀ r_E is solved by the damped Gauss–Newton iteration of :mod:`ffsr_pin.ik` from
 the same deterministic seeds (a Halton sequence over (−π, π]^N), all K × seeds backtracking descents in lockstep;
-a seed drops out once it has converged, stalled at a local minimum of the residual or met a solution already found. The distinct solutions of each attitude then go through the same
-:func:`~ffsr_pin.ik.select_branch` as a single start, so the branch is chosen exactly as today. An attitude
+a seed drops out once it has converged, stalled at a local minimum of the residual or met a solution already
+found. The distinct solutions of each attitude then go through the same :func:`~ffsr_pin.ik.select_branch` as a
+single start, so the branch is chosen exactly as today. An attitude
 whose branch is not found exactly once is handed back (``None``) for the thorough per-sample search of
 :meth:`~ffsr_pin.problem.Problem.start_joint_angles`.
 """
