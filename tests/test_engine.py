@@ -55,6 +55,10 @@ def test_batched_rates_and_measures_equal_the_momentum_layer(name, request):
     if mm.robot.planar:
         velocity[:, 2] = 0.0
     terms = bm.terms(joints)
+    with_positions = bm.terms(joints, positions=True)
+    assert terms.ee is None
+    for name in ("D", "Dq", "J11", "J12"):  # the position's Pinocchio call changes none of the other terms
+        np.testing.assert_array_equal(getattr(with_positions, name), getattr(terms, name))
     r, r_qdot, r_omega = bm.scaled_rates(terms, quats, h_cm, velocity)
     measures = ["augmented", "generalized_jacobian"] + ([] if mm.robot.planar else ["in_plane"])
     batched = {m: bm.measure(m, terms) for m in measures}
@@ -62,6 +66,7 @@ def test_batched_rates_and_measures_equal_the_momentum_layer(name, request):
         reference = solve_rates(mm, mm.terms(joints[k]), att.rotation_matrix(quats[k]), h_cm, velocity[k])
         np.testing.assert_allclose(r_qdot[k] / r[k], reference.qdot, rtol=1e-10, atol=1e-10)
         np.testing.assert_allclose(r_omega[k] / r[k], reference.omega, rtol=1e-10, atol=1e-10)
+        np.testing.assert_allclose(with_positions.ee[k], mm.terms(joints[k]).ee, rtol=1e-12, atol=1e-12)
         for m in measures:
             assert batched[m][k] == pytest.approx(singularity_measure(mm, m, joints[k]), rel=1e-10, abs=1e-10)
 

@@ -458,7 +458,7 @@ class BatchFollower:
         admissible = reached & ~sign_changed & (min_abs >= abs(self.margin)) & (limit == 0.0)
         point = np.full((Y.shape[0], 3), np.nan)
         if np.any(singular):
-            terms = self.bm.terms(Y[singular, 1 : 1 + n])
+            terms = self.bm.terms(Y[singular, 1 : 1 + n], positions=True)
             from .rates import rotation_matrices
 
             point[singular] = np.einsum("kij,kj->ki", rotation_matrices(quats[singular]), terms.ee)
@@ -474,7 +474,7 @@ def _select(terms: BatchTerms, rows: np.ndarray) -> BatchTerms:
     """The terms of some rows of a batch."""
     out = object.__new__(BatchTerms)
     for name, value in vars(terms).items():
-        setattr(out, name, value[rows])
+        setattr(out, name, None if value is None else value[rows])
     return out
 
 

@@ -119,7 +119,7 @@ class BatchTerms:
     """:class:`~ffsr_pin.momentum.MomentumTerms` stacked over K configurations (task-space slices).
 
     ``D`` (K, k, k), ``Dq`` (K, k, N), ``J11`` (K, m, k), ``J12`` (K, m, N), ``ee`` (K, 3) [m] relative to the
-    CM in the base frame; ``full_*`` keep the spatial 3-row blocks (the in-plane measure needs them).
+    CM in the base frame (None unless asked for); ``full_*`` keep the spatial 3-row blocks (the in-plane measure needs them).
     """
 
     joint_angles: np.ndarray
@@ -127,7 +127,7 @@ class BatchTerms:
     Dq: np.ndarray
     J11: np.ndarray
     J12: np.ndarray
-    ee: np.ndarray
+    ee: np.ndarray | None
     full_D: np.ndarray
     full_Dq: np.ndarray
     full_J11: np.ndarray
@@ -150,6 +150,10 @@ class BatchTerms:
         return np.concatenate([np.concatenate([self.D, self.Dq], axis=2), np.concatenate([self.J11, self.J12], axis=2)], axis=1)
 
 
+PASS_BLOCK = 128
+"""Configurations per block of the Pinocchio pass (see :meth:`BatchModel._pinocchio_pass`)."""
+
+
 class BatchModel:
     """Evaluates the momentum terms of a robot for K configurations at once (one Pinocchio data of its own).
 
@@ -170,22 +174,39 @@ class BatchModel:
         self.lower = self.model.lowerPositionLimit[7:].copy()
         self.upper = self.model.upperPositionLimit[7:].copy()
 
-    def _pinocchio_pass(self, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """The centroidal map Ag (K, 6, nv), the end-effector Jacobian (K, 6, nv) in ``LOCAL_WORLD_ALIGNED`` and
-        its position (K, 3) [m], at identity base attitude: the only per-configuration Python of the engine."""
+    def _pinocchio_pass(self, Q: np.ndarray, positions: bool = True) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+        """The centroidal map Ag (K, 6, nv), the end-effector Jacobian (K, 6, nv) in ``LOCAL_WORLD_ALIGNED`` and,
+        with ``positions``, its position (K, 3) [m] (else None), at identity base attitude: the only
+        per-configuration Python of the engine.
+
+        Pinocchio's outputs are appended to lists and stacked once per block of ``PASS_BLOCK`` rows: an item
+        assignment into a numpy array per call cost as much as the call, and longer lists of small arrays get
+        slower per item. The position costs a third call, which a follow's stages do without."""
         K, nv = Q.shape[0], self.model.nv
-        Ag = np.empty((K, 6, nv))
-        J = np.empty((K, 6, nv))
-        ee = np.empty((K, 3))
         configurations = np.tile(self._q, (K, 1))  # base at rest at the origin, identity attitude
         configurations[:, 7:] = Q
         model, data, fid = self.model, self.data, self.frame_id
         centroidal_map, placement, jacobian = pin.computeCentroidalMap, pin.updateFramePlacement, pin.getFrameJacobian
         frame = pin.LOCAL_WORLD_ALIGNED
-        for k, q in enumerate(configurations):
-            Ag[k] = centroidal_map(model, data, q)  # also fills data.J and data.oMi
-            ee[k] = placement(model, data, fid).translation
-            J[k] = jacobian(model, data, fid, frame)
+        Ag, J = np.empty((K, 6, nv)), np.empty((K, 6, nv))
+        ee = np.empty((K, 3)) if positions else None
+        for first in range(0, K, PASS_BLOCK):
+            rows = slice(first, min(first + PASS_BLOCK, K))
+            maps: list[np.ndarray] = []
+            jacobians: list[np.ndarray] = []
+            points: list[np.ndarray] = []
+            add_map, add_jacobian, add_point = maps.append, jacobians.append, points.append
+            if positions:
+                for q in list(configurations[rows]):
+                    add_map(centroidal_map(model, data, q))  # also fills data.J and data.oMi
+                    add_point(placement(model, data, fid).translation)
+                    add_jacobian(jacobian(model, data, fid, frame))
+                ee[rows] = points
+            else:
+                for q in list(configurations[rows]):
+                    add_map(centroidal_map(model, data, q))
+                    add_jacobian(jacobian(model, data, fid, frame))
+            Ag[rows], J[rows] = maps, jacobians
         return Ag, J, ee
 
     def positions_and_jacobians(self, joint_angles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -197,12 +218,14 @@ class BatchModel:
         ee -= self.centre_of_mass(lin)
         return ee, J[:, :3, 6:] - self._inverse_mass * (J[:, :3, :3] @ lin[:, :, 6:])
 
-    def terms(self, joint_angles: np.ndarray) -> BatchTerms:
-        """The terms at each row of ``joint_angles`` (K, N): one Pinocchio pass per configuration, the rest stacked."""
+    def terms(self, joint_angles: np.ndarray, positions: bool = False) -> BatchTerms:
+        """The terms at each row of ``joint_angles`` (K, N): one Pinocchio pass per configuration, the rest stacked.
+        ``positions``: also r_E relative to the CM (``ee``; None otherwise, which eq 8 does not need)."""
         Q = np.asarray(joint_angles, dtype=float).reshape(-1, self.dof)
-        Ag, J, ee = self._pinocchio_pass(Q)
+        Ag, J, ee = self._pinocchio_pass(Q, positions)
         lin, ang = Ag[:, :3], Ag[:, 3:]
-        ee -= self.centre_of_mass(lin)
+        if ee is not None:
+            ee -= self.centre_of_mass(lin)
         v0_map = -self._inverse_mass * lin[:, :, 3:]  # zero linear momentum (see MomentumModel.full_terms)
         J_rel = J[:, :3, 3:] + J[:, :3, :3] @ v0_map
         full_D, full_Dq, full_J11, full_J12 = ang[:, :, 3:6], ang[:, :, 6:], J_rel[:, :, :3], J_rel[:, :, 3:]
