@@ -46,6 +46,19 @@ def wrap_angles(angles: np.ndarray) -> np.ndarray:
     return np.mod(np.asarray(angles) + np.pi, 2.0 * np.pi) - np.pi
 
 
+def isolated_solution_bound(dof: int, task_dimension: int) -> int | None:
+    """The most isolated solutions p(q) = target can have (None when there is no such bound: a redundant arm).
+
+    With the CM fixed, p(q) = r_E − r_CM = Σᵢ Rᵢ(q) wᵢ, with each wᵢ constant in link i: the position map of a
+    serial chain with the same revolute axes, the *virtual manipulator* (Vafa & Dubowsky). A planar 2R chain
+    has at most two inverse solutions (elbow up and down), and a 3R positioning chain at most four (its inverse
+    kinematics reduces to a quartic). Once that many distinct roots are found, no other start can add one, so
+    the search stops. A continuum of solutions (a target on a joint axis) is not isolated: the search then
+    stops at four of its points, enough for :func:`select_branch` to call the branch ambiguous.
+    """
+    return {(2, 2): 2, (3, 3): 4}.get((dof, task_dimension))
+
+
 def _start_points(dof: int, count: int) -> np.ndarray:
     """Deterministic starts spread over (−π, π]^N (a Halton sequence)."""
     primes = [2, 3, 5, 7, 11, 13, 17, 19, 23, 29][:dof]
@@ -77,10 +90,14 @@ def solve_ik(
     count = starts or (16 if mm.dof <= 2 else 24 if mm.dof == 3 else 48)
     candidates = list(extra_starts or []) + list(_start_points(mm.dof, count))
     solutions: list[IKSolution] = []
+    roots: list[np.ndarray] = []  # every distinct solution, within the joint limits or not
+    bound = isolated_solution_bound(mm.dof, len(dims))
     best_residual = np.inf
     lower, upper = mm.model.lowerPositionLimit[ARM_Q], mm.model.upperPositionLimit[ARM_Q]
     closest = None
     for q in candidates:
+        if bound is not None and len(roots) >= bound:
+            break  # every solution is found
         q = np.array(q, dtype=float)
         position, J = mm.end_effector_position_and_jacobian(q)
         error = target - position[dims]
@@ -108,6 +125,8 @@ def solve_ik(
         if residual < best_residual:
             best_residual, closest = residual, q
         if residual < 1e-9:
+            if not any(np.max(np.abs(wrap_angles(q - root))) < 1e-6 for root in roots):
+                roots.append(q)
             inside, fits = within_limits(q[None], lower, upper)
             if not fits[0]:
                 continue  # a solution outside the joint limits

@@ -69,6 +69,54 @@ def test_every_example2_solution_is_found_where_gauss_newton_used_to_wander(exam
         assert q is not None and q == pytest.approx(example2.start_joint_angles(quat), abs=1e-9)
 
 
+def _random_attitudes(problem, count: int, seed: int) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    if problem.robot.planar:
+        return np.array([att.planar_quaternion(t) for t in rng.uniform(-np.pi, np.pi, count)])
+    quats = rng.normal(size=(count, 4))
+    return quats / np.linalg.norm(quats, axis=1)[:, None]
+
+
+@pytest.mark.parametrize("name, bound", [("example1", 2), ("example2", 4)])
+def test_no_point_has_more_solutions_than_the_virtual_manipulator_allows(name, bound, request, monkeypatch):
+    """The search stops once it has isolated_solution_bound solutions (2R planar: 2, 3R: 4). 200 starts without
+    that stop find no more than the bound anywhere, and the stopping search finds the same solutions."""
+    import ffsr_pin.ik as ik
+
+    problem = request.getfixturevalue(name)
+    mm = problem.follower.mm
+    assert ik.isolated_solution_bound(mm.dof, problem.robot.task_dimension) == bound
+    point = np.r_[problem.path.start, mm.end_effector_position(np.zeros(mm.dof))[2:3]][:3]
+    targets = [att.rotation_matrix(q).T @ point for q in _random_attitudes(problem, 24, 9)]
+    stopping = [ik.solve_ik(mm, t)[0] for t in targets]
+    monkeypatch.setattr(ik, "isolated_solution_bound", lambda dof, dimension: None)
+    counts = []
+    for target, found in zip(targets, stopping):
+        exhaustive = ik.solve_ik(mm, target, starts=200)[0]
+        counts.append(len(exhaustive))
+        assert len(exhaustive) <= bound
+        assert len(found) == len(exhaustive)
+        np.testing.assert_allclose([s.joint_angles for s in found], [s.joint_angles for s in exhaustive], atol=1e-9)
+    assert max(counts) == bound  # the bound is reached somewhere, so the stop was exercised
+
+
+@pytest.mark.parametrize("name", ["example1", "example2"])
+def test_the_batched_search_stops_at_the_bound_with_the_same_branches(name, request, monkeypatch):
+    import ffsr_pin.engine.ik as batched_ik
+
+    problem = request.getfixturevalue(name)
+    quats = np.vstack([_random_attitudes(problem, 160, 4), [att.check_quaternion(q) for q in WANDERING_ATTITUDES]
+                       if name == "example2" else np.empty((0, 4))])
+    stopping, reasons = batched_ik.batch_start_joint_angles(problem, quats, with_reasons=True)
+    monkeypatch.setattr(batched_ik, "isolated_solution_bound", lambda dof, dimension: None)
+    exhaustive, exhaustive_reasons = batched_ik.batch_start_joint_angles(problem, quats, with_reasons=True)
+    assert reasons == exhaustive_reasons and sum(q is not None for q in stopping) > len(quats) // 4
+    for q, reference in zip(stopping, exhaustive):
+        assert (q is None) == (reference is None)
+        if q is not None:
+            np.testing.assert_allclose(q, reference, atol=1e-9)
+
+
 def test_sign_of_S_in_alone_does_not_pick_one_solution(example2):
     """At the paper's initial attitude two solutions have q3 < 0 and S_in < 0; the +u condition separates them."""
     quat = att.check_quaternion([0.0431, -0.3657, -0.3598, -0.8573])

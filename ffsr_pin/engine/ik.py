@@ -3,7 +3,8 @@
 For each attitude, p(q) = R0ᵀ r_E is solved by the damped Gauss–Newton iteration of :mod:`ffsr_pin.ik` from
 the same deterministic seeds (a Halton sequence over (−π, π]^N), all K × seeds backtracking descents in lockstep;
 a seed drops out once it has converged, stalled at a local minimum of the residual or met a solution already
-found. The distinct solutions of each attitude then go through the same :func:`~ffsr_pin.ik.select_branch` as a
+found, and all of an attitude's seeds drop out once it has as many distinct solutions as its arm can have
+(:func:`~ffsr_pin.ik.isolated_solution_bound`: 2 for a planar 2R arm, 4 for a spatial 3R one). The distinct solutions of each attitude then go through the same :func:`~ffsr_pin.ik.select_branch` as a
 single start, so the branch is chosen exactly as today. An attitude
 whose branch is not found exactly once is handed back (``None``) for the thorough per-sample search of
 :meth:`~ffsr_pin.problem.Problem.start_joint_angles`.
@@ -16,9 +17,25 @@ import numpy as np
 from ..errors import AmbiguousBranch, BranchNotFound, ConfigError
 from ..ik import (
     DUPLICATE_ANGLE, DUPLICATE_RESIDUAL, ITERATIONS, POSITION_TOLERANCE, STALLED_STEP, IKSolution, _start_points,
-    gauss_newton_steps, select_branch, within_limits, wrap_angles,
+    gauss_newton_steps, isolated_solution_bound, select_branch, within_limits, wrap_angles,
 )
 from .rates import BatchModel, rotation_matrices
+
+def _add_distinct_roots(attitudes: np.ndarray, roots: np.ndarray, known: np.ndarray, count: np.ndarray) -> None:
+    """Record each root (M, N) [rad] of attitude ``attitudes`` (M,), sorted, in ``known`` (K, B, N) unless that
+    attitude has it already (within 1e-6 rad, wrapped) or has B; ``count`` (K,) counts them. Roots of the same
+    attitude are taken one per round, so two found at once are compared with each other too."""
+    occurrence = np.arange(attitudes.size) - np.searchsorted(attitudes, attitudes, side="left")
+    slots = np.arange(known.shape[1])
+    for rank in range(int(occurrence.max()) + 1 if attitudes.size else 0):
+        pick = occurrence == rank
+        k, q = attitudes[pick], roots[pick]
+        gap = np.abs(wrap_angles(q[:, None, :] - known[k]))
+        seen = np.any(np.all(gap < 1e-6, axis=2) & (slots[None] < count[k][:, None]), axis=1)
+        new = ~seen & (count[k] < known.shape[1])
+        known[k[new], count[k[new]]] = q[new]
+        count[k[new]] += 1
+
 
 def seed_count(dof: int) -> int:
     return 16 if dof <= 2 else 24 if dof == 3 else 48
@@ -56,12 +73,17 @@ def batch_start_joint_angles(problem, quaternions: np.ndarray, bm: BatchModel | 
     step = gauss_newton_steps(J, error, norm)
     found = np.zeros((K, S, n))  # converged seeds, per attitude (where ``has_found``)
     has_found = np.zeros((K, S), dtype=bool)
+    bound = isolated_solution_bound(n, len(dims))
+    roots, root_count = np.zeros((K, bound or 0, n)), np.zeros(K, dtype=int)
     active = np.arange(K * S)
     for iteration in range(ITERATIONS + 1):
         converged = norm[active] < POSITION_TOLERANCE
         found[active[converged] // S, active[converged] % S] = Q[active[converged]]
         has_found[active[converged] // S, active[converged] % S] = True
         moving = ~converged & (np.sqrt(np.einsum("ki,ki->k", step[active], step[active])) >= STALLED_STEP)
+        if bound is not None and np.any(converged):
+            _add_distinct_roots(active[converged] // S, Q[active[converged]], roots, root_count)
+            moving &= root_count[active // S] < bound  # the attitude has all its solutions
         # A seed converging onto a solution its attitude already has stops early (as in ik.solve_ik).
         close = moving & (norm[active] < DUPLICATE_RESIDUAL)
         if np.any(close):
