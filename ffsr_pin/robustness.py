@@ -84,10 +84,13 @@ def robustness_radius(
     directions: int = DIRECTIONS,
     upper_deg: float | None = None,
     tolerance_deg: float = TOLERANCE_DEG,
+    centre_admissible: bool = False,
 ) -> RobustnessRadius:
     """δ [deg] around ``centre`` (see the module doc). ``admissible`` classifies a batch of attitudes (K, 4).
 
     ``upper_deg``: the distance of an attitude known to be inadmissible (a bracket end), if any.
+    ``centre_admissible``: the centre is already classified admissible (a scan's best sample), so it is not
+    classified again.
     """
     centre = att.normalised(np.asarray(centre, dtype=float))
     count = 2 if planar else directions
@@ -104,7 +107,7 @@ def robustness_radius(
                 failing[d] = shell_attitudes[np.argmin(row)]
         return [bool(row.all()) for row in ok]
 
-    if not bool(np.asarray(admissible(centre[None]))[0]):
+    if not centre_admissible and not bool(np.asarray(admissible(centre[None]))[0]):
         return RobustnessRadius(0.0, count, 0, centre, 0.0)
     limit = 180.0 if planar else MAX_DEG
     lo, hi = 0.0, None

@@ -296,7 +296,7 @@ def best_robustness(classifier: Classifier, result: ScanResult, planar: bool, ce
         return None
     centre = centre if centre is not None else samples[best]
     upper = nearest_failing_deg(np.array([s.quaternion for s in samples]), admissible, centre.quaternion)
-    radius = robustness_radius(classifier.admissible, centre.quaternion, planar, upper_deg=upper)
+    radius = robustness_radius(classifier.admissible, centre.quaternion, planar, upper_deg=upper, centre_admissible=centre.admissible)
     radius.centre = centre
     return radius
 

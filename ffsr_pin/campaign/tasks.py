@@ -70,6 +70,6 @@ def radius_task(case: Case, centre: np.ndarray, upper_deg: float | None) -> Radi
     problem = case_problem(case)
     radius = robustness_radius(
         lambda quaternions: [s.admissible for s in run_chunk(case, quaternions)],
-        np.asarray(centre, dtype=float), problem.robot.planar, upper_deg=upper_deg,
+        np.asarray(centre, dtype=float), problem.robot.planar, upper_deg=upper_deg, centre_admissible=True,
     )
     return RadiusResult(case_index=case.index, radius=radius)
