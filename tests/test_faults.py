@@ -159,6 +159,36 @@ def test_ctrl_c_while_the_command_is_still_importing():
     one_line(process.returncode, err.decode(), 130, prefix="ffsr: interrupted")
 
 
+# A Ctrl-C that lands while the command loads the standard library, before cli.main installs its handlers:
+# here an import hook raises it as argparse (imported by ffsr_pin.cli) is loaded.
+INTERRUPT_AT_ARGPARSE = """
+import sys, importlib.abc
+class Interrupt(importlib.abc.MetaPathFinder):
+    def find_spec(self, name, path, target=None):
+        if name == "argparse":
+            raise KeyboardInterrupt
+sys.modules.pop("argparse", None)
+sys.meta_path.insert(0, Interrupt())
+from ffsr_pin.program import main
+sys.exit(main())
+"""
+
+
+def test_ctrl_c_while_python_loads_the_command_line_module_is_one_line():
+    process = subprocess.run([sys.executable, "-c", INTERRUPT_AT_ARGPARSE, "plan", str(EXAMPLE1)], capture_output=True,
+                             text=True, env=ENV, timeout=60)
+    one_line(process.returncode, process.stderr, 130, prefix="ffsr: interrupted")
+
+
+def test_the_console_script_is_the_program_entry_point():
+    """The installed ``ffsr`` imports ffsr_pin.program first (ffsr_pin.cli would load the standard library
+    before anything could catch a Ctrl-C)."""
+    import tomllib
+
+    scripts = tomllib.loads((REPO / "pyproject.toml").read_text())["project"]["scripts"]
+    assert scripts == {"ffsr": "ffsr_pin.program:main"}
+
+
 def test_alias_bomb_is_refused_fast_with_bounded_memory(tmp_path):
     lines = ['a: &a ["lol","lol","lol","lol","lol","lol","lol","lol","lol"]']
     for previous, name in zip("abcdefgh", "bcdefghi"):
