@@ -46,17 +46,32 @@ def wrap_angles(angles: np.ndarray) -> np.ndarray:
     return np.mod(np.asarray(angles) + np.pi, 2.0 * np.pi) - np.pi
 
 
-def isolated_solution_bound(dof: int, task_dimension: int) -> int | None:
-    """The most isolated solutions p(q) = target can have (None when there is no such bound: a redundant arm).
+REGULAR_ROOT_RATIO = 1e-3
+"""A root counts towards :func:`isolated_solution_bound` only where |det J| exceeds this fraction of the product
+of J's column norms (Hadamard's bound); below it, two roots may be about to merge or a curve of roots pass."""
+
+
+def isolated_solution_bound(robot) -> int | None:
+    """The most isolated solutions p(q) = target can have (None when there is no such bound).
 
     With the CM fixed, p(q) = r_E − r_CM = Σᵢ Rᵢ(q) wᵢ, with each wᵢ constant in link i: the position map of a
     serial chain with the same revolute axes, the *virtual manipulator* (Vafa & Dubowsky). A planar 2R chain
     has at most two inverse solutions (elbow up and down), and a 3R positioning chain at most four (its inverse
-    kinematics reduces to a quartic). Once that many distinct roots are found, no other start can add one, so
-    the search stops. A continuum of solutions (a target on a joint axis) is not isolated: the search then
-    stops at four of its points, enough for :func:`select_branch` to call the branch ambiguous.
+    kinematics reduces to a quartic). Once that many distinct regular roots are found, no other start can add
+    one, so the search stops. It does not apply to a redundant arm, nor to an arm whose joints branch (a tree:
+    the map is then no single chain's, and a 3-joint tree can have six roots).
     """
-    return {(2, 2): 2, (3, 3): 4}.get((dof, task_dimension))
+    if not robot.serial_arm:
+        return None
+    return {(2, 2): 2, (3, 3): 4}.get((robot.dof, robot.task_dimension))
+
+
+def regular_roots(J: np.ndarray) -> np.ndarray:
+    """Whether each square Jacobian of a stack (M, d, d) is safely regular (see ``REGULAR_ROOT_RATIO``). At a
+    root where it is not (a double root at the edge of reach, or a curve of roots, along which J is singular),
+    the count of distinct roots is not reliable, and the search for that target runs all its starts."""
+    hadamard = np.prod(np.linalg.norm(J, axis=1), axis=1)
+    return np.abs(np.linalg.det(J)) > REGULAR_ROOT_RATIO * hadamard
 
 
 def _start_points(dof: int, count: int) -> np.ndarray:
@@ -90,8 +105,8 @@ def solve_ik(
     count = starts or (16 if mm.dof <= 2 else 24 if mm.dof == 3 else 48)
     candidates = list(extra_starts or []) + list(_start_points(mm.dof, count))
     solutions: list[IKSolution] = []
-    roots: list[np.ndarray] = []  # every distinct solution, within the joint limits or not
-    bound = isolated_solution_bound(mm.dof, len(dims))
+    roots: list[np.ndarray] = []  # every distinct regular root, within the joint limits or not
+    bound = isolated_solution_bound(mm.robot)
     best_residual = np.inf
     lower, upper = mm.model.lowerPositionLimit[ARM_Q], mm.model.upperPositionLimit[ARM_Q]
     closest = None
@@ -124,9 +139,12 @@ def solve_ik(
         residual = norm
         if residual < best_residual:
             best_residual, closest = residual, q
-        if residual < 1e-9:
-            if not any(np.max(np.abs(wrap_angles(q - root))) < 1e-6 for root in roots):
+        if residual < 1e-9 and bound is not None:
+            if not regular_roots(J[None, dims])[0]:
+                bound = None  # a root where J is singular: run every start, as without a bound
+            elif not any(np.max(np.abs(wrap_angles(q - root))) < 1e-6 for root in roots):
                 roots.append(q)
+        if residual < 1e-9:
             inside, fits = within_limits(q[None], lower, upper)
             if not fits[0]:
                 continue  # a solution outside the joint limits

@@ -125,6 +125,11 @@ class FreeFloatingRobot:
         return float(sum(inertia.mass for inertia in self.model.inertias))
 
     @property
+    def serial_arm(self) -> bool:
+        """Whether the arm is one chain, each joint carried by the previous one (not a tree of branches)."""
+        return all(self.model.parents[j] == j - 1 for j in range(2, 2 + self.dof))
+
+    @property
     def task_dimension(self) -> int:
         """2 for a planar system (x, y), 3 for a spatial one."""
         return 2 if self.planar else 3

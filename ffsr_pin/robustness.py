@@ -89,8 +89,11 @@ def robustness_radius(
     """δ [deg] around ``centre`` (see the module doc). ``admissible`` classifies a batch of attitudes (K, 4).
 
     ``upper_deg``: the distance of an attitude known to be inadmissible (a bracket end), if any.
-    ``centre_admissible``: the centre is already classified admissible (a scan's best sample), so it is not
-    classified again.
+    ``centre_admissible``: the centre is known admissible, so it is not classified again: a scan's or a
+    campaign case's best sample (classified by the same engine), or the plan's recommended start (followed
+    with the accurate tolerances). In that last case the engine could disagree on the centre, which a check
+    would have turned into δ = 0; only when its min |S| is within the engine's error of the margin, and then
+    δ is what the shells give.
     """
     centre = att.normalised(np.asarray(centre, dtype=float))
     count = 2 if planar else directions

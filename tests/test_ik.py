@@ -85,11 +85,11 @@ def test_no_point_has_more_solutions_than_the_virtual_manipulator_allows(name, b
 
     problem = request.getfixturevalue(name)
     mm = problem.follower.mm
-    assert ik.isolated_solution_bound(mm.dof, problem.robot.task_dimension) == bound
+    assert ik.isolated_solution_bound(problem.robot) == bound
     point = np.r_[problem.path.start, mm.end_effector_position(np.zeros(mm.dof))[2:3]][:3]
     targets = [att.rotation_matrix(q).T @ point for q in _random_attitudes(problem, 24, 9)]
     stopping = [ik.solve_ik(mm, t)[0] for t in targets]
-    monkeypatch.setattr(ik, "isolated_solution_bound", lambda dof, dimension: None)
+    monkeypatch.setattr(ik, "isolated_solution_bound", lambda robot: None)
     counts = []
     for target, found in zip(targets, stopping):
         exhaustive = ik.solve_ik(mm, target, starts=200)[0]
@@ -100,6 +100,76 @@ def test_no_point_has_more_solutions_than_the_virtual_manipulator_allows(name, b
     assert max(counts) == bound  # the bound is reached somewhere, so the stop was exercised
 
 
+def test_a_root_outside_tight_joint_limits_counts_and_the_search_stops_early(example2, root, monkeypatch):
+    """Example 2 with joints limited to ±1.6 rad: roots outside the limits count towards the bound (they are
+    roots of p(q) = target) but are not returned; the stopping search returns what 200 starts return, with
+    fewer evaluations of p(q)."""
+    import ffsr_pin.ik as ik
+    from ffsr_pin.momentum import MomentumModel
+    from ffsr_pin.robot import robot_from_urdf_text
+
+    text = (root / "robots" / "spatial_3dof.urdf").read_text().replace('lower="-100.0"', 'lower="-1.6"').replace('upper="100.0"', 'upper="1.6"')
+    assert 'lower="-1.6' in text
+    mm = MomentumModel(robot_from_urdf_text(text, "ee"))
+    evaluations = [0]
+    evaluate = mm.end_effector_position_and_jacobian
+
+    def counted(q):
+        evaluations[0] += 1
+        return evaluate(q)
+
+    monkeypatch.setattr(mm, "end_effector_position_and_jacobian", counted)
+    targets = [att.rotation_matrix(q).T @ example2.path.start for q in _random_attitudes(example2, 16, 12)]
+    stopping = [ik.solve_ik(mm, t)[0] for t in targets]
+    stopping_evaluations = evaluations[0]
+    monkeypatch.setattr(ik, "isolated_solution_bound", lambda robot: None)
+    evaluations[0] = 0
+    exhaustive = [ik.solve_ik(mm, t)[0] for t in targets]
+    assert evaluations[0] > 1.2 * stopping_evaluations
+    assert sum(len(found) for found in exhaustive) < 4 * len(targets)  # the limits removed some roots
+    for found, reference in zip(stopping, exhaustive):
+        assert len(found) == len(reference)
+        np.testing.assert_allclose([s.joint_angles for s in found], [s.joint_angles for s in reference], atol=1e-9)
+
+
+# A 3-joint tree (joint 3 rides on link 1 beside joint 2, the end-effector on link 2), random geometry, and a
+# point with six roots: no single chain's map, so no bound of four.
+TREE_LINKS = {"base": ("-0.0355 0.1391 -0.2820", 3), "l1": ("0.1580 -0.3227 0.3121", 1),
+              "l2": ("-0.3234 -0.0856 -0.4519", 1), "l3": ("-0.5864 0.8315 0.4923", 20)}  # CM [m], mass [kg]
+TREE_JOINTS = [("j1", "base", "l1", "-0.1205 -0.2611 -0.5681", "-0.3937 -0.0309 -0.0841"),  # origin [m], axis
+               ("j2", "l1", "l2", "-0.0469 -0.5609 -0.0331", "-0.0387 1.2906 1.8667"),
+               ("j3", "l1", "l3", "-0.0411 -0.2299 -0.0195", "-0.6076 -0.7424 -0.0587")]
+
+
+def _tree_urdf() -> str:
+    links = [f'<link name="{name}"><inertial><origin xyz="{cm}"/><mass value="{mass}"/>'
+             '<inertia ixx="0.1" iyy="0.1" izz="0.1" ixy="0" ixz="0" iyz="0"/></inertial></link>'
+             for name, (cm, mass) in TREE_LINKS.items()]
+    joints = [f'<joint name="{name}" type="revolute"><parent link="{parent}"/><child link="{child}"/>'
+              f'<origin xyz="{origin}"/><axis xyz="{axis}"/><limit lower="-3.1416" upper="3.1416" effort="1" velocity="1"/></joint>'
+              for name, parent, child, origin, axis in TREE_JOINTS]
+    ee = '<link name="ee"/><joint name="f" type="fixed"><parent link="l2"/><child link="ee"/><origin xyz="-0.8346 0.4849 -0.0831"/></joint>'
+    return '<robot name="tree">' + "".join(links + joints) + ee + "</robot>"
+
+
+TREE_TARGET = [-0.8272055278498412, -0.11867759585476467, 0.8865051494127265]
+
+
+def test_a_branching_arm_has_no_bound_and_keeps_all_its_roots():
+    import ffsr_pin.ik as ik
+    from ffsr_pin.momentum import MomentumModel
+    from ffsr_pin.robot import robot_from_urdf_text
+
+    robot = robot_from_urdf_text(_tree_urdf(), "ee", planar=False)
+    assert not robot.serial_arm and ik.isolated_solution_bound(robot) is None
+    solutions, _ = ik.solve_ik(MomentumModel(robot), np.array(TREE_TARGET))
+    assert len(solutions) == 6
+
+
+def test_a_serial_arm_is_recognised(example1, example2):
+    assert example1.robot.serial_arm and example2.robot.serial_arm
+
+
 @pytest.mark.parametrize("name", ["example1", "example2"])
 def test_the_batched_search_stops_at_the_bound_with_the_same_branches(name, request, monkeypatch):
     import ffsr_pin.engine.ik as batched_ik
@@ -108,7 +178,7 @@ def test_the_batched_search_stops_at_the_bound_with_the_same_branches(name, requ
     quats = np.vstack([_random_attitudes(problem, 160, 4), [att.check_quaternion(q) for q in WANDERING_ATTITUDES]
                        if name == "example2" else np.empty((0, 4))])
     stopping, reasons = batched_ik.batch_start_joint_angles(problem, quats, with_reasons=True)
-    monkeypatch.setattr(batched_ik, "isolated_solution_bound", lambda dof, dimension: None)
+    monkeypatch.setattr(batched_ik, "isolated_solution_bound", lambda robot: None)
     exhaustive, exhaustive_reasons = batched_ik.batch_start_joint_angles(problem, quats, with_reasons=True)
     assert reasons == exhaustive_reasons and sum(q is not None for q in stopping) > len(quats) // 4
     for q, reference in zip(stopping, exhaustive):

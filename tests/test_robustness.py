@@ -55,6 +55,22 @@ def test_planar_radius_is_the_distance_to_the_band(scan1):
     assert radius.outside_deg - radius.degrees <= 0.25 + 1e-9
 
 
+def test_a_centre_known_admissible_is_not_classified_again(scan1):
+    """``centre_admissible``: the same δ, and no batch of the classifier holds the centre itself."""
+    admissible = _admissible(scan1)
+    centre = att.planar_quaternion(np.radians(10.0))
+    batches = []
+
+    def recording(quats):
+        batches.append(np.asarray(quats))
+        return admissible(quats)
+
+    checked = robustness_radius(admissible, centre, planar=True)
+    known = robustness_radius(recording, centre, planar=True, centre_admissible=True)
+    assert known.degrees == checked.degrees and known.shells == checked.shells
+    assert batches and not any(np.any(np.all(np.isclose(batch, centre), axis=1)) for batch in batches)
+
+
 def test_spatial_radius_inside_and_outside(scan2):
     """Random attitudes strictly inside δ (directions other than the shells') are admissible; just outside, one is not."""
     admissible = _admissible(scan2)

@@ -1,13 +1,13 @@
 """Batched inverse kinematics at a path point (eq 28) for K base attitudes at once.
 
 For each attitude, p(q) = R0ᵀ r_E is solved by the damped Gauss–Newton iteration of :mod:`ffsr_pin.ik` from
-the same deterministic seeds (a Halton sequence over (−π, π]^N), all K × seeds backtracking descents in lockstep;
-a seed drops out once it has converged, stalled at a local minimum of the residual or met a solution already
-found, and all of an attitude's seeds drop out once it has as many distinct solutions as its arm can have
-(:func:`~ffsr_pin.ik.isolated_solution_bound`: 2 for a planar 2R arm, 4 for a spatial 3R one). The distinct solutions of each attitude then go through the same :func:`~ffsr_pin.ik.select_branch` as a
-single start, so the branch is chosen exactly as today. An attitude
-whose branch is not found exactly once is handed back (``None``) for the thorough per-sample search of
-:meth:`~ffsr_pin.problem.Problem.start_joint_angles`.
+the same deterministic seeds (a Halton sequence over (−π, π]^N), all K × seeds backtracking descents in lockstep.
+A seed drops out once it has converged, stalled at a local minimum of the residual or met a solution already
+found; all of an attitude's seeds drop out once it has as many distinct regular roots as its arm can have
+(:func:`~ffsr_pin.ik.isolated_solution_bound`: 2 for a planar 2R chain, 4 for a spatial 3R one). The distinct
+solutions of each attitude then go through the same :func:`~ffsr_pin.ik.select_branch` as a single start, so
+the branch is chosen exactly as today. An attitude whose branch is not found exactly once is handed back
+(``None``) for the thorough per-sample search of :meth:`~ffsr_pin.problem.Problem.start_joint_angles`.
 """
 
 from __future__ import annotations
@@ -17,9 +17,10 @@ import numpy as np
 from ..errors import AmbiguousBranch, BranchNotFound, ConfigError
 from ..ik import (
     DUPLICATE_ANGLE, DUPLICATE_RESIDUAL, ITERATIONS, POSITION_TOLERANCE, STALLED_STEP, IKSolution, _start_points,
-    gauss_newton_steps, isolated_solution_bound, select_branch, within_limits, wrap_angles,
+    gauss_newton_steps, isolated_solution_bound, regular_roots, select_branch, within_limits, wrap_angles,
 )
 from .rates import BatchModel, rotation_matrices
+
 
 def _add_distinct_roots(attitudes: np.ndarray, roots: np.ndarray, known: np.ndarray, count: np.ndarray) -> None:
     """Record each root (M, N) [rad] of attitude ``attitudes`` (M,), sorted, in ``known`` (K, B, N) unless that
@@ -73,8 +74,9 @@ def batch_start_joint_angles(problem, quaternions: np.ndarray, bm: BatchModel | 
     step = gauss_newton_steps(J, error, norm)
     found = np.zeros((K, S, n))  # converged seeds, per attitude (where ``has_found``)
     has_found = np.zeros((K, S), dtype=bool)
-    bound = isolated_solution_bound(n, len(dims))
+    bound = isolated_solution_bound(robot)
     roots, root_count = np.zeros((K, bound or 0, n)), np.zeros(K, dtype=int)
+    unbounded = np.zeros(K, dtype=bool)  # attitudes with a singular root: every start runs (see ik.regular_roots)
     active = np.arange(K * S)
     for iteration in range(ITERATIONS + 1):
         converged = norm[active] < POSITION_TOLERANCE
@@ -82,8 +84,11 @@ def batch_start_joint_angles(problem, quaternions: np.ndarray, bm: BatchModel | 
         has_found[active[converged] // S, active[converged] % S] = True
         moving = ~converged & (np.sqrt(np.einsum("ki,ki->k", step[active], step[active])) >= STALLED_STEP)
         if bound is not None and np.any(converged):
-            _add_distinct_roots(active[converged] // S, Q[active[converged]], roots, root_count)
-            moving &= root_count[active // S] < bound  # the attitude has all its solutions
+            c = active[converged]
+            regular = regular_roots(J[c])
+            unbounded[c[~regular] // S] = True
+            _add_distinct_roots(c[regular] // S, Q[c[regular]], roots, root_count)
+            moving &= (root_count[active // S] < bound) | unbounded[active // S]  # else: it has all its solutions
         # A seed converging onto a solution its attitude already has stops early (as in ik.solve_ik).
         close = moving & (norm[active] < DUPLICATE_RESIDUAL)
         if np.any(close):

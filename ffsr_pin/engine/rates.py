@@ -174,7 +174,7 @@ class BatchModel:
         self.lower = self.model.lowerPositionLimit[7:].copy()
         self.upper = self.model.upperPositionLimit[7:].copy()
 
-    def _pinocchio_pass(self, Q: np.ndarray, positions: bool = True) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+    def _pinocchio_pass(self, Q: np.ndarray, *, positions: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
         """The centroidal map Ag (K, 6, nv), the end-effector Jacobian (K, 6, nv) in ``LOCAL_WORLD_ALIGNED`` and,
         with ``positions``, its position (K, 3) [m] (else None), at identity base attitude: the only
         per-configuration Python of the engine.
@@ -213,16 +213,16 @@ class BatchModel:
         """r_E relative to the CM (K, 3) [m] and ∂r_E/∂q (K, 3, N), base frame, base held still: what inverse
         kinematics needs, without S and D⁻¹ (the ⁰J12 of :meth:`terms`)."""
         Q = np.asarray(joint_angles, dtype=float).reshape(-1, self.dof)
-        Ag, J, ee = self._pinocchio_pass(Q)
+        Ag, J, ee = self._pinocchio_pass(Q, positions=True)
         lin = Ag[:, :3]
         ee -= self.centre_of_mass(lin)
         return ee, J[:, :3, 6:] - self._inverse_mass * (J[:, :3, :3] @ lin[:, :, 6:])
 
-    def terms(self, joint_angles: np.ndarray, positions: bool = False) -> BatchTerms:
+    def terms(self, joint_angles: np.ndarray, *, positions: bool = False) -> BatchTerms:
         """The terms at each row of ``joint_angles`` (K, N): one Pinocchio pass per configuration, the rest stacked.
         ``positions``: also r_E relative to the CM (``ee``; None otherwise, which eq 8 does not need)."""
         Q = np.asarray(joint_angles, dtype=float).reshape(-1, self.dof)
-        Ag, J, ee = self._pinocchio_pass(Q, positions)
+        Ag, J, ee = self._pinocchio_pass(Q, positions=positions)
         lin, ang = Ag[:, :3], Ag[:, 3:]
         if ee is not None:
             ee -= self.centre_of_mass(lin)
