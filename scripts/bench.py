@@ -9,7 +9,8 @@ a batch of 256 (the batched engine's eq 8) against the same bare call.
 Engine (issue 11), per attitude on one core, Examples 1 and 2: the batched engine against the per-sample
 follower (both classify: IK at A, follow, stop at the margin), and against a naive peer written here
 (multi-start ``fsolve`` IK, then one ``solve_ivp`` per attitude on eq (8) with ``np.linalg.solve``, stopping at
-the margin).
+the margin); and the engine's Pinocchio loop alone (the passes it makes, each timed bare), the floor its
+numpy work sits on.
 
 Without ``--quick``: ``ffsr scan configs/example2.yaml --samples 4096`` on 2 cores with the engine and with
 ``--per-sample``, and ``ffsr plan configs/example2.yaml`` of this tree against the tree at ``--baseline``
@@ -156,6 +157,30 @@ def naive_peer(problem, quaternion: np.ndarray, seeds: int = 16) -> bool:
     return sol.status == 0
 
 
+def pinocchio_floor(problem, quats: np.ndarray) -> tuple[float, float]:
+    """(passes, seconds) per attitude of the engine's Pinocchio loop alone (its per-configuration calls, no
+    numpy): the passes counted during one classification of ``quats``, each timed on 256 configurations."""
+    from ffsr_pin.engine import classify_chunk
+    from ffsr_pin.engine.rates import BatchModel
+
+    rows = {True: 0, False: 0}
+    original = BatchModel._pinocchio_pass
+
+    def counting(self, Q, *, positions):
+        rows[positions] += Q.shape[0]
+        return original(self, Q, positions=positions)
+
+    BatchModel._pinocchio_pass = counting
+    try:
+        classify_chunk(problem, quats)
+    finally:
+        BatchModel._pinocchio_pass = original
+    bm = BatchModel(problem.follower.mm)
+    Q = np.random.default_rng(0).uniform(-np.pi, np.pi, (256, bm.dof))
+    per_row = {p: best_of(lambda: bm._pinocchio_pass(Q, positions=p), 3) / 256 for p in rows}  # µs
+    return sum(rows.values()) / len(quats), sum(rows[p] * per_row[p] for p in rows) * 1e-6 / len(quats)
+
+
 def engine_ratios(config_name: str, count: int, naive_count: int) -> None:
     """Per attitude on one core: the batched engine, the per-sample follower and the naive peer."""
     from ffsr_pin.engine import classify_chunk
@@ -180,6 +205,9 @@ def engine_ratios(config_name: str, count: int, naive_count: int) -> None:
     print(f"  {config_name}: engine ratio per-sample/batched {t_per / t_batched:5.1f} (issue 11 asks >= 6); "
           f"naive ratio naive/batched {t_naive / t_batched:5.1f} (asks >= 30); classified alike: per-sample "
           f"{agree}/{len(per_sample)}, naive {naive_agree}/{naive_count}")
+    passes, floor = pinocchio_floor(problem, quats)
+    print(f"  {config_name}: the engine's Pinocchio loop alone ({passes:.0f} passes per attitude): {floor * 1e3:5.2f} ms "
+          f"per attitude, {floor / t_batched:.0%} of the engine; naive/that floor {t_naive / floor:5.1f}")
 
 
 def _timed(command: list[str], cwd: Path, env: dict | None = None) -> float:
