@@ -2,7 +2,8 @@
 attitude once all its chunks are in.
 
 A task receives a :class:`~ffsr_pin.campaign.cases.Case` (URDF text and every parameter) and the chunk's
-attitudes, or the radius's centre and upper bracket; nothing is read from the client's disk. Each worker process
+attitudes, or the radius's centre and upper bracket (the radius's own shells are tasks too); nothing is read
+from the client's disk. Each worker process
 builds a case's model and follower once and keeps it (:func:`case_problem`, keyed on the case's hash).
 """
 
@@ -16,7 +17,7 @@ import numpy as np
 
 from ..engine import classify_chunk
 from ..robustness import RobustnessRadius, robustness_radius
-from ..scan import ScanSample, scan_problem
+from ..scan import ScanSample, chunks, scan_problem
 from .cases import Case
 
 PROBLEMS_PER_WORKER = 16
@@ -63,13 +64,27 @@ def chunk_task(case: Case, chunk: int, start: int, quaternions: np.ndarray) -> C
     return ChunkResult(case_index=case.index, chunk=chunk, start=start, samples=run_chunk(case, quaternions))
 
 
+def shell_task(case: Case, quaternions: np.ndarray) -> np.ndarray:
+    """The Dask task of one piece of a radius's round of shells: whether each attitude is admissible (K,)."""
+    return np.array([s.admissible for s in run_chunk(case, quaternions)], dtype=bool)
+
+
 def radius_task(case: Case, centre: np.ndarray, upper_deg: float | None) -> RadiusResult:
     """The Dask task: the robustness radius δ [deg] of ``centre`` (the case's best admissible attitude
-    [e1, e2, e3, n]) as ``ffsr scan`` computes it (:func:`~ffsr_pin.scan.best_robustness`), its shells classified
-    here in one process. ``upper_deg``: the distance of the case's nearest inadmissible sample, if any."""
+    [e1, e2, e3, n]) as ``ffsr scan`` computes it (:func:`~ffsr_pin.scan.best_robustness`). ``upper_deg``: the
+    distance of the case's nearest inadmissible sample, if any.
+
+    The bisection runs here, and each of its rounds of shells is split into :func:`shell_task` pieces over the
+    whole cluster, as ``ffsr scan`` splits them over its processes (Dask's tasks launched from a task: this one
+    leaves its worker's thread pool while it waits, so that even one worker runs the pieces)."""
+    from distributed import worker_client
+
     problem = case_problem(case)
-    radius = robustness_radius(
-        lambda quaternions: [s.admissible for s in run_chunk(case, quaternions)],
-        np.asarray(centre, dtype=float), problem.robot.planar, upper_deg=upper_deg, centre_admissible=True,
-    )
+    with worker_client() as client:
+        def admissible(quaternions: np.ndarray) -> np.ndarray:
+            pieces = chunks(np.asarray(quaternions, dtype=float), sum(client.nthreads().values()))
+            return np.concatenate(client.gather(client.map(shell_task, [case] * len(pieces), pieces, pure=False)))
+
+        radius = robustness_radius(admissible, np.asarray(centre, dtype=float), problem.robot.planar,
+                                   upper_deg=upper_deg, centre_admissible=True)
     return RadiusResult(case_index=case.index, radius=radius)
