@@ -50,6 +50,8 @@ class ProblemSpec:
     urdf_text: str | None = None
     """The robot's URDF text (composed, for a mounted arm); when given, the robot is built from it and no file
     is read: what a campaign's worker on another machine receives."""
+    check_reach: bool = True
+    """Refuse a path that leaves the arm's reach (:mod:`~ffsr_pin.reach`); off for a model summary."""
 
     def build(self) -> "Problem":
         return Problem.build(self)
@@ -76,13 +78,16 @@ class Problem:
         tolerances: dict | None = None,
         load_visuals: bool = False,
         urdf_text: str | None = None,
+        check_reach: bool = True,
         **follower_options,
     ) -> "Problem":
         """Build the problem; ``follower_options`` go to :class:`PathFollower` (e.g. ``substeps``, ``diagnostics``).
 
         ``urdf_text``: the robot's URDF text, to build it from instead of the files the configuration names.
+        ``check_reach``: refuse a path that leaves the arm's reach at every attitude (a straight line too: its
+        ends, and its middle against the reach's inner radius), with one answer for every command.
         """
-        return cls.build(ProblemSpec(config, tolerances, load_visuals, dict(follower_options), urdf_text))
+        return cls.build(ProblemSpec(config, tolerances, load_visuals, dict(follower_options), urdf_text, check_reach))
 
     @classmethod
     def build(cls, spec: ProblemSpec) -> "Problem":
@@ -113,7 +118,7 @@ class Problem:
             waypoint_rotations=waypoint_rotations,
             **follower_options,
         )
-        if not isinstance(path, Line):  # a line's ends are checked by the inverse kinematics at its start
+        if spec.check_reach:
             try:
                 check_path_in_reach(path, arm_reach(follower.mm), config.path.point_names())
             except OutOfReachError as error:
@@ -163,15 +168,6 @@ class Problem:
                 f"(closest the end-effector gets with the CM fixed); move {'path.start / path.end' if isinstance(self.path, Line) else 'the path points'}"
             )
         return solutions
-
-    def require_start_in_reach(self) -> None:
-        """Refuse a path whose start no attitude brings within reach (:mod:`~ffsr_pin.reach`); other path types
-        are checked whole when built. Every command asks this first, so a start out of reach has one answer
-        everywhere, not an empty band of admissible attitudes in one command and an IK failure in another."""
-        try:
-            check_point_in_reach(self.path.start, arm_reach(self.follower.mm), self.config.path.point_names()[0])
-        except OutOfReachError as error:
-            raise ConfigError(f"{self.config.source}: {error}") from None
 
     def start_joint_angles(self, quaternion: np.ndarray, fraction: float = 0.0) -> np.ndarray:
         """The configured branch at the path point of ``fraction``.

@@ -337,6 +337,22 @@ def test_path_point_out_of_reach_says_by_how_much(capsys, tmp_path):
     assert 1.0 < by < 5.0  # the spatial 3-dof arm reaches about 2 m from the CM
 
 
+@pytest.mark.parametrize("command", ["follow", "plan", "scan"])
+def test_a_line_whose_end_is_out_of_reach_is_refused_by_every_command(command, capsys, tmp_path):
+    """Example 1's arm reaches 3.181 m from the CM; B = (-3, 1.5) lies 3.354 m away (it used to be followed
+    into a 'dynamic singularity' at the edge of the workspace)."""
+    bad = config_file(tmp_path, EXAMPLE1, path__end=[-3.0, 1.5])
+    message = fails_cleanly(capsys, [command, str(bad)], "path.end [-3.0, 1.5]", "out of reach by 0.1733 m")
+    assert "3.181" in message
+
+
+def test_a_line_through_the_hole_of_the_reach_is_refused_where_it_leaves(capsys, tmp_path):
+    """The arm cannot bring the end-effector within 0.394 m of the CM; a line from (1, 0.2) to (-1, 0.2)
+    passes 0.2 m from it."""
+    bad = config_file(tmp_path, EXAMPLE1, path__start=[1.0, 0.2], path__end=[-1.0, 0.2])
+    fails_cleanly(capsys, ["follow", str(bad)], "leaves the arm's reach between path.start and path.end", "0.3936")
+
+
 def test_branch_condition_that_cannot_be_read(capsys, tmp_path):
     bad = config_file(tmp_path, EXAMPLE1, initial__branch=["q2 >> 0 )"])
     fails_cleanly(capsys, ["follow", str(bad)], "initial.branch", "q2 >> 0 )")

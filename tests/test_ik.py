@@ -202,11 +202,13 @@ def test_out_of_reach_says_by_how_much(example1):
     from ffsr_pin.problem import Problem
 
     config = dataclasses.replace(example1.config, path=dataclasses.replace(example1.config.path, points=[[3.5, 0.0], example1.config.path.end]))
-    far = Problem.from_config(config)
-    with pytest.raises(UnreachableError) as error:
+    with pytest.raises(ConfigError) as refused:  # the path is refused when the problem is built ...
+        Problem.from_config(config)
+    far = Problem.from_config(config, check_reach=False)
+    with pytest.raises(UnreachableError) as error:  # ... and the IK at A, asked anyway, says the same distance
         far.start_joint_angles(att.planar_quaternion(0.0))
     # Reach is a + b + c = 3.181 m, so (3.5, 0) is 0.319 m out.
-    assert "out of reach by 0.319" in str(error.value)
+    assert "out of reach by 0.319" in str(error.value) and "out of reach by 0.319" in str(refused.value)
 
 
 def test_branch_conditions_are_parsed_safely():

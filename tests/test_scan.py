@@ -114,3 +114,20 @@ def test_scan_plot_cli(tmp_path, root, capsys):
     assert figure.read_bytes()[:4] == b"\x89PNG"
     assert main(["scan", str(root / "configs/example1.yaml"), "--samples", "36", "--no-progress", "--plot", str(figure)]) == 2
     assert "--force" in capsys.readouterr().err
+
+
+def test_the_spatial_table_lists_admissible_attitudes_only_and_says_why_the_others_fail():
+    from ffsr_pin.cli.scan import _intervals_table
+
+    def sample(admissible, value, reason):
+        return {"quaternion": [0.0, 0.0, 0.0, 1.0], "admissible": admissible, "min_abs_measure": value,
+                "stop_fraction": 1.0, "stop_reason": reason}
+
+    results = [sample(False, 9.0, "joint_limit"), sample(True, 2.0, "reached"), sample(False, float("nan"), "out_of_reach"),
+               sample(True, 3.0, "reached"), sample(False, float("nan"), "out_of_reach")]
+    payload = {"samples": 5, "admissible_fraction": 0.4, "measure": "manipulability", "margin": 0.01,
+               "admissible_fraction_ci95": [0.1, 0.8], "results": results}
+    table = _intervals_table(payload)
+    assert "why the others are not: path start out of reach 2, left the joint limits 1" in table
+    listed = table.split("the 2 admissible initial attitudes of largest min |measure|:\n")[1].splitlines()
+    assert listed == ["  [0.0, 0.0, 0.0, 1.0]  min |measure| 3.0000", "  [0.0, 0.0, 0.0, 1.0]  min |measure| 2.0000"]

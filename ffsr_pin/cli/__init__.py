@@ -68,14 +68,11 @@ def emit(args: argparse.Namespace, payload: dict, table: Callable[[dict], str]) 
 
 def load_problem(args: argparse.Namespace, check_reach: bool = True, **kwargs):
     """The :class:`~ffsr_pin.problem.Problem` of the command's CONFIG argument; unless ``check_reach`` is
-    False, a path.start out of reach at every attitude is refused here, with one answer for every command."""
+    False, a path that leaves the arm's reach at every attitude is refused, with one answer for every command."""
     from ..config import load_config
     from ..problem import Problem
 
-    problem = Problem.from_config(load_config(args.config), **kwargs)
-    if check_reach:
-        problem.require_start_in_reach()
-    return problem
+    return Problem.from_config(load_config(args.config), check_reach=check_reach, **kwargs)
 
 
 # -- arguments ----------------------------------------------------------------------------------------------

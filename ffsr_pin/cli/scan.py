@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+from collections import Counter
 
 import numpy as np
 from pathlib import Path
@@ -42,6 +43,9 @@ def _intervals_table(payload: dict) -> str:
         lines.append(f"robustness radius of the best sample ({where}): {payload['robustness_deg']:.2f} deg "
                      f"({payload['robustness_directions']} directions per shell, {payload['robustness_shells']} shells)")
     results = payload["results"]
+    reasons = Counter(r["stop_reason"] for r in results if not r["admissible"])
+    if reasons:
+        lines.append("why the others are not: " + ", ".join(f"{REASON_WORDS.get(k, k)} {n}" for k, n in reasons.most_common()))
     if results and "theta0_deg" in results[0]:
         lines.append(f"{'theta0 [deg]':>12}  {'admissible':>10}  {'min |measure|':>13}  {'stop at':>7}  reason")
         step = max(1, len(results) // 36)
@@ -49,13 +53,23 @@ def _intervals_table(payload: dict) -> str:
             lines.append(
                 f"{r['theta0_deg']:>12.2f}  {str(r['admissible']):>10}  {r['min_abs_measure']:>13.4f}  {r['stop_fraction']:>7.3f}  {r['stop_reason']}"
             )
+        if step > 1:
+            lines.append(f"(one in {step} of the {len(results)} samples; --json lists them all)")
         lines.append("(min |measure| is |S0| where a run was stopped as soon as it reached the margin)")
     else:
-        best = sorted(results, key=lambda r: -r["min_abs_measure"] if r["min_abs_measure"] == r["min_abs_measure"] else np.inf)[:10]
-        lines.append("the 10 most robust initial attitudes:")
+        best = sorted((r for r in results if r["admissible"]), key=lambda r: -r["min_abs_measure"])[:10]
+        lines.append(f"the {len(best)} admissible initial attitudes of largest min |measure|:" if best else "no sampled attitude is admissible")
         for r in best:
-            lines.append(f"  {[round(x, 4) for x in r['quaternion']]}  min |measure| {r['min_abs_measure']:.4f}  admissible {r['admissible']}")
+            lines.append(f"  {[round(x, 4) for x in r['quaternion']]}  min |measure| {r['min_abs_measure']:.4f}")
     return "\n".join(lines)
+
+
+REASON_WORDS = {
+    "margin": "met the margin", "singularity": "met a DS", "joint_limit": "left the joint limits",
+    "out_of_reach": "path start out of reach", "no_branch": "no start on the branch", "ambiguous_branch": "several starts on the branch",
+    "reached": "reached B but not admissible", "stalled": "integration stalled", "singular_start": "singular at the start",
+}
+"""How the scan's table words each stop reason of an inadmissible sample."""
 
 
 SCAN_BYTES_PER_SAMPLE = 4_000
@@ -115,7 +129,6 @@ def run_scan(args: argparse.Namespace) -> int:
     plot = destination(args.plot, FIGURE_SUFFIXES, "--plot", args.force)
     workers = args.workers if args.workers is not None else config.scan.workers
     problem = Problem.from_config(config)
-    problem.require_start_in_reach()
     if samples > SCAN_ESTIMATE_ABOVE and not args.yes:
         _refuse_long_scan(config, samples, workers, flag)
     options = dict(engine=not args.per_sample, refine=args.refine, robustness=not args.no_robustness)

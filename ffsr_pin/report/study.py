@@ -205,7 +205,6 @@ def run_study(config_path: str | Path, samples: int | None = None, workers: int 
     samples = config.scan.samples if samples is None else samples
     workers = config.scan.workers if workers is None else workers
     problem = Problem.from_config(config, load_visuals=True)
-    problem.require_start_in_reach()
     planar = problem.robot.planar
     lap("load")
 
