@@ -412,6 +412,7 @@ class SpatialPlan:
     solutions: list[TangentSolution]
     recommended: Recommendation | None
     skipped: list[dict] = field(default_factory=list)
+    """The (q1, q2) points of the grid that gave no tangent state, and why."""
     note: str = ""
 
     def to_json(self) -> dict:
@@ -421,6 +422,7 @@ class SpatialPlan:
             "method": "scan and optimisation" if self.note else "tangency (section V)",
             "note": self.note,
             "grid": [[float(a), float(b)] for a, b in self.grid],
+            "skipped": self.skipped,
             "solutions": [s.to_json() for s in self.solutions],
             "recommended": None if self.recommended is None else self.recommended.to_json(),
         }
@@ -435,13 +437,16 @@ class SpatialPlan:
                 f"{fmt(s.tangent.joint_angles):>28}  {fmt(s.tangent.quaternion):>34}  {s.tangent.fraction:5.3f}  "
                 f"{fmt(s.initial_quaternion):>34}  {str(s.on_branch):>6}  {str(s.admissible):>10}  {s.min_abs_measure:8.3f}"
             )
+        for point in self.skipped:
+            lines.append(f"(q1, q2) = ({point['q1']:g}, {point['q2']:g}): no tangent state, {point['why']}")
         if self.recommended is not None:
             r = self.recommended
-            lines.append(f"recommended start (most robust on the configured branch): quaternion {fmt(r.initial_quaternion)}, "
+            lines.append(f"recommended start (the largest min |S| along the path that the SO(3) scan and its search found): quaternion {fmt(r.initial_quaternion)}, "
                          f"q {fmt(r.initial_q)}, min |S| {r.min_abs_measure:.3f}, admissible {r.admissible}")
             if r.robustness is not None:
                 lines.append(f"robustness radius: every attitude within {r.robustness.degrees:.2f} deg of it is admissible "
-                             f"({r.robustness.directions} directions per shell, {r.robustness.shells} shells)")
+                             f"({r.robustness.directions} directions per shell, {r.robustness.shells} shells; a start of "
+                             "smaller min |S| may have a larger radius, see ffsr scan)")
         return "\n".join(lines)
 
 
@@ -476,16 +481,22 @@ def plan_spatial(problem, recommend: bool = True) -> SpatialPlan:
         )
     elif not is_straight(problem.path):
         note = (
-            f"the tangency method of section V assumes a straight line (eqs 28–29); this path is a "
-            f"{getattr(problem.path, 'kind', type(problem.path).__name__)}, so the plan comes from an SO(3) scan and its optimisation"
+            f"the tangency method of section V assumes a straight line (eqs 28–29); this path is {_with_article(problem.path)}, "
+            "so the plan comes from an SO(3) scan and its optimisation"
         )
     if note:
         return SpatialPlan(follower.measure_name, follower.margin, [], [], _recommend(problem), note=note)
     require_line(problem.path, "the tangency method of section V (eqs 28-36)")
     grid = plan_grid(problem)
-    tangents = [t for q1, q2 in grid for q3 in margin_q3(follower, q1, q2) for t in tangent_attitudes(follower, np.array([q1, q2, q3]))]
+    tangents, skipped = [], []
+    for q1, q2 in grid:
+        states = [t for q3 in margin_q3(follower, q1, q2) for t in tangent_attitudes(follower, np.array([q1, q2, q3]))]
+        tangents += states
+        if not states:
+            skipped.append({"q1": q1, "q2": q2, "why": "no q3 puts S on the margin there" if not margin_q3(follower, q1, q2)
+                            else "no attitude makes the path tangent there"})
     if not recommend:
-        return SpatialPlan(follower.measure_name, follower.margin, grid, integrate_solutions(problem, tangents), None)
+        return SpatialPlan(follower.measure_name, follower.margin, grid, integrate_solutions(problem, tangents), None, skipped)
     # Section V's integrations run in a thread beside the robust start, which mostly waits on its process pool.
     # They get a problem of their own (own Pinocchio data), so the two share no mutable state, and the thread
     # starts only once the pool's workers are forked (a fork beside a running thread can inherit its locks).
@@ -497,7 +508,12 @@ def plan_spatial(problem, recommend: bool = True) -> SpatialPlan:
             integrating = beside.submit(integrate_solutions, own, tangents) if own is not None else None
             recommendation = _recommend(problem, classifier, classifier.collect(scanning))
             solutions = integrating.result() if integrating is not None else integrate_solutions(problem, tangents)
-    return SpatialPlan(follower.measure_name, follower.margin, grid, solutions, recommendation)
+    return SpatialPlan(follower.measure_name, follower.margin, grid, solutions, recommendation, skipped)
+
+
+def _with_article(path) -> str:
+    kind = getattr(path, "kind", type(path).__name__)
+    return f"{'an' if kind[:1] in 'aeiou' else 'a'} {kind}"
 
 
 def _recommend(problem, classifier=None, scanned: list | None = None) -> Recommendation:

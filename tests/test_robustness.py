@@ -121,7 +121,8 @@ def test_planar_plan_recommends_the_middle_of_the_widest_interval(root):
     half = ((hi - lo) % 360.0) / 2.0
     recommended = payload["recommended"]
     assert recommended["theta0_deg"] == pytest.approx((lo + half) % 360.0)
-    assert half - 0.25 - 1e-9 <= recommended["robustness_deg"] <= half
+    assert recommended["half_width_deg"] == pytest.approx(half)
+    assert half - recommended["robustness_tolerance_deg"] - 1e-9 <= recommended["robustness_deg"] <= half
 
 
 def test_negative_refine_is_refused(root):

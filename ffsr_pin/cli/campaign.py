@@ -133,7 +133,7 @@ def _table(payload: dict) -> str:
     lines = [f"campaign {payload['campaign']} -> {payload['db']}"]
     run = payload.get("run")
     if run:
-        lines.append(f"chunks {run['chunks']}: {run['already_done']} already done, {run['computed']} computed on {run['workers']} workers; "
+        lines.append(f"chunks {run['chunks']}: {run['already_done']} already done, {run['computed']} computed on {run['workers']} worker{'s' if run['workers'] != 1 else ''}; "
                      f"{run['radii']} robustness radii computed")
     width = max([len(c["name"]) for c in payload["cases"]] + [4])
     lines.append(f"{'case':<{width}}  {'samples':>7}  {'admissible':>10}  {'min |measure|':>13}  {'robust [deg]':>12}  best attitude")

@@ -11,13 +11,14 @@ import numpy as np
 
 
 def planar_recommendation(problem, admissible_deg: list[list[float]]) -> dict | None:
-    """``{"theta0_deg", "robustness_deg", ...}`` for the widest of ``admissible_deg`` ([from, to] in degrees,
-    counter-clockwise), or None when no θ0 is admissible."""
+    """``{"theta0_deg", "half_width_deg", "robustness_deg", ...}`` for the widest of ``admissible_deg`` ([from,
+    to] in degrees, counter-clockwise), or None when no θ0 is admissible. The radius is a bisection's lower
+    bound (to ``robustness_tolerance_deg``) and the half-width the plan's exact one: they differ by less."""
     if not admissible_deg:
         return None
     from ..attitude import planar_quaternion
     from ..engine import classify_chunk
-    from ..robustness import robustness_radius
+    from ..robustness import TOLERANCE_DEG, robustness_radius
     from ..scan import scan_problem
 
     lo, hi = max(admissible_deg, key=lambda ab: (ab[1] - ab[0]) % 360.0 or 360.0)
@@ -25,4 +26,4 @@ def planar_recommendation(problem, admissible_deg: list[list[float]]) -> dict | 
     theta0 = float((lo + width / 2.0) % 360.0)
     fast = scan_problem(problem.config)
     radius = robustness_radius(lambda q: [s.admissible for s in classify_chunk(fast, q)], planar_quaternion(np.radians(theta0)), planar=True)
-    return {"theta0_deg": theta0, **radius.to_json()}
+    return {"theta0_deg": theta0, "half_width_deg": width / 2.0, **radius.to_json(), "robustness_tolerance_deg": TOLERANCE_DEG}

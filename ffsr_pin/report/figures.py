@@ -75,8 +75,8 @@ def measure_along_path(study) -> Figure:
     figure, ax = new_figure(size=(7.0, 4.0))
     margin = abs(study.problem.follower.margin)
     runs = [("recommended start", study.recommended_run, ADMISSIBLE_COLOR, "-")]
-    if study.worst_run is not None:
-        runs.append(("worst sampled start", study.worst_run, INADMISSIBLE_COLOR, "--"))
+    if study.worst_run is not None:  # drawn in the verdict's colour, like its row in the table
+        runs.append(("worst sampled start", study.worst_run, ADMISSIBLE_COLOR if study.worst_run.admissible else INADMISSIBLE_COLOR, "--"))
     for label, run, colour, style in runs:
         ax.plot(run.fractions, run.measures, style, color=colour, lw=1.8, label=f"{label} (min |S| = {run.min_abs_measure:.3g})")
         if run.singular_point is not None:

@@ -119,10 +119,11 @@ def verdict_section(study: Study) -> Section:
         body = lead + _intervals(admissible_rows, True, source) + _intervals(inadmissible_rows, False, source) + fraction_table
         caption = "min |S| along the path against θ0 at A, for the scan's samples; the scan's inadmissible intervals are shaded."
     else:
+        tangency = bool(plan.get("solutions"))
         lead = paragraph(
             f"The admissible fraction of SO(3): {number(study.admissible_fraction, 3)} of {n} attitudes on a uniform grid "
-            f"(Wilson {CONFIDENCE:.0%} interval {number(lo, 3)} … {number(hi, 3)}). Section V's tangent states, integrated back to A, "
-            "bound the inadmissible set."
+            f"(Wilson {CONFIDENCE:.0%} interval {number(lo, 3)} … {number(hi, 3)})."
+            + (" Section V's tangent states, integrated back to A, bound the inadmissible set." if tangency else "")
         )
         rows, classes = [], []
         for s in plan.get("solutions", []):
@@ -137,7 +138,8 @@ def verdict_section(study: Study) -> Section:
         ) if rows else paragraph(plan.get("note") or "Section V's tangency gave no state on this path.")
         body = lead + fraction_table + solutions
         caption = ("The sampled initial attitudes as rotation vectors θ·e [rad] (a ball of radius π), coloured by min |S|; "
-                   "inadmissible ones as crosses; section V's tangent starts as stars; the recommended start as a plus.")
+                   "inadmissible ones as crosses; " + ("section V's tangent starts as stars; " if tangency else "")
+                   + "the recommended start as a plus.")
     body += figure(figures.verdict(study), caption, "figure-verdict")
     return Section("verdict", "The verdict: admissible initial attitudes", body)
 
