@@ -6,15 +6,20 @@ the mid angle), widest pairs first, round after round until the budget is spent.
 admissible set is then located to about the spacing of the last round's pairs.
 
 The admissible fraction of the base grid (near-uniform over the attitudes) comes with a Wilson score
-interval at 95 %; with refinement, each refined sample is given to the cell of its nearest base sample and
-the fraction is re-estimated as the mean over the equal cells of their mean admissibility (a stratified
-estimate: the refined samples resolve the cells that straddle the boundary).
+interval at 95 %. With refinement, every sample (base and refined) stands for the attitudes nearer to it than
+to any other (its Voronoi cell), and the fraction is re-estimated as the measure of the admissible samples'
+cells: exactly on the circle of θ0 (half the gaps to the two neighbours), by ``VORONOI_POINTS`` seeded
+uniform attitudes on SO(3) (each counted for its nearest sample; Monte Carlo error about 0.2 %). The refined
+samples crowd the boundary from both sides, so a plain mean over them, or over the base cells they fall in,
+leans towards one half there.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+VORONOI_POINTS = 65536
+"""Uniform attitudes that measure the samples' Voronoi cells on SO(3) (fixed seed: the same estimate each run)."""
 NEIGHBOURS = 6
 """Nearest neighbours per sample (spatial) among which disagreeing pairs are looked for."""
 Z95 = 1.959963984540054
@@ -86,23 +91,32 @@ def refine_boundary(classifier, samples: list, budget: int, planar: bool, bar=No
 
 
 def fraction_estimate(samples: list, refined: list) -> dict:
-    """The admissible fraction's Wilson interval and, with refinement, the stratified estimate (module doc)."""
+    """The admissible fraction's Wilson interval and, with refinement, the Voronoi-weighted estimate (module doc)."""
     total = len(samples)
     admissible = sum(bool(s.admissible) for s in samples)
     out = {"admissible_fraction_ci95": list(wilson_interval(admissible, total))}
     if refined and samples:
-        planar = samples[0].theta0_deg is not None
-        if planar:
-            base, extra = np.radians(_angles_deg(samples)), np.radians(_angles_deg(refined))
-            gap = np.abs(np.angle(np.exp(1j * (extra[:, None] - base[None, :]))))
-            cell = np.argmin(gap, axis=1)
+        every = samples + refined
+        ok = np.array([bool(s.admissible) for s in every])
+        if samples[0].theta0_deg is not None:
+            theta = np.mod(np.radians(_angles_deg(every)), 2 * np.pi)
+            order = np.argsort(theta)
+            gaps = np.diff(np.r_[theta[order], theta[order[0]] + 2 * np.pi])  # gap to the next angle
+            cells = 0.5 * (gaps + np.roll(gaps, 1))
+            fraction = float(cells @ ok[order]) / (2 * np.pi)
         else:
-            base = np.array([s.quaternion for s in samples])
-            cell = np.argmax(np.abs(np.array([s.quaternion for s in refined]) @ base.T), axis=1)
-        hits = np.array([float(s.admissible) for s in samples])
-        counts = np.ones(total)
-        np.add.at(hits, cell, [float(s.admissible) for s in refined])
-        np.add.at(counts, cell, 1.0)
+            fraction = _voronoi_fraction(np.array([s.quaternion for s in every]), ok)
         out["refined_samples"] = len(refined)
-        out["refined_admissible_fraction"] = float(np.mean(hits / counts))
+        out["refined_admissible_fraction"] = fraction
     return out
+
+
+def _voronoi_fraction(quaternions: np.ndarray, admissible: np.ndarray, chunk: int = 2048) -> float:
+    """The share of ``VORONOI_POINTS`` uniform attitudes whose nearest sample (largest |q·p|) is admissible."""
+    points = np.random.default_rng(0).normal(size=(VORONOI_POINTS, 4))
+    points /= np.linalg.norm(points, axis=1)[:, None]
+    hits = 0
+    for start in range(0, VORONOI_POINTS, chunk):
+        nearest = np.argmax(np.abs(points[start:start + chunk] @ quaternions.T), axis=1)
+        hits += int(np.count_nonzero(admissible[nearest]))
+    return hits / VORONOI_POINTS

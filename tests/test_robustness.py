@@ -109,7 +109,7 @@ def test_scan_cli_refines_the_planar_band_and_reports_robustness(root):
     near = np.minimum(np.abs(thetas - 80.45), np.abs(thetas - 270.96))
     assert near.max() < 5.0 and near.min() < 0.1  # every refined sample is at an edge, the last within 0.1°
     band = (270.96 - 80.45) / 360.0
-    assert payload["refined_admissible_fraction"] == pytest.approx(1.0 - band, abs=0.01)
+    assert payload["refined_admissible_fraction"] == pytest.approx(1.0 - band, abs=0.001)
     assert payload["robustness_deg"] > 60.0 and payload["robustness_directions"] == 2
 
 
@@ -123,6 +123,26 @@ def test_planar_plan_recommends_the_middle_of_the_widest_interval(root):
     assert recommended["theta0_deg"] == pytest.approx((lo + half) % 360.0)
     assert recommended["half_width_deg"] == pytest.approx(half)
     assert half - recommended["robustness_tolerance_deg"] - 1e-9 <= recommended["robustness_deg"] <= half
+
+
+def test_the_refined_fraction_weights_each_sample_by_its_voronoi_cell_on_so3():
+    """A known set: attitudes within 30° of the identity, of volume (θ − sin θ)/π = 0.0075 on SO(3) (the rotation
+    angle has density (1 − cos θ)/π), smaller than a few cells of a 512-attitude grid. The grid plus 1024
+    samples crowding its boundary (25°…35°, as a refinement puts them): the estimate stays at the volume, where
+    the mean over the grid's cells the crowd falls in gives each cut cell about one half (0.013)."""
+    from ffsr_pin.refine import fraction_estimate
+    from ffsr_pin.scan import ScanSample
+
+    def sample(q: np.ndarray) -> ScanSample:
+        inside = 2.0 * np.degrees(np.arccos(min(1.0, abs(q[3])))) < 30.0
+        return ScanSample(q, bool(inside), bool(inside), 1.0, 1.0, "reached")
+
+    rng = np.random.default_rng(7)
+    axes = rng.normal(size=(1024, 3))
+    crowd = rotate(np.array([0.0, 0.0, 0.0, 1.0]), axes / np.linalg.norm(axes, axis=1)[:, None] * np.radians(rng.uniform(25.0, 35.0, 1024))[:, None])
+    estimate = fraction_estimate([sample(q) for q in so3_grid(512)], [sample(q) for q in crowd])
+    assert estimate["refined_admissible_fraction"] == pytest.approx((np.pi / 6 - 0.5) / np.pi, abs=0.002)
+    assert estimate["refined_samples"] == 1024
 
 
 def test_negative_refine_is_refused(root):
