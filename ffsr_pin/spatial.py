@@ -490,11 +490,12 @@ def plan_spatial(problem, recommend: bool = True) -> SpatialPlan:
     grid = plan_grid(problem)
     tangents, skipped = [], []
     for q1, q2 in grid:
-        states = [t for q3 in margin_q3(follower, q1, q2) for t in tangent_attitudes(follower, np.array([q1, q2, q3]))]
+        on_margin = margin_q3(follower, q1, q2)
+        states = [t for q3 in on_margin for t in tangent_attitudes(follower, np.array([q1, q2, q3]))]
         tangents += states
         if not states:
-            skipped.append({"q1": q1, "q2": q2, "why": "no q3 puts S on the margin there" if not margin_q3(follower, q1, q2)
-                            else "no attitude makes the path tangent there"})
+            why = "no attitude makes the path tangent there" if on_margin else "no q3 puts S on the margin there"
+            skipped.append({"q1": q1, "q2": q2, "why": why})
     if not recommend:
         return SpatialPlan(follower.measure_name, follower.margin, grid, integrate_solutions(problem, tangents), None, skipped)
     # Section V's integrations run in a thread beside the robust start, which mostly waits on its process pool.

@@ -195,3 +195,15 @@ def test_tangency_with_momentum_gives_starts_on_the_boundary_of_a_local_scan(exa
     for s in spatial.plan_spatial(still, recommend=False).solutions:
         if s.reached and s.on_branch:
             assert abs(problem.follower.follow(s.initial_q, s.initial_quaternion).min_abs_measure - margin) > 0.1
+
+
+def test_the_plan_says_which_grid_points_gave_no_tangent_state(example2):
+    """Example 2's grid: q2 = 1.6 puts S on the margin but no attitude there makes the line tangent."""
+    from ffsr_pin.spatial import plan_spatial
+
+    plan = plan_spatial(example2, recommend=False)
+    skipped = plan.to_json()["skipped"]
+    assert [(p["q1"], p["q2"]) for p in skipped] == [(q1, 1.6) for q1 in (0.1, 1.2, -1.0)]
+    assert all(p["why"] == "no attitude makes the path tangent there" for p in skipped)
+    assert {round(float(s.tangent.joint_angles[1]), 6) for s in plan.solutions} == {2.3}
+    assert "(q1, q2) = (0.1, 1.6): no tangent state" in plan.table()
