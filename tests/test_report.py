@@ -227,6 +227,18 @@ def test_a_path_other_than_a_line_has_a_report(tmp_path):
     assert rows and sum(float(width) for _a, _b, width in rows) == pytest.approx(360.0, abs=0.02)
 
 
+def test_a_page_without_the_animation_has_no_meshcat_scene(tmp_path, pages):
+    """--no-animation: every section but the 3-D one, no srcdoc page, and far fewer bytes."""
+    page = tmp_path / "still.html"
+    assert main(["report", str(CONFIGS["example1"]), "--html", str(page), "--samples", str(SAMPLES["example1"]), "--no-animation"]) == 0
+    text = page.read_text()
+    assert '<section id="animation">' not in text and _parse(text).srcdocs == []
+    full = pages["example1"]
+    assert '<section id="animation">' in full.read_text() and page.stat().st_size < 0.7 * full.stat().st_size
+    for key in ("robot", "verdict", "torques", "provenance"):
+        assert f'<section id="{key}">' in text
+
+
 def test_a_page_is_a_list_of_sections():
     """A campaign's page is built the same way: a title and sections of tables and figures."""
     page = render_page("campaign", [Section("cases", "Cases", table(("margin S0 [-]", "admissible fraction [-]"), [["5", "0.47"], ["10", "0.40"]], key="cases"))])

@@ -22,6 +22,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--workers", type=workers_type, help="processes of the scan, at most the number of cores (default: scan.workers, 0 = every core)")
     parser.add_argument("--yes", action="store_true", help="run a scan estimated to take longer than ten minutes")
     parser.add_argument("--force", action="store_true", help="overwrite an existing --html file")
+    parser.add_argument("--no-animation", action="store_true", help="leave the meshcat animation (and the robot's meshes) out of the page")
     add_json_flag(parser)
     parser.set_defaults(func=run_report)
 
@@ -46,12 +47,13 @@ def run_report(args: argparse.Namespace) -> int:
     workers = args.workers if args.workers is not None else config.scan.workers
     if samples > SCAN_ESTIMATE_ABOVE and not args.yes:
         _refuse_long_scan(config, samples, workers, flag)
-    study = run_study(args.config, samples=samples, workers=workers)
+    study = run_study(args.config, samples=samples, workers=workers, animation=not args.no_animation)
     command = "ffsr " + " ".join(shlex.quote(a) for a in sys.argv[1:]) if sys.argv[1:2] == ["report"] else f"ffsr report {args.config} --html {args.html}"
     data = report_html(study, command).encode("utf-8")
     write_bytes(html_path, data, args.force, "--html")
     if len(data) > SIZE_WARNING:
-        print(f"ffsr: warning: {html_path} is {len(data) / 1e6:.1f} MB, more than {SIZE_WARNING / 1e6:g} MB", file=sys.stderr)
+        hint = "; --no-animation leaves the robot's meshes out" if study.animation_html is not None else ""
+        print(f"ffsr: warning: {html_path} is {len(data) / 1e6:.1f} MB, more than {SIZE_WARNING / 1e6:g} MB{hint}", file=sys.stderr)
     payload = {
         "html": str(html_path),
         "html_bytes": len(data),

@@ -7,7 +7,7 @@
 4. the measure along the path, for the recommended start and for the worst sampled start;
 5. the motion figures (joint angles, rates, base attitude);
 6. the joint torques and their forward-dynamics replay error;
-7. the meshcat animation of the recommended motion next to a singular one, where one exists;
+7. the meshcat animation of the recommended motion next to a singular one, where one exists (unless left out);
 8. how the page was made: the input configuration verbatim, the command and the package versions.
 """
 
@@ -244,6 +244,6 @@ def study_sections(study: Study, command: str) -> list[Section]:
         measure_section(study),
         motion_section(study),
         torques_section(study),
-        animation_section(study),
+        *([animation_section(study)] if study.animation_html is not None else []),
         provenance_section(study, command),
     ]

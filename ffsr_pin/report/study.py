@@ -71,8 +71,9 @@ class Study:
     singular_run: object | None
     torques: object | None
     torque_error: str | None
-    animation_html: str
-    animation_info: dict
+    animation_html: str | None
+    """meshcat's page of the motions (None: left out, ``ffsr report --no-animation``)."""
+    animation_info: dict | None
     versions: dict[str, str]
     seconds: dict[str, float] = field(default_factory=dict)
 
@@ -178,10 +179,12 @@ def _follow(problem, sample) -> object:
     return problem.follower.follow(sample.joint_angles, sample.quaternion)
 
 
-def run_study(config_path: str | Path, samples: int | None = None, workers: int | None = None, playback: float = 6.0) -> Study:
+def run_study(config_path: str | Path, samples: int | None = None, workers: int | None = None, playback: float = 6.0,
+              animation: bool = True) -> Study:
     """Run every computation of a report on the configuration at ``config_path``.
 
-    ``samples``: attitudes of the scan (default: ``scan.samples`` of the configuration).
+    ``samples``: attitudes of the scan (default: ``scan.samples`` of the configuration). ``animation``: also
+    the meshcat scene (with the robot's meshes, the largest part of the page for a robot such as the UR5).
     """
     from ..cli.core import robot_summary
     from ..config import load_config
@@ -204,7 +207,7 @@ def run_study(config_path: str | Path, samples: int | None = None, workers: int 
     config_text = config_path.read_text(encoding="utf-8")
     samples = config.scan.samples if samples is None else samples
     workers = config.scan.workers if workers is None else workers
-    problem = Problem.from_config(config, load_visuals=True)
+    problem = Problem.from_config(config, load_visuals=animation)
     planar = problem.robot.planar
     lap("load")
 
@@ -263,7 +266,7 @@ def run_study(config_path: str | Path, samples: int | None = None, workers: int 
     runs = [Run(label("recommended", recommended.quaternion), recommended_run)]
     if singular_run is not None:
         runs.append(Run(label("singular", singular_run.start.quaternion), singular_run))
-    animation_html, info = scene_html(problem.robot, problem.path, runs, playback=playback)
+    animation_html, info = scene_html(problem.robot, problem.path, runs, playback=playback) if animation else (None, None)
     lap("animation")
 
     return Study(
@@ -284,7 +287,7 @@ def run_study(config_path: str | Path, samples: int | None = None, workers: int 
         torques=torques,
         torque_error=torque_error,
         animation_html=animation_html,
-        animation_info=info.to_json(),
+        animation_info=None if info is None else info.to_json(),
         versions=package_versions(),
         seconds=seconds,
     )
