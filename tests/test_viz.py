@@ -274,3 +274,9 @@ def test_the_page_draws_a_curved_path_as_a_curve(tmp_path):
         bends[name] = _off_line_pixels(path)
     assert bends["example1"] < 4.0  # a rod a few pixels thick
     assert bends["example1_arc"] > 8.0  # the arc's sagitta is ~17 px in this view
+
+
+def test_the_table_gives_a_planar_ds_point_in_the_plane(tmp_path, capsys):
+    """Fig. 5's point C, in x and y as `ffsr follow` prints it (the scene keeps z = 0 for meshcat)."""
+    assert main(["viz", str(EXAMPLE1), "--theta0", "150", "--html", str(tmp_path / "c.html")]) == 0
+    assert "meets a DS at [0.7251, 0.6374] m;" in capsys.readouterr().out

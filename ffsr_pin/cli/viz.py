@@ -42,8 +42,10 @@ def _run(problem, theta0, quaternion, label_prefix: str):
 
 def _table(payload: dict) -> str:
     lines = []
+    path = payload["path"]
+    dimension = len(path["start"] if "start" in path else path["points"][0])  # a planar DS point in x, y
     for run in payload["scene"]["runs"]:
-        outcome = "reaches B" if run["reached"] else f"meets a DS at {np.round(run['singular_point'], 4).tolist()} m"
+        outcome = "reaches B" if run["reached"] else f"meets a DS at {np.round(run['singular_point'][:dimension], 4).tolist()} m"
         lines.append(f"run         {run['label']}: {outcome}; motion {run['motion_s']:.4g} s plays in {run['plays_for_s']:.3g} s")
     if payload.get("html"):
         lines.append(f"html        {payload['html']} ({payload['html_bytes'] / 1e6:.2f} MB, self-contained)")
