@@ -72,7 +72,7 @@ class Study:
     torques: object | None
     torque_error: str | None
     animation_html: str | None
-    """meshcat's page of the motions (None: left out, ``ffsr report --no-animation``)."""
+    """meshcat's page of the motions (None: left out of the report)."""
     animation_info: dict | None
     versions: dict[str, str]
     seconds: dict[str, float] = field(default_factory=dict)
