@@ -144,6 +144,12 @@ def stop_on_signals() -> Callable[[], None]:
     return restore
 
 
+def received_signal() -> int | None:
+    """The stop signal that arrived since :func:`stop_on_signals`, if any: a library that turned its
+    :class:`Interrupted` into an error of its own (numpy's import, say, into an ImportError) was interrupted."""
+    return _received
+
+
 def raise_if_interrupted() -> None:
     """Raise :class:`Interrupted` if a stop signal arrived but its exception was swallowed."""
     if _swallowed is not None:

@@ -365,3 +365,19 @@ def test_a_flag_the_run_does_not_use_is_refused(tmp_path):
 
 def test_a_permission_error_is_reported_as_such():
     fails(2, "follow", EXAMPLE1, "--plot", "/sys/fig.png", texts=("/sys/fig.png", "permission denied"))
+
+
+def test_an_interrupt_a_library_turned_into_its_own_error_is_still_an_interrupt(monkeypatch, capsys):
+    """numpy's import turns a Ctrl-C inside its C extension into an ImportError ('IMPORTANT: PLEASE READ
+    THIS ...'); the command still says it was interrupted, with status 130, not 'internal error'."""
+    import ffsr_pin.cli as cli
+
+    def numpy_like_import():
+        try:
+            signal.raise_signal(signal.SIGINT)
+        except KeyboardInterrupt as interrupt:
+            raise ImportError("IMPORTANT: PLEASE READ THIS FOR ADVICE ON HOW TO SOLVE THIS ISSUE!") from interrupt
+
+    monkeypatch.setattr(cli, "build_parser", numpy_like_import)
+    assert cli.main(["info", str(EXAMPLE1)]) == 130
+    assert capsys.readouterr().err == "ffsr: interrupted\n"

@@ -275,7 +275,7 @@ def _end_now(status: int) -> None:
 
 def main(argv: list[str] | None = None) -> int:
     """Run ``ffsr`` with ``argv`` (None: the command line, as the program; then an interrupt ends the process)."""
-    from ..processes import stop_on_signals
+    from ..processes import received_signal, stop_on_signals
 
     try:
         restore = stop_on_signals()
@@ -297,11 +297,7 @@ def main(argv: list[str] | None = None) -> int:
             return _os_error(error)
         raise
     except KeyboardInterrupt as interrupt:
-        signum = getattr(interrupt, "signum", signal.SIGINT)
-        _say("ffsr: interrupted" if signum == signal.SIGINT else f"ffsr: stopped by {signal.Signals(signum).name}")
-        if argv is None:  # the program itself: end now (see _end_now)
-            _end_now(128 + signum)
-        return 128 + signum
+        return _interrupted(getattr(interrupt, "signum", signal.SIGINT), argv)
     except BrokenPipeError:  # e.g. `ffsr ... | head`: the reader left; not an error of ours
         _silence_stdout()
         return 0
@@ -315,12 +311,21 @@ def main(argv: list[str] | None = None) -> int:
         _say("ffsr: error: an input is nested too deeply")
         return 2
     except Exception as error:  # a bug: still one line, no traceback (FFSR_TRACEBACK=1 shows it)
+        if received_signal() is not None:  # a library made the interrupt an error of its own
+            return _interrupted(received_signal(), argv)
         if os.environ.get("FFSR_TRACEBACK"):
             raise
         _say(f"ffsr: internal error: {type(error).__name__}: {shortened(str(error))} (please report it; FFSR_TRACEBACK=1 shows where)")
         return 1
     finally:
         restore()
+
+
+def _interrupted(signum: int, argv: list[str] | None) -> int:
+    _say("ffsr: interrupted" if signum == signal.SIGINT else f"ffsr: stopped by {signal.Signals(signum).name}")
+    if argv is None:  # the program itself: end now (see _end_now)
+        _end_now(128 + signum)
+    return 128 + signum
 
 
 def _run(argv: list[str] | None) -> int:
