@@ -61,11 +61,13 @@ def resolve_urdf(spec: str, relative_to: Path | None = None) -> tuple[Path, list
             path = files[name]
         return path, [str(root.parent), str(root / "robots")]
     path = Path(spec)
-    if not path.is_absolute() and relative_to is not None:
+    relative = not path.is_absolute()
+    if relative and relative_to is not None:
         path = relative_to / path
     path = path.resolve()
     if not path.is_file():
-        raise RobotError(f"URDF file not found: {quoted(str(path))}")
+        base = "" if not relative else f" ({quoted(spec)} is relative to {'the current folder' if relative_to is None else quoted(str(relative_to))})"
+        raise RobotError(f"URDF file not found: {quoted(str(path))}{base}")
     if not os.access(path, os.R_OK):
         raise RobotError(f"{path}: permission denied; make the URDF readable (chmod u+r)")
     return path, [str(path.parent), str(path.parent.parent)]

@@ -353,6 +353,18 @@ def test_a_line_through_the_hole_of_the_reach_is_refused_where_it_leaves(capsys,
     fails_cleanly(capsys, ["follow", str(bad)], "leaves the arm's reach between path.start and path.end", "0.3936")
 
 
+def test_a_missing_relative_urdf_says_what_it_was_relative_to(tmp_path):
+    """A configuration given as a dict (the Python API) has no file: its relative paths start from the current
+    folder, and the message says which folder that was."""
+    import ffsr_pin
+    from ffsr_pin.errors import RobotError
+
+    with pytest.raises(RobotError) as error:
+        ffsr_pin.load({"robot": {"urdf": "../robots/gone.urdf", "end_effector": "ee"},
+                       "path": {"start": [2.0, 0.0], "end": [-1.0, 1.5], "duration": 10.0}})
+    assert "'../robots/gone.urdf' is relative to" in str(error.value) and str(Path.cwd()) in str(error.value)
+
+
 def test_branch_condition_that_cannot_be_read(capsys, tmp_path):
     bad = config_file(tmp_path, EXAMPLE1, initial__branch=["q2 >> 0 )"])
     fails_cleanly(capsys, ["follow", str(bad)], "initial.branch", "q2 >> 0 )")
