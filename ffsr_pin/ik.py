@@ -51,6 +51,15 @@ REGULAR_ROOT_RATIO = 1e-3
 of J's column norms (Hadamard's bound); below it, two roots may be about to merge or a curve of roots pass."""
 
 
+DISTINCT_ANGLE = 1e-6
+"""[rad] Two converged solutions closer than this in every (wrapped) joint angle are the same one."""
+
+
+def is_new(q: np.ndarray, known: list[np.ndarray]) -> bool:
+    """Whether joint angles ``q`` [rad] are none of ``known`` (see ``DISTINCT_ANGLE``)."""
+    return not any(np.max(np.abs(wrap_angles(q - other))) < DISTINCT_ANGLE for other in known)
+
+
 def isolated_solution_bound(robot) -> int | None:
     """The most isolated solutions p(q) = target can have (None when there is no such bound).
 
@@ -142,14 +151,14 @@ def solve_ik(
         if residual < 1e-9 and bound is not None:
             if not regular_roots(J[None, dims])[0]:
                 bound = None  # a root where J is singular: run every start, as without a bound
-            elif not any(np.max(np.abs(wrap_angles(q - root))) < 1e-6 for root in roots):
+            elif is_new(q, roots):
                 roots.append(q)
         if residual < 1e-9:
             inside, fits = within_limits(q[None], lower, upper)
             if not fits[0]:
                 continue  # a solution outside the joint limits
             q = inside[0]
-            if not any(np.max(np.abs(wrap_angles(q - s.joint_angles))) < 1e-6 for s in solutions):
+            if is_new(q, [s.joint_angles for s in solutions]):
                 solutions.append(IKSolution(joint_angles=q, residual=residual))
     if solutions:
         best_residual = min(s.residual for s in solutions)

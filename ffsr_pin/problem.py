@@ -21,7 +21,7 @@ from .errors import AmbiguousBranch, BranchNotFound, ConfigError, InputValueErro
 from .follow import ACCURATE, FollowResult, PathFollower
 from .ik import BranchCondition, IKSolution, select_branch, solve_ik
 from .paths import PATH_TYPES, Line, Path
-from .reach import arm_reach, check_path_in_reach, check_point_in_reach
+from .reach import arm_reach, check_path_in_reach
 from .robot import FreeFloatingRobot, load_robot, robot_from_urdf_text
 
 

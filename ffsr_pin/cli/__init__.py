@@ -311,8 +311,9 @@ def main(argv: list[str] | None = None) -> int:
         _say("ffsr: error: an input is nested too deeply")
         return 2
     except Exception as error:  # a bug: still one line, no traceback (FFSR_TRACEBACK=1 shows it)
-        if received_signal() is not None:  # a library made the interrupt an error of its own
-            return _interrupted(received_signal(), argv)
+        signum = received_signal()
+        if signum is not None:  # a library made the interrupt an error of its own
+            return _interrupted(signum, argv)
         if os.environ.get("FFSR_TRACEBACK"):
             raise
         _say(f"ffsr: internal error: {type(error).__name__}: {shortened(str(error))} (please report it; FFSR_TRACEBACK=1 shows where)")

@@ -6,6 +6,7 @@ import argparse
 import signal
 import sys
 import time
+from functools import partial
 
 import numpy as np
 
@@ -40,10 +41,9 @@ def _run(problem, theta0, quaternion, label_prefix: str):
     return Run(f"{label_prefix}{label}", result)
 
 
-def _table(payload: dict) -> str:
+def _table(payload: dict, dimension: int = 3) -> str:
+    """The runs, each DS point in the task's ``dimension`` coordinates (x, y for a planar robot)."""
     lines = []
-    path = payload["path"]
-    dimension = len(path["start"] if "start" in path else path["points"][0])  # a planar DS point in x, y
     for run in payload["scene"]["runs"]:
         outcome = "reaches B" if run["reached"] else f"meets a DS at {np.round(run['singular_point'][:dimension], 4).tolist()} m"
         lines.append(f"run         {run['label']}: {outcome}; motion {run['motion_s']:.4g} s plays in {run['plays_for_s']:.3g} s")
@@ -55,8 +55,6 @@ def _table(payload: dict) -> str:
 
 
 def run_viz(args: argparse.Namespace) -> int:
-    from pathlib import Path
-
     from ..viz import LoopbackServer, build_scene, scene_html
 
     if not args.html and not args.serve:
@@ -75,6 +73,7 @@ def run_viz(args: argparse.Namespace) -> int:
     if args.compare_theta0 is not None or args.compare_quat is not None:
         runs.append(_run(problem, args.compare_theta0, args.compare_quat, "compare: "))
     payload: dict = {"config": str(args.config), "path": problem.path.to_json()}
+    table = partial(_table, dimension=problem.robot.task_dimension)
 
     if args.html:
         html, info = scene_html(problem.robot, problem.path, runs, layout=args.layout, playback=args.playback)
@@ -82,7 +81,7 @@ def run_viz(args: argparse.Namespace) -> int:
         payload["html"] = str(html_path)
         payload["scene"] = info.to_json()
     if not args.serve:
-        return emit(args, payload, _table)
+        return emit(args, payload, table)
 
     def stop_on_sigterm(signum, frame):  # so that the context manager kills the server
         raise KeyboardInterrupt
@@ -92,7 +91,7 @@ def run_viz(args: argparse.Namespace) -> int:
         with LoopbackServer(web_port=args.port) as server:
             info = build_scene(server.visualizer, problem.robot, problem.path, runs, layout=args.layout, playback=args.playback)
             payload.update(url=server.web_url, server_pid=server.pid, scene=info.to_json())
-            emit(args, payload, _table)
+            emit(args, payload, table)
             sys.stdout.flush()
             try:
                 while server.alive():

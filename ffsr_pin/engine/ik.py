@@ -16,15 +16,16 @@ import numpy as np
 
 from ..errors import AmbiguousBranch, BranchNotFound, ConfigError
 from ..ik import (
-    DUPLICATE_ANGLE, DUPLICATE_RESIDUAL, ITERATIONS, POSITION_TOLERANCE, STALLED_STEP, IKSolution, _start_points,
-    gauss_newton_steps, isolated_solution_bound, regular_roots, select_branch, within_limits, wrap_angles,
+    DISTINCT_ANGLE, DUPLICATE_ANGLE, DUPLICATE_RESIDUAL, ITERATIONS, POSITION_TOLERANCE, STALLED_STEP, IKSolution,
+    _start_points, gauss_newton_steps, is_new, isolated_solution_bound, regular_roots, select_branch, within_limits,
+    wrap_angles,
 )
 from .rates import BatchModel, rotation_matrices
 
 
 def _add_distinct_roots(attitudes: np.ndarray, roots: np.ndarray, known: np.ndarray, count: np.ndarray) -> None:
     """Record each root (M, N) [rad] of attitude ``attitudes`` (M,), sorted, in ``known`` (K, B, N) unless that
-    attitude has it already (within 1e-6 rad, wrapped) or has B; ``count`` (K,) counts them. Roots of the same
+    attitude has it already (ik.DISTINCT_ANGLE, wrapped) or has B; ``count`` (K,) counts them. Roots of the same
     attitude are taken one per round, so two found at once are compared with each other too."""
     occurrence = np.arange(attitudes.size) - np.searchsorted(attitudes, attitudes, side="left")
     slots = np.arange(known.shape[1])
@@ -32,7 +33,7 @@ def _add_distinct_roots(attitudes: np.ndarray, roots: np.ndarray, known: np.ndar
         pick = occurrence == rank
         k, q = attitudes[pick], roots[pick]
         gap = np.abs(wrap_angles(q[:, None, :] - known[k]))
-        seen = np.any(np.all(gap < 1e-6, axis=2) & (slots[None] < count[k][:, None]), axis=1)
+        seen = np.any(np.all(gap < DISTINCT_ANGLE, axis=2) & (slots[None] < count[k][:, None]), axis=1)
         new = ~seen & (count[k] < known.shape[1])
         known[k[new], count[k[new]]] = q[new]
         count[k[new]] += 1
@@ -117,7 +118,7 @@ def batch_start_joint_angles(problem, quaternions: np.ndarray, bm: BatchModel | 
         solutions: list[IKSolution] = []
         for i in k * S + np.flatnonzero(solved[k * S:(k + 1) * S]):
             q = inside[i]
-            if not any(np.max(np.abs(wrap_angles(q - o.joint_angles))) < 1e-6 for o in solutions):
+            if is_new(q, [o.joint_angles for o in solutions]):
                 solutions.append(IKSolution(joint_angles=q, residual=float(norm[i])))
         solutions.sort(key=lambda sol: tuple(np.round(sol.joint_angles, 9)))
         try:
