@@ -2,6 +2,6 @@
 
 import sys
 
-from .program import main
+from ffsr_pin.program import main
 
 sys.exit(main())

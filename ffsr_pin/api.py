@@ -22,9 +22,9 @@ from typing import Any
 
 import numpy as np
 
-from .config import Config, load_config, parse_config
-from .errors import InputValueError
-from .problem import Problem
+from ffsr_pin.config import Config, load_config, parse_config
+from ffsr_pin.errors import InputValueError
+from ffsr_pin.problem import Problem
 
 
 @dataclass(frozen=True)
@@ -58,13 +58,13 @@ class Study:
 
     def plan(self):
         """``ffsr plan``: the admissible initial attitudes (see :func:`ffsr_pin.planners.plan`)."""
-        from .planners import plan
+        from ffsr_pin.planners import plan
 
         return plan(self.problem)
 
     def scan(self, samples: int | None = None, workers: int | None = None, progress: bool = False):
         """``ffsr scan``: every initial attitude on a grid (θ0 planar, SO(3) spatial); a ScanResult."""
-        from .scan import scan_grid
+        from ffsr_pin.scan import scan_grid
 
         samples = self.config.scan.samples if samples is None else samples
         workers = self.config.scan.workers if workers is None else workers
@@ -72,7 +72,7 @@ class Study:
 
     def torques(self, theta0_deg: float | None = None, quaternion=None, samples: int | None = None):
         """``ffsr torques``: joint torques along the motion (eq 3) and their forward-dynamics replay."""
-        from .dynamics import DEFAULT_SAMPLES, joint_torques
+        from ffsr_pin.dynamics import DEFAULT_SAMPLES, joint_torques
 
         attitude = self.attitude(theta0_deg, quaternion)
         joint_angles = self.problem.start_joint_angles(attitude)

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .errors import InputValueError
+from ffsr_pin.errors import InputValueError
 
 UNIT_TOLERANCE = 1e-3
 """A quaternion whose norm differs from 1 by more than this is refused; closer ones are normalised."""

@@ -48,10 +48,10 @@ from typing import Any
 import numpy as np
 import yaml
 
-from .errors import ConfigError, FfsrError
-from .processes import check_workers
-from .momentum import MEASURES
-from .quoting import quoted, shortened
+from ffsr_pin.errors import ConfigError, FfsrError
+from ffsr_pin.processes import check_workers
+from ffsr_pin.momentum import MEASURES
+from ffsr_pin.quoting import quoted, shortened
 
 # Sane ranges: a value outside is a typo or garbage, and would overflow the quintic law or the integrator.
 MAX_MAGNITUDE = 1e12
@@ -242,7 +242,7 @@ def _path_points(path: dict, source: str) -> tuple[list[list[float]], str]:
     The geometric checks (enough points, no repeated consecutive points, an arc's points not collinear) are
     the path class's own, run when the problem builds it.
     """
-    from .paths import PATH_TYPES
+    from ffsr_pin.paths import PATH_TYPES
 
     kind = path.get("type", "line")
     if kind not in PATH_TYPES:

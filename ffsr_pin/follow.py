@@ -25,13 +25,13 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from . import attitude as att
-from .errors import FfsrError, InputValueError, IntegrationStalled, SingularStartError, UnreachableError
-from .measures import Measure, get_measure
-from .momentum import MomentumModel, MomentumTerms, regularised_inverse, scaled_rates
-from .orientation import ORIENTATION_MODES, OrientationProfile, OrientationTask
-from .paths import Path
-from .robot import ARM_Q, FreeFloatingRobot
+from ffsr_pin import attitude as att
+from ffsr_pin.errors import FfsrError, InputValueError, IntegrationStalled, SingularStartError, UnreachableError
+from ffsr_pin.measures import Measure, get_measure
+from ffsr_pin.momentum import MomentumModel, MomentumTerms, regularised_inverse, scaled_rates
+from ffsr_pin.orientation import ORIENTATION_MODES, OrientationProfile, OrientationTask
+from ffsr_pin.paths import Path
+from ffsr_pin.robot import ARM_Q, FreeFloatingRobot
 
 ACCURATE = dict(method="DOP853", rtol=1e-11, atol=1e-12)
 """Tolerances for a single follow: path error ~1e-9 m and momentum drift ~1e-12."""

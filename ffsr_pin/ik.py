@@ -21,9 +21,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import AmbiguousBranch, BranchNotFound, ConfigError
-from .momentum import MomentumModel
-from .robot import ARM_Q
+from ffsr_pin.errors import AmbiguousBranch, BranchNotFound, ConfigError
+from ffsr_pin.momentum import MomentumModel
+from ffsr_pin.robot import ARM_Q
 
 POSITION_TOLERANCE = 1e-10  # [m]
 ITERATIONS = 60

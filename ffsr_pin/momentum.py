@@ -25,10 +25,10 @@ from functools import cached_property
 import numpy as np
 import pinocchio as pin
 
-from .linalg import adjugate, det_small, inverse_small
-from .measures import REGISTRY, get_measure
-from .measures.in_plane import arm_plane_direction, in_plane_block, joint_one_position  # noqa: F401 (old names)
-from .robot import ARM_Q, ARM_V, BASE_ANGULAR_V, FreeFloatingRobot
+from ffsr_pin.linalg import adjugate, det_small, inverse_small
+from ffsr_pin.measures import REGISTRY, get_measure
+from ffsr_pin.measures.in_plane import arm_plane_direction, in_plane_block, joint_one_position  # noqa: F401 (old names)
+from ffsr_pin.robot import ARM_Q, ARM_V, BASE_ANGULAR_V, FreeFloatingRobot
 
 MEASURES = tuple(REGISTRY)
 """Names of the singularity measures (the registry of :mod:`ffsr_pin.measures`)."""

@@ -36,12 +36,12 @@ from typing import Callable
 import numpy as np
 from scipy.optimize import brentq
 
-from . import attitude as att
-from .errors import FfsrError
-from .ik import wrap_angles
-from .follow import PathFollower
-from .momentum import MomentumModel
-from .paths.line import require_line
+from ffsr_pin import attitude as att
+from ffsr_pin.errors import FfsrError
+from ffsr_pin.ik import wrap_angles
+from ffsr_pin.follow import PathFollower
+from ffsr_pin.momentum import MomentumModel
+from ffsr_pin.paths.line import require_line
 
 FIT_Q1_SAMPLES = 24
 """q1 samples of the fit of the k_i (resolves harmonics of q1 up to order 11)."""
@@ -486,7 +486,7 @@ def _same_angle(a: float, b: float, tol: float = 1e-6) -> bool:
 
 def plan_planar(problem, loop_samples: int = LOOP_SAMPLES) -> PlanarPlan:
     """Section IV: the band of initial base angles θ0 at A whose path comes closer than |S0| to S = 0."""
-    from .scan import classify
+    from ffsr_pin.scan import classify
 
     started = time.perf_counter()
     require_line(problem.path, "the tangency method of section IV (eqs 15-27)")

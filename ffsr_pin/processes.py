@@ -64,8 +64,8 @@ def available_cores() -> int:
 def check_workers(workers: object, where: str) -> int:
     """A process count from the user: 0 (every core) up to the number of cores; otherwise an InputValueError
     naming ``where``. More processes than cores only add memory and switching, never speed."""
-    from .errors import InputValueError
-    from .quoting import quoted
+    from ffsr_pin.errors import InputValueError
+    from ffsr_pin.quoting import quoted
 
     cores = available_cores()
     if isinstance(workers, bool) or not isinstance(workers, int) or not 0 <= workers <= cores:
@@ -79,7 +79,7 @@ def pool_size(workers: int) -> int:
     """The number of processes to start for ``workers`` (0: every core), never more than the cores."""
     cores = available_cores()
     if workers < 0:
-        from .errors import InputValueError
+        from ffsr_pin.errors import InputValueError
 
         raise InputValueError(f"the number of workers must be ≥ 0 (0: every core), got {workers}")
     return min(workers or cores, cores)

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 def main() -> int:
     try:
-        from .cli import main as run
+        from ffsr_pin.cli import main as run
 
         return run()
     except KeyboardInterrupt:  # only before cli.main has its handlers: it catches every later one itself

@@ -16,11 +16,11 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import minimize
 
-from .errors import OutOfReachError
-from .ik import _start_points
-from .momentum import MomentumModel
-from .paths import Path
-from .robot import ARM_Q
+from ffsr_pin.errors import OutOfReachError
+from ffsr_pin.ik import _start_points
+from ffsr_pin.momentum import MomentumModel
+from ffsr_pin.paths import Path
+from ffsr_pin.robot import ARM_Q
 
 REACH_SAMPLES = 512
 """Joint-space samples (a Halton sequence) from which the radius optimisations start."""

@@ -17,9 +17,9 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from .errors import FrameNotFound, RobotError
-from .quoting import quoted
-from .urdf_check import check_urdf_file, check_urdf_text
+from ffsr_pin.errors import FrameNotFound, RobotError
+from ffsr_pin.quoting import quoted
+from ffsr_pin.urdf_check import check_urdf_file, check_urdf_text
 
 EXAMPLE_ROBOT_DATA_PREFIX = "example-robot-data:"
 

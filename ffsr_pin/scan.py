@@ -23,10 +23,10 @@ from typing import Iterator
 
 import numpy as np
 
-from . import attitude as att
-from .config import Config
-from .errors import FfsrError, InputValueError
-from .processes import die_with_parent, pool_size, raise_if_interrupted, terminate_pool
+from ffsr_pin import attitude as att
+from ffsr_pin.config import Config
+from ffsr_pin.errors import FfsrError, InputValueError
+from ffsr_pin.processes import die_with_parent, pool_size, raise_if_interrupted, terminate_pool
 
 SCAN_TOLERANCES = dict(method="DOP853", rtol=1e-6, atol=1e-8)
 """Tolerances of a scan: about 8 steps along the path; the classification agrees with ACCURATE re-integration."""
@@ -81,7 +81,7 @@ class ScanResult:
         return float(np.mean([s.admissible for s in self.samples])) if self.samples else 0.0
 
     def to_json(self) -> dict:
-        from .refine import fraction_estimate
+        from ffsr_pin.refine import fraction_estimate
 
         out = {
             "measure": self.measure,
@@ -138,7 +138,7 @@ def scan_problem(config: Config, urdf_text: str | None = None):
 
     ``urdf_text``: the robot's URDF text, to build it from instead of the configuration's files.
     """
-    from .problem import Problem
+    from ffsr_pin.problem import Problem
 
     return Problem.from_config(
         config, tolerances=SCAN_TOLERANCES, urdf_text=urdf_text, substeps=SCAN_SUBSTEPS, diagnostics=False
@@ -150,7 +150,7 @@ def _classify_in_worker(quaternion: np.ndarray, stop_at_margin: bool = True) -> 
 
 
 def _classify_chunk_in_worker(quaternions: np.ndarray, stop_at_margin: bool = True) -> list[ScanSample]:
-    from .engine import classify_chunk
+    from ffsr_pin.engine import classify_chunk
 
     return classify_chunk(_WORKER_PROBLEM, quaternions, stop_at_margin)
 
@@ -258,7 +258,7 @@ def scan_attitudes(
         result = ScanResult(samples=samples, measure=config.singularity.measure, margin=config.singularity.margin)
         planar = samples[0].theta0_deg is not None if samples else False
         if refine > 0:
-            from .refine import refine_boundary
+            from ffsr_pin.refine import refine_boundary
 
             result.refined = refine_boundary(classifier, samples, refine, planar, bar)
         bar.close()
@@ -287,7 +287,7 @@ def nearest_failing_deg(quaternions: np.ndarray, admissible: np.ndarray, centre:
 def best_robustness(classifier: Classifier, result: ScanResult, planar: bool, centre: ScanSample | None = None):
     """The robustness radius of ``centre``, by default the admissible sample with the largest min |measure|
     (None if none is); the nearest inadmissible sample brackets it from above."""
-    from .robustness import robustness_radius
+    from ffsr_pin.robustness import robustness_radius
 
     samples = result.samples + result.refined
     admissible = np.array([s.admissible for s in samples], dtype=bool)
@@ -319,7 +319,7 @@ def scan_grid(config: Config, samples: int, workers: int = 0, progress: bool = T
         raise InputValueError(f"a scan needs a positive number of samples, got {samples}", option="samples")
     if planar:
         return scan_theta0(config, samples, workers, progress, **options)
-    from .so3 import so3_grid
+    from ffsr_pin.so3 import so3_grid
 
     return scan_attitudes(config, so3_grid(samples), workers, progress, **options)
 

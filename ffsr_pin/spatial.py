@@ -33,13 +33,13 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import brentq
 
-from . import attitude as att
-from .errors import FfsrError
-from .follow import FollowResult
-from .measures import get_measure
-from .measures.in_plane import coefficients
-from .paths.line import require_line
-from .so3 import quaternion_from_rotation_vector, quaternion_product, so3_grid
+from ffsr_pin import attitude as att
+from ffsr_pin.errors import FfsrError
+from ffsr_pin.follow import FollowResult
+from ffsr_pin.measures import get_measure
+from ffsr_pin.measures.in_plane import coefficients
+from ffsr_pin.paths.line import require_line
+from ffsr_pin.so3 import quaternion_from_rotation_vector, quaternion_product, so3_grid
 
 DEFAULT_Q1 = tuple(np.linspace(-np.pi, np.pi, 6, endpoint=False) + np.pi / 6)
 """Default q1 grid [rad] of the tangency search when the configuration has no ``plan.q1``: 6 azimuths."""
@@ -222,7 +222,7 @@ PLAN_TOLERANCES = dict(rtol=1e-9, atol=1e-11)
 def integrate_solutions(problem, tangents: list[TangentState]) -> list[TangentSolution]:
     """:func:`integrate_solution` for every tangent state at once, with the batched engine (two batches: back
     to A, then A → B). Falls back to the per-sample follower where the engine does not apply."""
-    from .engine import BatchFollower, supports
+    from ffsr_pin.engine import BatchFollower, supports
 
     follower = problem.follower
     if not tangents:
@@ -329,7 +329,7 @@ def pattern_search(evaluate, centres: np.ndarray, values: np.ndarray, evaluation
     searching (one batch); a start moves to the best one if it improves, else halves its step. A start stops
     when its step falls below 1e-4 rad or it has spent ``evaluations``.
     """
-    from .robustness import rotate, sphere_directions
+    from ffsr_pin.robustness import rotate, sphere_directions
 
     directions = sphere_directions(SEARCH_DIRECTIONS)
     best, best_value = centres.copy(), values.copy()
@@ -355,7 +355,7 @@ def pattern_search(evaluate, centres: np.ndarray, values: np.ndarray, evaluation
 def robust_start_classifier(problem, samples: int, workers: int = 0, radius: bool = True):
     """The :class:`~ffsr_pin.scan.Classifier` of :func:`most_robust_attitude`: a pool pays off for a large scan,
     or for the radius's rounds of shells; its start-up costs more than a small scan on one core."""
-    from .scan import Classifier
+    from ffsr_pin.scan import Classifier
 
     return Classifier(problem.config, workers if samples > POOL_SAMPLES or radius else 1)
 
@@ -368,7 +368,7 @@ def most_robust_attitude(problem, samples: int = 128, starts: int = 2, evaluatio
     :func:`robust_start_classifier` to use (else one is started and closed here); ``scanned``: the samples
     of its scan of ``so3_grid(samples)``, if already classified.
     """
-    from .scan import ScanResult, best_robustness
+    from ffsr_pin.scan import ScanResult, best_robustness
 
     if classifier is None:
         with robust_start_classifier(problem, samples, workers, radius) as own:
@@ -395,7 +395,7 @@ def most_robust_attitude(problem, samples: int = 128, starts: int = 2, evaluatio
         scan_best=float(ranked[0].min_abs_measure),
     )
     if radius and final.admissible:
-        from .scan import ScanSample
+        from ffsr_pin.scan import ScanSample
 
         centre = ScanSample(best_quat, True, True, final.min_abs_measure, 1.0, "reached", final.start.joint_angles)
         result = ScanResult(scanned + [centre], problem.config.singularity.measure, problem.config.singularity.margin)
@@ -469,7 +469,7 @@ def plan_spatial(problem, recommend: bool = True) -> SpatialPlan:
     Where the tangency method does not apply (an arm that is not 3-dof, or a 6-D task), the plan says so
     and gives the most robust start found by the SO(3) scan and its optimisation.
     """
-    from .planners import is_straight
+    from ffsr_pin.planners import is_straight
 
     follower = problem.follower
     note = ""

@@ -22,8 +22,8 @@ import warnings
 
 import numpy as np
 
-from .errors import RobotError
-from .quoting import quoted
+from ffsr_pin.errors import RobotError
+from ffsr_pin.quoting import quoted
 
 SUPPORTED_JOINTS = {"revolute", "continuous", "prismatic", "fixed"}
 """Joint types Pinocchio builds; the arm checks of robot.py then keep revolute ones only."""

@@ -32,9 +32,9 @@ from typing import Sequence
 
 import numpy as np
 
-from .errors import FfsrError, ViewerError
-from .processes import die_with_parent
-from .follow import FollowResult
+from ffsr_pin.errors import FfsrError, ViewerError
+from ffsr_pin.processes import die_with_parent
+from ffsr_pin.follow import FollowResult
 
 with warnings.catch_warnings():  # zmq's DeprecationWarning on import
     warnings.simplefilter("ignore", DeprecationWarning)

@@ -6,7 +6,7 @@
 - :mod:`.store`: the SQLite database (campaign, cases, samples, summary) and resuming.
 """
 
-from .cases import AXES, Campaign, Case, load_campaign
-from .store import Store
+from ffsr_pin.campaign.cases import AXES, Campaign, Case, load_campaign
+from ffsr_pin.campaign.store import Store
 
 __all__ = ["AXES", "Campaign", "Case", "Store", "load_campaign"]

@@ -40,9 +40,9 @@ from typing import Any
 import numpy as np
 import yaml
 
-from ..config import Config, load_config, parse_config
-from ..errors import CampaignError, FfsrError
-from ..robot import EXAMPLE_ROBOT_DATA_PREFIX
+from ffsr_pin.config import Config, load_config, parse_config
+from ffsr_pin.errors import CampaignError, FfsrError
+from ffsr_pin.robot import EXAMPLE_ROBOT_DATA_PREFIX
 
 AXES = ("path", "singularity.margin", "momentum", "robot", "samples")
 """The keys a campaign may sweep."""
@@ -83,9 +83,9 @@ class Case:
 
     def attitudes(self) -> np.ndarray:
         """The initial attitudes [e1, e2, e3, n] (samples×4): a θ0 grid if planar, a super-Fibonacci SO(3) grid if not."""
-        from .. import attitude as att
-        from ..scan import theta0_grid
-        from ..so3 import so3_grid
+        from ffsr_pin import attitude as att
+        from ffsr_pin.scan import theta0_grid
+        from ffsr_pin.so3 import so3_grid
 
         if self.planar:
             return np.array([att.planar_quaternion(np.radians(t)) for t in theta0_grid(self.samples)])
@@ -304,7 +304,7 @@ def _position(data: dict, axis: str, value: Any) -> int:
 
 def _build_case(index: int, name: str, values: dict, case_data: dict, samples: int, folder: Path, robots: dict) -> Case:
     """Check the case as a configuration (robot, path, branch), and make it self-contained."""
-    from ..problem import Problem, robot_end_effector, robot_urdf_text
+    from ffsr_pin.problem import Problem, robot_end_effector, robot_urdf_text
 
     config = parse_config(copy.deepcopy(case_data), f"case {name!r}", folder)
     robot_key = json.dumps({k: case_data.get(k) for k in ("robot", "base", "arm")}, sort_keys=True, default=str)

@@ -22,11 +22,11 @@ from typing import Iterator
 
 import numpy as np
 
-from ..errors import CampaignError
-from .cases import Campaign, Case
-from .forkserver import METHOD, start_worker_forkserver
-from .store import Store
-from .tasks import ChunkResult, chunk_task, radius_task
+from ffsr_pin.errors import CampaignError
+from ffsr_pin.campaign.cases import Campaign, Case
+from ffsr_pin.campaign.forkserver import METHOD, start_worker_forkserver
+from ffsr_pin.campaign.store import Store
+from ffsr_pin.campaign.tasks import ChunkResult, chunk_task, radius_task
 
 IN_FLIGHT_PER_THREAD = 4
 """Chunks submitted ahead per worker thread: enough to keep every worker busy, few enough for 10⁶ tasks."""

@@ -7,6 +7,6 @@ terminal's Ctrl-C is the client's to handle. Its forks, the workers, do not inhe
 through distributed's pipe from their nanny in the client.
 """
 
-from ..processes import die_with_parent
+from ffsr_pin.processes import die_with_parent
 
 die_with_parent(ignore_interrupt=True)

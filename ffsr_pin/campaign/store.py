@@ -29,9 +29,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import CampaignError
-from ..scan import ScanSample, best_sample, nearest_failing_deg
-from .cases import Campaign, Case
+from ffsr_pin.errors import CampaignError
+from ffsr_pin.scan import ScanSample, best_sample, nearest_failing_deg
+from ffsr_pin.campaign.cases import Campaign, Case
 
 SCHEMA = """
 CREATE TABLE campaign (
@@ -174,7 +174,7 @@ class Store:
         return cls(path, connect(path))
 
     def _create(self, campaign: Campaign) -> None:
-        from .. import __version__
+        from ffsr_pin import __version__
 
         with self.transaction():
             for statement in SCHEMA.split(";"):

@@ -15,10 +15,10 @@ from functools import lru_cache
 
 import numpy as np
 
-from ..engine import classify_chunk
-from ..robustness import RobustnessRadius, robustness_radius
-from ..scan import ScanSample, chunks, scan_problem
-from .cases import Case
+from ffsr_pin.engine import classify_chunk
+from ffsr_pin.robustness import RobustnessRadius, robustness_radius
+from ffsr_pin.scan import ScanSample, chunks, scan_problem
+from ffsr_pin.campaign.cases import Case
 
 PROBLEMS_PER_WORKER = 16
 """Cases whose models a worker keeps (a campaign's chunks arrive roughly case by case)."""

@@ -34,8 +34,8 @@ import warnings
 from pathlib import Path
 from typing import Any, Callable
 
-from ..errors import ConfigError, FfsrError
-from ..quoting import quoted, shortened
+from ffsr_pin.errors import ConfigError, FfsrError
+from ffsr_pin.quoting import quoted, shortened
 
 
 def _jsonable(value: Any) -> Any:
@@ -69,8 +69,8 @@ def emit(args: argparse.Namespace, payload: dict, table: Callable[[dict], str]) 
 def load_problem(args: argparse.Namespace, check_reach: bool = True, **kwargs):
     """The :class:`~ffsr_pin.problem.Problem` of the command's CONFIG argument; unless ``check_reach`` is
     False, a path that leaves the arm's reach at every attitude is refused, with one answer for every command."""
-    from ..config import load_config
-    from ..problem import Problem
+    from ffsr_pin.config import load_config
+    from ffsr_pin.problem import Problem
 
     return Problem.from_config(load_config(args.config), check_reach=check_reach, **kwargs)
 
@@ -115,14 +115,14 @@ PORT = integer_in(0, 65535, "a TCP port; 0 picks a free one")
 
 def workers_type(text: str) -> int:
     """``--workers``: 0 (every core) to the cores of this machine."""
-    from ..processes import available_cores
+    from ffsr_pin.processes import available_cores
 
     return integer_in(0, available_cores(), "0 uses every core; more processes than cores only cost memory")(text)
 
 
 def check_sample_memory(samples: int, bytes_per_sample: int, flag: str) -> None:
     """Refuse a number of samples whose results would not fit in memory (half of the RAM, or of ``ulimit -v``)."""
-    from ..errors import InputValueError
+    from ffsr_pin.errors import InputValueError
 
     available = _memory_for_results()
     if samples * bytes_per_sample > available:
@@ -203,7 +203,7 @@ class _Parser(argparse.ArgumentParser):
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from .. import __version__
+    from ffsr_pin import __version__
 
     parser = _Parser(prog="ffsr", description="Path planning for free-floating space robots avoiding dynamic singularities.")
     parser.add_argument("--version", action="version", version=f"ffsr_pin {__version__}")
@@ -219,7 +219,7 @@ def refuse_unused(args: argparse.Namespace, unused: dict[str, bool], why: str) -
     """Refuse flags that were given but that this run would ignore (``unused`` maps flag -> given?)."""
     given = [flag for flag, is_given in unused.items() if is_given]
     if given:
-        from ..errors import InputValueError
+        from ffsr_pin.errors import InputValueError
 
         raise InputValueError(f"{', '.join(given)} {'is' if len(given) == 1 else 'are'} not used {why}; remove {'it' if len(given) == 1 else 'them'}")
 
@@ -275,7 +275,7 @@ def _end_now(status: int) -> None:
 
 def main(argv: list[str] | None = None) -> int:
     """Run ``ffsr`` with ``argv`` (None: the command line, as the program; then an interrupt ends the process)."""
-    from ..processes import received_signal, stop_on_signals
+    from ffsr_pin.processes import received_signal, stop_on_signals
 
     try:
         restore = stop_on_signals()
@@ -330,7 +330,7 @@ def _interrupted(signum: int, argv: list[str] | None) -> int:
 
 
 def _run(argv: list[str] | None) -> int:
-    from ..processes import raise_if_interrupted
+    from ffsr_pin.processes import raise_if_interrupted
 
     warnings.filterwarnings("ignore", category=DeprecationWarning)
     parser = build_parser()

@@ -10,10 +10,10 @@ import shlex
 import sys
 from pathlib import Path
 
-from . import add_json_flag, emit, refuse_unused
-from .output import destination, write_bytes
-from ..errors import CampaignError, InputValueError
-from ..robustness import DIRECTIONS
+from ffsr_pin.cli import add_json_flag, emit, refuse_unused
+from ffsr_pin.cli.output import destination, write_bytes
+from ffsr_pin.errors import CampaignError, InputValueError
+from ffsr_pin.robustness import DIRECTIONS
 
 MAX_TASKS_WITHOUT_YES = 10**6
 
@@ -64,7 +64,7 @@ def _with_advice(error: CampaignError) -> CampaignError:
 
 
 def run_campaign_command(args: argparse.Namespace) -> int:
-    from ..campaign.store import Store, remove_db
+    from ffsr_pin.campaign.store import Store, remove_db
 
     _check_outputs(args)
     if args.report is not None:
@@ -84,12 +84,12 @@ def run_campaign_command(args: argparse.Namespace) -> int:
     if args.resume and args.force:
         raise InputValueError("--resume continues a database and --force starts it over: give one of them")
     if not args.scheduler:
-        from ..campaign.forkserver import start_worker_forkserver
+        from ffsr_pin.campaign.forkserver import start_worker_forkserver
 
         start_worker_forkserver()  # its imports overlap the client's, just below
 
-    from ..campaign.cases import load_campaign
-    from ..campaign.executor import dask_client, run_campaign
+    from ffsr_pin.campaign.cases import load_campaign
+    from ffsr_pin.campaign.executor import dask_client, run_campaign
 
     campaign = load_campaign(args.campaign)
     if campaign.tasks > MAX_TASKS_WITHOUT_YES and not args.yes:
@@ -175,13 +175,13 @@ def _finish(args: argparse.Namespace, store, stats) -> int:
     if args.csv is not None:
         write_bytes(args.csv, _csv_text(summaries, axes).encode(), args.force, "--csv")
     if args.plot is not None:
-        from ..plots.campaign import admissible_by_axis_figure
+        from ffsr_pin.plots.campaign import admissible_by_axis_figure
 
         buffer = io.BytesIO()
         admissible_by_axis_figure(summaries, axes).savefig(buffer, format="png", dpi=120)
         write_bytes(args.plot, buffer.getvalue(), args.force, "--plot")
     if args.html is not None:
-        from ..report.campaign import campaign_html
+        from ffsr_pin.report.campaign import campaign_html
 
         command = "ffsr " + " ".join(shlex.quote(a) for a in sys.argv[1:]) if sys.argv[1:2] == ["campaign"] else f"ffsr campaign --report {store.path}"
         payload["html"] = str(args.html)

@@ -7,9 +7,9 @@ from pathlib import Path
 
 import numpy as np
 
-from . import add_attitude_flags, add_json_flag, emit, load_problem, refuse_unused
-from .output import FIGURE_SUFFIXES, destination, write_figure
-from ..errors import InputValueError
+from ffsr_pin.cli import add_attitude_flags, add_json_flag, emit, load_problem, refuse_unused
+from ffsr_pin.cli.output import FIGURE_SUFFIXES, destination, write_figure
+from ffsr_pin.errors import InputValueError
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -76,7 +76,7 @@ def _info_table(payload: dict) -> str:
 
 
 def run_info(args: argparse.Namespace) -> int:
-    from ..robot import EXAMPLE_ROBOT_DATA_PREFIX, load_robot
+    from ffsr_pin.robot import EXAMPLE_ROBOT_DATA_PREFIX, load_robot
 
     spec = args.config
     if spec.startswith(EXAMPLE_ROBOT_DATA_PREFIX) or spec.lower().endswith(".urdf"):
@@ -88,8 +88,8 @@ def run_info(args: argparse.Namespace) -> int:
 
 
 def _load_with_last_frame(spec: str):
-    from ..errors import FrameNotFound
-    from ..robot import load_robot
+    from ffsr_pin.errors import FrameNotFound
+    from ffsr_pin.robot import load_robot
 
     try:
         return load_robot(spec, "__no_such_frame__", load_visuals=False)
@@ -154,10 +154,10 @@ def _follow_figure(problem, result):
             quaternions=result.quaternions[cut], measures=result.measures[cut],
         )
     if problem.robot.planar:
-        from ..plots.planar import time_histories_figure
+        from ffsr_pin.plots.planar import time_histories_figure
 
         return time_histories_figure(problem, result)
     else:
-        from ..plots.spatial import motion_figure
+        from ffsr_pin.plots.spatial import motion_figure
 
         return motion_figure(problem, result, title="angles, rates and the measure along the motion")

@@ -20,8 +20,8 @@ import tempfile
 from pathlib import Path
 from typing import BinaryIO, Callable, Iterator
 
-from ..errors import InputValueError
-from ..quoting import shortened
+from ffsr_pin.errors import InputValueError
+from ffsr_pin.quoting import shortened
 
 
 def destination(path: str | Path | None, suffixes: tuple[str, ...], flag: str, force: bool) -> Path | None:

@@ -7,9 +7,9 @@ from pathlib import Path
 
 import numpy as np
 
-from . import add_json_flag, emit, load_problem, refuse_unused
-from .output import FIGURE_SUFFIXES, destination, write_figure
-from ..errors import InputValueError
+from ffsr_pin.cli import add_json_flag, emit, load_problem, refuse_unused
+from ffsr_pin.cli.output import FIGURE_SUFFIXES, destination, write_figure
+from ffsr_pin.errors import InputValueError
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -28,7 +28,7 @@ def run_plan(args: argparse.Namespace) -> int:
     refuse_unused(args, {"--force": args.force and args.plot is None}, "without --plot")
     plot = destination(args.plot, FIGURE_SUFFIXES, "--plot", args.force)
     problem = load_problem(args)
-    from ..planners import plan
+    from ffsr_pin.planners import plan
 
     if plot is not None and not problem.robot.planar:
         raise InputValueError("--plot draws Fig. 4b of a planar system; for a spatial one use scripts/reproduce_example2.py")
@@ -47,8 +47,8 @@ def run_plan(args: argparse.Namespace) -> int:
 
 def _planar_figure(problem, plan):
     """Fig. 4b with one run just outside each edge of the band and one inside it."""
-    from ..planar import singularity_function
-    from ..plots.planar import singularity_curves_figure
+    from ffsr_pin.planar import singularity_function
+    from ffsr_pin.plots.planar import singularity_curves_figure
 
     runs = {}
     for lo, hi in plan.to_json()["inadmissible_deg"][:1]:

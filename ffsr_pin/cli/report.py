@@ -7,8 +7,8 @@ import shlex
 import sys
 import time
 
-from . import add_json_flag, check_sample_memory, emit, integer_in, workers_type
-from .output import destination, write_bytes
+from ffsr_pin.cli import add_json_flag, check_sample_memory, emit, integer_in, workers_type
+from ffsr_pin.cli.output import destination, write_bytes
 
 SIZE_WARNING = 5_000_000
 """[bytes] A page above this is hard to send by e-mail; the CLI warns."""
@@ -34,9 +34,9 @@ def _table(payload: dict) -> str:
 
 
 def run_report(args: argparse.Namespace) -> int:
-    from ..config import load_config
-    from ..report import report_html, run_study
-    from .scan import SCAN_BYTES_PER_SAMPLE, SCAN_ESTIMATE_ABOVE, _refuse_long_scan
+    from ffsr_pin.config import load_config
+    from ffsr_pin.report import report_html, run_study
+    from ffsr_pin.cli.scan import SCAN_BYTES_PER_SAMPLE, SCAN_ESTIMATE_ABOVE, _refuse_long_scan
 
     started = time.perf_counter()
     html_path = destination(args.html, (".html", ".htm"), "--html", args.force)

@@ -8,8 +8,8 @@ from collections import Counter
 import numpy as np
 from pathlib import Path
 
-from . import add_json_flag, check_sample_memory, emit, integer_in, refuse_unused, workers_type
-from .output import FIGURE_SUFFIXES, destination, write_figure
+from ffsr_pin.cli import add_json_flag, check_sample_memory, emit, integer_in, refuse_unused, workers_type
+from ffsr_pin.cli.output import FIGURE_SUFFIXES, destination, write_figure
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -84,11 +84,11 @@ def _refuse_long_scan(config, samples: int, workers: int, flag: str) -> None:
     """Time a few samples here and refuse the scan when it would take longer than LONG_SCAN_S."""
     import time
 
-    from ..errors import InputValueError
-    from ..processes import pool_size
-    from ..scan import classify, scan_problem, theta0_grid
-    from .. import attitude as att
-    from ..so3 import so3_grid
+    from ffsr_pin.errors import InputValueError
+    from ffsr_pin.processes import pool_size
+    from ffsr_pin.scan import classify, scan_problem, theta0_grid
+    from ffsr_pin import attitude as att
+    from ffsr_pin.so3 import so3_grid
 
     problem = scan_problem(config)
     probes = (
@@ -115,11 +115,11 @@ def _duration(seconds: float) -> str:
 
 
 def run_scan(args: argparse.Namespace) -> int:
-    from ..errors import InputValueError
-    from ..problem import Problem
-    from ..scan import scan_grid
+    from ffsr_pin.errors import InputValueError
+    from ffsr_pin.problem import Problem
+    from ffsr_pin.scan import scan_grid
 
-    from ..config import load_config
+    from ffsr_pin.config import load_config
 
     config = load_config(args.config)
     refuse_unused(args, {"--force": args.force and args.plot is None}, "without --plot")
@@ -135,8 +135,8 @@ def run_scan(args: argparse.Namespace) -> int:
     result = scan_grid(config, samples, workers, progress=not args.no_progress, planar=problem.robot.planar, **options)
     if plot is not None:
         if problem.robot.planar:
-            from ..plots.planar import scan_figure
+            from ffsr_pin.plots.planar import scan_figure
         else:
-            from ..plots.spatial import scan_figure
+            from ffsr_pin.plots.spatial import scan_figure
         write_figure(plot, scan_figure(result), args.force)
     return emit(args, {**result.to_json(), "path": problem.path.to_json()}, _intervals_table)

@@ -7,9 +7,9 @@ from pathlib import Path
 
 import numpy as np
 
-from . import add_attitude_flags, add_json_flag, check_sample_memory, emit, integer_in, load_problem, refuse_unused
-from .output import FIGURE_SUFFIXES, destination, write_figure, write_text
-from ..errors import InputValueError
+from ffsr_pin.cli import add_attitude_flags, add_json_flag, check_sample_memory, emit, integer_in, load_problem, refuse_unused
+from ffsr_pin.cli.output import FIGURE_SUFFIXES, destination, write_figure, write_text
+from ffsr_pin.errors import InputValueError
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -55,10 +55,10 @@ TORQUE_BYTES_PER_SAMPLE = 20_000
 
 
 def run_torques(args: argparse.Namespace) -> int:
-    from ..dynamics import joint_torques
+    from ffsr_pin.dynamics import joint_torques
 
     refuse_unused(args, {"--force": args.force and args.plot is None and args.csv is None, "--no-trajectory": args.no_trajectory and not args.json}, "here (--force needs --plot or --csv; --no-trajectory needs --json)")
-    from ..dynamics import DEFAULT_SAMPLES
+    from ffsr_pin.dynamics import DEFAULT_SAMPLES
 
     args.samples = DEFAULT_SAMPLES if args.samples is None else args.samples  # imported here: a usage error stays quick
     check_sample_memory(args.samples, TORQUE_BYTES_PER_SAMPLE, "--samples")
@@ -73,7 +73,7 @@ def run_torques(args: argparse.Namespace) -> int:
         write_text(csv_path, result.write_csv, args.force, "--csv")
         payload["csv"] = str(csv_path)
     if plot_path is not None:
-        from ..plots.dynamics import torque_figure
+        from ffsr_pin.plots.dynamics import torque_figure
 
         where = f"θ0 = {np.degrees(result.follow.start.theta0):.1f}°" if result.planar else f"quaternion {np.round(quaternion, 4).tolist()}"
         figure = torque_figure(result, title=f"{Path(args.config).name}, {where}, t_fin = {result.duration:g} s")

@@ -10,9 +10,9 @@ from functools import partial
 
 import numpy as np
 
-from . import ANGLE_DEG, PORT, add_attitude_flags, add_json_flag, emit, load_problem, refuse_unused
-from .output import destination, write_bytes
-from ..errors import InputValueError
+from ffsr_pin.cli import ANGLE_DEG, PORT, add_attitude_flags, add_json_flag, emit, load_problem, refuse_unused
+from ffsr_pin.cli.output import destination, write_bytes
+from ffsr_pin.errors import InputValueError
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -33,7 +33,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def _run(problem, theta0, quaternion, label_prefix: str):
-    from ..viz import Run
+    from ffsr_pin.viz import Run
 
     attitude = problem.attitude(theta0, quaternion)
     result = problem.follower.follow(problem.start_joint_angles(attitude), attitude)
@@ -55,7 +55,7 @@ def _table(payload: dict, dimension: int = 3) -> str:
 
 
 def run_viz(args: argparse.Namespace) -> int:
-    from ..viz import LoopbackServer, build_scene, scene_html
+    from ffsr_pin.viz import LoopbackServer, build_scene, scene_html
 
     if not args.html and not args.serve:
         raise InputValueError("ffsr viz needs --html FILE (a self-contained page) or --serve (the live viewer), or both")
@@ -98,7 +98,7 @@ def run_viz(args: argparse.Namespace) -> int:
                     time.sleep(0.2)
             except KeyboardInterrupt:
                 return 0
-            from ..viz import ViewerError
+            from ffsr_pin.viz import ViewerError
 
             raise ViewerError(f"the meshcat server (pid {server.pid}) stopped unexpectedly")
     finally:

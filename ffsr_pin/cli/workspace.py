@@ -5,8 +5,8 @@ from __future__ import annotations
 import argparse
 import sys
 
-from . import add_json_flag, emit, load_problem, refuse_unused
-from .output import FIGURE_SUFFIXES, destination, write_figure
+from ffsr_pin.cli import add_json_flag, emit, load_problem, refuse_unused
+from ffsr_pin.cli.output import FIGURE_SUFFIXES, destination, write_figure
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -19,7 +19,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run_workspace(args: argparse.Namespace) -> int:
-    from ..workspace import planar_workspace
+    from ffsr_pin.workspace import planar_workspace
 
     refuse_unused(args, {"--force": args.force and args.plot is None}, "without --plot")
     plot = destination(args.plot, FIGURE_SUFFIXES, "--plot", args.force)
@@ -27,7 +27,7 @@ def run_workspace(args: argparse.Namespace) -> int:
     workspace = planar_workspace(problem)
     payload = {**workspace.to_json(), "path": problem.path.to_json()}
     if plot is not None:
-        from ..plots.planar import workspace_figure
+        from ffsr_pin.plots.planar import workspace_figure
 
         payload["plot"] = str(write_figure(plot, workspace_figure(problem, workspace), args.force))
         print(f"wrote {payload['plot']}", file=sys.stderr)

@@ -8,7 +8,7 @@
 The per-sample follower (:mod:`ffsr_pin.follow`) stays the accurate reference.
 """
 
-from .classify import classify_chunk, engine_for
-from .integrator import BatchFollower, BatchResult, supports
+from ffsr_pin.engine.classify import classify_chunk, engine_for
+from ffsr_pin.engine.integrator import BatchFollower, BatchResult, supports
 
 __all__ = ["BatchFollower", "BatchResult", "classify_chunk", "engine_for", "supports"]

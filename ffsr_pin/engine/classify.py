@@ -9,11 +9,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from .. import attitude as att
-from ..config import Config
-from ..problem import RETRY_STARTS
-from .ik import batch_start_joint_angles
-from .integrator import BatchFollower, supports
+from ffsr_pin import attitude as att
+from ffsr_pin.config import Config
+from ffsr_pin.problem import RETRY_STARTS
+from ffsr_pin.engine.ik import batch_start_joint_angles
+from ffsr_pin.engine.integrator import BatchFollower, supports
 
 _CACHE: dict = {}
 
@@ -33,7 +33,7 @@ def _problem(problem_or_config):
         return problem_or_config
     cached = _CACHE.get("problem")
     if cached is None or _CACHE.get("config") != problem_or_config:
-        from ..scan import scan_problem
+        from ffsr_pin.scan import scan_problem
 
         cached = scan_problem(problem_or_config)
         _CACHE.update(config=problem_or_config, problem=cached)
@@ -65,7 +65,7 @@ def classify_chunk(problem_or_config, quaternions: np.ndarray, stop_at_margin: b
     once per process and reused). Where the engine does not apply (damping, a pose task) the per-sample
     follower classifies.
     """
-    from ..scan import ScanSample, classify
+    from ffsr_pin.scan import ScanSample, classify
 
     problem = _problem(problem_or_config)
     quaternions = np.asarray(quaternions, dtype=float).reshape(-1, 4)

@@ -14,13 +14,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..errors import AmbiguousBranch, BranchNotFound, ConfigError
-from ..ik import (
+from ffsr_pin.errors import AmbiguousBranch, BranchNotFound, ConfigError
+from ffsr_pin.ik import (
     DISTINCT_ANGLE, DUPLICATE_ANGLE, DUPLICATE_RESIDUAL, ITERATIONS, POSITION_TOLERANCE, STALLED_STEP, IKSolution,
     _start_points, gauss_newton_steps, is_new, isolated_solution_bound, regular_roots, select_branch, within_limits,
     wrap_angles,
 )
-from .rates import BatchModel, rotation_matrices
+from ffsr_pin.engine.rates import BatchModel, rotation_matrices
 
 
 def _add_distinct_roots(attitudes: np.ndarray, roots: np.ndarray, known: np.ndarray, count: np.ndarray) -> None:

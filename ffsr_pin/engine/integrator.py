@@ -34,9 +34,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..follow import MAX_EVALUATIONS, SINGULAR_START_RATIO, WIDE_SINGULAR_RATIO, PathFollower
-from ..errors import InputValueError
-from .rates import BatchModel, BatchTerms, quaternion_rates
+from ffsr_pin.follow import MAX_EVALUATIONS, SINGULAR_START_RATIO, WIDE_SINGULAR_RATIO, PathFollower
+from ffsr_pin.errors import InputValueError
+from ffsr_pin.engine.rates import BatchModel, BatchTerms, quaternion_rates
 
 ENGINE_TOLERANCES = dict(rtol=1e-6, atol=1e-8)
 """Tolerances of a batched scan: min |measure| to about 1e-4, like the follower's scan tolerances."""
@@ -459,7 +459,7 @@ class BatchFollower:
         point = np.full((Y.shape[0], 3), np.nan)
         if np.any(singular):
             terms = self.bm.terms(Y[singular, 1 : 1 + n], positions=True)
-            from .rates import rotation_matrices
+            from ffsr_pin.engine.rates import rotation_matrices
 
             point[singular] = np.einsum("kij,kj->ki", rotation_matrices(quats[singular]), terms.ee)
         return BatchResult(

@@ -21,9 +21,9 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from ..errors import FfsrError
-from ..measures.in_plane import arm_plane_geometry as _arm_plane_geometry
-from ..momentum import MomentumModel
+from ffsr_pin.errors import FfsrError
+from ffsr_pin.measures.in_plane import arm_plane_geometry as _arm_plane_geometry
+from ffsr_pin.momentum import MomentumModel
 
 # -- batched closed-form linear algebra (…, n, n) ------------------------------------------------------------
 

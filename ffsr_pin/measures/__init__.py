@@ -6,12 +6,12 @@ add it to :data:`REGISTRY` below.
 
 from __future__ import annotations
 
-from ..errors import MeasureError
-from .augmented import Augmented
-from .base import Measure
-from .generalized_jacobian import GeneralizedJacobian
-from .in_plane import InPlane
-from .manipulability import Manipulability
+from ffsr_pin.errors import MeasureError
+from ffsr_pin.measures.augmented import Augmented
+from ffsr_pin.measures.base import Measure
+from ffsr_pin.measures.generalized_jacobian import GeneralizedJacobian
+from ffsr_pin.measures.in_plane import InPlane
+from ffsr_pin.measures.manipulability import Manipulability
 
 REGISTRY: dict[str, Measure] = {m.name: m for m in (Augmented(), GeneralizedJacobian(), InPlane(), Manipulability())}
 """Every measure by its ``singularity.measure`` name."""

@@ -25,7 +25,7 @@ from abc import ABC, abstractmethod
 
 import numpy as np
 
-from ..errors import MeasureError
+from ffsr_pin.errors import MeasureError
 
 
 class Measure(ABC):
@@ -45,7 +45,7 @@ class Measure(ABC):
 
     def singular_event(self, terms, damping: float = 0.0) -> float:
         """The scalar whose zero is the DS the follower stops at: r of eq (8) (see the module docstring)."""
-        from ..momentum import regularised_inverse
+        from ffsr_pin.momentum import regularised_inverse
 
         return regularised_inverse(terms.generalized_jacobian, damping)[0]
 

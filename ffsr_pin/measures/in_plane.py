@@ -15,9 +15,9 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
-from ..errors import MeasureError
-from ..linalg import cross3, det_small
-from .base import Measure
+from ffsr_pin.errors import MeasureError
+from ffsr_pin.linalg import cross3, det_small
+from ffsr_pin.measures.base import Measure
 
 def joint_one_position(mm, joint_angles: np.ndarray) -> np.ndarray:
     """Position [m] of the first manipulator joint relative to the CM, in the base frame."""

@@ -1,9 +1,9 @@
 """End-effector orientation profiles of 6-D tasks (see :mod:`.base`)."""
 
-from .base import OrientationProfile, OrientationTask
-from .hold import Hold
-from .slerp import Slerp
-from .waypoints import Waypoints
+from ffsr_pin.orientation.base import OrientationProfile, OrientationTask
+from ffsr_pin.orientation.hold import Hold
+from ffsr_pin.orientation.slerp import Slerp
+from ffsr_pin.orientation.waypoints import Waypoints
 
 ORIENTATION_MODES = ("free", "hold", "slerp", "waypoints")
 """``free``: a position task (no orientation); the others are :class:`OrientationTask` modes."""

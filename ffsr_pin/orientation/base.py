@@ -50,10 +50,10 @@ class OrientationTask:
     fractions: tuple = ()
 
     def profile(self, start_rotation: np.ndarray, start_fraction: float, to: str = "end") -> OrientationProfile:
-        from ..errors import InputValueError
-        from .hold import Hold
-        from .slerp import Slerp
-        from .waypoints import Waypoints
+        from ffsr_pin.errors import InputValueError
+        from ffsr_pin.orientation.hold import Hold
+        from ffsr_pin.orientation.slerp import Slerp
+        from ffsr_pin.orientation.waypoints import Waypoints
 
         if self.mode == "hold":
             return Hold(start_rotation)

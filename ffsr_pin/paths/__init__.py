@@ -3,12 +3,12 @@
 ``PATH_TYPES`` maps each YAML ``path.type`` to its class; a new path type is one module here plus one entry.
 """
 
-from .base import Path
-from .arc import Arc
-from .line import Line
-from .polyline import Polyline
-from .spline import Spline
-from .timelaw import QuinticTimeLaw, quintic_acceleration, quintic_fraction, quintic_rate, quintic_time
+from ffsr_pin.paths.base import Path
+from ffsr_pin.paths.arc import Arc
+from ffsr_pin.paths.line import Line
+from ffsr_pin.paths.polyline import Polyline
+from ffsr_pin.paths.spline import Spline
+from ffsr_pin.paths.timelaw import QuinticTimeLaw, quintic_acceleration, quintic_fraction, quintic_rate, quintic_time
 
 PATH_TYPES: dict[str, type[Path]] = {"line": Line, "polyline": Polyline, "arc": Arc, "spline": Spline}
 

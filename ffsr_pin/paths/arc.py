@@ -16,8 +16,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..errors import InputValueError
-from .base import Path, check_duration, check_points
+from ffsr_pin.errors import InputValueError
+from ffsr_pin.paths.base import Path, check_duration, check_points
 
 COLLINEAR = 1e-9
 """|u × w| / (|u| |w|) below this: the three points are collinear (sine of the angle at A)."""

@@ -21,8 +21,8 @@ from functools import cached_property
 
 import numpy as np
 
-from ..errors import InputValueError
-from .timelaw import QuinticTimeLaw
+from ffsr_pin.errors import InputValueError
+from ffsr_pin.paths.timelaw import QuinticTimeLaw
 
 DRAW_POINTS = 201
 """Points at which a path is drawn (plots, viz) and first sampled to find the closest point."""

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..errors import InputValueError
-from .base import Path, check_duration, check_points
+from ffsr_pin.errors import InputValueError
+from ffsr_pin.paths.base import Path, check_duration, check_points
 
 
 class Line(Path):
@@ -91,6 +91,6 @@ def require_line(path: Path, method: str) -> Line:
     """``path`` if it is a :class:`Line`; else the error that ``method`` (e.g. section IV's tangency) assumes one."""
     if isinstance(path, Line):
         return path
-    from ..errors import StraightLineRequired
+    from ffsr_pin.errors import StraightLineRequired
 
     raise StraightLineRequired(f"{method} assumes a straight path (a line from start to end); this path is {'an' if path.kind[0] in 'aeiou' else 'a'} {path.kind}")

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .base import Path, check_duration, check_points, chord_fractions
+from ffsr_pin.paths.base import Path, check_duration, check_points, chord_fractions
 
 
 class Polyline(Path):

@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.interpolate import CubicSpline
 
-from .base import Path, check_duration, check_points, chord_fractions
+from ffsr_pin.paths.base import Path, check_duration, check_points, chord_fractions
 
 
 class Spline(Path):

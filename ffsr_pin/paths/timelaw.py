@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..errors import InputValueError
+from ffsr_pin.errors import InputValueError
 
 MAX_DURATION = 1e9
 """[s] (about 32 years): a longer duration is refused; eq (31)'s powers of 1/t_fin would underflow."""

@@ -14,7 +14,7 @@
 
 from __future__ import annotations
 
-from ..paths import Line
+from ffsr_pin.paths import Line
 
 AGREEMENT_DEG = 0.01
 """The two planar methods agree when every edge of one is within this of an edge of the other [deg]."""
@@ -46,14 +46,14 @@ def plan(problem, progress: bool = False):
     cross-check in ``extras``), an :class:`~ffsr_pin.planners.edges.EdgePlan` or a
     :class:`~ffsr_pin.spatial.SpatialPlan` (see the module docstring)."""
     if problem.robot.planar:
-        from .edges import planar_edges
+        from ffsr_pin.planners.edges import planar_edges
 
-        from .recommend import planar_recommendation
+        from ffsr_pin.planners.recommend import planar_recommendation
 
         if not is_straight(problem.path):
             result = planar_edges(problem, progress=progress)
         else:
-            from ..planar import plan_planar
+            from ffsr_pin.planar import plan_planar
 
             result = plan_planar(problem)
             edges = planar_edges(problem, progress=progress)
@@ -61,7 +61,7 @@ def plan(problem, progress: bool = False):
             result.extras["cross_check"] = cross_check(result.edges_deg, edges.edges_deg)
         result.extras["recommended"] = planar_recommendation(problem, result.admissible_deg)
         return result
-    from ..spatial import plan_spatial
+    from ffsr_pin.spatial import plan_spatial
 
     return plan_spatial(problem)
 

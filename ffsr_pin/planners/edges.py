@@ -31,8 +31,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import brentq
 
-from .. import attitude as att
-from ..errors import FfsrError
+from ffsr_pin import attitude as att
+from ffsr_pin.errors import FfsrError
 
 EDGE_TOLERANCE_DEG = 1e-4
 """Brent's tolerance on θ0 [deg]: the edges are located to better than 1e-3°."""
@@ -148,15 +148,15 @@ class MarginGap:
 
 def edge_problem(config):
     """The configuration's problem with the tolerances of f's evaluations (``EDGE_TOLERANCES``)."""
-    from ..problem import Problem
+    from ffsr_pin.problem import Problem
 
     return Problem.from_config(config, tolerances=EDGE_TOLERANCES, substeps=EDGE_SUBSTEPS, diagnostics=False)
 
 
 def planar_edges(problem, samples: int | None = None, workers: int | None = None, progress: bool = False) -> EdgePlan:
     """The edges of the inadmissible θ0 set of a planar robot on the problem's path (see the module docstring)."""
-    from ..planar import _merge
-    from ..scan import scan_theta0, theta0_grid
+    from ffsr_pin.planar import _merge
+    from ffsr_pin.scan import scan_theta0, theta0_grid
 
     started = time.perf_counter()
     config = problem.config

@@ -6,7 +6,7 @@ import json
 
 import numpy as np
 
-from . import ADMISSIBLE_COLOR, new_figure
+from ffsr_pin.plots import ADMISSIBLE_COLOR, new_figure
 
 
 def _label(value) -> str:

@@ -6,8 +6,8 @@ import numpy as np
 import pinocchio as pin
 from matplotlib.patches import Polygon, Wedge
 
-from .. import attitude as att
-from . import ADMISSIBLE_COLOR, INADMISSIBLE_COLOR, break_wraps, new_figure
+from ffsr_pin import attitude as att
+from ffsr_pin.plots import ADMISSIBLE_COLOR, INADMISSIBLE_COLOR, break_wraps, new_figure
 
 
 def draw_path(ax, path, style: str = "k-", label: str = "path", **kwargs) -> None:
@@ -100,7 +100,7 @@ def snapshots_figure(problem, result, count: int = 7, title: str = ""):
 
 def time_histories_figure(problem, result, title: str = ""):
     """Fig. 7: θ0, q1, q2 (a) and their rates (b) against time under the path's time law (eq 31)."""
-    from ..dynamics import rates_in_time
+    from ffsr_pin.dynamics import rates_in_time
 
     follower = problem.follower
     times = result.times

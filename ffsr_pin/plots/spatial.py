@@ -18,9 +18,9 @@ matplotlib.use("Agg")
 import numpy as np  # noqa: E402
 import pinocchio as pin  # noqa: E402
 
-from .. import attitude as att  # noqa: E402
-from ..so3 import rotation_vectors  # noqa: E402
-from . import ADMISSIBLE_CMAP, INADMISSIBLE_COLOR, new_figure, save  # noqa: E402
+from ffsr_pin import attitude as att  # noqa: E402
+from ffsr_pin.so3 import rotation_vectors  # noqa: E402
+from ffsr_pin.plots import ADMISSIBLE_CMAP, INADMISSIBLE_COLOR, new_figure, save  # noqa: E402
 
 
 def scan_figure(scan, path: str | Path | None = None, title: str = "initial attitudes on SO(3)", boundary: np.ndarray | None = None):
@@ -97,7 +97,7 @@ def snapshots_figure(problem, result, path: str | Path | None, title: str, snaps
 
 def motion_curves(problem, result) -> dict[str, np.ndarray]:
     """Time histories of Fig. 10(a)–(e) under the path's time law (zero momentum: rates = d/dσ · dσ/dt)."""
-    from ..dynamics import rates_in_time
+    from ffsr_pin.dynamics import rates_in_time
 
     follower = problem.follower
     times = result.times

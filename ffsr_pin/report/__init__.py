@@ -1,14 +1,14 @@
 """``ffsr report``: one self-contained HTML page per study (study.py computes, sections.py and page.py render)."""
 
-from .page import Section, render_page
-from .study import Study, run_study
+from ffsr_pin.report.page import Section, render_page
+from ffsr_pin.report.study import Study, run_study
 
 __all__ = ["Section", "Study", "render_page", "run_study", "report_html"]
 
 
 def report_html(study: Study, command: str) -> str:
     """The whole report page of a study."""
-    from .sections import study_sections
+    from ffsr_pin.report.sections import study_sections
 
     name = study.config_path.name
     kind = "planar" if study.planar else "spatial"

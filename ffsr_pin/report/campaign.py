@@ -11,7 +11,7 @@ from __future__ import annotations
 import json
 from typing import Sequence
 
-from .page import MISSING, Section, badge, escape, figure, number, paragraph, preformatted, render_page, table
+from ffsr_pin.report.page import MISSING, Section, badge, escape, figure, number, paragraph, preformatted, render_page, table
 
 
 def best_case(summaries: Sequence) -> int | None:
@@ -63,7 +63,7 @@ def cases_section(summaries: Sequence, axes: list[str], best: int | None) -> Sec
 
 
 def fraction_section(summaries: Sequence, axes: list[str], best: int | None) -> Section:
-    from ..plots.campaign import admissible_by_axis_figure
+    from ffsr_pin.plots.campaign import admissible_by_axis_figure
 
     fig = admissible_by_axis_figure(summaries, axes, best=best)
     caption = "Admissible fraction of each case against each swept axis (dots), the mean over the other axes (line), the best case ringed."

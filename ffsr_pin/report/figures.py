@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 from matplotlib.figure import Figure
 
-from ..plots import ADMISSIBLE_COLOR, INADMISSIBLE_COLOR, new_figure
+from ffsr_pin.plots import ADMISSIBLE_COLOR, INADMISSIBLE_COLOR, new_figure
 
 
 def measure_axis_label(measure: str, prefix: str = "S") -> str:
@@ -22,10 +22,10 @@ def robot_and_path(study) -> Figure:
     problem, run = study.problem, study.recommended_run
     title = "the recommended motion along the path A→B"
     if study.planar:
-        from ..plots.planar import snapshots_figure
+        from ffsr_pin.plots.planar import snapshots_figure
 
         return snapshots_figure(problem, run, title=title)
-    from ..plots.spatial import snapshots_figure
+    from ffsr_pin.plots.spatial import snapshots_figure
 
     return snapshots_figure(problem, run, None, title)
 
@@ -34,9 +34,9 @@ def verdict(study) -> Figure:
     """Planar: min |S| against θ0 with the plan's inadmissible intervals shaded. Spatial: the SO(3) scan."""
     scan, plan_json = study.scan, study.plan_json
     if study.planar:
-        from ..plots.planar import scan_figure
+        from ffsr_pin.plots.planar import scan_figure
 
-        from .study import scan_intervals
+        from ffsr_pin.report.study import scan_intervals
 
         figure = scan_figure(scan, title="initial base angle θ0 at A")
         ax = figure.axes[0]
@@ -49,11 +49,11 @@ def verdict(study) -> Figure:
         ax.set_ylabel(measure_axis_label(scan.measure, "min |S| on the path"))
         ax.legend(loc="upper right", fontsize=8)
         return figure
-    from ..plots.spatial import scan_figure
+    from ffsr_pin.plots.spatial import scan_figure
 
     boundary = [s["initial_quaternion"] for s in plan_json.get("solutions", []) if s.get("initial_quaternion") is not None and s.get("on_branch")]
     figure = scan_figure(scan, None, title="initial attitudes on SO(3)", boundary=np.array(boundary) if boundary else None)
-    from ..so3 import rotation_vectors
+    from ffsr_pin.so3 import rotation_vectors
 
     ax = figure.axes[0]
     ax.scatter(*rotation_vectors(study.recommended.quaternion).T, s=120, c=ADMISSIBLE_COLOR, marker="P", edgecolors="k", label="recommended start")
@@ -94,10 +94,10 @@ def motion(study) -> Figure:
     """Joint angles, rates and base attitude of the recommended motion (Fig. 7 planar, Fig. 10(a)–(e) spatial)."""
     problem, run = study.problem, study.recommended_run
     if study.planar:
-        from ..plots.planar import time_histories_figure
+        from ffsr_pin.plots.planar import time_histories_figure
 
         return time_histories_figure(problem, run)
-    from ..plots.spatial import motion_figure
+    from ffsr_pin.plots.spatial import motion_figure
 
     figure = motion_figure(problem, run, None, title="the recommended motion")
     figure.axes[5].set_ylabel(measure_axis_label(study.scan.measure))

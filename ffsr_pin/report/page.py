@@ -21,7 +21,7 @@ import io
 from dataclasses import dataclass
 from typing import Iterable, Sequence
 
-from ..plots import ADMISSIBLE_COLOR, INADMISSIBLE_COLOR
+from ffsr_pin.plots import ADMISSIBLE_COLOR, INADMISSIBLE_COLOR
 
 MISSING = "—"
 """What a cell shows for a value the computation did not give."""

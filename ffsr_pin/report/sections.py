@@ -15,9 +15,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import figures
-from .page import MISSING, Section, badge, embedded_page, escape, figure, key_values, number, paragraph, preformatted, table
-from .study import CONFIDENCE, Study, scan_intervals
+from ffsr_pin.report import figures
+from ffsr_pin.report.page import MISSING, Section, badge, embedded_page, escape, figure, key_values, number, paragraph, preformatted, table
+from ffsr_pin.report.study import CONFIDENCE, Study, scan_intervals
 
 QUATERNION_HEADERS = ("e1 [-]", "e2 [-]", "e3 [-]", "n [-]")
 

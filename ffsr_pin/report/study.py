@@ -23,8 +23,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import attitude as att
-from ..errors import FfsrError
+from ffsr_pin import attitude as att
+from ffsr_pin.errors import FfsrError
 
 CONFIDENCE = 0.95
 """Confidence level of the admissible fraction's interval."""
@@ -186,12 +186,12 @@ def run_study(config_path: str | Path, samples: int | None = None, workers: int 
     ``samples``: attitudes of the scan (default: ``scan.samples`` of the configuration). ``animation``: also
     the meshcat scene (with the robot's meshes, the largest part of the page for a robot such as the UR5).
     """
-    from ..cli.core import robot_summary
-    from ..config import load_config
-    from ..problem import Problem
-    from ..scan import scan_attitudes, scan_theta0
-    from ..so3 import so3_grid
-    from ..viz import Run, scene_html
+    from ffsr_pin.cli.core import robot_summary
+    from ffsr_pin.config import load_config
+    from ffsr_pin.problem import Problem
+    from ffsr_pin.scan import scan_attitudes, scan_theta0
+    from ffsr_pin.so3 import so3_grid
+    from ffsr_pin.viz import Run, scene_html
 
     seconds: dict[str, float] = {}
     clock = time.perf_counter()
@@ -211,8 +211,8 @@ def run_study(config_path: str | Path, samples: int | None = None, workers: int 
     planar = problem.robot.planar
     lap("load")
 
-    from ..errors import StraightLineRequired
-    from ..planners import plan as make_plan
+    from ffsr_pin.errors import StraightLineRequired
+    from ffsr_pin.planners import plan as make_plan
 
     try:  # what ``ffsr plan`` runs: section IV (and the edge finder) or section V; on curves their fallbacks
         plan = make_plan(problem)
@@ -249,7 +249,7 @@ def run_study(config_path: str | Path, samples: int | None = None, workers: int 
                     break
     lap("follow")
 
-    from ..dynamics import joint_torques
+    from ffsr_pin.dynamics import joint_torques
 
     torques, torque_error = None, None
     try:
