@@ -28,7 +28,8 @@ from scipy.integrate import solve_ivp
 from ffsr_pin import attitude as att
 from ffsr_pin.errors import FfsrError, InputValueError, IntegrationStalled, SingularStartError, UnreachableError
 from ffsr_pin.measures import Measure, get_measure
-from ffsr_pin.momentum import MomentumModel, MomentumTerms, regularised_inverse, scaled_rates
+from ffsr_pin.linalg import regularised_inverse
+from ffsr_pin.momentum import MomentumModel, MomentumTerms, scaled_rates
 from ffsr_pin.orientation import ORIENTATION_MODES, OrientationProfile, OrientationTask
 from ffsr_pin.paths import Path
 from ffsr_pin.robot import ARM_Q, FreeFloatingRobot

@@ -57,3 +57,18 @@ def inverse_small(matrix: np.ndarray) -> np.ndarray:
     if matrix.shape[0] > 3:
         return np.linalg.inv(matrix)
     return adjugate(matrix) / det_small(matrix)
+
+
+def regularised_inverse(S: np.ndarray, damping: float = 0.0) -> tuple[float, np.ndarray]:
+    """(r, r·S⁺): the regulariser r and r times the inverse used by eq (8), smooth through a DS.
+
+    A square S gives r = det S and adj S; a wide S (a redundant arm) r = det(S Sᵀ) and Sᵀ adj(S Sᵀ), its
+    minimum-norm inverse times r; ``damping`` λ > 0 gives r = 1 and the damped least squares
+    Sᵀ (S Sᵀ + λ² I)⁻¹ of reference [7].
+    """
+    if damping > 0.0:
+        return 1.0, S.T @ inverse_small(S @ S.T + damping**2 * np.eye(S.shape[0]))
+    if S.shape[0] == S.shape[1]:
+        return det_small(S), adjugate(S)
+    SSt = S @ S.T
+    return det_small(SSt), S.T @ adjugate(SSt)

@@ -25,9 +25,8 @@ from functools import cached_property
 import numpy as np
 import pinocchio as pin
 
-from ffsr_pin.linalg import adjugate, det_small, inverse_small
+from ffsr_pin.linalg import inverse_small, regularised_inverse
 from ffsr_pin.measures import REGISTRY, get_measure
-from ffsr_pin.measures.in_plane import arm_plane_direction, in_plane_block, joint_one_position  # noqa: F401 (old names)
 from ffsr_pin.robot import ARM_Q, ARM_V, BASE_ANGULAR_V, FreeFloatingRobot
 
 MEASURES = tuple(REGISTRY)
@@ -178,21 +177,6 @@ class Rates:
 
     omega: np.ndarray
     qdot: np.ndarray
-
-
-def regularised_inverse(S: np.ndarray, damping: float = 0.0) -> tuple[float, np.ndarray]:
-    """(r, r·S⁺): the regulariser r and r times the inverse used by eq (8), smooth through a DS.
-
-    A square S gives r = det S and adj S; a wide S (a redundant arm) r = det(S Sᵀ) and Sᵀ adj(S Sᵀ), its
-    minimum-norm inverse times r; ``damping`` λ > 0 gives r = 1 and the damped least squares
-    Sᵀ (S Sᵀ + λ² I)⁻¹ of reference [7].
-    """
-    if damping > 0.0:
-        return 1.0, S.T @ inverse_small(S @ S.T + damping**2 * np.eye(S.shape[0]))
-    if S.shape[0] == S.shape[1]:
-        return det_small(S), adjugate(S)
-    SSt = S @ S.T
-    return det_small(SSt), S.T @ adjugate(SSt)
 
 
 def scaled_rates(

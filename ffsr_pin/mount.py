@@ -33,7 +33,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ffsr_pin.config import ArmSpec, BaseSpec, Config, inertia_matrix  # noqa: F401 (inertia_matrix: old import)
+from ffsr_pin.config import ArmSpec, BaseSpec, Config
 from ffsr_pin.errors import ConfigError, FrameNotFound, RobotError
 from ffsr_pin.robot import FreeFloatingRobot, resolve_urdf, robot_from_urdf_text
 

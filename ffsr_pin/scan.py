@@ -25,45 +25,14 @@ import numpy as np
 
 from ffsr_pin import attitude as att
 from ffsr_pin.config import Config
-from ffsr_pin.errors import FfsrError, InputValueError
+from ffsr_pin.errors import InputValueError
 from ffsr_pin.processes import die_with_parent, pool_size, raise_if_interrupted, terminate_pool
+from ffsr_pin.classify import ScanSample, classify, scan_problem
 
-SCAN_TOLERANCES = dict(method="DOP853", rtol=1e-6, atol=1e-8)
-"""Tolerances of a scan: about 8 steps along the path; the classification agrees with ACCURATE re-integration."""
-SCAN_SUBSTEPS = 12
-"""Points per integrator step at which |measure| is sampled for min |measure|."""
 CHUNK = 256
 """Attitudes per chunk handed to a process by the batched scan."""
 
 _WORKER_PROBLEM = None
-
-@dataclass
-class ScanSample:
-    """One initial attitude and its outcome. ``min_abs_measure`` is down to |S0| at most when stopped early."""
-
-    quaternion: np.ndarray
-    admissible: bool
-    reached: bool
-    min_abs_measure: float
-    stop_fraction: float
-    stop_reason: str
-    joint_angles: np.ndarray | None = None
-    theta0_deg: float | None = None
-
-    def to_json(self) -> dict:
-        out = {
-            "admissible": self.admissible,
-            "reached": self.reached,
-            "min_abs_measure": self.min_abs_measure,
-            "stop_fraction": self.stop_fraction,
-            "stop_reason": self.stop_reason,
-        }
-        if self.theta0_deg is not None:
-            out["theta0_deg"] = self.theta0_deg
-        else:
-            out["quaternion"] = [float(x) for x in self.quaternion]
-        return out
-
 
 @dataclass
 class ScanResult:
@@ -104,27 +73,6 @@ def theta0_grid(samples: int) -> np.ndarray:
     return np.arange(samples) * 360.0 / samples
 
 
-def classify(problem, quaternion: np.ndarray, stop_at_margin: bool = True) -> ScanSample:
-    """Inverse kinematics at A on the configured branch, follow, classify."""
-    theta0 = float(np.degrees(att.planar_angle(quaternion))) if problem.robot.planar else None
-    try:
-        joint_angles = problem.start_joint_angles(quaternion)
-        result = problem.follower.follow(joint_angles, quaternion, stop_at_margin=stop_at_margin)
-    except FfsrError as error:  # no branch at A, singular start: this attitude cannot be used
-        reason = error.reason
-        return ScanSample(quaternion, False, False, np.nan, np.nan, reason, None, theta0)  # nothing followed: null in JSON
-    return ScanSample(
-        quaternion=quaternion,
-        admissible=result.admissible,
-        reached=result.reached,
-        min_abs_measure=result.min_abs_measure,
-        stop_fraction=result.stop_fraction,
-        stop_reason=result.stop_reason,
-        joint_angles=result.start.joint_angles,
-        theta0_deg=theta0,
-    )
-
-
 def _init_worker(config: Config, parent_pid: int | None = None) -> None:
     global _WORKER_PROBLEM
     if parent_pid is not None:  # a pool worker: it dies with the scan (also on SIGKILL); Ctrl-C is the parent's
@@ -133,24 +81,12 @@ def _init_worker(config: Config, parent_pid: int | None = None) -> None:
     _WORKER_PROBLEM = scan_problem(config)
 
 
-def scan_problem(config: Config, urdf_text: str | None = None):
-    """The problem of a configuration, following with ``SCAN_TOLERANCES`` and no momentum diagnostic.
-
-    ``urdf_text``: the robot's URDF text, to build it from instead of the configuration's files.
-    """
-    from ffsr_pin.problem import Problem
-
-    return Problem.from_config(
-        config, tolerances=SCAN_TOLERANCES, urdf_text=urdf_text, substeps=SCAN_SUBSTEPS, diagnostics=False
-    )
-
-
 def _classify_in_worker(quaternion: np.ndarray, stop_at_margin: bool = True) -> ScanSample:
     return classify(_WORKER_PROBLEM, quaternion, stop_at_margin)
 
 
 def _classify_chunk_in_worker(quaternions: np.ndarray, stop_at_margin: bool = True) -> list[ScanSample]:
-    from ffsr_pin.engine import classify_chunk
+    from ffsr_pin.classify import classify_chunk
 
     return classify_chunk(_WORKER_PROBLEM, quaternions, stop_at_margin)
 

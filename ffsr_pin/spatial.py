@@ -306,7 +306,7 @@ class Recommendation:
 
 
 def sample_robustness(sample) -> float:
-    """What the robust start maximises, read off a scan sample (a :class:`~ffsr_pin.scan.ScanSample`): min |S|
+    """What the robust start maximises, read off a scan sample (a :class:`~ffsr_pin.classify.ScanSample`): min |S|
     along A → B on the configured branch; 0 if S changed sign; when the path fails, −(1 − stop fraction), so
     that the search is pulled towards runs that get further."""
     if sample.reached:
@@ -395,7 +395,7 @@ def most_robust_attitude(problem, samples: int = 128, starts: int = 2, evaluatio
         scan_best=float(ranked[0].min_abs_measure),
     )
     if radius and final.admissible:
-        from ffsr_pin.scan import ScanSample
+        from ffsr_pin.classify import ScanSample
 
         centre = ScanSample(best_quat, True, True, final.min_abs_measure, 1.0, "reached", final.start.joint_angles)
         result = ScanResult(scanned + [centre], problem.config.singularity.measure, problem.config.singularity.margin)
@@ -469,7 +469,7 @@ def plan_spatial(problem, recommend: bool = True) -> SpatialPlan:
     Where the tangency method does not apply (an arm that is not 3-dof, or a 6-D task), the plan says so
     and gives the most robust start found by the SO(3) scan and its optimisation.
     """
-    from ffsr_pin.planners import is_straight
+    from ffsr_pin.paths.line import is_straight
 
     follower = problem.follower
     note = ""

@@ -12,7 +12,8 @@ import yaml
 
 from ffsr_pin.config import load_config
 from ffsr_pin.errors import ConfigError, RobotError
-from ffsr_pin.mount import GENERATED_MARKER, composed_text, inertia_matrix, robot_from_config
+from ffsr_pin.config import inertia_matrix
+from ffsr_pin.mount import GENERATED_MARKER, composed_text, robot_from_config
 from ffsr_pin.problem import Problem
 from ffsr_pin.robot import resolve_urdf, robot_from_urdf_text
 

@@ -65,7 +65,8 @@ def test_spatial_robot_has_table_II_and_joint_conventions(root):
     assert np.diag(bodies["joint3"].inertia) == pytest.approx([0.001, 1.7, 7.5])
     assert robot.model.jointPlacements[2].translation == pytest.approx([0, 0, 0.5])  # r0
     # Positive q2 lifts the arm towards +z; all zeros stretch it along base +x.
-    from ffsr_pin.momentum import MomentumModel, joint_one_position
+    from ffsr_pin.measures.in_plane import joint_one_position
+    from ffsr_pin.momentum import MomentumModel
 
     mm = MomentumModel(robot)
     reach0 = mm.end_effector_position(np.zeros(3)) - joint_one_position(mm, np.zeros(3))

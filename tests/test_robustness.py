@@ -11,10 +11,10 @@ import pytest
 
 from ffsr_pin import attitude as att
 from ffsr_pin.config import load_config
-from ffsr_pin.engine import classify_chunk
+from ffsr_pin.classify import classify_chunk
 from ffsr_pin.refine import wilson_interval
 from ffsr_pin.robustness import robustness_radius, rotate, shell, sphere_directions
-from ffsr_pin.scan import scan_problem
+from ffsr_pin.classify import scan_problem
 from ffsr_pin.so3 import so3_grid
 
 
@@ -131,7 +131,7 @@ def test_the_refined_fraction_weights_each_sample_by_its_voronoi_cell_on_so3():
     samples crowding its boundary (25°…35°, as a refinement puts them): the estimate stays at the volume, where
     the mean over the grid's cells the crowd falls in gives each cut cell about one half (0.013)."""
     from ffsr_pin.refine import fraction_estimate
-    from ffsr_pin.scan import ScanSample
+    from ffsr_pin.classify import ScanSample
 
     def sample(q: np.ndarray) -> ScanSample:
         inside = 2.0 * np.degrees(np.arccos(min(1.0, abs(q[3])))) < 30.0

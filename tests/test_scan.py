@@ -9,7 +9,8 @@ from ffsr_pin import attitude as att
 from ffsr_pin.config import load_config
 from ffsr_pin.follow import PathFollower
 from ffsr_pin.linalg import cofactors3, inverse_small
-from ffsr_pin.scan import classify, scan_attitudes, scan_problem
+from ffsr_pin.scan import scan_attitudes
+from ffsr_pin.classify import classify, scan_problem
 from ffsr_pin.so3 import so3_grid
 
 EPS0 = [0.2, 0.5, 0.3, -0.7874]  # the paper's random attitude (singular at C)

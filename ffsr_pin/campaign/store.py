@@ -30,7 +30,8 @@ from pathlib import Path
 import numpy as np
 
 from ffsr_pin.errors import CampaignError
-from ffsr_pin.scan import ScanSample, best_sample, nearest_failing_deg
+from ffsr_pin.scan import best_sample, nearest_failing_deg
+from ffsr_pin.classify import ScanSample
 from ffsr_pin.campaign.cases import Campaign, Case
 
 SCHEMA = """

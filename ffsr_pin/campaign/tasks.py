@@ -15,9 +15,10 @@ from functools import lru_cache
 
 import numpy as np
 
-from ffsr_pin.engine import classify_chunk
+from ffsr_pin.classify import classify_chunk
 from ffsr_pin.robustness import RobustnessRadius, robustness_radius
-from ffsr_pin.scan import ScanSample, chunks, scan_problem
+from ffsr_pin.scan import chunks
+from ffsr_pin.classify import ScanSample, scan_problem
 from ffsr_pin.campaign.cases import Case
 
 PROBLEMS_PER_WORKER = 16

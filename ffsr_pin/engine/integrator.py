@@ -481,3 +481,12 @@ def _select(terms: BatchTerms, rows: np.ndarray) -> BatchTerms:
 def supports(follower: PathFollower) -> bool:
     """Whether the batched engine can follow for this follower: no damping, a position task."""
     return follower.damping == 0.0 and not follower.mm.orientation_task
+
+
+def engine_for(problem) -> BatchFollower | None:
+    """The problem's batched follower (built once per problem), or None when the engine does not apply."""
+    engine = getattr(problem, "_batch_follower", None)
+    if engine is None and supports(problem.follower):
+        engine = BatchFollower(problem.follower)
+        problem._batch_follower = engine
+    return engine

@@ -87,6 +87,11 @@ class Line(Path):
         return {"start": self._start.tolist(), "end": self._end.tolist()}
 
 
+def is_straight(path: Path) -> bool:
+    """Sections IV and V integrate along, and solve on, a straight line (eqs 16, 23–29)."""
+    return isinstance(path, Line)
+
+
 def require_line(path: Path, method: str) -> Line:
     """``path`` if it is a :class:`Line`; else the error that ``method`` (e.g. section IV's tangency) assumes one."""
     if isinstance(path, Line):

@@ -14,15 +14,10 @@
 
 from __future__ import annotations
 
-from ffsr_pin.paths import Line
+from ffsr_pin.paths.line import is_straight
 
 AGREEMENT_DEG = 0.01
 """The two planar methods agree when every edge of one is within this of an edge of the other [deg]."""
-
-
-def is_straight(path) -> bool:
-    """Sections IV and V integrate along, and solve on, a straight line (eqs 16, 23–29)."""
-    return isinstance(path, Line)
 
 
 def cross_check(tangency_deg: list[float], edges_deg: list[float]) -> dict:
@@ -66,4 +61,4 @@ def plan(problem, progress: bool = False):
     return plan_spatial(problem)
 
 
-__all__ = ["plan", "is_straight", "cross_check", "AGREEMENT_DEG"]
+__all__ = ["plan", "cross_check", "AGREEMENT_DEG"]

@@ -17,9 +17,9 @@ def planar_recommendation(problem, admissible_deg: list[list[float]]) -> dict | 
     if not admissible_deg:
         return None
     from ffsr_pin.attitude import planar_quaternion
-    from ffsr_pin.engine import classify_chunk
+    from ffsr_pin.classify import classify_chunk
     from ffsr_pin.robustness import TOLERANCE_DEG, robustness_radius
-    from ffsr_pin.scan import scan_problem
+    from ffsr_pin.classify import scan_problem
 
     lo, hi = max(admissible_deg, key=lambda ab: (ab[1] - ab[0]) % 360.0 or 360.0)
     width = (hi - lo) % 360.0 or 360.0
