@@ -17,7 +17,8 @@ import numpy as np
 
 from ffsr_pin import attitude as att
 from ffsr_pin.config import load_config
-from ffsr_pin.scan import scan_attitudes, scan_problem
+from ffsr_pin.scan import scan_attitudes
+from ffsr_pin.classify import scan_problem
 from ffsr_pin.so3 import so3_grid
 
 ROOT = Path(__file__).resolve().parents[1]
