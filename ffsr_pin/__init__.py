@@ -14,7 +14,7 @@ import importlib
 _EXPORTS = {
     "Config": "config", "load_config": "config", "FfsrError": "errors", "FollowResult": "follow",
     "PathFollower": "follow", "MomentumModel": "momentum", "MomentumTerms": "momentum",
-    "singularity_measure": "momentum", "solve_rates": "momentum", "StraightPath": "path", "Problem": "problem",
+    "singularity_measure": "momentum", "solve_rates": "momentum", "Line": "paths", "Problem": "problem",
     "FreeFloatingRobot": "robot", "load_robot": "robot", "Study": "api", "load": "api",
 }
 

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from ffsr_pin.errors import InputValueError
-from ffsr_pin.path import StraightPath, quintic_acceleration, quintic_fraction, quintic_rate, quintic_time
+from ffsr_pin.paths import Line, quintic_acceleration, quintic_fraction, quintic_rate, quintic_time
 
 
 def test_quintic_is_rest_to_rest():
@@ -31,9 +31,9 @@ def test_quintic_time_inverts_the_law():
 
 def test_example_paths_in_slope_form():
     """Example 1: K = −0.5, L = 1 (eq 16a). Example 2: eq (29) through A and B."""
-    planar = StraightPath([2.0, 0.0], [-1.0, 1.5])
+    planar = Line([2.0, 0.0], [-1.0, 1.5])
     assert planar.slope_form() == pytest.approx({"K1": -0.5, "L1": 1.0})
-    spatial = StraightPath([1, 0, 0], [-0.5, 0.8, 0.3317], 200)
+    spatial = Line([1, 0, 0], [-0.5, 0.8, 0.3317], 200)
     form = spatial.slope_form()
     for point in (spatial.start, spatial.end, spatial.point(0.37)):
         assert point[1] == pytest.approx(form["K1"] * point[0] + form["L1"])
@@ -44,7 +44,7 @@ def test_example_paths_in_slope_form():
 
 
 def test_projection_and_distance():
-    path = StraightPath([1, 0, 0], [-0.5, 0.8, 0.3317])
+    path = Line([1, 0, 0], [-0.5, 0.8, 0.3317])
     point = path.point(0.3) + np.array([0, 0, 0.01]) - 0.01 * path.displacement @ np.array([0, 0, 1]) * path.displacement / path.length**2
     assert path.distance_to_line(path.point(0.654)) == pytest.approx(0.0, abs=1e-12)
     assert path.fraction_of(path.point(0.654)) == pytest.approx(0.654)
@@ -53,10 +53,10 @@ def test_projection_and_distance():
 
 def test_bad_paths_are_refused():
     with pytest.raises(InputValueError, match="zero length"):
-        StraightPath([1, 0], [1, 0])
+        Line([1, 0], [1, 0])
     with pytest.raises(InputValueError, match="NaN"):
-        StraightPath([1, np.nan], [1, 0])
+        Line([1, np.nan], [1, 0])
     with pytest.raises(InputValueError, match="duration"):
-        StraightPath([1, 0], [0, 1], duration=-1)
+        Line([1, 0], [0, 1], duration=-1)
     with pytest.raises(InputValueError, match="2 or 3"):
-        StraightPath([1, 0], [0, 1, 2])
+        Line([1, 0], [0, 1, 2])
