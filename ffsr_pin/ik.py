@@ -23,6 +23,7 @@ import numpy as np
 
 from ffsr_pin.errors import AmbiguousBranch, BranchNotFound, ConfigError
 from ffsr_pin.momentum import MomentumModel
+from ffsr_pin.reach import halton_joint_angles
 from ffsr_pin.robot import ARM_Q
 
 POSITION_TOLERANCE = 1e-10  # [m]
@@ -83,21 +84,6 @@ def regular_roots(J: np.ndarray) -> np.ndarray:
     return np.abs(np.linalg.det(J)) > REGULAR_ROOT_RATIO * hadamard
 
 
-def _start_points(dof: int, count: int) -> np.ndarray:
-    """Deterministic starts spread over (−π, π]^N (a Halton sequence)."""
-    primes = [2, 3, 5, 7, 11, 13, 17, 19, 23, 29][:dof]
-    points = np.empty((count, dof))
-    for j, base in enumerate(primes):
-        for i in range(count):
-            f, r, k = 1.0, 0.0, i + 1
-            while k > 0:
-                f /= base
-                r += f * (k % base)
-                k //= base
-            points[i, j] = r
-    return (points - 0.5) * 2.0 * np.pi
-
-
 def solve_ik(
     mm: MomentumModel,
     target_base: np.ndarray,
@@ -112,7 +98,7 @@ def solve_ik(
     dims = [0, 1] if mm.robot.planar else [0, 1, 2]
     target = np.asarray(target_base, dtype=float)[dims]
     count = starts or (16 if mm.dof <= 2 else 24 if mm.dof == 3 else 48)
-    candidates = list(extra_starts or []) + list(_start_points(mm.dof, count))
+    candidates = list(extra_starts or []) + list(halton_joint_angles(mm.dof, count))
     solutions: list[IKSolution] = []
     roots: list[np.ndarray] = []  # every distinct regular root, within the joint limits or not
     bound = isolated_solution_bound(mm.robot)

@@ -17,7 +17,6 @@ import numpy as np
 from scipy.optimize import minimize
 
 from ffsr_pin.errors import OutOfReachError
-from ffsr_pin.ik import _start_points
 from ffsr_pin.momentum import MomentumModel
 from ffsr_pin.paths import Path
 from ffsr_pin.robot import ARM_Q
@@ -30,6 +29,21 @@ CHECK_POINTS = 2001
 """Points at which a path is checked against the reach between its defining points."""
 TOLERANCE = 1e-6
 """[m] a point this close to the reach's boundary counts as inside."""
+
+
+def halton_joint_angles(dof: int, count: int) -> np.ndarray:
+    """Deterministic joint angles spread over (−π, π]^N (a Halton sequence): the reach's samples and the IK's starts."""
+    primes = [2, 3, 5, 7, 11, 13, 17, 19, 23, 29][:dof]
+    points = np.empty((count, dof))
+    for j, base in enumerate(primes):
+        for i in range(count):
+            f, r, k = 1.0, 0.0, i + 1
+            while k > 0:
+                f /= base
+                r += f * (k % base)
+                k //= base
+            points[i, j] = r
+    return (points - 0.5) * 2.0 * np.pi
 
 
 @dataclass(frozen=True)
@@ -51,7 +65,7 @@ def arm_reach(mm: MomentumModel) -> Reach:
     dims = [0, 1] if robot.planar else [0, 1, 2]
     lower = np.maximum(robot.model.lowerPositionLimit[ARM_Q], -np.pi)
     upper = np.minimum(robot.model.upperPositionLimit[ARM_Q], np.pi)
-    samples = lower + (upper - lower) * (0.5 + _start_points(robot.dof, REACH_SAMPLES) / (2.0 * np.pi))
+    samples = lower + (upper - lower) * (0.5 + halton_joint_angles(robot.dof, REACH_SAMPLES) / (2.0 * np.pi))
     radii_sampled = np.array([np.linalg.norm(mm.end_effector_position(q)[dims]) for q in samples])
 
     def squared(q: np.ndarray, sign: float) -> tuple[float, np.ndarray]:

@@ -17,10 +17,11 @@ import numpy as np
 from ffsr_pin.errors import AmbiguousBranch, BranchNotFound, ConfigError
 from ffsr_pin.ik import (
     DISTINCT_ANGLE, DUPLICATE_ANGLE, DUPLICATE_RESIDUAL, ITERATIONS, POSITION_TOLERANCE, STALLED_STEP, IKSolution,
-    _start_points, gauss_newton_steps, is_new, isolated_solution_bound, regular_roots, select_branch, within_limits,
+    gauss_newton_steps, is_new, isolated_solution_bound, regular_roots, select_branch, within_limits,
     wrap_angles,
 )
 from ffsr_pin.engine.rates import BatchModel, rotation_matrices
+from ffsr_pin.reach import halton_joint_angles
 
 
 def _add_distinct_roots(attitudes: np.ndarray, roots: np.ndarray, known: np.ndarray, count: np.ndarray) -> None:
@@ -62,7 +63,7 @@ def batch_start_joint_angles(problem, quaternions: np.ndarray, bm: BatchModel | 
         point3[2] = problem.follower.mm.end_effector_position(np.zeros(n))[2]
     targets = np.einsum("kji,j->ki", rotation_matrices(quats), point3)[:, dims]  # R0ᵀ r_E
     posture = None if problem.config.initial.q is None else np.array(problem.config.initial.q, dtype=float)
-    seeds = _start_points(n, seeds or seed_count(n))
+    seeds = halton_joint_angles(n, seeds or seed_count(n))
     if posture is not None:
         seeds = np.vstack([posture, seeds])
     S = seeds.shape[0]
