@@ -12,10 +12,13 @@ from __future__ import annotations
 import importlib
 
 _EXPORTS = {
-    "Config": "config", "load_config": "config", "FfsrError": "errors", "FollowResult": "follow",
-    "PathFollower": "follow", "MomentumModel": "momentum", "MomentumTerms": "momentum",
-    "singularity_measure": "momentum", "solve_rates": "momentum", "Line": "paths", "Problem": "problem",
-    "FreeFloatingRobot": "robot", "load_robot": "robot", "Study": "api", "load": "api",
+    "Config": "ffsr_pin.config", "load_config": "ffsr_pin.config", "FfsrError": "ffsr_pin.errors",
+    "FollowResult": "ffsr_pin.follow", "PathFollower": "ffsr_pin.follow",
+    "MomentumModel": "ffsr_pin.model.momentum", "MomentumTerms": "ffsr_pin.model.momentum",
+    "singularity_measure": "ffsr_pin.model.momentum", "solve_rates": "ffsr_pin.model.momentum",
+    "Line": "ffsr_pin.paths", "Problem": "ffsr_pin.problem",
+    "FreeFloatingRobot": "ffsr_pin.model.robot", "load_robot": "ffsr_pin.model.robot",
+    "Study": "ffsr_pin.api", "load": "ffsr_pin.api",
 }
 
 __all__ = sorted(_EXPORTS)
@@ -24,5 +27,5 @@ __version__ = "0.1.0"
 
 def __getattr__(name: str):
     if name in _EXPORTS:
-        return getattr(importlib.import_module(f".{_EXPORTS[name]}", __name__), name)
+        return getattr(importlib.import_module(_EXPORTS[name]), name)
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ffsr_pin import attitude as att
+from ffsr_pin.model import attitude as att
 from ffsr_pin.config import Config
 from ffsr_pin.engine import engine_for
 from ffsr_pin.engine.ik import batch_start_joint_angles

@@ -34,7 +34,7 @@ A configuration (paths are relative to the file)::
       evaluations: 60                    # Nelder–Mead evaluations per start
       edge_samples: 180                  # planar: coarse θ0 grid (2° apart) that brackets the edges
 
-A mounted arm replaces ``robot.urdf`` by ``base:`` and ``arm:`` (see :mod:`ffsr_pin.mount`); they are parsed
+A mounted arm replaces ``robot.urdf`` by ``base:`` and ``arm:`` (see :mod:`ffsr_pin.model.mount`); they are parsed
 here too, into :class:`BaseSpec` and :class:`ArmSpec`. Unknown keys are refused in every section.
 """
 
@@ -50,7 +50,7 @@ import yaml
 
 from ffsr_pin.errors import ConfigError, FfsrError
 from ffsr_pin.processes import check_workers
-from ffsr_pin.momentum import MEASURES
+from ffsr_pin.model.momentum import MEASURES
 from ffsr_pin.quoting import quoted, shortened
 
 # Sane ranges: a value outside is a typo or garbage, and would overflow the quintic law or the integrator.
@@ -164,7 +164,7 @@ class BaseSpec:
 
 @dataclass
 class ArmSpec:
-    """A fixed-base arm URDF to mount on the base (see :mod:`ffsr_pin.mount`)."""
+    """A fixed-base arm URDF to mount on the base (see :mod:`ffsr_pin.model.mount`)."""
 
     urdf: str
     end_effector: str
@@ -486,7 +486,7 @@ def parse_plan(data: dict, source: str) -> PlanConfig:
     )
 
 
-# -- base: and arm: of a mounted arm (composed by ffsr_pin.mount) --------------------------------------------------
+# -- base: and arm: of a mounted arm (composed by ffsr_pin.model.mount) --------------------------------------------------
 def _array(value: Any, where: str, size: int) -> np.ndarray:
     if not isinstance(value, (list, tuple)) or len(value) != size:
         raise ConfigError(f"{where} must be a list of {size} numbers, got {quoted(value)}")

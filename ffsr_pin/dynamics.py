@@ -48,12 +48,12 @@ import pinocchio as pin
 from scipy.integrate import solve_ivp
 from scipy.interpolate import CubicSpline
 
-from ffsr_pin import attitude as att
+from ffsr_pin.model import attitude as att
 from ffsr_pin.errors import DynamicSingularityError, FfsrError, InputValueError
 from ffsr_pin.follow import FollowResult, PathFollower
 from ffsr_pin.orientation import OrientationProfile
 from ffsr_pin.paths import Path as EndEffectorPath
-from ffsr_pin.robot import ARM_Q, ARM_V, BASE_V
+from ffsr_pin.model.robot import ARM_Q, ARM_V, BASE_V
 
 TIME_INTEGRATION = dict(method="DOP853", rtol=1e-12, atol=1e-13)
 """Tolerances of the time integration of eqs (8)–(9) on the torque grid and of the replay."""

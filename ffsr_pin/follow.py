@@ -25,14 +25,14 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from ffsr_pin import attitude as att
+from ffsr_pin.model import attitude as att
 from ffsr_pin.errors import FfsrError, InputValueError, IntegrationStalled, SingularStartError, UnreachableError
-from ffsr_pin.measures import Measure, get_measure
-from ffsr_pin.linalg import regularised_inverse
-from ffsr_pin.momentum import MomentumModel, MomentumTerms, scaled_rates
+from ffsr_pin.model.measures import Measure, get_measure
+from ffsr_pin.model.linalg import regularised_inverse
+from ffsr_pin.model.momentum import MomentumModel, MomentumTerms, scaled_rates
 from ffsr_pin.orientation import ORIENTATION_MODES, OrientationProfile, OrientationTask
 from ffsr_pin.paths import Path
-from ffsr_pin.robot import ARM_Q, FreeFloatingRobot
+from ffsr_pin.model.robot import ARM_Q, FreeFloatingRobot
 
 ACCURATE = dict(method="DOP853", rtol=1e-11, atol=1e-12)
 """Tolerances for a single follow: path error ~1e-9 m and momentum drift ~1e-12."""

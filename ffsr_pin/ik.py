@@ -22,9 +22,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from ffsr_pin.errors import AmbiguousBranch, BranchNotFound, ConfigError
-from ffsr_pin.momentum import MomentumModel
-from ffsr_pin.reach import halton_joint_angles
-from ffsr_pin.robot import ARM_Q
+from ffsr_pin.model.momentum import MomentumModel
+from ffsr_pin.model.reach import halton_joint_angles
+from ffsr_pin.model.robot import ARM_Q
 
 POSITION_TOLERANCE = 1e-10  # [m]
 ITERATIONS = 60

@@ -36,11 +36,11 @@ from typing import Callable
 import numpy as np
 from scipy.optimize import brentq
 
-from ffsr_pin import attitude as att
+from ffsr_pin.model import attitude as att
 from ffsr_pin.errors import FfsrError
 from ffsr_pin.ik import wrap_angles
 from ffsr_pin.follow import PathFollower
-from ffsr_pin.momentum import MomentumModel
+from ffsr_pin.model.momentum import MomentumModel
 from ffsr_pin.paths.line import require_line
 
 FIT_Q1_SAMPLES = 24

@@ -15,14 +15,14 @@ from dataclasses import dataclass, field
 import numpy as np
 import pinocchio as pin
 
-from ffsr_pin import attitude as att
+from ffsr_pin.model import attitude as att
 from ffsr_pin.config import Config
 from ffsr_pin.errors import AmbiguousBranch, BranchNotFound, ConfigError, InputValueError, OutOfReachError
 from ffsr_pin.follow import ACCURATE, FollowResult, PathFollower
 from ffsr_pin.ik import BranchCondition, IKSolution, select_branch, solve_ik
 from ffsr_pin.paths import PATH_TYPES, Line, Path
-from ffsr_pin.reach import arm_reach, check_path_in_reach
-from ffsr_pin.robot import FreeFloatingRobot, load_robot, robot_from_urdf_text
+from ffsr_pin.model.reach import arm_reach, check_path_in_reach
+from ffsr_pin.model.robot import FreeFloatingRobot, load_robot, robot_from_urdf_text
 
 
 RETRY_STARTS = 128
@@ -51,7 +51,7 @@ class ProblemSpec:
     """The robot's URDF text (composed, for a mounted arm); when given, the robot is built from it and no file
     is read: what a campaign's worker on another machine receives."""
     check_reach: bool = True
-    """Refuse a path that leaves the arm's reach (:mod:`~ffsr_pin.reach`); off for a model summary."""
+    """Refuse a path that leaves the arm's reach (:mod:`~ffsr_pin.model.reach`); off for a model summary."""
 
     def build(self) -> "Problem":
         return Problem.build(self)
@@ -191,7 +191,7 @@ class Problem:
 def build_robot(config: Config, load_visuals: bool = False) -> FreeFloatingRobot:
     """The configuration's robot (a URDF, or an arm mounted on a spacecraft base: see ``mount``)."""
     if config.arm is not None:
-        from ffsr_pin.mount import robot_from_config  # composed robots (issue: any URDF)
+        from ffsr_pin.model.mount import robot_from_config  # composed robots (issue: any URDF)
 
         return robot_from_config(config, load_visuals=load_visuals)
     return load_robot(
@@ -211,10 +211,10 @@ def robot_end_effector(config: Config) -> str:
 def robot_urdf_text(config: Config) -> str:
     """The URDF text of the configuration's robot: the file's text, or the arm composed on its base in memory."""
     if config.arm is not None:
-        from ffsr_pin.mount import composed_text
+        from ffsr_pin.model.mount import composed_text
 
         return composed_text(config)[0]
-    from ffsr_pin.robot import resolve_urdf
+    from ffsr_pin.model.robot import resolve_urdf
 
     path, _ = resolve_urdf(config.robot.urdf, config.folder)
     return path.read_text()

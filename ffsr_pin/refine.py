@@ -41,7 +41,7 @@ def _angles_deg(samples) -> np.ndarray:
 
 def _disagreeing_pairs(samples, planar: bool) -> tuple[np.ndarray, np.ndarray]:
     """Midpoints (P, 4) of neighbouring samples that disagree, and the pairs' widths [rad], widest first."""
-    from ffsr_pin import attitude as att
+    from ffsr_pin.model import attitude as att
 
     ok = np.array([s.admissible for s in samples])
     Q = np.array([s.quaternion for s in samples])

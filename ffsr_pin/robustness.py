@@ -17,7 +17,7 @@ from typing import Callable
 
 import numpy as np
 
-from ffsr_pin import attitude as att
+from ffsr_pin.model import attitude as att
 
 DIRECTIONS = 32
 """Directions per shell (spatial)."""

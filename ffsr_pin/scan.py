@@ -23,7 +23,7 @@ from typing import Iterator
 
 import numpy as np
 
-from ffsr_pin import attitude as att
+from ffsr_pin.model import attitude as att
 from ffsr_pin.config import Config
 from ffsr_pin.errors import InputValueError
 from ffsr_pin.processes import die_with_parent, pool_size, raise_if_interrupted, terminate_pool

@@ -33,11 +33,11 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import brentq
 
-from ffsr_pin import attitude as att
+from ffsr_pin.model import attitude as att
 from ffsr_pin.errors import FfsrError
 from ffsr_pin.follow import FollowResult
-from ffsr_pin.measures import get_measure
-from ffsr_pin.measures.in_plane import coefficients
+from ffsr_pin.model.measures import get_measure
+from ffsr_pin.model.measures.in_plane import coefficients
 from ffsr_pin.paths.line import require_line
 from ffsr_pin.so3 import quaternion_from_rotation_vector, quaternion_product, so3_grid
 

@@ -351,7 +351,7 @@ def build_scene(
 
     Args:
         vis: a connected meshcat visualizer (see :class:`LoopbackServer`).
-        robot: the :class:`~ffsr_pin.robot.FreeFloatingRobot`, loaded with its visual model.
+        robot: the :class:`~ffsr_pin.model.robot.FreeFloatingRobot`, loaded with its visual model.
         path: any :class:`~ffsr_pin.paths.Path` (drawn as a chain of rods through its points to draw).
         runs: one or two motions.
         layout: ``"side-by-side"`` (one robot per run, the second offset along x) or ``"sequence"`` (one

@@ -88,7 +88,7 @@ def batched_rates_ratio(config_name: str, batch: int = 256) -> None:
 
 
 def _attitudes(problem, count: int) -> np.ndarray:
-    from ffsr_pin import attitude as att
+    from ffsr_pin.model import attitude as att
     from ffsr_pin.so3 import so3_grid
 
     if problem.robot.planar:
@@ -102,8 +102,8 @@ def naive_peer(problem, quaternion: np.ndarray, seeds: int = 16) -> bool:
     from scipy.integrate import solve_ivp
     from scipy.optimize import fsolve
 
-    from ffsr_pin import attitude as att
-    from ffsr_pin.momentum import singularity_measure
+    from ffsr_pin.model import attitude as att
+    from ffsr_pin.model.momentum import singularity_measure
 
     robot, mm, path = problem.robot, problem.follower.mm, problem.path
     model, data, fid = robot.model, robot.model.createData(), robot.ee_frame_id

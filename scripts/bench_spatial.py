@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ffsr_pin import attitude as att
+from ffsr_pin.model import attitude as att
 from ffsr_pin.config import load_config
 from ffsr_pin.scan import scan_attitudes
 from ffsr_pin.classify import scan_problem

@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ffsr_pin import attitude as att
+from ffsr_pin.model import attitude as att
 from ffsr_pin.config import load_config
 from ffsr_pin.plots.spatial import motion_figure, scan_figure, snapshots_figure
 from ffsr_pin.problem import Problem

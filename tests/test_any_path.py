@@ -23,7 +23,7 @@ import pinocchio as pin
 import pytest
 import yaml
 
-from ffsr_pin import attitude as att
+from ffsr_pin.model import attitude as att
 from ffsr_pin.cli import main
 from ffsr_pin.config import load_config, parse_config
 from ffsr_pin.dynamics import body_momentum_sums, joint_torques, rates_in_time, space_model
@@ -387,7 +387,7 @@ def test_polyline_backwards_returns_to_the_start(problems, follows):
 
 def test_reach_of_example1_is_the_barycentric_annulus(problems):
     """paper-facts: a = 0.42553, b = 1.78723, c = 0.96809 m; the reach is b − a − c … a + b + c (to 5 digits)."""
-    from ffsr_pin.reach import arm_reach
+    from ffsr_pin.model.reach import arm_reach
 
     reach = arm_reach(problems["arc"].follower.mm)
     assert reach.inner == pytest.approx(1.78723 - 0.42553 - 0.96809, abs=2e-5)

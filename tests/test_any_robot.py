@@ -7,7 +7,7 @@ import dataclasses
 import numpy as np
 import pytest
 
-from ffsr_pin import attitude as att
+from ffsr_pin.model import attitude as att
 from ffsr_pin.config import load_config
 from ffsr_pin.problem import Problem
 from ffsr_pin.classify import classify, scan_problem

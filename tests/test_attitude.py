@@ -7,7 +7,7 @@ import pinocchio as pin
 import pytest
 from scipy.integrate import solve_ivp
 
-from ffsr_pin import attitude as att
+from ffsr_pin.model import attitude as att
 from ffsr_pin.errors import InputValueError
 
 RNG = np.random.default_rng(3)

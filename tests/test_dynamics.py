@@ -22,7 +22,7 @@ import pytest
 import yaml
 from scipy.interpolate import CubicSpline
 
-from ffsr_pin import attitude as att
+from ffsr_pin.model import attitude as att
 from ffsr_pin.cli import main
 from ffsr_pin.config import parse_config
 from ffsr_pin.dynamics import (

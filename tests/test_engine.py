@@ -7,14 +7,14 @@ import dataclasses
 import numpy as np
 import pytest
 
-from ffsr_pin import attitude as att
+from ffsr_pin.model import attitude as att
 from ffsr_pin.config import load_config
 from ffsr_pin.engine import BatchFollower
 from ffsr_pin.classify import classify_chunk
 from ffsr_pin.engine import engine_for
 from ffsr_pin.engine.ik import batch_start_joint_angles
 from ffsr_pin.engine.rates import BatchModel
-from ffsr_pin.momentum import singularity_measure, solve_rates
+from ffsr_pin.model.momentum import singularity_measure, solve_rates
 from ffsr_pin.problem import Problem
 from ffsr_pin.classify import classify, scan_problem
 from ffsr_pin.so3 import so3_grid

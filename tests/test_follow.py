@@ -6,7 +6,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from ffsr_pin import attitude as att
+from ffsr_pin.model import attitude as att
 from ffsr_pin.errors import SingularStartError, UnreachableError
 
 PAPER_TANGENT_Q = np.array([0.1, 2.3, -2.9417])
@@ -126,9 +126,9 @@ def test_momentum_from_the_integrated_trajectory_itself(example2):
 
 def _state_at(follower, q0, quat0, fraction):
     """(q, quaternion) at a fraction, by integrating from A and stopping there."""
-    from ffsr_pin.path import StraightPath
+    from ffsr_pin.paths import Line
 
-    short = StraightPath(follower.path.start, follower.path.point(fraction), follower.path.duration)
+    short = Line(follower.path.start, follower.path.point(fraction), follower.path.duration)
     original = follower.path
     follower.path = short
     try:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from ffsr_pin import attitude as att
+from ffsr_pin.model import attitude as att
 from ffsr_pin.errors import ConfigError, UnreachableError
 from ffsr_pin.ik import BranchCondition, select_branch
 
@@ -105,8 +105,8 @@ def test_a_root_outside_tight_joint_limits_counts_and_the_search_stops_early(exa
     roots of p(q) = target) but are not returned; the stopping search returns what 200 starts return, with
     fewer evaluations of p(q)."""
     import ffsr_pin.ik as ik
-    from ffsr_pin.momentum import MomentumModel
-    from ffsr_pin.robot import robot_from_urdf_text
+    from ffsr_pin.model.momentum import MomentumModel
+    from ffsr_pin.model.robot import robot_from_urdf_text
 
     text = (root / "robots" / "spatial_3dof.urdf").read_text().replace('lower="-100.0"', 'lower="-1.6"').replace('upper="100.0"', 'upper="1.6"')
     assert 'lower="-1.6' in text
@@ -157,8 +157,8 @@ TREE_TARGET = [-0.8272055278498412, -0.11867759585476467, 0.8865051494127265]
 
 def test_a_branching_arm_has_no_bound_and_keeps_all_its_roots():
     import ffsr_pin.ik as ik
-    from ffsr_pin.momentum import MomentumModel
-    from ffsr_pin.robot import robot_from_urdf_text
+    from ffsr_pin.model.momentum import MomentumModel
+    from ffsr_pin.model.robot import robot_from_urdf_text
 
     robot = robot_from_urdf_text(_tree_urdf(), "ee", planar=False)
     assert not robot.serial_arm and ik.isolated_solution_bound(robot) is None

@@ -8,8 +8,8 @@ import pytest
 from ffsr_pin import spatial
 from ffsr_pin.errors import MeasureError
 from ffsr_pin.follow import PathFollower
-from ffsr_pin.measures import REGISTRY, Measure, get_measure
-from ffsr_pin.momentum import MEASURES, singularity_measure
+from ffsr_pin.model.measures import REGISTRY, Measure, get_measure
+from ffsr_pin.model.momentum import MEASURES, singularity_measure
 
 
 def test_registry_names_every_measure_and_the_old_names_still_work(example2):

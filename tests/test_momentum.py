@@ -10,8 +10,8 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from ffsr_pin import attitude as att
-from ffsr_pin.momentum import MomentumModel, singularity_measure, solve_rates
+from ffsr_pin.model import attitude as att
+from ffsr_pin.model.momentum import MomentumModel, singularity_measure, solve_rates
 
 RNG = np.random.default_rng(7)
 
@@ -107,7 +107,7 @@ def test_spatial_measures_at_the_papers_tangent_configuration(spatial):
 
 def test_det_A_factors_into_in_plane_and_out_of_plane_blocks(spatial):
     """det A = −S_in · S_out and det S = det A / det D, at random configurations."""
-    from ffsr_pin.measures.in_plane import arm_plane_direction, in_plane_block
+    from ffsr_pin.model.measures.in_plane import arm_plane_direction, in_plane_block
 
     for _ in range(10):
         q = RNG.uniform(-np.pi, np.pi, 3)

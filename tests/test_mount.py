@@ -1,4 +1,4 @@
-"""An arm from a URDF mounted on a spacecraft base (ffsr_pin.mount)."""
+"""An arm from a URDF mounted on a spacecraft base (ffsr_pin.model.mount)."""
 
 from __future__ import annotations
 
@@ -13,9 +13,9 @@ import yaml
 from ffsr_pin.config import load_config
 from ffsr_pin.errors import ConfigError, RobotError
 from ffsr_pin.config import inertia_matrix
-from ffsr_pin.mount import GENERATED_MARKER, composed_text, robot_from_config
+from ffsr_pin.model.mount import GENERATED_MARKER, composed_text, robot_from_config
 from ffsr_pin.problem import Problem
-from ffsr_pin.robot import resolve_urdf, robot_from_urdf_text
+from ffsr_pin.model.robot import resolve_urdf, robot_from_urdf_text
 
 REPO = Path(__file__).resolve().parents[1]
 CONFIGS = {"ur5": REPO / "configs" / "ur5_spacecraft.yaml", "panda": REPO / "configs" / "panda_spacecraft.yaml"}

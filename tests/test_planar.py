@@ -12,7 +12,7 @@ from contextlib import redirect_stdout
 import numpy as np
 import pytest
 
-from ffsr_pin import attitude as att
+from ffsr_pin.model import attitude as att
 from ffsr_pin.config import load_config
 from ffsr_pin.errors import FfsrError
 from ffsr_pin.planar import SingularityFunction, level_set_loops, plan_planar, singularity_function

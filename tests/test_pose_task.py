@@ -9,12 +9,12 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from ffsr_pin import attitude as att
+from ffsr_pin.model import attitude as att
 from ffsr_pin.follow import PathFollower
 from ffsr_pin.ik import select_branch, solve_ik
-from ffsr_pin.momentum import MomentumModel, solve_rates
-from ffsr_pin.path import StraightPath
-from ffsr_pin.robot import FreeFloatingRobot
+from ffsr_pin.model.momentum import MomentumModel, solve_rates
+from ffsr_pin.paths import Line
+from ffsr_pin.model.robot import FreeFloatingRobot
 
 
 def six_r_arm() -> FreeFloatingRobot:
@@ -69,7 +69,7 @@ def test_six_by_n_generalized_jacobian_gives_pinocchios_twist(arm):
 
 
 def test_hold_keeps_the_end_effector_orientation(arm):
-    path = StraightPath([0.9, 0.3, 0.6], [0.8, -0.1, 0.75], 20.0)
+    path = Line([0.9, 0.3, 0.6], [0.8, -0.1, 0.75], 20.0)
     follower = PathFollower(arm, path, measure="generalized_jacobian", orientation="hold")
     quat = np.array([0.0, 0.0, 0.0, 1.0])
     result = follower.follow(_start(follower, quat), quat)
@@ -84,7 +84,7 @@ def test_hold_keeps_the_end_effector_orientation(arm):
 
 
 def test_slerp_reaches_the_end_orientation(arm):
-    path = StraightPath([0.9, 0.3, 0.6], [0.8, -0.1, 0.75], 20.0)
+    path = Line([0.9, 0.3, 0.6], [0.8, -0.1, 0.75], 20.0)
     quat = np.array([0.0, 0.0, 0.0, 1.0])
     probe = PathFollower(arm, path, orientation="hold")
     q_start = _start(probe, quat)

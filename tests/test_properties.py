@@ -11,7 +11,7 @@ model with a free-flyer root. One formulation is checked against another, in the
 - the kinematic Jacobian matches finite differences;
 - following a short path conserves the momentum.
 
-The CRBA route, derived independently of ffsr_pin.momentum: with the base at the identity attitude, the first
+The CRBA route, derived independently of ffsr_pin.model.momentum: with the base at the identity attitude, the first
 six rows of the mass matrix M = crba(q) are the system's spatial momentum at the base origin, in the base frame:
 [p; L_O] = M_b [v0; ω0; q̇] (M_b = M[:6]). Zero momentum (h_CM = 0 and a fixed CM) makes it vanish, so
 [v0; ω0] = −M_bb⁻¹ M_bq q̇, and the end-effector velocity (the CM being still) is
@@ -26,9 +26,9 @@ from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 from ffsr_pin.follow import PathFollower
-from ffsr_pin.momentum import MomentumModel, singularity_measure
-from ffsr_pin.path import StraightPath
-from ffsr_pin.robot import FreeFloatingRobot, is_planar
+from ffsr_pin.model.momentum import MomentumModel, singularity_measure
+from ffsr_pin.paths import Line
+from ffsr_pin.model.robot import FreeFloatingRobot, is_planar
 
 PROPERTY_SETTINGS = dict(deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
 IDENTITY = np.array([0.0, 0.0, 0.0, 1.0])
@@ -226,7 +226,7 @@ def test_follow_conserves_momentum(chain, seed: int) -> None:
     start = mm.end_effector_position(joint_angles)[:dims]  # identity attitude: base frame = inertial axes
     direction = rng.normal(size=dims)
     end = start + 0.05 * direction / np.linalg.norm(direction)  # a 5 cm path
-    follower = PathFollower(robot, StraightPath(start, end, 10.0), measure=measure)
+    follower = PathFollower(robot, Line(start, end, 10.0), measure=measure)
     result = follower.follow(joint_angles, IDENTITY, max_steps_hint=100.0)
     assert result.stop_reason in ("reached", "singularity", "stalled")
     assert result.path_error_max < 1e-8

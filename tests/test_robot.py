@@ -10,7 +10,7 @@ import pinocchio as pin
 import pytest
 
 from ffsr_pin.errors import FrameNotFound, RobotError
-from ffsr_pin.robot import load_robot
+from ffsr_pin.model.robot import load_robot
 
 
 def _bodies(robot):
@@ -47,7 +47,7 @@ def test_barycentric_lengths_of_fig_3b(root):
     assert (a, b, c) == pytest.approx((0.42553, 1.78723, 0.96809), abs=1e-5)
     assert M == 470.0
     # Reach: at q2 = 0 the end-effector is a + b + c from the CM; check against the model's kinematics.
-    from ffsr_pin.momentum import MomentumModel
+    from ffsr_pin.model.momentum import MomentumModel
 
     mm = MomentumModel(robot)
     assert np.linalg.norm(mm.end_effector_position(np.zeros(2))) == pytest.approx(a + b + c, abs=1e-9)
@@ -65,8 +65,8 @@ def test_spatial_robot_has_table_II_and_joint_conventions(root):
     assert np.diag(bodies["joint3"].inertia) == pytest.approx([0.001, 1.7, 7.5])
     assert robot.model.jointPlacements[2].translation == pytest.approx([0, 0, 0.5])  # r0
     # Positive q2 lifts the arm towards +z; all zeros stretch it along base +x.
-    from ffsr_pin.measures.in_plane import joint_one_position
-    from ffsr_pin.momentum import MomentumModel
+    from ffsr_pin.model.measures.in_plane import joint_one_position
+    from ffsr_pin.model.momentum import MomentumModel
 
     mm = MomentumModel(robot)
     reach0 = mm.end_effector_position(np.zeros(3)) - joint_one_position(mm, np.zeros(3))
@@ -114,7 +114,7 @@ def test_free_flyer_index_helpers_match_pinocchio(example2):
     """q = [position, quaternion, joints], v = [linear, angular, joint rates]: the named slices cut them right."""
     import pinocchio as pin
 
-    from ffsr_pin.robot import ARM_Q, ARM_V, BASE_QUATERNION, BASE_V, arm_dof
+    from ffsr_pin.model.robot import ARM_Q, ARM_V, BASE_QUATERNION, BASE_V, arm_dof
 
     model = example2.robot.model
     assert arm_dof(model) == example2.robot.dof == model.nq - 7

@@ -9,7 +9,7 @@ import sys
 import numpy as np
 import pytest
 
-from ffsr_pin import attitude as att
+from ffsr_pin.model import attitude as att
 from ffsr_pin.config import load_config
 from ffsr_pin.classify import classify_chunk
 from ffsr_pin.refine import wilson_interval

@@ -5,11 +5,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from ffsr_pin import attitude as att
+from ffsr_pin.model import attitude as att
 from ffsr_pin import spatial
 from ffsr_pin.errors import ConfigError
 from ffsr_pin.follow import PathFollower
-from ffsr_pin.momentum import singularity_measure
+from ffsr_pin.model.momentum import singularity_measure
 
 PAPER_TANGENT_Q3 = -2.9417
 PAPER_TANGENT = att.normalised(np.array([0.0697, -0.4808, -0.3066, -0.8186]))

@@ -42,7 +42,7 @@ import yaml
 
 from ffsr_pin.config import Config, load_config, parse_config
 from ffsr_pin.errors import CampaignError, FfsrError
-from ffsr_pin.robot import EXAMPLE_ROBOT_DATA_PREFIX
+from ffsr_pin.model.robot import EXAMPLE_ROBOT_DATA_PREFIX
 
 AXES = ("path", "singularity.margin", "momentum", "robot", "samples")
 """The keys a campaign may sweep."""
@@ -83,7 +83,7 @@ class Case:
 
     def attitudes(self) -> np.ndarray:
         """The initial attitudes [e1, e2, e3, n] (samples×4): a θ0 grid if planar, a super-Fibonacci SO(3) grid if not."""
-        from ffsr_pin import attitude as att
+        from ffsr_pin.model import attitude as att
         from ffsr_pin.scan import theta0_grid
         from ffsr_pin.so3 import so3_grid
 

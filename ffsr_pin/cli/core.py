@@ -76,7 +76,7 @@ def _info_table(payload: dict) -> str:
 
 
 def run_info(args: argparse.Namespace) -> int:
-    from ffsr_pin.robot import EXAMPLE_ROBOT_DATA_PREFIX, load_robot
+    from ffsr_pin.model.robot import EXAMPLE_ROBOT_DATA_PREFIX, load_robot
 
     spec = args.config
     if spec.startswith(EXAMPLE_ROBOT_DATA_PREFIX) or spec.lower().endswith(".urdf"):
@@ -89,7 +89,7 @@ def run_info(args: argparse.Namespace) -> int:
 
 def _load_with_last_frame(spec: str):
     from ffsr_pin.errors import FrameNotFound
-    from ffsr_pin.robot import load_robot
+    from ffsr_pin.model.robot import load_robot
 
     try:
         return load_robot(spec, "__no_such_frame__", load_visuals=False)

@@ -88,7 +88,7 @@ def _refuse_long_scan(config, samples: int, workers: int, flag: str) -> None:
     from ffsr_pin.processes import pool_size
     from ffsr_pin.scan import theta0_grid
     from ffsr_pin.classify import classify, scan_problem
-    from ffsr_pin import attitude as att
+    from ffsr_pin.model import attitude as att
     from ffsr_pin.so3 import so3_grid
 
     problem = scan_problem(config)

@@ -21,7 +21,7 @@ from ffsr_pin.ik import (
     wrap_angles,
 )
 from ffsr_pin.engine.rates import BatchModel, rotation_matrices
-from ffsr_pin.reach import halton_joint_angles
+from ffsr_pin.model.reach import halton_joint_angles
 
 
 def _add_distinct_roots(attitudes: np.ndarray, roots: np.ndarray, known: np.ndarray, count: np.ndarray) -> None:

@@ -10,7 +10,7 @@ the 1×1 … 3×3 matrices:
     r q̇ = r S⁺ (R0ᵀ ṙ_E − J11 D⁻¹ R0ᵀ h),  r ω0 = r D⁻¹ R0ᵀ h − D⁻¹ Dq (r q̇)      (eq 8 × r)
     ε̇ = ½ (ε× + n I) ω0,  ṅ = −½ εᵀ ω0                          (eq 9)
 
-The conventions are those of :mod:`ffsr_pin.momentum` (base frame, planar slices); tests check every output
+The conventions are those of :mod:`ffsr_pin.model.momentum` (base frame, planar slices); tests check every output
 against it at random configurations.
 """
 
@@ -22,8 +22,8 @@ import numpy as np
 import pinocchio as pin
 
 from ffsr_pin.errors import FfsrError
-from ffsr_pin.measures.in_plane import arm_plane_geometry as _arm_plane_geometry
-from ffsr_pin.momentum import MomentumModel
+from ffsr_pin.model.measures.in_plane import arm_plane_geometry as _arm_plane_geometry
+from ffsr_pin.model.momentum import MomentumModel
 
 # -- batched closed-form linear algebra (…, n, n) ------------------------------------------------------------
 
@@ -116,7 +116,7 @@ def quaternion_rates(quaternions: np.ndarray, omega: np.ndarray) -> np.ndarray:
 
 @dataclass
 class BatchTerms:
-    """:class:`~ffsr_pin.momentum.MomentumTerms` stacked over K configurations (task-space slices).
+    """:class:`~ffsr_pin.model.momentum.MomentumTerms` stacked over K configurations (task-space slices).
 
     ``D`` (K, k, k), ``Dq`` (K, k, N), ``J11`` (K, m, k), ``J12`` (K, m, N), ``ee`` (K, 3) [m] relative to the
     CM in the base frame (None unless asked for); ``full_*`` keep the spatial 3-row blocks (the in-plane measure needs them).
@@ -157,7 +157,7 @@ PASS_BLOCK = 128
 class BatchModel:
     """Evaluates the momentum terms of a robot for K configurations at once (one Pinocchio data of its own).
 
-    It mirrors :class:`~ffsr_pin.momentum.MomentumModel` (position task only) and uses its row and column slices.
+    It mirrors :class:`~ffsr_pin.model.momentum.MomentumModel` (position task only) and uses its row and column slices.
     """
 
     def __init__(self, mm: MomentumModel) -> None:

@@ -16,7 +16,7 @@ def planar_recommendation(problem, admissible_deg: list[list[float]]) -> dict | 
     bound (to ``robustness_tolerance_deg``) and the half-width the plan's exact one: they differ by less."""
     if not admissible_deg:
         return None
-    from ffsr_pin.attitude import planar_quaternion
+    from ffsr_pin.model.attitude import planar_quaternion
     from ffsr_pin.classify import classify_chunk
     from ffsr_pin.robustness import TOLERANCE_DEG, robustness_radius
     from ffsr_pin.classify import scan_problem

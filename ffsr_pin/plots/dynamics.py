@@ -18,7 +18,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from ffsr_pin import attitude as att  # noqa: E402
+from ffsr_pin.model import attitude as att  # noqa: E402
 
 
 def _attitude_curves(result) -> tuple[list[tuple[str, np.ndarray]], list[tuple[str, np.ndarray]]]:

@@ -6,7 +6,7 @@ import numpy as np
 import pinocchio as pin
 from matplotlib.patches import Polygon, Wedge
 
-from ffsr_pin import attitude as att
+from ffsr_pin.model import attitude as att
 from ffsr_pin.plots import ADMISSIBLE_COLOR, INADMISSIBLE_COLOR, break_wraps, new_figure
 
 

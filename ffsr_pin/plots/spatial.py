@@ -18,7 +18,7 @@ matplotlib.use("Agg")
 import numpy as np  # noqa: E402
 import pinocchio as pin  # noqa: E402
 
-from ffsr_pin import attitude as att  # noqa: E402
+from ffsr_pin.model import attitude as att  # noqa: E402
 from ffsr_pin.so3 import rotation_vectors  # noqa: E402
 from ffsr_pin.plots import ADMISSIBLE_CMAP, INADMISSIBLE_COLOR, new_figure, save  # noqa: E402
 

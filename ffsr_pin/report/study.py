@@ -23,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ffsr_pin import attitude as att
+from ffsr_pin.model import attitude as att
 from ffsr_pin.errors import FfsrError
 
 CONFIDENCE = 0.95

@@ -12,7 +12,7 @@ object, in one file of this package, registered in :data:`REGISTRY` (``measures/
 Adding a measure is one file with a :class:`Measure` subclass plus one line of the registry.
 
 The DS event. Eq (8) is solved with S's adjugate, so the follower's regulariser is r = det S (det(S Sᵀ) for a
-wide S, see :func:`ffsr_pin.linalg.regularised_inverse`); where r = 0 the end-effector cannot advance along
+wide S, see :func:`ffsr_pin.model.linalg.regularised_inverse`); where r = 0 the end-effector cannot advance along
 the path (dσ/dλ = 0). That is the physical DS whatever the measure, so the default event is r. Each measure
 says in its docstring why its zeros coincide with r's (det A = det D · det S with D > 0; the manipulability is
 √r; the in-plane S of Example 2 is a factor of det S on the paper's arm): reporting a DS where r ≠ 0 would
@@ -45,7 +45,7 @@ class Measure(ABC):
 
     def singular_event(self, terms, damping: float = 0.0) -> float:
         """The scalar whose zero is the DS the follower stops at: r of eq (8) (see the module docstring)."""
-        from ffsr_pin.linalg import regularised_inverse
+        from ffsr_pin.model.linalg import regularised_inverse
 
         return regularised_inverse(terms.generalized_jacobian, damping)[0]
 

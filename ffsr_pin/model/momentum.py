@@ -25,12 +25,12 @@ from functools import cached_property
 import numpy as np
 import pinocchio as pin
 
-from ffsr_pin.linalg import inverse_small, regularised_inverse
-from ffsr_pin.measures import REGISTRY, get_measure
-from ffsr_pin.robot import ARM_Q, ARM_V, BASE_ANGULAR_V, FreeFloatingRobot
+from ffsr_pin.model.linalg import inverse_small, regularised_inverse
+from ffsr_pin.model.measures import REGISTRY, get_measure
+from ffsr_pin.model.robot import ARM_Q, ARM_V, BASE_ANGULAR_V, FreeFloatingRobot
 
 MEASURES = tuple(REGISTRY)
-"""Names of the singularity measures (the registry of :mod:`ffsr_pin.measures`)."""
+"""Names of the singularity measures (the registry of :mod:`ffsr_pin.model.measures`)."""
 
 IDENTITY_QUATERNION = np.array([0.0, 0.0, 0.0, 1.0])
 
@@ -219,7 +219,7 @@ def solve_rates(
 
 
 def singularity_measure(mm: MomentumModel, name: str, joint_angles: np.ndarray, terms: MomentumTerms | None = None) -> float:
-    """A scalar that vanishes at a dynamic singularity: the registered measure ``name`` (see :mod:`ffsr_pin.measures`).
+    """A scalar that vanishes at a dynamic singularity: the registered measure ``name`` (see :mod:`ffsr_pin.model.measures`).
 
     - ``augmented``: det A (eq 5); for a planar system the paper's S(q1, q2) of eq (12).
     - ``generalized_jacobian``: det S (eqs 6–7).

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ffsr_pin.linalg import det_small
-from ffsr_pin.measures.base import Measure, square_or_refuse
+from ffsr_pin.model.linalg import det_small
+from ffsr_pin.model.measures.base import Measure, square_or_refuse
 
 
 class GeneralizedJacobian(Measure):

@@ -17,9 +17,9 @@ import numpy as np
 from scipy.optimize import minimize
 
 from ffsr_pin.errors import OutOfReachError
-from ffsr_pin.momentum import MomentumModel
+from ffsr_pin.model.momentum import MomentumModel
 from ffsr_pin.paths import Path
-from ffsr_pin.robot import ARM_Q
+from ffsr_pin.model.robot import ARM_Q
 
 REACH_SAMPLES = 512
 """Joint-space samples (a Halton sequence) from which the radius optimisations start."""

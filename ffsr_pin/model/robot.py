@@ -19,7 +19,7 @@ import pinocchio as pin
 
 from ffsr_pin.errors import FrameNotFound, RobotError
 from ffsr_pin.quoting import quoted
-from ffsr_pin.urdf_check import check_urdf_file, check_urdf_text
+from ffsr_pin.model.urdf_check import check_urdf_file, check_urdf_text
 
 EXAMPLE_ROBOT_DATA_PREFIX = "example-robot-data:"
 

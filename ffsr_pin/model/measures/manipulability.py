@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ffsr_pin.measures.base import Measure
+from ffsr_pin.model.measures.base import Measure
 
 
 class Manipulability(Measure):

@@ -5,7 +5,7 @@ arm's plane (where the arm reaches at q2 = q3 = 0, turned by q1 about z) and w =
 S is the determinant of the in-plane 3×3 block of A: rows (h·w, ṙ_E·u, ṙ_E·z), columns (ω0·w, q̇2, q̇3). In q3
 it has the form f0(q2) + f1(q2) sin q3 + f2(q2) cos q3, so the margin surface S = S0 has a closed form.
 
-The DS event stays det S (the default, see :mod:`ffsr_pin.measures.base`): on the paper's arm the in-plane
+The DS event stays det S (the default, see :mod:`ffsr_pin.model.measures.base`): on the paper's arm the in-plane
 block is the part of S that can lose rank (joint 1's column decouples), so S and det S vanish together
 (checked in tests/test_measures.py).
 """
@@ -16,8 +16,8 @@ import numpy as np
 import pinocchio as pin
 
 from ffsr_pin.errors import MeasureError
-from ffsr_pin.linalg import cross3, det_small
-from ffsr_pin.measures.base import Measure
+from ffsr_pin.model.linalg import cross3, det_small
+from ffsr_pin.model.measures.base import Measure
 
 def joint_one_position(mm, joint_angles: np.ndarray) -> np.ndarray:
     """Position [m] of the first manipulator joint relative to the CM, in the base frame."""

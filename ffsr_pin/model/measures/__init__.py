@@ -1,17 +1,17 @@
 """Singularity measures: one object per measure, one file each, and the registry that names them.
 
-Adding a measure: write ``measures/<name>.py`` with a :class:`~ffsr_pin.measures.base.Measure` subclass and
+Adding a measure: write ``measures/<name>.py`` with a :class:`~ffsr_pin.model.measures.base.Measure` subclass and
 add it to :data:`REGISTRY` below.
 """
 
 from __future__ import annotations
 
 from ffsr_pin.errors import MeasureError
-from ffsr_pin.measures.augmented import Augmented
-from ffsr_pin.measures.base import Measure
-from ffsr_pin.measures.generalized_jacobian import GeneralizedJacobian
-from ffsr_pin.measures.in_plane import InPlane
-from ffsr_pin.measures.manipulability import Manipulability
+from ffsr_pin.model.measures.augmented import Augmented
+from ffsr_pin.model.measures.base import Measure
+from ffsr_pin.model.measures.generalized_jacobian import GeneralizedJacobian
+from ffsr_pin.model.measures.in_plane import InPlane
+from ffsr_pin.model.measures.manipulability import Manipulability
 
 REGISTRY: dict[str, Measure] = {m.name: m for m in (Augmented(), GeneralizedJacobian(), InPlane(), Manipulability())}
 """Every measure by its ``singularity.measure`` name."""
