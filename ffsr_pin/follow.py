@@ -30,7 +30,7 @@ from ffsr_pin.errors import FfsrError, InputValueError, IntegrationStalled, Sing
 from ffsr_pin.model.measures import Measure, get_measure
 from ffsr_pin.model.linalg import regularised_inverse
 from ffsr_pin.model.momentum import MomentumModel, MomentumTerms, scaled_rates
-from ffsr_pin.orientation import ORIENTATION_MODES, OrientationProfile, OrientationTask
+from ffsr_pin.paths.orientation import ORIENTATION_MODES, OrientationProfile, OrientationTask
 from ffsr_pin.paths import Path
 from ffsr_pin.model.robot import ARM_Q, FreeFloatingRobot
 
@@ -142,7 +142,7 @@ class PathFollower:
     """Follows a path with a robot, for a measure and margin S0, and angular momentum h_CM.
 
     The follower keeps no state between calls: each :meth:`follow` builds its own orientation profile from its
-    start state and passes it down (see :mod:`ffsr_pin.orientation`).
+    start state and passes it down (see :mod:`ffsr_pin.paths.orientation`).
 
     Args:
         robot: the free-floating robot.

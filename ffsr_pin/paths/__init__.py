@@ -1,4 +1,5 @@
-"""End-effector paths (see :mod:`ffsr_pin.paths.base` for the interface) and the time law.
+"""End-effector paths (see :mod:`ffsr_pin.paths.base` for the interface), the time law (eqs 29–32), and the
+orientation profiles of 6-D tasks (:mod:`ffsr_pin.paths.orientation`).
 
 ``PATH_TYPES`` maps each YAML ``path.type`` to its class; a new path type is one module here plus one entry.
 """

@@ -9,8 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ffsr_pin.orientation.base import OrientationProfile
-from ffsr_pin.orientation.slerp import Slerp
+from ffsr_pin.paths.orientation.base import OrientationProfile
+from ffsr_pin.paths.orientation.slerp import Slerp
 
 
 class Waypoints(OrientationProfile):

@@ -8,7 +8,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
-from ffsr_pin.orientation.base import OrientationProfile
+from ffsr_pin.paths.orientation.base import OrientationProfile
 
 
 class Slerp(OrientationProfile):

@@ -11,10 +11,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from ffsr_pin.errors import InputValueError
-from ffsr_pin.orientation.base import OrientationProfile
-from ffsr_pin.orientation.hold import Hold
-from ffsr_pin.orientation.slerp import Slerp
-from ffsr_pin.orientation.waypoints import Waypoints
+from ffsr_pin.paths.orientation.base import OrientationProfile
+from ffsr_pin.paths.orientation.hold import Hold
+from ffsr_pin.paths.orientation.slerp import Slerp
+from ffsr_pin.paths.orientation.waypoints import Waypoints
 
 
 @dataclass(frozen=True)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ffsr_pin.orientation.base import OrientationProfile
+from ffsr_pin.paths.orientation.base import OrientationProfile
 
 
 class Hold(OrientationProfile):
