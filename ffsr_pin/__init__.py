@@ -13,7 +13,7 @@ import importlib
 
 _EXPORTS = {
     "Config": "ffsr_pin.config", "load_config": "ffsr_pin.config", "FfsrError": "ffsr_pin.errors",
-    "FollowResult": "ffsr_pin.follow", "PathFollower": "ffsr_pin.follow",
+    "FollowResult": "ffsr_pin.follow.accurate", "PathFollower": "ffsr_pin.follow.accurate",
     "MomentumModel": "ffsr_pin.model.momentum", "MomentumTerms": "ffsr_pin.model.momentum",
     "singularity_measure": "ffsr_pin.model.momentum", "solve_rates": "ffsr_pin.model.momentum",
     "Line": "ffsr_pin.paths", "Problem": "ffsr_pin.problem",

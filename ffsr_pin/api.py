@@ -1,7 +1,7 @@
 """The Python API, shaped like the CLI: load a problem, then ``follow``, ``plan``, ``scan`` and ``torques``.
 
 Each method returns the result object whose ``to_json()`` is what the matching ``ffsr`` command prints
-as JSON (:class:`~ffsr_pin.follow.FollowResult`, :class:`~ffsr_pin.planar.PlanarPlan` /
+as JSON (:class:`~ffsr_pin.follow.accurate.FollowResult`, :class:`~ffsr_pin.planar.PlanarPlan` /
 :class:`~ffsr_pin.planners.edges.EdgePlan` / :class:`~ffsr_pin.spatial.SpatialPlan`,
 :class:`~ffsr_pin.scan.ScanResult`, :class:`~ffsr_pin.dynamics.TorqueResult`)::
 
@@ -43,7 +43,7 @@ class Study:
 
     def follow(self, theta0_deg: float | None = None, quaternion=None, q=None, to: str = "end"):
         """``ffsr follow``: integrate eqs (8)–(9) along the path from the start (or from state ``q`` [rad] on the
-        path, at the given attitude) to its ``to`` end; a :class:`~ffsr_pin.follow.FollowResult`."""
+        path, at the given attitude) to its ``to`` end; a :class:`~ffsr_pin.follow.accurate.FollowResult`."""
         attitude = self.attitude(theta0_deg, quaternion)
         follower = self.problem.follower
         if q is not None:

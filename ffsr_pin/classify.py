@@ -19,8 +19,8 @@ import numpy as np
 
 from ffsr_pin.model import attitude as att
 from ffsr_pin.config import Config
-from ffsr_pin.engine import engine_for
-from ffsr_pin.engine.ik import batch_start_joint_angles
+from ffsr_pin.follow.engine import engine_for
+from ffsr_pin.follow.ik.batched import batch_start_joint_angles
 from ffsr_pin.errors import FfsrError
 from ffsr_pin.problem import RETRY_STARTS
 

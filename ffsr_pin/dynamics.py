@@ -50,7 +50,7 @@ from scipy.interpolate import CubicSpline
 
 from ffsr_pin.model import attitude as att
 from ffsr_pin.errors import DynamicSingularityError, FfsrError, InputValueError
-from ffsr_pin.follow import FollowResult, PathFollower
+from ffsr_pin.follow.accurate import FollowResult, PathFollower
 from ffsr_pin.paths.orientation import OrientationProfile
 from ffsr_pin.paths import Path as EndEffectorPath
 from ffsr_pin.model.robot import ARM_Q, ARM_V, BASE_V

@@ -38,8 +38,8 @@ from scipy.optimize import brentq
 
 from ffsr_pin.model import attitude as att
 from ffsr_pin.errors import FfsrError
-from ffsr_pin.ik import wrap_angles
-from ffsr_pin.follow import PathFollower
+from ffsr_pin.follow.ik.per_sample import wrap_angles
+from ffsr_pin.follow.accurate import PathFollower
 from ffsr_pin.model.momentum import MomentumModel
 from ffsr_pin.paths.line import require_line
 

@@ -18,8 +18,8 @@ import pinocchio as pin
 from ffsr_pin.model import attitude as att
 from ffsr_pin.config import Config
 from ffsr_pin.errors import AmbiguousBranch, BranchNotFound, ConfigError, InputValueError, OutOfReachError
-from ffsr_pin.follow import ACCURATE, FollowResult, PathFollower
-from ffsr_pin.ik import BranchCondition, IKSolution, select_branch, solve_ik
+from ffsr_pin.follow.accurate import ACCURATE, FollowResult, PathFollower
+from ffsr_pin.follow.ik.per_sample import BranchCondition, IKSolution, select_branch, solve_ik
 from ffsr_pin.paths import PATH_TYPES, Line, Path
 from ffsr_pin.model.reach import arm_reach, check_path_in_reach
 from ffsr_pin.model.robot import FreeFloatingRobot, load_robot, robot_from_urdf_text

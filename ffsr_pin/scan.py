@@ -4,7 +4,7 @@ For every initial attitude (a θ0 grid for a planar system, a grid on SO(3) for 
 configuration comes from inverse kinematics at A on the configured branch; the path is then followed with
 the fast tolerances and stopped as soon as the outcome is known (|measure| falls to |S0|).
 The samples are spread over the machine's cores with the standard library's process pool, in chunks of a
-few hundred attitudes that each process classifies with the batched engine (:mod:`ffsr_pin.engine`); the
+few hundred attitudes that each process classifies with the batched engine (:mod:`ffsr_pin.follow.engine`); the
 per-sample follower (``engine=False``) stays the reference.
 
 Speed: the scan's follower uses looser tolerances (``SCAN_TOLERANCES``), samples |measure| densely within

@@ -35,7 +35,7 @@ from scipy.optimize import brentq
 
 from ffsr_pin.model import attitude as att
 from ffsr_pin.errors import FfsrError
-from ffsr_pin.follow import FollowResult
+from ffsr_pin.follow.accurate import FollowResult
 from ffsr_pin.model.measures import get_measure
 from ffsr_pin.model.measures.in_plane import coefficients
 from ffsr_pin.paths.line import require_line
@@ -222,7 +222,7 @@ PLAN_TOLERANCES = dict(rtol=1e-9, atol=1e-11)
 def integrate_solutions(problem, tangents: list[TangentState]) -> list[TangentSolution]:
     """:func:`integrate_solution` for every tangent state at once, with the batched engine (two batches: back
     to A, then A → B). Falls back to the per-sample follower where the engine does not apply."""
-    from ffsr_pin.engine import BatchFollower, supports
+    from ffsr_pin.follow.engine import BatchFollower, supports
 
     follower = problem.follower
     if not tangents:

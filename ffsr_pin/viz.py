@@ -34,7 +34,7 @@ import numpy as np
 
 from ffsr_pin.errors import FfsrError, ViewerError
 from ffsr_pin.processes import die_with_parent
-from ffsr_pin.follow import FollowResult
+from ffsr_pin.follow.accurate import FollowResult
 
 with warnings.catch_warnings():  # zmq's DeprecationWarning on import
     warnings.simplefilter("ignore", DeprecationWarning)

@@ -70,7 +70,7 @@ def core_ratios(config_name: str, measure_names: list[str], scale: float = 1.0) 
 
 def batched_rates_ratio(config_name: str, batch: int = 256) -> None:
     """One rate evaluation of eq (8), amortised over a batch, against one bare computeCentroidalMap."""
-    from ffsr_pin.engine.rates import BatchModel
+    from ffsr_pin.follow.engine.rates import BatchModel
 
     problem = Problem.from_config(load_config(ROOT / "configs" / config_name))
     robot, bm = problem.robot, BatchModel(problem.follower.mm)
@@ -161,7 +161,7 @@ def pinocchio_floor(problem, quats: np.ndarray) -> tuple[float, float]:
     """(passes, seconds) per attitude of the engine's Pinocchio loop alone (its per-configuration calls, no
     numpy): the passes counted during one classification of ``quats``, each timed on 256 configurations."""
     from ffsr_pin.classify import classify_chunk
-    from ffsr_pin.engine.rates import BatchModel
+    from ffsr_pin.follow.engine.rates import BatchModel
 
     rows = {True: 0, False: 0}
     original = BatchModel._pinocchio_pass

@@ -28,7 +28,7 @@ from ffsr_pin.cli import main
 from ffsr_pin.config import load_config, parse_config
 from ffsr_pin.dynamics import body_momentum_sums, joint_torques, rates_in_time, space_model
 from ffsr_pin.errors import StraightLineRequired
-from ffsr_pin.follow import PathFollower
+from ffsr_pin.follow.accurate import PathFollower
 from ffsr_pin.paths import Polyline
 from ffsr_pin.problem import Problem
 from ffsr_pin.viz import drawn_polyline

@@ -9,11 +9,11 @@ import pytest
 
 from ffsr_pin.model import attitude as att
 from ffsr_pin.config import load_config
-from ffsr_pin.engine import BatchFollower
+from ffsr_pin.follow.engine import BatchFollower
 from ffsr_pin.classify import classify_chunk
-from ffsr_pin.engine import engine_for
-from ffsr_pin.engine.ik import batch_start_joint_angles
-from ffsr_pin.engine.rates import BatchModel
+from ffsr_pin.follow.engine import engine_for
+from ffsr_pin.follow.ik.batched import batch_start_joint_angles
+from ffsr_pin.follow.engine.rates import BatchModel
 from ffsr_pin.model.momentum import singularity_measure, solve_rates
 from ffsr_pin.problem import Problem
 from ffsr_pin.classify import classify, scan_problem
@@ -207,7 +207,7 @@ def test_engine_declines_damping_and_falls_back(example1):
 def test_rest_fractions_stop_and_restart_the_integration(example2):
     """On a polyline p′ jumps at the waypoint, where the motion is at rest: the engine stops and restarts there,
     and ends where the accurate follower ends, with h_CM = 0 (σ domain) and ≠ 0 (time domain)."""
-    from ffsr_pin.follow import PathFollower
+    from ffsr_pin.follow.accurate import PathFollower
     from ffsr_pin.paths.polyline import Polyline
 
     robot, f = example2.robot, example2.follower

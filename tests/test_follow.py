@@ -155,7 +155,7 @@ def test_singular_start_is_refused(example1):
 def test_spatial_follow_with_angular_momentum(example2):
     """h_CM ≠ 0 on the spatial robot (the timed integration): the rates of eq (8) give Pinocchio's momentum
     h_CM at generic attitudes, and the whole motion keeps it."""
-    from ffsr_pin.follow import PathFollower
+    from ffsr_pin.follow.accurate import PathFollower
 
     h_cm = np.array([0.02, -0.01, 0.03])
     follower = PathFollower(example2.robot, example2.path, "in_plane", -5.0, h_cm=h_cm)

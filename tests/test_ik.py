@@ -7,7 +7,7 @@ import pytest
 
 from ffsr_pin.model import attitude as att
 from ffsr_pin.errors import ConfigError, UnreachableError
-from ffsr_pin.ik import BranchCondition, select_branch
+from ffsr_pin.follow.ik.per_sample import BranchCondition, select_branch
 
 
 def test_example1_has_two_branches_and_the_papers_is_q2_positive(example1):
@@ -51,7 +51,7 @@ def test_every_example2_solution_is_found_where_gauss_newton_used_to_wander(exam
     fsolve from 64 starts) finds none that the multi-start descent misses, and the batched IK picks the same branch."""
     from scipy.optimize import fsolve
 
-    from ffsr_pin.engine.ik import batch_start_joint_angles
+    from ffsr_pin.follow.ik.batched import batch_start_joint_angles
 
     mm = example2.follower.mm
     quats = np.array([att.check_quaternion(q) for q in WANDERING_ATTITUDES])
@@ -81,7 +81,7 @@ def _random_attitudes(problem, count: int, seed: int) -> np.ndarray:
 def test_no_point_has_more_solutions_than_the_virtual_manipulator_allows(name, bound, request, monkeypatch):
     """The search stops once it has isolated_solution_bound solutions (2R planar: 2, 3R: 4). 200 starts without
     that stop find no more than the bound anywhere, and the stopping search finds the same solutions."""
-    import ffsr_pin.ik as ik
+    import ffsr_pin.follow.ik.per_sample as ik
 
     problem = request.getfixturevalue(name)
     mm = problem.follower.mm
@@ -104,7 +104,7 @@ def test_a_root_outside_tight_joint_limits_counts_and_the_search_stops_early(exa
     """Example 2 with joints limited to ±1.6 rad: roots outside the limits count towards the bound (they are
     roots of p(q) = target) but are not returned; the stopping search returns what 200 starts return, with
     fewer evaluations of p(q)."""
-    import ffsr_pin.ik as ik
+    import ffsr_pin.follow.ik.per_sample as ik
     from ffsr_pin.model.momentum import MomentumModel
     from ffsr_pin.model.robot import robot_from_urdf_text
 
@@ -156,7 +156,7 @@ TREE_TARGET = [-0.8272055278498412, -0.11867759585476467, 0.8865051494127265]
 
 
 def test_a_branching_arm_has_no_bound_and_keeps_all_its_roots():
-    import ffsr_pin.ik as ik
+    import ffsr_pin.follow.ik.per_sample as ik
     from ffsr_pin.model.momentum import MomentumModel
     from ffsr_pin.model.robot import robot_from_urdf_text
 
@@ -172,7 +172,7 @@ def test_a_serial_arm_is_recognised(example1, example2):
 
 @pytest.mark.parametrize("name", ["example1", "example2"])
 def test_the_batched_search_stops_at_the_bound_with_the_same_branches(name, request, monkeypatch):
-    import ffsr_pin.engine.ik as batched_ik
+    import ffsr_pin.follow.ik.batched as batched_ik
 
     problem = request.getfixturevalue(name)
     quats = np.vstack([_random_attitudes(problem, 160, 4), [att.check_quaternion(q) for q in WANDERING_ATTITUDES]

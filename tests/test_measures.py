@@ -7,7 +7,7 @@ import pytest
 
 from ffsr_pin import spatial
 from ffsr_pin.errors import MeasureError
-from ffsr_pin.follow import PathFollower
+from ffsr_pin.follow.accurate import PathFollower
 from ffsr_pin.model.measures import REGISTRY, Measure, get_measure
 from ffsr_pin.model.momentum import MEASURES, singularity_measure
 

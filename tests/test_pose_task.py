@@ -10,8 +10,8 @@ import pinocchio as pin
 import pytest
 
 from ffsr_pin.model import attitude as att
-from ffsr_pin.follow import PathFollower
-from ffsr_pin.ik import select_branch, solve_ik
+from ffsr_pin.follow.accurate import PathFollower
+from ffsr_pin.follow.ik.per_sample import select_branch, solve_ik
 from ffsr_pin.model.momentum import MomentumModel, solve_rates
 from ffsr_pin.paths import Line
 from ffsr_pin.model.robot import FreeFloatingRobot

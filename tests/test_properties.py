@@ -25,7 +25,7 @@ import pinocchio as pin
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
-from ffsr_pin.follow import PathFollower
+from ffsr_pin.follow.accurate import PathFollower
 from ffsr_pin.model.momentum import MomentumModel, singularity_measure
 from ffsr_pin.paths import Line
 from ffsr_pin.model.robot import FreeFloatingRobot, is_planar

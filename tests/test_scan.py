@@ -7,7 +7,7 @@ import pytest
 
 from ffsr_pin.model import attitude as att
 from ffsr_pin.config import load_config
-from ffsr_pin.follow import PathFollower
+from ffsr_pin.follow.accurate import PathFollower
 from ffsr_pin.model.linalg import cofactors3, inverse_small
 from ffsr_pin.scan import scan_attitudes
 from ffsr_pin.classify import classify, scan_problem

@@ -8,7 +8,7 @@ import pytest
 from ffsr_pin.model import attitude as att
 from ffsr_pin import spatial
 from ffsr_pin.errors import ConfigError
-from ffsr_pin.follow import PathFollower
+from ffsr_pin.follow.accurate import PathFollower
 from ffsr_pin.model.momentum import singularity_measure
 
 PAPER_TANGENT_Q3 = -2.9417

@@ -1,11 +1,11 @@
 """Batched inverse kinematics at a path point (eq 28) for K base attitudes at once.
 
-For each attitude, p(q) = R0ᵀ r_E is solved by the damped Gauss–Newton iteration of :mod:`ffsr_pin.ik` from
+For each attitude, p(q) = R0ᵀ r_E is solved by the damped Gauss–Newton iteration of :mod:`.per_sample` from
 the same deterministic seeds (a Halton sequence over (−π, π]^N), all K × seeds backtracking descents in lockstep.
 A seed drops out once it has converged, stalled at a local minimum of the residual or met a solution already
 found; all of an attitude's seeds drop out once it has as many distinct regular roots as its arm can have
-(:func:`~ffsr_pin.ik.isolated_solution_bound`: 2 for a planar 2R chain, 4 for a spatial 3R one). The distinct
-solutions of each attitude then go through the same :func:`~ffsr_pin.ik.select_branch` as a single start, so
+(:func:`~ffsr_pin.follow.ik.per_sample.isolated_solution_bound`: 2 for a planar 2R chain, 4 for a spatial 3R one). The distinct
+solutions of each attitude then go through the same :func:`~ffsr_pin.follow.ik.per_sample.select_branch` as a single start, so
 the branch is chosen exactly as today. An attitude whose branch is not found exactly once is handed back
 (``None``) for the thorough per-sample search of :meth:`~ffsr_pin.problem.Problem.start_joint_angles`.
 """
@@ -15,12 +15,12 @@ from __future__ import annotations
 import numpy as np
 
 from ffsr_pin.errors import AmbiguousBranch, BranchNotFound, ConfigError
-from ffsr_pin.ik import (
+from ffsr_pin.follow.ik.per_sample import (
     DISTINCT_ANGLE, DUPLICATE_ANGLE, DUPLICATE_RESIDUAL, ITERATIONS, POSITION_TOLERANCE, STALLED_STEP, IKSolution,
     gauss_newton_steps, is_new, isolated_solution_bound, regular_roots, select_branch, within_limits,
     wrap_angles,
 )
-from ffsr_pin.engine.rates import BatchModel, rotation_matrices
+from ffsr_pin.follow.engine.rates import BatchModel, rotation_matrices
 from ffsr_pin.model.reach import halton_joint_angles
 
 

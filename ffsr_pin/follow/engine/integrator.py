@@ -1,6 +1,6 @@
 """Batched path following: eqs (8)–(9) for K start states in lockstep, each with its own step size.
 
-The formulation is the per-sample follower's (:mod:`ffsr_pin.follow`): the state is y = (p, q, ε, n), with p
+The formulation is the per-sample follower's (:mod:`ffsr_pin.follow.accurate`): the state is y = (p, q, ε, n), with p
 the path fraction σ (h_CM = 0) or the time t [s] (h_CM ≠ 0, through ``path.time_law``), and the independent
 variable is the regularised λ,
 
@@ -34,9 +34,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ffsr_pin.follow import MAX_EVALUATIONS, SINGULAR_START_RATIO, WIDE_SINGULAR_RATIO, PathFollower
+from ffsr_pin.follow.accurate import MAX_EVALUATIONS, SINGULAR_START_RATIO, WIDE_SINGULAR_RATIO, PathFollower
 from ffsr_pin.errors import InputValueError
-from ffsr_pin.engine.rates import BatchModel, BatchTerms, quaternion_rates
+from ffsr_pin.follow.engine.rates import BatchModel, BatchTerms, quaternion_rates
 
 ENGINE_TOLERANCES = dict(rtol=1e-6, atol=1e-8)
 """Tolerances of a batched scan: min |measure| to about 1e-4, like the follower's scan tolerances."""
@@ -75,7 +75,7 @@ REASONS = ("running", "reached", "singularity", "margin", "joint_limit", "stalle
 
 @dataclass
 class BatchResult:
-    """The outcome of each of K integrations (see :class:`~ffsr_pin.follow.FollowResult` for the meanings).
+    """The outcome of each of K integrations (see :class:`~ffsr_pin.follow.accurate.FollowResult` for the meanings).
 
     ``end_*`` is where each stopped; ``singular_point`` [m] (K, 3) is NaN where no DS was met.
     """
@@ -97,7 +97,7 @@ class BatchResult:
 
 
 class BatchFollower:
-    """Follows the path of a :class:`~ffsr_pin.follow.PathFollower` from K states at once.
+    """Follows the path of a :class:`~ffsr_pin.follow.accurate.PathFollower` from K states at once.
 
     The follower gives the robot, path, measure, margin and h_CM. Damped least squares and pose tasks are not
     batched (see :func:`supports`).
@@ -459,7 +459,7 @@ class BatchFollower:
         point = np.full((Y.shape[0], 3), np.nan)
         if np.any(singular):
             terms = self.bm.terms(Y[singular, 1 : 1 + n], positions=True)
-            from ffsr_pin.engine.rates import rotation_matrices
+            from ffsr_pin.follow.engine.rates import rotation_matrices
 
             point[singular] = np.einsum("kij,kj->ki", rotation_matrices(quats[singular]), terms.ee)
         return BatchResult(
