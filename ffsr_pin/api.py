@@ -1,8 +1,8 @@
 """The Python API, shaped like the CLI: load a problem, then ``follow``, ``plan``, ``scan`` and ``torques``.
 
 Each method returns the result object whose ``to_json()`` is what the matching ``ffsr`` command prints
-as JSON (:class:`~ffsr_pin.follow.accurate.FollowResult`, :class:`~ffsr_pin.planar.PlanarPlan` /
-:class:`~ffsr_pin.planners.edges.EdgePlan` / :class:`~ffsr_pin.spatial.SpatialPlan`,
+as JSON (:class:`~ffsr_pin.follow.accurate.FollowResult`, :class:`~ffsr_pin.planners.planar.PlanarPlan` /
+:class:`~ffsr_pin.planners.edges.EdgePlan` / :class:`~ffsr_pin.planners.spatial.SpatialPlan`,
 :class:`~ffsr_pin.scan.ScanResult`, :class:`~ffsr_pin.dynamics.TorqueResult`)::
 
     import ffsr_pin

@@ -16,7 +16,7 @@ import numpy as np
 from scipy.optimize import minimize, minimize_scalar
 
 from ffsr_pin.errors import FfsrError
-from ffsr_pin.planar import LevelLoop, level_set_loops, singularity_function
+from ffsr_pin.planners.planar import LevelLoop, level_set_loops, singularity_function
 
 CURVE_SAMPLES = 2000
 """Samples along each singularity curve before the extremes of ρ are refined."""

@@ -22,7 +22,7 @@ def main() -> None:
     args = parser.parse_args()
 
     from ffsr_pin.config import load_config
-    from ffsr_pin.planar import plan_planar
+    from ffsr_pin.planners.planar import plan_planar
     from ffsr_pin.problem import Problem
     from ffsr_pin.scan import scan_theta0
 

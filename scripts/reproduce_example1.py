@@ -27,7 +27,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
 
     from ffsr_pin.config import load_config
-    from ffsr_pin.planar import plan_planar, singularity_function
+    from ffsr_pin.planners.planar import plan_planar, singularity_function
     from ffsr_pin.plots import save
     from ffsr_pin.plots import planar as figs
     from ffsr_pin.problem import Problem

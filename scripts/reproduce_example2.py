@@ -25,7 +25,7 @@ from ffsr_pin.plots.spatial import motion_figure, scan_figure, snapshots_figure
 from ffsr_pin.problem import Problem
 from ffsr_pin.scan import scan_attitudes
 from ffsr_pin.so3 import so3_grid
-from ffsr_pin.spatial import plan_spatial
+from ffsr_pin.planners.spatial import plan_spatial
 
 ROOT = Path(__file__).resolve().parents[1]
 RANDOM_ATTITUDE = [0.2, 0.5, 0.3, -0.7874]  # the paper's eps0, n0

@@ -227,8 +227,8 @@ def test_example2_arc_meets_a_singularity_and_reports_where(capsys):
 
 def test_sections_iv_and_v_refuse_a_curve_naming_the_reason(problems):
     """The tangency methods themselves hold on lines only; `plan` routes other paths elsewhere (tests/test_edges_any_path.py)."""
-    from ffsr_pin.planar import plan_planar
-    from ffsr_pin.spatial import path_fractions_at_radius
+    from ffsr_pin.planners.planar import plan_planar
+    from ffsr_pin.planners.spatial import path_fractions_at_radius
 
     with pytest.raises(StraightLineRequired, match="section IV.*straight path.*polyline"):
         plan_planar(problems["polyline"])

@@ -64,7 +64,7 @@ def test_posture_picks_the_nearest_solution_and_limits_are_respected(panda):
 
 
 def test_plan_says_the_tangency_method_does_not_apply_and_recommends_a_start(ur5):
-    from ffsr_pin.spatial import plan_spatial
+    from ffsr_pin.planners.spatial import plan_spatial
 
     from ffsr_pin.config import PlanConfig
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 
 from ffsr_pin.config import parse_config
-from ffsr_pin.planar import plan_planar
+from ffsr_pin.planners.planar import plan_planar
 from ffsr_pin.planners import AGREEMENT_DEG, plan
 from ffsr_pin.planners.edges import MarginGap, edge_problem, planar_edges
 from ffsr_pin.problem import Problem

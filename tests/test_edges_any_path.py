@@ -191,7 +191,7 @@ def test_a_spatial_robot_on_an_arc_gets_the_robust_start_instead_of_section_v():
 
     from ffsr_pin.config import PlanConfig, load_config
     from ffsr_pin.problem import Problem
-    from ffsr_pin.spatial import plan_spatial
+    from ffsr_pin.planners.spatial import plan_spatial
 
     config = load_config(REPO / "configs" / "example2_arc.yaml")
     quick = dataclasses.replace(config, plan=PlanConfig(samples=48, starts=1, evaluations=12))

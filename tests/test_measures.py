@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from ffsr_pin import spatial
+from ffsr_pin.planners import spatial
 from ffsr_pin.errors import MeasureError
 from ffsr_pin.follow.accurate import PathFollower
 from ffsr_pin.model.measures import REGISTRY, Measure, get_measure

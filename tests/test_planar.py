@@ -1,4 +1,4 @@
-"""Section IV planner (ffsr_pin.planar) against the paper's Example 1, an independent scan, and other paths.
+"""Section IV planner (ffsr_pin.planners.planar) against the paper's Example 1, an independent scan, and other paths.
 
 Paper numbers appear here only. Where the exact computation and the paper's print differ, the test says why.
 """
@@ -15,7 +15,7 @@ import pytest
 from ffsr_pin.model import attitude as att
 from ffsr_pin.config import load_config
 from ffsr_pin.errors import FfsrError
-from ffsr_pin.planar import SingularityFunction, level_set_loops, plan_planar, singularity_function
+from ffsr_pin.planners.planar import SingularityFunction, level_set_loops, plan_planar, singularity_function
 from ffsr_pin.problem import Problem
 from ffsr_pin.scan import scan_theta0
 
@@ -173,7 +173,7 @@ def test_configuration_slope_is_eq19_with_eq18a_corrected(example1, plan1):
     """λ1 = g2/g1 (eq 19) from the model's D_i and barycentric a, b, c, with eq (18a) read as
     g1 = −D2(a cθ0 + b cθ1) + c(D0 + D1) cθ2 + K[−D2(a sθ0 + b sθ1) + c(D0 + D1) sθ2], equals the slope of the
     rates of eq (8)."""
-    from ffsr_pin.planar import TangencySolver
+    from ffsr_pin.planners.planar import TangencySolver
 
     mm = example1.follower.mm
     ee = lambda q: mm.terms(np.array(q, dtype=float)).ee[0]
@@ -271,7 +271,7 @@ def test_band_edges_where_the_start_leaves_the_workspace(example1):
     """
     import dataclasses
 
-    from ffsr_pin.planar import plan_planar
+    from ffsr_pin.planners.planar import plan_planar
     from ffsr_pin.problem import Problem
     from ffsr_pin.scan import scan_theta0
 

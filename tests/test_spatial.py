@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from ffsr_pin.model import attitude as att
-from ffsr_pin import spatial
+from ffsr_pin.planners import spatial
 from ffsr_pin.errors import ConfigError
 from ffsr_pin.follow.accurate import PathFollower
 from ffsr_pin.model.momentum import singularity_measure
@@ -199,7 +199,7 @@ def test_tangency_with_momentum_gives_starts_on_the_boundary_of_a_local_scan(exa
 
 def test_the_plan_says_which_grid_points_gave_no_tangent_state(example2):
     """Example 2's grid: q2 = 1.6 puts S on the margin but no attitude there makes the line tangent."""
-    from ffsr_pin.spatial import plan_spatial
+    from ffsr_pin.planners.spatial import plan_spatial
 
     plan = plan_spatial(example2, recommend=False)
     skipped = plan.to_json()["skipped"]

@@ -47,7 +47,7 @@ def run_plan(args: argparse.Namespace) -> int:
 
 def _planar_figure(problem, plan):
     """Fig. 4b with one run just outside each edge of the band and one inside it."""
-    from ffsr_pin.planar import singularity_function
+    from ffsr_pin.planners.planar import singularity_function
     from ffsr_pin.plots.planar import singularity_curves_figure
 
     runs = {}

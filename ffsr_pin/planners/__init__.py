@@ -2,12 +2,12 @@
 
 :func:`plan` is what ``ffsr plan`` and :meth:`ffsr_pin.api.Study.plan` run:
 
-- a planar robot on a straight line: the tangency method of section IV (:mod:`ffsr_pin.planar`) *and* the edge
+- a planar robot on a straight line: the tangency method of section IV (:mod:`ffsr_pin.planners.planar`) *and* the edge
   finder (:mod:`ffsr_pin.planners.edges`), reported together with their cross-check (they must agree);
 - a planar robot on any other path: the edge finder, the roots of min_σ S(θ0) − S0;
 - for a planar robot, either way, the recommended θ0 (the middle of the widest admissible interval) and its
   robustness radius (:mod:`ffsr_pin.planners.recommend`);
-- a spatial robot: section V (:mod:`ffsr_pin.spatial`), which assumes a straight line; on any other path, or for
+- a spatial robot: section V (:mod:`ffsr_pin.planners.spatial`), which assumes a straight line; on any other path, or for
   an arm that is not 3-dof, it says so and recommends the most robust start from an SO(3) scan and its
   optimisation.
 """
@@ -37,9 +37,9 @@ def cross_check(tangency_deg: list[float], edges_deg: list[float]) -> dict:
 
 
 def plan(problem, progress: bool = False):
-    """The plan of the problem: a :class:`~ffsr_pin.planar.PlanarPlan` (with the edge finder's result and the
+    """The plan of the problem: a :class:`~ffsr_pin.planners.planar.PlanarPlan` (with the edge finder's result and the
     cross-check in ``extras``), an :class:`~ffsr_pin.planners.edges.EdgePlan` or a
-    :class:`~ffsr_pin.spatial.SpatialPlan` (see the module docstring)."""
+    :class:`~ffsr_pin.planners.spatial.SpatialPlan` (see the module docstring)."""
     if problem.robot.planar:
         from ffsr_pin.planners.edges import planar_edges
 
@@ -48,7 +48,7 @@ def plan(problem, progress: bool = False):
         if not is_straight(problem.path):
             result = planar_edges(problem, progress=progress)
         else:
-            from ffsr_pin.planar import plan_planar
+            from ffsr_pin.planners.planar import plan_planar
 
             result = plan_planar(problem)
             edges = planar_edges(problem, progress=progress)
@@ -56,7 +56,7 @@ def plan(problem, progress: bool = False):
             result.extras["cross_check"] = cross_check(result.edges_deg, edges.edges_deg)
         result.extras["recommended"] = planar_recommendation(problem, result.admissible_deg)
         return result
-    from ffsr_pin.spatial import plan_spatial
+    from ffsr_pin.planners.spatial import plan_spatial
 
     return plan_spatial(problem)
 

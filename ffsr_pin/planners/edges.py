@@ -20,7 +20,7 @@ then converges to the jump as a bisection on the classification would, and the e
 
 The minimum over σ is taken on the follower's dense samples and polished by the vertex of the parabola
 through the smallest sample and its neighbours. Nothing here depends on the path's kind: it works on any
-:class:`~ffsr_pin.paths.base.Path`; on a straight line :mod:`ffsr_pin.planar` (section IV) cross-checks it.
+:class:`~ffsr_pin.paths.base.Path`; on a straight line :mod:`ffsr_pin.planners.planar` (section IV) cross-checks it.
 """
 
 from __future__ import annotations
@@ -59,7 +59,7 @@ class Edge:
 @dataclass
 class EdgePlan:
     """The inadmissible and admissible θ0 intervals at A ([from, to] in degrees, counter-clockwise, as
-    :class:`~ffsr_pin.planar.PlanarPlan`'s), from the roots of f."""
+    :class:`~ffsr_pin.planners.planar.PlanarPlan`'s), from the roots of f."""
 
     measure: str
     margin: float
@@ -155,7 +155,7 @@ def edge_problem(config):
 
 def planar_edges(problem, samples: int | None = None, workers: int | None = None, progress: bool = False) -> EdgePlan:
     """The edges of the inadmissible θ0 set of a planar robot on the problem's path (see the module docstring)."""
-    from ffsr_pin.planar import _merge
+    from ffsr_pin.planners.planar import _merge
     from ffsr_pin.scan import scan_theta0, theta0_grid
 
     started = time.perf_counter()
