@@ -3,7 +3,7 @@
 Each method returns the result object whose ``to_json()`` is what the matching ``ffsr`` command prints
 as JSON (:class:`~ffsr_pin.follow.accurate.FollowResult`, :class:`~ffsr_pin.planners.planar.PlanarPlan` /
 :class:`~ffsr_pin.planners.edges.EdgePlan` / :class:`~ffsr_pin.planners.spatial.SpatialPlan`,
-:class:`~ffsr_pin.scan.ScanResult`, :class:`~ffsr_pin.dynamics.TorqueResult`)::
+:class:`~ffsr_pin.analysis.scan.ScanResult`, :class:`~ffsr_pin.analysis.dynamics.TorqueResult`)::
 
     import ffsr_pin
 
@@ -64,7 +64,7 @@ class Study:
 
     def scan(self, samples: int | None = None, workers: int | None = None, progress: bool = False):
         """``ffsr scan``: every initial attitude on a grid (θ0 planar, SO(3) spatial); a ScanResult."""
-        from ffsr_pin.scan import scan_grid
+        from ffsr_pin.analysis.scan import scan_grid
 
         samples = self.config.scan.samples if samples is None else samples
         workers = self.config.scan.workers if workers is None else workers
@@ -72,7 +72,7 @@ class Study:
 
     def torques(self, theta0_deg: float | None = None, quaternion=None, samples: int | None = None):
         """``ffsr torques``: joint torques along the motion (eq 3) and their forward-dynamics replay."""
-        from ffsr_pin.dynamics import DEFAULT_SAMPLES, joint_torques
+        from ffsr_pin.analysis.dynamics import DEFAULT_SAMPLES, joint_torques
 
         attitude = self.attitude(theta0_deg, quaternion)
         joint_angles = self.problem.start_joint_angles(attitude)

@@ -89,7 +89,7 @@ def batched_rates_ratio(config_name: str, batch: int = 256) -> None:
 
 def _attitudes(problem, count: int) -> np.ndarray:
     from ffsr_pin.model import attitude as att
-    from ffsr_pin.so3 import so3_grid
+    from ffsr_pin.model.so3 import so3_grid
 
     if problem.robot.planar:
         return np.array([att.planar_quaternion(t) for t in np.linspace(0.0, 2 * np.pi, count, endpoint=False)])
@@ -160,7 +160,7 @@ def naive_peer(problem, quaternion: np.ndarray, seeds: int = 16) -> bool:
 def pinocchio_floor(problem, quats: np.ndarray) -> tuple[float, float]:
     """(passes, seconds) per attitude of the engine's Pinocchio loop alone (its per-configuration calls, no
     numpy): the passes counted during one classification of ``quats``, each timed on 256 configurations."""
-    from ffsr_pin.classify import classify_chunk
+    from ffsr_pin.analysis.classify import classify_chunk
     from ffsr_pin.follow.engine.rates import BatchModel
 
     rows = {True: 0, False: 0}
@@ -183,8 +183,8 @@ def pinocchio_floor(problem, quats: np.ndarray) -> tuple[float, float]:
 
 def engine_ratios(config_name: str, count: int, naive_count: int) -> None:
     """Per attitude on one core: the batched engine, the per-sample follower and the naive peer."""
-    from ffsr_pin.classify import classify_chunk
-    from ffsr_pin.classify import classify, scan_problem
+    from ffsr_pin.analysis.classify import classify_chunk
+    from ffsr_pin.analysis.classify import classify, scan_problem
 
     problem = scan_problem(load_config(ROOT / "configs" / config_name))
     quats = _attitudes(problem, count)

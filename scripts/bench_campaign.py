@@ -36,7 +36,7 @@ sys.path.insert(0, str(ROOT))
 from ffsr_pin.campaign import Store, load_campaign  # noqa: E402
 from ffsr_pin.campaign.executor import dask_client, run_campaign  # noqa: E402
 from ffsr_pin.config import load_config  # noqa: E402
-from ffsr_pin.scan import scan_attitudes  # noqa: E402
+from ffsr_pin.analysis.scan import scan_attitudes  # noqa: E402
 
 
 def campaign_seconds(campaign_file: Path, workers: int, folder: Path) -> tuple[float, list]:

@@ -24,7 +24,7 @@ def main() -> None:
     from ffsr_pin.config import load_config
     from ffsr_pin.planners.planar import plan_planar
     from ffsr_pin.problem import Problem
-    from ffsr_pin.scan import scan_theta0
+    from ffsr_pin.analysis.scan import scan_theta0
 
     config = load_config(args.config)
     problem = Problem.from_config(config)

@@ -17,9 +17,9 @@ import numpy as np
 
 from ffsr_pin.model import attitude as att
 from ffsr_pin.config import load_config
-from ffsr_pin.scan import scan_attitudes
-from ffsr_pin.classify import scan_problem
-from ffsr_pin.so3 import so3_grid
+from ffsr_pin.analysis.scan import scan_attitudes
+from ffsr_pin.analysis.classify import scan_problem
+from ffsr_pin.model.so3 import so3_grid
 
 ROOT = Path(__file__).resolve().parents[1]
 

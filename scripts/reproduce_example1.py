@@ -31,7 +31,7 @@ def main(argv: list[str] | None = None) -> int:
     from ffsr_pin.plots import save
     from ffsr_pin.plots import planar as figs
     from ffsr_pin.problem import Problem
-    from ffsr_pin.workspace import planar_workspace
+    from ffsr_pin.analysis.workspace import planar_workspace
 
     problem = Problem.from_config(load_config(args.config))
     plan = plan_planar(problem)

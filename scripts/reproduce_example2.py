@@ -23,8 +23,8 @@ from ffsr_pin.model import attitude as att
 from ffsr_pin.config import load_config
 from ffsr_pin.plots.spatial import motion_figure, scan_figure, snapshots_figure
 from ffsr_pin.problem import Problem
-from ffsr_pin.scan import scan_attitudes
-from ffsr_pin.so3 import so3_grid
+from ffsr_pin.analysis.scan import scan_attitudes
+from ffsr_pin.model.so3 import so3_grid
 from ffsr_pin.planners.spatial import plan_spatial
 
 ROOT = Path(__file__).resolve().parents[1]

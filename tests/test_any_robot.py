@@ -10,7 +10,7 @@ import pytest
 from ffsr_pin.model import attitude as att
 from ffsr_pin.config import load_config
 from ffsr_pin.problem import Problem
-from ffsr_pin.classify import classify, scan_problem
+from ffsr_pin.analysis.classify import classify, scan_problem
 
 
 @pytest.fixture(scope="module")

@@ -55,7 +55,7 @@ def reference(folder, campaign_file) -> dict:
 
 def test_each_radius_is_the_one_of_a_scan_of_the_same_attitudes(reference, campaign_file) -> None:
     from ffsr_pin.campaign import load_campaign
-    from ffsr_pin.scan import scan_attitudes
+    from ffsr_pin.analysis.scan import scan_attitudes
 
     payload = reference["payload"]
     assert payload["run"] == {"chunks": CHUNKS, "already_done": 0, "computed": CHUNKS, "workers": 2, "radii": 2}
@@ -146,7 +146,7 @@ def test_report_refuses_the_flags_of_a_run(reference) -> None:
 def test_a_planar_case_has_the_radius_in_theta0_of_a_scan(tmp_path) -> None:
     """Example 1 (planar): the radius is ±δ in θ0 (two directions per shell), as `ffsr scan` gives it."""
     from ffsr_pin.campaign import load_campaign
-    from ffsr_pin.scan import scan_attitudes
+    from ffsr_pin.analysis.scan import scan_attitudes
 
     campaign = tmp_path / "planar.yaml"
     campaign.write_text(yaml.safe_dump({"configuration": str(EXAMPLE2.with_name("example1.yaml")), "samples": 90, "chunk": 45}))

@@ -25,7 +25,7 @@ from scipy.interpolate import CubicSpline
 from ffsr_pin.model import attitude as att
 from ffsr_pin.cli import main
 from ffsr_pin.config import parse_config
-from ffsr_pin.dynamics import (
+from ffsr_pin.analysis.dynamics import (
     DEFAULT_SAMPLES,
     DynamicSingularityError,
     joint_torques,

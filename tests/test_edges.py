@@ -9,7 +9,7 @@ from ffsr_pin.planners.planar import plan_planar
 from ffsr_pin.planners import AGREEMENT_DEG, plan
 from ffsr_pin.planners.edges import MarginGap, edge_problem, planar_edges
 from ffsr_pin.problem import Problem
-from ffsr_pin.scan import scan_theta0
+from ffsr_pin.analysis.scan import scan_theta0
 
 
 def variant(example1, **sections):

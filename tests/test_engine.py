@@ -10,14 +10,14 @@ import pytest
 from ffsr_pin.model import attitude as att
 from ffsr_pin.config import load_config
 from ffsr_pin.follow.engine import BatchFollower
-from ffsr_pin.classify import classify_chunk
+from ffsr_pin.analysis.classify import classify_chunk
 from ffsr_pin.follow.engine import engine_for
 from ffsr_pin.follow.ik.batched import batch_start_joint_angles
 from ffsr_pin.follow.engine.rates import BatchModel
 from ffsr_pin.model.momentum import singularity_measure, solve_rates
 from ffsr_pin.problem import Problem
-from ffsr_pin.classify import classify, scan_problem
-from ffsr_pin.so3 import so3_grid
+from ffsr_pin.analysis.classify import classify, scan_problem
+from ffsr_pin.model.so3 import so3_grid
 
 EPS0 = [0.2, 0.5, 0.3, -0.7874]  # the paper's random attitude of Example 2 (singular at C)
 PAPER_INITIAL = [0.0431, -0.3657, -0.3598, -0.8573]

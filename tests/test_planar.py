@@ -17,7 +17,7 @@ from ffsr_pin.config import load_config
 from ffsr_pin.errors import FfsrError
 from ffsr_pin.planners.planar import SingularityFunction, level_set_loops, plan_planar, singularity_function
 from ffsr_pin.problem import Problem
-from ffsr_pin.scan import scan_theta0
+from ffsr_pin.analysis.scan import scan_theta0
 
 EXACT_EDGES = (80.45, 270.96)  # reproduced by an independent implementation (paper-facts.md)
 PAPER_EDGES = (80.4, 270.9)  # printed, truncated to one decimal
@@ -273,7 +273,7 @@ def test_band_edges_where_the_start_leaves_the_workspace(example1):
 
     from ffsr_pin.planners.planar import plan_planar
     from ffsr_pin.problem import Problem
-    from ffsr_pin.scan import scan_theta0
+    from ffsr_pin.analysis.scan import scan_theta0
 
     config = dataclasses.replace(example1.config, path=dataclasses.replace(example1.config.path, points=[[0.72, 0.64], example1.config.path.end]))
     problem = Problem.from_config(config)

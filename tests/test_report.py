@@ -22,8 +22,8 @@ from ffsr_pin.cli import main
 from ffsr_pin.report import Section, render_page
 from ffsr_pin.report.page import table
 from ffsr_pin.report.study import Start, _robustness_deg, scan_intervals, wilson_interval
-from ffsr_pin.scan import ScanResult
-from ffsr_pin.classify import ScanSample
+from ffsr_pin.analysis.scan import ScanResult
+from ffsr_pin.analysis.classify import ScanSample
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIGS = {"example1": ROOT / "configs" / "example1.yaml", "example2": ROOT / "configs" / "example2.yaml"}

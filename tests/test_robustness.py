@@ -11,11 +11,11 @@ import pytest
 
 from ffsr_pin.model import attitude as att
 from ffsr_pin.config import load_config
-from ffsr_pin.classify import classify_chunk
-from ffsr_pin.refine import wilson_interval
-from ffsr_pin.robustness import robustness_radius, rotate, shell, sphere_directions
-from ffsr_pin.classify import scan_problem
-from ffsr_pin.so3 import so3_grid
+from ffsr_pin.analysis.classify import classify_chunk
+from ffsr_pin.analysis.refine import wilson_interval
+from ffsr_pin.analysis.robustness import robustness_radius, rotate, shell, sphere_directions
+from ffsr_pin.analysis.classify import scan_problem
+from ffsr_pin.model.so3 import so3_grid
 
 
 @pytest.fixture(scope="module")
@@ -130,8 +130,8 @@ def test_the_refined_fraction_weights_each_sample_by_its_voronoi_cell_on_so3():
     angle has density (1 − cos θ)/π), smaller than a few cells of a 512-attitude grid. The grid plus 1024
     samples crowding its boundary (25°…35°, as a refinement puts them): the estimate stays at the volume, where
     the mean over the grid's cells the crowd falls in gives each cut cell about one half (0.013)."""
-    from ffsr_pin.refine import fraction_estimate
-    from ffsr_pin.classify import ScanSample
+    from ffsr_pin.analysis.refine import fraction_estimate
+    from ffsr_pin.analysis.classify import ScanSample
 
     def sample(q: np.ndarray) -> ScanSample:
         inside = 2.0 * np.degrees(np.arccos(min(1.0, abs(q[3])))) < 30.0

@@ -9,9 +9,9 @@ from ffsr_pin.model import attitude as att
 from ffsr_pin.config import load_config
 from ffsr_pin.follow.accurate import PathFollower
 from ffsr_pin.model.linalg import cofactors3, inverse_small
-from ffsr_pin.scan import scan_attitudes
-from ffsr_pin.classify import classify, scan_problem
-from ffsr_pin.so3 import so3_grid
+from ffsr_pin.analysis.scan import scan_attitudes
+from ffsr_pin.analysis.classify import classify, scan_problem
+from ffsr_pin.model.so3 import so3_grid
 
 EPS0 = [0.2, 0.5, 0.3, -0.7874]  # the paper's random attitude (singular at C)
 PAPER_INITIAL = [0.0431, -0.3657, -0.3598, -0.8573]

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from ffsr_pin.model import attitude as att
-from ffsr_pin.so3 import (
+from ffsr_pin.model.so3 import (
     nearest_neighbour_angles,
     quaternion_from_rotation_vector,
     quaternion_product,

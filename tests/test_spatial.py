@@ -170,7 +170,7 @@ def test_tangency_with_momentum_gives_starts_on_the_boundary_of_a_local_scan(exa
     """
     from ffsr_pin.config import parse_config
     from ffsr_pin.problem import Problem
-    from ffsr_pin.so3 import quaternion_from_rotation_vector, quaternion_product
+    from ffsr_pin.model.so3 import quaternion_from_rotation_vector, quaternion_product
 
     config = example2.config
     raw = {**config.raw, "momentum": [0.05, -0.03, 0.04], "plan": {"q1": [0.1], "q2": [2.3]}}

@@ -1,4 +1,4 @@
-"""PIW / PDW of a planar robot (ffsr_pin.workspace, paper Fig. 4a), checked against constrained optimisation."""
+"""PIW / PDW of a planar robot (ffsr_pin.analysis.workspace, paper Fig. 4a), checked against constrained optimisation."""
 
 from __future__ import annotations
 
@@ -11,7 +11,7 @@ import pytest
 from scipy.optimize import minimize
 
 from ffsr_pin.errors import FfsrError
-from ffsr_pin.workspace import planar_workspace
+from ffsr_pin.analysis.workspace import planar_workspace
 
 
 @pytest.fixture(scope="module")

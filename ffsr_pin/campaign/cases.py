@@ -84,8 +84,8 @@ class Case:
     def attitudes(self) -> np.ndarray:
         """The initial attitudes [e1, e2, e3, n] (samples×4): a θ0 grid if planar, a super-Fibonacci SO(3) grid if not."""
         from ffsr_pin.model import attitude as att
-        from ffsr_pin.scan import theta0_grid
-        from ffsr_pin.so3 import so3_grid
+        from ffsr_pin.analysis.scan import theta0_grid
+        from ffsr_pin.model.so3 import so3_grid
 
         if self.planar:
             return np.array([att.planar_quaternion(np.radians(t)) for t in theta0_grid(self.samples)])
@@ -315,7 +315,7 @@ def _build_case(index: int, name: str, values: dict, case_data: dict, samples: i
     # The checks a worker would meet: the model, the path's dimension and reach, the branch conditions, initial.q.
     with warnings.catch_warnings():
         if seen:  # the model's warnings (such as Table II's inertia) were shown with the robot's first case
-            warnings.filterwarnings("ignore", category=UserWarning, module=r"ffsr_pin\.urdf_check")
+            warnings.filterwarnings("ignore", category=UserWarning, module=r"ffsr_pin\.model\.urdf_check")
         robot = Problem.from_config(config, urdf_text=urdf_text).robot
     return Case(
         index=index,

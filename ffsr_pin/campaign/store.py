@@ -9,7 +9,7 @@ Tables:
   admissible, min |measure| (NULL where nothing could be followed), stop fraction, reason;
 - ``summary``: per finished case, the admissible fraction, the best attitude (the admissible one of largest
   min |measure|) and ``robustness_deg``, the robustness radius δ [deg] of that attitude over
-  :data:`~ffsr_pin.robustness.DIRECTIONS` directions per shell (±θ0 if planar); NULL while it is not computed,
+  :data:`~ffsr_pin.analysis.robustness.DIRECTIONS` directions per shell (±θ0 if planar); NULL while it is not computed,
   or when no attitude is admissible.
 
 The client writes each finished chunk in one transaction, so the file never holds part of a chunk: a chunk is
@@ -30,8 +30,8 @@ from pathlib import Path
 import numpy as np
 
 from ffsr_pin.errors import CampaignError
-from ffsr_pin.scan import best_sample, nearest_failing_deg
-from ffsr_pin.classify import ScanSample
+from ffsr_pin.analysis.scan import best_sample, nearest_failing_deg
+from ffsr_pin.analysis.classify import ScanSample
 from ffsr_pin.campaign.cases import Campaign, Case
 
 SCHEMA = """
@@ -267,7 +267,7 @@ class Store:
 
     def radius_bracket(self, case_id: int) -> tuple[np.ndarray, float | None]:
         """The robustness radius's centre (the case's best attitude) and the distance [deg] of its nearest
-        inadmissible sample, or None if every sample is admissible (see :func:`~ffsr_pin.scan.best_robustness`)."""
+        inadmissible sample, or None if every sample is admissible (see :func:`~ffsr_pin.analysis.scan.best_robustness`)."""
         _, quaternions, admissible, measures = self._case_samples(case_id)
         best = best_sample(admissible, measures)
         if best is None:

@@ -15,10 +15,10 @@ from functools import lru_cache
 
 import numpy as np
 
-from ffsr_pin.classify import classify_chunk
-from ffsr_pin.robustness import RobustnessRadius, robustness_radius
-from ffsr_pin.scan import chunks
-from ffsr_pin.classify import ScanSample, scan_problem
+from ffsr_pin.analysis.classify import classify_chunk
+from ffsr_pin.analysis.robustness import RobustnessRadius, robustness_radius
+from ffsr_pin.analysis.scan import chunks
+from ffsr_pin.analysis.classify import ScanSample, scan_problem
 from ffsr_pin.campaign.cases import Case
 
 PROBLEMS_PER_WORKER = 16
@@ -72,7 +72,7 @@ def shell_task(case: Case, quaternions: np.ndarray) -> np.ndarray:
 
 def radius_task(case: Case, centre: np.ndarray, upper_deg: float | None) -> RadiusResult:
     """The Dask task: the robustness radius δ [deg] of ``centre`` (the case's best admissible attitude
-    [e1, e2, e3, n]) as ``ffsr scan`` computes it (:func:`~ffsr_pin.scan.best_robustness`). ``upper_deg``: the
+    [e1, e2, e3, n]) as ``ffsr scan`` computes it (:func:`~ffsr_pin.analysis.scan.best_robustness`). ``upper_deg``: the
     distance of the case's nearest inadmissible sample, if any.
 
     The bisection runs here, and each of its rounds of shells is split into :func:`shell_task` pieces over the

@@ -13,7 +13,7 @@ from pathlib import Path
 from ffsr_pin.cli import add_json_flag, emit, refuse_unused
 from ffsr_pin.cli.output import destination, write_bytes
 from ffsr_pin.errors import CampaignError, InputValueError
-from ffsr_pin.robustness import DIRECTIONS
+from ffsr_pin.analysis.robustness import DIRECTIONS
 
 MAX_TASKS_WITHOUT_YES = 10**6
 

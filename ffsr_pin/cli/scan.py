@@ -86,10 +86,10 @@ def _refuse_long_scan(config, samples: int, workers: int, flag: str) -> None:
 
     from ffsr_pin.errors import InputValueError
     from ffsr_pin.processes import pool_size
-    from ffsr_pin.scan import theta0_grid
-    from ffsr_pin.classify import classify, scan_problem
+    from ffsr_pin.analysis.scan import theta0_grid
+    from ffsr_pin.analysis.classify import classify, scan_problem
     from ffsr_pin.model import attitude as att
-    from ffsr_pin.so3 import so3_grid
+    from ffsr_pin.model.so3 import so3_grid
 
     problem = scan_problem(config)
     probes = (
@@ -118,7 +118,7 @@ def _duration(seconds: float) -> str:
 def run_scan(args: argparse.Namespace) -> int:
     from ffsr_pin.errors import InputValueError
     from ffsr_pin.problem import Problem
-    from ffsr_pin.scan import scan_grid
+    from ffsr_pin.analysis.scan import scan_grid
 
     from ffsr_pin.config import load_config
 

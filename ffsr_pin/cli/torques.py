@@ -55,10 +55,10 @@ TORQUE_BYTES_PER_SAMPLE = 20_000
 
 
 def run_torques(args: argparse.Namespace) -> int:
-    from ffsr_pin.dynamics import joint_torques
+    from ffsr_pin.analysis.dynamics import joint_torques
 
     refuse_unused(args, {"--force": args.force and args.plot is None and args.csv is None, "--no-trajectory": args.no_trajectory and not args.json}, "here (--force needs --plot or --csv; --no-trajectory needs --json)")
-    from ffsr_pin.dynamics import DEFAULT_SAMPLES
+    from ffsr_pin.analysis.dynamics import DEFAULT_SAMPLES
 
     args.samples = DEFAULT_SAMPLES if args.samples is None else args.samples  # imported here: a usage error stays quick
     check_sample_memory(args.samples, TORQUE_BYTES_PER_SAMPLE, "--samples")

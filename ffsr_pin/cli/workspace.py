@@ -19,7 +19,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run_workspace(args: argparse.Namespace) -> int:
-    from ffsr_pin.workspace import planar_workspace
+    from ffsr_pin.analysis.workspace import planar_workspace
 
     refuse_unused(args, {"--force": args.force and args.plot is None}, "without --plot")
     plot = destination(args.plot, FIGURE_SUFFIXES, "--plot", args.force)

@@ -7,5 +7,6 @@
 - :mod:`.momentum`: 0D, 0Dq, 0J11, 0J12 (eqs 1–2), A (eq 5), the generalized Jacobian S (eq 7), the rates (eq 8);
 - :mod:`.measures`: the singularity measures, one file each (det A, det S, the in-plane S, manipulability);
 - :mod:`.reach`: the end-effector's distances from the CM that the arm can take;
+- :mod:`.so3`: grids, rotation vectors and products on SO(3) (the attitudes a spatial scan samples);
 - :mod:`.linalg`: closed-form determinants and inverses of the tiny matrices above.
 """

@@ -9,7 +9,7 @@ where q(σ; θ0) is the configuration curve that eqs (8)–(9) integrate from th
 θ0 where the start exists (a run that meets a DS has min s S = 0), and θ0 is admissible exactly when f ≥ 0.
 The edges of the inadmissible set are therefore the roots of f:
 
-1. a coarse scan (:func:`ffsr_pin.scan.scan_theta0`, every run followed to B, not stopped at the margin)
+1. a coarse scan (:func:`ffsr_pin.analysis.scan.scan_theta0`, every run followed to B, not stopped at the margin)
    classifies θ0 on a grid and brackets every change of class between neighbouring samples;
 2. each bracket is refined by Brent's method (``scipy.optimize.brentq``) on f to ``EDGE_TOLERANCE_DEG``.
 
@@ -156,7 +156,7 @@ def edge_problem(config):
 def planar_edges(problem, samples: int | None = None, workers: int | None = None, progress: bool = False) -> EdgePlan:
     """The edges of the inadmissible θ0 set of a planar robot on the problem's path (see the module docstring)."""
     from ffsr_pin.planners.planar import _merge
-    from ffsr_pin.scan import scan_theta0, theta0_grid
+    from ffsr_pin.analysis.scan import scan_theta0, theta0_grid
 
     started = time.perf_counter()
     config = problem.config

@@ -486,7 +486,7 @@ def _same_angle(a: float, b: float, tol: float = 1e-6) -> bool:
 
 def plan_planar(problem, loop_samples: int = LOOP_SAMPLES) -> PlanarPlan:
     """Section IV: the band of initial base angles θ0 at A whose path comes closer than |S0| to S = 0."""
-    from ffsr_pin.classify import classify
+    from ffsr_pin.analysis.classify import classify
 
     started = time.perf_counter()
     require_line(problem.path, "the tangency method of section IV (eqs 15-27)")

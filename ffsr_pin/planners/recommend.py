@@ -1,7 +1,7 @@
 """The recommended initial base angle of a planar robot, and how exactly it must be set.
 
 The recommendation is the middle of the widest admissible θ0 interval at A; its robustness radius ±δ [deg]
-(:mod:`ffsr_pin.robustness`, classified by the batched engine) says how far the base may turn from it before
+(:mod:`ffsr_pin.analysis.robustness`, classified by the batched engine) says how far the base may turn from it before
 the motion meets the margin S0 or a dynamic singularity.
 """
 
@@ -17,9 +17,9 @@ def planar_recommendation(problem, admissible_deg: list[list[float]]) -> dict | 
     if not admissible_deg:
         return None
     from ffsr_pin.model.attitude import planar_quaternion
-    from ffsr_pin.classify import classify_chunk
-    from ffsr_pin.robustness import TOLERANCE_DEG, robustness_radius
-    from ffsr_pin.classify import scan_problem
+    from ffsr_pin.analysis.classify import classify_chunk
+    from ffsr_pin.analysis.robustness import TOLERANCE_DEG, robustness_radius
+    from ffsr_pin.analysis.classify import scan_problem
 
     lo, hi = max(admissible_deg, key=lambda ab: (ab[1] - ab[0]) % 360.0 or 360.0)
     width = (hi - lo) % 360.0 or 360.0

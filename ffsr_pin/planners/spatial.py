@@ -20,7 +20,7 @@ The method, for every (q1, q2) of a grid:
    from there, which tells whether that start is admissible.
 
 Beyond the paper, :func:`most_robust_attitude` searches SO(3) for the start on the configured branch whose
-smallest |S| along the whole path is largest: the best samples of an SO(3) scan (:mod:`ffsr_pin.so3`) are
+smallest |S| along the whole path is largest: the best samples of an SO(3) scan (:mod:`ffsr_pin.model.so3`) are
 refined by a batched pattern search on rotation-vector perturbations; its robustness radius says how
 exactly it must be set.
 """
@@ -39,7 +39,7 @@ from ffsr_pin.follow.accurate import FollowResult
 from ffsr_pin.model.measures import get_measure
 from ffsr_pin.model.measures.in_plane import coefficients
 from ffsr_pin.paths.line import require_line
-from ffsr_pin.so3 import quaternion_from_rotation_vector, quaternion_product, so3_grid
+from ffsr_pin.model.so3 import quaternion_from_rotation_vector, quaternion_product, so3_grid
 
 DEFAULT_Q1 = tuple(np.linspace(-np.pi, np.pi, 6, endpoint=False) + np.pi / 6)
 """Default q1 grid [rad] of the tangency search when the configuration has no ``plan.q1``: 6 azimuths."""
@@ -283,7 +283,7 @@ def integrate_solution(problem, tangent: TangentState) -> TangentSolution:
 @dataclass
 class Recommendation:
     """The start on the configured branch that maximises the smallest |S| along the whole path, and its
-    robustness radius (see :mod:`ffsr_pin.robustness`)."""
+    robustness radius (see :mod:`ffsr_pin.analysis.robustness`)."""
 
     initial_q: np.ndarray
     initial_quaternion: np.ndarray
@@ -306,7 +306,7 @@ class Recommendation:
 
 
 def sample_robustness(sample) -> float:
-    """What the robust start maximises, read off a scan sample (a :class:`~ffsr_pin.classify.ScanSample`): min |S|
+    """What the robust start maximises, read off a scan sample (a :class:`~ffsr_pin.analysis.classify.ScanSample`): min |S|
     along A → B on the configured branch; 0 if S changed sign; when the path fails, −(1 − stop fraction), so
     that the search is pulled towards runs that get further."""
     if sample.reached:
@@ -329,7 +329,7 @@ def pattern_search(evaluate, centres: np.ndarray, values: np.ndarray, evaluation
     searching (one batch); a start moves to the best one if it improves, else halves its step. A start stops
     when its step falls below 1e-4 rad or it has spent ``evaluations``.
     """
-    from ffsr_pin.robustness import rotate, sphere_directions
+    from ffsr_pin.analysis.robustness import rotate, sphere_directions
 
     directions = sphere_directions(SEARCH_DIRECTIONS)
     best, best_value = centres.copy(), values.copy()
@@ -353,9 +353,9 @@ def pattern_search(evaluate, centres: np.ndarray, values: np.ndarray, evaluation
 
 
 def robust_start_classifier(problem, samples: int, workers: int = 0, radius: bool = True):
-    """The :class:`~ffsr_pin.scan.Classifier` of :func:`most_robust_attitude`: a pool pays off for a large scan,
+    """The :class:`~ffsr_pin.analysis.scan.Classifier` of :func:`most_robust_attitude`: a pool pays off for a large scan,
     or for the radius's rounds of shells; its start-up costs more than a small scan on one core."""
-    from ffsr_pin.scan import Classifier
+    from ffsr_pin.analysis.scan import Classifier
 
     return Classifier(problem.config, workers if samples > POOL_SAMPLES or radius else 1)
 
@@ -364,11 +364,11 @@ def most_robust_attitude(problem, samples: int = 128, starts: int = 2, evaluatio
                          radius: bool = True, classifier=None, scanned: list | None = None) -> Recommendation:
     """Maximise min |S| over SO(3): the best ``starts`` of an SO(3) scan, refined by a batched pattern search.
 
-    ``radius``: also the robustness radius of the result (:mod:`ffsr_pin.robustness`). ``classifier``: a
+    ``radius``: also the robustness radius of the result (:mod:`ffsr_pin.analysis.robustness`). ``classifier``: a
     :func:`robust_start_classifier` to use (else one is started and closed here); ``scanned``: the samples
     of its scan of ``so3_grid(samples)``, if already classified.
     """
-    from ffsr_pin.scan import ScanResult, best_robustness
+    from ffsr_pin.analysis.scan import ScanResult, best_robustness
 
     if classifier is None:
         with robust_start_classifier(problem, samples, workers, radius) as own:
@@ -395,7 +395,7 @@ def most_robust_attitude(problem, samples: int = 128, starts: int = 2, evaluatio
         scan_best=float(ranked[0].min_abs_measure),
     )
     if radius and final.admissible:
-        from ffsr_pin.classify import ScanSample
+        from ffsr_pin.analysis.classify import ScanSample
 
         centre = ScanSample(best_quat, True, True, final.min_abs_measure, 1.0, "reached", final.start.joint_angles)
         result = ScanResult(scanned + [centre], problem.config.singularity.measure, problem.config.singularity.margin)

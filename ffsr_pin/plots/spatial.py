@@ -19,7 +19,7 @@ import numpy as np  # noqa: E402
 import pinocchio as pin  # noqa: E402
 
 from ffsr_pin.model import attitude as att  # noqa: E402
-from ffsr_pin.so3 import rotation_vectors  # noqa: E402
+from ffsr_pin.model.so3 import rotation_vectors  # noqa: E402
 from ffsr_pin.plots import ADMISSIBLE_CMAP, INADMISSIBLE_COLOR, new_figure, save  # noqa: E402
 
 
@@ -97,7 +97,7 @@ def snapshots_figure(problem, result, path: str | Path | None, title: str, snaps
 
 def motion_curves(problem, result) -> dict[str, np.ndarray]:
     """Time histories of Fig. 10(a)–(e) under the path's time law (zero momentum: rates = d/dσ · dσ/dt)."""
-    from ffsr_pin.dynamics import rates_in_time
+    from ffsr_pin.analysis.dynamics import rates_in_time
 
     follower = problem.follower
     times = result.times

@@ -53,7 +53,7 @@ def verdict(study) -> Figure:
 
     boundary = [s["initial_quaternion"] for s in plan_json.get("solutions", []) if s.get("initial_quaternion") is not None and s.get("on_branch")]
     figure = scan_figure(scan, None, title="initial attitudes on SO(3)", boundary=np.array(boundary) if boundary else None)
-    from ffsr_pin.so3 import rotation_vectors
+    from ffsr_pin.model.so3 import rotation_vectors
 
     ax = figure.axes[0]
     ax.scatter(*rotation_vectors(study.recommended.quaternion).T, s=120, c=ADMISSIBLE_COLOR, marker="P", edgecolors="k", label="recommended start")

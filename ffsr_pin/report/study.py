@@ -189,8 +189,8 @@ def run_study(config_path: str | Path, samples: int | None = None, workers: int 
     from ffsr_pin.cli.core import robot_summary
     from ffsr_pin.config import load_config
     from ffsr_pin.problem import Problem
-    from ffsr_pin.scan import scan_attitudes, scan_theta0
-    from ffsr_pin.so3 import so3_grid
+    from ffsr_pin.analysis.scan import scan_attitudes, scan_theta0
+    from ffsr_pin.model.so3 import so3_grid
     from ffsr_pin.viz import Run, scene_html
 
     seconds: dict[str, float] = {}
@@ -249,7 +249,7 @@ def run_study(config_path: str | Path, samples: int | None = None, workers: int 
                     break
     lap("follow")
 
-    from ffsr_pin.dynamics import joint_torques
+    from ffsr_pin.analysis.dynamics import joint_torques
 
     torques, torque_error = None, None
     try:

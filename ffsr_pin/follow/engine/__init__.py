@@ -5,7 +5,7 @@
 
 Its inverse kinematics at A for a batch of attitudes is :mod:`ffsr_pin.follow.ik.batched`.
 
-:func:`ffsr_pin.classify.classify_chunk`, the unit of work of scans and campaigns, drives it.
+:func:`ffsr_pin.analysis.classify.classify_chunk`, the unit of work of scans and campaigns, drives it.
 
 The per-sample follower (:mod:`ffsr_pin.follow.accurate`) stays the accurate reference.
 """

@@ -50,7 +50,7 @@ def batch_start_joint_angles(problem, quaternions: np.ndarray, bm: BatchModel | 
 
     ``seeds``: Gauss–Newton starts per attitude (default: as many as ik.solve_ik uses). ``with_reasons``: also
     return, per attitude, why there is none: ``out_of_reach`` (no solution at all), ``no_branch`` (none on the
-    configured branch) or ``ambiguous_branch`` (several), the reasons of :func:`ffsr_pin.classify.classify`.
+    configured branch) or ``ambiguous_branch`` (several), the reasons of :func:`ffsr_pin.analysis.classify.classify`.
     """
     robot = problem.robot
     bm = bm if bm is not None else BatchModel(problem.follower.mm)

@@ -27,7 +27,7 @@ from ffsr_pin.model import attitude as att
 from ffsr_pin.config import Config
 from ffsr_pin.errors import InputValueError
 from ffsr_pin.processes import die_with_parent, pool_size, raise_if_interrupted, terminate_pool
-from ffsr_pin.classify import ScanSample, classify, scan_problem
+from ffsr_pin.analysis.classify import ScanSample, classify, scan_problem
 
 CHUNK = 256
 """Attitudes per chunk handed to a process by the batched scan."""
@@ -37,7 +37,7 @@ _WORKER_PROBLEM = None
 @dataclass
 class ScanResult:
     """The samples of the base grid; ``refined``: the extra samples of boundary refinement; ``robustness``:
-    the robustness radius of the best admissible sample (a :class:`~ffsr_pin.robustness.RobustnessRadius`)."""
+    the robustness radius of the best admissible sample (a :class:`~ffsr_pin.analysis.robustness.RobustnessRadius`)."""
 
     samples: list[ScanSample]
     measure: str
@@ -50,7 +50,7 @@ class ScanResult:
         return float(np.mean([s.admissible for s in self.samples])) if self.samples else 0.0
 
     def to_json(self) -> dict:
-        from ffsr_pin.refine import fraction_estimate
+        from ffsr_pin.analysis.refine import fraction_estimate
 
         out = {
             "measure": self.measure,
@@ -86,7 +86,7 @@ def _classify_in_worker(quaternion: np.ndarray, stop_at_margin: bool = True) -> 
 
 
 def _classify_chunk_in_worker(quaternions: np.ndarray, stop_at_margin: bool = True) -> list[ScanSample]:
-    from ffsr_pin.classify import classify_chunk
+    from ffsr_pin.analysis.classify import classify_chunk
 
     return classify_chunk(_WORKER_PROBLEM, quaternions, stop_at_margin)
 
@@ -184,8 +184,8 @@ def scan_attitudes(
 
     With ``stop_at_margin=False`` every run goes on to B (or to its DS), so min |measure| is the whole path's.
     ``engine``: the batched engine on chunks of attitudes (default), or the per-sample follower.
-    ``refine``: that many more samples where neighbouring samples disagree (see :mod:`ffsr_pin.refine`).
-    ``robustness``: the robustness radius of the best admissible sample (see :mod:`ffsr_pin.robustness`).
+    ``refine``: that many more samples where neighbouring samples disagree (see :mod:`ffsr_pin.analysis.refine`).
+    ``robustness``: the robustness radius of the best admissible sample (see :mod:`ffsr_pin.analysis.robustness`).
     """
     quaternions = np.asarray(quaternions, dtype=float)
     with Classifier(config, workers, engine, chunksize, stop_at_margin) as classifier:
@@ -194,7 +194,7 @@ def scan_attitudes(
         result = ScanResult(samples=samples, measure=config.singularity.measure, margin=config.singularity.margin)
         planar = samples[0].theta0_deg is not None if samples else False
         if refine > 0:
-            from ffsr_pin.refine import refine_boundary
+            from ffsr_pin.analysis.refine import refine_boundary
 
             result.refined = refine_boundary(classifier, samples, refine, planar, bar)
         bar.close()
@@ -223,7 +223,7 @@ def nearest_failing_deg(quaternions: np.ndarray, admissible: np.ndarray, centre:
 def best_robustness(classifier: Classifier, result: ScanResult, planar: bool, centre: ScanSample | None = None):
     """The robustness radius of ``centre``, by default the admissible sample with the largest min |measure|
     (None if none is); the nearest inadmissible sample brackets it from above."""
-    from ffsr_pin.robustness import robustness_radius
+    from ffsr_pin.analysis.robustness import robustness_radius
 
     samples = result.samples + result.refined
     admissible = np.array([s.admissible for s in samples], dtype=bool)
@@ -255,7 +255,7 @@ def scan_grid(config: Config, samples: int, workers: int = 0, progress: bool = T
         raise InputValueError(f"a scan needs a positive number of samples, got {samples}", option="samples")
     if planar:
         return scan_theta0(config, samples, workers, progress, **options)
-    from ffsr_pin.so3 import so3_grid
+    from ffsr_pin.model.so3 import so3_grid
 
     return scan_attitudes(config, so3_grid(samples), workers, progress, **options)
 
