@@ -110,3 +110,8 @@ def test_a_cycle_is_found_also_through_a_function_level_import(tmp_path):
     graph = import_graph(package)
     assert cycles(graph) == [["pkg.a", "pkg.sub.b"]]
     assert graph["pkg.c"] == set() and graph["pkg.d"] == {"pkg.c"}
+
+
+def test_at_most_twelve_modules_sit_at_the_top_of_the_package():
+    top = sorted(p.name for p in PACKAGE.glob("*.py"))
+    assert len(top) <= 12, top

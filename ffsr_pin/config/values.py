@@ -1,0 +1,79 @@
+"""The checks every section uses: sane ranges, numbers, vectors, integers and sections of known keys.
+
+Each error names the file and the key (``source: section.key``) and says what would be accepted.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+from ffsr_pin.errors import ConfigError
+from ffsr_pin.quoting import quoted, shortened
+
+# Sane ranges: a value outside is a typo or garbage, and would overflow the quintic law or the integrator.
+MAX_MAGNITUDE = 1e12
+"""Largest |value| of any number in a configuration."""
+MAX_COORDINATE = 1e3
+"""Largest |coordinate| of a path point [m]."""
+DURATION_RANGE = (1e-3, 1e9)
+"""Shortest and longest path duration [s]."""
+MAX_MOMENTUM = 1e9
+"""Largest |h_CM| component [N m s]."""
+MAX_ANGLE = 1e3
+"""Largest |angle| of a roll-pitch-yaw or a joint angle [rad]."""
+
+
+def require_number(value: Any, where: str, magnitude: float = MAX_MAGNITUDE, unit: str = "") -> float:
+    """A finite number (not a bool) of at most ``magnitude`` in size, or a ConfigError naming ``where``.
+
+    YAML 1.1 (PyYAML) reads ``1e-3`` or ``1.0e3`` (an exponent without a sign) as a string; such strings are
+    accepted as the numbers they spell.
+    """
+    if isinstance(value, str):
+        try:
+            value = float(value)
+        except ValueError:
+            raise ConfigError(f"{where} must be a number, got {quoted(value)}") from None
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ConfigError(f"{where} must be a number, got {quoted(value)}")
+    if isinstance(value, int) and abs(value) > magnitude:
+        raise ConfigError(f"{where} is {quoted(value)}; it must lie within ±{magnitude:g}{unit}")
+    if not math.isfinite(value):
+        raise ConfigError(f"{where} is {value}; it must be a finite number")
+    if abs(value) > magnitude:
+        raise ConfigError(f"{where} is {value:g}; it must lie within ±{magnitude:g}{unit}")
+    return float(value)
+
+
+def vector(value: Any, where: str, sizes: tuple[int, ...], magnitude: float = MAX_MAGNITUDE, unit: str = "") -> list[float]:
+    if not isinstance(value, (list, tuple)):
+        raise ConfigError(f"{where} must be a list of {' or '.join(map(str, sizes))} numbers, got {quoted(value)}")
+    if len(value) not in sizes:
+        raise ConfigError(f"{where} must have {' or '.join(map(str, sizes))} entries, got {len(value)}")
+    return [require_number(v, f"{where}[{i}]", magnitude, unit) for i, v in enumerate(value)]
+
+
+def section(data: dict, key: str, source: str, known: set[str], required: bool = True) -> dict:
+    """The mapping ``data[key]`` ({} when absent and not ``required``); a ConfigError on any key not in ``known``."""
+    value = data.get(key)
+    if value is None:
+        if required:
+            raise ConfigError(f"{source}: missing section '{key}:'")
+        return {}
+    if not isinstance(value, dict):
+        raise ConfigError(f"{source}: '{key}' must be a mapping of keys, got {quoted(value)}")
+    unknown = set(value) - known
+    if unknown:
+        raise ConfigError(
+            f"{source}: unknown key {key}.{shortened(str(sorted(unknown, key=str)[0]))}; known keys of '{key}': {', '.join(sorted(known))}"
+        )
+    return value
+
+
+def positive_int(section: dict, key: str, default: int, where: str, minimum: int = 1) -> int:
+    value = section.get(key, default)
+    if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
+        kind = "a positive integer" if minimum == 1 else f"an integer ≥ {minimum}"
+        raise ConfigError(f"{where} must be {kind}, got {quoted(value)}")
+    return value
