@@ -10,7 +10,7 @@ pickles as its description: a worker process that receives one builds its model 
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import pinocchio as pin
@@ -104,20 +104,7 @@ class Problem:
                 f"{config.source}: {key} has {path.dimension} coordinates but {robot.source} is {kind}: "
                 f"give {robot.task_dimension} coordinates"
             )
-        waypoint_rotations = None if config.path.rpy is None else [pin.rpy.rpyToMatrix(*rpy) for rpy in config.path.rpy]
-        follower = PathFollower(
-            robot,
-            path,
-            measure=config.singularity.measure,
-            margin=config.singularity.margin,
-            h_cm=np.array(config.momentum),
-            tolerances=tolerances or ACCURATE,
-            damping=config.singularity.damping,
-            orientation=config.path.orientation,
-            end_rotation=None if config.path.end_rpy is None else pin.rpy.rpyToMatrix(*config.path.end_rpy),
-            waypoint_rotations=waypoint_rotations,
-            **follower_options,
-        )
+        follower = build_follower(config, robot, path, tolerances, follower_options)
         if spec.check_reach:
             try:
                 check_path_in_reach(path, arm_reach(follower.mm), config.path.point_names())
@@ -127,6 +114,13 @@ class Problem:
         if config.initial.q is not None and len(config.initial.q) != robot.dof:
             raise ConfigError(f"{config.source}: initial.q has {len(config.initial.q)} angles but the arm has {robot.dof} joints")
         return cls(config=config, robot=robot, path=path, follower=follower, branch=branch, spec=spec)
+
+    def variant(self, tolerances: dict | None = None, **follower_options) -> "Problem":
+        """This problem followed with other tolerances or follower options (a scan's, the edge finder's): the same
+        robot, path and branch, without loading the robot or checking the reach again."""
+        spec = None if self.spec is None else replace(self.spec, tolerances=tolerances, follower_options=dict(follower_options))
+        follower = build_follower(self.config, self.robot, self.path, tolerances, follower_options)
+        return replace(self, follower=follower, spec=spec)
 
     # -- attitudes -----------------------------------------------------------------------------------------
     def attitude(self, theta0_deg: float | None = None, quaternion=None) -> np.ndarray:
@@ -186,6 +180,25 @@ class Problem:
     def follow_from_attitude(self, quaternion: np.ndarray, stop_at_margin: bool = False) -> FollowResult:
         """Inverse kinematics at A on the configured branch, then follow to B."""
         return self.follower.follow(self.start_joint_angles(quaternion), quaternion, stop_at_margin=stop_at_margin)
+
+
+def build_follower(config: Config, robot: FreeFloatingRobot, path: Path, tolerances: dict | None,
+                   follower_options: dict) -> PathFollower:
+    """The configured follower of ``path`` (measure, margin, h_CM, damping, orientation) with these tolerances."""
+    waypoint_rotations = None if config.path.rpy is None else [pin.rpy.rpyToMatrix(*rpy) for rpy in config.path.rpy]
+    return PathFollower(
+        robot,
+        path,
+        measure=config.singularity.measure,
+        margin=config.singularity.margin,
+        h_cm=np.array(config.momentum),
+        tolerances=tolerances or ACCURATE,
+        damping=config.singularity.damping,
+        orientation=config.path.orientation,
+        end_rotation=None if config.path.end_rpy is None else pin.rpy.rpyToMatrix(*config.path.end_rpy),
+        waypoint_rotations=waypoint_rotations,
+        **follower_options,
+    )
 
 
 def build_robot(config: Config, load_visuals: bool = False) -> FreeFloatingRobot:

@@ -33,7 +33,7 @@ def test_example1_edge_finder_agrees_with_the_tangency_method(example1):
     assert check["agree"] and check["max_difference_deg"] <= AGREEMENT_DEG
     assert result.extras["edge_finder"]["inadmissible_deg"][0] == pytest.approx(result.inadmissible_deg[0], abs=AGREEMENT_DEG)
     # Each edge is located to 1e-3°: f changes sign across it.
-    gap = MarginGap(edge_problem(example1.config))
+    gap = MarginGap(edge_problem(example1))
     for edge in result.extras["edge_finder"]["edges"]:
         assert edge["kind"] == "margin"
         below, above = gap(edge["theta0_deg"] - 1e-3), gap(edge["theta0_deg"] + 1e-3)

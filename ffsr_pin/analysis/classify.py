@@ -22,7 +22,7 @@ from ffsr_pin.config import Config
 from ffsr_pin.follow.engine import engine_for
 from ffsr_pin.follow.ik.batched import batch_start_joint_angles
 from ffsr_pin.errors import FfsrError
-from ffsr_pin.problem import RETRY_STARTS
+from ffsr_pin.problem import RETRY_STARTS, Problem
 
 SCAN_TOLERANCES = dict(method="DOP853", rtol=1e-6, atol=1e-8)
 """Tolerances of a scan: about 8 steps along the path; the classification agrees with ACCURATE re-integration."""
@@ -77,15 +77,16 @@ def classify(problem, quaternion: np.ndarray, stop_at_margin: bool = True) -> Sc
     )
 
 
-def scan_problem(config: Config, urdf_text: str | None = None):
+def scan_problem(source: Config | Problem, urdf_text: str | None = None) -> Problem:
     """The problem of a configuration, following with ``SCAN_TOLERANCES`` and no momentum diagnostic.
 
+    ``source``: a configuration, or a problem already built from one (its robot is not loaded again).
     ``urdf_text``: the robot's URDF text, to build it from instead of the configuration's files.
     """
-    from ffsr_pin.problem import Problem
-
+    if isinstance(source, Problem):
+        return source.variant(SCAN_TOLERANCES, substeps=SCAN_SUBSTEPS, diagnostics=False)
     return Problem.from_config(
-        config, tolerances=SCAN_TOLERANCES, urdf_text=urdf_text, substeps=SCAN_SUBSTEPS, diagnostics=False
+        source, tolerances=SCAN_TOLERANCES, urdf_text=urdf_text, substeps=SCAN_SUBSTEPS, diagnostics=False
     )
 
 

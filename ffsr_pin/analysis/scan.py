@@ -28,6 +28,7 @@ from ffsr_pin.config import Config
 from ffsr_pin.errors import InputValueError
 from ffsr_pin.processes import die_with_parent, pool_size, raise_if_interrupted, terminate_pool
 from ffsr_pin.analysis.classify import ScanSample, classify, scan_problem
+from ffsr_pin.problem import Problem
 
 CHUNK = 256
 """Attitudes per chunk handed to a process by the batched scan."""
@@ -73,12 +74,12 @@ def theta0_grid(samples: int) -> np.ndarray:
     return np.arange(samples) * 360.0 / samples
 
 
-def _init_worker(config: Config, parent_pid: int | None = None) -> None:
+def _init_worker(source: Config | Problem, parent_pid: int | None = None) -> None:
     global _WORKER_PROBLEM
     if parent_pid is not None:  # a pool worker: it dies with the scan (also on SIGKILL); Ctrl-C is the parent's
         die_with_parent(parent_pid, ignore_interrupt=True)
         warnings.simplefilter("ignore", UserWarning)  # the parent loaded the same robot and said it once
-    _WORKER_PROBLEM = scan_problem(config)
+    _WORKER_PROBLEM = scan_problem(source)
 
 
 def _classify_in_worker(quaternion: np.ndarray, stop_at_margin: bool = True) -> ScanSample:
@@ -109,18 +110,19 @@ class Classifier:
     hundred attitudes, each classified by the batched engine (``engine=True``) or sample by sample.
     """
 
-    def __init__(self, config: Config, workers: int = 0, engine: bool = True, chunksize: int = 16,
+    def __init__(self, source: Config | Problem, workers: int = 0, engine: bool = True, chunksize: int = 16,
                  stop_at_margin: bool = True) -> None:
-        self.config = config
+        """``source``: a configuration, or a problem already built from it (forked workers do not load its robot
+        again)."""
         self.stop_at_margin = stop_at_margin
         self.workers = pool_size(workers)
         self.engine = engine
         self.chunksize = chunksize
         self.pool = None
         if self.workers == 1:
-            _init_worker(config)
+            _init_worker(source)
         else:
-            self.pool = ProcessPoolExecutor(max_workers=self.workers, initializer=_init_worker, initargs=(config, os.getpid()))
+            self.pool = ProcessPoolExecutor(max_workers=self.workers, initializer=_init_worker, initargs=(source, os.getpid()))
 
     def __enter__(self) -> "Classifier":
         return self
@@ -170,7 +172,7 @@ class Classifier:
 
 
 def scan_attitudes(
-    config: Config,
+    source: Config | Problem,
     quaternions: np.ndarray,
     workers: int = 0,
     progress: bool = True,
@@ -182,13 +184,16 @@ def scan_attitudes(
 ) -> ScanResult:
     """Classify every initial attitude in ``quaternions`` (K×4); ``workers`` = 0 uses every core.
 
+    ``source``: the configuration, or a problem already built from it (see :class:`Classifier`).
+
     With ``stop_at_margin=False`` every run goes on to B (or to its DS), so min |measure| is the whole path's.
     ``engine``: the batched engine on chunks of attitudes (default), or the per-sample follower.
     ``refine``: that many more samples where neighbouring samples disagree (see :mod:`ffsr_pin.analysis.refine`).
     ``robustness``: the robustness radius of the best admissible sample (see :mod:`ffsr_pin.analysis.robustness`).
     """
     quaternions = np.asarray(quaternions, dtype=float)
-    with Classifier(config, workers, engine, chunksize, stop_at_margin) as classifier:
+    config = source.config if isinstance(source, Problem) else source
+    with Classifier(source, workers, engine, chunksize, stop_at_margin) as classifier:
         bar = _progress(len(quaternions) + refine, progress)
         samples = classifier(quaternions, bar)
         result = ScanResult(samples=samples, measure=config.singularity.measure, margin=config.singularity.margin)
@@ -237,11 +242,11 @@ def best_robustness(classifier: Classifier, result: ScanResult, planar: bool, ce
     return radius
 
 
-def scan_theta0(config: Config, samples: int, workers: int = 0, progress: bool = True, stop_at_margin: bool = True,
+def scan_theta0(source: Config | Problem, samples: int, workers: int = 0, progress: bool = True, stop_at_margin: bool = True,
                 engine: bool = True, refine: int = 0, robustness: bool = False) -> ScanResult:
     """Planar scan: θ0 evenly spaced over [0°, 360°)."""
     quaternions = np.array([att.planar_quaternion(np.radians(t)) for t in theta0_grid(samples)])
-    return scan_attitudes(config, quaternions, workers, progress, stop_at_margin=stop_at_margin, engine=engine,
+    return scan_attitudes(source, quaternions, workers, progress, stop_at_margin=stop_at_margin, engine=engine,
                           refine=refine, robustness=robustness)
 
 

@@ -146,11 +146,9 @@ class MarginGap:
         return gap
 
 
-def edge_problem(config):
-    """The configuration's problem with the tolerances of f's evaluations (``EDGE_TOLERANCES``)."""
-    from ffsr_pin.problem import Problem
-
-    return Problem.from_config(config, tolerances=EDGE_TOLERANCES, substeps=EDGE_SUBSTEPS, diagnostics=False)
+def edge_problem(problem):
+    """The problem followed with the tolerances of f's evaluations (``EDGE_TOLERANCES``), on the same robot."""
+    return problem.variant(EDGE_TOLERANCES, substeps=EDGE_SUBSTEPS, diagnostics=False)
 
 
 def planar_edges(problem, samples: int | None = None, workers: int | None = None, progress: bool = False) -> EdgePlan:
@@ -167,11 +165,11 @@ def planar_edges(problem, samples: int | None = None, workers: int | None = None
         raise FfsrError("singularity.margin is 0: the edges of the inadmissible set need a margin S0 ≠ 0")
     samples = samples or config.plan.edge_samples
     workers = config.scan.workers if workers is None else workers
-    scan = scan_theta0(config, samples, workers, progress=progress, stop_at_margin=False)
+    scan = scan_theta0(problem, samples, workers, progress=progress, stop_at_margin=False)
     grid = theta0_grid(samples)
     step = 360.0 / samples
     classes = [bool(s.admissible) for s in scan.samples]
-    gap = MarginGap(edge_problem(config))
+    gap = MarginGap(edge_problem(problem))
     edges: list[Edge] = []
     unresolved: list[list[float]] = []
     for k in range(samples):

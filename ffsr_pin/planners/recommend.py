@@ -24,6 +24,6 @@ def planar_recommendation(problem, admissible_deg: list[list[float]]) -> dict | 
     lo, hi = max(admissible_deg, key=lambda ab: (ab[1] - ab[0]) % 360.0 or 360.0)
     width = (hi - lo) % 360.0 or 360.0
     theta0 = float((lo + width / 2.0) % 360.0)
-    fast = scan_problem(problem.config)
+    fast = scan_problem(problem)
     radius = robustness_radius(lambda q: [s.admissible for s in classify_chunk(fast, q)], planar_quaternion(np.radians(theta0)), planar=True)
     return {"theta0_deg": theta0, "half_width_deg": width / 2.0, **radius.to_json(), "robustness_tolerance_deg": TOLERANCE_DEG}

@@ -357,7 +357,7 @@ def robust_start_classifier(problem, samples: int, workers: int = 0, radius: boo
     or for the radius's rounds of shells; its start-up costs more than a small scan on one core."""
     from ffsr_pin.analysis.scan import Classifier
 
-    return Classifier(problem.config, workers if samples > POOL_SAMPLES or radius else 1)
+    return Classifier(problem, workers if samples > POOL_SAMPLES or radius else 1)
 
 
 def most_robust_attitude(problem, samples: int = 128, starts: int = 2, evaluations: int = 60, workers: int = 0,
@@ -499,9 +499,10 @@ def plan_spatial(problem, recommend: bool = True) -> SpatialPlan:
     if not recommend:
         return SpatialPlan(follower.measure_name, follower.margin, grid, integrate_solutions(problem, tangents), None, skipped)
     # Section V's integrations run in a thread beside the robust start, which mostly waits on its process pool.
-    # They get a problem of their own (own Pinocchio data), so the two share no mutable state, and the thread
-    # starts only once the pool's workers are forked (a fork beside a running thread can inherit its locks).
-    own = problem.spec.build() if problem.spec is not None else None
+    # They get a follower of their own (own Pinocchio data, the same robot model, which nothing writes), so the
+    # two share no mutable state, and the thread starts only once the pool's workers are forked (a fork beside a
+    # running thread can inherit its locks).
+    own = problem.variant(problem.spec.tolerances, **problem.spec.follower_options) if problem.spec is not None else None
     plan = problem.config.plan
     with robust_start_classifier(problem, plan.samples, problem.config.scan.workers) as classifier:
         scanning = classifier.submit(so3_grid(plan.samples))  # forks the pool's workers, all at once
