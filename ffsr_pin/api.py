@@ -22,9 +22,12 @@ from typing import Any
 
 import numpy as np
 
+from ffsr_pin import bounds
 from ffsr_pin.config import Config, load_config, parse_config
-from ffsr_pin.errors import InputValueError
+from ffsr_pin.errors import ConfigError, InputValueError
+from ffsr_pin.processes import check_workers
 from ffsr_pin.problem import Problem
+from ffsr_pin.quoting import quoted
 
 
 @dataclass(frozen=True)
@@ -39,17 +42,21 @@ class Study:
 
     def attitude(self, theta0_deg: float | None = None, quaternion=None) -> np.ndarray:
         """The start attitude [e1, e2, e3, n]: θ0 [deg] (planar), a quaternion, or the configuration's ``initial``."""
+        if theta0_deg is not None:
+            theta0_deg = bounds.ANGLE_DEG.check(theta0_deg, "theta0_deg", option="attitude")
+        if quaternion is not None:
+            quaternion = bounds.check_numbers(quaternion, 4, "quaternion", "Euler parameters [e1, e2, e3, n]", option="attitude")
         return self.problem.attitude(theta0_deg, quaternion)
 
     def follow(self, theta0_deg: float | None = None, quaternion=None, q=None, to: str = "end"):
         """``ffsr follow``: integrate eqs (8)–(9) along the path from the start (or from state ``q`` [rad] on the
         path, at the given attitude) to its ``to`` end; a :class:`~ffsr_pin.follow.accurate.FollowResult`."""
+        if to not in ("end", "start"):
+            raise InputValueError(f"to must be 'end' or 'start', got {quoted(to)}", option="to")
         attitude = self.attitude(theta0_deg, quaternion)
         follower = self.problem.follower
         if q is not None:
-            joint_angles = np.asarray(q, dtype=float)
-            if joint_angles.shape != (self.problem.robot.dof,) or not np.all(np.isfinite(joint_angles)):
-                raise InputValueError(f"q needs {self.problem.robot.dof} finite joint angles [rad], got {q}", option="q")
+            joint_angles = bounds.check_numbers(q, self.problem.robot.dof, "q", "joint angles [rad]", option="q")
             fraction = follower.check_on_path(joint_angles, attitude)
         else:
             fraction = 0.0 if to == "end" else 1.0
@@ -66,22 +73,27 @@ class Study:
         """``ffsr scan``: every initial attitude on a grid (θ0 planar, SO(3) spatial); a ScanResult."""
         from ffsr_pin.analysis.scan import scan_grid
 
-        samples = self.config.scan.samples if samples is None else samples
-        workers = self.config.scan.workers if workers is None else workers
+        samples = self.config.scan.samples if samples is None else bounds.SCAN_SAMPLES.check(samples, "samples", option="samples")
+        bounds.check_sample_memory(samples, bounds.SCAN_BYTES_PER_SAMPLE, "samples", option="samples")
+        workers = self.config.scan.workers if workers is None else check_workers(workers, "workers")
         return scan_grid(self.config, samples, workers=workers, progress=progress, planar=self.problem.robot.planar)
 
     def torques(self, theta0_deg: float | None = None, quaternion=None, samples: int | None = None):
         """``ffsr torques``: joint torques along the motion (eq 3) and their forward-dynamics replay."""
         from ffsr_pin.analysis.dynamics import DEFAULT_SAMPLES, joint_torques
 
+        samples = DEFAULT_SAMPLES if samples is None else bounds.TORQUE_SAMPLES.check(samples, "samples", option="samples")
+        bounds.check_sample_memory(samples, bounds.TORQUE_BYTES_PER_SAMPLE, "samples", option="samples")
         attitude = self.attitude(theta0_deg, quaternion)
         joint_angles = self.problem.start_joint_angles(attitude)
-        return joint_torques(self.problem.follower, joint_angles, attitude, samples=DEFAULT_SAMPLES if samples is None else samples)
+        return joint_torques(self.problem.follower, joint_angles, attitude, samples=samples)
 
 
 def load(source: str | Path | dict[str, Any], folder: str | Path | None = None) -> Study:
     """A :class:`Study` from a configuration file, or from a dict with the same keys (relative file names in it
     are taken from ``folder``, default the working directory)."""
+    if not isinstance(source, (str, Path, dict)):
+        raise ConfigError(f"load needs a configuration file name or a dict of its keys, got {quoted(source)}")
     if isinstance(source, dict):
         base = Path.cwd() if folder is None else Path(folder)
         config = parse_config(source, "<configuration dict>", base.resolve())

@@ -104,7 +104,10 @@ class Problem:
                 f"{config.source}: {key} has {path.dimension} coordinates but {robot.source} is {kind}: "
                 f"give {robot.task_dimension} coordinates"
             )
-        follower = build_follower(config, robot, path, tolerances, follower_options)
+        try:
+            follower = build_follower(config, robot, path, tolerances, follower_options)
+        except InputValueError as error:  # a key of the configuration (path.orientation for this arm)
+            raise ConfigError(f"{config.source}: {error}") from None
         if spec.check_reach:
             try:
                 check_path_in_reach(path, arm_reach(follower.mm), config.path.point_names())

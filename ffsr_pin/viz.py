@@ -27,12 +27,12 @@ import subprocess
 import sys
 import warnings
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Sequence
 
 import numpy as np
 
-from ffsr_pin.errors import FfsrError, ViewerError
+from ffsr_pin.bounds import PLAYBACK_S
+from ffsr_pin.errors import ViewerError
 from ffsr_pin.processes import die_with_parent
 from ffsr_pin.follow.accurate import FollowResult
 
@@ -361,14 +361,13 @@ def build_scene(
     """
     from pinocchio.visualize import MeshcatVisualizer
 
+    playback = PLAYBACK_S.check(playback, "playback")
     if robot.visual_model is None:
         raise ViewerError("the robot has no visual model: build the Problem with load_visuals=True")
     if layout not in LAYOUTS:
         raise ViewerError(f"layout {layout!r} is not one of {', '.join(LAYOUTS)}")
     if not 1 <= len(runs) <= 2:
         raise ViewerError(f"give one or two runs to show, not {len(runs)}")
-    if not playback > 0:
-        raise ViewerError(f"playback is {playback} s; give a positive duration")
 
     # Time scale: motion seconds -> playback seconds.
     if layout == "sequence":
@@ -493,6 +492,7 @@ def _camera(vis, half_extent: np.ndarray, planar: bool) -> None:
 
 def scene_html(robot, path, runs: Sequence[Run], layout: str = "side-by-side", playback: float = 6.0) -> tuple[str, SceneInfo]:
     """One self-contained HTML page (meshcat's viewer, the scene and its animation), from a private server."""
+    PLAYBACK_S.check(playback, "playback")  # before a server starts
     with LoopbackServer(web_port=0) as server:
         info = build_scene(server.visualizer, robot, path, runs, layout=layout, playback=playback)
         return server.visualizer.static_html(), info

@@ -42,6 +42,7 @@ import yaml
 
 from ffsr_pin.config import Config, load_config, parse_config
 from ffsr_pin.errors import CampaignError, FfsrError
+from ffsr_pin.files import NOT_FOUND, file_problem
 from ffsr_pin.model.robot import EXAMPLE_ROBOT_DATA_PREFIX
 
 AXES = ("path", "singularity.margin", "momentum", "robot", "samples")
@@ -246,8 +247,9 @@ def load_campaign(path: str | Path) -> Campaign:
     """Read a campaign file and build every case, each checked as a configuration; errors name the case."""
     path = Path(path)
     source = str(path)
-    if not path.is_file():
-        raise CampaignError(f"campaign file not found: {source}", "axis")
+    problem = file_problem(path)
+    if problem is not None:
+        raise CampaignError(f"campaign file not found: {source}" if problem == NOT_FOUND else f"{source} {problem}; give a campaign file (YAML)", "axis")
     text = path.read_text()
     try:
         data = yaml.safe_load(text)

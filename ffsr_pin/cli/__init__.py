@@ -34,6 +34,8 @@ import warnings
 from pathlib import Path
 from typing import Any, Callable
 
+from ffsr_pin import bounds
+from ffsr_pin.bounds import Bounds, check_sample_memory
 from ffsr_pin.errors import ConfigError, FfsrError
 from ffsr_pin.quoting import quoted, shortened
 
@@ -77,39 +79,38 @@ def load_problem(args: argparse.Namespace, check_reach: bool = True, **kwargs):
 
 # -- arguments ----------------------------------------------------------------------------------------------
 
-def integer_in(low: int, high: int | None, what: str) -> Callable[[str], int]:
-    """An argparse ``type``: an integer in [low, high] (``high`` None: no upper bound)."""
+def _argument_type(bounds: Bounds, parse: Callable[[str], Any]) -> Callable[[str], Any]:
+    """An argparse ``type``: the text parsed by ``parse``, within ``bounds`` (the API checks the same)."""
 
-    kind = {0: "a non-negative integer", 1: "a positive integer"}.get(low, f"an integer ≥ {low}") if high is None else f"an integer from {low} to {high}"
-
-    def parse(text: str) -> int:
+    def convert(text: str):
         try:
-            value = int(text)
+            value = parse(text)
         except ValueError:
             value = text
-        if not isinstance(value, int) or value < low or (high is not None and value > high):
-            raise argparse.ArgumentTypeError(f"must be {kind} ({what}), got {quoted(value)}")
-        return value
+        try:
+            return bounds.check(value)
+        except FfsrError as error:
+            raise argparse.ArgumentTypeError(str(error)) from None
 
-    return parse
+    return convert
+
+
+def integer_in(low: int, high: int | None, what: str) -> Callable[[str], int]:
+    """An argparse ``type``: an integer in [low, high] (``high`` None: no upper bound)."""
+    return _argument_type(Bounds(low, high, what, integer=True), int)
 
 
 def finite_float(low: float, high: float, what: str) -> Callable[[str], float]:
     """An argparse ``type``: a finite number in [low, high]."""
-
-    def parse(text: str) -> float:
-        try:
-            value = float(text)
-        except ValueError:
-            value = text
-        if not isinstance(value, float) or not (math.isfinite(value) and low <= value <= high):
-            raise argparse.ArgumentTypeError(f"must be a finite number from {low:g} to {high:g} ({what}), got {quoted(value)}")
-        return value
-
-    return parse
+    return _argument_type(Bounds(low, high, what), float)
 
 
-ANGLE_DEG = finite_float(-1e6, 1e6, "an angle in degrees")
+def bounded(bounds: Bounds) -> Callable[[str], int | float]:
+    """An argparse ``type`` for one of :mod:`ffsr_pin.bounds`' ranges."""
+    return _argument_type(bounds, int if bounds.integer else float)
+
+
+ANGLE_DEG = bounded(bounds.ANGLE_DEG)
 PORT = integer_in(0, 65535, "a TCP port; 0 picks a free one")
 
 
@@ -120,35 +121,14 @@ def workers_type(text: str) -> int:
     return integer_in(0, available_cores(), "0 uses every core; more processes than cores only cost memory")(text)
 
 
-def check_sample_memory(samples: int, bytes_per_sample: int, flag: str) -> None:
-    """Refuse a number of samples whose results would not fit in memory (half of the RAM, or of ``ulimit -v``)."""
-    from ffsr_pin.errors import InputValueError
-
-    available = _memory_for_results()
-    if samples * bytes_per_sample > available:
-        raise InputValueError(
-            f"{flag} {quoted(samples)} is too many: the results alone would need about "
-            f"{_gigabytes(samples * bytes_per_sample)}, and {_gigabytes(available)} can be used here; "
-            f"give at most {available // bytes_per_sample}"
-        )
+_memory_for_results = bounds.memory_for_results
 
 
-def _gigabytes(size: float) -> str:
-    return f"{size / 1e9:.3g} GB" if size < 1e15 else "more than 1000 TB"
-
-
-def _memory_for_results() -> int:
-    """Half of the physical memory, or of the address-space limit when one is set [bytes]."""
-    import resource
-
-    try:
-        memory = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
-    except (ValueError, OSError, AttributeError):
-        memory = 8 * 2 ** 30
-    soft, _ = resource.getrlimit(resource.RLIMIT_AS)
-    if soft != resource.RLIM_INFINITY:
-        memory = min(memory, soft)
-    return memory // 2
+def output_file(text: str) -> Path:
+    """An argparse ``type`` for an output file (``--plot``, ``--csv``, ``--html``, ``--db``): a non-empty name."""
+    if not text.strip():
+        raise argparse.ArgumentTypeError(f"must be a file name, got {quoted(text)}")
+    return Path(text)
 
 
 def add_attitude_flags(parser: argparse.ArgumentParser) -> None:
@@ -164,7 +144,7 @@ def add_json_flag(parser: argparse.ArgumentParser) -> None:
 def add_output_flags(parser: argparse.ArgumentParser, **outputs: str) -> None:
     """``--NAME FILE`` for each output (``name=help``) and the ``--force`` that lets them overwrite a file."""
     for name, help_text in outputs.items():
-        parser.add_argument(f"--{name}", type=Path, metavar="FILE", help=help_text)
+        parser.add_argument(f"--{name}", type=output_file, metavar="FILE", help=help_text)
     names = " / ".join(f"--{name}" for name in outputs)
     parser.add_argument("--force", action="store_true", help=f"overwrite an existing {names} file")
 
@@ -273,10 +253,23 @@ def _end_now(status: int) -> None:
     os._exit(status)
 
 
+def _tolerant_streams() -> None:
+    """Let stdout and stderr print any text in any encoding: a character the terminal's encoding lacks (θ0, ±,
+    ≥ on ``PYTHONIOENCODING=ascii`` or a C locale) is written as its escape, ``\\u03b8``, instead of failing the
+    command after its work is done."""
+    for stream in (sys.stdout, sys.stderr):
+        if getattr(stream, "errors", None) == "strict" and hasattr(stream, "reconfigure"):
+            try:
+                stream.reconfigure(errors="backslashreplace")
+            except (OSError, ValueError):
+                pass
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run ``ffsr`` with ``argv`` (None: the command line, as the program; then an interrupt ends the process)."""
     from ffsr_pin.processes import received_signal, stop_on_signals
 
+    _tolerant_streams()
     try:
         restore = stop_on_signals()
     except ValueError:  # not the main thread (main() called from a library thread): signals stay as they are
@@ -284,7 +277,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return _run(argv)
     except FfsrError as error:
-        _say(f"ffsr: error: {shortened(describe_error(error), 1000)}")
+        _say(f"ffsr: error: {shortened(' '.join(describe_error(error).split()), 1000)}")
         return 2
     except SystemExit:  # argparse's --help, --version and usage errors: their output must reach its reader too
         try:
@@ -316,7 +309,8 @@ def main(argv: list[str] | None = None) -> int:
             return _interrupted(signum, argv)
         if os.environ.get("FFSR_TRACEBACK"):
             raise
-        _say(f"ffsr: internal error: {type(error).__name__}: {shortened(str(error))} (please report it; FFSR_TRACEBACK=1 shows where)")
+        text = " ".join(str(error).split())  # one line, whatever the library's message (mathtext's has several)
+        _say(f"ffsr: internal error: {type(error).__name__}: {shortened(text)} (please report it; FFSR_TRACEBACK=1 shows where)")
         return 1
     finally:
         restore()
@@ -356,5 +350,5 @@ def _run(argv: list[str] | None) -> int:
 
 __all__ = [
     "main", "describe_error", "emit", "load_problem", "check_sample_memory", "add_attitude_flags", "add_json_flag", "add_output_flags", "integer_in",
-    "finite_float", "refuse_unused", "PORT", "ANGLE_DEG", "workers_type", "ConfigError",
+    "finite_float", "output_file", "refuse_unused", "PORT", "ANGLE_DEG", "workers_type", "ConfigError",
 ]

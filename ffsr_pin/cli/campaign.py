@@ -10,7 +10,7 @@ import shlex
 import sys
 from pathlib import Path
 
-from ffsr_pin.cli import add_json_flag, emit, refuse_unused
+from ffsr_pin.cli import add_json_flag, emit, output_file, refuse_unused
 from ffsr_pin.cli.output import destination, write_bytes
 from ffsr_pin.errors import CampaignError, InputValueError
 from ffsr_pin.analysis.robustness import DIRECTIONS
@@ -30,7 +30,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "campaign", help="many scans (paths × margins × momenta × robots) on Dask, results and each case's robustness radius in SQLite"
     )
     parser.add_argument("campaign", nargs="?", metavar="CAMPAIGN", help="campaign file (YAML)")
-    parser.add_argument("--db", type=Path, metavar="FILE.sqlite", help="results database (default: CAMPAIGN's name with .sqlite, here)")
+    parser.add_argument("--db", type=output_file, metavar="FILE.sqlite", help="results database (default: CAMPAIGN's name with .sqlite, here)")
     parser.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="an existing Dask scheduler (default: an embedded LocalCluster on 127.0.0.1)")
     parser.add_argument("--workers", type=int, default=0, help="worker processes of the embedded cluster (default: one per core)")
     parser.add_argument("--resume", action="store_true", help="run only the chunks missing from --db")
@@ -40,9 +40,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         help="skip the robustness radius of each case's best attitude (robustness_deg stays empty; a "
                              "later --resume without this flag computes the missing ones)")
     parser.add_argument("--report", type=Path, metavar="DB", help="print the table of an existing database (no run)")
-    parser.add_argument("--csv", type=Path, metavar="FILE.csv", help="write the table per case as CSV")
-    parser.add_argument("--plot", type=Path, metavar="FILE.png", help="admissible fraction against each swept axis")
-    parser.add_argument("--html", type=Path, metavar="FILE.html", help="one self-contained page: the cases, the figure, the best case, the campaign file")
+    parser.add_argument("--csv", type=output_file, metavar="FILE.csv", help="write the table per case as CSV")
+    parser.add_argument("--plot", type=output_file, metavar="FILE.png", help="admissible fraction against each swept axis")
+    parser.add_argument("--html", type=output_file, metavar="FILE.html", help="one self-contained page: the cases, the figure, the best case, the campaign file")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
     add_json_flag(parser)
     parser.set_defaults(func=run_campaign_command)

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ffsr_pin.cli import add_attitude_flags, add_json_flag, emit, load_problem, refuse_unused
+from ffsr_pin.cli import add_attitude_flags, add_json_flag, emit, load_problem, output_file, refuse_unused
 from ffsr_pin.cli.output import FIGURE_SUFFIXES, destination, write_figure
 from ffsr_pin.errors import InputValueError
 
@@ -24,7 +24,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     add_attitude_flags(follow)
     follow.add_argument("--q", type=float, nargs="+", metavar="Q", help="start joint angles [rad]; the state must lie on the path")
     follow.add_argument("--to", choices=("end", "start"), default="end", help="integrate to the path's end (default) or back to its start")
-    follow.add_argument("--plot", type=Path, metavar="FILE.png", help="angles and rates against time (Fig. 7 planar, Fig. 10(a)-(e) spatial)")
+    follow.add_argument("--plot", type=output_file, metavar="FILE.png", help="angles and rates against time (Fig. 7 planar, Fig. 10(a)-(e) spatial)")
     follow.add_argument("--force", action="store_true", help="overwrite an existing --plot file")
     add_json_flag(follow)
     follow.set_defaults(func=run_follow)

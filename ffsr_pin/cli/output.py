@@ -33,6 +33,8 @@ def destination(path: str | Path | None, suffixes: tuple[str, ...], flag: str, f
     if path is None:
         return None
     path = Path(path)
+    if not path.name or path.name == "..":  # '.', '/', '..': a folder, which has no name to add a suffix to
+        raise InputValueError(f"{flag} {shortened(str(path))} is a folder; give a file name")
     if path.suffix.lower() not in suffixes:
         if path.suffix and not path.name.startswith("."):
             raise InputValueError(f"{flag} {shortened(str(path))}: give a file name ending in {' or '.join(suffixes)}")

@@ -3,11 +3,10 @@
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
 import numpy as np
 
-from ffsr_pin.cli import add_json_flag, emit, load_problem, refuse_unused
+from ffsr_pin.cli import add_json_flag, emit, load_problem, output_file, refuse_unused
 from ffsr_pin.cli.output import FIGURE_SUFFIXES, destination, write_figure
 from ffsr_pin.errors import InputValueError
 
@@ -16,7 +15,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser("plan", help="the paper's method: tangencies and admissible initial attitudes")
     parser.add_argument("config", metavar="CONFIG")
     parser.add_argument(
-        "--plot", type=Path, metavar="FILE.png",
+        "--plot", type=output_file, metavar="FILE.png",
         help="planar systems: Fig. 4b, the S = 0 and S = ±S0 curves with the configuration curves of the band's edges",
     )
     parser.add_argument("--force", action="store_true", help="overwrite an existing --plot file")

@@ -7,7 +7,8 @@ import shlex
 import sys
 import time
 
-from ffsr_pin.cli import add_json_flag, check_sample_memory, emit, integer_in, workers_type
+from ffsr_pin.cli import add_json_flag, bounded, output_file, check_sample_memory, emit, workers_type
+from ffsr_pin.bounds import SCAN_SAMPLES
 from ffsr_pin.cli.output import destination, write_bytes
 
 SIZE_WARNING = 5_000_000
@@ -17,8 +18,8 @@ SIZE_WARNING = 5_000_000
 def register(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser("report", help="one self-contained HTML page: robot, verdict, recommended start, motion, torques, animation")
     parser.add_argument("config", metavar="CONFIG")
-    parser.add_argument("--html", required=True, metavar="FILE.html", help="the page to write")
-    parser.add_argument("--samples", type=integer_in(1, None, "a number of attitudes"), help="attitudes of the scan (default: scan.samples of the configuration)")
+    parser.add_argument("--html", required=True, type=output_file, metavar="FILE.html", help="the page to write")
+    parser.add_argument("--samples", type=bounded(SCAN_SAMPLES), help="attitudes of the scan (default: scan.samples of the configuration)")
     parser.add_argument("--workers", type=workers_type, help="processes of the scan, at most the number of cores (default: scan.workers, 0 = every core)")
     parser.add_argument("--yes", action="store_true", help="run a scan estimated to take longer than ten minutes")
     parser.add_argument("--force", action="store_true", help="overwrite an existing --html file")

@@ -6,23 +6,23 @@ import argparse
 from collections import Counter
 
 import numpy as np
-from pathlib import Path
 
-from ffsr_pin.cli import add_json_flag, check_sample_memory, emit, integer_in, refuse_unused, workers_type
+from ffsr_pin.cli import add_json_flag, bounded, check_sample_memory, emit, integer_in, output_file, refuse_unused, workers_type
 from ffsr_pin.cli.output import FIGURE_SUFFIXES, destination, write_figure
+from ffsr_pin.bounds import SCAN_BYTES_PER_SAMPLE, SCAN_SAMPLES
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser("scan", help="every initial attitude on a grid: admissible or not")
     parser.add_argument("config", metavar="CONFIG")
-    parser.add_argument("--samples", type=integer_in(1, None, "a number of attitudes"), help="number of attitudes (default: scan.samples of the configuration)")
+    parser.add_argument("--samples", type=bounded(SCAN_SAMPLES), help="number of attitudes (default: scan.samples of the configuration)")
     parser.add_argument("--workers", type=workers_type, help="processes, at most the number of cores (default: every core)")
     parser.add_argument("--yes", action="store_true", help="run a scan estimated to take longer than ten minutes")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
     parser.add_argument("--refine", type=integer_in(0, None, "a number of samples"), default=0, metavar="N", help="N more samples where neighbouring samples disagree (the boundary)")
     parser.add_argument("--no-robustness", action="store_true", help="skip the robustness radius of the best sample")
     parser.add_argument("--per-sample", action="store_true", help="classify with the per-sample follower instead of the batched engine")
-    parser.add_argument("--plot", type=Path, metavar="FILE.png", help="min |measure| against θ0 (planar) or the SO(3) samples as rotation vectors (spatial)")
+    parser.add_argument("--plot", type=output_file, metavar="FILE.png", help="min |measure| against θ0 (planar) or the SO(3) samples as rotation vectors (spatial)")
     parser.add_argument("--force", action="store_true", help="overwrite an existing --plot file")
     add_json_flag(parser)
     parser.set_defaults(func=run_scan)
@@ -72,8 +72,6 @@ REASON_WORDS = {
 """How the scan's table words each stop reason of an inadmissible sample."""
 
 
-SCAN_BYTES_PER_SAMPLE = 4_000
-"""Memory of one scanned attitude [bytes]: its sample, its JSON and the table (measured: ~2 kB)."""
 SCAN_ESTIMATE_ABOVE = 20_000
 """Above this many samples the scan's duration is estimated first (by timing a few samples)."""
 LONG_SCAN_S = 600.0
@@ -116,7 +114,6 @@ def _duration(seconds: float) -> str:
 
 
 def run_scan(args: argparse.Namespace) -> int:
-    from ffsr_pin.errors import InputValueError
     from ffsr_pin.problem import Problem
     from ffsr_pin.analysis.scan import scan_grid
 

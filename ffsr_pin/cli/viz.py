@@ -10,8 +10,9 @@ from functools import partial
 
 import numpy as np
 
-from ffsr_pin.cli import ANGLE_DEG, PORT, add_attitude_flags, add_json_flag, emit, load_problem, refuse_unused
+from ffsr_pin.cli import ANGLE_DEG, PORT, add_attitude_flags, add_json_flag, bounded, emit, load_problem, output_file, refuse_unused
 from ffsr_pin.cli.output import destination, write_bytes
+from ffsr_pin.bounds import PLAYBACK_S
 from ffsr_pin.errors import InputValueError
 
 
@@ -23,8 +24,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     compare.add_argument("--compare-theta0", type=ANGLE_DEG, metavar="DEG", help="also show the run from this θ0 [deg] (planar systems)")
     compare.add_argument("--compare-quat", type=float, nargs=4, metavar=("E1", "E2", "E3", "N"), help="also show the run from this attitude")
     viz.add_argument("--layout", choices=("side-by-side", "sequence"), help="how two runs are shown (default side-by-side)")
-    viz.add_argument("--playback", type=float, default=6.0, metavar="SECONDS", help="the motion plays in this many seconds (default 6)")
-    viz.add_argument("--html", metavar="FILE", help="write one self-contained HTML page")
+    viz.add_argument("--playback", type=bounded(PLAYBACK_S), default=6.0, metavar="SECONDS", help="the motion plays in this many seconds (default 6)")
+    viz.add_argument("--html", type=output_file, metavar="FILE", help="write one self-contained HTML page")
     viz.add_argument("--force", action="store_true", help="overwrite an existing --html file")
     viz.add_argument("--serve", action="store_true", help="run the live viewer on 127.0.0.1 until Ctrl-C")
     viz.add_argument("--port", type=PORT, help="web port of the live viewer (default 7000; 0 = any free port)")
@@ -66,8 +67,6 @@ def run_viz(args: argparse.Namespace) -> int:
     args.layout = args.layout or "side-by-side"
     args.port = 7000 if args.port is None else args.port
     html_path = destination(args.html, (".html", ".htm"), "--html", args.force)
-    if not args.playback > 0 or not np.isfinite(args.playback):
-        raise InputValueError(f"--playback is {args.playback}; give a positive number of seconds")
     problem = load_problem(args, load_visuals=True)
     runs = [_run(problem, args.theta0, args.quat, "")]
     if args.compare_theta0 is not None or args.compare_quat is not None:
@@ -83,23 +82,21 @@ def run_viz(args: argparse.Namespace) -> int:
     if not args.serve:
         return emit(args, payload, table)
 
-    def stop_on_sigterm(signum, frame):  # so that the context manager kills the server
-        raise KeyboardInterrupt
+    # SIGINT, SIGTERM and SIGHUP arrive as KeyboardInterrupt (see processes.stop_on_signals), and the context
+    # manager stops the server. Ctrl-C is how the viewer is meant to end (status 0); SIGTERM and SIGHUP stop
+    # the command as they stop every other (143, 129), so they go on to main.
+    with LoopbackServer(web_port=args.port) as server:
+        info = build_scene(server.visualizer, problem.robot, problem.path, runs, layout=args.layout, playback=args.playback)
+        payload.update(url=server.web_url, server_pid=server.pid, scene=info.to_json())
+        emit(args, payload, table)
+        sys.stdout.flush()
+        try:
+            while server.alive():
+                time.sleep(0.2)
+        except KeyboardInterrupt as interrupt:
+            if getattr(interrupt, "signum", signal.SIGINT) != signal.SIGINT:
+                raise
+            return 0
+        from ffsr_pin.viz import ViewerError
 
-    previous = signal.signal(signal.SIGTERM, stop_on_sigterm)
-    try:
-        with LoopbackServer(web_port=args.port) as server:
-            info = build_scene(server.visualizer, problem.robot, problem.path, runs, layout=args.layout, playback=args.playback)
-            payload.update(url=server.web_url, server_pid=server.pid, scene=info.to_json())
-            emit(args, payload, table)
-            sys.stdout.flush()
-            try:
-                while server.alive():
-                    time.sleep(0.2)
-            except KeyboardInterrupt:
-                return 0
-            from ffsr_pin.viz import ViewerError
-
-            raise ViewerError(f"the meshcat server (pid {server.pid}) stopped unexpectedly")
-    finally:
-        signal.signal(signal.SIGTERM, previous)
+        raise ViewerError(f"the meshcat server (pid {server.pid}) stopped unexpectedly")

@@ -51,6 +51,7 @@ from ffsr_pin.config.settings import PlanConfig, ScanConfig, parse_plan, parse_s
 from ffsr_pin.config.singularity import SingularityConfig, parse_singularity
 from ffsr_pin.config.yaml_file import read_yaml
 from ffsr_pin.errors import ConfigError
+from ffsr_pin.files import NOT_FOUND, file_problem
 from ffsr_pin.quoting import quoted
 
 TOP_LEVEL_KEYS = {"robot", "path", "momentum", "singularity", "initial", "scan", "plan", "description", "base", "arm"}
@@ -78,10 +79,11 @@ def load_config(path: str | Path) -> Config:
     """Read and validate a YAML configuration file."""
     path = Path(path)
     source = str(path)
-    if not path.is_file():
-        if path.is_dir():
-            raise ConfigError(f"{source} is a folder; give a configuration file (YAML), such as configs/example1.yaml")
+    problem = file_problem(path)
+    if problem == NOT_FOUND:
         raise ConfigError(f"configuration file not found: {source}")
+    if problem is not None:
+        raise ConfigError(f"{source} {problem}; give a configuration file (YAML), such as configs/example1.yaml")
     data = read_yaml(path)
     if not isinstance(data, dict):
         if path.suffix.lower() == ".urdf":

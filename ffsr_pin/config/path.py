@@ -49,7 +49,7 @@ def _path_points(path: dict, source: str) -> tuple[list[list[float]], str]:
     from ffsr_pin.paths import PATH_TYPES
 
     kind = path.get("type", "line")
-    if kind not in PATH_TYPES:
+    if not isinstance(kind, str) or kind not in PATH_TYPES:
         raise ConfigError(f"{source}: path.type {quoted(kind)} is unknown; choose one of {', '.join(PATH_TYPES)}")
     if "points" in path:
         if "start" in path or "end" in path:
@@ -97,6 +97,12 @@ def parse_path(data: dict, source: str) -> PathConfig:
         if not isinstance(rpy, list):
             raise ConfigError(f"{source}: path.rpy must be a list of [r, p, y] [rad], one per point after the start")
         rpy = [vector(v, f"{source}: path.rpy[{k}]", (3,), MAX_ANGLE, " rad") for k, v in enumerate(rpy)]
+    for key, value, mode in (("end_rpy", end_rpy, "slerp"), ("rpy", rpy, "waypoints")):
+        if value is not None and orientation != mode:
+            raise ConfigError(
+                f"{source}: path.{key} is used only by path.orientation {mode}, and the orientation is {orientation}; "
+                f"remove path.{key}, or set path.orientation: {mode}"
+            )
     if orientation == "waypoints" and (rpy is None or len(rpy) != len(points) - 1):
         raise ConfigError(
             f"{source}: path.orientation waypoints needs path.rpy with one [r, p, y] [rad] per point after the start "

@@ -205,6 +205,13 @@ class PathFollower:
             self.orientation_task = None
         self.damping = float(damping)
         self.mm = MomentumModel(robot, orientation_task=orientation != "free")
+        if self.mm.orientation_task and robot.dof < self.mm.task_rows:  # S would have rank < its rows everywhere
+            rows, what = self.mm.task_rows, "x, y and the angle" if robot.planar else "position and orientation"
+            raise InputValueError(
+                f"path.orientation {orientation} is a {rows}-D task ({what} of the end-effector), but the arm has "
+                f"{robot.dof} joints: it needs at least {rows}; use path.orientation: free (the position only), "
+                f"or an arm with {rows} joints or more"
+            )
         self.path = path
         self.measure_name = measure
         self.margin = float(margin)

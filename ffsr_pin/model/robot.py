@@ -18,6 +18,7 @@ import numpy as np
 import pinocchio as pin
 
 from ffsr_pin.errors import FrameNotFound, RobotError
+from ffsr_pin.files import NOT_FOUND, file_problem
 from ffsr_pin.quoting import quoted
 from ffsr_pin.model.urdf_check import check_urdf_file, check_urdf_text
 
@@ -64,10 +65,13 @@ def resolve_urdf(spec: str, relative_to: Path | None = None) -> tuple[Path, list
     relative = not path.is_absolute()
     if relative and relative_to is not None:
         path = relative_to / path
-    path = path.resolve()
-    if not path.is_file():
+    problem = file_problem(path)  # before resolve(), which raises on a symbolic link that loops
+    if problem is not None:
         base = "" if not relative else f" ({quoted(spec)} is relative to {'the current folder' if relative_to is None else quoted(str(relative_to))})"
-        raise RobotError(f"URDF file not found: {quoted(str(path))}{base}")
+        if problem == NOT_FOUND:
+            raise RobotError(f"URDF file not found: {quoted(str(path.resolve()))}{base}")
+        raise RobotError(f"URDF {quoted(str(path.absolute()))} {problem}{base}; give the robot's URDF file")
+    path = path.resolve()
     if not os.access(path, os.R_OK):
         raise RobotError(f"{path}: permission denied; make the URDF readable (chmod u+r)")
     return path, [str(path.parent), str(path.parent.parent)]

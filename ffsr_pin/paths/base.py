@@ -159,6 +159,8 @@ def check_points(points: object, where: str, minimum: int) -> np.ndarray:
         array = np.array(points, dtype=float)
     except (TypeError, ValueError):
         raise InputValueError(f"{where} must be a list of points, each of 2 or 3 numbers") from None
+    if array.shape == (0,):  # [] : no point, so not "each of 2 or 3 numbers" either
+        raise InputValueError(f"{where} needs at least {minimum} points, got none")
     if array.ndim != 2 or array.shape[1] not in (2, 3):
         raise InputValueError(f"{where} must be a list of points, each of 2 or 3 numbers")
     if array.shape[0] < minimum:

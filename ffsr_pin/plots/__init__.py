@@ -16,6 +16,12 @@ ADMISSIBLE_CMAP = LinearSegmentedColormap.from_list("ffsr_admissible", ["#a6dcc9
 """Admissible samples shaded by a value (light: close to the margin, dark: far from it)."""
 
 
+def plain(text: object) -> str:
+    """User text (a joint, case, path or file name) for a figure, drawn as written: matplotlib reads text
+    between two ``$`` as mathtext, and ``$\\nosuchcmd$`` in a name made the figure fail when it was saved."""
+    return str(text).replace("$", r"\$")
+
+
 def new_figure(rows: int = 1, cols: int = 1, size: tuple[float, float] = (6.4, 4.8), **subplot_kw):
     """A figure on the Agg canvas (no pyplot state) and its axes (an array when rows·cols > 1)."""
     figure = Figure(figsize=size, layout="constrained")

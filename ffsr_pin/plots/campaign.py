@@ -6,15 +6,16 @@ import json
 
 import numpy as np
 
-from ffsr_pin.plots import ADMISSIBLE_COLOR, new_figure
+from ffsr_pin.plots import ADMISSIBLE_COLOR, new_figure, plain
 
 
 def _label(value) -> str:
+    """An axis value (a path's name, a robot's file, a number) as a tick label, drawn as written."""
     if isinstance(value, dict):
-        return str(value.get("name", json.dumps(value, sort_keys=True)[:24]))
+        return plain(value.get("name", json.dumps(value, sort_keys=True)[:24]))
     if isinstance(value, list):
-        return "[" + ", ".join(f"{v:g}" if isinstance(v, (int, float)) else str(v) for v in value) + "]"
-    return f"{value:g}" if isinstance(value, (int, float)) and not isinstance(value, bool) else str(value)
+        return plain("[" + ", ".join(f"{v:g}" if isinstance(v, (int, float)) else str(v) for v in value) + "]")
+    return f"{value:g}" if isinstance(value, (int, float)) and not isinstance(value, bool) else plain(value)
 
 
 def admissible_by_axis_figure(summaries, axes: list[str], best: int | None = None):
@@ -30,13 +31,13 @@ def admissible_by_axis_figure(summaries, axes: list[str], best: int | None = Non
     for panel, axis in zip(panels, axes):
         labels: list[str] = []
         for s in finished:
-            label = _label(s.values.get(axis)) if axis != "case" else s.name
+            label = _label(s.values.get(axis)) if axis != "case" else plain(s.name)
             if label not in labels:
                 labels.append(label)
         numeric = axis in ("singularity.margin", "samples") and all(
             isinstance(s.values.get(axis), (int, float)) for s in finished
         )
-        position = (lambda s: float(s.values[axis])) if numeric else (lambda s: labels.index(_label(s.values.get(axis)) if axis != "case" else s.name))
+        position = (lambda s: float(s.values[axis])) if numeric else (lambda s: labels.index(_label(s.values.get(axis)) if axis != "case" else plain(s.name)))
         x = np.array([position(s) for s in finished], dtype=float)
         y = np.array([s.admissible_fraction for s in finished], dtype=float)
         panel.plot(x, y, "o", color=ADMISSIBLE_COLOR, alpha=0.65, label="a case")

@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 from matplotlib.figure import Figure
 
-from ffsr_pin.plots import ADMISSIBLE_COLOR, INADMISSIBLE_COLOR, new_figure
+from ffsr_pin.plots import ADMISSIBLE_COLOR, INADMISSIBLE_COLOR, new_figure, plain
 
 
 def measure_axis_label(measure: str, prefix: str = "S") -> str:
@@ -110,7 +110,7 @@ def torques(study) -> Figure:
     figure, ax = new_figure(size=(7.0, 3.6))
     t = result.trajectory.times
     for i, name in enumerate(result.joint_names or [f"q{i + 1}" for i in range(result.torques.shape[1])]):
-        ax.plot(t, result.torques[:, i], label=f"τ{i + 1} ({name})")
+        ax.plot(t, result.torques[:, i], label=f"τ{i + 1} ({plain(name)})")
     ax.axhline(0.0, color="0.7", lw=0.6)
     ax.set(xlabel="t [s]", ylabel="joint torque τ [N m]", title="joint torques of the recommended motion (eq 3)")
     ax.grid(alpha=0.3)

@@ -180,7 +180,7 @@ class BatchFollower:
         Q0 = np.array(joint_angles, dtype=float).reshape(-1, self.n)
         E0 = np.array(quaternions, dtype=float).reshape(-1, 4)
         E0 /= np.linalg.norm(E0, axis=1)[:, None]
-        K, n = Q0.shape[0], self.n
+        K = Q0.shape[0]
         direction = 1.0 if to == "end" else -1.0
         sigma0 = np.broadcast_to(np.asarray(start_fraction, dtype=float), (K,)).copy()
         p0 = self.law.time(sigma0) if self.timed else sigma0
