@@ -16,6 +16,7 @@ import contextlib
 import errno
 import io
 import os
+import sys
 import tempfile
 from pathlib import Path
 from typing import BinaryIO, Callable, Iterator
@@ -62,6 +63,7 @@ def atomic_file(path: Path, force: bool, flag: str = "the output") -> Iterator[B
             stream.flush()
             os.fsync(stream.fileno())
         _publish(temporary, path, force, flag)
+        announce(path)
     except OSError as error:
         with contextlib.suppress(OSError):
             os.unlink(temporary)
@@ -70,6 +72,14 @@ def atomic_file(path: Path, force: bool, flag: str = "the output") -> Iterator[B
         with contextlib.suppress(OSError):
             os.unlink(temporary)
         raise
+
+
+def announce(path: Path) -> None:
+    """Every file a command writes is announced the same way, on stderr (stdout stays the table or the JSON)."""
+    with contextlib.suppress(OSError):
+        size = os.stat(path).st_size
+        print(f"ffsr: wrote {path} ({size / 1e6:.2f} MB)" if size >= 100_000 else f"ffsr: wrote {path} ({size / 1e3:.1f} kB)",
+              file=sys.stderr)
 
 
 def _naming(error: OSError, path: Path) -> OSError:
@@ -141,7 +151,6 @@ def write_figure(path: Path, figure, force: bool, flag: str = "--plot", dpi: int
 
 def _close(figure) -> None:
     """Release a pyplot figure (figures made with ``Figure()`` need nothing)."""
-    import sys
 
     pyplot = sys.modules.get("matplotlib.pyplot")
     if pyplot is not None:

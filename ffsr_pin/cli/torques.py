@@ -44,9 +44,6 @@ def _table(payload: dict) -> str:
             f"momentum    linear drift {payload['replay_linear_momentum_drift']:.2e} N s (scale {payload['linear_momentum_scale']:.3g}), "
             f"angular drift {payload['replay_angular_momentum_drift']:.2e} N m s (scale {payload['angular_momentum_scale']:.3g})",
         ]
-    for key in ("plot", "csv"):
-        if key in payload:
-            lines.append(f"{key:<12}{payload[key]}")
     return "\n".join(lines)
 
 

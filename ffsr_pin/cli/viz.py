@@ -48,8 +48,6 @@ def _table(payload: dict, dimension: int = 3) -> str:
     for run in payload["scene"]["runs"]:
         outcome = "reaches B" if run["reached"] else f"meets a DS at {np.round(run['singular_point'][:dimension], 4).tolist()} m"
         lines.append(f"run         {run['label']}: {outcome}; motion {run['motion_s']:.4g} s plays in {run['plays_for_s']:.3g} s")
-    if payload.get("html"):
-        lines.append(f"html        {payload['html']} ({payload['html_bytes'] / 1e6:.2f} MB, self-contained)")
     if payload.get("url"):
         lines.append(f"viewer      {payload['url']} (Ctrl-C to stop)")
     return "\n".join(lines)

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import sys
 
 from ffsr_pin.cli import add_json_flag, emit, load_problem, output_file, refuse_unused
 from ffsr_pin.cli.output import FIGURE_SUFFIXES, destination, write_figure
@@ -30,5 +29,4 @@ def run_workspace(args: argparse.Namespace) -> int:
         from ffsr_pin.plots.planar import workspace_figure
 
         payload["plot"] = str(write_figure(plot, workspace_figure(problem, workspace), args.force))
-        print(f"wrote {payload['plot']}", file=sys.stderr)
     return emit(args, payload, lambda _payload: workspace.table())

@@ -22,6 +22,15 @@ def plain(text: object) -> str:
     return str(text).replace("$", r"\$")
 
 
+def legend_below(ax, columns: int = 4) -> None:
+    """The legend under the axes, outside the data: a legend inside covered the curve's ends (0° and 360° of a
+    θ0 scan) and the report's recommended-θ0 line, wherever ``loc`` put it. Entries with one label appear once."""
+    handles, labels = ax.get_legend_handles_labels()
+    unique = dict(zip(labels, handles))
+    ax.legend(unique.values(), unique.keys(), loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=min(columns, len(unique)),
+              fontsize=8, frameon=False)
+
+
 def new_figure(rows: int = 1, cols: int = 1, size: tuple[float, float] = (6.4, 4.8), **subplot_kw):
     """A figure on the Agg canvas (no pyplot state) and its axes (an array when rows·cols > 1)."""
     figure = Figure(figsize=size, layout="constrained")

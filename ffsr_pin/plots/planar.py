@@ -7,7 +7,7 @@ import pinocchio as pin
 from matplotlib.patches import Polygon, Wedge
 
 from ffsr_pin.model import attitude as att
-from ffsr_pin.plots import ADMISSIBLE_COLOR, INADMISSIBLE_COLOR, break_wraps, new_figure
+from ffsr_pin.plots import ADMISSIBLE_COLOR, INADMISSIBLE_COLOR, break_wraps, legend_below, new_figure
 
 
 def draw_path(ax, path, style: str = "k-", label: str = "path", **kwargs) -> None:
@@ -136,5 +136,5 @@ def scan_figure(scan, title: str = "initial base angles θ0"):
     ax.axhline(abs(scan.margin), color="0.2", ls="--", lw=1.2, label=f"|S0| = {abs(scan.margin):g}")
     ax.set(xlim=(0, 360), xlabel="θ0 at A [deg]", ylabel=f"min |{scan.measure}| along the path",
            title=f"{title}: {len(scan.samples)} samples")
-    ax.legend(loc="upper right", fontsize=8)
+    legend_below(ax)
     return figure

@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 from matplotlib.figure import Figure
 
-from ffsr_pin.plots import ADMISSIBLE_COLOR, INADMISSIBLE_COLOR, new_figure, plain
+from ffsr_pin.plots import ADMISSIBLE_COLOR, INADMISSIBLE_COLOR, legend_below, new_figure, plain
 
 
 def measure_axis_label(measure: str, prefix: str = "S") -> str:
@@ -47,7 +47,7 @@ def verdict(study) -> Figure:
                 ax.axvspan(a, b, color=INADMISSIBLE_COLOR, alpha=0.12, lw=0, label=f"inadmissible, {source}" if k == 0 and a == spans[0][0] else None)
         ax.axvline(study.recommended.theta0_deg, color=ADMISSIBLE_COLOR, lw=1.5, ls=":", label="recommended start")
         ax.set_ylabel(measure_axis_label(scan.measure, "min |S| on the path"))
-        ax.legend(loc="upper right", fontsize=8)
+        legend_below(ax, columns=3)
         return figure
     from ffsr_pin.plots.spatial import scan_figure
 
