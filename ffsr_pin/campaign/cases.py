@@ -32,15 +32,15 @@ import hashlib
 import itertools
 import json
 import math
+import os
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
 import numpy as np
-import yaml
 
-from ffsr_pin.config import Config, load_config, parse_config
+from ffsr_pin.config import Config, load_config, parse_config, read_yaml
 from ffsr_pin.errors import CampaignError, FfsrError
 from ffsr_pin.files import NOT_FOUND, file_problem
 from ffsr_pin.model.robot import EXAMPLE_ROBOT_DATA_PREFIX
@@ -114,6 +114,22 @@ class Campaign:
     @property
     def tasks(self) -> int:
         return sum(self.chunks(case) for case in self.cases)
+
+
+@dataclass(frozen=True)
+class CampaignSize:
+    """How big a campaign is, counted from its axes' lengths before any case is built."""
+
+    cases: int
+    tasks: int
+    samples: int
+    """The largest number of attitudes of one case."""
+    chunk: int
+
+
+def shown(path: str | bytes | os.PathLike) -> str:
+    """A file name as text that can be printed and stored: bytes that are not UTF-8 appear as ``\\xNN``."""
+    return os.fsencode(path).decode("utf-8", "backslashreplace")
 
 
 def _label(axis: str, value: Any, position: int) -> str:
@@ -205,25 +221,23 @@ def _positive_int(value: Any, where: str) -> int:
     return value
 
 
-def _combinations(data: dict, source: str) -> tuple[list[str], list[tuple[str | None, dict[str, Any]]]]:
-    """The swept axes and each case's (explicit name or None, {axis: value})."""
+def _entries(data: dict, source: str) -> tuple[list[str], dict[str, list] | list[dict]]:
+    """The swept axes, and either the axes' value lists (a product) or the explicit cases, checked but not built."""
     if "axes" in data and "cases" in data:
         raise CampaignError(f"{source}: give axes: (a Cartesian product) or cases: (an explicit list), not both", "axis")
     if "cases" in data:
         entries = data["cases"]
         if not isinstance(entries, list) or not entries:
             raise CampaignError(f"{source}: cases: must be a non-empty list of mappings of {', '.join(AXES)}", "axis")
-        out, axes = [], []
+        axes: list[str] = []
         for i, entry in enumerate(entries):
             if not isinstance(entry, dict):
                 raise CampaignError(f"{source}: cases[{i}] must be a mapping of {', '.join(AXES)}, got {entry!r}", "axis")
             unknown = sorted(set(entry) - set(AXES) - {"name"})
             if unknown:
                 raise CampaignError(f"{source}: cases[{i}]: unknown axis key {unknown[0]!r}; known axes: {', '.join(AXES)}", "axis")
-            name = entry.get("name")
-            out.append((None if name is None else str(name), {k: v for k, v in entry.items() if k != "name"}))
             axes += [k for k in entry if k != "name" and k not in axes]
-        return [a for a in AXES if a in axes], out
+        return [a for a in AXES if a in axes], entries
     axes = data.get("axes", {}) or {}
     if not isinstance(axes, dict):
         raise CampaignError(f"{source}: axes: must be a mapping of axis key to a list of values, got {axes!r}", "axis")
@@ -235,26 +249,50 @@ def _combinations(data: dict, source: str) -> tuple[list[str], list[tuple[str | 
         if not values:
             raise CampaignError(f"{source}: axes.{axis} is empty; give at least one value or remove the axis", "axis")
     names = [a for a in AXES if a in axes]
-    product = itertools.product(*(list(enumerate(axes[a])) for a in names))
-    return names, [(None, {a: v for a, (_, v) in zip(names, combo)}) for combo in product]
+    return names, {a: axes[a] for a in names}
+
+
+def _size(entries: dict[str, list] | list[dict], chunk: int, default_samples: int, source: str) -> CampaignSize:
+    """Cases, tasks and the largest case, from the axes' lengths (a product) or the explicit list: nothing is built."""
+    if isinstance(entries, list):
+        samples = [_positive_int(e.get("samples", default_samples), f"{source}: cases[{i}].samples") for i, e in enumerate(entries)]
+        return CampaignSize(len(samples), sum(math.ceil(n / chunk) for n in samples), max(samples), chunk)
+    samples = [_positive_int(n, f"{source}: axes.samples[{i}]") for i, n in enumerate(entries.get("samples", [default_samples]))]
+    others = math.prod(len(values) for axis, values in entries.items() if axis != "samples")
+    return CampaignSize(others * len(samples), others * sum(math.ceil(n / chunk) for n in samples), max(samples), chunk)
+
+
+def _combinations(entries: dict[str, list] | list[dict]):
+    """Each case's (explicit name or None, {axis: value}), one at a time."""
+    if isinstance(entries, list):
+        for entry in entries:
+            name = entry.get("name")
+            yield None if name is None else str(name), {k: v for k, v in entry.items() if k != "name"}
+        return
+    names = list(entries)
+    for combo in itertools.product(*(list(enumerate(entries[a])) for a in names)):
+        yield None, {a: v for a, (_, v) in zip(names, combo)}
 
 
 def _case_name(values: dict, positions: dict[str, int]) -> str:
     return ", ".join(f"{a}={_label(a, v, positions.get(a, 0))}" for a, v in values.items()) or "base"
 
 
-def load_campaign(path: str | Path) -> Campaign:
-    """Read a campaign file and build every case, each checked as a configuration; errors name the case."""
-    path = Path(path)
-    source = str(path)
+def load_campaign(path: str | Path, check: Callable[[CampaignSize], None] | None = None) -> Campaign:
+    """Read a campaign file and build every case, each checked as a configuration; errors name the case.
+
+    The file is read as a configuration is (:func:`~ffsr_pin.config.read_yaml`: UTF-8, bounded, no key given
+    twice). ``check`` sees the campaign's :class:`CampaignSize` before any case is built, and may refuse it."""
+    path = Path(os.fsdecode(path))
+    source = shown(path)
     problem = file_problem(path)
     if problem is not None:
         raise CampaignError(f"campaign file not found: {source}" if problem == NOT_FOUND else f"{source} {problem}; give a campaign file (YAML)", "axis")
-    text = path.read_text()
+    data = read_yaml(path)
     try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as error:
-        raise CampaignError(f"{source}: not valid YAML ({getattr(error, 'problem', None) or error})", "axis") from None
+        text = path.read_bytes().decode("utf-8")
+    except UnicodeDecodeError:
+        raise CampaignError(f"{source} changed while it was read; run the command again", "axis") from None
     if not isinstance(data, dict):
         raise CampaignError(f"{source}: a campaign is a mapping with configuration: and axes: (or cases:)", "axis")
     unknown = sorted(set(data) - CAMPAIGN_KEYS)
@@ -263,19 +301,17 @@ def load_campaign(path: str | Path) -> Campaign:
     if not isinstance(data.get("configuration"), str):
         raise CampaignError(f"{source}: configuration: must name the base configuration file (relative to the campaign)", "axis")
     folder = path.resolve().parent
-    base_config = load_config(folder / data["configuration"])
     chunk = _positive_int(data.get("chunk", DEFAULT_CHUNK), f"{source}: chunk")
+    axes, entries = _entries(data, source)
+    base_config = load_config(folder / data["configuration"])
     default_samples = _positive_int(data.get("samples", base_config.scan.samples), f"{source}: samples")
-    axes, combos = _combinations(data, source)
-
-    # Each axis entry's position, for names like path=#1.
-    positions: list[dict[str, int]] = []
-    for _, values in combos:
-        positions.append({a: _position(data, a, v) for a, v in values.items()})
+    if check is not None:
+        check(_size(entries, chunk, default_samples, source))
+    combos = _combinations(entries)
     campaign = Campaign(source=source, text=text, hash=hashlib.sha256(text.encode()).hexdigest(), chunk=chunk, axes=axes)
     robots: dict[str, str] = {}  # URDF text per distinct robot
-    for index, ((name, values), where) in enumerate(zip(combos, positions)):
-        name = name or _case_name(values, where)
+    for index, (name, values) in enumerate(combos):
+        name = name or _case_name(values, {a: _position(data, a, v) for a, v in values.items()})
         samples = _positive_int(values.get("samples", default_samples), f"{source}: case {name!r}: samples")
         try:
             case_data = _apply(base_config.raw, values, base_config.folder, folder, source)
