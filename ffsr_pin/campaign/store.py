@@ -12,6 +12,15 @@ Tables:
   :data:`~ffsr_pin.analysis.robustness.DIRECTIONS` directions per shell (±θ0 if planar); NULL while it is not computed,
   or when no attitude is admissible.
 
+One run owns a database: it holds an exclusive lock (``fcntl.flock``) on the sidecar file ``DB.lock`` from
+opening to closing, and a second run on the same file is refused, naming the owner's pid. ``force`` builds the
+new database beside the old one (a temporary name in the same folder) and puts it in the old one's place
+(``os.replace``) when the run ends with at least one chunk in, also when it is interrupted (the new file is then
+consistent and resumable); a run that ends before its first chunk, such as one whose scheduler cannot be
+reached, leaves the old file as it was, and a new file is not left behind either. Reading (reports) never writes:
+a file is opened read-only, and as immutable when it has no ``-wal`` (no writer has it open), so that reading
+creates no ``-wal`` or ``-shm`` and works on a read-only file system.
+
 The client writes each finished chunk in one transaction, so the file never holds part of a chunk: a chunk is
 done exactly when its rows are there, which is what a resumed run looks at. A case's radius is computed once its
 last chunk is in and written in a transaction of its own: a finished case with a best attitude and a NULL
@@ -20,9 +29,15 @@ last chunk is in and written in a transaction of its own: a finished case with a
 
 from __future__ import annotations
 
+import errno
+import fcntl
 import json
 import math
+import os
+import resource
 import sqlite3
+import tempfile
+import urllib.parse
 from dataclasses import dataclass
 from datetime import datetime, timezone
 from pathlib import Path
@@ -32,7 +47,7 @@ import numpy as np
 from ffsr_pin.errors import CampaignError
 from ffsr_pin.analysis.scan import best_sample, nearest_failing_deg
 from ffsr_pin.analysis.classify import ScanSample
-from ffsr_pin.campaign.cases import Campaign, Case
+from ffsr_pin.campaign.cases import Campaign, Case, shown
 
 SCHEMA = """
 CREATE TABLE campaign (
@@ -56,6 +71,10 @@ CREATE TABLE summary (
 );
 """
 TABLES = ("campaign", "cases", "samples", "summary")
+DB_SUFFIXES = (".sqlite", ".sqlite3", ".db")
+"""What a database's name ends with; an existing file of another name must be an SQLite file to be used."""
+SQLITE_MAGIC = b"SQLite format 3\x00"
+"""The first 16 bytes of every SQLite database file."""
 
 
 @dataclass
@@ -67,6 +86,8 @@ class CaseSummary:
     values: dict
     samples: int
     done: int
+    chunks: int
+    chunks_done: int
     admissible_fraction: float | None
     best_quaternion: list[float] | None
     best_theta0_deg: float | None
@@ -85,7 +106,8 @@ class CaseSummary:
     def to_json(self) -> dict:
         return {
             "case": self.case_id, "name": self.name, "values": self.values, "samples": self.samples,
-            "samples_done": self.done, "admissible_fraction": self.admissible_fraction,
+            "samples_done": self.done, "chunks": self.chunks, "chunks_done": self.chunks_done,
+            "finished": self.admissible_fraction is not None, "admissible_fraction": self.admissible_fraction,
             "best_quaternion": self.best_quaternion, "best_theta0_deg": self.best_theta0_deg,
             "best_min_abs_measure": self.best_min_abs_measure, "robustness_deg": self.robustness_deg,
             "robustness_note": self.robustness_note,
@@ -97,7 +119,7 @@ def _finite(value: float) -> float | None:
 
 
 def connect(path: Path) -> sqlite3.Connection:
-    connection = sqlite3.connect(str(path), timeout=30.0, isolation_level=None)  # transactions are explicit
+    connection = sqlite3.connect(os.fsencode(path), timeout=30.0, isolation_level=None)  # transactions are explicit
     connection.execute("PRAGMA journal_mode=WAL")
     connection.execute("PRAGMA synchronous=NORMAL")
     connection.execute("PRAGMA foreign_keys=ON")
@@ -117,7 +139,12 @@ def _is_campaign_db(path: Path) -> bool:
 
 
 def _read_only(path: Path) -> sqlite3.Connection:
-    return sqlite3.connect(Path(path).resolve().as_uri() + "?mode=ro", uri=True)
+    """A connection that cannot write, and creates no file: immutable when the file has no ``-wal`` (then no
+    writer has it open in WAL mode, and SQLite's read-only mode would still create ``-wal`` and ``-shm``), plain
+    read-only otherwise (the ``-wal`` holds committed rows)."""
+    absolute = os.path.abspath(os.fsencode(path))
+    mode = "ro" if os.path.exists(absolute + b"-wal") else "ro&immutable=1"
+    return sqlite3.connect(f"file:{urllib.parse.quote(absolute)}?mode={mode}", uri=True, isolation_level=None)
 
 
 def remove_db(path: Path) -> None:
@@ -125,12 +152,104 @@ def remove_db(path: Path) -> None:
         Path(f"{path}{suffix}").unlink(missing_ok=True)
 
 
+def check_db_name(path: str | os.PathLike) -> Path:
+    """The database's path, if it can be one: a file in a folder that exists, which either does not exist yet,
+    or has a database suffix (:data:`DB_SUFFIXES`), or is an SQLite file. Otherwise a :class:`CampaignError`
+    (reason ``db_name``, or ``db_not_sqlite`` for an existing file of another kind, which is never replaced)."""
+    if os.fspath(path) in ("", b""):
+        raise CampaignError("the database's name is empty; give a file name such as study.sqlite", "db_name")
+    path = Path(os.fsdecode(path))
+    if path.is_dir():
+        raise CampaignError(f"{shown(path)} is a folder; give a database file in it, such as {shown(path / 'study.sqlite')}", "db_name")
+    folder = path.parent
+    if not folder.is_dir():
+        raise CampaignError(f"{shown(path)}: its folder {shown(folder)} does not exist; create it, or give a database in an existing folder",
+                            "db_name")
+    if path.exists() and path.suffix.lower() not in DB_SUFFIXES:
+        try:
+            with path.open("rb") as stream:
+                magic = stream.read(len(SQLITE_MAGIC))
+        except OSError as error:
+            raise CampaignError(f"{shown(path)}: cannot read it ({error.strerror})", "db_name") from None
+        if magic != SQLITE_MAGIC:
+            raise CampaignError(
+                f"{shown(path)} exists and is neither named like a database ({', '.join(DB_SUFFIXES)}) nor an SQLite file; "
+                "it is never replaced", "db_not_sqlite")
+    return path
+
+
+def database_error(error: sqlite3.Error, path: str | os.PathLike) -> Exception:
+    """What an SQLite error on the database ``path`` tells the user: a full disk or a file-size limit is an
+    :class:`OSError` (the command says ``disk full?``), a damaged file a :class:`CampaignError`."""
+    name = getattr(error, "sqlite_errorname", "") or ""
+    where = shown(path)
+    if name == "SQLITE_FULL" or name.startswith("SQLITE_IOERR"):
+        limited = resource.getrlimit(resource.RLIMIT_FSIZE)[0] != resource.RLIM_INFINITY  # SQLite says the same for both
+        return OSError(errno.EFBIG if limited else errno.ENOSPC, str(error), where)
+    if name in ("SQLITE_CORRUPT", "SQLITE_NOTADB"):
+        return CampaignError(f"{where} is damaged ({error}); restore it from a copy", "db_damaged")
+    if name.startswith("SQLITE_READONLY"):
+        return CampaignError(f"{where} cannot be written ({error}); check the file's and its folder's permissions", "db_readonly")
+    if name.startswith("SQLITE_CANTOPEN"):
+        return CampaignError(f"{where} cannot be opened ({error}); check the file's and its folder's permissions", "db_readonly")
+    return CampaignError(f"{where}: {error}", "db_error")
+
+
+class DbLock:
+    """The exclusive lock of one run on a database: ``fcntl.flock`` on ``DB.lock``, which holds the owner's pid.
+
+    The kernel releases it when the process ends, however it ends; the owner removes the file when it is done
+    (a run that opened the file just before it was removed finds, once it has the lock, that its file is no
+    longer the one at that name, and is refused like a run that found the lock taken)."""
+
+    def __init__(self, db: Path) -> None:
+        self.db = db
+        self.path = Path(f"{os.fsdecode(db)}.lock")
+        self.fd: int | None = None
+
+    def acquire(self) -> "DbLock":
+        fd = os.open(self.path, os.O_RDWR | os.O_CREAT | os.O_CLOEXEC, 0o644)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            owner = os.pread(fd, 32, 0).decode("ascii", "replace").strip() or "unknown"
+            os.close(fd)
+            raise CampaignError(f"{shown(self.db)} is in use by another run (pid {owner}); wait for it to end, or give another database",
+                                "db_busy") from None
+        try:
+            same = os.path.samestat(os.fstat(fd), os.stat(self.path))
+        except FileNotFoundError:
+            same = False
+        if not same:
+            os.close(fd)
+            raise CampaignError(f"{shown(self.db)} was in use by another run, which has just ended; run the command again", "db_busy")
+        os.ftruncate(fd, 0)
+        os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
+        self.fd = fd
+        return self
+
+    def release(self) -> None:
+        if self.fd is not None:
+            self.path.unlink(missing_ok=True)  # while the lock is held: see the class's docstring
+            os.close(self.fd)
+            self.fd = None
+
+
 class Store:
     """The results database of one campaign, opened for a run or for a report."""
 
-    def __init__(self, path: Path, connection: sqlite3.Connection) -> None:
+    def __init__(self, path: Path, connection: sqlite3.Connection, lock: DbLock | None = None,
+                 building: Path | None = None, created: bool = False) -> None:
         self.path = path
+        """The database's name (a run with ``force`` writes to ``building`` until it ends)."""
         self.db = connection
+        self.lock = lock
+        self.building = building
+        """The new database a run with ``force`` builds beside the old one, or None."""
+        self.created = created
+        """This run created the file (it did not exist)."""
+        self.committed = 0
+        """Chunks and radii this run has committed."""
 
     # -- opening --------------------------------------------------------------------------------------------
     @classmethod
@@ -141,38 +260,65 @@ class Store:
         same campaign, ``db_other`` for another), one that is not a campaign's (``db_invalid``), and a resume
         whose cases differ from the stored ones (``db_changed``, naming the cases). ``force`` starts over.
         """
-        path = Path(path)
-        if path.exists() and force:
-            remove_db(path)
-        if not path.exists() or path.stat().st_size == 0:
-            path.unlink(missing_ok=True)
-            store = cls(path, connect(path))
+        path = check_db_name(path)
+        lock = DbLock(path).acquire()
+        try:
+            return cls._open_locked(path, lock, campaign, resume, force)
+        except BaseException:
+            lock.release()
+            raise
+
+    @classmethod
+    def _open_locked(cls, path: Path, lock: DbLock, campaign: Campaign, resume: bool, force: bool) -> "Store":
+        if not path.exists():
+            remove_db(path)  # a -wal or -shm of an older file of that name would be read as this one's
+            store = cls(path, connect(path), lock, created=True)
+        elif force:
+            descriptor, name = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+            os.close(descriptor)
+            building = Path(name)
+            store = cls(path, connect(building), lock, building=building)
+        elif path.stat().st_size == 0:
+            store = cls(path, connect(path), lock)
+        else:
+            return cls._reopen(path, lock, campaign, resume)
+        try:
             store._create(campaign)
-            return store
+        except BaseException:
+            store.close()
+            raise
+        return store
+
+    @classmethod
+    def _reopen(cls, path: Path, lock: DbLock, campaign: Campaign, resume: bool) -> "Store":
         if not _is_campaign_db(path):
-            raise CampaignError(f"{path} exists and is not a campaign database; it is not overwritten", "db_invalid")
-        store = cls(path, connect(path))
-        stored_hash, stored_file, chunk = store.db.execute("SELECT hash, file, chunk FROM campaign").fetchone()
-        if not resume:
+            raise CampaignError(f"{shown(path)} exists and is not a campaign database; it is not overwritten", "db_invalid")
+        store = cls(path, connect(path), lock)
+        try:
+            stored_hash, stored_file, chunk = store.db.execute("SELECT hash, file, chunk FROM campaign").fetchone()
+            if not resume:
+                if stored_hash == campaign.hash:
+                    done, total = store_progress(path)
+                    raise CampaignError(f"{shown(path)} already holds this campaign ({done} of {total} chunks done)", "db_exists")
+                raise CampaignError(f"{shown(path)} holds another campaign (from {stored_file})", "db_other")
+            differences = store._differences(campaign, chunk)
+            if differences:
+                raise CampaignError(f"{shown(path)} holds a different campaign than {campaign.source}: {differences}", "db_changed")
+        except BaseException:
             store.close()
-            if stored_hash == campaign.hash:
-                done, total = store_progress(path)
-                raise CampaignError(f"{path} already holds this campaign ({done} of {total} chunks done)", "db_exists")
-            raise CampaignError(f"{path} holds another campaign (from {stored_file})", "db_other")
-        differences = store._differences(campaign, chunk)
-        if differences:
-            store.close()
-            raise CampaignError(f"{path} holds a different campaign than {campaign.source}: {differences}", "db_changed")
+            raise
         return store
 
     @classmethod
     def open_for_report(cls, path: str | Path) -> "Store":
-        path = Path(path)
+        path = Path(os.fsdecode(path))
         if not path.is_file():
-            raise CampaignError(f"campaign database not found: {path}", "db_invalid")
+            if path.is_dir():
+                raise CampaignError(f"{shown(path)} is a folder; give a campaign database file", "db_invalid")
+            raise CampaignError(f"campaign database not found: {shown(path)}", "db_invalid")
         if not _is_campaign_db(path):
-            raise CampaignError(f"{path} is not a campaign database (no campaign, cases, samples and summary tables)", "db_invalid")
-        return cls(path, connect(path))
+            raise CampaignError(f"{shown(path)} is not a campaign database (no campaign, cases, samples and summary tables)", "db_invalid")
+        return cls(path, _read_only(path))
 
     def _create(self, campaign: Campaign) -> None:
         from ffsr_pin import __version__
@@ -212,8 +358,46 @@ class Store:
     def transaction(self):
         return _Transaction(self.db)
 
+    def publish(self) -> None:
+        """End the writing: a run with ``force`` puts its new database in the old one's place (durably), and
+        the store reads the file at its name from then on."""
+        if self.building is None:
+            return
+        self.db.close()  # the last connection: SQLite checkpoints the -wal into the file and removes it
+        descriptor = os.open(self.building, os.O_RDONLY)
+        try:
+            os.fsync(descriptor)
+        finally:
+            os.close(descriptor)
+        for suffix in ("-wal", "-shm"):  # the old file's, which SQLite would otherwise read as the new one's
+            Path(f"{os.fsdecode(self.path)}{suffix}").unlink(missing_ok=True)
+        os.replace(self.building, self.path)
+        self.building = None
+        folder = os.open(self.path.parent, os.O_RDONLY)
+        try:
+            os.fsync(folder)
+        finally:
+            os.close(folder)
+        self.db = connect(self.path)
+
     def close(self) -> None:
-        self.db.close()
+        """Close the database and release it. A run that committed nothing leaves the files as it found them
+        (the old database with ``force``, no file if it created one); one that committed something and was
+        built beside an old one replaces it (:meth:`publish`)."""
+        try:
+            if self.building is not None and self.committed:
+                self.publish()
+            self.db.close()
+            if self.building is not None:
+                remove_db(self.building)
+                self.building = None
+            elif self.created and not self.committed:
+                remove_db(self.path)
+                self.created = False
+        finally:
+            if self.lock is not None:
+                self.lock.release()
+                self.lock = None
 
     # -- a run ----------------------------------------------------------------------------------------------
     def done_chunks(self, chunk: int) -> set[tuple[int, int]]:
@@ -233,8 +417,8 @@ class Store:
             (count,) = self.db.execute("SELECT COUNT(*) FROM samples WHERE case_id = ?", (case.index,)).fetchone()
             if count == case.samples:
                 self._summarise(case.index)
-                return True
-        return False
+        self.committed += 1
+        return count == case.samples
 
     def _case_samples(self, case_id: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """A case's stored samples in attitude order: attitude indices, quaternions (K, 4), admissible, min |measure|."""
@@ -278,6 +462,7 @@ class Store:
         """A finished case's robustness radius δ [deg], in one transaction."""
         with self.transaction():
             self.db.execute("UPDATE summary SET robustness_deg = ? WHERE case_id = ?", (float(degrees), case_id))
+        self.committed += 1
 
     # -- reading --------------------------------------------------------------------------------------------
     def axes(self) -> list[str]:
@@ -286,18 +471,21 @@ class Store:
     def summaries(self) -> list[CaseSummary]:
         out = []
         query = (
-            "SELECT c.id, c.name, c.params, c.samples, (SELECT COUNT(*) FROM samples s WHERE s.case_id = c.id), "
+            "SELECT c.id, c.name, c.params, c.samples, c.chunks, (SELECT COUNT(*) FROM samples s WHERE s.case_id = c.id), "
+            "(SELECT COUNT(DISTINCT s.attitude / k.chunk) FROM samples s WHERE s.case_id = c.id), "
             "m.admissible_fraction, m.best_attitude, m.best_min_abs_measure, m.robustness_deg "
-            "FROM cases c LEFT JOIN summary m ON m.case_id = c.id ORDER BY c.id"
+            "FROM cases c JOIN campaign k LEFT JOIN summary m ON m.case_id = c.id ORDER BY c.id"
         )
-        for case_id, name, params, samples, done, fraction, best, best_measure, robustness in self.db.execute(query).fetchall():
+        rows = self.db.execute(query).fetchall()
+        for case_id, name, params, samples, chunks, done, chunks_done, fraction, best, best_measure, robustness in rows:
             quaternion = theta0 = None
             if best is not None:
                 row = self.db.execute(
                     "SELECT e1, e2, e3, n, theta0_deg FROM samples WHERE case_id = ? AND attitude = ?", (case_id, best)
                 ).fetchone()
                 quaternion, theta0 = list(row[:4]), row[4]
-            out.append(CaseSummary(case_id, name, json.loads(params)["values"], samples, done, fraction, quaternion, theta0, best_measure, robustness))
+            out.append(CaseSummary(case_id, name, json.loads(params)["values"], samples, done, chunks, chunks_done, fraction, quaternion,
+                                   theta0, best_measure, robustness))
         return out
 
     def sample_rows(self) -> list[tuple]:
@@ -331,5 +519,5 @@ class _Transaction:
     def __exit__(self, kind, value, traceback) -> None:
         if kind is None:
             self.db.execute("COMMIT")
-        else:
+        elif self.db.in_transaction:  # SQLite has rolled back itself after some errors (a full disk)
             self.db.execute("ROLLBACK")
