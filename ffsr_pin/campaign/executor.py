@@ -5,8 +5,13 @@ The embedded default is a ``LocalCluster`` with one single-threaded worker proce
 SIGKILL (distributed's ``AsyncProcess`` exits a child when the pipe from its parent closes). With a scheduler
 address (``dask scheduler`` + ``dask worker``, or dask-jobqueue on SLURM) the workers are the cluster's.
 
+Connecting to a scheduler, its handshake included, has one deadline (:data:`CONNECT_TIMEOUT`); a port nothing
+listens on is said at once, a service that answers in another protocol is "not a Dask scheduler", and a
+cluster without a worker for :data:`NO_WORKER_TIMEOUT` (at the start, or once they have all gone) ends the run
+with a message rather than waiting for ever.
+
 Dask schedules the tasks and re-runs those of a worker that died; the client here only submits a bounded
-window of chunks, and writes each result to the store as it arrives (``as_completed``). When a case's last chunk
+window of chunks, and writes each result to the store as it arrives (``wait`` for the first done). When a case's last chunk
 is in, one more task of the same loop computes the robustness radius of its best attitude (a finished case whose
 radius is missing, as after a killed client, gets it on the next run).
 """
@@ -15,6 +20,7 @@ from __future__ import annotations
 
 import logging
 import os
+import socket
 import sys
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -23,6 +29,7 @@ from typing import Iterator
 import numpy as np
 
 from ffsr_pin.errors import CampaignError
+from ffsr_pin.quoting import quoted
 from ffsr_pin.campaign.cases import Campaign, Case
 from ffsr_pin.campaign.forkserver import METHOD, start_worker_forkserver
 from ffsr_pin.campaign.store import Store
@@ -31,6 +38,12 @@ from ffsr_pin.campaign.tasks import ChunkResult, chunk_task, radius_task
 IN_FLIGHT_PER_THREAD = 4
 """Chunks submitted ahead per worker thread: enough to keep every worker busy, few enough for 10⁶ tasks."""
 CONNECT_TIMEOUT = "10s"
+"""Connecting to a scheduler and its handshake, together (distributed's own connect timeout covers only the
+first; a listener that never answers would otherwise hold the client for ever)."""
+NO_WORKER_TIMEOUT = "60s"
+"""How long a run waits for a worker when the cluster has none (dask config ``ffsr.campaign.no-worker-timeout``)."""
+WORKER_CHECK_S = 5.0
+"""While no result arrives, how often the client asks whether the cluster still has a worker [s]."""
 EMBEDDED_WORKER_CONFIG = {
     "distributed.worker.multiprocessing-method": METHOD,
     "distributed.admin.tick.interval": "500ms",
@@ -66,17 +79,74 @@ class RunStats:
     """Robustness radii computed now."""
 
 
+def _no_worker_timeout() -> float:
+    import dask
+    from dask.utils import parse_timedelta
+
+    return parse_timedelta(dask.config.get("ffsr.campaign.no-worker-timeout", NO_WORKER_TIMEOUT), "s")
+
+
+def _connect(scheduler: str):
+    """A client of the scheduler at ``scheduler``, or a :class:`CampaignError` that says what is there instead."""
+    from dask.distributed import Client
+    from distributed.comm import parse_address, parse_host_port
+
+    class _DeadlineClient(Client):
+        """distributed's Client, whose start (connection and handshake) has one deadline: its ``timeout``."""
+
+        def start(self, **kwargs):
+            try:
+                super().start(callback_timeout=kwargs.get("timeout"), **kwargs)
+            except BaseException:
+                self.close(timeout=1)
+                raise
+
+    def refused(why: str) -> CampaignError:
+        return CampaignError(f"cannot reach the Dask scheduler at {scheduler} ({why}); start it (dask scheduler), or check the address",
+                             "scheduler")
+
+    try:
+        scheme, location = parse_address(scheduler)
+        if scheme == "tcp":  # a port that nothing listens on is said at once, not after the deadline
+            with socket.create_connection(parse_host_port(location), timeout=5):
+                pass
+    except (OSError, TimeoutError) as error:
+        raise refused(error.strerror or str(error) or type(error).__name__) from None
+    except (ValueError, TypeError) as error:
+        raise CampaignError(f"{quoted(scheduler)} is not a scheduler address such as tcp://127.0.0.1:8786 ({error})",
+                            "scheduler") from None
+    try:
+        return _DeadlineClient(scheduler, timeout=CONNECT_TIMEOUT)
+    except TimeoutError:
+        raise CampaignError(f"{scheduler} accepted the connection but did not answer as a Dask scheduler within {CONNECT_TIMEOUT}; "
+                            "is it one?", "scheduler") from None
+    except OSError as error:
+        raise refused(str(error)) from None
+    except Exception as error:  # another protocol's bytes read as Dask's frames: any error, or a MemoryError for a huge size
+        raise CampaignError(f"{scheduler} is not a Dask scheduler (its answer is not Dask's protocol: {type(error).__name__}); "
+                            "check the address and port", "scheduler") from None
+
+
+def wait_for_a_worker(client, where: str, note: str = "") -> None:
+    """Return when the cluster has a worker; a :class:`CampaignError` after :data:`NO_WORKER_TIMEOUT` without one
+    (``note`` ends its message)."""
+    timeout = _no_worker_timeout()
+    try:
+        client.wait_for_workers(1, timeout=timeout)
+    except TimeoutError:
+        raise CampaignError(f"the Dask cluster at {where} has had no worker for {timeout:g} s; start workers (dask worker {where}){note}",
+                            "no_worker") from None
+
+
 @contextmanager
 def dask_client(scheduler: str | None = None, workers: int = 0) -> Iterator:
     """A Dask client on ``scheduler`` (an address such as tcp://127.0.0.1:8786), or on an embedded LocalCluster."""
     from dask.distributed import Client, LocalCluster
 
     if scheduler:
+        client = _connect(scheduler)
         try:
-            client = Client(scheduler, timeout=CONNECT_TIMEOUT)
-        except (OSError, TimeoutError, ValueError) as error:
-            raise CampaignError(f"cannot reach the Dask scheduler at {scheduler} ({error})", "scheduler") from None
-        try:
+            wait_for_a_worker(client, scheduler)
             yield client
         finally:
             client.close()
@@ -93,6 +163,9 @@ def dask_client(scheduler: str | None = None, workers: int = 0) -> Iterator:
             dashboard_address=None,
             silence_logs=logging.CRITICAL,  # a worker may log a failed heartbeat while the cluster closes
             preload=["ffsr_pin.campaign.worker_setup"],
+            # Without a dashboard the scheduler still serves its HTTP routes (health, metrics), on 8787 by
+            # default, with a three-line warning when that port is taken: a free port, on loopback.
+            scheduler_kwargs={"dashboard": False, "dashboard_address": "127.0.0.1:0"},
         )
     try:
         client = Client(cluster)
@@ -108,7 +181,7 @@ def run_campaign(campaign: Campaign, store: Store, client, progress: bool = True
     """Compute every chunk missing from ``store`` on ``client``'s cluster, committing each as it finishes.
 
     ``robustness``: also the robustness radius of each finished case's best attitude, where it is missing."""
-    from dask.distributed import as_completed
+    from dask.distributed import wait
     from distributed import KilledWorker
     from tqdm import tqdm
 
@@ -135,7 +208,19 @@ def run_campaign(campaign: Campaign, store: Store, client, progress: bool = True
                disable=not progress, leave=False)  # a radius task adds one when it is submitted
     cases = {case.index: case for case in campaign.cases}
     computed = radii = 0
-    pending = as_completed()
+    pending: set = set()
+    where = client.scheduler.address
+
+    def finished() -> list:
+        """The futures done so far, at least one; asks for a worker while none is done (all may have died)."""
+        while True:
+            try:
+                ready, _ = wait(pending, timeout=WORKER_CHECK_S, return_when="FIRST_COMPLETED")
+                pending.difference_update(ready)
+                return list(ready)
+            except TimeoutError:
+                wait_for_a_worker(client, where, "; the database keeps every finished chunk")
+
     try:
         if robustness:
             for case_id in store.missing_radii():
@@ -145,26 +230,27 @@ def run_campaign(campaign: Campaign, store: Store, client, progress: bool = True
             if item is None:
                 break
             pending.add(submit(*item))
-        for future in pending:
-            try:
-                result = future.result()
-            except KilledWorker as error:
-                raise CampaignError(f"a task's workers kept dying ({error}); the database keeps every finished chunk",
-                                    "worker") from None
-            future.release()
-            bar.update(1)
-            if not isinstance(result, ChunkResult):  # a radius: its own transaction; no chunk left the window
-                store.add_radius(result.case_index, result.radius.degrees)
-                radii += 1
-                continue
-            case = cases[result.case_index]
-            finished = store.add_chunk(case, result.start, result.samples, campaign)
-            computed += 1
-            if finished and robustness and store.missing_radii(case.index):
-                pending.add(submit_radius(case))
-            item = next(todo, None)
-            if item is not None:
-                pending.add(submit(*item))
+        while pending:
+            for future in finished():
+                try:
+                    result = future.result()
+                except KilledWorker as error:
+                    raise CampaignError(f"a task's workers kept dying ({error}); the database keeps every finished chunk",
+                                        "worker") from None
+                future.release()
+                bar.update(1)
+                if not isinstance(result, ChunkResult):  # a radius: its own transaction; no chunk left the window
+                    store.add_radius(result.case_index, result.radius.degrees)
+                    radii += 1
+                    continue
+                case = cases[result.case_index]
+                last = store.add_chunk(case, result.start, result.samples, campaign)
+                computed += 1
+                if last and robustness and store.missing_radii(case.index):
+                    pending.add(submit_radius(case))
+                item = next(todo, None)
+                if item is not None:
+                    pending.add(submit(*item))
     finally:
         bar.close()
     return RunStats(chunks=campaign.tasks, already_done=len(done), computed=computed, workers=len(client.nthreads()), radii=radii)
