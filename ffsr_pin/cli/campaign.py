@@ -6,11 +6,13 @@ import argparse
 import csv
 import io
 import json
+import os
 import shlex
+import sqlite3
 import sys
 from pathlib import Path
 
-from ffsr_pin.cli import add_json_flag, emit, output_file, refuse_unused
+from ffsr_pin.cli import add_json_flag, check_sample_memory, emit, output_file, refuse_unused, workers_type
 from ffsr_pin.cli.output import destination, write_bytes
 from ffsr_pin.errors import CampaignError, InputValueError
 from ffsr_pin.analysis.robustness import DIRECTIONS
@@ -22,7 +24,11 @@ ADVICE = {
     "db_other": "give another --db, or add --force to overwrite it",
     "db_invalid": "give another --db, or add --force to overwrite it",
     "db_changed": "run the stored campaign file, give another --db, or add --force to start over",
+    "db_damaged": "or give another --db, or add --force to start over",
+    "too_many_tasks": "or add --yes to run them all",
 }
+CASE_BYTES = 10_000
+"""Memory of one case in the client [bytes] (measured on Example 2: 3 kB kept, 10 kB while it is built)."""
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -32,14 +38,15 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("campaign", nargs="?", metavar="CAMPAIGN", help="campaign file (YAML)")
     parser.add_argument("--db", type=output_file, metavar="FILE.sqlite", help="results database (default: CAMPAIGN's name with .sqlite, here)")
     parser.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="an existing Dask scheduler (default: an embedded LocalCluster on 127.0.0.1)")
-    parser.add_argument("--workers", type=int, default=0, help="worker processes of the embedded cluster (default: one per core)")
+    parser.add_argument("--workers", type=workers_type, default=0,
+                        help="worker processes of the embedded cluster, at most the number of cores (default: one per core)")
     parser.add_argument("--resume", action="store_true", help="run only the chunks missing from --db")
     parser.add_argument("--force", action="store_true", help="overwrite an existing --db, --csv, --plot or --html")
     parser.add_argument("--yes", action="store_true", help=f"run a campaign of more than {MAX_TASKS_WITHOUT_YES:,} tasks")
     parser.add_argument("--no-robustness", action="store_true",
                         help="skip the robustness radius of each case's best attitude (robustness_deg stays empty; a "
                              "later --resume without this flag computes the missing ones)")
-    parser.add_argument("--report", type=Path, metavar="DB", help="print the table of an existing database (no run)")
+    parser.add_argument("--report", metavar="DB", help="print the table of an existing database (no run)")
     parser.add_argument("--csv", type=output_file, metavar="FILE.csv", help="write the table per case as CSV")
     parser.add_argument("--plot", type=output_file, metavar="FILE.png", help="admissible fraction against each swept axis")
     parser.add_argument("--html", type=output_file, metavar="FILE.html", help="one self-contained page: the cases, the figure, the best case, the campaign file")
@@ -60,29 +67,76 @@ def _check_outputs(args: argparse.Namespace) -> None:
 
 def _with_advice(error: CampaignError) -> CampaignError:
     advice = ADVICE.get(error.reason)
-    return CampaignError(f"{error}; {advice}", error.reason) if advice else error
+    if not advice:
+        return error
+    return CampaignError(f"{error}{',' if advice.startswith('or ') else ';'} {advice}", error.reason)
+
+
+def _path(text: str | None) -> Path | None:
+    """A file name from the command line (any bytes, as the shell gave them)."""
+    return None if text is None else Path(os.fsdecode(text))
+
+
+def _size_check(args: argparse.Namespace):
+    """Refuse a campaign too large to start (cases, tasks, a case's attitudes) before any case is built."""
+
+    def check(size) -> None:
+        from ffsr_pin.cli.scan import SCAN_BYTES_PER_SAMPLE
+
+        if size.tasks > MAX_TASKS_WITHOUT_YES and not args.yes:
+            raise _with_advice(CampaignError(
+                f"{args.campaign}: {size.tasks:,} tasks ({size.cases:,} cases in chunks of {size.chunk}) is over "
+                f"{MAX_TASKS_WITHOUT_YES:,}; raise chunk: in the file", "too_many_tasks"))
+        check_sample_memory(size.samples, SCAN_BYTES_PER_SAMPLE, f"{args.campaign}: samples")
+        check_sample_memory(size.cases, CASE_BYTES, f"{args.campaign}: the number of cases,")
+
+    return check
 
 
 def run_campaign_command(args: argparse.Namespace) -> int:
-    from ffsr_pin.campaign.store import Store, remove_db
-
     _check_outputs(args)
+    if args.report is not None:
+        db = args.report
+    else:
+        db = args.db if args.db is not None or args.campaign is None else Path(os.fsdecode(args.campaign)).stem + ".sqlite"
+    try:
+        return _run(args)
+    except sqlite3.Error as error:  # the database itself failed: damaged, full disk, file-size limit, ...
+        from ffsr_pin.campaign.store import database_error
+
+        failure = database_error(error, db or "the database")
+        if isinstance(failure, CampaignError) and args.report is None:
+            failure = _with_advice(failure)
+        raise failure from None
+
+
+def _run(args: argparse.Namespace) -> int:
+    from ffsr_pin.campaign.cases import shown
+    from ffsr_pin.campaign.store import Store, check_db_name
+
     if args.report is not None:
         if args.campaign is not None:
             raise InputValueError("--report reads a database; give either CAMPAIGN or --report DB, not both")
         refuse_unused(args, {"--db": args.db is not None, "--scheduler": args.scheduler is not None, "--workers": args.workers != 0,
                              "--resume": args.resume, "--yes": args.yes, "--no-robustness": args.no_robustness},
                       "with --report (it prints the stored table and runs nothing)")
-        store = Store.open_for_report(args.report)
-        return _finish(args, store, None)
+        store = Store.open_for_report(_path(args.report))
+        try:
+            return _finish(args, store, None)
+        finally:
+            store.close()
     if args.campaign is None:
         raise InputValueError("give a campaign file (CAMPAIGN), or --report DB to print an existing database")
-    if args.workers < 0:
-        raise InputValueError(f"--workers must be ≥ 0 (0: one per core), got {args.workers}")
     if args.scheduler and args.workers:
         raise InputValueError("--workers sizes the embedded cluster; with --scheduler the cluster's workers are used")
     if args.resume and args.force:
         raise InputValueError("--resume continues a database and --force starts it over: give one of them")
+    campaign_path = _path(args.campaign)
+    args.campaign = shown(campaign_path)
+    try:
+        db = check_db_name(args.db if args.db is not None else campaign_path.stem + ".sqlite")
+    except CampaignError as error:
+        raise CampaignError(f"--db: {error}", error.reason) from None
     if not args.scheduler:
         from ffsr_pin.campaign.forkserver import start_worker_forkserver
 
@@ -91,28 +145,16 @@ def run_campaign_command(args: argparse.Namespace) -> int:
     from ffsr_pin.campaign.cases import load_campaign
     from ffsr_pin.campaign.executor import dask_client, run_campaign
 
-    campaign = load_campaign(args.campaign)
-    if campaign.tasks > MAX_TASKS_WITHOUT_YES and not args.yes:
-        raise CampaignError(
-            f"{args.campaign}: {campaign.tasks:,} tasks ({len(campaign.cases)} cases in chunks of {campaign.chunk}) is over "
-            f"{MAX_TASKS_WITHOUT_YES:,}; raise chunk: in the file, or add --yes to run them all",
-            "too_many_tasks",
-        )
-    db = args.db if args.db is not None else Path(Path(args.campaign).stem + ".sqlite")
-    created = args.force or not db.exists()
+    campaign = load_campaign(campaign_path, check=_size_check(args))
     try:
         store = Store.open_for_run(db, campaign, resume=args.resume, force=args.force)
     except CampaignError as error:
         raise _with_advice(error) from None
-    try:
+    try:  # a run that ends before its first chunk leaves the files as they were (see campaign/store.py)
         with dask_client(args.scheduler, args.workers) as client:
             stats = run_campaign(campaign, store, client, progress=not args.no_progress, robustness=not args.no_robustness)
+        store.publish()
         return _finish(args, store, stats)
-    except CampaignError as error:
-        if error.reason == "scheduler" and created:  # nothing ran: leave no database behind
-            store.close()
-            remove_db(db)
-        raise
     finally:
         store.close()
 
@@ -122,6 +164,8 @@ def _best(s) -> str:
         return f"θ0 = {s.best_theta0_deg:.2f}°"
     if s.best_quaternion is not None:
         return "[" + ", ".join(f"{x:.4f}" for x in s.best_quaternion) + "]"
+    if s.admissible_fraction is None:
+        return f"unfinished: {s.chunks_done}/{s.chunks} chunks"
     return "none admissible"
 
 
@@ -160,6 +204,8 @@ def _table(payload: dict) -> str:
 
 
 def _finish(args: argparse.Namespace, store, stats) -> int:
+    from ffsr_pin.campaign.cases import shown
+
     summaries = store.summaries()
     axes = store.axes()
     (source,) = store.db.execute("SELECT file FROM campaign").fetchone()
@@ -168,7 +214,7 @@ def _finish(args: argparse.Namespace, store, stats) -> int:
         row = s.to_json()
         row["best"] = _best(s)
         cases.append(row)
-    payload = {"campaign": source, "db": str(store.path), "axes": axes, "cases": cases}
+    payload = {"campaign": source, "db": shown(store.path), "axes": axes, "cases": cases}
     if stats is not None:
         payload["run"] = {"chunks": stats.chunks, "already_done": stats.already_done, "computed": stats.computed, "workers": stats.workers,
                           "radii": stats.radii}
@@ -183,7 +229,8 @@ def _finish(args: argparse.Namespace, store, stats) -> int:
     if args.html is not None:
         from ffsr_pin.report.campaign import campaign_html
 
-        command = "ffsr " + " ".join(shlex.quote(a) for a in sys.argv[1:]) if sys.argv[1:2] == ["campaign"] else f"ffsr campaign --report {store.path}"
+        command = ("ffsr " + " ".join(shlex.quote(shown(a)) for a in sys.argv[1:]) if sys.argv[1:2] == ["campaign"]
+                   else f"ffsr campaign --report {shlex.quote(shown(store.path))}")
         payload["html"] = str(args.html)
         payload["html_bytes"] = write_bytes(args.html, campaign_html(store, command).encode("utf-8"), args.force, "--html")
     return emit(args, payload, _table)
