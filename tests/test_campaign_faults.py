@@ -187,6 +187,37 @@ def test_force_replaces_the_old_database_with_the_new_one(reference, tmp_path) -
     assert db_files(tmp_path, "replaced.sqlite") == ["replaced.sqlite"]
 
 
+def test_force_interrupted_after_a_chunk_replaces_the_old_database(reference, tmp_path) -> None:
+    db = tmp_path / "interrupted.sqlite"
+    shutil.copy(reference, db)
+    slow = write_campaign(tmp_path, "slow.yaml", samples=4096, chunk=256)
+    run = start(str(slow), "--db", str(db), "--force", "--workers", "1", "--no-progress", "--no-robustness")
+
+    def chunk_in_the_new_file() -> bool:
+        assert run.poll() is None, run.communicate()
+        for new in tmp_path.glob(".interrupted.sqlite.*.tmp"):
+            try:
+                with contextlib.closing(sqlite3.connect(f"file:{new}?mode=ro", uri=True)) as connection:
+                    return connection.execute("SELECT COUNT(*) FROM samples").fetchone()[0] > 0
+            except sqlite3.Error:
+                return False
+        return False
+
+    try:
+        wait_for(chunk_in_the_new_file, timeout=120, what="chunk in the new database")
+        assert db.read_bytes() == reference.read_bytes()  # the old one is intact while the new one is built
+    finally:
+        if run.poll() is None:
+            os.killpg(run.pid, signal.SIGINT)
+        code, _, err = finish(run)
+    assert code == 130, err
+    with contextlib.closing(sqlite3.connect(db)) as connection:
+        assert connection.execute("SELECT file FROM campaign").fetchone()[0] == str(slow)
+        counts = connection.execute("SELECT COUNT(*) FROM samples GROUP BY case_id, attitude / 256").fetchall()
+    assert counts and all(count == (256,) for count in counts)  # whole chunks: a consistent file --resume continues
+    assert db_files(tmp_path, "interrupted.sqlite") == ["interrupted.sqlite"]
+
+
 # -- 2. one run owns a database ---------------------------------------------------------------------------
 
 def test_a_second_run_on_a_database_in_use_is_refused(tmp_path, campaign_file, scheduler) -> None:
