@@ -250,7 +250,7 @@ def test_db_must_be_a_database_file(reference, tmp_path, campaign_file) -> None:
     assert own.read_text() == before
     message = error_of(campaign_file, "--db", tmp_path, texts=("is a folder", "give a database file in it"))
     assert "--force" not in message
-    message = error_of(campaign_file, "--db", "", texts=("name is empty",))
+    message = error_of(campaign_file, "--db", "", texts=("--db must be a file name",))
     assert "--force" not in message
     error_of(campaign_file, "--db", tmp_path / "missing" / "r.sqlite", texts=("missing does not exist", "create it"))
     renamed = tmp_path / "results.dat"  # an SQLite file of any name is a database
