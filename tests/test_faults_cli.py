@@ -103,7 +103,8 @@ def test_tables_survive_an_ascii_stdout(tmp_path):
     for command, process in zip(commands, processes):
         out, err = process.communicate(timeout=180)
         assert process.returncode == 0, (command, err.decode())
-        assert out.decode("ascii") and not err.strip(), (command, err.decode())
+        said = [line for line in err.decode("ascii").splitlines() if not line.startswith("ffsr: wrote ")]
+        assert out.decode("ascii") and not said, (command, err.decode())
     assert (tmp_path / "plan.png").stat().st_size > 0
     # and an error message with a character outside ASCII is still its one line
     process = run_ascii("follow", EXAMPLE1, "--theta0", "1e300")
