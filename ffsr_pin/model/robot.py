@@ -20,7 +20,7 @@ import pinocchio as pin
 from ffsr_pin.errors import FrameNotFound, RobotError
 from ffsr_pin.files import NOT_FOUND, file_problem
 from ffsr_pin.quoting import quoted
-from ffsr_pin.model.urdf_check import check_urdf_file, check_urdf_text
+from ffsr_pin.model.urdf_check import check_loaded, check_urdf_file, check_urdf_text
 
 EXAMPLE_ROBOT_DATA_PREFIX = "example-robot-data:"
 
@@ -239,8 +239,9 @@ def load_robot(
     """
     path, package_dirs = resolve_urdf(str(urdf), relative_to)
     source = str(path)
-    check_urdf_file(path, source)  # urdfdom reads a bad number as 0: every number is checked first
+    read = check_urdf_file(path, source)  # urdfdom reads a bad number as 0: every number is checked first
     model = _build_model(lambda: pin.buildModelFromUrdf(str(path), root_joint=pin.JointModelFreeFlyer()), source)
+    check_loaded(read, model, source)  # and what Pinocchio loaded is what was checked
     visual_model = None
     if load_visuals:
         try:
@@ -255,8 +256,9 @@ def robot_from_urdf_text(text: str, end_effector: str, planar: bool | None = Non
 
     ``source`` names the model in messages. Visual geometry is not loaded (its meshes are files).
     """
-    check_urdf_text(text, source)
+    read = check_urdf_text(text, source)
     model = _build_model(lambda: pin.buildModelFromXML(text, root_joint=pin.JointModelFreeFlyer()), source)
+    check_loaded(read, model, source)
     return _free_floating(model, end_effector, planar, source, None)
 
 
