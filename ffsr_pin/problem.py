@@ -113,7 +113,10 @@ class Problem:
                 check_path_in_reach(path, arm_reach(follower.mm), config.path.point_names())
             except OutOfReachError as error:
                 raise ConfigError(f"{config.source}: {error}") from None
-        branch = [BranchCondition.parse(text, robot.dof) for text in config.initial.branch]
+        try:
+            branch = [BranchCondition.parse(text, robot.dof) for text in config.initial.branch]
+        except ConfigError as error:
+            raise ConfigError(f"{config.source}: {error}") from None
         if config.initial.q is not None and len(config.initial.q) != robot.dof:
             raise ConfigError(f"{config.source}: initial.q has {len(config.initial.q)} angles but the arm has {robot.dof} joints")
         return cls(config=config, robot=robot, path=path, follower=follower, branch=branch, spec=spec)

@@ -93,3 +93,53 @@ def test_a_cycle_of_joints_is_not_a_tree():
 def test_a_loop_through_the_cli_is_one_line(capsys, tmp_path):
     text = two_link_urdf().replace('<parent link="base"/><child link="l1"/>', '<parent link="l2"/><child link="l1"/>')
     fails_cleanly(capsys, ["info", str(robot_config(tmp_path, text))], "not form a tree")
+
+
+# -- 6. branch conditions are evaluated on floats, with bounded operations --------------------------------
+
+def run_ffsr(*args, timeout: float = 60, memory: int = 2 * 2**30) -> tuple[int, str]:
+    """``ffsr args`` in a child process with a memory limit, killed (and failed) when it outlasts ``timeout``."""
+    import os
+    import resource
+    import subprocess
+    import sys
+
+    def limit() -> None:
+        resource.setrlimit(resource.RLIMIT_AS, (memory, memory))
+
+    process = subprocess.Popen([sys.executable, "-m", "ffsr_pin", *map(str, args)], stdout=subprocess.PIPE,
+                               stderr=subprocess.PIPE, preexec_fn=limit, start_new_session=True, env=dict(os.environ))
+    try:
+        _, err = process.communicate(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        os.killpg(process.pid, 9)
+        process.communicate()
+        pytest.fail(f"ffsr {' '.join(map(str, args))} did not finish within {timeout} s")
+    return process.returncode, err.decode()
+
+
+def test_a_power_tower_in_a_branch_condition_ends(tmp_path):
+    """9**9**9**9 is +inf in float64, at once (as a Python int it never ends)."""
+    config = config_file(tmp_path, EXAMPLE1, initial__branch=["9**9**9**9 > 0", "q2 > 0"])
+    status, err = run_ffsr("follow", config, "--json")
+    assert status == 0, err
+
+
+@pytest.mark.parametrize("condition, expected", [
+    ("'a' * 10**10 > q1", "not a number"),
+    ("q2 > 'a'", "not a number"),
+])
+def test_a_hostile_branch_condition_ends_with_one_line(tmp_path, condition, expected):
+    config = config_file(tmp_path, EXAMPLE1, initial__branch=condition)
+    status, err = run_ffsr("follow", config)
+    assert status == 2 and "Traceback" not in err, err
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and expected in lines[0] and str(config) in lines[0], err
+
+
+def test_a_branch_condition_divides_with_float_semantics():
+    from ffsr_pin.follow.ik.per_sample import BranchCondition
+
+    assert BranchCondition.parse("1 / (q1 - q1) > 0", 2).holds(np.array([0.5, 1.0]))  # +inf
+    assert not BranchCondition.parse("0 / (q1 - q1) > 0", 2).holds(np.array([0.5, 1.0]))  # nan
+    assert BranchCondition.parse("not q1 > 1 and q2 ** 2 < 2", 2).holds(np.array([0.5, 1.0]))

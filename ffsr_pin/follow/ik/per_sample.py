@@ -25,6 +25,7 @@ from ffsr_pin.errors import AmbiguousBranch, BranchNotFound, ConfigError
 from ffsr_pin.model.momentum import MomentumModel
 from ffsr_pin.model.reach import halton_joint_angles
 from ffsr_pin.model.robot import ARM_Q
+from ffsr_pin.quoting import quoted
 
 POSITION_TOLERANCE = 1e-10  # [m]
 ITERATIONS = 60
@@ -184,42 +185,98 @@ def _distance_to_reach(mm: MomentumModel, target: np.ndarray, dims: list[int], g
 
 # -- branch conditions --------------------------------------------------------------------------------------
 
-_ALLOWED_FUNCTIONS = {"sin": np.sin, "cos": np.cos, "tan": np.tan, "abs": abs}
+_ALLOWED_FUNCTIONS = {"sin": np.sin, "cos": np.cos, "tan": np.tan, "abs": np.abs}
+_OPERATORS = {
+    ast.Add: np.add, ast.Sub: np.subtract, ast.Mult: np.multiply, ast.Div: np.divide, ast.Pow: np.power,
+    ast.USub: np.negative, ast.UAdd: np.positive,
+    ast.Lt: np.less, ast.LtE: np.less_equal, ast.Gt: np.greater, ast.GtE: np.greater_equal,
+    ast.Eq: np.equal, ast.NotEq: np.not_equal,
+}
 _ALLOWED_NODES = (
     ast.Expression, ast.Compare, ast.BinOp, ast.UnaryOp, ast.BoolOp, ast.Name, ast.Load, ast.Constant, ast.Call,
-    ast.Add, ast.Sub, ast.Mult, ast.Div, ast.Pow, ast.USub, ast.UAdd, ast.Lt, ast.LtE, ast.Gt, ast.GtE, ast.And, ast.Or,
+    ast.And, ast.Or, ast.Not, *_OPERATORS,
 )
+MAX_CONDITION_LENGTH = 400
+"""Longest condition [characters]: a branch condition is a line, not a program."""
 
 
 @dataclass(frozen=True)
 class BranchCondition:
-    """A condition such as ``"q2 > 0"`` on the joint angles, parsed once and checked safely."""
+    """A condition such as ``"q2 > 0"`` on the joint angles, parsed once and evaluated on float64 numbers.
+
+    Only numbers, q1 … qN, pi, + − * / **, sin, cos, tan, abs, comparisons and ``and``/``or``/``not`` are
+    accepted; anything else (text, names, attributes, …) is refused when parsed. Every value is a numpy float64,
+    so each operation is bounded: an overflow gives ±inf (``9**9**9**9`` is inf), and a division by zero gives
+    ±inf or nan (IEEE semantics), against which every comparison but ``!=`` is false.
+    """
 
     text: str
     code: object
 
     @classmethod
     def parse(cls, text: str, dof: int) -> "BranchCondition":
+        where = f"initial.branch: the condition {quoted(text)}"
+        if len(text) > MAX_CONDITION_LENGTH:
+            raise ConfigError(f"{where} is {len(text)} characters long; write at most {MAX_CONDITION_LENGTH}, e.g. 'q2 > 0'")
         try:
             tree = ast.parse(text, mode="eval")
-        except SyntaxError:
-            raise ConfigError(f"initial.branch: cannot read the condition {text!r}; write e.g. 'q2 > 0'") from None
-        names = {f"q{i + 1}" for i in range(dof)} | set(_ALLOWED_FUNCTIONS) | {"pi"}
+        except (SyntaxError, RecursionError, MemoryError, ValueError):
+            raise ConfigError(f"initial.branch: cannot read the condition {quoted(text)}; write e.g. 'q2 > 0'") from None
+        names = {f"q{i + 1}" for i in range(dof)} | {"pi"}
         for node in ast.walk(tree):
             if not isinstance(node, _ALLOWED_NODES):
-                raise ConfigError(f"initial.branch: {text!r} uses {type(node).__name__}, which a condition may not use")
-            if isinstance(node, ast.Name) and node.id not in names:
-                raise ConfigError(
-                    f"initial.branch: {text!r} names {node.id!r}; use q1 … q{dof}, sin, cos, tan, abs or pi"
-                )
-        if not isinstance(tree.body, (ast.Compare, ast.BoolOp)):
-            raise ConfigError(f"initial.branch: {text!r} is not a comparison; write e.g. 'q2 > 0'")
-        return cls(text=text, code=compile(tree, "<branch>", "eval"))
+                raise ConfigError(f"{where} uses {type(node).__name__}, which a condition may not use; use numbers, "
+                                  f"q1 … q{dof}, pi, + - * / **, sin, cos, tan, abs, comparisons, and, or, not")
+            if isinstance(node, ast.Constant) and (isinstance(node.value, bool) or not isinstance(node.value, (int, float))):
+                raise ConfigError(f"{where} holds {quoted(node.value)}, which is not a number; a condition compares numbers")
+            if isinstance(node, ast.Call) and not (
+                isinstance(node.func, ast.Name) and node.func.id in _ALLOWED_FUNCTIONS and len(node.args) == 1 and not node.keywords
+            ):
+                raise ConfigError(f"{where} calls something other than sin, cos, tan or abs of one argument")
+            if isinstance(node, ast.Name) and node.id not in names and node.id not in _ALLOWED_FUNCTIONS:
+                raise ConfigError(f"{where} names {quoted(node.id)}; use q1 … q{dof}, sin, cos, tan, abs or pi")
+            if isinstance(node, ast.Name) and node.id in _ALLOWED_FUNCTIONS and not _is_called(tree, node):
+                raise ConfigError(f"{where} uses {node.id} without calling it; write e.g. {node.id}(q1)")
+        if not (isinstance(tree.body, (ast.Compare, ast.BoolOp)) or isinstance(tree.body, ast.UnaryOp) and isinstance(tree.body.op, ast.Not)):
+            raise ConfigError(f"{where} is not a comparison; write e.g. 'q2 > 0'")
+        return cls(text=text, code=tree.body)
 
     def holds(self, joint_angles: np.ndarray) -> bool:
-        scope = {f"q{i + 1}": float(a) for i, a in enumerate(joint_angles)}
-        scope.update(_ALLOWED_FUNCTIONS, pi=np.pi)
-        return bool(eval(self.code, {"__builtins__": {}}, scope))  # noqa: S307 - parsed and whitelisted above
+        scope = {f"q{i + 1}": np.float64(a) for i, a in enumerate(joint_angles)}
+        scope["pi"] = np.float64(np.pi)
+        with np.errstate(all="ignore"):
+            return bool(_evaluate(self.code, scope))
+
+
+def _is_called(tree: ast.AST, name: ast.Name) -> bool:
+    return any(isinstance(node, ast.Call) and node.func is name for node in ast.walk(tree))
+
+
+def _evaluate(node: ast.AST, scope: dict):
+    """The value of a parsed condition's node: a numpy float64, or a bool for comparisons and ``and``/``or``/``not``."""
+    if isinstance(node, ast.Constant):
+        return np.float64(node.value) if abs(node.value) < 1e308 else np.float64(np.inf if node.value > 0 else -np.inf)
+    if isinstance(node, ast.Name):
+        return scope[node.id]
+    if isinstance(node, ast.BinOp):
+        return np.float64(_OPERATORS[type(node.op)](np.float64(_evaluate(node.left, scope)), np.float64(_evaluate(node.right, scope))))
+    if isinstance(node, ast.UnaryOp):
+        operand = _evaluate(node.operand, scope)
+        return not bool(operand) if isinstance(node.op, ast.Not) else _OPERATORS[type(node.op)](np.float64(operand))
+    if isinstance(node, ast.Call):
+        return np.float64(_ALLOWED_FUNCTIONS[node.func.id](np.float64(_evaluate(node.args[0], scope))))
+    if isinstance(node, ast.BoolOp):
+        values = (bool(_evaluate(value, scope)) for value in node.values)
+        return all(values) if isinstance(node.op, ast.And) else any(values)
+    if isinstance(node, ast.Compare):
+        left = np.float64(_evaluate(node.left, scope))
+        for op, comparator in zip(node.ops, node.comparators):
+            right = np.float64(_evaluate(comparator, scope))
+            if not _OPERATORS[type(op)](left, right):
+                return False
+            left = right
+        return True
+    raise ConfigError(f"initial.branch: cannot evaluate {type(node).__name__}")  # refused by parse()
 
 
 def select_branch(
