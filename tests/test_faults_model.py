@@ -143,3 +143,41 @@ def test_a_branch_condition_divides_with_float_semantics():
     assert BranchCondition.parse("1 / (q1 - q1) > 0", 2).holds(np.array([0.5, 1.0]))  # +inf
     assert not BranchCondition.parse("0 / (q1 - q1) > 0", 2).holds(np.array([0.5, 1.0]))  # nan
     assert BranchCondition.parse("not q1 > 1 and q2 ** 2 < 2", 2).holds(np.array([0.5, 1.0]))
+
+
+# -- 4. the reach is checked between the points of a path, not at samples -------------------------------
+
+def _polyline_through_the_hole() -> list[list[float]]:
+    """400 chords of a circle of radius 1.9 m (each 0.6 m from the CM at its nearest) and one short segment, between
+    points 137 and 138, that passes 0.49 m from the CM: inside the hole of a reach of 0.5…2 m for 0.2 m only,
+    less than the 0.72 m between 2001 samples of the 1440-m path."""
+    a = np.arctan2(0.85, 1.7)
+    before = [[1.9 * np.cos(-a - 2.5 * k), 1.9 * np.sin(-a - 2.5 * k)] for k in range(136, -1, -1)]
+    after = [[1.9 * np.cos(a + 2.5 * k), 1.9 * np.sin(a + 2.5 * k)] for k in range(263)]
+    return before + [[0.49, -0.4], [0.49, 0.2]] + after
+
+
+def test_a_polyline_that_dips_through_the_hole_between_samples_is_refused():
+    from ffsr_pin.errors import OutOfReachError
+    from ffsr_pin.model.reach import Reach, check_path_in_reach
+    from ffsr_pin.paths import Polyline
+
+    points = _polyline_through_the_hole()
+    names = [f"path.points[{i}]" for i in range(len(points))]
+    with pytest.raises(OutOfReachError, match=r"between path.points\[137\] and path.points\[138\].*0.49, 0.0\]"):
+        check_path_in_reach(Polyline(points), Reach(0.5, 2.0), names)
+
+
+def test_a_curve_is_checked_between_its_samples():
+    """A spline through the hole is refused naming its span; an arc that runs 1 mm inside the shell is accepted
+    (its refinement ends)."""
+    from ffsr_pin.errors import OutOfReachError
+    from ffsr_pin.model.reach import Reach, check_path_in_reach
+    from ffsr_pin.paths import Arc, Spline
+
+    reach = Reach(0.5, 2.0)
+    along = [[1.999 * np.cos(t), 1.999 * np.sin(t)] for t in (-1.0, 0.2, 1.0)]
+    check_path_in_reach(Arc(along), reach, ["a", "b", "c"])
+    spline = Spline(_polyline_through_the_hole())
+    with pytest.raises(OutOfReachError, match="the spline leaves the arm's reach between"):
+        check_path_in_reach(spline, reach, [f"path.points[{i}]" for i in range(401)])

@@ -7,6 +7,11 @@ is |p(q)| whatever the base attitude: the arm reaches the shell (annulus for a p
 
 (q within the URDF's joint limits). A path point outside that shell is out of reach at every attitude. The
 radii are found by bounded truncated Newton (TNC) from the best of a spread of joint-space samples (a Halton sequence).
+
+A path is checked between its points, not at samples only: each straight segment in closed form (the nearest
+point of a segment to the CM is the projection of the origin, clipped to the segment; the farthest is an end),
+and a curve (arc, spline) span by span, with intervals refined until the distance along each provably stays in
+the shell or a point outside is found (:func:`_curve_extremes`).
 """
 
 from __future__ import annotations
@@ -18,15 +23,19 @@ from scipy.optimize import minimize
 
 from ffsr_pin.errors import OutOfReachError
 from ffsr_pin.model.momentum import MomentumModel
-from ffsr_pin.paths import Path
+from ffsr_pin.paths import Line, Path, Polyline
 from ffsr_pin.model.robot import ARM_Q
 
 REACH_SAMPLES = 512
 """Joint-space samples (a Halton sequence) from which the radius optimisations start."""
 REACH_POLISHED = 3
 """The best samples of each of the two optimisations that are polished by truncated Newton."""
-CHECK_POINTS = 2001
-"""Points at which a path is checked against the reach between its defining points."""
+SPAN_POINTS = 32
+"""Points of each span of a curve (between its defining points) at which the check starts (then refines)."""
+MAX_INTERVALS = 50_000
+"""Most intervals refined in one round (bounded memory and time; the ones nearest to leaving the shell)."""
+REFINE_ROUNDS = 40
+"""Rounds of refinement of a curve's intervals (each splits an unsettled interval into 8: widths of 8⁻⁴⁰)."""
 TOLERANCE = 1e-6
 """[m] a point this close to the reach's boundary counts as inside."""
 
@@ -106,15 +115,80 @@ def check_path_in_reach(path: Path, reach: Reach, names: list[str]) -> None:
     fractions = np.asarray(path.waypoint_fractions, dtype=float)
     for name, point in zip(names, path.position(fractions)):
         check_point_in_reach(point, reach, name)
-    sigma = np.linspace(0.0, 1.0, CHECK_POINTS)
-    along = path.position(sigma)
-    excess = reach.excess(np.linalg.norm(along, axis=1))
-    if np.any(excess > TOLERANCE):
-        k = int(np.argmax(excess))
-        segment = int(np.clip(np.searchsorted(fractions, sigma[k], side="right") - 1, 0, len(names) - 2))
-        r = float(np.linalg.norm(along[k]))
-        raise OutOfReachError(
-            f"the {path.kind} leaves the arm's reach between {names[segment]} and {names[segment + 1]}: at fraction "
-            f"{sigma[k]:.3f}, point {np.round(along[k], 4).tolist()} lies {r:.4g} m from the CM, {excess[k]:.4g} m "
-            f"outside the reach of {reach.inner:.4g}…{reach.outer:.4g} m; move the points or add one there"
-        )
+    knots = np.union1d(path.rest_fractions, fractions)
+    if isinstance(path, (Line, Polyline)):
+        sigma = _segment_extremes(path, knots, reach)
+    else:
+        sigma = _curve_extremes(path, knots, reach)
+    if sigma is None:
+        return
+    point = path.position(sigma)
+    r = float(np.linalg.norm(point))
+    excess = float(reach.excess(r))
+    segment = int(np.clip(np.searchsorted(fractions, sigma, side="right") - 1, 0, len(names) - 2))
+    raise OutOfReachError(
+        f"the {path.kind} leaves the arm's reach between {names[segment]} and {names[segment + 1]}: at fraction "
+        f"{sigma:.6g}, point {np.round(point, 4).tolist()} lies {r:.4g} m from the CM, {excess:.4g} m "
+        f"outside the reach of {reach.inner:.4g}…{reach.outer:.4g} m; move the points or add one there"
+    )
+
+
+def _segment_extremes(path: Path, knots: np.ndarray, reach: Reach) -> float | None:
+    """Straight segments between ``knots``: the fraction of the worst point outside the reach, or None.
+
+    On the segment a + τ d (τ ∈ [0, 1]) the distance to the CM is smallest at τ* = clip(−a·d / d·d, 0, 1) and
+    largest at an end."""
+    ends = path.position(knots)
+    a, d = ends[:-1], ends[1:] - ends[:-1]
+    tau = np.clip(-np.einsum("ij,ij->i", a, d) / np.maximum(np.einsum("ij,ij->i", d, d), 1e-300), 0.0, 1.0)
+    nearest = np.linalg.norm(a + tau[:, None] * d, axis=1)
+    farthest = np.linalg.norm(ends, axis=1)
+    inner = reach.inner - nearest
+    k_in = int(np.argmax(inner))
+    k_out = int(np.argmax(farthest - reach.outer))
+    if inner[k_in] > TOLERANCE and inner[k_in] >= farthest[k_out] - reach.outer:
+        return float(knots[k_in] + tau[k_in] * (knots[k_in + 1] - knots[k_in]))
+    if farthest[k_out] - reach.outer > TOLERANCE:
+        return float(knots[k_out])
+    return None
+
+
+def _curve_extremes(path: Path, knots: np.ndarray, reach: Reach) -> float | None:
+    """A curve: the fraction of a point outside the reach, or None when it provably stays inside.
+
+    Each span between ``knots`` starts with SPAN_POINTS points. On an interval of width h between two points the
+    distance to the CM differs from the nearer end's by at most half the interval's arc length, bounded by
+    h · 1.5 · (the largest speed |p′| at its ends and middle). An interval whose bound leaves the shell is split
+    into 8 and looked at again, until a point is outside or every interval is settled."""
+    unit = np.linspace(0.0, 1.0, SPAN_POINTS)
+    a, b = knots[:-1], knots[1:]
+    points = (a[:, None] + (b - a)[:, None] * unit[None, :]).ravel()
+    lo, hi = points[:-1], points[1:]
+    keep = hi > lo
+    lo, hi = lo[keep], hi[keep]
+    for _ in range(REFINE_ROUNDS):
+        if lo.size == 0:
+            return None
+        mid = 0.5 * (lo + hi)
+        sigma = np.concatenate([lo, mid, hi])
+        radius = np.linalg.norm(path.position(sigma), axis=1)
+        excess = reach.excess(radius)
+        if np.any(excess > TOLERANCE):
+            return float(sigma[int(np.argmax(excess))])
+        n = lo.size
+        r_lo, r_mid, r_hi = radius[:n], radius[n:2 * n], radius[2 * n:]
+        speed = np.max(np.linalg.norm(path.tangent(sigma), axis=1).reshape(3, n), axis=0)
+        slack = 0.75 * (hi - lo) * speed  # half of the interval's arc length, with a margin
+        overshoot = np.maximum(reach.inner - TOLERANCE - (np.minimum(np.minimum(r_lo, r_hi), r_mid) - slack),
+                               np.maximum(np.maximum(r_lo, r_hi), r_mid) + slack - (reach.outer + TOLERANCE))
+        unsettled = np.flatnonzero(overshoot > 0.0)
+        if unsettled.size > MAX_INTERVALS:  # a curve that runs along the shell: look closer where it comes nearest
+            unsettled = unsettled[np.argsort(-overshoot[unsettled])[:MAX_INTERVALS]]
+        lo, hi = lo[unsettled], hi[unsettled]
+        if lo.size:
+            parts = np.linspace(0.0, 1.0, 9)
+            edges = lo[:, None] + (hi - lo)[:, None] * parts[None, :]
+            lo, hi = edges[:, :-1].ravel(), edges[:, 1:].ravel()
+            keep = hi > lo
+            lo, hi = lo[keep], hi[keep]
+    return None
