@@ -181,3 +181,49 @@ def test_a_curve_is_checked_between_its_samples():
     spline = Spline(_polyline_through_the_hole())
     with pytest.raises(OutOfReachError, match="the spline leaves the arm's reach between"):
         check_path_in_reach(spline, reach, [f"path.points[{i}]" for i in range(401)])
+
+
+# -- 5. the follower's budget grows with the path's spans ------------------------------------------------
+
+def _polyline_problem(tmp_path, count: int):
+    from ffsr_pin.config import load_config
+    from ffsr_pin.problem import Problem
+
+    t = np.linspace(0.0, 1.0, count)
+    points = (np.array([2.0, 0.0]) + t[:, None] * np.array([-3.0, 1.5])).tolist()
+    config = config_file(tmp_path, EXAMPLE1, path={"type": "polyline", "points": points, "duration": 10.0})
+    return Problem.from_config(load_config(config))
+
+
+def test_a_path_of_many_spans_gets_a_budget_for_each(tmp_path, monkeypatch):
+    """With a base budget of 2000 evaluations (50 000 in use) the 120 spans of this polyline need more than it:
+    the budget grows by EVALUATIONS_PER_SPAN per span, so it is reached."""
+    from ffsr_pin.follow import accurate
+
+    problem = _polyline_problem(tmp_path, 121)
+    monkeypatch.setattr(accurate, "MAX_EVALUATIONS", 2000)
+    result = problem.follow_from_attitude(problem.attitude(10.0))
+    assert result.reached, result.stop_reason
+
+
+def test_a_path_out_of_budget_says_so_rather_than_a_singularity(tmp_path, monkeypatch):
+    from ffsr_pin.errors import IntegrationStalled
+    from ffsr_pin.follow import accurate
+
+    problem = _polyline_problem(tmp_path, 121)
+    monkeypatch.setattr(accurate, "MAX_EVALUATIONS", 2000)
+    monkeypatch.setattr(accurate, "EVALUATIONS_PER_SPAN", 0, raising=False)
+    with pytest.raises(IntegrationStalled) as caught:
+        problem.follow_from_attitude(problem.attitude(10.0))
+    message = str(caught.value)
+    assert "120 spans" in message and "waypoints" in message and "singularity" not in message, message
+
+
+def test_the_engine_scales_its_step_budget_with_the_spans(tmp_path, monkeypatch):
+    from ffsr_pin.follow import accurate
+    from ffsr_pin.follow.engine.integrator import BatchFollower
+
+    problem = _polyline_problem(tmp_path, 121)
+    monkeypatch.setattr(accurate, "MAX_EVALUATIONS", 2000)
+    engine = BatchFollower(problem.follower)
+    assert engine.max_steps == (2000 + accurate.EVALUATIONS_PER_SPAN * 119) // 6

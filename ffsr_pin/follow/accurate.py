@@ -50,7 +50,24 @@ falls to this fraction of its start value (the manipulability to 1 % of its star
 joint rates per metre of path exceed a hundred times their start value, and the integration would
 otherwise creep towards a singularity it may only reach asymptotically."""
 MAX_EVALUATIONS = 50_000
-"""Right-hand-side evaluations after which an integration is abandoned as stalled."""
+"""Right-hand-side evaluations of a follow along a path of one span after which it is abandoned as stalled."""
+EVALUATIONS_PER_SPAN = 500
+"""More evaluations for each further span of the path (between its rest and waypoint fractions): a polyline or
+spline of thousands of waypoints takes tens to hundreds of evaluations per span where it is far from any DS."""
+CREEP_EVALUATIONS = MAX_EVALUATIONS // 2
+"""An integration out of budget that spent this many evaluations without crossing a span's end creeps (towards a
+singularity); one that kept crossing spans ran out of budget for the path's many spans."""
+
+
+def path_spans(path) -> int:
+    """The spans of a path: the intervals between its rest and waypoint fractions (a line has one)."""
+    return max(1, int(np.union1d(path.rest_fractions, path.waypoint_fractions).size) - 1)
+
+
+def evaluation_budget(path) -> int:
+    """Right-hand-side evaluations a follow along ``path`` may take: MAX_EVALUATIONS, plus EVALUATIONS_PER_SPAN for
+    each span after the first (the batched engine's step budget is a sixth of it)."""
+    return MAX_EVALUATIONS + EVALUATIONS_PER_SPAN * (path_spans(path) - 1)
 
 
 @dataclass
@@ -406,15 +423,28 @@ class PathFollower:
         n = self.robot.dof
         scale = direction / r0
         start_measure = self.measure(joint_angles)
-        evaluations = [0]
+        budget, span_count = evaluation_budget(self.path), path_spans(self.path)
+        knots = np.union1d(self.path.rest_fractions, self.path.waypoint_fractions)
+        knot_parameters = np.array([self.parameter(k) for k in knots]) if self.timed else knots
+        evaluations = [0, 0, int(np.searchsorted(knot_parameters, p0))]  # in all; at the last span's end crossed; its index
         span = spans[0]
 
         def rhs(_lam: float, y: np.ndarray) -> np.ndarray:
             evaluations[0] += 1
-            if evaluations[0] > MAX_EVALUATIONS:
+            index = int(np.searchsorted(knot_parameters, y[0]))
+            if index != evaluations[2]:
+                evaluations[1], evaluations[2] = evaluations[0], index
+            if evaluations[0] > budget:
+                at = float(self.fraction(y[0]))
+                if evaluations[0] - evaluations[1] < CREEP_EVALUATIONS:
+                    raise IntegrationStalled(
+                        f"the integration ran out of its budget of {budget} evaluations at fraction {at:.4g} of the path, "
+                        f"still making progress: the path's {span_count} spans (between its waypoints) are too many or too "
+                        f"tight for it ({MAX_EVALUATIONS} + {EVALUATIONS_PER_SPAN} per span); give fewer or smoother waypoints"
+                    )
                 raise IntegrationStalled(
-                    f"the integration stalled at fraction {float(self.fraction(y[0])):.4g} of the path after "
-                    f"{MAX_EVALUATIONS} evaluations (the motion creeps towards a singularity); choose another start attitude"
+                    f"the integration stalled at fraction {at:.4g} of the path after {budget} evaluations (the motion "
+                    "creeps towards a singularity); choose another start attitude"
                 )
             r, r_qdot, r_omega = self.scaled_rates(y[0], y[1 : 1 + n], y[1 + n :], span, orientation)
             out = np.empty_like(y)

@@ -34,7 +34,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ffsr_pin.follow.accurate import MAX_EVALUATIONS, SINGULAR_START_RATIO, WIDE_SINGULAR_RATIO, PathFollower
+from ffsr_pin.follow.accurate import SINGULAR_START_RATIO, WIDE_SINGULAR_RATIO, PathFollower, evaluation_budget
 from ffsr_pin.errors import InputValueError
 from ffsr_pin.follow.engine.rates import BatchModel, BatchTerms, quaternion_rates
 
@@ -44,8 +44,10 @@ ENGINE_SUBSTEPS = 3
 """Intervals per step at which the measure is sampled from the dense output."""
 LOCATE_TOLERANCE = 1e-13
 """Event location: bracket width, as a fraction of the step."""
-MAX_STEPS = MAX_EVALUATIONS // 6
-"""Steps (accepted or rejected) per sample after which it is abandoned as stalled (the follower's guard)."""
+EVALUATIONS_PER_STEP = 6
+"""Dormand–Prince 5(4) evaluates the right-hand side six times per step (FSAL): a sample's step budget is the
+follower's evaluation budget (:func:`~ffsr_pin.follow.accurate.evaluation_budget`, which grows with the path's
+spans) over this."""
 
 # Dormand–Prince 5(4): nodes, coefficients, 5th-order weights, error weights and dense output (as in scipy).
 C = np.array([0.0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0])
@@ -123,6 +125,8 @@ class BatchFollower:
         self.law = self.path.time_law
         knots = np.asarray(self.path.rest_fractions, dtype=float)
         self.knots = self.law.time(knots) if self.timed else knots  # rest points in p (σ or t)
+        self.max_steps = evaluation_budget(self.path) // EVALUATIONS_PER_STEP
+        """Steps (accepted or rejected) per sample after which it is abandoned as stalled (the follower's guard)."""
 
     # -- the right-hand side ---------------------------------------------------------------------------------
     def _fraction(self, p: np.ndarray) -> np.ndarray:
@@ -236,13 +240,13 @@ class BatchFollower:
             accepted = err <= 1.0
             factor = np.where(err == 0.0, MAX_FACTOR, SAFETY * np.maximum(err, 1e-300) ** -0.2)
             h[idx] = hk * np.where(accepted, np.minimum(MAX_FACTOR, np.maximum(MIN_FACTOR, factor)), np.maximum(MIN_FACTOR, factor))
-            stalled = (steps[idx] >= MAX_STEPS) | (h[idx] < 1e-14 * np.maximum(1.0, np.abs(y[:, 0])))
+            stalled = (steps[idx] >= self.max_steps) | (h[idx] < 1e-14 * np.maximum(1.0, np.abs(y[:, 0])))
             reason[idx[stalled & ~accepted]] = REASONS.index("stalled")
             if np.any(accepted):
                 a = np.flatnonzero(accepted)
                 self._accept(idx[a], y[a], y_new[a], hk[a], stages[a], terms_new, a, Y, F0, g0, r0, target, lo, hi,
                              scale, sign, direction, p_final, use_margin, min_abs, sign_changed, limit, reason, h, m_prev)
-                reason[idx[a][(steps[idx[a]] >= MAX_STEPS) & (reason[idx[a]] == 0)]] = REASONS.index("stalled")
+                reason[idx[a][(steps[idx[a]] >= self.max_steps) & (reason[idx[a]] == 0)]] = REASONS.index("stalled")
             idx = np.flatnonzero(reason == 0)
 
         return self._result(Y, reason, min_abs, sign_changed, start_measure, limit, steps)
