@@ -227,3 +227,39 @@ def test_the_engine_scales_its_step_budget_with_the_spans(tmp_path, monkeypatch)
     monkeypatch.setattr(accurate, "MAX_EVALUATIONS", 2000)
     engine = BatchFollower(problem.follower)
     assert engine.max_steps == (2000 + accurate.EVALUATIONS_PER_SPAN * 119) // 6
+
+
+# -- 7. plan: settings are bounded, and a long plan asks for --yes ----------------------------------------
+
+@pytest.mark.parametrize("key, value, expected", [
+    ("samples", 10**12, "plan.samples"),
+    ("edge_samples", 10**15, "plan.edge_samples"),
+    ("starts", 10**13, "plan.starts"),
+    ("evaluations", 10**9, "plan.evaluations"),
+])
+def test_plan_settings_are_bounded(tmp_path, key, value, expected):
+    config = config_file(tmp_path, EXAMPLE2, **{f"plan__{key}": value})
+    status, err = run_ffsr("plan", config, timeout=90)
+    lines = err.strip().splitlines()
+    assert status == 2 and "Traceback" not in err and len(lines) == 1, err
+    assert expected in lines[0] and str(config) in lines[0] and "at most" in lines[0], err
+
+
+def test_the_plan_grid_is_bounded_by_memory(monkeypatch, tmp_path):
+    from ffsr_pin import bounds
+    from ffsr_pin.config import load_config
+    from ffsr_pin.errors import ConfigError
+
+    monkeypatch.setattr(bounds, "memory_for_results", lambda: 4_000 * 1_000)  # room for 1000 results
+    config = config_file(tmp_path, EXAMPLE2, plan__q1=[0.1 * i for i in range(40)], plan__q2=[0.1 * i for i in range(30)])
+    with pytest.raises(ConfigError, match=r"plan.q1 × plan.q2 grid of 1200 is too many.*give at most 1000"):
+        load_config(config)
+
+
+def test_a_plan_estimated_longer_than_ten_minutes_needs_yes(tmp_path):
+    """100 starts × 100 000 steps of the robust start's search: days, refused at once with the estimate."""
+    config = config_file(tmp_path, EXAMPLE2, plan__starts=100, plan__evaluations=100_000)
+    status, err = run_ffsr("plan", config, timeout=90)
+    lines = err.strip().splitlines()
+    assert status == 2 and "Traceback" not in err and len(lines) == 1, err
+    assert "would take about" in lines[0] and "--yes" in lines[0] and "plan.starts" in lines[0], err

@@ -19,14 +19,39 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="planar systems: Fig. 4b, the S = 0 and S = ±S0 curves with the configuration curves of the band's edges",
     )
     parser.add_argument("--force", action="store_true", help="overwrite an existing --plot file")
+    parser.add_argument("--yes", action="store_true", help="run a plan estimated to take longer than ten minutes")
     add_json_flag(parser)
     parser.set_defaults(func=run_plan)
+
+
+PLAN_ESTIMATE_ABOVE = 1_000
+"""Above this many follows (:func:`ffsr_pin.config.settings.plan_follows`) the plan's duration is estimated first,
+by timing a few of them, and a plan longer than ten minutes runs only with --yes (as ``ffsr scan``)."""
+
+
+def _refuse_long_plan(problem) -> None:
+    from ffsr_pin.cli.scan import refuse_long_run, seconds_per_sample
+    from ffsr_pin.config.settings import plan_follows
+    from ffsr_pin.planners.spatial import plan_grid
+    from ffsr_pin.processes import pool_size
+
+    config = problem.config
+    planar = problem.robot.planar
+    parallel, serial = plan_follows(config.plan, planar, 0 if planar else len(plan_grid(problem)))
+    if parallel + serial <= PLAN_ESTIMATE_ABOVE:
+        return
+    per_sample = seconds_per_sample(config, config.plan.edge_samples)
+    keys = "plan.edge_samples" if planar else "plan.samples, plan.starts × plan.evaluations or the plan.q1 × plan.q2 grid"
+    refuse_long_run(per_sample * (parallel / pool_size(config.scan.workers) + serial), per_sample, config.scan.workers,
+                    f"{config.source}: this plan ({parallel + serial} follows)", f"lower {keys}")
 
 
 def run_plan(args: argparse.Namespace) -> int:
     refuse_unused(args, {"--force": args.force and args.plot is None}, "without --plot")
     plot = destination(args.plot, FIGURE_SUFFIXES, "--plot", args.force)
     problem = load_problem(args)
+    if not args.yes:
+        _refuse_long_plan(problem)
     from ffsr_pin.planners import plan
 
     if plot is not None and not problem.robot.planar:

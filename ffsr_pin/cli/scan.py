@@ -80,10 +80,18 @@ LONG_SCAN_S = 600.0
 
 def _refuse_long_scan(config, samples: int, workers: int, flag: str) -> None:
     """Time a few samples here and refuse the scan when it would take longer than LONG_SCAN_S."""
+    from ffsr_pin.processes import pool_size
+
+    per_sample = seconds_per_sample(config, samples)
+    refuse_long_run(per_sample * samples / pool_size(workers), per_sample, workers,
+                    f"{flag} {samples}: this scan", "give fewer samples")
+
+
+def seconds_per_sample(config, samples: int = 360) -> float:
+    """The time [s] one attitude's classification takes on this machine, measured now on a few of them (the
+    θ0 grid of ``samples`` for a planar system, an SO(3) grid for a spatial one)."""
     import time
 
-    from ffsr_pin.errors import InputValueError
-    from ffsr_pin.processes import pool_size
     from ffsr_pin.analysis.scan import theta0_grid
     from ffsr_pin.analysis.classify import classify, scan_problem
     from ffsr_pin.model import attitude as att
@@ -97,12 +105,19 @@ def _refuse_long_scan(config, samples: int, workers: int, flag: str) -> None:
     started = time.perf_counter()
     for quaternion in probes:
         classify(problem, quaternion)
-    per_sample = (time.perf_counter() - started) / len(probes)
-    estimate = per_sample * samples / pool_size(workers)
+    return (time.perf_counter() - started) / len(probes)
+
+
+def refuse_long_run(estimate: float, per_sample: float, workers: int, what: str, fewer: str) -> None:
+    """An InputValueError when ``estimate`` [s] exceeds LONG_SCAN_S: ``{what} would take about …; add --yes to run
+    it, or {fewer}``."""
+    from ffsr_pin.errors import InputValueError
+    from ffsr_pin.processes import pool_size
+
     if estimate > LONG_SCAN_S:
         raise InputValueError(
-            f"{flag} {samples}: this scan would take about {_duration(estimate)} on {pool_size(workers)} processes "
-            f"({per_sample * 1e3:.0f} ms per sample, measured now); add --yes to run it, or give fewer samples"
+            f"{what} would take about {_duration(estimate)} on {pool_size(workers)} processes "
+            f"({per_sample * 1e3:.0f} ms per sample, measured now); add --yes to run it, or {fewer}"
         )
 
 
