@@ -425,7 +425,7 @@ class PathFollower:
         start_measure = self.measure(joint_angles)
         budget, span_count = evaluation_budget(self.path), path_spans(self.path)
         knots = np.union1d(self.path.rest_fractions, self.path.waypoint_fractions)
-        knot_parameters = np.array([self.parameter(k) for k in knots]) if self.timed else knots
+        knot_parameters = np.asarray(self.path.time_law.time(knots), dtype=float) if self.timed else knots
         evaluations = [0, 0, int(np.searchsorted(knot_parameters, p0))]  # in all; at the last span's end crossed; its index
         span = spans[0]
 

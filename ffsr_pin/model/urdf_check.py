@@ -107,18 +107,22 @@ def _check_tree(root, source: str) -> str:
             )
         parent_of[child_link] = (parent.get("link"), name)
     links = [link.get("name", "?") for link in root.findall("link")]
+    settled: set[str] = set()  # links whose chain of parents is known to end at a root (each link walked once)
     for link in links:
-        seen, current = [link], link
-        while current in parent_of:
-            current = parent_of[current][0]
-            if current == link:
+        chain, on_chain, current = [], set(), link
+        while current not in settled:
+            if current in on_chain:
+                loop = chain[chain.index(current):] + [current]
                 raise RobotError(
-                    f"{source}: the joints do not form a tree: link {quoted(link)} is its own ancestor "
-                    f"({' <- '.join(quoted(x) for x in seen + [link])}); break the loop"
+                    f"{source}: the joints do not form a tree: link {quoted(current)} is its own ancestor "
+                    f"({' <- '.join(quoted(x) for x in loop[:8])}{' <- …' if len(loop) > 8 else ''}); break the loop"
                 )
-            if current in seen:
-                break  # a loop above, found from its own links
-            seen.append(current)
+            chain.append(current)
+            on_chain.add(current)
+            if current not in parent_of:
+                break
+            current = parent_of[current][0]
+        settled.update(chain)
     roots = [link for link in links if link not in parent_of]
     if len(roots) != 1:
         found = ", ".join(quoted(r) for r in roots[:5]) or "none"
