@@ -17,6 +17,7 @@ import pinocchio as pin
 
 from ffsr_pin.model import attitude as att
 from ffsr_pin.config import Config
+from ffsr_pin.config.pointing import check_planar
 from ffsr_pin.errors import AmbiguousBranch, BranchNotFound, ConfigError, InputValueError, OutOfReachError
 from ffsr_pin.follow.accurate import ACCURATE, FollowResult, PathFollower
 from ffsr_pin.follow.ik.per_sample import BranchCondition, IKSolution, select_branch, solve_ik
@@ -104,6 +105,8 @@ class Problem:
                 f"{config.source}: {key} has {path.dimension} coordinates but {robot.source} is {kind}: "
                 f"give {robot.task_dimension} coordinates"
             )
+        if robot.planar:
+            check_planar(config.pointing, config.source)
         try:
             follower = build_follower(config, robot, path, tolerances, follower_options)
         except InputValueError as error:  # a key of the configuration (path.orientation for this arm)
@@ -124,9 +127,19 @@ class Problem:
     def variant(self, tolerances: dict | None = None, **follower_options) -> "Problem":
         """This problem followed with other tolerances or follower options (a scan's, the edge finder's): the same
         robot, path and branch, without loading the robot or checking the reach again."""
+        follower_options = {"pointing": self.follower.pointing, **follower_options}  # a variant keeps its limits
         spec = None if self.spec is None else replace(self.spec, tolerances=tolerances, follower_options=dict(follower_options))
         follower = build_follower(self.config, self.robot, self.path, tolerances, follower_options)
         return replace(self, follower=follower, spec=spec)
+
+    def without_pointing(self) -> "Problem":
+        """This problem with the same tolerances and options but no pointing limits (itself when it has none):
+        the motion the planners judge against the singularities alone, before intersecting with the cones."""
+        if not self.follower.pointing:
+            return self
+        tolerances = None if self.spec is None else self.spec.tolerances
+        options = {} if self.spec is None else dict(self.spec.follower_options)
+        return self.variant(tolerances, **{**options, "pointing": ()})
 
     # -- attitudes -----------------------------------------------------------------------------------------
     def attitude(self, theta0_deg: float | None = None, quaternion=None) -> np.ndarray:
@@ -190,7 +203,9 @@ class Problem:
 
 def build_follower(config: Config, robot: FreeFloatingRobot, path: Path, tolerances: dict | None,
                    follower_options: dict) -> PathFollower:
-    """The configured follower of ``path`` (measure, margin, h_CM, damping, orientation) with these tolerances."""
+    """The configured follower of ``path`` (measure, margin, h_CM, damping, orientation, pointing limits) with these
+    tolerances; ``follower_options`` may override any of them (``pointing=()``: the motion without its limits)."""
+    options = {"pointing": config.pointing, **follower_options}
     waypoint_rotations = None if config.path.rpy is None else [pin.rpy.rpyToMatrix(*rpy) for rpy in config.path.rpy]
     return PathFollower(
         robot,
@@ -203,7 +218,7 @@ def build_follower(config: Config, robot: FreeFloatingRobot, path: Path, toleran
         orientation=config.path.orientation,
         end_rotation=None if config.path.end_rpy is None else pin.rpy.rpyToMatrix(*config.path.end_rpy),
         waypoint_rotations=waypoint_rotations,
-        **follower_options,
+        **options,
     )
 
 

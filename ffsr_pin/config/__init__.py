@@ -33,6 +33,8 @@ A configuration (paths are relative to the file)::
       starts: 2                          # best samples refined by Nelder–Mead
       evaluations: 60                    # Nelder–Mead evaluations per start
       edge_samples: 180                  # planar: coarse θ0 grid (2° apart) that brackets the edges
+    pointing:                            # optional: the base's pointing limits (see config/pointing.py)
+      - {name: antenna, body_axis: [0, 0, 1], toward: [0, 0, 1], within_deg: 40}
 
 A mounted arm replaces ``robot.urdf`` by ``base:`` and ``arm:`` (see :mod:`ffsr_pin.model.mount`); they are parsed
 here too, into :class:`BaseSpec` and :class:`ArmSpec`. Unknown keys are refused in every section.
@@ -46,6 +48,7 @@ from typing import Any
 
 from ffsr_pin.config.initial import InitialConfig, parse_initial, parse_momentum
 from ffsr_pin.config.path import PathConfig, parse_path
+from ffsr_pin.config.pointing import parse_pointing
 from ffsr_pin.config.robot import ArmSpec, BaseSpec, RobotConfig, inertia_matrix, parse_mount, parse_robot
 from ffsr_pin.config.settings import PlanConfig, ScanConfig, parse_plan, parse_scan
 from ffsr_pin.config.singularity import SingularityConfig, parse_singularity
@@ -54,7 +57,7 @@ from ffsr_pin.errors import ConfigError
 from ffsr_pin.files import NOT_FOUND, file_problem
 from ffsr_pin.quoting import quoted
 
-TOP_LEVEL_KEYS = {"robot", "path", "momentum", "singularity", "initial", "scan", "plan", "description", "base", "arm"}
+TOP_LEVEL_KEYS = {"robot", "path", "momentum", "singularity", "initial", "scan", "plan", "description", "base", "arm", "pointing"}
 
 
 @dataclass
@@ -73,6 +76,8 @@ class Config:
     plan: PlanConfig = field(default_factory=PlanConfig)
     base: BaseSpec | None = None
     arm: ArmSpec | None = None
+    pointing: tuple = ()
+    """The base's pointing limits (:class:`~ffsr_pin.model.pointing.PointingConstraint` s), from ``pointing:``."""
 
 
 def load_config(path: str | Path) -> Config:
@@ -109,6 +114,7 @@ def parse_config(data: dict, source: str, folder: Path) -> Config:
     return Config(
         robot=robot, path=path, momentum=momentum, singularity=singularity, initial=initial, scan=scan,
         source=source, folder=folder, raw=data, plan=parse_plan(data, source), base=base, arm=arm,
+        pointing=parse_pointing(data, source),
     )
 
 

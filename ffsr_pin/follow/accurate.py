@@ -30,6 +30,7 @@ from ffsr_pin.errors import FfsrError, InputValueError, IntegrationStalled, Sing
 from ffsr_pin.model.measures import Measure, get_measure
 from ffsr_pin.model.linalg import regularised_inverse
 from ffsr_pin.model.momentum import MomentumModel, MomentumTerms, scaled_rates
+from ffsr_pin.model.pointing import PointingConstraint, margins_deg
 from ffsr_pin.paths.orientation import ORIENTATION_MODES, OrientationProfile, OrientationTask
 from ffsr_pin.paths import Path
 from ffsr_pin.model.robot import ARM_Q, FreeFloatingRobot
@@ -97,11 +98,23 @@ class State:
 
 
 @dataclass
+class PointingMargin:
+    """One pointing constraint along a motion: its smallest margin [deg] and the path fraction where it is."""
+
+    name: str
+    min_margin_deg: float
+    fraction_at_min: float
+
+    def to_json(self) -> dict:
+        return {"name": self.name, "min_margin_deg": self.min_margin_deg, "fraction_at_min": self.fraction_at_min}
+
+
+@dataclass
 class FollowResult:
     """Outcome of one integration along the path (see :meth:`PathFollower.follow`).
 
-    ``reached``: got to the target end without meeting a DS. ``admissible``: reached, with
-    min |measure| ≥ |margin| and no change of sign. ``singular_point`` [m]: end-effector position where the
+    ``reached``: got to the target end without meeting a DS (or leaving a pointing cone). ``admissible``:
+    reached, with min |measure| ≥ |margin|, no change of sign, and every pointing margin ≥ 0 all the way. ``singular_point`` [m]: end-effector position where the
     measure reaches 0, or None. ``stop_fraction``: where the integration stopped (fraction from A to B).
     Arrays (one row per integrator step): ``fractions``, ``times`` [s] (time law applied), ``joint_angles``,
     ``quaternions``, ``measures``.
@@ -130,6 +143,13 @@ class FollowResult:
     extras: dict = field(default_factory=dict)
     orientation: OrientationProfile | None = field(default=None, repr=False)
     """The 6-D task's orientation profile of this integration (None for a position task); not in the JSON."""
+    pointing: list[PointingMargin] = field(default_factory=list)
+    """Each pointing constraint's smallest margin along the motion (empty without constraints)."""
+    pointing_stop: dict | None = None
+    """Where a pointing constraint stopped the motion (stop reason ``pointing``): its ``name``, the path
+    ``fraction``, the end-effector point ``ee`` [m], ``angle_deg`` and ``limit_deg``; None otherwise."""
+    pointing_margins: np.ndarray | None = field(default=None, repr=False)
+    """Margins [deg] (one row per sample, one column per constraint) along the motion; not in the JSON."""
 
     def to_json(self) -> dict:
         planar = self.start.planar
@@ -151,6 +171,8 @@ class FollowResult:
             "path_error_max": self.path_error_max,
             "joint_limit_violation": self.joint_limit_violation,
             "steps": int(self.fractions.size),
+            "pointing": [p.to_json() for p in self.pointing],
+            "pointing_stop": self.pointing_stop,
             **self.extras,
         }
 
@@ -180,6 +202,8 @@ class PathFollower:
         damping: λ > 0 replaces S⁺ by damped least squares Sᵀ(S Sᵀ + λ² I)⁻¹ (reference [7]): the motion
             passes near a DS without stopping, and the end-effector leaves the path; ``path_error_max`` says
             by how much.
+        pointing: the base's pointing limits (:mod:`ffsr_pin.model.pointing`): their margins [deg] are sampled
+            with the measure, and the motion stops where one falls through 0 (stop reason ``pointing``).
     """
 
     def __init__(
@@ -196,6 +220,7 @@ class PathFollower:
         substeps: int | None = None,
         diagnostics: bool = True,
         waypoint_rotations: list[np.ndarray] | None = None,
+        pointing: tuple[PointingConstraint, ...] | list[PointingConstraint] = (),
     ) -> None:
         if orientation not in ORIENTATION_MODES:
             raise InputValueError(f"path.orientation {orientation!r} is unknown; choose one of {', '.join(ORIENTATION_MODES)}")
@@ -209,6 +234,7 @@ class PathFollower:
         if not (np.isfinite(damping) and damping >= 0.0):
             raise InputValueError(f"damping must be a non-negative number, got {damping}")
         self.robot = robot
+        self.pointing = tuple(pointing)
         self.orientation = orientation
         self.end_rotation = None if end_rotation is None else np.asarray(end_rotation, dtype=float)
         if orientation == "slerp":
@@ -268,6 +294,13 @@ class PathFollower:
 
     def measure(self, joint_angles: np.ndarray) -> float:
         return self.measure_object.value(self.mm, joint_angles, self._terms(joint_angles))
+
+    def pointing_margins(self, quaternions: np.ndarray) -> np.ndarray:
+        """Margins [deg] (..., C) of the pointing constraints at attitudes [e1, e2, e3, n] (..., 4), normalised first."""
+        quaternions = np.asarray(quaternions, dtype=float)
+        flat = quaternions.reshape(-1, 4)
+        rotations = np.array([att.rotation_matrix(att.normalised(e)) for e in flat]).reshape(quaternions.shape[:-1] + (3, 3))
+        return margins_deg(self.pointing, rotations)
 
     def regulariser(self, terms: MomentumTerms) -> tuple[float, np.ndarray]:
         """r(q) and r·S⁺ (r = det S for a square S, det(S Sᵀ) for a wide one; r = 1 with damping)."""
@@ -391,10 +424,13 @@ class PathFollower:
         to: str = "end",
         stop_at_margin: bool = False,
         max_steps_hint: float = 1e7,
+        stop_at_pointing: bool = True,
     ) -> FollowResult:
         """Integrate eqs (8)–(9) from a state at ``start_fraction`` to the path's ``to`` end ('end' or 'start').
 
         With ``stop_at_margin`` it stops as soon as |measure| falls to |margin| (enough to classify a start).
+        With ``stop_at_pointing`` (default) it stops where a pointing margin falls through 0, located by an
+        event; without, it goes on, and ``pointing`` says by how much the motion breaks each cone.
         """
         joint_angles = np.asarray(joint_angles, dtype=float)
         quaternion = att.check_quaternion(quaternion, "initial quaternion")
@@ -469,6 +505,7 @@ class PathFollower:
         singular.terminal, singular.direction = True, -1
 
         events = [reached, singular]
+        labels: list[str | int] = ["reached", "singularity"]
         if stop_at_margin and self.margin != 0.0:
             start_sign = 1.0 if start_measure >= 0 else -1.0
 
@@ -478,26 +515,46 @@ class PathFollower:
 
             margin_met.terminal, margin_met.direction = True, -1
             events.append(margin_met)
+            labels.append("margin")
+        if stop_at_pointing:
+            for c in range(len(self.pointing)):
+                events.append(self._pointing_event(c, n))
+                labels.append(c)  # a pointing constraint's index
 
         y0 = np.concatenate([[p0], joint_angles, quaternion])
         pieces: list[np.ndarray] = []
+        outside = np.flatnonzero(self.pointing_margins(quaternion) < 0.0) if stop_at_pointing else []
         if stop_at_margin and self.margin != 0.0 and abs(start_measure) <= abs(self.margin):
-            pieces, status_event = [y0[:, None]], 2  # already inside the margin: the outcome is known
+            pieces, status_event = [y0[:, None]], "margin"  # already inside the margin: the outcome is known
+        elif len(outside):
+            pieces, status_event = [y0[:, None]], int(outside[0])  # the start already breaks a pointing limit
         else:
             for span in spans:  # ``rhs`` reads the current span
                 p_target[0] = self.parameter(span[1])
-                piece, status_event = self._integrate_span(rhs, events, y0, p_target[0], max_steps_hint)
-                if status_event == 0:
+                piece, index = self._integrate_span(rhs, events, y0, p_target[0], max_steps_hint)
+                status_event = None if index is None else labels[index]
+                if status_event == "reached":
                     piece[0, -1] = p_target[0]  # exactly on the rest fraction (the event is found to ~1e-16)
                 pieces.append(piece if not pieces else piece[:, 1:])
-                if status_event != 0:
+                if status_event != "reached":
                     break
                 y0 = piece[:, -1].copy()
         sol_y = np.concatenate(pieces, axis=1)
         return self._result(sol_y, status_event, start_measure, orientation)
 
+    def _pointing_event(self, c: int, n: int):
+        """The event of pointing constraint ``c``: its margin [deg] at the state y, terminal as it falls through 0."""
+        constraint = self.pointing[c]
+
+        def pointing_left(_lam: float, y: np.ndarray) -> float:
+            quaternion = y[1 + n :]
+            return float(constraint.margin_deg(att.rotation_matrix(quaternion / np.sqrt(quaternion @ quaternion))))
+
+        pointing_left.terminal, pointing_left.direction = True, -1
+        return pointing_left
+
     def _integrate_span(self, rhs, events, y0: np.ndarray, p_target: float, max_steps_hint: float) -> tuple[np.ndarray, int | None]:
-        """One span: the samples (columns of (p, q, ε, n)) and the event that ended it (0 reached, 1 DS, 2 margin)."""
+        """One span: the samples (columns of (p, q, ε, n)) and the index of the event that ended it (None: none)."""
         # λ needed is about |Δp| where the path is clear; give room for the slow-down near a DS.
         span = abs(p_target - y0[0])
         if span == 0.0:
@@ -531,7 +588,9 @@ class PathFollower:
             errors.append(np.linalg.norm(pin.log3(actual @ orientation.rotation(fraction).T)))
         return np.array(errors)
 
-    def _result(self, ys: np.ndarray, status_event: int | None, start_measure: float, orientation: OrientationProfile | None) -> FollowResult:
+    def _result(self, ys: np.ndarray, status_event: str | int | None, start_measure: float, orientation: OrientationProfile | None) -> FollowResult:
+        """The result of the samples ``ys``; ``status_event``: ``reached``, ``singularity``, ``margin``, the index of
+        the pointing constraint that stopped the motion, or None (stalled)."""
         n = self.robot.dof
         p, qs, quats = ys[0], ys[1 : 1 + n].T, ys[1 + n :].T
         law = self.path.time_law
@@ -542,15 +601,19 @@ class PathFollower:
             fractions = np.clip(p, 0.0, 1.0)
             times = law.time(fractions)
         measures = np.array([self.measure(q) for q in qs])
-        reached = status_event == 0
+        reached = status_event == "reached"
         sign_changed = bool(np.any(np.sign(measures) != np.sign(start_measure)))
-        singular_hit = status_event == 1
+        singular_hit = status_event == "singularity"
         min_abs = float(np.min(np.abs(measures)))
         if singular_hit and self.mm.task_rows == self.robot.dof and self.damping == 0.0:
             min_abs = 0.0  # a square S: the measure crossed zero exactly there
         limit_violation = self.joint_limit_violation(qs)
-        admissible = bool(reached and not sign_changed and min_abs >= abs(self.margin) and limit_violation == 0.0)
         norms = np.linalg.norm(quats, axis=1)
+        pointing_margins = self.pointing_margins(quats)
+        if isinstance(status_event, int):  # the event's own root: 0 up to the integrator's round-off
+            pointing_margins[-1, status_event] = min(pointing_margins[-1, status_event], 0.0)
+        pointing_ok = bool(np.all(pointing_margins >= 0.0))
+        admissible = bool(reached and not sign_changed and min_abs >= abs(self.margin) and limit_violation == 0.0 and pointing_ok)
         if self.diagnostics:
             ee = np.array([self.ee_inertial(q, e) for q, e in zip(qs, quats)])
             d = self.path.dimension
@@ -559,7 +622,7 @@ class PathFollower:
             path_error = np.array([np.nan])
         start = self.state(qs[0], quats[0], fractions[0])
         end = self.state(qs[-1], quats[-1], fractions[-1])
-        reason = {0: "reached", 1: "singularity", 2: "margin"}.get(status_event, "stalled")
+        reason = "pointing" if isinstance(status_event, int) else (status_event or "stalled")
         result = FollowResult(
             measure=self.measure_name,
             margin=self.margin,
@@ -581,7 +644,19 @@ class PathFollower:
             sign_changed=sign_changed,
             joint_limit_violation=limit_violation,
             orientation=orientation,
+            pointing=pointing_summary(self.pointing, pointing_margins, fractions),
+            pointing_margins=pointing_margins,
         )
+        if isinstance(status_event, int):
+            constraint = self.pointing[status_event]
+            result.pointing_stop = {
+                "name": constraint.name,
+                "kind": constraint.kind,
+                "fraction": float(fractions[-1]),
+                "ee": end.to_json()["ee"],
+                "angle_deg": float(constraint.angle_deg(att.rotation_matrix(end.quaternion))),
+                "limit_deg": float(constraint.limit_deg),
+            }
         result.momentum_drift = self.momentum_drift(result) if self.diagnostics else float("nan")
         if self.orientation != "free":
             result.extras["orientation_error_max"] = float(np.max(self.orientation_errors(orientation, fractions, qs, quats / norms[:, None])))
@@ -624,3 +699,12 @@ class PathFollower:
             worst = max(worst, float(np.linalg.norm(h - h_expected)))
         return worst
 
+
+
+def pointing_summary(constraints, margins: np.ndarray, fractions: np.ndarray) -> list[PointingMargin]:
+    """Each constraint's smallest margin [deg] over the samples (rows of ``margins``) and its path fraction."""
+    out = []
+    for c, constraint in enumerate(constraints):
+        k = int(np.argmin(margins[:, c]))
+        out.append(PointingMargin(constraint.name, float(margins[k, c]), float(fractions[k])))
+    return out
