@@ -40,6 +40,8 @@ class ScanSample:
     stop_reason: str
     joint_angles: np.ndarray | None = None
     theta0_deg: float | None = None
+    pointing_stop: str | None = None
+    """The pointing constraint that stopped the motion (stop reason ``pointing``), else None."""
 
     def to_json(self) -> dict:
         out = {
@@ -49,6 +51,8 @@ class ScanSample:
             "stop_fraction": self.stop_fraction,
             "stop_reason": self.stop_reason,
         }
+        if self.pointing_stop is not None:
+            out["pointing_stop"] = self.pointing_stop
         if self.theta0_deg is not None:
             out["theta0_deg"] = self.theta0_deg
         else:
@@ -74,6 +78,7 @@ def classify(problem, quaternion: np.ndarray, stop_at_margin: bool = True) -> Sc
         stop_reason=result.stop_reason,
         joint_angles=result.start.joint_angles,
         theta0_deg=theta0,
+        pointing_stop=None if result.pointing_stop is None else result.pointing_stop["name"],
     )
 
 
@@ -155,5 +160,6 @@ def classify_chunk(problem_or_config, quaternions: np.ndarray, stop_at_margin: b
                 stop_reason=result.stop_reason[i],
                 joint_angles=None if singular_start else joints[k],
                 theta0_deg=theta[k],
+                pointing_stop=result.pointing_stop[i],
             )
     return samples

@@ -231,7 +231,7 @@ def integrate_solutions(problem, tangents: list[TangentState]) -> list[TangentSo
         return [integrate_solution(problem, t) for t in tangents]
     engine = BatchFollower(follower, tolerances=PLAN_TOLERANCES, substeps=8, interpolate_minimum=False)
     back = engine.follow(np.array([t.joint_angles for t in tangents]), np.array([t.quaternion for t in tangents]),
-                         np.array([t.fraction for t in tangents]), to="start")
+                         np.array([t.fraction for t in tangents]), to="start", stop_at_pointing=False)
     out: list[TangentSolution | None] = [None] * len(tangents)
     ok = []
     for k, t in enumerate(tangents):
@@ -259,7 +259,8 @@ def integrate_solution(problem, tangent: TangentState) -> TangentSolution:
     """Back from the tangent state to A (its initial attitude), then the whole path A → B from there."""
     follower = problem.follower
     try:
-        back = follower.follow(tangent.joint_angles, tangent.quaternion, start_fraction=tangent.fraction, to="start")
+        back = follower.follow(tangent.joint_angles, tangent.quaternion, start_fraction=tangent.fraction, to="start",
+                               stop_at_pointing=False)  # going back only finds A: the forward motion is judged
     except FfsrError as error:
         return TangentSolution(tangent, None, None, False, False, False, 0.0, error.reason)
     if not back.reached:

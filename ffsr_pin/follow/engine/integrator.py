@@ -18,6 +18,8 @@ and sign changes, as the follower samples it), and the events of the follower ar
   stops and restarts, because p′(σ) may jump there);
 - singular: r / r_start falls through 0 (square S) or through ``WIDE_SINGULAR_RATIO`` (wide S);
 - margin (``stop_at_margin``): sign(measure_start) · measure − |S0| falls through 0;
+- pointing (``stop_at_pointing``, default): a pointing constraint's margin [deg] falls through 0 (one event
+  per constraint; their smallest margins along the motion are kept per sample, as min |measure| is);
 - joint limit (``stop_at_margin`` only; otherwise the violation is recorded).
 
 Between samples, a minimum of |measure| is estimated by the vertex of the parabola through three samples
@@ -30,13 +32,14 @@ The stages are the only per-configuration Python (the Pinocchio loop of :class:`
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from ffsr_pin.follow.accurate import SINGULAR_START_RATIO, WIDE_SINGULAR_RATIO, PathFollower, evaluation_budget
 from ffsr_pin.errors import InputValueError
-from ffsr_pin.follow.engine.rates import BatchModel, BatchTerms, quaternion_rates
+from ffsr_pin.follow.engine.rates import BatchModel, BatchTerms, quaternion_rates, rotation_matrices
+from ffsr_pin.model.pointing import margins_deg
 
 ENGINE_TOLERANCES = dict(rtol=1e-6, atol=1e-8)
 """Tolerances of a batched scan: min |measure| to about 1e-4, like the follower's scan tolerances."""
@@ -72,7 +75,9 @@ P = np.array([
 ])
 SAFETY, MIN_FACTOR, MAX_FACTOR = 0.9, 0.2, 10.0
 
-REASONS = ("running", "reached", "singularity", "margin", "joint_limit", "stalled", "singular_start")
+REASONS = ("running", "reached", "singularity", "margin", "joint_limit", "stalled", "singular_start", "pointing")
+EVENTS = 3
+"""Events before the pointing ones: reached, singular, margin; pointing constraint c is event EVENTS + c."""
 
 
 @dataclass
@@ -96,6 +101,10 @@ class BatchResult:
     singular_point: np.ndarray
     joint_limit_violation: np.ndarray
     steps: np.ndarray
+    pointing_min_deg: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
+    """(K, C): each pointing constraint's smallest margin [deg] along each motion (up to where it stopped)."""
+    pointing_stop: list = field(default_factory=list)
+    """The name of the pointing constraint that stopped each motion (stop reason ``pointing``), else None."""
 
 
 class BatchFollower:
@@ -122,6 +131,7 @@ class BatchFollower:
         self.measure_name = follower.measure_name
         self.margin = float(follower.margin)
         self.square = follower.mm.task_rows == self.n
+        self.pointing = follower.pointing
         self.law = self.path.time_law
         knots = np.asarray(self.path.rest_fractions, dtype=float)
         self.knots = self.law.time(knots) if self.timed else knots  # rest points in p (σ or t)
@@ -160,15 +170,22 @@ class BatchFollower:
     def _regulariser(terms: BatchTerms) -> np.ndarray:
         return terms.regularised()[0]
 
+    def pointing_margins(self, Y: np.ndarray) -> np.ndarray:
+        """Margins [deg] (M, C) of the pointing constraints at the attitudes of the states Y (M, 1 + N + 4)."""
+        return margins_deg(self.pointing, rotation_matrices(Y[:, 1 + self.n :]))
+
     def _events(self, Y: np.ndarray, terms: BatchTerms, r0: np.ndarray, target: np.ndarray, direction: float,
                 sign: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(measure, event values (M, 3)): reached, singular, margin — each fires as it becomes ≥ 0."""
+        """(measure, event values (M, 3 + C)): reached, singular, margin, then −margin [deg] of each pointing
+        constraint — each fires as it becomes ≥ 0."""
         measure = self.bm.measure(self.measure_name, terms)
-        g = np.empty((Y.shape[0], 3))
+        g = np.empty((Y.shape[0], EVENTS + len(self.pointing)))
         g[:, 0] = direction * (Y[:, 0] - target)
         ratio = self._regulariser(terms) / r0
         g[:, 1] = -ratio if self.square else WIDE_SINGULAR_RATIO - ratio
         g[:, 2] = abs(self.margin) - sign * measure
+        if self.pointing:
+            g[:, EVENTS:] = -self.pointing_margins(Y)
         return measure, g
 
     # -- the integration ---------------------------------------------------------------------------------------
@@ -179,8 +196,11 @@ class BatchFollower:
         start_fraction: float | np.ndarray = 0.0,
         to: str = "end",
         stop_at_margin: bool = False,
+        stop_at_pointing: bool = True,
     ) -> BatchResult:
-        """Integrate eqs (8)–(9) from K states (joint angles (K, N), attitudes (K, 4)) at ``start_fraction``."""
+        """Integrate eqs (8)–(9) from K states (joint angles (K, N), attitudes (K, 4)) at ``start_fraction``.
+
+        ``stop_at_pointing``: stop where a pointing margin falls through 0 (as the follower does by default)."""
         Q0 = np.array(joint_angles, dtype=float).reshape(-1, self.n)
         E0 = np.array(quaternions, dtype=float).reshape(-1, 4)
         E0 /= np.linalg.norm(E0, axis=1)[:, None]
@@ -208,6 +228,12 @@ class BatchFollower:
         sign_changed = np.zeros(K, dtype=bool)
         limit = self._limit_excess(Q0)
         reason[singular_start] = REASONS.index("singular_start")
+        pointing_min = self.pointing_margins(Y)
+        stopped_by = np.full(K, -1)
+        if stop_at_pointing and self.pointing:  # a start that already breaks a pointing limit
+            outside = (reason == 0) & np.any(pointing_min < 0.0, axis=1)
+            stopped_by[outside] = np.argmax(pointing_min[outside] < 0.0, axis=1)
+            reason[outside] = REASONS.index("pointing")
         if use_margin:
             reason[(reason == 0) & (np.abs(start_measure) <= abs(self.margin))] = REASONS.index("margin")
             reason[(reason == 0) & (limit > 0.0)] = REASONS.index("joint_limit")
@@ -217,7 +243,7 @@ class BatchFollower:
         steps = np.zeros(K, dtype=int)
         h = np.zeros(K)
         F0 = np.zeros_like(Y)
-        g0 = np.zeros((K, 3))
+        g0 = np.zeros((K, EVENTS + len(self.pointing)))
         active = reason == 0
         idx = np.flatnonzero(active)
         if idx.size:
@@ -245,11 +271,12 @@ class BatchFollower:
             if np.any(accepted):
                 a = np.flatnonzero(accepted)
                 self._accept(idx[a], y[a], y_new[a], hk[a], stages[a], terms_new, a, Y, F0, g0, r0, target, lo, hi,
-                             scale, sign, direction, p_final, use_margin, min_abs, sign_changed, limit, reason, h, m_prev)
+                             scale, sign, direction, p_final, use_margin, min_abs, sign_changed, limit, reason, h, m_prev,
+                             stop_at_pointing, pointing_min, stopped_by)
                 reason[idx[a][(steps[idx[a]] >= self.max_steps) & (reason[idx[a]] == 0)]] = REASONS.index("stalled")
             idx = np.flatnonzero(reason == 0)
 
-        return self._result(Y, reason, min_abs, sign_changed, start_measure, limit, steps)
+        return self._result(Y, reason, min_abs, sign_changed, start_measure, limit, steps, pointing_min, stopped_by)
 
     def _span(self, p: np.ndarray, direction: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """For each p: the span [lo, hi] between rest points it integrates in next, and its target end."""
@@ -284,13 +311,16 @@ class BatchFollower:
         return y + h[:, None] * np.einsum("mdj,mj->md", coefficients, powers)
 
     def _accept(self, rows, y, y_new, hk, stages, terms_new, a, Y, F0, g0, r0, target, lo, hi, scale, sign,
-                direction, p_final, use_margin, min_abs, sign_changed, limit, reason, h, m_prev) -> None:
+                direction, p_final, use_margin, min_abs, sign_changed, limit, reason, h, m_prev,
+                stop_at_pointing, pointing_min, stopped_by) -> None:
         """Sample the accepted steps, find and locate their events, and advance or finish each sample."""
         M, s = rows.size, self.substeps
+        events = EVENTS + len(self.pointing)
+        limit_event = events  # a joint limit met between samples (not located)
         coefficients = np.einsum("msd,sj->mdj", stages, P)
         thetas = np.arange(1, s) / s
         # Measure and event values at the interior samples and at the step's end (from the last stage's terms).
-        values = np.empty((M, s + 1, 3))
+        values = np.empty((M, s + 1, events))
         measures = np.empty((M, s + 1))
         joints = np.empty((M, s + 1, self.n))
         values[:, 0] = g0[rows]
@@ -302,16 +332,19 @@ class BatchFollower:
             Yi = self._dense(y[rep], hk[rep], coefficients[rep], theta)
             terms_i = self.bm.terms(Yi[:, 1 : 1 + self.n])
             m_i, g_i = self._events(Yi, terms_i, r0[rows][rep], target[rows][rep], direction, sign[rows][rep])
-            values[:, 1:s] = g_i.reshape(M, s - 1, 3)
+            values[:, 1:s] = g_i.reshape(M, s - 1, events)
             measures[:, 1:s] = m_i.reshape(M, s - 1)
             joints[:, 1:s] = Yi[:, 1 : 1 + self.n].reshape(M, s - 1, self.n)
         terms_end = _select(terms_new, a)
         m_end, g_end = self._events(y_new, terms_end, r0[rows], target[rows], direction, sign[rows])
         values[:, s], measures[:, s], joints[:, s] = g_end, m_end, y_new[:, 1 : 1 + self.n]
         excess = self._limit_excess(joints)  # (M, s + 1)
+        margins = -values[:, :, EVENTS:]  # pointing margins [deg] at the samples, before the switches below
         if not use_margin:
             values[:, :, 2] = -1.0  # the margin does not stop the integration
-        fires = (values[:, :-1] < 0) & (values[:, 1:] >= 0)  # (M, s, 3): event e fires in interval j
+        if not stop_at_pointing:
+            values[:, :, EVENTS:] = -1.0  # nor do the pointing limits
+        fires = (values[:, :-1] < 0) & (values[:, 1:] >= 0)  # (M, s, E): event e fires in interval j
         interval_fires = fires.any(axis=2)
         limit_hit = (excess[:, 1:] > 0) if use_margin else np.zeros((M, s), dtype=bool)
         stop_interval = interval_fires | limit_hit
@@ -328,7 +361,7 @@ class BatchFollower:
         if np.any(located):
             k = np.flatnonzero(located)
             j = first[k]
-            pairs = [(kk, e) for kk, jj in zip(k, j) for e in range(3) if fires[kk, jj, e]]
+            pairs = [(kk, e) for kk, jj in zip(k, j) for e in range(events) if fires[kk, jj, e]]
             pk = np.array([p[0] for p in pairs])
             pe = np.array([p[1] for p in pairs])
             grid = np.linspace(0.0, 1.0, s + 1)
@@ -346,7 +379,7 @@ class BatchFollower:
             k = np.flatnonzero(limit_only)
             jj = first[k] + 1
             theta_end[k] = jj / s
-            event[k] = 3
+            event[k] = limit_event
             for kk, j in zip(k, jj):
                 y_end[kk] = self._dense(y[kk : kk + 1], hk[kk : kk + 1], coefficients[kk : kk + 1], np.array([j / s]))[0]
                 m_at_end[kk] = measures[kk, j]
@@ -368,6 +401,9 @@ class BatchFollower:
             vertex = np.clip(mid - (right - left) ** 2 / (8.0 * np.where(dip, curvature, 1.0)), 0.0, mid)
             step_min = np.minimum(step_min, np.where(dip, vertex, np.inf).min(axis=1))
         min_abs[rows] = np.minimum(min_abs[rows], step_min)
+        if self.pointing:  # the same samples, and the end point (an event's root)
+            before = np.where(upto[:, :, None], margins, np.inf).min(axis=1)
+            pointing_min[rows] = np.minimum(pointing_min[rows], np.minimum(before, self.pointing_margins(y_end)))
         m_prev[rows] = m_at_end
         sign_changed[rows] |= changed
         exc = np.where(upto, excess, 0.0).max(axis=1)
@@ -379,7 +415,10 @@ class BatchFollower:
         done_reason = np.zeros(M, dtype=int)
         done_reason[event == 1] = REASONS.index("singularity")
         done_reason[event == 2] = REASONS.index("margin")
-        done_reason[event == 3] = REASONS.index("joint_limit")
+        done_reason[event == limit_event] = REASONS.index("joint_limit")
+        by_pointing = (event >= EVENTS) & (event < limit_event)
+        done_reason[by_pointing] = REASONS.index("pointing")
+        stopped_by[rows[by_pointing]] = event[by_pointing] - EVENTS
         at_knot = event == 0
         if np.any(at_knot):
             k = np.flatnonzero(at_knot)
@@ -445,7 +484,7 @@ class BatchFollower:
             m_root[missing] = self.bm.measure(self.measure_name, terms)
         return root, y_root, m_root
 
-    def _result(self, Y, reason, min_abs, sign_changed, start_measure, limit, steps) -> BatchResult:
+    def _result(self, Y, reason, min_abs, sign_changed, start_measure, limit, steps, pointing_min, stopped_by) -> BatchResult:
         n = self.n
         names = [REASONS[k] for k in reason]
         reached = reason == REASONS.index("reached")
@@ -459,18 +498,21 @@ class BatchFollower:
         start = reason == REASONS.index("singular_start")
         min_abs[start] = np.nan
         fraction = np.where(start, np.nan, fraction)
-        admissible = reached & ~sign_changed & (min_abs >= abs(self.margin)) & (limit == 0.0)
+        stopped = np.flatnonzero(stopped_by >= 0)
+        pointing_min = pointing_min.copy()
+        pointing_min[stopped, stopped_by[stopped]] = np.minimum(pointing_min[stopped, stopped_by[stopped]], 0.0)  # the root: 0
+        pointing_ok = np.all(pointing_min >= 0.0, axis=1)
+        admissible = reached & ~sign_changed & (min_abs >= abs(self.margin)) & (limit == 0.0) & pointing_ok
         point = np.full((Y.shape[0], 3), np.nan)
         if np.any(singular):
             terms = self.bm.terms(Y[singular, 1 : 1 + n], positions=True)
-            from ffsr_pin.follow.engine.rates import rotation_matrices
-
             point[singular] = np.einsum("kij,kj->ki", rotation_matrices(quats[singular]), terms.ee)
         return BatchResult(
             measure=self.measure_name, margin=self.margin, reached=reached, admissible=admissible,
             min_abs_measure=min_abs, sign_changed=sign_changed, stop_fraction=fraction, stop_reason=names,
             start_measure=start_measure, end_joint_angles=Y[:, 1 : 1 + n].copy(), end_quaternions=quats,
-            singular_point=point, joint_limit_violation=limit, steps=steps,
+            singular_point=point, joint_limit_violation=limit, steps=steps, pointing_min_deg=pointing_min,
+            pointing_stop=[self.pointing[c].name if c >= 0 else None for c in stopped_by],
         )
 
 
