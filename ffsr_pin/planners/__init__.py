@@ -5,6 +5,8 @@
 - a planar robot on a straight line: the tangency method of section IV (:mod:`ffsr_pin.planners.planar`) *and* the edge
   finder (:mod:`ffsr_pin.planners.edges`), reported together with their cross-check (they must agree);
 - a planar robot on any other path: the edge finder, the roots of min_σ S(θ0) − S0;
+- for a planar robot with pointing limits, either way, the plain admissible intervals intersected with each cone's
+  (:mod:`ffsr_pin.planners.pointing`);
 - for a planar robot, either way, the recommended θ0 (the middle of the widest admissible interval) and its
   robustness radius (:mod:`ffsr_pin.planners.recommend`);
 - a spatial robot: section V (:mod:`ffsr_pin.planners.spatial`), which assumes a straight line; on any other path, or for
@@ -43,17 +45,20 @@ def plan(problem, progress: bool = False):
     if problem.robot.planar:
         from ffsr_pin.planners.edges import planar_edges
 
+        from ffsr_pin.planners.pointing import apply_pointing
         from ffsr_pin.planners.recommend import planar_recommendation
 
+        plain = problem.without_pointing()  # the singularity band first, then the cones
         if not is_straight(problem.path):
-            result = planar_edges(problem, progress=progress)
+            result = planar_edges(plain, progress=progress)
         else:
             from ffsr_pin.planners.planar import plan_planar
 
-            result = plan_planar(problem)
-            edges = planar_edges(problem, progress=progress)
+            result = plan_planar(plain)
+            edges = planar_edges(plain, progress=progress)
             result.extras["edge_finder"] = edges.to_json()
             result.extras["cross_check"] = cross_check(result.edges_deg, edges.edges_deg)
+        apply_pointing(problem, result)
         result.extras["recommended"] = planar_recommendation(problem, result.admissible_deg)
         return result
     from ffsr_pin.planners.spatial import plan_spatial

@@ -32,6 +32,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from ffsr_pin.model import attitude as att
+from ffsr_pin.planners.pointing import pointing_lines
 from ffsr_pin.errors import FfsrError
 
 EDGE_TOLERANCE_DEG = 1e-4
@@ -102,6 +103,7 @@ class EdgePlan:
         lines += [f"inadmissible theta0 at A [deg]: {fmt(self.inadmissible_deg)}", f"admissible theta0 at A [deg]:   {fmt(self.admissible_deg)}"]
         if self.unresolved:
             lines.append(f"brackets not refined (f has one sign at both ends): {fmt(self.unresolved)}")
+        lines += pointing_lines(self.extras)
         lines.append(f"(intervals run counter-clockwise; from > to wraps through 0; {self.seconds:.2f} s)")
         return "\n".join(lines)
 

@@ -37,6 +37,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from ffsr_pin.model import attitude as att
+from ffsr_pin.planners.pointing import pointing_lines
 from ffsr_pin.errors import FfsrError
 from ffsr_pin.follow.ik.per_sample import wrap_angles
 from ffsr_pin.follow.accurate import PathFollower
@@ -345,6 +346,7 @@ class PlanarPlan:
             )
         fmt = lambda intervals: ", ".join(f"[{a:.2f}, {b:.2f}]" for a, b in intervals) or "none"
         lines += ["", f"inadmissible theta0 at A [deg]: {fmt(self.inadmissible_deg)}", f"admissible theta0 at A [deg]:   {fmt(self.admissible_deg)}"]
+        lines += pointing_lines(self.extras)
         lines.append(f"(intervals run counter-clockwise; from > to wraps through 0; {self.seconds:.2f} s)")
         check = self.extras.get("cross_check")
         if check is not None:
