@@ -16,6 +16,10 @@ relative to it)::
       robot: [other.yaml, ../robots/x.urdf]    # a configuration (its robot:, base:, arm:, initial:,
                                                # singularity:) or a URDF
       samples: [64, 256]
+      pointing:                                # each entry replaces the pointing: list (the base's cones)
+        - []                                   # none
+        - [{name: antenna, body_axis: [0, 0, 1], toward: [0, 0, 1], within_deg: 60}]
+        - {name: wide, cones: [{name: antenna, body_axis: [0, 0, 1], toward: [0, 0, 1], within_deg: 80}]}
     # or, instead of axes:, an explicit list:
     cases:
       - {name: slow, path: {...}, momentum: [0, 0, 0.1]}
@@ -45,7 +49,7 @@ from ffsr_pin.errors import CampaignError, FfsrError
 from ffsr_pin.files import NOT_FOUND, file_problem
 from ffsr_pin.model.robot import EXAMPLE_ROBOT_DATA_PREFIX
 
-AXES = ("path", "singularity.margin", "momentum", "robot", "samples")
+AXES = ("path", "singularity.margin", "momentum", "robot", "samples", "pointing")
 """The keys a campaign may sweep."""
 CAMPAIGN_KEYS = {"description", "configuration", "chunk", "samples", "axes", "cases"}
 DEFAULT_CHUNK = 256
@@ -132,7 +136,25 @@ def shown(path: str | bytes | os.PathLike) -> str:
     return os.fsencode(path).decode("utf-8", "backslashreplace")
 
 
+def _pointing_cones(value: Any, source: str) -> list:
+    """A ``pointing`` axis entry's cones: a list of them (as under pointing:), none (null, []), or a mapping
+    ``{name: label, cones: [...]}``."""
+    if value is None:
+        return []
+    if isinstance(value, dict):
+        unknown = sorted(set(value) - {"name", "cones"}, key=str)
+        if unknown or not isinstance(value.get("cones", []), list):
+            raise CampaignError(f"{source}: a pointing entry is a list of cones or a mapping {{name, cones: [...]}}, got {value!r}", "axis")
+        return value.get("cones") or []
+    if isinstance(value, list):
+        return value
+    raise CampaignError(f"{source}: a pointing entry is a list of cones (as under pointing:) or null, got {value!r}", "axis")
+
+
 def _label(axis: str, value: Any, position: int) -> str:
+    if axis == "pointing" and not isinstance(value, dict):
+        names = [str(c.get("name", f"pointing {i + 1}")) if isinstance(c, dict) else "?" for i, c in enumerate(value or [])]
+        return "+".join(names) or "none"
     if isinstance(value, dict):
         return str(value.get("name", f"#{position}"))
     if isinstance(value, str) and axis == "robot":
@@ -197,6 +219,12 @@ def _apply(base: dict, values: dict[str, Any], base_folder: Path, campaign_folde
             data.update(_robot_sections(value, base, campaign_folder, source))
         elif axis == "samples":
             data["scan"] = dict(data.get("scan") or {}, samples=value)
+        elif axis == "pointing":
+            cones = _pointing_cones(value, source)
+            if cones:
+                data["pointing"] = copy.deepcopy(cones)
+            else:
+                data.pop("pointing", None)
     return data
 
 

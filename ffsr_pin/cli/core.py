@@ -24,6 +24,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     add_attitude_flags(follow)
     follow.add_argument("--q", type=float, nargs="+", metavar="Q", help="start joint angles [rad]; the state must lie on the path")
     follow.add_argument("--to", choices=("end", "start"), default="end", help="integrate to the path's end (default) or back to its start")
+    follow.add_argument("--through-pointing", action="store_true",
+                        help="go on past a pointing limit (pointing:) instead of stopping there: the smallest margins then say by how much the motion breaks each cone")
     follow.add_argument("--plot", type=output_file, metavar="FILE.png", help="angles and rates against time (Fig. 7 planar, Fig. 10(a)-(e) spatial)")
     follow.add_argument("--force", action="store_true", help="overwrite an existing --plot file")
     add_json_flag(follow)
@@ -104,7 +106,16 @@ def _follow_table(payload: dict) -> str:
         extra = f", θ0 = {s['theta0_deg']:.3f}°" if "theta0_deg" in s else ""
         return f"q = {np.round(s['q'], 4).tolist()}, quaternion = {np.round(s['quaternion'], 4).tolist()}{extra}, ee = {np.round(s['ee'], 4).tolist()}"
 
-    verdict = "ADMISSIBLE" if payload["admissible"] else ("reached, but inside the margin" if payload["reached"] else "DYNAMIC SINGULARITY")
+    stop = payload.get("pointing_stop")
+    if payload["admissible"]:
+        verdict = "ADMISSIBLE"
+    elif stop is not None:
+        verdict = f"POINTING LIMIT ({stop['name']})"
+    elif payload["reached"]:
+        broken = [p["name"] for p in payload.get("pointing", []) if p["min_margin_deg"] < 0.0]
+        verdict = f"reached, but outside the pointing limit of {', '.join(broken)}" if broken else "reached, but inside the margin"
+    else:
+        verdict = "DYNAMIC SINGULARITY"
     lines = [
         f"result      {verdict}",
         f"measure     {payload['measure']}, margin S0 = {payload['margin']:g}, min |measure| = {payload['min_abs_measure']:.4f}",
@@ -112,6 +123,13 @@ def _follow_table(payload: dict) -> str:
     ]
     if payload["singular_point"] is not None:
         lines.append(f"singular at {np.round(payload['singular_point'], 4).tolist()} m")
+    if stop is not None:
+        lines.append(
+            f"pointing    {stop['name']} leaves its cone at fraction {stop['fraction']:.4f}, ee = {np.round(stop['ee'], 4).tolist()} m "
+            f"(axis {stop['angle_deg']:.2f}° from its direction, limit {stop['limit_deg']:g}°)"
+        )
+    for p in payload.get("pointing", []):
+        lines.append(f"pointing    {p['name']}: smallest margin {p['min_margin_deg']:.3f}° at fraction {p['fraction_at_min']:.4f}")
     if payload.get("joint_limit_violation", 0.0) > 0.0:
         lines.append(f"joint limits exceeded by up to {payload['joint_limit_violation']:.4f} rad: not admissible")
     lines += [
@@ -127,6 +145,7 @@ def run_follow(args: argparse.Namespace) -> int:
     refuse_unused(args, {"--force": args.force and args.plot is None}, "without --plot")
     plot = destination(args.plot, FIGURE_SUFFIXES, "--plot", args.force)
     problem = load_problem(args)
+    refuse_unused(args, {"--through-pointing": args.through_pointing and not problem.follower.pointing}, "without pointing: limits in the configuration")
     quaternion = problem.attitude(args.theta0, args.quat)
     if args.q is not None:
         joint_angles = np.array(args.q, dtype=float)
@@ -136,7 +155,7 @@ def run_follow(args: argparse.Namespace) -> int:
     else:
         fraction = 0.0 if args.to == "end" else 1.0
         joint_angles = problem.start_joint_angles(quaternion, fraction)
-    result = problem.follower.follow(joint_angles, quaternion, start_fraction=fraction, to=args.to)
+    result = problem.follower.follow(joint_angles, quaternion, start_fraction=fraction, to=args.to, stop_at_pointing=not args.through_pointing)
     if plot is not None:
         write_figure(plot, _follow_figure(problem, result), args.force)
     return emit(args, {**result.to_json(), "path": problem.path.to_json()}, _follow_table)

@@ -65,6 +65,7 @@ def run_report(args: argparse.Namespace) -> int:
         "recommended_quaternion": study.recommended.quaternion,
         "recommended_min_abs_measure": study.recommended_run.min_abs_measure,
         "robustness_deg": study.recommended.robustness_deg,
+        "recommended_pointing": [p.to_json() for p in study.recommended_run.pointing],
         "steps_seconds": study.seconds,
     }
     return emit(args, payload, _table)

@@ -81,6 +81,22 @@ def _intervals(rows: list[list[float]], admissible: bool, source: str) -> str:
     )
 
 
+def _pointing_paragraph(study: Study) -> str:
+    """One line naming the base's pointing limits and their smallest margins [deg] along the recommended motion."""
+    constraints = study.problem.follower.pointing
+    if not constraints:
+        return ""
+    margins = {p.name: p for p in study.recommended_run.pointing}
+    parts = []
+    for c in constraints:
+        m = margins.get(c.name)
+        held = m is not None and m.min_margin_deg >= 0.0
+        parts.append(f"{c.describe()}: smallest margin {number(m.min_margin_deg, 2) if m else MISSING}° at σ = "
+                     f"{number(m.fraction_at_min, 3) if m else MISSING} ({'kept' if held else 'BROKEN'})")
+    return paragraph("Pointing limits of the base, along the recommended motion (every start counted admissible keeps them "
+                     "all the way): " + "; ".join(parts) + ".")
+
+
 def verdict_section(study: Study) -> Section:
     plan, scan = study.plan_json, study.scan
     n = len(scan.samples)
@@ -140,6 +156,7 @@ def verdict_section(study: Study) -> Section:
         caption = ("The sampled initial attitudes as rotation vectors θ·e [rad] (a ball of radius π), coloured by min |S|; "
                    "inadmissible ones as crosses; " + ("section V's tangent starts as stars; " if tangency else "")
                    + "the recommended start as a plus.")
+    body += _pointing_paragraph(study)
     body += figure(figures.verdict(study), caption, "figure-verdict")
     return Section("verdict", "The verdict: admissible initial attitudes", body)
 
