@@ -298,6 +298,8 @@ class PathFollower:
     def pointing_margins(self, quaternions: np.ndarray) -> np.ndarray:
         """Margins [deg] (..., C) of the pointing constraints at attitudes [e1, e2, e3, n] (..., 4), normalised first."""
         quaternions = np.asarray(quaternions, dtype=float)
+        if not self.pointing:
+            return np.zeros(quaternions.shape[:-1] + (0,))
         flat = quaternions.reshape(-1, 4)
         rotations = np.array([att.rotation_matrix(att.normalised(e)) for e in flat]).reshape(quaternions.shape[:-1] + (3, 3))
         return margins_deg(self.pointing, rotations)
