@@ -127,6 +127,23 @@ def test_singular_point_is_located_like_the_follower(name, attitude, request):
     assert result.min_abs_measure[0] == 0.0
 
 
+def test_pointing_stop_is_located_like_the_follower(example1):
+    """A keep-in cone that θ0 = 10° leaves along Example 1's path: the same stop, cone and end attitude."""
+    from ffsr_pin.model.pointing import KeepIn
+
+    cone = KeepIn("antenna", np.array([1.0, 0.0, 0.0]), np.array([np.sqrt(0.5), -np.sqrt(0.5), 0.0]), 100.0)
+    problem = example1.variant(None, pointing=(cone,))
+    attitude = att.planar_quaternion(np.radians(10.0))
+    q0 = problem.start_joint_angles(attitude)
+    reference = problem.follower.follow(q0, attitude)
+    assert reference.stop_reason == "pointing"
+    result = BatchFollower(problem.follower, tolerances=TIGHT).follow(q0[None], attitude[None])
+    assert result.stop_reason == ["pointing"] and result.pointing_stop == ["antenna"] and not result.admissible[0]
+    assert result.stop_fraction[0] == pytest.approx(reference.stop_fraction, abs=1e-6)
+    assert att.same_attitude_distance(result.end_quaternions[0], reference.end.quaternion) < 1e-7
+    assert result.pointing_min_deg[0, 0] == reference.pointing[0].min_margin_deg == 0.0
+
+
 def test_timed_integration_with_momentum_matches_the_follower(root, example1):
     """h_CM ≠ 0: the integration runs in time through path.time_law; its end state is the follower's."""
     config = dataclasses.replace(example1.config, momentum=[0.0, 0.0, 2.0])
