@@ -2,7 +2,8 @@
 
 The recommendation is the middle of the widest admissible θ0 interval at A; its robustness radius ±δ [deg]
 (:mod:`ffsr_pin.analysis.robustness`, classified by the batched engine) says how far the base may turn from it before
-the motion meets the margin S0 or a dynamic singularity.
+the motion meets the margin S0, a dynamic singularity or a pointing limit (whose smallest margins along the
+recommended motion it also gives).
 """
 
 from __future__ import annotations
@@ -26,4 +27,8 @@ def planar_recommendation(problem, admissible_deg: list[list[float]]) -> dict | 
     theta0 = float((lo + width / 2.0) % 360.0)
     fast = scan_problem(problem)
     radius = robustness_radius(lambda q: [s.admissible for s in classify_chunk(fast, q)], planar_quaternion(np.radians(theta0)), planar=True)
-    return {"theta0_deg": theta0, "half_width_deg": width / 2.0, **radius.to_json(), "robustness_tolerance_deg": TOLERANCE_DEG}
+    out = {"theta0_deg": theta0, "half_width_deg": width / 2.0, **radius.to_json(), "robustness_tolerance_deg": TOLERANCE_DEG}
+    if problem.follower.pointing:  # the cones' smallest margins along the recommended motion (accurate tolerances)
+        run = problem.follow_from_attitude(planar_quaternion(np.radians(theta0)))
+        out["pointing"] = [p.to_json() for p in run.pointing]
+    return out

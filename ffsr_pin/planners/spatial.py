@@ -293,6 +293,8 @@ class Recommendation:
     evaluations: int
     scan_best: float
     robustness: object = None
+    pointing: list = field(default_factory=list)
+    """Each pointing cone's smallest margin along the recommended motion (:class:`~ffsr_pin.follow.accurate.PointingMargin`)."""
 
     def to_json(self) -> dict:
         return {
@@ -303,6 +305,7 @@ class Recommendation:
             "evaluations": self.evaluations,
             "scan_best_min_abs_measure": self.scan_best,
             **({} if self.robustness is None else self.robustness.to_json()),
+            **({"pointing": [p.to_json() for p in self.pointing]} if self.pointing else {}),
         }
 
 
@@ -394,6 +397,7 @@ def most_robust_attitude(problem, samples: int = 128, starts: int = 2, evaluatio
         admissible=final.admissible,
         evaluations=count + samples + len(centres),
         scan_best=float(ranked[0].min_abs_measure),
+        pointing=final.pointing,
     )
     if radius and final.admissible:
         from ffsr_pin.analysis.classify import ScanSample
@@ -444,6 +448,8 @@ class SpatialPlan:
             r = self.recommended
             lines.append(f"recommended start (the largest min |S| along the path that the SO(3) scan and its search found): quaternion {fmt(r.initial_quaternion)}, "
                          f"q {fmt(r.initial_q)}, min |S| {r.min_abs_measure:.3f}, admissible {r.admissible}")
+            for p in r.pointing:
+                lines.append(f"pointing {p.name}: smallest margin {p.min_margin_deg:.3f} deg along the recommended motion (at fraction {p.fraction_at_min:.4f})")
             if r.robustness is not None:
                 lines.append(f"robustness radius: every attitude within {r.robustness.degrees:.2f} deg of it is admissible "
                              f"({r.robustness.directions} directions per shell, {r.robustness.shells} shells; a start of "
