@@ -1,0 +1,545 @@
+"""Arm-only reorientation of the free-floating base: from the current state to an admissible start of the path.
+
+Method: G. Tortopidis and E. Papadopoulos, "On point-to-point motion planning for underactuated space
+manipulator systems", Robotics and Autonomous Systems 55(2), 2007 (reference [5] of Nanos & Papadopoulos).
+With thrusters and reaction wheels off, the angular momentum is conserved, h_CM = R0 (⁰D ⁰ω0 + ⁰D_q q̇)
+(eq 1), and not integrable: a closed or open loop of the joints turns the base, so the arm alone can bring
+the base to any attitude. The joints follow the rest-to-rest family of :mod:`~ffsr_pin.manoeuvre.trajectory`,
+
+    q(t) = q_from + (q_end − q_from) s(t/T) + Σ_k c_k b_k(t/T),
+
+and the base attitude is the integral of eq (9) with ⁰ω0 = ⁰D⁻¹ (R0ᵀ h_CM − ⁰D_q q̇) along it (solve_ivp
+with the accurate follower's tolerances, :data:`~ffsr_pin.follow.accurate.ACCURATE`). The free coefficients c are
+found by ``scipy.optimize.least_squares`` so that the final attitude meets the target: the residual is the
+rotation vector of R_targetᵀ R_end (3 entries; for a planar system its z entry, the error in θ0), plus a
+penalty on any excursion beyond the joint limits and a small regulariser on c. The search starts with K = 2
+coefficients per joint and adds more (and a few seeded random starts) until the attitude is within the
+tolerance; a last pass without the regulariser drives the error to the integrator's accuracy.
+
+- q_from: the given joint angles, or the configured IK branch at the path start for the start attitude.
+- q_end: the configured IK branch at the path start for the *target* attitude, so the manoeuvre ends at rest
+  with the end-effector on the path start, ready for ``follow``.
+- Duration T: with zero momentum the attitude reached does not depend on the timing, rates scale as 1/T and
+  torques (RNEA, gravity off) as 1/T², so T is the shortest that meets ``max_rate`` and ``max_torque`` (the
+  path's duration when neither is given). With h_CM ≠ 0 the base drifts during the manoeuvre and the search is
+  repeated at each new T.
+
+Not modelled: self-collision of the arm, contact of the arm with the spacecraft body, actuator dynamics and
+flexibility. A manoeuvre can sweep the arm through the base; check it (``--plot``, ``ffsr viz``) before use.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+import pinocchio as pin
+from scipy.integrate import solve_ivp
+from scipy.optimize import least_squares
+
+from ffsr_pin.model import attitude as att
+from ffsr_pin.analysis.dynamics import DEFAULT_SAMPLES, TorqueResult, Trajectory, constrained_acceleration, inverse_dynamics, space_model
+from ffsr_pin.errors import FfsrError, InputValueError
+from ffsr_pin.follow.accurate import ACCURATE, FAST, FollowResult, PathFollower
+from ffsr_pin.model.robot import ARM_Q, ARM_V
+from ffsr_pin.manoeuvre.trajectory import RestToRestTrajectory
+
+DEFAULT_TOLERANCE_CAP_DEG = 1.0
+"""The default attitude tolerance [deg]: a tenth of the target's robustness radius, at most this."""
+BASIS_COUNTS = (2, 4, 6)
+"""Shape coefficients per joint tried in turn (N·K unknowns)."""
+RANDOM_STARTS = 2
+"""Seeded random starts per basis size, after the start from c = 0."""
+REGULARISER = 1e-3
+"""Weight of ‖c‖ [rad] in the residual, against the attitude error [rad]."""
+LIMIT_WEIGHT = 10.0
+"""Weight of the joint-limit excursion [rad] in the residual."""
+LIMIT_SAMPLES = 201
+"""Times at which the joint limits are checked during the search (the result is checked on its full grid)."""
+MAX_EVALUATIONS = 60
+"""Residual evaluations per least-squares run, times the number of unknowns + 1."""
+SEARCH_TOLERANCES = FAST
+"""The integrator's tolerances during the search (:data:`~ffsr_pin.follow.accurate.FAST`); every reported number, and the
+polish, use the accurate follower's (:data:`~ffsr_pin.follow.accurate.ACCURATE`)."""
+SEARCH_GOAL = 0.05
+"""The search stops at this fraction of the tolerance (with the fast integrator's error well below it)."""
+SEARCH_STEP = 1e-5
+"""Relative finite-difference step of the search's Jacobian (above the fast integrator's noise)."""
+POLISH_GOAL = 1e-9
+"""Attitude error [rad] the polish aims at, at the accurate tolerances."""
+POLISH_STEP = 1e-6
+"""Finite-difference step [rad] of the polish's Jacobian (relative for coefficients above 1 rad)."""
+POLISH_ITERATIONS = 4
+"""Gauss–Newton steps of the polish at most."""
+DURATION_ROUNDS = 8
+"""Rounds of re-planning at a new duration under non-zero momentum."""
+
+
+class _Converged(Exception):
+    """Raised inside a residual evaluation to end a least-squares run that is good enough."""
+
+    def __init__(self, coefficients: np.ndarray) -> None:
+        super().__init__()
+        self.coefficients = coefficients
+
+
+class ManoeuvreNotFound(FfsrError):
+    """No arm-only manoeuvre meets the target within the limits."""
+
+    reason = "no_manoeuvre"
+
+
+@dataclass
+class ReorientResult:
+    """An arm-only manoeuvre from (``from_q``, ``from_quaternion``) to rest at (``end_q``, ``end_quaternion``).
+
+    Angles [rad], attitudes [e1, e2, e3, n], ``end_ee`` [m] (inertial, relative to the CM), ``duration`` [s],
+    ``max_abs_joint_rate`` [rad/s] and ``max_abs_torque`` [N m] per joint, ``joint_limit_violation`` [rad],
+    ``momentum_drift`` [N m s] (largest |h − h_CM| from Pinocchio's centroidal momentum on the sampled
+    states). ``then``: the follow result of the path from the end state. ``trajectory`` and ``torques``
+    (RNEA on the free-floating model) are sampled on ``samples`` times, as ``ffsr torques`` samples them.
+    """
+
+    planar: bool
+    from_q: np.ndarray
+    from_quaternion: np.ndarray
+    from_ee: np.ndarray
+    target_quaternion: np.ndarray
+    tolerance_deg: float
+    end_q: np.ndarray
+    end_quaternion: np.ndarray
+    end_ee: np.ndarray
+    attitude_error_deg: float
+    joints: RestToRestTrajectory
+    trajectory: Trajectory
+    torques: np.ndarray
+    base_wrench_max: float
+    joint_limit_violation: float
+    momentum_drift: float
+    h_cm: np.ndarray
+    then: FollowResult
+    evaluations: int = 0
+    seconds: float = 0.0
+    limits: dict = field(default_factory=dict)
+
+    @property
+    def duration(self) -> float:
+        return self.joints.duration
+
+    @property
+    def coefficients(self) -> int:
+        return int(self.joints.coefficients.size)
+
+    @property
+    def max_abs_joint_rate(self) -> np.ndarray:
+        return np.max(np.abs(self.trajectory.joint_rates), axis=0)
+
+    @property
+    def max_abs_torque(self) -> np.ndarray:
+        return np.max(np.abs(self.torques), axis=0)
+
+    @property
+    def turn_deg(self) -> float:
+        """The geodesic angle [deg] from the start attitude to the target."""
+        return float(np.degrees(att.same_attitude_distance(self.from_quaternion, self.target_quaternion)))
+
+    def _state(self, q: np.ndarray, quaternion: np.ndarray, ee: np.ndarray) -> dict:
+        out = {"q": [float(x) for x in q], "quaternion": [float(x) for x in quaternion],
+               "ee": [float(x) for x in (ee[:2] if self.planar else ee)]}
+        if self.planar:
+            out["theta0_deg"] = float(np.degrees(att.planar_angle(quaternion)))
+        return out
+
+    def to_json(self) -> dict:
+        target = {"quaternion": [float(x) for x in self.target_quaternion], "tolerance_deg": self.tolerance_deg}
+        if self.planar:
+            target["theta0_deg"] = float(np.degrees(att.planar_angle(self.target_quaternion)))
+        return {
+            "from": self._state(self.from_q, self.from_quaternion, self.from_ee),
+            "target": target,
+            "end": self._state(self.end_q, self.end_quaternion, self.end_ee),
+            "turn_deg": self.turn_deg,
+            "attitude_error_deg": self.attitude_error_deg,
+            "duration": self.duration,
+            "coefficients": self.coefficients,
+            "coefficients_per_joint": self.joints.count,
+            "max_abs_joint_rate": [float(x) for x in self.max_abs_joint_rate],
+            "max_abs_torque": [float(x) for x in self.max_abs_torque],
+            "base_wrench_max": self.base_wrench_max,
+            "joint_limit_violation": self.joint_limit_violation,
+            "momentum": [float(x) for x in self.h_cm],
+            "momentum_drift": self.momentum_drift,
+            "limits": self.limits,
+            "samples": int(self.trajectory.times.size),
+            "evaluations": self.evaluations,
+            "seconds": self.seconds,
+            "then": self.then.to_json(),
+        }
+
+    def write_csv(self, stream) -> None:
+        """The trajectory as CSV, with the columns of ``ffsr torques --csv`` (its writer, reused)."""
+        TorqueResult.write_csv(self, stream)
+
+
+# -- eqs (1), (9) along a joint trajectory -------------------------------------------------------------------
+
+def base_angular_velocity(follower: PathFollower, joint_angles: np.ndarray, joint_rates: np.ndarray, R0: np.ndarray, h_cm: np.ndarray) -> np.ndarray:
+    """⁰ω0 [rad/s] (base frame, 3 entries) from eq (1): ⁰D⁻¹ (R0ᵀ h_CM − ⁰D_q q̇); planar: about z only."""
+    mm = follower.mm
+    terms = mm.terms(joint_angles)
+    omega = np.zeros(3)
+    omega[mm.w_cols] = terms.D_inverse @ ((R0.T @ h_cm)[mm.h_rows] - terms.Dq @ joint_rates)
+    return omega
+
+
+def integrate_attitude(
+    follower: PathFollower, joints: RestToRestTrajectory, quaternion: np.ndarray, h_cm: np.ndarray, dense: bool = False, tolerances: dict | None = None
+):
+    """Integrate eq (9) over [0, T] along ``joints`` from ``quaternion``: the solve_ivp solution (``tolerances``:
+    the accurate follower's, :data:`~ffsr_pin.follow.accurate.ACCURATE`, by default)."""
+    identity = np.eye(3)
+    spinning = bool(np.any(h_cm))
+
+    def rhs(t: float, y: np.ndarray) -> np.ndarray:
+        quat = att.normalised(y)
+        q, qdot = joints.state(t)
+        omega = base_angular_velocity(follower, q, qdot, att.rotation_matrix(quat) if spinning else identity, h_cm)
+        return att.quaternion_rate(quat, omega)
+
+    options = ACCURATE if tolerances is None else tolerances
+    solution = solve_ivp(rhs, (0.0, joints.duration), att.normalised(np.asarray(quaternion, dtype=float)), dense_output=dense, **options)
+    if solution.status != 0:
+        raise FfsrError(f"integration of eq (9) along the manoeuvre failed: {solution.message}")
+    return solution
+
+
+def attitude_error(target: np.ndarray, reached: np.ndarray, planar: bool) -> np.ndarray:
+    """The rotation vector [rad] of R_targetᵀ R_reached (its z entry for a planar system)."""
+    error = pin.log3(att.rotation_matrix(target).T @ att.rotation_matrix(att.normalised(reached)))
+    return error[2:3] if planar else error
+
+
+def joint_limit_excess(follower: PathFollower, joints: RestToRestTrajectory, samples: int = LIMIT_SAMPLES) -> np.ndarray:
+    """Per joint, the largest excursion [rad] beyond the URDF's limits over ``samples`` times (0 inside)."""
+    q = joints.position(np.linspace(0.0, joints.duration, samples))
+    model = follower.robot.model
+    lower, upper = model.lowerPositionLimit[ARM_Q], model.upperPositionLimit[ARM_Q]
+    return np.maximum(0.0, np.max(np.maximum(lower - q, q - upper), axis=0))
+
+
+# -- the search ------------------------------------------------------------------------------------------------
+
+@dataclass
+class _Search:
+    follower: PathFollower
+    q_from: np.ndarray
+    q_end: np.ndarray
+    quaternion: np.ndarray
+    target: np.ndarray
+    h_cm: np.ndarray
+    tolerance: float  # [rad]
+    progress: Callable[[str], None] | None
+    evaluations: int = 0
+    started: float = field(default_factory=time.monotonic)
+
+    @property
+    def planar(self) -> bool:
+        return self.follower.robot.planar
+
+    def joints(self, c: np.ndarray, duration: float) -> RestToRestTrajectory:
+        return RestToRestTrajectory.make(self.q_from, self.q_end, c, duration)
+
+    def end_attitude(self, joints: RestToRestTrajectory, tolerances: dict | None = None) -> np.ndarray:
+        self.evaluations += 1
+        return att.normalised(integrate_attitude(self.follower, joints, self.quaternion, self.h_cm, tolerances=tolerances).y[:, -1])
+
+    def residuals(self, c: np.ndarray, duration: float, regulariser: float, tolerances: dict | None, good_enough: float) -> np.ndarray:
+        """Attitude error [rad], weighted joint-limit excursions, regularised c; raises :class:`_Converged` at
+        an attitude error below ``good_enough`` [rad] inside the limits (least_squares has no such criterion)."""
+        joints = self.joints(c, duration)
+        error = attitude_error(self.target, self.end_attitude(joints, tolerances), self.planar)
+        excess = joint_limit_excess(self.follower, joints)
+        if np.linalg.norm(error) <= good_enough and not np.any(excess):
+            raise _Converged(c.copy())
+        parts = [error, LIMIT_WEIGHT * excess]
+        if regulariser:
+            parts.append(regulariser * c)
+        return np.concatenate(parts)
+
+    def fit(self, c0: np.ndarray, duration: float, regulariser: float, tolerances: dict | None, good_enough: float, diff_step: float, evaluations: int) -> np.ndarray:
+        try:
+            return least_squares(self.residuals, c0, args=(duration, regulariser, tolerances, good_enough), method="trf", x_scale=1.0,
+                                 diff_step=diff_step, xtol=1e-12, ftol=1e-12, gtol=1e-12, max_nfev=evaluations).x
+        except _Converged as done:
+            return done.coefficients
+
+    def error(self, c: np.ndarray, duration: float) -> tuple[float, float]:
+        """(attitude error [rad] at the accurate tolerances, joint-limit excursion [rad]) of coefficients c."""
+        joints = self.joints(c, duration)
+        return (float(np.linalg.norm(attitude_error(self.target, self.end_attitude(joints), self.planar))),
+                float(np.max(joint_limit_excess(self.follower, joints))))
+
+    def say(self, message: str) -> None:
+        if self.progress is not None:
+            self.progress(f"[{time.monotonic() - self.started:6.1f} s] {message}")
+
+    def solve(self, duration: float, warm: np.ndarray | None = None) -> tuple[np.ndarray, float, float]:
+        """Coefficients (N×K) that meet the tolerance inside the joint limits, or the best found and its
+        (attitude error, limit excursion)."""
+        n = self.q_from.size
+        rng = np.random.default_rng(20070201)
+        best: tuple[float, np.ndarray, float, float] | None = None
+        for count in BASIS_COUNTS:
+            starts = []
+            if warm is not None and warm.shape[1] <= count:
+                padded = np.zeros((n, count))
+                padded[:, : warm.shape[1]] = warm
+                starts.append(padded.ravel())
+            if best is not None:
+                padded = np.zeros((n, count))
+                padded[:, : best[1].shape[1]] = best[1]
+                starts.append(padded.ravel())
+            starts.append(np.zeros(n * count))
+            starts += [rng.normal(scale=1.0, size=n * count) for _ in range(RANDOM_STARTS)]
+            for index, c0 in enumerate(starts):
+                c = self.fit(c0, duration, REGULARISER, SEARCH_TOLERANCES, SEARCH_GOAL * self.tolerance, SEARCH_STEP,
+                             MAX_EVALUATIONS * (c0.size + 1))
+                err, excess = self.error(c, duration)
+                self.say(f"{count} coefficients per joint, start {index + 1}/{len(starts)}: attitude error "
+                         f"{np.degrees(err):.4g}°, joint-limit excursion {excess:.3g} rad")
+                score = err + LIMIT_WEIGHT * excess
+                if best is None or score < best[0]:
+                    best = (score, c.reshape(n, count), err, excess)
+                if err <= self.tolerance and excess == 0.0:
+                    return self.polish(c.reshape(n, count), duration, err)
+        return best[1], best[2], best[3]
+
+    def polish(self, c: np.ndarray, duration: float, err: float) -> tuple[np.ndarray, float, float]:
+        """Gauss–Newton minimum-norm steps, c ← c − J⁺ e, at the accurate tolerances and without the
+        regulariser, until the attitude error is about :data:`POLISH_GOAL` (J by forward differences). A step
+        that leaves the joint limits or does not lower the error ends it, keeping the last good c."""
+        c = c.ravel().copy()
+        for _ in range(POLISH_ITERATIONS):
+            if err <= POLISH_GOAL:
+                break
+            e0 = self.attitude_residual(c, duration)
+            J = np.empty((e0.size, c.size))
+            for i in range(c.size):
+                step = POLISH_STEP * max(1.0, abs(c[i]))
+                shifted = c.copy()
+                shifted[i] += step
+                J[:, i] = (self.attitude_residual(shifted, duration) - e0) / step
+            trial = c - np.linalg.pinv(J) @ e0
+            trial_err, trial_excess = self.error(trial, duration)
+            if trial_excess > 0.0 or trial_err >= err:
+                break
+            c, err = trial, trial_err
+        self.say(f"polished at the accurate tolerances: attitude error {np.degrees(err):.3g}°")
+        return c.reshape(self.q_from.size, -1), err, 0.0
+
+    def attitude_residual(self, c: np.ndarray, duration: float) -> np.ndarray:
+        return attitude_error(self.target, self.end_attitude(self.joints(c, duration)), self.planar)
+
+
+# -- the full state, torques and checks ------------------------------------------------------------------------
+
+def sample_motion(follower: PathFollower, joints: RestToRestTrajectory, quaternion: np.ndarray, h_cm: np.ndarray, samples: int) -> tuple[Trajectory, np.ndarray, float, float]:
+    """(trajectory, joint torques K×N, largest base wrench, momentum drift) of the manoeuvre on ``samples`` times.
+
+    The free-floating state at each time: base position for the CM at the origin, base linear velocity for zero
+    linear momentum, base angular velocity of eq (1), base acceleration from momentum conservation given q̈
+    (:func:`~ffsr_pin.analysis.dynamics.constrained_acceleration`); then RNEA (:func:`~ffsr_pin.analysis.dynamics.inverse_dynamics`).
+    """
+    robot = follower.robot
+    model = space_model(robot.model)
+    data = model.createData()
+    solution = integrate_attitude(follower, joints, quaternion, h_cm, dense=True)
+    times = np.linspace(0.0, joints.duration, samples)
+    qs, qdots, qddots = joints.position(times), joints.velocity(times), joints.acceleration(times)
+    quats = solution.sol(times).T
+    quats /= np.linalg.norm(quats, axis=1)[:, None]
+    omegas, ee = np.empty((samples, 3)), np.empty((samples, 3))
+    configurations, velocities, accelerations = np.empty((samples, model.nq)), np.empty((samples, model.nv)), np.empty((samples, model.nv))
+    drift = 0.0
+    for k in range(samples):
+        omegas[k] = base_angular_velocity(follower, qs[k], qdots[k], att.rotation_matrix(quats[k]), h_cm)
+        q = robot.pinocchio_configuration(qs[k], quats[k], robot.base_position_for_fixed_cm(qs[k], quats[k]))
+        v = np.concatenate([np.zeros(3), omegas[k], qdots[k]])
+        Ag = pin.computeCentroidalMap(model, data, q)
+        v[:3] = -np.linalg.solve(Ag[:3, :3], Ag[:3, 3:] @ v[3:])  # zero linear momentum
+        accelerations[k] = constrained_acceleration(model, data, robot.ee_frame_id, q, v, np.zeros(3), [], qddots[k])
+        configurations[k], velocities[k] = q, v
+        ee[k] = follower.ee_inertial(qs[k], quats[k])
+        h = np.array(pin.computeCentroidalMomentum(model, data, q, v).angular)
+        expected = np.asarray(h_cm, dtype=float)
+        if robot.planar:
+            h, expected = h[2:], expected[2:]
+        drift = max(drift, float(np.linalg.norm(h - expected)))
+    trajectory = Trajectory(
+        times=times, fractions=times / joints.duration, joint_angles=qs, joint_rates=qdots, joint_accelerations=qddots,
+        quaternions=quats, base_angular_velocity=omegas, ee=ee, configurations=configurations, velocities=velocities,
+        accelerations=accelerations,
+    )
+    forces = inverse_dynamics(model, trajectory)
+    return trajectory, forces[:, ARM_V].copy(), float(np.max(np.abs(forces[:, :6]))), drift
+
+
+def _peaks(follower: PathFollower, joints: RestToRestTrajectory, quaternion: np.ndarray, h_cm: np.ndarray, samples: int) -> tuple[float, float]:
+    """(largest |q̇| [rad/s], largest |τ| [N m]) of the manoeuvre."""
+    trajectory, torques, _, _ = sample_motion(follower, joints, quaternion, h_cm, samples)
+    return float(np.max(np.abs(trajectory.joint_rates))), float(np.max(np.abs(torques)))
+
+
+def _limit_duration(duration: float, rate: float, torque: float, max_rate: float | None, max_torque: float | None) -> float:
+    """The shortest duration [s] that meets the limits, by the 1/T (rates) and 1/T² (torques) scalings."""
+    needed = []
+    if max_rate is not None:
+        needed.append(duration * rate / max_rate)
+    if max_torque is not None:
+        needed.append(duration * np.sqrt(torque / max_torque))
+    return float(max(needed))
+
+
+# -- the manoeuvre ---------------------------------------------------------------------------------------------
+
+def check_joint_angles(follower: PathFollower, joint_angles, what: str = "the start joint angles") -> np.ndarray:
+    """``joint_angles`` as an array of the arm's N finite angles inside the URDF's limits, or an InputValueError."""
+    robot = follower.robot
+    q = np.asarray(joint_angles, dtype=float).reshape(-1)
+    if q.size != robot.dof or not np.all(np.isfinite(q)):
+        raise InputValueError(f"{what} need {robot.dof} finite joint angles [rad], got {np.round(q, 6).tolist()[:12]}", option="from_q")
+    lower, upper = robot.model.lowerPositionLimit[ARM_Q], robot.model.upperPositionLimit[ARM_Q]
+    outside = [i for i in range(q.size) if not lower[i] <= q[i] <= upper[i]]
+    if outside:
+        i = outside[0]
+        raise InputValueError(f"{what}: q{i + 1} = {q[i]:.6g} rad is outside the joint limits [{lower[i]:.6g}, {upper[i]:.6g}] rad", option="from_q")
+    return q
+
+
+def reorient(
+    problem,
+    quaternion: np.ndarray,
+    target: np.ndarray,
+    tolerance_deg: float,
+    from_q: np.ndarray | None = None,
+    max_rate: float | None = None,
+    max_torque: float | None = None,
+    duration: float | None = None,
+    samples: int = DEFAULT_SAMPLES,
+    progress: Callable[[str], None] | None = None,
+) -> ReorientResult:
+    """Plan the arm-only manoeuvre of the module docstring.
+
+    Args:
+        problem: a :class:`~ffsr_pin.problem.Problem` (robot, path, branch, h_CM).
+        quaternion: the start attitude [e1, e2, e3, n]; ``target``: the attitude to reach.
+        tolerance_deg: how close [deg] the end attitude must come to ``target`` (> 0).
+        from_q: the start joint angles [rad]; default the configured IK branch at the path start.
+        max_rate: bound on every |q̇_i| [rad/s]; ``max_torque``: on every |τ_i| [N m].
+        duration: T [s]; default the shortest that meets the limits, or the path's duration without limits.
+        samples: time samples of the reported trajectory and of the checks of the limits.
+        progress: called with one line per least-squares run.
+    """
+    started = time.monotonic()
+    follower = problem.follower
+    robot = follower.robot
+    if not (np.isfinite(tolerance_deg) and tolerance_deg > 0.0):
+        raise InputValueError(f"the attitude tolerance must be a positive number of degrees, got {tolerance_deg}", option="tolerance")
+    for name, value in (("max rate", max_rate), ("max torque", max_torque), ("duration", duration)):
+        if value is not None and not (np.isfinite(value) and value > 0.0):
+            raise InputValueError(f"the {name} must be a positive number, got {value}")
+    quaternion, target = att.check_quaternion(quaternion, "start attitude"), att.check_quaternion(target, "target attitude")
+    h_cm = np.asarray(follower.h_cm, dtype=float)
+    if from_q is None:
+        q_from = problem.start_joint_angles(quaternion)
+    else:
+        q_from = check_joint_angles(follower, from_q)
+    q_end = problem.start_joint_angles(target)
+    search = _Search(follower, q_from, q_end, quaternion, target, h_cm, np.radians(tolerance_deg), progress)
+    limited = max_rate is not None or max_torque is not None
+    T = float(duration if duration is not None else problem.path.duration)
+    zero_momentum = not np.any(h_cm)
+    c, err, excess = search.solve(T)
+    if not zero_momentum and limited and duration is None:  # the drift depends on T: plan again at each new T
+        for _ in range(DURATION_ROUNDS):
+            rate, torque = _peaks(follower, search.joints(c, T), quaternion, h_cm, samples)
+            if (max_rate is None or rate <= max_rate) and (max_torque is None or torque <= max_torque):
+                break
+            T = 1.01 * _limit_duration(T, rate, torque, max_rate, max_torque)
+            search.say(f"duration {T:.6g} s for the limits; planning again (the momentum's drift depends on it)")
+            c, err, excess = search.solve(T, warm=c)
+    _raise_if_missed(err, excess, tolerance_deg, c, robot)
+    joints = search.joints(c, T)
+    if zero_momentum and limited and duration is None:
+        rate, torque = _peaks(follower, joints, quaternion, h_cm, samples)
+        joints = joints.with_duration(_limit_duration(T, rate, torque, max_rate, max_torque) * (1.0 + 1e-9))
+    trajectory, torques, wrench, drift = sample_motion(follower, joints, quaternion, h_cm, samples)
+    _raise_if_over(trajectory, torques, max_rate, max_torque, joints.duration, duration is not None)
+    end_quaternion = trajectory.quaternions[-1]
+    if np.dot(end_quaternion, target) < 0.0:
+        end_quaternion = -end_quaternion
+    fraction = follower.check_on_path(q_end, end_quaternion)
+    then = follower.follow(q_end, end_quaternion, start_fraction=fraction)
+    return ReorientResult(
+        planar=robot.planar, from_q=q_from, from_quaternion=quaternion, from_ee=follower.ee_inertial(q_from, quaternion),
+        target_quaternion=target, tolerance_deg=float(tolerance_deg), end_q=q_end, end_quaternion=end_quaternion,
+        end_ee=follower.ee_inertial(q_end, end_quaternion),
+        attitude_error_deg=float(np.degrees(att.same_attitude_distance(target, end_quaternion))),
+        joints=joints, trajectory=trajectory, torques=torques, base_wrench_max=wrench,
+        joint_limit_violation=follower.joint_limit_violation(trajectory.joint_angles), momentum_drift=drift, h_cm=h_cm,
+        then=then, evaluations=search.evaluations, seconds=time.monotonic() - started,
+        limits={"max_rate": max_rate, "max_torque": max_torque},
+    )
+
+
+def _raise_if_missed(err: float, excess: float, tolerance_deg: float, c: np.ndarray, robot) -> None:
+    if excess > 0.0:
+        raise ManoeuvreNotFound(
+            f"no arm-only manoeuvre found inside the joint limits: the best turns the base to {np.degrees(err):.3g}° of the "
+            f"target but leaves the limits by {excess:.3g} rad; widen the URDF's joint limits or choose a nearer target"
+        )
+    if np.degrees(err) > tolerance_deg:
+        raise ManoeuvreNotFound(
+            f"no arm-only manoeuvre found within {tolerance_deg:g}° of the target: the best ({c.size} coefficients) ends "
+            f"{np.degrees(err):.3g}° off; relax the tolerance or choose a nearer target"
+        )
+
+
+def _raise_if_over(trajectory: Trajectory, torques: np.ndarray, max_rate: float | None, max_torque: float | None, duration: float, fixed: bool) -> None:
+    rate, torque = float(np.max(np.abs(trajectory.joint_rates))), float(np.max(np.abs(torques)))
+    how = "give a longer duration" if fixed else "the search could not meet it"
+    if max_rate is not None and rate > max_rate * (1.0 + 1e-6):
+        raise ManoeuvreNotFound(
+            f"the joint-rate limit binds: the manoeuvre in {duration:.6g} s needs |q̇| up to {rate:.4g} rad/s > {max_rate:g} rad/s; "
+            f"raise the max rate or {how}", option="limits"
+        )
+    if max_torque is not None and torque > max_torque * (1.0 + 1e-6):
+        raise ManoeuvreNotFound(
+            f"the joint-torque limit binds: the manoeuvre in {duration:.6g} s needs |τ| up to {torque:.4g} N m > {max_torque:g} N m; "
+            f"raise the max torque or {how}", option="limits"
+        )
+
+
+def recommended_target(problem, progress: bool = False) -> tuple[np.ndarray, float | None]:
+    """(the plan's recommended start attitude, its robustness radius [deg] or None): ``recommended.theta0_deg``
+    of a planar plan, ``recommended.initial_quaternion`` of a spatial one."""
+    from ffsr_pin.planners import plan
+
+    recommended = plan(problem).to_json().get("recommended")
+    if not recommended:
+        raise ManoeuvreNotFound("the plan recommends no start (no admissible initial attitude was found); give the target attitude", option="target")
+    if "theta0_deg" in recommended:
+        target = att.planar_quaternion(np.radians(recommended["theta0_deg"]))
+    else:
+        target = att.check_quaternion(recommended["initial_quaternion"])
+    radius = recommended.get("robustness_deg")
+    return target, None if radius is None else float(radius)
+
+
+def default_tolerance_deg(robustness_deg: float | None) -> float:
+    """A tenth of the robustness radius, at most :data:`DEFAULT_TOLERANCE_CAP_DEG` (the cap when it is unknown)."""
+    if robustness_deg is None or not np.isfinite(robustness_deg) or robustness_deg <= 0.0:
+        return DEFAULT_TOLERANCE_CAP_DEG
+    return float(min(DEFAULT_TOLERANCE_CAP_DEG, robustness_deg / 10.0))
