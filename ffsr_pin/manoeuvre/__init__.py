@@ -1,7 +1,7 @@
 """Manoeuvres of the free-floating system that are not a Cartesian path: arm-only reorientation of the base
 (:mod:`~ffsr_pin.manoeuvre.reorient`) on rest-to-rest joint trajectories (:mod:`~ffsr_pin.manoeuvre.trajectory`)."""
 
-from ffsr_pin.manoeuvre.reorient import ManoeuvreNotFound, ReorientResult, reorient
+from ffsr_pin.manoeuvre.reorient import ManoeuvreNotFound, ReorientResult, plan_reorientation
 from ffsr_pin.manoeuvre.trajectory import RestToRestTrajectory
 
-__all__ = ["reorient", "ReorientResult", "ManoeuvreNotFound", "RestToRestTrajectory"]
+__all__ = ["plan_reorientation", "ReorientResult", "ManoeuvreNotFound", "RestToRestTrajectory"]

@@ -10,7 +10,7 @@ the base to any attitude. The joints follow the rest-to-rest family of :mod:`~ff
 
 and the base attitude is the integral of eq (9) with ⁰ω0 = ⁰D⁻¹ (R0ᵀ h_CM − ⁰D_q q̇) along it (solve_ivp
 with the accurate follower's tolerances, :data:`~ffsr_pin.follow.accurate.ACCURATE`). The free coefficients c are
-found by ``scipy.optimize.least_squares`` so that the final attitude meets the target: the residual is the
+found by ``scipy.optimize.least_squares`` (Levenberg–Marquardt) so that the final attitude meets the target: the residual is the
 rotation vector of R_targetᵀ R_end (3 entries; for a planar system its z entry, the error in θ0), plus a
 penalty on any excursion beyond the joint limits and a small regulariser on c. The search starts with K = 2
 coefficients per joint and adds more (and a few seeded random starts) until the attitude is within the
@@ -58,8 +58,9 @@ LIMIT_WEIGHT = 10.0
 """Weight of the joint-limit excursion [rad] in the residual."""
 LIMIT_SAMPLES = 201
 """Times at which the joint limits are checked during the search (the result is checked on its full grid)."""
-MAX_EVALUATIONS = 60
-"""Residual evaluations per least-squares run, times the number of unknowns + 1."""
+MAX_EVALUATIONS = 40
+"""Iterations per least-squares run (Levenberg–Marquardt counts its finite-difference evaluations: each
+iteration costs the number of unknowns + 1)."""
 SEARCH_TOLERANCES = FAST
 """The integrator's tolerances during the search (:data:`~ffsr_pin.follow.accurate.FAST`); every reported number, and the
 polish, use the accurate follower's (:data:`~ffsr_pin.follow.accurate.ACCURATE`)."""
@@ -270,7 +271,7 @@ class _Search:
 
     def fit(self, c0: np.ndarray, duration: float, regulariser: float, tolerances: dict | None, good_enough: float, diff_step: float, evaluations: int) -> np.ndarray:
         try:
-            return least_squares(self.residuals, c0, args=(duration, regulariser, tolerances, good_enough), method="trf", x_scale=1.0,
+            return least_squares(self.residuals, c0, args=(duration, regulariser, tolerances, good_enough), method="lm", x_scale=1.0,
                                  diff_step=diff_step, xtol=1e-12, ftol=1e-12, gtol=1e-12, max_nfev=evaluations).x
         except _Converged as done:
             return done.coefficients
@@ -418,7 +419,7 @@ def check_joint_angles(follower: PathFollower, joint_angles, what: str = "the st
     return q
 
 
-def reorient(
+def plan_reorientation(
     problem,
     quaternion: np.ndarray,
     target: np.ndarray,
