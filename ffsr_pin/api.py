@@ -88,6 +88,16 @@ class Study:
         joint_angles = self.problem.start_joint_angles(attitude)
         return joint_torques(self.problem.follower, joint_angles, attitude, samples=samples)
 
+    def reorient(self, from_theta0_deg: float | None = None, from_quaternion=None, from_q=None, to_theta0_deg: float | None = None,
+                 to_quaternion=None, tolerance_deg: float | None = None, max_rate: float | None = None, max_torque: float | None = None,
+                 duration: float | None = None, samples: int | None = None, progress=None):
+        """``ffsr reorient``: an arm-only manoeuvre from the start state to the plan's recommended start (or the given
+        target); a :class:`~ffsr_pin.manoeuvre.ReorientResult` (see :func:`ffsr_pin.manoeuvre.reorient.reorient_problem`)."""
+        from ffsr_pin.manoeuvre.reorient import reorient_problem
+
+        return reorient_problem(self.problem, from_theta0_deg, from_quaternion, from_q, to_theta0_deg, to_quaternion, tolerance_deg,
+                                max_rate, max_torque, duration, samples, progress)
+
 
 def load(source: str | Path | dict[str, Any], folder: str | Path | None = None) -> Study:
     """A :class:`Study` from a configuration file, or from a dict with the same keys (relative file names in it

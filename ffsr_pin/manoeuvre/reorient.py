@@ -76,6 +76,12 @@ POLISH_ITERATIONS = 4
 """Gauss–Newton steps of the polish at most."""
 DURATION_ROUNDS = 8
 """Rounds of re-planning at a new duration under non-zero momentum."""
+DURATION_OVERSHOOT = 1.1
+"""Under non-zero momentum a longer manoeuvre drifts more and needs more motion: each new duration is this much
+longer than the limits' scaling asks, so that the rounds end quickly (the duration is then not the shortest)."""
+LIMIT_SLACK = 0.99
+"""Under non-zero momentum a round is accepted with the peaks this far inside the limits, which leaves room for the
+final polish's small change of the coefficients."""
 
 
 class _Converged(Exception):
@@ -286,9 +292,9 @@ class _Search:
         if self.progress is not None:
             self.progress(f"[{time.monotonic() - self.started:6.1f} s] {message}")
 
-    def solve(self, duration: float, warm: np.ndarray | None = None) -> tuple[np.ndarray, float, float]:
-        """Coefficients (N×K) that meet the tolerance inside the joint limits, or the best found and its
-        (attitude error, limit excursion)."""
+    def solve(self, duration: float, warm: np.ndarray | None = None, polish: bool = True) -> tuple[np.ndarray, float, float]:
+        """Coefficients (N×K) that meet the tolerance inside the joint limits (polished unless ``polish`` is
+        False), or the best found, with its (attitude error, limit excursion)."""
         n = self.q_from.size
         rng = np.random.default_rng(20070201)
         best: tuple[float, np.ndarray, float, float] | None = None
@@ -314,7 +320,7 @@ class _Search:
                 if best is None or score < best[0]:
                     best = (score, c.reshape(n, count), err, excess)
                 if err <= self.tolerance and excess == 0.0:
-                    return self.polish(c.reshape(n, count), duration, err)
+                    return self.polish(c.reshape(n, count), duration, err) if polish else (c.reshape(n, count), err, excess)
         return best[1], best[2], best[3]
 
     def polish(self, c: np.ndarray, duration: float, err: float) -> tuple[np.ndarray, float, float]:
@@ -462,15 +468,18 @@ def plan_reorientation(
     limited = max_rate is not None or max_torque is not None
     T = float(duration if duration is not None else problem.path.duration)
     zero_momentum = not np.any(h_cm)
-    c, err, excess = search.solve(T)
-    if not zero_momentum and limited and duration is None:  # the drift depends on T: plan again at each new T
+    replan = not zero_momentum and limited and duration is None  # the drift depends on T: plan again at each new T
+    c, err, excess = search.solve(T, polish=not replan)
+    if replan:
         for _ in range(DURATION_ROUNDS):
             rate, torque = _peaks(follower, search.joints(c, T), quaternion, h_cm, samples)
-            if (max_rate is None or rate <= max_rate) and (max_torque is None or torque <= max_torque):
+            if (max_rate is None or rate <= LIMIT_SLACK * max_rate) and (max_torque is None or torque <= LIMIT_SLACK * max_torque):
                 break
-            T = 1.01 * _limit_duration(T, rate, torque, max_rate, max_torque)
+            T = DURATION_OVERSHOOT * _limit_duration(T, rate, torque, max_rate, max_torque)
             search.say(f"duration {T:.6g} s for the limits; planning again (the momentum's drift depends on it)")
-            c, err, excess = search.solve(T, warm=c)
+            c, err, excess = search.solve(T, warm=c, polish=False)
+        if err <= search.tolerance and excess == 0.0:
+            c, err, excess = search.polish(c, T, err)
     _raise_if_missed(err, excess, tolerance_deg, c, robot)
     joints = search.joints(c, T)
     if zero_momentum and limited and duration is None:
@@ -487,7 +496,7 @@ def plan_reorientation(
         planar=robot.planar, from_q=q_from, from_quaternion=quaternion, from_ee=follower.ee_inertial(q_from, quaternion),
         target_quaternion=target, tolerance_deg=float(tolerance_deg), end_q=q_end, end_quaternion=end_quaternion,
         end_ee=follower.ee_inertial(q_end, end_quaternion),
-        attitude_error_deg=float(np.degrees(att.same_attitude_distance(target, end_quaternion))),
+        attitude_error_deg=float(np.degrees(np.linalg.norm(attitude_error(target, end_quaternion, False)))),
         joints=joints, trajectory=trajectory, torques=torques, base_wrench_max=wrench,
         joint_limit_violation=follower.joint_limit_violation(trajectory.joint_angles), momentum_drift=drift, h_cm=h_cm,
         then=then, evaluations=search.evaluations, seconds=time.monotonic() - started,
@@ -544,3 +553,43 @@ def default_tolerance_deg(robustness_deg: float | None) -> float:
     if robustness_deg is None or not np.isfinite(robustness_deg) or robustness_deg <= 0.0:
         return DEFAULT_TOLERANCE_CAP_DEG
     return float(min(DEFAULT_TOLERANCE_CAP_DEG, robustness_deg / 10.0))
+
+
+def reorient_problem(
+    problem,
+    from_theta0_deg: float | None = None,
+    from_quaternion=None,
+    from_q=None,
+    to_theta0_deg: float | None = None,
+    to_quaternion=None,
+    tolerance_deg: float | None = None,
+    max_rate: float | None = None,
+    max_torque: float | None = None,
+    duration: float | None = None,
+    samples: int | None = None,
+    progress: Callable[[str], None] | None = None,
+) -> ReorientResult:
+    """``ffsr reorient``'s defaults, then :func:`plan_reorientation`.
+
+    The start attitude: ``from_theta0_deg`` [deg] (planar) or ``from_quaternion``, else the configuration's
+    ``initial``. The target: ``to_theta0_deg`` or ``to_quaternion``, else the plan's recommended start, whose
+    robustness radius sets the default tolerance (:func:`default_tolerance_deg`; 1° for a given target).
+    """
+    if tolerance_deg is not None and not (np.isfinite(tolerance_deg) and tolerance_deg > 0.0):
+        raise InputValueError(f"the attitude tolerance must be a positive number of degrees, got {tolerance_deg}", option="tolerance")
+    if from_quaternion is not None:
+        from_quaternion = att.check_quaternion(from_quaternion, "start quaternion")
+    if to_quaternion is not None:
+        to_quaternion = att.check_quaternion(to_quaternion, "target quaternion")
+    quaternion = problem.attitude(from_theta0_deg, from_quaternion)
+    if from_q is not None:
+        from_q = check_joint_angles(problem.follower, from_q)
+    if to_theta0_deg is None and to_quaternion is None:
+        target, radius = recommended_target(problem)
+    else:
+        target, radius = problem.attitude(to_theta0_deg, to_quaternion), None
+    tolerance = default_tolerance_deg(radius) if tolerance_deg is None else float(tolerance_deg)
+    return plan_reorientation(
+        problem, quaternion, target, tolerance, from_q=from_q, max_rate=max_rate, max_torque=max_torque, duration=duration,
+        samples=DEFAULT_SAMPLES if samples is None else samples, progress=progress,
+    )

@@ -1,0 +1,139 @@
+"""``ffsr reorient``: an arm-only manoeuvre that turns the free-floating base to an admissible start of the path.
+
+Tortopidis & Papadopoulos 2007 (reference [5] of the paper); see :mod:`ffsr_pin.manoeuvre.reorient`. Not
+modelled: self-collision, contact of the arm with the spacecraft body.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+
+from ffsr_pin.cli import ANGLE_DEG, OPTION_FLAGS, add_json_flag, check_sample_memory, emit, finite_float, integer_in, load_problem, refuse_unused
+from ffsr_pin.cli.output import FIGURE_SUFFIXES, destination, write_figure, write_text
+
+OPTION_FLAGS.setdefault("from_q", "see --from-q")
+OPTION_FLAGS.setdefault("tolerance", "see --tolerance-deg")
+OPTION_FLAGS.setdefault("target", "set it with --to-theta0 DEG or --to-quat E1 E2 E3 N")
+OPTION_FLAGS.setdefault("limits", "see --max-rate, --max-torque and --duration")
+
+
+
+def _positive(what: str):
+    parse = finite_float(-1e12, 1e12, what)
+
+    def check(text: str) -> float:
+        value = parse(text)
+        if value <= 0.0:
+            raise argparse.ArgumentTypeError(f"must be a positive number ({what}), got {text}")
+        return value
+
+    return check
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser(
+        "reorient", help="arm-only manoeuvre that turns the base to an admissible start of the path (ref. [5])",
+        description="Plan an arm-only manoeuvre (Tortopidis & Papadopoulos 2007) from the current state to rest at the path start, "
+        "on the configured branch, at the plan's recommended attitude (or --to-theta0 / --to-quat). Not modelled: self-collision, "
+        "contact of the arm with the spacecraft body.",
+    )
+    parser.add_argument("config", metavar="CONFIG")
+    start = parser.add_mutually_exclusive_group()
+    start.add_argument("--from-theta0", type=ANGLE_DEG, metavar="DEG", help="current base angle θ0 [deg] (planar; default: the configuration's initial)")
+    start.add_argument("--from-quat", type=float, nargs=4, metavar=("E1", "E2", "E3", "N"), help="current attitude, Euler parameters, scalar last")
+    parser.add_argument("--from-q", type=float, nargs="+", metavar="Q", help="current joint angles [rad] (default: the configured branch at the path start)")
+    target = parser.add_mutually_exclusive_group()
+    target.add_argument("--to-theta0", type=ANGLE_DEG, metavar="DEG", help="target base angle θ0 [deg] (default: the plan's recommended start)")
+    target.add_argument("--to-quat", type=float, nargs=4, metavar=("E1", "E2", "E3", "N"), help="target attitude (default: the plan's recommended start)")
+    parser.add_argument("--tolerance-deg", type=_positive("an attitude tolerance in degrees"), metavar="D",
+                        help="how close the end attitude must come to the target [deg] (default: a tenth of the recommended start's robustness radius, at most 1)")
+    parser.add_argument("--max-rate", type=_positive("a joint-rate bound in rad/s"), metavar="RAD_S", help="bound on every |q̇_i| [rad/s]; sets the duration")
+    parser.add_argument("--max-torque", type=_positive("a joint-torque bound in N m"), metavar="NM", help="bound on every |τ_i| [N m]; sets the duration")
+    parser.add_argument("--duration", type=_positive("a duration in seconds"), metavar="S", help="manoeuvre duration [s] (default: the shortest within the limits, else the path's duration)")
+    parser.add_argument("--samples", type=integer_in(3, None, "a number of time samples"), help="time samples of the trajectory (default 801)")
+    parser.add_argument("--csv", metavar="FILE.csv", help="write the trajectory with the columns of `ffsr torques --csv`")
+    parser.add_argument("--plot", metavar="FILE.png", help="joint angles, base attitude, rates and torques against time")
+    parser.add_argument("--force", action="store_true", help="overwrite existing --plot / --csv files")
+    parser.add_argument("--no-progress", action="store_true", help="no progress lines on stderr")
+    add_json_flag(parser)
+    parser.set_defaults(func=run_reorient)
+
+
+def _vector(values, digits: int = 4) -> str:
+    return "[" + ", ".join(f"{x:.{digits}f}" for x in values) + "]"
+
+
+def _attitude(state: dict) -> str:
+    return f"θ0 = {state['theta0_deg']:.4f}°" if "theta0_deg" in state else f"quaternion {_vector(state['quaternion'])}"
+
+
+def _table(payload: dict) -> str:
+    then = payload["then"]
+    verdict = "ADMISSIBLE" if then["admissible"] else ("REACHED, INSIDE THE MARGIN" if then["reached"] else "NOT ADMISSIBLE")
+    lines = [
+        f"from        {_attitude(payload['from'])}, q = {_vector(payload['from']['q'])} rad",
+        f"target      {_attitude(payload['target'])}, tolerance {payload['target']['tolerance_deg']:g}° (a turn of {payload['turn_deg']:.2f}°)",
+        f"end         {_attitude(payload['end'])}, q = {_vector(payload['end']['q'])} rad, ee = {_vector(payload['end']['ee'])} m",
+        f"error       {payload['attitude_error_deg']:.3g}° from the target",
+        f"manoeuvre   {payload['duration']:.6g} s, {payload['coefficients']} coefficients ({payload['coefficients_per_joint']} per joint), "
+        f"max |q̇| {_vector(payload['max_abs_joint_rate'])} rad/s, max |τ| {_vector(payload['max_abs_torque'], 3)} N m",
+        f"checks      joint-limit violation {payload['joint_limit_violation']:.3g} rad, momentum drift {payload['momentum_drift']:.2e} N m s, "
+        f"base wrench {payload['base_wrench_max']:.2e} (N, N m)",
+        f"then        {verdict}: min |measure| {then['min_abs_measure']:.4f} ({then['measure']}, margin {then['margin']:g}), "
+        f"stopped at fraction {then['stop_fraction']:.4f} ({then['stop_reason']})",
+        "not modelled: self-collision, contact of the arm with the spacecraft body",
+    ]
+    for key in ("plot", "csv"):
+        if key in payload:
+            lines.append(f"{key:<12}{payload[key]}")
+    return "\n".join(lines)
+
+
+def _progress(line: str) -> None:
+    sys.stderr.write(f"ffsr reorient: {line}\n")
+    sys.stderr.flush()
+
+
+def run_reorient(args: argparse.Namespace) -> int:
+    from ffsr_pin.analysis.dynamics import DEFAULT_SAMPLES
+    from ffsr_pin.cli.torques import TORQUE_BYTES_PER_SAMPLE
+
+    refuse_unused(args, {"--force": args.force and args.plot is None and args.csv is None}, "here (--force needs --plot or --csv)")
+    samples = DEFAULT_SAMPLES if args.samples is None else args.samples
+    check_sample_memory(samples, TORQUE_BYTES_PER_SAMPLE, "--samples")
+    plot_path = destination(args.plot, FIGURE_SUFFIXES, "--plot", args.force)
+    csv_path = destination(args.csv, (".csv",), "--csv", args.force)
+    problem = load_problem(args)
+    from ffsr_pin.manoeuvre.reorient import reorient_problem
+
+    result = reorient_problem(
+        problem, args.from_theta0, args.from_quat, args.from_q, args.to_theta0, args.to_quat, args.tolerance_deg,
+        args.max_rate, args.max_torque, args.duration, samples, progress=None if args.no_progress else _progress,
+    )
+    payload = {**result.to_json(), "path": problem.path.to_json()}
+    if csv_path is not None:
+        write_text(csv_path, result.write_csv, args.force, "--csv")
+        payload["csv"] = str(csv_path)
+    if plot_path is not None:
+        write_figure(plot_path, reorient_figure(result, Path(args.config).name), args.force, dpi=110)
+        payload["plot"] = str(plot_path)
+    return emit(args, payload, _table)
+
+
+def reorient_figure(result, name: str):
+    """``ffsr torques``' figure of the manoeuvre (attitude and joint angles, rates, torques); for a spatial base
+    also the angle to the target."""
+    from ffsr_pin.model import attitude as att
+    from ffsr_pin.plots.dynamics import torque_figure
+
+    where = "θ0" if result.planar else "attitude"
+    figure = torque_figure(result, title=f"{name}: arm-only reorientation, {where} turned {result.turn_deg:.1f}° in {result.duration:.4g} s")
+    if not result.planar:
+        angle = [att.same_attitude_distance(q, result.target_quaternion) for q in result.trajectory.quaternions]
+        axis = figure.axes[0]
+        axis.plot(result.trajectory.times, angle, "k:", label="angle to target")
+        axis.legend(loc="best", fontsize=8, ncol=2)
+    return figure
