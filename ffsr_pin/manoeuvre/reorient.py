@@ -74,6 +74,8 @@ POLISH_STEP = 1e-6
 """Finite-difference step [rad] of the polish's Jacobian (relative for coefficients above 1 rad)."""
 POLISH_ITERATIONS = 4
 """Gauss–Newton steps of the polish at most."""
+COEFFICIENT_BOUND = 4.0 * np.pi
+"""Largest |c_k| [rad] a search step may take; larger loops are refused before they are integrated."""
 DURATION_ROUNDS = 8
 """Rounds of re-planning at a new duration under non-zero momentum."""
 DURATION_OVERSHOOT = 1.1
@@ -250,6 +252,8 @@ class _Search:
     progress: Callable[[str], None] | None
     evaluations: int = 0
     started: float = field(default_factory=time.monotonic)
+    wrap: float | None = None
+    """Planar: the unwrapped target angle θ_target + 2πk [rad] of the current least-squares run (None: spatial)."""
 
     @property
     def planar(self) -> bool:
@@ -265,8 +269,15 @@ class _Search:
     def residuals(self, c: np.ndarray, duration: float, regulariser: float, tolerances: dict | None, good_enough: float) -> np.ndarray:
         """Attitude error [rad], weighted joint-limit excursions, regularised c; raises :class:`_Converged` at
         an attitude error below ``good_enough`` [rad] inside the limits (least_squares has no such criterion)."""
+        beyond = float(np.max(np.abs(c))) - COEFFICIENT_BOUND if c.size else -1.0
+        if beyond > 0.0:  # a step to a huge loop: refused without integrating it (LM then shortens its step)
+            size = (1 if self.planar else 3) + self.q_from.size + (c.size if regulariser else 0)
+            return np.full(size, np.pi * (1.0 + beyond))
         joints = self.joints(c, duration)
-        error = attitude_error(self.target, self.end_attitude(joints, tolerances), self.planar)
+        if self.planar and self.wrap is not None:
+            error = np.array([self.unwrapped_angle(joints, tolerances) - self.wrap])
+        else:
+            error = attitude_error(self.target, self.end_attitude(joints, tolerances), self.planar)
         excess = joint_limit_excess(self.follower, joints)
         if np.linalg.norm(error) <= good_enough and not np.any(excess):
             raise _Converged(c.copy())
@@ -274,6 +285,24 @@ class _Search:
         if regulariser:
             parts.append(regulariser * c)
         return np.concatenate(parts)
+
+    def unwrapped_angle(self, joints: RestToRestTrajectory, tolerances: dict | None = None) -> float:
+        """The planar base angle θ0 [rad] at the end, counted continuously from the start's (no wrap at ±π)."""
+        self.evaluations += 1
+        y = integrate_attitude(self.follower, joints, self.quaternion, self.h_cm, tolerances=tolerances).y
+        return float(np.unwrap(2.0 * np.arctan2(y[2], y[3]))[-1])
+
+    def wraps(self, c0: np.ndarray, duration: float) -> list[float]:
+        """Planar: the two targets θ_target + 2πk nearest to where c0 ends (the turn the other way round is the
+        second); the rotation-vector residual would jump at ±π. Spatial: [None]."""
+        if not self.planar:
+            return [None]
+        end = self.unwrapped_angle(self.joints(c0, duration), SEARCH_TOLERANCES)
+        theta_t = 2.0 * np.arctan2(self.target[2], self.target[3])
+        k = (end - theta_t) / (2.0 * np.pi)
+        nearest = np.round(k)
+        other = nearest + (1.0 if k > nearest else -1.0)
+        return [theta_t + 2.0 * np.pi * nearest, theta_t + 2.0 * np.pi * other]
 
     def fit(self, c0: np.ndarray, duration: float, regulariser: float, tolerances: dict | None, good_enough: float, diff_step: float, evaluations: int) -> np.ndarray:
         try:
@@ -310,11 +339,14 @@ class _Search:
                 starts.append(padded.ravel())
             starts.append(np.zeros(n * count))
             starts += [rng.normal(scale=1.0, size=n * count) for _ in range(RANDOM_STARTS)]
-            for index, c0 in enumerate(starts):
+            runs = [(c0, wrap) for c0 in starts for wrap in self.wraps(c0, duration)]
+            for index, (c0, wrap) in enumerate(runs):
+                self.wrap = wrap
                 c = self.fit(c0, duration, REGULARISER, SEARCH_TOLERANCES, SEARCH_GOAL * self.tolerance, SEARCH_STEP,
                              MAX_EVALUATIONS * (c0.size + 1))
+                self.wrap = None
                 err, excess = self.error(c, duration)
-                self.say(f"{count} coefficients per joint, start {index + 1}/{len(starts)}: attitude error "
+                self.say(f"{count} coefficients per joint, start {index + 1}/{len(runs)}: attitude error "
                          f"{np.degrees(err):.4g}°, joint-limit excursion {excess:.3g} rad")
                 score = err + LIMIT_WEIGHT * excess
                 if best is None or score < best[0]:
