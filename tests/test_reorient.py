@@ -24,7 +24,10 @@ EPS0 = ["0.2", "0.5", "0.3", "-0.7874"]
 
 
 def run(capsys, *argv) -> tuple[int, str, str]:
-    status = main(list(argv))
+    try:
+        status = main(list(argv))
+    except SystemExit as exit_:  # argparse's usage errors (status 2, one line)
+        status = exit_.code
     captured = capsys.readouterr()
     return status, captured.out, captured.err
 
