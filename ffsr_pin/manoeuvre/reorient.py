@@ -25,7 +25,7 @@ tolerance; a last pass without the regulariser drives the error to the integrato
   repeated at each new T.
 
 Not modelled: self-collision of the arm, contact of the arm with the spacecraft body, actuator dynamics and
-flexibility. A manoeuvre can sweep the arm through the base; check it (``--plot``, ``ffsr viz``) before use.
+flexibility. A manoeuvre can sweep the arm through the base; check it (its figure, or the meshcat scene) before use.
 """
 
 from __future__ import annotations
@@ -188,7 +188,7 @@ class ReorientResult:
         }
 
     def write_csv(self, stream) -> None:
-        """The trajectory as CSV, with the columns of ``ffsr torques --csv`` (its writer, reused)."""
+        """The trajectory as CSV, with the columns of the torques CSV (its writer, reused)."""
         TorqueResult.write_csv(self, stream)
 
 
