@@ -338,6 +338,20 @@ def test_spatial_recommendation_keeps_the_cone(coned2):
     assert max(angle_by_hand(q, cone.body_axis, cone.direction) for q in run.quaternions) <= cone.limit_deg
 
 
+
+def test_spatial_recommendation_keeps_room_inside_the_cone(coned2):
+    """min |S| alone put the recommended start on the cone's edge (0.05° inside, robustness radius 0°): under
+    pointing limits the search discounts starts within POINTING_PADDING_DEG of an edge, so the start it recommends
+    keeps room there and has a positive robustness radius, the cones included."""
+    from ffsr_pin.planners.spatial import POINTING_PADDING_DEG, most_robust_attitude
+
+    best = most_robust_attitude(coned2, samples=128, evaluations=30, workers=1, radius=True)
+    run = coned2.follow_from_attitude(np.asarray(best.initial_quaternion))
+    cone = coned2.follower.pointing[0]
+    room = cone.limit_deg - max(angle_by_hand(q, cone.body_axis, cone.direction) for q in run.quaternions)
+    assert best.admissible and room >= 0.2 * POINTING_PADDING_DEG, room
+    assert best.robustness is not None and best.robustness.degrees > 0.0
+
 # -- campaign and report ---------------------------------------------------------------------------------
 
 def test_a_campaign_sweeps_the_pointing_limits(tmp_path, root):

@@ -42,6 +42,9 @@ class ScanSample:
     theta0_deg: float | None = None
     pointing_stop: str | None = None
     """The pointing constraint that stopped the motion (stop reason ``pointing``), else None."""
+    pointing_margin_deg: float | None = None
+    """The smallest margin [deg] of every pointing constraint along the motion (up to where it stopped); None
+    without constraints or where nothing was followed."""
 
     def to_json(self) -> dict:
         out = {
@@ -53,6 +56,8 @@ class ScanSample:
         }
         if self.pointing_stop is not None:
             out["pointing_stop"] = self.pointing_stop
+        if self.pointing_margin_deg is not None:
+            out["pointing_margin_deg"] = self.pointing_margin_deg
         if self.theta0_deg is not None:
             out["theta0_deg"] = self.theta0_deg
         else:
@@ -79,6 +84,7 @@ def classify(problem, quaternion: np.ndarray, stop_at_margin: bool = True) -> Sc
         joint_angles=result.start.joint_angles,
         theta0_deg=theta0,
         pointing_stop=None if result.pointing_stop is None else result.pointing_stop["name"],
+        pointing_margin_deg=min((p.min_margin_deg for p in result.pointing), default=None),
     )
 
 
@@ -161,5 +167,6 @@ def classify_chunk(problem_or_config, quaternions: np.ndarray, stop_at_margin: b
                 joint_angles=None if singular_start else joints[k],
                 theta0_deg=theta[k],
                 pointing_stop=result.pointing_stop[i],
+                pointing_margin_deg=float(result.pointing_min_deg[i].min()) if result.pointing_min_deg.size else None,
             )
     return samples

@@ -309,12 +309,22 @@ class Recommendation:
         }
 
 
+POINTING_PADDING_DEG = 5.0
+"""Under pointing limits, a start whose motion comes closer than this [deg] to a cone's edge counts as
+proportionally less robust (min |S| times margin / padding): min |S| alone put the recommended start on the edge."""
+
+
 def sample_robustness(sample) -> float:
     """What the robust start maximises, read off a scan sample (a :class:`~ffsr_pin.analysis.classify.ScanSample`): min |S|
-    along A → B on the configured branch; 0 if S changed sign; when the path fails, −(1 − stop fraction), so
-    that the search is pulled towards runs that get further."""
+    along A → B on the configured branch, scaled down under pointing limits where the motion passes within
+    ``POINTING_PADDING_DEG`` of a cone's edge; 0 if S changed sign; when the path fails, −(1 − stop fraction),
+    so that the search is pulled towards runs that get further."""
     if sample.reached:
-        return sample.min_abs_measure if sample.admissible else 0.0
+        if not sample.admissible:
+            return 0.0
+        if sample.pointing_margin_deg is None:
+            return sample.min_abs_measure
+        return sample.min_abs_measure * min(1.0, sample.pointing_margin_deg / POINTING_PADDING_DEG)
     return -(1.0 - float(np.nan_to_num(sample.stop_fraction, nan=0.0)))
 
 
