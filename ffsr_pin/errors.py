@@ -96,6 +96,13 @@ class IntegrationStalled(FfsrError):
     reason = "stalled"
 
 
+class IntegrationOutOfBudget(IntegrationStalled):
+    """The integration ran out of its evaluation budget while still advancing: the path has too many or too
+    tight spans for it, which says nothing about a singularity."""
+
+    reason = "budget"
+
+
 class DynamicSingularityError(FfsrError):
     """The motion meets a dynamic singularity where a quantity (the torques) would be unbounded."""
 

@@ -229,6 +229,20 @@ def test_the_engine_scales_its_step_budget_with_the_spans(tmp_path, monkeypatch)
     assert engine.max_steps == (2000 + accurate.EVALUATIONS_PER_SPAN * 119) // 6
 
 
+def test_both_followers_name_an_exhausted_budget_as_such(tmp_path, monkeypatch):
+    """Out of budget while still advancing along a path of many spans: stop reason ``budget`` for the batched
+    engine and for the per-sample classification alike, not ``stalled`` (which reads as creeping towards a DS)."""
+    from ffsr_pin.analysis.classify import classify, classify_chunk, scan_problem
+    from ffsr_pin.follow import accurate
+
+    monkeypatch.setattr(accurate, "MAX_EVALUATIONS", 300)
+    monkeypatch.setattr(accurate, "EVALUATIONS_PER_SPAN", 0, raising=False)
+    problem = scan_problem(_polyline_problem(tmp_path, 121))
+    quaternion = problem.attitude(10.0)
+    assert classify(problem, quaternion).stop_reason == "budget"
+    assert classify_chunk(problem, quaternion[None, :])[0].stop_reason == "budget"
+
+
 # -- 7. plan: settings are bounded, and a long plan asks for --yes ----------------------------------------
 
 @pytest.mark.parametrize("key, value, expected", [

@@ -68,7 +68,7 @@ REASON_WORDS = {
     "margin": "met the margin", "singularity": "met a DS", "joint_limit": "left the joint limits",
     "out_of_reach": "path start out of reach", "no_branch": "no start on the branch", "ambiguous_branch": "several starts on the branch",
     "reached": "reached B but not admissible", "stalled": "integration stalled", "singular_start": "singular at the start",
-    "pointing": "left a pointing cone",
+    "pointing": "left a pointing cone", "budget": "out of integration steps (too many path spans?)",
 }
 """How the scan's table words each stop reason of an inadmissible sample."""
 

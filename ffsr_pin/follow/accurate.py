@@ -26,7 +26,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from ffsr_pin.model import attitude as att
-from ffsr_pin.errors import FfsrError, InputValueError, IntegrationStalled, SingularStartError, UnreachableError
+from ffsr_pin.errors import FfsrError, InputValueError, IntegrationOutOfBudget, IntegrationStalled, SingularStartError, UnreachableError
 from ffsr_pin.model.measures import Measure, get_measure
 from ffsr_pin.model.linalg import regularised_inverse
 from ffsr_pin.model.momentum import MomentumModel, MomentumTerms, scaled_rates
@@ -475,7 +475,7 @@ class PathFollower:
             if evaluations[0] > budget:
                 at = float(self.fraction(y[0]))
                 if evaluations[0] - evaluations[1] < CREEP_EVALUATIONS:
-                    raise IntegrationStalled(
+                    raise IntegrationOutOfBudget(
                         f"the integration ran out of its budget of {budget} evaluations at fraction {at:.4g} of the path, "
                         f"still making progress: the path's {span_count} spans (between its waypoints) are too many or too "
                         f"tight for it ({MAX_EVALUATIONS} + {EVALUATIONS_PER_SPAN} per span); give fewer or smoother waypoints"

@@ -75,7 +75,7 @@ P = np.array([
 ])
 SAFETY, MIN_FACTOR, MAX_FACTOR = 0.9, 0.2, 10.0
 
-REASONS = ("running", "reached", "singularity", "margin", "joint_limit", "stalled", "singular_start", "pointing")
+REASONS = ("running", "reached", "singularity", "margin", "joint_limit", "stalled", "singular_start", "pointing", "budget")
 EVENTS = 3
 """Events before the pointing ones: reached, singular, margin; pointing constraint c is event EVENTS + c."""
 
@@ -273,7 +273,8 @@ class BatchFollower:
                 self._accept(idx[a], y[a], y_new[a], hk[a], stages[a], terms_new, a, Y, F0, g0, r0, target, lo, hi,
                              scale, sign, direction, p_final, use_margin, min_abs, sign_changed, limit, reason, h, m_prev,
                              stop_at_pointing, pointing_min, stopped_by)
-                reason[idx[a][(steps[idx[a]] >= self.max_steps) & (reason[idx[a]] == 0)]] = REASONS.index("stalled")
+                # out of steps while still advancing (the last step was accepted): the budget, not a singularity
+                reason[idx[a][(steps[idx[a]] >= self.max_steps) & (reason[idx[a]] == 0)]] = REASONS.index("budget")
             idx = np.flatnonzero(reason == 0)
 
         return self._result(Y, reason, min_abs, sign_changed, start_measure, limit, steps, pointing_min, stopped_by)
