@@ -16,6 +16,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     info = subparsers.add_parser("info", help="model summary: bodies, masses, joints, end-effector, planar?")
     info.add_argument("config", metavar="CONFIG|URDF", help="a configuration file, a URDF, or example-robot-data:NAME")
     info.add_argument("--end-effector", help="end-effector frame when a URDF is given (default: the last frame)")
+    info.add_argument("--urdf", type=output_file, metavar="FILE.urdf",
+                      help="write the configuration's robot (an arm composed on its base too) as one URDF, mesh paths absolute")
+    info.add_argument("--force", action="store_true", help="overwrite an existing --urdf file")
     add_json_flag(info)
     info.set_defaults(func=run_info)
 
@@ -82,11 +85,36 @@ def run_info(args: argparse.Namespace) -> int:
 
     spec = args.config
     if spec.startswith(EXAMPLE_ROBOT_DATA_PREFIX) or spec.lower().endswith(".urdf"):
+        refuse_unused(args, {"--urdf": args.urdf is not None}, "with a URDF (it is one already); give a configuration")
         robot = load_robot(spec, args.end_effector or "__probe__", load_visuals=False) if args.end_effector else _load_with_last_frame(spec)
     else:
         refuse_unused(args, {"--end-effector": args.end_effector is not None}, "with a configuration (it names robot.end_effector)")
-        robot = load_problem(args, check_reach=False).robot  # a model summary needs no path
+        target = destination(args.urdf, (".urdf",), "--urdf", args.force)
+        problem = load_problem(args, check_reach=False)  # a model summary needs no path
+        robot = problem.robot
+        payload = robot_summary(robot)
+        if target is not None:
+            payload["urdf"] = str(_export_urdf(problem.config, target, args.force))
+        return emit(args, payload, _info_table)
     return emit(args, robot_summary(robot), _info_table)
+
+
+def _export_urdf(config, target: Path, force: bool) -> Path:
+    """Write the configuration's robot as one self-contained URDF (:mod:`ffsr_pin.model.export`)."""
+    from ffsr_pin.cli.output import write_bytes
+    from ffsr_pin.model.export import self_contained_urdf
+    from ffsr_pin.model.robot import resolve_urdf
+
+    if config.arm is not None:
+        from ffsr_pin.model.mount import composed_text
+
+        text, package_dirs = composed_text(config)
+        urdf_dir = config.folder
+    else:
+        path, package_dirs = resolve_urdf(config.robot.urdf, config.folder)
+        text, urdf_dir = path.read_text(), path.parent
+    write_bytes(target, self_contained_urdf(text, urdf_dir, package_dirs).encode("utf-8"), force, "--urdf")
+    return target
 
 
 def _load_with_last_frame(spec: str):
