@@ -61,7 +61,8 @@ class Workspace:
         )
 
 
-def _merge(intervals: list[list[float]], tolerance: float = 1e-9) -> list[list[float]]:
+def merge_intervals(intervals: list[list[float]], tolerance: float = 1e-9) -> list[list[float]]:
+    """Union of intervals [a, b]; two closer than ``tolerance`` [m] become one."""
     merged: list[list[float]] = []
     for a, b in sorted(intervals):
         if merged and a <= merged[-1][1] + tolerance:
@@ -111,8 +112,17 @@ def planar_workspace(problem) -> Workspace:
     function = singularity_function(problem)
     loops = level_set_loops(function, 0.0)
     total = reach(radius)
-    pdw = _merge([_radius_range_on(loop, radius) for loop in loops])
+    pdw = merge_intervals([_radius_range_on(loop, radius) for loop in loops])
     pdw = [[max(a, total[0]), min(b, total[1])] for a, b in pdw]
+    path_radius = path_radius_range(problem.path)
+    return Workspace(
+        reach=total, pdw=pdw, piw=complement(total, pdw), singular_curves=len(loops), path_radius=path_radius,
+        path_in_pdw=overlaps(pdw, path_radius),
+    )
+
+
+def complement(total: list[float], pdw: list[list[float]]) -> list[list[float]]:
+    """The PIW: the reach [ρ_min, ρ_max] [m] minus the (sorted, disjoint) PDW intervals."""
     piw, lower = [], total[0]
     for a, b in pdw:
         if a > lower + 1e-9:
@@ -120,11 +130,16 @@ def planar_workspace(problem) -> Workspace:
         lower = max(lower, b)
     if lower < total[1] - 1e-9:
         piw.append([lower, total[1]])
-    path = problem.path  # any path: its sampled points, and its point nearest the CM exactly
+    return piw
+
+
+def path_radius_range(path) -> list[float]:
+    """[min, max] distance [m] of any path from the CM: its sampled points, and its point nearest the CM exactly."""
     radii = np.linalg.norm(path.points_to_draw(), axis=1)
     nearest = path.closest(np.zeros(path.dimension))[1]
-    path_radius = [float(min(radii.min(), nearest)), float(radii.max())]
-    in_pdw = any(a <= path_radius[1] and b >= path_radius[0] for a, b in pdw)
-    return Workspace(
-        reach=total, pdw=pdw, piw=piw, singular_curves=len(loops), path_radius=path_radius, path_in_pdw=in_pdw
-    )
+    return [float(min(radii.min(), nearest)), float(radii.max())]
+
+
+def overlaps(intervals: list[list[float]], span: list[float]) -> bool:
+    """Whether any interval [a, b] [m] meets ``span`` [lo, hi]: a path with radii there may meet a DS."""
+    return any(a <= span[1] and b >= span[0] for a, b in intervals)

@@ -68,12 +68,19 @@ class Reach:
         return np.maximum(np.maximum(self.inner - radius, radius - self.outer), 0.0)
 
 
+def joint_box(robot) -> tuple[np.ndarray, np.ndarray]:
+    """(lower, upper) [rad] of the joints: the URDF's limits cut to one turn, [−π, π] (a revolute joint's
+    configurations repeat after a turn)."""
+    lower = np.maximum(robot.model.lowerPositionLimit[ARM_Q], -np.pi)
+    upper = np.minimum(robot.model.upperPositionLimit[ARM_Q], np.pi)
+    return lower, upper
+
+
 def arm_reach(mm: MomentumModel) -> Reach:
     """[ρ_min, ρ_max] of |p(q)| over the joint limits (in the motion plane for a planar system)."""
     robot = mm.robot
     dims = [0, 1] if robot.planar else [0, 1, 2]
-    lower = np.maximum(robot.model.lowerPositionLimit[ARM_Q], -np.pi)
-    upper = np.minimum(robot.model.upperPositionLimit[ARM_Q], np.pi)
+    lower, upper = joint_box(robot)
     samples = lower + (upper - lower) * (0.5 + halton_joint_angles(robot.dof, REACH_SAMPLES) / (2.0 * np.pi))
     radii_sampled = np.array([np.linalg.norm(mm.end_effector_position(q)[dims]) for q in samples])
 
