@@ -1,4 +1,5 @@
-"""``ffsr workspace``: the PIW and PDW of a planar 2-dof robot (paper Fig. 4a) as intervals of radius."""
+"""``ffsr workspace``: the PIW and PDW (paper Fig. 4a) as intervals of radius: annuli of a planar 2-dof robot,
+shells about the CM of a spatial one."""
 
 from __future__ import annotations
 
@@ -11,22 +12,24 @@ from ffsr_pin.cli.output import FIGURE_SUFFIXES, destination, write_figure
 def register(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser("workspace", help="PIW / PDW: end-effector radii where a DS can or cannot occur")
     parser.add_argument("config", metavar="CONFIG")
-    parser.add_argument("--plot", type=output_file, metavar="FILE.png", help="draw the annuli and the path into this PNG")
+    parser.add_argument("--plot", type=output_file, metavar="FILE.png", help="draw the annuli (planar) or the radial profile of the shells (spatial) and the path into this PNG")
     parser.add_argument("--force", action="store_true", help="overwrite an existing --plot file")
     add_json_flag(parser)
     parser.set_defaults(func=run_workspace)
 
 
 def run_workspace(args: argparse.Namespace) -> int:
-    from ffsr_pin.analysis.workspace import planar_workspace
-
     refuse_unused(args, {"--force": args.force and args.plot is None}, "without --plot")
     plot = destination(args.plot, FIGURE_SUFFIXES, "--plot", args.force)
     problem = load_problem(args)
-    workspace = planar_workspace(problem)
+    if problem.robot.planar:
+        from ffsr_pin.analysis.workspace import planar_workspace as compute
+        from ffsr_pin.plots.planar import workspace_figure
+    else:
+        from ffsr_pin.analysis.workspace_spatial import spatial_workspace as compute
+        from ffsr_pin.plots.spatial import workspace_figure
+    workspace = compute(problem)
     payload = {**workspace.to_json(), "path": problem.path.to_json()}
     if plot is not None:
-        from ffsr_pin.plots.planar import workspace_figure
-
         payload["plot"] = str(write_figure(plot, workspace_figure(problem, workspace), args.force))
     return emit(args, payload, lambda _payload: workspace.table())

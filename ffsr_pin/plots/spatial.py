@@ -4,6 +4,8 @@
   radius π) and coloured by min |S| along the path; inadmissible starts in grey.
 - :func:`snapshots_figure`: Fig. 8/9-style 3-D snapshots of the base (a box) and the arm along the path, with
   the path AB and, for a singular run, the point C where S = 0.
+- :func:`workspace_figure`: the radial profile of the PIW / PDW shells about the CM (Fig. 4a in 3-D), with the
+  path's radius |r_E| along σ.
 - :func:`motion_figure`: Fig. 10(a)–(e) under the quintic time law: end-effector position, joint angles, base
   attitude as x-y-z Euler angles, joint rates, and the base angular velocity in the inertial frame.
 """
@@ -20,7 +22,7 @@ import pinocchio as pin  # noqa: E402
 
 from ffsr_pin.model import attitude as att  # noqa: E402
 from ffsr_pin.model.so3 import rotation_vectors  # noqa: E402
-from ffsr_pin.plots import ADMISSIBLE_CMAP, INADMISSIBLE_COLOR, new_figure, save  # noqa: E402
+from ffsr_pin.plots import ADMISSIBLE_CMAP, ADMISSIBLE_COLOR, INADMISSIBLE_COLOR, legend_below, new_figure, plain, save  # noqa: E402
 
 
 def scan_figure(scan, path: str | Path | None = None, title: str = "initial attitudes on SO(3)", boundary: np.ndarray | None = None):
@@ -144,3 +146,38 @@ def motion_figure(problem, result, path: str | Path | None = None, title: str = 
     ax.legend(fontsize=8)
     figure.suptitle(title)
     return figure if path is None else save(figure, path)  # the CLI writes the figure itself
+
+
+def workspace_figure(problem, workspace):
+    """The shells of a :class:`SpatialWorkspace` as bands of radius [m] (PIW green, PDW orange, the reach's
+    bounds dashed) and the path's radius |r_E(σ)| [m] along σ ∈ [0, 1], drawn orange where it lies in the PDW."""
+    figure, ax = new_figure(size=(7.0, 4.8))
+    locus = f"{workspace.measure} = {workspace.level:g}"
+    for a, b in workspace.pdw:
+        ax.axhspan(a, b, color=INADMISSIBLE_COLOR, alpha=0.25, lw=0, label=f"PDW ({locus} possible)")
+    for a, b in workspace.piw:
+        ax.axhspan(a, b, color=ADMISSIBLE_COLOR, alpha=0.25, lw=0, label=f"PIW (no {locus})")
+    for r in workspace.reach:
+        ax.axhline(r, color="0.3", ls="--", lw=1.0, label="reach")
+    sigma, radii = workspace.path_sigma, workspace.path_radii
+    in_pdw = np.zeros(radii.shape, dtype=bool)
+    for a, b in workspace.pdw:
+        in_pdw |= (radii >= a) & (radii <= b)
+    ax.plot(sigma, radii, "k-", lw=2.0, label="path |r_E(σ)|")
+    ax.plot(sigma, np.where(in_pdw, radii, np.nan), "-", color=INADMISSIBLE_COLOR, lw=3.0, label="path in the PDW")
+    ax.annotate("A", (0.0, radii[0]), textcoords="offset points", xytext=(4, 6))
+    ax.annotate("B", (1.0, radii[-1]), textcoords="offset points", xytext=(-12, 6))
+    span = workspace.reach[1] - workspace.reach[0]
+    ax.set(xlim=(0.0, 1.0), ylim=(max(0.0, workspace.reach[0] - 0.05 * span), workspace.reach[1] + 0.05 * span),
+           xlabel="σ (fraction of the path)", ylabel="distance from the system CM [m]",
+           title=plain(f"Shells about the CM, any base attitude: {Path(problem.robot.source).name}\n"
+                       + ("the path enters the PDW: meeting the locus depends on the start attitude" if workspace.path_in_pdw
+                          else "the path stays in the PIW: no start attitude meets the locus")))
+    ax.title.set_fontsize(10)
+    spots = np.linspace(0.12, 0.88, 9)  # each band's radii [m] at its middle, where the path is farthest from it
+    for a, b in workspace.pdw + workspace.piw:
+        middle = 0.5 * (a + b)
+        x = spots[int(np.argmax(np.abs(np.interp(spots, sigma, radii) - middle)))]
+        ax.annotate(f"[{a:.3f}, {b:.3f}] m", (x, middle), ha="center", va="center", fontsize=8, color="0.25")
+    legend_below(ax, columns=3)
+    return figure
