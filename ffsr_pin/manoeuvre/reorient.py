@@ -12,7 +12,9 @@ and the base attitude is the integral of eq (9) with ⁰ω0 = ⁰D⁻¹ (R0ᵀ h
 with the accurate follower's tolerances, :data:`~ffsr_pin.follow.accurate.ACCURATE`). The free coefficients c are
 found by ``scipy.optimize.least_squares`` (Levenberg–Marquardt) so that the final attitude meets the target: the residual is the
 rotation vector of R_targetᵀ R_end (3 entries; for a planar system its z entry, the error in θ0), plus a
-penalty on any excursion beyond the joint limits and a small regulariser on c. The search starts with K = 2
+penalty on any excursion beyond the joint limits, a penalty on each pointing cone's shortfall (its most negative
+margin along the manoeuvre, :mod:`ffsr_pin.model.pointing`, sampled like the joint limits, with a small buffer so
+that the accurate result keeps every margin ≥ 0) and a small regulariser on c. The search starts with K = 2
 coefficients per joint and adds more (and a few seeded random starts) until the attitude is within the
 tolerance; a last pass without the regulariser drives the error to the integrator's accuracy.
 
@@ -42,7 +44,7 @@ from scipy.optimize import least_squares
 from ffsr_pin.model import attitude as att
 from ffsr_pin.analysis.dynamics import DEFAULT_SAMPLES, TorqueResult, Trajectory, constrained_acceleration, inverse_dynamics, space_model
 from ffsr_pin.errors import FfsrError, InputValueError
-from ffsr_pin.follow.accurate import ACCURATE, FAST, FollowResult, PathFollower
+from ffsr_pin.follow.accurate import ACCURATE, FAST, FollowResult, PathFollower, PointingMargin, pointing_summary
 from ffsr_pin.model.robot import ARM_Q, ARM_V
 from ffsr_pin.manoeuvre.trajectory import RestToRestTrajectory
 
@@ -58,6 +60,11 @@ LIMIT_WEIGHT = 10.0
 """Weight of the joint-limit excursion [rad] in the residual."""
 LIMIT_SAMPLES = 201
 """Times at which the joint limits are checked during the search (the result is checked on its full grid)."""
+POINTING_WEIGHT = 10.0
+"""Weight of a pointing cone's shortfall [rad] (the negative part of its smallest margin) in the residual."""
+POINTING_BUFFER_DEG = 0.05
+"""The search counts a cone's margin as short below this [deg], so that the accurate integration, which differs
+from the fast one by far less, still keeps every margin ≥ 0 between the samples."""
 MAX_EVALUATIONS = 40
 """Iterations per least-squares run (Levenberg–Marquardt counts its finite-difference evaluations: each
 iteration costs the number of unknowns + 1)."""
@@ -132,6 +139,10 @@ class ReorientResult:
     evaluations: int = 0
     seconds: float = 0.0
     limits: dict = field(default_factory=dict)
+    pointing: list[PointingMargin] = field(default_factory=list)
+    """Each pointing cone's smallest margin [deg] along the manoeuvre (``fraction_at_min``: of its duration)."""
+    pointing_margins: np.ndarray | None = field(default=None, repr=False)
+    """The margins [deg] (K×C) at the trajectory's samples."""
 
     @property
     def duration(self) -> float:
@@ -181,6 +192,7 @@ class ReorientResult:
             "momentum": [float(x) for x in self.h_cm],
             "momentum_drift": self.momentum_drift,
             "limits": self.limits,
+            "pointing": [p.to_json() for p in self.pointing],
             "samples": int(self.trajectory.times.size),
             "evaluations": self.evaluations,
             "seconds": self.seconds,
@@ -224,6 +236,19 @@ def integrate_attitude(
     return solution
 
 
+def pointing_margins_along(follower: PathFollower, solution, duration: float, samples: int = LIMIT_SAMPLES) -> np.ndarray:
+    """The pointing margins [deg] (samples × C) on ``samples`` times of [0, T] from a dense eq-(9) solution."""
+    quaternions = solution.sol(np.linspace(0.0, duration, samples)).T
+    return follower.pointing_margins(quaternions)
+
+
+def pointing_shortfall(margins: np.ndarray, buffer_deg: float = 0.0) -> np.ndarray:
+    """Per cone, how far [rad] its smallest margin falls below ``buffer_deg`` (0 when it stays above)."""
+    if margins.shape[-1] == 0:
+        return np.zeros(0)
+    return np.radians(np.maximum(0.0, buffer_deg - np.min(margins, axis=0)))
+
+
 def attitude_error(target: np.ndarray, reached: np.ndarray, planar: bool) -> np.ndarray:
     """The rotation vector [rad] of R_targetᵀ R_reached (its z entry for a planar system)."""
     error = pin.log3(att.rotation_matrix(target).T @ att.rotation_matrix(att.normalised(reached)))
@@ -262,34 +287,54 @@ class _Search:
     def joints(self, c: np.ndarray, duration: float) -> RestToRestTrajectory:
         return RestToRestTrajectory.make(self.q_from, self.q_end, c, duration)
 
-    def end_attitude(self, joints: RestToRestTrajectory, tolerances: dict | None = None) -> np.ndarray:
+    @property
+    def pointed(self) -> bool:
+        return bool(self.follower.pointing)
+
+    def motion(self, joints: RestToRestTrajectory, tolerances: dict | None = None):
+        """One integration of eq (9) along ``joints`` (dense when there are pointing cones to sample)."""
         self.evaluations += 1
-        return att.normalised(integrate_attitude(self.follower, joints, self.quaternion, self.h_cm, tolerances=tolerances).y[:, -1])
+        return integrate_attitude(self.follower, joints, self.quaternion, self.h_cm, dense=self.pointed, tolerances=tolerances)
+
+    def shortfall(self, joints: RestToRestTrajectory, solution, buffer_deg: float) -> np.ndarray:
+        """Per pointing cone, its shortfall [rad] below ``buffer_deg`` along the motion (empty without cones)."""
+        if not self.pointed:
+            return np.zeros(0)
+        return pointing_shortfall(pointing_margins_along(self.follower, solution, joints.duration), buffer_deg)
+
+    def end_attitude(self, joints: RestToRestTrajectory, tolerances: dict | None = None) -> np.ndarray:
+        return att.normalised(self.motion(joints, tolerances).y[:, -1])
 
     def residuals(self, c: np.ndarray, duration: float, regulariser: float, tolerances: dict | None, good_enough: float) -> np.ndarray:
         """Attitude error [rad], weighted joint-limit excursions, regularised c; raises :class:`_Converged` at
         an attitude error below ``good_enough`` [rad] inside the limits (least_squares has no such criterion)."""
         beyond = float(np.max(np.abs(c))) - COEFFICIENT_BOUND if c.size else -1.0
         if beyond > 0.0:  # a step to a huge loop: refused without integrating it (LM then shortens its step)
-            size = (1 if self.planar else 3) + self.q_from.size + (c.size if regulariser else 0)
+            size = (1 if self.planar else 3) + self.q_from.size + len(self.follower.pointing) + (c.size if regulariser else 0)
             return np.full(size, np.pi * (1.0 + beyond))
         joints = self.joints(c, duration)
+        solution = self.motion(joints, tolerances)
         if self.planar and self.wrap is not None:
-            error = np.array([self.unwrapped_angle(joints, tolerances) - self.wrap])
+            error = np.array([self.unwrapped(solution) - self.wrap])
         else:
-            error = attitude_error(self.target, self.end_attitude(joints, tolerances), self.planar)
+            error = attitude_error(self.target, solution.y[:, -1], self.planar)
         excess = joint_limit_excess(self.follower, joints)
-        if np.linalg.norm(error) <= good_enough and not np.any(excess):
+        short = self.shortfall(joints, solution, POINTING_BUFFER_DEG)
+        if np.linalg.norm(error) <= good_enough and not np.any(excess) and not np.any(short):
             raise _Converged(c.copy())
-        parts = [error, LIMIT_WEIGHT * excess]
+        parts = [error, LIMIT_WEIGHT * excess, POINTING_WEIGHT * short]
         if regulariser:
             parts.append(regulariser * c)
         return np.concatenate(parts)
 
     def unwrapped_angle(self, joints: RestToRestTrajectory, tolerances: dict | None = None) -> float:
         """The planar base angle θ0 [rad] at the end, counted continuously from the start's (no wrap at ±π)."""
-        self.evaluations += 1
-        y = integrate_attitude(self.follower, joints, self.quaternion, self.h_cm, tolerances=tolerances).y
+        return self.unwrapped(self.motion(joints, tolerances))
+
+    @staticmethod
+    def unwrapped(solution) -> float:
+        """The planar θ0 [rad] at the end of an eq-(9) solution, counted continuously from its start."""
+        y = solution.y
         return float(np.unwrap(2.0 * np.arctan2(y[2], y[3]))[-1])
 
     def wraps(self, c0: np.ndarray, duration: float) -> list[float]:
@@ -312,10 +357,12 @@ class _Search:
             return done.coefficients
 
     def error(self, c: np.ndarray, duration: float) -> tuple[float, float]:
-        """(attitude error [rad] at the accurate tolerances, joint-limit excursion [rad]) of coefficients c."""
+        """(attitude error [rad] at the accurate tolerances, excursion [rad]: the largest of the joint-limit
+        excursions and of the pointing cones' shortfalls below 0) of coefficients c."""
         joints = self.joints(c, duration)
-        return (float(np.linalg.norm(attitude_error(self.target, self.end_attitude(joints), self.planar))),
-                float(np.max(joint_limit_excess(self.follower, joints))))
+        solution = self.motion(joints)
+        excess = np.concatenate([joint_limit_excess(self.follower, joints), self.shortfall(joints, solution, 0.0)])
+        return float(np.linalg.norm(attitude_error(self.target, solution.y[:, -1], self.planar))), float(np.max(excess))
 
     def say(self, message: str) -> None:
         if self.progress is not None:
@@ -347,7 +394,7 @@ class _Search:
                 self.wrap = None
                 err, excess = self.error(c, duration)
                 self.say(f"{count} coefficients per joint, start {index + 1}/{len(runs)}: attitude error "
-                         f"{np.degrees(err):.4g}°, joint-limit excursion {excess:.3g} rad")
+                         f"{np.degrees(err):.4g}°, {'limit' if self.pointed else 'joint-limit'} excursion {excess:.3g} rad")
                 score = err + LIMIT_WEIGHT * excess
                 if best is None or score < best[0]:
                     best = (score, c.reshape(n, count), err, excess)
@@ -495,6 +542,8 @@ def plan_reorientation(
         q_from = problem.start_joint_angles(quaternion)
     else:
         q_from = check_joint_angles(follower, from_q)
+    check_pointing(follower, quaternion, "the start attitude")
+    check_pointing(follower, target, "the target attitude")
     q_end = problem.start_joint_angles(target)
     search = _Search(follower, q_from, q_end, quaternion, target, h_cm, np.radians(tolerance_deg), progress)
     limited = max_rate is not None or max_torque is not None
@@ -512,13 +561,15 @@ def plan_reorientation(
             c, err, excess = search.solve(T, warm=c, polish=False)
         if err <= search.tolerance and excess == 0.0:
             c, err, excess = search.polish(c, T, err)
-    _raise_if_missed(err, excess, tolerance_deg, c, robot)
+    _raise_if_missed(err, excess, tolerance_deg, c, search, T)
     joints = search.joints(c, T)
     if zero_momentum and limited and duration is None:
         rate, torque = _peaks(follower, joints, quaternion, h_cm, samples)
         joints = joints.with_duration(_limit_duration(T, rate, torque, max_rate, max_torque) * (1.0 + 1e-9))
     trajectory, torques, wrench, drift = sample_motion(follower, joints, quaternion, h_cm, samples)
     _raise_if_over(trajectory, torques, max_rate, max_torque, joints.duration, duration is not None)
+    margins = follower.pointing_margins(trajectory.quaternions)
+    _raise_if_outside(follower, margins, trajectory.fractions)
     end_quaternion = trajectory.quaternions[-1]
     if np.dot(end_quaternion, target) < 0.0:
         end_quaternion = -end_quaternion
@@ -533,10 +584,39 @@ def plan_reorientation(
         joint_limit_violation=follower.joint_limit_violation(trajectory.joint_angles), momentum_drift=drift, h_cm=h_cm,
         then=then, evaluations=search.evaluations, seconds=time.monotonic() - started,
         limits={"max_rate": max_rate, "max_torque": max_torque},
+        pointing=pointing_summary(follower.pointing, margins, trajectory.fractions), pointing_margins=margins,
     )
 
 
-def _raise_if_missed(err: float, excess: float, tolerance_deg: float, c: np.ndarray, robot) -> None:
+def check_pointing(follower: PathFollower, quaternion: np.ndarray, what: str) -> None:
+    """An InputValueError (option ``target``) naming the first pointing cone that ``quaternion`` breaks."""
+    margins = follower.pointing_margins(np.asarray(quaternion, dtype=float)[None, :])[0]
+    for constraint, margin in zip(follower.pointing, margins):
+        if margin < 0.0:
+            raise InputValueError(
+                f"{what} {np.round(quaternion, 4).tolist()} is outside the pointing limit {constraint.describe()} (by {-margin:.3g}°); "
+                "an arm-only manoeuvre must keep every cone all the way, so choose an attitude inside it", option="target",
+            )
+
+
+def _raise_if_outside(follower: PathFollower, margins: np.ndarray, fractions: np.ndarray) -> None:
+    """ManoeuvreNotFound naming the first cone whose margin [deg] falls below 0 on the sampled manoeuvre."""
+    for c, constraint in enumerate(follower.pointing):
+        k = int(np.argmin(margins[:, c]))
+        if margins[k, c] < 0.0:
+            raise ManoeuvreNotFound(
+                f"no arm-only manoeuvre found inside the pointing limit {constraint.describe()}: the best leaves it by "
+                f"{-margins[k, c]:.3g}° at {fractions[k]:.3f} of the way; widen the cone or choose a nearer target", option="target",
+            )
+
+
+def _raise_if_missed(err: float, excess: float, tolerance_deg: float, c: np.ndarray, search: _Search, duration: float) -> None:
+    if excess > 0.0 and search.pointed:
+        joints = search.joints(c, duration)
+        solution = search.motion(joints)
+        margins = pointing_margins_along(search.follower, solution, duration)
+        if np.any(margins < 0.0):
+            _raise_if_outside(search.follower, margins, np.linspace(0.0, 1.0, margins.shape[0]))
     if excess > 0.0:
         raise ManoeuvreNotFound(
             f"no arm-only manoeuvre found inside the joint limits: the best turns the base to {np.degrees(err):.3g}° of the "
@@ -571,7 +651,9 @@ def recommended_target(problem, progress: bool = False) -> tuple[np.ndarray, flo
 
     recommended = plan(problem).to_json().get("recommended")
     if not recommended:
-        raise ManoeuvreNotFound("the plan recommends no start (no admissible initial attitude was found); give the target attitude", option="target")
+        cones = problem.follower.pointing
+        under = f" under the pointing limits ({'; '.join(c.describe() for c in cones)})" if cones else ""
+        raise ManoeuvreNotFound(f"the plan recommends no start (no admissible initial attitude was found{under}); give the target attitude", option="target")
     if "theta0_deg" in recommended:
         target = att.planar_quaternion(np.radians(recommended["theta0_deg"]))
     else:
