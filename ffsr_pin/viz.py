@@ -56,6 +56,9 @@ END_COLOR = 0xFF00FF
 SINGULAR_COLOR = 0xFF2020
 CM_COLOR = 0xFFFFFF
 AXIS_COLORS = (0xFF3030, 0x30FF30, 0x3080FF)  # inertial x, y, z
+PHASE_COLORS = (0xFF8C00, 0x00C0FF)  # the phase marker of a sequence: orange while the first run plays, then blue
+HIDDEN_SCALE = 1e-6
+"""A phase marker that is not shown is scaled down to this (meshcat animates transforms, not visibility)."""
 
 
 # -- the server ---------------------------------------------------------------------------------------------
@@ -230,6 +233,18 @@ class Run:
         return float(self.result.times[-1] - self.result.times[0])
 
 
+@dataclass
+class Motion:
+    """A sampled motion that is not a path following (an arm-only reorientation): what :class:`Run` reads of a
+    :class:`~ffsr_pin.follow.accurate.FollowResult`. ``times`` [s], ``joint_angles`` [rad] (K×N), ``quaternions`` (K×4)."""
+
+    times: np.ndarray
+    joint_angles: np.ndarray
+    quaternions: np.ndarray
+    reached: bool = True
+    singular_point: np.ndarray | None = None
+
+
 def resample(result: FollowResult, times: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Joint angles and unit quaternions at ``times`` [s] (clamped to the run), by interpolation of the samples."""
     t = result.times
@@ -346,6 +361,7 @@ def build_scene(
     playback: float = 6.0,
     fps: int = 30,
     pause: float = 1.0,
+    phase_markers: bool = False,
 ) -> SceneInfo:
     """Draw the path, markers, CM, inertial frame and robot(s), and send the animation of ``runs``.
 
@@ -356,6 +372,8 @@ def build_scene(
         runs: one or two motions.
         layout: ``"side-by-side"`` (one robot per run, the second offset along x) or ``"sequence"`` (one
             robot plays the runs one after the other, ``pause`` [s] apart).
+        phase_markers: with ``"sequence"``, a sphere above the scene shows which run plays (:data:`PHASE_COLORS`:
+            orange for the first, blue for the second); it changes at the join, after the pause.
         playback: the longest run (side by side) or all runs (sequence) play in this many seconds [s];
             the quintic law keeps its shape.
     """
@@ -454,6 +472,8 @@ def build_scene(
         if layout == "sequence":
             start_frame += len(qs)
     info.playback = max(r["plays_from_s"] + r["plays_for_s"] for r in info.runs)
+    if phase_markers and layout == "sequence":
+        _phase_markers(animation, vis, root, info, np.array([center[0], center[1], scene_high[2] + 0.1 * size]), 0.04 * size, fps)
     vis.set_animation(animation, play=True, repetitions=1)
     return info
 
@@ -470,6 +490,25 @@ def _animate(animation: Animation, vis, viewer, configuration_list: np.ndarray, 
         with animation.at_frame(vis, start_frame + i) as frame:
             for g, name in enumerate(names):
                 frame[name].set_transform(geometry_data.oMg[g].homogeneous)
+
+
+def _phase_markers(animation: Animation, vis, root, info: SceneInfo, position: np.ndarray, radius: float, fps: int) -> None:
+    """One sphere per run at ``position`` [m], full size while its run plays (and during the pause before the next
+    one), scaled to :data:`HIDDEN_SCALE` otherwise; each run's entry of ``info`` gets its ``phase_color``."""
+    firsts = [int(round(entry["plays_from_s"] * fps)) for entry in info.runs]
+    for k, entry in enumerate(info.runs):
+        color = PHASE_COLORS[k % len(PHASE_COLORS)]
+        entry["phase_color"] = f"#{color:06x}"
+        _sphere(root[f"phase_{k}"], position, radius, color)
+        keys = [(0, k == 0)]
+        if k > 0:
+            keys += [(firsts[k] - 1, False), (firsts[k], True)]
+        if k + 1 < len(firsts):
+            keys += [(firsts[k + 1] - 1, True), (firsts[k + 1], False)]
+        for frame_number, shown in keys:
+            transform = _translation(position) @ mtf.scale_matrix(1.0 if shown else HIDDEN_SCALE)
+            with animation.at_frame(vis, max(frame_number, 0)) as frame:
+                frame[f"ffsr/phase_{k}"].set_transform(transform)
 
 
 def _camera(vis, half_extent: np.ndarray, planar: bool) -> None:
@@ -490,9 +529,10 @@ def _camera(vis, half_extent: np.ndarray, planar: bool) -> None:
     vis["/Cameras/default/rotated/<object>"].set_property("position", [float(x), float(z), float(-y)])
 
 
-def scene_html(robot, path, runs: Sequence[Run], layout: str = "side-by-side", playback: float = 6.0) -> tuple[str, SceneInfo]:
+def scene_html(robot, path, runs: Sequence[Run], layout: str = "side-by-side", playback: float = 6.0,
+               phase_markers: bool = False) -> tuple[str, SceneInfo]:
     """One self-contained HTML page (meshcat's viewer, the scene and its animation), from a private server."""
     PLAYBACK_S.check(playback, "playback")  # before a server starts
     with LoopbackServer(web_port=0) as server:
-        info = build_scene(server.visualizer, robot, path, runs, layout=layout, playback=playback)
+        info = build_scene(server.visualizer, robot, path, runs, layout=layout, playback=playback, phase_markers=phase_markers)
         return server.visualizer.static_html(), info

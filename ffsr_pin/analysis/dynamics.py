@@ -40,7 +40,7 @@ from __future__ import annotations
 
 import csv
 from dataclasses import dataclass, field
-from typing import TextIO
+from typing import Sequence, TextIO
 
 import numpy as np
 import pinocchio as pin
@@ -188,9 +188,10 @@ class TorqueResult:
             }
         return out
 
-    def write_csv(self, stream: TextIO) -> None:
+    def write_csv(self, stream: TextIO, extra: dict[str, Sequence] | None = None) -> None:
         """The whole trajectory as CSV on a text stream: time, q, q̇, q̈, quaternion, ⁰ω0, τ, end-effector
-        position, one row per sample (the CLI gives the stream of an atomically written file).
+        position, one row per sample (the CLI gives the stream of an atomically written file); ``extra``: more
+        columns (name → one value per sample, written as text), appended on the right.
         """
         tr = self.trajectory
         n = tr.joint_angles.shape[1]
@@ -204,14 +205,16 @@ class TorqueResult:
             + [f"tau{i + 1}_Nm" for i in range(n)]
             + ["ee_x_m", "ee_y_m", "ee_z_m"]
         )
+        extra = extra or {}
+        header += list(extra)
         rows = np.column_stack(
             [tr.times, tr.joint_angles, tr.joint_rates, tr.joint_accelerations, tr.quaternions,
              tr.base_angular_velocity, self.torques, tr.ee]
         )
         writer = csv.writer(stream)
         writer.writerow(header)
-        for row in rows:
-            writer.writerow([repr(float(x)) for x in row])
+        for k, row in enumerate(rows):
+            writer.writerow([repr(float(x)) for x in row] + [str(column[k]) for column in extra.values()])
 
 
 # -- the free-floating model ------------------------------------------------------------------------------------
@@ -462,8 +465,13 @@ def replay(
     trajectory: Trajectory,
     torques: np.ndarray,
     h_cm: np.ndarray,
+    on_path: np.ndarray | None = None,
 ) -> ReplayResult:
-    """Integrate ``pin.aba`` from the trajectory's initial state under the joint torques (cubic splines in t)."""
+    """Integrate ``pin.aba`` from the trajectory's initial state under the joint torques (cubic splines in t).
+
+    ``on_path``: a boolean mask of the samples at which the end-effector should be on ``path`` (default all);
+    ``max_path_error`` [m] is measured there only (a manoeuvre before the path leaves it on purpose).
+    """
     data = model.createData()
     nq, nv = model.nq, model.nv
     spline = CubicSpline(trajectory.times, torques, axis=0)
@@ -498,12 +506,27 @@ def replay(
         configurations=qs,
         velocities=vs,
         ee=ee,
-        max_path_error=float(np.max(path_distance(path, ee))),
+        max_path_error=float(np.max(path_distance(path, ee if on_path is None else ee[on_path]))),
         max_tracking_error=float(np.max(np.linalg.norm(ee - trajectory.ee, axis=1))),
         final_joint_error=float(np.max(np.abs(qs[-1, ARM_Q] - trajectory.configurations[-1, ARM_Q]))),
         linear_momentum_drift=linear_drift,
         angular_momentum_drift=angular_drift,
     )
+
+
+def momentum_checks(model: pin.Model, trajectory: Trajectory, h_cm: np.ndarray) -> tuple[float, float, float, float]:
+    """(linear scale [N s], angular scale [N m s], planned linear drift [N s], planned angular drift [N m s]) over the
+    trajectory's samples: the scales are the largest :func:`body_momentum_sums` (the angular one at least |h_CM|),
+    the drifts the largest |p − 0| and |h − h_CM| of Pinocchio's centroidal momentum."""
+    data = model.createData()
+    linear_scale = angular_scale = planned_linear = planned_angular = 0.0
+    for q, v in zip(trajectory.configurations, trajectory.velocities):
+        lin, ang = body_momentum_sums(model, data, q, v)
+        linear_scale, angular_scale = max(linear_scale, lin), max(angular_scale, ang)
+        momentum = pin.computeCentroidalMomentum(model, data, q, v)
+        planned_linear = max(planned_linear, float(np.linalg.norm(momentum.linear)))
+        planned_angular = max(planned_angular, float(np.linalg.norm(momentum.angular - h_cm)))
+    return linear_scale, max(angular_scale, float(np.linalg.norm(h_cm))), planned_linear, planned_angular
 
 
 # -- everything together ------------------------------------------------------------------------------------------
@@ -538,15 +561,7 @@ def joint_torques(
     trajectory = plan_trajectory(follower, follow.start.joint_angles, follow.start.quaternion, samples, follow.orientation)
     generalized = inverse_dynamics(model, trajectory)
     h_cm = follower.h_cm.copy()
-    data = model.createData()
-    linear_scale = angular_scale = 0.0
-    planned_linear = planned_angular = 0.0
-    for q, v in zip(trajectory.configurations, trajectory.velocities):
-        lin, ang = body_momentum_sums(model, data, q, v)
-        linear_scale, angular_scale = max(linear_scale, lin), max(angular_scale, ang)
-        momentum = pin.computeCentroidalMomentum(model, data, q, v)
-        planned_linear = max(planned_linear, float(np.linalg.norm(momentum.linear)))
-        planned_angular = max(planned_angular, float(np.linalg.norm(momentum.angular - h_cm)))
+    linear_scale, angular_scale, planned_linear, planned_angular = momentum_checks(model, trajectory, h_cm)
     result = TorqueResult(
         trajectory=trajectory,
         torques=generalized[:, ARM_V].copy(),
@@ -556,7 +571,7 @@ def joint_torques(
         duration=follower.path.duration,
         follow=follow,
         linear_momentum_scale=linear_scale,
-        angular_momentum_scale=max(angular_scale, float(np.linalg.norm(h_cm))),
+        angular_momentum_scale=angular_scale,
         planned_linear_momentum_drift=planned_linear,
         planned_angular_momentum_drift=planned_angular,
         path_error_max=float(np.max(path_distance(follower.path, trajectory.ee))),

@@ -33,15 +33,11 @@ def _positive(what: str):
     return check
 
 
-def register(subparsers: argparse._SubParsersAction) -> None:
-    parser = subparsers.add_parser(
-        "reorient", help="arm-only manoeuvre that turns the base to an admissible start of the path (ref. [5])",
-        description="Plan an arm-only manoeuvre (Tortopidis & Papadopoulos 2007) from the current state to rest at the path start, "
-        "on the configured branch, at the plan's recommended attitude (or --to-theta0 / --to-quat). Not modelled: self-collision, "
-        "contact of the arm with the spacecraft body.",
-    )
+def add_reorient_flags(parser: argparse.ArgumentParser, start_required: bool = False) -> None:
+    """CONFIG and the manoeuvre's flags (start, target, tolerance, limits, duration, samples), shared with ``ffsr mission``
+    (``start_required``: one of --from-theta0 / --from-quat must be given)."""
     parser.add_argument("config", metavar="CONFIG")
-    start = parser.add_mutually_exclusive_group()
+    start = parser.add_mutually_exclusive_group(required=start_required)
     start.add_argument("--from-theta0", type=ANGLE_DEG, metavar="DEG", help="current base angle θ0 [deg] (planar; default: the configuration's initial)")
     start.add_argument("--from-quat", type=float, nargs=4, metavar=("E1", "E2", "E3", "N"), help="current attitude, Euler parameters, scalar last")
     parser.add_argument("--from-q", type=float, nargs="+", metavar="Q", help="current joint angles [rad] (default: the configured branch at the path start)")
@@ -54,6 +50,23 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--max-torque", type=_positive("a joint-torque bound in N m"), metavar="NM", help="bound on every |τ_i| [N m]; sets the duration")
     parser.add_argument("--duration", type=_positive("a duration in seconds"), metavar="S", help="manoeuvre duration [s] (default: the shortest within the limits, else the path's duration)")
     parser.add_argument("--samples", type=integer_in(3, None, "a number of time samples"), help="time samples of the trajectory (default 801)")
+
+
+def reorient_arguments(args: argparse.Namespace) -> dict:
+    """The keyword arguments of :func:`~ffsr_pin.manoeuvre.reorient.reorient_problem` from :func:`add_reorient_flags`' flags."""
+    return dict(from_theta0_deg=args.from_theta0, from_quaternion=args.from_quat, from_q=args.from_q, to_theta0_deg=args.to_theta0,
+                to_quaternion=args.to_quat, tolerance_deg=args.tolerance_deg, max_rate=args.max_rate, max_torque=args.max_torque,
+                duration=args.duration)
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser(
+        "reorient", help="arm-only manoeuvre that turns the base to an admissible start of the path (ref. [5])",
+        description="Plan an arm-only manoeuvre (Tortopidis & Papadopoulos 2007) from the current state to rest at the path start, "
+        "on the configured branch, at the plan's recommended attitude (or --to-theta0 / --to-quat). Not modelled: self-collision, "
+        "contact of the arm with the spacecraft body.",
+    )
+    add_reorient_flags(parser)
     parser.add_argument("--csv", metavar="FILE.csv", help="write the trajectory with the columns of `ffsr torques --csv`")
     parser.add_argument("--plot", metavar="FILE.png", help="joint angles, base attitude, rates and torques against time")
     parser.add_argument("--force", action="store_true", help="overwrite existing --plot / --csv files")
@@ -82,6 +95,7 @@ def _table(payload: dict) -> str:
         f"max |q̇| {_vector(payload['max_abs_joint_rate'])} rad/s, max |τ| {_vector(payload['max_abs_torque'], 3)} N m",
         f"checks      joint-limit violation {payload['joint_limit_violation']:.3g} rad, momentum drift {payload['momentum_drift']:.2e} N m s, "
         f"base wrench {payload['base_wrench_max']:.2e} (N, N m)",
+        *[f"pointing    {p['name']}: smallest margin {p['min_margin_deg']:.3f}° at {p['fraction_at_min']:.4f} of the manoeuvre" for p in payload.get("pointing", [])],
         f"then        {verdict}: min |measure| {then['min_abs_measure']:.4f} ({then['measure']}, margin {then['margin']:g}), "
         f"stopped at fraction {then['stop_fraction']:.4f} ({then['stop_reason']})",
         "not modelled: self-collision, contact of the arm with the spacecraft body",
@@ -109,10 +123,7 @@ def run_reorient(args: argparse.Namespace) -> int:
     problem = load_problem(args)
     from ffsr_pin.manoeuvre.reorient import reorient_problem
 
-    result = reorient_problem(
-        problem, args.from_theta0, args.from_quat, args.from_q, args.to_theta0, args.to_quat, args.tolerance_deg,
-        args.max_rate, args.max_torque, args.duration, samples, progress=None if args.no_progress else _progress,
-    )
+    result = reorient_problem(problem, samples=samples, progress=None if args.no_progress else _progress, **reorient_arguments(args))
     payload = {**result.to_json(), "path": problem.path.to_json()}
     if csv_path is not None:
         write_text(csv_path, result.write_csv, args.force, "--csv")

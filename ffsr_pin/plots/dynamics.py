@@ -83,3 +83,12 @@ def save_torque_figure(result, path: str | Path, title: str | None = None) -> Pa
     finally:
         plt.close(fig)
     return path
+
+
+def mark_time(figure: plt.Figure, time: float, label: str) -> None:
+    """A vertical dashed line at ``time`` [s] on every panel of ``figure``, labelled on the first (e.g. a join)."""
+    for k, ax in enumerate(figure.axes):
+        ax.axvline(time, color="k", ls="--", lw=0.9)
+        if k == 0:
+            ax.annotate(label, xy=(time, 1.0), xycoords=("data", "axes fraction"), xytext=(3, -10), textcoords="offset points",
+                        fontsize=8, ha="left", va="top")

@@ -1,0 +1,103 @@
+"""``ffsr mission``: the whole timeline, the arm-only reorientation of the base then the path, as one trajectory.
+
+See :mod:`ffsr_pin.manoeuvre.mission`. The flags of the manoeuvre are ``ffsr reorient``'s; the outputs are
+``ffsr torques``' (CSV with a ``phase`` column, figure with the join marked) and ``ffsr viz``'s HTML page.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from ffsr_pin.cli import add_json_flag, check_sample_memory, emit, load_problem, refuse_unused
+from ffsr_pin.cli.output import FIGURE_SUFFIXES, destination, write_bytes, write_figure, write_text
+from ffsr_pin.cli.reorient import _attitude, _progress, _vector, add_reorient_flags, reorient_arguments
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser(
+        "mission", help="the reorientation of the base (ffsr reorient) then the path from the state it reaches, as one trajectory",
+        description="Plan `ffsr reorient`'s arm-only manoeuvre from the given state, then follow the path from the state it "
+        "reaches: joint torques (eq 3, RNEA) over both phases and one forward-dynamics (ABA) replay of the whole timeline. "
+        "Not modelled: self-collision, contact of the arm with the spacecraft body.",
+    )
+    add_reorient_flags(parser, start_required=True)
+    parser.add_argument("--csv", metavar="FILE.csv", help="write the timeline: the columns of `ffsr torques --csv` plus `phase`")
+    parser.add_argument("--plot", metavar="FILE.png", help="joint angles, base attitude, rates and torques against time, the join marked")
+    parser.add_argument("--html", metavar="FILE.html", help="a self-contained meshcat page: the reorientation, then the path")
+    parser.add_argument("--force", action="store_true", help="overwrite existing --plot / --csv / --html files")
+    parser.add_argument("--no-progress", action="store_true", help="no progress lines on stderr")
+    add_json_flag(parser)
+    parser.set_defaults(func=run_mission)
+
+
+def _table(payload: dict) -> str:
+    reorient, path = payload["reorient"], payload["path"]
+    verdict = "ADMISSIBLE" if payload["admissible"] else "NOT ADMISSIBLE"
+    lines = [
+        f"result      {verdict}: {payload['duration']:.6g} s in all, the path from t = {payload['join_time']:.6g} s",
+        f"reorient    {_attitude(reorient['from'])} → {_attitude(reorient['end'])} ({reorient['turn_deg']:.2f}° turn, "
+        f"{reorient['attitude_error_deg']:.3g}° from the target) in {reorient['duration']:.6g} s",
+        *[f"pointing    {p['name']}: smallest margin {p['min_margin_deg']:.3f}° in the reorientation" for p in reorient.get("pointing", [])],
+        f"path        min |measure| {path['min_abs_measure']:.4f} ({path['measure']}, margin {path['margin']:g}), "
+        f"stopped at fraction {path['stop_fraction']:.4f} ({path['stop_reason']})",
+        *[f"pointing    {p['name']}: smallest margin {p['min_margin_deg']:.3f}° along the path" for p in path.get("pointing", [])],
+        f"max |τ|     {_vector(payload['max_abs_torque'], 3)} N m (per joint, both phases)",
+        f"replay      ABA of the whole timeline: end-effector within {payload['replay_max_error']:.3g} m of the path, "
+        f"momentum drift {payload['momentum_drift']:.2e} N m s (scale {payload['momentum_scale']:.3g})",
+        "not modelled: self-collision, contact of the arm with the spacecraft body",
+    ]
+    for key in ("plot", "csv", "html"):
+        if key in payload:
+            lines.append(f"{key:<12}{payload[key]}")
+    return "\n".join(lines)
+
+
+def run_mission(args: argparse.Namespace) -> int:
+    from ffsr_pin.analysis.dynamics import DEFAULT_SAMPLES
+    from ffsr_pin.cli.torques import TORQUE_BYTES_PER_SAMPLE
+
+    refuse_unused(args, {"--force": args.force and args.plot is None and args.csv is None and args.html is None},
+                  "here (--force needs --plot, --csv or --html)")
+    samples = DEFAULT_SAMPLES if args.samples is None else args.samples
+    check_sample_memory(2 * samples, TORQUE_BYTES_PER_SAMPLE, "--samples")
+    plot_path = destination(args.plot, FIGURE_SUFFIXES, "--plot", args.force)
+    csv_path = destination(args.csv, (".csv",), "--csv", args.force)
+    html_path = destination(args.html, (".html", ".htm"), "--html", args.force)
+    problem = load_problem(args, load_visuals=html_path is not None)
+    from ffsr_pin.manoeuvre.mission import mission_problem
+
+    result = mission_problem(problem, samples=samples, progress=None if args.no_progress else _progress, **reorient_arguments(args))
+    payload = result.to_json()
+    if csv_path is not None:
+        write_text(csv_path, result.write_csv, args.force, "--csv")
+        payload["csv"] = str(csv_path)
+    if plot_path is not None:
+        write_figure(plot_path, mission_figure(result, Path(args.config).name), args.force, dpi=110)
+        payload["plot"] = str(plot_path)
+    if html_path is not None:
+        html, info = mission_scene(problem, result)
+        payload["html_bytes"] = write_bytes(html_path, html.encode("utf-8"), args.force, "--html")
+        payload["html"] = str(html_path)
+        payload["scene"] = info.to_json()
+    return emit(args, payload, _table)
+
+
+def mission_figure(result, name: str):
+    """``ffsr torques``' figure of the whole timeline, with the join marked on every panel."""
+    from ffsr_pin.plots.dynamics import mark_time, torque_figure
+
+    figure = torque_figure(result, title=f"{name}: reorientation ({result.reorient.turn_deg:.1f}° in {result.join_time:.4g} s), "
+                                         f"then the path ({result.duration - result.join_time:.4g} s)")
+    mark_time(figure, result.join_time, "join: path starts")
+    return figure
+
+
+def mission_scene(problem, result, playback: float = 8.0):
+    """``ffsr viz``'s self-contained page of the two phases in sequence, with a phase marker that changes at the join."""
+    from ffsr_pin.viz import Motion, Run, scene_html
+
+    reorient = result.reorient
+    motion = Motion(times=reorient.trajectory.times, joint_angles=reorient.trajectory.joint_angles, quaternions=reorient.trajectory.quaternions)
+    runs = [Run("reorientation (arm only)", motion), Run("path", result.path.follow)]
+    return scene_html(problem.robot, problem.path, runs, layout="sequence", playback=playback, phase_markers=True)

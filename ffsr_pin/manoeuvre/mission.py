@@ -1,0 +1,164 @@
+"""The whole timeline of a mission: the arm-only reorientation of the base, then the path from the state it reaches.
+
+Phase 1 is :func:`~ffsr_pin.manoeuvre.reorient.reorient_problem`'s manoeuvre on [0, T₁]; it ends at rest at the
+path start (q̇ = q̈ = 0, so τ = 0 there). Phase 2 is the path of the configuration, followed from that state under
+its rest-to-rest time law (:func:`~ffsr_pin.analysis.dynamics.joint_torques`), on [T₁, T₁ + T₂]; it starts at rest
+too, so the joint torques of eq (3) (RNEA on the actual q(t) of each phase) are continuous at the join, and zero.
+
+The two sampled trajectories are put on one time axis (the path's first sample is the reorientation's last, and
+appears once), and one ABA replay (:func:`~ffsr_pin.analysis.dynamics.replay`) drives the free-floating model
+through both phases with the joined torques: its end-effector is compared with the path during phase 2 only, and
+its momentum with (0, h_CM) all the way.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Callable, TextIO
+
+import numpy as np
+
+from ffsr_pin.analysis.dynamics import (
+    DEFAULT_SAMPLES, ReplayResult, TorqueResult, Trajectory, joint_torques, momentum_checks, replay, space_model,
+)
+from ffsr_pin.errors import FfsrError
+from ffsr_pin.manoeuvre.reorient import ReorientResult, reorient_problem
+
+PHASES = ("reorient", "path")
+"""The phase names of the timeline (the CSV's ``phase`` column)."""
+
+
+class MissionPathStops(FfsrError):
+    """The path from the reoriented state does not reach its end (a DS or a pointing limit on the way)."""
+
+    reason = "path_stops"
+
+
+@dataclass
+class MissionResult:
+    """Reorientation then path, on one time axis ``trajectory.times`` [s] (K samples).
+
+    ``torques`` τ [N m] (K×N, RNEA of each phase); ``phase`` the phase name of each sample (the join sample, at
+    ``join_time`` [s], is the reorientation's last); ``replay`` the ABA replay of the whole timeline, its
+    ``max_path_error`` [m] measured during the path phase; momentum scales [N s], [N m s] as in
+    :class:`~ffsr_pin.analysis.dynamics.TorqueResult`.
+    """
+
+    reorient: ReorientResult
+    path: TorqueResult
+    trajectory: Trajectory
+    torques: np.ndarray
+    phase: np.ndarray
+    join_time: float
+    replay: ReplayResult
+    linear_momentum_scale: float
+    angular_momentum_scale: float
+    planar: bool
+    joint_names: list[str] = field(default_factory=list)
+
+    @property
+    def duration(self) -> float:
+        """T₁ + T₂ [s]."""
+        return float(self.trajectory.times[-1])
+
+    @property
+    def max_abs_torque(self) -> np.ndarray:
+        """Largest |τ_i| [N m] of each joint over both phases."""
+        return np.max(np.abs(self.torques), axis=0)
+
+    @property
+    def admissible(self) -> bool:
+        """The path from the reoriented state is admissible (its margin and every pointing cone hold) and the
+        reorientation kept every pointing cone."""
+        return bool(self.path.follow.admissible and all(p.min_margin_deg >= 0.0 for p in self.reorient.pointing))
+
+    @property
+    def momentum_drift(self) -> float:
+        """The replay's largest |h − h_CM| [N m s] over the timeline."""
+        return self.replay.angular_momentum_drift
+
+    def to_json(self, trajectory: bool = False) -> dict:
+        out = {
+            "reorient": self.reorient.to_json(),
+            "path": self.path.follow.to_json(),
+            "duration": self.duration,
+            "join_time": self.join_time,
+            "samples": int(self.trajectory.times.size),
+            "max_abs_torque": [float(x) for x in self.max_abs_torque],
+            "replay_max_error": self.replay.max_path_error,
+            "replay_max_tracking_error": self.replay.max_tracking_error,
+            "momentum_drift": self.momentum_drift,
+            "momentum_scale": self.angular_momentum_scale,
+            "linear_momentum_drift": self.replay.linear_momentum_drift,
+            "linear_momentum_scale": self.linear_momentum_scale,
+            "admissible": self.admissible,
+        }
+        if trajectory:
+            tr = self.trajectory
+            out["trajectory"] = {"time": tr.times.tolist(), "phase": self.phase.tolist(), "q": tr.joint_angles.tolist(),
+                                 "quaternion": tr.quaternions.tolist(), "tau": self.torques.tolist(), "ee": tr.ee.tolist()}
+        return out
+
+    def write_csv(self, stream: TextIO) -> None:
+        """The timeline as CSV: the columns of ``ffsr torques --csv`` (its writer), plus ``phase``."""
+        TorqueResult.write_csv(self, stream, extra={"phase": self.phase})
+
+
+def _joined(first: Trajectory, second: Trajectory, offset: float) -> Trajectory:
+    """``first`` then ``second`` shifted by ``offset`` [s], without ``second``'s first sample (``first``'s last);
+    ``second``'s quaternions are put in ``first``'s hemisphere (q and −q are one attitude)."""
+    sign = 1.0 if float(first.quaternions[-1] @ second.quaternions[0]) >= 0.0 else -1.0
+    configurations = second.configurations.copy()
+    configurations[:, 3:7] *= sign
+
+    def cat(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        return np.concatenate([a, b[1:]])
+
+    return Trajectory(
+        times=cat(first.times, second.times + offset), fractions=cat(np.zeros_like(first.times), second.fractions),
+        joint_angles=cat(first.joint_angles, second.joint_angles), joint_rates=cat(first.joint_rates, second.joint_rates),
+        joint_accelerations=cat(first.joint_accelerations, second.joint_accelerations),
+        quaternions=cat(first.quaternions, sign * second.quaternions),
+        base_angular_velocity=cat(first.base_angular_velocity, second.base_angular_velocity), ee=cat(first.ee, second.ee),
+        configurations=cat(first.configurations, configurations), velocities=cat(first.velocities, second.velocities),
+        accelerations=cat(first.accelerations, second.accelerations),
+    )
+
+
+def join(problem, reoriented: ReorientResult, samples: int = DEFAULT_SAMPLES) -> MissionResult:
+    """The path after ``reoriented`` (its torques by RNEA, ``samples`` time samples), both phases on one time axis,
+    and their ABA replay.
+
+    Raises :class:`MissionPathStops` when the path from the reoriented state meets a DS or leaves a pointing cone.
+    """
+    follower = problem.follower
+    robot = follower.robot
+    then = reoriented.then
+    if not then.reached:
+        raise MissionPathStops(
+            f"the path from the reoriented state stops at fraction {then.stop_fraction:.4f} ({then.stop_reason}); "
+            "choose another target attitude (see ffsr plan)", option="target",
+        )
+    path = joint_torques(follower, reoriented.end_q, reoriented.end_quaternion, samples=samples, with_replay=False)
+    join_time = reoriented.duration
+    trajectory = _joined(reoriented.trajectory, path.trajectory, join_time)
+    torques = np.concatenate([reoriented.torques, path.torques[1:]])
+    phase = np.array([PHASES[0]] * reoriented.trajectory.times.size + [PHASES[1]] * (path.trajectory.times.size - 1))
+    model = space_model(robot.model)
+    h_cm = np.asarray(follower.h_cm, dtype=float)
+    linear_scale, angular_scale, _, _ = momentum_checks(model, trajectory, h_cm)
+    replayed = replay(model, robot, follower.path, trajectory, torques, h_cm, on_path=trajectory.times >= join_time)
+    return MissionResult(
+        reorient=reoriented, path=path, trajectory=trajectory, torques=torques, phase=phase, join_time=float(join_time),
+        replay=replayed, linear_momentum_scale=linear_scale, angular_momentum_scale=angular_scale, planar=robot.planar,
+        joint_names=list(robot.joint_names),
+    )
+
+
+def mission_problem(problem, samples: int | None = None, progress: Callable[[str], None] | None = None, **reorient) -> MissionResult:
+    """``ffsr mission``: :func:`~ffsr_pin.manoeuvre.reorient.reorient_problem` (its keyword arguments: ``from_theta0_deg``,
+    ``from_quaternion``, ``from_q``, ``to_theta0_deg``, ``to_quaternion``, ``tolerance_deg`` [deg], ``max_rate``
+    [rad/s], ``max_torque`` [N m], ``duration`` [s]), then :func:`join` with ``samples`` per phase."""
+    samples = DEFAULT_SAMPLES if samples is None else samples
+    reoriented = reorient_problem(problem, samples=samples, progress=progress, **reorient)
+    return join(problem, reoriented, samples)
