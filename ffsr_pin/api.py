@@ -98,6 +98,21 @@ class Study:
         return reorient_problem(self.problem, from_theta0_deg, from_quaternion, from_q, to_theta0_deg, to_quaternion, tolerance_deg,
                                 max_rate, max_torque, duration, samples, progress)
 
+    def mission(self, from_theta0_deg: float | None = None, from_quaternion=None, from_q=None, to_theta0_deg: float | None = None,
+                to_quaternion=None, tolerance_deg: float | None = None, max_rate: float | None = None, max_torque: float | None = None,
+                duration: float | None = None, samples: int | None = None, progress=None):
+        """``ffsr mission``: :meth:`reorient` (the same arguments: θ0 [deg], quaternions, q [rad], tolerance [deg],
+        max rate [rad/s], max torque [N m], duration [s]), then the path from the state it reaches, as one timeline
+        of ``samples`` time samples per phase; a :class:`~ffsr_pin.manoeuvre.mission.MissionResult`."""
+        from ffsr_pin.analysis.dynamics import DEFAULT_SAMPLES
+        from ffsr_pin.manoeuvre.mission import mission_problem
+
+        samples = DEFAULT_SAMPLES if samples is None else bounds.TORQUE_SAMPLES.check(samples, "samples", option="samples")
+        bounds.check_sample_memory(2 * samples, bounds.TORQUE_BYTES_PER_SAMPLE, "samples", option="samples")
+        return mission_problem(self.problem, samples=samples, progress=progress, from_theta0_deg=from_theta0_deg, from_quaternion=from_quaternion,
+                               from_q=from_q, to_theta0_deg=to_theta0_deg, to_quaternion=to_quaternion, tolerance_deg=tolerance_deg,
+                               max_rate=max_rate, max_torque=max_torque, duration=duration)
+
 
 def load(source: str | Path | dict[str, Any], folder: str | Path | None = None) -> Study:
     """A :class:`Study` from a configuration file, or from a dict with the same keys (relative file names in it

@@ -12,9 +12,9 @@ and the base attitude is the integral of eq (9) with ⁰ω0 = ⁰D⁻¹ (R0ᵀ h
 with the accurate follower's tolerances, :data:`~ffsr_pin.follow.accurate.ACCURATE`). The free coefficients c are
 found by ``scipy.optimize.least_squares`` (Levenberg–Marquardt) so that the final attitude meets the target: the residual is the
 rotation vector of R_targetᵀ R_end (3 entries; for a planar system its z entry, the error in θ0), plus a
-penalty on any excursion beyond the joint limits, a penalty on each pointing cone's shortfall (its most negative
-margin along the manoeuvre, :mod:`ffsr_pin.model.pointing`, sampled like the joint limits, with a small buffer so
-that the accurate result keeps every margin ≥ 0) and a small regulariser on c. The search starts with K = 2
+penalty on any excursion beyond the joint limits, a penalty on each pointing cone's shortfall (its negative
+margin, :mod:`ffsr_pin.model.pointing`, at each of the times the joint limits are sampled at, with a small buffer
+so that the accurate result keeps every margin ≥ 0) and a small regulariser on c. The search starts with K = 2
 coefficients per joint and adds more (and a few seeded random starts) until the attitude is within the
 tolerance; a last pass without the regulariser drives the error to the integrator's accuracy.
 
@@ -302,6 +302,16 @@ class _Search:
             return np.zeros(0)
         return pointing_shortfall(pointing_margins_along(self.follower, solution, joints.duration), buffer_deg)
 
+    def pointing_residual(self, joints: RestToRestTrajectory, solution) -> np.ndarray:
+        """The search's pointing penalty: each cone's shortfall [rad] below :data:`POINTING_BUFFER_DEG` at every
+        sample, over √samples, so that its sum of squares is the mean squared shortfall. Unlike the worst sample
+        alone, it changes smoothly as a violation spreads or shrinks, which Levenberg–Marquardt needs."""
+        if not self.pointed:
+            return np.zeros(0)
+        margins = pointing_margins_along(self.follower, solution, joints.duration)
+        hinge = np.radians(np.maximum(0.0, POINTING_BUFFER_DEG - margins))
+        return hinge.T.ravel() / np.sqrt(margins.shape[0])
+
     def end_attitude(self, joints: RestToRestTrajectory, tolerances: dict | None = None) -> np.ndarray:
         return att.normalised(self.motion(joints, tolerances).y[:, -1])
 
@@ -310,7 +320,7 @@ class _Search:
         an attitude error below ``good_enough`` [rad] inside the limits (least_squares has no such criterion)."""
         beyond = float(np.max(np.abs(c))) - COEFFICIENT_BOUND if c.size else -1.0
         if beyond > 0.0:  # a step to a huge loop: refused without integrating it (LM then shortens its step)
-            size = (1 if self.planar else 3) + self.q_from.size + len(self.follower.pointing) + (c.size if regulariser else 0)
+            size = (1 if self.planar else 3) + self.q_from.size + len(self.follower.pointing) * LIMIT_SAMPLES + (c.size if regulariser else 0)
             return np.full(size, np.pi * (1.0 + beyond))
         joints = self.joints(c, duration)
         solution = self.motion(joints, tolerances)
@@ -319,7 +329,7 @@ class _Search:
         else:
             error = attitude_error(self.target, solution.y[:, -1], self.planar)
         excess = joint_limit_excess(self.follower, joints)
-        short = self.shortfall(joints, solution, POINTING_BUFFER_DEG)
+        short = self.pointing_residual(joints, solution)
         if np.linalg.norm(error) <= good_enough and not np.any(excess) and not np.any(short):
             raise _Converged(c.copy())
         parts = [error, LIMIT_WEIGHT * excess, POINTING_WEIGHT * short]
