@@ -321,3 +321,56 @@ def test_ctrl_c_stops_a_long_search_cleanly(root, tmp_path):
     assert err.strip().splitlines()[-1] == "ffsr: interrupted"
     assert "Traceback" not in err and out == ""
     assert list(tmp_path.iterdir()) == []  # no output file, no temporary file left
+
+
+# -- pointing cones ------------------------------------------------------------------------------------------------
+
+def _with_cone(root, centre_deg: float, within_deg: float, base: str = "configs/example1.yaml") -> dict:
+    """``base`` with a keep-in cone on the base x axis: within ``within_deg`` of the inertial direction at ``centre_deg``."""
+    config = yaml.safe_load((root / base).read_text())
+    c = np.radians(centre_deg)
+    config["pointing"] = [{"name": "antenna", "body_axis": [1, 0], "toward": [float(np.cos(c)), float(np.sin(c))], "within_deg": within_deg}]
+    return config
+
+
+def test_a_planar_manoeuvre_keeps_the_base_inside_the_cone(root):
+    # Example 1 from θ0 = 150° to 120°: without a cone the base swings down to about 9° on the way. A keep-in cone
+    # allowing θ0 in [100°, 170°] (both ends 20° inside) must hold all the way: the search's penalty finds a loop that keeps it.
+    plain = ffsr_pin.load(root / "configs/example1.yaml").reorient(from_theta0_deg=150.0, to_theta0_deg=120.0, samples=201)
+    theta0 = np.degrees(np.unwrap([2.0 * np.arctan2(q[2], q[3]) for q in plain.trajectory.quaternions]))
+    assert theta0.min() < 100.0  # the plain manoeuvre would break the cone
+    study = ffsr_pin.load(_with_cone(root, 135.0, 35.0), folder=root / "configs")
+    result = study.reorient(from_theta0_deg=150.0, to_theta0_deg=120.0, samples=201)
+    payload = result.to_json()
+    assert [p["name"] for p in payload["pointing"]] == ["antenna"]
+    assert payload["pointing"][0]["min_margin_deg"] >= 0.0
+    assert payload["attitude_error_deg"] <= payload["target"]["tolerance_deg"]
+    # independently of the reported summary: the angle of the base x axis from the cone's direction, sample by sample
+    theta0 = np.degrees(np.unwrap([2.0 * np.arctan2(q[2], q[3]) for q in result.trajectory.quaternions]))
+    assert np.all(np.abs(theta0 - 135.0) <= 35.0) and theta0[0] == pytest.approx(150.0) and theta0[-1] == pytest.approx(120.0, abs=1.0)
+    assert np.min(result.pointing_margins) == pytest.approx(payload["pointing"][0]["min_margin_deg"])
+
+
+@pytest.mark.parametrize("flags, words", [(["--from-theta0", "150", "--to-theta0", "60"], "target attitude"),
+                                          (["--from-theta0", "60", "--to-theta0", "120"], "start attitude")])
+def test_a_target_or_start_outside_a_cone_is_one_line_naming_it(capsys, root, tmp_path, flags, words):
+    path = tmp_path / "cone.yaml"
+    config = _with_cone(root, 135.0, 35.0)
+    config["robot"]["urdf"] = str((root / "robots/planar_2dof.urdf").resolve())
+    path.write_text(yaml.safe_dump(config))
+    status, out, err = run(capsys, "reorient", str(path), *flags, "--no-progress")
+    assert status == 2 and out == ""
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and words in lines[0] and "antenna" in lines[0] and "pointing limit" in lines[0], err
+
+
+UR5_TURN = ["--to-quat", "0", "0", "0", "1"]  # configs/ur5_spacecraft_pointing.yaml starts at the base turned -30° about z
+
+
+@pytest.mark.skipif(not __import__("os").environ.get("FFSR_SLOW_TESTS"), reason="the UR5 search takes many minutes here (set FFSR_SLOW_TESTS=1)")
+def test_the_ur5_turns_30_degrees_about_z_inside_its_antenna_cone(capsys, root):
+    payload = run_json(capsys, "reorient", str(root / "configs/ur5_spacecraft_pointing.yaml"), *UR5_TURN, "--samples", "101")
+    assert payload["turn_deg"] == pytest.approx(30.0, abs=1e-4)
+    assert payload["attitude_error_deg"] <= payload["target"]["tolerance_deg"]
+    assert all(p["min_margin_deg"] >= 0.0 for p in payload["pointing"]) and payload["pointing"]
+    assert payload["joint_limit_violation"] == 0.0

@@ -62,9 +62,10 @@ LIMIT_SAMPLES = 201
 """Times at which the joint limits are checked during the search (the result is checked on its full grid)."""
 POINTING_WEIGHT = 10.0
 """Weight of a pointing cone's shortfall [rad] (the negative part of its smallest margin) in the residual."""
-POINTING_BUFFER_DEG = 0.05
-"""The search counts a cone's margin as short below this [deg], so that the accurate integration, which differs
-from the fast one by far less, still keeps every margin ≥ 0 between the samples."""
+POINTING_BUFFER_DEG = 0.5
+"""The search penalises a cone's margin below this [deg] and accepts a run whose margins are all ≥ 0 (the
+penalty's optimum lies a little inside the buffer); the accurate integration, which differs from the fast one by
+far less, then still keeps every margin ≥ 0 between the samples."""
 MAX_EVALUATIONS = 40
 """Iterations per least-squares run (Levenberg–Marquardt counts its finite-difference evaluations: each
 iteration costs the number of unknowns + 1)."""
@@ -302,15 +303,17 @@ class _Search:
             return np.zeros(0)
         return pointing_shortfall(pointing_margins_along(self.follower, solution, joints.duration), buffer_deg)
 
-    def pointing_residual(self, joints: RestToRestTrajectory, solution) -> np.ndarray:
-        """The search's pointing penalty: each cone's shortfall [rad] below :data:`POINTING_BUFFER_DEG` at every
-        sample, over √samples, so that its sum of squares is the mean squared shortfall. Unlike the worst sample
-        alone, it changes smoothly as a violation spreads or shrinks, which Levenberg–Marquardt needs."""
+    def pointing_residual(self, joints: RestToRestTrajectory, solution) -> tuple[np.ndarray, float]:
+        """(The search's pointing penalty, the smallest margin [deg]). The penalty is each cone's shortfall [rad]
+        below :data:`POINTING_BUFFER_DEG` at every sample, over √samples, so that its sum of squares is the mean
+        squared shortfall: unlike the worst sample alone, it changes smoothly as a violation spreads or shrinks,
+        which Levenberg–Marquardt needs. A run ends once every margin is ≥ 0 (and the attitude is close enough):
+        the penalty's optimum sits just inside the buffer, not on it."""
         if not self.pointed:
-            return np.zeros(0)
+            return np.zeros(0), np.inf
         margins = pointing_margins_along(self.follower, solution, joints.duration)
         hinge = np.radians(np.maximum(0.0, POINTING_BUFFER_DEG - margins))
-        return hinge.T.ravel() / np.sqrt(margins.shape[0])
+        return hinge.T.ravel() / np.sqrt(margins.shape[0]), float(np.min(margins))
 
     def end_attitude(self, joints: RestToRestTrajectory, tolerances: dict | None = None) -> np.ndarray:
         return att.normalised(self.motion(joints, tolerances).y[:, -1])
@@ -329,8 +332,8 @@ class _Search:
         else:
             error = attitude_error(self.target, solution.y[:, -1], self.planar)
         excess = joint_limit_excess(self.follower, joints)
-        short = self.pointing_residual(joints, solution)
-        if np.linalg.norm(error) <= good_enough and not np.any(excess) and not np.any(short):
+        short, least_margin = self.pointing_residual(joints, solution)
+        if np.linalg.norm(error) <= good_enough and not np.any(excess) and least_margin >= 0.0:
             raise _Converged(c.copy())
         parts = [error, LIMIT_WEIGHT * excess, POINTING_WEIGHT * short]
         if regulariser:
