@@ -129,3 +129,15 @@ def test_bad_input_is_one_line_and_status_2(capsys, root, args, words):
     assert status == 2 and out == ""
     lines = err.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("ffsr: error:") and words in lines[0], err
+
+
+def test_the_report_has_the_mission_section(capsys, root, tmp_path):
+    page = tmp_path / "r.html"
+    status, out, err = run(capsys, "report", str(root / "configs/example1.yaml"), "--html", str(page), "--samples", "36", "--no-animation",
+                           "--from-theta0", "150", "--json")
+    assert status == 0, err
+    payload = json.loads(out)
+    assert payload["mission"]["admissible"] and payload["mission"]["replay_max_error"] <= 1e-3
+    html = page.read_text()
+    assert 'id="figure-mission"' in html and 'id="mission-numbers"' in html and "Mission: reorientation, then the path" in html
+    assert html.index('id="figure-mission"') > html.index('id="figure-torques"')  # after the path's own torques

@@ -73,6 +73,8 @@ def run_mission(args: argparse.Namespace) -> int:
         write_text(csv_path, result.write_csv, args.force, "--csv")
         payload["csv"] = str(csv_path)
     if plot_path is not None:
+        from ffsr_pin.plots.dynamics import mission_figure
+
         write_figure(plot_path, mission_figure(result, Path(args.config).name), args.force, dpi=110)
         payload["plot"] = str(plot_path)
     if html_path is not None:
@@ -81,16 +83,6 @@ def run_mission(args: argparse.Namespace) -> int:
         payload["html"] = str(html_path)
         payload["scene"] = info.to_json()
     return emit(args, payload, _table)
-
-
-def mission_figure(result, name: str):
-    """``ffsr torques``' figure of the whole timeline, with the join marked on every panel."""
-    from ffsr_pin.plots.dynamics import mark_time, torque_figure
-
-    figure = torque_figure(result, title=f"{name}: reorientation ({result.reorient.turn_deg:.1f}° in {result.join_time:.4g} s), "
-                                         f"then the path ({result.duration - result.join_time:.4g} s)")
-    mark_time(figure, result.join_time, "join: path starts")
-    return figure
 
 
 def mission_scene(problem, result, playback: float = 8.0):

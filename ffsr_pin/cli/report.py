@@ -7,7 +7,7 @@ import shlex
 import sys
 import time
 
-from ffsr_pin.cli import add_json_flag, bounded, output_file, check_sample_memory, emit, workers_type
+from ffsr_pin.cli import ANGLE_DEG, add_json_flag, bounded, output_file, check_sample_memory, emit, workers_type
 from ffsr_pin.bounds import SCAN_SAMPLES
 from ffsr_pin.cli.output import destination, write_bytes
 
@@ -24,6 +24,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--yes", action="store_true", help="run a scan estimated to take longer than ten minutes")
     parser.add_argument("--force", action="store_true", help="overwrite an existing --html file")
     parser.add_argument("--no-animation", action="store_true", help="leave the meshcat animation (and the robot's meshes) out of the page")
+    start = parser.add_mutually_exclusive_group()
+    start.add_argument("--from-theta0", type=ANGLE_DEG, metavar="DEG", help="add the mission from this base angle θ0 [deg]: the reorientation to the recommended start, then the path")
+    start.add_argument("--from-quat", type=float, nargs=4, metavar=("E1", "E2", "E3", "N"), help="add the mission from this attitude (Euler parameters, scalar last)")
     add_json_flag(parser)
     parser.set_defaults(func=run_report)
 
@@ -48,7 +51,8 @@ def run_report(args: argparse.Namespace) -> int:
     workers = args.workers if args.workers is not None else config.scan.workers
     if samples > SCAN_ESTIMATE_ABOVE and not args.yes:
         _refuse_long_scan(config, samples, workers, flag)
-    study = run_study(args.config, samples=samples, workers=workers, animation=not args.no_animation)
+    study = run_study(args.config, samples=samples, workers=workers, animation=not args.no_animation,
+                      mission_from=(args.from_theta0, args.from_quat) if args.from_theta0 is not None or args.from_quat is not None else None)
     command = "ffsr " + " ".join(shlex.quote(a) for a in sys.argv[1:]) if sys.argv[1:2] == ["report"] else f"ffsr report {args.config} --html {args.html}"
     data = report_html(study, command).encode("utf-8")
     write_bytes(html_path, data, args.force, "--html")
@@ -68,4 +72,8 @@ def run_report(args: argparse.Namespace) -> int:
         "recommended_pointing": [p.to_json() for p in study.recommended_run.pointing],
         "steps_seconds": study.seconds,
     }
+    if study.mission is not None:
+        payload["mission"] = {k: v for k, v in study.mission.to_json().items() if k not in ("reorient", "path")}
+    elif study.mission_error is not None:
+        payload["mission_error"] = study.mission_error
     return emit(args, payload, _table)

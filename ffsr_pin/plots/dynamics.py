@@ -92,3 +92,12 @@ def mark_time(figure: plt.Figure, time: float, label: str) -> None:
         if k == 0:
             ax.annotate(label, xy=(time, 1.0), xycoords=("data", "axes fraction"), xytext=(3, -10), textcoords="offset points",
                         fontsize=8, ha="left", va="top")
+
+
+def mission_figure(result, name: str) -> plt.Figure:
+    """:func:`torque_figure` of a mission's whole timeline (a :class:`~ffsr_pin.manoeuvre.mission.MissionResult`),
+    with the join of the reorientation and the path marked on every panel."""
+    figure = torque_figure(result, title=f"{name}: reorientation ({result.reorient.turn_deg:.1f}° in {result.join_time:.4g} s), "
+                                         f"then the path ({result.duration - result.join_time:.4g} s)")
+    mark_time(figure, result.join_time, "join: path starts")
+    return figure

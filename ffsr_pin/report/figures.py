@@ -116,3 +116,10 @@ def torques(study) -> Figure:
     ax.grid(alpha=0.3)
     ax.legend(loc="best", fontsize=8)
     return figure
+
+
+def mission(study) -> Figure:
+    """The mission's whole timeline: ``ffsr mission --plot``'s figure, the join marked."""
+    from ffsr_pin.plots.dynamics import mission_figure
+
+    return mission_figure(study.mission, study.config_path.name)

@@ -6,7 +6,7 @@
 3. the recommended start, its min |measure| and ``robustness_deg`` (— when the result does not carry it);
 4. the measure along the path, for the recommended start and for the worst sampled start;
 5. the motion figures (joint angles, rates, base attitude);
-6. the joint torques and their forward-dynamics replay error;
+6. the joint torques and their forward-dynamics replay error (and, given a start, the mission from it);
 7. the meshcat animation of the recommended motion next to a singular one, where one exists (unless left out);
 8. how the page was made: the input configuration verbatim, the command and the package versions.
 """
@@ -230,6 +230,32 @@ def torques_section(study: Study) -> Section:
     return Section("torques", "Joint torques and their replay", peaks + checks + drawing)
 
 
+def mission_section(study: Study) -> Section:
+    """The mission from the given start: the reorientation to the recommended start, then the path."""
+    result = study.mission
+    if result is None:
+        return Section("mission", "Mission: reorientation, then the path", paragraph(f"No mission: {study.mission_error}"))
+    reorient = result.reorient.to_json()
+    where = "θ0 = " + number(reorient["from"]["theta0_deg"], 4) + "°" if study.planar else "ε = " + _bracket(reorient["from"]["quaternion"])
+    lead = paragraph(f"From {where}, an arm-only manoeuvre (Tortopidis & Papadopoulos 2007) turns the base "
+                     f"{number(reorient['turn_deg'], 4)}° to the recommended start, then the arm follows the path from the state it reaches. "
+                     "Not modelled: self-collision, contact of the arm with the spacecraft body.")
+    rows = [
+        ("admissible", ("html", badge(result.admissible))),
+        ("reorientation [s]", number(result.join_time, 4)),
+        ("whole timeline [s]", number(result.duration, 4)),
+        ("attitude error at the join [deg]", f"{reorient['attitude_error_deg']:.3e}"),
+        ("max |τ| over both phases [N m]", _bracket(result.max_abs_torque)),
+        ("replay: end-effector off the path in the path phase, max [m]", f"{result.replay.max_path_error:.3e}"),
+        ("replay: angular momentum drift [N m s]", f"{result.momentum_drift:.3e} (scale {number(result.angular_momentum_scale, 4)})"),
+        *[(f"pointing {p['name']}: smallest margin in the reorientation [deg]", number(p["min_margin_deg"], 4)) for p in reorient["pointing"]],
+    ]
+    numbers = key_values(rows, caption="the mission's numbers", key="mission-numbers")
+    drawing = figure(figures.mission(study), "Base attitude and joint angles [rad], their rates [rad/s] and the joint torques [N m] against time [s]; "
+                     "the dashed line is the join.", "figure-mission")
+    return Section("mission", "Mission: reorientation, then the path", lead + numbers + drawing)
+
+
 def animation_section(study: Study) -> Section:
     runs = study.animation_info["runs"]
     if len(runs) > 1:
@@ -261,6 +287,7 @@ def study_sections(study: Study, command: str) -> list[Section]:
         measure_section(study),
         motion_section(study),
         torques_section(study),
+        *([mission_section(study)] if study.mission is not None or study.mission_error is not None else []),
         *([animation_section(study)] if study.animation_html is not None else []),
         provenance_section(study, command),
     ]

@@ -76,6 +76,10 @@ class Study:
     animation_info: dict | None
     versions: dict[str, str]
     seconds: dict[str, float] = field(default_factory=dict)
+    mission: object | None = None
+    """The mission from the given start (``ffsr report --from-theta0/--from-quat``): a MissionResult, or None."""
+    mission_error: str | None = None
+    """Why there is no mission (its planning failed), or None."""
 
     @property
     def planar(self) -> bool:
@@ -180,8 +184,11 @@ def _follow(problem, sample) -> object:
 
 
 def run_study(config_path: str | Path, samples: int | None = None, workers: int | None = None, playback: float = 6.0,
-              animation: bool = True) -> Study:
+              animation: bool = True, mission_from: tuple | None = None) -> Study:
     """Run every computation of a report on the configuration at ``config_path``.
+
+    ``mission_from``: (θ0 [deg] or None, quaternion or None), a start from which the mission (the reorientation to
+    the recommended start, then the path; :mod:`ffsr_pin.manoeuvre.mission`) is planned too.
 
     ``samples``: attitudes of the scan (default: ``scan.samples`` of the configuration). ``animation``: also
     the meshcat scene (with the robot's meshes, the largest part of the page for a robot such as the UR5).
@@ -258,6 +265,18 @@ def run_study(config_path: str | Path, samples: int | None = None, workers: int 
         torque_error = str(error)
     lap("torques")
 
+    mission, mission_error = None, None
+    if mission_from is not None:
+        from ffsr_pin.manoeuvre.mission import mission_problem
+        from ffsr_pin.manoeuvre.reorient import default_tolerance_deg
+
+        try:  # to the recommended start, as ``ffsr reorient`` aims by default (without planning again)
+            mission = mission_problem(problem, samples=TORQUE_SAMPLES, from_theta0_deg=mission_from[0], from_quaternion=mission_from[1],
+                                      to_quaternion=recommended.quaternion, tolerance_deg=default_tolerance_deg(recommended.robustness_deg))
+        except FfsrError as error:
+            mission_error = str(error)
+        lap("mission")
+
     def label(prefix: str, start_quaternion) -> str:
         if planar:
             return f"{prefix}: θ0 = {float(np.degrees(att.planar_angle(start_quaternion)) % 360.0):.1f}°"
@@ -290,4 +309,6 @@ def run_study(config_path: str | Path, samples: int | None = None, workers: int 
         animation_info=None if info is None else info.to_json(),
         versions=package_versions(),
         seconds=seconds,
+        mission=mission,
+        mission_error=mission_error,
     )
