@@ -372,7 +372,7 @@ def build_scene(
         runs: one or two motions.
         layout: ``"side-by-side"`` (one robot per run, the second offset along x) or ``"sequence"`` (one
             robot plays the runs one after the other, ``pause`` [s] apart).
-        phase_markers: with ``"sequence"``, a sphere above the scene shows which run plays (:data:`PHASE_COLORS`:
+        phase_markers: with ``"sequence"``, a sphere beside the scene shows which run plays (:data:`PHASE_COLORS`:
             orange for the first, blue for the second); it changes at the join, after the pause.
         playback: the longest run (side by side) or all runs (sequence) play in this many seconds [s];
             the quintic law keeps its shape.
@@ -473,7 +473,8 @@ def build_scene(
             start_frame += len(qs)
     info.playback = max(r["plays_from_s"] + r["plays_for_s"] for r in info.runs)
     if phase_markers and layout == "sequence":
-        _phase_markers(animation, vis, root, info, np.array([center[0], center[1], scene_high[2] + 0.1 * size]), 0.04 * size, fps)
+        corner = np.array([scene_high[0] + 0.08 * size, scene_high[1], center[2]])  # beside the scene, seen from above or obliquely
+        _phase_markers(animation, vis, root, info, corner, 0.04 * size, fps)
     vis.set_animation(animation, play=True, repetitions=1)
     return info
 
@@ -494,21 +495,25 @@ def _animate(animation: Animation, vis, viewer, configuration_list: np.ndarray, 
 
 def _phase_markers(animation: Animation, vis, root, info: SceneInfo, position: np.ndarray, radius: float, fps: int) -> None:
     """One sphere per run at ``position`` [m], full size while its run plays (and during the pause before the next
-    one), scaled to :data:`HIDDEN_SCALE` otherwise; each run's entry of ``info`` gets its ``phase_color``."""
+    one), scaled to :data:`HIDDEN_SCALE` otherwise (a ``scale`` track: meshcat's animated ``set_transform`` keeps
+    only position and rotation); each run's entry of ``info`` gets its ``phase_color``."""
     firsts = [int(round(entry["plays_from_s"] * fps)) for entry in info.runs]
     for k, entry in enumerate(info.runs):
         color = PHASE_COLORS[k % len(PHASE_COLORS)]
         entry["phase_color"] = f"#{color:06x}"
-        _sphere(root[f"phase_{k}"], position, radius, color)
+        node = root[f"phase_{k}"]
+        _sphere(node, position, radius, color)
+        if k > 0:  # hidden until its run starts, also where the animation does not play (a printed page)
+            node.set_transform(_translation(position) @ mtf.scale_matrix(HIDDEN_SCALE))
         keys = [(0, k == 0)]
         if k > 0:
             keys += [(firsts[k] - 1, False), (firsts[k], True)]
         if k + 1 < len(firsts):
             keys += [(firsts[k + 1] - 1, True), (firsts[k + 1], False)]
         for frame_number, shown in keys:
-            transform = _translation(position) @ mtf.scale_matrix(1.0 if shown else HIDDEN_SCALE)
+            scale = 1.0 if shown else HIDDEN_SCALE
             with animation.at_frame(vis, max(frame_number, 0)) as frame:
-                frame[f"ffsr/phase_{k}"].set_transform(transform)
+                frame[f"ffsr/phase_{k}"].set_property("scale", "vector3", [scale, scale, scale])
 
 
 def _camera(vis, half_extent: np.ndarray, planar: bool) -> None:
