@@ -100,7 +100,7 @@ class MissionResult:
         return out
 
     def write_csv(self, stream: TextIO) -> None:
-        """The timeline as CSV: the columns of ``ffsr torques --csv`` (its writer), plus ``phase``."""
+        """The timeline as CSV: the columns of the torques CSV (its writer), plus ``phase``."""
         TorqueResult.write_csv(self, stream, extra={"phase": self.phase})
 
 
