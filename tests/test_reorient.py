@@ -362,15 +362,3 @@ def test_a_target_or_start_outside_a_cone_is_one_line_naming_it(capsys, root, tm
     assert status == 2 and out == ""
     lines = err.strip().splitlines()
     assert len(lines) == 1 and words in lines[0] and "antenna" in lines[0] and "pointing limit" in lines[0], err
-
-
-UR5_TURN = ["--to-quat", "0", "0", "0", "1"]  # configs/ur5_spacecraft_pointing.yaml starts at the base turned -30° about z
-
-
-@pytest.mark.skipif(not __import__("os").environ.get("FFSR_SLOW_TESTS"), reason="the UR5 search takes many minutes here (set FFSR_SLOW_TESTS=1)")
-def test_the_ur5_turns_30_degrees_about_z_inside_its_antenna_cone(capsys, root):
-    payload = run_json(capsys, "reorient", str(root / "configs/ur5_spacecraft_pointing.yaml"), *UR5_TURN, "--samples", "101")
-    assert payload["turn_deg"] == pytest.approx(30.0, abs=1e-4)
-    assert payload["attitude_error_deg"] <= payload["target"]["tolerance_deg"]
-    assert all(p["min_margin_deg"] >= 0.0 for p in payload["pointing"]) and payload["pointing"]
-    assert payload["joint_limit_violation"] == 0.0

@@ -119,7 +119,7 @@ def torques(study) -> Figure:
 
 
 def mission(study) -> Figure:
-    """The mission's whole timeline: ``ffsr mission --plot``'s figure, the join marked."""
+    """The mission's whole timeline: the mission command's figure, the join marked."""
     from ffsr_pin.plots.dynamics import mission_figure
 
     return mission_figure(study.mission, study.config_path.name)

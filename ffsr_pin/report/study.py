@@ -77,7 +77,7 @@ class Study:
     versions: dict[str, str]
     seconds: dict[str, float] = field(default_factory=dict)
     mission: object | None = None
-    """The mission from the given start (``ffsr report --from-theta0/--from-quat``): a MissionResult, or None."""
+    """The mission from the given start attitude (the report's mission section): a MissionResult, or None."""
     mission_error: str | None = None
     """Why there is no mission (its planning failed), or None."""
 
