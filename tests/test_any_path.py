@@ -26,7 +26,7 @@ import yaml
 from ffsr_pin.model import attitude as att
 from ffsr_pin.cli import main
 from ffsr_pin.config import load_config, parse_config
-from ffsr_pin.analysis.dynamics import body_momentum_sums, joint_torques, rates_in_time, space_model
+from ffsr_pin.analysis.dynamics import body_momentum_sums, joint_torques, rates_in_time
 from ffsr_pin.errors import StraightLineRequired
 from ffsr_pin.follow.accurate import PathFollower
 from ffsr_pin.paths import Polyline

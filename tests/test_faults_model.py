@@ -6,12 +6,11 @@ joint, never a traceback or a silent difference.
 
 from __future__ import annotations
 
-import copy
 
 import numpy as np
 import pytest
 
-from ffsr_pin.errors import FfsrError, RobotError
+from ffsr_pin.errors import RobotError
 from ffsr_pin.model.robot import robot_from_urdf_text
 from test_bad_input import EXAMPLE1, EXAMPLE2, config_file, fails_cleanly, robot_config, two_link_urdf
 

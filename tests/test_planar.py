@@ -15,7 +15,7 @@ import pytest
 from ffsr_pin.model import attitude as att
 from ffsr_pin.config import load_config
 from ffsr_pin.errors import FfsrError
-from ffsr_pin.planners.planar import SingularityFunction, level_set_loops, plan_planar, singularity_function
+from ffsr_pin.planners.planar import level_set_loops, plan_planar, singularity_function
 from ffsr_pin.problem import Problem
 from ffsr_pin.analysis.scan import scan_theta0
 

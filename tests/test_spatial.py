@@ -88,7 +88,6 @@ def test_paper_tangent_solution(example2, paper_solution):
 
 
 def test_every_solution_is_a_tangency_on_the_path(example2, plan):
-    f = example2.follower
     assert len(plan.solutions) >= 2
     for s in plan.solutions:
         assert abs(s.tangent.cosine) < 1e-9

@@ -9,7 +9,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from ffsr_pin.cli import add_json_flag, check_sample_memory, emit, load_problem, refuse_unused
+from ffsr_pin.cli import add_json_flag, check_sample_memory, emit, load_problem, output_file, refuse_unused
 from ffsr_pin.cli.output import FIGURE_SUFFIXES, destination, write_bytes, write_figure, write_text
 from ffsr_pin.cli.reorient import _attitude, _progress, _vector, add_reorient_flags, reorient_arguments
 
@@ -22,9 +22,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "Not modelled: self-collision, contact of the arm with the spacecraft body.",
     )
     add_reorient_flags(parser, start_required=True)
-    parser.add_argument("--csv", metavar="FILE.csv", help="write the timeline: the columns of `ffsr torques --csv` plus `phase`")
-    parser.add_argument("--plot", metavar="FILE.png", help="joint angles, base attitude, rates and torques against time, the join marked")
-    parser.add_argument("--html", metavar="FILE.html", help="a self-contained meshcat page: the reorientation, then the path")
+    parser.add_argument("--csv", type=output_file, metavar="FILE.csv", help="write the timeline: the columns of `ffsr torques --csv` plus `phase`")
+    parser.add_argument("--plot", type=output_file, metavar="FILE.png", help="joint angles, base attitude, rates and torques against time, the join marked")
+    parser.add_argument("--html", type=output_file, metavar="FILE.html", help="a self-contained meshcat page: the reorientation, then the path")
     parser.add_argument("--force", action="store_true", help="overwrite existing --plot / --csv / --html files")
     parser.add_argument("--no-progress", action="store_true", help="no progress lines on stderr")
     add_json_flag(parser)

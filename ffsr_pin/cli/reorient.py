@@ -11,7 +11,7 @@ import sys
 from pathlib import Path
 
 
-from ffsr_pin.cli import ANGLE_DEG, OPTION_FLAGS, add_json_flag, check_sample_memory, emit, finite_float, integer_in, load_problem, refuse_unused
+from ffsr_pin.cli import ANGLE_DEG, OPTION_FLAGS, add_json_flag, check_sample_memory, emit, finite_float, integer_in, load_problem, output_file, refuse_unused
 from ffsr_pin.cli.output import FIGURE_SUFFIXES, destination, write_figure, write_text
 
 OPTION_FLAGS.setdefault("from_q", "see --from-q")
@@ -67,8 +67,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "contact of the arm with the spacecraft body.",
     )
     add_reorient_flags(parser)
-    parser.add_argument("--csv", metavar="FILE.csv", help="write the trajectory with the columns of `ffsr torques --csv`")
-    parser.add_argument("--plot", metavar="FILE.png", help="joint angles, base attitude, rates and torques against time")
+    parser.add_argument("--csv", type=output_file, metavar="FILE.csv", help="write the trajectory with the columns of `ffsr torques --csv`")
+    parser.add_argument("--plot", type=output_file, metavar="FILE.png", help="joint angles, base attitude, rates and torques against time")
     parser.add_argument("--force", action="store_true", help="overwrite existing --plot / --csv files")
     parser.add_argument("--no-progress", action="store_true", help="no progress lines on stderr")
     add_json_flag(parser)
