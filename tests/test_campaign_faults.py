@@ -272,8 +272,7 @@ def test_report_of_another_sqlite_file_leaves_nothing_behind(tmp_path) -> None:
 
 
 def test_report_of_a_database_on_a_read_only_folder(reference) -> None:
-    if not shutil.which("setpriv"):
-        pytest.skip("setpriv (util-linux) is needed to run as another user")
+    assert shutil.which("setpriv"), "setpriv (util-linux, in every Debian system) runs the report as another user"
     with tempfile.TemporaryDirectory() as top:  # pytest's own folder is private to its user
         os.chmod(top, 0o755)
         folder = Path(top) / "readonly"

@@ -12,6 +12,7 @@ points along R0·a in the inertial frame, and the angle that matters is angle(R0
 
 from __future__ import annotations
 
+from abc import ABC, abstractmethod
 from dataclasses import dataclass
 
 import numpy as np
@@ -39,7 +40,7 @@ def angles_deg(rotations: np.ndarray, body_axis: np.ndarray, direction: np.ndarr
 
 
 @dataclass(frozen=True)
-class PointingConstraint:
+class PointingConstraint(ABC):
     """A body axis ``body_axis`` (base frame, unit) measured against an inertial ``direction`` (unit).
 
     Subclasses give :meth:`margin_deg` from the angle and a ``limit_deg`` ∈ (0°, 180°).
@@ -61,15 +62,15 @@ class PointingConstraint:
     def margin_deg(self, R0: np.ndarray) -> np.ndarray | float:
         """How far [deg] the attitude R0 (3, 3), or each of a batch (..., 3, 3), is inside the allowed set
         (negative: outside, by that much)."""
-        raise NotImplementedError
+        return self.margin_from_angle(self.angle_deg(R0))
 
+    @abstractmethod
     def margin_from_angle(self, angle_deg):
         """The margin [deg] for an angle [deg] between R0·a and d."""
-        raise NotImplementedError
 
+    @abstractmethod
     def describe(self) -> str:
         """One line: what must hold, e.g. ``antenna: z within 40° of [0, 0, 1]``."""
-        raise NotImplementedError
 
     def theta0_interval_deg(self) -> list[float] | None:
         """For a planar base (a and d in the xy-plane): the θ0 [deg] where the constraint holds at one instant,

@@ -16,8 +16,5 @@ class KeepIn(PointingConstraint):
     def margin_from_angle(self, angle_deg):
         return self.limit_deg - angle_deg
 
-    def margin_deg(self, R0):
-        return self.margin_from_angle(self.angle_deg(R0))
-
     def describe(self) -> str:
         return f"{self.name}: body axis {_vector_text(self.body_axis)} within {self.limit_deg:g}° of {_vector_text(self.direction)}"

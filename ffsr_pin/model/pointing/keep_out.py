@@ -16,8 +16,5 @@ class KeepOut(PointingConstraint):
     def margin_from_angle(self, angle_deg):
         return angle_deg - self.limit_deg
 
-    def margin_deg(self, R0):
-        return self.margin_from_angle(self.angle_deg(R0))
-
     def describe(self) -> str:
         return f"{self.name}: body axis {_vector_text(self.body_axis)} beyond {self.limit_deg:g}° of {_vector_text(self.direction)}"
