@@ -20,18 +20,26 @@ from ffsr_pin.quoting import quoted
 
 @dataclass(frozen=True)
 class Bounds:
-    """A finite number (``integer``: an integer) from ``low`` to ``high`` (None: unbounded above); ``what`` it is."""
+    """A finite number (``integer``: an integer) from ``low`` to ``high`` (None: unbounded above); ``what`` it is.
+
+    ``above``: ``low`` itself is refused (a quantity that must be > ``low``, as a duration must be > 0).
+    """
 
     low: float
     high: float | None
     what: str
     integer: bool = False
+    above: bool = False
 
     def requirement(self) -> str:
-        """What a value must be, as a message says it: ``a positive integer (a number of attitudes)``."""
+        """What a value must be, as a message says it: ``a positive integer (a number of attitudes)``,
+        ``a positive number of at most 1e+12 (a duration in seconds)``."""
         if self.integer:
             kind = {0: "a non-negative integer", 1: "a positive integer"}.get(self.low, f"an integer ≥ {self.low}") \
                 if self.high is None else f"an integer from {self.low} to {self.high}"
+        elif self.above:
+            lower = "a positive number" if self.low == 0 else f"a finite number > {self.low:g}"
+            kind = lower if self.high is None else f"{lower} of at most {self.high:g}"
         else:
             kind = f"a finite number from {self.low:g} to {self.high:g}" if self.high is not None else f"a finite number ≥ {self.low:g}"
         return f"{kind} ({self.what})"
@@ -45,7 +53,8 @@ class Bounds:
             valid = False
         else:
             number = int(value) if self.integer else float(value)
-            valid = (self.integer or math.isfinite(number)) and self.low <= number and (self.high is None or number <= self.high)
+            above_low = self.low < number if self.above else self.low <= number
+            valid = (self.integer or math.isfinite(number)) and above_low and (self.high is None or number <= self.high)
         if not valid:
             raise InputValueError(f"{name + ' ' if name else ''}must be {self.requirement()}, got {quoted(value)}", option=option)
         return number
@@ -60,6 +69,16 @@ TORQUE_SAMPLES = Bounds(3, None, "a number of time samples", integer=True)
 PLAYBACK_S = Bounds(0.1, 600.0, "the seconds the animation plays for")
 """How long a meshcat animation plays [s]: ten minutes at most (its frames make 10 MB of HTML for Example 1;
 a longer one is a typo, and 1e300 s asked for more frames than memory holds)."""
+
+MAX_POSITIVE = 1e12
+"""The largest value of a positive quantity given on the command line (a bound, a tolerance, a duration): larger is a
+typo (the time law refuses a duration over 1e9 s itself)."""
+
+
+def positive(what: str) -> Bounds:
+    """A finite number > 0 and at most :data:`MAX_POSITIVE`: ``what`` it is (with its unit)."""
+    return Bounds(0.0, MAX_POSITIVE, what, above=True)
+
 
 SCAN_BYTES_PER_SAMPLE = 4_000
 """Memory of one scanned attitude [bytes]: its sample, its JSON and the table (measured: ~2 kB)."""

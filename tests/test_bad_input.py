@@ -454,6 +454,24 @@ def test_scan_with_no_samples(capsys):
     fails_cleanly(capsys, ["scan", str(EXAMPLE1), "--samples", "0"], "--samples must be a positive integer", "0")
 
 
+@pytest.mark.parametrize("flag, value", [("--max-rate", "1e13"), ("--max-torque", "-1"), ("--duration", "0"), ("--tolerance-deg", "nan")])
+def test_a_positive_flag_says_it_must_be_positive_not_from_minus_1e12(capsys, flag, value):
+    message = fails_cleanly(capsys, ["reorient", str(EXAMPLE1), "--from-theta0", "150", flag, value],
+                            f"{flag} must be a positive number of at most 1e+12 (")
+    assert "-1e+12" not in message
+
+
+def test_a_bound_above_its_low_end_refuses_the_low_end_only():
+    from ffsr_pin.bounds import positive
+    from ffsr_pin.errors import InputValueError
+
+    bound = positive("a duration in seconds")
+    assert bound.check(1e-300) == 1e-300 and bound.check(1e12) == 1e12
+    for bad in (0, 0.0, -0.0, 1.0000001e12, float("inf")):
+        with pytest.raises(InputValueError, match="must be a positive number of at most 1e"):
+            bound.check(bad, "duration")
+
+
 def test_unknown_subcommand(capsys):
     fails_cleanly(capsys, ["fly", str(EXAMPLE1)], "'fly'")
 

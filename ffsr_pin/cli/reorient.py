@@ -11,7 +11,8 @@ import sys
 from pathlib import Path
 
 
-from ffsr_pin.cli import ANGLE_DEG, OPTION_FLAGS, add_json_flag, check_sample_memory, emit, finite_float, integer_in, load_problem, output_file, refuse_unused
+from ffsr_pin.bounds import positive
+from ffsr_pin.cli import ANGLE_DEG, OPTION_FLAGS, add_json_flag, bounded, check_sample_memory, emit, integer_in, load_problem, output_file, refuse_unused
 from ffsr_pin.cli.output import FIGURE_SUFFIXES, destination, write_figure, write_text
 
 OPTION_FLAGS.setdefault("from_q", "see --from-q")
@@ -19,18 +20,6 @@ OPTION_FLAGS.setdefault("tolerance", "see --tolerance-deg")
 OPTION_FLAGS.setdefault("target", "set it with --to-theta0 DEG or --to-quat E1 E2 E3 N")
 OPTION_FLAGS.setdefault("limits", "see --max-rate, --max-torque and --duration")
 
-
-
-def _positive(what: str):
-    parse = finite_float(-1e12, 1e12, what)
-
-    def check(text: str) -> float:
-        value = parse(text)
-        if value <= 0.0:
-            raise argparse.ArgumentTypeError(f"must be a positive number ({what}), got {text}")
-        return value
-
-    return check
 
 
 def add_reorient_flags(parser: argparse.ArgumentParser, start_required: bool = False) -> None:
@@ -44,11 +33,11 @@ def add_reorient_flags(parser: argparse.ArgumentParser, start_required: bool = F
     target = parser.add_mutually_exclusive_group()
     target.add_argument("--to-theta0", type=ANGLE_DEG, metavar="DEG", help="target base angle θ0 [deg] (default: the plan's recommended start)")
     target.add_argument("--to-quat", type=float, nargs=4, metavar=("E1", "E2", "E3", "N"), help="target attitude (default: the plan's recommended start)")
-    parser.add_argument("--tolerance-deg", type=_positive("an attitude tolerance in degrees"), metavar="D",
+    parser.add_argument("--tolerance-deg", type=bounded(positive("an attitude tolerance in degrees")), metavar="D",
                         help="how close the end attitude must come to the target [deg] (default: a tenth of the recommended start's robustness radius, at most 1)")
-    parser.add_argument("--max-rate", type=_positive("a joint-rate bound in rad/s"), metavar="RAD_S", help="bound on every |q̇_i| [rad/s]; sets the duration")
-    parser.add_argument("--max-torque", type=_positive("a joint-torque bound in N m"), metavar="NM", help="bound on every |τ_i| [N m]; sets the duration")
-    parser.add_argument("--duration", type=_positive("a duration in seconds"), metavar="S", help="manoeuvre duration [s] (default: the shortest within the limits, else the path's duration)")
+    parser.add_argument("--max-rate", type=bounded(positive("a joint-rate bound in rad/s")), metavar="RAD_S", help="bound on every |q̇_i| [rad/s]; sets the duration")
+    parser.add_argument("--max-torque", type=bounded(positive("a joint-torque bound in N m")), metavar="NM", help="bound on every |τ_i| [N m]; sets the duration")
+    parser.add_argument("--duration", type=bounded(positive("a duration in seconds")), metavar="S", help="manoeuvre duration [s] (default: the shortest within the limits, else the path's duration)")
     parser.add_argument("--samples", type=integer_in(3, None, "a number of time samples"), help="time samples of the trajectory (default 801)")
 
 
