@@ -64,17 +64,33 @@ def _skeleton(robot, joint_angles: np.ndarray, quaternion: np.ndarray) -> tuple[
     return points[0], points
 
 
+def snapshot_samples(times: np.ndarray, count: int) -> np.ndarray:
+    """The indices of the samples nearest to ``count`` instants evenly spread over ``times`` [s] (the integrator's
+    steps, which crowd where the rates grow: evenly spread indices bunched there, near a DS, under one label)."""
+    targets = np.linspace(times[0], times[-1], count)
+    return np.unique([int(np.argmin(np.abs(times - t))) for t in targets])
+
+
+def time_labels(times: np.ndarray) -> list[str]:
+    """``t = … s`` for each time [s], with the fewest decimals (up to 3) that tell them apart."""
+    for digits in range(4):
+        labels = [f"t = {t:.{digits}f} s" for t in times]
+        if len(set(labels)) == len(labels):
+            break
+    return labels
+
+
 def snapshots_figure(problem, result, path: str | Path | None, title: str, snapshots: int = 6, base_side: float = 1.0) -> Path:
     """System snapshots along ``result`` (a FollowResult): base box, arm links, the path, and C if singular."""
     robot = problem.robot
     figure, ax = new_figure(size=(7.0, 6.0), projection="3d")
-    picks = np.unique(np.linspace(0, len(result.fractions) - 1, snapshots).round().astype(int))
+    picks = snapshot_samples(result.times, snapshots)
     colours = matplotlib.colormaps["plasma"](np.linspace(0.0, 0.85, len(picks)))
-    for colour, k in zip(colours, picks):
+    for colour, k, label in zip(colours, picks, time_labels(result.times[picks])):
         base, points = _skeleton(robot, result.joint_angles[k], result.quaternions[k])
         for edge in _box_edges(base, att.rotation_matrix(result.quaternions[k]), base_side):
             ax.plot(*edge.T, color=colour, lw=0.6, alpha=0.6)
-        ax.plot(*points.T, "-o", color=colour, lw=2.0, ms=3, label=f"t = {result.times[k]:.0f} s")
+        ax.plot(*points.T, "-o", color=colour, lw=2.0, ms=3, label=label)
     A, B = problem.path.start, problem.path.end
     ax.plot(*problem.path.points_to_draw().T, "k--", lw=1.0)
     ax.text(*A, " A")
