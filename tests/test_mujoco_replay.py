@@ -261,3 +261,12 @@ def test_mujoco_replays_the_csv_torques_along_the_planned_path(exported, start, 
     assert np.max(np.abs(motion.q - plan.q[k0:])) <= JOINT_TOLERANCE
     assert np.max(attitude_angle(motion.quaternion, plan.quaternion[k0:])) <= JOINT_TOLERANCE
     assert motion.angular_momentum <= 1e-10 and motion.cm_offset <= 1e-9
+
+
+@pytest.mark.filterwarnings("ignore:.*triangle inequality")
+def test_mujoco_refuses_example2_whose_link3_has_moments_no_rigid_body_has(tmp_path, capsys):
+    """The README's word: Example 2 (the paper's Table II) is not replayed in MuJoCo, which checks that principal
+    moments obey the triangle inequality; the paper's link 3 has [0.001, 1.7, 7.5] kg m²."""
+    assert main(["info", str(ROOT / "configs" / "example2.yaml"), "--urdf", str(tmp_path / "example2.urdf")]) == 0
+    with pytest.raises(ValueError, match=r"A \+ B >= C[\s\S]*link3"):
+        mujoco.MjSpec.from_file(str(tmp_path / "example2.urdf")).compile()
