@@ -40,6 +40,7 @@ from ffsr_pin.follow.accurate import SINGULAR_START_RATIO, WIDE_SINGULAR_RATIO, 
 from ffsr_pin.errors import InputValueError
 from ffsr_pin.follow.engine.rates import BatchModel, BatchTerms, quaternion_rates, rotation_matrices
 from ffsr_pin.model.pointing import margins_deg
+from ffsr_pin.paths.batched import BatchedPaths, SharedPath
 
 ENGINE_TOLERANCES = dict(rtol=1e-6, atol=1e-8)
 """Tolerances of a batched scan: min |measure| to about 1e-4, like the follower's scan tolerances."""
@@ -132,34 +133,41 @@ class BatchFollower:
         self.margin = float(follower.margin)
         self.square = follower.mm.task_rows == self.n
         self.pointing = follower.pointing
-        self.law = self.path.time_law
-        knots = np.asarray(self.path.rest_fractions, dtype=float)
-        self.knots = self.law.time(knots) if self.timed else knots  # rest points in p (σ or t)
-        self.max_steps = evaluation_budget(self.path) // EVALUATIONS_PER_STEP
+        self.shared = SharedPath(self.path)
+        self._use(self.shared)
+
+    def _use(self, track: SharedPath | BatchedPaths) -> None:
+        """Follow ``track``: the follower's path for every sample, or one path per sample (each call of
+        :meth:`follow` sets it)."""
+        self.track = track
+        self.p_end = float(track.time(np.ones(1), np.zeros(1, dtype=int))[0]) if self.timed else 1.0
+        single = track.single if isinstance(track, SharedPath) else track.path(0)  # a batch's paths have equal spans
+        self.max_steps = evaluation_budget(single) // EVALUATIONS_PER_STEP
         """Steps (accepted or rejected) per sample after which it is abandoned as stalled (the follower's guard)."""
 
     # -- the right-hand side ---------------------------------------------------------------------------------
-    def _fraction(self, p: np.ndarray) -> np.ndarray:
-        return self.law.fraction(p) if self.timed else p
+    def _fraction(self, p: np.ndarray, rows: np.ndarray) -> np.ndarray:
+        return self.track.fraction(p, rows) if self.timed else p
 
-    def ee_velocity(self, p: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
-        """ṙ_E (K, 3) per unit of p, inside the current span [lo, hi] of p (its one-sided tangent at a knot)."""
+    def ee_velocity(self, p: np.ndarray, lo: np.ndarray, hi: np.ndarray, rows: np.ndarray) -> np.ndarray:
+        """ṙ_E (K, 3) per unit of p, inside the current span [lo, hi] of p (its one-sided tangent at a knot);
+        ``rows``: the sample of each (its path)."""
         width = hi - lo
         p = lo + width * np.clip((p - lo) / width, 1e-9, 1.0 - 1e-9)
-        sigma = self._fraction(p)
-        tangent = np.asarray(self.path.tangent(sigma), dtype=float).reshape(p.size, -1)
+        sigma = self._fraction(p, rows)
+        tangent = self.track.tangent(sigma, rows)
         out = np.zeros((p.size, 3))
         out[:, : tangent.shape[1]] = tangent
         if self.timed:
-            out *= np.asarray(self.law.rate(p))[:, None]
+            out *= self.track.rate(p, rows)[:, None]
         return out
 
-    def rhs(self, Y: np.ndarray, scale: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, BatchTerms]:
-        """dy/dλ for the states Y (M, 1 + N + 4), and the terms at their configurations."""
+    def rhs(self, Y: np.ndarray, scale: np.ndarray, lo: np.ndarray, hi: np.ndarray, rows: np.ndarray) -> tuple[np.ndarray, BatchTerms]:
+        """dy/dλ for the states Y (M, 1 + N + 4) of the samples ``rows``, and the terms at their configurations."""
         n = self.n
         terms = self.bm.terms(Y[:, 1 : 1 + n])
         quats = Y[:, 1 + n :]
-        r, r_qdot, r_omega = self.bm.scaled_rates(terms, quats, self.h_cm, self.ee_velocity(Y[:, 0], lo, hi))
+        r, r_qdot, r_omega = self.bm.scaled_rates(terms, quats, self.h_cm, self.ee_velocity(Y[:, 0], lo, hi, rows))
         F = np.empty_like(Y)
         F[:, 0] = r
         F[:, 1 : 1 + n] = r_qdot
@@ -197,18 +205,24 @@ class BatchFollower:
         to: str = "end",
         stop_at_margin: bool = False,
         stop_at_pointing: bool = True,
+        paths: BatchedPaths | None = None,
     ) -> BatchResult:
         """Integrate eqs (8)–(9) from K states (joint angles (K, N), attitudes (K, 4)) at ``start_fraction``.
 
-        ``stop_at_pointing``: stop where a pointing margin falls through 0 (as the follower does by default)."""
+        ``stop_at_pointing``: stop where a pointing margin falls through 0 (as the follower does by default).
+        ``paths``: K paths, one per sample (:mod:`ffsr_pin.paths.batched`), instead of the follower's."""
         Q0 = np.array(joint_angles, dtype=float).reshape(-1, self.n)
         E0 = np.array(quaternions, dtype=float).reshape(-1, 4)
         E0 /= np.linalg.norm(E0, axis=1)[:, None]
         K = Q0.shape[0]
+        if paths is not None and paths.count != K:
+            raise InputValueError(f"{paths.count} paths for {K} start states: give one path per sample")
+        self._use(self.shared if paths is None else paths)
+        everyone = np.arange(K)
         direction = 1.0 if to == "end" else -1.0
         sigma0 = np.broadcast_to(np.asarray(start_fraction, dtype=float), (K,)).copy()
-        p0 = self.law.time(sigma0) if self.timed else sigma0
-        p_final = self.knots[-1] if direction > 0 else self.knots[0]
+        p0 = self.track.time(sigma0, everyone) if self.timed else sigma0
+        p_final = self.p_end if direction > 0 else 0.0
         use_margin = stop_at_margin and self.margin != 0.0
 
         Y = np.concatenate([p0[:, None], Q0, E0], axis=1)
@@ -239,7 +253,7 @@ class BatchFollower:
             reason[(reason == 0) & (limit > 0.0)] = REASONS.index("joint_limit")
         reason[(reason == 0) & (direction * (p_final - p0) <= 0.0)] = REASONS.index("reached")
         scale = direction / r0
-        lo, hi, target = self._span(p0, direction)
+        lo, hi, target = self._span(p0, direction, everyone)
         steps = np.zeros(K, dtype=int)
         h = np.zeros(K)
         F0 = np.zeros_like(Y)
@@ -247,7 +261,7 @@ class BatchFollower:
         active = reason == 0
         idx = np.flatnonzero(active)
         if idx.size:
-            F0[idx], g0[idx], h[idx] = self._start(Y[idx], scale[idx], lo[idx], hi[idx], target[idx], r0[idx], direction, sign[idx])
+            F0[idx], g0[idx], h[idx] = self._start(Y[idx], scale[idx], lo[idx], hi[idx], target[idx], r0[idx], direction, sign[idx], idx)
 
         while idx.size:
             y, f0, hk = Y[idx], F0[idx], h[idx]
@@ -256,9 +270,9 @@ class BatchFollower:
             stages[:, 0] = f0
             for s in range(1, 6):
                 dy = np.einsum("mjd,j->md", stages[:, :s], np.asarray(A[s])) * hk[:, None]
-                stages[:, s], _ = self.rhs(y + dy, sc, lo_k, hi_k)
+                stages[:, s], _ = self.rhs(y + dy, sc, lo_k, hi_k, idx)
             y_new = y + hk[:, None] * np.einsum("mjd,j->md", stages[:, :6], B)
-            stages[:, 6], terms_new = self.rhs(y_new, sc, lo_k, hi_k)
+            stages[:, 6], terms_new = self.rhs(y_new, sc, lo_k, hi_k, idx)
             error = hk[:, None] * np.einsum("mjd,j->md", stages, E)
             tol = self.atol + self.rtol * np.maximum(np.abs(y), np.abs(y_new))
             err = np.sqrt(np.mean((error / tol) ** 2, axis=1))
@@ -279,24 +293,29 @@ class BatchFollower:
 
         return self._result(Y, reason, min_abs, sign_changed, start_measure, limit, steps, pointing_min, stopped_by)
 
-    def _span(self, p: np.ndarray, direction: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """For each p: the span [lo, hi] between rest points it integrates in next, and its target end."""
-        knots = self.knots
+    def _span(self, p: np.ndarray, direction: float, rows: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """For each p (of the samples ``rows``): the span [lo, hi] between rest points it integrates in next, and
+        its target end."""
+        knots = np.asarray(self.track.knots(rows), dtype=float)  # (M, r), rest points in σ
+        if self.timed:  # in t: the ends exactly 0 and p_end
+            knots = self.track.time(knots.ravel(), np.repeat(rows, knots.shape[1])).reshape(knots.shape)
+            knots[:, 0], knots[:, -1] = 0.0, self.p_end
+        m = np.arange(p.size)
         if direction > 0:
-            k = np.clip(np.searchsorted(knots, p, side="right") - 1, 0, knots.size - 2)
-            return knots[k], knots[k + 1], knots[k + 1]
-        k = np.clip(np.searchsorted(knots, p, side="left"), 1, knots.size - 1)
-        return knots[k - 1], knots[k], knots[k - 1]
+            k = np.clip(np.sum(knots <= p[:, None], axis=1) - 1, 0, knots.shape[1] - 2)
+            return knots[m, k], knots[m, k + 1], knots[m, k + 1]
+        k = np.clip(np.sum(knots < p[:, None], axis=1), 1, knots.shape[1] - 1)
+        return knots[m, k - 1], knots[m, k], knots[m, k - 1]
 
-    def _start(self, y, scale, lo, hi, target, r0, direction, sign):
+    def _start(self, y, scale, lo, hi, target, r0, direction, sign, rows):
         """First stage, event values and initial step (scipy's ``select_initial_step``) at the start states."""
-        f0, terms = self.rhs(y, scale, lo, hi)
+        f0, terms = self.rhs(y, scale, lo, hi, rows)
         _, g = self._events(y, terms, r0, target, direction, sign)
         tol = self.atol + self.rtol * np.abs(y)
         d0 = np.sqrt(np.mean((y / tol) ** 2, axis=1))
         d1 = np.sqrt(np.mean((f0 / tol) ** 2, axis=1))
         h0 = np.where((d0 < 1e-5) | (d1 < 1e-5), 1e-6, 0.01 * d0 / np.maximum(d1, 1e-300))
-        f1, _ = self.rhs(y + h0[:, None] * f0, scale, lo, hi)
+        f1, _ = self.rhs(y + h0[:, None] * f0, scale, lo, hi, rows)
         d2 = np.sqrt(np.mean(((f1 - f0) / tol) ** 2, axis=1)) / h0
         big = np.maximum(d1, d2)
         h1 = np.where(big <= 1e-15, np.maximum(1e-6, h0 * 1e-3), (0.01 / np.maximum(big, 1e-300)) ** 0.2)
@@ -429,7 +448,7 @@ class BatchFollower:
             restart = k[~final]
             if restart.size:
                 r_ = rows[restart]
-                lo[r_], hi[r_], target[r_] = self._span(Y[r_, 0] + direction * 1e-12, direction)
+                lo[r_], hi[r_], target[r_] = self._span(Y[r_, 0] + direction * 1e-12, direction, r_)
         reason[rows] = np.where(done_reason > 0, done_reason, reason[rows])
         cont = (done_reason == 0) & (event < 0)
         F0[rows[cont]] = stages[cont, 6]
@@ -437,7 +456,7 @@ class BatchFollower:
         restarted = at_knot & (done_reason == 0)
         if np.any(restarted):
             r_ = rows[restarted]
-            F0[r_], g0[r_], h_start = self._start(Y[r_], scale[r_], lo[r_], hi[r_], target[r_], r0[r_], direction, sign[r_])
+            F0[r_], g0[r_], h_start = self._start(Y[r_], scale[r_], lo[r_], hi[r_], target[r_], r0[r_], direction, sign[r_], r_)
             h[r_] = np.minimum(h[r_], h_start * 10)
 
     def _locate(self, pk, pe, a, b, ga, gb, y, hk, coefficients, rows, target, r0, direction, sign):
@@ -491,7 +510,7 @@ class BatchFollower:
         reached = reason == REASONS.index("reached")
         singular = reason == REASONS.index("singularity")
         p = Y[:, 0]
-        fraction = np.clip(self._fraction(p), 0.0, 1.0)
+        fraction = np.clip(self._fraction(p, np.arange(p.size)), 0.0, 1.0)
         quats = Y[:, 1 + n :] / np.linalg.norm(Y[:, 1 + n :], axis=1)[:, None]
         min_abs = min_abs.copy()
         if self.square:
