@@ -1,0 +1,124 @@
+"""``ffsr search``: a path from A to B admissible from a given start (or from a searched one), by CMA-ES over
+the free waypoints of a spline or polyline (see :mod:`ffsr_pin.planners.search`)."""
+
+from __future__ import annotations
+
+import argparse
+import copy
+import os
+from pathlib import Path
+
+import numpy as np
+
+from ffsr_pin.cli import ANGLE_DEG, add_json_flag, emit, finite_float, integer_in, load_problem, output_file, refuse_unused, workers_type
+from ffsr_pin.cli.output import FIGURE_SUFFIXES, destination, write_figure, write_text
+from ffsr_pin.planners.search import (DEFAULT_CLEARANCE, DEFAULT_EVALUATIONS, DEFAULT_LENGTH_RATIO, DEFAULT_POPULATION,
+                                      DEFAULT_WAYPOINTS, MAX_WAYPOINTS)
+
+YAML_SUFFIXES = (".yaml", ".yml")
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser("search", help="search a path from A to B that is admissible from a start")
+    parser.add_argument("config", metavar="CONFIG")
+    group = parser.add_mutually_exclusive_group()
+    group.add_argument("--theta0", type=ANGLE_DEG, metavar="DEG", help="start base angle θ0 [deg] (planar systems)")
+    group.add_argument("--quat", type=float, nargs=4, metavar=("E1", "E2", "E3", "N"), help="start attitude, Euler parameters, scalar last")
+    group.add_argument("--any-attitude", action="store_true", help="search the start attitude too (and report its robustness radius)")
+    parser.add_argument("--type", choices=("spline", "polyline"), default="spline", help="the candidate paths (default: spline)")
+    parser.add_argument("--waypoints", type=integer_in(1, MAX_WAYPOINTS, "free interior waypoints"), default=DEFAULT_WAYPOINTS, metavar="K",
+                        help=f"free interior waypoints between A and B (default {DEFAULT_WAYPOINTS})")
+    parser.add_argument("--evaluations", type=integer_in(1, 10_000_000, "a budget of candidate paths"), default=DEFAULT_EVALUATIONS, metavar="N",
+                        help=f"candidate paths to follow at most (default {DEFAULT_EVALUATIONS})")
+    parser.add_argument("--population", type=integer_in(4, 10_000, "candidates per generation"), default=DEFAULT_POPULATION, metavar="P",
+                        help=f"CMA-ES candidates per generation (default {DEFAULT_POPULATION})")
+    parser.add_argument("--max-length-ratio", type=finite_float(1.0, 1e6, "a ratio to the line's length, at least 1"), default=DEFAULT_LENGTH_RATIO,
+                        metavar="R", help=f"longest path, in lengths of the line AB (default {DEFAULT_LENGTH_RATIO:g})")
+    parser.add_argument("--clearance", type=finite_float(0.0, 1e6, "a length [m] ≥ 0"), default=DEFAULT_CLEARANCE, metavar="M",
+                        help=f"distance [m] to keep between the end-effector and the body's box (default {DEFAULT_CLEARANCE:g})")
+    parser.add_argument("--seed", type=integer_in(1, 2**31 - 1, "a positive seed"), default=1, help="CMA-ES's seed (a run repeats)")
+    parser.add_argument("--workers", type=workers_type, default=1, help="processes that follow each generation (default 1; 0: every core)")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+    parser.add_argument("--yaml", type=output_file, metavar="FILE.yaml", help="write the configuration with the found path (and start) here")
+    parser.add_argument("--plot", type=output_file, metavar="FILE.png", help="draw the line, the found path and the DS locus")
+    parser.add_argument("--force", action="store_true", help="overwrite an existing --yaml / --plot file")
+    add_json_flag(parser)
+    parser.set_defaults(func=run_search)
+
+
+def _table(payload: dict) -> str:
+    path, base, start = payload["path"], payload["baseline"], payload["start"]
+    where = f"θ0 = {start['theta0_deg']:.2f}°" if "theta0_deg" in start else f"quaternion {np.round(start['quaternion'], 4).tolist()}"
+    verdict = "admissible" if payload["admissible"] else f"not admissible ({payload['stop_reason']})"
+    lines = [
+        f"start {where}, q = {np.round(start['q'], 4).tolist()}",
+        f"the line A→B from it: {'admissible' if base['admissible'] else 'not admissible'} ({base['stop_reason']}), "
+        f"min |{payload['measure']}| {base['min_abs_measure']:.4g}",
+        f"found {path['type']}: {verdict}, min |{payload['measure']}| {payload['min_abs_measure']:.4g}, "
+        f"margin {payload['margin']:+.4g} (over |S0| = {abs(payload['measure_margin']):g})",
+        f"  length {path['length']:.4g} m = {payload['length_ratio']:.3f} × the line's {payload['line_length']:.4g} m",
+        "  points " + ", ".join(str(np.round(p, 4).tolist()) for p in path["points"]),
+    ]
+    if payload.get("clearance_m") is not None:
+        lines.append(f"  closest to the body's box: {payload['clearance_m']:.4g} m (clearance asked {payload['settings']['clearance']:g} m)")
+    if "pointing_margin_deg" in payload:
+        lines.append(f"  smallest pointing margin {payload['pointing_margin_deg']:.3g}°")
+    if "robustness_deg" in payload:
+        lines.append(f"  robustness radius of the start on this path: {payload['robustness_deg']:.2f}°")
+    lines.append(f"{payload['evaluations']} candidate paths in {payload['generations']} generations, {payload['seconds']:.1f} s")
+    for name in ("yaml", "plot"):
+        if name in payload:
+            lines.append(f"wrote {payload[name]}")
+    return "\n".join(lines)
+
+
+def searched_config(config, result, folder: Path) -> dict:
+    """The configuration with the found path (``path:``) and start (``initial:``), as a mapping to write into
+    ``folder``: every other key as the user wrote it, file names rebased onto that folder."""
+    raw = copy.deepcopy(config.raw)
+    for section in ("robot", "arm"):
+        entry = raw.get(section)
+        urdf = entry.get("urdf") if isinstance(entry, dict) else None
+        if isinstance(urdf, str) and not urdf.startswith("example-robot-data:") and not os.path.isabs(urdf):
+            entry["urdf"] = os.path.relpath((config.folder / urdf).resolve(), folder.resolve())
+    path = result.path
+    raw["path"] = {"type": path.kind, "points": [[float(v) for v in p] for p in path.describe()["points"]], "duration": float(path.duration)}
+    initial = {k: v for k, v in (raw.get("initial") or {}).items() if k not in ("theta0_deg", "quaternion")}
+    start = result.start_json()
+    if "theta0_deg" in start:
+        initial = {"theta0_deg": round(start["theta0_deg"], 10), **initial}
+    else:
+        initial = {"quaternion": [float(v) for v in start["quaternion"]], **initial}
+    raw["initial"] = initial
+    return raw
+
+
+def run_search(args: argparse.Namespace) -> int:
+    import yaml
+
+    from ffsr_pin.planners.search import SearchSettings, search_path
+
+    refuse_unused(args, {"--force": args.force and args.yaml is None and args.plot is None}, "without --yaml or --plot")
+    yaml_file = destination(args.yaml, YAML_SUFFIXES, "--yaml", args.force)
+    plot = destination(args.plot, FIGURE_SUFFIXES, "--plot", args.force)
+    problem = load_problem(args)
+    settings = SearchSettings(kind=args.type, waypoints=args.waypoints, evaluations=args.evaluations,
+                              max_length_ratio=args.max_length_ratio, clearance=args.clearance, population=args.population,
+                              seed=args.seed, workers=args.workers, any_attitude=args.any_attitude)
+    quaternion = problem.attitude(args.theta0, args.quat)
+    result = search_path(problem, quaternion, settings, progress=not args.no_progress)
+    if args.any_attitude and result.admissible:
+        from ffsr_pin.planners.search import start_robustness
+
+        result.robustness = start_robustness(problem, result, args.workers)
+    payload = result.to_json()
+    if yaml_file is not None:
+        text = yaml.safe_dump(searched_config(problem.config, result, yaml_file.parent), sort_keys=False, allow_unicode=True, default_flow_style=None)
+        header = f"# {Path(problem.config.source).name} with the path found by `ffsr search` (admissible: {str(result.admissible).lower()})\n"
+        write_text(yaml_file, lambda stream: stream.write(header + text), args.force, "--yaml")
+        payload["yaml"] = str(yaml_file)
+    if plot is not None:
+        from ffsr_pin.plots.search import search_figure
+
+        payload["plot"] = str(write_figure(plot, search_figure(problem, result), args.force))
+    return emit(args, payload, _table)
