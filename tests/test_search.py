@@ -1,0 +1,140 @@
+"""``ffsr search`` and the engine's one path per sample: the batched follower against the per-sample one on
+random candidate paths, the paper's two examples searched from a start whose line meets a DS, bad input."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from ffsr_pin.cli import main
+from ffsr_pin.model import attitude as att
+from ffsr_pin.paths import Spline
+from ffsr_pin.paths.batched import BatchedSplines
+
+PAPER_EPS0 = [0.2, 0.5, 0.3, -0.7874]
+"""Example 2's start of section V, from which the line meets S_in = 0 at 0.568 of the way."""
+
+
+def run_json(capsys, *argv) -> dict:
+    status = main([*argv, "--json"])
+    captured = capsys.readouterr()
+    assert status == 0, captured.err
+    return json.loads(captured.out)
+
+
+def test_batched_and_per_sample_followers_classify_random_paths_alike(example1):
+    """256 random splines through two free waypoints around Example 1's line, from θ0 = 150°: the batched
+    engine, each sample on its own path, classifies them as the per-sample follower (accurate.PathFollower, with
+    a scan's tolerances, which classify as the accurate ones do) does."""
+    from ffsr_pin.analysis.classify import SCAN_SUBSTEPS, SCAN_TOLERANCES
+    from ffsr_pin.follow.engine.integrator import BatchFollower
+    from ffsr_pin.model.reach import arm_reach
+    from ffsr_pin.problem import build_follower
+
+    problem = example1
+    quaternion = att.planar_quaternion(np.radians(150.0))
+    q0 = problem.start_joint_angles(quaternion)
+    A, B = problem.path.start, problem.path.end
+    rng = np.random.default_rng(7)
+    interior = A + np.outer([1 / 3, 2 / 3], B - A)
+    points = np.concatenate([np.tile(A, (400, 1, 1)), interior + rng.normal(scale=0.7, size=(400, 2, 2)), np.tile(B, (400, 1, 1))], axis=1)
+    reach = arm_reach(problem.follower.mm)
+    radii = np.linalg.norm(BatchedSplines(points, 10.0).samples(200), axis=2)
+    inside = np.all((radii > reach.inner + 1e-3) & (radii < reach.outer - 1e-3), axis=1)
+    points = points[inside][:256]
+    assert len(points) == 256
+    engine = BatchFollower(problem.follower)
+    batch = engine.follow(np.tile(q0, (256, 1)), np.tile(quaternion, (256, 1)), paths=BatchedSplines(points, 10.0), stop_at_margin=True)
+    accurate = []
+    for p in points:
+        follower = build_follower(problem.config, problem.robot, Spline(p, 10.0), SCAN_TOLERANCES, dict(substeps=SCAN_SUBSTEPS, diagnostics=False))
+        result = follower.follow(q0, quaternion, stop_at_margin=True)
+        accurate.append((result.admissible, result.min_abs_measure))
+    admissible = np.array([a for a, _ in accurate])
+    assert 30 <= admissible.sum() <= 226  # both classes well represented
+    disagree = np.flatnonzero(admissible != batch.admissible)
+    assert disagree.size == 0, [(points[k].tolist(), accurate[k], batch.min_abs_measure[k]) for k in disagree]
+    # where both go on to B (admissible), min |S| agrees to the sampling of each: the engine samples |S| 3 times
+    # a step (and the vertex of a parabola through them), the follower 12 times a step of its own
+    both = admissible & batch.admissible
+    np.testing.assert_allclose(batch.min_abs_measure[both], [m for (a, m) in accurate if a], rtol=2e-2)
+
+
+def _independent_follow(problem, out: dict) -> tuple:
+    """The found path followed by the per-sample follower (accurate tolerances) from the reported start."""
+    from ffsr_pin.problem import build_follower
+
+    path = Spline(out["path"]["points"], out["path"]["duration"])
+    quaternion = np.array(out["start"]["quaternion"])
+    q0 = problem.start_joint_angles(quaternion)
+    np.testing.assert_allclose(q0, out["start"]["q"], atol=1e-6)
+    return build_follower(problem.config, problem.robot, path, None, {}).follow(q0, quaternion), path
+
+
+@pytest.mark.parametrize("name, attitude, evaluations", [
+    ("example1", ["--theta0", "150"], 960),
+    ("example2", ["--quat", *map(str, PAPER_EPS0)], 96),
+])
+def test_search_finds_an_admissible_spline_where_the_line_meets_a_ds(capsys, tmp_path, root, request, name, attitude, evaluations):
+    problem = request.getfixturevalue(name)
+    config = root / "configs" / f"{name}.yaml"
+    found = tmp_path / "found.yaml"
+    out = run_json(capsys, "search", str(config), *attitude, "--no-progress", "--evaluations", str(evaluations), "--yaml", str(found))
+    assert out["baseline"]["admissible"] is False and out["baseline"]["stop_reason"] == "singularity"
+    assert out["admissible"] is True and out["path"]["type"] == "spline"
+    points = np.array(out["path"]["points"])
+    np.testing.assert_allclose(points[0], problem.path.start)
+    np.testing.assert_allclose(points[-1], problem.path.end)
+    assert out["path"]["length"] <= 2.0 * problem.path.length
+    assert out["evaluations"] <= evaluations and out["margin"] == pytest.approx(out["min_abs_measure"] - abs(problem.follower.margin))
+    result, path = _independent_follow(problem, out)
+    assert result.admissible and result.min_abs_measure == pytest.approx(out["min_abs_measure"], rel=1e-6)
+    assert path.length == pytest.approx(out["path"]["length"], rel=1e-9)
+    followed = run_json(capsys, "follow", str(found))
+    assert followed["admissible"] is True
+    assert followed["min_abs_measure"] == pytest.approx(out["min_abs_measure"], rel=1e-6)
+
+
+def test_no_admissible_path_within_budget_is_an_answer(capsys, root):
+    """A length limit of the line's own length leaves no admissible curve from θ0 = 150°: exit 0, the best one."""
+    out = run_json(capsys, "search", str(root / "configs/example1.yaml"), "--theta0", "150", "--no-progress",
+                   "--evaluations", "24", "--max-length-ratio", "1")
+    assert out["admissible"] is False and out["evaluations"] == 24
+    assert len(out["path"]["points"]) == 4 and np.isfinite(out["engine_score"])
+    assert "margin" in out and "min_abs_measure" in out
+
+
+def test_any_attitude_reports_the_robustness_radius(capsys, root):
+    out = run_json(capsys, "search", str(root / "configs/example1.yaml"), "--any-attitude", "--no-progress", "--evaluations", "48",
+                   "--waypoints", "1")
+    assert out["admissible"] is True
+    assert out["robustness_deg"] > 0.0 and "theta0_deg" in out["start"]
+
+
+@pytest.mark.parametrize("argv, words", [
+    (["--waypoints", "0"], "--waypoints"),
+    (["--waypoints", "1000"], "--waypoints"),
+    (["--evaluations", "0"], "--evaluations"),
+    (["--theta0", "150", "--any-attitude"], "--any-attitude"),
+    (["--theta0", "150", "--clearance", "5"], "leaves no room"),
+])
+def test_bad_input_is_one_line_and_status_2(capsys, root, argv, words):
+    try:
+        status = main(["search", str(root / "configs/example1.yaml"), "--no-progress", *argv])
+    except SystemExit as usage:  # argparse's usage errors leave main() this way, with their status
+        status = usage.code
+    assert status == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and words in err, err
+
+
+def test_a_start_out_of_reach_is_refused(capsys, tmp_path, root):
+    text = (root / "configs/example1.yaml").read_text().replace("start: [2.0, 0.0]", "start: [4.0, 0.0]")
+    text = text.replace("../robots/", f"{root}/robots/")
+    config = tmp_path / "far.yaml"
+    config.write_text(text)
+    assert main(["search", str(config), "--theta0", "150", "--no-progress"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "out of reach" in err and "path.start" in err, err
