@@ -66,9 +66,6 @@ def _table(payload: dict) -> str:
     if "robustness_deg" in payload:
         lines.append(f"  robustness radius of the start on this path: {payload['robustness_deg']:.2f}°")
     lines.append(f"{payload['evaluations']} candidate paths in {payload['generations']} generations, {payload['seconds']:.1f} s")
-    for name in ("yaml", "plot"):
-        if name in payload:
-            lines.append(f"wrote {payload[name]}")
     return "\n".join(lines)
 
 
