@@ -46,16 +46,26 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.set_defaults(func=run_search)
 
 
+REJECTED = {"too_long": "longer than --max-length-ratio allows", "keep_out": "closer to the body than --clearance",
+            "inside_margin": "reached B inside the margin", "singularity": "meets a DS"}
+"""How the table words why the answer is not admissible."""
+
+
+def _number(value, spec: str = ".4g") -> str:
+    """A number of the table; JSON's null (nothing followed) as "none"."""
+    return "none" if value is None else format(value, spec)
+
+
 def _table(payload: dict) -> str:
     path, base, start = payload["path"], payload["baseline"], payload["start"]
     where = f"θ0 = {start['theta0_deg']:.2f}°" if "theta0_deg" in start else f"quaternion {np.round(start['quaternion'], 4).tolist()}"
-    verdict = "admissible" if payload["admissible"] else f"not admissible ({payload['stop_reason']})"
+    verdict = "admissible" if payload["admissible"] else f"not admissible ({REJECTED.get(payload['rejected'], payload['rejected'])})"
     lines = [
-        f"start {where}, q = {np.round(start['q'], 4).tolist()}",
+        f"start {where}, q = {np.round(np.array(start['q'], dtype=float), 4).tolist()}",
         f"the line A→B from it: {'admissible' if base['admissible'] else 'not admissible'} ({base['stop_reason']}), "
-        f"min |{payload['measure']}| {base['min_abs_measure']:.4g}",
-        f"found {path['type']}: {verdict}, min |{payload['measure']}| {payload['min_abs_measure']:.4g}, "
-        f"margin {payload['margin']:+.4g} (over |S0| = {abs(payload['measure_margin']):g})",
+        f"min |{payload['measure']}| {_number(base['min_abs_measure'])}",
+        f"found {path['type']}: {verdict}, min |{payload['measure']}| {_number(payload['min_abs_measure'])}, "
+        f"margin {_number(payload['margin'], '+.4g')} (over |S0| = {abs(payload['measure_margin']):g})",
         f"  length {path['length']:.4g} m = {payload['length_ratio']:.3f} × the line's {payload['line_length']:.4g} m",
         "  points " + ", ".join(str(np.round(p, 4).tolist()) for p in path["points"]),
     ]

@@ -283,6 +283,9 @@ class SearchResult:
     min_abs_measure: float
     reached: bool
     stop_reason: str
+    rejected: str | None
+    """Why the answer is not admissible: the follower's stop reason, ``inside_margin`` (reached B inside the
+    margin), ``too_long`` (beyond the length limit), ``keep_out`` (too close to the body); None if it is."""
     line_length: float
     evaluations: int
     generations: int
@@ -320,6 +323,7 @@ class SearchResult:
             "admissible": self.admissible,
             "reached": self.reached,
             "stop_reason": self.stop_reason,
+            "rejected": self.rejected,
             "length_ratio": path.length / self.line_length,
             "line_length": self.line_length,
             "evaluations": self.evaluations,
@@ -436,17 +440,21 @@ def _verify(problem, spec: SearchSpec, X: np.ndarray, scores: Scores, used: int,
         if outcome["admissible"]:
             break
     k, outcome, tried = chosen
-    baseline = problem.follower.follow(outcome["joint_angles"], quaternions[k])
+    baseline = {"type": problem.path.kind, "length": spec.line_length, "admissible": False, "min_abs_measure": float("nan"),
+                "stop_reason": outcome["stop_reason"], "singular_point": None}
+    if np.all(np.isfinite(outcome["joint_angles"])):  # the configured path from the same start
+        line = problem.follower.follow(outcome["joint_angles"], quaternions[k])
+        baseline.update(admissible=bool(line.admissible), min_abs_measure=float(line.min_abs_measure), stop_reason=line.stop_reason,
+                        singular_point=None if line.singular_point is None else [float(v) for v in line.singular_point])
     return SearchResult(
         path=outcome["path"], quaternion=quaternions[k], joint_angles=outcome["joint_angles"], planar=spec.planar,
         measure=problem.follower.measure_name, margin_value=float(problem.follower.margin), admissible=outcome["admissible"],
         min_abs_measure=outcome["min_abs_measure"], reached=outcome["reached"], stop_reason=outcome["stop_reason"],
+        rejected=outcome["rejected"],
         line_length=spec.line_length, evaluations=used, generations=generations, seconds=time.perf_counter() - started,
         engine_score=float(scores.score[k]), engine_admissible=bool(scores.admissible[k]), clearance_m=outcome["clearance_m"],
         pointing_margin_deg=outcome["pointing_margin_deg"],
-        baseline={"type": problem.path.kind, "length": spec.line_length, "admissible": bool(baseline.admissible),
-                  "min_abs_measure": float(baseline.min_abs_measure), "stop_reason": baseline.stop_reason,
-                  "singular_point": None if baseline.singular_point is None else [float(v) for v in baseline.singular_point]},
+        baseline=baseline,
         settings=settings, keep_out=None if spec.box is None else spec.box.source, verified=tried,
     )
 
@@ -458,7 +466,7 @@ def follow_candidate(problem, spec: SearchSpec, points: np.ndarray, quaternion: 
     from ffsr_pin.errors import FfsrError
 
     path = BATCHED_TYPES[spec.settings.kind](points[None], float(spec.config.path.duration)).path(0)
-    out = {"path": path, "admissible": False, "min_abs_measure": float("nan"), "reached": False, "clearance_m": None,
+    out = {"path": path, "admissible": False, "min_abs_measure": float("nan"), "reached": False, "clearance_m": None, "rejected": None,
            "pointing_margin_deg": None, "joint_angles": spec.joint_angles, "stop_reason": "out_of_reach"}
     try:
         check_path_in_reach(path, spec.reach, names)
@@ -467,14 +475,17 @@ def follow_candidate(problem, spec: SearchSpec, points: np.ndarray, quaternion: 
         follower = build_follower(problem.config, problem.robot, path, None, {})
         result = follower.follow(joint_angles, quaternion)
     except FfsrError as error:
-        out["stop_reason"] = error.reason
+        out["stop_reason"] = out["rejected"] = error.reason
         if out["joint_angles"] is None:
             out["joint_angles"] = np.full(problem.robot.dof, np.nan)
         return out
     clearance = None if keep_out is None else trajectory_clearance(keep_out, result.joint_angles)
     length_ok = path.length <= spec.settings.max_length_ratio * spec.line_length * (1.0 + 1e-9)
     clear = clearance is None or clearance >= spec.settings.clearance
-    out.update(admissible=bool(result.admissible and length_ok and clear), min_abs_measure=float(result.min_abs_measure),
+    rejected = (None if result.admissible and length_ok and clear else
+                "inside_margin" if result.reached and not result.admissible else
+                result.stop_reason if not result.admissible else "too_long" if not length_ok else "keep_out")
+    out.update(admissible=rejected is None, min_abs_measure=float(result.min_abs_measure), rejected=rejected,
                reached=bool(result.reached), clearance_m=clearance, stop_reason=result.stop_reason,
                pointing_margin_deg=min((p.min_margin_deg for p in result.pointing), default=None))
     return out
