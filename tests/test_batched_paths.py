@@ -59,3 +59,34 @@ def test_coinciding_waypoints_are_refused():
 
     with pytest.raises(InputValueError, match="coincide"):
         BatchedSplines(np.zeros((1, 3, 2)), 1.0)
+
+
+def test_engine_follows_each_sample_on_its_own_polyline_with_momentum(example1):
+    """h_CM ≠ 0 (the engine integrates in time, through each sample's own rest points): the batched engine on 6
+    polylines ends where the per-sample follower ends on each, at the same attitude."""
+    from ffsr_pin.follow.accurate import PathFollower
+    from ffsr_pin.follow.engine.integrator import BatchFollower
+    from ffsr_pin.model import attitude as att
+
+    robot = example1.robot
+    h_cm = np.array([0.0, 0.0, 2.0])  # [N m s] about the normal of the plane
+    A, B = example1.path.start, example1.path.end
+    rng = np.random.default_rng(5)
+    points = np.concatenate([np.tile(A, (6, 1, 1)), A + np.outer([0.5], B - A) + rng.normal(scale=0.25, size=(6, 1, 2)),
+                             np.tile(B, (6, 1, 1))], axis=1)
+    quaternion = att.planar_quaternion(np.radians(10.0))
+    q0 = example1.start_joint_angles(quaternion)
+
+    def follower(path):
+        return PathFollower(robot, path, measure="augmented", margin=5.0, h_cm=h_cm, tolerances=dict(rtol=1e-9, atol=1e-11))
+
+    engine = BatchFollower(follower(example1.path), tolerances=dict(rtol=1e-9, atol=1e-11))
+    batch = engine.follow(np.tile(q0, (6, 1)), np.tile(quaternion, (6, 1)), paths=BatchedPolylines(points, 10.0))
+    for b in range(6):
+        single = follower(Polyline(points[b], 10.0)).follow(q0, quaternion)
+        assert bool(batch.reached[b]) == single.reached
+        if single.reached:
+            np.testing.assert_allclose(batch.end_joint_angles[b], single.end.joint_angles, atol=1e-5)
+            assert att.same_attitude_distance(batch.end_quaternions[b], single.end.quaternion) < 1e-5
+    assert batch.reached.any()
+    assert np.ptp(batch.end_quaternions[batch.reached], axis=0).max() > 1e-3  # the paths differ, and so do the ends
