@@ -73,15 +73,16 @@ def _independent_follow(problem, out: dict) -> tuple:
     return build_follower(problem.config, problem.robot, path, None, {}).follow(q0, quaternion), path
 
 
-@pytest.mark.parametrize("name, attitude, evaluations", [
-    ("example1", ["--theta0", "150"], 960),
-    ("example2", ["--quat", *map(str, PAPER_EPS0)], 96),
+@pytest.mark.parametrize("name, attitude, evaluations, workers", [
+    ("example1", ["--theta0", "150"], 960, "1"),
+    ("example2", ["--quat", *map(str, PAPER_EPS0)], 96, "2"),  # a generation split over two processes
 ])
-def test_search_finds_an_admissible_spline_where_the_line_meets_a_ds(capsys, tmp_path, root, request, name, attitude, evaluations):
+def test_search_finds_an_admissible_spline_where_the_line_meets_a_ds(capsys, tmp_path, root, request, name, attitude, evaluations, workers):
     problem = request.getfixturevalue(name)
     config = root / "configs" / f"{name}.yaml"
     found = tmp_path / "found.yaml"
-    out = run_json(capsys, "search", str(config), *attitude, "--no-progress", "--evaluations", str(evaluations), "--yaml", str(found))
+    out = run_json(capsys, "search", str(config), *attitude, "--no-progress", "--evaluations", str(evaluations), "--yaml", str(found),
+                   "--workers", workers)
     assert out["baseline"]["admissible"] is False and out["baseline"]["stop_reason"] == "singularity"
     assert out["admissible"] is True and out["path"]["type"] == "spline"
     points = np.array(out["path"]["points"])
@@ -100,7 +101,7 @@ def test_search_finds_an_admissible_spline_where_the_line_meets_a_ds(capsys, tmp
 def test_no_admissible_path_within_budget_is_an_answer(capsys, root):
     """A length limit of the line's own length leaves no admissible curve from θ0 = 150°: exit 0, the best one."""
     out = run_json(capsys, "search", str(root / "configs/example1.yaml"), "--theta0", "150", "--no-progress",
-                   "--evaluations", "24", "--max-length-ratio", "1")
+                   "--evaluations", "24", "--max-length-ratio", "1", "--workers", "1")
     assert out["admissible"] is False and out["evaluations"] == 24
     assert len(out["path"]["points"]) == 4 and np.isfinite(out["engine_score"])
     assert "margin" in out and "min_abs_measure" in out
@@ -108,7 +109,7 @@ def test_no_admissible_path_within_budget_is_an_answer(capsys, root):
 
 def test_any_attitude_reports_the_robustness_radius(capsys, root):
     out = run_json(capsys, "search", str(root / "configs/example1.yaml"), "--any-attitude", "--no-progress", "--evaluations", "48",
-                   "--waypoints", "1")
+                   "--waypoints", "1", "--workers", "1")
     assert out["admissible"] is True
     assert out["robustness_deg"] > 0.0 and "theta0_deg" in out["start"]
 

@@ -37,7 +37,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--clearance", type=finite_float(0.0, 1e6, "a length [m] ≥ 0"), default=DEFAULT_CLEARANCE, metavar="M",
                         help=f"distance [m] to keep between the end-effector and the body's box (default {DEFAULT_CLEARANCE:g})")
     parser.add_argument("--seed", type=integer_in(1, 2**31 - 1, "a positive seed"), default=1, help="CMA-ES's seed (a run repeats)")
-    parser.add_argument("--workers", type=workers_type, default=1, help="processes that follow each generation (default 1; 0: every core)")
+    parser.add_argument("--workers", type=workers_type, help="processes that follow each generation (default: scan.workers of the configuration, 0: every core)")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
     parser.add_argument("--yaml", type=output_file, metavar="FILE.yaml", help="write the configuration with the found path (and start) here")
     parser.add_argument("--plot", type=output_file, metavar="FILE.png", help="draw the line, the found path and the DS locus")
@@ -109,15 +109,16 @@ def run_search(args: argparse.Namespace) -> int:
     yaml_file = destination(args.yaml, YAML_SUFFIXES, "--yaml", args.force)
     plot = destination(args.plot, FIGURE_SUFFIXES, "--plot", args.force)
     problem = load_problem(args)
+    workers = args.workers if args.workers is not None else problem.config.scan.workers
     settings = SearchSettings(kind=args.type, waypoints=args.waypoints, evaluations=args.evaluations,
                               max_length_ratio=args.max_length_ratio, clearance=args.clearance, population=args.population,
-                              seed=args.seed, workers=args.workers, any_attitude=args.any_attitude)
+                              seed=args.seed, workers=workers, any_attitude=args.any_attitude)
     quaternion = problem.attitude(args.theta0, args.quat)
     result = search_path(problem, quaternion, settings, progress=not args.no_progress)
     if args.any_attitude and result.admissible:
         from ffsr_pin.planners.search import start_robustness
 
-        result.robustness = start_robustness(problem, result, args.workers)
+        result.robustness = start_robustness(problem, result, workers)
     payload = result.to_json()
     if yaml_file is not None:
         text = yaml.safe_dump(searched_config(problem.config, result, yaml_file.parent), sort_keys=False, allow_unicode=True, default_flow_style=None)

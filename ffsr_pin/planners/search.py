@@ -134,6 +134,10 @@ class Scores:
     min_abs_measure: np.ndarray
     length: np.ndarray
 
+    @classmethod
+    def concatenate(cls, parts: list["Scores"]) -> "Scores":
+        return cls(*(np.concatenate([getattr(p, name) for p in parts]) for name in ("score", "admissible", "min_abs_measure", "length")))
+
 
 class CandidateScorer:
     """Scores candidate decision vectors (B, D) with the batched engine (one process's model and data)."""
@@ -147,18 +151,13 @@ class CandidateScorer:
         keep_out = None if spec.box is None else KeepOut(self.problem.robot, spec.box, spec.settings.clearance)
         self.engine = KeepOutFollower(follower, keep_out)
         self.margin = abs(follower.margin)
-        self.dimension = spec.start.size
         self.duration = float(spec.config.path.duration)
-
-    def decode(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(waypoints (B, K + 2, d) [m], start attitudes (B, 4)) of decision vectors (B, D)."""
-        return decode(self.spec, X)
 
     def __call__(self, X: np.ndarray) -> Scores:
         spec, settings = self.spec, self.spec.settings
         X = np.atleast_2d(np.asarray(X, dtype=float))
         B = X.shape[0]
-        points, quaternions = self.decode(X)
+        points, quaternions = decode(spec, X)
         score = np.full(B, -10.0)
         admissible = np.zeros(B, dtype=bool)
         min_abs = np.full(B, np.nan)
@@ -252,7 +251,7 @@ class GenerationScorer:
         parts = [part for part in np.array_split(X, self.workers) if len(part)]
         results = list(self.pool.map(_score_in_worker, parts))
         raise_if_interrupted()
-        return Scores(*(np.concatenate([getattr(r, name) for r in results]) for name in ("score", "admissible", "min_abs_measure", "length")))
+        return Scores.concatenate(results)
 
     def __enter__(self) -> "GenerationScorer":
         return self
@@ -416,7 +415,7 @@ def search_path(problem, quaternion: np.ndarray, settings: SearchSettings, progr
         bar.close()
         raise
     X = np.concatenate(archive_x)
-    scores = Scores(*(np.concatenate([getattr(a, name) for a in archive]) for name in ("score", "admissible", "min_abs_measure", "length")))
+    scores = Scores.concatenate(archive)
     result = _verify(problem, spec, X, scores, used, generations, started)
     result.stopped = "budget" if used >= settings.evaluations else "converged (" + ", ".join(es.stop()) + ")"
     return result
