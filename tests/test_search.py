@@ -80,9 +80,10 @@ def _independent_follow(problem, out: dict) -> tuple:
 def test_search_finds_an_admissible_spline_where_the_line_meets_a_ds(capsys, tmp_path, root, request, name, attitude, evaluations, workers):
     problem = request.getfixturevalue(name)
     config = root / "configs" / f"{name}.yaml"
-    found = tmp_path / "found.yaml"
+    found, figure = tmp_path / "found.yaml", tmp_path / "found.png"
     out = run_json(capsys, "search", str(config), *attitude, "--no-progress", "--evaluations", str(evaluations), "--yaml", str(found),
-                   "--workers", workers)
+                   "--workers", workers, "--plot", str(figure))
+    assert figure.stat().st_size > 10_000 and out["plot"] == str(figure)
     assert out["baseline"]["admissible"] is False and out["baseline"]["stop_reason"] == "singularity"
     assert out["admissible"] is True and out["path"]["type"] == "spline"
     points = np.array(out["path"]["points"])
@@ -96,6 +97,8 @@ def test_search_finds_an_admissible_spline_where_the_line_meets_a_ds(capsys, tmp
     followed = run_json(capsys, "follow", str(found))
     assert followed["admissible"] is True
     assert followed["min_abs_measure"] == pytest.approx(out["min_abs_measure"], rel=1e-6)
+    scanned = run_json(capsys, "scan", str(found), "--samples", "4", "--workers", "1", "--no-progress", "--no-robustness")
+    assert scanned["path"]["type"] == "spline" and scanned["samples"] == 4
 
 
 def test_no_admissible_path_within_budget_is_an_answer(capsys, root):
