@@ -142,3 +142,10 @@ def test_a_start_out_of_reach_is_refused(capsys, tmp_path, root):
     assert main(["search", str(config), "--theta0", "150", "--no-progress"]) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "out of reach" in err and "path.start" in err, err
+
+
+def test_a_start_outside_a_pointing_cone_is_refused(capsys, root):
+    """Every path starts at that attitude, so none can keep the antenna in its cone."""
+    assert main(["search", str(root / "configs/example2_pointing.yaml"), "--quat", *map(str, PAPER_EPS0), "--no-progress"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "pointing limit 'antenna'" in err[0], err

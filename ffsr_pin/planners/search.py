@@ -43,6 +43,7 @@ from ffsr_pin.errors import InputValueError
 from ffsr_pin.follow.engine import supports
 from ffsr_pin.follow.ik.batched import batch_start_joint_angles
 from ffsr_pin.model import attitude as att
+from ffsr_pin.model.pointing import margins_deg
 from ffsr_pin.model.reach import Reach, arm_reach, check_path_in_reach, halton_joint_angles
 from ffsr_pin.paths.batched import BATCHED_TYPES
 from ffsr_pin.planners.keepout import BodyBox, KeepOut, KeepOutFollower, body_box, trajectory_clearance
@@ -183,7 +184,7 @@ class CandidateScorer:
         follow = rows[inside]
         if follow.size:
             result = self.engine.follow(Q0[follow], quaternions[follow], paths=BATCHED_TYPES[settings.kind](points[follow], self.duration),
-                                        stop_at_margin=False)
+                                        stop_at_margin=False, stop_at_pointing=False)  # every margin over the whole motion
             s = (result.min_abs_measure - self.margin) / spec.scale
             s = np.where(np.isnan(s), -3.0, s)
             missed = ~result.reached
@@ -357,6 +358,12 @@ def make_spec(problem, settings: SearchSettings, quaternion: np.ndarray) -> Sear
     joint_angles = None
     if not settings.any_attitude:
         joint_angles = problem.start_joint_angles(quaternion)
+        pointing = problem.follower.pointing
+        margins = margins_deg(pointing, att.rotation_matrix(quaternion)[None])[0]
+        if margins.size and margins.min() < 0.0:  # the attitude at A is the start of every path
+            c = int(np.argmin(margins))
+            raise InputValueError(f"the start attitude breaks the pointing limit {pointing[c].name!r} by {-margins[c]:.3g}°, so no path "
+                                  "from it is admissible; start from another attitude, or search the attitude too", option="attitude")
     if box is not None:
         keep_out = KeepOut(problem.robot, box, settings.clearance)
         samples = halton_joint_angles(problem.robot.dof, ROOM_SAMPLES)
