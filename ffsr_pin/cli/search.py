@@ -75,7 +75,9 @@ def _table(payload: dict) -> str:
         lines.append(f"  smallest pointing margin {payload['pointing_margin_deg']:.3g}°")
     if "robustness_deg" in payload:
         lines.append(f"  robustness radius of the start on this path: {payload['robustness_deg']:.2f}°")
-    lines.append(f"{payload['evaluations']} candidate paths in {payload['generations']} generations, {payload['seconds']:.1f} s")
+    generations = payload["generations"]
+    lines.append(f"{payload['evaluations']} candidate paths in {generations} generation{'' if generations == 1 else 's'} "
+                 f"({payload['stopped']}), {payload['seconds']:.1f} s")
     return "\n".join(lines)
 
 

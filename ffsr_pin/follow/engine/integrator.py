@@ -1,4 +1,5 @@
-"""Batched path following: eqs (8)–(9) for K start states in lockstep, each with its own step size.
+"""Batched path following: eqs (8)–(9) for K start states in lockstep, each with its own step size, on the
+follower's path or each on a path of its own (``follow(paths=...)``, :mod:`ffsr_pin.paths.batched`).
 
 The formulation is the per-sample follower's (:mod:`ffsr_pin.follow.accurate`): the state is y = (p, q, ε, n), with p
 the path fraction σ (h_CM = 0) or the time t [s] (h_CM ≠ 0, through ``path.time_law``), and the independent
