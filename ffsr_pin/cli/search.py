@@ -62,11 +62,11 @@ def _table(payload: dict) -> str:
     verdict = "admissible" if payload["admissible"] else f"not admissible ({REJECTED.get(payload['rejected'], payload['rejected'])})"
     lines = [
         f"start {where}, q = {np.round(np.array(start['q'], dtype=float), 4).tolist()}",
-        f"the line A→B from it: {'admissible' if base['admissible'] else 'not admissible'} ({base['stop_reason']}), "
+        f"the configured {base['type']} from it: {'admissible' if base['admissible'] else 'not admissible'} ({base['stop_reason']}), "
         f"min |{payload['measure']}| {_number(base['min_abs_measure'])}",
         f"found {path['type']}: {verdict}, min |{payload['measure']}| {_number(payload['min_abs_measure'])}, "
         f"margin {_number(payload['margin'], '+.4g')} (over |S0| = {abs(payload['measure_margin']):g})",
-        f"  length {path['length']:.4g} m = {payload['length_ratio']:.3f} × the line's {payload['line_length']:.4g} m",
+        f"  length {path['length']:.4g} m = {payload['length_ratio']:.3f} × |AB| = {payload['line_length']:.4g} m",
         "  points " + ", ".join(str(np.round(p, 4).tolist()) for p in path["points"]),
     ]
     if payload.get("clearance_m") is not None:

@@ -351,8 +351,10 @@ def make_spec(problem, settings: SearchSettings, quaternion: np.ndarray) -> Sear
     """The search's description, after the checks of bad input (A and B out of reach are refused when the
     problem is built; here: the settings, a keep-out volume that leaves no room)."""
     settings.check()
-    line = problem.path
-    start, end = np.asarray(line.start, dtype=float), np.asarray(line.end, dtype=float)
+    start, end = np.asarray(problem.path.start, dtype=float), np.asarray(problem.path.end, dtype=float)
+    line_length = float(np.linalg.norm(end - start))  # the straight line AB, whatever path is configured
+    if line_length < 1e-9:
+        raise InputValueError(f"the path starts and ends at {np.round(start, 4).tolist()}: a search needs A and B apart")
     reach = arm_reach(problem.follower.mm)
     box = body_box(problem.config, problem.robot, robot_urdf_text(problem.config))
     joint_angles = None
@@ -378,7 +380,7 @@ def make_spec(problem, settings: SearchSettings, quaternion: np.ndarray) -> Sear
     measure_at_start = abs(problem.follower.measure(joint_angles)) if joint_angles is not None else 1.0
     scale = abs(problem.follower.margin) or measure_at_start or 1.0
     return SearchSpec(problem.config, settings, start, end, joint_angles, np.asarray(quaternion, dtype=float), reach, box,
-                      float(line.length), float(scale), problem.robot.planar)
+                      line_length, float(scale), problem.robot.planar)
 
 
 def search_path(problem, quaternion: np.ndarray, settings: SearchSettings, progress: bool = True) -> SearchResult:
@@ -446,7 +448,7 @@ def _verify(problem, spec: SearchSpec, X: np.ndarray, scores: Scores, used: int,
         if outcome["admissible"]:
             break
     k, outcome, tried = chosen
-    baseline = {"type": problem.path.kind, "length": spec.line_length, "admissible": False, "min_abs_measure": float("nan"),
+    baseline = {"type": problem.path.kind, "length": problem.path.length, "admissible": False, "min_abs_measure": float("nan"),
                 "stop_reason": outcome["stop_reason"], "singular_point": None}
     if np.all(np.isfinite(outcome["joint_angles"])):  # the configured path from the same start
         line = problem.follower.follow(outcome["joint_angles"], quaternions[k])

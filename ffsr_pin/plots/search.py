@@ -20,6 +20,12 @@ def _verdict(result) -> str:
     return "admissible" if result.admissible else "not admissible"
 
 
+def _configured(problem, result) -> str:
+    """The legend of the configured path from the start."""
+    name = "line A→B" if problem.path.kind == "line" else f"configured {problem.path.kind}"
+    return f"{name} ({'admissible' if result.baseline['admissible'] else 'not admissible'})"
+
+
 def search_figure(problem, result):
     """The figure for a :class:`~ffsr_pin.planners.search.SearchResult` on ``problem`` (the configured line)."""
     return _planar(problem, result) if problem.robot.planar else _spatial(problem, result)
@@ -37,10 +43,10 @@ def _planar(problem, result):
         ax.add_patch(Wedge((0, 0), b, 0, 360, width=b - a, facecolor=ADMISSIBLE_COLOR, alpha=0.18, edgecolor="none",
                            label="PIW (no DS from any start)"))
     line = problem.path.points_to_draw()
-    ax.plot(*line.T, "k--", lw=1.5, label=f"line A→B ({'admissible' if result.baseline['admissible'] else 'meets a DS'})")
+    ax.plot(*line.T, "k--", lw=1.5, label=_configured(problem, result))
     point = result.baseline.get("singular_point")
     if point is not None:
-        ax.plot(point[0], point[1], "x", color=INADMISSIBLE_COLOR, ms=11, mew=2.5, label="C: the line meets S = 0")
+        ax.plot(point[0], point[1], "x", color=INADMISSIBLE_COLOR, ms=11, mew=2.5, label="C: it meets S = 0")
         ax.annotate("C", point[:2], textcoords="offset points", xytext=(6, -12))
     found = result.path.points_to_draw()
     ax.plot(*found.T, "-", color=FOUND_COLOR, lw=2.4, label=f"found {result.path.kind} ({_verdict(result)})")
@@ -54,7 +60,7 @@ def _planar(problem, result):
     limit = 1.08 * workspace.reach[1]
     ax.set(xlim=(-limit, limit), ylim=(-limit, limit), aspect="equal", xlabel="x [m]", ylabel="y [m]")
     start = result.start_json()
-    ax.set_title(plain(f"Searching the path from θ0 = {start['theta0_deg']:.1f}°: length {result.path.length / result.line_length:.2f} × the line's,\n"
+    ax.set_title(plain(f"Searching the path from θ0 = {start['theta0_deg']:.1f}°: length {result.path.length / result.line_length:.2f} × |AB|,\n"
                        f"min |S| {result.min_abs_measure:.3g} (margin S0 = {abs(result.margin_value):g})"), fontsize=10)
     legend_below(ax, columns=2)
     return figure
@@ -86,18 +92,17 @@ def _spatial(problem, result):
     for r in workspace.reach:
         ax.axhline(r, color="0.3", ls=":", lw=1.0, label="reach")
     sigma = np.linspace(0.0, 1.0, 401)
-    ax.plot(sigma, np.linalg.norm(problem.path.position(sigma), axis=1), "k--", lw=1.5,
-            label=f"line A→B ({'admissible' if result.baseline['admissible'] else 'meets a DS'})")
+    ax.plot(sigma, np.linalg.norm(problem.path.position(sigma), axis=1), "k--", lw=1.5, label=_configured(problem, result))
     point = result.baseline.get("singular_point")
     if point is not None:
         s_c, _ = problem.path.closest(np.asarray(point))
-        ax.plot(s_c, np.linalg.norm(point), "x", color=INADMISSIBLE_COLOR, ms=11, mew=2.5, label="C: the line meets S = 0")
+        ax.plot(s_c, np.linalg.norm(point), "x", color=INADMISSIBLE_COLOR, ms=11, mew=2.5, label="C: it meets S = 0")
     ax.plot(sigma, np.linalg.norm(result.path.position(sigma), axis=1), "-", color=FOUND_COLOR, lw=2.4,
             label=f"found {result.path.kind} ({_verdict(result)})")
     span = workspace.reach[1] - workspace.reach[0]
     ax.set(xlim=(0.0, 1.0), ylim=(max(0.0, workspace.reach[0] - 0.05 * span), workspace.reach[1] + 0.05 * span),
            xlabel="σ (fraction of each path)", ylabel="|r_E| distance from the system CM [m]")
-    ax.set_title(plain(f"Searching the path: length {result.path.length / result.line_length:.2f} × the line's, "
+    ax.set_title(plain(f"Searching the path: length {result.path.length / result.line_length:.2f} × |AB|, "
                        f"min |S| {result.min_abs_measure:.3g} (|S0| = {abs(result.margin_value):g})"), fontsize=10)
     legend_below(ax, columns=2)
     return figure
