@@ -113,6 +113,20 @@ class Study:
                                from_q=from_q, to_theta0_deg=to_theta0_deg, to_quaternion=to_quaternion, tolerance_deg=tolerance_deg,
                                max_rate=max_rate, max_torque=max_torque, duration=duration)
 
+    def search(self, theta0_deg: float | None = None, quaternion=None, any_attitude: bool = False, settings=None, progress: bool = False):
+        """``ffsr search``: a path from A to B admissible from the start (θ0 [deg], a quaternion, or the
+        configuration's ``initial``; ``any_attitude`` searches the start too), by CMA-ES over the free waypoints;
+        ``settings`` a :class:`~ffsr_pin.planners.search.SearchSettings` (its ``any_attitude`` is this argument's).
+        A :class:`~ffsr_pin.planners.search.SearchResult`."""
+        import dataclasses
+
+        from ffsr_pin.planners.search import SearchSettings, search_path
+
+        if any_attitude and (theta0_deg is not None or quaternion is not None):
+            raise InputValueError("search: give a start attitude or any_attitude=True, not both", option="any_attitude")
+        settings = dataclasses.replace(settings or SearchSettings(), any_attitude=bool(any_attitude))
+        return search_path(self.problem, self.attitude(theta0_deg, quaternion), settings, progress=progress)
+
 
 def load(source: str | Path | dict[str, Any], folder: str | Path | None = None) -> Study:
     """A :class:`Study` from a configuration file, or from a dict with the same keys (relative file names in it

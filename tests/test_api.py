@@ -70,3 +70,18 @@ def test_load_from_a_dict_is_validated_like_a_file(example1):
     # A state on the path, as `follow --q`: integrate back to the start.
     back = study.follow(theta0_deg=float(np.degrees(start.end.theta0)), q=start.end.joint_angles, to="start")
     assert back.reached and back.end.theta0 == pytest.approx(np.radians(10.0), abs=1e-6)
+
+
+def test_search_gives_what_the_cli_prints(monkeypatch):
+    """Study.search and `ffsr search --json` run the same seeded CMA-ES: the same path, margin and verdict."""
+    from ffsr_pin.planners.search import SearchSettings
+
+    monkeypatch.chdir(REPO)
+    study = ffsr_pin.load("configs/example1.yaml")
+    mine = study.search(theta0_deg=150.0, settings=SearchSettings(evaluations=48, workers=1)).to_json()
+    printed = cli_json("search", "configs/example1.yaml", "--theta0", "150", "--evaluations", "48", "--workers", "1", "--no-progress")
+    assert mine["admissible"] == printed["admissible"] and mine["evaluations"] == printed["evaluations"] == 48
+    np.testing.assert_allclose(mine["path"]["points"], printed["path"]["points"], rtol=1e-12)
+    assert mine["min_abs_measure"] == pytest.approx(printed["min_abs_measure"], rel=1e-9)
+    with pytest.raises(ffsr_pin.FfsrError, match="not both"):
+        study.search(theta0_deg=150.0, any_attitude=True)

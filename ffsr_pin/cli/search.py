@@ -117,10 +117,6 @@ def run_search(args: argparse.Namespace) -> int:
                               seed=args.seed, workers=workers, any_attitude=args.any_attitude)
     quaternion = problem.attitude(args.theta0, args.quat)
     result = search_path(problem, quaternion, settings, progress=not args.no_progress)
-    if args.any_attitude and result.admissible:
-        from ffsr_pin.planners.search import start_robustness
-
-        result.robustness = start_robustness(problem, result, workers)
     payload = result.to_json()
     if yaml_file is not None:
         text = yaml.safe_dump(searched_config(problem.config, result, yaml_file.parent), sort_keys=False, allow_unicode=True, default_flow_style=None)

@@ -427,6 +427,8 @@ def search_path(problem, quaternion: np.ndarray, settings: SearchSettings, progr
     scores = Scores.concatenate(archive)
     result = _verify(problem, spec, X, scores, used, generations, started)
     result.stopped = "budget" if used >= settings.evaluations else "converged (" + ", ".join(es.stop()) + ")"
+    if settings.any_attitude and result.admissible:
+        result.robustness = start_robustness(problem, result, settings.workers)
     return result
 
 
