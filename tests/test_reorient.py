@@ -311,10 +311,10 @@ def test_ctrl_c_stops_a_long_search_cleanly(root, tmp_path):
     env = dict(os.environ, PYTHONPATH=str(root))
     process = subprocess.Popen(
         [sys.executable, "-m", "ffsr_pin", "reorient", str(root / "configs/example2.yaml"), "--from-quat", *EPS0,
-         "--to-quat", "-0.4624", "0.3305", "-0.3135", "-0.7607", "--csv", str(csv_path)],
+         "--to-quat", "-0.4624", "0.3305", "-0.3135", "-0.7607", "--tolerance-deg", "1e-12", "--csv", str(csv_path)],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=tmp_path, env=env,
     )
-    time.sleep(4.0)  # past the imports, inside the search
+    time.sleep(4.0)  # past the imports, inside the search (a tolerance below the integrator's accuracy keeps it going)
     process.send_signal(signal.SIGINT)
     out, err = process.communicate(timeout=60)
     assert process.returncode == 130, err

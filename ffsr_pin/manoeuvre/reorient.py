@@ -44,8 +44,11 @@ from scipy.optimize import least_squares
 from ffsr_pin.model import attitude as att
 from ffsr_pin.analysis.dynamics import DEFAULT_SAMPLES, TorqueResult, Trajectory, constrained_acceleration, inverse_dynamics, space_model
 from ffsr_pin.errors import FfsrError, InputValueError
-from ffsr_pin.follow.accurate import ACCURATE, FAST, FollowResult, PathFollower, PointingMargin, pointing_summary
+from ffsr_pin.follow.accurate import ACCURATE, FollowResult, PathFollower, PointingMargin, pointing_summary
+from ffsr_pin.follow.engine.rates import BatchModel, rotation_matrices
+from ffsr_pin.model.pointing import margins_deg
 from ffsr_pin.model.robot import ARM_Q, ARM_V
+from ffsr_pin.manoeuvre.batched_attitude import BatchedAttitude
 from ffsr_pin.manoeuvre.trajectory import RestToRestTrajectory
 
 DEFAULT_TOLERANCE_CAP_DEG = 1.0
@@ -67,15 +70,13 @@ POINTING_BUFFER_DEG = 0.5
 penalty's optimum lies a little inside the buffer); the accurate integration, which differs from the fast one by
 far less, then still keeps every margin ≥ 0 between the samples."""
 MAX_EVALUATIONS = 40
-"""Iterations per least-squares run (Levenberg–Marquardt counts its finite-difference evaluations: each
-iteration costs the number of unknowns + 1)."""
-SEARCH_TOLERANCES = FAST
-"""The integrator's tolerances during the search (:data:`~ffsr_pin.follow.accurate.FAST`); every reported number, and the
-polish, use the accurate follower's (:data:`~ffsr_pin.follow.accurate.ACCURATE`)."""
+"""Residual evaluations per least-squares run, per unknown + 1 (Levenberg–Marquardt's count)."""
 SEARCH_GOAL = 0.05
-"""The search stops at this fraction of the tolerance (with the fast integrator's error well below it)."""
-SEARCH_STEP = 1e-5
-"""Relative finite-difference step of the search's Jacobian (above the fast integrator's noise)."""
+"""The search stops at this fraction of the tolerance (with the fixed-step integrator's error well below it)."""
+SEARCH_STEP = 1e-6
+"""Relative finite-difference step of the search's Jacobian (the fixed-step integrator has no step-selection noise)."""
+SEARCH_BUDGET_S = 240.0
+"""Wall-clock budget [s] of one search: past it, the best manoeuvre found is checked and reported as not found."""
 POLISH_GOAL = 1e-9
 """Attitude error [rad] the polish aims at, at the accurate tolerances."""
 POLISH_STEP = 1e-6
@@ -83,7 +84,7 @@ POLISH_STEP = 1e-6
 POLISH_ITERATIONS = 4
 """Gauss–Newton steps of the polish at most."""
 COEFFICIENT_BOUND = 4.0 * np.pi
-"""Largest |c_k| [rad] a search step may take; larger loops are refused before they are integrated."""
+"""Largest |c_k| [rad] the search accepts without a penalty (beyond it, weighted as a joint-limit excursion)."""
 DURATION_ROUNDS = 8
 """Rounds of re-planning at a new duration under non-zero momentum."""
 DURATION_OVERSHOOT = 1.1
@@ -100,6 +101,34 @@ class _Converged(Exception):
     def __init__(self, coefficients: np.ndarray) -> None:
         super().__init__()
         self.coefficients = coefficients
+
+
+class _OutOfTime(Exception):
+    """Raised inside an evaluation once the search has used its budget (:data:`SEARCH_BUDGET_S`)."""
+
+
+@dataclass
+class _Candidates:
+    """What the search needs of P candidates integrated by the fixed-step scheme: ``errors`` (P × 3, or × 1 planar)
+    [rad], joint-limit ``excess`` (P × N) [rad], pointing ``margins`` (P × steps + 1 × cones) [deg], and the planar
+    end angle ``theta`` (P) [rad] counted continuously from the start's (None for a spatial system)."""
+
+    errors: np.ndarray
+    excess: np.ndarray
+    margins: np.ndarray
+    theta: np.ndarray | None
+
+    def met(self, row: int, good_enough: float) -> bool:
+        """Candidate ``row`` ends within ``good_enough`` [rad] inside the joint limits with every margin ≥ 0."""
+        inside = not self.margins.shape[-1] or float(np.min(self.margins[row])) >= 0.0
+        return bool(np.linalg.norm(self.errors[row]) <= good_enough and not np.any(self.excess[row]) and inside)
+
+
+def _padded(c: np.ndarray, count: int) -> np.ndarray:
+    """Coefficients (N × K') padded with zeros to K = ``count`` per joint, flattened."""
+    out = np.zeros((c.shape[0], count))
+    out[:, : c.shape[1]] = c
+    return out.ravel()
 
 
 class ManoeuvreNotFound(FfsrError):
@@ -280,6 +309,10 @@ class _Search:
     started: float = field(default_factory=time.monotonic)
     wrap: float | None = None
     """Planar: the unwrapped target angle θ_target + 2πk [rad] of the current least-squares run (None: spatial)."""
+    out_of_time: bool = False
+    """The search stopped at :data:`SEARCH_BUDGET_S`."""
+    _batches: dict = field(default_factory=dict)
+    _batch_model: BatchModel | None = None
 
     @property
     def planar(self) -> bool:
@@ -293,7 +326,7 @@ class _Search:
         return bool(self.follower.pointing)
 
     def motion(self, joints: RestToRestTrajectory, tolerances: dict | None = None):
-        """One integration of eq (9) along ``joints`` (dense when there are pointing cones to sample)."""
+        """One accurate integration of eq (9) along ``joints`` (dense when there are pointing cones to sample)."""
         self.evaluations += 1
         return integrate_attitude(self.follower, joints, self.quaternion, self.h_cm, dense=self.pointed, tolerances=tolerances)
 
@@ -303,71 +336,98 @@ class _Search:
             return np.zeros(0)
         return pointing_shortfall(pointing_margins_along(self.follower, solution, joints.duration), buffer_deg)
 
-    def pointing_residual(self, joints: RestToRestTrajectory, solution) -> tuple[np.ndarray, float]:
-        """(The search's pointing penalty, the smallest margin [deg]). The penalty is each cone's shortfall [rad]
-        below :data:`POINTING_BUFFER_DEG` at every sample, over √samples, so that its sum of squares is the mean
-        squared shortfall: unlike the worst sample alone, it changes smoothly as a violation spreads or shrinks,
-        which Levenberg–Marquardt needs. A run ends once every margin is ≥ 0 (and the attitude is close enough):
-        the penalty's optimum sits just inside the buffer, not on it."""
-        if not self.pointed:
-            return np.zeros(0), np.inf
-        margins = pointing_margins_along(self.follower, solution, joints.duration)
-        hinge = np.radians(np.maximum(0.0, POINTING_BUFFER_DEG - margins))
-        return hinge.T.ravel() / np.sqrt(margins.shape[0]), float(np.min(margins))
-
     def end_attitude(self, joints: RestToRestTrajectory, tolerances: dict | None = None) -> np.ndarray:
         return att.normalised(self.motion(joints, tolerances).y[:, -1])
 
-    def residuals(self, c: np.ndarray, duration: float, regulariser: float, tolerances: dict | None, good_enough: float) -> np.ndarray:
-        """Attitude error [rad], weighted joint-limit excursions, regularised c; raises :class:`_Converged` at
-        an attitude error below ``good_enough`` [rad] inside the limits (least_squares has no such criterion)."""
-        beyond = float(np.max(np.abs(c))) - COEFFICIENT_BOUND if c.size else -1.0
-        if beyond > 0.0:  # a step to a huge loop: refused without integrating it (LM then shortens its step)
-            size = (1 if self.planar else 3) + self.q_from.size + len(self.follower.pointing) * LIMIT_SAMPLES + (c.size if regulariser else 0)
-            return np.full(size, np.pi * (1.0 + beyond))
-        joints = self.joints(c, duration)
-        solution = self.motion(joints, tolerances)
-        if self.planar and self.wrap is not None:
-            error = np.array([self.unwrapped(solution) - self.wrap])
+    # -- the batched evaluations of the search (batched_attitude.py) ------------------------------------------
+    def batch(self, count: int, duration: float) -> BatchedAttitude:
+        """The fixed-step eq-(9) integrator of the K = ``count`` family at T = ``duration`` (one per family)."""
+        key = (count, duration)
+        if key not in self._batches:
+            self._batches.clear()
+            self._batches[key] = BatchedAttitude(self.follower.robot, self.q_from, self.q_end, count, duration, self.quaternion, self.h_cm,
+                                                 batch_model=self._batch_model)
+            self._batch_model = self._batches[key].bm
+        return self._batches[key]
+
+    def evaluate(self, C: np.ndarray, duration: float) -> _Candidates:
+        """Eq (9) by the fixed-step integrator for each row of C (P × N·K), and what the residual needs."""
+        C = np.atleast_2d(C)
+        self.evaluations += C.shape[0]
+        result = self.batch(C.shape[1] // self.q_from.size, duration).solve(C)
+        if self.planar:
+            theta = np.unwrap(2.0 * np.arctan2(result.quaternions[..., 2], result.quaternions[..., 3]), axis=1)[:, -1]
+            errors = (theta - self.wrap)[:, None] if self.wrap is not None else np.array([attitude_error(self.target, e, True) for e in result.end])
         else:
-            error = attitude_error(self.target, solution.y[:, -1], self.planar)
-        excess = joint_limit_excess(self.follower, joints)
-        short, least_margin = self.pointing_residual(joints, solution)
-        if np.linalg.norm(error) <= good_enough and not np.any(excess) and least_margin >= 0.0:
-            raise _Converged(c.copy())
-        parts = [error, LIMIT_WEIGHT * excess, POINTING_WEIGHT * short]
+            theta = None
+            errors = np.array([attitude_error(self.target, e, False) for e in result.end])
+        model = self.follower.robot.model
+        lower, upper = model.lowerPositionLimit[ARM_Q], model.upperPositionLimit[ARM_Q]
+        q = result.joint_angles
+        excess = np.maximum(0.0, np.max(np.maximum(lower - q, q - upper), axis=1))
+        if self.pointed:
+            P, G = result.quaternions.shape[:2]
+            margins = margins_deg(self.follower.pointing, rotation_matrices(result.quaternions.reshape(-1, 4))).reshape(P, G, -1)
+        else:
+            margins = np.zeros(result.quaternions.shape[:2] + (0,))
+        return _Candidates(errors, excess, margins, theta)
+
+    def residual_rows(self, C: np.ndarray, duration: float, regulariser: float) -> tuple[np.ndarray, _Candidates]:
+        """The residual (P × m) of each row of C: attitude error [rad], weighted joint-limit excursions, the
+        pointing penalty, regularised c. The pointing penalty is each cone's shortfall [rad] below
+        :data:`POINTING_BUFFER_DEG` at every step time, over √steps, so that its sum of squares is the mean squared
+        shortfall: unlike the worst sample alone, it changes smoothly as a violation spreads or shrinks, which
+        Levenberg–Marquardt needs. Coefficients beyond :data:`COEFFICIENT_BOUND` are penalised like a joint-limit
+        excursion (a smooth hinge, so that the finite differences stay meaningful at the bound)."""
+        C = np.atleast_2d(C)
+        found = self.evaluate(C, duration)
+        hinge = np.radians(np.maximum(0.0, POINTING_BUFFER_DEG - found.margins))  # (P, G, cones)
+        short = np.swapaxes(hinge, 1, 2).reshape(C.shape[0], -1) / np.sqrt(max(hinge.shape[1], 1))
+        beyond = LIMIT_WEIGHT * np.maximum(0.0, np.abs(C) - COEFFICIENT_BOUND)
+        parts = [found.errors, LIMIT_WEIGHT * found.excess, POINTING_WEIGHT * short, beyond]
         if regulariser:
-            parts.append(regulariser * c)
-        return np.concatenate(parts)
+            parts.append(regulariser * C)
+        return np.concatenate(parts, axis=1), found
 
-    def unwrapped_angle(self, joints: RestToRestTrajectory, tolerances: dict | None = None) -> float:
-        """The planar base angle θ0 [rad] at the end, counted continuously from the start's (no wrap at ±π)."""
-        return self.unwrapped(self.motion(joints, tolerances))
+    def fit(self, c0: np.ndarray, duration: float, regulariser: float, good_enough: float, evaluations: int) -> np.ndarray:
+        """Levenberg–Marquardt from c0 with the Jacobian of one batch (forward differences, step :data:`SEARCH_STEP`);
+        ends early (:class:`_Converged`) at an attitude error below ``good_enough`` [rad] with every limit met."""
 
-    @staticmethod
-    def unwrapped(solution) -> float:
-        """The planar θ0 [rad] at the end of an eq-(9) solution, counted continuously from its start."""
-        y = solution.y
-        return float(np.unwrap(2.0 * np.arctan2(y[2], y[3]))[-1])
+        def residual(c: np.ndarray) -> np.ndarray:
+            self.check_budget()
+            rows, found = self.residual_rows(c, duration, regulariser)
+            if found.met(0, good_enough):
+                raise _Converged(c.copy())
+            return rows[0]
+
+        def jacobian(c: np.ndarray) -> np.ndarray:
+            self.check_budget()
+            steps = SEARCH_STEP * np.maximum(1.0, np.abs(c))
+            rows, _ = self.residual_rows(np.vstack([c, c + np.diag(steps)]), duration, regulariser)
+            return ((rows[1:] - rows[0]) / steps[:, None]).T
+
+        try:
+            return least_squares(residual, c0, jac=jacobian, method="lm", x_scale=1.0, xtol=1e-12, ftol=1e-12, gtol=1e-12,
+                                 max_nfev=evaluations).x
+        except _Converged as done:
+            return done.coefficients
+
+    def check_budget(self) -> None:
+        """:class:`_OutOfTime` once the search has run :data:`SEARCH_BUDGET_S`."""
+        if time.monotonic() - self.started > SEARCH_BUDGET_S:
+            raise _OutOfTime()
 
     def wraps(self, c0: np.ndarray, duration: float) -> list[float]:
         """Planar: the two targets θ_target + 2πk nearest to where c0 ends (the turn the other way round is the
         second); the rotation-vector residual would jump at ±π. Spatial: [None]."""
         if not self.planar:
             return [None]
-        end = self.unwrapped_angle(self.joints(c0, duration), SEARCH_TOLERANCES)
+        end = float(self.evaluate(c0, duration).theta[0])
         theta_t = 2.0 * np.arctan2(self.target[2], self.target[3])
         k = (end - theta_t) / (2.0 * np.pi)
         nearest = np.round(k)
         other = nearest + (1.0 if k > nearest else -1.0)
         return [theta_t + 2.0 * np.pi * nearest, theta_t + 2.0 * np.pi * other]
-
-    def fit(self, c0: np.ndarray, duration: float, regulariser: float, tolerances: dict | None, good_enough: float, diff_step: float, evaluations: int) -> np.ndarray:
-        try:
-            return least_squares(self.residuals, c0, args=(duration, regulariser, tolerances, good_enough), method="lm", x_scale=1.0,
-                                 diff_step=diff_step, xtol=1e-12, ftol=1e-12, gtol=1e-12, max_nfev=evaluations).x
-        except _Converged as done:
-            return done.coefficients
 
     def error(self, c: np.ndarray, duration: float) -> tuple[float, float]:
         """(attitude error [rad] at the accurate tolerances, excursion [rad]: the largest of the joint-limit
@@ -383,28 +443,32 @@ class _Search:
 
     def solve(self, duration: float, warm: np.ndarray | None = None, polish: bool = True) -> tuple[np.ndarray, float, float]:
         """Coefficients (N×K) that meet the tolerance inside the joint limits (polished unless ``polish`` is
-        False), or the best found, with its (attitude error, limit excursion)."""
+        False), or the best found, with its (attitude error, limit excursion). At :data:`SEARCH_BUDGET_S` the
+        search stops with the best so far (``out_of_time`` is then set)."""
         n = self.q_from.size
         rng = np.random.default_rng(20070201)
         best: tuple[float, np.ndarray, float, float] | None = None
         for count in BASIS_COUNTS:
             starts = []
             if warm is not None and warm.shape[1] <= count:
-                padded = np.zeros((n, count))
-                padded[:, : warm.shape[1]] = warm
-                starts.append(padded.ravel())
+                starts.append(_padded(warm, count))
             if best is not None:
-                padded = np.zeros((n, count))
-                padded[:, : best[1].shape[1]] = best[1]
-                starts.append(padded.ravel())
+                starts.append(_padded(best[1], count))
             starts.append(np.zeros(n * count))
             starts += [rng.normal(scale=1.0, size=n * count) for _ in range(RANDOM_STARTS)]
-            runs = [(c0, wrap) for c0 in starts for wrap in self.wraps(c0, duration)]
+            try:
+                runs = [(c0, wrap) for c0 in starts for wrap in self.wraps(c0, duration)]
+            except _OutOfTime:
+                runs = []
             for index, (c0, wrap) in enumerate(runs):
                 self.wrap = wrap
-                c = self.fit(c0, duration, REGULARISER, SEARCH_TOLERANCES, SEARCH_GOAL * self.tolerance, SEARCH_STEP,
-                             MAX_EVALUATIONS * (c0.size + 1))
-                self.wrap = None
+                try:
+                    c = self.fit(c0, duration, REGULARISER, SEARCH_GOAL * self.tolerance, MAX_EVALUATIONS * (c0.size + 1))
+                except _OutOfTime:
+                    self.out_of_time = True
+                    break
+                finally:
+                    self.wrap = None
                 err, excess = self.error(c, duration)
                 self.say(f"{count} coefficients per joint, start {index + 1}/{len(runs)}: attitude error "
                          f"{np.degrees(err):.4g}°, {'limit' if self.pointed else 'joint-limit'} excursion {excess:.3g} rad")
@@ -413,30 +477,36 @@ class _Search:
                     best = (score, c.reshape(n, count), err, excess)
                 if err <= self.tolerance and excess == 0.0:
                     return self.polish(c.reshape(n, count), duration, err) if polish else (c.reshape(n, count), err, excess)
+            if self.out_of_time or not runs:
+                self.out_of_time = True
+                break
+        if best is None:  # out of time before the first run ended: c = 0, checked
+            c = np.zeros((n, BASIS_COUNTS[0]))
+            err, excess = self.error(c, duration)
+            return c, err, excess
         return best[1], best[2], best[3]
 
     def polish(self, c: np.ndarray, duration: float, err: float) -> tuple[np.ndarray, float, float]:
-        """Gauss–Newton minimum-norm steps, c ← c − J⁺ e, at the accurate tolerances and without the
-        regulariser, until the attitude error is about :data:`POLISH_GOAL` (J by forward differences). A step
-        that leaves the joint limits or does not lower the error ends it, keeping the last good c."""
+        """Gauss–Newton minimum-norm steps, c ← c − J⁺ e, without the regulariser, until the attitude error at the
+        accurate tolerances is about :data:`POLISH_GOAL`: e by the accurate integrator, J by forward differences of
+        the fixed-step one (one batch; its error is far below the step's). A step that leaves the joint limits or
+        the cones, or does not lower the error, ends it, keeping the last good c."""
         c = c.ravel().copy()
+        count = c.size // self.q_from.size
         for _ in range(POLISH_ITERATIONS):
             if err <= POLISH_GOAL:
                 break
             e0 = self.attitude_residual(c, duration)
-            J = np.empty((e0.size, c.size))
-            for i in range(c.size):
-                step = POLISH_STEP * max(1.0, abs(c[i]))
-                shifted = c.copy()
-                shifted[i] += step
-                J[:, i] = (self.attitude_residual(shifted, duration) - e0) / step
+            steps = POLISH_STEP * np.maximum(1.0, np.abs(c))
+            found = self.evaluate(np.vstack([c, c + np.diag(steps)]), duration)
+            J = ((found.errors[1:] - found.errors[0]) / steps[:, None]).T
             trial = c - np.linalg.pinv(J) @ e0
             trial_err, trial_excess = self.error(trial, duration)
             if trial_excess > 0.0 or trial_err >= err:
                 break
             c, err = trial, trial_err
         self.say(f"polished at the accurate tolerances: attitude error {np.degrees(err):.3g}°")
-        return c.reshape(self.q_from.size, -1), err, 0.0
+        return c.reshape(self.q_from.size, count), err, 0.0
 
     def attitude_residual(self, c: np.ndarray, duration: float) -> np.ndarray:
         return attitude_error(self.target, self.end_attitude(self.joints(c, duration)), self.planar)
@@ -612,32 +682,33 @@ def check_pointing(follower: PathFollower, quaternion: np.ndarray, what: str) ->
             )
 
 
-def _raise_if_outside(follower: PathFollower, margins: np.ndarray, fractions: np.ndarray) -> None:
+def _raise_if_outside(follower: PathFollower, margins: np.ndarray, fractions: np.ndarray, stopped: str = "") -> None:
     """ManoeuvreNotFound naming the first cone whose margin [deg] falls below 0 on the sampled manoeuvre."""
     for c, constraint in enumerate(follower.pointing):
         k = int(np.argmin(margins[:, c]))
         if margins[k, c] < 0.0:
             raise ManoeuvreNotFound(
-                f"no arm-only manoeuvre found inside the pointing limit {constraint.describe()}: the best leaves it by "
+                f"no arm-only manoeuvre found inside the pointing limit {constraint.describe()}{stopped}: the best leaves it by "
                 f"{-margins[k, c]:.3g}° at {fractions[k]:.3f} of the way; widen the cone or choose a nearer target", option="target",
             )
 
 
 def _raise_if_missed(err: float, excess: float, tolerance_deg: float, c: np.ndarray, search: _Search, duration: float) -> None:
+    stopped = f" (the search stopped at its {SEARCH_BUDGET_S:g} s budget)" if search.out_of_time else ""
     if excess > 0.0 and search.pointed:
         joints = search.joints(c, duration)
         solution = search.motion(joints)
         margins = pointing_margins_along(search.follower, solution, duration)
         if np.any(margins < 0.0):
-            _raise_if_outside(search.follower, margins, np.linspace(0.0, 1.0, margins.shape[0]))
+            _raise_if_outside(search.follower, margins, np.linspace(0.0, 1.0, margins.shape[0]), stopped)
     if excess > 0.0:
         raise ManoeuvreNotFound(
-            f"no arm-only manoeuvre found inside the joint limits: the best turns the base to {np.degrees(err):.3g}° of the "
+            f"no arm-only manoeuvre found inside the joint limits{stopped}: the best turns the base to {np.degrees(err):.3g}° of the "
             f"target but leaves the limits by {excess:.3g} rad; widen the URDF's joint limits or choose a nearer target"
         )
     if np.degrees(err) > tolerance_deg:
         raise ManoeuvreNotFound(
-            f"no arm-only manoeuvre found within {tolerance_deg:g}° of the target: the best ({c.size} coefficients) ends "
+            f"no arm-only manoeuvre found within {tolerance_deg:g}° of the target{stopped}: the best ({c.size} coefficients) ends "
             f"{np.degrees(err):.3g}° off; relax the tolerance or choose a nearer target"
         )
 
