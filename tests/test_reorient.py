@@ -98,7 +98,13 @@ def independent_planar_angle(root, table, h_z: float = 0.0) -> tuple[np.ndarray,
 def independent_spatial_attitude(root, table) -> tuple[np.ndarray, np.ndarray]:
     """(quaternions integrated from the CSV's q(t) with eq (9) written out here, the CSV's quaternions)."""
     model, data = free_flyer_model(root / "robots/spatial_3dof.urdf")
-    t, q, qdot, quat = csv_arrays(table, 3)
+    return integrated_attitude(model, data, table, 3)
+
+
+def integrated_attitude(model, data, table, joints: int) -> tuple[np.ndarray, np.ndarray]:
+    """(quaternions integrated from the CSV's q(t) of a ``joints``-joint arm on the free-flyer ``model``, with
+    ω0 from its centroidal momentum and eq (9) written out here; the CSV's quaternions)."""
+    t, q, qdot, quat = csv_arrays(table, joints)
     omega = np.array([base_velocity_from_momentum(model, data, full_configuration(model, quat[k], q[k]), qdot[k], np.zeros(3), False)
                       for k in range(t.size)])
     spline = CubicSpline(t, omega, axis=0)
@@ -362,3 +368,38 @@ def test_a_target_or_start_outside_a_cone_is_one_line_naming_it(capsys, root, tm
     assert status == 2 and out == ""
     lines = err.strip().splitlines()
     assert len(lines) == 1 and words in lines[0] and "antenna" in lines[0] and "pointing limit" in lines[0], err
+
+
+# -- the UR5 spacecraft: a 30° turn about base z inside an antenna's keep-in cone ----------------------------------
+
+def test_ur5_turns_30_degrees_inside_its_antenna_cone(capsys, tmp_path, root):
+    # configs/ur5_spacecraft_pointing.yaml starts with the base turned −30° about z; its antenna (base x) must stay
+    # within 20° of a direction halfway, so both ends are 5° inside the cone and the base may not wobble out of it
+    config = root / "configs/ur5_spacecraft_pointing.yaml"
+    csv_path = tmp_path / "ur5.csv"
+    out = run_json(capsys, "reorient", str(config), "--to-quat", "0", "0", "0", "1", "--csv", str(csv_path))
+    assert out["turn_deg"] == pytest.approx(30.0, abs=1e-4)
+    assert out["attitude_error_deg"] <= out["target"]["tolerance_deg"]
+    assert [p["name"] for p in out["pointing"]] == ["antenna"] and out["pointing"][0]["min_margin_deg"] >= 0.0
+    assert out["joint_limit_violation"] == 0.0 and out["momentum_drift"] < 1e-9
+    assert out["then"]["admissible"] is True
+    study = ffsr_pin.load(config)
+    np.testing.assert_allclose(out["end"]["q"], study.problem.start_joint_angles(np.array([0.0, 0.0, 0.0, 1.0])), atol=1e-9)
+    table = read_csv(csv_path)
+    t, q, qdot, quat = csv_arrays(table, 6)
+    # inside the URDF's joint limits at every sample
+    model = study.problem.robot.model
+    assert np.all(q >= model.lowerPositionLimit[7:]) and np.all(q <= model.upperPositionLimit[7:])
+    # the antenna's angle from its inertial direction, from the CSV's quaternions with scipy's rotations
+    from scipy.spatial.transform import Rotation
+
+    cone = yaml.safe_load(config.read_text())["pointing"][0]
+    axis = Rotation.from_quat(quat).apply(cone["body_axis"])
+    toward = np.asarray(cone["toward"]) / np.linalg.norm(cone["toward"])
+    angle = np.degrees(np.arccos(np.clip(axis @ toward, -1.0, 1.0)))
+    assert np.all(angle <= cone["within_deg"]) and angle[0] == pytest.approx(15.0, abs=1e-3)
+    # the base attitude integrated here from the CSV's q(t): Pinocchio's centroidal momentum of the composed model
+    # solved for ω0, eq (9) written out (not the project's D, Dq or its integrators)
+    integrated, quat = integrated_attitude(model, model.createData(), table, 6)
+    assert np.max(angle_between(integrated, quat)) < 1e-6
+    assert angle_between(quat[:1], quat[-1:])[0] == pytest.approx(np.radians(30.0), abs=np.radians(out["target"]["tolerance_deg"]))

@@ -13,7 +13,7 @@ at each), and the quaternion stages are stacked numpy over the P candidates:
     ⁰ω0 = ⁰D⁻¹ (R0ᵀ h_CM − ⁰D_q q̇)                      (eq 1 solved for the base rate, base frame [rad/s])
     ε̇ = ½ (ε× + n I) ⁰ω0,   ṅ = −½ εᵀ ⁰ω0               (eq 9)
 
-The quaternion is renormalised after each step. A finite-difference Jacobian of the search (its N·K columns and
+The quaternion is renormalised after each step (zero momentum: once at the end, see :meth:`BatchedAttitude._linear_runge_kutta`). A finite-difference Jacobian of the search (its N·K columns and
 the centre) is one such batch, as are several starts. The fixed step makes each candidate a smooth, noise-free
 function of c (an adaptive integrator's step selection is not), so forward differences with small steps are
 exact to rounding; the search's answers are then checked, polished and reported with the accurate adaptive
@@ -30,7 +30,7 @@ from ffsr_pin.follow.engine.rates import BatchModel, quaternion_rates, rotation_
 from ffsr_pin.manoeuvre.trajectory import BLEND, bump_basis
 from ffsr_pin.model.momentum import MomentumModel
 
-STEPS = 200
+STEPS = 100
 """Runge–Kutta steps over [0, T] (2·STEPS + 1 configurations per candidate)."""
 
 
@@ -114,10 +114,9 @@ class BatchedAttitude:
         y = np.tile(self.quaternion, (P, 1))
         out[:, 0] = y
         for k in range(self.steps):
-            y = np.einsum("pij,pj->pi", M[:, k], y)
-            y /= np.linalg.norm(y, axis=1)[:, None]
+            y = np.einsum("pij,pj->pi", M[:, k], y)  # |y| drifts from 1 by RK4's error only
             out[:, k + 1] = y
-        return out
+        return out / np.sqrt(np.einsum("psi,psi->ps", out, out))[..., None]
 
     def _runge_kutta(self, arm_omega: np.ndarray, D_inverse: np.ndarray) -> np.ndarray:
         """RK4 of eq (9) with h_CM ≠ 0: ⁰ω0 = −D⁻¹ Dq q̇ + D⁻¹ R0ᵀ h_CM depends on the stage's attitude."""

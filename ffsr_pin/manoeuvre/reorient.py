@@ -56,11 +56,20 @@ DEFAULT_TOLERANCE_CAP_DEG = 1.0
 BASIS_COUNTS = (2, 4, 6)
 """Shape coefficients per joint tried in turn (N·K unknowns)."""
 RANDOM_STARTS = 2
-"""Seeded random starts per basis size, after the start from c = 0."""
+"""Screened random starts per basis size, after the start from c = 0 (see :meth:`_Search.screened`)."""
+SCREENED = 240
+"""Random coefficient vectors screened per basis size for those starts."""
+SCREEN_SCALES = (1.0, 2.0, 3.0)
+"""Their standard deviations [rad], in turn."""
+SCREEN_BATCH = 80
+"""Candidates per batch of the screening (memory: about 0.3 MB per candidate at 200 steps)."""
 REGULARISER = 1e-3
 """Weight of ‖c‖ [rad] in the residual, against the attitude error [rad]."""
 LIMIT_WEIGHT = 10.0
 """Weight of the joint-limit excursion [rad] in the residual."""
+LIMIT_BUFFER = 0.01
+"""The search penalises the joint angles closer than this [rad] to their limits and accepts a run inside them,
+so that its optimum does not sit on a limit (as :data:`POINTING_BUFFER_DEG` for the cones)."""
 LIMIT_SAMPLES = 201
 """Times at which the joint limits are checked during the search (the result is checked on its full grid)."""
 POINTING_WEIGHT = 10.0
@@ -71,16 +80,23 @@ penalty's optimum lies a little inside the buffer); the accurate integration, wh
 far less, then still keeps every margin ≥ 0 between the samples."""
 MAX_EVALUATIONS = 40
 """Residual evaluations per least-squares run, per unknown + 1 (Levenberg–Marquardt's count)."""
-SEARCH_GOAL = 0.05
-"""The search stops at this fraction of the tolerance (with the fixed-step integrator's error well below it)."""
+SEARCH_GOAL = 0.5
+"""A least-squares run stops at this fraction of the tolerance inside every limit (the fixed-step integrator's
+error is far below it); the polish then drives the error down at the accurate tolerances."""
 SEARCH_STEP = 1e-6
 """Relative finite-difference step of the search's Jacobian (the fixed-step integrator has no step-selection noise)."""
 SEARCH_BUDGET_S = 240.0
 """Wall-clock budget [s] of one search: past it, the best manoeuvre found is checked and reported as not found."""
+REFINE_GOAL = 1e-7
+"""Attitude error [rad] the regulariser-free run aims at on the fixed-step integrator (its error is ~1e-9 rad)."""
+REFINE_EVALUATIONS = 10
+"""Residual evaluations of that run, per unknown + 1: the polish finishes what it leaves."""
 POLISH_GOAL = 1e-9
 """Attitude error [rad] the polish aims at, at the accurate tolerances."""
 POLISH_STEP = 1e-6
 """Finite-difference step [rad] of the polish's Jacobian (relative for coefficients above 1 rad)."""
+POLISH_HALVINGS = 3
+"""Halvings of a polish step that leaves a limit or does not lower the error."""
 POLISH_ITERATIONS = 4
 """Gauss–Newton steps of the polish at most."""
 COEFFICIENT_BOUND = 4.0 * np.pi
@@ -110,18 +126,38 @@ class _OutOfTime(Exception):
 @dataclass
 class _Candidates:
     """What the search needs of P candidates integrated by the fixed-step scheme: ``errors`` (P × 3, or × 1 planar)
-    [rad], joint-limit ``excess`` (P × N) [rad], pointing ``margins`` (P × steps + 1 × cones) [deg], and the planar
-    end angle ``theta`` (P) [rad] counted continuously from the start's (None for a spatial system)."""
+    [rad], each joint's largest ``gap`` beyond its limits (P × N) [rad], negative inside, pointing ``margins``
+    (P × steps + 1 × cones) [deg], and the planar end angle ``theta`` (P) [rad] counted continuously from the
+    start's (None for a spatial system)."""
 
     errors: np.ndarray
-    excess: np.ndarray
+    gap: np.ndarray
     margins: np.ndarray
     theta: np.ndarray | None
+
+    @property
+    def excess(self) -> np.ndarray:
+        """Each joint's largest excursion beyond its limits (P × N) [rad], 0 inside."""
+        return np.maximum(0.0, self.gap)
 
     def met(self, row: int, good_enough: float) -> bool:
         """Candidate ``row`` ends within ``good_enough`` [rad] inside the joint limits with every margin ≥ 0."""
         inside = not self.margins.shape[-1] or float(np.min(self.margins[row])) >= 0.0
         return bool(np.linalg.norm(self.errors[row]) <= good_enough and not np.any(self.excess[row]) and inside)
+
+
+def _active_rows(found: _Candidates, steps: np.ndarray) -> np.ndarray:
+    """Forward-difference gradients (rows × unknowns) of the pointing margins [deg] and joint-limit gaps [rad]
+    within their buffers at the centre candidate (row 0 of ``found``; row 1 + i is unknown i moved by steps[i]),
+    each at its worst sample of the centre."""
+    rows = []
+    for cone in range(found.margins.shape[-1]):
+        k = int(np.argmin(found.margins[0, :, cone]))
+        if found.margins[0, k, cone] < POINTING_BUFFER_DEG:
+            rows.append((found.margins[1:, k, cone] - found.margins[0, k, cone]) / steps)
+    for joint in np.flatnonzero(found.gap[0] > -LIMIT_BUFFER):
+        rows.append((found.gap[1:, joint] - found.gap[0, joint]) / steps)
+    return np.array(rows).reshape(-1, steps.size)
 
 
 def _padded(c: np.ndarray, count: int) -> np.ndarray:
@@ -364,17 +400,17 @@ class _Search:
         model = self.follower.robot.model
         lower, upper = model.lowerPositionLimit[ARM_Q], model.upperPositionLimit[ARM_Q]
         q = result.joint_angles
-        excess = np.maximum(0.0, np.max(np.maximum(lower - q, q - upper), axis=1))
+        gap = np.max(np.maximum(lower - q, q - upper), axis=1)
         if self.pointed:
             P, G = result.quaternions.shape[:2]
             margins = margins_deg(self.follower.pointing, rotation_matrices(result.quaternions.reshape(-1, 4))).reshape(P, G, -1)
         else:
             margins = np.zeros(result.quaternions.shape[:2] + (0,))
-        return _Candidates(errors, excess, margins, theta)
+        return _Candidates(errors, gap, margins, theta)
 
     def residual_rows(self, C: np.ndarray, duration: float, regulariser: float) -> tuple[np.ndarray, _Candidates]:
-        """The residual (P × m) of each row of C: attitude error [rad], weighted joint-limit excursions, the
-        pointing penalty, regularised c. The pointing penalty is each cone's shortfall [rad] below
+        """The residual (P × m) of each row of C: attitude error [rad], weighted joint-limit excursions beyond
+        :data:`LIMIT_BUFFER` inside the limits, the pointing penalty, regularised c. The pointing penalty is each cone's shortfall [rad] below
         :data:`POINTING_BUFFER_DEG` at every step time, over √steps, so that its sum of squares is the mean squared
         shortfall: unlike the worst sample alone, it changes smoothly as a violation spreads or shrinks, which
         Levenberg–Marquardt needs. Coefficients beyond :data:`COEFFICIENT_BOUND` are penalised like a joint-limit
@@ -384,7 +420,7 @@ class _Search:
         hinge = np.radians(np.maximum(0.0, POINTING_BUFFER_DEG - found.margins))  # (P, G, cones)
         short = np.swapaxes(hinge, 1, 2).reshape(C.shape[0], -1) / np.sqrt(max(hinge.shape[1], 1))
         beyond = LIMIT_WEIGHT * np.maximum(0.0, np.abs(C) - COEFFICIENT_BOUND)
-        parts = [found.errors, LIMIT_WEIGHT * found.excess, POINTING_WEIGHT * short, beyond]
+        parts = [found.errors, LIMIT_WEIGHT * np.maximum(0.0, found.gap + LIMIT_BUFFER), POINTING_WEIGHT * short, beyond]
         if regulariser:
             parts.append(regulariser * C)
         return np.concatenate(parts, axis=1), found
@@ -416,6 +452,20 @@ class _Search:
         """:class:`_OutOfTime` once the search has run :data:`SEARCH_BUDGET_S`."""
         if time.monotonic() - self.started > SEARCH_BUDGET_S:
             raise _OutOfTime()
+
+    def ranked(self, starts: list[np.ndarray], count: int, duration: float, rng: np.random.Generator) -> list[np.ndarray]:
+        """``starts`` and the :data:`RANDOM_STARTS` best of :data:`SCREENED` seeded random coefficient vectors
+        (normal, standard deviations :data:`SCREEN_SCALES` [rad] in turn), best first by the norm of their
+        residual: one batch, where a start drawn at random would cost a whole least-squares run to judge. Large
+        loops turn the base most, but only some keep the cones and the joint limits, which the ranking sees."""
+        size = self.q_from.size * count
+        scales = np.resize(np.asarray(SCREEN_SCALES, dtype=float), SCREENED)[:, None]
+        C = np.vstack([np.array(starts).reshape(-1, size), rng.normal(size=(SCREENED, size)) * scales])
+        score = np.concatenate([np.linalg.norm(self.residual_rows(C[i: i + SCREEN_BATCH], duration, REGULARISER)[0], axis=1)
+                                for i in range(0, C.shape[0], SCREEN_BATCH)])
+        fixed = len(starts)
+        chosen = list(range(fixed)) + [fixed + i for i in np.argsort(score[fixed:])[:RANDOM_STARTS]]
+        return [C[i] for i in sorted(chosen, key=lambda i: score[i])]
 
     def wraps(self, c0: np.ndarray, duration: float) -> list[float]:
         """Planar: the two targets θ_target + 2πk nearest to where c0 ends (the turn the other way round is the
@@ -455,7 +505,11 @@ class _Search:
             if best is not None:
                 starts.append(_padded(best[1], count))
             starts.append(np.zeros(n * count))
-            starts += [rng.normal(scale=1.0, size=n * count) for _ in range(RANDOM_STARTS)]
+            try:
+                starts = self.ranked(starts, count, duration, rng)
+            except _OutOfTime:
+                self.out_of_time = True
+                break
             try:
                 runs = [(c0, wrap) for c0 in starts for wrap in self.wraps(c0, duration)]
             except _OutOfTime:
@@ -476,6 +530,7 @@ class _Search:
                 if best is None or score < best[0]:
                     best = (score, c.reshape(n, count), err, excess)
                 if err <= self.tolerance and excess == 0.0:
+                    c, err = self.refine(c, duration, err)
                     return self.polish(c.reshape(n, count), duration, err) if polish else (c.reshape(n, count), err, excess)
             if self.out_of_time or not runs:
                 self.out_of_time = True
@@ -486,11 +541,29 @@ class _Search:
             return c, err, excess
         return best[1], best[2], best[3]
 
+    def refine(self, c: np.ndarray, duration: float, err: float) -> tuple[np.ndarray, float]:
+        """(c, its attitude error [rad]) after one more least-squares run from c without the regulariser, to
+        :data:`REFINE_GOAL` on the fixed-step integrator, with the limits' penalties: the regulariser's pull,
+        and the limits near which a search's answer often lies, would stop the polish's unconstrained steps.
+        The run's answer is kept only if, at the accurate tolerances, it is inside every limit and closer."""
+        try:
+            trial = self.fit(c.ravel(), duration, 0.0, REFINE_GOAL, REFINE_EVALUATIONS * (c.size + 1))
+        except _OutOfTime:
+            self.out_of_time = True
+            return c, err
+        trial_err, trial_excess = self.error(trial, duration)
+        if trial_excess > 0.0 or trial_err >= err:
+            return c, err
+        self.say(f"refined without the regulariser: attitude error {np.degrees(trial_err):.3g}°")
+        return trial.reshape(c.shape), trial_err
+
     def polish(self, c: np.ndarray, duration: float, err: float) -> tuple[np.ndarray, float, float]:
         """Gauss–Newton minimum-norm steps, c ← c − J⁺ e, without the regulariser, until the attitude error at the
         accurate tolerances is about :data:`POLISH_GOAL`: e by the accurate integrator, J by forward differences of
-        the fixed-step one (one batch; its error is far below the step's). A step that leaves the joint limits or
-        the cones, or does not lower the error, ends it, keeping the last good c."""
+        the fixed-step one (one batch; its error is far below the step's). A cone margin or joint angle within its
+        buffer of its limit is held where it is to first order (its gradient row, right-hand side 0, joins J). A step that leaves the joint limits or
+        the cones, or does not lower the error, is halved up to :data:`POLISH_HALVINGS` times, then ends it, keeping
+        the last good c."""
         c = c.ravel().copy()
         count = c.size // self.q_from.size
         for _ in range(POLISH_ITERATIONS):
@@ -500,9 +573,15 @@ class _Search:
             steps = POLISH_STEP * np.maximum(1.0, np.abs(c))
             found = self.evaluate(np.vstack([c, c + np.diag(steps)]), duration)
             J = ((found.errors[1:] - found.errors[0]) / steps[:, None]).T
-            trial = c - np.linalg.pinv(J) @ e0
-            trial_err, trial_excess = self.error(trial, duration)
-            if trial_excess > 0.0 or trial_err >= err:
+            held = _active_rows(found, steps)
+            step = np.linalg.pinv(np.vstack([J, held])) @ np.concatenate([e0, np.zeros(held.shape[0])])
+            for _ in range(POLISH_HALVINGS + 1):
+                trial = c - step
+                trial_err, trial_excess = self.error(trial, duration)
+                if trial_excess == 0.0 and trial_err < err:
+                    break
+                step = 0.5 * step
+            else:
                 break
             c, err = trial, trial_err
         self.say(f"polished at the accurate tolerances: attitude error {np.degrees(err):.3g}°")
