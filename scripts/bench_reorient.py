@@ -7,7 +7,9 @@ time the paper's singular starts (Example 1 from θ0 = 150°, Example 2 from ε0
 the others start at the target turned by each angle (planar: about z; spatial: about a fixed oblique axis),
 with the arm on the configured branch at the path start. Each row is one manoeuvre planned end to end (search,
 accurate polish, the sampled trajectory with RNEA torques, and the follow of the path from its end); the ratio is
-against the smallest angle of the same example, measured in this run.
+against the smallest angle of the same example, measured in this run. The last row is the UR5 spacecraft's 30°
+turn about base z inside its antenna's keep-in cone (configs/ur5_spacecraft_pointing.yaml from its configured
+start to the identity, default tolerance), with the smallest cone margin along the way.
 """
 
 from __future__ import annotations
@@ -57,8 +59,19 @@ def main() -> None:
             if label != "paper's singular" and reference is None:
                 reference = elapsed
             ratio = f"{elapsed / reference:>8.2f}" if reference is not None else f"{'':>8}"
-            print(f"{name:<10}{label:>22}{result.turn_deg:>12.1f}{elapsed:>10.2f}{ratio}{result.coefficients:>8d}"
-                  f"{result.evaluations:>7d}{result.attitude_error_deg:>13.2e}{str(result.then.admissible):>17}")
+            print(row(name, label, result, elapsed, ratio))
+    problem = Problem.from_config(load_config(ROOT / "configs" / "ur5_spacecraft_pointing.yaml"))
+    begin = time.perf_counter()
+    result = plan_reorientation(problem, problem.attitude(None, None), np.array([0.0, 0.0, 0.0, 1.0]), default_tolerance_deg(None),
+                                samples=args.samples)
+    elapsed = time.perf_counter() - begin
+    margin = min(p.min_margin_deg for p in result.pointing)
+    print(row("ur5", "-30° about z, in cone", result, elapsed, f"{'':>8}") + f"   min cone margin {margin:.3f}°")
+
+
+def row(name: str, label: str, result, elapsed: float, ratio: str) -> str:
+    return (f"{name:<10}{label:>22}{result.turn_deg:>12.1f}{elapsed:>10.2f}{ratio}{result.coefficients:>8d}"
+            f"{result.evaluations:>7d}{result.attitude_error_deg:>13.2e}{str(result.then.admissible):>17}")
 
 
 if __name__ == "__main__":

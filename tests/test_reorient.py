@@ -340,12 +340,12 @@ def _with_cone(root, centre_deg: float, within_deg: float, base: str = "configs/
 
 
 def test_a_planar_manoeuvre_keeps_the_base_inside_the_cone(root):
-    # Example 1 from θ0 = 150° to 120°: without a cone the base swings down to about 9° on the way. A keep-in cone
-    # allowing θ0 in [100°, 170°] (both ends 20° inside) must hold all the way: the search's penalty finds a loop that keeps it.
+    # Example 1 from θ0 = 150° to 120°: without a cone the base swings below 115° on the way. A keep-in cone
+    # allowing θ0 in [115°, 155°] (both ends 5° inside) must hold all the way: the search's penalty finds a loop that keeps it.
     plain = ffsr_pin.load(root / "configs/example1.yaml").reorient(from_theta0_deg=150.0, to_theta0_deg=120.0, samples=201)
     theta0 = np.degrees(np.unwrap([2.0 * np.arctan2(q[2], q[3]) for q in plain.trajectory.quaternions]))
-    assert theta0.min() < 100.0  # the plain manoeuvre would break the cone
-    study = ffsr_pin.load(_with_cone(root, 135.0, 35.0), folder=root / "configs")
+    assert theta0.min() < 115.0  # the plain manoeuvre would break the cone
+    study = ffsr_pin.load(_with_cone(root, 135.0, 20.0), folder=root / "configs")
     result = study.reorient(from_theta0_deg=150.0, to_theta0_deg=120.0, samples=201)
     payload = result.to_json()
     assert [p["name"] for p in payload["pointing"]] == ["antenna"]
@@ -353,7 +353,7 @@ def test_a_planar_manoeuvre_keeps_the_base_inside_the_cone(root):
     assert payload["attitude_error_deg"] <= payload["target"]["tolerance_deg"]
     # independently of the reported summary: the angle of the base x axis from the cone's direction, sample by sample
     theta0 = np.degrees(np.unwrap([2.0 * np.arctan2(q[2], q[3]) for q in result.trajectory.quaternions]))
-    assert np.all(np.abs(theta0 - 135.0) <= 35.0) and theta0[0] == pytest.approx(150.0) and theta0[-1] == pytest.approx(120.0, abs=1.0)
+    assert np.all(np.abs(theta0 - 135.0) <= 20.0) and theta0[0] == pytest.approx(150.0) and theta0[-1] == pytest.approx(120.0, abs=1.0)
     assert np.min(result.pointing_margins) == pytest.approx(payload["pointing"][0]["min_margin_deg"])
 
 
