@@ -8,15 +8,26 @@ the base to any attitude. The joints follow the rest-to-rest family of :mod:`~ff
 
     q(t) = q_from + (q_end − q_from) s(t/T) + Σ_k c_k b_k(t/T),
 
-and the base attitude is the integral of eq (9) with ⁰ω0 = ⁰D⁻¹ (R0ᵀ h_CM − ⁰D_q q̇) along it (solve_ivp
-with the accurate follower's tolerances, :data:`~ffsr_pin.follow.accurate.ACCURATE`). The free coefficients c are
-found by ``scipy.optimize.least_squares`` (Levenberg–Marquardt) so that the final attitude meets the target: the residual is the
-rotation vector of R_targetᵀ R_end (3 entries; for a planar system its z entry, the error in θ0), plus a
-penalty on any excursion beyond the joint limits, a penalty on each pointing cone's shortfall (its negative
-margin, :mod:`ffsr_pin.model.pointing`, at each of the times the joint limits are sampled at, with a small buffer
-so that the accurate result keeps every margin ≥ 0) and a small regulariser on c. The search starts with K = 2
-coefficients per joint and adds more (and a few seeded random starts) until the attitude is within the
-tolerance; a last pass without the regulariser drives the error to the integrator's accuracy.
+and the base attitude is the integral of eq (9) with ⁰ω0 = ⁰D⁻¹ (R0ᵀ h_CM − ⁰D_q q̇) along it. The free
+coefficients c are found by ``scipy.optimize.least_squares`` (Levenberg–Marquardt) so that the final attitude
+meets the target: the residual is the rotation vector of R_targetᵀ R_end (3 entries; for a planar system its z
+entry, the error in θ0), plus a penalty on the joint angles within :data:`LIMIT_BUFFER` of (or beyond) their
+limits, a penalty on each pointing cone's shortfall below :data:`POINTING_BUFFER_DEG` (its margin,
+:mod:`ffsr_pin.model.pointing`, at each step time) and a small regulariser on c.
+
+- During the search eq (9) is integrated for many coefficient vectors at once by the fixed-step RK4 of
+  :mod:`~ffsr_pin.manoeuvre.batched_attitude` (one batched Pinocchio pass), so that the N·K + 1 columns of a
+  forward-difference Jacobian, passed to least_squares as ``jac``, cost one batch.
+- Starts, for K = 2, 4, 6 coefficients per joint in turn: c = 0, the best of the previous K padded with zeros,
+  and the :data:`RANDOM_STARTS` best of :data:`SCREENED` seeded random vectors, all ranked in one batch by their
+  residual (multi-start with a cheap screening; large loops turn the base most, the ranking sees which of them
+  keep the limits).
+- A run that meets the tolerance inside every limit is refined by a run without the regulariser and polished by
+  Gauss–Newton steps whose error comes from the accurate integrator (solve_ivp with the accurate follower's
+  tolerances, :data:`~ffsr_pin.follow.accurate.ACCURATE`, as is every reported number), holding the active
+  cone margins and joint limits to first order.
+- A search that has not succeeded within :data:`SEARCH_BUDGET_S` stops and reports its best with the limit that
+  binds.
 
 - q_from: the given joint angles, or the configured IK branch at the path start for the start attitude.
 - q_end: the configured IK branch at the path start for the *target* attitude, so the manoeuvre ends at rest
