@@ -89,13 +89,16 @@ POINTING_BUFFER_DEG = 0.5
 """The search penalises a cone's margin below this [deg] and accepts a run whose margins are all ≥ 0 (the
 penalty's optimum lies a little inside the buffer); the accurate integration, which differs from the fast one by
 far less, then still keeps every margin ≥ 0 between the samples."""
-MAX_EVALUATIONS = 40
+MAX_EVALUATIONS = 20
 """Residual evaluations per least-squares run, per unknown + 1 (Levenberg–Marquardt's count)."""
 SEARCH_GOAL = 0.5
 """A least-squares run stops at this fraction of the tolerance inside every limit (the fixed-step integrator's
 error is far below it); the polish then drives the error down at the accurate tolerances."""
 SEARCH_STEP = 1e-6
 """Relative finite-difference step of the search's Jacobian (the fixed-step integrator has no step-selection noise)."""
+STALL_TOLERANCE = 1e-6
+"""least_squares' ftol and xtol: a run whose relative progress falls below this has stalled in a local minimum
+(a run that succeeds ends earlier, at its goal) and gives way to the next start."""
 SEARCH_BUDGET_S = 240.0
 """Wall-clock budget [s] of one search: past it, the best manoeuvre found is checked and reported as not found."""
 REFINE_GOAL = 1e-7
@@ -454,7 +457,7 @@ class _Search:
             return ((rows[1:] - rows[0]) / steps[:, None]).T
 
         try:
-            return least_squares(residual, c0, jac=jacobian, method="lm", x_scale=1.0, xtol=1e-12, ftol=1e-12, gtol=1e-12,
+            return least_squares(residual, c0, jac=jacobian, method="lm", x_scale=1.0, xtol=STALL_TOLERANCE, ftol=STALL_TOLERANCE, gtol=1e-12,
                                  max_nfev=evaluations).x
         except _Converged as done:
             return done.coefficients
