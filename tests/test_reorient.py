@@ -403,3 +403,32 @@ def test_ur5_turns_30_degrees_inside_its_antenna_cone(capsys, tmp_path, root):
     integrated, quat = integrated_attitude(model, model.createData(), table, 6)
     assert np.max(angle_between(integrated, quat)) < 1e-6
     assert angle_between(quat[:1], quat[-1:])[0] == pytest.approx(np.radians(30.0), abs=np.radians(out["target"]["tolerance_deg"]))
+
+
+# -- the search's fixed-step integrator against the accurate one --------------------------------------------------
+
+@pytest.mark.parametrize("config, momentum", [("configs/ur5_spacecraft_pointing.yaml", [0.0, 0.0, 0.0]),
+                                              ("configs/ur5_spacecraft_pointing.yaml", [0.3, -0.2, 1.0]),
+                                              ("configs/example1.yaml", [0.0, 0.0, 5.0])])
+def test_the_batched_integration_agrees_with_the_accurate_one(root, config, momentum):
+    from ffsr_pin.manoeuvre.batched_attitude import BatchedAttitude
+    from ffsr_pin.manoeuvre.reorient import integrate_attitude
+    from ffsr_pin.manoeuvre.trajectory import RestToRestTrajectory
+
+    raw = yaml.safe_load((root / config).read_text())
+    raw["momentum"] = momentum
+    problem = ffsr_pin.load(raw, folder=root / "configs").problem
+    follower = problem.follower
+    start = problem.attitude()
+    q_from = problem.start_joint_angles(start)
+    q_end = q_from + 0.3
+    count, duration = 3, 12.0
+    C = np.random.default_rng(7).normal(scale=1.5, size=(4, q_from.size * count))
+    batch = BatchedAttitude(follower.robot, q_from, q_end, count, duration, start, np.asarray(momentum, dtype=float)).solve(C)
+    for row in (0, 3):  # the first and the last candidate of the batch, each against its own accurate integration
+        joints = RestToRestTrajectory.make(q_from, q_end, C[row], duration)
+        solution = integrate_attitude(follower, joints, start, np.asarray(momentum, dtype=float), dense=True)
+        accurate = solution.sol(batch.times).T
+        assert np.max(angle_between(batch.quaternions[row], accurate)) < 1e-6
+        np.testing.assert_allclose(batch.joint_angles[row], joints.position(batch.times), atol=1e-12)
+    assert np.max(angle_between(batch.quaternions[0], batch.quaternions[0][:1].repeat(batch.times.size, 0))) > 0.01  # it turned
