@@ -306,6 +306,16 @@ def test_no_manoeuvre_within_the_limits_says_what_to_relax(capsys, root):
     assert status == 2 and "torque limit binds" in err and "longer duration" in err and len(err.strip().splitlines()) == 1
 
 
+def test_a_search_out_of_time_is_one_line_naming_the_budget(capsys, root, monkeypatch):
+    from ffsr_pin.manoeuvre import reorient
+
+    monkeypatch.setattr(reorient, "SEARCH_BUDGET_S", 0.0)
+    status, out, err = run(capsys, "reorient", str(root / "configs/example1.yaml"), "--from-theta0", "150", "--to-theta0", "10", "--no-progress")
+    lines = err.strip().splitlines()
+    assert status == 2 and out == "" and len(lines) == 1, err
+    assert "stopped at its 0 s budget" in lines[0] and "relax the tolerance" in lines[0]
+
+
 def test_ctrl_c_stops_a_long_search_cleanly(root, tmp_path):
     import os
     import signal
