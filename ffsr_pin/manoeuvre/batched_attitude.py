@@ -29,6 +29,7 @@ import numpy as np
 from ffsr_pin.follow.engine.rates import BatchModel, quaternion_rates, rotation_matrices
 from ffsr_pin.manoeuvre.trajectory import BLEND, bump_basis
 from ffsr_pin.model.momentum import MomentumModel
+from ffsr_pin.model.robot import FreeFloatingRobot
 
 STEPS = 100
 """Runge–Kutta steps over [0, T] (2·STEPS + 1 configurations per candidate)."""
@@ -55,7 +56,7 @@ class BatchedAttitude:
     ``quaternion``: the start attitude; ``h_cm`` [N m s] inertial. The basis values on the grid are computed once.
     """
 
-    def __init__(self, robot, q_from: np.ndarray, q_end: np.ndarray, count: int, duration: float, quaternion: np.ndarray,
+    def __init__(self, robot: FreeFloatingRobot, q_from: np.ndarray, q_end: np.ndarray, count: int, duration: float, quaternion: np.ndarray,
                  h_cm: np.ndarray, steps: int = STEPS, batch_model: BatchModel | None = None) -> None:
         # a position-task momentum model of the same robot: ⁰D and ⁰Dq do not depend on the task
         self.bm = batch_model if batch_model is not None else BatchModel(MomentumModel(robot))

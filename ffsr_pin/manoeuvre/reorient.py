@@ -73,7 +73,7 @@ SCREENED = 240
 SCREEN_SCALES = (1.0, 2.0, 3.0)
 """Their standard deviations [rad], in turn."""
 SCREEN_BATCH = 80
-"""Candidates per batch of the screening (memory: about 0.3 MB per candidate at 200 steps)."""
+"""Candidates per batch of the screening (memory: about 0.3 MB per candidate at 100 steps)."""
 REGULARISER = 1e-3
 """Weight of ‖c‖ [rad] in the residual, against the attitude error [rad]."""
 LIMIT_WEIGHT = 10.0
