@@ -98,7 +98,13 @@ def independent_planar_angle(root, table, h_z: float = 0.0) -> tuple[np.ndarray,
 def independent_spatial_attitude(root, table) -> tuple[np.ndarray, np.ndarray]:
     """(quaternions integrated from the CSV's q(t) with eq (9) written out here, the CSV's quaternions)."""
     model, data = free_flyer_model(root / "robots/spatial_3dof.urdf")
-    t, q, qdot, quat = csv_arrays(table, 3)
+    return integrated_attitude(model, data, table, 3)
+
+
+def integrated_attitude(model, data, table, joints: int) -> tuple[np.ndarray, np.ndarray]:
+    """(quaternions integrated from the CSV's q(t) of a ``joints``-joint arm on the free-flyer ``model``, with
+    ω0 from its centroidal momentum and eq (9) written out here; the CSV's quaternions)."""
+    t, q, qdot, quat = csv_arrays(table, joints)
     omega = np.array([base_velocity_from_momentum(model, data, full_configuration(model, quat[k], q[k]), qdot[k], np.zeros(3), False)
                       for k in range(t.size)])
     spline = CubicSpline(t, omega, axis=0)
@@ -300,6 +306,16 @@ def test_no_manoeuvre_within_the_limits_says_what_to_relax(capsys, root):
     assert status == 2 and "torque limit binds" in err and "longer duration" in err and len(err.strip().splitlines()) == 1
 
 
+def test_a_search_out_of_time_is_one_line_naming_the_budget(capsys, root, monkeypatch):
+    from ffsr_pin.manoeuvre import reorient
+
+    monkeypatch.setattr(reorient, "SEARCH_BUDGET_S", 0.0)
+    status, out, err = run(capsys, "reorient", str(root / "configs/example1.yaml"), "--from-theta0", "150", "--to-theta0", "10", "--no-progress")
+    lines = err.strip().splitlines()
+    assert status == 2 and out == "" and len(lines) == 1, err
+    assert "stopped at its 0 s budget" in lines[0] and "relax the tolerance" in lines[0]
+
+
 def test_ctrl_c_stops_a_long_search_cleanly(root, tmp_path):
     import os
     import signal
@@ -311,10 +327,10 @@ def test_ctrl_c_stops_a_long_search_cleanly(root, tmp_path):
     env = dict(os.environ, PYTHONPATH=str(root))
     process = subprocess.Popen(
         [sys.executable, "-m", "ffsr_pin", "reorient", str(root / "configs/example2.yaml"), "--from-quat", *EPS0,
-         "--to-quat", "-0.4624", "0.3305", "-0.3135", "-0.7607", "--csv", str(csv_path)],
+         "--to-quat", "-0.4624", "0.3305", "-0.3135", "-0.7607", "--tolerance-deg", "1e-12", "--csv", str(csv_path)],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=tmp_path, env=env,
     )
-    time.sleep(4.0)  # past the imports, inside the search
+    time.sleep(4.0)  # past the imports, inside the search (a tolerance below the integrator's accuracy keeps it going)
     process.send_signal(signal.SIGINT)
     out, err = process.communicate(timeout=60)
     assert process.returncode == 130, err
@@ -334,12 +350,12 @@ def _with_cone(root, centre_deg: float, within_deg: float, base: str = "configs/
 
 
 def test_a_planar_manoeuvre_keeps_the_base_inside_the_cone(root):
-    # Example 1 from θ0 = 150° to 120°: without a cone the base swings down to about 9° on the way. A keep-in cone
-    # allowing θ0 in [100°, 170°] (both ends 20° inside) must hold all the way: the search's penalty finds a loop that keeps it.
+    # Example 1 from θ0 = 150° to 120°: without a cone the base swings below 115° on the way. A keep-in cone
+    # allowing θ0 in [115°, 155°] (both ends 5° inside) must hold all the way: the search's penalty finds a loop that keeps it.
     plain = ffsr_pin.load(root / "configs/example1.yaml").reorient(from_theta0_deg=150.0, to_theta0_deg=120.0, samples=201)
     theta0 = np.degrees(np.unwrap([2.0 * np.arctan2(q[2], q[3]) for q in plain.trajectory.quaternions]))
-    assert theta0.min() < 100.0  # the plain manoeuvre would break the cone
-    study = ffsr_pin.load(_with_cone(root, 135.0, 35.0), folder=root / "configs")
+    assert theta0.min() < 115.0  # the plain manoeuvre would break the cone
+    study = ffsr_pin.load(_with_cone(root, 135.0, 20.0), folder=root / "configs")
     result = study.reorient(from_theta0_deg=150.0, to_theta0_deg=120.0, samples=201)
     payload = result.to_json()
     assert [p["name"] for p in payload["pointing"]] == ["antenna"]
@@ -347,7 +363,7 @@ def test_a_planar_manoeuvre_keeps_the_base_inside_the_cone(root):
     assert payload["attitude_error_deg"] <= payload["target"]["tolerance_deg"]
     # independently of the reported summary: the angle of the base x axis from the cone's direction, sample by sample
     theta0 = np.degrees(np.unwrap([2.0 * np.arctan2(q[2], q[3]) for q in result.trajectory.quaternions]))
-    assert np.all(np.abs(theta0 - 135.0) <= 35.0) and theta0[0] == pytest.approx(150.0) and theta0[-1] == pytest.approx(120.0, abs=1.0)
+    assert np.all(np.abs(theta0 - 135.0) <= 20.0) and theta0[0] == pytest.approx(150.0) and theta0[-1] == pytest.approx(120.0, abs=1.0)
     assert np.min(result.pointing_margins) == pytest.approx(payload["pointing"][0]["min_margin_deg"])
 
 
@@ -362,3 +378,67 @@ def test_a_target_or_start_outside_a_cone_is_one_line_naming_it(capsys, root, tm
     assert status == 2 and out == ""
     lines = err.strip().splitlines()
     assert len(lines) == 1 and words in lines[0] and "antenna" in lines[0] and "pointing limit" in lines[0], err
+
+
+# -- the UR5 spacecraft: a 30° turn about base z inside an antenna's keep-in cone ----------------------------------
+
+def test_ur5_turns_30_degrees_inside_its_antenna_cone(capsys, tmp_path, root):
+    # configs/ur5_spacecraft_pointing.yaml starts with the base turned −30° about z; its antenna (base x) must stay
+    # within 20° of a direction halfway, so both ends are 5° inside the cone and the base may not wobble out of it
+    config = root / "configs/ur5_spacecraft_pointing.yaml"
+    csv_path = tmp_path / "ur5.csv"
+    out = run_json(capsys, "reorient", str(config), "--to-quat", "0", "0", "0", "1", "--csv", str(csv_path))
+    assert out["turn_deg"] == pytest.approx(30.0, abs=1e-4)
+    assert out["attitude_error_deg"] <= out["target"]["tolerance_deg"]
+    assert [p["name"] for p in out["pointing"]] == ["antenna"] and out["pointing"][0]["min_margin_deg"] >= 0.0
+    assert out["joint_limit_violation"] == 0.0 and out["momentum_drift"] < 1e-9
+    assert out["then"]["admissible"] is True
+    study = ffsr_pin.load(config)
+    np.testing.assert_allclose(out["end"]["q"], study.problem.start_joint_angles(np.array([0.0, 0.0, 0.0, 1.0])), atol=1e-9)
+    table = read_csv(csv_path)
+    t, q, qdot, quat = csv_arrays(table, 6)
+    # inside the URDF's joint limits at every sample
+    model = study.problem.robot.model
+    assert np.all(q >= model.lowerPositionLimit[7:]) and np.all(q <= model.upperPositionLimit[7:])
+    # the antenna's angle from its inertial direction, from the CSV's quaternions with scipy's rotations
+    from scipy.spatial.transform import Rotation
+
+    cone = yaml.safe_load(config.read_text())["pointing"][0]
+    axis = Rotation.from_quat(quat).apply(cone["body_axis"])
+    toward = np.asarray(cone["toward"]) / np.linalg.norm(cone["toward"])
+    angle = np.degrees(np.arccos(np.clip(axis @ toward, -1.0, 1.0)))
+    assert np.all(angle <= cone["within_deg"]) and angle[0] == pytest.approx(15.0, abs=1e-3)
+    # the base attitude integrated here from the CSV's q(t): Pinocchio's centroidal momentum of the composed model
+    # solved for ω0, eq (9) written out (not the project's D, Dq or its integrators)
+    integrated, quat = integrated_attitude(model, model.createData(), table, 6)
+    assert np.max(angle_between(integrated, quat)) < 1e-6
+    assert angle_between(quat[:1], quat[-1:])[0] == pytest.approx(np.radians(30.0), abs=np.radians(out["target"]["tolerance_deg"]))
+
+
+# -- the search's fixed-step integrator against the accurate one --------------------------------------------------
+
+@pytest.mark.parametrize("config, momentum", [("configs/ur5_spacecraft_pointing.yaml", [0.0, 0.0, 0.0]),
+                                              ("configs/ur5_spacecraft_pointing.yaml", [0.3, -0.2, 1.0]),
+                                              ("configs/example1.yaml", [0.0, 0.0, 5.0])])
+def test_the_batched_integration_agrees_with_the_accurate_one(root, config, momentum):
+    from ffsr_pin.manoeuvre.batched_attitude import BatchedAttitude
+    from ffsr_pin.manoeuvre.reorient import integrate_attitude
+    from ffsr_pin.manoeuvre.trajectory import RestToRestTrajectory
+
+    raw = yaml.safe_load((root / config).read_text())
+    raw["momentum"] = momentum
+    problem = ffsr_pin.load(raw, folder=root / "configs").problem
+    follower = problem.follower
+    start = problem.attitude()
+    q_from = problem.start_joint_angles(start)
+    q_end = q_from + 0.3
+    count, duration = 3, 12.0
+    C = np.random.default_rng(7).normal(scale=1.5, size=(4, q_from.size * count))
+    batch = BatchedAttitude(follower.robot, q_from, q_end, count, duration, start, np.asarray(momentum, dtype=float)).solve(C)
+    for row in (0, 3):  # the first and the last candidate of the batch, each against its own accurate integration
+        joints = RestToRestTrajectory.make(q_from, q_end, C[row], duration)
+        solution = integrate_attitude(follower, joints, start, np.asarray(momentum, dtype=float), dense=True)
+        accurate = solution.sol(batch.times).T
+        assert np.max(angle_between(batch.quaternions[row], accurate)) < 1e-6
+        np.testing.assert_allclose(batch.joint_angles[row], joints.position(batch.times), atol=1e-12)
+    assert np.max(angle_between(batch.quaternions[0], batch.quaternions[0][:1].repeat(batch.times.size, 0))) > 0.01  # it turned
