@@ -20,6 +20,8 @@ from ffsr_pin.config import Config
 from ffsr_pin.config.pointing import check_planar
 from ffsr_pin.errors import AmbiguousBranch, BranchNotFound, ConfigError, InputValueError, OutOfReachError
 from ffsr_pin.follow.accurate import ACCURATE, FollowResult, PathFollower
+from ffsr_pin.follow.nullspace import configured_climb
+from ffsr_pin.follow.ik import redundant
 from ffsr_pin.follow.ik.per_sample import BranchCondition, IKSolution, select_branch, solve_ik
 from ffsr_pin.paths import PATH_TYPES, Line, Path
 from ffsr_pin.model.reach import arm_reach, check_path_in_reach
@@ -183,7 +185,17 @@ class Problem:
         return solutions
 
     def start_joint_angles(self, quaternion: np.ndarray, fraction: float = 0.0) -> np.ndarray:
-        """The configured branch at the path point of ``fraction``.
+        """The start state at the path point of ``fraction``: a redundant arm's by ``redundancy.start``
+        (:mod:`~ffsr_pin.follow.ik.redundant`, the multi-start search its fallback), else the configured branch."""
+        if not redundant.applies(self):
+            return self.searched_joint_angles(quaternion, fraction)
+        quaternion = att.check_quaternion(quaternion)
+        found, _ = redundant.redundant_start_joint_angles(
+            self, quaternion[None], lambda rows: ([self.searched_joint_angles(quaternion, fraction)], [None]), fraction)
+        return found[0]
+
+    def searched_joint_angles(self, quaternion: np.ndarray, fraction: float = 0.0) -> np.ndarray:
+        """The configured branch at the path point of ``fraction``, by the multi-start search.
 
         The multi-start search is quick but may miss a branch at an unlucky attitude; when the configured
         branch is not found exactly once, the search is repeated with four times as many starts.
@@ -203,9 +215,9 @@ class Problem:
 
 def build_follower(config: Config, robot: FreeFloatingRobot, path: Path, tolerances: dict | None,
                    follower_options: dict) -> PathFollower:
-    """The configured follower of ``path`` (measure, margin, h_CM, damping, orientation, pointing limits) with these
-    tolerances; ``follower_options`` may override any of them (``pointing=()``: the motion without its limits)."""
-    options = {"pointing": config.pointing, **follower_options}
+    """The configured follower of ``path`` (measure, margin, h_CM, damping, orientation, pointing limits, the
+    null-space climb of ``redundancy:``) with these tolerances; ``follower_options`` may override any of them (``pointing=()``: the motion without its limits)."""
+    options = {"pointing": config.pointing, "null_space": configured_climb(config.redundancy), **follower_options}
     waypoint_rotations = None if config.path.rpy is None else [pin.rpy.rpyToMatrix(*rpy) for rpy in config.path.rpy]
     return PathFollower(
         robot,

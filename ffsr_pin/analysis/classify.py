@@ -20,6 +20,7 @@ import numpy as np
 from ffsr_pin.model import attitude as att
 from ffsr_pin.config import Config
 from ffsr_pin.follow.engine import engine_for
+from ffsr_pin.follow.ik import redundant
 from ffsr_pin.follow.ik.batched import batch_start_joint_angles
 from ffsr_pin.errors import FfsrError
 from ffsr_pin.problem import RETRY_STARTS, Problem
@@ -123,6 +124,8 @@ def start_states(problem, quaternions: np.ndarray) -> tuple[list[np.ndarray | No
     """
     engine = engine_for(problem)
     bm = engine.bm if engine is not None else None
+    if redundant.applies(problem):  # one descent, a few seeds where it fails, no retry (see redundant.FALLBACK_SEEDS)
+        return batch_start_joint_angles(problem, quaternions, bm, with_reasons=True)
     joints = batch_start_joint_angles(problem, quaternions, bm)
     reasons: list[str | None] = [None] * len(joints)
     retry = [k for k, q in enumerate(joints) if q is None]

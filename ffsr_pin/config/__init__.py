@@ -35,6 +35,9 @@ A configuration (paths are relative to the file)::
       edge_samples: 180                  # planar: coarse θ0 grid (2° apart) that brackets the edges
     pointing:                            # optional: the base's pointing limits (see config/pointing.py)
       - {name: antenna, body_axis: [0, 0, 1], toward: [0, 0, 1], within_deg: 40}
+    redundancy:                          # optional, redundant arms only (see config/redundancy.py)
+      start: max_measure                 # max_measure | nearest | first
+      null_space: climb                  # climb | none
 
 A mounted arm replaces ``robot.urdf`` by ``base:`` and ``arm:`` (see :mod:`ffsr_pin.model.mount`); they are parsed
 here too, into :class:`BaseSpec` and :class:`ArmSpec`. Unknown keys are refused in every section.
@@ -49,6 +52,7 @@ from typing import Any
 from ffsr_pin.config.initial import InitialConfig, parse_initial, parse_momentum
 from ffsr_pin.config.path import PathConfig, parse_path
 from ffsr_pin.config.pointing import parse_pointing
+from ffsr_pin.config.redundancy import RedundancyConfig, parse_redundancy
 from ffsr_pin.config.robot import ArmSpec, BaseSpec, RobotConfig, inertia_matrix, parse_mount, parse_robot
 from ffsr_pin.config.settings import PlanConfig, ScanConfig, parse_plan, parse_scan
 from ffsr_pin.config.singularity import SingularityConfig, parse_singularity
@@ -57,7 +61,7 @@ from ffsr_pin.errors import ConfigError
 from ffsr_pin.files import NOT_FOUND, file_problem
 from ffsr_pin.quoting import quoted
 
-TOP_LEVEL_KEYS = {"robot", "path", "momentum", "singularity", "initial", "scan", "plan", "description", "base", "arm", "pointing"}
+TOP_LEVEL_KEYS = {"robot", "path", "momentum", "singularity", "initial", "scan", "plan", "description", "base", "arm", "pointing", "redundancy"}
 
 
 @dataclass
@@ -78,6 +82,8 @@ class Config:
     arm: ArmSpec | None = None
     pointing: tuple = ()
     """The base's pointing limits (:class:`~ffsr_pin.model.pointing.PointingConstraint` s), from ``pointing:``."""
+    redundancy: RedundancyConfig = field(default_factory=RedundancyConfig)
+    """How a redundant arm uses its self-motion (``redundancy:``; no effect on a square arm)."""
 
 
 def load_config(path: str | Path) -> Config:
@@ -114,11 +120,11 @@ def parse_config(data: dict, source: str, folder: Path) -> Config:
     return Config(
         robot=robot, path=path, momentum=momentum, singularity=singularity, initial=initial, scan=scan,
         source=source, folder=folder, raw=data, plan=parse_plan(data, source), base=base, arm=arm,
-        pointing=parse_pointing(data, source),
+        pointing=parse_pointing(data, source), redundancy=parse_redundancy(data, source),
     )
 
 
 __all__ = [
-    "ArmSpec", "BaseSpec", "Config", "InitialConfig", "PathConfig", "PlanConfig", "RobotConfig", "ScanConfig",
+    "ArmSpec", "BaseSpec", "Config", "InitialConfig", "PathConfig", "PlanConfig", "RedundancyConfig", "RobotConfig", "ScanConfig",
     "SingularityConfig", "inertia_matrix", "load_config", "parse_config", "read_yaml",
 ]

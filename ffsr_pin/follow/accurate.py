@@ -30,6 +30,7 @@ from ffsr_pin.errors import FfsrError, InputValueError, IntegrationOutOfBudget, 
 from ffsr_pin.model.measures import Measure, get_measure
 from ffsr_pin.model.linalg import regularised_inverse
 from ffsr_pin.model.momentum import MomentumModel, MomentumTerms, scaled_rates
+from ffsr_pin.follow.nullspace import NullSpaceClimb, gradient_configurations, log_gradient
 from ffsr_pin.model.pointing import PointingConstraint, margins_deg
 from ffsr_pin.paths.orientation import ORIENTATION_MODES, OrientationProfile, OrientationTask
 from ffsr_pin.paths import Path
@@ -204,6 +205,8 @@ class PathFollower:
             by how much.
         pointing: the base's pointing limits (:mod:`ffsr_pin.model.pointing`): their margins [deg] are sampled
             with the measure, and the motion stops where one falls through 0 (stop reason ``pointing``).
+        null_space: the null-space climb of a redundant arm (:mod:`ffsr_pin.follow.nullspace`), added to the
+            rates wherever they are computed; ignored for a square arm (None: the minimum-norm rates).
     """
 
     def __init__(
@@ -221,6 +224,7 @@ class PathFollower:
         diagnostics: bool = True,
         waypoint_rotations: list[np.ndarray] | None = None,
         pointing: tuple[PointingConstraint, ...] | list[PointingConstraint] = (),
+        null_space: NullSpaceClimb | None = None,
     ) -> None:
         if orientation not in ORIENTATION_MODES:
             raise InputValueError(f"path.orientation {orientation!r} is unknown; choose one of {', '.join(ORIENTATION_MODES)}")
@@ -255,6 +259,7 @@ class PathFollower:
                 f"{robot.dof} joints: it needs at least {rows}; use path.orientation: free (the position only), "
                 f"or an arm with {rows} joints or more"
             )
+        self.climb = null_space if robot.dof > self.mm.task_rows else None
         self.path = path
         self.measure_name = measure
         self.margin = float(margin)
@@ -361,7 +366,24 @@ class PathFollower:
         """(r, r·q̇, r·⁰ω0): eq (8) multiplied by the regulariser r, so smooth through a DS (see :meth:`ee_motion`)."""
         R0 = att.rotation_matrix(quaternion / np.sqrt(quaternion @ quaternion))
         velocity, angular = self.ee_motion(p, span, orientation)
-        return scaled_rates(self.mm, self._terms(joint_angles), R0, self.h_cm, velocity, self.damping, angular)
+        terms = self._terms(joint_angles)
+        r, r_qdot, r_omega = scaled_rates(self.mm, terms, R0, self.h_cm, velocity, self.damping, angular)
+        if self.climb is not None:
+            r_qdot, r_omega = self._add_climb(joint_angles, terms, r, r_qdot, r_omega)
+        return r, r_qdot, r_omega
+
+    def _add_climb(self, joint_angles: np.ndarray, terms: MomentumTerms, r: float, r_qdot: np.ndarray,
+                   r_omega: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The rates with the null-space climb added (:mod:`ffsr_pin.follow.nullspace`): r·q̇ + r·q̇_N and the base
+        rate that keeps the momentum, r·ω0 − D⁻¹ Dq (r·q̇_N)."""
+        value = self.measure_object.value
+        moved = gradient_configurations(np.asarray(joint_angles, dtype=float)[None])[1:]
+        measures = [self.measure(joint_angles)] + [value(self.mm, q, self.mm.terms(q)) for q in moved]
+        gradient = log_gradient(np.array(measures), 1)
+        term = self.climb.scaled_rates(terms.generalized_jacobian[None], np.array([r]), r_qdot[None], gradient)[0]
+        r_omega = r_omega.copy()
+        r_omega[self.mm.w_cols] -= terms.D_inverse @ (terms.Dq @ term)
+        return r_qdot + term, r_omega
 
     def rates(
         self,

@@ -39,6 +39,7 @@ import numpy as np
 from ffsr_pin.follow.accurate import SINGULAR_START_RATIO, WIDE_SINGULAR_RATIO, PathFollower, evaluation_budget
 from ffsr_pin.errors import InputValueError
 from ffsr_pin.follow.engine.rates import BatchModel, BatchTerms, quaternion_rates, rotation_matrices
+from ffsr_pin.follow.nullspace import gradient_configurations, log_gradient
 from ffsr_pin.model.pointing import margins_deg
 
 ENGINE_TOLERANCES = dict(rtol=1e-6, atol=1e-8)
@@ -132,6 +133,7 @@ class BatchFollower:
         self.margin = float(follower.margin)
         self.square = follower.mm.task_rows == self.n
         self.pointing = follower.pointing
+        self.climb = follower.climb
         self.law = self.path.time_law
         knots = np.asarray(self.path.rest_fractions, dtype=float)
         self.knots = self.law.time(knots) if self.timed else knots  # rest points in p (σ or t)
@@ -157,14 +159,35 @@ class BatchFollower:
     def rhs(self, Y: np.ndarray, scale: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, BatchTerms]:
         """dy/dλ for the states Y (M, 1 + N + 4), and the terms at their configurations."""
         n = self.n
-        terms = self.bm.terms(Y[:, 1 : 1 + n])
+        terms, gradient = self._terms_and_gradient(Y[:, 1 : 1 + n])
         quats = Y[:, 1 + n :]
         r, r_qdot, r_omega = self.bm.scaled_rates(terms, quats, self.h_cm, self.ee_velocity(Y[:, 0], lo, hi))
+        if gradient is not None:
+            r_qdot, r_omega = self._add_climb(terms, r, r_qdot, r_omega, gradient)
         F = np.empty_like(Y)
         F[:, 0] = r
         F[:, 1 : 1 + n] = r_qdot
         F[:, 1 + n :] = quaternion_rates(quats, r_omega)
         return F * scale[:, None], terms
+
+    # -- the null-space climb of a redundant arm (ffsr_pin.follow.nullspace) -----------------------------------
+    def _terms_and_gradient(self, Q: np.ndarray) -> tuple[BatchTerms, np.ndarray | None]:
+        """The terms at the configurations Q (M, N) and, with the climb, ∇ log|w| (M, N) [1/rad] from the same
+        Pinocchio pass (the M rows and their N forward-difference neighbours each)."""
+        if self.climb is None:
+            return self.bm.terms(Q), None
+        M = Q.shape[0]
+        stacked = self.bm.terms(gradient_configurations(Q))
+        gradient = log_gradient(self.bm.measure(self.measure_name, stacked), M)
+        return _select(stacked, np.arange(M)), gradient
+
+    def _add_climb(self, terms: BatchTerms, r: np.ndarray, r_qdot: np.ndarray, r_omega: np.ndarray,
+                   gradient: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """r·q̇ + r·q̇_N, and r·ω0 − D⁻¹ Dq (r·q̇_N), which keeps the momentum (as the follower's ``_add_climb``)."""
+        term = self.climb.scaled_rates(terms.S, r, r_qdot, gradient)
+        r_omega = r_omega.copy()
+        r_omega[:, self.bm.mm.w_cols] -= np.einsum("kij,kj->ki", terms.D_inverse_Dq, term)
+        return r_qdot + term, r_omega
 
     @staticmethod
     def _regulariser(terms: BatchTerms) -> np.ndarray:

@@ -21,6 +21,7 @@ from ffsr_pin.follow.ik.per_sample import (
     wrap_angles,
 )
 from ffsr_pin.follow.engine.rates import BatchModel, rotation_matrices
+from ffsr_pin.follow.ik import redundant
 from ffsr_pin.model.reach import halton_joint_angles
 
 
@@ -46,6 +47,19 @@ def seed_count(dof: int) -> int:
 
 def batch_start_joint_angles(problem, quaternions: np.ndarray, bm: BatchModel | None = None, seeds: int | None = None,
                              with_reasons: bool = False):
+    """The start state at path.start for each attitude (K, 4): a redundant arm's by ``redundancy.start``
+    (:mod:`.redundant`, with the seeded search below as its fallback), every other arm's by the seeded search."""
+    if not redundant.applies(problem):
+        return seeded_start_joint_angles(problem, quaternions, bm, seeds, with_reasons)
+    quats = np.asarray(quaternions, dtype=float).reshape(-1, 4)
+    fallback_seeds = seeds or redundant.FALLBACK_SEEDS
+    out, reasons = redundant.redundant_start_joint_angles(
+        problem, quats, lambda rows: seeded_start_joint_angles(problem, quats[rows], bm, fallback_seeds, with_reasons=True))
+    return (out, reasons) if with_reasons else out
+
+
+def seeded_start_joint_angles(problem, quaternions: np.ndarray, bm: BatchModel | None = None, seeds: int | None = None,
+                              with_reasons: bool = False):
     """The configured branch at path.start for each attitude (K, 4); None where the search is not conclusive.
 
     ``seeds``: Gauss–Newton starts per attitude (default: as many as ik.solve_ik uses). ``with_reasons``: also
