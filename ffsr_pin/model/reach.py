@@ -76,17 +76,19 @@ def joint_box(robot) -> tuple[np.ndarray, np.ndarray]:
     return lower, upper
 
 
-def arm_reach(mm: MomentumModel) -> Reach:
-    """[ρ_min, ρ_max] of |p(q)| over the joint limits (in the motion plane for a planar system)."""
+def arm_reach(mm: MomentumModel, centre: np.ndarray | None = None) -> Reach:
+    """[ρ_min, ρ_max] of |p(q) − centre| over the joint limits (in the motion plane for a planar system);
+    ``centre`` [m] (base frame, relative to the CM) is the CM itself by default."""
     robot = mm.robot
     dims = [0, 1] if robot.planar else [0, 1, 2]
+    centre = np.zeros(len(dims)) if centre is None else np.asarray(centre, dtype=float)[dims]
     lower, upper = joint_box(robot)
     samples = lower + (upper - lower) * (0.5 + halton_joint_angles(robot.dof, REACH_SAMPLES) / (2.0 * np.pi))
-    radii_sampled = np.array([np.linalg.norm(mm.end_effector_position(q)[dims]) for q in samples])
+    radii_sampled = np.array([np.linalg.norm(mm.end_effector_position(q)[dims] - centre) for q in samples])
 
     def squared(q: np.ndarray, sign: float) -> tuple[float, np.ndarray]:
         p, J = mm.end_effector_position_and_jacobian(q)
-        p, J = p[dims], J[dims]
+        p, J = p[dims] - centre, J[dims]
         return sign * float(p @ p), sign * 2.0 * (p @ J)
 
     radii = {}

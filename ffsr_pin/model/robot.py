@@ -31,6 +31,7 @@ EXAMPLE_ROBOT_DATA_URDFS = {
     "ur10": "ur_description/urdf/ur10_robot.urdf",
     "panda": "panda_description/urdf/panda.urdf",
     "z1": "z1_description/urdf/z1.urdf",
+    "xarm7": "xarm_description/urdf/xarm7.urdf",
     "double_pendulum": "double_pendulum_description/urdf/double_pendulum.urdf",
 }
 

@@ -54,7 +54,8 @@ def batch_start_joint_angles(problem, quaternions: np.ndarray, bm: BatchModel | 
     quats = np.asarray(quaternions, dtype=float).reshape(-1, 4)
     fallback_seeds = seeds or redundant.FALLBACK_SEEDS
     out, reasons = redundant.redundant_start_joint_angles(
-        problem, quats, lambda rows: seeded_start_joint_angles(problem, quats[rows], bm, fallback_seeds, with_reasons=True))
+        problem, quats, lambda rows: seeded_start_joint_angles(problem, quats[rows], bm, fallback_seeds, with_reasons=True),
+        screen=True)
     return (out, reasons) if with_reasons else out
 
 

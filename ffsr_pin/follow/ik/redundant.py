@@ -33,11 +33,16 @@ from __future__ import annotations
 from typing import Callable
 
 import numpy as np
+import pinocchio as pin
 
 from ffsr_pin.follow.engine.rates import BatchModel, rotation_matrices
 from ffsr_pin.follow.ik.per_sample import ITERATIONS, POSITION_TOLERANCE, STALLED_STEP, gauss_newton_steps, within_limits
 from ffsr_pin.follow.nullspace import gradient_configurations, log_gradient, null_space_projection
 from ffsr_pin.model.momentum import MomentumModel
+from ffsr_pin.model.reach import arm_reach
+
+FIRST_ARM_JOINT = 2
+"""Pinocchio's index of the first arm joint (0 is the universe, 1 the free-flyer root)."""
 
 REFERENCE_POSTURE = 0.6
 """[rad] Every joint angle of the fixed reference posture (when there is no ``initial.q``): a bent arm, away from
@@ -52,12 +57,16 @@ PROJECTION_ITERATIONS = 8
 """Descent evaluations to re-project a climb step onto p(q) = target (quadratic convergence: 2e-2 m → 1e-12 m in four)."""
 GRADIENT_TOLERANCE = 1e-3
 """|u| [1/rad, or rad for ``nearest``] below which the posture is a maximum along the manifold."""
-FALLBACK_SEEDS = 8
+FALLBACK_SEEDS = 16
 """Halton seeds of the batched multi-start search where the one descent failed (an attitude whose target is out
 of reach fails them all: the scan's retry with more seeds is not run for a redundant arm, see
 :func:`ffsr_pin.analysis.classify.start_states`)."""
 SOLVED = 1e-9
 """[m] Residual below which a descent has reached the target (as the multi-start search's)."""
+
+SCREEN_MARGIN = 0.02
+"""A target farther than (1 + this) ρ_s + ``SCREEN_SLACK`` from the shoulder is out of reach (see :func:`shoulder_reach`)."""
+SCREEN_SLACK = 1e-3  # [m]
 
 Fallback = Callable[[np.ndarray], tuple[list, list]]
 """The multi-start search for the attitudes of some indices: (joint angles or None, reason or None) for each."""
@@ -81,6 +90,31 @@ def position_model(problem) -> BatchModel:
         bm = BatchModel(mm if not mm.orientation_task else MomentumModel(problem.robot))
         problem._redundant_ik_model = bm
     return bm
+
+
+def shoulder_reach(problem) -> tuple[np.ndarray, float]:
+    """The shoulder s (the first arm joint's origin relative to the CM at q = 0, base frame) [m] and the largest
+    distance ρ_s [m] of the end-effector from it over the joint limits (:func:`~ffsr_pin.model.reach.arm_reach`
+    about s), computed once per problem. A target beyond ρ_s from s is out of reach at that attitude: the batched
+    search skips it instead of running its seeds to the end (most of a spacecraft's attitudes put the path point
+    behind the base, out of the arm's reach)."""
+    cached = getattr(problem, "_shoulder_reach", None)
+    if cached is None:
+        robot, mm = problem.robot, problem.follower.mm
+        data = robot.model.createData()
+        q = robot.pinocchio_configuration(np.zeros(robot.dof), np.array([0.0, 0.0, 0.0, 1.0]))
+        pin.forwardKinematics(robot.model, data, q)
+        centre = data.oMi[FIRST_ARM_JOINT].translation - pin.centerOfMass(robot.model, data, q, False)
+        cached = (np.array(centre), arm_reach(mm, centre).outer)
+        problem._shoulder_reach = cached
+    return cached
+
+
+def out_of_shoulder_reach(problem, targets: np.ndarray) -> np.ndarray:
+    """Whether each base-frame target (K, d) [m] lies beyond the shoulder's reach (with ``SCREEN_MARGIN``)."""
+    centre, radius = shoulder_reach(problem)
+    distance = np.linalg.norm(targets - centre[: targets.shape[1]], axis=1)
+    return distance > (1.0 + SCREEN_MARGIN) * radius + SCREEN_SLACK
 
 
 def base_targets(problem, quaternions: np.ndarray, fraction: float = 0.0) -> np.ndarray:
@@ -169,19 +203,26 @@ def climb(objective: Objective, bm: BatchModel, Q: np.ndarray, targets: np.ndarr
 
 
 def redundant_start_joint_angles(problem, quaternions: np.ndarray, fallback: Fallback,
-                                 fraction: float = 0.0) -> tuple[list, list]:
+                                 fraction: float = 0.0, screen: bool = False) -> tuple[list, list]:
     """The start posture at the path point of ``fraction`` for each attitude (K, 4), by ``redundancy.start``
     (``max_measure`` or ``nearest``), and the reason where there is none (the ``fallback``'s: ``out_of_reach``,
-    ``no_branch``, ...)."""
+    ``no_branch``, ...). ``screen``: an attitude whose target lies beyond the shoulder's reach
+    (:func:`out_of_shoulder_reach`) is ``out_of_reach`` without a search (else the fallback says why)."""
     bm = position_model(problem)
     quats = np.asarray(quaternions, dtype=float).reshape(-1, 4)
     K = quats.shape[0]
     targets = base_targets(problem, quats, fraction)
     reference = reference_posture(problem)
-    Q, residual, J = descend(bm, np.tile(reference, (K, 1)), targets, ITERATIONS)
-    solved = (residual < SOLVED) & within_limits(Q, bm.lower, bm.upper)[1]
     reasons: list = [None] * K
-    missed = np.flatnonzero(~solved)
+    far = out_of_shoulder_reach(problem, targets) if screen else np.zeros(K, dtype=bool)
+    for k in np.flatnonzero(far):
+        reasons[k] = "out_of_reach"
+    Q, residual, J = np.tile(reference, (K, 1)), np.full(K, np.inf), np.zeros((K, targets.shape[1], problem.robot.dof))
+    near = np.flatnonzero(~far)
+    if near.size:
+        Q[near], residual[near], J[near] = descend(bm, Q[near], targets[near], ITERATIONS)
+    solved = (residual < SOLVED) & within_limits(Q, bm.lower, bm.upper)[1]
+    missed = np.flatnonzero(~solved & ~far)
     if missed.size:  # the multi-start search where the one descent did not converge inside the limits
         found, why = fallback(missed)
         for k, q, reason in zip(missed, found, why):
