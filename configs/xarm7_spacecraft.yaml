@@ -23,7 +23,7 @@ singularity:
   measure: manipulability
   margin: 0.005                    # S0 on the manipulability scale, about 7 % of the median start value (0.07) of
                                    # the 256-sample scan: below it the minimum-norm rates per metre of path are
-                                   # ~15x a typical start's, a motion that grazes a DS (0.02 is the raised margin
+                                   # about 14x a typical start's, a motion that grazes a DS (0.02 is the raised margin
                                    # the README's redundancy fractions use, as 0.03 is the UR5's)
 redundancy:
   start: max_measure               # max_measure | nearest | first

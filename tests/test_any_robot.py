@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from ffsr_pin.model import attitude as att
-from ffsr_pin.config import load_config
+from ffsr_pin.config import RedundancyConfig, load_config
 from ffsr_pin.problem import Problem
 from ffsr_pin.analysis.classify import classify, scan_problem
 
@@ -56,7 +56,8 @@ def test_posture_picks_the_nearest_solution_and_limits_are_respected(panda):
     for s in solutions:
         assert np.all(s.joint_angles >= lower - 1e-9) and np.all(s.joint_angles <= upper + 1e-9)
     target = solutions[-1].joint_angles + 0.05
-    config = dataclasses.replace(panda.config, initial=dataclasses.replace(panda.config.initial, q=list(target)))
+    config = dataclasses.replace(panda.config, initial=dataclasses.replace(panda.config.initial, q=list(target)),
+                                 redundancy=RedundancyConfig(start="first"))  # the multi-start search's nearest
     posed = dataclasses.replace(panda, config=config)
     chosen = posed.start_joint_angles(quat)
     others = [np.linalg.norm(s.joint_angles - target) for s in posed.branches_at(quat, posture=target)]
@@ -106,9 +107,11 @@ def test_every_command_runs_on_the_mounted_arms(name, root, tmp_path, capsys):
 
 
 def test_a_motion_beyond_the_joint_limits_is_not_admissible(panda):
-    """Without a posture the Panda's first IK solution carries joint 1 past its limit along the path."""
-    no_posture = dataclasses.replace(panda.config, initial=dataclasses.replace(panda.config.initial, q=None))
-    problem = dataclasses.replace(panda, config=no_posture)
+    """Without a posture the Panda's first IK solution (``redundancy.start: first``, minimum-norm rates) carries
+    joint 1 past its limit along the path."""
+    no_posture = dataclasses.replace(panda.config, initial=dataclasses.replace(panda.config.initial, q=None),
+                                     redundancy=RedundancyConfig(start="first", null_space="none"))
+    problem = Problem.from_config(no_posture)
     result = problem.follow_from_attitude(problem.attitude())
     assert result.reached and result.joint_limit_violation > 0.1 and not result.admissible
     posed = panda.follow_from_attitude(panda.attitude())  # configs/panda_spacecraft.yaml: the ready posture
