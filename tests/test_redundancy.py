@@ -169,3 +169,21 @@ def test_engine_and_follower_classify_alike_with_climb(ur5_config):
             assert abs(a.min_abs_measure - 0.03) < 3e-4 or abs(b.min_abs_measure - 0.03) < 3e-4
         elif a.stop_reason == b.stop_reason == "reached":
             assert a.min_abs_measure == pytest.approx(b.min_abs_measure, rel=1e-3)
+
+
+# -- campaigns ------------------------------------------------------------------------------------------------
+
+def test_a_campaign_axis_varies_the_redundancy(root, tmp_path):
+    from ffsr_pin.campaign import load_campaign
+
+    campaign = tmp_path / "campaign.yaml"
+    campaign.write_text(yaml.safe_dump({
+        "configuration": str(root / "configs" / "ur5_spacecraft.yaml"), "samples": 8,
+        "axes": {"redundancy.start": ["max_measure", "first"], "redundancy.null_space": ["climb", "none"]},
+    }))
+    cases = load_campaign(campaign).cases
+    chosen = [(c.config().redundancy.start, c.config().redundancy.null_space) for c in cases]
+    assert chosen == [("max_measure", "climb"), ("max_measure", "none"), ("first", "climb"), ("first", "none")]
+    assert len({c.key for c in cases}) == 4 and cases[3].name == "redundancy.start=first, redundancy.null_space=none"
+    problem = Problem.from_config(cases[3].config(), urdf_text=cases[3].urdf_text)
+    assert problem.follower.climb is None and not redundant.applies(problem)

@@ -14,8 +14,9 @@ relative to it)::
       singularity.margin: [-5.0, -10.0]        # S0, on the measure's scale
       momentum: [[0, 0, 0], [0, 0, 0.5]]       # h_CM [N m s]
       robot: [other.yaml, ../robots/x.urdf]    # a configuration (its robot:, base:, arm:, initial:,
-                                               # singularity:) or a URDF
+                                               # singularity:, redundancy:) or a URDF
       samples: [64, 256]
+      redundancy.start: [max_measure, first]   # also redundancy.null_space, redundancy.gain (a redundant arm)
       pointing:                                # each entry replaces the pointing: list (the base's cones)
         - []                                   # none
         - [{name: antenna, body_axis: [0, 0, 1], toward: [0, 0, 1], within_deg: 60}]
@@ -49,12 +50,14 @@ from ffsr_pin.errors import CampaignError, FfsrError
 from ffsr_pin.files import NOT_FOUND, file_problem
 from ffsr_pin.model.robot import EXAMPLE_ROBOT_DATA_PREFIX
 
-AXES = ("path", "singularity.margin", "momentum", "robot", "samples", "pointing")
+REDUNDANCY_AXES = ("redundancy.start", "redundancy.null_space", "redundancy.gain")
+"""The keys of ``redundancy:`` (config/redundancy.py) a campaign may sweep, each on its own axis."""
+AXES = ("path", "singularity.margin", "momentum", "robot", "samples", "pointing") + REDUNDANCY_AXES
 """The keys a campaign may sweep."""
 CAMPAIGN_KEYS = {"description", "configuration", "chunk", "samples", "axes", "cases"}
 DEFAULT_CHUNK = 256
 """Attitudes per task: a few seconds of work, large against Dask's per-task overhead (~1 ms)."""
-ROBOT_SECTIONS = ("robot", "base", "arm", "initial", "singularity")
+ROBOT_SECTIONS = ("robot", "base", "arm", "initial", "singularity", "redundancy")
 """What a ``robot`` entry that is a configuration brings along: the inverse-kinematics branch and the measure
 (with its margin) belong to the robot. A swept ``singularity.margin`` is applied after it."""
 
@@ -213,6 +216,8 @@ def _apply(base: dict, values: dict[str, Any], base_folder: Path, campaign_folde
             data["singularity"] = dict(data.get("singularity") or {}, margin=value)
         elif axis == "momentum":
             data["momentum"] = value
+        elif axis in REDUNDANCY_AXES:
+            data["redundancy"] = dict(data.get("redundancy") or {}, **{axis.split(".", 1)[1]: value})
         elif axis == "robot":
             for key in ROBOT_SECTIONS:
                 data.pop(key, None)
