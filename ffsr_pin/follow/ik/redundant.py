@@ -24,8 +24,10 @@ Branch conditions (``initial.branch``) still apply: a climbed posture that break
 multi-start search's. For a pose task the posture is climbed on the position task's measure (the batched
 model is a position model), and the orientation task is anchored at it as usual.
 
-Cost per attitude (UR5, N = 6): about 10 descent evaluations, then per climb step 3–6 re-projection
-evaluations and 1 + N for the gradient, against 48 seeds of up to 60 evaluations each.
+Cost (measured on configs/ur5_spacecraft.yaml, 512 attitudes): 430 configurations through Pinocchio per
+reachable attitude (the descent, then per climb step a few re-projection evaluations and 1 + N for the
+gradient), 148 per attitude over the scan, against up to 48 seeds × 60 evaluations = 2,880 for the multi-start
+search (and 128 more seeds where it finds nothing). A target beyond the shoulder's reach costs none.
 """
 
 from __future__ import annotations
