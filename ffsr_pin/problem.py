@@ -191,7 +191,10 @@ class Problem:
             return self.searched_joint_angles(quaternion, fraction)
         quaternion = att.check_quaternion(quaternion)
         found, _ = redundant.redundant_start_joint_angles(
-            self, quaternion[None], lambda rows: ([self.searched_joint_angles(quaternion, fraction)], [None]), fraction)
+            self, quaternion[None], lambda rows: ([self.searched_joint_angles(quaternion, fraction)], [None]), fraction,
+            screen=True)
+        if found[0] is None:  # beyond the shoulder's reach (the search raises its own errors)
+            raise OutOfReachError(redundant.out_of_reach_message(self, quaternion, fraction))
         return found[0]
 
     def searched_joint_angles(self, quaternion: np.ndarray, fraction: float = 0.0) -> np.ndarray:

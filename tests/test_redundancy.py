@@ -187,3 +187,11 @@ def test_a_campaign_axis_varies_the_redundancy(root, tmp_path):
     assert len({c.key for c in cases}) == 4 and cases[3].name == "redundancy.start=first, redundancy.null_space=none"
     problem = Problem.from_config(cases[3].config(), urdf_text=cases[3].urdf_text)
     assert problem.follower.climb is None and not redundant.applies(problem)
+
+
+def test_a_start_beyond_the_shoulders_reach_is_one_clear_line(root, capsys):
+    from ffsr_pin.cli import main
+
+    assert main(["follow", str(root / "configs" / "ur5_spacecraft.yaml"), "--quat", "1", "0", "0", "0"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "out of reach at this attitude" in err and "beyond the arm's reach from its shoulder" in err

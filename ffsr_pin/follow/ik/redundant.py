@@ -97,8 +97,8 @@ def position_model(problem) -> BatchModel:
 def shoulder_reach(problem) -> tuple[np.ndarray, float]:
     """The shoulder s (the first arm joint's origin relative to the CM at q = 0, base frame) [m] and the largest
     distance ρ_s [m] of the end-effector from it over the joint limits (:func:`~ffsr_pin.model.reach.arm_reach`
-    about s), computed once per problem. A target beyond ρ_s from s is out of reach at that attitude: the batched
-    search skips it instead of running its seeds to the end (most of a spacecraft's attitudes put the path point
+    about s), computed once per problem. A target beyond ρ_s from s is out of reach at that attitude: the search
+    skips it instead of running its seeds to the end (most of a spacecraft's attitudes put the path point
     behind the base, out of the arm's reach)."""
     cached = getattr(problem, "_shoulder_reach", None)
     if cached is None:
@@ -112,11 +112,23 @@ def shoulder_reach(problem) -> tuple[np.ndarray, float]:
     return cached
 
 
+def shoulder_gap(problem, targets: np.ndarray) -> np.ndarray:
+    """How far [m] each base-frame target (K, d) lies beyond the shoulder's reach ρ_s (negative inside)."""
+    centre, radius = shoulder_reach(problem)
+    return np.linalg.norm(targets - centre[: targets.shape[1]], axis=1) - radius
+
+
 def out_of_shoulder_reach(problem, targets: np.ndarray) -> np.ndarray:
     """Whether each base-frame target (K, d) [m] lies beyond the shoulder's reach (with ``SCREEN_MARGIN``)."""
-    centre, radius = shoulder_reach(problem)
-    distance = np.linalg.norm(targets - centre[: targets.shape[1]], axis=1)
-    return distance > (1.0 + SCREEN_MARGIN) * radius + SCREEN_SLACK
+    return shoulder_gap(problem, targets) > SCREEN_MARGIN * shoulder_reach(problem)[1] + SCREEN_SLACK
+
+
+def out_of_reach_message(problem, quaternion: np.ndarray, fraction: float = 0.0) -> str:
+    """Why the path point of ``fraction`` cannot be reached at this attitude (a screened target)."""
+    point = np.asarray(problem.path.position(fraction), dtype=float)
+    gap = float(shoulder_gap(problem, base_targets(problem, np.asarray(quaternion, dtype=float)[None], fraction))[0])
+    return (f"path point {np.round(point, 4).tolist()} is out of reach at this attitude: {gap:.4g} m beyond the arm's "
+            "reach from its shoulder (with the CM fixed); choose another attitude")
 
 
 def base_targets(problem, quaternions: np.ndarray, fraction: float = 0.0) -> np.ndarray:
