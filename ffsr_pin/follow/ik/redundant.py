@@ -6,7 +6,8 @@ never finds "all" solutions: it runs all its seeds to the end and returns whiche
 for K attitudes at once (``redundancy.start``, :mod:`ffsr_pin.config.redundancy`):
 
 1. **One damped least-squares solve** from the reference posture (``initial.q``, else ``REFERENCE_POSTURE``): the
-   backtracking damped Gauss–Newton descent of :func:`~.per_sample.gauss_newton_steps` (Δq = Jᵀ(J Jᵀ + λI)⁻¹e),
+   backtracking damped Gauss–Newton descent of :func:`~.per_sample.gauss_newton_steps` (Δq = Jᵀ(J Jᵀ + λI)⁻¹e, the
+   damped least squares of Nakamura & Hanafusa 1986 and Wampler 1986),
    one start per attitude instead of dozens. An attitude where it does not converge inside the joint limits is
    handed to the multi-start search (``fallback``), and the climb starts from what that finds.
 2. **The climb** (``max_measure``): the projected-gradient ascent of an objective f along the manifold, in the
