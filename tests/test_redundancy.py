@@ -195,3 +195,11 @@ def test_a_start_beyond_the_shoulders_reach_is_one_clear_line(root, capsys):
     assert main(["follow", str(root / "configs" / "ur5_spacecraft.yaml"), "--quat", "1", "0", "0", "0"]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "out of reach at this attitude" in err and "beyond the arm's reach from its shoulder" in err
+
+
+def test_the_xarm7_follows_its_arc_with_the_climb(root):
+    problem = Problem.from_config(load_config(root / "configs" / "xarm7_spacecraft.yaml"))
+    assert problem.robot.dof == 7 and type(problem.path).__name__ == "Arc" and problem.follower.climb is not None
+    result = problem.follow_from_attitude(problem.attitude())
+    assert result.admissible and result.path_error_max < 1e-6 and result.momentum_drift < 1e-9
+    assert result.min_abs_measure > 5 * problem.config.singularity.margin
