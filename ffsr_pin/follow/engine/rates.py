@@ -173,6 +173,8 @@ class BatchModel:
         self._inverse_mass = 1.0 / mm.robot.total_mass
         self.lower = self.model.lowerPositionLimit[7:].copy()
         self.upper = self.model.upperPositionLimit[7:].copy()
+        self.passes = 0
+        """Configurations through :meth:`_pinocchio_pass` so far (what the benchmarks count per attitude)."""
 
     def _pinocchio_pass(self, Q: np.ndarray, *, positions: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
         """The centroidal map Ag (K, 6, nv), the end-effector Jacobian (K, 6, nv) in ``LOCAL_WORLD_ALIGNED`` and,
@@ -183,6 +185,7 @@ class BatchModel:
         assignment into a numpy array per call cost as much as the call, and longer lists of small arrays get
         slower per item. The position costs a third call, which a follow's stages do without."""
         K, nv = Q.shape[0], self.model.nv
+        self.passes += K
         configurations = np.tile(self._q, (K, 1))  # base at rest at the origin, identity attitude
         configurations[:, 7:] = Q
         model, data, fid = self.model, self.data, self.frame_id
