@@ -12,6 +12,11 @@ follower (both classify: IK at A, follow, stop at the margin), and against a nai
 the margin); and the engine's Pinocchio loop alone (the passes it makes, each timed bare), the floor its
 numpy work sits on.
 
+Real arms (issue 23), per attitude on one core: the UR5 (configs/ur5_spacecraft.yaml) and the xArm7
+(configs/xarm7_spacecraft.yaml, skipped with a note where this tree has none) classified by the batched engine,
+as ratios to Example 2 classified in the same run, with the Pinocchio passes per attitude of each (the counter
+of ``BatchModel``: IK at A and follow).
+
 Without ``--quick``: ``ffsr scan configs/example2.yaml --samples 4096`` on 2 cores with the engine and with
 ``--per-sample``, and ``ffsr plan configs/example2.yaml`` of this tree against the tree at ``--baseline``
 (default: the last commit before the engine), then the planner benchmarks (scripts/bench_planar.py,
@@ -210,6 +215,42 @@ def engine_ratios(config_name: str, count: int, naive_count: int) -> None:
           f"per attitude, {floor / t_batched:.0%} of the engine; naive/that floor {t_naive / floor:5.1f}")
 
 
+REAL_ARMS = ("ur5_spacecraft.yaml", "xarm7_spacecraft.yaml")
+"""The 6–7-joint arms of issue 23, each against Example 2; the issue asks at most 3× (UR5) and 4× (xArm7)."""
+REAL_ARM_LIMITS = {"ur5_spacecraft.yaml": 3.0, "xarm7_spacecraft.yaml": 4.0}
+
+
+def classification_cost(config_name: str, count: int) -> tuple[float, float]:
+    """(seconds, Pinocchio passes) per attitude of the batched classification (IK at A, follow, stop at the
+    margin) of ``count`` attitudes in one chunk, on one core; the engine and any IK seed table are built first,
+    outside the timing (once per problem, as in a scan's process)."""
+    from ffsr_pin.analysis.classify import classify_chunk, scan_problem
+    from ffsr_pin.follow.engine import engine_for
+
+    problem = scan_problem(load_config(ROOT / "configs" / config_name))
+    quats = _attitudes(problem, count)
+    classify_chunk(problem, quats[:2])
+    bm = engine_for(problem).bm
+    bm.passes = 0
+    started = time.perf_counter()
+    classify_chunk(problem, quats)
+    return (time.perf_counter() - started) / count, bm.passes / count
+
+
+def real_arms(reference_count: int, arm_count: int) -> None:
+    """Per attitude: each of ``REAL_ARMS`` against Example 2 in the same run, and the passes of each."""
+    t_ref, passes_ref = classification_cost("example2.yaml", reference_count)
+    print(f"  {'example2.yaml':<24} {t_ref * 1e3:7.2f} ms per attitude ({reference_count}), ratio   1.0, "
+          f"{passes_ref:6.0f} Pinocchio passes per attitude (issue 23 asks <= 200)")
+    for name in REAL_ARMS:
+        if not (ROOT / "configs" / name).exists():
+            print(f"  {name:<24} skipped: configs/{name} is not in this tree")
+            continue
+        t, passes = classification_cost(name, arm_count)
+        print(f"  {name:<24} {t * 1e3:7.2f} ms per attitude ({arm_count}), ratio {t / t_ref:5.1f} (issue 23 asks <= "
+              f"{REAL_ARM_LIMITS[name]:.0f}), {passes:6.0f} Pinocchio passes per attitude")
+
+
 def _timed(command: list[str], cwd: Path, env: dict | None = None) -> float:
     started = time.perf_counter()
     subprocess.run(command, cwd=cwd, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env)
@@ -263,6 +304,8 @@ def main() -> int:
     batched_rates_ratio("example2.yaml")
     engine_ratios("example1.yaml", 128 if quick else 256, 2 if quick else 16)
     engine_ratios("example2.yaml", 128 if quick else 256, 2 if quick else 16)
+    print("\nreal arms (issue 23): per attitude on one core, as ratios to Example 2 in the same run")
+    real_arms(128 if quick else 512, 16 if quick else 64)
     if quick:
         return 0
     baseline = sys.argv[sys.argv.index("--baseline") + 1] if "--baseline" in sys.argv else BASELINE

@@ -11,7 +11,6 @@ from ffsr_pin.model import attitude as att
 from ffsr_pin.config import load_config
 from ffsr_pin.follow.engine import BatchFollower
 from ffsr_pin.analysis.classify import classify_chunk
-from ffsr_pin.follow.engine import engine_for
 from ffsr_pin.follow.ik.batched import batch_start_joint_angles
 from ffsr_pin.follow.engine.rates import BatchModel
 from ffsr_pin.model.momentum import singularity_measure, solve_rates
@@ -210,15 +209,6 @@ def test_batched_and_per_sample_classify_512_of_the_4096_samples_alike(example2,
     assert compare(accurate, [batched[k] for k in few]) == 0
     both = [(batched[k], b) for k, b in zip(few, accurate) if b.reached and batched[k].reached]
     assert max(abs(a.min_abs_measure - b.min_abs_measure) for a, b in both) < 0.01 * S0
-
-
-def test_engine_declines_damping_and_falls_back(example1):
-    config = dataclasses.replace(example1.config, singularity=dataclasses.replace(example1.config.singularity, damping=0.05))
-    problem = Problem.from_config(config)
-    assert engine_for(problem) is None
-    sample, = classify_chunk(problem, att.planar_quaternion(np.radians(10.0))[None])
-    reference = classify(problem, att.planar_quaternion(np.radians(10.0)))
-    assert sample.admissible == reference.admissible and sample.min_abs_measure == reference.min_abs_measure
 
 
 def test_rest_fractions_stop_and_restart_the_integration(example2):

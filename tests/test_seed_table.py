@@ -17,18 +17,10 @@ from ffsr_pin.config import parse_config
 from ffsr_pin.follow.engine.rates import BatchModel
 from ffsr_pin.follow.ik.batched import batch_start_joint_angles, isolated_solution_bound, seed_count, seed_table_for, start_targets
 from ffsr_pin.follow.ik.seed_table import grid_directions
-from ffsr_pin.model import attitude as att
 from ffsr_pin.problem import Problem
+from test_ik import _random_attitudes as random_attitudes  # the same random attitudes as the IK tests
 
 ROOT = Path(__file__).resolve().parents[1]
-
-
-def random_attitudes(problem, count: int, seed: int) -> np.ndarray:
-    rng = np.random.default_rng(seed)
-    if problem.robot.planar:
-        return np.array([att.planar_quaternion(t) for t in rng.uniform(-np.pi, np.pi, count)])
-    quats = rng.normal(size=(count, 4))
-    return quats / np.linalg.norm(quats, axis=1)[:, None]
 
 
 def exhaustive(problem, quats, bm):

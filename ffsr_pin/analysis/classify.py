@@ -137,8 +137,8 @@ def classify_chunk(problem_or_config, quaternions: np.ndarray, stop_at_margin: b
     """Classify each initial attitude of ``quaternions`` (K, 4): IK at A on the configured branch, then follow.
 
     ``problem_or_config``: a :class:`~ffsr_pin.problem.Problem`, or a configuration (its scan problem is built
-    once per process and reused). Where the engine does not apply (damping, a pose task) the per-sample
-    follower classifies.
+    once per process and reused). Where the engine does not apply (see
+    :func:`~ffsr_pin.follow.engine.supports`) the per-sample follower classifies.
     """
     problem = _problem(problem_or_config)
     quaternions = np.asarray(quaternions, dtype=float).reshape(-1, 4)

@@ -115,7 +115,7 @@ def coarse_gaps(problem, grid_deg: np.ndarray) -> np.ndarray:
     ok = [k for k, q in enumerate(joints) if q is not None]
     if not ok:
         return gaps
-    if engine is None:  # damping: the per-sample follower
+    if engine is None:  # an orientation the engine does not follow: the per-sample follower
         gap = PointingGap(problem)
         for k in ok:
             gaps[k] = gap(float(grid_deg[k]))

@@ -38,6 +38,7 @@ import numpy as np
 
 from ffsr_pin.follow.accurate import SINGULAR_START_RATIO, WIDE_SINGULAR_RATIO, PathFollower, evaluation_budget
 from ffsr_pin.errors import InputValueError
+from ffsr_pin.follow.engine.orientation import PIECEWISE_CONSTANT_MODES, OrientationRates, orientation_rates, task_knots
 from ffsr_pin.follow.engine.rates import BatchModel, BatchTerms, quaternion_rates, rotation_matrices
 from ffsr_pin.model.pointing import margins_deg
 
@@ -110,16 +111,16 @@ class BatchResult:
 class BatchFollower:
     """Follows the path of a :class:`~ffsr_pin.follow.accurate.PathFollower` from K states at once.
 
-    The follower gives the robot, path, measure, margin and h_CM. Damped least squares and pose tasks are not
-    batched (see :func:`supports`).
+    The follower gives the robot, path, measure, margin, h_CM, the damping of eq (8) and the 6-D task's
+    orientation (each sample's profile, anchored at its start: :mod:`.orientation`).
     """
 
     def __init__(self, follower: PathFollower, tolerances: dict | None = None, substeps: int = ENGINE_SUBSTEPS,
                  interpolate_minimum: bool = True) -> None:
         if not supports(follower):
-            raise InputValueError("the batched engine handles undamped position tasks only; follow these per sample")
+            raise InputValueError(f"the batched engine does not follow path.orientation {follower.orientation!r}; follow it per sample")
         self.follower = follower
-        self.bm = BatchModel(follower.mm)
+        self.bm = BatchModel(follower.mm, follower.damping)
         self.n = follower.robot.dof
         tolerances = dict(ENGINE_TOLERANCES if tolerances is None else tolerances)
         self.rtol, self.atol = float(tolerances["rtol"]), float(tolerances["atol"])
@@ -133,7 +134,7 @@ class BatchFollower:
         self.square = follower.mm.task_rows == self.n
         self.pointing = follower.pointing
         self.law = self.path.time_law
-        knots = np.asarray(self.path.rest_fractions, dtype=float)
+        knots = np.union1d(self.path.rest_fractions, task_knots(follower))  # ω_E of a pose task may jump at its knots
         self.knots = self.law.time(knots) if self.timed else knots  # rest points in p (σ or t)
         self.max_steps = evaluation_budget(self.path) // EVALUATIONS_PER_STEP
         """Steps (accepted or rejected) per sample after which it is abandoned as stalled (the follower's guard)."""
@@ -154,21 +155,30 @@ class BatchFollower:
             out *= np.asarray(self.law.rate(p))[:, None]
         return out
 
-    def rhs(self, Y: np.ndarray, scale: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, BatchTerms]:
-        """dy/dλ for the states Y (M, 1 + N + 4), and the terms at their configurations."""
+    def ee_angular_velocity(self, p: np.ndarray, lo: np.ndarray, hi: np.ndarray, turn: OrientationRates | None) -> np.ndarray | None:
+        """ω_E (K, 3) per unit of p of a pose task in the current span [lo, hi] of p (None for a position task)."""
+        if turn is None:
+            return None
+        out = turn.at(self._fraction(0.5 * (lo + hi)))
+        return out * np.asarray(self.law.rate(p))[:, None] if self.timed else out
+
+    def rhs(self, Y: np.ndarray, scale: np.ndarray, lo: np.ndarray, hi: np.ndarray,
+            turn: OrientationRates | None = None) -> tuple[np.ndarray, BatchTerms]:
+        """dy/dλ for the states Y (M, 1 + N + 4), and the terms at their configurations (``turn``: their pose
+        task's ω_E, see :mod:`.orientation`)."""
         n = self.n
         terms = self.bm.terms(Y[:, 1 : 1 + n])
         quats = Y[:, 1 + n :]
-        r, r_qdot, r_omega = self.bm.scaled_rates(terms, quats, self.h_cm, self.ee_velocity(Y[:, 0], lo, hi))
+        angular = self.ee_angular_velocity(Y[:, 0], lo, hi, turn)
+        r, r_qdot, r_omega = self.bm.scaled_rates(terms, quats, self.h_cm, self.ee_velocity(Y[:, 0], lo, hi), angular)
         F = np.empty_like(Y)
         F[:, 0] = r
         F[:, 1 : 1 + n] = r_qdot
         F[:, 1 + n :] = quaternion_rates(quats, r_omega)
         return F * scale[:, None], terms
 
-    @staticmethod
-    def _regulariser(terms: BatchTerms) -> np.ndarray:
-        return terms.regularised()[0]
+    def _regulariser(self, terms: BatchTerms) -> np.ndarray:
+        return terms.regularised(self.bm.damping)[0]
 
     def pointing_margins(self, Y: np.ndarray) -> np.ndarray:
         """Margins [deg] (M, C) of the pointing constraints at the attitudes of the states Y (M, 1 + N + 4)."""
@@ -212,6 +222,7 @@ class BatchFollower:
         use_margin = stop_at_margin and self.margin != 0.0
 
         Y = np.concatenate([p0[:, None], Q0, E0], axis=1)
+        turn = orientation_rates(self.follower, Q0, E0, sigma0, to)
         reason = np.zeros(K, dtype=int)
         terms0 = self.bm.terms(Q0)
         r0 = self._regulariser(terms0)
@@ -247,18 +258,19 @@ class BatchFollower:
         active = reason == 0
         idx = np.flatnonzero(active)
         if idx.size:
-            F0[idx], g0[idx], h[idx] = self._start(Y[idx], scale[idx], lo[idx], hi[idx], target[idx], r0[idx], direction, sign[idx])
+            F0[idx], g0[idx], h[idx] = self._start(Y[idx], scale[idx], lo[idx], hi[idx], target[idx], r0[idx], direction, sign[idx],
+                                                   _rows(turn, idx))
 
         while idx.size:
             y, f0, hk = Y[idx], F0[idx], h[idx]
-            sc, lo_k, hi_k = scale[idx], lo[idx], hi[idx]
+            sc, lo_k, hi_k, turn_k = scale[idx], lo[idx], hi[idx], _rows(turn, idx)
             stages = np.empty((idx.size, 7, y.shape[1]))
             stages[:, 0] = f0
             for s in range(1, 6):
                 dy = np.einsum("mjd,j->md", stages[:, :s], np.asarray(A[s])) * hk[:, None]
-                stages[:, s], _ = self.rhs(y + dy, sc, lo_k, hi_k)
+                stages[:, s], _ = self.rhs(y + dy, sc, lo_k, hi_k, turn_k)
             y_new = y + hk[:, None] * np.einsum("mjd,j->md", stages[:, :6], B)
-            stages[:, 6], terms_new = self.rhs(y_new, sc, lo_k, hi_k)
+            stages[:, 6], terms_new = self.rhs(y_new, sc, lo_k, hi_k, turn_k)
             error = hk[:, None] * np.einsum("mjd,j->md", stages, E)
             tol = self.atol + self.rtol * np.maximum(np.abs(y), np.abs(y_new))
             err = np.sqrt(np.mean((error / tol) ** 2, axis=1))
@@ -272,7 +284,7 @@ class BatchFollower:
                 a = np.flatnonzero(accepted)
                 self._accept(idx[a], y[a], y_new[a], hk[a], stages[a], terms_new, a, Y, F0, g0, r0, target, lo, hi,
                              scale, sign, direction, p_final, use_margin, min_abs, sign_changed, limit, reason, h, m_prev,
-                             stop_at_pointing, pointing_min, stopped_by)
+                             stop_at_pointing, pointing_min, stopped_by, turn)
                 # out of steps while still advancing (the last step was accepted): the budget, not a singularity
                 reason[idx[a][(steps[idx[a]] >= self.max_steps) & (reason[idx[a]] == 0)]] = REASONS.index("budget")
             idx = np.flatnonzero(reason == 0)
@@ -288,15 +300,15 @@ class BatchFollower:
         k = np.clip(np.searchsorted(knots, p, side="left"), 1, knots.size - 1)
         return knots[k - 1], knots[k], knots[k - 1]
 
-    def _start(self, y, scale, lo, hi, target, r0, direction, sign):
+    def _start(self, y, scale, lo, hi, target, r0, direction, sign, turn=None):
         """First stage, event values and initial step (scipy's ``select_initial_step``) at the start states."""
-        f0, terms = self.rhs(y, scale, lo, hi)
+        f0, terms = self.rhs(y, scale, lo, hi, turn)
         _, g = self._events(y, terms, r0, target, direction, sign)
         tol = self.atol + self.rtol * np.abs(y)
         d0 = np.sqrt(np.mean((y / tol) ** 2, axis=1))
         d1 = np.sqrt(np.mean((f0 / tol) ** 2, axis=1))
         h0 = np.where((d0 < 1e-5) | (d1 < 1e-5), 1e-6, 0.01 * d0 / np.maximum(d1, 1e-300))
-        f1, _ = self.rhs(y + h0[:, None] * f0, scale, lo, hi)
+        f1, _ = self.rhs(y + h0[:, None] * f0, scale, lo, hi, turn)
         d2 = np.sqrt(np.mean(((f1 - f0) / tol) ** 2, axis=1)) / h0
         big = np.maximum(d1, d2)
         h1 = np.where(big <= 1e-15, np.maximum(1e-6, h0 * 1e-3), (0.01 / np.maximum(big, 1e-300)) ** 0.2)
@@ -313,7 +325,7 @@ class BatchFollower:
 
     def _accept(self, rows, y, y_new, hk, stages, terms_new, a, Y, F0, g0, r0, target, lo, hi, scale, sign,
                 direction, p_final, use_margin, min_abs, sign_changed, limit, reason, h, m_prev,
-                stop_at_pointing, pointing_min, stopped_by) -> None:
+                stop_at_pointing, pointing_min, stopped_by, turn=None) -> None:
         """Sample the accepted steps, find and locate their events, and advance or finish each sample."""
         M, s = rows.size, self.substeps
         events = EVENTS + len(self.pointing)
@@ -437,7 +449,8 @@ class BatchFollower:
         restarted = at_knot & (done_reason == 0)
         if np.any(restarted):
             r_ = rows[restarted]
-            F0[r_], g0[r_], h_start = self._start(Y[r_], scale[r_], lo[r_], hi[r_], target[r_], r0[r_], direction, sign[r_])
+            F0[r_], g0[r_], h_start = self._start(Y[r_], scale[r_], lo[r_], hi[r_], target[r_], r0[r_], direction, sign[r_],
+                                                  _rows(turn, r_))
             h[r_] = np.minimum(h[r_], h_start * 10)
 
     def _locate(self, pk, pe, a, b, ga, gb, y, hk, coefficients, rows, target, r0, direction, sign):
@@ -525,9 +538,14 @@ def _select(terms: BatchTerms, rows: np.ndarray) -> BatchTerms:
     return out
 
 
+def _rows(turn: OrientationRates | None, rows: np.ndarray) -> OrientationRates | None:
+    return None if turn is None else turn.take(rows)
+
+
 def supports(follower: PathFollower) -> bool:
-    """Whether the batched engine can follow for this follower: no damping, a position task."""
-    return follower.damping == 0.0 and not follower.mm.orientation_task
+    """Whether the batched engine can follow for this follower: a position task, or a pose task whose orientation
+    turns at a constant rate between knots (every mode of :mod:`ffsr_pin.paths.orientation`), damped or not."""
+    return follower.orientation in PIECEWISE_CONSTANT_MODES
 
 
 def engine_for(problem) -> BatchFollower | None:

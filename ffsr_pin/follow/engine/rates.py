@@ -7,8 +7,13 @@ the 1×1 … 3×3 matrices:
 
     S = ⁰J12 − ⁰J11 ⁰D⁻¹ ⁰Dq                                   (eq 7)
     r S⁺ = adj S (square), Sᵀ adj(S Sᵀ) (wide);  r = det S, det(S Sᵀ)
+    damped least squares (λ > 0, reference [7]): r = 1, r S⁺ = Sᵀ (S Sᵀ + λ² I)⁻¹
     r q̇ = r S⁺ (R0ᵀ ṙ_E − J11 D⁻¹ R0ᵀ h),  r ω0 = r D⁻¹ R0ᵀ h − D⁻¹ Dq (r q̇)      (eq 8 × r)
     ε̇ = ½ (ε× + n I) ω0,  ṅ = −½ εᵀ ω0                          (eq 9)
+
+A 6-D (pose) task stacks the end-effector's angular velocity ω_E = ω0 + Jw12 q̇ under the linear rows, as
+:meth:`~ffsr_pin.model.momentum.MomentumModel.terms` does: ⁰J11 gains I, ⁰J12 gains Jw12 (the angular rows of the
+same frame Jacobian), S is 6×N (3×N in the plane) and the right-hand side R0ᵀ (ṙ_E, ω_E).
 
 The conventions are those of :mod:`ffsr_pin.model.momentum` (base frame, planar slices); tests check every output
 against it at random configurations.
@@ -114,6 +119,21 @@ def quaternion_rates(quaternions: np.ndarray, omega: np.ndarray) -> np.ndarray:
 # -- the terms of eqs (1), (2), (5), (7) for a batch ----------------------------------------------------------
 
 
+def pose_rows(J11: np.ndarray, J12: np.ndarray, Jw12: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """⁰J11 and ⁰J12 (K, m, ·) of a pose task: the rows of ω_E = ω0 + Jw12 q̇ stacked under the linear ones
+    (``Jw12`` (K, k, N): the angular rows kept, k = 3, or 1 in the plane)."""
+    K, k = Jw12.shape[0], Jw12.shape[1]
+    identity = np.broadcast_to(np.eye(k), (K, k, k))
+    return np.concatenate([J11, identity], axis=1), np.concatenate([J12, Jw12], axis=1)
+
+
+def task_angular_rows(R0T: np.ndarray, ee_angular_velocity: np.ndarray | None, w_cols: slice) -> np.ndarray:
+    """The angular rows R0ᵀ ω_E (K, k) of a pose task's right-hand side (ω_E (K, 3) inertial; None: zero)."""
+    if ee_angular_velocity is None:
+        return np.zeros((R0T.shape[0], 3))[:, w_cols]
+    return np.einsum("kij,kj->ki", R0T, ee_angular_velocity)[:, w_cols]
+
+
 @dataclass
 class BatchTerms:
     """:class:`~ffsr_pin.model.momentum.MomentumTerms` stacked over K configurations (task-space slices).
@@ -138,10 +158,11 @@ class BatchTerms:
         self.D_inverse_Dq = self.D_inverse @ self.Dq
         self.S = self.J12 - self.J11 @ self.D_inverse_Dq
 
-    def regularised(self) -> tuple[np.ndarray, np.ndarray]:
-        """(r, r·S⁺) of :meth:`BatchModel.regulariser` at each configuration, computed once per batch."""
+    def regularised(self, damping: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+        """(r, r·S⁺) of :meth:`BatchModel.regulariser` at each configuration, computed once per batch (a follow
+        asks with one damping only)."""
         if "r" not in vars(self):
-            self.r, self.r_pinv = BatchModel.regulariser(self.S)
+            self.r, self.r_pinv = BatchModel.regulariser(self.S, damping)
         return self.r, self.r_pinv
 
     @property
@@ -157,13 +178,13 @@ PASS_BLOCK = 128
 class BatchModel:
     """Evaluates the momentum terms of a robot for K configurations at once (one Pinocchio data of its own).
 
-    It mirrors :class:`~ffsr_pin.model.momentum.MomentumModel` (position task only) and uses its row and column slices.
+    It mirrors :class:`~ffsr_pin.model.momentum.MomentumModel` (a position or a pose task) and uses its row and
+    column slices; ``damping`` λ ≥ 0 [m/s per rad/s] is the damped least squares of eq (8) (0: none).
     """
 
-    def __init__(self, mm: MomentumModel) -> None:
-        if mm.orientation_task:
-            raise FfsrError("the batched engine handles position tasks only; a pose task is followed per sample")
+    def __init__(self, mm: MomentumModel, damping: float = 0.0) -> None:
         self.mm = mm
+        self.damping = float(damping)
         self.robot = mm.robot
         self.model = mm.robot.model
         self.data = self.model.createData()
@@ -238,6 +259,8 @@ class BatchModel:
             D, Dq, J11, J12 = full_D[:, h, w], full_Dq[:, h], full_J11[:, v, w], full_J12[:, v]
         else:
             D, Dq, J11, J12 = full_D, full_Dq, full_J11, full_J12
+        if mm.orientation_task:
+            J11, J12 = pose_rows(J11, J12, J[:, 3:, 6:][:, mm.w_cols])
         return BatchTerms(Q, D, Dq, J11, J12, ee, full_D, full_Dq, full_J11, full_J12)
 
     def centre_of_mass(self, linear_rows: np.ndarray) -> np.ndarray:
@@ -292,24 +315,32 @@ class BatchModel:
 
     # -- eq (8) ---------------------------------------------------------------------------------------------
     @staticmethod
-    def regulariser(S: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(r, r·S⁺) for each S of the batch (see momentum.regularised_inverse, no damping)."""
+    def regulariser(S: np.ndarray, damping: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+        """(r, r·S⁺) for each S of the batch (see momentum.regularised_inverse): with ``damping`` λ > 0, r = 1 and
+        the damped least squares Sᵀ (S Sᵀ + λ² I)⁻¹ (reference [7])."""
+        if damping > 0.0:
+            St = np.swapaxes(S, 1, 2)
+            return np.ones(S.shape[0]), St @ inverse_batch(S @ St + damping**2 * np.eye(S.shape[1]))
         if S.shape[1] == S.shape[2]:
             return det_and_adjugate(S)
         det, adjugate = det_and_adjugate(S @ np.swapaxes(S, 1, 2))
         return det, np.swapaxes(S, 1, 2) @ adjugate
 
     def scaled_rates(
-        self, terms: BatchTerms, quaternions: np.ndarray, h_cm: np.ndarray, ee_velocity: np.ndarray
+        self, terms: BatchTerms, quaternions: np.ndarray, h_cm: np.ndarray, ee_velocity: np.ndarray,
+        ee_angular_velocity: np.ndarray | None = None,
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Eq (8) × r for the batch: (r (K,), r·q̇ (K, N), r·⁰ω0 (K, 3)).
 
-        ``h_cm`` (3,) [N m s] inertial; ``ee_velocity`` (K, 3) [m per unit of the independent variable] inertial.
+        ``h_cm`` (3,) [N m s] inertial; ``ee_velocity`` (K, 3) [m per unit of the independent variable] inertial;
+        ``ee_angular_velocity`` (K, 3) [rad per unit of it] inertial, ω_E of a pose task (None: zero).
         """
         mm = self.mm
         R0T = np.swapaxes(rotation_matrices(quaternions), 1, 2)
         b_v = np.einsum("kij,kj->ki", R0T, ee_velocity)[:, mm.v_rows]
-        r, rS = terms.regularised()
+        if mm.orientation_task:
+            b_v = np.concatenate([b_v, task_angular_rows(R0T, ee_angular_velocity, mm.w_cols)], axis=1)
+        r, rS = terms.regularised(self.damping)
         K = r.size
         r_omega = np.zeros((K, 3))
         if np.any(h_cm):
