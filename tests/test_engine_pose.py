@@ -100,6 +100,28 @@ def test_slerp_ends_where_the_accurate_follower_ends(ur5_pose):
             assert np.linalg.norm(pin.log3(end @ follower.end_rotation.T)) < 1e-6
 
 
+def test_waypoint_orientations_on_a_spline_end_where_the_accurate_follower_ends(ur5_pose):
+    """One orientation per waypoint of a spline (ω_E jumps at its middle waypoint, which is no rest point): the
+    engine breaks its spans there too, and ends where the per-sample follower ends."""
+    from ffsr_pin.paths.spline import Spline
+
+    base = ur5_pose.follower
+    a, b = base.path.start, base.path.end
+    path = Spline([a, 0.5 * (a + b) + np.array([0.02, 0.05, 0.03]), b], base.path.duration)
+    rotations = [pin.rpy.rpyToMatrix(0.2, 0.1, -0.3), pin.rpy.rpyToMatrix(-0.1, 0.25, 0.2)]
+    follower = PathFollower(base.robot, path, base.measure_name, base.margin, orientation="waypoints",
+                            waypoint_rotations=rotations)
+    engine = BatchFollower(follower, tolerances=TIGHT)
+    assert engine.knots.size == 3
+    joints, quats = starts(ur5_pose, random_attitudes(24, 9), engine.bm)
+    joints, quats = joints[:3], quats[:3]
+    result = engine.follow(joints, quats)
+    for k in range(len(quats)):
+        reference = follower.follow(joints[k], quats[k])
+        assert result.stop_reason[k] == reference.stop_reason
+        np.testing.assert_allclose(result.end_joint_angles[k], reference.end.joint_angles, atol=1e-6)
+
+
 def test_128_ur5_pose_attitudes_are_classified_like_the_per_sample_follower(ur5_pose):
     """≥ 99.5 % of the attitudes with a start agree with the per-sample follower (the scan's tolerances), and a
     disagreement lies within 1 % of S0; both classes occur."""

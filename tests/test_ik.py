@@ -219,6 +219,16 @@ def test_branch_conditions_are_parsed_safely():
             BranchCondition.parse(bad, 3)
 
 
+def test_a_condition_holds_on_every_row_at_once_as_on_each_row():
+    """holds_at (the batched IK's) gives holds (one row at a time) on every row, for each kind of node."""
+    rows = np.random.default_rng(4).uniform(-4, 4, (200, 3))
+    rows[:3] = [[0.0, 0.0, 0.0], [np.pi, -np.pi, 1e300], [-1.0, 1.0, -0.0]]
+    for text in ("q3 < 0", "cos(q2) + cos(q2 + q3) > 0", "-1 < q1 <= q2 < 2", "q1 > 0 and not q2 > 0 or abs(q3) < 1",
+                 "not (q1 / q2 > 1)", "q1 ** 2 + tan(q2) >= sin(q3) * pi", "q3 * 9**9**9 > 0", "q1 != q2"):
+        condition = BranchCondition.parse(text, 3)
+        assert condition.holds_at(rows).tolist() == [condition.holds(row) for row in rows], text
+
+
 def test_select_branch_explains_no_match(example1):
     quat = att.planar_quaternion(0.0)
     with pytest.raises(UnreachableError, match="no inverse-kinematics branch satisfies q2 > 5"):

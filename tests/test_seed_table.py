@@ -13,19 +13,27 @@ import numpy as np
 import pytest
 import yaml
 
+from ffsr_pin.analysis.classify import start_states
 from ffsr_pin.config import parse_config
 from ffsr_pin.follow.engine.rates import BatchModel
 from ffsr_pin.follow.ik.batched import batch_start_joint_angles, isolated_solution_bound, seed_count, seed_table_for, start_targets
 from ffsr_pin.follow.ik.seed_table import grid_directions
-from ffsr_pin.problem import Problem
+from ffsr_pin.problem import RETRY_STARTS, Problem
 from test_ik import _random_attitudes as random_attitudes  # the same random attitudes as the IK tests
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
 def exhaustive(problem, quats, bm):
-    """Today's search: the Halton starts for every attitude (explicit ``seeds`` bypass the table)."""
-    return batch_start_joint_angles(problem, quats, bm, seeds=seed_count(problem.robot.dof), with_reasons=True)
+    """Today's search: the Halton starts for every attitude (explicit ``seeds`` bypass the table), then, where it
+    finds no branch or several, the thorough one (as classify.start_states does)."""
+    joints, reasons = batch_start_joint_angles(problem, quats, bm, seeds=seed_count(problem.robot.dof), with_reasons=True)
+    retry = [k for k, q in enumerate(joints) if q is None]
+    if retry:
+        found, why = batch_start_joint_angles(problem, quats[retry], bm, seeds=RETRY_STARTS, with_reasons=True)
+        for k, q, reason in zip(retry, found, why):
+            joints[k], reasons[k] = q, reason
+    return joints, reasons
 
 
 def assert_same(found, reference):
@@ -37,16 +45,18 @@ def assert_same(found, reference):
             np.testing.assert_allclose(a, b, atol=1e-9)
 
 
-@pytest.mark.parametrize("name, count", [("example1", 400), ("example2", 600)])
-def test_the_seeded_search_picks_the_exhaustive_searchs_branch(name, count, request):
+@pytest.mark.parametrize("name, count, seed", [("example1", 400, 11), ("example2", 600, 11), ("example2", 600, 7)])
+def test_the_seeded_search_picks_the_exhaustive_searchs_branch(name, count, seed, request):
+    """Among the second 600 of Example 2 is an attitude where the quick exhaustive search misses the branch's
+    root and the thorough one finds it; the seeded search finds all four roots at once."""
     problem = request.getfixturevalue(name)
     bm = BatchModel(problem.follower.mm)
-    quats = random_attitudes(problem, count, 11)
+    quats = random_attitudes(problem, count, seed)
     table = seed_table_for(problem, bm, isolated_solution_bound(problem.robot))
     targets, dims = start_targets(problem, quats)
     conclusive, _, _ = table.search(bm, targets, dims)
     assert conclusive.mean() > 0.95  # the table, not the fallback, decides almost everywhere
-    assert_same(batch_start_joint_angles(problem, quats, bm, with_reasons=True), exhaustive(problem, quats, bm))
+    assert_same(start_states(problem, quats), exhaustive(problem, quats, bm))
 
 
 def test_the_table_lies_on_the_target_sphere_and_holds_every_root(example2):
@@ -85,7 +95,7 @@ def test_an_inconclusive_seeded_search_falls_back_to_the_exhaustive_one(example2
     assert not one_root.search(bm, targets, dims)[0].any()
     problem = dataclasses.replace(example2)  # a problem of its own, to hold the broken table
     problem._ik_seed_table = one_root
-    assert_same(batch_start_joint_angles(problem, quats, bm, with_reasons=True), exhaustive(example2, quats, bm))
+    assert_same(start_states(problem, quats), exhaustive(example2, quats, bm))
 
 
 def test_example2_needs_few_passes_per_attitude_for_its_ik(example2):

@@ -18,7 +18,9 @@ import numpy as np
 
 from ffsr_pin.errors import AmbiguousBranch, BranchNotFound, ConfigError
 from ffsr_pin.follow.ik.descent import Descent, descend
-from ffsr_pin.follow.ik.per_sample import IKSolution, is_new, isolated_solution_bound, select_branch, within_limits
+from ffsr_pin.follow.ik.per_sample import (
+    DISTINCT_ANGLE, IKSolution, isolated_solution_bound, select_branch, within_limits, wrap_angles,
+)
 from ffsr_pin.follow.ik.seed_table import SeedTable, build_seed_table
 from ffsr_pin.follow.engine.rates import BatchModel, rotation_matrices
 from ffsr_pin.model.reach import halton_joint_angles
@@ -53,21 +55,39 @@ def seed_table_for(problem, bm: BatchModel, bound: int | None) -> SeedTable | No
     return table
 
 
-def _solutions(robot, descent: Descent) -> list[list[IKSolution]]:
-    """Each target's distinct solutions within the joint limits, sorted, from the seeds of a descent."""
+def _branches(problem, descent: Descent, posture: np.ndarray | None) -> list[tuple[np.ndarray | None, str | None]]:
+    """Each target's configured branch (joint angles [rad], or None) and the reason it has none, from the seeds of a
+    descent. The distinct solutions within the joint limits (ik.is_new's test, in the seeds' order) and the
+    branch conditions are evaluated for all targets at once; a target with exactly one solution on the branch takes
+    it (as select_branch would), any other goes through select_branch itself (its error, or its choice among several)."""
+    robot = problem.robot
     lower, upper = robot.model.lowerPositionLimit[7:], robot.model.upperPositionLimit[7:]
     inside, fits = within_limits(descent.joint_angles, lower, upper)
-    norm, S = descent.residual, descent.seeds
-    solved = (norm < 1e-9) & fits
-    out = []
-    for k in range(norm.size // S):
-        solutions: list[IKSolution] = []
-        for i in k * S + np.flatnonzero(solved[k * S:(k + 1) * S]):
-            q = inside[i]
-            if is_new(q, [o.joint_angles for o in solutions]):
-                solutions.append(IKSolution(joint_angles=q, residual=float(norm[i])))
+    S, n = descent.seeds, robot.dof
+    K = descent.residual.size // S
+    Q, residual = inside.reshape(K, S, n), descent.residual.reshape(K, S)
+    solved = (residual < 1e-9) & fits.reshape(K, S)
+    kept = solved.copy()  # a solution none of the earlier kept seeds has (ik.DISTINCT_ANGLE, wrapped)
+    for i in range(1, S):
+        same = np.all(np.abs(wrap_angles(Q[:, i:i + 1] - Q[:, :i])) < DISTINCT_ANGLE, axis=2)
+        kept[:, i] &= ~np.any(same & kept[:, :i], axis=1)
+    on_branch = kept.copy()
+    for condition in problem.branch:
+        on_branch &= condition.holds_at(inside).reshape(K, S)
+    single = on_branch.sum(axis=1) == 1
+    out: list[tuple[np.ndarray | None, str | None]] = []
+    for k in range(K):
+        if single[k]:
+            out.append((Q[k, np.argmax(on_branch[k])].copy(), None))
+            continue
+        solutions = [IKSolution(joint_angles=Q[k, i], residual=float(residual[k, i])) for i in np.flatnonzero(kept[k])]
         solutions.sort(key=lambda sol: tuple(np.round(sol.joint_angles, 9)))
-        out.append(solutions)
+        try:
+            out.append((select_branch(solutions, problem.branch, "path.start", posture).joint_angles.copy(), None))
+        except BranchNotFound:
+            out.append((None, "no_branch" if solutions else "out_of_reach"))
+        except (AmbiguousBranch, ConfigError):
+            out.append((None, "ambiguous_branch"))
     return out
 
 
@@ -88,31 +108,20 @@ def batch_start_joint_angles(problem, quaternions: np.ndarray, bm: BatchModel | 
     posture = None if problem.config.initial.q is None else np.array(problem.config.initial.q, dtype=float)
     bound = isolated_solution_bound(robot)
     table = seed_table_for(problem, bm, bound) if seeds is None else None
-    found: list[list[IKSolution]] = [[] for _ in range(K)]
+    found: list[tuple[np.ndarray | None, str | None]] = [(None, None)] * K
     exhaustive = np.arange(K)
     if table is not None:
         conclusive, usable, descent = table.search(bm, targets, dims)
         if descent is not None:
-            for k, solutions in zip(np.flatnonzero(usable), _solutions(robot, descent)):
-                found[k] = solutions
+            for k, branch in zip(np.flatnonzero(usable), _branches(problem, descent, posture)):
+                found[k] = branch
         exhaustive = np.flatnonzero(~conclusive)
     if exhaustive.size:
         starts = halton_joint_angles(n, seeds or seed_count(n))
         if posture is not None:
             starts = np.vstack([posture, starts])
         descent = descend(bm, targets[exhaustive], np.broadcast_to(starts, (exhaustive.size,) + starts.shape), dims, bound)
-        for k, solutions in zip(exhaustive, _solutions(robot, descent)):
-            found[k] = solutions
-    out: list[np.ndarray | None] = []
-    reasons: list[str | None] = []
-    for solutions in found:
-        try:
-            out.append(select_branch(solutions, problem.branch, "path.start", posture).joint_angles)
-            reasons.append(None)
-        except BranchNotFound:
-            out.append(None)
-            reasons.append("no_branch" if solutions else "out_of_reach")
-        except (AmbiguousBranch, ConfigError):
-            out.append(None)
-            reasons.append("ambiguous_branch")
-    return (out, reasons) if with_reasons else out
+        for k, branch in zip(exhaustive, _branches(problem, descent, posture)):
+            found[k] = branch
+    out = [q for q, _ in found]
+    return (out, [reason for _, reason in found]) if with_reasons else out

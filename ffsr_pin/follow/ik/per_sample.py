@@ -247,13 +247,21 @@ class BranchCondition:
         with np.errstate(all="ignore"):
             return bool(_evaluate(self.code, scope))
 
+    def holds_at(self, joint_angles: np.ndarray) -> np.ndarray:
+        """:meth:`holds` at each row of joint angles (M, N) [rad] at once (M,): the same operations on arrays."""
+        scope = {f"q{i + 1}": np.asarray(column, dtype=np.float64) for i, column in enumerate(np.asarray(joint_angles).T)}
+        scope["pi"] = np.float64(np.pi)
+        with np.errstate(all="ignore"):
+            return np.broadcast_to(np.asarray(_evaluate(self.code, scope), dtype=bool), (len(joint_angles),))
+
 
 def _is_called(tree: ast.AST, name: ast.Name) -> bool:
     return any(isinstance(node, ast.Call) and node.func is name for node in ast.walk(tree))
 
 
 def _evaluate(node: ast.AST, scope: dict):
-    """The value of a parsed condition's node: a numpy float64, or a bool for comparisons and ``and``/``or``/``not``."""
+    """The value of a parsed condition's node: a numpy float64, or a bool for comparisons and ``and``/``or``/``not``
+    (arrays of them, element by element, where the scope's angles are arrays)."""
     if isinstance(node, ast.Constant):
         return np.float64(node.value) if abs(node.value) < 1e308 else np.float64(np.inf if node.value > 0 else -np.inf)
     if isinstance(node, ast.Name):
@@ -262,20 +270,20 @@ def _evaluate(node: ast.AST, scope: dict):
         return np.float64(_OPERATORS[type(node.op)](np.float64(_evaluate(node.left, scope)), np.float64(_evaluate(node.right, scope))))
     if isinstance(node, ast.UnaryOp):
         operand = _evaluate(node.operand, scope)
-        return not bool(operand) if isinstance(node.op, ast.Not) else _OPERATORS[type(node.op)](np.float64(operand))
+        return np.logical_not(operand) if isinstance(node.op, ast.Not) else _OPERATORS[type(node.op)](np.float64(operand))
     if isinstance(node, ast.Call):
         return np.float64(_ALLOWED_FUNCTIONS[node.func.id](np.float64(_evaluate(node.args[0], scope))))
     if isinstance(node, ast.BoolOp):
-        values = (bool(_evaluate(value, scope)) for value in node.values)
-        return all(values) if isinstance(node.op, ast.And) else any(values)
+        values = [np.asarray(_evaluate(value, scope), dtype=bool) for value in node.values]
+        return np.logical_and.reduce(values) if isinstance(node.op, ast.And) else np.logical_or.reduce(values)
     if isinstance(node, ast.Compare):
         left = np.float64(_evaluate(node.left, scope))
+        holds = np.True_
         for op, comparator in zip(node.ops, node.comparators):
             right = np.float64(_evaluate(comparator, scope))
-            if not _OPERATORS[type(op)](left, right):
-                return False
+            holds = holds & _OPERATORS[type(op)](left, right)
             left = right
-        return True
+        return holds
     raise ConfigError(f"initial.branch: cannot evaluate {type(node).__name__}")  # refused by parse()
 
 
