@@ -41,6 +41,18 @@ def starts(problem, quats: np.ndarray, bm: BatchModel) -> tuple[np.ndarray, np.n
     return np.array([joints[k] for k in ok]), quats[ok]
 
 
+def assert_ends_alike(engine: BatchFollower, follower: PathFollower, joints: np.ndarray, quats: np.ndarray):
+    """The engine's follow from each state ends as the per-sample follower's does (reason, joint angles, attitude)."""
+    result = engine.follow(joints, quats)
+    for k in range(len(quats)):
+        reference = follower.follow(joints[k], quats[k])
+        assert result.stop_reason[k] == reference.stop_reason
+        np.testing.assert_allclose(result.end_joint_angles[k], reference.end.joint_angles, atol=1e-6)
+        sign = np.sign(result.end_quaternions[k] @ reference.end.quaternion)
+        np.testing.assert_allclose(sign * result.end_quaternions[k], reference.end.quaternion, atol=1e-7)
+    return result
+
+
 @pytest.mark.parametrize("damping", [0.0, 0.05])
 def test_pose_rates_and_measures_equal_the_momentum_layer(ur5_pose, damping):
     """Eq (8) of the 6×6 S with ω_E, undamped and damped, and det S, batched, against momentum.solve_rates."""
@@ -88,16 +100,10 @@ def test_slerp_ends_where_the_accurate_follower_ends(ur5_pose):
     engine = BatchFollower(follower, tolerances=TIGHT)
     joints, quats = starts(ur5_pose, random_attitudes(24, 6), engine.bm)
     joints, quats = joints[:4], quats[:4]
-    result = engine.follow(joints, quats)
-    for k in range(len(quats)):
-        reference = follower.follow(joints[k], quats[k])
-        assert result.stop_reason[k] == reference.stop_reason
-        np.testing.assert_allclose(result.end_joint_angles[k], reference.end.joint_angles, atol=1e-6)
-        np.testing.assert_allclose(result.end_quaternions[k] * np.sign(result.end_quaternions[k] @ reference.end.quaternion),
-                                   reference.end.quaternion, atol=1e-7)
-        if reference.reached:
-            end = follower.ee_rotation_inertial(result.end_joint_angles[k], result.end_quaternions[k])
-            assert np.linalg.norm(pin.log3(end @ follower.end_rotation.T)) < 1e-6
+    result = assert_ends_alike(engine, follower, joints, quats)
+    for k in np.flatnonzero(result.reached):
+        end = follower.ee_rotation_inertial(result.end_joint_angles[k], result.end_quaternions[k])
+        assert np.linalg.norm(pin.log3(end @ follower.end_rotation.T)) < 1e-6
 
 
 def test_waypoint_orientations_on_a_spline_end_where_the_accurate_follower_ends(ur5_pose):
@@ -115,11 +121,7 @@ def test_waypoint_orientations_on_a_spline_end_where_the_accurate_follower_ends(
     assert engine.knots.size == 3
     joints, quats = starts(ur5_pose, random_attitudes(24, 9), engine.bm)
     joints, quats = joints[:3], quats[:3]
-    result = engine.follow(joints, quats)
-    for k in range(len(quats)):
-        reference = follower.follow(joints[k], quats[k])
-        assert result.stop_reason[k] == reference.stop_reason
-        np.testing.assert_allclose(result.end_joint_angles[k], reference.end.joint_angles, atol=1e-6)
+    assert_ends_alike(engine, follower, joints, quats)
 
 
 def test_128_ur5_pose_attitudes_are_classified_like_the_per_sample_follower(ur5_pose):

@@ -15,25 +15,24 @@ import yaml
 
 from ffsr_pin.analysis.classify import start_states
 from ffsr_pin.config import parse_config
+import ffsr_pin.follow.ik.batched as batched_ik
 from ffsr_pin.follow.engine.rates import BatchModel
 from ffsr_pin.follow.ik.batched import batch_start_joint_angles, isolated_solution_bound, seed_count, seed_table_for, start_targets
 from ffsr_pin.follow.ik.seed_table import grid_directions
-from ffsr_pin.problem import RETRY_STARTS, Problem
+from ffsr_pin.problem import Problem
 from test_ik import _random_attitudes as random_attitudes  # the same random attitudes as the IK tests
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def exhaustive(problem, quats, bm):
-    """Today's search: the Halton starts for every attitude (explicit ``seeds`` bypass the table), then, where it
-    finds no branch or several, the thorough one (as classify.start_states does)."""
-    joints, reasons = batch_start_joint_angles(problem, quats, bm, seeds=seed_count(problem.robot.dof), with_reasons=True)
-    retry = [k for k, q in enumerate(joints) if q is None]
-    if retry:
-        found, why = batch_start_joint_angles(problem, quats[retry], bm, seeds=RETRY_STARTS, with_reasons=True)
-        for k, q, reason in zip(retry, found, why):
-            joints[k], reasons[k] = q, reason
-    return joints, reasons
+def exhaustive(problem, quats, monkeypatch):
+    """Today's whole search (classify.start_states: quick, then thorough where it finds no branch or several)
+    without the table."""
+    monkeypatch.setattr(batched_ik, "seed_table_for", lambda problem, bm, bound: None)
+    try:
+        return start_states(problem, quats)
+    finally:
+        monkeypatch.undo()
 
 
 def assert_same(found, reference):
@@ -46,7 +45,7 @@ def assert_same(found, reference):
 
 
 @pytest.mark.parametrize("name, count, seed", [("example1", 400, 11), ("example2", 600, 11), ("example2", 600, 7)])
-def test_the_seeded_search_picks_the_exhaustive_searchs_branch(name, count, seed, request):
+def test_the_seeded_search_picks_the_exhaustive_searchs_branch(name, count, seed, request, monkeypatch):
     """Among the second 600 of Example 2 is an attitude where the quick exhaustive search misses the branch's
     root and the thorough one finds it; the seeded search finds all four roots at once."""
     problem = request.getfixturevalue(name)
@@ -56,7 +55,7 @@ def test_the_seeded_search_picks_the_exhaustive_searchs_branch(name, count, seed
     targets, dims = start_targets(problem, quats)
     conclusive, _, _ = table.search(bm, targets, dims)
     assert conclusive.mean() > 0.95  # the table, not the fallback, decides almost everywhere
-    assert_same(start_states(problem, quats), exhaustive(problem, quats, bm))
+    assert_same(start_states(problem, quats), exhaustive(problem, quats, monkeypatch))
 
 
 def test_the_table_lies_on_the_target_sphere_and_holds_every_root(example2):
@@ -84,7 +83,7 @@ def test_the_answer_does_not_depend_on_the_batch(example2):
             assert np.array_equal(whole[k], shuffled[i])
 
 
-def test_an_inconclusive_seeded_search_falls_back_to_the_exhaustive_one(example2):
+def test_an_inconclusive_seeded_search_falls_back_to_the_exhaustive_one(example2, monkeypatch):
     """A table whose seeds all lead to one root leaves every attitude inconclusive: the exhaustive search decides."""
     bm = BatchModel(example2.follower.mm)
     quats = random_attitudes(example2, 40, 8)
@@ -95,7 +94,7 @@ def test_an_inconclusive_seeded_search_falls_back_to_the_exhaustive_one(example2
     assert not one_root.search(bm, targets, dims)[0].any()
     problem = dataclasses.replace(example2)  # a problem of its own, to hold the broken table
     problem._ik_seed_table = one_root
-    assert_same(start_states(problem, quats), exhaustive(example2, quats, bm))
+    assert_same(start_states(problem, quats), exhaustive(example2, quats, monkeypatch))
 
 
 def test_example2_needs_few_passes_per_attitude_for_its_ik(example2):
@@ -107,7 +106,7 @@ def test_example2_needs_few_passes_per_attitude_for_its_ik(example2):
     batch_start_joint_angles(example2, quats, bm)
     assert bm.passes / len(quats) < 20
     bm.passes = 0
-    exhaustive(example2, quats, bm)
+    batch_start_joint_angles(example2, quats, bm, seeds=seed_count(3))  # the exhaustive search alone
     assert bm.passes / len(quats) > 100
 
 
