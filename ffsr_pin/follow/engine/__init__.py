@@ -2,6 +2,7 @@
 
 - :mod:`.rates`: eq (8) terms, S, the measures and the rates for a batch of configurations;
 - :mod:`.integrator`: the embedded Runge–Kutta integration with per-sample steps, masks and events.
+- :mod:`.orientation`: each sample's end-effector angular velocity of a 6-D task.
 
 Its inverse kinematics at A for a batch of attitudes is :mod:`ffsr_pin.follow.ik.batched`.
 

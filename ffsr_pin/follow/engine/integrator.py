@@ -8,6 +8,10 @@ variable is the regularised λ,
 
 smooth through a dynamic singularity (DS), where dσ/dλ = 0.
 
+A 6-D task adds the end-effector's angular velocity ω_E to the right-hand side, each sample's from its own
+orientation profile (:mod:`.orientation`); with damped least squares (``singularity.damping`` λ > 0) r = 1 and
+no DS event fires, as in the follower.
+
 The integrator is the embedded Dormand–Prince 5(4) pair (the pair of scipy's ``RK45``) with its
 fourth-order dense output. Every sample keeps its own step size, error control and mask: it drops out of
 the lockstep once it is done (reached the end, met the margin, a DS, a joint limit, or the stall guard).
