@@ -118,7 +118,8 @@ def test_waypoint_orientations_on_a_spline_end_where_the_accurate_follower_ends(
     follower = PathFollower(base.robot, path, base.measure_name, base.margin, orientation="waypoints",
                             waypoint_rotations=rotations)
     engine = BatchFollower(follower, tolerances=TIGHT)
-    assert engine.knots.size == 3
+    _, first_end, _ = engine._span(np.zeros(1), 1.0, np.zeros(1, dtype=int))
+    assert first_end[0] == path.waypoint_fractions[1] < 1.0  # the first span ends at the middle waypoint
     joints, quats = starts(ur5_pose, random_attitudes(24, 9), engine.bm)
     joints, quats = joints[:3], quats[:3]
     assert_ends_alike(engine, follower, joints, quats)

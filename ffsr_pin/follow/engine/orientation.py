@@ -33,13 +33,10 @@ class OrientationRates:
     knots: np.ndarray
     rates: np.ndarray
 
-    def take(self, rows: np.ndarray) -> "OrientationRates":
-        return OrientationRates(self.knots, self.rates[rows])
-
-    def at(self, sigma: np.ndarray) -> np.ndarray:
-        """ω_E (K, 3) of each sample at fractions σ (K,) inside a segment (not on a knot)."""
+    def at(self, sigma: np.ndarray, rows: np.ndarray) -> np.ndarray:
+        """ω_E (M, 3) of the samples ``rows`` (M,) at fractions σ (M,) inside a segment (not on a knot)."""
         segment = np.clip(np.searchsorted(self.knots, sigma, side="right") - 1, 0, self.knots.size - 2)
-        return self.rates[np.arange(sigma.size), segment]
+        return self.rates[rows, segment]
 
 
 def orientation_rates(follower, joint_angles: np.ndarray, quaternions: np.ndarray, start_fraction: np.ndarray,
