@@ -179,7 +179,8 @@ class BatchModel:
     """Evaluates the momentum terms of a robot for K configurations at once (one Pinocchio data of its own).
 
     It mirrors :class:`~ffsr_pin.model.momentum.MomentumModel` (a position or a pose task) and uses its row and
-    column slices; ``damping`` λ ≥ 0 (on the scale of S's singular values) is the damped least squares of eq (8) (0: none).
+    column slices; ``damping`` λ ≥ 0 (on the scale of S's singular values) is the damped least squares of
+    eq (8) (0: none).
     """
 
     def __init__(self, mm: MomentumModel, damping: float = 0.0) -> None:
