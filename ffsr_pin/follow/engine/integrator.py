@@ -9,6 +9,10 @@ variable is the regularised λ,
 
 smooth through a dynamic singularity (DS), where dσ/dλ = 0.
 
+A 6-D task adds the end-effector's angular velocity ω_E to the right-hand side, each sample's from its own
+orientation profile (:mod:`.orientation`); with damped least squares (``singularity.damping`` λ > 0) r = 1 and
+no DS event fires, as in the follower.
+
 The integrator is the embedded Dormand–Prince 5(4) pair (the pair of scipy's ``RK45``) with its
 fourth-order dense output. Every sample keeps its own step size, error control and mask: it drops out of
 the lockstep once it is done (reached the end, met the margin, a DS, a joint limit, or the stall guard).
@@ -39,6 +43,7 @@ import numpy as np
 
 from ffsr_pin.follow.accurate import SINGULAR_START_RATIO, WIDE_SINGULAR_RATIO, PathFollower, evaluation_budget
 from ffsr_pin.errors import InputValueError
+from ffsr_pin.follow.engine.orientation import PIECEWISE_CONSTANT_MODES, OrientationRates, orientation_rates, task_knots
 from ffsr_pin.follow.engine.rates import BatchModel, BatchTerms, quaternion_rates, rotation_matrices
 from ffsr_pin.follow.nullspace import gradient_configurations, log_gradient
 from ffsr_pin.model.pointing import margins_deg
@@ -113,16 +118,18 @@ class BatchResult:
 class BatchFollower:
     """Follows the path of a :class:`~ffsr_pin.follow.accurate.PathFollower` from K states at once.
 
-    The follower gives the robot, path, measure, margin and h_CM. Damped least squares and pose tasks are not
-    batched (see :func:`supports`).
+    The follower gives the robot, path, measure, margin, h_CM, the damping of eq (8) and the 6-D task's
+    orientation (each sample's profile, anchored at its start: :mod:`.orientation`).
     """
 
     def __init__(self, follower: PathFollower, tolerances: dict | None = None, substeps: int = ENGINE_SUBSTEPS,
                  interpolate_minimum: bool = True) -> None:
         if not supports(follower):
-            raise InputValueError("the batched engine handles undamped position tasks only; follow these per sample")
+            raise InputValueError(f"the batched engine does not follow path.orientation {follower.orientation!r}; follow it per sample")
         self.follower = follower
-        self.bm = BatchModel(follower.mm)
+        self.bm = BatchModel(follower.mm, follower.damping)
+        self.task_knots = task_knots(follower)[1:-1]  # σ inside the path where a pose task's ω_E may jump
+        self.turn: OrientationRates | None = None  # each sample's ω_E of a pose task (set by each follow)
         self.n = follower.robot.dof
         tolerances = dict(ENGINE_TOLERANCES if tolerances is None else tolerances)
         self.rtol, self.atol = float(tolerances["rtol"]), float(tolerances["atol"])
@@ -165,12 +172,20 @@ class BatchFollower:
             out *= self.track.rate(p, rows)[:, None]
         return out
 
+    def ee_angular_velocity(self, p: np.ndarray, lo: np.ndarray, hi: np.ndarray, rows: np.ndarray) -> np.ndarray | None:
+        """ω_E (K, 3) per unit of p of a pose task in the current span [lo, hi] of p (None for a position task)."""
+        if self.turn is None:
+            return None
+        out = self.turn.at(self._fraction(0.5 * (lo + hi), rows), rows)
+        return out * self.track.rate(p, rows)[:, None] if self.timed else out
+
     def rhs(self, Y: np.ndarray, scale: np.ndarray, lo: np.ndarray, hi: np.ndarray, rows: np.ndarray) -> tuple[np.ndarray, BatchTerms]:
         """dy/dλ for the states Y (M, 1 + N + 4) of the samples ``rows``, and the terms at their configurations."""
         n = self.n
         terms, gradient = self._terms_and_gradient(Y[:, 1 : 1 + n])
         quats = Y[:, 1 + n :]
-        r, r_qdot, r_omega = self.bm.scaled_rates(terms, quats, self.h_cm, self.ee_velocity(Y[:, 0], lo, hi, rows))
+        angular = self.ee_angular_velocity(Y[:, 0], lo, hi, rows)
+        r, r_qdot, r_omega = self.bm.scaled_rates(terms, quats, self.h_cm, self.ee_velocity(Y[:, 0], lo, hi, rows), angular)
         if gradient is not None:
             r_qdot, r_omega = self._add_climb(terms, r, r_qdot, r_omega, gradient)
         F = np.empty_like(Y)
@@ -198,9 +213,8 @@ class BatchFollower:
         r_omega[:, self.bm.mm.w_cols] -= np.einsum("kij,kj->ki", terms.D_inverse_Dq, term)
         return r_qdot + term, r_omega
 
-    @staticmethod
-    def _regulariser(terms: BatchTerms) -> np.ndarray:
-        return terms.regularised()[0]
+    def _regulariser(self, terms: BatchTerms) -> np.ndarray:
+        return terms.regularised(self.bm.damping)[0]
 
     def pointing_margins(self, Y: np.ndarray) -> np.ndarray:
         """Margins [deg] (M, C) of the pointing constraints at the attitudes of the states Y (M, 1 + N + 4)."""
@@ -241,6 +255,8 @@ class BatchFollower:
         K = Q0.shape[0]
         if paths is not None and paths.count != K:
             raise InputValueError(f"{paths.count} paths for {K} start states: give one path per sample")
+        if paths is not None and self.task_knots.size:
+            raise InputValueError("path.orientation waypoints turns at the follower's waypoints: follow one path per sample without it")
         self._use(self.shared if paths is None else paths)
         everyone = np.arange(K)
         direction = 1.0 if to == "end" else -1.0
@@ -250,6 +266,7 @@ class BatchFollower:
         use_margin = stop_at_margin and self.margin != 0.0
 
         Y = np.concatenate([p0[:, None], Q0, E0], axis=1)
+        self.turn = orientation_rates(self.follower, Q0, E0, sigma0, to)
         reason = np.zeros(K, dtype=int)
         terms0 = self.bm.terms(Q0)
         r0 = self._regulariser(terms0)
@@ -321,6 +338,8 @@ class BatchFollower:
         """For each p (of the samples ``rows``): the span [lo, hi] between rest points it integrates in next, and
         its target end."""
         knots = np.asarray(self.track.knots(rows), dtype=float)  # (M, r), rest points in σ
+        if self.task_knots.size:  # and a pose task's knots (a span lies in one of its segments)
+            knots = np.sort(np.concatenate([knots, np.broadcast_to(self.task_knots, (knots.shape[0], self.task_knots.size))], axis=1), axis=1)
         if self.timed:  # in t: the ends exactly 0 and p_end
             knots = self.track.time(knots.ravel(), np.repeat(rows, knots.shape[1])).reshape(knots.shape)
             knots[:, 0], knots[:, -1] = 0.0, self.p_end
@@ -569,8 +588,9 @@ def _select(terms: BatchTerms, rows: np.ndarray) -> BatchTerms:
 
 
 def supports(follower: PathFollower) -> bool:
-    """Whether the batched engine can follow for this follower: no damping, a position task."""
-    return follower.damping == 0.0 and not follower.mm.orientation_task
+    """Whether the batched engine can follow for this follower: a position task, or a pose task whose orientation
+    turns at a constant rate between knots (every mode of :mod:`ffsr_pin.paths.orientation`), damped or not."""
+    return follower.orientation in PIECEWISE_CONSTANT_MODES
 
 
 def engine_for(problem) -> BatchFollower | None:
