@@ -20,15 +20,12 @@ Conventions that differ between the two engines (both checked below):
 
 Tolerances. The replay is open loop: nothing steers the end-effector back to the path, so any difference between
 the torques applied and the ones that made the plan drifts as a double integral. The torques are known only on
-the CSV's grid (801 samples over 20 s, 25 ms apart); the spline between them is the same interpolation that
-``ffsr torques`` replays with Pinocchio's ABA, whose end-effector drifts by 1.1 µm and joints by 2.8 µrad
-(``replay_max_tracking_error``, ``replay_final_joint_error``). MuJoCo reproduces these drifts (1.14 µm, 2.81 µrad;
-a 5 ms step instead of 1 ms changes them by 6 %), so both engines integrate the same dynamics and the drift is the
-CSV's. It is set in the first interval and grows linearly: the CSV's torques at the rest ends t = 0 and t = T are
-1.5e-5 N m, not 0 (the redundant arm's q̈ there comes from a central difference across the end of the time law);
-with those two rows zeroed, MuJoCo drifts by 3.4e-9 m. From mid-motion it drifts 1.2e-9 m. The bounds are ten
-times the drift from rest: 10 µm for the end-effector (2e-5 of the 0.45 m path) and 30 µrad for the joints and
-the base attitude. A convention error costs far more (measured): the quaternion in Pinocchio's order turns the
+the CSV's grid (801 samples over 20 s, 25 ms apart), splined between them as ``ffsr torques`` does for its own ABA
+replay. Measured: from rest MuJoCo's end-effector drifts by 3.8 nm from the plan and its joints by 8.1 nrad (the
+base attitude 0.5 nrad); from mid-motion 0.85 nm and 1.9 nrad. (Before the redundant arm's q̈ was taken one-sided
+at the rest ends, the CSV's torques there were 1.5e-5 N m instead of 0, and both engines drifted by 1.1 µm.) The
+bounds are about ten times the drift from rest: 50 nm for the end-effector (1e-7 of the 0.45 m path) and 100 nrad
+for the joints and the base attitude. A convention error costs far more (measured): the quaternion in Pinocchio's order turns the
 base by 180° (1.3 m off); ⁰ω0 taken as a world-frame rate gives 0.45 mm, 0.35 mrad and an angular momentum of
 2e-3 N m s from mid-motion; a base left without the linear velocity of zero momentum moves the CM by 17 mm.
 """
@@ -54,9 +51,9 @@ ROOT = Path(__file__).resolve().parent.parent
 CONFIG = ROOT / "configs" / "ur5_spacecraft.yaml"
 STEP = 1e-3
 """MuJoCo's time step [s]: 25 RK4 steps per CSV interval."""
-EE_TOLERANCE = 1e-5
+EE_TOLERANCE = 5e-8
 """[m] end-effector from the planned one (see the module docstring)."""
-JOINT_TOLERANCE = 3e-5
+JOINT_TOLERANCE = 1e-7
 """[rad] joint angles from the planned ones (see the module docstring)."""
 
 

@@ -116,7 +116,10 @@ def test_torques_with_climb_replay_by_forward_dynamics(ur5, ur5_plain):
     q0 = ur5_plain.start_joint_angles(quat)  # the first solution, where the climb has a way to go
     climbed = joint_torques(ur5.follower, q0, quat, samples=201)
     plain = joint_torques(ur5_plain.follower, q0, quat, samples=201)
-    assert climbed.replay.max_path_error < 1e-5 and climbed.path_error_max < 1e-6
+    # The arm is at rest at both ends of the quintic law, so q̈ and the torques vanish there (q̈ is taken one-sided at
+    # the rest points: a central difference across one gave 1.5e-5 N m, and the replay drifted by 1 µm).
+    assert np.max(np.abs(climbed.torques[[0, -1]])) <= 1e-7 * np.max(np.abs(climbed.torques))  # 5e-9 measured, 6e-4 before
+    assert climbed.replay.max_path_error < 1e-8 and climbed.path_error_max < 1e-6
     assert climbed.planned_angular_momentum_drift < 1e-9 * climbed.angular_momentum_scale
     assert climbed.planned_linear_momentum_drift < 1e-9 * climbed.linear_momentum_scale
     assert np.max(np.abs(climbed.torques - plain.torques)) > 0.05 * np.max(np.abs(plain.torques))

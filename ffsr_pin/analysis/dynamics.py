@@ -229,8 +229,13 @@ def space_model(model: pin.Model) -> pin.Model:
 def time_span(path: EndEffectorPath, t: float) -> tuple[float, float]:
     """(σ from, σ to) of the span between rest fractions that time t [s] lies in."""
     law = path.time_law
-    k = int(np.clip(np.searchsorted(law.knot_times, t, side="right") - 1, 0, law.knot_times.size - 2))
+    k = _span_index(path, t)
     return float(law.rest_fractions[k]), float(law.rest_fractions[k + 1])
+
+
+def _span_index(path: EndEffectorPath, t: float) -> int:
+    law = path.time_law
+    return int(np.clip(np.searchsorted(law.knot_times, t, side="right") - 1, 0, law.knot_times.size - 2))
 
 
 def rates_in_time(
@@ -296,21 +301,39 @@ def constrained_acceleration(
 def rate_derivative(
     follower: PathFollower, t: float, joint_angles: np.ndarray, quaternion: np.ndarray, orientation: OrientationProfile | None = None
 ) -> np.ndarray:
-    """q̈ [rad/s²]: d/dt of the eq-(8) joint rates along the motion, by a directional central difference of the
-    smooth rate function (with one Richardson step, error ∝ δ⁴). Used for redundant arms."""
+    """q̈ [rad/s²]: d/dt of the eq-(8) joint rates along the motion, by a directional difference of the smooth
+    rate function, with one Richardson step. Used for redundant arms.
+
+    The difference is central (error ∝ δ⁴ after the Richardson step) inside a span between rest points, and
+    one-sided within 2δ of the span's ends (error ∝ δ³): the time law is clipped at its rest points, so a central
+    difference across one would see the rates stop on one side and give q̈ ≠ 0 where the arm is at rest.
+    """
     n = joint_angles.size
     span = time_span(follower.path, t)
     qdot, omega = rates_in_time(follower, t, joint_angles, quaternion, span, orientation)
     ydot = np.concatenate([qdot, att.quaternion_rate(quaternion, omega)])
     y = np.concatenate([joint_angles, quaternion])
 
-    def central(delta: float) -> np.ndarray:
-        plus = rates_in_time(follower, t + delta, *np.split(y + delta * ydot, [n]), span, orientation)[0]
-        minus = rates_in_time(follower, t - delta, *np.split(y - delta * ydot, [n]), span, orientation)[0]
-        return (plus - minus) / (2.0 * delta)
+    def rate(step: float) -> np.ndarray:  # q̇ at t + step along the tangent of the motion
+        return rates_in_time(follower, t + step, *np.split(y + step * ydot, [n]), span, orientation)[0]
 
     delta = 1e-3 * follower.path.duration
-    return (4.0 * central(delta / 2.0) - central(delta)) / 3.0
+    start, end = time_span_times(follower.path, t)
+    if t - delta >= start and t + delta <= end:
+        def difference(d: float) -> np.ndarray:
+            return (rate(d) - rate(-d)) / (2.0 * d)
+    else:
+        side = 1.0 if t - start <= end - t else -1.0  # forward at a span's start, backward at its end
+
+        def difference(d: float) -> np.ndarray:
+            return side * (-3.0 * qdot + 4.0 * rate(side * d) - rate(2.0 * side * d)) / (2.0 * d)
+    return (4.0 * difference(delta / 2.0) - difference(delta)) / 3.0
+
+
+def time_span_times(path: EndEffectorPath, t: float) -> tuple[float, float]:
+    """(start, end) [s] of the span between rest points that time t [s] lies in (see :func:`time_span`)."""
+    k = _span_index(path, t)
+    return float(path.time_law.knot_times[k]), float(path.time_law.knot_times[k + 1])
 
 
 def _ee_position(model: pin.Model, data: pin.Data, ee_frame_id: int, q: np.ndarray) -> np.ndarray:
