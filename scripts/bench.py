@@ -15,7 +15,8 @@ numpy work sits on.
 Real arms (issue 23), per attitude on one core: the UR5 (configs/ur5_spacecraft.yaml) and the xArm7
 (configs/xarm7_spacecraft.yaml, skipped with a note where this tree has none) classified by the batched engine,
 as ratios to Example 2 classified in the same run, with the Pinocchio passes per attitude of each (the counter
-of ``BatchModel``: IK at A and follow).
+of ``BatchModel``: IK at A and follow); and the admissible fraction of each arm's scan with its default
+redundancy resolution against ``start: first, null_space: none``, at a raised margin.
 
 Without ``--quick``: ``ffsr scan configs/example2.yaml --samples 4096`` on 2 cores with the engine and with
 ``--per-sample``, and ``ffsr plan configs/example2.yaml`` of this tree against the tree at ``--baseline``
@@ -251,6 +252,40 @@ def real_arms(reference_count: int, arm_count: int) -> None:
               f"{REAL_ARM_LIMITS[name]:.0f}), {passes:6.0f} Pinocchio passes per attitude")
 
 
+RAISED_MARGINS = {"ur5_spacecraft.yaml": 0.03, "xarm7_spacecraft.yaml": 0.02}
+"""The singularity margins of issue 23's comparison: raised so that the margin, not the reach, decides."""
+PLAIN = {"start": "first", "null_space": "none"}
+"""Redundancy resolution off: the multi-start search's first solution and the minimum-norm rates."""
+
+
+def admissible_fraction(config_name: str, count: int, redundancy: dict | None) -> float:
+    """The admissible fraction of ``count`` SO(3) attitudes under the raised margin, with the configuration's
+    redundancy resolution (``None``: its default) or the given ``redundancy:`` section."""
+    import yaml
+
+    from ffsr_pin.analysis.classify import classify_chunk, scan_problem
+    from ffsr_pin.config import parse_config
+
+    path = ROOT / "configs" / config_name
+    raw = yaml.safe_load(path.read_text())
+    raw["singularity"]["margin"] = RAISED_MARGINS[config_name]
+    if redundancy is not None:
+        raw["redundancy"] = redundancy
+    problem = scan_problem(parse_config(raw, str(path), path.parent))
+    samples = classify_chunk(problem, _attitudes(problem, count))
+    return sum(s.admissible for s in samples) / count
+
+
+def redundancy_fractions(count: int) -> None:
+    """Issue 23: the default (max_measure + climb) admits more attitudes than start: first, null_space: none."""
+    for name in REAL_ARMS:
+        if not (ROOT / "configs" / name).exists():
+            continue
+        default, plain = admissible_fraction(name, count, None), admissible_fraction(name, count, PLAIN)
+        print(f"  {name:<24} margin {RAISED_MARGINS[name]:g}, {count} attitudes: admissible {default:.4f} with the default "
+              f"redundancy resolution, {plain:.4f} with start: first, null_space: none")
+
+
 def _timed(command: list[str], cwd: Path, env: dict | None = None) -> float:
     started = time.perf_counter()
     subprocess.run(command, cwd=cwd, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env)
@@ -306,6 +341,8 @@ def main() -> int:
     engine_ratios("example2.yaml", 128 if quick else 256, 2 if quick else 16)
     print("\nreal arms (issue 23): per attitude on one core, as ratios to Example 2 in the same run")
     real_arms(128 if quick else 512, 16 if quick else 64)
+    print("\nredundancy resolution (issue 23): the admissible fraction with and without it")
+    redundancy_fractions(64 if quick else 512)
     if quick:
         return 0
     baseline = sys.argv[sys.argv.index("--baseline") + 1] if "--baseline" in sys.argv else BASELINE

@@ -194,11 +194,15 @@ def test_batched_and_per_sample_classify_512_of_the_4096_samples_alike(example2,
     S0 = abs(scan2.follower.margin)
 
     def compare(reference, samples) -> int:
+        """Disagreements; each must be a near miss: followed to B without stopping at the margin (a sample
+        stopped there has min |measure| = S0 by construction), the accurate follower's min |measure| is within 1 %
+        of S0."""
         disagree = 0
         for a, b in zip(samples, reference):
             if a.admissible != b.admissible:
                 disagree += 1
-                assert abs(b.min_abs_measure - S0) < 0.01 * S0 or abs(a.min_abs_measure - S0) < 0.01 * S0
+                through = classify(example2, a.quaternion, stop_at_margin=False)
+                assert abs(through.min_abs_measure - S0) < 0.01 * S0, (a, b, through)
         return disagree
 
     per_sample = [classify(scan2, q) for q in quats[chosen]]

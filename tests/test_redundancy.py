@@ -158,9 +158,11 @@ def test_nearest_start_is_nearer_than_the_multi_start_choice(ur5_config):
 # -- the engine against the follower ------------------------------------------------------------------------
 
 def test_engine_and_follower_classify_alike_with_climb(ur5_config):
-    """64 reachable UR5 attitudes at S0 = 0.03: the batched engine and the accurate per-sample follower agree,
-    but for a start whose smallest measure lies within 1 % of S0."""
-    problem = scan_problem(dataclasses.replace(ur5_config, singularity=dataclasses.replace(ur5_config.singularity, margin=0.03)))
+    """64 reachable UR5 attitudes at S0 = 0.03: the batched engine and the per-sample follower agree, but for a
+    start whose smallest measure (the accurate follower's, followed through the margin) lies within 1 % of S0."""
+    raised = dataclasses.replace(ur5_config, singularity=dataclasses.replace(ur5_config.singularity, margin=0.03))
+    problem = scan_problem(raised)
+    accurate = Problem.from_config(raised)
     quats = so3_grid(256)
     joints, _ = start_states(problem, quats)
     quats = quats[[k for k, q in enumerate(joints) if q is not None][:64]]
@@ -168,8 +170,10 @@ def test_engine_and_follower_classify_alike_with_climb(ur5_config):
     assert len(quats) == 64 and 0 < sum(s.admissible for s in batched) < 64
     for b, quat in zip(batched, quats):
         a = classify(problem, quat)
-        if a.admissible != b.admissible:
-            assert abs(a.min_abs_measure - 0.03) < 3e-4 or abs(b.min_abs_measure - 0.03) < 3e-4
+        if a.admissible != b.admissible:  # a near miss: followed through the margin (a sample stopped there has
+            # min |measure| = S0 by construction), the accurate follower's smallest measure is within 1 % of S0
+            through = classify(accurate, quat, stop_at_margin=False)
+            assert abs(through.min_abs_measure - 0.03) < 3e-4, (a, b, through)
         elif a.stop_reason == b.stop_reason == "reached":
             assert a.min_abs_measure == pytest.approx(b.min_abs_measure, rel=1e-3)
 
