@@ -340,7 +340,7 @@ def main() -> int:
     engine_ratios("example1.yaml", 128 if quick else 256, 2 if quick else 16)
     engine_ratios("example2.yaml", 128 if quick else 256, 2 if quick else 16)
     print("\nreal arms (issue 23): per attitude on one core, as ratios to Example 2 in the same run")
-    real_arms(128 if quick else 512, 16 if quick else 64)
+    real_arms(128 if quick else 512, 64)
     print("\nredundancy resolution (issue 23): the admissible fraction with and without it")
     redundancy_fractions(64 if quick else 512)
     if quick:
