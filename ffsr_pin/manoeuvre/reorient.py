@@ -99,6 +99,12 @@ SEARCH_STEP = 1e-6
 STALL_TOLERANCE = 1e-6
 """least_squares' ftol and xtol: a run whose relative progress falls below this has stalled in a local minimum
 (a run that succeeds ends earlier, at its goal) and gives way to the next start."""
+MAX_DRIFT_TURNS = 100.0
+"""Turns of the base that h_CM ≠ 0 alone may cause during a manoeuvre (its rate at the start times T): a longer
+manoeuvre is refused before it is integrated (the search's fixed steps cannot follow a few turns, let alone this)."""
+ATTITUDE_EVALUATIONS = 50_000
+"""Right-hand sides of eq (9) one accurate integration may take (a manoeuvre takes a few thousand; 100 turns of
+drift about 20,000): more is refused, not waited for."""
 SEARCH_BUDGET_S = 240.0
 """Wall-clock budget [s] of one search: past it, the best manoeuvre found is checked and reported as not found."""
 REFINE_GOAL = 1e-7
@@ -131,6 +137,10 @@ class _Converged(Exception):
     def __init__(self, coefficients: np.ndarray) -> None:
         super().__init__()
         self.coefficients = coefficients
+
+
+class _TooManyTurns(Exception):
+    """Raised inside eq (9)'s right-hand side once an integration has used :data:`ATTITUDE_EVALUATIONS`."""
 
 
 class _OutOfTime(Exception):
@@ -302,18 +312,46 @@ def integrate_attitude(
     the accurate follower's, :data:`~ffsr_pin.follow.accurate.ACCURATE`, by default)."""
     identity = np.eye(3)
     spinning = bool(np.any(h_cm))
+    calls = [0]
 
     def rhs(t: float, y: np.ndarray) -> np.ndarray:
+        calls[0] += 1
+        if calls[0] > ATTITUDE_EVALUATIONS:
+            raise _TooManyTurns()
         quat = att.normalised(y)
         q, qdot = joints.state(t)
         omega = base_angular_velocity(follower, q, qdot, att.rotation_matrix(quat) if spinning else identity, h_cm)
         return att.quaternion_rate(quat, omega)
 
     options = ACCURATE if tolerances is None else tolerances
-    solution = solve_ivp(rhs, (0.0, joints.duration), att.normalised(np.asarray(quaternion, dtype=float)), dense_output=dense, **options)
+    start = att.normalised(np.asarray(quaternion, dtype=float))
+    try:
+        solution = solve_ivp(rhs, (0.0, joints.duration), start, dense_output=dense, **options)
+    except _TooManyTurns:
+        raise _too_long(follower, joints.state(0.0)[0], start, h_cm, joints.duration,
+                        f"eq (9) needed more than {ATTITUDE_EVALUATIONS} evaluations") from None
     if solution.status != 0:
         raise FfsrError(f"integration of eq (9) along the manoeuvre failed: {solution.message}")
     return solution
+
+
+def _too_long(follower: PathFollower, q: np.ndarray, quaternion: np.ndarray, h_cm: np.ndarray, duration: float, why: str) -> "ManoeuvreNotFound":
+    """The refusal of a manoeuvre of ``duration`` [s] during which h_CM alone spins the base too often."""
+    drift = float(np.linalg.norm(base_angular_velocity(follower, q, np.zeros_like(q), att.rotation_matrix(quaternion), h_cm)))
+    return ManoeuvreNotFound(
+        f"a manoeuvre of {duration:.4g} s is too long under h_CM = {np.round(h_cm, 6).tolist()} N m s: the momentum alone turns the "
+        f"base at {drift:.3g} rad/s, about {drift * duration / (2.0 * np.pi):.3g} turns in that time, and {why}; give a shorter "
+        "duration or larger rate and torque limits", option="limits",
+    )
+
+
+def check_drift(follower: PathFollower, q: np.ndarray, quaternion: np.ndarray, h_cm: np.ndarray, duration: float) -> None:
+    """Refuse a manoeuvre of ``duration`` [s] whose drift under h_CM, at the start's rate, exceeds :data:`MAX_DRIFT_TURNS`."""
+    if not np.any(h_cm):
+        return
+    drift = float(np.linalg.norm(base_angular_velocity(follower, q, np.zeros_like(q), att.rotation_matrix(quaternion), h_cm)))
+    if drift * duration / (2.0 * np.pi) > MAX_DRIFT_TURNS:
+        raise _too_long(follower, q, quaternion, h_cm, duration, f"more than {MAX_DRIFT_TURNS:g} turns is not a reorientation")
 
 
 def pointing_margins_along(follower: PathFollower, solution, duration: float, samples: int = LIMIT_SAMPLES) -> np.ndarray:
@@ -726,6 +764,7 @@ def plan_reorientation(
     T = float(duration if duration is not None else problem.path.duration)
     zero_momentum = not np.any(h_cm)
     replan = not zero_momentum and limited and duration is None  # the drift depends on T: plan again at each new T
+    check_drift(follower, q_from, quaternion, h_cm, T)
     c, err, excess = search.solve(T, polish=not replan)
     if replan:
         for _ in range(DURATION_ROUNDS):
@@ -733,6 +772,7 @@ def plan_reorientation(
             if (max_rate is None or rate <= LIMIT_SLACK * max_rate) and (max_torque is None or torque <= LIMIT_SLACK * max_torque):
                 break
             T = DURATION_OVERSHOOT * _limit_duration(T, rate, torque, max_rate, max_torque)
+            check_drift(follower, q_from, quaternion, h_cm, T)
             search.say(f"duration {T:.6g} s for the limits; planning again (the momentum's drift depends on it)")
             c, err, excess = search.solve(T, warm=c, polish=False)
         if err <= search.tolerance and excess == 0.0:

@@ -147,8 +147,7 @@ class CandidateScorer:
         self.spec = spec
         self.problem = scan_problem(spec.config)
         follower = self.problem.follower
-        if not supports(follower):
-            raise InputValueError("the search follows candidates with the batched engine: it needs an undamped position task")
+        check_engine(follower, spec.config.source)
         keep_out = None if spec.box is None else KeepOut(self.problem.robot, spec.box, spec.settings.clearance)
         self.engine = KeepOutFollower(follower, keep_out)
         self.margin = abs(follower.margin)
@@ -198,6 +197,17 @@ class CandidateScorer:
             admissible[follow] = result.admissible & (excess == 0.0)
             min_abs[follow] = result.min_abs_measure
         return Scores(score, admissible, min_abs, length)
+
+
+def check_engine(follower, source: str) -> None:
+    """An InputValueError naming the configuration's key when the batched engine cannot follow its candidates: a
+    6-D task (``path.orientation``) or damped least squares (``singularity.damping``). Checked before any worker
+    starts, so that the refusal is one line, not a broken process pool."""
+    if supports(follower):
+        return
+    key = ("path.orientation (a 6-D pose task; the search moves the position only: remove it)" if follower.mm.orientation_task
+           else f"singularity.damping {follower.damping:g} (the search needs exact rates: set it to 0)")
+    raise InputValueError(f"{source}: the search follows its candidates with the batched engine, which does not take {key}")
 
 
 def decode(spec: SearchSpec, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -351,6 +361,7 @@ def make_spec(problem, settings: SearchSettings, quaternion: np.ndarray) -> Sear
     """The search's description, after the checks of bad input (A and B out of reach are refused when the
     problem is built; here: the settings, a keep-out volume that leaves no room)."""
     settings.check()
+    check_engine(problem.follower, problem.config.source)
     start, end = np.asarray(problem.path.start, dtype=float), np.asarray(problem.path.end, dtype=float)
     line_length = float(np.linalg.norm(end - start))  # the straight line AB, whatever path is configured
     if line_length < 1e-9:

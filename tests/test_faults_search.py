@@ -1,0 +1,66 @@
+"""Faults of a hostile review of ``ffsr search``, ``ffsr reorient`` / ``ffsr mission`` (their time budget) and
+``ffsr info --urdf``: each case is one clear line with exit status 2 (or a bounded answer), never a traceback, an
+internal error or a run that does not end.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import yaml
+
+from test_bad_input import fails_cleanly
+from test_faults import EXAMPLE1
+
+REPO = EXAMPLE1.parents[1]
+
+
+def _config(tmp_path, source=EXAMPLE1, name: str = "c.yaml", **sections) -> str:
+    """``source`` with whole sections replaced (``momentum=[0, 0, 0.5]``), its robot's URDF made absolute."""
+    data = yaml.safe_load(source.read_text())
+    if "robot" in data and "urdf" in data["robot"]:
+        data["robot"]["urdf"] = str((source.parent / data["robot"]["urdf"]).resolve())
+    for key, value in sections.items():
+        if isinstance(value, dict) and isinstance(data.get(key), dict):
+            data[key].update(value)
+        else:
+            data[key] = value
+    target = tmp_path / name
+    target.write_text(yaml.safe_dump(data, sort_keys=False))
+    return str(target)
+
+
+# -- ffsr search ------------------------------------------------------------------------------------------------
+
+def test_a_pose_task_is_refused_before_the_workers_start(capsys):
+    # was: each worker's initializer raised, printed its traceback, and the parent said "internal error: BrokenProcessPool"
+    fails_cleanly(capsys, ["search", str(REPO / "configs/ur5_spacecraft_pose.yaml"), "--evaluations", "4", "--workers", "0",
+                           "--no-progress"], "ur5_spacecraft_pose.yaml", "path.orientation", "remove it")
+
+
+def test_damped_least_squares_are_refused_with_the_key(capsys, tmp_path):
+    config = _config(tmp_path, singularity={"damping": 0.1})
+    fails_cleanly(capsys, ["search", config, "--evaluations", "4", "--workers", "0", "--no-progress"],
+                  "singularity.damping 0.1", "set it to 0")
+
+
+# -- ffsr reorient / mission: the manoeuvre's duration under h_CM ≠ 0 ---------------------------------------------
+
+@pytest.mark.parametrize("flags", [["--duration", "1e12"], ["--max-rate", "1e-12"], ["--max-torque", "1e-12"]])
+def test_a_manoeuvre_that_spins_the_base_for_ever_is_refused_up_front(capsys, tmp_path, flags):
+    # was: with h_CM ≠ 0, solve_ivp integrated eq (9) over 1e13 s (3e9 turns of the base) and never ended, past the
+    # search's 240 s budget
+    config = _config(tmp_path, momentum=[0.0, 0.0, 0.5])
+    fails_cleanly(capsys, ["reorient", config, "--to-theta0", "60", "--no-progress", *flags],
+                  "too long under h_CM", "turns", "--duration")
+
+
+def test_an_accurate_integration_has_a_bounded_cost(example1, monkeypatch):
+    from ffsr_pin.manoeuvre import reorient
+    from ffsr_pin.manoeuvre.trajectory import RestToRestTrajectory
+
+    q = example1.start_joint_angles(example1.attitude(None, None))
+    joints = RestToRestTrajectory.make(q, q + 0.5, np.zeros((q.size, 2)), 10.0)
+    monkeypatch.setattr(reorient, "ATTITUDE_EVALUATIONS", 20)
+    with pytest.raises(reorient.ManoeuvreNotFound, match="needed more than 20 evaluations"):
+        reorient.integrate_attitude(example1.follower, joints, np.array([0.0, 0.0, 0.0, 1.0]), np.array([0.0, 0.0, 0.5]))
