@@ -64,3 +64,30 @@ def test_an_accurate_integration_has_a_bounded_cost(example1, monkeypatch):
     monkeypatch.setattr(reorient, "ATTITUDE_EVALUATIONS", 20)
     with pytest.raises(reorient.ManoeuvreNotFound, match="needed more than 20 evaluations"):
         reorient.integrate_attitude(example1.follower, joints, np.array([0.0, 0.0, 0.0, 1.0]), np.array([0.0, 0.0, 0.5]))
+
+
+@pytest.fixture(scope="module")
+def study1():
+    import ffsr_pin
+
+    return ffsr_pin.load(EXAMPLE1)
+
+
+@pytest.mark.parametrize("duration", [1e3, 1e12])
+def test_a_slow_reorientation_then_the_path_replays_on_the_path(study1, duration):
+    # was: one torque spline across the join overshot the slow phase's torques a hundredfold (replay 0.46 m off the
+    # path at 1000 s, 3.7 m at 1e4 s), and the path phase integrated at t ≈ 1e6 s or more never ended or failed
+    # ("Required step size is less than spacing between numbers")
+    mission = study1.mission(from_theta0_deg=150.0, to_theta0_deg=10.0, duration=duration, samples=201)
+    assert mission.join_time == pytest.approx(duration)
+    assert mission.replay.max_path_error <= 1e-3  # [m], the bound of a 10 s mission (test_mission.py)
+    assert mission.replay.angular_momentum_drift <= 1e-9 * mission.angular_momentum_scale
+
+
+def test_a_replay_has_a_bounded_cost(study1, monkeypatch):
+    from ffsr_pin.analysis import dynamics
+    from ffsr_pin.errors import FfsrError
+
+    monkeypatch.setattr(dynamics, "REPLAY_EVALUATIONS", 10)
+    with pytest.raises(FfsrError, match="more than 10 ABA evaluations"):
+        study1.torques(samples=51)

@@ -57,6 +57,9 @@ from ffsr_pin.model.robot import ARM_Q, ARM_V, BASE_V
 TIME_INTEGRATION = dict(method="DOP853", rtol=1e-12, atol=1e-13)
 """Tolerances of the time integration of eqs (8)–(9) on the torque grid and of the replay."""
 
+REPLAY_EVALUATIONS = 100_000
+"""ABA evaluations one phase of the replay may take (a replay takes 1,000–3,000): a replay whose step size
+collapses is stopped there, with one line, instead of running on."""
 DEFAULT_SAMPLES = 801
 """Time samples of the trajectory (and knots of the torque splines) when none is asked for."""
 
@@ -458,6 +461,10 @@ def path_distance(path: EndEffectorPath, points: np.ndarray) -> np.ndarray:
     return distance
 
 
+class _ReplayTooLong(Exception):
+    """Raised inside the replay's right-hand side once a phase has used :data:`REPLAY_EVALUATIONS`."""
+
+
 def replay(
     model: pin.Model,
     robot,
@@ -466,18 +473,27 @@ def replay(
     torques: np.ndarray,
     h_cm: np.ndarray,
     on_path: np.ndarray | None = None,
+    breaks: tuple[int, ...] = (),
 ) -> ReplayResult:
     """Integrate ``pin.aba`` from the trajectory's initial state under the joint torques (cubic splines in t).
 
     ``on_path``: a boolean mask of the samples at which the end-effector should be on ``path`` (default all);
     ``max_path_error`` [m] is measured there only (a manoeuvre before the path leaves it on purpose).
+    ``breaks``: indices of samples where one phase ends and the next begins (a mission's join): each phase has its
+    own spline and integration, since one spline through samples spaced 12.5 s apart then 0.0125 s apart overshoots
+    the slow phase's torques a hundredfold next to the join.
     """
     data = model.createData()
     nq, nv = model.nq, model.nv
-    spline = CubicSpline(trajectory.times, torques, axis=0)
     tau = np.zeros(nv)
+    times = trajectory.times
 
-    def rhs(t: float, x: np.ndarray) -> np.ndarray:
+    calls = [0]
+
+    def rhs(t: float, x: np.ndarray, spline: CubicSpline) -> np.ndarray:
+        calls[0] += 1
+        if calls[0] > REPLAY_EVALUATIONS:
+            raise _ReplayTooLong()
         q, v = x[:nq].copy(), x[nq:]
         q[3:7] /= np.linalg.norm(q[3:7])
         tau[ARM_V] = spline(t)
@@ -488,12 +504,24 @@ def replay(
         out[nq:] = pin.aba(model, data, q, v, tau)
         return out
 
-    x0 = np.concatenate([trajectory.configurations[0], trajectory.velocities[0]])
-    times = trajectory.times
-    sol = solve_ivp(rhs, (times[0], times[-1]), x0, t_eval=times, **TIME_INTEGRATION)
-    if sol.status != 0:
-        raise FfsrError(f"forward-dynamics replay failed: {sol.message}")
-    qs, vs = sol.y[:nq].T.copy(), sol.y[nq:].T.copy()
+    states = [np.concatenate([trajectory.configurations[0], trajectory.velocities[0]])[:, None]]
+    edges = [0, *sorted(int(b) for b in breaks if 0 < b < times.size - 1), times.size - 1]
+    for first, last in zip(edges[:-1], edges[1:]):
+        piece = slice(first, last + 1)
+        local = times[piece] - times[first]  # each phase in its own time: a short one after a long one keeps its resolution
+        spline = CubicSpline(local, torques[piece], axis=0)
+        calls[0] = 0
+        try:
+            sol = solve_ivp(rhs, (0.0, local[-1]), states[-1][:, -1], t_eval=local, args=(spline,), **TIME_INTEGRATION)
+        except _ReplayTooLong:
+            sol = None
+        if sol is None or sol.status != 0:
+            why = f"more than {REPLAY_EVALUATIONS} ABA evaluations" if sol is None else sol.message
+            raise FfsrError(f"the forward-dynamics replay of the motion from t = {times[first]:.4g} s to {times[last]:.4g} s failed "
+                            f"({why}); give a duration nearer the path's")
+        states.append(sol.y[:, 1:])
+    y = np.concatenate(states, axis=1)
+    qs, vs = y[:nq].T.copy(), y[nq:].T.copy()
     qs[:, 3:7] /= np.linalg.norm(qs[:, 3:7], axis=1)[:, None]
     ee = np.array([_ee_position(model, data, robot.ee_frame_id, q) for q in qs])
     linear_drift = angular_drift = 0.0

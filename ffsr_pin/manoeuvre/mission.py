@@ -147,7 +147,8 @@ def join(problem, reoriented: ReorientResult, samples: int = DEFAULT_SAMPLES) ->
     model = space_model(robot.model)
     h_cm = np.asarray(follower.h_cm, dtype=float)
     linear_scale, angular_scale, _, _ = momentum_checks(model, trajectory, h_cm)
-    replayed = replay(model, robot, follower.path, trajectory, torques, h_cm, on_path=trajectory.times >= join_time)
+    replayed = replay(model, robot, follower.path, trajectory, torques, h_cm, on_path=trajectory.times >= join_time,
+                      breaks=(reoriented.trajectory.times.size - 1,))
     return MissionResult(
         reorient=reoriented, path=path, trajectory=trajectory, torques=torques, phase=phase, join_time=float(join_time),
         replay=replayed, linear_momentum_scale=linear_scale, angular_momentum_scale=angular_scale, planar=robot.planar,
