@@ -108,7 +108,7 @@ class Study:
         from ffsr_pin.manoeuvre.mission import mission_problem
 
         samples = DEFAULT_SAMPLES if samples is None else bounds.TORQUE_SAMPLES.check(samples, "samples", option="samples")
-        bounds.check_sample_memory(2 * samples, bounds.TORQUE_BYTES_PER_SAMPLE, "samples", option="samples")
+        bounds.check_sample_memory(samples, 2 * bounds.TORQUE_BYTES_PER_SAMPLE, "samples", option="samples")  # two phases
         return mission_problem(self.problem, samples=samples, progress=progress, from_theta0_deg=from_theta0_deg, from_quaternion=from_quaternion,
                                from_q=from_q, to_theta0_deg=to_theta0_deg, to_quaternion=to_quaternion, tolerance_deg=tolerance_deg,
                                max_rate=max_rate, max_torque=max_torque, duration=duration)

@@ -91,3 +91,37 @@ def test_a_replay_has_a_bounded_cost(study1, monkeypatch):
     monkeypatch.setattr(dynamics, "REPLAY_EVALUATIONS", 10)
     with pytest.raises(FfsrError, match="more than 10 ABA evaluations"):
         study1.torques(samples=51)
+
+
+def test_the_table_says_none_where_nothing_was_followed(capsys):
+    # was "min |augmented| nan, margin +nan": the table printed the NaN that the JSON turns into null
+    from ffsr_pin.cli import main
+
+    assert main(["search", str(EXAMPLE1), "--population", "10000", "--evaluations", "1", "--workers", "1", "--no-progress"]) == 0
+    table = capsys.readouterr().out
+    assert "not admissible (out_of_reach), min |augmented| none, margin none" in table and "nan" not in table
+
+
+# -- the flags that name the samples or the outputs -----------------------------------------------------------------
+
+def test_mission_names_the_samples_the_user_gave(capsys):
+    # was "--samples 800000 is too many ... give at most 631898" for --samples 400000 (two phases of 400000 each)
+    message = fails_cleanly(capsys, ["mission", str(EXAMPLE1), "--from-theta0", "150", "--samples", str(10 ** 9)],
+                            f"--samples {10 ** 9} is too many")
+    from ffsr_pin.bounds import TORQUE_BYTES_PER_SAMPLE, memory_for_results
+
+    most = int(message.rsplit("give at most ", 1)[1])
+    assert most == memory_for_results() // (2 * TORQUE_BYTES_PER_SAMPLE)  # samples per phase: both phases fit
+
+
+def test_the_api_mission_names_the_samples_the_user_gave(study1):
+    from ffsr_pin.errors import FfsrError
+
+    with pytest.raises(FfsrError, match=f"samples {10 ** 9} is too many"):
+        study1.mission(from_theta0_deg=150.0, samples=10 ** 9)
+
+
+@pytest.mark.parametrize("source", [EXAMPLE1, REPO / "robots/planar_2dof.urdf"])
+def test_info_refuses_force_without_urdf(capsys, source):
+    # was: accepted and ignored (every other command refuses a --force that overwrites nothing)
+    fails_cleanly(capsys, ["info", str(source), "--force"], "--force is not used without --urdf")

@@ -84,6 +84,7 @@ def run_info(args: argparse.Namespace) -> int:
     from ffsr_pin.model.robot import EXAMPLE_ROBOT_DATA_PREFIX, load_robot
 
     spec = args.config
+    refuse_unused(args, {"--force": args.force and args.urdf is None}, "without --urdf")
     if spec.startswith(EXAMPLE_ROBOT_DATA_PREFIX) or spec.lower().endswith(".urdf"):
         refuse_unused(args, {"--urdf": args.urdf is not None}, "with a URDF (it is one already); give a configuration")
         robot = load_robot(spec, args.end_effector or "__probe__", load_visuals=False) if args.end_effector else _load_with_last_frame(spec)

@@ -60,7 +60,7 @@ def run_mission(args: argparse.Namespace) -> int:
     refuse_unused(args, {"--force": args.force and args.plot is None and args.csv is None and args.html is None},
                   "here (--force needs --plot, --csv or --html)")
     samples = DEFAULT_SAMPLES if args.samples is None else args.samples
-    check_sample_memory(2 * samples, TORQUE_BYTES_PER_SAMPLE, "--samples")
+    check_sample_memory(samples, 2 * TORQUE_BYTES_PER_SAMPLE, "--samples")  # two phases of samples each
     plot_path = destination(args.plot, FIGURE_SUFFIXES, "--plot", args.force)
     csv_path = destination(args.csv, (".csv",), "--csv", args.force)
     html_path = destination(args.html, (".html", ".htm"), "--html", args.force)

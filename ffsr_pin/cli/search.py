@@ -52,8 +52,8 @@ REJECTED = {"too_long": "longer than --max-length-ratio allows", "keep_out": "cl
 
 
 def _number(value, spec: str = ".4g") -> str:
-    """A number of the table; JSON's null (nothing followed) as "none"."""
-    return "none" if value is None else format(value, spec)
+    """A number of the table; JSON's null (nothing followed: None, or NaN before the JSON) as "none"."""
+    return "none" if value is None or not np.isfinite(value) else format(value, spec)
 
 
 def _table(payload: dict) -> str:
