@@ -259,20 +259,20 @@ FIGURES_LOADED = """[...document.querySelectorAll('figure.plot img')].map(i => [
 def test_page_in_a_browser_offline(pages, name, tmp_path):
     with Browser(width=1200, height=900) as browser:
         browser.open(pages[name].as_uri(), budget_ms=1500)
-        browser.fit_to_content()
+        _, height = browser.fit_to_content()
         browser.advance(100)
         assert browser.console_errors() == []
         assert browser.external_requests() == []
         assert dict(browser.evaluate(FIGURES_LOADED)) == {key: True for key in FIGURES}
         assert browser.evaluate("!!document.querySelector('#animation iframe').contentDocument.querySelector('canvas')")
-        full = browser.screenshot(tmp_path / f"{name}-full.png")
         clip = browser.evaluate(ANIMATION_RECT)
         early = np.asarray(Image.open(browser.screenshot(tmp_path / "early.png", clip)).convert("RGB")).astype(int)
         browser.advance(8000)  # past the 6 s playback
         late = np.asarray(Image.open(browser.screenshot(tmp_path / "late.png", clip)).convert("RGB")).astype(int)
         assert browser.console_errors() == []
         assert browser.external_requests() == []
-    assert Image.open(full).size[1] > 4000  # the whole page, not one screen
+    assert height > 4000  # the viewport holds the whole page, not one screen (a full-page screenshot of it took
+    # Chromium's software renderer over 120 s on two loaded cores: the two clips below are what is looked at)
     for image in (early, late):
         assert len(np.unique(image.reshape(-1, 3), axis=0)) > 500  # the WebGL scene is drawn
         assert _masks(image)["base"].sum() > 500  # with the robot's base

@@ -200,13 +200,18 @@ class CandidateScorer:
 
 
 def check_engine(follower, source: str) -> None:
-    """An InputValueError naming the configuration's key when the batched engine cannot follow its candidates: a
-    6-D task (``path.orientation``) or damped least squares (``singularity.damping``). Checked before any worker
-    starts, so that the refusal is one line, not a broken process pool."""
-    if supports(follower):
+    """An InputValueError naming the configuration's key when the search cannot score its candidates: a 6-D task
+    (``path.orientation``: the candidates are positions only, and their orientation profiles are not batched over
+    paths) or damped least squares (``singularity.damping``: the margin is read on exact rates). Checked before
+    any worker starts, so that the refusal is one line, not a broken process pool."""
+    if follower.mm.orientation_task:
+        key = "path.orientation (a 6-D pose task; the search moves the position only: remove it)"
+    elif follower.damping:
+        key = f"singularity.damping {follower.damping:g} (the search needs exact rates: set it to 0)"
+    elif not supports(follower):
+        key = "this configuration"
+    else:
         return
-    key = ("path.orientation (a 6-D pose task; the search moves the position only: remove it)" if follower.mm.orientation_task
-           else f"singularity.damping {follower.damping:g} (the search needs exact rates: set it to 0)")
     raise InputValueError(f"{source}: the search follows its candidates with the batched engine, which does not take {key}")
 
 
