@@ -149,3 +149,19 @@ def test_a_start_outside_a_pointing_cone_is_refused(capsys, root):
     assert main(["search", str(root / "configs/example2_pointing.yaml"), "--quat", *map(str, PAPER_EPS0), "--no-progress"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "pointing limit 'antenna'" in err[0], err
+
+
+def test_the_first_guess_moves_the_lines_waypoints_into_the_piw(example1):
+    """CMA-ES's mean starts in the PIW annulus of Example 1 (Fig. 4a): each waypoint of the line that lies in the
+    PDW moves along its radius about the CM into the PIW, one already there stays, and directions do not change."""
+    from ffsr_pin.analysis.workspace import planar_workspace
+    from ffsr_pin.planners.search import piw_waypoints
+
+    (a, b), = planar_workspace(example1).piw
+    start, end = np.asarray(example1.path.start), np.asarray(example1.path.end)
+    line = start + np.outer([0.1, 1 / 3, 2 / 3], end - start)
+    moved = piw_waypoints(example1, line)
+    radii, moved_radii = np.linalg.norm(line, axis=1), np.linalg.norm(moved, axis=1)
+    assert a <= radii[0] <= b and np.array_equal(moved[0], line[0])  # near A, in the PIW already
+    assert np.all(radii[1:] < a) and np.all((a < moved_radii) & (moved_radii < b))  # the middle: moved out of the PDW
+    np.testing.assert_allclose(moved / moved_radii[:, None], line / radii[:, None], atol=1e-12)

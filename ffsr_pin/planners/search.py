@@ -20,7 +20,9 @@ over L_line when it enters the keep-out volume around the body (:mod:`ffsr_pin.p
 joint limits. A candidate whose curve leaves the reach (sampled at ``REACH_SAMPLES`` points) is not followed.
 The score is maximised by CMA-ES (N. Hansen, "The CMA Evolution Strategy: A Tutorial", arXiv:1604.00772; the
 ``cma`` package), seeded so that a run repeats. A path that stays in the PIW (:mod:`ffsr_pin.analysis.workspace`,
-``workspace_spatial``) cannot meet a DS from any start, so such candidates score by their margin alone.
+``workspace_spatial``: shells of radius about the CM) cannot meet a DS from any start, so CMA-ES starts from the
+line's waypoints moved radially into the nearest PIW shell (:func:`piw_waypoints`; the line's own where the
+shells do not apply: h_CM ≠ 0, a pose task, no PIW).
 
 The best candidates are then followed again by the per-sample follower (the reference, accurate tolerances):
 the first that it finds admissible, that stays in the reach (checked exactly) and clear of the body along its
@@ -215,6 +217,43 @@ def check_engine(follower, source: str) -> None:
     raise InputValueError(f"{source}: the search follows its candidates with the batched engine, which does not take {key}")
 
 
+PIW_INSET = 0.1
+"""A waypoint moved into a PIW shell lands this fraction of the shell's width inside it."""
+
+
+def piw_shells(problem) -> list[list[float]]:
+    """The PIW shells [[r_min, r_max], …] [m] about the system CM (planar: annuli), or [] where they do not apply."""
+    from ffsr_pin.errors import FfsrError
+
+    try:
+        if problem.robot.planar:
+            from ffsr_pin.analysis.workspace import planar_workspace
+
+            return planar_workspace(problem).piw
+        from ffsr_pin.analysis.workspace_spatial import check_spatial_position_task, spatial_workspace
+
+        check_spatial_position_task(problem)
+        return spatial_workspace(problem).piw
+    except FfsrError:  # h_CM ≠ 0, a pose task, a robot the workspace does not describe: no shells
+        return []
+
+
+def piw_waypoints(problem, waypoints: np.ndarray) -> np.ndarray:
+    """The waypoints (K, d) [m] of the line, each moved along its radius about the CM into the nearest PIW shell
+    (:data:`PIW_INSET` of its width inside), where no start meets a DS; unchanged without shells."""
+    shells = [(a, b) for a, b in piw_shells(problem) if b - a > 0.0]
+    if not shells:
+        return waypoints
+    out = np.array(waypoints, dtype=float)
+    for k, point in enumerate(out):
+        radius = float(np.linalg.norm(point))
+        if radius == 0.0 or any(a <= radius <= b for a, b in shells):
+            continue
+        targets = [(a + PIW_INSET * (b - a)) if radius < a else (b - PIW_INSET * (b - a)) for a, b in shells]
+        out[k] = point * (min(targets, key=lambda r: abs(r - radius)) / radius)
+    return out
+
+
 def decode(spec: SearchSpec, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(waypoints (B, K + 2, d) [m], start attitudes (B, 4)) of decision vectors (B, D)."""
     X = np.atleast_2d(np.asarray(X, dtype=float))
@@ -406,7 +445,7 @@ def search_path(problem, quaternion: np.ndarray, settings: SearchSettings, progr
     started = time.perf_counter()
     spec = make_spec(problem, settings, quaternion)
     K, d = settings.waypoints, spec.start.size
-    x0 = (spec.start + np.outer(np.arange(1, K + 1) / (K + 1), spec.end - spec.start)).ravel()
+    x0 = piw_waypoints(problem, spec.start + np.outer(np.arange(1, K + 1) / (K + 1), spec.end - spec.start)).ravel()
     stds = np.ones(K * d)
     if settings.any_attitude:
         extra = np.array([att.planar_angle(spec.quaternion)]) if spec.planar else np.zeros(3)
