@@ -103,6 +103,7 @@ def test_every_case_row_has_the_fraction_of_the_json_report(run):
 
 
 @needs_chromium
+@pytest.mark.xdist_group("chromium")  # one Chromium at a time (see the README's test command)
 def test_page_in_a_browser_offline(run):
     with Browser(width=1200, height=900) as browser:
         browser.open(run["page"].as_uri(), budget_ms=1000)

@@ -255,9 +255,12 @@ FIGURES_LOADED = """[...document.querySelectorAll('figure.plot img')].map(i => [
 
 
 @needs_chromium
+@pytest.mark.xdist_group("chromium")  # one Chromium at a time (see the README's test command)
 @pytest.mark.parametrize("name", CONFIGS)
 def test_page_in_a_browser_offline(pages, name, tmp_path):
-    with Browser(width=1200, height=900) as browser:
+    # 8 s of playback on a viewport as tall as the page is hundreds of software-rendered frames of all of it: on two
+    # loaded cores, with the other test process busy, Chromium took over 120 s to answer the last screenshot
+    with Browser(width=1200, height=900, timeout_s=360.0) as browser:
         browser.open(pages[name].as_uri(), budget_ms=1500)
         _, height = browser.fit_to_content()
         browser.advance(100)

@@ -137,6 +137,7 @@ def _masks(image: np.ndarray) -> dict[str, np.ndarray]:
 
 
 @needs_chromium
+@pytest.mark.xdist_group("chromium")  # one Chromium at a time (see the README's test command)
 @pytest.mark.parametrize("name", ["example1", "example2"])
 def test_page_renders_and_the_robot_moves(pages, name, tmp_path):
     early = _screenshot(pages[name], 500, tmp_path / "early.png")
@@ -263,6 +264,7 @@ def _off_line_pixels(mask: np.ndarray) -> float:
 
 
 @needs_chromium
+@pytest.mark.xdist_group("chromium")  # one Chromium at a time (see the README's test command)
 def test_the_page_draws_a_curved_path_as_a_curve(tmp_path):
     """The arc of configs/example1_arc.yaml is drawn bent, the line of example1.yaml straight (same view)."""
     bends = {}
