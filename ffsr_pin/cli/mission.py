@@ -7,11 +7,10 @@ See :mod:`ffsr_pin.manoeuvre.mission`. The flags of the manoeuvre are ``ffsr reo
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
 from ffsr_pin.cli import add_json_flag, check_sample_memory, emit, load_problem, output_file, refuse_unused
-from ffsr_pin.cli.output import FIGURE_SUFFIXES, destination, write_bytes, write_figure, write_text
-from ffsr_pin.cli.reorient import _attitude, _progress, _vector, add_reorient_flags, reorient_arguments
+from ffsr_pin.cli.output import FIGURE_SUFFIXES, destination, write_bytes
+from ffsr_pin.cli.reorient import _attitude, _progress, _vector, add_reorient_flags, reorient_arguments, write_timeline
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -69,20 +68,20 @@ def run_mission(args: argparse.Namespace) -> int:
 
     result = mission_problem(problem, samples=samples, progress=None if args.no_progress else _progress, **reorient_arguments(args))
     payload = result.to_json()
-    if csv_path is not None:
-        write_text(csv_path, result.write_csv, args.force, "--csv")
-        payload["csv"] = str(csv_path)
-    if plot_path is not None:
-        from ffsr_pin.plots.dynamics import mission_figure
-
-        write_figure(plot_path, mission_figure(result, Path(args.config).name), args.force, dpi=110)
-        payload["plot"] = str(plot_path)
+    write_timeline(args, payload, result, csv_path, plot_path, _figure)
     if html_path is not None:
         html, info = mission_scene(problem, result)
         payload["html_bytes"] = write_bytes(html_path, html.encode("utf-8"), args.force, "--html")
         payload["html"] = str(html_path)
         payload["scene"] = info.to_json()
     return emit(args, payload, _table)
+
+
+def _figure(result, name: str):
+    """The mission's figure (matplotlib is imported only when a --plot is asked for)."""
+    from ffsr_pin.plots.dynamics import mission_figure
+
+    return mission_figure(result, name)
 
 
 def mission_scene(problem, result, playback: float = 8.0):

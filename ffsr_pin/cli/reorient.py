@@ -114,13 +114,19 @@ def run_reorient(args: argparse.Namespace) -> int:
 
     result = reorient_problem(problem, samples=samples, progress=None if args.no_progress else _progress, **reorient_arguments(args))
     payload = {**result.to_json(), "path": problem.path.to_json()}
+    write_timeline(args, payload, result, csv_path, plot_path, reorient_figure)
+    return emit(args, payload, _table)
+
+
+def write_timeline(args: argparse.Namespace, payload: dict, result, csv_path: Path | None, plot_path: Path | None, figure) -> None:
+    """Write a manoeuvre's ``--csv`` (``result.write_csv``) and ``--plot`` (``figure(result, config name)``)
+    atomically, naming each file written in ``payload`` (reorient and mission alike)."""
     if csv_path is not None:
         write_text(csv_path, result.write_csv, args.force, "--csv")
         payload["csv"] = str(csv_path)
     if plot_path is not None:
-        write_figure(plot_path, reorient_figure(result, Path(args.config).name), args.force, dpi=110)
+        write_figure(plot_path, figure(result, Path(args.config).name), args.force, dpi=110)
         payload["plot"] = str(plot_path)
-    return emit(args, payload, _table)
 
 
 def reorient_figure(result, name: str):

@@ -26,6 +26,8 @@ the per-sample follower takes: the two are the same curve (tested against scipy'
 
 from __future__ import annotations
 
+from abc import ABC, abstractmethod
+
 import numpy as np
 
 from ffsr_pin.errors import InputValueError
@@ -111,7 +113,7 @@ class SharedPath:
         return max(1, np.union1d(self.rest_fractions, self.single.waypoint_fractions).size - 1)
 
 
-class BatchedPaths:
+class BatchedPaths(ABC):
     """B paths of one type through waypoints (B, m, d) [m], each in ``duration`` [s] (the interface of
     :class:`SharedPath`, with ``rows`` picking each value's path)."""
 
@@ -158,12 +160,14 @@ class BatchedPaths:
         m = np.arange(sigma.size)
         return k, knots[m, k + 1] - knots[m, k]
 
-    # -- geometry (override) ---------------------------------------------------------------------------------
+    # -- geometry (each path type gives these) ---------------------------------------------------------------
+    @abstractmethod
     def position(self, sigma: np.ndarray, rows: np.ndarray) -> np.ndarray:
-        raise NotImplementedError
+        """p(σ) [m] (M, d) of path ``rows`` (M,) at fractions σ (M,)."""
 
+    @abstractmethod
     def second_derivative(self, sigma: np.ndarray, rows: np.ndarray) -> np.ndarray:
-        raise NotImplementedError
+        """p″(σ) [m] (M, d) of path ``rows`` at fractions σ."""
 
     # -- derived ---------------------------------------------------------------------------------------------
     def samples(self, count: int) -> np.ndarray:
