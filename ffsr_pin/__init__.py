@@ -12,13 +12,21 @@ from __future__ import annotations
 import importlib
 
 _EXPORTS = {
-    "Config": "ffsr_pin.config", "load_config": "ffsr_pin.config", "FfsrError": "ffsr_pin.errors",
-    "FollowResult": "ffsr_pin.follow.accurate", "PathFollower": "ffsr_pin.follow.accurate",
-    "MomentumModel": "ffsr_pin.model.momentum", "MomentumTerms": "ffsr_pin.model.momentum",
-    "singularity_measure": "ffsr_pin.model.momentum", "solve_rates": "ffsr_pin.model.momentum",
-    "Line": "ffsr_pin.paths", "Problem": "ffsr_pin.problem",
-    "FreeFloatingRobot": "ffsr_pin.model.robot", "load_robot": "ffsr_pin.model.robot",
-    "Study": "ffsr_pin.api", "load": "ffsr_pin.api",
+    "Config": "ffsr_pin.config",
+    "load_config": "ffsr_pin.config",
+    "FfsrError": "ffsr_pin.errors",
+    "FollowResult": "ffsr_pin.follow.accurate",
+    "PathFollower": "ffsr_pin.follow.accurate",
+    "MomentumModel": "ffsr_pin.model.momentum",
+    "MomentumTerms": "ffsr_pin.model.momentum",
+    "singularity_measure": "ffsr_pin.model.momentum",
+    "solve_rates": "ffsr_pin.model.momentum",
+    "Line": "ffsr_pin.paths",
+    "Problem": "ffsr_pin.problem",
+    "FreeFloatingRobot": "ffsr_pin.model.robot",
+    "load_robot": "ffsr_pin.model.robot",
+    "Study": "ffsr_pin.api",
+    "load": "ffsr_pin.api",
 }
 
 __all__ = sorted(_EXPORTS)

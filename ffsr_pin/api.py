@@ -25,8 +25,8 @@ import numpy as np
 from ffsr_pin import bounds
 from ffsr_pin.config import Config, load_config, parse_config
 from ffsr_pin.errors import ConfigError, InputValueError
-from ffsr_pin.processes import check_workers
 from ffsr_pin.problem import Problem
+from ffsr_pin.processes import check_workers
 from ffsr_pin.quoting import quoted
 
 
@@ -45,7 +45,9 @@ class Study:
         if theta0_deg is not None:
             theta0_deg = bounds.ANGLE_DEG.check(theta0_deg, "theta0_deg", option="attitude")
         if quaternion is not None:
-            quaternion = bounds.check_numbers(quaternion, 4, "quaternion", "Euler parameters [e1, e2, e3, n]", option="attitude")
+            quaternion = bounds.check_numbers(
+                quaternion, 4, "quaternion", "Euler parameters [e1, e2, e3, n]", option="attitude"
+            )
         return self.problem.attitude(theta0_deg, quaternion)
 
     def follow(self, theta0_deg: float | None = None, quaternion=None, q=None, to: str = "end"):
@@ -73,7 +75,11 @@ class Study:
         """``ffsr scan``: every initial attitude on a grid (θ0 planar, SO(3) spatial); a ScanResult."""
         from ffsr_pin.analysis.scan import scan_grid
 
-        samples = self.config.scan.samples if samples is None else bounds.SCAN_SAMPLES.check(samples, "samples", option="samples")
+        samples = (
+            self.config.scan.samples
+            if samples is None
+            else bounds.SCAN_SAMPLES.check(samples, "samples", option="samples")
+        )
         bounds.check_sample_memory(samples, bounds.SCAN_BYTES_PER_SAMPLE, "samples", option="samples")
         workers = self.config.scan.workers if workers is None else check_workers(workers, "workers")
         return scan_grid(self.config, samples, workers=workers, progress=progress, planar=self.problem.robot.planar)
@@ -82,38 +88,96 @@ class Study:
         """``ffsr torques``: joint torques along the motion (eq 3) and their forward-dynamics replay."""
         from ffsr_pin.analysis.dynamics import DEFAULT_SAMPLES, joint_torques
 
-        samples = DEFAULT_SAMPLES if samples is None else bounds.TORQUE_SAMPLES.check(samples, "samples", option="samples")
+        samples = (
+            DEFAULT_SAMPLES if samples is None else bounds.TORQUE_SAMPLES.check(samples, "samples", option="samples")
+        )
         bounds.check_sample_memory(samples, bounds.TORQUE_BYTES_PER_SAMPLE, "samples", option="samples")
         attitude = self.attitude(theta0_deg, quaternion)
         joint_angles = self.problem.start_joint_angles(attitude)
         return joint_torques(self.problem.follower, joint_angles, attitude, samples=samples)
 
-    def reorient(self, from_theta0_deg: float | None = None, from_quaternion=None, from_q=None, to_theta0_deg: float | None = None,
-                 to_quaternion=None, tolerance_deg: float | None = None, max_rate: float | None = None, max_torque: float | None = None,
-                 duration: float | None = None, samples: int | None = None, progress=None):
+    def reorient(
+        self,
+        from_theta0_deg: float | None = None,
+        from_quaternion=None,
+        from_q=None,
+        to_theta0_deg: float | None = None,
+        to_quaternion=None,
+        tolerance_deg: float | None = None,
+        max_rate: float | None = None,
+        max_torque: float | None = None,
+        duration: float | None = None,
+        samples: int | None = None,
+        progress=None,
+    ):
         """``ffsr reorient``: an arm-only manoeuvre from the start state to the plan's recommended start (or the given
         target); a :class:`~ffsr_pin.manoeuvre.ReorientResult` (see :func:`ffsr_pin.manoeuvre.reorient.reorient_problem`)."""
         from ffsr_pin.manoeuvre.reorient import reorient_problem
 
-        return reorient_problem(self.problem, from_theta0_deg, from_quaternion, from_q, to_theta0_deg, to_quaternion, tolerance_deg,
-                                max_rate, max_torque, duration, samples, progress)
+        return reorient_problem(
+            self.problem,
+            from_theta0_deg,
+            from_quaternion,
+            from_q,
+            to_theta0_deg,
+            to_quaternion,
+            tolerance_deg,
+            max_rate,
+            max_torque,
+            duration,
+            samples,
+            progress,
+        )
 
-    def mission(self, from_theta0_deg: float | None = None, from_quaternion=None, from_q=None, to_theta0_deg: float | None = None,
-                to_quaternion=None, tolerance_deg: float | None = None, max_rate: float | None = None, max_torque: float | None = None,
-                duration: float | None = None, samples: int | None = None, progress=None):
+    def mission(
+        self,
+        from_theta0_deg: float | None = None,
+        from_quaternion=None,
+        from_q=None,
+        to_theta0_deg: float | None = None,
+        to_quaternion=None,
+        tolerance_deg: float | None = None,
+        max_rate: float | None = None,
+        max_torque: float | None = None,
+        duration: float | None = None,
+        samples: int | None = None,
+        progress=None,
+    ):
         """``ffsr mission``: :meth:`reorient` (the same arguments: θ0 [deg], quaternions, q [rad], tolerance [deg],
         max rate [rad/s], max torque [N m], duration [s]), then the path from the state it reaches, as one timeline
         of ``samples`` time samples per phase; a :class:`~ffsr_pin.manoeuvre.mission.MissionResult`."""
         from ffsr_pin.analysis.dynamics import DEFAULT_SAMPLES
         from ffsr_pin.manoeuvre.mission import mission_problem
 
-        samples = DEFAULT_SAMPLES if samples is None else bounds.TORQUE_SAMPLES.check(samples, "samples", option="samples")
-        bounds.check_sample_memory(samples, 2 * bounds.TORQUE_BYTES_PER_SAMPLE, "samples", option="samples")  # two phases
-        return mission_problem(self.problem, samples=samples, progress=progress, from_theta0_deg=from_theta0_deg, from_quaternion=from_quaternion,
-                               from_q=from_q, to_theta0_deg=to_theta0_deg, to_quaternion=to_quaternion, tolerance_deg=tolerance_deg,
-                               max_rate=max_rate, max_torque=max_torque, duration=duration)
+        samples = (
+            DEFAULT_SAMPLES if samples is None else bounds.TORQUE_SAMPLES.check(samples, "samples", option="samples")
+        )
+        bounds.check_sample_memory(
+            samples, 2 * bounds.TORQUE_BYTES_PER_SAMPLE, "samples", option="samples"
+        )  # two phases
+        return mission_problem(
+            self.problem,
+            samples=samples,
+            progress=progress,
+            from_theta0_deg=from_theta0_deg,
+            from_quaternion=from_quaternion,
+            from_q=from_q,
+            to_theta0_deg=to_theta0_deg,
+            to_quaternion=to_quaternion,
+            tolerance_deg=tolerance_deg,
+            max_rate=max_rate,
+            max_torque=max_torque,
+            duration=duration,
+        )
 
-    def search(self, theta0_deg: float | None = None, quaternion=None, any_attitude: bool = False, settings=None, progress: bool = False):
+    def search(
+        self,
+        theta0_deg: float | None = None,
+        quaternion=None,
+        any_attitude: bool = False,
+        settings=None,
+        progress: bool = False,
+    ):
         """``ffsr search``: a path from A to B admissible from the start (θ0 [deg], a quaternion, or the
         configuration's ``initial``; ``any_attitude`` searches the start too), by CMA-ES over the free waypoints;
         ``settings`` a :class:`~ffsr_pin.planners.search.SearchSettings` (its ``any_attitude`` is this argument's).

@@ -35,13 +35,20 @@ class Bounds:
         """What a value must be, as a message says it: ``a positive integer (a number of attitudes)``,
         ``a positive number of at most 1e+12 (a duration in seconds)``."""
         if self.integer:
-            kind = {0: "a non-negative integer", 1: "a positive integer"}.get(self.low, f"an integer ≥ {self.low}") \
-                if self.high is None else f"an integer from {self.low} to {self.high}"
+            kind = (
+                {0: "a non-negative integer", 1: "a positive integer"}.get(self.low, f"an integer ≥ {self.low}")
+                if self.high is None
+                else f"an integer from {self.low} to {self.high}"
+            )
         elif self.above:
             lower = "a positive number" if self.low == 0 else f"a finite number > {self.low:g}"
             kind = lower if self.high is None else f"{lower} of at most {self.high:g}"
         else:
-            kind = f"a finite number from {self.low:g} to {self.high:g}" if self.high is not None else f"a finite number ≥ {self.low:g}"
+            kind = (
+                f"a finite number from {self.low:g} to {self.high:g}"
+                if self.high is not None
+                else f"a finite number ≥ {self.low:g}"
+            )
         return f"{kind} ({self.what})"
 
     def check(self, value: object, name: str = "", option: str | None = None) -> int | float:
@@ -56,7 +63,9 @@ class Bounds:
             above_low = self.low < number if self.above else self.low <= number
             valid = (self.integer or math.isfinite(number)) and above_low and (self.high is None or number <= self.high)
         if not valid:
-            raise InputValueError(f"{name + ' ' if name else ''}must be {self.requirement()}, got {quoted(value)}", option=option)
+            raise InputValueError(
+                f"{name + ' ' if name else ''}must be {self.requirement()}, got {quoted(value)}", option=option
+            )
         return number
 
 
@@ -109,7 +118,7 @@ def memory_for_results() -> int:
     try:
         memory = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
     except (ValueError, OSError, AttributeError):
-        memory = 8 * 2 ** 30
+        memory = 8 * 2**30
     soft, _ = resource.getrlimit(resource.RLIMIT_AS)
     if soft != resource.RLIM_INFINITY:
         memory = min(memory, soft)
@@ -123,8 +132,12 @@ def check_numbers(value: object, size: int, name: str, what: str, option: str | 
 
     array = np.asarray(value, dtype=object) if isinstance(value, (list, tuple, np.ndarray)) else None
     valid = (
-        array is not None and array.shape == (size,)
-        and all(isinstance(v, numbers.Real) and not isinstance(v, (bool, np.bool_)) and math.isfinite(float(v)) for v in array)
+        array is not None
+        and array.shape == (size,)
+        and all(
+            isinstance(v, numbers.Real) and not isinstance(v, (bool, np.bool_)) and math.isfinite(float(v))
+            for v in array
+        )
     )
     if not valid:
         raise InputValueError(f"{name} must be {size} finite numbers ({what}), got {quoted(value)}", option=option)

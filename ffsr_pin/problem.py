@@ -15,18 +15,17 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 import pinocchio as pin
 
-from ffsr_pin.model import attitude as att
 from ffsr_pin.config import Config
 from ffsr_pin.config.pointing import check_planar
 from ffsr_pin.errors import AmbiguousBranch, BranchNotFound, ConfigError, InputValueError, OutOfReachError
 from ffsr_pin.follow.accurate import ACCURATE, FollowResult, PathFollower
-from ffsr_pin.follow.nullspace import configured_climb
 from ffsr_pin.follow.ik import redundant
 from ffsr_pin.follow.ik.per_sample import BranchCondition, IKSolution, select_branch, solve_ik
-from ffsr_pin.paths import PATH_TYPES, Line, Path
+from ffsr_pin.follow.nullspace import configured_climb
+from ffsr_pin.model import attitude as att
 from ffsr_pin.model.reach import arm_reach, check_path_in_reach
 from ffsr_pin.model.robot import FreeFloatingRobot, load_robot, robot_from_urdf_text
-
+from ffsr_pin.paths import PATH_TYPES, Line, Path
 
 RETRY_STARTS = 128
 """Inverse-kinematics starts of the second, thorough search."""
@@ -35,7 +34,11 @@ RETRY_STARTS = 128
 def build_path(config: Config) -> Path:
     """The configured path, its geometric errors (too few points, repeated points, ...) named by file and key."""
     kind = PATH_TYPES[config.path.type]
-    where = "path start and end" if config.path.type == "line" and "points" not in (config.raw.get("path") or {}) else "path.points"
+    where = (
+        "path start and end"
+        if config.path.type == "line" and "points" not in (config.raw.get("path") or {})
+        else "path.points"
+    )
     try:
         return kind.from_points(config.path.points, config.path.duration, where=where)
     except InputValueError as error:
@@ -56,7 +59,7 @@ class ProblemSpec:
     check_reach: bool = True
     """Refuse a path that leaves the arm's reach (:mod:`~ffsr_pin.model.reach`); off for a model summary."""
 
-    def build(self) -> "Problem":
+    def build(self) -> Problem:
         return Problem.build(self)
 
 
@@ -83,7 +86,7 @@ class Problem:
         urdf_text: str | None = None,
         check_reach: bool = True,
         **follower_options,
-    ) -> "Problem":
+    ) -> Problem:
         """Build the problem; ``follower_options`` go to :class:`PathFollower` (e.g. ``substeps``, ``diagnostics``).
 
         ``urdf_text``: the robot's URDF text, to build it from instead of the files the configuration names.
@@ -93,12 +96,14 @@ class Problem:
         return cls.build(ProblemSpec(config, tolerances, load_visuals, dict(follower_options), urdf_text, check_reach))
 
     @classmethod
-    def build(cls, spec: ProblemSpec) -> "Problem":
+    def build(cls, spec: ProblemSpec) -> Problem:
         config, tolerances, follower_options = spec.config, spec.tolerances, spec.follower_options
         if spec.urdf_text is None:
             robot = build_robot(config, load_visuals=spec.load_visuals)
         else:
-            robot = robot_from_urdf_text(spec.urdf_text, robot_end_effector(config), planar=config.robot.planar, source=config.source)
+            robot = robot_from_urdf_text(
+                spec.urdf_text, robot_end_effector(config), planar=config.robot.planar, source=config.source
+            )
         path = build_path(config)
         if path.dimension != robot.task_dimension:
             kind = "planar" if robot.planar else "spatial"
@@ -123,18 +128,24 @@ class Problem:
         except ConfigError as error:
             raise ConfigError(f"{config.source}: {error}") from None
         if config.initial.q is not None and len(config.initial.q) != robot.dof:
-            raise ConfigError(f"{config.source}: initial.q has {len(config.initial.q)} angles but the arm has {robot.dof} joints")
+            raise ConfigError(
+                f"{config.source}: initial.q has {len(config.initial.q)} angles but the arm has {robot.dof} joints"
+            )
         return cls(config=config, robot=robot, path=path, follower=follower, branch=branch, spec=spec)
 
-    def variant(self, tolerances: dict | None = None, **follower_options) -> "Problem":
+    def variant(self, tolerances: dict | None = None, **follower_options) -> Problem:
         """This problem followed with other tolerances or follower options (a scan's, the edge finder's): the same
         robot, path and branch, without loading the robot or checking the reach again."""
         follower_options = {"pointing": self.follower.pointing, **follower_options}  # a variant keeps its limits
-        spec = None if self.spec is None else replace(self.spec, tolerances=tolerances, follower_options=dict(follower_options))
+        spec = (
+            None
+            if self.spec is None
+            else replace(self.spec, tolerances=tolerances, follower_options=dict(follower_options))
+        )
         follower = build_follower(self.config, self.robot, self.path, tolerances, follower_options)
         return replace(self, follower=follower, spec=spec)
 
-    def without_pointing(self) -> "Problem":
+    def without_pointing(self) -> Problem:
         """This problem with the same tolerances and options but no pointing limits (itself when it has none):
         the motion the planners judge against the singularities alone, before intersecting with the cones."""
         if not self.follower.pointing:
@@ -152,7 +163,9 @@ class Problem:
             theta0_deg, quaternion = self.config.initial.theta0_deg, self.config.initial.quaternion
         if theta0_deg is not None:
             if not self.robot.planar:
-                raise InputValueError("theta0 applies to planar systems; this robot is spatial: give a quaternion [e1, e2, e3, n]")
+                raise InputValueError(
+                    "theta0 applies to planar systems; this robot is spatial: give a quaternion [e1, e2, e3, n]"
+                )
             if not np.isfinite(theta0_deg):
                 raise InputValueError(f"theta0 is {theta0_deg}; give a finite angle in degrees")
             return att.planar_quaternion(np.radians(theta0_deg))
@@ -167,7 +180,11 @@ class Problem:
 
     # -- inverse kinematics --------------------------------------------------------------------------------
     def branches_at(
-        self, quaternion: np.ndarray, fraction: float = 0.0, starts: int | None = None, posture: np.ndarray | None = None
+        self,
+        quaternion: np.ndarray,
+        fraction: float = 0.0,
+        starts: int | None = None,
+        posture: np.ndarray | None = None,
     ) -> list[IKSolution]:
         """Every inverse-kinematics solution with the end-effector at the path point of ``fraction``."""
         quaternion = att.check_quaternion(quaternion)
@@ -176,7 +193,9 @@ class Problem:
         if self.robot.planar:
             point3[2] = self.follower.mm.end_effector_position(np.zeros(self.robot.dof))[2]
         target = att.rotation_matrix(quaternion).T @ point3
-        solutions, residual = solve_ik(self.follower.mm, target, starts=starts, extra_starts=None if posture is None else [posture])
+        solutions, residual = solve_ik(
+            self.follower.mm, target, starts=starts, extra_starts=None if posture is None else [posture]
+        )
         if not solutions:
             raise OutOfReachError(
                 f"path point {np.round(point, 4).tolist()} is out of reach by {residual:.4g} m "
@@ -191,8 +210,12 @@ class Problem:
             return self.searched_joint_angles(quaternion, fraction)
         quaternion = att.check_quaternion(quaternion)
         found, _ = redundant.redundant_start_joint_angles(
-            self, quaternion[None], lambda rows: ([self.searched_joint_angles(quaternion, fraction)], [None]), fraction,
-            screen=True)
+            self,
+            quaternion[None],
+            lambda rows: ([self.searched_joint_angles(quaternion, fraction)], [None]),
+            fraction,
+            screen=True,
+        )
         if found[0] is None:  # beyond the shoulder's reach (the search raises its own errors)
             raise OutOfReachError(redundant.out_of_reach_message(self, quaternion, fraction))
         return found[0]
@@ -206,7 +229,9 @@ class Problem:
         where = self.config.path.point_names()[0] if fraction == 0.0 else f"path point at fraction {fraction:g}"
         posture = None if self.config.initial.q is None else np.array(self.config.initial.q)
         try:
-            return select_branch(self.branches_at(quaternion, fraction, posture=posture), self.branch, where, posture).joint_angles
+            return select_branch(
+                self.branches_at(quaternion, fraction, posture=posture), self.branch, where, posture
+            ).joint_angles
         except (BranchNotFound, AmbiguousBranch):  # reachable, but the branch was not found exactly once
             solutions = self.branches_at(quaternion, fraction, starts=RETRY_STARTS, posture=posture)
             return select_branch(solutions, self.branch, where, posture).joint_angles
@@ -216,8 +241,9 @@ class Problem:
         return self.follower.follow(self.start_joint_angles(quaternion), quaternion, stop_at_margin=stop_at_margin)
 
 
-def build_follower(config: Config, robot: FreeFloatingRobot, path: Path, tolerances: dict | None,
-                   follower_options: dict) -> PathFollower:
+def build_follower(
+    config: Config, robot: FreeFloatingRobot, path: Path, tolerances: dict | None, follower_options: dict
+) -> PathFollower:
     """The configured follower of ``path`` (measure, margin, h_CM, damping, orientation, pointing limits, the
     null-space climb of ``redundancy:``) with these tolerances; ``follower_options`` may override any of them (``pointing=()``: the motion without its limits)."""
     options = {"pointing": config.pointing, "null_space": configured_climb(config.redundancy), **follower_options}

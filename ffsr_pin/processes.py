@@ -13,7 +13,7 @@ import ctypes
 import os
 import signal
 import sys
-from typing import Callable
+from collections.abc import Callable
 
 _PR_SET_PDEATHSIG = 1
 
@@ -86,6 +86,7 @@ def pool_size(workers: int) -> int:
 
 
 # -- signals ------------------------------------------------------------------------------------------------
+
 
 class Interrupted(KeyboardInterrupt):
     """SIGINT, SIGTERM or SIGHUP, raised like Ctrl-C's KeyboardInterrupt so that every ``finally`` runs."""

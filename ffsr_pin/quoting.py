@@ -20,7 +20,7 @@ _REPR.maxstring, _REPR.maxother, _REPR.maxlong = LIMIT, LIMIT, LIMIT
 
 def quoted(value: object, limit: int = LIMIT) -> str:
     """``repr(value)`` of at most about ``limit`` characters (strings are quoted, containers elided)."""
-    if isinstance(value, int) and not isinstance(value, bool) and abs(value) > 10 ** 30:
+    if isinstance(value, int) and not isinstance(value, bool) and abs(value) > 10**30:
         return f"an integer of about {int(abs(value).bit_length() * 0.30103) + 1} digits"
     text = _REPR.repr(value)
     return shortened(text, limit)
@@ -30,4 +30,4 @@ def shortened(text: str, limit: int = LIMIT) -> str:
     """``text`` cut to about ``limit`` characters, with the full length noted."""
     if len(text) <= limit:
         return text
-    return f"{text[:limit - 3]}... ({len(text)} characters)"
+    return f"{text[: limit - 3]}... ({len(text)} characters)"

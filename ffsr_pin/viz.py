@@ -26,15 +26,15 @@ import os
 import subprocess
 import sys
 import warnings
+from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Sequence
 
 import numpy as np
 
 from ffsr_pin.bounds import PLAYBACK_S
 from ffsr_pin.errors import ViewerError
-from ffsr_pin.processes import die_with_parent
 from ffsr_pin.follow.accurate import FollowResult
+from ffsr_pin.processes import die_with_parent
 
 with warnings.catch_warnings():  # zmq's DeprecationWarning on import
     warnings.simplefilter("ignore", DeprecationWarning)
@@ -103,6 +103,7 @@ print("web_url=" + bridge.web_url, flush=True)
 bridge.run()
 """
 
+
 class _LoopbackWindow(ViewerWindow):
     """meshcat's client window on a server we started, with a reply timeout and no print on connect."""
 
@@ -127,13 +128,17 @@ class _LoopbackWindow(ViewerWindow):
         try:
             return self.zmq_socket.recv()
         except zmq.Again:
-            raise ViewerError(f"the meshcat server at {self.zmq_url} did not answer within {self.timeout_ms / 1000:g} s") from None
+            raise ViewerError(
+                f"the meshcat server at {self.zmq_url} did not answer within {self.timeout_ms / 1000:g} s"
+            ) from None
 
     def send(self, command) -> None:
         import umsgpack
 
         data = command.lower()
-        self._request(lambda: self.zmq_socket.send_multipart([data["type"].encode(), data["path"].encode(), umsgpack.packb(data)]))
+        self._request(
+            lambda: self.zmq_socket.send_multipart([data["type"].encode(), data["path"].encode(), umsgpack.packb(data)])
+        )
 
     def get_scene(self) -> str:
         return self._request(lambda: self.zmq_socket.send(b"get_scene")).decode("utf-8")
@@ -167,10 +172,23 @@ class LoopbackServer:
     def pid(self) -> int | None:
         return None if self.process is None else self.process.pid
 
-    def start(self) -> "LoopbackServer":
-        command = [sys.executable, "-u", "-c", _BRIDGE_SCRIPT, LOOPBACK, str(self.web_port), str(self.zmq_port), str(os.getpid())]
+    def start(self) -> LoopbackServer:
+        command = [
+            sys.executable,
+            "-u",
+            "-c",
+            _BRIDGE_SCRIPT,
+            LOOPBACK,
+            str(self.web_port),
+            str(self.zmq_port),
+            str(os.getpid()),
+        ]
         self.process = subprocess.Popen(
-            command, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, stdin=subprocess.DEVNULL, preexec_fn=die_with_parent
+            command,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.DEVNULL,
+            stdin=subprocess.DEVNULL,
+            preexec_fn=die_with_parent,
         )
         try:
             lines = {}
@@ -183,7 +201,8 @@ class LoopbackServer:
                     if value == "port-taken":
                         raise ViewerError(
                             f"port {self.web_port} on {LOOPBACK} is already in use (another viewer?); "
-                            "stop it or choose another port", option="port",
+                            "stop it or choose another port",
+                            option="port",
                         )
                     raise ViewerError(f"the meshcat server cannot start: {value}")
                 lines[key] = value
@@ -211,7 +230,7 @@ class LoopbackServer:
                 self.process.stdout.close()
         self.visualizer = None
 
-    def __enter__(self) -> "LoopbackServer":
+    def __enter__(self) -> LoopbackServer:
         return self.start()
 
     def __exit__(self, *exc_info) -> None:
@@ -219,6 +238,7 @@ class LoopbackServer:
 
 
 # -- the motion ---------------------------------------------------------------------------------------------
+
 
 @dataclass
 class Run:
@@ -260,7 +280,10 @@ def resample(result: FollowResult, times: np.ndarray) -> tuple[np.ndarray, np.nd
 def configurations(robot, joint_angles: np.ndarray, quaternions: np.ndarray) -> np.ndarray:
     """Pinocchio configurations with the base placed so that the system CM stays at the origin."""
     return np.array(
-        [robot.pinocchio_configuration(q, e, robot.base_position_for_fixed_cm(q, e)) for q, e in zip(joint_angles, quaternions)]
+        [
+            robot.pinocchio_configuration(q, e, robot.base_position_for_fixed_cm(q, e))
+            for q, e in zip(joint_angles, quaternions)
+        ]
     )
 
 
@@ -277,6 +300,7 @@ def task_point(robot, point: np.ndarray) -> np.ndarray:
 
 
 # -- the scene ----------------------------------------------------------------------------------------------
+
 
 @dataclass
 class SceneInfo:
@@ -466,14 +490,18 @@ def build_scene(
                 "plays_from_s": start_frame / fps,
                 "plays_for_s": (len(qs) - 1) / fps,
                 "reached": run.result.reached,
-                "singular_point": None if run.result.singular_point is None else task_point(robot, np.asarray(run.result.singular_point)[: robot.task_dimension]).tolist(),
+                "singular_point": None
+                if run.result.singular_point is None
+                else task_point(robot, np.asarray(run.result.singular_point)[: robot.task_dimension]).tolist(),
             }
         )
         if layout == "sequence":
             start_frame += len(qs)
     info.playback = max(r["plays_from_s"] + r["plays_for_s"] for r in info.runs)
     if phase_markers and layout == "sequence":
-        corner = np.array([scene_high[0] + 0.08 * size, scene_high[1], center[2]])  # beside the scene, seen from above or obliquely
+        corner = np.array(
+            [scene_high[0] + 0.08 * size, scene_high[1], center[2]]
+        )  # beside the scene, seen from above or obliquely
         _phase_markers(animation, vis, root, info, corner, 0.04 * size, fps)
     vis.set_animation(animation, play=True, repetitions=1)
     return info
@@ -493,7 +521,9 @@ def _animate(animation: Animation, vis, viewer, configuration_list: np.ndarray, 
                 frame[name].set_transform(geometry_data.oMg[g].homogeneous)
 
 
-def _phase_markers(animation: Animation, vis, root, info: SceneInfo, position: np.ndarray, radius: float, fps: int) -> None:
+def _phase_markers(
+    animation: Animation, vis, root, info: SceneInfo, position: np.ndarray, radius: float, fps: int
+) -> None:
     """One sphere per run at ``position`` [m], full size while its run plays (and during the pause before the next
     one), scaled to :data:`HIDDEN_SCALE` otherwise (a ``scale`` track: meshcat's animated ``set_transform`` keeps
     only position and rotation); each run's entry of ``info`` gets its ``phase_color``."""
@@ -534,10 +564,13 @@ def _camera(vis, half_extent: np.ndarray, planar: bool) -> None:
     vis["/Cameras/default/rotated/<object>"].set_property("position", [float(x), float(z), float(-y)])
 
 
-def scene_html(robot, path, runs: Sequence[Run], layout: str = "side-by-side", playback: float = 6.0,
-               phase_markers: bool = False) -> tuple[str, SceneInfo]:
+def scene_html(
+    robot, path, runs: Sequence[Run], layout: str = "side-by-side", playback: float = 6.0, phase_markers: bool = False
+) -> tuple[str, SceneInfo]:
     """One self-contained HTML page (meshcat's viewer, the scene and its animation), from a private server."""
     PLAYBACK_S.check(playback, "playback")  # before a server starts
     with LoopbackServer(web_port=0) as server:
-        info = build_scene(server.visualizer, robot, path, runs, layout=layout, playback=playback, phase_markers=phase_markers)
+        info = build_scene(
+            server.visualizer, robot, path, runs, layout=layout, playback=playback, phase_markers=phase_markers
+        )
         return server.visualizer.static_html(), info

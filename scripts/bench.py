@@ -66,6 +66,7 @@ def core_ratios(config_name: str, measure_names: list[str], scale: float = 1.0) 
     for name in measure_names:
         t = best_of(lambda: follower.mm.measure(name, q_arm), int(3000 * scale))
         print(f"  measure {name:<27} {t:8.2f} µs   ratio {t / bare:6.1f}")
+
     def rates_uncached():
         follower._cache_key = None  # the follower caches the terms of the last configuration
         return follower.rates(0.0, q_arm, quat)
@@ -89,8 +90,10 @@ def batched_rates_ratio(config_name: str, batch: int = 256) -> None:
     bare = best_of(lambda: pin.computeCentroidalMap(robot.model, data, q), 20000)
     h_cm = problem.follower.h_cm
     batched = best_of(lambda: bm.scaled_rates(bm.terms(joints), quats, h_cm, velocity), 20, repeat=5) / batch
-    print(f"  {config_name}: batched rates of eq (8), batch {batch}: {batched:6.2f} µs per evaluation, "
-          f"bare map {bare:5.2f} µs: rates ratio {batched / bare:5.1f} (issue 11 asks <= 10)")
+    print(
+        f"  {config_name}: batched rates of eq (8), batch {batch}: {batched:6.2f} µs per evaluation, "
+        f"bare map {bare:5.2f} µs: rates ratio {batched / bare:5.1f} (issue 11 asks <= 10)"
+    )
 
 
 def _attitudes(problem, count: int) -> np.ndarray:
@@ -127,9 +130,17 @@ def naive_peer(problem, quaternion: np.ndarray, seeds: int = 16) -> bool:
     rng = np.random.default_rng(1)
     solutions = []
     for seed in rng.uniform(-np.pi, np.pi, (seeds, n)):
-        sol, info, ok, _ = fsolve(lambda qa: (ee(qa) - target)[:n] if n <= d else np.r_[(ee(qa) - target)[:d], np.zeros(n - d)], seed, full_output=True)
+        sol, info, ok, _ = fsolve(
+            lambda qa: (ee(qa) - target)[:n] if n <= d else np.r_[(ee(qa) - target)[:d], np.zeros(n - d)],
+            seed,
+            full_output=True,
+        )
         sol = np.mod(sol + np.pi, 2 * np.pi) - np.pi
-        if ok == 1 and np.linalg.norm(ee(sol)[:d] - target[:d]) < 1e-8 and not any(np.allclose(sol, s, atol=1e-6) for s in solutions):
+        if (
+            ok == 1
+            and np.linalg.norm(ee(sol)[:d] - target[:d]) < 1e-8
+            and not any(np.allclose(sol, s, atol=1e-6) for s in solutions)
+        ):
             solutions.append(sol)
     matching = [s for s in solutions if all(c.holds(s) for c in problem.branch)]
     if len(matching) != 1:
@@ -189,8 +200,7 @@ def pinocchio_floor(problem, quats: np.ndarray) -> tuple[float, float]:
 
 def engine_ratios(config_name: str, count: int, naive_count: int) -> None:
     """Per attitude on one core: the batched engine, the per-sample follower and the naive peer."""
-    from ffsr_pin.analysis.classify import classify_chunk
-    from ffsr_pin.analysis.classify import classify, scan_problem
+    from ffsr_pin.analysis.classify import classify, classify_chunk, scan_problem
 
     problem = scan_problem(load_config(ROOT / "configs" / config_name))
     quats = _attitudes(problem, count)
@@ -206,14 +216,20 @@ def engine_ratios(config_name: str, count: int, naive_count: int) -> None:
     t_naive = (time.perf_counter() - started) / naive_count
     naive_agree = sum(a == b.reached for a, b in zip(naive, batched))
     agree = sum(a.admissible == b.admissible for a, b in zip(batched, per_sample))
-    print(f"  {config_name}: per attitude, batched engine {t_batched * 1e3:6.2f} ms ({count} in one batch), "
-          f"per-sample follower {t_per * 1e3:6.2f} ms ({len(per_sample)}), naive peer {t_naive * 1e3:6.1f} ms ({naive_count})")
-    print(f"  {config_name}: engine ratio per-sample/batched {t_per / t_batched:5.1f} (issue 11 asks >= 6); "
-          f"naive ratio naive/batched {t_naive / t_batched:5.1f} (asks >= 30); classified alike: per-sample "
-          f"{agree}/{len(per_sample)}, naive {naive_agree}/{naive_count}")
+    print(
+        f"  {config_name}: per attitude, batched engine {t_batched * 1e3:6.2f} ms ({count} in one batch), "
+        f"per-sample follower {t_per * 1e3:6.2f} ms ({len(per_sample)}), naive peer {t_naive * 1e3:6.1f} ms ({naive_count})"
+    )
+    print(
+        f"  {config_name}: engine ratio per-sample/batched {t_per / t_batched:5.1f} (issue 11 asks >= 6); "
+        f"naive ratio naive/batched {t_naive / t_batched:5.1f} (asks >= 30); classified alike: per-sample "
+        f"{agree}/{len(per_sample)}, naive {naive_agree}/{naive_count}"
+    )
     passes, floor = pinocchio_floor(problem, quats)
-    print(f"  {config_name}: the engine's Pinocchio loop alone ({passes:.0f} passes per attitude): {floor * 1e3:5.2f} ms "
-          f"per attitude, {floor / t_batched:.0%} of the engine; naive/that floor {t_naive / floor:5.1f}")
+    print(
+        f"  {config_name}: the engine's Pinocchio loop alone ({passes:.0f} passes per attitude): {floor * 1e3:5.2f} ms "
+        f"per attitude, {floor / t_batched:.0%} of the engine; naive/that floor {t_naive / floor:5.1f}"
+    )
 
 
 REAL_ARMS = ("ur5_spacecraft.yaml", "xarm7_spacecraft.yaml")
@@ -241,15 +257,19 @@ def classification_cost(config_name: str, count: int) -> tuple[float, float]:
 def real_arms(reference_count: int, arm_count: int) -> None:
     """Per attitude: each of ``REAL_ARMS`` against Example 2 in the same run, and the passes of each."""
     t_ref, passes_ref = classification_cost("example2.yaml", reference_count)
-    print(f"  {'example2.yaml':<24} {t_ref * 1e3:7.2f} ms per attitude ({reference_count}), ratio   1.0, "
-          f"{passes_ref:6.0f} Pinocchio passes per attitude (issue 23 asks <= 200)")
+    print(
+        f"  {'example2.yaml':<24} {t_ref * 1e3:7.2f} ms per attitude ({reference_count}), ratio   1.0, "
+        f"{passes_ref:6.0f} Pinocchio passes per attitude (issue 23 asks <= 200)"
+    )
     for name in REAL_ARMS:
         if not (ROOT / "configs" / name).exists():
             print(f"  {name:<24} skipped: configs/{name} is not in this tree")
             continue
         t, passes = classification_cost(name, arm_count)
-        print(f"  {name:<24} {t * 1e3:7.2f} ms per attitude ({arm_count}), ratio {t / t_ref:5.1f} (issue 23 asks <= "
-              f"{REAL_ARM_LIMITS[name]:.0f}), {passes:6.0f} Pinocchio passes per attitude")
+        print(
+            f"  {name:<24} {t * 1e3:7.2f} ms per attitude ({arm_count}), ratio {t / t_ref:5.1f} (issue 23 asks <= "
+            f"{REAL_ARM_LIMITS[name]:.0f}), {passes:6.0f} Pinocchio passes per attitude"
+        )
 
 
 RAISED_MARGINS = {"ur5_spacecraft.yaml": 0.03, "xarm7_spacecraft.yaml": 0.02}
@@ -282,8 +302,10 @@ def redundancy_fractions(count: int) -> None:
         if not (ROOT / "configs" / name).exists():
             continue
         default, plain = admissible_fraction(name, count, None), admissible_fraction(name, count, PLAIN)
-        print(f"  {name:<24} margin {RAISED_MARGINS[name]:g}, {count} attitudes: admissible {default:.4f} with the default "
-              f"redundancy resolution, {plain:.4f} with start: first, null_space: none")
+        print(
+            f"  {name:<24} margin {RAISED_MARGINS[name]:g}, {count} attitudes: admissible {default:.4f} with the default "
+            f"redundancy resolution, {plain:.4f} with start: first, null_space: none"
+        )
 
 
 def _timed(command: list[str], cwd: Path, env: dict | None = None) -> float:
@@ -296,12 +318,26 @@ def end_to_end(baseline: str) -> None:
     """ffsr scan (4096, 2 cores) with and without the engine, and ffsr plan against the baseline tree."""
     python = sys.executable
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
-    scan = [python, "-m", "ffsr_pin", "scan", "configs/example2.yaml", "--samples", "4096", "--workers", "2", "--no-progress", "--json"]
+    scan = [
+        python,
+        "-m",
+        "ffsr_pin",
+        "scan",
+        "configs/example2.yaml",
+        "--samples",
+        "4096",
+        "--workers",
+        "2",
+        "--no-progress",
+        "--json",
+    ]
     t_engine = _timed(scan, ROOT, env)
     t_per = _timed(scan + ["--per-sample", "--no-robustness"], ROOT, env)
     t_engine_bare = _timed(scan + ["--no-robustness"], ROOT, env)
-    print(f"  ffsr scan example2 --samples 4096 (2 cores): engine {t_engine:.1f} s with the robustness radius, "
-          f"{t_engine_bare:.1f} s without; --per-sample {t_per:.1f} s: scan ratio {t_per / t_engine_bare:.1f} (asks >= 6, <= 10 s)")
+    print(
+        f"  ffsr scan example2 --samples 4096 (2 cores): engine {t_engine:.1f} s with the robustness radius, "
+        f"{t_engine_bare:.1f} s without; --per-sample {t_per:.1f} s: scan ratio {t_per / t_engine_bare:.1f} (asks >= 6, <= 10 s)"
+    )
     plan_end_to_end(baseline)
 
 
@@ -321,8 +357,10 @@ def plan_end_to_end(baseline: str) -> None:
         for _ in range(PLAN_ROUNDS):
             t_old = min(t_old, _timed(plan, Path(folder), {**os.environ, "PYTHONPATH": folder}))
             t_new = min(t_new, _timed(plan, ROOT, {**os.environ, "PYTHONPATH": str(ROOT)}))
-    print(f"  ffsr plan example2 (best of {PLAN_ROUNDS}, alternated): baseline {baseline} {t_old:.2f} s, this tree "
-          f"{t_new:.2f} s (with the robustness radius): plan ratio {t_old / t_new:.2f} (asks >= 3)")
+    print(
+        f"  ffsr plan example2 (best of {PLAN_ROUNDS}, alternated): baseline {baseline} {t_old:.2f} s, this tree "
+        f"{t_new:.2f} s (with the robustness radius): plan ratio {t_old / t_new:.2f} (asks >= 3)"
+    )
 
 
 BASELINE = "1730bb7"

@@ -33,10 +33,10 @@ import yaml
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from ffsr_pin.analysis.scan import scan_attitudes  # noqa: E402
 from ffsr_pin.campaign import Store, load_campaign  # noqa: E402
 from ffsr_pin.campaign.executor import dask_client, run_campaign  # noqa: E402
 from ffsr_pin.config import load_config  # noqa: E402
-from ffsr_pin.analysis.scan import scan_attitudes  # noqa: E402
 
 
 def campaign_seconds(campaign_file: Path, workers: int, folder: Path) -> tuple[float, list]:
@@ -69,17 +69,38 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp)
         campaign_file = folder / "bench.yaml"
-        campaign_file.write_text(yaml.safe_dump({
-            "configuration": str(ROOT / "configs" / "example2.yaml"), "samples": args.samples, "chunk": args.chunk,
-        }))
+        campaign_file.write_text(
+            yaml.safe_dump(
+                {
+                    "configuration": str(ROOT / "configs" / "example2.yaml"),
+                    "samples": args.samples,
+                    "chunk": args.chunk,
+                }
+            )
+        )
         (case,) = load_campaign(campaign_file).cases
         quaternions = case.attitudes()
 
         ffsr = str(Path(sys.executable).with_name("ffsr"))
-        scan_command = [ffsr, "scan", str(ROOT / "configs" / "example2.yaml"), "--samples", str(args.samples),
-                        "--no-robustness", "--no-progress"]
-        campaign_command = [ffsr, "campaign", str(campaign_file), "--db", str(folder / "command.sqlite"), "--force",
-                            "--no-robustness", "--no-progress"]
+        scan_command = [
+            ffsr,
+            "scan",
+            str(ROOT / "configs" / "example2.yaml"),
+            "--samples",
+            str(args.samples),
+            "--no-robustness",
+            "--no-progress",
+        ]
+        campaign_command = [
+            ffsr,
+            "campaign",
+            str(campaign_file),
+            "--db",
+            str(folder / "command.sqlite"),
+            "--force",
+            "--no-robustness",
+            "--no-progress",
+        ]
         scan_2 = campaign_2 = campaign_1 = scan_command_2 = campaign_command_2 = float("inf")
         for _ in range(args.repeat):  # interleaved, best of each: the load of a shared machine drifts
             start = time.perf_counter()
@@ -93,15 +114,19 @@ def main() -> None:
             campaign_command_2 = min(campaign_command_2, command_seconds(campaign_command, folder))
 
     same = rows == rows_1 and [bool(r[7]) for r in rows] == [s.admissible for s in scan.samples]
-    print(f"{args.samples} attitudes of Example 2, chunks of {args.chunk}, best of {args.repeat} interleaved rounds; "
-          f"rows identical across runs and to the scan: {same}")
+    print(
+        f"{args.samples} attitudes of Example 2, chunks of {args.chunk}, best of {args.repeat} interleaved rounds; "
+        f"rows identical across runs and to the scan: {same}"
+    )
     print(f"  plain scan, process pool of 2 : {scan_2:7.2f} s")
     print(f"  campaign, 2 workers           : {campaign_2:7.2f} s")
     print(f"  campaign, 1 worker            : {campaign_1:7.2f} s")
     print(f"  ffsr scan --no-robustness     : {scan_command_2:7.2f} s  (the whole command)")
     print(f"  ffsr campaign --no-robustness : {campaign_command_2:7.2f} s  (the whole command)")
     print(f"campaign(2 workers) / plain scan(2)   = {campaign_2 / scan_2:.3f}  (overhead in process; goal < 1.15)")
-    print(f"ffsr campaign / ffsr scan             = {campaign_command_2 / scan_command_2:.3f}  (overhead of the commands; goal < 1.15)")
+    print(
+        f"ffsr campaign / ffsr scan             = {campaign_command_2 / scan_command_2:.3f}  (overhead of the commands; goal < 1.15)"
+    )
     print(f"campaign(1 worker) / campaign(2)      = {campaign_1 / campaign_2:.3f}  (speed-up of the second worker)")
 
 

@@ -14,8 +14,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ffsr_pin.config import load_config
 from ffsr_pin.analysis.dynamics import joint_torques
+from ffsr_pin.config import load_config
 from ffsr_pin.problem import Problem
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -25,8 +25,10 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--samples", type=int, nargs="+", default=[201, 401, 801, 1601])
     args = parser.parse_args()
-    print(f"{'config':<14}{'samples':>8}{'time [s]':>10}{'max |tau| [N m]':>18}{'base wrench':>13}"
-          f"{'replay err [m]':>16}{'dp/scale':>10}{'dh/scale':>10}")
+    print(
+        f"{'config':<14}{'samples':>8}{'time [s]':>10}{'max |tau| [N m]':>18}{'base wrench':>13}"
+        f"{'replay err [m]':>16}{'dp/scale':>10}{'dh/scale':>10}"
+    )
     for name in ("example1", "example2"):
         problem = Problem.from_config(load_config(ROOT / "configs" / f"{name}.yaml"))
         quaternion = problem.attitude()

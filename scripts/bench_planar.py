@@ -21,10 +21,10 @@ def main() -> None:
     parser.add_argument("--workers", type=int, default=0, help="scan processes (0: every core)")
     args = parser.parse_args()
 
+    from ffsr_pin.analysis.scan import scan_theta0
     from ffsr_pin.config import load_config
     from ffsr_pin.planners.planar import plan_planar
     from ffsr_pin.problem import Problem
-    from ffsr_pin.analysis.scan import scan_theta0
 
     config = load_config(args.config)
     problem = Problem.from_config(config)

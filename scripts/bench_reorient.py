@@ -20,9 +20,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ffsr_pin.model import attitude as att
 from ffsr_pin.config import load_config
 from ffsr_pin.manoeuvre.reorient import default_tolerance_deg, plan_reorientation, recommended_target
+from ffsr_pin.model import attitude as att
 from ffsr_pin.problem import Problem
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -42,15 +42,21 @@ def main() -> None:
     parser.add_argument("--angles", type=float, nargs="+", default=[10.0, 30.0, 60.0, 120.0])
     parser.add_argument("--samples", type=int, default=801)
     args = parser.parse_args()
-    print(f"{'config':<10}{'start':>22}{'turn [deg]':>12}{'time [s]':>10}{'ratio':>8}{'coeffs':>8}{'evals':>7}"
-          f"{'error [deg]':>13}{'then admissible':>17}")
-    for name, paper_start in (("example1", att.planar_quaternion(np.radians(150.0))),
-                              ("example2", att.check_quaternion([0.2, 0.5, 0.3, -0.7874]))):
+    print(
+        f"{'config':<10}{'start':>22}{'turn [deg]':>12}{'time [s]':>10}{'ratio':>8}{'coeffs':>8}{'evals':>7}"
+        f"{'error [deg]':>13}{'then admissible':>17}"
+    )
+    for name, paper_start in (
+        ("example1", att.planar_quaternion(np.radians(150.0))),
+        ("example2", att.check_quaternion([0.2, 0.5, 0.3, -0.7874])),
+    ):
         problem = Problem.from_config(load_config(ROOT / "configs" / f"{name}.yaml"))
         target, radius = recommended_target(problem)
         tolerance = default_tolerance_deg(radius)
         planar = problem.robot.planar
-        rows = [("paper's singular", paper_start)] + [(f"target turned {a:g}°", turned(target, a, planar)) for a in args.angles]
+        rows = [("paper's singular", paper_start)] + [
+            (f"target turned {a:g}°", turned(target, a, planar)) for a in args.angles
+        ]
         reference = None
         for label, start in rows:
             begin = time.perf_counter()
@@ -62,16 +68,23 @@ def main() -> None:
             print(row(name, label, result, elapsed, ratio))
     problem = Problem.from_config(load_config(ROOT / "configs" / "ur5_spacecraft_pointing.yaml"))
     begin = time.perf_counter()
-    result = plan_reorientation(problem, problem.attitude(None, None), np.array([0.0, 0.0, 0.0, 1.0]), default_tolerance_deg(None),
-                                samples=args.samples)
+    result = plan_reorientation(
+        problem,
+        problem.attitude(None, None),
+        np.array([0.0, 0.0, 0.0, 1.0]),
+        default_tolerance_deg(None),
+        samples=args.samples,
+    )
     elapsed = time.perf_counter() - begin
     margin = min(p.min_margin_deg for p in result.pointing)
     print(row("ur5", "-30° about z, in cone", result, elapsed, f"{'':>8}") + f"   min cone margin {margin:.3f}°")
 
 
 def row(name: str, label: str, result, elapsed: float, ratio: str) -> str:
-    return (f"{name:<10}{label:>22}{result.turn_deg:>12.1f}{elapsed:>10.2f}{ratio}{result.coefficients:>8d}"
-            f"{result.evaluations:>7d}{result.attitude_error_deg:>13.2e}{str(result.then.admissible):>17}")
+    return (
+        f"{name:<10}{label:>22}{result.turn_deg:>12.1f}{elapsed:>10.2f}{ratio}{result.coefficients:>8d}"
+        f"{result.evaluations:>7d}{result.attitude_error_deg:>13.2e}{str(result.then.admissible):>17}"
+    )
 
 
 if __name__ == "__main__":

@@ -76,13 +76,18 @@ def main() -> None:
             path = Spline(p, spec.config.path.duration)
             single = build_follower(problem.config, problem.robot, path, tolerances, options)
             result = single.follow(spec.joint_angles, quaternion)
-            per_sample.append(result.admissible and path.length <= spec.settings.max_length_ratio * spec.line_length
-                              and trajectory_clearance(keep_out, result.joint_angles) >= spec.settings.clearance)
+            per_sample.append(
+                result.admissible
+                and path.length <= spec.settings.max_length_ratio * spec.line_length
+                and trajectory_clearance(keep_out, result.joint_angles) >= spec.settings.clearance
+            )
         t_single = time.perf_counter() - started
         agree = np.mean(np.array(per_sample) == batched.admissible)
-        print(f"{name}: {len(X)} candidate paths, {int(batched.admissible.sum())} admissible; "
-              f"batched {len(X) / t_batched:.1f} paths/s, per-sample {len(X) / t_single:.1f} paths/s: "
-              f"{t_single / t_batched:.1f}x (classifications agree on {100 * agree:.1f} %)")
+        print(
+            f"{name}: {len(X)} candidate paths, {int(batched.admissible.sum())} admissible; "
+            f"batched {len(X) / t_batched:.1f} paths/s, per-sample {len(X) / t_single:.1f} paths/s: "
+            f"{t_single / t_batched:.1f}x (classifications agree on {100 * agree:.1f} %)"
+        )
 
 
 if __name__ == "__main__":

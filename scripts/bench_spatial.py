@@ -15,10 +15,10 @@ from pathlib import Path
 
 import numpy as np
 
-from ffsr_pin.model import attitude as att
-from ffsr_pin.config import load_config
-from ffsr_pin.analysis.scan import scan_attitudes
 from ffsr_pin.analysis.classify import scan_problem
+from ffsr_pin.analysis.scan import scan_attitudes
+from ffsr_pin.config import load_config
+from ffsr_pin.model import attitude as att
 from ffsr_pin.model.so3 import so3_grid
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -55,10 +55,14 @@ def main() -> None:
     args = parser.parse_args()
     config = load_config(ROOT / "configs" / "example2.yaml")
     follow_time, rates_time, ratio = follow_to_rates_ratio(config)
-    print(f"one follow A→B {follow_time * 1e3:.1f} ms, one rates evaluation {rates_time * 1e6:.1f} µs, ratio {ratio:.0f}")
+    print(
+        f"one follow A→B {follow_time * 1e3:.1f} ms, one rates evaluation {rates_time * 1e6:.1f} µs, ratio {ratio:.0f}"
+    )
     for workers in (1, 2):
         rate, fraction = throughput(config, args.samples, workers)
-        print(f"scan {args.samples} samples, {workers} core(s): {rate:.1f} attitudes/s (admissible fraction {fraction:.3f})")
+        print(
+            f"scan {args.samples} samples, {workers} core(s): {rate:.1f} attitudes/s (admissible fraction {fraction:.3f})"
+        )
     if args.full:
         started = time.perf_counter()
         scan_attitudes(config, so3_grid(args.full), workers=2, progress=False)

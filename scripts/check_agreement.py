@@ -45,15 +45,21 @@ def agreement(config_path: Path, samples: int, margin: float | None) -> None:
     t_accurate = time.perf_counter() - started
     S0 = abs(accurate.follower.margin)
     disagreements = [(b, a) for b, a in zip(batched, reference) if b.admissible != a.admissible]
-    followed = sum(a.reached or a.stop_reason not in ("out_of_reach", "no_branch", "ambiguous_branch") for a in reference)
+    followed = sum(
+        a.reached or a.stop_reason not in ("out_of_reach", "no_branch", "ambiguous_branch") for a in reference
+    )
     agree = 1.0 - len(disagreements) / samples
-    print(f"{config_path.name}: {samples} attitudes ({followed} with a start), S0 = {S0:g}: agreement {agree:.2%} "
-          f"({len(disagreements)} disagree); admissible {sum(a.admissible for a in reference)} (accurate), "
-          f"{sum(b.admissible for b in batched)} (engine); {t_batched:.1f} s engine, {t_accurate:.1f} s accurate")
+    print(
+        f"{config_path.name}: {samples} attitudes ({followed} with a start), S0 = {S0:g}: agreement {agree:.2%} "
+        f"({len(disagreements)} disagree); admissible {sum(a.admissible for a in reference)} (accurate), "
+        f"{sum(b.admissible for b in batched)} (engine); {t_batched:.1f} s engine, {t_accurate:.1f} s accurate"
+    )
     for b, a in disagreements:
         through = classify(accurate, b.quaternion, stop_at_margin=False)
-        print(f"  {np.round(b.quaternion, 4).tolist()}: engine {b.stop_reason}, accurate {a.stop_reason}; accurate min "
-              f"|measure| through the margin {through.min_abs_measure:.6g}, {abs(through.min_abs_measure - S0) / S0:.2%} of S0 off it")
+        print(
+            f"  {np.round(b.quaternion, 4).tolist()}: engine {b.stop_reason}, accurate {a.stop_reason}; accurate min "
+            f"|measure| through the margin {through.min_abs_measure:.6g}, {abs(through.min_abs_measure - S0) / S0:.2%} of S0 off it"
+        )
 
 
 def main() -> int:

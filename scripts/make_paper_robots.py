@@ -78,7 +78,9 @@ def _base_link(mass: float, inertia_diag, size, material) -> yourdfpy.Link:
 
 def _ee_link(material) -> yourdfpy.Link:
     sphere = yourdfpy.Sphere(radius=0.06)
-    return yourdfpy.Link(name="ee", visuals=[yourdfpy.Visual(geometry=yourdfpy.Geometry(sphere=sphere), material=material)])
+    return yourdfpy.Link(
+        name="ee", visuals=[yourdfpy.Visual(geometry=yourdfpy.Geometry(sphere=sphere), material=material)]
+    )
 
 
 def _revolute(name, parent, child, xyz, axis) -> yourdfpy.Joint:
@@ -86,33 +88,59 @@ def _revolute(name, parent, child, xyz, axis) -> yourdfpy.Joint:
     # configuration coordinates (cos, sin), and the paper's joint angles are plain angles.
     limit = yourdfpy.Limit(effort=1000.0, velocity=100.0, lower=-100.0, upper=100.0)
     return yourdfpy.Joint(
-        name=name, type="revolute", parent=parent, child=child, origin=_origin(xyz), axis=np.array(axis, dtype=float), limit=limit
+        name=name,
+        type="revolute",
+        parent=parent,
+        child=child,
+        origin=_origin(xyz),
+        axis=np.array(axis, dtype=float),
+        limit=limit,
     )
 
 
 def planar_2dof() -> yourdfpy.URDF:
     """Table I: a 2-dof planar arm on a base that turns about z. Ixx = Iyy = Izz/2 (thin plates)."""
-    gold, blue, red = _material("gold", (0.85, 0.65, 0.2, 1)), _material("blue", (0.2, 0.4, 0.8, 1)), _material("red", (0.8, 0.2, 0.2, 1))
+    gold, blue, red = (
+        _material("gold", (0.85, 0.65, 0.2, 1)),
+        _material("blue", (0.2, 0.4, 0.8, 1)),
+        _material("red", (0.8, 0.2, 0.2, 1)),
+    )
     b0, b1, b2 = TABLE_I[0], TABLE_I[1], TABLE_I[2]
     plate = lambda I: (I / 2, I / 2, I)  # noqa: E731  planar body: only Izz matters
     side = 2 * b0["r"]
     links = [
         _base_link(b0["m"], plate(b0["I"]), (side, side, 0.2), gold),
-        yourdfpy.Link(name="link1", inertial=_inertial(b1["m"], b1["l"], plate(b1["I"])), visuals=[_rod_visual(b1["l"] + b1["r"], blue)]),
-        yourdfpy.Link(name="link2", inertial=_inertial(b2["m"], b2["l"], plate(b2["I"])), visuals=[_rod_visual(b2["l"] + b2["r"], blue)]),
+        yourdfpy.Link(
+            name="link1",
+            inertial=_inertial(b1["m"], b1["l"], plate(b1["I"])),
+            visuals=[_rod_visual(b1["l"] + b1["r"], blue)],
+        ),
+        yourdfpy.Link(
+            name="link2",
+            inertial=_inertial(b2["m"], b2["l"], plate(b2["I"])),
+            visuals=[_rod_visual(b2["l"] + b2["r"], blue)],
+        ),
         _ee_link(red),
     ]
     joints = [
         _revolute("joint1", "base", "link1", (b0["r"], 0, 0), (0, 0, 1)),
         _revolute("joint2", "link1", "link2", (b1["l"] + b1["r"], 0, 0), (0, 0, 1)),
-        yourdfpy.Joint(name="ee_joint", type="fixed", parent="link2", child="ee", origin=_origin((b2["l"] + b2["r"], 0, 0))),
+        yourdfpy.Joint(
+            name="ee_joint", type="fixed", parent="link2", child="ee", origin=_origin((b2["l"] + b2["r"], 0, 0))
+        ),
     ]
-    return yourdfpy.URDF(robot=yourdfpy.Robot(name="planar_2dof", links=links, joints=joints, materials=[gold, blue, red]))
+    return yourdfpy.URDF(
+        robot=yourdfpy.Robot(name="planar_2dof", links=links, joints=joints, materials=[gold, blue, red])
+    )
 
 
 def spatial_3dof() -> yourdfpy.URDF:
     """Table II: a 3-dof arm (azimuth joint, then two parallel elevation joints) on a spatial base."""
-    gold, blue, red = _material("gold", (0.85, 0.65, 0.2, 1)), _material("blue", (0.2, 0.4, 0.8, 1)), _material("red", (0.8, 0.2, 0.2, 1))
+    gold, blue, red = (
+        _material("gold", (0.85, 0.65, 0.2, 1)),
+        _material("blue", (0.2, 0.4, 0.8, 1)),
+        _material("red", (0.8, 0.2, 0.2, 1)),
+    )
     b0, b2, b3 = TABLE_II[0], TABLE_II[2], TABLE_II[3]
 
     def link_frame_inertia(I):  # (along link, third axis, joint axis) -> URDF (x, y = joint axis, z)
@@ -121,17 +149,29 @@ def spatial_3dof() -> yourdfpy.URDF:
     links = [
         _base_link(b0["m"], b0["I"], (1.0, 1.0, 1.0), gold),
         yourdfpy.Link(name="link1"),  # massless, zero length (Table II body 1)
-        yourdfpy.Link(name="link2", inertial=_inertial(b2["m"], b2["l"], link_frame_inertia(b2["I"])), visuals=[_rod_visual(b2["l"] + b2["r"], blue)]),
-        yourdfpy.Link(name="link3", inertial=_inertial(b3["m"], b3["l"], link_frame_inertia(b3["I"])), visuals=[_rod_visual(b3["l"] + b3["r"], blue)]),
+        yourdfpy.Link(
+            name="link2",
+            inertial=_inertial(b2["m"], b2["l"], link_frame_inertia(b2["I"])),
+            visuals=[_rod_visual(b2["l"] + b2["r"], blue)],
+        ),
+        yourdfpy.Link(
+            name="link3",
+            inertial=_inertial(b3["m"], b3["l"], link_frame_inertia(b3["I"])),
+            visuals=[_rod_visual(b3["l"] + b3["r"], blue)],
+        ),
         _ee_link(red),
     ]
     joints = [
         _revolute("joint1", "base", "link1", b0["r"], (0, 0, 1)),
         _revolute("joint2", "link1", "link2", (0, 0, 0), (0, -1, 0)),
         _revolute("joint3", "link2", "link3", (b2["l"] + b2["r"], 0, 0), (0, -1, 0)),
-        yourdfpy.Joint(name="ee_joint", type="fixed", parent="link3", child="ee", origin=_origin((b3["l"] + b3["r"], 0, 0))),
+        yourdfpy.Joint(
+            name="ee_joint", type="fixed", parent="link3", child="ee", origin=_origin((b3["l"] + b3["r"], 0, 0))
+        ),
     ]
-    return yourdfpy.URDF(robot=yourdfpy.Robot(name="spatial_3dof", links=links, joints=joints, materials=[gold, blue, red]))
+    return yourdfpy.URDF(
+        robot=yourdfpy.Robot(name="spatial_3dof", links=links, joints=joints, materials=[gold, blue, red])
+    )
 
 
 def main(argv: list[str]) -> int:

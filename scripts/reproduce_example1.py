@@ -26,12 +26,12 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--admissible-theta0", type=float, default=10.0, help="θ0 [deg] of the admissible run (Fig. 6)")
     args = parser.parse_args(argv)
 
+    from ffsr_pin.analysis.workspace import planar_workspace
     from ffsr_pin.config import load_config
     from ffsr_pin.planners.planar import plan_planar, singularity_function
-    from ffsr_pin.plots import save
     from ffsr_pin.plots import planar as figs
+    from ffsr_pin.plots import save
     from ffsr_pin.problem import Problem
-    from ffsr_pin.analysis.workspace import planar_workspace
 
     problem = Problem.from_config(load_config(args.config))
     plan = plan_planar(problem)
@@ -45,8 +45,10 @@ def main(argv: list[str] | None = None) -> int:
     print()
     for theta0, run in ((args.singular_theta0, singular), (args.admissible_theta0, admissible)):
         where = "none" if run.singular_point is None else np.round(run.singular_point[:2], 4).tolist()
-        print(f"theta0 = {theta0:g} deg: reached {run.reached}, admissible {run.admissible}, "
-              f"min |S| {run.min_abs_measure:.3f}, DS at {where}")
+        print(
+            f"theta0 = {theta0:g} deg: reached {run.reached}, admissible {run.admissible}, "
+            f"min |S| {run.min_abs_measure:.3f}, DS at {where}"
+        )
 
     out = args.output_dir
     written = [
@@ -55,14 +57,29 @@ def main(argv: list[str] | None = None) -> int:
             figs.singularity_curves_figure(
                 problem,
                 singularity_function(problem),
-                {f"θ0 = {args.admissible_theta0:g}° (admissible)": admissible, f"θ0 = {args.singular_theta0:g}° (singular)": singular},
+                {
+                    f"θ0 = {args.admissible_theta0:g}° (admissible)": admissible,
+                    f"θ0 = {args.singular_theta0:g}° (singular)": singular,
+                },
             ),
             out / "fig4b_singularity_curves.png",
         ),
-        save(figs.snapshots_figure(problem, singular, title=f"Fig. 5: θ0 = {args.singular_theta0:g}° at A, DS at C"), out / "fig5_snapshots_150.png"),
-        save(figs.snapshots_figure(problem, admissible, title=f"Fig. 6: θ0 = {args.admissible_theta0:g}° at A"), out / "fig6_snapshots_10.png"),
-        save(figs.time_histories_figure(problem, admissible, title=f"Fig. 7 (a): θ0 = {args.admissible_theta0:g}°, "
-                                        f"quintic law, t_fin = {problem.path.duration:g} s"), out / "fig7_time_histories.png"),
+        save(
+            figs.snapshots_figure(problem, singular, title=f"Fig. 5: θ0 = {args.singular_theta0:g}° at A, DS at C"),
+            out / "fig5_snapshots_150.png",
+        ),
+        save(
+            figs.snapshots_figure(problem, admissible, title=f"Fig. 6: θ0 = {args.admissible_theta0:g}° at A"),
+            out / "fig6_snapshots_10.png",
+        ),
+        save(
+            figs.time_histories_figure(
+                problem,
+                admissible,
+                title=f"Fig. 7 (a): θ0 = {args.admissible_theta0:g}°, quintic law, t_fin = {problem.path.duration:g} s",
+            ),
+            out / "fig7_time_histories.png",
+        ),
     ]
     print()
     for path in written:

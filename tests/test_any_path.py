@@ -22,18 +22,17 @@ import numpy as np
 import pinocchio as pin
 import pytest
 import yaml
+from test_bad_input import DELETE, config_file, fails_cleanly  # noqa: E402  (the shared bad-input helpers)
 
-from ffsr_pin.model import attitude as att
+from ffsr_pin.analysis.dynamics import body_momentum_sums, joint_torques, rates_in_time
 from ffsr_pin.cli import main
 from ffsr_pin.config import load_config, parse_config
-from ffsr_pin.analysis.dynamics import body_momentum_sums, joint_torques, rates_in_time
 from ffsr_pin.errors import StraightLineRequired
 from ffsr_pin.follow.accurate import PathFollower
+from ffsr_pin.model import attitude as att
 from ffsr_pin.paths import Polyline
 from ffsr_pin.problem import Problem
 from ffsr_pin.viz import drawn_polyline
-
-from test_bad_input import DELETE, config_file, fails_cleanly  # noqa: E402  (the shared bad-input helpers)
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIGS = ROOT / "configs"
@@ -110,6 +109,7 @@ def momentum_scale(follower: PathFollower, result) -> float:
 
 # -- follow ---------------------------------------------------------------------------------------------------
 
+
 @pytest.mark.parametrize("name", CASES)
 def test_follow_stays_on_the_path_and_conserves_momentum(problems, follows, name):
     problem, result = problems[name], follows[name]
@@ -130,7 +130,9 @@ def test_nonzero_momentum_runs_in_time(problems, follows):
         assert problems[name].follower.timed
         result = follows[name]
         assert result.times[-1] == pytest.approx(problems[name].path.duration, rel=1e-9)
-        assert follows[name].end.joint_angles != pytest.approx(follows[name.removesuffix("_h")].end.joint_angles, abs=1e-4)
+        assert follows[name].end.joint_angles != pytest.approx(
+            follows[name.removesuffix("_h")].end.joint_angles, abs=1e-4
+        )
 
 
 def test_polyline_follow_stops_exactly_on_each_waypoint(problems, follows):
@@ -156,7 +158,10 @@ def test_the_start_state_can_be_given_anywhere_on_a_curve(problems, follows):
 
 # -- torques and replay -----------------------------------------------------------------------------------------
 
-@pytest.mark.parametrize("name", ["polyline", "arc", "spline_planar", "arc_spatial", "spline_spatial", "polyline_h", "spline_spatial_h"])
+
+@pytest.mark.parametrize(
+    "name", ["polyline", "arc", "spline_planar", "arc_spatial", "spline_spatial", "polyline_h", "spline_spatial_h"]
+)
 def test_torques_replay_through_aba(torques, name):
     result = torques[name]
     assert result.path_error_max <= 1e-6  # the planned trajectory (time integration, span by span)
@@ -200,6 +205,7 @@ def test_joint_rates_are_continuous_through_polyline_waypoints(problems, torques
 
 # -- Example 2 on the arc: a DS, and where ------------------------------------------------------------------------
 
+
 def test_example2_arc_meets_a_singularity_and_reports_where(capsys):
     assert main(["follow", str(CONFIGS / "example2_arc.yaml"), "--quat", "0.2", "0.5", "0.3", "-0.7874", "--json"]) == 0
     payload = json.loads(capsys.readouterr().out)
@@ -224,6 +230,7 @@ def test_example2_arc_meets_a_singularity_and_reports_where(capsys):
 
 
 # -- the layers that stay straight-line methods, and the rest -----------------------------------------------------
+
 
 def test_sections_iv_and_v_refuse_a_curve_naming_the_reason(problems):
     """The tangency methods themselves hold on lines only; `plan` routes other paths elsewhere (tests/test_edges_any_path.py)."""
@@ -274,13 +281,17 @@ def test_waypoint_orientations_on_a_polyline():
     q0 = _start(probe, quat)
     R0 = probe.ee_rotation_inertial(q0, quat)
     goals = [pin.exp3(np.array([0.0, 0.0, 0.2])) @ R0, pin.exp3(np.array([0.1, 0.0, 0.2])) @ R0]
-    follower = PathFollower(arm, path, measure="generalized_jacobian", orientation="waypoints", waypoint_rotations=goals)
+    follower = PathFollower(
+        arm, path, measure="generalized_jacobian", orientation="waypoints", waypoint_rotations=goals
+    )
     result = follower.follow(q0, quat)
     assert result.reached and result.path_error_max < 1e-8
     assert result.extras["orientation_error_max"] < 1e-8
     for knot, goal in zip(path.rest_fractions[1:], goals):
         k = int(np.argmin(np.abs(result.fractions - knot)))
-        assert follower.ee_rotation_inertial(result.joint_angles[k], result.quaternions[k]) == pytest.approx(goal, abs=1e-8)
+        assert follower.ee_rotation_inertial(result.joint_angles[k], result.quaternions[k]) == pytest.approx(
+            goal, abs=1e-8
+        )
 
 
 # -- configuration errors, through the CLI --------------------------------------------------------------------------
@@ -294,15 +305,51 @@ EXAMPLE1, EXAMPLE2 = CONFIGS / "example1.yaml", CONFIGS / "example2.yaml"
         (EXAMPLE1, {"type": "polyline", "points": [[1.9, 0.3]]}, ["path.points", "at least 2 points, got 1"]),
         (EXAMPLE1, {"type": "arc", "points": [[2.0, 0.0], [-1.0, 1.5]]}, ["path.points", "at least 3 points, got 2"]),
         (EXAMPLE1, {"type": "arc", "points": [[2.0, 0.0], [0.5, 0.75], [-1.0, 1.5]]}, ["path.points", "collinear"]),
-        (EXAMPLE1, {"type": "polyline", "points": [[1.9, 0.3], [0.4, 0.6], [0.4, 0.6], [-0.6, 1.6]]}, ["path.points", "points 1 and 2", "repeated"]),
-        (EXAMPLE1, {"type": "polyline", "points": [[1.9, 0.3], [3.5, 0.6], [-0.6, 1.6]]}, ["path.points[1]", "[3.5, 0.6]", "out of reach by 0.37"]),
-        (EXAMPLE1, {"type": "spline", "points": [[1.9, 0.3], [0.2, 0.2], [-0.6, 1.6]]}, ["path.points[1]", "out of reach by", "closer to the CM"]),
-        (EXAMPLE1, {"type": "spline", "points": [[0.6, -0.3], [-0.3, 0.6], [-1.0, 1.5]]}, ["spline leaves the arm's reach between path.points[0] and path.points[1]", "at fraction", "outside the reach"]),
-        (EXAMPLE1, {"type": "circle", "points": [[2.0, 0.0], [0.5, 0.5], [-1.0, 1.5]]}, ["path.type 'circle' is unknown", "line, polyline, arc, spline"]),
+        (
+            EXAMPLE1,
+            {"type": "polyline", "points": [[1.9, 0.3], [0.4, 0.6], [0.4, 0.6], [-0.6, 1.6]]},
+            ["path.points", "points 1 and 2", "repeated"],
+        ),
+        (
+            EXAMPLE1,
+            {"type": "polyline", "points": [[1.9, 0.3], [3.5, 0.6], [-0.6, 1.6]]},
+            ["path.points[1]", "[3.5, 0.6]", "out of reach by 0.37"],
+        ),
+        (
+            EXAMPLE1,
+            {"type": "spline", "points": [[1.9, 0.3], [0.2, 0.2], [-0.6, 1.6]]},
+            ["path.points[1]", "out of reach by", "closer to the CM"],
+        ),
+        (
+            EXAMPLE1,
+            {"type": "spline", "points": [[0.6, -0.3], [-0.3, 0.6], [-1.0, 1.5]]},
+            [
+                "spline leaves the arm's reach between path.points[0] and path.points[1]",
+                "at fraction",
+                "outside the reach",
+            ],
+        ),
+        (
+            EXAMPLE1,
+            {"type": "circle", "points": [[2.0, 0.0], [0.5, 0.5], [-1.0, 1.5]]},
+            ["path.type 'circle' is unknown", "line, polyline, arc, spline"],
+        ),
         (EXAMPLE1, {"type": "arc", "start": [2.0, 0.0], "end": [-1.0, 1.5]}, ["path.type arc needs path.points"]),
-        (EXAMPLE1, {"type": "line", "points": [[2.0, 0.0], [0.5, 0.5], [-1.0, 1.5]]}, ["a line has 2 points", "polyline"]),
-        (EXAMPLE2, {"type": "arc", "points": [[1.0, 0.0], [0.2, 0.35], [-0.5, 0.8]]}, ["path.points has 2 coordinates", "spatial"]),
-        (EXAMPLE1, {"type": "polyline", "points": [[1.9, 0.3], [0.4, 0.6, 0.0]]}, ["path.points mixes points of 2 and 3"]),
+        (
+            EXAMPLE1,
+            {"type": "line", "points": [[2.0, 0.0], [0.5, 0.5], [-1.0, 1.5]]},
+            ["a line has 2 points", "polyline"],
+        ),
+        (
+            EXAMPLE2,
+            {"type": "arc", "points": [[1.0, 0.0], [0.2, 0.35], [-0.5, 0.8]]},
+            ["path.points has 2 coordinates", "spatial"],
+        ),
+        (
+            EXAMPLE1,
+            {"type": "polyline", "points": [[1.9, 0.3], [0.4, 0.6, 0.0]]},
+            ["path.points mixes points of 2 and 3"],
+        ),
     ],
 )
 def test_bad_paths_fail_with_one_line(capsys, tmp_path, source, path, expected):
@@ -315,17 +362,31 @@ def test_bad_paths_fail_with_one_line(capsys, tmp_path, source, path, expected):
 
 def test_out_of_reach_waypoint_by_the_right_amount(capsys, tmp_path):
     """Example 1's reach is 0.394 … 3.181 m (paper-facts: a + b + c = 3.1809 m); (3.5, 0.6) is 3.551 m out."""
-    bad = config_file(tmp_path, EXAMPLE1, path__start=DELETE, path__end=DELETE, path__type="polyline",
-                      path__points=[[1.9, 0.3], [3.5, 0.6], [-0.6, 1.6]])
+    bad = config_file(
+        tmp_path,
+        EXAMPLE1,
+        path__start=DELETE,
+        path__end=DELETE,
+        path__type="polyline",
+        path__points=[[1.9, 0.3], [3.5, 0.6], [-0.6, 1.6]],
+    )
     message = fails_cleanly(capsys, ["follow", str(bad)], "out of reach by")
     by = float(message.split("out of reach by ")[1].split()[0])
     assert by == pytest.approx(np.hypot(3.5, 0.6) - 3.1809, abs=1e-3)
 
 
 def test_bad_path_through_a_real_process(tmp_path):
-    bad = config_file(tmp_path, EXAMPLE1, path__start=DELETE, path__end=DELETE, path__type="arc",
-                      path__points=[[2.0, 0.0], [0.5, 0.75], [-1.0, 1.5]])
-    run = subprocess.run([sys.executable, "-m", "ffsr_pin", "follow", str(bad)], capture_output=True, text=True, timeout=120)
+    bad = config_file(
+        tmp_path,
+        EXAMPLE1,
+        path__start=DELETE,
+        path__end=DELETE,
+        path__type="arc",
+        path__points=[[2.0, 0.0], [0.5, 0.75], [-1.0, 1.5]],
+    )
+    run = subprocess.run(
+        [sys.executable, "-m", "ffsr_pin", "follow", str(bad)], capture_output=True, text=True, timeout=120
+    )
     assert run.returncode == 2 and "Traceback" not in run.stderr
     assert run.stderr.strip().startswith("ffsr: error:") and len(run.stderr.strip().splitlines()) == 1
     assert "collinear" in run.stderr
@@ -363,9 +424,13 @@ def test_waypoint_orientations_from_the_configuration(tmp_path, capsys):
     R_start = hold.follower.ee_rotation_inertial(q0, quat)
     goals = [pin.exp3(np.array([0.0, 0.0, 0.15])) @ R_start, pin.exp3(np.array([0.1, 0.0, 0.15])) @ R_start]
     points = [[0.6, 0.1, 0.7], [0.5, -0.05, 0.78], [0.35, -0.25, 0.85]]
-    edits = dict(path__start=DELETE, path__end=DELETE, path__type="polyline", path__points=points, path__orientation="waypoints")
+    edits = dict(
+        path__start=DELETE, path__end=DELETE, path__type="polyline", path__points=points, path__orientation="waypoints"
+    )
     short = config_file(tmp_path, source, name="short.yaml", path__rpy=[[0.0, 0.0, 0.0]], **edits)
-    fails_cleanly(capsys, ["follow", str(short)], "path.rpy", "one [r, p, y] [rad] per point after the start (2), got 1")
+    fails_cleanly(
+        capsys, ["follow", str(short)], "path.rpy", "one [r, p, y] [rad] per point after the start (2), got 1"
+    )
     good = config_file(tmp_path, source, path__rpy=[pin.rpy.matrixToRpy(R).tolist() for R in goals], **edits)
     assert main(["follow", str(good), "--json"]) == 0
     payload = json.loads(capsys.readouterr().out)

@@ -7,10 +7,10 @@ import dataclasses
 import numpy as np
 import pytest
 
-from ffsr_pin.model import attitude as att
-from ffsr_pin.config import RedundancyConfig, load_config
-from ffsr_pin.problem import Problem
 from ffsr_pin.analysis.classify import classify, scan_problem
+from ffsr_pin.config import RedundancyConfig, load_config
+from ffsr_pin.model import attitude as att
+from ffsr_pin.problem import Problem
 
 
 @pytest.fixture(scope="module")
@@ -56,8 +56,11 @@ def test_posture_picks_the_nearest_solution_and_limits_are_respected(panda):
     for s in solutions:
         assert np.all(s.joint_angles >= lower - 1e-9) and np.all(s.joint_angles <= upper + 1e-9)
     target = solutions[-1].joint_angles + 0.05
-    config = dataclasses.replace(panda.config, initial=dataclasses.replace(panda.config.initial, q=list(target)),
-                                 redundancy=RedundancyConfig(start="first"))  # the multi-start search's nearest
+    config = dataclasses.replace(
+        panda.config,
+        initial=dataclasses.replace(panda.config.initial, q=list(target)),
+        redundancy=RedundancyConfig(start="first"),
+    )  # the multi-start search's nearest
     posed = dataclasses.replace(panda, config=config)
     chosen = posed.start_joint_angles(quat)
     others = [np.linalg.norm(s.joint_angles - target) for s in posed.branches_at(quat, posture=target)]
@@ -65,9 +68,8 @@ def test_posture_picks_the_nearest_solution_and_limits_are_respected(panda):
 
 
 def test_plan_says_the_tangency_method_does_not_apply_and_recommends_a_start(ur5):
-    from ffsr_pin.planners.spatial import plan_spatial
-
     from ffsr_pin.config import PlanConfig
+    from ffsr_pin.planners.spatial import plan_spatial
 
     quick = PlanConfig(samples=24, starts=1, evaluations=8)
     problem = dataclasses.replace(ur5, config=dataclasses.replace(ur5.config, plan=quick))
@@ -109,8 +111,11 @@ def test_every_command_runs_on_the_mounted_arms(name, root, tmp_path, capsys):
 def test_a_motion_beyond_the_joint_limits_is_not_admissible(panda):
     """Without a posture the Panda's first IK solution (``redundancy.start: first``, minimum-norm rates) carries
     joint 1 past its limit along the path."""
-    no_posture = dataclasses.replace(panda.config, initial=dataclasses.replace(panda.config.initial, q=None),
-                                     redundancy=RedundancyConfig(start="first", null_space="none"))
+    no_posture = dataclasses.replace(
+        panda.config,
+        initial=dataclasses.replace(panda.config.initial, q=None),
+        redundancy=RedundancyConfig(start="first", null_space="none"),
+    )
     problem = Problem.from_config(no_posture)
     result = problem.follow_from_attitude(problem.attitude())
     assert result.reached and result.joint_limit_violation > 0.1 and not result.admissible

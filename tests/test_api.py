@@ -44,7 +44,14 @@ def test_the_readme_snippet_runs_as_written(monkeypatch):
 
 def cli_json(*args: str) -> dict:
     env = dict(os.environ, PYTHONPATH=str(REPO))
-    done = subprocess.run([sys.executable, "-m", "ffsr_pin", *args, "--json"], capture_output=True, text=True, cwd=REPO, env=env, check=True)
+    done = subprocess.run(
+        [sys.executable, "-m", "ffsr_pin", *args, "--json"],
+        capture_output=True,
+        text=True,
+        cwd=REPO,
+        env=env,
+        check=True,
+    )
     return json.loads(done.stdout)
 
 
@@ -79,7 +86,9 @@ def test_search_gives_what_the_cli_prints(monkeypatch):
     monkeypatch.chdir(REPO)
     study = ffsr_pin.load("configs/example1.yaml")
     mine = study.search(theta0_deg=150.0, settings=SearchSettings(evaluations=48, workers=1)).to_json()
-    printed = cli_json("search", "configs/example1.yaml", "--theta0", "150", "--evaluations", "48", "--workers", "1", "--no-progress")
+    printed = cli_json(
+        "search", "configs/example1.yaml", "--theta0", "150", "--evaluations", "48", "--workers", "1", "--no-progress"
+    )
     assert mine["admissible"] == printed["admissible"] and mine["evaluations"] == printed["evaluations"] == 48
     np.testing.assert_allclose(mine["path"]["points"], printed["path"]["points"], rtol=1e-12)
     assert mine["min_abs_measure"] == pytest.approx(printed["min_abs_measure"], rel=1e-9)

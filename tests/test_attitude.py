@@ -7,8 +7,8 @@ import pinocchio as pin
 import pytest
 from scipy.integrate import solve_ivp
 
-from ffsr_pin.model import attitude as att
 from ffsr_pin.errors import InputValueError
+from ffsr_pin.model import attitude as att
 
 RNG = np.random.default_rng(3)
 
@@ -92,6 +92,8 @@ def test_attitude_distance_normalises_printed_quaternions():
     """The paper's printed quaternions have norms like 1.00008: a 0.5° difference must not read as 0."""
     printed = np.array([0.0697, -0.4808, -0.3066, -0.8186])
     assert np.linalg.norm(printed) > 1.00005
-    turned = att.quaternion_from_matrix(att.rotation_matrix(att.normalised(printed)) @ pin.exp3(np.radians(0.5) * np.array([0.6, 0.0, 0.8])))
+    turned = att.quaternion_from_matrix(
+        att.rotation_matrix(att.normalised(printed)) @ pin.exp3(np.radians(0.5) * np.array([0.6, 0.0, 0.8]))
+    )
     assert att.same_attitude_distance(printed, turned) == pytest.approx(np.radians(0.5), rel=1e-6)
     assert att.same_attitude_distance(printed, -printed) < 1e-6

@@ -21,7 +21,9 @@ EXAMPLE1 = REPO / "configs" / "example1.yaml"  # planar 2-dof
 EXAMPLE2 = REPO / "configs" / "example2.yaml"  # spatial 3-dof
 UR5 = REPO / "configs" / "ur5_spacecraft.yaml"  # an arm mounted on a base
 
-GOOD_LINK = '<inertial><mass value="{mass}"/><inertia ixx="{ixx}" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial>'
+GOOD_LINK = (
+    '<inertial><mass value="{mass}"/><inertia ixx="{ixx}" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial>'
+)
 
 
 def two_link_urdf(mass: float = 1.0, ixx: float = 0.1, joint: str = "revolute", mesh: str | None = None) -> str:
@@ -81,7 +83,12 @@ def config_file(folder: Path, source: Path, name: str = "bad.yaml", **edits) -> 
 
 def robot_config(folder: Path, urdf_text: str, **edits) -> Path:
     urdf = write(folder, "robot.urdf", urdf_text)
-    defaults = {"robot__urdf": str(urdf), "robot__end_effector": "tip", "path__start": [1.2, 0.3, 0.2], "path__end": [1.0, 0.5, 0.3]}
+    defaults = {
+        "robot__urdf": str(urdf),
+        "robot__end_effector": "tip",
+        "path__start": [1.2, 0.3, 0.2],
+        "path__end": [1.0, 0.5, 0.3],
+    }
     defaults.update(edits)
     return config_file(folder, EXAMPLE2, **defaults)
 
@@ -104,6 +111,7 @@ def fails_cleanly(capsys, argv: list[str], *expected: str) -> str:
 
 
 # -- files --------------------------------------------------------------------------------------------------------
+
 
 def test_missing_config_file(capsys, tmp_path):
     missing = tmp_path / "nope.yaml"
@@ -166,6 +174,7 @@ def test_missing_mesh_when_the_visuals_are_loaded(capsys, tmp_path):
 
 
 # -- the robot ------------------------------------------------------------------------------------------------------
+
 
 def test_missing_end_effector_frame_lists_the_frames(capsys, tmp_path):
     bad = config_file(tmp_path, EXAMPLE1, robot__end_effector="gripper")
@@ -244,7 +253,11 @@ def test_continuous_joint_in_a_plain_urdf(capsys, tmp_path):
 
 
 def test_urdf_without_a_movable_joint(capsys, tmp_path):
-    urdf = write(tmp_path, "rock.urdf", f'<robot name="rock"><link name="base">{GOOD_LINK.format(mass=10.0, ixx=1.0)}</link></robot>')
+    urdf = write(
+        tmp_path,
+        "rock.urdf",
+        f'<robot name="rock"><link name="base">{GOOD_LINK.format(mass=10.0, ixx=1.0)}</link></robot>',
+    )
     fails_cleanly(capsys, ["info", str(urdf)], "rock.urdf", "no movable joint")
 
 
@@ -254,6 +267,7 @@ def test_urdf_path_that_is_not_a_string(capsys, tmp_path):
 
 
 # -- the configuration's keys and values ------------------------------------------------------------------------
+
 
 def test_unknown_top_level_key(capsys, tmp_path):
     bad = config_file(tmp_path, EXAMPLE1, pathh={"start": [0, 0]})
@@ -360,8 +374,12 @@ def test_a_missing_relative_urdf_says_what_it_was_relative_to(tmp_path):
     from ffsr_pin.errors import RobotError
 
     with pytest.raises(RobotError) as error:
-        ffsr_pin.load({"robot": {"urdf": "../robots/gone.urdf", "end_effector": "ee"},
-                       "path": {"start": [2.0, 0.0], "end": [-1.0, 1.5], "duration": 10.0}})
+        ffsr_pin.load(
+            {
+                "robot": {"urdf": "../robots/gone.urdf", "end_effector": "ee"},
+                "path": {"start": [2.0, 0.0], "end": [-1.0, 1.5], "duration": 10.0},
+            }
+        )
     assert "'../robots/gone.urdf' is relative to" in str(error.value) and str(Path.cwd()) in str(error.value)
 
 
@@ -382,8 +400,15 @@ def test_branch_that_no_solution_satisfies(capsys, tmp_path):
 
 # -- the attitude and the start state -----------------------------------------------------------------------------
 
+
 def test_quaternion_far_from_unit_is_refused(capsys):
-    fails_cleanly(capsys, ["follow", str(EXAMPLE2), "--quat", "0.2", "0.5", "0.3", "-0.9"], "norm 1.09087", "not 1", "[e1, e2, e3, n]")
+    fails_cleanly(
+        capsys,
+        ["follow", str(EXAMPLE2), "--quat", "0.2", "0.5", "0.3", "-0.9"],
+        "norm 1.09087",
+        "not 1",
+        "[e1, e2, e3, n]",
+    )
 
 
 def test_quaternion_in_the_config_far_from_unit_is_refused(capsys, tmp_path):
@@ -422,16 +447,24 @@ def test_q_off_the_path_gives_the_distance(capsys):
 
 
 def test_q_with_the_wrong_number_of_angles(capsys):
-    fails_cleanly(capsys, ["follow", str(EXAMPLE1), "--theta0", "10", "--q", "0.3", "1.0", "2.0"], "--q needs 2", "[0.3, 1.0, 2.0]")
+    fails_cleanly(
+        capsys,
+        ["follow", str(EXAMPLE1), "--theta0", "10", "--q", "0.3", "1.0", "2.0"],
+        "--q needs 2",
+        "[0.3, 1.0, 2.0]",
+    )
 
 
 def test_singular_start(capsys, tmp_path):
     # The planar arm stretched out (q2 = 0) is at a dynamic singularity; the path starts at its end-effector.
     bad = config_file(tmp_path, EXAMPLE1, path__start=[3.18085106, 0.0], path__end=[2.0, 1.0])
-    fails_cleanly(capsys, ["follow", str(bad), "--theta0", "0", "--q", "0", "0"], "already at a dynamic singularity", "[0.0, 0.0]")
+    fails_cleanly(
+        capsys, ["follow", str(bad), "--theta0", "0", "--q", "0", "0"], "already at a dynamic singularity", "[0.0, 0.0]"
+    )
 
 
 # -- command-line flags ----------------------------------------------------------------------------------------
+
 
 def test_non_numeric_flag(capsys):
     fails_cleanly(capsys, ["follow", str(EXAMPLE1), "--theta0", "ten"], "--theta0", "'ten'")
@@ -454,10 +487,15 @@ def test_scan_with_no_samples(capsys):
     fails_cleanly(capsys, ["scan", str(EXAMPLE1), "--samples", "0"], "--samples must be a positive integer", "0")
 
 
-@pytest.mark.parametrize("flag, value", [("--max-rate", "1e13"), ("--max-torque", "-1"), ("--duration", "0"), ("--tolerance-deg", "nan")])
+@pytest.mark.parametrize(
+    "flag, value", [("--max-rate", "1e13"), ("--max-torque", "-1"), ("--duration", "0"), ("--tolerance-deg", "nan")]
+)
 def test_a_positive_flag_says_it_must_be_positive_not_from_minus_1e12(capsys, flag, value):
-    message = fails_cleanly(capsys, ["reorient", str(EXAMPLE1), "--from-theta0", "150", flag, value],
-                            f"{flag} must be a positive number of at most 1e+12 (")
+    message = fails_cleanly(
+        capsys,
+        ["reorient", str(EXAMPLE1), "--from-theta0", "150", flag, value],
+        f"{flag} must be a positive number of at most 1e+12 (",
+    )
     assert "-1e+12" not in message
 
 
@@ -478,6 +516,7 @@ def test_unknown_subcommand(capsys):
 
 # -- as a separate process: the console script itself --------------------------------------------------------
 
+
 @pytest.mark.parametrize(
     "make, expected",
     [
@@ -486,7 +525,9 @@ def test_unknown_subcommand(capsys):
     ],
 )
 def test_the_console_script_exits_2_without_a_traceback(tmp_path, make, expected):
-    process = subprocess.run([sys.executable, "-m", "ffsr_pin", *make(tmp_path)], capture_output=True, text=True, timeout=120)
+    process = subprocess.run(
+        [sys.executable, "-m", "ffsr_pin", *make(tmp_path)], capture_output=True, text=True, timeout=120
+    )
     assert process.returncode == 2, process.stderr
     assert "Traceback" not in process.stderr and process.stdout == ""
     lines = process.stderr.strip().splitlines()
@@ -522,7 +563,9 @@ def test_library_messages_name_no_flag_and_the_cli_adds_it(capsys, tmp_path):
         problem.attitude(10.0, [0.0, 0.0, 0.0, 1.0])
     assert "--" not in str(caught.value) and caught.value.option == "attitude"
     # The CLI names the flags (torques refuses a start that meets a DS: set the attitude with a flag).
-    fails_cleanly(capsys, ["torques", str(EXAMPLE1), "--theta0", "150"], "dynamic singularity", "--theta0 DEG or --quat")
+    fails_cleanly(
+        capsys, ["torques", str(EXAMPLE1), "--theta0", "150"], "dynamic singularity", "--theta0 DEG or --quat"
+    )
 
 
 def test_no_library_module_names_a_command_line_flag():

@@ -72,13 +72,21 @@ def test_engine_follows_each_sample_on_its_own_polyline_with_momentum(example1):
     h_cm = np.array([0.0, 0.0, 2.0])  # [N m s] about the normal of the plane
     A, B = example1.path.start, example1.path.end
     rng = np.random.default_rng(5)
-    points = np.concatenate([np.tile(A, (6, 1, 1)), A + np.outer([0.5], B - A) + rng.normal(scale=0.25, size=(6, 1, 2)),
-                             np.tile(B, (6, 1, 1))], axis=1)
+    points = np.concatenate(
+        [
+            np.tile(A, (6, 1, 1)),
+            A + np.outer([0.5], B - A) + rng.normal(scale=0.25, size=(6, 1, 2)),
+            np.tile(B, (6, 1, 1)),
+        ],
+        axis=1,
+    )
     quaternion = att.planar_quaternion(np.radians(10.0))
     q0 = example1.start_joint_angles(quaternion)
 
     def follower(path):
-        return PathFollower(robot, path, measure="augmented", margin=5.0, h_cm=h_cm, tolerances=dict(rtol=1e-9, atol=1e-11))
+        return PathFollower(
+            robot, path, measure="augmented", margin=5.0, h_cm=h_cm, tolerances=dict(rtol=1e-9, atol=1e-11)
+        )
 
     engine = BatchFollower(follower(example1.path), tolerances=dict(rtol=1e-9, atol=1e-11))
     batch = engine.follow(np.tile(q0, (6, 1)), np.tile(quaternion, (6, 1)), paths=BatchedPolylines(points, 10.0))

@@ -50,8 +50,12 @@ def write_campaign(folder: Path, name: str = "small.yaml", **changes) -> Path:
 
 def ffsr(*args, timeout: float = 300, check: bool = True) -> subprocess.CompletedProcess:
     result = subprocess.run(
-        [sys.executable, "-m", "ffsr_pin", "campaign", *map(str, args)], capture_output=True, text=True,
-        env=ENV, timeout=timeout, cwd=ROOT,
+        [sys.executable, "-m", "ffsr_pin", "campaign", *map(str, args)],
+        capture_output=True,
+        text=True,
+        env=ENV,
+        timeout=timeout,
+        cwd=ROOT,
     )
     if check:
         assert result.returncode == 0, result.stderr
@@ -60,8 +64,14 @@ def ffsr(*args, timeout: float = 300, check: bool = True) -> subprocess.Complete
 
 def start_campaign(*args, **popen) -> subprocess.Popen:
     return subprocess.Popen(
-        [sys.executable, "-m", "ffsr_pin", "campaign", *map(str, args), "--no-progress"], env=ENV, cwd=ROOT,
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, preexec_fn=_die_with_parent, **popen,
+        [sys.executable, "-m", "ffsr_pin", "campaign", *map(str, args), "--no-progress"],
+        env=ENV,
+        cwd=ROOT,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        preexec_fn=_die_with_parent,
+        **popen,
     )
 
 
@@ -80,7 +90,9 @@ def done_chunks(db: Path, chunk: int = 16) -> int:
     try:
         connection = sqlite3.connect(f"file:{db}?mode=ro", uri=True)
         try:
-            return connection.execute(f"SELECT COUNT(DISTINCT case_id * 1000 + attitude / {int(chunk)}) FROM samples").fetchone()[0]
+            return connection.execute(
+                f"SELECT COUNT(DISTINCT case_id * 1000 + attitude / {int(chunk)}) FROM samples"
+            ).fetchone()[0]
         finally:
             connection.close()
     except sqlite3.Error:
@@ -149,12 +161,17 @@ def reference(folder, campaign_file) -> tuple[Path, list[tuple]]:
 
 # -- the results ------------------------------------------------------------------------------------------------
 
+
 def test_a_case_gives_the_samples_of_a_plain_scan(reference) -> None:
     """Case (paper path, S0 = −5) is Example 2 itself: its rows are those of `ffsr scan` (model from the URDF file)."""
     db, rows = reference
     result = subprocess.run(
         [sys.executable, "-m", "ffsr_pin", "scan", str(EXAMPLE2), "--samples", "64", "--json", "--no-progress"],
-        capture_output=True, text=True, env=ENV, timeout=300, check=True,
+        capture_output=True,
+        text=True,
+        env=ENV,
+        timeout=300,
+        check=True,
     )
     scan = json.loads(result.stdout)["results"]
     case0 = [r for r in rows if r[0] == 0]
@@ -174,8 +191,10 @@ def test_summary_and_report_agree_with_the_samples(reference, folder) -> None:
     payload = json.loads(ffsr("--report", db, "--json", "--csv", csv_path, "--plot", png).stdout)
     assert payload["axes"] == ["path", "singularity.margin"]
     assert [c["name"] for c in payload["cases"]] == [
-        "path=paper, singularity.margin=-5", "path=paper, singularity.margin=-10",
-        "path=short, singularity.margin=-5", "path=short, singularity.margin=-10",
+        "path=paper, singularity.margin=-5",
+        "path=paper, singularity.margin=-10",
+        "path=short, singularity.margin=-5",
+        "path=short, singularity.margin=-10",
     ]
     for case in payload["cases"]:
         mine = [r for r in rows if r[0] == case["case"]]
@@ -201,15 +220,30 @@ def test_summary_and_report_agree_with_the_samples(reference, folder) -> None:
 
 # -- Dask: a real scheduler and two workers ----------------------------------------------------------------
 
+
 @pytest.fixture(scope="module")
 def dask_cluster(folder):
     """`dask scheduler` and two `dask worker` processes on 127.0.0.1, random ports."""
     scheduler_file = folder / "scheduler.json"
     processes = [
         subprocess.Popen(
-            [sys.executable, "-m", "distributed.cli.dask_scheduler", "--host", "127.0.0.1", "--port", "0",
-             "--dashboard-address", "127.0.0.1:0", "--scheduler-file", str(scheduler_file)],
-            env=ENV, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, preexec_fn=_die_with_parent,
+            [
+                sys.executable,
+                "-m",
+                "distributed.cli.dask_scheduler",
+                "--host",
+                "127.0.0.1",
+                "--port",
+                "0",
+                "--dashboard-address",
+                "127.0.0.1:0",
+                "--scheduler-file",
+                str(scheduler_file),
+            ],
+            env=ENV,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+            preexec_fn=_die_with_parent,
         )
     ]
     try:
@@ -219,18 +253,40 @@ def dask_cluster(folder):
         address = json.loads(scheduler_file.read_text())["address"]
         assert address.startswith("tcp://127.0.0.1:")
         for _ in range(2):
-            processes.append(subprocess.Popen(
-                [sys.executable, "-m", "distributed.cli.dask_worker", "--scheduler-file", str(scheduler_file),
-                 "--nworkers", "1", "--nthreads", "1", "--host", "127.0.0.1", "--dashboard-address", "127.0.0.1:0"],
-                env=ENV, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, preexec_fn=_die_with_parent,
-            ))
+            processes.append(
+                subprocess.Popen(
+                    [
+                        sys.executable,
+                        "-m",
+                        "distributed.cli.dask_worker",
+                        "--scheduler-file",
+                        str(scheduler_file),
+                        "--nworkers",
+                        "1",
+                        "--nthreads",
+                        "1",
+                        "--host",
+                        "127.0.0.1",
+                        "--dashboard-address",
+                        "127.0.0.1:0",
+                    ],
+                    env=ENV,
+                    stdout=subprocess.DEVNULL,
+                    stderr=subprocess.DEVNULL,
+                    preexec_fn=_die_with_parent,
+                )
+            )
         from distributed import Client
 
         with Client(address, timeout="30s") as client:
             client.wait_for_workers(2, timeout=120)
         # --no-dashboard still leaves a dashboard on 0.0.0.0: the address is given instead, on loopback.
-        everything = [psutil.Process(p.pid) for p in processes] + [psutil.Process(c) for p in processes for c in descendants(p.pid)]
-        listening = {c.laddr.ip for p in everything for c in p.net_connections(kind="inet") if c.status == psutil.CONN_LISTEN}
+        everything = [psutil.Process(p.pid) for p in processes] + [
+            psutil.Process(c) for p in processes for c in descendants(p.pid)
+        ]
+        listening = {
+            c.laddr.ip for p in everything for c in p.net_connections(kind="inet") if c.status == psutil.CONN_LISTEN
+        }
         assert listening == {"127.0.0.1"}
         yield address, processes[1:]
     finally:
@@ -244,7 +300,9 @@ def dask_cluster(folder):
             process.wait(timeout=30)
 
 
-def test_scheduler_and_workers_give_the_rows_of_the_embedded_cluster(dask_cluster, reference, folder, campaign_file) -> None:
+def test_scheduler_and_workers_give_the_rows_of_the_embedded_cluster(
+    dask_cluster, reference, folder, campaign_file
+) -> None:
     address, _ = dask_cluster
     db = folder / "scheduler.sqlite"
     payload = json.loads(ffsr(campaign_file, "--db", db, "--scheduler", address, "--json", "--no-progress").stdout)
@@ -272,6 +330,7 @@ def test_a_worker_killed_during_the_campaign_changes_nothing(dask_cluster, refer
 
 
 # -- the embedded cluster -------------------------------------------------------------------------------------
+
 
 def test_sigkill_of_the_client_half_way_then_resume(reference, folder, campaign_file) -> None:
     db = folder / "killed.sqlite"
@@ -329,15 +388,25 @@ def test_every_listening_socket_of_the_embedded_cluster_is_on_loopback() -> None
 
 # -- cases and bad input ----------------------------------------------------------------------------------
 
+
 def test_cases_are_self_contained_and_the_product_of_the_axes(tmp_path) -> None:
     import pickle
 
     from ffsr_pin.campaign import load_campaign
     from ffsr_pin.campaign.tasks import case_problem, run_chunk
 
-    campaign = load_campaign(write_campaign(tmp_path, axes={
-        "path": [PAPER_PATH], "singularity.margin": [-5.0, -10.0], "momentum": [[0, 0, 0], [0, 0, 0.5]], "samples": [8, 16],
-    }, chunk=5))
+    campaign = load_campaign(
+        write_campaign(
+            tmp_path,
+            axes={
+                "path": [PAPER_PATH],
+                "singularity.margin": [-5.0, -10.0],
+                "momentum": [[0, 0, 0], [0, 0, 0.5]],
+                "samples": [8, 16],
+            },
+            chunk=5,
+        )
+    )
     assert len(campaign.cases) == 8 and campaign.tasks == 4 * 2 + 4 * 4
     assert len({c.key for c in campaign.cases}) == 8
     case = pickle.loads(pickle.dumps(campaign.cases[0]))
@@ -348,9 +417,17 @@ def test_cases_are_self_contained_and_the_product_of_the_axes(tmp_path) -> None:
     # A worker builds a case's model once: another unpickled copy of the case finds it in the cache.
     assert case_problem(pickle.loads(pickle.dumps(case))) is case_problem(case)
     assert case_problem(campaign.cases[1]) is not case_problem(case)
-    explicit = load_campaign(write_campaign(tmp_path, "explicit.yaml", axes=None, cases=[
-        {"name": "drifting", "path": PAPER_PATH, "momentum": [0, 0, 0.5]}, {"singularity.margin": -7},
-    ]))
+    explicit = load_campaign(
+        write_campaign(
+            tmp_path,
+            "explicit.yaml",
+            axes=None,
+            cases=[
+                {"name": "drifting", "path": PAPER_PATH, "momentum": [0, 0, 0.5]},
+                {"singularity.margin": -7},
+            ],
+        )
+    )
     assert [c.name for c in explicit.cases] == ["drifting", "singularity.margin=-7"]
     assert explicit.axes == ["path", "singularity.margin", "momentum"]
 
@@ -359,7 +436,12 @@ def test_a_path_axis_takes_any_path_type(tmp_path) -> None:
     from ffsr_pin.campaign import load_campaign
     from ffsr_pin.campaign.tasks import case_problem
 
-    corner = {"name": "corner", "type": "polyline", "points": [[1.0, 0.0, 0.0], [0.2, 0.9, 0.3], [-0.5, 0.8, 0.3317]], "duration": 200.0}
+    corner = {
+        "name": "corner",
+        "type": "polyline",
+        "points": [[1.0, 0.0, 0.0], [0.2, 0.9, 0.3], [-0.5, 0.8, 0.3317]],
+        "duration": 200.0,
+    }
     campaign = load_campaign(write_campaign(tmp_path, axes={"path": [PAPER_PATH, corner]}))
     assert [c.name for c in campaign.cases] == ["path=paper", "path=corner"]
     path = case_problem(campaign.cases[1]).path
@@ -386,7 +468,9 @@ def error_of(*args) -> str:
 
 
 def test_bad_campaigns_are_one_line_errors(tmp_path) -> None:
-    assert "unknown axis key 'singularity.measure'" in error_of(write_campaign(tmp_path, axes={"singularity.measure": ["det"]}))
+    assert "unknown axis key 'singularity.measure'" in error_of(
+        write_campaign(tmp_path, axes={"singularity.measure": ["det"]})
+    )
     assert "axes.momentum is empty" in error_of(write_campaign(tmp_path, axes={"momentum": []}))
     bad_path = {"name": "flat", "start": [1.0, 0.0], "end": [0.0, 1.0]}
     message = error_of(write_campaign(tmp_path, axes={"path": [PAPER_PATH, bad_path]}))
@@ -403,10 +487,14 @@ def test_a_database_is_never_silently_reused(reference, tmp_path, campaign_file)
     db = tmp_path / "copy.sqlite"
     db.write_bytes(reference[0].read_bytes())
     assert "already holds this campaign (16 of 16 chunks done)" in error_of(campaign_file, "--db", db)
-    other = write_campaign(tmp_path, "other.yaml", axes={"path": [PAPER_PATH, SHORT_PATH], "singularity.margin": [-5.0, -12.0]})
+    other = write_campaign(
+        tmp_path, "other.yaml", axes={"path": [PAPER_PATH, SHORT_PATH], "singularity.margin": [-5.0, -12.0]}
+    )
     assert "holds another campaign" in error_of(other, "--db", db)
     message = error_of(other, "--db", db, "--resume")
-    assert "2 case(s) differ or are new: path=paper, singularity.margin=-12; path=short, singularity.margin=-12" in message
+    assert (
+        "2 case(s) differ or are new: path=paper, singularity.margin=-12; path=short, singularity.margin=-12" in message
+    )
     assert "2 stored case(s) are not in the file" not in message  # the ids are the same, their keys differ
     junk = tmp_path / "junk.sqlite"
     junk.write_text("not a database")

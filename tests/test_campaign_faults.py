@@ -46,8 +46,12 @@ def _child_setup(file_size: int | None = None, memory: int | None = None):
 
 def start(*args, env=ENV, prefix=(), **limits) -> subprocess.Popen:
     return subprocess.Popen(
-        [*prefix, sys.executable, "-m", "ffsr_pin", "campaign", *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-        env=env, cwd=ROOT, preexec_fn=_child_setup(**limits),
+        [*prefix, sys.executable, "-m", "ffsr_pin", "campaign", *args],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        env=env,
+        cwd=ROOT,
+        preexec_fn=_child_setup(**limits),
     )
 
 
@@ -165,11 +169,14 @@ def db_files(folder: Path, name: str) -> list[str]:
 
 # -- 1. --force keeps the old database until the new one holds something ------------------------------------
 
+
 def test_force_with_a_bad_scheduler_keeps_the_old_database(reference, tmp_path, campaign_file) -> None:
     db = tmp_path / "keep.sqlite"
     shutil.copy(reference, db)
     before = db.read_bytes()
-    error_of(campaign_file, "--db", db, "--force", "--scheduler", f"tcp://127.0.0.1:{free_port()}", texts=("cannot reach",))
+    error_of(
+        campaign_file, "--db", db, "--force", "--scheduler", f"tcp://127.0.0.1:{free_port()}", texts=("cannot reach",)
+    )
     assert db.read_bytes() == before
     assert db_files(tmp_path, "keep.sqlite") == ["keep.sqlite"]  # no temporary database, no lock left behind
 
@@ -220,16 +227,31 @@ def test_force_interrupted_after_a_chunk_replaces_the_old_database(reference, tm
 
 # -- 2. one run owns a database ---------------------------------------------------------------------------
 
+
 def test_a_second_run_on_a_database_in_use_is_refused(tmp_path, campaign_file, scheduler) -> None:
     address, _ = scheduler  # no worker: the first run holds the database while it waits for one
     db = tmp_path / "owned.sqlite"
-    first = start(str(campaign_file), "--db", str(db), "--scheduler", address, "--no-progress",
-                  env=dict(ENV, DASK_FFSR__CAMPAIGN__NO_WORKER_TIMEOUT="600s"))
+    first = start(
+        str(campaign_file),
+        "--db",
+        str(db),
+        "--scheduler",
+        address,
+        "--no-progress",
+        env=dict(ENV, DASK_FFSR__CAMPAIGN__NO_WORKER_TIMEOUT="600s"),
+    )
     try:
         wait_for(lambda: db.exists() or first.poll() is not None, what="database of the first run")
         for flags in (("--resume",), ("--force",)):
-            message = error_of(campaign_file, "--db", db, *flags, "--scheduler", address,
-                               texts=(f"{db} is in use by another run (pid {first.pid})",))
+            message = error_of(
+                campaign_file,
+                "--db",
+                db,
+                *flags,
+                "--scheduler",
+                address,
+                texts=(f"{db} is in use by another run (pid {first.pid})",),
+            )
             assert "--force" not in message.split("(pid")[1]
     finally:
         if first.poll() is None:
@@ -241,11 +263,14 @@ def test_a_second_run_on_a_database_in_use_is_refused(tmp_path, campaign_file, s
 
 # -- 3. --db names a database -----------------------------------------------------------------------------
 
+
 def test_db_must_be_a_database_file(reference, tmp_path, campaign_file) -> None:
     own = tmp_path / "c.yaml"
     own.write_text(campaign_file.read_text())
     before = own.read_text()
-    message = error_of(own, "--db", own, "--force", texts=("c.yaml exists and is neither named like a database", "never replaced"))
+    message = error_of(
+        own, "--db", own, "--force", texts=("c.yaml exists and is neither named like a database", "never replaced")
+    )
     assert "add --force" not in message
     assert own.read_text() == before
     message = error_of(campaign_file, "--db", tmp_path, texts=("is a folder", "give a database file in it"))
@@ -259,6 +284,7 @@ def test_db_must_be_a_database_file(reference, tmp_path, campaign_file) -> None:
 
 
 # -- 4. reports never write -------------------------------------------------------------------------------
+
 
 def test_report_of_another_sqlite_file_leaves_nothing_behind(tmp_path) -> None:
     other = tmp_path / "other.sqlite"
@@ -293,6 +319,7 @@ def test_report_of_a_database_on_a_read_only_folder(reference) -> None:
 
 # -- 5. failures of the database and of the names ------------------------------------------------------------
 
+
 def test_a_damaged_database_is_one_line(reference, tmp_path, campaign_file) -> None:
     garbage = tmp_path / "garbage.sqlite"
     garbage.write_bytes(b"SQLite format 3\x00" + os.urandom(8192))
@@ -313,13 +340,31 @@ def test_a_damaged_database_is_one_line(reference, tmp_path, campaign_file) -> N
         stream.seek((root - 1) * page_size)
         stream.write(b"\xff" * page_size)
     error_of("--report", damaged, texts=("damaged.sqlite is damaged",))
-    error_of(campaign_file, "--db", damaged, "--resume", "--workers", 1, "--no-progress", texts=("damaged.sqlite is damaged",))
+    error_of(
+        campaign_file,
+        "--db",
+        damaged,
+        "--resume",
+        "--workers",
+        1,
+        "--no-progress",
+        texts=("damaged.sqlite is damaged",),
+    )
 
 
 def test_a_file_size_limit_under_the_database_is_one_line_and_status_1(tmp_path, campaign_file) -> None:
     db = tmp_path / "limited.sqlite"
-    error_of(campaign_file, "--db", db, "--workers", 1, "--no-progress", status=1, texts=("limited.sqlite", "ulimit -f"),
-             file_size=8192)
+    error_of(
+        campaign_file,
+        "--db",
+        db,
+        "--workers",
+        1,
+        "--no-progress",
+        status=1,
+        texts=("limited.sqlite", "ulimit -f"),
+        file_size=8192,
+    )
     assert db_files(tmp_path, "limited.sqlite") == []
 
 
@@ -348,37 +393,63 @@ def test_file_names_that_are_not_utf8(reference, tmp_path, campaign_file) -> Non
 
 # -- 6. the campaign file is read as a configuration is --------------------------------------------------------
 
+
 def test_a_key_given_twice_in_a_campaign_is_refused(tmp_path) -> None:
     path = tmp_path / "twice.yaml"
-    path.write_text(f"configuration: {EXAMPLE2}\nsamples: 16\nchunk: 8\nsamples: 32\naxes: {{singularity.margin: [-5.0]}}\n")
+    path.write_text(
+        f"configuration: {EXAMPLE2}\nsamples: 16\nchunk: 8\nsamples: 32\naxes: {{singularity.margin: [-5.0]}}\n"
+    )
     error_of(path, "--db", tmp_path / "t.sqlite", texts=("twice.yaml", "'samples' appears twice"))
 
 
 # -- 7. sizes are checked before anything is built ---------------------------------------------------------------
 
+
 def test_workers_are_bounded_as_in_scan(tmp_path, campaign_file) -> None:
-    error_of(campaign_file, "--db", tmp_path / "w.sqlite", "--workers", 10 ** 22, texts=("--workers must be an integer from 0 to",))
+    error_of(
+        campaign_file,
+        "--db",
+        tmp_path / "w.sqlite",
+        "--workers",
+        10**22,
+        texts=("--workers must be an integer from 0 to",),
+    )
 
 
 def test_a_huge_product_of_axes_is_refused_before_any_case_is_built(tmp_path) -> None:
-    axes = {"singularity.margin": [-5.0 - i / 1000 for i in range(3300)], "momentum": [[0.0, 0.0, i / 1000] for i in range(3300)]}
+    axes = {
+        "singularity.margin": [-5.0 - i / 1000 for i in range(3300)],
+        "momentum": [[0.0, 0.0, i / 1000] for i in range(3300)],
+    }
     huge = write_campaign(tmp_path, "huge.yaml", samples=1, chunk=1, axes=axes)  # 10,890,000 cases
     cases = [((huge,), ("10,890,000 tasks", "--yes")), ((huge, "--yes"), ("number of cases", "too many"))]
-    processes = [start(*map(_arg, args), "--db", str(tmp_path / f"h{i}.sqlite"), memory=2 * 2 ** 30) for i, (args, _) in enumerate(cases)]
+    processes = [
+        start(*map(_arg, args), "--db", str(tmp_path / f"h{i}.sqlite"), memory=2 * 2**30)
+        for i, (args, _) in enumerate(cases)
+    ]
     for process, (_, texts) in zip(processes, cases):
         one_line(finish(process, timeout=120), 2, *texts)
 
 
 def test_a_sample_count_too_large_for_memory_is_refused(tmp_path) -> None:
-    big = write_campaign(tmp_path, "big.yaml", samples=10 ** 12, chunk=10 ** 12)  # 2 tasks only
-    error_of(big, "--db", tmp_path / "b.sqlite", texts=("samples", "too many"), memory=2 * 2 ** 30)
+    big = write_campaign(tmp_path, "big.yaml", samples=10**12, chunk=10**12)  # 2 tasks only
+    error_of(big, "--db", tmp_path / "b.sqlite", texts=("samples", "too many"), memory=2 * 2**30)
 
 
 # -- 8. the scheduler -------------------------------------------------------------------------------------
 
+
 def test_a_scheduler_that_never_answers_is_one_line(tmp_path, campaign_file) -> None:
     with listener() as silent:
-        error_of(campaign_file, "--db", tmp_path / "s.sqlite", "--scheduler", silent, texts=("did not answer", silent), timeout=120)
+        error_of(
+            campaign_file,
+            "--db",
+            tmp_path / "s.sqlite",
+            "--scheduler",
+            silent,
+            texts=("did not answer", silent),
+            timeout=120,
+        )
 
 
 def test_a_refused_port_is_said_as_such(tmp_path, campaign_file) -> None:
@@ -388,25 +459,66 @@ def test_a_refused_port_is_said_as_such(tmp_path, campaign_file) -> None:
 
 def test_a_service_that_is_not_dask_is_not_a_dask_scheduler(tmp_path, campaign_file) -> None:
     with listener(b"HTTP/1.0 200 OK\r\nContent-Length: 0\r\n\r\n") as http:
-        error_of(campaign_file, "--db", tmp_path / "h.sqlite", "--scheduler", http, texts=("is not a Dask scheduler",), timeout=120)
+        error_of(
+            campaign_file,
+            "--db",
+            tmp_path / "h.sqlite",
+            "--scheduler",
+            http,
+            texts=("is not a Dask scheduler",),
+            timeout=120,
+        )
 
 
 @pytest.fixture
 def scheduler(tmp_path):
     """A `dask scheduler` on 127.0.0.1 (random ports) and a function that starts a worker without a nanny."""
     scheduler_file = tmp_path / "scheduler.json"
-    processes = [subprocess.Popen(
-        [sys.executable, "-m", "distributed.cli.dask_scheduler", "--host", "127.0.0.1", "--port", "0",
-         "--dashboard-address", "127.0.0.1:0", "--scheduler-file", str(scheduler_file)],
-        env=ENV, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, preexec_fn=_child_setup(),
-    )]
+    processes = [
+        subprocess.Popen(
+            [
+                sys.executable,
+                "-m",
+                "distributed.cli.dask_scheduler",
+                "--host",
+                "127.0.0.1",
+                "--port",
+                "0",
+                "--dashboard-address",
+                "127.0.0.1:0",
+                "--scheduler-file",
+                str(scheduler_file),
+            ],
+            env=ENV,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+            preexec_fn=_child_setup(),
+        )
+    ]
 
     def worker() -> subprocess.Popen:
-        processes.append(subprocess.Popen(
-            [sys.executable, "-m", "distributed.cli.dask_worker", "--scheduler-file", str(scheduler_file), "--no-nanny",
-             "--nthreads", "1", "--host", "127.0.0.1", "--dashboard-address", "127.0.0.1:0"],
-            env=ENV, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, preexec_fn=_child_setup(),
-        ))
+        processes.append(
+            subprocess.Popen(
+                [
+                    sys.executable,
+                    "-m",
+                    "distributed.cli.dask_worker",
+                    "--scheduler-file",
+                    str(scheduler_file),
+                    "--no-nanny",
+                    "--nthreads",
+                    "1",
+                    "--host",
+                    "127.0.0.1",
+                    "--dashboard-address",
+                    "127.0.0.1:0",
+                ],
+                env=ENV,
+                stdout=subprocess.DEVNULL,
+                stderr=subprocess.DEVNULL,
+                preexec_fn=_child_setup(),
+            )
+        )
         return processes[-1]
 
     try:
@@ -422,7 +534,16 @@ def scheduler(tmp_path):
 def test_a_scheduler_without_workers_is_one_line(tmp_path, campaign_file, scheduler) -> None:
     address, _ = scheduler
     db = tmp_path / "w.sqlite"
-    error_of(campaign_file, "--db", db, "--scheduler", address, texts=("no worker for 2 s", "dask worker"), env=NO_WORKER, timeout=120)
+    error_of(
+        campaign_file,
+        "--db",
+        db,
+        "--scheduler",
+        address,
+        texts=("no worker for 2 s", "dask worker"),
+        env=NO_WORKER,
+        timeout=120,
+    )
     assert db_files(tmp_path, "w.sqlite") == []
 
 
@@ -433,6 +554,7 @@ def test_a_cluster_whose_workers_all_died_is_one_line(tmp_path, scheduler) -> No
     victim = worker()
     run = start(str(slow), "--db", str(db), "--scheduler", address, "--no-progress", "--no-robustness", env=NO_WORKER)
     try:
+
         def chunks() -> int:
             try:
                 with contextlib.closing(sqlite3.connect(f"file:{db}?mode=ro", uri=True)) as connection:
@@ -451,6 +573,7 @@ def test_a_cluster_whose_workers_all_died_is_one_line(tmp_path, scheduler) -> No
 
 # -- 9. the report tells unfinished cases apart ---------------------------------------------------------------
 
+
 def test_an_unfinished_case_is_shown_as_unfinished(reference, tmp_path) -> None:
     db = tmp_path / "half.sqlite"
     shutil.copy(reference, db)
@@ -467,13 +590,16 @@ def test_an_unfinished_case_is_shown_as_unfinished(reference, tmp_path) -> None:
 
 # -- 10. a busy port 8787 -----------------------------------------------------------------------------------
 
+
 def test_a_busy_port_8787_gives_no_warning(tmp_path, campaign_file) -> None:
     busy = socket.socket()
     try:
         with contextlib.suppress(OSError):  # taken already by another program: busy all the same
             busy.bind(("127.0.0.1", 8787))
             busy.listen(1)
-        code, _, err = ffsr(campaign_file, "--db", tmp_path / "p.sqlite", "--workers", 1, "--no-progress", "--no-robustness")
+        code, _, err = ffsr(
+            campaign_file, "--db", tmp_path / "p.sqlite", "--workers", 1, "--no-progress", "--no-robustness"
+        )
     finally:
         busy.close()
     assert code == 0, err

@@ -15,9 +15,8 @@ from pathlib import Path
 
 import pytest
 import yaml
-from PIL import Image
-
 from cdp import CHROMIUM, Browser
+from PIL import Image
 from test_campaign import EXAMPLE2, error_of, ffsr
 
 needs_chromium = pytest.mark.skipif(CHROMIUM is None, reason="chromium is not installed (apt-get install -y chromium)")
@@ -27,8 +26,12 @@ needs_chromium = pytest.mark.skipif(CHROMIUM is None, reason="chromium is not in
 def run(tmp_path_factory) -> dict:
     folder = tmp_path_factory.mktemp("campaign-report")
     campaign = folder / "tiny.yaml"
-    campaign.write_text(yaml.safe_dump({"configuration": str(EXAMPLE2), "samples": 32, "chunk": 32,
-                                        "axes": {"singularity.margin": [-5.0, -10.0]}}, sort_keys=False))
+    campaign.write_text(
+        yaml.safe_dump(
+            {"configuration": str(EXAMPLE2), "samples": 32, "chunk": 32, "axes": {"singularity.margin": [-5.0, -10.0]}},
+            sort_keys=False,
+        )
+    )
     db = folder / "tiny.sqlite"
     ffsr(campaign, "--db", db, "--workers", 1, "--no-progress")
     page = folder / "tiny.html"
@@ -95,11 +98,17 @@ def test_every_case_row_has_the_fraction_of_the_json_report(run):
     assert [r[1][0].removesuffix("best case").strip() for r in rows] == [c["name"] for c in cases]
     for (_, cells), case in zip(rows, cases):
         assert float(cells[column]) == pytest.approx(case["admissible_fraction"], abs=5e-5)  # printed with 4 decimals
-        assert float(cells[header[1].index("min |measure| of the best attitude [-]")]) == pytest.approx(case["best_min_abs_measure"], abs=5e-5)
+        assert float(cells[header[1].index("min |measure| of the best attitude [-]")]) == pytest.approx(
+            case["best_min_abs_measure"], abs=5e-5
+        )
     # The best case is the one of largest admissible fraction (the smaller margin |S0| here), and only it is marked.
     best = max(range(len(cases)), key=lambda k: cases[k]["admissible_fraction"])
-    assert [("best" in cls.split(), "best case" in cells[0]) for cls, cells in rows] == [(k == best, k == best) for k in range(len(cases))]
-    assert cases[best]["name"] in re.search(r'<p class="verdict">([^<]*)</p>', run["page"].read_text(encoding="utf-8")).group(1)
+    assert [("best" in cls.split(), "best case" in cells[0]) for cls, cells in rows] == [
+        (k == best, k == best) for k in range(len(cases))
+    ]
+    assert cases[best]["name"] in re.search(
+        r'<p class="verdict">([^<]*)</p>', run["page"].read_text(encoding="utf-8")
+    ).group(1)
 
 
 @needs_chromium
@@ -111,7 +120,9 @@ def test_page_in_a_browser_offline(run):
         browser.advance(100)
         assert browser.console_errors() == []
         assert browser.external_requests() == []
-        assert browser.evaluate("(() => { const i = document.querySelector('#figure-fraction img'); return i.complete && i.naturalWidth > 100; })()")
+        assert browser.evaluate(
+            "(() => { const i = document.querySelector('#figure-fraction img'); return i.complete && i.naturalWidth > 100; })()"
+        )
         assert browser.evaluate("document.querySelectorAll('#cases-table tbody tr').length") == 2
         shot = browser.screenshot(run["folder"] / "page.png")
     assert Image.open(shot).size[1] > 900  # the whole page
@@ -130,7 +141,9 @@ def test_an_existing_page_needs_force(run):
 
 
 def test_bad_databases_are_one_line_errors(run, tmp_path):
-    assert "campaign database not found" in error_of("--report", tmp_path / "none.sqlite", "--html", tmp_path / "r.html")
+    assert "campaign database not found" in error_of(
+        "--report", tmp_path / "none.sqlite", "--html", tmp_path / "r.html"
+    )
     junk = tmp_path / "junk.sqlite"
     junk.write_text("not a database")
     assert "is not a campaign database" in error_of("--report", junk, "--html", tmp_path / "r.html")

@@ -16,8 +16,16 @@ from pathlib import Path
 
 import pytest
 import yaml
-
-from test_campaign import EXAMPLE2, done_chunks, error_of, ffsr, start_campaign, summary_rows, wait_gone, wait_for_workers
+from test_campaign import (
+    EXAMPLE2,
+    done_chunks,
+    error_of,
+    ffsr,
+    start_campaign,
+    summary_rows,
+    wait_for_workers,
+    wait_gone,
+)
 
 MARGINS = [-5.0, -10.0, -100.0]
 CHUNKS = 6  # 3 cases × 64 attitudes / 32 per chunk
@@ -39,8 +47,12 @@ def folder(tmp_path_factory) -> Path:
 @pytest.fixture(scope="module")
 def campaign_file(folder) -> Path:
     path = folder / "margins.yaml"
-    path.write_text(yaml.safe_dump({"configuration": str(EXAMPLE2), "samples": 64, "chunk": 32,
-                                    "axes": {"singularity.margin": MARGINS}}, sort_keys=False))
+    path.write_text(
+        yaml.safe_dump(
+            {"configuration": str(EXAMPLE2), "samples": 64, "chunk": 32, "axes": {"singularity.margin": MARGINS}},
+            sort_keys=False,
+        )
+    )
     return path
 
 
@@ -54,8 +66,8 @@ def reference(folder, campaign_file) -> dict:
 
 
 def test_each_radius_is_the_one_of_a_scan_of_the_same_attitudes(reference, campaign_file) -> None:
-    from ffsr_pin.campaign import load_campaign
     from ffsr_pin.analysis.scan import scan_attitudes
+    from ffsr_pin.campaign import load_campaign
 
     payload = reference["payload"]
     assert payload["run"] == {"chunks": CHUNKS, "already_done": 0, "computed": CHUNKS, "workers": 2, "radii": 2}
@@ -91,12 +103,18 @@ def test_the_table_and_the_report_show_the_stored_radius(reference, folder) -> N
     report = json.loads(ffsr("--report", reference["db"], "--json", "--csv", folder / "table.csv").stdout)
     assert [c["robustness_deg"] for c in report["cases"]] == stored
     csv_rows = (folder / "table.csv").read_text().splitlines()
-    assert csv_rows[0].endswith(",robustness_deg") and csv_rows[1].endswith(f",{stored[0]!r}") and csv_rows[3].endswith(",")
+    assert (
+        csv_rows[0].endswith(",robustness_deg")
+        and csv_rows[1].endswith(f",{stored[0]!r}")
+        and csv_rows[3].endswith(",")
+    )
 
 
 def test_no_robustness_leaves_the_radii_empty_and_resume_fills_them(reference, folder, campaign_file) -> None:
     db = folder / "no_robustness.sqlite"
-    payload = json.loads(ffsr(campaign_file, "--db", db, "--workers", 2, "--no-robustness", "--json", "--no-progress").stdout)
+    payload = json.loads(
+        ffsr(campaign_file, "--db", db, "--workers", 2, "--no-robustness", "--json", "--no-progress").stdout
+    )
     assert payload["run"]["computed"] == CHUNKS and payload["run"]["radii"] == 0
     assert radii(db) == [None, None, None]
     assert [c["robustness_note"] for c in payload["cases"]] == ["not computed", "not computed", "none admissible"]
@@ -140,18 +158,26 @@ def test_a_stored_radius_is_not_computed_again(reference, folder, campaign_file)
 def test_report_refuses_the_flags_of_a_run(reference) -> None:
     message = error_of("--report", reference["db"], "--no-robustness")
     assert "--no-robustness is not used with --report" in message
-    assert "--resume, --no-robustness are not used" in error_of("--report", reference["db"], "--resume", "--no-robustness")
+    assert "--resume, --no-robustness are not used" in error_of(
+        "--report", reference["db"], "--resume", "--no-robustness"
+    )
 
 
 def test_a_planar_case_has_the_radius_in_theta0_of_a_scan(tmp_path) -> None:
     """Example 1 (planar): the radius is ±δ in θ0 (two directions per shell), as `ffsr scan` gives it."""
-    from ffsr_pin.campaign import load_campaign
     from ffsr_pin.analysis.scan import scan_attitudes
+    from ffsr_pin.campaign import load_campaign
 
     campaign = tmp_path / "planar.yaml"
-    campaign.write_text(yaml.safe_dump({"configuration": str(EXAMPLE2.with_name("example1.yaml")), "samples": 90, "chunk": 45}))
-    payload = json.loads(ffsr(campaign, "--db", tmp_path / "planar.sqlite", "--workers", 1, "--json", "--no-progress").stdout)
+    campaign.write_text(
+        yaml.safe_dump({"configuration": str(EXAMPLE2.with_name("example1.yaml")), "samples": 90, "chunk": 45})
+    )
+    payload = json.loads(
+        ffsr(campaign, "--db", tmp_path / "planar.sqlite", "--workers", 1, "--json", "--no-progress").stdout
+    )
     (case,) = load_campaign(campaign).cases
     scan = scan_attitudes(case.config(), case.attitudes(), workers=1, progress=False, robustness=True)
-    assert scan.robustness.directions == 2 and scan.robustness.centre.theta0_deg == payload["cases"][0]["best_theta0_deg"]
+    assert (
+        scan.robustness.directions == 2 and scan.robustness.centre.theta0_deg == payload["cases"][0]["best_theta0_deg"]
+    )
     assert payload["cases"][0]["robustness_deg"] == pytest.approx(scan.robustness.degrees, abs=1e-9)

@@ -45,8 +45,20 @@ def test_follow_example2_random_attitude(capsys, root):
 
 def test_follow_example2_back_to_start(capsys, root):
     out = run_json(
-        capsys, "follow", str(root / "configs/example2.yaml"),
-        "--q", "0.1", "2.3", "-2.9417", "--quat", "0.0697", "-0.4808", "-0.3066", "-0.8186", "--to", "start",
+        capsys,
+        "follow",
+        str(root / "configs/example2.yaml"),
+        "--q",
+        "0.1",
+        "2.3",
+        "-2.9417",
+        "--quat",
+        "0.0697",
+        "-0.4808",
+        "-0.3066",
+        "-0.8186",
+        "--to",
+        "start",
     )
     quat = np.array(out["end"]["quaternion"])
     paper = np.array([0.0431, -0.3657, -0.3598, -0.8573])
@@ -73,7 +85,22 @@ def test_info_on_config_and_on_urdf(capsys, root):
         (["follow", "{tmp}/missing.yaml"], "configuration file not found"),
         (["follow", "{root}/configs/example1.yaml", "--quat", "0", "0", "0.5", "0.5"], "norm"),
         (["follow", "{root}/configs/example2.yaml", "--theta0", "10"], "planar systems"),
-        (["follow", "{root}/configs/example2.yaml", "--q", "0.3", "2.3", "-2.9", "--quat", "0.0697", "-0.4808", "-0.3066", "-0.8186"], "off the path"),
+        (
+            [
+                "follow",
+                "{root}/configs/example2.yaml",
+                "--q",
+                "0.3",
+                "2.3",
+                "-2.9",
+                "--quat",
+                "0.0697",
+                "-0.4808",
+                "-0.3066",
+                "-0.8186",
+            ],
+            "off the path",
+        ),
         (["follow", "{root}/configs/example2.yaml", "--q", "0.3", "2.3"], "--q needs 3"),
         (["follow", "{root}/configs/example1.yaml", "--theta0", "nan"], "finite"),
         (["info", "{tmp}/nope.urdf"], "URDF file not found"),
@@ -82,7 +109,9 @@ def test_info_on_config_and_on_urdf(capsys, root):
 )
 def test_bad_input_exits_2_with_one_line(argv, expected, capsys, root, tmp_path):
     argv = [a.format(root=root, tmp=tmp_path) for a in argv]
-    status = main(argv) if "--to" not in argv and "nan" not in argv else _argparse_status(argv)  # argparse's own checks exit
+    status = (
+        main(argv) if "--to" not in argv and "nan" not in argv else _argparse_status(argv)
+    )  # argparse's own checks exit
     err = capsys.readouterr().err
     assert status == 2
     assert expected in err
@@ -102,9 +131,18 @@ def _argparse_status(argv):
         ("robot:\n  urdf: x.urdf\n", "robot.end_effector"),
         ("robot:\n  urdf: ../x.urdf\n  end_effector: ee\npath:\n  start: [1, 0]\n  end: [1, 0]\n", "zero length"),
         ("robot:\n  urdf: x.urdf\n  end_effector: ee\npath:\n  start: [1, .nan]\n  end: [0, 1]\n", "finite"),
-        ("robot:\n  urdf: x.urdf\n  end_effector: ee\npath:\n  start: [1, 0]\n  end: [0, 1]\nsingularity:\n  measure: det\n", "singularity.measure 'det' is unknown"),
-        ("robot:\n  urdf: x.urdf\n  end_effector: ee\npath:\n  start: [1, 0]\n  end: [0, 1]\nmomentum: [0, 0]\n", "momentum must have 3"),
-        ("robot:\n  urdf: x.urdf\n  end_effector: ee\npath:\n  start: [1, 0]\n  end: [0, 1]\n  speed: 3\n", "unknown key path.speed"),
+        (
+            "robot:\n  urdf: x.urdf\n  end_effector: ee\npath:\n  start: [1, 0]\n  end: [0, 1]\nsingularity:\n  measure: det\n",
+            "singularity.measure 'det' is unknown",
+        ),
+        (
+            "robot:\n  urdf: x.urdf\n  end_effector: ee\npath:\n  start: [1, 0]\n  end: [0, 1]\nmomentum: [0, 0]\n",
+            "momentum must have 3",
+        ),
+        (
+            "robot:\n  urdf: x.urdf\n  end_effector: ee\npath:\n  start: [1, 0]\n  end: [0, 1]\n  speed: 3\n",
+            "unknown key path.speed",
+        ),
     ],
 )
 def test_bad_configuration_exits_2(yaml_text, expected, tmp_path, capsys):
@@ -129,7 +167,8 @@ def test_console_script_runs_as_a_process(root):
     """The installed `ffsr` entry point: exit status 2 and no traceback on a user error."""
     proc = subprocess.run(
         [sys.executable, "-m", "ffsr_pin", "follow", str(root / "configs/example1.yaml"), "--quat", "1", "1", "0", "0"],
-        capture_output=True, text=True,
+        capture_output=True,
+        text=True,
     )
     assert proc.returncode == 2 and "Traceback" not in proc.stderr and "norm" in proc.stderr
 

@@ -22,21 +22,21 @@ import pytest
 import yaml
 from scipy.interpolate import CubicSpline
 
-from ffsr_pin.model import attitude as att
-from ffsr_pin.cli import main
-from ffsr_pin.config import parse_config
 from ffsr_pin.analysis.dynamics import (
     DEFAULT_SAMPLES,
     DynamicSingularityError,
-    joint_torques,
     constrained_acceleration,
+    joint_torques,
     plan_trajectory,
     rate_derivative,
     rates_in_time,
     reduced_dynamics,
     space_model,
 )
+from ffsr_pin.cli import main
+from ffsr_pin.config import parse_config
 from ffsr_pin.errors import InputValueError
+from ffsr_pin.model import attitude as att
 from ffsr_pin.problem import Problem
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -162,8 +162,16 @@ def test_redundant_arm_route_matches_the_constraint_solve(motions, problems, nam
     for k in np.linspace(3, tr.times.size - 4, 5).astype(int):
         qddot = rate_derivative(problem.follower, tr.times[k], tr.joint_angles[k], tr.quaternions[k])
         assert np.max(np.abs(qddot - tr.joint_accelerations[k])) < 1e-7 * scale
-        a = constrained_acceleration(model, data, problem.robot.ee_frame_id, tr.configurations[k], tr.velocities[k],
-                                     np.zeros(3), [], joint_accelerations=tr.joint_accelerations[k])
+        a = constrained_acceleration(
+            model,
+            data,
+            problem.robot.ee_frame_id,
+            tr.configurations[k],
+            tr.velocities[k],
+            np.zeros(3),
+            [],
+            joint_accelerations=tr.joint_accelerations[k],
+        )
         assert np.max(np.abs(a - tr.accelerations[k])) < 1e-9 * scale
 
 
@@ -219,7 +227,9 @@ def test_configuration_path_depends_on_timing_only_with_momentum():
             quat = problem.attitude(10.0)
             tr = plan_trajectory(problem.follower, problem.start_joint_angles(quat), quat, samples=101)
             assert np.linalg.norm(tr.ee[-1, :2] - [-1.0, 1.5]) < 1e-8
-            ends[h, duration] = np.concatenate([tr.joint_angles[-1], [np.unwrap([0.0, att.planar_angle(tr.quaternions[-1])])[-1]]])
+            ends[h, duration] = np.concatenate(
+                [tr.joint_angles[-1], [np.unwrap([0.0, att.planar_angle(tr.quaternions[-1])])[-1]]]
+            )
     assert np.max(np.abs(ends[0.0, 10.0] - ends[0.0, 20.0])) < 1e-7
     assert np.max(np.abs(ends[0.5, 10.0] - ends[0.5, 20.0])) > 1e-2
 

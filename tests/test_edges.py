@@ -4,12 +4,12 @@ from __future__ import annotations
 
 import pytest
 
+from ffsr_pin.analysis.scan import scan_theta0
 from ffsr_pin.config import parse_config
-from ffsr_pin.planners.planar import plan_planar
 from ffsr_pin.planners import AGREEMENT_DEG, plan
 from ffsr_pin.planners.edges import MarginGap, edge_problem, planar_edges
+from ffsr_pin.planners.planar import plan_planar
 from ffsr_pin.problem import Problem
-from ffsr_pin.analysis.scan import scan_theta0
 
 
 def variant(example1, **sections):
@@ -31,7 +31,9 @@ def test_example1_edge_finder_agrees_with_the_tangency_method(example1):
     check = result.extras["cross_check"]
     assert len(check["edge_finder_edges_deg"]) == 2
     assert check["agree"] and check["max_difference_deg"] <= AGREEMENT_DEG
-    assert result.extras["edge_finder"]["inadmissible_deg"][0] == pytest.approx(result.inadmissible_deg[0], abs=AGREEMENT_DEG)
+    assert result.extras["edge_finder"]["inadmissible_deg"][0] == pytest.approx(
+        result.inadmissible_deg[0], abs=AGREEMENT_DEG
+    )
     # Each edge is located to 1e-3°: f changes sign across it.
     gap = MarginGap(edge_problem(example1))
     for edge in result.extras["edge_finder"]["edges"]:
@@ -68,7 +70,9 @@ def test_tangency_with_momentum_agrees_with_a_scan(example1):
             continue
         assert sample.admissible == (not inside(sample.theta0_deg, band.inadmissible_deg)), sample.theta0_deg
     # The scan's class changes exactly in the grid cells that hold the band's edges.
-    changes = [s.theta0_deg for s, t in zip(scan.samples, scan.samples[1:] + scan.samples[:1]) if s.admissible != t.admissible]
+    changes = [
+        s.theta0_deg for s, t in zip(scan.samples, scan.samples[1:] + scan.samples[:1]) if s.admissible != t.admissible
+    ]
     assert len(changes) == 2
     for theta in changes:
         assert 0.0 <= min((e - theta) % 360.0 for e in band.edges_deg) <= step
@@ -79,4 +83,3 @@ def test_edges_without_a_margin_are_refused(example1):
 
     with pytest.raises(FfsrError, match="margin"):
         planar_edges(variant(example1, singularity={"measure": "augmented", "margin": 0.0}))
-

@@ -81,7 +81,9 @@ class Independent:
         target = self.points[0]
         best = None
         for guess in ([0.0, 1.0], [1.0, 2.0], [-1.0, 2.5], [2.0, 0.5], [-2.0, 1.5], [3.0, 2.0]):
-            fit = least_squares(lambda q: self.ee_relative(theta, q) - target, guess, xtol=1e-15, ftol=1e-15, gtol=1e-15)
+            fit = least_squares(
+                lambda q: self.ee_relative(theta, q) - target, guess, xtol=1e-15, ftol=1e-15, gtol=1e-15
+            )
             q = np.angle(np.exp(1j * fit.x))
             if np.linalg.norm(fit.fun) < 1e-10 and q[1] > 0 and (best is None or np.linalg.norm(q - best) > 1e-6):
                 best = q
@@ -113,6 +115,7 @@ class Independent:
         sign = np.sign(self.S(y[0], y[1:]))
         smallest = np.inf
         for s0, s1, tangent, end in self.pieces():
+
             def rhs(s, y, tangent=tangent):
                 v = np.linalg.solve(self.system(y[0], y[1:]), np.concatenate([[0.0, 0.0, 0.0], tangent(s)]))
                 return v[2:]
@@ -121,7 +124,9 @@ class Independent:
                 return sign * self.S(y[0], y[1:]) - 0.2 * self.margin
 
             near_singular.terminal = True
-            sol = solve_ivp(rhs, (s0, s1), y, method="DOP853", rtol=1e-10, atol=1e-12, events=near_singular, dense_output=True)
+            sol = solve_ivp(
+                rhs, (s0, s1), y, method="DOP853", rtol=1e-10, atol=1e-12, events=near_singular, dense_output=True
+            )
             if sol.status != 0:
                 return 0.0  # stopped near (or at) a DS
             signed = lambda s: sign * self.S(sol.sol(s)[0], sol.sol(s)[1:])  # noqa: E731
@@ -141,7 +146,9 @@ class Independent:
 
 def cli_json(*args: str) -> dict:
     env = dict(os.environ, PYTHONPATH=str(REPO))
-    done = subprocess.run([sys.executable, "-m", "ffsr_pin", *args, "--json"], capture_output=True, text=True, cwd=REPO, env=env)
+    done = subprocess.run(
+        [sys.executable, "-m", "ffsr_pin", *args, "--json"], capture_output=True, text=True, cwd=REPO, env=env
+    )
     assert done.returncode == 0, done.stderr
     return json.loads(done.stdout)
 
@@ -190,18 +197,22 @@ def test_a_spatial_robot_on_an_arc_gets_the_robust_start_instead_of_section_v():
     import dataclasses
 
     from ffsr_pin.config import PlanConfig, load_config
-    from ffsr_pin.problem import Problem
     from ffsr_pin.planners.spatial import plan_spatial
+    from ffsr_pin.problem import Problem
 
     config = load_config(REPO / "configs" / "example2_arc.yaml")
     quick = dataclasses.replace(config, plan=PlanConfig(samples=48, starts=1, evaluations=12))
     problem = Problem.from_config(quick)
     plan = plan_spatial(problem)
     payload = plan.to_json()
-    assert payload["method"] == "scan and optimisation" and "straight line" in payload["note"] and "arc" in payload["note"]
+    assert (
+        payload["method"] == "scan and optimisation" and "straight line" in payload["note"] and "arc" in payload["note"]
+    )
     assert payload["solutions"] == []
     best = plan.recommended
-    assert best.min_abs_measure >= best.scan_best - 1e-3 * abs(problem.follower.margin)  # never loses the scan's best (to its tolerances)
+    assert best.min_abs_measure >= best.scan_best - 1e-3 * abs(
+        problem.follower.margin
+    )  # never loses the scan's best (to its tolerances)
     check = problem.follow_from_attitude(best.initial_quaternion)
     assert check.min_abs_measure == pytest.approx(best.min_abs_measure, rel=1e-9)
     assert check.admissible == best.admissible

@@ -7,16 +7,15 @@ import dataclasses
 import numpy as np
 import pytest
 
-from ffsr_pin.model import attitude as att
+from ffsr_pin.analysis.classify import classify, classify_chunk, scan_problem
 from ffsr_pin.config import load_config
 from ffsr_pin.follow.engine import BatchFollower
-from ffsr_pin.analysis.classify import classify_chunk
-from ffsr_pin.follow.ik.batched import batch_start_joint_angles
 from ffsr_pin.follow.engine.rates import BatchModel
+from ffsr_pin.follow.ik.batched import batch_start_joint_angles
+from ffsr_pin.model import attitude as att
 from ffsr_pin.model.momentum import singularity_measure, solve_rates
-from ffsr_pin.problem import Problem
-from ffsr_pin.analysis.classify import classify, scan_problem
 from ffsr_pin.model.so3 import so3_grid
+from ffsr_pin.problem import Problem
 
 EPS0 = [0.2, 0.5, 0.3, -0.7874]  # the paper's random attitude of Example 2 (singular at C)
 PAPER_INITIAL = [0.0431, -0.3657, -0.3598, -0.8573]
@@ -166,17 +165,21 @@ def test_backwards_from_a_mid_path_state(example2):
     k = len(forward.fractions) // 2
     state = (forward.joint_angles[k], forward.quaternions[k], forward.fractions[k])
     reference = example2.follower.follow(*state[:2], start_fraction=state[2], to="start")
-    result = BatchFollower(example2.follower, tolerances=TIGHT).follow(state[0][None], state[1][None], state[2], to="start")
+    result = BatchFollower(example2.follower, tolerances=TIGHT).follow(
+        state[0][None], state[1][None], state[2], to="start"
+    )
     assert result.reached[0] and reference.reached
     np.testing.assert_allclose(result.end_joint_angles[0], reference.end.joint_angles, atol=1e-7)
     np.testing.assert_allclose(result.end_joint_angles[0], q0, atol=1e-6)
 
 
 def test_paper_attitudes_are_classified(scan2):
-    singular, inside = classify_chunk(scan2, np.array([att.check_quaternion(EPS0), att.check_quaternion(PAPER_INITIAL)]))
+    singular, inside = classify_chunk(
+        scan2, np.array([att.check_quaternion(EPS0), att.check_quaternion(PAPER_INITIAL)])
+    )
     assert not singular.admissible and singular.stop_reason == "margin" and singular.stop_fraction < 0.568
     assert not inside.admissible and inside.stop_reason == "margin"
-    reaching, = classify_chunk(scan2, att.check_quaternion(PAPER_INITIAL)[None], stop_at_margin=False)
+    (reaching,) = classify_chunk(scan2, att.check_quaternion(PAPER_INITIAL)[None], stop_at_margin=False)
     assert reaching.reached and not reaching.admissible  # the paper's start reaches B (just inside the margin: -4.975)
     assert reaching.min_abs_measure == pytest.approx(4.975, abs=2e-3)
 

@@ -69,7 +69,9 @@ def test_pose_rates_and_measures_equal_the_momentum_layer(ur5_pose, damping):
     r, r_qdot, r_omega = bm.scaled_rates(terms, quats, h_cm, velocity, angular)
     measures = {m: bm.measure(m, terms) for m in ("generalized_jacobian", "augmented")}
     for k in range(K):
-        reference = solve_rates(mm, mm.terms(joints[k]), att.rotation_matrix(quats[k]), h_cm, velocity[k], damping, angular[k])
+        reference = solve_rates(
+            mm, mm.terms(joints[k]), att.rotation_matrix(quats[k]), h_cm, velocity[k], damping, angular[k]
+        )
         np.testing.assert_allclose(r_qdot[k] / r[k], reference.qdot, rtol=1e-9, atol=1e-9)
         np.testing.assert_allclose(r_omega[k] / r[k], reference.omega, rtol=1e-9, atol=1e-9)
         for m, values in measures.items():
@@ -95,8 +97,14 @@ def test_slerp_ends_where_the_accurate_follower_ends(ur5_pose):
     """A slerp of the end-effector to another orientation at B (each sample's ω_E from its own start), followed
     with tight tolerances: the same end states as the per-sample follower, and the end orientation reached."""
     base = ur5_pose.follower
-    follower = PathFollower(base.robot, base.path, base.measure_name, base.margin, orientation="slerp",
-                            end_rotation=pin.rpy.rpyToMatrix(0.3, -0.2, 0.5))
+    follower = PathFollower(
+        base.robot,
+        base.path,
+        base.measure_name,
+        base.margin,
+        orientation="slerp",
+        end_rotation=pin.rpy.rpyToMatrix(0.3, -0.2, 0.5),
+    )
     engine = BatchFollower(follower, tolerances=TIGHT)
     joints, quats = starts(ur5_pose, random_attitudes(24, 6), engine.bm)
     joints, quats = joints[:4], quats[:4]
@@ -115,8 +123,9 @@ def test_waypoint_orientations_on_a_spline_end_where_the_accurate_follower_ends(
     a, b = base.path.start, base.path.end
     path = Spline([a, 0.5 * (a + b) + np.array([0.02, 0.05, 0.03]), b], base.path.duration)
     rotations = [pin.rpy.rpyToMatrix(0.2, 0.1, -0.3), pin.rpy.rpyToMatrix(-0.1, 0.25, 0.2)]
-    follower = PathFollower(base.robot, path, base.measure_name, base.margin, orientation="waypoints",
-                            waypoint_rotations=rotations)
+    follower = PathFollower(
+        base.robot, path, base.measure_name, base.margin, orientation="waypoints", waypoint_rotations=rotations
+    )
     engine = BatchFollower(follower, tolerances=TIGHT)
     _, first_end, _ = engine._span(np.zeros(1), 1.0, np.zeros(1, dtype=int))
     assert first_end[0] == path.waypoint_fractions[1] < 1.0  # the first span ends at the middle waypoint
@@ -154,7 +163,9 @@ def test_128_ur5_pose_attitudes_are_classified_like_the_accurate_follower(ur5_po
 def test_damped_least_squares_is_batched_and_classifies_like_the_follower(example1):
     """With singularity.damping the engine applies (it fell back to the per-sample follower before): it passes the
     DS without stopping, as the follower does, and classifies the same."""
-    config = dataclasses.replace(example1.config, singularity=dataclasses.replace(example1.config.singularity, damping=0.3))
+    config = dataclasses.replace(
+        example1.config, singularity=dataclasses.replace(example1.config.singularity, damping=0.3)
+    )
     problem = Problem.from_config(config)
     assert engine_for(problem) is not None
     quats = np.array([att.planar_quaternion(np.radians(t)) for t in (10.0, 150.0, 200.0, 300.0)])

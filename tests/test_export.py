@@ -27,7 +27,9 @@ def exported(tmp_path: Path, name: str) -> tuple[Path, pin.Model]:
 def test_plain_pinocchio_loads_the_exported_robot_as_ours(tmp_path, name, capsys):
     target, ours = exported(tmp_path, name)
     theirs = pin.buildModelFromUrdf(str(target), pin.JointModelFreeFlyer())  # no package folders: paths are absolute
-    assert [theirs.names[i] for i in range(1, theirs.njoints)][1:] == [ours.names[i] for i in range(1, ours.njoints)][1:]
+    assert [theirs.names[i] for i in range(1, theirs.njoints)][1:] == [ours.names[i] for i in range(1, ours.njoints)][
+        1:
+    ]
     assert (theirs.nq, theirs.nv) == (ours.nq, ours.nv)
     for i in range(1, ours.njoints):
         assert theirs.joints[i].shortname() == ours.joints[i].shortname()
@@ -46,7 +48,9 @@ def test_every_mesh_path_of_the_export_is_an_existing_absolute_file(tmp_path, ca
     meshes = [m.get("filename") for m in etree.parse(str(target)).iter("mesh")]
     assert meshes and all(Path(m).is_absolute() and Path(m).is_file() for m in meshes), meshes
     # the meshes load without package folders: the visual model has every geometry
-    geometry = pin.buildGeomFromUrdf(pin.buildModelFromUrdf(str(target), pin.JointModelFreeFlyer()), str(target), pin.GeometryType.VISUAL)
+    geometry = pin.buildGeomFromUrdf(
+        pin.buildModelFromUrdf(str(target), pin.JointModelFreeFlyer()), str(target), pin.GeometryType.VISUAL
+    )
     assert geometry.ngeoms == len([m for m in etree.parse(str(target)).iter("visual")])
 
 

@@ -38,10 +38,17 @@ def _limits(memory: int | None = None, file_size: int | None = None):
     return apply
 
 
-def start(*args, memory: int | None = None, file_size: int | None = None, stdout=subprocess.PIPE, cwd=None) -> subprocess.Popen:
+def start(
+    *args, memory: int | None = None, file_size: int | None = None, stdout=subprocess.PIPE, cwd=None
+) -> subprocess.Popen:
     return subprocess.Popen(
-        [sys.executable, "-m", "ffsr_pin", *map(str, args)], stdout=stdout, stderr=subprocess.PIPE, env=ENV,
-        cwd=cwd, preexec_fn=_limits(memory, file_size), start_new_session=True,
+        [sys.executable, "-m", "ffsr_pin", *map(str, args)],
+        stdout=stdout,
+        stderr=subprocess.PIPE,
+        env=ENV,
+        cwd=cwd,
+        preexec_fn=_limits(memory, file_size),
+        start_new_session=True,
     )
 
 
@@ -70,7 +77,7 @@ def all_fail(expected_status: int, cases: list[tuple[tuple, tuple[str, ...]]], *
     """Run every (args, texts) case at once (the machine's cores are shared) and check each like :func:`fails`."""
     processes = [start(*args, **kwargs) for args, _ in cases]
     messages = []
-    for process, (args, texts) in zip(processes, cases):
+    for process, (_args, texts) in zip(processes, cases):
         _, err = process.communicate(timeout=180)
         messages.append(one_line(process.returncode, err.decode(), expected_status, *texts))
     return messages
@@ -117,16 +124,28 @@ def wait_for_workers(process: subprocess.Popen, count: int, timeout: float = 60.
 
 # -- 1. a traceback is never the answer -----------------------------------------------------------------------
 
+
 def test_workers_out_of_range_is_one_line():
-    for workers in ["-1", "3000", str(10 ** 30), "two"]:
-        fails(2, "scan", EXAMPLE1, "--workers", workers, "--no-progress", texts=("--workers must be an integer from 0 to",))
+    for workers in ["-1", "3000", str(10**30), "two"]:
+        fails(
+            2,
+            "scan",
+            EXAMPLE1,
+            "--workers",
+            workers,
+            "--no-progress",
+            texts=("--workers must be an integer from 0 to",),
+        )
 
 
 def test_huge_sample_counts_are_refused_before_anything_is_allocated():
     # 2 GB of address space: the old code died with numpy's MemoryError; now the bound refuses it up front
-    cases = [(("scan", EXAMPLE1, "--samples", samples, "--no-progress"), ("--samples", "too many")) for samples in (10 ** 30, 10 ** 9)]
-    cases.append((("torques", EXAMPLE1, "--samples", 10 ** 9), ("--samples", "too many")))
-    all_fail(2, cases, memory=2 * 2 ** 30)
+    cases = [
+        (("scan", EXAMPLE1, "--samples", samples, "--no-progress"), ("--samples", "too many"))
+        for samples in (10**30, 10**9)
+    ]
+    cases.append((("torques", EXAMPLE1, "--samples", 10**9), ("--samples", "too many")))
+    all_fail(2, cases, memory=2 * 2**30)
 
 
 def test_json_to_a_full_disk_is_one_line_and_status_1():
@@ -138,8 +157,10 @@ def test_json_to_a_full_disk_is_one_line_and_status_1():
 
 
 def test_file_size_limit_on_plot_and_html_leaves_no_file(tmp_path):
-    cases = [(("follow", EXAMPLE1, "--plot", tmp_path / "f.png"), ("f.png", "ulimit -f")),
-             (("viz", EXAMPLE1, "--html", tmp_path / "v.html"), ("v.html", "ulimit -f"))]
+    cases = [
+        (("follow", EXAMPLE1, "--plot", tmp_path / "f.png"), ("f.png", "ulimit -f")),
+        (("viz", EXAMPLE1, "--html", tmp_path / "v.html"), ("v.html", "ulimit -f")),
+    ]
     all_fail(1, cases, file_size=16_000)
     assert list(tmp_path.iterdir()) == []  # neither a truncated output nor a temporary file
 
@@ -175,8 +196,13 @@ sys.exit(main())
 
 
 def test_ctrl_c_while_python_loads_the_command_line_module_is_one_line():
-    process = subprocess.run([sys.executable, "-c", INTERRUPT_AT_ARGPARSE, "plan", str(EXAMPLE1)], capture_output=True,
-                             text=True, env=ENV, timeout=60)
+    process = subprocess.run(
+        [sys.executable, "-c", INTERRUPT_AT_ARGPARSE, "plan", str(EXAMPLE1)],
+        capture_output=True,
+        text=True,
+        env=ENV,
+        timeout=60,
+    )
     one_line(process.returncode, process.stderr, 130, prefix="ffsr: interrupted")
 
 
@@ -197,13 +223,15 @@ def test_alias_bomb_is_refused_fast_with_bounded_memory(tmp_path):
     bomb.write_text("\n".join(lines + ["robot: {urdf: *i, end_effector: ee}", "path: {start: *i, end: [0, 1]}"]) + "\n")
     assert bomb.stat().st_size < 800  # 9^9 = 387 million strings once expanded
     started = time.monotonic()
-    message = fails(2, "follow", bomb, memory=2 * 2 ** 30, texts=("bomb.yaml", "aliases", "expand"))
+    message = fails(2, "follow", bomb, memory=2 * 2**30, texts=("bomb.yaml", "aliases", "expand"))
     assert time.monotonic() - started < 30 and len(message) < 300
 
 
 def test_echoed_values_are_cut(tmp_path):
     huge = "x" * 200_000
-    message = fails(2, "follow", config(tmp_path, path__start=[huge, 0.0]), texts=("path.start[0] must be a number", "..."))
+    message = fails(
+        2, "follow", config(tmp_path, path__start=[huge, 0.0]), texts=("path.start[0] must be a number", "...")
+    )
     assert len(message) < 400
     message = fails(2, "scan", EXAMPLE1, "--samples", "9" * 5000, texts=("--samples",))
     assert len(message) < 500
@@ -216,6 +244,7 @@ def test_a_duplicate_key_is_refused(tmp_path):
 
 
 # -- 2. bounded resources ---------------------------------------------------------------------------------------
+
 
 def test_ports_are_bounded():
     for port in ["65536", "-1", "1e30"]:
@@ -231,7 +260,9 @@ def test_numbers_in_the_configuration_have_sane_ranges(tmp_path):
         ({"singularity__margin": 1e200}, ("singularity.margin",)),
         ({"scan__workers": 3000}, ("scan.workers", "cores")),
     ]
-    all_fail(2, [(("torques", config(tmp_path, f"c{i}.yaml", **edits)), texts) for i, (edits, texts) in enumerate(cases)])
+    all_fail(
+        2, [(("torques", config(tmp_path, f"c{i}.yaml", **edits)), texts) for i, (edits, texts) in enumerate(cases)]
+    )
 
 
 def test_a_scan_that_would_run_for_hours_asks_for_yes(tmp_path):
@@ -247,12 +278,19 @@ def test_a_scan_that_would_run_for_hours_asks_for_yes(tmp_path):
 
 # -- 3. signals leave nothing behind ----------------------------------------------------------------------------
 
+
 def test_a_signal_during_a_scan_stops_it_and_its_workers():
     # SIGTERM and SIGHUP behave like Ctrl-C; after SIGKILL, which the scan cannot handle, the kernel's
     # parent-death signal stops the workers. The four scans run at once, each with two workers.
-    expected = {signal.SIGINT: (130, "ffsr: interrupted"), signal.SIGTERM: (143, "ffsr: stopped by SIGTERM"),
-                signal.SIGHUP: (129, "ffsr: stopped by SIGHUP"), signal.SIGKILL: (-signal.SIGKILL, None)}
-    processes = {signum: start("scan", EXAMPLE1, "--samples", "20000", "--workers", "2", "--no-progress") for signum in expected}
+    expected = {
+        signal.SIGINT: (130, "ffsr: interrupted"),
+        signal.SIGTERM: (143, "ffsr: stopped by SIGTERM"),
+        signal.SIGHUP: (129, "ffsr: stopped by SIGHUP"),
+        signal.SIGKILL: (-signal.SIGKILL, None),
+    }
+    processes = {
+        signum: start("scan", EXAMPLE1, "--samples", "20000", "--workers", "2", "--no-progress") for signum in expected
+    }
     workers = {signum: wait_for_workers(process, 2) for signum, process in processes.items()}
     for signum, process in processes.items():
         process.send_signal(signum)
@@ -268,6 +306,7 @@ def test_a_signal_during_a_scan_stops_it_and_its_workers():
 
 # -- 4. files are never clobbered and never half-written ----------------------------------------------------------
 
+
 def test_killed_in_the_middle_of_a_write_the_old_file_is_intact(tmp_path):
     # The old code opened the CSV for writing (truncating it) and wrote rows: a kill left a part of a file.
     old = b"the result of an earlier run\n"
@@ -276,7 +315,19 @@ def test_killed_in_the_middle_of_a_write_the_old_file_is_intact(tmp_path):
         folder = tmp_path / signal.Signals(signum).name
         folder.mkdir()
         (folder / "t.csv").write_bytes(old)
-        runs[signum] = (folder, start("torques", EXAMPLE1, "--samples", "4000", "--csv", folder / "t.csv", "--force", stdout=subprocess.DEVNULL))
+        runs[signum] = (
+            folder,
+            start(
+                "torques",
+                EXAMPLE1,
+                "--samples",
+                "4000",
+                "--csv",
+                folder / "t.csv",
+                "--force",
+                stdout=subprocess.DEVNULL,
+            ),
+        )
     deadline = time.monotonic() + 180
     waiting = dict(runs)
     while waiting:
@@ -303,8 +354,13 @@ def test_the_suffix_is_added_before_the_check_and_no_overwrite_without_force(tmp
     figure = tmp_path / "fig.png"
     written = figure.read_bytes()
     assert written[:8] == b"\x89PNG\r\n\x1a\n"
-    all_fail(2, [(("follow", EXAMPLE1, "--plot", tmp_path / "fig"), ("fig.png exists", "--force")),
-                 (("workspace", EXAMPLE1, "--plot", figure), ("fig.png exists", "--force"))])  # workspace had no --force
+    all_fail(
+        2,
+        [
+            (("follow", EXAMPLE1, "--plot", tmp_path / "fig"), ("fig.png exists", "--force")),
+            (("workspace", EXAMPLE1, "--plot", figure), ("fig.png exists", "--force")),
+        ],
+    )  # workspace had no --force
     assert figure.read_bytes() == written and sorted(p.name for p in tmp_path.iterdir()) == ["fig.png"]
 
 
@@ -323,13 +379,13 @@ def test_the_name_is_claimed_when_the_file_is_written(tmp_path):
 # -- 5. nothing invalid is accepted silently ----------------------------------------------------------------------
 
 URDF_CASES = [
-        ('<mass value="40.0"/>', '<mass value="heavy"/>', ("link 'link1'", "<mass>", "value='heavy'")),
-        ('ixx="1.665"', 'ixx="inf"', ("link 'link1'", "ixx='inf'")),
-        ('<mass value="40.0"/>', '<mass value="-3"/>', ("link 'link1'", "mass -3")),
-        ('ixx="1.665"', 'ixx="-2"', ("link 'link1'", "not positive semi-definite")),
-        ('<axis xyz="0.0 0.0 1.0"/>', '<axis xyz="0 0 0"/>', ("joint 'joint1'", "<axis>", "zero")),
-        ('<axis xyz="0.0 0.0 1.0"/>', '<axis xyz="0 0 1"/><mimic joint="joint2"/>', ("joint 'joint1'", "<mimic>")),
-        ('<origin xyz="0.0 0.0 0.0"', '<origin xyz="0 nan 0"', ("<origin>", "xyz='0 nan 0'")),
+    ('<mass value="40.0"/>', '<mass value="heavy"/>', ("link 'link1'", "<mass>", "value='heavy'")),
+    ('ixx="1.665"', 'ixx="inf"', ("link 'link1'", "ixx='inf'")),
+    ('<mass value="40.0"/>', '<mass value="-3"/>', ("link 'link1'", "mass -3")),
+    ('ixx="1.665"', 'ixx="-2"', ("link 'link1'", "not positive semi-definite")),
+    ('<axis xyz="0.0 0.0 1.0"/>', '<axis xyz="0 0 0"/>', ("joint 'joint1'", "<axis>", "zero")),
+    ('<axis xyz="0.0 0.0 1.0"/>', '<axis xyz="0 0 1"/><mimic joint="joint2"/>', ("joint 'joint1'", "<mimic>")),
+    ('<origin xyz="0.0 0.0 0.0"', '<origin xyz="0 nan 0"', ("<origin>", "xyz='0 nan 0'")),
 ]
 
 
@@ -349,7 +405,9 @@ def test_robot_names_are_literal():
 
 def test_a_start_out_of_reach_has_one_answer_in_every_command(tmp_path):
     far = config(tmp_path, path__start=[10.0, 0.0])
-    messages = all_fail(2, [((command, far), ("out of reach", "path.start")) for command in ("plan", "follow", "scan", "torques")])
+    messages = all_fail(
+        2, [((command, far), ("out of reach", "path.start")) for command in ("plan", "follow", "scan", "torques")]
+    )
     assert len(set(messages)) == 1
 
 

@@ -18,16 +18,17 @@ from pathlib import Path
 import psutil
 import pytest
 import yaml
+from test_bad_input import config_file, fails_cleanly
+from test_faults import ENV, EXAMPLE1, EXAMPLE2, PLANAR_URDF, all_fail, one_line
 
 import ffsr_pin
 from ffsr_pin.errors import FfsrError, InputValueError
-from test_bad_input import config_file, fails_cleanly
-from test_faults import ENV, EXAMPLE1, EXAMPLE2, PLANAR_URDF, all_fail, one_line
 
 REPO = Path(__file__).resolve().parents[1]
 
 
 # -- 1. the Python API checks its arguments as the CLI checks its flags ---------------------------------------
+
 
 @pytest.fixture(scope="module")
 def study1():
@@ -41,10 +42,10 @@ def study1():
         (lambda s: s.scan(samples=True), ("samples must be a positive integer", "True")),
         (lambda s: s.scan(samples="36"), ("samples must be a positive integer",)),
         (lambda s: s.scan(samples=0), ("samples must be a positive integer",)),
-        (lambda s: s.scan(samples=10 ** 30), ("samples", "too many")),  # was a MemoryError (or an OverflowError)
+        (lambda s: s.scan(samples=10**30), ("samples", "too many")),  # was a MemoryError (or an OverflowError)
         (lambda s: s.scan(samples=36, workers=1.5), ("workers must be an integer",)),
         (lambda s: s.torques(samples=2), ("samples must be an integer ≥ 3",)),
-        (lambda s: s.torques(samples=10 ** 12), ("samples", "too many")),
+        (lambda s: s.torques(samples=10**12), ("samples", "too many")),
         (lambda s: s.follow(theta0_deg=1e300), ("theta0_deg must be a finite number from", "1e+300")),
         (lambda s: s.follow(theta0_deg="ten"), ("theta0_deg must be a finite number",)),
         (lambda s: s.follow(theta0_deg=True), ("theta0_deg must be a finite number",)),
@@ -85,8 +86,13 @@ ASCII_ENV = dict(ENV, PYTHONIOENCODING="ascii")
 
 
 def run_ascii(*args, timeout: float = 180) -> subprocess.Popen:
-    return subprocess.Popen([sys.executable, "-m", "ffsr_pin", *map(str, args)], stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, env=ASCII_ENV, start_new_session=True)
+    return subprocess.Popen(
+        [sys.executable, "-m", "ffsr_pin", *map(str, args)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        env=ASCII_ENV,
+        start_new_session=True,
+    )
 
 
 def test_tables_survive_an_ascii_stdout(tmp_path):
@@ -113,6 +119,7 @@ def test_tables_survive_an_ascii_stdout(tmp_path):
 
 
 # -- 3. an empty output file name ------------------------------------------------------------------------------
+
 
 @pytest.mark.parametrize(
     "argv, flag",
@@ -141,10 +148,14 @@ def test_a_folder_as_output_name_is_a_folder(capsys, name):
 
 # -- 5. --playback is bounded ---------------------------------------------------------------------------------
 
+
 @pytest.mark.parametrize("value", ["1e300", "1e9", "601", "0", "-1", "nan", "inf", "six"])
 def test_playback_is_bounded(capsys, tmp_path, value):
-    fails_cleanly(capsys, ["viz", str(EXAMPLE1), "--html", str(tmp_path / "v.html"), "--playback", value],
-                  "--playback must be a finite number from 0.1 to 600")
+    fails_cleanly(
+        capsys,
+        ["viz", str(EXAMPLE1), "--html", str(tmp_path / "v.html"), "--playback", value],
+        "--playback must be a finite number from 0.1 to 600",
+    )
     assert not (tmp_path / "v.html").exists()
 
 
@@ -157,9 +168,12 @@ def test_the_library_bounds_playback_as_the_flag_does(example1):
 
 # -- 6. viz --serve stops on SIGTERM and SIGHUP with their status ----------------------------------------------
 
+
 def _serve() -> subprocess.Popen:
     command = [sys.executable, "-m", "ffsr_pin", "viz", str(EXAMPLE1), "--theta0", "10", "--serve", "--port", "0"]
-    return subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=ENV, cwd=REPO, start_new_session=True)
+    return subprocess.Popen(
+        command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=ENV, cwd=REPO, start_new_session=True
+    )
 
 
 def _url(process: subprocess.Popen) -> str:
@@ -217,11 +231,27 @@ def _mathtext_config(folder: Path) -> Path:
 def test_a_mathtext_joint_name_and_file_name_are_drawn_as_written(tmp_path):
     config = _mathtext_config(tmp_path)
     commands = [
-        ("report", config, "--html", tmp_path / "r.html", "--samples", "24", "--no-animation"),  # the torques figure names the joints
+        (
+            "report",
+            config,
+            "--html",
+            tmp_path / "r.html",
+            "--samples",
+            "24",
+            "--no-animation",
+        ),  # the torques figure names the joints
         ("torques", config, "--theta0", "10", "--plot", tmp_path / "t.png"),  # its title names the file
     ]
-    processes = [subprocess.Popen([sys.executable, "-m", "ffsr_pin", *map(str, c)], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                                  env=ENV, start_new_session=True) for c in commands]
+    processes = [
+        subprocess.Popen(
+            [sys.executable, "-m", "ffsr_pin", *map(str, c)],
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            env=ENV,
+            start_new_session=True,
+        )
+        for c in commands
+    ]
     for command, process in zip(commands, processes):
         _, err = process.communicate(timeout=300)
         assert process.returncode == 0 and b"error" not in err, (command[0], err.decode())
@@ -234,16 +264,43 @@ def test_a_mathtext_case_name_is_drawn_as_written(tmp_path):
     base["robot"]["urdf"] = str(PLANAR_URDF)
     (tmp_path / "base.yaml").write_text(yaml.safe_dump(base))
     campaign = tmp_path / "study.yaml"
-    paths = [{"name": MATHTEXT, "start": [2.0, 0.0], "end": [-1.0, 1.5], "duration": 10.0},
-             {"name": "short $x", "start": [2.0, 0.0], "end": [1.0, 1.0], "duration": 10.0}]
-    campaign.write_text(yaml.safe_dump({"configuration": "base.yaml", "samples": 8, "chunk": 8, "axes": {"path": paths}}))
+    paths = [
+        {"name": MATHTEXT, "start": [2.0, 0.0], "end": [-1.0, 1.5], "duration": 10.0},
+        {"name": "short $x", "start": [2.0, 0.0], "end": [1.0, 1.0], "duration": 10.0},
+    ]
+    campaign.write_text(
+        yaml.safe_dump({"configuration": "base.yaml", "samples": 8, "chunk": 8, "axes": {"path": paths}})
+    )
     db = tmp_path / "study.sqlite"
-    run = [sys.executable, "-m", "ffsr_pin", "campaign", str(campaign), "--db", str(db), "--workers", "1", "--no-robustness",
-           "--no-progress", "--plot", str(tmp_path / "run.png")]
+    run = [
+        sys.executable,
+        "-m",
+        "ffsr_pin",
+        "campaign",
+        str(campaign),
+        "--db",
+        str(db),
+        "--workers",
+        "1",
+        "--no-robustness",
+        "--no-progress",
+        "--plot",
+        str(tmp_path / "run.png"),
+    ]
     done = subprocess.run(run, capture_output=True, text=True, env=ENV, timeout=300, cwd=tmp_path)
     assert done.returncode == 0, done.stderr
-    report = [sys.executable, "-m", "ffsr_pin", "campaign", "--report", str(db), "--html", str(tmp_path / "study.html"),
-              "--plot", str(tmp_path / "report.png")]
+    report = [
+        sys.executable,
+        "-m",
+        "ffsr_pin",
+        "campaign",
+        "--report",
+        str(db),
+        "--html",
+        str(tmp_path / "study.html"),
+        "--plot",
+        str(tmp_path / "report.png"),
+    ]
     done = subprocess.run(report, capture_output=True, text=True, env=ENV, timeout=300, cwd=tmp_path)
     assert done.returncode == 0, done.stderr
     assert MATHTEXT in done.stdout and (tmp_path / "report.png").stat().st_size > 0
@@ -276,10 +333,15 @@ def test_an_internal_error_is_one_line_even_when_its_message_is_not(capsys, monk
     monkeypatch.delenv("FFSR_TRACEBACK", raising=False)
     status = main(["info", str(EXAMPLE1)])
     err = capsys.readouterr().err
-    assert status == 1 and len(err.splitlines()) == 1 and err.startswith("ffsr: internal error: ValueError: $\\nosuchcmd$ ^ Parse")
+    assert (
+        status == 1
+        and len(err.splitlines()) == 1
+        and err.startswith("ffsr: internal error: ValueError: $\\nosuchcmd$ ^ Parse")
+    )
 
 
 # -- 8. an input that exists but is not a regular file ----------------------------------------------------------
+
 
 def _with_urdf(folder: Path, urdf: str, name: str) -> Path:
     data = yaml.safe_load(EXAMPLE1.read_text())
@@ -309,8 +371,14 @@ def test_inputs_that_are_not_regular_files_say_what_they_are(tmp_path):
         (("info", tmp_path / "fifo.urdf"), ("fifo.urdf' is a FIFO (named pipe), not a regular file", "URDF")),
         (("info", tmp_path / "loop.urdf"), ("loop.urdf' is a symbolic link that loops", "URDF")),
         (("info", tmp_path / "folder.urdf"), ("folder.urdf' is a folder", "URDF")),
-        (("plan", _with_urdf(tmp_path, "/dev/zero", "zero.yaml")), ("URDF '/dev/zero' is a device, not a regular file",)),
-        (("plan", _with_urdf(tmp_path, "fifo.urdf", "fifo_robot.yaml")), ("fifo.urdf' is a FIFO", "'fifo.urdf' is relative to")),
+        (
+            ("plan", _with_urdf(tmp_path, "/dev/zero", "zero.yaml")),
+            ("URDF '/dev/zero' is a device, not a regular file",),
+        ),
+        (
+            ("plan", _with_urdf(tmp_path, "fifo.urdf", "fifo_robot.yaml")),
+            ("fifo.urdf' is a FIFO", "'fifo.urdf' is relative to"),
+        ),
         (("plan", _with_urdf(tmp_path, "loop.urdf", "loop_robot.yaml")), ("loop.urdf' is a symbolic link that loops",)),
         (("plan", _with_urdf(tmp_path, "folder.urdf", "folder_robot.yaml")), ("folder.urdf' is a folder",)),
     ]
@@ -319,22 +387,40 @@ def test_inputs_that_are_not_regular_files_say_what_they_are(tmp_path):
 
 # -- 9. path.type, path.points and the orientation's keys ------------------------------------------------------
 
+
 @pytest.mark.parametrize(
     "edits, words",
     [
         ({"path__type": ["line"]}, ("path.type ['line'] is unknown; choose one of line",)),
         ({"path__type": {"line": 1}}, ("path.type", "is unknown")),
-        ({"path__type": "polyline", "path__points": [], "path__start": "DELETE", "path__end": "DELETE"},
-         ("path.points needs at least 2 points, got none",)),
-        ({"path__type": "arc", "path__points": [], "path__start": "DELETE", "path__end": "DELETE"},
-         ("path.points needs at least 3 points, got none",)),
-        ({"path__end_rpy": [0.0, 0.0, 0.1]}, ("path.end_rpy is used only by path.orientation slerp", "the orientation is free",
-                                             "remove path.end_rpy, or set path.orientation: slerp")),
-        ({"path__rpy": [[0.0, 0.0, 0.1]]}, ("path.rpy is used only by path.orientation waypoints", "the orientation is free")),
-        ({"path__orientation": "hold", "path__rpy": [[0.0, 0.0, 0.1]]}, ("path.rpy is used only by path.orientation waypoints",
-                                                                       "the orientation is hold")),
-        ({"path__orientation": "waypoints", "path__rpy": [[0.0, 0.0, 0.1]], "path__end_rpy": [0.0, 0.0, 0.1]},
-         ("path.end_rpy is used only by path.orientation slerp", "the orientation is waypoints")),
+        (
+            {"path__type": "polyline", "path__points": [], "path__start": "DELETE", "path__end": "DELETE"},
+            ("path.points needs at least 2 points, got none",),
+        ),
+        (
+            {"path__type": "arc", "path__points": [], "path__start": "DELETE", "path__end": "DELETE"},
+            ("path.points needs at least 3 points, got none",),
+        ),
+        (
+            {"path__end_rpy": [0.0, 0.0, 0.1]},
+            (
+                "path.end_rpy is used only by path.orientation slerp",
+                "the orientation is free",
+                "remove path.end_rpy, or set path.orientation: slerp",
+            ),
+        ),
+        (
+            {"path__rpy": [[0.0, 0.0, 0.1]]},
+            ("path.rpy is used only by path.orientation waypoints", "the orientation is free"),
+        ),
+        (
+            {"path__orientation": "hold", "path__rpy": [[0.0, 0.0, 0.1]]},
+            ("path.rpy is used only by path.orientation waypoints", "the orientation is hold"),
+        ),
+        (
+            {"path__orientation": "waypoints", "path__rpy": [[0.0, 0.0, 0.1]], "path__end_rpy": [0.0, 0.0, 0.1]},
+            ("path.end_rpy is used only by path.orientation slerp", "the orientation is waypoints"),
+        ),
     ],
 )
 def test_path_keys_are_checked_before_use(capsys, tmp_path, edits, words):
@@ -354,16 +440,27 @@ UR5_POSE = REPO / "configs" / "ur5_spacecraft_pose.yaml"
     [
         (EXAMPLE1, {"path__orientation": "hold"}, 2, 3),  # planar: x, y and the angle
         (EXAMPLE2, {"path__orientation": "hold"}, 3, 6),
-        (EXAMPLE2, {"path__orientation": "slerp", "path__end_rpy": [0.0, 0.0, 0.1], "singularity__measure": "manipulability"}, 3, 6),
+        (
+            EXAMPLE2,
+            {"path__orientation": "slerp", "path__end_rpy": [0.0, 0.0, 0.1], "singularity__measure": "manipulability"},
+            3,
+            6,
+        ),
         (UR5_POSE, {"arm__locked_joints": ["wrist_3_joint"]}, 5, 6),  # an arm of 5 joints
     ],
 )
 def test_a_pose_task_needs_as_many_joints_as_rows(capsys, tmp_path, source, edits, joints, rows):
     """It was a LinAlgError, or a measure error recommending manipulability, which fails in turn."""
     path = config_file(tmp_path, source, **edits)
-    message = fails_cleanly(capsys, ["follow", str(path)], str(path), "path.orientation",
-                            f"is a {rows}-D task", f"the arm has {joints} joints: it needs at least {rows}",
-                            "use path.orientation: free")
+    message = fails_cleanly(
+        capsys,
+        ["follow", str(path)],
+        str(path),
+        "path.orientation",
+        f"is a {rows}-D task",
+        f"the arm has {joints} joints: it needs at least {rows}",
+        "use path.orientation: free",
+    )
     assert "manipulability" not in message
     with pytest.raises(FfsrError, match=f"the arm has {joints} joints"):  # the API too, when it loads the study
         ffsr_pin.load(path)

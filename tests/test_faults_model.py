@@ -6,13 +6,12 @@ joint, never a traceback or a silent difference.
 
 from __future__ import annotations
 
-
 import numpy as np
 import pytest
+from test_bad_input import EXAMPLE1, EXAMPLE2, config_file, fails_cleanly, robot_config, two_link_urdf
 
 from ffsr_pin.errors import RobotError
 from ffsr_pin.model.robot import robot_from_urdf_text
-from test_bad_input import EXAMPLE1, EXAMPLE2, config_file, fails_cleanly, robot_config, two_link_urdf
 
 
 def refused(text: str, *expected: str) -> str:
@@ -26,6 +25,7 @@ def refused(text: str, *expected: str) -> str:
 
 
 # -- 1. the URDF's numbers are read as urdfdom reads them ---------------------------------------------------
+
 
 @pytest.mark.parametrize("mass", ["4_0", "٤٠", "４０", " 40 ", "40\n"])
 def test_a_number_urdfdom_reads_as_zero_is_refused(mass):
@@ -51,13 +51,16 @@ def test_what_pinocchio_loaded_is_compared_with_what_was_read():
     other = robot_from_urdf_text(two_link_urdf(mass=1.0), "tip").model
     with pytest.raises(RobotError, match="joint 'j1'.*link 'l1'.*mass 1 kg, not the 2 kg"):
         check_loaded(read, other, "a.urdf")
-    moved = robot_from_urdf_text(two_link_urdf().replace('<origin xyz="1 0 0"/><axis', '<origin xyz="2 0 0"/><axis'), "tip").model
+    moved = robot_from_urdf_text(
+        two_link_urdf().replace('<origin xyz="1 0 0"/><axis', '<origin xyz="2 0 0"/><axis'), "tip"
+    ).model
     with pytest.raises(RobotError, match="joint 'j2' was loaded by Pinocchio at"):
         check_loaded(check_urdf_text(two_link_urdf(), "a.urdf"), moved, "a.urdf")
     check_loaded(read, robot_from_urdf_text(two_link_urdf(mass=2.0), "tip").model, "a.urdf")
 
 
 # -- 2. absurd magnitudes ---------------------------------------------------------------------------------
+
 
 def test_an_absurd_mass_is_refused():
     refused(two_link_urdf(mass="1e308"), "'l1'", "1e308", "±1e+09 kg")
@@ -74,18 +77,18 @@ def test_an_absurd_origin_is_refused():
 
 # -- 3. joints that are not a tree ------------------------------------------------------------------------
 
+
 def test_a_link_with_two_parent_joints_is_not_a_tree():
     text = two_link_urdf().replace(
-        "</robot>", '<joint name="j3" type="revolute"><parent link="base"/><child link="l2"/><axis xyz="0 0 1"/>'
-        '<limit lower="-3" upper="3" effort="1" velocity="1"/></joint></robot>'
+        "</robot>",
+        '<joint name="j3" type="revolute"><parent link="base"/><child link="l2"/><axis xyz="0 0 1"/>'
+        '<limit lower="-3" upper="3" effort="1" velocity="1"/></joint></robot>',
     )
     refused(text, "not form a tree", "link 'l2'", "'j2'", "'j3'")
 
 
 def test_a_cycle_of_joints_is_not_a_tree():
-    text = two_link_urdf().replace(
-        '<parent link="base"/><child link="l1"/>', '<parent link="l2"/><child link="l1"/>'
-    )
+    text = two_link_urdf().replace('<parent link="base"/><child link="l1"/>', '<parent link="l2"/><child link="l1"/>')
     refused(text, "not form a tree", "link 'l1'")
 
 
@@ -95,6 +98,7 @@ def test_a_loop_through_the_cli_is_one_line(capsys, tmp_path):
 
 
 # -- 6. branch conditions are evaluated on floats, with bounded operations --------------------------------
+
 
 def run_ffsr(*args, timeout: float = 60, memory: int = 2 * 2**30) -> tuple[int, str]:
     """``ffsr args`` in a child process with a memory limit, killed (and failed) when it outlasts ``timeout``."""
@@ -106,8 +110,14 @@ def run_ffsr(*args, timeout: float = 60, memory: int = 2 * 2**30) -> tuple[int, 
     def limit() -> None:
         resource.setrlimit(resource.RLIMIT_AS, (memory, memory))
 
-    process = subprocess.Popen([sys.executable, "-m", "ffsr_pin", *map(str, args)], stdout=subprocess.PIPE,
-                               stderr=subprocess.PIPE, preexec_fn=limit, start_new_session=True, env=dict(os.environ))
+    process = subprocess.Popen(
+        [sys.executable, "-m", "ffsr_pin", *map(str, args)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        preexec_fn=limit,
+        start_new_session=True,
+        env=dict(os.environ),
+    )
     try:
         _, err = process.communicate(timeout=timeout)
     except subprocess.TimeoutExpired:
@@ -124,10 +134,13 @@ def test_a_power_tower_in_a_branch_condition_ends(tmp_path):
     assert status == 0, err
 
 
-@pytest.mark.parametrize("condition, expected", [
-    ("'a' * 10**10 > q1", "not a number"),
-    ("q2 > 'a'", "not a number"),
-])
+@pytest.mark.parametrize(
+    "condition, expected",
+    [
+        ("'a' * 10**10 > q1", "not a number"),
+        ("q2 > 'a'", "not a number"),
+    ],
+)
 def test_a_hostile_branch_condition_ends_with_one_line(tmp_path, condition, expected):
     config = config_file(tmp_path, EXAMPLE1, initial__branch=condition)
     status, err = run_ffsr("follow", config)
@@ -145,6 +158,7 @@ def test_a_branch_condition_divides_with_float_semantics():
 
 
 # -- 4. the reach is checked between the points of a path, not at samples -------------------------------
+
 
 def _polyline_through_the_hole() -> list[list[float]]:
     """400 chords of a circle of radius 1.9 m (each 0.6 m from the CM at its nearest) and one short segment, between
@@ -183,6 +197,7 @@ def test_a_curve_is_checked_between_its_samples():
 
 
 # -- 5. the follower's budget grows with the path's spans ------------------------------------------------
+
 
 def _polyline_problem(tmp_path, count: int):
     from ffsr_pin.config import load_config
@@ -244,12 +259,16 @@ def test_both_followers_name_an_exhausted_budget_as_such(tmp_path, monkeypatch):
 
 # -- 7. plan: settings are bounded, and a long plan asks for --yes ----------------------------------------
 
-@pytest.mark.parametrize("key, value, expected", [
-    ("samples", 10**12, "plan.samples"),
-    ("edge_samples", 10**15, "plan.edge_samples"),
-    ("starts", 10**13, "plan.starts"),
-    ("evaluations", 10**9, "plan.evaluations"),
-])
+
+@pytest.mark.parametrize(
+    "key, value, expected",
+    [
+        ("samples", 10**12, "plan.samples"),
+        ("edge_samples", 10**15, "plan.edge_samples"),
+        ("starts", 10**13, "plan.starts"),
+        ("evaluations", 10**9, "plan.evaluations"),
+    ],
+)
 def test_plan_settings_are_bounded(tmp_path, key, value, expected):
     config = config_file(tmp_path, EXAMPLE2, **{f"plan__{key}": value})
     status, err = run_ffsr("plan", config, timeout=90)
@@ -264,7 +283,9 @@ def test_the_plan_grid_is_bounded_by_memory(monkeypatch, tmp_path):
     from ffsr_pin.errors import ConfigError
 
     monkeypatch.setattr(bounds, "memory_for_results", lambda: 4_000 * 1_000)  # room for 1000 results
-    config = config_file(tmp_path, EXAMPLE2, plan__q1=[0.1 * i for i in range(40)], plan__q2=[0.1 * i for i in range(30)])
+    config = config_file(
+        tmp_path, EXAMPLE2, plan__q1=[0.1 * i for i in range(40)], plan__q2=[0.1 * i for i in range(30)]
+    )
     with pytest.raises(ConfigError, match=r"plan.q1 × plan.q2 grid of 1200 is too many.*give at most 1000"):
         load_config(config)
 

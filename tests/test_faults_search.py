@@ -8,7 +8,6 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import yaml
-
 from test_bad_input import fails_cleanly
 from test_faults import EXAMPLE1
 
@@ -32,27 +31,51 @@ def _config(tmp_path, source=EXAMPLE1, name: str = "c.yaml", **sections) -> str:
 
 # -- ffsr search ------------------------------------------------------------------------------------------------
 
+
 def test_a_pose_task_is_refused_before_the_workers_start(capsys):
     # was: each worker's initializer raised, printed its traceback, and the parent said "internal error: BrokenProcessPool"
-    fails_cleanly(capsys, ["search", str(REPO / "configs/ur5_spacecraft_pose.yaml"), "--evaluations", "4", "--workers", "0",
-                           "--no-progress"], "ur5_spacecraft_pose.yaml", "path.orientation", "remove it")
+    fails_cleanly(
+        capsys,
+        [
+            "search",
+            str(REPO / "configs/ur5_spacecraft_pose.yaml"),
+            "--evaluations",
+            "4",
+            "--workers",
+            "0",
+            "--no-progress",
+        ],
+        "ur5_spacecraft_pose.yaml",
+        "path.orientation",
+        "remove it",
+    )
 
 
 def test_damped_least_squares_are_refused_with_the_key(capsys, tmp_path):
     config = _config(tmp_path, singularity={"damping": 0.1})
-    fails_cleanly(capsys, ["search", config, "--evaluations", "4", "--workers", "0", "--no-progress"],
-                  "singularity.damping 0.1", "set it to 0")
+    fails_cleanly(
+        capsys,
+        ["search", config, "--evaluations", "4", "--workers", "0", "--no-progress"],
+        "singularity.damping 0.1",
+        "set it to 0",
+    )
 
 
 # -- ffsr reorient / mission: the manoeuvre's duration under h_CM ≠ 0 ---------------------------------------------
+
 
 @pytest.mark.parametrize("flags", [["--duration", "1e12"], ["--max-rate", "1e-12"], ["--max-torque", "1e-12"]])
 def test_a_manoeuvre_that_spins_the_base_for_ever_is_refused_up_front(capsys, tmp_path, flags):
     # was: with h_CM ≠ 0, solve_ivp integrated eq (9) over 1e13 s (3e9 turns of the base) and never ended, past the
     # search's 240 s budget
     config = _config(tmp_path, momentum=[0.0, 0.0, 0.5])
-    fails_cleanly(capsys, ["reorient", config, "--to-theta0", "60", "--no-progress", *flags],
-                  "too long under h_CM", "turns", "--duration")
+    fails_cleanly(
+        capsys,
+        ["reorient", config, "--to-theta0", "60", "--no-progress", *flags],
+        "too long under h_CM",
+        "turns",
+        "--duration",
+    )
 
 
 def test_an_accurate_integration_has_a_bounded_cost(example1, monkeypatch):
@@ -63,7 +86,9 @@ def test_an_accurate_integration_has_a_bounded_cost(example1, monkeypatch):
     joints = RestToRestTrajectory.make(q, q + 0.5, np.zeros((q.size, 2)), 10.0)
     monkeypatch.setattr(reorient, "ATTITUDE_EVALUATIONS", 20)
     with pytest.raises(reorient.ManoeuvreNotFound, match="needed more than 20 evaluations"):
-        reorient.integrate_attitude(example1.follower, joints, np.array([0.0, 0.0, 0.0, 1.0]), np.array([0.0, 0.0, 0.5]))
+        reorient.integrate_attitude(
+            example1.follower, joints, np.array([0.0, 0.0, 0.0, 1.0]), np.array([0.0, 0.0, 0.5])
+        )
 
 
 @pytest.fixture(scope="module")
@@ -97,17 +122,26 @@ def test_the_table_says_none_where_nothing_was_followed(capsys):
     # was "min |augmented| nan, margin +nan": the table printed the NaN that the JSON turns into null
     from ffsr_pin.cli import main
 
-    assert main(["search", str(EXAMPLE1), "--population", "10000", "--evaluations", "1", "--workers", "1", "--no-progress"]) == 0
+    assert (
+        main(
+            ["search", str(EXAMPLE1), "--population", "10000", "--evaluations", "1", "--workers", "1", "--no-progress"]
+        )
+        == 0
+    )
     table = capsys.readouterr().out
     assert "not admissible (out_of_reach), min |augmented| none, margin none" in table and "nan" not in table
 
 
 # -- the flags that name the samples or the outputs -----------------------------------------------------------------
 
+
 def test_mission_names_the_samples_the_user_gave(capsys):
     # was "--samples 800000 is too many ... give at most 631898" for --samples 400000 (two phases of 400000 each)
-    message = fails_cleanly(capsys, ["mission", str(EXAMPLE1), "--from-theta0", "150", "--samples", str(10 ** 9)],
-                            f"--samples {10 ** 9} is too many")
+    message = fails_cleanly(
+        capsys,
+        ["mission", str(EXAMPLE1), "--from-theta0", "150", "--samples", str(10**9)],
+        f"--samples {10**9} is too many",
+    )
     from ffsr_pin.bounds import TORQUE_BYTES_PER_SAMPLE, memory_for_results
 
     most = int(message.rsplit("give at most ", 1)[1])
@@ -117,8 +151,8 @@ def test_mission_names_the_samples_the_user_gave(capsys):
 def test_the_api_mission_names_the_samples_the_user_gave(study1):
     from ffsr_pin.errors import FfsrError
 
-    with pytest.raises(FfsrError, match=f"samples {10 ** 9} is too many"):
-        study1.mission(from_theta0_deg=150.0, samples=10 ** 9)
+    with pytest.raises(FfsrError, match=f"samples {10**9} is too many"):
+        study1.mission(from_theta0_deg=150.0, samples=10**9)
 
 
 @pytest.mark.parametrize("source", [EXAMPLE1, REPO / "robots/planar_2dof.urdf"])

@@ -6,8 +6,8 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from ffsr_pin.model import attitude as att
 from ffsr_pin.errors import SingularStartError, UnreachableError
+from ffsr_pin.model import attitude as att
 
 PAPER_TANGENT_Q = np.array([0.1, 2.3, -2.9417])
 PAPER_TANGENT_QUAT = [0.0697, -0.4808, -0.3066, -0.8186]
@@ -53,7 +53,11 @@ def test_example2_papers_random_attitude_meets_a_singularity(example2):
 
 def test_example2_other_elbow_reaches_B(example2):
     quat = att.check_quaternion([0.2, 0.5, 0.3, -0.7874])
-    other = next(s.joint_angles for s in example2.branches_at(quat) if np.allclose(s.joint_angles, [1.1266, -1.7939, 1.5631], atol=1e-3))
+    other = next(
+        s.joint_angles
+        for s in example2.branches_at(quat)
+        if np.allclose(s.joint_angles, [1.1266, -1.7939, 1.5631], atol=1e-3)
+    )
     result = example2.follower.follow(other, quat)
     assert result.reached
 
@@ -171,7 +175,9 @@ def test_spatial_follow_with_angular_momentum(example2):
         v = np.concatenate([np.zeros(3), omega, qdot])
         Ag = pin.computeCentroidalMap(robot.model, data, q)
         v[:3] = -np.linalg.solve(Ag[:3, :3], Ag[:3, 3:] @ v[3:])
-        assert np.array(pin.computeCentroidalMomentum(robot.model, data, q, v).angular) == pytest.approx(h_cm, abs=1e-12)
+        assert np.array(pin.computeCentroidalMomentum(robot.model, data, q, v).angular) == pytest.approx(
+            h_cm, abs=1e-12
+        )
         pin.forwardKinematics(robot.model, data, q, v)
         ee_v = pin.getFrameVelocity(robot.model, data, robot.ee_frame_id, pin.LOCAL_WORLD_ALIGNED).linear
         assert ee_v == pytest.approx(example2.path.velocity(60.0), abs=1e-12)
@@ -191,6 +197,7 @@ def test_momentum_drift_check_can_fail(example1, monkeypatch):
     def biased(p, q, quat, *args, **kwargs):
         r, r_qdot, r_omega = original(p, q, quat, *args, **kwargs)
         return r, r_qdot, r_omega * 1.01  # 1 % too much base rotation
+
     monkeypatch.setattr(follower, "scaled_rates", biased)
     assert follower.momentum_drift(result) > 1e3 * max(honest, 1e-15)
 
@@ -204,6 +211,8 @@ def test_a_change_of_sign_makes_a_run_inadmissible(example1, monkeypatch):
     reference = follower.follow(q0, quat)
     assert reference.admissible and not reference.sign_changed
     true_measure = follower.measure
-    monkeypatch.setattr(follower, "measure", lambda q: true_measure(q) - 0.5 * (reference.measures[0] + reference.measures.min()))
+    monkeypatch.setattr(
+        follower, "measure", lambda q: true_measure(q) - 0.5 * (reference.measures[0] + reference.measures.min())
+    )
     changed = follower.follow(q0, quat)
     assert changed.reached and changed.sign_changed and not changed.admissible

@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from ffsr_pin.model import attitude as att
 from ffsr_pin.errors import ConfigError, UnreachableError
 from ffsr_pin.follow.ik.per_sample import BranchCondition, select_branch
+from ffsr_pin.model import attitude as att
 
 
 def test_example1_has_two_branches_and_the_papers_is_q2_positive(example1):
@@ -32,7 +32,9 @@ def test_example2_has_four_solutions_and_the_papers_branch(example2):
     for s in solutions:
         q1, q2, q3 = s.joint_angles
         twin = np.array([q1 + np.pi, np.pi - q2, -q3])
-        assert any(np.allclose(np.mod(twin - o.joint_angles + np.pi, 2 * np.pi) - np.pi, 0, atol=1e-7) for o in solutions)
+        assert any(
+            np.allclose(np.mod(twin - o.joint_angles + np.pi, 2 * np.pi) - np.pi, 0, atol=1e-7) for o in solutions
+        )
 
 
 # Attitudes of Example 2 at which undamped-step Gauss-Newton (every step taken, even uphill) wandered at a
@@ -108,7 +110,12 @@ def test_a_root_outside_tight_joint_limits_counts_and_the_search_stops_early(exa
     from ffsr_pin.model.momentum import MomentumModel
     from ffsr_pin.model.robot import robot_from_urdf_text
 
-    text = (root / "robots" / "spatial_3dof.urdf").read_text().replace('lower="-100.0"', 'lower="-1.6"').replace('upper="100.0"', 'upper="1.6"')
+    text = (
+        (root / "robots" / "spatial_3dof.urdf")
+        .read_text()
+        .replace('lower="-100.0"', 'lower="-1.6"')
+        .replace('upper="100.0"', 'upper="1.6"')
+    )
     assert 'lower="-1.6' in text
     mm = MomentumModel(robot_from_urdf_text(text, "ee"))
     evaluations = [0]
@@ -134,20 +141,30 @@ def test_a_root_outside_tight_joint_limits_counts_and_the_search_stops_early(exa
 
 # A 3-joint tree (joint 3 rides on link 1 beside joint 2, the end-effector on link 2), random geometry, and a
 # point with six roots: no single chain's map, so no bound of four.
-TREE_LINKS = {"base": ("-0.0355 0.1391 -0.2820", 3), "l1": ("0.1580 -0.3227 0.3121", 1),
-              "l2": ("-0.3234 -0.0856 -0.4519", 1), "l3": ("-0.5864 0.8315 0.4923", 20)}  # CM [m], mass [kg]
-TREE_JOINTS = [("j1", "base", "l1", "-0.1205 -0.2611 -0.5681", "-0.3937 -0.0309 -0.0841"),  # origin [m], axis
-               ("j2", "l1", "l2", "-0.0469 -0.5609 -0.0331", "-0.0387 1.2906 1.8667"),
-               ("j3", "l1", "l3", "-0.0411 -0.2299 -0.0195", "-0.6076 -0.7424 -0.0587")]
+TREE_LINKS = {
+    "base": ("-0.0355 0.1391 -0.2820", 3),
+    "l1": ("0.1580 -0.3227 0.3121", 1),
+    "l2": ("-0.3234 -0.0856 -0.4519", 1),
+    "l3": ("-0.5864 0.8315 0.4923", 20),
+}  # CM [m], mass [kg]
+TREE_JOINTS = [
+    ("j1", "base", "l1", "-0.1205 -0.2611 -0.5681", "-0.3937 -0.0309 -0.0841"),  # origin [m], axis
+    ("j2", "l1", "l2", "-0.0469 -0.5609 -0.0331", "-0.0387 1.2906 1.8667"),
+    ("j3", "l1", "l3", "-0.0411 -0.2299 -0.0195", "-0.6076 -0.7424 -0.0587"),
+]
 
 
 def _tree_urdf() -> str:
-    links = [f'<link name="{name}"><inertial><origin xyz="{cm}"/><mass value="{mass}"/>'
-             '<inertia ixx="0.1" iyy="0.1" izz="0.1" ixy="0" ixz="0" iyz="0"/></inertial></link>'
-             for name, (cm, mass) in TREE_LINKS.items()]
-    joints = [f'<joint name="{name}" type="revolute"><parent link="{parent}"/><child link="{child}"/>'
-              f'<origin xyz="{origin}"/><axis xyz="{axis}"/><limit lower="-3.1416" upper="3.1416" effort="1" velocity="1"/></joint>'
-              for name, parent, child, origin, axis in TREE_JOINTS]
+    links = [
+        f'<link name="{name}"><inertial><origin xyz="{cm}"/><mass value="{mass}"/>'
+        '<inertia ixx="0.1" iyy="0.1" izz="0.1" ixy="0" ixz="0" iyz="0"/></inertial></link>'
+        for name, (cm, mass) in TREE_LINKS.items()
+    ]
+    joints = [
+        f'<joint name="{name}" type="revolute"><parent link="{parent}"/><child link="{child}"/>'
+        f'<origin xyz="{origin}"/><axis xyz="{axis}"/><limit lower="-3.1416" upper="3.1416" effort="1" velocity="1"/></joint>'
+        for name, parent, child, origin, axis in TREE_JOINTS
+    ]
     ee = '<link name="ee"/><joint name="f" type="fixed"><parent link="l2"/><child link="ee"/><origin xyz="-0.8346 0.4849 -0.0831"/></joint>'
     return '<robot name="tree">' + "".join(links + joints) + ee + "</robot>"
 
@@ -175,8 +192,12 @@ def test_the_batched_search_stops_at_the_bound_with_the_same_branches(name, requ
     import ffsr_pin.follow.ik.batched as batched_ik
 
     problem = request.getfixturevalue(name)
-    quats = np.vstack([_random_attitudes(problem, 160, 4), [att.check_quaternion(q) for q in WANDERING_ATTITUDES]
-                       if name == "example2" else np.empty((0, 4))])
+    quats = np.vstack(
+        [
+            _random_attitudes(problem, 160, 4),
+            [att.check_quaternion(q) for q in WANDERING_ATTITUDES] if name == "example2" else np.empty((0, 4)),
+        ]
+    )
     stopping, reasons = batched_ik.batch_start_joint_angles(problem, quats, with_reasons=True)
     monkeypatch.setattr(batched_ik, "isolated_solution_bound", lambda robot: None)
     exhaustive, exhaustive_reasons = batched_ik.batch_start_joint_angles(problem, quats, with_reasons=True)
@@ -191,7 +212,9 @@ def test_sign_of_S_in_alone_does_not_pick_one_solution(example2):
     """At the paper's initial attitude two solutions have q3 < 0 and S_in < 0; the +u condition separates them."""
     quat = att.check_quaternion([0.0431, -0.3657, -0.3598, -0.8573])
     solutions = example2.branches_at(quat)
-    negative = [s for s in solutions if s.joint_angles[2] < 0 and example2.follower.mm.measure("in_plane", s.joint_angles) < 0]
+    negative = [
+        s for s in solutions if s.joint_angles[2] < 0 and example2.follower.mm.measure("in_plane", s.joint_angles) < 0
+    ]
     assert len(negative) == 2
     assert example2.start_joint_angles(quat) == pytest.approx([-0.9399, 1.4067, -2.2317], abs=2e-4)
 
@@ -201,7 +224,9 @@ def test_out_of_reach_says_by_how_much(example1):
 
     from ffsr_pin.problem import Problem
 
-    config = dataclasses.replace(example1.config, path=dataclasses.replace(example1.config.path, points=[[3.5, 0.0], example1.config.path.end]))
+    config = dataclasses.replace(
+        example1.config, path=dataclasses.replace(example1.config.path, points=[[3.5, 0.0], example1.config.path.end])
+    )
     with pytest.raises(ConfigError) as refused:  # the path is refused when the problem is built ...
         Problem.from_config(config)
     far = Problem.from_config(config, check_reach=False)
@@ -223,8 +248,16 @@ def test_a_condition_holds_on_every_row_at_once_as_on_each_row():
     """holds_at (the batched IK's) gives holds (one row at a time) on every row, for each kind of node."""
     rows = np.random.default_rng(4).uniform(-4, 4, (200, 3))
     rows[:3] = [[0.0, 0.0, 0.0], [np.pi, -np.pi, 1e300], [-1.0, 1.0, -0.0]]
-    for text in ("q3 < 0", "cos(q2) + cos(q2 + q3) > 0", "-1 < q1 <= q2 < 2", "q1 > 0 and not q2 > 0 or abs(q3) < 1",
-                 "not (q1 / q2 > 1)", "q1 ** 2 + tan(q2) >= sin(q3) * pi", "q3 * 9**9**9 > 0", "q1 != q2"):
+    for text in (
+        "q3 < 0",
+        "cos(q2) + cos(q2 + q3) > 0",
+        "-1 < q1 <= q2 < 2",
+        "q1 > 0 and not q2 > 0 or abs(q3) < 1",
+        "not (q1 / q2 > 1)",
+        "q1 ** 2 + tan(q2) >= sin(q3) * pi",
+        "q3 * 9**9**9 > 0",
+        "q1 != q2",
+    ):
         condition = BranchCondition.parse(text, 3)
         assert condition.holds_at(rows).tolist() == [condition.holds(row) for row in rows], text
 

@@ -5,11 +5,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from ffsr_pin.planners import spatial
 from ffsr_pin.errors import MeasureError
 from ffsr_pin.follow.accurate import PathFollower
 from ffsr_pin.model.measures import REGISTRY, Measure, get_measure
 from ffsr_pin.model.momentum import MEASURES, singularity_measure
+from ffsr_pin.planners import spatial
 
 
 def test_registry_names_every_measure_and_the_old_names_still_work(example2):
@@ -36,7 +36,11 @@ def test_each_measure_vanishes_with_det_S(example1, example2):
     # in_plane (Example 2): where it is 0 (solved on the margin surface S = 0), det S is 0 as well.
     f = example2.follower
     scale = np.linalg.det(f.mm.terms(np.array([0.1, 2.3, 0.3])).generalized_jacobian)
-    zeros = [np.array([q1, q2, q3]) for q1, q2 in [(0.1, 2.3), (1.0, 0.5), (-2.0, 1.2)] for q3 in spatial.margin_q3(f, q1, q2, margin=0.0)]
+    zeros = [
+        np.array([q1, q2, q3])
+        for q1, q2 in [(0.1, 2.3), (1.0, 0.5), (-2.0, 1.2)]
+        for q3 in spatial.margin_q3(f, q1, q2, margin=0.0)
+    ]
     assert len(zeros) == 6
     for q in zeros:
         assert abs(np.linalg.det(f.mm.terms(q).generalized_jacobian)) < 1e-12 * abs(scale)

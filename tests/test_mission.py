@@ -52,27 +52,61 @@ def cli_run(root, tmp_path_factory):
     files = {"csv": folder / "m.csv", "plot": folder / "m.png", "html": folder / "m.html"}
     out = io.StringIO()
     with contextlib.redirect_stdout(out):
-        status = main(["mission", str(root / "configs/example1.yaml"), "--from-theta0", "150", "--samples", SAMPLES, "--json", "--no-progress",
-                       "--csv", str(files["csv"]), "--plot", str(files["plot"]), "--html", str(files["html"])])
+        status = main(
+            [
+                "mission",
+                str(root / "configs/example1.yaml"),
+                "--from-theta0",
+                "150",
+                "--samples",
+                SAMPLES,
+                "--json",
+                "--no-progress",
+                "--csv",
+                str(files["csv"]),
+                "--plot",
+                str(files["plot"]),
+                "--html",
+                str(files["html"]),
+            ]
+        )
     assert status == 0
     return json.loads(out.getvalue()), files
 
 
 def test_the_timeline_is_the_reorientation_then_an_admissible_path(mission):
     payload = mission.to_json()
-    for key in ("reorient", "path", "duration", "join_time", "max_abs_torque", "replay_max_error", "momentum_drift", "admissible"):
+    for key in (
+        "reorient",
+        "path",
+        "duration",
+        "join_time",
+        "max_abs_torque",
+        "replay_max_error",
+        "momentum_drift",
+        "admissible",
+    ):
         assert key in payload
     assert payload["admissible"] and payload["path"]["reached"]
     assert payload["join_time"] == pytest.approx(mission.reorient.duration)
     assert payload["duration"] == pytest.approx(mission.reorient.duration + mission.path.duration)
     times = mission.trajectory.times
     assert np.all(np.diff(times) > 0.0)  # one time axis, the join sample once
-    assert list(mission.phase).count("reorient") == int(SAMPLES) and list(mission.phase).count("path") == int(SAMPLES) - 1
+    assert (
+        list(mission.phase).count("reorient") == int(SAMPLES) and list(mission.phase).count("path") == int(SAMPLES) - 1
+    )
     # the path starts where the reorientation ends: same joints, same attitude
     k = int(SAMPLES) - 1
     np.testing.assert_allclose(mission.trajectory.joint_angles[k], mission.path.trajectory.joint_angles[0], atol=1e-12)
-    assert abs(mission.trajectory.quaternions[k] @ mission.path.trajectory.quaternions[0]) == pytest.approx(1.0, abs=1e-12)
-    assert np.max(np.abs(mission.max_abs_torque - np.maximum(mission.reorient.max_abs_torque, mission.path.max_abs_torque))) < 1e-9
+    assert abs(mission.trajectory.quaternions[k] @ mission.path.trajectory.quaternions[0]) == pytest.approx(
+        1.0, abs=1e-12
+    )
+    assert (
+        np.max(
+            np.abs(mission.max_abs_torque - np.maximum(mission.reorient.max_abs_torque, mission.path.max_abs_torque))
+        )
+        < 1e-9
+    )
 
 
 def test_torques_and_rates_are_zero_on_both_sides_of_the_join(mission):
@@ -118,12 +152,27 @@ def test_the_command_writes_the_csv_with_phases_the_plot_and_the_page(cli_run, m
 
 def test_existing_files_need_force(cli_run, capsys, root):
     _, files = cli_run
-    status, out, err = run(capsys, "mission", str(root / "configs/example1.yaml"), "--from-theta0", "150", "--csv", str(files["csv"]), "--no-progress")
+    status, out, err = run(
+        capsys,
+        "mission",
+        str(root / "configs/example1.yaml"),
+        "--from-theta0",
+        "150",
+        "--csv",
+        str(files["csv"]),
+        "--no-progress",
+    )
     assert status == 2 and out == "" and "--force" in err and len(err.strip().splitlines()) == 1
 
 
-@pytest.mark.parametrize("args, words", [([], "--from-theta0"), (["--from-theta0", "150", "--tolerance-deg", "0"], "positive"),
-                                         (["--from-theta0", "150", "--force"], "--force")])
+@pytest.mark.parametrize(
+    "args, words",
+    [
+        ([], "--from-theta0"),
+        (["--from-theta0", "150", "--tolerance-deg", "0"], "positive"),
+        (["--from-theta0", "150", "--force"], "--force"),
+    ],
+)
 def test_bad_input_is_one_line_and_status_2(capsys, root, args, words):
     status, out, err = run(capsys, "mission", str(root / "configs/example1.yaml"), *args, "--no-progress")
     assert status == 2 and out == ""
@@ -133,11 +182,26 @@ def test_bad_input_is_one_line_and_status_2(capsys, root, args, words):
 
 def test_the_report_has_the_mission_section(capsys, root, tmp_path):
     page = tmp_path / "r.html"
-    status, out, err = run(capsys, "report", str(root / "configs/example1.yaml"), "--html", str(page), "--samples", "36", "--no-animation",
-                           "--from-theta0", "150", "--json")
+    status, out, err = run(
+        capsys,
+        "report",
+        str(root / "configs/example1.yaml"),
+        "--html",
+        str(page),
+        "--samples",
+        "36",
+        "--no-animation",
+        "--from-theta0",
+        "150",
+        "--json",
+    )
     assert status == 0, err
     payload = json.loads(out)
     assert payload["mission"]["admissible"] and payload["mission"]["replay_max_error"] <= 1e-3
     html = page.read_text()
-    assert 'id="figure-mission"' in html and 'id="mission-numbers"' in html and "Mission: reorientation, then the path" in html
+    assert (
+        'id="figure-mission"' in html
+        and 'id="mission-numbers"' in html
+        and "Mission: reorientation, then the path" in html
+    )
     assert html.index('id="figure-mission"') > html.index('id="figure-torques"')  # after the path's own torques

@@ -94,7 +94,9 @@ def test_planar_S_is_D_times_det_generalized_jacobian(planar):
     for _ in range(10):
         q = RNG.uniform(-np.pi, np.pi, 2)
         terms = planar.terms(q)
-        assert np.linalg.det(terms.augmented) == pytest.approx(terms.D[0, 0] * np.linalg.det(terms.generalized_jacobian), rel=1e-10, abs=1e-10)
+        assert np.linalg.det(terms.augmented) == pytest.approx(
+            terms.D[0, 0] * np.linalg.det(terms.generalized_jacobian), rel=1e-10, abs=1e-10
+        )
 
 
 def test_spatial_measures_at_the_papers_tangent_configuration(spatial):
@@ -224,7 +226,10 @@ def test_end_effector_jacobian_against_finite_differences(which, planar, spatial
     J = mm.end_effector_jacobian(q)
     eps = 1e-6
     numeric = np.column_stack(
-        [(mm.end_effector_position(q + eps * e) - mm.end_effector_position(q - eps * e)) / (2 * eps) for e in np.eye(mm.dof)]
+        [
+            (mm.end_effector_position(q + eps * e) - mm.end_effector_position(q - eps * e)) / (2 * eps)
+            for e in np.eye(mm.dof)
+        ]
     )
     assert J == pytest.approx(numeric, abs=1e-8)
     # ⁰J12 (from the centroidal map, the base translating to keep the CM still) is the derivative of the

@@ -10,12 +10,11 @@ import pinocchio as pin
 import pytest
 import yaml
 
-from ffsr_pin.config import load_config
+from ffsr_pin.config import inertia_matrix, load_config
 from ffsr_pin.errors import ConfigError, RobotError
-from ffsr_pin.config import inertia_matrix
 from ffsr_pin.model.mount import GENERATED_MARKER, composed_text, robot_from_config
-from ffsr_pin.problem import Problem
 from ffsr_pin.model.robot import resolve_urdf, robot_from_urdf_text
+from ffsr_pin.problem import Problem
 
 REPO = Path(__file__).resolve().parents[1]
 CONFIGS = {"ur5": REPO / "configs" / "ur5_spacecraft.yaml", "panda": REPO / "configs" / "panda_spacecraft.yaml"}
@@ -85,6 +84,7 @@ def user_config(tmp_path: Path, **arm) -> Path:
 
 
 # -- composition ------------------------------------------------------------------------------------------------
+
 
 @pytest.mark.parametrize("name", ["ur5", "panda"])
 def test_composition_keeps_the_arm_masses_and_joint_space_inertia(name: str) -> None:
@@ -197,6 +197,7 @@ def test_inertia_input_forms() -> None:
 
 
 # -- following a path ------------------------------------------------------------------------------------------
+
 
 @pytest.mark.parametrize("name, dof", [("ur5", 6), ("panda", 7)])
 def test_follow_on_the_mounted_arms(name: str, dof: int) -> None:

@@ -134,7 +134,12 @@ def exported(tmp_path_factory) -> tuple[Plan, Engine, Problem]:
     assert main(["torques", str(CONFIG), "--csv", str(folder / "ur5.csv")]) == 0
     problem = Problem.from_config(load_config(CONFIG), check_reach=False)
     joints = list(problem.robot.model.names)[2:]  # the CSV's joint order: Pinocchio's, after the root joint
-    engine = Engine(folder / "ur5.urdf", joints, base="spacecraft", end_effector=problem.robot.model.frames[problem.robot.ee_frame_id].name)
+    engine = Engine(
+        folder / "ur5.urdf",
+        joints,
+        base="spacecraft",
+        end_effector=problem.robot.model.frames[problem.robot.ee_frame_id].name,
+    )
     return Plan(folder / "ur5.csv", joints), engine, problem
 
 
@@ -161,7 +166,9 @@ def test_mujoco_reads_the_export_with_pinocchios_masses_inertias_and_joints(expo
         group = [b for b in range(1, m.nbody) if _moved_by(m, b) == body]
         mass = sum(m.body_mass[b] for b in group)
         com = sum(m.body_mass[b] * d.xipos[b] for b in group) / mass
-        inertia = sum(world_inertia(m.body_mass[b], d.xipos[b], d.ximat[b].reshape(3, 3), m.body_inertia[b]) for b in group)
+        inertia = sum(
+            world_inertia(m.body_mass[b], d.xipos[b], d.ximat[b].reshape(3, 3), m.body_inertia[b]) for b in group
+        )
         theirs = pin_data.oMi[joint].act(model.inertias[joint])
         assert abs(mass - theirs.mass) <= 1e-12 * theirs.mass, model.names[joint]
         assert np.allclose(com, theirs.lever, atol=1e-12), model.names[joint]
@@ -170,7 +177,9 @@ def test_mujoco_reads_the_export_with_pinocchios_masses_inertias_and_joints(expo
     for name in plan.joints:
         j = m.joint(name).id
         column = pin_data.J[:, model.idx_vs[model.getJointId(name)]]  # world frame: [v at the origin; ω]
-        assert np.allclose(d.xaxis[j], column[3:], atol=1e-12) and np.allclose(np.cross(d.xanchor[j], d.xaxis[j]), column[:3], atol=1e-12), name
+        assert np.allclose(d.xaxis[j], column[3:], atol=1e-12) and np.allclose(
+            np.cross(d.xanchor[j], d.xaxis[j]), column[:3], atol=1e-12
+        ), name
     assert abs(m.body_subtreemass[0] - pin.computeTotalMass(model)) <= 1e-12 * m.body_subtreemass[0]
     assert np.allclose(m.dof_damping, 0) and np.allclose(m.dof_armature, 0) and np.allclose(m.dof_frictionloss, 0)
 
@@ -216,8 +225,14 @@ def replay(plan: Plan, engine: Engine, start: int) -> Replay:
     m, d = engine.model, engine.data
     engine.set_state(plan, start)
     torque = CubicSpline(plan.times, plan.tau, axis=0)
-    ee, q, quaternion, worst_h, worst_cm = [engine.ee()], [d.qpos[engine.qpos].copy()], [d.qpos[[4, 5, 6, 3]].copy()], 0.0, 0.0
-    for t in plan.times[start + 1:]:
+    ee, q, quaternion, worst_h, worst_cm = (
+        [engine.ee()],
+        [d.qpos[engine.qpos].copy()],
+        [d.qpos[[4, 5, 6, 3]].copy()],
+        0.0,
+        0.0,
+    )
+    for t in plan.times[start + 1 :]:
         while d.time < t - STEP / 2:
             d.qfrc_applied[engine.dof] = torque(d.time + STEP / 2)  # held over the step at its midpoint
             mujoco.mj_step(m, d)

@@ -20,8 +20,12 @@ def test_quintic_is_rest_to_rest():
 def test_quintic_derivatives_by_finite_differences():
     T, h = 10.0, 1e-5
     for t in (1.0, 3.3, 7.9):
-        assert quintic_rate(t, T) == pytest.approx((quintic_fraction(t + h, T) - quintic_fraction(t - h, T)) / (2 * h), rel=1e-7)
-        assert quintic_acceleration(t, T) == pytest.approx((quintic_rate(t + h, T) - quintic_rate(t - h, T)) / (2 * h), rel=1e-6)
+        assert quintic_rate(t, T) == pytest.approx(
+            (quintic_fraction(t + h, T) - quintic_fraction(t - h, T)) / (2 * h), rel=1e-7
+        )
+        assert quintic_acceleration(t, T) == pytest.approx(
+            (quintic_rate(t + h, T) - quintic_rate(t - h, T)) / (2 * h), rel=1e-6
+        )
 
 
 def test_quintic_time_inverts_the_law():
@@ -45,7 +49,11 @@ def test_example_paths_in_slope_form():
 
 def test_projection_and_distance():
     path = Line([1, 0, 0], [-0.5, 0.8, 0.3317])
-    point = path.point(0.3) + np.array([0, 0, 0.01]) - 0.01 * path.displacement @ np.array([0, 0, 1]) * path.displacement / path.length**2
+    point = (
+        path.point(0.3)
+        + np.array([0, 0, 0.01])
+        - 0.01 * path.displacement @ np.array([0, 0, 1]) * path.displacement / path.length**2
+    )
     assert path.distance_to_line(path.point(0.654)) == pytest.approx(0.0, abs=1e-12)
     assert path.fraction_of(path.point(0.654)) == pytest.approx(0.654)
     assert path.distance_to_line(point) == pytest.approx(np.linalg.norm(point - path.point(path.fraction_of(point))))

@@ -149,7 +149,9 @@ def test_velocity_and_acceleration_are_the_time_derivatives_of_the_position(name
     t = np.linspace(0.02, 0.98, 29) * path.duration
     h = 1e-5 * path.duration
     position = lambda s: path.position(path.time_law.fraction(s))
-    assert path.velocity(t) == pytest.approx((position(t + h) - position(t - h)) / (2 * h), abs=1e-7 * path.length / path.duration)
+    assert path.velocity(t) == pytest.approx(
+        (position(t + h) - position(t - h)) / (2 * h), abs=1e-7 * path.length / path.duration
+    )
     accel_fd = (path.velocity(t + h) - path.velocity(t - h)) / (2 * h)
     assert path.acceleration(t) == pytest.approx(accel_fd, abs=1e-6 * path.length / path.duration**2)
 

@@ -12,12 +12,12 @@ from contextlib import redirect_stdout
 import numpy as np
 import pytest
 
-from ffsr_pin.model import attitude as att
+from ffsr_pin.analysis.scan import scan_theta0
 from ffsr_pin.config import load_config
 from ffsr_pin.errors import FfsrError
+from ffsr_pin.model import attitude as att
 from ffsr_pin.planners.planar import level_set_loops, plan_planar, singularity_function
 from ffsr_pin.problem import Problem
-from ffsr_pin.analysis.scan import scan_theta0
 
 EXACT_EDGES = (80.45, 270.96)  # reproduced by an independent implementation (paper-facts.md)
 PAPER_EDGES = (80.4, 270.9)  # printed, truncated to one decimal
@@ -33,7 +33,11 @@ def angle_gap(a, b):
 def scan_transitions(scan) -> list[tuple[float, float]]:
     """Pairs of neighbouring θ0 samples [deg] (cyclic) whose classes differ."""
     s = scan.samples
-    return [(s[i].theta0_deg, s[(i + 1) % len(s)].theta0_deg) for i in range(len(s)) if s[i].admissible != s[(i + 1) % len(s)].admissible]
+    return [
+        (s[i].theta0_deg, s[(i + 1) % len(s)].theta0_deg)
+        for i in range(len(s))
+        if s[i].admissible != s[(i + 1) % len(s)].admissible
+    ]
 
 
 def assert_plan_agrees_with_scan(plan, scan):
@@ -189,10 +193,16 @@ def test_configuration_slope_is_eq19_with_eq18a_corrected(example1, plan1):
         D1 = terms.Dq[0, 0] - D2
         D0 = terms.D[0, 0] - terms.Dq[0, 0]
         t0, t1, t2 = theta0, theta0 + q1, theta0 + q1 + q2
-        g1 = -D2 * (a * np.cos(t0) + b * np.cos(t1)) + c * (D0 + D1) * np.cos(t2) + K * (
-            -D2 * (a * np.sin(t0) + b * np.sin(t1)) + c * (D0 + D1) * np.sin(t2))
-        g2 = a * (D1 + D2) * np.cos(t0) - D0 * (b * np.cos(t1) + c * np.cos(t2)) + K * (
-            a * (D1 + D2) * np.sin(t0) - D0 * (b * np.sin(t1) + c * np.sin(t2)))
+        g1 = (
+            -D2 * (a * np.cos(t0) + b * np.cos(t1))
+            + c * (D0 + D1) * np.cos(t2)
+            + K * (-D2 * (a * np.sin(t0) + b * np.sin(t1)) + c * (D0 + D1) * np.sin(t2))
+        )
+        g2 = (
+            a * (D1 + D2) * np.cos(t0)
+            - D0 * (b * np.cos(t1) + c * np.cos(t2))
+            + K * (a * (D1 + D2) * np.sin(t0) - D0 * (b * np.sin(t1) + c * np.sin(t2)))
+        )
         assert solver.configuration_slope(theta0, q1, q2) == pytest.approx(g2 / g1, rel=1e-8)
 
 
@@ -224,7 +234,7 @@ def test_plan_cli_json(root):
 def write_config(tmp_path, root, start, end, margin, branch, momentum=(0.0, 0.0, 0.0)) -> str:
     text = f"""
 robot:
-  urdf: {root / 'robots' / 'planar_2dof.urdf'}
+  urdf: {root / "robots" / "planar_2dof.urdf"}
   end_effector: ee
 path:
   start: {list(start)}
@@ -255,7 +265,9 @@ def test_vertical_path_other_branch_negative_margin_agrees_with_fine_scan(tmp_pa
 
 def test_nonzero_momentum_agrees_with_scan(tmp_path, root):
     """h_CM ≠ 0: the tangency is taken on the timed configuration curve (eq 8 with h), so the band moves."""
-    config = load_config(write_config(tmp_path, root, (2.0, 0.0), (-1.0, 1.5), 5.0, "q2 > 0", momentum=(0.0, 0.0, 20.0)))
+    config = load_config(
+        write_config(tmp_path, root, (2.0, 0.0), (-1.0, 1.5), 5.0, "q2 > 0", momentum=(0.0, 0.0, 20.0))
+    )
     plan = plan_planar(Problem.from_config(config))
     assert len(plan.inadmissible_deg) == 1
     low, high = plan.inadmissible_deg[0]
@@ -271,11 +283,13 @@ def test_band_edges_where_the_start_leaves_the_workspace(example1):
     """
     import dataclasses
 
+    from ffsr_pin.analysis.scan import scan_theta0
     from ffsr_pin.planners.planar import plan_planar
     from ffsr_pin.problem import Problem
-    from ffsr_pin.analysis.scan import scan_theta0
 
-    config = dataclasses.replace(example1.config, path=dataclasses.replace(example1.config.path, points=[[0.72, 0.64], example1.config.path.end]))
+    config = dataclasses.replace(
+        example1.config, path=dataclasses.replace(example1.config.path, points=[[0.72, 0.64], example1.config.path.end])
+    )
     problem = Problem.from_config(config)
     plan = plan_planar(problem).to_json()
     scan = scan_theta0(config, 90, workers=2, progress=False)

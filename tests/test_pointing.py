@@ -67,7 +67,11 @@ def angle_by_hand(quaternion, body_axis, direction) -> float:
     """angle(R0 a, d) [deg], R0 from the Euler parameters by the paper's formula (paper-facts), numpy only."""
     e, n = np.asarray(quaternion[:3], float), float(quaternion[3])
     e, n = e / np.linalg.norm(quaternion), n / np.linalg.norm(quaternion)
-    R0 = (n * n - e @ e) * np.eye(3) + 2.0 * np.outer(e, e) + 2.0 * n * np.array([[0, -e[2], e[1]], [e[2], 0, -e[0]], [-e[1], e[0], 0]])
+    R0 = (
+        (n * n - e @ e) * np.eye(3)
+        + 2.0 * np.outer(e, e)
+        + 2.0 * n * np.array([[0, -e[2], e[1]], [e[2], 0, -e[0]], [-e[1], e[0], 0]])
+    )
     a = R0 @ (np.asarray(body_axis, float) / np.linalg.norm(body_axis))
     d = np.asarray(direction, float) / np.linalg.norm(direction)
     return float(np.degrees(np.arccos(np.clip(a @ d, -1.0, 1.0))))
@@ -80,20 +84,42 @@ def inside(theta: float, interval) -> bool:
 
 # -- the configuration ------------------------------------------------------------------------------------------
 
+
 @pytest.mark.parametrize(
     "entry, message",
     [
-        ({"body_axis": [0, 0, 1], "toward": [0, 0, 1], "within_deg": 40, "colour": "red"}, "pointing[0]: unknown key colour"),
-        ({"body_axis": [0, 0, 0], "toward": [0, 0, 1], "within_deg": 40}, "pointing[0].body_axis is [0.0, 0.0, 0.0]; give a non-zero direction"),
+        (
+            {"body_axis": [0, 0, 1], "toward": [0, 0, 1], "within_deg": 40, "colour": "red"},
+            "pointing[0]: unknown key colour",
+        ),
+        (
+            {"body_axis": [0, 0, 0], "toward": [0, 0, 1], "within_deg": 40},
+            "pointing[0].body_axis is [0.0, 0.0, 0.0]; give a non-zero direction",
+        ),
         ({"body_axis": [0, 0, 1], "away_from": [0, 0, 0], "beyond_deg": 40}, "pointing[0].away_from is"),
-        ({"body_axis": [0, 0, 1], "toward": [0, 0, 1], "within_deg": 0}, "pointing[0].within_deg is 0; it must lie strictly between 0 and 180"),
+        (
+            {"body_axis": [0, 0, 1], "toward": [0, 0, 1], "within_deg": 0},
+            "pointing[0].within_deg is 0; it must lie strictly between 0 and 180",
+        ),
         ({"body_axis": [0, 0, 1], "away_from": [0, 0, 1], "beyond_deg": 180}, "pointing[0].beyond_deg is 180"),
-        ({"body_axis": [0, 0, 1], "toward": [0, 0, 1], "within_deg": "wide"}, "pointing[0].within_deg must be a number"),
-        ({"body_axis": [0, 0, 1], "toward": [0, 0, 1], "away_from": [1, 0, 0], "within_deg": 40}, "either toward with within_deg"),
-        ({"body_axis": [0, 0, 1], "toward": [0, 0, 1], "beyond_deg": 40}, "pointing[0].beyond_deg does not go with toward"),
+        (
+            {"body_axis": [0, 0, 1], "toward": [0, 0, 1], "within_deg": "wide"},
+            "pointing[0].within_deg must be a number",
+        ),
+        (
+            {"body_axis": [0, 0, 1], "toward": [0, 0, 1], "away_from": [1, 0, 0], "within_deg": 40},
+            "either toward with within_deg",
+        ),
+        (
+            {"body_axis": [0, 0, 1], "toward": [0, 0, 1], "beyond_deg": 40},
+            "pointing[0].beyond_deg does not go with toward",
+        ),
         ({"body_axis": [0, 0, 1], "toward": [0, 0, 1]}, "toward needs within_deg"),
         ({"toward": [0, 0, 1], "within_deg": 40}, "missing body_axis"),
-        ({"body_axis": [0, 1], "toward": [0, 0, 1, 0], "within_deg": 40}, "pointing[0].toward must have 2 or 3 entries"),
+        (
+            {"body_axis": [0, 1], "toward": [0, 0, 1, 0], "within_deg": 40},
+            "pointing[0].toward must have 2 or 3 entries",
+        ),
         ("antenna", "pointing[0] must be a mapping"),
     ],
 )
@@ -106,10 +132,13 @@ def test_bad_cones_are_one_line_errors_naming_file_and_key(root, entry, message)
 
 
 def test_cones_are_normalised_and_named(root):
-    config = with_pointing(load_config(root / "configs" / "example2.yaml"), [
-        {"name": "antenna", "body_axis": [0, 0, 2], "toward": [3, 0, 4], "within_deg": 40},
-        {"body_axis": [1, 0, 0], "away_from": [0.6, 0.8, 0], "beyond_deg": 30},
-    ])
+    config = with_pointing(
+        load_config(root / "configs" / "example2.yaml"),
+        [
+            {"name": "antenna", "body_axis": [0, 0, 2], "toward": [3, 0, 4], "within_deg": 40},
+            {"body_axis": [1, 0, 0], "away_from": [0.6, 0.8, 0], "beyond_deg": 30},
+        ],
+    )
     antenna, tracker = config.pointing
     assert isinstance(antenna, KeepIn) and isinstance(tracker, KeepOut)
     np.testing.assert_allclose(antenna.body_axis, [0, 0, 1])
@@ -122,8 +151,11 @@ def test_cones_are_normalised_and_named(root):
 
 
 def test_planar_cones_lie_in_the_plane(root):
-    config = with_pointing(load_config(root / "configs" / "example1.yaml"),
-                           [{"name": "antenna", "body_axis": [1, 0, 0], "toward": [0, 0.6, 0.8], "within_deg": 40}], "planar.yaml")
+    config = with_pointing(
+        load_config(root / "configs" / "example1.yaml"),
+        [{"name": "antenna", "body_axis": [1, 0, 0], "toward": [0, 0.6, 0.8], "within_deg": 40}],
+        "planar.yaml",
+    )
     with pytest.raises(ConfigError) as error:
         Problem.from_config(config)
     assert str(error.value).startswith("planar.yaml: pointing[0].toward has a z component but the robot is planar")
@@ -142,6 +174,7 @@ def test_a_bad_cone_exits_2_with_one_line(tmp_path, root, capsys):
 
 # -- the margins ---------------------------------------------------------------------------------------------
 
+
 def test_margins_equal_an_independent_numpy_computation():
     rng = np.random.default_rng(3)
     rotations = Rotation.random(200, random_state=4)
@@ -154,8 +187,11 @@ def test_margins_equal_an_independent_numpy_computation():
     np.testing.assert_allclose(keep_in.margin_deg(R), 40.0 - by_hand, atol=1e-9)
     np.testing.assert_allclose(keep_out.margin_deg(R), by_hand - 30.0, atol=1e-9)
     assert keep_in.margin_deg(R[7]) == pytest.approx(40.0 - by_hand[7], abs=1e-9)  # one rotation: a float
-    np.testing.assert_allclose(margins_deg([keep_in, keep_out], R.reshape(20, 10, 3, 3)).reshape(200, 2),
-                               np.stack([40.0 - by_hand, by_hand - 30.0], axis=1), atol=1e-9)
+    np.testing.assert_allclose(
+        margins_deg([keep_in, keep_out], R.reshape(20, 10, 3, 3)).reshape(200, 2),
+        np.stack([40.0 - by_hand, by_hand - 30.0], axis=1),
+        atol=1e-9,
+    )
     assert margins_deg([], R).shape == (200, 0)
 
 
@@ -180,6 +216,7 @@ def test_interval_arithmetic_on_the_circle():
 
 # -- follow ---------------------------------------------------------------------------------------------
 
+
 def test_follow_stops_where_the_base_leaves_its_cone(coned1):
     """θ0 = 10°: the base turns past −145°, out of the cone. The stop is the event's root, on the path."""
     quaternion = att.planar_quaternion(np.radians(10.0))
@@ -188,13 +225,17 @@ def test_follow_stops_where_the_base_leaves_its_cone(coned1):
     stop = result.pointing_stop
     assert stop["name"] == "antenna" and stop["limit_deg"] == CONE_DEG
     assert stop["angle_deg"] == pytest.approx(CONE_DEG, abs=1e-7)
-    assert np.degrees(att.planar_angle(result.end.quaternion)) % 360.0 == pytest.approx((CONE_DIRECTION_DEG - CONE_DEG) % 360.0, abs=1e-7)
+    assert np.degrees(att.planar_angle(result.end.quaternion)) % 360.0 == pytest.approx(
+        (CONE_DIRECTION_DEG - CONE_DEG) % 360.0, abs=1e-7
+    )
     np.testing.assert_allclose(stop["ee"], coned1.path.position(stop["fraction"]), atol=1e-7)
     assert 0.0 < stop["fraction"] == result.stop_fraction < 1.0
     through = coned1.follower.follow(result.start.joint_angles, quaternion, stop_at_pointing=False)
     assert through.reached and not through.admissible and through.stop_reason == "reached"
     theta_end = np.degrees(att.planar_angle(through.end.quaternion))
-    assert through.pointing[0].min_margin_deg == pytest.approx(CONE_DEG - abs((theta_end - CONE_DIRECTION_DEG + 180) % 360 - 180), abs=1e-6)
+    assert through.pointing[0].min_margin_deg == pytest.approx(
+        CONE_DEG - abs((theta_end - CONE_DIRECTION_DEG + 180) % 360 - 180), abs=1e-6
+    )
     assert through.pointing[0].fraction_at_min == 1.0  # the base turns one way: the worst is at B
 
 
@@ -223,10 +264,13 @@ def test_a_start_outside_its_cone_stops_at_once(coned1):
     result = coned1.follow_from_attitude(quaternion)
     assert result.stop_reason == "pointing" and result.stop_fraction == 0.0
     batched = BatchFollower(coned1.follower).follow(result.start.joint_angles[None], quaternion[None])
-    assert batched.stop_reason == ["pointing"] and batched.pointing_stop == ["antenna"] and batched.stop_fraction[0] == 0.0
+    assert (
+        batched.stop_reason == ["pointing"] and batched.pointing_stop == ["antenna"] and batched.stop_fraction[0] == 0.0
+    )
 
 
 # -- the batched engine against the per-sample follower ---------------------------------------------------
+
 
 def test_batched_and_per_sample_agree_on_64_attitudes_with_a_cone(coned2):
     """Example 2 with its antenna cone: the same class and stop reason for 64 attitudes (or the decisive margin
@@ -237,7 +281,11 @@ def test_batched_and_per_sample_agree_on_64_attitudes_with_a_cone(coned2):
     per_sample = [classify(fast, q) for q in quats]
     reasons = {s.stop_reason for s in per_sample}
     assert {"pointing", "reached"} <= reasons  # both kinds of outcome are represented
-    disagree = [k for k, (a, b) in enumerate(zip(batched, per_sample)) if (a.admissible, a.stop_reason) != (b.admissible, b.stop_reason)]
+    disagree = [
+        k
+        for k, (a, b) in enumerate(zip(batched, per_sample))
+        if (a.admissible, a.stop_reason) != (b.admissible, b.stop_reason)
+    ]
     assert len(disagree) <= 1
     joints, _ = start_states(coned2, quats)
     ok = [k for k, q in enumerate(joints) if q is not None]
@@ -255,6 +303,7 @@ def test_batched_and_per_sample_agree_on_64_attitudes_with_a_cone(coned2):
 
 
 # -- scan -----------------------------------------------------------------------------------------------
+
 
 def test_a_keep_in_cone_lowers_the_admissible_fraction_of_example_1(example1, coned1):
     plain = scan_theta0(example1, 72, workers=1, progress=False)
@@ -284,6 +333,7 @@ def test_a_keep_in_cone_lowers_the_admissible_fraction_of_example_2(example2, co
 
 # -- plan ---------------------------------------------------------------------------------------------------
 
+
 def test_planar_band_with_a_cone_is_the_intersection_by_hand(coned1, plan1):
     """θ0(σ) from the follower (without the cone) on a 2° grid of starts, the cone checked on every sample of
     each motion by hand, intersected with the plain band: the plan's intervals, to the grid; the cone's lower
@@ -294,7 +344,12 @@ def test_planar_band_with_a_cone_is_the_intersection_by_hand(coned1, plan1):
     def keeps_cone(theta0_deg: float) -> bool:
         quaternion = att.planar_quaternion(np.radians(theta0_deg))
         run = plain.follow_from_attitude(quaternion)
-        angles = [angle_by_hand(q, [1, 0, 0], [np.cos(np.radians(CONE_DIRECTION_DEG)), np.sin(np.radians(CONE_DIRECTION_DEG)), 0]) for q in run.quaternions]
+        angles = [
+            angle_by_hand(
+                q, [1, 0, 0], [np.cos(np.radians(CONE_DIRECTION_DEG)), np.sin(np.radians(CONE_DIRECTION_DEG)), 0]
+            )
+            for q in run.quaternions
+        ]
         return max(angles) <= CONE_DEG
 
     admissible = plan1.admissible_deg
@@ -309,7 +364,9 @@ def test_planar_band_with_a_cone_is_the_intersection_by_hand(coned1, plan1):
             assert by_hand == inside(theta, admissible[0]), theta
     lower = brentq(lambda t: 1.0 if keeps_cone(t) else -1.0, 28.0, 34.0, xtol=1e-3)
     assert admissible[0][0] == pytest.approx(lower, abs=0.01)
-    assert admissible[0][1] == pytest.approx(CONE_DIRECTION_DEG + CONE_DEG, abs=0.01)  # the start itself on the cone's edge
+    assert admissible[0][1] == pytest.approx(
+        CONE_DIRECTION_DEG + CONE_DEG, abs=0.01
+    )  # the start itself on the cone's edge
     assert plan1.inadmissible_deg == [[admissible[0][1], admissible[0][0]]]
     assert plan1.extras["cross_check"]["agree"]  # the singularity methods still agree with each other
 
@@ -338,7 +395,6 @@ def test_spatial_recommendation_keeps_the_cone(coned2):
     assert max(angle_by_hand(q, cone.body_axis, cone.direction) for q in run.quaternions) <= cone.limit_deg
 
 
-
 def test_spatial_recommendation_keeps_room_inside_the_cone(coned2):
     """min |S| alone put the recommended start on the cone's edge (0.05° inside, robustness radius 0°): under
     pointing limits the search discounts starts within POINTING_PADDING_DEG of an edge, so the start it recommends
@@ -352,17 +408,25 @@ def test_spatial_recommendation_keeps_room_inside_the_cone(coned2):
     assert best.admissible and room >= 0.2 * POINTING_PADDING_DEG, room
     assert best.robustness is not None and best.robustness.degrees > 0.0
 
+
 # -- campaign and report ---------------------------------------------------------------------------------
+
 
 def test_a_campaign_sweeps_the_pointing_limits(tmp_path, root):
     from ffsr_pin.campaign import load_campaign
 
     cone = {"name": "antenna", "body_axis": [0, 0, 1], "toward": [0.6, 0.3, 0.75], "within_deg": 60}
     path = tmp_path / "c.yaml"
-    path.write_text(yaml.safe_dump({
-        "configuration": str(root / "configs" / "example2.yaml"), "samples": 16, "chunk": 16,
-        "axes": {"pointing": [[], [cone], {"name": "wide", "cones": [{**cone, "within_deg": 90}]}]},
-    }))
+    path.write_text(
+        yaml.safe_dump(
+            {
+                "configuration": str(root / "configs" / "example2.yaml"),
+                "samples": 16,
+                "chunk": 16,
+                "axes": {"pointing": [[], [cone], {"name": "wide", "cones": [{**cone, "within_deg": 90}]}]},
+            }
+        )
+    )
     campaign = load_campaign(path)
     assert campaign.axes == ["pointing"]
     assert [c.name for c in campaign.cases] == ["pointing=none", "pointing=antenna", "pointing=wide"]
@@ -370,8 +434,14 @@ def test_a_campaign_sweeps_the_pointing_limits(tmp_path, root):
     assert limits == [[], [60.0], [90.0]]
     assert len({c.key for c in campaign.cases}) == 3
     bad = tmp_path / "bad.yaml"
-    bad.write_text(yaml.safe_dump({"configuration": str(root / "configs" / "example2.yaml"),
-                                   "axes": {"pointing": [[{**cone, "within_deg": 0}]]}}))
+    bad.write_text(
+        yaml.safe_dump(
+            {
+                "configuration": str(root / "configs" / "example2.yaml"),
+                "axes": {"pointing": [[{**cone, "within_deg": 0}]]},
+            }
+        )
+    )
     with pytest.raises(Exception, match="within_deg is 0"):
         load_campaign(bad)
 

@@ -9,12 +9,12 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from ffsr_pin.model import attitude as att
 from ffsr_pin.follow.accurate import PathFollower
 from ffsr_pin.follow.ik.per_sample import select_branch, solve_ik
+from ffsr_pin.model import attitude as att
 from ffsr_pin.model.momentum import MomentumModel, solve_rates
-from ffsr_pin.paths import Line
 from ffsr_pin.model.robot import FreeFloatingRobot
+from ffsr_pin.paths import Line
 
 
 def six_r_arm() -> FreeFloatingRobot:
@@ -28,9 +28,21 @@ def six_r_arm() -> FreeFloatingRobot:
         joint_model = {"x": pin.JointModelRX, "y": pin.JointModelRY, "z": pin.JointModelRZ}[axis]()
         parent = model.addJoint(parent, joint_model, pin.SE3(np.eye(3), np.array(offset, float)), f"joint{k + 1}")
         length = 0.5 if k in (2, 3) else 0.1
-        model.appendBodyToJoint(parent, pin.Inertia(8.0 - k, np.array([length / 2, 0, 0]), np.diag([0.02, 0.1, 0.1])), pin.SE3.Identity())
-    frame = model.addFrame(pin.Frame("tool", parent, 0, pin.SE3(np.eye(3), np.array([0.12, 0, 0])), pin.FrameType.OP_FRAME))
-    return FreeFloatingRobot(model=model, data=model.createData(), end_effector="tool", ee_frame_id=frame, planar=False, source="6R arm", joint_names=[f"joint{k + 1}" for k in range(6)])
+        model.appendBodyToJoint(
+            parent, pin.Inertia(8.0 - k, np.array([length / 2, 0, 0]), np.diag([0.02, 0.1, 0.1])), pin.SE3.Identity()
+        )
+    frame = model.addFrame(
+        pin.Frame("tool", parent, 0, pin.SE3(np.eye(3), np.array([0.12, 0, 0])), pin.FrameType.OP_FRAME)
+    )
+    return FreeFloatingRobot(
+        model=model,
+        data=model.createData(),
+        end_effector="tool",
+        ee_frame_id=frame,
+        planar=False,
+        source="6R arm",
+        joint_names=[f"joint{k + 1}" for k in range(6)],
+    )
 
 
 @pytest.fixture(scope="module")
@@ -65,7 +77,9 @@ def test_six_by_n_generalized_jacobian_gives_pinocchios_twist(arm):
         twist = pin.getFrameVelocity(arm.model, data, arm.ee_frame_id, pin.LOCAL_WORLD_ALIGNED)
         assert twist.linear == pytest.approx(v_E, abs=1e-9)
         assert twist.angular == pytest.approx(w_E, abs=1e-9)
-        assert np.array(pin.computeCentroidalMomentum(arm.model, data, q, v).angular) == pytest.approx(np.zeros(3), abs=1e-9)
+        assert np.array(pin.computeCentroidalMomentum(arm.model, data, q, v).angular) == pytest.approx(
+            np.zeros(3), abs=1e-9
+        )
 
 
 def test_hold_keeps_the_end_effector_orientation(arm):
@@ -93,7 +107,9 @@ def test_slerp_reaches_the_end_orientation(arm):
     follower = PathFollower(arm, path, measure="generalized_jacobian", orientation="slerp", end_rotation=R_goal)
     result = follower.follow(q_start, quat)
     assert result.reached
-    assert follower.ee_rotation_inertial(result.end.joint_angles, result.end.quaternion) == pytest.approx(R_goal, abs=1e-8)
+    assert follower.ee_rotation_inertial(result.end.joint_angles, result.end.quaternion) == pytest.approx(
+        R_goal, abs=1e-8
+    )
     assert result.extras["orientation_error_max"] < 1e-8
 
 
@@ -110,4 +126,7 @@ def test_damped_least_squares_passes_a_singularity_and_reports_the_deviation(exa
     # Far from the DS the damped rates are close to the exact ones: the first stretch still tracks the line.
     early = result.fractions < 0.2
     ee = np.array([damped.ee_inertial(q, e) for q, e in zip(result.joint_angles[early], result.quaternions[early])])
-    assert np.max(np.linalg.norm(ee[:, :2] - example1.path.point(result.fractions[early]), axis=1)) < 0.05 * result.path_error_max + 1e-3
+    assert (
+        np.max(np.linalg.norm(ee[:, :2] - example1.path.point(result.fractions[early]), axis=1))
+        < 0.05 * result.path_error_max + 1e-3
+    )

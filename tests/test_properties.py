@@ -27,14 +27,15 @@ from hypothesis import strategies as st
 
 from ffsr_pin.follow.accurate import PathFollower
 from ffsr_pin.model.momentum import MomentumModel, singularity_measure
-from ffsr_pin.paths import Line
 from ffsr_pin.model.robot import FreeFloatingRobot, is_planar
+from ffsr_pin.paths import Line
 
 PROPERTY_SETTINGS = dict(deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
 IDENTITY = np.array([0.0, 0.0, 0.0, 1.0])
 
 
 # -- random chains ---------------------------------------------------------------------------------------------
+
 
 def _rotation(rng: np.random.Generator, planar: bool) -> np.ndarray:
     if planar:
@@ -43,7 +44,9 @@ def _rotation(rng: np.random.Generator, planar: bool) -> np.ndarray:
     return pin.Quaternion(*(quat / np.linalg.norm(quat))).matrix()
 
 
-def _body(rng: np.random.Generator, mass_range: tuple[float, float], size_range: tuple[float, float], planar: bool) -> pin.Inertia:
+def _body(
+    rng: np.random.Generator, mass_range: tuple[float, float], size_range: tuple[float, float], planar: bool
+) -> pin.Inertia:
     """A rigid box of random mass [kg] and sides [m], rotated, with its CM at a random lever [m]."""
     mass = rng.uniform(*mass_range)
     x, y, z = rng.uniform(*size_range, size=3)
@@ -83,7 +86,12 @@ def random_chain(kinds: list[str], seed: int, planar: bool) -> FreeFloatingRobot
         model.addJointFrame(parent)
     ee = model.addFrame(pin.Frame("ee", parent, _placement(rng, 0.4, planar), pin.FrameType.OP_FRAME))
     return FreeFloatingRobot(
-        model=model, data=model.createData(), end_effector="ee", ee_frame_id=ee, planar=planar, source="random chain",
+        model=model,
+        data=model.createData(),
+        end_effector="ee",
+        ee_frame_id=ee,
+        planar=planar,
+        source="random chain",
         joint_names=[f"joint{k + 1}" for k in range(len(kinds))],
     )
 
@@ -128,6 +136,7 @@ def zero_momentum_velocity(robot: FreeFloatingRobot, q: np.ndarray, qdot: np.nda
 
 # -- properties ----------------------------------------------------------------------------------------------
 
+
 @settings(max_examples=100, **PROPERTY_SETTINGS)
 @given(chains())
 def test_D_is_symmetric_positive_definite(chain) -> None:
@@ -147,7 +156,9 @@ def test_generalized_jacobian_from_centroidal_map_equals_crba_blocks(chain) -> N
     scale = max(1.0, np.abs(S_crba).max())
     np.testing.assert_allclose(terms.generalized_jacobian, S_crba, rtol=0.0, atol=1e-9 * scale)
     # The base angular rates of a zero-momentum motion: −D⁻¹ Dq (eq 1 with h = 0) against CRBA's rows.
-    np.testing.assert_allclose(-np.linalg.solve(terms.D, terms.Dq), base_map[3:6], rtol=0.0, atol=1e-9 * max(1.0, np.abs(base_map).max()))
+    np.testing.assert_allclose(
+        -np.linalg.solve(terms.D, terms.Dq), base_map[3:6], rtol=0.0, atol=1e-9 * max(1.0, np.abs(base_map).max())
+    )
     assert robot.planar == is_planar(robot.model, robot.data, robot.dof)
     if robot.planar:  # the planar slices (section IV) are the in-plane rows of the spatial S
         sliced = mm.terms(joint_angles).generalized_jacobian
@@ -178,7 +189,12 @@ def test_S_qdot_is_the_end_effector_velocity_under_zero_momentum(chain, seed: in
     ee_velocity = pin.getFrameVelocity(model, data, robot.ee_frame_id, pin.LOCAL_WORLD_ALIGNED).linear
     pin.centerOfMass(model, data, q, v)
     cm_velocity = data.vcom[0]
-    np.testing.assert_allclose(ee_velocity - cm_velocity, R0 @ terms.generalized_jacobian @ qdot, rtol=0.0, atol=1e-9 * max(1.0, np.abs(ee_velocity).max()))
+    np.testing.assert_allclose(
+        ee_velocity - cm_velocity,
+        R0 @ terms.generalized_jacobian @ qdot,
+        rtol=0.0,
+        atol=1e-9 * max(1.0, np.abs(ee_velocity).max()),
+    )
 
 
 @settings(max_examples=60, **PROPERTY_SETTINGS)
@@ -208,7 +224,9 @@ def test_jacobians_against_finite_differences(chain, seed: int) -> None:
         return R0 @ pin.exp3(omega * t) @ mm.end_effector_position(joint_angles + qdot * t)
 
     fd = (ee(h) - ee(-h)) / (2 * h)
-    np.testing.assert_allclose(R0 @ terms.generalized_jacobian @ qdot, fd, rtol=0.0, atol=1e-7 * max(1.0, np.abs(fd).max()))
+    np.testing.assert_allclose(
+        R0 @ terms.generalized_jacobian @ qdot, fd, rtol=0.0, atol=1e-7 * max(1.0, np.abs(fd).max())
+    )
 
 
 @settings(max_examples=60, **PROPERTY_SETTINGS)
@@ -239,7 +257,9 @@ def test_follow_conserves_momentum(chain, seed: int) -> None:
         q = robot.pinocchio_configuration(q_arm, quat, robot.base_position_for_fixed_cm(q_arm, quat))
         v = zero_momentum_velocity(robot, q, qdot, omega)
         h = pin.computeCentroidalMomentum(model, data, q, v).angular
-        assert np.linalg.norm(h) < 1e-8 * max(1.0, float(np.abs(mm.full_terms(q_arm).D).max())) * max(1.0, np.abs(qdot).max())
+        assert np.linalg.norm(h) < 1e-8 * max(1.0, float(np.abs(mm.full_terms(q_arm).D).max())) * max(
+            1.0, np.abs(qdot).max()
+        )
         assert abs(singularity_measure(mm, measure, q_arm)) > 0.0
     if result.reached:
         np.testing.assert_allclose(result.end.ee[:dims], end, atol=1e-8)

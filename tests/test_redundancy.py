@@ -42,6 +42,7 @@ def ur5_plain(ur5_config):
 
 # -- the section --------------------------------------------------------------------------------------------
 
+
 def test_defaults_climb_for_a_redundant_arm_and_change_nothing_for_a_square_one(ur5, root):
     assert ur5.config.redundancy == RedundancyConfig("max_measure", "climb", 0.5)
     assert redundant.applies(ur5) and ur5.follower.climb == NullSpaceClimb(0.5)
@@ -49,14 +50,17 @@ def test_defaults_climb_for_a_redundant_arm_and_change_nothing_for_a_square_one(
     assert not redundant.is_redundant(example2) and example2.follower.climb is None
 
 
-@pytest.mark.parametrize("section, message", [
-    ({"start": "best"}, "redundancy.start 'best' is unknown; choose one of max_measure, nearest, first"),
-    ({"null_space": "up"}, "redundancy.null_space 'up' is unknown; choose one of climb, none"),
-    ({"gain": 0}, "redundancy.gain must be > 0"),
-    ({"gain": "fast"}, "redundancy.gain must be a number"),
-    ({"climb": True}, "unknown key redundancy.climb; known keys of 'redundancy': gain, null_space, start"),
-    ({"start": "nearest"}, "redundancy.start nearest needs initial.q"),
-])
+@pytest.mark.parametrize(
+    "section, message",
+    [
+        ({"start": "best"}, "redundancy.start 'best' is unknown; choose one of max_measure, nearest, first"),
+        ({"null_space": "up"}, "redundancy.null_space 'up' is unknown; choose one of climb, none"),
+        ({"gain": 0}, "redundancy.gain must be > 0"),
+        ({"gain": "fast"}, "redundancy.gain must be a number"),
+        ({"climb": True}, "unknown key redundancy.climb; known keys of 'redundancy': gain, null_space, start"),
+        ({"start": "nearest"}, "redundancy.start nearest needs initial.q"),
+    ],
+)
 def test_a_bad_section_is_one_line_and_exit_2(section, message, root, tmp_path, capsys):
     from ffsr_pin.cli import main
 
@@ -75,12 +79,15 @@ def test_the_console_script_refuses_a_bad_section_in_one_line(root, tmp_path):
     data["redundancy"] = {"start": "best"}
     bad = tmp_path / "bad.yaml"
     bad.write_text(yaml.safe_dump(data))
-    run = subprocess.run([sys.executable, "-m", "ffsr_pin", "scan", str(bad)], capture_output=True, text=True, timeout=120)
+    run = subprocess.run(
+        [sys.executable, "-m", "ffsr_pin", "scan", str(bad)], capture_output=True, text=True, timeout=120
+    )
     assert run.returncode == 2 and run.stdout == "" and run.stderr.count("\n") == 1
     assert "redundancy.start 'best' is unknown" in run.stderr
 
 
 # -- the null-space term ----------------------------------------------------------------------------------
+
 
 def test_the_climb_term_is_in_the_null_space_bounded_and_raises_the_measure(ur5):
     """At random postures: S q̇_N = 0 (the end-effector does not move), |q̇_N| < β |q̇_T|, and the measure grows
@@ -90,7 +97,10 @@ def test_the_climb_term_is_in_the_null_space_bounded_and_raises_the_measure(ur5)
     for q in rng.uniform(-np.pi, np.pi, size=(6, 6)):
         terms = follower.mm.terms(q)
         S = terms.generalized_jacobian
-        measures = [follower.measure_object.value(follower.mm, p, follower.mm.terms(p)) for p in gradient_configurations(q[None])]
+        measures = [
+            follower.measure_object.value(follower.mm, p, follower.mm.terms(p))
+            for p in gradient_configurations(q[None])
+        ]
         r_qdot = rng.normal(size=6)
         term = climb.scaled_rates(S[None], np.array([2.0]), r_qdot[None], log_gradient(np.array(measures), 1))[0]
         assert np.linalg.norm(S @ term) < 1e-12 * np.linalg.norm(term)
@@ -118,7 +128,9 @@ def test_torques_with_climb_replay_by_forward_dynamics(ur5, ur5_plain):
     plain = joint_torques(ur5_plain.follower, q0, quat, samples=201)
     # The arm is at rest at both ends of the quintic law, so q̈ and the torques vanish there (q̈ is taken one-sided at
     # the rest points: a central difference across one gave 1.5e-5 N m, and the replay drifted by 1 µm).
-    assert np.max(np.abs(climbed.torques[[0, -1]])) <= 1e-7 * np.max(np.abs(climbed.torques))  # 5e-9 measured, 6e-4 before
+    assert np.max(np.abs(climbed.torques[[0, -1]])) <= 1e-7 * np.max(
+        np.abs(climbed.torques)
+    )  # 5e-9 measured, 6e-4 before
     assert climbed.replay.max_path_error < 1e-8 and climbed.path_error_max < 1e-6
     assert climbed.planned_angular_momentum_drift < 1e-9 * climbed.angular_momentum_scale
     assert climbed.planned_linear_momentum_drift < 1e-9 * climbed.linear_momentum_scale
@@ -126,6 +138,7 @@ def test_torques_with_climb_replay_by_forward_dynamics(ur5, ur5_plain):
 
 
 # -- the start on the self-motion manifold ------------------------------------------------------------------
+
 
 def test_max_measure_start_is_on_target_and_beats_the_first_solution(ur5, ur5_plain):
     quats = so3_grid(32)
@@ -157,6 +170,7 @@ def test_nearest_start_is_nearer_than_the_multi_start_choice(ur5_config):
 
 # -- the engine against the follower ------------------------------------------------------------------------
 
+
 def test_engine_and_follower_classify_alike_with_climb(ur5_config):
     """64 reachable UR5 attitudes at S0 = 0.03: the batched engine and the per-sample follower agree, but for a
     start whose smallest measure (the accurate follower's, followed through the margin) lies within 1 % of S0."""
@@ -180,14 +194,20 @@ def test_engine_and_follower_classify_alike_with_climb(ur5_config):
 
 # -- campaigns ------------------------------------------------------------------------------------------------
 
+
 def test_a_campaign_axis_varies_the_redundancy(root, tmp_path):
     from ffsr_pin.campaign import load_campaign
 
     campaign = tmp_path / "campaign.yaml"
-    campaign.write_text(yaml.safe_dump({
-        "configuration": str(root / "configs" / "ur5_spacecraft.yaml"), "samples": 8,
-        "axes": {"redundancy.start": ["max_measure", "first"], "redundancy.null_space": ["climb", "none"]},
-    }))
+    campaign.write_text(
+        yaml.safe_dump(
+            {
+                "configuration": str(root / "configs" / "ur5_spacecraft.yaml"),
+                "samples": 8,
+                "axes": {"redundancy.start": ["max_measure", "first"], "redundancy.null_space": ["climb", "none"]},
+            }
+        )
+    )
     cases = load_campaign(campaign).cases
     chosen = [(c.config().redundancy.start, c.config().redundancy.null_space) for c in cases]
     assert chosen == [("max_measure", "climb"), ("max_measure", "none"), ("first", "climb"), ("first", "none")]
@@ -201,7 +221,11 @@ def test_a_start_beyond_the_shoulders_reach_is_one_clear_line(root, capsys):
 
     assert main(["follow", str(root / "configs" / "ur5_spacecraft.yaml"), "--quat", "1", "0", "0", "0"]) == 2
     err = capsys.readouterr().err
-    assert err.count("\n") == 1 and "out of reach at this attitude" in err and "beyond the arm's reach from its shoulder" in err
+    assert (
+        err.count("\n") == 1
+        and "out of reach at this attitude" in err
+        and "beyond the arm's reach from its shoulder" in err
+    )
 
 
 def test_the_xarm7_follows_its_arc_with_the_climb(root):

@@ -47,6 +47,7 @@ def read_csv(path) -> dict[str, np.ndarray]:
 
 # -- the independent integration ---------------------------------------------------------------------------------
 
+
 def free_flyer_model(urdf):
     model = pin.buildModelFromUrdf(str(urdf), root_joint=pin.JointModelFreeFlyer())
     return model, model.createData()
@@ -55,6 +56,7 @@ def free_flyer_model(urdf):
 def base_velocity_from_momentum(model, data, q_full, qdot, h_world, planar: bool) -> np.ndarray:
     """The base's angular velocity (base frame) for zero linear momentum and angular momentum h_world about the CM:
     the momentum is linear in v = [v0, ω0, q̇], so its columns come from unit base velocities."""
+
     def momentum(v):
         h = pin.computeCentroidalMomentum(model, data, q_full, v)
         return np.concatenate([h.linear, h.angular])
@@ -88,8 +90,14 @@ def independent_planar_angle(root, table, h_z: float = 0.0) -> tuple[np.ndarray,
     """(θ0 integrated from the CSV's q(t), θ0 read from the CSV's quaternions), both unwrapped [rad]."""
     model, data = free_flyer_model(root / "robots/planar_2dof.urdf")
     t, q, qdot, quat = csv_arrays(table, 2)
-    rate = np.array([base_velocity_from_momentum(model, data, full_configuration(model, quat[k], q[k]), qdot[k], np.array([0, 0, h_z]), True)[2]
-                     for k in range(t.size)])
+    rate = np.array(
+        [
+            base_velocity_from_momentum(
+                model, data, full_configuration(model, quat[k], q[k]), qdot[k], np.array([0, 0, h_z]), True
+            )[2]
+            for k in range(t.size)
+        ]
+    )
     reported = np.unwrap(2.0 * np.arctan2(quat[:, 2], quat[:, 3]))
     integrated = reported[0] + CubicSpline(t, rate).antiderivative()(t)
     return integrated, reported
@@ -105,8 +113,14 @@ def integrated_attitude(model, data, table, joints: int) -> tuple[np.ndarray, np
     """(quaternions integrated from the CSV's q(t) of a ``joints``-joint arm on the free-flyer ``model``, with
     ω0 from its centroidal momentum and eq (9) written out here; the CSV's quaternions)."""
     t, q, qdot, quat = csv_arrays(table, joints)
-    omega = np.array([base_velocity_from_momentum(model, data, full_configuration(model, quat[k], q[k]), qdot[k], np.zeros(3), False)
-                      for k in range(t.size)])
+    omega = np.array(
+        [
+            base_velocity_from_momentum(
+                model, data, full_configuration(model, quat[k], q[k]), qdot[k], np.zeros(3), False
+            )
+            for k in range(t.size)
+        ]
+    )
     spline = CubicSpline(t, omega, axis=0)
 
     def rhs(time, y):
@@ -137,11 +151,14 @@ def _run_once(argv: list[str]) -> dict:
 
 # -- Example 1 -----------------------------------------------------------------------------------------------------
 
+
 @pytest.fixture(scope="module")
 def example1_run(tmp_path_factory, root):
     folder = tmp_path_factory.mktemp("reorient1")
     csv_path = folder / "r1.csv"
-    return _run_once(["reorient", str(root / "configs/example1.yaml"), "--from-theta0", "150", "--csv", str(csv_path)]), csv_path
+    return _run_once(
+        ["reorient", str(root / "configs/example1.yaml"), "--from-theta0", "150", "--csv", str(csv_path)]
+    ), csv_path
 
 
 def test_example1_from_150_ends_at_an_admissible_start(example1_run, root):
@@ -154,7 +171,10 @@ def test_example1_from_150_ends_at_an_admissible_start(example1_run, root):
     assert out["target"]["theta0_deg"] == pytest.approx(recommended["theta0_deg"])
     assert out["target"]["tolerance_deg"] == pytest.approx(min(1.0, recommended["robustness_deg"] / 10.0))
     assert out["attitude_error_deg"] <= out["target"]["tolerance_deg"]
-    assert abs((out["end"]["theta0_deg"] - out["target"]["theta0_deg"] + 180.0) % 360.0 - 180.0) <= out["target"]["tolerance_deg"]
+    assert (
+        abs((out["end"]["theta0_deg"] - out["target"]["theta0_deg"] + 180.0) % 360.0 - 180.0)
+        <= out["target"]["tolerance_deg"]
+    )
     # at rest at A on the configured branch: q_end is the IK solution at A for the target attitude
     target = np.array(out["target"]["quaternion"])
     np.testing.assert_allclose(out["end"]["q"], study.problem.start_joint_angles(target), atol=1e-9)
@@ -167,14 +187,37 @@ def test_example1_from_150_ends_at_an_admissible_start(example1_run, root):
     assert then["admissible"] is True and then["reached"] is True
     assert then["min_abs_measure"] >= 5.0 and then["stop_fraction"] == pytest.approx(1.0)
     np.testing.assert_allclose(then["end"]["ee"], [-1.0, 1.5], atol=1e-6)
-    for key in ("from", "target", "end", "attitude_error_deg", "duration", "coefficients", "max_abs_joint_rate", "max_abs_torque",
-                "joint_limit_violation", "momentum_drift", "then"):
+    for key in (
+        "from",
+        "target",
+        "end",
+        "attitude_error_deg",
+        "duration",
+        "coefficients",
+        "max_abs_joint_rate",
+        "max_abs_torque",
+        "joint_limit_violation",
+        "momentum_drift",
+        "then",
+    ):
         assert key in out
 
 
 def test_example1_csv_attitude_agrees_with_an_independent_integration(example1_run, root):
     table = read_csv(example1_run[1])
-    for column in ("time_s", "q1_rad", "q2_rad", "qdot1_rad_s", "qdot2_rad_s", "e1", "e2", "e3", "n", "tau1_Nm", "tau2_Nm"):
+    for column in (
+        "time_s",
+        "q1_rad",
+        "q2_rad",
+        "qdot1_rad_s",
+        "qdot2_rad_s",
+        "e1",
+        "e2",
+        "e3",
+        "n",
+        "tau1_Nm",
+        "tau2_Nm",
+    ):
         assert column in table
     integrated, reported = independent_planar_angle(root, table)
     assert np.max(np.abs(integrated - reported)) < 1e-6
@@ -186,19 +229,53 @@ def test_example1_csv_attitude_agrees_with_an_independent_integration(example1_r
 
 
 def test_the_rate_limit_sets_the_duration(capsys, root):
-    free = run_json(capsys, "reorient", str(root / "configs/example1.yaml"), "--from-theta0", "150", "--to-theta0", "10")
-    limited = run_json(capsys, "reorient", str(root / "configs/example1.yaml"), "--from-theta0", "150", "--to-theta0", "10", "--max-rate", "0.5")
+    free = run_json(
+        capsys, "reorient", str(root / "configs/example1.yaml"), "--from-theta0", "150", "--to-theta0", "10"
+    )
+    limited = run_json(
+        capsys,
+        "reorient",
+        str(root / "configs/example1.yaml"),
+        "--from-theta0",
+        "150",
+        "--to-theta0",
+        "10",
+        "--max-rate",
+        "0.5",
+    )
     assert max(limited["max_abs_joint_rate"]) <= 0.5 * (1 + 1e-6)
     assert max(limited["max_abs_joint_rate"]) == pytest.approx(0.5, rel=1e-3)  # the shortest duration within the limit
     assert limited["duration"] == pytest.approx(free["duration"] * max(free["max_abs_joint_rate"]) / 0.5, rel=1e-6)
     assert limited["attitude_error_deg"] <= limited["target"]["tolerance_deg"] and limited["then"]["admissible"]
-    torque = run_json(capsys, "reorient", str(root / "configs/example1.yaml"), "--from-theta0", "150", "--to-theta0", "10", "--max-torque", "5")
+    torque = run_json(
+        capsys,
+        "reorient",
+        str(root / "configs/example1.yaml"),
+        "--from-theta0",
+        "150",
+        "--to-theta0",
+        "10",
+        "--max-torque",
+        "5",
+    )
     assert max(torque["max_abs_torque"]) <= 5.0 * (1 + 1e-6)
 
 
 def test_from_given_joint_angles(capsys, root):
-    out = run_json(capsys, "reorient", str(root / "configs/example1.yaml"), "--from-theta0", "150", "--from-q", "-3.0", "1.2",
-                   "--to-theta0", "355.7", "--tolerance-deg", "0.5")
+    out = run_json(
+        capsys,
+        "reorient",
+        str(root / "configs/example1.yaml"),
+        "--from-theta0",
+        "150",
+        "--from-q",
+        "-3.0",
+        "1.2",
+        "--to-theta0",
+        "355.7",
+        "--tolerance-deg",
+        "0.5",
+    )
     assert out["from"]["q"] == [-3.0, 1.2]
     assert out["target"]["tolerance_deg"] == 0.5 and out["attitude_error_deg"] <= 0.5
     assert out["then"]["admissible"] is True
@@ -206,11 +283,14 @@ def test_from_given_joint_angles(capsys, root):
 
 # -- Example 2 -----------------------------------------------------------------------------------------------------
 
+
 @pytest.fixture(scope="module")
 def example2_run(tmp_path_factory, root):
     folder = tmp_path_factory.mktemp("reorient2")
     csv_path = folder / "r2.csv"
-    return _run_once(["reorient", str(root / "configs/example2.yaml"), "--from-quat", *EPS0, "--csv", str(csv_path)]), csv_path
+    return _run_once(
+        ["reorient", str(root / "configs/example2.yaml"), "--from-quat", *EPS0, "--csv", str(csv_path)]
+    ), csv_path
 
 
 def test_example2_from_the_singular_attitude_ends_at_an_admissible_start(example2_run, root):
@@ -220,7 +300,13 @@ def test_example2_from_the_singular_attitude_ends_at_an_admissible_start(example
     out = example2_run[0]
     recommended = study.plan().recommended
     target = np.array(out["target"]["quaternion"])
-    assert min(np.max(np.abs(target - recommended.initial_quaternion)), np.max(np.abs(target + recommended.initial_quaternion))) < 1e-9
+    assert (
+        min(
+            np.max(np.abs(target - recommended.initial_quaternion)),
+            np.max(np.abs(target + recommended.initial_quaternion)),
+        )
+        < 1e-9
+    )
     assert "theta0_deg" not in out["target"]
     assert out["attitude_error_deg"] <= out["target"]["tolerance_deg"] <= 1.0
     np.testing.assert_allclose(out["end"]["q"], study.problem.start_joint_angles(target), atol=1e-9)
@@ -237,6 +323,7 @@ def test_example2_csv_attitude_agrees_with_an_independent_integration(example2_r
 
 
 # -- non-zero momentum -----------------------------------------------------------------------------------------------
+
 
 def test_non_zero_momentum(tmp_path, root):
     raw = yaml.safe_load((root / "configs/example1.yaml").read_text())
@@ -261,23 +348,48 @@ def test_non_zero_momentum(tmp_path, root):
 def test_the_api_returns_what_the_cli_prints(capsys, root):
     study = ffsr_pin.load(root / "configs/example1.yaml")
     mine = study.reorient(from_theta0_deg=150.0, to_theta0_deg=10.0).to_json()
-    printed = run_json(capsys, "reorient", str(root / "configs/example1.yaml"), "--from-theta0", "150", "--to-theta0", "10")
-    assert mine["coefficients"] == printed["coefficients"] and mine["then"]["admissible"] == printed["then"]["admissible"]
+    printed = run_json(
+        capsys, "reorient", str(root / "configs/example1.yaml"), "--from-theta0", "150", "--to-theta0", "10"
+    )
+    assert (
+        mine["coefficients"] == printed["coefficients"] and mine["then"]["admissible"] == printed["then"]["admissible"]
+    )
     np.testing.assert_allclose(mine["end"]["quaternion"], printed["end"]["quaternion"], atol=1e-12)
 
 
 def test_the_table_and_the_plot(capsys, tmp_path, root):
     plot = tmp_path / "r.png"
-    status, out, err = run(capsys, "reorient", str(root / "configs/example1.yaml"), "--from-theta0", "150", "--to-theta0", "10", "--plot", str(plot))
+    status, out, err = run(
+        capsys,
+        "reorient",
+        str(root / "configs/example1.yaml"),
+        "--from-theta0",
+        "150",
+        "--to-theta0",
+        "10",
+        "--plot",
+        str(plot),
+    )
     assert status == 0, err
     assert "ADMISSIBLE" in out and "not modelled: self-collision" in out
     assert plot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert "ffsr reorient:" in err  # progress lines
-    status, _, err = run(capsys, "reorient", str(root / "configs/example1.yaml"), "--from-theta0", "150", "--to-theta0", "10", "--plot", str(plot))
+    status, _, err = run(
+        capsys,
+        "reorient",
+        str(root / "configs/example1.yaml"),
+        "--from-theta0",
+        "150",
+        "--to-theta0",
+        "10",
+        "--plot",
+        str(plot),
+    )
     assert status == 2 and "--force" in err
 
 
 # -- bad input ---------------------------------------------------------------------------------------------------------
+
 
 @pytest.mark.parametrize(
     "args, words",
@@ -293,7 +405,9 @@ def test_the_table_and_the_plot(capsys, tmp_path, root):
     ],
 )
 def test_bad_input_is_one_line_and_status_2(capsys, root, args, words):
-    extra = ([] if "--to-quat" in args else ["--to-theta0", "10"]) + ([] if "--from-quat" in args else ["--from-theta0", "150"])
+    extra = ([] if "--to-quat" in args else ["--to-theta0", "10"]) + (
+        [] if "--from-quat" in args else ["--from-theta0", "150"]
+    )
     status, out, err = run(capsys, "reorient", str(root / "configs/example1.yaml"), *extra, *args, "--no-progress")
     assert status == 2 and out == ""
     lines = err.strip().splitlines()
@@ -301,16 +415,39 @@ def test_bad_input_is_one_line_and_status_2(capsys, root, args, words):
 
 
 def test_no_manoeuvre_within_the_limits_says_what_to_relax(capsys, root):
-    status, _, err = run(capsys, "reorient", str(root / "configs/example1.yaml"), "--from-theta0", "150", "--to-theta0", "10",
-                         "--duration", "2", "--max-torque", "1", "--no-progress")
-    assert status == 2 and "torque limit binds" in err and "longer duration" in err and len(err.strip().splitlines()) == 1
+    status, _, err = run(
+        capsys,
+        "reorient",
+        str(root / "configs/example1.yaml"),
+        "--from-theta0",
+        "150",
+        "--to-theta0",
+        "10",
+        "--duration",
+        "2",
+        "--max-torque",
+        "1",
+        "--no-progress",
+    )
+    assert (
+        status == 2 and "torque limit binds" in err and "longer duration" in err and len(err.strip().splitlines()) == 1
+    )
 
 
 def test_a_search_out_of_time_is_one_line_naming_the_budget(capsys, root, monkeypatch):
     from ffsr_pin.manoeuvre import reorient
 
     monkeypatch.setattr(reorient, "SEARCH_BUDGET_S", 0.0)
-    status, out, err = run(capsys, "reorient", str(root / "configs/example1.yaml"), "--from-theta0", "150", "--to-theta0", "10", "--no-progress")
+    status, out, err = run(
+        capsys,
+        "reorient",
+        str(root / "configs/example1.yaml"),
+        "--from-theta0",
+        "150",
+        "--to-theta0",
+        "10",
+        "--no-progress",
+    )
     lines = err.strip().splitlines()
     assert status == 2 and out == "" and len(lines) == 1, err
     assert "stopped at its 0 s budget" in lines[0] and "relax the tolerance" in lines[0]
@@ -326,9 +463,29 @@ def test_ctrl_c_stops_a_long_search_cleanly(root, tmp_path):
     csv_path = tmp_path / "never.csv"
     env = dict(os.environ, PYTHONPATH=str(root))
     process = subprocess.Popen(
-        [sys.executable, "-m", "ffsr_pin", "reorient", str(root / "configs/example2.yaml"), "--from-quat", *EPS0,
-         "--to-quat", "-0.4624", "0.3305", "-0.3135", "-0.7607", "--tolerance-deg", "1e-12", "--csv", str(csv_path)],
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=tmp_path, env=env,
+        [
+            sys.executable,
+            "-m",
+            "ffsr_pin",
+            "reorient",
+            str(root / "configs/example2.yaml"),
+            "--from-quat",
+            *EPS0,
+            "--to-quat",
+            "-0.4624",
+            "0.3305",
+            "-0.3135",
+            "-0.7607",
+            "--tolerance-deg",
+            "1e-12",
+            "--csv",
+            str(csv_path),
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        cwd=tmp_path,
+        env=env,
     )
     time.sleep(4.0)  # past the imports, inside the search (a tolerance below the integrator's accuracy keeps it going)
     process.send_signal(signal.SIGINT)
@@ -341,18 +498,28 @@ def test_ctrl_c_stops_a_long_search_cleanly(root, tmp_path):
 
 # -- pointing cones ------------------------------------------------------------------------------------------------
 
+
 def _with_cone(root, centre_deg: float, within_deg: float, base: str = "configs/example1.yaml") -> dict:
     """``base`` with a keep-in cone on the base x axis: within ``within_deg`` of the inertial direction at ``centre_deg``."""
     config = yaml.safe_load((root / base).read_text())
     c = np.radians(centre_deg)
-    config["pointing"] = [{"name": "antenna", "body_axis": [1, 0], "toward": [float(np.cos(c)), float(np.sin(c))], "within_deg": within_deg}]
+    config["pointing"] = [
+        {
+            "name": "antenna",
+            "body_axis": [1, 0],
+            "toward": [float(np.cos(c)), float(np.sin(c))],
+            "within_deg": within_deg,
+        }
+    ]
     return config
 
 
 def test_a_planar_manoeuvre_keeps_the_base_inside_the_cone(root):
     # Example 1 from θ0 = 150° to 120°: without a cone the base swings below 115° on the way. A keep-in cone
     # allowing θ0 in [115°, 155°] (both ends 5° inside) must hold all the way: the search's penalty finds a loop that keeps it.
-    plain = ffsr_pin.load(root / "configs/example1.yaml").reorient(from_theta0_deg=150.0, to_theta0_deg=120.0, samples=201)
+    plain = ffsr_pin.load(root / "configs/example1.yaml").reorient(
+        from_theta0_deg=150.0, to_theta0_deg=120.0, samples=201
+    )
     theta0 = np.degrees(np.unwrap([2.0 * np.arctan2(q[2], q[3]) for q in plain.trajectory.quaternions]))
     assert theta0.min() < 115.0  # the plain manoeuvre would break the cone
     study = ffsr_pin.load(_with_cone(root, 135.0, 20.0), folder=root / "configs")
@@ -363,12 +530,21 @@ def test_a_planar_manoeuvre_keeps_the_base_inside_the_cone(root):
     assert payload["attitude_error_deg"] <= payload["target"]["tolerance_deg"]
     # independently of the reported summary: the angle of the base x axis from the cone's direction, sample by sample
     theta0 = np.degrees(np.unwrap([2.0 * np.arctan2(q[2], q[3]) for q in result.trajectory.quaternions]))
-    assert np.all(np.abs(theta0 - 135.0) <= 20.0) and theta0[0] == pytest.approx(150.0) and theta0[-1] == pytest.approx(120.0, abs=1.0)
+    assert (
+        np.all(np.abs(theta0 - 135.0) <= 20.0)
+        and theta0[0] == pytest.approx(150.0)
+        and theta0[-1] == pytest.approx(120.0, abs=1.0)
+    )
     assert np.min(result.pointing_margins) == pytest.approx(payload["pointing"][0]["min_margin_deg"])
 
 
-@pytest.mark.parametrize("flags, words", [(["--from-theta0", "150", "--to-theta0", "60"], "target attitude"),
-                                          (["--from-theta0", "60", "--to-theta0", "120"], "start attitude")])
+@pytest.mark.parametrize(
+    "flags, words",
+    [
+        (["--from-theta0", "150", "--to-theta0", "60"], "target attitude"),
+        (["--from-theta0", "60", "--to-theta0", "120"], "start attitude"),
+    ],
+)
 def test_a_target_or_start_outside_a_cone_is_one_line_naming_it(capsys, root, tmp_path, flags, words):
     path = tmp_path / "cone.yaml"
     config = _with_cone(root, 135.0, 35.0)
@@ -382,6 +558,7 @@ def test_a_target_or_start_outside_a_cone_is_one_line_naming_it(capsys, root, tm
 
 # -- the UR5 spacecraft: a 30° turn about base z inside an antenna's keep-in cone ----------------------------------
 
+
 def test_ur5_turns_30_degrees_inside_its_antenna_cone(capsys, tmp_path, root):
     # configs/ur5_spacecraft_pointing.yaml starts with the base turned −30° about z; its antenna (base x) must stay
     # within 20° of a direction halfway, so both ends are 5° inside the cone and the base may not wobble out of it
@@ -394,7 +571,9 @@ def test_ur5_turns_30_degrees_inside_its_antenna_cone(capsys, tmp_path, root):
     assert out["joint_limit_violation"] == 0.0 and out["momentum_drift"] < 1e-9
     assert out["then"]["admissible"] is True
     study = ffsr_pin.load(config)
-    np.testing.assert_allclose(out["end"]["q"], study.problem.start_joint_angles(np.array([0.0, 0.0, 0.0, 1.0])), atol=1e-9)
+    np.testing.assert_allclose(
+        out["end"]["q"], study.problem.start_joint_angles(np.array([0.0, 0.0, 0.0, 1.0])), atol=1e-9
+    )
     table = read_csv(csv_path)
     t, q, qdot, quat = csv_arrays(table, 6)
     # inside the URDF's joint limits at every sample
@@ -412,14 +591,22 @@ def test_ur5_turns_30_degrees_inside_its_antenna_cone(capsys, tmp_path, root):
     # solved for ω0, eq (9) written out (not the project's D, Dq or its integrators)
     integrated, quat = integrated_attitude(model, model.createData(), table, 6)
     assert np.max(angle_between(integrated, quat)) < 1e-6
-    assert angle_between(quat[:1], quat[-1:])[0] == pytest.approx(np.radians(30.0), abs=np.radians(out["target"]["tolerance_deg"]))
+    assert angle_between(quat[:1], quat[-1:])[0] == pytest.approx(
+        np.radians(30.0), abs=np.radians(out["target"]["tolerance_deg"])
+    )
 
 
 # -- the search's fixed-step integrator against the accurate one --------------------------------------------------
 
-@pytest.mark.parametrize("config, momentum", [("configs/ur5_spacecraft_pointing.yaml", [0.0, 0.0, 0.0]),
-                                              ("configs/ur5_spacecraft_pointing.yaml", [0.3, -0.2, 1.0]),
-                                              ("configs/example1.yaml", [0.0, 0.0, 5.0])])
+
+@pytest.mark.parametrize(
+    "config, momentum",
+    [
+        ("configs/ur5_spacecraft_pointing.yaml", [0.0, 0.0, 0.0]),
+        ("configs/ur5_spacecraft_pointing.yaml", [0.3, -0.2, 1.0]),
+        ("configs/example1.yaml", [0.0, 0.0, 5.0]),
+    ],
+)
 def test_the_batched_integration_agrees_with_the_accurate_one(root, config, momentum):
     from ffsr_pin.manoeuvre.batched_attitude import BatchedAttitude
     from ffsr_pin.manoeuvre.reorient import integrate_attitude
@@ -434,11 +621,15 @@ def test_the_batched_integration_agrees_with_the_accurate_one(root, config, mome
     q_end = q_from + 0.3
     count, duration = 3, 12.0
     C = np.random.default_rng(7).normal(scale=1.5, size=(4, q_from.size * count))
-    batch = BatchedAttitude(follower.robot, q_from, q_end, count, duration, start, np.asarray(momentum, dtype=float)).solve(C)
+    batch = BatchedAttitude(
+        follower.robot, q_from, q_end, count, duration, start, np.asarray(momentum, dtype=float)
+    ).solve(C)
     for row in (0, 3):  # the first and the last candidate of the batch, each against its own accurate integration
         joints = RestToRestTrajectory.make(q_from, q_end, C[row], duration)
         solution = integrate_attitude(follower, joints, start, np.asarray(momentum, dtype=float), dense=True)
         accurate = solution.sol(batch.times).T
         assert np.max(angle_between(batch.quaternions[row], accurate)) < 1e-6
         np.testing.assert_allclose(batch.joint_angles[row], joints.position(batch.times), atol=1e-12)
-    assert np.max(angle_between(batch.quaternions[0], batch.quaternions[0][:1].repeat(batch.times.size, 0))) > 0.01  # it turned
+    assert (
+        np.max(angle_between(batch.quaternions[0], batch.quaternions[0][:1].repeat(batch.times.size, 0))) > 0.01
+    )  # it turned

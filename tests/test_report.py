@@ -13,17 +13,16 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from PIL import Image
-
 from cdp import CHROMIUM, Browser
+from PIL import Image
 from test_viz import _masks
 
+from ffsr_pin.analysis.classify import ScanSample
+from ffsr_pin.analysis.scan import ScanResult
 from ffsr_pin.cli import main
 from ffsr_pin.report import Section, render_page
 from ffsr_pin.report.page import table
 from ffsr_pin.report.study import Start, _robustness_deg, scan_intervals, wilson_interval
-from ffsr_pin.analysis.scan import ScanResult
-from ffsr_pin.analysis.classify import ScanSample
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIGS = {"example1": ROOT / "configs" / "example1.yaml", "example2": ROOT / "configs" / "example2.yaml"}
@@ -34,7 +33,9 @@ needs_chromium = pytest.mark.skipif(CHROMIUM is None, reason="chromium is not in
 
 
 def _cli(*args: str) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "ffsr_pin", *args], capture_output=True, text=True, cwd=ROOT, timeout=600)
+    return subprocess.run(
+        [sys.executable, "-m", "ffsr_pin", *args], capture_output=True, text=True, cwd=ROOT, timeout=600
+    )
 
 
 @pytest.fixture(scope="module")
@@ -109,6 +110,7 @@ def _section(page: Path, key: str) -> str:
 
 # -- the file -----------------------------------------------------------------------------------------------
 
+
 @pytest.mark.parametrize("name", CONFIGS)
 def test_page_is_one_small_self_contained_file(pages, name):
     page = pages[name]
@@ -137,10 +139,19 @@ def test_tables_have_units_and_the_versions(pages, name):
         header = rows[0]
         if header == ["quantity", "value"]:
             for quantity, _value in rows[1:]:
-                assert units.search(quantity) or quantity in {"robot source", "system", "end-effector frame", "path type",
-                                                              "singularity measure", "chosen as", "verdict"}, (key, quantity)
+                assert units.search(quantity) or quantity in {
+                    "robot source",
+                    "system",
+                    "end-effector frame",
+                    "path type",
+                    "singularity measure",
+                    "chosen as",
+                    "verdict",
+                }, (key, quantity)
         elif key not in ("versions",):
-            numeric = [i for i, cell in enumerate(rows[1][1:], start=1) if re.fullmatch(r"-?\d+(\.\d+)?(e[-+]\d+)?", cell)]
+            numeric = [
+                i for i, cell in enumerate(rows[1][1:], start=1) if re.fullmatch(r"-?\d+(\.\d+)?(e[-+]\d+)?", cell)
+            ]
             for i in numeric:
                 assert units.search(header[i]), (key, header[i])
     versions = dict(tables["versions"][1:])
@@ -150,7 +161,10 @@ def test_tables_have_units_and_the_versions(pages, name):
 
 def test_planar_verdict_holds_the_numbers_of_ffsr_plan(pages, plans):
     plan, tables = plans["example1"], _parse(_section(pages["example1"], "verdict")).tables
-    for key, intervals in (("admissible-intervals", plan["admissible_deg"]), ("inadmissible-intervals", plan["inadmissible_deg"])):
+    for key, intervals in (
+        ("admissible-intervals", plan["admissible_deg"]),
+        ("inadmissible-intervals", plan["inadmissible_deg"]),
+    ):
         assert [row[:2] for row in tables[key][1:]] == [[f"{a:.2f}", f"{b:.2f}"] for a, b in intervals]
     assert tables["tangent-configurations"][1:] == [[f"{x:.4f}" for x in row] for row in plan["tangent_configurations"]]
     verdict = html.unescape(re.sub(r"<[^>]+>", " ", _section(pages["example1"], "verdict")))
@@ -175,7 +189,10 @@ def test_spatial_verdict_holds_the_numbers_of_ffsr_plan(pages, plans):
         assert row[10] == f"{solution['min_abs_measure']:.4f}"
     recommended = dict(_parse(_section(pages["example2"], "recommended")).tables["recommended-table"][1:])
     expected = plan["recommended"]
-    assert recommended["initial attitude [e1, e2, e3, n] [-]"] == "[" + ", ".join(f"{x:.4f}" for x in expected["initial_quaternion"]) + "]"
+    assert (
+        recommended["initial attitude [e1, e2, e3, n] [-]"]
+        == "[" + ", ".join(f"{x:.4f}" for x in expected["initial_quaternion"]) + "]"
+    )
     robustness = [v for k, v in recommended.items() if k.startswith("robustness_deg")][0]
     assert robustness == ("—" if expected.get("robustness_deg") is None else f"{expected['robustness_deg']:.3f}")
     # The admissible fraction and its Wilson interval, from the page's own counts.
@@ -201,13 +218,25 @@ def test_robustness_is_shown_only_for_the_recommended_start():
     assert _robustness_deg(start, {"recommended": {"robustness_deg": 4.5}}, {}) == 4.5
     assert _robustness_deg(start, {}, {}) is None
     assert _robustness_deg(start, {}, {"robustness_deg": 3.0, "robustness_centre": {"theta0_deg": 30.0}}) == 3.0
-    assert _robustness_deg(start, {}, {"robustness_deg": 3.0, "robustness_centre": {"quaternion": [0, 0, -0.2588190451, -0.9659258263]}}) == 3.0
-    assert _robustness_deg(start, {}, {"robustness_deg": 3.0, "robustness_centre": {"theta0_deg": 31.0}}) is None  # another start
+    assert (
+        _robustness_deg(
+            start,
+            {},
+            {"robustness_deg": 3.0, "robustness_centre": {"quaternion": [0, 0, -0.2588190451, -0.9659258263]}},
+        )
+        == 3.0
+    )
+    assert (
+        _robustness_deg(start, {}, {"robustness_deg": 3.0, "robustness_centre": {"theta0_deg": 31.0}}) is None
+    )  # another start
 
 
 def test_scan_intervals_put_edges_half_way_between_samples():
     def scan(admissible_at):
-        samples = [ScanSample(np.zeros(4), admissible_at(t), True, 1.0, 1.0, "reached", None, float(t)) for t in range(0, 360, 10)]
+        samples = [
+            ScanSample(np.zeros(4), admissible_at(t), True, 1.0, 1.0, "reached", None, float(t))
+            for t in range(0, 360, 10)
+        ]
         return ScanResult(samples=samples[7:] + samples[:7], measure="augmented", margin=5.0)  # any order
 
     assert scan_intervals(scan(lambda t: 100 <= t <= 200)) == ([[95.0, 205.0]], [[205.0, 95.0]])
@@ -219,7 +248,9 @@ def test_scan_intervals_put_edges_half_way_between_samples():
 
 def test_a_path_other_than_a_line_has_a_report(tmp_path):
     page = tmp_path / "polyline.html"
-    assert main(["report", str(ROOT / "configs" / "example1_polyline.yaml"), "--html", str(page), "--samples", "36"]) == 0
+    assert (
+        main(["report", str(ROOT / "configs" / "example1_polyline.yaml"), "--html", str(page), "--samples", "36"]) == 0
+    )
     verdict = _section(page, "verdict")
     assert "edge finder" in html.unescape(verdict)  # section IV needs a line; ffsr plan's edge finder does not
     tables = _parse(verdict).tables
@@ -231,7 +262,20 @@ def test_a_path_other_than_a_line_has_a_report(tmp_path):
 def test_a_page_without_the_animation_has_no_meshcat_scene(tmp_path, pages):
     """--no-animation: every section but the 3-D one, no srcdoc page, and far fewer bytes."""
     page = tmp_path / "still.html"
-    assert main(["report", str(CONFIGS["example1"]), "--html", str(page), "--samples", str(SAMPLES["example1"]), "--no-animation"]) == 0
+    assert (
+        main(
+            [
+                "report",
+                str(CONFIGS["example1"]),
+                "--html",
+                str(page),
+                "--samples",
+                str(SAMPLES["example1"]),
+                "--no-animation",
+            ]
+        )
+        == 0
+    )
     text = page.read_text()
     assert '<section id="animation">' not in text and _parse(text).srcdocs == []
     full = pages["example1"]
@@ -242,7 +286,16 @@ def test_a_page_without_the_animation_has_no_meshcat_scene(tmp_path, pages):
 
 def test_a_page_is_a_list_of_sections():
     """A campaign's page is built the same way: a title and sections of tables and figures."""
-    page = render_page("campaign", [Section("cases", "Cases", table(("margin S0 [-]", "admissible fraction [-]"), [["5", "0.47"], ["10", "0.40"]], key="cases"))])
+    page = render_page(
+        "campaign",
+        [
+            Section(
+                "cases",
+                "Cases",
+                table(("margin S0 [-]", "admissible fraction [-]"), [["5", "0.47"], ["10", "0.40"]], key="cases"),
+            )
+        ],
+    )
     assert '<section id="cases"><h2>1. Cases</h2>' in page and '<a href="#cases">Cases</a>' in page
     assert _parse(page).tables["cases"] == [["margin S0 [-]", "admissible fraction [-]"], ["5", "0.47"], ["10", "0.40"]]
 
@@ -285,6 +338,7 @@ def test_page_in_a_browser_offline(pages, name, tmp_path):
 
 
 # -- writing the file ---------------------------------------------------------------------------------------
+
 
 def test_an_existing_page_needs_force(tmp_path, capsys):
     page = tmp_path / "r1.html"

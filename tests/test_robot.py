@@ -79,7 +79,9 @@ def test_spatial_robot_has_table_II_and_joint_conventions(root):
 
 def test_generator_reproduces_committed_urdfs(root, tmp_path):
     """The URDFs are generated from the tables in scripts/make_paper_robots.py: they must not drift apart."""
-    subprocess.run([sys.executable, str(root / "scripts" / "make_paper_robots.py"), str(tmp_path)], check=True, capture_output=True)
+    subprocess.run(
+        [sys.executable, str(root / "scripts" / "make_paper_robots.py"), str(tmp_path)], check=True, capture_output=True
+    )
     for name in ("planar_2dof.urdf", "spatial_3dof.urdf"):
         assert (tmp_path / name).read_text() == (root / "robots" / name).read_text()
 
@@ -121,4 +123,6 @@ def test_free_flyer_index_helpers_match_pinocchio(example2):
     q = pin.randomConfiguration(model, -np.ones(model.nq), np.ones(model.nq))
     np.testing.assert_allclose(np.linalg.norm(q[BASE_QUATERNION]), 1.0)
     assert q[ARM_Q].size == model.joints[2].nq * arm_dof(model)
-    assert np.zeros(model.nv)[BASE_V].size == model.joints[1].nv == 6 and np.zeros(model.nv)[ARM_V].size == arm_dof(model)
+    assert np.zeros(model.nv)[BASE_V].size == model.joints[1].nv == 6 and np.zeros(model.nv)[ARM_V].size == arm_dof(
+        model
+    )

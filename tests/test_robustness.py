@@ -9,12 +9,11 @@ import sys
 import numpy as np
 import pytest
 
-from ffsr_pin.model import attitude as att
-from ffsr_pin.config import load_config
-from ffsr_pin.analysis.classify import classify_chunk
+from ffsr_pin.analysis.classify import classify_chunk, scan_problem
 from ffsr_pin.analysis.refine import wilson_interval
 from ffsr_pin.analysis.robustness import robustness_radius, rotate, shell, sphere_directions
-from ffsr_pin.analysis.classify import scan_problem
+from ffsr_pin.config import load_config
+from ffsr_pin.model import attitude as att
 from ffsr_pin.model.so3 import so3_grid
 
 
@@ -49,7 +48,9 @@ def test_planar_radius_is_the_distance_to_the_band(scan1):
     radius = robustness_radius(admissible, centre, planar=True)
     assert radius.directions == 2
     assert radius.degrees == pytest.approx(70.45, abs=0.3)
-    inside = np.array([att.planar_quaternion(np.radians(10.0 + s * f * radius.degrees)) for s in (1, -1) for f in (0.3, 0.7, 0.99)])
+    inside = np.array(
+        [att.planar_quaternion(np.radians(10.0 + s * f * radius.degrees)) for s in (1, -1) for f in (0.3, 0.7, 0.99)]
+    )
     assert admissible(inside).all()
     assert not admissible(radius.outside[None])[0]
     assert radius.outside_deg - radius.degrees <= 0.25 + 1e-9
@@ -91,15 +92,32 @@ def test_spatial_radius_inside_and_outside(scan2):
 def test_wilson_interval():
     lo, hi = wilson_interval(818, 1000)
     assert lo < 0.818 < hi and hi - lo == pytest.approx(2 * 1.96 * np.sqrt(0.818 * 0.182 / 1000), rel=0.02)
-    assert wilson_interval(0, 10)[0] == pytest.approx(0.0, abs=1e-12) and wilson_interval(10, 10)[1] == pytest.approx(1.0)
+    assert wilson_interval(0, 10)[0] == pytest.approx(0.0, abs=1e-12) and wilson_interval(10, 10)[1] == pytest.approx(
+        1.0
+    )
 
 
 def test_scan_cli_refines_the_planar_band_and_reports_robustness(root):
     """--refine puts the extra samples at the band's two edges, and they agree with the plan's edges."""
     out = subprocess.run(
-        [sys.executable, "-m", "ffsr_pin", "scan", str(root / "configs" / "example1.yaml"), "--samples", "72",
-         "--refine", "16", "--workers", "1", "--no-progress", "--json"],
-        capture_output=True, text=True, check=True,
+        [
+            sys.executable,
+            "-m",
+            "ffsr_pin",
+            "scan",
+            str(root / "configs" / "example1.yaml"),
+            "--samples",
+            "72",
+            "--refine",
+            "16",
+            "--workers",
+            "1",
+            "--no-progress",
+            "--json",
+        ],
+        capture_output=True,
+        text=True,
+        check=True,
     )
     payload = json.loads(out.stdout)
     assert payload["samples"] == 72 and payload["refined_samples"] == 16
@@ -114,10 +132,14 @@ def test_scan_cli_refines_the_planar_band_and_reports_robustness(root):
 
 
 def test_planar_plan_recommends_the_middle_of_the_widest_interval(root):
-    out = subprocess.run([sys.executable, "-m", "ffsr_pin", "plan", str(root / "configs" / "example1.yaml"), "--json"],
-                         capture_output=True, text=True, check=True)
+    out = subprocess.run(
+        [sys.executable, "-m", "ffsr_pin", "plan", str(root / "configs" / "example1.yaml"), "--json"],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
     payload = json.loads(out.stdout)
-    (lo, hi), = payload["admissible_deg"]
+    ((lo, hi),) = payload["admissible_deg"]
     half = ((hi - lo) % 360.0) / 2.0
     recommended = payload["recommended"]
     assert recommended["theta0_deg"] == pytest.approx((lo + half) % 360.0)
@@ -130,8 +152,8 @@ def test_the_refined_fraction_weights_each_sample_by_its_voronoi_cell_on_so3():
     angle has density (1 − cos θ)/π), smaller than a few cells of a 512-attitude grid. The grid plus 1024
     samples crowding its boundary (25°…35°, as a refinement puts them): the estimate stays at the volume, where
     the mean over the grid's cells the crowd falls in gives each cut cell about one half (0.013)."""
-    from ffsr_pin.analysis.refine import fraction_estimate
     from ffsr_pin.analysis.classify import ScanSample
+    from ffsr_pin.analysis.refine import fraction_estimate
 
     def sample(q: np.ndarray) -> ScanSample:
         inside = 2.0 * np.degrees(np.arccos(min(1.0, abs(q[3])))) < 30.0
@@ -139,14 +161,20 @@ def test_the_refined_fraction_weights_each_sample_by_its_voronoi_cell_on_so3():
 
     rng = np.random.default_rng(7)
     axes = rng.normal(size=(1024, 3))
-    crowd = rotate(np.array([0.0, 0.0, 0.0, 1.0]), axes / np.linalg.norm(axes, axis=1)[:, None] * np.radians(rng.uniform(25.0, 35.0, 1024))[:, None])
+    crowd = rotate(
+        np.array([0.0, 0.0, 0.0, 1.0]),
+        axes / np.linalg.norm(axes, axis=1)[:, None] * np.radians(rng.uniform(25.0, 35.0, 1024))[:, None],
+    )
     estimate = fraction_estimate([sample(q) for q in so3_grid(512)], [sample(q) for q in crowd])
     assert estimate["refined_admissible_fraction"] == pytest.approx((np.pi / 6 - 0.5) / np.pi, abs=0.002)
     assert estimate["refined_samples"] == 1024
 
 
 def test_negative_refine_is_refused(root):
-    out = subprocess.run([sys.executable, "-m", "ffsr_pin", "scan", str(root / "configs" / "example1.yaml"), "--refine", "-1"],
-                         capture_output=True, text=True)
+    out = subprocess.run(
+        [sys.executable, "-m", "ffsr_pin", "scan", str(root / "configs" / "example1.yaml"), "--refine", "-1"],
+        capture_output=True,
+        text=True,
+    )
     assert out.returncode == 2 and out.stderr.startswith("ffsr: error:") and "--refine" in out.stderr
     assert "Traceback" not in out.stderr

@@ -5,12 +5,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from ffsr_pin.model import attitude as att
+from ffsr_pin.analysis.classify import classify, scan_problem
+from ffsr_pin.analysis.scan import scan_attitudes
 from ffsr_pin.config import load_config
 from ffsr_pin.follow.accurate import PathFollower
+from ffsr_pin.model import attitude as att
 from ffsr_pin.model.linalg import cofactors3, inverse_small
-from ffsr_pin.analysis.scan import scan_attitudes
-from ffsr_pin.analysis.classify import classify, scan_problem
 from ffsr_pin.model.so3 import so3_grid
 
 EPS0 = [0.2, 0.5, 0.3, -0.7874]  # the paper's random attitude (singular at C)
@@ -111,9 +111,15 @@ def test_scan_plot_cli(tmp_path, root, capsys):
     from ffsr_pin.cli import main
 
     figure = tmp_path / "scan.png"
-    assert main(["scan", str(root / "configs/example1.yaml"), "--samples", "36", "--no-progress", "--plot", str(figure)]) == 0
+    assert (
+        main(["scan", str(root / "configs/example1.yaml"), "--samples", "36", "--no-progress", "--plot", str(figure)])
+        == 0
+    )
     assert figure.read_bytes()[:4] == b"\x89PNG"
-    assert main(["scan", str(root / "configs/example1.yaml"), "--samples", "36", "--no-progress", "--plot", str(figure)]) == 2
+    assert (
+        main(["scan", str(root / "configs/example1.yaml"), "--samples", "36", "--no-progress", "--plot", str(figure)])
+        == 2
+    )
     assert "--force" in capsys.readouterr().err
 
 
@@ -121,13 +127,29 @@ def test_the_spatial_table_lists_admissible_attitudes_only_and_says_why_the_othe
     from ffsr_pin.cli.scan import _intervals_table
 
     def sample(admissible, value, reason):
-        return {"quaternion": [0.0, 0.0, 0.0, 1.0], "admissible": admissible, "min_abs_measure": value,
-                "stop_fraction": 1.0, "stop_reason": reason}
+        return {
+            "quaternion": [0.0, 0.0, 0.0, 1.0],
+            "admissible": admissible,
+            "min_abs_measure": value,
+            "stop_fraction": 1.0,
+            "stop_reason": reason,
+        }
 
-    results = [sample(False, 9.0, "joint_limit"), sample(True, 2.0, "reached"), sample(False, float("nan"), "out_of_reach"),
-               sample(True, 3.0, "reached"), sample(False, float("nan"), "out_of_reach")]
-    payload = {"samples": 5, "admissible_fraction": 0.4, "measure": "manipulability", "margin": 0.01,
-               "admissible_fraction_ci95": [0.1, 0.8], "results": results}
+    results = [
+        sample(False, 9.0, "joint_limit"),
+        sample(True, 2.0, "reached"),
+        sample(False, float("nan"), "out_of_reach"),
+        sample(True, 3.0, "reached"),
+        sample(False, float("nan"), "out_of_reach"),
+    ]
+    payload = {
+        "samples": 5,
+        "admissible_fraction": 0.4,
+        "measure": "manipulability",
+        "margin": 0.01,
+        "admissible_fraction_ci95": [0.1, 0.8],
+        "results": results,
+    }
     table = _intervals_table(payload)
     assert "why the others are not: path start out of reach 2, left the joint limits 1" in table
     listed = table.split("the 2 admissible initial attitudes of largest min |measure|:\n")[1].splitlines()

@@ -39,17 +39,27 @@ def test_batched_and_per_sample_followers_classify_random_paths_alike(example1):
     A, B = problem.path.start, problem.path.end
     rng = np.random.default_rng(7)
     interior = A + np.outer([1 / 3, 2 / 3], B - A)
-    points = np.concatenate([np.tile(A, (400, 1, 1)), interior + rng.normal(scale=0.7, size=(400, 2, 2)), np.tile(B, (400, 1, 1))], axis=1)
+    points = np.concatenate(
+        [np.tile(A, (400, 1, 1)), interior + rng.normal(scale=0.7, size=(400, 2, 2)), np.tile(B, (400, 1, 1))], axis=1
+    )
     reach = arm_reach(problem.follower.mm)
     radii = np.linalg.norm(BatchedSplines(points, 10.0).samples(200), axis=2)
     inside = np.all((radii > reach.inner + 1e-3) & (radii < reach.outer - 1e-3), axis=1)
     points = points[inside][:256]
     assert len(points) == 256
     engine = BatchFollower(problem.follower)
-    batch = engine.follow(np.tile(q0, (256, 1)), np.tile(quaternion, (256, 1)), paths=BatchedSplines(points, 10.0), stop_at_margin=True)
+    batch = engine.follow(
+        np.tile(q0, (256, 1)), np.tile(quaternion, (256, 1)), paths=BatchedSplines(points, 10.0), stop_at_margin=True
+    )
     accurate = []
     for p in points:
-        follower = build_follower(problem.config, problem.robot, Spline(p, 10.0), SCAN_TOLERANCES, dict(substeps=SCAN_SUBSTEPS, diagnostics=False))
+        follower = build_follower(
+            problem.config,
+            problem.robot,
+            Spline(p, 10.0),
+            SCAN_TOLERANCES,
+            dict(substeps=SCAN_SUBSTEPS, diagnostics=False),
+        )
         result = follower.follow(q0, quaternion, stop_at_margin=True)
         accurate.append((result.admissible, result.min_abs_measure))
     admissible = np.array([a for a, _ in accurate])
@@ -73,16 +83,34 @@ def _independent_follow(problem, out: dict) -> tuple:
     return build_follower(problem.config, problem.robot, path, None, {}).follow(q0, quaternion), path
 
 
-@pytest.mark.parametrize("name, attitude, evaluations, workers", [
-    ("example1", ["--theta0", "150"], 960, "1"),
-    ("example2", ["--quat", *map(str, PAPER_EPS0)], 96, "2"),  # a generation split over two processes
-])
-def test_search_finds_an_admissible_spline_where_the_line_meets_a_ds(capsys, tmp_path, root, request, name, attitude, evaluations, workers):
+@pytest.mark.parametrize(
+    "name, attitude, evaluations, workers",
+    [
+        ("example1", ["--theta0", "150"], 960, "1"),
+        ("example2", ["--quat", *map(str, PAPER_EPS0)], 96, "2"),  # a generation split over two processes
+    ],
+)
+def test_search_finds_an_admissible_spline_where_the_line_meets_a_ds(
+    capsys, tmp_path, root, request, name, attitude, evaluations, workers
+):
     problem = request.getfixturevalue(name)
     config = root / "configs" / f"{name}.yaml"
     found, figure = tmp_path / "found.yaml", tmp_path / "found.png"
-    out = run_json(capsys, "search", str(config), *attitude, "--no-progress", "--evaluations", str(evaluations), "--yaml", str(found),
-                   "--workers", workers, "--plot", str(figure))
+    out = run_json(
+        capsys,
+        "search",
+        str(config),
+        *attitude,
+        "--no-progress",
+        "--evaluations",
+        str(evaluations),
+        "--yaml",
+        str(found),
+        "--workers",
+        workers,
+        "--plot",
+        str(figure),
+    )
     assert figure.stat().st_size > 10_000 and out["plot"] == str(figure)
     assert out["baseline"]["admissible"] is False and out["baseline"]["stop_reason"] == "singularity"
     assert out["admissible"] is True and out["path"]["type"] == "spline"
@@ -90,40 +118,70 @@ def test_search_finds_an_admissible_spline_where_the_line_meets_a_ds(capsys, tmp
     np.testing.assert_allclose(points[0], problem.path.start)
     np.testing.assert_allclose(points[-1], problem.path.end)
     assert out["path"]["length"] <= 2.0 * problem.path.length
-    assert out["evaluations"] <= evaluations and out["margin"] == pytest.approx(out["min_abs_measure"] - abs(problem.follower.margin))
+    assert out["evaluations"] <= evaluations and out["margin"] == pytest.approx(
+        out["min_abs_measure"] - abs(problem.follower.margin)
+    )
     result, path = _independent_follow(problem, out)
     assert result.admissible and result.min_abs_measure == pytest.approx(out["min_abs_measure"], rel=1e-6)
     assert path.length == pytest.approx(out["path"]["length"], rel=1e-9)
     followed = run_json(capsys, "follow", str(found))
     assert followed["admissible"] is True
     assert followed["min_abs_measure"] == pytest.approx(out["min_abs_measure"], rel=1e-6)
-    scanned = run_json(capsys, "scan", str(found), "--samples", "4", "--workers", "1", "--no-progress", "--no-robustness")
+    scanned = run_json(
+        capsys, "scan", str(found), "--samples", "4", "--workers", "1", "--no-progress", "--no-robustness"
+    )
     assert scanned["path"]["type"] == "spline" and scanned["samples"] == 4
 
 
 def test_no_admissible_path_within_budget_is_an_answer(capsys, root):
     """A length limit of the line's own length leaves no admissible curve from θ0 = 150°: exit 0, the best one."""
-    out = run_json(capsys, "search", str(root / "configs/example1.yaml"), "--theta0", "150", "--no-progress",
-                   "--evaluations", "24", "--max-length-ratio", "1", "--workers", "1")
+    out = run_json(
+        capsys,
+        "search",
+        str(root / "configs/example1.yaml"),
+        "--theta0",
+        "150",
+        "--no-progress",
+        "--evaluations",
+        "24",
+        "--max-length-ratio",
+        "1",
+        "--workers",
+        "1",
+    )
     assert out["admissible"] is False and out["evaluations"] == 24
     assert len(out["path"]["points"]) == 4 and np.isfinite(out["engine_score"])
     assert "margin" in out and "min_abs_measure" in out
 
 
 def test_any_attitude_reports_the_robustness_radius(capsys, root):
-    out = run_json(capsys, "search", str(root / "configs/example1.yaml"), "--any-attitude", "--no-progress", "--evaluations", "48",
-                   "--waypoints", "1", "--workers", "1")
+    out = run_json(
+        capsys,
+        "search",
+        str(root / "configs/example1.yaml"),
+        "--any-attitude",
+        "--no-progress",
+        "--evaluations",
+        "48",
+        "--waypoints",
+        "1",
+        "--workers",
+        "1",
+    )
     assert out["admissible"] is True
     assert out["robustness_deg"] > 0.0 and "theta0_deg" in out["start"]
 
 
-@pytest.mark.parametrize("argv, words", [
-    (["--waypoints", "0"], "--waypoints"),
-    (["--waypoints", "1000"], "--waypoints"),
-    (["--evaluations", "0"], "--evaluations"),
-    (["--theta0", "150", "--any-attitude"], "--any-attitude"),
-    (["--theta0", "150", "--clearance", "5"], "leaves no room"),
-])
+@pytest.mark.parametrize(
+    "argv, words",
+    [
+        (["--waypoints", "0"], "--waypoints"),
+        (["--waypoints", "1000"], "--waypoints"),
+        (["--evaluations", "0"], "--evaluations"),
+        (["--theta0", "150", "--any-attitude"], "--any-attitude"),
+        (["--theta0", "150", "--clearance", "5"], "leaves no room"),
+    ],
+)
 def test_bad_input_is_one_line_and_status_2(capsys, root, argv, words):
     try:
         status = main(["search", str(root / "configs/example1.yaml"), "--no-progress", *argv])
@@ -146,7 +204,10 @@ def test_a_start_out_of_reach_is_refused(capsys, tmp_path, root):
 
 def test_a_start_outside_a_pointing_cone_is_refused(capsys, root):
     """Every path starts at that attitude, so none can keep the antenna in its cone."""
-    assert main(["search", str(root / "configs/example2_pointing.yaml"), "--quat", *map(str, PAPER_EPS0), "--no-progress"]) == 2
+    assert (
+        main(["search", str(root / "configs/example2_pointing.yaml"), "--quat", *map(str, PAPER_EPS0), "--no-progress"])
+        == 2
+    )
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "pointing limit 'antenna'" in err[0], err
 
@@ -157,7 +218,7 @@ def test_the_first_guess_moves_the_lines_waypoints_into_the_piw(example1):
     from ffsr_pin.analysis.workspace import planar_workspace
     from ffsr_pin.planners.search import piw_waypoints
 
-    (a, b), = planar_workspace(example1).piw
+    ((a, b),) = planar_workspace(example1).piw
     start, end = np.asarray(example1.path.start), np.asarray(example1.path.end)
     line = start + np.outer([0.1, 1 / 3, 2 / 3], end - start)
     moved = piw_waypoints(example1, line)

@@ -12,15 +12,21 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
+from test_ik import _random_attitudes as random_attitudes  # the same random attitudes as the IK tests
 
+import ffsr_pin.follow.ik.batched as batched_ik
 from ffsr_pin.analysis.classify import start_states
 from ffsr_pin.config import parse_config
-import ffsr_pin.follow.ik.batched as batched_ik
 from ffsr_pin.follow.engine.rates import BatchModel
-from ffsr_pin.follow.ik.batched import batch_start_joint_angles, isolated_solution_bound, seed_count, seed_table_for, start_targets
+from ffsr_pin.follow.ik.batched import (
+    batch_start_joint_angles,
+    isolated_solution_bound,
+    seed_count,
+    seed_table_for,
+    start_targets,
+)
 from ffsr_pin.follow.ik.seed_table import grid_directions
 from ffsr_pin.problem import Problem
-from test_ik import _random_attitudes as random_attitudes  # the same random attitudes as the IK tests
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -75,7 +81,7 @@ def test_the_answer_does_not_depend_on_the_batch(example2):
     quats = random_attitudes(example2, 90, 5)
     whole = batch_start_joint_angles(example2, quats, bm)
     order = np.random.default_rng(0).permutation(len(quats))
-    parts = [batch_start_joint_angles(example2, quats[order[i:i + 7]], bm) for i in range(0, len(quats), 7)]
+    parts = [batch_start_joint_angles(example2, quats[order[i : i + 7]], bm) for i in range(0, len(quats), 7)]
     shuffled = [q for part in parts for q in part]
     for i, k in enumerate(order):
         assert (whole[k] is None) == (shuffled[i] is None)
@@ -88,8 +94,9 @@ def test_an_inconclusive_seeded_search_falls_back_to_the_exhaustive_one(example2
     bm = BatchModel(example2.follower.mm)
     quats = random_attitudes(example2, 40, 8)
     table = seed_table_for(example2, bm, 4)
-    one_root = dataclasses.replace(table, roots=np.repeat(table.roots[:, :1], 4, axis=1),
-                                   jacobians=np.repeat(table.jacobians[:, :1], 4, axis=1))
+    one_root = dataclasses.replace(
+        table, roots=np.repeat(table.roots[:, :1], 4, axis=1), jacobians=np.repeat(table.jacobians[:, :1], 4, axis=1)
+    )
     targets, dims = start_targets(example2, quats)
     assert not one_root.search(bm, targets, dims)[0].any()
     problem = dataclasses.replace(example2)  # a problem of its own, to hold the broken table

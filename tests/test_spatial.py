@@ -5,11 +5,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from ffsr_pin.model import attitude as att
-from ffsr_pin.planners import spatial
 from ffsr_pin.errors import ConfigError
 from ffsr_pin.follow.accurate import PathFollower
+from ffsr_pin.model import attitude as att
 from ffsr_pin.model.momentum import singularity_measure
+from ffsr_pin.planners import spatial
 
 PAPER_TANGENT_Q3 = -2.9417
 PAPER_TANGENT = att.normalised(np.array([0.0697, -0.4808, -0.3066, -0.8186]))
@@ -99,7 +99,14 @@ def test_every_solution_is_a_tangency_on_the_path(example2, plan):
             same_q = np.allclose(a.tangent.joint_angles, b.tangent.joint_angles)
             assert not same_q or att.same_attitude_distance(a.tangent.quaternion, b.tangent.quaternion) > 1e-6
     payload = plan.to_json()
-    assert set(payload["solutions"][0]) >= {"tangent_q", "tangent_quaternion", "initial_q", "initial_quaternion", "admissible", "min_abs_measure"}
+    assert set(payload["solutions"][0]) >= {
+        "tangent_q",
+        "tangent_quaternion",
+        "initial_q",
+        "initial_quaternion",
+        "admissible",
+        "min_abs_measure",
+    }
     assert "tangent q" in plan.table()
 
 
@@ -122,16 +129,21 @@ def test_the_whole_plan_integrates_section_v_beside_the_robust_start_with_the_sa
     """plan_spatial integrates the tangent states in a thread while the robust start drives its pool; the states,
     verdicts and min |S| are those of the section V plan alone, and the recommendation that of the robust start
     alone (same scan, same search)."""
+    from conftest import ROOT
+
     from ffsr_pin.config import load_config
     from ffsr_pin.problem import Problem
-
-    from conftest import ROOT
 
     problem = Problem.from_config(load_config(ROOT / "configs" / "example2.yaml"))
     whole = spatial.plan_spatial(problem)
     assert [s.to_json() for s in whole.solutions] == [s.to_json() for s in plan.solutions]
-    alone = spatial.most_robust_attitude(problem, samples=problem.config.plan.samples, starts=problem.config.plan.starts,
-                                         evaluations=problem.config.plan.evaluations, workers=problem.config.scan.workers)
+    alone = spatial.most_robust_attitude(
+        problem,
+        samples=problem.config.plan.samples,
+        starts=problem.config.plan.starts,
+        evaluations=problem.config.plan.evaluations,
+        workers=problem.config.scan.workers,
+    )
     assert whole.recommended.to_json() == alone.to_json()
 
 
@@ -148,7 +160,9 @@ def test_plan_grid_from_configuration(example2):
     grid = spatial.plan_grid(example2)
     assert grid[0] == (0.1, 2.3) and len(grid) == 6  # configs/example2.yaml: the paper's point first
     without = {k: v for k, v in example2.config.raw.items() if k != "plan"}
-    default = spatial.plan_grid(dataclasses.replace(example2, config=parse_config(without, "x.yaml", example2.config.folder)))
+    default = spatial.plan_grid(
+        dataclasses.replace(example2, config=parse_config(without, "x.yaml", example2.config.folder))
+    )
     assert len(default) == 24 and len({q1 for q1, _ in default}) == 6  # no paper numbers: a generic grid
     assert spatial.plan_grid(with_plan({"q1": [0.0, 0.5], "q2": 2.0})) == [(0.0, 2.0), (0.5, 2.0)]
     with pytest.raises(ConfigError, match="plan.q2"):
@@ -168,8 +182,8 @@ def test_tangency_with_momentum_gives_starts_on_the_boundary_of_a_local_scan(exa
     with the momentum, misses the margin by far, so the check sees the momentum.
     """
     from ffsr_pin.config import parse_config
-    from ffsr_pin.problem import Problem
     from ffsr_pin.model.so3 import quaternion_from_rotation_vector, quaternion_product
+    from ffsr_pin.problem import Problem
 
     config = example2.config
     raw = {**config.raw, "momentum": [0.05, -0.03, 0.04], "plan": {"q1": [0.1], "q2": [2.3]}}
@@ -187,7 +201,10 @@ def test_tangency_with_momentum_gives_starts_on_the_boundary_of_a_local_scan(exa
     for axis in rng.normal(size=(4, 3)):
         gaps = []
         for sign in (1.0, -1.0):
-            turned = quaternion_product(quaternion_from_rotation_vector(sign * np.radians(0.2) * axis / np.linalg.norm(axis)), best.initial_quaternion)
+            turned = quaternion_product(
+                quaternion_from_rotation_vector(sign * np.radians(0.2) * axis / np.linalg.norm(axis)),
+                best.initial_quaternion,
+            )
             gaps.append(problem.follow_from_attitude(turned).min_abs_measure - margin)
         assert gaps[0] * gaps[1] < 0, gaps
     still = Problem.from_config(parse_config({**raw, "momentum": [0.0, 0.0, 0.0]}, "example2", config.folder))

@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
-import re
 import os
+import re
 import shutil
 import signal
 import socket
@@ -36,6 +36,7 @@ def test_chromium_is_present_where_required():
     if os.environ.get("FFSR_REQUIRE_CHROMIUM") == "1":
         assert CHROMIUM is not None, "FFSR_REQUIRE_CHROMIUM=1 but no chromium on PATH"
 
+
 MB = 1_000_000
 
 
@@ -49,6 +50,7 @@ def _follow(problem: Problem, theta0=None):
 
 
 # -- the motion that is animated ----------------------------------------------------------------------------
+
 
 def test_animation_ends_at_the_singular_point_for_theta0_150():
     problem = _problem(EXAMPLE1)
@@ -88,6 +90,7 @@ def test_scene_rejects_a_robot_without_visuals():
 
 # -- self-contained HTML in a real browser ------------------------------------------------------------------
 
+
 @pytest.fixture(scope="module")
 def pages(tmp_path_factory) -> dict[str, Path]:
     folder = tmp_path_factory.mktemp("viz")
@@ -117,12 +120,26 @@ def _screenshot(page: Path, budget_ms: int, out: Path) -> np.ndarray:
     with tempfile.TemporaryDirectory() as profile:
         subprocess.run(
             [
-                CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--enable-unsafe-swiftshader", "--disable-quic",
-                "--no-first-run", "--disable-background-networking", "--disable-component-update", "--disable-sync",
-                f"--user-data-dir={profile}", "--window-size=800,600", f"--virtual-time-budget={budget_ms}",
-                f"--screenshot={out}", f"file://{page}",
+                CHROMIUM,
+                "--headless",
+                "--no-sandbox",
+                "--disable-gpu",
+                "--enable-unsafe-swiftshader",
+                "--disable-quic",
+                "--no-first-run",
+                "--disable-background-networking",
+                "--disable-component-update",
+                "--disable-sync",
+                f"--user-data-dir={profile}",
+                "--window-size=800,600",
+                f"--virtual-time-budget={budget_ms}",
+                f"--screenshot={out}",
+                f"file://{page}",
             ],
-            check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, timeout=180,
+            check=True,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+            timeout=180,
         )
     return np.asarray(Image.open(out).convert("RGB")).astype(int)
 
@@ -157,6 +174,7 @@ def test_page_renders_and_the_robot_moves(pages, name, tmp_path):
 
 
 # -- the live server ----------------------------------------------------------------------------------------
+
 
 def _listening(pid: int) -> list:
     return [c for c in psutil.Process(pid).net_connections(kind="inet") if c.status == psutil.CONN_LISTEN]

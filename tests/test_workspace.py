@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 from scipy.optimize import minimize
 
-from ffsr_pin.errors import FfsrError
 from ffsr_pin.analysis.workspace import planar_workspace
+from ffsr_pin.errors import FfsrError
 
 
 @pytest.fixture(scope="module")
@@ -43,7 +43,13 @@ def test_pdw_edges_against_constrained_optimisation(example1, workspace1):
     constraint = {"type": "eq", "fun": lambda x: follower.measure(np.asarray(x)) / 100.0}
     found = {}
     for sign, start in ((-1.0, [-0.6, 2.9]), (1.0, [0.5, 0.4]), (1.0, [-1.5, -0.4])):
-        res = minimize(lambda x: sign * rho(x), start, constraints=[constraint], method="SLSQP", options={"ftol": 1e-13, "maxiter": 300})
+        res = minimize(
+            lambda x: sign * rho(x),
+            start,
+            constraints=[constraint],
+            method="SLSQP",
+            options={"ftol": 1e-13, "maxiter": 300},
+        )
         assert abs(follower.measure(res.x)) < 1e-6
         found.setdefault(sign, []).append(rho(res.x))
     assert workspace1.pdw[0][1] == pytest.approx(found[-1.0][0], abs=1e-6)

@@ -37,7 +37,9 @@ def cli_payload(root, tmp_path_factory):
     return json.loads(out.getvalue()), png
 
 
-def pinocchio_radius(model: pin.Model, data: pin.Data, frame: int, joint_angles: np.ndarray, quaternion: np.ndarray) -> float:
+def pinocchio_radius(
+    model: pin.Model, data: pin.Data, frame: int, joint_angles: np.ndarray, quaternion: np.ndarray
+) -> float:
     """|r_E − r_CM| [m] by Pinocchio alone, with the base at an arbitrary attitude and position."""
     q = pin.neutral(model)
     q[:3] = [0.3, -0.2, 0.7]
@@ -72,7 +74,17 @@ def independent_locus(example2):
 
 def test_example2_cli_reports_reach_and_pdw_shells(cli_payload):
     payload, png = cli_payload
-    assert set(payload) >= {"reach", "pdw", "piw", "path_radius", "path_in_pdw", "resolution", "method", "note", "statement"}
+    assert set(payload) >= {
+        "reach",
+        "pdw",
+        "piw",
+        "path_radius",
+        "path_in_pdw",
+        "resolution",
+        "method",
+        "note",
+        "statement",
+    }
     a, b, c = BARYCENTRIC
     # The reach from the link lengths: stretched along joint 1's axis, a + b + c; folded, down to the CM.
     assert payload["reach"][1] == pytest.approx(a + b + c, abs=1e-6)
@@ -116,8 +128,13 @@ def test_pdw_ends_are_attained_on_the_locus(example2, cli_payload, independent_l
         for end, sign in ((a, -1.0), (b, 1.0)):
             k = int(np.argmin(np.abs(radii - end)))
             assert abs(radii[k] - end) < 0.05  # the random lines come near every end
-            res = minimize(lambda q: -sign * radius(q), points[k], method="SLSQP", constraints=[constraint],
-                           options={"ftol": 1e-12, "maxiter": 300})
+            res = minimize(
+                lambda q: -sign * radius(q),
+                points[k],
+                method="SLSQP",
+                constraints=[constraint],
+                options={"ftol": 1e-12, "maxiter": 300},
+            )
             assert abs(follower.measure(res.x)) < 1e-6
             assert radius(res.x) == pytest.approx(end, abs=tolerance)
 
@@ -133,7 +150,9 @@ def piw_problem(root, tmp_path) -> Problem:
 
 
 def test_path_in_the_piw_meets_no_ds_from_random_attitudes(root, tmp_path, monkeypatch):
-    monkeypatch.setattr(workspace_spatial, "GRID_LINES", 512)  # the shells at a coarser grid: this test is about the path
+    monkeypatch.setattr(
+        workspace_spatial, "GRID_LINES", 512
+    )  # the shells at a coarser grid: this test is about the path
     problem = piw_problem(root, tmp_path)
     workspace = spatial_workspace(problem)
     assert not workspace.path_in_pdw and "stays in the PIW" in workspace.statement
@@ -159,10 +178,13 @@ def test_redundant_arm_reports_the_margin_shells(root, monkeypatch):
     assert workspace.reach[0] <= workspace.pdw[0][0] and workspace.pdw[-1][1] <= workspace.reach[1]
 
 
-@pytest.mark.parametrize("change, message", [
-    (lambda c: c.update(momentum=[0.0, 0.0, 1.0]), "momentum: [0, 0, 0]"),
-    (None, "handles position tasks"),
-])
+@pytest.mark.parametrize(
+    "change, message",
+    [
+        (lambda c: c.update(momentum=[0.0, 0.0, 1.0]), "momentum: [0, 0, 0]"),
+        (None, "handles position tasks"),
+    ],
+)
 def test_bad_input_is_one_line_exit_2(root, tmp_path, change, message):
     if change is None:  # a pose task: the UR5 holding its orientation
         file = root / "configs" / "ur5_spacecraft_pose.yaml"
@@ -172,8 +194,13 @@ def test_bad_input_is_one_line_exit_2(root, tmp_path, change, message):
         change(config)
         file = tmp_path / "bad.yaml"
         file.write_text(yaml.safe_dump(config))
-    process = subprocess.run([sys.executable, "-m", "ffsr_pin", "workspace", str(file)], capture_output=True, text=True,
-                             timeout=120, cwd=root)
+    process = subprocess.run(
+        [sys.executable, "-m", "ffsr_pin", "workspace", str(file)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        cwd=root,
+    )
     assert process.returncode == 2
     lines = [line for line in process.stderr.splitlines() if "Warning" not in line and "check_urdf" not in line]
     assert len(lines) == 1 and lines[0].startswith("ffsr: error:") and message in lines[0], process.stderr

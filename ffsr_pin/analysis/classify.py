@@ -17,18 +17,20 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ffsr_pin.model import attitude as att
 from ffsr_pin.config import Config
+from ffsr_pin.errors import FfsrError
 from ffsr_pin.follow.engine import engine_for
 from ffsr_pin.follow.ik import redundant
 from ffsr_pin.follow.ik.batched import batch_start_joint_angles
-from ffsr_pin.errors import FfsrError
+from ffsr_pin.model import attitude as att
 from ffsr_pin.problem import RETRY_STARTS, Problem
 
 SCAN_TOLERANCES = dict(method="DOP853", rtol=1e-6, atol=1e-8)
 """Tolerances of a scan: about 8 steps along the path; the classification agrees with ACCURATE re-integration."""
 SCAN_SUBSTEPS = 12
 """Points per integrator step at which |measure| is sampled for min |measure|."""
+
+
 @dataclass
 class ScanSample:
     """One initial attitude and its outcome. ``min_abs_measure`` is down to |S0| at most when stopped early."""
@@ -74,7 +76,9 @@ def classify(problem, quaternion: np.ndarray, stop_at_margin: bool = True) -> Sc
         result = problem.follower.follow(joint_angles, quaternion, stop_at_margin=stop_at_margin)
     except FfsrError as error:  # no branch at A, singular start: this attitude cannot be used
         reason = error.reason
-        return ScanSample(quaternion, False, False, np.nan, np.nan, reason, None, theta0)  # nothing followed: null in JSON
+        return ScanSample(
+            quaternion, False, False, np.nan, np.nan, reason, None, theta0
+        )  # nothing followed: null in JSON
     return ScanSample(
         quaternion=quaternion,
         admissible=result.admissible,
@@ -103,7 +107,6 @@ def scan_problem(source: Config | Problem, urdf_text: str | None = None) -> Prob
 
 
 _CACHE: dict = {}
-
 
 
 def _problem(problem_or_config):

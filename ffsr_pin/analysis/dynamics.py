@@ -39,20 +39,21 @@ integrates in time, and the configuration-space path depends on the timing.
 from __future__ import annotations
 
 import csv
+from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Sequence, TextIO
+from typing import TextIO
 
 import numpy as np
 import pinocchio as pin
 from scipy.integrate import solve_ivp
 from scipy.interpolate import CubicSpline
 
-from ffsr_pin.model import attitude as att
 from ffsr_pin.errors import DynamicSingularityError, FfsrError, InputValueError
 from ffsr_pin.follow.accurate import FollowResult, PathFollower
-from ffsr_pin.paths.orientation import OrientationProfile
-from ffsr_pin.paths import Path as EndEffectorPath
+from ffsr_pin.model import attitude as att
 from ffsr_pin.model.robot import ARM_Q, ARM_V, BASE_V
+from ffsr_pin.paths import Path as EndEffectorPath
+from ffsr_pin.paths.orientation import OrientationProfile
 
 TIME_INTEGRATION = dict(method="DOP853", rtol=1e-12, atol=1e-13)
 """Tolerances of the time integration of eqs (8)–(9) on the torque grid and of the replay."""
@@ -211,8 +212,16 @@ class TorqueResult:
         extra = extra or {}
         header += list(extra)
         rows = np.column_stack(
-            [tr.times, tr.joint_angles, tr.joint_rates, tr.joint_accelerations, tr.quaternions,
-             tr.base_angular_velocity, self.torques, tr.ee]
+            [
+                tr.times,
+                tr.joint_angles,
+                tr.joint_rates,
+                tr.joint_accelerations,
+                tr.quaternions,
+                tr.base_angular_velocity,
+                self.torques,
+                tr.ee,
+            ]
         )
         writer = csv.writer(stream)
         writer.writerow(header)
@@ -221,6 +230,7 @@ class TorqueResult:
 
 
 # -- the free-floating model ------------------------------------------------------------------------------------
+
 
 def space_model(model: pin.Model) -> pin.Model:
     """A copy of the model with gravity off (no external forces act on a free-floating system)."""
@@ -302,7 +312,11 @@ def constrained_acceleration(
 
 
 def rate_derivative(
-    follower: PathFollower, t: float, joint_angles: np.ndarray, quaternion: np.ndarray, orientation: OrientationProfile | None = None
+    follower: PathFollower,
+    t: float,
+    joint_angles: np.ndarray,
+    quaternion: np.ndarray,
+    orientation: OrientationProfile | None = None,
 ) -> np.ndarray:
     """q̈ [rad/s²]: d/dt of the eq-(8) joint rates along the motion, by a directional difference of the smooth
     rate function, with one Richardson step. Used for redundant arms.
@@ -323,6 +337,7 @@ def rate_derivative(
     delta = 1e-3 * follower.path.duration
     start, end = time_span_times(follower.path, t)
     if t - delta >= start and t + delta <= end:
+
         def difference(d: float) -> np.ndarray:
             return (rate(d) - rate(-d)) / (2.0 * d)
     else:
@@ -330,6 +345,7 @@ def rate_derivative(
 
         def difference(d: float) -> np.ndarray:
             return side * (-3.0 * qdot + 4.0 * rate(side * d) - rate(2.0 * side * d)) / (2.0 * d)
+
     return (4.0 * difference(delta / 2.0) - difference(delta)) / 3.0
 
 
@@ -357,6 +373,7 @@ def body_momentum_sums(model: pin.Model, data: pin.Data, q: np.ndarray, v: np.nd
 
 
 # -- the planned trajectory -------------------------------------------------------------------------------------
+
 
 def plan_trajectory(
     follower: PathFollower,
@@ -413,7 +430,11 @@ def plan_trajectory(
     qs, quats = states[:n].T.copy(), states[n:].T.copy()
     quats /= np.linalg.norm(quats, axis=1)[:, None]
     qdots, omegas = np.empty((K, n)), np.empty((K, 3))
-    configurations, velocities, accelerations = np.empty((K, model.nq)), np.empty((K, model.nv)), np.empty((K, model.nv))
+    configurations, velocities, accelerations = (
+        np.empty((K, model.nq)),
+        np.empty((K, model.nv)),
+        np.empty((K, model.nv)),
+    )
     ee = np.empty((K, 3))
     for k, t in enumerate(times):
         qdots[k], omegas[k] = rates_in_time(follower, t, qs[k], quats[k], orientation=orientation)
@@ -423,7 +444,9 @@ def plan_trajectory(
         ee_acceleration = np.zeros(3)
         ee_acceleration[: path.dimension] = path.acceleration(t)  # r̈_E = p″ σ̇² + p′ σ̈
         qddot = rate_derivative(follower, t, qs[k], quats[k], orientation) if redundant else None
-        accelerations[k] = constrained_acceleration(model, data, robot.ee_frame_id, q, v, ee_acceleration, ee_rows, qddot)
+        accelerations[k] = constrained_acceleration(
+            model, data, robot.ee_frame_id, q, v, ee_acceleration, ee_rows, qddot
+        )
         configurations[k], velocities[k] = q, v
         ee[k] = _ee_position(model, data, robot.ee_frame_id, q)
     return Trajectory(
@@ -443,15 +466,21 @@ def plan_trajectory(
 
 # -- eq (3) -------------------------------------------------------------------------------------------------------
 
+
 def inverse_dynamics(model: pin.Model, trajectory: Trajectory) -> np.ndarray:
     """RNEA on the free-floating model: the generalized forces (K×nv); [:, :6] is the base wrench."""
     data = model.createData()
     return np.array(
-        [pin.rnea(model, data, q, v, a).copy() for q, v, a in zip(trajectory.configurations, trajectory.velocities, trajectory.accelerations)]
+        [
+            pin.rnea(model, data, q, v, a).copy()
+            for q, v, a in zip(trajectory.configurations, trajectory.velocities, trajectory.accelerations)
+        ]
     )
 
 
-def reduced_dynamics(model: pin.Model, q: np.ndarray, v: np.ndarray, data: pin.Data | None = None) -> tuple[np.ndarray, np.ndarray]:
+def reduced_dynamics(
+    model: pin.Model, q: np.ndarray, v: np.ndarray, data: pin.Data | None = None
+) -> tuple[np.ndarray, np.ndarray]:
     """H(q) and c_h of eq (3) from the CRBA blocks and the nonlinear effects of the full state (q, v)."""
     data = data or model.createData()
     M = pin.crba(model, data, q).copy()
@@ -474,6 +503,7 @@ def reduced_torques(model: pin.Model, trajectory: Trajectory) -> np.ndarray:
 
 
 # -- the replay ---------------------------------------------------------------------------------------------------
+
 
 def path_distance(path: EndEffectorPath, points: np.ndarray) -> np.ndarray:
     """Distance [m] of each point (K×3) from the path (for a planar path, also off the start's plane)."""
@@ -531,7 +561,9 @@ def replay(
     edges = [0, *sorted(int(b) for b in breaks if 0 < b < times.size - 1), times.size - 1]
     for first, last in zip(edges[:-1], edges[1:]):
         piece = slice(first, last + 1)
-        local = times[piece] - times[first]  # each phase in its own time: a short one after a long one keeps its resolution
+        local = (
+            times[piece] - times[first]
+        )  # each phase in its own time: a short one after a long one keeps its resolution
         spline = CubicSpline(local, torques[piece], axis=0)
         calls[0] = 0
         try:
@@ -540,8 +572,10 @@ def replay(
             sol = None
         if sol is None or sol.status != 0:
             why = f"more than {REPLAY_EVALUATIONS} ABA evaluations" if sol is None else sol.message
-            raise FfsrError(f"the forward-dynamics replay of the motion from t = {times[first]:.4g} s to {times[last]:.4g} s failed "
-                            f"({why}); give a duration nearer the path's")
+            raise FfsrError(
+                f"the forward-dynamics replay of the motion from t = {times[first]:.4g} s to {times[last]:.4g} s failed "
+                f"({why}); give a duration nearer the path's"
+            )
         states.append(sol.y[:, 1:])
     y = np.concatenate(states, axis=1)
     qs, vs = y[:nq].T.copy(), y[nq:].T.copy()
@@ -582,15 +616,21 @@ def momentum_checks(model: pin.Model, trajectory: Trajectory, h_cm: np.ndarray) 
 
 # -- everything together ------------------------------------------------------------------------------------------
 
+
 def check_no_singularity(follow: FollowResult) -> None:
     """Torques are unbounded at a DS: refuse a motion that meets one, saying where."""
     if follow.reached:
         return
-    where = "" if follow.singular_point is None else f" at {np.round(follow.singular_point[: 2 if follow.start.planar else 3], 4).tolist()} m"
+    where = (
+        ""
+        if follow.singular_point is None
+        else f" at {np.round(follow.singular_point[: 2 if follow.start.planar else 3], 4).tolist()} m"
+    )
     raise DynamicSingularityError(
         f"the motion meets a dynamic singularity{where}, {follow.stop_fraction:.3f} of the way along the path "
         f"(stopped: {follow.stop_reason}): the joint torques are unbounded there. Choose an admissible initial attitude "
-        "(see ffsr plan / ffsr scan)", option="attitude",
+        "(see ffsr plan / ffsr scan)",
+        option="attitude",
     )
 
 
@@ -609,7 +649,9 @@ def joint_torques(
     check_no_singularity(follow)
     robot = follower.robot
     model = space_model(robot.model)
-    trajectory = plan_trajectory(follower, follow.start.joint_angles, follow.start.quaternion, samples, follow.orientation)
+    trajectory = plan_trajectory(
+        follower, follow.start.joint_angles, follow.start.quaternion, samples, follow.orientation
+    )
     generalized = inverse_dynamics(model, trajectory)
     h_cm = follower.h_cm.copy()
     linear_scale, angular_scale, planned_linear, planned_angular = momentum_checks(model, trajectory, h_cm)

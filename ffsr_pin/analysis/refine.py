@@ -117,6 +117,6 @@ def _voronoi_fraction(quaternions: np.ndarray, admissible: np.ndarray, chunk: in
     points /= np.linalg.norm(points, axis=1)[:, None]
     hits = 0
     for start in range(0, VORONOI_POINTS, chunk):
-        nearest = np.argmax(np.abs(points[start:start + chunk] @ quaternions.T), axis=1)
+        nearest = np.argmax(np.abs(points[start : start + chunk] @ quaternions.T), axis=1)
         hits += int(np.count_nonzero(admissible[nearest]))
     return hits / VORONOI_POINTS

@@ -12,8 +12,8 @@ bisection's shells missed. δ is a statement about the sampled directions: the r
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 import numpy as np
 
@@ -132,7 +132,10 @@ def robustness_radius(
             radii = list(np.linspace(lo, hi, SECTIONS + 1)[1:-1])
             ok = passing(radii)
             first_fail = next((i for i, passed in enumerate(ok) if not passed), len(radii))
-            lo, hi = (radii[first_fail - 1] if first_fail > 0 else lo), (radii[first_fail] if first_fail < len(radii) else hi)
+            lo, hi = (
+                (radii[first_fail - 1] if first_fail > 0 else lo),
+                (radii[first_fail] if first_fail < len(radii) else hi),
+            )
         inner = [f * lo for f in (1.0 / 3.0, 2.0 / 3.0)]
         bad = next((d for d, passed in zip(inner, passing(inner)) if not passed), None)
         if bad is None:

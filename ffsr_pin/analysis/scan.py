@@ -16,24 +16,25 @@ from __future__ import annotations
 import os
 import sys
 import warnings
+from collections.abc import Iterator
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from functools import partial
-from typing import Iterator
 
 import numpy as np
 
-from ffsr_pin.model import attitude as att
+from ffsr_pin.analysis.classify import ScanSample, classify, scan_problem
 from ffsr_pin.config import Config
 from ffsr_pin.errors import InputValueError
-from ffsr_pin.processes import die_with_parent, pool_size, raise_if_interrupted, terminate_pool
-from ffsr_pin.analysis.classify import ScanSample, classify, scan_problem
+from ffsr_pin.model import attitude as att
 from ffsr_pin.problem import Problem
+from ffsr_pin.processes import die_with_parent, pool_size, raise_if_interrupted, terminate_pool
 
 CHUNK = 256
 """Attitudes per chunk handed to a process by the batched scan."""
 
 _WORKER_PROBLEM = None
+
 
 @dataclass
 class ScanResult:
@@ -110,8 +111,14 @@ class Classifier:
     hundred attitudes, each classified by the batched engine (``engine=True``) or sample by sample.
     """
 
-    def __init__(self, source: Config | Problem, workers: int = 0, engine: bool = True, chunksize: int = 16,
-                 stop_at_margin: bool = True) -> None:
+    def __init__(
+        self,
+        source: Config | Problem,
+        workers: int = 0,
+        engine: bool = True,
+        chunksize: int = 16,
+        stop_at_margin: bool = True,
+    ) -> None:
         """``source``: a configuration, or a problem already built from it (forked workers do not load its robot
         again)."""
         self.stop_at_margin = stop_at_margin
@@ -122,9 +129,11 @@ class Classifier:
         if self.workers == 1:
             _init_worker(source)
         else:
-            self.pool = ProcessPoolExecutor(max_workers=self.workers, initializer=_init_worker, initargs=(source, os.getpid()))
+            self.pool = ProcessPoolExecutor(
+                max_workers=self.workers, initializer=_init_worker, initargs=(source, os.getpid())
+            )
 
-    def __enter__(self) -> "Classifier":
+    def __enter__(self) -> Classifier:
         return self
 
     def __exit__(self, kind, *exc) -> None:
@@ -149,7 +158,9 @@ class Classifier:
             items = chunks(quaternions, self.workers, smallest=smallest_chunk)
             return map(work, items) if self.pool is None else self.pool.map(work, items)
         work = partial(_classify_in_worker, stop_at_margin=self.stop_at_margin)
-        samples = map(work, quaternions) if self.pool is None else self.pool.map(work, quaternions, chunksize=self.chunksize)
+        samples = (
+            map(work, quaternions) if self.pool is None else self.pool.map(work, quaternions, chunksize=self.chunksize)
+        )
         return ([sample] for sample in samples)
 
     @staticmethod
@@ -237,21 +248,40 @@ def best_robustness(classifier: Classifier, result: ScanResult, planar: bool, ce
         return None
     centre = centre if centre is not None else samples[best]
     upper = nearest_failing_deg(np.array([s.quaternion for s in samples]), admissible, centre.quaternion)
-    radius = robustness_radius(classifier.admissible, centre.quaternion, planar, upper_deg=upper, centre_admissible=centre.admissible)
+    radius = robustness_radius(
+        classifier.admissible, centre.quaternion, planar, upper_deg=upper, centre_admissible=centre.admissible
+    )
     radius.centre = centre
     return radius
 
 
-def scan_theta0(source: Config | Problem, samples: int, workers: int = 0, progress: bool = True, stop_at_margin: bool = True,
-                engine: bool = True, refine: int = 0, robustness: bool = False) -> ScanResult:
+def scan_theta0(
+    source: Config | Problem,
+    samples: int,
+    workers: int = 0,
+    progress: bool = True,
+    stop_at_margin: bool = True,
+    engine: bool = True,
+    refine: int = 0,
+    robustness: bool = False,
+) -> ScanResult:
     """Planar scan: θ0 evenly spaced over [0°, 360°)."""
     quaternions = np.array([att.planar_quaternion(np.radians(t)) for t in theta0_grid(samples)])
-    return scan_attitudes(source, quaternions, workers, progress, stop_at_margin=stop_at_margin, engine=engine,
-                          refine=refine, robustness=robustness)
+    return scan_attitudes(
+        source,
+        quaternions,
+        workers,
+        progress,
+        stop_at_margin=stop_at_margin,
+        engine=engine,
+        refine=refine,
+        robustness=robustness,
+    )
 
 
-def scan_grid(config: Config, samples: int, workers: int = 0, progress: bool = True, planar: bool = True,
-              **options) -> ScanResult:
+def scan_grid(
+    config: Config, samples: int, workers: int = 0, progress: bool = True, planar: bool = True, **options
+) -> ScanResult:
     """``ffsr scan``'s grid: ``samples`` θ0 over [0°, 360°) for a planar system, an SO(3) grid for a spatial one.
 
     ``options``: ``engine``, ``refine``, ``robustness`` of :func:`scan_attitudes`.

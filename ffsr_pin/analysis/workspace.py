@@ -82,7 +82,9 @@ def _radius_range_on(loop: LevelLoop, radius) -> list[float]:
     for sign in (1.0, -1.0):
         i = int(np.argmin(sign * values))
         f = lambda x: sign * radius(*(float(v) for v in loop.point(np.clip(x, 0.0, loop.span))))
-        res = minimize_scalar(f, bounds=(max(s[i] - step, 0.0), min(s[i] + step, loop.span)), method="bounded", options={"xatol": 1e-12})
+        res = minimize_scalar(
+            f, bounds=(max(s[i] - step, 0.0), min(s[i] + step, loop.span)), method="bounded", options={"xatol": 1e-12}
+        )
         out.append(min(sign * res.fun, sign * values[i]) * sign)
     return [float(out[0]), float(out[1])]
 
@@ -94,7 +96,12 @@ def reach(radius) -> list[float]:
     out = []
     for sign in (1.0, -1.0):
         i, j = np.unravel_index(np.argmin(sign * values), values.shape)
-        res = minimize(lambda x: sign * radius(x[0], x[1]), [grid[i], grid[j]], method="Nelder-Mead", options={"xatol": 1e-12, "fatol": 1e-14, "maxiter": 2000})
+        res = minimize(
+            lambda x: sign * radius(x[0], x[1]),
+            [grid[i], grid[j]],
+            method="Nelder-Mead",
+            options={"xatol": 1e-12, "fatol": 1e-14, "maxiter": 2000},
+        )
         out.append(sign * min(res.fun, sign * values[i, j]))
     return [float(out[0]), float(out[1])]
 
@@ -116,7 +123,11 @@ def planar_workspace(problem) -> Workspace:
     pdw = [[max(a, total[0]), min(b, total[1])] for a, b in pdw]
     path_radius = path_radius_range(problem.path)
     return Workspace(
-        reach=total, pdw=pdw, piw=complement(total, pdw), singular_curves=len(loops), path_radius=path_radius,
+        reach=total,
+        pdw=pdw,
+        piw=complement(total, pdw),
+        singular_curves=len(loops),
+        path_radius=path_radius,
         path_in_pdw=overlaps(pdw, path_radius),
     )
 

@@ -232,10 +232,18 @@ def sample_locus(problem, level: float) -> tuple[np.ndarray, dict, str]:
     }
     how = (
         f"roots of {follower.measure_name} − {level:g} along joint {line + 1} "
-        + ("in closed form (eq 34)" if closed_form else f"by sign changes between {LINE_SAMPLES} samples, refined by brentq")
+        + (
+            "in closed form (eq 34)"
+            if closed_form
+            else f"by sign changes between {LINE_SAMPLES} samples, refined by brentq"
+        )
         + f", on {'a ' + ' × '.join(map(str, sizes)) + ' grid' if sizes else f'{len(points)} Halton points'} of joints "
         + ", ".join(str(j + 1) for j in others)
-        + (f" (joint {', '.join(str(j + 1) for j in idle)} held at 0: the measure and |p| do not depend on it)" if idle else "")
+        + (
+            f" (joint {', '.join(str(j + 1) for j in idle)} held at 0: the measure and |p| do not depend on it)"
+            if idle
+            else ""
+        )
         + "; shell ends refined by SLSQP on the locus"
     )
     return np.array(found).reshape(-1, dof), grid, how
@@ -254,8 +262,14 @@ def _refine_end(problem, q0: np.ndarray, level: float, sign: float, scale: float
     lower, upper = joint_box(problem.robot)
     radius = lambda q: float(np.linalg.norm(mm.end_effector_position(np.asarray(q))))
     constraint = {"type": "eq", "fun": lambda q: (follower.measure(np.asarray(q)) - level) / scale}
-    result = minimize(lambda q: -sign * radius(q), q0, method="SLSQP", bounds=list(zip(lower, upper)),
-                      constraints=[constraint], options={"ftol": 1e-12, "maxiter": 200})
+    result = minimize(
+        lambda q: -sign * radius(q),
+        q0,
+        method="SLSQP",
+        bounds=list(zip(lower, upper)),
+        constraints=[constraint],
+        options={"ftol": 1e-12, "maxiter": 200},
+    )
     if not np.all(np.isfinite(result.x)) or abs(follower.measure(result.x) - level) > 1e-7 * scale:
         return None
     return radius(result.x)
@@ -289,20 +303,36 @@ def spatial_workspace(problem) -> SpatialWorkspace:
     sigma = np.linspace(0.0, 1.0, PATH_SAMPLES)
     event = "meet the margin" if level else "meet a dynamic singularity"
     if in_pdw:
-        statement = (f"the path has radii in the PDW: whether it can {event} depends on the start attitude "
-                     "(see ffsr scan / ffsr plan)")
+        statement = (
+            f"the path has radii in the PDW: whether it can {event} depends on the start attitude "
+            "(see ffsr scan / ffsr plan)"
+        )
     else:
         statement = f"the path stays in the PIW: it cannot {event} from any start attitude"
     if level:
-        note = (f"redundant arm ({mm.dof} joints, {mm.task_rows}-row task): S has no sign change at a DS, so the "
-                f"shells are those of the margin: the PDW holds the radii at which {follower.measure_name} can equal "
-                f"|S0| = {level:g} (the margin can be met), the PIW those where no configuration has it")
+        note = (
+            f"redundant arm ({mm.dof} joints, {mm.task_rows}-row task): S has no sign change at a DS, so the "
+            f"shells are those of the margin: the PDW holds the radii at which {follower.measure_name} can equal "
+            f"|S0| = {level:g} (the margin can be met), the PIW those where no configuration has it"
+        )
     else:
-        note = (f"the PDW holds the radii |p(q)| of the configurations with {follower.measure_name} = 0 (a DS); a "
-                "path that stays in the PIW keeps the sign of S from any start attitude")
+        note = (
+            f"the PDW holds the radii |p(q)| of the configurations with {follower.measure_name} = 0 (a DS); a "
+            "path that stays in the PIW keeps the sign of S from any start attitude"
+        )
     return SpatialWorkspace(
-        reach=total, pdw=pdw, piw=complement(total, pdw), path_radius=path_radius, path_in_pdw=in_pdw,
-        measure=follower.measure_name, level=level, locus_points=int(len(locus)), resolution=resolution,
-        method=method, note=note, statement=statement, path_sigma=sigma,
+        reach=total,
+        pdw=pdw,
+        piw=complement(total, pdw),
+        path_radius=path_radius,
+        path_in_pdw=in_pdw,
+        measure=follower.measure_name,
+        level=level,
+        locus_points=int(len(locus)),
+        resolution=resolution,
+        method=method,
+        note=note,
+        statement=statement,
+        path_sigma=sigma,
         path_radii=np.linalg.norm(problem.path.position(sigma), axis=1),
     )

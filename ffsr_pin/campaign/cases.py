@@ -39,9 +39,10 @@ import json
 import math
 import os
 import warnings
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 
@@ -91,8 +92,8 @@ class Case:
 
     def attitudes(self) -> np.ndarray:
         """The initial attitudes [e1, e2, e3, n] (samples×4): a θ0 grid if planar, a super-Fibonacci SO(3) grid if not."""
-        from ffsr_pin.model import attitude as att
         from ffsr_pin.analysis.scan import theta0_grid
+        from ffsr_pin.model import attitude as att
         from ffsr_pin.model.so3 import so3_grid
 
         if self.planar:
@@ -101,7 +102,12 @@ class Case:
 
     def params(self) -> dict[str, Any]:
         """What the database keeps of the case (JSON): the swept values and the whole configuration."""
-        return {"values": self.values, "samples": self.samples, "planar": self.planar, "configuration": self.config_data}
+        return {
+            "values": self.values,
+            "samples": self.samples,
+            "planar": self.planar,
+            "configuration": self.config_data,
+        }
 
 
 @dataclass
@@ -147,16 +153,23 @@ def _pointing_cones(value: Any, source: str) -> list:
     if isinstance(value, dict):
         unknown = sorted(set(value) - {"name", "cones"}, key=str)
         if unknown or not isinstance(value.get("cones", []), list):
-            raise CampaignError(f"{source}: a pointing entry is a list of cones or a mapping {{name, cones: [...]}}, got {value!r}", "axis")
+            raise CampaignError(
+                f"{source}: a pointing entry is a list of cones or a mapping {{name, cones: [...]}}, got {value!r}",
+                "axis",
+            )
         return value.get("cones") or []
     if isinstance(value, list):
         return value
-    raise CampaignError(f"{source}: a pointing entry is a list of cones (as under pointing:) or null, got {value!r}", "axis")
+    raise CampaignError(
+        f"{source}: a pointing entry is a list of cones (as under pointing:) or null, got {value!r}", "axis"
+    )
 
 
 def _label(axis: str, value: Any, position: int) -> str:
     if axis == "pointing" and not isinstance(value, dict):
-        names = [str(c.get("name", f"pointing {i + 1}")) if isinstance(c, dict) else "?" for i, c in enumerate(value or [])]
+        names = [
+            str(c.get("name", f"pointing {i + 1}")) if isinstance(c, dict) else "?" for i, c in enumerate(value or [])
+        ]
         return "+".join(names) or "none"
     if isinstance(value, dict):
         return str(value.get("name", f"#{position}"))
@@ -194,7 +207,9 @@ def _robot_sections(entry: Any, base: dict, folder: Path, source: str) -> dict[s
         if "initial" in base:
             sections["initial"] = copy.deepcopy(base["initial"])
         return _absolute_robot(sections, folder)
-    raise CampaignError(f"{source}: a robot entry is a configuration file, a URDF or a robot: mapping, got {entry!r}", "axis")
+    raise CampaignError(
+        f"{source}: a robot entry is a configuration file, a URDF or a robot: mapping, got {entry!r}", "axis"
+    )
 
 
 def _absolute_robot(sections: dict, folder: Path) -> dict:
@@ -210,7 +225,9 @@ def _apply(base: dict, values: dict[str, Any], base_folder: Path, campaign_folde
     for axis, value in sorted(values.items(), key=lambda item: item[0] != "robot"):  # the robot first
         if axis == "path":
             if not isinstance(value, dict):
-                raise CampaignError(f"{source}: a path entry is a mapping like the path: section, got {value!r}", "axis")
+                raise CampaignError(
+                    f"{source}: a path entry is a mapping like the path: section, got {value!r}", "axis"
+                )
             data["path"] = {k: copy.deepcopy(v) for k, v in value.items() if k != "name"}
         elif axis == "singularity.margin":
             data["singularity"] = dict(data.get("singularity") or {}, margin=value)
@@ -257,7 +274,9 @@ def _positive_int(value: Any, where: str) -> int:
 def _entries(data: dict, source: str) -> tuple[list[str], dict[str, list] | list[dict]]:
     """The swept axes, and either the axes' value lists (a product) or the explicit cases, checked but not built."""
     if "axes" in data and "cases" in data:
-        raise CampaignError(f"{source}: give axes: (a Cartesian product) or cases: (an explicit list), not both", "axis")
+        raise CampaignError(
+            f"{source}: give axes: (a Cartesian product) or cases: (an explicit list), not both", "axis"
+        )
     if "cases" in data:
         entries = data["cases"]
         if not isinstance(entries, list) or not entries:
@@ -265,10 +284,14 @@ def _entries(data: dict, source: str) -> tuple[list[str], dict[str, list] | list
         axes: list[str] = []
         for i, entry in enumerate(entries):
             if not isinstance(entry, dict):
-                raise CampaignError(f"{source}: cases[{i}] must be a mapping of {', '.join(AXES)}, got {entry!r}", "axis")
+                raise CampaignError(
+                    f"{source}: cases[{i}] must be a mapping of {', '.join(AXES)}, got {entry!r}", "axis"
+                )
             unknown = sorted(set(entry) - set(AXES) - {"name"})
             if unknown:
-                raise CampaignError(f"{source}: cases[{i}]: unknown axis key {unknown[0]!r}; known axes: {', '.join(AXES)}", "axis")
+                raise CampaignError(
+                    f"{source}: cases[{i}]: unknown axis key {unknown[0]!r}; known axes: {', '.join(AXES)}", "axis"
+                )
             axes += [k for k in entry if k != "name" and k not in axes]
         return [a for a in AXES if a in axes], entries
     axes = data.get("axes", {}) or {}
@@ -288,9 +311,15 @@ def _entries(data: dict, source: str) -> tuple[list[str], dict[str, list] | list
 def _size(entries: dict[str, list] | list[dict], chunk: int, default_samples: int, source: str) -> CampaignSize:
     """Cases, tasks and the largest case, from the axes' lengths (a product) or the explicit list: nothing is built."""
     if isinstance(entries, list):
-        samples = [_positive_int(e.get("samples", default_samples), f"{source}: cases[{i}].samples") for i, e in enumerate(entries)]
+        samples = [
+            _positive_int(e.get("samples", default_samples), f"{source}: cases[{i}].samples")
+            for i, e in enumerate(entries)
+        ]
         return CampaignSize(len(samples), sum(math.ceil(n / chunk) for n in samples), max(samples), chunk)
-    samples = [_positive_int(n, f"{source}: axes.samples[{i}]") for i, n in enumerate(entries.get("samples", [default_samples]))]
+    samples = [
+        _positive_int(n, f"{source}: axes.samples[{i}]")
+        for i, n in enumerate(entries.get("samples", [default_samples]))
+    ]
     others = math.prod(len(values) for axis, values in entries.items() if axis != "samples")
     return CampaignSize(others * len(samples), others * sum(math.ceil(n / chunk) for n in samples), max(samples), chunk)
 
@@ -320,7 +349,12 @@ def load_campaign(path: str | Path, check: Callable[[CampaignSize], None] | None
     source = shown(path)
     problem = file_problem(path)
     if problem is not None:
-        raise CampaignError(f"campaign file not found: {source}" if problem == NOT_FOUND else f"{source} {problem}; give a campaign file (YAML)", "axis")
+        raise CampaignError(
+            f"campaign file not found: {source}"
+            if problem == NOT_FOUND
+            else f"{source} {problem}; give a campaign file (YAML)",
+            "axis",
+        )
     data = read_yaml(path)
     try:
         text = path.read_bytes().decode("utf-8")
@@ -330,9 +364,13 @@ def load_campaign(path: str | Path, check: Callable[[CampaignSize], None] | None
         raise CampaignError(f"{source}: a campaign is a mapping with configuration: and axes: (or cases:)", "axis")
     unknown = sorted(set(data) - CAMPAIGN_KEYS)
     if unknown:
-        raise CampaignError(f"{source}: unknown key {unknown[0]!r}; known keys: {', '.join(sorted(CAMPAIGN_KEYS))}", "axis")
+        raise CampaignError(
+            f"{source}: unknown key {unknown[0]!r}; known keys: {', '.join(sorted(CAMPAIGN_KEYS))}", "axis"
+        )
     if not isinstance(data.get("configuration"), str):
-        raise CampaignError(f"{source}: configuration: must name the base configuration file (relative to the campaign)", "axis")
+        raise CampaignError(
+            f"{source}: configuration: must name the base configuration file (relative to the campaign)", "axis"
+        )
     folder = path.resolve().parent
     chunk = _positive_int(data.get("chunk", DEFAULT_CHUNK), f"{source}: chunk")
     axes, entries = _entries(data, source)
@@ -341,7 +379,9 @@ def load_campaign(path: str | Path, check: Callable[[CampaignSize], None] | None
     if check is not None:
         check(_size(entries, chunk, default_samples, source))
     combos = _combinations(entries)
-    campaign = Campaign(source=source, text=text, hash=hashlib.sha256(text.encode()).hexdigest(), chunk=chunk, axes=axes)
+    campaign = Campaign(
+        source=source, text=text, hash=hashlib.sha256(text.encode()).hexdigest(), chunk=chunk, axes=axes
+    )
     robots: dict[str, str] = {}  # URDF text per distinct robot
     for index, (name, values) in enumerate(combos):
         name = name or _case_name(values, {a: _position(data, a, v) for a, v in values.items()})
@@ -360,7 +400,9 @@ def load_campaign(path: str | Path, check: Callable[[CampaignSize], None] | None
     keys = {}
     for case in campaign.cases:
         if case.key in keys:
-            raise CampaignError(f"{source}: cases {keys[case.key]!r} and {case.name!r} are the same; remove one", "case")
+            raise CampaignError(
+                f"{source}: cases {keys[case.key]!r} and {case.name!r} are the same; remove one", "case"
+            )
         keys[case.key] = case.name
     return campaign
 

@@ -22,18 +22,18 @@ import logging
 import os
 import socket
 import sys
+from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
-from typing import Iterator
 
 import numpy as np
 
-from ffsr_pin.errors import CampaignError
-from ffsr_pin.quoting import quoted
 from ffsr_pin.campaign.cases import Campaign, Case
 from ffsr_pin.campaign.forkserver import METHOD, start_worker_forkserver
 from ffsr_pin.campaign.store import Store
 from ffsr_pin.campaign.tasks import ChunkResult, chunk_task, radius_task
+from ffsr_pin.errors import CampaignError
+from ffsr_pin.quoting import quoted
 
 IN_FLIGHT_PER_THREAD = 4
 """Chunks submitted ahead per worker thread: enough to keep every worker busy, few enough for 10⁶ tasks."""
@@ -102,8 +102,10 @@ def _connect(scheduler: str):
                 raise
 
     def refused(why: str) -> CampaignError:
-        return CampaignError(f"cannot reach the Dask scheduler at {scheduler} ({why}); start it (dask scheduler), or check the address",
-                             "scheduler")
+        return CampaignError(
+            f"cannot reach the Dask scheduler at {scheduler} ({why}); start it (dask scheduler), or check the address",
+            "scheduler",
+        )
 
     try:
         scheme, location = parse_address(scheduler)
@@ -113,18 +115,27 @@ def _connect(scheduler: str):
     except (OSError, TimeoutError) as error:
         raise refused(error.strerror or str(error) or type(error).__name__) from None
     except (ValueError, TypeError) as error:
-        raise CampaignError(f"{quoted(scheduler)} is not a scheduler address such as tcp://127.0.0.1:8786 ({error})",
-                            "scheduler") from None
+        raise CampaignError(
+            f"{quoted(scheduler)} is not a scheduler address such as tcp://127.0.0.1:8786 ({error})", "scheduler"
+        ) from None
     try:
         return _DeadlineClient(scheduler, timeout=CONNECT_TIMEOUT)
     except TimeoutError:
-        raise CampaignError(f"{scheduler} accepted the connection but did not answer as a Dask scheduler within {CONNECT_TIMEOUT}; "
-                            "is it one?", "scheduler") from None
+        raise CampaignError(
+            f"{scheduler} accepted the connection but did not answer as a Dask scheduler within {CONNECT_TIMEOUT}; "
+            "is it one?",
+            "scheduler",
+        ) from None
     except OSError as error:
         raise refused(str(error)) from None
-    except Exception as error:  # another protocol's bytes read as Dask's frames: any error, or a MemoryError for a huge size
-        raise CampaignError(f"{scheduler} is not a Dask scheduler (its answer is not Dask's protocol: {type(error).__name__}); "
-                            "check the address and port", "scheduler") from None
+    except (
+        Exception
+    ) as error:  # another protocol's bytes read as Dask's frames: any error, or a MemoryError for a huge size
+        raise CampaignError(
+            f"{scheduler} is not a Dask scheduler (its answer is not Dask's protocol: {type(error).__name__}); "
+            "check the address and port",
+            "scheduler",
+        ) from None
 
 
 def wait_for_a_worker(client, where: str, note: str = "") -> None:
@@ -134,8 +145,10 @@ def wait_for_a_worker(client, where: str, note: str = "") -> None:
     try:
         client.wait_for_workers(1, timeout=timeout)
     except TimeoutError:
-        raise CampaignError(f"the Dask cluster at {where} has had no worker for {timeout:g} s; start workers (dask worker {where}){note}",
-                            "no_worker") from None
+        raise CampaignError(
+            f"the Dask cluster at {where} has had no worker for {timeout:g} s; start workers (dask worker {where}){note}",
+            "no_worker",
+        ) from None
 
 
 @contextmanager
@@ -186,7 +199,14 @@ def run_campaign(campaign: Campaign, store: Store, client, progress: bool = True
     from tqdm import tqdm
 
     done = store.done_chunks(campaign.chunk)
-    todo = iter([(case, chunk) for case in campaign.cases for chunk in range(campaign.chunks(case)) if (case.index, chunk) not in done])
+    todo = iter(
+        [
+            (case, chunk)
+            for case in campaign.cases
+            for chunk in range(campaign.chunks(case))
+            if (case.index, chunk) not in done
+        ]
+    )
     threads = max(1, sum(client.nthreads().values()))
     attitudes: dict[str, np.ndarray] = {}
 
@@ -195,8 +215,10 @@ def run_campaign(campaign: Campaign, store: Store, client, progress: bool = True
             attitudes.clear()  # the chunks come case by case: keep one grid
             attitudes[case.key] = case.attitudes()
         start = chunk * campaign.chunk
-        quaternions = attitudes[case.key][start:start + campaign.chunk]
-        return client.submit(chunk_task, case, chunk, start, quaternions, key=f"ffsr-chunk-{case.key[:20]}-{chunk}", pure=False)
+        quaternions = attitudes[case.key][start : start + campaign.chunk]
+        return client.submit(
+            chunk_task, case, chunk, start, quaternions, key=f"ffsr-chunk-{case.key[:20]}-{chunk}", pure=False
+        )
 
     def submit_radius(case: Case):
         centre, upper = store.radius_bracket(case.index)
@@ -204,8 +226,15 @@ def run_campaign(campaign: Campaign, store: Store, client, progress: bool = True
         bar.refresh()
         return client.submit(radius_task, case, centre, upper, key=f"ffsr-radius-{case.key[:20]}", pure=False)
 
-    bar = tqdm(total=campaign.tasks, initial=len(done), desc="campaign", unit="task", file=sys.stderr,
-               disable=not progress, leave=False)  # a radius task adds one when it is submitted
+    bar = tqdm(
+        total=campaign.tasks,
+        initial=len(done),
+        desc="campaign",
+        unit="task",
+        file=sys.stderr,
+        disable=not progress,
+        leave=False,
+    )  # a radius task adds one when it is submitted
     cases = {case.index: case for case in campaign.cases}
     computed = radii = 0
     pending: set = set()
@@ -235,8 +264,9 @@ def run_campaign(campaign: Campaign, store: Store, client, progress: bool = True
                 try:
                     result = future.result()
                 except KilledWorker as error:
-                    raise CampaignError(f"a task's workers kept dying ({error}); the database keeps every finished chunk",
-                                        "worker") from None
+                    raise CampaignError(
+                        f"a task's workers kept dying ({error}); the database keeps every finished chunk", "worker"
+                    ) from None
                 future.release()
                 bar.update(1)
                 if not isinstance(result, ChunkResult):  # a radius: its own transaction; no chunk left the window
@@ -253,4 +283,6 @@ def run_campaign(campaign: Campaign, store: Store, client, progress: bool = True
                     pending.add(submit(*item))
     finally:
         bar.close()
-    return RunStats(chunks=campaign.tasks, already_done=len(done), computed=computed, workers=len(client.nthreads()), radii=radii)
+    return RunStats(
+        chunks=campaign.tasks, already_done=len(done), computed=computed, workers=len(client.nthreads()), radii=radii
+    )

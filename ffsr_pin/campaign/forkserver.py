@@ -17,7 +17,12 @@ from __future__ import annotations
 import multiprocessing
 from multiprocessing import forkserver
 
-WORKER_MODULES = ["ffsr_pin.campaign.forkserver_preload", "distributed", "ffsr_pin.campaign.tasks", "ffsr_pin.campaign.worker_setup"]
+WORKER_MODULES = [
+    "ffsr_pin.campaign.forkserver_preload",
+    "distributed",
+    "ffsr_pin.campaign.tasks",
+    "ffsr_pin.campaign.worker_setup",
+]
 """Imported by the server before it forks a worker: its own lifetime guard, then all a worker needs for a chunk."""
 
 METHOD = "forkserver"

@@ -44,10 +44,10 @@ from pathlib import Path
 
 import numpy as np
 
-from ffsr_pin.errors import CampaignError
-from ffsr_pin.analysis.scan import best_sample, nearest_failing_deg
 from ffsr_pin.analysis.classify import ScanSample
+from ffsr_pin.analysis.scan import best_sample, nearest_failing_deg
 from ffsr_pin.campaign.cases import Campaign, Case, shown
+from ffsr_pin.errors import CampaignError
 
 SCHEMA = """
 CREATE TABLE campaign (
@@ -105,11 +105,19 @@ class CaseSummary:
 
     def to_json(self) -> dict:
         return {
-            "case": self.case_id, "name": self.name, "values": self.values, "samples": self.samples,
-            "samples_done": self.done, "chunks": self.chunks, "chunks_done": self.chunks_done,
-            "finished": self.admissible_fraction is not None, "admissible_fraction": self.admissible_fraction,
-            "best_quaternion": self.best_quaternion, "best_theta0_deg": self.best_theta0_deg,
-            "best_min_abs_measure": self.best_min_abs_measure, "robustness_deg": self.robustness_deg,
+            "case": self.case_id,
+            "name": self.name,
+            "values": self.values,
+            "samples": self.samples,
+            "samples_done": self.done,
+            "chunks": self.chunks,
+            "chunks_done": self.chunks_done,
+            "finished": self.admissible_fraction is not None,
+            "admissible_fraction": self.admissible_fraction,
+            "best_quaternion": self.best_quaternion,
+            "best_theta0_deg": self.best_theta0_deg,
+            "best_min_abs_measure": self.best_min_abs_measure,
+            "robustness_deg": self.robustness_deg,
             "robustness_note": self.robustness_note,
         }
 
@@ -160,11 +168,15 @@ def check_db_name(path: str | os.PathLike) -> Path:
         raise CampaignError("the database's name is empty; give a file name such as study.sqlite", "db_name")
     path = Path(os.fsdecode(path))
     if path.is_dir():
-        raise CampaignError(f"{shown(path)} is a folder; give a database file in it, such as {shown(path / 'study.sqlite')}", "db_name")
+        raise CampaignError(
+            f"{shown(path)} is a folder; give a database file in it, such as {shown(path / 'study.sqlite')}", "db_name"
+        )
     folder = path.parent
     if not folder.is_dir():
-        raise CampaignError(f"{shown(path)}: its folder {shown(folder)} does not exist; create it, or give a database in an existing folder",
-                            "db_name")
+        raise CampaignError(
+            f"{shown(path)}: its folder {shown(folder)} does not exist; create it, or give a database in an existing folder",
+            "db_name",
+        )
     if path.exists() and path.suffix.lower() not in DB_SUFFIXES:
         try:
             with path.open("rb") as stream:
@@ -174,7 +186,9 @@ def check_db_name(path: str | os.PathLike) -> Path:
         if magic != SQLITE_MAGIC:
             raise CampaignError(
                 f"{shown(path)} exists and is neither named like a database ({', '.join(DB_SUFFIXES)}) nor an SQLite file; "
-                "it is never replaced", "db_not_sqlite")
+                "it is never replaced",
+                "db_not_sqlite",
+            )
     return path
 
 
@@ -184,14 +198,20 @@ def database_error(error: sqlite3.Error, path: str | os.PathLike) -> Exception:
     name = getattr(error, "sqlite_errorname", "") or ""
     where = shown(path)
     if name == "SQLITE_FULL" or name.startswith("SQLITE_IOERR"):
-        limited = resource.getrlimit(resource.RLIMIT_FSIZE)[0] != resource.RLIM_INFINITY  # SQLite says the same for both
+        limited = (
+            resource.getrlimit(resource.RLIMIT_FSIZE)[0] != resource.RLIM_INFINITY
+        )  # SQLite says the same for both
         return OSError(errno.EFBIG if limited else errno.ENOSPC, str(error), where)
     if name in ("SQLITE_CORRUPT", "SQLITE_NOTADB"):
         return CampaignError(f"{where} is damaged ({error}); restore it from a copy", "db_damaged")
     if name.startswith("SQLITE_READONLY"):
-        return CampaignError(f"{where} cannot be written ({error}); check the file's and its folder's permissions", "db_readonly")
+        return CampaignError(
+            f"{where} cannot be written ({error}); check the file's and its folder's permissions", "db_readonly"
+        )
     if name.startswith("SQLITE_CANTOPEN"):
-        return CampaignError(f"{where} cannot be opened ({error}); check the file's and its folder's permissions", "db_readonly")
+        return CampaignError(
+            f"{where} cannot be opened ({error}); check the file's and its folder's permissions", "db_readonly"
+        )
     return CampaignError(f"{where}: {error}", "db_error")
 
 
@@ -207,22 +227,26 @@ class DbLock:
         self.path = Path(f"{os.fsdecode(db)}.lock")
         self.fd: int | None = None
 
-    def acquire(self) -> "DbLock":
+    def acquire(self) -> DbLock:
         fd = os.open(self.path, os.O_RDWR | os.O_CREAT | os.O_CLOEXEC, 0o644)
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
             owner = os.pread(fd, 32, 0).decode("ascii", "replace").strip() or "unknown"
             os.close(fd)
-            raise CampaignError(f"{shown(self.db)} is in use by another run (pid {owner}); wait for it to end, or give another database",
-                                "db_busy") from None
+            raise CampaignError(
+                f"{shown(self.db)} is in use by another run (pid {owner}); wait for it to end, or give another database",
+                "db_busy",
+            ) from None
         try:
             same = os.path.samestat(os.fstat(fd), os.stat(self.path))
         except FileNotFoundError:
             same = False
         if not same:
             os.close(fd)
-            raise CampaignError(f"{shown(self.db)} was in use by another run, which has just ended; run the command again", "db_busy")
+            raise CampaignError(
+                f"{shown(self.db)} was in use by another run, which has just ended; run the command again", "db_busy"
+            )
         os.ftruncate(fd, 0)
         os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
         self.fd = fd
@@ -238,8 +262,14 @@ class DbLock:
 class Store:
     """The results database of one campaign, opened for a run or for a report."""
 
-    def __init__(self, path: Path, connection: sqlite3.Connection, lock: DbLock | None = None,
-                 building: Path | None = None, created: bool = False) -> None:
+    def __init__(
+        self,
+        path: Path,
+        connection: sqlite3.Connection,
+        lock: DbLock | None = None,
+        building: Path | None = None,
+        created: bool = False,
+    ) -> None:
         self.path = path
         """The database's name (a run with ``force`` writes to ``building`` until it ends)."""
         self.db = connection
@@ -253,7 +283,7 @@ class Store:
 
     # -- opening --------------------------------------------------------------------------------------------
     @classmethod
-    def open_for_run(cls, path: str | Path, campaign: Campaign, resume: bool = False, force: bool = False) -> "Store":
+    def open_for_run(cls, path: str | Path, campaign: Campaign, resume: bool = False, force: bool = False) -> Store:
         """Create the database, or reopen it to resume the same campaign.
 
         Refused (:class:`CampaignError`): an existing database without ``resume`` (reason ``db_exists`` for the
@@ -269,7 +299,7 @@ class Store:
             raise
 
     @classmethod
-    def _open_locked(cls, path: Path, lock: DbLock, campaign: Campaign, resume: bool, force: bool) -> "Store":
+    def _open_locked(cls, path: Path, lock: DbLock, campaign: Campaign, resume: bool, force: bool) -> Store:
         if not path.exists():
             remove_db(path)  # a -wal or -shm of an older file of that name would be read as this one's
             store = cls(path, connect(path), lock, created=True)
@@ -290,34 +320,43 @@ class Store:
         return store
 
     @classmethod
-    def _reopen(cls, path: Path, lock: DbLock, campaign: Campaign, resume: bool) -> "Store":
+    def _reopen(cls, path: Path, lock: DbLock, campaign: Campaign, resume: bool) -> Store:
         if not _is_campaign_db(path):
-            raise CampaignError(f"{shown(path)} exists and is not a campaign database; it is not overwritten", "db_invalid")
+            raise CampaignError(
+                f"{shown(path)} exists and is not a campaign database; it is not overwritten", "db_invalid"
+            )
         store = cls(path, connect(path), lock)
         try:
             stored_hash, stored_file, chunk = store.db.execute("SELECT hash, file, chunk FROM campaign").fetchone()
             if not resume:
                 if stored_hash == campaign.hash:
                     done, total = store_progress(path)
-                    raise CampaignError(f"{shown(path)} already holds this campaign ({done} of {total} chunks done)", "db_exists")
+                    raise CampaignError(
+                        f"{shown(path)} already holds this campaign ({done} of {total} chunks done)", "db_exists"
+                    )
                 raise CampaignError(f"{shown(path)} holds another campaign (from {stored_file})", "db_other")
             differences = store._differences(campaign, chunk)
             if differences:
-                raise CampaignError(f"{shown(path)} holds a different campaign than {campaign.source}: {differences}", "db_changed")
+                raise CampaignError(
+                    f"{shown(path)} holds a different campaign than {campaign.source}: {differences}", "db_changed"
+                )
         except BaseException:
             store.close()
             raise
         return store
 
     @classmethod
-    def open_for_report(cls, path: str | Path) -> "Store":
+    def open_for_report(cls, path: str | Path) -> Store:
         path = Path(os.fsdecode(path))
         if not path.is_file():
             if path.is_dir():
                 raise CampaignError(f"{shown(path)} is a folder; give a campaign database file", "db_invalid")
             raise CampaignError(f"campaign database not found: {shown(path)}", "db_invalid")
         if not _is_campaign_db(path):
-            raise CampaignError(f"{shown(path)} is not a campaign database (no campaign, cases, samples and summary tables)", "db_invalid")
+            raise CampaignError(
+                f"{shown(path)} is not a campaign database (no campaign, cases, samples and summary tables)",
+                "db_invalid",
+            )
         return cls(path, _read_only(path))
 
     def _create(self, campaign: Campaign) -> None:
@@ -329,13 +368,29 @@ class Store:
                     self.db.execute(statement)
             self.db.execute(
                 "INSERT INTO campaign VALUES (1, ?, ?, ?, ?, ?, ?, ?)",
-                (campaign.source, campaign.text, campaign.hash, __version__, campaign.chunk, json.dumps(campaign.axes),
-                 datetime.now(timezone.utc).isoformat(timespec="seconds")),
+                (
+                    campaign.source,
+                    campaign.text,
+                    campaign.hash,
+                    __version__,
+                    campaign.chunk,
+                    json.dumps(campaign.axes),
+                    datetime.now(timezone.utc).isoformat(timespec="seconds"),
+                ),
             )
             self.db.executemany(
                 "INSERT INTO cases VALUES (?, ?, ?, ?, ?, ?, 'pending')",
-                [(c.index, c.name, c.key, json.dumps(c.params(), sort_keys=True, default=str), c.samples, campaign.chunks(c))
-                 for c in campaign.cases],
+                [
+                    (
+                        c.index,
+                        c.name,
+                        c.key,
+                        json.dumps(c.params(), sort_keys=True, default=str),
+                        c.samples,
+                        campaign.chunks(c),
+                    )
+                    for c in campaign.cases
+                ],
             )
 
     def _differences(self, campaign: Campaign, chunk: int) -> str:
@@ -346,9 +401,17 @@ class Store:
         gone = [stored[i][0] for i in sorted(stored) if i not in new]
         parts = []
         if differ:
-            parts.append(f"{len(differ)} case(s) differ or are new: " + "; ".join(differ[:5]) + (" ..." if len(differ) > 5 else ""))
+            parts.append(
+                f"{len(differ)} case(s) differ or are new: "
+                + "; ".join(differ[:5])
+                + (" ..." if len(differ) > 5 else "")
+            )
         if gone:
-            parts.append(f"{len(gone)} stored case(s) are not in the file: " + "; ".join(gone[:5]) + (" ..." if len(gone) > 5 else ""))
+            parts.append(
+                f"{len(gone)} stored case(s) are not in the file: "
+                + "; ".join(gone[:5])
+                + (" ..." if len(gone) > 5 else "")
+            )
         if chunk != campaign.chunk:
             parts.append(f"chunk is {campaign.chunk}, the database's is {chunk}")
         if not parts and self.db.execute("SELECT hash FROM campaign").fetchone()[0] != campaign.hash:
@@ -410,8 +473,18 @@ class Store:
         rows = []
         for offset, s in enumerate(samples):
             q = [float(x) for x in s.quaternion]
-            rows.append((case.index, start + offset, *q, s.theta0_deg, int(bool(s.admissible)),
-                         _finite(s.min_abs_measure), _finite(s.stop_fraction), s.stop_reason))
+            rows.append(
+                (
+                    case.index,
+                    start + offset,
+                    *q,
+                    s.theta0_deg,
+                    int(bool(s.admissible)),
+                    _finite(s.min_abs_measure),
+                    _finite(s.stop_fraction),
+                    s.stop_reason,
+                )
+            )
         with self.transaction():
             self.db.executemany("INSERT INTO samples VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)", rows)
             (count,) = self.db.execute("SELECT COUNT(*) FROM samples WHERE case_id = ?", (case.index,)).fetchone()
@@ -435,8 +508,14 @@ class Store:
         count = int(admissible.sum())
         self.db.execute(
             "INSERT OR REPLACE INTO summary VALUES (?, ?, ?, ?, ?, ?, NULL)",
-            (case_id, len(attitudes), count, count / len(attitudes),
-             None if best is None else int(attitudes[best]), None if best is None else float(measures[best])),
+            (
+                case_id,
+                len(attitudes),
+                count,
+                count / len(attitudes),
+                None if best is None else int(attitudes[best]),
+                None if best is None else float(measures[best]),
+            ),
         )
         self.db.execute("UPDATE cases SET status = 'done' WHERE id = ?", (case_id,))
 
@@ -455,7 +534,9 @@ class Store:
         _, quaternions, admissible, measures = self._case_samples(case_id)
         best = best_sample(admissible, measures)
         if best is None:
-            raise CampaignError(f"case {case_id} has no admissible attitude, hence no robustness radius", "no_admissible")
+            raise CampaignError(
+                f"case {case_id} has no admissible attitude, hence no robustness radius", "no_admissible"
+            )
         return quaternions[best], nearest_failing_deg(quaternions, admissible, quaternions[best])
 
     def add_radius(self, case_id: int, degrees: float) -> None:
@@ -484,8 +565,22 @@ class Store:
                     "SELECT e1, e2, e3, n, theta0_deg FROM samples WHERE case_id = ? AND attitude = ?", (case_id, best)
                 ).fetchone()
                 quaternion, theta0 = list(row[:4]), row[4]
-            out.append(CaseSummary(case_id, name, json.loads(params)["values"], samples, done, chunks, chunks_done, fraction, quaternion,
-                                   theta0, best_measure, robustness))
+            out.append(
+                CaseSummary(
+                    case_id,
+                    name,
+                    json.loads(params)["values"],
+                    samples,
+                    done,
+                    chunks,
+                    chunks_done,
+                    fraction,
+                    quaternion,
+                    theta0,
+                    best_measure,
+                    robustness,
+                )
+            )
         return out
 
     def sample_rows(self) -> list[tuple]:

@@ -15,10 +15,9 @@ from functools import lru_cache
 
 import numpy as np
 
-from ffsr_pin.analysis.classify import classify_chunk
+from ffsr_pin.analysis.classify import ScanSample, classify_chunk, scan_problem
 from ffsr_pin.analysis.robustness import RobustnessRadius, robustness_radius
 from ffsr_pin.analysis.scan import chunks
-from ffsr_pin.analysis.classify import ScanSample, scan_problem
 from ffsr_pin.campaign.cases import Case
 
 PROBLEMS_PER_WORKER = 16
@@ -82,10 +81,16 @@ def radius_task(case: Case, centre: np.ndarray, upper_deg: float | None) -> Radi
 
     problem = case_problem(case)
     with worker_client() as client:
+
         def admissible(quaternions: np.ndarray) -> np.ndarray:
             pieces = chunks(np.asarray(quaternions, dtype=float), sum(client.nthreads().values()))
             return np.concatenate(client.gather(client.map(shell_task, [case] * len(pieces), pieces, pure=False)))
 
-        radius = robustness_radius(admissible, np.asarray(centre, dtype=float), problem.robot.planar,
-                                   upper_deg=upper_deg, centre_admissible=True)
+        radius = robustness_radius(
+            admissible,
+            np.asarray(centre, dtype=float),
+            problem.robot.planar,
+            upper_deg=upper_deg,
+            centre_admissible=True,
+        )
     return RadiusResult(case_index=case.index, radius=radius)

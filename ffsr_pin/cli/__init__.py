@@ -31,8 +31,9 @@ import re
 import signal
 import sys
 import warnings
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 from ffsr_pin import bounds
 from ffsr_pin.bounds import Bounds, check_sample_memory
@@ -78,6 +79,7 @@ def load_problem(args: argparse.Namespace, check_reach: bool = True, **kwargs):
 
 
 # -- arguments ----------------------------------------------------------------------------------------------
+
 
 def _argument_type(bounds: Bounds, parse: Callable[[str], Any]) -> Callable[[str], Any]:
     """An argparse ``type``: the text parsed by ``parse``, within ``bounds`` (the API checks the same)."""
@@ -134,7 +136,13 @@ def output_file(text: str) -> Path:
 def add_attitude_flags(parser: argparse.ArgumentParser) -> None:
     group = parser.add_mutually_exclusive_group()
     group.add_argument("--theta0", type=ANGLE_DEG, metavar="DEG", help="initial base angle θ0 [deg] (planar systems)")
-    group.add_argument("--quat", type=float, nargs=4, metavar=("E1", "E2", "E3", "N"), help="initial attitude, Euler parameters, scalar last")
+    group.add_argument(
+        "--quat",
+        type=float,
+        nargs=4,
+        metavar=("E1", "E2", "E3", "N"),
+        help="initial attitude, Euler parameters, scalar last",
+    )
 
 
 def add_json_flag(parser: argparse.ArgumentParser) -> None:
@@ -177,7 +185,7 @@ class _Parser(argparse.ArgumentParser):
 
     def error(self, message: str) -> None:  # argparse's usage errors also exit with status 2, on one line
         command = f"ffsr {self.prog.split()[-1]}" if " " in self.prog else "ffsr"
-        message = re.sub(r"\S{%d,}" % (2 * 100), lambda m: shortened(m.group(0)), message)  # echoed values, cut
+        message = re.sub(r"\S{200,}", lambda m: shortened(m.group(0)), message)  # echoed values, cut
         message = re.sub(r"^argument ([^:]+): must ", r"\1 must ", message)  # our types' messages read as a sentence
         self.exit(2, f"ffsr: error: {shortened(message, 400)} (see {command} --help)\n")
 
@@ -185,7 +193,9 @@ class _Parser(argparse.ArgumentParser):
 def build_parser() -> argparse.ArgumentParser:
     from ffsr_pin import __version__
 
-    parser = _Parser(prog="ffsr", description="Path planning for free-floating space robots avoiding dynamic singularities.")
+    parser = _Parser(
+        prog="ffsr", description="Path planning for free-floating space robots avoiding dynamic singularities."
+    )
     parser.add_argument("--version", action="version", version=f"ffsr_pin {__version__}")
     subparsers = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     for module_info in sorted(pkgutil.iter_modules([str(Path(__file__).parent)]), key=lambda m: m.name):
@@ -201,13 +211,20 @@ def refuse_unused(args: argparse.Namespace, unused: dict[str, bool], why: str) -
     if given:
         from ffsr_pin.errors import InputValueError
 
-        raise InputValueError(f"{', '.join(given)} {'is' if len(given) == 1 else 'are'} not used {why}; remove {'it' if len(given) == 1 else 'them'}")
+        raise InputValueError(
+            f"{', '.join(given)} {'is' if len(given) == 1 else 'are'} not used {why}; remove {'it' if len(given) == 1 else 'them'}"
+        )
 
 
 # -- the one way out ----------------------------------------------------------------------------------------
 
-_HINTS = {errno.ENOSPC: "disk full?", errno.EFBIG: "file-size limit (ulimit -f)?", errno.EDQUOT: "disk quota exceeded?",
-          errno.EROFS: "read-only file system", errno.EPIPE: "the reader of the output has gone"}
+_HINTS = {
+    errno.ENOSPC: "disk full?",
+    errno.EFBIG: "file-size limit (ulimit -f)?",
+    errno.EDQUOT: "disk quota exceeded?",
+    errno.EROFS: "read-only file system",
+    errno.EPIPE: "the reader of the output has gone",
+}
 
 
 def _say(line: str) -> None:
@@ -310,7 +327,9 @@ def main(argv: list[str] | None = None) -> int:
         if os.environ.get("FFSR_TRACEBACK"):
             raise
         text = " ".join(str(error).split())  # one line, whatever the library's message (mathtext's has several)
-        _say(f"ffsr: internal error: {type(error).__name__}: {shortened(text)} (please report it; FFSR_TRACEBACK=1 shows where)")
+        _say(
+            f"ffsr: internal error: {type(error).__name__}: {shortened(text)} (please report it; FFSR_TRACEBACK=1 shows where)"
+        )
         return 1
     finally:
         restore()
@@ -349,6 +368,20 @@ def _run(argv: list[str] | None) -> int:
 
 
 __all__ = [
-    "main", "describe_error", "emit", "load_problem", "check_sample_memory", "add_attitude_flags", "add_json_flag", "add_output_flags", "integer_in",
-    "finite_float", "output_file", "refuse_unused", "PORT", "ANGLE_DEG", "workers_type", "ConfigError",
+    "main",
+    "describe_error",
+    "emit",
+    "load_problem",
+    "check_sample_memory",
+    "add_attitude_flags",
+    "add_json_flag",
+    "add_output_flags",
+    "integer_in",
+    "finite_float",
+    "output_file",
+    "refuse_unused",
+    "PORT",
+    "ANGLE_DEG",
+    "workers_type",
+    "ConfigError",
 ]

@@ -12,10 +12,10 @@ import sqlite3
 import sys
 from pathlib import Path
 
+from ffsr_pin.analysis.robustness import DIRECTIONS
 from ffsr_pin.cli import add_json_flag, check_sample_memory, emit, output_file, refuse_unused, workers_type
 from ffsr_pin.cli.output import destination, write_bytes
 from ffsr_pin.errors import CampaignError, InputValueError
-from ffsr_pin.analysis.robustness import DIRECTIONS
 
 MAX_TASKS_WITHOUT_YES = 10**6
 
@@ -33,23 +33,49 @@ CASE_BYTES = 10_000
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser(
-        "campaign", help="many scans (paths × margins × momenta × robots) on Dask, results and each case's robustness radius in SQLite"
+        "campaign",
+        help="many scans (paths × margins × momenta × robots) on Dask, results and each case's robustness radius in SQLite",
     )
     parser.add_argument("campaign", nargs="?", metavar="CAMPAIGN", help="campaign file (YAML)")
-    parser.add_argument("--db", type=output_file, metavar="FILE.sqlite", help="results database (default: CAMPAIGN's name with .sqlite, here)")
-    parser.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="an existing Dask scheduler (default: an embedded LocalCluster on 127.0.0.1)")
-    parser.add_argument("--workers", type=workers_type, default=0,
-                        help="worker processes of the embedded cluster, at most the number of cores (default: one per core)")
+    parser.add_argument(
+        "--db",
+        type=output_file,
+        metavar="FILE.sqlite",
+        help="results database (default: CAMPAIGN's name with .sqlite, here)",
+    )
+    parser.add_argument(
+        "--scheduler",
+        metavar="tcp://HOST:PORT",
+        help="an existing Dask scheduler (default: an embedded LocalCluster on 127.0.0.1)",
+    )
+    parser.add_argument(
+        "--workers",
+        type=workers_type,
+        default=0,
+        help="worker processes of the embedded cluster, at most the number of cores (default: one per core)",
+    )
     parser.add_argument("--resume", action="store_true", help="run only the chunks missing from --db")
     parser.add_argument("--force", action="store_true", help="overwrite an existing --db, --csv, --plot or --html")
-    parser.add_argument("--yes", action="store_true", help=f"run a campaign of more than {MAX_TASKS_WITHOUT_YES:,} tasks")
-    parser.add_argument("--no-robustness", action="store_true",
-                        help="skip the robustness radius of each case's best attitude (robustness_deg stays empty; a "
-                             "later --resume without this flag computes the missing ones)")
+    parser.add_argument(
+        "--yes", action="store_true", help=f"run a campaign of more than {MAX_TASKS_WITHOUT_YES:,} tasks"
+    )
+    parser.add_argument(
+        "--no-robustness",
+        action="store_true",
+        help="skip the robustness radius of each case's best attitude (robustness_deg stays empty; a "
+        "later --resume without this flag computes the missing ones)",
+    )
     parser.add_argument("--report", metavar="DB", help="print the table of an existing database (no run)")
     parser.add_argument("--csv", type=output_file, metavar="FILE.csv", help="write the table per case as CSV")
-    parser.add_argument("--plot", type=output_file, metavar="FILE.png", help="admissible fraction against each swept axis")
-    parser.add_argument("--html", type=output_file, metavar="FILE.html", help="one self-contained page: the cases, the figure, the best case, the campaign file")
+    parser.add_argument(
+        "--plot", type=output_file, metavar="FILE.png", help="admissible fraction against each swept axis"
+    )
+    parser.add_argument(
+        "--html",
+        type=output_file,
+        metavar="FILE.html",
+        help="one self-contained page: the cases, the figure, the best case, the campaign file",
+    )
     parser.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
     add_json_flag(parser)
     parser.set_defaults(func=run_campaign_command)
@@ -84,9 +110,13 @@ def _size_check(args: argparse.Namespace):
         from ffsr_pin.cli.scan import SCAN_BYTES_PER_SAMPLE
 
         if size.tasks > MAX_TASKS_WITHOUT_YES and not args.yes:
-            raise _with_advice(CampaignError(
-                f"{args.campaign}: {size.tasks:,} tasks ({size.cases:,} cases in chunks of {size.chunk}) is over "
-                f"{MAX_TASKS_WITHOUT_YES:,}; raise chunk: in the file", "too_many_tasks"))
+            raise _with_advice(
+                CampaignError(
+                    f"{args.campaign}: {size.tasks:,} tasks ({size.cases:,} cases in chunks of {size.chunk}) is over "
+                    f"{MAX_TASKS_WITHOUT_YES:,}; raise chunk: in the file",
+                    "too_many_tasks",
+                )
+            )
         check_sample_memory(size.samples, SCAN_BYTES_PER_SAMPLE, f"{args.campaign}: samples")
         check_sample_memory(size.cases, CASE_BYTES, f"{args.campaign}: the number of cases,")
 
@@ -98,7 +128,11 @@ def run_campaign_command(args: argparse.Namespace) -> int:
     if args.report is not None:
         db = args.report
     else:
-        db = args.db if args.db is not None or args.campaign is None else Path(os.fsdecode(args.campaign)).stem + ".sqlite"
+        db = (
+            args.db
+            if args.db is not None or args.campaign is None
+            else Path(os.fsdecode(args.campaign)).stem + ".sqlite"
+        )
     try:
         return _run(args)
     except sqlite3.Error as error:  # the database itself failed: damaged, full disk, file-size limit, ...
@@ -117,9 +151,18 @@ def _run(args: argparse.Namespace) -> int:
     if args.report is not None:
         if args.campaign is not None:
             raise InputValueError("--report reads a database; give either CAMPAIGN or --report DB, not both")
-        refuse_unused(args, {"--db": args.db is not None, "--scheduler": args.scheduler is not None, "--workers": args.workers != 0,
-                             "--resume": args.resume, "--yes": args.yes, "--no-robustness": args.no_robustness},
-                      "with --report (it prints the stored table and runs nothing)")
+        refuse_unused(
+            args,
+            {
+                "--db": args.db is not None,
+                "--scheduler": args.scheduler is not None,
+                "--workers": args.workers != 0,
+                "--resume": args.resume,
+                "--yes": args.yes,
+                "--no-robustness": args.no_robustness,
+            },
+            "with --report (it prints the stored table and runs nothing)",
+        )
         store = Store.open_for_report(_path(args.report))
         try:
             return _finish(args, store, None)
@@ -152,7 +195,9 @@ def _run(args: argparse.Namespace) -> int:
         raise _with_advice(error) from None
     try:  # a run that ends before its first chunk leaves the files as they were (see campaign/store.py)
         with dask_client(args.scheduler, args.workers) as client:
-            stats = run_campaign(campaign, store, client, progress=not args.no_progress, robustness=not args.no_robustness)
+            stats = run_campaign(
+                campaign, store, client, progress=not args.no_progress, robustness=not args.no_robustness
+            )
         store.publish()
         return _finish(args, store, stats)
     finally:
@@ -177,10 +222,14 @@ def _table(payload: dict) -> str:
     lines = [f"campaign {payload['campaign']} -> {payload['db']}"]
     run = payload.get("run")
     if run:
-        lines.append(f"chunks {run['chunks']}: {run['already_done']} already done, {run['computed']} computed on {run['workers']} worker{'s' if run['workers'] != 1 else ''}; "
-                     f"{run['radii']} robustness radii computed")
+        lines.append(
+            f"chunks {run['chunks']}: {run['already_done']} already done, {run['computed']} computed on {run['workers']} worker{'s' if run['workers'] != 1 else ''}; "
+            f"{run['radii']} robustness radii computed"
+        )
     width = max([len(c["name"]) for c in payload["cases"]] + [4])
-    lines.append(f"{'case':<{width}}  {'samples':>7}  {'admissible':>10}  {'min |measure|':>13}  {'robust [deg]':>12}  best attitude")
+    lines.append(
+        f"{'case':<{width}}  {'samples':>7}  {'admissible':>10}  {'min |measure|':>13}  {'robust [deg]':>12}  best attitude"
+    )
     for c in payload["cases"]:
         samples = f"{c['samples_done']}/{c['samples']}" if c["samples_done"] != c["samples"] else str(c["samples"])
         lines.append(
@@ -188,8 +237,10 @@ def _table(payload: dict) -> str:
             f"{_number(c['best_min_abs_measure'], 4):>13}  {_number(c['robustness_deg'], 2):>12}  {c['best']}"
         )
     lines.append("(best attitude: the admissible one of largest min |measure|; [e1, e2, e3, n] or θ0)")
-    lines.append(f"(robust: the robustness radius δ of the best attitude, over {DIRECTIONS} directions per shell on SO(3), "
-                 "±θ0 if planar)")
+    lines.append(
+        f"(robust: the robustness radius δ of the best attitude, over {DIRECTIONS} directions per shell on SO(3), "
+        "±θ0 if planar)"
+    )
     notes = {}
     for c in payload["cases"]:
         if c["robustness_note"] is not None:
@@ -216,8 +267,13 @@ def _finish(args: argparse.Namespace, store, stats) -> int:
         cases.append(row)
     payload = {"campaign": source, "db": shown(store.path), "axes": axes, "cases": cases}
     if stats is not None:
-        payload["run"] = {"chunks": stats.chunks, "already_done": stats.already_done, "computed": stats.computed, "workers": stats.workers,
-                          "radii": stats.radii}
+        payload["run"] = {
+            "chunks": stats.chunks,
+            "already_done": stats.already_done,
+            "computed": stats.computed,
+            "workers": stats.workers,
+            "radii": stats.radii,
+        }
     if args.csv is not None:
         write_bytes(args.csv, _csv_text(summaries, axes).encode(), args.force, "--csv")
     if args.plot is not None:
@@ -229,22 +285,55 @@ def _finish(args: argparse.Namespace, store, stats) -> int:
     if args.html is not None:
         from ffsr_pin.report.campaign import campaign_html
 
-        command = ("ffsr " + " ".join(shlex.quote(shown(a)) for a in sys.argv[1:]) if sys.argv[1:2] == ["campaign"]
-                   else f"ffsr campaign --report {shlex.quote(shown(store.path))}")
+        command = (
+            "ffsr " + " ".join(shlex.quote(shown(a)) for a in sys.argv[1:])
+            if sys.argv[1:2] == ["campaign"]
+            else f"ffsr campaign --report {shlex.quote(shown(store.path))}"
+        )
         payload["html"] = str(args.html)
-        payload["html_bytes"] = write_bytes(args.html, campaign_html(store, command).encode("utf-8"), args.force, "--html")
+        payload["html_bytes"] = write_bytes(
+            args.html, campaign_html(store, command).encode("utf-8"), args.force, "--html"
+        )
     return emit(args, payload, _table)
 
 
 def _csv_text(summaries, axes: list[str]) -> str:
     out = io.StringIO()
     writer = csv.writer(out)
-    writer.writerow(["case", "name", *axes, "samples", "samples_done", "admissible_fraction", "best_e1", "best_e2", "best_e3", "best_n",
-                     "best_theta0_deg", "best_min_abs_measure", "robustness_deg"])
+    writer.writerow(
+        [
+            "case",
+            "name",
+            *axes,
+            "samples",
+            "samples_done",
+            "admissible_fraction",
+            "best_e1",
+            "best_e2",
+            "best_e3",
+            "best_n",
+            "best_theta0_deg",
+            "best_min_abs_measure",
+            "robustness_deg",
+        ]
+    )
     for s in summaries:
-        values = [json.dumps(s.values.get(a)) if isinstance(s.values.get(a), (dict, list)) else s.values.get(a) for a in axes]
+        values = [
+            json.dumps(s.values.get(a)) if isinstance(s.values.get(a), (dict, list)) else s.values.get(a) for a in axes
+        ]
         quaternion = s.best_quaternion or [None] * 4
-        writer.writerow([s.case_id, s.name, *values, s.samples, s.done, s.admissible_fraction, *quaternion, s.best_theta0_deg,
-                         s.best_min_abs_measure, s.robustness_deg])
+        writer.writerow(
+            [
+                s.case_id,
+                s.name,
+                *values,
+                s.samples,
+                s.done,
+                s.admissible_fraction,
+                *quaternion,
+                s.best_theta0_deg,
+                s.best_min_abs_measure,
+                s.robustness_deg,
+            ]
+        )
     return out.getvalue()
-

@@ -16,8 +16,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     info = subparsers.add_parser("info", help="model summary: bodies, masses, joints, end-effector, planar?")
     info.add_argument("config", metavar="CONFIG|URDF", help="a configuration file, a URDF, or example-robot-data:NAME")
     info.add_argument("--end-effector", help="end-effector frame when a URDF is given (default: the last frame)")
-    info.add_argument("--urdf", type=output_file, metavar="FILE.urdf",
-                      help="write the configuration's robot (an arm composed on its base too) as one URDF, mesh paths absolute")
+    info.add_argument(
+        "--urdf",
+        type=output_file,
+        metavar="FILE.urdf",
+        help="write the configuration's robot (an arm composed on its base too) as one URDF, mesh paths absolute",
+    )
     info.add_argument("--force", action="store_true", help="overwrite an existing --urdf file")
     add_json_flag(info)
     info.set_defaults(func=run_info)
@@ -25,17 +29,33 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     follow = subparsers.add_parser("follow", help="integrate eqs (8)-(9) along the path and report any DS")
     follow.add_argument("config", metavar="CONFIG")
     add_attitude_flags(follow)
-    follow.add_argument("--q", type=float, nargs="+", metavar="Q", help="start joint angles [rad]; the state must lie on the path")
-    follow.add_argument("--to", choices=("end", "start"), default="end", help="integrate to the path's end (default) or back to its start")
-    follow.add_argument("--through-pointing", action="store_true",
-                        help="go on past a pointing limit (pointing:) instead of stopping there: the smallest margins then say by how much the motion breaks each cone")
-    follow.add_argument("--plot", type=output_file, metavar="FILE.png", help="angles and rates against time (Fig. 7 planar, Fig. 10(a)-(e) spatial)")
+    follow.add_argument(
+        "--q", type=float, nargs="+", metavar="Q", help="start joint angles [rad]; the state must lie on the path"
+    )
+    follow.add_argument(
+        "--to",
+        choices=("end", "start"),
+        default="end",
+        help="integrate to the path's end (default) or back to its start",
+    )
+    follow.add_argument(
+        "--through-pointing",
+        action="store_true",
+        help="go on past a pointing limit (pointing:) instead of stopping there: the smallest margins then say by how much the motion breaks each cone",
+    )
+    follow.add_argument(
+        "--plot",
+        type=output_file,
+        metavar="FILE.png",
+        help="angles and rates against time (Fig. 7 planar, Fig. 10(a)-(e) spatial)",
+    )
     follow.add_argument("--force", action="store_true", help="overwrite an existing --plot file")
     add_json_flag(follow)
     follow.set_defaults(func=run_follow)
 
 
 # -- info ---------------------------------------------------------------------------------------------------
+
 
 def robot_summary(robot) -> dict:
     model = robot.model
@@ -87,9 +107,17 @@ def run_info(args: argparse.Namespace) -> int:
     refuse_unused(args, {"--force": args.force and args.urdf is None}, "without --urdf")
     if spec.startswith(EXAMPLE_ROBOT_DATA_PREFIX) or spec.lower().endswith(".urdf"):
         refuse_unused(args, {"--urdf": args.urdf is not None}, "with a URDF (it is one already); give a configuration")
-        robot = load_robot(spec, args.end_effector or "__probe__", load_visuals=False) if args.end_effector else _load_with_last_frame(spec)
+        robot = (
+            load_robot(spec, args.end_effector or "__probe__", load_visuals=False)
+            if args.end_effector
+            else _load_with_last_frame(spec)
+        )
     else:
-        refuse_unused(args, {"--end-effector": args.end_effector is not None}, "with a configuration (it names robot.end_effector)")
+        refuse_unused(
+            args,
+            {"--end-effector": args.end_effector is not None},
+            "with a configuration (it names robot.end_effector)",
+        )
         target = destination(args.urdf, (".urdf",), "--urdf", args.force)
         problem = load_problem(args, check_reach=False)  # a model summary needs no path
         robot = problem.robot
@@ -130,6 +158,7 @@ def _load_with_last_frame(spec: str):
 
 # -- follow -------------------------------------------------------------------------------------------------
 
+
 def _follow_table(payload: dict) -> str:
     def state(s: dict) -> str:
         extra = f", θ0 = {s['theta0_deg']:.3f}°" if "theta0_deg" in s else ""
@@ -142,7 +171,11 @@ def _follow_table(payload: dict) -> str:
         verdict = f"POINTING LIMIT ({stop['name']})"
     elif payload["reached"]:
         broken = [p["name"] for p in payload.get("pointing", []) if p["min_margin_deg"] < 0.0]
-        verdict = f"reached, but outside the pointing limit of {', '.join(broken)}" if broken else "reached, but inside the margin"
+        verdict = (
+            f"reached, but outside the pointing limit of {', '.join(broken)}"
+            if broken
+            else "reached, but inside the margin"
+        )
     else:
         verdict = "DYNAMIC SINGULARITY"
     lines = [
@@ -158,7 +191,9 @@ def _follow_table(payload: dict) -> str:
             f"(axis {stop['angle_deg']:.2f}° from its direction, limit {stop['limit_deg']:g}°)"
         )
     for p in payload.get("pointing", []):
-        lines.append(f"pointing    {p['name']}: smallest margin {p['min_margin_deg']:.3f}° at fraction {p['fraction_at_min']:.4f}")
+        lines.append(
+            f"pointing    {p['name']}: smallest margin {p['min_margin_deg']:.3f}° at fraction {p['fraction_at_min']:.4f}"
+        )
     if payload.get("joint_limit_violation", 0.0) > 0.0:
         lines.append(f"joint limits exceeded by up to {payload['joint_limit_violation']:.4f} rad: not admissible")
     lines += [
@@ -174,7 +209,11 @@ def run_follow(args: argparse.Namespace) -> int:
     refuse_unused(args, {"--force": args.force and args.plot is None}, "without --plot")
     plot = destination(args.plot, FIGURE_SUFFIXES, "--plot", args.force)
     problem = load_problem(args)
-    refuse_unused(args, {"--through-pointing": args.through_pointing and not problem.follower.pointing}, "without pointing: limits in the configuration")
+    refuse_unused(
+        args,
+        {"--through-pointing": args.through_pointing and not problem.follower.pointing},
+        "without pointing: limits in the configuration",
+    )
     quaternion = problem.attitude(args.theta0, args.quat)
     if args.q is not None:
         joint_angles = np.array(args.q, dtype=float)
@@ -184,7 +223,9 @@ def run_follow(args: argparse.Namespace) -> int:
     else:
         fraction = 0.0 if args.to == "end" else 1.0
         joint_angles = problem.start_joint_angles(quaternion, fraction)
-    result = problem.follower.follow(joint_angles, quaternion, start_fraction=fraction, to=args.to, stop_at_pointing=not args.through_pointing)
+    result = problem.follower.follow(
+        joint_angles, quaternion, start_fraction=fraction, to=args.to, stop_at_pointing=not args.through_pointing
+    )
     if plot is not None:
         write_figure(plot, _follow_figure(problem, result), args.force)
     return emit(args, {**result.to_json(), "path": problem.path.to_json()}, _follow_table)
@@ -198,8 +239,12 @@ def _follow_figure(problem, result):
     if result.singular_point is not None and len(result.fractions) > 2:
         cut = slice(0, -1)
         result = dataclasses.replace(
-            result, fractions=result.fractions[cut], times=result.times[cut], joint_angles=result.joint_angles[cut],
-            quaternions=result.quaternions[cut], measures=result.measures[cut],
+            result,
+            fractions=result.fractions[cut],
+            times=result.times[cut],
+            joint_angles=result.joint_angles[cut],
+            quaternions=result.quaternions[cut],
+            measures=result.measures[cut],
         )
     if problem.robot.planar:
         from ffsr_pin.plots.planar import time_histories_figure

@@ -15,15 +15,31 @@ from ffsr_pin.cli.reorient import _attitude, _progress, _vector, add_reorient_fl
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser(
-        "mission", help="the reorientation of the base (ffsr reorient) then the path from the state it reaches, as one trajectory",
+        "mission",
+        help="the reorientation of the base (ffsr reorient) then the path from the state it reaches, as one trajectory",
         description="Plan `ffsr reorient`'s arm-only manoeuvre from the given state, then follow the path from the state it "
         "reaches: joint torques (eq 3, RNEA) over both phases and one forward-dynamics (ABA) replay of the whole timeline. "
         "Not modelled: self-collision, contact of the arm with the spacecraft body.",
     )
     add_reorient_flags(parser, start_required=True)
-    parser.add_argument("--csv", type=output_file, metavar="FILE.csv", help="write the timeline: the columns of `ffsr torques --csv` plus `phase`")
-    parser.add_argument("--plot", type=output_file, metavar="FILE.png", help="joint angles, base attitude, rates and torques against time, the join marked")
-    parser.add_argument("--html", type=output_file, metavar="FILE.html", help="a self-contained meshcat page: the reorientation, then the path")
+    parser.add_argument(
+        "--csv",
+        type=output_file,
+        metavar="FILE.csv",
+        help="write the timeline: the columns of `ffsr torques --csv` plus `phase`",
+    )
+    parser.add_argument(
+        "--plot",
+        type=output_file,
+        metavar="FILE.png",
+        help="joint angles, base attitude, rates and torques against time, the join marked",
+    )
+    parser.add_argument(
+        "--html",
+        type=output_file,
+        metavar="FILE.html",
+        help="a self-contained meshcat page: the reorientation, then the path",
+    )
     parser.add_argument("--force", action="store_true", help="overwrite existing --plot / --csv / --html files")
     parser.add_argument("--no-progress", action="store_true", help="no progress lines on stderr")
     add_json_flag(parser)
@@ -37,10 +53,16 @@ def _table(payload: dict) -> str:
         f"result      {verdict}: {payload['duration']:.6g} s in all, the path from t = {payload['join_time']:.6g} s",
         f"reorient    {_attitude(reorient['from'])} → {_attitude(reorient['end'])} ({reorient['turn_deg']:.2f}° turn, "
         f"{reorient['attitude_error_deg']:.3g}° from the target) in {reorient['duration']:.6g} s",
-        *[f"pointing    {p['name']}: smallest margin {p['min_margin_deg']:.3f}° in the reorientation" for p in reorient.get("pointing", [])],
+        *[
+            f"pointing    {p['name']}: smallest margin {p['min_margin_deg']:.3f}° in the reorientation"
+            for p in reorient.get("pointing", [])
+        ],
         f"path        min |measure| {path['min_abs_measure']:.4f} ({path['measure']}, margin {path['margin']:g}), "
         f"stopped at fraction {path['stop_fraction']:.4f} ({path['stop_reason']})",
-        *[f"pointing    {p['name']}: smallest margin {p['min_margin_deg']:.3f}° along the path" for p in path.get("pointing", [])],
+        *[
+            f"pointing    {p['name']}: smallest margin {p['min_margin_deg']:.3f}° along the path"
+            for p in path.get("pointing", [])
+        ],
         f"max |τ|     {_vector(payload['max_abs_torque'], 3)} N m (per joint, both phases)",
         f"replay      ABA of the whole timeline: end-effector within {payload['replay_max_error']:.3g} m of the path, "
         f"momentum drift {payload['momentum_drift']:.2e} N m s (scale {payload['momentum_scale']:.3g})",
@@ -56,8 +78,11 @@ def run_mission(args: argparse.Namespace) -> int:
     from ffsr_pin.analysis.dynamics import DEFAULT_SAMPLES
     from ffsr_pin.cli.torques import TORQUE_BYTES_PER_SAMPLE
 
-    refuse_unused(args, {"--force": args.force and args.plot is None and args.csv is None and args.html is None},
-                  "here (--force needs --plot, --csv or --html)")
+    refuse_unused(
+        args,
+        {"--force": args.force and args.plot is None and args.csv is None and args.html is None},
+        "here (--force needs --plot, --csv or --html)",
+    )
     samples = DEFAULT_SAMPLES if args.samples is None else args.samples
     check_sample_memory(samples, 2 * TORQUE_BYTES_PER_SAMPLE, "--samples")  # two phases of samples each
     plot_path = destination(args.plot, FIGURE_SUFFIXES, "--plot", args.force)
@@ -66,7 +91,9 @@ def run_mission(args: argparse.Namespace) -> int:
     problem = load_problem(args, load_visuals=html_path is not None)
     from ffsr_pin.manoeuvre.mission import mission_problem
 
-    result = mission_problem(problem, samples=samples, progress=None if args.no_progress else _progress, **reorient_arguments(args))
+    result = mission_problem(
+        problem, samples=samples, progress=None if args.no_progress else _progress, **reorient_arguments(args)
+    )
     payload = result.to_json()
     write_timeline(args, payload, result, csv_path, plot_path, _figure)
     if html_path is not None:
@@ -89,6 +116,10 @@ def mission_scene(problem, result, playback: float = 8.0):
     from ffsr_pin.viz import Motion, Run, scene_html
 
     reorient = result.reorient
-    motion = Motion(times=reorient.trajectory.times, joint_angles=reorient.trajectory.joint_angles, quaternions=reorient.trajectory.quaternions)
+    motion = Motion(
+        times=reorient.trajectory.times,
+        joint_angles=reorient.trajectory.joint_angles,
+        quaternions=reorient.trajectory.quaternions,
+    )
     runs = [Run("reorientation (arm only)", motion), Run("path", result.path.follow)]
     return scene_html(problem.robot, problem.path, runs, layout="sequence", playback=playback, phase_markers=True)

@@ -18,8 +18,9 @@ import io
 import os
 import sys
 import tempfile
+from collections.abc import Callable, Iterator
 from pathlib import Path
-from typing import BinaryIO, Callable, Iterator
+from typing import BinaryIO
 
 from ffsr_pin.errors import InputValueError
 from ffsr_pin.quoting import shortened
@@ -45,7 +46,9 @@ def destination(path: str | Path | None, suffixes: tuple[str, ...], flag: str, f
     if not path.parent.is_dir():
         raise InputValueError(f"{flag} {shortened(str(path))}: the folder {shortened(str(path.parent))} does not exist")
     if path.exists() and not force:
-        raise InputValueError(f"{flag} {shortened(str(path))} exists; choose another file name or add --force to overwrite it")
+        raise InputValueError(
+            f"{flag} {shortened(str(path))} exists; choose another file name or add --force to overwrite it"
+        )
     return path
 
 
@@ -78,8 +81,12 @@ def announce(path: Path) -> None:
     """Every file a command writes is announced the same way, on stderr (stdout stays the table or the JSON)."""
     with contextlib.suppress(OSError):
         size = os.stat(path).st_size
-        print(f"ffsr: wrote {path} ({size / 1e6:.2f} MB)" if size >= 100_000 else f"ffsr: wrote {path} ({size / 1e3:.1f} kB)",
-              file=sys.stderr)
+        print(
+            f"ffsr: wrote {path} ({size / 1e6:.2f} MB)"
+            if size >= 100_000
+            else f"ffsr: wrote {path} ({size / 1e3:.1f} kB)",
+            file=sys.stderr,
+        )
 
 
 def _naming(error: OSError, path: Path) -> OSError:

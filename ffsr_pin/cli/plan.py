@@ -15,7 +15,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser("plan", help="the paper's method: tangencies and admissible initial attitudes")
     parser.add_argument("config", metavar="CONFIG")
     parser.add_argument(
-        "--plot", type=output_file, metavar="FILE.png",
+        "--plot",
+        type=output_file,
+        metavar="FILE.png",
         help="planar systems: Fig. 4b, the S = 0 and S = ±S0 curves with the configuration curves of the band's edges",
     )
     parser.add_argument("--force", action="store_true", help="overwrite an existing --plot file")
@@ -41,9 +43,16 @@ def _refuse_long_plan(problem) -> None:
     if parallel + serial <= PLAN_ESTIMATE_ABOVE:
         return
     per_sample = seconds_per_sample(config, config.plan.edge_samples)
-    keys = "plan.edge_samples" if planar else "plan.samples, plan.starts × plan.evaluations or the plan.q1 × plan.q2 grid"
-    refuse_long_run(per_sample * (parallel / pool_size(config.scan.workers) + serial), per_sample, config.scan.workers,
-                    f"{config.source}: this plan ({parallel + serial} follows)", f"lower {keys}")
+    keys = (
+        "plan.edge_samples" if planar else "plan.samples, plan.starts × plan.evaluations or the plan.q1 × plan.q2 grid"
+    )
+    refuse_long_run(
+        per_sample * (parallel / pool_size(config.scan.workers) + serial),
+        per_sample,
+        config.scan.workers,
+        f"{config.source}: this plan ({parallel + serial} follows)",
+        f"lower {keys}",
+    )
 
 
 def run_plan(args: argparse.Namespace) -> int:
@@ -55,7 +64,9 @@ def run_plan(args: argparse.Namespace) -> int:
     from ffsr_pin.planners import plan
 
     if plot is not None and not problem.robot.planar:
-        raise InputValueError("--plot draws Fig. 4b of a planar system; for a spatial one use scripts/reproduce_example2.py")
+        raise InputValueError(
+            "--plot draws Fig. 4b of a planar system; for a spatial one use scripts/reproduce_example2.py"
+        )
     result = plan(problem)
     if plot is not None:
         write_figure(plot, _planar_figure(problem, result), args.force)
@@ -63,9 +74,11 @@ def run_plan(args: argparse.Namespace) -> int:
     table = result.table()
     recommended = payload.get("recommended")
     if problem.robot.planar and recommended is not None:
-            table += (f"\nrecommended theta0 {recommended['theta0_deg']:.2f} deg (the middle of the widest admissible interval, "
-                      f"half-width {recommended['half_width_deg']:.2f} deg): every theta0 within ±{recommended['robustness_deg']:.2f} deg "
-                      f"of it is admissible (the robustness radius, by bisection of ±δ shells to {recommended['robustness_tolerance_deg']:g} deg)")
+        table += (
+            f"\nrecommended theta0 {recommended['theta0_deg']:.2f} deg (the middle of the widest admissible interval, "
+            f"half-width {recommended['half_width_deg']:.2f} deg): every theta0 within ±{recommended['robustness_deg']:.2f} deg "
+            f"of it is admissible (the robustness radius, by bisection of ±δ shells to {recommended['robustness_tolerance_deg']:g} deg)"
+        )
     return emit(args, payload, lambda _payload: table)
 
 
@@ -77,7 +90,11 @@ def _planar_figure(problem, plan):
     runs = {}
     for lo, hi in plan.to_json()["inadmissible_deg"][:1]:
         width = (hi - lo) % 360.0
-        for label, theta0 in (("admissible, below the band", lo - 5.0), ("inside the band", lo + width / 2), ("admissible, above the band", hi + 5.0)):
+        for label, theta0 in (
+            ("admissible, below the band", lo - 5.0),
+            ("inside the band", lo + width / 2),
+            ("admissible, above the band", hi + 5.0),
+        ):
             theta0 = float(np.mod(theta0, 360.0))
             runs[f"θ0 = {theta0:.1f}° ({label})"] = problem.follow_from_attitude(problem.attitude(theta0))
     return singularity_curves_figure(problem, singularity_function(problem), runs)

@@ -10,9 +10,19 @@ import argparse
 import sys
 from pathlib import Path
 
-
 from ffsr_pin.bounds import positive
-from ffsr_pin.cli import ANGLE_DEG, OPTION_FLAGS, add_json_flag, bounded, check_sample_memory, emit, integer_in, load_problem, output_file, refuse_unused
+from ffsr_pin.cli import (
+    ANGLE_DEG,
+    OPTION_FLAGS,
+    add_json_flag,
+    bounded,
+    check_sample_memory,
+    emit,
+    integer_in,
+    load_problem,
+    output_file,
+    refuse_unused,
+)
 from ffsr_pin.cli.output import FIGURE_SUFFIXES, destination, write_figure, write_text
 
 OPTION_FLAGS.setdefault("from_q", "see --from-q")
@@ -21,43 +31,112 @@ OPTION_FLAGS.setdefault("target", "set it with --to-theta0 DEG or --to-quat E1 E
 OPTION_FLAGS.setdefault("limits", "see --max-rate, --max-torque and --duration")
 
 
-
 def add_reorient_flags(parser: argparse.ArgumentParser, start_required: bool = False) -> None:
     """CONFIG and the manoeuvre's flags (start, target, tolerance, limits, duration, samples), shared with ``ffsr mission``
     (``start_required``: one of --from-theta0 / --from-quat must be given)."""
     parser.add_argument("config", metavar="CONFIG")
     start = parser.add_mutually_exclusive_group(required=start_required)
-    start.add_argument("--from-theta0", type=ANGLE_DEG, metavar="DEG", help="current base angle θ0 [deg] (planar; default: the configuration's initial)")
-    start.add_argument("--from-quat", type=float, nargs=4, metavar=("E1", "E2", "E3", "N"), help="current attitude, Euler parameters, scalar last")
-    parser.add_argument("--from-q", type=float, nargs="+", metavar="Q", help="current joint angles [rad] (default: the configured branch at the path start)")
+    start.add_argument(
+        "--from-theta0",
+        type=ANGLE_DEG,
+        metavar="DEG",
+        help="current base angle θ0 [deg] (planar; default: the configuration's initial)",
+    )
+    start.add_argument(
+        "--from-quat",
+        type=float,
+        nargs=4,
+        metavar=("E1", "E2", "E3", "N"),
+        help="current attitude, Euler parameters, scalar last",
+    )
+    parser.add_argument(
+        "--from-q",
+        type=float,
+        nargs="+",
+        metavar="Q",
+        help="current joint angles [rad] (default: the configured branch at the path start)",
+    )
     target = parser.add_mutually_exclusive_group()
-    target.add_argument("--to-theta0", type=ANGLE_DEG, metavar="DEG", help="target base angle θ0 [deg] (default: the plan's recommended start)")
-    target.add_argument("--to-quat", type=float, nargs=4, metavar=("E1", "E2", "E3", "N"), help="target attitude (default: the plan's recommended start)")
-    parser.add_argument("--tolerance-deg", type=bounded(positive("an attitude tolerance in degrees")), metavar="D",
-                        help="how close the end attitude must come to the target [deg] (default: a tenth of the recommended start's robustness radius, at most 1)")
-    parser.add_argument("--max-rate", type=bounded(positive("a joint-rate bound in rad/s")), metavar="RAD_S", help="bound on every |q̇_i| [rad/s]; sets the duration")
-    parser.add_argument("--max-torque", type=bounded(positive("a joint-torque bound in N m")), metavar="NM", help="bound on every |τ_i| [N m]; sets the duration")
-    parser.add_argument("--duration", type=bounded(positive("a duration in seconds")), metavar="S", help="manoeuvre duration [s] (default: the shortest within the limits, else the path's duration)")
-    parser.add_argument("--samples", type=integer_in(3, None, "a number of time samples"), help="time samples of the trajectory (default 801)")
+    target.add_argument(
+        "--to-theta0",
+        type=ANGLE_DEG,
+        metavar="DEG",
+        help="target base angle θ0 [deg] (default: the plan's recommended start)",
+    )
+    target.add_argument(
+        "--to-quat",
+        type=float,
+        nargs=4,
+        metavar=("E1", "E2", "E3", "N"),
+        help="target attitude (default: the plan's recommended start)",
+    )
+    parser.add_argument(
+        "--tolerance-deg",
+        type=bounded(positive("an attitude tolerance in degrees")),
+        metavar="D",
+        help="how close the end attitude must come to the target [deg] (default: a tenth of the recommended start's robustness radius, at most 1)",
+    )
+    parser.add_argument(
+        "--max-rate",
+        type=bounded(positive("a joint-rate bound in rad/s")),
+        metavar="RAD_S",
+        help="bound on every |q̇_i| [rad/s]; sets the duration",
+    )
+    parser.add_argument(
+        "--max-torque",
+        type=bounded(positive("a joint-torque bound in N m")),
+        metavar="NM",
+        help="bound on every |τ_i| [N m]; sets the duration",
+    )
+    parser.add_argument(
+        "--duration",
+        type=bounded(positive("a duration in seconds")),
+        metavar="S",
+        help="manoeuvre duration [s] (default: the shortest within the limits, else the path's duration)",
+    )
+    parser.add_argument(
+        "--samples",
+        type=integer_in(3, None, "a number of time samples"),
+        help="time samples of the trajectory (default 801)",
+    )
 
 
 def reorient_arguments(args: argparse.Namespace) -> dict:
     """The keyword arguments of :func:`~ffsr_pin.manoeuvre.reorient.reorient_problem` from :func:`add_reorient_flags`' flags."""
-    return dict(from_theta0_deg=args.from_theta0, from_quaternion=args.from_quat, from_q=args.from_q, to_theta0_deg=args.to_theta0,
-                to_quaternion=args.to_quat, tolerance_deg=args.tolerance_deg, max_rate=args.max_rate, max_torque=args.max_torque,
-                duration=args.duration)
+    return dict(
+        from_theta0_deg=args.from_theta0,
+        from_quaternion=args.from_quat,
+        from_q=args.from_q,
+        to_theta0_deg=args.to_theta0,
+        to_quaternion=args.to_quat,
+        tolerance_deg=args.tolerance_deg,
+        max_rate=args.max_rate,
+        max_torque=args.max_torque,
+        duration=args.duration,
+    )
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser(
-        "reorient", help="arm-only manoeuvre that turns the base to an admissible start of the path (ref. [5])",
+        "reorient",
+        help="arm-only manoeuvre that turns the base to an admissible start of the path (ref. [5])",
         description="Plan an arm-only manoeuvre (Tortopidis & Papadopoulos 2007) from the current state to rest at the path start, "
         "on the configured branch, at the plan's recommended attitude (or --to-theta0 / --to-quat). Not modelled: self-collision, "
         "contact of the arm with the spacecraft body.",
     )
     add_reorient_flags(parser)
-    parser.add_argument("--csv", type=output_file, metavar="FILE.csv", help="write the trajectory with the columns of `ffsr torques --csv`")
-    parser.add_argument("--plot", type=output_file, metavar="FILE.png", help="joint angles, base attitude, rates and torques against time")
+    parser.add_argument(
+        "--csv",
+        type=output_file,
+        metavar="FILE.csv",
+        help="write the trajectory with the columns of `ffsr torques --csv`",
+    )
+    parser.add_argument(
+        "--plot",
+        type=output_file,
+        metavar="FILE.png",
+        help="joint angles, base attitude, rates and torques against time",
+    )
     parser.add_argument("--force", action="store_true", help="overwrite existing --plot / --csv files")
     parser.add_argument("--no-progress", action="store_true", help="no progress lines on stderr")
     add_json_flag(parser)
@@ -74,7 +153,9 @@ def _attitude(state: dict) -> str:
 
 def _table(payload: dict) -> str:
     then = payload["then"]
-    verdict = "ADMISSIBLE" if then["admissible"] else ("REACHED, INSIDE THE MARGIN" if then["reached"] else "NOT ADMISSIBLE")
+    verdict = (
+        "ADMISSIBLE" if then["admissible"] else ("REACHED, INSIDE THE MARGIN" if then["reached"] else "NOT ADMISSIBLE")
+    )
     lines = [
         f"from        {_attitude(payload['from'])}, q = {_vector(payload['from']['q'])} rad",
         f"target      {_attitude(payload['target'])}, tolerance {payload['target']['tolerance_deg']:g}° (a turn of {payload['turn_deg']:.2f}°)",
@@ -84,7 +165,10 @@ def _table(payload: dict) -> str:
         f"max |q̇| {_vector(payload['max_abs_joint_rate'])} rad/s, max |τ| {_vector(payload['max_abs_torque'], 3)} N m",
         f"checks      joint-limit violation {payload['joint_limit_violation']:.3g} rad, momentum drift {payload['momentum_drift']:.2e} N m s, "
         f"base wrench {payload['base_wrench_max']:.2e} (N, N m)",
-        *[f"pointing    {p['name']}: smallest margin {p['min_margin_deg']:.3f}° at {p['fraction_at_min']:.4f} of the manoeuvre" for p in payload.get("pointing", [])],
+        *[
+            f"pointing    {p['name']}: smallest margin {p['min_margin_deg']:.3f}° at {p['fraction_at_min']:.4f} of the manoeuvre"
+            for p in payload.get("pointing", [])
+        ],
         f"then        {verdict}: min |measure| {then['min_abs_measure']:.4f} ({then['measure']}, margin {then['margin']:g}), "
         f"stopped at fraction {then['stop_fraction']:.4f} ({then['stop_reason']})",
         "not modelled: self-collision, contact of the arm with the spacecraft body",
@@ -104,7 +188,9 @@ def run_reorient(args: argparse.Namespace) -> int:
     from ffsr_pin.analysis.dynamics import DEFAULT_SAMPLES
     from ffsr_pin.cli.torques import TORQUE_BYTES_PER_SAMPLE
 
-    refuse_unused(args, {"--force": args.force and args.plot is None and args.csv is None}, "here (--force needs --plot or --csv)")
+    refuse_unused(
+        args, {"--force": args.force and args.plot is None and args.csv is None}, "here (--force needs --plot or --csv)"
+    )
     samples = DEFAULT_SAMPLES if args.samples is None else args.samples
     check_sample_memory(samples, TORQUE_BYTES_PER_SAMPLE, "--samples")
     plot_path = destination(args.plot, FIGURE_SUFFIXES, "--plot", args.force)
@@ -112,13 +198,17 @@ def run_reorient(args: argparse.Namespace) -> int:
     problem = load_problem(args)
     from ffsr_pin.manoeuvre.reorient import reorient_problem
 
-    result = reorient_problem(problem, samples=samples, progress=None if args.no_progress else _progress, **reorient_arguments(args))
+    result = reorient_problem(
+        problem, samples=samples, progress=None if args.no_progress else _progress, **reorient_arguments(args)
+    )
     payload = {**result.to_json(), "path": problem.path.to_json()}
     write_timeline(args, payload, result, csv_path, plot_path, reorient_figure)
     return emit(args, payload, _table)
 
 
-def write_timeline(args: argparse.Namespace, payload: dict, result, csv_path: Path | None, plot_path: Path | None, figure) -> None:
+def write_timeline(
+    args: argparse.Namespace, payload: dict, result, csv_path: Path | None, plot_path: Path | None, figure
+) -> None:
     """Write a manoeuvre's ``--csv`` (``result.write_csv``) and ``--plot`` (``figure(result, config name)``)
     atomically, naming each file written in ``payload`` (reorient and mission alike)."""
     if csv_path is not None:
@@ -136,7 +226,10 @@ def reorient_figure(result, name: str):
     from ffsr_pin.plots.dynamics import torque_figure
 
     where = "θ0" if result.planar else "attitude"
-    figure = torque_figure(result, title=f"{name}: arm-only reorientation, {where} turned {result.turn_deg:.1f}° in {result.duration:.4g} s")
+    figure = torque_figure(
+        result,
+        title=f"{name}: arm-only reorientation, {where} turned {result.turn_deg:.1f}° in {result.duration:.4g} s",
+    )
     if not result.planar:
         angle = [att.same_attitude_distance(q, result.target_quaternion) for q in result.trajectory.quaternions]
         axis = figure.axes[0]

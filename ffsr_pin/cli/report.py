@@ -7,8 +7,8 @@ import shlex
 import sys
 import time
 
-from ffsr_pin.cli import ANGLE_DEG, add_json_flag, bounded, output_file, check_sample_memory, emit, workers_type
 from ffsr_pin.bounds import SCAN_SAMPLES
+from ffsr_pin.cli import ANGLE_DEG, add_json_flag, bounded, check_sample_memory, emit, output_file, workers_type
 from ffsr_pin.cli.output import destination, write_bytes
 
 SIZE_WARNING = 5_000_000
@@ -16,31 +16,58 @@ SIZE_WARNING = 5_000_000
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    parser = subparsers.add_parser("report", help="one self-contained HTML page: robot, verdict, recommended start, motion, torques, animation")
+    parser = subparsers.add_parser(
+        "report", help="one self-contained HTML page: robot, verdict, recommended start, motion, torques, animation"
+    )
     parser.add_argument("config", metavar="CONFIG")
     parser.add_argument("--html", required=True, type=output_file, metavar="FILE.html", help="the page to write")
-    parser.add_argument("--samples", type=bounded(SCAN_SAMPLES), help="attitudes of the scan (default: scan.samples of the configuration)")
-    parser.add_argument("--workers", type=workers_type, help="processes of the scan, at most the number of cores (default: scan.workers, 0 = every core)")
+    parser.add_argument(
+        "--samples",
+        type=bounded(SCAN_SAMPLES),
+        help="attitudes of the scan (default: scan.samples of the configuration)",
+    )
+    parser.add_argument(
+        "--workers",
+        type=workers_type,
+        help="processes of the scan, at most the number of cores (default: scan.workers, 0 = every core)",
+    )
     parser.add_argument("--yes", action="store_true", help="run a scan estimated to take longer than ten minutes")
     parser.add_argument("--force", action="store_true", help="overwrite an existing --html file")
-    parser.add_argument("--no-animation", action="store_true", help="leave the meshcat animation (and the robot's meshes) out of the page")
+    parser.add_argument(
+        "--no-animation",
+        action="store_true",
+        help="leave the meshcat animation (and the robot's meshes) out of the page",
+    )
     start = parser.add_mutually_exclusive_group()
-    start.add_argument("--from-theta0", type=ANGLE_DEG, metavar="DEG", help="add the mission from this base angle θ0 [deg]: the reorientation to the recommended start, then the path")
-    start.add_argument("--from-quat", type=float, nargs=4, metavar=("E1", "E2", "E3", "N"), help="add the mission from this attitude (Euler parameters, scalar last)")
+    start.add_argument(
+        "--from-theta0",
+        type=ANGLE_DEG,
+        metavar="DEG",
+        help="add the mission from this base angle θ0 [deg]: the reorientation to the recommended start, then the path",
+    )
+    start.add_argument(
+        "--from-quat",
+        type=float,
+        nargs=4,
+        metavar=("E1", "E2", "E3", "N"),
+        help="add the mission from this attitude (Euler parameters, scalar last)",
+    )
     add_json_flag(parser)
     parser.set_defaults(func=run_report)
 
 
 def _table(payload: dict) -> str:
-    return (f"report      {payload['html']} ({payload['html_bytes'] / 1e6:.2f} MB, self-contained), "
-            f"{payload['seconds']:.1f} s\nverdict     admissible fraction {payload['admissible_fraction']:.3f} "
-            f"of {payload['samples']} samples; recommended min |measure| {payload['recommended_min_abs_measure']:.4g}")
+    return (
+        f"report      {payload['html']} ({payload['html_bytes'] / 1e6:.2f} MB, self-contained), "
+        f"{payload['seconds']:.1f} s\nverdict     admissible fraction {payload['admissible_fraction']:.3f} "
+        f"of {payload['samples']} samples; recommended min |measure| {payload['recommended_min_abs_measure']:.4g}"
+    )
 
 
 def run_report(args: argparse.Namespace) -> int:
+    from ffsr_pin.cli.scan import SCAN_BYTES_PER_SAMPLE, SCAN_ESTIMATE_ABOVE, _refuse_long_scan
     from ffsr_pin.config import load_config
     from ffsr_pin.report import report_html, run_study
-    from ffsr_pin.cli.scan import SCAN_BYTES_PER_SAMPLE, SCAN_ESTIMATE_ABOVE, _refuse_long_scan
 
     started = time.perf_counter()
     html_path = destination(args.html, (".html", ".htm"), "--html", args.force)
@@ -51,14 +78,28 @@ def run_report(args: argparse.Namespace) -> int:
     workers = args.workers if args.workers is not None else config.scan.workers
     if samples > SCAN_ESTIMATE_ABOVE and not args.yes:
         _refuse_long_scan(config, samples, workers, flag)
-    study = run_study(args.config, samples=samples, workers=workers, animation=not args.no_animation,
-                      mission_from=(args.from_theta0, args.from_quat) if args.from_theta0 is not None or args.from_quat is not None else None)
-    command = "ffsr " + " ".join(shlex.quote(a) for a in sys.argv[1:]) if sys.argv[1:2] == ["report"] else f"ffsr report {args.config} --html {args.html}"
+    study = run_study(
+        args.config,
+        samples=samples,
+        workers=workers,
+        animation=not args.no_animation,
+        mission_from=(args.from_theta0, args.from_quat)
+        if args.from_theta0 is not None or args.from_quat is not None
+        else None,
+    )
+    command = (
+        "ffsr " + " ".join(shlex.quote(a) for a in sys.argv[1:])
+        if sys.argv[1:2] == ["report"]
+        else f"ffsr report {args.config} --html {args.html}"
+    )
     data = report_html(study, command).encode("utf-8")
     write_bytes(html_path, data, args.force, "--html")
     if len(data) > SIZE_WARNING:
         hint = "; --no-animation leaves the robot's meshes out" if study.animation_html is not None else ""
-        print(f"ffsr: warning: {html_path} is {len(data) / 1e6:.1f} MB, more than {SIZE_WARNING / 1e6:g} MB{hint}", file=sys.stderr)
+        print(
+            f"ffsr: warning: {html_path} is {len(data) / 1e6:.1f} MB, more than {SIZE_WARNING / 1e6:g} MB{hint}",
+            file=sys.stderr,
+        )
     payload = {
         "html": str(html_path),
         "html_bytes": len(data),

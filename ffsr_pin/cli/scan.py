@@ -7,22 +7,48 @@ from collections import Counter
 
 import numpy as np
 
-from ffsr_pin.cli import add_json_flag, bounded, check_sample_memory, emit, integer_in, output_file, refuse_unused, workers_type
-from ffsr_pin.cli.output import FIGURE_SUFFIXES, destination, write_figure
 from ffsr_pin.bounds import SCAN_BYTES_PER_SAMPLE, SCAN_SAMPLES
+from ffsr_pin.cli import (
+    add_json_flag,
+    bounded,
+    check_sample_memory,
+    emit,
+    integer_in,
+    output_file,
+    refuse_unused,
+    workers_type,
+)
+from ffsr_pin.cli.output import FIGURE_SUFFIXES, destination, write_figure
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser("scan", help="every initial attitude on a grid: admissible or not")
     parser.add_argument("config", metavar="CONFIG")
-    parser.add_argument("--samples", type=bounded(SCAN_SAMPLES), help="number of attitudes (default: scan.samples of the configuration)")
-    parser.add_argument("--workers", type=workers_type, help="processes, at most the number of cores (default: every core)")
+    parser.add_argument(
+        "--samples", type=bounded(SCAN_SAMPLES), help="number of attitudes (default: scan.samples of the configuration)"
+    )
+    parser.add_argument(
+        "--workers", type=workers_type, help="processes, at most the number of cores (default: every core)"
+    )
     parser.add_argument("--yes", action="store_true", help="run a scan estimated to take longer than ten minutes")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
-    parser.add_argument("--refine", type=integer_in(0, None, "a number of samples"), default=0, metavar="N", help="N more samples where neighbouring samples disagree (the boundary)")
+    parser.add_argument(
+        "--refine",
+        type=integer_in(0, None, "a number of samples"),
+        default=0,
+        metavar="N",
+        help="N more samples where neighbouring samples disagree (the boundary)",
+    )
     parser.add_argument("--no-robustness", action="store_true", help="skip the robustness radius of the best sample")
-    parser.add_argument("--per-sample", action="store_true", help="classify with the per-sample follower instead of the batched engine")
-    parser.add_argument("--plot", type=output_file, metavar="FILE.png", help="min |measure| against θ0 (planar) or the SO(3) samples as rotation vectors (spatial)")
+    parser.add_argument(
+        "--per-sample", action="store_true", help="classify with the per-sample follower instead of the batched engine"
+    )
+    parser.add_argument(
+        "--plot",
+        type=output_file,
+        metavar="FILE.png",
+        help="min |measure| against θ0 (planar) or the SO(3) samples as rotation vectors (spatial)",
+    )
     parser.add_argument("--force", action="store_true", help="overwrite an existing --plot file")
     add_json_flag(parser)
     parser.set_defaults(func=run_scan)
@@ -36,16 +62,26 @@ def _intervals_table(payload: dict) -> str:
     lo, hi = payload["admissible_fraction_ci95"]
     lines.append(f"95 % interval of the admissible fraction: [{lo:.3f}, {hi:.3f}]")
     if "refined_samples" in payload:
-        lines.append(f"{payload['refined_samples']} boundary samples: refined admissible fraction {payload['refined_admissible_fraction']:.3f}")
+        lines.append(
+            f"{payload['refined_samples']} boundary samples: refined admissible fraction {payload['refined_admissible_fraction']:.3f}"
+        )
     if "robustness_deg" in payload:
         centre = payload["robustness_centre"]
-        where = f"theta0 {centre['theta0_deg']:.2f} deg" if "theta0_deg" in centre else f"quaternion {[round(x, 4) for x in centre['quaternion']]}"
-        lines.append(f"robustness radius of the best sample ({where}): {payload['robustness_deg']:.2f} deg "
-                     f"({payload['robustness_directions']} directions per shell, {payload['robustness_shells']} shells)")
+        where = (
+            f"theta0 {centre['theta0_deg']:.2f} deg"
+            if "theta0_deg" in centre
+            else f"quaternion {[round(x, 4) for x in centre['quaternion']]}"
+        )
+        lines.append(
+            f"robustness radius of the best sample ({where}): {payload['robustness_deg']:.2f} deg "
+            f"({payload['robustness_directions']} directions per shell, {payload['robustness_shells']} shells)"
+        )
     results = payload["results"]
     reasons = Counter(r["stop_reason"] for r in results if not r["admissible"])
     if reasons:
-        lines.append("why the others are not: " + ", ".join(f"{REASON_WORDS.get(k, k)} {n}" for k, n in reasons.most_common()))
+        lines.append(
+            "why the others are not: " + ", ".join(f"{REASON_WORDS.get(k, k)} {n}" for k, n in reasons.most_common())
+        )
     if results and "theta0_deg" in results[0]:
         lines.append(f"{'theta0 [deg]':>12}  {'admissible':>10}  {'min |measure|':>13}  {'stop at':>7}  reason")
         step = max(1, len(results) // 36)
@@ -58,17 +94,28 @@ def _intervals_table(payload: dict) -> str:
         lines.append("(min |measure| is |S0| where a run was stopped as soon as it reached the margin)")
     else:
         best = sorted((r for r in results if r["admissible"]), key=lambda r: -r["min_abs_measure"])[:10]
-        lines.append(f"the {len(best)} admissible initial attitudes of largest min |measure|:" if best else "no sampled attitude is admissible")
+        lines.append(
+            f"the {len(best)} admissible initial attitudes of largest min |measure|:"
+            if best
+            else "no sampled attitude is admissible"
+        )
         for r in best:
             lines.append(f"  {[round(x, 4) for x in r['quaternion']]}  min |measure| {r['min_abs_measure']:.4f}")
     return "\n".join(lines)
 
 
 REASON_WORDS = {
-    "margin": "met the margin", "singularity": "met a DS", "joint_limit": "left the joint limits",
-    "out_of_reach": "path start out of reach", "no_branch": "no start on the branch", "ambiguous_branch": "several starts on the branch",
-    "reached": "reached B but not admissible", "stalled": "integration stalled", "singular_start": "singular at the start",
-    "pointing": "left a pointing cone", "budget": "out of integration steps (too many path spans?)",
+    "margin": "met the margin",
+    "singularity": "met a DS",
+    "joint_limit": "left the joint limits",
+    "out_of_reach": "path start out of reach",
+    "no_branch": "no start on the branch",
+    "ambiguous_branch": "several starts on the branch",
+    "reached": "reached B but not admissible",
+    "stalled": "integration stalled",
+    "singular_start": "singular at the start",
+    "pointing": "left a pointing cone",
+    "budget": "out of integration steps (too many path spans?)",
 }
 """How the scan's table words each stop reason of an inadmissible sample."""
 
@@ -84,8 +131,13 @@ def _refuse_long_scan(config, samples: int, workers: int, flag: str) -> None:
     from ffsr_pin.processes import pool_size
 
     per_sample = seconds_per_sample(config, samples)
-    refuse_long_run(per_sample * samples / pool_size(workers), per_sample, workers,
-                    f"{flag} {samples}: this scan", "give fewer samples")
+    refuse_long_run(
+        per_sample * samples / pool_size(workers),
+        per_sample,
+        workers,
+        f"{flag} {samples}: this scan",
+        "give fewer samples",
+    )
 
 
 def seconds_per_sample(config, samples: int = 360) -> float:
@@ -93,15 +145,16 @@ def seconds_per_sample(config, samples: int = 360) -> float:
     θ0 grid of ``samples`` for a planar system, an SO(3) grid for a spatial one)."""
     import time
 
-    from ffsr_pin.analysis.scan import theta0_grid
     from ffsr_pin.analysis.classify import classify, scan_problem
+    from ffsr_pin.analysis.scan import theta0_grid
     from ffsr_pin.model import attitude as att
     from ffsr_pin.model.so3 import so3_grid
 
     problem = scan_problem(config)
     probes = (
         [att.planar_quaternion(np.radians(t)) for t in theta0_grid(samples)[:: max(1, samples // 4)][:4]]
-        if problem.robot.planar else list(so3_grid(64)[::16])
+        if problem.robot.planar
+        else list(so3_grid(64)[::16])
     )
     started = time.perf_counter()
     for quaternion in probes:
@@ -130,10 +183,9 @@ def _duration(seconds: float) -> str:
 
 
 def run_scan(args: argparse.Namespace) -> int:
-    from ffsr_pin.problem import Problem
     from ffsr_pin.analysis.scan import scan_grid
-
     from ffsr_pin.config import load_config
+    from ffsr_pin.problem import Problem
 
     config = load_config(args.config)
     refuse_unused(args, {"--force": args.force and args.plot is None}, "without --plot")

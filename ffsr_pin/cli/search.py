@@ -10,10 +10,26 @@ from pathlib import Path
 
 import numpy as np
 
-from ffsr_pin.cli import ANGLE_DEG, add_json_flag, emit, finite_float, integer_in, load_problem, output_file, refuse_unused, workers_type
+from ffsr_pin.cli import (
+    ANGLE_DEG,
+    add_json_flag,
+    emit,
+    finite_float,
+    integer_in,
+    load_problem,
+    output_file,
+    refuse_unused,
+    workers_type,
+)
 from ffsr_pin.cli.output import FIGURE_SUFFIXES, destination, write_figure, write_text
-from ffsr_pin.planners.search import (DEFAULT_CLEARANCE, DEFAULT_EVALUATIONS, DEFAULT_LENGTH_RATIO, DEFAULT_POPULATION,
-                                      DEFAULT_WAYPOINTS, MAX_WAYPOINTS)
+from ffsr_pin.planners.search import (
+    DEFAULT_CLEARANCE,
+    DEFAULT_EVALUATIONS,
+    DEFAULT_LENGTH_RATIO,
+    DEFAULT_POPULATION,
+    DEFAULT_WAYPOINTS,
+    MAX_WAYPOINTS,
+)
 
 YAML_SUFFIXES = (".yaml", ".yml")
 
@@ -23,31 +39,83 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("config", metavar="CONFIG")
     group = parser.add_mutually_exclusive_group()
     group.add_argument("--theta0", type=ANGLE_DEG, metavar="DEG", help="start base angle θ0 [deg] (planar systems)")
-    group.add_argument("--quat", type=float, nargs=4, metavar=("E1", "E2", "E3", "N"), help="start attitude, Euler parameters, scalar last")
-    group.add_argument("--any-attitude", action="store_true", help="search the start attitude too (and report its robustness radius)")
-    parser.add_argument("--type", choices=("spline", "polyline"), default="spline", help="the candidate paths (default: spline)")
-    parser.add_argument("--waypoints", type=integer_in(1, MAX_WAYPOINTS, "free interior waypoints"), default=DEFAULT_WAYPOINTS, metavar="K",
-                        help=f"free interior waypoints between A and B (default {DEFAULT_WAYPOINTS})")
-    parser.add_argument("--evaluations", type=integer_in(1, 10_000_000, "a budget of candidate paths"), default=DEFAULT_EVALUATIONS, metavar="N",
-                        help=f"candidate paths to follow at most (default {DEFAULT_EVALUATIONS})")
-    parser.add_argument("--population", type=integer_in(4, 10_000, "candidates per generation"), default=DEFAULT_POPULATION, metavar="P",
-                        help=f"CMA-ES candidates per generation (default {DEFAULT_POPULATION})")
-    parser.add_argument("--max-length-ratio", type=finite_float(1.0, 1e6, "a ratio to the line's length, at least 1"), default=DEFAULT_LENGTH_RATIO,
-                        metavar="R", help=f"longest path, in lengths of the line AB (default {DEFAULT_LENGTH_RATIO:g})")
-    parser.add_argument("--clearance", type=finite_float(0.0, 1e6, "a length [m] ≥ 0"), default=DEFAULT_CLEARANCE, metavar="M",
-                        help=f"distance [m] to keep between the end-effector and the body's box (default {DEFAULT_CLEARANCE:g})")
-    parser.add_argument("--seed", type=integer_in(1, 2**31 - 1, "a positive seed"), default=1, help="CMA-ES's seed (a run repeats)")
-    parser.add_argument("--workers", type=workers_type, help="processes that follow each generation (default: scan.workers of the configuration, 0: every core)")
+    group.add_argument(
+        "--quat",
+        type=float,
+        nargs=4,
+        metavar=("E1", "E2", "E3", "N"),
+        help="start attitude, Euler parameters, scalar last",
+    )
+    group.add_argument(
+        "--any-attitude", action="store_true", help="search the start attitude too (and report its robustness radius)"
+    )
+    parser.add_argument(
+        "--type", choices=("spline", "polyline"), default="spline", help="the candidate paths (default: spline)"
+    )
+    parser.add_argument(
+        "--waypoints",
+        type=integer_in(1, MAX_WAYPOINTS, "free interior waypoints"),
+        default=DEFAULT_WAYPOINTS,
+        metavar="K",
+        help=f"free interior waypoints between A and B (default {DEFAULT_WAYPOINTS})",
+    )
+    parser.add_argument(
+        "--evaluations",
+        type=integer_in(1, 10_000_000, "a budget of candidate paths"),
+        default=DEFAULT_EVALUATIONS,
+        metavar="N",
+        help=f"candidate paths to follow at most (default {DEFAULT_EVALUATIONS})",
+    )
+    parser.add_argument(
+        "--population",
+        type=integer_in(4, 10_000, "candidates per generation"),
+        default=DEFAULT_POPULATION,
+        metavar="P",
+        help=f"CMA-ES candidates per generation (default {DEFAULT_POPULATION})",
+    )
+    parser.add_argument(
+        "--max-length-ratio",
+        type=finite_float(1.0, 1e6, "a ratio to the line's length, at least 1"),
+        default=DEFAULT_LENGTH_RATIO,
+        metavar="R",
+        help=f"longest path, in lengths of the line AB (default {DEFAULT_LENGTH_RATIO:g})",
+    )
+    parser.add_argument(
+        "--clearance",
+        type=finite_float(0.0, 1e6, "a length [m] ≥ 0"),
+        default=DEFAULT_CLEARANCE,
+        metavar="M",
+        help=f"distance [m] to keep between the end-effector and the body's box (default {DEFAULT_CLEARANCE:g})",
+    )
+    parser.add_argument(
+        "--seed", type=integer_in(1, 2**31 - 1, "a positive seed"), default=1, help="CMA-ES's seed (a run repeats)"
+    )
+    parser.add_argument(
+        "--workers",
+        type=workers_type,
+        help="processes that follow each generation (default: scan.workers of the configuration, 0: every core)",
+    )
     parser.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
-    parser.add_argument("--yaml", type=output_file, metavar="FILE.yaml", help="write the configuration with the found path (and start) here")
-    parser.add_argument("--plot", type=output_file, metavar="FILE.png", help="draw the line, the found path and the DS locus")
+    parser.add_argument(
+        "--yaml",
+        type=output_file,
+        metavar="FILE.yaml",
+        help="write the configuration with the found path (and start) here",
+    )
+    parser.add_argument(
+        "--plot", type=output_file, metavar="FILE.png", help="draw the line, the found path and the DS locus"
+    )
     parser.add_argument("--force", action="store_true", help="overwrite an existing --yaml / --plot file")
     add_json_flag(parser)
     parser.set_defaults(func=run_search)
 
 
-REJECTED = {"too_long": "longer than --max-length-ratio allows", "keep_out": "closer to the body than --clearance",
-            "inside_margin": "reached B inside the margin", "singularity": "meets a DS"}
+REJECTED = {
+    "too_long": "longer than --max-length-ratio allows",
+    "keep_out": "closer to the body than --clearance",
+    "inside_margin": "reached B inside the margin",
+    "singularity": "meets a DS",
+}
 """How the table words why the answer is not admissible."""
 
 
@@ -58,8 +126,16 @@ def _number(value, spec: str = ".4g") -> str:
 
 def _table(payload: dict) -> str:
     path, base, start = payload["path"], payload["baseline"], payload["start"]
-    where = f"θ0 = {start['theta0_deg']:.2f}°" if "theta0_deg" in start else f"quaternion {np.round(start['quaternion'], 4).tolist()}"
-    verdict = "admissible" if payload["admissible"] else f"not admissible ({REJECTED.get(payload['rejected'], payload['rejected'])})"
+    where = (
+        f"θ0 = {start['theta0_deg']:.2f}°"
+        if "theta0_deg" in start
+        else f"quaternion {np.round(start['quaternion'], 4).tolist()}"
+    )
+    verdict = (
+        "admissible"
+        if payload["admissible"]
+        else f"not admissible ({REJECTED.get(payload['rejected'], payload['rejected'])})"
+    )
     lines = [
         f"start {where}, q = {np.round(np.array(start['q'], dtype=float), 4).tolist()}",
         f"the configured {base['type']} from it: {'admissible' if base['admissible'] else 'not admissible'} ({base['stop_reason']}), "
@@ -70,14 +146,18 @@ def _table(payload: dict) -> str:
         "  points " + ", ".join(str(np.round(p, 4).tolist()) for p in path["points"]),
     ]
     if payload.get("clearance_m") is not None:
-        lines.append(f"  closest to the body's box: {payload['clearance_m']:.4g} m (clearance asked {payload['settings']['clearance']:g} m)")
+        lines.append(
+            f"  closest to the body's box: {payload['clearance_m']:.4g} m (clearance asked {payload['settings']['clearance']:g} m)"
+        )
     if "pointing_margin_deg" in payload:
         lines.append(f"  smallest pointing margin {payload['pointing_margin_deg']:.3g}°")
     if "robustness_deg" in payload:
         lines.append(f"  robustness radius of the start on this path: {payload['robustness_deg']:.2f}°")
     generations = payload["generations"]
-    lines.append(f"{payload['evaluations']} candidate paths in {generations} generation{'' if generations == 1 else 's'} "
-                 f"({payload['stopped']}), {payload['seconds']:.1f} s")
+    lines.append(
+        f"{payload['evaluations']} candidate paths in {generations} generation{'' if generations == 1 else 's'} "
+        f"({payload['stopped']}), {payload['seconds']:.1f} s"
+    )
     return "\n".join(lines)
 
 
@@ -91,7 +171,11 @@ def searched_config(config, result, folder: Path) -> dict:
         if isinstance(urdf, str) and not urdf.startswith("example-robot-data:") and not os.path.isabs(urdf):
             entry["urdf"] = os.path.relpath((config.folder / urdf).resolve(), folder.resolve())
     path = result.path
-    raw["path"] = {"type": path.kind, "points": [[float(v) for v in p] for p in path.describe()["points"]], "duration": float(path.duration)}
+    raw["path"] = {
+        "type": path.kind,
+        "points": [[float(v) for v in p] for p in path.describe()["points"]],
+        "duration": float(path.duration),
+    }
     initial = {k: v for k, v in (raw.get("initial") or {}).items() if k not in ("theta0_deg", "quaternion")}
     start = result.start_json()
     if "theta0_deg" in start:
@@ -112,14 +196,27 @@ def run_search(args: argparse.Namespace) -> int:
     plot = destination(args.plot, FIGURE_SUFFIXES, "--plot", args.force)
     problem = load_problem(args)
     workers = args.workers if args.workers is not None else problem.config.scan.workers
-    settings = SearchSettings(kind=args.type, waypoints=args.waypoints, evaluations=args.evaluations,
-                              max_length_ratio=args.max_length_ratio, clearance=args.clearance, population=args.population,
-                              seed=args.seed, workers=workers, any_attitude=args.any_attitude)
+    settings = SearchSettings(
+        kind=args.type,
+        waypoints=args.waypoints,
+        evaluations=args.evaluations,
+        max_length_ratio=args.max_length_ratio,
+        clearance=args.clearance,
+        population=args.population,
+        seed=args.seed,
+        workers=workers,
+        any_attitude=args.any_attitude,
+    )
     quaternion = problem.attitude(args.theta0, args.quat)
     result = search_path(problem, quaternion, settings, progress=not args.no_progress)
     payload = result.to_json()
     if yaml_file is not None:
-        text = yaml.safe_dump(searched_config(problem.config, result, yaml_file.parent), sort_keys=False, allow_unicode=True, default_flow_style=None)
+        text = yaml.safe_dump(
+            searched_config(problem.config, result, yaml_file.parent),
+            sort_keys=False,
+            allow_unicode=True,
+            default_flow_style=None,
+        )
         header = f"# {Path(problem.config.source).name} with the path found by `ffsr search` (admissible: {str(result.admissible).lower()})\n"
         write_text(yaml_file, lambda stream: stream.write(header + text), args.force, "--yaml")
         payload["yaml"] = str(yaml_file)

@@ -7,20 +7,47 @@ from pathlib import Path
 
 import numpy as np
 
-from ffsr_pin.cli import add_attitude_flags, add_json_flag, bounded, check_sample_memory, emit, load_problem, output_file, refuse_unused
-from ffsr_pin.cli.output import FIGURE_SUFFIXES, destination, write_figure, write_text
 from ffsr_pin.bounds import TORQUE_BYTES_PER_SAMPLE, TORQUE_SAMPLES
+from ffsr_pin.cli import (
+    add_attitude_flags,
+    add_json_flag,
+    bounded,
+    check_sample_memory,
+    emit,
+    load_problem,
+    output_file,
+    refuse_unused,
+)
+from ffsr_pin.cli.output import FIGURE_SUFFIXES, destination, write_figure, write_text
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    parser = subparsers.add_parser("torques", help="joint torques along the motion (eq 3) and their forward-dynamics replay")
+    parser = subparsers.add_parser(
+        "torques", help="joint torques along the motion (eq 3) and their forward-dynamics replay"
+    )
     parser.add_argument("config", metavar="CONFIG")
     add_attitude_flags(parser)
-    parser.add_argument("--samples", type=bounded(TORQUE_SAMPLES), help="time samples of the trajectory (default: dynamics.DEFAULT_SAMPLES, 801)")
-    parser.add_argument("--plot", type=output_file, metavar="FILE.png", help="draw Fig. 7-style angles and rates and Fig. 10(f)-style torques")
-    parser.add_argument("--csv", type=output_file, metavar="FILE.csv", help="write the trajectory: time, q, q̇, q̈, quaternion, ω0, τ, end-effector")
+    parser.add_argument(
+        "--samples",
+        type=bounded(TORQUE_SAMPLES),
+        help="time samples of the trajectory (default: dynamics.DEFAULT_SAMPLES, 801)",
+    )
+    parser.add_argument(
+        "--plot",
+        type=output_file,
+        metavar="FILE.png",
+        help="draw Fig. 7-style angles and rates and Fig. 10(f)-style torques",
+    )
+    parser.add_argument(
+        "--csv",
+        type=output_file,
+        metavar="FILE.csv",
+        help="write the trajectory: time, q, q̇, q̈, quaternion, ω0, τ, end-effector",
+    )
     parser.add_argument("--force", action="store_true", help="overwrite existing --plot / --csv files")
-    parser.add_argument("--no-trajectory", action="store_true", help="leave the sampled trajectory out of the --json output")
+    parser.add_argument(
+        "--no-trajectory", action="store_true", help="leave the sampled trajectory out of the --json output"
+    )
     add_json_flag(parser)
     parser.set_defaults(func=run_torques)
 
@@ -47,11 +74,17 @@ def _table(payload: dict) -> str:
     return "\n".join(lines)
 
 
-
 def run_torques(args: argparse.Namespace) -> int:
     from ffsr_pin.analysis.dynamics import joint_torques
 
-    refuse_unused(args, {"--force": args.force and args.plot is None and args.csv is None, "--no-trajectory": args.no_trajectory and not args.json}, "here (--force needs --plot or --csv; --no-trajectory needs --json)")
+    refuse_unused(
+        args,
+        {
+            "--force": args.force and args.plot is None and args.csv is None,
+            "--no-trajectory": args.no_trajectory and not args.json,
+        },
+        "here (--force needs --plot or --csv; --no-trajectory needs --json)",
+    )
     from ffsr_pin.analysis.dynamics import DEFAULT_SAMPLES
 
     args.samples = DEFAULT_SAMPLES if args.samples is None else args.samples  # imported here: a usage error stays quick
@@ -70,7 +103,11 @@ def run_torques(args: argparse.Namespace) -> int:
         from ffsr_pin.plots import plain
         from ffsr_pin.plots.dynamics import torque_figure
 
-        where = f"θ0 = {np.degrees(result.follow.start.theta0):.1f}°" if result.planar else f"quaternion {np.round(quaternion, 4).tolist()}"
+        where = (
+            f"θ0 = {np.degrees(result.follow.start.theta0):.1f}°"
+            if result.planar
+            else f"quaternion {np.round(quaternion, 4).tolist()}"
+        )
         figure = torque_figure(result, title=f"{plain(Path(args.config).name)}, {where}, t_fin = {result.duration:g} s")
         write_figure(plot_path, figure, args.force, dpi=110)
         payload["plot"] = str(plot_path)

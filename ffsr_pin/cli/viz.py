@@ -10,9 +10,19 @@ from functools import partial
 
 import numpy as np
 
-from ffsr_pin.cli import ANGLE_DEG, PORT, add_attitude_flags, add_json_flag, bounded, emit, load_problem, output_file, refuse_unused
-from ffsr_pin.cli.output import destination, write_bytes
 from ffsr_pin.bounds import PLAYBACK_S
+from ffsr_pin.cli import (
+    ANGLE_DEG,
+    PORT,
+    add_attitude_flags,
+    add_json_flag,
+    bounded,
+    emit,
+    load_problem,
+    output_file,
+    refuse_unused,
+)
+from ffsr_pin.cli.output import destination, write_bytes
 from ffsr_pin.errors import InputValueError
 
 
@@ -21,10 +31,26 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     viz.add_argument("config", metavar="CONFIG")
     add_attitude_flags(viz)
     compare = viz.add_mutually_exclusive_group()
-    compare.add_argument("--compare-theta0", type=ANGLE_DEG, metavar="DEG", help="also show the run from this θ0 [deg] (planar systems)")
-    compare.add_argument("--compare-quat", type=float, nargs=4, metavar=("E1", "E2", "E3", "N"), help="also show the run from this attitude")
-    viz.add_argument("--layout", choices=("side-by-side", "sequence"), help="how two runs are shown (default side-by-side)")
-    viz.add_argument("--playback", type=bounded(PLAYBACK_S), default=6.0, metavar="SECONDS", help="the motion plays in this many seconds (default 6)")
+    compare.add_argument(
+        "--compare-theta0", type=ANGLE_DEG, metavar="DEG", help="also show the run from this θ0 [deg] (planar systems)"
+    )
+    compare.add_argument(
+        "--compare-quat",
+        type=float,
+        nargs=4,
+        metavar=("E1", "E2", "E3", "N"),
+        help="also show the run from this attitude",
+    )
+    viz.add_argument(
+        "--layout", choices=("side-by-side", "sequence"), help="how two runs are shown (default side-by-side)"
+    )
+    viz.add_argument(
+        "--playback",
+        type=bounded(PLAYBACK_S),
+        default=6.0,
+        metavar="SECONDS",
+        help="the motion plays in this many seconds (default 6)",
+    )
     viz.add_argument("--html", type=output_file, metavar="FILE", help="write one self-contained HTML page")
     viz.add_argument("--force", action="store_true", help="overwrite an existing --html file")
     viz.add_argument("--serve", action="store_true", help="run the live viewer on 127.0.0.1 until Ctrl-C")
@@ -46,8 +72,14 @@ def _table(payload: dict, dimension: int = 3) -> str:
     """The runs, each DS point in the task's ``dimension`` coordinates (x, y for a planar robot)."""
     lines = []
     for run in payload["scene"]["runs"]:
-        outcome = "reaches B" if run["reached"] else f"meets a DS at {np.round(run['singular_point'][:dimension], 4).tolist()} m"
-        lines.append(f"run         {run['label']}: {outcome}; motion {run['motion_s']:.4g} s plays in {run['plays_for_s']:.3g} s")
+        outcome = (
+            "reaches B"
+            if run["reached"]
+            else f"meets a DS at {np.round(run['singular_point'][:dimension], 4).tolist()} m"
+        )
+        lines.append(
+            f"run         {run['label']}: {outcome}; motion {run['motion_s']:.4g} s plays in {run['plays_for_s']:.3g} s"
+        )
     if payload.get("url"):
         lines.append(f"viewer      {payload['url']} (Ctrl-C to stop)")
     return "\n".join(lines)
@@ -57,11 +89,19 @@ def run_viz(args: argparse.Namespace) -> int:
     from ffsr_pin.viz import LoopbackServer, build_scene, scene_html
 
     if not args.html and not args.serve:
-        raise InputValueError("ffsr viz needs --html FILE (a self-contained page) or --serve (the live viewer), or both")
+        raise InputValueError(
+            "ffsr viz needs --html FILE (a self-contained page) or --serve (the live viewer), or both"
+        )
     compare = args.compare_theta0 is not None or args.compare_quat is not None
-    refuse_unused(args, {"--port": args.port is not None and not args.serve, "--force": args.force and not args.html,
-                         "--layout": args.layout is not None and not compare},
-                  "here (--port needs --serve, --force needs --html, --layout needs --compare-theta0 or --compare-quat)")
+    refuse_unused(
+        args,
+        {
+            "--port": args.port is not None and not args.serve,
+            "--force": args.force and not args.html,
+            "--layout": args.layout is not None and not compare,
+        },
+        "here (--port needs --serve, --force needs --html, --layout needs --compare-theta0 or --compare-quat)",
+    )
     args.layout = args.layout or "side-by-side"
     args.port = 7000 if args.port is None else args.port
     html_path = destination(args.html, (".html", ".htm"), "--html", args.force)
@@ -84,7 +124,9 @@ def run_viz(args: argparse.Namespace) -> int:
     # manager stops the server. Ctrl-C is how the viewer is meant to end (status 0); SIGTERM and SIGHUP stop
     # the command as they stop every other (143, 129), so they go on to main.
     with LoopbackServer(web_port=args.port) as server:
-        info = build_scene(server.visualizer, problem.robot, problem.path, runs, layout=args.layout, playback=args.playback)
+        info = build_scene(
+            server.visualizer, problem.robot, problem.path, runs, layout=args.layout, playback=args.playback
+        )
         payload.update(url=server.web_url, server_pid=server.pid, scene=info.to_json())
         emit(args, payload, table)
         sys.stdout.flush()

@@ -12,7 +12,12 @@ from ffsr_pin.cli.output import FIGURE_SUFFIXES, destination, write_figure
 def register(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser("workspace", help="PIW / PDW: end-effector radii where a DS can or cannot occur")
     parser.add_argument("config", metavar="CONFIG")
-    parser.add_argument("--plot", type=output_file, metavar="FILE.png", help="draw the annuli (planar) or the radial profile of the shells (spatial) and the path into this PNG")
+    parser.add_argument(
+        "--plot",
+        type=output_file,
+        metavar="FILE.png",
+        help="draw the annuli (planar) or the radial profile of the shells (spatial) and the path into this PNG",
+    )
     parser.add_argument("--force", action="store_true", help="overwrite an existing --plot file")
     add_json_flag(parser)
     parser.set_defaults(func=run_workspace)

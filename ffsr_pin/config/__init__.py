@@ -61,7 +61,20 @@ from ffsr_pin.errors import ConfigError
 from ffsr_pin.files import NOT_FOUND, file_problem
 from ffsr_pin.quoting import quoted
 
-TOP_LEVEL_KEYS = {"robot", "path", "momentum", "singularity", "initial", "scan", "plan", "description", "base", "arm", "pointing", "redundancy"}
+TOP_LEVEL_KEYS = {
+    "robot",
+    "path",
+    "momentum",
+    "singularity",
+    "initial",
+    "scan",
+    "plan",
+    "description",
+    "base",
+    "arm",
+    "pointing",
+    "redundancy",
+}
 
 
 @dataclass
@@ -98,18 +111,26 @@ def load_config(path: str | Path) -> Config:
     data = read_yaml(path)
     if not isinstance(data, dict):
         if path.suffix.lower() == ".urdf":
-            raise ConfigError(f"{source} is a URDF; this command needs a configuration YAML that names it under robot.urdf (only `ffsr info` takes a URDF)")
-        raise ConfigError(f"{source}: a configuration is a mapping with robot:, path:, ... at the top, got {type(data).__name__}")
+            raise ConfigError(
+                f"{source} is a URDF; this command needs a configuration YAML that names it under robot.urdf (only `ffsr info` takes a URDF)"
+            )
+        raise ConfigError(
+            f"{source}: a configuration is a mapping with robot:, path:, ... at the top, got {type(data).__name__}"
+        )
     return parse_config(data, source, path.resolve().parent)
 
 
 def parse_config(data: dict, source: str, folder: Path) -> Config:
     """Validate a parsed configuration (a mapping, as YAML gives it); ``folder`` is where relative paths start."""
     if not isinstance(data, dict):
-        raise ConfigError(f"{source}: a configuration is a mapping with robot:, path:, ... at the top, got {type(data).__name__}")
+        raise ConfigError(
+            f"{source}: a configuration is a mapping with robot:, path:, ... at the top, got {type(data).__name__}"
+        )
     unknown = set(data) - TOP_LEVEL_KEYS
     if unknown:
-        raise ConfigError(f"{source}: unknown top-level key {quoted(sorted(unknown, key=str)[0])}; known keys: {', '.join(sorted(TOP_LEVEL_KEYS))}")
+        raise ConfigError(
+            f"{source}: unknown top-level key {quoted(sorted(unknown, key=str)[0])}; known keys: {', '.join(sorted(TOP_LEVEL_KEYS))}"
+        )
     robot = parse_robot(data, source)
     path = parse_path(data, source)
     momentum = parse_momentum(data, source)
@@ -118,13 +139,36 @@ def parse_config(data: dict, source: str, folder: Path) -> Config:
     scan = parse_scan(data, source)
     base, arm = parse_mount(data, source, folder)
     return Config(
-        robot=robot, path=path, momentum=momentum, singularity=singularity, initial=initial, scan=scan,
-        source=source, folder=folder, raw=data, plan=parse_plan(data, source), base=base, arm=arm,
-        pointing=parse_pointing(data, source), redundancy=parse_redundancy(data, source),
+        robot=robot,
+        path=path,
+        momentum=momentum,
+        singularity=singularity,
+        initial=initial,
+        scan=scan,
+        source=source,
+        folder=folder,
+        raw=data,
+        plan=parse_plan(data, source),
+        base=base,
+        arm=arm,
+        pointing=parse_pointing(data, source),
+        redundancy=parse_redundancy(data, source),
     )
 
 
 __all__ = [
-    "ArmSpec", "BaseSpec", "Config", "InitialConfig", "PathConfig", "PlanConfig", "RedundancyConfig", "RobotConfig", "ScanConfig",
-    "SingularityConfig", "inertia_matrix", "load_config", "parse_config", "read_yaml",
+    "ArmSpec",
+    "BaseSpec",
+    "Config",
+    "InitialConfig",
+    "PathConfig",
+    "PlanConfig",
+    "RedundancyConfig",
+    "RobotConfig",
+    "ScanConfig",
+    "SingularityConfig",
+    "inertia_matrix",
+    "load_config",
+    "parse_config",
+    "read_yaml",
 ]

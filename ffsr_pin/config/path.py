@@ -56,11 +56,15 @@ def _path_points(path: dict, source: str) -> tuple[list[list[float]], str]:
             raise ConfigError(f"{source}: give either path.points or path.start / path.end, not both")
         raw = path["points"]
         if not isinstance(raw, list):
-            raise ConfigError(f"{source}: path.points must be a list of points, each of 2 or 3 coordinates [m], got {quoted(raw)}")
+            raise ConfigError(
+                f"{source}: path.points must be a list of points, each of 2 or 3 coordinates [m], got {quoted(raw)}"
+            )
         points = [vector(p, f"{source}: path.points[{k}]", (2, 3), MAX_COORDINATE, " m") for k, p in enumerate(raw)]
         sizes = {len(p) for p in points}
         if len(sizes) > 1:
-            raise ConfigError(f"{source}: path.points mixes points of {' and '.join(map(str, sorted(sizes)))} coordinates; give all 2 or all 3")
+            raise ConfigError(
+                f"{source}: path.points mixes points of {' and '.join(map(str, sorted(sizes)))} coordinates; give all 2 or all 3"
+            )
         return points, kind
     if kind != "line":
         raise ConfigError(f"{source}: path.type {kind} needs path.points (a list of points [m])")
@@ -87,11 +91,15 @@ def parse_path(data: dict, source: str) -> PathConfig:
         )
     orientation = path.get("orientation", "free")
     if orientation not in ("free", "hold", "slerp", "waypoints"):
-        raise ConfigError(f"{source}: path.orientation {quoted(orientation)} is unknown; choose free, hold, slerp or waypoints")
+        raise ConfigError(
+            f"{source}: path.orientation {quoted(orientation)} is unknown; choose free, hold, slerp or waypoints"
+        )
     end_rpy = path.get("end_rpy")
     end_rpy = None if end_rpy is None else vector(end_rpy, f"{source}: path.end_rpy", (3,), MAX_ANGLE, " rad")
     if orientation == "slerp" and end_rpy is None:
-        raise ConfigError(f"{source}: path.orientation slerp needs path.end_rpy, the end-effector's roll-pitch-yaw at B [rad]")
+        raise ConfigError(
+            f"{source}: path.orientation slerp needs path.end_rpy, the end-effector's roll-pitch-yaw at B [rad]"
+        )
     rpy = path.get("rpy")
     if rpy is not None:
         if not isinstance(rpy, list):

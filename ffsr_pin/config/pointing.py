@@ -40,10 +40,14 @@ def _direction(entry: dict, key: str, where: str) -> Any:
 def parse_constraint(entry: Any, where: str, default_name: str) -> PointingConstraint:
     """One entry of ``pointing:``; ``where`` names it in errors (``file: pointing[0]``)."""
     if not isinstance(entry, dict):
-        raise ConfigError(f"{where} must be a mapping with body_axis and toward/within_deg or away_from/beyond_deg, got {quoted(entry)}")
+        raise ConfigError(
+            f"{where} must be a mapping with body_axis and toward/within_deg or away_from/beyond_deg, got {quoted(entry)}"
+        )
     unknown = set(entry) - KNOWN
     if unknown:
-        raise ConfigError(f"{where}: unknown key {shortened(str(sorted(unknown, key=str)[0]))}; known keys: {', '.join(sorted(KNOWN))}")
+        raise ConfigError(
+            f"{where}: unknown key {shortened(str(sorted(unknown, key=str)[0]))}; known keys: {', '.join(sorted(KNOWN))}"
+        )
     name = entry.get("name", default_name)
     if not isinstance(name, str) or not name.strip():
         raise ConfigError(f"{where}.name must be a non-empty text, got {quoted(name)}")
@@ -51,7 +55,9 @@ def parse_constraint(entry: Any, where: str, default_name: str) -> PointingConst
         raise ConfigError(f"{where}: missing body_axis, the base-frame axis the cone applies to")
     cones = [key for key in CONES if key in entry]
     if len(cones) != 1:
-        raise ConfigError(f"{where}: give either toward with within_deg (keep-in) or away_from with beyond_deg (keep-out)")
+        raise ConfigError(
+            f"{where}: give either toward with within_deg (keep-in) or away_from with beyond_deg (keep-out)"
+        )
     direction_key = cones[0]
     angle_key, kind = CONES[direction_key]
     other_angle = next(a for a, _ in CONES.values() if a != angle_key)
@@ -76,8 +82,12 @@ def parse_pointing(data: dict, source: str) -> tuple[PointingConstraint, ...]:
     if entries is None:
         return ()
     if not isinstance(entries, list):
-        raise ConfigError(f"{source}: pointing must be a list of cones (name, body_axis, toward/within_deg or away_from/beyond_deg), got {quoted(entries)}")
-    constraints = tuple(parse_constraint(e, f"{source}: pointing[{i}]", f"pointing {i + 1}") for i, e in enumerate(entries))
+        raise ConfigError(
+            f"{source}: pointing must be a list of cones (name, body_axis, toward/within_deg or away_from/beyond_deg), got {quoted(entries)}"
+        )
+    constraints = tuple(
+        parse_constraint(e, f"{source}: pointing[{i}]", f"pointing {i + 1}") for i, e in enumerate(entries)
+    )
     names = [c.name for c in constraints]
     for i, name in enumerate(names):
         if name in names[:i]:
@@ -90,4 +100,6 @@ def check_planar(constraints: tuple[PointingConstraint, ...], source: str) -> No
     for i, c in enumerate(constraints):
         for key, v in (("body_axis", c.body_axis), ("toward" if c.kind == "keep_in" else "away_from", c.direction)):
             if abs(v[2]) > 1e-12:
-                raise ConfigError(f"{source}: pointing[{i}].{key} has a z component but the robot is planar: give a direction in the xy-plane")
+                raise ConfigError(
+                    f"{source}: pointing[{i}].{key} has a z component but the robot is planar: give a direction in the xy-plane"
+                )

@@ -59,7 +59,11 @@ def parse_redundancy(data: dict, source: str) -> RedundancyConfig:
     null_space = _choice(raw.get("null_space", defaults.null_space), "null_space", NULL_SPACES, source)
     gain = require_number(raw.get("gain", defaults.gain), f"{source}: redundancy.gain", MAX_GAIN)
     if gain <= 0.0:
-        raise ConfigError(f"{source}: redundancy.gain must be > 0 (a ratio of joint rates), got {gain:g}; use null_space: none for no climb")
+        raise ConfigError(
+            f"{source}: redundancy.gain must be > 0 (a ratio of joint rates), got {gain:g}; use null_space: none for no climb"
+        )
     if start == "nearest" and (data.get("initial") or {}).get("q") is None:
-        raise ConfigError(f"{source}: redundancy.start nearest needs initial.q, the posture to start near [rad]; give it, or use max_measure")
+        raise ConfigError(
+            f"{source}: redundancy.start nearest needs initial.q, the posture to start near [rad]; give it, or use max_measure"
+        )
     return RedundancyConfig(start=start, null_space=null_space, gain=gain)

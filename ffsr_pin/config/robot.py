@@ -108,7 +108,9 @@ def _mapping(data: dict, key: str, source: str, where: str) -> dict:
     known = KNOWN[where]
     unknown = sorted(set(section) - known)
     if unknown:
-        raise ConfigError(f"{source}: unknown key {where}.{unknown[0]}; known keys of '{where}': {', '.join(sorted(known))}")
+        raise ConfigError(
+            f"{source}: unknown key {where}.{unknown[0]}; known keys of '{where}': {', '.join(sorted(known))}"
+        )
     return section
 
 
@@ -116,11 +118,15 @@ def parse_mount(data: dict, source: str, folder: Path) -> tuple[BaseSpec | None,
     """The ``base:`` and ``arm:`` sections of a mounted arm, or (None, None); every error names the file and key."""
     if "arm" not in data:
         if "base" in data:
-            raise ConfigError(f"{source}: base: describes the spacecraft an arm: is mounted on; add an arm: section or remove base:")
+            raise ConfigError(
+                f"{source}: base: describes the spacecraft an arm: is mounted on; add an arm: section or remove base:"
+            )
         return None, None
     robot = data.get("robot")
     if isinstance(robot, dict) and "urdf" in robot:
-        raise ConfigError(f"{source}: give either robot.urdf (a whole free-floating robot) or arm: with base:, not both")
+        raise ConfigError(
+            f"{source}: give either robot.urdf (a whole free-floating robot) or arm: with base:, not both"
+        )
     if "base" not in data:
         raise ConfigError(f"{source}: an arm: needs a base: section (mass, inertia, mount) for the spacecraft")
     base = _mapping(data, "base", source, "base")
@@ -161,7 +167,9 @@ def parse_mount(data: dict, source: str, folder: Path) -> tuple[BaseSpec | None,
     if isinstance(locked, list) and all(isinstance(n, str) for n in locked):
         locked = {n: 0.0 for n in locked}
     if not isinstance(locked, dict) or not all(isinstance(n, str) for n in locked):
-        raise ConfigError(f"{source}: arm.locked_joints must be a list of joint names or a mapping name: value, got {quoted(locked)}")
+        raise ConfigError(
+            f"{source}: arm.locked_joints must be a list of joint names or a mapping name: value, got {quoted(locked)}"
+        )
     locked = {n: require_number(v, f"{source}: arm.locked_joints.{n}") for n, v in locked.items()}
     return (
         BaseSpec(name=name, mass=mass, inertia=inertia, com=com, size=size, mount_xyz=xyz, mount_rpy=rpy),

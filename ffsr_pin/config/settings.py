@@ -94,13 +94,17 @@ def parse_plan(data: dict, source: str) -> PlanConfig:
         angles[key] = [require_number(v, f"{source}: plan.{key}", MAX_ANGLE, " rad") for v in values]
     if angles["q1"] is not None and angles["q2"] is not None:
         try:
-            check_sample_memory(len(angles["q1"]) * len(angles["q2"]), SCAN_BYTES_PER_SAMPLE, f"{source}: the plan.q1 × plan.q2 grid of")
+            check_sample_memory(
+                len(angles["q1"]) * len(angles["q2"]), SCAN_BYTES_PER_SAMPLE, f"{source}: the plan.q1 × plan.q2 grid of"
+            )
         except FfsrError as error:
             raise ConfigError(str(error)) from None
     evaluations = positive_int(plan, "evaluations", 60, f"{source}: plan.evaluations")
     if evaluations > MAX_PLAN_EVALUATIONS:
-        raise ConfigError(f"{source}: plan.evaluations is {quoted(evaluations)}; give at most {MAX_PLAN_EVALUATIONS} "
-                          "steps of the robust start's search (60 by default)")
+        raise ConfigError(
+            f"{source}: plan.evaluations is {quoted(evaluations)}; give at most {MAX_PLAN_EVALUATIONS} "
+            "steps of the robust start's search (60 by default)"
+        )
     return PlanConfig(
         q1=angles["q1"],
         q2=angles["q2"],

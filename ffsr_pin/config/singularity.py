@@ -26,7 +26,9 @@ def parse_singularity(data: dict, source: str) -> SingularityConfig:
     singularity = section(data, "singularity", source, KNOWN, required=False)
     measure = singularity.get("measure", "generalized_jacobian")
     if not isinstance(measure, str) or measure not in MEASURES:
-        raise ConfigError(f"{source}: singularity.measure {quoted(measure)} is unknown; choose one of {', '.join(MEASURES)}")
+        raise ConfigError(
+            f"{source}: singularity.measure {quoted(measure)} is unknown; choose one of {', '.join(MEASURES)}"
+        )
     margin = require_number(singularity.get("margin", 0.0), f"{source}: singularity.margin")
     damping = require_number(singularity.get("damping", 0.0), f"{source}: singularity.damping")
     if damping < 0:

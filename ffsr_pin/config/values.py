@@ -46,7 +46,9 @@ def require_number(value: Any, where: str, magnitude: float = MAX_MAGNITUDE, uni
     return float(value)
 
 
-def vector(value: Any, where: str, sizes: tuple[int, ...], magnitude: float = MAX_MAGNITUDE, unit: str = "") -> list[float]:
+def vector(
+    value: Any, where: str, sizes: tuple[int, ...], magnitude: float = MAX_MAGNITUDE, unit: str = ""
+) -> list[float]:
     if not isinstance(value, (list, tuple)):
         raise ConfigError(f"{where} must be a list of {' or '.join(map(str, sizes))} numbers, got {quoted(value)}")
     if len(value) not in sizes:

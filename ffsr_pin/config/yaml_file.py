@@ -35,7 +35,10 @@ class _ConfigLoader(yaml.SafeLoader):
                     continue
                 if first is not None:
                     raise yaml.constructor.ConstructorError(
-                        None, None, f"key {quoted(key)} appears twice (first at line {first}); merge the two into one", key_node.start_mark
+                        None,
+                        None,
+                        f"key {quoted(key)} appears twice (first at line {first}); merge the two into one",
+                        key_node.start_mark,
                     )
                 seen[key] = key_node.start_mark.line + 1
         return super().construct_mapping(node, deep)
@@ -87,7 +90,9 @@ def read_yaml(path: Path) -> Any:
     except yaml.YAMLError as error:
         mark = getattr(error, "problem_mark", None)
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
-        raise ConfigError(f"{source}: not valid YAML{where} ({shortened(str(getattr(error, 'problem', None) or error), 300)})") from None
+        raise ConfigError(
+            f"{source}: not valid YAML{where} ({shortened(str(getattr(error, 'problem', None) or error), 300)})"
+        ) from None
     except RecursionError:
         raise ConfigError(f"{source}: nested too deeply to be a configuration") from None
     finally:

@@ -25,16 +25,23 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from ffsr_pin.model import attitude as att
-from ffsr_pin.errors import FfsrError, InputValueError, IntegrationOutOfBudget, IntegrationStalled, SingularStartError, UnreachableError
-from ffsr_pin.model.measures import Measure, get_measure
-from ffsr_pin.model.linalg import regularised_inverse
-from ffsr_pin.model.momentum import MomentumModel, MomentumTerms, scaled_rates
+from ffsr_pin.errors import (
+    FfsrError,
+    InputValueError,
+    IntegrationOutOfBudget,
+    IntegrationStalled,
+    SingularStartError,
+    UnreachableError,
+)
 from ffsr_pin.follow.nullspace import NullSpaceClimb, gradient_configurations, log_gradient
+from ffsr_pin.model import attitude as att
+from ffsr_pin.model.linalg import regularised_inverse
+from ffsr_pin.model.measures import Measure, get_measure
+from ffsr_pin.model.momentum import MomentumModel, MomentumTerms, scaled_rates
 from ffsr_pin.model.pointing import PointingConstraint, margins_deg
-from ffsr_pin.paths.orientation import ORIENTATION_MODES, OrientationProfile, OrientationTask
-from ffsr_pin.paths import Path
 from ffsr_pin.model.robot import ARM_Q, FreeFloatingRobot
+from ffsr_pin.paths import Path
+from ffsr_pin.paths.orientation import ORIENTATION_MODES, OrientationProfile, OrientationTask
 
 ACCURATE = dict(method="DOP853", rtol=1e-11, atol=1e-12)
 """Tolerances for a single follow: path error ~1e-9 m and momentum drift ~1e-12."""
@@ -227,9 +234,13 @@ class PathFollower:
         null_space: NullSpaceClimb | None = None,
     ) -> None:
         if orientation not in ORIENTATION_MODES:
-            raise InputValueError(f"path.orientation {orientation!r} is unknown; choose one of {', '.join(ORIENTATION_MODES)}")
+            raise InputValueError(
+                f"path.orientation {orientation!r} is unknown; choose one of {', '.join(ORIENTATION_MODES)}"
+            )
         if orientation == "slerp" and end_rotation is None:
-            raise InputValueError("path.orientation slerp needs path.end_rpy, the end-effector's orientation at B [rad]")
+            raise InputValueError(
+                "path.orientation slerp needs path.end_rpy, the end-effector's orientation at B [rad]"
+            )
         waypoints = path.waypoint_fractions[1:]
         if orientation == "waypoints" and (waypoint_rotations is None or len(waypoint_rotations) != waypoints.size):
             raise InputValueError(
@@ -306,7 +317,9 @@ class PathFollower:
         if not self.pointing:
             return np.zeros(quaternions.shape[:-1] + (0,))
         flat = quaternions.reshape(-1, 4)
-        rotations = np.array([att.rotation_matrix(att.normalised(e)) for e in flat]).reshape(quaternions.shape[:-1] + (3, 3))
+        rotations = np.array([att.rotation_matrix(att.normalised(e)) for e in flat]).reshape(
+            quaternions.shape[:-1] + (3, 3)
+        )
         return margins_deg(self.pointing, rotations)
 
     def regulariser(self, terms: MomentumTerms) -> tuple[float, np.ndarray]:
@@ -372,8 +385,9 @@ class PathFollower:
             r_qdot, r_omega = self._add_climb(joint_angles, terms, r, r_qdot, r_omega)
         return r, r_qdot, r_omega
 
-    def _add_climb(self, joint_angles: np.ndarray, terms: MomentumTerms, r: float, r_qdot: np.ndarray,
-                   r_omega: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def _add_climb(
+        self, joint_angles: np.ndarray, terms: MomentumTerms, r: float, r_qdot: np.ndarray, r_omega: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
         """The rates with the null-space climb added (:mod:`ffsr_pin.follow.nullspace`): r·q̇ + r·q̇_N and the base
         rate that keeps the momentum, r·ω0 − D⁻¹ Dq (r·q̇_N)."""
         value = self.measure_object.value
@@ -397,13 +411,17 @@ class PathFollower:
         r, r_qdot, r_omega = self.scaled_rates(p, joint_angles, quaternion, span, orientation)
         return r_qdot / r, r_omega / r
 
-    def orientation_profile(self, joint_angles: np.ndarray, quaternion: np.ndarray, start_fraction: float, to: str = "end") -> OrientationProfile | None:
+    def orientation_profile(
+        self, joint_angles: np.ndarray, quaternion: np.ndarray, start_fraction: float, to: str = "end"
+    ) -> OrientationProfile | None:
         """The 6-D task's orientation profile anchored at this start state (None for a position task)."""
         if self.orientation_task is None:
             return None
         return self.orientation_task.profile(self.ee_rotation_inertial(joint_angles, quaternion), start_fraction, to)
 
-    def spans(self, start_fraction: float, to: str, orientation: OrientationProfile | None = None) -> list[tuple[float, float]]:
+    def spans(
+        self, start_fraction: float, to: str, orientation: OrientationProfile | None = None
+    ) -> list[tuple[float, float]]:
         """(σ from, σ to) of each span from ``start_fraction`` to the ``to`` end, broken at the rest fractions."""
         knots = np.asarray(self.path.rest_fractions, dtype=float)
         if orientation is not None:
@@ -486,7 +504,11 @@ class PathFollower:
         budget, span_count = evaluation_budget(self.path), path_spans(self.path)
         knots = np.union1d(self.path.rest_fractions, self.path.waypoint_fractions)
         knot_parameters = np.asarray(self.path.time_law.time(knots), dtype=float) if self.timed else knots
-        evaluations = [0, 0, int(np.searchsorted(knot_parameters, p0))]  # in all; at the last span's end crossed; its index
+        evaluations = [
+            0,
+            0,
+            int(np.searchsorted(knot_parameters, p0)),
+        ]  # in all; at the last span's end crossed; its index
         span = spans[0]
 
         def rhs(_lam: float, y: np.ndarray) -> np.ndarray:
@@ -577,7 +599,9 @@ class PathFollower:
         pointing_left.terminal, pointing_left.direction = True, -1
         return pointing_left
 
-    def _integrate_span(self, rhs, events, y0: np.ndarray, p_target: float, max_steps_hint: float) -> tuple[np.ndarray, int | None]:
+    def _integrate_span(
+        self, rhs, events, y0: np.ndarray, p_target: float, max_steps_hint: float
+    ) -> tuple[np.ndarray, int | None]:
         """One span: the samples (columns of (p, q, ε, n)) and the index of the event that ended it (None: none)."""
         # λ needed is about |Δp| where the path is clear; give room for the slow-down near a DS.
         span = abs(p_target - y0[0])
@@ -594,7 +618,9 @@ class PathFollower:
         lam_end = sol.t_events[status_event][0] if status_event is not None else sol.t[-1]
         # Sample every step at a few interior points too, so that min |measure| is not missed between steps.
         knots = np.append(sol.t[sol.t < lam_end], lam_end)
-        lam = np.concatenate([np.linspace(a, b, self.substeps, endpoint=False) for a, b in zip(knots[:-1], knots[1:])] + [[lam_end]])
+        lam = np.concatenate(
+            [np.linspace(a, b, self.substeps, endpoint=False) for a, b in zip(knots[:-1], knots[1:])] + [[lam_end]]
+        )
         sol_y = sol.sol(lam)
         if status_event is not None:
             sol_y[:, -1] = sol.y_events[status_event][0]
@@ -612,7 +638,13 @@ class PathFollower:
             errors.append(np.linalg.norm(pin.log3(actual @ orientation.rotation(fraction).T)))
         return np.array(errors)
 
-    def _result(self, ys: np.ndarray, status_event: str | int | None, start_measure: float, orientation: OrientationProfile | None) -> FollowResult:
+    def _result(
+        self,
+        ys: np.ndarray,
+        status_event: str | int | None,
+        start_measure: float,
+        orientation: OrientationProfile | None,
+    ) -> FollowResult:
         """The result of the samples ``ys``; ``status_event``: ``reached``, ``singularity``, ``margin``, the index of
         the pointing constraint that stopped the motion, or None (stalled)."""
         n = self.robot.dof
@@ -637,7 +669,9 @@ class PathFollower:
         if isinstance(status_event, int):  # the event's own root: 0 up to the integrator's round-off
             pointing_margins[-1, status_event] = min(pointing_margins[-1, status_event], 0.0)
         pointing_ok = bool(np.all(pointing_margins >= 0.0))
-        admissible = bool(reached and not sign_changed and min_abs >= abs(self.margin) and limit_violation == 0.0 and pointing_ok)
+        admissible = bool(
+            reached and not sign_changed and min_abs >= abs(self.margin) and limit_violation == 0.0 and pointing_ok
+        )
         if self.diagnostics:
             ee = np.array([self.ee_inertial(q, e) for q, e in zip(qs, quats)])
             d = self.path.dimension
@@ -683,7 +717,9 @@ class PathFollower:
             }
         result.momentum_drift = self.momentum_drift(result) if self.diagnostics else float("nan")
         if self.orientation != "free":
-            result.extras["orientation_error_max"] = float(np.max(self.orientation_errors(orientation, fractions, qs, quats / norms[:, None])))
+            result.extras["orientation_error_max"] = float(
+                np.max(self.orientation_errors(orientation, fractions, qs, quats / norms[:, None]))
+            )
         return result
 
     def joint_limit_violation(self, joint_angles: np.ndarray) -> float:
@@ -722,7 +758,6 @@ class PathFollower:
                 h, h_expected = h[2:], h_expected[2:]
             worst = max(worst, float(np.linalg.norm(h - h_expected)))
         return worst
-
 
 
 def pointing_summary(constraints, margins: np.ndarray, fractions: np.ndarray) -> list[PointingMargin]:

@@ -56,8 +56,18 @@ class BatchedAttitude:
     ``quaternion``: the start attitude; ``h_cm`` [N m s] inertial. The basis values on the grid are computed once.
     """
 
-    def __init__(self, robot: FreeFloatingRobot, q_from: np.ndarray, q_end: np.ndarray, count: int, duration: float, quaternion: np.ndarray,
-                 h_cm: np.ndarray, steps: int = STEPS, batch_model: BatchModel | None = None) -> None:
+    def __init__(
+        self,
+        robot: FreeFloatingRobot,
+        q_from: np.ndarray,
+        q_end: np.ndarray,
+        count: int,
+        duration: float,
+        quaternion: np.ndarray,
+        h_cm: np.ndarray,
+        steps: int = STEPS,
+        batch_model: BatchModel | None = None,
+    ) -> None:
         # a position-task momentum model of the same robot: ⁰D and ⁰Dq do not depend on the task
         self.bm = batch_model if batch_model is not None else BatchModel(MomentumModel(robot))
         self.q_from, self.q_end = np.asarray(q_from, dtype=float), np.asarray(q_end, dtype=float)
@@ -89,7 +99,9 @@ class BatchedAttitude:
         D_inverse = terms.D_inverse.reshape(P, G, *terms.D_inverse.shape[1:])
         # −D⁻¹ Dq q̇ at every grid point: the part of ⁰ω0 that does not depend on the attitude
         arm_omega = np.zeros((P, G, 3))
-        arm_omega[..., mm.w_cols] = -np.einsum("gij,gj->gi", terms.D_inverse_Dq, qdot.reshape(P * G, N)).reshape(P, G, -1)
+        arm_omega[..., mm.w_cols] = -np.einsum("gij,gj->gi", terms.D_inverse_Dq, qdot.reshape(P * G, N)).reshape(
+            P, G, -1
+        )
         if np.any(self.h_cm):
             quaternions = self._runge_kutta(arm_omega, D_inverse)
         else:

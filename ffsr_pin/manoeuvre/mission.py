@@ -13,13 +13,21 @@ its momentum with (0, h_CM) all the way.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Callable, TextIO
+from typing import TextIO
 
 import numpy as np
 
 from ffsr_pin.analysis.dynamics import (
-    DEFAULT_SAMPLES, ReplayResult, TorqueResult, Trajectory, joint_torques, momentum_checks, replay, space_model,
+    DEFAULT_SAMPLES,
+    ReplayResult,
+    TorqueResult,
+    Trajectory,
+    joint_torques,
+    momentum_checks,
+    replay,
+    space_model,
 )
 from ffsr_pin.errors import FfsrError
 from ffsr_pin.manoeuvre.reorient import ReorientResult, reorient_problem
@@ -95,8 +103,14 @@ class MissionResult:
         }
         if trajectory:
             tr = self.trajectory
-            out["trajectory"] = {"time": tr.times.tolist(), "phase": self.phase.tolist(), "q": tr.joint_angles.tolist(),
-                                 "quaternion": tr.quaternions.tolist(), "tau": self.torques.tolist(), "ee": tr.ee.tolist()}
+            out["trajectory"] = {
+                "time": tr.times.tolist(),
+                "phase": self.phase.tolist(),
+                "q": tr.joint_angles.tolist(),
+                "quaternion": tr.quaternions.tolist(),
+                "tau": self.torques.tolist(),
+                "ee": tr.ee.tolist(),
+            }
         return out
 
     def write_csv(self, stream: TextIO) -> None:
@@ -115,12 +129,16 @@ def _joined(first: Trajectory, second: Trajectory, offset: float) -> Trajectory:
         return np.concatenate([a, b[1:]])
 
     return Trajectory(
-        times=cat(first.times, second.times + offset), fractions=cat(np.zeros_like(first.times), second.fractions),
-        joint_angles=cat(first.joint_angles, second.joint_angles), joint_rates=cat(first.joint_rates, second.joint_rates),
+        times=cat(first.times, second.times + offset),
+        fractions=cat(np.zeros_like(first.times), second.fractions),
+        joint_angles=cat(first.joint_angles, second.joint_angles),
+        joint_rates=cat(first.joint_rates, second.joint_rates),
         joint_accelerations=cat(first.joint_accelerations, second.joint_accelerations),
         quaternions=cat(first.quaternions, sign * second.quaternions),
-        base_angular_velocity=cat(first.base_angular_velocity, second.base_angular_velocity), ee=cat(first.ee, second.ee),
-        configurations=cat(first.configurations, configurations), velocities=cat(first.velocities, second.velocities),
+        base_angular_velocity=cat(first.base_angular_velocity, second.base_angular_velocity),
+        ee=cat(first.ee, second.ee),
+        configurations=cat(first.configurations, configurations),
+        velocities=cat(first.velocities, second.velocities),
         accelerations=cat(first.accelerations, second.accelerations),
     )
 
@@ -137,7 +155,8 @@ def join(problem, reoriented: ReorientResult, samples: int = DEFAULT_SAMPLES) ->
     if not then.reached:
         raise MissionPathStops(
             f"the path from the reoriented state stops at fraction {then.stop_fraction:.4f} ({then.stop_reason}); "
-            "choose another target attitude (see ffsr plan)", option="target",
+            "choose another target attitude (see ffsr plan)",
+            option="target",
         )
     path = joint_torques(follower, reoriented.end_q, reoriented.end_quaternion, samples=samples, with_replay=False)
     join_time = reoriented.duration
@@ -147,16 +166,34 @@ def join(problem, reoriented: ReorientResult, samples: int = DEFAULT_SAMPLES) ->
     model = space_model(robot.model)
     h_cm = np.asarray(follower.h_cm, dtype=float)
     linear_scale, angular_scale, _, _ = momentum_checks(model, trajectory, h_cm)
-    replayed = replay(model, robot, follower.path, trajectory, torques, h_cm, on_path=trajectory.times >= join_time,
-                      breaks=(reoriented.trajectory.times.size - 1,))
+    replayed = replay(
+        model,
+        robot,
+        follower.path,
+        trajectory,
+        torques,
+        h_cm,
+        on_path=trajectory.times >= join_time,
+        breaks=(reoriented.trajectory.times.size - 1,),
+    )
     return MissionResult(
-        reorient=reoriented, path=path, trajectory=trajectory, torques=torques, phase=phase, join_time=float(join_time),
-        replay=replayed, linear_momentum_scale=linear_scale, angular_momentum_scale=angular_scale, planar=robot.planar,
+        reorient=reoriented,
+        path=path,
+        trajectory=trajectory,
+        torques=torques,
+        phase=phase,
+        join_time=float(join_time),
+        replay=replayed,
+        linear_momentum_scale=linear_scale,
+        angular_momentum_scale=angular_scale,
+        planar=robot.planar,
         joint_names=list(robot.joint_names),
     )
 
 
-def mission_problem(problem, samples: int | None = None, progress: Callable[[str], None] | None = None, **reorient) -> MissionResult:
+def mission_problem(
+    problem, samples: int | None = None, progress: Callable[[str], None] | None = None, **reorient
+) -> MissionResult:
     """``ffsr mission``: :func:`~ffsr_pin.manoeuvre.reorient.reorient_problem` (its keyword arguments: ``from_theta0_deg``,
     ``from_quaternion``, ``from_q``, ``to_theta0_deg``, ``to_quaternion``, ``tolerance_deg`` [deg], ``max_rate``
     [rad/s], ``max_torque`` [N m], ``duration`` [s]), then :func:`join` with ``samples`` per phase."""

@@ -44,23 +44,30 @@ flexibility. A manoeuvre can sweep the arm through the base; check it (its figur
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Callable
 
 import numpy as np
 import pinocchio as pin
 from scipy.integrate import solve_ivp
 from scipy.optimize import least_squares
 
-from ffsr_pin.model import attitude as att
-from ffsr_pin.analysis.dynamics import DEFAULT_SAMPLES, TorqueResult, Trajectory, constrained_acceleration, inverse_dynamics, space_model
+from ffsr_pin.analysis.dynamics import (
+    DEFAULT_SAMPLES,
+    TorqueResult,
+    Trajectory,
+    constrained_acceleration,
+    inverse_dynamics,
+    space_model,
+)
 from ffsr_pin.errors import FfsrError, InputValueError
 from ffsr_pin.follow.accurate import ACCURATE, FollowResult, PathFollower, PointingMargin, pointing_summary
 from ffsr_pin.follow.engine.rates import BatchModel, rotation_matrices
-from ffsr_pin.model.pointing import margins_deg
-from ffsr_pin.model.robot import ARM_Q, ARM_V
 from ffsr_pin.manoeuvre.batched_attitude import BatchedAttitude
 from ffsr_pin.manoeuvre.trajectory import RestToRestTrajectory
+from ffsr_pin.model import attitude as att
+from ffsr_pin.model.pointing import margins_deg
+from ffsr_pin.model.robot import ARM_Q, ARM_V
 
 DEFAULT_TOLERANCE_CAP_DEG = 1.0
 """The default attitude tolerance [deg]: a tenth of the target's robustness radius, at most this."""
@@ -256,8 +263,11 @@ class ReorientResult:
         return float(np.degrees(att.same_attitude_distance(self.from_quaternion, self.target_quaternion)))
 
     def _state(self, q: np.ndarray, quaternion: np.ndarray, ee: np.ndarray) -> dict:
-        out = {"q": [float(x) for x in q], "quaternion": [float(x) for x in quaternion],
-               "ee": [float(x) for x in (ee[:2] if self.planar else ee)]}
+        out = {
+            "q": [float(x) for x in q],
+            "quaternion": [float(x) for x in quaternion],
+            "ee": [float(x) for x in (ee[:2] if self.planar else ee)],
+        }
         if self.planar:
             out["theta0_deg"] = float(np.degrees(att.planar_angle(quaternion)))
         return out
@@ -296,7 +306,10 @@ class ReorientResult:
 
 # -- eqs (1), (9) along a joint trajectory -------------------------------------------------------------------
 
-def base_angular_velocity(follower: PathFollower, joint_angles: np.ndarray, joint_rates: np.ndarray, R0: np.ndarray, h_cm: np.ndarray) -> np.ndarray:
+
+def base_angular_velocity(
+    follower: PathFollower, joint_angles: np.ndarray, joint_rates: np.ndarray, R0: np.ndarray, h_cm: np.ndarray
+) -> np.ndarray:
     """⁰ω0 [rad/s] (base frame, 3 entries) from eq (1): ⁰D⁻¹ (R0ᵀ h_CM − ⁰D_q q̇); planar: about z only."""
     mm = follower.mm
     terms = mm.terms(joint_angles)
@@ -306,7 +319,12 @@ def base_angular_velocity(follower: PathFollower, joint_angles: np.ndarray, join
 
 
 def integrate_attitude(
-    follower: PathFollower, joints: RestToRestTrajectory, quaternion: np.ndarray, h_cm: np.ndarray, dense: bool = False, tolerances: dict | None = None
+    follower: PathFollower,
+    joints: RestToRestTrajectory,
+    quaternion: np.ndarray,
+    h_cm: np.ndarray,
+    dense: bool = False,
+    tolerances: dict | None = None,
 ):
     """Integrate eq (9) over [0, T] along ``joints`` from ``quaternion``: the solve_ivp solution (``tolerances``:
     the accurate follower's, :data:`~ffsr_pin.follow.accurate.ACCURATE`, by default)."""
@@ -328,33 +346,52 @@ def integrate_attitude(
     try:
         solution = solve_ivp(rhs, (0.0, joints.duration), start, dense_output=dense, **options)
     except _TooManyTurns:
-        raise _too_long(follower, joints.state(0.0)[0], start, h_cm, joints.duration,
-                        f"eq (9) needed more than {ATTITUDE_EVALUATIONS} evaluations") from None
+        raise _too_long(
+            follower,
+            joints.state(0.0)[0],
+            start,
+            h_cm,
+            joints.duration,
+            f"eq (9) needed more than {ATTITUDE_EVALUATIONS} evaluations",
+        ) from None
     if solution.status != 0:
         raise FfsrError(f"integration of eq (9) along the manoeuvre failed: {solution.message}")
     return solution
 
 
-def _too_long(follower: PathFollower, q: np.ndarray, quaternion: np.ndarray, h_cm: np.ndarray, duration: float, why: str) -> "ManoeuvreNotFound":
+def _too_long(
+    follower: PathFollower, q: np.ndarray, quaternion: np.ndarray, h_cm: np.ndarray, duration: float, why: str
+) -> ManoeuvreNotFound:
     """The refusal of a manoeuvre of ``duration`` [s] during which h_CM alone spins the base too often."""
-    drift = float(np.linalg.norm(base_angular_velocity(follower, q, np.zeros_like(q), att.rotation_matrix(quaternion), h_cm)))
+    drift = float(
+        np.linalg.norm(base_angular_velocity(follower, q, np.zeros_like(q), att.rotation_matrix(quaternion), h_cm))
+    )
     return ManoeuvreNotFound(
         f"a manoeuvre of {duration:.4g} s is too long under h_CM = {np.round(h_cm, 6).tolist()} N m s: the momentum alone turns the "
         f"base at {drift:.3g} rad/s, about {drift * duration / (2.0 * np.pi):.3g} turns in that time, and {why}; give a shorter "
-        "duration or larger rate and torque limits", option="limits",
+        "duration or larger rate and torque limits",
+        option="limits",
     )
 
 
-def check_drift(follower: PathFollower, q: np.ndarray, quaternion: np.ndarray, h_cm: np.ndarray, duration: float) -> None:
+def check_drift(
+    follower: PathFollower, q: np.ndarray, quaternion: np.ndarray, h_cm: np.ndarray, duration: float
+) -> None:
     """Refuse a manoeuvre of ``duration`` [s] whose drift under h_CM, at the start's rate, exceeds :data:`MAX_DRIFT_TURNS`."""
     if not np.any(h_cm):
         return
-    drift = float(np.linalg.norm(base_angular_velocity(follower, q, np.zeros_like(q), att.rotation_matrix(quaternion), h_cm)))
+    drift = float(
+        np.linalg.norm(base_angular_velocity(follower, q, np.zeros_like(q), att.rotation_matrix(quaternion), h_cm))
+    )
     if drift * duration / (2.0 * np.pi) > MAX_DRIFT_TURNS:
-        raise _too_long(follower, q, quaternion, h_cm, duration, f"more than {MAX_DRIFT_TURNS:g} turns is not a reorientation")
+        raise _too_long(
+            follower, q, quaternion, h_cm, duration, f"more than {MAX_DRIFT_TURNS:g} turns is not a reorientation"
+        )
 
 
-def pointing_margins_along(follower: PathFollower, solution, duration: float, samples: int = LIMIT_SAMPLES) -> np.ndarray:
+def pointing_margins_along(
+    follower: PathFollower, solution, duration: float, samples: int = LIMIT_SAMPLES
+) -> np.ndarray:
     """The pointing margins [deg] (samples × C) on ``samples`` times of [0, T] from a dense eq-(9) solution."""
     quaternions = solution.sol(np.linspace(0.0, duration, samples)).T
     return follower.pointing_margins(quaternions)
@@ -373,7 +410,9 @@ def attitude_error(target: np.ndarray, reached: np.ndarray, planar: bool) -> np.
     return error[2:3] if planar else error
 
 
-def joint_limit_excess(follower: PathFollower, joints: RestToRestTrajectory, samples: int = LIMIT_SAMPLES) -> np.ndarray:
+def joint_limit_excess(
+    follower: PathFollower, joints: RestToRestTrajectory, samples: int = LIMIT_SAMPLES
+) -> np.ndarray:
     """Per joint, the largest excursion [rad] beyond the URDF's limits over ``samples`` times (0 inside)."""
     q = joints.position(np.linspace(0.0, joints.duration, samples))
     model = follower.robot.model
@@ -382,6 +421,7 @@ def joint_limit_excess(follower: PathFollower, joints: RestToRestTrajectory, sam
 
 
 # -- the search ------------------------------------------------------------------------------------------------
+
 
 @dataclass
 class _Search:
@@ -416,7 +456,9 @@ class _Search:
     def motion(self, joints: RestToRestTrajectory, tolerances: dict | None = None):
         """One accurate integration of eq (9) along ``joints`` (dense when there are pointing cones to sample)."""
         self.evaluations += 1
-        return integrate_attitude(self.follower, joints, self.quaternion, self.h_cm, dense=self.pointed, tolerances=tolerances)
+        return integrate_attitude(
+            self.follower, joints, self.quaternion, self.h_cm, dense=self.pointed, tolerances=tolerances
+        )
 
     def shortfall(self, joints: RestToRestTrajectory, solution, buffer_deg: float) -> np.ndarray:
         """Per pointing cone, its shortfall [rad] below ``buffer_deg`` along the motion (empty without cones)."""
@@ -433,8 +475,16 @@ class _Search:
         key = (count, duration)
         if key not in self._batches:
             self._batches.clear()
-            self._batches[key] = BatchedAttitude(self.follower.robot, self.q_from, self.q_end, count, duration, self.quaternion, self.h_cm,
-                                                 batch_model=self._batch_model)
+            self._batches[key] = BatchedAttitude(
+                self.follower.robot,
+                self.q_from,
+                self.q_end,
+                count,
+                duration,
+                self.quaternion,
+                self.h_cm,
+                batch_model=self._batch_model,
+            )
             self._batch_model = self._batches[key].bm
         return self._batches[key]
 
@@ -445,7 +495,11 @@ class _Search:
         result = self.batch(C.shape[1] // self.q_from.size, duration).solve(C)
         if self.planar:
             theta = np.unwrap(2.0 * np.arctan2(result.quaternions[..., 2], result.quaternions[..., 3]), axis=1)[:, -1]
-            errors = (theta - self.wrap)[:, None] if self.wrap is not None else np.array([attitude_error(self.target, e, True) for e in result.end])
+            errors = (
+                (theta - self.wrap)[:, None]
+                if self.wrap is not None
+                else np.array([attitude_error(self.target, e, True) for e in result.end])
+            )
         else:
             theta = None
             errors = np.array([attitude_error(self.target, e, False) for e in result.end])
@@ -455,7 +509,9 @@ class _Search:
         gap = np.max(np.maximum(lower - q, q - upper), axis=1)
         if self.pointed:
             P, G = result.quaternions.shape[:2]
-            margins = margins_deg(self.follower.pointing, rotation_matrices(result.quaternions.reshape(-1, 4))).reshape(P, G, -1)
+            margins = margins_deg(self.follower.pointing, rotation_matrices(result.quaternions.reshape(-1, 4))).reshape(
+                P, G, -1
+            )
         else:
             margins = np.zeros(result.quaternions.shape[:2] + (0,))
         return _Candidates(errors, gap, margins, theta)
@@ -472,12 +528,19 @@ class _Search:
         hinge = np.radians(np.maximum(0.0, POINTING_BUFFER_DEG - found.margins))  # (P, G, cones)
         short = np.swapaxes(hinge, 1, 2).reshape(C.shape[0], -1) / np.sqrt(max(hinge.shape[1], 1))
         beyond = LIMIT_WEIGHT * np.maximum(0.0, np.abs(C) - COEFFICIENT_BOUND)
-        parts = [found.errors, LIMIT_WEIGHT * np.maximum(0.0, found.gap + LIMIT_BUFFER), POINTING_WEIGHT * short, beyond]
+        parts = [
+            found.errors,
+            LIMIT_WEIGHT * np.maximum(0.0, found.gap + LIMIT_BUFFER),
+            POINTING_WEIGHT * short,
+            beyond,
+        ]
         if regulariser:
             parts.append(regulariser * C)
         return np.concatenate(parts, axis=1), found
 
-    def fit(self, c0: np.ndarray, duration: float, regulariser: float, good_enough: float, evaluations: int) -> np.ndarray:
+    def fit(
+        self, c0: np.ndarray, duration: float, regulariser: float, good_enough: float, evaluations: int
+    ) -> np.ndarray:
         """Levenberg–Marquardt from c0 with the Jacobian of one batch (forward differences, step :data:`SEARCH_STEP`);
         ends early (:class:`_Converged`) at an attitude error below ``good_enough`` [rad] with every limit met."""
 
@@ -495,8 +558,17 @@ class _Search:
             return ((rows[1:] - rows[0]) / steps[:, None]).T
 
         try:
-            return least_squares(residual, c0, jac=jacobian, method="lm", x_scale=1.0, xtol=STALL_TOLERANCE, ftol=STALL_TOLERANCE, gtol=1e-12,
-                                 max_nfev=evaluations).x
+            return least_squares(
+                residual,
+                c0,
+                jac=jacobian,
+                method="lm",
+                x_scale=1.0,
+                xtol=STALL_TOLERANCE,
+                ftol=STALL_TOLERANCE,
+                gtol=1e-12,
+                max_nfev=evaluations,
+            ).x
         except _Converged as done:
             return done.coefficients
 
@@ -505,7 +577,9 @@ class _Search:
         if time.monotonic() - self.started > SEARCH_BUDGET_S:
             raise _OutOfTime()
 
-    def ranked(self, starts: list[np.ndarray], count: int, duration: float, rng: np.random.Generator) -> list[np.ndarray]:
+    def ranked(
+        self, starts: list[np.ndarray], count: int, duration: float, rng: np.random.Generator
+    ) -> list[np.ndarray]:
         """``starts`` and the :data:`RANDOM_STARTS` best of :data:`SCREENED` seeded random coefficient vectors
         (normal, standard deviations :data:`SCREEN_SCALES` [rad] in turn), best first by the norm of their
         residual: one batch, where a start drawn at random would cost a whole least-squares run to judge. Large
@@ -513,8 +587,12 @@ class _Search:
         size = self.q_from.size * count
         scales = np.resize(np.asarray(SCREEN_SCALES, dtype=float), SCREENED)[:, None]
         C = np.vstack([np.array(starts).reshape(-1, size), rng.normal(size=(SCREENED, size)) * scales])
-        score = np.concatenate([np.linalg.norm(self.residual_rows(C[i: i + SCREEN_BATCH], duration, REGULARISER)[0], axis=1)
-                                for i in range(0, C.shape[0], SCREEN_BATCH)])
+        score = np.concatenate(
+            [
+                np.linalg.norm(self.residual_rows(C[i : i + SCREEN_BATCH], duration, REGULARISER)[0], axis=1)
+                for i in range(0, C.shape[0], SCREEN_BATCH)
+            ]
+        )
         fixed = len(starts)
         chosen = list(range(fixed)) + [fixed + i for i in np.argsort(score[fixed:])[:RANDOM_STARTS]]
         return [C[i] for i in sorted(chosen, key=lambda i: score[i])]
@@ -543,7 +621,9 @@ class _Search:
         if self.progress is not None:
             self.progress(f"[{time.monotonic() - self.started:6.1f} s] {message}")
 
-    def solve(self, duration: float, warm: np.ndarray | None = None, polish: bool = True) -> tuple[np.ndarray, float, float]:
+    def solve(
+        self, duration: float, warm: np.ndarray | None = None, polish: bool = True
+    ) -> tuple[np.ndarray, float, float]:
         """Coefficients (N×K) that meet the tolerance inside the joint limits (polished unless ``polish`` is
         False), or the best found, with its (attitude error, limit excursion). At :data:`SEARCH_BUDGET_S` the
         search stops with the best so far (``out_of_time`` is then set)."""
@@ -569,21 +649,29 @@ class _Search:
             for index, (c0, wrap) in enumerate(runs):
                 self.wrap = wrap
                 try:
-                    c = self.fit(c0, duration, REGULARISER, SEARCH_GOAL * self.tolerance, MAX_EVALUATIONS * (c0.size + 1))
+                    c = self.fit(
+                        c0, duration, REGULARISER, SEARCH_GOAL * self.tolerance, MAX_EVALUATIONS * (c0.size + 1)
+                    )
                 except _OutOfTime:
                     self.out_of_time = True
                     break
                 finally:
                     self.wrap = None
                 err, excess = self.error(c, duration)
-                self.say(f"{count} coefficients per joint, start {index + 1}/{len(runs)}: attitude error "
-                         f"{np.degrees(err):.4g}°, {'limit' if self.pointed else 'joint-limit'} excursion {excess:.3g} rad")
+                self.say(
+                    f"{count} coefficients per joint, start {index + 1}/{len(runs)}: attitude error "
+                    f"{np.degrees(err):.4g}°, {'limit' if self.pointed else 'joint-limit'} excursion {excess:.3g} rad"
+                )
                 score = err + LIMIT_WEIGHT * excess
                 if best is None or score < best[0]:
                     best = (score, c.reshape(n, count), err, excess)
                 if err <= self.tolerance and excess == 0.0:
                     c, err = self.refine(c, duration, err)
-                    return self.polish(c.reshape(n, count), duration, err) if polish else (c.reshape(n, count), err, excess)
+                    return (
+                        self.polish(c.reshape(n, count), duration, err)
+                        if polish
+                        else (c.reshape(n, count), err, excess)
+                    )
             if self.out_of_time or not runs:
                 self.out_of_time = True
                 break
@@ -645,7 +733,10 @@ class _Search:
 
 # -- the full state, torques and checks ------------------------------------------------------------------------
 
-def sample_motion(follower: PathFollower, joints: RestToRestTrajectory, quaternion: np.ndarray, h_cm: np.ndarray, samples: int) -> tuple[Trajectory, np.ndarray, float, float]:
+
+def sample_motion(
+    follower: PathFollower, joints: RestToRestTrajectory, quaternion: np.ndarray, h_cm: np.ndarray, samples: int
+) -> tuple[Trajectory, np.ndarray, float, float]:
     """(trajectory, joint torques K×N, largest base wrench, momentum drift) of the manoeuvre on ``samples`` times.
 
     The free-floating state at each time: base position for the CM at the origin, base linear velocity for zero
@@ -661,7 +752,11 @@ def sample_motion(follower: PathFollower, joints: RestToRestTrajectory, quaterni
     quats = solution.sol(times).T
     quats /= np.linalg.norm(quats, axis=1)[:, None]
     omegas, ee = np.empty((samples, 3)), np.empty((samples, 3))
-    configurations, velocities, accelerations = np.empty((samples, model.nq)), np.empty((samples, model.nv)), np.empty((samples, model.nv))
+    configurations, velocities, accelerations = (
+        np.empty((samples, model.nq)),
+        np.empty((samples, model.nv)),
+        np.empty((samples, model.nv)),
+    )
     drift = 0.0
     for k in range(samples):
         omegas[k] = base_angular_velocity(follower, qs[k], qdots[k], att.rotation_matrix(quats[k]), h_cm)
@@ -678,21 +773,33 @@ def sample_motion(follower: PathFollower, joints: RestToRestTrajectory, quaterni
             h, expected = h[2:], expected[2:]
         drift = max(drift, float(np.linalg.norm(h - expected)))
     trajectory = Trajectory(
-        times=times, fractions=times / joints.duration, joint_angles=qs, joint_rates=qdots, joint_accelerations=qddots,
-        quaternions=quats, base_angular_velocity=omegas, ee=ee, configurations=configurations, velocities=velocities,
+        times=times,
+        fractions=times / joints.duration,
+        joint_angles=qs,
+        joint_rates=qdots,
+        joint_accelerations=qddots,
+        quaternions=quats,
+        base_angular_velocity=omegas,
+        ee=ee,
+        configurations=configurations,
+        velocities=velocities,
         accelerations=accelerations,
     )
     forces = inverse_dynamics(model, trajectory)
     return trajectory, forces[:, ARM_V].copy(), float(np.max(np.abs(forces[:, :6]))), drift
 
 
-def _peaks(follower: PathFollower, joints: RestToRestTrajectory, quaternion: np.ndarray, h_cm: np.ndarray, samples: int) -> tuple[float, float]:
+def _peaks(
+    follower: PathFollower, joints: RestToRestTrajectory, quaternion: np.ndarray, h_cm: np.ndarray, samples: int
+) -> tuple[float, float]:
     """(largest |q̇| [rad/s], largest |τ| [N m]) of the manoeuvre."""
     trajectory, torques, _, _ = sample_motion(follower, joints, quaternion, h_cm, samples)
     return float(np.max(np.abs(trajectory.joint_rates))), float(np.max(np.abs(torques)))
 
 
-def _limit_duration(duration: float, rate: float, torque: float, max_rate: float | None, max_torque: float | None) -> float:
+def _limit_duration(
+    duration: float, rate: float, torque: float, max_rate: float | None, max_torque: float | None
+) -> float:
     """The shortest duration [s] that meets the limits, by the 1/T (rates) and 1/T² (torques) scalings."""
     needed = []
     if max_rate is not None:
@@ -704,17 +811,23 @@ def _limit_duration(duration: float, rate: float, torque: float, max_rate: float
 
 # -- the manoeuvre ---------------------------------------------------------------------------------------------
 
+
 def check_joint_angles(follower: PathFollower, joint_angles, what: str = "the start joint angles") -> np.ndarray:
     """``joint_angles`` as an array of the arm's N finite angles inside the URDF's limits, or an InputValueError."""
     robot = follower.robot
     q = np.asarray(joint_angles, dtype=float).reshape(-1)
     if q.size != robot.dof or not np.all(np.isfinite(q)):
-        raise InputValueError(f"{what} need {robot.dof} finite joint angles [rad], got {np.round(q, 6).tolist()[:12]}", option="from_q")
+        raise InputValueError(
+            f"{what} need {robot.dof} finite joint angles [rad], got {np.round(q, 6).tolist()[:12]}", option="from_q"
+        )
     lower, upper = robot.model.lowerPositionLimit[ARM_Q], robot.model.upperPositionLimit[ARM_Q]
     outside = [i for i in range(q.size) if not lower[i] <= q[i] <= upper[i]]
     if outside:
         i = outside[0]
-        raise InputValueError(f"{what}: q{i + 1} = {q[i]:.6g} rad is outside the joint limits [{lower[i]:.6g}, {upper[i]:.6g}] rad", option="from_q")
+        raise InputValueError(
+            f"{what}: q{i + 1} = {q[i]:.6g} rad is outside the joint limits [{lower[i]:.6g}, {upper[i]:.6g}] rad",
+            option="from_q",
+        )
     return q
 
 
@@ -746,11 +859,16 @@ def plan_reorientation(
     follower = problem.follower
     robot = follower.robot
     if not (np.isfinite(tolerance_deg) and tolerance_deg > 0.0):
-        raise InputValueError(f"the attitude tolerance must be a positive number of degrees, got {tolerance_deg}", option="tolerance")
+        raise InputValueError(
+            f"the attitude tolerance must be a positive number of degrees, got {tolerance_deg}", option="tolerance"
+        )
     for name, value in (("max rate", max_rate), ("max torque", max_torque), ("duration", duration)):
         if value is not None and not (np.isfinite(value) and value > 0.0):
             raise InputValueError(f"the {name} must be a positive number, got {value}")
-    quaternion, target = att.check_quaternion(quaternion, "start attitude"), att.check_quaternion(target, "target attitude")
+    quaternion, target = (
+        att.check_quaternion(quaternion, "start attitude"),
+        att.check_quaternion(target, "target attitude"),
+    )
     h_cm = np.asarray(follower.h_cm, dtype=float)
     if from_q is None:
         q_from = problem.start_joint_angles(quaternion)
@@ -769,7 +887,9 @@ def plan_reorientation(
     if replan:
         for _ in range(DURATION_ROUNDS):
             rate, torque = _peaks(follower, search.joints(c, T), quaternion, h_cm, samples)
-            if (max_rate is None or rate <= LIMIT_SLACK * max_rate) and (max_torque is None or torque <= LIMIT_SLACK * max_torque):
+            if (max_rate is None or rate <= LIMIT_SLACK * max_rate) and (
+                max_torque is None or torque <= LIMIT_SLACK * max_torque
+            ):
                 break
             T = DURATION_OVERSHOOT * _limit_duration(T, rate, torque, max_rate, max_torque)
             check_drift(follower, q_from, quaternion, h_cm, T)
@@ -792,15 +912,29 @@ def plan_reorientation(
     fraction = follower.check_on_path(q_end, end_quaternion)
     then = follower.follow(q_end, end_quaternion, start_fraction=fraction)
     return ReorientResult(
-        planar=robot.planar, from_q=q_from, from_quaternion=quaternion, from_ee=follower.ee_inertial(q_from, quaternion),
-        target_quaternion=target, tolerance_deg=float(tolerance_deg), end_q=q_end, end_quaternion=end_quaternion,
+        planar=robot.planar,
+        from_q=q_from,
+        from_quaternion=quaternion,
+        from_ee=follower.ee_inertial(q_from, quaternion),
+        target_quaternion=target,
+        tolerance_deg=float(tolerance_deg),
+        end_q=q_end,
+        end_quaternion=end_quaternion,
         end_ee=follower.ee_inertial(q_end, end_quaternion),
         attitude_error_deg=float(np.degrees(np.linalg.norm(attitude_error(target, end_quaternion, False)))),
-        joints=joints, trajectory=trajectory, torques=torques, base_wrench_max=wrench,
-        joint_limit_violation=follower.joint_limit_violation(trajectory.joint_angles), momentum_drift=drift, h_cm=h_cm,
-        then=then, evaluations=search.evaluations, seconds=time.monotonic() - started,
+        joints=joints,
+        trajectory=trajectory,
+        torques=torques,
+        base_wrench_max=wrench,
+        joint_limit_violation=follower.joint_limit_violation(trajectory.joint_angles),
+        momentum_drift=drift,
+        h_cm=h_cm,
+        then=then,
+        evaluations=search.evaluations,
+        seconds=time.monotonic() - started,
         limits={"max_rate": max_rate, "max_torque": max_torque},
-        pointing=pointing_summary(follower.pointing, margins, trajectory.fractions), pointing_margins=margins,
+        pointing=pointing_summary(follower.pointing, margins, trajectory.fractions),
+        pointing_margins=margins,
     )
 
 
@@ -811,7 +945,8 @@ def check_pointing(follower: PathFollower, quaternion: np.ndarray, what: str) ->
         if margin < 0.0:
             raise InputValueError(
                 f"{what} {np.round(quaternion, 4).tolist()} is outside the pointing limit {constraint.describe()} (by {-margin:.3g}°); "
-                "an arm-only manoeuvre must keep every cone all the way, so choose an attitude inside it", option="target",
+                "an arm-only manoeuvre must keep every cone all the way, so choose an attitude inside it",
+                option="target",
             )
 
 
@@ -822,11 +957,14 @@ def _raise_if_outside(follower: PathFollower, margins: np.ndarray, fractions: np
         if margins[k, c] < 0.0:
             raise ManoeuvreNotFound(
                 f"no arm-only manoeuvre found inside the pointing limit {constraint.describe()}{stopped}: the best leaves it by "
-                f"{-margins[k, c]:.3g}° at {fractions[k]:.3f} of the way; widen the cone or choose a nearer target", option="target",
+                f"{-margins[k, c]:.3g}° at {fractions[k]:.3f} of the way; widen the cone or choose a nearer target",
+                option="target",
             )
 
 
-def _raise_if_missed(err: float, excess: float, tolerance_deg: float, c: np.ndarray, search: _Search, duration: float) -> None:
+def _raise_if_missed(
+    err: float, excess: float, tolerance_deg: float, c: np.ndarray, search: _Search, duration: float
+) -> None:
     stopped = f" (the search stopped at its {SEARCH_BUDGET_S:g} s budget)" if search.out_of_time else ""
     if excess > 0.0 and search.pointed:
         joints = search.joints(c, duration)
@@ -846,18 +984,27 @@ def _raise_if_missed(err: float, excess: float, tolerance_deg: float, c: np.ndar
         )
 
 
-def _raise_if_over(trajectory: Trajectory, torques: np.ndarray, max_rate: float | None, max_torque: float | None, duration: float, fixed: bool) -> None:
+def _raise_if_over(
+    trajectory: Trajectory,
+    torques: np.ndarray,
+    max_rate: float | None,
+    max_torque: float | None,
+    duration: float,
+    fixed: bool,
+) -> None:
     rate, torque = float(np.max(np.abs(trajectory.joint_rates))), float(np.max(np.abs(torques)))
     how = "give a longer duration" if fixed else "the search could not meet it"
     if max_rate is not None and rate > max_rate * (1.0 + 1e-6):
         raise ManoeuvreNotFound(
             f"the joint-rate limit binds: the manoeuvre in {duration:.6g} s needs |q̇| up to {rate:.4g} rad/s > {max_rate:g} rad/s; "
-            f"raise the max rate or {how}", option="limits"
+            f"raise the max rate or {how}",
+            option="limits",
         )
     if max_torque is not None and torque > max_torque * (1.0 + 1e-6):
         raise ManoeuvreNotFound(
             f"the joint-torque limit binds: the manoeuvre in {duration:.6g} s needs |τ| up to {torque:.4g} N m > {max_torque:g} N m; "
-            f"raise the max torque or {how}", option="limits"
+            f"raise the max torque or {how}",
+            option="limits",
         )
 
 
@@ -870,7 +1017,10 @@ def recommended_target(problem, progress: bool = False) -> tuple[np.ndarray, flo
     if not recommended:
         cones = problem.follower.pointing
         under = f" under the pointing limits ({'; '.join(c.describe() for c in cones)})" if cones else ""
-        raise ManoeuvreNotFound(f"the plan recommends no start (no admissible initial attitude was found{under}); give the target attitude", option="target")
+        raise ManoeuvreNotFound(
+            f"the plan recommends no start (no admissible initial attitude was found{under}); give the target attitude",
+            option="target",
+        )
     if "theta0_deg" in recommended:
         target = att.planar_quaternion(np.radians(recommended["theta0_deg"]))
     else:
@@ -907,7 +1057,9 @@ def reorient_problem(
     robustness radius sets the default tolerance (:func:`default_tolerance_deg`; 1° for a given target).
     """
     if tolerance_deg is not None and not (np.isfinite(tolerance_deg) and tolerance_deg > 0.0):
-        raise InputValueError(f"the attitude tolerance must be a positive number of degrees, got {tolerance_deg}", option="tolerance")
+        raise InputValueError(
+            f"the attitude tolerance must be a positive number of degrees, got {tolerance_deg}", option="tolerance"
+        )
     if from_quaternion is not None:
         from_quaternion = att.check_quaternion(from_quaternion, "start quaternion")
     if to_quaternion is not None:
@@ -921,6 +1073,14 @@ def reorient_problem(
         target, radius = problem.attitude(to_theta0_deg, to_quaternion), None
     tolerance = default_tolerance_deg(radius) if tolerance_deg is None else float(tolerance_deg)
     return plan_reorientation(
-        problem, quaternion, target, tolerance, from_q=from_q, max_rate=max_rate, max_torque=max_torque, duration=duration,
-        samples=DEFAULT_SAMPLES if samples is None else samples, progress=progress,
+        problem,
+        quaternion,
+        target,
+        tolerance,
+        from_q=from_q,
+        max_rate=max_rate,
+        max_torque=max_torque,
+        duration=duration,
+        samples=DEFAULT_SAMPLES if samples is None else samples,
+        progress=progress,
     )

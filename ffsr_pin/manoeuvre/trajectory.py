@@ -22,7 +22,6 @@ from numpy.polynomial import Polynomial
 from numpy.polynomial import legendre as leg
 from numpy.polynomial.polynomial import polyval
 
-
 BLEND = Polynomial([0.0, 0.0, 0.0, 10.0, -15.0, 6.0])
 """s(τ): the quintic rest-to-rest blend."""
 
@@ -49,7 +48,7 @@ class RestToRestTrajectory:
     duration: float
 
     @classmethod
-    def make(cls, q_from, q_end, coefficients, duration: float) -> "RestToRestTrajectory":
+    def make(cls, q_from, q_end, coefficients, duration: float) -> RestToRestTrajectory:
         q_from, q_end = np.asarray(q_from, dtype=float), np.asarray(q_end, dtype=float)
         coefficients = np.asarray(coefficients, dtype=float).reshape(q_from.size, -1)
         return cls(q_from, q_end, coefficients, float(duration))
@@ -101,6 +100,6 @@ class RestToRestTrajectory:
         P, dP, _ = self._polynomials
         return np.vstack([P, np.pad(dP, ((0, 0), (0, 1)))])
 
-    def with_duration(self, duration: float) -> "RestToRestTrajectory":
+    def with_duration(self, duration: float) -> RestToRestTrajectory:
         """The same path in joint space, run in ``duration`` [s] (rates scale as 1/T, accelerations as 1/T²)."""
         return RestToRestTrajectory(self.q_from, self.q_end, self.coefficients, float(duration))

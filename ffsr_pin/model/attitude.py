@@ -64,7 +64,12 @@ def quaternion_rate(quaternion: np.ndarray, omega_base: np.ndarray) -> np.ndarra
     e1, e2, e3 = eps
     w1, w2, w3 = omega_base
     return 0.5 * np.array(
-        [e2 * w3 - e3 * w2 + n * w1, e3 * w1 - e1 * w3 + n * w2, e1 * w2 - e2 * w1 + n * w3, -(e1 * w1 + e2 * w2 + e3 * w3)]
+        [
+            e2 * w3 - e3 * w2 + n * w1,
+            e3 * w1 - e1 * w3 + n * w2,
+            e1 * w2 - e2 * w1 + n * w3,
+            -(e1 * w1 + e2 * w2 + e3 * w3),
+        ]
     )
 
 

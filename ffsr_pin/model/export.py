@@ -20,7 +20,7 @@ EXPORT_MARKER = "written by ffsr info (a self-contained free-floating robot: loa
 
 def _absolute_mesh(filename: str, urdf_dir: Path, package_dirs: list[str], link: str) -> str:
     if filename.startswith("package://"):
-        relative = filename[len("package://"):]
+        relative = filename[len("package://") :]
         for folder in package_dirs:
             candidate = Path(folder) / relative
             if candidate.is_file():
@@ -29,8 +29,10 @@ def _absolute_mesh(filename: str, urdf_dir: Path, package_dirs: list[str], link:
             parts = Path(relative).parts
             if len(parts) > 1 and Path(folder).name == parts[0] and (Path(folder).joinpath(*parts[1:])).is_file():
                 return str(Path(folder).joinpath(*parts[1:]).resolve())
-        raise RobotError(f"link {link!r}: the mesh {filename} is in none of the package folders ({', '.join(package_dirs)})")
-    plain = filename[len("file://"):] if filename.startswith("file://") else filename
+        raise RobotError(
+            f"link {link!r}: the mesh {filename} is in none of the package folders ({', '.join(package_dirs)})"
+        )
+    plain = filename[len("file://") :] if filename.startswith("file://") else filename
     return str((urdf_dir / plain).resolve())
 
 
@@ -39,8 +41,13 @@ def self_contained_urdf(text: str, urdf_dir: Path, package_dirs: list[str]) -> s
     import yourdfpy
     from lxml import etree
 
-    robot = yourdfpy.URDF.load(io.BytesIO(text.encode("utf-8")), build_scene_graph=False, load_meshes=False,
-                               load_collision_meshes=False, filename_handler=lambda name: name)
+    robot = yourdfpy.URDF.load(
+        io.BytesIO(text.encode("utf-8")),
+        build_scene_graph=False,
+        load_meshes=False,
+        load_collision_meshes=False,
+        filename_handler=lambda name: name,
+    )
     for link in robot.robot.links:
         for element in list(link.visuals) + list(link.collisions):
             mesh = element.geometry.mesh if element.geometry is not None else None

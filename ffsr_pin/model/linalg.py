@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import numpy as np
 
-
 # Cofactor C_ij = M[i+1, j+1] M[i+2, j+2] − M[i+1, j+2] M[i+2, j+1] (indices mod 3) of a 3×3 matrix.
 _NEXT = (np.arange(3) + 1) % 3
 _AFTER = (np.arange(3) + 2) % 3
@@ -34,7 +33,11 @@ def det_small(matrix: np.ndarray) -> float:
         return float(matrix[0, 0] * matrix[1, 1] - matrix[0, 1] * matrix[1, 0])
     if n == 3:
         c0, c1, c2 = matrix[:, 0], matrix[:, 1], matrix[:, 2]
-        return float(c0[0] * (c1[1] * c2[2] - c1[2] * c2[1]) - c1[0] * (c0[1] * c2[2] - c0[2] * c2[1]) + c2[0] * (c0[1] * c1[2] - c0[2] * c1[1]))
+        return float(
+            c0[0] * (c1[1] * c2[2] - c1[2] * c2[1])
+            - c1[0] * (c0[1] * c2[2] - c0[2] * c2[1])
+            + c2[0] * (c0[1] * c1[2] - c0[2] * c1[1])
+        )
     return float(np.linalg.det(matrix))
 
 

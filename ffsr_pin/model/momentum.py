@@ -109,8 +109,13 @@ class MomentumModel:
         v0_map = -self._inverse_mass * lin[:, 3:]
         J_rel = J_ee[:, 3:] + J_ee[:, :3] @ v0_map  # end-effector velocity relative to the fixed CM
         return MomentumTerms(
-            D=ang[:, BASE_ANGULAR_V].copy(), Dq=ang[:, ARM_V].copy(), J11=J_rel[:, :3], J12=J_rel[:, 3:], ee=ee.copy(),
-            Jw12=J_full[3:, ARM_V].copy(), ee_rotation=placement.rotation.copy(),
+            D=ang[:, BASE_ANGULAR_V].copy(),
+            Dq=ang[:, ARM_V].copy(),
+            J11=J_rel[:, :3],
+            J12=J_rel[:, 3:],
+            ee=ee.copy(),
+            Jw12=J_full[3:, ARM_V].copy(),
+            ee_rotation=placement.rotation.copy(),
         )
 
     def terms(self, joint_angles: np.ndarray) -> MomentumTerms:
@@ -119,20 +124,34 @@ class MomentumModel:
         if self.robot.planar:
             h, w, v = self.h_rows, self.w_cols, self.v_rows
             full = MomentumTerms(
-                D=full.D[h, w], Dq=full.Dq[h], J11=full.J11[v, w], J12=full.J12[v], ee=full.ee,
-                Jw12=full.Jw12[w], ee_rotation=full.ee_rotation,
+                D=full.D[h, w],
+                Dq=full.Dq[h],
+                J11=full.J11[v, w],
+                J12=full.J12[v],
+                ee=full.ee,
+                Jw12=full.Jw12[w],
+                ee_rotation=full.ee_rotation,
             )
         if not self.orientation_task:
             return full
         identity = np.eye(full.D.shape[1])  # ω_E = ω0 + Jw12 q̇
         return MomentumTerms(
-            D=full.D, Dq=full.Dq, J11=np.vstack([full.J11, identity]), J12=np.vstack([full.J12, full.Jw12]),
-            ee=full.ee, Jw12=full.Jw12, ee_rotation=full.ee_rotation,
+            D=full.D,
+            Dq=full.Dq,
+            J11=np.vstack([full.J11, identity]),
+            J12=np.vstack([full.J12, full.Jw12]),
+            ee=full.ee,
+            Jw12=full.Jw12,
+            ee_rotation=full.ee_rotation,
         )
 
-    def task_velocity_in_base(self, R0: np.ndarray, ee_velocity: np.ndarray, ee_angular_velocity: np.ndarray | None = None) -> np.ndarray:
+    def task_velocity_in_base(
+        self, R0: np.ndarray, ee_velocity: np.ndarray, ee_angular_velocity: np.ndarray | None = None
+    ) -> np.ndarray:
         """The task's right-hand side R0ᵀ ṙ_E (and R0ᵀ ω_E for a pose task), sliced to the task rows."""
-        linear = R0.T @ (ee_velocity if ee_velocity.size == 3 else np.concatenate([ee_velocity, np.zeros(3 - ee_velocity.size)]))
+        linear = R0.T @ (
+            ee_velocity if ee_velocity.size == 3 else np.concatenate([ee_velocity, np.zeros(3 - ee_velocity.size)])
+        )
         if not self.orientation_task:
             return linear[self.v_rows]
         angular = R0.T @ (np.zeros(3) if ee_angular_velocity is None else ee_angular_velocity)
@@ -218,7 +237,9 @@ def solve_rates(
     return Rates(omega=r_omega / r, qdot=r_qdot / r)
 
 
-def singularity_measure(mm: MomentumModel, name: str, joint_angles: np.ndarray, terms: MomentumTerms | None = None) -> float:
+def singularity_measure(
+    mm: MomentumModel, name: str, joint_angles: np.ndarray, terms: MomentumTerms | None = None
+) -> float:
     """A scalar that vanishes at a dynamic singularity: the registered measure ``name`` (see :mod:`ffsr_pin.model.measures`).
 
     - ``augmented``: det A (eq 5); for a planar system the paper's S(q1, q2) of eq (12).

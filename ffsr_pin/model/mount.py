@@ -44,8 +44,8 @@ WIDE_LIMIT = 1.0e3
 """[rad] limits given to a continuous joint turned revolute (Pinocchio's continuous joint has 2 coordinates)."""
 
 
-
 # -- configuration (parsed by ffsr_pin.config) ------------------------------------------------------------------
+
 
 def parse_mount_config(config: Config) -> tuple[BaseSpec, ArmSpec]:
     """The ``base:`` and ``arm:`` sections, as :func:`ffsr_pin.config.parse_mount` validated them."""
@@ -55,6 +55,7 @@ def parse_mount_config(config: Config) -> tuple[BaseSpec, ArmSpec]:
 
 
 # -- composition ------------------------------------------------------------------------------------------------
+
 
 def _transform(xyz: np.ndarray, rpy: np.ndarray) -> np.ndarray:
     """The homogeneous transform of a URDF origin (rpy: R = Rz(yaw) Ry(pitch) Rx(roll))."""
@@ -82,13 +83,15 @@ def _joint_motion(joint, value: float) -> np.ndarray:
 
 def _read_arm(path: Path):
     """The arm URDF parsed by yourdfpy, with a clean error for a file that is not XML or not a URDF."""
-    from lxml import etree
     import yourdfpy
+    from lxml import etree
 
     try:
         root = etree.parse(str(path)).getroot()
     except etree.XMLSyntaxError as error:
-        raise RobotError(f"{path}: not a valid URDF (XML error: {error.msg if hasattr(error, 'msg') else error})") from None
+        raise RobotError(
+            f"{path}: not a valid URDF (XML error: {error.msg if hasattr(error, 'msg') else error})"
+        ) from None
     if root.tag != "robot":
         raise RobotError(f"{path}: not a valid URDF (the top element is <{root.tag}>, not <robot>)")
     logger = logging.getLogger("yourdfpy")
@@ -97,7 +100,9 @@ def _read_arm(path: Path):
     try:
         return yourdfpy.URDF.load(str(path), build_scene_graph=False, load_meshes=False, load_collision_meshes=False)
     except Exception as error:  # yourdfpy raises assorted types on a broken <robot>
-        raise RobotError(f"{path}: not a valid URDF ({type(error).__name__}: {str(error).splitlines()[0] if str(error) else ''})") from None
+        raise RobotError(
+            f"{path}: not a valid URDF ({type(error).__name__}: {str(error).splitlines()[0] if str(error) else ''})"
+        ) from None
     finally:
         logger.setLevel(level)
 
@@ -111,7 +116,9 @@ def _choose_root(robot, requested: str | None, path: Path) -> str:
     children = {joint.child for joint in robot.joints}
     roots = [name for name in links if name not in children]
     if len(roots) != 1:
-        raise RobotError(f"{path}: the URDF has {len(roots)} root links ({', '.join(roots)}); name one in arm.root_link")
+        raise RobotError(
+            f"{path}: the URDF has {len(roots)} root links ({', '.join(roots)}); name one in arm.root_link"
+        )
     root = roots[0]
     by_name = {link.name: link for link in robot.links}
     # A fixed-base arm often hangs from a massless 'world' link by a fixed joint: start below it.
@@ -128,14 +135,14 @@ def _choose_root(robot, requested: str | None, path: Path) -> str:
 def _mesh_filename(filename: str, urdf_dir: Path, package_dirs: list[str], link: str, source: Path) -> str:
     """A mesh path that still resolves from the composed URDF: package:// kept (checked), others made absolute."""
     if filename.startswith("package://"):
-        relative = filename[len("package://"):]
+        relative = filename[len("package://") :]
         if any((Path(d) / relative).is_file() for d in package_dirs):
             return filename
         raise RobotError(
             f"{source}: link {link!r} names the mesh {filename}, which is not in any package folder "
             f"({', '.join(package_dirs)}); install the package or fix the path"
         )
-    plain = filename[len("file://"):] if filename.startswith("file://") else filename
+    plain = filename[len("file://") :] if filename.startswith("file://") else filename
     resolved = (urdf_dir / plain).resolve()
     if not resolved.is_file():
         raise RobotError(f"{source}: link {link!r} names the mesh {filename}, which does not exist ({resolved})")
@@ -170,7 +177,9 @@ def compose_urdf(base: BaseSpec, arm: ArmSpec, relative_to: Path, source: str = 
     joints = [joint for joint in parsed.joints if joint.parent in keep and joint.child in keep]
     names = {link.name for link in links} | {joint.name for joint in joints}
     if base.name in names:
-        raise ConfigError(f"{where}base.name {base.name!r} is already a link or joint of {arm_path}; choose another base.name")
+        raise ConfigError(
+            f"{where}base.name {base.name!r} is already a link or joint of {arm_path}; choose another base.name"
+        )
     unknown = sorted(set(arm.locked_joints) - {joint.name for joint in joints})
     if unknown:
         raise ConfigError(
@@ -196,7 +205,9 @@ def compose_urdf(base: BaseSpec, arm: ArmSpec, relative_to: Path, source: str = 
                 f"freeze it with arm.locked_joints: [{joint.name}]"
             )
         if joint.mimic is not None:
-            raise RobotError(f"{arm_path}: joint {joint.name!r} mimics {joint.mimic.joint!r}; freeze it with arm.locked_joints")
+            raise RobotError(
+                f"{arm_path}: joint {joint.name!r} mimics {joint.mimic.joint!r}; freeze it with arm.locked_joints"
+            )
 
     urdf_dir = arm_path.parent
     for link in links:
@@ -216,9 +227,22 @@ def compose_urdf(base: BaseSpec, arm: ArmSpec, relative_to: Path, source: str = 
                 material=yu.Material(name="spacecraft_gold", color=yu.Color(rgba=np.array([0.8, 0.65, 0.25, 1.0]))),
             )
         )
-    mount = yu.Joint(name=f"{base.name}_mount", type="fixed", parent=base.name, child=root, origin=_transform(base.mount_xyz, base.mount_rpy))
-    composed = yu.Robot(name=f"{parsed.name}_on_{base.name}", links=[base_link] + links, joints=[mount] + joints, materials=parsed.materials)
-    writer = yourdfpy.URDF(robot=composed, build_scene_graph=False, load_meshes=False, filename_handler=lambda name: name)
+    mount = yu.Joint(
+        name=f"{base.name}_mount",
+        type="fixed",
+        parent=base.name,
+        child=root,
+        origin=_transform(base.mount_xyz, base.mount_rpy),
+    )
+    composed = yu.Robot(
+        name=f"{parsed.name}_on_{base.name}",
+        links=[base_link] + links,
+        joints=[mount] + joints,
+        materials=parsed.materials,
+    )
+    writer = yourdfpy.URDF(
+        robot=composed, build_scene_graph=False, load_meshes=False, filename_handler=lambda name: name
+    )
     from lxml import etree
 
     tree = writer.write_xml()
@@ -254,7 +278,11 @@ def robot_from_config(config: Config, load_visuals: bool = False) -> FreeFloatin
         raise RobotError(f"{config.source}: the arm {arm.urdf} on the base: {error}") from None
     if load_visuals:
         try:
-            robot.visual_model = pin.buildGeomFromUrdfString(robot.model, text, pin.GeometryType.VISUAL, package_dirs=package_dirs)
+            robot.visual_model = pin.buildGeomFromUrdfString(
+                robot.model, text, pin.GeometryType.VISUAL, package_dirs=package_dirs
+            )
         except (RuntimeError, ValueError) as error:
-            raise RobotError(f"{source}: cannot load its visual geometry ({str(error).strip().splitlines()[0]})") from None
+            raise RobotError(
+                f"{source}: cannot load its visual geometry ({str(error).strip().splitlines()[0]})"
+            ) from None
     return robot

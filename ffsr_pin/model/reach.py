@@ -23,8 +23,8 @@ from scipy.optimize import minimize
 
 from ffsr_pin.errors import OutOfReachError
 from ffsr_pin.model.momentum import MomentumModel
-from ffsr_pin.paths import Line, Path, Polyline
 from ffsr_pin.model.robot import ARM_Q
+from ffsr_pin.paths import Line, Path, Polyline
 
 REACH_SAMPLES = 512
 """Joint-space samples (a Halton sequence) from which the radius optimisations start."""
@@ -185,11 +185,13 @@ def _curve_extremes(path: Path, knots: np.ndarray, reach: Reach) -> float | None
         if np.any(excess > TOLERANCE):
             return float(sigma[int(np.argmax(excess))])
         n = lo.size
-        r_lo, r_mid, r_hi = radius[:n], radius[n:2 * n], radius[2 * n:]
+        r_lo, r_mid, r_hi = radius[:n], radius[n : 2 * n], radius[2 * n :]
         speed = np.max(np.linalg.norm(path.tangent(sigma), axis=1).reshape(3, n), axis=0)
         slack = 0.75 * (hi - lo) * speed  # half of the interval's arc length, with a margin
-        overshoot = np.maximum(reach.inner - TOLERANCE - (np.minimum(np.minimum(r_lo, r_hi), r_mid) - slack),
-                               np.maximum(np.maximum(r_lo, r_hi), r_mid) + slack - (reach.outer + TOLERANCE))
+        overshoot = np.maximum(
+            reach.inner - TOLERANCE - (np.minimum(np.minimum(r_lo, r_hi), r_mid) - slack),
+            np.maximum(np.maximum(r_lo, r_hi), r_mid) + slack - (reach.outer + TOLERANCE),
+        )
         unsettled = np.flatnonzero(overshoot > 0.0)
         if unsettled.size > MAX_INTERVALS:  # a curve that runs along the shell: look closer where it comes nearest
             unsettled = unsettled[np.argsort(-overshoot[unsettled])[:MAX_INTERVALS]]

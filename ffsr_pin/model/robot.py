@@ -19,8 +19,8 @@ import pinocchio as pin
 
 from ffsr_pin.errors import FrameNotFound, RobotError
 from ffsr_pin.files import NOT_FOUND, file_problem
-from ffsr_pin.quoting import quoted
 from ffsr_pin.model.urdf_check import check_loaded, check_urdf_file, check_urdf_text
+from ffsr_pin.quoting import quoted
 
 EXAMPLE_ROBOT_DATA_PREFIX = "example-robot-data:"
 
@@ -41,7 +41,9 @@ def example_robot_data_dir() -> Path:
     import sysconfig
 
     candidates = [Path(sysconfig.get_paths()["purelib"]) / "cmeel.prefix" / "share" / "example-robot-data"]
-    candidates += [Path(p) / "share" / "example-robot-data" for p in os.environ.get("CMAKE_PREFIX_PATH", "").split(":") if p]
+    candidates += [
+        Path(p) / "share" / "example-robot-data" for p in os.environ.get("CMAKE_PREFIX_PATH", "").split(":") if p
+    ]
     for candidate in candidates:
         if (candidate / "robots").is_dir():
             return candidate
@@ -51,7 +53,7 @@ def example_robot_data_dir() -> Path:
 def resolve_urdf(spec: str, relative_to: Path | None = None) -> tuple[Path, list[str]]:
     """A URDF path (or ``example-robot-data:NAME``) -> (absolute path, package directories)."""
     if spec.startswith(EXAMPLE_ROBOT_DATA_PREFIX):
-        name = spec[len(EXAMPLE_ROBOT_DATA_PREFIX):]
+        name = spec[len(EXAMPLE_ROBOT_DATA_PREFIX) :]
         root = example_robot_data_dir()
         if name in EXAMPLE_ROBOT_DATA_URDFS:
             path = root / "robots" / EXAMPLE_ROBOT_DATA_URDFS[name]
@@ -68,7 +70,11 @@ def resolve_urdf(spec: str, relative_to: Path | None = None) -> tuple[Path, list
         path = relative_to / path
     problem = file_problem(path)  # before resolve(), which raises on a symbolic link that loops
     if problem is not None:
-        base = "" if not relative else f" ({quoted(spec)} is relative to {'the current folder' if relative_to is None else quoted(str(relative_to))})"
+        base = (
+            ""
+            if not relative
+            else f" ({quoted(spec)} is relative to {'the current folder' if relative_to is None else quoted(str(relative_to))})"
+        )
         if problem == NOT_FOUND:
             raise RobotError(f"URDF file not found: {quoted(str(path.resolve()))}{base}")
         raise RobotError(f"URDF {quoted(str(path.absolute()))} {problem}{base}; give the robot's URDF file")
@@ -141,7 +147,9 @@ class FreeFloatingRobot:
         """2 for a planar system (x, y), 3 for a spatial one."""
         return 2 if self.planar else 3
 
-    def pinocchio_configuration(self, joint_angles: np.ndarray, quaternion: np.ndarray, base_position=None) -> np.ndarray:
+    def pinocchio_configuration(
+        self, joint_angles: np.ndarray, quaternion: np.ndarray, base_position=None
+    ) -> np.ndarray:
         """Pinocchio's q = [base position, (x, y, z, w), joint angles]."""
         q = np.empty(self.model.nq)
         q[BASE_POSITION] = 0.0 if base_position is None else base_position
@@ -165,7 +173,12 @@ def _arm_joint_checks(model: pin.Model, source: str) -> list[str]:
     names = []
     for joint_id in range(2, model.njoints):
         joint = model.joints[joint_id]
-        if joint.nq != 1 or joint.nv != 1 or "Revolute" not in joint.shortname() and not joint.shortname().startswith("JointModelR"):
+        if (
+            joint.nq != 1
+            or joint.nv != 1
+            or "Revolute" not in joint.shortname()
+            and not joint.shortname().startswith("JointModelR")
+        ):
             raise RobotError(
                 f"{source}: joint {model.names[joint_id]!r} is a {joint.shortname()}; the toolkit handles "
                 "revolute joints with limits only (a 'continuous' joint has two coordinates in Pinocchio: "
@@ -181,7 +194,9 @@ def _check_inertias(model: pin.Model, source: str) -> None:
     for body_id in range(1, model.njoints):
         inertia = model.inertias[body_id]
         if inertia.mass < 0 or not np.isfinite(inertia.mass):
-            raise RobotError(f"{source}: body of joint {model.names[body_id]!r} has mass {inertia.mass}; masses must be ≥ 0")
+            raise RobotError(
+                f"{source}: body of joint {model.names[body_id]!r} has mass {inertia.mass}; masses must be ≥ 0"
+            )
         eigenvalues = np.linalg.eigvalsh(inertia.inertia)
         if eigenvalues.min() < -1e-12 or not np.all(np.isfinite(eigenvalues)):
             raise RobotError(
@@ -248,11 +263,15 @@ def load_robot(
         try:
             visual_model = pin.buildGeomFromUrdf(model, str(path), pin.GeometryType.VISUAL, package_dirs=package_dirs)
         except (RuntimeError, ValueError) as error:
-            raise RobotError(f"{source}: cannot load its visual geometry ({str(error).strip().splitlines()[0]}); check the mesh files it names") from None
+            raise RobotError(
+                f"{source}: cannot load its visual geometry ({str(error).strip().splitlines()[0]}); check the mesh files it names"
+            ) from None
     return _free_floating(model, end_effector, planar, source, visual_model)
 
 
-def robot_from_urdf_text(text: str, end_effector: str, planar: bool | None = None, source: str = "URDF text") -> FreeFloatingRobot:
+def robot_from_urdf_text(
+    text: str, end_effector: str, planar: bool | None = None, source: str = "URDF text"
+) -> FreeFloatingRobot:
     """A free-floating robot from the URDF's XML text (no file: what a campaign's worker receives).
 
     ``source`` names the model in messages. Visual geometry is not loaded (its meshes are files).

@@ -56,12 +56,25 @@ MAX_ANGLE = 1e3
 MAX_MAGNITUDE = 1e12
 """Largest |value| of a joint's effort, velocity, damping or friction."""
 
-_RANGES = {"xyz": (MAX_LENGTH, " m"), "rpy": (MAX_ANGLE, " rad"), "value": (MAX_MASS, " kg"), "lower": (MAX_ANGLE, ""),
-           "upper": (MAX_ANGLE, "")}
+_RANGES = {
+    "xyz": (MAX_LENGTH, " m"),
+    "rpy": (MAX_ANGLE, " rad"),
+    "value": (MAX_MASS, " kg"),
+    "lower": (MAX_ANGLE, ""),
+    "upper": (MAX_ANGLE, ""),
+}
 
 
-def _numbers(element, attribute: str, count: int, where: str, source: str, default: str | None = None,
-             magnitude: float | None = None, unit: str = "") -> list[float] | None:
+def _numbers(
+    element,
+    attribute: str,
+    count: int,
+    where: str,
+    source: str,
+    default: str | None = None,
+    magnitude: float | None = None,
+    unit: str = "",
+) -> list[float] | None:
     text = element.get(attribute, default) if element is not None else default
     if text is None:
         return None
@@ -77,8 +90,10 @@ def _numbers(element, attribute: str, count: int, where: str, source: str, defau
         magnitude, unit = _RANGES.get(attribute, (MAX_MAGNITUDE, ""))
     for value in values:
         if abs(value) > magnitude:
-            raise RobotError(f"{source}: {where} {attribute}={quoted(text)} is out of range: each value must lie within "
-                             f"±{magnitude:g}{unit}; check the units and the number")
+            raise RobotError(
+                f"{source}: {where} {attribute}={quoted(text)} is out of range: each value must lie within "
+                f"±{magnitude:g}{unit}; check the units and the number"
+            )
     return values
 
 
@@ -98,7 +113,9 @@ def _check_tree(root, source: str) -> str:
     for joint in root.findall("joint"):
         parent, child = joint.find("parent"), joint.find("child")
         if parent is None or child is None or not parent.get("link") or not child.get("link"):
-            raise RobotError(f"{source}: joint {quoted(joint.get('name', '?'))} needs <parent link=...> and <child link=...>")
+            raise RobotError(
+                f"{source}: joint {quoted(joint.get('name', '?'))} needs <parent link=...> and <child link=...>"
+            )
         name, child_link = joint.get("name", "?"), child.get("link")
         if child_link in parent_of:
             raise RobotError(
@@ -112,7 +129,7 @@ def _check_tree(root, source: str) -> str:
         chain, on_chain, current = [], set(), link
         while current not in settled:
             if current in on_chain:
-                loop = chain[chain.index(current):] + [current]
+                loop = chain[chain.index(current) :] + [current]
                 raise RobotError(
                     f"{source}: the joints do not form a tree: link {quoted(current)} is its own ancestor "
                     f"({' <- '.join(quoted(x) for x in loop[:8])}{' <- …' if len(loop) > 8 else ''}); break the loop"
@@ -126,7 +143,9 @@ def _check_tree(root, source: str) -> str:
     roots = [link for link in links if link not in parent_of]
     if len(roots) != 1:
         found = ", ".join(quoted(r) for r in roots[:5]) or "none"
-        raise RobotError(f"{source}: the joints do not form a tree with one root link (roots: {found}); connect the links")
+        raise RobotError(
+            f"{source}: the joints do not form a tree with one root link (roots: {found}); connect the links"
+        )
     return roots[0]
 
 
@@ -135,7 +154,9 @@ def check_urdf(root, source: str) -> UrdfNumbers:
 
     Returns the numbers read, for :func:`check_loaded`."""
     read = UrdfNumbers()
-    moved_by = {child.get("link"): joint.get("name") for joint in root.findall("joint") for child in joint.findall("child")}
+    moved_by = {
+        child.get("link"): joint.get("name") for joint in root.findall("joint") for child in joint.findall("child")
+    }
     for link in root.findall("link"):
         name = quoted(link.get("name", "?"))
         inertial = link.find("inertial")
@@ -157,7 +178,9 @@ def check_urdf(root, source: str) -> UrdfNumbers:
             read.inertials[link.get("name")] = (mass, centre, rpy, np.zeros((3, 3)))
             continue
         ixx, ixy, ixz, iyy, iyz, izz = (
-            _numbers(inertia_element, key, 1, f"{where} <inertia>", source, default="0", magnitude=MAX_INERTIA, unit=" kg m²")[0]
+            _numbers(
+                inertia_element, key, 1, f"{where} <inertia>", source, default="0", magnitude=MAX_INERTIA, unit=" kg m²"
+            )[0]
             for key in keys
         )
         inertia = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
@@ -174,7 +197,8 @@ def check_urdf(root, source: str) -> UrdfNumbers:
             warnings.warn(
                 f"{source}: {where} <inertia> has principal moments {np.round(moments, 6).tolist()} kg m², which break "
                 f"the triangle inequality ({a:.4g} + {b:.4g} < {c:.4g}): no rigid body has them; used as given",
-                UserWarning, stacklevel=2,
+                UserWarning,
+                stacklevel=2,
             )
     read.root = _check_tree(root, source)
     for joint in root.findall("joint"):  # direct children: <transmission> has <joint> elements too
@@ -193,13 +217,24 @@ def check_urdf(root, source: str) -> UrdfNumbers:
             )
         xyz = _numbers(joint.find("origin"), "xyz", 3, f"{where} <origin>", source) or [0.0] * 3
         rpy = _numbers(joint.find("origin"), "rpy", 3, f"{where} <origin>", source) or [0.0] * 3
-        read.joints[joint.get("name", "?")] = (joint.find("parent").get("link"), joint.find("child").get("link"), kind, xyz, rpy)
+        read.joints[joint.get("name", "?")] = (
+            joint.find("parent").get("link"),
+            joint.find("child").get("link"),
+            kind,
+            xyz,
+            rpy,
+        )
         axis = _numbers(joint.find("axis"), "xyz", 3, f"{where} <axis>", source)
         if axis is not None and kind != "fixed" and np.linalg.norm(axis) < 1e-12:
-            raise RobotError(f"{source}: {where} <axis> xyz={quoted(joint.find('axis').get('xyz'))} is zero; give the joint's direction")
+            raise RobotError(
+                f"{source}: {where} <axis> xyz={quoted(joint.find('axis').get('xyz'))} is zero; give the joint's direction"
+            )
         limit = joint.find("limit")
         if limit is not None:
-            values = {key: _numbers(limit, key, 1, f"{where} <limit>", source) for key in ("lower", "upper", "effort", "velocity")}
+            values = {
+                key: _numbers(limit, key, 1, f"{where} <limit>", source)
+                for key in ("lower", "upper", "effort", "velocity")
+            }
             lower, upper = values["lower"], values["upper"]
             if lower is not None and upper is not None and lower[0] > upper[0]:
                 raise RobotError(f"{source}: {where} <limit> lower={lower[0]:g} is above upper={upper[0]:g}")
@@ -235,8 +270,10 @@ def check_loaded(read: UrdfNumbers, model, source: str) -> None:
             loaded = model.jointPlacements[joint_ids[name]]
         else:
             loaded = frames[child].placement
-        if not (close(loaded.translation, expected.translation, float(np.abs(expected.translation).max()))
-                and close(loaded.rotation, expected.rotation, 1.0)):
+        if not (
+            close(loaded.translation, expected.translation, float(np.abs(expected.translation).max()))
+            and close(loaded.rotation, expected.rotation, 1.0)
+        ):
             raise RobotError(
                 f"{source}: joint {quoted(name)} was loaded by Pinocchio at {np.round(loaded.translation, 6).tolist()} m, "
                 f"not at the origin read from the file ({np.round(expected.translation, 6).tolist()} m); write its "
@@ -252,8 +289,11 @@ def check_loaded(read: UrdfNumbers, model, source: str) -> None:
     for j in range(1, model.njoints):
         loaded, expected = model.inertias[j], expected_bodies[j]
         scale = max(abs(expected.mass), float(np.abs(expected.inertia).max()), abs(loaded.mass))
-        if not (close(loaded.mass, expected.mass, scale) and close(loaded.inertia, expected.inertia, scale)
-                and close(loaded.lever * loaded.mass, expected.lever * expected.mass, scale)):
+        if not (
+            close(loaded.mass, expected.mass, scale)
+            and close(loaded.inertia, expected.inertia, scale)
+            and close(loaded.lever * loaded.mass, expected.lever * expected.mass, scale)
+        ):
             links = [name for name, frame in frames.items() if frame.parentJoint == j]
             raise RobotError(
                 f"{source}: the body of joint {quoted(model.names[j])} (link {', '.join(quoted(x) for x in links)}) was "

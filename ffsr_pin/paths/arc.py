@@ -33,7 +33,9 @@ class Arc(Path):
         if points.shape[0] != 3:
             raise InputValueError(f"{where}: an arc has exactly 3 points [start, via, end], got {points.shape[0]}")
         if np.linalg.norm(points[2] - points[0]) < 1e-9:
-            raise InputValueError(f"{where}: the arc's start and end coincide; a full circle is two arcs (a polyline of arcs is not supported)")
+            raise InputValueError(
+                f"{where}: the arc's start and end coincide; a full circle is two arcs (a polyline of arcs is not supported)"
+            )
         self._points = points
         self.dimension = points.shape[1]
         self.duration = check_duration(duration)
@@ -41,7 +43,9 @@ class Arc(Path):
         u, w = V - A, B - A
         n = np.cross(u, w)
         if np.linalg.norm(n) < COLLINEAR * np.linalg.norm(u) * np.linalg.norm(w):
-            raise InputValueError(f"{where}: the points {points.tolist()} are collinear and define no circle; move the via point off the line or use type line")
+            raise InputValueError(
+                f"{where}: the points {points.tolist()} are collinear and define no circle; move the via point off the line or use type line"
+            )
         self._center = A + np.cross(u @ u * w - w @ w * u, n) / (2.0 * n @ n)
         self._radius = float(np.linalg.norm(A - self._center))
         self._e1 = (A - self._center) / self._radius

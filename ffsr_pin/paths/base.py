@@ -59,7 +59,7 @@ class Path(ABC):
         return np.array([0.0, 1.0])
 
     @classmethod
-    def from_points(cls, points: object, duration: float = 10.0, where: str = "path.points") -> "Path":
+    def from_points(cls, points: object, duration: float = 10.0, where: str = "path.points") -> Path:
         """The path through the defining ``points`` (the YAML ``path.points``); ``where`` names them in errors."""
         return cls(points, duration, where=where)
 
@@ -109,7 +109,11 @@ class Path(ABC):
     def acceleration(self, t: float | np.ndarray) -> np.ndarray:
         """r̈_E(t) = p″(σ) σ̇² + p′(σ) σ̈ [m/s²]."""
         law = self.time_law
-        sigma, rate, accel = law.fraction(t), np.asarray(law.rate(t))[..., None], np.asarray(law.acceleration(t))[..., None]
+        sigma, rate, accel = (
+            law.fraction(t),
+            np.asarray(law.rate(t))[..., None],
+            np.asarray(law.acceleration(t))[..., None],
+        )
         return self.second_derivative(sigma) * rate**2 + self.tangent(sigma) * accel
 
     def closest(self, point: np.ndarray) -> tuple[float, float]:
@@ -170,7 +174,9 @@ def check_points(points: object, where: str, minimum: int) -> np.ndarray:
     steps = np.linalg.norm(np.diff(array, axis=0), axis=1)
     if np.any(steps < 1e-9):
         k = int(np.argmin(steps))
-        raise InputValueError(f"{where}: points {k} and {k + 1} are both {array[k].tolist()}: zero length between them; remove the repeated point")
+        raise InputValueError(
+            f"{where}: points {k} and {k + 1} are both {array[k].tolist()}: zero length between them; remove the repeated point"
+        )
     return array
 
 

@@ -123,14 +123,18 @@ class BatchedPaths(ABC):
     def __init__(self, points: np.ndarray, duration: float) -> None:
         points = np.asarray(points, dtype=float)
         if points.ndim != 3 or points.shape[1] < 2 or points.shape[2] not in (2, 3) or not np.all(np.isfinite(points)):
-            raise InputValueError(f"batched waypoints must be a finite array (B, m ≥ 2, 2 or 3), got shape {points.shape}")
+            raise InputValueError(
+                f"batched waypoints must be a finite array (B, m ≥ 2, 2 or 3), got shape {points.shape}"
+            )
         chords = np.linalg.norm(np.diff(points, axis=1), axis=2)
         if np.any(chords < 1e-9):
             raise InputValueError("batched waypoints: two consecutive points of a path coincide")
         self.points = points
         self.count, self.dimension = points.shape[0], points.shape[2]
         self.duration = check_duration(duration)
-        self.waypoint_fractions = np.concatenate([np.zeros((self.count, 1)), np.cumsum(chords, axis=1) / chords.sum(axis=1)[:, None]], axis=1)
+        self.waypoint_fractions = np.concatenate(
+            [np.zeros((self.count, 1)), np.cumsum(chords, axis=1) / chords.sum(axis=1)[:, None]], axis=1
+        )
         self.waypoint_fractions[:, -1] = 1.0
         self.rest_fractions = self._rest_fractions()
         self.law = BatchedTimeLaw(self.rest_fractions, self.duration)

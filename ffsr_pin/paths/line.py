@@ -21,10 +21,12 @@ class Line(Path):
         self.duration = check_duration(duration)
 
     @classmethod
-    def from_points(cls, points: object, duration: float = 10.0, where: str = "path.points") -> "Line":
+    def from_points(cls, points: object, duration: float = 10.0, where: str = "path.points") -> Line:
         points = check_points(points, where, 2)
         if points.shape[0] != 2:
-            raise InputValueError(f"{where}: a line has 2 points (start and end), got {points.shape[0]}; use type polyline for more")
+            raise InputValueError(
+                f"{where}: a line has 2 points (start and end), got {points.shape[0]}; use type polyline for more"
+            )
         return cls(points[0], points[1], duration)
 
     def __reduce__(self):  # picklable without the cached properties
@@ -98,4 +100,6 @@ def require_line(path: Path, method: str) -> Line:
         return path
     from ffsr_pin.errors import StraightLineRequired
 
-    raise StraightLineRequired(f"{method} assumes a straight path (a line from start to end); this path is {'an' if path.kind[0] in 'aeiou' else 'a'} {path.kind}")
+    raise StraightLineRequired(
+        f"{method} assumes a straight path (a line from start to end); this path is {'an' if path.kind[0] in 'aeiou' else 'a'} {path.kind}"
+    )

@@ -70,7 +70,9 @@ class QuinticTimeLaw:
         if knots.ndim != 1 or knots.size < 2 or knots[0] != 0.0 or knots[-1] != 1.0 or np.any(np.diff(knots) <= 0):
             raise InputValueError(f"rest fractions must increase from 0 to 1, got {knots.tolist()}")
         if not (np.isfinite(self.duration) and 0.0 < self.duration <= MAX_DURATION):
-            raise InputValueError(f"path duration must be a positive number of seconds up to {MAX_DURATION:g}, got {self.duration}")
+            raise InputValueError(
+                f"path duration must be a positive number of seconds up to {MAX_DURATION:g}, got {self.duration}"
+            )
         object.__setattr__(self, "rest_fractions", knots)
         object.__setattr__(self, "knot_times", knots * float(self.duration))
 

@@ -24,11 +24,16 @@ AGREEMENT_DEG = 0.01
 
 def cross_check(tangency_deg: list[float], edges_deg: list[float]) -> dict:
     """How far apart the edges of the two planar methods are [deg] (None when their counts differ)."""
+
     def gap(a: float, b: float) -> float:
         return abs((a - b + 180.0) % 360.0 - 180.0)
 
     same_count = len(tangency_deg) == len(edges_deg)
-    worst = max((min(gap(a, b) for b in edges_deg) for a in tangency_deg), default=0.0) if same_count and edges_deg else (0.0 if same_count else None)
+    worst = (
+        max((min(gap(a, b) for b in edges_deg) for a in tangency_deg), default=0.0)
+        if same_count and edges_deg
+        else (0.0 if same_count else None)
+    )
     return {
         "tangency_edges_deg": tangency_deg,
         "edge_finder_edges_deg": edges_deg,
@@ -44,7 +49,6 @@ def plan(problem, progress: bool = False):
     :class:`~ffsr_pin.planners.spatial.SpatialPlan` (see the module docstring)."""
     if problem.robot.planar:
         from ffsr_pin.planners.edges import planar_edges
-
         from ffsr_pin.planners.pointing import apply_pointing
         from ffsr_pin.planners.recommend import planar_recommendation
 

@@ -31,9 +31,9 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import brentq
 
+from ffsr_pin.errors import FfsrError
 from ffsr_pin.model import attitude as att
 from ffsr_pin.planners.pointing import pointing_lines
-from ffsr_pin.errors import FfsrError
 
 EDGE_TOLERANCE_DEG = 1e-4
 """Brent's tolerance on θ0 [deg]: the edges are located to better than 1e-3°."""
@@ -99,8 +99,13 @@ class EdgePlan:
             f"margin S0 = {self.margin:g}, coarse grid {self.samples} samples",
         ]
         for e in self.edges:
-            lines.append(f"  edge at theta0 = {e.theta0_deg:9.4f} deg  ({e.kind}, f = {e.gap:.2e}, {e.evaluations} evaluations)")
-        lines += [f"inadmissible theta0 at A [deg]: {fmt(self.inadmissible_deg)}", f"admissible theta0 at A [deg]:   {fmt(self.admissible_deg)}"]
+            lines.append(
+                f"  edge at theta0 = {e.theta0_deg:9.4f} deg  ({e.kind}, f = {e.gap:.2e}, {e.evaluations} evaluations)"
+            )
+        lines += [
+            f"inadmissible theta0 at A [deg]: {fmt(self.inadmissible_deg)}",
+            f"admissible theta0 at A [deg]:   {fmt(self.admissible_deg)}",
+        ]
         if self.unresolved:
             lines.append(f"brackets not refined (f has one sign at both ends): {fmt(self.unresolved)}")
         lines += pointing_lines(self.extras)
@@ -155,8 +160,8 @@ def edge_problem(problem):
 
 def planar_edges(problem, samples: int | None = None, workers: int | None = None, progress: bool = False) -> EdgePlan:
     """The edges of the inadmissible θ0 set of a planar robot on the problem's path (see the module docstring)."""
-    from ffsr_pin.planners.planar import _merge
     from ffsr_pin.analysis.scan import scan_theta0, theta0_grid
+    from ffsr_pin.planners.planar import _merge
 
     started = time.perf_counter()
     config = problem.config

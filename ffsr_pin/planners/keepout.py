@@ -49,7 +49,9 @@ def _geometry_box(link: ElementTree.Element) -> tuple[np.ndarray, np.ndarray] | 
             if geometry is None:
                 continue
             origin = element.find("origin")
-            centre = np.array([float(v) for v in (origin.get("xyz", "0 0 0") if origin is not None else "0 0 0").split()])
+            centre = np.array(
+                [float(v) for v in (origin.get("xyz", "0 0 0") if origin is not None else "0 0 0").split()]
+            )
             box, sphere, cylinder = geometry.find("box"), geometry.find("sphere"), geometry.find("cylinder")
             if box is not None:
                 half = 0.5 * np.array([float(v) for v in box.get("size").split()])

@@ -30,19 +30,19 @@ inside it, so the band is right however many tangencies there are.
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Callable
 
 import numpy as np
 from scipy.optimize import brentq
 
-from ffsr_pin.model import attitude as att
-from ffsr_pin.planners.pointing import pointing_lines
 from ffsr_pin.errors import FfsrError
-from ffsr_pin.follow.ik.per_sample import wrap_angles
 from ffsr_pin.follow.accurate import PathFollower
+from ffsr_pin.follow.ik.per_sample import wrap_angles
+from ffsr_pin.model import attitude as att
 from ffsr_pin.model.momentum import MomentumModel
 from ffsr_pin.paths.line import require_line
+from ffsr_pin.planners.pointing import pointing_lines
 
 FIT_Q1_SAMPLES = 24
 """q1 samples of the fit of the k_i (resolves harmonics of q1 up to order 11)."""
@@ -70,12 +70,16 @@ class SingularityFunction:
     fit_error: float
 
     @classmethod
-    def fit(cls, measure: Callable[[np.ndarray], float], q1_samples: int = FIT_Q1_SAMPLES, q2_samples: int = FIT_Q2_SAMPLES) -> "SingularityFunction":
+    def fit(
+        cls, measure: Callable[[np.ndarray], float], q1_samples: int = FIT_Q1_SAMPLES, q2_samples: int = FIT_Q2_SAMPLES
+    ) -> SingularityFunction:
         """Fit the k_i of eq (13) from the measure ``measure(q)`` (det A) of a planar 2-dof robot."""
         q1 = 2.0 * np.pi * np.arange(q1_samples) / q1_samples
         q2 = 2.0 * np.pi * np.arange(q2_samples) / q2_samples
         values = np.array([[measure(np.array([a, b])) for b in q2] for a in q1])
-        basis = np.column_stack([np.ones_like(q2), np.sin(q2), np.cos(q2), np.sin(2 * q2), np.cos(2 * q2), np.sin(3 * q2), np.cos(3 * q2)])
+        basis = np.column_stack(
+            [np.ones_like(q2), np.sin(q2), np.cos(q2), np.sin(2 * q2), np.cos(2 * q2), np.sin(3 * q2), np.cos(3 * q2)]
+        )
         coeffs = np.linalg.lstsq(basis, values.T, rcond=None)[0]  # (7, q1_samples)
         scale = max(float(np.max(np.abs(values))), 1e-300)
         higher = float(np.max(np.abs(coeffs[3:]))) / scale
@@ -160,7 +164,9 @@ class SingularityFunction:
         for sign in (-1.0, 1.0):
             envelope = lambda x: -sign * (self.amplitude(x)[0] + sign * self.amplitude(x)[1])
             best = q1[int(np.argmin(envelope(q1)))]
-            result = minimize_scalar(envelope, bounds=(best - step, best + step), method="bounded", options={"xatol": 1e-12})
+            result = minimize_scalar(
+                envelope, bounds=(best - step, best + step), method="bounded", options={"xatol": 1e-12}
+            )
             found.append(float(-sign * result.fun))
         return found[0], found[1]
 
@@ -345,7 +351,11 @@ class PlanarPlan:
                 f"{c.fraction:>8.4f}  {c.status:<20} {at_a:>17}"
             )
         fmt = lambda intervals: ", ".join(f"[{a:.2f}, {b:.2f}]" for a, b in intervals) or "none"
-        lines += ["", f"inadmissible theta0 at A [deg]: {fmt(self.inadmissible_deg)}", f"admissible theta0 at A [deg]:   {fmt(self.admissible_deg)}"]
+        lines += [
+            "",
+            f"inadmissible theta0 at A [deg]: {fmt(self.inadmissible_deg)}",
+            f"admissible theta0 at A [deg]:   {fmt(self.admissible_deg)}",
+        ]
         lines += pointing_lines(self.extras)
         lines.append(f"(intervals run counter-clockwise; from > to wraps through 0; {self.seconds:.2f} s)")
         check = self.extras.get("cross_check")
@@ -354,8 +364,11 @@ class PlanarPlan:
             difference = check["max_difference_deg"]
             lines.append(
                 f"edge finder (roots of min S - S0 along the path): edges {found} deg; "
-                + ("a different number of edges: the methods DISAGREE" if difference is None
-                   else f"largest difference {difference:.2e} deg ({'agree' if check['agree'] else 'DISAGREE'} within {check['tolerance_deg']:g} deg)")
+                + (
+                    "a different number of edges: the methods DISAGREE"
+                    if difference is None
+                    else f"largest difference {difference:.2e} deg ({'agree' if check['agree'] else 'DISAGREE'} within {check['tolerance_deg']:g} deg)"
+                )
             )
         return "\n".join(lines)
 
@@ -520,7 +533,9 @@ def plan_planar(problem, loop_samples: int = LOOP_SAMPLES) -> PlanarPlan:
             q_a, quat_a = c.joint_angles, quat
         else:
             try:
-                back = backwards.follow(c.joint_angles, quat, start_fraction=float(np.clip(c.fraction, 0, 1)), to="start")
+                back = backwards.follow(
+                    c.joint_angles, quat, start_fraction=float(np.clip(c.fraction, 0, 1)), to="start"
+                )
             except FfsrError:
                 c.status = "singular going back"
                 continue
@@ -556,7 +571,9 @@ def plan_planar(problem, loop_samples: int = LOOP_SAMPLES) -> PlanarPlan:
             probes = [(edges[0] + 180.0) % 360.0]
     for theta in probes:
         sample = classify(problem, att.planar_quaternion(np.radians(theta)))
-        checks.append(IntervalCheck(float(theta), bool(sample.admissible), float(sample.min_abs_measure), sample.stop_reason))
+        checks.append(
+            IntervalCheck(float(theta), bool(sample.admissible), float(sample.min_abs_measure), sample.stop_reason)
+        )
     inadmissible, admissible = _merge(edges, [c.admissible for c in checks])
     kept = {round(x, 9) for interval in inadmissible + admissible for x in interval}
     for c in candidates:

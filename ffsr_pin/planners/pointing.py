@@ -96,7 +96,9 @@ class PointingGap:
         self.evaluations += 1
         quaternion = att.planar_quaternion(np.radians(theta0_deg))
         try:
-            result = self.problem.follower.follow(self.problem.start_joint_angles(quaternion), quaternion, stop_at_pointing=False)
+            result = self.problem.follower.follow(
+                self.problem.start_joint_angles(quaternion), quaternion, stop_at_pointing=False
+            )
         except FfsrError:
             return np.full(len(self.problem.follower.pointing), NO_START_DEG)
         return np.array([p.min_margin_deg for p in result.pointing])
@@ -148,7 +150,10 @@ def cone_sets(problem, samples: int | None = None) -> list[dict]:
             if (fa >= 0.0) == (fb >= 0.0):  # the batched grid and the accurate g disagree at an end: keep the grid's
                 edges.append((a + step / 2.0) % 360.0)
                 continue
-            edges.append(float(brentq(lambda t: gap(t)[c], a, b, xtol=POINTING_TOLERANCE_DEG, rtol=4 * np.finfo(float).eps)) % 360.0)
+            edges.append(
+                float(brentq(lambda t: gap(t)[c], a, b, xtol=POINTING_TOLERANCE_DEG, rtol=4 * np.finfo(float).eps))
+                % 360.0
+            )
         edges.sort()
         if not edges:
             allowed = [[0.0, 360.0]] if inside[0] else []
@@ -161,14 +166,16 @@ def cone_sets(problem, samples: int | None = None) -> list[dict]:
                 if keep:
                     allowed.append([round(e, 9), round(nxt, 9)])
             allowed = _intervals([s for interval in allowed for s in _segments([interval])])
-        out.append({
-            "name": constraint.name,
-            "kind": constraint.kind,
-            "limit_deg": constraint.limit_deg,
-            "instant_theta0_deg": constraint.theta0_interval_deg(),
-            "edges_deg": edges,
-            "allowed_deg": allowed,
-        })
+        out.append(
+            {
+                "name": constraint.name,
+                "kind": constraint.kind,
+                "limit_deg": constraint.limit_deg,
+                "instant_theta0_deg": constraint.theta0_interval_deg(),
+                "edges_deg": edges,
+                "allowed_deg": allowed,
+            }
+        )
     return out
 
 
@@ -198,7 +205,11 @@ def pointing_lines(extras: dict) -> list[str]:
     if not info:
         return []
     fmt = lambda intervals: ", ".join(f"[{a:.2f}, {b:.2f}]" for a, b in intervals) or "none"  # noqa: E731
-    lines = [f"without the pointing limits, admissible theta0 at A [deg]: {fmt(info['admissible_without_pointing_deg'])}"]
+    lines = [
+        f"without the pointing limits, admissible theta0 at A [deg]: {fmt(info['admissible_without_pointing_deg'])}"
+    ]
     for cone in info["cones"]:
-        lines.append(f"pointing {cone['name']} ({cone['kind']}, {cone['limit_deg']:g} deg) kept along the motion from theta0 [deg]: {fmt(cone['allowed_deg'])}")
+        lines.append(
+            f"pointing {cone['name']} ({cone['kind']}, {cone['limit_deg']:g} deg) kept along the motion from theta0 [deg]: {fmt(cone['allowed_deg'])}"
+        )
     return lines

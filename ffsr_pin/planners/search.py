@@ -102,7 +102,9 @@ class SearchSettings:
         if not (isinstance(self.evaluations, int) and self.evaluations >= 1):
             raise InputValueError(f"the budget must be at least 1 evaluation, got {self.evaluations}")
         if not (np.isfinite(self.max_length_ratio) and self.max_length_ratio >= 1.0):
-            raise InputValueError(f"the length ratio must be at least 1 (the line's own length), got {self.max_length_ratio}")
+            raise InputValueError(
+                f"the length ratio must be at least 1 (the line's own length), got {self.max_length_ratio}"
+            )
         if not (np.isfinite(self.clearance) and self.clearance >= 0.0):
             raise InputValueError(f"the clearance must be a length ≥ 0 [m], got {self.clearance}")
         if not (isinstance(self.population, int) and self.population >= 4):
@@ -138,8 +140,13 @@ class Scores:
     length: np.ndarray
 
     @classmethod
-    def concatenate(cls, parts: list["Scores"]) -> "Scores":
-        return cls(*(np.concatenate([getattr(p, name) for p in parts]) for name in ("score", "admissible", "min_abs_measure", "length")))
+    def concatenate(cls, parts: list[Scores]) -> Scores:
+        return cls(
+            *(
+                np.concatenate([getattr(p, name) for p in parts])
+                for name in ("score", "admissible", "min_abs_measure", "length")
+            )
+        )
 
 
 class CandidateScorer:
@@ -172,7 +179,9 @@ class CandidateScorer:
         rows = np.flatnonzero(ok)
         length[rows] = paths.lengths()
         radii = np.linalg.norm(paths.samples(REACH_SAMPLES), axis=2)
-        outside = np.max(np.maximum(spec.reach.inner + REACH_SLACK - radii, radii - spec.reach.outer + REACH_SLACK), axis=1)
+        outside = np.max(
+            np.maximum(spec.reach.inner + REACH_SLACK - radii, radii - spec.reach.outer + REACH_SLACK), axis=1
+        )
         outside = np.maximum(outside, 0.0)
         score[rows] = -5.0 - outside / spec.line_length
         inside = outside == 0.0
@@ -184,8 +193,13 @@ class CandidateScorer:
             inside &= np.all(np.isfinite(Q0[rows]), axis=1)
         follow = rows[inside]
         if follow.size:
-            result = self.engine.follow(Q0[follow], quaternions[follow], paths=BATCHED_TYPES[settings.kind](points[follow], self.duration),
-                                        stop_at_margin=False, stop_at_pointing=False)  # every margin over the whole motion
+            result = self.engine.follow(
+                Q0[follow],
+                quaternions[follow],
+                paths=BATCHED_TYPES[settings.kind](points[follow], self.duration),
+                stop_at_margin=False,
+                stop_at_pointing=False,
+            )  # every margin over the whole motion
             s = (result.min_abs_measure - self.margin) / spec.scale
             s = np.where(np.isnan(s), -3.0, s)
             missed = ~result.reached
@@ -214,7 +228,9 @@ def check_engine(follower, source: str) -> None:
         key = "this configuration"
     else:
         return
-    raise InputValueError(f"{source}: the search follows its candidates with the batched engine, which does not take {key}")
+    raise InputValueError(
+        f"{source}: the search follows its candidates with the batched engine, which does not take {key}"
+    )
 
 
 PIW_INSET = 0.1
@@ -259,7 +275,9 @@ def decode(spec: SearchSpec, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     X = np.atleast_2d(np.asarray(X, dtype=float))
     K, d, B = spec.settings.waypoints, spec.start.size, X.shape[0]
     interior = X[:, : K * d].reshape(B, K, d)
-    points = np.concatenate([np.broadcast_to(spec.start, (B, 1, d)), interior, np.broadcast_to(spec.end, (B, 1, d))], axis=1)
+    points = np.concatenate(
+        [np.broadcast_to(spec.start, (B, 1, d)), interior, np.broadcast_to(spec.end, (B, 1, d))], axis=1
+    )
     if not spec.settings.any_attitude:
         return points, np.tile(spec.quaternion, (B, 1))
     extra = X[:, K * d :]
@@ -298,7 +316,9 @@ class GenerationScorer:
         if self.workers == 1:
             _init_worker(spec)
         else:
-            self.pool = ProcessPoolExecutor(max_workers=self.workers, initializer=_init_worker, initargs=(spec, os.getpid()))
+            self.pool = ProcessPoolExecutor(
+                max_workers=self.workers, initializer=_init_worker, initargs=(spec, os.getpid())
+            )
 
     def __call__(self, X: np.ndarray) -> Scores:
         if self.pool is None:
@@ -308,7 +328,7 @@ class GenerationScorer:
         raise_if_interrupted()
         return Scores.concatenate(results)
 
-    def __enter__(self) -> "GenerationScorer":
+    def __enter__(self) -> GenerationScorer:
         return self
 
     def __exit__(self, kind, *exc) -> None:
@@ -321,6 +341,7 @@ class GenerationScorer:
 
 
 # -- the search -------------------------------------------------------------------------------------------------
+
 
 @dataclass
 class SearchResult:
@@ -358,7 +379,9 @@ class SearchResult:
 
     @property
     def margin(self) -> float:
-        return float(self.min_abs_measure - abs(self.margin_value)) if np.isfinite(self.min_abs_measure) else float("nan")
+        return (
+            float(self.min_abs_measure - abs(self.margin_value)) if np.isfinite(self.min_abs_measure) else float("nan")
+        )
 
     def start_json(self) -> dict:
         out = {"quaternion": [float(x) for x in self.quaternion], "q": [float(x) for x in self.joint_angles]}
@@ -369,7 +392,12 @@ class SearchResult:
     def to_json(self) -> dict:
         path = self.path
         out = {
-            "path": {"type": path.kind, "points": path.describe()["points"], "duration": path.duration, "length": path.length},
+            "path": {
+                "type": path.kind,
+                "points": path.describe()["points"],
+                "duration": path.duration,
+                "length": path.length,
+            },
             "measure": self.measure,
             "measure_margin": self.margin_value,
             "min_abs_measure": self.min_abs_measure,
@@ -390,9 +418,16 @@ class SearchResult:
             "keep_out": self.keep_out,
             "engine_score": self.engine_score,
             "verified_candidates": self.verified,
-            "settings": {"type": self.settings.kind, "waypoints": self.settings.waypoints, "evaluations": self.settings.evaluations,
-                         "max_length_ratio": self.settings.max_length_ratio, "clearance": self.settings.clearance,
-                         "population": self.settings.population, "seed": self.settings.seed, "any_attitude": self.settings.any_attitude},
+            "settings": {
+                "type": self.settings.kind,
+                "waypoints": self.settings.waypoints,
+                "evaluations": self.settings.evaluations,
+                "max_length_ratio": self.settings.max_length_ratio,
+                "clearance": self.settings.clearance,
+                "population": self.settings.population,
+                "seed": self.settings.seed,
+                "any_attitude": self.settings.any_attitude,
+            },
         }
         if self.pointing_margin_deg is not None:
             out["pointing_margin_deg"] = self.pointing_margin_deg
@@ -409,7 +444,9 @@ def make_spec(problem, settings: SearchSettings, quaternion: np.ndarray) -> Sear
     start, end = np.asarray(problem.path.start, dtype=float), np.asarray(problem.path.end, dtype=float)
     line_length = float(np.linalg.norm(end - start))  # the straight line AB, whatever path is configured
     if line_length < 1e-9:
-        raise InputValueError(f"the path starts and ends at {np.round(start, 4).tolist()}: a search needs A and B apart")
+        raise InputValueError(
+            f"the path starts and ends at {np.round(start, 4).tolist()}: a search needs A and B apart"
+        )
     reach = arm_reach(problem.follower.mm)
     box = body_box(problem.config, problem.robot, robot_urdf_text(problem.config))
     joint_angles = None
@@ -419,23 +456,41 @@ def make_spec(problem, settings: SearchSettings, quaternion: np.ndarray) -> Sear
         margins = margins_deg(pointing, att.rotation_matrix(quaternion)[None])[0]
         if margins.size and margins.min() < 0.0:  # the attitude at A is the start of every path
             c = int(np.argmin(margins))
-            raise InputValueError(f"the start attitude breaks the pointing limit {pointing[c].name!r} by {-margins[c]:.3g}°, so no path "
-                                  "from it is admissible; start from another attitude, or search the attitude too", option="attitude")
+            raise InputValueError(
+                f"the start attitude breaks the pointing limit {pointing[c].name!r} by {-margins[c]:.3g}°, so no path "
+                "from it is admissible; start from another attitude, or search the attitude too",
+                option="attitude",
+            )
     if box is not None:
         keep_out = KeepOut(problem.robot, box, settings.clearance)
         samples = halton_joint_angles(problem.robot.dof, ROOM_SAMPLES)
         if np.all(keep_out.penetration(samples) > 0.0):
-            raise InputValueError(f"clearance {settings.clearance:g} m leaves no room: the body's box ({box.source}) grown by it "
-                                  f"holds the end-effector at every one of {ROOM_SAMPLES} joint configurations; give a smaller clearance")
+            raise InputValueError(
+                f"clearance {settings.clearance:g} m leaves no room: the body's box ({box.source}) grown by it "
+                f"holds the end-effector at every one of {ROOM_SAMPLES} joint configurations; give a smaller clearance"
+            )
         if joint_angles is not None:
             depth = float(keep_out.penetration(joint_angles[None])[0])
             if depth > 0.0:
-                raise InputValueError(f"clearance {settings.clearance:g} m leaves no room at A: the end-effector starts "
-                                      f"{settings.clearance - depth:.4g} m from the body's box ({box.source}); give a smaller clearance")
+                raise InputValueError(
+                    f"clearance {settings.clearance:g} m leaves no room at A: the end-effector starts "
+                    f"{settings.clearance - depth:.4g} m from the body's box ({box.source}); give a smaller clearance"
+                )
     measure_at_start = abs(problem.follower.measure(joint_angles)) if joint_angles is not None else 1.0
     scale = abs(problem.follower.margin) or measure_at_start or 1.0
-    return SearchSpec(problem.config, settings, start, end, joint_angles, np.asarray(quaternion, dtype=float), reach, box,
-                      line_length, float(scale), problem.robot.planar)
+    return SearchSpec(
+        problem.config,
+        settings,
+        start,
+        end,
+        joint_angles,
+        np.asarray(quaternion, dtype=float),
+        reach,
+        box,
+        line_length,
+        float(scale),
+        problem.robot.planar,
+    )
 
 
 def search_path(problem, quaternion: np.ndarray, settings: SearchSettings, progress: bool = True) -> SearchResult:
@@ -452,8 +507,15 @@ def search_path(problem, quaternion: np.ndarray, settings: SearchSettings, progr
         x0 = np.concatenate([x0, extra])
         stds = np.concatenate([stds, np.full(extra.size, ATTITUDE_SIGMA / (SIGMA_FRACTION * spec.line_length))])
     sigma0 = SIGMA_FRACTION * spec.line_length
-    options = {"seed": settings.seed, "popsize": settings.population, "verbose": -9, "CMA_stds": list(stds),
-               "maxfevals": settings.evaluations, "tolfun": 1e-9, "tolx": 1e-9 * spec.line_length}
+    options = {
+        "seed": settings.seed,
+        "popsize": settings.population,
+        "verbose": -9,
+        "CMA_stds": list(stds),
+        "maxfevals": settings.evaluations,
+        "tolfun": 1e-9,
+        "tolx": 1e-9 * spec.line_length,
+    }
     es = cma.CMAEvolutionStrategy(x0, sigma0, options)
     archive_x, archive = [], []
     used = generations = 0
@@ -487,7 +549,9 @@ def search_path(problem, quaternion: np.ndarray, settings: SearchSettings, progr
     return result
 
 
-def _verify(problem, spec: SearchSpec, X: np.ndarray, scores: Scores, used: int, generations: int, started: float) -> SearchResult:
+def _verify(
+    problem, spec: SearchSpec, X: np.ndarray, scores: Scores, used: int, generations: int, started: float
+) -> SearchResult:
     """Follow the best candidates again with the per-sample follower; the first admissible one is the answer."""
     settings = spec.settings
     order = np.argsort(-scores.score, kind="stable")
@@ -505,34 +569,68 @@ def _verify(problem, spec: SearchSpec, X: np.ndarray, scores: Scores, used: int,
         if outcome["admissible"]:
             break
     k, outcome, tried = chosen
-    baseline = {"type": problem.path.kind, "length": problem.path.length, "admissible": False, "min_abs_measure": float("nan"),
-                "stop_reason": outcome["stop_reason"], "singular_point": None}
+    baseline = {
+        "type": problem.path.kind,
+        "length": problem.path.length,
+        "admissible": False,
+        "min_abs_measure": float("nan"),
+        "stop_reason": outcome["stop_reason"],
+        "singular_point": None,
+    }
     if np.all(np.isfinite(outcome["joint_angles"])):  # the configured path from the same start
         line = problem.follower.follow(outcome["joint_angles"], quaternions[k])
-        baseline.update(admissible=bool(line.admissible), min_abs_measure=float(line.min_abs_measure), stop_reason=line.stop_reason,
-                        singular_point=None if line.singular_point is None else [float(v) for v in line.singular_point])
+        baseline.update(
+            admissible=bool(line.admissible),
+            min_abs_measure=float(line.min_abs_measure),
+            stop_reason=line.stop_reason,
+            singular_point=None if line.singular_point is None else [float(v) for v in line.singular_point],
+        )
     return SearchResult(
-        path=outcome["path"], quaternion=quaternions[k], joint_angles=outcome["joint_angles"], planar=spec.planar,
-        measure=problem.follower.measure_name, margin_value=float(problem.follower.margin), admissible=outcome["admissible"],
-        min_abs_measure=outcome["min_abs_measure"], reached=outcome["reached"], stop_reason=outcome["stop_reason"],
+        path=outcome["path"],
+        quaternion=quaternions[k],
+        joint_angles=outcome["joint_angles"],
+        planar=spec.planar,
+        measure=problem.follower.measure_name,
+        margin_value=float(problem.follower.margin),
+        admissible=outcome["admissible"],
+        min_abs_measure=outcome["min_abs_measure"],
+        reached=outcome["reached"],
+        stop_reason=outcome["stop_reason"],
         rejected=outcome["rejected"],
-        line_length=spec.line_length, evaluations=used, generations=generations, seconds=time.perf_counter() - started,
-        engine_score=float(scores.score[k]), engine_admissible=bool(scores.admissible[k]), clearance_m=outcome["clearance_m"],
+        line_length=spec.line_length,
+        evaluations=used,
+        generations=generations,
+        seconds=time.perf_counter() - started,
+        engine_score=float(scores.score[k]),
+        engine_admissible=bool(scores.admissible[k]),
+        clearance_m=outcome["clearance_m"],
         pointing_margin_deg=outcome["pointing_margin_deg"],
         baseline=baseline,
-        settings=settings, keep_out=None if spec.box is None else spec.box.source, verified=tried,
+        settings=settings,
+        keep_out=None if spec.box is None else spec.box.source,
+        verified=tried,
     )
 
 
-def follow_candidate(problem, spec: SearchSpec, points: np.ndarray, quaternion: np.ndarray, keep_out: KeepOut | None,
-                     names: list[str]) -> dict:
+def follow_candidate(
+    problem, spec: SearchSpec, points: np.ndarray, quaternion: np.ndarray, keep_out: KeepOut | None, names: list[str]
+) -> dict:
     """One candidate followed by the per-sample follower (the configuration's accurate tolerances), with the
     exact reach check of its curve and its clearance from the body along the trajectory."""
     from ffsr_pin.errors import FfsrError
 
     path = BATCHED_TYPES[spec.settings.kind](points[None], float(spec.config.path.duration)).path(0)
-    out = {"path": path, "admissible": False, "min_abs_measure": float("nan"), "reached": False, "clearance_m": None, "rejected": None,
-           "pointing_margin_deg": None, "joint_angles": spec.joint_angles, "stop_reason": "out_of_reach"}
+    out = {
+        "path": path,
+        "admissible": False,
+        "min_abs_measure": float("nan"),
+        "reached": False,
+        "clearance_m": None,
+        "rejected": None,
+        "pointing_margin_deg": None,
+        "joint_angles": spec.joint_angles,
+        "stop_reason": "out_of_reach",
+    }
     try:
         check_path_in_reach(path, spec.reach, names)
         joint_angles = spec.joint_angles if spec.joint_angles is not None else problem.start_joint_angles(quaternion)
@@ -547,12 +645,26 @@ def follow_candidate(problem, spec: SearchSpec, points: np.ndarray, quaternion: 
     clearance = None if keep_out is None else trajectory_clearance(keep_out, result.joint_angles)
     length_ok = path.length <= spec.settings.max_length_ratio * spec.line_length * (1.0 + 1e-9)
     clear = clearance is None or clearance >= spec.settings.clearance
-    rejected = (None if result.admissible and length_ok and clear else
-                "inside_margin" if result.reached and not result.admissible else
-                result.stop_reason if not result.admissible else "too_long" if not length_ok else "keep_out")
-    out.update(admissible=rejected is None, min_abs_measure=float(result.min_abs_measure), rejected=rejected,
-               reached=bool(result.reached), clearance_m=clearance, stop_reason=result.stop_reason,
-               pointing_margin_deg=min((p.min_margin_deg for p in result.pointing), default=None))
+    rejected = (
+        None
+        if result.admissible and length_ok and clear
+        else "inside_margin"
+        if result.reached and not result.admissible
+        else result.stop_reason
+        if not result.admissible
+        else "too_long"
+        if not length_ok
+        else "keep_out"
+    )
+    out.update(
+        admissible=rejected is None,
+        min_abs_measure=float(result.min_abs_measure),
+        rejected=rejected,
+        reached=bool(result.reached),
+        clearance_m=clearance,
+        stop_reason=result.stop_reason,
+        pointing_margin_deg=min((p.min_margin_deg for p in result.pointing), default=None),
+    )
     return out
 
 
@@ -564,10 +676,16 @@ def start_robustness(problem, result: SearchResult, workers: int = 1):
     from ffsr_pin.config import parse_config
 
     raw = dict(problem.config.raw)
-    raw["path"] = {"type": result.path.kind, "points": result.path.describe()["points"], "duration": result.path.duration}
+    raw["path"] = {
+        "type": result.path.kind,
+        "points": result.path.describe()["points"],
+        "duration": result.path.duration,
+    }
     config = parse_config(raw, problem.config.source, problem.config.folder)
     with Classifier(config, workers) as classifier:
-        return robustness_radius(classifier.admissible, result.quaternion, problem.robot.planar, centre_admissible=result.admissible)
+        return robustness_radius(
+            classifier.admissible, result.quaternion, problem.robot.planar, centre_admissible=result.admissible
+        )
 
 
 def _progress(total: int, enabled: bool):

@@ -33,13 +33,13 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import brentq
 
-from ffsr_pin.model import attitude as att
 from ffsr_pin.errors import FfsrError
 from ffsr_pin.follow.accurate import FollowResult
+from ffsr_pin.model import attitude as att
 from ffsr_pin.model.measures import get_measure
 from ffsr_pin.model.measures.in_plane import coefficients
-from ffsr_pin.paths.line import require_line
 from ffsr_pin.model.so3 import quaternion_from_rotation_vector, quaternion_product, so3_grid
+from ffsr_pin.paths.line import require_line
 
 DEFAULT_Q1 = tuple(np.linspace(-np.pi, np.pi, 6, endpoint=False) + np.pi / 6)
 """Default q1 grid [rad] of the tangency search when the configuration has no ``plan.q1``: 6 azimuths."""
@@ -78,7 +78,11 @@ def margin_q3(follower, q1: float, q2: float, margin: float | None = None, close
 
     grid = np.linspace(-np.pi, np.pi, Q3_SAMPLES + 1)
     values = [gap(x) for x in grid]
-    return [float(brentq(gap, a, b, xtol=1e-14)) for a, b, fa, fb in zip(grid[:-1], grid[1:], values[:-1], values[1:]) if fa * fb < 0]
+    return [
+        float(brentq(gap, a, b, xtol=1e-14))
+        for a, b, fa, fb in zip(grid[:-1], grid[1:], values[:-1], values[1:])
+        if fa * fb < 0
+    ]
 
 
 def measure_gradient(follower, joint_angles: np.ndarray, step: float = GRADIENT_STEP) -> np.ndarray:
@@ -173,7 +177,13 @@ def tangent_attitudes(follower, joint_angles: np.ndarray) -> list[TangentState]:
                 if any(att.same_attitude_distance(quaternion, s.quaternion) < 1e-9 for s in states):
                     continue
                 states.append(
-                    TangentState(joint_angles.copy(), quaternion, fraction, cosine(psi), float(follower.path.distance(ee[:d3])[0]))
+                    TangentState(
+                        joint_angles.copy(),
+                        quaternion,
+                        fraction,
+                        cosine(psi),
+                        float(follower.path.distance(ee[:d3])[0]),
+                    )
                 )
     return states
 
@@ -212,7 +222,11 @@ class TangentSolution:
 
 def boundary_admissible(result: FollowResult, margin: float) -> bool:
     """Admissible, allowing a start that touches the margin (a tangent state) to round-off."""
-    return bool(result.reached and not result.sign_changed and result.min_abs_measure >= abs(margin) * (1.0 - BOUNDARY_TOLERANCE))
+    return bool(
+        result.reached
+        and not result.sign_changed
+        and result.min_abs_measure >= abs(margin) * (1.0 - BOUNDARY_TOLERANCE)
+    )
 
 
 PLAN_TOLERANCES = dict(rtol=1e-9, atol=1e-11)
@@ -230,15 +244,22 @@ def integrate_solutions(problem, tangents: list[TangentState]) -> list[TangentSo
     if not supports(follower):
         return [integrate_solution(problem, t) for t in tangents]
     engine = BatchFollower(follower, tolerances=PLAN_TOLERANCES, substeps=8, interpolate_minimum=False)
-    back = engine.follow(np.array([t.joint_angles for t in tangents]), np.array([t.quaternion for t in tangents]),
-                         np.array([t.fraction for t in tangents]), to="start", stop_at_pointing=False)
+    back = engine.follow(
+        np.array([t.joint_angles for t in tangents]),
+        np.array([t.quaternion for t in tangents]),
+        np.array([t.fraction for t in tangents]),
+        to="start",
+        stop_at_pointing=False,
+    )
     out: list[TangentSolution | None] = [None] * len(tangents)
     ok = []
     for k, t in enumerate(tangents):
         if back.stop_reason[k] == "singular_start":
             out[k] = TangentSolution(t, None, None, False, False, False, 0.0, "SingularStartError")
         elif not back.reached[k]:
-            out[k] = TangentSolution(t, None, None, False, False, False, float(back.min_abs_measure[k]), "back: " + back.stop_reason[k])
+            out[k] = TangentSolution(
+                t, None, None, False, False, False, float(back.min_abs_measure[k]), "back: " + back.stop_reason[k]
+            )
         else:
             ok.append(k)
     if ok:
@@ -246,11 +267,18 @@ def integrate_solutions(problem, tangents: list[TangentState]) -> list[TangentSo
         forward = engine.follow(q_start, quat_start)
         for i, k in enumerate(ok):
             reached, min_abs = bool(forward.reached[i]), float(forward.min_abs_measure[i])
-            admissible = reached and not forward.sign_changed[i] and min_abs >= abs(follower.margin) * (1.0 - BOUNDARY_TOLERANCE)
+            admissible = (
+                reached and not forward.sign_changed[i] and min_abs >= abs(follower.margin) * (1.0 - BOUNDARY_TOLERANCE)
+            )
             out[k] = TangentSolution(
-                tangent=tangents[k], initial_q=q_start[i], initial_quaternion=quat_start[i],
-                on_branch=all(c.holds(q_start[i]) for c in problem.branch), admissible=bool(admissible),
-                reached=reached, min_abs_measure=min_abs, stop_reason=forward.stop_reason[i],
+                tangent=tangents[k],
+                initial_q=q_start[i],
+                initial_quaternion=quat_start[i],
+                on_branch=all(c.holds(q_start[i]) for c in problem.branch),
+                admissible=bool(admissible),
+                reached=reached,
+                min_abs_measure=min_abs,
+                stop_reason=forward.stop_reason[i],
             )
     return out
 
@@ -259,12 +287,19 @@ def integrate_solution(problem, tangent: TangentState) -> TangentSolution:
     """Back from the tangent state to A (its initial attitude), then the whole path A → B from there."""
     follower = problem.follower
     try:
-        back = follower.follow(tangent.joint_angles, tangent.quaternion, start_fraction=tangent.fraction, to="start",
-                               stop_at_pointing=False)  # going back only finds A: the forward motion is judged
+        back = follower.follow(
+            tangent.joint_angles,
+            tangent.quaternion,
+            start_fraction=tangent.fraction,
+            to="start",
+            stop_at_pointing=False,
+        )  # going back only finds A: the forward motion is judged
     except FfsrError as error:
         return TangentSolution(tangent, None, None, False, False, False, 0.0, error.reason)
     if not back.reached:
-        return TangentSolution(tangent, None, None, False, False, False, back.min_abs_measure, "back: " + back.stop_reason)
+        return TangentSolution(
+            tangent, None, None, False, False, False, back.min_abs_measure, "back: " + back.stop_reason
+        )
     q_start, quat_start = back.end.joint_angles, back.end.quaternion
     on_branch = all(c.holds(q_start) for c in problem.branch)
     forward = follower.follow(q_start, quat_start)
@@ -336,7 +371,9 @@ SEARCH_DIRECTIONS = 12
 """Rotation directions tried per pattern-search iteration."""
 
 
-def pattern_search(evaluate, centres: np.ndarray, values: np.ndarray, evaluations: int) -> tuple[np.ndarray, np.ndarray, int]:
+def pattern_search(
+    evaluate, centres: np.ndarray, values: np.ndarray, evaluations: int
+) -> tuple[np.ndarray, np.ndarray, int]:
     """Maximise ``evaluate`` over SO(3) from several starts in lockstep: a compass search on rotation vectors.
 
     Each iteration tries ``SEARCH_DIRECTIONS`` rotations of the current step about every start still
@@ -374,8 +411,16 @@ def robust_start_classifier(problem, samples: int, workers: int = 0, radius: boo
     return Classifier(problem, workers if samples > POOL_SAMPLES or radius else 1)
 
 
-def most_robust_attitude(problem, samples: int = 128, starts: int = 2, evaluations: int = 60, workers: int = 0,
-                         radius: bool = True, classifier=None, scanned: list | None = None) -> Recommendation:
+def most_robust_attitude(
+    problem,
+    samples: int = 128,
+    starts: int = 2,
+    evaluations: int = 60,
+    workers: int = 0,
+    radius: bool = True,
+    classifier=None,
+    scanned: list | None = None,
+) -> Recommendation:
     """Maximise min |S| over SO(3): the best ``starts`` of an SO(3) scan, refined by a batched pattern search.
 
     ``radius``: also the robustness radius of the result (:mod:`ffsr_pin.analysis.robustness`). ``classifier``: a
@@ -444,9 +489,14 @@ class SpatialPlan:
 
     def table(self) -> str:
         fmt = lambda v, k=4: "-" if v is None else "[" + ", ".join(f"{x:.{k}f}" for x in v) + "]"  # noqa: E731
-        lines = [self.note] if self.note else [
-            f"spatial plan (section V): measure {self.measure}, margin S0 = {self.margin:g}, {len(self.grid)} (q1, q2) points",
-            f"{'tangent q [rad]':>28}  {'tangent quaternion':>34}  {'sigma':>5}  {'initial quaternion':>34}  {'branch':>6}  {'admissible':>10}  {'min |S|':>8}"]
+        lines = (
+            [self.note]
+            if self.note
+            else [
+                f"spatial plan (section V): measure {self.measure}, margin S0 = {self.margin:g}, {len(self.grid)} (q1, q2) points",
+                f"{'tangent q [rad]':>28}  {'tangent quaternion':>34}  {'sigma':>5}  {'initial quaternion':>34}  {'branch':>6}  {'admissible':>10}  {'min |S|':>8}",
+            ]
+        )
         for s in self.solutions:
             lines.append(
                 f"{fmt(s.tangent.joint_angles):>28}  {fmt(s.tangent.quaternion):>34}  {s.tangent.fraction:5.3f}  "
@@ -456,14 +506,20 @@ class SpatialPlan:
             lines.append(f"(q1, q2) = ({point['q1']:g}, {point['q2']:g}): no tangent state, {point['why']}")
         if self.recommended is not None:
             r = self.recommended
-            lines.append(f"recommended start (the largest min |S| along the path that the SO(3) scan and its search found): quaternion {fmt(r.initial_quaternion)}, "
-                         f"q {fmt(r.initial_q)}, min |S| {r.min_abs_measure:.3f}, admissible {r.admissible}")
+            lines.append(
+                f"recommended start (the largest min |S| along the path that the SO(3) scan and its search found): quaternion {fmt(r.initial_quaternion)}, "
+                f"q {fmt(r.initial_q)}, min |S| {r.min_abs_measure:.3f}, admissible {r.admissible}"
+            )
             for p in r.pointing:
-                lines.append(f"pointing {p.name}: smallest margin {p.min_margin_deg:.3f} deg along the recommended motion (at fraction {p.fraction_at_min:.4f})")
+                lines.append(
+                    f"pointing {p.name}: smallest margin {p.min_margin_deg:.3f} deg along the recommended motion (at fraction {p.fraction_at_min:.4f})"
+                )
             if r.robustness is not None:
-                lines.append(f"robustness radius: every attitude within {r.robustness.degrees:.2f} deg of it is admissible "
-                             f"({r.robustness.directions} directions per shell, {r.robustness.shells} shells; a start of "
-                             "smaller min |S| may have a larger radius, see ffsr scan)")
+                lines.append(
+                    f"robustness radius: every attitude within {r.robustness.degrees:.2f} deg of it is admissible "
+                    f"({r.robustness.directions} directions per shell, {r.robustness.shells} shells; a start of "
+                    "smaller min |S| may have a larger radius, see ffsr scan)"
+                )
         return "\n".join(lines)
 
 
@@ -514,12 +570,16 @@ def plan_spatial(problem, recommend: bool = True) -> SpatialPlan:
             why = "no attitude makes the path tangent there" if on_margin else "no q3 puts S on the margin there"
             skipped.append({"q1": q1, "q2": q2, "why": why})
     if not recommend:
-        return SpatialPlan(follower.measure_name, follower.margin, grid, integrate_solutions(problem, tangents), None, skipped)
+        return SpatialPlan(
+            follower.measure_name, follower.margin, grid, integrate_solutions(problem, tangents), None, skipped
+        )
     # Section V's integrations run in a thread beside the robust start, which mostly waits on its process pool.
     # They get a follower of their own (own Pinocchio data, the same robot model, which nothing writes), so the
     # two share no mutable state, and the thread starts only once the pool's workers are forked (a fork beside a
     # running thread can inherit its locks).
-    own = problem.variant(problem.spec.tolerances, **problem.spec.follower_options) if problem.spec is not None else None
+    own = (
+        problem.variant(problem.spec.tolerances, **problem.spec.follower_options) if problem.spec is not None else None
+    )
     plan = problem.config.plan
     with robust_start_classifier(problem, plan.samples, problem.config.scan.workers) as classifier:
         scanning = classifier.submit(so3_grid(plan.samples))  # forks the pool's workers, all at once
@@ -538,6 +598,11 @@ def _with_article(path) -> str:
 def _recommend(problem, classifier=None, scanned: list | None = None) -> Recommendation:
     plan = problem.config.plan
     return most_robust_attitude(
-        problem, samples=plan.samples, starts=plan.starts, evaluations=plan.evaluations, workers=problem.config.scan.workers,
-        classifier=classifier, scanned=scanned,
+        problem,
+        samples=plan.samples,
+        starts=plan.starts,
+        evaluations=plan.evaluations,
+        workers=problem.config.scan.workers,
+        classifier=classifier,
+        scanned=scanned,
     )

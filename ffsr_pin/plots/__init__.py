@@ -27,8 +27,15 @@ def legend_below(ax, columns: int = 4) -> None:
     θ0 scan) and the report's recommended-θ0 line, wherever ``loc`` put it. Entries with one label appear once."""
     handles, labels = ax.get_legend_handles_labels()
     unique = dict(zip(labels, handles))
-    ax.legend(unique.values(), unique.keys(), loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=min(columns, len(unique)),
-              fontsize=8, frameon=False)
+    ax.legend(
+        unique.values(),
+        unique.keys(),
+        loc="upper center",
+        bbox_to_anchor=(0.5, -0.16),
+        ncol=min(columns, len(unique)),
+        fontsize=8,
+        frameon=False,
+    )
 
 
 def new_figure(rows: int = 1, cols: int = 1, size: tuple[float, float] = (6.4, 4.8), **subplot_kw):

@@ -37,15 +37,29 @@ def admissible_by_axis_figure(summaries, axes: list[str], best: int | None = Non
         numeric = axis in ("singularity.margin", "samples") and all(
             isinstance(s.values.get(axis), (int, float)) for s in finished
         )
-        position = (lambda s: float(s.values[axis])) if numeric else (lambda s: labels.index(_label(s.values.get(axis)) if axis != "case" else plain(s.name)))
+        position = (
+            (lambda s: float(s.values[axis]))
+            if numeric
+            else (lambda s: labels.index(_label(s.values.get(axis)) if axis != "case" else plain(s.name)))
+        )
         x = np.array([position(s) for s in finished], dtype=float)
         y = np.array([s.admissible_fraction for s in finished], dtype=float)
         panel.plot(x, y, "o", color=ADMISSIBLE_COLOR, alpha=0.65, label="a case")
         keys = np.unique(x)
-        panel.plot(keys, [y[x == k].mean() for k in keys], "-", color="#1d1d1f", lw=1.5, label="mean over the other axes")
+        panel.plot(
+            keys, [y[x == k].mean() for k in keys], "-", color="#1d1d1f", lw=1.5, label="mean over the other axes"
+        )
         if best is not None and summaries[best].admissible_fraction is not None:
-            panel.plot([position(summaries[best])], [summaries[best].admissible_fraction], "o", ms=14, mfc="none", mec="#1d1d1f",
-                       mew=2, label="best case")
+            panel.plot(
+                [position(summaries[best])],
+                [summaries[best].admissible_fraction],
+                "o",
+                ms=14,
+                mfc="none",
+                mec="#1d1d1f",
+                mew=2,
+                label="best case",
+            )
         if not numeric:
             panel.set_xticks(range(len(labels)), labels, rotation=30, ha="right", fontsize=8)
         panel.set(xlabel=axis, ylabel="admissible fraction", ylim=(-0.03, 1.03))

@@ -28,7 +28,9 @@ def _attitude_curves(result) -> tuple[list[tuple[str, np.ndarray]], list[tuple[s
         theta0 = np.unwrap([att.planar_angle(quat) for quat in tr.quaternions])
         return [("θ0", theta0)], [("dθ0/dt", tr.base_angular_velocity[:, 2])]
     euler = np.unwrap(np.array([att.xyz_euler_angles(quat) for quat in tr.quaternions]), axis=0)
-    omega_inertial = np.array([att.rotation_matrix(quat) @ w for quat, w in zip(tr.quaternions, tr.base_angular_velocity)])
+    omega_inertial = np.array(
+        [att.rotation_matrix(quat) @ w for quat, w in zip(tr.quaternions, tr.base_angular_velocity)]
+    )
     angles = [(f"base {axis}", euler[:, i]) for i, axis in enumerate("xyz")]
     rates = [(f"ω0,{axis}", omega_inertial[:, i]) for i, axis in enumerate("xyz")]
     return angles, rates
@@ -59,7 +61,7 @@ def torque_figure(result, title: str | None = None) -> plt.Figure:
     ax.set_title("(b) base angular velocity" + (" (inertial frame)" if not result.planar else "") + " and joint rates")
     ax.legend(loc="best", fontsize=8, ncol=2)
     ax = axes[2]
-    for i, name in enumerate(names):
+    for i in range(len(names)):
         ax.plot(t, result.torques[:, i], label=f"τ{i + 1}")
     ax.axhline(0.0, color="0.7", lw=0.6)
     ax.set_ylabel("joint torque [N m]")
@@ -90,14 +92,25 @@ def mark_time(figure: plt.Figure, time: float, label: str) -> None:
     for k, ax in enumerate(figure.axes):
         ax.axvline(time, color="k", ls="--", lw=0.9)
         if k == 0:
-            ax.annotate(label, xy=(time, 1.0), xycoords=("data", "axes fraction"), xytext=(3, -10), textcoords="offset points",
-                        fontsize=8, ha="left", va="top")
+            ax.annotate(
+                label,
+                xy=(time, 1.0),
+                xycoords=("data", "axes fraction"),
+                xytext=(3, -10),
+                textcoords="offset points",
+                fontsize=8,
+                ha="left",
+                va="top",
+            )
 
 
 def mission_figure(result, name: str) -> plt.Figure:
     """:func:`torque_figure` of a mission's whole timeline (a :class:`~ffsr_pin.manoeuvre.mission.MissionResult`),
     with the join of the reorientation and the path marked on every panel."""
-    figure = torque_figure(result, title=f"{name}: reorientation ({result.reorient.turn_deg:.1f}° in {result.join_time:.4g} s), "
-                                         f"then the path ({result.duration - result.join_time:.4g} s)")
+    figure = torque_figure(
+        result,
+        title=f"{name}: reorientation ({result.reorient.turn_deg:.1f}° in {result.join_time:.4g} s), "
+        f"then the path ({result.duration - result.join_time:.4g} s)",
+    )
     mark_time(figure, result.join_time, "join: path starts")
     return figure

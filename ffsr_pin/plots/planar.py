@@ -21,16 +21,28 @@ def workspace_figure(problem, workspace):
     """Fig. 4a: the PDW and PIW annuli about the CM, with the path A→B drawn on them."""
     figure, ax = new_figure(size=(6.0, 6.0))
     for a, b in workspace.pdw:
-        ax.add_patch(Wedge((0, 0), b, 0, 360, width=b - a, facecolor=INADMISSIBLE_COLOR, alpha=0.25, edgecolor=INADMISSIBLE_COLOR))
+        ax.add_patch(
+            Wedge(
+                (0, 0), b, 0, 360, width=b - a, facecolor=INADMISSIBLE_COLOR, alpha=0.25, edgecolor=INADMISSIBLE_COLOR
+            )
+        )
     for a, b in workspace.piw:
-        ax.add_patch(Wedge((0, 0), b, 0, 360, width=b - a, facecolor=ADMISSIBLE_COLOR, alpha=0.25, edgecolor=ADMISSIBLE_COLOR))
+        ax.add_patch(
+            Wedge((0, 0), b, 0, 360, width=b - a, facecolor=ADMISSIBLE_COLOR, alpha=0.25, edgecolor=ADMISSIBLE_COLOR)
+        )
     draw_path(ax, problem.path, "k-", label="path A→B", lw=2)
     ax.plot([0], [0], "k+", ms=12, label="system CM")
     ax.plot([], [], "s", color=INADMISSIBLE_COLOR, alpha=0.4, label="PDW (S = 0 possible)")
     ax.plot([], [], "s", color=ADMISSIBLE_COLOR, alpha=0.4, label="PIW (no dynamic singularity)")
     limit = 1.08 * workspace.reach[1]
-    ax.set(xlim=(-limit, limit), ylim=(-limit, limit), aspect="equal", xlabel="x [m]", ylabel="y [m]",
-           title="Path independent / dependent workspace")
+    ax.set(
+        xlim=(-limit, limit),
+        ylim=(-limit, limit),
+        aspect="equal",
+        xlabel="x [m]",
+        ylabel="y [m]",
+        title="Path independent / dependent workspace",
+    )
     ax.legend(loc="upper right", fontsize=8)
     return figure
 
@@ -52,8 +64,13 @@ def singularity_curves_figure(problem, function, runs: dict):
         ax.plot(*result.joint_angles[0], "o", color=color)
         if result.singular_point is not None:
             ax.plot(*break_wraps(result.joint_angles[-1:])[0], "x", color=color, ms=10, mew=2)
-    ax.set(xlim=(-np.pi, np.pi), ylim=(-np.pi, np.pi), xlabel="q1 [rad]", ylabel="q2 [rad]",
-           title="S = 0, S = ±S0 and configuration curves\n(o: start at A, x: dynamic singularity)")
+    ax.set(
+        xlim=(-np.pi, np.pi),
+        ylim=(-np.pi, np.pi),
+        xlabel="q1 [rad]",
+        ylabel="q2 [rad]",
+        title="S = 0, S = ±S0 and configuration curves\n(o: start at A, x: dynamic singularity)",
+    )
     ax.legend(loc="lower left", fontsize=8)
     return figure
 
@@ -131,10 +148,28 @@ def scan_figure(scan, title: str = "initial base angles θ0"):
     values = np.array([s.min_abs_measure for s in scan.samples])
     admissible = np.array([s.admissible for s in scan.samples])
     ax.plot(theta0, values, "-", color="0.6", lw=0.8)
-    ax.plot(theta0[admissible], values[admissible], ".", color=ADMISSIBLE_COLOR, ms=4, label=f"admissible ({admissible.sum()})")
-    ax.plot(theta0[~admissible], values[~admissible], "x", color=INADMISSIBLE_COLOR, ms=4, label=f"inadmissible ({(~admissible).sum()})")
+    ax.plot(
+        theta0[admissible],
+        values[admissible],
+        ".",
+        color=ADMISSIBLE_COLOR,
+        ms=4,
+        label=f"admissible ({admissible.sum()})",
+    )
+    ax.plot(
+        theta0[~admissible],
+        values[~admissible],
+        "x",
+        color=INADMISSIBLE_COLOR,
+        ms=4,
+        label=f"inadmissible ({(~admissible).sum()})",
+    )
     ax.axhline(abs(scan.margin), color="0.2", ls="--", lw=1.2, label=f"|S0| = {abs(scan.margin):g}")
-    ax.set(xlim=(0, 360), xlabel="θ0 at A [deg]", ylabel=f"min |{scan.measure}| along the path",
-           title=f"{title}: {len(scan.samples)} samples")
+    ax.set(
+        xlim=(0, 360),
+        xlabel="θ0 at A [deg]",
+        ylabel=f"min |{scan.measure}| along the path",
+        title=f"{title}: {len(scan.samples)} samples",
+    )
     legend_below(ax)
     return figure

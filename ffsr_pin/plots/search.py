@@ -37,11 +37,33 @@ def _planar(problem, result):
     workspace = planar_workspace(problem)
     figure, ax = new_figure(size=(6.4, 7.0))
     for a, b in workspace.pdw:
-        ax.add_patch(Wedge((0, 0), b, 0, 360, width=b - a, facecolor=INADMISSIBLE_COLOR, alpha=0.18, edgecolor="none",
-                           label="DS locus: PDW (S = 0 possible)"))
+        ax.add_patch(
+            Wedge(
+                (0, 0),
+                b,
+                0,
+                360,
+                width=b - a,
+                facecolor=INADMISSIBLE_COLOR,
+                alpha=0.18,
+                edgecolor="none",
+                label="DS locus: PDW (S = 0 possible)",
+            )
+        )
     for a, b in workspace.piw:
-        ax.add_patch(Wedge((0, 0), b, 0, 360, width=b - a, facecolor=ADMISSIBLE_COLOR, alpha=0.18, edgecolor="none",
-                           label="PIW (no DS from any start)"))
+        ax.add_patch(
+            Wedge(
+                (0, 0),
+                b,
+                0,
+                360,
+                width=b - a,
+                facecolor=ADMISSIBLE_COLOR,
+                alpha=0.18,
+                edgecolor="none",
+                label="PIW (no DS from any start)",
+            )
+        )
     line = problem.path.points_to_draw()
     ax.plot(*line.T, "k--", lw=1.5, label=_configured(problem, result))
     point = result.baseline.get("singular_point")
@@ -60,8 +82,13 @@ def _planar(problem, result):
     limit = 1.08 * workspace.reach[1]
     ax.set(xlim=(-limit, limit), ylim=(-limit, limit), aspect="equal", xlabel="x [m]", ylabel="y [m]")
     start = result.start_json()
-    ax.set_title(plain(f"Searching the path from θ0 = {start['theta0_deg']:.1f}°: length {result.path.length / result.line_length:.2f} × |AB|,\n"
-                       f"min |S| {result.min_abs_measure:.3g} (margin S0 = {abs(result.margin_value):g})"), fontsize=10)
+    ax.set_title(
+        plain(
+            f"Searching the path from θ0 = {start['theta0_deg']:.1f}°: length {result.path.length / result.line_length:.2f} × |AB|,\n"
+            f"min |S| {result.min_abs_measure:.3g} (margin S0 = {abs(result.margin_value):g})"
+        ),
+        fontsize=10,
+    )
     legend_below(ax, columns=2)
     return figure
 
@@ -77,7 +104,11 @@ def _draw_body(ax, problem, result) -> None:
     corners = box.centre[:2] + box.half[:2] * np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]])
     R = att.rotation_matrix(result.quaternion)[:2, :2]
     base = problem.robot.base_position_for_fixed_cm(result.joint_angles, result.quaternion)[:2]
-    ax.add_patch(Polygon(base + corners @ R.T, closed=True, facecolor="0.6", edgecolor="0.3", alpha=0.6, label="body at the start"))
+    ax.add_patch(
+        Polygon(
+            base + corners @ R.T, closed=True, facecolor="0.6", edgecolor="0.3", alpha=0.6, label="body at the start"
+        )
+    )
 
 
 def _spatial(problem, result):
@@ -92,17 +123,34 @@ def _spatial(problem, result):
     for r in workspace.reach:
         ax.axhline(r, color="0.3", ls=":", lw=1.0, label="reach")
     sigma = np.linspace(0.0, 1.0, 401)
-    ax.plot(sigma, np.linalg.norm(problem.path.position(sigma), axis=1), "k--", lw=1.5, label=_configured(problem, result))
+    ax.plot(
+        sigma, np.linalg.norm(problem.path.position(sigma), axis=1), "k--", lw=1.5, label=_configured(problem, result)
+    )
     point = result.baseline.get("singular_point")
     if point is not None:
         s_c, _ = problem.path.closest(np.asarray(point))
         ax.plot(s_c, np.linalg.norm(point), "x", color=INADMISSIBLE_COLOR, ms=11, mew=2.5, label="C: it meets S = 0")
-    ax.plot(sigma, np.linalg.norm(result.path.position(sigma), axis=1), "-", color=FOUND_COLOR, lw=2.4,
-            label=f"found {result.path.kind} ({_verdict(result)})")
+    ax.plot(
+        sigma,
+        np.linalg.norm(result.path.position(sigma), axis=1),
+        "-",
+        color=FOUND_COLOR,
+        lw=2.4,
+        label=f"found {result.path.kind} ({_verdict(result)})",
+    )
     span = workspace.reach[1] - workspace.reach[0]
-    ax.set(xlim=(0.0, 1.0), ylim=(max(0.0, workspace.reach[0] - 0.05 * span), workspace.reach[1] + 0.05 * span),
-           xlabel="σ (fraction of each path)", ylabel="|r_E| distance from the system CM [m]")
-    ax.set_title(plain(f"Searching the path: length {result.path.length / result.line_length:.2f} × |AB|, "
-                       f"min |S| {result.min_abs_measure:.3g} (|S0| = {abs(result.margin_value):g})"), fontsize=10)
+    ax.set(
+        xlim=(0.0, 1.0),
+        ylim=(max(0.0, workspace.reach[0] - 0.05 * span), workspace.reach[1] + 0.05 * span),
+        xlabel="σ (fraction of each path)",
+        ylabel="|r_E| distance from the system CM [m]",
+    )
+    ax.set_title(
+        plain(
+            f"Searching the path: length {result.path.length / result.line_length:.2f} × |AB|, "
+            f"min |S| {result.min_abs_measure:.3g} (|S0| = {abs(result.margin_value):g})"
+        ),
+        fontsize=10,
+    )
     legend_below(ax, columns=2)
     return figure

@@ -25,7 +25,9 @@ from ffsr_pin.model.so3 import rotation_vectors  # noqa: E402
 from ffsr_pin.plots import ADMISSIBLE_CMAP, ADMISSIBLE_COLOR, INADMISSIBLE_COLOR, legend_below, new_figure, plain, save  # noqa: E402
 
 
-def scan_figure(scan, path: str | Path | None = None, title: str = "initial attitudes on SO(3)", boundary: np.ndarray | None = None):
+def scan_figure(
+    scan, path: str | Path | None = None, title: str = "initial attitudes on SO(3)", boundary: np.ndarray | None = None
+):
     """3-D scatter of the sampled attitudes' rotation vectors [rad], coloured by min |measure|.
 
     ``boundary`` (K×4 quaternions): initial attitudes found by the tangency method (section V), which lie on
@@ -38,11 +40,28 @@ def scan_figure(scan, path: str | Path | None = None, title: str = "initial atti
     figure, ax = new_figure(size=(7.0, 6.0), projection="3d")
     bad = ~admissible
     ax.scatter(*vectors[bad].T, s=12, c=INADMISSIBLE_COLOR, alpha=0.8, marker="x", label=f"inadmissible ({bad.sum()})")
-    points = ax.scatter(*vectors[admissible].T, s=6, c=values[admissible], cmap=ADMISSIBLE_CMAP, label=f"admissible ({admissible.sum()})")
+    points = ax.scatter(
+        *vectors[admissible].T,
+        s=6,
+        c=values[admissible],
+        cmap=ADMISSIBLE_CMAP,
+        label=f"admissible ({admissible.sum()})",
+    )
     figure.colorbar(points, ax=ax, shrink=0.7, label=f"min |{scan.measure}| along the path")
     if boundary is not None and len(boundary):
-        ax.scatter(*rotation_vectors(np.asarray(boundary)).T, s=40, c="k", marker="*", label=f"tangent starts, section V ({len(boundary)})")
-    ax.set(xlabel="θ e_x [rad]", ylabel="θ e_y [rad]", zlabel="θ e_z [rad]", title=f"{title}: {len(scan.samples)} samples, margin {scan.margin:g}")
+        ax.scatter(
+            *rotation_vectors(np.asarray(boundary)).T,
+            s=40,
+            c="k",
+            marker="*",
+            label=f"tangent starts, section V ({len(boundary)})",
+        )
+    ax.set(
+        xlabel="θ e_x [rad]",
+        ylabel="θ e_y [rad]",
+        zlabel="θ e_z [rad]",
+        title=f"{title}: {len(scan.samples)} samples, margin {scan.margin:g}",
+    )
     ax.legend(loc="upper left", fontsize=8)
     return figure if path is None else save(figure, path)  # the CLI writes the figure itself
 
@@ -50,12 +69,16 @@ def scan_figure(scan, path: str | Path | None = None, title: str = "initial atti
 def _box_edges(centre: np.ndarray, R: np.ndarray, side: float) -> list[np.ndarray]:
     corners = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)]) * side / 2.0
     world = centre + corners @ R.T
-    return [world[[i, j]] for i in range(8) for j in range(i + 1, 8) if np.sum(np.abs(corners[i] - corners[j]) > 0) == 1]
+    return [
+        world[[i, j]] for i in range(8) for j in range(i + 1, 8) if np.sum(np.abs(corners[i] - corners[j]) > 0) == 1
+    ]
 
 
 def _skeleton(robot, joint_angles: np.ndarray, quaternion: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(base position, points base CM → joints → end-effector) [m] in the inertial frame, CM at the origin."""
-    q = robot.pinocchio_configuration(joint_angles, quaternion, robot.base_position_for_fixed_cm(joint_angles, quaternion))
+    q = robot.pinocchio_configuration(
+        joint_angles, quaternion, robot.base_position_for_fixed_cm(joint_angles, quaternion)
+    )
     data = robot.model.createData()
     pin.forwardKinematics(robot.model, data, q)
     pin.updateFramePlacements(robot.model, data)
@@ -80,7 +103,9 @@ def time_labels(times: np.ndarray) -> list[str]:
     return labels
 
 
-def snapshots_figure(problem, result, path: str | Path | None, title: str, snapshots: int = 6, base_side: float = 1.0) -> Path:
+def snapshots_figure(
+    problem, result, path: str | Path | None, title: str, snapshots: int = 6, base_side: float = 1.0
+) -> Path:
     """System snapshots along ``result`` (a FollowResult): base box, arm links, the path, and C if singular."""
     robot = problem.robot
     figure, ax = new_figure(size=(7.0, 6.0), projection="3d")
@@ -184,11 +209,20 @@ def workspace_figure(problem, workspace):
     ax.annotate("A", (0.0, radii[0]), textcoords="offset points", xytext=(4, 6))
     ax.annotate("B", (1.0, radii[-1]), textcoords="offset points", xytext=(-12, 6))
     span = workspace.reach[1] - workspace.reach[0]
-    ax.set(xlim=(0.0, 1.0), ylim=(max(0.0, workspace.reach[0] - 0.05 * span), workspace.reach[1] + 0.05 * span),
-           xlabel="σ (fraction of the path)", ylabel="distance from the system CM [m]",
-           title=plain(f"Shells about the CM, any base attitude: {Path(problem.robot.source).name}\n"
-                       + ("the path enters the PDW: meeting the locus depends on the start attitude" if workspace.path_in_pdw
-                          else "the path stays in the PIW: no start attitude meets the locus")))
+    ax.set(
+        xlim=(0.0, 1.0),
+        ylim=(max(0.0, workspace.reach[0] - 0.05 * span), workspace.reach[1] + 0.05 * span),
+        xlabel="σ (fraction of the path)",
+        ylabel="distance from the system CM [m]",
+        title=plain(
+            f"Shells about the CM, any base attitude: {Path(problem.robot.source).name}\n"
+            + (
+                "the path enters the PDW: meeting the locus depends on the start attitude"
+                if workspace.path_in_pdw
+                else "the path stays in the PIW: no start attitude meets the locus"
+            )
+        ),
+    )
     ax.title.set_fontsize(10)
     spots = np.linspace(0.12, 0.88, 9)  # each band's radii [m] at its middle, where the path is farthest from it
     for a, b in workspace.pdw + workspace.piw:

@@ -9,9 +9,20 @@ of its best attitude (the same rule as the best attitude within a case).
 from __future__ import annotations
 
 import json
-from typing import Sequence
+from collections.abc import Sequence
 
-from ffsr_pin.report.page import MISSING, Section, badge, escape, figure, number, paragraph, preformatted, render_page, table
+from ffsr_pin.report.page import (
+    MISSING,
+    Section,
+    badge,
+    escape,
+    figure,
+    number,
+    paragraph,
+    preformatted,
+    render_page,
+    table,
+)
 
 
 def best_case(summaries: Sequence) -> int | None:
@@ -19,7 +30,10 @@ def best_case(summaries: Sequence) -> int | None:
     finished = [k for k, s in enumerate(summaries) if s.admissible_fraction is not None]
     if not finished:
         return None
-    return max(finished, key=lambda k: (summaries[k].admissible_fraction, summaries[k].best_min_abs_measure or float("-inf"), -k))
+    return max(
+        finished,
+        key=lambda k: (summaries[k].admissible_fraction, summaries[k].best_min_abs_measure or float("-inf"), -k),
+    )
 
 
 def best_attitude(s) -> str:
@@ -43,23 +57,53 @@ AXIS_UNITS = {"path": "", "singularity.margin": " [-]", "momentum": " h_CM [N m 
 
 
 def cases_section(summaries: Sequence, axes: list[str], best: int | None) -> Section:
-    headers = ("case", *(f"{a}{AXIS_UNITS.get(a, '')}" for a in axes), "samples [-]", "admissible fraction [-]",
-               "best attitude [e1, e2, e3, n] or θ0 [deg]", "min |measure| of the best attitude [-]", "robustness_deg [deg]")
+    headers = (
+        "case",
+        *(f"{a}{AXIS_UNITS.get(a, '')}" for a in axes),
+        "samples [-]",
+        "admissible fraction [-]",
+        "best attitude [e1, e2, e3, n] or θ0 [deg]",
+        "min |measure| of the best attitude [-]",
+        "robustness_deg [deg]",
+    )
     rows, classes = [], []
     for k, s in enumerate(summaries):
         samples = str(s.samples) if s.done == s.samples else f"{s.done}/{s.samples}"
         name = ("html", f"{escape(s.name)} {badge(True, 'best case')}") if k == best else s.name
-        rows.append([name, *(_value(s.values.get(a)) for a in axes), samples, number(s.admissible_fraction, 4), best_attitude(s),
-                     number(s.best_min_abs_measure, 4), number(s.robustness_deg, 2)])
-        verdict = "" if s.admissible_fraction is None else ("admissible" if s.admissible_fraction > 0 else "inadmissible")
+        rows.append(
+            [
+                name,
+                *(_value(s.values.get(a)) for a in axes),
+                samples,
+                number(s.admissible_fraction, 4),
+                best_attitude(s),
+                number(s.best_min_abs_measure, 4),
+                number(s.robustness_deg, 2),
+            ]
+        )
+        verdict = (
+            "" if s.admissible_fraction is None else ("admissible" if s.admissible_fraction > 0 else "inadmissible")
+        )
         classes.append(" ".join(c for c in (verdict, "best" if k == best else "") if c))
-    lead = "No case is finished yet." if best is None else (
-        f"Best case: {summaries[best].name}, admissible fraction {summaries[best].admissible_fraction:.4f}, "
-        f"best attitude {best_attitude(summaries[best])} (min |measure| {number(summaries[best].best_min_abs_measure, 4)}).")
-    note = paragraph("A row's left edge is green when some attitude is admissible, orange when none is; the best case "
-                     "(largest admissible fraction, then largest min |measure|) is shaded. An unfinished case shows its samples done.")
-    return Section("cases", "Cases", f'<p class="verdict">{escape(lead)}</p>' + note
-                   + table(headers, rows, caption="one row per case", row_classes=classes, key="cases-table"))
+    lead = (
+        "No case is finished yet."
+        if best is None
+        else (
+            f"Best case: {summaries[best].name}, admissible fraction {summaries[best].admissible_fraction:.4f}, "
+            f"best attitude {best_attitude(summaries[best])} (min |measure| {number(summaries[best].best_min_abs_measure, 4)})."
+        )
+    )
+    note = paragraph(
+        "A row's left edge is green when some attitude is admissible, orange when none is; the best case "
+        "(largest admissible fraction, then largest min |measure|) is shaded. An unfinished case shows its samples done."
+    )
+    return Section(
+        "cases",
+        "Cases",
+        f'<p class="verdict">{escape(lead)}</p>'
+        + note
+        + table(headers, rows, caption="one row per case", row_classes=classes, key="cases-table"),
+    )
 
 
 def fraction_section(summaries: Sequence, axes: list[str], best: int | None) -> Section:
@@ -71,13 +115,29 @@ def fraction_section(summaries: Sequence, axes: list[str], best: int | None) -> 
 
 
 def provenance_section(row: dict, command: str) -> Section:
-    facts = table(("quantity", "value"), [["campaign file", row["file"]], ["SHA-256 of its text", row["hash"]],
-                                          ["attitudes per task (chunk) [-]", str(row["chunk"])], ["created (UTC)", row["created"]]],
-                  caption="the campaign", key="campaign-facts")
-    versions = table(("package", "version"), [["ffsr_pin", row["version"]]], caption="package versions (stored in the database by the run)",
-                     key="versions")
+    facts = table(
+        ("quantity", "value"),
+        [
+            ["campaign file", row["file"]],
+            ["SHA-256 of its text", row["hash"]],
+            ["attitudes per task (chunk) [-]", str(row["chunk"])],
+            ["created (UTC)", row["created"]],
+        ],
+        caption="the campaign",
+        key="campaign-facts",
+    )
+    versions = table(
+        ("package", "version"),
+        [["ffsr_pin", row["version"]]],
+        caption="package versions (stored in the database by the run)",
+        key="versions",
+    )
     lead = f"<p>Command: <code>{escape(command)}</code></p><p>Campaign file <code>{escape(row['file'])}</code>, verbatim:</p>"
-    return Section("provenance", "How these results were made", lead + preformatted(row["text"], key="campaign-text") + facts + versions)
+    return Section(
+        "provenance",
+        "How these results were made",
+        lead + preformatted(row["text"], key="campaign-text") + facts + versions,
+    )
 
 
 def campaign_html(store, command: str) -> str:
@@ -87,7 +147,13 @@ def campaign_html(store, command: str) -> str:
     row = dict(zip(names, store.db.execute(f"SELECT {', '.join(names)} FROM campaign").fetchone()))
     best = best_case(summaries)
     done = sum(s.admissible_fraction is not None for s in summaries)
-    subtitle = [f"{row['file']}: {len(summaries)} cases ({done} finished) over {', '.join(axes) or 'no axis'}",
-                "For each case, which fraction of the initial attitudes lets the end-effector follow the path without a dynamic singularity?"]
-    sections = [cases_section(summaries, axes, best), fraction_section(summaries, axes, best), provenance_section(row, command)]
+    subtitle = [
+        f"{row['file']}: {len(summaries)} cases ({done} finished) over {', '.join(axes) or 'no axis'}",
+        "For each case, which fraction of the initial attitudes lets the end-effector follow the path without a dynamic singularity?",
+    ]
+    sections = [
+        cases_section(summaries, axes, best),
+        fraction_section(summaries, axes, best),
+        provenance_section(row, command),
+    ]
     return render_page(f"ffsr campaign: {row['file']}", sections, subtitle)

@@ -35,28 +35,51 @@ def verdict(study) -> Figure:
     scan, plan_json = study.scan, study.plan_json
     if study.planar:
         from ffsr_pin.plots.planar import scan_figure
-
         from ffsr_pin.report.study import scan_intervals
 
         figure = scan_figure(scan, title="initial base angle θ0 at A")
         ax = figure.axes[0]
-        band, source = (plan_json["inadmissible_deg"], "ffsr plan") if "inadmissible_deg" in plan_json else (scan_intervals(scan)[1], "scan")
+        band, source = (
+            (plan_json["inadmissible_deg"], "ffsr plan")
+            if "inadmissible_deg" in plan_json
+            else (scan_intervals(scan)[1], "scan")
+        )
         for k, (lo, hi) in enumerate(band):
             spans = [(lo, hi)] if lo <= hi else [(lo, 360.0), (0.0, hi)]
             for a, b in spans:
-                ax.axvspan(a, b, color=INADMISSIBLE_COLOR, alpha=0.12, lw=0, label=f"inadmissible, {source}" if k == 0 and a == spans[0][0] else None)
+                ax.axvspan(
+                    a,
+                    b,
+                    color=INADMISSIBLE_COLOR,
+                    alpha=0.12,
+                    lw=0,
+                    label=f"inadmissible, {source}" if k == 0 and a == spans[0][0] else None,
+                )
         ax.axvline(study.recommended.theta0_deg, color=ADMISSIBLE_COLOR, lw=1.5, ls=":", label="recommended start")
         ax.set_ylabel(measure_axis_label(scan.measure, "min |S| on the path"))
         legend_below(ax, columns=3)
         return figure
     from ffsr_pin.plots.spatial import scan_figure
 
-    boundary = [s["initial_quaternion"] for s in plan_json.get("solutions", []) if s.get("initial_quaternion") is not None and s.get("on_branch")]
-    figure = scan_figure(scan, None, title="initial attitudes on SO(3)", boundary=np.array(boundary) if boundary else None)
+    boundary = [
+        s["initial_quaternion"]
+        for s in plan_json.get("solutions", [])
+        if s.get("initial_quaternion") is not None and s.get("on_branch")
+    ]
+    figure = scan_figure(
+        scan, None, title="initial attitudes on SO(3)", boundary=np.array(boundary) if boundary else None
+    )
     from ffsr_pin.model.so3 import rotation_vectors
 
     ax = figure.axes[0]
-    ax.scatter(*rotation_vectors(study.recommended.quaternion).T, s=120, c=ADMISSIBLE_COLOR, marker="P", edgecolors="k", label="recommended start")
+    ax.scatter(
+        *rotation_vectors(study.recommended.quaternion).T,
+        s=120,
+        c=ADMISSIBLE_COLOR,
+        marker="P",
+        edgecolors="k",
+        label="recommended start",
+    )
     # A dense scan hides what matters behind the admissible cloud: draw the inadmissible samples, the tangent
     # starts and the recommended start over it (the plot's artists: inadmissible, admissible, tangent, ours).
     ax.computed_zorder = False
@@ -76,15 +99,43 @@ def measure_along_path(study) -> Figure:
     margin = abs(study.problem.follower.margin)
     runs = [("recommended start", study.recommended_run, ADMISSIBLE_COLOR, "-")]
     if study.worst_run is not None:  # drawn in the verdict's colour, like its row in the table
-        runs.append(("worst sampled start", study.worst_run, ADMISSIBLE_COLOR if study.worst_run.admissible else INADMISSIBLE_COLOR, "--"))
+        runs.append(
+            (
+                "worst sampled start",
+                study.worst_run,
+                ADMISSIBLE_COLOR if study.worst_run.admissible else INADMISSIBLE_COLOR,
+                "--",
+            )
+        )
     for label, run, colour, style in runs:
-        ax.plot(run.fractions, run.measures, style, color=colour, lw=1.8, label=f"{label} (min |S| = {run.min_abs_measure:.3g})")
+        ax.plot(
+            run.fractions,
+            run.measures,
+            style,
+            color=colour,
+            lw=1.8,
+            label=f"{label} (min |S| = {run.min_abs_measure:.3g})",
+        )
         if run.singular_point is not None:
-            ax.plot(run.fractions[-1], run.measures[-1], "x", color=colour, ms=10, mew=2.5, label=f"dynamic singularity at σ = {run.fractions[-1]:.3f}")
-    ax.axhspan(-margin, margin, color=INADMISSIBLE_COLOR, alpha=0.10, lw=0, label=f"|S| < |S0| = {margin:g} (inadmissible)")
+            ax.plot(
+                run.fractions[-1],
+                run.measures[-1],
+                "x",
+                color=colour,
+                ms=10,
+                mew=2.5,
+                label=f"dynamic singularity at σ = {run.fractions[-1]:.3f}",
+            )
+    ax.axhspan(
+        -margin, margin, color=INADMISSIBLE_COLOR, alpha=0.10, lw=0, label=f"|S| < |S0| = {margin:g} (inadmissible)"
+    )
     ax.axhline(0.0, color="0.3", lw=0.8)
-    ax.set(xlim=(0.0, 1.0), xlabel="path fraction σ from A (0) to B (1) [-]", ylabel=measure_axis_label(study.scan.measure),
-           title="the measure along the path")
+    ax.set(
+        xlim=(0.0, 1.0),
+        xlabel="path fraction σ from A (0) to B (1) [-]",
+        ylabel=measure_axis_label(study.scan.measure),
+        title="the measure along the path",
+    )
     ax.grid(alpha=0.3)
     ax.legend(loc="best", fontsize=8)
     return figure

@@ -18,8 +18,8 @@ from __future__ import annotations
 import base64
 import html
 import io
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
-from typing import Iterable, Sequence
 
 from ffsr_pin.plots import ADMISSIBLE_COLOR, INADMISSIBLE_COLOR
 
@@ -67,19 +67,28 @@ def badge(admissible: bool, yes: str = "admissible", no: str = "inadmissible") -
     return f'<span class="badge {verdict_class(admissible)}">{escape(yes if admissible else no)}</span>'
 
 
-def table(headers: Sequence[str], rows: Iterable[Sequence[object]], caption: str | None = None, row_classes: Sequence[str] | None = None,
-          key: str | None = None) -> str:
+def table(
+    headers: Sequence[str],
+    rows: Iterable[Sequence[object]],
+    caption: str | None = None,
+    row_classes: Sequence[str] | None = None,
+    key: str | None = None,
+) -> str:
     """A ``<table>``: ``headers`` carry the units (``"mass [kg]"``); cells are text (already formatted) or HTML
     given as ``("html", markup)``."""
     rows = list(rows)
     classes = list(row_classes) if row_classes is not None else [""] * len(rows)
-    head = "".join(f"<th scope=\"col\">{escape(h)}</th>" for h in headers)
+    head = "".join(f'<th scope="col">{escape(h)}</th>' for h in headers)
     body = []
     for row, cls in zip(rows, classes):
-        cells = "".join(f"<td>{cell[1] if isinstance(cell, tuple) and cell[0] == 'html' else escape(cell)}</td>" for cell in row)
-        body.append(f"<tr class=\"{cls}\">{cells}</tr>" if cls else f"<tr>{cells}</tr>")
+        cells = "".join(
+            f"<td>{cell[1] if isinstance(cell, tuple) and cell[0] == 'html' else escape(cell)}</td>" for cell in row
+        )
+        body.append(f'<tr class="{cls}">{cells}</tr>' if cls else f"<tr>{cells}</tr>")
     ident = f' id="{escape(key)}"' if key else ""
-    title = f'<p class="table-title">{escape(caption)}</p>' if caption else ""  # outside the table: it copies as data only
+    title = (
+        f'<p class="table-title">{escape(caption)}</p>' if caption else ""
+    )  # outside the table: it copies as data only
     return f"{title}<table{ident}><thead><tr>{head}</tr></thead><tbody>{''.join(body)}</tbody></table>"
 
 
@@ -167,19 +176,25 @@ pre { background: #f6f6f8; border: 1px solid %(rule)s; padding: .7em; overflow-x
   .badge, th, tr td:first-child { -webkit-print-color-adjust: exact; print-color-adjust: exact; }
   a { color: inherit; text-decoration: none; }
 }
-""" % {"admissible": ADMISSIBLE_COLOR, "inadmissible": INADMISSIBLE_COLOR, "ink": "#1d1d1f", "rule": "#c8c8cc"}
+""" % {
+    "admissible": ADMISSIBLE_COLOR,
+    "inadmissible": INADMISSIBLE_COLOR,
+    "ink": "#1d1d1f",
+    "rule": "#c8c8cc",
+}
 
 
 def render_page(title: str, sections: Sequence[Section], subtitle: Sequence[str] = ()) -> str:
     """The whole page: header, table of contents, the numbered sections; one string of HTML."""
     toc = "".join(f'<li><a href="#{escape(s.key)}">{escape(s.title)}</a></li>' for s in sections)
     body = "".join(
-        f'<section id="{escape(s.key)}"><h2>{k}. {escape(s.title)}</h2>{s.body}</section>' for k, s in enumerate(sections, start=1)
+        f'<section id="{escape(s.key)}"><h2>{k}. {escape(s.title)}</h2>{s.body}</section>'
+        for k, s in enumerate(sections, start=1)
     )
     lines = "".join(f"<p>{escape(line)}</p>" for line in subtitle)
     return (
-        "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
-        "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">"
+        '<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8">'
+        '<meta name="viewport" content="width=device-width, initial-scale=1">'
         "<meta http-equiv=\"Content-Security-Policy\" content=\"default-src 'none'; img-src data: blob:; style-src 'unsafe-inline'; "
         "script-src 'unsafe-inline' 'unsafe-eval' blob:; worker-src blob:; connect-src data: blob:; frame-src 'self' about: data: blob:; child-src 'self' about: blob:\">"
         f"<title>{escape(title)}</title><style>{CSS}</style></head><body>"

@@ -23,8 +23,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ffsr_pin.model import attitude as att
 from ffsr_pin.errors import FfsrError
+from ffsr_pin.model import attitude as att
 
 CONFIDENCE = 0.95
 """Confidence level of the admissible fraction's interval."""
@@ -112,7 +112,7 @@ def _same_attitude(a, b) -> bool:
     return bool(abs(abs(float(a @ b)) - 1.0) < 1e-9)
 
 
-def _robustness_deg(start: "Start", plan_json: dict, scan_json: dict) -> float | None:
+def _robustness_deg(start: Start, plan_json: dict, scan_json: dict) -> float | None:
     """``robustness_deg`` of the recommended start, when the plan or the scan result carries it for that start.
 
     A plan gives it in ``recommended``; a scan at its top level, for the sample in ``robustness_centre``.
@@ -138,20 +138,37 @@ def _recommended(problem, plan_json: dict, scan) -> Start:
     recommended = plan_json.get("recommended")
     if recommended and "theta0_deg" in recommended:  # planar: the middle of the widest admissible interval
         start = Start(
-            "middle of the widest admissible θ0 interval (ffsr plan)", att.planar_quaternion(np.radians(recommended["theta0_deg"])),
-            None, float("nan"), None, planar,
+            "middle of the widest admissible θ0 interval (ffsr plan)",
+            att.planar_quaternion(np.radians(recommended["theta0_deg"])),
+            None,
+            float("nan"),
+            None,
+            planar,
         )
     elif recommended:
         start = Start(
-            "most robust start of ffsr plan", np.asarray(recommended["initial_quaternion"], dtype=float),
-            np.asarray(recommended["initial_q"], dtype=float), float(recommended["min_abs_measure"]), None, planar,
+            "most robust start of ffsr plan",
+            np.asarray(recommended["initial_quaternion"], dtype=float),
+            np.asarray(recommended["initial_q"], dtype=float),
+            float(recommended["min_abs_measure"]),
+            None,
+            planar,
         )
     else:
         admissible = [s for s in scan.samples if s.admissible]
         if not admissible:
-            raise FfsrError(f"{problem.config.source}: no sampled initial attitude is admissible, so there is no start to recommend")
+            raise FfsrError(
+                f"{problem.config.source}: no sampled initial attitude is admissible, so there is no start to recommend"
+            )
         best = max(admissible, key=lambda s: s.min_abs_measure)
-        start = Start("scan sample with the largest min |measure|", best.quaternion, best.joint_angles, best.min_abs_measure, None, planar)
+        start = Start(
+            "scan sample with the largest min |measure|",
+            best.quaternion,
+            best.joint_angles,
+            best.min_abs_measure,
+            None,
+            planar,
+        )
     start.robustness_deg = _robustness_deg(start, plan_json, scan.to_json())
     return start
 
@@ -183,8 +200,14 @@ def _follow(problem, sample) -> object:
     return problem.follower.follow(sample.joint_angles, sample.quaternion)
 
 
-def run_study(config_path: str | Path, samples: int | None = None, workers: int | None = None, playback: float = 6.0,
-              animation: bool = True, mission_from: tuple | None = None) -> Study:
+def run_study(
+    config_path: str | Path,
+    samples: int | None = None,
+    workers: int | None = None,
+    playback: float = 6.0,
+    animation: bool = True,
+    mission_from: tuple | None = None,
+) -> Study:
     """Run every computation of a report on the configuration at ``config_path``.
 
     ``mission_from``: (θ0 [deg] or None, quaternion or None), a start from which the mission (the reorientation to
@@ -193,11 +216,11 @@ def run_study(config_path: str | Path, samples: int | None = None, workers: int 
     ``samples``: attitudes of the scan (default: ``scan.samples`` of the configuration). ``animation``: also
     the meshcat scene (with the robot's meshes, the largest part of the page for a robot such as the UR5).
     """
+    from ffsr_pin.analysis.scan import scan_attitudes, scan_theta0
     from ffsr_pin.cli.core import robot_summary
     from ffsr_pin.config import load_config
-    from ffsr_pin.problem import Problem
-    from ffsr_pin.analysis.scan import scan_attitudes, scan_theta0
     from ffsr_pin.model.so3 import so3_grid
+    from ffsr_pin.problem import Problem
     from ffsr_pin.viz import Run, scene_html
 
     seconds: dict[str, float] = {}
@@ -226,15 +249,27 @@ def run_study(config_path: str | Path, samples: int | None = None, workers: int 
         plan_json = plan.to_json()
     except StraightLineRequired as error:  # a method that holds on lines only: the verdict comes from the scan
         plan = None
-        plan_json = {"measure": problem.follower.measure_name, "margin": float(problem.follower.margin), "note": str(error)}
+        plan_json = {
+            "measure": problem.follower.measure_name,
+            "margin": float(problem.follower.margin),
+            "note": str(error),
+        }
     lap("plan")
 
-    scan = scan_theta0(config, samples, workers, progress=False) if planar else scan_attitudes(config, so3_grid(samples), workers, progress=False)
+    scan = (
+        scan_theta0(config, samples, workers, progress=False)
+        if planar
+        else scan_attitudes(config, so3_grid(samples), workers, progress=False)
+    )
     admissible_count = int(sum(s.admissible for s in scan.samples))
     lap("scan")
 
     recommended = _recommended(problem, plan_json, scan)
-    joint_angles = recommended.joint_angles if recommended.joint_angles is not None else problem.start_joint_angles(recommended.quaternion)
+    joint_angles = (
+        recommended.joint_angles
+        if recommended.joint_angles is not None
+        else problem.start_joint_angles(recommended.quaternion)
+    )
     recommended_run = problem.follower.follow(joint_angles, recommended.quaternion)
     recommended.joint_angles = recommended_run.start.joint_angles
     if not np.isfinite(recommended.min_abs_measure):  # a planar plan's recommendation: min |S| of its motion
@@ -244,7 +279,13 @@ def run_study(config_path: str | Path, samples: int | None = None, workers: int 
     if ranked:
         sample = ranked[0]
         worst_run = _follow(problem, sample)
-        worst = Start("scan sample with the smallest min |measure|", sample.quaternion, sample.joint_angles, worst_run.min_abs_measure, planar=planar)
+        worst = Start(
+            "scan sample with the smallest min |measure|",
+            sample.quaternion,
+            sample.joint_angles,
+            worst_run.min_abs_measure,
+            planar=planar,
+        )
         if worst_run.singular_point is not None:
             singular_run = worst_run
         else:
@@ -260,7 +301,9 @@ def run_study(config_path: str | Path, samples: int | None = None, workers: int 
 
     torques, torque_error = None, None
     try:
-        torques = joint_torques(problem.follower, recommended_run.start.joint_angles, recommended.quaternion, samples=TORQUE_SAMPLES)
+        torques = joint_torques(
+            problem.follower, recommended_run.start.joint_angles, recommended.quaternion, samples=TORQUE_SAMPLES
+        )
     except FfsrError as error:
         torque_error = str(error)
     lap("torques")
@@ -271,8 +314,14 @@ def run_study(config_path: str | Path, samples: int | None = None, workers: int 
         from ffsr_pin.manoeuvre.reorient import default_tolerance_deg
 
         try:  # to the recommended start, as ``ffsr reorient`` aims by default (without planning again)
-            mission = mission_problem(problem, samples=TORQUE_SAMPLES, from_theta0_deg=mission_from[0], from_quaternion=mission_from[1],
-                                      to_quaternion=recommended.quaternion, tolerance_deg=default_tolerance_deg(recommended.robustness_deg))
+            mission = mission_problem(
+                problem,
+                samples=TORQUE_SAMPLES,
+                from_theta0_deg=mission_from[0],
+                from_quaternion=mission_from[1],
+                to_quaternion=recommended.quaternion,
+                tolerance_deg=default_tolerance_deg(recommended.robustness_deg),
+            )
         except FfsrError as error:
             mission_error = str(error)
         lap("mission")
@@ -285,7 +334,9 @@ def run_study(config_path: str | Path, samples: int | None = None, workers: int 
     runs = [Run(label("recommended", recommended.quaternion), recommended_run)]
     if singular_run is not None:
         runs.append(Run(label("singular", singular_run.start.quaternion), singular_run))
-    animation_html, info = scene_html(problem.robot, problem.path, runs, playback=playback) if animation else (None, None)
+    animation_html, info = (
+        scene_html(problem.robot, problem.path, runs, playback=playback) if animation else (None, None)
+    )
     lap("animation")
 
     return Study(

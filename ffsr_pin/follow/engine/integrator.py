@@ -41,8 +41,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ffsr_pin.follow.accurate import SINGULAR_START_RATIO, WIDE_SINGULAR_RATIO, PathFollower, evaluation_budget
 from ffsr_pin.errors import InputValueError
+from ffsr_pin.follow.accurate import SINGULAR_START_RATIO, WIDE_SINGULAR_RATIO, PathFollower, evaluation_budget
 from ffsr_pin.follow.engine.orientation import PIECEWISE_CONSTANT_MODES, OrientationRates, orientation_rates, task_knots
 from ffsr_pin.follow.engine.rates import BatchModel, BatchTerms, quaternion_rates, rotation_matrices
 from ffsr_pin.follow.nullspace import gradient_configurations, log_gradient
@@ -72,18 +72,30 @@ A = [
 ]
 B = np.array([35 / 384, 0.0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84])
 E = np.array([-71 / 57600, 0.0, 71 / 16695, -71 / 1920, 17253 / 339200, -22 / 525, 1 / 40])
-P = np.array([
-    [1.0, -8048581381 / 2820520608, 8663915743 / 2820520608, -12715105075 / 11282082432],
-    [0.0, 0.0, 0.0, 0.0],
-    [0.0, 131558114200 / 32700410799, -68118460800 / 10900136933, 87487479700 / 32700410799],
-    [0.0, -1754552775 / 470086768, 14199869525 / 1410260304, -10690763975 / 1880347072],
-    [0.0, 127303824393 / 49829197408, -318862633887 / 49829197408, 701980252875 / 199316789632],
-    [0.0, -282668133 / 205662961, 2019193451 / 616988883, -1453857185 / 822651844],
-    [0.0, 40617522 / 29380423, -110615467 / 29380423, 69997945 / 29380423],
-])
+P = np.array(
+    [
+        [1.0, -8048581381 / 2820520608, 8663915743 / 2820520608, -12715105075 / 11282082432],
+        [0.0, 0.0, 0.0, 0.0],
+        [0.0, 131558114200 / 32700410799, -68118460800 / 10900136933, 87487479700 / 32700410799],
+        [0.0, -1754552775 / 470086768, 14199869525 / 1410260304, -10690763975 / 1880347072],
+        [0.0, 127303824393 / 49829197408, -318862633887 / 49829197408, 701980252875 / 199316789632],
+        [0.0, -282668133 / 205662961, 2019193451 / 616988883, -1453857185 / 822651844],
+        [0.0, 40617522 / 29380423, -110615467 / 29380423, 69997945 / 29380423],
+    ]
+)
 SAFETY, MIN_FACTOR, MAX_FACTOR = 0.9, 0.2, 10.0
 
-REASONS = ("running", "reached", "singularity", "margin", "joint_limit", "stalled", "singular_start", "pointing", "budget")
+REASONS = (
+    "running",
+    "reached",
+    "singularity",
+    "margin",
+    "joint_limit",
+    "stalled",
+    "singular_start",
+    "pointing",
+    "budget",
+)
 EVENTS = 3
 """Events before the pointing ones: reached, singular, margin; pointing constraint c is event EVENTS + c."""
 
@@ -122,10 +134,17 @@ class BatchFollower:
     orientation (each sample's profile, anchored at its start: :mod:`.orientation`).
     """
 
-    def __init__(self, follower: PathFollower, tolerances: dict | None = None, substeps: int = ENGINE_SUBSTEPS,
-                 interpolate_minimum: bool = True) -> None:
+    def __init__(
+        self,
+        follower: PathFollower,
+        tolerances: dict | None = None,
+        substeps: int = ENGINE_SUBSTEPS,
+        interpolate_minimum: bool = True,
+    ) -> None:
         if not supports(follower):
-            raise InputValueError(f"the batched engine does not follow path.orientation {follower.orientation!r}; follow it per sample")
+            raise InputValueError(
+                f"the batched engine does not follow path.orientation {follower.orientation!r}; follow it per sample"
+            )
         self.follower = follower
         self.bm = BatchModel(follower.mm, follower.damping)
         self.task_knots = task_knots(follower)[1:-1]  # σ inside the path where a pose task's ω_E may jump
@@ -179,13 +198,17 @@ class BatchFollower:
         out = self.turn.at(self._fraction(0.5 * (lo + hi), rows), rows)
         return out * self.track.rate(p, rows)[:, None] if self.timed else out
 
-    def rhs(self, Y: np.ndarray, scale: np.ndarray, lo: np.ndarray, hi: np.ndarray, rows: np.ndarray) -> tuple[np.ndarray, BatchTerms]:
+    def rhs(
+        self, Y: np.ndarray, scale: np.ndarray, lo: np.ndarray, hi: np.ndarray, rows: np.ndarray
+    ) -> tuple[np.ndarray, BatchTerms]:
         """dy/dλ for the states Y (M, 1 + N + 4) of the samples ``rows``, and the terms at their configurations."""
         n = self.n
         terms, gradient = self._terms_and_gradient(Y[:, 1 : 1 + n])
         quats = Y[:, 1 + n :]
         angular = self.ee_angular_velocity(Y[:, 0], lo, hi, rows)
-        r, r_qdot, r_omega = self.bm.scaled_rates(terms, quats, self.h_cm, self.ee_velocity(Y[:, 0], lo, hi, rows), angular)
+        r, r_qdot, r_omega = self.bm.scaled_rates(
+            terms, quats, self.h_cm, self.ee_velocity(Y[:, 0], lo, hi, rows), angular
+        )
         if gradient is not None:
             r_qdot, r_omega = self._add_climb(terms, r, r_qdot, r_omega, gradient)
         F = np.empty_like(Y)
@@ -205,8 +228,9 @@ class BatchFollower:
         gradient = log_gradient(self.bm.measure(self.measure_name, stacked), M)
         return _select(stacked, np.arange(M)), gradient
 
-    def _add_climb(self, terms: BatchTerms, r: np.ndarray, r_qdot: np.ndarray, r_omega: np.ndarray,
-                   gradient: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def _add_climb(
+        self, terms: BatchTerms, r: np.ndarray, r_qdot: np.ndarray, r_omega: np.ndarray, gradient: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
         """r·q̇ + r·q̇_N, and r·ω0 − D⁻¹ Dq (r·q̇_N), which keeps the momentum (as the follower's ``_add_climb``)."""
         term = self.climb.scaled_rates(terms.S, r, r_qdot, gradient)
         r_omega = r_omega.copy()
@@ -220,8 +244,9 @@ class BatchFollower:
         """Margins [deg] (M, C) of the pointing constraints at the attitudes of the states Y (M, 1 + N + 4)."""
         return margins_deg(self.pointing, rotation_matrices(Y[:, 1 + self.n :]))
 
-    def _events(self, Y: np.ndarray, terms: BatchTerms, r0: np.ndarray, target: np.ndarray, direction: float,
-                sign: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def _events(
+        self, Y: np.ndarray, terms: BatchTerms, r0: np.ndarray, target: np.ndarray, direction: float, sign: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
         """(measure, event values (M, 3 + C)): reached, singular, margin, then −margin [deg] of each pointing
         constraint — each fires as it becomes ≥ 0."""
         measure = self.bm.measure(self.measure_name, terms)
@@ -256,7 +281,9 @@ class BatchFollower:
         if paths is not None and paths.count != K:
             raise InputValueError(f"{paths.count} paths for {K} start states: give one path per sample")
         if paths is not None and self.task_knots.size:
-            raise InputValueError("path.orientation waypoints turns at the follower's waypoints: follow one path per sample without it")
+            raise InputValueError(
+                "path.orientation waypoints turns at the follower's waypoints: follow one path per sample without it"
+            )
         self._use(self.shared if paths is None else paths)
         everyone = np.arange(K)
         direction = 1.0 if to == "end" else -1.0
@@ -302,7 +329,9 @@ class BatchFollower:
         active = reason == 0
         idx = np.flatnonzero(active)
         if idx.size:
-            F0[idx], g0[idx], h[idx] = self._start(Y[idx], scale[idx], lo[idx], hi[idx], target[idx], r0[idx], direction, sign[idx], idx)
+            F0[idx], g0[idx], h[idx] = self._start(
+                Y[idx], scale[idx], lo[idx], hi[idx], target[idx], r0[idx], direction, sign[idx], idx
+            )
 
         while idx.size:
             y, f0, hk = Y[idx], F0[idx], h[idx]
@@ -320,14 +349,43 @@ class BatchFollower:
             steps[idx] += 1
             accepted = err <= 1.0
             factor = np.where(err == 0.0, MAX_FACTOR, SAFETY * np.maximum(err, 1e-300) ** -0.2)
-            h[idx] = hk * np.where(accepted, np.minimum(MAX_FACTOR, np.maximum(MIN_FACTOR, factor)), np.maximum(MIN_FACTOR, factor))
+            h[idx] = hk * np.where(
+                accepted, np.minimum(MAX_FACTOR, np.maximum(MIN_FACTOR, factor)), np.maximum(MIN_FACTOR, factor)
+            )
             stalled = (steps[idx] >= self.max_steps) | (h[idx] < 1e-14 * np.maximum(1.0, np.abs(y[:, 0])))
             reason[idx[stalled & ~accepted]] = REASONS.index("stalled")
             if np.any(accepted):
                 a = np.flatnonzero(accepted)
-                self._accept(idx[a], y[a], y_new[a], hk[a], stages[a], terms_new, a, Y, F0, g0, r0, target, lo, hi,
-                             scale, sign, direction, p_final, use_margin, min_abs, sign_changed, limit, reason, h, m_prev,
-                             stop_at_pointing, pointing_min, stopped_by)
+                self._accept(
+                    idx[a],
+                    y[a],
+                    y_new[a],
+                    hk[a],
+                    stages[a],
+                    terms_new,
+                    a,
+                    Y,
+                    F0,
+                    g0,
+                    r0,
+                    target,
+                    lo,
+                    hi,
+                    scale,
+                    sign,
+                    direction,
+                    p_final,
+                    use_margin,
+                    min_abs,
+                    sign_changed,
+                    limit,
+                    reason,
+                    h,
+                    m_prev,
+                    stop_at_pointing,
+                    pointing_min,
+                    stopped_by,
+                )
                 # out of steps while still advancing (the last step was accepted): the budget, not a singularity
                 reason[idx[a][(steps[idx[a]] >= self.max_steps) & (reason[idx[a]] == 0)]] = REASONS.index("budget")
             idx = np.flatnonzero(reason == 0)
@@ -339,7 +397,12 @@ class BatchFollower:
         its target end."""
         knots = np.asarray(self.track.knots(rows), dtype=float)  # (M, r), rest points in σ
         if self.task_knots.size:  # and a pose task's knots (a span lies in one of its segments)
-            knots = np.sort(np.concatenate([knots, np.broadcast_to(self.task_knots, (knots.shape[0], self.task_knots.size))], axis=1), axis=1)
+            knots = np.sort(
+                np.concatenate(
+                    [knots, np.broadcast_to(self.task_knots, (knots.shape[0], self.task_knots.size))], axis=1
+                ),
+                axis=1,
+            )
         if self.timed:  # in t: the ends exactly 0 and p_end
             knots = self.track.time(knots.ravel(), np.repeat(rows, knots.shape[1])).reshape(knots.shape)
             knots[:, 0], knots[:, -1] = 0.0, self.p_end
@@ -373,9 +436,37 @@ class BatchFollower:
         powers = theta[:, None] ** np.arange(1, 5)
         return y + h[:, None] * np.einsum("mdj,mj->md", coefficients, powers)
 
-    def _accept(self, rows, y, y_new, hk, stages, terms_new, a, Y, F0, g0, r0, target, lo, hi, scale, sign,
-                direction, p_final, use_margin, min_abs, sign_changed, limit, reason, h, m_prev,
-                stop_at_pointing, pointing_min, stopped_by) -> None:
+    def _accept(
+        self,
+        rows,
+        y,
+        y_new,
+        hk,
+        stages,
+        terms_new,
+        a,
+        Y,
+        F0,
+        g0,
+        r0,
+        target,
+        lo,
+        hi,
+        scale,
+        sign,
+        direction,
+        p_final,
+        use_margin,
+        min_abs,
+        sign_changed,
+        limit,
+        reason,
+        h,
+        m_prev,
+        stop_at_pointing,
+        pointing_min,
+        stopped_by,
+    ) -> None:
         """Sample the accepted steps, find and locate their events, and advance or finish each sample."""
         M, s = rows.size, self.substeps
         events = EVENTS + len(self.pointing)
@@ -430,8 +521,9 @@ class BatchFollower:
             grid = np.linspace(0.0, 1.0, s + 1)
             a_theta, b_theta = grid[first[pk]], grid[first[pk] + 1]
             ga, gb = values[pk, first[pk], pe], values[pk, first[pk] + 1, pe]
-            root, y_root, m_root = self._locate(pk, pe, a_theta, b_theta, ga, gb, y, hk, coefficients, rows, target,
-                                                r0, direction, sign)
+            root, y_root, m_root = self._locate(
+                pk, pe, a_theta, b_theta, ga, gb, y, hk, coefficients, rows, target, r0, direction, sign
+            )
             for kk in k:  # the earliest located event of each sample
                 mine = np.flatnonzero(pk == kk)
                 best = mine[np.argmin(root[mine])]
@@ -444,7 +536,9 @@ class BatchFollower:
             theta_end[k] = jj / s
             event[k] = limit_event
             for kk, j in zip(k, jj):
-                y_end[kk] = self._dense(y[kk : kk + 1], hk[kk : kk + 1], coefficients[kk : kk + 1], np.array([j / s]))[0]
+                y_end[kk] = self._dense(y[kk : kk + 1], hk[kk : kk + 1], coefficients[kk : kk + 1], np.array([j / s]))[
+                    0
+                ]
                 m_at_end[kk] = measures[kk, j]
 
         # Statistics: samples strictly before the event (or all), plus the end point.
@@ -452,7 +546,9 @@ class BatchFollower:
         meas[:, 0] = np.nan
         with np.errstate(invalid="ignore"):
             step_min = np.nanmin(np.abs(np.concatenate([meas, m_at_end[:, None]], axis=1)), axis=1)
-            changed = np.any(np.where(upto, np.sign(measures) != sign[rows][:, None], False) & ~np.isnan(measures), axis=1)
+            changed = np.any(
+                np.where(upto, np.sign(measures) != sign[rows][:, None], False) & ~np.isnan(measures), axis=1
+            )
         changed |= np.sign(m_at_end) != sign[rows]
         # A minimum of |measure| between samples: the vertex of the parabola through its three samples.
         absm = np.abs(measures)
@@ -499,7 +595,9 @@ class BatchFollower:
         restarted = at_knot & (done_reason == 0)
         if np.any(restarted):
             r_ = rows[restarted]
-            F0[r_], g0[r_], h_start = self._start(Y[r_], scale[r_], lo[r_], hi[r_], target[r_], r0[r_], direction, sign[r_], r_)
+            F0[r_], g0[r_], h_start = self._start(
+                Y[r_], scale[r_], lo[r_], hi[r_], target[r_], r0[r_], direction, sign[r_], r_
+            )
             h[r_] = np.minimum(h[r_], h_start * 10)
 
     def _locate(self, pk, pe, a, b, ga, gb, y, hk, coefficients, rows, target, r0, direction, sign):
@@ -524,7 +622,9 @@ class BatchFollower:
             if kinematic.size:
                 tk = t[kinematic]
                 terms = self.bm.terms(Yx[kinematic, 1 : 1 + self.n])
-                m[kinematic], g = self._events(Yx[kinematic], terms, r0[r_rows[tk]], target[r_rows[tk]], direction, sign[r_rows[tk]])
+                m[kinematic], g = self._events(
+                    Yx[kinematic], terms, r0[r_rows[tk]], target[r_rows[tk]], direction, sign[r_rows[tk]]
+                )
                 gx[kinematic] = g[np.arange(kinematic.size), pe[tk]]
             right = gx >= 0  # the root lies in [a, x]
             b[t] = np.where(right, x, b[t])
@@ -547,7 +647,9 @@ class BatchFollower:
             m_root[missing] = self.bm.measure(self.measure_name, terms)
         return root, y_root, m_root
 
-    def _result(self, Y, reason, min_abs, sign_changed, start_measure, limit, steps, pointing_min, stopped_by) -> BatchResult:
+    def _result(
+        self, Y, reason, min_abs, sign_changed, start_measure, limit, steps, pointing_min, stopped_by
+    ) -> BatchResult:
         n = self.n
         names = [REASONS[k] for k in reason]
         reached = reason == REASONS.index("reached")
@@ -563,7 +665,9 @@ class BatchFollower:
         fraction = np.where(start, np.nan, fraction)
         stopped = np.flatnonzero(stopped_by >= 0)
         pointing_min = pointing_min.copy()
-        pointing_min[stopped, stopped_by[stopped]] = np.minimum(pointing_min[stopped, stopped_by[stopped]], 0.0)  # the root: 0
+        pointing_min[stopped, stopped_by[stopped]] = np.minimum(
+            pointing_min[stopped, stopped_by[stopped]], 0.0
+        )  # the root: 0
         pointing_ok = np.all(pointing_min >= 0.0, axis=1)
         admissible = reached & ~sign_changed & (min_abs >= abs(self.margin)) & (limit == 0.0) & pointing_ok
         point = np.full((Y.shape[0], 3), np.nan)
@@ -571,10 +675,21 @@ class BatchFollower:
             terms = self.bm.terms(Y[singular, 1 : 1 + n], positions=True)
             point[singular] = np.einsum("kij,kj->ki", rotation_matrices(quats[singular]), terms.ee)
         return BatchResult(
-            measure=self.measure_name, margin=self.margin, reached=reached, admissible=admissible,
-            min_abs_measure=min_abs, sign_changed=sign_changed, stop_fraction=fraction, stop_reason=names,
-            start_measure=start_measure, end_joint_angles=Y[:, 1 : 1 + n].copy(), end_quaternions=quats,
-            singular_point=point, joint_limit_violation=limit, steps=steps, pointing_min_deg=pointing_min,
+            measure=self.measure_name,
+            margin=self.margin,
+            reached=reached,
+            admissible=admissible,
+            min_abs_measure=min_abs,
+            sign_changed=sign_changed,
+            stop_fraction=fraction,
+            stop_reason=names,
+            start_measure=start_measure,
+            end_joint_angles=Y[:, 1 : 1 + n].copy(),
+            end_quaternions=quats,
+            singular_point=point,
+            joint_limit_violation=limit,
+            steps=steps,
+            pointing_min_deg=pointing_min,
             pointing_stop=[self.pointing[c].name if c >= 0 else None for c in stopped_by],
         )
 

@@ -39,8 +39,9 @@ class OrientationRates:
         return self.rates[rows, segment]
 
 
-def orientation_rates(follower, joint_angles: np.ndarray, quaternions: np.ndarray, start_fraction: np.ndarray,
-                      to: str) -> OrientationRates | None:
+def orientation_rates(
+    follower, joint_angles: np.ndarray, quaternions: np.ndarray, start_fraction: np.ndarray, to: str
+) -> OrientationRates | None:
     """Each sample's ω_E, from its start state (joint angles (K, N), attitudes (K, 4), σ (K,)); None for a
     position task. ``follower``: the :class:`~ffsr_pin.follow.accurate.PathFollower` whose profiles these are."""
     if follower.orientation_task is None:

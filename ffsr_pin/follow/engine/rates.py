@@ -62,7 +62,9 @@ def det_and_adjugate(M: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         flat = M.reshape(-1, 9)
         a, b, c, d = (np.take(flat, i, axis=1) for i in _ADJUGATE_3X3)  # C-ordered, as einsum's sums expect
         adjugate = (a * b - c * d).reshape(M.shape)
-        det = M[..., 0, 0] * adjugate[..., 0, 0] + M[..., 0, 1] * adjugate[..., 1, 0] + M[..., 0, 2] * adjugate[..., 2, 0]
+        det = (
+            M[..., 0, 0] * adjugate[..., 0, 0] + M[..., 0, 1] * adjugate[..., 1, 0] + M[..., 0, 2] * adjugate[..., 2, 0]
+        )
         return det, adjugate
     det = np.linalg.det(M)
     return det, det[..., None, None] * np.linalg.inv(M)
@@ -168,7 +170,9 @@ class BatchTerms:
     @property
     def augmented(self) -> np.ndarray:
         """A of eq (5), (K, k + m, k + N)."""
-        return np.concatenate([np.concatenate([self.D, self.Dq], axis=2), np.concatenate([self.J11, self.J12], axis=2)], axis=1)
+        return np.concatenate(
+            [np.concatenate([self.D, self.Dq], axis=2), np.concatenate([self.J11, self.J12], axis=2)], axis=1
+        )
 
 
 PASS_BLOCK = 128
@@ -328,7 +332,11 @@ class BatchModel:
         return det, np.swapaxes(S, 1, 2) @ adjugate
 
     def scaled_rates(
-        self, terms: BatchTerms, quaternions: np.ndarray, h_cm: np.ndarray, ee_velocity: np.ndarray,
+        self,
+        terms: BatchTerms,
+        quaternions: np.ndarray,
+        h_cm: np.ndarray,
+        ee_velocity: np.ndarray,
         ee_angular_velocity: np.ndarray | None = None,
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Eq (8) × r for the batch: (r (K,), r·q̇ (K, N), r·⁰ω0 (K, 3)).

@@ -17,13 +17,18 @@ from __future__ import annotations
 import numpy as np
 
 from ffsr_pin.errors import AmbiguousBranch, BranchNotFound, ConfigError
-from ffsr_pin.follow.ik.descent import Descent, descend
-from ffsr_pin.follow.ik.per_sample import (
-    DISTINCT_ANGLE, IKSolution, isolated_solution_bound, select_branch, within_limits, wrap_angles,
-)
-from ffsr_pin.follow.ik.seed_table import SeedTable, build_seed_table
 from ffsr_pin.follow.engine.rates import BatchModel, rotation_matrices
 from ffsr_pin.follow.ik import redundant
+from ffsr_pin.follow.ik.descent import Descent, descend
+from ffsr_pin.follow.ik.per_sample import (
+    DISTINCT_ANGLE,
+    IKSolution,
+    isolated_solution_bound,
+    select_branch,
+    within_limits,
+    wrap_angles,
+)
+from ffsr_pin.follow.ik.seed_table import SeedTable, build_seed_table
 from ffsr_pin.model.reach import halton_joint_angles
 
 
@@ -70,7 +75,7 @@ def _branches(problem, descent: Descent, posture: np.ndarray | None) -> list[tup
     solved = (residual < 1e-9) & fits.reshape(K, S)
     kept = solved.copy()  # a solution none of the earlier kept seeds has (ik.DISTINCT_ANGLE, wrapped)
     for i in range(1, S):
-        same = np.all(np.abs(wrap_angles(Q[:, i:i + 1] - Q[:, :i])) < DISTINCT_ANGLE, axis=2)
+        same = np.all(np.abs(wrap_angles(Q[:, i : i + 1] - Q[:, :i])) < DISTINCT_ANGLE, axis=2)
         kept[:, i] &= ~np.any(same & kept[:, :i], axis=1)
     on_branch = kept.copy()
     for condition in problem.branch:
@@ -92,8 +97,9 @@ def _branches(problem, descent: Descent, posture: np.ndarray | None) -> list[tup
     return out
 
 
-def batch_start_joint_angles(problem, quaternions: np.ndarray, bm: BatchModel | None = None, seeds: int | None = None,
-                             with_reasons: bool = False):
+def batch_start_joint_angles(
+    problem, quaternions: np.ndarray, bm: BatchModel | None = None, seeds: int | None = None, with_reasons: bool = False
+):
     """The start state at path.start for each attitude (K, 4): a redundant arm's by ``redundancy.start``
     (:mod:`.redundant`, with the seeded search below as its fallback), every other arm's by the seeded search."""
     if not redundant.applies(problem):
@@ -101,13 +107,17 @@ def batch_start_joint_angles(problem, quaternions: np.ndarray, bm: BatchModel | 
     quats = np.asarray(quaternions, dtype=float).reshape(-1, 4)
     fallback_seeds = seeds or redundant.FALLBACK_SEEDS
     out, reasons = redundant.redundant_start_joint_angles(
-        problem, quats, lambda rows: seeded_start_joint_angles(problem, quats[rows], bm, fallback_seeds, with_reasons=True),
-        screen=True)
+        problem,
+        quats,
+        lambda rows: seeded_start_joint_angles(problem, quats[rows], bm, fallback_seeds, with_reasons=True),
+        screen=True,
+    )
     return (out, reasons) if with_reasons else out
 
 
-def seeded_start_joint_angles(problem, quaternions: np.ndarray, bm: BatchModel | None = None, seeds: int | None = None,
-                              with_reasons: bool = False):
+def seeded_start_joint_angles(
+    problem, quaternions: np.ndarray, bm: BatchModel | None = None, seeds: int | None = None, with_reasons: bool = False
+):
     """The configured branch at path.start for each attitude (K, 4); None where the search is not conclusive.
 
     ``seeds``: Gauss–Newton starts per attitude of the exhaustive search (default: as many as ik.solve_ik uses,
@@ -135,7 +145,9 @@ def seeded_start_joint_angles(problem, quaternions: np.ndarray, bm: BatchModel |
         starts = halton_joint_angles(n, seeds or seed_count(n))
         if posture is not None:
             starts = np.vstack([posture, starts])
-        descent = descend(bm, targets[exhaustive], np.broadcast_to(starts, (exhaustive.size,) + starts.shape), dims, bound)
+        descent = descend(
+            bm, targets[exhaustive], np.broadcast_to(starts, (exhaustive.size,) + starts.shape), dims, bound
+        )
         for k, branch in zip(exhaustive, _branches(problem, descent, posture)):
             found[k] = branch
     out = [q for q, _ in found]

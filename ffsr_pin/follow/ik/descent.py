@@ -17,8 +17,15 @@ import numpy as np
 
 from ffsr_pin.follow.engine.rates import BatchModel
 from ffsr_pin.follow.ik.per_sample import (
-    DISTINCT_ANGLE, DUPLICATE_ANGLE, DUPLICATE_RESIDUAL, ITERATIONS, POSITION_TOLERANCE, STALLED_STEP,
-    gauss_newton_steps, regular_roots, wrap_angles,
+    DISTINCT_ANGLE,
+    DUPLICATE_ANGLE,
+    DUPLICATE_RESIDUAL,
+    ITERATIONS,
+    POSITION_TOLERANCE,
+    STALLED_STEP,
+    gauss_newton_steps,
+    regular_roots,
+    wrap_angles,
 )
 
 
@@ -47,7 +54,9 @@ class Descent:
         return (self.root_count >= bound) & ~self.singular_root
 
 
-def _add_distinct_roots(attitudes: np.ndarray, rows: np.ndarray, Q: np.ndarray, roots: np.ndarray, count: np.ndarray) -> None:
+def _add_distinct_roots(
+    attitudes: np.ndarray, rows: np.ndarray, Q: np.ndarray, roots: np.ndarray, count: np.ndarray
+) -> None:
     """Record each root row ``rows`` (M,) of target ``attitudes`` (M,), sorted, in ``roots`` (K, B) unless that
     target has it already (ik.DISTINCT_ANGLE, wrapped) or has B; ``count`` (K,) counts them. Roots of the same
     target are taken one per round, so two found at once are compared with each other too."""

@@ -116,7 +116,9 @@ def solve_ik(
         for _ in range(ITERATIONS):
             if norm < POSITION_TOLERANCE:
                 break
-            if norm < DUPLICATE_RESIDUAL and any(np.max(np.abs(wrap_angles(q - s.joint_angles))) < DUPLICATE_ANGLE for s in solutions):
+            if norm < DUPLICATE_RESIDUAL and any(
+                np.max(np.abs(wrap_angles(q - s.joint_angles))) < DUPLICATE_ANGLE for s in solutions
+            ):
                 duplicate = True  # converging onto a branch already found: stop early
                 break
             if step is None:
@@ -178,8 +180,14 @@ def _distance_to_reach(mm: MomentumModel, target: np.ndarray, dims: list[int], g
     (Gauss–Newton slows down at the stretched-arm singularity where the closest point usually lies)."""
     from scipy.optimize import least_squares
 
-    fit = least_squares(lambda q: mm.end_effector_position(q)[dims] - target, guess,
-                        jac=lambda q: mm.end_effector_jacobian(q)[dims], xtol=1e-12, ftol=1e-12, gtol=1e-12)
+    fit = least_squares(
+        lambda q: mm.end_effector_position(q)[dims] - target,
+        guess,
+        jac=lambda q: mm.end_effector_jacobian(q)[dims],
+        xtol=1e-12,
+        ftol=1e-12,
+        gtol=1e-12,
+    )
     return float(np.linalg.norm(fit.fun))
 
 
@@ -187,14 +195,34 @@ def _distance_to_reach(mm: MomentumModel, target: np.ndarray, dims: list[int], g
 
 _ALLOWED_FUNCTIONS = {"sin": np.sin, "cos": np.cos, "tan": np.tan, "abs": np.abs}
 _OPERATORS = {
-    ast.Add: np.add, ast.Sub: np.subtract, ast.Mult: np.multiply, ast.Div: np.divide, ast.Pow: np.power,
-    ast.USub: np.negative, ast.UAdd: np.positive,
-    ast.Lt: np.less, ast.LtE: np.less_equal, ast.Gt: np.greater, ast.GtE: np.greater_equal,
-    ast.Eq: np.equal, ast.NotEq: np.not_equal,
+    ast.Add: np.add,
+    ast.Sub: np.subtract,
+    ast.Mult: np.multiply,
+    ast.Div: np.divide,
+    ast.Pow: np.power,
+    ast.USub: np.negative,
+    ast.UAdd: np.positive,
+    ast.Lt: np.less,
+    ast.LtE: np.less_equal,
+    ast.Gt: np.greater,
+    ast.GtE: np.greater_equal,
+    ast.Eq: np.equal,
+    ast.NotEq: np.not_equal,
 }
 _ALLOWED_NODES = (
-    ast.Expression, ast.Compare, ast.BinOp, ast.UnaryOp, ast.BoolOp, ast.Name, ast.Load, ast.Constant, ast.Call,
-    ast.And, ast.Or, ast.Not, *_OPERATORS,
+    ast.Expression,
+    ast.Compare,
+    ast.BinOp,
+    ast.UnaryOp,
+    ast.BoolOp,
+    ast.Name,
+    ast.Load,
+    ast.Constant,
+    ast.Call,
+    ast.And,
+    ast.Or,
+    ast.Not,
+    *_OPERATORS,
 )
 MAX_CONDITION_LENGTH = 400
 """Longest condition [characters]: a branch condition is a line, not a program."""
@@ -214,30 +242,47 @@ class BranchCondition:
     code: object
 
     @classmethod
-    def parse(cls, text: str, dof: int) -> "BranchCondition":
+    def parse(cls, text: str, dof: int) -> BranchCondition:
         where = f"initial.branch: the condition {quoted(text)}"
         if len(text) > MAX_CONDITION_LENGTH:
-            raise ConfigError(f"{where} is {len(text)} characters long; write at most {MAX_CONDITION_LENGTH}, e.g. 'q2 > 0'")
+            raise ConfigError(
+                f"{where} is {len(text)} characters long; write at most {MAX_CONDITION_LENGTH}, e.g. 'q2 > 0'"
+            )
         try:
             tree = ast.parse(text, mode="eval")
         except (SyntaxError, RecursionError, MemoryError, ValueError):
-            raise ConfigError(f"initial.branch: cannot read the condition {quoted(text)}; write e.g. 'q2 > 0'") from None
+            raise ConfigError(
+                f"initial.branch: cannot read the condition {quoted(text)}; write e.g. 'q2 > 0'"
+            ) from None
         names = {f"q{i + 1}" for i in range(dof)} | {"pi"}
         for node in ast.walk(tree):
             if not isinstance(node, _ALLOWED_NODES):
-                raise ConfigError(f"{where} uses {type(node).__name__}, which a condition may not use; use numbers, "
-                                  f"q1 … q{dof}, pi, + - * / **, sin, cos, tan, abs, comparisons, and, or, not")
-            if isinstance(node, ast.Constant) and (isinstance(node.value, bool) or not isinstance(node.value, (int, float))):
-                raise ConfigError(f"{where} holds {quoted(node.value)}, which is not a number; a condition compares numbers")
+                raise ConfigError(
+                    f"{where} uses {type(node).__name__}, which a condition may not use; use numbers, "
+                    f"q1 … q{dof}, pi, + - * / **, sin, cos, tan, abs, comparisons, and, or, not"
+                )
+            if isinstance(node, ast.Constant) and (
+                isinstance(node.value, bool) or not isinstance(node.value, (int, float))
+            ):
+                raise ConfigError(
+                    f"{where} holds {quoted(node.value)}, which is not a number; a condition compares numbers"
+                )
             if isinstance(node, ast.Call) and not (
-                isinstance(node.func, ast.Name) and node.func.id in _ALLOWED_FUNCTIONS and len(node.args) == 1 and not node.keywords
+                isinstance(node.func, ast.Name)
+                and node.func.id in _ALLOWED_FUNCTIONS
+                and len(node.args) == 1
+                and not node.keywords
             ):
                 raise ConfigError(f"{where} calls something other than sin, cos, tan or abs of one argument")
             if isinstance(node, ast.Name) and node.id not in names and node.id not in _ALLOWED_FUNCTIONS:
                 raise ConfigError(f"{where} names {quoted(node.id)}; use q1 … q{dof}, sin, cos, tan, abs or pi")
             if isinstance(node, ast.Name) and node.id in _ALLOWED_FUNCTIONS and not _is_called(tree, node):
                 raise ConfigError(f"{where} uses {node.id} without calling it; write e.g. {node.id}(q1)")
-        if not (isinstance(tree.body, (ast.Compare, ast.BoolOp)) or isinstance(tree.body, ast.UnaryOp) and isinstance(tree.body.op, ast.Not)):
+        if not (
+            isinstance(tree.body, (ast.Compare, ast.BoolOp))
+            or isinstance(tree.body, ast.UnaryOp)
+            and isinstance(tree.body.op, ast.Not)
+        ):
             raise ConfigError(f"{where} is not a comparison; write e.g. 'q2 > 0'")
         return cls(text=text, code=tree.body)
 
@@ -249,7 +294,9 @@ class BranchCondition:
 
     def holds_at(self, joint_angles: np.ndarray) -> np.ndarray:
         """:meth:`holds` at each row of joint angles (M, N) [rad] at once (M,): the same operations on arrays."""
-        scope = {f"q{i + 1}": np.asarray(column, dtype=np.float64) for i, column in enumerate(np.asarray(joint_angles).T)}
+        scope = {
+            f"q{i + 1}": np.asarray(column, dtype=np.float64) for i, column in enumerate(np.asarray(joint_angles).T)
+        }
         scope["pi"] = np.float64(np.pi)
         with np.errstate(all="ignore"):
             return np.broadcast_to(np.asarray(_evaluate(self.code, scope), dtype=bool), (len(joint_angles),))
@@ -267,10 +314,14 @@ def _evaluate(node: ast.AST, scope: dict):
     if isinstance(node, ast.Name):
         return scope[node.id]
     if isinstance(node, ast.BinOp):
-        return np.float64(_OPERATORS[type(node.op)](np.float64(_evaluate(node.left, scope)), np.float64(_evaluate(node.right, scope))))
+        return np.float64(
+            _OPERATORS[type(node.op)](np.float64(_evaluate(node.left, scope)), np.float64(_evaluate(node.right, scope)))
+        )
     if isinstance(node, ast.UnaryOp):
         operand = _evaluate(node.operand, scope)
-        return np.logical_not(operand) if isinstance(node.op, ast.Not) else _OPERATORS[type(node.op)](np.float64(operand))
+        return (
+            np.logical_not(operand) if isinstance(node.op, ast.Not) else _OPERATORS[type(node.op)](np.float64(operand))
+        )
     if isinstance(node, ast.Call):
         return np.float64(_ALLOWED_FUNCTIONS[node.func.id](np.float64(_evaluate(node.args[0], scope))))
     if isinstance(node, ast.BoolOp):
@@ -305,7 +356,9 @@ def select_branch(
         shown += f"; … ({len(solutions)} in all)"
     wanted = " and ".join(c.text for c in conditions) or "no condition"
     if not matching:
-        raise BranchNotFound(f"{where}: no inverse-kinematics branch satisfies {wanted} (branches: {shown}); change initial.branch")
+        raise BranchNotFound(
+            f"{where}: no inverse-kinematics branch satisfies {wanted} (branches: {shown}); change initial.branch"
+        )
     raise AmbiguousBranch(
         f"{where}: {len(matching)} inverse-kinematics branches satisfy {wanted} (branches: {shown}); "
         "add a condition to initial.branch, or give initial.q, a posture to start near"

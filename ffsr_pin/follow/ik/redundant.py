@@ -33,13 +33,19 @@ search (and 128 more seeds where it finds nothing). A target beyond the shoulder
 
 from __future__ import annotations
 
-from typing import Callable
+from collections.abc import Callable
 
 import numpy as np
 import pinocchio as pin
 
 from ffsr_pin.follow.engine.rates import BatchModel, rotation_matrices
-from ffsr_pin.follow.ik.per_sample import ITERATIONS, POSITION_TOLERANCE, STALLED_STEP, gauss_newton_steps, within_limits
+from ffsr_pin.follow.ik.per_sample import (
+    ITERATIONS,
+    POSITION_TOLERANCE,
+    STALLED_STEP,
+    gauss_newton_steps,
+    within_limits,
+)
 from ffsr_pin.follow.nullspace import gradient_configurations, log_gradient, null_space_projection
 from ffsr_pin.model.momentum import MomentumModel
 from ffsr_pin.model.reach import arm_reach
@@ -128,8 +134,10 @@ def out_of_reach_message(problem, quaternion: np.ndarray, fraction: float = 0.0)
     """Why the path point of ``fraction`` cannot be reached at this attitude (a screened target)."""
     point = np.asarray(problem.path.position(fraction), dtype=float)
     gap = float(shoulder_gap(problem, base_targets(problem, np.asarray(quaternion, dtype=float)[None], fraction))[0])
-    return (f"path point {np.round(point, 4).tolist()} is out of reach at this attitude: {gap:.4g} m beyond the arm's "
-            "reach from its shoulder (with the CM fixed); choose another attitude")
+    return (
+        f"path point {np.round(point, 4).tolist()} is out of reach at this attitude: {gap:.4g} m beyond the arm's "
+        "reach from its shoulder (with the CM fixed); choose another attitude"
+    )
 
 
 def base_targets(problem, quaternions: np.ndarray, fraction: float = 0.0) -> np.ndarray:
@@ -148,10 +156,14 @@ def reference_posture(problem) -> np.ndarray:
     if problem.config.initial.q is not None:
         return np.array(problem.config.initial.q, dtype=float)
     model = problem.robot.model
-    return np.clip(np.full(problem.robot.dof, REFERENCE_POSTURE), model.lowerPositionLimit[7:], model.upperPositionLimit[7:])
+    return np.clip(
+        np.full(problem.robot.dof, REFERENCE_POSTURE), model.lowerPositionLimit[7:], model.upperPositionLimit[7:]
+    )
 
 
-def descend(bm: BatchModel, Q: np.ndarray, targets: np.ndarray, iterations: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def descend(
+    bm: BatchModel, Q: np.ndarray, targets: np.ndarray, iterations: int
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The backtracking damped least-squares descent of p(q) = target from each row of Q (K, N) [rad]: the end
     postures, their residuals [m] (K,) and position Jacobians ∂p/∂q (K, d, N). ``iterations`` counts evaluations."""
     d = targets.shape[1]
@@ -162,7 +174,9 @@ def descend(bm: BatchModel, Q: np.ndarray, targets: np.ndarray, iterations: int)
     norm = np.sqrt(np.einsum("ki,ki->k", error, error))
     step = gauss_newton_steps(J, error, norm)
     for _ in range(iterations):
-        active = np.flatnonzero((norm >= POSITION_TOLERANCE) & (np.sqrt(np.einsum("ki,ki->k", step, step)) >= STALLED_STEP))
+        active = np.flatnonzero(
+            (norm >= POSITION_TOLERANCE) & (np.sqrt(np.einsum("ki,ki->k", step, step)) >= STALLED_STEP)
+        )
         if not active.size:
             break
         trial = Q[active] + step[active]
@@ -217,8 +231,9 @@ def climb(objective: Objective, bm: BatchModel, Q: np.ndarray, targets: np.ndarr
     return Q
 
 
-def redundant_start_joint_angles(problem, quaternions: np.ndarray, fallback: Fallback,
-                                 fraction: float = 0.0, screen: bool = False) -> tuple[list, list]:
+def redundant_start_joint_angles(
+    problem, quaternions: np.ndarray, fallback: Fallback, fraction: float = 0.0, screen: bool = False
+) -> tuple[list, list]:
     """The start posture at the path point of ``fraction`` for each attitude (K, 4), by ``redundancy.start``
     (``max_measure`` or ``nearest``), and the reason where there is none (the ``fallback``'s: ``out_of_reach``,
     ``no_branch``, ...). ``screen``: an attitude whose target lies beyond the shoulder's reach
@@ -249,7 +264,9 @@ def redundant_start_joint_angles(problem, quaternions: np.ndarray, fallback: Fal
     out: list = [None] * K
     rows = np.flatnonzero(solved)
     if rows.size:
-        climbed = climb(Objective(problem, bm, problem.config.redundancy.start, reference), bm, Q[rows], targets[rows], J[rows])
+        climbed = climb(
+            Objective(problem, bm, problem.config.redundancy.start, reference), bm, Q[rows], targets[rows], J[rows]
+        )
         inside = within_limits(climbed, bm.lower, bm.upper)[0]
         for i, k in enumerate(rows):
             out[k] = inside[i]

@@ -75,7 +75,9 @@ class SeedTable:
         step[np.linalg.norm(step, axis=2) > PREDICTOR_LIMIT] = 0.0
         return roots + step, usable
 
-    def search(self, bm: BatchModel, targets: np.ndarray, dims: list[int]) -> tuple[np.ndarray, np.ndarray, Descent | None]:
+    def search(
+        self, bm: BatchModel, targets: np.ndarray, dims: list[int]
+    ) -> tuple[np.ndarray, np.ndarray, Descent | None]:
         """Descend from each target's seeds: (conclusive (K,), usable (K,), the descent of the usable targets in
         their order, or None when none is). Conclusive: the descent found all B solutions, none singular."""
         seeds, usable = self.seeds(targets)
@@ -87,8 +89,14 @@ class SeedTable:
         return conclusive, usable, descent
 
 
-def _tabulate(bm: BatchModel, points: np.ndarray, dims: list[int], bound: int, exhaustive_seeds: np.ndarray,
-              coarser: SeedTable | None) -> SeedTable:
+def _tabulate(
+    bm: BatchModel,
+    points: np.ndarray,
+    dims: list[int],
+    bound: int,
+    exhaustive_seeds: np.ndarray,
+    coarser: SeedTable | None,
+) -> SeedTable:
     """The table at ``points``: seeded from ``coarser`` where it is conclusive, by the exhaustive search elsewhere."""
     G, n = points.shape[0], exhaustive_seeds.shape[1]
     roots, jacobians = np.zeros((G, bound, n)), np.zeros((G, bound, len(dims), n))

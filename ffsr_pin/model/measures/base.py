@@ -42,6 +42,7 @@ class Measure(ABC):
 
     def applies_to(self, mm) -> None:
         """Raise :class:`MeasureError` when this measure is not defined for ``mm``'s robot and task."""
+        return None
 
     def singular_event(self, terms, damping: float = 0.0) -> float:
         """The scalar whose zero is the DS the follower stops at: r of eq (8) (see the module docstring)."""

@@ -19,6 +19,7 @@ from ffsr_pin.errors import MeasureError
 from ffsr_pin.model.linalg import cross3, det_small
 from ffsr_pin.model.measures.base import Measure
 
+
 def joint_one_position(mm, joint_angles: np.ndarray) -> np.ndarray:
     """Position [m] of the first manipulator joint relative to the CM, in the base frame."""
     q = mm.robot.pinocchio_configuration(np.asarray(joint_angles, dtype=float), np.array([0.0, 0.0, 0.0, 1.0]))
@@ -38,7 +39,9 @@ def arm_plane_geometry(mm) -> tuple[np.ndarray, np.ndarray]:
     geometry = getattr(mm, "_in_plane_geometry", None)
     if geometry is None:
         if robot.planar or mm.dof != 3:
-            raise MeasureError("the in_plane measure applies to spatial 3-dof arms only; use augmented or generalized_jacobian")
+            raise MeasureError(
+                "the in_plane measure applies to spatial 3-dof arms only; use augmented or generalized_jacobian"
+            )
         rng = np.random.default_rng(1)
         for joint_angles in [np.zeros(3)] + [rng.uniform(-np.pi, np.pi, 3) for _ in range(3)]:
             axes = robot.joint_axes_in_base(joint_angles)

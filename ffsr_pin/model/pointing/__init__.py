@@ -9,7 +9,7 @@ motion. :func:`margins_deg` evaluates a list of them on a batch of attitudes.
 
 from __future__ import annotations
 
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
 

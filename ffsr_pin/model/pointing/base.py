@@ -78,7 +78,9 @@ class PointingConstraint(ABC):
         keep-in cone, the complement of a keep-out one. None when a or d leaves the plane."""
         if abs(self.body_axis[2]) > 1e-12 or abs(self.direction[2]) > 1e-12:
             return None
-        centre = np.degrees(np.arctan2(self.direction[1], self.direction[0]) - np.arctan2(self.body_axis[1], self.body_axis[0]))
+        centre = np.degrees(
+            np.arctan2(self.direction[1], self.direction[0]) - np.arctan2(self.body_axis[1], self.body_axis[0])
+        )
         if self.kind == "keep_in":
             lo, hi = centre - self.limit_deg, centre + self.limit_deg
         else:

@@ -14,6 +14,7 @@ One implementation per file: :mod:`.hold`, :mod:`.slerp` (towards one end orient
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
+
 import numpy as np
 
 

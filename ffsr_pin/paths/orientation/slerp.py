@@ -16,7 +16,9 @@ class Slerp(OrientationProfile):
         self._rotation_a = np.array(rotation_a, dtype=float)
         self._fraction_a = float(fraction_a)
         span = float(fraction_b) - self._fraction_a
-        self._rate = pin.log3(np.asarray(rotation_b, dtype=float) @ self._rotation_a.T) / span if span > 0 else np.zeros(3)
+        self._rate = (
+            pin.log3(np.asarray(rotation_b, dtype=float) @ self._rotation_a.T) / span if span > 0 else np.zeros(3)
+        )
 
     def rotation(self, sigma: float) -> np.ndarray:
         return pin.exp3(self._rate * (float(sigma) - self._fraction_a)) @ self._rotation_a

@@ -34,9 +34,13 @@ class OrientationTask:
         if self.mode == "hold":
             return Hold(start_rotation)
         if to != "end":
-            raise InputValueError(f"orientation {self.mode} interpolates towards the orientation at the path's end: integrate to the end")
+            raise InputValueError(
+                f"orientation {self.mode} interpolates towards the orientation at the path's end: integrate to the end"
+            )
         if self.mode == "slerp":
             return Slerp(start_rotation, start_fraction, np.asarray(self.rotations[0]), 1.0)
         if self.mode == "waypoints":
-            return Waypoints(start_rotation, start_fraction, [np.asarray(R) for R in self.rotations], list(self.fractions))
+            return Waypoints(
+                start_rotation, start_fraction, [np.asarray(R) for R in self.rotations], list(self.fractions)
+            )
         raise InputValueError(f"orientation {self.mode!r} is unknown; choose hold, slerp or waypoints")

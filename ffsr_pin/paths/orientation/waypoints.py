@@ -14,7 +14,9 @@ from ffsr_pin.paths.orientation.slerp import Slerp
 
 
 class Waypoints(OrientationProfile):
-    def __init__(self, start_rotation: np.ndarray, start_fraction: float, rotations: list[np.ndarray], fractions: list[float]) -> None:
+    def __init__(
+        self, start_rotation: np.ndarray, start_fraction: float, rotations: list[np.ndarray], fractions: list[float]
+    ) -> None:
         ahead = [(f, R) for f, R in zip(fractions, rotations) if f > start_fraction + 1e-12]
         knots = [float(start_fraction)] + [f for f, _ in ahead]
         frames = [np.asarray(start_rotation, dtype=float)] + [R for _, R in ahead]
