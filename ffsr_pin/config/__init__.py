@@ -38,6 +38,7 @@ A configuration (paths are relative to the file)::
     redundancy:                          # optional, redundant arms only (see config/redundancy.py)
       start: max_measure                 # max_measure | nearest | first
       null_space: climb                  # climb | none
+    target:                              # optional: the body a capture grasps (see config/target.py)
 
 A mounted arm replaces ``robot.urdf`` by ``base:`` and ``arm:`` (see :mod:`ffsr_pin.model.mount`); they are parsed
 here too, into :class:`BaseSpec` and :class:`ArmSpec`. Unknown keys are refused in every section.
@@ -56,6 +57,7 @@ from ffsr_pin.config.redundancy import RedundancyConfig, parse_redundancy
 from ffsr_pin.config.robot import ArmSpec, BaseSpec, RobotConfig, inertia_matrix, parse_mount, parse_robot
 from ffsr_pin.config.settings import PlanConfig, ScanConfig, parse_plan, parse_scan
 from ffsr_pin.config.singularity import SingularityConfig, parse_singularity
+from ffsr_pin.config.target import check_planar_target, parse_target
 from ffsr_pin.config.yaml_file import read_yaml
 from ffsr_pin.errors import ConfigError
 from ffsr_pin.files import NOT_FOUND, file_problem
@@ -74,6 +76,7 @@ TOP_LEVEL_KEYS = {
     "arm",
     "pointing",
     "redundancy",
+    "target",
 }
 
 
@@ -97,6 +100,8 @@ class Config:
     """The base's pointing limits (:class:`~ffsr_pin.model.pointing.PointingConstraint` s), from ``pointing:``."""
     redundancy: RedundancyConfig = field(default_factory=RedundancyConfig)
     """How a redundant arm uses its self-motion (``redundancy:``; no effect on a square arm)."""
+    target: Any = None
+    """The body a capture grasps (a :class:`~ffsr_pin.capture.target.TargetSpec`, from ``target:``), or None."""
 
 
 def load_config(path: str | Path) -> Config:
@@ -138,6 +143,9 @@ def parse_config(data: dict, source: str, folder: Path) -> Config:
     initial = parse_initial(data, source)
     scan = parse_scan(data, source)
     base, arm = parse_mount(data, source, folder)
+    target = parse_target(data, source, folder)
+    if target is not None and robot.planar:
+        check_planar_target(target, source)
     return Config(
         robot=robot,
         path=path,
@@ -153,6 +161,7 @@ def parse_config(data: dict, source: str, folder: Path) -> Config:
         arm=arm,
         pointing=parse_pointing(data, source),
         redundancy=parse_redundancy(data, source),
+        target=target,
     )
 
 

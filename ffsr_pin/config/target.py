@@ -1,0 +1,177 @@
+"""``target:``, the body a capture grasps (issue 29; parsed into :class:`ffsr_pin.capture.target.TargetSpec`)::
+
+    target:
+      name: client
+      mass: 400.0                          # kg
+      inertia: [120, 0, 0, 100, 0, 80]     # about its CM, body frame: ixx ixy ixz iyy iyz izz [kg m²]
+      visual: client.stl                   # optional, for meshcat (default: a box of the same inertia)
+      position: [2.6, 0.4, 0.1]            # CM at t = 0, inertial frame [m] (2 entries: z = 0)
+      quaternion: [0, 0, 0, 1]             # attitude at t = 0 (e1 e2 e3 n)
+      velocity: [0, 0, 0]                  # CM velocity [m/s]
+      angular_velocity_deg_s: [0.5, 1.0, 4.0]   # body rates at t = 0 [deg/s]
+      grasp: {position: [0, 0, -0.6], rpy: [0, 0, 0]}   # grasp frame in the target's body frame
+
+``mass``, ``inertia`` and ``position`` are required; the rest default to rest, identity and the CM. The inertia
+may also be given as [ixx, iyy, izz] or a 3×3 matrix. A mass ≤ 0 or an inertia that is not positive definite is
+refused; one that breaks the triangle inequality warns, as a URDF's does (:mod:`ffsr_pin.model.urdf_check`).
+For a planar robot the target must move in the plane and spin about z only (:func:`check_planar_target`).
+"""
+
+from __future__ import annotations
+
+import warnings
+from pathlib import Path
+
+import numpy as np
+
+from ffsr_pin.capture.target import TargetSpec
+from ffsr_pin.config.values import MAX_ANGLE, MAX_COORDINATE, require_number, section, vector
+from ffsr_pin.errors import ConfigError
+from ffsr_pin.model import attitude as att
+
+KNOWN = {
+    "name",
+    "mass",
+    "inertia",
+    "visual",
+    "position",
+    "quaternion",
+    "velocity",
+    "angular_velocity_deg_s",
+    "grasp",
+}
+GRASP_KEYS = {"position", "rpy"}
+MAX_SPEED = 1e3
+"""Largest |component| of the target's CM velocity [m/s]."""
+MAX_RATE_DEG_S = 1e4
+"""Largest |body rate| [deg/s]."""
+PLANAR_TOLERANCE = 1e-12
+"""An out-of-plane component below this (relative) counts as zero for a planar robot's target."""
+
+
+def _inertia(value, where: str) -> np.ndarray:
+    """ixx ixy ixz iyy iyz izz, [ixx, iyy, izz] or a 3×3 matrix [kg m²] -> symmetric positive definite."""
+    if isinstance(value, (list, tuple)) and len(value) == 3 and all(isinstance(row, (list, tuple)) for row in value):
+        rows = [vector(row, f"{where}[{i}]", (3,)) for i, row in enumerate(value)]
+        matrix = np.array(rows)
+        if not np.allclose(matrix, matrix.T, rtol=0.0, atol=1e-12 * max(1.0, np.abs(matrix).max())):
+            raise ConfigError(f"{where} {matrix.tolist()} is not symmetric; give ixx ixy ixz iyy iyz izz")
+    elif isinstance(value, (list, tuple)) and len(value) == 3:
+        matrix = np.diag(vector(value, where, (3,)))
+    else:
+        ixx, ixy, ixz, iyy, iyz, izz = vector(value, where, (6,))
+        matrix = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
+    moments = np.linalg.eigvalsh(matrix)
+    if moments.min() <= 0.0:
+        raise ConfigError(
+            f"{where} is not positive definite (principal moments {np.round(moments, 6).tolist()} kg m²); "
+            "every principal moment of a rigid body is positive: check the signs of ixx ixy ixz iyy iyz izz"
+        )
+    a, b, c = moments
+    if a + b < c - 1e-9 * c:
+        warnings.warn(
+            f"{where} has principal moments {np.round(moments, 6).tolist()} kg m², which break the triangle "
+            f"inequality ({a:.4g} + {b:.4g} < {c:.4g}): no rigid body has them; used as given",
+            UserWarning,
+            stacklevel=3,
+        )
+    return matrix
+
+
+def _point(value, where: str, magnitude: float, unit: str) -> np.ndarray:
+    """2 or 3 coordinates (2: z = 0)."""
+    entries = vector(value, where, (2, 3), magnitude, unit)
+    return np.array(entries + [0.0] * (3 - len(entries)))
+
+
+def parse_target(data: dict, source: str, folder: Path) -> TargetSpec | None:
+    """The optional ``target:`` section, or None; every error names the file and the key."""
+    if data.get("target") is None:
+        return None
+    target = section(data, "target", source, KNOWN)
+    for key in ("mass", "inertia", "position"):
+        if key not in target:
+            raise ConfigError(f"{source}: missing target.{key}")
+    name = target.get("name", "target")
+    if not isinstance(name, str) or not name.isidentifier():
+        raise ConfigError(
+            f"{source}: target.name must be a name of letters, digits and underscores, such as client; got {name!r}"
+        )
+    mass = require_number(target["mass"], f"{source}: target.mass", unit=" kg")
+    if mass <= 0.0:
+        raise ConfigError(f"{source}: target.mass must be positive [kg], got {mass:g}")
+    inertia = _inertia(target["inertia"], f"{source}: target.inertia")
+    position = _point(target["position"], f"{source}: target.position", MAX_COORDINATE, " m")
+    velocity = _point(target.get("velocity", [0.0, 0.0, 0.0]), f"{source}: target.velocity", MAX_SPEED, " m/s")
+    quaternion = vector(target.get("quaternion", [0.0, 0.0, 0.0, 1.0]), f"{source}: target.quaternion", (4,))
+    try:
+        quaternion = att.check_quaternion(quaternion, f"{source}: target.quaternion")
+    except Exception as error:  # InputValueError: re-raised as a configuration error naming the key
+        raise ConfigError(str(error)) from None
+    rates = vector(
+        target.get("angular_velocity_deg_s", [0.0, 0.0, 0.0]),
+        f"{source}: target.angular_velocity_deg_s",
+        (3,),
+        MAX_RATE_DEG_S,
+        " deg/s",
+    )
+    grasp = target.get("grasp") or {}
+    if not isinstance(grasp, dict):
+        raise ConfigError(f"{source}: target.grasp must be a mapping {{position: [x, y, z], rpy: [r, p, y]}}")
+    unknown = sorted(set(grasp) - GRASP_KEYS, key=str)
+    if unknown:
+        raise ConfigError(
+            f"{source}: unknown key target.grasp.{unknown[0]}; known keys of 'target.grasp': {', '.join(sorted(GRASP_KEYS))}"
+        )
+    grasp_position = _point(
+        grasp.get("position", [0.0, 0.0, 0.0]), f"{source}: target.grasp.position", MAX_COORDINATE, " m"
+    )
+    rpy = vector(grasp.get("rpy", [0.0, 0.0, 0.0]), f"{source}: target.grasp.rpy", (3,), MAX_ANGLE, " rad")
+    import pinocchio as pin
+
+    visual = target.get("visual")
+    if visual is not None:
+        if not isinstance(visual, str) or not visual:
+            raise ConfigError(f"{source}: target.visual must be a mesh file name, got {visual!r}")
+        visual_path = (folder / visual).resolve()
+        if not visual_path.is_file():
+            raise ConfigError(f"{source}: target.visual {visual!r} is not a file (looked for {visual_path})")
+        visual = visual_path
+    return TargetSpec(
+        name=name,
+        mass=mass,
+        inertia=inertia,
+        position=position,
+        quaternion=quaternion,
+        velocity=velocity,
+        angular_velocity=np.radians(rates),
+        grasp_position=grasp_position,
+        grasp_rotation=pin.rpy.rpyToMatrix(*rpy),
+        visual=visual,
+    )
+
+
+def check_planar_target(spec: TargetSpec, source: str) -> None:
+    """A planar robot's target moves in its plane (z = 0) and spins about z only; a ConfigError names the first
+    component that leaves the plane, and how to fix it."""
+    scale = max(1.0, float(np.abs(spec.position).max()))
+    checks = [
+        ("target.position[2]", spec.position[2], scale, "the CM must lie in the plane z = 0"),
+        ("target.velocity[2]", spec.velocity[2], 1.0, "the CM must move in the plane"),
+        ("target.angular_velocity_deg_s[0]", np.degrees(spec.angular_velocity[0]), 1.0, "it may spin about z only"),
+        ("target.angular_velocity_deg_s[1]", np.degrees(spec.angular_velocity[1]), 1.0, "it may spin about z only"),
+        ("target.quaternion[0]", spec.quaternion[0], 1.0, "its attitude may turn about z only"),
+        ("target.quaternion[1]", spec.quaternion[1], 1.0, "its attitude may turn about z only"),
+        ("target.inertia ixz", spec.inertia[0, 2], float(np.abs(spec.inertia).max()), "z must be a principal axis"),
+        ("target.inertia iyz", spec.inertia[1, 2], float(np.abs(spec.inertia).max()), "z must be a principal axis"),
+        ("target.grasp.position[2]", spec.grasp_position[2], scale, "the grasp must lie in the plane"),
+    ]
+    for key, value, size, why in checks:
+        if abs(value) > PLANAR_TOLERANCE * size:
+            raise ConfigError(f"{source}: {key} is {value:g}, but the robot is planar: {why}; set it to 0")
+    axis = spec.grasp_rotation[:, 2]
+    if abs(axis[2] - 1.0) > 1e-9:
+        raise ConfigError(
+            f"{source}: target.grasp.rpy turns the grasp frame out of the plane, but the robot is planar; "
+            "give roll and pitch 0"
+        )
