@@ -1,4 +1,4 @@
-"""The chaser and the target in Pinocchio: two free-flyers before the grasp, one rigid stack after it.
+"""The chaser and the target in Pinocchio before the grasp: one model with two free-flyers.
 
 Before contact (Flores-Abad et al., Prog. Aerosp. Sci. 68, 2014, section 4: the chaser–target system at impact)
 the robot's own model (its free-flyer base and arm) and the target, a single rigid body on a second free-flyer,
@@ -7,16 +7,12 @@ configuration is ``q = [q_chaser (7 + N), r_T (3), quaternion_T (4)]`` and the v
 ᵀv_T (3), ᵀω_T (3)]``, the target's twist in its body frame (its origin is its CM). Its frames are
 ``<name>`` (the body) and ``<name>_grasp`` (the grasp frame).
 
-After the grasp the target is rigidly fixed on the end-effector (Virgili-Llop & Romano, Front. Robot. AI 6:14,
-2019: the stack): :func:`locked_stack` adds the target's inertia to the body of the end-effector's joint
-(``appendBodyToJoint``), which is what a URDF fixed joint does when Pinocchio loads it. The stack is again a
-:class:`~ffsr_pin.model.robot.FreeFloatingRobot` with the same joints and end-effector, so every tool of the
-toolkit (measures, torques, followers) applies to it.
+After the grasp the target is part of the chaser: see :mod:`ffsr_pin.capture.locked`.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 import pinocchio as pin
@@ -130,38 +126,9 @@ def two_body_model(robot: FreeFloatingRobot, spec: TargetSpec) -> TwoBodyModel:
     )
 
 
-def locked_stack(robot: FreeFloatingRobot, spec: TargetSpec, attachment: pin.SE3 | None = None) -> FreeFloatingRobot:
-    """The stack after the grasp: the robot with the target's body fixed at ``attachment`` = ᴱM_T (default: the
-    grasp frame on the end-effector frame, :func:`nominal_attachment`) on the end-effector's joint.
-
-    Its frames ``<name>`` and ``<name>_grasp`` are added; joints, end-effector and planarity are the robot's.
-    """
-    attachment = nominal_attachment(spec) if attachment is None else attachment
-    model = pin.Model(robot.model)
-    ee = model.frames[robot.ee_frame_id]
-    joint = ee.parentJoint
-    placement = ee.placement * attachment  # ʲM_T, the target in its carrying joint's frame
-    model.appendBodyToJoint(joint, target_inertia(spec), placement)
-    body = model.addBodyFrame(spec.name, joint, placement, robot.ee_frame_id)
-    model.addFrame(
-        pin.Frame(f"{spec.name}_grasp", joint, body, placement * grasp_placement(spec), pin.FrameType.OP_FRAME)
-    )
-    model.gravity = pin.Motion.Zero()
-    return replace(
-        robot,
-        model=model,
-        data=model.createData(),
-        ee_frame_id=model.getFrameId(robot.end_effector),
-        source=f"{robot.source} with {spec.name} fixed at the end-effector",
-        visual_model=None,
-        collision_model=None,
-    )
-
-
 __all__ = [
     "TwoBodyModel",
     "grasp_placement",
-    "locked_stack",
     "nominal_attachment",
     "target_inertia",
     "target_model",
