@@ -114,6 +114,10 @@ class Problem:
             )
         if robot.planar:
             check_planar(config.pointing, config.source)
+            if config.target is not None:
+                from ffsr_pin.config.target import check_planar_target
+
+                check_planar_target(config.target, config.source)
         try:
             follower = build_follower(config, robot, path, tolerances, follower_options)
         except InputValueError as error:  # a key of the configuration (path.orientation for this arm)

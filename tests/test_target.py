@@ -169,3 +169,65 @@ def test_planar_target_refuses_out_of_plane_motion(changes, key):
     with pytest.raises(ConfigError, match=key.replace("[", r"\[").replace("]", r"\]")) as caught:
         check_planar_target(parsed(**{**planar, **changes}), "c.yaml")
     assert "planar" in str(caught.value)
+
+
+ROOT = __import__("pathlib").Path(__file__).resolve().parent.parent
+
+
+def _capture_config(tmp_path, **target_changes):
+    import yaml
+
+    data = yaml.safe_load((ROOT / "configs" / "example1_capture.yaml").read_text())
+    data["robot"]["urdf"] = str(ROOT / "robots" / "planar_2dof.urdf")
+    data["target"].update(target_changes)
+    path = tmp_path / "capture.yaml"
+    path.write_text(yaml.safe_dump(data))
+    return path
+
+
+@pytest.mark.parametrize(
+    "changes, message",
+    [
+        ({"angular_velocity_deg_s": [1.0, 0.0, 2.0]}, "target.angular_velocity_deg_s[0] is 1, but the robot is planar"),
+        ({"mass": 0}, "target.mass must be positive"),
+        ({"inertia": [1, 0, 0, 1, 0, -1]}, "target.inertia is not positive definite"),
+    ],
+)
+def test_bad_target_through_the_cli_is_one_line_and_exit_2(tmp_path, capsys, changes, message):
+    from ffsr_pin.cli import main
+
+    assert (
+        main(["info", str(_capture_config(tmp_path, **changes)), "--urdf", str(tmp_path / "s.urdf"), "--with-target"])
+        == 2
+    )
+    err = capsys.readouterr().err.strip()
+    assert message in err and len(err.splitlines()) == 1 and "Traceback" not in err
+
+
+def test_with_target_needs_urdf_and_a_target(tmp_path, capsys):
+    from ffsr_pin.cli import main
+
+    assert main(["info", str(ROOT / "configs" / "example1_capture.yaml"), "--with-target"]) == 2
+    assert "--with-target is not used without --urdf" in capsys.readouterr().err
+    assert (
+        main(["info", str(ROOT / "configs" / "example1.yaml"), "--urdf", str(tmp_path / "a.urdf"), "--with-target"])
+        == 2
+    )
+    assert "has no target: section" in capsys.readouterr().err
+    assert not (tmp_path / "a.urdf").exists()
+
+
+@pytest.mark.parametrize("name", ["example1_capture", "ur5_capture", "xarm7_capture"])
+def test_capture_configurations_put_the_grasp_within_reach_in_their_window(name):
+    """The capture configurations' grasp points pass within the arm's reach between t = 20 s and 40 s (the window
+    their comments name), and a planar one stays in the plane."""
+    from ffsr_pin.config import load_config
+    from ffsr_pin.model.reach import arm_reach
+    from ffsr_pin.problem import Problem
+
+    config = load_config(ROOT / "configs" / f"{name}.yaml")
+    problem = Problem.from_config(config)
+    reach = arm_reach(problem.follower.mm)
+    motion = TargetMotion(config.target, 40.0)
+    distances = np.linalg.norm(motion.grasp_positions(np.linspace(20.0, 40.0, 41)), axis=1)
+    assert reach.inner < distances.min() and distances.max() < 0.95 * reach.outer

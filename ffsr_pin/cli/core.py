@@ -22,6 +22,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         metavar="FILE.urdf",
         help="write the configuration's robot (an arm composed on its base too) as one URDF, mesh paths absolute",
     )
+    info.add_argument(
+        "--with-target",
+        action="store_true",
+        help="with --urdf: the stack after a capture, the configuration's target: fixed at the grasp",
+    )
     info.add_argument("--force", action="store_true", help="overwrite an existing --urdf file")
     add_json_flag(info)
     info.set_defaults(func=run_info)
@@ -104,7 +109,11 @@ def run_info(args: argparse.Namespace) -> int:
     from ffsr_pin.model.robot import EXAMPLE_ROBOT_DATA_PREFIX, load_robot
 
     spec = args.config
-    refuse_unused(args, {"--force": args.force and args.urdf is None}, "without --urdf")
+    refuse_unused(
+        args,
+        {"--force": args.force and args.urdf is None, "--with-target": args.with_target and args.urdf is None},
+        "without --urdf",
+    )
     if spec.startswith(EXAMPLE_ROBOT_DATA_PREFIX) or spec.lower().endswith(".urdf"):
         refuse_unused(args, {"--urdf": args.urdf is not None}, "with a URDF (it is one already); give a configuration")
         robot = (
@@ -123,13 +132,15 @@ def run_info(args: argparse.Namespace) -> int:
         robot = problem.robot
         payload = robot_summary(robot)
         if target is not None:
-            payload["urdf"] = str(_export_urdf(problem.config, target, args.force))
+            stack = robot if args.with_target else None
+            payload["urdf"] = str(_export_urdf(problem.config, target, args.force, stack))
         return emit(args, payload, _info_table)
     return emit(args, robot_summary(robot), _info_table)
 
 
-def _export_urdf(config, target: Path, force: bool) -> Path:
-    """Write the configuration's robot as one self-contained URDF (:mod:`ffsr_pin.model.export`)."""
+def _export_urdf(config, target: Path, force: bool, with_target_on=None) -> Path:
+    """Write the configuration's robot as one self-contained URDF (:mod:`ffsr_pin.model.export`); with
+    ``with_target_on`` (the robot), the stack: its ``target:`` fixed at the grasp (:mod:`ffsr_pin.capture.urdf`)."""
     from ffsr_pin.cli.output import write_bytes
     from ffsr_pin.model.export import self_contained_urdf
     from ffsr_pin.model.robot import resolve_urdf
@@ -142,6 +153,14 @@ def _export_urdf(config, target: Path, force: bool) -> Path:
     else:
         path, package_dirs = resolve_urdf(config.robot.urdf, config.folder)
         text, urdf_dir = path.read_text(), path.parent
+    if with_target_on is not None:
+        from ffsr_pin.capture.urdf import with_target
+
+        if config.target is None:
+            raise InputValueError(
+                f"{config.source} has no target: section; --with-target fixes that target at the grasp"
+            )
+        text = with_target(text, config.target, with_target_on.end_effector)
     write_bytes(target, self_contained_urdf(text, urdf_dir, package_dirs).encode("utf-8"), force, "--urdf")
     return target
 
