@@ -7,11 +7,11 @@ import pinocchio as pin
 import pytest
 
 from ffsr_pin.analysis.dynamics import reduced_dynamics
-from ffsr_pin.capture.after import grasp_and_brake
+from ffsr_pin.capture.after import grasp_and_brake, replay_capture
 from ffsr_pin.capture.braking import BrakingPlanner, braking_profile
 from ffsr_pin.capture.locked import locked_inertia
 from ffsr_pin.capture.replay import aba_replay
-from ffsr_pin.capture.target import TargetMotion, TargetSpec
+from ffsr_pin.capture.target import TargetMotion, TargetSpec, TargetState
 from ffsr_pin.model import attitude as att
 from ffsr_pin.model.robot import ARM_Q, ARM_V
 from tests.test_contact import make_spec, meeting_state, planar_robot, ur5_robot
@@ -139,3 +139,62 @@ def test_braking_profile_goes_from_the_rates_to_rest_smoothly():
     assert s[0] == 1 and abs(s[-1]) < 1e-15 and abs(S[-1] - 0.5) < 1e-15
     assert np.allclose(np.gradient(S, u), s, atol=1e-5) and np.allclose(np.gradient(s, u), ds, atol=1e-4)
     assert abs(ds[0]) < 1e-15 and abs(ds[-1]) < 1e-12
+
+
+def reversed_spec(spec: TargetSpec, state) -> TargetSpec:
+    """A spec whose motion from t = 0 runs ``state``'s backwards: torque-free motion is reversible (v → −v, ω → −ω)."""
+    return TargetSpec(
+        name=spec.name,
+        mass=spec.mass,
+        inertia=spec.inertia,
+        position=state.position,
+        quaternion=state.quaternion,
+        velocity=-state.velocity,
+        angular_velocity=-state.angular_velocity,
+        grasp_position=spec.grasp_position,
+        grasp_rotation=spec.grasp_rotation,
+    )
+
+
+@pytest.mark.parametrize("planar", [True, False], ids=["planar", "ur5"])
+def test_a_whole_capture_replayed_through_aba_meets_the_grasp_and_brakes_within_1_mm(planar):
+    """A chaser drifting for 2 s (zero torques: its plan is its own ABA drift) meets a target placed so that its grasp
+    frame is on the end-effector at T = 2 s; the whole timeline replayed on the two-body model and then the stack
+    meets the grasp point within 1e-6 m (the target's torque-free ABA motion agrees with TargetMotion) and brakes
+    within 1 mm of the plan."""
+    robot = planar_robot() if planar else ur5_robot()
+    spec = make_spec(planar)
+    T = 2.0
+    two, q_meet, v_meet = meeting_state(robot, spec, seed=3)
+    times = np.linspace(0.0, T, 81)
+    zeros = np.zeros((times.size, robot.dof))
+    joints = np.arange(6, 6 + robot.dof)
+    # the chaser's start: its meeting state run backwards for T under no torque (ABA is reversible too)
+    chaser_q_meet, chaser_v_meet = q_meet[two.chaser_q], v_meet[two.chaser_v]
+    back_q, back_v = aba_replay(robot.model, chaser_q_meet, -chaser_v_meet, times, zeros, joints)
+    chaser_q0, chaser_v0 = back_q[-1], -back_v[-1]
+    forward_q, forward_v = aba_replay(robot.model, chaser_q0, chaser_v0, times, zeros, joints)
+    assert np.abs(forward_q[-1] - chaser_q_meet).max() < 1e-9
+    # the target's spec at t = 0 from its meeting state, by the reversed motion
+    R = att.rotation_matrix(q_meet[two.target_q][3:7])
+    meeting = TargetState(
+        q_meet[two.target_q][:3], R @ v_meet[two.target_v][:3], q_meet[two.target_q][3:7], v_meet[two.target_v][3:]
+    )
+    back = TargetMotion(reversed_spec(spec, meeting), T).state(T)
+    motion = TargetMotion(reversed_spec(spec, back), T + 1.0)
+    assert (
+        np.linalg.norm(motion.grasp(T).position - TargetMotion(reversed_spec(spec, meeting), T).grasp(0.0).position)
+        < 1e-9
+    )
+    after = grasp_and_brake(
+        robot, motion, T, forward_q[-1], forward_v[-1], LIMIT, measure="augmented" if planar else "manipulability"
+    )
+    replayed = replay_capture(after, times, zeros, chaser_q0, chaser_v0, motion)
+    print(
+        f"whole capture through ABA: meets the grasp within {replayed.meeting_offset:.3g} m, brakes within {replayed.braking_error:.3g} m"
+    )
+    assert replayed.meeting_offset < 1e-6
+    assert replayed.braking_error < 1e-3
+    target = motion.state(T)
+    assert np.linalg.norm(replayed.approach[-1][two.target_q][:3] - target.position) < 1e-9
+    assert att.same_attitude_distance(replayed.approach[-1][two.target_q][3:7], target.quaternion) < 1e-8

@@ -19,6 +19,7 @@ Usage (``robot`` a :class:`~ffsr_pin.model.robot.FreeFloatingRobot`, ``q``/``v``
     after = grasp_and_brake(robot, TargetMotion(spec, horizon), T, q, v, max_torque=5.0)
     after.to_json()      # {"contact": {...}, "after": {...}}: the issue's keys
     after.timeline()     # the braking's samples from T on, with the target's pose, for a CSV or an animation
+    replay_capture(after, times, torques, q0, v0, motion)   # the whole timeline through ABA (approach, impulse, braking)
 """
 
 from __future__ import annotations
@@ -32,7 +33,7 @@ from ffsr_pin.capture.braking import DEFAULT_SAMPLES, BrakingResult, brake
 from ffsr_pin.capture.contact import ContactResult, impact
 from ffsr_pin.capture.locked import locked_stack
 from ffsr_pin.capture.stack import TwoBodyModel, two_body_model
-from ffsr_pin.capture.target import TargetMotion
+from ffsr_pin.capture.target import TargetMotion, planar_problem
 from ffsr_pin.errors import InputValueError
 from ffsr_pin.model import attitude as att
 from ffsr_pin.model.robot import ARM_Q, ARM_V, FreeFloatingRobot
@@ -114,11 +115,10 @@ def grasp_and_brake(
         measure, orientation_task: the singularity measure reported along the braking, and the task it is of.
         samples: time samples of the braking.
     """
-    from ffsr_pin.config.target import check_planar_target
-
     spec = motion.spec
-    if robot.planar:
-        check_planar_target(spec, "target")
+    problem = planar_problem(spec) if robot.planar else None
+    if problem is not None:
+        raise InputValueError(problem)
     two = two_body_model(robot, spec)
     target = motion.state(float(capture_time))
     q = two.configuration(np.asarray(chaser_q, dtype=float), target)
@@ -153,4 +153,71 @@ def grasp_and_brake(
     )
 
 
-__all__ = ["CaptureAfter", "MEETING_TOLERANCE", "grasp_and_brake"]
+@dataclass(frozen=True)
+class CaptureReplay:
+    """A capture replayed through ABA: the approach on the two-body model, the impulse on the replayed state, the
+    braking on the stack (see :func:`replay_capture`).
+
+    Attributes:
+        approach: two-body configurations (K×nq) at the approach's times; braking: stack configurations at the
+        braking's; ee_approach, ee_braking: the end-effector [m] along each (inertial).
+        meeting_offset: |end-effector − grasp point| [m] of the replayed state at T.
+        braking_error: largest |replayed − planned| end-effector [m] along the braking.
+    """
+
+    approach: np.ndarray
+    braking: np.ndarray
+    ee_approach: np.ndarray
+    ee_braking: np.ndarray
+    meeting_offset: float
+    braking_error: float
+
+
+def replay_capture(
+    after: CaptureAfter,
+    times: np.ndarray,
+    torques: np.ndarray,
+    chaser_q0: np.ndarray,
+    chaser_v0: np.ndarray,
+    motion: TargetMotion,
+) -> CaptureReplay:
+    """Replay a whole capture through ABA, open loop: the approach's joint ``torques`` (K×N at ``times``, ending at
+    T) on the two-body model from the chaser's start state and the target's state at ``times[0]`` (the target moves
+    torque-free under ABA, a check of :class:`TargetMotion`), then the grasp's impulse on the state reached, then
+    the braking's torques on the stack from the state the impulse leaves."""
+    from ffsr_pin.capture.replay import aba_replay
+
+    two, stack, braking = after.two_body, after.stack, after.braking
+    dof = stack.dof
+    start = motion.state(float(times[0]))
+    q0, v0 = two.configuration(chaser_q0, start), two.velocity(chaser_v0, start)
+    joints = np.arange(6, 6 + dof)
+    approach, velocities = aba_replay(two.model, q0, v0, np.asarray(times, dtype=float), torques, joints)
+    contact = impact(two, approach[-1], velocities[-1], after.contact.kind)
+    if after.closing is not None:
+        contact = impact(two, approach[-1], contact.v_after, "weld")
+    chaser_q, chaser_v = approach[-1][two.chaser_q], contact.v_after[two.chaser_v]
+    if braking.times.size > 1:
+        locked, _ = aba_replay(stack.model, chaser_q, chaser_v, braking.times, braking.torques, joints)
+    else:
+        locked = chaser_q[None, :]
+    return CaptureReplay(
+        approach=approach,
+        braking=locked,
+        ee_approach=_frame_positions(two.model, two.ee_frame, approach),
+        ee_braking=(ee := _frame_positions(stack.model, stack.ee_frame_id, locked)),
+        meeting_offset=contact.offset,
+        braking_error=float(np.linalg.norm(ee - braking.ee, axis=1).max()),
+    )
+
+
+def _frame_positions(model: pin.Model, frame: int, configurations: np.ndarray) -> np.ndarray:
+    data = model.createData()
+    out = []
+    for q in configurations:
+        pin.framesForwardKinematics(model, data, q)
+        out.append(data.oMf[frame].translation.copy())
+    return np.array(out)
+
+
+__all__ = ["CaptureAfter", "CaptureReplay", "MEETING_TOLERANCE", "grasp_and_brake", "replay_capture"]

@@ -110,6 +110,34 @@ class TargetState:
         return att.rotation_matrix(self.quaternion)
 
 
+PLANAR_TOLERANCE = 1e-12
+"""An out-of-plane component below this (relative) counts as zero for a planar robot's target."""
+
+
+def planar_problem(spec: TargetSpec) -> str | None:
+    """Why ``spec`` cannot be a planar robot's target (it must move in the plane z = 0 and spin about z only),
+    naming the key of ``target:`` and the fix; None when it can."""
+    scale = max(1.0, float(np.abs(spec.position).max()))
+    size = float(np.abs(spec.inertia).max())
+    checks = [
+        ("target.position[2]", spec.position[2], scale, "the CM must lie in the plane z = 0"),
+        ("target.velocity[2]", spec.velocity[2], 1.0, "the CM must move in the plane"),
+        ("target.angular_velocity_deg_s[0]", np.degrees(spec.angular_velocity[0]), 1.0, "it may spin about z only"),
+        ("target.angular_velocity_deg_s[1]", np.degrees(spec.angular_velocity[1]), 1.0, "it may spin about z only"),
+        ("target.quaternion[0]", spec.quaternion[0], 1.0, "its attitude may turn about z only"),
+        ("target.quaternion[1]", spec.quaternion[1], 1.0, "its attitude may turn about z only"),
+        ("target.inertia ixz", spec.inertia[0, 2], size, "z must be a principal axis"),
+        ("target.inertia iyz", spec.inertia[1, 2], size, "z must be a principal axis"),
+        ("target.grasp.position[2]", spec.grasp_position[2], scale, "the grasp must lie in the plane"),
+    ]
+    for key, value, unit, why in checks:
+        if abs(value) > PLANAR_TOLERANCE * unit:
+            return f"{key} is {value:g}, but the robot is planar: {why}; set it to 0"
+    if abs(spec.grasp_rotation[2, 2] - 1.0) > 1e-9:
+        return "target.grasp.rpy turns the grasp frame out of the plane, but the robot is planar; give roll and pitch 0"
+    return None
+
+
 def euler_rates(inertia: np.ndarray, inertia_inverse: np.ndarray, omega: np.ndarray) -> np.ndarray:
     """Euler's torque-free equations: ω̇ = I⁻¹ (−ω × I ω) [rad/s²], body frame."""
     return inertia_inverse @ (-np.cross(omega, inertia @ omega))
@@ -135,8 +163,10 @@ class TargetMotion:
         self.horizon = float(horizon)
         self.inertia = np.asarray(spec.inertia, dtype=float)
         self.inertia_inverse = np.linalg.inv(self.inertia)
-        rtol = ACCURATE["rtol"] if rtol is None else rtol
-        atol = ACCURATE["atol"] if atol is None else atol
+        tolerances = {
+            "rtol": ACCURATE["rtol"] if rtol is None else rtol,
+            "atol": ACCURATE["atol"] if atol is None else atol,
+        }
 
         def rates(_t: float, y: np.ndarray) -> np.ndarray:
             quaternion, omega = y[:4], y[4:]
@@ -145,7 +175,7 @@ class TargetMotion:
             )
 
         y0 = np.concatenate([att.normalised(np.asarray(spec.quaternion, dtype=float)), spec.angular_velocity])
-        solution = solve_ivp(rates, (0.0, self.horizon), y0, method="DOP853", rtol=rtol, atol=atol, dense_output=True)
+        solution = solve_ivp(rates, (0.0, self.horizon), y0, method="DOP853", dense_output=True, **tolerances)
         if not solution.success:  # pragma: no cover - DOP853 on a smooth bounded system
             raise RuntimeError(f"the target's attitude integration failed: {solution.message}")
         self._dense = solution.sol
@@ -212,4 +242,4 @@ class TargetMotion:
         return linear, np.cross(body.position, linear) + R @ (self.inertia @ body.angular_velocity)
 
 
-__all__ = ["GraspState", "TargetMotion", "TargetSpec", "TargetState", "euler_rates"]
+__all__ = ["GraspState", "TargetMotion", "TargetSpec", "TargetState", "euler_rates", "planar_problem"]

@@ -24,9 +24,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ffsr_pin.capture.target import TargetSpec
+from ffsr_pin.capture.target import TargetSpec, planar_problem
 from ffsr_pin.config.values import MAX_ANGLE, MAX_COORDINATE, require_number, section, vector
-from ffsr_pin.errors import ConfigError
+from ffsr_pin.errors import ConfigError, InputValueError
 from ffsr_pin.model import attitude as att
 
 KNOWN = {
@@ -45,8 +45,6 @@ MAX_SPEED = 1e3
 """Largest |component| of the target's CM velocity [m/s]."""
 MAX_RATE_DEG_S = 1e4
 """Largest |body rate| [deg/s]."""
-PLANAR_TOLERANCE = 1e-12
-"""An out-of-plane component below this (relative) counts as zero for a planar robot's target."""
 
 
 def _inertia(value, where: str) -> np.ndarray:
@@ -103,10 +101,10 @@ def parse_target(data: dict, source: str, folder: Path) -> TargetSpec | None:
     inertia = _inertia(target["inertia"], f"{source}: target.inertia")
     position = _point(target["position"], f"{source}: target.position", MAX_COORDINATE, " m")
     velocity = _point(target.get("velocity", [0.0, 0.0, 0.0]), f"{source}: target.velocity", MAX_SPEED, " m/s")
-    quaternion = vector(target.get("quaternion", [0.0, 0.0, 0.0, 1.0]), f"{source}: target.quaternion", (4,))
+    entries = vector(target.get("quaternion", [0.0, 0.0, 0.0, 1.0]), f"{source}: target.quaternion", (4,))
     try:
-        quaternion = att.check_quaternion(quaternion, f"{source}: target.quaternion")
-    except Exception as error:  # InputValueError: re-raised as a configuration error naming the key
+        quaternion = att.check_quaternion(entries, f"{source}: target.quaternion")
+    except InputValueError as error:  # re-raised as a configuration error: it names the key
         raise ConfigError(str(error)) from None
     rates = vector(
         target.get("angular_velocity_deg_s", [0.0, 0.0, 0.0]),
@@ -152,26 +150,8 @@ def parse_target(data: dict, source: str, folder: Path) -> TargetSpec | None:
 
 
 def check_planar_target(spec: TargetSpec, source: str) -> None:
-    """A planar robot's target moves in its plane (z = 0) and spins about z only; a ConfigError names the first
-    component that leaves the plane, and how to fix it."""
-    scale = max(1.0, float(np.abs(spec.position).max()))
-    checks = [
-        ("target.position[2]", spec.position[2], scale, "the CM must lie in the plane z = 0"),
-        ("target.velocity[2]", spec.velocity[2], 1.0, "the CM must move in the plane"),
-        ("target.angular_velocity_deg_s[0]", np.degrees(spec.angular_velocity[0]), 1.0, "it may spin about z only"),
-        ("target.angular_velocity_deg_s[1]", np.degrees(spec.angular_velocity[1]), 1.0, "it may spin about z only"),
-        ("target.quaternion[0]", spec.quaternion[0], 1.0, "its attitude may turn about z only"),
-        ("target.quaternion[1]", spec.quaternion[1], 1.0, "its attitude may turn about z only"),
-        ("target.inertia ixz", spec.inertia[0, 2], float(np.abs(spec.inertia).max()), "z must be a principal axis"),
-        ("target.inertia iyz", spec.inertia[1, 2], float(np.abs(spec.inertia).max()), "z must be a principal axis"),
-        ("target.grasp.position[2]", spec.grasp_position[2], scale, "the grasp must lie in the plane"),
-    ]
-    for key, value, size, why in checks:
-        if abs(value) > PLANAR_TOLERANCE * size:
-            raise ConfigError(f"{source}: {key} is {value:g}, but the robot is planar: {why}; set it to 0")
-    axis = spec.grasp_rotation[:, 2]
-    if abs(axis[2] - 1.0) > 1e-9:
-        raise ConfigError(
-            f"{source}: target.grasp.rpy turns the grasp frame out of the plane, but the robot is planar; "
-            "give roll and pitch 0"
-        )
+    """A planar robot's target moves in its plane (z = 0) and spins about z only: a ConfigError names the first key
+    that leaves the plane, and how to fix it (:func:`ffsr_pin.capture.target.planar_problem`)."""
+    problem = planar_problem(spec)
+    if problem is not None:
+        raise ConfigError(f"{source}: {problem}")
