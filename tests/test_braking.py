@@ -198,3 +198,17 @@ def test_a_whole_capture_replayed_through_aba_meets_the_grasp_and_brakes_within_
     target = motion.state(T)
     assert np.linalg.norm(replayed.approach[-1][two.target_q][:3] - target.position) < 1e-9
     assert att.same_attitude_distance(replayed.approach[-1][two.target_q][3:7], target.quaternion) < 1e-8
+
+
+def test_a_limit_below_the_post_impact_loads_is_a_verdict_not_an_error(captured):
+    """τ(0) = c_h(q₀, v₀) whatever the duration (q̈(0) = 0): a limit below it is met by no braking."""
+    _, after = captured
+    braking = after.braking
+    from ffsr_pin.capture.braking import brake
+
+    H, c_h = reduced_dynamics(after.stack.model, braking.configurations[0], braking.velocities[0])
+    assert np.allclose(braking.torques[0], c_h, atol=1e-12 * LIMIT)
+    limit = 0.5 * np.abs(c_h).max()
+    verdict = brake(after.stack, braking.configurations[0], braking.velocities[0], limit, measure=braking.measure_name)
+    assert verdict.duration is None and "whatever the duration" in verdict.reason
+    assert verdict.to_json()["within_torque_limit"] is False and verdict.to_json()["braking_duration"] is None

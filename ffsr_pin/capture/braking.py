@@ -29,13 +29,13 @@ The singularity measure of the stack (the configuration's, e.g. det A of eq 5) i
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import pinocchio as pin
 from scipy.integrate import solve_ivp
 
-from ffsr_pin.analysis.dynamics import TIME_INTEGRATION
+from ffsr_pin.analysis.dynamics import TIME_INTEGRATION, reduced_dynamics
 from ffsr_pin.capture.locked import StackMomentum, locked_angular_velocity, stack_momentum
 from ffsr_pin.errors import InputValueError
 from ffsr_pin.model import attitude as att
@@ -46,7 +46,7 @@ DEFAULT_SAMPLES = 401
 """Time samples of a braking (and knots of its torque spline)."""
 SHORTEST, LONGEST = 1e-3, 1e5
 """The range of braking durations searched [s]."""
-BRACKET = 1e-6
+BRACKET = 1e-5
 """The bracket [T over the limit, T within] is halved down to this relative width."""
 SEARCH_SAMPLES = 101
 """Time samples of each braking tried by the search for the shortest duration."""
@@ -242,29 +242,44 @@ class BrakingPlanner:
         """max over the joints and samples of |τ| [N m] for a braking of ``duration``."""
         return float(np.abs(self.plan(duration, samples, measures=False, tolerances=SEARCH_TOLERANCES).torques).max())
 
-    def shortest(self, max_torque: float, samples: int = DEFAULT_SAMPLES) -> tuple[float | None, str]:
-        """(T, "") the shortest duration within ``max_torque`` (see the module docstring), or (None, reason).
+    def shortest(self, max_torque: float, samples: int = DEFAULT_SAMPLES) -> tuple[float, str]:
+        """(T, "") the shortest duration within ``max_torque`` (see the module docstring), or (T, reason) with the
+        duration tried that needs the least torque, and why none is within the limit.
 
-        The search runs on :data:`SEARCH_SAMPLES` samples at looser tolerances; the T found is then lengthened,
-        if need be, until the braking on ``samples`` samples at full accuracy is within the limit too."""
-        T = 1.0
-        if self.peak_torque(T) <= max_torque:
-            while T / 2.0 >= SHORTEST and self.peak_torque(T / 2.0) <= max_torque:
+        The law has q̈(0) = 0, so τ(0) = c_h(q₀, v₀) of eq (3) whatever T: above the limit, no T works. Otherwise the
+        search starts from the inertial estimate T ≈ max|s′| |H q̇₀|∞ / τ_max (max|s′| = 15/8) and runs on
+        :data:`SEARCH_SAMPLES` samples at looser tolerances; the T found is then lengthened, if need be, until the
+        braking on ``samples`` samples at full accuracy is within the limit too."""
+        H, c_h = reduced_dynamics(self.model, self.q0, self.v0)
+        if np.abs(c_h).max() > max_torque:
+            return 1.0, (
+                f"at the grasp the joints already need {np.abs(c_h).max():.4g} N m (the stack's Coriolis and "
+                f"centrifugal loads at the post-impact rates), more than {max_torque:g} N m, whatever the duration"
+            )
+        T = float(np.clip(1.875 * np.abs(H @ self.rates0).max() / max_torque, SHORTEST, LONGEST))
+        tried: dict[float, float] = {}
+
+        def within_limit(duration: float) -> bool:
+            tried[duration] = self.peak_torque(duration)
+            return tried[duration] <= max_torque
+
+        if within_limit(T):
+            while T / 2.0 >= SHORTEST and within_limit(T / 2.0):
                 T /= 2.0
             over, within = T / 2.0, T
         else:
-            while T < LONGEST and self.peak_torque(2.0 * T) > max_torque:
+            while T < LONGEST and not within_limit(2.0 * T):
                 T *= 2.0
             if T >= LONGEST:
-                holding = float(np.abs(self.plan(0.0, 1, measures=False).torques).max())
-                return None, (
-                    f"no braking up to {LONGEST:g} s stays within {max_torque:g} N m (the joints need {holding:.4g} "
-                    "N m to hold the spinning stack at the start)"
+                best = min(tried, key=lambda d: tried[d])
+                return best, (
+                    f"no braking up to {LONGEST:g} s stays within {max_torque:g} N m; the least peak, "
+                    f"{tried[best]:.4g} N m, is that of a {best:.4g} s braking (the joints must hold the spinning stack)"
                 )
             over, within = T, 2.0 * T
         while within - over > BRACKET * within:
             middle = 0.5 * (over + within)
-            if self.peak_torque(middle) <= max_torque:
+            if within_limit(middle):
                 within = middle
             else:
                 over = middle
@@ -289,7 +304,8 @@ def brake(
     """Brake the stack from (q0, v0): for ``duration`` [s] if given, else the shortest within ``max_torque`` [N m].
 
     With neither, an InputValueError (option ``max_torque``). A limit no duration meets gives a result whose
-    ``duration`` is None, ``reason`` says why, and the trajectory is the longest one tried (a verdict, not an error).
+    ``duration`` is None, ``reason`` says why, and the trajectory is the one tried with the least peak torque (a
+    verdict, not an error).
     """
     planner = BrakingPlanner(stack, q0, v0, measure, orientation_task)
     reason = ""
@@ -304,16 +320,8 @@ def brake(
             duration = 0.0
         else:
             duration, reason = planner.shortest(max_torque, samples)
-    result = planner.plan(LONGEST if duration is None else duration, samples)
-    if duration is None:
-        return _with(result, duration=None, max_torque=max_torque, reason=reason)
-    return _with(result, max_torque=max_torque)
-
-
-def _with(result: BrakingResult, **changes) -> BrakingResult:
-    from dataclasses import replace
-
-    return replace(result, **changes)
+    result = planner.plan(duration, samples)
+    return replace(result, duration=None if reason else duration, max_torque=max_torque, reason=reason)
 
 
 __all__ = ["BrakingPlanner", "BrakingResult", "brake", "braking_profile"]
