@@ -138,9 +138,14 @@ def planar_problem(spec: TargetSpec) -> str | None:
     return None
 
 
+def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a × b of two 3-vectors (numpy's ``cross`` costs ten times as much on one pair)."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
+
+
 def euler_rates(inertia: np.ndarray, inertia_inverse: np.ndarray, omega: np.ndarray) -> np.ndarray:
     """Euler's torque-free equations: ω̇ = I⁻¹ (−ω × I ω) [rad/s²], body frame."""
-    return inertia_inverse @ (-np.cross(omega, inertia @ omega))
+    return inertia_inverse @ (-cross(omega, inertia @ omega))
 
 
 class TargetMotion:
@@ -182,11 +187,8 @@ class TargetMotion:
 
     def _times(self, t: float | np.ndarray) -> np.ndarray:
         times = np.asarray(t, dtype=float)
-        if (
-            np.any(times < -HORIZON_SLACK)
-            or np.any(times > self.horizon + HORIZON_SLACK)
-            or not np.all(np.isfinite(times))
-        ):
+        low, high = (float(times), float(times)) if times.ndim == 0 else (times.min(), times.max())
+        if not (-HORIZON_SLACK <= low and high <= self.horizon + HORIZON_SLACK):  # also refuses NaN
             raise ValueError(f"the target's motion is known on [0, {self.horizon:g}] s; asked at {t}")
         return np.clip(times, 0.0, self.horizon)
 
@@ -196,11 +198,13 @@ class TargetMotion:
         y = self._dense(times)  # (7,) or (7, N)
         quaternion = y[:4] / np.linalg.norm(y[:4], axis=0)
         omega = y[4:]
-        position = self.spec.position[:, None] + self.spec.velocity[:, None] * np.atleast_1d(times)[None, :]
-        velocity = np.broadcast_to(self.spec.velocity[:, None], position.shape)
         if times.ndim == 0:
-            return TargetState(position[:, 0].copy(), velocity[:, 0].copy(), quaternion, omega)
-        return TargetState(position.T.copy(), velocity.T.copy(), quaternion.T, omega.T)
+            return TargetState(
+                self.spec.position + self.spec.velocity * float(times), self.spec.velocity.copy(), quaternion, omega
+            )
+        position = self.spec.position[None, :] + times[:, None] * self.spec.velocity[None, :]
+        velocity = np.repeat(self.spec.velocity[None, :], times.size, axis=0)
+        return TargetState(position, velocity, quaternion.T, omega.T)
 
     def body_acceleration(self, t: float) -> np.ndarray:
         """ω̇ [rad/s²] in the body frame at ``t`` (Euler's equations)."""
@@ -218,10 +222,10 @@ class TargetMotion:
         alpha = R @ euler_rates(self.inertia, self.inertia_inverse, body.angular_velocity)
         return GraspState(
             position=body.position + offset,
-            velocity=body.velocity + np.cross(omega, offset),
+            velocity=body.velocity + cross(omega, offset),
             rotation=R @ self.spec.grasp_rotation,
             angular_velocity=omega,
-            acceleration=np.cross(alpha, offset) + np.cross(omega, np.cross(omega, offset)),
+            acceleration=cross(alpha, offset) + cross(omega, cross(omega, offset)),
             angular_acceleration=alpha,
         )
 
@@ -239,7 +243,7 @@ class TargetMotion:
         body = self.state(float(t))
         R = att.rotation_matrix(body.quaternion)
         linear = self.spec.mass * body.velocity
-        return linear, np.cross(body.position, linear) + R @ (self.inertia @ body.angular_velocity)
+        return linear, cross(body.position, linear) + R @ (self.inertia @ body.angular_velocity)
 
 
 __all__ = ["GraspState", "TargetMotion", "TargetSpec", "TargetState", "euler_rates", "planar_problem"]
