@@ -231,3 +231,18 @@ def test_capture_configurations_put_the_grasp_within_reach_in_their_window(name)
     motion = TargetMotion(config.target, 40.0)
     distances = np.linalg.norm(motion.grasp_positions(np.linspace(20.0, 40.0, 41)), axis=1)
     assert reach.inner < distances.min() and distances.max() < 0.95 * reach.outer
+
+
+def test_visual_is_relative_to_the_configuration_and_goes_into_the_stack_urdf(tmp_path, capsys):
+    from ffsr_pin.cli import main
+
+    (tmp_path / "meshes").mkdir()
+    (tmp_path / "meshes" / "client.stl").write_text("solid client\nendsolid client\n")
+    config = _capture_config(tmp_path, visual="meshes/client.stl")
+    assert main(["info", str(config), "--urdf", str(tmp_path / "stack.urdf"), "--with-target"]) == 0
+    text = (tmp_path / "stack.urdf").read_text()
+    assert f'filename="{(tmp_path / "meshes" / "client.stl").resolve()}"' in text
+    assert '<joint name="client_fixed" type="fixed">' in text and '<link name="client_grasp"' in text
+    missing = _capture_config(tmp_path, visual="nowhere.stl")
+    assert main(["info", str(missing), "--urdf", str(tmp_path / "other.urdf"), "--with-target"]) == 2
+    assert "target.visual 'nowhere.stl' is not a file" in capsys.readouterr().err
