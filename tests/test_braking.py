@@ -66,7 +66,9 @@ def test_after_braking_the_stack_turns_at_the_locked_inertia_inverse_times_h(cap
     assert np.linalg.norm(braking.stack_angular_velocity - omega) < 1e-9 * scale
     assert np.allclose(locked_inertia(model, q), I_locked, rtol=0, atol=1e-9 * np.abs(I_locked).max())
     assert np.allclose(h, braking.momentum.angular, atol=1e-10 * np.linalg.norm(h))
-    assert np.allclose(after.to_json()["after"]["stack_angular_velocity_deg_s"], np.degrees(omega), atol=1e-9)
+    report = after.to_json()["after"]
+    assert np.allclose(report["stack_angular_velocity_deg_s"], np.degrees(omega), atol=1e-9)
+    assert np.allclose(report["base_angular_velocity_deg_s"], np.degrees(omega), atol=1e-9)
 
 
 def test_the_stack_carries_the_momentum_the_contact_left(captured):

@@ -133,6 +133,9 @@ def test_the_impulse_is_what_the_chaser_receives_at_the_grasp_point():
     force, moment = contact.impulse[:3], contact.impulse[3:]
     assert np.allclose(p1 - p0, force, atol=1e-10)
     assert np.allclose(h1 - h0, moment + np.cross(grasp, force), atol=1e-10)
+    R0 = att.rotation_matrix(chaser_q[3:7])
+    jump = R0 @ (contact.v_after[3:6] - v[3:6])
+    assert np.allclose(contact.base_angular_velocity_jump, jump) and np.linalg.norm(jump) > 1e-6
 
 
 def test_rigid_constraint_form_ignores_the_second_bodys_velocity():

@@ -108,8 +108,9 @@ class BrakingResult:
 
     @property
     def base_angular_velocity(self) -> np.ndarray:
-        """⁰ω0 at the end [rad/s], in the base frame."""
-        return self.velocities[-1, 3:6].copy()
+        """The base's angular velocity at the end [rad/s], inertial frame: R0 ⁰ω0 (with the joints at rest, the
+        stack's ω)."""
+        return att.rotation_matrix(self.configurations[-1, 3:7]) @ self.velocities[-1, 3:6]
 
     def to_json(self) -> dict:
         """The issue's ``after`` keys, and what else says how the braking went."""

@@ -84,6 +84,8 @@ class ContactResult:
         impulse: λ on the end-effector at the grasp point, world-aligned [N s, N m s] (the target receives −λ).
         momentum_before, momentum_after: (p [N s], h_O [N m s]) of chaser plus target, inertial frame.
         offset: distance [m] between the end-effector and the grasp frame's origins at contact.
+        base_angular_velocity_jump: the change of the chaser base's angular velocity [rad/s], inertial frame (the
+            angular impulse the base receives, which Ma and Flores-Abad choose the capture to keep small).
         v_before, v_after: the two-body model's velocities.
     """
 
@@ -95,6 +97,7 @@ class ContactResult:
     momentum_before: tuple[np.ndarray, np.ndarray]
     momentum_after: tuple[np.ndarray, np.ndarray]
     offset: float
+    base_angular_velocity_jump: np.ndarray
     v_before: np.ndarray
     v_after: np.ndarray
 
@@ -110,6 +113,7 @@ class ContactResult:
             "momentum_before": momentum(self.momentum_before),
             "momentum_after": momentum(self.momentum_after),
             "offset_m": self.offset,
+            "base_angular_velocity_jump_deg_s": [float(x) for x in np.degrees(self.base_angular_velocity_jump)],
         }
 
 
@@ -133,6 +137,7 @@ def impact(two: TwoBodyModel, q: np.ndarray, v_before: np.ndarray, kind: str = "
         momentum_before=before,
         momentum_after=after,
         offset=offset,
+        base_angular_velocity_jump=att.rotation_matrix(q[3:7]) @ (v_after[3:6] - np.asarray(v_before)[3:6]),
         v_before=np.asarray(v_before, dtype=float).copy(),
         v_after=v_after,
     )
