@@ -1,3 +1,17 @@
-"""Capture of a tumbling target (issue 29): the target's torque-free motion, the chaser–target model, the contact
-impulse, and the braking of the stack after the grasp. See each module's docstring; nothing heavy is imported here.
+"""Capture of a tumbling target (issue 29): predict the target, meet its grasp point, absorb its momentum, brake.
+
+One concept per module; nothing heavy is imported here.
+
+- :mod:`~ffsr_pin.capture.target`: ``TargetSpec`` (the ``target:`` section), ``TargetMotion`` (torque-free motion,
+  dense output on [0, horizon]) and ``GraspState`` (the grasp frame's pose, velocity and acceleration at a time);
+  Aghili 2012.
+- :mod:`~ffsr_pin.capture.stack`: chaser and target as one Pinocchio model with two free-flyers.
+- :mod:`~ffsr_pin.capture.contact`: the grasp as an impulse (``impulseDynamics``); Flores-Abad et al. 2014.
+- :mod:`~ffsr_pin.capture.locked`: the stack after the grasp, its momentum and ω = I_locked⁻¹ h;
+  Virgili-Llop & Romano 2019, Nanos & Papadopoulos 2017.
+- :mod:`~ffsr_pin.capture.braking`: the joints braked to rest within a torque limit (eq 3 on the stack).
+- :mod:`~ffsr_pin.capture.after`: ``grasp_and_brake`` (the whole after-grasp phase, ``to_json()`` gives the
+  ``contact`` and ``after`` keys, ``timeline()`` the samples) and ``replay_capture`` (a whole capture through ABA).
+- :mod:`~ffsr_pin.capture.replay`: ABA replay on a model with any number of free-flyers.
+- :mod:`~ffsr_pin.capture.urdf`: the stack as a URDF (``ffsr info CONFIG --urdf F --with-target``).
 """
