@@ -1,6 +1,6 @@
 """Contact as an impulse: the grasp closes in an instant, and momentum is exchanged, not created.
 
-Flores-Abad, Ma, Pham & Ulrich (Prog. Aerosp. Sci. 68, 2014, section 4) model capture as an impact: over an
+Flores-Abad, Ma, Pham & Ulrich (Prog. Aerosp. Sci. 68, 2014) review capture modelled as an impact: over an
 infinitesimal time the contact impulse λ changes the velocities of both bodies, not their configuration, and
 
     M(q) (v⁺ − v⁻) = Jᵀ λ,     J v⁺ = 0                                               (impact)

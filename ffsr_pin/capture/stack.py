@@ -1,6 +1,6 @@
 """The chaser and the target in Pinocchio before the grasp: one model with two free-flyers.
 
-Before contact (Flores-Abad et al., Prog. Aerosp. Sci. 68, 2014, section 4: the chaser–target system at impact)
+Before contact (the chaser–target system at impact, as Flores-Abad et al., Prog. Aerosp. Sci. 68, 2014, review it)
 the robot's own model (its free-flyer base and arm) and the target, a single rigid body on a second free-flyer,
 are one Pinocchio model: :func:`two_body_model` appends the target to the universe (``pin.appendModel``), so the
 configuration is ``q = [q_chaser (7 + N), r_T (3), quaternion_T (4)]`` and the velocity ``v = [v_chaser (6 + N),
