@@ -18,7 +18,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -28,6 +28,9 @@ from ffsr_pin.errors import ConfigError, InputValueError
 from ffsr_pin.problem import Problem
 from ffsr_pin.processes import check_workers
 from ffsr_pin.quoting import quoted
+
+if TYPE_CHECKING:
+    from ffsr_pin.planners.base import Plan, Recommended
 
 
 @dataclass(frozen=True)
@@ -65,7 +68,7 @@ class Study:
             joint_angles = self.problem.start_joint_angles(attitude, fraction)
         return follower.follow(joint_angles, attitude, start_fraction=fraction, to=to)
 
-    def plan(self):
+    def plan(self) -> Plan:
         """``ffsr plan``: the admissible initial attitudes (see :func:`ffsr_pin.planners.plan`)."""
         from ffsr_pin.planners import plan
 
@@ -127,7 +130,12 @@ class Study:
             duration,
             samples,
             progress,
+            recommended=self._recommended_unless(to_theta0_deg, to_quaternion),
         )
+
+    def _recommended_unless(self, to_theta0_deg: float | None, to_quaternion) -> Recommended | None:
+        """The plan's recommended start, the manoeuvres' default target, when no target is given (else None)."""
+        return self.plan().recommended if to_theta0_deg is None and to_quaternion is None else None
 
     def mission(
         self,
@@ -168,6 +176,7 @@ class Study:
             max_rate=max_rate,
             max_torque=max_torque,
             duration=duration,
+            recommended=self._recommended_unless(to_theta0_deg, to_quaternion),
         )
 
     def search(

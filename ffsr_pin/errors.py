@@ -127,6 +127,19 @@ class StraightLineRequired(FfsrError):
     reason = "straight_line_required"
 
 
+class ManoeuvreNotFound(FfsrError):
+    """No arm-only manoeuvre meets the target within the limits (:mod:`ffsr_pin.manoeuvre.reorient`)."""
+
+    reason = "no_manoeuvre"
+
+
+class MissionPathStops(FfsrError):
+    """The path from the reoriented state does not reach its end (a DS or a pointing limit on the way;
+    :mod:`ffsr_pin.manoeuvre.mission`)."""
+
+    reason = "path_stops"
+
+
 class CampaignError(FfsrError):
     """A campaign file, its database, or its cluster cannot be used as asked.
 

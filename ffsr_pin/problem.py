@@ -266,7 +266,7 @@ def build_follower(
 def build_robot(config: Config, load_visuals: bool = False) -> FreeFloatingRobot:
     """The configuration's robot (a URDF, or an arm mounted on a spacecraft base: see ``mount``)."""
     if config.arm is not None:
-        from ffsr_pin.model.mount import robot_from_config  # composed robots (issue: any URDF)
+        from ffsr_pin.config.mount import robot_from_config  # composed robots (issue: any URDF)
 
         return robot_from_config(config, load_visuals=load_visuals)
     return load_robot(
@@ -286,7 +286,7 @@ def robot_end_effector(config: Config) -> str:
 def robot_urdf_text(config: Config) -> str:
     """The URDF text of the configuration's robot: the file's text, or the arm composed on its base in memory."""
     if config.arm is not None:
-        from ffsr_pin.model.mount import composed_text
+        from ffsr_pin.config.mount import composed_text
 
         return composed_text(config)[0]
     from ffsr_pin.model.robot import resolve_urdf

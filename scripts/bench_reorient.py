@@ -23,6 +23,7 @@ import numpy as np
 from ffsr_pin.config import load_config
 from ffsr_pin.manoeuvre.reorient import default_tolerance_deg, plan_reorientation, recommended_target
 from ffsr_pin.model import attitude as att
+from ffsr_pin.planners import plan
 from ffsr_pin.problem import Problem
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -51,7 +52,7 @@ def main() -> None:
         ("example2", att.check_quaternion([0.2, 0.5, 0.3, -0.7874])),
     ):
         problem = Problem.from_config(load_config(ROOT / "configs" / f"{name}.yaml"))
-        target, radius = recommended_target(problem)
+        target, radius = recommended_target(plan(problem).recommended, problem)
         tolerance = default_tolerance_deg(radius)
         planar = problem.robot.planar
         rows = [("paper's singular", paper_start)] + [

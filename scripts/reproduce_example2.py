@@ -76,7 +76,7 @@ def main() -> None:
         problem, admissible, out / "fig10_motion.png", "Fig. 10(a)–(e): admissible run, quintic law, t_fin = 200 s"
     )
 
-    robust = problem.follow_from_attitude(plan.recommended.initial_quaternion)
+    robust = problem.follow_from_attitude(plan.recommendation.initial_quaternion)
     snapshots_figure(
         problem, robust, out / "recommended_snapshots.png", f"most robust start: min |S| = {robust.min_abs_measure:.1f}"
     )

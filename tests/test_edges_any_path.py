@@ -209,7 +209,7 @@ def test_a_spatial_robot_on_an_arc_gets_the_robust_start_instead_of_section_v():
         payload["method"] == "scan and optimisation" and "straight line" in payload["note"] and "arc" in payload["note"]
     )
     assert payload["solutions"] == []
-    best = plan.recommended
+    best = plan.recommendation
     assert best.min_abs_measure >= best.scan_best - 1e-3 * abs(
         problem.follower.margin
     )  # never loses the scan's best (to its tolerances)

@@ -11,8 +11,9 @@ import pytest
 import yaml
 
 from ffsr_pin.config import inertia_matrix, load_config
+from ffsr_pin.config.mount import composed_text, robot_from_config
 from ffsr_pin.errors import ConfigError, RobotError
-from ffsr_pin.model.mount import GENERATED_MARKER, composed_text, robot_from_config
+from ffsr_pin.model.mount import GENERATED_MARKER
 from ffsr_pin.model.robot import resolve_urdf, robot_from_urdf_text
 from ffsr_pin.problem import Problem
 

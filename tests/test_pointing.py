@@ -372,7 +372,7 @@ def test_planar_band_with_a_cone_is_the_intersection_by_hand(coned1, plan1):
 
 
 def test_recommended_start_under_the_cone_keeps_it_at_every_sample(coned1, plan1):
-    recommended = plan1.extras["recommended"]
+    recommended = plan1.recommendation.to_json()
     assert inside(recommended["theta0_deg"], plan1.admissible_deg[0])
     quaternion = att.planar_quaternion(np.radians(recommended["theta0_deg"]))
     run = coned1.follow_from_attitude(quaternion)

@@ -167,7 +167,7 @@ def test_example1_from_150_ends_at_an_admissible_start(example1_run, root):
     assert study.follow(theta0_deg=150.0).reached is False
     out = example1_run[0]
     assert out["from"]["theta0_deg"] == pytest.approx(150.0)
-    recommended = study.plan().extras["recommended"]
+    recommended = study.plan().recommendation.to_json()
     assert out["target"]["theta0_deg"] == pytest.approx(recommended["theta0_deg"])
     assert out["target"]["tolerance_deg"] == pytest.approx(min(1.0, recommended["robustness_deg"] / 10.0))
     assert out["attitude_error_deg"] <= out["target"]["tolerance_deg"]
@@ -302,8 +302,8 @@ def test_example2_from_the_singular_attitude_ends_at_an_admissible_start(example
     target = np.array(out["target"]["quaternion"])
     assert (
         min(
-            np.max(np.abs(target - recommended.initial_quaternion)),
-            np.max(np.abs(target + recommended.initial_quaternion)),
+            np.max(np.abs(target - recommended.quaternion)),
+            np.max(np.abs(target + recommended.quaternion)),
         )
         < 1e-9
     )

@@ -144,7 +144,7 @@ def test_the_whole_plan_integrates_section_v_beside_the_robust_start_with_the_sa
         evaluations=problem.config.plan.evaluations,
         workers=problem.config.scan.workers,
     )
-    assert whole.recommended.to_json() == alone.to_json()
+    assert whole.recommendation.to_json() == alone.to_json()
 
 
 def test_plan_grid_from_configuration(example2):

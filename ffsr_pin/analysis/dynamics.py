@@ -38,7 +38,6 @@ integrates in time, and the configuration-space path depends on the timing.
 
 from __future__ import annotations
 
-import csv
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import TextIO
@@ -48,10 +47,11 @@ import pinocchio as pin
 from scipy.integrate import solve_ivp
 from scipy.interpolate import CubicSpline
 
+from ffsr_pin.analysis.trajectory_csv import write_trajectory_csv
 from ffsr_pin.errors import DynamicSingularityError, FfsrError, InputValueError
 from ffsr_pin.follow.accurate import FollowResult, PathFollower
 from ffsr_pin.model import attitude as att
-from ffsr_pin.model.robot import ARM_Q, ARM_V, BASE_V
+from ffsr_pin.model.robot import ARM_Q, ARM_V, BASE_V, base_linear_velocity
 from ffsr_pin.paths import Path as EndEffectorPath
 from ffsr_pin.paths.orientation import OrientationProfile
 
@@ -193,40 +193,8 @@ class TorqueResult:
         return out
 
     def write_csv(self, stream: TextIO, extra: dict[str, Sequence] | None = None) -> None:
-        """The whole trajectory as CSV on a text stream: time, q, q̇, q̈, quaternion, ⁰ω0, τ, end-effector
-        position, one row per sample (the CLI gives the stream of an atomically written file); ``extra``: more
-        columns (name → one value per sample, written as text), appended on the right.
-        """
-        tr = self.trajectory
-        n = tr.joint_angles.shape[1]
-        header = (
-            ["time_s"]
-            + [f"q{i + 1}_rad" for i in range(n)]
-            + [f"qdot{i + 1}_rad_s" for i in range(n)]
-            + [f"qddot{i + 1}_rad_s2" for i in range(n)]
-            + ["e1", "e2", "e3", "n"]
-            + ["omega0_x_rad_s", "omega0_y_rad_s", "omega0_z_rad_s"]
-            + [f"tau{i + 1}_Nm" for i in range(n)]
-            + ["ee_x_m", "ee_y_m", "ee_z_m"]
-        )
-        extra = extra or {}
-        header += list(extra)
-        rows = np.column_stack(
-            [
-                tr.times,
-                tr.joint_angles,
-                tr.joint_rates,
-                tr.joint_accelerations,
-                tr.quaternions,
-                tr.base_angular_velocity,
-                self.torques,
-                tr.ee,
-            ]
-        )
-        writer = csv.writer(stream)
-        writer.writerow(header)
-        for k, row in enumerate(rows):
-            writer.writerow([repr(float(x)) for x in row] + [str(column[k]) for column in extra.values()])
+        """The whole trajectory and its torques as CSV (:func:`~ffsr_pin.analysis.trajectory_csv.write_trajectory_csv`)."""
+        write_trajectory_csv(stream, self.trajectory, self.torques, extra)
 
 
 # -- the free-floating model ------------------------------------------------------------------------------------
@@ -271,12 +239,6 @@ def rates_in_time(
     qdot, omega = follower.rates(float(law.fraction(t)), joint_angles, quaternion, span, orientation)
     rate = float(law.rate(t))
     return qdot * rate, omega * rate
-
-
-def _base_linear_velocity(model: pin.Model, data: pin.Data, q: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """v0 [m/s] (base frame) from zero linear momentum, given the angular and joint entries of v."""
-    Ag = pin.computeCentroidalMap(model, data, q)
-    return -np.linalg.solve(Ag[:3, :3], Ag[:3, 3:] @ v[3:])
 
 
 def constrained_acceleration(
@@ -440,7 +402,7 @@ def plan_trajectory(
         qdots[k], omegas[k] = rates_in_time(follower, t, qs[k], quats[k], orientation=orientation)
         q = robot.pinocchio_configuration(qs[k], quats[k], robot.base_position_for_fixed_cm(qs[k], quats[k]))
         v = np.concatenate([np.zeros(3), omegas[k], qdots[k]])
-        v[:3] = _base_linear_velocity(model, data, q, v)
+        v[:3] = base_linear_velocity(model, data, q, v)
         ee_acceleration = np.zeros(3)
         ee_acceleration[: path.dimension] = path.acceleration(t)  # r̈_E = p″ σ̇² + p′ σ̈
         qddot = rate_derivative(follower, t, qs[k], quats[k], orientation) if redundant else None

@@ -11,12 +11,16 @@ Both are unions of annuli, given here as intervals [ρ_min, ρ_max] of radius [m
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 from scipy.optimize import minimize, minimize_scalar
 
 from ffsr_pin.errors import FfsrError
-from ffsr_pin.planners.planar import LevelLoop, level_set_loops, singularity_function
+from ffsr_pin.model.planar_singularity import LevelLoop, fit_singularity_function, level_set_loops
+
+if TYPE_CHECKING:
+    from ffsr_pin.problem import Problem
 
 CURVE_SAMPLES = 2000
 """Samples along each singularity curve before the extremes of ρ are refined."""
@@ -106,7 +110,7 @@ def reach(radius) -> list[float]:
     return [float(out[0]), float(out[1])]
 
 
-def planar_workspace(problem) -> Workspace:
+def planar_workspace(problem: Problem) -> Workspace:
     """PDW and PIW (Fig. 4a) of the problem's planar 2-dof robot, and where its path lies."""
     robot = problem.robot
     if not robot.planar or robot.dof != 2:
@@ -116,7 +120,7 @@ def planar_workspace(problem) -> Workspace:
         )
     mm = problem.follower.mm
     radius = lambda q1, q2: float(np.linalg.norm(mm.end_effector_position(np.array([q1, q2]))[:2]))
-    function = singularity_function(problem)
+    function = fit_singularity_function(problem.robot, problem.follower.measure)
     loops = level_set_loops(function, 0.0)
     total = reach(radius)
     pdw = merge_intervals([_radius_range_on(loop, radius) for loop in loops])

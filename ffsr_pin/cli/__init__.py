@@ -152,7 +152,8 @@ def add_json_flag(parser: argparse.ArgumentParser) -> None:
 def add_output_flags(parser: argparse.ArgumentParser, **outputs: str) -> None:
     """``--NAME FILE`` for each output (``name=help``) and the ``--force`` that lets them overwrite a file."""
     for name, help_text in outputs.items():
-        parser.add_argument(f"--{name}", type=output_file, metavar="FILE", help=help_text)
+        metavar = "FILE.png" if name == "plot" else f"FILE.{name}"
+        parser.add_argument(f"--{name}", type=output_file, metavar=metavar, help=help_text)
     names = " / ".join(f"--{name}" for name in outputs)
     parser.add_argument("--force", action="store_true", help=f"overwrite an existing {names} file")
 

@@ -57,33 +57,6 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 # -- info ---------------------------------------------------------------------------------------------------
 
 
-def robot_summary(robot) -> dict:
-    model = robot.model
-    bodies = []
-    for joint_id in range(1, model.njoints):
-        inertia = model.inertias[joint_id]
-        bodies.append(
-            {
-                "joint": model.names[joint_id],
-                "type": model.joints[joint_id].shortname().replace("JointModel", ""),
-                "mass": float(inertia.mass),
-                "com": [float(x) for x in inertia.lever],
-                "inertia_diagonal": [float(x) for x in np.diag(inertia.inertia)],
-            }
-        )
-    frames = [f.name for f in model.frames if f.name not in ("universe", "root_joint")]
-    return {
-        "source": robot.source,
-        "dof": robot.dof,
-        "planar": robot.planar,
-        "total_mass": robot.total_mass,
-        "end_effector": robot.end_effector,
-        "joints": robot.joint_names,
-        "bodies": bodies,
-        "frames": frames,
-    }
-
-
 def _info_table(payload: dict) -> str:
     lines = [
         f"robot       {payload['source']}",
@@ -101,7 +74,7 @@ def _info_table(payload: dict) -> str:
 
 
 def run_info(args: argparse.Namespace) -> int:
-    from ffsr_pin.model.robot import EXAMPLE_ROBOT_DATA_PREFIX, load_robot
+    from ffsr_pin.model.robot import EXAMPLE_ROBOT_DATA_PREFIX, load_robot, robot_summary
 
     spec = args.config
     refuse_unused(args, {"--force": args.force and args.urdf is None}, "without --urdf")
@@ -135,7 +108,7 @@ def _export_urdf(config, target: Path, force: bool) -> Path:
     from ffsr_pin.model.robot import resolve_urdf
 
     if config.arm is not None:
-        from ffsr_pin.model.mount import composed_text
+        from ffsr_pin.config.mount import composed_text
 
         text, package_dirs = composed_text(config)
         urdf_dir = config.folder

@@ -8,9 +8,16 @@ from __future__ import annotations
 
 import argparse
 
-from ffsr_pin.cli import add_json_flag, check_sample_memory, emit, load_problem, output_file, refuse_unused
+from ffsr_pin.cli import add_json_flag, add_output_flags, check_sample_memory, emit, load_problem, refuse_unused
 from ffsr_pin.cli.output import FIGURE_SUFFIXES, destination, write_bytes
-from ffsr_pin.cli.reorient import _attitude, _progress, _vector, add_reorient_flags, reorient_arguments, write_timeline
+from ffsr_pin.cli.reorient import (
+    add_reorient_flags,
+    attitude_text,
+    print_progress,
+    reorient_arguments,
+    vector_text,
+    write_timeline,
+)
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -22,25 +29,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "Not modelled: self-collision, contact of the arm with the spacecraft body.",
     )
     add_reorient_flags(parser, start_required=True)
-    parser.add_argument(
-        "--csv",
-        type=output_file,
-        metavar="FILE.csv",
-        help="write the timeline: the columns of `ffsr torques --csv` plus `phase`",
+    add_output_flags(
+        parser,
+        csv="write the timeline: the columns of `ffsr torques --csv` plus `phase`",
+        plot="joint angles, base attitude, rates and torques against time, the join marked",
+        html="a self-contained meshcat page: the reorientation, then the path",
     )
-    parser.add_argument(
-        "--plot",
-        type=output_file,
-        metavar="FILE.png",
-        help="joint angles, base attitude, rates and torques against time, the join marked",
-    )
-    parser.add_argument(
-        "--html",
-        type=output_file,
-        metavar="FILE.html",
-        help="a self-contained meshcat page: the reorientation, then the path",
-    )
-    parser.add_argument("--force", action="store_true", help="overwrite existing --plot / --csv / --html files")
     parser.add_argument("--no-progress", action="store_true", help="no progress lines on stderr")
     add_json_flag(parser)
     parser.set_defaults(func=run_mission)
@@ -51,7 +45,7 @@ def _table(payload: dict) -> str:
     verdict = "ADMISSIBLE" if payload["admissible"] else "NOT ADMISSIBLE"
     lines = [
         f"result      {verdict}: {payload['duration']:.6g} s in all, the path from t = {payload['join_time']:.6g} s",
-        f"reorient    {_attitude(reorient['from'])} → {_attitude(reorient['end'])} ({reorient['turn_deg']:.2f}° turn, "
+        f"reorient    {attitude_text(reorient['from'])} → {attitude_text(reorient['end'])} ({reorient['turn_deg']:.2f}° turn, "
         f"{reorient['attitude_error_deg']:.3g}° from the target) in {reorient['duration']:.6g} s",
         *[
             f"pointing    {p['name']}: smallest margin {p['min_margin_deg']:.3f}° in the reorientation"
@@ -63,7 +57,7 @@ def _table(payload: dict) -> str:
             f"pointing    {p['name']}: smallest margin {p['min_margin_deg']:.3f}° along the path"
             for p in path.get("pointing", [])
         ],
-        f"max |τ|     {_vector(payload['max_abs_torque'], 3)} N m (per joint, both phases)",
+        f"max |τ|     {vector_text(payload['max_abs_torque'], 3)} N m (per joint, both phases)",
         f"replay      ABA of the whole timeline: end-effector within {payload['replay_max_error']:.3g} m of the path, "
         f"momentum drift {payload['momentum_drift']:.2e} N m s (scale {payload['momentum_scale']:.3g})",
         "not modelled: self-collision, contact of the arm with the spacecraft body",
@@ -92,7 +86,10 @@ def run_mission(args: argparse.Namespace) -> int:
     from ffsr_pin.manoeuvre.mission import mission_problem
 
     result = mission_problem(
-        problem, samples=samples, progress=None if args.no_progress else _progress, **reorient_arguments(args)
+        problem,
+        samples=samples,
+        progress=None if args.no_progress else print_progress,
+        **reorient_arguments(args, problem),
     )
     payload = result.to_json()
     write_timeline(args, payload, result, csv_path, plot_path, _figure)

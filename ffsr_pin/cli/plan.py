@@ -71,15 +71,7 @@ def run_plan(args: argparse.Namespace) -> int:
     if plot is not None:
         write_figure(plot, _planar_figure(problem, result), args.force)
     payload = {**result.to_json(), "path": problem.path.to_json()}
-    table = result.table()
-    recommended = payload.get("recommended")
-    if problem.robot.planar and recommended is not None:
-        table += (
-            f"\nrecommended theta0 {recommended['theta0_deg']:.2f} deg (the middle of the widest admissible interval, "
-            f"half-width {recommended['half_width_deg']:.2f} deg): every theta0 within ±{recommended['robustness_deg']:.2f} deg "
-            f"of it is admissible (the robustness radius, by bisection of ±δ shells to {recommended['robustness_tolerance_deg']:g} deg)"
-        )
-    return emit(args, payload, lambda _payload: table)
+    return emit(args, payload, lambda _payload: result.table())
 
 
 def _planar_figure(problem, plan):
@@ -88,7 +80,7 @@ def _planar_figure(problem, plan):
     from ffsr_pin.plots.planar import singularity_curves_figure
 
     runs = {}
-    for lo, hi in plan.to_json()["inadmissible_deg"][:1]:
+    for lo, hi in plan.inadmissible_deg[:1]:
         width = (hi - lo) % 360.0
         for label, theta0 in (
             ("admissible, below the band", lo - 5.0),

@@ -15,12 +15,12 @@ from ffsr_pin.cli import (
     ANGLE_DEG,
     OPTION_FLAGS,
     add_json_flag,
+    add_output_flags,
     bounded,
     check_sample_memory,
     emit,
     integer_in,
     load_problem,
-    output_file,
     refuse_unused,
 )
 from ffsr_pin.cli.output import FIGURE_SUFFIXES, destination, write_figure, write_text
@@ -101,9 +101,16 @@ def add_reorient_flags(parser: argparse.ArgumentParser, start_required: bool = F
     )
 
 
-def reorient_arguments(args: argparse.Namespace) -> dict:
-    """The keyword arguments of :func:`~ffsr_pin.manoeuvre.reorient.reorient_problem` from :func:`add_reorient_flags`' flags."""
+def reorient_arguments(args: argparse.Namespace, problem) -> dict:
+    """The keyword arguments of :func:`~ffsr_pin.manoeuvre.reorient.reorient_problem` from :func:`add_reorient_flags`'
+    flags; without ``--to-theta0`` or ``--to-quat``, the plan's recommended start (the default target)."""
+    recommended = None
+    if args.to_theta0 is None and args.to_quat is None:
+        from ffsr_pin.planners import plan
+
+        recommended = plan(problem).recommended
     return dict(
+        recommended=recommended,
         from_theta0_deg=args.from_theta0,
         from_quaternion=args.from_quat,
         from_q=args.from_q,
@@ -125,30 +132,28 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "contact of the arm with the spacecraft body.",
     )
     add_reorient_flags(parser)
-    parser.add_argument(
-        "--csv",
-        type=output_file,
-        metavar="FILE.csv",
-        help="write the trajectory with the columns of `ffsr torques --csv`",
+    add_output_flags(
+        parser,
+        csv="write the trajectory with the columns of `ffsr torques --csv`",
+        plot="joint angles, base attitude, rates and torques against time",
     )
-    parser.add_argument(
-        "--plot",
-        type=output_file,
-        metavar="FILE.png",
-        help="joint angles, base attitude, rates and torques against time",
-    )
-    parser.add_argument("--force", action="store_true", help="overwrite existing --plot / --csv files")
     parser.add_argument("--no-progress", action="store_true", help="no progress lines on stderr")
     add_json_flag(parser)
     parser.set_defaults(func=run_reorient)
 
 
-def _vector(values, digits: int = 4) -> str:
+def vector_text(values, digits: int = 4) -> str:
+    """A vector as ``[x, y, ...]`` with ``digits`` decimals (the manoeuvres' tables)."""
     return "[" + ", ".join(f"{x:.{digits}f}" for x in values) + "]"
 
 
-def _attitude(state: dict) -> str:
-    return f"θ0 = {state['theta0_deg']:.4f}°" if "theta0_deg" in state else f"quaternion {_vector(state['quaternion'])}"
+def attitude_text(state: dict) -> str:
+    """A state's attitude in a table: θ0 [deg] when planar, else its quaternion."""
+    return (
+        f"θ0 = {state['theta0_deg']:.4f}°"
+        if "theta0_deg" in state
+        else f"quaternion {vector_text(state['quaternion'])}"
+    )
 
 
 def _table(payload: dict) -> str:
@@ -157,12 +162,12 @@ def _table(payload: dict) -> str:
         "ADMISSIBLE" if then["admissible"] else ("REACHED, INSIDE THE MARGIN" if then["reached"] else "NOT ADMISSIBLE")
     )
     lines = [
-        f"from        {_attitude(payload['from'])}, q = {_vector(payload['from']['q'])} rad",
-        f"target      {_attitude(payload['target'])}, tolerance {payload['target']['tolerance_deg']:g}° (a turn of {payload['turn_deg']:.2f}°)",
-        f"end         {_attitude(payload['end'])}, q = {_vector(payload['end']['q'])} rad, ee = {_vector(payload['end']['ee'])} m",
+        f"from        {attitude_text(payload['from'])}, q = {vector_text(payload['from']['q'])} rad",
+        f"target      {attitude_text(payload['target'])}, tolerance {payload['target']['tolerance_deg']:g}° (a turn of {payload['turn_deg']:.2f}°)",
+        f"end         {attitude_text(payload['end'])}, q = {vector_text(payload['end']['q'])} rad, ee = {vector_text(payload['end']['ee'])} m",
         f"error       {payload['attitude_error_deg']:.3g}° from the target",
         f"manoeuvre   {payload['duration']:.6g} s, {payload['coefficients']} coefficients ({payload['coefficients_per_joint']} per joint), "
-        f"max |q̇| {_vector(payload['max_abs_joint_rate'])} rad/s, max |τ| {_vector(payload['max_abs_torque'], 3)} N m",
+        f"max |q̇| {vector_text(payload['max_abs_joint_rate'])} rad/s, max |τ| {vector_text(payload['max_abs_torque'], 3)} N m",
         f"checks      joint-limit violation {payload['joint_limit_violation']:.3g} rad, momentum drift {payload['momentum_drift']:.2e} N m s, "
         f"base wrench {payload['base_wrench_max']:.2e} (N, N m)",
         *[
@@ -179,7 +184,8 @@ def _table(payload: dict) -> str:
     return "\n".join(lines)
 
 
-def _progress(line: str) -> None:
+def print_progress(line: str) -> None:
+    """A manoeuvre search's progress line on stderr."""
     sys.stderr.write(f"ffsr reorient: {line}\n")
     sys.stderr.flush()
 
@@ -199,7 +205,10 @@ def run_reorient(args: argparse.Namespace) -> int:
     from ffsr_pin.manoeuvre.reorient import reorient_problem
 
     result = reorient_problem(
-        problem, samples=samples, progress=None if args.no_progress else _progress, **reorient_arguments(args)
+        problem,
+        samples=samples,
+        progress=None if args.no_progress else print_progress,
+        **reorient_arguments(args, problem),
     )
     payload = {**result.to_json(), "path": problem.path.to_json()}
     write_timeline(args, payload, result, csv_path, plot_path, reorient_figure)

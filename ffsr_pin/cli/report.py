@@ -65,7 +65,7 @@ def _table(payload: dict) -> str:
 
 
 def run_report(args: argparse.Namespace) -> int:
-    from ffsr_pin.cli.scan import SCAN_BYTES_PER_SAMPLE, SCAN_ESTIMATE_ABOVE, _refuse_long_scan
+    from ffsr_pin.cli.scan import SCAN_BYTES_PER_SAMPLE, SCAN_ESTIMATE_ABOVE, refuse_long_scan
     from ffsr_pin.config import load_config
     from ffsr_pin.report import report_html, run_study
 
@@ -77,7 +77,7 @@ def run_report(args: argparse.Namespace) -> int:
     check_sample_memory(samples, SCAN_BYTES_PER_SAMPLE, flag)
     workers = args.workers if args.workers is not None else config.scan.workers
     if samples > SCAN_ESTIMATE_ABOVE and not args.yes:
-        _refuse_long_scan(config, samples, workers, flag)
+        refuse_long_scan(config, samples, workers, flag)
     study = run_study(
         args.config,
         samples=samples,

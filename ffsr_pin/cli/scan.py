@@ -126,7 +126,7 @@ LONG_SCAN_S = 600.0
 """A scan estimated to last longer than this [s] runs only with --yes."""
 
 
-def _refuse_long_scan(config, samples: int, workers: int, flag: str) -> None:
+def refuse_long_scan(config, samples: int, workers: int, flag: str) -> None:
     """Time a few samples here and refuse the scan when it would take longer than LONG_SCAN_S."""
     from ffsr_pin.processes import pool_size
 
@@ -196,7 +196,7 @@ def run_scan(args: argparse.Namespace) -> int:
     workers = args.workers if args.workers is not None else config.scan.workers
     problem = Problem.from_config(config)
     if samples > SCAN_ESTIMATE_ABOVE and not args.yes:
-        _refuse_long_scan(config, samples, workers, flag)
+        refuse_long_scan(config, samples, workers, flag)
     options = dict(engine=not args.per_sample, refine=args.refine, robustness=not args.no_robustness)
     result = scan_grid(config, samples, workers, progress=not args.no_progress, planar=problem.robot.planar, **options)
     if plot is not None:

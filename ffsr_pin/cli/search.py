@@ -13,11 +13,11 @@ import numpy as np
 from ffsr_pin.cli import (
     ANGLE_DEG,
     add_json_flag,
+    add_output_flags,
     emit,
     finite_float,
     integer_in,
     load_problem,
-    output_file,
     refuse_unused,
     workers_type,
 )
@@ -96,16 +96,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="processes that follow each generation (default: scan.workers of the configuration, 0: every core)",
     )
     parser.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
-    parser.add_argument(
-        "--yaml",
-        type=output_file,
-        metavar="FILE.yaml",
-        help="write the configuration with the found path (and start) here",
+    add_output_flags(
+        parser,
+        yaml="write the configuration with the found path (and start) here",
+        plot="draw the line, the found path and the DS locus",
     )
-    parser.add_argument(
-        "--plot", type=output_file, metavar="FILE.png", help="draw the line, the found path and the DS locus"
-    )
-    parser.add_argument("--force", action="store_true", help="overwrite an existing --yaml / --plot file")
     add_json_flag(parser)
     parser.set_defaults(func=run_search)
 
@@ -221,7 +216,21 @@ def run_search(args: argparse.Namespace) -> int:
         write_text(yaml_file, lambda stream: stream.write(header + text), args.force, "--yaml")
         payload["yaml"] = str(yaml_file)
     if plot is not None:
-        from ffsr_pin.plots.search import search_figure
-
-        payload["plot"] = str(write_figure(plot, search_figure(problem, result), args.force))
+        payload["plot"] = str(write_figure(plot, _figure(problem, result), args.force))
     return emit(args, payload, _table)
+
+
+def _figure(problem, result):
+    """The search's figure over the robot's workspace (and, planar, the base's box)."""
+    from ffsr_pin.plots.search import search_figure
+
+    if not problem.robot.planar:
+        from ffsr_pin.analysis.workspace_spatial import spatial_workspace
+
+        return search_figure(problem, result, spatial_workspace(problem))
+    from ffsr_pin.analysis.workspace import planar_workspace
+    from ffsr_pin.planners.keepout import body_box
+    from ffsr_pin.problem import robot_urdf_text
+
+    box = body_box(problem.config, problem.robot, robot_urdf_text(problem.config))
+    return search_figure(problem, result, planar_workspace(problem), box)

@@ -20,10 +20,10 @@ from __future__ import annotations
 
 from typing import Any
 
-from ffsr_pin.config.values import require_number, vector
+from ffsr_pin.config.values import check_keys, require_number, vector
 from ffsr_pin.errors import ConfigError
 from ffsr_pin.model.pointing import KeepIn, KeepOut, PointingConstraint, unit
-from ffsr_pin.quoting import quoted, shortened
+from ffsr_pin.quoting import quoted
 
 KNOWN = {"name", "body_axis", "toward", "within_deg", "away_from", "beyond_deg"}
 CONES = {"toward": ("within_deg", KeepIn), "away_from": ("beyond_deg", KeepOut)}
@@ -43,11 +43,7 @@ def parse_constraint(entry: Any, where: str, default_name: str) -> PointingConst
         raise ConfigError(
             f"{where} must be a mapping with body_axis and toward/within_deg or away_from/beyond_deg, got {quoted(entry)}"
         )
-    unknown = set(entry) - KNOWN
-    if unknown:
-        raise ConfigError(
-            f"{where}: unknown key {shortened(str(sorted(unknown, key=str)[0]))}; known keys: {', '.join(sorted(KNOWN))}"
-        )
+    check_keys(entry, KNOWN, where)
     name = entry.get("name", default_name)
     if not isinstance(name, str) or not name.strip():
         raise ConfigError(f"{where}.name must be a non-empty text, got {quoted(name)}")

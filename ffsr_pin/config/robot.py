@@ -7,14 +7,15 @@ given mass [kg] and inertia [kg m²].
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from ffsr_pin.config.values import require_number, section
+from ffsr_pin.config.values import check_keys, require_number, section
 from ffsr_pin.errors import ConfigError
+from ffsr_pin.model.mount import ArmSpec, BaseSpec
 from ffsr_pin.quoting import quoted
 
 KNOWN = {
@@ -30,29 +31,6 @@ class RobotConfig:
     urdf: str
     end_effector: str
     planar: bool | None = None
-
-
-@dataclass
-class BaseSpec:
-    """The spacecraft base: mass [kg], inertia [kg m²] about its CM, CM offset and visual box [m], mount pose."""
-
-    name: str
-    mass: float
-    inertia: np.ndarray
-    com: np.ndarray
-    size: np.ndarray | None
-    mount_xyz: np.ndarray
-    mount_rpy: np.ndarray
-
-
-@dataclass
-class ArmSpec:
-    """A fixed-base arm URDF to mount on the base (see :mod:`ffsr_pin.model.mount`)."""
-
-    urdf: str
-    end_effector: str
-    root_link: str | None = None
-    locked_joints: dict[str, float] = field(default_factory=dict)
 
 
 def parse_robot(data: dict, source: str) -> RobotConfig:
@@ -105,12 +83,7 @@ def _mapping(data: dict, key: str, source: str, where: str) -> dict:
     section = data.get(key)
     if not isinstance(section, dict):
         raise ConfigError(f"{source}: '{where}' must be a mapping of keys, got {quoted(section)}")
-    known = KNOWN[where]
-    unknown = sorted(set(section) - known)
-    if unknown:
-        raise ConfigError(
-            f"{source}: unknown key {where}.{unknown[0]}; known keys of '{where}': {', '.join(sorted(known))}"
-        )
+    check_keys(section, KNOWN[where], source, where)
     return section
 
 

@@ -65,12 +65,20 @@ def section(data: dict, key: str, source: str, known: set[str], required: bool =
         return {}
     if not isinstance(value, dict):
         raise ConfigError(f"{source}: '{key}' must be a mapping of keys, got {quoted(value)}")
-    unknown = set(value) - known
-    if unknown:
-        raise ConfigError(
-            f"{source}: unknown key {key}.{shortened(str(sorted(unknown, key=str)[0]))}; known keys of '{key}': {', '.join(sorted(known))}"
-        )
+    check_keys(value, known, source, key)
     return value
+
+
+def check_keys(mapping: dict, known: set[str], where: str, key: str | None = None) -> None:
+    """A ConfigError naming the first key of ``mapping`` (sorted as text) that is not in ``known``, and the known keys;
+    ``where`` is the file (or the entry) and ``key`` the section's dotted name, if any (``base.mount``)."""
+    unknown = sorted(set(mapping) - known, key=str)
+    if not unknown:
+        return
+    name, keys = shortened(str(unknown[0])), ", ".join(sorted(known))
+    if key is None:
+        raise ConfigError(f"{where}: unknown key {name}; known keys: {keys}")
+    raise ConfigError(f"{where}: unknown key {key}.{name}; known keys of '{key}': {keys}")
 
 
 def positive_int(section: dict, key: str, default: int, where: str, minimum: int = 1) -> int:

@@ -39,7 +39,7 @@ from ffsr_pin.model.linalg import regularised_inverse
 from ffsr_pin.model.measures import Measure, get_measure
 from ffsr_pin.model.momentum import MomentumModel, MomentumTerms, scaled_rates
 from ffsr_pin.model.pointing import PointingConstraint, margins_deg
-from ffsr_pin.model.robot import ARM_Q, FreeFloatingRobot
+from ffsr_pin.model.robot import FreeFloatingRobot, base_linear_velocity, beyond_joint_limits
 from ffsr_pin.paths import Path
 from ffsr_pin.paths.orientation import ORIENTATION_MODES, OrientationProfile, OrientationTask
 
@@ -727,10 +727,7 @@ class PathFollower:
 
         An admissible motion must stay inside them: a real arm cannot follow the path otherwise.
         """
-        lower = self.robot.model.lowerPositionLimit[ARM_Q]
-        upper = self.robot.model.upperPositionLimit[ARM_Q]
-        excess = np.maximum(lower - joint_angles, joint_angles - upper)
-        return float(max(0.0, np.max(excess)))
+        return float(max(0.0, np.max(beyond_joint_limits(self.robot.model, joint_angles))))
 
     def momentum_drift(self, result: FollowResult) -> float:
         """Largest |h − h_CM| [N m s] along the result, from Pinocchio's own centroidal momentum."""
@@ -749,9 +746,7 @@ class PathFollower:
             q = self.robot.pinocchio_configuration(q_arm, quat)
             q[:3] = self.robot.base_position_for_fixed_cm(q_arm, quat)
             v = np.concatenate([np.zeros(3), omega, qdot])
-            Ag = pin.computeCentroidalMap(model, data, q)
-            # Base linear velocity (body frame) from zero linear momentum.
-            v[:3] = -np.linalg.solve(Ag[:3, :3], Ag[:3, 3:] @ v[3:])
+            v[:3] = base_linear_velocity(model, data, q, v)
             h = np.array(pin.computeCentroidalMomentum(model, data, q, v).angular)
             h_expected = self.h_cm if self.timed else np.zeros(3)
             if self.robot.planar:

@@ -2,8 +2,9 @@
 (:mod:`~ffsr_pin.manoeuvre.reorient`) on rest-to-rest joint trajectories (:mod:`~ffsr_pin.manoeuvre.trajectory`), and
 the mission, that reorientation then the path (:mod:`~ffsr_pin.manoeuvre.mission`)."""
 
+from ffsr_pin.errors import ManoeuvreNotFound
 from ffsr_pin.manoeuvre.mission import MissionResult
-from ffsr_pin.manoeuvre.reorient import ManoeuvreNotFound, ReorientResult, plan_reorientation
+from ffsr_pin.manoeuvre.reorient import ReorientResult, plan_reorientation
 from ffsr_pin.manoeuvre.trajectory import RestToRestTrajectory
 
 __all__ = ["plan_reorientation", "ReorientResult", "ManoeuvreNotFound", "RestToRestTrajectory", "MissionResult"]

@@ -29,17 +29,12 @@ from ffsr_pin.analysis.dynamics import (
     replay,
     space_model,
 )
-from ffsr_pin.errors import FfsrError
+from ffsr_pin.analysis.trajectory_csv import write_trajectory_csv
+from ffsr_pin.errors import MissionPathStops
 from ffsr_pin.manoeuvre.reorient import ReorientResult, reorient_problem
 
 PHASES = ("reorient", "path")
 """The phase names of the timeline (the CSV's ``phase`` column)."""
-
-
-class MissionPathStops(FfsrError):
-    """The path from the reoriented state does not reach its end (a DS or a pointing limit on the way)."""
-
-    reason = "path_stops"
 
 
 @dataclass
@@ -115,7 +110,7 @@ class MissionResult:
 
     def write_csv(self, stream: TextIO) -> None:
         """The timeline as CSV: the columns of the torques CSV (its writer), plus ``phase``."""
-        TorqueResult.write_csv(self, stream, extra={"phase": self.phase})
+        write_trajectory_csv(stream, self.trajectory, self.torques, extra={"phase": self.phase})
 
 
 def _joined(first: Trajectory, second: Trajectory, offset: float) -> Trajectory:

@@ -46,6 +46,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pinocchio as pin
@@ -54,27 +55,31 @@ from scipy.optimize import least_squares
 
 from ffsr_pin.analysis.dynamics import (
     DEFAULT_SAMPLES,
-    TorqueResult,
     Trajectory,
     constrained_acceleration,
     inverse_dynamics,
     space_model,
 )
-from ffsr_pin.errors import FfsrError, InputValueError
+from ffsr_pin.analysis.trajectory_csv import write_trajectory_csv
+from ffsr_pin.errors import FfsrError, InputValueError, ManoeuvreNotFound
 from ffsr_pin.follow.accurate import ACCURATE, FollowResult, PathFollower, PointingMargin, pointing_summary
 from ffsr_pin.follow.engine.rates import BatchModel, rotation_matrices
 from ffsr_pin.manoeuvre.batched_attitude import BatchedAttitude
 from ffsr_pin.manoeuvre.trajectory import RestToRestTrajectory
 from ffsr_pin.model import attitude as att
 from ffsr_pin.model.pointing import margins_deg
-from ffsr_pin.model.robot import ARM_Q, ARM_V
+from ffsr_pin.model.robot import ARM_Q, ARM_V, base_linear_velocity, beyond_joint_limits
+
+if TYPE_CHECKING:
+    from ffsr_pin.planners.base import Recommended
+    from ffsr_pin.problem import Problem
 
 DEFAULT_TOLERANCE_CAP_DEG = 1.0
 """The default attitude tolerance [deg]: a tenth of the target's robustness radius, at most this."""
 BASIS_COUNTS = (2, 4, 6)
 """Shape coefficients per joint tried in turn (N·K unknowns)."""
 RANDOM_STARTS = 2
-"""Screened random starts per basis size, after the start from c = 0 (see :meth:`_Search.screened`)."""
+"""Screened random starts per basis size, after the start from c = 0 (see :meth:`_Search.ranked`)."""
 SCREENED = 240
 """Random coefficient vectors screened per basis size for those starts."""
 SCREEN_SCALES = (1.0, 2.0, 3.0)
@@ -198,12 +203,6 @@ def _padded(c: np.ndarray, count: int) -> np.ndarray:
     return out.ravel()
 
 
-class ManoeuvreNotFound(FfsrError):
-    """No arm-only manoeuvre meets the target within the limits."""
-
-    reason = "no_manoeuvre"
-
-
 @dataclass
 class ReorientResult:
     """An arm-only manoeuvre from (``from_q``, ``from_quaternion``) to rest at (``end_q``, ``end_quaternion``).
@@ -301,7 +300,7 @@ class ReorientResult:
 
     def write_csv(self, stream) -> None:
         """The trajectory as CSV, with the columns of the torques CSV (its writer, reused)."""
-        TorqueResult.write_csv(self, stream)
+        write_trajectory_csv(stream, self.trajectory, self.torques)
 
 
 # -- eqs (1), (9) along a joint trajectory -------------------------------------------------------------------
@@ -415,9 +414,7 @@ def joint_limit_excess(
 ) -> np.ndarray:
     """Per joint, the largest excursion [rad] beyond the URDF's limits over ``samples`` times (0 inside)."""
     q = joints.position(np.linspace(0.0, joints.duration, samples))
-    model = follower.robot.model
-    lower, upper = model.lowerPositionLimit[ARM_Q], model.upperPositionLimit[ARM_Q]
-    return np.maximum(0.0, np.max(np.maximum(lower - q, q - upper), axis=0))
+    return np.maximum(0.0, np.max(beyond_joint_limits(follower.robot.model, q), axis=0))
 
 
 # -- the search ------------------------------------------------------------------------------------------------
@@ -503,10 +500,7 @@ class _Search:
         else:
             theta = None
             errors = np.array([attitude_error(self.target, e, False) for e in result.end])
-        model = self.follower.robot.model
-        lower, upper = model.lowerPositionLimit[ARM_Q], model.upperPositionLimit[ARM_Q]
-        q = result.joint_angles
-        gap = np.max(np.maximum(lower - q, q - upper), axis=1)
+        gap = np.max(beyond_joint_limits(self.follower.robot.model, result.joint_angles), axis=1)
         if self.pointed:
             P, G = result.quaternions.shape[:2]
             margins = margins_deg(self.follower.pointing, rotation_matrices(result.quaternions.reshape(-1, 4))).reshape(
@@ -762,8 +756,7 @@ def sample_motion(
         omegas[k] = base_angular_velocity(follower, qs[k], qdots[k], att.rotation_matrix(quats[k]), h_cm)
         q = robot.pinocchio_configuration(qs[k], quats[k], robot.base_position_for_fixed_cm(qs[k], quats[k]))
         v = np.concatenate([np.zeros(3), omegas[k], qdots[k]])
-        Ag = pin.computeCentroidalMap(model, data, q)
-        v[:3] = -np.linalg.solve(Ag[:3, :3], Ag[:3, 3:] @ v[3:])  # zero linear momentum
+        v[:3] = base_linear_velocity(model, data, q, v)  # zero linear momentum
         accelerations[k] = constrained_acceleration(model, data, robot.ee_frame_id, q, v, np.zeros(3), [], qddots[k])
         configurations[k], velocities[k] = q, v
         ee[k] = follower.ee_inertial(qs[k], quats[k])
@@ -1008,25 +1001,19 @@ def _raise_if_over(
         )
 
 
-def recommended_target(problem, progress: bool = False) -> tuple[np.ndarray, float | None]:
-    """(the plan's recommended start attitude, its robustness radius [deg] or None): ``recommended.theta0_deg``
-    of a planar plan, ``recommended.initial_quaternion`` of a spatial one."""
-    from ffsr_pin.planners import plan
-
-    recommended = plan(problem).to_json().get("recommended")
-    if not recommended:
+def recommended_target(recommended: Recommended | None, problem: Problem) -> tuple[np.ndarray, float | None]:
+    """(the plan's recommended start attitude, its robustness radius [deg] or None), from the plan's
+    ``recommended`` (:attr:`ffsr_pin.planners.base.Plan.recommended`, which the caller computed)."""
+    if recommended is None:
         cones = problem.follower.pointing
         under = f" under the pointing limits ({'; '.join(c.describe() for c in cones)})" if cones else ""
         raise ManoeuvreNotFound(
             f"the plan recommends no start (no admissible initial attitude was found{under}); give the target attitude",
             option="target",
         )
-    if "theta0_deg" in recommended:
-        target = att.planar_quaternion(np.radians(recommended["theta0_deg"]))
-    else:
-        target = att.check_quaternion(recommended["initial_quaternion"])
-    radius = recommended.get("robustness_deg")
-    return target, None if radius is None else float(radius)
+    planar = recommended.theta0_deg is not None  # a planar recommendation is a unit quaternion by construction
+    target = recommended.quaternion if planar else att.check_quaternion(recommended.quaternion)
+    return target, recommended.robustness_deg
 
 
 def default_tolerance_deg(robustness_deg: float | None) -> float:
@@ -1049,12 +1036,14 @@ def reorient_problem(
     duration: float | None = None,
     samples: int | None = None,
     progress: Callable[[str], None] | None = None,
+    recommended: Recommended | None = None,
 ) -> ReorientResult:
     """``ffsr reorient``'s defaults, then :func:`plan_reorientation`.
 
     The start attitude: ``from_theta0_deg`` [deg] (planar) or ``from_quaternion``, else the configuration's
-    ``initial``. The target: ``to_theta0_deg`` or ``to_quaternion``, else the plan's recommended start, whose
-    robustness radius sets the default tolerance (:func:`default_tolerance_deg`; 1° for a given target).
+    ``initial``. The target: ``to_theta0_deg`` or ``to_quaternion``, else ``recommended``, the plan's recommended
+    start (the caller plans: ``ffsr_pin.planners.plan(problem).recommended``), whose robustness radius sets the
+    default tolerance (:func:`default_tolerance_deg`; 1° for a given target).
     """
     if tolerance_deg is not None and not (np.isfinite(tolerance_deg) and tolerance_deg > 0.0):
         raise InputValueError(
@@ -1068,7 +1057,7 @@ def reorient_problem(
     if from_q is not None:
         from_q = check_joint_angles(problem.follower, from_q)
     if to_theta0_deg is None and to_quaternion is None:
-        target, radius = recommended_target(problem)
+        target, radius = recommended_target(recommended, problem)
     else:
         target, radius = problem.attitude(to_theta0_deg, to_quaternion), None
     tolerance = default_tolerance_deg(radius) if tolerance_deg is None else float(tolerance_deg)

@@ -24,16 +24,19 @@ inertia (and box), and a fixed joint from the base to the arm's root at the moun
 become revolute joints with wide limits (Pinocchio gives a continuous joint two coordinates). The composed
 URDF stays in memory: its text is loaded by :func:`ffsr_pin.model.robot.robot_from_urdf_text` with a free-flyer
 root, and nothing is written next to the configuration (a campaign's workers receive the same text).
+
+The sections are read into :class:`BaseSpec` and :class:`ArmSpec` by :mod:`ffsr_pin.config.robot`; the builders that
+take a whole configuration are :mod:`ffsr_pin.config.mount`'s.
 """
 
 from __future__ import annotations
 
 import logging
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from ffsr_pin.config import ArmSpec, BaseSpec, Config
 from ffsr_pin.errors import ConfigError, FrameNotFound, RobotError
 from ffsr_pin.model.robot import FreeFloatingRobot, resolve_urdf, robot_from_urdf_text
 
@@ -44,14 +47,30 @@ WIDE_LIMIT = 1.0e3
 """[rad] limits given to a continuous joint turned revolute (Pinocchio's continuous joint has 2 coordinates)."""
 
 
-# -- configuration (parsed by ffsr_pin.config) ------------------------------------------------------------------
+# -- the specifications (read by ffsr_pin.config.robot) ---------------------------------------------------------
 
 
-def parse_mount_config(config: Config) -> tuple[BaseSpec, ArmSpec]:
-    """The ``base:`` and ``arm:`` sections, as :func:`ffsr_pin.config.parse_mount` validated them."""
-    if config.base is None or config.arm is None:
-        raise ConfigError(f"{config.source}: an arm mounted on a base needs both base: and arm: sections")
-    return config.base, config.arm
+@dataclass
+class BaseSpec:
+    """The spacecraft base: mass [kg], inertia [kg m²] about its CM, CM offset and visual box [m], mount pose."""
+
+    name: str
+    mass: float
+    inertia: np.ndarray
+    com: np.ndarray
+    size: np.ndarray | None
+    mount_xyz: np.ndarray
+    mount_rpy: np.ndarray
+
+
+@dataclass
+class ArmSpec:
+    """A fixed-base arm URDF to mount on the base (see :mod:`ffsr_pin.model.mount`)."""
+
+    urdf: str
+    end_effector: str
+    root_link: str | None = None
+    locked_joints: dict[str, float] = field(default_factory=dict)
 
 
 # -- composition ------------------------------------------------------------------------------------------------
@@ -251,31 +270,26 @@ def compose_urdf(base: BaseSpec, arm: ArmSpec, relative_to: Path, source: str = 
     return text, list(dict.fromkeys(package_dirs + [str(urdf_dir)])), arm_path
 
 
-def composed_text(config: Config) -> tuple[str, list[str]]:
-    """The composed URDF text of a configuration with ``base:`` and ``arm:``, and the package folders of its meshes."""
-    base, arm = parse_mount_config(config)
-    text, package_dirs, _ = compose_urdf(base, arm, config.folder, config.source)
-    return text, package_dirs
-
-
-def robot_from_config(config: Config, load_visuals: bool = False) -> FreeFloatingRobot:
-    """The free-floating robot of a configuration with ``base:`` and ``arm:`` sections (see the module doc)."""
+def mounted_robot(
+    base: BaseSpec, arm: ArmSpec, relative_to: Path, source: str, planar: bool | None, load_visuals: bool = False
+) -> FreeFloatingRobot:
+    """The free-floating robot of an arm on a base (see the module doc); ``source`` names the configuration in
+    error messages, and ``relative_to`` is its folder."""
     import pinocchio as pin
 
-    base, arm = parse_mount_config(config)
-    text, package_dirs, _ = compose_urdf(base, arm, config.folder, config.source)
-    source = f"{arm.urdf} on {base.name}"
+    text, package_dirs, _ = compose_urdf(base, arm, relative_to, source)
+    name = f"{arm.urdf} on {base.name}"
     try:
-        robot = robot_from_urdf_text(text, arm.end_effector, planar=config.robot.planar, source=source)
+        robot = robot_from_urdf_text(text, arm.end_effector, planar=planar, source=name)
     except FrameNotFound as missing:
-        error = FrameNotFound(arm.end_effector, missing.available, config.source)
+        error = FrameNotFound(arm.end_effector, missing.available, source)
         error.args = (
-            f"{config.source}: arm.end_effector {arm.end_effector!r} is not a frame of {arm.urdf} on the base; "
+            f"{source}: arm.end_effector {arm.end_effector!r} is not a frame of {arm.urdf} on the base; "
             f"frames that exist: {', '.join(missing.available)}",
         )
         raise error from None
     except RobotError as error:
-        raise RobotError(f"{config.source}: the arm {arm.urdf} on the base: {error}") from None
+        raise RobotError(f"{source}: the arm {arm.urdf} on the base: {error}") from None
     if load_visuals:
         try:
             robot.visual_model = pin.buildGeomFromUrdfString(
@@ -283,6 +297,6 @@ def robot_from_config(config: Config, load_visuals: bool = False) -> FreeFloatin
             )
         except (RuntimeError, ValueError) as error:
             raise RobotError(
-                f"{source}: cannot load its visual geometry ({str(error).strip().splitlines()[0]})"
+                f"{name}: cannot load its visual geometry ({str(error).strip().splitlines()[0]})"
             ) from None
     return robot

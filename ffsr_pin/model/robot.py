@@ -105,6 +105,20 @@ def arm_dof(model: pin.Model) -> int:
     return model.nv - 6
 
 
+def base_linear_velocity(model: pin.Model, data: pin.Data, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """v0 [m/s] (base frame), the base's linear velocity for zero linear momentum (the CM fixed), given the angular
+    and joint entries ``v[3:]`` of the free-flyer velocity: the linear rows of the centroidal map (eq 1) solved for
+    it. Fills ``data`` as ``pin.computeCentroidalMap`` does."""
+    Ag = pin.computeCentroidalMap(model, data, q)
+    return -np.linalg.solve(Ag[:3, :3], Ag[:3, 3:] @ v[3:])
+
+
+def beyond_joint_limits(model: pin.Model, joint_angles: np.ndarray) -> np.ndarray:
+    """How far [rad] each joint angle of ``joint_angles`` (..., N) lies beyond the URDF's limits, entry by entry:
+    positive outside, minus the distance to the nearer limit inside."""
+    return np.maximum(model.lowerPositionLimit[ARM_Q] - joint_angles, joint_angles - model.upperPositionLimit[ARM_Q])
+
+
 @dataclass
 class FreeFloatingRobot:
     """A Pinocchio model with a free-flyer root (the spacecraft base) and a named end-effector frame.
@@ -325,3 +339,32 @@ def _free_floating(
         visual_model=visual_model,
         joint_names=joint_names,
     )
+
+
+def robot_summary(robot: FreeFloatingRobot) -> dict:
+    """``ffsr info``'s summary: source, dof, planar, total mass, end-effector, joints, bodies (joint, type, mass [kg],
+    CM in the joint frame [m], inertia diagonal [kg m²]) and frames."""
+    model = robot.model
+    bodies = []
+    for joint_id in range(1, model.njoints):
+        inertia = model.inertias[joint_id]
+        bodies.append(
+            {
+                "joint": model.names[joint_id],
+                "type": model.joints[joint_id].shortname().replace("JointModel", ""),
+                "mass": float(inertia.mass),
+                "com": [float(x) for x in inertia.lever],
+                "inertia_diagonal": [float(x) for x in np.diag(inertia.inertia)],
+            }
+        )
+    frames = [f.name for f in model.frames if f.name not in ("universe", "root_joint")]
+    return {
+        "source": robot.source,
+        "dof": robot.dof,
+        "planar": robot.planar,
+        "total_mass": robot.total_mass,
+        "end_effector": robot.end_effector,
+        "joints": robot.joint_names,
+        "bodies": bodies,
+        "frames": frames,
+    }

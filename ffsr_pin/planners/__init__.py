@@ -16,7 +16,13 @@
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 from ffsr_pin.paths.line import is_straight
+from ffsr_pin.planners.base import Plan, Recommended
+
+if TYPE_CHECKING:
+    from ffsr_pin.problem import Problem
 
 AGREEMENT_DEG = 0.01
 """The two planar methods agree when every edge of one is within this of an edge of the other [deg]."""
@@ -43,10 +49,11 @@ def cross_check(tangency_deg: list[float], edges_deg: list[float]) -> dict:
     }
 
 
-def plan(problem, progress: bool = False):
+def plan(problem: Problem, progress: bool = False) -> Plan:
     """The plan of the problem: a :class:`~ffsr_pin.planners.planar.PlanarPlan` (with the edge finder's result and the
     cross-check in ``extras``), an :class:`~ffsr_pin.planners.edges.EdgePlan` or a
-    :class:`~ffsr_pin.planners.spatial.SpatialPlan` (see the module docstring)."""
+    :class:`~ffsr_pin.planners.spatial.SpatialPlan` (see the module docstring); each a
+    :class:`~ffsr_pin.planners.base.Plan`, whose ``recommended`` is the start it recommends."""
     if problem.robot.planar:
         from ffsr_pin.planners.edges import planar_edges
         from ffsr_pin.planners.pointing import apply_pointing
@@ -63,11 +70,12 @@ def plan(problem, progress: bool = False):
             result.extras["edge_finder"] = edges.to_json()
             result.extras["cross_check"] = cross_check(result.edges_deg, edges.edges_deg)
         apply_pointing(problem, result)
-        result.extras["recommended"] = planar_recommendation(problem, result.admissible_deg)
+        result.recommendation = planar_recommendation(problem, result.admissible_deg)
+        result.recommends = True
         return result
     from ffsr_pin.planners.spatial import plan_spatial
 
     return plan_spatial(problem)
 
 
-__all__ = ["plan", "cross_check", "AGREEMENT_DEG"]
+__all__ = ["plan", "cross_check", "AGREEMENT_DEG", "Plan", "Recommended"]

@@ -27,13 +27,20 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 from scipy.optimize import brentq
 
 from ffsr_pin.errors import FfsrError
 from ffsr_pin.model import attitude as att
+from ffsr_pin.planners.base import Plan
+from ffsr_pin.planners.intervals import merge_intervals
 from ffsr_pin.planners.pointing import pointing_lines
+from ffsr_pin.planners.recommend import PlanarBand, PlanarRecommendation
+
+if TYPE_CHECKING:
+    from ffsr_pin.problem import Problem
 
 EDGE_TOLERANCE_DEG = 1e-4
 """Brent's tolerance on θ0 [deg]: the edges are located to better than 1e-3°."""
@@ -58,7 +65,7 @@ class Edge:
 
 
 @dataclass
-class EdgePlan:
+class EdgePlan(PlanarBand, Plan):
     """The inadmissible and admissible θ0 intervals at A ([from, to] in degrees, counter-clockwise, as
     :class:`~ffsr_pin.planners.planar.PlanarPlan`'s), from the roots of f."""
 
@@ -71,6 +78,9 @@ class EdgePlan:
     seconds: float = 0.0
     unresolved: list[list[float]] = field(default_factory=list)
     extras: dict = field(default_factory=dict)
+    """The pointing cones' sets (JSON)."""
+    recommendation: PlanarRecommendation | None = None
+    recommends: bool = False
 
     @property
     def edges_deg(self) -> list[float]:
@@ -90,6 +100,7 @@ class EdgePlan:
             "unresolved_brackets_deg": self.unresolved,
             "seconds": self.seconds,
             **self.extras,
+            **self.recommendation_json(),
         }
 
     def table(self) -> str:
@@ -110,7 +121,7 @@ class EdgePlan:
             lines.append(f"brackets not refined (f has one sign at both ends): {fmt(self.unresolved)}")
         lines += pointing_lines(self.extras)
         lines.append(f"(intervals run counter-clockwise; from > to wraps through 0; {self.seconds:.2f} s)")
-        return "\n".join(lines)
+        return "\n".join(lines + self.recommendation_lines())
 
 
 def signed_minimum(result) -> float:
@@ -135,7 +146,7 @@ class MarginGap:
     """f(θ0) [measure's units]: min_σ s S − |S0| from θ0 [deg], or −|S0| where the run cannot start or is not
     admissible for another reason (joint limits). Counts its evaluations."""
 
-    def __init__(self, problem) -> None:
+    def __init__(self, problem: Problem) -> None:
         self.problem = problem
         self.margin = abs(problem.follower.margin)
         self.evaluations = 0
@@ -153,15 +164,16 @@ class MarginGap:
         return gap
 
 
-def edge_problem(problem):
+def edge_problem(problem: Problem):
     """The problem followed with the tolerances of f's evaluations (``EDGE_TOLERANCES``), on the same robot."""
     return problem.variant(EDGE_TOLERANCES, substeps=EDGE_SUBSTEPS, diagnostics=False)
 
 
-def planar_edges(problem, samples: int | None = None, workers: int | None = None, progress: bool = False) -> EdgePlan:
+def planar_edges(
+    problem: Problem, samples: int | None = None, workers: int | None = None, progress: bool = False
+) -> EdgePlan:
     """The edges of the inadmissible θ0 set of a planar robot on the problem's path (see the module docstring)."""
     from ffsr_pin.analysis.scan import scan_theta0, theta0_grid
-    from ffsr_pin.planners.planar import _merge
 
     started = time.perf_counter()
     config = problem.config
@@ -208,7 +220,7 @@ def planar_edges(problem, samples: int | None = None, workers: int | None = None
             width = (nxt.theta0_deg - e.theta0_deg) % 360.0 or 360.0
             inside = [c for t, c in zip(grid, classes) if 0.0 < (t - e.theta0_deg) % 360.0 < width]
             interval_classes.append(inside[0] if inside else gap((e.theta0_deg + width / 2) % 360.0) >= 0.0)
-    inadmissible, admissible = _merge([e.theta0_deg for e in edges], interval_classes)
+    inadmissible, admissible = merge_intervals([e.theta0_deg for e in edges], interval_classes)
     return EdgePlan(
         measure=problem.follower.measure_name,
         margin=margin,

@@ -1,17 +1,8 @@
-"""Singularity avoidance for a planar 2-dof free-floating robot (paper section IV).
+"""Singularity avoidance for a planar 2-dof free-floating robot: the tangency method of paper section IV.
 
-The singularity function of eq (12) is ``S(q1, q2) = det A``, the determinant of the planar 3×3 matrix A of
-eq (5). For a planar two-link arm it has the form
+The singularity function S(q1, q2) = k0(q1) + k1(q1) sin q2 + k2(q1) cos q2 of eqs (12)–(13) and its margin
+curves S = S* (eq 14) are :mod:`ffsr_pin.model.planar_singularity`'s. On them:
 
-    S(q1, q2) = k0(q1) + k1(q1) sin q2 + k2(q1) cos q2                                    (12)–(13)
-
-Here the k_i are *not* taken from the paper's formulas for Table I: they are fitted from Pinocchio's det A at a
-grid of (q1, q2), as Fourier series in q1 (exact, since det A is a trigonometric polynomial), and the fit is
-checked against det A at other configurations. Then
-
-- the margin curves S = S* (eq 14) are ``q2 = asin((S* − k0)/R) − φ`` and ``π − asin((S* − k0)/R) − φ`` with
-  ``R cos φ = k1``, ``R sin φ = k2``; the two branches meet where |S* − k0| = R, and are traced here as
-  closed loops in (q1, q2) (see :func:`level_set_loops`);
 - the slope of a configuration curve (eqs 15–19) comes from the rates of eq (8) (``PathFollower.rates``),
   and that of the margin curve from the gradient of S (eq 21). The tangency λ1 = λ2 of eq (22) is written
   without divisions as ``dS/dσ = ∂S/∂q1 q̇1 + ∂S/∂q2 q̇2 = 0``;
@@ -22,16 +13,17 @@ checked against det A at other configurations. Then
 
 Every tangent configuration on the path segment is integrated back to A (eq 11 backwards, ``to="start"``),
 which gives a candidate edge of the band of inadmissible θ0. Besides tangencies, the band can also change
-where the configuration curve meets the margin curve exactly at A or at B; these give candidate edges too.
-Each interval between consecutive candidate edges is then classified by following the path from one θ0
-inside it, so the band is right however many tangencies there are.
+where the configuration curve meets the margin curve exactly at A or at B, and where A leaves the configured
+branch's reach (:mod:`ffsr_pin.planners.reach_edges`); these give candidate edges too. Each interval between
+consecutive candidate edges is then classified by following the path from one θ0 inside it, so the band is right
+however many tangencies there are (:mod:`ffsr_pin.planners.intervals` merges them).
 """
 
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 from scipy.optimize import brentq
@@ -41,204 +33,26 @@ from ffsr_pin.follow.accurate import PathFollower
 from ffsr_pin.follow.ik.per_sample import wrap_angles
 from ffsr_pin.model import attitude as att
 from ffsr_pin.model.momentum import MomentumModel
+from ffsr_pin.model.planar_singularity import (
+    LevelLoop,
+    SingularityFunction,
+    fit_singularity_function,
+    level_set_loops,
+)
 from ffsr_pin.paths.line import require_line
+from ffsr_pin.planners.base import Plan
+from ffsr_pin.planners.intervals import merge_intervals, same_angle
 from ffsr_pin.planners.pointing import pointing_lines
+from ffsr_pin.planners.reach_edges import start_reach_edges
+from ffsr_pin.planners.recommend import PlanarBand, PlanarRecommendation
 
-FIT_Q1_SAMPLES = 24
-"""q1 samples of the fit of the k_i (resolves harmonics of q1 up to order 11)."""
-FIT_Q2_SAMPLES = 8
-"""q2 samples per q1 of the fit; harmonics 2 and 3 of q2 are fitted too and must vanish (eq 12's form)."""
-FIT_TOLERANCE = 1e-8
-"""Largest fit error allowed, relative to max |S|."""
+if TYPE_CHECKING:
+    from ffsr_pin.problem import Problem
+
 LOOP_SAMPLES = 600
 """Samples along each closed margin curve where the tangency and end-point conditions are bracketed."""
 BACK_INTEGRATION = dict(method="DOP853", rtol=1e-9, atol=1e-10)
 """Tolerances of the integration from a tangency back to A: its θ0 there to about 1e-6 rad."""
-
-
-# -- eqs (12)–(14): the singularity function and its level curves ---------------------------------------------
-@dataclass(frozen=True)
-class SingularityFunction:
-    """S(q1, q2) = k0(q1) + k1(q1) s2 + k2(q1) c2 (eqs 12–13), the k_i as Fourier series in q1.
-
-    ``cos_coeffs`` and ``sin_coeffs`` have shape (3, H + 1): k_i(q1) = Σ_h cos_coeffs[i, h] cos(h q1) +
-    sin_coeffs[i, h] sin(h q1).
-    """
-
-    cos_coeffs: np.ndarray
-    sin_coeffs: np.ndarray
-    fit_error: float
-
-    @classmethod
-    def fit(
-        cls, measure: Callable[[np.ndarray], float], q1_samples: int = FIT_Q1_SAMPLES, q2_samples: int = FIT_Q2_SAMPLES
-    ) -> SingularityFunction:
-        """Fit the k_i of eq (13) from the measure ``measure(q)`` (det A) of a planar 2-dof robot."""
-        q1 = 2.0 * np.pi * np.arange(q1_samples) / q1_samples
-        q2 = 2.0 * np.pi * np.arange(q2_samples) / q2_samples
-        values = np.array([[measure(np.array([a, b])) for b in q2] for a in q1])
-        basis = np.column_stack(
-            [np.ones_like(q2), np.sin(q2), np.cos(q2), np.sin(2 * q2), np.cos(2 * q2), np.sin(3 * q2), np.cos(3 * q2)]
-        )
-        coeffs = np.linalg.lstsq(basis, values.T, rcond=None)[0]  # (7, q1_samples)
-        scale = max(float(np.max(np.abs(values))), 1e-300)
-        higher = float(np.max(np.abs(coeffs[3:]))) / scale
-        if higher > FIT_TOLERANCE:
-            raise FfsrError(
-                f"the singularity measure is not of the form k0(q1) + k1(q1) sin q2 + k2(q1) cos q2 of eq (12) "
-                f"(harmonics of q2 above 1 reach {higher:.2g} of max |S|); section IV needs measure: augmented (det A)"
-            )
-        k = coeffs[:3]  # (3, q1_samples): k_i at the q1 samples
-        spectrum = np.fft.rfft(k, axis=1) / q1_samples
-        harmonics = q1_samples // 2 - 1
-        cos_coeffs = 2.0 * spectrum.real[:, : harmonics + 1]
-        sin_coeffs = -2.0 * spectrum.imag[:, : harmonics + 1]
-        cos_coeffs[:, 0] /= 2.0
-        sin_coeffs[:, 0] = 0.0
-        function = cls(cos_coeffs=cos_coeffs, sin_coeffs=sin_coeffs, fit_error=0.0)
-        # Check the fit where it was not fitted.
-        rng = np.random.default_rng(0)
-        checks = rng.uniform(-np.pi, np.pi, size=(16, 2))
-        error = max(abs(function(a, b) - measure(np.array([a, b]))) for a, b in checks) / scale
-        if error > FIT_TOLERANCE:
-            raise FfsrError(
-                f"the fit of eq (13)'s k_i to det A misses by {error:.2g} of max |S|: this robot's S(q1, q2) is not "
-                "a low-order trigonometric polynomial; section IV needs a planar 2-dof arm with revolute joints"
-            )
-        return cls(cos_coeffs=cos_coeffs, sin_coeffs=sin_coeffs, fit_error=float(error))
-
-    def _harmonics(self, q1: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        h = np.arange(self.cos_coeffs.shape[1])
-        angle = np.multiply.outer(np.asarray(q1, dtype=float), h)
-        return h, np.cos(angle), np.sin(angle)
-
-    def k(self, q1: np.ndarray | float) -> np.ndarray:
-        """(k0, k1, k2) at q1 (eq 13); shape (3,) + shape of q1."""
-        _, c, s = self._harmonics(q1)
-        return np.moveaxis(c @ self.cos_coeffs.T + s @ self.sin_coeffs.T, -1, 0)
-
-    def dk(self, q1: np.ndarray | float) -> np.ndarray:
-        """d(k0, k1, k2)/dq1."""
-        h, c, s = self._harmonics(q1)
-        return np.moveaxis(-s @ (self.cos_coeffs * h).T + c @ (self.sin_coeffs * h).T, -1, 0)
-
-    def __call__(self, q1, q2):
-        k0, k1, k2 = self.k(q1)
-        return k0 + k1 * np.sin(q2) + k2 * np.cos(q2)
-
-    def gradient(self, q1, q2) -> tuple[np.ndarray, np.ndarray]:
-        """(∂S/∂q1, ∂S/∂q2); the margin curve's slope of eq (21) is −∂S/∂q1 / ∂S/∂q2."""
-        k0, k1, k2 = self.k(q1)
-        d0, d1, d2 = self.dk(q1)
-        s2, c2 = np.sin(q2), np.cos(q2)
-        return d0 + d1 * s2 + d2 * c2, k1 * c2 - k2 * s2
-
-    def margin_slope(self, q1, q2):
-        """λ2 of eq (21)."""
-        dS1, dS2 = self.gradient(q1, q2)
-        return -dS1 / dS2
-
-    def amplitude(self, q1) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(k0, R, φ) with k1 s2 + k2 c2 = R sin(q2 + φ) (eq 14c, with the quadrant of atan2)."""
-        k0, k1, k2 = self.k(q1)
-        return k0, np.hypot(k1, k2), np.arctan2(k2, k1)
-
-    def margin_q2(self, q1, level: float, clip: bool = False) -> tuple[np.ndarray, np.ndarray]:
-        """The two branches of eq (14) for S* = ``level``; NaN where S = S* has no solution at this q1
-        (``clip``: take the fold's value there instead, for points known to lie on the curve up to round-off)."""
-        k0, R, phi = self.amplitude(q1)
-        with np.errstate(invalid="ignore", divide="ignore"):
-            u = (level - k0) / R
-        a = np.arcsin(np.clip(u, -1.0, 1.0))
-        if not clip:
-            a = np.where(np.abs(u) <= 1.0, a, np.nan)
-        return a - phi, np.pi - a - phi
-
-    def extremes(self) -> tuple[float, float]:
-        """(S_min, S_max) over the torus: the extremes over q1 of k0 ∓ R."""
-        from scipy.optimize import minimize_scalar
-
-        q1 = np.linspace(-np.pi, np.pi, 2001)
-        step = q1[1] - q1[0]
-        found = []
-        for sign in (-1.0, 1.0):
-            envelope = lambda x: -sign * (self.amplitude(x)[0] + sign * self.amplitude(x)[1])
-            best = q1[int(np.argmin(envelope(q1)))]
-            result = minimize_scalar(
-                envelope, bounds=(best - step, best + step), method="bounded", options={"xatol": 1e-12}
-            )
-            found.append(float(-sign * result.fun))
-        return found[0], found[1]
-
-
-@dataclass
-class LevelLoop:
-    """One closed curve of S = S* in (q1, q2), parametrised by s ∈ [0, span].
-
-    Where eq (14) has solutions only on q1 ∈ [qa, qb], branch (14a) runs from qa to qb for s ∈ [0, 1] and
-    branch (14b) back for s ∈ [1, 2], with q1 = qa + (qb − qa)(1 − cos πs)/2, which keeps the curve smooth
-    through the folds at qa and qb. Where eq (14) has solutions for every q1, each branch is its own loop
-    around the torus, q1 = q1_0 + 2π s, s ∈ [0, 1].
-    """
-
-    function: SingularityFunction
-    level: float
-    qa: float
-    qb: float
-    branch: int | None  # None: a folded loop of both branches; 0 / 1: branch (14a) / (14b) around the torus
-
-    @property
-    def span(self) -> float:
-        return 2.0 if self.branch is None else 1.0
-
-    def point(self, s: np.ndarray | float) -> tuple[np.ndarray, np.ndarray]:
-        s = np.asarray(s, dtype=float)
-        if self.branch is None:
-            first = s <= 1.0
-            t = np.where(first, s, s - 1.0)
-            w = (1.0 - np.cos(np.pi * t)) / 2.0
-            q1 = np.where(first, self.qa + (self.qb - self.qa) * w, self.qb - (self.qb - self.qa) * w)
-            a, b = self.function.margin_q2(q1, self.level, clip=True)  # the folds are met up to round-off
-            q2 = np.where(first, a, b)
-        else:
-            q1 = self.qa + 2.0 * np.pi * s
-            q2 = self.function.margin_q2(q1, self.level)[self.branch]
-        return q1, q2
-
-
-def level_set_loops(function: SingularityFunction, level: float, grid: int = 4096) -> list[LevelLoop]:
-    """The closed curves of S(q1, q2) = ``level`` (eq 14; eq 20 for the margin S0, the singularity curves for 0)."""
-    q1 = np.linspace(-np.pi, np.pi, grid, endpoint=False)
-    k0, R, _ = function.amplitude(q1)
-    excess = np.abs(level - k0) - R  # ≤ 0 where eq (14) has solutions
-    inside = excess <= 0.0
-    if inside.all():
-        return [LevelLoop(function, level, -np.pi, np.pi, branch) for branch in (0, 1)]
-    if not inside.any():
-        return []
-
-    def edge(i: int) -> float:  # the fold between samples i and i + 1 (cyclic)
-        x0, x1 = q1[i], q1[i] + 2.0 * np.pi / grid
-        g = lambda x: abs(level - function.amplitude(x)[0]) - function.amplitude(x)[1]
-        return float(brentq(g, x0, x1, xtol=1e-14))
-
-    start = int(np.argmin(inside))  # an outside sample: runs of inside samples start after it
-    order = (start + np.arange(grid)) % grid
-    loops, run_start = [], None
-    for j, i in enumerate(order):
-        prev = order[j - 1]
-        if inside[i] and not inside[prev]:
-            run_start = edge(prev)
-        if not inside[i] and inside[prev] and run_start is not None:
-            qb = edge(prev)
-            if qb < run_start:
-                qb += 2.0 * np.pi
-            loops.append(LevelLoop(function, level, run_start, qb, None))
-            run_start = None
-    if run_start is not None:  # the run wraps to the first outside sample
-        qb = edge(order[-1])
-        loops.append(LevelLoop(function, level, run_start, qb + (2.0 * np.pi if qb < run_start else 0.0), None))
-    return loops
 
 
 # -- eqs (15)–(27): tangency with the path constraint -----------------------------------------------------------
@@ -286,7 +100,7 @@ class IntervalCheck:
 
 
 @dataclass
-class PlanarPlan:
+class PlanarPlan(PlanarBand, Plan):
     """The result of section IV: the band of inadmissible initial base angles θ0 at A.
 
     Intervals are ``[from, to]`` in degrees in [0, 360), running counter-clockwise from ``from`` to ``to``;
@@ -305,6 +119,9 @@ class PlanarPlan:
     admissible_deg: list[list[float]]
     seconds: float = 0.0
     extras: dict = field(default_factory=dict)
+    """The edge finder's result and the cross-check (on a line), and the pointing cones' sets (JSON)."""
+    recommendation: PlanarRecommendation | None = None
+    recommends: bool = False
 
     @property
     def tangent_configurations(self) -> list[list[float]]:
@@ -334,6 +151,7 @@ class PlanarPlan:
             "checks": [vars(c) for c in self.checks],
             "seconds": self.seconds,
             **self.extras,
+            **self.recommendation_json(),
         }
 
     def table(self) -> str:
@@ -370,13 +188,13 @@ class PlanarPlan:
                     else f"largest difference {difference:.2e} deg ({'agree' if check['agree'] else 'DISAGREE'} within {check['tolerance_deg']:g} deg)"
                 )
             )
-        return "\n".join(lines)
+        return "\n".join(lines + self.recommendation_lines())
 
 
 class TangencySolver:
     """Eqs (15)–(27) along the margin curves of one planar problem."""
 
-    def __init__(self, problem, function: SingularityFunction) -> None:
+    def __init__(self, problem: Problem, function: SingularityFunction) -> None:
         self.problem = problem
         self.follower = problem.follower
         self.mm: MomentumModel = problem.follower.mm
@@ -482,24 +300,12 @@ class TangencySolver:
 
 
 # -- the whole method -----------------------------------------------------------------------------------------
-def singularity_function(problem) -> SingularityFunction:
+def singularity_function(problem: Problem) -> SingularityFunction:
     """Eq (13)'s k_i for the problem's robot, fitted from its measure (det A)."""
-    robot = problem.robot
-    if not robot.planar or robot.dof != 2:
-        kind = "planar" if robot.planar else "spatial"
-        raise FfsrError(
-            f"{robot.source}: section IV applies to planar robots with 2 joints; this one is {kind} with "
-            f"{robot.dof} joints (use the spatial planner, or ffsr scan)"
-        )
-    follower = problem.follower
-    return SingularityFunction.fit(follower.measure)
+    return fit_singularity_function(problem.robot, problem.follower.measure)
 
 
-def _same_angle(a: float, b: float, tol: float = 1e-6) -> bool:
-    return abs((a - b + 180.0) % 360.0 - 180.0) < tol
-
-
-def plan_planar(problem, loop_samples: int = LOOP_SAMPLES) -> PlanarPlan:
+def plan_planar(problem: Problem, loop_samples: int = LOOP_SAMPLES) -> PlanarPlan:
     """Section IV: the band of initial base angles θ0 at A whose path comes closer than |S0| to S = 0."""
     from ffsr_pin.analysis.classify import classify
 
@@ -556,10 +362,10 @@ def plan_planar(problem, loop_samples: int = LOOP_SAMPLES) -> PlanarPlan:
     # leaves the configured branch's reach (the base-frame workspace turns with θ0), the band has edges too.
     edges: list[float] = []
     for c in candidates:
-        if c.status == "edge" and not any(_same_angle(c.initial_theta0_deg, e) for e in edges):
+        if c.status == "edge" and not any(same_angle(c.initial_theta0_deg, e) for e in edges):
             edges.append(c.initial_theta0_deg % 360.0)
     for theta in start_reach_edges(problem):
-        if not any(_same_angle(theta, e) for e in edges):
+        if not any(same_angle(theta, e) for e in edges):
             edges.append(theta % 360.0)
     edges.sort()
     checks: list[IntervalCheck] = []
@@ -574,7 +380,7 @@ def plan_planar(problem, loop_samples: int = LOOP_SAMPLES) -> PlanarPlan:
         checks.append(
             IntervalCheck(float(theta), bool(sample.admissible), float(sample.min_abs_measure), sample.stop_reason)
         )
-    inadmissible, admissible = _merge(edges, [c.admissible for c in checks])
+    inadmissible, admissible = merge_intervals(edges, [c.admissible for c in checks])
     kept = {round(x, 9) for interval in inadmissible + admissible for x in interval}
     for c in candidates:
         if c.status == "edge" and round(c.initial_theta0_deg % 360.0, 9) not in kept:
@@ -592,58 +398,3 @@ def plan_planar(problem, loop_samples: int = LOOP_SAMPLES) -> PlanarPlan:
         admissible_deg=admissible,
         seconds=time.perf_counter() - started,
     )
-
-
-REACH_GRID = 120
-"""θ0 samples (3° apart) at which the start's inverse kinematics is tried when looking for reach edges."""
-
-
-def start_reach_edges(problem, grid: int = REACH_GRID) -> list[float]:
-    """θ0 [deg] where the configured inverse-kinematics branch at A appears or disappears.
-
-    The arm's workspace relative to the CM is fixed in the base frame, so turning the base by θ0 can carry A
-    out of it; there the path cannot even start, and the band of inadmissible θ0 gains an edge. Found on a
-    grid and refined by bisection to 1e-6 rad.
-    """
-
-    def startable(theta_rad: float) -> bool:
-        try:
-            problem.start_joint_angles(att.planar_quaternion(theta_rad))
-        except FfsrError:
-            return False
-        return True
-
-    thetas = np.linspace(0.0, 2.0 * np.pi, grid, endpoint=False)
-    states = [startable(t) for t in thetas]
-    edges = []
-    for k in range(grid):
-        a, b = thetas[k], thetas[k] + 2.0 * np.pi / grid
-        if states[k] == states[(k + 1) % grid]:
-            continue
-        state_a = states[k]
-        while b - a > 1e-6:
-            mid = 0.5 * (a + b)
-            a, b = (mid, b) if startable(mid) == state_a else (a, mid)
-        edges.append(float(np.degrees(0.5 * (a + b))) % 360.0)
-    return edges
-
-
-def _merge(edges: list[float], classes: list[bool]) -> tuple[list[list[float]], list[list[float]]]:
-    """Intervals [edges[i], edges[i+1]] (cyclic) of class classes[i], merged where neighbours agree."""
-    if len(edges) <= 1 or len(set(classes)) == 1:
-        whole = [[0.0, 360.0]]
-        return ([], whole) if classes[0] else (whole, [])
-    n = len(edges)
-    first = next(i for i in range(n) if classes[i] != classes[i - 1])  # an interval that starts a run
-    inadmissible, admissible = [], []
-    i = first
-    while True:
-        j = i
-        while classes[(j + 1) % n] == classes[i] and (j + 1) % n != first:
-            j = (j + 1) % n
-        interval = [round(edges[i], 9), round(edges[(j + 1) % n], 9)]
-        (admissible if classes[i] else inadmissible).append(interval)
-        i = (j + 1) % n
-        if i == first:
-            break
-    return inadmissible, admissible

@@ -15,11 +15,16 @@ intervals (sections IV / the edge finder) with each cone's set: :func:`apply_poi
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 from scipy.optimize import brentq
 
 from ffsr_pin.errors import FfsrError
 from ffsr_pin.model import attitude as att
+
+if TYPE_CHECKING:
+    from ffsr_pin.problem import Problem
 
 POINTING_TOLERANCE_DEG = 1e-4
 """Brent's tolerance on θ0 [deg] for a cone's edges."""
@@ -88,7 +93,7 @@ def complement(a: list[list[float]]) -> list[list[float]]:
 class PointingGap:
     """g_c(θ0) [deg] for every cone c at once: the smallest margins along the motion from θ0 [deg] at A."""
 
-    def __init__(self, problem) -> None:
+    def __init__(self, problem: Problem) -> None:
         self.problem = problem.variant(POINTING_TOLERANCES, substeps=POINTING_SUBSTEPS, diagnostics=False)
         self.evaluations = 0
 
@@ -104,7 +109,7 @@ class PointingGap:
         return np.array([p.min_margin_deg for p in result.pointing])
 
 
-def coarse_gaps(problem, grid_deg: np.ndarray) -> np.ndarray:
+def coarse_gaps(problem: Problem, grid_deg: np.ndarray) -> np.ndarray:
     """g_c on a θ0 grid [deg] (G, C), batched: IK at A, then each motion followed to B through the cones."""
     from ffsr_pin.analysis.classify import scan_problem, start_states
     from ffsr_pin.follow.engine import engine_for
@@ -129,7 +134,7 @@ def coarse_gaps(problem, grid_deg: np.ndarray) -> np.ndarray:
     return gaps
 
 
-def cone_sets(problem, samples: int | None = None) -> list[dict]:
+def cone_sets(problem: Problem, samples: int | None = None) -> list[dict]:
     """For each pointing constraint of a planar problem: the initial θ0 [deg] that keep it along the whole
     motion (``allowed_deg``, counter-clockwise intervals), its edges, and its instantaneous θ0 interval."""
     constraints = problem.follower.pointing
@@ -179,7 +184,7 @@ def cone_sets(problem, samples: int | None = None) -> list[dict]:
     return out
 
 
-def apply_pointing(problem, result) -> None:
+def apply_pointing(problem: Problem, result) -> None:
     """Intersect a planar plan's admissible θ0 intervals with each cone's set (in place); the plain intervals and
     each cone's set go to ``extras["pointing"]``. Nothing happens without pointing limits."""
     if not problem.follower.pointing:

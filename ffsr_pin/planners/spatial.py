@@ -19,16 +19,14 @@ The method, for every (q1, q2) of a grid:
 3. Each tangent state is integrated back to A (its initial attitude) and the whole path A → B is followed
    from there, which tells whether that start is admissible.
 
-Beyond the paper, :func:`most_robust_attitude` searches SO(3) for the start on the configured branch whose
-smallest |S| along the whole path is largest: the best samples of an SO(3) scan (:mod:`ffsr_pin.model.so3`) are
-refined by a batched pattern search on rotation-vector perturbations; its robustness radius says how
-exactly it must be set.
+Beyond the paper, the plan recommends the most robust start (:mod:`ffsr_pin.planners.robust_start`).
 """
 
 from __future__ import annotations
 
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 from scipy.optimize import brentq
@@ -40,6 +38,16 @@ from ffsr_pin.model.measures import get_measure
 from ffsr_pin.model.measures.in_plane import coefficients
 from ffsr_pin.model.so3 import quaternion_from_rotation_vector, quaternion_product, so3_grid
 from ffsr_pin.paths.line import require_line
+from ffsr_pin.planners.base import Plan, Recommended
+from ffsr_pin.planners.robust_start import (
+    Recommendation,
+    most_robust_attitude,
+    recommend_robust_start,
+    robust_start_classifier,
+)
+
+if TYPE_CHECKING:
+    from ffsr_pin.problem import Problem
 
 DEFAULT_Q1 = tuple(np.linspace(-np.pi, np.pi, 6, endpoint=False) + np.pi / 6)
 """Default q1 grid [rad] of the tangency search when the configuration has no ``plan.q1``: 6 azimuths."""
@@ -233,7 +241,7 @@ PLAN_TOLERANCES = dict(rtol=1e-9, atol=1e-11)
 """Tolerances of the batched engine for the plan's integrations: initial states to ~1e-9, min |S| to ~1e-8."""
 
 
-def integrate_solutions(problem, tangents: list[TangentState]) -> list[TangentSolution]:
+def integrate_solutions(problem: Problem, tangents: list[TangentState]) -> list[TangentSolution]:
     """:func:`integrate_solution` for every tangent state at once, with the batched engine (two batches: back
     to A, then A → B). Falls back to the per-sample follower where the engine does not apply."""
     from ffsr_pin.follow.engine import BatchFollower, supports
@@ -283,7 +291,7 @@ def integrate_solutions(problem, tangents: list[TangentState]) -> list[TangentSo
     return out
 
 
-def integrate_solution(problem, tangent: TangentState) -> TangentSolution:
+def integrate_solution(problem: Problem, tangent: TangentState) -> TangentSolution:
     """Back from the tangent state to A (its initial attitude), then the whole path A → B from there."""
     follower = problem.follower
     try:
@@ -315,165 +323,35 @@ def integrate_solution(problem, tangent: TangentState) -> TangentSolution:
     )
 
 
-# -- beyond the paper: the most robust start ------------------------------------------------------------------
-@dataclass
-class Recommendation:
-    """The start on the configured branch that maximises the smallest |S| along the whole path, and its
-    robustness radius (see :mod:`ffsr_pin.analysis.robustness`)."""
-
-    initial_q: np.ndarray
-    initial_quaternion: np.ndarray
-    min_abs_measure: float
-    admissible: bool
-    evaluations: int
-    scan_best: float
-    robustness: object = None
-    pointing: list = field(default_factory=list)
-    """Each pointing cone's smallest margin along the recommended motion (:class:`~ffsr_pin.follow.accurate.PointingMargin`)."""
-
-    def to_json(self) -> dict:
-        return {
-            "initial_q": [float(x) for x in self.initial_q],
-            "initial_quaternion": [float(x) for x in self.initial_quaternion],
-            "min_abs_measure": self.min_abs_measure,
-            "admissible": self.admissible,
-            "evaluations": self.evaluations,
-            "scan_best_min_abs_measure": self.scan_best,
-            **({} if self.robustness is None else self.robustness.to_json()),
-            **({"pointing": [p.to_json() for p in self.pointing]} if self.pointing else {}),
-        }
-
-
-POINTING_PADDING_DEG = 5.0
-"""Under pointing limits, a start whose motion comes closer than this [deg] to a cone's edge counts as
-proportionally less robust (min |S| times margin / padding): min |S| alone put the recommended start on the edge."""
-
-
-def sample_robustness(sample) -> float:
-    """What the robust start maximises, read off a scan sample (a :class:`~ffsr_pin.analysis.classify.ScanSample`): min |S|
-    along A → B on the configured branch, scaled down under pointing limits where the motion passes within
-    ``POINTING_PADDING_DEG`` of a cone's edge; 0 if S changed sign; when the path fails, −(1 − stop fraction),
-    so that the search is pulled towards runs that get further."""
-    if sample.reached:
-        if not sample.admissible:
-            return 0.0
-        if sample.pointing_margin_deg is None:
-            return sample.min_abs_measure
-        return sample.min_abs_measure * min(1.0, sample.pointing_margin_deg / POINTING_PADDING_DEG)
-    return -(1.0 - float(np.nan_to_num(sample.stop_fraction, nan=0.0)))
-
-
-POOL_SAMPLES = 512
-"""The robust start's SO(3) scan uses the process pool above this many samples."""
-SEARCH_RADIUS = 0.05
-"""First step [rad] of the pattern search around each start (the old simplex's size)."""
-SEARCH_DIRECTIONS = 12
-"""Rotation directions tried per pattern-search iteration."""
-
-
-def pattern_search(
-    evaluate, centres: np.ndarray, values: np.ndarray, evaluations: int
-) -> tuple[np.ndarray, np.ndarray, int]:
-    """Maximise ``evaluate`` over SO(3) from several starts in lockstep: a compass search on rotation vectors.
-
-    Each iteration tries ``SEARCH_DIRECTIONS`` rotations of the current step about every start still
-    searching (one batch); a start moves to the best one if it improves, else halves its step. A start stops
-    when its step falls below 1e-4 rad or it has spent ``evaluations``.
-    """
-    from ffsr_pin.analysis.robustness import rotate, sphere_directions
-
-    directions = sphere_directions(SEARCH_DIRECTIONS)
-    best, best_value = centres.copy(), values.copy()
-    step = np.full(len(centres), SEARCH_RADIUS)
-    spent = np.zeros(len(centres), dtype=int)
-    count = 0
-    while True:
-        active = np.flatnonzero((step > 1e-4) & (spent + SEARCH_DIRECTIONS <= evaluations))
-        if not active.size:
-            return best, best_value, count
-        trial = np.vstack([rotate(best[k], step[k] * directions) for k in active])
-        scores = evaluate(trial).reshape(active.size, SEARCH_DIRECTIONS)
-        count += trial.shape[0]
-        spent[active] += SEARCH_DIRECTIONS
-        for i, k in enumerate(active):
-            j = int(np.argmax(scores[i]))
-            if scores[i, j] > best_value[k]:
-                best[k], best_value[k] = trial[i * SEARCH_DIRECTIONS + j], scores[i, j]
-            else:
-                step[k] *= 0.5
-
-
-def robust_start_classifier(problem, samples: int, workers: int = 0, radius: bool = True):
-    """The :class:`~ffsr_pin.analysis.scan.Classifier` of :func:`most_robust_attitude`: a pool pays off for a large scan,
-    or for the radius's rounds of shells; its start-up costs more than a small scan on one core."""
-    from ffsr_pin.analysis.scan import Classifier
-
-    return Classifier(problem, workers if samples > POOL_SAMPLES or radius else 1)
-
-
-def most_robust_attitude(
-    problem,
-    samples: int = 128,
-    starts: int = 2,
-    evaluations: int = 60,
-    workers: int = 0,
-    radius: bool = True,
-    classifier=None,
-    scanned: list | None = None,
-) -> Recommendation:
-    """Maximise min |S| over SO(3): the best ``starts`` of an SO(3) scan, refined by a batched pattern search.
-
-    ``radius``: also the robustness radius of the result (:mod:`ffsr_pin.analysis.robustness`). ``classifier``: a
-    :func:`robust_start_classifier` to use (else one is started and closed here); ``scanned``: the samples
-    of its scan of ``so3_grid(samples)``, if already classified.
-    """
-    from ffsr_pin.analysis.scan import ScanResult, best_robustness
-
-    if classifier is None:
-        with robust_start_classifier(problem, samples, workers, radius) as own:
-            return most_robust_attitude(problem, samples, starts, evaluations, workers, radius, own)
-    scanned = classifier(so3_grid(samples)) if scanned is None else scanned
-    ranked = sorted(scanned, key=lambda s: -s.min_abs_measure if s.admissible else np.inf)
-    centres = np.array([s.quaternion for s in ranked[:starts]])
-    values = np.array([sample_robustness(s) for s in ranked[:starts]])
-
-    def evaluate(quaternions: np.ndarray) -> np.ndarray:  # each iteration's few trials, split over the pool
-        return np.array([sample_robustness(s) for s in classifier(quaternions, smallest_chunk=SEARCH_DIRECTIONS)])
-
-    best, best_values, count = pattern_search(evaluate, centres, values, evaluations)
-    best_quat = att.normalised(best[int(np.argmax(best_values))])
-    if best_quat[3] > 0:
-        best_quat = -best_quat
-    final = problem.follow_from_attitude(best_quat)  # the configured (accurate) tolerances
-    recommendation = Recommendation(
-        initial_q=final.start.joint_angles,
-        initial_quaternion=best_quat,
-        min_abs_measure=final.min_abs_measure,
-        admissible=final.admissible,
-        evaluations=count + samples + len(centres),
-        scan_best=float(ranked[0].min_abs_measure),
-        pointing=final.pointing,
-    )
-    if radius and final.admissible:
-        from ffsr_pin.analysis.classify import ScanSample
-
-        centre = ScanSample(best_quat, True, True, final.min_abs_measure, 1.0, "reached", final.start.joint_angles)
-        result = ScanResult(scanned + [centre], problem.config.singularity.measure, problem.config.singularity.margin)
-        recommendation.robustness = best_robustness(classifier, result, planar=False, centre=centre)
-    return recommendation
-
-
 # -- the planner -------------------------------------------------------------------------------------------
 @dataclass
-class SpatialPlan:
+class SpatialPlan(Plan):
+    """Section V's tangent starts on the (q1, q2) grid (or, off its assumptions, a ``note`` saying so), and the most
+    robust start (``recommendation``)."""
+
     measure: str
     margin: float
     grid: list[tuple[float, float]]
     solutions: list[TangentSolution]
-    recommended: Recommendation | None
+    recommendation: Recommendation | None
     skipped: list[dict] = field(default_factory=list)
     """The (q1, q2) points of the grid that gave no tangent state, and why."""
     note: str = ""
+
+    @property
+    def recommended(self) -> Recommended | None:
+        r = self.recommendation
+        if r is None:
+            return None
+        return Recommended(
+            quaternion=np.asarray(r.initial_quaternion, dtype=float),
+            joint_angles=np.asarray(r.initial_q, dtype=float),
+            min_abs_measure=float(r.min_abs_measure),
+            robustness_deg=None
+            if r.robustness is None or r.robustness.degrees is None
+            else float(r.robustness.degrees),
+            how="most robust start of ffsr plan",
+        )
 
     def to_json(self) -> dict:
         return {
@@ -484,7 +362,7 @@ class SpatialPlan:
             "grid": [[float(a), float(b)] for a, b in self.grid],
             "skipped": self.skipped,
             "solutions": [s.to_json() for s in self.solutions],
-            "recommended": None if self.recommended is None else self.recommended.to_json(),
+            "recommended": None if self.recommendation is None else self.recommendation.to_json(),
         }
 
     def table(self) -> str:
@@ -504,8 +382,8 @@ class SpatialPlan:
             )
         for point in self.skipped:
             lines.append(f"(q1, q2) = ({point['q1']:g}, {point['q2']:g}): no tangent state, {point['why']}")
-        if self.recommended is not None:
-            r = self.recommended
+        if self.recommendation is not None:
+            r = self.recommendation
             lines.append(
                 f"recommended start (the largest min |S| along the path that the SO(3) scan and its search found): quaternion {fmt(r.initial_quaternion)}, "
                 f"q {fmt(r.initial_q)}, min |S| {r.min_abs_measure:.3f}, admissible {r.admissible}"
@@ -523,7 +401,7 @@ class SpatialPlan:
         return "\n".join(lines)
 
 
-def plan_grid(problem) -> list[tuple[float, float]]:
+def plan_grid(problem: Problem) -> list[tuple[float, float]]:
     """The (q1, q2) points [rad] to try: ``plan: {q1: [...], q2: [...]}`` of the configuration, else a coarse grid."""
     plan = problem.config.plan
     q1 = DEFAULT_Q1 if plan.q1 is None else plan.q1
@@ -531,12 +409,12 @@ def plan_grid(problem) -> list[tuple[float, float]]:
     return [(float(a), float(b)) for a in q1 for b in q2]
 
 
-def tangency_applies(problem) -> bool:
+def tangency_applies(problem: Problem) -> bool:
     """Section V's tangency method needs a square 3×3 S: a 3-dof arm on a position task."""
     return problem.robot.dof == 3 and problem.follower.mm.task_rows == 3
 
 
-def plan_spatial(problem, recommend: bool = True) -> SpatialPlan:
+def plan_spatial(problem: Problem, recommend: bool = True) -> SpatialPlan:
     """Section V: tangent states over the (q1, q2) grid, their initial attitudes, and the most robust start.
 
     Where the tangency method does not apply (an arm that is not 3-dof, or a 6-D task), the plan says so
@@ -558,7 +436,7 @@ def plan_spatial(problem, recommend: bool = True) -> SpatialPlan:
             "so the plan comes from an SO(3) scan and its optimisation"
         )
     if note:
-        return SpatialPlan(follower.measure_name, follower.margin, [], [], _recommend(problem), note=note)
+        return SpatialPlan(follower.measure_name, follower.margin, [], [], recommend_robust_start(problem), note=note)
     require_line(problem.path, "the tangency method of section V (eqs 28-36)")
     grid = plan_grid(problem)
     tangents, skipped = [], []
@@ -585,7 +463,7 @@ def plan_spatial(problem, recommend: bool = True) -> SpatialPlan:
         scanning = classifier.submit(so3_grid(plan.samples))  # forks the pool's workers, all at once
         with ThreadPoolExecutor(max_workers=1) as beside:
             integrating = beside.submit(integrate_solutions, own, tangents) if own is not None else None
-            recommendation = _recommend(problem, classifier, classifier.collect(scanning))
+            recommendation = recommend_robust_start(problem, classifier, classifier.collect(scanning))
             solutions = integrating.result() if integrating is not None else integrate_solutions(problem, tangents)
     return SpatialPlan(follower.measure_name, follower.margin, grid, solutions, recommendation, skipped)
 
@@ -595,14 +473,4 @@ def _with_article(path) -> str:
     return f"{'an' if kind[:1] in 'aeiou' else 'a'} {kind}"
 
 
-def _recommend(problem, classifier=None, scanned: list | None = None) -> Recommendation:
-    plan = problem.config.plan
-    return most_robust_attitude(
-        problem,
-        samples=plan.samples,
-        starts=plan.starts,
-        evaluations=plan.evaluations,
-        workers=problem.config.scan.workers,
-        classifier=classifier,
-        scanned=scanned,
-    )
+__all__ = ["SpatialPlan", "plan_spatial", "plan_grid", "tangency_applies", "most_robust_attitude", "Recommendation"]

@@ -2,12 +2,17 @@
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 import pinocchio as pin
 from matplotlib.patches import Polygon, Wedge
 
 from ffsr_pin.model import attitude as att
 from ffsr_pin.plots import ADMISSIBLE_COLOR, INADMISSIBLE_COLOR, break_wraps, legend_below, new_figure
+
+if TYPE_CHECKING:
+    from ffsr_pin.problem import Problem
 
 
 def draw_path(ax, path, style: str = "k-", label: str = "path", **kwargs) -> None:
@@ -17,7 +22,7 @@ def draw_path(ax, path, style: str = "k-", label: str = "path", **kwargs) -> Non
     ax.annotate("B", path.end[:2], textcoords="offset points", xytext=(6, 4))
 
 
-def workspace_figure(problem, workspace):
+def workspace_figure(problem: Problem, workspace):
     """Fig. 4a: the PDW and PIW annuli about the CM, with the path A→B drawn on them."""
     figure, ax = new_figure(size=(6.0, 6.0))
     for a, b in workspace.pdw:
@@ -47,7 +52,7 @@ def workspace_figure(problem, workspace):
     return figure
 
 
-def singularity_curves_figure(problem, function, runs: dict):
+def singularity_curves_figure(problem: Problem, function, runs: dict):
     """Fig. 4b: S = 0 and S = ±S0 in (q1, q2), with the configuration curves of the given runs (label -> FollowResult)."""
     figure, ax = new_figure(size=(6.4, 5.6))
     grid = np.linspace(-np.pi, np.pi, 721)
@@ -75,7 +80,7 @@ def singularity_curves_figure(problem, function, runs: dict):
     return figure
 
 
-def _body_points(problem, joint_angles: np.ndarray, quaternion: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _body_points(problem: Problem, joint_angles: np.ndarray, quaternion: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(base origin, [joint 1, …, end-effector]) in the inertial plane [m], with the CM at the origin."""
     robot = problem.robot
     q = robot.pinocchio_configuration(joint_angles, quaternion)
@@ -88,7 +93,7 @@ def _body_points(problem, joint_angles: np.ndarray, quaternion: np.ndarray) -> t
     return data.oMi[1].translation[:2].copy(), np.array(chain)
 
 
-def snapshots_figure(problem, result, count: int = 7, title: str = ""):
+def snapshots_figure(problem: Problem, result, count: int = 7, title: str = ""):
     """Figs. 5/6: the arm and base at ``count`` instants along the path; a DS (point C) is marked."""
     figure, ax = new_figure(size=(6.4, 6.0))
     draw_path(ax, problem.path, "k:", label="desired path", lw=1)
@@ -115,7 +120,7 @@ def snapshots_figure(problem, result, count: int = 7, title: str = ""):
     return figure
 
 
-def time_histories_figure(problem, result, title: str = ""):
+def time_histories_figure(problem: Problem, result, title: str = ""):
     """Fig. 7: θ0, q1, q2 (a) and their rates (b) against time under the path's time law (eq 31)."""
     from ffsr_pin.analysis.dynamics import rates_in_time
 

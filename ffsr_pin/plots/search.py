@@ -2,16 +2,28 @@
 
 Planar robots: in the plane, on the PDW / PIW annuli (Fig. 4a, :mod:`ffsr_pin.analysis.workspace`: where S = 0
 can occur), with the body's box at the start. Spatial robots: the radial profile |r_E(σ)| of both paths over the
-PDW / PIW shells about the CM (:mod:`ffsr_pin.analysis.workspace_spatial`).
+PDW / PIW shells about the CM (:mod:`ffsr_pin.analysis.workspace_spatial`). The caller computes the workspace and
+the box; this module only draws.
 """
 
 from __future__ import annotations
+
+from typing import TYPE_CHECKING
 
 import numpy as np
 from matplotlib.patches import Polygon, Wedge
 
 from ffsr_pin.model import attitude as att
 from ffsr_pin.plots import ADMISSIBLE_COLOR, INADMISSIBLE_COLOR, legend_below, new_figure, plain
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
+    from ffsr_pin.analysis.workspace import Workspace as PlanarWorkspace
+    from ffsr_pin.analysis.workspace_spatial import SpatialWorkspace
+    from ffsr_pin.planners.keepout import BodyBox
+    from ffsr_pin.planners.search import SearchResult
+    from ffsr_pin.problem import Problem
 
 FOUND_COLOR = "tab:blue"
 
@@ -20,21 +32,23 @@ def _verdict(result) -> str:
     return "admissible" if result.admissible else "not admissible"
 
 
-def _configured(problem, result) -> str:
+def _configured(problem: Problem, result) -> str:
     """The legend of the configured path from the start."""
     name = "line A→B" if problem.path.kind == "line" else f"configured {problem.path.kind}"
     return f"{name} ({'admissible' if result.baseline['admissible'] else 'not admissible'})"
 
 
-def search_figure(problem, result):
-    """The figure for a :class:`~ffsr_pin.planners.search.SearchResult` on ``problem`` (the configured line)."""
-    return _planar(problem, result) if problem.robot.planar else _spatial(problem, result)
+def search_figure(
+    problem: Problem, result: SearchResult, workspace: PlanarWorkspace | SpatialWorkspace, body: BodyBox | None = None
+) -> Figure:
+    """The figure for a :class:`~ffsr_pin.planners.search.SearchResult` on ``problem`` (the configured line), over
+    the robot's ``workspace`` (planar or spatial, as the robot), with the base ``body``'s box at the start (planar)."""
+    if problem.robot.planar:
+        return _planar(problem, result, workspace, body)
+    return _spatial(problem, result, workspace)
 
 
-def _planar(problem, result):
-    from ffsr_pin.analysis.workspace import planar_workspace
-
-    workspace = planar_workspace(problem)
+def _planar(problem: Problem, result, workspace, body):
     figure, ax = new_figure(size=(6.4, 7.0))
     for a, b in workspace.pdw:
         ax.add_patch(
@@ -77,7 +91,7 @@ def _planar(problem, result):
     ax.plot(*waypoints[[0, -1]].T, "ks", ms=6)
     ax.annotate("A", waypoints[0], textcoords="offset points", xytext=(6, -12))
     ax.annotate("B", waypoints[-1], textcoords="offset points", xytext=(-14, 6))
-    _draw_body(ax, problem, result)
+    _draw_body(ax, problem, result, body)
     ax.plot([0], [0], "k+", ms=12, label="system CM")
     limit = 1.08 * workspace.reach[1]
     ax.set(xlim=(-limit, limit), ylim=(-limit, limit), aspect="equal", xlabel="x [m]", ylabel="y [m]")
@@ -93,12 +107,8 @@ def _planar(problem, result):
     return figure
 
 
-def _draw_body(ax, problem, result) -> None:
+def _draw_body(ax, problem, result, box) -> None:
     """The body's box at the start (its footprint in the plane), when the search had one."""
-    from ffsr_pin.planners.keepout import body_box
-    from ffsr_pin.problem import robot_urdf_text
-
-    box = body_box(problem.config, problem.robot, robot_urdf_text(problem.config))
     if box is None or not np.all(np.isfinite(result.joint_angles)):
         return
     corners = box.centre[:2] + box.half[:2] * np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]])
@@ -111,10 +121,7 @@ def _draw_body(ax, problem, result) -> None:
     )
 
 
-def _spatial(problem, result):
-    from ffsr_pin.analysis.workspace_spatial import spatial_workspace
-
-    workspace = spatial_workspace(problem)
+def _spatial(problem: Problem, result, workspace):
     figure, ax = new_figure(size=(7.0, 5.0))
     for a, b in workspace.pdw:
         ax.axhspan(a, b, color=INADMISSIBLE_COLOR, alpha=0.22, lw=0, label="DS locus: PDW shell (S = 0 possible)")

@@ -13,6 +13,7 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import matplotlib
 
@@ -23,6 +24,9 @@ import pinocchio as pin  # noqa: E402
 from ffsr_pin.model import attitude as att  # noqa: E402
 from ffsr_pin.model.so3 import rotation_vectors  # noqa: E402
 from ffsr_pin.plots import ADMISSIBLE_CMAP, ADMISSIBLE_COLOR, INADMISSIBLE_COLOR, legend_below, new_figure, plain, save  # noqa: E402
+
+if TYPE_CHECKING:
+    from ffsr_pin.problem import Problem
 
 
 def scan_figure(
@@ -138,7 +142,7 @@ def snapshots_figure(
     return save(figure, path)
 
 
-def motion_curves(problem, result) -> dict[str, np.ndarray]:
+def motion_curves(problem: Problem, result) -> dict[str, np.ndarray]:
     """Time histories of Fig. 10(a)–(e) under the path's time law (zero momentum: rates = d/dσ · dσ/dt)."""
     from ffsr_pin.analysis.dynamics import rates_in_time
 
@@ -160,7 +164,9 @@ def motion_curves(problem, result) -> dict[str, np.ndarray]:
     }
 
 
-def motion_figure(problem, result, path: str | Path | None = None, title: str = "Example 2: admissible motion"):
+def motion_figure(
+    problem: Problem, result, path: str | Path | None = None, title: str = "Example 2: admissible motion"
+):
     """Fig. 10(a)–(e): r_E [m], q [rad], x-y-z Euler angles [rad], q̇ [rad/s], ω0 (inertial) [rad/s] vs t [s]."""
     curves = motion_curves(problem, result)
     joints = problem.robot.dof
@@ -189,7 +195,7 @@ def motion_figure(problem, result, path: str | Path | None = None, title: str = 
     return figure if path is None else save(figure, path)  # the CLI writes the figure itself
 
 
-def workspace_figure(problem, workspace):
+def workspace_figure(problem: Problem, workspace):
     """The shells of a :class:`SpatialWorkspace` as bands of radius [m] (PIW green, PDW orange, the reach's
     bounds dashed) and the path's radius |r_E(σ)| [m] along σ ∈ [0, 1], drawn orange where it lies in the PDW."""
     figure, ax = new_figure(size=(7.0, 4.8))

@@ -20,11 +20,17 @@ import importlib.metadata
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ffsr_pin.errors import FfsrError
 from ffsr_pin.model import attitude as att
+
+if TYPE_CHECKING:
+    from ffsr_pin.analysis.scan import ScanResult
+    from ffsr_pin.planners.base import Plan, Recommended
+    from ffsr_pin.problem import Problem
 
 CONFIDENCE = 0.95
 """Confidence level of the admissible fraction's interval."""
@@ -57,11 +63,12 @@ class Study:
 
     config_path: Path
     config_text: str
-    problem: object
+    problem: Problem
     robot_info: dict
-    plan: object
+    plan: Plan | None
+    """None where the plan's method holds on straight lines only (``plan_json`` then says so)."""
     plan_json: dict
-    scan: object
+    scan: ScanResult
     admissible_fraction: float
     fraction_interval: tuple[float, float]
     recommended: Start
@@ -112,14 +119,14 @@ def _same_attitude(a, b) -> bool:
     return bool(abs(abs(float(a @ b)) - 1.0) < 1e-9)
 
 
-def _robustness_deg(start: Start, plan_json: dict, scan_json: dict) -> float | None:
+def _robustness_deg(start: Start, recommended: Recommended | None, scan: ScanResult) -> float | None:
     """``robustness_deg`` of the recommended start, when the plan or the scan result carries it for that start.
 
-    A plan gives it in ``recommended``; a scan at its top level, for the sample in ``robustness_centre``.
+    A plan gives it with its ``recommended`` start; a scan for its best sample (``robustness_centre``).
     """
-    recommended = plan_json.get("recommended") or {}
-    if recommended.get("robustness_deg") is not None:
-        return float(recommended["robustness_deg"])
+    if recommended is not None and recommended.robustness_deg is not None:
+        return recommended.robustness_deg
+    scan_json = scan.to_json()
     if scan_json.get("robustness_deg") is None:
         return None
     centre = scan_json.get("robustness_centre") or {}
@@ -132,25 +139,16 @@ def _robustness_deg(start: Start, plan_json: dict, scan_json: dict) -> float | N
     return float(scan_json["robustness_deg"]) if _same_attitude(quaternion, start.quaternion) else None
 
 
-def _recommended(problem, plan_json: dict, scan) -> Start:
+def _recommended(problem: Problem, plan: Plan | None, scan: ScanResult) -> Start:
     """The plan's recommended start if it has one, else the scan's sample with the largest min |measure|."""
     planar = problem.robot.planar
-    recommended = plan_json.get("recommended")
-    if recommended and "theta0_deg" in recommended:  # planar: the middle of the widest admissible interval
+    recommended = None if plan is None else plan.recommended
+    if recommended is not None:  # planar: the middle of the widest admissible interval, its |S| not yet known
         start = Start(
-            "middle of the widest admissible θ0 interval (ffsr plan)",
-            att.planar_quaternion(np.radians(recommended["theta0_deg"])),
-            None,
-            float("nan"),
-            None,
-            planar,
-        )
-    elif recommended:
-        start = Start(
-            "most robust start of ffsr plan",
-            np.asarray(recommended["initial_quaternion"], dtype=float),
-            np.asarray(recommended["initial_q"], dtype=float),
-            float(recommended["min_abs_measure"]),
+            recommended.how,
+            recommended.quaternion,
+            recommended.joint_angles,
+            float("nan") if recommended.min_abs_measure is None else recommended.min_abs_measure,
             None,
             planar,
         )
@@ -169,7 +167,7 @@ def _recommended(problem, plan_json: dict, scan) -> Start:
             None,
             planar,
         )
-    start.robustness_deg = _robustness_deg(start, plan_json, scan.to_json())
+    start.robustness_deg = _robustness_deg(start, recommended, scan)
     return start
 
 
@@ -196,7 +194,7 @@ def _worst_order(scan) -> list:
     return sorted(followed, key=lambda s: (s.min_abs_measure, s.stop_fraction))
 
 
-def _follow(problem, sample) -> object:
+def _follow(problem: Problem, sample) -> object:
     return problem.follower.follow(sample.joint_angles, sample.quaternion)
 
 
@@ -217,8 +215,8 @@ def run_study(
     the meshcat scene (with the robot's meshes, the largest part of the page for a robot such as the UR5).
     """
     from ffsr_pin.analysis.scan import scan_attitudes, scan_theta0
-    from ffsr_pin.cli.core import robot_summary
     from ffsr_pin.config import load_config
+    from ffsr_pin.model.robot import robot_summary
     from ffsr_pin.model.so3 import so3_grid
     from ffsr_pin.problem import Problem
     from ffsr_pin.viz import Run, scene_html
@@ -264,7 +262,7 @@ def run_study(
     admissible_count = int(sum(s.admissible for s in scan.samples))
     lap("scan")
 
-    recommended = _recommended(problem, plan_json, scan)
+    recommended = _recommended(problem, plan, scan)
     joint_angles = (
         recommended.joint_angles
         if recommended.joint_angles is not None

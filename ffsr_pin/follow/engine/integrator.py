@@ -47,6 +47,7 @@ from ffsr_pin.follow.engine.orientation import PIECEWISE_CONSTANT_MODES, Orienta
 from ffsr_pin.follow.engine.rates import BatchModel, BatchTerms, quaternion_rates, rotation_matrices
 from ffsr_pin.follow.nullspace import gradient_configurations, log_gradient
 from ffsr_pin.model.pointing import margins_deg
+from ffsr_pin.model.robot import beyond_joint_limits
 from ffsr_pin.paths.batched import BatchedPaths, SharedPath
 
 ENGINE_TOLERANCES = dict(rtol=1e-6, atol=1e-8)
@@ -429,7 +430,7 @@ class BatchFollower:
         return f0, g, np.minimum(np.minimum(100 * h0, h1), np.maximum(span, 1e-6))
 
     def _limit_excess(self, Q: np.ndarray) -> np.ndarray:
-        return np.maximum(0.0, np.max(np.maximum(self.bm.lower - Q, Q - self.bm.upper), axis=-1))
+        return np.maximum(0.0, np.max(beyond_joint_limits(self.bm.model, Q), axis=-1))
 
     def _dense(self, y: np.ndarray, h: np.ndarray, coefficients: np.ndarray, theta: np.ndarray) -> np.ndarray:
         """The dense output y(λ_old + θ h) for each sample (θ (M,))."""

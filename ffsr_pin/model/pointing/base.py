@@ -109,5 +109,5 @@ class PointingConstraint(ABC):
         return hash((type(self).__name__, self.name, tuple(self.body_axis), tuple(self.direction), self.limit_deg))
 
 
-def _vector_text(v: np.ndarray) -> str:
+def vector_text(v: np.ndarray) -> str:
     return "[" + ", ".join(f"{x:.4g}" for x in v) + "]"

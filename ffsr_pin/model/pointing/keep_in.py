@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from ffsr_pin.model.pointing.base import PointingConstraint, _vector_text
+from ffsr_pin.model.pointing.base import PointingConstraint, vector_text
 
 
 @dataclass(frozen=True, eq=False)
@@ -17,4 +17,4 @@ class KeepIn(PointingConstraint):
         return self.limit_deg - angle_deg
 
     def describe(self) -> str:
-        return f"{self.name}: body axis {_vector_text(self.body_axis)} within {self.limit_deg:g}° of {_vector_text(self.direction)}"
+        return f"{self.name}: body axis {vector_text(self.body_axis)} within {self.limit_deg:g}° of {vector_text(self.direction)}"

@@ -1,0 +1,183 @@
+"""Beyond the paper: the most robust start, the one on the configured branch whose smallest |S| along the whole path
+is largest.
+
+:func:`most_robust_attitude` takes the best samples of an SO(3) scan (:mod:`ffsr_pin.model.so3`) and refines them
+by a batched pattern search on rotation-vector perturbations (a compass search, :func:`pattern_search`); its
+robustness radius (:mod:`ffsr_pin.analysis.robustness`) says how exactly it must be set. Under pointing limits the
+search keeps its motion away from the cones' edges (:func:`sample_robustness`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from ffsr_pin.model import attitude as att
+from ffsr_pin.model.so3 import so3_grid
+
+if TYPE_CHECKING:
+    from ffsr_pin.problem import Problem
+
+
+@dataclass
+class Recommendation:
+    """The start on the configured branch that maximises the smallest |S| along the whole path, and its
+    robustness radius (see :mod:`ffsr_pin.analysis.robustness`)."""
+
+    initial_q: np.ndarray
+    initial_quaternion: np.ndarray
+    min_abs_measure: float
+    admissible: bool
+    evaluations: int
+    scan_best: float
+    robustness: object = None
+    pointing: list = field(default_factory=list)
+    """Each pointing cone's smallest margin along the recommended motion (:class:`~ffsr_pin.follow.accurate.PointingMargin`)."""
+
+    def to_json(self) -> dict:
+        return {
+            "initial_q": [float(x) for x in self.initial_q],
+            "initial_quaternion": [float(x) for x in self.initial_quaternion],
+            "min_abs_measure": self.min_abs_measure,
+            "admissible": self.admissible,
+            "evaluations": self.evaluations,
+            "scan_best_min_abs_measure": self.scan_best,
+            **({} if self.robustness is None else self.robustness.to_json()),
+            **({"pointing": [p.to_json() for p in self.pointing]} if self.pointing else {}),
+        }
+
+
+POINTING_PADDING_DEG = 5.0
+"""Under pointing limits, a start whose motion comes closer than this [deg] to a cone's edge counts as
+proportionally less robust (min |S| times margin / padding): min |S| alone put the recommended start on the edge."""
+
+
+def sample_robustness(sample) -> float:
+    """What the robust start maximises, read off a scan sample (a :class:`~ffsr_pin.analysis.classify.ScanSample`): min |S|
+    along A → B on the configured branch, scaled down under pointing limits where the motion passes within
+    ``POINTING_PADDING_DEG`` of a cone's edge; 0 if S changed sign; when the path fails, −(1 − stop fraction),
+    so that the search is pulled towards runs that get further."""
+    if sample.reached:
+        if not sample.admissible:
+            return 0.0
+        if sample.pointing_margin_deg is None:
+            return sample.min_abs_measure
+        return sample.min_abs_measure * min(1.0, sample.pointing_margin_deg / POINTING_PADDING_DEG)
+    return -(1.0 - float(np.nan_to_num(sample.stop_fraction, nan=0.0)))
+
+
+POOL_SAMPLES = 512
+"""The robust start's SO(3) scan uses the process pool above this many samples."""
+SEARCH_RADIUS = 0.05
+"""First step [rad] of the pattern search around each start (the old simplex's size)."""
+SEARCH_DIRECTIONS = 12
+"""Rotation directions tried per pattern-search iteration."""
+
+
+def pattern_search(
+    evaluate, centres: np.ndarray, values: np.ndarray, evaluations: int
+) -> tuple[np.ndarray, np.ndarray, int]:
+    """Maximise ``evaluate`` over SO(3) from several starts in lockstep: a compass search on rotation vectors.
+
+    Each iteration tries ``SEARCH_DIRECTIONS`` rotations of the current step about every start still
+    searching (one batch); a start moves to the best one if it improves, else halves its step. A start stops
+    when its step falls below 1e-4 rad or it has spent ``evaluations``.
+    """
+    from ffsr_pin.analysis.robustness import rotate, sphere_directions
+
+    directions = sphere_directions(SEARCH_DIRECTIONS)
+    best, best_value = centres.copy(), values.copy()
+    step = np.full(len(centres), SEARCH_RADIUS)
+    spent = np.zeros(len(centres), dtype=int)
+    count = 0
+    while True:
+        active = np.flatnonzero((step > 1e-4) & (spent + SEARCH_DIRECTIONS <= evaluations))
+        if not active.size:
+            return best, best_value, count
+        trial = np.vstack([rotate(best[k], step[k] * directions) for k in active])
+        scores = evaluate(trial).reshape(active.size, SEARCH_DIRECTIONS)
+        count += trial.shape[0]
+        spent[active] += SEARCH_DIRECTIONS
+        for i, k in enumerate(active):
+            j = int(np.argmax(scores[i]))
+            if scores[i, j] > best_value[k]:
+                best[k], best_value[k] = trial[i * SEARCH_DIRECTIONS + j], scores[i, j]
+            else:
+                step[k] *= 0.5
+
+
+def robust_start_classifier(problem: Problem, samples: int, workers: int = 0, radius: bool = True):
+    """The :class:`~ffsr_pin.analysis.scan.Classifier` of :func:`most_robust_attitude`: a pool pays off for a large scan,
+    or for the radius's rounds of shells; its start-up costs more than a small scan on one core."""
+    from ffsr_pin.analysis.scan import Classifier
+
+    return Classifier(problem, workers if samples > POOL_SAMPLES or radius else 1)
+
+
+def most_robust_attitude(
+    problem: Problem,
+    samples: int = 128,
+    starts: int = 2,
+    evaluations: int = 60,
+    workers: int = 0,
+    radius: bool = True,
+    classifier=None,
+    scanned: list | None = None,
+) -> Recommendation:
+    """Maximise min |S| over SO(3): the best ``starts`` of an SO(3) scan, refined by a batched pattern search.
+
+    ``radius``: also the robustness radius of the result (:mod:`ffsr_pin.analysis.robustness`). ``classifier``: a
+    :func:`robust_start_classifier` to use (else one is started and closed here); ``scanned``: the samples
+    of its scan of ``so3_grid(samples)``, if already classified.
+    """
+    from ffsr_pin.analysis.scan import ScanResult, best_robustness
+
+    if classifier is None:
+        with robust_start_classifier(problem, samples, workers, radius) as own:
+            return most_robust_attitude(problem, samples, starts, evaluations, workers, radius, own)
+    scanned = classifier(so3_grid(samples)) if scanned is None else scanned
+    ranked = sorted(scanned, key=lambda s: -s.min_abs_measure if s.admissible else np.inf)
+    centres = np.array([s.quaternion for s in ranked[:starts]])
+    values = np.array([sample_robustness(s) for s in ranked[:starts]])
+
+    def evaluate(quaternions: np.ndarray) -> np.ndarray:  # each iteration's few trials, split over the pool
+        return np.array([sample_robustness(s) for s in classifier(quaternions, smallest_chunk=SEARCH_DIRECTIONS)])
+
+    best, best_values, count = pattern_search(evaluate, centres, values, evaluations)
+    best_quat = att.normalised(best[int(np.argmax(best_values))])
+    if best_quat[3] > 0:
+        best_quat = -best_quat
+    final = problem.follow_from_attitude(best_quat)  # the configured (accurate) tolerances
+    recommendation = Recommendation(
+        initial_q=final.start.joint_angles,
+        initial_quaternion=best_quat,
+        min_abs_measure=final.min_abs_measure,
+        admissible=final.admissible,
+        evaluations=count + samples + len(centres),
+        scan_best=float(ranked[0].min_abs_measure),
+        pointing=final.pointing,
+    )
+    if radius and final.admissible:
+        from ffsr_pin.analysis.classify import ScanSample
+
+        centre = ScanSample(best_quat, True, True, final.min_abs_measure, 1.0, "reached", final.start.joint_angles)
+        result = ScanResult(scanned + [centre], problem.config.singularity.measure, problem.config.singularity.margin)
+        recommendation.robustness = best_robustness(classifier, result, planar=False, centre=centre)
+    return recommendation
+
+
+def recommend_robust_start(problem: Problem, classifier=None, scanned: list | None = None) -> Recommendation:
+    """:func:`most_robust_attitude` with the configuration's ``plan:`` settings (samples, starts, evaluations) and
+    ``scan.workers``; ``classifier`` and ``scanned`` as there."""
+    plan = problem.config.plan
+    return most_robust_attitude(
+        problem,
+        samples=plan.samples,
+        starts=plan.starts,
+        evaluations=plan.evaluations,
+        workers=problem.config.scan.workers,
+        classifier=classifier,
+        scanned=scanned,
+    )

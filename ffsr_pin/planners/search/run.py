@@ -1,0 +1,298 @@
+"""The search itself: CMA-ES over the candidates, then the per-sample follower's verdict on the best of them."""
+
+from __future__ import annotations
+
+import sys
+import time
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from ffsr_pin.errors import FfsrError, InputValueError
+from ffsr_pin.model import attitude as att
+from ffsr_pin.model.pointing import margins_deg
+from ffsr_pin.model.reach import arm_reach, check_path_in_reach, halton_joint_angles
+from ffsr_pin.paths.batched import BATCHED_TYPES
+from ffsr_pin.planners.keepout import KeepOut, body_box, trajectory_clearance
+from ffsr_pin.planners.search.pool import GenerationScorer
+from ffsr_pin.planners.search.result import SearchResult
+from ffsr_pin.planners.search.scorer import Scores, check_engine, decode
+from ffsr_pin.planners.search.settings import SearchSettings, SearchSpec
+from ffsr_pin.planners.search.shells import piw_waypoints
+from ffsr_pin.problem import build_follower, robot_urdf_text
+
+if TYPE_CHECKING:
+    from ffsr_pin.analysis.robustness import RobustnessRadius
+    from ffsr_pin.problem import Problem
+
+ROOM_SAMPLES = 512
+"""Joint configurations (a Halton sequence) at which the end-effector is looked for outside the keep-out volume."""
+VERIFIED = 8
+"""Best candidates followed again by the per-sample follower, best first, until one is admissible."""
+SIGMA_FRACTION = 0.3
+"""CMA-ES's initial step: this fraction of the line's length for the waypoints."""
+ATTITUDE_SIGMA = 1.0
+"""[rad] CMA-ES's initial step of the start attitude (θ0, or the rotation vector)."""
+
+
+def make_spec(problem: Problem, settings: SearchSettings, quaternion: np.ndarray) -> SearchSpec:
+    """The search's description, after the checks of bad input (A and B out of reach are refused when the
+    problem is built; here: the settings, a keep-out volume that leaves no room)."""
+    settings.check()
+    check_engine(problem.follower, problem.config.source)
+    start, end = np.asarray(problem.path.start, dtype=float), np.asarray(problem.path.end, dtype=float)
+    line_length = float(np.linalg.norm(end - start))  # the straight line AB, whatever path is configured
+    if line_length < 1e-9:
+        raise InputValueError(
+            f"the path starts and ends at {np.round(start, 4).tolist()}: a search needs A and B apart"
+        )
+    reach = arm_reach(problem.follower.mm)
+    box = body_box(problem.config, problem.robot, robot_urdf_text(problem.config))
+    joint_angles = None
+    if not settings.any_attitude:
+        joint_angles = problem.start_joint_angles(quaternion)
+        pointing = problem.follower.pointing
+        margins = margins_deg(pointing, att.rotation_matrix(quaternion)[None])[0]
+        if margins.size and margins.min() < 0.0:  # the attitude at A is the start of every path
+            c = int(np.argmin(margins))
+            raise InputValueError(
+                f"the start attitude breaks the pointing limit {pointing[c].name!r} by {-margins[c]:.3g}°, so no path "
+                "from it is admissible; start from another attitude, or search the attitude too",
+                option="attitude",
+            )
+    if box is not None:
+        keep_out = KeepOut(problem.robot, box, settings.clearance)
+        samples = halton_joint_angles(problem.robot.dof, ROOM_SAMPLES)
+        if np.all(keep_out.penetration(samples) > 0.0):
+            raise InputValueError(
+                f"clearance {settings.clearance:g} m leaves no room: the body's box ({box.source}) grown by it "
+                f"holds the end-effector at every one of {ROOM_SAMPLES} joint configurations; give a smaller clearance"
+            )
+        if joint_angles is not None:
+            depth = float(keep_out.penetration(joint_angles[None])[0])
+            if depth > 0.0:
+                raise InputValueError(
+                    f"clearance {settings.clearance:g} m leaves no room at A: the end-effector starts "
+                    f"{settings.clearance - depth:.4g} m from the body's box ({box.source}); give a smaller clearance"
+                )
+    measure_at_start = abs(problem.follower.measure(joint_angles)) if joint_angles is not None else 1.0
+    scale = abs(problem.follower.margin) or measure_at_start or 1.0
+    return SearchSpec(
+        problem.config,
+        settings,
+        start,
+        end,
+        joint_angles,
+        np.asarray(quaternion, dtype=float),
+        reach,
+        box,
+        line_length,
+        float(scale),
+        problem.robot.planar,
+    )
+
+
+def search_path(
+    problem: Problem, quaternion: np.ndarray, settings: SearchSettings, progress: bool = True
+) -> SearchResult:
+    """Search a path from A to B admissible from ``quaternion`` (or from a searched start, ``any_attitude``)."""
+    import cma
+
+    started = time.perf_counter()
+    spec = make_spec(problem, settings, quaternion)
+    K, d = settings.waypoints, spec.start.size
+    x0 = piw_waypoints(problem, spec.start + np.outer(np.arange(1, K + 1) / (K + 1), spec.end - spec.start)).ravel()
+    stds = np.ones(K * d)
+    if settings.any_attitude:
+        extra = np.array([att.planar_angle(spec.quaternion)]) if spec.planar else np.zeros(3)
+        x0 = np.concatenate([x0, extra])
+        stds = np.concatenate([stds, np.full(extra.size, ATTITUDE_SIGMA / (SIGMA_FRACTION * spec.line_length))])
+    sigma0 = SIGMA_FRACTION * spec.line_length
+    options = {
+        "seed": settings.seed,
+        "popsize": settings.population,
+        "verbose": -9,
+        "CMA_stds": list(stds),
+        "maxfevals": settings.evaluations,
+        "tolfun": 1e-9,
+        "tolx": 1e-9 * spec.line_length,
+    }
+    es = cma.CMAEvolutionStrategy(x0, sigma0, options)
+    archive_x, archive = [], []
+    used = generations = 0
+    bar = _progress(settings.evaluations, progress)
+    try:
+        with GenerationScorer(spec) as scorer:
+            while used < settings.evaluations and not es.stop():
+                X = np.array(es.ask())
+                take = min(len(X), settings.evaluations - used)
+                scores = scorer(X[:take])
+                used += take
+                generations += 1
+                archive_x.append(X[:take])
+                archive.append(scores)
+                if take == len(X):
+                    es.tell(list(X), list(-scores.score))  # CMA-ES minimises
+                best = max(float(np.max(a.score)) for a in archive)
+                found = sum(int(a.admissible.sum()) for a in archive)
+                bar.update(take)
+                bar.set_postfix_str(f"best score {best:+.3f}, admissible candidates {found}")
+        bar.close()
+    except BaseException:
+        bar.close()
+        raise
+    X = np.concatenate(archive_x)
+    scores = Scores.concatenate(archive)
+    result = _verify(problem, spec, X, scores, used, generations, started)
+    result.stopped = "budget" if used >= settings.evaluations else "converged (" + ", ".join(es.stop()) + ")"
+    if settings.any_attitude and result.admissible:
+        result.robustness = start_robustness(problem, result, settings.workers)
+    return result
+
+
+def _verify(
+    problem: Problem, spec: SearchSpec, X: np.ndarray, scores: Scores, used: int, generations: int, started: float
+) -> SearchResult:
+    """Follow the best candidates again with the per-sample follower; the first admissible one is the answer."""
+    settings = spec.settings
+    order = np.argsort(-scores.score, kind="stable")
+    candidates = [k for k in order if scores.admissible[k]][:VERIFIED] or [int(order[0])]
+    if int(order[0]) not in candidates:
+        candidates.append(int(order[0]))
+    points, quaternions = decode(spec, X)
+    keep_out = None if spec.box is None else KeepOut(problem.robot, spec.box, settings.clearance)
+    names = ["path.points[0]"] + [f"path.points[{k}]" for k in range(1, points.shape[1])]
+    chosen = None
+    for tried, k in enumerate(candidates, start=1):
+        outcome = follow_candidate(problem, spec, points[k], quaternions[k], keep_out, names)
+        if chosen is None or (outcome["admissible"] and not chosen[1]["admissible"]):
+            chosen = (k, outcome, tried)
+        if outcome["admissible"]:
+            break
+    k, outcome, tried = chosen
+    baseline = {
+        "type": problem.path.kind,
+        "length": problem.path.length,
+        "admissible": False,
+        "min_abs_measure": float("nan"),
+        "stop_reason": outcome["stop_reason"],
+        "singular_point": None,
+    }
+    if np.all(np.isfinite(outcome["joint_angles"])):  # the configured path from the same start
+        line = problem.follower.follow(outcome["joint_angles"], quaternions[k])
+        baseline.update(
+            admissible=bool(line.admissible),
+            min_abs_measure=float(line.min_abs_measure),
+            stop_reason=line.stop_reason,
+            singular_point=None if line.singular_point is None else [float(v) for v in line.singular_point],
+        )
+    return SearchResult(
+        path=outcome["path"],
+        quaternion=quaternions[k],
+        joint_angles=outcome["joint_angles"],
+        planar=spec.planar,
+        measure=problem.follower.measure_name,
+        margin_value=float(problem.follower.margin),
+        admissible=outcome["admissible"],
+        min_abs_measure=outcome["min_abs_measure"],
+        reached=outcome["reached"],
+        stop_reason=outcome["stop_reason"],
+        rejected=outcome["rejected"],
+        line_length=spec.line_length,
+        evaluations=used,
+        generations=generations,
+        seconds=time.perf_counter() - started,
+        engine_score=float(scores.score[k]),
+        engine_admissible=bool(scores.admissible[k]),
+        clearance_m=outcome["clearance_m"],
+        pointing_margin_deg=outcome["pointing_margin_deg"],
+        baseline=baseline,
+        settings=settings,
+        keep_out=None if spec.box is None else spec.box.source,
+        verified=tried,
+    )
+
+
+def follow_candidate(
+    problem: Problem,
+    spec: SearchSpec,
+    points: np.ndarray,
+    quaternion: np.ndarray,
+    keep_out: KeepOut | None,
+    names: list[str],
+) -> dict:
+    """One candidate followed by the per-sample follower (the configuration's accurate tolerances), with the
+    exact reach check of its curve and its clearance from the body along the trajectory."""
+    path = BATCHED_TYPES[spec.settings.kind](points[None], float(spec.config.path.duration)).path(0)
+    out = {
+        "path": path,
+        "admissible": False,
+        "min_abs_measure": float("nan"),
+        "reached": False,
+        "clearance_m": None,
+        "rejected": None,
+        "pointing_margin_deg": None,
+        "joint_angles": spec.joint_angles,
+        "stop_reason": "out_of_reach",
+    }
+    try:
+        check_path_in_reach(path, spec.reach, names)
+        joint_angles = spec.joint_angles if spec.joint_angles is not None else problem.start_joint_angles(quaternion)
+        out["joint_angles"] = joint_angles
+        follower = build_follower(problem.config, problem.robot, path, None, {})
+        result = follower.follow(joint_angles, quaternion)
+    except FfsrError as error:
+        out["stop_reason"] = out["rejected"] = error.reason
+        if out["joint_angles"] is None:
+            out["joint_angles"] = np.full(problem.robot.dof, np.nan)
+        return out
+    clearance = None if keep_out is None else trajectory_clearance(keep_out, result.joint_angles)
+    length_ok = path.length <= spec.settings.max_length_ratio * spec.line_length * (1.0 + 1e-9)
+    clear = clearance is None or clearance >= spec.settings.clearance
+    rejected = (
+        None
+        if result.admissible and length_ok and clear
+        else "inside_margin"
+        if result.reached and not result.admissible
+        else result.stop_reason
+        if not result.admissible
+        else "too_long"
+        if not length_ok
+        else "keep_out"
+    )
+    out.update(
+        admissible=rejected is None,
+        min_abs_measure=float(result.min_abs_measure),
+        rejected=rejected,
+        reached=bool(result.reached),
+        clearance_m=clearance,
+        stop_reason=result.stop_reason,
+        pointing_margin_deg=min((p.min_margin_deg for p in result.pointing), default=None),
+    )
+    return out
+
+
+def start_robustness(problem: Problem, result: SearchResult, workers: int = 1) -> RobustnessRadius:
+    """The robustness radius δ [deg] of the found start on the found path (:mod:`ffsr_pin.analysis.robustness`):
+    every attitude within δ of it is admissible on that path (judged by the batched engine, as a scan's)."""
+    from ffsr_pin.analysis.robustness import robustness_radius
+    from ffsr_pin.analysis.scan import Classifier
+    from ffsr_pin.config import parse_config
+
+    raw = dict(problem.config.raw)
+    raw["path"] = {
+        "type": result.path.kind,
+        "points": result.path.describe()["points"],
+        "duration": result.path.duration,
+    }
+    config = parse_config(raw, problem.config.source, problem.config.folder)
+    with Classifier(config, workers) as classifier:
+        return robustness_radius(
+            classifier.admissible, result.quaternion, problem.robot.planar, centre_admissible=result.admissible
+        )
+
+
+def _progress(total: int, enabled: bool):
+    from tqdm import tqdm
+
+    return tqdm(total=total, desc="search", unit="path", file=sys.stderr, disable=not enabled, leave=False)

@@ -1,0 +1,167 @@
+"""The score of a candidate path: its smallest margin along the motion, in tiers (see the package docstring).
+
+A candidate that is followed to B is scored by its smallest margins, in units of |S0| and of 10° for the pointing
+cones, minus the length penalty. Every other outcome falls in a lower, named tier (:class:`ScoreTier`), so that
+CMA-ES ranks a candidate that reaches B above one that stops, and one that stops above one that cannot start.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from ffsr_pin.analysis.classify import scan_problem
+from ffsr_pin.errors import InputValueError
+from ffsr_pin.follow.engine import supports
+from ffsr_pin.follow.ik.batched import batch_start_joint_angles
+from ffsr_pin.model import attitude as att
+from ffsr_pin.paths.batched import BATCHED_TYPES
+from ffsr_pin.planners.keepout import KeepOut, KeepOutFollower
+from ffsr_pin.planners.search.settings import SearchSpec
+
+POINTING_SCALE_DEG = 10.0
+"""[deg] a pointing margin this large counts as much as a measure margin of |S0|."""
+LENGTH_WEIGHT = 10.0
+REACH_SAMPLES = 64
+"""Points per candidate at which its distance from the CM is checked against the reach during the search."""
+REACH_SLACK = 1e-3
+"""[m] the sampled reach check keeps this far inside the shell, so the exact check of the answer passes."""
+
+
+class ScoreTier:
+    """The scores of candidates that are not followed to B, each tier below the next; the excess of each is
+    subtracted from its tier, so that CMA-ES still sees which way is better inside a tier."""
+
+    DEGENERATE = -10.0
+    """Two consecutive waypoints coincide: no path to follow."""
+    OUT_OF_REACH = -5.0
+    """The curve leaves the reach: this minus how far [m] over the line's length."""
+    NO_MEASURE = -3.0
+    """The run gave no min |S| (no start on the configured branch, or a singular one)."""
+    STOPPED = -1.0
+    """At most this when the motion stops before B, minus the shortfall (1 − stop fraction)."""
+    JOINT_LIMITS = -1.0
+    """Added to the score (at most 0) when the motion leaves the joint limits or enters the body's keep-out
+    volume, with minus the excess [m] over the line's length."""
+
+
+@dataclass
+class Scores:
+    """The outcome of a batch of candidates (each array (B,))."""
+
+    score: np.ndarray
+    admissible: np.ndarray
+    min_abs_measure: np.ndarray
+    length: np.ndarray
+
+    @classmethod
+    def concatenate(cls, parts: list[Scores]) -> Scores:
+        return cls(
+            *(
+                np.concatenate([getattr(p, name) for p in parts])
+                for name in ("score", "admissible", "min_abs_measure", "length")
+            )
+        )
+
+
+class CandidateScorer:
+    """Scores candidate decision vectors (B, D) with the batched engine (one process's model and data)."""
+
+    def __init__(self, spec: SearchSpec) -> None:
+        self.spec = spec
+        self.problem = scan_problem(spec.config)
+        follower = self.problem.follower
+        check_engine(follower, spec.config.source)
+        keep_out = None if spec.box is None else KeepOut(self.problem.robot, spec.box, spec.settings.clearance)
+        self.engine = KeepOutFollower(follower, keep_out)
+        self.margin = abs(follower.margin)
+        self.duration = float(spec.config.path.duration)
+
+    def __call__(self, X: np.ndarray) -> Scores:
+        spec, settings = self.spec, self.spec.settings
+        X = np.atleast_2d(np.asarray(X, dtype=float))
+        B = X.shape[0]
+        points, quaternions = decode(spec, X)
+        score = np.full(B, ScoreTier.DEGENERATE)
+        admissible = np.zeros(B, dtype=bool)
+        min_abs = np.full(B, np.nan)
+        length = np.full(B, np.nan)
+        chords = np.linalg.norm(np.diff(points, axis=1), axis=2).min(axis=1)
+        ok = chords > 1e-6 * spec.line_length
+        if not ok.any():
+            return Scores(score, admissible, min_abs, length)
+        paths = BATCHED_TYPES[settings.kind](points[ok], self.duration)
+        rows = np.flatnonzero(ok)
+        length[rows] = paths.lengths()
+        radii = np.linalg.norm(paths.samples(REACH_SAMPLES), axis=2)
+        outside = np.max(
+            np.maximum(spec.reach.inner + REACH_SLACK - radii, radii - spec.reach.outer + REACH_SLACK), axis=1
+        )
+        outside = np.maximum(outside, 0.0)
+        score[rows] = ScoreTier.OUT_OF_REACH - outside / spec.line_length
+        inside = outside == 0.0
+        if spec.joint_angles is not None:
+            Q0 = np.tile(spec.joint_angles, (B, 1))
+        else:
+            found = batch_start_joint_angles(self.problem, quaternions, self.engine.bm)
+            Q0 = np.array([np.full(self.engine.n, np.nan) if q is None else q for q in found])
+            inside &= np.all(np.isfinite(Q0[rows]), axis=1)
+        follow = rows[inside]
+        if follow.size:
+            result = self.engine.follow(
+                Q0[follow],
+                quaternions[follow],
+                paths=BATCHED_TYPES[settings.kind](points[follow], self.duration),
+                stop_at_margin=False,
+                stop_at_pointing=False,
+            )  # every margin over the whole motion
+            s = (result.min_abs_measure - self.margin) / spec.scale
+            s = np.where(np.isnan(s), ScoreTier.NO_MEASURE, s)
+            missed = ~result.reached
+            s = np.where(missed, np.minimum(s, ScoreTier.STOPPED) - (1.0 - np.nan_to_num(result.stop_fraction)), s)
+            if result.pointing_min_deg.size:
+                s = np.minimum(s, result.pointing_min_deg.min(axis=1) / POINTING_SCALE_DEG)
+            limit = result.joint_limit_violation
+            s = np.where(limit > 0.0, np.minimum(s, 0.0) + ScoreTier.JOINT_LIMITS - limit / spec.line_length, s)
+            excess = np.maximum(length[follow] / spec.line_length - settings.max_length_ratio, 0.0)
+            score[follow] = s - LENGTH_WEIGHT * excess
+            admissible[follow] = result.admissible & (excess == 0.0)
+            min_abs[follow] = result.min_abs_measure
+        return Scores(score, admissible, min_abs, length)
+
+
+def check_engine(follower, source: str) -> None:
+    """An InputValueError naming the configuration's key when the search cannot score its candidates: a 6-D task
+    (``path.orientation``: the candidates are positions only, and their orientation profiles are not batched over
+    paths) or damped least squares (``singularity.damping``: the margin is read on exact rates). Checked before
+    any worker starts, so that the refusal is one line, not a broken process pool."""
+    if follower.mm.orientation_task:
+        key = "path.orientation (a 6-D pose task; the search moves the position only: remove it)"
+    elif follower.damping:
+        key = f"singularity.damping {follower.damping:g} (the search needs exact rates: set it to 0)"
+    elif not supports(follower):
+        key = "this configuration"
+    else:
+        return
+    raise InputValueError(
+        f"{source}: the search follows its candidates with the batched engine, which does not take {key}"
+    )
+
+
+def decode(spec: SearchSpec, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(waypoints (B, K + 2, d) [m], start attitudes (B, 4)) of decision vectors (B, D)."""
+    X = np.atleast_2d(np.asarray(X, dtype=float))
+    K, d, B = spec.settings.waypoints, spec.start.size, X.shape[0]
+    interior = X[:, : K * d].reshape(B, K, d)
+    points = np.concatenate(
+        [np.broadcast_to(spec.start, (B, 1, d)), interior, np.broadcast_to(spec.end, (B, 1, d))], axis=1
+    )
+    if not spec.settings.any_attitude:
+        return points, np.tile(spec.quaternion, (B, 1))
+    extra = X[:, K * d :]
+    if spec.planar:
+        return points, np.array([att.planar_quaternion(theta) for theta in extra[:, 0]])
+    rotations = Rotation.from_rotvec(extra) * Rotation.from_quat(spec.quaternion)
+    return points, rotations.as_quat()
