@@ -386,7 +386,7 @@ def test_recommended_start_under_the_cone_keeps_it_at_every_sample(coned1, plan1
 
 def test_spatial_recommendation_keeps_the_cone(coned2):
     """The most robust start of a small SO(3) search under Example 2's cone keeps the antenna in it all the way."""
-    from ffsr_pin.planners.spatial import most_robust_attitude
+    from ffsr_pin.planners.robust_start import most_robust_attitude
 
     best = most_robust_attitude(coned2, samples=128, evaluations=30, workers=1, radius=False)
     assert best.admissible
@@ -399,7 +399,7 @@ def test_spatial_recommendation_keeps_room_inside_the_cone(coned2):
     """min |S| alone put the recommended start on the cone's edge (0.05° inside, robustness radius 0°): under
     pointing limits the search discounts starts within POINTING_PADDING_DEG of an edge, so the start it recommends
     keeps room there and has a positive robustness radius, the cones included."""
-    from ffsr_pin.planners.spatial import POINTING_PADDING_DEG, most_robust_attitude
+    from ffsr_pin.planners.robust_start import POINTING_PADDING_DEG, most_robust_attitude
 
     best = most_robust_attitude(coned2, samples=128, evaluations=30, workers=1, radius=True)
     run = coned2.follow_from_attitude(np.asarray(best.initial_quaternion))

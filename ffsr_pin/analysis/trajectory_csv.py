@@ -1,5 +1,5 @@
-"""The CSV of a joint trajectory and its torques: ``ffsr torques --csv``, and the manoeuvres' ``--csv`` with the same
-columns (reorient; mission, with its ``phase``)."""
+"""The CSV of a joint trajectory and its torques: the torques' CSV, and the manoeuvres' with the same columns
+(reorient; mission, with its ``phase``)."""
 
 from __future__ import annotations
 

@@ -12,7 +12,7 @@ Tables:
   :data:`~ffsr_pin.analysis.robustness.DIRECTIONS` directions per shell (±θ0 if planar); NULL while it is not computed,
   or when no attitude is admissible.
 
-One run owns a database: it holds an exclusive lock (``fcntl.flock``) on the sidecar file ``DB.lock`` from
+One run owns a database (:mod:`ffsr_pin.campaign.db_file`: the file, its lock): it holds an exclusive lock (``fcntl.flock``) on the sidecar file ``DB.lock`` from
 opening to closing, and a second run on the same file is refused, naming the owner's pid. ``force`` builds the
 new database beside the old one (a temporary name in the same folder) and puts it in the old one's place
 (``os.replace``) when the run ends with at least one chunk in, also when it is interrupted (the new file is then
@@ -29,15 +29,11 @@ last chunk is in and written in a transaction of its own: a finished case with a
 
 from __future__ import annotations
 
-import errno
-import fcntl
 import json
 import math
 import os
-import resource
 import sqlite3
 import tempfile
-import urllib.parse
 from dataclasses import dataclass
 from datetime import datetime, timezone
 from pathlib import Path
@@ -47,6 +43,13 @@ import numpy as np
 from ffsr_pin.analysis.classify import ScanSample
 from ffsr_pin.analysis.scan import best_sample, nearest_failing_deg
 from ffsr_pin.campaign.cases import Campaign, Case, shown
+from ffsr_pin.campaign.db_file import (
+    DbLock,
+    check_db_name,
+    connect,
+    read_only,
+    remove_db,
+)
 from ffsr_pin.errors import CampaignError
 
 SCHEMA = """
@@ -71,10 +74,6 @@ CREATE TABLE summary (
 );
 """
 TABLES = ("campaign", "cases", "samples", "summary")
-DB_SUFFIXES = (".sqlite", ".sqlite3", ".db")
-"""What a database's name ends with; an existing file of another name must be an SQLite file to be used."""
-SQLITE_MAGIC = b"SQLite format 3\x00"
-"""The first 16 bytes of every SQLite database file."""
 
 
 @dataclass
@@ -126,17 +125,9 @@ def _finite(value: float) -> float | None:
     return float(value) if value is not None and math.isfinite(value) else None
 
 
-def connect(path: Path) -> sqlite3.Connection:
-    connection = sqlite3.connect(os.fsencode(path), timeout=30.0, isolation_level=None)  # transactions are explicit
-    connection.execute("PRAGMA journal_mode=WAL")
-    connection.execute("PRAGMA synchronous=NORMAL")
-    connection.execute("PRAGMA foreign_keys=ON")
-    return connection
-
-
 def _is_campaign_db(path: Path) -> bool:
     try:
-        connection = _read_only(path)
+        connection = read_only(path)
         try:
             names = {row[0] for row in connection.execute("SELECT name FROM sqlite_master WHERE type='table'")}
             return set(TABLES) <= names and connection.execute("SELECT COUNT(*) FROM campaign").fetchone()[0] == 1
@@ -144,119 +135,6 @@ def _is_campaign_db(path: Path) -> bool:
             connection.close()
     except sqlite3.DatabaseError:
         return False
-
-
-def _read_only(path: Path) -> sqlite3.Connection:
-    """A connection that cannot write, and creates no file: immutable when the file has no ``-wal`` (then no
-    writer has it open in WAL mode, and SQLite's read-only mode would still create ``-wal`` and ``-shm``), plain
-    read-only otherwise (the ``-wal`` holds committed rows)."""
-    absolute = os.path.abspath(os.fsencode(path))
-    mode = "ro" if os.path.exists(absolute + b"-wal") else "ro&immutable=1"
-    return sqlite3.connect(f"file:{urllib.parse.quote(absolute)}?mode={mode}", uri=True, isolation_level=None)
-
-
-def remove_db(path: Path) -> None:
-    for suffix in ("", "-wal", "-shm"):
-        Path(f"{path}{suffix}").unlink(missing_ok=True)
-
-
-def check_db_name(path: str | os.PathLike) -> Path:
-    """The database's path, if it can be one: a file in a folder that exists, which either does not exist yet,
-    or has a database suffix (:data:`DB_SUFFIXES`), or is an SQLite file. Otherwise a :class:`CampaignError`
-    (reason ``db_name``, or ``db_not_sqlite`` for an existing file of another kind, which is never replaced)."""
-    if os.fspath(path) in ("", b""):
-        raise CampaignError("the database's name is empty; give a file name such as study.sqlite", "db_name")
-    path = Path(os.fsdecode(path))
-    if path.is_dir():
-        raise CampaignError(
-            f"{shown(path)} is a folder; give a database file in it, such as {shown(path / 'study.sqlite')}", "db_name"
-        )
-    folder = path.parent
-    if not folder.is_dir():
-        raise CampaignError(
-            f"{shown(path)}: its folder {shown(folder)} does not exist; create it, or give a database in an existing folder",
-            "db_name",
-        )
-    if path.exists() and path.suffix.lower() not in DB_SUFFIXES:
-        try:
-            with path.open("rb") as stream:
-                magic = stream.read(len(SQLITE_MAGIC))
-        except OSError as error:
-            raise CampaignError(f"{shown(path)}: cannot read it ({error.strerror})", "db_name") from None
-        if magic != SQLITE_MAGIC:
-            raise CampaignError(
-                f"{shown(path)} exists and is neither named like a database ({', '.join(DB_SUFFIXES)}) nor an SQLite file; "
-                "it is never replaced",
-                "db_not_sqlite",
-            )
-    return path
-
-
-def database_error(error: sqlite3.Error, path: str | os.PathLike) -> Exception:
-    """What an SQLite error on the database ``path`` tells the user: a full disk or a file-size limit is an
-    :class:`OSError` (the command says ``disk full?``), a damaged file a :class:`CampaignError`."""
-    name = getattr(error, "sqlite_errorname", "") or ""
-    where = shown(path)
-    if name == "SQLITE_FULL" or name.startswith("SQLITE_IOERR"):
-        limited = (
-            resource.getrlimit(resource.RLIMIT_FSIZE)[0] != resource.RLIM_INFINITY
-        )  # SQLite says the same for both
-        return OSError(errno.EFBIG if limited else errno.ENOSPC, str(error), where)
-    if name in ("SQLITE_CORRUPT", "SQLITE_NOTADB"):
-        return CampaignError(f"{where} is damaged ({error}); restore it from a copy", "db_damaged")
-    if name.startswith("SQLITE_READONLY"):
-        return CampaignError(
-            f"{where} cannot be written ({error}); check the file's and its folder's permissions", "db_readonly"
-        )
-    if name.startswith("SQLITE_CANTOPEN"):
-        return CampaignError(
-            f"{where} cannot be opened ({error}); check the file's and its folder's permissions", "db_readonly"
-        )
-    return CampaignError(f"{where}: {error}", "db_error")
-
-
-class DbLock:
-    """The exclusive lock of one run on a database: ``fcntl.flock`` on ``DB.lock``, which holds the owner's pid.
-
-    The kernel releases it when the process ends, however it ends; the owner removes the file when it is done
-    (a run that opened the file just before it was removed finds, once it has the lock, that its file is no
-    longer the one at that name, and is refused like a run that found the lock taken)."""
-
-    def __init__(self, db: Path) -> None:
-        self.db = db
-        self.path = Path(f"{os.fsdecode(db)}.lock")
-        self.fd: int | None = None
-
-    def acquire(self) -> DbLock:
-        fd = os.open(self.path, os.O_RDWR | os.O_CREAT | os.O_CLOEXEC, 0o644)
-        try:
-            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            owner = os.pread(fd, 32, 0).decode("ascii", "replace").strip() or "unknown"
-            os.close(fd)
-            raise CampaignError(
-                f"{shown(self.db)} is in use by another run (pid {owner}); wait for it to end, or give another database",
-                "db_busy",
-            ) from None
-        try:
-            same = os.path.samestat(os.fstat(fd), os.stat(self.path))
-        except FileNotFoundError:
-            same = False
-        if not same:
-            os.close(fd)
-            raise CampaignError(
-                f"{shown(self.db)} was in use by another run, which has just ended; run the command again", "db_busy"
-            )
-        os.ftruncate(fd, 0)
-        os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
-        self.fd = fd
-        return self
-
-    def release(self) -> None:
-        if self.fd is not None:
-            self.path.unlink(missing_ok=True)  # while the lock is held: see the class's docstring
-            os.close(self.fd)
-            self.fd = None
 
 
 class Store:
@@ -357,7 +235,7 @@ class Store:
                 f"{shown(path)} is not a campaign database (no campaign, cases, samples and summary tables)",
                 "db_invalid",
             )
-        return cls(path, _read_only(path))
+        return cls(path, read_only(path))
 
     def _create(self, campaign: Campaign) -> None:
         from ffsr_pin import __version__
@@ -589,7 +467,7 @@ class Store:
 
 def store_progress(path: Path) -> tuple[int, int]:
     """(chunks done, chunks) of a campaign database."""
-    connection = _read_only(path)
+    connection = read_only(path)
     try:
         (chunk,) = connection.execute("SELECT chunk FROM campaign").fetchone()
         (total,) = connection.execute("SELECT COALESCE(SUM(chunks), 0) FROM cases").fetchone()

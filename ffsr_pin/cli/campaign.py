@@ -136,7 +136,7 @@ def run_campaign_command(args: argparse.Namespace) -> int:
     try:
         return _run(args)
     except sqlite3.Error as error:  # the database itself failed: damaged, full disk, file-size limit, ...
-        from ffsr_pin.campaign.store import database_error
+        from ffsr_pin.campaign.db_file import database_error
 
         failure = database_error(error, db or "the database")
         if isinstance(failure, CampaignError) and args.report is None:
@@ -146,7 +146,8 @@ def run_campaign_command(args: argparse.Namespace) -> int:
 
 def _run(args: argparse.Namespace) -> int:
     from ffsr_pin.campaign.cases import shown
-    from ffsr_pin.campaign.store import Store, check_db_name
+    from ffsr_pin.campaign.db_file import check_db_name
+    from ffsr_pin.campaign.store import Store
 
     if args.report is not None:
         if args.campaign is not None:

@@ -22,6 +22,8 @@ from ffsr_pin.paths.line import is_straight
 from ffsr_pin.planners.base import Plan, Recommended
 
 if TYPE_CHECKING:
+    from ffsr_pin.planners.edges import EdgePlan
+    from ffsr_pin.planners.planar import PlanarPlan
     from ffsr_pin.problem import Problem
 
 AGREEMENT_DEG = 0.01
@@ -60,6 +62,7 @@ def plan(problem: Problem, progress: bool = False) -> Plan:
         from ffsr_pin.planners.recommend import planar_recommendation
 
         plain = problem.without_pointing()  # the singularity band first, then the cones
+        result: PlanarPlan | EdgePlan
         if not is_straight(problem.path):
             result = planar_edges(plain, progress=progress)
         else:

@@ -34,7 +34,7 @@ class Recommended:
 
 
 class Plan(ABC):
-    """A planner's result: its JSON (the ``ffsr plan --json`` contract), its table, and its recommended start."""
+    """A planner's result: its JSON (the contract of ``ffsr plan``'s JSON output), its table, and its recommended start."""
 
     @property
     @abstractmethod
@@ -43,7 +43,7 @@ class Plan(ABC):
 
     @abstractmethod
     def to_json(self) -> dict:
-        """The plan as ``ffsr plan --json`` prints it."""
+        """The plan as ``ffsr plan`` prints it in JSON."""
 
     @abstractmethod
     def table(self) -> str:

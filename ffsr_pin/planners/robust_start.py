@@ -18,6 +18,7 @@ from ffsr_pin.model import attitude as att
 from ffsr_pin.model.so3 import so3_grid
 
 if TYPE_CHECKING:
+    from ffsr_pin.analysis.robustness import RobustnessRadius
     from ffsr_pin.problem import Problem
 
 
@@ -32,7 +33,7 @@ class Recommendation:
     admissible: bool
     evaluations: int
     scan_best: float
-    robustness: object = None
+    robustness: RobustnessRadius | None = None
     pointing: list = field(default_factory=list)
     """Each pointing cone's smallest margin along the recommended motion (:class:`~ffsr_pin.follow.accurate.PointingMargin`)."""
 

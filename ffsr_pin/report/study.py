@@ -28,7 +28,11 @@ from ffsr_pin.errors import FfsrError
 from ffsr_pin.model import attitude as att
 
 if TYPE_CHECKING:
+    from ffsr_pin.analysis.classify import ScanSample
+    from ffsr_pin.analysis.dynamics import TorqueResult
     from ffsr_pin.analysis.scan import ScanResult
+    from ffsr_pin.follow.accurate import FollowResult
+    from ffsr_pin.manoeuvre.mission import MissionResult
     from ffsr_pin.planners.base import Plan, Recommended
     from ffsr_pin.problem import Problem
 
@@ -72,18 +76,18 @@ class Study:
     admissible_fraction: float
     fraction_interval: tuple[float, float]
     recommended: Start
-    recommended_run: object
+    recommended_run: FollowResult
     worst: Start | None
-    worst_run: object | None
-    singular_run: object | None
-    torques: object | None
+    worst_run: FollowResult | None
+    singular_run: FollowResult | None
+    torques: TorqueResult | None
     torque_error: str | None
     animation_html: str | None
     """meshcat's page of the motions (None: left out of the report)."""
     animation_info: dict | None
     versions: dict[str, str]
     seconds: dict[str, float] = field(default_factory=dict)
-    mission: object | None = None
+    mission: MissionResult | None = None
     """The mission from the given start attitude (the report's mission section): a MissionResult, or None."""
     mission_error: str | None = None
     """Why there is no mission (its planning failed), or None."""
@@ -194,7 +198,7 @@ def _worst_order(scan) -> list:
     return sorted(followed, key=lambda s: (s.min_abs_measure, s.stop_fraction))
 
 
-def _follow(problem: Problem, sample) -> object:
+def _follow(problem: Problem, sample: ScanSample) -> FollowResult:
     return problem.follower.follow(sample.joint_angles, sample.quaternion)
 
 

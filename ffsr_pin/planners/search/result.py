@@ -3,11 +3,16 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ffsr_pin.model import attitude as att
 from ffsr_pin.planners.search.settings import SearchSettings
+
+if TYPE_CHECKING:
+    from ffsr_pin.analysis.robustness import RobustnessRadius
+    from ffsr_pin.paths.base import Path
 
 
 @dataclass
@@ -15,7 +20,7 @@ class SearchResult:
     """The answer: the path found, its start, and how the per-sample follower judges it (``admissible``,
     ``min_abs_measure``, ``margin`` = min |S| − |S0|); ``engine_score`` is the search's score of it."""
 
-    path: object
+    path: Path
     quaternion: np.ndarray
     joint_angles: np.ndarray
     planar: bool
@@ -40,7 +45,7 @@ class SearchResult:
     settings: SearchSettings
     keep_out: str | None
     verified: int
-    robustness: object = None
+    robustness: RobustnessRadius | None = None
     stopped: str = ""
     """Why the search ended: ``budget``, or CMA-ES's own termination (e.g. the score stopped improving)."""
 
