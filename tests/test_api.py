@@ -38,6 +38,7 @@ def test_the_readme_snippet_runs_as_written(monkeypatch):
     assert lines[0].startswith("False [0.725")  # the printed values are the ones the comments promise
     assert lines[1].startswith("[[80.44") and "270.96" in lines[1]
     assert lines[2] == "True"
+    assert lines[3].startswith("355.70") and lines[3].endswith(" 84.5")
     assert len(namespace["scan"].samples) == 36
     assert namespace["torques"].to_json(trajectory=False)["replay_max_error"] < 1e-3
 

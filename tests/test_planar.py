@@ -16,7 +16,8 @@ from ffsr_pin.analysis.scan import scan_theta0
 from ffsr_pin.config import load_config
 from ffsr_pin.errors import FfsrError
 from ffsr_pin.model import attitude as att
-from ffsr_pin.planners.planar import level_set_loops, plan_planar, singularity_function
+from ffsr_pin.model.planar_singularity import level_set_loops
+from ffsr_pin.planners.planar import plan_planar, singularity_function
 from ffsr_pin.problem import Problem
 
 EXACT_EDGES = (80.45, 270.96)  # reproduced by an independent implementation (paper-facts.md)

@@ -20,6 +20,7 @@ from test_viz import _masks
 from ffsr_pin.analysis.classify import ScanSample
 from ffsr_pin.analysis.scan import ScanResult
 from ffsr_pin.cli import main
+from ffsr_pin.planners.base import Recommended
 from ffsr_pin.report import Section, render_page
 from ffsr_pin.report.page import table
 from ffsr_pin.report.study import Start, _robustness_deg, scan_intervals, wilson_interval
@@ -215,19 +216,20 @@ def test_wilson_interval_matches_its_closed_form():
 
 def test_robustness_is_shown_only_for_the_recommended_start():
     start = Start("x", np.array([0.0, 0.0, 0.2588190451, 0.9659258263]), None, 10.0, planar=True)  # θ0 = 30°
-    assert _robustness_deg(start, {"recommended": {"robustness_deg": 4.5}}, {}) == 4.5
-    assert _robustness_deg(start, {}, {}) is None
-    assert _robustness_deg(start, {}, {"robustness_deg": 3.0, "robustness_centre": {"theta0_deg": 30.0}}) == 3.0
+    planned = Recommended(start.quaternion, None, None, 4.5, "the plan's", 30.0)
+    assert _robustness_deg(start, planned, {}) == 4.5
+    assert _robustness_deg(start, None, {}) is None
+    assert _robustness_deg(start, None, {"robustness_deg": 3.0, "robustness_centre": {"theta0_deg": 30.0}}) == 3.0
     assert (
         _robustness_deg(
             start,
-            {},
+            None,
             {"robustness_deg": 3.0, "robustness_centre": {"quaternion": [0, 0, -0.2588190451, -0.9659258263]}},
         )
         == 3.0
     )
     assert (
-        _robustness_deg(start, {}, {"robustness_deg": 3.0, "robustness_centre": {"theta0_deg": 31.0}}) is None
+        _robustness_deg(start, None, {"robustness_deg": 3.0, "robustness_centre": {"theta0_deg": 31.0}}) is None
     )  # another start
 
 

@@ -123,14 +123,14 @@ def _same_attitude(a, b) -> bool:
     return bool(abs(abs(float(a @ b)) - 1.0) < 1e-9)
 
 
-def _robustness_deg(start: Start, recommended: Recommended | None, scan: ScanResult) -> float | None:
+def _robustness_deg(start: Start, recommended: Recommended | None, scan_json: dict) -> float | None:
     """``robustness_deg`` of the recommended start, when the plan or the scan result carries it for that start.
 
-    A plan gives it with its ``recommended`` start; a scan for its best sample (``robustness_centre``).
+    A plan gives it with its ``recommended`` start; a scan (its JSON, ``scan_json``) for its best sample
+    (``robustness_centre``).
     """
     if recommended is not None and recommended.robustness_deg is not None:
         return recommended.robustness_deg
-    scan_json = scan.to_json()
     if scan_json.get("robustness_deg") is None:
         return None
     centre = scan_json.get("robustness_centre") or {}
@@ -171,7 +171,7 @@ def _recommended(problem: Problem, plan: Plan | None, scan: ScanResult) -> Start
             None,
             planar,
         )
-    start.robustness_deg = _robustness_deg(start, recommended, scan)
+    start.robustness_deg = _robustness_deg(start, recommended, scan.to_json())
     return start
 
 
