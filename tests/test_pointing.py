@@ -27,7 +27,7 @@ from ffsr_pin.model import attitude as att
 from ffsr_pin.model.pointing import KeepIn, KeepOut, margins_deg
 from ffsr_pin.model.so3 import so3_grid
 from ffsr_pin.planners import plan
-from ffsr_pin.planners.pointing import complement, intersect
+from ffsr_pin.planners.intervals import complement, intersect
 from ffsr_pin.problem import Problem
 
 CONE_DIRECTION_DEG = -45.0

@@ -22,6 +22,7 @@ from scipy.optimize import brentq
 
 from ffsr_pin.errors import FfsrError
 from ffsr_pin.model import attitude as att
+from ffsr_pin.planners.intervals import complement, intersect, union
 
 if TYPE_CHECKING:
     from ffsr_pin.problem import Problem
@@ -34,60 +35,6 @@ POINTING_SUBSTEPS = 16
 """Points per integrator step at which the margins are sampled for their minimum along the motion."""
 NO_START_DEG = -180.0
 """g_c where the run cannot start: a margin no cone can reach (the plain band excludes these θ0 anyway)."""
-
-
-def _segments(intervals: list[list[float]]) -> list[tuple[float, float]]:
-    """[from, to] counter-clockwise intervals [deg] as non-wrapping segments of [0, 360]."""
-    out = []
-    for a, b in intervals:
-        if [a, b] == [0.0, 360.0]:
-            out.append((0.0, 360.0))
-        elif a <= b:
-            out.append((a, b))
-        else:
-            out += [(a, 360.0), (0.0, b)]
-    return out
-
-
-def _intervals(segments: list[tuple[float, float]]) -> list[list[float]]:
-    """Non-wrapping segments back to counter-clockwise intervals, joined through 0° where they meet there."""
-    segments = sorted((a, b) for a, b in segments if b - a > 1e-12)
-    merged: list[list[float]] = []
-    for a, b in segments:
-        if merged and a <= merged[-1][1] + 1e-12:
-            merged[-1][1] = max(merged[-1][1], b)
-        else:
-            merged.append([a, b])
-    if merged == [[0.0, 360.0]]:
-        return merged
-    if len(merged) > 1 and merged[0][0] == 0.0 and merged[-1][1] == 360.0:
-        first = merged.pop(0)
-        merged[-1][1] = first[1]
-    return [[round(a, 9), round(b % 360.0 if b != 360.0 or a != 0.0 else b, 9)] for a, b in merged]
-
-
-def intersect(a: list[list[float]], b: list[list[float]]) -> list[list[float]]:
-    """θ0 in both sets of counter-clockwise intervals [deg] (``[0, 360]``: every θ0)."""
-    out = []
-    for a0, a1 in _segments(a):
-        for b0, b1 in _segments(b):
-            lo, hi = max(a0, b0), min(a1, b1)
-            if hi > lo:
-                out.append((lo, hi))
-    return _intervals(out)
-
-
-def complement(a: list[list[float]]) -> list[list[float]]:
-    """θ0 not in the set of counter-clockwise intervals [deg]."""
-    segments = sorted(_segments(a))
-    out, start = [], 0.0
-    for lo, hi in segments:
-        if lo > start:
-            out.append((start, lo))
-        start = max(start, hi)
-    if start < 360.0:
-        out.append((start, 360.0))
-    return _intervals(out)
 
 
 class PointingGap:
@@ -170,7 +117,7 @@ def cone_sets(problem: Problem, samples: int | None = None) -> list[dict]:
                 keep = probe[0] if probe else gap((e + width / 2.0) % 360.0)[c] >= 0.0
                 if keep:
                     allowed.append([round(e, 9), round(nxt, 9)])
-            allowed = _intervals([s for interval in allowed for s in _segments([interval])])
+            allowed = union(allowed)
         out.append(
             {
                 "name": constraint.name,
