@@ -226,3 +226,20 @@ def test_the_first_guess_moves_the_lines_waypoints_into_the_piw(example1):
     assert a <= radii[0] <= b and np.array_equal(moved[0], line[0])  # near A, in the PIW already
     assert np.all(radii[1:] < a) and np.all((a < moved_radii) & (moved_radii < b))  # the middle: moved out of the PDW
     np.testing.assert_allclose(moved / moved_radii[:, None], line / radii[:, None], atol=1e-12)
+
+
+def test_candidates_that_cannot_be_followed_fall_in_their_named_tiers(example1):
+    """The scorer's tiers rank a candidate that cannot be followed below every followed one: a waypoint on A (no
+        path) scores ScoreTier.DEGENERATE, one just outside the reach OUT_OF_REACH minus its excess over |AB|, and the line's
+    own middle a margin, above both."""
+    from ffsr_pin.planners.search import CandidateScorer, ScoreTier, SearchSettings, make_spec
+
+    assert ScoreTier.DEGENERATE < ScoreTier.OUT_OF_REACH < ScoreTier.NO_MEASURE < ScoreTier.STOPPED
+    spec = make_spec(example1, SearchSettings(waypoints=1, workers=1), att.planar_quaternion(np.radians(10.0)))
+    outside = 0.1  # [m] beyond the outer radius of the reach, along A's direction
+    beyond = spec.start / np.linalg.norm(spec.start) * (spec.reach.outer + outside)
+    middle = (spec.start + spec.end) / 2.0  # the line's own middle: followed, its score is a margin
+    scores = CandidateScorer(spec)(np.array([spec.start, beyond, middle]))
+    assert scores.score[0] == ScoreTier.DEGENERATE and not scores.admissible[0]
+    assert ScoreTier.DEGENERATE < scores.score[1] < ScoreTier.OUT_OF_REACH  # its excess: at least 0.1 m over |AB|
+    assert scores.score[2] > ScoreTier.OUT_OF_REACH and np.isfinite(scores.min_abs_measure[2])
