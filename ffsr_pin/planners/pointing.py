@@ -15,11 +15,17 @@ intervals (sections IV / the edge finder) with each cone's set: :func:`apply_poi
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 from scipy.optimize import brentq
 
 from ffsr_pin.errors import FfsrError
 from ffsr_pin.model import attitude as att
+from ffsr_pin.planners.intervals import complement, intersect, union
+
+if TYPE_CHECKING:
+    from ffsr_pin.problem import Problem
 
 POINTING_TOLERANCE_DEG = 1e-4
 """Brent's tolerance on θ0 [deg] for a cone's edges."""
@@ -31,64 +37,10 @@ NO_START_DEG = -180.0
 """g_c where the run cannot start: a margin no cone can reach (the plain band excludes these θ0 anyway)."""
 
 
-def _segments(intervals: list[list[float]]) -> list[tuple[float, float]]:
-    """[from, to] counter-clockwise intervals [deg] as non-wrapping segments of [0, 360]."""
-    out = []
-    for a, b in intervals:
-        if [a, b] == [0.0, 360.0]:
-            out.append((0.0, 360.0))
-        elif a <= b:
-            out.append((a, b))
-        else:
-            out += [(a, 360.0), (0.0, b)]
-    return out
-
-
-def _intervals(segments: list[tuple[float, float]]) -> list[list[float]]:
-    """Non-wrapping segments back to counter-clockwise intervals, joined through 0° where they meet there."""
-    segments = sorted((a, b) for a, b in segments if b - a > 1e-12)
-    merged: list[list[float]] = []
-    for a, b in segments:
-        if merged and a <= merged[-1][1] + 1e-12:
-            merged[-1][1] = max(merged[-1][1], b)
-        else:
-            merged.append([a, b])
-    if merged == [[0.0, 360.0]]:
-        return merged
-    if len(merged) > 1 and merged[0][0] == 0.0 and merged[-1][1] == 360.0:
-        first = merged.pop(0)
-        merged[-1][1] = first[1]
-    return [[round(a, 9), round(b % 360.0 if b != 360.0 or a != 0.0 else b, 9)] for a, b in merged]
-
-
-def intersect(a: list[list[float]], b: list[list[float]]) -> list[list[float]]:
-    """θ0 in both sets of counter-clockwise intervals [deg] (``[0, 360]``: every θ0)."""
-    out = []
-    for a0, a1 in _segments(a):
-        for b0, b1 in _segments(b):
-            lo, hi = max(a0, b0), min(a1, b1)
-            if hi > lo:
-                out.append((lo, hi))
-    return _intervals(out)
-
-
-def complement(a: list[list[float]]) -> list[list[float]]:
-    """θ0 not in the set of counter-clockwise intervals [deg]."""
-    segments = sorted(_segments(a))
-    out, start = [], 0.0
-    for lo, hi in segments:
-        if lo > start:
-            out.append((start, lo))
-        start = max(start, hi)
-    if start < 360.0:
-        out.append((start, 360.0))
-    return _intervals(out)
-
-
 class PointingGap:
     """g_c(θ0) [deg] for every cone c at once: the smallest margins along the motion from θ0 [deg] at A."""
 
-    def __init__(self, problem) -> None:
+    def __init__(self, problem: Problem) -> None:
         self.problem = problem.variant(POINTING_TOLERANCES, substeps=POINTING_SUBSTEPS, diagnostics=False)
         self.evaluations = 0
 
@@ -104,7 +56,7 @@ class PointingGap:
         return np.array([p.min_margin_deg for p in result.pointing])
 
 
-def coarse_gaps(problem, grid_deg: np.ndarray) -> np.ndarray:
+def coarse_gaps(problem: Problem, grid_deg: np.ndarray) -> np.ndarray:
     """g_c on a θ0 grid [deg] (G, C), batched: IK at A, then each motion followed to B through the cones."""
     from ffsr_pin.analysis.classify import scan_problem, start_states
     from ffsr_pin.follow.engine import engine_for
@@ -129,7 +81,7 @@ def coarse_gaps(problem, grid_deg: np.ndarray) -> np.ndarray:
     return gaps
 
 
-def cone_sets(problem, samples: int | None = None) -> list[dict]:
+def cone_sets(problem: Problem, samples: int | None = None) -> list[dict]:
     """For each pointing constraint of a planar problem: the initial θ0 [deg] that keep it along the whole
     motion (``allowed_deg``, counter-clockwise intervals), its edges, and its instantaneous θ0 interval."""
     constraints = problem.follower.pointing
@@ -165,7 +117,7 @@ def cone_sets(problem, samples: int | None = None) -> list[dict]:
                 keep = probe[0] if probe else gap((e + width / 2.0) % 360.0)[c] >= 0.0
                 if keep:
                     allowed.append([round(e, 9), round(nxt, 9)])
-            allowed = _intervals([s for interval in allowed for s in _segments([interval])])
+            allowed = union(allowed)
         out.append(
             {
                 "name": constraint.name,
@@ -179,7 +131,7 @@ def cone_sets(problem, samples: int | None = None) -> list[dict]:
     return out
 
 
-def apply_pointing(problem, result) -> None:
+def apply_pointing(problem: Problem, result) -> None:
     """Intersect a planar plan's admissible θ0 intervals with each cone's set (in place); the plain intervals and
     each cone's set go to ``extras["pointing"]``. Nothing happens without pointing limits."""
     if not problem.follower.pointing:
