@@ -139,3 +139,15 @@ class CampaignError(FfsrError):
     def __init__(self, message: str, reason: str = "campaign") -> None:
         super().__init__(message)
         self.reason = reason
+
+
+class ManoeuvreNotFound(FfsrError):
+    """No arm-only manoeuvre meets the target within the limits (``ffsr reorient``, ``ffsr mission``)."""
+
+    reason = "no_manoeuvre"
+
+
+class MissionPathStops(FfsrError):
+    """The path from the reoriented state does not reach its end (a DS or a pointing limit on the way)."""
+
+    reason = "path_stops"

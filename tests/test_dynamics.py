@@ -22,9 +22,10 @@ import pytest
 import yaml
 from scipy.interpolate import CubicSpline
 
-from ffsr_pin.analysis.dynamics import (
+from ffsr_pin.cli import main
+from ffsr_pin.config import parse_config
+from ffsr_pin.dynamics import (
     DEFAULT_SAMPLES,
-    DynamicSingularityError,
     constrained_acceleration,
     joint_torques,
     plan_trajectory,
@@ -33,9 +34,7 @@ from ffsr_pin.analysis.dynamics import (
     reduced_dynamics,
     space_model,
 )
-from ffsr_pin.cli import main
-from ffsr_pin.config import parse_config
-from ffsr_pin.errors import InputValueError
+from ffsr_pin.errors import DynamicSingularityError, InputValueError
 from ffsr_pin.model import attitude as att
 from ffsr_pin.problem import Problem
 

@@ -79,14 +79,15 @@ def test_a_manoeuvre_that_spins_the_base_for_ever_is_refused_up_front(capsys, tm
 
 
 def test_an_accurate_integration_has_a_bounded_cost(example1, monkeypatch):
-    from ffsr_pin.manoeuvre import reorient
-    from ffsr_pin.manoeuvre.trajectory import RestToRestTrajectory
+    from ffsr_pin.errors import ManoeuvreNotFound
+    from ffsr_pin.manoeuvre import attitude
+    from ffsr_pin.manoeuvre.trajectory import JointTrajectory
 
     q = example1.start_joint_angles(example1.attitude(None, None))
-    joints = RestToRestTrajectory.make(q, q + 0.5, np.zeros((q.size, 2)), 10.0)
-    monkeypatch.setattr(reorient, "ATTITUDE_EVALUATIONS", 20)
-    with pytest.raises(reorient.ManoeuvreNotFound, match="needed more than 20 evaluations"):
-        reorient.integrate_attitude(
+    joints = JointTrajectory.make(q, q + 0.5, np.zeros((q.size, 2)), 10.0)
+    monkeypatch.setattr(attitude, "ATTITUDE_EVALUATIONS", 20)
+    with pytest.raises(ManoeuvreNotFound, match="needed more than 20 evaluations"):
+        attitude.integrate_attitude(
             example1.follower, joints, np.array([0.0, 0.0, 0.0, 1.0]), np.array([0.0, 0.0, 0.5])
         )
 
@@ -110,10 +111,10 @@ def test_a_slow_reorientation_then_the_path_replays_on_the_path(study1, duration
 
 
 def test_a_replay_has_a_bounded_cost(study1, monkeypatch):
-    from ffsr_pin.analysis import dynamics
+    from ffsr_pin.dynamics import forward
     from ffsr_pin.errors import FfsrError
 
-    monkeypatch.setattr(dynamics, "REPLAY_EVALUATIONS", 10)
+    monkeypatch.setattr(forward, "REPLAY_EVALUATIONS", 10)
     with pytest.raises(FfsrError, match="more than 10 ABA evaluations"):
         study1.torques(samples=51)
 

@@ -435,9 +435,9 @@ def test_no_manoeuvre_within_the_limits_says_what_to_relax(capsys, root):
 
 
 def test_a_search_out_of_time_is_one_line_naming_the_budget(capsys, root, monkeypatch):
-    from ffsr_pin.manoeuvre import reorient
+    from ffsr_pin.manoeuvre import search
 
-    monkeypatch.setattr(reorient, "SEARCH_BUDGET_S", 0.0)
+    monkeypatch.setattr(search, "SEARCH_BUDGET_S", 0.0)
     status, out, err = run(
         capsys,
         "reorient",
@@ -608,9 +608,9 @@ def test_ur5_turns_30_degrees_inside_its_antenna_cone(capsys, tmp_path, root):
     ],
 )
 def test_the_batched_integration_agrees_with_the_accurate_one(root, config, momentum):
+    from ffsr_pin.manoeuvre.attitude import integrate_attitude
     from ffsr_pin.manoeuvre.batched_attitude import BatchedAttitude
-    from ffsr_pin.manoeuvre.reorient import integrate_attitude
-    from ffsr_pin.manoeuvre.trajectory import RestToRestTrajectory
+    from ffsr_pin.manoeuvre.trajectory import JointTrajectory
 
     raw = yaml.safe_load((root / config).read_text())
     raw["momentum"] = momentum
@@ -625,7 +625,7 @@ def test_the_batched_integration_agrees_with_the_accurate_one(root, config, mome
         follower.robot, q_from, q_end, count, duration, start, np.asarray(momentum, dtype=float)
     ).solve(C)
     for row in (0, 3):  # the first and the last candidate of the batch, each against its own accurate integration
-        joints = RestToRestTrajectory.make(q_from, q_end, C[row], duration)
+        joints = JointTrajectory.make(q_from, q_end, C[row], duration)
         solution = integrate_attitude(follower, joints, start, np.asarray(momentum, dtype=float), dense=True)
         accurate = solution.sol(batch.times).T
         assert np.max(angle_between(batch.quaternions[row], accurate)) < 1e-6

@@ -75,8 +75,8 @@ def _table(payload: dict) -> str:
 
 
 def run_mission(args: argparse.Namespace) -> int:
-    from ffsr_pin.analysis.dynamics import DEFAULT_SAMPLES
     from ffsr_pin.cli.torques import TORQUE_BYTES_PER_SAMPLE
+    from ffsr_pin.dynamics import DEFAULT_SAMPLES
 
     refuse_unused(
         args,

@@ -185,8 +185,8 @@ def _progress(line: str) -> None:
 
 
 def run_reorient(args: argparse.Namespace) -> int:
-    from ffsr_pin.analysis.dynamics import DEFAULT_SAMPLES
     from ffsr_pin.cli.torques import TORQUE_BYTES_PER_SAMPLE
+    from ffsr_pin.dynamics import DEFAULT_SAMPLES
 
     refuse_unused(
         args, {"--force": args.force and args.plot is None and args.csv is None}, "here (--force needs --plot or --csv)"

@@ -75,7 +75,7 @@ def _table(payload: dict) -> str:
 
 
 def run_torques(args: argparse.Namespace) -> int:
-    from ffsr_pin.analysis.dynamics import joint_torques
+    from ffsr_pin.dynamics import joint_torques
 
     refuse_unused(
         args,
@@ -85,7 +85,7 @@ def run_torques(args: argparse.Namespace) -> int:
         },
         "here (--force needs --plot or --csv; --no-trajectory needs --json)",
     )
-    from ffsr_pin.analysis.dynamics import DEFAULT_SAMPLES
+    from ffsr_pin.dynamics import DEFAULT_SAMPLES
 
     args.samples = DEFAULT_SAMPLES if args.samples is None else args.samples  # imported here: a usage error stays quick
     check_sample_memory(args.samples, TORQUE_BYTES_PER_SAMPLE, "--samples")

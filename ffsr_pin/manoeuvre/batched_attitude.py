@@ -1,6 +1,6 @@
 """Eq (9) along P rest-to-rest joint trajectories at once: the reorientation search's fast integrator.
 
-The joints of a candidate follow :class:`~ffsr_pin.manoeuvre.trajectory.RestToRestTrajectory`,
+The joints of a candidate follow :class:`~ffsr_pin.manoeuvre.trajectory.JointTrajectory`,
 
     q(t) = q_from + (q_end − q_from) s(τ) + Σ_k c_k b_k(τ),     q̇(t) = ((q_end − q_from) s′(τ) + Σ_k c_k b_k′(τ)) / T,
 

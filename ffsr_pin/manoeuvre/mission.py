@@ -2,11 +2,11 @@
 
 Phase 1 is :func:`~ffsr_pin.manoeuvre.reorient.reorient_problem`'s manoeuvre on [0, T₁]; it ends at rest at the
 path start (q̇ = q̈ = 0, so τ = 0 there). Phase 2 is the path of the configuration, followed from that state under
-its rest-to-rest time law (:func:`~ffsr_pin.analysis.dynamics.joint_torques`), on [T₁, T₁ + T₂]; it starts at rest
+its rest-to-rest time law (:func:`~ffsr_pin.dynamics.joint_torques`), on [T₁, T₁ + T₂]; it starts at rest
 too, so the joint torques of eq (3) (RNEA on the actual q(t) of each phase) are continuous at the join, and zero.
 
 The two sampled trajectories are put on one time axis (the path's first sample is the reorientation's last, and
-appears once), and one ABA replay (:func:`~ffsr_pin.analysis.dynamics.replay`) drives the free-floating model
+appears once), and one ABA replay (:func:`~ffsr_pin.dynamics.replay`) drives the free-floating model
 through both phases with the joined torques: its end-effector is compared with the path during phase 2 only, and
 its momentum with (0, h_CM) all the way.
 """
@@ -19,27 +19,15 @@ from typing import TextIO
 
 import numpy as np
 
-from ffsr_pin.analysis.dynamics import (
-    DEFAULT_SAMPLES,
-    ReplayResult,
-    TorqueResult,
-    Trajectory,
-    joint_torques,
-    momentum_checks,
-    replay,
-    space_model,
-)
-from ffsr_pin.errors import FfsrError
+from ffsr_pin.dynamics.forward import ReplayResult, replay
+from ffsr_pin.dynamics.inverse import momentum_checks
+from ffsr_pin.dynamics.state import DEFAULT_SAMPLES, Trajectory, space_model
+from ffsr_pin.dynamics.torques import TorqueResult, joint_torques, write_trajectory_csv
+from ffsr_pin.errors import MissionPathStops
 from ffsr_pin.manoeuvre.reorient import ReorientResult, reorient_problem
 
 PHASES = ("reorient", "path")
 """The phase names of the timeline (the CSV's ``phase`` column)."""
-
-
-class MissionPathStops(FfsrError):
-    """The path from the reoriented state does not reach its end (a DS or a pointing limit on the way)."""
-
-    reason = "path_stops"
 
 
 @dataclass
@@ -49,7 +37,7 @@ class MissionResult:
     ``torques`` τ [N m] (K×N, RNEA of each phase); ``phase`` the phase name of each sample (the join sample, at
     ``join_time`` [s], is the reorientation's last); ``replay`` the ABA replay of the whole timeline, its
     ``max_path_error`` [m] measured during the path phase; momentum scales [N s], [N m s] as in
-    :class:`~ffsr_pin.analysis.dynamics.TorqueResult`.
+    :class:`~ffsr_pin.dynamics.TorqueResult`.
     """
 
     reorient: ReorientResult
@@ -115,7 +103,7 @@ class MissionResult:
 
     def write_csv(self, stream: TextIO) -> None:
         """The timeline as CSV: the columns of the torques CSV (its writer), plus ``phase``."""
-        TorqueResult.write_csv(self, stream, extra={"phase": self.phase})
+        write_trajectory_csv(stream, self.trajectory, self.torques, extra={"phase": self.phase})
 
 
 def _joined(first: Trajectory, second: Trajectory, offset: float) -> Trajectory:

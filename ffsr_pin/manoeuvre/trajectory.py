@@ -38,7 +38,7 @@ def bump_basis(count: int) -> list[Polynomial]:
 
 
 @dataclass(frozen=True)
-class RestToRestTrajectory:
+class JointTrajectory:
     """q(t) of the module docstring: ``q_from``, ``q_end`` [rad] (N), ``coefficients`` [rad] (N×K), ``duration``
     T [s]. ``position``, ``velocity`` [rad/s] and ``acceleration`` [rad/s²] take times t [s] (scalar or K-array)."""
 
@@ -48,7 +48,7 @@ class RestToRestTrajectory:
     duration: float
 
     @classmethod
-    def make(cls, q_from, q_end, coefficients, duration: float) -> RestToRestTrajectory:
+    def make(cls, q_from, q_end, coefficients, duration: float) -> JointTrajectory:
         q_from, q_end = np.asarray(q_from, dtype=float), np.asarray(q_end, dtype=float)
         coefficients = np.asarray(coefficients, dtype=float).reshape(q_from.size, -1)
         return cls(q_from, q_end, coefficients, float(duration))
@@ -100,6 +100,6 @@ class RestToRestTrajectory:
         P, dP, _ = self._polynomials
         return np.vstack([P, np.pad(dP, ((0, 0), (0, 1)))])
 
-    def with_duration(self, duration: float) -> RestToRestTrajectory:
+    def with_duration(self, duration: float) -> JointTrajectory:
         """The same path in joint space, run in ``duration`` [s] (rates scale as 1/T, accelerations as 1/T²)."""
-        return RestToRestTrajectory(self.q_from, self.q_end, self.coefficients, float(duration))
+        return JointTrajectory(self.q_from, self.q_end, self.coefficients, float(duration))

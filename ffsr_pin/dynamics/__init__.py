@@ -1,0 +1,63 @@
+"""Dynamics of the free-floating system along a planned motion: joint torques (paper eq 3) and their replay.
+
+- :mod:`.state`: the sampled free-floating state (``Trajectory``), the gravity-free model, the base motion that
+  momentum conservation and the path fix, and the constrained accelerations;
+- :mod:`.trajectory`: eqs (8)–(9) integrated in time under the path's time law, on a time grid;
+- :mod:`.inverse`: eq (3) by RNEA and by its reduced form H q̈ + c_h, and the momentum checks;
+- :mod:`.forward`: the forward-dynamics (``pin.aba``) replay under the interpolated torques;
+- :mod:`.torques`: ``ffsr torques``: the path followed, its torques, the checks and the replay together.
+"""
+
+from ffsr_pin.dynamics.forward import REPLAY_EVALUATIONS, ReplayResult, path_distance, replay
+from ffsr_pin.dynamics.inverse import (
+    inverse_dynamics,
+    momentum_checks,
+    reduced_dynamics,
+    reduced_torques,
+)
+from ffsr_pin.dynamics.state import (
+    DEFAULT_SAMPLES,
+    TIME_INTEGRATION,
+    Trajectory,
+    base_linear_velocity,
+    body_momentum_sums,
+    constrained_acceleration,
+    ee_position,
+    space_model,
+)
+from ffsr_pin.dynamics.torques import TorqueResult, check_no_singularity, joint_torques, write_trajectory_csv
+from ffsr_pin.dynamics.trajectory import (
+    plan_trajectory,
+    rate_derivative,
+    rates_in_time,
+    time_span,
+    time_span_times,
+)
+
+__all__ = [
+    "DEFAULT_SAMPLES",
+    "REPLAY_EVALUATIONS",
+    "TIME_INTEGRATION",
+    "ReplayResult",
+    "TorqueResult",
+    "Trajectory",
+    "base_linear_velocity",
+    "body_momentum_sums",
+    "check_no_singularity",
+    "constrained_acceleration",
+    "ee_position",
+    "inverse_dynamics",
+    "joint_torques",
+    "momentum_checks",
+    "path_distance",
+    "plan_trajectory",
+    "rate_derivative",
+    "rates_in_time",
+    "reduced_dynamics",
+    "reduced_torques",
+    "replay",
+    "space_model",
+    "time_span",
+    "time_span_times",
+    "write_trajectory_csv",
+]

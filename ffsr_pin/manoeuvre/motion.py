@@ -1,0 +1,95 @@
+"""The sampled state of an arm-only manoeuvre, its joint torques by RNEA, and the duration that its limits ask for.
+
+The free-floating state at each time: base position for the CM at the origin, base linear velocity for zero linear
+momentum, base angular velocity of eq (1), base acceleration from momentum conservation given q̈
+(:func:`~ffsr_pin.dynamics.state.constrained_acceleration`); then RNEA
+(:func:`~ffsr_pin.dynamics.inverse.inverse_dynamics`). With zero momentum rates scale as 1/T and torques (gravity
+off) as 1/T², which gives the shortest duration within the limits (:func:`limit_duration`).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+
+from ffsr_pin.dynamics.inverse import inverse_dynamics
+from ffsr_pin.dynamics.state import Trajectory, base_linear_velocity, constrained_acceleration, space_model
+from ffsr_pin.follow.accurate import PathFollower
+from ffsr_pin.manoeuvre.attitude import base_angular_velocity, integrate_attitude
+from ffsr_pin.manoeuvre.trajectory import JointTrajectory
+from ffsr_pin.model import attitude as att
+from ffsr_pin.model.robot import ARM_V
+
+
+def sample_motion(
+    follower: PathFollower, joints: JointTrajectory, quaternion: np.ndarray, h_cm: np.ndarray, samples: int
+) -> tuple[Trajectory, np.ndarray, float, float]:
+    """(trajectory, joint torques K×N, largest base wrench, momentum drift) of the manoeuvre on ``samples`` times.
+
+    The free-floating state at each time: base position for the CM at the origin, base linear velocity for zero
+    linear momentum, base angular velocity of eq (1), base acceleration from momentum conservation given q̈
+    (:func:`~ffsr_pin.analysis.dynamics.constrained_acceleration`); then RNEA (:func:`~ffsr_pin.analysis.dynamics.inverse_dynamics`).
+    """
+    robot = follower.robot
+    model = space_model(robot.model)
+    data = model.createData()
+    solution = integrate_attitude(follower, joints, quaternion, h_cm, dense=True)
+    times = np.linspace(0.0, joints.duration, samples)
+    qs, qdots, qddots = joints.position(times), joints.velocity(times), joints.acceleration(times)
+    quats = solution.sol(times).T
+    quats /= np.linalg.norm(quats, axis=1)[:, None]
+    omegas, ee = np.empty((samples, 3)), np.empty((samples, 3))
+    configurations, velocities, accelerations = (
+        np.empty((samples, model.nq)),
+        np.empty((samples, model.nv)),
+        np.empty((samples, model.nv)),
+    )
+    drift = 0.0
+    for k in range(samples):
+        omegas[k] = base_angular_velocity(follower, qs[k], qdots[k], att.rotation_matrix(quats[k]), h_cm)
+        q = robot.pinocchio_configuration(qs[k], quats[k], robot.base_position_for_fixed_cm(qs[k], quats[k]))
+        v = np.concatenate([np.zeros(3), omegas[k], qdots[k]])
+        v[:3] = base_linear_velocity(model, data, q, v)  # zero linear momentum
+        accelerations[k] = constrained_acceleration(model, data, robot.ee_frame_id, q, v, np.zeros(3), [], qddots[k])
+        configurations[k], velocities[k] = q, v
+        ee[k] = follower.ee_inertial(qs[k], quats[k])
+        h = np.array(pin.computeCentroidalMomentum(model, data, q, v).angular)
+        expected = np.asarray(h_cm, dtype=float)
+        if robot.planar:
+            h, expected = h[2:], expected[2:]
+        drift = max(drift, float(np.linalg.norm(h - expected)))
+    trajectory = Trajectory(
+        times=times,
+        fractions=times / joints.duration,
+        joint_angles=qs,
+        joint_rates=qdots,
+        joint_accelerations=qddots,
+        quaternions=quats,
+        base_angular_velocity=omegas,
+        ee=ee,
+        configurations=configurations,
+        velocities=velocities,
+        accelerations=accelerations,
+    )
+    forces = inverse_dynamics(model, trajectory)
+    return trajectory, forces[:, ARM_V].copy(), float(np.max(np.abs(forces[:, :6]))), drift
+
+
+def peaks(
+    follower: PathFollower, joints: JointTrajectory, quaternion: np.ndarray, h_cm: np.ndarray, samples: int
+) -> tuple[float, float]:
+    """(largest |q̇| [rad/s], largest |τ| [N m]) of the manoeuvre."""
+    trajectory, torques, _, _ = sample_motion(follower, joints, quaternion, h_cm, samples)
+    return float(np.max(np.abs(trajectory.joint_rates))), float(np.max(np.abs(torques)))
+
+
+def limit_duration(
+    duration: float, rate: float, torque: float, max_rate: float | None, max_torque: float | None
+) -> float:
+    """The shortest duration [s] that meets the limits, by the 1/T (rates) and 1/T² (torques) scalings."""
+    needed = []
+    if max_rate is not None:
+        needed.append(duration * rate / max_rate)
+    if max_torque is not None:
+        needed.append(duration * np.sqrt(torque / max_torque))
+    return float(max(needed))

@@ -1,0 +1,166 @@
+"""The arm-only reorientation of the free-floating base: from the current state to an admissible start of the path.
+
+Method: G. Tortopidis and E. Papadopoulos, "On point-to-point motion planning for underactuated space
+manipulator systems", Robotics and Autonomous Systems 55(2), 2007 (reference [5] of Nanos & Papadopoulos).
+With thrusters and reaction wheels off, the angular momentum is conserved, h_CM = R0 (⁰D ⁰ω0 + ⁰D_q q̇)
+(eq 1), and not integrable: a closed or open loop of the joints turns the base, so the arm alone can bring
+the base to any attitude. The joints follow the rest-to-rest family of :mod:`~ffsr_pin.manoeuvre.trajectory`,
+
+    q(t) = q_from + (q_end − q_from) s(t/T) + Σ_k c_k b_k(t/T),
+
+and the base attitude is the integral of eq (9) with ⁰ω0 = ⁰D⁻¹ (R0ᵀ h_CM − ⁰D_q q̇) along it
+(:mod:`~ffsr_pin.manoeuvre.attitude`). The free coefficients c are found by least squares
+(:mod:`~ffsr_pin.manoeuvre.search`) so that the final attitude meets the target inside the joint limits and the
+pointing cones; the manoeuvre is then sampled with its torques (:mod:`~ffsr_pin.manoeuvre.motion`) and checked
+(:mod:`~ffsr_pin.manoeuvre.refusals`).
+
+- q_from: the given joint angles, or the configured IK branch at the path start for the start attitude.
+- q_end: the configured IK branch at the path start for the *target* attitude, so the manoeuvre ends at rest
+  with the end-effector on the path start, ready for ``follow``.
+- Duration T: with zero momentum the attitude reached does not depend on the timing, rates scale as 1/T and
+  torques (RNEA, gravity off) as 1/T², so T is the shortest that meets ``max_rate`` and ``max_torque`` (the
+  path's duration when neither is given). With h_CM ≠ 0 the base drifts during the manoeuvre and the search is
+  repeated at each new T.
+
+Not modelled: self-collision of the arm, contact of the arm with the spacecraft body, actuator dynamics and
+flexibility. A manoeuvre can sweep the arm through the base; check it (its figure, or the meshcat scene) before use.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+
+import numpy as np
+
+from ffsr_pin.dynamics.state import DEFAULT_SAMPLES
+from ffsr_pin.errors import InputValueError
+from ffsr_pin.follow.accurate import pointing_summary
+from ffsr_pin.manoeuvre.attitude import attitude_error, check_drift
+from ffsr_pin.manoeuvre.motion import limit_duration, peaks, sample_motion
+from ffsr_pin.manoeuvre.refusals import (
+    check_joint_angles,
+    check_pointing,
+    raise_if_missed,
+    raise_if_outside,
+    raise_if_over,
+)
+from ffsr_pin.manoeuvre.result import ReorientResult
+from ffsr_pin.manoeuvre.search import Search
+from ffsr_pin.model import attitude as att
+
+DURATION_ROUNDS = 8
+"""Rounds of re-planning at a new duration under non-zero momentum."""
+DURATION_OVERSHOOT = 1.1
+"""Under non-zero momentum a longer manoeuvre drifts more and needs more motion: each new duration is this much
+longer than the limits' scaling asks, so that the rounds end quickly (the duration is then not the shortest)."""
+LIMIT_SLACK = 0.99
+"""Under non-zero momentum a round is accepted with the peaks this far inside the limits, which leaves room for the
+final polish's small change of the coefficients."""
+
+
+def plan_reorientation(
+    problem,
+    quaternion: np.ndarray,
+    target: np.ndarray,
+    tolerance_deg: float,
+    from_q: np.ndarray | None = None,
+    max_rate: float | None = None,
+    max_torque: float | None = None,
+    duration: float | None = None,
+    samples: int = DEFAULT_SAMPLES,
+    progress: Callable[[str], None] | None = None,
+) -> ReorientResult:
+    """Plan the arm-only manoeuvre of the module docstring.
+
+    Args:
+        problem: a :class:`~ffsr_pin.problem.Problem` (robot, path, branch, h_CM).
+        quaternion: the start attitude [e1, e2, e3, n]; ``target``: the attitude to reach.
+        tolerance_deg: how close [deg] the end attitude must come to ``target`` (> 0).
+        from_q: the start joint angles [rad]; default the configured IK branch at the path start.
+        max_rate: bound on every |q̇_i| [rad/s]; ``max_torque``: on every |τ_i| [N m].
+        duration: T [s]; default the shortest that meets the limits, or the path's duration without limits.
+        samples: time samples of the reported trajectory and of the checks of the limits.
+        progress: called with one line per least-squares run.
+    """
+    started = time.monotonic()
+    follower = problem.follower
+    robot = follower.robot
+    if not (np.isfinite(tolerance_deg) and tolerance_deg > 0.0):
+        raise InputValueError(
+            f"the attitude tolerance must be a positive number of degrees, got {tolerance_deg}", option="tolerance"
+        )
+    for name, value in (("max rate", max_rate), ("max torque", max_torque), ("duration", duration)):
+        if value is not None and not (np.isfinite(value) and value > 0.0):
+            raise InputValueError(f"the {name} must be a positive number, got {value}")
+    quaternion, target = (
+        att.check_quaternion(quaternion, "start attitude"),
+        att.check_quaternion(target, "target attitude"),
+    )
+    h_cm = np.asarray(follower.h_cm, dtype=float)
+    if from_q is None:
+        q_from = problem.start_joint_angles(quaternion)
+    else:
+        q_from = check_joint_angles(follower, from_q)
+    check_pointing(follower, quaternion, "the start attitude")
+    check_pointing(follower, target, "the target attitude")
+    q_end = problem.start_joint_angles(target)
+    search = Search(follower, q_from, q_end, quaternion, target, h_cm, np.radians(tolerance_deg), progress)
+    limited = max_rate is not None or max_torque is not None
+    T = float(duration if duration is not None else problem.path.duration)
+    zero_momentum = not np.any(h_cm)
+    replan = not zero_momentum and limited and duration is None  # the drift depends on T: plan again at each new T
+    check_drift(follower, q_from, quaternion, h_cm, T)
+    c, err, excess = search.solve(T, polish=not replan)
+    if replan:
+        for _ in range(DURATION_ROUNDS):
+            rate, torque = peaks(follower, search.joints(c, T), quaternion, h_cm, samples)
+            if (max_rate is None or rate <= LIMIT_SLACK * max_rate) and (
+                max_torque is None or torque <= LIMIT_SLACK * max_torque
+            ):
+                break
+            T = DURATION_OVERSHOOT * limit_duration(T, rate, torque, max_rate, max_torque)
+            check_drift(follower, q_from, quaternion, h_cm, T)
+            search.say(f"duration {T:.6g} s for the limits; planning again (the momentum's drift depends on it)")
+            c, err, excess = search.solve(T, warm=c, polish=False)
+        if err <= search.tolerance and excess == 0.0:
+            c, err, excess = search.polish(c, T, err)
+    raise_if_missed(err, excess, tolerance_deg, c, search, T)
+    joints = search.joints(c, T)
+    if zero_momentum and limited and duration is None:
+        rate, torque = peaks(follower, joints, quaternion, h_cm, samples)
+        joints = joints.with_duration(limit_duration(T, rate, torque, max_rate, max_torque) * (1.0 + 1e-9))
+    trajectory, torques, wrench, drift = sample_motion(follower, joints, quaternion, h_cm, samples)
+    raise_if_over(trajectory, torques, max_rate, max_torque, joints.duration, duration is not None)
+    margins = follower.pointing_margins(trajectory.quaternions)
+    raise_if_outside(follower, margins, trajectory.fractions)
+    end_quaternion = trajectory.quaternions[-1]
+    if np.dot(end_quaternion, target) < 0.0:
+        end_quaternion = -end_quaternion
+    fraction = follower.check_on_path(q_end, end_quaternion)
+    then = follower.follow(q_end, end_quaternion, start_fraction=fraction)
+    return ReorientResult(
+        planar=robot.planar,
+        from_q=q_from,
+        from_quaternion=quaternion,
+        from_ee=follower.ee_inertial(q_from, quaternion),
+        target_quaternion=target,
+        tolerance_deg=float(tolerance_deg),
+        end_q=q_end,
+        end_quaternion=end_quaternion,
+        end_ee=follower.ee_inertial(q_end, end_quaternion),
+        attitude_error_deg=float(np.degrees(np.linalg.norm(attitude_error(target, end_quaternion, False)))),
+        joints=joints,
+        trajectory=trajectory,
+        torques=torques,
+        base_wrench_max=wrench,
+        joint_limit_violation=follower.joint_limit_violation(trajectory.joint_angles),
+        momentum_drift=drift,
+        h_cm=h_cm,
+        then=then,
+        evaluations=search.evaluations,
+        seconds=time.monotonic() - started,
+        limits={"max_rate": max_rate, "max_torque": max_torque},
+        pointing=pointing_summary(follower.pointing, margins, trajectory.fractions),
+        pointing_margins=margins,
+    )

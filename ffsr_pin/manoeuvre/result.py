@@ -1,0 +1,113 @@
+"""The result of an arm-only reorientation: the manoeuvre, its checks, and the path followed from its end state."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ffsr_pin.dynamics.state import Trajectory
+from ffsr_pin.dynamics.torques import write_trajectory_csv
+from ffsr_pin.follow.accurate import FollowResult, PointingMargin
+from ffsr_pin.manoeuvre.trajectory import JointTrajectory
+from ffsr_pin.model import attitude as att
+
+
+@dataclass
+class ReorientResult:
+    """An arm-only manoeuvre from (``from_q``, ``from_quaternion``) to rest at (``end_q``, ``end_quaternion``).
+
+    Angles [rad], attitudes [e1, e2, e3, n], ``end_ee`` [m] (inertial, relative to the CM), ``duration`` [s],
+    ``max_abs_joint_rate`` [rad/s] and ``max_abs_torque`` [N m] per joint, ``joint_limit_violation`` [rad],
+    ``momentum_drift`` [N m s] (largest |h − h_CM| from Pinocchio's centroidal momentum on the sampled
+    states). ``then``: the follow result of the path from the end state. ``trajectory`` and ``torques``
+    (RNEA on the free-floating model) are sampled on ``samples`` times, as ``ffsr torques`` samples them.
+    """
+
+    planar: bool
+    from_q: np.ndarray
+    from_quaternion: np.ndarray
+    from_ee: np.ndarray
+    target_quaternion: np.ndarray
+    tolerance_deg: float
+    end_q: np.ndarray
+    end_quaternion: np.ndarray
+    end_ee: np.ndarray
+    attitude_error_deg: float
+    joints: JointTrajectory
+    trajectory: Trajectory
+    torques: np.ndarray
+    base_wrench_max: float
+    joint_limit_violation: float
+    momentum_drift: float
+    h_cm: np.ndarray
+    then: FollowResult
+    evaluations: int = 0
+    seconds: float = 0.0
+    limits: dict = field(default_factory=dict)
+    pointing: list[PointingMargin] = field(default_factory=list)
+    """Each pointing cone's smallest margin [deg] along the manoeuvre (``fraction_at_min``: of its duration)."""
+    pointing_margins: np.ndarray | None = field(default=None, repr=False)
+    """The margins [deg] (K×C) at the trajectory's samples."""
+
+    @property
+    def duration(self) -> float:
+        return self.joints.duration
+
+    @property
+    def coefficients(self) -> int:
+        return int(self.joints.coefficients.size)
+
+    @property
+    def max_abs_joint_rate(self) -> np.ndarray:
+        return np.max(np.abs(self.trajectory.joint_rates), axis=0)
+
+    @property
+    def max_abs_torque(self) -> np.ndarray:
+        return np.max(np.abs(self.torques), axis=0)
+
+    @property
+    def turn_deg(self) -> float:
+        """The geodesic angle [deg] from the start attitude to the target."""
+        return float(np.degrees(att.same_attitude_distance(self.from_quaternion, self.target_quaternion)))
+
+    def _state(self, q: np.ndarray, quaternion: np.ndarray, ee: np.ndarray) -> dict:
+        out = {
+            "q": [float(x) for x in q],
+            "quaternion": [float(x) for x in quaternion],
+            "ee": [float(x) for x in (ee[:2] if self.planar else ee)],
+        }
+        if self.planar:
+            out["theta0_deg"] = float(np.degrees(att.planar_angle(quaternion)))
+        return out
+
+    def to_json(self) -> dict:
+        target = {"quaternion": [float(x) for x in self.target_quaternion], "tolerance_deg": self.tolerance_deg}
+        if self.planar:
+            target["theta0_deg"] = float(np.degrees(att.planar_angle(self.target_quaternion)))
+        return {
+            "from": self._state(self.from_q, self.from_quaternion, self.from_ee),
+            "target": target,
+            "end": self._state(self.end_q, self.end_quaternion, self.end_ee),
+            "turn_deg": self.turn_deg,
+            "attitude_error_deg": self.attitude_error_deg,
+            "duration": self.duration,
+            "coefficients": self.coefficients,
+            "coefficients_per_joint": self.joints.count,
+            "max_abs_joint_rate": [float(x) for x in self.max_abs_joint_rate],
+            "max_abs_torque": [float(x) for x in self.max_abs_torque],
+            "base_wrench_max": self.base_wrench_max,
+            "joint_limit_violation": self.joint_limit_violation,
+            "momentum": [float(x) for x in self.h_cm],
+            "momentum_drift": self.momentum_drift,
+            "limits": self.limits,
+            "pointing": [p.to_json() for p in self.pointing],
+            "samples": int(self.trajectory.times.size),
+            "evaluations": self.evaluations,
+            "seconds": self.seconds,
+            "then": self.then.to_json(),
+        }
+
+    def write_csv(self, stream) -> None:
+        """The trajectory as CSV, with the columns of the torques CSV (its writer, reused)."""
+        write_trajectory_csv(stream, self.trajectory, self.torques)

@@ -1,0 +1,465 @@
+"""The least-squares search for the free coefficients of an arm-only manoeuvre (Tortopidis & Papadopoulos 2007, ref. [5]).
+
+The coefficients c of the joint family (:mod:`~ffsr_pin.manoeuvre.trajectory`) are found by
+``scipy.optimize.least_squares`` (Levenberg–Marquardt) so that the final attitude meets the target: the residual is
+the rotation vector of R_targetᵀ R_end (3 entries; for a planar system its z entry, the error in θ0), plus a penalty
+on the joint angles within :data:`LIMIT_BUFFER` of (or beyond) their limits, a penalty on each pointing cone's
+shortfall below :data:`POINTING_BUFFER_DEG` (its margin, :mod:`ffsr_pin.model.pointing`, at each step time) and a
+small regulariser on c.
+
+- During the search eq (9) is integrated for many coefficient vectors at once by the fixed-step RK4 of
+  :mod:`~ffsr_pin.manoeuvre.batched_attitude` (one batched Pinocchio pass), so that the N·K + 1 columns of a
+  forward-difference Jacobian, passed to least_squares as ``jac``, cost one batch.
+- Starts, for K = 2, 4, 6 coefficients per joint in turn: c = 0, the best of the previous K padded with zeros,
+  and the :data:`RANDOM_STARTS` best of :data:`SCREENED` seeded random vectors, all ranked in one batch by their
+  residual (multi-start with a cheap screening, :meth:`Search.ranked`; large loops turn the base most, the ranking
+  sees which of them keep the limits).
+- A run that meets the tolerance inside every limit is refined by a run without the regulariser and polished by
+  Gauss–Newton steps whose error comes from the accurate integrator (:mod:`~ffsr_pin.manoeuvre.attitude`), holding
+  the active cone margins and joint limits to first order.
+- A search that has not succeeded within :data:`SEARCH_BUDGET_S` stops and reports its best with the limit that
+  binds.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.optimize import least_squares
+
+from ffsr_pin.follow.accurate import PathFollower
+from ffsr_pin.follow.engine.rates import BatchModel, rotation_matrices
+from ffsr_pin.manoeuvre.attitude import (
+    attitude_error,
+    integrate_attitude,
+    joint_limit_excess,
+    pointing_margins_along,
+    pointing_shortfall,
+)
+from ffsr_pin.manoeuvre.batched_attitude import BatchedAttitude
+from ffsr_pin.manoeuvre.trajectory import JointTrajectory
+from ffsr_pin.model import attitude as att
+from ffsr_pin.model.pointing import margins_deg
+from ffsr_pin.model.robot import ARM_Q
+
+BASIS_COUNTS = (2, 4, 6)
+"""Shape coefficients per joint tried in turn (N·K unknowns)."""
+RANDOM_STARTS = 2
+"""Screened random starts per basis size, after the start from c = 0 (see :meth:`Search.ranked`)."""
+SCREENED = 240
+"""Random coefficient vectors screened per basis size for those starts."""
+SCREEN_SCALES = (1.0, 2.0, 3.0)
+"""Their standard deviations [rad], in turn."""
+SCREEN_BATCH = 80
+"""Candidates per batch of the screening (memory: about 0.3 MB per candidate at 100 steps)."""
+REGULARISER = 1e-3
+"""Weight of ‖c‖ [rad] in the residual, against the attitude error [rad]."""
+LIMIT_WEIGHT = 10.0
+"""Weight of the joint-limit excursion [rad] in the residual."""
+LIMIT_BUFFER = 0.01
+"""The search penalises the joint angles closer than this [rad] to their limits and accepts a run inside them,
+so that its optimum does not sit on a limit (as :data:`POINTING_BUFFER_DEG` for the cones)."""
+POINTING_WEIGHT = 10.0
+"""Weight of a pointing cone's shortfall [rad] (the negative part of its smallest margin) in the residual."""
+POINTING_BUFFER_DEG = 0.5
+"""The search penalises a cone's margin below this [deg] and accepts a run whose margins are all ≥ 0 (the
+penalty's optimum lies a little inside the buffer); the accurate integration, which differs from the fast one by
+far less, then still keeps every margin ≥ 0 between the samples."""
+MAX_EVALUATIONS = 20
+"""Residual evaluations per least-squares run, per unknown + 1 (Levenberg–Marquardt's count)."""
+SEARCH_GOAL = 0.5
+"""A least-squares run stops at this fraction of the tolerance inside every limit (the fixed-step integrator's
+error is far below it); the polish then drives the error down at the accurate tolerances."""
+SEARCH_STEP = 1e-6
+"""Relative finite-difference step of the search's Jacobian (the fixed-step integrator has no step-selection noise)."""
+STALL_TOLERANCE = 1e-6
+"""least_squares' ftol and xtol: a run whose relative progress falls below this has stalled in a local minimum
+(a run that succeeds ends earlier, at its goal) and gives way to the next start."""
+SEARCH_BUDGET_S = 240.0
+"""Wall-clock budget [s] of one search: past it, the best manoeuvre found is checked and reported as not found."""
+REFINE_GOAL = 1e-7
+"""Attitude error [rad] the regulariser-free run aims at on the fixed-step integrator (its error is ~1e-9 rad)."""
+REFINE_EVALUATIONS = 10
+"""Residual evaluations of that run, per unknown + 1: the polish finishes what it leaves."""
+POLISH_GOAL = 1e-9
+"""Attitude error [rad] the polish aims at, at the accurate tolerances."""
+POLISH_STEP = 1e-6
+"""Finite-difference step [rad] of the polish's Jacobian (relative for coefficients above 1 rad)."""
+POLISH_HALVINGS = 3
+"""Halvings of a polish step that leaves a limit or does not lower the error."""
+POLISH_ITERATIONS = 4
+"""Gauss–Newton steps of the polish at most."""
+COEFFICIENT_BOUND = 4.0 * np.pi
+"""Largest |c_k| [rad] the search accepts without a penalty (beyond it, weighted as a joint-limit excursion)."""
+
+
+class _Converged(Exception):
+    """Raised inside a residual evaluation to end a least-squares run that is good enough."""
+
+    def __init__(self, coefficients: np.ndarray) -> None:
+        super().__init__()
+        self.coefficients = coefficients
+
+
+class _OutOfTime(Exception):
+    """Raised inside an evaluation once the search has used its budget (:data:`SEARCH_BUDGET_S`)."""
+
+
+@dataclass
+class _Candidates:
+    """What the search needs of P candidates integrated by the fixed-step scheme: ``errors`` (P × 3, or × 1 planar)
+    [rad], each joint's largest ``gap`` beyond its limits (P × N) [rad], negative inside, pointing ``margins``
+    (P × steps + 1 × cones) [deg], and the planar end angle ``theta`` (P) [rad] counted continuously from the
+    start's (None for a spatial system)."""
+
+    errors: np.ndarray
+    gap: np.ndarray
+    margins: np.ndarray
+    theta: np.ndarray | None
+
+    @property
+    def excess(self) -> np.ndarray:
+        """Each joint's largest excursion beyond its limits (P × N) [rad], 0 inside."""
+        return np.maximum(0.0, self.gap)
+
+    def met(self, row: int, good_enough: float) -> bool:
+        """Candidate ``row`` ends within ``good_enough`` [rad] inside the joint limits with every margin ≥ 0."""
+        inside = not self.margins.shape[-1] or float(np.min(self.margins[row])) >= 0.0
+        return bool(np.linalg.norm(self.errors[row]) <= good_enough and not np.any(self.excess[row]) and inside)
+
+
+def _active_rows(found: _Candidates, steps: np.ndarray) -> np.ndarray:
+    """Forward-difference gradients (rows × unknowns) of the pointing margins [deg] and joint-limit gaps [rad]
+    within their buffers at the centre candidate (row 0 of ``found``; row 1 + i is unknown i moved by steps[i]),
+    each at its worst sample of the centre."""
+    rows = []
+    for cone in range(found.margins.shape[-1]):
+        k = int(np.argmin(found.margins[0, :, cone]))
+        if found.margins[0, k, cone] < POINTING_BUFFER_DEG:
+            rows.append((found.margins[1:, k, cone] - found.margins[0, k, cone]) / steps)
+    for joint in np.flatnonzero(found.gap[0] > -LIMIT_BUFFER):
+        rows.append((found.gap[1:, joint] - found.gap[0, joint]) / steps)
+    return np.array(rows).reshape(-1, steps.size)
+
+
+def _padded(c: np.ndarray, count: int) -> np.ndarray:
+    """Coefficients (N × K') padded with zeros to K = ``count`` per joint, flattened."""
+    out = np.zeros((c.shape[0], count))
+    out[:, : c.shape[1]] = c
+    return out.ravel()
+
+
+@dataclass
+class Search:
+    follower: PathFollower
+    q_from: np.ndarray
+    q_end: np.ndarray
+    quaternion: np.ndarray
+    target: np.ndarray
+    h_cm: np.ndarray
+    tolerance: float  # [rad]
+    progress: Callable[[str], None] | None
+    evaluations: int = 0
+    started: float = field(default_factory=time.monotonic)
+    wrap: float | None = None
+    """Planar: the unwrapped target angle θ_target + 2πk [rad] of the current least-squares run (None: spatial)."""
+    out_of_time: bool = False
+    """The search stopped at :data:`SEARCH_BUDGET_S`."""
+    _batches: dict = field(default_factory=dict)
+    _batch_model: BatchModel | None = None
+
+    @property
+    def planar(self) -> bool:
+        return self.follower.robot.planar
+
+    def joints(self, c: np.ndarray, duration: float) -> JointTrajectory:
+        return JointTrajectory.make(self.q_from, self.q_end, c, duration)
+
+    @property
+    def pointed(self) -> bool:
+        return bool(self.follower.pointing)
+
+    def motion(self, joints: JointTrajectory, tolerances: dict | None = None):
+        """One accurate integration of eq (9) along ``joints`` (dense when there are pointing cones to sample)."""
+        self.evaluations += 1
+        return integrate_attitude(
+            self.follower, joints, self.quaternion, self.h_cm, dense=self.pointed, tolerances=tolerances
+        )
+
+    def shortfall(self, joints: JointTrajectory, solution, buffer_deg: float) -> np.ndarray:
+        """Per pointing cone, its shortfall [rad] below ``buffer_deg`` along the motion (empty without cones)."""
+        if not self.pointed:
+            return np.zeros(0)
+        return pointing_shortfall(pointing_margins_along(self.follower, solution, joints.duration), buffer_deg)
+
+    def end_attitude(self, joints: JointTrajectory, tolerances: dict | None = None) -> np.ndarray:
+        return att.normalised(self.motion(joints, tolerances).y[:, -1])
+
+    # -- the batched evaluations of the search (batched_attitude.py) ------------------------------------------
+    def batch(self, count: int, duration: float) -> BatchedAttitude:
+        """The fixed-step eq-(9) integrator of the K = ``count`` family at T = ``duration`` (one per family)."""
+        key = (count, duration)
+        if key not in self._batches:
+            self._batches.clear()
+            self._batches[key] = BatchedAttitude(
+                self.follower.robot,
+                self.q_from,
+                self.q_end,
+                count,
+                duration,
+                self.quaternion,
+                self.h_cm,
+                batch_model=self._batch_model,
+            )
+            self._batch_model = self._batches[key].bm
+        return self._batches[key]
+
+    def evaluate(self, C: np.ndarray, duration: float) -> _Candidates:
+        """Eq (9) by the fixed-step integrator for each row of C (P × N·K), and what the residual needs."""
+        C = np.atleast_2d(C)
+        self.evaluations += C.shape[0]
+        result = self.batch(C.shape[1] // self.q_from.size, duration).solve(C)
+        if self.planar:
+            theta = np.unwrap(2.0 * np.arctan2(result.quaternions[..., 2], result.quaternions[..., 3]), axis=1)[:, -1]
+            errors = (
+                (theta - self.wrap)[:, None]
+                if self.wrap is not None
+                else np.array([attitude_error(self.target, e, True) for e in result.end])
+            )
+        else:
+            theta = None
+            errors = np.array([attitude_error(self.target, e, False) for e in result.end])
+        model = self.follower.robot.model
+        lower, upper = model.lowerPositionLimit[ARM_Q], model.upperPositionLimit[ARM_Q]
+        q = result.joint_angles
+        gap = np.max(np.maximum(lower - q, q - upper), axis=1)
+        if self.pointed:
+            P, G = result.quaternions.shape[:2]
+            margins = margins_deg(self.follower.pointing, rotation_matrices(result.quaternions.reshape(-1, 4))).reshape(
+                P, G, -1
+            )
+        else:
+            margins = np.zeros(result.quaternions.shape[:2] + (0,))
+        return _Candidates(errors, gap, margins, theta)
+
+    def residual_rows(self, C: np.ndarray, duration: float, regulariser: float) -> tuple[np.ndarray, _Candidates]:
+        """The residual (P × m) of each row of C: attitude error [rad], weighted joint-limit excursions beyond
+        :data:`LIMIT_BUFFER` inside the limits, the pointing penalty, regularised c. The pointing penalty is each cone's shortfall [rad] below
+        :data:`POINTING_BUFFER_DEG` at every step time, over √steps, so that its sum of squares is the mean squared
+        shortfall: unlike the worst sample alone, it changes smoothly as a violation spreads or shrinks, which
+        Levenberg–Marquardt needs. Coefficients beyond :data:`COEFFICIENT_BOUND` are penalised like a joint-limit
+        excursion (a smooth hinge, so that the finite differences stay meaningful at the bound)."""
+        C = np.atleast_2d(C)
+        found = self.evaluate(C, duration)
+        hinge = np.radians(np.maximum(0.0, POINTING_BUFFER_DEG - found.margins))  # (P, G, cones)
+        short = np.swapaxes(hinge, 1, 2).reshape(C.shape[0], -1) / np.sqrt(max(hinge.shape[1], 1))
+        beyond = LIMIT_WEIGHT * np.maximum(0.0, np.abs(C) - COEFFICIENT_BOUND)
+        parts = [
+            found.errors,
+            LIMIT_WEIGHT * np.maximum(0.0, found.gap + LIMIT_BUFFER),
+            POINTING_WEIGHT * short,
+            beyond,
+        ]
+        if regulariser:
+            parts.append(regulariser * C)
+        return np.concatenate(parts, axis=1), found
+
+    def fit(
+        self, c0: np.ndarray, duration: float, regulariser: float, good_enough: float, evaluations: int
+    ) -> np.ndarray:
+        """Levenberg–Marquardt from c0 with the Jacobian of one batch (forward differences, step :data:`SEARCH_STEP`);
+        ends early (:class:`_Converged`) at an attitude error below ``good_enough`` [rad] with every limit met."""
+
+        def residual(c: np.ndarray) -> np.ndarray:
+            self.check_budget()
+            rows, found = self.residual_rows(c, duration, regulariser)
+            if found.met(0, good_enough):
+                raise _Converged(c.copy())
+            return rows[0]
+
+        def jacobian(c: np.ndarray) -> np.ndarray:
+            self.check_budget()
+            steps = SEARCH_STEP * np.maximum(1.0, np.abs(c))
+            rows, _ = self.residual_rows(np.vstack([c, c + np.diag(steps)]), duration, regulariser)
+            return ((rows[1:] - rows[0]) / steps[:, None]).T
+
+        try:
+            return least_squares(
+                residual,
+                c0,
+                jac=jacobian,
+                method="lm",
+                x_scale=1.0,
+                xtol=STALL_TOLERANCE,
+                ftol=STALL_TOLERANCE,
+                gtol=1e-12,
+                max_nfev=evaluations,
+            ).x
+        except _Converged as done:
+            return done.coefficients
+
+    @property
+    def budget_s(self) -> float:
+        """The wall-clock budget [s] of the search (:data:`SEARCH_BUDGET_S`)."""
+        return SEARCH_BUDGET_S
+
+    def check_budget(self) -> None:
+        """:class:`_OutOfTime` once the search has run :data:`SEARCH_BUDGET_S`."""
+        if time.monotonic() - self.started > self.budget_s:
+            raise _OutOfTime()
+
+    def ranked(
+        self, starts: list[np.ndarray], count: int, duration: float, rng: np.random.Generator
+    ) -> list[np.ndarray]:
+        """``starts`` and the :data:`RANDOM_STARTS` best of :data:`SCREENED` seeded random coefficient vectors
+        (normal, standard deviations :data:`SCREEN_SCALES` [rad] in turn), best first by the norm of their
+        residual: one batch, where a start drawn at random would cost a whole least-squares run to judge. Large
+        loops turn the base most, but only some keep the cones and the joint limits, which the ranking sees."""
+        size = self.q_from.size * count
+        scales = np.resize(np.asarray(SCREEN_SCALES, dtype=float), SCREENED)[:, None]
+        C = np.vstack([np.array(starts).reshape(-1, size), rng.normal(size=(SCREENED, size)) * scales])
+        score = np.concatenate(
+            [
+                np.linalg.norm(self.residual_rows(C[i : i + SCREEN_BATCH], duration, REGULARISER)[0], axis=1)
+                for i in range(0, C.shape[0], SCREEN_BATCH)
+            ]
+        )
+        fixed = len(starts)
+        chosen = list(range(fixed)) + [fixed + i for i in np.argsort(score[fixed:])[:RANDOM_STARTS]]
+        return [C[i] for i in sorted(chosen, key=lambda i: score[i])]
+
+    def wraps(self, c0: np.ndarray, duration: float) -> list[float]:
+        """Planar: the two targets θ_target + 2πk nearest to where c0 ends (the turn the other way round is the
+        second); the rotation-vector residual would jump at ±π. Spatial: [None]."""
+        if not self.planar:
+            return [None]
+        end = float(self.evaluate(c0, duration).theta[0])
+        theta_t = 2.0 * np.arctan2(self.target[2], self.target[3])
+        k = (end - theta_t) / (2.0 * np.pi)
+        nearest = np.round(k)
+        other = nearest + (1.0 if k > nearest else -1.0)
+        return [theta_t + 2.0 * np.pi * nearest, theta_t + 2.0 * np.pi * other]
+
+    def error(self, c: np.ndarray, duration: float) -> tuple[float, float]:
+        """(attitude error [rad] at the accurate tolerances, excursion [rad]: the largest of the joint-limit
+        excursions and of the pointing cones' shortfalls below 0) of coefficients c."""
+        joints = self.joints(c, duration)
+        solution = self.motion(joints)
+        excess = np.concatenate([joint_limit_excess(self.follower, joints), self.shortfall(joints, solution, 0.0)])
+        return float(np.linalg.norm(attitude_error(self.target, solution.y[:, -1], self.planar))), float(np.max(excess))
+
+    def say(self, message: str) -> None:
+        if self.progress is not None:
+            self.progress(f"[{time.monotonic() - self.started:6.1f} s] {message}")
+
+    def solve(
+        self, duration: float, warm: np.ndarray | None = None, polish: bool = True
+    ) -> tuple[np.ndarray, float, float]:
+        """Coefficients (N×K) that meet the tolerance inside the joint limits (polished unless ``polish`` is
+        False), or the best found, with its (attitude error, limit excursion). At :data:`SEARCH_BUDGET_S` the
+        search stops with the best so far (``out_of_time`` is then set)."""
+        n = self.q_from.size
+        rng = np.random.default_rng(20070201)
+        best: tuple[float, np.ndarray, float, float] | None = None
+        for count in BASIS_COUNTS:
+            starts = []
+            if warm is not None and warm.shape[1] <= count:
+                starts.append(_padded(warm, count))
+            if best is not None:
+                starts.append(_padded(best[1], count))
+            starts.append(np.zeros(n * count))
+            try:
+                starts = self.ranked(starts, count, duration, rng)
+            except _OutOfTime:
+                self.out_of_time = True
+                break
+            try:
+                runs = [(c0, wrap) for c0 in starts for wrap in self.wraps(c0, duration)]
+            except _OutOfTime:
+                runs = []
+            for index, (c0, wrap) in enumerate(runs):
+                self.wrap = wrap
+                try:
+                    c = self.fit(
+                        c0, duration, REGULARISER, SEARCH_GOAL * self.tolerance, MAX_EVALUATIONS * (c0.size + 1)
+                    )
+                except _OutOfTime:
+                    self.out_of_time = True
+                    break
+                finally:
+                    self.wrap = None
+                err, excess = self.error(c, duration)
+                self.say(
+                    f"{count} coefficients per joint, start {index + 1}/{len(runs)}: attitude error "
+                    f"{np.degrees(err):.4g}°, {'limit' if self.pointed else 'joint-limit'} excursion {excess:.3g} rad"
+                )
+                score = err + LIMIT_WEIGHT * excess
+                if best is None or score < best[0]:
+                    best = (score, c.reshape(n, count), err, excess)
+                if err <= self.tolerance and excess == 0.0:
+                    c, err = self.refine(c, duration, err)
+                    return (
+                        self.polish(c.reshape(n, count), duration, err)
+                        if polish
+                        else (c.reshape(n, count), err, excess)
+                    )
+            if self.out_of_time or not runs:
+                self.out_of_time = True
+                break
+        if best is None:  # out of time before the first run ended: c = 0, checked
+            c = np.zeros((n, BASIS_COUNTS[0]))
+            err, excess = self.error(c, duration)
+            return c, err, excess
+        return best[1], best[2], best[3]
+
+    def refine(self, c: np.ndarray, duration: float, err: float) -> tuple[np.ndarray, float]:
+        """(c, its attitude error [rad]) after one more least-squares run from c without the regulariser, to
+        :data:`REFINE_GOAL` on the fixed-step integrator, with the limits' penalties: the regulariser's pull,
+        and the limits near which a search's answer often lies, would stop the polish's unconstrained steps.
+        The run's answer is kept only if, at the accurate tolerances, it is inside every limit and closer."""
+        try:
+            trial = self.fit(c.ravel(), duration, 0.0, REFINE_GOAL, REFINE_EVALUATIONS * (c.size + 1))
+        except _OutOfTime:
+            self.out_of_time = True
+            return c, err
+        trial_err, trial_excess = self.error(trial, duration)
+        if trial_excess > 0.0 or trial_err >= err:
+            return c, err
+        self.say(f"refined without the regulariser: attitude error {np.degrees(trial_err):.3g}°")
+        return trial.reshape(c.shape), trial_err
+
+    def polish(self, c: np.ndarray, duration: float, err: float) -> tuple[np.ndarray, float, float]:
+        """Gauss–Newton minimum-norm steps, c ← c − J⁺ e, without the regulariser, until the attitude error at the
+        accurate tolerances is about :data:`POLISH_GOAL`: e by the accurate integrator, J by forward differences of
+        the fixed-step one (one batch; its error is far below the step's). A cone margin or joint angle within its
+        buffer of its limit is held where it is to first order (its gradient row, right-hand side 0, joins J). A step that leaves the joint limits or
+        the cones, or does not lower the error, is halved up to :data:`POLISH_HALVINGS` times, then ends it, keeping
+        the last good c."""
+        c = c.ravel().copy()
+        count = c.size // self.q_from.size
+        for _ in range(POLISH_ITERATIONS):
+            if err <= POLISH_GOAL:
+                break
+            e0 = self.attitude_residual(c, duration)
+            steps = POLISH_STEP * np.maximum(1.0, np.abs(c))
+            found = self.evaluate(np.vstack([c, c + np.diag(steps)]), duration)
+            J = ((found.errors[1:] - found.errors[0]) / steps[:, None]).T
+            held = _active_rows(found, steps)
+            step = np.linalg.pinv(np.vstack([J, held])) @ np.concatenate([e0, np.zeros(held.shape[0])])
+            for _ in range(POLISH_HALVINGS + 1):
+                trial = c - step
+                trial_err, trial_excess = self.error(trial, duration)
+                if trial_excess == 0.0 and trial_err < err:
+                    break
+                step = 0.5 * step
+            else:
+                break
+            c, err = trial, trial_err
+        self.say(f"polished at the accurate tolerances: attitude error {np.degrees(err):.3g}°")
+        return c.reshape(self.q_from.size, count), err, 0.0
+
+    def attitude_residual(self, c: np.ndarray, duration: float) -> np.ndarray:
+        return attitude_error(self.target, self.end_attitude(self.joints(c, duration)), self.planar)
