@@ -49,6 +49,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 def _table(payload: dict) -> str:
     reorient, path = payload["reorient"], payload["path"]
     verdict = "ADMISSIBLE" if payload["admissible"] else "NOT ADMISSIBLE"
+    if payload["replay_max_error"] > payload["replay_tolerance"]:
+        verdict += (
+            f" (the replay leaves the path by {payload['replay_max_error']:.3g} m > {payload['replay_tolerance']:g} m)"
+        )
     lines = [
         f"result      {verdict}: {payload['duration']:.6g} s in all, the path from t = {payload['join_time']:.6g} s",
         f"reorient    {_attitude(reorient['from'])} → {_attitude(reorient['end'])} ({reorient['turn_deg']:.2f}° turn, "
@@ -66,6 +70,8 @@ def _table(payload: dict) -> str:
         f"max |τ|     {_vector(payload['max_abs_torque'], 3)} N m (per joint, both phases)",
         f"replay      ABA of the whole timeline: end-effector within {payload['replay_max_error']:.3g} m of the path, "
         f"momentum drift {payload['momentum_drift']:.2e} N m s (scale {payload['momentum_scale']:.3g})",
+        f"join        jumps |Δq| {payload['join_jumps']['q_rad']:.2g} rad, |Δq̇| {payload['join_jumps']['qdot_rad_s']:.2g} rad/s, "
+        f"|Δτ| {payload['join_jumps']['tau_Nm']:.2g} N m",
         "not modelled: self-collision, contact of the arm with the spacecraft body",
     ]
     for key in ("plot", "csv", "html"):

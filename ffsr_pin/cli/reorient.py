@@ -28,6 +28,7 @@ from ffsr_pin.cli.output import FIGURE_SUFFIXES, destination, write_figure, writ
 OPTION_FLAGS.setdefault("from_q", "see --from-q")
 OPTION_FLAGS.setdefault("tolerance", "see --tolerance-deg")
 OPTION_FLAGS.setdefault("target", "set it with --to-theta0 DEG or --to-quat E1 E2 E3 N")
+OPTION_FLAGS.setdefault("from", "set it with --from-theta0 DEG or --from-quat E1 E2 E3 N")
 OPTION_FLAGS.setdefault("limits", "see --max-rate, --max-torque and --duration")
 
 

@@ -64,6 +64,11 @@ def _table(payload: dict) -> str:
         f"checks      base wrench max {payload['base_wrench_max']:.2e} (N, N m); RNEA vs H qdd + c_h "
         f"{payload['reduced_form_difference']:.2e} N m",
     ]
+    if payload.get("replay_max_error") is not None and payload["replay_max_error"] > payload["replay_tolerance"]:
+        lines.append(
+            f"verdict     NOT ADMISSIBLE: the replay leaves the path by {payload['replay_max_error']:.3g} m "
+            f"> {payload['replay_tolerance']:g} m, so this motion does not fly as planned"
+        )
     if payload.get("replay_max_error") is not None:
         lines += [
             f"replay      end-effector off the path by at most {payload['replay_max_error']:.2e} m "

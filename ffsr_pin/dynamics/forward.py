@@ -21,6 +21,9 @@ from ffsr_pin.model import attitude as att
 from ffsr_pin.model.robot import ARM_Q, ARM_V
 from ffsr_pin.paths import Path as EndEffectorPath
 
+REPLAY_TOLERANCE = 1e-3
+"""[m] The largest distance of the replayed end-effector from the path for which a run is admissible: a motion
+whose own replay leaves the path by more does not fly (the path follower's own on-path tolerance, 1 mm)."""
 REPLAY_EVALUATIONS = 100_000
 """ABA evaluations one phase of the replay may take (a replay takes 1,000–3,000): a replay whose step size
 collapses is stopped there, with one line, instead of running on."""
@@ -53,6 +56,11 @@ def path_distance(path: EndEffectorPath, points: np.ndarray) -> np.ndarray:
     if d == 2:
         distance = np.hypot(distance, points[:, 2] - points[0, 2])
     return distance
+
+
+def replay_holds(max_path_error: float) -> bool:
+    """The replay stays within :data:`REPLAY_TOLERANCE` [m] of the path (a NaN error does not)."""
+    return bool(max_path_error <= REPLAY_TOLERANCE)
 
 
 class _ReplayTooLong(Exception):

@@ -16,7 +16,7 @@ from typing import TextIO
 
 import numpy as np
 
-from ffsr_pin.dynamics.forward import ReplayResult, path_distance, replay
+from ffsr_pin.dynamics.forward import REPLAY_TOLERANCE, ReplayResult, path_distance, replay, replay_holds
 from ffsr_pin.dynamics.inverse import inverse_dynamics, momentum_checks, reduced_torques
 from ffsr_pin.dynamics.state import DEFAULT_SAMPLES, Trajectory, space_model
 from ffsr_pin.dynamics.trajectory import plan_trajectory
@@ -52,6 +52,12 @@ class TorqueResult:
     joint_names: list[str] = field(default_factory=list)
 
     @property
+    def admissible(self) -> bool:
+        """The path is admissible from its start, and the replay (when there is one) stays within
+        :data:`~ffsr_pin.dynamics.forward.REPLAY_TOLERANCE` of it: no verdict contradicts the run's own replay."""
+        return bool(self.follow.admissible and (self.replay is None or replay_holds(self.replay.max_path_error)))
+
+    @property
     def max_abs_torque(self) -> np.ndarray:
         """Largest |τ_i| [N m] of each joint over the motion."""
         return np.max(np.abs(self.torques), axis=0)
@@ -72,7 +78,7 @@ class TorqueResult:
             "duration": self.duration,
             "samples": int(tr.times.size),
             "momentum": [float(x) for x in self.h_cm],
-            "admissible": self.follow.admissible,
+            "admissible": self.admissible,
             "min_abs_measure": self.follow.min_abs_measure,
             "max_abs_torque": [float(x) for x in self.max_abs_torque],
             "base_wrench_max": self.base_wrench_max,
@@ -86,6 +92,7 @@ class TorqueResult:
         if self.replay is not None:
             out.update(
                 replay_max_error=self.replay.max_path_error,
+                replay_tolerance=REPLAY_TOLERANCE,
                 replay_max_tracking_error=self.replay.max_tracking_error,
                 replay_final_joint_error=self.replay.final_joint_error,
                 replay_linear_momentum_drift=self.replay.linear_momentum_drift,

@@ -8,6 +8,8 @@ accelerations come from the constraints' derivatives (:func:`~ffsr_pin.dynamics.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 from scipy.integrate import solve_ivp
 
@@ -106,6 +108,59 @@ def time_span_times(path: EndEffectorPath, t: float) -> tuple[float, float]:
     return float(path.time_law.knot_times[k]), float(path.time_law.knot_times[k + 1])
 
 
+@dataclass
+class PathState:
+    """The free-floating state at one time of a followed path: ``joint_rates`` q̇ [rad/s] and
+    ``base_angular_velocity`` ⁰ω0 [rad/s] (eq 8), the Pinocchio ``configuration`` (nq), ``velocity`` and
+    ``acceleration`` (nv; free-flyer entries in the base frame)."""
+
+    joint_rates: np.ndarray
+    base_angular_velocity: np.ndarray
+    configuration: np.ndarray
+    velocity: np.ndarray
+    acceleration: np.ndarray
+
+    @property
+    def joint_accelerations(self) -> np.ndarray:
+        """q̈ [rad/s²]."""
+        return self.acceleration[ARM_V].copy()
+
+
+def path_state(
+    follower: PathFollower,
+    t: float,
+    joint_angles: np.ndarray,
+    quaternion: np.ndarray,
+    orientation: OrientationProfile | None = None,
+    model=None,
+    data=None,
+) -> PathState:
+    """The state at time t [s] of the path followed through (q, attitude): rates of eq (8) under the time law, the
+    base position for the CM at the origin, the base linear velocity for zero linear momentum, and the accelerations
+    of :func:`constrained_acceleration` (for a redundant arm, q̈ from :func:`rate_derivative`). ``model``, ``data``:
+    the gravity-free model (:func:`space_model`) and its data, made when not given."""
+    robot = follower.robot
+    path = follower.path
+    if model is None:
+        model = space_model(robot.model)
+    data = model.createData() if data is None else data
+    joint_angles = np.asarray(joint_angles, dtype=float)
+    quaternion = att.normalised(np.asarray(quaternion, dtype=float))
+    qdot, omega = rates_in_time(follower, t, joint_angles, quaternion, orientation=orientation)
+    q = robot.pinocchio_configuration(
+        joint_angles, quaternion, robot.base_position_for_fixed_cm(joint_angles, quaternion)
+    )
+    v = np.concatenate([np.zeros(3), omega, qdot])
+    v[:3] = base_linear_velocity(model, data, q, v)
+    ee_rows = [0, 1] if robot.planar else [0, 1, 2]
+    ee_acceleration = np.zeros(3)
+    ee_acceleration[: path.dimension] = path.acceleration(t)  # r̈_E = p″ σ̇² + p′ σ̈
+    redundant = len(ee_rows) + 6 != model.nv
+    qddot = rate_derivative(follower, t, joint_angles, quaternion, orientation) if redundant else None
+    a = constrained_acceleration(model, data, robot.ee_frame_id, q, v, ee_acceleration, ee_rows, qddot)
+    return PathState(qdot, omega, q, v, a)
+
+
 def plan_trajectory(
     follower: PathFollower,
     joint_angles: np.ndarray,
@@ -155,8 +210,6 @@ def plan_trajectory(
         y = sol.y[:, -1]
     states = np.concatenate(columns, axis=1)
 
-    ee_rows = [0, 1] if robot.planar else [0, 1, 2]
-    redundant = len(ee_rows) + 6 != model.nv
     K = samples
     qs, quats = states[:n].T.copy(), states[n:].T.copy()
     quats /= np.linalg.norm(quats, axis=1)[:, None]
@@ -168,18 +221,10 @@ def plan_trajectory(
     )
     ee = np.empty((K, 3))
     for k, t in enumerate(times):
-        qdots[k], omegas[k] = rates_in_time(follower, t, qs[k], quats[k], orientation=orientation)
-        q = robot.pinocchio_configuration(qs[k], quats[k], robot.base_position_for_fixed_cm(qs[k], quats[k]))
-        v = np.concatenate([np.zeros(3), omegas[k], qdots[k]])
-        v[:3] = base_linear_velocity(model, data, q, v)
-        ee_acceleration = np.zeros(3)
-        ee_acceleration[: path.dimension] = path.acceleration(t)  # r̈_E = p″ σ̇² + p′ σ̈
-        qddot = rate_derivative(follower, t, qs[k], quats[k], orientation) if redundant else None
-        accelerations[k] = constrained_acceleration(
-            model, data, robot.ee_frame_id, q, v, ee_acceleration, ee_rows, qddot
-        )
-        configurations[k], velocities[k] = q, v
-        ee[k] = ee_position(model, data, robot.ee_frame_id, q)
+        state = path_state(follower, t, qs[k], quats[k], orientation, model, data)
+        qdots[k], omegas[k] = state.joint_rates, state.base_angular_velocity
+        configurations[k], velocities[k], accelerations[k] = state.configuration, state.velocity, state.acceleration
+        ee[k] = ee_position(model, data, robot.ee_frame_id, state.configuration)
     return Trajectory(
         times=times,
         fractions=law.fraction(times),

@@ -76,17 +76,40 @@ def integrate_attitude(
     try:
         solution = solve_ivp(rhs, (0.0, joints.duration), start, dense_output=dense, **options)
     except _TooManyTurns:
-        raise _too_long(
-            follower,
-            joints.state(0.0)[0],
-            start,
-            h_cm,
-            joints.duration,
-            f"eq (9) needed more than {ATTITUDE_EVALUATIONS} evaluations",
+        why = f"eq (9) needed more than {ATTITUDE_EVALUATIONS} evaluations"
+        q0 = joints.state(0.0)[0]
+        if spinning and drift_turns(follower, q0, start, h_cm, joints.duration) >= 1.0:
+            raise AttitudeTooCostly(_too_long(follower, q0, start, h_cm, joints.duration, why)) from None
+        rate = float(np.max(np.abs(joints.velocity(np.linspace(0.0, joints.duration, LIMIT_SAMPLES)))))
+        raise AttitudeTooCostly(
+            ManoeuvreNotFound(
+                f"a manoeuvre whose joints move at up to {rate:.3g} rad/s in {joints.duration:.4g} s cannot be "
+                f"integrated: {why}; choose a nearer target or a longer duration",
+                option="limits",
+            )
         ) from None
     if solution.status != 0:
         raise FfsrError(f"integration of eq (9) along the manoeuvre failed: {solution.message}")
     return solution
+
+
+class AttitudeTooCostly(ManoeuvreNotFound):
+    """An accurate integration of eq (9) took more than :data:`ATTITUDE_EVALUATIONS` right-hand sides: the
+    momentum spins the base too often (the message says so), or the joints move too fast. The search scores such a
+    candidate as failed instead of stopping."""
+
+    def __init__(self, cause: ManoeuvreNotFound) -> None:
+        super().__init__(str(cause), option=cause.option)
+
+
+def drift_turns(
+    follower: PathFollower, q: np.ndarray, quaternion: np.ndarray, h_cm: np.ndarray, duration: float
+) -> float:
+    """The turns of the base that h_CM alone causes in ``duration`` [s], at its rate with the joints at rest at q."""
+    drift = float(
+        np.linalg.norm(base_angular_velocity(follower, q, np.zeros_like(q), att.rotation_matrix(quaternion), h_cm))
+    )
+    return drift * duration / (2.0 * np.pi)
 
 
 def _too_long(
@@ -110,10 +133,7 @@ def check_drift(
     """Refuse a manoeuvre of ``duration`` [s] whose drift under h_CM, at the start's rate, exceeds :data:`MAX_DRIFT_TURNS`."""
     if not np.any(h_cm):
         return
-    drift = float(
-        np.linalg.norm(base_angular_velocity(follower, q, np.zeros_like(q), att.rotation_matrix(quaternion), h_cm))
-    )
-    if drift * duration / (2.0 * np.pi) > MAX_DRIFT_TURNS:
+    if drift_turns(follower, q, quaternion, h_cm, duration) > MAX_DRIFT_TURNS:
         raise _too_long(
             follower, q, quaternion, h_cm, duration, f"more than {MAX_DRIFT_TURNS:g} turns is not a reorientation"
         )

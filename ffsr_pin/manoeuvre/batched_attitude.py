@@ -2,7 +2,9 @@
 
 The joints of a candidate follow :class:`~ffsr_pin.manoeuvre.trajectory.JointTrajectory`,
 
-    q(t) = q_from + (q_end − q_from) s(τ) + Σ_k c_k b_k(τ),     q̇(t) = ((q_end − q_from) s′(τ) + Σ_k c_k b_k′(τ)) / T,
+    q(t) = f(τ) + Σ_k c_k b_k(τ),     q̇(t) = (f′(τ) + Σ_k c_k b_k′(τ)) / T,
+
+with f the part fixed by the start and end states (:meth:`~ffsr_pin.manoeuvre.trajectory.EndState.fixed_part`),
 
 known in closed form for every coefficient vector c, so the configurations at which eq (1) is needed do not depend
 on the attitude. On a common grid of M steps of τ the classical fourth-order Runge–Kutta scheme (stages at t_k,
@@ -25,9 +27,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.polynomial.polynomial import polyval
 
 from ffsr_pin.follow.engine.rates import BatchModel, quaternion_rates, rotation_matrices
-from ffsr_pin.manoeuvre.trajectory import BLEND, bump_basis
+from ffsr_pin.manoeuvre.trajectory import EndState, bump_basis
 from ffsr_pin.model.momentum import MomentumModel
 from ffsr_pin.model.robot import FreeFloatingRobot
 
@@ -51,7 +54,9 @@ class AttitudeBatch:
 
 
 class BatchedAttitude:
-    """Integrates eq (9) for stacks of coefficient vectors of one family (``q_from``, ``q_end``, K per joint, T).
+    """Integrates eq (9) for stacks of coefficient vectors of one family (``q_from``, ``end``, K per joint, T).
+
+    ``end``: an :class:`~ffsr_pin.manoeuvre.trajectory.EndState`, or end joint angles [rad] reached at rest.
 
     ``quaternion``: the start attitude; ``h_cm`` [N m s] inertial. The basis values on the grid are computed once.
     """
@@ -60,7 +65,7 @@ class BatchedAttitude:
         self,
         robot: FreeFloatingRobot,
         q_from: np.ndarray,
-        q_end: np.ndarray,
+        end: EndState | np.ndarray,
         count: int,
         duration: float,
         quaternion: np.ndarray,
@@ -70,7 +75,8 @@ class BatchedAttitude:
     ) -> None:
         # a position-task momentum model of the same robot: ⁰D and ⁰Dq do not depend on the task
         self.bm = batch_model if batch_model is not None else BatchModel(MomentumModel(robot))
-        self.q_from, self.q_end = np.asarray(q_from, dtype=float), np.asarray(q_end, dtype=float)
+        self.q_from = np.asarray(q_from, dtype=float)
+        self.end = end if isinstance(end, EndState) else EndState.at_rest(end)
         self.count, self.duration, self.steps = int(count), float(duration), int(steps)
         self.quaternion = np.asarray(quaternion, dtype=float) / np.linalg.norm(quaternion)
         self.h_cm = np.asarray(h_cm, dtype=float)
@@ -78,9 +84,9 @@ class BatchedAttitude:
         basis = bump_basis(self.count)
         self._b = np.array([b(tau) for b in basis]).reshape(self.count, tau.size)  # (K, G)
         self._db = np.array([b.deriv()(tau) for b in basis]).reshape(self.count, tau.size)
-        delta = self.q_end - self.q_from
-        self._q0 = self.q_from[None, :] + BLEND(tau)[:, None] * delta[None, :]  # (G, N)
-        self._dq0 = BLEND.deriv()(tau)[:, None] * delta[None, :]
+        fixed = self.end.fixed_part(self.q_from, self.duration)  # (N, 6) power series in τ
+        self._q0 = polyval(tau, fixed.T).T  # (G, N)
+        self._dq0 = polyval(tau, (fixed[:, 1:] * np.arange(1, fixed.shape[1])[None, :]).T).T
         self.times = tau[::2] * self.duration
 
     def joints(self, coefficients: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -1,14 +1,17 @@
 """The whole timeline of a mission: the arm-only reorientation of the base, then the path from the state it reaches.
 
-Phase 1 is :func:`~ffsr_pin.manoeuvre.reorient.reorient_problem`'s manoeuvre on [0, T₁]; it ends at rest at the
-path start (q̇ = q̈ = 0, so τ = 0 there). Phase 2 is the path of the configuration, followed from that state under
-its rest-to-rest time law (:func:`~ffsr_pin.dynamics.joint_torques`), on [T₁, T₁ + T₂]; it starts at rest
-too, so the joint torques of eq (3) (RNEA on the actual q(t) of each phase) are continuous at the join, and zero.
+Phase 1 is :func:`~ffsr_pin.manoeuvre.reorient.reorient_problem`'s manoeuvre on [0, T₁]; it ends in the state the
+path starts from at the attitude it reaches, rates included (:mod:`~ffsr_pin.manoeuvre.join`): at rest when
+h_CM = 0, and moving under h_CM ≠ 0, where the base keeps turning and holding the end-effector at A takes joint
+motion. Phase 2 is the path of the configuration, followed from that state under its time law
+(:func:`~ffsr_pin.dynamics.joint_torques`), on [T₁, T₁ + T₂]. So q, q̇ and q̈, and the joint torques of eq (3)
+(RNEA on the actual q(t) of each phase), are continuous at the join (``join_jumps`` in the JSON measures it).
 
 The two sampled trajectories are put on one time axis (the path's first sample is the reorientation's last, and
 appears once), and one ABA replay (:func:`~ffsr_pin.dynamics.replay`) drives the free-floating model
 through both phases with the joined torques: its end-effector is compared with the path during phase 2 only, and
-its momentum with (0, h_CM) all the way.
+its momentum with (0, h_CM) all the way. The mission is admissible only if that replay stays within
+:data:`~ffsr_pin.dynamics.forward.REPLAY_TOLERANCE` of the path.
 """
 
 from __future__ import annotations
@@ -19,11 +22,12 @@ from typing import TextIO
 
 import numpy as np
 
-from ffsr_pin.dynamics.forward import ReplayResult, replay
+from ffsr_pin.dynamics.forward import REPLAY_TOLERANCE, ReplayResult, replay, replay_holds
 from ffsr_pin.dynamics.inverse import momentum_checks
 from ffsr_pin.dynamics.state import DEFAULT_SAMPLES, Trajectory, space_model
 from ffsr_pin.dynamics.torques import TorqueResult, joint_torques, write_trajectory_csv
 from ffsr_pin.errors import MissionPathStops
+from ffsr_pin.manoeuvre.join import JoinJumps, join_jumps, join_trajectories
 from ffsr_pin.manoeuvre.reorient import ReorientResult, reorient_problem
 
 PHASES = ("reorient", "path")
@@ -47,6 +51,7 @@ class MissionResult:
     phase: np.ndarray
     join_time: float
     replay: ReplayResult
+    jumps: JoinJumps
     linear_momentum_scale: float
     angular_momentum_scale: float
     planar: bool
@@ -63,10 +68,21 @@ class MissionResult:
         return np.max(np.abs(self.torques), axis=0)
 
     @property
+    def replay_holds(self) -> bool:
+        """The ABA replay of the whole timeline stays within :data:`~ffsr_pin.dynamics.forward.REPLAY_TOLERANCE`
+        of the path during the path phase."""
+        return replay_holds(self.replay.max_path_error)
+
+    @property
     def admissible(self) -> bool:
-        """The path from the reoriented state is admissible (its margin and every pointing cone hold) and the
-        reorientation kept every pointing cone."""
-        return bool(self.path.follow.admissible and all(p.min_margin_deg >= 0.0 for p in self.reorient.pointing))
+        """The path from the reoriented state is admissible (its margin and every pointing cone hold), the
+        reorientation kept every pointing cone, and the run's own replay flies the path (:attr:`replay_holds`): no
+        verdict contradicts the replay."""
+        return bool(
+            self.path.follow.admissible
+            and all(p.min_margin_deg >= 0.0 for p in self.reorient.pointing)
+            and self.replay_holds
+        )
 
     @property
     def momentum_drift(self) -> float:
@@ -83,6 +99,8 @@ class MissionResult:
             "max_abs_torque": [float(x) for x in self.max_abs_torque],
             "replay_max_error": self.replay.max_path_error,
             "replay_max_tracking_error": self.replay.max_tracking_error,
+            "replay_tolerance": REPLAY_TOLERANCE,
+            "join_jumps": self.jumps.to_json(),
             "momentum_drift": self.momentum_drift,
             "momentum_scale": self.angular_momentum_scale,
             "linear_momentum_drift": self.replay.linear_momentum_drift,
@@ -106,31 +124,6 @@ class MissionResult:
         write_trajectory_csv(stream, self.trajectory, self.torques, extra={"phase": self.phase})
 
 
-def _joined(first: Trajectory, second: Trajectory, offset: float) -> Trajectory:
-    """``first`` then ``second`` shifted by ``offset`` [s], without ``second``'s first sample (``first``'s last);
-    ``second``'s quaternions are put in ``first``'s hemisphere (q and −q are one attitude)."""
-    sign = 1.0 if float(first.quaternions[-1] @ second.quaternions[0]) >= 0.0 else -1.0
-    configurations = second.configurations.copy()
-    configurations[:, 3:7] *= sign
-
-    def cat(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        return np.concatenate([a, b[1:]])
-
-    return Trajectory(
-        times=cat(first.times, second.times + offset),
-        fractions=cat(np.zeros_like(first.times), second.fractions),
-        joint_angles=cat(first.joint_angles, second.joint_angles),
-        joint_rates=cat(first.joint_rates, second.joint_rates),
-        joint_accelerations=cat(first.joint_accelerations, second.joint_accelerations),
-        quaternions=cat(first.quaternions, sign * second.quaternions),
-        base_angular_velocity=cat(first.base_angular_velocity, second.base_angular_velocity),
-        ee=cat(first.ee, second.ee),
-        configurations=cat(first.configurations, configurations),
-        velocities=cat(first.velocities, second.velocities),
-        accelerations=cat(first.accelerations, second.accelerations),
-    )
-
-
 def join(problem, reoriented: ReorientResult, samples: int = DEFAULT_SAMPLES) -> MissionResult:
     """The path after ``reoriented`` (its torques by RNEA, ``samples`` time samples), both phases on one time axis,
     and their ABA replay.
@@ -148,7 +141,8 @@ def join(problem, reoriented: ReorientResult, samples: int = DEFAULT_SAMPLES) ->
         )
     path = joint_torques(follower, reoriented.end_q, reoriented.end_quaternion, samples=samples, with_replay=False)
     join_time = reoriented.duration
-    trajectory = _joined(reoriented.trajectory, path.trajectory, join_time)
+    trajectory = join_trajectories(reoriented.trajectory, path.trajectory, join_time)
+    jumps = join_jumps(reoriented.trajectory, reoriented.torques, path.trajectory, path.torques)
     torques = np.concatenate([reoriented.torques, path.torques[1:]])
     phase = np.array([PHASES[0]] * reoriented.trajectory.times.size + [PHASES[1]] * (path.trajectory.times.size - 1))
     model = space_model(robot.model)
@@ -172,6 +166,7 @@ def join(problem, reoriented: ReorientResult, samples: int = DEFAULT_SAMPLES) ->
         phase=phase,
         join_time=float(join_time),
         replay=replayed,
+        jumps=jumps,
         linear_momentum_scale=linear_scale,
         angular_momentum_scale=angular_scale,
         planar=robot.planar,

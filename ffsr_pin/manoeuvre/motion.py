@@ -12,8 +12,10 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
+from ffsr_pin.bounds import MAX_POSITIVE
 from ffsr_pin.dynamics.inverse import inverse_dynamics
 from ffsr_pin.dynamics.state import Trajectory, base_linear_velocity, constrained_acceleration, space_model
+from ffsr_pin.errors import ManoeuvreNotFound
 from ffsr_pin.follow.accurate import PathFollower
 from ffsr_pin.manoeuvre.attitude import base_angular_velocity, integrate_attitude
 from ffsr_pin.manoeuvre.trajectory import JointTrajectory
@@ -86,10 +88,20 @@ def peaks(
 def limit_duration(
     duration: float, rate: float, torque: float, max_rate: float | None, max_torque: float | None
 ) -> float:
-    """The shortest duration [s] that meets the limits, by the 1/T (rates) and 1/T² (torques) scalings."""
+    """The shortest duration [s] that meets the limits, by the 1/T (rates) and 1/T² (torques) scalings.
+
+    Raises :class:`ManoeuvreNotFound` (option ``limits``) when it lies beyond the range a duration may be given in
+    (:data:`~ffsr_pin.bounds.MAX_POSITIVE`): ``--max-rate 1e-300`` would ask for 1e300 s."""
     needed = []
     if max_rate is not None:
         needed.append(duration * rate / max_rate)
     if max_torque is not None:
         needed.append(duration * np.sqrt(torque / max_torque))
-    return float(max(needed))
+    longest = float(max(needed))
+    if not longest <= MAX_POSITIVE:
+        raise ManoeuvreNotFound(
+            f"the limits ask for a manoeuvre of {longest:.3g} s (its rates scale as 1/T and its torques as 1/T²), "
+            f"beyond the longest duration that can be given ({MAX_POSITIVE:g} s); raise the max rate or max torque",
+            option="limits",
+        )
+    return longest

@@ -34,9 +34,10 @@ from collections.abc import Callable
 import numpy as np
 
 from ffsr_pin.dynamics.state import DEFAULT_SAMPLES
-from ffsr_pin.errors import InputValueError
+from ffsr_pin.errors import InputValueError, ManoeuvreNotFound
 from ffsr_pin.follow.accurate import pointing_summary
 from ffsr_pin.manoeuvre.attitude import attitude_error, check_drift
+from ffsr_pin.manoeuvre.join import path_start_state
 from ffsr_pin.manoeuvre.motion import limit_duration, peaks, sample_motion
 from ffsr_pin.manoeuvre.refusals import (
     check_joint_angles,
@@ -46,9 +47,17 @@ from ffsr_pin.manoeuvre.refusals import (
     raise_if_over,
 )
 from ffsr_pin.manoeuvre.result import ReorientResult
-from ffsr_pin.manoeuvre.search import Search
+from ffsr_pin.manoeuvre.search import POLISH_GOAL, Search
+from ffsr_pin.manoeuvre.trajectory import EndState
 from ffsr_pin.model import attitude as att
 
+ANCHOR_ROUNDS = 30
+"""Rounds of the fixed point between the attitude a manoeuvre reaches and the path's start state there."""
+ANCHOR_TOLERANCE = 1e-8
+"""[rad] The end state has settled when it moves less than this in a round (|Δq|, T |Δq̇|, T² |Δq̈|)."""
+ANCHOR_ACCEPT = 1e-6
+"""[rad] The largest mismatch left after :data:`ANCHOR_ROUNDS` that is accepted (about 1e-6 m at the end-effector,
+far inside the path follower's 1 mm): more is refused."""
 DURATION_ROUNDS = 8
 """Rounds of re-planning at a new duration under non-zero momentum."""
 DURATION_OVERSHOOT = 1.1
@@ -57,6 +66,55 @@ longer than the limits' scaling asks, so that the rounds end quickly (the durati
 LIMIT_SLACK = 0.99
 """Under non-zero momentum a round is accepted with the peaks this far inside the limits, which leaves room for the
 final polish's small change of the coefficients."""
+
+
+def anchor_end(problem, search: Search, c: np.ndarray, duration: float, err: float) -> tuple[np.ndarray, float, float]:
+    """(c, attitude error [rad], limit excursion [rad]) once the manoeuvre ends in the path's start state at the
+    attitude it reaches, whatever the tolerance on that attitude.
+
+    The search aims the end state at the path's start at the *target* attitude; the attitude reached differs from
+    it by up to the tolerance, and the path then starts from the reached attitude, with its own q_A (the IK branch
+    there) and, under h_CM ≠ 0, its own q̇_A and q̈_A (:func:`~ffsr_pin.manoeuvre.join.path_start_state`). A new end
+    state moves the attitude reached a little, so the two are iterated to their fixed point x = g(x), x the end
+    state. While the polish (:meth:`Search.polish`) lowers the attitude error each round follows g; once it stalls
+    (a search that met a loose tolerance in a local minimum), the rounds are Anderson-accelerated (depth 1: D. G.
+    Anderson, "Iterative procedures for nonlinear integral equations", J. ACM 12(4), 1965), since the plain
+    iteration contracts by only about 0.5 a round there. Raises :class:`ManoeuvreNotFound` when they do not settle.
+    """
+    excess = 0.0
+    mismatch = np.inf
+    polishing = True
+    previous: tuple[np.ndarray, np.ndarray] | None = None  # (x, g(x)) of the last round
+    for _ in range(ANCHOR_ROUNDS):
+        reached = search.end_attitude(search.joints(c, duration))
+        end = path_start_state(problem, reached)
+        mismatch = end.distance(search.end, duration)
+        search.say(f"the path's start state at the attitude reached is {mismatch:.3g} rad from the end state")
+        if mismatch <= ANCHOR_TOLERANCE:
+            return c, err, excess
+        x, gx = search.end.as_vector(duration), end.as_vector(duration)
+        step = gx
+        if not polishing and previous is not None:
+            df = (gx - x) - (previous[1] - previous[0])
+            if float(df @ df) > 0.0:
+                gamma = float((gx - x) @ df) / float(df @ df)
+                step = gx - gamma * (gx - previous[1])
+        previous = (x, gx)
+        search.anchor(EndState.from_vector(step, duration))
+        err, excess = search.error(c, duration)
+        if excess > 0.0:
+            return c, err, excess
+        if polishing:
+            before = err
+            c, err, excess = search.polish(c, duration, err)
+            polishing = err <= POLISH_GOAL or err < 0.5 * before
+    if mismatch > ANCHOR_ACCEPT:
+        raise ManoeuvreNotFound(
+            f"the manoeuvre's end state does not settle on the path's start state at the attitude it reaches "
+            f"({mismatch:.3g} rad apart after {ANCHOR_ROUNDS} rounds); choose a nearer target or another duration",
+            option="target",
+        )
+    return c, err, excess
 
 
 def plan_reorientation(
@@ -102,10 +160,10 @@ def plan_reorientation(
         q_from = problem.start_joint_angles(quaternion)
     else:
         q_from = check_joint_angles(follower, from_q)
-    check_pointing(follower, quaternion, "the start attitude")
+    check_pointing(follower, quaternion, "the start attitude", option="from")
     check_pointing(follower, target, "the target attitude")
-    q_end = problem.start_joint_angles(target)
-    search = Search(follower, q_from, q_end, quaternion, target, h_cm, np.radians(tolerance_deg), progress)
+    end = path_start_state(problem, target)
+    search = Search(follower, q_from, end, quaternion, target, h_cm, np.radians(tolerance_deg), progress)
     limited = max_rate is not None or max_torque is not None
     T = float(duration if duration is not None else problem.path.duration)
     zero_momentum = not np.any(h_cm)
@@ -123,9 +181,12 @@ def plan_reorientation(
             check_drift(follower, q_from, quaternion, h_cm, T)
             search.say(f"duration {T:.6g} s for the limits; planning again (the momentum's drift depends on it)")
             c, err, excess = search.solve(T, warm=c, polish=False)
-        if err <= search.tolerance and excess == 0.0:
+        if err <= search.coarse_tolerance and excess == 0.0:
             c, err, excess = search.polish(c, T, err)
+    if excess == 0.0 and err <= search.tolerance:
+        c, err, excess = anchor_end(problem, search, c, T, err)
     raise_if_missed(err, excess, tolerance_deg, c, search, T)
+    q_end = search.end.q
     joints = search.joints(c, T)
     if zero_momentum and limited and duration is None:
         rate, torque = peaks(follower, joints, quaternion, h_cm, samples)

@@ -36,15 +36,16 @@ def check_joint_angles(follower: PathFollower, joint_angles, what: str = "the st
     return q
 
 
-def check_pointing(follower: PathFollower, quaternion: np.ndarray, what: str) -> None:
-    """An InputValueError (option ``target``) naming the first pointing cone that ``quaternion`` breaks."""
+def check_pointing(follower: PathFollower, quaternion: np.ndarray, what: str, option: str = "target") -> None:
+    """An InputValueError naming the first pointing cone that ``quaternion`` breaks; ``option``: the input that sets
+    it (``target``, or ``from`` for the start attitude)."""
     margins = follower.pointing_margins(np.asarray(quaternion, dtype=float)[None, :])[0]
     for constraint, margin in zip(follower.pointing, margins):
         if margin < 0.0:
             raise InputValueError(
                 f"{what} {np.round(quaternion, 4).tolist()} is outside the pointing limit {constraint.describe()} (by {-margin:.3g}°); "
                 "an arm-only manoeuvre must keep every cone all the way, so choose an attitude inside it",
-                option="target",
+                option=option,
             )
 
 
@@ -64,6 +65,8 @@ def raise_if_missed(
     err: float, excess: float, tolerance_deg: float, c: np.ndarray, search: Search, duration: float
 ) -> None:
     stopped = f" (the search stopped at its {search.budget_s:g} s budget)" if search.out_of_time else ""
+    if not np.isfinite(err):  # even the best candidate could not be integrated: say why
+        search.motion(search.joints(c, duration))
     if excess > 0.0 and search.pointed:
         joints = search.joints(c, duration)
         solution = search.motion(joints)

@@ -44,12 +44,27 @@ def recommended_target(problem, progress: bool = False) -> tuple[np.ndarray, flo
     of a planar plan, ``recommended.initial_quaternion`` of a spatial one."""
     from ffsr_pin.planners import plan
 
-    recommended = plan(problem).to_json().get("recommended")
+    planned = plan(problem).to_json()
+    recommended = planned.get("recommended")
     if not recommended:
         cones = problem.follower.pointing
         under = f" under the pointing limits ({'; '.join(c.describe() for c in cones)})" if cones else ""
         raise ManoeuvreNotFound(
             f"the plan recommends no start (no admissible initial attitude was found{under}); give the target attitude",
+            option="target",
+        )
+    if recommended.get("admissible") is False:
+        best = recommended.get("min_abs_measure")
+        scanned = recommended.get("scan_best_min_abs_measure")
+        found = (
+            "" if best is None else f": the most robust start found keeps min |{planned.get('measure')}| = {best:.4g}"
+        )
+        if scanned is not None:
+            found += f" (the scan's best {scanned:.4g})"
+        raise ManoeuvreNotFound(
+            f"no admissible start exists for this path and margin, so there is nothing to turn the base to{found}, "
+            f"inside the margin |S0| = {abs(float(planned.get('margin', float('nan')))):g}; lower "
+            "singularity.margin or change the path (see ffsr plan, ffsr scan, ffsr search), or give the target attitude",
             option="target",
         )
     if "theta0_deg" in recommended:

@@ -33,6 +33,7 @@ from scipy.optimize import least_squares
 from ffsr_pin.follow.accurate import PathFollower
 from ffsr_pin.follow.engine.rates import BatchModel, rotation_matrices
 from ffsr_pin.manoeuvre.attitude import (
+    AttitudeTooCostly,
     attitude_error,
     integrate_attitude,
     joint_limit_excess,
@@ -40,7 +41,7 @@ from ffsr_pin.manoeuvre.attitude import (
     pointing_shortfall,
 )
 from ffsr_pin.manoeuvre.batched_attitude import BatchedAttitude
-from ffsr_pin.manoeuvre.trajectory import JointTrajectory
+from ffsr_pin.manoeuvre.trajectory import EndState, JointTrajectory
 from ffsr_pin.model import attitude as att
 from ffsr_pin.model.pointing import margins_deg
 from ffsr_pin.model.robot import ARM_Q
@@ -73,6 +74,8 @@ MAX_EVALUATIONS = 20
 SEARCH_GOAL = 0.5
 """A least-squares run stops at this fraction of the tolerance inside every limit (the fixed-step integrator's
 error is far below it); the polish then drives the error down at the accurate tolerances."""
+COARSE_TOLERANCE_DEG = 0.01
+"""[deg] The least-squares runs aim at no tighter tolerance than this (:attr:`Search.coarse_tolerance`)."""
 SEARCH_STEP = 1e-6
 """Relative finite-difference step of the search's Jacobian (the fixed-step integrator has no step-selection noise)."""
 STALL_TOLERANCE = 1e-6
@@ -88,11 +91,18 @@ POLISH_GOAL = 1e-9
 """Attitude error [rad] the polish aims at, at the accurate tolerances."""
 POLISH_STEP = 1e-6
 """Finite-difference step [rad] of the polish's Jacobian (relative for coefficients above 1 rad)."""
+POLISH_RCOND = 1e-6
+"""Relative cut-off of the singular values in the polish's pseudo-inverse."""
+POLISH_MAX_STEP = 0.5
+"""[rad] The largest change of a coefficient in one polish step (a polish starts within the tolerance)."""
 POLISH_HALVINGS = 3
 """Halvings of a polish step that leaves a limit or does not lower the error."""
 POLISH_ITERATIONS = 4
 """Gauss–Newton steps of the polish at most."""
 COEFFICIENT_BOUND = 4.0 * np.pi
+WILD_COEFFICIENT = 4.0 * COEFFICIENT_BOUND
+"""[rad] A candidate with a larger coefficient fails without being integrated (the penalty keeps the search's
+answers near :data:`COEFFICIENT_BOUND`)."""
 """Largest |c_k| [rad] the search accepts without a penalty (beyond it, weighted as a joint-limit excursion)."""
 
 
@@ -156,7 +166,8 @@ def _padded(c: np.ndarray, count: int) -> np.ndarray:
 class Search:
     follower: PathFollower
     q_from: np.ndarray
-    q_end: np.ndarray
+    end: EndState
+    """The state the manoeuvre ends in (:meth:`anchor` moves it)."""
     quaternion: np.ndarray
     target: np.ndarray
     h_cm: np.ndarray
@@ -176,7 +187,12 @@ class Search:
         return self.follower.robot.planar
 
     def joints(self, c: np.ndarray, duration: float) -> JointTrajectory:
-        return JointTrajectory.make(self.q_from, self.q_end, c, duration)
+        return JointTrajectory.make(self.q_from, self.end, c, duration)
+
+    def anchor(self, end: EndState) -> None:
+        """End the manoeuvres in ``end`` from now on (the batched integrators of the old end state are dropped)."""
+        self.end = end
+        self._batches.clear()
 
     @property
     def pointed(self) -> bool:
@@ -207,7 +223,7 @@ class Search:
             self._batches[key] = BatchedAttitude(
                 self.follower.robot,
                 self.q_from,
-                self.q_end,
+                self.end,
                 count,
                 duration,
                 self.quaternion,
@@ -346,10 +362,23 @@ class Search:
     def error(self, c: np.ndarray, duration: float) -> tuple[float, float]:
         """(attitude error [rad] at the accurate tolerances, excursion [rad]: the largest of the joint-limit
         excursions and of the pointing cones' shortfalls below 0) of coefficients c."""
+        if float(np.max(np.abs(c))) > WILD_COEFFICIENT:
+            return np.inf, np.inf  # not worth an accurate integration, which would take up to ATTITUDE_EVALUATIONS
         joints = self.joints(c, duration)
-        solution = self.motion(joints)
+        try:
+            solution = self.motion(joints)
+        except AttitudeTooCostly:  # a wild candidate (huge coefficients): failed, and the search goes on
+            return np.inf, np.inf
         excess = np.concatenate([joint_limit_excess(self.follower, joints), self.shortfall(joints, solution, 0.0)])
         return float(np.linalg.norm(attitude_error(self.target, solution.y[:, -1], self.planar))), float(np.max(excess))
+
+    @property
+    def coarse_tolerance(self) -> float:
+        """[rad] The attitude error at which a least-squares run hands over to the refinement and the polish: the
+        tolerance, but not below :data:`COARSE_TOLERANCE_DEG`. The regulariser keeps a run's optimum a little off
+        the target (about 1e-5 rad), so a run asked for a tighter tolerance would never end early and would stall;
+        the polish, without the regulariser and at the accurate tolerances, gets below 1e-8 rad."""
+        return max(self.tolerance, float(np.radians(COARSE_TOLERANCE_DEG)))
 
     def say(self, message: str) -> None:
         if self.progress is not None:
@@ -384,7 +413,7 @@ class Search:
                 self.wrap = wrap
                 try:
                     c = self.fit(
-                        c0, duration, REGULARISER, SEARCH_GOAL * self.tolerance, MAX_EVALUATIONS * (c0.size + 1)
+                        c0, duration, REGULARISER, SEARCH_GOAL * self.coarse_tolerance, MAX_EVALUATIONS * (c0.size + 1)
                     )
                 except _OutOfTime:
                     self.out_of_time = True
@@ -399,13 +428,15 @@ class Search:
                 score = err + LIMIT_WEIGHT * excess
                 if best is None or score < best[0]:
                     best = (score, c.reshape(n, count), err, excess)
-                if err <= self.tolerance and excess == 0.0:
+                if err <= self.coarse_tolerance and excess == 0.0:
                     c, err = self.refine(c, duration, err)
-                    return (
-                        self.polish(c.reshape(n, count), duration, err)
-                        if polish
-                        else (c.reshape(n, count), err, excess)
-                    )
+                    if not polish:
+                        return c.reshape(n, count), err, excess
+                    c, err, excess = self.polish(c.reshape(n, count), duration, err)
+                    if err <= self.tolerance:
+                        return c, err, excess
+                    if err < best[2] or best[3] > 0.0:  # the polished run is the best so far
+                        best = (err, c, err, excess)
             if self.out_of_time or not runs:
                 self.out_of_time = True
                 break
@@ -448,7 +479,14 @@ class Search:
             found = self.evaluate(np.vstack([c, c + np.diag(steps)]), duration)
             J = ((found.errors[1:] - found.errors[0]) / steps[:, None]).T
             held = _active_rows(found, steps)
-            step = np.linalg.pinv(np.vstack([J, held])) @ np.concatenate([e0, np.zeros(held.shape[0])])
+            # rcond: a held margin that only the end attitude sets (a cone near the target) is collinear with J; its
+            # tiny singular value would give a step of 1e7 rad, whose integration alone takes half a minute
+            step = np.linalg.pinv(np.vstack([J, held]), rcond=POLISH_RCOND) @ np.concatenate(
+                [e0, np.zeros(held.shape[0])]
+            )
+            largest = float(np.max(np.abs(step)))
+            if largest > POLISH_MAX_STEP:
+                step *= POLISH_MAX_STEP / largest
             for _ in range(POLISH_HALVINGS + 1):
                 trial = c - step
                 trial_err, trial_excess = self.error(trial, duration)
