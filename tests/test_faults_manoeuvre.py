@@ -219,3 +219,25 @@ def test_a_costly_integration_without_momentum_does_not_name_it(example1, monkey
     with pytest.raises(ManoeuvreNotFound) as raised:
         attitude.integrate_attitude(example1.follower, joints, np.array([0.0, 0.0, 0.0, 1.0]), np.zeros(3))
     assert "needed more than 20 evaluations" in str(raised.value) and "h_CM" not in str(raised.value)
+
+
+# -- what a manoeuvre costs (issue 30: `effort`) ---------------------------------------------------------------------
+
+
+def test_the_effort_is_the_integral_of_the_rates_and_torques(root):
+    from ffsr_pin.manoeuvre.motion import sample_motion
+
+    study = ffsr_pin.load(root / "configs/example1.yaml")
+    result = study.reorient(from_theta0_deg=150.0, to_theta0_deg=10.0, samples=201)
+    effort = result.to_json()["effort"]
+    # independently: the joint polynomial's rates and a finer RNEA sampling of the same manoeuvre
+    times = np.linspace(0.0, result.duration, 20001)
+    travel = np.sum(np.trapezoid(np.abs(result.joints.velocity(times)), times, axis=0))
+    assert effort["joint_travel_rad"] == pytest.approx(travel, rel=1e-3)
+    assert effort["joint_travel_rad"] >= np.sum(np.abs(result.end_q - result.from_q))
+    fine, torques, _, _ = sample_motion(
+        study.problem.follower, result.joints, result.from_quaternion, result.h_cm, 2001
+    )
+    assert effort["torque_squared_integral"] == pytest.approx(
+        np.sum(np.trapezoid(torques**2, fine.times, axis=0)), rel=1e-3
+    )

@@ -115,13 +115,13 @@ class TorqueResult:
             }
         return out
 
-    def write_csv(self, stream: TextIO, extra: dict[str, Sequence] | None = None) -> None:
+    def write_csv(self, stream: TextIO, extra: dict[str, Sequence | np.ndarray] | None = None) -> None:
         """The whole trajectory as CSV (:func:`write_trajectory_csv`)."""
         write_trajectory_csv(stream, self.trajectory, self.torques, extra)
 
 
 def write_trajectory_csv(
-    stream: TextIO, trajectory: Trajectory, torques: np.ndarray, extra: dict[str, Sequence] | None = None
+    stream: TextIO, trajectory: Trajectory, torques: np.ndarray, extra: dict[str, Sequence | np.ndarray] | None = None
 ) -> None:
     """A sampled motion as CSV on a text stream: time, q, q̇, q̈, quaternion, ⁰ω0, τ [N m] (K×N), end-effector
     position, one row per sample (the CLI gives the stream of an atomically written file); ``extra``: more columns

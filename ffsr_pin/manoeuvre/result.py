@@ -67,6 +67,16 @@ class ReorientResult:
         return np.max(np.abs(self.torques), axis=0)
 
     @property
+    def effort(self) -> dict:
+        """What the manoeuvre costs, by the trapezoid rule on its samples: ``joint_travel_rad`` Σⱼ ∫|q̇ⱼ| dt [rad] and
+        ``torque_squared_integral`` Σⱼ ∫τⱼ² dt [N² m² s]."""
+        times = self.trajectory.times
+        return {
+            "joint_travel_rad": float(np.sum(np.trapezoid(np.abs(self.trajectory.joint_rates), times, axis=0))),
+            "torque_squared_integral": float(np.sum(np.trapezoid(self.torques**2, times, axis=0))),
+        }
+
+    @property
     def turn_deg(self) -> float:
         """The geodesic angle [deg] from the start attitude to the target."""
         return float(np.degrees(att.same_attitude_distance(self.from_quaternion, self.target_quaternion)))
@@ -90,6 +100,7 @@ class ReorientResult:
             "target": target,
             "end": self._state(self.end_q, self.end_quaternion, self.end_ee),
             "turn_deg": self.turn_deg,
+            "effort": self.effort,
             "attitude_error_deg": self.attitude_error_deg,
             "duration": self.duration,
             "coefficients": self.coefficients,
