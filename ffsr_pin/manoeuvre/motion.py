@@ -88,20 +88,21 @@ def peaks(
 def limit_duration(
     duration: float, rate: float, torque: float, max_rate: float | None, max_torque: float | None
 ) -> float:
-    """The shortest duration [s] that meets the limits, by the 1/T (rates) and 1/T² (torques) scalings.
-
-    Raises :class:`ManoeuvreNotFound` (option ``limits``) when it lies beyond the range a duration may be given in
-    (:data:`~ffsr_pin.bounds.MAX_POSITIVE`): ``--max-rate 1e-300`` would ask for 1e300 s."""
+    """The shortest duration [s] that meets the limits, by the 1/T (rates) and 1/T² (torques) scalings."""
     needed = []
     if max_rate is not None:
         needed.append(duration * rate / max_rate)
     if max_torque is not None:
         needed.append(duration * np.sqrt(torque / max_torque))
-    longest = float(max(needed))
+    return float(max(needed))
+
+
+def check_implied_duration(longest: float) -> None:
+    """Refuse (:class:`ManoeuvreNotFound`, option ``limits``) a duration [s] that the limits ask for beyond the range
+    a duration may be given in (:data:`~ffsr_pin.bounds.MAX_POSITIVE`): ``--max-rate 1e-300`` would ask for 1e301 s."""
     if not longest <= MAX_POSITIVE:
         raise ManoeuvreNotFound(
             f"the limits ask for a manoeuvre of {longest:.3g} s (its rates scale as 1/T and its torques as 1/T²), "
             f"beyond the longest duration that can be given ({MAX_POSITIVE:g} s); raise the max rate or max torque",
             option="limits",
         )
-    return longest

@@ -38,7 +38,7 @@ from ffsr_pin.errors import InputValueError, ManoeuvreNotFound
 from ffsr_pin.follow.accurate import pointing_summary
 from ffsr_pin.manoeuvre.attitude import attitude_error, check_drift
 from ffsr_pin.manoeuvre.join import path_start_state
-from ffsr_pin.manoeuvre.motion import limit_duration, peaks, sample_motion
+from ffsr_pin.manoeuvre.motion import check_implied_duration, limit_duration, peaks, sample_motion
 from ffsr_pin.manoeuvre.refusals import (
     check_joint_angles,
     check_pointing,
@@ -179,6 +179,7 @@ def plan_reorientation(
                 break
             T = DURATION_OVERSHOOT * limit_duration(T, rate, torque, max_rate, max_torque)
             check_drift(follower, q_from, quaternion, h_cm, T)
+            check_implied_duration(T)
             search.say(f"duration {T:.6g} s for the limits; planning again (the momentum's drift depends on it)")
             c, err, excess = search.solve(T, warm=c, polish=False)
         if err <= search.coarse_tolerance and excess == 0.0:
@@ -190,7 +191,9 @@ def plan_reorientation(
     joints = search.joints(c, T)
     if zero_momentum and limited and duration is None:
         rate, torque = peaks(follower, joints, quaternion, h_cm, samples)
-        joints = joints.with_duration(limit_duration(T, rate, torque, max_rate, max_torque) * (1.0 + 1e-9))
+        shortest = limit_duration(T, rate, torque, max_rate, max_torque)
+        check_implied_duration(shortest)
+        joints = joints.with_duration(shortest * (1.0 + 1e-9))
     trajectory, torques, wrench, drift = sample_motion(follower, joints, quaternion, h_cm, samples)
     raise_if_over(trajectory, torques, max_rate, max_torque, joints.duration, duration is not None)
     margins = follower.pointing_margins(trajectory.quaternions)
