@@ -35,8 +35,9 @@ import numpy as np
 import pinocchio as pin
 from scipy.integrate import solve_ivp
 
-from ffsr_pin.analysis.dynamics import TIME_INTEGRATION, reduced_dynamics
 from ffsr_pin.capture.locked import StackMomentum, locked_angular_velocity, stack_momentum
+from ffsr_pin.dynamics.inverse import reduced_dynamics
+from ffsr_pin.dynamics.state import TIME_INTEGRATION
 from ffsr_pin.errors import InputValueError
 from ffsr_pin.model import attitude as att
 from ffsr_pin.model.momentum import MomentumModel

@@ -14,7 +14,7 @@ import pinocchio as pin
 from scipy.integrate import solve_ivp
 from scipy.interpolate import CubicSpline
 
-from ffsr_pin.analysis.dynamics import TIME_INTEGRATION
+from ffsr_pin.dynamics.state import TIME_INTEGRATION
 from ffsr_pin.errors import FfsrError
 from ffsr_pin.model import attitude as att
 

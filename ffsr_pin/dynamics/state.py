@@ -60,12 +60,6 @@ def space_model(model: pin.Model) -> pin.Model:
     return copy
 
 
-def base_linear_velocity(model: pin.Model, data: pin.Data, q: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """v0 [m/s] (base frame) from zero linear momentum, given the angular and joint entries of v."""
-    Ag = pin.computeCentroidalMap(model, data, q)
-    return -np.linalg.solve(Ag[:3, :3], Ag[:3, 3:] @ v[3:])
-
-
 def constrained_acceleration(
     model: pin.Model,
     data: pin.Data,

@@ -17,7 +17,6 @@ from ffsr_pin.dynamics.state import (
     DEFAULT_SAMPLES,
     TIME_INTEGRATION,
     Trajectory,
-    base_linear_velocity,
     constrained_acceleration,
     ee_position,
     space_model,
@@ -25,7 +24,7 @@ from ffsr_pin.dynamics.state import (
 from ffsr_pin.errors import FfsrError, InputValueError
 from ffsr_pin.follow.accurate import PathFollower
 from ffsr_pin.model import attitude as att
-from ffsr_pin.model.robot import ARM_V
+from ffsr_pin.model.robot import ARM_V, base_linear_velocity
 from ffsr_pin.paths import Path as EndEffectorPath
 from ffsr_pin.paths.orientation import OrientationProfile
 

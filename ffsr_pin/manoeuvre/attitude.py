@@ -21,7 +21,7 @@ from ffsr_pin.errors import FfsrError, ManoeuvreNotFound
 from ffsr_pin.follow.accurate import ACCURATE, PathFollower
 from ffsr_pin.manoeuvre.trajectory import JointTrajectory
 from ffsr_pin.model import attitude as att
-from ffsr_pin.model.robot import ARM_Q
+from ffsr_pin.model.robot import beyond_joint_limits
 
 LIMIT_SAMPLES = 201
 """Times at which the joint limits are checked during the search (the result is checked on its full grid)."""
@@ -163,6 +163,4 @@ def attitude_error(target: np.ndarray, reached: np.ndarray, planar: bool) -> np.
 def joint_limit_excess(follower: PathFollower, joints: JointTrajectory, samples: int = LIMIT_SAMPLES) -> np.ndarray:
     """Per joint, the largest excursion [rad] beyond the URDF's limits over ``samples`` times (0 inside)."""
     q = joints.position(np.linspace(0.0, joints.duration, samples))
-    model = follower.robot.model
-    lower, upper = model.lowerPositionLimit[ARM_Q], model.upperPositionLimit[ARM_Q]
-    return np.maximum(0.0, np.max(np.maximum(lower - q, q - upper), axis=0))
+    return np.maximum(0.0, np.max(beyond_joint_limits(follower.robot.model, q), axis=0))

@@ -14,13 +14,13 @@ import pinocchio as pin
 
 from ffsr_pin.bounds import MAX_POSITIVE
 from ffsr_pin.dynamics.inverse import inverse_dynamics
-from ffsr_pin.dynamics.state import Trajectory, base_linear_velocity, constrained_acceleration, space_model
+from ffsr_pin.dynamics.state import Trajectory, constrained_acceleration, space_model
 from ffsr_pin.errors import ManoeuvreNotFound
 from ffsr_pin.follow.accurate import PathFollower
 from ffsr_pin.manoeuvre.attitude import base_angular_velocity, integrate_attitude
 from ffsr_pin.manoeuvre.trajectory import JointTrajectory
 from ffsr_pin.model import attitude as att
-from ffsr_pin.model.robot import ARM_V
+from ffsr_pin.model.robot import ARM_V, base_linear_velocity
 
 
 def sample_motion(

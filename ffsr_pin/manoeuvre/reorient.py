@@ -2,7 +2,8 @@
 
 The start attitude: the given θ0 or quaternion, else the configuration's ``initial``; the start joint angles: the
 given ones, else the configured IK branch at the path start. The target: the given attitude, else the plan's
-recommended start, whose robustness radius sets the default tolerance (a tenth of it, at most
+recommended start (which the caller computed, and which must be admissible), whose robustness radius sets the
+default tolerance (a tenth of it, at most
 :data:`DEFAULT_TOLERANCE_CAP_DEG`).
 
 The package's modules, in the order the method reads: :mod:`~ffsr_pin.manoeuvre.trajectory` (the joint family),
@@ -15,6 +16,7 @@ integrator), :mod:`~ffsr_pin.manoeuvre.search` (least squares for the coefficien
 from __future__ import annotations
 
 from collections.abc import Callable
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -24,6 +26,10 @@ from ffsr_pin.manoeuvre.planner import plan_reorientation
 from ffsr_pin.manoeuvre.refusals import check_joint_angles
 from ffsr_pin.manoeuvre.result import ReorientResult
 from ffsr_pin.model import attitude as att
+
+if TYPE_CHECKING:
+    from ffsr_pin.planners.base import Recommended
+    from ffsr_pin.problem import Problem
 
 __all__ = [
     "DEFAULT_TOLERANCE_CAP_DEG",
@@ -39,40 +45,33 @@ DEFAULT_TOLERANCE_CAP_DEG = 1.0
 """The default attitude tolerance [deg]: a tenth of the target's robustness radius, at most this."""
 
 
-def recommended_target(problem, progress: bool = False) -> tuple[np.ndarray, float | None]:
-    """(the plan's recommended start attitude, its robustness radius [deg] or None): ``recommended.theta0_deg``
-    of a planar plan, ``recommended.initial_quaternion`` of a spatial one."""
-    from ffsr_pin.planners import plan
+def recommended_target(recommended: Recommended | None, problem: Problem) -> tuple[np.ndarray, float | None]:
+    """(the plan's recommended start attitude, its robustness radius [deg] or None), from the plan's
+    ``recommended`` (:attr:`ffsr_pin.planners.base.Plan.recommended`, which the caller computed).
 
-    planned = plan(problem).to_json()
-    recommended = planned.get("recommended")
-    if not recommended:
-        cones = problem.follower.pointing
+    Refused (:class:`ManoeuvreNotFound`, option ``target``) when there is none, or when it is not admissible: a
+    spatial plan recommends its most robust start even when that start keeps min |measure| inside the margin, and
+    then no admissible start exists to turn the base to."""
+    follower = problem.follower
+    if recommended is None:
+        cones = follower.pointing
         under = f" under the pointing limits ({'; '.join(c.describe() for c in cones)})" if cones else ""
         raise ManoeuvreNotFound(
             f"the plan recommends no start (no admissible initial attitude was found{under}); give the target attitude",
             option="target",
         )
-    if recommended.get("admissible") is False:
-        best = recommended.get("min_abs_measure")
-        scanned = recommended.get("scan_best_min_abs_measure")
-        found = (
-            "" if best is None else f": the most robust start found keeps min |{planned.get('measure')}| = {best:.4g}"
-        )
-        if scanned is not None:
-            found += f" (the scan's best {scanned:.4g})"
+    margin = abs(float(follower.margin))
+    if recommended.min_abs_measure is not None and recommended.min_abs_measure < margin:
         raise ManoeuvreNotFound(
-            f"no admissible start exists for this path and margin, so there is nothing to turn the base to{found}, "
-            f"inside the margin |S0| = {abs(float(planned.get('margin', float('nan')))):g}; lower "
-            "singularity.margin or change the path (see ffsr plan, ffsr scan, ffsr search), or give the target attitude",
+            f"no admissible start exists for this path and margin, so there is nothing to turn the base to: the most "
+            f"robust start found keeps min |{follower.measure_name}| = {recommended.min_abs_measure:.4g}, inside the "
+            f"margin |S0| = {margin:g}; lower singularity.margin or change the path (see ffsr plan, ffsr scan, "
+            "ffsr search), or give the target attitude",
             option="target",
         )
-    if "theta0_deg" in recommended:
-        target = att.planar_quaternion(np.radians(recommended["theta0_deg"]))
-    else:
-        target = att.check_quaternion(recommended["initial_quaternion"])
-    radius = recommended.get("robustness_deg")
-    return target, None if radius is None else float(radius)
+    planar = recommended.theta0_deg is not None  # a planar recommendation is a unit quaternion by construction
+    target = recommended.quaternion if planar else att.check_quaternion(recommended.quaternion)
+    return target, recommended.robustness_deg
 
 
 def default_tolerance_deg(robustness_deg: float | None) -> float:
@@ -95,11 +94,13 @@ def reorient_problem(
     duration: float | None = None,
     samples: int | None = None,
     progress: Callable[[str], None] | None = None,
+    recommended: Recommended | None = None,
 ) -> ReorientResult:
     """``ffsr reorient``'s defaults, then :func:`plan_reorientation`.
 
     The start attitude: ``from_theta0_deg`` [deg] (planar) or ``from_quaternion``, else the configuration's
-    ``initial``. The target: ``to_theta0_deg`` or ``to_quaternion``, else the plan's recommended start, whose
+    ``initial``. The target: ``to_theta0_deg`` or ``to_quaternion``, else ``recommended``, the plan's recommended
+    start (the caller plans: ``ffsr_pin.planners.plan(problem).recommended``), whose
     robustness radius sets the default tolerance (:func:`default_tolerance_deg`; 1° for a given target).
     """
     if tolerance_deg is not None and not (np.isfinite(tolerance_deg) and tolerance_deg > 0.0):
@@ -114,7 +115,7 @@ def reorient_problem(
     if from_q is not None:
         from_q = check_joint_angles(problem.follower, from_q)
     if to_theta0_deg is None and to_quaternion is None:
-        target, radius = recommended_target(problem)
+        target, radius = recommended_target(recommended, problem)
     else:
         target, radius = problem.attitude(to_theta0_deg, to_quaternion), None
     tolerance = default_tolerance_deg(radius) if tolerance_deg is None else float(tolerance_deg)

@@ -44,7 +44,7 @@ from ffsr_pin.manoeuvre.batched_attitude import BatchedAttitude
 from ffsr_pin.manoeuvre.trajectory import EndState, JointTrajectory
 from ffsr_pin.model import attitude as att
 from ffsr_pin.model.pointing import margins_deg
-from ffsr_pin.model.robot import ARM_Q
+from ffsr_pin.model.robot import beyond_joint_limits
 
 BASIS_COUNTS = (2, 4, 6)
 """Shape coefficients per joint tried in turn (N·K unknowns)."""
@@ -248,10 +248,7 @@ class Search:
         else:
             theta = None
             errors = np.array([attitude_error(self.target, e, False) for e in result.end])
-        model = self.follower.robot.model
-        lower, upper = model.lowerPositionLimit[ARM_Q], model.upperPositionLimit[ARM_Q]
-        q = result.joint_angles
-        gap = np.max(np.maximum(lower - q, q - upper), axis=1)
+        gap = np.max(beyond_joint_limits(self.follower.robot.model, result.joint_angles), axis=1)
         if self.pointed:
             P, G = result.quaternions.shape[:2]
             margins = margins_deg(self.follower.pointing, rotation_matrices(result.quaternions.reshape(-1, 4))).reshape(
