@@ -28,6 +28,7 @@ from ffsr_pin.cli.output import FIGURE_SUFFIXES, destination, write_figure, writ
 OPTION_FLAGS.setdefault("from_q", "see --from-q")
 OPTION_FLAGS.setdefault("tolerance", "see --tolerance-deg")
 OPTION_FLAGS.setdefault("target", "set it with --to-theta0 DEG or --to-quat E1 E2 E3 N")
+OPTION_FLAGS.setdefault("from", "set it with --from-theta0 DEG or --from-quat E1 E2 E3 N")
 OPTION_FLAGS.setdefault("limits", "see --max-rate, --max-torque and --duration")
 
 
@@ -191,8 +192,8 @@ def print_progress(line: str) -> None:
 
 
 def run_reorient(args: argparse.Namespace) -> int:
-    from ffsr_pin.analysis.dynamics import DEFAULT_SAMPLES
     from ffsr_pin.cli.torques import TORQUE_BYTES_PER_SAMPLE
+    from ffsr_pin.dynamics import DEFAULT_SAMPLES
 
     refuse_unused(
         args, {"--force": args.force and args.plot is None and args.csv is None}, "here (--force needs --plot or --csv)"

@@ -64,6 +64,11 @@ def _table(payload: dict) -> str:
         f"checks      base wrench max {payload['base_wrench_max']:.2e} (N, N m); RNEA vs H qdd + c_h "
         f"{payload['reduced_form_difference']:.2e} N m",
     ]
+    if payload.get("replay_max_error") is not None and payload["replay_max_error"] > payload["replay_tolerance"]:
+        lines.append(
+            f"verdict     NOT ADMISSIBLE: the replay leaves the path by {payload['replay_max_error']:.3g} m "
+            f"> {payload['replay_tolerance']:g} m, so this motion does not fly as planned"
+        )
     if payload.get("replay_max_error") is not None:
         lines += [
             f"replay      end-effector off the path by at most {payload['replay_max_error']:.2e} m "
@@ -75,7 +80,7 @@ def _table(payload: dict) -> str:
 
 
 def run_torques(args: argparse.Namespace) -> int:
-    from ffsr_pin.analysis.dynamics import joint_torques
+    from ffsr_pin.dynamics import joint_torques
 
     refuse_unused(
         args,
@@ -85,7 +90,7 @@ def run_torques(args: argparse.Namespace) -> int:
         },
         "here (--force needs --plot or --csv; --no-trajectory needs --json)",
     )
-    from ffsr_pin.analysis.dynamics import DEFAULT_SAMPLES
+    from ffsr_pin.dynamics import DEFAULT_SAMPLES
 
     args.samples = DEFAULT_SAMPLES if args.samples is None else args.samples  # imported here: a usage error stays quick
     check_sample_memory(args.samples, TORQUE_BYTES_PER_SAMPLE, "--samples")
