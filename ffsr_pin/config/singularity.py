@@ -8,7 +8,7 @@ from dataclasses import dataclass
 
 from ffsr_pin.config.values import require_number, section
 from ffsr_pin.errors import ConfigError
-from ffsr_pin.model.momentum import MEASURES
+from ffsr_pin.model.measures import REGISTRY
 from ffsr_pin.quoting import quoted
 
 KNOWN = {"measure", "margin", "damping"}
@@ -25,9 +25,11 @@ def parse_singularity(data: dict, source: str) -> SingularityConfig:
     """The optional ``singularity:`` section."""
     singularity = section(data, "singularity", source, KNOWN, required=False)
     measure = singularity.get("measure", "generalized_jacobian")
-    if not isinstance(measure, str) or measure not in MEASURES:
+    if (
+        not isinstance(measure, str) or measure not in REGISTRY
+    ):  # the registry itself: a measure registered at run time is known
         raise ConfigError(
-            f"{source}: singularity.measure {quoted(measure)} is unknown; choose one of {', '.join(MEASURES)}"
+            f"{source}: singularity.measure {quoted(measure)} is unknown; choose one of {', '.join(REGISTRY)}"
         )
     margin = require_number(singularity.get("margin", 0.0), f"{source}: singularity.margin")
     damping = require_number(singularity.get("damping", 0.0), f"{source}: singularity.damping")

@@ -158,6 +158,8 @@ class BatchFollower:
         self.timed = follower.timed
         self.h_cm = follower.h_cm
         self.measure_name = follower.measure_name
+        self.measure = follower.measure_object
+        """The registered measure (:mod:`ffsr_pin.model.measures`): its batched value and DS event."""
         self.margin = float(follower.margin)
         self.square = follower.mm.task_rows == self.n
         self.pointing = follower.pointing
@@ -225,7 +227,7 @@ class BatchFollower:
             return self.bm.terms(Q), None
         M = Q.shape[0]
         stacked = self.bm.terms(gradient_configurations(Q))
-        gradient = log_gradient(self.bm.measure(self.measure_name, stacked), M)
+        gradient = log_gradient(self._measure(stacked), M)
         return _select(stacked, np.arange(M)), gradient
 
     def _add_climb(
@@ -238,7 +240,12 @@ class BatchFollower:
         return r_qdot + term, r_omega
 
     def _regulariser(self, terms: BatchTerms) -> np.ndarray:
+        """r of eq (8) at each configuration (what the rates are scaled by)."""
         return terms.regularised(self.bm.damping)[0]
+
+    def _measure(self, terms: BatchTerms) -> np.ndarray:
+        """The measure at each configuration (K,), through the registry."""
+        return self.measure.batched_value(self.bm.mm, terms)
 
     def pointing_margins(self, Y: np.ndarray) -> np.ndarray:
         """Margins [deg] (M, C) of the pointing constraints at the attitudes of the states Y (M, 1 + N + 4)."""
@@ -249,10 +256,10 @@ class BatchFollower:
     ) -> tuple[np.ndarray, np.ndarray]:
         """(measure, event values (M, 3 + C)): reached, singular, margin, then −margin [deg] of each pointing
         constraint — each fires as it becomes ≥ 0."""
-        measure = self.bm.measure(self.measure_name, terms)
+        measure = self._measure(terms)
         g = np.empty((Y.shape[0], EVENTS + len(self.pointing)))
         g[:, 0] = direction * (Y[:, 0] - target)
-        ratio = self._regulariser(terms) / r0
+        ratio = self.measure.batched_singular_event(self.bm.mm, terms, self.bm.damping) / r0
         g[:, 1] = -ratio if self.square else WIDE_SINGULAR_RATIO - ratio
         g[:, 2] = abs(self.margin) - sign * measure
         if self.pointing:
@@ -303,7 +310,7 @@ class BatchFollower:
             hadamard = hadamard**2
         singular_start = np.abs(r0) <= SINGULAR_START_RATIO * np.maximum(hadamard, 1e-300)
         r0 = np.where(singular_start, 1.0, r0)
-        start_measure = self.bm.measure(self.measure_name, terms0)
+        start_measure = self._measure(terms0)
         sign = np.where(start_measure >= 0, 1.0, -1.0)
         min_abs = np.abs(start_measure)
         m_prev = start_measure.copy()
@@ -644,7 +651,7 @@ class BatchFollower:
         missing = np.isnan(m_root)
         if np.any(missing):  # a root of "reached", or the bracket's end itself was the first point found past the event
             terms = self.bm.terms(y_root[missing][:, 1 : 1 + self.n])
-            m_root[missing] = self.bm.measure(self.measure_name, terms)
+            m_root[missing] = self._measure(terms)
         return root, y_root, m_root
 
     def _result(

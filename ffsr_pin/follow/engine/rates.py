@@ -26,67 +26,9 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from ffsr_pin.errors import FfsrError
-from ffsr_pin.model.measures.in_plane import arm_plane_geometry as _arm_plane_geometry
+from ffsr_pin.model.batched_linalg import det_and_adjugate, inverse_batch
+from ffsr_pin.model.measures import get_measure
 from ffsr_pin.model.momentum import MomentumModel
-
-# -- batched closed-form linear algebra (…, n, n) ------------------------------------------------------------
-
-
-def _adjugate_indices_3x3() -> np.ndarray:
-    """Flat indices (4, 9) such that adj(M)[j, i] = M[i1, j1] M[i2, j2] − M[i1, j2] M[i2, j1] (i1 = i + 1 …, cyclic)."""
-    out = np.empty((4, 9), dtype=int)
-    for i in range(3):
-        i1, i2 = (i + 1) % 3, (i + 2) % 3
-        for j in range(3):
-            j1, j2 = (j + 1) % 3, (j + 2) % 3
-            out[:, 3 * j + i] = (3 * i1 + j1, 3 * i2 + j2, 3 * i1 + j2, 3 * i2 + j1)
-    return out
-
-
-_ADJUGATE_3X3 = _adjugate_indices_3x3()
-
-
-def det_and_adjugate(M: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(det M, adj M) of each matrix of a stack (…, n, n), with M adj(M) = det(M) I; closed forms up to 3×3
-    (det expanded along the first row)."""
-    n = M.shape[-1]
-    if n == 1:
-        return M[..., 0, 0].copy(), np.ones_like(M)
-    if n == 2:
-        out = np.empty_like(M)
-        out[..., 0, 0], out[..., 1, 1] = M[..., 1, 1], M[..., 0, 0]
-        out[..., 0, 1], out[..., 1, 0] = -M[..., 0, 1], -M[..., 1, 0]
-        return M[..., 0, 0] * M[..., 1, 1] - M[..., 0, 1] * M[..., 1, 0], out
-    if n == 3:
-        flat = M.reshape(-1, 9)
-        a, b, c, d = (np.take(flat, i, axis=1) for i in _ADJUGATE_3X3)  # C-ordered, as einsum's sums expect
-        adjugate = (a * b - c * d).reshape(M.shape)
-        det = (
-            M[..., 0, 0] * adjugate[..., 0, 0] + M[..., 0, 1] * adjugate[..., 1, 0] + M[..., 0, 2] * adjugate[..., 2, 0]
-        )
-        return det, adjugate
-    det = np.linalg.det(M)
-    return det, det[..., None, None] * np.linalg.inv(M)
-
-
-def det_batch(M: np.ndarray) -> np.ndarray:
-    """det of each matrix of a stack (…, n, n); closed forms up to 3×3."""
-    if M.shape[-1] > 3:
-        return np.linalg.det(M)
-    return det_and_adjugate(M)[0]
-
-
-def adjugate_batch(M: np.ndarray) -> np.ndarray:
-    """adj(M) of each matrix of a stack, with M adj(M) = det(M) I; closed forms up to 3×3."""
-    return det_and_adjugate(M)[1]
-
-
-def inverse_batch(M: np.ndarray) -> np.ndarray:
-    if M.shape[-1] > 3:
-        return np.linalg.inv(M)
-    det, adjugate = det_and_adjugate(M)
-    return adjugate / det[..., None, None]
 
 
 def rotation_matrices(quaternions: np.ndarray) -> np.ndarray:
@@ -278,45 +220,11 @@ class BatchModel:
         c[:, 0], c[:, 1], c[:, 2] = linear_rows[:, 2, 4], linear_rows[:, 0, 5], linear_rows[:, 1, 3]
         return c * (-self._inverse_mass)
 
-    # -- measures (see momentum.singularity_measure) -------------------------------------------------------
+    # -- measures (the registry of ffsr_pin.model.measures) ------------------------------------------------
     def measure(self, name: str, terms: BatchTerms) -> np.ndarray:
-        """The singularity measure ``name`` at each configuration of the batch (K,)."""
-        if name == "in_plane":
-            return det_batch(self.in_plane_blocks(terms))
-        if name == "augmented":
-            return det_batch(terms.augmented)
-        if name == "generalized_jacobian":
-            return det_batch(terms.S)
-        if name == "manipulability":
-            S = terms.S
-            return np.sqrt(np.maximum(det_batch(S @ np.swapaxes(S, 1, 2)), 0.0))
-        raise FfsrError(f"unknown singularity measure {name!r}")
-
-    @property
-    def _arm_plane(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """z, u0 of the arm's plane (see measures.in_plane), z × u0 and z × (z × u0), computed once."""
-        if not hasattr(self, "_arm_plane_vectors"):
-            z, u0 = _arm_plane_geometry(self.mm)
-            zu = np.cross(z, u0)
-            self._arm_plane_vectors = (z, u0, zu, np.cross(z, zu))
-        return self._arm_plane_vectors
-
-    def in_plane_blocks(self, terms: BatchTerms) -> np.ndarray:
-        """The in-plane 3×3 block of A at each configuration (see momentum.in_plane_block)."""
-        z, u0, zu, zzu = self._arm_plane
-        a = terms.joint_angles[:, 0]
-        cos, sin = np.cos(a)[:, None], np.sin(a)[:, None]
-        u = cos * u0 + sin * zu + ((1.0 - cos) * (z @ u0)) * z  # u0 turned by q1 about z (Rodrigues)
-        w = cos * zu + sin * zzu  # z × u
-        D, Dq, J11, J12 = terms.full_D, terms.full_Dq, terms.full_J11, terms.full_J12
-        B = np.empty((a.size, 3, 3))
-        B[:, 0, 0] = np.einsum("ki,kij,kj->k", w, D, w)
-        B[:, 0, 1:] = np.einsum("ki,kij->kj", w, Dq[:, :, 1:3])
-        B[:, 1, 0] = np.einsum("ki,kij,kj->k", u, J11, w)
-        B[:, 1, 1:] = np.einsum("ki,kij->kj", u, J12[:, :, 1:3])
-        B[:, 2, 0] = np.einsum("i,kij,kj->k", z, J11, w)
-        B[:, 2, 1:] = np.einsum("i,kij->kj", z, J12[:, :, 1:3])
-        return B
+        """The registered singularity measure ``name`` at each configuration of the batch (K,): its
+        :meth:`~ffsr_pin.model.measures.base.Measure.batched_value`."""
+        return get_measure(name).batched_value(self.mm, terms)
 
     # -- eq (8) ---------------------------------------------------------------------------------------------
     @staticmethod

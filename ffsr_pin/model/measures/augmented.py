@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ffsr_pin.model.batched_linalg import det_batch
 from ffsr_pin.model.linalg import det_small
 from ffsr_pin.model.measures.base import Measure, square_or_refuse
 
@@ -22,6 +23,9 @@ class Augmented(Measure):
         A = terms.augmented
         square_or_refuse(A, self.name, "A", mm.dof)
         return float(np.linalg.det(A)) if A.shape[0] > 3 else det_small(A)
+
+    def batched_value(self, mm, terms) -> np.ndarray:
+        return det_batch(terms.augmented)
 
     def applies_to(self, mm) -> None:
         self.value(mm, np.zeros(mm.dof))

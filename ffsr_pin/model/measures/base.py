@@ -4,12 +4,17 @@ A measure is a scalar of the configuration that vanishes at a dynamic singularit
 object, in one file of this package, registered in :data:`REGISTRY` (``measures/__init__.py``):
 
 - :meth:`Measure.value` — the scalar itself, on the measure's own scale (what the margin S0 is compared with);
+- :meth:`Measure.batched_value` — the same for a stack of K configurations (what the batched engine of
+  :mod:`ffsr_pin.follow.engine` asks for); by default :meth:`value` row by row, overridden by a measure whose
+  formula vectorises over the stacked terms;
 - :meth:`Measure.applies_to` — raises :class:`~ffsr_pin.errors.MeasureError`, saying which measure to use
   instead, when the measure is not defined for a robot;
-- :meth:`Measure.singular_event` — the smooth scalar whose zero the follower stops at as the DS;
+- :meth:`Measure.singular_event` — the smooth scalar whose zero the follower stops at as the DS, and
+  :meth:`Measure.batched_singular_event` its batched form;
 - :meth:`Measure.margin_q3` — optionally, a closed form of the margin surface S(q1, q2, q3) = S0 (section V).
 
-Adding a measure is one file with a :class:`Measure` subclass plus one line of the registry.
+Adding a measure is one file with a :class:`Measure` subclass (``value()`` is enough) plus one line of the
+registry; both followers and every command then take it from the registry.
 
 The DS event. Eq (8) is solved with S's adjugate, so the follower's regulariser is r = det S (det(S Sᵀ) for a
 wide S, see :func:`ffsr_pin.model.linalg.regularised_inverse`); where r = 0 the end-effector cannot advance along
@@ -39,6 +44,22 @@ class Measure(ABC):
     @abstractmethod
     def value(self, mm, joint_angles: np.ndarray, terms=None) -> float:
         """The measure at ``joint_angles`` [rad]; ``terms`` (:class:`MomentumTerms`) when already computed."""
+
+    def batched_value(self, mm, terms) -> np.ndarray:
+        """The measure at each of K configurations (K,): ``terms`` is the engine's stack of momentum terms
+        (:class:`~ffsr_pin.follow.engine.rates.BatchTerms`: ``joint_angles`` (K, N), ``S``, ``D``, ``augmented``,
+        ...). By default :meth:`value` at each row, from the momentum model's own terms (one Pinocchio pass per
+        row); a measure overrides it with its formula over the stacked terms."""
+        return np.array([self.value(mm, q) for q in terms.joint_angles], dtype=float).reshape(-1)
+
+    def batched_singular_event(self, mm, terms, damping: float = 0.0) -> np.ndarray:
+        """:meth:`singular_event` at each of K configurations (K,) (``terms`` as in :meth:`batched_value`).
+
+        The default event, r of eq (8), is the engine's regulariser, computed once per stack; a measure that
+        overrides :meth:`singular_event` gets it row by row unless it overrides this too."""
+        if type(self).singular_event is Measure.singular_event:
+            return terms.regularised(damping)[0]
+        return np.array([self.singular_event(mm.terms(q), damping) for q in terms.joint_angles], dtype=float)
 
     def applies_to(self, mm) -> None:
         """Raise :class:`MeasureError` when this measure is not defined for ``mm``'s robot and task."""

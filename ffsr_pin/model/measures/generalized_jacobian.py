@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ffsr_pin.model.batched_linalg import det_batch
 from ffsr_pin.model.linalg import det_small
 from ffsr_pin.model.measures.base import Measure, square_or_refuse
 
@@ -16,6 +17,9 @@ class GeneralizedJacobian(Measure):
         S = (terms or mm.terms(joint_angles)).generalized_jacobian
         square_or_refuse(S, self.name, "S", mm.dof)
         return det_small(S)
+
+    def batched_value(self, mm, terms) -> np.ndarray:
+        return det_batch(terms.S)
 
     def applies_to(self, mm) -> None:
         self.value(mm, np.zeros(mm.dof))

@@ -16,6 +16,7 @@ import numpy as np
 import pinocchio as pin
 
 from ffsr_pin.errors import MeasureError
+from ffsr_pin.model.batched_linalg import det_batch
 from ffsr_pin.model.linalg import cross3, det_small
 from ffsr_pin.model.measures.base import Measure
 
@@ -81,6 +82,27 @@ def in_plane_block(mm, joint_angles: np.ndarray, terms=None) -> np.ndarray:
     )
 
 
+def in_plane_blocks(mm, terms) -> np.ndarray:
+    """The in-plane 3×3 block of A at each configuration of a stack (K, 3, 3) (see :func:`in_plane_block`);
+    ``terms``: the engine's stacked terms, whose ``full_*`` keep the spatial 3-row blocks."""
+    z, u0 = arm_plane_geometry(mm)
+    zu = np.cross(z, u0)
+    zzu = np.cross(z, zu)
+    a = terms.joint_angles[:, 0]
+    cos, sin = np.cos(a)[:, None], np.sin(a)[:, None]
+    u = cos * u0 + sin * zu + ((1.0 - cos) * (z @ u0)) * z  # u0 turned by q1 about z (Rodrigues)
+    w = cos * zu + sin * zzu  # z × u
+    D, Dq, J11, J12 = terms.full_D, terms.full_Dq, terms.full_J11, terms.full_J12
+    B = np.empty((a.size, 3, 3))
+    B[:, 0, 0] = np.einsum("ki,kij,kj->k", w, D, w)
+    B[:, 0, 1:] = np.einsum("ki,kij->kj", w, Dq[:, :, 1:3])
+    B[:, 1, 0] = np.einsum("ki,kij,kj->k", u, J11, w)
+    B[:, 1, 1:] = np.einsum("ki,kij->kj", u, J12[:, :, 1:3])
+    B[:, 2, 0] = np.einsum("i,kij,kj->k", z, J11, w)
+    B[:, 2, 1:] = np.einsum("i,kij->kj", z, J12[:, :, 1:3])
+    return B
+
+
 def coefficients(measure: Measure, mm, q1: float, q2: float) -> tuple[float, float, float]:
     """f0(q2), f1(q2), f2(q2) of eq (34), from S at q3 = 0, π/2 and π."""
     S = [measure.value(mm, np.array([q1, q2, q3])) for q3 in (0.0, 0.5 * np.pi, np.pi)]
@@ -93,6 +115,9 @@ class InPlane(Measure):
 
     def value(self, mm, joint_angles: np.ndarray, terms=None) -> float:
         return det_small(in_plane_block(mm, np.asarray(joint_angles, dtype=float), terms))
+
+    def batched_value(self, mm, terms) -> np.ndarray:
+        return det_batch(in_plane_blocks(mm, terms))
 
     def applies_to(self, mm) -> None:
         arm_plane_geometry(mm)

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ffsr_pin.model.batched_linalg import det_batch
 from ffsr_pin.model.measures.base import Measure
 
 
@@ -15,3 +16,7 @@ class Manipulability(Measure):
     def value(self, mm, joint_angles: np.ndarray, terms=None) -> float:
         S = (terms or mm.terms(joint_angles)).generalized_jacobian
         return float(np.sqrt(max(np.linalg.det(S @ S.T), 0.0)))
+
+    def batched_value(self, mm, terms) -> np.ndarray:
+        S = terms.S
+        return np.sqrt(np.maximum(det_batch(S @ np.swapaxes(S, 1, 2)), 0.0))

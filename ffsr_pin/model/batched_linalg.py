@@ -1,0 +1,67 @@
+"""Closed-form linear algebra over stacks of small matrices (…, n, n): determinant, adjugate and inverse of
+each, with M adj(M) = det(M) I, expanded in closed form up to 3×3 (numpy's LAPACK calls above that).
+
+What the batched engine (:mod:`ffsr_pin.follow.engine.rates`) and the measures' batched forms
+(:meth:`ffsr_pin.model.measures.base.Measure.batched_value`) evaluate for K configurations at once; the
+single-matrix forms are :mod:`ffsr_pin.model.linalg`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def _adjugate_indices_3x3() -> np.ndarray:
+    """Flat indices (4, 9) such that adj(M)[j, i] = M[i1, j1] M[i2, j2] − M[i1, j2] M[i2, j1] (i1 = i + 1 …, cyclic)."""
+    out = np.empty((4, 9), dtype=int)
+    for i in range(3):
+        i1, i2 = (i + 1) % 3, (i + 2) % 3
+        for j in range(3):
+            j1, j2 = (j + 1) % 3, (j + 2) % 3
+            out[:, 3 * j + i] = (3 * i1 + j1, 3 * i2 + j2, 3 * i1 + j2, 3 * i2 + j1)
+    return out
+
+
+_ADJUGATE_3X3 = _adjugate_indices_3x3()
+
+
+def det_and_adjugate(M: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(det M, adj M) of each matrix of a stack (…, n, n), with M adj(M) = det(M) I; closed forms up to 3×3
+    (det expanded along the first row)."""
+    n = M.shape[-1]
+    if n == 1:
+        return M[..., 0, 0].copy(), np.ones_like(M)
+    if n == 2:
+        out = np.empty_like(M)
+        out[..., 0, 0], out[..., 1, 1] = M[..., 1, 1], M[..., 0, 0]
+        out[..., 0, 1], out[..., 1, 0] = -M[..., 0, 1], -M[..., 1, 0]
+        return M[..., 0, 0] * M[..., 1, 1] - M[..., 0, 1] * M[..., 1, 0], out
+    if n == 3:
+        flat = M.reshape(-1, 9)
+        a, b, c, d = (np.take(flat, i, axis=1) for i in _ADJUGATE_3X3)  # C-ordered, as einsum's sums expect
+        adjugate = (a * b - c * d).reshape(M.shape)
+        det = (
+            M[..., 0, 0] * adjugate[..., 0, 0] + M[..., 0, 1] * adjugate[..., 1, 0] + M[..., 0, 2] * adjugate[..., 2, 0]
+        )
+        return det, adjugate
+    det = np.linalg.det(M)
+    return det, det[..., None, None] * np.linalg.inv(M)
+
+
+def det_batch(M: np.ndarray) -> np.ndarray:
+    """det of each matrix of a stack (…, n, n); closed forms up to 3×3."""
+    if M.shape[-1] > 3:
+        return np.linalg.det(M)
+    return det_and_adjugate(M)[0]
+
+
+def adjugate_batch(M: np.ndarray) -> np.ndarray:
+    """adj(M) of each matrix of a stack, with M adj(M) = det(M) I; closed forms up to 3×3."""
+    return det_and_adjugate(M)[1]
+
+
+def inverse_batch(M: np.ndarray) -> np.ndarray:
+    if M.shape[-1] > 3:
+        return np.linalg.inv(M)
+    det, adjugate = det_and_adjugate(M)
+    return adjugate / det[..., None, None]
