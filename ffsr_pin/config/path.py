@@ -9,6 +9,7 @@ from dataclasses import dataclass
 
 from ffsr_pin.config.values import DURATION_RANGE, MAX_ANGLE, MAX_COORDINATE, require_number, section, vector
 from ffsr_pin.errors import ConfigError
+from ffsr_pin.paths.orientation import orientation_modes
 from ffsr_pin.quoting import quoted
 
 KNOWN = {"type", "points", "start", "end", "duration", "orientation", "end_rpy", "rpy"}
@@ -90,9 +91,10 @@ def parse_path(data: dict, source: str) -> PathConfig:
             f"{source}: path.duration must be positive, from {DURATION_RANGE[0]:g} to {DURATION_RANGE[1]:g} [s], got {duration:g}"
         )
     orientation = path.get("orientation", "free")
-    if orientation not in ("free", "hold", "slerp", "waypoints"):
+    modes = orientation_modes()  # the registry of ffsr_pin.paths.orientation
+    if orientation not in modes:
         raise ConfigError(
-            f"{source}: path.orientation {quoted(orientation)} is unknown; choose free, hold, slerp or waypoints"
+            f"{source}: path.orientation {quoted(orientation)} is unknown; choose {', '.join(modes[:-1])} or {modes[-1]}"
         )
     end_rpy = path.get("end_rpy")
     end_rpy = None if end_rpy is None else vector(end_rpy, f"{source}: path.end_rpy", (3,), MAX_ANGLE, " rad")

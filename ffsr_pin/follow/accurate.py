@@ -34,6 +34,7 @@ from ffsr_pin.errors import (
     UnreachableError,
 )
 from ffsr_pin.follow.nullspace import NullSpaceClimb, gradient_configurations, log_gradient
+from ffsr_pin.follow.stop import StopReason
 from ffsr_pin.model import attitude as att
 from ffsr_pin.model.linalg import regularised_inverse
 from ffsr_pin.model.measures import Measure, get_measure
@@ -41,7 +42,7 @@ from ffsr_pin.model.momentum import MomentumModel, MomentumTerms, scaled_rates
 from ffsr_pin.model.pointing import PointingConstraint, margins_deg
 from ffsr_pin.model.robot import ARM_Q, FreeFloatingRobot
 from ffsr_pin.paths import Path
-from ffsr_pin.paths.orientation import ORIENTATION_MODES, OrientationProfile, OrientationTask
+from ffsr_pin.paths.orientation import FREE, OrientationProfile, orientation_task
 
 ACCURATE = dict(method="DOP853", rtol=1e-11, atol=1e-12)
 """Tolerances for a single follow: path error ~1e-9 m and momentum drift ~1e-12."""
@@ -135,7 +136,7 @@ class FollowResult:
     min_abs_measure: float
     singular_point: np.ndarray | None
     stop_fraction: float
-    stop_reason: str
+    stop_reason: StopReason
     start: State
     end: State
     fractions: np.ndarray
@@ -225,7 +226,7 @@ class PathFollower:
         h_cm: np.ndarray | None = None,
         tolerances: dict | None = None,
         damping: float = 0.0,
-        orientation: str = "free",
+        orientation: str = FREE,
         end_rotation: np.ndarray | None = None,
         substeps: int | None = None,
         diagnostics: bool = True,
@@ -233,36 +234,17 @@ class PathFollower:
         pointing: tuple[PointingConstraint, ...] | list[PointingConstraint] = (),
         null_space: NullSpaceClimb | None = None,
     ) -> None:
-        if orientation not in ORIENTATION_MODES:
-            raise InputValueError(
-                f"path.orientation {orientation!r} is unknown; choose one of {', '.join(ORIENTATION_MODES)}"
-            )
-        if orientation == "slerp" and end_rotation is None:
-            raise InputValueError(
-                "path.orientation slerp needs path.end_rpy, the end-effector's orientation at B [rad]"
-            )
-        waypoints = path.waypoint_fractions[1:]
-        if orientation == "waypoints" and (waypoint_rotations is None or len(waypoint_rotations) != waypoints.size):
-            raise InputValueError(
-                f"path.orientation waypoints needs path.rpy: one [r, p, y] [rad] per point after the start ({waypoints.size})"
-            )
+        task = orientation_task(orientation, end_rotation, waypoint_rotations, path.waypoint_fractions[1:])
         if not (np.isfinite(damping) and damping >= 0.0):
             raise InputValueError(f"damping must be a non-negative number, got {damping}")
         self.robot = robot
         self.pointing = tuple(pointing)
         self.orientation = orientation
         self.end_rotation = None if end_rotation is None else np.asarray(end_rotation, dtype=float)
-        if orientation == "slerp":
-            self.orientation_task = OrientationTask("slerp", (self.end_rotation,), (1.0,))
-        elif orientation == "waypoints":
-            rotations = tuple(np.asarray(R, dtype=float) for R in waypoint_rotations)
-            self.orientation_task = OrientationTask("waypoints", rotations, tuple(float(f) for f in waypoints))
-        elif orientation == "hold":
-            self.orientation_task = OrientationTask("hold")
-        else:
-            self.orientation_task = None
+        self.orientation_task = task
+        """The 6-D task's registered orientation profile and what it was configured with (None: a position task)."""
         self.damping = float(damping)
-        self.mm = MomentumModel(robot, orientation_task=orientation != "free")
+        self.mm = MomentumModel(robot, orientation_task=task is not None)
         if self.mm.orientation_task and robot.dof < self.mm.task_rows:  # S would have rank < its rows everywhere
             rows, what = self.mm.task_rows, "x, y and the angle" if robot.planar else "position and orientation"
             raise InputValueError(
@@ -551,7 +533,7 @@ class PathFollower:
         singular.terminal, singular.direction = True, -1
 
         events = [reached, singular]
-        labels: list[str | int] = ["reached", "singularity"]
+        labels: list[StopReason | int] = [StopReason.REACHED, StopReason.SINGULARITY]
         if stop_at_margin and self.margin != 0.0:
             start_sign = 1.0 if start_measure >= 0 else -1.0
 
@@ -561,7 +543,7 @@ class PathFollower:
 
             margin_met.terminal, margin_met.direction = True, -1
             events.append(margin_met)
-            labels.append("margin")
+            labels.append(StopReason.MARGIN)
         if stop_at_pointing:
             for c in range(len(self.pointing)):
                 events.append(self._pointing_event(c, n))
@@ -571,7 +553,7 @@ class PathFollower:
         pieces: list[np.ndarray] = []
         outside = np.flatnonzero(self.pointing_margins(quaternion) < 0.0) if stop_at_pointing else []
         if stop_at_margin and self.margin != 0.0 and abs(start_measure) <= abs(self.margin):
-            pieces, status_event = [y0[:, None]], "margin"  # already inside the margin: the outcome is known
+            pieces, status_event = [y0[:, None]], StopReason.MARGIN  # already inside the margin: the outcome is known
         elif len(outside):
             pieces, status_event = [y0[:, None]], int(outside[0])  # the start already breaks a pointing limit
         else:
@@ -579,10 +561,10 @@ class PathFollower:
                 p_target[0] = self.parameter(span[1])
                 piece, index = self._integrate_span(rhs, events, y0, p_target[0], max_steps_hint)
                 status_event = None if index is None else labels[index]
-                if status_event == "reached":
+                if status_event == StopReason.REACHED:
                     piece[0, -1] = p_target[0]  # exactly on the rest fraction (the event is found to ~1e-16)
                 pieces.append(piece if not pieces else piece[:, 1:])
-                if status_event != "reached":
+                if status_event != StopReason.REACHED:
                     break
                 y0 = piece[:, -1].copy()
         sol_y = np.concatenate(pieces, axis=1)
@@ -641,7 +623,7 @@ class PathFollower:
     def _result(
         self,
         ys: np.ndarray,
-        status_event: str | int | None,
+        status_event: StopReason | int | None,
         start_measure: float,
         orientation: OrientationProfile | None,
     ) -> FollowResult:
@@ -657,9 +639,9 @@ class PathFollower:
             fractions = np.clip(p, 0.0, 1.0)
             times = law.time(fractions)
         measures = np.array([self.measure(q) for q in qs])
-        reached = status_event == "reached"
+        reached = status_event == StopReason.REACHED
         sign_changed = bool(np.any(np.sign(measures) != np.sign(start_measure)))
-        singular_hit = status_event == "singularity"
+        singular_hit = status_event == StopReason.SINGULARITY
         min_abs = float(np.min(np.abs(measures)))
         if singular_hit and self.mm.task_rows == self.robot.dof and self.damping == 0.0:
             min_abs = 0.0  # a square S: the measure crossed zero exactly there
@@ -680,7 +662,7 @@ class PathFollower:
             path_error = np.array([np.nan])
         start = self.state(qs[0], quats[0], fractions[0])
         end = self.state(qs[-1], quats[-1], fractions[-1])
-        reason = "pointing" if isinstance(status_event, int) else (status_event or "stalled")
+        reason = StopReason.POINTING if isinstance(status_event, int) else (status_event or StopReason.STALLED)
         result = FollowResult(
             measure=self.measure_name,
             margin=self.margin,
@@ -716,7 +698,7 @@ class PathFollower:
                 "limit_deg": float(constraint.limit_deg),
             }
         result.momentum_drift = self.momentum_drift(result) if self.diagnostics else float("nan")
-        if self.orientation != "free":
+        if self.orientation_task is not None:
             result.extras["orientation_error_max"] = float(
                 np.max(self.orientation_errors(orientation, fractions, qs, quats / norms[:, None]))
             )
@@ -743,7 +725,7 @@ class PathFollower:
             q_arm, quat = result.joint_angles[k], result.quaternions[k]
             p = result.times[k] if self.timed else result.fractions[k]
             r, r_qdot, r_omega = self.scaled_rates(p, q_arm, quat, orientation=result.orientation)
-            if result.stop_reason == "singularity" and k == len(result.fractions) - 1:
+            if result.stop_reason == StopReason.SINGULARITY and k == len(result.fractions) - 1:
                 continue  # the rates are unbounded at the DS itself
             qdot, omega = r_qdot / r, r_omega / r
             q = self.robot.pinocchio_configuration(q_arm, quat)

@@ -43,9 +43,10 @@ import numpy as np
 
 from ffsr_pin.errors import InputValueError
 from ffsr_pin.follow.accurate import SINGULAR_START_RATIO, WIDE_SINGULAR_RATIO, PathFollower, evaluation_budget
-from ffsr_pin.follow.engine.orientation import PIECEWISE_CONSTANT_MODES, OrientationRates, orientation_rates, task_knots
+from ffsr_pin.follow.engine.orientation import OrientationRates, followed_by_engine, orientation_rates, task_knots
 from ffsr_pin.follow.engine.rates import BatchModel, BatchTerms, quaternion_rates, rotation_matrices
 from ffsr_pin.follow.nullspace import gradient_configurations, log_gradient
+from ffsr_pin.follow.stop import CODES, StopReason, code
 from ffsr_pin.model.pointing import margins_deg
 from ffsr_pin.paths.batched import BatchedPaths, SharedPath
 
@@ -85,17 +86,6 @@ P = np.array(
 )
 SAFETY, MIN_FACTOR, MAX_FACTOR = 0.9, 0.2, 10.0
 
-REASONS = (
-    "running",
-    "reached",
-    "singularity",
-    "margin",
-    "joint_limit",
-    "stalled",
-    "singular_start",
-    "pointing",
-    "budget",
-)
 EVENTS = 3
 """Events before the pointing ones: reached, singular, margin; pointing constraint c is event EVENTS + c."""
 
@@ -114,7 +104,7 @@ class BatchResult:
     min_abs_measure: np.ndarray
     sign_changed: np.ndarray
     stop_fraction: np.ndarray
-    stop_reason: list[str]
+    stop_reason: list[StopReason]
     start_measure: np.ndarray
     end_joint_angles: np.ndarray
     end_quaternions: np.ndarray
@@ -316,17 +306,17 @@ class BatchFollower:
         m_prev = start_measure.copy()
         sign_changed = np.zeros(K, dtype=bool)
         limit = self._limit_excess(Q0)
-        reason[singular_start] = REASONS.index("singular_start")
+        reason[singular_start] = code(StopReason.SINGULAR_START)
         pointing_min = self.pointing_margins(Y)
         stopped_by = np.full(K, -1)
         if stop_at_pointing and self.pointing:  # a start that already breaks a pointing limit
             outside = (reason == 0) & np.any(pointing_min < 0.0, axis=1)
             stopped_by[outside] = np.argmax(pointing_min[outside] < 0.0, axis=1)
-            reason[outside] = REASONS.index("pointing")
+            reason[outside] = code(StopReason.POINTING)
         if use_margin:
-            reason[(reason == 0) & (np.abs(start_measure) <= abs(self.margin))] = REASONS.index("margin")
-            reason[(reason == 0) & (limit > 0.0)] = REASONS.index("joint_limit")
-        reason[(reason == 0) & (direction * (p_final - p0) <= 0.0)] = REASONS.index("reached")
+            reason[(reason == 0) & (np.abs(start_measure) <= abs(self.margin))] = code(StopReason.MARGIN)
+            reason[(reason == 0) & (limit > 0.0)] = code(StopReason.JOINT_LIMIT)
+        reason[(reason == 0) & (direction * (p_final - p0) <= 0.0)] = code(StopReason.REACHED)
         scale = direction / r0
         lo, hi, target = self._span(p0, direction, everyone)
         steps = np.zeros(K, dtype=int)
@@ -360,7 +350,7 @@ class BatchFollower:
                 accepted, np.minimum(MAX_FACTOR, np.maximum(MIN_FACTOR, factor)), np.maximum(MIN_FACTOR, factor)
             )
             stalled = (steps[idx] >= self.max_steps) | (h[idx] < 1e-14 * np.maximum(1.0, np.abs(y[:, 0])))
-            reason[idx[stalled & ~accepted]] = REASONS.index("stalled")
+            reason[idx[stalled & ~accepted]] = code(StopReason.STALLED)
             if np.any(accepted):
                 a = np.flatnonzero(accepted)
                 self._accept(
@@ -394,7 +384,7 @@ class BatchFollower:
                     stopped_by,
                 )
                 # out of steps while still advancing (the last step was accepted): the budget, not a singularity
-                reason[idx[a][(steps[idx[a]] >= self.max_steps) & (reason[idx[a]] == 0)]] = REASONS.index("budget")
+                reason[idx[a][(steps[idx[a]] >= self.max_steps) & (reason[idx[a]] == 0)]] = code(StopReason.BUDGET)
             idx = np.flatnonzero(reason == 0)
 
         return self._result(Y, reason, min_abs, sign_changed, start_measure, limit, steps, pointing_min, stopped_by)
@@ -579,18 +569,18 @@ class BatchFollower:
         Y[rows] = y_end
         # Finish or continue each sample.
         done_reason = np.zeros(M, dtype=int)
-        done_reason[event == 1] = REASONS.index("singularity")
-        done_reason[event == 2] = REASONS.index("margin")
-        done_reason[event == limit_event] = REASONS.index("joint_limit")
+        done_reason[event == 1] = code(StopReason.SINGULARITY)
+        done_reason[event == 2] = code(StopReason.MARGIN)
+        done_reason[event == limit_event] = code(StopReason.JOINT_LIMIT)
         by_pointing = (event >= EVENTS) & (event < limit_event)
-        done_reason[by_pointing] = REASONS.index("pointing")
+        done_reason[by_pointing] = code(StopReason.POINTING)
         stopped_by[rows[by_pointing]] = event[by_pointing] - EVENTS
         at_knot = event == 0
         if np.any(at_knot):
             k = np.flatnonzero(at_knot)
             Y[rows[k], 0] = target[rows[k]]  # exactly on the rest point
             final = target[rows[k]] == p_final
-            done_reason[k[final]] = REASONS.index("reached")
+            done_reason[k[final]] = code(StopReason.REACHED)
             restart = k[~final]
             if restart.size:
                 r_ = rows[restart]
@@ -658,16 +648,16 @@ class BatchFollower:
         self, Y, reason, min_abs, sign_changed, start_measure, limit, steps, pointing_min, stopped_by
     ) -> BatchResult:
         n = self.n
-        names = [REASONS[k] for k in reason]
-        reached = reason == REASONS.index("reached")
-        singular = reason == REASONS.index("singularity")
+        names = [CODES[k] for k in reason]
+        reached = reason == code(StopReason.REACHED)
+        singular = reason == code(StopReason.SINGULARITY)
         p = Y[:, 0]
         fraction = np.clip(self._fraction(p, np.arange(p.size)), 0.0, 1.0)
         quats = Y[:, 1 + n :] / np.linalg.norm(Y[:, 1 + n :], axis=1)[:, None]
         min_abs = min_abs.copy()
         if self.square:
             min_abs[singular] = 0.0
-        start = reason == REASONS.index("singular_start")
+        start = reason == code(StopReason.SINGULAR_START)
         min_abs[start] = np.nan
         fraction = np.where(start, np.nan, fraction)
         stopped = np.flatnonzero(stopped_by >= 0)
@@ -711,8 +701,9 @@ def _select(terms: BatchTerms, rows: np.ndarray) -> BatchTerms:
 
 def supports(follower: PathFollower) -> bool:
     """Whether the batched engine can follow for this follower: a position task, or a pose task whose orientation
-    turns at a constant rate between knots (every mode of :mod:`ffsr_pin.paths.orientation`), damped or not."""
-    return follower.orientation in PIECEWISE_CONSTANT_MODES
+    turns at a constant rate between knots (a ``piecewise_constant`` profile of :mod:`ffsr_pin.paths.orientation`),
+    damped or not."""
+    return followed_by_engine(follower)
 
 
 def engine_for(problem) -> BatchFollower | None:

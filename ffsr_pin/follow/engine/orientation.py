@@ -2,9 +2,9 @@
 
 A pose task's orientation profile is anchored at each integration's start orientation R_s = R0 ⁰R_E(q) (see
 :mod:`ffsr_pin.paths.orientation`), so every sample of a batch has its own. Every profile there turns at a
-constant rate between its breakpoints: ``hold`` (ω_E = 0), ``slerp`` (ω_E = log(R_b R_sᵀ) / (1 − σ_s), eq of
-:mod:`~ffsr_pin.paths.orientation.slerp`) and ``waypoints`` (one slerp per segment between the path's waypoints).
-So each sample's ω_E is tabulated once per follow, one value per segment between the task's knots; the
+constant rate between its breakpoints (``piecewise_constant`` in the registry of :mod:`ffsr_pin.paths.orientation`):
+``hold`` (ω_E = 0), ``slerp`` (ω_E = log(R_b R_sᵀ) / (1 − σ_s), eq of :mod:`~ffsr_pin.paths.orientation.slerp`)
+and ``waypoints`` (one slerp per segment between the path's waypoints). So each sample's ω_E is tabulated once per follow, one value per segment between the task's knots; the
 engine's spans break at those knots (as the per-sample follower's do), so a span lies in one segment and its
 midpoint names it.
 """
@@ -15,15 +15,18 @@ from dataclasses import dataclass
 
 import numpy as np
 
-PIECEWISE_CONSTANT_MODES = ("free", "hold", "slerp", "waypoints")
-"""``path.orientation`` modes whose ω_E is constant between knots: the ones the batched engine follows."""
+
+def followed_by_engine(follower) -> bool:
+    """Whether the engine can tabulate the follower's ω_E: a position task, or a registered profile that is
+    :attr:`~ffsr_pin.paths.orientation.base.OrientationProfile.piecewise_constant`."""
+    task = follower.orientation_task
+    return task is None or task.kind.piecewise_constant
 
 
 def task_knots(follower) -> np.ndarray:
-    """The fractions σ where a sample's ω_E may change: 0, 1 and the task's waypoint fractions."""
+    """The fractions σ where a sample's ω_E may change: 0, 1 and the task's fractions (its waypoints')."""
     task = follower.orientation_task
-    fractions = () if task is None or task.mode != "waypoints" else task.fractions
-    return np.union1d([0.0, 1.0], np.asarray(fractions, dtype=float))
+    return np.array([0.0, 1.0]) if task is None else task.knots
 
 
 @dataclass(frozen=True)

@@ -1,46 +1,44 @@
-"""The configured orientation of a 6-D task (``path.orientation``), turned into a profile per integration.
+"""The registry of orientation profiles, and the configured ``path.orientation`` turned into its task.
 
 The profiles themselves are one file each (:mod:`.hold`, :mod:`.slerp`, :mod:`.waypoints`); this module is the
-one place that knows them all, so that the interface (:mod:`.base`) imports none of its implementations.
+one place that knows them all, so that the interface (:mod:`.base`) imports none of its implementations. Both
+followers (:mod:`ffsr_pin.follow.accurate` and the engine's :mod:`ffsr_pin.follow.engine.orientation`) and the
+configuration's check take the modes from :data:`REGISTRY`.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
 from ffsr_pin.errors import InputValueError
-from ffsr_pin.paths.orientation.base import OrientationProfile
+from ffsr_pin.paths.orientation.base import OrientationProfile, OrientationTask
 from ffsr_pin.paths.orientation.hold import Hold
 from ffsr_pin.paths.orientation.slerp import Slerp
 from ffsr_pin.paths.orientation.waypoints import Waypoints
 
+FREE = "free"
+"""``path.orientation: free``: a position task (no orientation, no profile)."""
 
-@dataclass(frozen=True)
-class OrientationTask:
-    """The configured orientation of a 6-D task, turned into a profile at the start of each integration.
+REGISTRY: dict[str, type[OrientationProfile]] = {kind.mode: kind for kind in (Hold, Slerp, Waypoints)}
+"""Every orientation profile by its ``path.orientation`` name."""
 
-    ``mode``: ``hold`` (keep the start orientation), ``slerp`` (turn at a constant rate in σ to
-    ``rotations[0]`` at the end) or ``waypoints`` (``rotations[k]`` at ``fractions[k]``, the path's waypoints
-    after the start; slerp on each segment).
-    """
 
-    mode: str
-    rotations: tuple = ()
-    fractions: tuple = ()
+def orientation_modes() -> tuple[str, ...]:
+    """``free`` and every registered profile's name (read when asked: a profile registered later is known)."""
+    return (FREE, *REGISTRY)
 
-    def profile(self, start_rotation: np.ndarray, start_fraction: float, to: str = "end") -> OrientationProfile:
-        if self.mode == "hold":
-            return Hold(start_rotation)
-        if to != "end":
-            raise InputValueError(
-                f"orientation {self.mode} interpolates towards the orientation at the path's end: integrate to the end"
-            )
-        if self.mode == "slerp":
-            return Slerp(start_rotation, start_fraction, np.asarray(self.rotations[0]), 1.0)
-        if self.mode == "waypoints":
-            return Waypoints(
-                start_rotation, start_fraction, [np.asarray(R) for R in self.rotations], list(self.fractions)
-            )
-        raise InputValueError(f"orientation {self.mode!r} is unknown; choose hold, slerp or waypoints")
+
+def orientation_task(
+    mode: str,
+    end_rotation: np.ndarray | None = None,
+    waypoint_rotations: list | None = None,
+    waypoint_fractions: np.ndarray | tuple = (),
+) -> OrientationTask | None:
+    """The task of ``path.orientation`` ``mode`` (None for ``free``), from what that profile needs (see
+    :meth:`~.base.OrientationProfile.configure`); an InputValueError naming the modes for an unknown one."""
+    if mode == FREE:
+        return None
+    kind = REGISTRY.get(mode)
+    if kind is None:
+        raise InputValueError(f"path.orientation {mode!r} is unknown; choose one of {', '.join(orientation_modes())}")
+    return kind.configure(end_rotation, waypoint_rotations, waypoint_fractions)
