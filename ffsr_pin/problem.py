@@ -11,24 +11,29 @@ pickles as its description: a worker process that receives one builds its model 
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pinocchio as pin
 
 from ffsr_pin.config import Config
 from ffsr_pin.config.pointing import check_planar
-from ffsr_pin.errors import AmbiguousBranch, BranchNotFound, ConfigError, InputValueError, OutOfReachError
+from ffsr_pin.errors import ConfigError, InputValueError, OutOfReachError
 from ffsr_pin.follow.accurate import ACCURATE, FollowResult, PathFollower
-from ffsr_pin.follow.ik import redundant
-from ffsr_pin.follow.ik.per_sample import BranchCondition, IKSolution, select_branch, solve_ik
+from ffsr_pin.follow.ik import start as ik_start
+from ffsr_pin.follow.ik.per_sample import BranchCondition, IKSolution
 from ffsr_pin.follow.nullspace import configured_climb
 from ffsr_pin.model import attitude as att
 from ffsr_pin.model.reach import arm_reach, check_path_in_reach
 from ffsr_pin.model.robot import FreeFloatingRobot, load_robot, robot_from_urdf_text
-from ffsr_pin.paths import PATH_TYPES, Line, Path
+from ffsr_pin.paths import PATH_TYPES, Path
 
-RETRY_STARTS = 128
-"""Inverse-kinematics starts of the second, thorough search."""
+if TYPE_CHECKING:
+    from ffsr_pin.follow.engine import BatchFollower
+    from ffsr_pin.follow.engine.rates import BatchModel
+    from ffsr_pin.follow.ik.seed_table import SeedTable
+
+RETRY_STARTS = ik_start.RETRY_STARTS
 
 
 def build_path(config: Config) -> Path:
@@ -64,6 +69,21 @@ class ProblemSpec:
 
 
 @dataclass
+class FollowCaches:
+    """What the follow layer builds once per problem, on first use, and keeps on it (a copy of the problem, as
+    :meth:`Problem.variant`, starts with none: its follower may differ)."""
+
+    batch_follower: BatchFollower | None = None
+    """The batched engine of the problem's follower (:func:`ffsr_pin.follow.engine.engine_for`)."""
+    ik_seed_table: SeedTable | None = None
+    """The table of IK seeds over the target sphere (:func:`ffsr_pin.follow.ik.batched.seed_table_for`)."""
+    redundant_ik_model: BatchModel | None = None
+    """A redundant arm's batched position model (:func:`ffsr_pin.follow.ik.redundant.position_model`)."""
+    shoulder_reach: tuple[np.ndarray, float] | None = None
+    """A redundant arm's shoulder and its reach (:func:`ffsr_pin.follow.ik.redundant.shoulder_reach`)."""
+
+
+@dataclass
 class Problem:
     config: Config
     robot: FreeFloatingRobot
@@ -71,6 +91,9 @@ class Problem:
     follower: PathFollower
     branch: list[BranchCondition]
     spec: ProblemSpec | None = field(default=None, repr=False)
+    caches: FollowCaches = field(default_factory=FollowCaches, init=False, repr=False, compare=False)
+    """Built by the follow layer on first use (see :class:`FollowCaches`); not an argument, so a copy made by
+    ``dataclasses.replace`` (a variant) starts with empty caches."""
 
     def __reduce__(self):  # pickles as its description; unpickling builds model and data again, once
         if self.spec is None:
@@ -178,7 +201,7 @@ class Problem:
             return quaternion
         return np.array([0.0, 0.0, 0.0, 1.0])
 
-    # -- inverse kinematics --------------------------------------------------------------------------------
+    # -- inverse kinematics (its one entry point: ffsr_pin.follow.ik.start) --------------------------------------
     def branches_at(
         self,
         quaternion: np.ndarray,
@@ -187,54 +210,16 @@ class Problem:
         posture: np.ndarray | None = None,
     ) -> list[IKSolution]:
         """Every inverse-kinematics solution with the end-effector at the path point of ``fraction``."""
-        quaternion = att.check_quaternion(quaternion)
-        point = self.path.position(fraction)
-        point3 = np.concatenate([point, np.zeros(3 - point.size)])
-        if self.robot.planar:
-            point3[2] = self.follower.mm.end_effector_position(np.zeros(self.robot.dof))[2]
-        target = att.rotation_matrix(quaternion).T @ point3
-        solutions, residual = solve_ik(
-            self.follower.mm, target, starts=starts, extra_starts=None if posture is None else [posture]
-        )
-        if not solutions:
-            raise OutOfReachError(
-                f"path point {np.round(point, 4).tolist()} is out of reach by {residual:.4g} m "
-                f"(closest the end-effector gets with the CM fixed); move {'path.start / path.end' if isinstance(self.path, Line) else 'the path points'}"
-            )
-        return solutions
+        return ik_start.branches_at(self, quaternion, fraction, starts, posture)
 
     def start_joint_angles(self, quaternion: np.ndarray, fraction: float = 0.0) -> np.ndarray:
-        """The start state at the path point of ``fraction``: a redundant arm's by ``redundancy.start``
-        (:mod:`~ffsr_pin.follow.ik.redundant`, the multi-start search its fallback), else the configured branch."""
-        if not redundant.applies(self):
-            return self.searched_joint_angles(quaternion, fraction)
-        quaternion = att.check_quaternion(quaternion)
-        found, _ = redundant.redundant_start_joint_angles(
-            self,
-            quaternion[None],
-            lambda rows: ([self.searched_joint_angles(quaternion, fraction)], [None]),
-            fraction,
-            screen=True,
-        )
-        if found[0] is None:  # beyond the shoulder's reach (the search raises its own errors)
-            raise OutOfReachError(redundant.out_of_reach_message(self, quaternion, fraction))
-        return found[0]
+        """The start state at the path point of ``fraction`` (:func:`ffsr_pin.follow.ik.start.start_joint_angles`:
+        a redundant arm's by ``redundancy.start``, else the configured branch by the multi-start search)."""
+        return ik_start.start_joint_angles(self, quaternion, fraction)
 
     def searched_joint_angles(self, quaternion: np.ndarray, fraction: float = 0.0) -> np.ndarray:
-        """The configured branch at the path point of ``fraction``, by the multi-start search.
-
-        The multi-start search is quick but may miss a branch at an unlucky attitude; when the configured
-        branch is not found exactly once, the search is repeated with four times as many starts.
-        """
-        where = self.config.path.point_names()[0] if fraction == 0.0 else f"path point at fraction {fraction:g}"
-        posture = None if self.config.initial.q is None else np.array(self.config.initial.q)
-        try:
-            return select_branch(
-                self.branches_at(quaternion, fraction, posture=posture), self.branch, where, posture
-            ).joint_angles
-        except (BranchNotFound, AmbiguousBranch):  # reachable, but the branch was not found exactly once
-            solutions = self.branches_at(quaternion, fraction, starts=RETRY_STARTS, posture=posture)
-            return select_branch(solutions, self.branch, where, posture).joint_angles
+        """The configured branch at the path point of ``fraction``, by the multi-start search (with its retry)."""
+        return ik_start.searched_joint_angles(self, quaternion, fraction)
 
     def follow_from_attitude(self, quaternion: np.ndarray, stop_at_margin: bool = False) -> FollowResult:
         """Inverse kinematics at A on the configured branch, then follow to B."""

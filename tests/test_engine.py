@@ -11,7 +11,7 @@ from ffsr_pin.analysis.classify import classify, classify_chunk, scan_problem
 from ffsr_pin.config import load_config
 from ffsr_pin.follow.engine import BatchFollower
 from ffsr_pin.follow.engine.rates import BatchModel
-from ffsr_pin.follow.ik.batched import batch_start_joint_angles
+from ffsr_pin.follow.ik.start import batch_start_joint_angles
 from ffsr_pin.model import attitude as att
 from ffsr_pin.model.momentum import singularity_measure, solve_rates
 from ffsr_pin.model.so3 import so3_grid

@@ -14,7 +14,7 @@ from ffsr_pin.config import load_config
 from ffsr_pin.follow.accurate import PathFollower
 from ffsr_pin.follow.engine import BatchFollower, engine_for
 from ffsr_pin.follow.engine.rates import BatchModel
-from ffsr_pin.follow.ik.batched import batch_start_joint_angles
+from ffsr_pin.follow.ik.start import batch_start_joint_angles
 from ffsr_pin.model import attitude as att
 from ffsr_pin.model.momentum import MomentumModel, singularity_measure, solve_rates
 from ffsr_pin.problem import Problem

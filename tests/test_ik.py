@@ -53,7 +53,7 @@ def test_every_example2_solution_is_found_where_gauss_newton_used_to_wander(exam
     fsolve from 64 starts) finds none that the multi-start descent misses, and the batched IK picks the same branch."""
     from scipy.optimize import fsolve
 
-    from ffsr_pin.follow.ik.batched import batch_start_joint_angles
+    from ffsr_pin.follow.ik.start import batch_start_joint_angles
 
     mm = example2.follower.mm
     quats = np.array([att.check_quaternion(q) for q in WANDERING_ATTITUDES])
@@ -190,6 +190,7 @@ def test_a_serial_arm_is_recognised(example1, example2):
 @pytest.mark.parametrize("name", ["example1", "example2"])
 def test_the_batched_search_stops_at_the_bound_with_the_same_branches(name, request, monkeypatch):
     import ffsr_pin.follow.ik.batched as batched_ik
+    import ffsr_pin.follow.ik.start as ik_start
 
     problem = request.getfixturevalue(name)
     quats = np.vstack(
@@ -198,9 +199,9 @@ def test_the_batched_search_stops_at_the_bound_with_the_same_branches(name, requ
             [att.check_quaternion(q) for q in WANDERING_ATTITUDES] if name == "example2" else np.empty((0, 4)),
         ]
     )
-    stopping, reasons = batched_ik.batch_start_joint_angles(problem, quats, with_reasons=True)
+    stopping, reasons = ik_start.batch_start_joint_angles(problem, quats, with_reasons=True)
     monkeypatch.setattr(batched_ik, "isolated_solution_bound", lambda robot: None)
-    exhaustive, exhaustive_reasons = batched_ik.batch_start_joint_angles(problem, quats, with_reasons=True)
+    exhaustive, exhaustive_reasons = ik_start.batch_start_joint_angles(problem, quats, with_reasons=True)
     assert reasons == exhaustive_reasons and sum(q is not None for q in stopping) > len(quats) // 4
     for q, reference in zip(stopping, exhaustive):
         assert (q is None) == (reference is None)

@@ -19,13 +19,13 @@ from ffsr_pin.analysis.classify import start_states
 from ffsr_pin.config import parse_config
 from ffsr_pin.follow.engine.rates import BatchModel
 from ffsr_pin.follow.ik.batched import (
-    batch_start_joint_angles,
     isolated_solution_bound,
     seed_count,
     seed_table_for,
     start_targets,
 )
 from ffsr_pin.follow.ik.seed_table import grid_directions
+from ffsr_pin.follow.ik.start import batch_start_joint_angles
 from ffsr_pin.problem import Problem
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -100,7 +100,7 @@ def test_an_inconclusive_seeded_search_falls_back_to_the_exhaustive_one(example2
     targets, dims = start_targets(example2, quats)
     assert not one_root.search(bm, targets, dims)[0].any()
     problem = dataclasses.replace(example2)  # a problem of its own, to hold the broken table
-    problem._ik_seed_table = one_root
+    problem.caches.ik_seed_table = one_root
     assert_same(start_states(problem, quats), exhaustive(example2, quats, monkeypatch))
 
 

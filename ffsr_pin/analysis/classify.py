@@ -20,10 +20,9 @@ import numpy as np
 from ffsr_pin.config import Config
 from ffsr_pin.errors import FfsrError
 from ffsr_pin.follow.engine import engine_for
-from ffsr_pin.follow.ik import redundant
-from ffsr_pin.follow.ik.batched import batch_start_joint_angles
+from ffsr_pin.follow.ik.start import start_states
 from ffsr_pin.model import attitude as att
-from ffsr_pin.problem import RETRY_STARTS, Problem
+from ffsr_pin.problem import Problem
 
 SCAN_TOLERANCES = dict(method="DOP853", rtol=1e-6, atol=1e-8)
 """Tolerances of a scan: about 8 steps along the path; the classification agrees with ACCURATE re-integration."""
@@ -119,26 +118,6 @@ def _problem(problem_or_config):
     return cached
 
 
-def start_states(problem, quaternions: np.ndarray) -> tuple[list[np.ndarray | None], list[str | None]]:
-    """Joint angles at A on the configured branch for each attitude, or None with the reason it has none.
-
-    As :meth:`~ffsr_pin.problem.Problem.start_joint_angles`: the quick search, then, where the configured
-    branch was not found exactly once, the thorough one with ``RETRY_STARTS`` seeds (both batched).
-    """
-    engine = engine_for(problem)
-    bm = engine.bm if engine is not None else None
-    if redundant.applies(problem):  # one descent, a few seeds where it fails, no retry (see redundant.FALLBACK_SEEDS)
-        return batch_start_joint_angles(problem, quaternions, bm, with_reasons=True)
-    joints = batch_start_joint_angles(problem, quaternions, bm)
-    reasons: list[str | None] = [None] * len(joints)
-    retry = [k for k, q in enumerate(joints) if q is None]
-    if retry:
-        found, why = batch_start_joint_angles(problem, quaternions[retry], bm, seeds=RETRY_STARTS, with_reasons=True)
-        for k, q, reason in zip(retry, found, why):
-            joints[k], reasons[k] = q, reason
-    return joints, reasons
-
-
 def classify_chunk(problem_or_config, quaternions: np.ndarray, stop_at_margin: bool = True) -> list:
     """Classify each initial attitude of ``quaternions`` (K, 4): IK at A on the configured branch, then follow.
 
@@ -176,3 +155,14 @@ def classify_chunk(problem_or_config, quaternions: np.ndarray, stop_at_margin: b
                 pointing_margin_deg=float(result.pointing_min_deg[i].min()) if result.pointing_min_deg.size else None,
             )
     return samples
+
+
+__all__ = [
+    "SCAN_TOLERANCES",
+    "SCAN_SUBSTEPS",
+    "ScanSample",
+    "classify",
+    "classify_chunk",
+    "scan_problem",
+    "start_states",
+]

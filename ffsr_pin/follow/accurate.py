@@ -16,11 +16,13 @@ Near a DS the rates grow like 1/det S, so the integration is *regularised*: with
 where r = det S (or det(S Sᵀ) for a wide S). r·S⁻¹ is the adjugate of S, smooth through the singularity, so
 the integrator steps right up to r = 0 and locates the singular point precisely: there dσ/dλ = 0 and the
 end-effector cannot advance along the path any further.
+
+The follower's parts, one module each: its tolerances and budget (:mod:`.budgets`), the independent variable and
+the end-effector's motion per unit of it (:mod:`.motion`), its checks (:mod:`.diagnostics`), its results
+(:mod:`.results`) and why it stops (:mod:`.stop`). Their names are importable from here as before.
 """
 
 from __future__ import annotations
-
-from dataclasses import dataclass, field
 
 import numpy as np
 from scipy.integrate import solve_ivp
@@ -31,162 +33,34 @@ from ffsr_pin.errors import (
     IntegrationOutOfBudget,
     IntegrationStalled,
     SingularStartError,
-    UnreachableError,
 )
+from ffsr_pin.follow.budgets import (
+    ACCURATE,
+    CREEP_EVALUATIONS,
+    EVALUATIONS_PER_SPAN,
+    FAST,
+    MAX_EVALUATIONS,
+    SINGULAR_START_RATIO,
+    WIDE_SINGULAR_RATIO,
+    evaluation_budget,
+    path_spans,
+)
+from ffsr_pin.follow.diagnostics import FollowDiagnostics
+from ffsr_pin.follow.motion import PathMotion
 from ffsr_pin.follow.nullspace import NullSpaceClimb, gradient_configurations, log_gradient
+from ffsr_pin.follow.results import FollowResult, PointingMargin, State, pointing_summary
 from ffsr_pin.follow.stop import StopReason
 from ffsr_pin.model import attitude as att
 from ffsr_pin.model.linalg import regularised_inverse
 from ffsr_pin.model.measures import Measure, get_measure
 from ffsr_pin.model.momentum import MomentumModel, MomentumTerms, scaled_rates
-from ffsr_pin.model.pointing import PointingConstraint, margins_deg
-from ffsr_pin.model.robot import ARM_Q, FreeFloatingRobot
+from ffsr_pin.model.pointing import PointingConstraint
+from ffsr_pin.model.robot import FreeFloatingRobot
 from ffsr_pin.paths import Path
 from ffsr_pin.paths.orientation import FREE, OrientationProfile, orientation_task
 
-ACCURATE = dict(method="DOP853", rtol=1e-11, atol=1e-12)
-"""Tolerances for a single follow: path error ~1e-9 m and momentum drift ~1e-12."""
-FAST = dict(method="RK45", rtol=1e-7, atol=1e-9)
-"""Tolerances for scans, where only the classification and min |measure| (to ~1e-4) are needed."""
 
-SPAN_NUDGE = 1e-12
-"""p′ is evaluated this far (in σ) inside the current span, so that a corner's two tangents are not mixed."""
-
-SINGULAR_START_RATIO = 1e-9
-"""A start whose |r| is below this fraction of the Hadamard bound of S is declared already singular."""
-WIDE_SINGULAR_RATIO = 1e-4
-"""For a wide S (a redundant arm), r = det(S Sᵀ) never changes sign: the motion is declared singular when r
-falls to this fraction of its start value (the manipulability to 1 % of its start). There the minimum-norm
-joint rates per metre of path exceed a hundred times their start value, and the integration would
-otherwise creep towards a singularity it may only reach asymptotically."""
-MAX_EVALUATIONS = 50_000
-"""Right-hand-side evaluations of a follow along a path of one span after which it is abandoned as stalled."""
-EVALUATIONS_PER_SPAN = 500
-"""More evaluations for each further span of the path (between its rest and waypoint fractions): a polyline or
-spline of thousands of waypoints takes tens to hundreds of evaluations per span where it is far from any DS."""
-CREEP_EVALUATIONS = MAX_EVALUATIONS // 2
-"""An integration out of budget that spent this many evaluations without crossing a span's end creeps (towards a
-singularity); one that kept crossing spans ran out of budget for the path's many spans."""
-
-
-def path_spans(path) -> int:
-    """The spans of a path: the intervals between its rest and waypoint fractions (a line has one)."""
-    return max(1, int(np.union1d(path.rest_fractions, path.waypoint_fractions).size) - 1)
-
-
-def evaluation_budget(path) -> int:
-    """Right-hand-side evaluations a follow along ``path`` may take: MAX_EVALUATIONS, plus EVALUATIONS_PER_SPAN for
-    each span after the first (the batched engine's step budget is a sixth of it)."""
-    return MAX_EVALUATIONS + EVALUATIONS_PER_SPAN * (path_spans(path) - 1)
-
-
-@dataclass
-class State:
-    """A system state on the path: joint angles [rad], attitude [e1, e2, e3, n], end-effector [m]."""
-
-    joint_angles: np.ndarray
-    quaternion: np.ndarray
-    ee: np.ndarray
-    fraction: float
-    planar: bool
-
-    @property
-    def theta0(self) -> float:
-        return att.planar_angle(self.quaternion)
-
-    def to_json(self) -> dict:
-        out = {
-            "q": [float(x) for x in self.joint_angles],
-            "quaternion": [float(x) for x in self.quaternion],
-            "ee": [float(x) for x in (self.ee[:2] if self.planar else self.ee)],
-            "fraction": float(self.fraction),
-        }
-        if self.planar:
-            out["theta0_deg"] = float(np.degrees(self.theta0))
-        return out
-
-
-@dataclass
-class PointingMargin:
-    """One pointing constraint along a motion: its smallest margin [deg] and the path fraction where it is."""
-
-    name: str
-    min_margin_deg: float
-    fraction_at_min: float
-
-    def to_json(self) -> dict:
-        return {"name": self.name, "min_margin_deg": self.min_margin_deg, "fraction_at_min": self.fraction_at_min}
-
-
-@dataclass
-class FollowResult:
-    """Outcome of one integration along the path (see :meth:`PathFollower.follow`).
-
-    ``reached``: got to the target end without meeting a DS (or leaving a pointing cone). ``admissible``:
-    reached, with min |measure| ≥ |margin|, no change of sign, and every pointing margin ≥ 0 all the way. ``singular_point`` [m]: end-effector position where the
-    measure reaches 0, or None. ``stop_fraction``: where the integration stopped (fraction from A to B).
-    Arrays (one row per integrator step): ``fractions``, ``times`` [s] (time law applied), ``joint_angles``,
-    ``quaternions``, ``measures``.
-    """
-
-    measure: str
-    margin: float
-    reached: bool
-    admissible: bool
-    min_abs_measure: float
-    singular_point: np.ndarray | None
-    stop_fraction: float
-    stop_reason: StopReason
-    start: State
-    end: State
-    fractions: np.ndarray
-    times: np.ndarray
-    joint_angles: np.ndarray
-    quaternions: np.ndarray
-    measures: np.ndarray
-    momentum_drift: float = 0.0
-    quaternion_norm_drift: float = 0.0
-    path_error_max: float = 0.0
-    sign_changed: bool = False
-    joint_limit_violation: float = 0.0
-    extras: dict = field(default_factory=dict)
-    orientation: OrientationProfile | None = field(default=None, repr=False)
-    """The 6-D task's orientation profile of this integration (None for a position task); not in the JSON."""
-    pointing: list[PointingMargin] = field(default_factory=list)
-    """Each pointing constraint's smallest margin along the motion (empty without constraints)."""
-    pointing_stop: dict | None = None
-    """Where a pointing constraint stopped the motion (stop reason ``pointing``): its ``name``, the path
-    ``fraction``, the end-effector point ``ee`` [m], ``angle_deg`` and ``limit_deg``; None otherwise."""
-    pointing_margins: np.ndarray | None = field(default=None, repr=False)
-    """Margins [deg] (one row per sample, one column per constraint) along the motion; not in the JSON."""
-
-    def to_json(self) -> dict:
-        planar = self.start.planar
-        return {
-            "measure": self.measure,
-            "margin": self.margin,
-            "reached": self.reached,
-            "admissible": self.admissible,
-            "min_abs_measure": self.min_abs_measure,
-            "singular_point": None
-            if self.singular_point is None
-            else [float(x) for x in (self.singular_point[:2] if planar else self.singular_point)],
-            "stop_fraction": self.stop_fraction,
-            "stop_reason": self.stop_reason,
-            "start": self.start.to_json(),
-            "end": self.end.to_json(),
-            "momentum_drift": self.momentum_drift,
-            "quaternion_norm_drift": self.quaternion_norm_drift,
-            "path_error_max": self.path_error_max,
-            "joint_limit_violation": self.joint_limit_violation,
-            "steps": int(self.fractions.size),
-            "pointing": [p.to_json() for p in self.pointing],
-            "pointing_stop": self.pointing_stop,
-            **self.extras,
-        }
-
-
-class PathFollower:
+class PathFollower(PathMotion, FollowDiagnostics):
     """Follows a path with a robot, for a measure and margin S0, and angular momentum h_CM.
 
     The follower keeps no state between calls: each :meth:`follow` builds its own orientation profile from its
@@ -293,58 +167,9 @@ class PathFollower:
     def measure(self, joint_angles: np.ndarray) -> float:
         return self.measure_object.value(self.mm, joint_angles, self._terms(joint_angles))
 
-    def pointing_margins(self, quaternions: np.ndarray) -> np.ndarray:
-        """Margins [deg] (..., C) of the pointing constraints at attitudes [e1, e2, e3, n] (..., 4), normalised first."""
-        quaternions = np.asarray(quaternions, dtype=float)
-        if not self.pointing:
-            return np.zeros(quaternions.shape[:-1] + (0,))
-        flat = quaternions.reshape(-1, 4)
-        rotations = np.array([att.rotation_matrix(att.normalised(e)) for e in flat]).reshape(
-            quaternions.shape[:-1] + (3, 3)
-        )
-        return margins_deg(self.pointing, rotations)
-
     def regulariser(self, terms: MomentumTerms) -> tuple[float, np.ndarray]:
         """r(q) and r·S⁺ (r = det S for a square S, det(S Sᵀ) for a wide one; r = 1 with damping)."""
         return regularised_inverse(terms.generalized_jacobian, self.damping)
-
-    # -- the independent variable p: σ, or the time t [s] when h_CM ≠ 0 -------------------------------------
-    def parameter(self, fraction: float) -> float:
-        """p at a path fraction: σ itself, or the time t(σ) [s] of the time law when timed."""
-        return float(self.path.time_law.time(fraction)) if self.timed else float(fraction)
-
-    def fraction(self, p: float | np.ndarray) -> np.ndarray:
-        """σ at p (the inverse of :meth:`parameter`)."""
-        return self.path.time_law.fraction(p) if self.timed else np.clip(p, 0.0, 1.0)
-
-    def per_second(self, p: float) -> float:
-        """The factor that turns rates per unit p into rates per second: σ̇ at σ = p, or 1 when timed."""
-        return 1.0 if self.timed else float(self.path.time_law.rate(self.path.time_law.time(p)))
-
-    def ee_motion(
-        self, p: float, span: tuple[float, float] = (0.0, 1.0), orientation: OrientationProfile | None = None
-    ) -> tuple[np.ndarray, np.ndarray | None]:
-        """(ṙ_E, ω_E) per unit p: p′(σ) (and ω_E(σ)) per unit σ, times σ̇(t) under the time law when timed.
-
-        p′ is evaluated just inside ``span`` (σ from–to), so a polyline's corner takes the current segment's.
-        """
-        if self.timed:
-            law = self.path.time_law
-            sigma, rate = float(law.fraction(p)), float(law.rate(p))
-        else:
-            sigma, rate = float(p), 1.0
-        lo, hi = span if span[0] <= span[1] else (span[1], span[0])
-        nudge = SPAN_NUDGE if hi - lo > 4.0 * SPAN_NUDGE else 0.25 * (hi - lo)
-        if sigma < lo + nudge:
-            sigma = lo + nudge
-        elif sigma > hi - nudge:
-            sigma = hi - nudge
-        tangent = self.path.tangent(sigma)
-        velocity = tangent * rate if tangent.size == 3 else np.array([tangent[0] * rate, tangent[1] * rate, 0.0])
-        if not self.mm.orientation_task:
-            return velocity, None
-        angular = np.zeros(3) if orientation is None else orientation.angular_rate(sigma) * rate
-        return velocity, angular
 
     def ee_rotation_inertial(self, joint_angles: np.ndarray, quaternion: np.ndarray) -> np.ndarray:
         """The end-effector's orientation in the inertial frame: R0 R_E⁰(q)."""
@@ -401,45 +226,7 @@ class PathFollower:
             return None
         return self.orientation_task.profile(self.ee_rotation_inertial(joint_angles, quaternion), start_fraction, to)
 
-    def spans(
-        self, start_fraction: float, to: str, orientation: OrientationProfile | None = None
-    ) -> list[tuple[float, float]]:
-        """(σ from, σ to) of each span from ``start_fraction`` to the ``to`` end, broken at the rest fractions."""
-        knots = np.asarray(self.path.rest_fractions, dtype=float)
-        if orientation is not None:
-            knots = np.union1d(knots, orientation.breakpoints)
-        if to == "end":
-            ahead = [float(k) for k in knots if k > start_fraction + 1e-12]
-        else:
-            ahead = [float(k) for k in knots[::-1] if k < start_fraction - 1e-12]
-        ends = ahead or [1.0 if to == "end" else 0.0]
-        starts = [float(start_fraction)] + ends[:-1]
-        return list(zip(starts, ends))
-
     # -- the integration ------------------------------------------------------------------------------------
-    def state(self, joint_angles: np.ndarray, quaternion: np.ndarray, fraction: float) -> State:
-        quaternion = att.normalised(np.asarray(quaternion, dtype=float))
-        return State(
-            joint_angles=np.array(joint_angles, dtype=float),
-            quaternion=quaternion,
-            ee=self.ee_inertial(np.asarray(joint_angles, dtype=float), quaternion),
-            fraction=float(fraction),
-            planar=self.robot.planar,
-        )
-
-    def check_on_path(self, joint_angles: np.ndarray, quaternion: np.ndarray, tolerance: float = 1e-3) -> float:
-        """The fraction σ of the path point closest to the state's end-effector; an error if it is off the path."""
-        ee = self.ee_inertial(joint_angles, quaternion)
-        d = self.path.dimension
-        fraction, distance = self.path.closest(ee[:d])
-        if distance > tolerance:
-            raise UnreachableError(
-                f"the end-effector of this state is at {np.round(ee[:d], 4).tolist()}, {distance:.4g} m off the path "
-                f"(closest path point at fraction {fraction:.4f}; tolerance {tolerance} m): give joint angles and "
-                "attitude that put it on the path"
-            )
-        return float(np.clip(fraction, 0.0, 1.0))
-
     def follow(
         self,
         joint_angles: np.ndarray,
@@ -608,18 +395,6 @@ class PathFollower:
             sol_y[:, -1] = sol.y_events[status_event][0]
         return sol_y, status_event
 
-    def orientation_errors(
-        self, orientation: OrientationProfile, fractions: np.ndarray, joint_angles: np.ndarray, quaternions: np.ndarray
-    ) -> np.ndarray:
-        """Angle [rad] between the end-effector's orientation and the task's, along a result."""
-        import pinocchio as pin
-
-        errors = []
-        for fraction, q, quat in zip(fractions, joint_angles, quaternions):
-            actual = self.ee_rotation_inertial(q, quat)
-            errors.append(np.linalg.norm(pin.log3(actual @ orientation.rotation(fraction).T)))
-        return np.array(errors)
-
     def _result(
         self,
         ys: np.ndarray,
@@ -704,48 +479,17 @@ class PathFollower:
             )
         return result
 
-    def joint_limit_violation(self, joint_angles: np.ndarray) -> float:
-        """Largest excursion [rad] of the motion beyond the URDF's joint limits (0 when it stays inside).
 
-        An admissible motion must stay inside them: a real arm cannot follow the path otherwise.
-        """
-        lower = self.robot.model.lowerPositionLimit[ARM_Q]
-        upper = self.robot.model.upperPositionLimit[ARM_Q]
-        excess = np.maximum(lower - joint_angles, joint_angles - upper)
-        return float(max(0.0, np.max(excess)))
-
-    def momentum_drift(self, result: FollowResult) -> float:
-        """Largest |h − h_CM| [N m s] along the result, from Pinocchio's own centroidal momentum."""
-        import pinocchio as pin
-
-        model, data = self.robot.model, self.mm.data
-        worst = 0.0
-        stride = max(1, len(result.fractions) // 50)
-        for k in sorted(set(range(0, len(result.fractions), stride)) | {len(result.fractions) - 1}):
-            q_arm, quat = result.joint_angles[k], result.quaternions[k]
-            p = result.times[k] if self.timed else result.fractions[k]
-            r, r_qdot, r_omega = self.scaled_rates(p, q_arm, quat, orientation=result.orientation)
-            if result.stop_reason == StopReason.SINGULARITY and k == len(result.fractions) - 1:
-                continue  # the rates are unbounded at the DS itself
-            qdot, omega = r_qdot / r, r_omega / r
-            q = self.robot.pinocchio_configuration(q_arm, quat)
-            q[:3] = self.robot.base_position_for_fixed_cm(q_arm, quat)
-            v = np.concatenate([np.zeros(3), omega, qdot])
-            Ag = pin.computeCentroidalMap(model, data, q)
-            # Base linear velocity (body frame) from zero linear momentum.
-            v[:3] = -np.linalg.solve(Ag[:3, :3], Ag[:3, 3:] @ v[3:])
-            h = np.array(pin.computeCentroidalMomentum(model, data, q, v).angular)
-            h_expected = self.h_cm if self.timed else np.zeros(3)
-            if self.robot.planar:
-                h, h_expected = h[2:], h_expected[2:]
-            worst = max(worst, float(np.linalg.norm(h - h_expected)))
-        return worst
-
-
-def pointing_summary(constraints, margins: np.ndarray, fractions: np.ndarray) -> list[PointingMargin]:
-    """Each constraint's smallest margin [deg] over the samples (rows of ``margins``) and its path fraction."""
-    out = []
-    for c, constraint in enumerate(constraints):
-        k = int(np.argmin(margins[:, c]))
-        out.append(PointingMargin(constraint.name, float(margins[k, c]), float(fractions[k])))
-    return out
+__all__ = [
+    "ACCURATE",
+    "FAST",
+    "SINGULAR_START_RATIO",
+    "WIDE_SINGULAR_RATIO",
+    "evaluation_budget",
+    "path_spans",
+    "FollowResult",
+    "PointingMargin",
+    "State",
+    "pointing_summary",
+    "PathFollower",
+]

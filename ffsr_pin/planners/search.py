@@ -43,7 +43,7 @@ from scipy.spatial.transform import Rotation
 from ffsr_pin.analysis.classify import scan_problem
 from ffsr_pin.errors import InputValueError
 from ffsr_pin.follow.engine import supports
-from ffsr_pin.follow.ik.batched import batch_start_joint_angles
+from ffsr_pin.follow.ik.start import batch_start_joint_angles
 from ffsr_pin.model import attitude as att
 from ffsr_pin.model.pointing import margins_deg
 from ffsr_pin.model.reach import Reach, arm_reach, check_path_in_reach, halton_joint_angles

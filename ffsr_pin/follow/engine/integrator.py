@@ -29,22 +29,26 @@ and sign changes, as the follower samples it), and the events of the follower ar
 
 Between samples, a minimum of |measure| is estimated by the vertex of the parabola through three samples
 (``interpolate_minimum``; without it min |measure| is a sampled value, never below the true one by more
-than the integration error, as the follower's). The earliest event is located on the dense output by the Illinois method (regula falsi), batched over the
-samples that have one, to ``LOCATE_TOLERANCE`` of the step.
+than the integration error, as the follower's). The earliest event is located on the dense output by the
+Illinois method (regula falsi), batched over the samples that have one (:mod:`.acceptance`).
 
-The stages are the only per-configuration Python (the Pinocchio loop of :class:`~.rates.BatchModel`).
+The engine's parts, one module each: the tableau (:mod:`.tableau`), the state of one follow (:mod:`.state`, as
+crocoddyl's Data objects), the acceptance of steps (:mod:`.acceptance`) and the result (:mod:`.result`). The
+stages are the only per-configuration Python (the Pinocchio loop of :class:`~.rates.BatchModel`).
 """
 
 from __future__ import annotations
-
-from dataclasses import dataclass, field
 
 import numpy as np
 
 from ffsr_pin.errors import InputValueError
 from ffsr_pin.follow.accurate import SINGULAR_START_RATIO, WIDE_SINGULAR_RATIO, PathFollower, evaluation_budget
+from ffsr_pin.follow.engine.acceptance import StepAcceptance
 from ffsr_pin.follow.engine.orientation import OrientationRates, followed_by_engine, orientation_rates, task_knots
 from ffsr_pin.follow.engine.rates import BatchModel, BatchTerms, quaternion_rates, rotation_matrices
+from ffsr_pin.follow.engine.result import BatchResult
+from ffsr_pin.follow.engine.state import EVENTS, FollowState, Step
+from ffsr_pin.follow.engine.tableau import MAX_FACTOR, MIN_FACTOR, SAFETY, A, B, E
 from ffsr_pin.follow.nullspace import gradient_configurations, log_gradient
 from ffsr_pin.follow.stop import CODES, StopReason, code
 from ffsr_pin.model.pointing import margins_deg
@@ -54,70 +58,13 @@ ENGINE_TOLERANCES = dict(rtol=1e-6, atol=1e-8)
 """Tolerances of a batched scan: min |measure| to about 1e-4, like the follower's scan tolerances."""
 ENGINE_SUBSTEPS = 3
 """Intervals per step at which the measure is sampled from the dense output."""
-LOCATE_TOLERANCE = 1e-13
-"""Event location: bracket width, as a fraction of the step."""
 EVALUATIONS_PER_STEP = 6
 """Dormand–Prince 5(4) evaluates the right-hand side six times per step (FSAL): a sample's step budget is the
 follower's evaluation budget (:func:`~ffsr_pin.follow.accurate.evaluation_budget`, which grows with the path's
 spans) over this."""
 
-# Dormand–Prince 5(4): nodes, coefficients, 5th-order weights, error weights and dense output (as in scipy).
-C = np.array([0.0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0])
-A = [
-    [],
-    [1 / 5],
-    [3 / 40, 9 / 40],
-    [44 / 45, -56 / 15, 32 / 9],
-    [19372 / 6561, -25360 / 2187, 64448 / 6561, -212 / 729],
-    [9017 / 3168, -355 / 33, 46732 / 5247, 49 / 176, -5103 / 18656],
-]
-B = np.array([35 / 384, 0.0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84])
-E = np.array([-71 / 57600, 0.0, 71 / 16695, -71 / 1920, 17253 / 339200, -22 / 525, 1 / 40])
-P = np.array(
-    [
-        [1.0, -8048581381 / 2820520608, 8663915743 / 2820520608, -12715105075 / 11282082432],
-        [0.0, 0.0, 0.0, 0.0],
-        [0.0, 131558114200 / 32700410799, -68118460800 / 10900136933, 87487479700 / 32700410799],
-        [0.0, -1754552775 / 470086768, 14199869525 / 1410260304, -10690763975 / 1880347072],
-        [0.0, 127303824393 / 49829197408, -318862633887 / 49829197408, 701980252875 / 199316789632],
-        [0.0, -282668133 / 205662961, 2019193451 / 616988883, -1453857185 / 822651844],
-        [0.0, 40617522 / 29380423, -110615467 / 29380423, 69997945 / 29380423],
-    ]
-)
-SAFETY, MIN_FACTOR, MAX_FACTOR = 0.9, 0.2, 10.0
 
-EVENTS = 3
-"""Events before the pointing ones: reached, singular, margin; pointing constraint c is event EVENTS + c."""
-
-
-@dataclass
-class BatchResult:
-    """The outcome of each of K integrations (see :class:`~ffsr_pin.follow.accurate.FollowResult` for the meanings).
-
-    ``end_*`` is where each stopped; ``singular_point`` [m] (K, 3) is NaN where no DS was met.
-    """
-
-    measure: str
-    margin: float
-    reached: np.ndarray
-    admissible: np.ndarray
-    min_abs_measure: np.ndarray
-    sign_changed: np.ndarray
-    stop_fraction: np.ndarray
-    stop_reason: list[StopReason]
-    start_measure: np.ndarray
-    end_joint_angles: np.ndarray
-    end_quaternions: np.ndarray
-    singular_point: np.ndarray
-    joint_limit_violation: np.ndarray
-    steps: np.ndarray
-    pointing_min_deg: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
-    """(K, C): each pointing constraint's smallest margin [deg] along each motion (up to where it stopped)."""
-    pointing_stop: list = field(default_factory=list)
-    """The name of the pointing constraint that stopped each motion (stop reason ``pointing``), else None."""
-
-
-class BatchFollower:
+class BatchFollower(StepAcceptance):
     """Follows the path of a :class:`~ffsr_pin.follow.accurate.PathFollower` from K states at once.
 
     The follower gives the robot, path, measure, margin, h_CM, the damping of eq (8) and the 6-D task's
@@ -301,10 +248,6 @@ class BatchFollower:
         singular_start = np.abs(r0) <= SINGULAR_START_RATIO * np.maximum(hadamard, 1e-300)
         r0 = np.where(singular_start, 1.0, r0)
         start_measure = self._measure(terms0)
-        sign = np.where(start_measure >= 0, 1.0, -1.0)
-        min_abs = np.abs(start_measure)
-        m_prev = start_measure.copy()
-        sign_changed = np.zeros(K, dtype=bool)
         limit = self._limit_excess(Q0)
         reason[singular_start] = code(StopReason.SINGULAR_START)
         pointing_min = self.pointing_margins(Y)
@@ -317,77 +260,69 @@ class BatchFollower:
             reason[(reason == 0) & (np.abs(start_measure) <= abs(self.margin))] = code(StopReason.MARGIN)
             reason[(reason == 0) & (limit > 0.0)] = code(StopReason.JOINT_LIMIT)
         reason[(reason == 0) & (direction * (p_final - p0) <= 0.0)] = code(StopReason.REACHED)
-        scale = direction / r0
         lo, hi, target = self._span(p0, direction, everyone)
-        steps = np.zeros(K, dtype=int)
-        h = np.zeros(K)
-        F0 = np.zeros_like(Y)
-        g0 = np.zeros((K, EVENTS + len(self.pointing)))
-        active = reason == 0
-        idx = np.flatnonzero(active)
+        st = FollowState(
+            Y=Y,
+            F0=np.zeros_like(Y),
+            g0=np.zeros((K, EVENTS + len(self.pointing))),
+            h=np.zeros(K),
+            steps=np.zeros(K, dtype=int),
+            reason=reason,
+            r0=r0,
+            scale=direction / r0,
+            sign=np.where(start_measure >= 0, 1.0, -1.0),
+            lo=lo,
+            hi=hi,
+            target=target,
+            start_measure=start_measure,
+            min_abs=np.abs(start_measure),
+            m_prev=start_measure.copy(),
+            sign_changed=np.zeros(K, dtype=bool),
+            limit=limit,
+            pointing_min=pointing_min,
+            stopped_by=stopped_by,
+            direction=direction,
+            p_final=p_final,
+            use_margin=use_margin,
+            stop_at_pointing=stop_at_pointing,
+        )
+        idx = np.flatnonzero(reason == 0)
         if idx.size:
-            F0[idx], g0[idx], h[idx] = self._start(
-                Y[idx], scale[idx], lo[idx], hi[idx], target[idx], r0[idx], direction, sign[idx], idx
-            )
-
+            st.F0[idx], st.g0[idx], st.h[idx] = self._start(st, idx)
         while idx.size:
-            y, f0, hk = Y[idx], F0[idx], h[idx]
-            sc, lo_k, hi_k = scale[idx], lo[idx], hi[idx]
-            stages = np.empty((idx.size, 7, y.shape[1]))
-            stages[:, 0] = f0
-            for s in range(1, 6):
-                dy = np.einsum("mjd,j->md", stages[:, :s], np.asarray(A[s])) * hk[:, None]
-                stages[:, s], _ = self.rhs(y + dy, sc, lo_k, hi_k, idx)
-            y_new = y + hk[:, None] * np.einsum("mjd,j->md", stages[:, :6], B)
-            stages[:, 6], terms_new = self.rhs(y_new, sc, lo_k, hi_k, idx)
-            error = hk[:, None] * np.einsum("mjd,j->md", stages, E)
-            tol = self.atol + self.rtol * np.maximum(np.abs(y), np.abs(y_new))
-            err = np.sqrt(np.mean((error / tol) ** 2, axis=1))
-            steps[idx] += 1
-            accepted = err <= 1.0
-            factor = np.where(err == 0.0, MAX_FACTOR, SAFETY * np.maximum(err, 1e-300) ** -0.2)
-            h[idx] = hk * np.where(
-                accepted, np.minimum(MAX_FACTOR, np.maximum(MIN_FACTOR, factor)), np.maximum(MIN_FACTOR, factor)
-            )
-            stalled = (steps[idx] >= self.max_steps) | (h[idx] < 1e-14 * np.maximum(1.0, np.abs(y[:, 0])))
-            reason[idx[stalled & ~accepted]] = code(StopReason.STALLED)
-            if np.any(accepted):
-                a = np.flatnonzero(accepted)
-                self._accept(
-                    idx[a],
-                    y[a],
-                    y_new[a],
-                    hk[a],
-                    stages[a],
-                    terms_new,
-                    a,
-                    Y,
-                    F0,
-                    g0,
-                    r0,
-                    target,
-                    lo,
-                    hi,
-                    scale,
-                    sign,
-                    direction,
-                    p_final,
-                    use_margin,
-                    min_abs,
-                    sign_changed,
-                    limit,
-                    reason,
-                    h,
-                    m_prev,
-                    stop_at_pointing,
-                    pointing_min,
-                    stopped_by,
-                )
-                # out of steps while still advancing (the last step was accepted): the budget, not a singularity
-                reason[idx[a][(steps[idx[a]] >= self.max_steps) & (reason[idx[a]] == 0)]] = code(StopReason.BUDGET)
-            idx = np.flatnonzero(reason == 0)
+            self._step(st, idx)
+            idx = np.flatnonzero(st.reason == 0)
+        return self._result(st)
 
-        return self._result(Y, reason, min_abs, sign_changed, start_measure, limit, steps, pointing_min, stopped_by)
+    def _step(self, st: FollowState, idx: np.ndarray) -> None:
+        """One Dormand–Prince step (:mod:`.tableau`) of each running sample ``idx``, with its error control; the
+        accepted ones go on to :meth:`~.acceptance.StepAcceptance._accept`."""
+        y, hk = st.Y[idx], st.h[idx]
+        sc, lo_k, hi_k = st.scale[idx], st.lo[idx], st.hi[idx]
+        stages = np.empty((idx.size, 7, y.shape[1]))
+        stages[:, 0] = st.F0[idx]
+        for s in range(1, 6):
+            dy = np.einsum("mjd,j->md", stages[:, :s], np.asarray(A[s])) * hk[:, None]
+            stages[:, s], _ = self.rhs(y + dy, sc, lo_k, hi_k, idx)
+        y_new = y + hk[:, None] * np.einsum("mjd,j->md", stages[:, :6], B)
+        stages[:, 6], terms_new = self.rhs(y_new, sc, lo_k, hi_k, idx)
+        error = hk[:, None] * np.einsum("mjd,j->md", stages, E)
+        tol = self.atol + self.rtol * np.maximum(np.abs(y), np.abs(y_new))
+        err = np.sqrt(np.mean((error / tol) ** 2, axis=1))
+        st.steps[idx] += 1
+        accepted = err <= 1.0
+        factor = np.where(err == 0.0, MAX_FACTOR, SAFETY * np.maximum(err, 1e-300) ** -0.2)
+        st.h[idx] = hk * np.where(
+            accepted, np.minimum(MAX_FACTOR, np.maximum(MIN_FACTOR, factor)), np.maximum(MIN_FACTOR, factor)
+        )
+        stalled = (st.steps[idx] >= self.max_steps) | (st.h[idx] < 1e-14 * np.maximum(1.0, np.abs(y[:, 0])))
+        st.reason[idx[stalled & ~accepted]] = code(StopReason.STALLED)
+        if np.any(accepted):
+            a = np.flatnonzero(accepted)
+            rows = idx[a]
+            self._accept(st, Step(rows, y[a], y_new[a], hk[a], stages[a], _select(terms_new, a)))
+            # out of steps while still advancing (the last step was accepted): the budget, not a singularity
+            st.reason[rows[(st.steps[rows] >= self.max_steps) & (st.reason[rows] == 0)]] = code(StopReason.BUDGET)
 
     def _span(self, p: np.ndarray, direction: float, rows: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """For each p (of the samples ``rows``): the span [lo, hi] between rest points it integrates in next, and
@@ -410,8 +345,11 @@ class BatchFollower:
         k = np.clip(np.sum(knots < p[:, None], axis=1), 1, knots.shape[1] - 1)
         return knots[m, k - 1], knots[m, k], knots[m, k - 1]
 
-    def _start(self, y, scale, lo, hi, target, r0, direction, sign, rows):
-        """First stage, event values and initial step (scipy's ``select_initial_step``) at the start states."""
+    def _start(self, st: FollowState, rows: np.ndarray):
+        """First stage, event values and initial step (scipy's ``select_initial_step``) at the states of the
+        samples ``rows``."""
+        y, scale, lo, hi, target = st.Y[rows], st.scale[rows], st.lo[rows], st.hi[rows], st.target[rows]
+        r0, direction, sign = st.r0[rows], st.direction, st.sign[rows]
         f0, terms = self.rhs(y, scale, lo, hi, rows)
         _, g = self._events(y, terms, r0, target, direction, sign)
         tol = self.atol + self.rtol * np.abs(y)
@@ -428,225 +366,16 @@ class BatchFollower:
     def _limit_excess(self, Q: np.ndarray) -> np.ndarray:
         return np.maximum(0.0, np.max(np.maximum(self.bm.lower - Q, Q - self.bm.upper), axis=-1))
 
-    def _dense(self, y: np.ndarray, h: np.ndarray, coefficients: np.ndarray, theta: np.ndarray) -> np.ndarray:
-        """The dense output y(λ_old + θ h) for each sample (θ (M,))."""
-        powers = theta[:, None] ** np.arange(1, 5)
-        return y + h[:, None] * np.einsum("mdj,mj->md", coefficients, powers)
-
-    def _accept(
-        self,
-        rows,
-        y,
-        y_new,
-        hk,
-        stages,
-        terms_new,
-        a,
-        Y,
-        F0,
-        g0,
-        r0,
-        target,
-        lo,
-        hi,
-        scale,
-        sign,
-        direction,
-        p_final,
-        use_margin,
-        min_abs,
-        sign_changed,
-        limit,
-        reason,
-        h,
-        m_prev,
-        stop_at_pointing,
-        pointing_min,
-        stopped_by,
-    ) -> None:
-        """Sample the accepted steps, find and locate their events, and advance or finish each sample."""
-        M, s = rows.size, self.substeps
-        events = EVENTS + len(self.pointing)
-        limit_event = events  # a joint limit met between samples (not located)
-        coefficients = np.einsum("msd,sj->mdj", stages, P)
-        thetas = np.arange(1, s) / s
-        # Measure and event values at the interior samples and at the step's end (from the last stage's terms).
-        values = np.empty((M, s + 1, events))
-        measures = np.empty((M, s + 1))
-        joints = np.empty((M, s + 1, self.n))
-        values[:, 0] = g0[rows]
-        measures[:, 0] = np.nan
-        joints[:, 0] = y[:, 1 : 1 + self.n]
-        if s > 1:
-            theta = np.repeat(thetas[None], M, axis=0).ravel()
-            rep = np.repeat(np.arange(M), s - 1)
-            Yi = self._dense(y[rep], hk[rep], coefficients[rep], theta)
-            terms_i = self.bm.terms(Yi[:, 1 : 1 + self.n])
-            m_i, g_i = self._events(Yi, terms_i, r0[rows][rep], target[rows][rep], direction, sign[rows][rep])
-            values[:, 1:s] = g_i.reshape(M, s - 1, events)
-            measures[:, 1:s] = m_i.reshape(M, s - 1)
-            joints[:, 1:s] = Yi[:, 1 : 1 + self.n].reshape(M, s - 1, self.n)
-        terms_end = _select(terms_new, a)
-        m_end, g_end = self._events(y_new, terms_end, r0[rows], target[rows], direction, sign[rows])
-        values[:, s], measures[:, s], joints[:, s] = g_end, m_end, y_new[:, 1 : 1 + self.n]
-        excess = self._limit_excess(joints)  # (M, s + 1)
-        margins = -values[:, :, EVENTS:]  # pointing margins [deg] at the samples, before the switches below
-        if not use_margin:
-            values[:, :, 2] = -1.0  # the margin does not stop the integration
-        if not stop_at_pointing:
-            values[:, :, EVENTS:] = -1.0  # nor do the pointing limits
-        fires = (values[:, :-1] < 0) & (values[:, 1:] >= 0)  # (M, s, E): event e fires in interval j
-        interval_fires = fires.any(axis=2)
-        limit_hit = (excess[:, 1:] > 0) if use_margin else np.zeros((M, s), dtype=bool)
-        stop_interval = interval_fires | limit_hit
-        has_stop = stop_interval.any(axis=1)
-        first = np.where(has_stop, np.argmax(stop_interval, axis=1), s)  # index of the interval, s: none
-
-        # Samples with no event: statistics over the whole step, advance.
-        upto = np.arange(s + 1)[None, :] <= first[:, None]  # samples up to the start of the event interval
-        theta_end = np.ones(M)
-        event = np.full(M, -1)
-        y_end = y_new.copy()
-        m_at_end = m_end.copy()
-        located = has_stop & interval_fires[np.arange(M), np.minimum(first, s - 1)]
-        if np.any(located):
-            k = np.flatnonzero(located)
-            j = first[k]
-            pairs = [(kk, e) for kk, jj in zip(k, j) for e in range(events) if fires[kk, jj, e]]
-            pk = np.array([p[0] for p in pairs])
-            pe = np.array([p[1] for p in pairs])
-            grid = np.linspace(0.0, 1.0, s + 1)
-            a_theta, b_theta = grid[first[pk]], grid[first[pk] + 1]
-            ga, gb = values[pk, first[pk], pe], values[pk, first[pk] + 1, pe]
-            root, y_root, m_root = self._locate(
-                pk, pe, a_theta, b_theta, ga, gb, y, hk, coefficients, rows, target, r0, direction, sign
-            )
-            for kk in k:  # the earliest located event of each sample
-                mine = np.flatnonzero(pk == kk)
-                best = mine[np.argmin(root[mine])]
-                theta_end[kk], event[kk], y_end[kk], m_at_end[kk] = root[best], pe[best], y_root[best], m_root[best]
-        # A joint limit met before any located event: stop at the sample where it is first exceeded.
-        limit_only = has_stop & ~located
-        if np.any(limit_only):
-            k = np.flatnonzero(limit_only)
-            jj = first[k] + 1
-            theta_end[k] = jj / s
-            event[k] = limit_event
-            for kk, j in zip(k, jj):
-                y_end[kk] = self._dense(y[kk : kk + 1], hk[kk : kk + 1], coefficients[kk : kk + 1], np.array([j / s]))[
-                    0
-                ]
-                m_at_end[kk] = measures[kk, j]
-
-        # Statistics: samples strictly before the event (or all), plus the end point.
-        meas = np.where(upto, measures, np.nan)
-        meas[:, 0] = np.nan
-        with np.errstate(invalid="ignore"):
-            step_min = np.nanmin(np.abs(np.concatenate([meas, m_at_end[:, None]], axis=1)), axis=1)
-            changed = np.any(
-                np.where(upto, np.sign(measures) != sign[rows][:, None], False) & ~np.isnan(measures), axis=1
-            )
-        changed |= np.sign(m_at_end) != sign[rows]
-        # A minimum of |measure| between samples: the vertex of the parabola through its three samples.
-        absm = np.abs(measures)
-        absm[:, 0] = np.abs(m_prev[rows])
-        left, mid, right = absm[:, :-2], absm[:, 1:-1], absm[:, 2:]
-        curvature = left - 2.0 * mid + right
-        dip = (mid <= left) & (mid <= right) & (curvature > 0.0) & upto[:, 2:]
-        if self.interpolate_minimum and np.any(dip):
-            vertex = np.clip(mid - (right - left) ** 2 / (8.0 * np.where(dip, curvature, 1.0)), 0.0, mid)
-            step_min = np.minimum(step_min, np.where(dip, vertex, np.inf).min(axis=1))
-        min_abs[rows] = np.minimum(min_abs[rows], step_min)
-        if self.pointing:  # the same samples, and the end point (an event's root)
-            before = np.where(upto[:, :, None], margins, np.inf).min(axis=1)
-            pointing_min[rows] = np.minimum(pointing_min[rows], np.minimum(before, self.pointing_margins(y_end)))
-        m_prev[rows] = m_at_end
-        sign_changed[rows] |= changed
-        exc = np.where(upto, excess, 0.0).max(axis=1)
-        exc = np.maximum(exc, self._limit_excess(y_end[:, 1 : 1 + self.n]))
-        limit[rows] = np.maximum(limit[rows], exc)
-
-        Y[rows] = y_end
-        # Finish or continue each sample.
-        done_reason = np.zeros(M, dtype=int)
-        done_reason[event == 1] = code(StopReason.SINGULARITY)
-        done_reason[event == 2] = code(StopReason.MARGIN)
-        done_reason[event == limit_event] = code(StopReason.JOINT_LIMIT)
-        by_pointing = (event >= EVENTS) & (event < limit_event)
-        done_reason[by_pointing] = code(StopReason.POINTING)
-        stopped_by[rows[by_pointing]] = event[by_pointing] - EVENTS
-        at_knot = event == 0
-        if np.any(at_knot):
-            k = np.flatnonzero(at_knot)
-            Y[rows[k], 0] = target[rows[k]]  # exactly on the rest point
-            final = target[rows[k]] == p_final
-            done_reason[k[final]] = code(StopReason.REACHED)
-            restart = k[~final]
-            if restart.size:
-                r_ = rows[restart]
-                lo[r_], hi[r_], target[r_] = self._span(Y[r_, 0] + direction * 1e-12, direction, r_)
-        reason[rows] = np.where(done_reason > 0, done_reason, reason[rows])
-        cont = (done_reason == 0) & (event < 0)
-        F0[rows[cont]] = stages[cont, 6]
-        g0[rows[cont]] = g_end[cont]
-        restarted = at_knot & (done_reason == 0)
-        if np.any(restarted):
-            r_ = rows[restarted]
-            F0[r_], g0[r_], h_start = self._start(
-                Y[r_], scale[r_], lo[r_], hi[r_], target[r_], r0[r_], direction, sign[r_], r_
-            )
-            h[r_] = np.minimum(h[r_], h_start * 10)
-
-    def _locate(self, pk, pe, a, b, ga, gb, y, hk, coefficients, rows, target, r0, direction, sign):
-        """Illinois iterations on the dense output for each (sample, event) pair; (θ, y, measure) at the roots."""
-        root = b.copy()
-        side = np.zeros(pk.size)
-        r_rows = rows[pk]
-        y_root = self._dense(y[pk], hk[pk], coefficients[pk], b)
-        m_root = np.full(pk.size, np.nan)
-        todo = np.arange(pk.size)
-        for _ in range(60):
-            if not todo.size:
-                break
-            t = todo
-            x = (a[t] * gb[t] - b[t] * ga[t]) / (gb[t] - ga[t])
-            x = np.where(np.isfinite(x) & (x > a[t]) & (x < b[t]), x, 0.5 * (a[t] + b[t]))
-            Yx = self._dense(y[pk[t]], hk[pk[t]], coefficients[pk[t]], x)
-            # "reached" is read off p alone; the other events need the terms at the configuration.
-            gx = direction * (Yx[:, 0] - target[r_rows[t]])
-            m = np.full(t.size, np.nan)  # the measure at a root of "reached" is evaluated once, below
-            kinematic = np.flatnonzero(pe[t] != 0)
-            if kinematic.size:
-                tk = t[kinematic]
-                terms = self.bm.terms(Yx[kinematic, 1 : 1 + self.n])
-                m[kinematic], g = self._events(
-                    Yx[kinematic], terms, r0[r_rows[tk]], target[r_rows[tk]], direction, sign[r_rows[tk]]
-                )
-                gx[kinematic] = g[np.arange(kinematic.size), pe[tk]]
-            right = gx >= 0  # the root lies in [a, x]
-            b[t] = np.where(right, x, b[t])
-            gb[t] = np.where(right, gx, gb[t])
-            a[t] = np.where(right, a[t], x)
-            ga[t] = np.where(right, ga[t], gx)
-            # Illinois: halve the stale end's value when the same side moves twice.
-            new_side = np.where(right, 1.0, -1.0)
-            ga[t] = np.where(right & (side[t] == 1.0), 0.5 * ga[t], ga[t])
-            gb[t] = np.where(~right & (side[t] == -1.0), 0.5 * gb[t], gb[t])
-            side[t] = new_side
-            root[t] = np.where(right, x, root[t])
-            y_root[t] = np.where(right[:, None], Yx, y_root[t])
-            m_root[t] = np.where(right, m, m_root[t])
-            done = (b[t] - a[t] <= LOCATE_TOLERANCE) | (gx == 0.0)
-            todo = t[~done]
-        missing = np.isnan(m_root)
-        if np.any(missing):  # a root of "reached", or the bracket's end itself was the first point found past the event
-            terms = self.bm.terms(y_root[missing][:, 1 : 1 + self.n])
-            m_root[missing] = self._measure(terms)
-        return root, y_root, m_root
-
-    def _result(
-        self, Y, reason, min_abs, sign_changed, start_measure, limit, steps, pointing_min, stopped_by
-    ) -> BatchResult:
+    def _result(self, st: FollowState) -> BatchResult:
+        """Each sample's outcome from the state where the follow ended."""
+        Y, reason, min_abs, sign_changed = st.Y, st.reason, st.min_abs, st.sign_changed
+        start_measure, limit, steps, pointing_min, stopped_by = (
+            st.start_measure,
+            st.limit,
+            st.steps,
+            st.pointing_min,
+            st.stopped_by,
+        )
         n = self.n
         names = [CODES[k] for k in reason]
         reached = reason == code(StopReason.REACHED)
@@ -708,8 +437,7 @@ def supports(follower: PathFollower) -> bool:
 
 def engine_for(problem) -> BatchFollower | None:
     """The problem's batched follower (built once per problem), or None when the engine does not apply."""
-    engine = getattr(problem, "_batch_follower", None)
+    engine = problem.caches.batch_follower
     if engine is None and supports(problem.follower):
-        engine = BatchFollower(problem.follower)
-        problem._batch_follower = engine
+        engine = problem.caches.batch_follower = BatchFollower(problem.follower)
     return engine

@@ -1,9 +1,10 @@
-"""Eq (8) for a batch of K configurations at once: the momentum terms, S, the measures and the rates.
+"""Eq (8) for a batch of K configurations at once: the momentum terms, S and the rates (the measures over the
+stacked terms are the registry's, :meth:`~ffsr_pin.model.measures.base.Measure.batched_value`).
 
 The per-configuration work is three Pinocchio calls (``computeCentroidalMap``, which also fills ``data.J``,
 ``updateFramePlacement`` and ``getFrameJacobian`` in ``LOCAL_WORLD_ALIGNED``): Pinocchio stays the only source
 of ⁰D, ⁰Dq, ⁰J11 and ⁰J12 (eqs 1–2). Everything after it is stacked numpy over the batch, with closed forms for
-the 1×1 … 3×3 matrices:
+the 1×1 … 3×3 matrices (:mod:`ffsr_pin.model.batched_linalg`):
 
     S = ⁰J12 − ⁰J11 ⁰D⁻¹ ⁰Dq                                   (eq 7)
     r S⁺ = adj S (square), Sᵀ adj(S Sᵀ) (wide);  r = det S, det(S Sᵀ)
@@ -32,7 +33,7 @@ from ffsr_pin.model.momentum import MomentumModel
 
 
 def rotation_matrices(quaternions: np.ndarray) -> np.ndarray:
-    """R0 (K, 3, 3) of Euler parameters [e1, e2, e3, n] (K, 4), normalised first (see attitude.rotation_matrix)."""
+    """R0 (K, 3, 3) of Euler parameters [e1, e2, e3, n] (K, 4), normalised first (see :func:`ffsr_pin.model.attitude.rotation_matrix`)."""
     q = quaternions / np.sqrt(np.einsum("ki,ki->k", quaternions, quaternions))[:, None]
     x, y, z, w = q[:, 0], q[:, 1], q[:, 2], q[:, 3]
     R = np.empty((q.shape[0], 3, 3))
@@ -83,7 +84,8 @@ class BatchTerms:
     """:class:`~ffsr_pin.model.momentum.MomentumTerms` stacked over K configurations (task-space slices).
 
     ``D`` (K, k, k), ``Dq`` (K, k, N), ``J11`` (K, m, k), ``J12`` (K, m, N), ``ee`` (K, 3) [m] relative to the
-    CM in the base frame (None unless asked for); ``full_*`` keep the spatial 3-row blocks (the in-plane measure needs them).
+    CM in the base frame (None unless asked for); ``full_*`` keep the spatial 3-row blocks (the ``in_plane`` measure's
+    :func:`~ffsr_pin.model.measures.in_plane.in_plane_blocks` needs them).
     """
 
     joint_angles: np.ndarray
@@ -229,7 +231,7 @@ class BatchModel:
     # -- eq (8) ---------------------------------------------------------------------------------------------
     @staticmethod
     def regulariser(S: np.ndarray, damping: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
-        """(r, r·S⁺) for each S of the batch (see momentum.regularised_inverse): with ``damping`` λ > 0, r = 1 and
+        """(r, r·S⁺) for each S of the batch (see :func:`ffsr_pin.model.linalg.regularised_inverse`): with ``damping`` λ > 0, r = 1 and
         the damped least squares Sᵀ (S Sᵀ + λ² I)⁻¹ (reference [7])."""
         if damping > 0.0:
             St = np.swapaxes(S, 1, 2)

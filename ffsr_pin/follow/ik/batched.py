@@ -9,7 +9,8 @@ spatial 3R one). A square arm with h_CM = 0 is first seeded from the table of it
 sphere (:mod:`.seed_table`), and only the attitudes it leaves inconclusive get this exhaustive search. The distinct
 solutions of each attitude then go through the same :func:`~ffsr_pin.follow.ik.per_sample.select_branch` as a single start, so
 the branch is chosen exactly as today. An attitude whose branch is not found exactly once is handed back
-(``None``) for the thorough per-sample search of :meth:`~ffsr_pin.problem.Problem.start_joint_angles`.
+(``None``) for the thorough search with more seeds; which search runs for which arm is decided by the
+inverse kinematics' one entry point, :mod:`.start`.
 """
 
 from __future__ import annotations
@@ -18,7 +19,6 @@ import numpy as np
 
 from ffsr_pin.errors import AmbiguousBranch, BranchNotFound, ConfigError
 from ffsr_pin.follow.engine.rates import BatchModel, rotation_matrices
-from ffsr_pin.follow.ik import redundant
 from ffsr_pin.follow.ik.descent import Descent, descend
 from ffsr_pin.follow.ik.per_sample import (
     DISTINCT_ANGLE,
@@ -53,11 +53,11 @@ def seed_table_for(problem, bm: BatchModel, bound: int | None) -> SeedTable | No
     arm without a bound on its isolated solutions (not square, or a tree) or h_CM ≠ 0."""
     if bound is None or np.any(problem.follower.h_cm != 0.0):
         return None
-    table = getattr(problem, "_ik_seed_table", None)
+    table = problem.caches.ik_seed_table
     if table is None:
         targets, dims = start_targets(problem, np.array([[0.0, 0.0, 0.0, 1.0]]))
         table = build_seed_table(bm, float(np.linalg.norm(targets[0])), dims, bound, seed_count(problem.robot.dof))
-        problem._ik_seed_table = table
+        problem.caches.ik_seed_table = table
     return table
 
 
@@ -95,24 +95,6 @@ def _branches(problem, descent: Descent, posture: np.ndarray | None) -> list[tup
         except (AmbiguousBranch, ConfigError):
             out.append((None, "ambiguous_branch"))
     return out
-
-
-def batch_start_joint_angles(
-    problem, quaternions: np.ndarray, bm: BatchModel | None = None, seeds: int | None = None, with_reasons: bool = False
-):
-    """The start state at path.start for each attitude (K, 4): a redundant arm's by ``redundancy.start``
-    (:mod:`.redundant`, with the seeded search below as its fallback), every other arm's by the seeded search."""
-    if not redundant.applies(problem):
-        return seeded_start_joint_angles(problem, quaternions, bm, seeds, with_reasons)
-    quats = np.asarray(quaternions, dtype=float).reshape(-1, 4)
-    fallback_seeds = seeds or redundant.FALLBACK_SEEDS
-    out, reasons = redundant.redundant_start_joint_angles(
-        problem,
-        quats,
-        lambda rows: seeded_start_joint_angles(problem, quats[rows], bm, fallback_seeds, with_reasons=True),
-        screen=True,
-    )
-    return (out, reasons) if with_reasons else out
 
 
 def seeded_start_joint_angles(

@@ -69,7 +69,7 @@ GRADIENT_TOLERANCE = 1e-3
 FALLBACK_SEEDS = 16
 """Halton seeds of the batched multi-start search where the one descent failed (an attitude whose target is out
 of reach fails them all: the scan's retry with more seeds is not run for a redundant arm, see
-:func:`ffsr_pin.analysis.classify.start_states`)."""
+:func:`ffsr_pin.follow.ik.start.start_states`)."""
 SOLVED = 1e-9
 """[m] Residual below which a descent has reached the target (as the multi-start search's)."""
 
@@ -93,11 +93,11 @@ def applies(problem) -> bool:
 
 def position_model(problem) -> BatchModel:
     """The batched position model of the problem's robot (built once per problem)."""
-    bm = getattr(problem, "_redundant_ik_model", None)
+    bm = problem.caches.redundant_ik_model
     if bm is None:
         mm = problem.follower.mm
         bm = BatchModel(mm if not mm.orientation_task else MomentumModel(problem.robot))
-        problem._redundant_ik_model = bm
+        problem.caches.redundant_ik_model = bm
     return bm
 
 
@@ -107,7 +107,7 @@ def shoulder_reach(problem) -> tuple[np.ndarray, float]:
     about s), computed once per problem. A target beyond ρ_s from s is out of reach at that attitude: the search
     skips it instead of running its seeds to the end (most of a spacecraft's attitudes put the path point
     behind the base, out of the arm's reach)."""
-    cached = getattr(problem, "_shoulder_reach", None)
+    cached = problem.caches.shoulder_reach
     if cached is None:
         robot, mm = problem.robot, problem.follower.mm
         data = robot.model.createData()
@@ -115,7 +115,7 @@ def shoulder_reach(problem) -> tuple[np.ndarray, float]:
         pin.forwardKinematics(robot.model, data, q)
         centre = data.oMi[FIRST_ARM_JOINT].translation - pin.centerOfMass(robot.model, data, q, False)
         cached = (np.array(centre), arm_reach(mm, centre).outer)
-        problem._shoulder_reach = cached
+        problem.caches.shoulder_reach = cached
     return cached
 
 

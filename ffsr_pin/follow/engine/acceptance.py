@@ -1,0 +1,210 @@
+"""What the batched engine does with the accepted steps of its samples: sample them, find and locate their events,
+advance or finish each sample (see :mod:`.integrator` for the events and their order).
+
+After each accepted step the measure is sampled at ``substeps`` points of the dense output (:mod:`.tableau`) and
+the events are checked on these samples; the earliest event of a step is located on the dense output by the
+Illinois method (regula falsi with the stale end's value halved: Dowell & Jarratt, BIT 11, 1971), batched over
+the samples that have one, to ``LOCATE_TOLERANCE`` of the step. A minimum of |measure| between samples is the
+vertex of the parabola through three samples (``interpolate_minimum``).
+
+:class:`StepAcceptance` is a part of :class:`~.integrator.BatchFollower`: it reads and writes the
+:class:`~.state.FollowState` of one follow, and calls the follower's ``_events``, ``_limit_excess``, ``_span``,
+``_start`` and ``_measure``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ffsr_pin.follow.engine.state import EVENTS, FollowState, Step
+from ffsr_pin.follow.engine.tableau import P, dense
+from ffsr_pin.follow.stop import StopReason, code
+
+LOCATE_TOLERANCE = 1e-13
+"""Event location: bracket width, as a fraction of the step."""
+
+
+class StepAcceptance:
+    """The acceptance of steps, as methods of the batched follower."""
+
+    def _accept(self, st: FollowState, step: Step) -> None:
+        """Sample the accepted steps, find and locate their events, and advance or finish each sample."""
+        rows, y, y_new, hk, stages = step.rows, step.y, step.y_new, step.h, step.stages
+        M, s = rows.size, self.substeps
+        events = EVENTS + len(self.pointing)
+        limit_event = events  # a joint limit met between samples (not located)
+        coefficients = np.einsum("msd,sj->mdj", stages, P)
+        thetas = np.arange(1, s) / s
+        # Measure and event values at the interior samples and at the step's end (from the last stage's terms).
+        values = np.empty((M, s + 1, events))
+        measures = np.empty((M, s + 1))
+        joints = np.empty((M, s + 1, self.n))
+        values[:, 0] = st.g0[rows]
+        measures[:, 0] = np.nan
+        joints[:, 0] = y[:, 1 : 1 + self.n]
+        if s > 1:
+            theta = np.repeat(thetas[None], M, axis=0).ravel()
+            rep = np.repeat(np.arange(M), s - 1)
+            Yi = dense(y[rep], hk[rep], coefficients[rep], theta)
+            terms_i = self.bm.terms(Yi[:, 1 : 1 + self.n])
+            m_i, g_i = self._events(
+                Yi, terms_i, st.r0[rows][rep], st.target[rows][rep], st.direction, st.sign[rows][rep]
+            )
+            values[:, 1:s] = g_i.reshape(M, s - 1, events)
+            measures[:, 1:s] = m_i.reshape(M, s - 1)
+            joints[:, 1:s] = Yi[:, 1 : 1 + self.n].reshape(M, s - 1, self.n)
+        terms_end = step.terms
+        m_end, g_end = self._events(y_new, terms_end, st.r0[rows], st.target[rows], st.direction, st.sign[rows])
+        values[:, s], measures[:, s], joints[:, s] = g_end, m_end, y_new[:, 1 : 1 + self.n]
+        excess = self._limit_excess(joints)  # (M, s + 1)
+        margins = -values[:, :, EVENTS:]  # pointing margins [deg] at the samples, before the switches below
+        if not st.use_margin:
+            values[:, :, 2] = -1.0  # the margin does not stop the integration
+        if not st.stop_at_pointing:
+            values[:, :, EVENTS:] = -1.0  # nor do the pointing limits
+        fires = (values[:, :-1] < 0) & (values[:, 1:] >= 0)  # (M, s, E): event e fires in interval j
+        interval_fires = fires.any(axis=2)
+        limit_hit = (excess[:, 1:] > 0) if st.use_margin else np.zeros((M, s), dtype=bool)
+        stop_interval = interval_fires | limit_hit
+        has_stop = stop_interval.any(axis=1)
+        first = np.where(has_stop, np.argmax(stop_interval, axis=1), s)  # index of the interval, s: none
+
+        # Samples with no event: statistics over the whole step, advance.
+        upto = np.arange(s + 1)[None, :] <= first[:, None]  # samples up to the start of the event interval
+        theta_end = np.ones(M)
+        event = np.full(M, -1)
+        y_end = y_new.copy()
+        m_at_end = m_end.copy()
+        located = has_stop & interval_fires[np.arange(M), np.minimum(first, s - 1)]
+        if np.any(located):
+            k = np.flatnonzero(located)
+            j = first[k]
+            pairs = [(kk, e) for kk, jj in zip(k, j) for e in range(events) if fires[kk, jj, e]]
+            pk = np.array([p[0] for p in pairs])
+            pe = np.array([p[1] for p in pairs])
+            grid = np.linspace(0.0, 1.0, s + 1)
+            a_theta, b_theta = grid[first[pk]], grid[first[pk] + 1]
+            ga, gb = values[pk, first[pk], pe], values[pk, first[pk] + 1, pe]
+            root, y_root, m_root = self._locate(st, step, coefficients, pk, pe, a_theta, b_theta, ga, gb)
+            for kk in k:  # the earliest located event of each sample
+                mine = np.flatnonzero(pk == kk)
+                best = mine[np.argmin(root[mine])]
+                theta_end[kk], event[kk], y_end[kk], m_at_end[kk] = root[best], pe[best], y_root[best], m_root[best]
+        # A joint limit met before any located event: stop at the sample where it is first exceeded.
+        limit_only = has_stop & ~located
+        if np.any(limit_only):
+            k = np.flatnonzero(limit_only)
+            jj = first[k] + 1
+            theta_end[k] = jj / s
+            event[k] = limit_event
+            for kk, j in zip(k, jj):
+                y_end[kk] = dense(y[kk : kk + 1], hk[kk : kk + 1], coefficients[kk : kk + 1], np.array([j / s]))[0]
+                m_at_end[kk] = measures[kk, j]
+
+        # Statistics: samples strictly before the event (or all), plus the end point.
+        meas = np.where(upto, measures, np.nan)
+        meas[:, 0] = np.nan
+        with np.errstate(invalid="ignore"):
+            step_min = np.nanmin(np.abs(np.concatenate([meas, m_at_end[:, None]], axis=1)), axis=1)
+            changed = np.any(
+                np.where(upto, np.sign(measures) != st.sign[rows][:, None], False) & ~np.isnan(measures), axis=1
+            )
+        changed |= np.sign(m_at_end) != st.sign[rows]
+        # A minimum of |measure| between samples: the vertex of the parabola through its three samples.
+        absm = np.abs(measures)
+        absm[:, 0] = np.abs(st.m_prev[rows])
+        left, mid, right = absm[:, :-2], absm[:, 1:-1], absm[:, 2:]
+        curvature = left - 2.0 * mid + right
+        dip = (mid <= left) & (mid <= right) & (curvature > 0.0) & upto[:, 2:]
+        if self.interpolate_minimum and np.any(dip):
+            vertex = np.clip(mid - (right - left) ** 2 / (8.0 * np.where(dip, curvature, 1.0)), 0.0, mid)
+            step_min = np.minimum(step_min, np.where(dip, vertex, np.inf).min(axis=1))
+        st.min_abs[rows] = np.minimum(st.min_abs[rows], step_min)
+        if self.pointing:  # the same samples, and the end point (an event's root)
+            before = np.where(upto[:, :, None], margins, np.inf).min(axis=1)
+            st.pointing_min[rows] = np.minimum(st.pointing_min[rows], np.minimum(before, self.pointing_margins(y_end)))
+        st.m_prev[rows] = m_at_end
+        st.sign_changed[rows] |= changed
+        exc = np.where(upto, excess, 0.0).max(axis=1)
+        exc = np.maximum(exc, self._limit_excess(y_end[:, 1 : 1 + self.n]))
+        st.limit[rows] = np.maximum(st.limit[rows], exc)
+
+        st.Y[rows] = y_end
+        # Finish or continue each sample.
+        done_reason = np.zeros(M, dtype=int)
+        done_reason[event == 1] = code(StopReason.SINGULARITY)
+        done_reason[event == 2] = code(StopReason.MARGIN)
+        done_reason[event == limit_event] = code(StopReason.JOINT_LIMIT)
+        by_pointing = (event >= EVENTS) & (event < limit_event)
+        done_reason[by_pointing] = code(StopReason.POINTING)
+        st.stopped_by[rows[by_pointing]] = event[by_pointing] - EVENTS
+        at_knot = event == 0
+        if np.any(at_knot):
+            k = np.flatnonzero(at_knot)
+            st.Y[rows[k], 0] = st.target[rows[k]]  # exactly on the rest point
+            final = st.target[rows[k]] == st.p_final
+            done_reason[k[final]] = code(StopReason.REACHED)
+            restart = k[~final]
+            if restart.size:
+                r_ = rows[restart]
+                st.lo[r_], st.hi[r_], st.target[r_] = self._span(st.Y[r_, 0] + st.direction * 1e-12, st.direction, r_)
+        st.reason[rows] = np.where(done_reason > 0, done_reason, st.reason[rows])
+        cont = (done_reason == 0) & (event < 0)
+        st.F0[rows[cont]] = stages[cont, 6]
+        st.g0[rows[cont]] = g_end[cont]
+        restarted = at_knot & (done_reason == 0)
+        if np.any(restarted):
+            r_ = rows[restarted]
+            st.F0[r_], st.g0[r_], h_start = self._start(st, r_)
+            st.h[r_] = np.minimum(st.h[r_], h_start * 10)
+
+    def _locate(self, st: FollowState, step: Step, coefficients, pk, pe, a, b, ga, gb):
+        """Illinois iterations on the dense output for each (sample, event) pair ``pk``, ``pe`` (indices into the
+        step's samples, and events), from the brackets [a, b] of θ with event values ga, gb; (θ, y, measure) at
+        the roots."""
+        y, hk, rows = step.y, step.h, step.rows
+        target, r0, direction, sign = st.target, st.r0, st.direction, st.sign
+        root = b.copy()
+        side = np.zeros(pk.size)
+        r_rows = rows[pk]
+        y_root = dense(y[pk], hk[pk], coefficients[pk], b)
+        m_root = np.full(pk.size, np.nan)
+        todo = np.arange(pk.size)
+        for _ in range(60):
+            if not todo.size:
+                break
+            t = todo
+            x = (a[t] * gb[t] - b[t] * ga[t]) / (gb[t] - ga[t])
+            x = np.where(np.isfinite(x) & (x > a[t]) & (x < b[t]), x, 0.5 * (a[t] + b[t]))
+            Yx = dense(y[pk[t]], hk[pk[t]], coefficients[pk[t]], x)
+            # "reached" is read off p alone; the other events need the terms at the configuration.
+            gx = direction * (Yx[:, 0] - target[r_rows[t]])
+            m = np.full(t.size, np.nan)  # the measure at a root of "reached" is evaluated once, below
+            kinematic = np.flatnonzero(pe[t] != 0)
+            if kinematic.size:
+                tk = t[kinematic]
+                terms = self.bm.terms(Yx[kinematic, 1 : 1 + self.n])
+                m[kinematic], g = self._events(
+                    Yx[kinematic], terms, r0[r_rows[tk]], target[r_rows[tk]], direction, sign[r_rows[tk]]
+                )
+                gx[kinematic] = g[np.arange(kinematic.size), pe[tk]]
+            right = gx >= 0  # the root lies in [a, x]
+            b[t] = np.where(right, x, b[t])
+            gb[t] = np.where(right, gx, gb[t])
+            a[t] = np.where(right, a[t], x)
+            ga[t] = np.where(right, ga[t], gx)
+            # Illinois: halve the stale end's value when the same side moves twice.
+            new_side = np.where(right, 1.0, -1.0)
+            ga[t] = np.where(right & (side[t] == 1.0), 0.5 * ga[t], ga[t])
+            gb[t] = np.where(~right & (side[t] == -1.0), 0.5 * gb[t], gb[t])
+            side[t] = new_side
+            root[t] = np.where(right, x, root[t])
+            y_root[t] = np.where(right[:, None], Yx, y_root[t])
+            m_root[t] = np.where(right, m, m_root[t])
+            done = (b[t] - a[t] <= LOCATE_TOLERANCE) | (gx == 0.0)
+            todo = t[~done]
+        missing = np.isnan(m_root)
+        if np.any(missing):  # a root of "reached", or the bracket's end itself was the first point found past the event
+            terms = self.bm.terms(y_root[missing][:, 1 : 1 + self.n])
+            m_root[missing] = self._measure(terms)
+        return root, y_root, m_root
