@@ -141,15 +141,29 @@ def attitudes(problem: Problem, count: int) -> np.ndarray:
 def assert_same_verdicts(problem: Problem, quaternions: np.ndarray) -> list:
     """The engine's and the accurate follower's verdicts on these attitudes are the same; the engine's samples.
 
-    Their min |measure| agree within 1 % of S0, as in tests/test_engine.py: the engine samples each step at 3
-    points, the scan's follower at 12."""
+    As in tests/test_engine.py, a verdict may differ only as a near miss of the margin: followed to B without
+    stopping at it, its min |measure| is within 1 % of S0 (at most one such sample here). Their min |measure|
+    agree within 1 % of S0: the engine samples each step at 3 points, the scan's follower at 12.
+
+    The stop reasons may differ in one known way: the follower looks for its margin event at its steps' ends
+    (scipy's events), so a dip below |S0| inside one step shows in its sampled min |measure| (not admissible)
+    but not as a stop, and it reports ``reached``; the engine checks its events at its samples inside each step
+    and stops at the ``margin``.
+    """
     batched = classify_chunk(problem, quaternions)
     S0 = abs(problem.follower.margin)
+    near_misses = 0
     for b, q in zip(batched, quaternions):
         a = classify(problem, q)
-        assert (b.admissible, b.stop_reason) == (a.admissible, a.stop_reason), q
-        if a.reached and b.reached:
+        if a.admissible != b.admissible:
+            through = classify(problem, q, stop_at_margin=False)
+            assert abs(through.min_abs_measure - S0) < 0.01 * S0, (q, a, b, through)
+            near_misses += 1
+        elif a.stop_reason != b.stop_reason:
+            assert (a.stop_reason, b.stop_reason) == ("reached", "margin") and a.min_abs_measure < S0, (q, a, b)
+        elif a.reached and b.reached:
             assert abs(b.min_abs_measure - a.min_abs_measure) < 0.01 * S0
+    assert near_misses <= 1
     return batched
 
 
