@@ -60,7 +60,7 @@ ENGINE_SUBSTEPS = 3
 """Intervals per step at which the measure is sampled from the dense output."""
 EVALUATIONS_PER_STEP = 6
 """Dormand–Prince 5(4) evaluates the right-hand side six times per step (FSAL): a sample's step budget is the
-follower's evaluation budget (:func:`~ffsr_pin.follow.accurate.evaluation_budget`, which grows with the path's
+follower's evaluation budget (:func:`~ffsr_pin.follow.budgets.evaluation_budget`, which grows with the path's
 spans) over this."""
 
 

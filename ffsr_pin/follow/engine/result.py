@@ -11,7 +11,7 @@ from ffsr_pin.follow.stop import StopReason
 
 @dataclass
 class BatchResult:
-    """The outcome of each of K integrations (see :class:`~ffsr_pin.follow.accurate.FollowResult` for the meanings).
+    """The outcome of each of K integrations (see :class:`~ffsr_pin.follow.results.FollowResult` for the meanings).
 
     ``end_*`` is where each stopped; ``singular_point`` [m] (K, 3) is NaN where no DS was met.
     """
