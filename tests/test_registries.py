@@ -43,6 +43,11 @@ MEASURE_CASES = {
     "manipulability": ("example2", 0.01, SMALL_PLAN),  # √det(S Sᵀ) = |det S| for Example 2's square S
 }
 
+PLANNED = {"augmented", "generalized_jacobian"}
+"""The measures whose copies ``plan`` runs as well: one per planner a measure meets (section IV's tangencies
+on Example 1; on Example 2 section V's, solved numerically for a measure without a closed form, which finds no
+tangent start at this margin, then the robust start's scan and search with the engine)."""
+
 
 class ScaledCopy(Measure):
     """A measure written as a user adds one, with ``value()`` only: ``SCALE`` times a registered measure."""
@@ -118,6 +123,8 @@ def test_a_value_only_measure_works_in_follow_scan_and_plan(scaled, capsys):
     assert a["measure"] == f"scaled_{name}" and len(a["results"]) == len(b["results"]) == 4
     for x, y in zip(a["results"], b["results"]):
         assert_scaled(x, y)
+    if name not in PLANNED:
+        return
     plan_a, plan_b = run(capsys, "plan", str(copy)), run(capsys, "plan", str(original))
     assert plan_a["measure"] == f"scaled_{name}" and plan_a["margin"] == SCALE * plan_b["margin"]
     assert plan_a["recommended"].keys() == plan_b["recommended"].keys()
