@@ -32,10 +32,7 @@ CASE_BYTES = 10_000
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    parser = subparsers.add_parser(
-        "campaign",
-        help="many scans (paths × margins × momenta × robots) on Dask, results and each case's robustness radius in SQLite",
-    )
+    parser = subparsers.add_parser("campaign")
     parser.add_argument("campaign", nargs="?", metavar="CAMPAIGN", help="campaign file (YAML)")
     parser.add_argument(
         "--db",

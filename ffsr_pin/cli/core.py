@@ -13,7 +13,7 @@ from ffsr_pin.errors import InputValueError
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    info = subparsers.add_parser("info", help="model summary: bodies, masses, joints, end-effector, planar?")
+    info = subparsers.add_parser("info")
     info.add_argument("config", metavar="CONFIG|URDF", help="a configuration file, a URDF, or example-robot-data:NAME")
     info.add_argument("--end-effector", help="end-effector frame when a URDF is given (default: the last frame)")
     info.add_argument(
@@ -26,7 +26,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     add_json_flag(info)
     info.set_defaults(func=run_info)
 
-    follow = subparsers.add_parser("follow", help="integrate eqs (8)-(9) along the path and report any DS")
+    follow = subparsers.add_parser("follow")
     follow.add_argument("config", metavar="CONFIG")
     add_attitude_flags(follow)
     follow.add_argument(

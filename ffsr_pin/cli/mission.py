@@ -16,7 +16,6 @@ from ffsr_pin.cli.reorient import _attitude, _progress, _vector, add_reorient_fl
 def register(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser(
         "mission",
-        help="the reorientation of the base (ffsr reorient) then the path from the state it reaches, as one trajectory",
         description="Plan `ffsr reorient`'s arm-only manoeuvre from the given state, then follow the path from the state it "
         "reaches: joint torques (eq 3, RNEA) over both phases and one forward-dynamics (ABA) replay of the whole timeline. "
         "Not modelled: self-collision, contact of the arm with the spacecraft body.",

@@ -12,7 +12,7 @@ from ffsr_pin.errors import InputValueError
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    parser = subparsers.add_parser("plan", help="the paper's method: tangencies and admissible initial attitudes")
+    parser = subparsers.add_parser("plan")
     parser.add_argument("config", metavar="CONFIG")
     parser.add_argument(
         "--plot",

@@ -119,7 +119,6 @@ def reorient_arguments(args: argparse.Namespace) -> dict:
 def register(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser(
         "reorient",
-        help="arm-only manoeuvre that turns the base to an admissible start of the path (ref. [5])",
         description="Plan an arm-only manoeuvre (Tortopidis & Papadopoulos 2007) from the current state to rest at the path start, "
         "on the configured branch, at the plan's recommended attitude (or --to-theta0 / --to-quat). Not modelled: self-collision, "
         "contact of the arm with the spacecraft body.",

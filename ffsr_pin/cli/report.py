@@ -16,9 +16,7 @@ SIZE_WARNING = 5_000_000
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    parser = subparsers.add_parser(
-        "report", help="one self-contained HTML page: robot, verdict, recommended start, motion, torques, animation"
-    )
+    parser = subparsers.add_parser("report")
     parser.add_argument("config", metavar="CONFIG")
     parser.add_argument("--html", required=True, type=output_file, metavar="FILE.html", help="the page to write")
     parser.add_argument(

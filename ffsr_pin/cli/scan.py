@@ -22,7 +22,7 @@ from ffsr_pin.cli.output import FIGURE_SUFFIXES, destination, write_figure
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    parser = subparsers.add_parser("scan", help="every initial attitude on a grid: admissible or not")
+    parser = subparsers.add_parser("scan")
     parser.add_argument("config", metavar="CONFIG")
     parser.add_argument(
         "--samples", type=bounded(SCAN_SAMPLES), help="number of attitudes (default: scan.samples of the configuration)"

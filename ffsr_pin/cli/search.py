@@ -35,7 +35,7 @@ YAML_SUFFIXES = (".yaml", ".yml")
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    parser = subparsers.add_parser("search", help="search a path from A to B that is admissible from a start")
+    parser = subparsers.add_parser("search")
     parser.add_argument("config", metavar="CONFIG")
     group = parser.add_mutually_exclusive_group()
     group.add_argument("--theta0", type=ANGLE_DEG, metavar="DEG", help="start base angle θ0 [deg] (planar systems)")

@@ -22,9 +22,7 @@ from ffsr_pin.cli.output import FIGURE_SUFFIXES, destination, write_figure, writ
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    parser = subparsers.add_parser(
-        "torques", help="joint torques along the motion (eq 3) and their forward-dynamics replay"
-    )
+    parser = subparsers.add_parser("torques")
     parser.add_argument("config", metavar="CONFIG")
     add_attitude_flags(parser)
     parser.add_argument(

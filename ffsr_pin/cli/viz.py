@@ -27,7 +27,7 @@ from ffsr_pin.errors import InputValueError
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    viz = subparsers.add_parser("viz", help="meshcat scene and animation of the motion (HTML page or live viewer)")
+    viz = subparsers.add_parser("viz")
     viz.add_argument("config", metavar="CONFIG")
     add_attitude_flags(viz)
     compare = viz.add_mutually_exclusive_group()

@@ -10,7 +10,7 @@ from ffsr_pin.cli.output import FIGURE_SUFFIXES, destination, write_figure
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    parser = subparsers.add_parser("workspace", help="PIW / PDW: end-effector radii where a DS can or cannot occur")
+    parser = subparsers.add_parser("workspace")
     parser.add_argument("config", metavar="CONFIG")
     parser.add_argument(
         "--plot",

@@ -23,7 +23,6 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
 from ffsr_pin.errors import (
     FfsrError,
@@ -604,6 +603,10 @@ class PathFollower:
     ) -> tuple[np.ndarray, int | None]:
         """One span: the samples (columns of (p, q, ε, n)) and the index of the event that ended it (None: none)."""
         # λ needed is about |Δp| where the path is clear; give room for the slow-down near a DS.
+        from scipy.integrate import (
+            solve_ivp,
+        )  # here, not at the top: a command that builds no follow (info) skips scipy
+
         span = abs(p_target - y0[0])
         if span == 0.0:
             return y0[:, None], 0  # already at the target end

@@ -19,7 +19,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import minimize
 
 from ffsr_pin.errors import OutOfReachError
 from ffsr_pin.model.momentum import MomentumModel
@@ -79,6 +78,8 @@ def joint_box(robot) -> tuple[np.ndarray, np.ndarray]:
 def arm_reach(mm: MomentumModel, centre: np.ndarray | None = None) -> Reach:
     """[ρ_min, ρ_max] of |p(q) − centre| over the joint limits (in the motion plane for a planar system);
     ``centre`` [m] (base frame, relative to the CM) is the CM itself by default."""
+    from scipy.optimize import minimize  # here: a command that checks no reach (info) does not load scipy
+
     robot = mm.robot
     dims = [0, 1] if robot.planar else [0, 1, 2]
     centre = np.zeros(len(dims)) if centre is None else np.asarray(centre, dtype=float)[dims]

@@ -12,7 +12,6 @@ one quintic over the whole path) is: the spline itself has no rest points betwee
 from __future__ import annotations
 
 import numpy as np
-from scipy.interpolate import CubicSpline
 
 from ffsr_pin.paths.base import Path, check_duration, check_points, chord_fractions
 
@@ -26,6 +25,8 @@ class Spline(Path):
         self._points = check_points(points, where, 2)
         self.dimension = self._points.shape[1]
         self.duration = check_duration(duration)
+        from scipy.interpolate import CubicSpline  # here: importing the path types must not load scipy
+
         self._knots, _ = chord_fractions(self._points)
         self._spline = CubicSpline(self._knots, self._points, axis=0, bc_type="natural")
         self._first = self._spline.derivative(1)
