@@ -155,3 +155,99 @@ def raise_if_interrupted() -> None:
     """Raise :class:`Interrupted` if a stop signal arrived but its exception was swallowed."""
     if _swallowed is not None:
         raise Interrupted(_swallowed)
+
+
+# -- one call beside the caller ---------------------------------------------------------------------------------
+
+
+class CallBeside:
+    """``function(*args)`` computed in a forked child process while the caller goes on with other work, so that
+    two independent computations (the tangency method and the edge finder of ``ffsr plan``) share the cores.
+
+    The child inherits the caller's memory (no problem is pickled or built again), dies with its parent
+    (:func:`die_with_parent`, Ctrl-C being the parent's) and sends back the pickled value with the
+    ``UserWarning`` messages it raised, which :meth:`result` raises again in the caller. If the child fails for
+    any reason (an error of ``function``, a value that does not pickle, a killed child), :meth:`result` calls
+    ``function(*args)`` in the caller: the same value or the same exception as without a child, at the cost of
+    the time. Where there is no ``fork`` (not POSIX) or ``parallel`` is False, nothing is forked and
+    :meth:`result` computes it then. Use it as a context manager: leaving the block stops a child still running.
+    """
+
+    def __init__(self, function: Callable, *args, parallel: bool = True) -> None:
+        self.function, self.args = function, args
+        self.pid: int | None = None
+        self._pipe: int | None = None
+        if parallel and hasattr(os, "fork"):
+            self._fork()
+
+    def _fork(self) -> None:
+        import pickle
+        import warnings
+
+        for stream in (sys.stdout, sys.stderr):  # what is buffered now must not be written twice
+            try:
+                stream.flush()
+            except (OSError, ValueError):
+                pass
+        read, write = os.pipe()
+        parent = os.getpid()
+        pid = os.fork()
+        if pid == 0:  # the child: compute, send, leave without running the parent's clean-up
+            try:
+                os.close(read)
+                die_with_parent(parent, ignore_interrupt=True)
+                with warnings.catch_warnings(record=True) as caught:
+                    warnings.simplefilter("always", UserWarning)
+                    value = self.function(*self.args)
+                said = [(str(w.message), w.category) for w in caught if issubclass(w.category, UserWarning)]
+                payload = pickle.dumps((value, said))
+                with os.fdopen(write, "wb") as out:
+                    out.write(payload)
+            finally:
+                os._exit(0)
+        os.close(write)
+        self.pid, self._pipe = pid, read
+
+    def result(self):
+        """The value of ``function(*args)``: the child's, or computed here if there is none or it failed."""
+        import pickle
+        import warnings
+
+        received = b""
+        if self._pipe is not None:
+            with os.fdopen(self._pipe, "rb") as pipe:
+                self._pipe = None
+                received = pipe.read()
+            self._reap()
+        if not received:  # no child, or it failed: here, as if there had been none
+            return self.function(*self.args)
+        try:
+            value, said = pickle.loads(received)
+        except Exception:  # cut short (the child was killed while it wrote): here, as if there had been none
+            return self.function(*self.args)
+        for message, category in said:
+            warnings.warn(message, category, stacklevel=2)
+        return value
+
+    def _reap(self, kill: bool = False) -> None:
+        if self.pid is None:
+            return
+        if kill:
+            try:
+                os.kill(self.pid, signal.SIGKILL)
+            except ProcessLookupError:
+                pass
+        try:
+            os.waitpid(self.pid, 0)
+        except ChildProcessError:
+            pass
+        self.pid = None
+
+    def __enter__(self) -> CallBeside:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        if self._pipe is not None:
+            os.close(self._pipe)
+            self._pipe = None
+        self._reap(kill=True)

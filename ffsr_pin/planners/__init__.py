@@ -57,9 +57,17 @@ def plan(problem, progress: bool = False):
             result = planar_edges(plain, progress=progress)
         else:
             from ffsr_pin.planners.planar import plan_planar
+            from ffsr_pin.processes import CallBeside, pool_size
 
-            result = plan_planar(plain)
-            edges = planar_edges(plain, progress=progress)
+            # The two methods are independent: the tangency method runs in a child process while the edge
+            # finder runs here, each on a core (the same results as one after the other; see CallBeside).
+            with CallBeside(plan_planar, plain, parallel=pool_size(problem.config.scan.workers) > 1) as tangency:
+                try:
+                    edges = planar_edges(plain, progress=progress)
+                except Exception:
+                    tangency.result()  # the tangency method's error first, as when it ran first
+                    raise
+                result = tangency.result()
             result.extras["edge_finder"] = edges.to_json()
             result.extras["cross_check"] = cross_check(result.edges_deg, edges.edges_deg)
         apply_pointing(problem, result)

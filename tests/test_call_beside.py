@@ -1,0 +1,101 @@
+"""processes.CallBeside: one call in a forked child while the caller works; the same value, warnings and errors as
+the call made here, and no child left behind."""
+
+from __future__ import annotations
+
+import os
+import time
+import warnings
+
+import pytest
+
+from ffsr_pin.errors import InputValueError
+from ffsr_pin.processes import CallBeside
+
+
+def where(value: int) -> tuple[int, int]:
+    return os.getpid(), value * 2
+
+
+def warns(text: str) -> str:
+    warnings.warn(text, UserWarning, stacklevel=1)
+    return text
+
+
+def fails(marker_file: str) -> None:
+    with open(marker_file, "a") as file:  # one line per call: in the child, then here
+        file.write(f"{os.getpid()}\n")
+    raise InputValueError("no such thing; give another")
+
+
+def sleeps(pid_file: str) -> None:
+    with open(pid_file, "w") as file:
+        file.write(str(os.getpid()))
+    time.sleep(120)
+
+
+def alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    return True
+
+
+def test_the_value_comes_from_another_process():
+    with CallBeside(where, 21) as call:
+        pid, value = call.result()
+    assert value == 42 and pid != os.getpid()
+
+
+def test_without_parallel_it_is_computed_here_when_asked():
+    with CallBeside(where, 21, parallel=False) as call:
+        assert call.pid is None
+        assert call.result() == (os.getpid(), 42)
+
+
+def test_warnings_of_the_child_reach_the_caller():
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        with CallBeside(warns, "the model is odd") as call:
+            assert call.result() == "the model is odd"
+    assert [str(w.message) for w in caught] == ["the model is odd"]
+
+
+def test_an_error_in_the_child_is_the_error_of_the_call_made_here(tmp_path):
+    marker = tmp_path / "calls"
+    with CallBeside(fails, str(marker)) as call, pytest.raises(InputValueError, match="no such thing"):
+        call.result()
+    pids = marker.read_text().split()
+    assert len(pids) == 2 and pids[1] == str(os.getpid()) and pids[0] != pids[1]
+
+
+def test_leaving_the_block_stops_a_child_still_running(tmp_path):
+    pid_file = tmp_path / "pid"
+    with pytest.raises(KeyError), CallBeside(sleeps, str(pid_file)) as call:
+        for _ in range(500):
+            if pid_file.exists() and pid_file.read_text():
+                break
+            time.sleep(0.01)
+        raise KeyError("the caller's own work failed")
+    assert call.pid is None and not alive(int(pid_file.read_text()))
+
+
+def test_plan_on_two_cores_is_the_plan_made_one_after_the_other(example1):
+    """The tangency method in a child while the edge finder runs here: the same plan as with one process."""
+    from dataclasses import replace
+
+    from ffsr_pin.planners import plan
+    from ffsr_pin.problem import Problem
+
+    def without_seconds(payload):
+        if isinstance(payload, dict):
+            return {k: without_seconds(v) for k, v in payload.items() if k != "seconds"}
+        if isinstance(payload, list):
+            return [without_seconds(v) for v in payload]
+        return payload
+
+    one_process = replace(example1.config, scan=replace(example1.config.scan, workers=1))
+    sequential = plan(Problem.from_config(one_process))
+    parallel = plan(example1)
+    assert without_seconds(parallel.to_json()) == without_seconds(sequential.to_json())
