@@ -1,6 +1,6 @@
 """The operator's commands (issue 30) timed side by side: today's tree against a baseline tree, as ratios.
 
-    python scripts/bench_operator.py [--quick] [--rounds N] [--baseline REV] [--only NAME ...]
+    python scripts/bench_operator.py [--quick] [--rounds N] [--baseline REV] [--only NAME ...] [--this REV]
 
 Each command of the issue's table runs as a whole ``ffsr`` process (``python -m ffsr_pin``, from the tree's own
 root, with ``PYTHONPATH`` set to that tree, so that each tree imports its own package: checked before anything is
@@ -9,7 +9,8 @@ pairwise ratios this tree / baseline, so a drift of the machine's speed between 
 medians too. Machines are shared and noisy: quote ratios, not seconds, and read a wide spread as noise.
 
 The baseline (default ``d23d84e``, the tree the issue measured) is extracted once with ``git archive`` into the
-system's temporary folder. Both trees run with this interpreter (the same venv).
+system's temporary folder; ``--this REV`` times a commit the same way instead of this working tree (so that the
+working tree can change while a long run goes on). Both trees run with this interpreter (the same venv).
 
 Economy: for each reorientation, the joint travel Σⱼ ∫|q̇ⱼ| dt and the torque integral Σⱼ ∫τⱼ² dt of both trees,
 from their ``--csv`` columns (trapezoids over ``time_s``), as a ratio; and the ``effort`` of the JSON where a tree
@@ -22,6 +23,7 @@ import argparse
 import csv
 import json
 import os
+import resource
 import statistics
 import subprocess
 import sys
@@ -104,23 +106,28 @@ def check_imports(tree: Path) -> None:
     print(f"  {tree}: ffsr_pin from {where}")
 
 
-def run(tree: Path, command: Timed, output: Path) -> tuple[float, dict | None]:
-    """One run of ``command`` in ``tree``: wall seconds, and its JSON."""
+def cpu_of_children() -> float:
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
+
+
+def run(tree: Path, command: Timed, output: Path) -> tuple[float, float, dict | None]:
+    """One run of ``command`` in ``tree``: wall seconds, CPU seconds (its processes together), and its JSON."""
     args = [*command.args, "--json"]
     if command.csv:
         args += ["--csv", str(output), "--force"]
-    started = time.perf_counter()
+    started, cpu = time.perf_counter(), cpu_of_children()
     process = subprocess.run(
         [sys.executable, "-m", "ffsr_pin", *args], cwd=tree, env=environment(tree), capture_output=True, text=True
     )
-    seconds = time.perf_counter() - started
+    seconds, cpu = time.perf_counter() - started, cpu_of_children() - cpu
     if process.returncode != 0:
         print(f"    {tree.name}: ffsr {' '.join(args)} failed ({process.returncode}): {process.stderr.strip()[-300:]}")
-        return seconds, None
+        return seconds, cpu, None
     try:
-        return seconds, json.loads(process.stdout)
+        return seconds, cpu, json.loads(process.stdout)
     except json.JSONDecodeError:
-        return seconds, None
+        return seconds, cpu, None
 
 
 def economy(path: Path) -> dict[str, float] | None:
@@ -149,45 +156,55 @@ def main() -> int:
     parser.add_argument("--quick", action="store_true", help=f"only {', '.join(QUICK)}")
     parser.add_argument("--rounds", type=int, default=3, help="runs of each command in each tree (default 3)")
     parser.add_argument("--baseline", default=BASELINE, help=f"the tree to compare with (default {BASELINE})")
+    parser.add_argument("--this", metavar="REV", help="time this commit instead of the working tree")
     parser.add_argument("--only", nargs="+", metavar="NAME", help="only these commands (e.g. 'plan ex1')")
     options = parser.parse_args()
     selected = [c for c in COMMANDS if (not options.quick or c.name in QUICK)]
     if options.only:
         selected = [c for c in selected if c.name in options.only or c.name.split()[0] in options.only]
     base = baseline_tree(options.baseline)
-    print(
-        f"baseline {options.baseline} against this tree ({ROOT}), {options.rounds} rounds alternated, {sys.executable}"
-    )
+    this = ROOT if options.this is None else baseline_tree(options.this)
+    print(f"baseline {options.baseline} against {this}, {options.rounds} rounds alternated, {sys.executable}")
     check_imports(base)
-    check_imports(ROOT)
+    check_imports(this)
     rows, economies = [], []
     with tempfile.TemporaryDirectory() as scratch:
         for command in selected:
             outputs = {
-                tree: Path(scratch) / f"{tree.name}_{command.name.replace(' ', '_')}.csv" for tree in (base, ROOT)
+                tree: Path(scratch) / f"{tree.name}_{command.name.replace(' ', '_')}.csv" for tree in (base, this)
             }
-            times: dict[Path, list[float]] = {base: [], ROOT: []}
+            times: dict[Path, list[float]] = {base: [], this: []}
+            cpus: dict[Path, list[float]] = {base: [], this: []}
             payloads: dict[Path, dict | None] = {}
             for _ in range(options.rounds):
-                for tree in (base, ROOT):
-                    seconds, payloads[tree] = run(tree, command, outputs[tree])
+                for tree in (base, this):
+                    seconds, cpu, payloads[tree] = run(tree, command, outputs[tree])
                     times[tree].append(seconds)
-            ratio = statistics.median(new / old for old, new in zip(times[base], times[ROOT]))
-            spread = (min(times[ROOT]) / max(times[base]), max(times[ROOT]) / min(times[base]))
-            rows.append((command, statistics.median(times[base]), statistics.median(times[ROOT]), ratio, spread))
+                    cpus[tree].append(cpu)
+            ratio = statistics.median(new / old for old, new in zip(times[base], times[this]))
+            spread = (min(times[this]) / max(times[base]), max(times[this]) / min(times[base]))
+            cpu_ratio = statistics.median(new / old for old, new in zip(cpus[base], cpus[this]))
+            rows.append(
+                (command, statistics.median(times[base]), statistics.median(times[this]), ratio, spread, cpu_ratio)
+            )
             print(
                 f"  {command.name:<14} baseline {rows[-1][1]:6.2f} s  this tree {rows[-1][2]:6.2f} s  "
                 f"ratio {ratio:5.2f} (goal ≤ {command.goal:.2f}: {'met' if ratio <= command.goal else 'NOT met'})"
             )
             if command.csv:
-                effort = {tree: (payloads.get(tree) or {}).get("effort") for tree in (base, ROOT)}
-                economies.append((command, economy(outputs[base]), economy(outputs[ROOT]), effort[ROOT]))
-    print("\nratio = median over the rounds of (this tree / baseline), whole processes, wall clock")
-    print(f"{'command':<15}{'baseline s':>11}{'this s':>9}{'ratio':>8}{'range':>14}{'goal':>7}  verdict")
-    for command, old, new, ratio, (low, high) in rows:
+                effort = {tree: (payloads.get(tree) or {}).get("effort") for tree in (base, this)}
+                economies.append((command, economy(outputs[base]), economy(outputs[this]), effort[this]))
+    print(
+        "\nratio = median over the rounds of (this tree / baseline), whole processes, wall clock; range: the fastest"
+        " and slowest run of this tree over the slowest and fastest of the baseline; cpu: the same ratio of the CPU"
+        " seconds of all their processes (work done, not waited for: parallel work shows in the wall ratio only)"
+    )
+    print(f"{'command':<15}{'baseline s':>11}{'this s':>9}{'ratio':>8}{'range':>12}{'cpu':>7}{'goal':>7}  verdict")
+    for command, old, new, ratio, (low, high), cpu_ratio in rows:
         verdict = "met" if ratio <= command.goal else "NOT met"
         print(
-            f"{command.name:<15}{old:11.2f}{new:9.2f}{ratio:8.2f}{f'{low:.2f}-{high:.2f}':>14}{command.goal:7.2f}  {verdict}"
+            f"{command.name:<15}{old:11.2f}{new:9.2f}{ratio:8.2f}{f'{low:.2f}-{high:.2f}':>12}{cpu_ratio:7.2f}"
+            f"{command.goal:7.2f}  {verdict}"
         )
     if economies:
         print("\neconomy (from the --csv columns; effort: the JSON's, this tree)")
