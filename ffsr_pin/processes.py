@@ -169,7 +169,8 @@ class CallBeside:
     ``UserWarning`` messages it raised, which :meth:`result` raises again in the caller. If the child fails for
     any reason (an error of ``function``, a value that does not pickle, a killed child), :meth:`result` calls
     ``function(*args)`` in the caller: the same value or the same exception as without a child, at the cost of
-    the time. Where there is no ``fork`` (not POSIX) or ``parallel`` is False, nothing is forked and
+    the time. Where there is no ``fork`` (not POSIX), ``parallel`` is False, or other threads run (a fork copies
+    only this one, and the locks the others hold: a notebook's kernel has several), nothing is forked and
     :meth:`result` computes it then. Use it as a context manager: leaving the block stops a child still running.
     """
 
@@ -177,7 +178,9 @@ class CallBeside:
         self.function, self.args = function, args
         self.pid: int | None = None
         self._pipe: int | None = None
-        if parallel and hasattr(os, "fork"):
+        import threading
+
+        if parallel and hasattr(os, "fork") and threading.active_count() == 1:
             self._fork()
 
     def _fork(self) -> None:

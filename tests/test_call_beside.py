@@ -99,3 +99,18 @@ def test_plan_on_two_cores_is_the_plan_made_one_after_the_other(example1):
     sequential = plan(Problem.from_config(one_process))
     parallel = plan(example1)
     assert without_seconds(parallel.to_json()) == without_seconds(sequential.to_json())
+
+
+def test_nothing_is_forked_while_other_threads_run():
+    import threading
+
+    release = threading.Event()
+    other = threading.Thread(target=release.wait)
+    other.start()
+    try:
+        with CallBeside(where, 21) as call:
+            assert call.pid is None
+            assert call.result() == (os.getpid(), 42)
+    finally:
+        release.set()
+        other.join()
