@@ -3,7 +3,9 @@
 :func:`plan` is what ``ffsr plan`` and :meth:`ffsr_pin.api.Study.plan` run:
 
 - a planar robot on a straight line: the tangency method of section IV (:mod:`ffsr_pin.planners.planar`) *and* the edge
-  finder (:mod:`ffsr_pin.planners.edges`), reported together with their cross-check (they must agree);
+  finder (:mod:`ffsr_pin.planners.edges`), reported together with their cross-check (they must agree); the two
+  are independent, so they run at once on two cores, the tangency method in a forked child
+  (:class:`~ffsr_pin.processes.CallBeside`; one process when ``scan.workers`` is 1);
 - a planar robot on any other path: the edge finder, the roots of min_σ S(θ0) − S0;
 - for a planar robot with pointing limits, either way, the plain admissible intervals intersected with each cone's
   (:mod:`ffsr_pin.planners.pointing`);
