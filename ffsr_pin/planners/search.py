@@ -495,7 +495,9 @@ def make_spec(problem, settings: SearchSettings, quaternion: np.ndarray) -> Sear
 
 def search_path(problem, quaternion: np.ndarray, settings: SearchSettings, progress: bool = True) -> SearchResult:
     """Search a path from A to B admissible from ``quaternion`` (or from a searched start, ``any_attitude``)."""
-    import cma
+    from ffsr_pin.planners.cmaes import load_cma
+
+    cma = load_cma()
 
     started = time.perf_counter()
     spec = make_spec(problem, settings, quaternion)
