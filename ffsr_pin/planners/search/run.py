@@ -96,7 +96,9 @@ def search_path(
     problem: Problem, quaternion: np.ndarray, settings: SearchSettings, progress: bool = True
 ) -> SearchResult:
     """Search a path from A to B admissible from ``quaternion`` (or from a searched start, ``any_attitude``)."""
-    import cma
+    from ffsr_pin.planners.cmaes import load_cma
+
+    cma = load_cma()
 
     started = time.perf_counter()
     spec = make_spec(problem, settings, quaternion)
