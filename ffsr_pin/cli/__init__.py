@@ -130,6 +130,11 @@ def output_file(text: str) -> Path:
     """An argparse ``type`` for an output file (``--plot``, ``--csv``, ``--html``, ``--db``): a non-empty name."""
     if not text.strip():
         raise argparse.ArgumentTypeError(f"must be a file name, got {quoted(text)}")
+    if text.endswith(("/", os.sep)) and Path(text).name not in (
+        "",
+        "..",
+    ):  # Path() would drop the separator, and a suffix would name a file beside it
+        raise argparse.ArgumentTypeError(f"must be a file name, not a folder, got {quoted(text)}")
     return Path(text)
 
 
@@ -253,6 +258,7 @@ def _os_error(error: OSError) -> int:
         _say(f"ffsr: error: {shortened(where)}: {reason.lower()}")
         return 2
     hint = _HINTS.get(error.errno)
+    hint = None if hint == reason.lower() else hint  # "Read-only file system" needs no "(read-only file system)"
     _say(f"ffsr: error: cannot write {shortened(where)}: {reason}{f' ({hint})' if hint else ''}")
     return 1
 

@@ -23,33 +23,66 @@ from pathlib import Path
 from typing import BinaryIO
 
 from ffsr_pin.errors import InputValueError
+from ffsr_pin.files import NOT_FOUND, file_problem
 from ffsr_pin.quoting import shortened
 
 
 def destination(path: str | Path | None, suffixes: tuple[str, ...], flag: str, force: bool) -> Path | None:
     """The file an output flag names, with the first of ``suffixes`` added when it has none.
 
-    Refuses another suffix, a missing folder, a folder as the destination, and an existing file without
-    ``force``. Checked again when the file is written (:func:`write_bytes`).
+    Refuses a folder or a device as the name (tested before a suffix is added, so that ``--urdf out/`` is not
+    written as ``out.urdf`` beside the folder, nor ``--urdf /dev/full`` as ``/dev/full.urdf``), another suffix, a
+    missing folder, a folder that cannot be written (probed now, so that a long run fails before it computes),
+    and an existing file or symbolic link (a dangling one included) without ``force``. Checked again when the
+    file is written (:func:`write_bytes`).
     """
     if path is None:
         return None
     path = Path(path)
     if not path.name or path.name == "..":  # '.', '/', '..': a folder, which has no name to add a suffix to
         raise InputValueError(f"{flag} {shortened(str(path))} is a folder; give a file name")
+    _refuse_special(path, flag)
     if path.suffix.lower() not in suffixes:
         if path.suffix and not path.name.startswith("."):
             raise InputValueError(f"{flag} {shortened(str(path))}: give a file name ending in {' or '.join(suffixes)}")
         path = path.with_name(path.name + suffixes[0])
-    if path.is_dir():
-        raise InputValueError(f"{flag} {shortened(str(path))} is a folder; give a file name")
+        _refuse_special(path, flag)
     if not path.parent.is_dir():
         raise InputValueError(f"{flag} {shortened(str(path))}: the folder {shortened(str(path.parent))} does not exist")
-    if path.exists() and not force:
+    if os.path.lexists(path) and not force:
+        what = "is a symbolic link" if path.is_symlink() else "exists"
         raise InputValueError(
-            f"{flag} {shortened(str(path))} exists; choose another file name or add --force to overwrite it"
+            f"{flag} {shortened(str(path))} {what}; choose another file name or add --force to overwrite it"
         )
+    _probe_folder(path, flag)
     return path
+
+
+def _refuse_special(path: Path, flag: str) -> None:
+    """Refuse a name that is a folder, a device, a FIFO or a socket (through symbolic links): not a file to write."""
+    if not os.path.lexists(path):
+        return
+    problem = file_problem(path)
+    if problem is not None and problem != NOT_FOUND and not problem.startswith("cannot be read"):
+        raise InputValueError(f"{flag} {shortened(str(path))} {problem}; give a file name")
+
+
+def _probe_folder(path: Path, flag: str) -> None:
+    """Create and remove a hidden file in ``path``'s folder: a read-only file system or a folder without write
+    permission is said now, naming the flag, rather than after the computation."""
+    try:
+        handle, probe = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    except OSError as error:
+        if error.errno not in (errno.EROFS, errno.EACCES, errno.EPERM):
+            raise _naming(error, path) from None
+        why = "a read-only file system" if error.errno == errno.EROFS else "permission denied"
+        raise InputValueError(
+            f"{flag} {shortened(str(path))}: the folder {shortened(str(path.parent))} cannot be written ({why}); "
+            "choose another folder"
+        ) from None
+    os.close(handle)
+    with contextlib.suppress(OSError):
+        os.unlink(probe)
 
 
 @contextlib.contextmanager

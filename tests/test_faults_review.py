@@ -1,0 +1,117 @@
+"""The faults of issue 31's review (the causes outside reorient and mission), each at the boundary where the user
+meets it. Every test here failed on the tree the issue was filed against.
+
+Subprocesses get a timeout. A permission failure needs a user other than root: those tests run the command as
+``nobody`` through ``setpriv`` (and are skipped where it is missing or where the tests do not run as root).
+"""
+
+from __future__ import annotations
+
+import errno
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+import pytest
+from test_bad_input import fails_cleanly
+from test_faults import ENV, EXAMPLE1
+
+REPO = Path(__file__).resolve().parents[1]
+
+# -- output names: a folder or a device is refused before a suffix is added ----------------------------------
+
+
+@pytest.mark.parametrize(
+    "argv, flag",
+    [
+        (["plan", str(EXAMPLE1), "--plot"], "--plot"),
+        (["torques", str(EXAMPLE1), "--csv"], "--csv"),
+        (["viz", str(EXAMPLE1), "--html"], "--html"),
+        (["search", str(EXAMPLE1), "--theta0", "10", "--yaml"], "--yaml"),
+        (["info", str(EXAMPLE1), "--urdf"], "--urdf"),
+    ],
+)
+def test_an_existing_folder_as_output_name_is_refused(capsys, tmp_path, argv, flag):
+    folder = tmp_path / "out"
+    folder.mkdir()
+    fails_cleanly(capsys, [*argv, str(folder)], flag, "is a folder")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]  # no out.png, out.csv, ... beside it
+
+
+def test_a_folder_name_with_a_trailing_slash_is_refused(capsys, tmp_path):
+    fails_cleanly(capsys, ["info", str(EXAMPLE1), "--urdf", f"{tmp_path}/out/"], "--urdf", "not a folder")
+    fails_cleanly(capsys, ["plan", str(EXAMPLE1), "--plot", f"{tmp_path}/"], "--plot", "not a folder")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_device_as_output_name_is_refused_not_suffixed(capsys):
+    fails_cleanly(capsys, ["info", str(EXAMPLE1), "--urdf", "/dev/full"], "--urdf /dev/full", "device")
+    assert not os.path.lexists("/dev/full.urdf")
+
+
+def test_a_dangling_symlink_as_output_name_is_refused_before_the_run(capsys, tmp_path):
+    link = tmp_path / "fig.png"
+    link.symlink_to(tmp_path / "nowhere.png")
+    fails_cleanly(capsys, ["plan", str(EXAMPLE1), "--plot", str(link)], "--plot", "symbolic link", "--force")
+    assert not (tmp_path / "nowhere.png").exists()
+
+
+# -- an output folder that cannot be written is said before the computation, once -----------------------------
+
+
+def _as_nobody() -> list[str]:
+    if os.geteuid() != 0 or shutil.which("setpriv") is None:
+        pytest.skip("needs root and setpriv to run the command as another user")
+    return ["setpriv", "--reuid=65534", "--regid=65534", "--clear-groups"]
+
+
+def test_an_unwritable_output_folder_is_refused_before_the_computation():
+    prefix = _as_nobody()
+    top = Path(tempfile.mkdtemp(prefix="ffsr-ro-"))
+    try:
+        os.chmod(top, 0o755)
+        folder = top / "ro"
+        folder.mkdir(mode=0o555)
+        os.chmod(folder, 0o555)
+        commands = [
+            ["plan", str(EXAMPLE1), "--plot", str(folder / "fig.png")],
+            ["search", str(EXAMPLE1), "--theta0", "150", "--evaluations", "100000", "--yaml", str(folder / "p")],
+        ]
+        processes = [
+            subprocess.Popen(
+                [*prefix, sys.executable, "-m", "ffsr_pin", *argv],
+                stdout=subprocess.PIPE,
+                stderr=subprocess.PIPE,
+                env=ENV,
+                cwd=top,
+            )
+            for argv in commands
+        ]
+        for process in processes:
+            _, err = process.communicate(timeout=120)
+            lines = err.decode().strip().splitlines()
+            assert process.returncode == 2, err
+            assert len(lines) == 1 and "cannot be written (permission denied)" in lines[0], err
+        assert list(folder.iterdir()) == []
+    finally:
+        os.chmod(top / "ro", 0o755)
+        shutil.rmtree(top)
+
+
+def test_a_read_only_file_system_is_said_once(capsys, tmp_path, monkeypatch):
+    import ffsr_pin.cli.output as output
+
+    def read_only(*args, **kwargs):
+        raise OSError(errno.EROFS, "Read-only file system")
+
+    monkeypatch.setattr(output.tempfile, "mkstemp", read_only)
+    message = fails_cleanly(capsys, ["plan", str(EXAMPLE1), "--plot", str(tmp_path / "fig.png")], "--plot")
+    assert "read-only file system" in message and message.lower().count("read-only file system") == 1
+    # and a write that fails so anyway (the folder became read-only during the run) is said once too
+    from ffsr_pin.cli import _os_error
+
+    assert _os_error(OSError(errno.EROFS, "Read-only file system", "x.png")) == 1
+    assert capsys.readouterr().err.lower().count("read-only file system") == 1
