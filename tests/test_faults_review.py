@@ -115,3 +115,57 @@ def test_a_read_only_file_system_is_said_once(capsys, tmp_path, monkeypatch):
 
     assert _os_error(OSError(errno.EROFS, "Read-only file system", "x.png")) == 1
     assert capsys.readouterr().err.lower().count("read-only file system") == 1
+
+
+# -- names: escaped in tables and headers, and a file name that is not UTF-8 --------------------------------------
+
+HOSTILE_NAME = "ant\x00nna\x1b[31m\nred\u202eevil"
+
+
+def test_names_with_control_and_bidi_characters_are_escaped_in_tables(capsys, tmp_path):
+    from test_bad_input import config_file
+
+    from ffsr_pin.cli import main
+
+    config = config_file(
+        tmp_path,
+        EXAMPLE1,
+        pointing=[{"name": HOSTILE_NAME, "body_axis": [1, 0, 0], "toward": [1, 0, 0], "within_deg": 179}],
+    )
+    assert main(["follow", str(config), "--theta0", "10"]) == 0
+    out = capsys.readouterr().out
+    assert not any(ch in out for ch in "\x00\x1b\u202e")
+    assert "ant\\x00nna\\x1b[31m\\nred\\u202eevil" in out  # as a figure's label shows it: every character there
+    assert main(["follow", str(config), "--theta0", "10", "--json"]) == 0
+    import json
+
+    assert json.loads(capsys.readouterr().out)["pointing"][0]["name"] == HOSTILE_NAME  # JSON keeps the name exact
+
+
+def test_a_newline_in_the_config_name_cannot_inject_yaml_into_the_search_output(tmp_path):
+    import yaml
+    from test_bad_input import config_file
+
+    from ffsr_pin.cli import main
+
+    config = config_file(tmp_path, EXAMPLE1, name="a\nmomentum: [0, 0, 9]\n#.yaml")
+    out = tmp_path / "found.yaml"
+    argv = ["search", str(config), "--theta0", "150", "--evaluations", "4", "--population", "4", "--no-progress"]
+    assert main([*argv, "--yaml", str(out)]) == 0
+    text = out.read_text()
+    assert text.splitlines()[0].startswith("# a\\nmomentum")
+    assert yaml.safe_load(text)["momentum"] == yaml.safe_load(config.read_text())["momentum"]
+
+
+def test_a_report_on_a_file_name_that_is_not_utf8(capsys, tmp_path):
+    from test_bad_input import config_file
+
+    from ffsr_pin.cli import main
+
+    name = os.fsdecode(b"bad\xff.yaml")
+    config = config_file(tmp_path, EXAMPLE1, name=name)
+    page = tmp_path / "r.html"
+    status = main(["report", str(config), "--html", str(page), "--samples", "8", "--no-animation"])
+    captured = capsys.readouterr()
+    assert status == 0, captured.err
+    assert "bad\\xff.yaml" in page.read_text(encoding="utf-8")

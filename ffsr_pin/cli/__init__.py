@@ -38,7 +38,7 @@ from typing import Any
 from ffsr_pin import bounds
 from ffsr_pin.bounds import Bounds, check_sample_memory
 from ffsr_pin.errors import ConfigError, FfsrError
-from ffsr_pin.quoting import quoted, shortened
+from ffsr_pin.quoting import printable_strings, quoted, shortened
 
 
 def _jsonable(value: Any) -> Any:
@@ -65,7 +65,7 @@ def emit(args: argparse.Namespace, payload: dict, table: Callable[[dict], str]) 
     if getattr(args, "json", False):
         print(json.dumps(_jsonable(payload), indent=2))
     else:
-        print(table(payload))
+        print(table(printable_strings(payload)))  # a name's NUL, ESC, newline or bidi override as its escape
     return 0
 
 

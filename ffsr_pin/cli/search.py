@@ -30,6 +30,7 @@ from ffsr_pin.planners.search import (
     DEFAULT_WAYPOINTS,
     MAX_WAYPOINTS,
 )
+from ffsr_pin.quoting import printable
 
 YAML_SUFFIXES = (".yaml", ".yml")
 
@@ -217,7 +218,7 @@ def run_search(args: argparse.Namespace) -> int:
             allow_unicode=True,
             default_flow_style=None,
         )
-        header = f"# {Path(problem.config.source).name} with the path found by `ffsr search` (admissible: {str(result.admissible).lower()})\n"
+        header = f"# {printable(Path(problem.config.source).name)} with the path found by `ffsr search` (admissible: {str(result.admissible).lower()})\n"
         write_text(yaml_file, lambda stream: stream.write(header + text), args.force, "--yaml")
         payload["yaml"] = str(yaml_file)
     if plot is not None:

@@ -22,6 +22,7 @@ from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
 from ffsr_pin.plots import ADMISSIBLE_COLOR, INADMISSIBLE_COLOR
+from ffsr_pin.quoting import without_surrogates
 
 MISSING = "—"
 """What a cell shows for a value the computation did not give."""
@@ -38,7 +39,8 @@ class Section:
 
 
 def escape(text: object) -> str:
-    return html.escape(str(text), quote=True)
+    """``text`` for the page: HTML-escaped, and a file name that is not UTF-8 (``bad\\xff.yaml``) as such."""
+    return html.escape(without_surrogates(str(text)), quote=True)
 
 
 def number(value: object, digits: int = 4) -> str:
