@@ -169,3 +169,26 @@ def test_a_report_on_a_file_name_that_is_not_utf8(capsys, tmp_path):
     captured = capsys.readouterr()
     assert status == 0, captured.err
     assert "bad\\xff.yaml" in page.read_text(encoding="utf-8")
+
+
+# -- flags checked before the work they would be used in ---------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    "config, flags, words",
+    [
+        ("example2.yaml", ["--from-theta0", "10"], ("theta0 applies to planar systems", "--from-quat")),
+        ("example1.yaml", ["--from-quat", "1", "1", "1", "1"], ("norm 2", "--from-theta0")),
+    ],
+)
+def test_report_checks_the_mission_start_before_the_scan(capsys, tmp_path, monkeypatch, config, flags, words):
+    import ffsr_pin.analysis.scan as scan
+
+    def no_scan(*args, **kwargs):
+        raise AssertionError("the scan ran before the mission's start was checked")
+
+    monkeypatch.setattr(scan, "scan_theta0", no_scan)
+    monkeypatch.setattr(scan, "scan_attitudes", no_scan)
+    page = tmp_path / "r.html"
+    fails_cleanly(capsys, ["report", str(REPO / "configs" / config), "--html", str(page), *flags], *words)
+    assert not page.exists()

@@ -8,8 +8,19 @@ import sys
 import time
 
 from ffsr_pin.bounds import SCAN_SAMPLES
-from ffsr_pin.cli import ANGLE_DEG, add_json_flag, bounded, check_sample_memory, emit, output_file, workers_type
+from ffsr_pin.cli import (
+    ANGLE_DEG,
+    OPTION_FLAGS,
+    add_json_flag,
+    bounded,
+    check_sample_memory,
+    emit,
+    output_file,
+    workers_type,
+)
 from ffsr_pin.cli.output import destination, write_bytes
+
+OPTION_FLAGS.setdefault("mission_start", "set it with --from-theta0 DEG or --from-quat E1 E2 E3 N")
 
 SIZE_WARNING = 5_000_000
 """[bytes] A page above this is hard to send by e-mail; the CLI warns."""

@@ -23,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ffsr_pin.errors import FfsrError
+from ffsr_pin.errors import FfsrError, InputValueError
 from ffsr_pin.model import attitude as att
 
 CONFIDENCE = 0.95
@@ -239,6 +239,11 @@ def run_study(
     workers = config.scan.workers if workers is None else workers
     problem = Problem.from_config(config, load_visuals=animation)
     planar = problem.robot.planar
+    if mission_from is not None:  # the mission's start, checked before the plan and the scan it would follow
+        try:
+            problem.attitude(*mission_from)
+        except FfsrError as error:
+            raise InputValueError(f"the mission's start: {error}", option="mission_start") from None
     lap("load")
 
     from ffsr_pin.errors import StraightLineRequired
