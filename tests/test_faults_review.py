@@ -192,3 +192,43 @@ def test_report_checks_the_mission_start_before_the_scan(capsys, tmp_path, monke
     page = tmp_path / "r.html"
     fails_cleanly(capsys, ["report", str(REPO / "configs" / config), "--html", str(page), *flags], *words)
     assert not page.exists()
+
+
+@pytest.mark.parametrize("samples", ["19999", "500"])
+def test_a_long_scan_is_estimated_whatever_its_sample_count(capsys, monkeypatch, samples):
+    """A slow attitude (many pointing cones, many spans) makes a long scan of few samples: stand-in timings say
+    1 s per attitude, and the scan must then ask for --yes instead of starting."""
+    import ffsr_pin.analysis.scan as scan
+    import ffsr_pin.cli.scan as cli_scan
+
+    def no_scan(*args, **kwargs):
+        raise AssertionError("the scan started without an estimate")
+
+    monkeypatch.setattr(cli_scan, "seconds_per_sample", lambda *args, **kwargs: 5.0)
+    monkeypatch.setattr(scan, "scan_grid", no_scan)
+    fails_cleanly(capsys, ["scan", str(EXAMPLE1), "--samples", samples, "--workers", "1"], "this scan", "--yes")
+
+
+def test_a_long_plan_is_estimated_whatever_its_follow_count(capsys, monkeypatch):
+    import ffsr_pin.cli.scan as cli_scan
+    import ffsr_pin.planners as planners
+
+    def no_plan(*args, **kwargs):
+        raise AssertionError("the plan started without an estimate")
+
+    monkeypatch.setattr(cli_scan, "seconds_per_sample", lambda *args, **kwargs: 10.0)
+    monkeypatch.setattr(planners, "plan", no_plan)
+    fails_cleanly(capsys, ["plan", str(EXAMPLE1)], "this plan", "--yes")
+
+
+def test_the_estimate_times_one_attitude_when_that_shows_the_run_is_short(example1, monkeypatch):
+    import ffsr_pin.analysis.classify as classify
+    from ffsr_pin.cli.scan import PROBES, seconds_per_sample
+
+    calls = []
+    real = classify.classify
+    monkeypatch.setattr(classify, "classify", lambda *args, **kwargs: calls.append(1) or real(*args, **kwargs))
+    seconds_per_sample(example1, 360, enough=1e9)
+    assert len(calls) == 1
+    seconds_per_sample(example1, 360, enough=0.0)
+    assert len(calls) == 1 + PROBES

@@ -26,13 +26,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.set_defaults(func=run_plan)
 
 
-PLAN_ESTIMATE_ABOVE = 1_000
-"""Above this many follows (:func:`ffsr_pin.config.settings.plan_follows`) the plan's duration is estimated first,
-by timing a few of them, and a plan longer than ten minutes runs only with --yes (as ``ffsr scan``)."""
-
-
 def _refuse_long_plan(problem) -> None:
-    from ffsr_pin.cli.scan import refuse_long_run, seconds_per_sample
+    """Refuse a plan estimated (:func:`ffsr_pin.config.settings.plan_follows` follows, one or a few of them timed now)
+    to take longer than ten minutes, unless --yes (as ``ffsr scan``): for every plan, since what one follow costs
+    has no bound known in advance (pointing cones, path spans)."""
+    from ffsr_pin.cli.scan import LONG_SCAN_S, refuse_long_run, seconds_per_sample
     from ffsr_pin.config.settings import plan_follows
     from ffsr_pin.planners.spatial import plan_grid
     from ffsr_pin.processes import pool_size
@@ -40,14 +38,13 @@ def _refuse_long_plan(problem) -> None:
     config = problem.config
     planar = problem.robot.planar
     parallel, serial = plan_follows(config.plan, planar, 0 if planar else len(plan_grid(problem)))
-    if parallel + serial <= PLAN_ESTIMATE_ABOVE:
-        return
-    per_sample = seconds_per_sample(config, config.plan.edge_samples)
+    follows = max(1.0, parallel / pool_size(config.scan.workers) + serial)
+    per_sample = seconds_per_sample(problem, config.plan.edge_samples, enough=LONG_SCAN_S / 10.0 / follows)
     keys = (
         "plan.edge_samples" if planar else "plan.samples, plan.starts × plan.evaluations or the plan.q1 × plan.q2 grid"
     )
     refuse_long_run(
-        per_sample * (parallel / pool_size(config.scan.workers) + serial),
+        per_sample * follows,
         per_sample,
         config.scan.workers,
         f"{config.source}: this plan ({parallel + serial} follows)",

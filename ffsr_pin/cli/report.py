@@ -76,7 +76,7 @@ def _table(payload: dict) -> str:
 
 
 def run_report(args: argparse.Namespace) -> int:
-    from ffsr_pin.cli.scan import SCAN_BYTES_PER_SAMPLE, SCAN_ESTIMATE_ABOVE, _refuse_long_scan
+    from ffsr_pin.cli.scan import SCAN_BYTES_PER_SAMPLE, _refuse_long_scan
     from ffsr_pin.config import load_config
     from ffsr_pin.report import report_html, run_study
 
@@ -87,7 +87,7 @@ def run_report(args: argparse.Namespace) -> int:
     flag = "--samples" if args.samples is not None else f"{config.source}: scan.samples"
     check_sample_memory(samples, SCAN_BYTES_PER_SAMPLE, flag)
     workers = args.workers if args.workers is not None else config.scan.workers
-    if samples > SCAN_ESTIMATE_ABOVE and not args.yes:
+    if not args.yes:
         _refuse_long_scan(config, samples, workers, flag)
     study = run_study(
         args.config,

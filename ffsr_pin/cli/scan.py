@@ -120,29 +120,31 @@ REASON_WORDS = {
 """How the scan's table words each stop reason of an inadmissible sample."""
 
 
-SCAN_ESTIMATE_ABOVE = 20_000
-"""Above this many samples the scan's duration is estimated first (by timing a few samples)."""
 LONG_SCAN_S = 600.0
 """A scan estimated to last longer than this [s] runs only with --yes."""
+PROBES = 4
+"""Attitudes timed for the estimate, at most: one when it already shows the run to be far shorter than LONG_SCAN_S."""
 
 
-def _refuse_long_scan(config, samples: int, workers: int, flag: str) -> None:
-    """Time a few samples here and refuse the scan when it would take longer than LONG_SCAN_S."""
+def _refuse_long_scan(source, samples: int, workers: int, flag: str) -> None:
+    """Time a sample or a few here and refuse the scan when it would take longer than LONG_SCAN_S.
+
+    Done for every scan, whatever its size: what one attitude costs has no bound known in advance (2,000 pointing
+    cones made 20,001 samples a 4.55 h scan), and one probe costs one sample of the scan. ``source``: the
+    configuration, or its problem already built (then the robot is not loaded again)."""
     from ffsr_pin.processes import pool_size
 
-    per_sample = seconds_per_sample(config, samples)
+    pool = pool_size(workers)
+    per_sample = seconds_per_sample(source, samples, enough=LONG_SCAN_S / 10.0 * pool / samples)
     refuse_long_run(
-        per_sample * samples / pool_size(workers),
-        per_sample,
-        workers,
-        f"{flag} {samples}: this scan",
-        "give fewer samples",
+        per_sample * samples / pool, per_sample, workers, f"{flag} {samples}: this scan", "give fewer samples"
     )
 
 
-def seconds_per_sample(config, samples: int = 360) -> float:
+def seconds_per_sample(source, samples: int = 360, enough: float | None = None) -> float:
     """The time [s] one attitude's classification takes on this machine, measured now on a few of them (the
-    θ0 grid of ``samples`` for a planar system, an SO(3) grid for a spatial one)."""
+    θ0 grid of ``samples`` for a planar system, an SO(3) grid for a spatial one) of ``source``, a configuration
+    or a problem built from one. ``enough`` [s]: when the first attitude takes less, it alone is the measure."""
     import time
 
     from ffsr_pin.analysis.classify import classify, scan_problem
@@ -150,16 +152,18 @@ def seconds_per_sample(config, samples: int = 360) -> float:
     from ffsr_pin.model import attitude as att
     from ffsr_pin.model.so3 import so3_grid
 
-    problem = scan_problem(config)
+    problem = scan_problem(source)
     probes = (
-        [att.planar_quaternion(np.radians(t)) for t in theta0_grid(samples)[:: max(1, samples // 4)][:4]]
+        [att.planar_quaternion(np.radians(t)) for t in theta0_grid(samples)[:: max(1, samples // PROBES)][:PROBES]]
         if problem.robot.planar
-        else list(so3_grid(64)[::16])
+        else list(so3_grid(16 * PROBES)[::16])
     )
     started = time.perf_counter()
-    for quaternion in probes:
+    for count, quaternion in enumerate(probes, start=1):
         classify(problem, quaternion)
-    return (time.perf_counter() - started) / len(probes)
+        if count == 1 and enough is not None and time.perf_counter() - started < enough:
+            break
+    return (time.perf_counter() - started) / count
 
 
 def refuse_long_run(estimate: float, per_sample: float, workers: int, what: str, fewer: str) -> None:
@@ -195,8 +199,8 @@ def run_scan(args: argparse.Namespace) -> int:
     plot = destination(args.plot, FIGURE_SUFFIXES, "--plot", args.force)
     workers = args.workers if args.workers is not None else config.scan.workers
     problem = Problem.from_config(config)
-    if samples > SCAN_ESTIMATE_ABOVE and not args.yes:
-        _refuse_long_scan(config, samples, workers, flag)
+    if not args.yes:
+        _refuse_long_scan(problem, samples, workers, flag)
     options = dict(engine=not args.per_sample, refine=args.refine, robustness=not args.no_robustness)
     result = scan_grid(config, samples, workers, progress=not args.no_progress, planar=problem.robot.planar, **options)
     if plot is not None:
