@@ -232,3 +232,40 @@ def test_the_estimate_times_one_attitude_when_that_shows_the_run_is_short(exampl
     assert len(calls) == 1
     seconds_per_sample(example1, 360, enough=0.0)
     assert len(calls) == 1 + PROBES
+
+
+# -- configuration values -----------------------------------------------------------------------------------------
+
+
+def test_load_takes_numpy_numbers_as_numbers():
+    import numpy as np
+    import yaml
+
+    import ffsr_pin
+
+    data = yaml.safe_load(EXAMPLE1.read_text())
+    data["robot"]["urdf"] = str(REPO / "robots" / "planar_2dof.urdf")
+    data["initial"]["theta0_deg"] = np.int64(90)
+    data["singularity"]["margin"] = np.float32(0.5)
+    data["scan"] = {"samples": np.int64(36)}
+    config = ffsr_pin.load(data).config
+    assert config.initial.theta0_deg == 90.0 and config.singularity.margin == 0.5
+    assert config.scan.samples == 36 and type(config.scan.samples) is int
+    data["scan"] = {"samples": np.bool_(True)}
+    with pytest.raises(Exception, match="scan.samples must be a positive integer"):
+        ffsr_pin.load(data)
+
+
+def test_a_number_out_of_range_is_echoed_as_written(capsys, tmp_path):
+    from test_bad_input import config_file
+
+    config = config_file(tmp_path, EXAMPLE1, path__duration="1e400")
+    fails_cleanly(capsys, ["follow", str(config)], "path.duration is 1e400")
+
+
+def test_redundancy_gain_without_a_climb_is_refused(capsys, tmp_path):
+    from test_bad_input import config_file
+
+    ur5 = REPO / "configs" / "ur5_spacecraft.yaml"
+    config = config_file(tmp_path, ur5, redundancy={"null_space": "none", "gain": 0.3})
+    fails_cleanly(capsys, ["info", str(config)], "redundancy.gain", "null_space: none")

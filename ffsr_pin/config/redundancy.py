@@ -62,6 +62,8 @@ def parse_redundancy(data: dict, source: str) -> RedundancyConfig:
         raise ConfigError(
             f"{source}: redundancy.gain must be > 0 (a ratio of joint rates), got {gain:g}; use null_space: none for no climb"
         )
+    if null_space == "none" and "gain" in raw:  # β weighs the climb; without one it would be silently unused
+        raise ConfigError(f"{source}: redundancy.gain is not used with null_space: none; remove it, or use climb")
     if start == "nearest" and (data.get("initial") or {}).get("q") is None:
         raise ConfigError(
             f"{source}: redundancy.start nearest needs initial.q, the posture to start near [rad]; give it, or use max_measure"

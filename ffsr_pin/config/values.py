@@ -6,6 +6,7 @@ Each error names the file and the key (``source: section.key``) and says what wo
 from __future__ import annotations
 
 import math
+import numbers
 from typing import Any
 
 from ffsr_pin.errors import ConfigError
@@ -30,20 +31,28 @@ def require_number(value: Any, where: str, magnitude: float = MAX_MAGNITUDE, uni
     YAML 1.1 (PyYAML) reads ``1e-3`` or ``1.0e3`` (an exponent without a sign) as a string; such strings are
     accepted as the numbers they spell.
     """
+    typed = shortened(value) if isinstance(value, str) else None  # echoed as written, not as parsed (1e400: inf)
     if isinstance(value, str):
         try:
             value = float(value)
         except ValueError:
             raise ConfigError(f"{where} must be a number, got {quoted(value)}") from None
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
+    if not is_real(value):
         raise ConfigError(f"{where} must be a number, got {quoted(value)}")
-    if isinstance(value, int) and abs(value) > magnitude:
-        raise ConfigError(f"{where} is {quoted(value)}; it must lie within ±{magnitude:g}{unit}")
+    if isinstance(value, numbers.Integral) and abs(int(value)) > magnitude:
+        raise ConfigError(f"{where} is {quoted(int(value))}; it must lie within ±{magnitude:g}{unit}")
+    value = float(value)
     if not math.isfinite(value):
-        raise ConfigError(f"{where} is {value}; it must be a finite number")
+        raise ConfigError(f"{where} is {typed or value}; it must be a finite number")
     if abs(value) > magnitude:
-        raise ConfigError(f"{where} is {value:g}; it must lie within ±{magnitude:g}{unit}")
-    return float(value)
+        raise ConfigError(f"{where} is {typed or format(value, 'g')}; it must lie within ±{magnitude:g}{unit}")
+    return value
+
+
+def is_real(value: Any) -> bool:
+    """A real number (Python's or numpy's: ``np.int64(90)``, ``np.float32(0.5)``), not a bool (``np.bool_`` is no
+    ``numbers.Real``)."""
+    return isinstance(value, numbers.Real) and not isinstance(value, bool)
 
 
 def vector(
@@ -75,7 +84,7 @@ def section(data: dict, key: str, source: str, known: set[str], required: bool =
 
 def positive_int(section: dict, key: str, default: int, where: str, minimum: int = 1) -> int:
     value = section.get(key, default)
-    if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
+    if not (is_real(value) and isinstance(value, numbers.Integral)) or value < minimum:
         kind = "a positive integer" if minimum == 1 else f"an integer ≥ {minimum}"
         raise ConfigError(f"{where} must be {kind}, got {quoted(value)}")
-    return value
+    return int(value)
