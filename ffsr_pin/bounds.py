@@ -15,7 +15,7 @@ import os
 from dataclasses import dataclass
 
 from ffsr_pin.errors import InputValueError
-from ffsr_pin.quoting import quoted
+from ffsr_pin.quoting import quoted, shortened
 
 
 @dataclass(frozen=True)
@@ -51,10 +51,11 @@ class Bounds:
             )
         return f"{kind} ({self.what})"
 
-    def check(self, value: object, name: str = "", option: str | None = None) -> int | float:
+    def check(self, value: object, name: str = "", option: str | None = None, typed: str | None = None) -> int | float:
         """``value`` as an int (``integer``) or a float, or an InputValueError ``{name} must be ..., got ...``.
 
-        A bool is not a number here, and an integer count is not given as ``2.5`` or ``2.0``.
+        A bool is not a number here, and an integer count is not given as ``2.5`` or ``2.0``. ``typed``: the text
+        the value was parsed from, echoed instead of the value (``1e400``, not ``inf``).
         """
         if isinstance(value, bool) or not isinstance(value, numbers.Integral if self.integer else numbers.Real):
             valid = False
@@ -64,7 +65,9 @@ class Bounds:
             valid = (self.integer or math.isfinite(number)) and above_low and (self.high is None or number <= self.high)
         if not valid:
             raise InputValueError(
-                f"{name + ' ' if name else ''}must be {self.requirement()}, got {quoted(value)}", option=option
+                f"{name + ' ' if name else ''}must be {self.requirement()}, got "
+                f"{quoted(value) if typed is None else shortened(typed)}",
+                option=option,
             )
         return number
 

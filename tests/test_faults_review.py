@@ -269,3 +269,15 @@ def test_redundancy_gain_without_a_climb_is_refused(capsys, tmp_path):
     ur5 = REPO / "configs" / "ur5_spacecraft.yaml"
     config = config_file(tmp_path, ur5, redundancy={"null_space": "none", "gain": 0.3})
     fails_cleanly(capsys, ["info", str(config)], "redundancy.gain", "null_space: none")
+
+
+@pytest.mark.parametrize(
+    "argv, typed",
+    [
+        (["follow", str(EXAMPLE1), "--theta0", "1e400"], "got 1e400"),
+        (["scan", str(EXAMPLE1), "--samples", "1e3"], "got 1e3"),
+    ],
+)
+def test_a_flag_out_of_range_is_echoed_as_typed(capsys, argv, typed):
+    message = fails_cleanly(capsys, argv, typed)
+    assert "got inf" not in message

@@ -90,7 +90,7 @@ def _argument_type(bounds: Bounds, parse: Callable[[str], Any]) -> Callable[[str
         except ValueError:
             value = text
         try:
-            return bounds.check(value)
+            return bounds.check(value, typed=text)
         except FfsrError as error:
             raise argparse.ArgumentTypeError(str(error)) from None
 
