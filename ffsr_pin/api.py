@@ -114,8 +114,7 @@ class Study:
         target); a :class:`~ffsr_pin.manoeuvre.ReorientResult` (see :func:`ffsr_pin.manoeuvre.reorient.reorient_problem`)."""
         from ffsr_pin.manoeuvre.reorient import reorient_problem
 
-        return reorient_problem(
-            self.problem,
+        arguments = self._manoeuvre_arguments(
             from_theta0_deg,
             from_quaternion,
             from_q,
@@ -125,8 +124,50 @@ class Study:
             max_rate,
             max_torque,
             duration,
-            samples,
-            progress,
+        )
+        return reorient_problem(self.problem, samples=self._time_samples(samples, 1), progress=progress, **arguments)
+
+    def _time_samples(self, samples, phases: int) -> int:
+        """``samples`` time samples (default: the commands' 801) within ``--samples``' bounds and the memory."""
+        from ffsr_pin.analysis.dynamics import DEFAULT_SAMPLES
+
+        samples = (
+            DEFAULT_SAMPLES if samples is None else bounds.TORQUE_SAMPLES.check(samples, "samples", option="samples")
+        )
+        bounds.check_sample_memory(samples, phases * bounds.TORQUE_BYTES_PER_SAMPLE, "samples", option="samples")
+        return samples
+
+    def _manoeuvre_arguments(
+        self,
+        from_theta0_deg,
+        from_quaternion,
+        from_q,
+        to_theta0_deg,
+        to_quaternion,
+        tolerance_deg,
+        max_rate,
+        max_torque,
+        duration,
+    ) -> dict:
+        """The arguments of :meth:`reorient` and :meth:`mission`, each within its ``ffsr reorient`` flag's bounds."""
+
+        def checked(value, bound: bounds.Bounds, name: str, option: str):
+            return None if value is None else bound.check(value, name, option=option)
+
+        def numbers(value, size: int, name: str, what: str, option: str):
+            return None if value is None else bounds.check_numbers(value, size, name, what, option=option)
+
+        euler = "Euler parameters [e1, e2, e3, n]"
+        return dict(
+            from_theta0_deg=checked(from_theta0_deg, bounds.ANGLE_DEG, "from_theta0_deg", "attitude"),
+            from_quaternion=numbers(from_quaternion, 4, "from_quaternion", euler, "attitude"),
+            from_q=numbers(from_q, self.problem.robot.dof, "from_q", "joint angles [rad]", "from_q"),
+            to_theta0_deg=checked(to_theta0_deg, bounds.ANGLE_DEG, "to_theta0_deg", "target"),
+            to_quaternion=numbers(to_quaternion, 4, "to_quaternion", euler, "target"),
+            tolerance_deg=checked(tolerance_deg, bounds.TOLERANCE_DEG, "tolerance_deg", "tolerance"),
+            max_rate=checked(max_rate, bounds.MAX_RATE, "max_rate", "limits"),
+            max_torque=checked(max_torque, bounds.MAX_TORQUE, "max_torque", "limits"),
+            duration=checked(duration, bounds.DURATION_S, "duration", "limits"),
         )
 
     def mission(
@@ -146,29 +187,20 @@ class Study:
         """``ffsr mission``: :meth:`reorient` (the same arguments: θ0 [deg], quaternions, q [rad], tolerance [deg],
         max rate [rad/s], max torque [N m], duration [s]), then the path from the state it reaches, as one timeline
         of ``samples`` time samples per phase; a :class:`~ffsr_pin.manoeuvre.mission.MissionResult`."""
-        from ffsr_pin.analysis.dynamics import DEFAULT_SAMPLES
         from ffsr_pin.manoeuvre.mission import mission_problem
 
-        samples = (
-            DEFAULT_SAMPLES if samples is None else bounds.TORQUE_SAMPLES.check(samples, "samples", option="samples")
+        arguments = self._manoeuvre_arguments(
+            from_theta0_deg,
+            from_quaternion,
+            from_q,
+            to_theta0_deg,
+            to_quaternion,
+            tolerance_deg,
+            max_rate,
+            max_torque,
+            duration,
         )
-        bounds.check_sample_memory(
-            samples, 2 * bounds.TORQUE_BYTES_PER_SAMPLE, "samples", option="samples"
-        )  # two phases
-        return mission_problem(
-            self.problem,
-            samples=samples,
-            progress=progress,
-            from_theta0_deg=from_theta0_deg,
-            from_quaternion=from_quaternion,
-            from_q=from_q,
-            to_theta0_deg=to_theta0_deg,
-            to_quaternion=to_quaternion,
-            tolerance_deg=tolerance_deg,
-            max_rate=max_rate,
-            max_torque=max_torque,
-            duration=duration,
-        )
+        return mission_problem(self.problem, samples=self._time_samples(samples, 2), progress=progress, **arguments)
 
     def search(
         self,
@@ -188,8 +220,34 @@ class Study:
 
         if any_attitude and (theta0_deg is not None or quaternion is not None):
             raise InputValueError("search: give a start attitude or any_attitude=True, not both", option="any_attitude")
-        settings = dataclasses.replace(settings or SearchSettings(), any_attitude=bool(any_attitude))
+        if not isinstance(any_attitude, bool):
+            raise InputValueError(
+                f"any_attitude must be True or False, got {quoted(any_attitude)}", option="any_attitude"
+            )
+        if settings is not None and not isinstance(settings, SearchSettings):
+            raise InputValueError(f"settings must be a SearchSettings, got {quoted(settings)}")
+        settings = dataclasses.replace(_checked_settings(settings or SearchSettings()), any_attitude=any_attitude)
         return search_path(self.problem, self.attitude(theta0_deg, quaternion), settings, progress=progress)
+
+
+def _checked_settings(settings):
+    """``settings`` (a SearchSettings) with every field within its ``ffsr search`` flag's bounds."""
+    import dataclasses
+
+    from ffsr_pin.paths.batched import BATCHED_TYPES
+
+    if not (isinstance(settings.kind, str) and settings.kind in BATCHED_TYPES):
+        raise InputValueError(f"settings.kind must be one of {', '.join(BATCHED_TYPES)}, got {quoted(settings.kind)}")
+    return dataclasses.replace(
+        settings,
+        waypoints=bounds.SEARCH_WAYPOINTS.check(settings.waypoints, "settings.waypoints"),
+        evaluations=bounds.SEARCH_EVALUATIONS.check(settings.evaluations, "settings.evaluations"),
+        max_length_ratio=bounds.SEARCH_LENGTH_RATIO.check(settings.max_length_ratio, "settings.max_length_ratio"),
+        clearance=bounds.SEARCH_CLEARANCE.check(settings.clearance, "settings.clearance"),
+        population=bounds.SEARCH_POPULATION.check(settings.population, "settings.population"),
+        seed=bounds.SEED.check(settings.seed, "settings.seed"),
+        workers=check_workers(settings.workers, "settings.workers"),
+    )
 
 
 def load(source: str | Path | dict[str, Any], folder: str | Path | None = None) -> Study:

@@ -92,6 +92,28 @@ def positive(what: str) -> Bounds:
     return Bounds(0.0, MAX_POSITIVE, what, above=True)
 
 
+TOLERANCE_DEG = positive("an attitude tolerance in degrees")
+"""``reorient --tolerance-deg``: how close the end attitude must come to the target [deg]."""
+MAX_RATE = positive("a joint-rate bound in rad/s")
+"""``reorient --max-rate``: the bound on every |q̇_i| [rad/s]."""
+MAX_TORQUE = positive("a joint-torque bound in N m")
+"""``reorient --max-torque``: the bound on every |τ_i| [N m]."""
+DURATION_S = positive("a duration in seconds")
+"""``reorient --duration``: the manoeuvre's duration [s]."""
+
+SEARCH_WAYPOINTS = Bounds(1, 12, "free interior waypoints", integer=True)
+"""``search --waypoints``: the free waypoints K between A and B (``planners.search.MAX_WAYPOINTS`` at most)."""
+SEARCH_EVALUATIONS = Bounds(1, 10_000_000, "a budget of candidate paths", integer=True)
+"""``search --evaluations``: the candidate paths followed at most."""
+SEARCH_POPULATION = Bounds(4, 10_000, "candidates per generation", integer=True)
+"""``search --population``: CMA-ES's candidates per generation."""
+SEARCH_LENGTH_RATIO = Bounds(1.0, 1e6, "a ratio to the line's length, at least 1")
+"""``search --max-length-ratio``: the longest path, in lengths of the line AB."""
+SEARCH_CLEARANCE = Bounds(0.0, 1e6, "a length [m] ≥ 0")
+"""``search --clearance``: the distance [m] kept between the end-effector and the body's box."""
+SEED = Bounds(1, 2**31 - 1, "a positive seed", integer=True)
+"""``search --seed``: CMA-ES's seed, so that a run repeats (0 would make CMA-ES draw a random one)."""
+
 SCAN_BYTES_PER_SAMPLE = 4_000
 """Memory of one scanned attitude [bytes]: its sample, its JSON and the table (measured: ~2 kB)."""
 TORQUE_BYTES_PER_SAMPLE = 20_000

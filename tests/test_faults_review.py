@@ -281,3 +281,92 @@ def test_redundancy_gain_without_a_climb_is_refused(capsys, tmp_path):
 def test_a_flag_out_of_range_is_echoed_as_typed(capsys, argv, typed):
     message = fails_cleanly(capsys, argv, typed)
     assert "got inf" not in message
+
+
+# -- the Python API takes the commands' bounds -----------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def study1():
+    import ffsr_pin
+
+    return ffsr_pin.load(EXAMPLE1)
+
+
+def _settings(**fields):
+    from ffsr_pin.planners.search import SearchSettings
+
+    return SearchSettings(**fields)
+
+
+@pytest.mark.parametrize(
+    "call, words",
+    [
+        (lambda s: s.reorient(samples=10**9), ("samples", "too many")),  # was a raw MemoryError
+        (lambda s: s.reorient(samples=2), ("samples must be an integer ≥ 3",)),
+        (lambda s: s.reorient(from_theta0_deg=1e300), ("from_theta0_deg must be a finite number from", "1e+300")),
+        (lambda s: s.reorient(to_theta0_deg="ten"), ("to_theta0_deg must be a finite number",)),
+        (lambda s: s.reorient(from_theta0_deg=True), ("from_theta0_deg must be a finite number",)),
+        (lambda s: s.reorient(from_quaternion="abcd"), ("from_quaternion must be 4 finite numbers",)),
+        (lambda s: s.reorient(from_q=["a", 1.0]), ("from_q must be 2 finite numbers",)),
+        (lambda s: s.reorient(tolerance_deg="1"), ("tolerance_deg must be a positive number",)),
+        (lambda s: s.reorient(max_rate=False), ("max_rate must be a positive number",)),
+        (lambda s: s.reorient(max_torque=-1.0), ("max_torque must be a positive number",)),
+        (lambda s: s.reorient(duration=float("inf")), ("duration must be a positive number",)),
+        (lambda s: s.mission(samples=2.5), ("samples must be an integer ≥ 3",)),
+        (lambda s: s.mission(from_theta0_deg="150"), ("from_theta0_deg must be a finite number",)),
+        (lambda s: s.mission(from_theta0_deg=150.0, duration="5"), ("duration must be a positive number",)),
+        (
+            lambda s: s.search(theta0_deg=150.0, settings=_settings(seed=0)),
+            ("settings.seed must be an integer from 1",),
+        ),
+        (
+            lambda s: s.search(settings=_settings(waypoints="2")),
+            ("settings.waypoints must be an integer from 1 to 12",),
+        ),
+        (lambda s: s.search(settings=_settings(waypoints=13)), ("settings.waypoints",)),
+        (lambda s: s.search(settings=_settings(evaluations=2.0)), ("settings.evaluations must be an integer",)),
+        (lambda s: s.search(settings=_settings(clearance="0.1")), ("settings.clearance must be a finite number",)),
+        (lambda s: s.search(settings=_settings(max_length_ratio=None)), ("settings.max_length_ratio",)),
+        (lambda s: s.search(settings=_settings(population=True)), ("settings.population",)),
+        (lambda s: s.search(settings=_settings(workers=-1)), ("settings.workers",)),
+        (lambda s: s.search(settings=_settings(kind=["spline"])), ("settings.kind must be one of",)),
+        (lambda s: s.search(settings="fast"), ("settings must be a SearchSettings",)),
+        (lambda s: s.search(any_attitude="yes"), ("any_attitude must be True or False",)),
+    ],
+)
+def test_the_api_takes_the_commands_bounds(study1, call, words):
+    from ffsr_pin.errors import FfsrError
+
+    with pytest.raises(FfsrError) as raised:
+        call(study1)
+    for word in words:
+        assert word in str(raised.value)
+
+
+@pytest.mark.parametrize(
+    "flag, bound",
+    [
+        ("--tolerance-deg", "TOLERANCE_DEG"),
+        ("--max-rate", "MAX_RATE"),
+        ("--max-torque", "MAX_TORQUE"),
+        ("--duration", "DURATION_S"),
+        ("--samples", "TORQUE_SAMPLES"),
+        ("--from-theta0", "ANGLE_DEG"),
+    ],
+)
+def test_the_reorient_flags_and_the_api_refuse_alike(capsys, flag, bound):
+    """The CLI's flag and the API's argument say one requirement: a bound changed in one place is changed in both."""
+    from ffsr_pin import bounds
+    from ffsr_pin.cli import main
+
+    with pytest.raises(SystemExit):
+        main(["reorient", str(EXAMPLE1), flag, "1e300" if bound == "ANGLE_DEG" else "0"])
+    assert getattr(bounds, bound).requirement() in capsys.readouterr().err
+
+
+def test_the_search_bounds_are_the_planners(capsys):
+    from ffsr_pin import bounds
+    from ffsr_pin.planners.search import MAX_WAYPOINTS
+
+    assert bounds.SEARCH_WAYPOINTS.high == MAX_WAYPOINTS

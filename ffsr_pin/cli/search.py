@@ -10,12 +10,12 @@ from pathlib import Path
 
 import numpy as np
 
+from ffsr_pin import bounds
 from ffsr_pin.cli import (
     ANGLE_DEG,
     add_json_flag,
+    bounded,
     emit,
-    finite_float,
-    integer_in,
     load_problem,
     output_file,
     refuse_unused,
@@ -28,7 +28,6 @@ from ffsr_pin.planners.search import (
     DEFAULT_LENGTH_RATIO,
     DEFAULT_POPULATION,
     DEFAULT_WAYPOINTS,
-    MAX_WAYPOINTS,
 )
 from ffsr_pin.quoting import printable
 
@@ -55,42 +54,40 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     parser.add_argument(
         "--waypoints",
-        type=integer_in(1, MAX_WAYPOINTS, "free interior waypoints"),
+        type=bounded(bounds.SEARCH_WAYPOINTS),
         default=DEFAULT_WAYPOINTS,
         metavar="K",
         help=f"free interior waypoints between A and B (default {DEFAULT_WAYPOINTS})",
     )
     parser.add_argument(
         "--evaluations",
-        type=integer_in(1, 10_000_000, "a budget of candidate paths"),
+        type=bounded(bounds.SEARCH_EVALUATIONS),
         default=DEFAULT_EVALUATIONS,
         metavar="N",
         help=f"candidate paths to follow at most (default {DEFAULT_EVALUATIONS})",
     )
     parser.add_argument(
         "--population",
-        type=integer_in(4, 10_000, "candidates per generation"),
+        type=bounded(bounds.SEARCH_POPULATION),
         default=DEFAULT_POPULATION,
         metavar="P",
         help=f"CMA-ES candidates per generation (default {DEFAULT_POPULATION})",
     )
     parser.add_argument(
         "--max-length-ratio",
-        type=finite_float(1.0, 1e6, "a ratio to the line's length, at least 1"),
+        type=bounded(bounds.SEARCH_LENGTH_RATIO),
         default=DEFAULT_LENGTH_RATIO,
         metavar="R",
         help=f"longest path, in lengths of the line AB (default {DEFAULT_LENGTH_RATIO:g})",
     )
     parser.add_argument(
         "--clearance",
-        type=finite_float(0.0, 1e6, "a length [m] ≥ 0"),
+        type=bounded(bounds.SEARCH_CLEARANCE),
         default=DEFAULT_CLEARANCE,
         metavar="M",
         help=f"distance [m] to keep between the end-effector and the body's box (default {DEFAULT_CLEARANCE:g})",
     )
-    parser.add_argument(
-        "--seed", type=integer_in(1, 2**31 - 1, "a positive seed"), default=1, help="CMA-ES's seed (a run repeats)"
-    )
+    parser.add_argument("--seed", type=bounded(bounds.SEED), default=1, help="CMA-ES's seed (a run repeats)")
     parser.add_argument(
         "--workers",
         type=workers_type,
