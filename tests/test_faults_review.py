@@ -370,3 +370,13 @@ def test_the_search_bounds_are_the_planners(capsys):
     from ffsr_pin.planners.search import MAX_WAYPOINTS
 
     assert bounds.SEARCH_WAYPOINTS.high == MAX_WAYPOINTS
+
+
+def test_a_campaign_case_error_names_its_case_once(capsys, tmp_path):
+    campaign = tmp_path / "camp.yaml"
+    campaign.write_text(
+        f"configuration: {REPO / 'configs' / 'example2.yaml'}\nsamples: 16\nchunk: 16\naxes:\n  pointing:\n"
+        "    - [{name: antenna, body_axis: [0, 0, 1], toward: [0, 0, 1], within_deg: 500}]\n"
+    )
+    message = fails_cleanly(capsys, ["campaign", str(campaign), "--db", str(tmp_path / "c.sqlite")], "within_deg")
+    assert message.count("case 'pointing=antenna'") == 1, message

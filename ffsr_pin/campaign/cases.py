@@ -394,8 +394,9 @@ def load_campaign(path: str | Path, check: Callable[[CampaignSize], None] | None
             case = _build_case(index, name, values, case_data, samples, base_config.folder, robots)
         except CampaignError:
             raise
-        except FfsrError as error:
-            raise CampaignError(f"{source}: case {name!r}: {error}", "case") from None
+        except FfsrError as error:  # a configuration error names the case already (its source is the case)
+            message = str(error).removeprefix(f"case {name!r}: ")
+            raise CampaignError(f"{source}: case {name!r}: {message}", "case") from None
         campaign.cases.append(case)
     keys = {}
     for case in campaign.cases:
