@@ -380,3 +380,19 @@ def test_a_campaign_case_error_names_its_case_once(capsys, tmp_path):
     )
     message = fails_cleanly(capsys, ["campaign", str(campaign), "--db", str(tmp_path / "c.sqlite")], "within_deg")
     assert message.count("case 'pointing=antenna'") == 1, message
+
+
+# -- the URDF export names only meshes that exist ---------------------------------------------------------------
+
+
+@pytest.mark.parametrize("mesh", ["meshes/missing.stl", "/nonexistent/folder/missing.stl"])
+def test_info_urdf_refuses_a_mesh_that_does_not_exist(capsys, tmp_path, mesh):
+    from test_bad_input import config_file
+
+    urdf = (REPO / "robots" / "planar_2dof.urdf").read_text()
+    urdf = urdf.replace('<box size="1.0 1.0 0.2"/>', f'<mesh filename="{mesh}"/>', 1)
+    (tmp_path / "robot.urdf").write_text(urdf)
+    config = config_file(tmp_path, EXAMPLE1, robot__urdf=str(tmp_path / "robot.urdf"))
+    target = tmp_path / "out.urdf"
+    fails_cleanly(capsys, ["info", str(config), "--urdf", str(target)], "link 'base'", "missing.stl", "not found")
+    assert not target.exists()

@@ -14,6 +14,8 @@ import io
 from pathlib import Path
 
 from ffsr_pin.errors import RobotError
+from ffsr_pin.files import file_problem
+from ffsr_pin.quoting import shortened
 
 EXPORT_MARKER = "written by ffsr info (a self-contained free-floating robot: load it with a free-flyer root)"
 
@@ -33,7 +35,14 @@ def _absolute_mesh(filename: str, urdf_dir: Path, package_dirs: list[str], link:
             f"link {link!r}: the mesh {filename} is in none of the package folders ({', '.join(package_dirs)})"
         )
     plain = filename[len("file://") :] if filename.startswith("file://") else filename
-    return str((urdf_dir / plain).resolve())
+    resolved = (urdf_dir / plain).resolve()
+    problem = file_problem(resolved)
+    if problem is not None:  # an export naming a missing mesh would load nowhere (ffsr viz refuses the robot too)
+        where = "" if str(resolved) == filename else f" (resolved to {shortened(str(resolved))})"
+        raise RobotError(
+            f"link {link!r}: the mesh {shortened(filename)}{where} {problem}; check the mesh files it names"
+        )
+    return str(resolved)
 
 
 def self_contained_urdf(text: str, urdf_dir: Path, package_dirs: list[str]) -> str:
