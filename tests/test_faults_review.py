@@ -396,3 +396,30 @@ def test_info_urdf_refuses_a_mesh_that_does_not_exist(capsys, tmp_path, mesh):
     target = tmp_path / "out.urdf"
     fails_cleanly(capsys, ["info", str(config), "--urdf", str(target)], "link 'base'", "missing.stl", "not found")
     assert not target.exists()
+
+
+# -- the robustness radius is said to be sampled, wherever it is given ----------------------------------------------
+
+
+def _says_sampled(payload: dict, directions: int) -> None:
+    method = payload["robustness_method"]
+    assert method["certified"] is False and method["directions"] == directions
+    assert "not a guarantee" in method["statement"]
+
+
+def test_the_robustness_radius_is_said_to_be_sampled_in_every_json(capsys, tmp_path):
+    import json
+
+    from ffsr_pin.analysis.robustness import DIRECTIONS
+    from ffsr_pin.campaign.store import CaseSummary
+    from ffsr_pin.cli import main
+
+    assert main(["scan", str(EXAMPLE1), "--samples", "36", "--no-progress", "--json"]) == 0
+    scan = json.loads(capsys.readouterr().out)
+    _says_sampled(scan, 2)
+    assert scan["robustness_method"]["shells"] == scan["robustness_shells"] >= 1
+    assert main(["plan", str(EXAMPLE1), "--json"]) == 0
+    _says_sampled(json.loads(capsys.readouterr().out)["recommended"], 2)
+    row = CaseSummary(0, "c", {}, 8, 8, 1, 1, 0.5, [0.0, 0.0, 0.0, 1.0], None, 1.0, 12.5)
+    _says_sampled(row.to_json(), DIRECTIONS)
+    assert CaseSummary(0, "c", {}, 8, 8, 1, 1, 0.0, None, None, None, None).to_json()["robustness_method"] is None

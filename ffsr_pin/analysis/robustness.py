@@ -8,6 +8,10 @@ attitudes is admissible. The bracket's upper end is an attitude known to fail (f
 inadmissible sample of a scan) or the first failing shell of a doubling search; after the bisection, inner
 shells at ⅓ and ⅔ of δ are checked too, so that δ does not straddle an inadmissible pocket that the
 bisection's shells missed. δ is a statement about the sampled directions: the result says how many.
+
+So δ is *sampled*, not certified: every attitude tested within it (``directions`` on each of ``shells`` shells) is
+admissible, and an inadmissible pocket narrower than the directions' spacing or between two tested shells could lie
+inside it. Every JSON that gives ``robustness_deg`` says so in ``robustness_method`` (:func:`method_json`).
 """
 
 from __future__ import annotations
@@ -47,7 +51,23 @@ class RobustnessRadius:
             "robustness_directions": self.directions,
             "robustness_shells": self.shells,
             "robustness_outside_deg": self.outside_deg,
+            "robustness_method": method_json(self.directions, self.shells),
         }
+
+
+def method_json(directions: int, shells: int | None) -> dict:
+    """What ``robustness_deg`` is, for the JSON beside it: sampled (``certified`` false), over ``directions`` per shell
+    and ``shells`` shells (None: not recorded)."""
+    return {
+        "certified": False,
+        "directions": directions,
+        "shells": shells,
+        "statement": (
+            f"sampled: every attitude tested within robustness_deg ({directions} directions on each of "
+            f"{'the' if shells is None else shells} shells tested, by bisection) is admissible; attitudes between "
+            "them are not checked, so this is not a guarantee"
+        ),
+    }
 
 
 def sphere_directions(count: int) -> np.ndarray:

@@ -118,8 +118,19 @@ class CaseSummary:
             "best_theta0_deg": self.best_theta0_deg,
             "best_min_abs_measure": self.best_min_abs_measure,
             "robustness_deg": self.robustness_deg,
+            "robustness_method": self.robustness_method,
             "robustness_note": self.robustness_note,
         }
+
+    @property
+    def robustness_method(self) -> dict | None:
+        """What ``robustness_deg`` is (:func:`~ffsr_pin.analysis.robustness.method_json`: sampled; the database keeps
+        no count of shells), or None when it is missing."""
+        from ffsr_pin.analysis.robustness import DIRECTIONS, method_json
+
+        if self.robustness_deg is None:
+            return None
+        return method_json(2 if self.best_theta0_deg is not None else DIRECTIONS, None)
 
 
 def _finite(value: float) -> float | None:

@@ -73,8 +73,9 @@ def run_plan(args: argparse.Namespace) -> int:
     if problem.robot.planar and recommended is not None:
         table += (
             f"\nrecommended theta0 {recommended['theta0_deg']:.2f} deg (the middle of the widest admissible interval, "
-            f"half-width {recommended['half_width_deg']:.2f} deg): every theta0 within ±{recommended['robustness_deg']:.2f} deg "
-            f"of it is admissible (the robustness radius, by bisection of ±δ shells to {recommended['robustness_tolerance_deg']:g} deg)"
+            f"half-width {recommended['half_width_deg']:.2f} deg); robustness radius ±{recommended['robustness_deg']:.2f} deg, "
+            f"sampled: the θ0 tested within it (±δ shells by bisection to {recommended['robustness_tolerance_deg']:g} deg) "
+            "are admissible"
         )
     return emit(args, payload, lambda _payload: table)
 

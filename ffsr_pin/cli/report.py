@@ -75,6 +75,14 @@ def _table(payload: dict) -> str:
     )
 
 
+def _robustness_method(study) -> dict | None:
+    """How the recommended start's ``robustness_deg`` was found (the plan's or the scan's ``robustness_method``)."""
+    if study.recommended.robustness_deg is None:
+        return None
+    method = (study.plan_json.get("recommended") or {}).get("robustness_method")
+    return method if method is not None else study.scan.to_json().get("robustness_method")
+
+
 def run_report(args: argparse.Namespace) -> int:
     from ffsr_pin.cli.scan import SCAN_BYTES_PER_SAMPLE, _refuse_long_scan
     from ffsr_pin.config import load_config
@@ -121,6 +129,7 @@ def run_report(args: argparse.Namespace) -> int:
         "recommended_quaternion": study.recommended.quaternion,
         "recommended_min_abs_measure": study.recommended_run.min_abs_measure,
         "robustness_deg": study.recommended.robustness_deg,
+        "robustness_method": _robustness_method(study),
         "recommended_pointing": [p.to_json() for p in study.recommended_run.pointing],
         "steps_seconds": study.seconds,
     }

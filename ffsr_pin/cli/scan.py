@@ -74,7 +74,7 @@ def _intervals_table(payload: dict) -> str:
         )
         lines.append(
             f"robustness radius of the best sample ({where}): {payload['robustness_deg']:.2f} deg "
-            f"({payload['robustness_directions']} directions per shell, {payload['robustness_shells']} shells)"
+            f"(sampled, not certified: {payload['robustness_directions']} directions per shell, {payload['robustness_shells']} shells)"
         )
     results = payload["results"]
     reasons = Counter(r["stop_reason"] for r in results if not r["admissible"])

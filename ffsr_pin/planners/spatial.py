@@ -516,7 +516,7 @@ class SpatialPlan:
                 )
             if r.robustness is not None:
                 lines.append(
-                    f"robustness radius: every attitude within {r.robustness.degrees:.2f} deg of it is admissible "
+                    f"robustness radius {r.robustness.degrees:.2f} deg, sampled: the attitudes tested within it are admissible "
                     f"({r.robustness.directions} directions per shell, {r.robustness.shells} shells; a start of "
                     "smaller min |S| may have a larger radius, see ffsr scan)"
                 )

@@ -265,7 +265,7 @@ def recommended_section(study: Study) -> Section:
         ("initial joint angles q [rad]", _bracket(start.joint_angles)),
         ("min |measure| along the path [scale of S0]", number(run.min_abs_measure, 4)),
         (
-            "robustness_deg: every start within this angle is admissible [deg]",
+            "robustness_deg: every start tested within this angle is admissible (sampled shells, not a guarantee) [deg]",
             number(start.robustness_deg, 3) if start.robustness_deg is not None else MISSING,
         ),
         ("verdict", ("html", badge(run.admissible))),
