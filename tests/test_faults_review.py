@@ -15,6 +15,7 @@ import sys
 import tempfile
 from pathlib import Path
 
+import numpy as np
 import pytest
 from test_bad_input import fails_cleanly
 from test_faults import ENV, EXAMPLE1
@@ -423,3 +424,77 @@ def test_the_robustness_radius_is_said_to_be_sampled_in_every_json(capsys, tmp_p
     row = CaseSummary(0, "c", {}, 8, 8, 1, 1, 0.5, [0.0, 0.0, 0.0, 1.0], None, 1.0, 12.5)
     _says_sampled(row.to_json(), DIRECTIONS)
     assert CaseSummary(0, "c", {}, 8, 8, 1, 1, 0.0, None, None, None, None).to_json()["robustness_method"] is None
+
+
+# -- a redundant arm's shells are named by what holds in them ------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def ur5_outer():
+    """The UR5 on its spacecraft with a short path at 1.424 m from the CM, near full extension, and its shells
+    (on a coarse grid: the shells' names, not their ends, are tested)."""
+    import yaml
+
+    from ffsr_pin.analysis import workspace_spatial
+    from ffsr_pin.config import parse_config
+    from ffsr_pin.problem import Problem
+
+    data = yaml.safe_load((REPO / "configs" / "ur5_spacecraft.yaml").read_text())
+    u = 1.424 / 2**0.5
+    data["path"].update(start=[u, 0.0, u], end=[u, 0.01, u])
+    problem = Problem.from_config(parse_config(data, "ur5_outer", REPO / "configs"))
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(workspace_spatial, "GRID_LINES", 128)
+        return problem, workspace_spatial.spatial_workspace(problem)
+
+
+def test_a_shell_inside_the_margin_is_not_called_the_piw(ur5_outer):
+    problem, workspace = ur5_outer
+    level = workspace.level
+    (outer,) = [shell for shell in workspace.inside_margin if shell[1] == workspace.reach[1]]
+    assert all(b < outer[0] or a > outer[1] for a, b in workspace.piw)
+    payload = workspace.to_json()
+    assert outer in payload["inside_margin"] and "no start attitude is admissible" in payload["statement"]
+    assert "inside the margin" in workspace.table() and "lies in the PIW" not in workspace.table()
+    # independently: the largest manipulability at that radius (SLSQP from several postures) is below the margin
+    from scipy.optimize import minimize
+
+    from ffsr_pin.model.reach import halton_joint_angles, joint_box
+
+    mm, lower, upper = problem.follower.mm, *joint_box(problem.robot)
+    target = 0.5 * (outer[0] + outer[1])
+    radius = lambda q: float(np.linalg.norm(mm.end_effector_position(np.asarray(q))))
+    best = 0.0
+    for q0 in lower + (upper - lower) * (0.5 + halton_joint_angles(problem.robot.dof, 6) / (2.0 * np.pi)):
+        fit = minimize(
+            lambda q: -problem.follower.measure(np.asarray(q)),
+            q0,
+            method="SLSQP",
+            bounds=list(zip(lower, upper)),
+            constraints=[{"type": "eq", "fun": lambda q: radius(q) - target}],
+            options={"maxiter": 300},
+        )
+        if abs(radius(fit.x) - target) < 1e-6:
+            best = max(best, problem.follower.measure(fit.x))
+    assert 0.0 < best < level
+
+
+def test_the_search_never_seeds_a_waypoint_inside_the_margin(ur5_outer, monkeypatch):
+    from ffsr_pin.analysis import workspace_spatial
+    from ffsr_pin.planners.search import piw_waypoints
+
+    problem, workspace = ur5_outer
+    monkeypatch.setattr(workspace_spatial, "spatial_workspace", lambda _problem: workspace)
+    line = np.array([problem.path.position(np.array([s]))[0] for s in (0.3, 0.6)])
+    moved = piw_waypoints(problem, line)
+    for point in moved:
+        r = float(np.linalg.norm(point))
+        assert not any(a <= r <= b for a, b in workspace.inside_margin)
+        assert any(a <= r <= b for a, b in workspace.piw)
+    # with no PIW at all, a waypoint is still moved out of the shells inside the margin
+    import dataclasses
+
+    no_piw = dataclasses.replace(workspace, piw=[])
+    monkeypatch.setattr(workspace_spatial, "spatial_workspace", lambda _problem: no_piw)
+    for point in piw_waypoints(problem, line):
+        assert not any(a <= float(np.linalg.norm(point)) <= b for a, b in workspace.inside_margin)

@@ -10,7 +10,11 @@ shells ρ_min ≤ |r_E| ≤ ρ_max, given as intervals [ρ_min, ρ_max] [m].
 - The PIW is the reach minus the PDW: along a path that stays there no configuration is on the locus, so S
   keeps its sign from A to B at every start attitude and the path cannot meet a DS.
 - A redundant arm (more joints than task rows, manipulability ≥ 0) has no sign change of S at a DS; its locus is
-  the measure's margin {q : measure(q) = |S0|}, and the shells are the radii at which the margin can be met.
+  the measure's margin {q : measure(q) = |S0|}, and the PDW the radii at which the margin can be met. Off the locus
+  the measure minus |S0| keeps one sign over a shell, so a shell is named by what holds in it, found on
+  configurations moved to its radii (:func:`shell_sides`): the PIW where every configuration is outside the margin
+  (a path there cannot meet it), ``inside_margin`` where every one is inside it (no start there is admissible: the
+  UR5's innermost and outermost shells), and the PDW where both occur (the locus crosses it between grid lines).
 
 The locus is sampled by a root finder, not by thresholding: the joints but one (the *line joint*) take the
 points of a grid (a full grid for up to two of them, a Halton sequence for more), and along the line joint each
@@ -42,6 +46,10 @@ MERGE_FRACTION = 0.02
 """Locus radii closer than this fraction of ρ_max belong to one shell (the merge gap)."""
 PATH_SAMPLES = 401
 """Points of the path's radius profile |r_E(σ)|, σ ∈ [0, 1]."""
+SIDE_SAMPLES = 1024
+"""Halton configurations whose radii seed the configurations that tell a redundant arm's shell apart."""
+SIDE_PROBES = 8
+"""Configurations moved to each shell's radii (from the samples of nearest radius) to tell which side it is on."""
 
 
 @dataclass
@@ -66,6 +74,8 @@ class SpatialWorkspace:
     method: str
     note: str
     statement: str
+    inside_margin: list[list[float]] | None = None
+    """A redundant arm's shells where every configuration is inside the margin (None for a square arm)."""
     path_sigma: np.ndarray = field(repr=False, default_factory=lambda: np.zeros(0))
     path_radii: np.ndarray = field(repr=False, default_factory=lambda: np.zeros(0))
 
@@ -74,6 +84,7 @@ class SpatialWorkspace:
             "reach": self.reach,
             "pdw": self.pdw,
             "piw": self.piw,
+            **({} if self.inside_margin is None else {"inside_margin": self.inside_margin}),
             "path_radius": self.path_radius,
             "path_in_pdw": self.path_in_pdw,
             "measure": self.measure,
@@ -85,6 +96,15 @@ class SpatialWorkspace:
             "statement": self.statement,
         }
 
+    @property
+    def seed_shells(self) -> list[list[float]]:
+        """Where a path search seeds its waypoints (:func:`ffsr_pin.planners.search.piw_waypoints`): the PIW, where
+        no start meets the margin; without one, every radius but the shells inside the margin, where no start can
+        be admissible; [] when neither applies."""
+        if self.piw or not self.inside_margin:
+            return self.piw
+        return complement(self.reach, self.inside_margin)
+
     def table(self) -> str:
         fmt = lambda intervals: ", ".join(f"[{a:.4f}, {b:.4f}]" for a, b in intervals) or "none"
         locus = f"{self.measure} = {self.level:g}"
@@ -92,9 +112,25 @@ class SpatialWorkspace:
             [
                 f"reach      [{self.reach[0]:.4f}, {self.reach[1]:.4f}] m (shell about the system CM, any base attitude)",
                 f"PDW        {fmt(self.pdw)} m  ({locus} occurs at these radii)",
-                f"PIW        {fmt(self.piw)} m  (no configuration with {locus})",
+                f"PIW        {fmt(self.piw)} m  "
+                + (
+                    f"(no configuration with {locus})"
+                    if self.inside_margin is None
+                    else f"(every configuration has {self.measure} > {self.level:g}: the margin cannot be met)"
+                ),
+                *(
+                    []
+                    if self.inside_margin is None
+                    else [
+                        f"inside     {fmt(self.inside_margin)} m  (every configuration has {self.measure} < {self.level:g}: no start is admissible there)"
+                    ]
+                ),
                 f"path       radius [{self.path_radius[0]:.4f}, {self.path_radius[1]:.4f}] m, "
-                + ("has points in the PDW" if self.path_in_pdw else "lies in the PIW"),
+                + (
+                    "has points inside the margin"
+                    if self.inside_margin and overlaps(self.inside_margin, self.path_radius)
+                    else ("has points in the PDW" if self.path_in_pdw else "lies in the PIW")
+                ),
                 self.statement,
                 f"({self.locus_points} locus points; radius resolution {self.resolution['radius_m']:.2g} m; {self.method})",
                 self.note,
@@ -275,6 +311,44 @@ def _refine_end(problem, q0: np.ndarray, level: float, sign: float, scale: float
     return radius(result.x)
 
 
+def shell_sides(problem, shells: list[list[float]], level: float) -> list[str]:
+    """For each shell [r_min, r_max] [m] free of locus radii: ``outside`` (every configuration tried there has
+    measure > ``level``), ``inside`` (every one has less) or ``both`` (the locus crosses it between grid lines).
+
+    The configurations: the :data:`SIDE_PROBES` of :data:`SIDE_SAMPLES` Halton samples of nearest radius, each moved
+    to a radius inside the shell (its middle, and a quarter from each end) by :func:`_to_radius`."""
+    mm, measure = problem.follower.mm, problem.follower.measure
+    lower, upper = joint_box(problem.robot)
+    samples = lower + (upper - lower) * (0.5 + halton_joint_angles(problem.robot.dof, SIDE_SAMPLES) / (2.0 * np.pi))
+    radius = lambda q: float(np.linalg.norm(mm.end_effector_position(q)))
+    radii = np.array([radius(q) for q in samples])
+    sides = []
+    for a, b in shells:
+        signs = set()
+        for target in (a + 0.25 * (b - a), 0.5 * (a + b), b - 0.25 * (b - a)):
+            for k in np.argsort(np.abs(radii - target))[:SIDE_PROBES]:
+                q = _to_radius(radius, samples[k], target, lower, upper)
+                if a < radius(q) < b:
+                    signs.add(bool(measure(q) > level))
+        sides.append("both" if len(signs) != 1 else ("outside" if signs.pop() else "inside"))
+    return sides
+
+
+def _to_radius(radius, q: np.ndarray, target: float, lower: np.ndarray, upper: np.ndarray, steps: int = 20):
+    """``q`` [rad] moved to |p(q)| = ``target`` [m] by Newton's minimum-norm step on the one equation (its gradient
+    by central differences), kept in the joint box [``lower``, ``upper``]."""
+    q, h = np.array(q, dtype=float), 1e-6
+    for _ in range(steps):
+        error = radius(q) - target
+        if abs(error) < 1e-10:
+            break
+        gradient = np.array([(radius(q + h * e) - radius(q - h * e)) / (2.0 * h) for e in np.eye(q.size)])
+        if not gradient @ gradient > 0.0:
+            break
+        q = np.clip(q - error * gradient / (gradient @ gradient), lower, upper)
+    return q
+
+
 def spatial_workspace(problem) -> SpatialWorkspace:
     """Reach, PDW and PIW shells of the problem's spatial robot on a position task with h_CM = 0, and its path."""
     check_spatial_position_task(problem)
@@ -298,11 +372,19 @@ def spatial_workspace(problem) -> SpatialWorkspace:
             if refined is not None and abs(refined - interval[end]) <= merge_gap:
                 interval[end] = min(interval[end], refined) if sign < 0 else max(interval[end], refined)
     pdw = [[max(a, total[0]), min(b, total[1])] for a, b in merge_intervals(pdw, tolerance=merge_gap)]
+    piw, inside_margin = complement(total, pdw), None
+    if level:  # a redundant arm: a shell off the locus is outside the margin throughout, or inside it throughout
+        sides = shell_sides(problem, piw, level)
+        inside_margin = [shell for shell, side in zip(piw, sides) if side == "inside"]
+        pdw = merge_intervals(pdw + [shell for shell, side in zip(piw, sides) if side == "both"], tolerance=0.0)
+        piw = [shell for shell, side in zip(piw, sides) if side == "outside"]
     path_radius = path_radius_range(problem.path)
     in_pdw = overlaps(pdw, path_radius)
     sigma = np.linspace(0.0, 1.0, PATH_SAMPLES)
     event = "meet the margin" if level else "meet a dynamic singularity"
-    if in_pdw:
+    if inside_margin and overlaps(inside_margin, path_radius):
+        statement = "the path has radii where every configuration is inside the margin: no start attitude is admissible"
+    elif in_pdw:
         statement = (
             f"the path has radii in the PDW: whether it can {event} depends on the start attitude "
             "(see ffsr scan / ffsr plan)"
@@ -313,7 +395,8 @@ def spatial_workspace(problem) -> SpatialWorkspace:
         note = (
             f"redundant arm ({mm.dof} joints, {mm.task_rows}-row task): S has no sign change at a DS, so the "
             f"shells are those of the margin: the PDW holds the radii at which {follower.measure_name} can equal "
-            f"|S0| = {level:g} (the margin can be met), the PIW those where no configuration has it"
+            f"|S0| = {level:g} (the margin can be met), the PIW those where every configuration is above it, "
+            "inside_margin those where every configuration is below it"
         )
     else:
         note = (
@@ -323,7 +406,8 @@ def spatial_workspace(problem) -> SpatialWorkspace:
     return SpatialWorkspace(
         reach=total,
         pdw=pdw,
-        piw=complement(total, pdw),
+        piw=piw,
+        inside_margin=inside_margin,
         path_radius=path_radius,
         path_in_pdw=in_pdw,
         measure=follower.measure_name,

@@ -249,7 +249,7 @@ def piw_shells(problem) -> list[list[float]]:
         from ffsr_pin.analysis.workspace_spatial import check_spatial_position_task, spatial_workspace
 
         check_spatial_position_task(problem)
-        return spatial_workspace(problem).piw
+        return spatial_workspace(problem).seed_shells  # never a redundant arm's shells inside the margin
     except FfsrError:  # h_CM ≠ 0, a pose task, a robot the workspace does not describe: no shells
         return []
 
