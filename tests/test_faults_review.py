@@ -498,3 +498,15 @@ def test_the_search_never_seeds_a_waypoint_inside_the_margin(ur5_outer, monkeypa
     monkeypatch.setattr(workspace_spatial, "spatial_workspace", lambda _problem: no_piw)
     for point in piw_waypoints(problem, line):
         assert not any(a <= float(np.linalg.norm(point)) <= b for a, b in workspace.inside_margin)
+
+
+def test_a_cone_name_is_escaped_in_the_plans_table(capsys, tmp_path):
+    from test_bad_input import config_file
+
+    from ffsr_pin.cli import main
+
+    cone = {"name": "ant\x1b[31m\u202eenna", "body_axis": [1, 0, 0], "toward": [1, 0, 0], "within_deg": 179}
+    config = config_file(tmp_path, EXAMPLE1, pointing=[cone], plan={"edge_samples": 36})
+    assert main(["plan", str(config)]) == 0
+    out = capsys.readouterr().out
+    assert "ant\\x1b[31m\\u202eenna" in out and "\x1b" not in out and "\u202e" not in out

@@ -9,6 +9,7 @@ import numpy as np
 from ffsr_pin.cli import add_json_flag, emit, load_problem, output_file, refuse_unused
 from ffsr_pin.cli.output import FIGURE_SUFFIXES, destination, write_figure
 from ffsr_pin.errors import InputValueError
+from ffsr_pin.quoting import printable
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -77,7 +78,8 @@ def run_plan(args: argparse.Namespace) -> int:
             f"sampled: the θ0 tested within it (±δ shells by bisection to {recommended['robustness_tolerance_deg']:g} deg) "
             "are admissible"
         )
-    return emit(args, payload, lambda _payload: table)
+    # the plan writes its own table: a cone's name in it gets its control and bidi characters escaped, line by line
+    return emit(args, payload, lambda _payload: "\n".join(printable(line) for line in table.split("\n")))
 
 
 def _planar_figure(problem, plan):
