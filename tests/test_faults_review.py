@@ -510,3 +510,13 @@ def test_a_cone_name_is_escaped_in_the_plans_table(capsys, tmp_path):
     assert main(["plan", str(config)]) == 0
     out = capsys.readouterr().out
     assert "ant\\x1b[31m\\u202eenna" in out and "\x1b" not in out and "\u202e" not in out
+
+
+def test_the_written_file_is_announced_with_its_name_escaped(capsys, tmp_path):
+    from ffsr_pin.cli.output import announce
+
+    path = tmp_path / "fig\x1b[2J\u202e.png"
+    path.write_bytes(b"x")
+    announce(path)
+    err = capsys.readouterr().err
+    assert "fig\\x1b[2J\\u202e.png" in err and "\x1b" not in err

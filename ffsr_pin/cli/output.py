@@ -24,7 +24,7 @@ from typing import BinaryIO
 
 from ffsr_pin.errors import InputValueError
 from ffsr_pin.files import NOT_FOUND, file_problem
-from ffsr_pin.quoting import shortened
+from ffsr_pin.quoting import printable, shortened
 
 
 def destination(path: str | Path | None, suffixes: tuple[str, ...], flag: str, force: bool) -> Path | None:
@@ -115,9 +115,9 @@ def announce(path: Path) -> None:
     with contextlib.suppress(OSError):
         size = os.stat(path).st_size
         print(
-            f"ffsr: wrote {path} ({size / 1e6:.2f} MB)"
+            f"ffsr: wrote {printable(str(path))} ({size / 1e6:.2f} MB)"
             if size >= 100_000
-            else f"ffsr: wrote {path} ({size / 1e3:.1f} kB)",
+            else f"ffsr: wrote {printable(str(path))} ({size / 1e3:.1f} kB)",
             file=sys.stderr,
         )
 
