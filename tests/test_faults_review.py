@@ -520,3 +520,19 @@ def test_the_written_file_is_announced_with_its_name_escaped(capsys, tmp_path):
     announce(path)
     err = capsys.readouterr().err
     assert "fig\\x1b[2J\\u202e.png" in err and "\x1b" not in err
+
+
+def test_an_engine_scan_is_estimated_on_the_engine(example1, monkeypatch):
+    """The per-sample follower is several times slower per attitude than the batched engine: a scan by the engine
+    is timed on the engine, a larger chunk only when the first one does not show the scan short."""
+    import ffsr_pin.analysis.classify as classify
+    from ffsr_pin.cli.scan import ENGINE_PROBES, seconds_per_sample
+
+    chunks, singles = [], []
+    real_chunk, real_single = classify.classify_chunk, classify.classify
+    monkeypatch.setattr(classify, "classify_chunk", lambda p, q, *a, **k: chunks.append(len(q)) or real_chunk(p, q))
+    monkeypatch.setattr(classify, "classify", lambda *a, **k: singles.append(1) or real_single(*a, **k))
+    seconds_per_sample(example1, 360, enough=1e9, engine=True)
+    assert chunks == [ENGINE_PROBES[0]] and not singles
+    seconds_per_sample(example1, 360, enough=0.0, engine=True)
+    assert chunks == [ENGINE_PROBES[0], *ENGINE_PROBES] and not singles

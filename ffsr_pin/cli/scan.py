@@ -124,9 +124,12 @@ LONG_SCAN_S = 600.0
 """A scan estimated to last longer than this [s] runs only with --yes."""
 PROBES = 4
 """Attitudes timed for the estimate, at most: one when it already shows the run to be far shorter than LONG_SCAN_S."""
+ENGINE_PROBES = (16, 64)
+"""The chunks of attitudes timed for the estimate of a scan by the batched engine (the second only when the first
+does not already show the run far shorter than LONG_SCAN_S)."""
 
 
-def _refuse_long_scan(source, samples: int, workers: int, flag: str) -> None:
+def _refuse_long_scan(source, samples: int, workers: int, flag: str, engine: bool = True) -> None:
     """Time a sample or a few here and refuse the scan when it would take longer than LONG_SCAN_S.
 
     Done for every scan, whatever its size: what one attitude costs has no bound known in advance (2,000 pointing
@@ -135,24 +138,39 @@ def _refuse_long_scan(source, samples: int, workers: int, flag: str) -> None:
     from ffsr_pin.processes import pool_size
 
     pool = pool_size(workers)
-    per_sample = seconds_per_sample(source, samples, enough=LONG_SCAN_S / 10.0 * pool / samples)
+    per_sample = seconds_per_sample(source, samples, enough=LONG_SCAN_S / 10.0 * pool / samples, engine=engine)
     refuse_long_run(
         per_sample * samples / pool, per_sample, workers, f"{flag} {samples}: this scan", "give fewer samples"
     )
 
 
-def seconds_per_sample(source, samples: int = 360, enough: float | None = None) -> float:
+def seconds_per_sample(source, samples: int = 360, enough: float | None = None, engine: bool = False) -> float:
     """The time [s] one attitude's classification takes on this machine, measured now on a few of them (the
     θ0 grid of ``samples`` for a planar system, an SO(3) grid for a spatial one) of ``source``, a configuration
-    or a problem built from one. ``enough`` [s]: when the first attitude takes less, it alone is the measure."""
+    or a problem built from one. ``enough`` [s]: when the first attitude takes less, it alone is the measure.
+    ``engine``: as the batched engine classifies them, in the chunks of :data:`ENGINE_PROBES` (the per-sample
+    follower is many times slower per attitude, and would call an engine scan of 20,000 samples long)."""
     import time
 
-    from ffsr_pin.analysis.classify import classify, scan_problem
+    from ffsr_pin.analysis.classify import classify, classify_chunk, scan_problem
     from ffsr_pin.analysis.scan import theta0_grid
     from ffsr_pin.model import attitude as att
     from ffsr_pin.model.so3 import so3_grid
 
     problem = scan_problem(source)
+    if engine:  # a chunk, then (unless that already shows the run short) a larger one: the engine's cost per
+        for size in ENGINE_PROBES:  # attitude falls with the chunk's size, and its first call builds its tables
+            probes = (
+                np.array([att.planar_quaternion(np.radians(t)) for t in theta0_grid(size)])
+                if problem.robot.planar
+                else so3_grid(size)
+            )
+            started = time.perf_counter()
+            classify_chunk(problem, probes)
+            per_sample = (time.perf_counter() - started) / size
+            if enough is not None and per_sample < enough:
+                break
+        return per_sample
     probes = (
         [att.planar_quaternion(np.radians(t)) for t in theta0_grid(samples)[:: max(1, samples // PROBES)][:PROBES]]
         if problem.robot.planar
@@ -200,7 +218,7 @@ def run_scan(args: argparse.Namespace) -> int:
     workers = args.workers if args.workers is not None else config.scan.workers
     problem = Problem.from_config(config)
     if not args.yes:
-        _refuse_long_scan(problem, samples, workers, flag)
+        _refuse_long_scan(problem, samples, workers, flag, engine=not args.per_sample)
     options = dict(engine=not args.per_sample, refine=args.refine, robustness=not args.no_robustness)
     result = scan_grid(config, samples, workers, progress=not args.no_progress, planar=problem.robot.planar, **options)
     if plot is not None:
