@@ -66,6 +66,8 @@ def printable_strings(value: object) -> object:
         return printable(value)
     if isinstance(value, dict):
         return {printable_strings(k): printable_strings(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return type(value)(printable_strings(v) for v in value)
+    if isinstance(value, list):
+        return [printable_strings(v) for v in value]
+    if isinstance(value, tuple):  # a named tuple's fields stay as they are
+        return tuple(printable_strings(v) for v in value) if type(value) is tuple else value
     return value
