@@ -536,3 +536,15 @@ def test_an_engine_scan_is_estimated_on_the_engine(example1, monkeypatch):
     assert chunks == [ENGINE_PROBES[0]] and not singles
     seconds_per_sample(example1, 360, enough=0.0, engine=True)
     assert chunks == [ENGINE_PROBES[0], *ENGINE_PROBES] and not singles
+
+
+def test_a_figure_titled_with_a_file_name_that_is_not_utf8_is_drawn(capsys, tmp_path):
+    from test_bad_input import config_file
+
+    from ffsr_pin.cli import main
+    from ffsr_pin.plots import plain
+
+    config = config_file(tmp_path, EXAMPLE1, name=os.fsdecode(b"bad\xff.yaml"))
+    assert main(["torques", str(config), "--plot", str(tmp_path / "t.png")]) == 0, capsys.readouterr().err
+    assert (tmp_path / "t.png").stat().st_size > 0
+    assert plain("two\nlines \x1b$x$") == "two\nlines \\x1b\\$x\\$"  # a title's own line breaks stay

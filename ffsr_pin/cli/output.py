@@ -24,7 +24,7 @@ from typing import BinaryIO
 
 from ffsr_pin.errors import InputValueError
 from ffsr_pin.files import NOT_FOUND, file_problem
-from ffsr_pin.quoting import printable, shortened
+from ffsr_pin.quoting import printable, shortened, without_surrogates
 
 
 def destination(path: str | Path | None, suffixes: tuple[str, ...], flag: str, force: bool) -> Path | None:
@@ -181,12 +181,22 @@ def write_text(path: Path, write: Callable[[io.TextIOBase], None], force: bool, 
 def write_figure(path: Path, figure, force: bool, flag: str = "--plot", dpi: int = 120) -> Path:
     """Render a Matplotlib figure in memory, in the format of ``path``'s suffix, then write it atomically."""
     buffer = io.BytesIO()
+    _no_surrogates(figure)
     try:
         figure.savefig(buffer, format=path.suffix.lstrip(".").lower() or "png", dpi=dpi)
     finally:
         _close(figure)
     write_bytes(path, buffer.getvalue(), force, flag)
     return path
+
+
+def _no_surrogates(figure) -> None:
+    """Every text of ``figure`` with the bytes of a file name that is not UTF-8 (``bad\\xff.yaml``) written as escapes:
+    matplotlib cannot draw a lone surrogate, and a title naming such a file made the figure fail."""
+    for text in figure.findobj(lambda artist: hasattr(artist, "get_text") and hasattr(artist, "set_text")):
+        content = text.get_text()
+        if isinstance(content, str) and any(0xD800 <= ord(ch) <= 0xDFFF for ch in content):
+            text.set_text(without_surrogates(content))
 
 
 def _close(figure) -> None:

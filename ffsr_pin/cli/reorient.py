@@ -215,7 +215,9 @@ def write_timeline(
         write_text(csv_path, result.write_csv, args.force, "--csv")
         payload["csv"] = str(csv_path)
     if plot_path is not None:
-        write_figure(plot_path, figure(result, Path(args.config).name), args.force, dpi=110)
+        from ffsr_pin.plots import plain
+
+        write_figure(plot_path, figure(result, plain(Path(args.config).name)), args.force, dpi=110)  # drawn as written
         payload["plot"] = str(plot_path)
 
 

@@ -18,8 +18,12 @@ ADMISSIBLE_CMAP = LinearSegmentedColormap.from_list("ffsr_admissible", ["#a6dcc9
 
 def plain(text: object) -> str:
     """User text (a joint, case, path or file name) for a figure, drawn as written: matplotlib reads text
-    between two ``$`` as mathtext, and ``$\\nosuchcmd$`` in a name made the figure fail when it was saved."""
-    return str(text).replace("$", r"\$")
+    between two ``$`` as mathtext, and ``$\\nosuchcmd$`` in a name made the figure fail when it was saved. Control
+    and bidi characters and the bytes of a file name that is not UTF-8 are written as escapes, as the tables do
+    (:func:`ffsr_pin.quoting.printable`, line by line: a lone surrogate made matplotlib's text fail)."""
+    from ffsr_pin.quoting import printable
+
+    return "\n".join(printable(line) for line in str(text).split("\n")).replace("$", r"\$")
 
 
 def legend_below(ax, columns: int = 4) -> None:

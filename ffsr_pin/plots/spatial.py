@@ -218,8 +218,8 @@ def workspace_figure(problem, workspace):
             f"Shells about the CM, any base attitude: {Path(problem.robot.source).name}\n"
             + (
                 "the path enters the PDW: meeting the locus depends on the start attitude"
-                if workspace.path_in_pdw
-                else "the path stays in the PIW: no start attitude meets the locus"
+                if workspace.path_in_pdw and "inside the margin" not in workspace.statement
+                else workspace.statement  # the PIW, or a redundant arm's shells inside the margin
             )
         ),
     )

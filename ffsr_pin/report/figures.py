@@ -173,4 +173,4 @@ def mission(study) -> Figure:
     """The mission's whole timeline: the mission command's figure, the join marked."""
     from ffsr_pin.plots.dynamics import mission_figure
 
-    return mission_figure(study.mission, study.config_path.name)
+    return mission_figure(study.mission, plain(study.config_path.name))
