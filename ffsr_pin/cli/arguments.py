@@ -9,6 +9,7 @@ not load numpy or Pinocchio (see :mod:`ffsr_pin.cli.commands`).
 from __future__ import annotations
 
 import argparse
+import os
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -37,7 +38,7 @@ def _argument_type(bounds: Bounds, parse: Callable[[str], Any]) -> Callable[[str
         except ValueError:
             value = text
         try:
-            return bounds.check(value)
+            return bounds.check(value, typed=text)
         except FfsrError as error:
             raise argparse.ArgumentTypeError(str(error)) from None
 
@@ -74,6 +75,9 @@ def output_file(text: str) -> Path:
     """An argparse ``type`` for an output file (``--plot``, ``--csv``, ``--html``, ``--db``): a non-empty name."""
     if not text.strip():
         raise argparse.ArgumentTypeError(f"must be a file name, got {quoted(text)}")
+    if text.endswith(("/", os.sep)) and Path(text).name not in ("", ".."):
+        # Path() would drop the separator, and a suffix would then name a file beside the folder
+        raise argparse.ArgumentTypeError(f"must be a file name, not a folder, got {quoted(text)}")
     return Path(text)
 
 

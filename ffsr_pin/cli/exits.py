@@ -78,6 +78,7 @@ def os_error(error: OSError) -> int:
         say(f"ffsr: error: {shortened(where)}: {reason.lower()}")
         return 2
     hint = _HINTS.get(error.errno)
+    hint = None if hint == reason.lower() else hint  # "Read-only file system" needs no "(read-only file system)"
     say(f"ffsr: error: cannot write {shortened(where)}: {reason}{f' ({hint})' if hint else ''}")
     return 1
 

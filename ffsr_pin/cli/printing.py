@@ -8,6 +8,8 @@ import math
 from collections.abc import Callable
 from typing import Any
 
+from ffsr_pin.quoting import printable_strings
+
 
 def jsonable(value: Any) -> Any:
     """``value`` with numpy's arrays and scalars as lists and numbers, and a non-finite number as null."""
@@ -34,5 +36,5 @@ def emit(args: argparse.Namespace, payload: dict, table: Callable[[dict], str]) 
     if getattr(args, "json", False):
         print(json.dumps(jsonable(payload), indent=2))
     else:
-        print(table(payload))
+        print(table(printable_strings(payload)))  # a name's NUL, ESC, newline or bidi override as its escape
     return 0
