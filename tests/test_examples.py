@@ -1,0 +1,163 @@
+"""``ffsr examples DIR`` and the wheel: the example configurations and robots run outside the checkout."""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+import sysconfig
+import zipfile
+from pathlib import Path
+
+import pytest
+import yaml
+
+from ffsr_pin import __version__
+from ffsr_pin.cli import main
+from ffsr_pin.model.robot import EXAMPLE_ROBOT_DATA_PREFIX
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _urdf_references(node) -> list[str]:
+    """Every ``urdf:`` value of a configuration (``robot:``, and ``base:`` / ``arm:`` of a mount)."""
+    if isinstance(node, dict):
+        return [v for k, v in node.items() if k == "urdf"] + [u for v in node.values() for u in _urdf_references(v)]
+    if isinstance(node, list):
+        return [u for v in node for u in _urdf_references(v)]
+    return []
+
+
+def test_version_is_printed_by_ffsr_version(capsys):
+    with pytest.raises(SystemExit) as stop:
+        main(["--version"])
+    assert stop.value.code == 0
+    assert capsys.readouterr().out.strip() == f"ffsr_pin {__version__}"
+    assert __version__.count(".") == 2 and all(part.isdigit() for part in __version__.split("."))
+
+
+def test_examples_writes_every_configuration_and_robot_with_paths_that_resolve_in_dir(tmp_path, capsys):
+    folder = tmp_path / "examples"
+    assert main(["examples", str(folder), "--json"]) == 0
+    payload = json.loads(capsys.readouterr().out)
+    shipped = sorted(p.name for p in (ROOT / "configs").glob("*.yaml"))
+    assert payload["configurations"] == shipped
+    assert payload["robots"] == sorted(f"robots/{p.name}" for p in (ROOT / "robots").glob("*.urdf"))
+    for name in shipped:  # the same text, but for the robots' folder
+        text = (folder / name).read_text()
+        assert text == (ROOT / "configs" / name).read_text().replace("urdf: ../robots/", "urdf: robots/")
+        assert "../" not in text
+        for urdf in _urdf_references(yaml.safe_load(text)):
+            if not urdf.startswith(EXAMPLE_ROBOT_DATA_PREFIX):
+                assert (folder / urdf).read_bytes() == (ROOT / "robots" / Path(urdf).name).read_bytes(), (name, urdf)
+    campaign = yaml.safe_load((folder / "campaign_example2.yaml").read_text())
+    assert (folder / campaign["configuration"]).is_file()  # the campaign's base configuration is its neighbour
+
+
+def test_examples_refuses_a_folder_that_is_not_empty_unless_force(tmp_path, capsys):
+    folder = tmp_path / "mine"
+    folder.mkdir()
+    (folder / "notes.txt").write_text("keep me")
+    assert main(["examples", str(folder)]) == 2
+    error = capsys.readouterr().err.strip()
+    assert error.count("\n") == 0 and "is not empty" in error and "--force" in error
+    assert sorted(p.name for p in folder.iterdir()) == ["notes.txt"]  # nothing written
+
+    (folder / "example1.yaml").write_text("old")
+    assert main(["examples", str(folder), "--force"]) == 0
+    assert (folder / "notes.txt").read_text() == "keep me"  # other files are left alone
+    assert "urdf: robots/planar_2dof.urdf" in (folder / "example1.yaml").read_text()
+    assert not list(folder.glob(".*.tmp")) and not list((folder / "robots").glob(".*.tmp"))
+
+
+@pytest.mark.parametrize(
+    "make, message",
+    [
+        (lambda d: d.write_text("a file"), "is a file"),
+        (lambda d: None, "does not exist"),
+    ],
+    ids=["file", "missing-parent"],
+)
+def test_examples_refuses_a_file_or_a_missing_parent_on_one_line(tmp_path, capsys, make, message):
+    target = tmp_path / "target"
+    make(target)
+    folder = target if target.exists() else tmp_path / "no" / "such"
+    assert main(["examples", str(folder)]) == 2
+    error = capsys.readouterr().err
+    assert error.startswith("ffsr: error: DIR ") and message in error and error.count("\n") == 1
+
+
+def _wheel(tmp_path: Path) -> Path:
+    """Build the wheel from a copy of the package's sources (the checkout gets no build/ or egg-info)."""
+    source = tmp_path / "source"
+    source.mkdir()
+    for name in ("pyproject.toml", "README.md", "LICENSE"):
+        shutil.copy2(ROOT / name, source / name)
+    for name in ("ffsr_pin", "configs", "robots"):
+        shutil.copytree(ROOT / name, source / name, symlinks=True, ignore=shutil.ignore_patterns("__pycache__"))
+    subprocess.run(
+        [sys.executable, "-m", "pip", "wheel", "-q", "--no-deps", "--no-build-isolation", "-w", str(tmp_path), "."],
+        cwd=source,
+        check=True,
+        timeout=300,
+    )
+    (wheel,) = tmp_path.glob("ffsr_pin-*.whl")
+    return wheel
+
+
+def test_the_wheel_installed_in_a_fresh_venv_runs_the_examples_from_any_folder(tmp_path):
+    """The wheel carries the examples; a fresh venv (the project's dependencies reached through a .pth, nothing
+    downloaded, the wheel installed with --no-deps) writes them with ``ffsr examples`` and plans Example 1 from
+    a folder outside the checkout, with the same JSON as the checkout's configuration."""
+    wheel = _wheel(tmp_path)
+    names = zipfile.ZipFile(wheel).namelist()
+    assert "ffsr_pin/examples/configs/example1.yaml" in names and "ffsr_pin/examples/robots/planar_2dof.urdf" in names
+    assert f"ffsr_pin-{__version__}.dist-info/licenses/LICENSE" in names
+
+    venv = tmp_path / "venv"
+    subprocess.run([sys.executable, "-m", "venv", "--without-pip", str(venv)], check=True, timeout=120)
+    python = venv / "bin" / "python"
+    site = subprocess.run(
+        [python, "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"],
+        check=True,
+        capture_output=True,
+        text=True,
+    ).stdout.strip()
+    ours = dict.fromkeys([sysconfig.get_paths()["purelib"], sysconfig.get_paths()["platlib"]])
+    Path(site, "ffsr_dependencies.pth").write_text("".join(f"import site; site.addsitedir({d!r})\n" for d in ours))
+    subprocess.run(
+        [python, "-m", "pip", "install", "-q", "--no-deps", "--no-index", str(wheel)], check=True, timeout=300
+    )
+
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "VIRTUAL_ENV")}
+    located = subprocess.run(
+        [python, "-c", "import ffsr_pin; print(ffsr_pin.__file__)"],
+        cwd=elsewhere,
+        env=env,
+        check=True,
+        capture_output=True,
+        text=True,
+    ).stdout.strip()
+    assert Path(located).is_relative_to(venv), located  # the wheel's package, not the checkout's
+
+    ffsr = venv / "bin" / "ffsr"
+    version = subprocess.run([ffsr, "--version"], cwd=elsewhere, env=env, capture_output=True, text=True)
+    assert version.stdout.strip() == f"ffsr_pin {__version__}"
+    written = subprocess.run([ffsr, "examples", "mine"], cwd=elsewhere, env=env, capture_output=True, text=True)
+    assert written.returncode == 0, written.stderr
+    planned = subprocess.run(
+        [ffsr, "plan", str(elsewhere / "mine" / "example1.yaml"), "--json"],
+        cwd=tmp_path,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+    assert planned.returncode == 0, planned.stderr
+    plan = json.loads(planned.stdout)
+    (band,) = plan["inadmissible_deg"]
+    assert band == pytest.approx([80.45, 270.96], abs=0.01)  # the README's band (Fig. 4b)
