@@ -332,7 +332,8 @@ def rate_derivative(
     y = np.concatenate([joint_angles, quaternion])
 
     def rate(step: float) -> np.ndarray:  # q̇ at t + step along the tangent of the motion
-        return rates_in_time(follower, t + step, *np.split(y + step * ydot, [n]), span, orientation)[0]
+        stepped_q, stepped_quaternion = np.split(y + step * ydot, [n])
+        return rates_in_time(follower, t + step, stepped_q, stepped_quaternion, span, orientation)[0]
 
     delta = 1e-3 * follower.path.duration
     start, end = time_span_times(follower.path, t)

@@ -24,7 +24,7 @@ CURVE_SAMPLES = 2000
 
 @dataclass
 class Workspace:
-    """PDW and PIW of a planar robot as intervals [r_min, r_max] [m] of end-effector radius from the CM.
+    """PDW and PIW of a planar robot as intervals `[r_min, r_max]` [m] of end-effector radius from the CM.
 
     ``reach`` is [min, max] radius over all configurations; ``path_radius`` the [min, max] radius along the
     configured path, and ``path_in_pdw`` whether the path has points in the PDW (it may then meet a DS).
@@ -133,7 +133,7 @@ def planar_workspace(problem) -> Workspace:
 
 
 def complement(total: list[float], pdw: list[list[float]]) -> list[list[float]]:
-    """The PIW: the reach [ρ_min, ρ_max] [m] minus the (sorted, disjoint) PDW intervals."""
+    """The PIW: the reach `[ρ_min, ρ_max]` [m] minus the (sorted, disjoint) PDW intervals."""
     piw, lower = [], total[0]
     for a, b in pdw:
         if a > lower + 1e-9:
@@ -152,5 +152,5 @@ def path_radius_range(path) -> list[float]:
 
 
 def overlaps(intervals: list[list[float]], span: list[float]) -> bool:
-    """Whether any interval [a, b] [m] meets ``span`` [lo, hi]: a path with radii there may meet a DS."""
+    """Whether any interval `[a, b]` [m] meets ``span`` [lo, hi]: a path with radii there may meet a DS."""
     return any(a <= span[1] and b >= span[0] for a, b in intervals)

@@ -3,7 +3,7 @@
 With h_CM = 0 and the CM fixed at the inertial origin the end-effector lies at r_E = R0 p(q), p(q) its position
 relative to the CM in the base frame (:meth:`MomentumModel.end_effector_position`). Its distance from the CM,
 ρ = |p(q)| [m], does not depend on the base attitude R0, which may be any: the reach, the PDW and the PIW are
-shells ρ_min ≤ |r_E| ≤ ρ_max, given as intervals [ρ_min, ρ_max] [m].
+shells ρ_min ≤ |r_E| ≤ ρ_max, given as intervals `[ρ_min, ρ_max]` [m].
 
 - The PDW is the set of radii |p(q)| over the DS locus {q : S(q) = 0} of the configured measure (the follower's
   :meth:`PathFollower.measure`): there a path may meet a DS, depending on the attitude it started from.
@@ -46,7 +46,7 @@ PATH_SAMPLES = 401
 
 @dataclass
 class SpatialWorkspace:
-    """Reach, PDW and PIW of a spatial robot as intervals [r_min, r_max] [m] of end-effector radius from the CM.
+    """Reach, PDW and PIW of a spatial robot as intervals `[r_min, r_max]` [m] of end-effector radius from the CM.
 
     ``level``: the value of the measure on the locus (0 for a DS, |S0| for a redundant arm's margin).
     ``locus_points``: the locus configurations found. ``resolution``: the grid, and ``radius_m`` [m], the largest

@@ -25,7 +25,7 @@ from ffsr_pin.errors import FfsrError, InputValueError
 from ffsr_pin.quoting import shortened
 
 if TYPE_CHECKING:
-    from importlib.resources.abc import Traversable
+    from importlib.abc import Traversable
 
 ROBOTS = "robots"
 """The sub-folder of DIR that holds the URDFs."""

@@ -540,7 +540,7 @@ class PathFollower:
         def reached(_lam: float, y: np.ndarray) -> float:
             return y[0] - p_target[0]
 
-        reached.terminal, reached.direction = True, direction
+        reached.terminal, reached.direction = True, direction  # type: ignore[attr-defined]  # solve_ivp reads these
 
         measure_object = self.measure_object
 
@@ -548,7 +548,7 @@ class PathFollower:
             r = measure_object.singular_event(self._terms(y[1 : 1 + n]), self.damping)
             return r / r0 if S.shape[0] == S.shape[1] or self.damping > 0.0 else r / r0 - WIDE_SINGULAR_RATIO
 
-        singular.terminal, singular.direction = True, -1
+        singular.terminal, singular.direction = True, -1  # type: ignore[attr-defined]  # solve_ivp reads these
 
         events = [reached, singular]
         labels: list[str | int] = ["reached", "singularity"]
@@ -559,7 +559,7 @@ class PathFollower:
                 # Smooth (no |·|): a step that carries the measure across zero still shows the crossing.
                 return start_sign * self.measure(y[1 : 1 + n]) - abs(self.margin)
 
-            margin_met.terminal, margin_met.direction = True, -1
+            margin_met.terminal, margin_met.direction = True, -1  # type: ignore[attr-defined]  # solve_ivp reads these
             events.append(margin_met)
             labels.append("margin")
         if stop_at_pointing:
@@ -596,7 +596,7 @@ class PathFollower:
             quaternion = y[1 + n :]
             return float(constraint.margin_deg(att.rotation_matrix(quaternion / np.sqrt(quaternion @ quaternion))))
 
-        pointing_left.terminal, pointing_left.direction = True, -1
+        pointing_left.terminal, pointing_left.direction = True, -1  # type: ignore[attr-defined]  # solve_ivp reads these
         return pointing_left
 
     def _integrate_span(

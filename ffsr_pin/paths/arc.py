@@ -24,7 +24,7 @@ COLLINEAR = 1e-9
 
 
 class Arc(Path):
-    """The arc of the circle through ``points`` = [start, via, end] [m], from start through via to end."""
+    """The arc of the circle through ``points`` = `[start, via, end]` [m], from start through via to end."""
 
     kind = "arc"
 

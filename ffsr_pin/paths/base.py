@@ -17,6 +17,7 @@ are then
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
+from collections.abc import Callable
 from functools import cached_property
 
 import numpy as np
@@ -61,7 +62,8 @@ class Path(ABC):
     @classmethod
     def from_points(cls, points: object, duration: float = 10.0, where: str = "path.points") -> Path:
         """The path through the defining ``points`` (the YAML ``path.points``); ``where`` names them in errors."""
-        return cls(points, duration, where=where)
+        build: Callable[..., Path] = cls  # each path type's __init__ takes (points, duration, where)
+        return build(points, duration, where=where)
 
     @property
     def waypoint_fractions(self) -> np.ndarray:

@@ -27,6 +27,7 @@ the per-sample follower takes: the two are the same curve (tested against scipy'
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
+from collections.abc import Callable
 
 import numpy as np
 
@@ -118,7 +119,8 @@ class BatchedPaths(ABC):
     :class:`SharedPath`, with ``rows`` picking each value's path)."""
 
     kind = "path"
-    single_type: type[Path] = Path
+    single_type: Callable[..., Path] = Path
+    """The one-path class of this type, called with (points, duration)."""
 
     def __init__(self, points: np.ndarray, duration: float) -> None:
         points = np.asarray(points, dtype=float)
@@ -168,6 +170,10 @@ class BatchedPaths(ABC):
     @abstractmethod
     def position(self, sigma: np.ndarray, rows: np.ndarray) -> np.ndarray:
         """p(σ) [m] (M, d) of path ``rows`` (M,) at fractions σ (M,)."""
+
+    @abstractmethod
+    def tangent(self, sigma: np.ndarray, rows: np.ndarray) -> np.ndarray:
+        """p′(σ) [m] (M, d) of path ``rows`` at fractions σ (the arc lengths integrate its norm)."""
 
     @abstractmethod
     def second_derivative(self, sigma: np.ndarray, rows: np.ndarray) -> np.ndarray:

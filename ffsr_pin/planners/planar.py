@@ -308,7 +308,7 @@ class PlanarPlan:
 
     @property
     def tangent_configurations(self) -> list[list[float]]:
-        """[θ0, q1, q2] [rad] of every tangency on the path segment (θ0 in [0, 2π), q in (−π, π])."""
+        """`[θ0, q1, q2]` [rad] of every tangency on the path segment (θ0 in [0, 2π), q in (−π, π])."""
         return [
             [float(np.mod(c.theta0, 2 * np.pi))] + [float(x) for x in wrap_angles(c.joint_angles)]
             for c in self.candidates

@@ -238,7 +238,7 @@ PIW_INSET = 0.1
 
 
 def piw_shells(problem) -> list[list[float]]:
-    """The PIW shells [[r_min, r_max], …] [m] about the system CM (planar: annuli), or [] where they do not apply."""
+    """The PIW shells `[[r_min, r_max], …]` [m] about the system CM (planar: annuli), or [] where they do not apply."""
     from ffsr_pin.errors import FfsrError
 
     try:

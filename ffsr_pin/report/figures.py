@@ -59,14 +59,14 @@ def verdict(study) -> Figure:
         ax.set_ylabel(measure_axis_label(scan.measure, "min |S| on the path"))
         legend_below(ax, columns=3)
         return figure
-    from ffsr_pin.plots.spatial import scan_figure
+    from ffsr_pin.plots.spatial import scan_figure as spatial_scan_figure
 
     boundary = [
         s["initial_quaternion"]
         for s in plan_json.get("solutions", [])
         if s.get("initial_quaternion") is not None and s.get("on_branch")
     ]
-    figure = scan_figure(
+    figure = spatial_scan_figure(
         scan, None, title="initial attitudes on SO(3)", boundary=np.array(boundary) if boundary else None
     )
     from ffsr_pin.model.so3 import rotation_vectors

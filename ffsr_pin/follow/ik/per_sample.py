@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import ast
 from dataclasses import dataclass
+from typing import cast
 
 import numpy as np
 
@@ -323,7 +324,7 @@ def _evaluate(node: ast.AST, scope: dict):
             np.logical_not(operand) if isinstance(node.op, ast.Not) else _OPERATORS[type(node.op)](np.float64(operand))
         )
     if isinstance(node, ast.Call):
-        return np.float64(_ALLOWED_FUNCTIONS[node.func.id](np.float64(_evaluate(node.args[0], scope))))
+        return np.float64(_ALLOWED_FUNCTIONS[cast(ast.Name, node.func).id](np.float64(_evaluate(node.args[0], scope))))
     if isinstance(node, ast.BoolOp):
         values = [np.asarray(_evaluate(value, scope), dtype=bool) for value in node.values]
         return np.logical_and.reduce(values) if isinstance(node.op, ast.And) else np.logical_or.reduce(values)
