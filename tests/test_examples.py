@@ -30,6 +30,15 @@ def _urdf_references(node) -> list[str]:
     return []
 
 
+def _timeless(payload):
+    """A JSON payload without its ``seconds`` (wall-clock times differ from run to run)."""
+    if isinstance(payload, dict):
+        return {k: _timeless(v) for k, v in payload.items() if k != "seconds"}
+    if isinstance(payload, list):
+        return [_timeless(v) for v in payload]
+    return payload
+
+
 def test_version_is_printed_by_ffsr_version(capsys):
     with pytest.raises(SystemExit) as stop:
         main(["--version"])
@@ -107,7 +116,7 @@ def _wheel(tmp_path: Path) -> Path:
     return wheel
 
 
-def test_the_wheel_installed_in_a_fresh_venv_runs_the_examples_from_any_folder(tmp_path):
+def test_the_wheel_installed_in_a_fresh_venv_runs_the_examples_from_any_folder(tmp_path, plan_json):
     """The wheel carries the examples; a fresh venv (the project's dependencies reached through a .pth, nothing
     downloaded, the wheel installed with --no-deps) writes them with ``ffsr examples`` and plans Example 1 from
     a folder outside the checkout, with the same JSON as the checkout's configuration."""
@@ -159,5 +168,6 @@ def test_the_wheel_installed_in_a_fresh_venv_runs_the_examples_from_any_folder(t
     )
     assert planned.returncode == 0, planned.stderr
     plan = json.loads(planned.stdout)
+    assert _timeless(plan) == _timeless(plan_json("example1"))  # the checkout's plan, to the last digit
     (band,) = plan["inadmissible_deg"]
     assert band == pytest.approx([80.45, 270.96], abs=0.01)  # the README's band (Fig. 4b)

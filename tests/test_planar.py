@@ -6,7 +6,6 @@ Paper numbers appear here only. Where the exact computation and the paper's prin
 from __future__ import annotations
 
 import io
-import json
 from contextlib import redirect_stdout
 
 import numpy as np
@@ -211,14 +210,10 @@ def test_example1_plan_agrees_with_720_sample_scan(plan1, scan1):
     assert_plan_agrees_with_scan(plan1, scan1)
 
 
-def test_plan_cli_json(root):
+def test_plan_cli_json(root, plan_json):
     from ffsr_pin.cli import main
 
-    out = io.StringIO()
-    with redirect_stdout(out):
-        status = main(["plan", str(root / "configs" / "example1.yaml"), "--json"])
-    assert status == 0
-    payload = json.loads(out.getvalue())
+    payload = plan_json("example1")  # ffsr plan configs/example1.yaml --json, run once a session
     assert len(payload["inadmissible_deg"]) == 1
     low, high = payload["inadmissible_deg"][0]
     assert abs(low - EXACT_EDGES[0]) < 0.3 and abs(high - EXACT_EDGES[1]) < 0.3

@@ -161,13 +161,13 @@ def example1_run(tmp_path_factory, root):
     ), csv_path
 
 
-def test_example1_from_150_ends_at_an_admissible_start(example1_run, root):
+def test_example1_from_150_ends_at_an_admissible_start(example1_run, root, plan_json):
     # θ0 = 150° at A meets the DS at C; the default target is the plan's recommended start
     study = ffsr_pin.load(root / "configs/example1.yaml")
     assert study.follow(theta0_deg=150.0).reached is False
     out = example1_run[0]
     assert out["from"]["theta0_deg"] == pytest.approx(150.0)
-    recommended = study.plan().extras["recommended"]
+    recommended = plan_json("example1")["recommended"]  # ffsr plan's, the session's one run
     assert out["target"]["theta0_deg"] == pytest.approx(recommended["theta0_deg"])
     assert out["target"]["tolerance_deg"] == pytest.approx(min(1.0, recommended["robustness_deg"] / 10.0))
     assert out["attitude_error_deg"] <= out["target"]["tolerance_deg"]
@@ -293,17 +293,17 @@ def example2_run(tmp_path_factory, root):
     ), csv_path
 
 
-def test_example2_from_the_singular_attitude_ends_at_an_admissible_start(example2_run, root):
+def test_example2_from_the_singular_attitude_ends_at_an_admissible_start(example2_run, root, plan_json):
     study = ffsr_pin.load(root / "configs/example2.yaml")
     start = np.array([float(x) for x in EPS0])
     assert study.follow(quaternion=start).reached is False  # meets the DS at C (paper Fig. 9)
     out = example2_run[0]
-    recommended = study.plan().recommended
+    recommended = np.array(plan_json("example2")["recommended"]["initial_quaternion"])  # ffsr plan's
     target = np.array(out["target"]["quaternion"])
     assert (
         min(
-            np.max(np.abs(target - recommended.initial_quaternion)),
-            np.max(np.abs(target + recommended.initial_quaternion)),
+            np.max(np.abs(target - recommended)),
+            np.max(np.abs(target + recommended)),
         )
         < 1e-9
     )

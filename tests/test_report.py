@@ -52,13 +52,8 @@ def pages(tmp_path_factory) -> dict[str, Path]:
 
 
 @pytest.fixture(scope="module")
-def plans() -> dict[str, dict]:
-    out = {}
-    for name, config in CONFIGS.items():
-        done = _cli("plan", str(config), "--json")
-        assert done.returncode == 0, done.stderr
-        out[name] = json.loads(done.stdout)
-    return out
+def plans(plan_json) -> dict[str, dict]:
+    return {name: plan_json(name) for name in CONFIGS}  # ffsr plan CONFIG --json, run once a session
 
 
 class _Tables(HTMLParser):

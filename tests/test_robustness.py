@@ -131,14 +131,8 @@ def test_scan_cli_refines_the_planar_band_and_reports_robustness(root):
     assert payload["robustness_deg"] > 60.0 and payload["robustness_directions"] == 2
 
 
-def test_planar_plan_recommends_the_middle_of_the_widest_interval(root):
-    out = subprocess.run(
-        [sys.executable, "-m", "ffsr_pin", "plan", str(root / "configs" / "example1.yaml"), "--json"],
-        capture_output=True,
-        text=True,
-        check=True,
-    )
-    payload = json.loads(out.stdout)
+def test_planar_plan_recommends_the_middle_of_the_widest_interval(plan_json):
+    payload = plan_json("example1")  # ffsr plan configs/example1.yaml --json
     ((lo, hi),) = payload["admissible_deg"]
     half = ((hi - lo) % 360.0) / 2.0
     recommended = payload["recommended"]
