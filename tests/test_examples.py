@@ -171,3 +171,11 @@ def test_the_wheel_installed_in_a_fresh_venv_runs_the_examples_from_any_folder(t
     assert _timeless(plan) == _timeless(plan_json("example1"))  # the checkout's plan, to the last digit
     (band,) = plan["inadmissible_deg"]
     assert band == pytest.approx([80.45, 270.96], abs=0.01)  # the README's band (Fig. 4b)
+
+
+def test_examples_refuses_an_empty_name_on_one_line(capsys):
+    with pytest.raises(SystemExit) as stop:  # argparse's usage error, status 2
+        main(["examples", " "])
+    assert stop.value.code == 2
+    error = capsys.readouterr().err
+    assert error.startswith("ffsr: error: DIR must be a folder name") and error.count("\n") == 1

@@ -19,10 +19,10 @@ from importlib.resources import files
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from ffsr_pin.cli import add_json_flag, emit, output_file
+from ffsr_pin.cli import add_json_flag, emit
 from ffsr_pin.cli.output import write_bytes
 from ffsr_pin.errors import FfsrError, InputValueError
-from ffsr_pin.quoting import shortened
+from ffsr_pin.quoting import quoted, shortened
 
 if TYPE_CHECKING:
     from importlib.abc import Traversable
@@ -37,10 +37,17 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser(
         "examples", help="write the example configurations and robots into a folder, to run them from anywhere"
     )
-    parser.add_argument("folder", metavar="DIR", type=output_file, help="a new or empty folder")
+    parser.add_argument("folder", metavar="DIR", type=_folder, help="a new or empty folder")
     parser.add_argument("--force", action="store_true", help="write into a folder that is not empty")
     add_json_flag(parser)
     parser.set_defaults(func=run_examples)
+
+
+def _folder(text: str) -> Path:
+    """An argparse ``type`` for DIR: a non-empty name."""
+    if not text.strip():
+        raise argparse.ArgumentTypeError(f"must be a folder name, got {quoted(text)}")
+    return Path(text)
 
 
 def example_files() -> tuple[list[Traversable], list[Traversable]]:
