@@ -184,15 +184,16 @@ def test_paper_attitudes_are_classified(scan2):
     assert reaching.min_abs_measure == pytest.approx(4.975, abs=2e-3)
 
 
-def test_batched_and_per_sample_classify_512_of_the_4096_samples_alike(example2, scan2):
-    """≥ 99.5 % of a random 512 of the 4096 Example-2 samples agree; a disagreement lies within 1 % of S0.
+def test_batched_and_per_sample_classify_256_of_the_4096_samples_alike(example2, scan2):
+    """≥ 99.5 % of a random 256 of the 4096 Example-2 samples agree (at most one disagreement); a disagreement lies
+    within 1 % of S0. (512 samples: ``scripts/check_agreement.py configs/example2.yaml --samples 512``.)
 
-    The reference for the 512 is the per-sample follower with the scan's tolerances (DOP853, rtol 1e-6, 12
-    substeps): the accurate tolerances take ~0.1–0.2 s per sample, too long for 512 in a test; a random 48 of
+    The reference for the 256 is the per-sample follower with the scan's tolerances (DOP853, rtol 1e-6, 12
+    substeps): the accurate tolerances take ~0.1–0.2 s per sample, too long for 256 in a test; a random 48 of
     them are also followed with the accurate tolerances.
     """
     quats = so3_grid(4096)
-    chosen = np.random.default_rng(0).choice(4096, 512, replace=False)
+    chosen = np.random.default_rng(0).choice(4096, 256, replace=False)
     batched = classify_chunk(scan2, quats[chosen])
     S0 = abs(scan2.follower.margin)
 
@@ -209,9 +210,9 @@ def test_batched_and_per_sample_classify_512_of_the_4096_samples_alike(example2,
         return disagree
 
     per_sample = [classify(scan2, q) for q in quats[chosen]]
-    assert compare(per_sample, batched) <= 0.005 * 512
-    assert sum(s.admissible for s in batched) > 300  # both classes are represented
-    few = np.random.default_rng(1).choice(512, 48, replace=False)
+    assert compare(per_sample, batched) <= 0.005 * 256
+    assert sum(s.admissible for s in batched) > 150  # both classes are represented (300 of 512 before)
+    few = np.random.default_rng(1).choice(256, 48, replace=False)
     accurate = [classify(example2, quats[chosen][k]) for k in few]
     assert compare(accurate, [batched[k] for k in few]) == 0
     both = [(batched[k], b) for k, b in zip(few, accurate) if b.reached and batched[k].reached]
