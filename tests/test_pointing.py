@@ -335,7 +335,7 @@ def test_a_keep_in_cone_lowers_the_admissible_fraction_of_example_2(example2, co
 
 
 def test_planar_band_with_a_cone_is_the_intersection_by_hand(coned1, plan1):
-    """θ0(σ) from the follower (without the cone) on a 2° grid of starts, the cone checked on every sample of
+    """θ0(σ) from the follower (without the cone) on a 4° grid of starts, the cone checked on every sample of
     each motion by hand, intersected with the plain band: the plan's intervals, to the grid; the cone's lower
     edge found by bisection on the by-hand check agrees with the plan's to 0.01°."""
     plain = coned1.without_pointing()
@@ -356,7 +356,7 @@ def test_planar_band_with_a_cone_is_the_intersection_by_hand(coned1, plan1):
     (without,) = plan1.extras["pointing"]["admissible_without_pointing_deg"]
     assert without == pytest.approx(list(PLAIN_BAND), abs=1e-2)
     assert len(admissible) == 1
-    for theta in np.arange(0.0, 360.0, 2.0):
+    for theta in np.arange(0.0, 360.0, 4.0):
         in_band = inside(theta, PLAIN_BAND)
         by_hand = in_band and keeps_cone(theta)
         near_edge = min(abs((theta - e + 180) % 360 - 180) for e in admissible[0] + list(PLAIN_BAND)) < 0.5

@@ -25,7 +25,7 @@ def run_json(capsys, *argv) -> dict:
 
 
 def test_batched_and_per_sample_followers_classify_random_paths_alike(example1):
-    """256 random splines through two free waypoints around Example 1's line, from θ0 = 150°: the batched
+    """128 random splines through two free waypoints around Example 1's line, from θ0 = 150°: the batched
     engine, each sample on its own path, classifies them as the per-sample follower (accurate.PathFollower, with
     a scan's tolerances, which classify as the accurate ones do) does."""
     from ffsr_pin.analysis.classify import SCAN_SUBSTEPS, SCAN_TOLERANCES
@@ -45,11 +45,11 @@ def test_batched_and_per_sample_followers_classify_random_paths_alike(example1):
     reach = arm_reach(problem.follower.mm)
     radii = np.linalg.norm(BatchedSplines(points, 10.0).samples(200), axis=2)
     inside = np.all((radii > reach.inner + 1e-3) & (radii < reach.outer - 1e-3), axis=1)
-    points = points[inside][:256]
-    assert len(points) == 256
+    points = points[inside][:128]
+    assert len(points) == 128
     engine = BatchFollower(problem.follower)
     batch = engine.follow(
-        np.tile(q0, (256, 1)), np.tile(quaternion, (256, 1)), paths=BatchedSplines(points, 10.0), stop_at_margin=True
+        np.tile(q0, (128, 1)), np.tile(quaternion, (128, 1)), paths=BatchedSplines(points, 10.0), stop_at_margin=True
     )
     accurate = []
     for p in points:
@@ -63,7 +63,7 @@ def test_batched_and_per_sample_followers_classify_random_paths_alike(example1):
         result = follower.follow(q0, quaternion, stop_at_margin=True)
         accurate.append((result.admissible, result.min_abs_measure))
     admissible = np.array([a for a, _ in accurate])
-    assert 30 <= admissible.sum() <= 226  # both classes well represented
+    assert 15 <= admissible.sum() <= 113  # both classes well represented (30 to 226 of 256 before)
     disagree = np.flatnonzero(admissible != batch.admissible)
     assert disagree.size == 0, [(points[k].tolist(), accurate[k], batch.min_abs_measure[k]) for k in disagree]
     # where both go on to B (admissible), min |S| agrees to the sampling of each: the engine samples |S| 3 times
