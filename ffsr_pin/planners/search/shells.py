@@ -21,7 +21,7 @@ PIW_INSET = 0.1
 
 
 def piw_shells(problem: Problem) -> list[list[float]]:
-    """The PIW shells [[r_min, r_max], …] [m] about the system CM (planar: annuli), or [] where they do not apply."""
+    """The PIW shells `[[r_min, r_max], …]` [m] about the system CM (planar: annuli), or [] where they do not apply."""
     try:
         if problem.robot.planar:
             from ffsr_pin.analysis.workspace import planar_workspace
