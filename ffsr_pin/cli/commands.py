@@ -33,6 +33,7 @@ COMMANDS: dict[str, Command] = {
         "campaign",
         "many scans (paths × margins × momenta × robots) on Dask, results and each case's robustness radius in SQLite",
     ),
+    "examples": Command("examples", "write the example configurations and robots into a folder"),
     "info": Command("core", "model summary: bodies, masses, joints, end-effector, planar?"),
     "follow": Command("core", "integrate eqs (8)-(9) along the path and report any DS"),
     "mission": Command(
@@ -86,6 +87,7 @@ class _LazyCommands(argparse._SubParsersAction):
         if name not in self._placeholders:
             raise ValueError(f"ffsr {name} is not in ffsr_pin.cli.commands.COMMANDS, or is registered twice")
         kwargs.setdefault("prog", f"{self._prog_prefix} {name}")
+        kwargs.pop("help", None)  # the --help line is the table's (COMMANDS)
         parser = self._parser_class(**kwargs)
         self._name_parser_map[name] = parser  # same key: the order of the choices stays the table's
         self._placeholders.discard(name)

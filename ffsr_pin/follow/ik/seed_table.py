@@ -21,13 +21,16 @@ Deterministic: the grids, and so each attitude's seeds, depend on the problem on
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from ffsr_pin.follow.engine.rates import BatchModel
 from ffsr_pin.follow.ik.descent import Descent, descend
 from ffsr_pin.model.reach import halton_joint_angles
+
+if TYPE_CHECKING:
+    from scipy.spatial import cKDTree
 
 LEVELS = {2: (16, 256), 3: (32, 512)}
 """Grid points of each level of the table, per task dimension (2: the circle, 3: the sphere)."""
@@ -118,6 +121,8 @@ def _tabulate(
     if todo.size:
         starts = np.broadcast_to(exhaustive_seeds, (todo.size,) + exhaustive_seeds.shape)
         record(todo, descend(bm, points[todo], starts, dims, bound))
+    from scipy.spatial import cKDTree  # here: a command that builds no table (info) skips scipy
+
     return SeedTable(points, roots, jacobians, complete, cKDTree(points))
 
 
