@@ -14,6 +14,9 @@ follower's ``robot``, ``mm``, ``h_cm``, ``timed``, ``pointing`` and its rates.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from typing import Any
+
 import numpy as np
 
 from ffsr_pin.follow.results import FollowResult
@@ -26,6 +29,15 @@ from ffsr_pin.paths.orientation import OrientationProfile
 
 class FollowDiagnostics:
     """The checks of the module docstring, as methods of the follower."""
+
+    # Set or defined by the class this is a part of (PathFollower); declared here for the type checker.
+    pointing: Any
+    robot: Any
+    mm: Any
+    timed: Any
+    h_cm: Any
+    ee_rotation_inertial: Callable[..., Any]
+    scaled_rates: Callable[..., Any]
 
     def pointing_margins(self, quaternions: np.ndarray) -> np.ndarray:
         """Margins [deg] (..., C) of the pointing constraints at attitudes [e1, e2, e3, n] (..., 4), normalised first."""

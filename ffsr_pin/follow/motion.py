@@ -16,6 +16,9 @@ where p′ may jump (a polyline's corners).
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from typing import Any
+
 import numpy as np
 
 from ffsr_pin.errors import UnreachableError
@@ -27,6 +30,13 @@ from ffsr_pin.paths.orientation import OrientationProfile
 
 class PathMotion:
     """p ↔ σ, σ̇, and (ṙ_E, ω_E) per unit p inside a span; the spans of a follow; states on the path."""
+
+    # Set or defined by the class this is a part of (PathFollower); declared here for the type checker.
+    path: Any
+    timed: Any
+    mm: Any
+    robot: Any
+    ee_inertial: Callable[..., Any]
 
     def parameter(self, fraction: float) -> float:
         """p at a path fraction: σ itself, or the time t(σ) [s] of the time law when timed."""

@@ -21,7 +21,7 @@ def load_cma() -> ModuleType:
         import cma
 
         return cma
-    sys.modules["matplotlib"] = None  # type: ignore[assignment]
+    sys.modules["matplotlib"] = None
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # cma.s says that its plots are not available

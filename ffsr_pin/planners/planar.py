@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, cast
 
 import numpy as np
 from scipy.optimize import brentq
@@ -47,6 +47,7 @@ from ffsr_pin.planners.reach_edges import start_reach_edges
 from ffsr_pin.planners.recommend import PlanarBand, PlanarRecommendation
 
 if TYPE_CHECKING:
+    from ffsr_pin.paths import Line
     from ffsr_pin.problem import Problem
 
 LOOP_SAMPLES = 600
@@ -221,7 +222,8 @@ class TangencySolver:
     def fraction(self, theta0: float, q1: float, q2: float) -> float:
         p = self.ee_base(q1, q2)
         c, s = np.cos(theta0), np.sin(theta0)
-        return self.problem.path.fraction_of(np.array([c * p[0] - s * p[1], s * p[0] + c * p[1]]))
+        line = cast("Line", self.problem.path)  # section IV: the path is a line (checked when the plan is built)
+        return line.fraction_of(np.array([c * p[0] - s * p[1], s * p[0] + c * p[1]]))
 
     def tangency(self, theta0: float, q1: float, q2: float) -> float:
         """dS/dσ = ∇S · q̇ (eq 22 without divisions: λ1 = λ2 ⇔ ∂S/∂q1 q̇1 + ∂S/∂q2 q̇2 = 0)."""

@@ -14,6 +14,9 @@ vertex of the parabola through three samples (``interpolate_minimum``).
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from typing import Any
+
 import numpy as np
 
 from ffsr_pin.follow.engine.state import EVENTS, FollowState, Step
@@ -26,6 +29,19 @@ LOCATE_TOLERANCE = 1e-13
 
 class StepAcceptance:
     """The acceptance of steps, as methods of the batched follower."""
+
+    # Set or defined by the class this is a part of (BatchFollower); declared here for the type checker.
+    substeps: Any
+    pointing: Any
+    n: Any
+    bm: Any
+    _events: Callable[..., Any]
+    _limit_excess: Callable[..., Any]
+    interpolate_minimum: Any
+    pointing_margins: Callable[..., Any]
+    _span: Callable[..., Any]
+    _start: Callable[..., Any]
+    _measure: Callable[..., Any]
 
     def _accept(self, st: FollowState, step: Step) -> None:
         """Sample the accepted steps, find and locate their events, and advance or finish each sample."""
