@@ -29,6 +29,19 @@ from ffsr_pin.problem import Problem
 from ffsr_pin.processes import check_workers
 from ffsr_pin.quoting import quoted
 
+MANOEUVRE_ARGUMENTS = (
+    "from_theta0_deg",
+    "from_quaternion",
+    "from_q",
+    "to_theta0_deg",
+    "to_quaternion",
+    "tolerance_deg",
+    "max_rate",
+    "max_torque",
+    "duration",
+)
+"""The arguments :meth:`Study.reorient` and :meth:`Study.mission` share (those of ``ffsr reorient``'s flags)."""
+
 
 @dataclass(frozen=True)
 class Study:
@@ -114,17 +127,7 @@ class Study:
         target); a :class:`~ffsr_pin.manoeuvre.ReorientResult` (see :func:`ffsr_pin.manoeuvre.reorient.reorient_problem`)."""
         from ffsr_pin.manoeuvre.reorient import reorient_problem
 
-        arguments = self._manoeuvre_arguments(
-            from_theta0_deg,
-            from_quaternion,
-            from_q,
-            to_theta0_deg,
-            to_quaternion,
-            tolerance_deg,
-            max_rate,
-            max_torque,
-            duration,
-        )
+        arguments = self._manoeuvre_arguments({k: v for k, v in locals().items() if k in MANOEUVRE_ARGUMENTS})
         return reorient_problem(self.problem, samples=self._time_samples(samples, 1), progress=progress, **arguments)
 
     def _time_samples(self, samples, phases: int) -> int:
@@ -137,19 +140,9 @@ class Study:
         bounds.check_sample_memory(samples, phases * bounds.TORQUE_BYTES_PER_SAMPLE, "samples", option="samples")
         return samples
 
-    def _manoeuvre_arguments(
-        self,
-        from_theta0_deg,
-        from_quaternion,
-        from_q,
-        to_theta0_deg,
-        to_quaternion,
-        tolerance_deg,
-        max_rate,
-        max_torque,
-        duration,
-    ) -> dict:
-        """The arguments of :meth:`reorient` and :meth:`mission`, each within its ``ffsr reorient`` flag's bounds."""
+    def _manoeuvre_arguments(self, given: dict) -> dict:
+        """The arguments of :meth:`reorient` and :meth:`mission` (``given``: name → value, the names of
+        :data:`MANOEUVRE_ARGUMENTS`), each within its ``ffsr reorient`` flag's bounds."""
 
         def checked(value, bound: bounds.Bounds, name: str, option: str):
             return None if value is None else bound.check(value, name, option=option)
@@ -157,17 +150,17 @@ class Study:
         def numbers(value, size: int, name: str, what: str, option: str):
             return None if value is None else bounds.check_numbers(value, size, name, what, option=option)
 
-        euler = "Euler parameters [e1, e2, e3, n]"
+        euler, g = "Euler parameters [e1, e2, e3, n]", given
         return dict(
-            from_theta0_deg=checked(from_theta0_deg, bounds.ANGLE_DEG, "from_theta0_deg", "attitude"),
-            from_quaternion=numbers(from_quaternion, 4, "from_quaternion", euler, "attitude"),
-            from_q=numbers(from_q, self.problem.robot.dof, "from_q", "joint angles [rad]", "from_q"),
-            to_theta0_deg=checked(to_theta0_deg, bounds.ANGLE_DEG, "to_theta0_deg", "target"),
-            to_quaternion=numbers(to_quaternion, 4, "to_quaternion", euler, "target"),
-            tolerance_deg=checked(tolerance_deg, bounds.TOLERANCE_DEG, "tolerance_deg", "tolerance"),
-            max_rate=checked(max_rate, bounds.MAX_RATE, "max_rate", "limits"),
-            max_torque=checked(max_torque, bounds.MAX_TORQUE, "max_torque", "limits"),
-            duration=checked(duration, bounds.DURATION_S, "duration", "limits"),
+            from_theta0_deg=checked(g["from_theta0_deg"], bounds.ANGLE_DEG, "from_theta0_deg", "attitude"),
+            from_quaternion=numbers(g["from_quaternion"], 4, "from_quaternion", euler, "attitude"),
+            from_q=numbers(g["from_q"], self.problem.robot.dof, "from_q", "joint angles [rad]", "from_q"),
+            to_theta0_deg=checked(g["to_theta0_deg"], bounds.ANGLE_DEG, "to_theta0_deg", "target"),
+            to_quaternion=numbers(g["to_quaternion"], 4, "to_quaternion", euler, "target"),
+            tolerance_deg=checked(g["tolerance_deg"], bounds.TOLERANCE_DEG, "tolerance_deg", "tolerance"),
+            max_rate=checked(g["max_rate"], bounds.MAX_RATE, "max_rate", "limits"),
+            max_torque=checked(g["max_torque"], bounds.MAX_TORQUE, "max_torque", "limits"),
+            duration=checked(g["duration"], bounds.DURATION_S, "duration", "limits"),
         )
 
     def mission(
@@ -189,17 +182,7 @@ class Study:
         of ``samples`` time samples per phase; a :class:`~ffsr_pin.manoeuvre.mission.MissionResult`."""
         from ffsr_pin.manoeuvre.mission import mission_problem
 
-        arguments = self._manoeuvre_arguments(
-            from_theta0_deg,
-            from_quaternion,
-            from_q,
-            to_theta0_deg,
-            to_quaternion,
-            tolerance_deg,
-            max_rate,
-            max_torque,
-            duration,
-        )
+        arguments = self._manoeuvre_arguments({k: v for k, v in locals().items() if k in MANOEUVRE_ARGUMENTS})
         return mission_problem(self.problem, samples=self._time_samples(samples, 2), progress=progress, **arguments)
 
     def search(
