@@ -16,7 +16,7 @@ import argparse
 import importlib
 import re
 import sys
-from typing import NamedTuple
+from typing import NamedTuple, NoReturn
 
 from ffsr_pin.quoting import shortened
 
@@ -63,7 +63,7 @@ class _Parser(argparse.ArgumentParser):
         if message:
             (file or sys.stderr).write(message)
 
-    def error(self, message: str) -> None:  # argparse's usage errors also exit with status 2, on one line
+    def error(self, message: str) -> NoReturn:  # argparse's usage errors also exit with status 2, on one line
         command = f"ffsr {self.prog.split()[-1]}" if " " in self.prog else "ffsr"
         message = re.sub(r"\S{200,}", lambda m: shortened(m.group(0)), message)  # echoed values, cut
         message = re.sub(r"^argument ([^:]+): must ", r"\1 must ", message)  # our types' messages read as a sentence

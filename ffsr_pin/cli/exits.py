@@ -77,7 +77,7 @@ def os_error(error: OSError) -> int:
     if error.errno in (errno.ENOENT, errno.EISDIR, errno.ENOTDIR):
         say(f"ffsr: error: {shortened(where)}: {reason.lower()}")
         return 2
-    hint = _HINTS.get(error.errno)
+    hint = _HINTS.get(error.errno) if error.errno is not None else None
     say(f"ffsr: error: cannot write {shortened(where)}: {reason}{f' ({hint})' if hint else ''}")
     return 1
 
