@@ -89,3 +89,15 @@ def test_info_loads_neither_scipy_nor_what_other_commands_use():
 def test_the_listing_loads_no_numpy():
     modules = loaded_modules("--help")
     assert loaded(modules, "numpy", "pinocchio", "yaml") == []
+
+
+def test_a_command_missing_from_the_table_still_runs(monkeypatch, capsys):
+    """A module with ``register`` whose command has no entry (a merge that forgot one) is registered at once."""
+    from ffsr_pin.cli import commands
+
+    monkeypatch.delitem(commands.COMMANDS, "workspace")
+    parser = build_parser()
+    assert "ffsr_pin.cli.workspace" in sys.modules
+    with pytest.raises(SystemExit) as stopped:
+        parser.parse_args(["workspace", "--help"])
+    assert stopped.value.code == 0 and capsys.readouterr().out.startswith("usage: ffsr workspace ")

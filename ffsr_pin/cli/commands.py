@@ -7,13 +7,15 @@ Pinocchio, scipy, cma, Dask, matplotlib), loads when that command is parsed: ``f
 the search's or the campaign's imports, and ``ffsr --help`` imports none of them.
 
 A new subcommand is one entry here plus its module's ``register`` (``tests/test_cli_commands.py`` checks that
-the two agree).
+the two agree). A module of this package that is neither in the table nor in :data:`HELPERS` is imported at once
+and registered as argparse would, so a command whose entry is missing still works (without the lazy import).
 """
 
 from __future__ import annotations
 
 import argparse
 import importlib
+import pkgutil
 import re
 import sys
 from typing import NamedTuple, NoReturn
@@ -54,6 +56,10 @@ COMMANDS: dict[str, Command] = {
 }
 
 
+HELPERS = frozenset({"arguments", "commands", "exits", "output", "printing"})
+"""The modules of this package that register no command."""
+
+
 class _Parser(argparse.ArgumentParser):
     def __init__(self, *args, **kwargs) -> None:
         kwargs.setdefault("allow_abbrev", False)  # `torques --q` must not silently mean --quat
@@ -80,11 +86,17 @@ class _LazyCommands(argparse._SubParsersAction):
         for name, command in COMMANDS.items():
             super().add_parser(name, help=command.help)
             self._placeholders.add(name)
+        listed = HELPERS | {command.module for command in COMMANDS.values()}
+        for module in pkgutil.iter_modules(importlib.import_module(__package__).__path__):
+            if module.name not in listed:  # not in the table (yet): registered now, as argparse would
+                getattr(importlib.import_module(f"{__package__}.{module.name}"), "register", lambda _: None)(self)
 
     def add_parser(self, name: str, **kwargs) -> argparse.ArgumentParser:
         """The real parser of ``name`` in its placeholder's place (its ``--help`` line is the table's)."""
         if name not in self._placeholders:
-            raise ValueError(f"ffsr {name} is not in ffsr_pin.cli.commands.COMMANDS, or is registered twice")
+            if name in self._name_parser_map:
+                raise ValueError(f"ffsr {name} is registered twice")
+            return super().add_parser(name, **kwargs)  # a command missing from the table
         kwargs.setdefault("prog", f"{self._prog_prefix} {name}")
         parser = self._parser_class(**kwargs)
         self._name_parser_map[name] = parser  # same key: the order of the choices stays the table's
