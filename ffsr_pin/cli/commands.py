@@ -97,6 +97,7 @@ class _LazyCommands(argparse._SubParsersAction):
             if name in self._name_parser_map:
                 raise ValueError(f"ffsr {name} is registered twice")
             return super().add_parser(name, **kwargs)  # a command missing from the table
+        kwargs.pop("help", None)  # the listing shows the table's line
         kwargs.setdefault("prog", f"{self._prog_prefix} {name}")
         parser = self._parser_class(**kwargs)
         self._name_parser_map[name] = parser  # same key: the order of the choices stays the table's
