@@ -101,3 +101,9 @@ def test_a_command_missing_from_the_table_still_runs(monkeypatch, capsys):
     with pytest.raises(SystemExit) as stopped:
         parser.parse_args(["workspace", "--help"])
     assert stopped.value.code == 0 and capsys.readouterr().out.startswith("usage: ffsr workspace ")
+
+
+def test_plan_loads_neither_the_search_nor_cma_dask_or_matplotlib():
+    modules = loaded_modules("plan", "configs/example1.yaml", "--json")
+    assert "ffsr_pin.planners.planar" in modules
+    assert loaded(modules, "cma", "dask", "distributed", "matplotlib", "ffsr_pin.planners.search") == []
