@@ -21,6 +21,7 @@ import yaml
 from ffsr_pin.analysis.classify import classify, classify_chunk, scan_problem
 from ffsr_pin.cli import main
 from ffsr_pin.config import load_config
+from ffsr_pin.errors import InputValueError
 from ffsr_pin.follow.accurate import FAST, PathFollower
 from ffsr_pin.follow.engine import BatchFollower, supports
 from ffsr_pin.follow.engine.rates import BatchModel
@@ -247,6 +248,28 @@ def test_each_orientation_profile_is_followed_alike_by_both_followers(mode, ur5,
     assert result.stop_reason[0] == reference.stop_reason
     assert result.stop_fraction[0] == pytest.approx(reference.stop_fraction, abs=1e-6)
     np.testing.assert_allclose(result.end_joint_angles[0], reference.end.joint_angles, atol=1e-4)
+
+
+class Swing(HalfSlerp):
+    """A profile whose ω_E is not constant between the task's knots (as a user may add one)."""
+
+    mode = "swing"
+    piecewise_constant = False
+
+    def angular_rate(self, sigma: float) -> np.ndarray:
+        return 2.0 * sigma * super().angular_rate(sigma)
+
+
+def test_a_profile_that_is_not_piecewise_constant_is_left_to_the_accurate_follower(ur5, monkeypatch):
+    """The engine tabulates ω_E once per follow: it refuses a profile that says its ω_E varies between knots
+    (``engine_for`` then gives None, and the scans' classify_chunk follows each attitude per sample)."""
+    monkeypatch.setitem(ORIENTATIONS, "swing", Swing)
+    follower = PathFollower(
+        ur5.robot, ur5.path, "generalized_jacobian", orientation="swing", end_rotation=np.eye(3), tolerances=FAST
+    )
+    assert not supports(follower)
+    with pytest.raises(InputValueError, match="does not follow path.orientation 'swing'"):
+        BatchFollower(follower)
 
 
 # -- path types ---------------------------------------------------------------------------------------------------
