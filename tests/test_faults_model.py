@@ -212,21 +212,21 @@ def _polyline_problem(tmp_path, count: int):
 def test_a_path_of_many_spans_gets_a_budget_for_each(tmp_path, monkeypatch):
     """With a base budget of 2000 evaluations (50 000 in use) the 120 spans of this polyline need more than it:
     the budget grows by EVALUATIONS_PER_SPAN per span, so it is reached."""
-    from ffsr_pin.follow import accurate
+    from ffsr_pin.follow import budgets
 
     problem = _polyline_problem(tmp_path, 121)
-    monkeypatch.setattr(accurate, "MAX_EVALUATIONS", 2000)
+    monkeypatch.setattr(budgets, "MAX_EVALUATIONS", 2000)
     result = problem.follow_from_attitude(problem.attitude(10.0))
     assert result.reached, result.stop_reason
 
 
 def test_a_path_out_of_budget_says_so_rather_than_a_singularity(tmp_path, monkeypatch):
     from ffsr_pin.errors import IntegrationStalled
-    from ffsr_pin.follow import accurate
+    from ffsr_pin.follow import budgets
 
     problem = _polyline_problem(tmp_path, 121)
-    monkeypatch.setattr(accurate, "MAX_EVALUATIONS", 2000)
-    monkeypatch.setattr(accurate, "EVALUATIONS_PER_SPAN", 0, raising=False)
+    monkeypatch.setattr(budgets, "MAX_EVALUATIONS", 2000)
+    monkeypatch.setattr(budgets, "EVALUATIONS_PER_SPAN", 0)
     with pytest.raises(IntegrationStalled) as caught:
         problem.follow_from_attitude(problem.attitude(10.0))
     message = str(caught.value)
@@ -234,23 +234,23 @@ def test_a_path_out_of_budget_says_so_rather_than_a_singularity(tmp_path, monkey
 
 
 def test_the_engine_scales_its_step_budget_with_the_spans(tmp_path, monkeypatch):
-    from ffsr_pin.follow import accurate
+    from ffsr_pin.follow import budgets
     from ffsr_pin.follow.engine.integrator import BatchFollower
 
     problem = _polyline_problem(tmp_path, 121)
-    monkeypatch.setattr(accurate, "MAX_EVALUATIONS", 2000)
+    monkeypatch.setattr(budgets, "MAX_EVALUATIONS", 2000)
     engine = BatchFollower(problem.follower)
-    assert engine.max_steps == (2000 + accurate.EVALUATIONS_PER_SPAN * 119) // 6
+    assert engine.max_steps == (2000 + budgets.EVALUATIONS_PER_SPAN * 119) // 6
 
 
 def test_both_followers_name_an_exhausted_budget_as_such(tmp_path, monkeypatch):
     """Out of budget while still advancing along a path of many spans: stop reason ``budget`` for the batched
     engine and for the per-sample classification alike, not ``stalled`` (which reads as creeping towards a DS)."""
     from ffsr_pin.analysis.classify import classify, classify_chunk, scan_problem
-    from ffsr_pin.follow import accurate
+    from ffsr_pin.follow import budgets
 
-    monkeypatch.setattr(accurate, "MAX_EVALUATIONS", 300)
-    monkeypatch.setattr(accurate, "EVALUATIONS_PER_SPAN", 0, raising=False)
+    monkeypatch.setattr(budgets, "MAX_EVALUATIONS", 300)
+    monkeypatch.setattr(budgets, "EVALUATIONS_PER_SPAN", 0)
     problem = scan_problem(_polyline_problem(tmp_path, 121))
     quaternion = problem.attitude(10.0)
     assert classify(problem, quaternion).stop_reason == "budget"

@@ -34,12 +34,10 @@ from ffsr_pin.errors import (
     IntegrationStalled,
     SingularStartError,
 )
+from ffsr_pin.follow import budgets
 from ffsr_pin.follow.budgets import (
     ACCURATE,
-    CREEP_EVALUATIONS,
-    EVALUATIONS_PER_SPAN,
     FAST,
-    MAX_EVALUATIONS,
     SINGULAR_START_RATIO,
     WIDE_SINGULAR_RATIO,
     evaluation_budget,
@@ -287,11 +285,11 @@ class PathFollower(PathMotion, FollowDiagnostics):
                 evaluations[1], evaluations[2] = evaluations[0], index
             if evaluations[0] > budget:
                 at = float(self.fraction(y[0]))
-                if evaluations[0] - evaluations[1] < CREEP_EVALUATIONS:
+                if evaluations[0] - evaluations[1] < budgets.CREEP_EVALUATIONS:
                     raise IntegrationOutOfBudget(
                         f"the integration ran out of its budget of {budget} evaluations at fraction {at:.4g} of the path, "
                         f"still making progress: the path's {span_count} spans (between its waypoints) are too many or too "
-                        f"tight for it ({MAX_EVALUATIONS} + {EVALUATIONS_PER_SPAN} per span); give fewer or smoother waypoints"
+                        f"tight for it ({budgets.MAX_EVALUATIONS} + {budgets.EVALUATIONS_PER_SPAN} per span); give fewer or smoother waypoints"
                     )
                 raise IntegrationStalled(
                     f"the integration stalled at fraction {at:.4g} of the path after {budget} evaluations (the motion "
