@@ -633,3 +633,34 @@ def test_the_batched_integration_agrees_with_the_accurate_one(root, config, mome
     assert (
         np.max(angle_between(batch.quaternions[0], batch.quaternions[0][:1].repeat(batch.times.size, 0))) > 0.01
     )  # it turned
+
+
+def test_the_joint_family_ends_in_the_given_moving_state(root):
+    # the end rate and acceleration terms (quintic Hermite) against finite differences of q(t), and the batched
+    # integrator of such a family against the accurate one (the search and the reported numbers must agree)
+    from ffsr_pin.manoeuvre.attitude import integrate_attitude
+    from ffsr_pin.manoeuvre.batched_attitude import BatchedAttitude
+    from ffsr_pin.manoeuvre.trajectory import EndState, JointTrajectory
+
+    problem = ffsr_pin.load(root / "configs/example1.yaml").problem
+    start = problem.attitude()
+    q_from = problem.start_joint_angles(start)
+    end = EndState(q_from + 0.4, np.array([0.05, -0.03]), np.array([0.002, 0.004]))
+    C = np.random.default_rng(3).normal(scale=0.5, size=(2, q_from.size * 2))
+    joints = JointTrajectory.make(q_from, end, C[1], 12.0)
+    np.testing.assert_allclose(joints.position(0.0), q_from, atol=1e-12)
+    np.testing.assert_allclose(joints.velocity(0.0), 0.0, atol=1e-12)
+    np.testing.assert_allclose(joints.acceleration(0.0), 0.0, atol=1e-12)
+    np.testing.assert_allclose(joints.position(12.0), end.q, atol=1e-12)
+    np.testing.assert_allclose(joints.velocity(12.0), end.rate, atol=1e-12)
+    np.testing.assert_allclose(joints.acceleration(12.0), end.acceleration, atol=1e-12)
+    h = 1e-4
+    for t in (1.0, 6.5, 11.9):
+        np.testing.assert_allclose(
+            joints.velocity(t), (joints.position(t + h) - joints.position(t - h)) / (2 * h), atol=1e-7
+        )
+    momentum = np.array([0.0, 0.0, 5.0])
+    batch = BatchedAttitude(problem.follower.robot, q_from, end, 2, 12.0, start, momentum).solve(C)
+    np.testing.assert_allclose(batch.joint_angles[1], joints.position(batch.times), atol=1e-12)
+    accurate = integrate_attitude(problem.follower, joints, start, momentum, dense=True).sol(batch.times).T
+    assert np.max(angle_between(batch.quaternions[1], accurate)) < 1e-6

@@ -4,9 +4,10 @@ Method: G. Tortopidis and E. Papadopoulos, "On point-to-point motion planning fo
 manipulator systems", Robotics and Autonomous Systems 55(2), 2007 (reference [5] of Nanos & Papadopoulos).
 With thrusters and reaction wheels off, the angular momentum is conserved, h_CM = R0 (⁰D ⁰ω0 + ⁰D_q q̇)
 (eq 1), and not integrable: a closed or open loop of the joints turns the base, so the arm alone can bring
-the base to any attitude. The joints follow the rest-to-rest family of :mod:`~ffsr_pin.manoeuvre.trajectory`,
+the base to any attitude. The joints follow the family of :mod:`~ffsr_pin.manoeuvre.trajectory`, from rest at
+q_from to the end state (q_end, q̇_end, q̈_end),
 
-    q(t) = q_from + (q_end − q_from) s(t/T) + Σ_k c_k b_k(t/T),
+    q(t) = q_from + (q_end − q_from) s(τ) + T q̇_end e₁(τ) + T² q̈_end e₂(τ) + Σ_k c_k b_k(τ),     τ = t/T,
 
 and the base attitude is the integral of eq (9) with ⁰ω0 = ⁰D⁻¹ (R0ᵀ h_CM − ⁰D_q q̇) along it
 (:mod:`~ffsr_pin.manoeuvre.attitude`). The free coefficients c are found by least squares
@@ -15,8 +16,9 @@ pointing cones; the manoeuvre is then sampled with its torques (:mod:`~ffsr_pin.
 (:mod:`~ffsr_pin.manoeuvre.refusals`).
 
 - q_from: the given joint angles, or the configured IK branch at the path start for the start attitude.
-- q_end: the configured IK branch at the path start for the *target* attitude, so the manoeuvre ends at rest
-  with the end-effector on the path start, ready for ``follow``.
+- The end state: the path's start state (:func:`~ffsr_pin.manoeuvre.join.path_start_state`) at the attitude the
+  manoeuvre reaches, q_A on the configured IK branch with, under h_CM ≠ 0, its rates q̇_A and q̈_A: the end-effector
+  is on the path start and the path follows on with no jump, whatever the tolerance (:func:`anchor_end`).
 - Duration T: with zero momentum the attitude reached does not depend on the timing, rates scale as 1/T and
   torques (RNEA, gravity off) as 1/T², so T is the shortest that meets ``max_rate`` and ``max_torque`` (the
   path's duration when neither is given). With h_CM ≠ 0 the base drifts during the manoeuvre and the search is

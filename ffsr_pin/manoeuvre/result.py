@@ -15,7 +15,8 @@ from ffsr_pin.model import attitude as att
 
 @dataclass
 class ReorientResult:
-    """An arm-only manoeuvre from (``from_q``, ``from_quaternion``) to rest at (``end_q``, ``end_quaternion``).
+    """An arm-only manoeuvre from rest at (``from_q``, ``from_quaternion``) to the path's start state at (``end_q``,
+    ``end_quaternion``): at rest when h_CM = 0, moving with the path's start rates otherwise.
 
     Angles [rad], attitudes [e1, e2, e3, n], ``end_ee`` [m] (inertial, relative to the CM), ``duration`` [s],
     ``max_abs_joint_rate`` [rad/s] and ``max_abs_torque`` [N m] per joint, ``joint_limit_violation`` [rad],
