@@ -41,6 +41,7 @@ from ffsr_pin.manoeuvre.attitude import (
     pointing_shortfall,
 )
 from ffsr_pin.manoeuvre.batched_attitude import BatchedAttitude
+from ffsr_pin.manoeuvre.candidates import Candidates, padded
 from ffsr_pin.manoeuvre.trajectory import EndState, JointTrajectory
 from ffsr_pin.model import attitude as att
 from ffsr_pin.model.pointing import margins_deg
@@ -118,30 +119,7 @@ class _OutOfTime(Exception):
     """Raised inside an evaluation once the search has used its budget (:data:`SEARCH_BUDGET_S`)."""
 
 
-@dataclass
-class _Candidates:
-    """What the search needs of P candidates integrated by the fixed-step scheme: ``errors`` (P × 3, or × 1 planar)
-    [rad], each joint's largest ``gap`` beyond its limits (P × N) [rad], negative inside, pointing ``margins``
-    (P × steps + 1 × cones) [deg], and the planar end angle ``theta`` (P) [rad] counted continuously from the
-    start's (None for a spatial system)."""
-
-    errors: np.ndarray
-    gap: np.ndarray
-    margins: np.ndarray
-    theta: np.ndarray | None
-
-    @property
-    def excess(self) -> np.ndarray:
-        """Each joint's largest excursion beyond its limits (P × N) [rad], 0 inside."""
-        return np.maximum(0.0, self.gap)
-
-    def met(self, row: int, good_enough: float) -> bool:
-        """Candidate ``row`` ends within ``good_enough`` [rad] inside the joint limits with every margin ≥ 0."""
-        inside = not self.margins.shape[-1] or float(np.min(self.margins[row])) >= 0.0
-        return bool(np.linalg.norm(self.errors[row]) <= good_enough and not np.any(self.excess[row]) and inside)
-
-
-def _active_rows(found: _Candidates, steps: np.ndarray) -> np.ndarray:
+def _active_rows(found: Candidates, steps: np.ndarray) -> np.ndarray:
     """Forward-difference gradients (rows × unknowns) of the pointing margins [deg] and joint-limit gaps [rad]
     within their buffers at the centre candidate (row 0 of ``found``; row 1 + i is unknown i moved by steps[i]),
     each at its worst sample of the centre."""
@@ -153,13 +131,6 @@ def _active_rows(found: _Candidates, steps: np.ndarray) -> np.ndarray:
     for joint in np.flatnonzero(found.gap[0] > -LIMIT_BUFFER):
         rows.append((found.gap[1:, joint] - found.gap[0, joint]) / steps)
     return np.array(rows).reshape(-1, steps.size)
-
-
-def _padded(c: np.ndarray, count: int) -> np.ndarray:
-    """Coefficients (N × K') padded with zeros to K = ``count`` per joint, flattened."""
-    out = np.zeros((c.shape[0], count))
-    out[:, : c.shape[1]] = c
-    return out.ravel()
 
 
 @dataclass
@@ -233,7 +204,7 @@ class Search:
             self._batch_model = self._batches[key].bm
         return self._batches[key]
 
-    def evaluate(self, C: np.ndarray, duration: float) -> _Candidates:
+    def evaluate(self, C: np.ndarray, duration: float) -> Candidates:
         """Eq (9) by the fixed-step integrator for each row of C (P × N·K), and what the residual needs."""
         C = np.atleast_2d(C)
         self.evaluations += C.shape[0]
@@ -256,9 +227,9 @@ class Search:
             )
         else:
             margins = np.zeros(result.quaternions.shape[:2] + (0,))
-        return _Candidates(errors, gap, margins, theta)
+        return Candidates(errors, gap, margins, theta)
 
-    def residual_rows(self, C: np.ndarray, duration: float, regulariser: float) -> tuple[np.ndarray, _Candidates]:
+    def residual_rows(self, C: np.ndarray, duration: float, regulariser: float) -> tuple[np.ndarray, Candidates]:
         """The residual (P × m) of each row of C: attitude error [rad], weighted joint-limit excursions beyond
         :data:`LIMIT_BUFFER` inside the limits, the pointing penalty, regularised c. The pointing penalty is each cone's shortfall [rad] below
         :data:`POINTING_BUFFER_DEG` at every step time, over √steps, so that its sum of squares is the mean squared
@@ -393,9 +364,9 @@ class Search:
         for count in BASIS_COUNTS:
             starts = []
             if warm is not None and warm.shape[1] <= count:
-                starts.append(_padded(warm, count))
+                starts.append(padded(warm, count))
             if best is not None:
-                starts.append(_padded(best[1], count))
+                starts.append(padded(best[1], count))
             starts.append(np.zeros(n * count))
             try:
                 starts = self.ranked(starts, count, duration, rng)
