@@ -127,7 +127,6 @@ def reorient_arguments(args: argparse.Namespace, problem) -> dict:
 def register(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser(
         "reorient",
-        help="arm-only manoeuvre that turns the base to an admissible start of the path (ref. [5])",
         description="Plan an arm-only manoeuvre (Tortopidis & Papadopoulos 2007) from the current state to rest at the path start, "
         "on the configured branch, at the plan's recommended attitude (or --to-theta0 / --to-quat). Not modelled: self-collision, "
         "contact of the arm with the spacecraft body.",
@@ -225,7 +224,9 @@ def write_timeline(
         write_text(csv_path, result.write_csv, args.force, "--csv")
         payload["csv"] = str(csv_path)
     if plot_path is not None:
-        write_figure(plot_path, figure(result, Path(args.config).name), args.force, dpi=110)
+        from ffsr_pin.plots import plain
+
+        write_figure(plot_path, figure(result, plain(Path(args.config).name)), args.force, dpi=110)  # drawn as written
         payload["plot"] = str(plot_path)
 
 

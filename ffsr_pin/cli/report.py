@@ -8,17 +8,26 @@ import sys
 import time
 
 from ffsr_pin.bounds import SCAN_SAMPLES
-from ffsr_pin.cli import ANGLE_DEG, add_json_flag, bounded, check_sample_memory, emit, output_file, workers_type
+from ffsr_pin.cli import (
+    ANGLE_DEG,
+    OPTION_FLAGS,
+    add_json_flag,
+    bounded,
+    check_sample_memory,
+    emit,
+    output_file,
+    workers_type,
+)
 from ffsr_pin.cli.output import destination, write_bytes
+
+OPTION_FLAGS.setdefault("mission_start", "set it with --from-theta0 DEG or --from-quat E1 E2 E3 N")
 
 SIZE_WARNING = 5_000_000
 """[bytes] A page above this is hard to send by e-mail; the CLI warns."""
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    parser = subparsers.add_parser(
-        "report", help="one self-contained HTML page: robot, verdict, recommended start, motion, torques, animation"
-    )
+    parser = subparsers.add_parser("report")
     parser.add_argument("config", metavar="CONFIG")
     parser.add_argument("--html", required=True, type=output_file, metavar="FILE.html", help="the page to write")
     parser.add_argument(
@@ -64,8 +73,16 @@ def _table(payload: dict) -> str:
     )
 
 
+def _robustness_method(study) -> dict | None:
+    """How the recommended start's ``robustness_deg`` was found (the plan's or the scan's ``robustness_method``)."""
+    if study.recommended.robustness_deg is None:
+        return None
+    method = (study.plan_json.get("recommended") or {}).get("robustness_method")
+    return method if method is not None else study.scan.to_json().get("robustness_method")
+
+
 def run_report(args: argparse.Namespace) -> int:
-    from ffsr_pin.cli.scan import SCAN_BYTES_PER_SAMPLE, SCAN_ESTIMATE_ABOVE, refuse_long_scan
+    from ffsr_pin.cli.scan import SCAN_BYTES_PER_SAMPLE, refuse_long_scan
     from ffsr_pin.config import load_config
     from ffsr_pin.report import report_html, run_study
 
@@ -76,7 +93,7 @@ def run_report(args: argparse.Namespace) -> int:
     flag = "--samples" if args.samples is not None else f"{config.source}: scan.samples"
     check_sample_memory(samples, SCAN_BYTES_PER_SAMPLE, flag)
     workers = args.workers if args.workers is not None else config.scan.workers
-    if samples > SCAN_ESTIMATE_ABOVE and not args.yes:
+    if not args.yes:
         refuse_long_scan(config, samples, workers, flag)
     study = run_study(
         args.config,
@@ -110,6 +127,7 @@ def run_report(args: argparse.Namespace) -> int:
         "recommended_quaternion": study.recommended.quaternion,
         "recommended_min_abs_measure": study.recommended_run.min_abs_measure,
         "robustness_deg": study.recommended.robustness_deg,
+        "robustness_method": _robustness_method(study),
         "recommended_pointing": [p.to_json() for p in study.recommended_run.pointing],
         "steps_seconds": study.seconds,
     }

@@ -3,7 +3,9 @@
 :func:`plan` is what ``ffsr plan`` and :meth:`ffsr_pin.api.Study.plan` run:
 
 - a planar robot on a straight line: the tangency method of section IV (:mod:`ffsr_pin.planners.planar`) *and* the edge
-  finder (:mod:`ffsr_pin.planners.edges`), reported together with their cross-check (they must agree);
+  finder (:mod:`ffsr_pin.planners.edges`), reported together with their cross-check (they must agree); the two
+  are independent, so they run at once on two cores, the tangency method in a forked child
+  (:class:`~ffsr_pin.processes.CallBeside`; one process when ``scan.workers`` is 1);
 - a planar robot on any other path: the edge finder, the roots of min_σ S(θ0) − S0;
 - for a planar robot with pointing limits, either way, the plain admissible intervals intersected with each cone's
   (:mod:`ffsr_pin.planners.pointing`);
@@ -67,9 +69,17 @@ def plan(problem: Problem, progress: bool = False) -> Plan:
             result = planar_edges(plain, progress=progress)
         else:
             from ffsr_pin.planners.planar import plan_planar
+            from ffsr_pin.processes import CallBeside, pool_size
 
-            result = plan_planar(plain)
-            edges = planar_edges(plain, progress=progress)
+            # The two methods are independent: the tangency method runs in a child process while the edge
+            # finder runs here, each on a core (the same results as one after the other; see CallBeside).
+            with CallBeside(plan_planar, plain, parallel=pool_size(problem.config.scan.workers) > 1) as tangency:
+                try:
+                    edges = planar_edges(plain, progress=progress)
+                except Exception:
+                    tangency.result()  # the tangency method's error first, as when it ran first
+                    raise
+                result = tangency.result()
             result.extras["edge_finder"] = edges.to_json()
             result.extras["cross_check"] = cross_check(result.edges_deg, edges.edges_deg)
         apply_pointing(problem, result)

@@ -49,8 +49,8 @@ class PlanarRecommendation:
         """The recommendation in one line of a plan's table."""
         return (
             f"recommended theta0 {self.theta0_deg:.2f} deg (the middle of the widest admissible interval, "
-            f"half-width {self.half_width_deg:.2f} deg): every theta0 within ±{self.robustness.degrees:.2f} deg "
-            f"of it is admissible (the robustness radius, by bisection of ±δ shells to {self.tolerance_deg:g} deg)"
+            f"half-width {self.half_width_deg:.2f} deg); robustness radius ±{self.robustness.degrees:.2f} deg, "
+            f"sampled: the θ0 tested within it (±δ shells by bisection to {self.tolerance_deg:g} deg) are admissible"
         )
 
     def recommended(self) -> Recommended:

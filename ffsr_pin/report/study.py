@@ -24,7 +24,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ffsr_pin.errors import FfsrError
+from ffsr_pin.errors import FfsrError, InputValueError
 from ffsr_pin.model import attitude as att
 
 if TYPE_CHECKING:
@@ -241,6 +241,11 @@ def run_study(
     workers = config.scan.workers if workers is None else workers
     problem = Problem.from_config(config, load_visuals=animation)
     planar = problem.robot.planar
+    if mission_from is not None:  # the mission's start, checked before the plan and the scan it would follow
+        try:
+            problem.attitude(*mission_from)
+        except FfsrError as error:
+            raise InputValueError(f"the mission's start: {error}", option="mission_start") from None
     lap("load")
 
     from ffsr_pin.errors import StraightLineRequired

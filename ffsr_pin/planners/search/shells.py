@@ -21,7 +21,7 @@ PIW_INSET = 0.1
 
 
 def piw_shells(problem: Problem) -> list[list[float]]:
-    """The PIW shells [[r_min, r_max], …] [m] about the system CM (planar: annuli), or [] where they do not apply."""
+    """The PIW shells `[[r_min, r_max], …]` [m] about the system CM (planar: annuli), or [] where they do not apply."""
     try:
         if problem.robot.planar:
             from ffsr_pin.analysis.workspace import planar_workspace
@@ -30,7 +30,7 @@ def piw_shells(problem: Problem) -> list[list[float]]:
         from ffsr_pin.analysis.workspace_spatial import check_spatial_position_task, spatial_workspace
 
         check_spatial_position_task(problem)
-        return spatial_workspace(problem).piw
+        return spatial_workspace(problem).seed_shells  # never a redundant arm's shells inside the margin
     except FfsrError:  # h_CM ≠ 0, a pose task, a robot the workspace does not describe: no shells
         return []
 
