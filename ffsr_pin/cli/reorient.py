@@ -127,8 +127,8 @@ def reorient_arguments(args: argparse.Namespace, problem) -> dict:
 def register(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser(
         "reorient",
-        description="Plan an arm-only manoeuvre (Tortopidis & Papadopoulos 2007) from the current state to rest at the path start, "
-        "on the configured branch, at the plan's recommended attitude (or --to-theta0 / --to-quat). Not modelled: self-collision, "
+        description="Plan an arm-only manoeuvre (Tortopidis & Papadopoulos 2007) from the current state to the path's start state "
+        "(at rest when h_CM = 0), on the configured branch, at the plan's recommended attitude (or --to-theta0 / --to-quat). Not modelled: self-collision, "
         "contact of the arm with the spacecraft body.",
     )
     add_reorient_flags(parser)
