@@ -144,7 +144,7 @@ class Study:
         return self.plan().recommended if to_theta0_deg is None and to_quaternion is None else None
 
     def _time_samples(self, samples, phases: int) -> int:
-        """``samples`` time samples (default: the commands' 801) within ``--samples``' bounds and the memory."""
+        """``samples`` time samples (default: the commands' 801) within the commands' bounds on time samples and the memory."""
         from ffsr_pin.analysis.dynamics import DEFAULT_SAMPLES
 
         samples = (

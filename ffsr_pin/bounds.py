@@ -66,10 +66,19 @@ class Bounds:
         if not valid:
             raise InputValueError(
                 f"{name + ' ' if name else ''}must be {self.requirement()}, got "
-                f"{quoted(value) if typed is None else shortened(typed)}",
+                f"{shortened(typed) if typed is not None and _reads_as_number(typed) else quoted(value)}",
                 option=option,
             )
         return number
+
+
+def _reads_as_number(text: str) -> bool:
+    """Whether ``text`` is a number as written (``1e400``, ``1e3``), echoed as typed; other text is quoted."""
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
 
 
 ANGLE_DEG = Bounds(-1e6, 1e6, "an angle in degrees")
@@ -93,26 +102,26 @@ def positive(what: str) -> Bounds:
 
 
 TOLERANCE_DEG = positive("an attitude tolerance in degrees")
-"""``reorient --tolerance-deg``: how close the end attitude must come to the target [deg]."""
+"""reorient's tolerance: how close the end attitude must come to the target [deg]."""
 MAX_RATE = positive("a joint-rate bound in rad/s")
-"""``reorient --max-rate``: the bound on every |q̇_i| [rad/s]."""
+"""reorient's rate limit: the bound on every |q̇_i| [rad/s]."""
 MAX_TORQUE = positive("a joint-torque bound in N m")
-"""``reorient --max-torque``: the bound on every |τ_i| [N m]."""
+"""reorient's torque limit: the bound on every |τ_i| [N m]."""
 DURATION_S = positive("a duration in seconds")
-"""``reorient --duration``: the manoeuvre's duration [s]."""
+"""reorient's duration: the manoeuvre's duration [s]."""
 
 SEARCH_WAYPOINTS = Bounds(1, 12, "free interior waypoints", integer=True)
-"""``search --waypoints``: the free waypoints K between A and B (``planners.search.MAX_WAYPOINTS`` at most)."""
+"""the search's waypoints: the free waypoints K between A and B (``planners.search.MAX_WAYPOINTS`` at most)."""
 SEARCH_EVALUATIONS = Bounds(1, 10_000_000, "a budget of candidate paths", integer=True)
-"""``search --evaluations``: the candidate paths followed at most."""
+"""the search's budget: the candidate paths followed at most."""
 SEARCH_POPULATION = Bounds(4, 10_000, "candidates per generation", integer=True)
-"""``search --population``: CMA-ES's candidates per generation."""
+"""the search's population: CMA-ES's candidates per generation."""
 SEARCH_LENGTH_RATIO = Bounds(1.0, 1e6, "a ratio to the line's length, at least 1")
-"""``search --max-length-ratio``: the longest path, in lengths of the line AB."""
+"""the search's length ratio: the longest path, in lengths of the line AB."""
 SEARCH_CLEARANCE = Bounds(0.0, 1e6, "a length [m] ≥ 0")
-"""``search --clearance``: the distance [m] kept between the end-effector and the body's box."""
+"""the search's clearance: the distance [m] kept between the end-effector and the body's box."""
 SEED = Bounds(1, 2**31 - 1, "a positive seed", integer=True)
-"""``search --seed``: CMA-ES's seed, so that a run repeats (0 would make CMA-ES draw a random one)."""
+"""the search's seed: CMA-ES's seed, so that a run repeats (0 would make CMA-ES draw a random one)."""
 
 SCAN_BYTES_PER_SAMPLE = 4_000
 """Memory of one scanned attitude [bytes]: its sample, its JSON and the table (measured: ~2 kB)."""

@@ -13,5 +13,5 @@ One concept per module; nothing heavy is imported here.
 - :mod:`~ffsr_pin.capture.after`: ``grasp_and_brake`` (the whole after-grasp phase, ``to_json()`` gives the
   ``contact`` and ``after`` keys, ``timeline()`` the samples) and ``replay_capture`` (a whole capture through ABA).
 - :mod:`~ffsr_pin.capture.replay`: ABA replay on a model with any number of free-flyers.
-- :mod:`~ffsr_pin.capture.urdf`: the stack as a URDF (``ffsr info CONFIG --urdf F --with-target``).
+- :mod:`~ffsr_pin.capture.urdf`: the stack as a URDF (what ``ffsr info`` writes of a configuration with a target).
 """

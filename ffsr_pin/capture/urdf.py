@@ -1,4 +1,4 @@
-"""The stack as a URDF: the robot's URDF with the target as a link fixed at the grasp (``ffsr info --with-target``).
+"""The stack as a URDF: the robot's URDF with the target as a link fixed at the grasp (``ffsr info``'s stack export).
 
 The target becomes a link ``<name>`` with its mass and inertia about its origin (its CM), joined to the
 end-effector's link by a fixed joint ``<name>_fixed`` at ᴱM_T (by default the grasp frame on the end-effector

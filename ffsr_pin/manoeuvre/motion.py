@@ -99,7 +99,7 @@ def limit_duration(
 
 def check_implied_duration(longest: float) -> None:
     """Refuse (:class:`ManoeuvreNotFound`, option ``limits``) a duration [s] that the limits ask for beyond the range
-    a duration may be given in (:data:`~ffsr_pin.bounds.MAX_POSITIVE`): ``--max-rate 1e-300`` would ask for 1e301 s."""
+    a duration may be given in (:data:`~ffsr_pin.bounds.MAX_POSITIVE`): a rate limit of 1e-300 rad/s would ask for 1e301 s."""
     if not longest <= MAX_POSITIVE:
         raise ManoeuvreNotFound(
             f"the limits ask for a manoeuvre of {longest:.3g} s (its rates scale as 1/T and its torques as 1/T²), "

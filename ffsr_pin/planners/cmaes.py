@@ -5,7 +5,7 @@
 ``cma.CMAEvolutionStrategy`` and never cma's plots. :func:`load_cma` therefore imports cma with matplotlib
 marked missing (a ``None`` entry in ``sys.modules`` makes its import raise ImportError, see the Python
 reference, "The module cache"), then removes the mark, so that matplotlib imports as usual afterwards (the
-search's ``--plot``). Nothing is hidden when matplotlib is loaded already.
+the search's figure). Nothing is hidden when matplotlib is loaded already.
 """
 
 from __future__ import annotations
