@@ -77,6 +77,7 @@ TOP_LEVEL_KEYS = {
     "pointing",
     "redundancy",
     "target",
+    "capture",
 }
 
 

@@ -1,0 +1,136 @@
+"""The approach of a capture: from rest to the target's grasp point, met at the capture time T with the same
+position and velocity (Aghili, IEEE T-RO 28(3), 2012: predict the target's motion, and meet the grasp point with
+zero relative velocity at a time the planner chooses).
+
+For one capture time T the end-effector's motion is a :class:`~ffsr_pin.paths.moving.MovingPath`: a quintic
+Hermite in time from the start A at rest to the grasp point's (p, v, a) at T, then, for ``capture.track_s``
+seconds, through the grasp point's states every :data:`TRACK_STEP` at most (:func:`~ffsr_pin.paths.moving.capture_knots`).
+A pose task also meets the grasp frame's orientation and angular velocity
+(:class:`~ffsr_pin.paths.orientation.moving.MovingOrientationTask`). The approach is then an ordinary problem: the
+configuration's robot, measure, margin, h_CM, pointing limits and redundancy settings, on this path
+(:func:`approach_problem`), which every follower, the torques and the replay take as they take any path.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from ffsr_pin.config.capture import CaptureConfig
+from ffsr_pin.errors import ConfigError, InputValueError
+from ffsr_pin.paths.moving import BatchedMovingPaths, MovingPath, capture_knots
+from ffsr_pin.paths.orientation.moving import MovingOrientationTask
+
+TRACK_STEP = 0.25
+"""[s] the longest interval between the grasp point's states that the tracking segment passes through."""
+REACH_GRID = 2001
+"""Times at which the grasp point's distance from the CM is sampled over the window, to find its closest approach."""
+
+
+@dataclass(frozen=True)
+class Approach:
+    """What one capture approach is built from: the target's motion (``grasp(t)``), the capture settings, and the
+    dimension of the task's points (2: planar)."""
+
+    motion: object
+    settings: CaptureConfig
+    dimension: int
+
+    def grasp_state(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(position [m], velocity [m/s], acceleration [m/s²]) of the grasp point at t [s], inertial frame."""
+        g = self.motion.grasp(float(t))
+        return g.position, g.velocity, g.acceleration
+
+    def duration(self, capture_time: float) -> float:
+        """[s] from the start to the grasp: T + track_s."""
+        return float(capture_time) + self.settings.track_s
+
+    def knots(self, start: np.ndarray, capture_time: float):
+        """(times, positions, velocities, accelerations) of the approach from ``start`` met at ``capture_time``."""
+        start = np.asarray(start, dtype=float)[: self.dimension]
+        return capture_knots(start, float(capture_time), self.grasp_state, self.settings.track_s, TRACK_STEP)
+
+    def path(self, start: np.ndarray, capture_time: float) -> MovingPath:
+        return MovingPath(*self.knots(start, capture_time))
+
+    def paths(self, starts: np.ndarray, capture_times: np.ndarray) -> BatchedMovingPaths:
+        """One approach per sample: starts (B, d) [m] and capture times (B,) [s] (every sample the same number of
+        knots, since track_s is one)."""
+        tables = [self.knots(a, T) for a, T in zip(np.atleast_2d(starts), np.asarray(capture_times, dtype=float))]
+        return BatchedMovingPaths(*(np.array([table[i] for table in tables]) for i in range(4)))
+
+    def orientation_task(self, capture_time: float) -> MovingOrientationTask:
+        """The grasp frame's orientation, angular velocity and acceleration at the knots after the start."""
+        times = self.knots(np.zeros(self.dimension), capture_time)[0]
+        states = [self.motion.grasp(float(t)) for t in times[1:]]
+        return MovingOrientationTask(
+            times=times,
+            rotations=np.array([s.rotation for s in states]),
+            angular_velocities=np.array([s.angular_velocity for s in states]),
+            angular_accelerations=np.array([s.angular_acceleration for s in states]),
+        )
+
+
+def check_pose_task(settings: CaptureConfig, robot, source: str) -> None:
+    """A pose task needs as many joints as task rows (3 planar, 6 spatial): refuse it on a smaller arm."""
+    rows = 3 if robot.planar else 6
+    if settings.task == "pose" and robot.dof < rows:
+        what = "x, y and the angle" if robot.planar else "position and orientation"
+        raise ConfigError(
+            f"{source}: capture.task pose meets the grasp frame's {what} ({rows}-D), but the arm has {robot.dof} "
+            f"joints: it needs at least {rows}; use capture.task: position (the grasp point only)"
+        )
+
+
+def approach_problem(problem, approach: Approach, path: MovingPath, capture_time: float, tolerances=None, **options):
+    """The configuration's problem on the approach ``path`` (met at ``capture_time``): its follower built with the
+    configuration's settings and these ``tolerances`` / follower ``options``; a pose task follows the grasp frame's
+    orientation (then the batched engine does not apply: :func:`~ffsr_pin.follow.engine.supports` is false)."""
+    from ffsr_pin.problem import build_follower
+
+    config = problem.config
+    options = {"pointing": problem.follower.pointing, **options}
+    pose = approach.settings.task == "pose"
+    try:
+        follower = build_follower(
+            replace(config, path=replace(config.path, orientation="hold" if pose else "free")),
+            problem.robot,
+            path,
+            tolerances,
+            options,
+        )
+    except InputValueError as error:
+        raise ConfigError(f"{config.source}: {error}") from None
+    if pose:
+        follower.orientation_task = approach.orientation_task(capture_time)
+        follower.orientation = "moving"
+    return replace(problem, path=path, follower=follower, spec=None)
+
+
+def closest_approach(approach: Approach, reach, window: tuple[float, float]) -> tuple[float, float, float]:
+    """(time [s], distance [m] from the CM, excess [m] outside the reach) of the grasp point where it comes nearest
+    to the arm's reach (``reach``: :class:`~ffsr_pin.model.reach.Reach`) in the window, by a grid of
+    :data:`REACH_GRID` times."""
+    times = np.linspace(window[0], window[1], REACH_GRID)
+    points = approach.motion.grasp_positions(times)[:, : approach.dimension]
+    radius = np.linalg.norm(points, axis=1)
+    excess = reach.excess(radius)
+    k = int(np.argmin(excess))
+    return float(times[k]), float(radius[k]), float(excess[k])
+
+
+def check_window_in_reach(approach: Approach, reach, source: str) -> None:
+    """Refuse a window in which the grasp point never comes within the arm's reach (with the CM fixed), saying
+    where and when it comes closest."""
+    from ffsr_pin.model.reach import TOLERANCE
+
+    low, high = approach.settings.window
+    t, radius, excess = closest_approach(approach, reach, (low, high))
+    if excess > TOLERANCE:
+        side = "beyond" if radius > reach.outer else "inside"
+        raise ConfigError(
+            f"{source}: the grasp point never comes within the arm's reach ({reach.inner:.4g}…{reach.outer:.4g} m "
+            f"from the CM) in capture.window [{low:g}, {high:g}] s: it comes closest at t = {t:.4g} s, {radius:.4g} m "
+            f"from the CM ({excess:.4g} m {side} it); move the window, target.position or the grasp"
+        )

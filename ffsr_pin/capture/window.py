@@ -1,0 +1,302 @@
+"""The capture window: every capture time T of ``capture.window`` with every initial attitude, admissible or not.
+
+For each pair (T, attitude) the approach (:mod:`ffsr_pin.capture.approach`) is followed from the start state at
+rest, as ``ffsr scan`` follows a path: the start from the inverse kinematics at A on the configured branch (once per
+attitude, for every T), then eqs (8)–(9) with the scan's tolerances, stopped as soon as the outcome is known. All
+the pairs go through the batched engine at once (:meth:`~ffsr_pin.follow.engine.BatchFollower.follow` with one
+:class:`~ffsr_pin.paths.moving.BatchedMovingPaths` motion per sample); the per-sample follower is the reference
+(``engine=False``), and the only way for a pose task, whose orientation turns at a varying rate.
+
+A pair is admissible when its approach is (DS margin, joint limits, pointing cones: the follower's verdict) and its
+joint rates stay within ``max_rate`` [rad/s]. The engine records the peak |q̇| and |ω0| over its right-hand-side
+evaluations (:class:`PeakRates`; they lie on or next to the integrated motion), the per-sample follower at its
+samples. Each T's best attitude is the admissible one that the objective prefers (:func:`ranked`):
+
+- ``margin``: the largest min |measure| along the approach (the paper's DS clearance);
+- ``base_rate``: the smallest peak base angular rate |ω0| [deg/s] along it (the least attitude disturbance);
+- ``impulse``: the smallest contact impulse (Ma, Flores-Abad & Pham: choose the intercept so that contact passes
+  the least impulse on), given per pair by the caller (``impulse``).
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ffsr_pin.capture.approach import Approach, approach_problem
+from ffsr_pin.errors import FfsrError
+from ffsr_pin.follow.engine.integrator import BatchFollower, supports
+from ffsr_pin.model import attitude as att
+
+ENGINE_CHUNK = 1024
+"""(T, attitude) pairs per batched follow (memory and progress; the lockstep keeps each sample's own steps)."""
+
+
+@dataclass
+class WindowSample:
+    """One (T, attitude): the approach's outcome. Rates are peaks along the approach: ``max_joint_rate`` [rad/s],
+    ``base_rate_deg_s`` |ω0| [deg/s]; ``end_*`` the state at the grasp (None where it was not reached)."""
+
+    capture_time: float
+    quaternion: np.ndarray
+    admissible: bool
+    min_abs_measure: float
+    stop_reason: str
+    stop_fraction: float
+    max_joint_rate: float = np.nan
+    base_rate_deg_s: float = np.nan
+    pointing_margin_deg: float | None = None
+    start_joint_angles: np.ndarray | None = None
+    end_joint_angles: np.ndarray | None = None
+    end_quaternion: np.ndarray | None = None
+    impulse: float = np.nan
+
+    def to_json(self, planar: bool) -> dict:
+        out = {
+            "T": self.capture_time,
+            "admissible": self.admissible,
+            "min_abs_measure": self.min_abs_measure,
+            "base_rate": self.base_rate_deg_s,
+            "max_joint_rate": self.max_joint_rate,
+            "stop_reason": self.stop_reason,
+            "stop_fraction": self.stop_fraction,
+        }
+        if planar:
+            out["theta0_deg"] = float(np.degrees(att.planar_angle(self.quaternion)))
+        else:
+            out["quaternion"] = [float(x) for x in self.quaternion]
+        if self.pointing_margin_deg is not None:
+            out["pointing_margin_deg"] = self.pointing_margin_deg
+        if np.isfinite(self.impulse):
+            out["impulse"] = self.impulse
+        return out
+
+
+@dataclass
+class WindowRow:
+    """One capture time T [s]: admissible if any attitude is; ``best`` the sample the objective prefers (among the
+    admissible ones, else the one with the largest min |measure|), ``reason`` why T fails (None if it works)."""
+
+    capture_time: float
+    admissible: bool
+    best: WindowSample
+    reason: str | None
+    admissible_count: int
+
+    def to_json(self, planar: bool) -> dict:
+        return {
+            "T": self.capture_time,
+            "admissible": self.admissible,
+            "min_abs_measure": self.best.min_abs_measure,
+            "base_rate": self.best.base_rate_deg_s,
+            "reason": self.reason,
+            "admissible_attitudes": self.admissible_count,
+            "best": self.best.to_json(planar),
+        }
+
+
+@dataclass
+class WindowResult:
+    """Every pair (``samples``, T-major: T index i, attitude j at i·K + j), one row per T, and the objective."""
+
+    times: np.ndarray
+    quaternions: np.ndarray
+    samples: list[WindowSample]
+    objective: str
+    planar: bool
+    rows: list[WindowRow] = field(default_factory=list)
+
+    def __post_init__(self) -> None:
+        K = len(self.quaternions)
+        self.rows = [row(self.samples[i * K : (i + 1) * K], T, self.objective) for i, T in enumerate(self.times)]
+
+    def ranking(self) -> list[WindowSample]:
+        """Every admissible pair, best first by the objective."""
+        return ranked([s for s in self.samples if s.admissible], self.objective)
+
+    @property
+    def admissible_fraction(self) -> float:
+        return float(np.mean([r.admissible for r in self.rows]))
+
+    def to_json(self) -> list[dict]:
+        return [r.to_json(self.planar) for r in self.rows]
+
+
+def objective_key(sample: WindowSample, objective: str) -> float:
+    """The number the objective minimises for one admissible sample."""
+    if objective == "margin":
+        return -sample.min_abs_measure
+    if objective == "base_rate":
+        return sample.base_rate_deg_s
+    return sample.impulse
+
+
+def ranked(samples: list[WindowSample], objective: str) -> list[WindowSample]:
+    """``samples`` best first by ``objective`` (ties: the earlier T, then the earlier attitude)."""
+    return sorted(samples, key=lambda s: (objective_key(s, objective), s.capture_time))
+
+
+def row(samples: list[WindowSample], capture_time: float, objective: str) -> WindowRow:
+    good = [s for s in samples if s.admissible]
+    if good:
+        return WindowRow(float(capture_time), True, ranked(good, objective)[0], None, len(good))
+    measures = [s.min_abs_measure if np.isfinite(s.min_abs_measure) else -np.inf for s in samples]
+    reasons = Counter(s.stop_reason for s in samples)
+    reason = ", ".join(f"{k} {n}" if len(samples) > 1 else k for k, n in reasons.most_common())
+    return WindowRow(float(capture_time), False, samples[int(np.argmax(measures))], reason, 0)
+
+
+class PeakRates(BatchFollower):
+    """The batched engine, also keeping each sample's peak joint rate |q̇|∞ [rad/s] and base rate |ω0| [rad/s].
+
+    From the right-hand side F = dy/dλ of each evaluation: rates per unit p are F_q / F_p, and |ω0| = 2 |ε̇|
+    for a unit quaternion; per second they are multiplied by ṗ (σ̇ = 1 / t_m of the sample's motion, or 1 in time).
+    """
+
+    def follow(self, joint_angles, quaternions, *args, **kwargs):
+        self.peaks = np.zeros((np.asarray(joint_angles).reshape(-1, self.n).shape[0], 2))
+        return super().follow(joint_angles, quaternions, *args, **kwargs)
+
+    def rhs(self, Y, scale, lo, hi, rows):
+        F, terms = super().rhs(Y, scale, lo, hi, rows)
+        n = self.n
+        with np.errstate(divide="ignore", invalid="ignore"):
+            per_p = 1.0 / np.abs(F[:, 0])
+            if not self.timed:
+                per_p = per_p * self.track.rate(Y[:, 0], rows)
+            joint = np.max(np.abs(F[:, 1 : 1 + n]), axis=1) * per_p
+            base = 2.0 * np.linalg.norm(F[:, 1 + n :], axis=1) * per_p
+        peaks = np.column_stack([joint, base])
+        np.maximum.at(self.peaks, rows, np.where(np.isfinite(peaks), peaks, np.inf))
+        return F, terms
+
+
+def _starts(scan, approach: Approach, quaternions: np.ndarray):
+    """(joint angles or None, reason or None, start point [m]) per attitude: IK at path.start on the branch, or the
+    configuration's initial.q where ``capture.start`` is ``posture``."""
+    from ffsr_pin.analysis.classify import start_states
+
+    K = len(quaternions)
+    if approach.settings.start == "posture":
+        q = np.asarray(scan.config.initial.q, dtype=float)
+        points = [scan.follower.ee_inertial(q, e)[: approach.dimension] for e in quaternions]
+        return [q.copy() for _ in range(K)], [None] * K, np.array(points)
+    joints, reasons = start_states(scan, quaternions)
+    return joints, reasons, np.tile(np.asarray(scan.path.start, dtype=float), (K, 1))
+
+
+def classify_window(
+    problem,
+    approach: Approach,
+    times: np.ndarray,
+    quaternions: np.ndarray,
+    max_rate: float | None = None,
+    engine: bool = True,
+    progress=None,
+) -> WindowResult:
+    """Every (T, attitude) of ``times`` (n,) [s] × ``quaternions`` (K, 4): IK once per attitude, then the approaches
+    (module doc). ``problem``: the configuration's; ``progress(done, total)`` is called after each batch."""
+    from ffsr_pin.analysis.classify import SCAN_SUBSTEPS, SCAN_TOLERANCES, scan_problem
+
+    scan = scan_problem(problem)
+    times, quaternions = np.asarray(times, dtype=float), np.asarray(quaternions, dtype=float).reshape(-1, 4)
+    K = len(quaternions)
+    joints, reasons, points = _starts(scan, approach, quaternions)
+    samples = [
+        WindowSample(float(T), quaternions[j], False, np.nan, reasons[j] or "", np.nan) for T in times for j in range(K)
+    ]
+    pairs = [(i, j) for i in range(len(times)) for j in range(K) if joints[j] is not None]
+    first = approach_problem(
+        scan,
+        approach,
+        approach.path(points[0], times[-1]),
+        float(times[-1]),
+        SCAN_TOLERANCES,
+        substeps=SCAN_SUBSTEPS,
+        diagnostics=False,
+    )
+    if engine and supports(first.follower):
+        _engine_pass(first, approach, times, points, joints, pairs, samples, K, progress)
+    else:
+        _per_sample_pass(first, approach, times, points, joints, pairs, samples, K, progress)
+    for s in samples:
+        if s.admissible and max_rate is not None and s.max_joint_rate > max_rate * (1.0 + 1e-6):
+            s.admissible, s.stop_reason = False, "max_rate"
+    return WindowResult(times, quaternions, samples, approach.settings.objective, problem.robot.planar)
+
+
+def _engine_pass(first, approach, times, points, joints, pairs, samples, K, progress) -> None:
+    """All pairs through the batched engine, :data:`ENGINE_CHUNK` at a time (grouped by T when the follower runs in
+    time, h_CM ≠ 0: a batch then shares one duration)."""
+    from ffsr_pin.analysis.classify import SCAN_SUBSTEPS
+
+    peaks = PeakRates(first.follower, substeps=SCAN_SUBSTEPS)
+    if peaks.timed:
+        groups = [[p for p in pairs if p[0] == i] for i in range(len(times))]
+    else:
+        groups = [pairs[k : k + ENGINE_CHUNK] for k in range(0, len(pairs), ENGINE_CHUNK)]
+    done = 0
+    for group in (g for g in groups if g):
+        rows_t, rows_a = np.array([p[0] for p in group]), np.array([p[1] for p in group])
+        paths = approach.paths(points[rows_a], times[rows_t])
+        Q = np.array([joints[j] for j in rows_a])
+        result = peaks.follow(Q, samples_quaternions(samples, K, rows_a), stop_at_margin=True, paths=paths)
+        for m, (i, j) in enumerate(group):
+            s = samples[i * K + j]
+            s.admissible, s.min_abs_measure = bool(result.admissible[m]), float(result.min_abs_measure[m])
+            s.stop_reason, s.stop_fraction = result.stop_reason[m], float(result.stop_fraction[m])
+            s.max_joint_rate, s.base_rate_deg_s = float(peaks.peaks[m, 0]), float(np.degrees(peaks.peaks[m, 1]))
+            if result.pointing_min_deg.size:
+                s.pointing_margin_deg = float(result.pointing_min_deg[m].min())
+            s.start_joint_angles = joints[j]
+            if result.reached[m]:
+                s.end_joint_angles, s.end_quaternion = result.end_joint_angles[m], result.end_quaternions[m]
+        done += len(group)
+        if progress is not None:
+            progress(done, len(pairs))
+
+
+def samples_quaternions(samples, K: int, attitudes: np.ndarray) -> np.ndarray:
+    return np.array([samples[j].quaternion for j in attitudes])
+
+
+def retarget(follower, approach: Approach, path, capture_time: float) -> None:
+    """Point ``follower`` at another approach ``path`` (and, for a pose task, its orientation)."""
+    follower.path = path
+    if follower.orientation == "moving":
+        follower.orientation_task = approach.orientation_task(capture_time)
+
+
+def follow_peaks(follower, result) -> tuple[float, float]:
+    """(peak |q̇|∞ [rad/s], peak |ω0| [rad/s]) at the samples of a per-sample ``result``."""
+    joint = base = 0.0
+    for p, q, e in zip(result.times if follower.timed else result.fractions, result.joint_angles, result.quaternions):
+        qdot, omega = follower.rates(float(p), q, e, orientation=result.orientation)
+        rate = follower.per_second(float(p))
+        joint, base = max(joint, float(np.max(np.abs(qdot))) * rate), max(base, float(np.linalg.norm(omega)) * rate)
+    return joint, base
+
+
+def _per_sample_pass(first, approach, times, points, joints, pairs, samples, K, progress) -> None:
+    """The reference: each pair by the per-sample follower (scan tolerances, stopped at the margin)."""
+    follower = first.follower
+    for done, (i, j) in enumerate(pairs, start=1):
+        s = samples[i * K + j]
+        retarget(follower, approach, approach.path(points[j], times[i]), float(times[i]))
+        try:
+            result = follower.follow(joints[j], s.quaternion, stop_at_margin=True)
+        except FfsrError as error:
+            s.stop_reason = error.reason
+            continue
+        s.admissible, s.min_abs_measure = result.admissible, result.min_abs_measure
+        s.stop_reason, s.stop_fraction = result.stop_reason, result.stop_fraction
+        joint, base = follow_peaks(follower, result)
+        s.max_joint_rate, s.base_rate_deg_s = joint, float(np.degrees(base))
+        s.pointing_margin_deg = min((p.min_margin_deg for p in result.pointing), default=None)
+        s.start_joint_angles = joints[j]
+        if result.reached:
+            s.end_joint_angles, s.end_quaternion = result.end.joint_angles, result.end.quaternion
+        if progress is not None:
+            progress(done, len(pairs))

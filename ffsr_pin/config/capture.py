@@ -1,0 +1,80 @@
+"""``capture:``, the settings of ``ffsr capture`` (issue 29: meet the target's grasp point at a chosen time)::
+
+    capture:
+      window: [4.0, 12.0]        # [T_min, T_max] [s]: the capture times T that are scanned
+      samples: 64                # values of T, evenly spread over the window (ends included)
+      objective: margin          # margin | base_rate | impulse: how the best (T, attitude) is chosen
+      track_s: 0.0               # [s] the end-effector tracks the grasp point this long after T, then grasps
+      task: position             # position (the grasp point) | pose (also the grasp frame's orientation)
+      start: path                # path: the approach starts at path.start; posture: where initial.q puts it
+
+The section is read from the configuration's parsed YAML (``Config.raw``) when a capture is asked for, so the other
+commands never look at it. A window with T_min ≤ 0 or T_min ≥ T_max is refused, in one line naming the key.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from ffsr_pin.config.values import DURATION_RANGE, positive_int, require_number, section, vector
+from ffsr_pin.errors import ConfigError
+from ffsr_pin.quoting import quoted
+
+KNOWN = {"window", "samples", "objective", "track_s", "task", "start"}
+OBJECTIVES = ("margin", "base_rate", "impulse")
+"""``margin``: the largest min |measure| along the approach; ``base_rate``: the smallest peak base angular rate
+along it; ``impulse``: the smallest contact impulse (Ma, Flores-Abad & Pham: the least impulse passed on)."""
+TASKS = ("position", "pose")
+STARTS = ("path", "posture")
+MAX_SAMPLES = 4096
+"""Most values of T in one window."""
+
+
+@dataclass(frozen=True)
+class CaptureConfig:
+    """The parsed ``capture:`` section (module doc); times in seconds."""
+
+    window: tuple[float, float]
+    samples: int = 64
+    objective: str = "margin"
+    track_s: float = 0.0
+    task: str = "position"
+    start: str = "path"
+
+
+def _choice(value, where: str, choices: tuple[str, ...]) -> str:
+    if value not in choices:
+        raise ConfigError(f"{where} {quoted(value)} is unknown; choose one of {', '.join(choices)}")
+    return value
+
+
+def parse_capture(data: dict, source: str) -> CaptureConfig:
+    """The ``capture:`` section of a configuration (a parsed YAML mapping); one ConfigError per bad key."""
+    if data.get("capture") is None:
+        raise ConfigError(
+            f"{source}: missing section 'capture:'; `ffsr capture` needs at least capture.window: [T_min, T_max] [s]"
+        )
+    capture = section(data, "capture", source, KNOWN)
+    if "window" not in capture:
+        raise ConfigError(f"{source}: missing capture.window: [T_min, T_max], the capture times to scan [s]")
+    low, high = vector(capture["window"], f"{source}: capture.window", (2,), DURATION_RANGE[1], " s")
+    if low <= 0.0:
+        raise ConfigError(
+            f"{source}: capture.window starts at T_min = {low:g} s; the approach needs time: give T_min > 0"
+        )
+    if low >= high:
+        raise ConfigError(f"{source}: capture.window [{low:g}, {high:g}] s is empty: give T_min < T_max")
+    samples = positive_int(capture, "samples", 64, f"{source}: capture.samples")
+    if samples > MAX_SAMPLES:
+        raise ConfigError(f"{source}: capture.samples is {samples}; at most {MAX_SAMPLES} values of T are scanned")
+    track = require_number(capture.get("track_s", 0.0), f"{source}: capture.track_s", DURATION_RANGE[1], " s")
+    if track < 0.0:
+        raise ConfigError(f"{source}: capture.track_s must be 0 or more seconds, got {track:g}")
+    return CaptureConfig(
+        window=(low, high),
+        samples=samples,
+        objective=_choice(capture.get("objective", "margin"), f"{source}: capture.objective", OBJECTIVES),
+        track_s=track,
+        task=_choice(capture.get("task", "position"), f"{source}: capture.task", TASKS),
+        start=_choice(capture.get("start", "path"), f"{source}: capture.start", STARTS),
+    )
