@@ -30,26 +30,30 @@ REACH_GRID = 2001
 
 @dataclass(frozen=True)
 class Approach:
-    """What one capture approach is built from: the target's motion (``grasp(t)``), the capture settings, and the
-    dimension of the task's points (2: planar)."""
+    """What one capture approach is built from: the target's motion (``grasp(t)``), the capture settings, the
+    dimension of the task's points (2: planar), and ``offset`` [s], the target's time when the approach starts
+    (after a reorientation; capture times are the target's, so an approach lasts T − offset + track_s)."""
 
     motion: object
     settings: CaptureConfig
     dimension: int
+    offset: float = 0.0
 
     def grasp_state(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(position [m], velocity [m/s], acceleration [m/s²]) of the grasp point at t [s], inertial frame."""
-        g = self.motion.grasp(float(t))
+        """(position [m], velocity [m/s], acceleration [m/s²]) of the grasp point at the approach's time t [s]."""
+        g = self.motion.grasp(self.offset + float(t))
         return g.position, g.velocity, g.acceleration
 
     def duration(self, capture_time: float) -> float:
-        """[s] from the start to the grasp: T + track_s."""
-        return float(capture_time) + self.settings.track_s
+        """[s] from the start of the approach to the grasp: T − offset + track_s."""
+        return float(capture_time) - self.offset + self.settings.track_s
 
     def knots(self, start: np.ndarray, capture_time: float):
-        """(times, positions, velocities, accelerations) of the approach from ``start`` met at ``capture_time``."""
+        """(times, positions, velocities, accelerations) of the approach from ``start`` met at ``capture_time``,
+        times from the approach's start."""
         start = np.asarray(start, dtype=float)[: self.dimension]
-        return capture_knots(start, float(capture_time), self.grasp_state, self.settings.track_s, TRACK_STEP)
+        relative = float(capture_time) - self.offset
+        return capture_knots(start, relative, self.grasp_state, self.settings.track_s, TRACK_STEP)
 
     def path(self, start: np.ndarray, capture_time: float) -> MovingPath:
         return MovingPath(*self.knots(start, capture_time))
@@ -63,7 +67,7 @@ class Approach:
     def orientation_task(self, capture_time: float) -> MovingOrientationTask:
         """The grasp frame's orientation, angular velocity and acceleration at the knots after the start."""
         times = self.knots(np.zeros(self.dimension), capture_time)[0]
-        states = [self.motion.grasp(float(t)) for t in times[1:]]
+        states = [self.motion.grasp(self.offset + float(t)) for t in times[1:]]
         return MovingOrientationTask(
             times=times,
             rotations=np.array([s.rotation for s in states]),

@@ -49,6 +49,7 @@ class WindowSample:
     base_rate_deg_s: float = np.nan
     pointing_margin_deg: float | None = None
     start_joint_angles: np.ndarray | None = None
+    start_point: np.ndarray | None = None
     end_joint_angles: np.ndarray | None = None
     end_quaternion: np.ndarray | None = None
     impulse: float = np.nan
@@ -109,8 +110,16 @@ class WindowResult:
     rows: list[WindowRow] = field(default_factory=list)
 
     def __post_init__(self) -> None:
+        self.refresh()
+
+    def refresh(self) -> None:
+        """The rows again, from the samples (after a check has changed some)."""
+        self.rows = [row(self.at(i), T, self.objective) for i, T in enumerate(self.times)]
+
+    def at(self, i: int) -> list[WindowSample]:
+        """The samples of capture time i, one per attitude."""
         K = len(self.quaternions)
-        self.rows = [row(self.samples[i * K : (i + 1) * K], T, self.objective) for i, T in enumerate(self.times)]
+        return self.samples[i * K : (i + 1) * K]
 
     def ranking(self) -> list[WindowSample]:
         """Every admissible pair, best first by the objective."""
@@ -173,14 +182,14 @@ class PeakRates(BatchFollower):
         return F, terms
 
 
-def _starts(scan, approach: Approach, quaternions: np.ndarray):
-    """(joint angles or None, reason or None, start point [m]) per attitude: IK at path.start on the branch, or the
-    configuration's initial.q where ``capture.start`` is ``posture``."""
+def _starts(scan, approach: Approach, quaternions: np.ndarray, start=None):
+    """(joint angles or None, reason or None, start point [m]) per attitude: IK at path.start on the branch, the
+    configuration's initial.q where ``capture.start`` is ``posture``, or the state ``start`` (q, attitude) given."""
     from ffsr_pin.analysis.classify import start_states
 
     K = len(quaternions)
-    if approach.settings.start == "posture":
-        q = np.asarray(scan.config.initial.q, dtype=float)
+    if start is not None or approach.settings.start == "posture":
+        q = np.asarray(scan.config.initial.q if start is None else start[0], dtype=float)
         points = [scan.follower.ee_inertial(q, e)[: approach.dimension] for e in quaternions]
         return [q.copy() for _ in range(K)], [None] * K, np.array(points)
     joints, reasons = start_states(scan, quaternions)
@@ -195,17 +204,21 @@ def classify_window(
     max_rate: float | None = None,
     engine: bool = True,
     progress=None,
+    start=None,
 ) -> WindowResult:
     """Every (T, attitude) of ``times`` (n,) [s] × ``quaternions`` (K, 4): IK once per attitude, then the approaches
-    (module doc). ``problem``: the configuration's; ``progress(done, total)`` is called after each batch."""
+    (module doc). ``problem``: the configuration's; ``progress(done, total)`` is called after each batch; ``start``:
+    the start state (joint angles, attitude) itself, for one attitude (after a reorientation)."""
     from ffsr_pin.analysis.classify import SCAN_SUBSTEPS, SCAN_TOLERANCES, scan_problem
 
     scan = scan_problem(problem)
     times, quaternions = np.asarray(times, dtype=float), np.asarray(quaternions, dtype=float).reshape(-1, 4)
     K = len(quaternions)
-    joints, reasons, points = _starts(scan, approach, quaternions)
+    joints, reasons, points = _starts(scan, approach, quaternions, start)
     samples = [
-        WindowSample(float(T), quaternions[j], False, np.nan, reasons[j] or "", np.nan) for T in times for j in range(K)
+        WindowSample(float(T), quaternions[j], False, np.nan, reasons[j] or "", np.nan, start_point=points[j])
+        for T in times
+        for j in range(K)
     ]
     pairs = [(i, j) for i in range(len(times)) for j in range(K) if joints[j] is not None]
     first = approach_problem(

@@ -7,6 +7,7 @@
       track_s: 0.0               # [s] the end-effector tracks the grasp point this long after T, then grasps
       task: position             # position (the grasp point) | pose (also the grasp frame's orientation)
       start: path                # path: the approach starts at path.start; posture: where initial.q puts it
+      grasp: weld                # weld: the grasp closes rigidly (6-D, 3-D in the plane); point: linear rows only
 
 The section is read from the configuration's parsed YAML (``Config.raw``) when a capture is asked for, so the other
 commands never look at it. A window with T_min ≤ 0 or T_min ≥ T_max is refused, in one line naming the key.
@@ -20,12 +21,13 @@ from ffsr_pin.config.values import DURATION_RANGE, positive_int, require_number,
 from ffsr_pin.errors import ConfigError
 from ffsr_pin.quoting import quoted
 
-KNOWN = {"window", "samples", "objective", "track_s", "task", "start"}
+KNOWN = {"window", "samples", "objective", "track_s", "task", "start", "grasp"}
 OBJECTIVES = ("margin", "base_rate", "impulse")
 """``margin``: the largest min |measure| along the approach; ``base_rate``: the smallest peak base angular rate
 along it; ``impulse``: the smallest contact impulse (Ma, Flores-Abad & Pham: the least impulse passed on)."""
 TASKS = ("position", "pose")
 STARTS = ("path", "posture")
+GRASPS = ("weld", "point")
 MAX_SAMPLES = 4096
 """Most values of T in one window."""
 
@@ -40,6 +42,7 @@ class CaptureConfig:
     track_s: float = 0.0
     task: str = "position"
     start: str = "path"
+    grasp: str = "weld"
 
 
 def _choice(value, where: str, choices: tuple[str, ...]) -> str:
@@ -77,4 +80,5 @@ def parse_capture(data: dict, source: str) -> CaptureConfig:
         track_s=track,
         task=_choice(capture.get("task", "position"), f"{source}: capture.task", TASKS),
         start=_choice(capture.get("start", "path"), f"{source}: capture.start", STARTS),
+        grasp=_choice(capture.get("grasp", "weld"), f"{source}: capture.grasp", GRASPS),
     )

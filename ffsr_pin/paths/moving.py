@@ -27,6 +27,7 @@ sample (each its own knots and duration), and :meth:`BatchedMovingPaths.path` gi
 
 from __future__ import annotations
 
+from bisect import bisect_right
 from dataclasses import dataclass
 
 import numpy as np
@@ -50,11 +51,21 @@ HERMITE = np.array(
 
 def hermite_basis(tau: np.ndarray, order: int) -> np.ndarray:
     """d^order/dτ^order of H0 … H5 at τ (M,): shape (M, 6)."""
-    powers = np.arange(6)
-    coefficients = HERMITE.copy()
-    for _ in range(order):  # differentiate the power series: c_j τ^j → j c_j τ^(j−1)
-        coefficients = np.concatenate([coefficients[:, 1:] * powers[1:], np.zeros((6, 1))], axis=1)
-    return np.power.outer(np.asarray(tau, dtype=float), powers) @ coefficients.T
+    return np.power.outer(np.asarray(tau, dtype=float), np.arange(6)) @ DERIVATIVES[order].T
+
+
+def _derivatives(coefficients: np.ndarray, count: int) -> list[np.ndarray]:
+    """Power-series coefficients (rows: functions, columns: τ⁰ … τ⁵) of the functions and their first ``count``
+    derivatives in τ: c_j τ^j → j c_j τ^(j−1)."""
+    out = [coefficients]
+    for _ in range(count):
+        c = out[-1]
+        out.append(np.concatenate([c[:, 1:] * np.arange(1, 6), np.zeros((c.shape[0], 1))], axis=1))
+    return out
+
+
+DERIVATIVES = _derivatives(HERMITE, 2)
+"""The Hermite basis's power coefficients and those of its first two derivatives in τ."""
 
 
 @dataclass(frozen=True)
@@ -118,6 +129,17 @@ class BatchedMovingPaths(BatchedPaths):
         self.duration = float(self.durations.max())
         self.waypoint_fractions = np.tile([0.0, 1.0], (self.count, 1))
         self.rest_fractions = self.waypoint_fractions
+        self.polynomials = self._polynomials()
+
+    def _polynomials(self) -> np.ndarray:
+        """(3, B, m, 6, d): on each span, x, ẋ and ẍ as polynomials in τ, the powers τ⁰ … τ⁵ of x(t_k + τ h),
+        each derivative already divided by h^order."""
+        P, V, A = self.points, self.velocities, self.accelerations
+        h = np.diff(self.times, axis=1)[..., None]  # (B, m, 1)
+        data = np.stack(
+            [P[:, :-1], h * V[:, :-1], h**2 * A[:, :-1], h**2 * A[:, 1:], h * V[:, 1:], P[:, 1:]], axis=2
+        )  # (B, m, 6 basis, d)
+        return np.stack([np.einsum("ij,bmid->bmjd", D, data) / h[..., None] ** r for r, D in enumerate(DERIVATIVES)])
 
     # -- the time law σ = t / t_m of each sample -------------------------------------------------------------
     def fraction(self, t, rows):
@@ -139,12 +161,8 @@ class BatchedMovingPaths(BatchedPaths):
         times = self.times[rows]
         k = np.clip(np.sum(times <= t[:, None], axis=1) - 1, 0, times.shape[1] - 2)
         m = np.arange(t.size)
-        t0, h = times[m, k], times[m, k + 1] - times[m, k]
-        basis = hermite_basis((t - t0) / h, order) / h[:, None] ** order  # d/dt = (1/h) d/dτ
-        P, V, A = self.points[rows], self.velocities[rows], self.accelerations[rows]
-        h = h[:, None]
-        terms = (P[m, k], h * V[m, k], h**2 * A[m, k], h**2 * A[m, k + 1], h * V[m, k + 1], P[m, k + 1])
-        return sum(basis[:, j, None] * term for j, term in enumerate(terms))
+        tau = (t - times[m, k]) / (times[m, k + 1] - times[m, k])
+        return np.einsum("mj,mjd->md", np.power.outer(tau, np.arange(6)), self.polynomials[order, rows, k])
 
     def position(self, sigma, rows):
         return self.motion(np.asarray(sigma, dtype=float) * self.durations[rows], rows)
@@ -180,6 +198,7 @@ class MovingPath(Path):
         self.dimension = self._batch.dimension
         self.duration = float(self._batch.durations[0])
         self.knot_times = self._batch.times[0].copy()
+        self._knots = [float(t) for t in self.knot_times]
 
     def __reduce__(self):
         b = self._batch
@@ -195,6 +214,13 @@ class MovingPath(Path):
         return self.knot_times / self.duration
 
     def _at(self, sigma, order: int) -> np.ndarray:
+        """d^order p / dσ^order at σ (a scalar: the followers' case, kept cheap; or an array)."""
+        if np.ndim(sigma) == 0:
+            t = min(max(float(sigma), 0.0), 1.0) * self.duration
+            k = min(max(bisect_right(self._knots, t) - 1, 0), len(self._knots) - 2)
+            tau = (t - self._knots[k]) / (self._knots[k + 1] - self._knots[k])
+            powers = np.array([1.0, tau, tau * tau, tau**3, tau**4, tau**5])
+            return (powers @ self._batch.polynomials[order, 0, k]) * self.duration**order
         sigma = np.asarray(sigma, dtype=float)
         flat = sigma.reshape(-1)
         out = self._batch.motion(flat * self.duration, np.zeros(flat.size, dtype=int), order)

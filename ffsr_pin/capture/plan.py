@@ -1,0 +1,249 @@
+"""``ffsr capture``: choose the capture time and the start attitude, then plan the approach to the grasp.
+
+1. The target's motion is predicted over the window (:class:`~ffsr_pin.capture.target.TargetMotion`), and a window
+   in which the grasp point never comes within the arm's reach is refused (:func:`~.approach.check_window_in_reach`).
+2. Every (T, attitude) of the window is classified (:func:`~.window.classify_window`, the batched engine), and each
+   T's best attitude is named by ``capture.objective`` (Aghili 2012: the planner chooses the capture time; for
+   ``impulse``, Ma, Flores-Abad & Pham: the intercept that passes the least impulse on).
+3. With ``max_torque``, each T's best attitude is checked against it (eq 3 along its approach), the next one tried
+   if it fails (:data:`TORQUE_TRIES` in all).
+4. The best (T, attitude) is followed again with the accurate tolerances, and its joint torques computed (eq 3, RNEA)
+   on a time grid that ends exactly at the grasp (:func:`~ffsr_pin.analysis.dynamics.joint_torques`).
+
+With ``from_theta0_deg`` / ``from_quaternion`` the base is first reoriented by the arm alone
+(:func:`~ffsr_pin.manoeuvre.reorient.reorient_problem`, as ``ffsr mission``) to the attitude the window prefers; the
+target keeps moving meanwhile, so the window is scanned again for the reached state, its approach starting when the
+reorientation ends (the window's times stay the target's clock, from now).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ffsr_pin.capture.approach import Approach, approach_problem, check_pose_task, check_window_in_reach
+from ffsr_pin.capture.window import WindowResult, WindowSample, classify_window
+from ffsr_pin.config.capture import CaptureConfig, parse_capture
+from ffsr_pin.errors import ConfigError, FfsrError
+from ffsr_pin.model import attitude as att
+
+TORQUE_TRIES = 3
+"""Attitudes tried per capture time against ``max_torque`` (best first by the objective)."""
+TORQUE_CHECK_SAMPLES = 201
+"""Time samples of the torque check of each capture time (the chosen approach gets ``samples``)."""
+BRAKING_HORIZON = 60.0
+"""[s] the target's motion is predicted this long after the window (for the braking and what follows)."""
+MIN_APPROACH = 1e-3
+"""[s] the shortest approach after a reorientation; capture times closer to its end are left out."""
+
+
+@dataclass
+class CaptureSetup:
+    """What a capture is planned from: the problem, the capture settings, the target's motion and the approach."""
+
+    problem: object
+    settings: CaptureConfig
+    motion: object
+    approach: Approach
+
+    @property
+    def times(self) -> np.ndarray:
+        """The window's capture times [s]."""
+        return np.linspace(*self.settings.window, self.settings.samples)
+
+
+def capture_setup(problem) -> CaptureSetup:
+    """The capture settings and the target's predicted motion of the problem's configuration, checked."""
+    from ffsr_pin.capture.target import TargetMotion
+    from ffsr_pin.model.reach import arm_reach
+
+    config = problem.config
+    if config.target is None:
+        raise ConfigError(
+            f"{config.source}: missing section 'target:', the body to capture (see configs/*_capture.yaml)"
+        )
+    settings = parse_capture(config.raw, config.source)
+    check_pose_task(settings, problem.robot, config.source)
+    if settings.start == "posture" and config.initial.q is None:
+        raise ConfigError(f"{config.source}: capture.start posture needs initial.q, the arm's joint angles [rad]")
+    motion = TargetMotion(config.target, settings.window[1] + settings.track_s + BRAKING_HORIZON)
+    approach = Approach(motion, settings, problem.robot.task_dimension)
+    check_window_in_reach(approach, arm_reach(problem.follower.mm), config.source)
+    return CaptureSetup(problem, settings, motion, approach)
+
+
+def attitude_grid(problem, count: int) -> np.ndarray:
+    """``count`` initial attitudes as ``ffsr scan`` spreads them: θ0 over [0°, 360°), or an SO(3) grid."""
+    if problem.robot.planar:
+        from ffsr_pin.analysis.scan import theta0_grid
+
+        return np.array([att.planar_quaternion(np.radians(t)) for t in theta0_grid(count)])
+    from ffsr_pin.model.so3 import so3_grid
+
+    return so3_grid(count)
+
+
+@dataclass
+class CapturePlan:
+    """The window, the chosen (T, attitude) (``best``, None if none works) and its accurate approach: ``torques``
+    (a :class:`~ffsr_pin.analysis.dynamics.TorqueResult` on a grid ending at the grasp); ``reorient`` the manoeuvre
+    before it (or None) and ``offset`` [s] when the approach starts."""
+
+    setup: CaptureSetup
+    window: WindowResult
+    best: WindowSample | None
+    torques: object = None
+    reorient: object = None
+    offset: float = 0.0
+    reason: str | None = None
+
+    @property
+    def capture_time(self) -> float | None:
+        """T [s], the target's time when the end-effector meets the grasp point."""
+        return None if self.best is None else self.best.capture_time
+
+    @property
+    def grasp_time(self) -> float:
+        """[s] the target's time when the grasp closes: T + track_s."""
+        return self.best.capture_time + self.setup.settings.track_s
+
+    def approach_json(self) -> dict:
+        if self.best is None:
+            return {"admissible": False, "min_abs_measure": None, "stop_reason": self.reason, "pointing": []}
+        follow = self.torques.follow
+        return {
+            "admissible": follow.admissible,
+            "min_abs_measure": follow.min_abs_measure,
+            "stop_reason": follow.stop_reason,
+            "pointing": [p.to_json() for p in follow.pointing],
+            "start_time": self.offset,
+            "duration": self.torques.duration,
+            "max_joint_rate": float(np.max(np.abs(self.torques.trajectory.joint_rates))),
+            "base_rate_deg_s": float(
+                np.degrees(np.max(np.linalg.norm(self.torques.trajectory.base_angular_velocity, axis=1)))
+            ),
+            "max_abs_torque": [float(x) for x in self.torques.max_abs_torque],
+            "start": follow.start.to_json(),
+            "end": follow.end.to_json(),
+        }
+
+
+def approach_for(setup: CaptureSetup, sample: WindowSample, tolerances=None, **options):
+    """The approach problem of one (T, attitude) sample, from its start point."""
+    path = setup.approach.path(sample.start_point, sample.capture_time)
+    return approach_problem(setup.problem, setup.approach, path, sample.capture_time, tolerances, **options)
+
+
+def approach_torques(setup: CaptureSetup, sample: WindowSample, samples: int, with_replay: bool = False):
+    """The accurate approach of ``sample`` and its joint torques (eq 3) on ``samples`` times ending at the grasp."""
+    from ffsr_pin.analysis.dynamics import joint_torques
+
+    problem = approach_for(setup, sample)
+    return joint_torques(problem.follower, sample.start_joint_angles, sample.quaternion, samples, with_replay)
+
+
+def enforce_torque(setup: CaptureSetup, window: WindowResult, max_torque: float) -> None:
+    """Each T's admissible attitudes, best first by the objective, are checked against |τ| ≤ ``max_torque`` [N m]
+    until one passes; those that fail become inadmissible (``max_torque``), and after :data:`TORQUE_TRIES` failures
+    the rest too (``max_torque_unchecked``). Attitudes after the one that passes are not checked."""
+    from ffsr_pin.capture.window import ranked
+
+    for i in range(len(window.times)):
+        candidates = ranked([s for s in window.at(i) if s.admissible], window.objective)
+        for tried, sample in enumerate(candidates):
+            if tried >= TORQUE_TRIES:
+                sample.admissible, sample.stop_reason = False, "max_torque_unchecked"
+                continue
+            try:
+                torque = float(np.max(approach_torques(setup, sample, TORQUE_CHECK_SAMPLES).max_abs_torque))
+            except FfsrError as error:
+                sample.admissible, sample.stop_reason = False, error.reason
+                continue
+            if torque <= max_torque * (1.0 + 1e-6):
+                break
+            sample.admissible, sample.stop_reason = False, "max_torque"
+    window.refresh()
+
+
+def plan_capture(
+    problem,
+    quaternions: np.ndarray | None = None,
+    attitudes: int = 32,
+    max_rate: float | None = None,
+    max_torque: float | None = None,
+    samples: int = 801,
+    engine: bool = True,
+    reorient: dict | None = None,
+    progress=None,
+) -> CapturePlan:
+    """Plan a capture (module doc). ``quaternions``: the initial attitudes (default: ``attitudes`` of a grid);
+    ``reorient``: the keyword arguments of :func:`~ffsr_pin.manoeuvre.reorient.reorient_problem` for the manoeuvre
+    first (``from_theta0_deg`` / ``from_quaternion`` ...); ``samples``: time samples of the chosen approach."""
+    setup = capture_setup(problem)
+    if quaternions is None:
+        quaternions = attitude_grid(problem, attitudes)
+    window = classify_window(problem, setup.approach, setup.times, quaternions, max_rate, engine, progress)
+    if max_torque is not None:
+        enforce_torque(setup, window, max_torque)
+    plan = CapturePlan(setup, window, None)
+    ranking = window.ranking()
+    if reorient is not None and ranking:
+        plan = _after_reorientation(setup, ranking[0], reorient, max_rate, max_torque, engine, progress)
+        ranking = plan.window.ranking()
+    if not ranking:
+        plan.reason = "no (T, attitude) of the window is admissible"
+        return plan
+    plan.best = ranking[0]
+    plan.torques = approach_torques(plan.setup, plan.best, samples)
+    return plan
+
+
+def _after_reorientation(setup, preferred, reorient, max_rate, max_torque, engine, progress) -> CapturePlan:
+    """Reorient to the ``preferred`` sample's attitude, then scan the window again from the reached state, the
+    approach starting at the manoeuvre's end."""
+    from dataclasses import replace
+
+    from ffsr_pin.manoeuvre.reorient import reorient_problem
+
+    manoeuvre = reorient_problem(
+        setup.problem, to_quaternion=preferred.quaternion, max_rate=max_rate, max_torque=max_torque, **reorient
+    )
+    offset = float(manoeuvre.duration)
+    times = setup.times[setup.times >= offset + MIN_APPROACH]
+    approach = replace(setup.approach, offset=offset)
+    moved = replace(setup, approach=approach)
+    window = classify_window(
+        setup.problem,
+        approach,
+        times,
+        manoeuvre.end_quaternion[None],
+        max_rate,
+        engine,
+        progress,
+        start=(manoeuvre.end_q, manoeuvre.end_quaternion),
+    )
+    if max_torque is not None:
+        enforce_torque(moved, window, max_torque)
+    return CapturePlan(moved, window, None, reorient=manoeuvre, offset=offset)
+
+
+def grasp_state(plan: CapturePlan):
+    """(two-body model, q, v before the contact) at the grasp: the chaser's state where its approach ends, the
+    target's at that instant of its clock (T + track_s)."""
+    from ffsr_pin.capture.stack import two_body_model
+
+    setup = plan.setup
+    two = two_body_model(setup.problem.robot, setup.problem.config.target)
+    trajectory = plan.torques.trajectory
+    target = setup.motion.state(plan.grasp_time)
+    q = two.configuration(trajectory.configurations[-1], target)
+    return two, q, two.velocity(trajectory.velocities[-1], target)
+
+
+def contact(plan: CapturePlan):
+    """The grasp's impulse (:func:`~ffsr_pin.capture.contact.impact`, ``capture.grasp``) at the end of the approach."""
+    from ffsr_pin.capture.contact import impact
+
+    two, q, v = grasp_state(plan)
+    return impact(two, q, v, plan.setup.settings.grasp)
