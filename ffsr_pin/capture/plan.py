@@ -228,22 +228,23 @@ def _after_reorientation(setup, preferred, reorient, max_rate, max_torque, engin
     return CapturePlan(moved, window, None, reorient=manoeuvre, offset=offset)
 
 
-def grasp_state(plan: CapturePlan):
-    """(two-body model, q, v before the contact) at the grasp: the chaser's state where its approach ends, the
-    target's at that instant of its clock (T + track_s)."""
-    from ffsr_pin.capture.stack import two_body_model
+def after_grasp(plan: CapturePlan, max_torque: float | None = None, samples: int | None = None):
+    """The grasp at the end of the approach and the braking of the stack (:func:`~ffsr_pin.capture.after.grasp_and_brake`):
+    the shortest braking within ``max_torque`` [N m] if given, else one of ``capture.braking_s``."""
+    from ffsr_pin.capture.after import grasp_and_brake
+    from ffsr_pin.capture.braking import DEFAULT_SAMPLES
 
-    setup = plan.setup
-    two = two_body_model(setup.problem.robot, setup.problem.config.target)
-    trajectory = plan.torques.trajectory
-    target = setup.motion.state(plan.grasp_time)
-    q = two.configuration(trajectory.configurations[-1], target)
-    return two, q, two.velocity(trajectory.velocities[-1], target)
-
-
-def contact(plan: CapturePlan):
-    """The grasp's impulse (:func:`~ffsr_pin.capture.contact.impact`, ``capture.grasp``) at the end of the approach."""
-    from ffsr_pin.capture.contact import impact
-
-    two, q, v = grasp_state(plan)
-    return impact(two, q, v, plan.setup.settings.grasp)
+    setup, trajectory = plan.setup, plan.torques.trajectory
+    return grasp_and_brake(
+        setup.problem.robot,
+        setup.motion,
+        plan.grasp_time,
+        trajectory.configurations[-1],
+        trajectory.velocities[-1],
+        max_torque=max_torque,
+        duration=None if max_torque is not None else setup.settings.braking_s,
+        grasp=setup.settings.grasp,
+        measure=setup.problem.config.singularity.measure,
+        orientation_task=setup.settings.task == "pose",
+        samples=DEFAULT_SAMPLES if samples is None else samples,
+    )

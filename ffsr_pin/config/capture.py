@@ -7,7 +7,8 @@
       track_s: 0.0               # [s] the end-effector tracks the grasp point this long after T, then grasps
       task: position             # position (the grasp point) | pose (also the grasp frame's orientation)
       start: path                # path: the approach starts at path.start; posture: where initial.q puts it
-      grasp: weld                # weld: the grasp closes rigidly (6-D, 3-D in the plane); point: linear rows only
+      grasp: weld                # weld: the grasp closes rigidly (6-D, 3-D in the plane); point: linear rows first
+      braking_s: 5.0             # [s] the braking's duration when no --max-torque asks for the shortest within it
 
 The section is read from the configuration's parsed YAML (``Config.raw``) when a capture is asked for, so the other
 commands never look at it. A window with T_min ≤ 0 or T_min ≥ T_max is refused, in one line naming the key.
@@ -21,7 +22,7 @@ from ffsr_pin.config.values import DURATION_RANGE, positive_int, require_number,
 from ffsr_pin.errors import ConfigError
 from ffsr_pin.quoting import quoted
 
-KNOWN = {"window", "samples", "objective", "track_s", "task", "start", "grasp"}
+KNOWN = {"window", "samples", "objective", "track_s", "task", "start", "grasp", "braking_s"}
 OBJECTIVES = ("margin", "base_rate", "impulse")
 """``margin``: the largest min |measure| along the approach; ``base_rate``: the smallest peak base angular rate
 along it; ``impulse``: the smallest contact impulse (Ma, Flores-Abad & Pham: the least impulse passed on)."""
@@ -43,6 +44,7 @@ class CaptureConfig:
     task: str = "position"
     start: str = "path"
     grasp: str = "weld"
+    braking_s: float = 5.0
 
 
 def _choice(value, where: str, choices: tuple[str, ...]) -> str:
@@ -73,6 +75,9 @@ def parse_capture(data: dict, source: str) -> CaptureConfig:
     track = require_number(capture.get("track_s", 0.0), f"{source}: capture.track_s", DURATION_RANGE[1], " s")
     if track < 0.0:
         raise ConfigError(f"{source}: capture.track_s must be 0 or more seconds, got {track:g}")
+    braking = require_number(capture.get("braking_s", 5.0), f"{source}: capture.braking_s", DURATION_RANGE[1], " s")
+    if braking <= 0.0:
+        raise ConfigError(f"{source}: capture.braking_s must be a positive number of seconds, got {braking:g}")
     return CaptureConfig(
         window=(low, high),
         samples=samples,
@@ -81,4 +86,5 @@ def parse_capture(data: dict, source: str) -> CaptureConfig:
         task=_choice(capture.get("task", "position"), f"{source}: capture.task", TASKS),
         start=_choice(capture.get("start", "path"), f"{source}: capture.start", STARTS),
         grasp=_choice(capture.get("grasp", "weld"), f"{source}: capture.grasp", GRASPS),
+        braking_s=braking,
     )

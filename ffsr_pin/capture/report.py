@@ -1,0 +1,80 @@
+"""What ``ffsr capture`` reports: the JSON (and so the table), and the files of ``--csv``, ``--plot`` and ``--html``.
+
+The JSON's keys: ``capture_time`` T [s] (null when no (T, attitude) works), ``grasp_time`` T + track_s, ``attitude``
+(the chosen start's ``theta0_deg`` or ``quaternion``), ``approach`` (``admissible``, ``min_abs_measure``,
+``stop_reason``, ``pointing``, its rates and torques), ``contact`` (``relative_velocity``, ``impulse``,
+``momentum_before``, ``momentum_after``), ``after`` (``braking_duration``, ``max_abs_torque``,
+``base_angular_velocity_deg_s``, ``stack_angular_velocity_deg_s``), ``window`` (one row per T: ``T``,
+``admissible``, ``min_abs_measure``, ``base_rate``, ``reason``), and ``replay_max_error`` [m] (the whole timeline
+replayed in forward dynamics, :func:`~ffsr_pin.capture.timeline.replay_timeline`).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from ffsr_pin.model import attitude as att
+
+
+def _attitude(quaternion: np.ndarray, planar: bool) -> dict:
+    if planar:
+        return {"theta0_deg": float(np.degrees(att.planar_angle(quaternion)))}
+    return {"quaternion": [float(x) for x in quaternion]}
+
+
+def capture_payload(plan, after=None, replay_error: float | None = None) -> dict:
+    """The JSON of one planned capture (``after``: its :class:`~ffsr_pin.capture.after.CaptureAfter`, or None)."""
+    setup, config = plan.setup, plan.setup.problem.config
+    payload = {
+        "objective": setup.settings.objective,
+        "measure": config.singularity.measure,
+        "margin": config.singularity.margin,
+        "capture_time": plan.capture_time,
+        "grasp_time": None if plan.best is None else plan.grasp_time,
+        "track_s": setup.settings.track_s,
+        "task": setup.settings.task,
+        "attitude": None if plan.best is None else _attitude(plan.best.quaternion, setup.problem.robot.planar),
+        "approach": plan.approach_json(),
+        "contact": None,
+        "after": None,
+        "window": plan.window.to_json(),
+        "window_admissible_fraction": plan.window.admissible_fraction,
+        "attitudes": int(len(plan.window.quaternions)),
+        "target": {"name": config.target.name, "mass": config.target.mass},
+    }
+    if after is not None:
+        payload.update(after.to_json())
+        payload["replay_max_error"] = replay_error
+    if plan.reorient is not None:
+        payload["reorient"] = {
+            "duration": plan.offset,
+            "turn_deg": plan.reorient.turn_deg,
+            "end": _attitude(plan.reorient.end_quaternion, setup.problem.robot.planar),
+            "attitude_error_deg": plan.reorient.attitude_error_deg,
+        }
+    return payload
+
+
+def write_outputs(args, plan, payload: dict, paths: dict, timeline=None) -> None:
+    """Write ``--csv`` (the timeline), ``--plot`` and ``--html`` atomically, naming each file in ``payload``."""
+    from ffsr_pin.cli.output import write_bytes, write_figure, write_text
+
+    if paths["csv"] is not None and timeline is not None:
+        write_text(paths["csv"], timeline.write_csv, args.force, "--csv")
+        payload["csv"] = str(paths["csv"])
+    if paths["plot"] is not None:
+        from ffsr_pin.plots import plain
+        from ffsr_pin.plots.capture import capture_figure
+
+        figure = capture_figure(payload, timeline, title=plain(Path(args.config).name))
+        write_figure(paths["plot"], figure, args.force, dpi=110)
+        payload["plot"] = str(paths["plot"])
+    if paths["html"] is not None and timeline is not None:
+        from ffsr_pin.capture.scene import capture_scene_html
+
+        html, info = capture_scene_html(plan, timeline)
+        payload["html_bytes"] = write_bytes(paths["html"], html.encode("utf-8"), args.force, "--html")
+        payload["html"] = str(paths["html"])
+        payload["scene"] = info

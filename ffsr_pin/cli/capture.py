@@ -1,0 +1,204 @@
+"""``ffsr capture``: meet a tumbling target's grasp point clear of DS, grasp it, brake, and say what the stack does.
+
+See :mod:`ffsr_pin.capture.plan` (the window, the best (T, attitude), the approach) and the capture package for the
+contact and the braking. A window in which no T works is a verdict, not an error: status 0, with each T's reason.
+"""
+
+from __future__ import annotations
+
+import argparse
+
+import numpy as np
+
+from ffsr_pin.bounds import TORQUE_BYTES_PER_SAMPLE
+from ffsr_pin.cli import (
+    add_attitude_flags,
+    add_json_flag,
+    bounded,
+    check_sample_memory,
+    emit,
+    integer_in,
+    load_problem,
+    output_file,
+    refuse_unused,
+)
+from ffsr_pin.cli.output import FIGURE_SUFFIXES, destination
+
+OBJECTIVE_WORDS = {
+    "margin": "the largest min |measure| along the approach",
+    "base_rate": "the smallest peak base rate along the approach",
+    "impulse": "the smallest contact impulse |λ| (Ma, Flores-Abad & Pham)",
+}
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    from ffsr_pin.bounds import positive
+
+    parser = subparsers.add_parser(
+        "capture",
+        help="capture a tumbling target: the window of capture times, the approach, the contact and the braking",
+        description="Scan the capture times of capture.window with the initial attitudes (batched engine), choose the "
+        "best (T, attitude) by capture.objective, follow the approach that meets the grasp point with zero relative "
+        "velocity (Aghili 2012), then the contact impulse and the braking of the stack. Not modelled: self-collision, "
+        "contact of the arm with either spacecraft body.",
+    )
+    parser.add_argument("config", metavar="CONFIG")
+    add_attitude_flags(parser)
+    start = parser.add_mutually_exclusive_group()
+    start.add_argument(
+        "--from-theta0", type=float, metavar="DEG", help="current base angle θ0 [deg]: reorient first (planar)"
+    )
+    start.add_argument(
+        "--from-quat", type=float, nargs=4, metavar=("E1", "E2", "E3", "N"), help="current attitude: reorient first"
+    )
+    parser.add_argument(
+        "--attitudes",
+        type=integer_in(1, 4096, "a number of initial attitudes"),
+        default=32,
+        metavar="N",
+        help="initial attitudes of the grid scanned with each T (default 32)",
+    )
+    parser.add_argument(
+        "--max-rate", type=bounded(positive("a joint-rate bound in rad/s")), metavar="RAD_S", help="bound on |q̇_i|"
+    )
+    parser.add_argument(
+        "--max-torque", type=bounded(positive("a joint-torque bound in N m")), metavar="NM", help="bound on |τ_i|"
+    )
+    parser.add_argument(
+        "--samples", type=integer_in(3, 100_000, "a number of time samples"), help="time samples of the approach (801)"
+    )
+    parser.add_argument("--per-sample", action="store_true", help="classify with the per-sample follower")
+    parser.add_argument("--csv", type=output_file, metavar="FILE.csv", help="the timeline: approach, contact, braking")
+    parser.add_argument("--plot", type=output_file, metavar="FILE.png", help="the window against T, and the timeline")
+    parser.add_argument("--html", type=output_file, metavar="FILE.html", help="a meshcat animation with the target")
+    parser.add_argument("--force", action="store_true", help="overwrite existing --csv / --plot / --html files")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+    add_json_flag(parser)
+    parser.set_defaults(func=run_capture)
+
+
+def _attitude(row: dict) -> str:
+    return (
+        f"θ0 = {row['theta0_deg']:.2f}°"
+        if "theta0_deg" in row
+        else f"quaternion {np.round(row['quaternion'], 4).tolist()}"
+    )
+
+
+def _vector(values, digits: int = 4) -> str:
+    return "[" + ", ".join(f"{x:.{digits}g}" for x in values) + "]"
+
+
+def _table(payload: dict) -> str:
+    window = payload["window"]
+    good = sum(r["admissible"] for r in window)
+    objective = payload["objective"]
+    lines = [
+        f"window      {len(window)} capture times, {good} admissible; objective {objective}: {OBJECTIVE_WORDS[objective]}"
+    ]
+    if payload["capture_time"] is None:
+        lines.append(f"result      NO CAPTURE: {payload['approach']['stop_reason']}")
+    else:
+        a, c = payload["approach"], payload["contact"]
+        lines += [
+            f"capture     T = {payload['capture_time']:.4g} s, grasp at {payload['grasp_time']:.4g} s, {_attitude(payload['attitude'])}",
+            f"approach    from t = {a['start_time']:.4g} s, min |measure| {a['min_abs_measure']:.4f} ({a['stop_reason']}), "
+            f"base rate ≤ {a['base_rate_deg_s']:.3g} deg/s, |q̇| ≤ {a['max_joint_rate']:.3g} rad/s, max |τ| {_vector(a['max_abs_torque'])} N m",
+            *[f"pointing    {p['name']}: smallest margin {p['min_margin_deg']:.3f}°" for p in a["pointing"]],
+            f"contact     relative velocity {_vector(c['relative_velocity'], 3)} ({', '.join(c['rows'])}), "
+            f"impulse {_vector(c['impulse'], 4)} (N s, N m s)",
+            f"momentum    before {_vector(c['momentum_before']['angular'])}, after {_vector(c['momentum_after']['angular'])} N m s",
+        ]
+        if payload.get("replay_max_error") is not None:
+            lines.append(
+                f"replay      ABA of approach, impulse and braking: end-effector within {payload['replay_max_error']:.2e} m"
+            )
+        if payload.get("after"):
+            after = payload["after"]
+            lines += [
+                f"braking     {after['braking_duration']:.4g} s, max |τ| {_vector(after['max_abs_torque'])} N m",
+                f"after       base {_vector(after['base_angular_velocity_deg_s'])} deg/s, "
+                f"stack keeps {_vector(after['stack_angular_velocity_deg_s'])} deg/s (I_locked⁻¹ h)",
+            ]
+    lines.append(f"{'T [s]':>9}  {'admissible':>10}  {'min |measure|':>13}  {'base rate [deg/s]':>17}  reason")
+    step = max(1, len(window) // 32)
+    for r in window[::step]:
+        measure = "—" if r["min_abs_measure"] is None else f"{r['min_abs_measure']:.4f}"
+        rate = "—" if r["base_rate"] is None else f"{r['base_rate']:.3f}"
+        lines.append(f"{r['T']:>9.4g}  {str(r['admissible']):>10}  {measure:>13}  {rate:>17}  {r['reason'] or ''}")
+    if step > 1:
+        lines.append(f"(one in {step} of the {len(window)} capture times; --json lists them all)")
+    for key in ("csv", "plot", "html"):
+        if key in payload:
+            lines.append(f"{key:<12}{payload[key]}")
+    return "\n".join(lines)
+
+
+def _progress(enabled: bool):
+    import sys
+
+    from tqdm import tqdm
+
+    bar = tqdm(desc="capture window", unit="pair", file=sys.stderr, disable=not enabled, leave=False)
+
+    def update(done: int, total: int) -> None:
+        bar.total = total
+        bar.n = done
+        bar.refresh()
+
+    return bar, update
+
+
+def run_capture(args: argparse.Namespace) -> int:
+    from ffsr_pin.capture.report import capture_payload, write_outputs
+
+    given = args.csv is not None or args.plot is not None or args.html is not None
+    refuse_unused(args, {"--force": args.force and not given}, "here (--force needs --csv, --plot or --html)")
+    reorienting = args.from_theta0 is not None or args.from_quat is not None
+    refuse_unused(
+        args,
+        {"--theta0": args.theta0 is not None and reorienting, "--quat": args.quat is not None and reorienting},
+        "with --from-theta0 / --from-quat (the window chooses the attitude to reorient to)",
+    )
+    samples = 801 if args.samples is None else args.samples
+    check_sample_memory(samples, 2 * TORQUE_BYTES_PER_SAMPLE, "--samples")
+    paths = {
+        "csv": destination(args.csv, (".csv",), "--csv", args.force),
+        "plot": destination(args.plot, FIGURE_SUFFIXES, "--plot", args.force),
+        "html": destination(args.html, (".html", ".htm"), "--html", args.force),
+    }
+    problem = load_problem(args, load_visuals=paths["html"] is not None)
+    from ffsr_pin.capture.plan import plan_capture
+
+    quaternions = None
+    if args.theta0 is not None or args.quat is not None:
+        quaternions = problem.attitude(args.theta0, args.quat)[None]
+    reorient = None
+    if reorienting:
+        reorient = {"from_theta0_deg": args.from_theta0, "from_quaternion": args.from_quat}
+    bar, update = _progress(not args.no_progress)
+    try:
+        plan = plan_capture(
+            problem,
+            quaternions=quaternions,
+            attitudes=args.attitudes,
+            max_rate=args.max_rate,
+            max_torque=args.max_torque,
+            samples=samples,
+            engine=not args.per_sample,
+            reorient=reorient,
+            progress=update,
+        )
+    finally:
+        bar.close()
+    after = timeline = replay_error = None
+    if plan.best is not None:
+        from ffsr_pin.capture.plan import after_grasp
+        from ffsr_pin.capture.timeline import capture_timeline, replay_timeline
+
+        after = after_grasp(plan, args.max_torque)
+        timeline = capture_timeline(plan, after)
+        replay_error = replay_timeline(plan, after)
+    payload = capture_payload(plan, after, replay_error)
+    write_outputs(args, plan, payload, paths, timeline)
+    return emit(args, payload, _table)
