@@ -1,0 +1,187 @@
+"""The approach of a capture (ffsr_pin.paths.moving, ffsr_pin.capture.approach / window / plan / timeline)."""
+
+from __future__ import annotations
+
+import pickle
+
+import numpy as np
+import pinocchio as pin
+import pytest
+from capture_cases import PLANAR, SPATIAL, write
+from scipy.integrate import solve_ivp
+from scipy.spatial.transform import Rotation
+
+from ffsr_pin.model import attitude as att
+from ffsr_pin.paths.moving import BatchedMovingPaths, MovingPath
+from ffsr_pin.paths.orientation.moving import MovingOrientationTask
+
+
+def random_knots(rng, count=4, d=3):
+    times = np.concatenate([[0.0], np.cumsum(rng.uniform(0.5, 2.0, count))])
+    return times, rng.normal(size=(count + 1, d)), rng.normal(size=(count + 1, d)), rng.normal(size=(count + 1, d))
+
+
+def test_moving_path_takes_its_knot_values_and_its_derivatives_are_consistent():
+    rng = np.random.default_rng(3)
+    times, P, V, A = random_knots(rng)
+    path = MovingPath(times, P, V, A)
+    for k, t in enumerate(times):  # x, ẋ, ẍ exactly at every knot
+        np.testing.assert_allclose(path.motion(t), P[k], atol=1e-12)
+        np.testing.assert_allclose(path.motion(t, 1), V[k], atol=1e-12)
+        np.testing.assert_allclose(path.motion(t, 2), A[k], atol=1e-11)
+    sigma, e = np.linspace(0.03, 0.97, 11), 1e-6  # p′ and p″ against central differences of p and p′
+    np.testing.assert_allclose(
+        (path.position(sigma + e) - path.position(sigma - e)) / (2 * e), path.tangent(sigma), atol=1e-7
+    )
+    np.testing.assert_allclose(
+        (path.tangent(sigma + e) - path.tangent(sigma - e)) / (2 * e),
+        path.second_derivative(sigma),
+        atol=1e-5 * path.duration**2,
+    )
+    t = sigma * path.duration  # under the linear time law, ṙ_E = p′ σ̇ and r̈_E = p″ σ̇² are the motion's own
+    np.testing.assert_allclose(path.velocity(t), path.motion(t, 1), atol=1e-12)
+    np.testing.assert_allclose(path.acceleration(t), path.motion(t, 2), atol=1e-10)
+    for s in sigma:  # the followers' scalar calls agree with the vectorised ones
+        np.testing.assert_allclose(path.tangent(float(s)), path.tangent(np.array([s]))[0], atol=1e-12)
+    np.testing.assert_allclose(pickle.loads(pickle.dumps(path)).position(sigma), path.position(sigma))
+
+
+def test_batched_moving_paths_are_their_single_paths():
+    rng = np.random.default_rng(5)
+    knots = [random_knots(rng) for _ in range(3)]
+    batch = BatchedMovingPaths(*(np.array([k[i] for k in knots]) for i in range(4)))
+    sigma = rng.uniform(0.0, 1.0, 30)
+    rows = rng.integers(0, 3, 30)
+    for method in ("position", "tangent", "second_derivative"):
+        expected = np.array([getattr(batch.path(b), method)(s) for s, b in zip(sigma, rows)])
+        np.testing.assert_allclose(getattr(batch, method)(sigma, rows), expected, atol=1e-12)
+    np.testing.assert_allclose(batch.time(np.ones(3), np.arange(3)), [k[0][-1] for k in knots])
+
+
+def test_orientation_meets_the_grasp_frame_and_its_angular_velocity():
+    rng = np.random.default_rng(7)
+    times = np.array([0.0, 4.0, 4.5, 5.0])
+    rotations = Rotation.random(3, random_state=8).as_matrix()
+    omegas, alphas = rng.normal(size=(3, 3)), rng.normal(size=(3, 3))
+    start = Rotation.random(random_state=9).as_matrix()
+    profile = MovingOrientationTask(times, rotations, omegas, alphas).profile(start)
+    D = times[-1]
+    np.testing.assert_allclose(profile.rotation(0.0), start, atol=1e-12)
+    np.testing.assert_allclose(profile.angular_rate(0.0), 0.0, atol=1e-12)  # from rest
+    for k, t in enumerate(times[1:]):
+        np.testing.assert_allclose(profile.rotation(t / D), rotations[k], atol=1e-10)
+        np.testing.assert_allclose(profile.angular_rate(t / D) / D, omegas[k], atol=1e-9)
+    e = 1e-6  # ω_E against the finite difference of R_E (inertial frame: Ṙ = [ω×] R)
+    for s in (0.2, 0.7, 0.85, 0.95):
+        finite = pin.log3(profile.rotation(s + e) @ profile.rotation(s - e).T) / (2 * e)
+        np.testing.assert_allclose(profile.angular_rate(s), finite, atol=1e-6 * max(1.0, np.linalg.norm(finite)))
+
+
+def independent_grasp(target, t: float) -> tuple[np.ndarray, np.ndarray]:
+    """(position [m], velocity [m/s]) of the grasp point at t, from R(t) integrated in the inertial frame with
+    scipy: Ṙ = [ω×] R, ω = R I⁻¹ Rᵀ h, h constant (no Euler's equations, no quaternion)."""
+    R0 = Rotation.from_quat(target.quaternion).as_matrix()
+    h = R0 @ target.inertia @ target.angular_velocity
+    inverse = np.linalg.inv(target.inertia)
+
+    def rates(_t, y):
+        R = y.reshape(3, 3)
+        return (att.skew(R @ inverse @ R.T @ h) @ R).reshape(-1)
+
+    R = solve_ivp(rates, (0.0, t), R0.reshape(-1), method="Radau", rtol=1e-12, atol=1e-13).y[:, -1].reshape(3, 3)
+    offset = R @ target.grasp_position
+    omega = R @ inverse @ R.T @ h
+    return target.position + target.velocity * t + offset, target.velocity + np.cross(omega, offset)
+
+
+def end_effector_velocity(robot, trajectory) -> tuple[np.ndarray, np.ndarray]:
+    """(position, velocity) of the end-effector at the trajectory's last sample, from Pinocchio's kinematics."""
+    from ffsr_pin.analysis.dynamics import space_model
+
+    model = space_model(robot.model)
+    data = model.createData()
+    q, v = trajectory.configurations[-1], trajectory.velocities[-1]
+    pin.forwardKinematics(model, data, q, v)
+    pin.updateFramePlacements(model, data)
+    velocity = pin.getFrameVelocity(model, data, robot.ee_frame_id, pin.LOCAL_WORLD_ALIGNED).linear
+    return data.oMf[robot.ee_frame_id].translation.copy(), velocity.copy()
+
+
+def plan_one(tmp_path, base, T, quaternion=None, **changes):
+    from ffsr_pin.capture.plan import plan_capture
+    from ffsr_pin.config import load_config
+    from ffsr_pin.problem import Problem
+
+    changes = {"capture__window": [T, T + 1.0], "capture__samples": 1, **changes}  # the window's one T is T_min
+    config = load_config(write(tmp_path, base, **changes))
+    problem = Problem.from_config(config)
+    quaternion = problem.attitude() if quaternion is None else quaternion
+    return plan_capture(problem, quaternions=quaternion[None], samples=201)
+
+
+@pytest.mark.parametrize(
+    "base, T, track",
+    [(PLANAR, 6.0, 0.0), (SPATIAL, 8.0, 0.0), (SPATIAL, 8.0, 0.6)],
+    ids=["planar", "spatial-intermediate-axis", "spatial-tracking"],
+)
+def test_the_end_effector_meets_the_grasp_point_with_zero_relative_velocity(tmp_path, base, T, track):
+    plan = plan_one(tmp_path, base, T, capture__track_s=track)
+    assert plan.best is not None and plan.best.capture_time == T
+    assert plan.torques.follow.reached
+    target = plan.setup.problem.config.target
+    position, velocity = end_effector_velocity(plan.setup.problem.robot, plan.torques.trajectory)
+    expected_position, expected_velocity = independent_grasp(target, T + track)
+    d = 2 if plan.setup.problem.robot.planar else 3
+    assert np.linalg.norm(position[:d] - expected_position[:d]) <= 1e-6
+    assert np.linalg.norm(velocity[:d] - expected_velocity[:d]) <= 1e-6
+    assert np.linalg.norm(expected_velocity[:d]) > 1e-2  # the grasp point moves: the test could fail
+    if track:  # and it tracked the grasp point: halfway through the tracking too
+        t = T + track / 2
+        trajectory = plan.torques.trajectory
+        k = int(np.argmin(np.abs(trajectory.times - t)))
+        np.testing.assert_allclose(trajectory.ee[k], independent_grasp(target, trajectory.times[k])[0], atol=1e-6)
+
+
+def test_engine_verdict_agrees_with_the_accurate_follower_at_every_T_of_a_64_point_window(tmp_path):
+    from ffsr_pin.capture.plan import capture_setup
+    from ffsr_pin.capture.window import classify_window
+    from ffsr_pin.config import load_config
+    from ffsr_pin.problem import Problem
+
+    problem = Problem.from_config(load_config(write(tmp_path, PLANAR)))
+    setup = capture_setup(problem)
+    assert setup.times.size == 64
+    quaternion = problem.attitude()[None]
+    engine = classify_window(problem, setup.approach, setup.times, quaternion)
+    follower = classify_window(problem, setup.approach, setup.times, quaternion, engine=False)
+    verdicts = np.array([s.admissible for s in engine.samples])
+    assert 0 < verdicts.sum() < verdicts.size  # both verdicts occur in this window
+    np.testing.assert_array_equal(verdicts, [s.admissible for s in follower.samples])
+    for a, b in zip(engine.samples, follower.samples):
+        assert a.stop_reason == b.stop_reason
+        if a.admissible:  # sampled minima at scan tolerances (3 points a step and a parabola's vertex, against 12)
+            assert a.min_abs_measure == pytest.approx(b.min_abs_measure, rel=5e-3)
+            # peaks: the engine's over its stage evaluations (on or beside its motion), the follower's over its
+            # samples (which under-estimate), two integrations at scan tolerances
+            for engine_peak, sampled_peak in (
+                (a.base_rate_deg_s, b.base_rate_deg_s),
+                (a.max_joint_rate, b.max_joint_rate),
+            ):
+                assert sampled_peak * 0.99 <= engine_peak <= sampled_peak * 1.03
+
+
+def test_the_whole_timeline_replays_through_aba_within_a_millimetre(tmp_path):
+    from ffsr_pin.capture.plan import after_grasp
+    from ffsr_pin.capture.timeline import capture_timeline, replay_timeline
+
+    plan = plan_one(tmp_path, PLANAR, 6.0)
+    after = after_grasp(plan, samples=201)
+    assert replay_timeline(plan, after) < 1e-3
+    timeline = capture_timeline(plan, after)
+    at_grasp = np.flatnonzero(timeline.times == plan.grasp_time)
+    assert at_grasp.size == 2  # before and after the impulse
+    np.testing.assert_allclose(timeline.q[at_grasp[0]], timeline.q[at_grasp[1]], atol=1e-12)
+    np.testing.assert_allclose(timeline.qdot[-1], 0.0, atol=1e-9)  # it ends with the joints at rest
+    assert np.all(np.diff(timeline.times) >= 0.0)
+    momentum = after.contact.momentum_before[1], after.contact.momentum_after[1]
+    np.testing.assert_allclose(momentum[0], momentum[1], atol=1e-9 * max(1.0, np.linalg.norm(momentum[0])))
