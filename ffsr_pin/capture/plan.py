@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ffsr_pin.capture.approach import Approach, approach_problem, check_pose_task, check_window_in_reach
-from ffsr_pin.capture.window import WindowResult, WindowSample, classify_window
+from ffsr_pin.capture.window import WindowResult, WindowSample, classify_window, contact_impulses
 from ffsr_pin.config.capture import CaptureConfig, parse_capture
 from ffsr_pin.errors import ConfigError, FfsrError
 from ffsr_pin.model import attitude as att
@@ -184,6 +184,8 @@ def plan_capture(
     if quaternions is None:
         quaternions = attitude_grid(problem, attitudes)
     window = classify_window(problem, setup.approach, setup.times, quaternions, max_rate, engine, progress)
+    if setup.settings.objective == "impulse":
+        contact_impulses(problem, setup.approach, window, setup.settings.grasp)
     if max_torque is not None:
         enforce_torque(setup, window, max_torque)
     plan = CapturePlan(setup, window, None)
@@ -223,6 +225,8 @@ def _after_reorientation(setup, preferred, reorient, max_rate, max_torque, engin
         progress,
         start=(manoeuvre.end_q, manoeuvre.end_quaternion),
     )
+    if setup.settings.objective == "impulse":
+        contact_impulses(setup.problem, approach, window, setup.settings.grasp)
     if max_torque is not None:
         enforce_torque(moved, window, max_torque)
     return CapturePlan(moved, window, None, reorient=manoeuvre, offset=offset)

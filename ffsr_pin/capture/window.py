@@ -313,3 +313,42 @@ def _per_sample_pass(first, approach, times, points, joints, pairs, samples, K, 
             s.end_joint_angles, s.end_quaternion = result.end.joint_angles, result.end.quaternion
         if progress is not None:
             progress(done, len(pairs))
+
+
+def chaser_state_at_grasp(follower, approach: Approach, sample: WindowSample) -> tuple[np.ndarray, np.ndarray]:
+    """The chaser's Pinocchio (q, v) at the end of ``sample``'s approach (its end state, its rates of eq 8 there;
+    the base placed so that the CM stays at the origin, its linear velocity from zero linear momentum)."""
+    from ffsr_pin.analysis.dynamics import _base_linear_velocity, rates_in_time, space_model
+
+    retarget(follower, approach, approach.path(sample.start_point, sample.capture_time), sample.capture_time)
+    orientation = follower.orientation_profile(sample.start_joint_angles, sample.quaternion, 0.0)
+    q_end, quaternion = sample.end_joint_angles, att.normalised(sample.end_quaternion)
+    qdot, omega = rates_in_time(follower, follower.path.duration, q_end, quaternion, orientation=orientation)
+    robot = follower.robot
+    q = robot.pinocchio_configuration(q_end, quaternion, robot.base_position_for_fixed_cm(q_end, quaternion))
+    v = np.concatenate([np.zeros(3), omega, qdot])
+    model = space_model(robot.model)
+    v[:3] = _base_linear_velocity(model, model.createData(), q, v)
+    return q, v
+
+
+def contact_impulses(problem, approach: Approach, window: WindowResult, grasp: str) -> None:
+    """The contact impulse |λ| of every admissible sample (the objective ``impulse``; Ma, Flores-Abad & Pham): the
+    grasp's ``impulseDynamics`` (:func:`~ffsr_pin.capture.contact.impact`) at the end state of its approach, the
+    Euclidean norm of λ as Pinocchio gives it at the grasp point (linear [N s] and angular [N m s] rows)."""
+    from ffsr_pin.capture.contact import impact
+    from ffsr_pin.capture.stack import two_body_model
+
+    two = two_body_model(problem.robot, problem.config.target)
+    follower = None
+    for sample in window.samples:
+        if not sample.admissible:
+            continue
+        if follower is None:
+            path = approach.path(sample.start_point, sample.capture_time)
+            follower = approach_problem(problem, approach, path, sample.capture_time).follower
+        q, v = chaser_state_at_grasp(follower, approach, sample)
+        target = approach.motion.state(sample.capture_time + approach.settings.track_s)
+        result = impact(two, two.configuration(q, target), two.velocity(v, target), grasp)
+        sample.impulse = float(np.linalg.norm(result.impulse))
+    window.refresh()
