@@ -24,3 +24,7 @@ target:
   velocity: [-0.02, 0.0]               # [m/s]
   angular_velocity_deg_s: [0, 0, 2.0]  # spin about z only
   grasp: {position: [-0.5, 0, 0], rpy: [0, 0, 0]}
+capture:                           # ffsr capture: the capture times scanned, and how the best is chosen
+  window: [20.0, 40.0]             # [T_min, T_max] [s]
+  samples: 64                      # values of T
+  objective: margin                # margin | base_rate | impulse

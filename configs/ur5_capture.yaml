@@ -34,3 +34,7 @@ target:                            # a 60 kg client tumbling in 3-D, drifting to
   velocity: [-0.004, 0.0, -0.006]  # [m/s]
   angular_velocity_deg_s: [0.5, 1.0, 4.0]   # body rates at t = 0: a nutating tumble
   grasp: {position: [0, 0, -0.3], rpy: [0, 0, 0]}   # the middle of its bottom face
+capture:                           # ffsr capture: the capture times scanned, and how the best is chosen
+  window: [20.0, 40.0]             # [T_min, T_max] [s]
+  samples: 64                      # values of T
+  objective: margin                # margin | base_rate | impulse

@@ -41,3 +41,7 @@ target:                            # a 200 kg client in a slow tumble
   velocity: [-0.002, -0.001, -0.004]   # [m/s]
   angular_velocity_deg_s: [0.5, 0.5, 2.0]   # body rates at t = 0
   grasp: {position: [0, 0, -0.45], rpy: [0, 0, 0]}   # under the bottom face, z into the client
+capture:                           # ffsr capture: the capture times scanned, and how the best is chosen
+  window: [20.0, 40.0]             # [T_min, T_max] [s]
+  samples: 64                      # values of T
+  objective: margin                # margin | base_rate | impulse

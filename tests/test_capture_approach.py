@@ -18,7 +18,9 @@ from ffsr_pin.paths.orientation.moving import MovingOrientationTask
 
 def random_knots(rng, count=4, d=3):
     times = np.concatenate([[0.0], np.cumsum(rng.uniform(0.5, 2.0, count))])
-    return times, rng.normal(size=(count + 1, d)), rng.normal(size=(count + 1, d)), rng.normal(size=(count + 1, d))
+    V, A = rng.normal(size=(count + 1, d)), rng.normal(size=(count + 1, d))
+    V[0] = A[0] = 0.0  # from rest
+    return times, rng.normal(size=(count + 1, d)), V, A
 
 
 def test_moving_path_takes_its_knot_values_and_its_derivatives_are_consistent():
@@ -60,19 +62,25 @@ def test_batched_moving_paths_are_their_single_paths():
 
 def test_orientation_meets_the_grasp_frame_and_its_angular_velocity():
     rng = np.random.default_rng(7)
-    times = np.array([0.0, 4.0, 4.5, 5.0])
+    times, P, V, A = random_knots(rng, count=3)
+    path = MovingPath(times, P, V, A)
+    law = path.time_law  # the position's time law, which the orientation shares
     rotations = Rotation.random(3, random_state=8).as_matrix()
     omegas, alphas = rng.normal(size=(3, 3)), rng.normal(size=(3, 3))
     start = Rotation.random(random_state=9).as_matrix()
-    profile = MovingOrientationTask(times, rotations, omegas, alphas).profile(start)
-    D = times[-1]
+    task = MovingOrientationTask(times, path.waypoint_fractions, float(path._batch.beta[0]), rotations, omegas, alphas)
+    profile = task.profile(start)
+
+    def omega(t):  # ω_E [rad/s] = ω_E per unit σ times σ̇
+        return profile.angular_rate(float(law.fraction(t))) * float(law.rate(t))
+
     np.testing.assert_allclose(profile.rotation(0.0), start, atol=1e-12)
-    np.testing.assert_allclose(profile.angular_rate(0.0), 0.0, atol=1e-12)  # from rest
+    np.testing.assert_allclose(omega(0.0), 0.0, atol=1e-12)  # from rest
     for k, t in enumerate(times[1:]):
-        np.testing.assert_allclose(profile.rotation(t / D), rotations[k], atol=1e-10)
-        np.testing.assert_allclose(profile.angular_rate(t / D) / D, omegas[k], atol=1e-9)
-    e = 1e-6  # ω_E against the finite difference of R_E (inertial frame: Ṙ = [ω×] R)
-    for s in (0.2, 0.7, 0.85, 0.95):
+        np.testing.assert_allclose(profile.rotation(float(law.fraction(t))), rotations[k], atol=1e-10)
+        np.testing.assert_allclose(omega(t), omegas[k], atol=1e-9)
+    e = 1e-6  # ω_E per unit σ against the finite difference of R_E (inertial frame: dR/dσ = [ω×] R)
+    for s in (0.1, 0.45, 0.7, 0.95):
         finite = pin.log3(profile.rotation(s + e) @ profile.rotation(s - e).T) / (2 * e)
         np.testing.assert_allclose(profile.angular_rate(s), finite, atol=1e-6 * max(1.0, np.linalg.norm(finite)))
 
@@ -162,12 +170,12 @@ def test_engine_verdict_agrees_with_the_accurate_follower_at_every_T_of_a_64_poi
         if a.admissible:  # sampled minima at scan tolerances (3 points a step and a parabola's vertex, against 12)
             assert a.min_abs_measure == pytest.approx(b.min_abs_measure, rel=5e-3)
             # peaks: the engine's over its stage evaluations (on or beside its motion), the follower's over its
-            # samples (which under-estimate), two integrations at scan tolerances
+            # samples (which under-estimate), two integrations at scan tolerances, of a rate that peaks sharply
             for engine_peak, sampled_peak in (
                 (a.base_rate_deg_s, b.base_rate_deg_s),
                 (a.max_joint_rate, b.max_joint_rate),
             ):
-                assert sampled_peak * 0.99 <= engine_peak <= sampled_peak * 1.03
+                assert sampled_peak * 0.97 <= engine_peak <= sampled_peak * 1.03
 
 
 def test_the_whole_timeline_replays_through_aba_within_a_millimetre(tmp_path):

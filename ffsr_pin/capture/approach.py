@@ -13,7 +13,7 @@ configuration's robot, measure, margin, h_CM, pointing limits and redundancy set
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -38,6 +38,7 @@ class Approach:
     settings: CaptureConfig
     dimension: int
     offset: float = 0.0
+    _knots: dict = field(default_factory=dict, compare=False, repr=False)
 
     def grasp_state(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(position [m], velocity [m/s], acceleration [m/s²]) of the grasp point at the approach's time t [s]."""
@@ -52,8 +53,13 @@ class Approach:
         """(times, positions, velocities, accelerations) of the approach from ``start`` met at ``capture_time``,
         times from the approach's start."""
         start = np.asarray(start, dtype=float)[: self.dimension]
-        relative = float(capture_time) - self.offset
-        return capture_knots(start, relative, self.grasp_state, self.settings.track_s, TRACK_STEP)
+        key = (self.offset, float(capture_time))  # the grasp's knots are every start's: once per T
+        if key not in self._knots:
+            relative = float(capture_time) - self.offset
+            self._knots[key] = capture_knots(start, relative, self.grasp_state, self.settings.track_s, TRACK_STEP)
+        times, positions, velocities, accelerations = (a.copy() for a in self._knots[key])
+        positions[0] = start
+        return times, positions, velocities, accelerations
 
     def path(self, start: np.ndarray, capture_time: float) -> MovingPath:
         return MovingPath(*self.knots(start, capture_time))
@@ -64,15 +70,21 @@ class Approach:
         tables = [self.knots(a, T) for a, T in zip(np.atleast_2d(starts), np.asarray(capture_times, dtype=float))]
         return BatchedMovingPaths(*(np.array([table[i] for table in tables]) for i in range(4)))
 
-    def orientation_task(self, capture_time: float) -> MovingOrientationTask:
-        """The grasp frame's orientation, angular velocity and acceleration at the knots after the start."""
-        times = self.knots(np.zeros(self.dimension), capture_time)[0]
+    def orientation_task(self, path: MovingPath, capture_time: float) -> MovingOrientationTask:
+        """The grasp frame's orientation, angular velocity and acceleration at the knots of the approach ``path``
+        after the start (without tracking, the angular acceleration at T is left zero, as the position's)."""
+        times = path.knot_times
         states = [self.motion.grasp(self.offset + float(t)) for t in times[1:]]
+        alphas = np.array([s.angular_acceleration for s in states])
+        if times.size == 2:
+            alphas[:] = 0.0
         return MovingOrientationTask(
             times=times,
+            fractions=path.waypoint_fractions,
+            beta=float(path._batch.beta[0]),
             rotations=np.array([s.rotation for s in states]),
             angular_velocities=np.array([s.angular_velocity for s in states]),
-            angular_accelerations=np.array([s.angular_acceleration for s in states]),
+            angular_accelerations=alphas,
         )
 
 
@@ -107,7 +119,7 @@ def approach_problem(problem, approach: Approach, path: MovingPath, capture_time
     except InputValueError as error:
         raise ConfigError(f"{config.source}: {error}") from None
     if pose:
-        follower.orientation_task = approach.orientation_task(capture_time)
+        follower.orientation_task = approach.orientation_task(path, capture_time)
         follower.orientation = "moving"
     return replace(problem, path=path, follower=follower, spec=None)
 

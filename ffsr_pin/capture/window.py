@@ -157,29 +157,44 @@ def row(samples: list[WindowSample], capture_time: float, objective: str) -> Win
     return WindowRow(float(capture_time), False, samples[int(np.argmax(measures))], reason, 0)
 
 
+PEAK_SAMPLES = 8
+"""Intervals of each accepted engine step at which :class:`PeakRates` evaluates the rates."""
+
+
 class PeakRates(BatchFollower):
     """The batched engine, also keeping each sample's peak joint rate |q̇|∞ [rad/s] and base rate |ω0| [rad/s].
 
-    From the right-hand side F = dy/dλ of each evaluation: rates per unit p are F_q / F_p, and |ω0| = 2 |ε̇|
-    for a unit quaternion; per second they are multiplied by ṗ (σ̇ = 1 / t_m of the sample's motion, or 1 in time).
+    Along every *accepted* step, at :data:`PEAK_SAMPLES` + 1 points: the derivative of the step's dense output
+    (Dormand–Prince's, through the step's stages) is F = dy/dλ there, with no more Pinocchio passes; the rates per
+    unit p are F_q / F_p, and |ω0| = 2 |ε̇| for a unit quaternion; per second they are multiplied by ṗ (σ̇ of the
+    sample's time law at the point's σ, or 1 in time). Points past the path's end, where the last step overshoots
+    before its event stops it, do not count. (A stage's own state is not on the motion: near a DS its rates can be
+    far off.) Between the points a peak can only be under-estimated.
     """
 
     def follow(self, joint_angles, quaternions, *args, **kwargs):
         self.peaks = np.zeros((np.asarray(joint_angles).reshape(-1, self.n).shape[0], 2))
         return super().follow(joint_angles, quaternions, *args, **kwargs)
 
-    def rhs(self, Y, scale, lo, hi, rows):
-        F, terms = super().rhs(Y, scale, lo, hi, rows)
+    def _accept(self, rows, y, y_new, hk, stages, *rest):
+        from ffsr_pin.follow.engine.integrator import P as DENSE
+
         n = self.n
-        with np.errstate(divide="ignore", invalid="ignore"):
-            per_p = 1.0 / np.abs(F[:, 0])
-            if not self.timed:
-                per_p = per_p * self.track.rate(Y[:, 0], rows)
-            joint = np.max(np.abs(F[:, 1 : 1 + n]), axis=1) * per_p
-            base = 2.0 * np.linalg.norm(F[:, 1 + n :], axis=1) * per_p
-        peaks = np.column_stack([joint, base])
-        np.maximum.at(self.peaks, rows, np.where(np.isfinite(peaks), peaks, np.inf))
-        return F, terms
+        coefficients = np.einsum("msd,sj->mdj", stages, DENSE)  # y(θ) = y + h Σ_j c_j θ^(j+1)
+        orders = np.arange(1, DENSE.shape[1] + 1)
+        for theta in np.linspace(0.0, 1.0, PEAK_SAMPLES + 1):
+            F = coefficients @ (orders * theta ** (orders - 1))  # dy/dλ at θ
+            p = y[:, 0] + hk * (coefficients[:, 0] @ theta**orders)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                per_p = 1.0 / np.abs(F[:, 0])
+                if not self.timed:  # p is σ: times σ̇ at the time of σ
+                    per_p = per_p * self.track.rate_at_fraction(p, rows)
+                joint = np.max(np.abs(F[:, 1 : 1 + n]), axis=1) * per_p
+                base = 2.0 * np.linalg.norm(F[:, 1 + n :], axis=1) * per_p
+            peaks = np.column_stack([joint, base])
+            peaks[(p < 0.0) | (p > self.p_end)] = 0.0  # the step's part past the path's end (where the event stops it)
+            np.maximum.at(self.peaks, rows, np.where(np.isfinite(peaks), peaks, np.inf))
+        return super()._accept(rows, y, y_new, hk, stages, *rest)
 
 
 def _starts(scan, approach: Approach, quaternions: np.ndarray, start=None):
@@ -279,7 +294,7 @@ def retarget(follower, approach: Approach, path, capture_time: float) -> None:
     """Point ``follower`` at another approach ``path`` (and, for a pose task, its orientation)."""
     follower.path = path
     if follower.orientation == "moving":
-        follower.orientation_task = approach.orientation_task(capture_time)
+        follower.orientation_task = approach.orientation_task(path, capture_time)
 
 
 def follow_peaks(follower, result) -> tuple[float, float]:

@@ -5,7 +5,8 @@
       samples: 64                # values of T, evenly spread over the window (ends included)
       objective: margin          # margin | base_rate | impulse: how the best (T, attitude) is chosen
       track_s: 0.0               # [s] the end-effector tracks the grasp point this long after T, then grasps
-      task: position             # position (the grasp point) | pose (also the grasp frame's orientation)
+      task: position             # position (the grasp point) | pose (also the grasp frame's orientation);
+                                 # default: pose when path.orientation is not free, else position
       start: path                # path: the approach starts at path.start; posture: where initial.q puts it
       grasp: weld                # weld: the grasp closes rigidly (6-D, 3-D in the plane); point: linear rows first
       braking_s: 5.0             # [s] the braking's duration when no --max-torque asks for the shortest within it
@@ -53,6 +54,12 @@ def _choice(value, where: str, choices: tuple[str, ...]) -> str:
     return value
 
 
+def default_task(data: dict) -> str:
+    """``pose`` when the configuration's path is a pose task (``path.orientation`` other than free), else ``position``."""
+    path = data.get("path") if isinstance(data.get("path"), dict) else {}
+    return "position" if path.get("orientation", "free") == "free" else "pose"
+
+
 def parse_capture(data: dict, source: str) -> CaptureConfig:
     """The ``capture:`` section of a configuration (a parsed YAML mapping); one ConfigError per bad key."""
     if data.get("capture") is None:
@@ -83,7 +90,7 @@ def parse_capture(data: dict, source: str) -> CaptureConfig:
         samples=samples,
         objective=_choice(capture.get("objective", "margin"), f"{source}: capture.objective", OBJECTIVES),
         track_s=track,
-        task=_choice(capture.get("task", "position"), f"{source}: capture.task", TASKS),
+        task=_choice(capture.get("task", default_task(data)), f"{source}: capture.task", TASKS),
         start=_choice(capture.get("start", "path"), f"{source}: capture.start", STARTS),
         grasp=_choice(capture.get("grasp", "weld"), f"{source}: capture.grasp", GRASPS),
         braking_s=braking,

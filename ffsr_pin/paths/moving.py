@@ -1,34 +1,45 @@
-"""A moving path: the end-effector's position given as a function of time, for meeting a moving grasp point.
+"""A moving path: from rest to a moving point's position, velocity and acceleration, then along its motion.
 
 A capture (Aghili, IEEE T-RO 28(3), 2012) asks the end-effector to start at rest and to *meet* the target's grasp
 point at a capture time T chosen by the planner, with the same position and velocity, and then, optionally, to
-track it for a while. A rest-to-rest path p(σ) cannot end in motion, so here the motion x(t) is given directly:
-piecewise quintic Hermite in time through knots t_0 = 0 < t_1 < … < t_m, each with a position, velocity and
-acceleration (x_k, ẋ_k, ẍ_k). On a span [t_k, t_{k+1}] of length h, with τ = (t − t_k) / h,
+track it for a while. A rest-to-rest path cannot end in motion; this one is given by knots t_0 = 0 < t_1 = T < … <
+t_m, each with a position, velocity and acceleration (x_k, ẋ_k, ẍ_k): the start A at rest, the grasp point's states
+at T and, while tracking, at T + j h (:func:`capture_knots`).
 
-    x(t) = H0(τ) x_k + H1(τ) h ẋ_k + H2(τ) h² ẍ_k + H3(τ) h² ẍ_{k+1} + H4(τ) h ẋ_{k+1} + H5(τ) x_{k+1},
+**Geometry and time law, as any path.** On span k, [t_k, t_{k+1}] of length h_k, the end-effector is
 
-    H0 = 1 − 10τ³ + 15τ⁴ − 6τ⁵,   H1 = τ − 6τ³ + 8τ⁴ − 3τ⁵,   H2 = (τ² − 3τ³ + 3τ⁴ − τ⁵) / 2,
-    H3 = (τ³ − 2τ⁴ + τ⁵) / 2,      H4 = −4τ³ + 7τ⁴ − 3τ⁵,       H5 = 10τ³ − 15τ⁴ + 6τ⁵,
+    r_E(t) = P_k(u),   u = w_k(τ),   τ = (t − t_k) / h_k,
 
-so x, ẋ and ẍ take their knot values exactly and are continuous (the joint torques of eq 3 too). A capture's
-knots are the start A at rest (x_0 = A, ẋ_0 = ẍ_0 = 0), the grasp point's (p, v, a) at T, and, while tracking, the
-grasp point's at T + j h for j = 1 … n (:func:`capture_knots`).
+with P_k a quintic Hermite in the span's parameter u ∈ [0, 1] and w_k its time law. With the basis
 
-**Through every layer as any path.** A :class:`MovingPath` is a :class:`~ffsr_pin.paths.base.Path` whose time law
-is linear, σ = t / t_m (:class:`LinearTimeLaw`: σ̇ = 1 / t_m, σ̈ = 0), and whose geometry is the motion itself:
+    H0 = 1 − 10u³ + 15u⁴ − 6u⁵,   H1 = u − 6u³ + 8u⁴ − 3u⁵,   H2 = (u² − 3u³ + 3u⁴ − u⁵) / 2,
+    H3 = (u³ − 2u⁴ + u⁵) / 2,      H4 = −4u³ + 7u⁴ − 3u⁵,       H5 = 10u³ − 15u⁴ + 6u⁵,
 
-    p(σ) = x(σ t_m),   p′(σ) = t_m ẋ(σ t_m),   p″(σ) = t_m² ẍ(σ t_m),
+P_k = H0 P(0) + H1 P′(0) + H2 P″(0) + H3 P″(1) + H4 P′(1) + H5 P(1) (primes: d/du), so it takes its end data
+exactly. Every span ends with w″ = 0 and u̇ = w′(1) / h, so there P′ = h ẋ / w′(1) and P″ = h² ẍ / w′(1)² give the
+knot's velocity and acceleration exactly (ṙ_E = P′ u̇, r̈_E = P″ u̇² + P′ ü).
 
-so ṙ_E = p′ σ̇ = ẋ and r̈_E = p″ σ̇² = ẍ (eqs 8 and 3 see the motion, not a geometry retimed). The followers, the
-torques and the replay take it unchanged. :class:`BatchedMovingPaths` is the batched engine's form, one motion per
-sample (each its own knots and duration), and :meth:`BatchedMovingPaths.path` gives the same motion as one path.
+- The first span starts at rest through its time law, w_0 = H5 + β H4 (w′ = w″ = 0 at τ = 0; w′ = β and w″ = 0 at
+  τ = 1; increasing for β ≤ 2.5), so its geometry is free to leave A along the chord: P′(0) = x_1 − A, P″(0) = 0.
+  β = |ẋ_1| h_0 / |x_1 − A| (within :data:`END_RATES`) makes it end as fast as it starts, |P′(1)| = |P′(0)|. With
+  zero angular momentum the followers integrate in the geometry only (the configuration-space path does not depend
+  on the timing), and their steps grow with how unevenly the curve is parametrised: one that leaves A along its
+  chord at an even pace takes them about as few steps as a line, and the rest-to-moving timing is not baked in.
+- The tracking spans are the grasp point's motion itself: w_k(τ) = τ, P′ = h ẋ, P″ = h² ẍ at both ends, the
+  quintic Hermite in time through the grasp point's states.
+
+The path fraction σ grows by Δσ_k u on span k: Δσ_0 on the first, then c h_k on each tracking span, with c the
+first span's end rate Δσ_0 β / h_0 (so σ̇ is continuous) and Δσ_0 + c (t_m − t_1) = 1. Then p′(σ) = P′ / Δσ_k and
+p″(σ) = P″ / Δσ_k², both continuous at the knots (both sides give ẋ / c and ẍ / c²), and the time law
+(:class:`MovingTimeLaw`) maps t ↔ σ through w_k: C² at the knots, one span for the followers. The followers, the
+torques and the replay take a :class:`MovingPath` as they take any path; :class:`BatchedMovingPaths` is the batched
+engine's form, one motion per sample (each its own knots and duration), and :meth:`BatchedMovingPaths.path` gives
+the same motion as one path.
 """
 
 from __future__ import annotations
 
 from bisect import bisect_right
-from dataclasses import dataclass
 
 import numpy as np
 
@@ -37,7 +48,7 @@ from ffsr_pin.paths.base import Path
 from ffsr_pin.paths.batched import BatchedPaths
 
 HERMITE = np.array(
-    [  # rows: H0 … H5 (of x_k, h ẋ_k, h² ẍ_k, h² ẍ_{k+1}, h ẋ_{k+1}, x_{k+1}); columns: τ⁰ … τ⁵
+    [  # rows: H0 … H5 (of P(0), P′(0), P″(0), P″(1), P′(1), P(1)); columns: u⁰ … u⁵
         [1.0, 0.0, 0.0, -10.0, 15.0, -6.0],
         [0.0, 1.0, 0.0, -6.0, 8.0, -3.0],
         [0.0, 0.0, 0.5, -1.5, 1.5, -0.5],
@@ -46,18 +57,13 @@ HERMITE = np.array(
         [0.0, 0.0, 0.0, 10.0, -15.0, 6.0],
     ]
 )
-"""Coefficients of the quintic Hermite basis in powers of τ (module doc)."""
-
-
-def hermite_basis(tau: np.ndarray, order: int) -> np.ndarray:
-    """d^order/dτ^order of H0 … H5 at τ (M,): shape (M, 6)."""
-    return np.power.outer(np.asarray(tau, dtype=float), np.arange(6)) @ DERIVATIVES[order].T
+"""Coefficients of the quintic Hermite basis in powers of u (module doc)."""
 
 
 def _derivatives(coefficients: np.ndarray, count: int) -> list[np.ndarray]:
-    """Power-series coefficients (rows: functions, columns: τ⁰ … τ⁵) of the functions and their first ``count``
-    derivatives in τ: c_j τ^j → j c_j τ^(j−1)."""
-    out = [coefficients]
+    """Power-series coefficients (rows: functions, columns: u⁰ … u⁵) of the functions and their first ``count``
+    derivatives: c_j u^j → j c_j u^(j−1)."""
+    out = [np.atleast_2d(coefficients)]
     for _ in range(count):
         c = out[-1]
         out.append(np.concatenate([c[:, 1:] * np.arange(1, 6), np.zeros((c.shape[0], 1))], axis=1))
@@ -65,44 +71,45 @@ def _derivatives(coefficients: np.ndarray, count: int) -> list[np.ndarray]:
 
 
 DERIVATIVES = _derivatives(HERMITE, 2)
-"""The Hermite basis's power coefficients and those of its first two derivatives in τ."""
+"""The Hermite basis's power coefficients and those of its first two derivatives."""
+END_RATES = (0.2, 2.0)
+"""The range of the first span's end rate β = w_0′(1): w_0 increases on [0, 1] for β ≤ 2.5."""
 
 
-@dataclass(frozen=True)
-class LinearTimeLaw:
-    """σ(t) = t / duration: the time law of a motion given in time (the interface of
-    :class:`~ffsr_pin.paths.timelaw.QuinticTimeLaw`, with rest only at the start)."""
-
-    duration: float
-
-    @property
-    def rest_fractions(self) -> np.ndarray:
-        return np.array([0.0, 1.0])
-
-    @property
-    def knot_times(self) -> np.ndarray:
-        return np.array([0.0, self.duration])
-
-    def fraction(self, t):
-        return np.clip(np.asarray(t, dtype=float), 0.0, self.duration) / self.duration
-
-    def rate(self, t):
-        return np.full(np.shape(t), 1.0 / self.duration)
-
-    def acceleration(self, t):
-        return np.zeros(np.shape(t))
-
-    def time(self, sigma):
-        return np.clip(np.asarray(sigma, dtype=float), 0.0, 1.0) * self.duration
+def from_rest_law(beta: np.ndarray) -> np.ndarray:
+    """w_0 = H5 + β H4 (w_0(0) = w_0′(0) = w_0″(0) = 0, w_0(1) = 1, w_0′(1) = β, w_0″(1) = 0) and its two
+    derivatives, for each β (B,): (B, 3, 6) power coefficients."""
+    laws = np.asarray(beta, dtype=float)[:, None] * HERMITE[4] + HERMITE[5]
+    return np.stack([np.array(_derivatives(law, 2))[:, 0] for law in laws])
 
 
-def check_knots(times: np.ndarray, positions: np.ndarray, velocities: np.ndarray, accelerations: np.ndarray):
+LINEAR = np.array(_derivatives(np.array([0.0, 1.0, 0.0, 0.0, 0.0, 0.0]), 2))[:, 0]
+"""w(τ) = τ and its derivatives: a tracking span's time law."""
+
+
+def hermite_basis(u: np.ndarray, order: int) -> np.ndarray:
+    """d^order/du^order of H0 … H5 at u (M,): shape (M, 6)."""
+    return np.power.outer(np.asarray(u, dtype=float), np.arange(6)) @ DERIVATIVES[order].T
+
+
+def _powers(x: np.ndarray) -> np.ndarray:
+    """(M, 6): 1, x, …, x⁵ of each x (M,) (products, cheaper than ``np.power``)."""
+    x = np.asarray(x, dtype=float).reshape(-1)
+    out = np.empty((x.size, 6))
+    out[:, 0] = 1.0
+    out[:, 1] = x
+    for j in range(2, 6):
+        out[:, j] = out[:, j - 1] * x
+    return out
+
+
+def check_knots(times, positions, velocities, accelerations):
     """The knots (B, m + 1) and their values (B, m + 1, d) as float arrays, or one clear error."""
     times = np.atleast_2d(np.asarray(times, dtype=float))
     values = [np.asarray(v, dtype=float) for v in (positions, velocities, accelerations)]
     values = [v[None] if v.ndim == 2 else v for v in values]
     B, m = times.shape
-    if m < 2 or any(v.shape[:2] != (B, m) or v.ndim != 3 or v.shape[2] not in (2, 3) for v in values):
+    if m < 2 or any(v.ndim != 3 or v.shape[:2] != (B, m) or v.shape[2] not in (2, 3) for v in values):
         raise InputValueError(
             f"a moving path needs knot times (B, m ≥ 2) and positions, velocities, accelerations (B, m, 2 or 3), got "
             f"{times.shape} and {[v.shape for v in values]}"
@@ -111,12 +118,14 @@ def check_knots(times: np.ndarray, positions: np.ndarray, velocities: np.ndarray
         raise InputValueError("a moving path's knots contain NaN or infinity")
     if np.any(times[:, 0] != 0.0) or np.any(np.diff(times, axis=1) <= 0.0):
         raise InputValueError("a moving path's knot times must start at 0 and increase")
+    if np.any(values[1][:, 0] != 0.0) or np.any(values[2][:, 0] != 0.0):
+        raise InputValueError("a moving path starts at rest: its first knot's velocity and acceleration are zero")
     return times, *values
 
 
 class BatchedMovingPaths(BatchedPaths):
-    """B motions x_b(t), each through its own knots: times (B, m + 1) [s] from 0, and positions [m], velocities
-    [m/s] and accelerations [m/s²] (B, m + 1, d) there. Sample b is followed in ``durations[b]`` = its last knot."""
+    """B motions, each through its own knots: times (B, m + 1) [s] from 0, positions [m], velocities [m/s] and
+    accelerations [m/s²] (B, m + 1, d), the first at rest. Sample b lasts ``durations[b]``, its last knot."""
 
     kind = "moving"
 
@@ -127,69 +136,207 @@ class BatchedMovingPaths(BatchedPaths):
         self.count, self.dimension = self.points.shape[0], self.points.shape[2]
         self.durations = self.times[:, -1].copy()
         self.duration = float(self.durations.max())
+        self.beta, self.fractions = self._parametrisation()
+        self.start_laws = from_rest_law(self.beta)  # (B, 3, 6)
         self.waypoint_fractions = np.tile([0.0, 1.0], (self.count, 1))
         self.rest_fractions = self.waypoint_fractions
         self.polynomials = self._polynomials()
 
+    def _parametrisation(self) -> tuple[np.ndarray, np.ndarray]:
+        """(β (B,), σ of the knots (B, m + 1)): β = |ẋ_1| h_0 / |x_1 − A| within :data:`END_RATES`, so that the
+        first span's geometry is as fast at its end as at its start (|P′(1)| = |P′(0)|); the tracking spans' σ
+        grows at the rate c = Δσ_0 β / h_0 that the first span ends with (σ̇ continuous), and Δσ_0 + c Σ h_k = 1."""
+        h = np.diff(self.times, axis=1)
+        chord = np.linalg.norm(self.points[:, 1] - self.points[:, 0], axis=1)
+        speed = np.linalg.norm(self.velocities[:, 1], axis=1) * h[:, 0]
+        beta = np.clip(speed / np.maximum(chord, 1e-12), *END_RATES)
+        first = 1.0 / (1.0 + beta * (self.durations - self.times[:, 1]) / h[:, 0])
+        rate = first * beta / h[:, 0]
+        fractions = np.concatenate(
+            [np.zeros((self.count, 1)), first[:, None] + rate[:, None] * (self.times[:, 1:] - self.times[:, 1:2])],
+            axis=1,
+        )
+        fractions[:, -1] = 1.0
+        return beta, fractions
+
     def _polynomials(self) -> np.ndarray:
-        """(3, B, m, 6, d): on each span, x, ẋ and ẍ as polynomials in τ, the powers τ⁰ … τ⁵ of x(t_k + τ h),
-        each derivative already divided by h^order."""
+        """(3, B, m, 6, d): P_k, P′_k and P″_k of every span as power series in u (module doc)."""
         P, V, A = self.points, self.velocities, self.accelerations
         h = np.diff(self.times, axis=1)[..., None]  # (B, m, 1)
-        data = np.stack(
-            [P[:, :-1], h * V[:, :-1], h**2 * A[:, :-1], h**2 * A[:, 1:], h * V[:, 1:], P[:, 1:]], axis=2
-        )  # (B, m, 6 basis, d)
-        return np.stack([np.einsum("ij,bmid->bmjd", D, data) / h[..., None] ** r for r, D in enumerate(DERIVATIVES)])
+        slope_end, curve_end = h * V[:, 1:], h**2 * A[:, 1:]
+        slope_end[:, 0] /= self.beta[:, None]  # the first span ends at u̇ = β / h_0
+        curve_end[:, 0] /= self.beta[:, None] ** 2
+        slope_start, curve_start = h * V[:, :-1], h**2 * A[:, :-1]
+        slope_start[:, 0], curve_start[:, 0] = P[:, 1] - P[:, 0], 0.0  # leave A along the chord (the law is at rest)
+        data = np.stack([P[:, :-1], slope_start, curve_start, curve_end, slope_end, P[:, 1:]], axis=2)
+        return np.stack([np.einsum("ij,bmid->bmjd", D, data) for D in DERIVATIVES])
 
-    # -- the time law σ = t / t_m of each sample -------------------------------------------------------------
-    def fraction(self, t, rows):
-        return np.clip(np.asarray(t, dtype=float), 0.0, self.durations[rows]) / self.durations[rows]
+    def _laws(self, k: np.ndarray, rows: np.ndarray) -> np.ndarray:
+        """(M, 3, 6): the time law w_k of each span index k of samples ``rows``, with its derivatives."""
+        return np.where((k == 0)[:, None, None], self.start_laws[rows], LINEAR[None])
 
-    def rate(self, t, rows):
-        return 1.0 / self.durations[rows]
-
-    def time(self, sigma, rows):
-        return np.clip(np.asarray(sigma, dtype=float), 0.0, 1.0) * self.durations[rows]
-
-    def spans(self) -> int:
-        return 1
-
-    # -- the motion in time ------------------------------------------------------------------------------------
-    def motion(self, t: np.ndarray, rows: np.ndarray, order: int = 0) -> np.ndarray:
-        """x, ẋ or ẍ (``order`` 0, 1, 2) [m, m/s, m/s²] (M, d) of samples ``rows`` (M,) at times t (M,) [s]."""
+    # -- the time law ----------------------------------------------------------------------------------------
+    def _time_span(self, t: np.ndarray, rows: np.ndarray):
         t = np.clip(np.asarray(t, dtype=float).reshape(-1), 0.0, self.durations[rows])
         times = self.times[rows]
         k = np.clip(np.sum(times <= t[:, None], axis=1) - 1, 0, times.shape[1] - 2)
         m = np.arange(t.size)
-        tau = (t - times[m, k]) / (times[m, k + 1] - times[m, k])
-        return np.einsum("mj,mjd->md", np.power.outer(tau, np.arange(6)), self.polynomials[order, rows, k])
+        h = times[m, k + 1] - times[m, k]
+        laws = self._laws(k, rows)  # (M, 3, 6)
+        tau = _powers((t - times[m, k]) / h)
+        w = np.einsum("mj,mrj->mr", tau, laws)  # w, w′, w″ at τ
+        fractions = self.fractions[rows]
+        return k, h, fractions[m, k], fractions[m, k + 1] - fractions[m, k], w
+
+    def fraction(self, t, rows):
+        _, _, s0, ds, w = self._time_span(t, rows)
+        return s0 + ds * w[:, 0]
+
+    def rate(self, t, rows):
+        _, h, _, ds, w = self._time_span(t, rows)
+        return ds * w[:, 1] / h
+
+    def acceleration(self, t, rows):
+        _, h, _, ds, w = self._time_span(t, rows)
+        return ds * w[:, 2] / h**2
+
+    def time(self, sigma, rows):
+        k, u = self._span(sigma, rows)
+        tau = np.where(k == 0, from_rest_inverse(u, self.start_laws[rows, 0]), u)
+        times = self.times[rows]
+        m = np.arange(u.size)
+        return times[m, k] + tau * (times[m, k + 1] - times[m, k])
+
+    def spans(self) -> int:
+        return 1
+
+    def rate_at_fraction(self, sigma, rows, iterations: int = 6) -> np.ndarray:
+        """σ̇ [1/s] at the fractions σ of samples ``rows``, cheaply: τ from u on the first span by a few Newton steps
+        from the cubic start τ ≈ (u / c₃)^(1/3) (relative error ~1e-10 after 6; :meth:`time` is the bracketed inverse),
+        the constant c on the tracking spans. For peak rates along a motion, where σ is what the integration carries."""
+        k, u = self._span(sigma, rows)
+        laws = self.start_laws[rows]  # (M, 3, 6)
+        tau = np.clip(np.cbrt(u / laws[:, 0, 3]), 0.0, 1.0)
+        for _ in range(iterations):
+            powers = _powers(tau)
+            slope = np.einsum("mj,mj->m", powers, laws[:, 1])
+            tau = np.clip(tau - (np.einsum("mj,mj->m", powers, laws[:, 0]) - u) / np.maximum(slope, 1e-12), 0.0, 1.0)
+        h = self.times[rows, 1] - self.times[rows, 0]
+        first = self.fractions[rows, 1] * np.einsum("mj,mj->m", _powers(tau), laws[:, 1]) / h
+        return np.where(k == 0, first, self.fractions[rows, 1] * self.beta[rows] / h)
+
+    # -- the geometry ------------------------------------------------------------------------------------------
+    def _span(self, sigma, rows) -> tuple[np.ndarray, np.ndarray]:
+        """(span k, u) of each σ."""
+        sigma = np.clip(np.asarray(sigma, dtype=float).reshape(-1), 0.0, 1.0)
+        fractions = self.fractions[rows]
+        k = np.clip(np.sum(fractions <= sigma[:, None], axis=1) - 1, 0, fractions.shape[1] - 2)
+        m = np.arange(sigma.size)
+        return k, (sigma - fractions[m, k]) / (fractions[m, k + 1] - fractions[m, k])
+
+    def _geometry(self, sigma, rows, order: int) -> np.ndarray:
+        k, u = self._span(sigma, rows)
+        ds = self.fractions[rows, k + 1] - self.fractions[rows, k]
+        return np.einsum("mj,mjd->md", _powers(u), self.polynomials[order, rows, k]) / ds[:, None] ** order
 
     def position(self, sigma, rows):
-        return self.motion(np.asarray(sigma, dtype=float) * self.durations[rows], rows)
+        return self._geometry(sigma, rows, 0)
 
     def tangent(self, sigma, rows):
-        D = self.durations[rows]
-        return self.motion(np.asarray(sigma, dtype=float) * D, rows, 1) * D[:, None]
+        return self._geometry(sigma, rows, 1)
 
     def second_derivative(self, sigma, rows):
-        D = self.durations[rows]
-        return self.motion(np.asarray(sigma, dtype=float) * D, rows, 2) * D[:, None] ** 2
+        return self._geometry(sigma, rows, 2)
+
+    def motion(self, t: np.ndarray, rows: np.ndarray, order: int = 0) -> np.ndarray:
+        """r_E, ṙ_E or r̈_E (``order`` 0, 1, 2) [m, m/s, m/s²] (M, d) of samples ``rows`` (M,) at times t (M,) [s]."""
+        k, h, _, _, w = self._time_span(t, rows)
+        powers = _powers(w[:, 0])
+        P = [np.einsum("mj,mjd->md", powers, self.polynomials[r, rows, k]) for r in range(order + 1)]
+        if order == 0:
+            return P[0]
+        rate, accel = (w[:, 1] / h)[:, None], (w[:, 2] / h**2)[:, None]
+        return P[1] * rate if order == 1 else P[2] * rate**2 + P[1] * accel
 
     def lengths(self) -> np.ndarray:
-        """Arc length [m] of each motion, Gauss–Legendre on each span between its knots."""
         return np.array([self.path(b).length for b in range(self.count)])
 
     def path(self, b: int) -> MovingPath:
         return MovingPath(self.times[b], self.points[b], self.velocities[b], self.accelerations[b])
 
-    def select(self, rows: np.ndarray) -> BatchedMovingPaths:
-        """The motions of samples ``rows`` as a batch of their own."""
-        return BatchedMovingPaths(self.times[rows], self.points[rows], self.velocities[rows], self.accelerations[rows])
+
+def from_rest_inverse(u: np.ndarray, laws: np.ndarray) -> np.ndarray:
+    """τ with w_0(τ) = u for each row (``laws`` (M, 6): w_0's coefficients; w_0 increases on [0, 1]): Newton's
+    method from the cubic start τ ≈ (u / c₃)^(1/3), kept in a bracket that each step narrows, until |w_0(τ) − u| ≤ 1e-14."""
+    u = np.clip(np.asarray(u, dtype=float), 0.0, 1.0)
+    lo, hi = np.zeros_like(u), np.ones_like(u)
+    tau = np.clip(np.cbrt(u / laws[:, 3]), 0.0, 1.0)
+    slope = laws[:, 1:] * np.arange(1, 6)
+    for _ in range(40):
+        powers = _powers(tau)
+        g = np.einsum("mj,mj->m", powers, laws) - u
+        lo, hi = np.where(g < 0.0, tau, lo), np.where(g > 0.0, tau, hi)
+        step = g / np.maximum(np.einsum("mj,mj->m", powers[:, :5], slope), 1e-300)
+        new = tau - step
+        tau = np.where((new <= lo) | (new >= hi), 0.5 * (lo + hi), new)  # outside the bracket: bisect
+        if np.all(np.abs(g) <= 1e-14):
+            break
+    return np.where(u >= 1.0, 1.0, np.where(u <= 0.0, 0.0, tau))
+
+
+class MovingTimeLaw:
+    """σ(t) of a :class:`MovingPath` (the interface of :class:`~ffsr_pin.paths.timelaw.QuinticTimeLaw`): at rest
+    only at the start; cheap for one time at a time (the followers' calls)."""
+
+    def __init__(self, path: MovingPath) -> None:
+        self._batch, self._knots = path._batch, path._knots
+        self.duration = path.duration
+
+    @property
+    def rest_fractions(self) -> np.ndarray:
+        return np.array([0.0, 1.0])
+
+    @property
+    def knot_times(self) -> np.ndarray:
+        return np.array([0.0, self.duration])
+
+    def _scalar(self, t: float) -> tuple[float, float, float, np.ndarray]:
+        knots = self._knots
+        t = min(max(float(t), 0.0), self.duration)
+        k = min(max(bisect_right(knots, t) - 1, 0), len(knots) - 2)
+        h = knots[k + 1] - knots[k]
+        tau = (t - knots[k]) / h
+        law = self._batch.start_laws[0] if k == 0 else LINEAR
+        s0, s1 = self._batch.fractions[0, k], self._batch.fractions[0, k + 1]
+        return s0, s1 - s0, h, law @ np.array([1.0, tau, tau * tau, tau**3, tau**4, tau**5])
+
+    def _call(self, t, which: int):
+        if np.ndim(t) == 0:
+            s0, ds, h, w = self._scalar(t)
+            return np.float64(s0 + ds * w[0] if which == 0 else ds * w[which] / h**which)
+        flat = np.asarray(t, dtype=float).reshape(-1)
+        rows = np.zeros(flat.size, dtype=int)
+        method = (self._batch.fraction, self._batch.rate, self._batch.acceleration)[which]
+        return method(flat, rows).reshape(np.shape(t))
+
+    def fraction(self, t):
+        return self._call(t, 0)
+
+    def rate(self, t):
+        return self._call(t, 1)
+
+    def acceleration(self, t):
+        return self._call(t, 2)
+
+    def time(self, sigma):
+        flat = np.asarray(sigma, dtype=float).reshape(-1)
+        out = self._batch.time(flat, np.zeros(flat.size, dtype=int))
+        return out.reshape(np.shape(sigma)) if np.ndim(sigma) else np.float64(out[0])
 
 
 class MovingPath(Path):
-    """One motion x(t) through knots ``times`` (m + 1,) [s] from 0, with positions [m], velocities [m/s] and
-    accelerations [m/s²] (m + 1, d) there, as a :class:`~ffsr_pin.paths.base.Path` (module doc)."""
+    """One motion through knots ``times`` (m + 1,) [s] from 0, with positions [m], velocities [m/s] and
+    accelerations [m/s²] (m + 1, d) there, from rest, as a :class:`~ffsr_pin.paths.base.Path` (module doc)."""
 
     kind = "moving"
 
@@ -199,32 +346,36 @@ class MovingPath(Path):
         self.duration = float(self._batch.durations[0])
         self.knot_times = self._batch.times[0].copy()
         self._knots = [float(t) for t in self.knot_times]
+        self._fractions = [float(s) for s in self._batch.fractions[0]]
+        self._law = MovingTimeLaw(self)
 
     def __reduce__(self):
         b = self._batch
         return (MovingPath, (b.times[0], b.points[0], b.velocities[0], b.accelerations[0]))
 
     @property
-    def time_law(self) -> LinearTimeLaw:  # type: ignore[override]
-        return LinearTimeLaw(self.duration)
+    def time_law(self) -> MovingTimeLaw:  # type: ignore[override]
+        return self._law
 
     @property
     def waypoint_fractions(self) -> np.ndarray:
         """σ of the knots (the arc length is integrated span by span between them)."""
-        return self.knot_times / self.duration
+        return self._batch.fractions[0].copy()
 
     def _at(self, sigma, order: int) -> np.ndarray:
         """d^order p / dσ^order at σ (a scalar: the followers' case, kept cheap; or an array)."""
         if np.ndim(sigma) == 0:
-            t = min(max(float(sigma), 0.0), 1.0) * self.duration
-            k = min(max(bisect_right(self._knots, t) - 1, 0), len(self._knots) - 2)
-            tau = (t - self._knots[k]) / (self._knots[k + 1] - self._knots[k])
-            powers = np.array([1.0, tau, tau * tau, tau**3, tau**4, tau**5])
-            return (powers @ self._batch.polynomials[order, 0, k]) * self.duration**order
+            knots = self._fractions
+            s = min(max(float(sigma), 0.0), 1.0)
+            k = min(max(bisect_right(knots, s) - 1, 0), len(knots) - 2)
+            ds = knots[k + 1] - knots[k]
+            u = (s - knots[k]) / ds
+            powers = np.array([1.0, u, u * u, u**3, u**4, u**5])
+            return (powers @ self._batch.polynomials[order, 0, k]) / ds**order
         sigma = np.asarray(sigma, dtype=float)
         flat = sigma.reshape(-1)
-        out = self._batch.motion(flat * self.duration, np.zeros(flat.size, dtype=int), order)
-        return (out * self.duration**order).reshape(sigma.shape + (self.dimension,))
+        out = self._batch._geometry(flat, np.zeros(flat.size, dtype=int), order)
+        return out.reshape(sigma.shape + (self.dimension,))
 
     def position(self, sigma):
         return self._at(sigma, 0)
@@ -236,8 +387,10 @@ class MovingPath(Path):
         return self._at(sigma, 2)
 
     def motion(self, t, order: int = 0) -> np.ndarray:
-        """x(t), ẋ(t) or ẍ(t) [m, m/s, m/s²] at times t [s]."""
-        return self._at(np.asarray(t, dtype=float) / self.duration, order) / self.duration**order
+        """r_E(t), ṙ_E(t) or r̈_E(t) [m, m/s, m/s²] at times t [s]."""
+        flat = np.asarray(t, dtype=float).reshape(-1)
+        out = self._batch.motion(flat, np.zeros(flat.size, dtype=int), order)
+        return out.reshape(np.shape(t) + (self.dimension,))
 
     def describe(self) -> dict:
         b = self._batch
@@ -254,8 +407,10 @@ def capture_knots(start: np.ndarray, capture_time: float, grasp, track_s: float 
     [s], then every ``track_step`` [s] (at most; evenly) while tracking it for ``track_s`` [s].
 
     ``grasp(t)`` gives the grasp point's (position [m], velocity [m/s], acceleration [m/s²]) at time t in the
-    inertial frame (their first d = len(start) coordinates are used). Returns (times, positions, velocities,
-    accelerations) for :class:`MovingPath` / :class:`BatchedMovingPaths`.
+    inertial frame (their first d = len(start) coordinates are used). Without tracking the approach ends with zero
+    acceleration (the grasp needs the same position and velocity only: the impulse does not see accelerations);
+    with tracking it takes the grasp point's, so that the motion and its torques run on without a jump. Returns
+    (times, positions, velocities, accelerations) for :class:`MovingPath` / :class:`BatchedMovingPaths`.
     """
     start = np.asarray(start, dtype=float)
     d = start.size
@@ -265,4 +420,6 @@ def capture_knots(start: np.ndarray, capture_time: float, grasp, track_s: float 
     positions = np.array([start] + [np.asarray(s[0], dtype=float)[:d] for s in states])
     velocities = np.array([np.zeros(d)] + [np.asarray(s[1], dtype=float)[:d] for s in states])
     accelerations = np.array([np.zeros(d)] + [np.asarray(s[2], dtype=float)[:d] for s in states])
+    if steps == 0:
+        accelerations[1] = 0.0
     return times, positions, velocities, accelerations

@@ -2,19 +2,21 @@
 orientation and angular velocity at the capture time T (Aghili 2012: meet the grasp frame with zero relative
 motion), then the grasp frame's own while tracking it.
 
-On each span [t_k, t_{k+1}] of the path's knots (:mod:`ffsr_pin.paths.moving`) the orientation is
+On each span k of the path's knots (:mod:`ffsr_pin.paths.moving`), in the span's parameter u ∈ [0, 1] (the same
+u as the position's, under the same time law), the orientation is
 
-    R_E(t) = exp([φ(τ)]) R_k,      τ = (t − t_k) / h,
+    R_E = exp([φ(u)]) R_k,
 
-with φ a quintic Hermite in time (the basis of :func:`~ffsr_pin.paths.moving.hermite_basis`) from φ = 0 with
-φ̇ = ω_k, φ̈ = α_k (zero at the start, which is at rest) to φ_{k+1} = log(R_{k+1} R_kᵀ) with
-φ̇ = J_l(φ_{k+1})⁻¹ ω_{k+1} and φ̈ = J_l(φ_{k+1})⁻¹ α_{k+1}. The inertial angular velocity of R_E is
+with φ a quintic Hermite in u (the basis of :func:`~ffsr_pin.paths.moving.hermite_basis`) to φ_{k+1} =
+log(R_{k+1} R_kᵀ) with φ′ = J_l(φ_{k+1})⁻¹ ω_{k+1} / u̇ and φ″ = J_l(φ_{k+1})⁻¹ α_{k+1} / u̇² (u̇ = β / h_0 at the
+first span's end, 1 / h on a tracking span; ü = 0 at every span's end). It starts from φ = 0 with φ′ = h ω_k and φ″ = h² α_k on a tracking span;
+on the first, whose time law starts at rest, along its chord: φ′ = φ_1, φ″ = 0. The inertial angular velocity is
 
     ω_E = J_l(φ) φ̇,      J_l(φ) = exp([φ]) J_r(φ)      (J_r: Pinocchio's ``Jexp3``),
 
 so R_E and ω_E take the grasp frame's values exactly at every knot; the angular acceleration does too up to the
-term J̇_l φ̇, which is left out (ω_E is continuous, its rate of change nearly so). The follower asks for ω_E per
-unit σ: ω_E · t_m, since σ = t / t_m.
+term J̇_l φ̇, which is left out (zero at a span's start, where φ = 0). The follower asks for ω_E per unit σ:
+J_l(φ) φ′(u) / Δσ_k, since σ = σ_k + Δσ_k u.
 """
 
 from __future__ import annotations
@@ -35,10 +37,13 @@ def left_jacobian(phi: np.ndarray) -> np.ndarray:
 
 @dataclass(frozen=True)
 class MovingOrientationTask:
-    """The grasp frame's orientation to meet: at the knot times ``times`` (m + 1,) [s] after the start, rotations
+    """The grasp frame's orientation to meet: at the path's knot times ``times`` (m + 1,) [s], with its knot fractions
+    ``fractions`` and first span's end rate ``beta`` (:class:`~ffsr_pin.paths.moving.BatchedMovingPaths`), rotations
     (m, 3, 3) (grasp → inertial), angular velocities and accelerations (m, 3) [rad/s, rad/s²] of knots 1 … m."""
 
     times: np.ndarray
+    fractions: np.ndarray
+    beta: float
     rotations: np.ndarray
     angular_velocities: np.ndarray
     angular_accelerations: np.ndarray
@@ -53,45 +58,40 @@ class MovingOrientation(OrientationProfile):
     """R_E(σ) and ω_E per unit σ of a :class:`MovingOrientationTask` anchored at the start orientation."""
 
     def __init__(self, task: MovingOrientationTask, start_rotation: np.ndarray) -> None:
-        self.times = np.asarray(task.times, dtype=float)
-        self.duration = float(self.times[-1])
+        times = np.asarray(task.times, dtype=float)
+        self.fractions = np.asarray(task.fractions, dtype=float)
         self.frames = np.concatenate([start_rotation[None], np.asarray(task.rotations, dtype=float)])
         omega = np.concatenate([np.zeros((1, 3)), np.asarray(task.angular_velocities, dtype=float)])
         alpha = np.concatenate([np.zeros((1, 3)), np.asarray(task.angular_accelerations, dtype=float)])
         spans = []
-        for k in range(self.times.size - 1):
-            h = self.times[k + 1] - self.times[k]
+        for k in range(times.size - 1):
+            h = times[k + 1] - times[k]
+            h_end = h / task.beta if k == 0 else h  # 1 / u̇ at the span's end
             phi = pin.log3(self.frames[k + 1] @ self.frames[k].T)
             inverse = np.linalg.inv(left_jacobian(phi))
+            slope, curve = (phi, np.zeros(3)) if k == 0 else (h * omega[k], h**2 * alpha[k])
             spans.append(
                 np.array(
-                    [
-                        np.zeros(3),
-                        h * omega[k],
-                        h**2 * alpha[k],
-                        h**2 * inverse @ alpha[k + 1],
-                        h * inverse @ omega[k + 1],
-                        phi,
-                    ]
+                    [np.zeros(3), slope, curve, h_end**2 * inverse @ alpha[k + 1], h_end * inverse @ omega[k + 1], phi]
                 )
             )
         self.spans = np.array(spans)  # (m, 6, 3): the Hermite data of φ on each span, in the basis's order
 
-    def _phi(self, sigma: float, order: int) -> tuple[int, np.ndarray]:
-        t = float(np.clip(sigma, 0.0, 1.0)) * self.duration
-        k = int(np.clip(np.searchsorted(self.times, t, side="right") - 1, 0, self.times.size - 2))
-        h = self.times[k + 1] - self.times[k]
-        basis = hermite_basis(np.array([(t - self.times[k]) / h]), order)[0] / h**order
-        return k, basis @ self.spans[k]
+    def _phi(self, sigma: float) -> tuple[int, np.ndarray, np.ndarray, float]:
+        """(span k, φ(u), φ′(u), Δσ_k) at σ."""
+        s = float(np.clip(sigma, 0.0, 1.0))
+        k = int(np.clip(np.searchsorted(self.fractions, s, side="right") - 1, 0, self.fractions.size - 2))
+        ds = self.fractions[k + 1] - self.fractions[k]
+        u = np.array([(s - self.fractions[k]) / ds])
+        return k, hermite_basis(u, 0)[0] @ self.spans[k], hermite_basis(u, 1)[0] @ self.spans[k], ds
 
     def rotation(self, sigma: float) -> np.ndarray:
-        k, phi = self._phi(sigma, 0)
+        k, phi, _, _ = self._phi(sigma)
         return pin.exp3(phi) @ self.frames[k]
 
     def angular_rate(self, sigma: float) -> np.ndarray:
-        _, phi = self._phi(sigma, 0)
-        _, rate = self._phi(sigma, 1)
-        return left_jacobian(phi) @ rate * self.duration
+        _, phi, slope, ds = self._phi(sigma)
+        return left_jacobian(phi) @ slope / ds
 
     @property
     def breakpoints(self) -> np.ndarray:
