@@ -170,6 +170,31 @@ class Study:
             duration=duration,
         )
 
+    def capture(
+        self,
+        theta0_deg: float | None = None,
+        quaternion=None,
+        attitudes: int = 32,
+        max_rate: float | None = None,
+        max_torque: float | None = None,
+        from_theta0_deg: float | None = None,
+        from_quaternion=None,
+        samples: int = 801,
+        progress=None,
+    ):
+        """``ffsr capture``: the window of capture times with one attitude (θ0 [deg] or a quaternion) or ``attitudes``
+        of a grid, the approach, the contact and the braking; a :class:`~ffsr_pin.capture.run.CaptureRun` (its
+        ``to_json()`` is the command's JSON)."""
+        from ffsr_pin.capture.run import run_capture
+
+        one = None if theta0_deg is None and quaternion is None else self.attitude(theta0_deg, quaternion)
+        reorient = None
+        if from_theta0_deg is not None or from_quaternion is not None:
+            reorient = {"from_theta0_deg": from_theta0_deg, "from_quaternion": from_quaternion}
+        return run_capture(
+            self.problem, one, attitudes, max_rate, max_torque, samples, reorient=reorient, progress=progress
+        )
+
     def search(
         self,
         theta0_deg: float | None = None,

@@ -123,3 +123,21 @@ def test_json_csv_plot_and_force(capsys, tmp_path):
     assert "--force" in err
     status, _, err = run(capsys, "capture", config, *flags, "--force")
     assert status == 0, err
+
+
+def test_the_api_gives_the_command_s_json(capsys, tmp_path):
+    from ffsr_pin.api import load
+
+    config = write(tmp_path, PLANAR, **QUICK)
+    run = load(config).capture(theta0_deg=60.0, samples=101)
+    status, out, err = run_cli_json(capsys, config)
+    assert status == 0, err
+    payload = json.loads(out)
+    assert run.to_json()["capture_time"] == payload["capture_time"]
+    rows = [(r["T"], r["admissible"]) for r in run.to_json()["window"]]
+    assert rows == [(r["T"], r["admissible"]) for r in payload["window"]]
+    assert run.replay_error < 1e-3 and run.timeline.times[-1] > payload["capture_time"]
+
+
+def run_cli_json(capsys, config):
+    return run(capsys, "capture", config, "--theta0", "60", "--samples", "101", "--no-progress", "--json")

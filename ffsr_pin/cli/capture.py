@@ -150,7 +150,7 @@ def _progress(enabled: bool):
 
 
 def run_capture(args: argparse.Namespace) -> int:
-    from ffsr_pin.capture.report import capture_payload, write_outputs
+    from ffsr_pin.capture.report import write_outputs
 
     given = args.csv is not None or args.plot is not None or args.html is not None
     refuse_unused(args, {"--force": args.force and not given}, "here (--force needs --csv, --plot or --html)")
@@ -168,19 +168,19 @@ def run_capture(args: argparse.Namespace) -> int:
         "html": destination(args.html, (".html", ".htm"), "--html", args.force),
     }
     problem = load_problem(args, load_visuals=paths["html"] is not None)
-    from ffsr_pin.capture.plan import plan_capture
+    from ffsr_pin.capture.run import run_capture
 
-    quaternions = None
+    quaternion = None
     if args.theta0 is not None or args.quat is not None:
-        quaternions = problem.attitude(args.theta0, args.quat)[None]
+        quaternion = problem.attitude(args.theta0, args.quat)
     reorient = None
     if reorienting:
         reorient = {"from_theta0_deg": args.from_theta0, "from_quaternion": args.from_quat}
     bar, update = _progress(not args.no_progress)
     try:
-        plan = plan_capture(
+        run = run_capture(
             problem,
-            quaternions=quaternions,
+            quaternion=quaternion,
             attitudes=args.attitudes,
             max_rate=args.max_rate,
             max_torque=args.max_torque,
@@ -191,14 +191,6 @@ def run_capture(args: argparse.Namespace) -> int:
         )
     finally:
         bar.close()
-    after = timeline = replay_error = None
-    if plan.best is not None:
-        from ffsr_pin.capture.plan import after_grasp
-        from ffsr_pin.capture.timeline import capture_timeline, replay_timeline
-
-        after = after_grasp(plan, args.max_torque)
-        timeline = capture_timeline(plan, after)
-        replay_error = replay_timeline(plan, after)
-    payload = capture_payload(plan, after, replay_error)
-    write_outputs(args, plan, payload, paths, timeline)
+    payload = run.payload
+    write_outputs(args, run.plan, payload, paths, run.timeline)
     return emit(args, payload, _table)

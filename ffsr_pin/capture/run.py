@@ -1,0 +1,64 @@
+"""One capture from start to end, as ``ffsr capture`` and ``Study.capture()`` run it: the window and the approach
+(:func:`~ffsr_pin.capture.plan.plan_capture`), the grasp and the braking (:func:`~ffsr_pin.capture.plan.after_grasp`),
+the timeline and its forward-dynamics replay (:mod:`ffsr_pin.capture.timeline`), and the JSON
+(:func:`~ffsr_pin.capture.report.capture_payload`)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass
+class CaptureRun:
+    """``plan`` (window, best (T, attitude), approach), ``after`` (contact, stack, braking) and ``timeline``, None
+    when no (T, attitude) works; ``replay_error`` [m]; ``payload`` the JSON."""
+
+    plan: object
+    after: object
+    timeline: object
+    replay_error: float | None
+    payload: dict
+
+    def to_json(self) -> dict:
+        return self.payload
+
+
+def run_capture(
+    problem,
+    quaternion: np.ndarray | None = None,
+    attitudes: int = 32,
+    max_rate: float | None = None,
+    max_torque: float | None = None,
+    samples: int = 801,
+    engine: bool = True,
+    reorient: dict | None = None,
+    progress=None,
+    replay: bool = True,
+) -> CaptureRun:
+    """Plan the capture of the configuration's target: from ``quaternion`` (one attitude) or ``attitudes`` of a grid;
+    ``reorient``: the reorientation first (``from_theta0_deg`` / ``from_quaternion``); limits ``max_rate`` [rad/s] and
+    ``max_torque`` [N m]; ``samples`` time samples of the approach; ``replay``: replay the timeline in ABA."""
+    from ffsr_pin.capture.plan import after_grasp, plan_capture
+    from ffsr_pin.capture.report import capture_payload
+    from ffsr_pin.capture.timeline import capture_timeline, replay_timeline
+
+    quaternions = None if quaternion is None else np.asarray(quaternion, dtype=float).reshape(1, 4)
+    plan = plan_capture(
+        problem,
+        quaternions=quaternions,
+        attitudes=attitudes,
+        max_rate=max_rate,
+        max_torque=max_torque,
+        samples=samples,
+        engine=engine,
+        reorient=reorient,
+        progress=progress,
+    )
+    after = timeline = error = None
+    if plan.best is not None:
+        after = after_grasp(plan, max_torque)
+        timeline = capture_timeline(plan, after)
+        error = replay_timeline(plan, after) if replay else None
+    return CaptureRun(plan, after, timeline, error, capture_payload(plan, after, error))
