@@ -8,7 +8,7 @@ row carries the target's pose (its CM and attitude ``[e1, e2, e3, n]``, inertial
 :func:`replay_timeline` checks the whole of it in forward dynamics: the approach's joint torques (eq 3) through
 ``pin.aba`` on the chaser, the contact's impulse on the replayed state (``impulseDynamics``, on the chaser–target
 model), then the braking torques through ``pin.aba`` on the stack, the end-effector compared with the plan's at
-every sample (:func:`~ffsr_pin.capture.replay.aba_replay`).
+every sample (:func:`~ffsr_pin.capture.after.replay_capture`, the capture helper's).
 """
 
 from __future__ import annotations
@@ -18,7 +18,6 @@ from dataclasses import dataclass
 from typing import TextIO
 
 import numpy as np
-import pinocchio as pin
 
 from ffsr_pin.model.robot import ARM_Q, ARM_V
 
@@ -139,35 +138,21 @@ def capture_timeline(plan, after) -> Timeline:
     return join(*phases)
 
 
-def _ee_positions(model: pin.Model, frame: int, configurations: np.ndarray) -> np.ndarray:
-    data = model.createData()
-    out = []
-    for q in configurations:
-        pin.framesForwardKinematics(model, data, q)
-        out.append(data.oMf[frame].translation.copy())
-    return np.array(out)
-
-
 def replay_timeline(plan, after) -> float:
-    """The largest distance [m] between the end-effector replayed in forward dynamics (approach by ABA on the
-    chaser, the impulse, braking by ABA on the stack) and the planned one, over the approach and the braking."""
-    from ffsr_pin.analysis.dynamics import space_model
-    from ffsr_pin.capture.contact import impact
-    from ffsr_pin.capture.replay import aba_replay
+    """The largest distance [m] between the end-effector replayed in forward dynamics and the planned one, over the
+    approach and the braking: :func:`~ffsr_pin.capture.after.replay_capture` (the approach's torques by ABA on the
+    chaser–target model from the approach's start, the grasp's impulse on the state reached, the braking's torques
+    by ABA on the stack)."""
+    from ffsr_pin.capture.after import replay_capture
 
-    robot, trajectory = plan.setup.problem.robot, plan.torques.trajectory
-    chaser = space_model(robot.model)
-    actuated = np.arange(6, chaser.nv)
-    qs, vs = aba_replay(
-        chaser, trajectory.configurations[0], trajectory.velocities[0], trajectory.times, plan.torques.torques, actuated
+    trajectory = plan.torques.trajectory
+    replayed = replay_capture(
+        after,
+        plan.offset + trajectory.times,
+        plan.torques.torques,
+        trajectory.configurations[0],
+        trajectory.velocities[0],
+        plan.setup.motion,
     )
-    approach_error = np.linalg.norm(_ee_positions(chaser, robot.ee_frame_id, qs) - trajectory.ee, axis=1).max()
-    two, target = after.two_body, plan.setup.motion.state(after.capture_time)
-    q, v = two.configuration(qs[-1], target), two.velocity(vs[-1], target)
-    v_after = impact(two, q, v, after.contact.kind).v_after
-    if after.closing is not None:
-        v_after = impact(two, q, v_after, "weld").v_after
-    braking, stack = after.braking, after.stack
-    qb, _ = aba_replay(stack.model, q[two.chaser_q], v_after[two.chaser_v], braking.times, braking.torques, actuated)
-    braking_error = np.linalg.norm(_ee_positions(stack.model, stack.ee_frame_id, qb) - braking.ee, axis=1).max()
-    return float(max(approach_error, braking_error))
+    approach_error = float(np.linalg.norm(replayed.ee_approach - trajectory.ee, axis=1).max())
+    return max(approach_error, replayed.braking_error)
