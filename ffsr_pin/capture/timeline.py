@@ -3,7 +3,8 @@
 Times are the target's clock [s] from now. The approach ends at the grasp time T + track_s with the chaser's state
 before the impact; the braking starts at the same instant with the state after it, so the timeline has two rows at
 exactly that time (the velocities jump there, the configuration does not) and ends with the joints at rest. Each
-row carries the target's pose (its CM and attitude ``[e1, e2, e3, n]``, inertial frame).
+row carries the target's pose (its CM and attitude ``[e1, e2, e3, n]``, inertial frame): its free motion up to the
+grasp, then where the stack carries it.
 
 :func:`replay_timeline` checks the whole of it in forward dynamics: the approach's joint torques (eq 3) through
 ``pin.aba`` on the chaser, the contact's impulse on the replayed state (``impulseDynamics``, on the chaser–target
@@ -91,10 +92,11 @@ def _phase(trajectory, torques, offset: float, motion, name: str) -> Timeline:
     )
 
 
-def _braking(after, motion) -> Timeline:
-    braking = after.braking
+def _braking(after) -> Timeline:
+    """The braking, the target's pose from the stack (it is fixed on the end-effector now, no longer free)."""
+    braking, samples = after.braking, after.timeline()
     times = after.capture_time + braking.times
-    position, quaternion = _target_pose(motion, times)
+    position, quaternion = samples["target_position"], samples["target_quaternion"]
     return Timeline(
         times=times,
         q=braking.configurations[:, ARM_Q],
@@ -134,7 +136,7 @@ def capture_timeline(plan, after) -> Timeline:
     if plan.reorient is not None:
         phases.append(_phase(plan.reorient.trajectory, plan.reorient.torques, 0.0, motion, PHASES[0]))
     phases.append(_phase(plan.torques.trajectory, plan.torques.torques, plan.offset, motion, PHASES[1]))
-    phases.append(_braking(after, motion))
+    phases.append(_braking(after))
     return join(*phases)
 
 
