@@ -14,6 +14,7 @@ configuration's robot, measure, margin, h_CM, pointing limits and redundancy set
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
+from typing import Any
 
 import numpy as np
 
@@ -34,7 +35,7 @@ class Approach:
     dimension of the task's points (2: planar), and ``offset`` [s], the target's time when the approach starts
     (after a reorientation; capture times are the target's, so an approach lasts T − offset + track_s)."""
 
-    motion: object
+    motion: Any
     settings: CaptureConfig
     dimension: int
     offset: float = 0.0

@@ -19,6 +19,7 @@ reorientation ends (the window's times stay the target's clock, from now).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -42,9 +43,9 @@ MIN_APPROACH = 1e-3
 class CaptureSetup:
     """What a capture is planned from: the problem, the capture settings, the target's motion and the approach."""
 
-    problem: object
+    problem: Any
     settings: CaptureConfig
-    motion: object
+    motion: Any
     approach: Approach
 
     @property
@@ -93,8 +94,8 @@ class CapturePlan:
     setup: CaptureSetup
     window: WindowResult
     best: WindowSample | None
-    torques: object = None
-    reorient: object = None
+    torques: Any = None
+    reorient: Any = None
     offset: float = 0.0
     reason: str | None = None
 

@@ -1,4 +1,4 @@
-"""What ``ffsr capture`` reports: the JSON (and so the table), and the files of ``--csv``, ``--plot`` and ``--html``.
+"""What ``ffsr capture`` reports: the JSON (and so the table).
 
 The JSON's keys: ``capture_time`` T [s] (null when no (T, attitude) works), ``grasp_time`` T + track_s, ``attitude``
 (the chosen start's ``theta0_deg`` or ``quaternion``), ``approach`` (``admissible``, ``min_abs_measure``,
@@ -10,8 +10,6 @@ replayed in forward dynamics, :func:`~ffsr_pin.capture.timeline.replay_timeline`
 """
 
 from __future__ import annotations
-
-from pathlib import Path
 
 import numpy as np
 
@@ -55,26 +53,3 @@ def capture_payload(plan, after=None, replay_error: float | None = None) -> dict
             "attitude_error_deg": plan.reorient.attitude_error_deg,
         }
     return payload
-
-
-def write_outputs(args, plan, payload: dict, paths: dict, timeline=None) -> None:
-    """Write ``--csv`` (the timeline), ``--plot`` and ``--html`` atomically, naming each file in ``payload``."""
-    from ffsr_pin.cli.output import write_bytes, write_figure, write_text
-
-    if paths["csv"] is not None and timeline is not None:
-        write_text(paths["csv"], timeline.write_csv, args.force, "--csv")
-        payload["csv"] = str(paths["csv"])
-    if paths["plot"] is not None:
-        from ffsr_pin.plots import plain
-        from ffsr_pin.plots.capture import capture_figure
-
-        figure = capture_figure(payload, timeline, title=plain(Path(args.config).name))
-        write_figure(paths["plot"], figure, args.force, dpi=110)
-        payload["plot"] = str(paths["plot"])
-    if paths["html"] is not None and timeline is not None:
-        from ffsr_pin.capture.scene import capture_scene_html
-
-        html, info = capture_scene_html(plan, timeline)
-        payload["html_bytes"] = write_bytes(paths["html"], html.encode("utf-8"), args.force, "--html")
-        payload["html"] = str(paths["html"])
-        payload["scene"] = info

@@ -6,6 +6,7 @@ the timeline and its forward-dynamics replay (:mod:`ffsr_pin.capture.timeline`),
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -15,9 +16,9 @@ class CaptureRun:
     """``plan`` (window, best (T, attitude), approach), ``after`` (contact, stack, braking) and ``timeline``, None
     when no (T, attitude) works; ``replay_error`` [m]; ``payload`` the JSON."""
 
-    plan: object
-    after: object
-    timeline: object
+    plan: Any
+    after: Any
+    timeline: Any
     replay_error: float | None
     payload: dict
 

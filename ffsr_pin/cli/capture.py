@@ -7,6 +7,7 @@ contact and the braking. A window in which no T works is a verdict, not an error
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
 
 import numpy as np
 
@@ -22,7 +23,7 @@ from ffsr_pin.cli import (
     output_file,
     refuse_unused,
 )
-from ffsr_pin.cli.output import FIGURE_SUFFIXES, destination
+from ffsr_pin.cli.output import FIGURE_SUFFIXES, destination, write_bytes, write_figure, write_text
 
 OBJECTIVE_WORDS = {
     "margin": "the largest min |measure| along the approach",
@@ -150,7 +151,6 @@ def _progress(enabled: bool):
 
 
 def run_capture(args: argparse.Namespace) -> int:
-    from ffsr_pin.capture.report import write_outputs
 
     given = args.csv is not None or args.plot is not None or args.html is not None
     refuse_unused(args, {"--force": args.force and not given}, "here (--force needs --csv, --plot or --html)")
@@ -194,3 +194,24 @@ def run_capture(args: argparse.Namespace) -> int:
     payload = run.payload
     write_outputs(args, run.plan, payload, paths, run.timeline)
     return emit(args, payload, _table)
+
+
+def write_outputs(args, plan, payload: dict, paths: dict, timeline=None) -> None:
+    """Write ``--csv`` (the timeline), ``--plot`` and ``--html`` atomically, naming each file in ``payload``."""
+    if paths["csv"] is not None and timeline is not None:
+        write_text(paths["csv"], timeline.write_csv, args.force, "--csv")
+        payload["csv"] = str(paths["csv"])
+    if paths["plot"] is not None:
+        from ffsr_pin.plots import plain
+        from ffsr_pin.plots.capture import capture_figure
+
+        figure = capture_figure(payload, timeline, title=plain(Path(args.config).name))
+        write_figure(paths["plot"], figure, args.force, dpi=110)
+        payload["plot"] = str(paths["plot"])
+    if paths["html"] is not None and timeline is not None:
+        from ffsr_pin.capture.scene import capture_scene_html
+
+        html, info = capture_scene_html(plan, timeline)
+        payload["html_bytes"] = write_bytes(paths["html"], html.encode("utf-8"), args.force, "--html")
+        payload["html"] = str(paths["html"])
+        payload["scene"] = info

@@ -56,7 +56,8 @@ def _choice(value, where: str, choices: tuple[str, ...]) -> str:
 
 def default_task(data: dict) -> str:
     """``pose`` when the configuration's path is a pose task (``path.orientation`` other than free), else ``position``."""
-    path = data.get("path") if isinstance(data.get("path"), dict) else {}
+    raw = data.get("path")
+    path = raw if isinstance(raw, dict) else {}
     return "position" if path.get("orientation", "free") == "free" else "pose"
 
 
