@@ -141,3 +141,26 @@ def test_the_api_gives_the_command_s_json(capsys, tmp_path):
 
 def run_cli_json(capsys, config):
     return run(capsys, "capture", config, "--theta0", "60", "--samples", "101", "--no-progress", "--json")
+
+
+def test_the_reorientation_comes_first_and_the_target_moves_meanwhile(capsys, tmp_path):
+    config = write(tmp_path, PLANAR, capture__window=[12.0, 16.0], capture__samples=4)
+    table = tmp_path / "timeline.csv"
+    flags = ["--from-theta0", "200", "--attitudes", "4", "--samples", "101", "--csv", table, "--no-progress", "--json"]
+    status, out, err = run(capsys, "capture", config, *flags)
+    assert status == 0, err
+    payload = json.loads(out)
+    start = payload["reorient"]["duration"]
+    assert payload["approach"]["start_time"] == start > 0.0
+    assert all(r["T"] >= start for r in payload["window"])
+    assert payload["capture_time"] > start and payload["replay_max_error"] < 1e-3
+    with table.open() as stream:
+        phases = [row[-1] for row in list(csv.reader(stream))[1:]]
+    assert phases[0] == "reorient" and "approach" in phases and phases[-1] == "braking"
+    late = write(tmp_path, PLANAR, name="late.yaml", capture__window=[1.0, 2.0], capture__samples=4)
+    status, out, err = run(
+        capsys, "capture", late, "--from-theta0", "200", "--attitudes", "4", "--no-progress", "--json"
+    )
+    assert status == 0, err  # a verdict: the reorientation ends after the window
+    payload = json.loads(out)
+    assert payload["capture_time"] is None and "after the window" in payload["approach"]["stop_reason"]

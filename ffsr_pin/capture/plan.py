@@ -195,7 +195,7 @@ def plan_capture(
         plan = _after_reorientation(setup, ranking[0], reorient, max_rate, max_torque, engine, progress)
         ranking = plan.window.ranking()
     if not ranking:
-        plan.reason = "no (T, attitude) of the window is admissible"
+        plan.reason = plan.reason or "no (T, attitude) of the window is admissible"
         return plan
     plan.best = ranking[0]
     plan.torques = approach_torques(plan.setup, plan.best, samples)
@@ -216,6 +216,13 @@ def _after_reorientation(setup, preferred, reorient, max_rate, max_torque, engin
     times = setup.times[setup.times >= offset + MIN_APPROACH]
     approach = replace(setup.approach, offset=offset)
     moved = replace(setup, approach=approach)
+    if times.size == 0:
+        empty = WindowResult(
+            times, manoeuvre.end_quaternion[None], [], setup.settings.objective, setup.problem.robot.planar
+        )
+        plan = CapturePlan(moved, empty, None, reorient=manoeuvre, offset=offset)
+        plan.reason = f"the reorientation ends at t = {offset:.4g} s, after the window's last capture time"
+        return plan
     window = classify_window(
         setup.problem,
         approach,

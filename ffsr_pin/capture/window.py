@@ -12,7 +12,8 @@ joint rates stay within ``max_rate`` [rad/s]. The engine records the peak |q̇| 
 evaluations (:class:`PeakRates`; they lie on or next to the integrated motion), the per-sample follower at its
 samples. Each T's best attitude is the admissible one that the objective prefers (:func:`ranked`):
 
-- ``margin``: the largest min |measure| along the approach (the paper's DS clearance);
+- ``margin``: the largest min |measure| along the approach (the paper's DS clearance); ties, as when the smallest
+  |measure| is the start's for every T, go to the smaller peak base rate;
 - ``base_rate``: the smallest peak base angular rate |ω0| [deg/s] along it (the least attitude disturbance);
 - ``impulse``: the smallest contact impulse (Ma, Flores-Abad & Pham: choose the intercept so that contact passes
   the least impulse on), given per pair by the caller (``impulse``).
@@ -127,7 +128,7 @@ class WindowResult:
 
     @property
     def admissible_fraction(self) -> float:
-        return float(np.mean([r.admissible for r in self.rows]))
+        return float(np.mean([r.admissible for r in self.rows])) if self.rows else 0.0
 
     def to_json(self) -> list[dict]:
         return [r.to_json(self.planar) for r in self.rows]
@@ -143,8 +144,10 @@ def objective_key(sample: WindowSample, objective: str) -> float:
 
 
 def ranked(samples: list[WindowSample], objective: str) -> list[WindowSample]:
-    """``samples`` best first by ``objective`` (ties: the earlier T, then the earlier attitude)."""
-    return sorted(samples, key=lambda s: (objective_key(s, objective), s.capture_time))
+    """``samples`` best first by ``objective``; ties (min |measure| is often the start's, the same for every T) go to
+    the smaller peak base rate (for ``base_rate``: the larger min |measure|), then the earlier T and attitude."""
+    second = "margin" if objective == "base_rate" else "base_rate"
+    return sorted(samples, key=lambda s: (objective_key(s, objective), objective_key(s, second), s.capture_time))
 
 
 def row(samples: list[WindowSample], capture_time: float, objective: str) -> WindowRow:

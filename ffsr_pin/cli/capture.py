@@ -101,6 +101,12 @@ def _table(payload: dict) -> str:
         lines.append(f"result      NO CAPTURE: {payload['approach']['stop_reason']}")
     else:
         a, c = payload["approach"], payload["contact"]
+        if "reorient" in payload:
+            r = payload["reorient"]
+            lines.append(
+                f"reorient    arm only, {r['turn_deg']:.1f}° in {r['duration']:.4g} s to {_attitude(r['end'])} "
+                f"({r['attitude_error_deg']:.3g}° from the window's choice); the window scanned again from there"
+            )
         lines += [
             f"capture     T = {payload['capture_time']:.4g} s, grasp at {payload['grasp_time']:.4g} s, {_attitude(payload['attitude'])}",
             f"approach    from t = {a['start_time']:.4g} s, min |measure| {a['min_abs_measure']:.4f} ({a['stop_reason']}), "
