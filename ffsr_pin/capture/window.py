@@ -273,7 +273,8 @@ def _engine_pass(first, approach, times, points, joints, pairs, samples, K, prog
         rows_t, rows_a = np.array([p[0] for p in group]), np.array([p[1] for p in group])
         paths = approach.paths(points[rows_a], times[rows_t])
         Q = np.array([joints[j] for j in rows_a])
-        result = peaks.follow(Q, samples_quaternions(samples, K, rows_a), stop_at_margin=True, paths=paths)
+        attitudes = np.array([samples[j].quaternion for j in rows_a])
+        result = peaks.follow(Q, attitudes, stop_at_margin=True, paths=paths)
         for m, (i, j) in enumerate(group):
             s = samples[i * K + j]
             s.admissible, s.min_abs_measure = bool(result.admissible[m]), float(result.min_abs_measure[m])
@@ -287,10 +288,6 @@ def _engine_pass(first, approach, times, points, joints, pairs, samples, K, prog
         done += len(group)
         if progress is not None:
             progress(done, len(pairs))
-
-
-def samples_quaternions(samples, K: int, attitudes: np.ndarray) -> np.ndarray:
-    return np.array([samples[j].quaternion for j in attitudes])
 
 
 def retarget(follower, approach: Approach, path, capture_time: float) -> None:

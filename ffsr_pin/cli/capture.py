@@ -13,6 +13,7 @@ import numpy as np
 
 from ffsr_pin.bounds import TORQUE_BYTES_PER_SAMPLE
 from ffsr_pin.cli import (
+    ANGLE_DEG,
     add_attitude_flags,
     add_json_flag,
     bounded,
@@ -47,7 +48,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     add_attitude_flags(parser)
     start = parser.add_mutually_exclusive_group()
     start.add_argument(
-        "--from-theta0", type=float, metavar="DEG", help="current base angle θ0 [deg]: reorient first (planar)"
+        "--from-theta0", type=ANGLE_DEG, metavar="DEG", help="current base angle θ0 [deg]: reorient first (planar)"
     )
     start.add_argument(
         "--from-quat", type=float, nargs=4, metavar=("E1", "E2", "E3", "N"), help="current attitude: reorient first"
