@@ -193,3 +193,32 @@ def test_the_whole_timeline_replays_through_aba_within_a_millimetre(tmp_path):
     assert np.all(np.diff(timeline.times) >= 0.0)
     momentum = after.contact.momentum_before[1], after.contact.momentum_after[1]
     np.testing.assert_allclose(momentum[0], momentum[1], atol=1e-9 * max(1.0, np.linalg.norm(momentum[0])))
+
+
+def test_a_pose_task_meets_the_grasp_frame_and_its_angular_velocity(tmp_path, root):
+    """xArm7 (configs/xarm7_capture.yaml, path.orientation hold: a pose task): at the grasp the end-effector frame
+    is the grasp frame, turning with it (per-sample follower: the orientation's rate is not piecewise constant)."""
+    import yaml
+
+    from ffsr_pin.analysis.dynamics import space_model
+    from ffsr_pin.capture.plan import plan_capture
+    from ffsr_pin.config import parse_config
+    from ffsr_pin.problem import Problem
+
+    data = yaml.safe_load((root / "configs" / "xarm7_capture.yaml").read_text())
+    data["capture"].update(window=[24.0, 25.0], samples=1)
+    problem = Problem.from_config(parse_config(data, "xarm7_capture.yaml", root / "configs"))
+    plan = plan_capture(problem, quaternions=problem.attitude()[None], samples=101)
+    assert plan.setup.settings.task == "pose" and plan.best is not None and plan.torques.follow.reached
+    model = space_model(problem.robot.model)
+    d = model.createData()
+    trajectory = plan.torques.trajectory
+    pin.forwardKinematics(model, d, trajectory.configurations[-1], trajectory.velocities[-1])
+    pin.updateFramePlacements(model, d)
+    frame = problem.robot.ee_frame_id
+    grasp = plan.setup.motion.grasp(24.0)
+    assert np.linalg.norm(pin.log3(d.oMf[frame].rotation @ grasp.rotation.T)) < 1e-6
+    velocity = pin.getFrameVelocity(model, d, frame, pin.LOCAL_WORLD_ALIGNED)
+    assert np.linalg.norm(velocity.angular - grasp.angular_velocity) < 1e-6
+    assert np.linalg.norm(velocity.linear - grasp.velocity) < 1e-6
+    assert np.linalg.norm(grasp.angular_velocity) > 1e-2  # the grasp frame turns: the test could fail
