@@ -164,3 +164,17 @@ def test_the_reorientation_comes_first_and_the_target_moves_meanwhile(capsys, tm
     assert status == 0, err  # a verdict: the reorientation ends after the window
     payload = json.loads(out)
     assert payload["capture_time"] is None and "after the window" in payload["approach"]["stop_reason"]
+
+
+def test_html_is_a_self_contained_meshcat_page_with_the_target(capsys, tmp_path):
+    config = write(tmp_path, PLANAR, **QUICK)
+    page = tmp_path / "capture.html"
+    status, out, err = run(
+        capsys, "capture", config, "--theta0", "60", "--samples", "101", "--html", page, "--no-progress", "--json"
+    )
+    assert status == 0, err
+    payload = json.loads(out)
+    text = page.read_text()
+    assert payload["html"] == str(page) and payload["html_bytes"] == len(text.encode())
+    assert "<html" in text.lower() and len(text) > 100_000  # the viewer and the scene are inside (commands encoded)
+    assert payload["scene"]["target"] == "client" and payload["scene"]["frames"] > 2
