@@ -2,9 +2,11 @@
 position and velocity (Aghili, IEEE T-RO 28(3), 2012: predict the target's motion, and meet the grasp point with
 zero relative velocity at a time the planner chooses).
 
-For one capture time T the end-effector's motion is a :class:`~ffsr_pin.paths.moving.MovingPath`: a quintic
-Hermite in time from the start A at rest to the grasp point's (p, v, a) at T, then, for ``capture.track_s``
-seconds, through the grasp point's states every :data:`TRACK_STEP` at most (:func:`~ffsr_pin.paths.moving.capture_knots`).
+For one capture time T the end-effector's motion is a :class:`~ffsr_pin.paths.moving.MovingPath`: from the start
+A at rest to the grasp point's position and velocity at T (and its acceleration when tracking follows), then, for
+``capture.track_s`` seconds, through the grasp point's states every :data:`TRACK_STEP` at most
+(:func:`~ffsr_pin.paths.moving.capture_knots`). The grasp's knots depend on T only, so they are computed once per T
+for every start (attitude).
 A pose task also meets the grasp frame's orientation and angular velocity
 (:class:`~ffsr_pin.paths.orientation.moving.MovingOrientationTask`). The approach is then an ordinary problem: the
 configuration's robot, measure, margin, h_CM, pointing limits and redundancy settings, on this path
