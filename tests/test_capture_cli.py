@@ -178,3 +178,29 @@ def test_html_is_a_self_contained_meshcat_page_with_the_target(capsys, tmp_path)
     assert payload["html"] == str(page) and payload["html_bytes"] == len(text.encode())
     assert "<html" in text.lower() and len(text) > 100_000  # the viewer and the scene are inside (commands encoded)
     assert payload["scene"]["target"] == "client" and payload["scene"]["frames"] > 2
+
+
+def test_rate_and_torque_limits_decide_each_T(capsys, tmp_path):
+    config = write(tmp_path, PLANAR, **QUICK)
+    base = ["capture", config, "--theta0", "60", "--samples", "101", "--no-progress", "--json"]
+    status, out, err = run(capsys, *base)
+    assert status == 0, err
+    before = json.loads(out)["window"]
+    rates = [r["best"]["max_joint_rate"] for r in before if r["admissible"]]
+    limit = 0.5 * (min(rates) + max(rates))
+    status, out, err = run(capsys, *base, "--max-rate", limit)
+    assert status == 0, err
+    window = json.loads(out)["window"]
+    for old, new in zip(before, window):
+        expected = old["admissible"] and old["best"]["max_joint_rate"] <= limit
+        assert new["admissible"] == expected
+        if old["admissible"] and not expected:
+            assert new["reason"] == "max_rate"
+    assert any(r["reason"] == "max_rate" for r in window) and any(r["admissible"] for r in window)
+    torque = 0.9 * max(json.loads(run(capsys, *base)[1])["approach"]["max_abs_torque"])
+    status, out, err = run(capsys, *base, "--max-torque", torque)
+    assert status == 0, err
+    payload = json.loads(out)
+    if payload["capture_time"] is not None:  # the chosen approach keeps the limit, or it was not chosen
+        assert max(payload["approach"]["max_abs_torque"]) <= torque * (1 + 1e-6)
+    assert any(not r["admissible"] for r in payload["window"]) or payload["capture_time"] is not None
