@@ -204,3 +204,13 @@ def test_rate_and_torque_limits_decide_each_T(capsys, tmp_path):
     if payload["capture_time"] is not None:  # the chosen approach keeps the limit, or it was not chosen
         assert max(payload["approach"]["max_abs_torque"]) <= torque * (1 + 1e-6)
     assert any(not r["admissible"] for r in payload["window"]) or payload["capture_time"] is not None
+
+
+def test_the_impulse_objective_takes_the_least_jump_of_the_base_rate(capsys, tmp_path):
+    config = write(tmp_path, PLANAR, capture__objective="impulse", **QUICK)
+    status, out, err = run(capsys, "capture", config, "--attitudes", "4", "--samples", "101", "--no-progress", "--json")
+    assert status == 0, err
+    payload = json.loads(out)
+    jumps = [r["best"]["base_rate_jump_deg_s"] for r in payload["window"] if r["admissible"]]
+    chosen = np.linalg.norm(payload["contact"]["base_angular_velocity_jump_deg_s"])
+    assert chosen == pytest.approx(min(jumps), rel=1e-3)  # the window: its end state at scan tolerances

@@ -15,8 +15,9 @@ samples. Each T's best attitude is the admissible one that the objective prefers
 - ``margin``: the largest min |measure| along the approach (the paper's DS clearance); ties, as when the smallest
   |measure| is the start's for every T, go to the smaller peak base rate;
 - ``base_rate``: the smallest peak base angular rate |ω0| [deg/s] along it (the least attitude disturbance);
-- ``impulse``: the smallest contact impulse (Ma, Flores-Abad & Pham: choose the intercept so that contact passes
-  the least impulse on), given per pair by the caller (``impulse``).
+- ``impulse``: the smallest angular impulse the contact passes to the base (Ma, Flores-Abad & Pham: choose the
+  intercept so that contact passes the least impulse on), measured as the jump |Δω0| [deg/s] of the base's angular
+  velocity at the grasp (:func:`contact_impulses`).
 """
 
 from __future__ import annotations
@@ -54,6 +55,7 @@ class WindowSample:
     end_joint_angles: np.ndarray | None = None
     end_quaternion: np.ndarray | None = None
     impulse: float = np.nan
+    """|Δω0| [deg/s], the base's angular-velocity jump at the grasp (only for the objective ``impulse``)."""
 
     def to_json(self, planar: bool) -> dict:
         out = {
@@ -72,7 +74,7 @@ class WindowSample:
         if self.pointing_margin_deg is not None:
             out["pointing_margin_deg"] = self.pointing_margin_deg
         if np.isfinite(self.impulse):
-            out["impulse"] = self.impulse
+            out["base_rate_jump_deg_s"] = self.impulse
         return out
 
 
@@ -348,9 +350,10 @@ def chaser_state_at_grasp(follower, approach: Approach, sample: WindowSample) ->
 
 
 def contact_impulses(problem, approach: Approach, window: WindowResult, grasp: str) -> None:
-    """The contact impulse |λ| of every admissible sample (the objective ``impulse``; Ma, Flores-Abad & Pham): the
-    grasp's ``impulseDynamics`` (:func:`~ffsr_pin.capture.contact.impact`) at the end state of its approach, the
-    Euclidean norm of λ as Pinocchio gives it at the grasp point (linear [N s] and angular [N m s] rows)."""
+    """The angular impulse the base receives at the grasp, for every admissible sample (the objective ``impulse``;
+    Ma, Flores-Abad & Pham): the grasp's ``impulseDynamics`` (:func:`~ffsr_pin.capture.contact.impact`) at the end
+    state of its approach, and the jump |Δω0| [deg/s] of the base's angular velocity it makes (one number in one
+    unit, where λ mixes N s and N m s)."""
     from ffsr_pin.capture.contact import impact
     from ffsr_pin.capture.stack import two_body_model
 
@@ -365,5 +368,5 @@ def contact_impulses(problem, approach: Approach, window: WindowResult, grasp: s
         q, v = chaser_state_at_grasp(follower, approach, sample)
         target = approach.motion.state(sample.capture_time + approach.settings.track_s)
         result = impact(two, two.configuration(q, target), two.velocity(v, target), grasp)
-        sample.impulse = float(np.linalg.norm(result.impulse))
+        sample.impulse = float(np.degrees(np.linalg.norm(result.base_angular_velocity_jump)))
     window.refresh()

@@ -29,7 +29,7 @@ from ffsr_pin.cli.output import FIGURE_SUFFIXES, destination, write_bytes, write
 OBJECTIVE_WORDS = {
     "margin": "the largest min |measure| along the approach",
     "base_rate": "the smallest peak base rate along the approach",
-    "impulse": "the smallest contact impulse |λ| (Ma, Flores-Abad & Pham)",
+    "impulse": "the smallest jump of the base's angular velocity at the grasp (Ma, Flores-Abad & Pham)",
 }
 
 

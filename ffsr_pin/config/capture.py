@@ -26,7 +26,8 @@ from ffsr_pin.quoting import quoted
 KNOWN = {"window", "samples", "objective", "track_s", "task", "start", "grasp", "braking_s"}
 OBJECTIVES = ("margin", "base_rate", "impulse")
 """``margin``: the largest min |measure| along the approach; ``base_rate``: the smallest peak base angular rate
-along it; ``impulse``: the smallest contact impulse (Ma, Flores-Abad & Pham: the least impulse passed on)."""
+along it; ``impulse``: the least angular impulse the contact passes to the base, the jump of its angular velocity
+(Ma, Flores-Abad & Pham: the least impulse passed on)."""
 TASKS = ("position", "pose")
 STARTS = ("path", "posture")
 GRASPS = ("weld", "point")
