@@ -61,10 +61,16 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="initial attitudes of the grid scanned with each T (default 32)",
     )
     parser.add_argument(
-        "--max-rate", type=bounded(positive("a joint-rate bound in rad/s")), metavar="RAD_S", help="bound on |q̇_i|"
+        "--max-rate",
+        type=bounded(positive("a joint-rate bound in rad/s")),
+        metavar="RAD_S",
+        help="bound on every |q̇_i| [rad/s] along the approach",
     )
     parser.add_argument(
-        "--max-torque", type=bounded(positive("a joint-torque bound in N m")), metavar="NM", help="bound on |τ_i|"
+        "--max-torque",
+        type=bounded(positive("a joint-torque bound in N m")),
+        metavar="NM",
+        help="bound on every |τ_i| [N m] along the approach; the braking is then the shortest within it (else capture.braking_s)",
     )
     parser.add_argument(
         "--samples", type=integer_in(3, 100_000, "a number of time samples"), help="time samples of the approach (801)"
