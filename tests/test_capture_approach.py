@@ -222,3 +222,32 @@ def test_a_pose_task_meets_the_grasp_frame_and_its_angular_velocity(tmp_path, ro
     assert np.linalg.norm(velocity.angular - grasp.angular_velocity) < 1e-6
     assert np.linalg.norm(velocity.linear - grasp.velocity) < 1e-6
     assert np.linalg.norm(grasp.angular_velocity) > 1e-2  # the grasp frame turns: the test could fail
+
+
+def test_with_angular_momentum_the_engine_follows_in_time_and_agrees(tmp_path):
+    """h_CM ≠ 0: the followers integrate in time through the moving path's time law (the engine one T at a time,
+    each batch of one duration); verdicts and end states agree with the per-sample follower."""
+    from ffsr_pin.capture.plan import capture_setup
+    from ffsr_pin.capture.window import classify_window
+    from ffsr_pin.config import load_config
+    from ffsr_pin.problem import Problem
+
+    config = write(tmp_path, PLANAR, momentum=[0.0, 0.0, 3.0], capture__samples=8)
+    problem = Problem.from_config(load_config(config))
+    assert problem.follower.timed
+    setup = capture_setup(problem)
+    quaternion = problem.attitude()[None]
+    engine = classify_window(problem, setup.approach, setup.times, quaternion)
+    follower = classify_window(problem, setup.approach, setup.times, quaternion, engine=False)
+    assert [s.admissible for s in engine.samples] == [s.admissible for s in follower.samples]
+    assert any(s.admissible for s in engine.samples)
+    for a, b in zip(engine.samples, follower.samples):
+        assert a.stop_reason == b.stop_reason
+        if a.admissible:
+            np.testing.assert_allclose(a.end_joint_angles, b.end_joint_angles, atol=1e-4)
+    admissible_T = next(s.capture_time for s in engine.samples if s.admissible)
+    plan = plan_one(tmp_path, PLANAR, admissible_T, momentum=[0.0, 0.0, 3.0])
+    position, velocity = end_effector_velocity(plan.setup.problem.robot, plan.torques.trajectory)
+    expected_position, expected_velocity = independent_grasp(plan.setup.problem.config.target, admissible_T)
+    assert np.linalg.norm(position[:2] - expected_position[:2]) <= 1e-6
+    assert np.linalg.norm(velocity[:2] - expected_velocity[:2]) <= 1e-6
