@@ -130,7 +130,9 @@ def _table(payload: dict) -> str:
         if payload.get("after"):
             after = payload["after"]
             lines += [
-                f"braking     {after['braking_duration']:.4g} s, max |τ| {_vector(after['max_abs_torque'])} N m",
+                f"braking     {after['braking_duration']:.4g} s, max |τ| {_vector(after['max_abs_torque'])} N m"
+                if after["braking_duration"] is not None
+                else f"braking     NONE within the torque limit: {after.get('reason')}",
                 f"after       base {_vector(after['base_angular_velocity_deg_s'])} deg/s, "
                 f"stack keeps {_vector(after['stack_angular_velocity_deg_s'])} deg/s (I_locked⁻¹ h)",
             ]
