@@ -217,9 +217,9 @@ class Study:
         progress=None,
     ):
         """``ffsr capture``: the window of capture times with one attitude (θ0 [deg] or a quaternion) or ``attitudes``
-        of a grid, the approach, the contact and the braking; a :class:`~ffsr_pin.capture.run.CaptureRun` (its
+        of a grid, the approach, the contact and the braking; a :class:`~ffsr_pin.intercept.run.CaptureRun` (its
         ``to_json()`` is the command's JSON)."""
-        from ffsr_pin.capture.run import run_capture
+        from ffsr_pin.intercept.run import run_capture
 
         one = None if theta0_deg is None and quaternion is None else self.attitude(theta0_deg, quaternion)
         reorient = None

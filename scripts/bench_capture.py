@@ -2,7 +2,7 @@
 
     python scripts/bench_capture.py [--times 256] [--attitudes 64] [--config configs/example1_capture.yaml]
 
-A window of ``--times`` capture times × ``--attitudes`` initial attitudes (ffsr_pin.capture.window: the inverse
+A window of ``--times`` capture times × ``--attitudes`` initial attitudes (ffsr_pin.intercept.window: the inverse
 kinematics once per attitude, then every (T, attitude) approach in the batched engine) against a plain scan of as
 many attitudes (ffsr_pin.analysis.scan, the engine on the configuration's path), both on one process, timed in
 this process's CPU time (the machine is shared). It prints the time per (T, attitude) over the time per scanned
@@ -30,9 +30,9 @@ def main() -> int:
     args = parser.parse_args()
 
     from ffsr_pin.analysis.scan import scan_attitudes
-    from ffsr_pin.capture.plan import attitude_grid, capture_setup
-    from ffsr_pin.capture.window import classify_window
     from ffsr_pin.config import load_config
+    from ffsr_pin.intercept.plan import attitude_grid, capture_setup
+    from ffsr_pin.intercept.window import classify_window
     from ffsr_pin.problem import Problem
 
     problem = Problem.from_config(load_config(args.config))

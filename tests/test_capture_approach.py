@@ -1,4 +1,4 @@
-"""The approach of a capture (ffsr_pin.paths.moving, ffsr_pin.capture.approach / window / plan / timeline)."""
+"""The approach of a capture (ffsr_pin.paths.moving, ffsr_pin.intercept.approach / window / plan / timeline)."""
 
 from __future__ import annotations
 
@@ -116,8 +116,8 @@ def end_effector_velocity(robot, trajectory) -> tuple[np.ndarray, np.ndarray]:
 
 
 def plan_one(tmp_path, base, T, quaternion=None, **changes):
-    from ffsr_pin.capture.plan import plan_capture
     from ffsr_pin.config import load_config
+    from ffsr_pin.intercept.plan import plan_capture
     from ffsr_pin.problem import Problem
 
     changes = {"capture__window": [T, T + 1.0], "capture__samples": 1, **changes}  # the window's one T is T_min
@@ -151,9 +151,9 @@ def test_the_end_effector_meets_the_grasp_point_with_zero_relative_velocity(tmp_
 
 
 def test_engine_verdict_agrees_with_the_accurate_follower_at_every_T_of_a_64_point_window(tmp_path):
-    from ffsr_pin.capture.plan import capture_setup
-    from ffsr_pin.capture.window import classify_window
     from ffsr_pin.config import load_config
+    from ffsr_pin.intercept.plan import capture_setup
+    from ffsr_pin.intercept.window import classify_window
     from ffsr_pin.problem import Problem
 
     problem = Problem.from_config(load_config(write(tmp_path, PLANAR)))
@@ -179,8 +179,8 @@ def test_engine_verdict_agrees_with_the_accurate_follower_at_every_T_of_a_64_poi
 
 
 def test_the_whole_timeline_replays_through_aba_within_a_millimetre(tmp_path):
-    from ffsr_pin.capture.plan import after_grasp
     from ffsr_pin.capture.timeline import capture_timeline, replay_timeline
+    from ffsr_pin.intercept.plan import after_grasp
 
     plan = plan_one(tmp_path, PLANAR, 6.0)
     after = after_grasp(plan, samples=201)
@@ -201,8 +201,8 @@ def test_a_pose_task_meets_the_grasp_frame_and_its_angular_velocity(tmp_path, ro
     import yaml
 
     from ffsr_pin.analysis.dynamics import space_model
-    from ffsr_pin.capture.plan import plan_capture
     from ffsr_pin.config import parse_config
+    from ffsr_pin.intercept.plan import plan_capture
     from ffsr_pin.problem import Problem
 
     data = yaml.safe_load((root / "configs" / "xarm7_capture.yaml").read_text())
@@ -227,9 +227,9 @@ def test_a_pose_task_meets_the_grasp_frame_and_its_angular_velocity(tmp_path, ro
 def test_with_angular_momentum_the_engine_follows_in_time_and_agrees(tmp_path):
     """h_CM ≠ 0: the followers integrate in time through the moving path's time law (the engine one T at a time,
     each batch of one duration); verdicts and end states agree with the per-sample follower."""
-    from ffsr_pin.capture.plan import capture_setup
-    from ffsr_pin.capture.window import classify_window
     from ffsr_pin.config import load_config
+    from ffsr_pin.intercept.plan import capture_setup
+    from ffsr_pin.intercept.window import classify_window
     from ffsr_pin.problem import Problem
 
     config = write(tmp_path, PLANAR, momentum=[0.0, 0.0, 3.0], capture__samples=8)

@@ -1,6 +1,6 @@
 """``ffsr capture``: meet a tumbling target's grasp point clear of DS, grasp it, brake, and say what the stack does.
 
-See :mod:`ffsr_pin.capture.plan` (the window, the best (T, attitude), the approach) and the capture package for the
+See :mod:`ffsr_pin.intercept.plan` (the window, the best (T, attitude), the approach) and the capture package for the
 contact and the braking. A window in which no T works is a verdict, not an error: status 0, with each T's reason.
 """
 
@@ -183,7 +183,7 @@ def run_capture(args: argparse.Namespace) -> int:
         "html": destination(args.html, (".html", ".htm"), "--html", args.force),
     }
     problem = load_problem(args, load_visuals=paths["html"] is not None)
-    from ffsr_pin.capture.run import run_capture
+    from ffsr_pin.intercept.run import run_capture
 
     quaternion = None
     if args.theta0 is not None or args.quat is not None:
@@ -224,7 +224,7 @@ def write_outputs(args, plan, payload: dict, paths: dict, timeline=None) -> None
         write_figure(paths["plot"], figure, args.force, dpi=110)
         payload["plot"] = str(paths["plot"])
     if paths["html"] is not None and timeline is not None:
-        from ffsr_pin.capture.scene import capture_scene_html
+        from ffsr_pin.intercept.scene import capture_scene_html
 
         html, info = capture_scene_html(plan, timeline)
         payload["html_bytes"] = write_bytes(paths["html"], html.encode("utf-8"), args.force, "--html")

@@ -35,6 +35,9 @@ COMMANDS: dict[str, Command] = {
         "campaign",
         "many scans (paths × margins × momenta × robots) on Dask, results and each case's robustness radius in SQLite",
     ),
+    "capture": Command(
+        "capture", "capture a tumbling target: the window of capture times, the approach, the grasp, the braking"
+    ),
     "examples": Command("examples", "write the example configurations and robots into a folder"),
     "info": Command("core", "model summary: bodies, masses, joints, end-effector, planar?"),
     "follow": Command("core", "integrate eqs (8)-(9) along the path and report any DS"),

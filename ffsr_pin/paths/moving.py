@@ -354,7 +354,7 @@ class MovingPath(Path):
         return (MovingPath, (b.times[0], b.points[0], b.velocities[0], b.accelerations[0]))
 
     @property
-    def time_law(self) -> MovingTimeLaw:  # type: ignore[override]
+    def time_law(self) -> MovingTimeLaw:
         return self._law
 
     @property

@@ -22,12 +22,14 @@ J_l(φ) φ′(u) / Δσ_k, since σ = σ_k + Δσ_k u.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 import pinocchio as pin
 
+from ffsr_pin.errors import ConfigError
 from ffsr_pin.paths.moving import hermite_basis
-from ffsr_pin.paths.orientation.base import OrientationProfile
+from ffsr_pin.paths.orientation.base import OrientationProfile, OrientationTask
 
 
 def left_jacobian(phi: np.ndarray) -> np.ndarray:
@@ -49,13 +51,39 @@ class MovingOrientationTask:
     angular_accelerations: np.ndarray
     mode: str = "moving"
 
+    @property
+    def kind(self) -> type[MovingOrientation]:
+        """The profile class, as an :class:`~ffsr_pin.paths.orientation.base.OrientationTask`'s ``kind`` (the
+        engine reads its ``piecewise_constant``)."""
+        return MovingOrientation
+
+    @property
+    def knots(self) -> np.ndarray:
+        """The fractions σ where ω_E may change: 0, 1 and the path's knot fractions."""
+        return np.union1d([0.0, 1.0], np.asarray(self.fractions, dtype=float))
+
     def profile(self, start_rotation: np.ndarray, start_fraction: float = 0.0, to: str = "end") -> MovingOrientation:
         """The profile from the end-effector's orientation at the start (at rest)."""
         return MovingOrientation(self, np.asarray(start_rotation, dtype=float))
 
 
 class MovingOrientation(OrientationProfile):
-    """R_E(σ) and ω_E per unit σ of a :class:`MovingOrientationTask` anchored at the start orientation."""
+    """R_E(σ) and ω_E per unit σ of a :class:`MovingOrientationTask` anchored at the start orientation.
+
+    Not a ``path.orientation`` mode of the configuration (it is not in the registry): a capture's approach builds
+    it from the grasp frame's motion (:meth:`MovingOrientationTask.profile`), and its ω_E is not piecewise
+    constant, so the per-sample follower follows it."""
+
+    mode: ClassVar[str] = "moving"
+    piecewise_constant: ClassVar[bool] = False
+
+    @classmethod
+    def configure(cls, end_rotation, waypoint_rotations, waypoint_fractions) -> OrientationTask:
+        raise ConfigError("the moving orientation of a capture's approach is built from the target, not configured")
+
+    @classmethod
+    def anchored(cls, task, start_rotation, start_fraction, to) -> OrientationProfile:
+        raise ConfigError("the moving orientation of a capture's approach is anchored by MovingOrientationTask.profile")
 
     def __init__(self, task: MovingOrientationTask, start_rotation: np.ndarray) -> None:
         times = np.asarray(task.times, dtype=float)

@@ -23,10 +23,10 @@ from typing import Any
 
 import numpy as np
 
-from ffsr_pin.capture.approach import Approach, approach_problem, check_pose_task, check_window_in_reach
-from ffsr_pin.capture.window import WindowResult, WindowSample, classify_window, contact_impulses
 from ffsr_pin.config.capture import CaptureConfig, parse_capture
 from ffsr_pin.errors import ConfigError, FfsrError
+from ffsr_pin.intercept.approach import Approach, approach_problem, check_pose_task, check_window_in_reach
+from ffsr_pin.intercept.window import WindowResult, WindowSample, classify_window, contact_impulses
 from ffsr_pin.model import attitude as att
 
 TORQUE_TRIES = 3
@@ -148,7 +148,7 @@ def enforce_torque(setup: CaptureSetup, window: WindowResult, max_torque: float)
     """Each T's admissible attitudes, best first by the objective, are checked against |τ| ≤ ``max_torque`` [N m]
     until one passes; those that fail become inadmissible (``max_torque``), and after :data:`TORQUE_TRIES` failures
     the rest too (``max_torque_unchecked``). Attitudes after the one that passes are not checked."""
-    from ffsr_pin.capture.window import ranked
+    from ffsr_pin.intercept.window import ranked
 
     for i in range(len(window.times)):
         candidates = ranked([s for s in window.at(i) if s.admissible], window.objective)

@@ -1,6 +1,6 @@
 """The capture window: every capture time T of ``capture.window`` with every initial attitude, admissible or not.
 
-For each pair (T, attitude) the approach (:mod:`ffsr_pin.capture.approach`) is followed from the start state at
+For each pair (T, attitude) the approach (:mod:`ffsr_pin.intercept.approach`) is followed from the start state at
 rest, as ``ffsr scan`` follows a path: the start from the inverse kinematics at A on the configured branch (once per
 attitude, for every T), then eqs (8)–(9) with the scan's tolerances, stopped as soon as the outcome is known. All
 the pairs go through the batched engine at once (:meth:`~ffsr_pin.follow.engine.BatchFollower.follow` with one
@@ -27,9 +27,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ffsr_pin.capture.approach import Approach, approach_problem
 from ffsr_pin.errors import FfsrError
 from ffsr_pin.follow.engine.integrator import BatchFollower, supports
+from ffsr_pin.intercept.approach import Approach, approach_problem
 from ffsr_pin.model import attitude as att
 
 ENGINE_CHUNK = 1024
@@ -181,8 +181,10 @@ class PeakRates(BatchFollower):
         self.peaks = np.zeros((np.asarray(joint_angles).reshape(-1, self.n).shape[0], 2))
         return super().follow(joint_angles, quaternions, *args, **kwargs)
 
-    def _accept(self, rows, y, y_new, hk, stages, *rest):
-        from ffsr_pin.follow.engine.integrator import P as DENSE
+    def _accept(self, st, step) -> None:
+        from ffsr_pin.follow.engine.tableau import P as DENSE
+
+        rows, y, hk, stages = step.rows, step.y, step.h, step.stages
 
         n = self.n
         coefficients = np.einsum("msd,sj->mdj", stages, DENSE)  # y(θ) = y + h Σ_j c_j θ^(j+1)
@@ -199,7 +201,7 @@ class PeakRates(BatchFollower):
             peaks = np.column_stack([joint, base])
             peaks[(p < 0.0) | (p > self.p_end)] = 0.0  # the step's part past the path's end (where the event stops it)
             np.maximum.at(self.peaks, rows, np.where(np.isfinite(peaks), peaks, np.inf))
-        return super()._accept(rows, y, y_new, hk, stages, *rest)
+        super()._accept(st, step)
 
 
 def _starts(scan, approach: Approach, quaternions: np.ndarray, start=None):
@@ -335,7 +337,9 @@ def _per_sample_pass(first, approach, times, points, joints, pairs, samples, K, 
 def chaser_state_at_grasp(follower, approach: Approach, sample: WindowSample) -> tuple[np.ndarray, np.ndarray]:
     """The chaser's Pinocchio (q, v) at the end of ``sample``'s approach (its end state, its rates of eq 8 there;
     the base placed so that the CM stays at the origin, its linear velocity from zero linear momentum)."""
-    from ffsr_pin.analysis.dynamics import _base_linear_velocity, rates_in_time, space_model
+    from ffsr_pin.dynamics.state import space_model
+    from ffsr_pin.dynamics.trajectory import rates_in_time
+    from ffsr_pin.model.robot import base_linear_velocity
 
     retarget(follower, approach, approach.path(sample.start_point, sample.capture_time), sample.capture_time)
     orientation = follower.orientation_profile(sample.start_joint_angles, sample.quaternion, 0.0)
@@ -345,7 +349,7 @@ def chaser_state_at_grasp(follower, approach: Approach, sample: WindowSample) ->
     q = robot.pinocchio_configuration(q_end, quaternion, robot.base_position_for_fixed_cm(q_end, quaternion))
     v = np.concatenate([np.zeros(3), omega, qdot])
     model = space_model(robot.model)
-    v[:3] = _base_linear_velocity(model, model.createData(), q, v)
+    v[:3] = base_linear_velocity(model, model.createData(), q, v)
     return q, v
 
 

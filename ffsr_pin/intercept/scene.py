@@ -60,18 +60,18 @@ def capture_scene_html(plan, timeline, playback: float = 10.0) -> tuple[str, dic
     from pinocchio.visualize import MeshcatVisualizer
 
     from ffsr_pin.model import attitude as att
-    from ffsr_pin.viz import (
+    from ffsr_pin.viz.motion import task_point
+    from ffsr_pin.viz.scene import (
         AXIS_COLORS,
         PATH_COLOR,
-        LoopbackServer,
         _animate,
         _camera,
         _rod,
         _sphere,
         _translation,
         drawn_polyline,
-        task_point,
     )
+    from ffsr_pin.viz.server import LoopbackServer
 
     robot = plan.setup.problem.robot
     spec = plan.setup.problem.config.target

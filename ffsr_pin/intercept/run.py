@@ -1,5 +1,5 @@
 """One capture from start to end, as ``ffsr capture`` and ``Study.capture()`` run it: the window and the approach
-(:func:`~ffsr_pin.capture.plan.plan_capture`), the grasp and the braking (:func:`~ffsr_pin.capture.plan.after_grasp`),
+(:func:`~ffsr_pin.intercept.plan.plan_capture`), the grasp and the braking (:func:`~ffsr_pin.intercept.plan.after_grasp`),
 the timeline and its forward-dynamics replay (:mod:`ffsr_pin.capture.timeline`), and the JSON
 (:func:`~ffsr_pin.capture.report.capture_payload`)."""
 
@@ -41,9 +41,9 @@ def run_capture(
     """Plan the capture of the configuration's target: from ``quaternion`` (one attitude) or ``attitudes`` of a grid;
     ``reorient``: the reorientation first (``from_theta0_deg`` / ``from_quaternion``); limits ``max_rate`` [rad/s] and
     ``max_torque`` [N m]; ``samples`` time samples of the approach; ``replay``: replay the timeline in ABA."""
-    from ffsr_pin.capture.plan import after_grasp, plan_capture
     from ffsr_pin.capture.report import capture_payload
     from ffsr_pin.capture.timeline import capture_timeline, replay_timeline
+    from ffsr_pin.intercept.plan import after_grasp, plan_capture
 
     quaternions = None if quaternion is None else np.asarray(quaternion, dtype=float).reshape(1, 4)
     plan = plan_capture(
