@@ -111,9 +111,9 @@ def test_a_read_only_file_system_is_said_once(capsys, tmp_path, monkeypatch):
     message = fails_cleanly(capsys, ["plan", str(EXAMPLE1), "--plot", str(tmp_path / "fig.png")], "--plot")
     assert "read-only file system" in message and message.lower().count("read-only file system") == 1
     # and a write that fails so anyway (the folder became read-only during the run) is said once too
-    from ffsr_pin.cli import _os_error
+    from ffsr_pin.cli.exits import os_error
 
-    assert _os_error(OSError(errno.EROFS, "Read-only file system", "x.png")) == 1
+    assert os_error(OSError(errno.EROFS, "Read-only file system", "x.png")) == 1
     assert capsys.readouterr().err.lower().count("read-only file system") == 1
 
 
