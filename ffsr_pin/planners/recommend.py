@@ -50,7 +50,7 @@ class PlanarRecommendation:
         return (
             f"recommended theta0 {self.theta0_deg:.2f} deg (the middle of the widest admissible interval, "
             f"half-width {self.half_width_deg:.2f} deg); robustness radius ±{self.robustness.degrees:.2f} deg, "
-            f"sampled: the θ0 tested within it (±δ shells by bisection to {self.tolerance_deg:g} deg) are admissible"
+            f"sampled: the theta0 tested within it (±δ shells by bisection to {self.tolerance_deg:g} deg) are admissible"
         )
 
     def recommended(self) -> Recommended:
