@@ -67,7 +67,7 @@ class ScanSample:
         return out
 
 
-def classify(problem, quaternion: np.ndarray, stop_at_margin: bool = True) -> ScanSample:
+def classify(problem: Problem, quaternion: np.ndarray, stop_at_margin: bool = True) -> ScanSample:
     """Inverse kinematics at A on the configured branch, follow, classify."""
     theta0 = float(np.degrees(att.planar_angle(quaternion))) if problem.robot.planar else None
     try:

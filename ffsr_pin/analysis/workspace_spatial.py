@@ -26,6 +26,7 @@ belong to one shell; each shell's ends are then refined by a local optimisation 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 from scipy.optimize import brentq, minimize
@@ -33,6 +34,9 @@ from scipy.optimize import brentq, minimize
 from ffsr_pin.analysis.workspace import complement, merge_intervals, overlaps, path_radius_range
 from ffsr_pin.errors import FfsrError
 from ffsr_pin.model.reach import arm_reach, halton_joint_angles, joint_box
+
+if TYPE_CHECKING:
+    from ffsr_pin.problem import Problem
 
 GRID_LINES = 4096
 """Lines per locus: a full grid of GRID_LINES^(1/n) points per gridded joint for n ≤ 2 of them, Halton points
@@ -138,7 +142,7 @@ class SpatialWorkspace:
         )
 
 
-def locus_level(problem) -> float:
+def locus_level(problem: Problem) -> float:
     """The measure's value on the locus: 0 (a DS) for a square S, |S0| for a redundant arm (see module doc)."""
     follower = problem.follower
     if follower.mm.dof > follower.mm.task_rows:
@@ -151,7 +155,7 @@ def locus_level(problem) -> float:
     return 0.0
 
 
-def check_spatial_position_task(problem) -> None:
+def check_spatial_position_task(problem: Problem) -> None:
     """Refuse what the shells do not describe: a planar robot, a pose task, or h_CM ≠ 0."""
     source, follower = problem.config.source, problem.follower
     if problem.robot.planar:
@@ -168,7 +172,7 @@ def check_spatial_position_task(problem) -> None:
         )
 
 
-def _line_joint(problem, level: float) -> tuple[int, bool]:
+def _line_joint(problem: Problem, level: float) -> tuple[int, bool]:
     """(index of the line joint, whether the measure's closed form in it is used)."""
     follower, dof = problem.follower, problem.robot.dof
     measure = follower.measure_object
@@ -200,7 +204,7 @@ def _grid(lower: np.ndarray, upper: np.ndarray) -> tuple[np.ndarray, list[int], 
     return lower + (upper - lower) * unit, [], None
 
 
-def _idle_joints(problem, joints: list[int]) -> list[int]:
+def _idle_joints(problem: Problem, joints: list[int]) -> list[int]:
     """Those of ``joints`` that neither the measure nor |p(q)| depends on (checked at 16 Halton samples)."""
     follower, mm, dof = problem.follower, problem.follower.mm, problem.robot.dof
     lower, upper = joint_box(problem.robot)
@@ -231,7 +235,7 @@ def _roots_on_line(g, a: float, b: float, periodic: bool) -> list[float]:
     return roots
 
 
-def sample_locus(problem, level: float) -> tuple[np.ndarray, dict, str]:
+def sample_locus(problem: Problem, level: float) -> tuple[np.ndarray, dict, str]:
     """Configurations [rad] (K×N) on {q : measure(q) = level}, the grid that found them, and how."""
     follower, dof = problem.follower, problem.robot.dof
     lower, upper = joint_box(problem.robot)
@@ -285,14 +289,14 @@ def sample_locus(problem, level: float) -> tuple[np.ndarray, dict, str]:
     return np.array(found).reshape(-1, dof), grid, how
 
 
-def _measure_scale(problem, level: float) -> float:
+def _measure_scale(problem: Problem, level: float) -> float:
     """A typical |measure − level| over the joint box (64 Halton samples): the SLSQP constraint's unit."""
     lower, upper = joint_box(problem.robot)
     samples = lower + (upper - lower) * (0.5 + halton_joint_angles(problem.robot.dof, 64) / (2.0 * np.pi))
     return max(float(np.median([abs(problem.follower.measure(q) - level) for q in samples])), 1e-12)
 
 
-def _refine_end(problem, q0: np.ndarray, level: float, sign: float, scale: float) -> float | None:
+def _refine_end(problem: Problem, q0: np.ndarray, level: float, sign: float, scale: float) -> float | None:
     """Local extreme of sign·|p(q)| [m] on the locus from q0 (SLSQP), or None when it leaves the locus."""
     follower, mm = problem.follower, problem.follower.mm
     lower, upper = joint_box(problem.robot)
@@ -311,7 +315,7 @@ def _refine_end(problem, q0: np.ndarray, level: float, sign: float, scale: float
     return radius(result.x)
 
 
-def shell_sides(problem, shells: list[list[float]], level: float) -> list[str]:
+def shell_sides(problem: Problem, shells: list[list[float]], level: float) -> list[str]:
     """For each shell [r_min, r_max] [m] free of locus radii: ``outside`` (every configuration tried there has
     measure > ``level``), ``inside`` (every one has less) or ``both`` (the locus crosses it between grid lines).
 
@@ -349,7 +353,7 @@ def _to_radius(radius, q: np.ndarray, target: float, lower: np.ndarray, upper: n
     return q
 
 
-def spatial_workspace(problem) -> SpatialWorkspace:
+def spatial_workspace(problem: Problem) -> SpatialWorkspace:
     """Reach, PDW and PIW shells of the problem's spatial robot on a position task with h_CM = 0, and its path."""
     check_spatial_position_task(problem)
     follower, mm = problem.follower, problem.follower.mm

@@ -4,12 +4,17 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ffsr_pin.cli import add_attitude_flags, add_json_flag, emit, load_problem, output_file, refuse_unused
 from ffsr_pin.cli.output import FIGURE_SUFFIXES, destination, write_figure
 from ffsr_pin.errors import InputValueError
+
+if TYPE_CHECKING:
+    from ffsr_pin.follow.results import FollowResult
+    from ffsr_pin.problem import Problem
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -223,7 +228,7 @@ def run_follow(args: argparse.Namespace) -> int:
     return emit(args, {**result.to_json(), "path": problem.path.to_json()}, _follow_table)
 
 
-def _follow_figure(problem, result):
+def _follow_figure(problem: Problem, result: FollowResult):
     """Fig. 7 (planar) or Fig. 10(a)–(e) (spatial) of the run; a singular run is drawn up to just before the
     DS, where the rates are unbounded."""
     import dataclasses

@@ -7,6 +7,7 @@ See :mod:`ffsr_pin.manoeuvre.mission`. The flags of the manoeuvre are ``ffsr reo
 from __future__ import annotations
 
 import argparse
+from typing import TYPE_CHECKING
 
 from ffsr_pin.cli import add_json_flag, add_output_flags, check_sample_memory, emit, load_problem, refuse_unused
 from ffsr_pin.cli.output import FIGURE_SUFFIXES, destination, write_bytes
@@ -18,6 +19,9 @@ from ffsr_pin.cli.reorient import (
     vector_text,
     write_timeline,
 )
+
+if TYPE_CHECKING:
+    from ffsr_pin.problem import Problem
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -113,7 +117,7 @@ def _figure(result, name: str):
     return mission_figure(result, name)
 
 
-def mission_scene(problem, result, playback: float = 8.0):
+def mission_scene(problem: Problem, result, playback: float = 8.0):
     """``ffsr viz``'s self-contained page of the two phases in sequence, with a phase marker that changes at the join."""
     from ffsr_pin.viz import Motion, Run, scene_html
 

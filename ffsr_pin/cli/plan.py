@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -10,6 +11,9 @@ from ffsr_pin.cli import add_json_flag, emit, load_problem, output_file, refuse_
 from ffsr_pin.cli.output import FIGURE_SUFFIXES, destination, write_figure
 from ffsr_pin.errors import InputValueError
 from ffsr_pin.quoting import printable
+
+if TYPE_CHECKING:
+    from ffsr_pin.problem import Problem
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -27,7 +31,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.set_defaults(func=run_plan)
 
 
-def _refuse_long_plan(problem) -> None:
+def _refuse_long_plan(problem: Problem) -> None:
     """Refuse a plan estimated (:func:`ffsr_pin.config.settings.plan_follows` follows, one or a few of them timed now)
     to take longer than ten minutes, unless --yes (as ``ffsr scan``): for every plan, since what one follow costs
     has no bound known in advance (pointing cones, path spans)."""
@@ -73,7 +77,7 @@ def run_plan(args: argparse.Namespace) -> int:
     return emit(args, payload, lambda _payload: "\n".join(printable(line) for line in result.table().split("\n")))
 
 
-def _planar_figure(problem, plan):
+def _planar_figure(problem: Problem, plan):
     """Fig. 4b with one run just outside each edge of the band and one inside it."""
     from ffsr_pin.planners.planar import singularity_function
     from ffsr_pin.plots.planar import singularity_curves_figure

@@ -9,6 +9,7 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from ffsr_pin.bounds import positive
 from ffsr_pin.cli import (
@@ -24,6 +25,9 @@ from ffsr_pin.cli import (
     refuse_unused,
 )
 from ffsr_pin.cli.output import FIGURE_SUFFIXES, destination, write_figure, write_text
+
+if TYPE_CHECKING:
+    from ffsr_pin.problem import Problem
 
 OPTION_FLAGS.setdefault("from_q", "see --from-q")
 OPTION_FLAGS.setdefault("tolerance", "see --tolerance-deg")
@@ -102,7 +106,7 @@ def add_reorient_flags(parser: argparse.ArgumentParser, start_required: bool = F
     )
 
 
-def reorient_arguments(args: argparse.Namespace, problem) -> dict:
+def reorient_arguments(args: argparse.Namespace, problem: Problem) -> dict:
     """The keyword arguments of :func:`~ffsr_pin.manoeuvre.reorient.reorient_problem` from :func:`add_reorient_flags`'
     flags; without ``--to-theta0`` or ``--to-quat``, the plan's recommended start (the default target)."""
     recommended = None

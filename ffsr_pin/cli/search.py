@@ -7,6 +7,7 @@ import argparse
 import copy
 import os
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -30,6 +31,9 @@ from ffsr_pin.planners.search import (
     DEFAULT_WAYPOINTS,
 )
 from ffsr_pin.quoting import printable
+
+if TYPE_CHECKING:
+    from ffsr_pin.problem import Problem
 
 YAML_SUFFIXES = (".yaml", ".yml")
 
@@ -218,7 +222,7 @@ def run_search(args: argparse.Namespace) -> int:
     return emit(args, payload, _table)
 
 
-def _figure(problem, result):
+def _figure(problem: Problem, result):
     """The search's figure over the robot's workspace (and, planar, the base's box)."""
     from ffsr_pin.plots.search import search_figure
 

@@ -7,6 +7,7 @@ import signal
 import sys
 import time
 from functools import partial
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -24,6 +25,9 @@ from ffsr_pin.cli import (
 )
 from ffsr_pin.cli.output import destination, write_bytes
 from ffsr_pin.errors import InputValueError
+
+if TYPE_CHECKING:
+    from ffsr_pin.problem import Problem
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -59,7 +63,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     viz.set_defaults(func=run_viz)
 
 
-def _run(problem, theta0, quaternion, label_prefix: str):
+def _run(problem: Problem, theta0: float | None, quaternion: list[float] | None, label_prefix: str):
     from ffsr_pin.viz import Run
 
     attitude = problem.attitude(theta0, quaternion)

@@ -16,7 +16,7 @@ configuration's robot, measure, margin, h_CM, pointing limits and redundancy set
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -24,6 +24,9 @@ from ffsr_pin.config.capture import CaptureConfig
 from ffsr_pin.errors import ConfigError, InputValueError
 from ffsr_pin.paths.moving import BatchedMovingPaths, MovingPath, capture_knots
 from ffsr_pin.paths.orientation.moving import MovingOrientationTask
+
+if TYPE_CHECKING:
+    from ffsr_pin.problem import Problem
 
 TRACK_STEP = 0.25
 """[s] the longest interval between the grasp point's states that the tracking segment passes through."""
@@ -102,7 +105,9 @@ def check_pose_task(settings: CaptureConfig, robot, source: str) -> None:
         )
 
 
-def approach_problem(problem, approach: Approach, path: MovingPath, capture_time: float, tolerances=None, **options):
+def approach_problem(
+    problem: Problem, approach: Approach, path: MovingPath, capture_time: float, tolerances=None, **options
+):
     """The configuration's problem on the approach ``path`` (met at ``capture_time``): its follower built with the
     configuration's settings and these ``tolerances`` / follower ``options``; a pose task follows the grasp frame's
     orientation (then the batched engine does not apply: :func:`~ffsr_pin.follow.engine.supports` is false)."""

@@ -19,7 +19,7 @@ reorientation ends (the window's times stay the target's clock, from now).
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -28,6 +28,9 @@ from ffsr_pin.errors import ConfigError, FfsrError
 from ffsr_pin.intercept.approach import Approach, approach_problem, check_pose_task, check_window_in_reach
 from ffsr_pin.intercept.window import WindowResult, WindowSample, classify_window, contact_impulses
 from ffsr_pin.model import attitude as att
+
+if TYPE_CHECKING:
+    from ffsr_pin.problem import Problem
 
 TORQUE_TRIES = 3
 """Attitudes tried per capture time against ``max_torque`` (best first by the objective)."""
@@ -54,7 +57,7 @@ class CaptureSetup:
         return np.linspace(*self.settings.window, self.settings.samples)
 
 
-def capture_setup(problem) -> CaptureSetup:
+def capture_setup(problem: Problem) -> CaptureSetup:
     """The capture settings and the target's predicted motion of the problem's configuration, checked."""
     from ffsr_pin.capture.target import TargetMotion
     from ffsr_pin.model.reach import arm_reach
@@ -74,7 +77,7 @@ def capture_setup(problem) -> CaptureSetup:
     return CaptureSetup(problem, settings, motion, approach)
 
 
-def attitude_grid(problem, count: int) -> np.ndarray:
+def attitude_grid(problem: Problem, count: int) -> np.ndarray:
     """``count`` initial attitudes as ``ffsr scan`` spreads them: θ0 over [0°, 360°), or an SO(3) grid."""
     if problem.robot.planar:
         from ffsr_pin.analysis.scan import theta0_grid
@@ -168,7 +171,7 @@ def enforce_torque(setup: CaptureSetup, window: WindowResult, max_torque: float)
 
 
 def plan_capture(
-    problem,
+    problem: Problem,
     quaternions: np.ndarray | None = None,
     attitudes: int = 32,
     max_rate: float | None = None,

@@ -6,9 +6,12 @@ the timeline and its forward-dynamics replay (:mod:`ffsr_pin.capture.timeline`),
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from ffsr_pin.problem import Problem
 
 
 @dataclass
@@ -27,7 +30,7 @@ class CaptureRun:
 
 
 def run_capture(
-    problem,
+    problem: Problem,
     quaternion: np.ndarray | None = None,
     attitudes: int = 32,
     max_rate: float | None = None,

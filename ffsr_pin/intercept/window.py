@@ -24,6 +24,7 @@ from __future__ import annotations
 
 from collections import Counter
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -31,6 +32,9 @@ from ffsr_pin.errors import FfsrError
 from ffsr_pin.follow.engine.integrator import BatchFollower, supports
 from ffsr_pin.intercept.approach import Approach, approach_problem
 from ffsr_pin.model import attitude as att
+
+if TYPE_CHECKING:
+    from ffsr_pin.problem import Problem
 
 ENGINE_CHUNK = 1024
 """(T, attitude) pairs per batched follow (memory and progress; the lockstep keeps each sample's own steps)."""
@@ -219,7 +223,7 @@ def _starts(scan, approach: Approach, quaternions: np.ndarray, start=None):
 
 
 def classify_window(
-    problem,
+    problem: Problem,
     approach: Approach,
     times: np.ndarray,
     quaternions: np.ndarray,
@@ -353,7 +357,7 @@ def chaser_state_at_grasp(follower, approach: Approach, sample: WindowSample) ->
     return q, v
 
 
-def contact_impulses(problem, approach: Approach, window: WindowResult, grasp: str) -> None:
+def contact_impulses(problem: Problem, approach: Approach, window: WindowResult, grasp: str) -> None:
     """The angular impulse the base receives at the grasp, for every admissible sample (the objective ``impulse``;
     Ma, Flores-Abad & Pham): the grasp's ``impulseDynamics`` (:func:`~ffsr_pin.capture.contact.impact`) at the end
     state of its approach, and the jump |Δω0| [deg/s] of the base's angular velocity it makes (one number in one

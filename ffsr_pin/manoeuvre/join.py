@@ -17,6 +17,7 @@ fixed point (:func:`~ffsr_pin.manoeuvre.planner.anchor_end`).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -25,8 +26,11 @@ from ffsr_pin.dynamics.trajectory import path_state
 from ffsr_pin.manoeuvre.trajectory import EndState
 from ffsr_pin.model import attitude as att
 
+if TYPE_CHECKING:
+    from ffsr_pin.problem import Problem
 
-def path_start_state(problem, quaternion: np.ndarray) -> EndState:
+
+def path_start_state(problem: Problem, quaternion: np.ndarray) -> EndState:
     """The joint state (q_A [rad], q̇_A [rad/s], q̈_A [rad/s²]) in which the path starts at base attitude
     ``quaternion``: q_A on the configured IK branch at the path start, the rates of eq (8) and their derivative at
     t = 0 (zero when h_CM = 0, since the time law starts at rest)."""

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import TextIO
+from typing import TYPE_CHECKING, TextIO
 
 import numpy as np
 
@@ -29,6 +29,9 @@ from ffsr_pin.dynamics.torques import TorqueResult, joint_torques, write_traject
 from ffsr_pin.errors import MissionPathStops
 from ffsr_pin.manoeuvre.join import JoinJumps, join_jumps, join_trajectories
 from ffsr_pin.manoeuvre.reorient import ReorientResult, reorient_problem
+
+if TYPE_CHECKING:
+    from ffsr_pin.problem import Problem
 
 PHASES = ("reorient", "path")
 """The phase names of the timeline (the CSV's ``phase`` column)."""
@@ -124,7 +127,7 @@ class MissionResult:
         write_trajectory_csv(stream, self.trajectory, self.torques, extra={"phase": self.phase})
 
 
-def join(problem, reoriented: ReorientResult, samples: int = DEFAULT_SAMPLES) -> MissionResult:
+def join(problem: Problem, reoriented: ReorientResult, samples: int = DEFAULT_SAMPLES) -> MissionResult:
     """The path after ``reoriented`` (its torques by RNEA, ``samples`` time samples), both phases on one time axis,
     and their ABA replay.
 
@@ -175,7 +178,7 @@ def join(problem, reoriented: ReorientResult, samples: int = DEFAULT_SAMPLES) ->
 
 
 def mission_problem(
-    problem, samples: int | None = None, progress: Callable[[str], None] | None = None, **reorient
+    problem: Problem, samples: int | None = None, progress: Callable[[str], None] | None = None, **reorient
 ) -> MissionResult:
     """``ffsr mission``: :func:`~ffsr_pin.manoeuvre.reorient.reorient_problem` (its keyword arguments: ``from_theta0_deg``,
     ``from_quaternion``, ``from_q``, ``to_theta0_deg``, ``to_quaternion``, ``tolerance_deg`` [deg], ``max_rate``

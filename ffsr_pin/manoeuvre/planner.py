@@ -32,6 +32,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -53,6 +54,9 @@ from ffsr_pin.manoeuvre.search import POLISH_GOAL, Search
 from ffsr_pin.manoeuvre.trajectory import EndState
 from ffsr_pin.model import attitude as att
 
+if TYPE_CHECKING:
+    from ffsr_pin.problem import Problem
+
 ANCHOR_ROUNDS = 30
 """Rounds of the fixed point between the attitude a manoeuvre reaches and the path's start state there."""
 ANCHOR_TOLERANCE = 1e-8
@@ -70,7 +74,9 @@ LIMIT_SLACK = 0.99
 final polish's small change of the coefficients."""
 
 
-def anchor_end(problem, search: Search, c: np.ndarray, duration: float, err: float) -> tuple[np.ndarray, float, float]:
+def anchor_end(
+    problem: Problem, search: Search, c: np.ndarray, duration: float, err: float
+) -> tuple[np.ndarray, float, float]:
     """(c, attitude error [rad], limit excursion [rad]) once the manoeuvre ends in the path's start state at the
     attitude it reaches, whatever the tolerance on that attitude.
 
@@ -120,7 +126,7 @@ def anchor_end(problem, search: Search, c: np.ndarray, duration: float, err: flo
 
 
 def plan_reorientation(
-    problem,
+    problem: Problem,
     quaternion: np.ndarray,
     target: np.ndarray,
     tolerance_deg: float,

@@ -82,7 +82,7 @@ def default_tolerance_deg(robustness_deg: float | None) -> float:
 
 
 def reorient_problem(
-    problem,
+    problem: Problem,
     from_theta0_deg: float | None = None,
     from_quaternion=None,
     from_q=None,

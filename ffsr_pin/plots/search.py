@@ -107,7 +107,7 @@ def _planar(problem: Problem, result, workspace, body):
     return figure
 
 
-def _draw_body(ax, problem, result, box) -> None:
+def _draw_body(ax, problem: Problem, result: SearchResult, box: BodyBox | None) -> None:
     """The body's box at the start (its footprint in the plane), when the search had one."""
     if box is None or not np.all(np.isfinite(result.joint_angles)):
         return

@@ -108,7 +108,7 @@ def time_labels(times: np.ndarray) -> list[str]:
 
 
 def snapshots_figure(
-    problem, result, path: str | Path | None, title: str, snapshots: int = 6, base_side: float = 1.0
+    problem: Problem, result, path: str | Path | None, title: str, snapshots: int = 6, base_side: float = 1.0
 ) -> Path:
     """System snapshots along ``result`` (a FollowResult): base box, arm links, the path, and C if singular."""
     robot = problem.robot

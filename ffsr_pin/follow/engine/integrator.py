@@ -39,6 +39,8 @@ stages are the only per-configuration Python (the Pinocchio loop of :class:`~.ra
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from ffsr_pin.errors import InputValueError
@@ -54,6 +56,9 @@ from ffsr_pin.follow.stop import CODES, StopReason, code
 from ffsr_pin.model.pointing import margins_deg
 from ffsr_pin.model.robot import beyond_joint_limits
 from ffsr_pin.paths.batched import BatchedPaths, SharedPath
+
+if TYPE_CHECKING:
+    from ffsr_pin.problem import Problem
 
 ENGINE_TOLERANCES = dict(rtol=1e-6, atol=1e-8)
 """Tolerances of a batched scan: min |measure| to about 1e-4, like the follower's scan tolerances."""
@@ -436,7 +441,7 @@ def supports(follower: PathFollower) -> bool:
     return followed_by_engine(follower)
 
 
-def engine_for(problem) -> BatchFollower | None:
+def engine_for(problem: Problem) -> BatchFollower | None:
     """The problem's batched follower (built once per problem), or None when the engine does not apply."""
     engine = problem.caches.batch_follower
     if engine is None and supports(problem.follower):

@@ -15,6 +15,8 @@ inverse kinematics' one entry point, :mod:`.start`.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from ffsr_pin.errors import AmbiguousBranch, BranchNotFound, ConfigError
@@ -31,12 +33,15 @@ from ffsr_pin.follow.ik.per_sample import (
 from ffsr_pin.follow.ik.seed_table import SeedTable, build_seed_table
 from ffsr_pin.model.reach import halton_joint_angles
 
+if TYPE_CHECKING:
+    from ffsr_pin.problem import Problem
+
 
 def seed_count(dof: int) -> int:
     return 16 if dof <= 2 else 24 if dof == 3 else 48
 
 
-def start_targets(problem, quaternions: np.ndarray) -> tuple[np.ndarray, list[int]]:
+def start_targets(problem: Problem, quaternions: np.ndarray) -> tuple[np.ndarray, list[int]]:
     """The base-frame targets R0ᵀ r_E (K, d) [m] of path.start for attitudes (K, 4), and the coordinates ``dims``
     of p(q) they match (x, y for a planar system)."""
     robot = problem.robot
@@ -48,7 +53,7 @@ def start_targets(problem, quaternions: np.ndarray) -> tuple[np.ndarray, list[in
     return np.einsum("kji,j->ki", rotation_matrices(quaternions), point3)[:, dims], dims
 
 
-def seed_table_for(problem, bm: BatchModel, bound: int | None) -> SeedTable | None:
+def seed_table_for(problem: Problem, bm: BatchModel, bound: int | None) -> SeedTable | None:
     """The problem's table of IK seeds over its target sphere (built once), or None where it does not apply: an
     arm without a bound on its isolated solutions (not square, or a tree) or h_CM ≠ 0."""
     if bound is None or np.any(problem.follower.h_cm != 0.0):
@@ -61,7 +66,9 @@ def seed_table_for(problem, bm: BatchModel, bound: int | None) -> SeedTable | No
     return table
 
 
-def _branches(problem, descent: Descent, posture: np.ndarray | None) -> list[tuple[np.ndarray | None, str | None]]:
+def _branches(
+    problem: Problem, descent: Descent, posture: np.ndarray | None
+) -> list[tuple[np.ndarray | None, str | None]]:
     """Each target's configured branch (joint angles [rad], or None) and the reason it has none, from the seeds of a
     descent. The distinct solutions within the joint limits (ik.is_new's test, in the seeds' order) and the
     branch conditions are evaluated for all targets at once; a target with exactly one solution on the branch takes
@@ -98,7 +105,11 @@ def _branches(problem, descent: Descent, posture: np.ndarray | None) -> list[tup
 
 
 def seeded_start_joint_angles(
-    problem, quaternions: np.ndarray, bm: BatchModel | None = None, seeds: int | None = None, with_reasons: bool = False
+    problem: Problem,
+    quaternions: np.ndarray,
+    bm: BatchModel | None = None,
+    seeds: int | None = None,
+    with_reasons: bool = False,
 ):
     """The configured branch at path.start for each attitude (K, 4); None where the search is not conclusive.
 

@@ -34,6 +34,7 @@ search (and 128 more seeds where it finds nothing). A target beyond the shoulder
 from __future__ import annotations
 
 from collections.abc import Callable
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pinocchio as pin
@@ -49,6 +50,9 @@ from ffsr_pin.follow.ik.per_sample import (
 from ffsr_pin.follow.nullspace import gradient_configurations, log_gradient, null_space_projection
 from ffsr_pin.model.momentum import MomentumModel
 from ffsr_pin.model.reach import arm_reach
+
+if TYPE_CHECKING:
+    from ffsr_pin.problem import Problem
 
 FIRST_ARM_JOINT = 2
 """Pinocchio's index of the first arm joint (0 is the universe, 1 the free-flyer root)."""
@@ -81,17 +85,17 @@ Fallback = Callable[[np.ndarray], tuple[list, list]]
 """The multi-start search for the attitudes of some indices: (joint angles or None, reason or None) for each."""
 
 
-def is_redundant(problem) -> bool:
+def is_redundant(problem: Problem) -> bool:
     """Whether the problem's arm has more joints than its task has rows (a self-motion manifold at every point)."""
     return problem.robot.dof > problem.follower.mm.task_rows
 
 
-def applies(problem) -> bool:
+def applies(problem: Problem) -> bool:
     """Whether the start posture is chosen here (a redundant arm, ``redundancy.start`` other than ``first``)."""
     return is_redundant(problem) and problem.config.redundancy.start != "first"
 
 
-def position_model(problem) -> BatchModel:
+def position_model(problem: Problem) -> BatchModel:
     """The batched position model of the problem's robot (built once per problem)."""
     bm = problem.caches.redundant_ik_model
     if bm is None:
@@ -101,7 +105,7 @@ def position_model(problem) -> BatchModel:
     return bm
 
 
-def shoulder_reach(problem) -> tuple[np.ndarray, float]:
+def shoulder_reach(problem: Problem) -> tuple[np.ndarray, float]:
     """The shoulder s (the first arm joint's origin relative to the CM at q = 0, base frame) [m] and the largest
     distance ρ_s [m] of the end-effector from it over the joint limits (:func:`~ffsr_pin.model.reach.arm_reach`
     about s), computed once per problem. A target beyond ρ_s from s is out of reach at that attitude: the search
@@ -119,18 +123,18 @@ def shoulder_reach(problem) -> tuple[np.ndarray, float]:
     return cached
 
 
-def shoulder_gap(problem, targets: np.ndarray) -> np.ndarray:
+def shoulder_gap(problem: Problem, targets: np.ndarray) -> np.ndarray:
     """How far [m] each base-frame target (K, d) lies beyond the shoulder's reach ρ_s (negative inside)."""
     centre, radius = shoulder_reach(problem)
     return np.linalg.norm(targets - centre[: targets.shape[1]], axis=1) - radius
 
 
-def out_of_shoulder_reach(problem, targets: np.ndarray) -> np.ndarray:
+def out_of_shoulder_reach(problem: Problem, targets: np.ndarray) -> np.ndarray:
     """Whether each base-frame target (K, d) [m] lies beyond the shoulder's reach (with ``SCREEN_MARGIN``)."""
     return shoulder_gap(problem, targets) > SCREEN_MARGIN * shoulder_reach(problem)[1] + SCREEN_SLACK
 
 
-def out_of_reach_message(problem, quaternion: np.ndarray, fraction: float = 0.0) -> str:
+def out_of_reach_message(problem: Problem, quaternion: np.ndarray, fraction: float = 0.0) -> str:
     """Why the path point of ``fraction`` cannot be reached at this attitude (a screened target)."""
     point = np.asarray(problem.path.position(fraction), dtype=float)
     gap = float(shoulder_gap(problem, base_targets(problem, np.asarray(quaternion, dtype=float)[None], fraction))[0])
@@ -140,7 +144,7 @@ def out_of_reach_message(problem, quaternion: np.ndarray, fraction: float = 0.0)
     )
 
 
-def base_targets(problem, quaternions: np.ndarray, fraction: float = 0.0) -> np.ndarray:
+def base_targets(problem: Problem, quaternions: np.ndarray, fraction: float = 0.0) -> np.ndarray:
     """R0ᵀ r_E (K, d) [m]: the path point of ``fraction`` in the base frame of each attitude, task rows only."""
     point = np.asarray(problem.path.position(fraction), dtype=float)
     point3 = np.zeros(3)
@@ -151,7 +155,7 @@ def base_targets(problem, quaternions: np.ndarray, fraction: float = 0.0) -> np.
     return targets[:, :2] if problem.robot.planar else targets
 
 
-def reference_posture(problem) -> np.ndarray:
+def reference_posture(problem: Problem) -> np.ndarray:
     """``initial.q`` [rad], else ``REFERENCE_POSTURE`` in every joint, clipped into the joint limits."""
     if problem.config.initial.q is not None:
         return np.array(problem.config.initial.q, dtype=float)
@@ -194,7 +198,7 @@ def descend(
 class Objective:
     """f and ∇f (per row of a stack of postures) for the climb: log|w| (``max_measure``) or −½|q − q_ref|²."""
 
-    def __init__(self, problem, bm: BatchModel, start: str, reference: np.ndarray) -> None:
+    def __init__(self, problem: Problem, bm: BatchModel, start: str, reference: np.ndarray) -> None:
         self.problem, self.bm, self.start, self.reference = problem, bm, start, reference
 
     def __call__(self, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -232,7 +236,7 @@ def climb(objective: Objective, bm: BatchModel, Q: np.ndarray, targets: np.ndarr
 
 
 def redundant_start_joint_angles(
-    problem, quaternions: np.ndarray, fallback: Fallback, fraction: float = 0.0, screen: bool = False
+    problem: Problem, quaternions: np.ndarray, fallback: Fallback, fraction: float = 0.0, screen: bool = False
 ) -> tuple[list, list]:
     """The start posture at the path point of ``fraction`` for each attitude (K, 4), by ``redundancy.start``
     (``max_measure`` or ``nearest``), and the reason where there is none (the ``fallback``'s: ``out_of_reach``,

@@ -21,6 +21,8 @@ are these functions.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from ffsr_pin.errors import AmbiguousBranch, BranchNotFound, OutOfReachError
@@ -32,12 +34,19 @@ from ffsr_pin.follow.ik.per_sample import IKSolution, select_branch, solve_ik
 from ffsr_pin.model import attitude as att
 from ffsr_pin.paths import Line
 
+if TYPE_CHECKING:
+    from ffsr_pin.problem import Problem
+
 RETRY_STARTS = 128
 """Inverse-kinematics starts of the second, thorough search."""
 
 
 def branches_at(
-    problem, quaternion: np.ndarray, fraction: float = 0.0, starts: int | None = None, posture: np.ndarray | None = None
+    problem: Problem,
+    quaternion: np.ndarray,
+    fraction: float = 0.0,
+    starts: int | None = None,
+    posture: np.ndarray | None = None,
 ) -> list[IKSolution]:
     """Every inverse-kinematics solution with the end-effector at the path point of ``fraction`` (one attitude)."""
     quaternion = att.check_quaternion(quaternion)
@@ -58,7 +67,7 @@ def branches_at(
     return solutions
 
 
-def searched_joint_angles(problem, quaternion: np.ndarray, fraction: float = 0.0) -> np.ndarray:
+def searched_joint_angles(problem: Problem, quaternion: np.ndarray, fraction: float = 0.0) -> np.ndarray:
     """The configured branch at the path point of ``fraction``, by the multi-start search of one attitude; where
     the branch is not found exactly once, searched again with ``RETRY_STARTS`` starts."""
     where = problem.config.path.point_names()[0] if fraction == 0.0 else f"path point at fraction {fraction:g}"
@@ -72,7 +81,7 @@ def searched_joint_angles(problem, quaternion: np.ndarray, fraction: float = 0.0
         return select_branch(solutions, problem.branch, where, posture).joint_angles
 
 
-def start_joint_angles(problem, quaternion: np.ndarray, fraction: float = 0.0) -> np.ndarray:
+def start_joint_angles(problem: Problem, quaternion: np.ndarray, fraction: float = 0.0) -> np.ndarray:
     """The start state of one attitude at the path point of ``fraction`` (see the module docstring); the
     search's error (out of reach, no branch, ...) where there is none."""
     if not redundant.applies(problem):
@@ -91,7 +100,11 @@ def start_joint_angles(problem, quaternion: np.ndarray, fraction: float = 0.0) -
 
 
 def batch_start_joint_angles(
-    problem, quaternions: np.ndarray, bm: BatchModel | None = None, seeds: int | None = None, with_reasons: bool = False
+    problem: Problem,
+    quaternions: np.ndarray,
+    bm: BatchModel | None = None,
+    seeds: int | None = None,
+    with_reasons: bool = False,
 ):
     """The start state at path.start for each attitude (K, 4), one search, no retry: a redundant arm's by
     ``redundancy.start`` (with the seeded search as its fallback), every other arm's by the seeded search
@@ -111,7 +124,7 @@ def batch_start_joint_angles(
 
 
 def start_states(
-    problem, quaternions: np.ndarray, bm: BatchModel | None = None
+    problem: Problem, quaternions: np.ndarray, bm: BatchModel | None = None
 ) -> tuple[list[np.ndarray | None], list[str | None]]:
     """Joint angles at A on the configured branch for each attitude, or None with the reason it has none
     (``out_of_reach``, ``no_branch``, ``ambiguous_branch``): the batched search, then, where the configured branch
