@@ -192,7 +192,7 @@ def test_the_robustness_radius_is_said_to_be_sampled_in_every_json(capsys, tmp_p
     import json
 
     from ffsr_pin.analysis.robustness import DIRECTIONS
-    from ffsr_pin.campaign.store import CaseSummary
+    from ffsr_pin.campaign.summary import CaseSummary
     from ffsr_pin.cli import main
 
     assert main(["scan", str(EXAMPLE1), "--samples", "36", "--no-progress", "--json"]) == 0

@@ -34,7 +34,6 @@ import math
 import os
 import sqlite3
 import tempfile
-from dataclasses import dataclass
 from datetime import datetime, timezone
 from pathlib import Path
 
@@ -50,6 +49,7 @@ from ffsr_pin.campaign.db_file import (
     read_only,
     remove_db,
 )
+from ffsr_pin.campaign.summary import CaseSummary
 from ffsr_pin.errors import CampaignError
 
 SCHEMA = """
@@ -74,62 +74,6 @@ CREATE TABLE summary (
 );
 """
 TABLES = ("campaign", "cases", "samples", "summary")
-
-
-@dataclass
-class CaseSummary:
-    """One row of the final table."""
-
-    case_id: int
-    name: str
-    values: dict
-    samples: int
-    done: int
-    chunks: int
-    chunks_done: int
-    admissible_fraction: float | None
-    best_quaternion: list[float] | None
-    best_theta0_deg: float | None
-    best_min_abs_measure: float | None
-    robustness_deg: float | None
-
-    @property
-    def robustness_note(self) -> str | None:
-        """Why ``robustness_deg`` is missing (None when it is there)."""
-        if self.robustness_deg is not None:
-            return None
-        if self.admissible_fraction is None:
-            return "case unfinished"
-        return "none admissible" if self.best_quaternion is None else "not computed"
-
-    def to_json(self) -> dict:
-        return {
-            "case": self.case_id,
-            "name": self.name,
-            "values": self.values,
-            "samples": self.samples,
-            "samples_done": self.done,
-            "chunks": self.chunks,
-            "chunks_done": self.chunks_done,
-            "finished": self.admissible_fraction is not None,
-            "admissible_fraction": self.admissible_fraction,
-            "best_quaternion": self.best_quaternion,
-            "best_theta0_deg": self.best_theta0_deg,
-            "best_min_abs_measure": self.best_min_abs_measure,
-            "robustness_deg": self.robustness_deg,
-            "robustness_method": self.robustness_method,
-            "robustness_note": self.robustness_note,
-        }
-
-    @property
-    def robustness_method(self) -> dict | None:
-        """What ``robustness_deg`` is (:func:`~ffsr_pin.analysis.robustness.method_json`: sampled; the database keeps
-        no count of shells), or None when it is missing."""
-        from ffsr_pin.analysis.robustness import DIRECTIONS, method_json
-
-        if self.robustness_deg is None:
-            return None
-        return method_json(2 if self.best_theta0_deg is not None else DIRECTIONS, None)
 
 
 def _finite(value: float) -> float | None:

@@ -21,7 +21,7 @@ def _label(value) -> str:
 def admissible_by_axis_figure(summaries, axes: list[str], best: int | None = None):
     """One panel per swept axis: every case's admissible fraction (dots) and their mean per axis value (line).
 
-    ``summaries``: :class:`~ffsr_pin.campaign.store.CaseSummary` rows; unfinished cases are left out.
+    ``summaries``: :class:`~ffsr_pin.campaign.summary.CaseSummary` rows; unfinished cases are left out.
     ``best``: the index in ``summaries`` of a case to ring in every panel.
     """
     axes = axes or ["case"]
