@@ -4,6 +4,9 @@ the call made here, and no child left behind."""
 from __future__ import annotations
 
 import os
+import subprocess
+import sys
+import threading
 import time
 import warnings
 
@@ -42,7 +45,32 @@ def alive(pid: int) -> bool:
     return True
 
 
-def test_the_value_comes_from_another_process():
+def ran_in_a_fresh_process(request: pytest.FixtureRequest) -> bool:
+    """Run this test again in a new interpreter when threads run here, and say whether it did.
+
+    CallBeside forks only a single-threaded process (a fork copies one thread and whatever locks the others held;
+    see test_nothing_is_forked_while_other_threads_run), and a test process that earlier tests left with a thread
+    (a pytest-xdist worker, a viewer, a progress bar) would compute the call here: the test of the fork itself is
+    then made where no other thread runs, and must pass there.
+    """
+    if threading.active_count() == 1 or os.environ.get("FFSR_CALL_BESIDE_FRESH"):
+        return False
+    node = f"{request.node.path}::{request.node.name}"
+    env = {**os.environ, "FFSR_CALL_BESIDE_FRESH": "1"}
+    run = subprocess.run(
+        [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "-p", "no:xdist", node],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert run.returncode == 0, run.stdout[-2000:] + run.stderr[-2000:]
+    return True
+
+
+def test_the_value_comes_from_another_process(request):
+    if ran_in_a_fresh_process(request):
+        return
     with CallBeside(where, 21) as call:
         pid, value = call.result()
     assert value == 42 and pid != os.getpid()
@@ -54,7 +82,9 @@ def test_without_parallel_it_is_computed_here_when_asked():
         assert call.result() == (os.getpid(), 42)
 
 
-def test_warnings_of_the_child_reach_the_caller():
+def test_warnings_of_the_child_reach_the_caller(request):
+    if ran_in_a_fresh_process(request):
+        return
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         with CallBeside(warns, "the model is odd") as call:
@@ -62,7 +92,9 @@ def test_warnings_of_the_child_reach_the_caller():
     assert [str(w.message) for w in caught] == ["the model is odd"]
 
 
-def test_an_error_in_the_child_is_the_error_of_the_call_made_here(tmp_path):
+def test_an_error_in_the_child_is_the_error_of_the_call_made_here(tmp_path, request):
+    if ran_in_a_fresh_process(request):
+        return
     marker = tmp_path / "calls"
     with CallBeside(fails, str(marker)) as call, pytest.raises(InputValueError, match="no such thing"):
         call.result()
@@ -70,7 +102,9 @@ def test_an_error_in_the_child_is_the_error_of_the_call_made_here(tmp_path):
     assert len(pids) == 2 and pids[1] == str(os.getpid()) and pids[0] != pids[1]
 
 
-def test_leaving_the_block_stops_a_child_still_running(tmp_path):
+def test_leaving_the_block_stops_a_child_still_running(tmp_path, request):
+    if ran_in_a_fresh_process(request):
+        return
     pid_file = tmp_path / "pid"
     with pytest.raises(KeyError), CallBeside(sleeps, str(pid_file)) as call:
         for _ in range(500):
@@ -102,8 +136,6 @@ def test_plan_on_two_cores_is_the_plan_made_one_after_the_other(example1):
 
 
 def test_nothing_is_forked_while_other_threads_run():
-    import threading
-
     release = threading.Event()
     other = threading.Thread(target=release.wait)
     other.start()
