@@ -1,7 +1,9 @@
 """ffsr campaign under hostile use (issue 24): the database's ownership and name, its failures, the scheduler's.
 
-Each case runs the command as a subprocess and checks its status, its one line on stderr (no traceback), and
-what is left on disk. Every socket is on 127.0.0.1; every wait is bounded; nothing asserts a duration.
+Each case runs the command and checks its status, its one line on stderr (no traceback), and what is left on
+disk: as a subprocess, or, for a refusal made before any worker or scheduler is involved, in this process
+(``in_process=True``: test_campaign.ffsr_in_process, which says why). Every socket is on 127.0.0.1; every wait
+is bounded; nothing asserts a duration.
 """
 
 from __future__ import annotations
@@ -24,6 +26,7 @@ from pathlib import Path
 
 import pytest
 import yaml
+from test_campaign import ffsr_in_process
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLE2 = ROOT / "configs" / "example2.yaml"
@@ -84,7 +87,11 @@ def one_line(result: tuple[int, str, str], status: int, *texts: str) -> str:
     return lines[0]
 
 
-def error_of(*args, status: int = 2, texts: tuple[str, ...] = (), **kwargs) -> str:
+def error_of(*args, status: int = 2, texts: tuple[str, ...] = (), in_process: bool = False, **kwargs) -> str:
+    if in_process:
+        assert not kwargs, "a process's environment or limits need a process"
+        result = ffsr_in_process(*args)
+        return one_line((result.returncode, result.stdout, result.stderr), status, *texts)
     return one_line(ffsr(*args, **kwargs), status, *texts)
 
 
@@ -269,18 +276,31 @@ def test_db_must_be_a_database_file(reference, tmp_path, campaign_file) -> None:
     own.write_text(campaign_file.read_text())
     before = own.read_text()
     message = error_of(
-        own, "--db", own, "--force", texts=("c.yaml exists and is neither named like a database", "never replaced")
+        own,
+        "--db",
+        own,
+        "--force",
+        in_process=True,
+        texts=("c.yaml exists and is neither named like a database", "never replaced"),
     )
     assert "add --force" not in message
     assert own.read_text() == before
-    message = error_of(campaign_file, "--db", tmp_path, texts=("is a folder", "give a database file in it"))
+    message = error_of(
+        campaign_file, "--db", tmp_path, in_process=True, texts=("is a folder", "give a database file in it")
+    )
     assert "--force" not in message
-    message = error_of(campaign_file, "--db", "", texts=("--db must be a file name",))
+    message = error_of(campaign_file, "--db", "", in_process=True, texts=("--db must be a file name",))
     assert "--force" not in message
-    error_of(campaign_file, "--db", tmp_path / "missing" / "r.sqlite", texts=("missing does not exist", "create it"))
+    error_of(
+        campaign_file,
+        "--db",
+        tmp_path / "missing" / "r.sqlite",
+        in_process=True,
+        texts=("missing does not exist", "create it"),
+    )
     renamed = tmp_path / "results.dat"  # an SQLite file of any name is a database
     shutil.copy(reference, renamed)
-    error_of(campaign_file, "--db", renamed, texts=("already holds this campaign",))
+    error_of(campaign_file, "--db", renamed, in_process=True, texts=("already holds this campaign",))
 
 
 # -- 4. reports never write -------------------------------------------------------------------------------
@@ -293,7 +313,7 @@ def test_report_of_another_sqlite_file_leaves_nothing_behind(tmp_path) -> None:
         connection.execute("CREATE TABLE t (x)")
         connection.commit()
     assert sorted(p.name for p in tmp_path.iterdir()) == ["other.sqlite"]
-    error_of("--report", other, texts=("is not a campaign database",))
+    error_of("--report", other, in_process=True, texts=("is not a campaign database",))
     assert sorted(p.name for p in tmp_path.iterdir()) == ["other.sqlite"]
 
 
@@ -323,13 +343,13 @@ def test_report_of_a_database_on_a_read_only_folder(reference) -> None:
 def test_a_damaged_database_is_one_line(reference, tmp_path, campaign_file) -> None:
     garbage = tmp_path / "garbage.sqlite"
     garbage.write_bytes(b"SQLite format 3\x00" + os.urandom(8192))
-    error_of("--report", garbage, texts=("garbage.sqlite",))
-    error_of(campaign_file, "--db", garbage, "--resume", texts=("garbage.sqlite",))
+    error_of("--report", garbage, in_process=True, texts=("garbage.sqlite",))
+    error_of(campaign_file, "--db", garbage, "--resume", in_process=True, texts=("garbage.sqlite",))
     truncated = tmp_path / "truncated.sqlite"
     data = reference.read_bytes()
     truncated.write_bytes(data[: len(data) // 2])
-    error_of("--report", truncated, texts=("truncated.sqlite",))
-    error_of(campaign_file, "--db", truncated, "--resume", texts=("truncated.sqlite",))
+    error_of("--report", truncated, in_process=True, texts=("truncated.sqlite",))
+    error_of(campaign_file, "--db", truncated, "--resume", in_process=True, texts=("truncated.sqlite",))
     # Its tables are all there, but the pages of the samples are garbage: found only when they are read.
     damaged = tmp_path / "damaged.sqlite"
     shutil.copy(reference, damaged)
@@ -339,7 +359,7 @@ def test_a_damaged_database_is_one_line(reference, tmp_path, campaign_file) -> N
     with open(damaged, "r+b") as stream:
         stream.seek((root - 1) * page_size)
         stream.write(b"\xff" * page_size)
-    error_of("--report", damaged, texts=("damaged.sqlite is damaged",))
+    error_of("--report", damaged, in_process=True, texts=("damaged.sqlite is damaged",))
     error_of(
         campaign_file,
         "--db",
@@ -371,7 +391,7 @@ def test_a_file_size_limit_under_the_database_is_one_line_and_status_1(tmp_path,
 def test_a_campaign_file_that_is_not_utf8_is_one_line(tmp_path) -> None:
     latin = tmp_path / "latin.yaml"
     latin.write_bytes(write_campaign(tmp_path).read_bytes() + b"description: caf\xe9\n")
-    error_of(latin, "--db", tmp_path / "l.sqlite", texts=("latin.yaml", "not UTF-8"))
+    error_of(latin, "--db", tmp_path / "l.sqlite", in_process=True, texts=("latin.yaml", "not UTF-8"))
 
 
 def test_file_names_that_are_not_utf8(reference, tmp_path, campaign_file) -> None:
@@ -399,7 +419,7 @@ def test_a_key_given_twice_in_a_campaign_is_refused(tmp_path) -> None:
     path.write_text(
         f"configuration: {EXAMPLE2}\nsamples: 16\nchunk: 8\nsamples: 32\naxes: {{singularity.margin: [-5.0]}}\n"
     )
-    error_of(path, "--db", tmp_path / "t.sqlite", texts=("twice.yaml", "'samples' appears twice"))
+    error_of(path, "--db", tmp_path / "t.sqlite", in_process=True, texts=("twice.yaml", "'samples' appears twice"))
 
 
 # -- 7. sizes are checked before anything is built ---------------------------------------------------------------
@@ -412,6 +432,7 @@ def test_workers_are_bounded_as_in_scan(tmp_path, campaign_file) -> None:
         tmp_path / "w.sqlite",
         "--workers",
         10**22,
+        in_process=True,
         texts=("--workers must be an integer from 0 to",),
     )
 
