@@ -6,7 +6,9 @@ Every run's ``samples`` rows are compared with those of one uninterrupted embedd
 
 from __future__ import annotations
 
+import contextlib
 import ctypes
+import io
 import json
 import os
 import signal
@@ -214,7 +216,7 @@ def test_summary_and_report_agree_with_the_samples(reference, folder) -> None:
     assert "singularity.margin" in text and version
     table = ffsr("--report", db).stdout
     assert "path=short, singularity.margin=-10" in table and "admissible" in table
-    refused = ffsr("--report", db, "--csv", csv_path, check=False)
+    refused = ffsr_in_process("--report", db, "--csv", csv_path)
     assert refused.returncode == 2 and "--force" in refused.stderr
 
 
@@ -342,13 +344,15 @@ def test_sigkill_of_the_client_half_way_then_resume(reference, folder, campaign_
     done = done_chunks(db)
     assert CHUNKS // 2 <= done < CHUNKS
     assert wait_gone(workers) == [], "worker processes outlived the SIGKILLed client"
-    refused = ffsr(campaign_file, "--db", db, check=False)
+    refused = ffsr_in_process(campaign_file, "--db", db)
     assert refused.returncode == 2 and "already holds this campaign" in refused.stderr and "--resume" in refused.stderr
-    payload = json.loads(ffsr(campaign_file, "--db", db, "--resume", "--workers", 2, "--json", "--no-progress").stdout)
+    # The rows are what this test is about: the radii after a resume are test_campaign_robustness.py's.
+    resume = (campaign_file, "--db", db, "--resume", "--no-robustness", "--json", "--no-progress")
+    payload = json.loads(ffsr(*resume, "--workers", 2).stdout)
     assert payload["run"]["already_done"] == done and payload["run"]["computed"] == CHUNKS - done
     rows = sample_rows(db)
     assert rows == reference[1]  # none lost, none twice (the primary key would refuse a duplicate too)
-    again = json.loads(ffsr(campaign_file, "--db", db, "--resume", "--json", "--no-progress").stdout)
+    again = json.loads(ffsr(*resume).stdout)
     assert again["run"]["computed"] == 0 and sample_rows(db) == rows
 
 
@@ -459,9 +463,37 @@ def test_a_mounted_arm_case_carries_its_composed_urdf(tmp_path) -> None:
     assert sorted(p.name for p in (ROOT / "configs").iterdir()) == before
 
 
-def error_of(*args) -> str:
-    result = ffsr(*args, check=False)
+def ffsr_in_process(*args) -> subprocess.CompletedProcess:
+    """``ffsr campaign ARGS`` run by :func:`ffsr_pin.cli.main` in this process, in ROOT as :func:`ffsr` runs it.
+
+    For the tests of a refusal's message and status, which ``main`` makes (its catch-all, its one line, its
+    warnings after the command): each subprocess paid the interpreter's start-up, the campaign's imports and the
+    worker forkserver that ``ffsr campaign`` starts before it reads its file (4-10 s on two loaded cores), here paid
+    once per test process. What needs a real process (signals, a killed client, the workers' lifetime, resource
+    limits, a scheduler's network errors) still runs one."""
+    from ffsr_pin.cli import main
+
+    out, err, here = io.StringIO(), io.StringIO(), os.getcwd()
+    traceback = os.environ.pop("FFSR_TRACEBACK", None)  # as in a subprocess of test_campaign_faults.py's ENV
+    os.chdir(ROOT)
+    try:
+        with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+            try:
+                code = main(["campaign", *map(str, args)])
+            except SystemExit as exit:  # argparse's own exits, which main() lets through as the program does
+                code = exit.code if isinstance(exit.code, int) else int(exit.code is not None)
+    finally:
+        os.chdir(here)
+        if traceback is not None:
+            os.environ["FFSR_TRACEBACK"] = traceback
+    return subprocess.CompletedProcess(["ffsr", "campaign", *map(str, args)], code, out.getvalue(), err.getvalue())
+
+
+def error_of(*args, in_process: bool = True) -> str:
+    """The one line of a refusal (status 2); in this process unless ``in_process`` is False (see above)."""
+    result = ffsr_in_process(*args) if in_process else ffsr(*args, check=False)
     assert result.returncode == 2, result.stderr
+    assert "Traceback" not in result.stderr, result.stderr
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("ffsr: error: "), result.stderr
     return lines[0]
@@ -507,7 +539,8 @@ def test_an_unreachable_scheduler_is_one_line_and_leaves_no_database(tmp_path, c
         closed.bind(("127.0.0.1", 0))
         port = closed.getsockname()[1]
     db = tmp_path / "never.sqlite"
-    message = error_of(campaign_file, "--db", db, "--scheduler", f"tcp://127.0.0.1:{port}")
+    # A real process: the Dask client's failed connection is left to the process's end.
+    message = error_of(campaign_file, "--db", db, "--scheduler", f"tcp://127.0.0.1:{port}", in_process=False)
     assert f"cannot reach the Dask scheduler at tcp://127.0.0.1:{port}" in message
     assert not db.exists()
 
