@@ -228,10 +228,14 @@ def test_example1_csv_attitude_agrees_with_an_independent_integration(example1_r
         assert abs(table[f"tau{i}_Nm"][0]) < 1e-9 and abs(table[f"tau{i}_Nm"][-1]) < 1e-9
 
 
-def test_the_rate_limit_sets_the_duration(capsys, root):
-    free = run_json(
-        capsys, "reorient", str(root / "configs/example1.yaml"), "--from-theta0", "150", "--to-theta0", "10"
-    )
+@pytest.fixture(scope="module")
+def example1_150_to_10(root) -> dict:
+    """``ffsr reorient configs/example1.yaml --from-theta0 150 --to-theta0 10 --json``, which two tests read."""
+    return _run_once(["reorient", str(root / "configs/example1.yaml"), "--from-theta0", "150", "--to-theta0", "10"])
+
+
+def test_the_rate_limit_sets_the_duration(capsys, root, example1_150_to_10):
+    free = example1_150_to_10
     limited = run_json(
         capsys,
         "reorient",
@@ -345,12 +349,10 @@ def test_non_zero_momentum(tmp_path, root):
     assert np.max(np.abs(integrated - reported)) < 1e-6
 
 
-def test_the_api_returns_what_the_cli_prints(capsys, root):
+def test_the_api_returns_what_the_cli_prints(root, example1_150_to_10):
     study = ffsr_pin.load(root / "configs/example1.yaml")
     mine = study.reorient(from_theta0_deg=150.0, to_theta0_deg=10.0).to_json()
-    printed = run_json(
-        capsys, "reorient", str(root / "configs/example1.yaml"), "--from-theta0", "150", "--to-theta0", "10"
-    )
+    printed = example1_150_to_10
     assert (
         mine["coefficients"] == printed["coefficients"] and mine["then"]["admissible"] == printed["then"]["admissible"]
     )
