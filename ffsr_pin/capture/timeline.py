@@ -46,7 +46,7 @@ class Timeline:
     """The chaser's Pinocchio configurations (K×nq: base pose and joints), for an animation; not in the CSV."""
 
     def write_csv(self, stream: TextIO) -> None:
-        """``ffsr torques --csv``'s columns, then ``target_x`` … ``target_n`` and ``phase``."""
+        """The columns of the torques CSV (``ffsr torques``), then ``target_x`` … ``target_n`` and ``phase``."""
         n = self.q.shape[1]
         header = (
             ["time_s"]

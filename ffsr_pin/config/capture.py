@@ -9,7 +9,7 @@
                                  # default: pose when path.orientation is not free, else position
       start: path                # path: the approach starts at path.start; posture: where initial.q puts it
       grasp: weld                # weld: the grasp closes rigidly (6-D, 3-D in the plane); point: linear rows first
-      braking_s: 5.0             # [s] the braking's duration when no --max-torque asks for the shortest within it
+      braking_s: 5.0             # [s] the braking's duration when no torque limit asks for the shortest within it
 
 The section is read from the configuration's parsed YAML (``Config.raw``) when a capture is asked for, so the other
 commands never look at it. A window with T_min ≤ 0 or T_min ≥ T_max is refused, in one line naming the key.

@@ -1,4 +1,4 @@
-"""``ffsr capture --html``: a self-contained meshcat page of the capture, the robot and the target moving together.
+"""The page of ``ffsr capture``: a self-contained meshcat page of the capture, the robot and the target moving together.
 
 The robot plays its whole timeline (:class:`~ffsr_pin.capture.timeline.Timeline`: the approach, then the braking);
 the target is a box of its inertia (the uniform box with its principal moments, along its principal axes:

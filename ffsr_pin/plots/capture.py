@@ -1,4 +1,4 @@
-"""The figure of ``ffsr capture --plot``: the window against the capture time T, and the timeline.
+"""The figure of ``ffsr capture``: the window against the capture time T, and the timeline.
 
 (a) each T's min |measure| along the approach of its best attitude (filled where T is admissible), with the margin;
 (b) that approach's peak base rate [deg/s]; (c) the joint angles, (d) the joint rates and (e) the joint torques of
