@@ -63,8 +63,11 @@ def test_a_dangling_symlink_as_output_name_is_refused_before_the_run(capsys, tmp
 
 
 def _as_nobody() -> list[str]:
-    if os.geteuid() != 0 or shutil.which("setpriv") is None:
-        pytest.skip("needs root and setpriv to run the command as another user")
+    """The prefix that runs a command as a user the 0o555 folder refuses: any user but root is refused already;
+    root, whom permissions do not bind, drops to nobody with setpriv (util-linux, which .ci/run's Debian has)."""
+    if os.geteuid() != 0:
+        return []
+    assert shutil.which("setpriv"), "setpriv (util-linux) is needed to run the command as another user than root"
     return ["setpriv", "--reuid=65534", "--regid=65534", "--clear-groups"]
 
 
