@@ -151,6 +151,11 @@ class Browser:
         self.call("Emulation.setVirtualTimePolicy", policy="pauseIfNetworkFetchesPending", budget=budget_ms)
         self.wait_for("Emulation.virtualTimeBudgetExpired", since)
 
+    def run_freely(self) -> None:
+        """Let virtual time run on its own again (Chromium may answer a screenshot late, or never, while the clock
+        is stopped with an animation on the page); use it once what is looked at no longer depends on the time."""
+        self.call("Emulation.setVirtualTimePolicy", policy="advance")
+
     def fit_to_content(self, width: int | None = None) -> tuple[int, int]:
         """Make the viewport as tall as the page, so that a screenshot holds all of it; returns (width, height)."""
         size = self.call("Page.getLayoutMetrics")["cssContentSize"]

@@ -299,38 +299,52 @@ def test_a_page_is_a_list_of_sections():
 
 # -- in the browser -----------------------------------------------------------------------------------------
 
-ANIMATION_RECT = """(() => { const r = document.querySelector('#animation iframe').getBoundingClientRect();
-  return {x: r.x + scrollX, y: r.y + scrollY, width: r.width, height: r.height}; })()"""
+ANIMATION_RECT = """(() => { const f = document.querySelector('#animation iframe'); f.scrollIntoView();
+  const r = f.getBoundingClientRect(); return {x: r.x + scrollX, y: r.y + scrollY, width: r.width, height: r.height}; })()"""
 FIGURES_LOADED = """[...document.querySelectorAll('figure.plot img')].map(i => [i.closest('figure').id, i.complete && i.naturalWidth > 100])"""
+ANIMATOR = "document.querySelector('#animation iframe').contentWindow.viewer.animator"
+PLAYBACK = f"(() => {{ const a = {ANIMATOR}; return {{playing: a.playing, duration: a.duration, actions: a.actions.length}}; }})()"
+
+
+def _show_instant(browser: Browser, fraction: float) -> None:
+    """Stop meshcat's player at ``fraction`` of its animation and wait until two frames have been drawn."""
+    browser.evaluate(
+        f"""(() => {{ const a = {ANIMATOR}; a.pause(); a.seek({fraction} * a.duration);
+        const w = document.querySelector('#animation iframe').contentWindow;
+        return new Promise(done => w.requestAnimationFrame(() => w.requestAnimationFrame(() => done(true)))); }})()"""
+    )
 
 
 @needs_chromium
 @pytest.mark.xdist_group("chromium")  # one Chromium at a time (see the README's test command)
 @pytest.mark.parametrize("name", CONFIGS)
 def test_page_in_a_browser_offline(pages, name, tmp_path):
-    # 8 s of playback on a viewport as tall as the page is hundreds of software-rendered frames of all of it: on two
-    # loaded cores, with the other test process busy, Chromium took over 120 s to answer the last screenshot
-    with Browser(width=1200, height=900, timeout_s=360.0) as browser:
+    # The page loads and its animation starts on virtual time; the two instants looked at are then set on meshcat's
+    # own player, not played through: 8 s of software-rendered WebGL frames, with the clock stopped for each
+    # screenshot, once left Chromium silent for over 360 s on CI's loaded cores
+    with Browser(width=1200, height=900, timeout_s=180.0) as browser:
         browser.open(pages[name].as_uri(), budget_ms=1500)
-        _, height = browser.fit_to_content()
         browser.advance(100)
         assert browser.console_errors() == []
         assert browser.external_requests() == []
         assert dict(browser.evaluate(FIGURES_LOADED)) == {key: True for key in FIGURES}
         assert browser.evaluate("!!document.querySelector('#animation iframe').contentDocument.querySelector('canvas')")
+        playback = browser.evaluate(PLAYBACK)
+        assert playback["playing"] and playback["actions"] > 0  # it plays on its own, as the page opens
+        assert playback["duration"] == pytest.approx(6.0, rel=0.05)  # the longest run in the 6 s of playback
+        browser.run_freely()
         clip = browser.evaluate(ANIMATION_RECT)
+        _show_instant(browser, 0.0)
         early = np.asarray(Image.open(browser.screenshot(tmp_path / "early.png", clip)).convert("RGB")).astype(int)
-        browser.advance(8000)  # past the 6 s playback
+        _show_instant(browser, 1.0)
         late = np.asarray(Image.open(browser.screenshot(tmp_path / "late.png", clip)).convert("RGB")).astype(int)
         assert browser.console_errors() == []
         assert browser.external_requests() == []
-    assert height > 4000  # the viewport holds the whole page, not one screen (a full-page screenshot of it took
-    # Chromium's software renderer over 120 s on two loaded cores: the two clips below are what is looked at)
     for image in (early, late):
         assert len(np.unique(image.reshape(-1, 3), axis=0)) > 500  # the WebGL scene is drawn
         assert _masks(image)["base"].sum() > 500  # with the robot's base
     changed = np.abs(early - late).sum(axis=-1) > 40
-    assert changed.mean() > 0.005  # the animation played
+    assert changed.mean() > 0.005  # the animation moves the scene
     assert (_masks(early)["base"] ^ _masks(late)["base"]).sum() > 200  # ... and it is the robot that moved
 
 
