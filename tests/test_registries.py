@@ -153,10 +153,8 @@ def assert_same_verdicts(problem: Problem, quaternions: np.ndarray) -> list:
     stopping at it, its min |measure| is within 1 % of S0 (at most one such sample here). Their min |measure|
     agree within 1 % of S0: the engine samples each step at 3 points, the scan's follower at 12.
 
-    The stop reasons may differ in one known way: the follower looks for its margin event at its steps' ends
-    (scipy's events), so a dip below |S0| inside one step shows in its sampled min |measure| (not admissible)
-    but not as a stop, and it reports ``reached``; the engine checks its events at its samples inside each step
-    and stops at the ``margin``.
+    Their stop reasons are the same: both look for the margin at their samples inside each step, so a dip below
+    |S0| within one step stops both at the ``margin`` (follow/interior.py; the follower once reported ``reached``).
     """
     batched = classify_chunk(problem, quaternions)
     S0 = abs(problem.follower.margin)
@@ -167,9 +165,9 @@ def assert_same_verdicts(problem: Problem, quaternions: np.ndarray) -> list:
             through = classify(problem, q, stop_at_margin=False)
             assert abs(through.min_abs_measure - S0) < 0.01 * S0, (q, a, b, through)
             near_misses += 1
-        elif a.stop_reason != b.stop_reason:
-            assert (a.stop_reason, b.stop_reason) == ("reached", "margin") and a.min_abs_measure < S0, (q, a, b)
-        elif a.reached and b.reached:
+        else:
+            assert a.stop_reason == b.stop_reason, (q, a, b)
+        if a.admissible == b.admissible and a.reached and b.reached:
             assert abs(b.min_abs_measure - a.min_abs_measure) < 0.01 * S0
     assert near_misses <= 1
     return batched

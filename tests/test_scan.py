@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from ffsr_pin.analysis.classify import classify, scan_problem
+from ffsr_pin.analysis.classify import classify, classify_chunk, scan_problem
 from ffsr_pin.analysis.scan import scan_attitudes
 from ffsr_pin.config import load_config
 from ffsr_pin.follow.accurate import PathFollower
@@ -62,11 +62,17 @@ def test_paper_attitudes_are_classified(scan_problem2):
     full = classify(scan_problem2, att.check_quaternion(EPS0), stop_at_margin=False)
     assert full.stop_reason == "singularity" and full.stop_fraction == pytest.approx(0.568, abs=2e-3)
 
-    paper = classify(scan_problem2, att.check_quaternion(PAPER_INITIAL))
+    paper = classify(scan_problem2, att.check_quaternion(PAPER_INITIAL), stop_at_margin=False)
     # The paper's start is free of dynamic singularities; its approximate tangency dips to |S| = 4.975,
     # just under |S0| = 5 (paper-facts.md), so with the configured margin it is not admissible.
     assert paper.reached and paper.stop_reason == "reached"
     assert paper.min_abs_measure == pytest.approx(4.975, abs=3e-3)
+    # The dip lies inside one integrator step: the follower stops there at the margin all the same, where the
+    # batched engine does (follow/interior.py; scipy's events alone saw no sign change and reported 'reached').
+    stopped = classify(scan_problem2, att.check_quaternion(PAPER_INITIAL))
+    engine = classify_chunk(scan_problem2, att.check_quaternion(PAPER_INITIAL)[None])[0]
+    assert (stopped.stop_reason, engine.stop_reason) == ("margin", "margin")
+    assert stopped.stop_fraction == pytest.approx(engine.stop_fraction, abs=1e-4)
     exact = classify(scan_problem2, att.check_quaternion(EXACT_INITIAL))
     assert exact.admissible and exact.min_abs_measure >= 5.0 - 2e-3
 

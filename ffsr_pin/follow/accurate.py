@@ -43,6 +43,7 @@ from ffsr_pin.follow.budgets import (
     path_spans,
 )
 from ffsr_pin.follow.diagnostics import FollowDiagnostics
+from ffsr_pin.follow.interior import stop_at_interior_fall
 from ffsr_pin.follow.motion import PathMotion
 from ffsr_pin.follow.nullspace import NullSpaceClimb, gradient_configurations, log_gradient
 from ffsr_pin.follow.results import FollowResult, PointingMargin, State, pointing_summary
@@ -326,6 +327,7 @@ class PathFollower(PathMotion, FollowDiagnostics):
                 return start_sign * self.measure(y[1 : 1 + n]) - abs(self.margin)
 
             margin_met.terminal, margin_met.direction = True, -1  # type: ignore[attr-defined]  # solve_ivp reads these
+            margin_met.between_steps = True  # type: ignore[attr-defined]  # a dip inside one step stops too (.interior)
             events.append(margin_met)
             labels.append(StopReason.MARGIN)
         if stop_at_pointing:
@@ -394,7 +396,7 @@ class PathFollower(PathMotion, FollowDiagnostics):
         sol_y = sol.sol(lam)
         if status_event is not None:
             sol_y[:, -1] = sol.y_events[status_event][0]
-        return sol_y, status_event
+        return stop_at_interior_fall(events, sol.sol, lam, sol_y, status_event)
 
     def _result(
         self,
