@@ -206,9 +206,13 @@ def test_non_positive_definite_base_inertia(capsys, tmp_path):
     fails_cleanly(capsys, ["info", str(bad)], "base.inertia", "not positive definite", "-1.0")
 
 
-def test_impossible_base_inertia(capsys, tmp_path):
-    bad = config_file(tmp_path, UR5, base__inertia=[1.0, 1.0, 25.0])
-    fails_cleanly(capsys, ["info", str(bad)], "base.inertia", "triangle")
+def test_impossible_base_inertia_warns_as_a_urdf_does(capsys, tmp_path):
+    """No rigid body has moments that break the triangle inequality, but the paper's Table II does: a base's, a
+    URDF link's and a target's are all used as given, with one warning line (config/inertia.py)."""
+    odd = config_file(tmp_path, UR5, base__inertia=[1.0, 1.0, 25.0])
+    assert main(["info", str(odd)]) == 0
+    err = capsys.readouterr().err
+    assert [line for line in err.splitlines() if "base.inertia" in line and "triangle inequality" in line]
 
 
 def test_prismatic_joint_in_a_mounted_arm_names_locked_joints(capsys, tmp_path):

@@ -191,8 +191,10 @@ def test_inertia_input_forms() -> None:
     np.testing.assert_array_equal(inertia_matrix(full, "i"), np.array(full))
     with pytest.raises(ConfigError, match="not positive definite"):
         inertia_matrix([1.0, -2.0, 2.5], "base.inertia")
-    with pytest.raises(ConfigError, match="triangle"):
-        inertia_matrix([1.0, 1.0, 5.0], "base.inertia")
+    with pytest.warns(UserWarning, match=r"base.inertia .*triangle inequality \(1 \+ 1 < 5\).*used as given"):
+        np.testing.assert_array_equal(inertia_matrix([1.0, 1.0, 5.0], "base.inertia"), np.diag([1.0, 1.0, 5.0]))
+    six = inertia_matrix([2.0, 0.5, 0.0, 2.0, 0.0, 3.0], "i")  # the URDF's ixx ixy ixz iyy iyz izz, as targets take
+    np.testing.assert_array_equal(six, [[2.0, 0.5, 0.0], [0.5, 2.0, 0.0], [0.0, 0.0, 3.0]])
     with pytest.raises(ConfigError, match="not symmetric"):
         inertia_matrix([[2.0, 0.5, 0.0], [0.1, 2.0, 0.0], [0.0, 0.0, 3.0]], "base.inertia")
 

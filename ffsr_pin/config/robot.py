@@ -13,6 +13,7 @@ from typing import Any
 
 import numpy as np
 
+from ffsr_pin.config.inertia import inertia_matrix
 from ffsr_pin.config.values import check_keys, require_number, section
 from ffsr_pin.errors import ConfigError
 from ffsr_pin.model.mount import ArmSpec, BaseSpec
@@ -53,30 +54,6 @@ def _array(value: Any, where: str, size: int) -> np.ndarray:
     if not isinstance(value, (list, tuple)) or len(value) != size:
         raise ConfigError(f"{where} must be a list of {size} numbers, got {quoted(value)}")
     return np.array([require_number(v, f"{where}[{i}]") for i, v in enumerate(value)])
-
-
-def inertia_matrix(value: Any, where: str) -> np.ndarray:
-    """[ixx, iyy, izz] or a 3×3 matrix [kg m²] -> a symmetric positive-definite matrix that a body can have."""
-    if isinstance(value, (list, tuple)) and len(value) == 3 and all(isinstance(row, (list, tuple)) for row in value):
-        matrix = np.array([_array(row, f"{where}[{i}]", 3) for i, row in enumerate(value)])
-    elif isinstance(value, (list, tuple)) and len(value) == 3:
-        matrix = np.diag(_array(value, where, 3))
-    else:
-        raise ConfigError(f"{where} must be [ixx, iyy, izz] or a 3×3 matrix [kg m²], got {quoted(value)}")
-    if not np.allclose(matrix, matrix.T, rtol=0.0, atol=1e-12 * max(1.0, np.abs(matrix).max())):
-        raise ConfigError(f"{where} {matrix.tolist()} is not symmetric")
-    moments = np.linalg.eigvalsh(matrix)
-    if moments.min() <= 0.0:
-        raise ConfigError(
-            f"{where} is not positive definite (principal moments {np.round(moments, 6).tolist()} kg m²); "
-            "every principal moment of a rigid body is positive"
-        )
-    if moments[2] > moments[0] + moments[1] + 1e-12 * moments[2]:
-        raise ConfigError(
-            f"{where} has principal moments {np.round(moments, 6).tolist()} kg m², which break the triangle "
-            "inequality (the largest must not exceed the sum of the other two): no rigid body has them"
-        )
-    return matrix
 
 
 def _mapping(data: dict, key: str, source: str, where: str) -> dict:

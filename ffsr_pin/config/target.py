@@ -19,12 +19,12 @@ For a planar robot the target must move in the plane and spin about z only (:fun
 
 from __future__ import annotations
 
-import warnings
 from pathlib import Path
 
 import numpy as np
 
 from ffsr_pin.capture.target import TargetSpec, planar_problem
+from ffsr_pin.config.inertia import inertia_matrix
 from ffsr_pin.config.values import MAX_ANGLE, MAX_COORDINATE, require_number, section, vector
 from ffsr_pin.errors import ConfigError, InputValueError
 from ffsr_pin.model import attitude as att
@@ -45,35 +45,6 @@ MAX_SPEED = 1e3
 """Largest |component| of the target's CM velocity [m/s]."""
 MAX_RATE_DEG_S = 1e4
 """Largest |body rate| [deg/s]."""
-
-
-def _inertia(value, where: str) -> np.ndarray:
-    """ixx ixy ixz iyy iyz izz, [ixx, iyy, izz] or a 3×3 matrix [kg m²] -> symmetric positive definite."""
-    if isinstance(value, (list, tuple)) and len(value) == 3 and all(isinstance(row, (list, tuple)) for row in value):
-        rows = [vector(row, f"{where}[{i}]", (3,)) for i, row in enumerate(value)]
-        matrix = np.array(rows)
-        if not np.allclose(matrix, matrix.T, rtol=0.0, atol=1e-12 * max(1.0, np.abs(matrix).max())):
-            raise ConfigError(f"{where} {matrix.tolist()} is not symmetric; give ixx ixy ixz iyy iyz izz")
-    elif isinstance(value, (list, tuple)) and len(value) == 3:
-        matrix = np.diag(vector(value, where, (3,)))
-    else:
-        ixx, ixy, ixz, iyy, iyz, izz = vector(value, where, (6,))
-        matrix = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
-    moments = np.linalg.eigvalsh(matrix)
-    if moments.min() <= 0.0:
-        raise ConfigError(
-            f"{where} is not positive definite (principal moments {np.round(moments, 6).tolist()} kg m²); "
-            "every principal moment of a rigid body is positive: check the signs of ixx ixy ixz iyy iyz izz"
-        )
-    a, b, c = moments
-    if a + b < c - 1e-9 * c:
-        warnings.warn(
-            f"{where} has principal moments {np.round(moments, 6).tolist()} kg m², which break the triangle "
-            f"inequality ({a:.4g} + {b:.4g} < {c:.4g}): no rigid body has them; used as given",
-            UserWarning,
-            stacklevel=3,
-        )
-    return matrix
 
 
 def _point(value, where: str, magnitude: float, unit: str) -> np.ndarray:
@@ -98,7 +69,7 @@ def parse_target(data: dict, source: str, folder: Path) -> TargetSpec | None:
     mass = require_number(target["mass"], f"{source}: target.mass", unit=" kg")
     if mass <= 0.0:
         raise ConfigError(f"{source}: target.mass must be positive [kg], got {mass:g}")
-    inertia = _inertia(target["inertia"], f"{source}: target.inertia")
+    inertia = inertia_matrix(target["inertia"], f"{source}: target.inertia")
     position = _point(target["position"], f"{source}: target.position", MAX_COORDINATE, " m")
     velocity = _point(target.get("velocity", [0.0, 0.0, 0.0]), f"{source}: target.velocity", MAX_SPEED, " m/s")
     entries = vector(target.get("quaternion", [0.0, 0.0, 0.0, 1.0]), f"{source}: target.quaternion", (4,))
