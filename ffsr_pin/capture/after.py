@@ -31,11 +31,10 @@ import pinocchio as pin
 
 from ffsr_pin.capture.braking import DEFAULT_SAMPLES, BrakingResult, brake
 from ffsr_pin.capture.contact import ContactResult, impact
-from ffsr_pin.capture.locked import locked_stack
+from ffsr_pin.capture.locked import frame_poses, locked_stack
 from ffsr_pin.capture.stack import TwoBodyModel, two_body_model
 from ffsr_pin.capture.target import TargetMotion, planar_problem
 from ffsr_pin.errors import InputValueError
-from ffsr_pin.model import attitude as att
 from ffsr_pin.model.robot import ARM_Q, ARM_V, FreeFloatingRobot
 
 MEETING_TOLERANCE = 1e-3
@@ -71,14 +70,10 @@ class CaptureAfter:
         """The braking's samples: ``time_s`` (from t = 0, so starting at T), ``q``, ``qdot``, ``tau`` (K×N),
         ``quaternion`` (K×4, the base's [e1 e2 e3 n]), ``omega0`` (K×3, base frame), ``ee`` (K×3),
         ``target_position`` (K×3, the target's CM) and ``target_quaternion`` (K×4), inertial frame."""
-        braking, model = self.braking, self.stack.model
-        data = model.createData()
-        frame = model.getFrameId(self.two_body.spec.name)
-        positions, quaternions = [], []
-        for q in braking.configurations:
-            pin.framesForwardKinematics(model, data, q)
-            positions.append(data.oMf[frame].translation.copy())
-            quaternions.append(att.quaternion_from_matrix(data.oMf[frame].rotation))
+        braking = self.braking
+        positions, quaternions = frame_poses(
+            self.stack.model, self.stack.model.getFrameId(self.two_body.spec.name), braking.configurations
+        )
         return {
             "time_s": self.capture_time + braking.times,
             "q": braking.configurations[:, ARM_Q],
@@ -87,8 +82,8 @@ class CaptureAfter:
             "quaternion": braking.configurations[:, 3:7],
             "omega0": braking.velocities[:, 3:6],
             "ee": braking.ee,
-            "target_position": np.array(positions),
-            "target_quaternion": np.array(quaternions),
+            "target_position": positions,
+            "target_quaternion": quaternions,
         }
 
 
@@ -163,6 +158,7 @@ class CaptureReplay:
         braking's; ee_approach, ee_braking: the end-effector [m] along each (inertial).
         meeting_offset: |end-effector − grasp point| [m] of the replayed state at T.
         braking_error: largest |replayed − planned| end-effector [m] along the braking.
+        berth, ee_berth, berth_error: the same along the berthing, when there is one (else None, None, 0).
     """
 
     approach: np.ndarray
@@ -171,6 +167,9 @@ class CaptureReplay:
     ee_braking: np.ndarray
     meeting_offset: float
     braking_error: float
+    berth: np.ndarray | None = None
+    ee_berth: np.ndarray | None = None
+    berth_error: float = 0.0
 
 
 def replay_capture(
@@ -180,11 +179,13 @@ def replay_capture(
     chaser_q0: np.ndarray,
     chaser_v0: np.ndarray,
     motion: TargetMotion,
+    berth=None,
 ) -> CaptureReplay:
     """Replay a whole capture through ABA, open loop: the approach's joint ``torques`` (K×N at ``times``, ending at
     T) on the two-body model from the chaser's start state and the target's state at ``times[0]`` (the target moves
     torque-free under ABA, a check of :class:`TargetMotion`), then the grasp's impulse on the state reached, then
-    the braking's torques on the stack from the state the impulse leaves."""
+    the braking's torques on the stack from the state the impulse leaves, and the ``berth``'s
+    (a :class:`~ffsr_pin.capture.berthing.BerthResult`, if any) from the state the braking's replay reached."""
     from ffsr_pin.capture.replay import aba_replay
 
     two, stack, braking = after.two_body, after.stack, after.braking
@@ -198,9 +199,16 @@ def replay_capture(
         contact = impact(two, approach[-1], contact.v_after, "weld")
     chaser_q, chaser_v = approach[-1][two.chaser_q], contact.v_after[two.chaser_v]
     if braking.times.size > 1:
-        locked, _ = aba_replay(stack.model, chaser_q, chaser_v, braking.times, braking.torques, joints)
+        locked, locked_v = aba_replay(stack.model, chaser_q, chaser_v, braking.times, braking.torques, joints)
     else:
-        locked = chaser_q[None, :]
+        locked, locked_v = chaser_q[None, :], chaser_v[None, :]
+    berthed = berth_ee = None
+    berth_error = 0.0
+    if berth is not None and berth.motion.times.size > 1:
+        planned = berth.motion
+        berthed, _ = aba_replay(stack.model, locked[-1], locked_v[-1], planned.times, planned.torques, joints)
+        berth_ee = _frame_positions(stack.model, stack.ee_frame_id, berthed)
+        berth_error = float(np.linalg.norm(berth_ee - planned.ee, axis=1).max())
     return CaptureReplay(
         approach=approach,
         braking=locked,
@@ -208,6 +216,9 @@ def replay_capture(
         ee_braking=(ee := _frame_positions(stack.model, stack.ee_frame_id, locked)),
         meeting_offset=contact.offset,
         braking_error=float(np.linalg.norm(ee - braking.ee, axis=1).max()),
+        berth=berthed,
+        ee_berth=berth_ee,
+        berth_error=berth_error,
     )
 
 

@@ -91,4 +91,25 @@ def locked_angular_velocity(model: pin.Model, q: np.ndarray, momentum: StackMome
     return np.linalg.solve(locked_inertia(model, q), momentum.angular)
 
 
-__all__ = ["StackMomentum", "locked_angular_velocity", "locked_inertia", "locked_stack", "stack_momentum"]
+def frame_poses(model: pin.Model, frame: int, configurations: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(positions K×3 [m], quaternions K×4 [e1 e2 e3 n]) of the frame ``frame`` at each configuration, inertial: the
+    target's pose on the stack (its frame ``<name>``), which the end-effector carries."""
+    from ffsr_pin.model import attitude as att
+
+    data = model.createData()
+    positions, quaternions = [], []
+    for q in configurations:
+        pin.framesForwardKinematics(model, data, q)
+        positions.append(data.oMf[frame].translation.copy())
+        quaternions.append(att.quaternion_from_matrix(data.oMf[frame].rotation))
+    return np.array(positions).reshape(-1, 3), np.array(quaternions).reshape(-1, 4)
+
+
+__all__ = [
+    "StackMomentum",
+    "frame_poses",
+    "locked_angular_velocity",
+    "locked_inertia",
+    "locked_stack",
+    "stack_momentum",
+]

@@ -5,8 +5,10 @@ The JSON's keys: ``capture_time`` T [s] (null when no (T, attitude) works), ``gr
 ``stop_reason``, ``pointing``, its rates and torques), ``contact`` (``relative_velocity``, ``impulse``,
 ``momentum_before``, ``momentum_after``), ``after`` (``braking_duration``, ``max_abs_torque``,
 ``base_angular_velocity_deg_s``, ``stack_angular_velocity_deg_s``), ``window`` (one row per T: ``T``,
-``admissible``, ``min_abs_measure``, ``base_rate``, ``reason``), and ``replay_max_error`` [m] (the whole timeline
-replayed in forward dynamics, :func:`~ffsr_pin.capture.timeline.replay_timeline`).
+``admissible``, ``min_abs_measure``, ``base_rate``, ``reason``), ``berth`` (with ``capture.berth``: ``admissible``,
+``min_abs_measure``, ``stop_reason``, ``duration``, ``max_abs_torque``, ..., see
+:meth:`~ffsr_pin.capture.berthing.BerthResult.to_json`; else null), and ``replay_max_error`` [m] (the whole
+timeline replayed in forward dynamics, :func:`~ffsr_pin.capture.timeline.replay_timeline`).
 """
 
 from __future__ import annotations
@@ -22,8 +24,9 @@ def _attitude(quaternion: np.ndarray, planar: bool) -> dict:
     return {"quaternion": [float(x) for x in quaternion]}
 
 
-def capture_payload(plan, after=None, replay_error: float | None = None) -> dict:
-    """The JSON of one planned capture (``after``: its :class:`~ffsr_pin.capture.after.CaptureAfter`, or None)."""
+def capture_payload(plan, after=None, replay_error: float | None = None, berth=None) -> dict:
+    """The JSON of one planned capture (``after``: its :class:`~ffsr_pin.capture.after.CaptureAfter`, or None;
+    ``berth``: its :class:`~ffsr_pin.capture.berthing.BerthResult`, or None)."""
     setup, config = plan.setup, plan.setup.problem.config
     payload = {
         "objective": setup.settings.objective,
@@ -45,6 +48,8 @@ def capture_payload(plan, after=None, replay_error: float | None = None) -> dict
     if after is not None:
         payload.update(after.to_json())
         payload["replay_max_error"] = replay_error
+    if setup.settings.berth is not None:
+        payload["berth"] = None if berth is None else berth.to_json()
     if plan.reorient is not None:
         payload["reorient"] = {
             "duration": plan.offset,

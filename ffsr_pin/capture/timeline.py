@@ -4,7 +4,7 @@ Times are the target's clock [s] from now. The approach ends at the grasp time T
 before the impact; the braking starts at the same instant with the state after it, so the timeline has two rows at
 exactly that time (the velocities jump there, the configuration does not) and ends with the joints at rest. Each
 row carries the target's pose (its CM and attitude ``[e1, e2, e3, n]``, inertial frame): its free motion up to the
-grasp, then where the stack carries it.
+grasp, then where the stack carries it. A berthing (``capture.berth``) follows the braking from its last sample.
 
 :func:`replay_timeline` checks the whole of it in forward dynamics: the approach's joint torques (eq 3) through
 ``pin.aba`` on the chaser, the contact's impulse on the replayed state (``impulseDynamics``, on the chaser–target
@@ -20,9 +20,10 @@ from typing import TextIO
 
 import numpy as np
 
+from ffsr_pin.capture.locked import frame_poses
 from ffsr_pin.model.robot import ARM_Q, ARM_V
 
-PHASES = ("reorient", "approach", "braking")
+PHASES = ("reorient", "approach", "braking", "berth")
 
 
 @dataclass
@@ -92,34 +93,37 @@ def _phase(trajectory, torques, offset: float, motion, name: str) -> Timeline:
     )
 
 
-def _braking(after) -> Timeline:
-    """The braking, the target's pose from the stack (it is fixed on the end-effector now, no longer free)."""
-    braking, samples = after.braking, after.timeline()
-    times = after.capture_time + braking.times
-    position, quaternion = samples["target_position"], samples["target_quaternion"]
+def _on_stack(after, motion, start: float, name: str) -> Timeline:
+    """A phase of the stack (the braking, or the berthing: a :class:`~ffsr_pin.capture.braking.BrakingResult`) from
+    ``start`` [s]; the target's pose from the stack (it is fixed on the end-effector now, no longer free)."""
+    stack = after.stack
+    position, quaternion = frame_poses(
+        stack.model, stack.model.getFrameId(after.two_body.spec.name), motion.configurations
+    )
     return Timeline(
-        times=times,
-        q=braking.configurations[:, ARM_Q],
-        qdot=braking.velocities[:, ARM_V],
-        qddot=braking.accelerations[:, ARM_V],
-        quaternion=braking.configurations[:, 3:7],
-        omega0=braking.velocities[:, 3:6],
-        tau=braking.torques,
-        ee=braking.ee,
+        times=start + motion.times,
+        q=motion.configurations[:, ARM_Q],
+        qdot=motion.velocities[:, ARM_V],
+        qddot=motion.accelerations[:, ARM_V],
+        quaternion=motion.configurations[:, 3:7],
+        omega0=motion.velocities[:, 3:6],
+        tau=motion.torques,
+        ee=motion.ee,
         target_position=position,
         target_quaternion=quaternion,
-        phase=np.full(times.size, PHASES[2]),
-        configurations=braking.configurations,
+        phase=np.full(motion.times.size, name),
+        configurations=motion.configurations,
     )
 
 
 def join(*phases: Timeline) -> Timeline:
     """The phases one after the other; a phase that starts where the previous ended at rest (the reorientation's
-    last sample is the approach's first) keeps that sample once."""
+    last sample is the approach's first, the braking's last the berthing's first) keeps that sample once."""
     parts = [phases[0]]
     for phase in phases[1:]:
         previous = parts[-1]
-        same = phase.times[0] == previous.times[-1] and previous.phase[-1] == PHASES[0]
+        at_rest = previous.phase[-1] == PHASES[0] or phase.phase[0] == PHASES[3]
+        same = phase.times[0] == previous.times[-1] and at_rest
         parts.append(_rows(phase, slice(1, None)) if same else phase)
     names = Timeline.__dataclass_fields__
     return Timeline(**{name: np.concatenate([getattr(p, name) for p in parts]) for name in names})
@@ -129,22 +133,26 @@ def _rows(timeline: Timeline, rows: slice) -> Timeline:
     return Timeline(**{name: getattr(timeline, name)[rows] for name in Timeline.__dataclass_fields__})
 
 
-def capture_timeline(plan, after) -> Timeline:
-    """The reorientation (if any), the approach and the braking of a planned capture, on the target's clock."""
+def capture_timeline(plan, after, berth=None) -> Timeline:
+    """The reorientation (if any), the approach, the braking and the berthing (``berth``, a
+    :class:`~ffsr_pin.capture.berthing.BerthResult`, if any and if it reached its end) of a planned capture, on
+    the target's clock."""
     motion = plan.setup.motion
     phases = []
     if plan.reorient is not None:
         phases.append(_phase(plan.reorient.trajectory, plan.reorient.torques, 0.0, motion, PHASES[0]))
     phases.append(_phase(plan.torques.trajectory, plan.torques.torques, plan.offset, motion, PHASES[1]))
-    phases.append(_braking(after))
+    phases.append(_on_stack(after, after.braking, after.capture_time, PHASES[2]))
+    if berth is not None and berth.stop_reason != "arm_singularity":
+        phases.append(_on_stack(after, berth.motion, after.capture_time + after.braking.times[-1], PHASES[3]))
     return join(*phases)
 
 
-def replay_timeline(plan, after) -> float:
+def replay_timeline(plan, after, berth=None) -> float:
     """The largest distance [m] between the end-effector replayed in forward dynamics and the planned one, over the
-    approach and the braking: :func:`~ffsr_pin.capture.after.replay_capture` (the approach's torques by ABA on the
-    chaser–target model from the approach's start, the grasp's impulse on the state reached, the braking's torques
-    by ABA on the stack)."""
+    approach, the braking and the berthing: :func:`~ffsr_pin.capture.after.replay_capture` (the approach's torques
+    by ABA on the chaser–target model from the approach's start, the grasp's impulse on the state reached, the
+    braking's and then the berthing's torques by ABA on the stack, open loop throughout)."""
     from ffsr_pin.capture.after import replay_capture
 
     trajectory = plan.torques.trajectory
@@ -155,6 +163,7 @@ def replay_timeline(plan, after) -> float:
         trajectory.configurations[0],
         trajectory.velocities[0],
         plan.setup.motion,
+        berth,
     )
     approach_error = float(np.linalg.norm(replayed.ee_approach - trajectory.ee, axis=1).max())
-    return max(approach_error, replayed.braking_error)
+    return max(approach_error, replayed.braking_error, replayed.berth_error)

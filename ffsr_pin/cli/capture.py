@@ -124,9 +124,10 @@ def _table(payload: dict) -> str:
             f"momentum    before {_vector(c['momentum_before']['angular'])}, after {_vector(c['momentum_after']['angular'])} N m s",
         ]
         if payload.get("replay_max_error") is not None:
-            lines.append(
-                f"replay      ABA of approach, impulse and braking: end-effector within {payload['replay_max_error']:.2e} m"
+            phases = (
+                "approach, impulse, braking and berthing" if payload.get("berth") else "approach, impulse and braking"
             )
+            lines.append(f"replay      ABA of {phases}: end-effector within {payload['replay_max_error']:.2e} m")
         if payload.get("after"):
             after = payload["after"]
             lines += [
@@ -136,6 +137,12 @@ def _table(payload: dict) -> str:
                 f"after       base {_vector(after['base_angular_velocity_deg_s'])} deg/s, "
                 f"stack keeps {_vector(after['stack_angular_velocity_deg_s'])} deg/s (I_locked⁻¹ h)",
             ]
+        if payload.get("berth"):
+            b = payload["berth"]
+            lines.append(
+                f"berth       {b['duration']:.4g} s along capture.berth.path (base frame), min |measure| "
+                f"{b['min_abs_measure']:.4f} ({b['stop_reason']}), max |τ| {_vector(b['max_abs_torque'])} N m"
+            )
     lines.append(f"{'T [s]':>9}  {'admissible':>10}  {'min |measure|':>13}  {'base rate [deg/s]':>17}  reason")
     step = max(1, len(window) // 32)
     for r in window[::step]:

@@ -10,20 +10,30 @@
       start: path                # path: the approach starts at path.start; posture: where initial.q puts it
       grasp: weld                # weld: the grasp closes rigidly (6-D, 3-D in the plane); point: linear rows first
       braking_s: 5.0             # [s] the braking's duration when no torque limit asks for the shortest within it
+      berth:                     # optional: after the braking, a path in the chaser's BASE frame (a berthing)
+        path: {start: [1.2, 0.9], end: [1.0, 0.4], duration: 20.0}   # any path: section, points [m] in the base frame
 
 The section is read from the configuration's parsed YAML (``Config.raw``) when a capture is asked for, so the other
 commands never look at it. A window with T_min ≤ 0 or T_min ≥ T_max is refused, in one line naming the key.
+
+``capture.berth.path`` is read as a ``path:`` section is (:func:`ffsr_pin.config.path.parse_path`: a line by
+``start``/``end``, or ``type`` and ``points``, and ``duration``), but its points are the end-effector's position
+*relative to the chaser's base, in the base frame* ⁰(r_E − r_0): a path fixed on the chaser, carried along as the
+stack drifts and turns (what a berthing fixture on the base is). Only position tasks (``orientation: free``).
 """
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
 
-from ffsr_pin.config.values import DURATION_RANGE, positive_int, require_number, section, vector
+from ffsr_pin.config.path import PathConfig, parse_path
+from ffsr_pin.config.values import DURATION_RANGE, check_keys, positive_int, require_number, section, vector
 from ffsr_pin.errors import ConfigError
 from ffsr_pin.quoting import quoted
 
-KNOWN = {"window", "samples", "objective", "track_s", "task", "start", "grasp", "braking_s"}
+KNOWN = {"window", "samples", "objective", "track_s", "task", "start", "grasp", "braking_s", "berth"}
+BERTH_KNOWN = {"path"}
 OBJECTIVES = ("margin", "base_rate", "impulse")
 """``margin``: the largest min |measure| along the approach; ``base_rate``: the smallest peak base angular rate
 along it; ``impulse``: the least angular impulse the contact passes to the base, the jump of its angular velocity
@@ -47,6 +57,8 @@ class CaptureConfig:
     start: str = "path"
     grasp: str = "weld"
     braking_s: float = 5.0
+    berth: PathConfig | None = None
+    """The berthing path after the braking (``capture.berth.path``, base frame), or None."""
 
 
 def _choice(value, where: str, choices: tuple[str, ...]) -> str:
@@ -96,4 +108,31 @@ def parse_capture(data: dict, source: str) -> CaptureConfig:
         start=_choice(capture.get("start", "path"), f"{source}: capture.start", STARTS),
         grasp=_choice(capture.get("grasp", "weld"), f"{source}: capture.grasp", GRASPS),
         braking_s=braking,
+        berth=parse_berth(capture, source),
     )
+
+
+def parse_berth(capture: dict, source: str) -> PathConfig | None:
+    """``capture.berth`` (module doc), or None when absent: its ``path`` is a ``path:`` section, whose messages
+    name ``capture.berth.path``."""
+    if capture.get("berth") is None:
+        return None
+    berth = capture["berth"]
+    if not isinstance(berth, dict):
+        raise ConfigError(f"{source}: capture.berth must be a mapping with path:, got {quoted(berth)}")
+    check_keys(berth, BERTH_KNOWN, source, "capture.berth")
+    if berth.get("path") is None:
+        raise ConfigError(
+            f"{source}: capture.berth needs path:, the end-effector's path in the chaser's base frame "
+            "(start/end or type/points [m], duration [s])"
+        )
+    try:
+        path = parse_path({"path": berth["path"]}, source)
+    except ConfigError as error:  # parse_path names the keys path.*: they are capture.berth.path.* here
+        raise ConfigError(re.sub(r"(?<![\w.])path([.:'])", r"capture.berth.path\1", str(error))) from None
+    if path.orientation != "free":
+        raise ConfigError(
+            f"{source}: capture.berth.path.orientation is {path.orientation}; a berthing path is a position task "
+            "in the base frame: remove it (free)"
+        )
+    return path

@@ -1,6 +1,7 @@
 """One capture from start to end, as ``ffsr capture`` and ``Study.capture()`` run it: the window and the approach
 (:func:`~ffsr_pin.intercept.plan.plan_capture`), the grasp and the braking (:func:`~ffsr_pin.intercept.plan.after_grasp`),
-the timeline and its forward-dynamics replay (:mod:`ffsr_pin.capture.timeline`), and the JSON
+the berthing (:func:`~ffsr_pin.capture.berthing.berth_after`, with ``capture.berth``), the timeline and its
+forward-dynamics replay (:mod:`ffsr_pin.capture.timeline`), and the JSON
 (:func:`~ffsr_pin.capture.report.capture_payload`)."""
 
 from __future__ import annotations
@@ -17,13 +18,15 @@ if TYPE_CHECKING:
 @dataclass
 class CaptureRun:
     """``plan`` (window, best (T, attitude), approach), ``after`` (contact, stack, braking) and ``timeline``, None
-    when no (T, attitude) works; ``replay_error`` [m]; ``payload`` the JSON."""
+    when no (T, attitude) works; ``replay_error`` [m]; ``payload`` the JSON; ``berth`` the berthing
+    (``capture.berth``) or None."""
 
     plan: Any
     after: Any
     timeline: Any
     replay_error: float | None
     payload: dict
+    berth: Any = None
 
     def to_json(self) -> dict:
         return self.payload
@@ -44,6 +47,7 @@ def run_capture(
     """Plan the capture of the configuration's target: from ``quaternion`` (one attitude) or ``attitudes`` of a grid;
     ``reorient``: the reorientation first (``from_theta0_deg`` / ``from_quaternion``); limits ``max_rate`` [rad/s] and
     ``max_torque`` [N m]; ``samples`` time samples of the approach; ``replay``: replay the timeline in ABA."""
+    from ffsr_pin.capture.berthing import berth_after
     from ffsr_pin.capture.report import capture_payload
     from ffsr_pin.capture.timeline import capture_timeline, replay_timeline
     from ffsr_pin.intercept.plan import after_grasp, plan_capture
@@ -60,9 +64,10 @@ def run_capture(
         reorient=reorient,
         progress=progress,
     )
-    after = timeline = error = None
+    after = timeline = error = berth = None
     if plan.best is not None:
         after = after_grasp(plan, max_torque)
-        timeline = capture_timeline(plan, after)
-        error = replay_timeline(plan, after) if replay else None
-    return CaptureRun(plan, after, timeline, error, capture_payload(plan, after, error))
+        berth = berth_after(plan, after, max_torque)
+        timeline = capture_timeline(plan, after, berth)
+        error = replay_timeline(plan, after, berth) if replay else None
+    return CaptureRun(plan, after, timeline, error, capture_payload(plan, after, error, berth), berth)
