@@ -46,12 +46,14 @@ eq 8 with the stack's h) follows it from the berthing's start and must find the 
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from collections.abc import Callable
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import pinocchio as pin
 from scipy.integrate import solve_ivp
 
+from ffsr_pin.capture.berth_check import FollowerCheck, follower_check
 from ffsr_pin.capture.braking import DEFAULT_SAMPLES, BrakingPlanner, BrakingResult
 from ffsr_pin.dynamics.state import TIME_INTEGRATION
 from ffsr_pin.errors import ConfigError, InputValueError
@@ -137,7 +139,7 @@ class BerthingPlanner(BrakingPlanner):
         def singular(t: float, joints: np.ndarray) -> float:
             return float(np.linalg.svd(self.kinematics.jacobian(joints), compute_uv=False)[-1]) - ARM_SINGULAR
 
-        singular.terminal = True  # type: ignore[attr-defined]
+        singular.terminal = True
         solution = solve_ivp(
             self.rates,
             (0.0, self.path.duration),
@@ -171,6 +173,8 @@ class BerthResult:
         stop_reason: ``reached``, or the first of ``arm_singularity``, ``singularity`` (the measure changes sign),
         ``margin``, ``joint_limit``, ``max_torque``.
         path_error_max: largest distance [m] of the end-effector, in the base frame, from the path asked.
+        joint_law: q(t) [rad] of the joints at any t [s] of the berthing (the integration's dense output).
+        follower: the accurate follower's check (:mod:`~ffsr_pin.capture.berth_check`), None for a redundant arm.
     """
 
     motion: BrakingResult
@@ -180,6 +184,8 @@ class BerthResult:
     max_torque: float | None
     stop_reason: str
     path_error_max: float
+    joint_law: Callable[[float], np.ndarray] = field(repr=False, compare=False, default=None)
+    follower: FollowerCheck | None = None
 
     @property
     def admissible(self) -> bool:
@@ -208,6 +214,7 @@ class BerthResult:
             "base_wrench_max": motion.base_wrench_max,
             "final_q": [float(x) for x in motion.configurations[-1, ARM_Q]],
             "stack_angular_velocity_deg_s": [float(x) for x in np.degrees(motion.stack_angular_velocity)],
+            "follower": None if self.follower is None else self.follower.to_json(),
         }
 
 
@@ -251,10 +258,12 @@ def berth(
     max_torque: float | None = None,
     samples: int = DEFAULT_SAMPLES,
     source: str = "capture.berth",
+    check: bool = True,
 ) -> BerthResult:
     """The berthing of ``stack`` from (q0, v0), the state after the braking, along ``config`` (the parsed
     ``capture.berth.path``, base frame), judged against the margin S0 ``margin`` of ``measure`` and ``max_torque``
-    [N m]. A path that starts more than :data:`START_TOLERANCE` from the end-effector is a ConfigError."""
+    [N m]. A path that starts more than :data:`START_TOLERANCE` from the end-effector is a ConfigError. ``check``:
+    follow the berthing's inertial trace with the accurate follower too (:func:`~.berth_check.follower_check`)."""
     q0 = np.asarray(q0, dtype=float)
     path = berth_path(config, stack.task_dimension, source)
     here = BaseFrameKinematics(stack, q0).position(q0[ARM_Q])
@@ -268,7 +277,7 @@ def berth(
     duration = path.duration if planner.stopped is None else planner.stopped
     motion = planner.plan(duration, samples)
     errors = _base_frame_errors(stack, motion, planner.path)
-    return BerthResult(
+    result = BerthResult(
         motion=motion,
         path=planner.path,
         start_offset=float(np.linalg.norm(offset)),
@@ -276,7 +285,11 @@ def berth(
         max_torque=max_torque,
         stop_reason=verdict(motion, margin, max_torque, planner.stopped is not None),
         path_error_max=errors,
+        joint_law=planner._joints,
     )
+    if not check or planner.stopped is not None:
+        return result
+    return replace(result, follower=follower_check(stack, result, measure, margin))
 
 
 def berth_after(plan, after, max_torque: float | None = None) -> BerthResult | None:
