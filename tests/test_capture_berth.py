@@ -6,6 +6,7 @@ from __future__ import annotations
 import csv
 import json
 import re
+from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
@@ -22,6 +23,7 @@ from ffsr_pin.paths import PATH_TYPES
 from tests.test_braking import LIMIT, capture
 
 QUICK = {"capture__window": [5.0, 8.0], "capture__samples": 4}
+ROOT = Path(__file__).resolve().parents[1]
 
 
 def relative_positions(stack, configurations: np.ndarray) -> np.ndarray:
@@ -245,3 +247,17 @@ def test_capture_with_a_berth_from_the_cli(capsys, tmp_path):
     assert np.ptp(reach) < 1e-9 and np.ptp(ee[:, 0]) > 1e-3  # carried rigidly, while it moves
     status, out, err = run(capsys, "capture", config, *flags)
     assert status == 0 and "berth       6 s along capture.berth.path (base frame)" in out, err
+
+
+def test_the_shipped_berth_configuration_starts_where_its_braking_ends(capsys):
+    """configs/example1_berth_capture.yaml as a user runs it (default window and attitudes): its berth starts on
+    the end-effector (within the four printed decimals), reaches the berthing point, and the whole timeline
+    replays within 1 mm."""
+    config = ROOT / "configs" / "example1_berth_capture.yaml"
+    status, out, err = run(capsys, "capture", config, "--json", "--no-progress", "--samples", "201")
+    assert status == 0, err
+    payload = json.loads(out)
+    b = payload["berth"]
+    assert b["start_offset"] < 1e-4 and b["admissible"] and b["stop_reason"] == "reached", b
+    assert b["path"]["end"] == [1.5, 1.0] and b["path_error_max"] < 1e-6
+    assert payload["replay_max_error"] < 1e-3
