@@ -227,6 +227,7 @@ def test_capture_with_a_berth_from_the_cli(capsys, tmp_path):
     payload = json.loads(out)
     b = payload["berth"]
     assert set(b) >= {"admissible", "min_abs_measure", "stop_reason", "duration", "max_abs_torque"}
+    assert b["start_time"] == pytest.approx(payload["grasp_time"] + payload["after"]["braking_duration"])
     assert b["duration"] == 6.0 and b["stop_reason"] in ("reached", "margin", "singularity", "joint_limit")
     assert 0.0 < b["start_offset"] <= START_TOLERANCE and b["path_error_max"] < 1e-6
     assert b["follower"]["joint_deviation"] < 1e-6

@@ -50,6 +50,8 @@ def capture_payload(plan, after=None, replay_error: float | None = None, berth=N
         payload["replay_max_error"] = replay_error
     if setup.settings.berth is not None:
         payload["berth"] = None if berth is None else berth.to_json()
+        if berth is not None:  # on the target's clock, as the timeline: the braking's end
+            payload["berth"]["start_time"] = float(after.capture_time + after.braking.times[-1])
     if plan.reorient is not None:
         payload["reorient"] = {
             "duration": plan.offset,

@@ -48,7 +48,8 @@ def _timeline_panels(axes, timeline, payload: dict) -> None:
         ax.axvline(payload["grasp_time"], color="k", ls=":", lw=1)
         ax.set_ylabel(label)
     axes[0].legend(loc="best", fontsize=8, ncol=4)
-    axes[0].set_title(f"(c–e) the timeline: approach, grasp at t = {payload['grasp_time']:.4g} s (dotted), braking")
+    after = "braking, berthing" if payload.get("berth") else "braking"
+    axes[0].set_title(f"(c–e) the timeline: approach, grasp at t = {payload['grasp_time']:.4g} s (dotted), {after}")
     axes[2].set_xlabel("time [s] (the target's clock)")
 
 
