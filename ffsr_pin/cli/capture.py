@@ -76,7 +76,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "--samples", type=integer_in(3, 100_000, "a number of time samples"), help="time samples of the approach (801)"
     )
     parser.add_argument("--per-sample", action="store_true", help="classify with the per-sample follower")
-    parser.add_argument("--csv", type=output_file, metavar="FILE.csv", help="the timeline: approach, contact, braking")
+    parser.add_argument(
+        "--csv", type=output_file, metavar="FILE.csv", help="the timeline: approach, contact, braking (and berthing)"
+    )
     parser.add_argument("--plot", type=output_file, metavar="FILE.png", help="the window against T, and the timeline")
     parser.add_argument("--html", type=output_file, metavar="FILE.html", help="a meshcat animation with the target")
     parser.add_argument("--force", action="store_true", help="overwrite existing --csv / --plot / --html files")
