@@ -161,6 +161,27 @@ def test_a_berthing_through_a_ds_is_said_so_by_both_formulations():
     assert result.duration == 8.0 and result.path_error_max < 1e-6
 
 
+def test_a_path_the_arm_cannot_follow_in_the_base_frame_stops_where_its_jacobian_loses_rank():
+    """An arc that takes the planar arm to its stretched (or folded) posture: ⁰J loses rank, and the berthing stops
+    there with ``arm_singularity``, before the path's end (and no follower check is claimed)."""
+    _, after = capture(True)
+    braking = after.braking
+    q0, v0 = braking.configurations[-1], braking.velocities[-1]
+    start = relative_positions(after.stack, q0[None])[0][:2]
+    points = [list(map(float, p)) for p in (start, start + [0.05, -0.1], start + [0.0, -0.25])]
+    result = berth(after.stack, q0, v0, PathConfig(points=points, type="arc", duration=8.0), 0.0)
+    assert result.stop_reason == "arm_singularity" and not result.admissible and result.follower is None
+    assert 0.0 < result.duration < 8.0
+    J = pin.computeFrameJacobian(
+        after.stack.model,
+        after.stack.model.createData(),
+        result.motion.configurations[-1],
+        after.stack.ee_frame_id,
+        pin.LOCAL,
+    )[:2, ARM_V]
+    assert np.linalg.svd(J, compute_uv=False)[-1] < 1e-5  # the arm's own (base-frame) Jacobian, at the stop
+
+
 def test_a_start_a_little_off_is_blended_out_and_one_far_off_is_refused(berthed):
     after, _, path, planar = berthed
     braking = after.braking
