@@ -24,8 +24,8 @@ as closed-loop inverse kinematics (Sciavicco & Siciliano, *Modelling and Control
     q̇ = ⁰J⁺ (ṗ + K (p − ⁰r_E/0(q))),    q̈ = dq̇/dt (a central difference along the motion),
 
 with ⁰J⁺ the inverse of a square arm's Jacobian and the minimum-norm one of a redundant arm's, by DOP853 at the
-torque grid's tolerances (the feedback K only holds the integration on the path). The path starts at rest, so
-q̇(0) = 0 where the braking left the joints. The base then follows from the stack's conserved momentum, and eq (3)
+follower's tolerances (rtol 1e-11: the path is then held to ~1e-12 m; the feedback K only keeps it there).
+The path starts at rest, so q̇(0) = 0 where the braking left the joints. The base then follows from the stack's conserved momentum, and eq (3)
 by RNEA on the stack gives the joint torques, as for the braking (:class:`~ffsr_pin.capture.braking.BrakingPlanner`,
 whose machinery this reuses with the berthing's joint law). The singularity measure of the stack (its DS, eq 8
 with h ≠ 0) is reported along it: the base-frame task does not stop at a DS (its Jacobian is the fixed-base one),
@@ -55,8 +55,8 @@ from scipy.integrate import solve_ivp
 
 from ffsr_pin.capture.berth_check import FollowerCheck, follower_check
 from ffsr_pin.capture.braking import DEFAULT_SAMPLES, BrakingPlanner, BrakingResult
-from ffsr_pin.dynamics.state import TIME_INTEGRATION
 from ffsr_pin.errors import ConfigError, InputValueError
+from ffsr_pin.follow.budgets import ACCURATE
 from ffsr_pin.model.robot import ARM_Q, ARM_V, FreeFloatingRobot
 from ffsr_pin.paths import PATH_TYPES, Path
 
@@ -146,7 +146,7 @@ class BerthingPlanner(BrakingPlanner):
             self.q0[ARM_Q],
             dense_output=True,
             events=singular,
-            **TIME_INTEGRATION,
+            **ACCURATE,
         )
         if solution.status == 1 or solution.status < 0:
             self.stopped = float(solution.t[-1])
