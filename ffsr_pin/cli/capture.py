@@ -76,7 +76,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "--samples", type=integer_in(3, 100_000, "a number of time samples"), help="time samples of the approach (801)"
     )
     parser.add_argument("--per-sample", action="store_true", help="classify with the per-sample follower")
-    parser.add_argument("--csv", type=output_file, metavar="FILE.csv", help="the timeline: approach, contact, braking")
+    parser.add_argument(
+        "--csv", type=output_file, metavar="FILE.csv", help="the timeline: approach, contact, braking (and berthing)"
+    )
     parser.add_argument("--plot", type=output_file, metavar="FILE.png", help="the window against T, and the timeline")
     parser.add_argument("--html", type=output_file, metavar="FILE.html", help="a meshcat animation with the target")
     parser.add_argument("--force", action="store_true", help="overwrite existing --csv / --plot / --html files")
@@ -124,9 +126,10 @@ def _table(payload: dict) -> str:
             f"momentum    before {_vector(c['momentum_before']['angular'])}, after {_vector(c['momentum_after']['angular'])} N m s",
         ]
         if payload.get("replay_max_error") is not None:
-            lines.append(
-                f"replay      ABA of approach, impulse and braking: end-effector within {payload['replay_max_error']:.2e} m"
+            phases = (
+                "approach, impulse, braking and berthing" if payload.get("berth") else "approach, impulse and braking"
             )
+            lines.append(f"replay      ABA of {phases}: end-effector within {payload['replay_max_error']:.2e} m")
         if payload.get("after"):
             after = payload["after"]
             lines += [
@@ -136,6 +139,12 @@ def _table(payload: dict) -> str:
                 f"after       base {_vector(after['base_angular_velocity_deg_s'])} deg/s, "
                 f"stack keeps {_vector(after['stack_angular_velocity_deg_s'])} deg/s (I_locked⁻¹ h)",
             ]
+        if payload.get("berth"):
+            b = payload["berth"]
+            lines.append(
+                f"berth       {b['duration']:.4g} s along capture.berth.path (base frame), min |measure| "
+                f"{b['min_abs_measure']:.4f} ({b['stop_reason']}), max |τ| {_vector(b['max_abs_torque'])} N m"
+            )
     lines.append(f"{'T [s]':>9}  {'admissible':>10}  {'min |measure|':>13}  {'base rate [deg/s]':>17}  reason")
     step = max(1, len(window) // 32)
     for r in window[::step]:
