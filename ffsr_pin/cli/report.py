@@ -15,7 +15,9 @@ from ffsr_pin.cli import (
     bounded,
     check_sample_memory,
     emit,
+    integer_in,
     output_file,
+    refuse_unused,
     workers_type,
 )
 from ffsr_pin.cli.output import destination, write_bytes
@@ -61,6 +63,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         metavar=("E1", "E2", "E3", "N"),
         help="add the mission from this attitude (Euler parameters, scalar last)",
     )
+    parser.add_argument(
+        "--attitudes",
+        type=integer_in(1, 4096, "a number of initial attitudes"),
+        metavar="N",
+        help="with target: and capture: sections, the initial attitudes scanned with each capture time (default 32)",
+    )
     add_json_flag(parser)
     parser.set_defaults(func=run_report)
 
@@ -92,6 +100,13 @@ def run_report(args: argparse.Namespace) -> int:
     samples = args.samples if args.samples is not None else config.scan.samples
     flag = "--samples" if args.samples is not None else f"{config.source}: scan.samples"
     check_sample_memory(samples, SCAN_BYTES_PER_SAMPLE, flag)
+    from ffsr_pin.report.capture import wants_capture
+
+    refuse_unused(
+        args,
+        {"--attitudes": args.attitudes is not None and not wants_capture(config)},
+        f"here ({config.source} has no target: and capture: sections to capture)",
+    )
     workers = args.workers if args.workers is not None else config.scan.workers
     if not args.yes:
         refuse_long_scan(config, samples, workers, flag)
@@ -103,6 +118,7 @@ def run_report(args: argparse.Namespace) -> int:
         mission_from=(args.from_theta0, args.from_quat)
         if args.from_theta0 is not None or args.from_quat is not None
         else None,
+        capture_attitudes=args.attitudes,
     )
     command = (
         "ffsr " + " ".join(shlex.quote(a) for a in sys.argv[1:])
@@ -135,4 +151,8 @@ def run_report(args: argparse.Namespace) -> int:
         payload["mission"] = {k: v for k, v in study.mission.to_json().items() if k not in ("reorient", "path")}
     elif study.mission_error is not None:
         payload["mission_error"] = study.mission_error
+    if study.capture is not None:
+        from ffsr_pin.report.capture import capture_json
+
+        payload["capture"] = capture_json(study.capture)
     return emit(args, payload, _table)

@@ -15,6 +15,16 @@ import numpy as np
 TARGET_COLOR = 0xB0B0C8
 GRASP_TRACK_COLOR = 0x00E0FF
 FRAMES_PER_S = 30
+CURVE_RODS = 80
+"""Rods per drawn curve at most: each is an object of the page (example1_capture's approach of 801 samples, drawn
+rod by rod, made a page of 3.7 MB and took 6 s; with 80, 1.3 MB, of which meshcat's viewer is about 0.9 MB, and 0.8 s)."""
+
+
+def _decimated(curve: np.ndarray, rods: int = CURVE_RODS) -> np.ndarray:
+    """At most ``rods`` + 1 of the curve's points, evenly by index, its two ends kept."""
+    if len(curve) <= rods + 1:
+        return curve
+    return curve[np.unique(np.linspace(0, len(curve) - 1, rods + 1).round().astype(int))]
 
 
 def _box_pose(spec) -> np.ndarray:
@@ -95,7 +105,7 @@ def capture_scene_html(plan, timeline, playback: float = 10.0) -> tuple[str, dic
         root.set_transform(_translation(-centre))
         _camera(vis, (high - low) / 2, robot.planar)
         for name, curve, color in (("path", ee, PATH_COLOR), ("grasp_track", grasp_track, GRASP_TRACK_COLOR)):
-            curve = drawn_polyline(curve)
+            curve = _decimated(drawn_polyline(curve))
             for i, (a, b) in enumerate(zip(curve[:-1], curve[1:])):
                 if np.linalg.norm(b - a) > 1e-9:
                     _rod(root[f"{name}/{i}"], a, b, 0.004 * scale, color)

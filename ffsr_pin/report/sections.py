@@ -6,7 +6,8 @@
 3. the recommended start, its min |measure| and ``robustness_deg`` (— when the result does not carry it);
 4. the measure along the path, for the recommended start and for the worst sampled start;
 5. the motion figures (joint angles, rates, base attitude);
-6. the joint torques and their forward-dynamics replay error (and, given a start, the mission from it);
+6. the joint torques and their forward-dynamics replay error (and, given a start, the mission from it; with a
+   target, its capture: :mod:`ffsr_pin.report.capture`);
 7. the meshcat animation of the recommended motion next to a singular one, where one exists (unless left out);
 8. how the page was made: the input configuration verbatim, the command and the package versions.
 """
@@ -16,6 +17,7 @@ from __future__ import annotations
 import numpy as np
 
 from ffsr_pin.report import figures
+from ffsr_pin.report.capture import capture_section
 from ffsr_pin.report.page import (
     MISSING,
     Section,
@@ -458,6 +460,7 @@ def study_sections(study: Study, command: str) -> list[Section]:
         motion_section(study),
         torques_section(study),
         *([mission_section(study)] if study.mission is not None or study.mission_error is not None else []),
+        *([capture_section(study.capture, study.config_path.name)] if study.capture is not None else []),
         *([animation_section(study)] if study.animation_html is not None else []),
         provenance_section(study, command),
     ]

@@ -9,7 +9,8 @@ The study answers "which initial attitudes are safe for this motion?" with the t
 - the recommended start, followed accurately; the worst sampled start, followed to its end or to the dynamic
   singularity (DS) it meets; a singular motion to show next to the recommended one, where one exists;
 - the joint torques of the recommended motion (eq 3) and their forward-dynamics replay;
-- the meshcat animation of both motions, as meshcat's self-contained HTML page.
+- the meshcat animation of both motions, as meshcat's self-contained HTML page;
+- with ``target:`` and ``capture:`` sections, the capture (:mod:`ffsr_pin.report.capture`).
 
 Nothing here writes a file or prints; ``ffsr report`` (cli/report.py) does.
 """
@@ -35,6 +36,7 @@ if TYPE_CHECKING:
     from ffsr_pin.manoeuvre.mission import MissionResult
     from ffsr_pin.planners.base import Plan, Recommended
     from ffsr_pin.problem import Problem
+    from ffsr_pin.report.capture import CaptureStudy
 
 CONFIDENCE = 0.95
 """Confidence level of the admissible fraction's interval."""
@@ -91,6 +93,8 @@ class Study:
     """The mission from the given start attitude (the report's mission section): a MissionResult, or None."""
     mission_error: str | None = None
     """Why there is no mission (its planning failed), or None."""
+    capture: CaptureStudy | None = None
+    """The capture of the configuration's target (the report's capture section), or None without one."""
 
     @property
     def planar(self) -> bool:
@@ -209,6 +213,7 @@ def run_study(
     playback: float = 6.0,
     animation: bool = True,
     mission_from: tuple | None = None,
+    capture_attitudes: int | None = None,
 ) -> Study:
     """Run every computation of a report on the configuration at ``config_path``.
 
@@ -217,6 +222,9 @@ def run_study(
 
     ``samples``: attitudes of the scan (default: ``scan.samples`` of the configuration). ``animation``: also
     the meshcat scene (with the robot's meshes, the largest part of the page for a robot such as the UR5).
+
+    ``capture_attitudes``: initial attitudes scanned with each capture time, when the configuration has ``target:``
+    and ``capture:`` sections (default :data:`~ffsr_pin.report.capture.DEFAULT_ATTITUDES`).
     """
     from ffsr_pin.analysis.scan import scan_attitudes, scan_theta0
     from ffsr_pin.config import load_config
@@ -246,6 +254,12 @@ def run_study(
             problem.attitude(*mission_from)
         except FfsrError as error:
             raise InputValueError(f"the mission's start: {error}", option="mission_start") from None
+    from ffsr_pin.report.capture import DEFAULT_ATTITUDES, run_capture_study, wants_capture
+
+    if wants_capture(config):  # its settings and the window's reach, checked before the plan and the scan
+        from ffsr_pin.intercept.plan import capture_setup
+
+        capture_setup(problem)
     lap("load")
 
     from ffsr_pin.errors import StraightLineRequired
@@ -333,6 +347,12 @@ def run_study(
             mission_error = str(error)
         lap("mission")
 
+    capture = None
+    if wants_capture(config):
+        attitudes = DEFAULT_ATTITUDES if capture_attitudes is None else capture_attitudes
+        capture = run_capture_study(problem, attitudes, animation)
+        lap("capture")
+
     def label(prefix: str, start_quaternion) -> str:
         if planar:
             return f"{prefix}: θ0 = {float(np.degrees(att.planar_angle(start_quaternion)) % 360.0):.1f}°"
@@ -369,4 +389,5 @@ def run_study(
         seconds=seconds,
         mission=mission,
         mission_error=mission_error,
+        capture=capture,
     )

@@ -1,0 +1,260 @@
+"""The capture section of a study's report (issue 29), when the configuration has ``target:`` and ``capture:``.
+
+What ``ffsr capture`` computes (:func:`~ffsr_pin.intercept.run.run_capture`) for the configuration, on one page:
+
+- the window: for each capture time T, whether some initial attitude's approach is admissible, the min |measure|
+  along the approach of T's best attitude, and its peak base rate (Aghili 2012: the planner chooses T);
+- the best (T, attitude) by ``capture.objective``, and its approach;
+- the contact (Flores-Abad et al. 2014): the relative velocity the impulse removes, the impulse, and the chaser's
+  plus the target's linear and angular momentum before and after it;
+- after the grasp (Virgili-Llop & Romano 2019; Nanos & Papadopoulos 2017): the braking's duration and largest
+  joint torque, and the rotation the stack keeps, ω = I_locked(q)⁻¹ h [deg/s];
+- the window's figure (``ffsr capture --plot``) and the meshcat animation of the capture (``ffsr capture --html``).
+
+:func:`run_capture_study` computes it; :func:`capture_section` renders it. Nothing here writes a file.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+from ffsr_pin.errors import ConfigError, FfsrError, InputValueError
+from ffsr_pin.report.page import (
+    MISSING,
+    Section,
+    badge,
+    embedded_page,
+    figure,
+    key_values,
+    number,
+    paragraph,
+    table,
+)
+
+if TYPE_CHECKING:
+    from ffsr_pin.problem import Problem
+
+DEFAULT_ATTITUDES = 32
+"""Initial attitudes scanned with each T, as ``ffsr capture``'s default."""
+ANIMATION_PLAYBACK_S = 10.0
+"""[s] how long the capture's animation plays (the whole timeline: approach, grasp, braking)."""
+
+
+@dataclass
+class CaptureStudy:
+    """The capture of a study: ``run`` (a :class:`~ffsr_pin.intercept.run.CaptureRun`), or ``error`` (why there is
+    none); ``animation_html`` meshcat's page of it (None when left out, or when no (T, attitude) works)."""
+
+    run: Any = None
+    error: str | None = None
+    animation_html: str | None = None
+    animation_info: dict | None = None
+    seconds: float = 0.0
+
+    @property
+    def payload(self) -> dict | None:
+        """``ffsr capture --json``'s object (None without a run)."""
+        return None if self.run is None else self.run.payload
+
+
+def wants_capture(config) -> bool:
+    """A configuration with ``target:`` and ``capture:`` sections has a capture section in its report."""
+    return config.target is not None and isinstance(config.raw.get("capture"), dict)
+
+
+def run_capture_study(problem: Problem, attitudes: int = DEFAULT_ATTITUDES, animation: bool = True) -> CaptureStudy:
+    """Plan the configuration's capture as ``ffsr capture --attitudes N`` does, with its timeline's ABA replay, and
+    the animation unless ``animation`` is False. A configuration error (a window out of reach, a bad key) is the
+    user's and is raised; any other failure of the planning is said in the section (``error``)."""
+    from ffsr_pin.intercept.run import run_capture
+
+    started = time.perf_counter()
+    try:
+        run = run_capture(problem, attitudes=attitudes)
+    except (ConfigError, InputValueError):
+        raise
+    except FfsrError as error:
+        return CaptureStudy(error=str(error), seconds=time.perf_counter() - started)
+    study = CaptureStudy(run=run)
+    if animation and run.timeline is not None:
+        from ffsr_pin.intercept.scene import capture_scene_html
+
+        study.animation_html, study.animation_info = capture_scene_html(
+            run.plan, run.timeline, playback=ANIMATION_PLAYBACK_S
+        )
+    study.seconds = time.perf_counter() - started
+    return study
+
+
+def _bracket(values, digits: int = 4) -> str:
+    return "[" + ", ".join(number(x, digits) for x in values) + "]"
+
+
+def _scientific(values) -> str:
+    return "[" + ", ".join(f"{float(x):.3e}" for x in values) + "]"
+
+
+def _attitude(attitude: dict | None) -> str:
+    if attitude is None:
+        return MISSING
+    if "theta0_deg" in attitude:
+        return f"θ0 = {number(attitude['theta0_deg'] % 360.0, 2)}°"
+    return _bracket(attitude["quaternion"])
+
+
+def _window_table(payload: dict) -> str:
+    rows, classes = [], []
+    for r in payload["window"]:
+        chosen = payload["capture_time"] is not None and r["T"] == payload["capture_time"]
+        rows.append(
+            [
+                number(r["T"], 3),
+                ("html", badge(bool(r["admissible"]))),
+                number(r["min_abs_measure"], 4),
+                number(r["base_rate"], 3),
+                str(r.get("admissible_attitudes", MISSING)),
+                (r["reason"] or "") + (" (chosen)" if chosen else ""),
+            ]
+        )
+        verdict = "admissible" if r["admissible"] else "inadmissible"
+        classes.append(f"{verdict} best" if chosen else verdict)
+    return table(
+        (
+            "T [s]",
+            "admissible",
+            "min |measure| [scale of S0]",
+            "base rate [deg/s]",
+            "admissible attitudes [-]",
+            "reason",
+        ),
+        rows,
+        caption=f"the window: one row per capture time T, for its best attitude ({payload['attitudes']} attitudes each)",
+        row_classes=classes,
+        key="capture-window",
+    )
+
+
+def _best_table(payload: dict) -> str:
+    a = payload["approach"]
+    rows = [
+        ("capture time T [s]", number(payload["capture_time"], 4)),
+        ("grasp time T + track_s [s]", number(payload["grasp_time"], 4)),
+        ("initial attitude", _attitude(payload["attitude"])),
+        ("objective", payload["objective"]),
+        ("approach", ("html", badge(bool(a["admissible"])))),
+        ("approach starts at t [s]", number(a["start_time"], 4)),
+        ("min |measure| along the approach [scale of S0]", number(a["min_abs_measure"], 4)),
+        ("peak base rate along the approach [deg/s]", number(a["base_rate_deg_s"], 4)),
+        ("peak joint rate |q̇| [rad/s]", number(a["max_joint_rate"], 4)),
+        ("max |τ| along the approach [N m]", _bracket(a["max_abs_torque"])),
+        *[(f"pointing {p['name']}: smallest margin [deg]", number(p["min_margin_deg"], 3)) for p in a["pointing"]],
+    ]
+    if "reorient" in payload:
+        r = payload["reorient"]
+        rows.insert(
+            0, ("reorientation first", f"{number(r['turn_deg'], 2)}° in {number(r['duration'], 3)} s (arm only)")
+        )
+    return key_values(rows, caption="the best (T, attitude) and its approach", key="capture-best")
+
+
+def _contact_table(payload: dict) -> str:
+    c = payload["contact"]
+    before, after = c["momentum_before"], c["momentum_after"]
+    rows = [
+        ("grasp", c["grasp"]),
+        (f"relative velocity removed ({', '.join(c['rows'])}) [m/s, rad/s]", _scientific(c["relative_velocity"])),
+        ("impulse (N s, N m s)", _scientific(c["impulse"])),
+        ("linear momentum before [N s]", _bracket(before["linear"], 6)),
+        ("linear momentum after [N s]", _bracket(after["linear"], 6)),
+        ("angular momentum before [N m s]", _bracket(before["angular"], 6)),
+        ("angular momentum after [N m s]", _bracket(after["angular"], 6)),
+        ("base angular velocity jump [deg/s]", _bracket(c["base_angular_velocity_jump_deg_s"], 5)),
+    ]
+    return key_values(
+        rows,
+        caption="the contact: an impulse of pinocchio.impulseDynamics on the two-body model",
+        key="capture-contact",
+    )
+
+
+def _after_table(payload: dict) -> str:
+    a = payload["after"]
+    braking = (
+        number(a["braking_duration"], 4)
+        if a["braking_duration"] is not None
+        else f"none within the torque limit: {a.get('reason')}"
+    )
+    rows = [
+        ("braking duration [s]", braking),
+        ("max |τ| of the braking [N m]", _bracket(a["max_abs_torque"])),
+        ("min |measure| along the braking [scale of S0]", number(a.get("min_abs_measure"), 4)),
+        ("stack angular velocity I_locked⁻¹ h [deg/s]", _bracket(a["stack_angular_velocity_deg_s"], 5)),
+        ("base angular velocity at rest [deg/s]", _bracket(a["base_angular_velocity_deg_s"], 5)),
+        (
+            "replay (ABA: approach, impulse, braking): end-effector off the plan, max [m]",
+            MISSING if payload.get("replay_max_error") is None else f"{payload['replay_max_error']:.3e}",
+        ),
+    ]
+    return key_values(rows, caption="after the grasp: the braking of the stack", key="capture-after")
+
+
+def capture_section(capture: CaptureStudy, config_name: str) -> Section:
+    """The capture's section (module doc)."""
+    title = "Capture of the target"
+    if capture.run is None:
+        return Section("capture", title, paragraph(f"No capture: {capture.error}"))
+    from ffsr_pin.plots import plain
+    from ffsr_pin.plots.capture import capture_figure
+
+    payload, run = capture.payload, capture.run
+    window = payload["window"]
+    good = sum(bool(r["admissible"]) for r in window)
+    target = payload["target"]
+    lead = (
+        f"The chaser meets the grasp point of '{target['name']}' ({number(target['mass'], 1)} kg) with zero relative "
+        f"velocity at a capture time T it chooses (Aghili 2012), clear of dynamic singularities: {good} of "
+        f"{len(window)} capture times from {number(window[0]['T'], 3)} s to {number(window[-1]['T'], 3)} s are "
+        f"admissible with some initial attitude (objective '{payload['objective']}')."
+    )
+    body = paragraph(lead) + _window_table(payload)
+    if payload["capture_time"] is None:
+        body += paragraph(f"No capture: {payload['approach']['stop_reason']}.")
+    else:
+        body += _best_table(payload) + _contact_table(payload) + _after_table(payload)
+    caption = "(a) min |measure| and (b) peak base rate of each T's best attitude against T, the chosen T dotted" + (
+        "; (c–e) the joint angles, rates and torques of the timeline, the grasp dotted." if run.timeline else "."
+    )
+    body += figure(capture_figure(payload, run.timeline, title=plain(config_name)), caption, "figure-capture")
+    if capture.animation_html is not None:
+        body += paragraph(
+            "The capture in 3-D: the approach (its path in yellow) meets the grasp frame (red, green, blue rods) on the "
+            "target, a translucent box of its inertia, whose grasp point's track is cyan; then the stack brakes."
+        )
+        body += embedded_page(
+            capture.animation_html,
+            "meshcat animation of the capture (self-contained, offline)",
+            "capture-animation",
+            print_note="The animation plays in a browser; open this page there.",
+        )
+    return Section("capture", title, body)
+
+
+def capture_json(capture: CaptureStudy) -> dict:
+    """What ``ffsr report --json`` says of the capture: its verdict and its main numbers (or its ``error``)."""
+    if capture.run is None:
+        return {"error": capture.error}
+    payload = capture.payload
+    out = {
+        "capture_time": payload["capture_time"],
+        "attitude": payload["attitude"],
+        "admissible": bool(payload["approach"]["admissible"]) and payload["capture_time"] is not None,
+        "min_abs_measure": payload["approach"]["min_abs_measure"],
+        "window_admissible_fraction": payload["window_admissible_fraction"],
+    }
+    if payload["contact"] is not None:
+        out["impulse"] = payload["contact"]["impulse"]
+        out["braking_duration"] = payload["after"]["braking_duration"]
+        out["stack_angular_velocity_deg_s"] = payload["after"]["stack_angular_velocity_deg_s"]
+    return out
