@@ -21,9 +21,15 @@ relative to it)::
         - []                                   # none
         - [{name: antenna, body_axis: [0, 0, 1], toward: [0, 0, 1], within_deg: 60}]
         - {name: wide, cones: [{name: antenna, body_axis: [0, 0, 1], toward: [0, 0, 1], within_deg: 80}]}
+      target:                                  # a capture campaign (see below): each entry replaces these keys
+        - {name: slow, angular_velocity_deg_s: [0, 0, 1.0]}    # of the target: section (name: labels the case)
     # or, instead of axes:, an explicit list:
     cases:
       - {name: slow, path: {...}, momentum: [0, 0, 0.1]}
+
+A campaign that sweeps ``target`` is a capture campaign: its base configuration has ``target:`` and ``capture:``
+sections, and each case runs the capture window (``ffsr capture``: every capture time with ``samples`` initial
+attitudes, default :data:`CAPTURE_SAMPLES`, as one task) instead of a scan; the other axes combine with it as usual.
 
 Each :class:`Case` is self-contained: the whole configuration mapping, the robot's URDF text (composed in
 memory for a mounted arm) and every parameter, so a worker on another machine needs no file of the client.
@@ -53,8 +59,10 @@ from ffsr_pin.model.robot import EXAMPLE_ROBOT_DATA_PREFIX
 
 REDUNDANCY_AXES = ("redundancy.start", "redundancy.null_space", "redundancy.gain")
 """The keys of ``redundancy:`` (config/redundancy.py) a campaign may sweep, each on its own axis."""
-AXES = ("path", "singularity.margin", "momentum", "robot", "samples", "pointing") + REDUNDANCY_AXES
+AXES = ("path", "singularity.margin", "momentum", "robot", "samples", "pointing") + REDUNDANCY_AXES + ("target",)
 """The keys a campaign may sweep."""
+CAPTURE_SAMPLES = 32
+"""Initial attitudes per capture time in a capture campaign's case, unless ``samples`` says (``ffsr capture``'s)."""
 CAMPAIGN_KEYS = {"description", "configuration", "chunk", "samples", "axes", "cases"}
 DEFAULT_CHUNK = 256
 """Attitudes per task: a few seconds of work, large against Dask's per-task overhead (~1 ms)."""
@@ -79,6 +87,8 @@ class Case:
     planar: bool
     samples: int
     key: str
+    capture: bool = False
+    """The case runs the capture window (one task) rather than a scan of ``samples`` attitudes in chunks."""
 
     def __hash__(self) -> int:
         return hash(self.key)
@@ -106,6 +116,7 @@ class Case:
             "values": self.values,
             "samples": self.samples,
             "planar": self.planar,
+            "capture": self.capture,
             "configuration": self.config_data,
         }
 
@@ -122,7 +133,8 @@ class Campaign:
     cases: list[Case] = field(default_factory=list)
 
     def chunks(self, case: Case) -> int:
-        return math.ceil(case.samples / self.chunk)
+        """A case's tasks: its attitudes in chunks, or one for a capture case (its whole window)."""
+        return 1 if case.capture else math.ceil(case.samples / self.chunk)
 
     @property
     def tasks(self) -> int:
@@ -241,6 +253,15 @@ def _apply(base: dict, values: dict[str, Any], base_folder: Path, campaign_folde
             data.update(_robot_sections(value, base, campaign_folder, source))
         elif axis == "samples":
             data["scan"] = dict(data.get("scan") or {}, samples=value)
+        elif axis == "target":
+            if not isinstance(value, dict) or not isinstance(data.get("target"), dict):
+                raise CampaignError(
+                    f"{source}: a target entry is a mapping of target: keys to replace "
+                    f"(such as {{angular_velocity_deg_s: [0, 0, 2]}}) on a configuration with a target: section, "
+                    f"got {value!r}",
+                    "axis",
+                )
+            data["target"] = dict(data["target"], **{k: copy.deepcopy(v) for k, v in value.items() if k != "name"})
         elif axis == "pointing":
             cones = _pointing_cones(value, source)
             if cones:
@@ -308,20 +329,25 @@ def _entries(data: dict, source: str) -> tuple[list[str], dict[str, list] | list
     return names, {a: axes[a] for a in names}
 
 
-def _size(entries: dict[str, list] | list[dict], chunk: int, default_samples: int, source: str) -> CampaignSize:
-    """Cases, tasks and the largest case, from the axes' lengths (a product) or the explicit list: nothing is built."""
+def _size(
+    entries: dict[str, list] | list[dict], chunk: int, default_samples: int, source: str, capture: bool = False
+) -> CampaignSize:
+    """Cases, tasks and the largest case, from the axes' lengths (a product) or the explicit list: nothing is built.
+    A capture case is one task."""
     if isinstance(entries, list):
         samples = [
             _positive_int(e.get("samples", default_samples), f"{source}: cases[{i}].samples")
             for i, e in enumerate(entries)
         ]
-        return CampaignSize(len(samples), sum(math.ceil(n / chunk) for n in samples), max(samples), chunk)
-    samples = [
-        _positive_int(n, f"{source}: axes.samples[{i}]")
-        for i, n in enumerate(entries.get("samples", [default_samples]))
-    ]
-    others = math.prod(len(values) for axis, values in entries.items() if axis != "samples")
-    return CampaignSize(others * len(samples), others * sum(math.ceil(n / chunk) for n in samples), max(samples), chunk)
+        counts = [1] * len(samples)
+    else:
+        samples = [
+            _positive_int(n, f"{source}: axes.samples[{i}]")
+            for i, n in enumerate(entries.get("samples", [default_samples]))
+        ]
+        counts = [math.prod(len(values) for axis, values in entries.items() if axis != "samples")] * len(samples)
+    tasks = sum(c * (1 if capture else math.ceil(n / chunk)) for c, n in zip(counts, samples))
+    return CampaignSize(sum(counts), tasks, max(samples), chunk)
 
 
 def _combinations(entries: dict[str, list] | list[dict]):
@@ -375,9 +401,17 @@ def load_campaign(path: str | Path, check: Callable[[CampaignSize], None] | None
     chunk = _positive_int(data.get("chunk", DEFAULT_CHUNK), f"{source}: chunk")
     axes, entries = _entries(data, source)
     base_config = load_config(folder / data["configuration"])
-    default_samples = _positive_int(data.get("samples", base_config.scan.samples), f"{source}: samples")
+    capture = "target" in axes
+    if capture and (base_config.target is None or not isinstance(base_config.raw.get("capture"), dict)):
+        raise CampaignError(
+            f"{source}: a target axis runs captures; its configuration {data['configuration']} needs target: and "
+            "capture: sections (see configs/*_capture.yaml)",
+            "axis",
+        )
+    default = CAPTURE_SAMPLES if capture else base_config.scan.samples
+    default_samples = _positive_int(data.get("samples", default), f"{source}: samples")
     if check is not None:
-        check(_size(entries, chunk, default_samples, source))
+        check(_size(entries, chunk, default_samples, source, capture))
     combos = _combinations(entries)
     campaign = Campaign(
         source=source, text=text, hash=hashlib.sha256(text.encode()).hexdigest(), chunk=chunk, axes=axes
@@ -391,7 +425,7 @@ def load_campaign(path: str | Path, check: Callable[[CampaignSize], None] | None
             case_data.setdefault("scan", {})
             if isinstance(case_data["scan"], dict):
                 case_data["scan"] = dict(case_data["scan"], samples=samples)
-            case = _build_case(index, name, values, case_data, samples, base_config.folder, robots)
+            case = _build_case(index, name, values, case_data, samples, base_config.folder, robots, capture)
         except CampaignError:
             raise
         except FfsrError as error:  # a configuration error names the case already (its source is the case)
@@ -416,8 +450,11 @@ def _position(data: dict, axis: str, value: Any) -> int:
     return 0
 
 
-def _build_case(index: int, name: str, values: dict, case_data: dict, samples: int, folder: Path, robots: dict) -> Case:
-    """Check the case as a configuration (robot, path, branch), and make it self-contained."""
+def _build_case(
+    index: int, name: str, values: dict, case_data: dict, samples: int, folder: Path, robots: dict, capture: bool
+) -> Case:
+    """Check the case as a configuration (robot, path, branch; a capture case's target and window too), and make it
+    self-contained."""
     from ffsr_pin.problem import Problem, robot_end_effector, robot_urdf_text
 
     config = parse_config(copy.deepcopy(case_data), f"case {name!r}", folder)
@@ -430,7 +467,12 @@ def _build_case(index: int, name: str, values: dict, case_data: dict, samples: i
     with warnings.catch_warnings():
         if seen:  # the model's warnings (such as Table II's inertia) were shown with the robot's first case
             warnings.filterwarnings("ignore", category=UserWarning, module=r"ffsr_pin\.model\.urdf_check")
-        robot = Problem.from_config(config, urdf_text=urdf_text).robot
+        problem = Problem.from_config(config, urdf_text=urdf_text)
+    if capture:  # the target, the capture: settings and the window's reach, as ffsr capture checks them
+        from ffsr_pin.intercept.plan import capture_setup
+
+        capture_setup(problem)
+    robot = problem.robot
     return Case(
         index=index,
         name=name,
@@ -441,4 +483,5 @@ def _build_case(index: int, name: str, values: dict, case_data: dict, samples: i
         planar=robot.planar,
         samples=samples,
         key=_key(case_data, urdf_text, samples),
+        capture=capture,
     )

@@ -13,7 +13,7 @@ with a message rather than waiting for ever.
 Dask schedules the tasks and re-runs those of a worker that died; the client here only submits a bounded
 window of chunks, and writes each result to the store as it arrives (``wait`` for the first done). When a case's last chunk
 is in, one more task of the same loop computes the robustness radius of its best attitude (a finished case whose
-radius is missing, as after a killed client, gets it on the next run).
+radius is missing, as after a killed client, gets it on the next run). A capture case is one task, its window.
 """
 
 from __future__ import annotations
@@ -31,7 +31,7 @@ import numpy as np
 from ffsr_pin.campaign.cases import Campaign, Case
 from ffsr_pin.campaign.forkserver import METHOD, start_worker_forkserver
 from ffsr_pin.campaign.store import Store
-from ffsr_pin.campaign.tasks import ChunkResult, chunk_task, radius_task
+from ffsr_pin.campaign.tasks import CaptureResult, ChunkResult, capture_task, chunk_task, radius_task
 from ffsr_pin.errors import CampaignError
 from ffsr_pin.quoting import quoted
 
@@ -211,6 +211,8 @@ def run_campaign(campaign: Campaign, store: Store, client, progress: bool = True
     attitudes: dict[str, np.ndarray] = {}
 
     def submit(case: Case, chunk: int):
+        if case.capture:  # its whole window is one task
+            return client.submit(capture_task, case, key=f"ffsr-capture-{case.key[:20]}", pure=False)
         if case.key not in attitudes:
             attitudes.clear()  # the chunks come case by case: keep one grid
             attitudes[case.key] = case.attitudes()
@@ -269,6 +271,13 @@ def run_campaign(campaign: Campaign, store: Store, client, progress: bool = True
                     ) from None
                 future.release()
                 bar.update(1)
+                if isinstance(result, CaptureResult):  # a capture case's window: one transaction, no radius
+                    store.add_capture(cases[result.case_index], result.payload)
+                    computed += 1
+                    item = next(todo, None)
+                    if item is not None:
+                        pending.add(submit(*item))
+                    continue
                 if not isinstance(result, ChunkResult):  # a radius: its own transaction; no chunk left the window
                     store.add_radius(result.case_index, result.radius.degrees)
                     radii += 1

@@ -10,7 +10,9 @@ Tables:
 - ``summary``: per finished case, the admissible fraction, the best attitude (the admissible one of largest
   min |measure|) and ``robustness_deg``, the robustness radius δ [deg] of that attitude over
   :data:`~ffsr_pin.analysis.robustness.DIRECTIONS` directions per shell (±θ0 if planar); NULL while it is not computed,
-  or when no attitude is admissible.
+  or when no attitude is admissible;
+- ``captures``: per case of a capture campaign (a ``target`` axis), what ``ffsr capture`` says of its window
+  (:mod:`ffsr_pin.campaign.captures`); such a case's ``summary`` counts capture times, not attitudes.
 
 One run owns a database (:mod:`ffsr_pin.campaign.db_file`: the file, its lock): it holds an exclusive lock (``fcntl.flock``) on the sidecar file ``DB.lock`` from
 opening to closing, and a second run on the same file is refused, naming the owner's pid. ``force`` builds the
@@ -41,6 +43,7 @@ import numpy as np
 
 from ffsr_pin.analysis.classify import ScanSample
 from ffsr_pin.analysis.scan import best_sample, nearest_failing_deg
+from ffsr_pin.campaign.captures import CAPTURE_SCHEMA, add_capture, capture_payloads, capture_rows, captured
 from ffsr_pin.campaign.cases import Campaign, Case, shown
 from ffsr_pin.campaign.db_file import (
     DbLock,
@@ -52,7 +55,8 @@ from ffsr_pin.campaign.db_file import (
 from ffsr_pin.campaign.summary import CaseSummary
 from ffsr_pin.errors import CampaignError
 
-SCHEMA = """
+SCHEMA = (
+    """
 CREATE TABLE campaign (
     id INTEGER PRIMARY KEY CHECK (id = 1),
     file TEXT NOT NULL, text TEXT NOT NULL, hash TEXT NOT NULL, version TEXT NOT NULL,
@@ -73,7 +77,10 @@ CREATE TABLE summary (
     admissible_fraction REAL NOT NULL, best_attitude INTEGER, best_min_abs_measure REAL, robustness_deg REAL
 );
 """
+    + CAPTURE_SCHEMA
+)
 TABLES = ("campaign", "cases", "samples", "summary")
+"""The tables every campaign database has (``captures`` came later: a database without it has no capture case)."""
 
 
 def _finite(value: float) -> float | None:
@@ -297,9 +304,16 @@ class Store:
 
     # -- a run ----------------------------------------------------------------------------------------------
     def done_chunks(self, chunk: int) -> set[tuple[int, int]]:
-        """(case id, chunk index) of every chunk whose rows are in."""
+        """(case id, chunk index) of every chunk whose rows are in; (case id, 0) of every capture case done."""
         rows = self.db.execute("SELECT case_id, attitude / ? AS c FROM samples GROUP BY case_id, c", (chunk,))
-        return {(int(case), int(c)) for case, c in rows}
+        done = {(int(case), int(c)) for case, c in rows}
+        return done | {(case, 0) for case in captured(self.db)}
+
+    def add_capture(self, case: Case, payload: dict) -> None:
+        """A capture case's window (``ffsr capture``'s JSON, ``payload``) and its summary, in one transaction."""
+        with self.transaction():
+            add_capture(self.db, case, payload)
+        self.committed += 1
 
     def add_chunk(self, case: Case, start: int, samples: list[ScanSample], campaign: Campaign) -> bool:
         """One finished chunk, in one transaction; the case's summary too when it was the last one (then True)."""
@@ -391,8 +405,15 @@ class Store:
             "FROM cases c JOIN campaign k LEFT JOIN summary m ON m.case_id = c.id ORDER BY c.id"
         )
         rows = self.db.execute(query).fetchall()
+        captures = capture_rows(self.db)
         for case_id, name, params, samples, chunks, done, chunks_done, fraction, best, best_measure, robustness in rows:
             quaternion = theta0 = None
+            capture = captures.get(case_id)
+            if capture is not None:  # a capture case: its attitude is the best (T, attitude)'s
+                quaternion, theta0 = capture.pop("quaternion"), capture["theta0_deg"]
+                done, chunks_done = samples, chunks
+            elif json.loads(params).get("capture"):  # not run yet
+                capture = {}
             if best is not None:
                 row = self.db.execute(
                     "SELECT e1, e2, e3, n, theta0_deg FROM samples WHERE case_id = ? AND attitude = ?", (case_id, best)
@@ -412,9 +433,14 @@ class Store:
                     theta0,
                     best_measure,
                     robustness,
+                    capture,
                 )
             )
         return out
+
+    def capture_payloads(self) -> dict[int, dict]:
+        """``ffsr capture``'s JSON of each stored capture case."""
+        return capture_payloads(self.db)
 
     def sample_rows(self) -> list[tuple]:
         return self.db.execute("SELECT * FROM samples ORDER BY case_id, attitude").fetchall()

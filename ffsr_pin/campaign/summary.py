@@ -1,5 +1,6 @@
 """One row of a campaign's final table: a case, its progress and, once it is finished, its admissible fraction,
-best attitude and robustness radius δ [deg], as :meth:`ffsr_pin.campaign.store.Store.summaries` reads them from the
+best attitude and robustness radius δ [deg] (a capture case: its window's fraction of admissible capture times,
+and ``capture``, the best capture time, min |measure|, impulse and verdict), as :meth:`ffsr_pin.campaign.store.Store.summaries` reads them from the
 ``cases``, ``samples`` and ``summary`` tables, and as ``ffsr campaign`` reports them (JSON, table and plot)."""
 
 from __future__ import annotations
@@ -23,18 +24,23 @@ class CaseSummary:
     best_theta0_deg: float | None
     best_min_abs_measure: float | None
     robustness_deg: float | None
+    capture: dict | None = None
+    """A capture case's outcome (:data:`~ffsr_pin.campaign.captures.CAPTURE_COLUMNS`; empty while it is not run),
+    or None for a scan's case."""
 
     @property
     def robustness_note(self) -> str | None:
         """Why ``robustness_deg`` is missing (None when it is there)."""
         if self.robustness_deg is not None:
             return None
+        if self.capture is not None:
+            return "a capture case has none"
         if self.admissible_fraction is None:
             return "case unfinished"
         return "none admissible" if self.best_quaternion is None else "not computed"
 
     def to_json(self) -> dict:
-        return {
+        row = {
             "case": self.case_id,
             "name": self.name,
             "values": self.values,
@@ -51,6 +57,9 @@ class CaseSummary:
             "robustness_method": self.robustness_method,
             "robustness_note": self.robustness_note,
         }
+        if self.capture is not None:  # a capture case's outcome (None while it is not run)
+            row["capture"] = self.capture or None
+        return row
 
     @property
     def robustness_method(self) -> dict | None:

@@ -1,5 +1,5 @@
 """What a worker runs: one chunk of one case's attitudes, classified; or the robustness radius of a case's best
-attitude once all its chunks are in.
+attitude once all its chunks are in; or, for a capture case, its whole capture window (:func:`capture_task`).
 
 A task receives a :class:`~ffsr_pin.campaign.cases.Case` (URDF text and every parameter) and the chunk's
 attitudes, or the radius's centre and upper bracket (the radius's own shells are tasks too); nothing is read
@@ -40,6 +40,14 @@ class RadiusResult:
 
     case_index: int
     radius: RobustnessRadius
+
+
+@dataclass
+class CaptureResult:
+    """The capture of case ``case_index``: ``ffsr capture --json``'s object (``payload``)."""
+
+    case_index: int
+    payload: dict
 
 
 @lru_cache(maxsize=PROBLEMS_PER_WORKER)
@@ -94,3 +102,17 @@ def radius_task(case: Case, centre: np.ndarray, upper_deg: float | None) -> Radi
             centre_admissible=True,
         )
     return RadiusResult(case_index=case.index, radius=radius)
+
+
+def capture_task(case: Case) -> CaptureResult:
+    """The Dask task of a capture case: its window (every capture time with ``case.samples`` attitudes of the grid
+    a scan spreads), the best (T, attitude), its approach, the contact and the braking, as ``ffsr capture`` plans
+    them (:func:`~ffsr_pin.intercept.run.run_capture`; the timeline's ABA replay is left out)."""
+    from ffsr_pin.intercept.run import run_capture
+    from ffsr_pin.problem import Problem
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)
+        problem = Problem.from_config(case.config(), urdf_text=case.urdf_text)
+    run = run_capture(problem, attitudes=case.samples, replay=False)
+    return CaptureResult(case_index=case.index, payload=run.payload)

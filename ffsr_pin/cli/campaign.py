@@ -225,6 +225,8 @@ def _table(payload: dict) -> str:
             f"{run['radii']} robustness radii computed"
         )
     width = max([len(c["name"]) for c in payload["cases"]] + [4])
+    if any("capture" in c for c in payload["cases"]):
+        return "\n".join(lines + _capture_lines(payload["cases"], width) + _html_line(payload))
     lines.append(
         f"{'case':<{width}}  {'samples':>7}  {'admissible':>10}  {'min |measure|':>13}  {'robust [deg]':>12}  best attitude"
     )
@@ -247,9 +249,35 @@ def _table(payload: dict) -> str:
         advice = "; --resume without --no-robustness computes them" if note == "not computed" else ""
         more = f" and {len(names) - 3} more" if len(names) > 3 else ""
         lines.append(f"(robust —: {note}: " + "; ".join(names[:3]) + f"{more}{advice})")
+    return "\n".join(lines + _html_line(payload))
+
+
+def _html_line(payload: dict) -> list[str]:
     if payload.get("html"):
-        lines.append(f"page {payload['html']} ({payload['html_bytes'] / 1e6:.2f} MB, self-contained)")
-    return "\n".join(lines)
+        return [f"page {payload['html']} ({payload['html_bytes'] / 1e6:.2f} MB, self-contained)"]
+    return []
+
+
+def _capture_lines(cases: list[dict], width: int) -> list[str]:
+    """The table of a capture campaign: per case its window's verdict, best T, min |measure| and contact impulse."""
+    lines = [
+        f"{'case':<{width}}  {'attitudes':>9}  {'capture':>7}  {'T [s]':>8}  {'min |measure|':>13}  "
+        f"{'|impulse|':>9}  {'admissible T':>12}  best attitude"
+    ]
+    for c in cases:
+        capture = c.get("capture") or {}
+        verdict = "—" if not capture else ("yes" if capture["admissible"] else "NO")
+        lines.append(
+            f"{c['name']:<{width}}  {c['samples']:>9}  {verdict:>7}  {_number(capture.get('capture_time'), 3):>8}  "
+            f"{_number(capture.get('min_abs_measure'), 4):>13}  {_number(capture.get('impulse_norm'), 4):>9}  "
+            f"{_number(c['admissible_fraction'], 3):>12}  {c['best'] if capture else 'not run yet'}"
+            + (f"  ({capture['reason']})" if capture and capture.get("reason") else "")
+        )
+    lines.append(
+        "(capture: some capture time's approach is admissible; T the best by capture.objective, min |measure| along "
+        "its approach; |impulse| the norm of the contact impulse [N s, N m s]; admissible T: the window's fraction)"
+    )
+    return lines
 
 
 def _finish(args: argparse.Namespace, store, stats) -> int:
@@ -295,9 +323,14 @@ def _finish(args: argparse.Namespace, store, stats) -> int:
     return emit(args, payload, _table)
 
 
+CAPTURE_CSV = ("capture_admissible", "capture_time", "capture_min_abs_measure", "impulse", "impulse_norm")
+"""The columns a capture campaign's CSV adds (its window's outcome per case)."""
+
+
 def _csv_text(summaries, axes: list[str]) -> str:
     out = io.StringIO()
     writer = csv.writer(out)
+    captures = any(s.capture is not None for s in summaries)
     writer.writerow(
         [
             "case",
@@ -313,6 +346,7 @@ def _csv_text(summaries, axes: list[str]) -> str:
             "best_theta0_deg",
             "best_min_abs_measure",
             "robustness_deg",
+            *(CAPTURE_CSV if captures else ()),
         ]
     )
     for s in summaries:
@@ -332,6 +366,21 @@ def _csv_text(summaries, axes: list[str]) -> str:
                 s.best_theta0_deg,
                 s.best_min_abs_measure,
                 s.robustness_deg,
+                *(_capture_cells(s.capture) if captures else []),
             ]
         )
     return out.getvalue()
+
+
+def _capture_cells(capture: dict | None) -> list:
+    """A capture case's columns of the CSV (empty for a case not run yet)."""
+    if not capture:
+        return [None] * 5
+    impulse = None if capture["impulse"] is None else json.dumps(capture["impulse"])
+    return [
+        capture["admissible"],
+        capture["capture_time"],
+        capture["min_abs_measure"],
+        impulse,
+        capture["impulse_norm"],
+    ]

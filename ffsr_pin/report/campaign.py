@@ -3,7 +3,9 @@ how the results were made (the campaign file verbatim and the package version st
 
 Everything comes from the database (:class:`~ffsr_pin.campaign.store.Store`); nothing is computed again.
 The best case is the finished case of largest admissible fraction, ties broken by the larger min |measure|
-of its best attitude (the same rule as the best attitude within a case).
+of its best attitude (the same rule as the best attitude within a case). In a capture campaign (a ``target``
+axis) a case's admissible fraction is that of its window's capture times, and its row also says the capture's
+verdict, the best capture time T, min |measure| along its approach and the contact impulse.
 """
 
 from __future__ import annotations
@@ -54,9 +56,25 @@ def _value(value) -> str:
 
 
 AXIS_UNITS = {"path": "", "singularity.margin": " [-]", "momentum": " h_CM [N m s]", "robot": "", "samples": " [-]"}
+CAPTURE_HEADERS = ("capture", "best T [s]", "min |measure| along its approach [-]", "contact impulse (N s, N m s)")
+
+
+def _capture_cells(s) -> list:
+    """A capture case's verdict, best T, min |measure| and impulse (dashes while it is not run)."""
+    capture = s.capture or {}
+    if not capture:
+        return [MISSING] * len(CAPTURE_HEADERS)
+    impulse = capture["impulse"]
+    return [
+        ("html", badge(capture["admissible"], "capture", "no capture")),
+        number(capture["capture_time"], 3),
+        number(capture["min_abs_measure"], 4),
+        MISSING if impulse is None else "[" + ", ".join(f"{x:.4g}" for x in impulse) + "]",
+    ]
 
 
 def cases_section(summaries: Sequence, axes: list[str], best: int | None) -> Section:
+    captures = any(s.capture is not None for s in summaries)
     headers = (
         "case",
         *(f"{a}{AXIS_UNITS.get(a, '')}" for a in axes),
@@ -65,6 +83,7 @@ def cases_section(summaries: Sequence, axes: list[str], best: int | None) -> Sec
         "best attitude [e1, e2, e3, n] or θ0 [deg]",
         "min |measure| of the best attitude [-]",
         "robustness_deg [deg]",
+        *(CAPTURE_HEADERS if captures else ()),
     )
     rows, classes = [], []
     for k, s in enumerate(summaries):
@@ -79,6 +98,7 @@ def cases_section(summaries: Sequence, axes: list[str], best: int | None) -> Sec
                 best_attitude(s),
                 number(s.best_min_abs_measure, 4),
                 number(s.robustness_deg, 2),
+                *(_capture_cells(s) if captures else ()),
             ]
         )
         verdict = (
@@ -96,6 +116,12 @@ def cases_section(summaries: Sequence, axes: list[str], best: int | None) -> Sec
     note = paragraph(
         "A row's left edge is green when some attitude is admissible, orange when none is; the best case "
         "(largest admissible fraction, then largest min |measure|) is shaded. An unfinished case shows its samples done."
+        + (
+            " A capture case's admissible fraction is that of its window's capture times, its best attitude and min "
+            "|measure| those of its best (T, attitude)."
+            if captures
+            else ""
+        )
     )
     return Section(
         "cases",

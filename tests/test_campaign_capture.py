@@ -1,0 +1,150 @@
+"""A capture campaign (issue 29, item 6): a ``target`` axis over spin rates, each case one capture window on Dask.
+
+The window is tiny (4 capture times × 4 attitudes), so that the whole campaign runs in seconds. Each case's stored
+verdict, best T, min |measure| and contact impulse must be those of ``ffsr capture --json`` on the configuration
+with that target, computed here independently of the campaign (another process, no Dask).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import copy
+import csv
+import io
+import json
+import sqlite3
+
+import pytest
+import yaml
+from capture_cases import PLANAR, write
+from test_campaign import error_of, ffsr
+
+ATTITUDES = 4
+SPINS = {"slow": [0.0, 0.0, 1.0], "fast": [0.0, 0.0, 6.0]}
+"""The target's body rates [deg/s] of the two cases (planar: about z only)."""
+
+
+def _campaign(folder, axes=None, name: str = "spins.yaml", **more):
+    config = write(folder, PLANAR, capture__window=[5.0, 8.0], capture__samples=4)
+    data = {"configuration": config.name, "samples": ATTITUDES}
+    data["axes"] = axes or {"target": [{"name": k, "angular_velocity_deg_s": v} for k, v in SPINS.items()]}
+    data.update(more)
+    path = folder / name
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    return path
+
+
+def _capture_json(folder, spin) -> dict:
+    """``ffsr capture --json`` of the base configuration with the target spinning at ``spin`` [deg/s]."""
+    from ffsr_pin.cli import main
+
+    data = copy.deepcopy(PLANAR)
+    data["target"]["angular_velocity_deg_s"] = spin
+    config = write(folder, data, name=f"spin_{spin[2]:g}.yaml", capture__window=[5.0, 8.0], capture__samples=4)
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        assert main(["capture", str(config), "--attitudes", str(ATTITUDES), "--no-progress", "--json"]) == 0
+    return json.loads(out.getvalue())
+
+
+@pytest.fixture(scope="module")
+def run(tmp_path_factory):
+    """(folder, database, the run's JSON, ``ffsr capture --json`` per case name)."""
+    folder = tmp_path_factory.mktemp("capture_campaign")
+    campaign = _campaign(folder)
+    db = folder / "spins.sqlite"
+    flags = ["--db", db, "--workers", 1, "--json", "--no-progress", "--csv", folder / "spins.csv"]
+    payload = json.loads(ffsr(campaign, *flags, "--html", folder / "spins.html").stdout)
+    expected = {name: _capture_json(folder, spin) for name, spin in SPINS.items()}
+    return folder, db, payload, expected
+
+
+def test_each_case_stores_the_capture_of_its_target(run):
+    _, db, payload, expected = run
+    assert payload["run"]["chunks"] == payload["run"]["computed"] == len(SPINS)  # one task per case
+    assert payload["axes"] == ["target"]
+    with sqlite3.connect(db) as connection:
+        rows = connection.execute(
+            "SELECT c.name, p.admissible, p.capture_time, p.min_abs_measure, p.impulse, p.theta0_deg, p.payload, "
+            "m.samples, m.admissible, m.admissible_fraction FROM captures p JOIN cases c ON c.id = p.case_id "
+            "JOIN summary m ON m.case_id = p.case_id ORDER BY c.id"
+        ).fetchall()
+        assert connection.execute("SELECT COUNT(*) FROM samples").fetchone()[0] == 0  # no scan was run
+    assert [r[0] for r in rows] == [f"target={name}" for name in SPINS]
+    for name, admissible, T, measure, impulse, theta0, stored, count, good, fraction in rows:
+        capture = expected[name.removeprefix("target=")]
+        assert bool(admissible) == (capture["capture_time"] is not None and capture["approach"]["admissible"])
+        assert T == capture["capture_time"]
+        assert measure == pytest.approx(capture["approach"]["min_abs_measure"], rel=1e-9)
+        assert json.loads(impulse) == pytest.approx(capture["contact"]["impulse"], rel=1e-9, abs=1e-12)
+        assert theta0 == pytest.approx(capture["attitude"]["theta0_deg"] % 360.0, abs=1e-9)
+        assert json.loads(stored)["window"] == capture["window"]
+        assert count == len(capture["window"]) and good == sum(r["admissible"] for r in capture["window"])
+        assert fraction == pytest.approx(capture["window_admissible_fraction"])
+    # the two spins are different targets: different captures
+    assert rows[0][4] != rows[1][4]
+
+
+def test_the_summary_csv_and_page_say_the_capture(run):
+    folder, _, payload, expected = run
+    for case in payload["cases"]:
+        capture = expected[case["name"].removeprefix("target=")]
+        assert case["finished"] and case["chunks_done"] == case["chunks"] == 1
+        assert case["capture"]["capture_time"] == capture["capture_time"]
+        assert case["capture"]["impulse"] == pytest.approx(capture["contact"]["impulse"], rel=1e-9, abs=1e-12)
+        assert case["robustness_deg"] is None and case["robustness_note"] == "a capture case has none"
+    with (folder / "spins.csv").open() as stream:
+        table = list(csv.DictReader(stream))
+    assert [r["name"] for r in table] == [c["name"] for c in payload["cases"]]
+    for row, case in zip(table, payload["cases"]):
+        assert float(row["capture_time"]) == case["capture"]["capture_time"]
+        assert json.loads(row["impulse"]) == pytest.approx(case["capture"]["impulse"], rel=1e-12)
+    page = (folder / "spins.html").read_text()
+    assert "contact impulse (N s, N m s)" in page and "best T [s]" in page
+    for case in payload["cases"]:
+        assert f"{case['capture']['capture_time']:.3f}" in page
+    shown = ffsr("--report", run[1]).stdout  # the table again, from the database
+    assert "capture" in shown and "|impulse|" in shown and "target=slow" in shown and "target=fast" in shown
+
+
+def test_resume_of_a_finished_capture_campaign_computes_nothing(run, tmp_path):
+    folder, db, _, _ = run
+    copy_db = tmp_path / "again.sqlite"
+    copy_db.write_bytes(db.read_bytes())
+    campaign = folder / "spins.yaml"
+    again = json.loads(ffsr(campaign, "--db", copy_db, "--resume", "--workers", 1, "--json", "--no-progress").stdout)
+    assert again["run"]["computed"] == 0 and again["run"]["already_done"] == len(SPINS)
+
+
+def test_target_entries_replace_keys_of_the_target(tmp_path):
+    from ffsr_pin.campaign import load_campaign
+
+    campaign = load_campaign(_campaign(tmp_path))
+    assert [c.capture for c in campaign.cases] == [True, True] and campaign.tasks == 2
+    for case, spin in zip(campaign.cases, SPINS.values()):
+        target = case.config_data["target"]
+        assert target["angular_velocity_deg_s"] == spin
+        assert target["name"] == PLANAR["target"]["name"]  # an entry's name labels the case only
+        assert target["mass"] == PLANAR["target"]["mass"] and case.samples == ATTITUDES
+    mixed = load_campaign(
+        _campaign(
+            tmp_path,
+            {"target": [{"angular_velocity_deg_s": [0, 0, 2]}], "momentum": [[0, 0, 0], [0, 0, 0.5]]},
+            name="mixed.yaml",
+        )
+    )
+    assert len(mixed.cases) == 2 and all(c.capture for c in mixed.cases)
+
+
+def test_bad_target_axes_are_one_line_errors(tmp_path):
+    message = error_of(_campaign(tmp_path, {"target": [[0, 0, 1]]}))
+    assert "a target entry is a mapping of target: keys" in message
+    message = error_of(_campaign(tmp_path, {"target": [{"angular_velocity_deg_s": [1.0, 0, 1.0]}]}))
+    assert "case 'target=#0'" in message  # a planar target spins about z only: the case is named
+    plain = write(tmp_path, PLANAR, name="plain.yaml", target=None, capture=None)
+    campaign = tmp_path / "plain_campaign.yaml"
+    campaign.write_text(
+        yaml.safe_dump({"configuration": plain.name, "axes": {"target": [{"angular_velocity_deg_s": [0, 0, 1]}]}})
+    )
+    message = error_of(campaign)
+    assert "needs target: and capture: sections" in message
