@@ -58,8 +58,8 @@ def main() -> int:
             metrics = {"width": args.width, "height": args.height, "deviceScaleFactor": 1, "mobile": False}
             browser.call("Emulation.setDeviceMetricsOverride", **metrics)  # the whole view, not the window's
             browser.advance(200)
+            browser.run_freely()  # a stopped clock may hold the frames (see tests/test_report.py)
             browser.evaluate(SEEK.format(fraction=float(fraction)))
-            browser.run_freely()
             raw = browser.screenshot(Path(folder) / "raw.png")
             problems = browser.console_errors() + browser.external_requests()
         if problems:

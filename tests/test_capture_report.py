@@ -115,10 +115,10 @@ def test_best_contact_and_after_are_those_of_ffsr_capture(capture_page):
     for when in ("before", "after"):
         for kind, unit in (("linear", "N s"), ("angular", "N m s")):
             cell = contact[f"{kind} momentum {when} [{unit}]"]
-            assert _vector(cell) == pytest.approx(c[f"momentum_{when}"][kind], abs=5e-7)
+            assert _vector(cell) == pytest.approx(c[f"momentum_{when}"][kind], rel=1e-8, abs=1e-15)
     # the page shows momentum conserved by the impulse, as the JSON does
     assert _vector(contact["angular momentum before [N m s]"]) == pytest.approx(
-        _vector(contact["angular momentum after [N m s]"]), abs=2e-6
+        _vector(contact["angular momentum after [N m s]"]), rel=1e-8, abs=1e-12
     )
     after = dict(tables["capture-after"][1:])
     a = capture["after"]

@@ -1,15 +1,16 @@
 """The capture section of a study's report (issue 29), when the configuration has ``target:`` and ``capture:``.
 
-What ``ffsr capture`` computes (:func:`~ffsr_pin.intercept.run.run_capture`) for the configuration, on one page:
+What ``ffsr capture`` computes (:func:`~ffsr_pin.intercept.run.run_capture`) for the configuration, in this order:
 
-- the window: for each capture time T, whether some initial attitude's approach is admissible, the min |measure|
-  along the approach of T's best attitude, and its peak base rate (Aghili 2012: the planner chooses T);
-- the best (T, attitude) by ``capture.objective``, and its approach;
+- the best (T, attitude) by ``capture.objective`` (Aghili 2012: the planner chooses the capture time T), and its
+  approach;
 - the contact (Flores-Abad et al. 2014): the relative velocity the impulse removes, the impulse, and the chaser's
   plus the target's linear and angular momentum before and after it;
 - after the grasp (Virgili-Llop & Romano 2019; Nanos & Papadopoulos 2017): the braking's duration and largest
   joint torque, and the rotation the stack keeps, ω = I_locked(q)⁻¹ h [deg/s];
-- the window's figure (``ffsr capture --plot``) and the meshcat animation of the capture (``ffsr capture --html``).
+- the window's figure (``ffsr capture --plot``) and the meshcat animation of the capture (``ffsr capture --html``);
+- the window: for each T, whether some initial attitude's approach is admissible, the min |measure| along the
+  approach of T's best attitude, and its peak base rate.
 
 :func:`run_capture_study` computes it; :func:`capture_section` renders it. Nothing here writes a file.
 """
@@ -96,6 +97,11 @@ def _scientific(values) -> str:
     return "[" + ", ".join(f"{float(x):.3e}" for x in values) + "]"
 
 
+def _significant(values, digits: int = 9) -> str:
+    """Momenta to ``digits`` significant digits: a component that is zero to rounding shows as what it is."""
+    return "[" + ", ".join(f"{float(x):.{digits}g}" for x in values) + "]"
+
+
 def _attitude(attitude: dict | None) -> str:
     if attitude is None:
         return MISSING
@@ -166,10 +172,10 @@ def _contact_table(payload: dict) -> str:
         ("grasp", c["grasp"]),
         (f"relative velocity removed ({', '.join(c['rows'])}) [m/s, rad/s]", _scientific(c["relative_velocity"])),
         ("impulse (N s, N m s)", _scientific(c["impulse"])),
-        ("linear momentum before [N s]", _bracket(before["linear"], 6)),
-        ("linear momentum after [N s]", _bracket(after["linear"], 6)),
-        ("angular momentum before [N m s]", _bracket(before["angular"], 6)),
-        ("angular momentum after [N m s]", _bracket(after["angular"], 6)),
+        ("linear momentum before [N s]", _significant(before["linear"])),
+        ("linear momentum after [N s]", _significant(after["linear"])),
+        ("angular momentum before [N m s]", _significant(before["angular"])),
+        ("angular momentum after [N m s]", _significant(after["angular"])),
         ("base angular velocity jump [deg/s]", _bracket(c["base_angular_velocity_jump_deg_s"], 5)),
     ]
     return key_values(
@@ -218,7 +224,7 @@ def capture_section(capture: CaptureStudy, config_name: str) -> Section:
         f"{len(window)} capture times from {number(window[0]['T'], 3)} s to {number(window[-1]['T'], 3)} s are "
         f"admissible with some initial attitude (objective '{payload['objective']}')."
     )
-    body = paragraph(lead) + _window_table(payload)
+    body = paragraph(lead)
     if payload["capture_time"] is None:
         body += paragraph(f"No capture: {payload['approach']['stop_reason']}.")
     else:
@@ -238,6 +244,7 @@ def capture_section(capture: CaptureStudy, config_name: str) -> Section:
             "capture-animation",
             print_note="The animation plays in a browser; open this page there.",
         )
+    body += _window_table(payload)  # last: one row per capture time
     return Section("capture", title, body)
 
 
