@@ -148,3 +148,31 @@ def test_bad_target_axes_are_one_line_errors(tmp_path):
     )
     message = error_of(campaign)
     assert "needs target: and capture: sections" in message
+
+
+def test_a_capture_whose_planning_fails_is_the_case_s_reason(tmp_path, monkeypatch):
+    """An error of the planning in a worker (one that ffsr capture would print) is stored as the case's reason."""
+    import ffsr_pin.intercept.run
+    from ffsr_pin.campaign import load_campaign
+    from ffsr_pin.campaign.captures import add_capture, capture_rows
+    from ffsr_pin.campaign.store import SCHEMA
+    from ffsr_pin.campaign.tasks import capture_task
+    from ffsr_pin.errors import FfsrError
+
+    case = load_campaign(_campaign(tmp_path)).cases[0]
+
+    def fails(*args, **kwargs):
+        raise FfsrError("the approach's inverse kinematics found no branch")
+
+    monkeypatch.setattr(ffsr_pin.intercept.run, "run_capture", fails)
+    result = capture_task(case)
+    db = sqlite3.connect(":memory:")
+    db.executescript(SCHEMA)
+    db.execute("INSERT INTO cases VALUES (0, 'c', 'k', '{}', 4, 1, 'pending')")
+
+    add_capture(db, case, result.payload)
+    row = capture_rows(db)[0]
+    assert row["admissible"] is False and row["capture_time"] is None and row["impulse"] is None
+    assert row["reason"] == "the approach's inverse kinematics found no branch"
+    assert db.execute("SELECT samples, admissible, admissible_fraction FROM summary").fetchone() == (0, 0, 0.0)
+    assert db.execute("SELECT status FROM cases").fetchone() == ("done",)

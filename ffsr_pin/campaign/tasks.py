@@ -19,6 +19,7 @@ from ffsr_pin.analysis.classify import ScanSample, classify_chunk, scan_problem
 from ffsr_pin.analysis.robustness import RobustnessRadius, robustness_radius
 from ffsr_pin.analysis.scan import chunks
 from ffsr_pin.campaign.cases import Case
+from ffsr_pin.errors import FfsrError
 
 PROBLEMS_PER_WORKER = 16
 """Cases whose models a worker keeps (a campaign's chunks arrive roughly case by case)."""
@@ -114,5 +115,14 @@ def capture_task(case: Case) -> CaptureResult:
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", UserWarning)
         problem = Problem.from_config(case.config(), urdf_text=case.urdf_text)
-    run = run_capture(problem, attitudes=case.samples, replay=False)
+    try:
+        run = run_capture(problem, attitudes=case.samples, replay=False)
+    except FfsrError as error:  # the planning failed where ffsr capture would say so: the case's reason
+        return CaptureResult(case_index=case.index, payload=failed_capture(str(error)))
     return CaptureResult(case_index=case.index, payload=run.payload)
+
+
+def failed_capture(reason: str) -> dict:
+    """The stored JSON of a capture whose planning failed: no capture, ``reason`` (an error's message) why."""
+    approach = {"admissible": False, "min_abs_measure": None, "stop_reason": reason, "pointing": []}
+    return {"capture_time": None, "attitude": None, "approach": approach, "contact": None, "after": None, "window": []}
