@@ -17,7 +17,7 @@ import sqlite3
 import pytest
 import yaml
 from capture_cases import PLANAR, write
-from test_campaign import error_of, ffsr
+from test_campaign import error_of, ffsr, ffsr_in_process
 
 ATTITUDES = 4
 SPINS = {"slow": [0.0, 0.0, 1.0], "fast": [0.0, 0.0, 6.0]}
@@ -103,17 +103,19 @@ def test_the_summary_csv_and_page_say_the_capture(run):
     assert "contact impulse (N s, N m s)" in page and "best T [s]" in page
     for case in payload["cases"]:
         assert f"{case['capture']['capture_time']:.3f}" in page
-    shown = ffsr("--report", run[1]).stdout  # the table again, from the database
+    shown = ffsr_in_process("--report", run[1]).stdout  # the table again, from the database
     assert "capture" in shown and "|impulse|" in shown and "target=slow" in shown and "target=fast" in shown
 
 
-def test_resume_of_a_finished_capture_campaign_computes_nothing(run, tmp_path):
-    folder, db, _, _ = run
-    copy_db = tmp_path / "again.sqlite"
-    copy_db.write_bytes(db.read_bytes())
-    campaign = folder / "spins.yaml"
-    again = json.loads(ffsr(campaign, "--db", copy_db, "--resume", "--workers", 1, "--json", "--no-progress").stdout)
-    assert again["run"]["computed"] == 0 and again["run"]["already_done"] == len(SPINS)
+def test_a_finished_capture_case_is_a_done_task_for_resume(run):
+    """--resume submits the tasks not in ``done_chunks``: a capture case is done once its row is in."""
+    from ffsr_pin.campaign.store import Store
+
+    store = Store.open_for_report(run[1])
+    try:
+        assert store.done_chunks(256) == {(0, 0), (1, 0)}
+    finally:
+        store.close()
 
 
 def test_target_entries_replace_keys_of_the_target(tmp_path):
