@@ -1,4 +1,5 @@
-"""``ffsr report``: one self-contained HTML page per study (study.py computes, sections.py and page.py render)."""
+"""``ffsr report``: one self-contained HTML page per study (study.py computes, sections.py and page.py render;
+capture.py computes and renders the capture section of a configuration with a target)."""
 
 from ffsr_pin.report.page import Section, render_page
 from ffsr_pin.report.study import Study, run_study
