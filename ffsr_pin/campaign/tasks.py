@@ -45,7 +45,7 @@ class RadiusResult:
 
 @dataclass
 class CaptureResult:
-    """The capture of case ``case_index``: ``ffsr capture --json``'s object (``payload``)."""
+    """The capture of case ``case_index``: the JSON object of ``ffsr capture`` (``payload``)."""
 
     case_index: int
     payload: dict

@@ -8,7 +8,8 @@ What ``ffsr capture`` computes (:func:`~ffsr_pin.intercept.run.run_capture`) for
   plus the target's linear and angular momentum before and after it;
 - after the grasp (Virgili-Llop & Romano 2019; Nanos & Papadopoulos 2017): the braking's duration and largest
   joint torque, and the rotation the stack keeps, ω = I_locked(q)⁻¹ h [deg/s];
-- the window's figure (``ffsr capture --plot``) and the meshcat animation of the capture (``ffsr capture --html``);
+- the window's figure (:func:`~ffsr_pin.plots.capture.capture_figure`) and the meshcat animation of the capture
+  (:func:`~ffsr_pin.intercept.scene.capture_scene_html`);
 - the window: for each T, whether some initial attitude's approach is admissible, the min |measure| along the
   approach of T's best attitude, and its peak base rate.
 
@@ -56,7 +57,7 @@ class CaptureStudy:
 
     @property
     def payload(self) -> dict | None:
-        """``ffsr capture --json``'s object (None without a run)."""
+        """The JSON object of ``ffsr capture`` (None without a run)."""
         return None if self.run is None else self.run.payload
 
 
@@ -66,8 +67,8 @@ def wants_capture(config) -> bool:
 
 
 def run_capture_study(problem: Problem, attitudes: int = DEFAULT_ATTITUDES, animation: bool = True) -> CaptureStudy:
-    """Plan the configuration's capture as ``ffsr capture --attitudes N`` does, with its timeline's ABA replay, and
-    the animation unless ``animation`` is False. A configuration error (a window out of reach, a bad key) is the
+    """Plan the configuration's capture as ``ffsr capture`` does with ``attitudes`` initial attitudes, with its
+    timeline's ABA replay, and the animation unless ``animation`` is False. A configuration error (a window out of reach, a bad key) is the
     user's and is raised; any other failure of the planning is said in the section (``error``)."""
     from ffsr_pin.intercept.run import run_capture
 
@@ -249,7 +250,7 @@ def capture_section(capture: CaptureStudy, config_name: str) -> Section:
 
 
 def capture_json(capture: CaptureStudy) -> dict:
-    """What ``ffsr report --json`` says of the capture: its verdict and its main numbers (or its ``error``)."""
+    """What the JSON of ``ffsr report`` says of the capture: its verdict and its main numbers (or its ``error``)."""
     if capture.run is None:
         return {"error": capture.error}
     payload = capture.payload
