@@ -18,4 +18,9 @@ def report_html(study: Study, command: str) -> str:
         f"measure '{study.plan_json['measure']}', margin S0 = {study.plan_json['margin']:g}",
         "Which initial attitudes of the base let the end-effector follow this path without meeting a dynamic singularity?",
     ]
+    if study.capture is not None:
+        subtitle.append(
+            f"When can the arm grasp the target '{study.problem.config.target.name}' without meeting one, and what "
+            "does the stack do after?"
+        )
     return render_page(f"ffsr report: {name}", study_sections(study, command), subtitle)

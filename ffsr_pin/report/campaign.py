@@ -137,6 +137,8 @@ def fraction_section(summaries: Sequence, axes: list[str], best: int | None) -> 
 
     fig = admissible_by_axis_figure(summaries, axes, best=best)
     caption = "Admissible fraction of each case against each swept axis (dots), the mean over the other axes (line), the best case ringed."
+    if any(s.capture is not None for s in summaries):
+        caption += " A capture case's fraction is that of its window's capture times at which some attitude works."
     return Section("fraction", "Admissible fraction against each swept axis", figure(fig, caption, "figure-fraction"))
 
 
@@ -175,7 +177,9 @@ def campaign_html(store, command: str) -> str:
     done = sum(s.admissible_fraction is not None for s in summaries)
     subtitle = [
         f"{row['file']}: {len(summaries)} cases ({done} finished) over {', '.join(axes) or 'no axis'}",
-        "For each case, which fraction of the initial attitudes lets the end-effector follow the path without a dynamic singularity?",
+        "For each case, can the chaser capture the target, when, and what impulse does the contact pass?"
+        if any(s.capture is not None for s in summaries)
+        else "For each case, which fraction of the initial attitudes lets the end-effector follow the path without a dynamic singularity?",
     ]
     sections = [
         cases_section(summaries, axes, best),
