@@ -17,7 +17,7 @@ import sqlite3
 import pytest
 import yaml
 from capture_cases import PLANAR, write
-from test_campaign import error_of, ffsr, ffsr_in_process
+from test_campaign import error_of, ffsr, ffsr_in_process, write_campaign
 
 ATTITUDES = 4
 SPINS = {"slow": [0.0, 0.0, 1.0], "fast": [0.0, 0.0, 6.0]}
@@ -178,3 +178,26 @@ def test_a_capture_whose_planning_fails_is_the_case_s_reason(tmp_path, monkeypat
     assert row["reason"] == "the approach's inverse kinematics found no branch"
     assert db.execute("SELECT samples, admissible, admissible_fraction FROM summary").fetchone() == (0, 0, 0.0)
     assert db.execute("SELECT status FROM cases").fetchone() == ("done",)
+
+
+def test_a_scan_campaign_and_an_older_database_have_no_capture(tmp_path):
+    """A campaign without a target axis is made of scans, its JSON has no capture key, and a database made before
+    the captures table existed reads as before."""
+    from ffsr_pin.campaign import Store, load_campaign
+
+    campaign = load_campaign(write_campaign(tmp_path, samples=8, chunk=4, axes={"singularity.margin": [-5.0]}))
+    assert [c.capture for c in campaign.cases] == [False] and campaign.tasks == 2
+    db = tmp_path / "old.sqlite"
+    store = Store.open_for_run(db, campaign)
+    try:
+        store.db.execute("DROP TABLE captures")  # as a database of the previous version
+        store.committed = 1  # keep the file
+    finally:
+        store.close()
+    store = Store.open_for_report(db)
+    try:
+        assert store.done_chunks(4) == set() and store.capture_payloads() == {}
+        (summary,) = store.summaries()
+        assert summary.capture is None and "capture" not in summary.to_json()
+    finally:
+        store.close()
