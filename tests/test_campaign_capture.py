@@ -136,6 +136,10 @@ def test_target_entries_replace_keys_of_the_target(tmp_path):
         )
     )
     assert len(mixed.cases) == 2 and all(c.capture for c in mixed.cases)
+    # a scan of the same configuration is another case (a database of one never resumes the other)
+    same = load_campaign(_campaign(tmp_path, {"target": [{}], "momentum": [[0, 0, 0]]}, name="same.yaml")).cases[0]
+    scan = load_campaign(_campaign(tmp_path, {"momentum": [[0, 0, 0]]}, name="scan.yaml")).cases[0]
+    assert same.capture and not scan.capture and same.config_data == scan.config_data and same.key != scan.key
 
 
 def test_bad_target_axes_are_one_line_errors(tmp_path):

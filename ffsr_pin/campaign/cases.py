@@ -271,18 +271,22 @@ def _apply(base: dict, values: dict[str, Any], base_folder: Path, campaign_folde
     return data
 
 
-def _key(data: dict, urdf_text: str, samples: int) -> str:
-    """A hash of what decides a case's samples: the configuration (without file locations), URDF text, samples."""
+def _key(data: dict, urdf_text: str, samples: int, capture: bool = False) -> str:
+    """A hash of what decides a case's samples: the configuration (without file locations), URDF text, samples,
+    and whether it is a capture (a scan of the same configuration is another case)."""
     stripped = copy.deepcopy(data)
     for section in ("robot", "arm"):
         if isinstance(stripped.get(section), dict):
             stripped[section].pop("urdf", None)
     stripped.pop("description", None)
-    blob = json.dumps(
-        {"configuration": stripped, "urdf_sha256": hashlib.sha256(urdf_text.encode()).hexdigest(), "samples": samples},
-        sort_keys=True,
-        default=str,
-    )
+    what = {
+        "configuration": stripped,
+        "urdf_sha256": hashlib.sha256(urdf_text.encode()).hexdigest(),
+        "samples": samples,
+    }
+    if capture:  # only then: a scan case keeps the key it had before captures existed
+        what["capture"] = True
+    blob = json.dumps(what, sort_keys=True, default=str)
     return hashlib.sha256(blob.encode()).hexdigest()
 
 
@@ -482,6 +486,6 @@ def _build_case(
         end_effector=robot_end_effector(config),
         planar=robot.planar,
         samples=samples,
-        key=_key(case_data, urdf_text, samples),
+        key=_key(case_data, urdf_text, samples, capture),
         capture=capture,
     )
