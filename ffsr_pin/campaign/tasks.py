@@ -1,5 +1,5 @@
 """What a worker runs: one chunk of one case's attitudes, classified; or the robustness radius of a case's best
-attitude once all its chunks are in.
+attitude once all its chunks are in; or, for a capture case, its whole capture window (:func:`capture_task`).
 
 A task receives a :class:`~ffsr_pin.campaign.cases.Case` (URDF text and every parameter) and the chunk's
 attitudes, or the radius's centre and upper bracket (the radius's own shells are tasks too); nothing is read
@@ -19,6 +19,7 @@ from ffsr_pin.analysis.classify import ScanSample, classify_chunk, scan_problem
 from ffsr_pin.analysis.robustness import RobustnessRadius, robustness_radius
 from ffsr_pin.analysis.scan import chunks
 from ffsr_pin.campaign.cases import Case
+from ffsr_pin.errors import FfsrError
 
 PROBLEMS_PER_WORKER = 16
 """Cases whose models a worker keeps (a campaign's chunks arrive roughly case by case)."""
@@ -40,6 +41,14 @@ class RadiusResult:
 
     case_index: int
     radius: RobustnessRadius
+
+
+@dataclass
+class CaptureResult:
+    """The capture of case ``case_index``: the JSON object of ``ffsr capture`` (``payload``)."""
+
+    case_index: int
+    payload: dict
 
 
 @lru_cache(maxsize=PROBLEMS_PER_WORKER)
@@ -94,3 +103,26 @@ def radius_task(case: Case, centre: np.ndarray, upper_deg: float | None) -> Radi
             centre_admissible=True,
         )
     return RadiusResult(case_index=case.index, radius=radius)
+
+
+def capture_task(case: Case) -> CaptureResult:
+    """The Dask task of a capture case: its window (every capture time with ``case.samples`` attitudes of the grid
+    a scan spreads), the best (T, attitude), its approach, the contact and the braking, as ``ffsr capture`` plans
+    them (:func:`~ffsr_pin.intercept.run.run_capture`; the timeline's ABA replay is left out)."""
+    from ffsr_pin.intercept.run import run_capture
+    from ffsr_pin.problem import Problem
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)
+        problem = Problem.from_config(case.config(), urdf_text=case.urdf_text)
+    try:
+        run = run_capture(problem, attitudes=case.samples, replay=False)
+    except FfsrError as error:  # the planning failed where ffsr capture would say so: the case's reason
+        return CaptureResult(case_index=case.index, payload=failed_capture(str(error)))
+    return CaptureResult(case_index=case.index, payload=run.payload)
+
+
+def failed_capture(reason: str) -> dict:
+    """The stored JSON of a capture whose planning failed: no capture, ``reason`` (an error's message) why."""
+    approach = {"admissible": False, "min_abs_measure": None, "stop_reason": reason, "pointing": []}
+    return {"capture_time": None, "attitude": None, "approach": approach, "contact": None, "after": None, "window": []}
