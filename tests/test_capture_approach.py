@@ -60,6 +60,46 @@ def test_batched_moving_paths_are_their_single_paths():
     np.testing.assert_allclose(batch.time(np.ones(3), np.arange(3)), [k[0][-1] for k in knots])
 
 
+def test_the_first_span_is_the_minimum_jerk_curve_through_its_end_data():
+    """The free start data (P′(0), P″(0)) of the approach's first span minimise ∫₀¹ |P‴(u)|² du (Flash & Hogan's
+    criterion): checked against scipy's minimiser of that integral, computed by numpy's polynomial calculus on a
+    quintic built from its six power coefficients; and a straight approach at an even pace is the line."""
+    from numpy.polynomial import polynomial as poly
+    from scipy.optimize import minimize
+
+    rng = np.random.default_rng(11)
+    times, P, V, A = random_knots(rng, count=1)  # no tracking: one span, from rest to a moving end
+    path = MovingPath(times, P, V, A)
+    beta = float(path._batch.beta[0])
+    end_slope, end_curve = times[1] * V[1] / beta, times[1] ** 2 * A[1] / beta**2
+
+    def quintic(start_data, axis):  # the power coefficients of the quintic with these six end data
+        a1, a2 = start_data[:3], start_data[3:]
+        a0, p1, v1, c1 = P[0, axis], P[1, axis], end_slope[axis], end_curve[axis]
+        lhs = np.array([[1, 1, 1], [3, 4, 5], [6, 12, 20]], dtype=float)  # u³, u⁴, u⁵ rows at u = 1
+        rhs = np.array([p1 - a0 - a1[axis] - a2[axis] / 2, v1 - a1[axis] - a2[axis], c1 - a2[axis]])
+        return np.concatenate([[a0, a1[axis], a2[axis] / 2], np.linalg.solve(lhs, rhs)])
+
+    def jerk(start_data):
+        total = 0.0
+        for axis in range(3):
+            third = poly.polyder(quintic(start_data, axis), 3)
+            total += np.diff(poly.polyval([0.0, 1.0], poly.polyint(poly.polymul(third, third))))[0]
+        return total
+
+    best = minimize(jerk, rng.normal(size=6), method="BFGS", options={"gtol": 1e-12})
+    ds = path.waypoint_fractions[1]  # σ = Δσ_0 u on the first span: P′ = Δσ_0 p′, P″ = Δσ_0² p″
+    np.testing.assert_allclose(path.tangent(0.0) * ds, best.x[:3], atol=1e-6)
+    np.testing.assert_allclose(path.second_derivative(0.0) * ds**2, best.x[3:], atol=1e-6)
+    assert np.linalg.norm(best.x[:3] - (P[1] - P[0])) > 0.1  # not the chord: the test could fail
+
+    chord = np.array([0.3, -0.2, 0.1])  # a straight approach that ends as fast as it goes on average
+    line = MovingPath([0.0, 2.0], [np.zeros(3), chord], [np.zeros(3), chord / 2.0], np.zeros((2, 3)))
+    sigma = np.linspace(0.0, 1.0, 7)
+    np.testing.assert_allclose(line.tangent(sigma), np.tile(chord, (7, 1)), atol=1e-12)
+    np.testing.assert_allclose(line.position(sigma), np.outer(sigma, chord), atol=1e-12)
+
+
 def test_orientation_meets_the_grasp_frame_and_its_angular_velocity():
     rng = np.random.default_rng(7)
     times, P, V, A = random_knots(rng, count=3)

@@ -20,11 +20,16 @@ exactly. Every span ends with w″ = 0 and u̇ = w′(1) / h, so there P′ = h 
 knot's velocity and acceleration exactly (ṙ_E = P′ u̇, r̈_E = P″ u̇² + P′ ü).
 
 - The first span starts at rest through its time law, w_0 = H5 + β H4 (w′ = w″ = 0 at τ = 0; w′ = β and w″ = 0 at
-  τ = 1; increasing for β ≤ 2.5), so its geometry is free to leave A along the chord: P′(0) = x_1 − A, P″(0) = 0.
-  β = |ẋ_1| h_0 / |x_1 − A| (within :data:`END_RATES`) makes it end as fast as it starts, |P′(1)| = |P′(0)|. With
-  zero angular momentum the followers integrate in the geometry only (the configuration-space path does not depend
-  on the timing), and their steps grow with how unevenly the curve is parametrised: one that leaves A along its
-  chord at an even pace takes them about as few steps as a line, and the rest-to-moving timing is not baked in.
+  τ = 1; increasing for β ≤ 2.5), so its geometry may leave A in any direction: ṙ_E = P′ u̇ and r̈_E = P″ u̇² + P′ ü
+  vanish at t = 0 whatever P′(0) and P″(0) are. β = |ẋ_1| h_0 / |x_1 − A| (within :data:`END_RATES`) makes the end
+  tangent as long as the chord, |P′(1)| = |x_1 − A|. With zero angular momentum the followers integrate in the
+  geometry only (the configuration-space path does not depend on the timing), and their steps grow with how sharply
+  the curve bends and how unevenly it is parametrised. When the grasp point moves back towards A, a curve that
+  leaves A along its chord must turn round in a hairpin just before x_1; so P′(0) and P″(0) are the free data that
+  minimise the geometry's jerk ∫₀¹ |P‴(u)|² du, the minimum-jerk criterion of Flash & Hogan (J. Neurosci. 5(7),
+  1985) in the path's parameter (:data:`MIN_JERK`: a fixed linear map of the other four data). The curve then
+  starts to turn at A and spreads the turn over the span (the batched engine takes about a fifth fewer steps on
+  Example 1's capture window); on a straight approach at an even pace, (P′(0), P″(0)) = (x_1 − A, 0), the line.
 - The tracking spans are the grasp point's motion itself: w_k(τ) = τ, P′ = h ẋ, P″ = h² ẍ at both ends, the
   quintic Hermite in time through the grasp point's states.
 
@@ -76,11 +81,26 @@ END_RATES = (0.2, 2.0)
 """The range of the first span's end rate β = w_0′(1): w_0 increases on [0, 1] for β ≤ 2.5."""
 
 
+def _min_jerk_map() -> np.ndarray:
+    """(2, 4): the free start data (P′(0), P″(0)) of a quintic Hermite that minimise ∫₀¹ |P‴|² du, as a linear map
+    of the fixed data (P(0), P″(1), P′(1), P(1)). With G the Gram matrix of the basis's third derivatives,
+    G_ij = ∫₀¹ H_i‴ H_j‴ du, the minimum has G_FF x_F + G_FX x_X = 0 (F: the free rows 1 and 2, X: the others)."""
+    third = _derivatives(HERMITE, 3)[3]
+    moments = 1.0 / (np.arange(6)[:, None] + np.arange(6)[None] + 1.0)  # ∫₀¹ u^(i+j) du
+    gram = third @ moments @ third.T
+    free, fixed = [1, 2], [0, 3, 4, 5]
+    return -np.linalg.solve(gram[np.ix_(free, free)], gram[np.ix_(free, fixed)])
+
+
+MIN_JERK = _min_jerk_map()
+"""The first span's (P′(0), P″(0)) from (P(0), P″(1), P′(1), P(1)): the minimum-jerk geometry (module doc)."""
+
+
 def from_rest_law(beta: np.ndarray) -> np.ndarray:
     """w_0 = H5 + β H4 (w_0(0) = w_0′(0) = w_0″(0) = 0, w_0(1) = 1, w_0′(1) = β, w_0″(1) = 0) and its two
     derivatives, for each β (B,): (B, 3, 6) power coefficients."""
     laws = np.asarray(beta, dtype=float)[:, None] * HERMITE[4] + HERMITE[5]
-    return np.stack([np.array(_derivatives(law, 2))[:, 0] for law in laws])
+    return np.stack(_derivatives(laws, 2), axis=1)
 
 
 LINEAR = np.array(_derivatives(np.array([0.0, 1.0, 0.0, 0.0, 0.0, 0.0]), 2))[:, 0]
@@ -144,7 +164,7 @@ class BatchedMovingPaths(BatchedPaths):
 
     def _parametrisation(self) -> tuple[np.ndarray, np.ndarray]:
         """(β (B,), σ of the knots (B, m + 1)): β = |ẋ_1| h_0 / |x_1 − A| within :data:`END_RATES`, so that the
-        first span's geometry is as fast at its end as at its start (|P′(1)| = |P′(0)|); the tracking spans' σ
+        first span's end tangent is as long as its chord (|P′(1)| = |x_1 − A|); the tracking spans' σ
         grows at the rate c = Δσ_0 β / h_0 that the first span ends with (σ̇ continuous), and Δσ_0 + c Σ h_k = 1."""
         h = np.diff(self.times, axis=1)
         chord = np.linalg.norm(self.points[:, 1] - self.points[:, 0], axis=1)
@@ -167,7 +187,8 @@ class BatchedMovingPaths(BatchedPaths):
         slope_end[:, 0] /= self.beta[:, None]  # the first span ends at u̇ = β / h_0
         curve_end[:, 0] /= self.beta[:, None] ** 2
         slope_start, curve_start = h * V[:, :-1], h**2 * A[:, :-1]
-        slope_start[:, 0], curve_start[:, 0] = P[:, 1] - P[:, 0], 0.0  # leave A along the chord (the law is at rest)
+        fixed = np.stack([P[:, 0], curve_end[:, 0], slope_end[:, 0], P[:, 1]], axis=1)  # (B, 4, d)
+        slope_start[:, 0], curve_start[:, 0] = np.einsum("fx,bxd->fbd", MIN_JERK, fixed)  # the law is at rest
         data = np.stack([P[:, :-1], slope_start, curve_start, curve_end, slope_end, P[:, 1:]], axis=2)
         return np.stack([np.einsum("ij,bmid->bmjd", D, data) for D in DERIVATIVES])
 
