@@ -73,8 +73,12 @@ class Approach:
     def paths(self, starts: np.ndarray, capture_times: np.ndarray) -> BatchedMovingPaths:
         """One approach per sample: starts (B, d) [m] and capture times (B,) [s] (every sample the same number of
         knots, since track_s is one)."""
-        tables = [self.knots(a, T) for a, T in zip(np.atleast_2d(starts), np.asarray(capture_times, dtype=float))]
-        return BatchedMovingPaths(*(np.array([table[i] for table in tables]) for i in range(4)))
+        starts = np.atleast_2d(np.asarray(starts, dtype=float))[:, : self.dimension]
+        unique, which = np.unique(np.asarray(capture_times, dtype=float), return_inverse=True)
+        tables = [self.knots(starts[0], T) for T in unique]  # the grasp's knots once per T
+        times, positions, velocities, accelerations = (np.array([t[i] for t in tables])[which] for i in range(4))
+        positions[:, 0] = starts
+        return BatchedMovingPaths(times, positions, velocities, accelerations)
 
     def orientation_task(self, path: MovingPath, capture_time: float) -> MovingOrientationTask:
         """The grasp frame's orientation, angular velocity and acceleration at the knots of the approach ``path``

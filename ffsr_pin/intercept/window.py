@@ -4,7 +4,9 @@ For each pair (T, attitude) the approach (:mod:`ffsr_pin.intercept.approach`) is
 rest, as ``ffsr scan`` follows a path: the start from the inverse kinematics at A on the configured branch (once per
 attitude, for every T), then eqs (8)–(9) with the scan's tolerances, stopped as soon as the outcome is known. All
 the pairs go through the batched engine at once (:meth:`~ffsr_pin.follow.engine.BatchFollower.follow` with one
-:class:`~ffsr_pin.paths.moving.BatchedMovingPaths` motion per sample); the per-sample follower is the reference
+:class:`~ffsr_pin.paths.moving.BatchedMovingPaths` motion per sample, each to its own duration when h_CM ≠ 0 and
+the followers integrate in time), which samples the measure as a scan's engine does (its ``substeps``, a parabola's
+vertex between the samples); the per-sample follower is the reference
 (``engine=False``), and the only way for a pose task, whose orientation turns at a varying rate.
 
 A pair is admissible when its approach is (DS margin, joint limits, pointing cones: the follower's verdict) and its
@@ -189,22 +191,23 @@ class PeakRates(BatchFollower):
         from ffsr_pin.follow.engine.tableau import P as DENSE
 
         rows, y, hk, stages = step.rows, step.y, step.h, step.stages
-
         n = self.n
         coefficients = np.einsum("msd,sj->mdj", stages, DENSE)  # y(θ) = y + h Σ_j c_j θ^(j+1)
         orders = np.arange(1, DENSE.shape[1] + 1)
-        for theta in np.linspace(0.0, 1.0, PEAK_SAMPLES + 1):
-            F = coefficients @ (orders * theta ** (orders - 1))  # dy/dλ at θ
-            p = y[:, 0] + hk * (coefficients[:, 0] @ theta**orders)
-            with np.errstate(divide="ignore", invalid="ignore"):
-                per_p = 1.0 / np.abs(F[:, 0])
-                if not self.timed:  # p is σ: times σ̇ at the time of σ
-                    per_p = per_p * self.track.rate_at_fraction(p, rows)
-                joint = np.max(np.abs(F[:, 1 : 1 + n]), axis=1) * per_p
-                base = 2.0 * np.linalg.norm(F[:, 1 + n :], axis=1) * per_p
-            peaks = np.column_stack([joint, base])
-            peaks[(p < 0.0) | (p > self.p_end)] = 0.0  # the step's part past the path's end (where the event stops it)
-            np.maximum.at(self.peaks, rows, np.where(np.isfinite(peaks), peaks, np.inf))
+        theta = np.linspace(0.0, 1.0, PEAK_SAMPLES + 1)[:, None]
+        F = np.einsum("mdj,tj->mtd", coefficients, orders * theta ** (orders - 1))  # dy/dλ at each θ
+        p = y[:, :1] + hk[:, None] * (coefficients[:, 0] @ (theta**orders).T)  # (M, θ)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            per_p = 1.0 / np.abs(F[:, :, 0])
+            if not self.timed:  # p is σ: times σ̇ at the time of σ
+                per_p = per_p * self.track.rate_at_fraction(p.ravel(), np.repeat(rows, theta.size)).reshape(p.shape)
+            joint = np.max(np.abs(F[:, :, 1 : 1 + n]), axis=2) * per_p
+            base = 2.0 * np.linalg.norm(F[:, :, 1 + n :], axis=2) * per_p
+        peaks = np.stack([joint, base], axis=2)  # (M, θ, 2)
+        end = self.p_end if np.ndim(self.p_end) == 0 else self.p_end[rows][:, None]
+        peaks[(p < 0.0) | (p > end)] = 0.0  # the step's part past the path's end (where the event stops it)
+        peaks = np.where(np.isfinite(peaks), peaks, np.inf).max(axis=1)
+        self.peaks[rows] = np.maximum(self.peaks[rows], peaks)  # a step's rows are distinct samples
         super()._accept(st, step)
 
 
@@ -267,17 +270,12 @@ def classify_window(
 
 
 def _engine_pass(first, approach, times, points, joints, pairs, samples, K, progress) -> None:
-    """All pairs through the batched engine, :data:`ENGINE_CHUNK` at a time (grouped by T when the follower runs in
-    time, h_CM ≠ 0: a batch then shares one duration)."""
-    from ffsr_pin.analysis.classify import SCAN_SUBSTEPS
-
-    peaks = PeakRates(first.follower, substeps=SCAN_SUBSTEPS)
-    if peaks.timed:
-        groups = [[p for p in pairs if p[0] == i] for i in range(len(times))]
-    else:
-        groups = [pairs[k : k + ENGINE_CHUNK] for k in range(0, len(pairs), ENGINE_CHUNK)]
+    """All pairs through the batched engine, :data:`ENGINE_CHUNK` at a time, with the engine's own tolerances and
+    measure sampling, as a scan's (h_CM ≠ 0 too: in time, each sample ends at its own approach's duration)."""
+    peaks = PeakRates(first.follower)
+    groups = [pairs[k : k + ENGINE_CHUNK] for k in range(0, len(pairs), ENGINE_CHUNK)]
     done = 0
-    for group in (g for g in groups if g):
+    for group in groups:
         rows_t, rows_a = np.array([p[0] for p in group]), np.array([p[1] for p in group])
         paths = approach.paths(points[rows_a], times[rows_t])
         Q = np.array([joints[j] for j in rows_a])

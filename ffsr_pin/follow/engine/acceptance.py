@@ -158,7 +158,7 @@ class StepAcceptance:
         if np.any(at_knot):
             k = np.flatnonzero(at_knot)
             st.Y[rows[k], 0] = st.target[rows[k]]  # exactly on the rest point
-            final = st.target[rows[k]] == st.p_final
+            final = st.target[rows[k]] == st.p_final[rows[k]]
             done_reason[k[final]] = code(StopReason.REACHED)
             restart = k[~final]
             if restart.size:

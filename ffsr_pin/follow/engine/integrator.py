@@ -114,7 +114,12 @@ class BatchFollower(StepAcceptance):
         """Follow ``track``: the follower's path for every sample, or one path per sample (each call of
         :meth:`follow` sets it)."""
         self.track = track
-        self.p_end = float(track.time(np.ones(1), np.zeros(1, dtype=int))[0]) if self.timed else 1.0
+        self.p_end: float | np.ndarray = 1.0
+        """p at the path's end: 1 in σ; in time each sample's duration [s] (a scalar for one shared path)."""
+        if self.timed and isinstance(track, SharedPath):
+            self.p_end = float(track.time(np.ones(1), np.zeros(1, dtype=int))[0])
+        elif self.timed:
+            self.p_end = np.asarray(track.time(np.ones(track.count), np.arange(track.count)), dtype=float)
         single = track.single if isinstance(track, SharedPath) else track.path(0)  # a batch's paths have equal spans
         self.max_steps = evaluation_budget(single) // EVALUATIONS_PER_STEP
         """Steps (accepted or rejected) per sample after which it is abandoned as stalled (the follower's guard)."""
@@ -124,10 +129,14 @@ class BatchFollower(StepAcceptance):
         return self.track.fraction(p, rows) if self.timed else p
 
     def ee_velocity(self, p: np.ndarray, lo: np.ndarray, hi: np.ndarray, rows: np.ndarray) -> np.ndarray:
-        """ṙ_E (K, 3) per unit of p, inside the current span [lo, hi] of p (its one-sided tangent at a knot);
-        ``rows``: the sample of each (its path)."""
+        """ṙ_E (K, 3) per unit of p, inside the current span [lo, hi] of p (its one-sided tangent at a knot; past the
+        path's end, where the last step overshoots, the path's own continuation if it ``extends_past_end``, else the
+        tangent at the end); ``rows``: the sample of each (its path)."""
         width = hi - lo
-        p = lo + width * np.clip((p - lo) / width, 1e-9, 1.0 - 1e-9)
+        upper = 1.0 - 1e-9
+        if getattr(self.track, "extends_past_end", False):  # past the path's end: its smooth continuation
+            upper = np.where(hi >= self._end(rows), np.inf, upper)
+        p = lo + width * np.clip((p - lo) / width, 1e-9, upper)
         sigma = self._fraction(p, rows)
         tangent = self.track.tangent(sigma, rows)
         out = np.zeros((p.size, 3))
@@ -239,7 +248,7 @@ class BatchFollower(StepAcceptance):
         direction = 1.0 if to == "end" else -1.0
         sigma0 = np.broadcast_to(np.asarray(start_fraction, dtype=float), (K,)).copy()
         p0 = self.track.time(sigma0, everyone) if self.timed else sigma0
-        p_final = self.p_end if direction > 0 else 0.0
+        p_final = self._end(everyone) if direction > 0 else np.zeros(K)
         use_margin = stop_at_margin and self.margin != 0.0
 
         Y = np.concatenate([p0[:, None], Q0, E0], axis=1)
@@ -343,13 +352,17 @@ class BatchFollower(StepAcceptance):
             )
         if self.timed:  # in t: the ends exactly 0 and p_end
             knots = self.track.time(knots.ravel(), np.repeat(rows, knots.shape[1])).reshape(knots.shape)
-            knots[:, 0], knots[:, -1] = 0.0, self.p_end
+            knots[:, 0], knots[:, -1] = 0.0, self._end(rows)
         m = np.arange(p.size)
         if direction > 0:
             k = np.clip(np.sum(knots <= p[:, None], axis=1) - 1, 0, knots.shape[1] - 2)
             return knots[m, k], knots[m, k + 1], knots[m, k + 1]
         k = np.clip(np.sum(knots < p[:, None], axis=1), 1, knots.shape[1] - 1)
         return knots[m, k - 1], knots[m, k], knots[m, k - 1]
+
+    def _end(self, rows: np.ndarray) -> np.ndarray:
+        """p at the path's end for the samples ``rows``."""
+        return self.p_end[rows] if isinstance(self.p_end, np.ndarray) else np.full(rows.size, self.p_end)
 
     def _start(self, st: FollowState, rows: np.ndarray):
         """First stage, event values and initial step (scipy's ``select_initial_step``) at the states of the

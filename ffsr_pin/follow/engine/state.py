@@ -52,8 +52,8 @@ class FollowState:
     stopped_by: np.ndarray
     direction: float
     """+1 towards the path's end, −1 back to its start."""
-    p_final: float
-    """p at the target end."""
+    p_final: np.ndarray
+    """p at the target end, per sample."""
     use_margin: bool
     """The margin (and a joint limit) stops a sample."""
     stop_at_pointing: bool
