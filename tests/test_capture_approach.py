@@ -60,6 +60,24 @@ def test_batched_moving_paths_are_their_single_paths():
     np.testing.assert_allclose(batch.time(np.ones(3), np.arange(3)), [k[0][-1] for k in knots])
 
 
+def test_batched_moving_paths_go_on_smoothly_past_their_end_and_the_single_path_stops():
+    """Past σ = 1 (t = duration) the batched motion is its last span's polynomials (the engine's overshooting last
+    step sees no kink): p′ goes on with the slope p″ it has at the end; the single path is held at its end."""
+    rng = np.random.default_rng(13)
+    for count in (1, 3):  # the approach alone, and with tracking spans
+        knots = random_knots(rng, count=count)
+        batch = BatchedMovingPaths(*(k[None] for k in knots))
+        path, row, e = batch.path(0), np.zeros(1, dtype=int), 1e-6
+        end, curve = batch.tangent(np.ones(1), row)[0], batch.second_derivative(np.ones(1), row)[0]
+        beyond = batch.tangent(np.array([1.0 + e]), row)[0]
+        assert np.linalg.norm(curve) > 1.0  # a kink would show: the slope past the end would be 0, not p″
+        np.testing.assert_allclose((beyond - end) / e, curve, atol=1e-3 * np.linalg.norm(curve))
+        np.testing.assert_allclose(path.tangent(np.array([1.0 + e]))[0], end, atol=1e-12)
+        T = batch.durations[0]
+        assert batch.fraction(np.array([T * 1.01]), row)[0] > 1.0 == path.time_law.fraction(np.array([T * 1.01]))[0]
+        np.testing.assert_allclose(path.motion(np.array([T * 1.01]))[0], knots[1][-1], atol=1e-12)
+
+
 def test_the_first_span_is_the_minimum_jerk_curve_through_its_end_data():
     """The free start data (P′(0), P″(0)) of the approach's first span minimise ∫₀¹ |P‴(u)|² du (Flash & Hogan's
     criterion): checked against scipy's minimiser of that integral, computed by numpy's polynomial calculus on a

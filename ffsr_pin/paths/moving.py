@@ -148,6 +148,11 @@ class BatchedMovingPaths(BatchedPaths):
     accelerations [m/s²] (B, m + 1, d), the first at rest. Sample b lasts ``durations[b]``, its last knot."""
 
     kind = "moving"
+    extends_past_end = True
+    """Past its end (σ > 1, t > duration) each motion goes on along its last span's polynomials (geometry and time
+    law), smooth: the batched engine's last step, which overshoots the end before its event locates it, then sees
+    no kink in the right-hand side, as it would with the tangent held at σ = 1 (its error estimate would reject the
+    step on a curved path). Before the start it is held at t = 0. The one path (:meth:`path`) stops at its end."""
 
     def __init__(self, times, positions, velocities, accelerations) -> None:  # no waypoints: not super().__init__
         self.times, self.points, self.velocities, self.accelerations = check_knots(
@@ -198,7 +203,7 @@ class BatchedMovingPaths(BatchedPaths):
 
     # -- the time law ----------------------------------------------------------------------------------------
     def _time_span(self, t: np.ndarray, rows: np.ndarray):
-        t = np.clip(np.asarray(t, dtype=float).reshape(-1), 0.0, self.durations[rows])
+        t = np.maximum(np.asarray(t, dtype=float).reshape(-1), 0.0)  # past the end: the last span goes on
         times = self.times[rows]
         k = np.clip(np.sum(times <= t[:, None], axis=1) - 1, 0, times.shape[1] - 2)
         m = np.arange(t.size)
@@ -248,8 +253,8 @@ class BatchedMovingPaths(BatchedPaths):
 
     # -- the geometry ------------------------------------------------------------------------------------------
     def _span(self, sigma, rows) -> tuple[np.ndarray, np.ndarray]:
-        """(span k, u) of each σ."""
-        sigma = np.clip(np.asarray(sigma, dtype=float).reshape(-1), 0.0, 1.0)
+        """(span k, u) of each σ (u > 1 on the last span past the end)."""
+        sigma = np.maximum(np.asarray(sigma, dtype=float).reshape(-1), 0.0)
         fractions = self.fractions[rows]
         k = np.clip(np.sum(fractions <= sigma[:, None], axis=1) - 1, 0, fractions.shape[1] - 2)
         m = np.arange(sigma.size)
@@ -335,7 +340,7 @@ class MovingTimeLaw:
         if np.ndim(t) == 0:
             s0, ds, h, w = self._scalar(t)
             return np.float64(s0 + ds * w[0] if which == 0 else ds * w[which] / h**which)
-        flat = np.asarray(t, dtype=float).reshape(-1)
+        flat = np.clip(np.asarray(t, dtype=float).reshape(-1), 0.0, self.duration)  # held at the end, as any law
         rows = np.zeros(flat.size, dtype=int)
         method = (self._batch.fraction, self._batch.rate, self._batch.acceleration)[which]
         return method(flat, rows).reshape(np.shape(t))
@@ -350,7 +355,7 @@ class MovingTimeLaw:
         return self._call(t, 2)
 
     def time(self, sigma):
-        flat = np.asarray(sigma, dtype=float).reshape(-1)
+        flat = np.clip(np.asarray(sigma, dtype=float).reshape(-1), 0.0, 1.0)
         out = self._batch.time(flat, np.zeros(flat.size, dtype=int))
         return out.reshape(np.shape(sigma)) if np.ndim(sigma) else np.float64(out[0])
 
@@ -394,7 +399,7 @@ class MovingPath(Path):
             powers = np.array([1.0, u, u * u, u**3, u**4, u**5])
             return (powers @ self._batch.polynomials[order, 0, k]) / ds**order
         sigma = np.asarray(sigma, dtype=float)
-        flat = sigma.reshape(-1)
+        flat = np.clip(sigma.reshape(-1), 0.0, 1.0)
         out = self._batch._geometry(flat, np.zeros(flat.size, dtype=int), order)
         return out.reshape(sigma.shape + (self.dimension,))
 
@@ -408,8 +413,8 @@ class MovingPath(Path):
         return self._at(sigma, 2)
 
     def motion(self, t, order: int = 0) -> np.ndarray:
-        """r_E(t), ṙ_E(t) or r̈_E(t) [m, m/s, m/s²] at times t [s]."""
-        flat = np.asarray(t, dtype=float).reshape(-1)
+        """r_E(t), ṙ_E(t) or r̈_E(t) [m, m/s, m/s²] at times t [s] (held at the end after it)."""
+        flat = np.clip(np.asarray(t, dtype=float).reshape(-1), 0.0, self.duration)
         out = self._batch.motion(flat, np.zeros(flat.size, dtype=int), order)
         return out.reshape(np.shape(t) + (self.dimension,))
 
