@@ -60,6 +60,21 @@ def test_batched_moving_paths_are_their_single_paths():
     np.testing.assert_allclose(batch.time(np.ones(3), np.arange(3)), [k[0][-1] for k in knots])
 
 
+def test_the_time_law_inverts_for_every_sample_of_a_batch():
+    """t(σ) inverts σ(t) in a batch whose rows converge at different Newton steps (a converged row once moved on to
+    a bisection midpoint when another row was still iterating), and σ̇ at σ (peak rates) is σ̇ at t(σ)."""
+    rng = np.random.default_rng(0)
+    times, positions = np.tile([0.0, 3.0], (4, 1)), rng.normal(size=(4, 2, 3))
+    velocities, accelerations = rng.normal(size=(4, 2, 3)), np.zeros((4, 2, 3))
+    velocities[:, 0] = 0.0
+    batch = BatchedMovingPaths(times, positions, velocities, accelerations)
+    assert np.ptp(batch.beta) > 0.5  # rows with different time laws
+    sigma, rows = rng.uniform(0.0, 1.0, 10), rng.integers(0, 4, 10)  # two rows met the glitch here
+    t = batch.time(sigma, rows)
+    np.testing.assert_allclose(batch.fraction(t, rows), sigma, atol=1e-13)
+    np.testing.assert_allclose(batch.rate_at_fraction(sigma, rows), batch.rate(t, rows), rtol=1e-8)
+
+
 def test_batched_moving_paths_go_on_smoothly_past_their_end_and_the_single_path_stops():
     """Past σ = 1 (t = duration) the batched motion is its last span's polynomials (the engine's overshooting last
     step sees no kink): p′ goes on with the slope p″ it has at the end; the single path is held at its end."""

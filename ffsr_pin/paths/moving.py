@@ -241,20 +241,23 @@ class BatchedMovingPaths(BatchedPaths):
         from the cubic start τ ≈ (u / c₃)^(1/3) (relative error ~1e-10 after 6; :meth:`time` is the bracketed inverse),
         the constant c on the tracking spans. For peak rates along a motion, where σ is what the integration carries."""
         k, u = self._span(sigma, rows)
-        laws = self.start_laws[rows]  # (M, 3, 6)
-        tau = np.clip(np.cbrt(u / laws[:, 0, 3]), 0.0, 1.0)
+        c3, c4, c5 = self.start_laws[rows, 0, 3:].T  # w_0 = c₃τ³ + c₄τ⁴ + c₅τ⁵ (its other coefficients are 0)
+        tau = np.clip(np.cbrt(u / c3), 0.0, 1.0)
         for _ in range(iterations):
-            powers = _powers(tau)
-            slope = np.einsum("mj,mj->m", powers, laws[:, 1])
-            tau = np.clip(tau - (np.einsum("mj,mj->m", powers, laws[:, 0]) - u) / np.maximum(slope, 1e-12), 0.0, 1.0)
+            square = tau * tau
+            slope = square * (3.0 * c3 + tau * (4.0 * c4 + 5.0 * c5 * tau))
+            w = square * tau * (c3 + tau * (c4 + c5 * tau))
+            tau = np.clip(tau - (w - u) / np.maximum(slope, 1e-12), 0.0, 1.0)
+        slope = tau * tau * (3.0 * c3 + tau * (4.0 * c4 + 5.0 * c5 * tau))
         h = self.times[rows, 1] - self.times[rows, 0]
-        first = self.fractions[rows, 1] * np.einsum("mj,mj->m", _powers(tau), laws[:, 1]) / h
-        return np.where(k == 0, first, self.fractions[rows, 1] * self.beta[rows] / h)
+        return self.fractions[rows, 1] * np.where(k == 0, slope, self.beta[rows]) / h
 
     # -- the geometry ------------------------------------------------------------------------------------------
     def _span(self, sigma, rows) -> tuple[np.ndarray, np.ndarray]:
         """(span k, u) of each σ (u > 1 on the last span past the end)."""
         sigma = np.maximum(np.asarray(sigma, dtype=float).reshape(-1), 0.0)
+        if self.fractions.shape[1] == 2:  # one span (no tracking): σ = u
+            return np.zeros(sigma.size, dtype=int), sigma
         fractions = self.fractions[rows]
         k = np.clip(np.sum(fractions <= sigma[:, None], axis=1) - 1, 0, fractions.shape[1] - 2)
         m = np.arange(sigma.size)
@@ -298,15 +301,17 @@ def from_rest_inverse(u: np.ndarray, laws: np.ndarray) -> np.ndarray:
     lo, hi = np.zeros_like(u), np.ones_like(u)
     tau = np.clip(np.cbrt(u / laws[:, 3]), 0.0, 1.0)
     slope = laws[:, 1:] * np.arange(1, 6)
-    for _ in range(40):
+    for _ in range(60):
         powers = _powers(tau)
         g = np.einsum("mj,mj->m", powers, laws) - u
+        done = np.abs(g) <= 1e-14
+        if np.all(done):
+            break
         lo, hi = np.where(g < 0.0, tau, lo), np.where(g > 0.0, tau, hi)
         step = g / np.maximum(np.einsum("mj,mj->m", powers[:, :5], slope), 1e-300)
         new = tau - step
-        tau = np.where((new <= lo) | (new >= hi), 0.5 * (lo + hi), new)  # outside the bracket: bisect
-        if np.all(np.abs(g) <= 1e-14):
-            break
+        bisect = (new <= lo) | (new >= hi)  # outside the bracket: bisect
+        tau = np.where(done, tau, np.where(bisect, 0.5 * (lo + hi), new))  # a converged row stays
     return np.where(u >= 1.0, 1.0, np.where(u <= 0.0, 0.0, tau))
 
 
