@@ -7,8 +7,7 @@ kinematics once per attitude, then every (T, attitude) approach in the batched e
 many attitudes (ffsr_pin.analysis.scan, the engine on the configuration's path), both on one process, timed in
 this process's CPU time (the machine is shared). It prints the time per (T, attitude) over the time per scanned
 attitude; issue 29 asks for at most 1.5 (exit status 1 above it). The scan's count includes its inverse kinematics
-per attitude, which the window does once per attitude for every T; the window runs first, so it also pays the
-process's one-off set-up (the IK seed table).
+per attitude, which the window does once per attitude for every T.
 """
 
 from __future__ import annotations
