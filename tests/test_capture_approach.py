@@ -13,7 +13,7 @@ from scipy.spatial.transform import Rotation
 
 from ffsr_pin.model import attitude as att
 from ffsr_pin.paths.moving import BatchedMovingPaths, MovingPath
-from ffsr_pin.paths.orientation.moving import MovingOrientationTask
+from ffsr_pin.paths.orientation.moving import MovingOrientationTask, left_jacobians
 
 
 def random_knots(rng, count=4, d=3):
@@ -156,6 +156,15 @@ def test_orientation_meets_the_grasp_frame_and_its_angular_velocity():
     for s in (0.1, 0.45, 0.7, 0.95):
         finite = pin.log3(profile.rotation(s + e) @ profile.rotation(s - e).T) / (2 * e)
         np.testing.assert_allclose(profile.angular_rate(s), finite, atol=1e-6 * max(1.0, np.linalg.norm(finite)))
+    # the engine's batched form: the same ω_E per unit σ, each sample its own start, J_l in closed form
+    starts = Rotation.random(2, random_state=10).as_matrix()
+    batched = task.batched_rates(np.array([start, starts[1]]))
+    sigma, rows = np.array([0.0, 0.1, 0.45, 0.7, 0.95, 1.0, 0.3]), np.array([0, 0, 0, 0, 0, 0, 1])
+    expected = [profile.angular_rate(x) for x in sigma[:-1]] + [task.profile(starts[1]).angular_rate(0.3)]
+    np.testing.assert_allclose(batched.at(sigma, rows), expected, atol=1e-12)
+    phi = np.concatenate([rng.normal(size=(4, 3)), 1e-7 * rng.normal(size=(1, 3)), np.zeros((1, 3))])
+    for row, jacobian in zip(phi, left_jacobians(phi)):
+        np.testing.assert_allclose(jacobian, pin.exp3(row) @ pin.Jexp3(row), atol=1e-14)
 
 
 def independent_grasp(target, t: float) -> tuple[np.ndarray, np.ndarray]:
@@ -270,7 +279,7 @@ def test_the_whole_timeline_replays_through_aba_within_a_millimetre(tmp_path):
 
 def test_a_pose_task_meets_the_grasp_frame_and_its_angular_velocity(tmp_path, root):
     """xArm7 (configs/xarm7_capture.yaml, path.orientation hold: a pose task): at the grasp the end-effector frame
-    is the grasp frame, turning with it (per-sample follower: the orientation's rate is not piecewise constant)."""
+    is the grasp frame, turning with it (the window in the engine, the plan's approach by the accurate follower)."""
     import yaml
 
     from ffsr_pin.analysis.dynamics import space_model
@@ -295,6 +304,42 @@ def test_a_pose_task_meets_the_grasp_frame_and_its_angular_velocity(tmp_path, ro
     assert np.linalg.norm(velocity.angular - grasp.angular_velocity) < 1e-6
     assert np.linalg.norm(velocity.linear - grasp.velocity) < 1e-6
     assert np.linalg.norm(grasp.angular_velocity) > 1e-2  # the grasp frame turns: the test could fail
+
+
+def test_a_pose_task_window_in_the_engine_agrees_with_the_accurate_follower(root):
+    """xArm7 (a pose task, a 7-joint arm with the null-space climb): the engine follows each pair's moving
+    orientation in its batched form; verdicts, stop reasons, min |measure|, end states and peak rates agree with
+    the per-sample follower at 4 capture times."""
+    import yaml
+
+    from ffsr_pin.config import parse_config
+    from ffsr_pin.follow.engine import supports
+    from ffsr_pin.intercept.plan import capture_setup
+    from ffsr_pin.intercept.window import classify_window
+    from ffsr_pin.problem import Problem
+
+    data = yaml.safe_load((root / "configs" / "xarm7_capture.yaml").read_text())
+    data["capture"].update(samples=4)
+    problem = Problem.from_config(parse_config(data, "xarm7_capture.yaml", root / "configs"))
+    setup = capture_setup(problem)
+    assert setup.settings.task == "pose"
+    quaternion = problem.attitude()[None]
+    engine = classify_window(problem, setup.approach, setup.times, quaternion)
+    follower = classify_window(problem, setup.approach, setup.times, quaternion, engine=False)
+    assert all(s.admissible for s in follower.samples)  # a window that reaches the grasp at each T
+    for a, b in zip(engine.samples, follower.samples):
+        assert (a.admissible, a.stop_reason) == (b.admissible, b.stop_reason)
+        assert a.min_abs_measure == pytest.approx(b.min_abs_measure, rel=1e-3)
+        np.testing.assert_allclose(a.end_joint_angles, b.end_joint_angles, atol=1e-4)
+        assert att.same_attitude_distance(a.end_quaternion, b.end_quaternion) < 1e-5
+        for engine_peak, sampled_peak in ((a.base_rate_deg_s, b.base_rate_deg_s), (a.max_joint_rate, b.max_joint_rate)):
+            assert sampled_peak * 0.97 <= engine_peak <= sampled_peak * 1.03
+    from ffsr_pin.intercept.approach import approach_problem
+
+    first = approach_problem(
+        problem, setup.approach, setup.approach.path(np.asarray(problem.config.path.start), 30.0), 30.0
+    )
+    assert first.follower.orientation == "moving" and supports(first.follower)
 
 
 def test_with_angular_momentum_the_engine_follows_in_time_and_agrees(tmp_path):

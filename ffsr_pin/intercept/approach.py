@@ -83,17 +83,30 @@ class Approach:
     def orientation_task(self, path: MovingPath, capture_time: float) -> MovingOrientationTask:
         """The grasp frame's orientation, angular velocity and acceleration at the knots of the approach ``path``
         after the start (without tracking, the angular acceleration at T is left zero, as the position's)."""
-        times = path.knot_times
-        states = [self.motion.grasp(self.offset + float(t)) for t in times[1:]]
-        alphas = np.array([s.angular_acceleration for s in states])
-        if times.size == 2:
-            alphas[:] = 0.0
+        return self._orientation_task(path.knot_times, path.waypoint_fractions, float(path._batch.beta[0]))
+
+    def orientation_tasks(self, paths: BatchedMovingPaths) -> list[MovingOrientationTask]:
+        """:meth:`orientation_task` of each approach of ``paths`` (the grasp frame's states once per T)."""
+        return [
+            self._orientation_task(paths.times[b], paths.fractions[b], float(paths.beta[b])) for b in range(paths.count)
+        ]
+
+    def _orientation_task(self, times: np.ndarray, fractions: np.ndarray, beta: float) -> MovingOrientationTask:
+        key = ("frames", self.offset, tuple(times))
+        if key not in self._knots:
+            states = [self.motion.grasp(self.offset + float(t)) for t in times[1:]]
+            alphas = np.array([s.angular_acceleration for s in states])
+            if times.size == 2:
+                alphas[:] = 0.0
+            rotations = np.array([s.rotation for s in states])
+            self._knots[key] = (rotations, np.array([s.angular_velocity for s in states]), alphas)
+        rotations, omegas, alphas = self._knots[key]
         return MovingOrientationTask(
-            times=times,
-            fractions=path.waypoint_fractions,
-            beta=float(path._batch.beta[0]),
-            rotations=np.array([s.rotation for s in states]),
-            angular_velocities=np.array([s.angular_velocity for s in states]),
+            times=np.array(times, dtype=float),
+            fractions=np.array(fractions, dtype=float),
+            beta=beta,
+            rotations=rotations,
+            angular_velocities=omegas,
             angular_accelerations=alphas,
         )
 
@@ -114,7 +127,7 @@ def approach_problem(
 ):
     """The configuration's problem on the approach ``path`` (met at ``capture_time``): its follower built with the
     configuration's settings and these ``tolerances`` / follower ``options``; a pose task follows the grasp frame's
-    orientation (then the batched engine does not apply: :func:`~ffsr_pin.follow.engine.supports` is false)."""
+    orientation (which the batched engine follows in its batched form, each sample its own)."""
     from ffsr_pin.problem import build_follower
 
     config = problem.config

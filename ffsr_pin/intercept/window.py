@@ -6,8 +6,9 @@ attitude, for every T), then eqs (8)–(9) with the scan's tolerances, stopped a
 the pairs go through the batched engine at once (:meth:`~ffsr_pin.follow.engine.BatchFollower.follow` with one
 :class:`~ffsr_pin.paths.moving.BatchedMovingPaths` motion per sample, each to its own duration when h_CM ≠ 0 and
 the followers integrate in time), which samples the measure as a scan's engine does (its ``substeps``, a parabola's
-vertex between the samples); the per-sample follower is the reference
-(``engine=False``), and the only way for a pose task, whose orientation turns at a varying rate.
+vertex between the samples); a pose task's orientation, each pair its own, in its batched form
+(:class:`~ffsr_pin.paths.orientation.moving.BatchedMovingOrientation`). The per-sample follower is the reference
+(``engine=False``).
 
 A pair is admissible when its approach is (DS margin, joint limits, pointing cones: the follower's verdict) and its
 joint rates stay within ``max_rate`` [rad/s]. The engine records the peak |q̇| and |ω0| over its right-hand-side
@@ -183,9 +184,20 @@ class PeakRates(BatchFollower):
     far off.) Between the points a peak can only be under-estimated.
     """
 
+    tasks: list | None = None
+    """A pose task's orientation for each sample of the next follow (its own approach's), or None."""
+
     def follow(self, joint_angles, quaternions, *args, **kwargs):
         self.peaks = np.zeros((np.asarray(joint_angles).reshape(-1, self.n).shape[0], 2))
         return super().follow(joint_angles, quaternions, *args, **kwargs)
+
+    def _orientation_rates(self, joint_angles, quaternions, start_fraction, to):
+        if self.tasks is None:
+            return super()._orientation_rates(joint_angles, quaternions, start_fraction, to)
+        from ffsr_pin.paths.orientation.moving import BatchedMovingOrientation
+
+        rotations = [self.follower.ee_rotation_inertial(q, e) for q, e in zip(joint_angles, quaternions)]
+        return BatchedMovingOrientation([task.profile(R) for task, R in zip(self.tasks, rotations)])
 
     def _accept(self, st, step) -> None:
         from ffsr_pin.follow.engine.tableau import P as DENSE
@@ -278,6 +290,8 @@ def _engine_pass(first, approach, times, points, joints, pairs, samples, K, prog
     for group in groups:
         rows_t, rows_a = np.array([p[0] for p in group]), np.array([p[1] for p in group])
         paths = approach.paths(points[rows_a], times[rows_t])
+        if peaks.follower.orientation == "moving":  # a pose task: each pair its grasp frame's orientation
+            peaks.tasks = approach.orientation_tasks(paths)
         Q = np.array([joints[j] for j in rows_a])
         attitudes = np.array([samples[j].quaternion for j in rows_a])
         result = peaks.follow(Q, attitudes, stop_at_margin=True, paths=paths)

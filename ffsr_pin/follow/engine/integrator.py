@@ -39,7 +39,7 @@ stages are the only per-configuration Python (the Pinocchio loop of :class:`~.ra
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -91,7 +91,7 @@ class BatchFollower(StepAcceptance):
         self.follower = follower
         self.bm = BatchModel(follower.mm, follower.damping)
         self.task_knots = task_knots(follower)[1:-1]  # σ inside the path where a pose task's ω_E may jump
-        self.turn: OrientationRates | None = None  # each sample's ω_E of a pose task (set by each follow)
+        self.turn: OrientationRates | Any | None = None  # each sample's ω_E of a pose task (set by each follow)
         self.n = follower.robot.dof
         tolerances = dict(ENGINE_TOLERANCES if tolerances is None else tolerances)
         self.rtol, self.atol = float(tolerances["rtol"]), float(tolerances["atol"])
@@ -149,7 +149,8 @@ class BatchFollower(StepAcceptance):
         """ω_E (K, 3) per unit of p of a pose task in the current span [lo, hi] of p (None for a position task)."""
         if self.turn is None:
             return None
-        out = self.turn.at(self._fraction(0.5 * (lo + hi), rows), rows)
+        where = p if getattr(self.turn, "varying", False) else 0.5 * (lo + hi)  # tabulated: one value per span
+        out = self.turn.at(self._fraction(where, rows), rows)
         return out * self.track.rate(p, rows)[:, None] if self.timed else out
 
     def rhs(
@@ -252,7 +253,7 @@ class BatchFollower(StepAcceptance):
         use_margin = stop_at_margin and self.margin != 0.0
 
         Y = np.concatenate([p0[:, None], Q0, E0], axis=1)
-        self.turn = orientation_rates(self.follower, Q0, E0, sigma0, to)
+        self.turn = self._orientation_rates(Q0, E0, sigma0, to)
         reason = np.zeros(K, dtype=int)
         terms0 = self.bm.terms(Q0)
         r0 = self._regulariser(terms0)
@@ -308,6 +309,11 @@ class BatchFollower(StepAcceptance):
             self._step(st, idx)
             idx = np.flatnonzero(st.reason == 0)
         return self._result(st)
+
+    def _orientation_rates(self, joint_angles: np.ndarray, quaternions: np.ndarray, start_fraction, to: str):
+        """Each sample's ω_E of a pose task for one follow (None for a position task): the follower's profiles,
+        anchored at each start state (:func:`.orientation.orientation_rates`)."""
+        return orientation_rates(self.follower, joint_angles, quaternions, start_fraction, to)
 
     def _step(self, st: FollowState, idx: np.ndarray) -> None:
         """One Dormand–Prince step (:mod:`.tableau`) of each running sample ``idx``, with its error control; the

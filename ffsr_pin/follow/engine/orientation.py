@@ -6,21 +6,25 @@ constant rate between its breakpoints (``piecewise_constant`` in the registry of
 ``hold`` (ω_E = 0), ``slerp`` (ω_E = log(R_b R_sᵀ) / (1 − σ_s), eq of :mod:`~ffsr_pin.paths.orientation.slerp`)
 and ``waypoints`` (one slerp per segment between the path's waypoints). So each sample's ω_E is tabulated once per follow, one value per segment between the task's knots; the
 engine's spans break at those knots (as the per-sample follower's do), so a span lies in one segment and its
-midpoint names it.
+midpoint names it. A task whose ω_E varies along a span may give the engine its batched form itself
+(``batched_rates(start_rotations)``, an object with ``at(σ, rows)`` and ``varying = True``: a capture's moving
+orientation, :mod:`ffsr_pin.paths.orientation.moving`); the engine then evaluates it at each stage's σ.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
 
 def followed_by_engine(follower) -> bool:
-    """Whether the engine can tabulate the follower's ω_E: a position task, or a registered profile that is
-    :attr:`~ffsr_pin.paths.orientation.base.OrientationProfile.piecewise_constant`."""
+    """Whether the engine can follow the follower's ω_E: a position task, a registered profile that is
+    :attr:`~ffsr_pin.paths.orientation.base.OrientationProfile.piecewise_constant` (tabulated), or a task that gives
+    its batched form (``batched_rates``)."""
     task = follower.orientation_task
-    return task is None or task.kind.piecewise_constant
+    return task is None or task.kind.piecewise_constant or hasattr(task, "batched_rates")
 
 
 def task_knots(follower) -> np.ndarray:
@@ -44,11 +48,16 @@ class OrientationRates:
 
 def orientation_rates(
     follower, joint_angles: np.ndarray, quaternions: np.ndarray, start_fraction: np.ndarray, to: str
-) -> OrientationRates | None:
+) -> OrientationRates | Any | None:
     """Each sample's ω_E, from its start state (joint angles (K, N), attitudes (K, 4), σ (K,)); None for a
     position task. ``follower``: the :class:`~ffsr_pin.follow.accurate.PathFollower` whose profiles these are."""
-    if follower.orientation_task is None:
+    task = follower.orientation_task
+    if task is None:
         return None
+    if hasattr(task, "batched_rates"):  # its own batched form, anchored at each sample's start orientation
+        return task.batched_rates(
+            np.array([follower.ee_rotation_inertial(*state) for state in zip(joint_angles, quaternions)])
+        )
     knots = task_knots(follower)
     rates = np.zeros((quaternions.shape[0], knots.size - 1, 3))
     ahead = to == "end"

@@ -17,6 +17,11 @@ on the first, whose time law starts at rest, along its chord: φ′ = φ_1, φ�
 so R_E and ω_E take the grasp frame's values exactly at every knot; the angular acceleration does too up to the
 term J̇_l φ̇, which is left out (zero at a span's start, where φ = 0). The follower asks for ω_E per unit σ:
 J_l(φ) φ′(u) / Δσ_k, since σ = σ_k + Δσ_k u.
+
+The batched engine follows K such tasks at once, each sample its own (its T's grasp frame, its start orientation):
+:class:`BatchedMovingOrientation` evaluates their ω_E per unit σ at each stage's σ, with the closed form
+J_l(φ) = I + (1 − cos θ)/θ² [φ]× + (θ − sin θ)/θ³ [φ]×² (θ = |φ|; the left Jacobian of SO(3), checked against
+Pinocchio's ``exp3 · Jexp3`` in the tests). Past σ = 1 it goes on along the last span, as the moving path does.
 """
 
 from __future__ import annotations
@@ -35,6 +40,21 @@ from ffsr_pin.paths.orientation.base import OrientationProfile, OrientationTask
 def left_jacobian(phi: np.ndarray) -> np.ndarray:
     """J_l(φ) (3×3): ω = J_l(φ) φ̇ for R = exp([φ]) (inertial angular velocity)."""
     return pin.exp3(phi) @ pin.Jexp3(phi)
+
+
+def left_jacobians(phi: np.ndarray) -> np.ndarray:
+    """J_l(φ) (M, 3, 3) of rotation vectors φ (M, 3), in closed form (module doc; its series below θ = 1e-4)."""
+    phi = np.asarray(phi, dtype=float)
+    theta2 = np.einsum("mi,mi->m", phi, phi)
+    theta = np.sqrt(theta2)
+    small = theta < 1e-4
+    safe = np.where(small, 1.0, theta)
+    a = np.where(small, 0.5 - theta2 / 24.0, (1.0 - np.cos(safe)) / safe**2)
+    b = np.where(small, 1.0 / 6.0 - theta2 / 120.0, (safe - np.sin(safe)) / safe**3)
+    cross = np.zeros((phi.shape[0], 3, 3))
+    cross[:, 0, 1], cross[:, 0, 2], cross[:, 1, 2] = -phi[:, 2], phi[:, 1], -phi[:, 0]
+    cross -= cross.transpose(0, 2, 1)
+    return np.eye(3) + a[:, None, None] * cross + b[:, None, None] * (cross @ cross)
 
 
 @dataclass(frozen=True)
@@ -59,20 +79,24 @@ class MovingOrientationTask:
 
     @property
     def knots(self) -> np.ndarray:
-        """The fractions σ where ω_E may change: 0, 1 and the path's knot fractions."""
-        return np.union1d([0.0, 1.0], np.asarray(self.fractions, dtype=float))
+        """The fractions σ where ω_E may jump: 0 and 1 only (it is continuous at the path's knots)."""
+        return np.array([0.0, 1.0])
 
     def profile(self, start_rotation: np.ndarray, start_fraction: float = 0.0, to: str = "end") -> MovingOrientation:
         """The profile from the end-effector's orientation at the start (at rest)."""
         return MovingOrientation(self, np.asarray(start_rotation, dtype=float))
+
+    def batched_rates(self, start_rotations: np.ndarray) -> BatchedMovingOrientation:
+        """The batched engine's ω_E of K samples on this task, from their start orientations (K, 3, 3)."""
+        return BatchedMovingOrientation([self.profile(R) for R in start_rotations])
 
 
 class MovingOrientation(OrientationProfile):
     """R_E(σ) and ω_E per unit σ of a :class:`MovingOrientationTask` anchored at the start orientation.
 
     Not a ``path.orientation`` mode of the configuration (it is not in the registry): a capture's approach builds
-    it from the grasp frame's motion (:meth:`MovingOrientationTask.profile`), and its ω_E is not piecewise
-    constant, so the per-sample follower follows it."""
+    it from the grasp frame's motion (:meth:`MovingOrientationTask.profile`). Its ω_E is not piecewise constant:
+    the batched engine takes :meth:`MovingOrientationTask.batched_rates` instead of tabulating it."""
 
     mode: ClassVar[str] = "moving"
     piecewise_constant: ClassVar[bool] = False
@@ -124,3 +148,27 @@ class MovingOrientation(OrientationProfile):
     @property
     def breakpoints(self) -> np.ndarray:
         return np.empty(0)  # ω_E is continuous at the knots
+
+
+class BatchedMovingOrientation:
+    """ω_E per unit σ of K :class:`MovingOrientation` profiles (each sample its own), for the batched engine:
+    ``at(σ, rows)`` at any σ (``varying``: the engine evaluates it at each stage's σ, not once per span)."""
+
+    varying = True
+
+    def __init__(self, profiles: list[MovingOrientation]) -> None:
+        self.fractions = np.array([p.fractions for p in profiles])  # (K, m + 1)
+        self.spans = np.array([p.spans for p in profiles])  # (K, m, 6, 3)
+
+    def at(self, sigma: np.ndarray, rows: np.ndarray) -> np.ndarray:
+        """ω_E (M, 3) per unit σ of the samples ``rows`` (M,) at fractions σ (M,)."""
+        sigma = np.maximum(np.asarray(sigma, dtype=float).reshape(-1), 0.0)
+        fractions = self.fractions[rows]
+        k = np.clip(np.sum(fractions <= sigma[:, None], axis=1) - 1, 0, fractions.shape[1] - 2)
+        m = np.arange(sigma.size)
+        ds = fractions[m, k + 1] - fractions[m, k]
+        u = (sigma - fractions[m, k]) / ds
+        data = self.spans[rows, k]  # (M, 6, 3)
+        phi = np.einsum("mi,mid->md", hermite_basis(u, 0), data)
+        slope = np.einsum("mi,mid->md", hermite_basis(u, 1), data)
+        return np.einsum("mij,mj->mi", left_jacobians(phi), slope) / ds[:, None]
