@@ -204,11 +204,12 @@ class PeakRates(BatchFollower):
 
         rows, y, hk, stages = step.rows, step.y, step.h, step.stages
         n = self.n
-        coefficients = np.einsum("msd,sj->mdj", stages, DENSE)  # y(θ) = y + h Σ_j c_j θ^(j+1)
+        # y(θ) = y + h Σ_j c_j θ^(j+1) with c = stagesᵀ DENSE: both it and dy/dλ = Σ_j (j+1) c_j θ^j are fixed
+        # weights of the seven stages at each θ (one matrix product each)
         orders = np.arange(1, DENSE.shape[1] + 1)
         theta = np.linspace(0.0, 1.0, PEAK_SAMPLES + 1)[:, None]
-        F = np.einsum("mdj,tj->mtd", coefficients, orders * theta ** (orders - 1))  # dy/dλ at each θ
-        p = y[:, :1] + hk[:, None] * (coefficients[:, 0] @ (theta**orders).T)  # (M, θ)
+        F = np.matmul((DENSE @ (orders * theta ** (orders - 1)).T).T, stages)  # (M, θ, D): dy/dλ at each θ
+        p = y[:, :1] + hk[:, None] * (stages[:, :, 0] @ (DENSE @ (theta**orders).T))  # (M, θ)
         with np.errstate(divide="ignore", invalid="ignore"):
             per_p = 1.0 / np.abs(F[:, :, 0])
             if not self.timed:  # p is σ: times σ̇ at the time of σ
