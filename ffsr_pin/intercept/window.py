@@ -39,8 +39,10 @@ from ffsr_pin.model import attitude as att
 if TYPE_CHECKING:
     from ffsr_pin.problem import Problem
 
-ENGINE_CHUNK = 1024
-"""(T, attitude) pairs per batched follow (memory and progress; the lockstep keeps each sample's own steps)."""
+ENGINE_CHUNK = 4096
+"""(T, attitude) pairs per batched follow (memory and progress; the lockstep keeps each sample's own steps). An
+approach takes about 25 lockstep iterations, its slowest pair's steps, each with a fixed numpy cost that the
+chunk's pairs share: 4096 pairs take 15 % less CPU than 1024, for a few MB of state."""
 
 
 @dataclass
