@@ -7,9 +7,11 @@ kinematics once per attitude, then every (T, attitude) approach in the batched e
 many attitudes (ffsr_pin.analysis.scan, the engine on the configuration's path), both on one process, timed in
 this process's CPU time (the machine is shared). The work is split into ``--rounds`` rounds, each a slice of the
 capture times and the same number of scanned attitudes, the two alternated (A B, then B A, ...) so that a change in
-the machine's load falls on both. It prints the time per (T, attitude) over the time per scanned attitude; issue 29
-asks for at most 1.5 (exit status 1 above it). The scan's count includes its inverse kinematics per attitude, which
-the window does once per attitude for every T (once per round here).
+the machine's load falls on both (with the default 4 rounds of 64 T × 64 attitudes, each round's window is one
+engine batch of ENGINE_CHUNK = 4096 pairs, as the whole window's batches are). It prints the time per
+(T, attitude) over the time per scanned attitude; issue 29 asks for at most 1.5 (exit status 1 above it). The
+scan's count includes its inverse kinematics per attitude, which the window does once per attitude for every T
+(once per round here).
 """
 
 from __future__ import annotations
