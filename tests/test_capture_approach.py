@@ -11,6 +11,7 @@ from capture_cases import PLANAR, SPATIAL, write
 from scipy.integrate import solve_ivp
 from scipy.spatial.transform import Rotation
 
+from ffsr_pin.errors import InputValueError
 from ffsr_pin.model import attitude as att
 from ffsr_pin.paths.moving import BatchedMovingPaths, MovingPath
 from ffsr_pin.paths.orientation.moving import MovingOrientationTask, left_jacobians
@@ -131,6 +132,30 @@ def test_the_first_span_is_the_minimum_jerk_curve_through_its_end_data():
     sigma = np.linspace(0.0, 1.0, 7)
     np.testing.assert_allclose(line.tangent(sigma), np.tile(chord, (7, 1)), atol=1e-12)
     np.testing.assert_allclose(line.position(sigma), np.outer(sigma, chord), atol=1e-12)
+
+
+def test_an_approach_with_a_free_end_acceleration_is_the_zero_jerk_parabola():
+    """Without tracking the end acceleration is free (NaN): the path is the parabola through A tangent to ẋ_1 at
+    x_1 (p″ constant, so zero jerk), it meets x_1 and ẋ_1 exactly, and the knot's acceleration it records is the
+    motion's own at T (so the path rebuilt from its recorded knots, as a pickle does, is the same)."""
+    start, end, velocity = np.array([0.1, 0.0, 0.2]), np.array([0.4, 0.5, 0.1]), np.array([-0.03, -0.02, 0.01])
+    path = MovingPath([0.0, 12.0], [start, end], [np.zeros(3), velocity], [np.zeros(3), np.full(3, np.nan)])
+    sigma = np.linspace(0.0, 1.0, 9)
+    np.testing.assert_allclose(path.second_derivative(sigma), np.tile(path.second_derivative(0.5), (9, 1)), atol=1e-12)
+    assert np.linalg.norm(path.second_derivative(0.5)) > 0.1  # a curve, not the line: the test could fail
+    np.testing.assert_allclose(path.motion(12.0), end, atol=1e-12)
+    np.testing.assert_allclose(path.motion(12.0, 1), velocity, atol=1e-12)
+    recorded = path._batch.accelerations[0, 1]
+    np.testing.assert_allclose(path.motion(12.0, 2), recorded, atol=1e-12)
+    again = pickle.loads(pickle.dumps(path))
+    np.testing.assert_allclose(again.position(sigma), path.position(sigma), atol=1e-12)
+    with pytest.raises(InputValueError, match="only the end acceleration of a one-span path"):
+        MovingPath(
+            [0.0, 1.0, 2.0],
+            [start, end, end],
+            [np.zeros(3), velocity, velocity],
+            [np.zeros(3)] + [np.full(3, np.nan)] * 2,
+        )
 
 
 def test_orientation_meets_the_grasp_frame_and_its_angular_velocity():

@@ -82,7 +82,7 @@ class Approach:
 
     def orientation_task(self, path: MovingPath, capture_time: float) -> MovingOrientationTask:
         """The grasp frame's orientation, angular velocity and acceleration at the knots of the approach ``path``
-        after the start (without tracking, the angular acceleration at T is left zero, as the position's)."""
+        after the start (without tracking, the angular acceleration at T is left zero)."""
         return self._orientation_task(path.knot_times, path.waypoint_fractions, float(path._batch.beta[0]))
 
     def orientation_tasks(self, paths: BatchedMovingPaths) -> list[MovingOrientationTask]:

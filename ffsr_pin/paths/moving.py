@@ -30,6 +30,10 @@ knot's velocity and acceleration exactly (ṙ_E = P′ u̇, r̈_E = P″ u̇² +
   1985) in the path's parameter (:data:`MIN_JERK`: a fixed linear map of the other four data). The curve then
   starts to turn at A and spreads the turn over the span (the batched engine takes about a fifth fewer steps on
   Example 1's capture window); on a straight approach at an even pace, (P′(0), P″(0)) = (x_1 − A, 0), the line.
+  Without tracking, the end acceleration is free (NaN at the knot): the contact needs the position and velocity
+  only. Then the curve of least jerk is the one with none, the parabola through A tangent to ẋ_1 at x_1, and the
+  knot's acceleration is set to its (:meth:`BatchedMovingPaths._free_end_accelerations`; a seventh fewer steps
+  again).
 - The tracking spans are the grasp point's motion itself: w_k(τ) = τ, P′ = h ẋ, P″ = h² ẍ at both ends, the
   quintic Hermite in time through the grasp point's states.
 
@@ -134,12 +138,19 @@ def check_knots(times, positions, velocities, accelerations):
             f"a moving path needs knot times (B, m ≥ 2) and positions, velocities, accelerations (B, m, 2 or 3), got "
             f"{times.shape} and {[v.shape for v in values]}"
         )
+    free = np.isnan(values[2][:, -1]).all(axis=1) if m == 2 else np.zeros(B, dtype=bool)  # a free end acceleration
+    values[2] = values[2].copy()
+    values[2][free, -1] = 0.0
     if not all(np.all(np.isfinite(v)) for v in (times, *values)):
-        raise InputValueError("a moving path's knots contain NaN or infinity")
+        raise InputValueError(
+            "a moving path's knots contain NaN or infinity (only the end acceleration of a one-span path may be NaN: "
+            "free)"
+        )
     if np.any(times[:, 0] != 0.0) or np.any(np.diff(times, axis=1) <= 0.0):
         raise InputValueError("a moving path's knot times must start at 0 and increase")
     if np.any(values[1][:, 0] != 0.0) or np.any(values[2][:, 0] != 0.0):
         raise InputValueError("a moving path starts at rest: its first knot's velocity and acceleration are zero")
+    values[2][free, -1] = np.nan
     return times, *values
 
 
@@ -162,6 +173,7 @@ class BatchedMovingPaths(BatchedPaths):
         self.durations = self.times[:, -1].copy()
         self.duration = float(self.durations.max())
         self.beta, self.fractions = self._parametrisation()
+        self._free_end_accelerations()
         self.start_laws = from_rest_law(self.beta)  # (B, 3, 6)
         self.waypoint_fractions = np.tile([0.0, 1.0], (self.count, 1))
         self.rest_fractions = self.waypoint_fractions
@@ -183,6 +195,18 @@ class BatchedMovingPaths(BatchedPaths):
         )
         fractions[:, -1] = 1.0
         return beta, fractions
+
+    def _free_end_accelerations(self) -> None:
+        """A one-span path whose end acceleration is NaN (free) ends with the one of its zero-jerk curve, the parabola
+        P = A + (2c − s) u + (s − c) u² (c = x_1 − A, s = P′(1) = h ẋ_1 / β): P″(1) = 2 (s − c), so
+        ẍ_1 = P″(1) (β / h)², stored as the knot's acceleration (the minimum-jerk start data then give the parabola)."""
+        free = np.isnan(self.accelerations[:, -1]).any(axis=1)
+        if not np.any(free):
+            return
+        h, beta = self.times[free, 1][:, None], self.beta[free][:, None]
+        chord = self.points[free, 1] - self.points[free, 0]
+        slope = h * self.velocities[free, 1] / beta
+        self.accelerations[free, 1] = 2.0 * (slope - chord) * (beta / h) ** 2
 
     def _polynomials(self) -> np.ndarray:
         """(3, B, m, 6, d): P_k, P′_k and P″_k of every span as power series in u (module doc)."""
@@ -438,10 +462,11 @@ def capture_knots(start: np.ndarray, capture_time: float, grasp, track_s: float 
     [s], then every ``track_step`` [s] (at most; evenly) while tracking it for ``track_s`` [s].
 
     ``grasp(t)`` gives the grasp point's (position [m], velocity [m/s], acceleration [m/s²]) at time t in the
-    inertial frame (their first d = len(start) coordinates are used). Without tracking the approach ends with zero
-    acceleration (the grasp needs the same position and velocity only: the impulse does not see accelerations);
-    with tracking it takes the grasp point's, so that the motion and its torques run on without a jump. Returns
-    (times, positions, velocities, accelerations) for :class:`MovingPath` / :class:`BatchedMovingPaths`.
+    inertial frame (their first d = len(start) coordinates are used). Without tracking the approach's end
+    acceleration is left free (NaN: the grasp needs the same position and velocity only, the impulse does not see
+    accelerations), so the path takes its zero-jerk curve, a parabola; with tracking it takes the grasp point's, so
+    that the motion and its torques run on without a jump. Returns (times, positions, velocities, accelerations) for
+    :class:`MovingPath` / :class:`BatchedMovingPaths`.
     """
     start = np.asarray(start, dtype=float)
     d = start.size
@@ -452,5 +477,5 @@ def capture_knots(start: np.ndarray, capture_time: float, grasp, track_s: float 
     velocities = np.array([np.zeros(d)] + [np.asarray(s[1], dtype=float)[:d] for s in states])
     accelerations = np.array([np.zeros(d)] + [np.asarray(s[2], dtype=float)[:d] for s in states])
     if steps == 0:
-        accelerations[1] = 0.0
+        accelerations[1] = np.nan  # free
     return times, positions, velocities, accelerations
