@@ -11,9 +11,10 @@ from capture_cases import PLANAR, SPATIAL, write
 from scipy.integrate import solve_ivp
 from scipy.spatial.transform import Rotation
 
+from ffsr_pin.errors import InputValueError
 from ffsr_pin.model import attitude as att
 from ffsr_pin.paths.moving import BatchedMovingPaths, MovingPath
-from ffsr_pin.paths.orientation.moving import MovingOrientationTask
+from ffsr_pin.paths.orientation.moving import MovingOrientationTask, left_jacobians
 
 
 def random_knots(rng, count=4, d=3):
@@ -60,6 +61,103 @@ def test_batched_moving_paths_are_their_single_paths():
     np.testing.assert_allclose(batch.time(np.ones(3), np.arange(3)), [k[0][-1] for k in knots])
 
 
+def test_the_time_law_inverts_for_every_sample_of_a_batch():
+    """t(σ) inverts σ(t) in a batch whose rows converge at different Newton steps (a converged row once moved on to
+    a bisection midpoint when another row was still iterating), and σ̇ at σ (peak rates) is σ̇ at t(σ)."""
+    rng = np.random.default_rng(0)
+    times, positions = np.tile([0.0, 3.0], (4, 1)), rng.normal(size=(4, 2, 3))
+    velocities, accelerations = rng.normal(size=(4, 2, 3)), np.zeros((4, 2, 3))
+    velocities[:, 0] = 0.0
+    batch = BatchedMovingPaths(times, positions, velocities, accelerations)
+    assert np.ptp(batch.beta) > 0.5  # rows with different time laws
+    sigma, rows = rng.uniform(0.0, 1.0, 10), rng.integers(0, 4, 10)  # two rows met the glitch here
+    t = batch.time(sigma, rows)
+    np.testing.assert_allclose(batch.fraction(t, rows), sigma, atol=1e-13)
+    np.testing.assert_allclose(batch.rate_at_fraction(sigma, rows), batch.rate(t, rows), rtol=1e-8)
+
+
+def test_batched_moving_paths_go_on_smoothly_past_their_end_and_the_single_path_stops():
+    """Past σ = 1 (t = duration) the batched motion is its last span's polynomials (the engine's overshooting last
+    step sees no kink): p′ goes on with the slope p″ it has at the end; the single path is held at its end."""
+    rng = np.random.default_rng(13)
+    for count in (1, 3):  # the approach alone, and with tracking spans
+        knots = random_knots(rng, count=count)
+        batch = BatchedMovingPaths(*(k[None] for k in knots))
+        path, row, e = batch.path(0), np.zeros(1, dtype=int), 1e-6
+        end, curve = batch.tangent(np.ones(1), row)[0], batch.second_derivative(np.ones(1), row)[0]
+        beyond = batch.tangent(np.array([1.0 + e]), row)[0]
+        assert np.linalg.norm(curve) > 1.0  # a kink would show: the slope past the end would be 0, not p″
+        np.testing.assert_allclose((beyond - end) / e, curve, atol=1e-3 * np.linalg.norm(curve))
+        np.testing.assert_allclose(path.tangent(np.array([1.0 + e]))[0], end, atol=1e-12)
+        T = batch.durations[0]
+        assert batch.fraction(np.array([T * 1.01]), row)[0] > 1.0 == path.time_law.fraction(np.array([T * 1.01]))[0]
+        np.testing.assert_allclose(path.motion(np.array([T * 1.01]))[0], knots[1][-1], atol=1e-12)
+
+
+def test_the_first_span_is_the_minimum_jerk_curve_through_its_end_data():
+    """The free start data (P′(0), P″(0)) of the approach's first span minimise ∫₀¹ |P‴(u)|² du (Flash & Hogan's
+    criterion): checked against scipy's minimiser of that integral, computed by numpy's polynomial calculus on a
+    quintic built from its six power coefficients; and a straight approach at an even pace is the line."""
+    from numpy.polynomial import polynomial as poly
+    from scipy.optimize import minimize
+
+    rng = np.random.default_rng(11)
+    times, P, V, A = random_knots(rng, count=1)  # no tracking: one span, from rest to a moving end
+    path = MovingPath(times, P, V, A)
+    beta = float(path._batch.beta[0])
+    end_slope, end_curve = times[1] * V[1] / beta, times[1] ** 2 * A[1] / beta**2
+
+    def quintic(start_data, axis):  # the power coefficients of the quintic with these six end data
+        a1, a2 = start_data[:3], start_data[3:]
+        a0, p1, v1, c1 = P[0, axis], P[1, axis], end_slope[axis], end_curve[axis]
+        lhs = np.array([[1, 1, 1], [3, 4, 5], [6, 12, 20]], dtype=float)  # u³, u⁴, u⁵ rows at u = 1
+        rhs = np.array([p1 - a0 - a1[axis] - a2[axis] / 2, v1 - a1[axis] - a2[axis], c1 - a2[axis]])
+        return np.concatenate([[a0, a1[axis], a2[axis] / 2], np.linalg.solve(lhs, rhs)])
+
+    def jerk(start_data):
+        total = 0.0
+        for axis in range(3):
+            third = poly.polyder(quintic(start_data, axis), 3)
+            total += np.diff(poly.polyval([0.0, 1.0], poly.polyint(poly.polymul(third, third))))[0]
+        return total
+
+    best = minimize(jerk, rng.normal(size=6), method="BFGS", options={"gtol": 1e-12})
+    ds = path.waypoint_fractions[1]  # σ = Δσ_0 u on the first span: P′ = Δσ_0 p′, P″ = Δσ_0² p″
+    np.testing.assert_allclose(path.tangent(0.0) * ds, best.x[:3], atol=1e-6)
+    np.testing.assert_allclose(path.second_derivative(0.0) * ds**2, best.x[3:], atol=1e-6)
+    assert np.linalg.norm(best.x[:3] - (P[1] - P[0])) > 0.1  # not the chord: the test could fail
+
+    chord = np.array([0.3, -0.2, 0.1])  # a straight approach that ends as fast as it goes on average
+    line = MovingPath([0.0, 2.0], [np.zeros(3), chord], [np.zeros(3), chord / 2.0], np.zeros((2, 3)))
+    sigma = np.linspace(0.0, 1.0, 7)
+    np.testing.assert_allclose(line.tangent(sigma), np.tile(chord, (7, 1)), atol=1e-12)
+    np.testing.assert_allclose(line.position(sigma), np.outer(sigma, chord), atol=1e-12)
+
+
+def test_an_approach_with_a_free_end_acceleration_is_the_zero_jerk_parabola():
+    """Without tracking the end acceleration is free (NaN): the path is the parabola through A tangent to ẋ_1 at
+    x_1 (p″ constant, so zero jerk), it meets x_1 and ẋ_1 exactly, and the knot's acceleration it records is the
+    motion's own at T (so the path rebuilt from its recorded knots, as a pickle does, is the same)."""
+    start, end, velocity = np.array([0.1, 0.0, 0.2]), np.array([0.4, 0.5, 0.1]), np.array([-0.03, -0.02, 0.01])
+    path = MovingPath([0.0, 12.0], [start, end], [np.zeros(3), velocity], [np.zeros(3), np.full(3, np.nan)])
+    sigma = np.linspace(0.0, 1.0, 9)
+    np.testing.assert_allclose(path.second_derivative(sigma), np.tile(path.second_derivative(0.5), (9, 1)), atol=1e-12)
+    assert np.linalg.norm(path.second_derivative(0.5)) > 0.1  # a curve, not the line: the test could fail
+    np.testing.assert_allclose(path.motion(12.0), end, atol=1e-12)
+    np.testing.assert_allclose(path.motion(12.0, 1), velocity, atol=1e-12)
+    recorded = path._batch.accelerations[0, 1]
+    np.testing.assert_allclose(path.motion(12.0, 2), recorded, atol=1e-12)
+    again = pickle.loads(pickle.dumps(path))
+    np.testing.assert_allclose(again.position(sigma), path.position(sigma), atol=1e-12)
+    with pytest.raises(InputValueError, match="only the end acceleration of a one-span path"):
+        MovingPath(
+            [0.0, 1.0, 2.0],
+            [start, end, end],
+            [np.zeros(3), velocity, velocity],
+            [np.zeros(3)] + [np.full(3, np.nan)] * 2,
+        )
+
+
 def test_orientation_meets_the_grasp_frame_and_its_angular_velocity():
     rng = np.random.default_rng(7)
     times, P, V, A = random_knots(rng, count=3)
@@ -83,6 +181,15 @@ def test_orientation_meets_the_grasp_frame_and_its_angular_velocity():
     for s in (0.1, 0.45, 0.7, 0.95):
         finite = pin.log3(profile.rotation(s + e) @ profile.rotation(s - e).T) / (2 * e)
         np.testing.assert_allclose(profile.angular_rate(s), finite, atol=1e-6 * max(1.0, np.linalg.norm(finite)))
+    # the engine's batched form: the same ω_E per unit σ, each sample its own start, J_l in closed form
+    starts = Rotation.random(2, random_state=10).as_matrix()
+    batched = task.batched_rates(np.array([start, starts[1]]))
+    sigma, rows = np.array([0.0, 0.1, 0.45, 0.7, 0.95, 1.0, 0.3]), np.array([0, 0, 0, 0, 0, 0, 1])
+    expected = [profile.angular_rate(x) for x in sigma[:-1]] + [task.profile(starts[1]).angular_rate(0.3)]
+    np.testing.assert_allclose(batched.at(sigma, rows), expected, atol=1e-12)
+    phi = np.concatenate([rng.normal(size=(4, 3)), 1e-7 * rng.normal(size=(1, 3)), np.zeros((1, 3))])
+    for row, jacobian in zip(phi, left_jacobians(phi)):
+        np.testing.assert_allclose(jacobian, pin.exp3(row) @ pin.Jexp3(row), atol=1e-14)
 
 
 def independent_grasp(target, t: float) -> tuple[np.ndarray, np.ndarray]:
@@ -197,7 +304,7 @@ def test_the_whole_timeline_replays_through_aba_within_a_millimetre(tmp_path):
 
 def test_a_pose_task_meets_the_grasp_frame_and_its_angular_velocity(tmp_path, root):
     """xArm7 (configs/xarm7_capture.yaml, path.orientation hold: a pose task): at the grasp the end-effector frame
-    is the grasp frame, turning with it (per-sample follower: the orientation's rate is not piecewise constant)."""
+    is the grasp frame, turning with it (the window in the engine, the plan's approach by the accurate follower)."""
     import yaml
 
     from ffsr_pin.analysis.dynamics import space_model
@@ -222,6 +329,42 @@ def test_a_pose_task_meets_the_grasp_frame_and_its_angular_velocity(tmp_path, ro
     assert np.linalg.norm(velocity.angular - grasp.angular_velocity) < 1e-6
     assert np.linalg.norm(velocity.linear - grasp.velocity) < 1e-6
     assert np.linalg.norm(grasp.angular_velocity) > 1e-2  # the grasp frame turns: the test could fail
+
+
+def test_a_pose_task_window_in_the_engine_agrees_with_the_accurate_follower(root):
+    """xArm7 (a pose task, a 7-joint arm with the null-space climb): the engine follows each pair's moving
+    orientation in its batched form; verdicts, stop reasons, min |measure|, end states and peak rates agree with
+    the per-sample follower at 4 capture times."""
+    import yaml
+
+    from ffsr_pin.config import parse_config
+    from ffsr_pin.follow.engine import supports
+    from ffsr_pin.intercept.plan import capture_setup
+    from ffsr_pin.intercept.window import classify_window
+    from ffsr_pin.problem import Problem
+
+    data = yaml.safe_load((root / "configs" / "xarm7_capture.yaml").read_text())
+    data["capture"].update(samples=4)
+    problem = Problem.from_config(parse_config(data, "xarm7_capture.yaml", root / "configs"))
+    setup = capture_setup(problem)
+    assert setup.settings.task == "pose"
+    quaternion = problem.attitude()[None]
+    engine = classify_window(problem, setup.approach, setup.times, quaternion)
+    follower = classify_window(problem, setup.approach, setup.times, quaternion, engine=False)
+    assert all(s.admissible for s in follower.samples)  # a window that reaches the grasp at each T
+    for a, b in zip(engine.samples, follower.samples):
+        assert (a.admissible, a.stop_reason) == (b.admissible, b.stop_reason)
+        assert a.min_abs_measure == pytest.approx(b.min_abs_measure, rel=1e-3)
+        np.testing.assert_allclose(a.end_joint_angles, b.end_joint_angles, atol=1e-4)
+        assert att.same_attitude_distance(a.end_quaternion, b.end_quaternion) < 1e-5
+        for engine_peak, sampled_peak in ((a.base_rate_deg_s, b.base_rate_deg_s), (a.max_joint_rate, b.max_joint_rate)):
+            assert sampled_peak * 0.97 <= engine_peak <= sampled_peak * 1.03
+    from ffsr_pin.intercept.approach import approach_problem
+
+    first = approach_problem(
+        problem, setup.approach, setup.approach.path(np.asarray(problem.config.path.start), 30.0), 30.0
+    )
+    assert first.follower.orientation == "moving" and supports(first.follower)
 
 
 def test_with_angular_momentum_the_engine_follows_in_time_and_agrees(tmp_path):

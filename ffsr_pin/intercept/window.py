@@ -4,8 +4,11 @@ For each pair (T, attitude) the approach (:mod:`ffsr_pin.intercept.approach`) is
 rest, as ``ffsr scan`` follows a path: the start from the inverse kinematics at A on the configured branch (once per
 attitude, for every T), then eqs (8)–(9) with the scan's tolerances, stopped as soon as the outcome is known. All
 the pairs go through the batched engine at once (:meth:`~ffsr_pin.follow.engine.BatchFollower.follow` with one
-:class:`~ffsr_pin.paths.moving.BatchedMovingPaths` motion per sample); the per-sample follower is the reference
-(``engine=False``), and the only way for a pose task, whose orientation turns at a varying rate.
+:class:`~ffsr_pin.paths.moving.BatchedMovingPaths` motion per sample, each to its own duration when h_CM ≠ 0 and
+the followers integrate in time), which samples the measure as a scan's engine does (its ``substeps``, a parabola's
+vertex between the samples); a pose task's orientation, each pair its own, in its batched form
+(:class:`~ffsr_pin.paths.orientation.moving.BatchedMovingOrientation`). The per-sample follower is the reference
+(``engine=False``).
 
 A pair is admissible when its approach is (DS margin, joint limits, pointing cones: the follower's verdict) and its
 joint rates stay within ``max_rate`` [rad/s]. The engine records the peak |q̇| and |ω0| over its right-hand-side
@@ -36,8 +39,10 @@ from ffsr_pin.model import attitude as att
 if TYPE_CHECKING:
     from ffsr_pin.problem import Problem
 
-ENGINE_CHUNK = 1024
-"""(T, attitude) pairs per batched follow (memory and progress; the lockstep keeps each sample's own steps)."""
+ENGINE_CHUNK = 4096
+"""(T, attitude) pairs per batched follow (memory and progress; the lockstep keeps each sample's own steps). An
+approach takes about 25 lockstep iterations, its slowest pair's steps, each with a fixed numpy cost that the
+chunk's pairs share: 4096 pairs take 15 % less CPU than 1024, for a few MB of state."""
 
 
 @dataclass
@@ -181,30 +186,43 @@ class PeakRates(BatchFollower):
     far off.) Between the points a peak can only be under-estimated.
     """
 
+    tasks: list | None = None
+    """A pose task's orientation for each sample of the next follow (its own approach's), or None."""
+
     def follow(self, joint_angles, quaternions, *args, **kwargs):
         self.peaks = np.zeros((np.asarray(joint_angles).reshape(-1, self.n).shape[0], 2))
         return super().follow(joint_angles, quaternions, *args, **kwargs)
+
+    def _orientation_rates(self, joint_angles, quaternions, start_fraction, to):
+        if self.tasks is None:
+            return super()._orientation_rates(joint_angles, quaternions, start_fraction, to)
+        from ffsr_pin.paths.orientation.moving import BatchedMovingOrientation
+
+        rotations = [self.follower.ee_rotation_inertial(q, e) for q, e in zip(joint_angles, quaternions)]
+        return BatchedMovingOrientation([task.profile(R) for task, R in zip(self.tasks, rotations)])
 
     def _accept(self, st, step) -> None:
         from ffsr_pin.follow.engine.tableau import P as DENSE
 
         rows, y, hk, stages = step.rows, step.y, step.h, step.stages
-
         n = self.n
-        coefficients = np.einsum("msd,sj->mdj", stages, DENSE)  # y(θ) = y + h Σ_j c_j θ^(j+1)
+        # y(θ) = y + h Σ_j c_j θ^(j+1) with c = stagesᵀ DENSE: both it and dy/dλ = Σ_j (j+1) c_j θ^j are fixed
+        # weights of the seven stages at each θ (one matrix product each)
         orders = np.arange(1, DENSE.shape[1] + 1)
-        for theta in np.linspace(0.0, 1.0, PEAK_SAMPLES + 1):
-            F = coefficients @ (orders * theta ** (orders - 1))  # dy/dλ at θ
-            p = y[:, 0] + hk * (coefficients[:, 0] @ theta**orders)
-            with np.errstate(divide="ignore", invalid="ignore"):
-                per_p = 1.0 / np.abs(F[:, 0])
-                if not self.timed:  # p is σ: times σ̇ at the time of σ
-                    per_p = per_p * self.track.rate_at_fraction(p, rows)
-                joint = np.max(np.abs(F[:, 1 : 1 + n]), axis=1) * per_p
-                base = 2.0 * np.linalg.norm(F[:, 1 + n :], axis=1) * per_p
-            peaks = np.column_stack([joint, base])
-            peaks[(p < 0.0) | (p > self.p_end)] = 0.0  # the step's part past the path's end (where the event stops it)
-            np.maximum.at(self.peaks, rows, np.where(np.isfinite(peaks), peaks, np.inf))
+        theta = np.linspace(0.0, 1.0, PEAK_SAMPLES + 1)[:, None]
+        F = np.matmul((DENSE @ (orders * theta ** (orders - 1)).T).T, stages)  # (M, θ, D): dy/dλ at each θ
+        p = y[:, :1] + hk[:, None] * (stages[:, :, 0] @ (DENSE @ (theta**orders).T))  # (M, θ)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            per_p = 1.0 / np.abs(F[:, :, 0])
+            if not self.timed:  # p is σ: times σ̇ at the time of σ
+                per_p = per_p * self.track.rate_at_fraction(p.ravel(), np.repeat(rows, theta.size)).reshape(p.shape)
+            joint = np.max(np.abs(F[:, :, 1 : 1 + n]), axis=2) * per_p
+            base = 2.0 * np.linalg.norm(F[:, :, 1 + n :], axis=2) * per_p
+        peaks = np.stack([joint, base], axis=2)  # (M, θ, 2)
+        end = self.p_end if np.ndim(self.p_end) == 0 else self.p_end[rows][:, None]
+        peaks[(p < 0.0) | (p > end)] = 0.0  # the step's part past the path's end (where the event stops it)
+        peaks = np.where(np.isfinite(peaks), peaks, np.inf).max(axis=1)
+        self.peaks[rows] = np.maximum(self.peaks[rows], peaks)  # a step's rows are distinct samples
         super()._accept(st, step)
 
 
@@ -267,19 +285,16 @@ def classify_window(
 
 
 def _engine_pass(first, approach, times, points, joints, pairs, samples, K, progress) -> None:
-    """All pairs through the batched engine, :data:`ENGINE_CHUNK` at a time (grouped by T when the follower runs in
-    time, h_CM ≠ 0: a batch then shares one duration)."""
-    from ffsr_pin.analysis.classify import SCAN_SUBSTEPS
-
-    peaks = PeakRates(first.follower, substeps=SCAN_SUBSTEPS)
-    if peaks.timed:
-        groups = [[p for p in pairs if p[0] == i] for i in range(len(times))]
-    else:
-        groups = [pairs[k : k + ENGINE_CHUNK] for k in range(0, len(pairs), ENGINE_CHUNK)]
+    """All pairs through the batched engine, :data:`ENGINE_CHUNK` at a time, with the engine's own tolerances and
+    measure sampling, as a scan's (h_CM ≠ 0 too: in time, each sample ends at its own approach's duration)."""
+    peaks = PeakRates(first.follower)
+    groups = [pairs[k : k + ENGINE_CHUNK] for k in range(0, len(pairs), ENGINE_CHUNK)]
     done = 0
-    for group in (g for g in groups if g):
+    for group in groups:
         rows_t, rows_a = np.array([p[0] for p in group]), np.array([p[1] for p in group])
         paths = approach.paths(points[rows_a], times[rows_t])
+        if peaks.follower.orientation == "moving":  # a pose task: each pair its grasp frame's orientation
+            peaks.tasks = approach.orientation_tasks(paths)
         Q = np.array([joints[j] for j in rows_a])
         attitudes = np.array([samples[j].quaternion for j in rows_a])
         result = peaks.follow(Q, attitudes, stop_at_margin=True, paths=paths)

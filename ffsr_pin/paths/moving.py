@@ -20,11 +20,20 @@ exactly. Every span ends with w″ = 0 and u̇ = w′(1) / h, so there P′ = h 
 knot's velocity and acceleration exactly (ṙ_E = P′ u̇, r̈_E = P″ u̇² + P′ ü).
 
 - The first span starts at rest through its time law, w_0 = H5 + β H4 (w′ = w″ = 0 at τ = 0; w′ = β and w″ = 0 at
-  τ = 1; increasing for β ≤ 2.5), so its geometry is free to leave A along the chord: P′(0) = x_1 − A, P″(0) = 0.
-  β = |ẋ_1| h_0 / |x_1 − A| (within :data:`END_RATES`) makes it end as fast as it starts, |P′(1)| = |P′(0)|. With
-  zero angular momentum the followers integrate in the geometry only (the configuration-space path does not depend
-  on the timing), and their steps grow with how unevenly the curve is parametrised: one that leaves A along its
-  chord at an even pace takes them about as few steps as a line, and the rest-to-moving timing is not baked in.
+  τ = 1; increasing for β ≤ 2.5), so its geometry may leave A in any direction: ṙ_E = P′ u̇ and r̈_E = P″ u̇² + P′ ü
+  vanish at t = 0 whatever P′(0) and P″(0) are. β = |ẋ_1| h_0 / |x_1 − A| (within :data:`END_RATES`) makes the end
+  tangent as long as the chord, |P′(1)| = |x_1 − A|. With zero angular momentum the followers integrate in the
+  geometry only (the configuration-space path does not depend on the timing), and their steps grow with how sharply
+  the curve bends and how unevenly it is parametrised. When the grasp point moves back towards A, a curve that
+  leaves A along its chord must turn round in a hairpin just before x_1; so P′(0) and P″(0) are the free data that
+  minimise the geometry's jerk ∫₀¹ |P‴(u)|² du, the minimum-jerk criterion of Flash & Hogan (J. Neurosci. 5(7),
+  1985) in the path's parameter (:data:`MIN_JERK`: a fixed linear map of the other four data). The curve then
+  starts to turn at A and spreads the turn over the span (the batched engine takes about a fifth fewer steps on
+  Example 1's capture window); on a straight approach at an even pace, (P′(0), P″(0)) = (x_1 − A, 0), the line.
+  Without tracking, the end acceleration is free (NaN at the knot): the contact needs the position and velocity
+  only. Then the curve of least jerk is the one with none, the parabola through A tangent to ẋ_1 at x_1, and the
+  knot's acceleration is set to its (:meth:`BatchedMovingPaths._free_end_accelerations`; a seventh fewer steps
+  again).
 - The tracking spans are the grasp point's motion itself: w_k(τ) = τ, P′ = h ẋ, P″ = h² ẍ at both ends, the
   quintic Hermite in time through the grasp point's states.
 
@@ -76,11 +85,26 @@ END_RATES = (0.2, 2.0)
 """The range of the first span's end rate β = w_0′(1): w_0 increases on [0, 1] for β ≤ 2.5."""
 
 
+def _min_jerk_map() -> np.ndarray:
+    """(2, 4): the free start data (P′(0), P″(0)) of a quintic Hermite that minimise ∫₀¹ |P‴|² du, as a linear map
+    of the fixed data (P(0), P″(1), P′(1), P(1)). With G the Gram matrix of the basis's third derivatives,
+    G_ij = ∫₀¹ H_i‴ H_j‴ du, the minimum has G_FF x_F + G_FX x_X = 0 (F: the free rows 1 and 2, X: the others)."""
+    third = _derivatives(HERMITE, 3)[3]
+    moments = 1.0 / (np.arange(6)[:, None] + np.arange(6)[None] + 1.0)  # ∫₀¹ u^(i+j) du
+    gram = third @ moments @ third.T
+    free, fixed = [1, 2], [0, 3, 4, 5]
+    return -np.linalg.solve(gram[np.ix_(free, free)], gram[np.ix_(free, fixed)])
+
+
+MIN_JERK = _min_jerk_map()
+"""The first span's (P′(0), P″(0)) from (P(0), P″(1), P′(1), P(1)): the minimum-jerk geometry (module doc)."""
+
+
 def from_rest_law(beta: np.ndarray) -> np.ndarray:
     """w_0 = H5 + β H4 (w_0(0) = w_0′(0) = w_0″(0) = 0, w_0(1) = 1, w_0′(1) = β, w_0″(1) = 0) and its two
     derivatives, for each β (B,): (B, 3, 6) power coefficients."""
     laws = np.asarray(beta, dtype=float)[:, None] * HERMITE[4] + HERMITE[5]
-    return np.stack([np.array(_derivatives(law, 2))[:, 0] for law in laws])
+    return np.stack(_derivatives(laws, 2), axis=1)
 
 
 LINEAR = np.array(_derivatives(np.array([0.0, 1.0, 0.0, 0.0, 0.0, 0.0]), 2))[:, 0]
@@ -114,12 +138,19 @@ def check_knots(times, positions, velocities, accelerations):
             f"a moving path needs knot times (B, m ≥ 2) and positions, velocities, accelerations (B, m, 2 or 3), got "
             f"{times.shape} and {[v.shape for v in values]}"
         )
+    free = np.isnan(values[2][:, -1]).all(axis=1) if m == 2 else np.zeros(B, dtype=bool)  # a free end acceleration
+    values[2] = values[2].copy()
+    values[2][free, -1] = 0.0
     if not all(np.all(np.isfinite(v)) for v in (times, *values)):
-        raise InputValueError("a moving path's knots contain NaN or infinity")
+        raise InputValueError(
+            "a moving path's knots contain NaN or infinity (only the end acceleration of a one-span path may be NaN: "
+            "free)"
+        )
     if np.any(times[:, 0] != 0.0) or np.any(np.diff(times, axis=1) <= 0.0):
         raise InputValueError("a moving path's knot times must start at 0 and increase")
     if np.any(values[1][:, 0] != 0.0) or np.any(values[2][:, 0] != 0.0):
         raise InputValueError("a moving path starts at rest: its first knot's velocity and acceleration are zero")
+    values[2][free, -1] = np.nan
     return times, *values
 
 
@@ -128,6 +159,11 @@ class BatchedMovingPaths(BatchedPaths):
     accelerations [m/s²] (B, m + 1, d), the first at rest. Sample b lasts ``durations[b]``, its last knot."""
 
     kind = "moving"
+    extends_past_end = True
+    """Past its end (σ > 1, t > duration) each motion goes on along its last span's polynomials (geometry and time
+    law), smooth: the batched engine's last step, which overshoots the end before its event locates it, then sees
+    no kink in the right-hand side, as it would with the tangent held at σ = 1 (its error estimate would reject the
+    step on a curved path). Before the start it is held at t = 0. The one path (:meth:`path`) stops at its end."""
 
     def __init__(self, times, positions, velocities, accelerations) -> None:  # no waypoints: not super().__init__
         self.times, self.points, self.velocities, self.accelerations = check_knots(
@@ -137,6 +173,7 @@ class BatchedMovingPaths(BatchedPaths):
         self.durations = self.times[:, -1].copy()
         self.duration = float(self.durations.max())
         self.beta, self.fractions = self._parametrisation()
+        self._free_end_accelerations()
         self.start_laws = from_rest_law(self.beta)  # (B, 3, 6)
         self.waypoint_fractions = np.tile([0.0, 1.0], (self.count, 1))
         self.rest_fractions = self.waypoint_fractions
@@ -144,7 +181,7 @@ class BatchedMovingPaths(BatchedPaths):
 
     def _parametrisation(self) -> tuple[np.ndarray, np.ndarray]:
         """(β (B,), σ of the knots (B, m + 1)): β = |ẋ_1| h_0 / |x_1 − A| within :data:`END_RATES`, so that the
-        first span's geometry is as fast at its end as at its start (|P′(1)| = |P′(0)|); the tracking spans' σ
+        first span's end tangent is as long as its chord (|P′(1)| = |x_1 − A|); the tracking spans' σ
         grows at the rate c = Δσ_0 β / h_0 that the first span ends with (σ̇ continuous), and Δσ_0 + c Σ h_k = 1."""
         h = np.diff(self.times, axis=1)
         chord = np.linalg.norm(self.points[:, 1] - self.points[:, 0], axis=1)
@@ -159,6 +196,18 @@ class BatchedMovingPaths(BatchedPaths):
         fractions[:, -1] = 1.0
         return beta, fractions
 
+    def _free_end_accelerations(self) -> None:
+        """A one-span path whose end acceleration is NaN (free) ends with the one of its zero-jerk curve, the parabola
+        P = A + (2c − s) u + (s − c) u² (c = x_1 − A, s = P′(1) = h ẋ_1 / β): P″(1) = 2 (s − c), so
+        ẍ_1 = P″(1) (β / h)², stored as the knot's acceleration (the minimum-jerk start data then give the parabola)."""
+        free = np.isnan(self.accelerations[:, -1]).any(axis=1)
+        if not np.any(free):
+            return
+        h, beta = self.times[free, 1][:, None], self.beta[free][:, None]
+        chord = self.points[free, 1] - self.points[free, 0]
+        slope = h * self.velocities[free, 1] / beta
+        self.accelerations[free, 1] = 2.0 * (slope - chord) * (beta / h) ** 2
+
     def _polynomials(self) -> np.ndarray:
         """(3, B, m, 6, d): P_k, P′_k and P″_k of every span as power series in u (module doc)."""
         P, V, A = self.points, self.velocities, self.accelerations
@@ -167,7 +216,8 @@ class BatchedMovingPaths(BatchedPaths):
         slope_end[:, 0] /= self.beta[:, None]  # the first span ends at u̇ = β / h_0
         curve_end[:, 0] /= self.beta[:, None] ** 2
         slope_start, curve_start = h * V[:, :-1], h**2 * A[:, :-1]
-        slope_start[:, 0], curve_start[:, 0] = P[:, 1] - P[:, 0], 0.0  # leave A along the chord (the law is at rest)
+        fixed = np.stack([P[:, 0], curve_end[:, 0], slope_end[:, 0], P[:, 1]], axis=1)  # (B, 4, d)
+        slope_start[:, 0], curve_start[:, 0] = np.einsum("fx,bxd->fbd", MIN_JERK, fixed)  # the law is at rest
         data = np.stack([P[:, :-1], slope_start, curve_start, curve_end, slope_end, P[:, 1:]], axis=2)
         return np.stack([np.einsum("ij,bmid->bmjd", D, data) for D in DERIVATIVES])
 
@@ -177,7 +227,7 @@ class BatchedMovingPaths(BatchedPaths):
 
     # -- the time law ----------------------------------------------------------------------------------------
     def _time_span(self, t: np.ndarray, rows: np.ndarray):
-        t = np.clip(np.asarray(t, dtype=float).reshape(-1), 0.0, self.durations[rows])
+        t = np.maximum(np.asarray(t, dtype=float).reshape(-1), 0.0)  # past the end: the last span goes on
         times = self.times[rows]
         k = np.clip(np.sum(times <= t[:, None], axis=1) - 1, 0, times.shape[1] - 2)
         m = np.arange(t.size)
@@ -215,20 +265,23 @@ class BatchedMovingPaths(BatchedPaths):
         from the cubic start τ ≈ (u / c₃)^(1/3) (relative error ~1e-10 after 6; :meth:`time` is the bracketed inverse),
         the constant c on the tracking spans. For peak rates along a motion, where σ is what the integration carries."""
         k, u = self._span(sigma, rows)
-        laws = self.start_laws[rows]  # (M, 3, 6)
-        tau = np.clip(np.cbrt(u / laws[:, 0, 3]), 0.0, 1.0)
+        c3, c4, c5 = self.start_laws[rows, 0, 3:].T  # w_0 = c₃τ³ + c₄τ⁴ + c₅τ⁵ (its other coefficients are 0)
+        tau = np.clip(np.cbrt(u / c3), 0.0, 1.0)
         for _ in range(iterations):
-            powers = _powers(tau)
-            slope = np.einsum("mj,mj->m", powers, laws[:, 1])
-            tau = np.clip(tau - (np.einsum("mj,mj->m", powers, laws[:, 0]) - u) / np.maximum(slope, 1e-12), 0.0, 1.0)
+            square = tau * tau
+            slope = square * (3.0 * c3 + tau * (4.0 * c4 + 5.0 * c5 * tau))
+            w = square * tau * (c3 + tau * (c4 + c5 * tau))
+            tau = np.clip(tau - (w - u) / np.maximum(slope, 1e-12), 0.0, 1.0)
+        slope = tau * tau * (3.0 * c3 + tau * (4.0 * c4 + 5.0 * c5 * tau))
         h = self.times[rows, 1] - self.times[rows, 0]
-        first = self.fractions[rows, 1] * np.einsum("mj,mj->m", _powers(tau), laws[:, 1]) / h
-        return np.where(k == 0, first, self.fractions[rows, 1] * self.beta[rows] / h)
+        return self.fractions[rows, 1] * np.where(k == 0, slope, self.beta[rows]) / h
 
     # -- the geometry ------------------------------------------------------------------------------------------
     def _span(self, sigma, rows) -> tuple[np.ndarray, np.ndarray]:
-        """(span k, u) of each σ."""
-        sigma = np.clip(np.asarray(sigma, dtype=float).reshape(-1), 0.0, 1.0)
+        """(span k, u) of each σ (u > 1 on the last span past the end)."""
+        sigma = np.maximum(np.asarray(sigma, dtype=float).reshape(-1), 0.0)
+        if self.fractions.shape[1] == 2:  # one span (no tracking): σ = u
+            return np.zeros(sigma.size, dtype=int), sigma
         fractions = self.fractions[rows]
         k = np.clip(np.sum(fractions <= sigma[:, None], axis=1) - 1, 0, fractions.shape[1] - 2)
         m = np.arange(sigma.size)
@@ -272,15 +325,17 @@ def from_rest_inverse(u: np.ndarray, laws: np.ndarray) -> np.ndarray:
     lo, hi = np.zeros_like(u), np.ones_like(u)
     tau = np.clip(np.cbrt(u / laws[:, 3]), 0.0, 1.0)
     slope = laws[:, 1:] * np.arange(1, 6)
-    for _ in range(40):
+    for _ in range(60):
         powers = _powers(tau)
         g = np.einsum("mj,mj->m", powers, laws) - u
+        done = np.abs(g) <= 1e-14
+        if np.all(done):
+            break
         lo, hi = np.where(g < 0.0, tau, lo), np.where(g > 0.0, tau, hi)
         step = g / np.maximum(np.einsum("mj,mj->m", powers[:, :5], slope), 1e-300)
         new = tau - step
-        tau = np.where((new <= lo) | (new >= hi), 0.5 * (lo + hi), new)  # outside the bracket: bisect
-        if np.all(np.abs(g) <= 1e-14):
-            break
+        bisect = (new <= lo) | (new >= hi)  # outside the bracket: bisect
+        tau = np.where(done, tau, np.where(bisect, 0.5 * (lo + hi), new))  # a converged row stays
     return np.where(u >= 1.0, 1.0, np.where(u <= 0.0, 0.0, tau))
 
 
@@ -314,7 +369,7 @@ class MovingTimeLaw:
         if np.ndim(t) == 0:
             s0, ds, h, w = self._scalar(t)
             return np.float64(s0 + ds * w[0] if which == 0 else ds * w[which] / h**which)
-        flat = np.asarray(t, dtype=float).reshape(-1)
+        flat = np.clip(np.asarray(t, dtype=float).reshape(-1), 0.0, self.duration)  # held at the end, as any law
         rows = np.zeros(flat.size, dtype=int)
         method = (self._batch.fraction, self._batch.rate, self._batch.acceleration)[which]
         return method(flat, rows).reshape(np.shape(t))
@@ -329,7 +384,7 @@ class MovingTimeLaw:
         return self._call(t, 2)
 
     def time(self, sigma):
-        flat = np.asarray(sigma, dtype=float).reshape(-1)
+        flat = np.clip(np.asarray(sigma, dtype=float).reshape(-1), 0.0, 1.0)
         out = self._batch.time(flat, np.zeros(flat.size, dtype=int))
         return out.reshape(np.shape(sigma)) if np.ndim(sigma) else np.float64(out[0])
 
@@ -373,7 +428,7 @@ class MovingPath(Path):
             powers = np.array([1.0, u, u * u, u**3, u**4, u**5])
             return (powers @ self._batch.polynomials[order, 0, k]) / ds**order
         sigma = np.asarray(sigma, dtype=float)
-        flat = sigma.reshape(-1)
+        flat = np.clip(sigma.reshape(-1), 0.0, 1.0)
         out = self._batch._geometry(flat, np.zeros(flat.size, dtype=int), order)
         return out.reshape(sigma.shape + (self.dimension,))
 
@@ -387,8 +442,8 @@ class MovingPath(Path):
         return self._at(sigma, 2)
 
     def motion(self, t, order: int = 0) -> np.ndarray:
-        """r_E(t), ṙ_E(t) or r̈_E(t) [m, m/s, m/s²] at times t [s]."""
-        flat = np.asarray(t, dtype=float).reshape(-1)
+        """r_E(t), ṙ_E(t) or r̈_E(t) [m, m/s, m/s²] at times t [s] (held at the end after it)."""
+        flat = np.clip(np.asarray(t, dtype=float).reshape(-1), 0.0, self.duration)
         out = self._batch.motion(flat, np.zeros(flat.size, dtype=int), order)
         return out.reshape(np.shape(t) + (self.dimension,))
 
@@ -407,10 +462,11 @@ def capture_knots(start: np.ndarray, capture_time: float, grasp, track_s: float 
     [s], then every ``track_step`` [s] (at most; evenly) while tracking it for ``track_s`` [s].
 
     ``grasp(t)`` gives the grasp point's (position [m], velocity [m/s], acceleration [m/s²]) at time t in the
-    inertial frame (their first d = len(start) coordinates are used). Without tracking the approach ends with zero
-    acceleration (the grasp needs the same position and velocity only: the impulse does not see accelerations);
-    with tracking it takes the grasp point's, so that the motion and its torques run on without a jump. Returns
-    (times, positions, velocities, accelerations) for :class:`MovingPath` / :class:`BatchedMovingPaths`.
+    inertial frame (their first d = len(start) coordinates are used). Without tracking the approach's end
+    acceleration is left free (NaN: the grasp needs the same position and velocity only, the impulse does not see
+    accelerations), so the path takes its zero-jerk curve, a parabola; with tracking it takes the grasp point's, so
+    that the motion and its torques run on without a jump. Returns (times, positions, velocities, accelerations) for
+    :class:`MovingPath` / :class:`BatchedMovingPaths`.
     """
     start = np.asarray(start, dtype=float)
     d = start.size
@@ -421,5 +477,5 @@ def capture_knots(start: np.ndarray, capture_time: float, grasp, track_s: float 
     velocities = np.array([np.zeros(d)] + [np.asarray(s[1], dtype=float)[:d] for s in states])
     accelerations = np.array([np.zeros(d)] + [np.asarray(s[2], dtype=float)[:d] for s in states])
     if steps == 0:
-        accelerations[1] = 0.0
+        accelerations[1] = np.nan  # free
     return times, positions, velocities, accelerations

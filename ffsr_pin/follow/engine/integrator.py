@@ -39,7 +39,7 @@ stages are the only per-configuration Python (the Pinocchio loop of :class:`~.ra
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -91,7 +91,7 @@ class BatchFollower(StepAcceptance):
         self.follower = follower
         self.bm = BatchModel(follower.mm, follower.damping)
         self.task_knots = task_knots(follower)[1:-1]  # σ inside the path where a pose task's ω_E may jump
-        self.turn: OrientationRates | None = None  # each sample's ω_E of a pose task (set by each follow)
+        self.turn: OrientationRates | Any | None = None  # each sample's ω_E of a pose task (set by each follow)
         self.n = follower.robot.dof
         tolerances = dict(ENGINE_TOLERANCES if tolerances is None else tolerances)
         self.rtol, self.atol = float(tolerances["rtol"]), float(tolerances["atol"])
@@ -114,7 +114,12 @@ class BatchFollower(StepAcceptance):
         """Follow ``track``: the follower's path for every sample, or one path per sample (each call of
         :meth:`follow` sets it)."""
         self.track = track
-        self.p_end = float(track.time(np.ones(1), np.zeros(1, dtype=int))[0]) if self.timed else 1.0
+        self.p_end: float | np.ndarray = 1.0
+        """p at the path's end: 1 in σ; in time each sample's duration [s] (a scalar for one shared path)."""
+        if self.timed and isinstance(track, SharedPath):
+            self.p_end = float(track.time(np.ones(1), np.zeros(1, dtype=int))[0])
+        elif self.timed:
+            self.p_end = np.asarray(track.time(np.ones(track.count), np.arange(track.count)), dtype=float)
         single = track.single if isinstance(track, SharedPath) else track.path(0)  # a batch's paths have equal spans
         self.max_steps = evaluation_budget(single) // EVALUATIONS_PER_STEP
         """Steps (accepted or rejected) per sample after which it is abandoned as stalled (the follower's guard)."""
@@ -124,10 +129,14 @@ class BatchFollower(StepAcceptance):
         return self.track.fraction(p, rows) if self.timed else p
 
     def ee_velocity(self, p: np.ndarray, lo: np.ndarray, hi: np.ndarray, rows: np.ndarray) -> np.ndarray:
-        """ṙ_E (K, 3) per unit of p, inside the current span [lo, hi] of p (its one-sided tangent at a knot);
-        ``rows``: the sample of each (its path)."""
+        """ṙ_E (K, 3) per unit of p, inside the current span [lo, hi] of p (its one-sided tangent at a knot; past the
+        path's end, where the last step overshoots, the path's own continuation if it ``extends_past_end``, else the
+        tangent at the end); ``rows``: the sample of each (its path)."""
         width = hi - lo
-        p = lo + width * np.clip((p - lo) / width, 1e-9, 1.0 - 1e-9)
+        upper = 1.0 - 1e-9
+        if getattr(self.track, "extends_past_end", False):  # past the path's end: its smooth continuation
+            upper = np.where(hi >= self._end(rows), np.inf, upper)
+        p = lo + width * np.clip((p - lo) / width, 1e-9, upper)
         sigma = self._fraction(p, rows)
         tangent = self.track.tangent(sigma, rows)
         out = np.zeros((p.size, 3))
@@ -140,7 +149,8 @@ class BatchFollower(StepAcceptance):
         """ω_E (K, 3) per unit of p of a pose task in the current span [lo, hi] of p (None for a position task)."""
         if self.turn is None:
             return None
-        out = self.turn.at(self._fraction(0.5 * (lo + hi), rows), rows)
+        where = p if getattr(self.turn, "varying", False) else 0.5 * (lo + hi)  # tabulated: one value per span
+        out = self.turn.at(self._fraction(where, rows), rows)
         return out * self.track.rate(p, rows)[:, None] if self.timed else out
 
     def rhs(
@@ -239,11 +249,11 @@ class BatchFollower(StepAcceptance):
         direction = 1.0 if to == "end" else -1.0
         sigma0 = np.broadcast_to(np.asarray(start_fraction, dtype=float), (K,)).copy()
         p0 = self.track.time(sigma0, everyone) if self.timed else sigma0
-        p_final = self.p_end if direction > 0 else 0.0
+        p_final = self._end(everyone) if direction > 0 else np.zeros(K)
         use_margin = stop_at_margin and self.margin != 0.0
 
         Y = np.concatenate([p0[:, None], Q0, E0], axis=1)
-        self.turn = orientation_rates(self.follower, Q0, E0, sigma0, to)
+        self.turn = self._orientation_rates(Q0, E0, sigma0, to)
         reason = np.zeros(K, dtype=int)
         terms0 = self.bm.terms(Q0)
         r0 = self._regulariser(terms0)
@@ -300,6 +310,11 @@ class BatchFollower(StepAcceptance):
             idx = np.flatnonzero(st.reason == 0)
         return self._result(st)
 
+    def _orientation_rates(self, joint_angles: np.ndarray, quaternions: np.ndarray, start_fraction, to: str):
+        """Each sample's ω_E of a pose task for one follow (None for a position task): the follower's profiles,
+        anchored at each start state (:func:`.orientation.orientation_rates`)."""
+        return orientation_rates(self.follower, joint_angles, quaternions, start_fraction, to)
+
     def _step(self, st: FollowState, idx: np.ndarray) -> None:
         """One Dormand–Prince step (:mod:`.tableau`) of each running sample ``idx``, with its error control; the
         accepted ones go on to :meth:`~.acceptance.StepAcceptance._accept`."""
@@ -343,13 +358,17 @@ class BatchFollower(StepAcceptance):
             )
         if self.timed:  # in t: the ends exactly 0 and p_end
             knots = self.track.time(knots.ravel(), np.repeat(rows, knots.shape[1])).reshape(knots.shape)
-            knots[:, 0], knots[:, -1] = 0.0, self.p_end
+            knots[:, 0], knots[:, -1] = 0.0, self._end(rows)
         m = np.arange(p.size)
         if direction > 0:
             k = np.clip(np.sum(knots <= p[:, None], axis=1) - 1, 0, knots.shape[1] - 2)
             return knots[m, k], knots[m, k + 1], knots[m, k + 1]
         k = np.clip(np.sum(knots < p[:, None], axis=1), 1, knots.shape[1] - 1)
         return knots[m, k - 1], knots[m, k], knots[m, k - 1]
+
+    def _end(self, rows: np.ndarray) -> np.ndarray:
+        """p at the path's end for the samples ``rows``."""
+        return self.p_end[rows] if isinstance(self.p_end, np.ndarray) else np.full(rows.size, self.p_end)
 
     def _start(self, st: FollowState, rows: np.ndarray):
         """First stage, event values and initial step (scipy's ``select_initial_step``) at the states of the
