@@ -3,17 +3,20 @@
 The recommendation is the middle of the widest admissible θ0 interval at A; its robustness radius ±δ [deg]
 (:mod:`ffsr_pin.analysis.robustness`, classified by the batched engine) says how far the base may turn from it before
 the motion meets the margin S0, a dynamic singularity or a pointing limit (whose smallest margins along the
-recommended motion it also gives).
+recommended motion it also gives). Its shells are classified in one batch of the engine, asked for in advance from
+the plan's intervals (:class:`PrefetchedVerdicts`): the radius is the search's own, in one call instead of one per
+round.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ffsr_pin.model.attitude import planar_quaternion
+from ffsr_pin.model.attitude import planar_angle, planar_quaternion
 from ffsr_pin.planners.base import Recommended
 
 if TYPE_CHECKING:
@@ -87,6 +90,53 @@ class PlanarBand:
         return {"recommended": None if self.recommendation is None else self.recommendation.to_json()}
 
 
+def inside(theta0_deg: float, intervals: list[list[float]]) -> bool:
+    """Whether θ0 [deg] lies in one of ``intervals`` ([from, to], counter-clockwise, ends included)."""
+    return any((theta0_deg - lo) % 360.0 <= ((hi - lo) % 360.0 or 360.0) for lo, hi in intervals)
+
+
+class PrefetchedVerdicts:
+    """A batch classifier (attitudes (K, 4) → K verdicts) whose verdicts can be asked for in advance, all in one batch.
+
+    The robustness radius is a k-section: each round's shells depend on the verdicts of the last, so each round is one
+    call of the engine, mostly the per-step cost of its lockstep, whatever the batch's size (13 calls for Example 1's
+    recommendation). The plan already knows the admissible intervals, so :meth:`prefetch` runs the search once
+    with the verdicts the intervals predict, classifies every attitude that run asked about in one batch, and keeps
+    the verdicts. The search then runs on this classifier: an attitude it asks about again gets the engine's verdict
+    kept for it, any other is classified then. The engine follows each sample with its own step size and events, so a
+    verdict does not depend on the batch it was classified in: the radius and the shells tested are the search's
+    own, whatever the prediction; a wrong one only costs the calls it did not save (``calls`` counts them).
+    """
+
+    def __init__(self, classify: Callable[[np.ndarray], list[bool]]) -> None:
+        self.classify = classify
+        self.calls = 0
+        self._verdicts: dict[bytes, bool] = {}
+
+    def prefetch(self, search: Callable[[Callable[[np.ndarray], list[bool]]], object], admissible_deg) -> None:
+        """Run ``search`` with the verdicts ``admissible_deg`` predicts (planar θ0 intervals), then classify every
+        attitude it asked about, in one call."""
+        asked: list[np.ndarray] = []
+
+        def predicted(quaternions: np.ndarray) -> list[bool]:
+            asked.append(np.asarray(quaternions, dtype=float).reshape(-1, 4))
+            return [inside(np.degrees(planar_angle(q)), admissible_deg) for q in asked[-1]]
+
+        search(predicted)
+        if asked:
+            self(np.concatenate(asked))
+
+    def __call__(self, quaternions: np.ndarray) -> list[bool]:
+        quaternions = np.asarray(quaternions, dtype=float).reshape(-1, 4)
+        keys = [q.tobytes() for q in quaternions]
+        missing = [k for k, key in enumerate(keys) if key not in self._verdicts]
+        if missing:
+            self.calls += 1
+            for k, verdict in zip(missing, self.classify(quaternions[missing])):
+                self._verdicts[keys[k]] = bool(verdict)
+        return [self._verdicts[key] for key in keys]
+
+
 def planar_recommendation(problem: Problem, admissible_deg: list[list[float]]) -> PlanarRecommendation | None:
     """The recommendation for the widest of ``admissible_deg`` ([from, to] in degrees, counter-clockwise), or None
     when no θ0 is admissible. The radius is a bisection's lower bound (to ``robustness_tolerance_deg``) and the
@@ -100,9 +150,10 @@ def planar_recommendation(problem: Problem, admissible_deg: list[list[float]]) -
     width = (hi - lo) % 360.0 or 360.0
     theta0 = float((lo + width / 2.0) % 360.0)
     fast = scan_problem(problem)
-    radius = robustness_radius(
-        lambda q: [s.admissible for s in classify_chunk(fast, q)], planar_quaternion(np.radians(theta0)), planar=True
-    )
+    centre = planar_quaternion(np.radians(theta0))
+    engine = PrefetchedVerdicts(lambda q: [s.admissible for s in classify_chunk(fast, q)])
+    engine.prefetch(lambda q: robustness_radius(q, centre, planar=True), admissible_deg)
+    radius = robustness_radius(engine, centre, planar=True)
     pointing = None
     if problem.follower.pointing:  # the cones' smallest margins along the recommended motion (accurate tolerances)
         pointing = list(problem.follow_from_attitude(planar_quaternion(np.radians(theta0))).pointing)
