@@ -226,6 +226,35 @@ def test_plan_cli_json(root, plan_json):
     assert "inadmissible theta0 at A" in out.getvalue()
 
 
+@pytest.mark.parametrize("momentum", [(0.0, 0.0, 0.0), (0.0, 0.0, 20.0)])
+def test_the_loops_sample_table_in_one_batch_is_the_point_by_point_one(tmp_path, root, momentum):
+    """TangencySolver._table stacks eq (8) over a loop's points (the engine's BatchModel); point by point
+    (_sample, the follower's rates) it must give the same θ±, w, ρ and f± to round-off, so the same brackets."""
+    from ffsr_pin.planners.planar import TangencySolver
+
+    config = load_config(write_config(tmp_path, root, (2.0, 0.0), (-1.0, 1.5), 5.0, "q2 > 0", momentum=momentum))
+    problem = Problem.from_config(config)
+    function = singularity_function(problem)
+    solver = TangencySolver(problem, function)
+    assert solver.batch is not None
+    points = [
+        loop.point(np.linspace(0.0, loop.span, 41))
+        for level in (5.0, -5.0)
+        for loop in level_set_loops(function, level)
+    ]
+    q1s, q2s = (np.concatenate([np.asarray(p[i], dtype=float) for p in points]) for i in (0, 1))
+    batched = solver._table(q1s, q2s)
+    single = np.array([solver._sample(a, b) for a, b in zip(q1s, q2s)])
+    valid = np.abs(single[:, 2]) <= 1.0
+    assert valid.any()
+    assert np.array_equal(np.isnan(batched), np.isnan(single))
+    scale = np.nanmax(np.abs(single[:, 3:5]))
+    np.testing.assert_allclose(batched[:, :3], single[:, :3], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(batched[:, 5], single[:, 5], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(batched[valid, 3:5], single[valid, 3:5], rtol=0, atol=1e-12 * scale)
+    assert np.array_equal(np.sign(batched[valid, 3:5]), np.sign(single[valid, 3:5]))
+
+
 # -- other paths, the other branch, the other sign of S0, non-zero momentum ---------------------------------------
 def write_config(tmp_path, root, start, end, margin, branch, momentum=(0.0, 0.0, 0.0)) -> str:
     text = f"""

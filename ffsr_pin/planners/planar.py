@@ -17,6 +17,9 @@ where the configuration curve meets the margin curve exactly at A or at B, and w
 branch's reach (:mod:`ffsr_pin.planners.reach_edges`); these give candidate edges too. Each interval between
 consecutive candidate edges is then classified by following the path from one θ0 inside it, so the band is right
 however many tangencies there are (:mod:`ffsr_pin.planners.intervals` merges them).
+
+Speed: the grid along each margin curve that brackets the tangencies is evaluated in one batch (the engine's stacked
+eq 8, :meth:`TangencySolver._table`); the brackets are then refined point by point with the follower's rates.
 """
 
 from __future__ import annotations
@@ -30,6 +33,7 @@ from scipy.optimize import brentq
 
 from ffsr_pin.errors import FfsrError
 from ffsr_pin.follow.accurate import PathFollower
+from ffsr_pin.follow.engine.rates import BatchModel
 from ffsr_pin.follow.ik.per_sample import wrap_angles
 from ffsr_pin.model import attitude as att
 from ffsr_pin.model.momentum import MomentumModel
@@ -205,6 +209,10 @@ class TangencySolver:
         self.normal = np.array([-direction[1], direction[0]])
         self.offset = float(self.normal @ path.start)  # the line: n·r = offset (eqs 16a / 23)
         self.beta = float(np.arctan2(self.normal[1], self.normal[0]))
+        follower = self.follower
+        batched = follower.climb is None and not self.mm.orientation_task
+        self.batch = BatchModel(self.mm, follower.damping) if batched else None
+        """The loops' sample tables in one Pinocchio pass per point (:meth:`_table`); None: point by point."""
 
     # -- kinematics at a configuration ----------------------------------------------------------------------
     def ee_base(self, q1: float, q2: float) -> np.ndarray:
@@ -248,6 +256,39 @@ class TangencySolver:
             return theta_plus, theta_minus, w, np.nan, np.nan, rho
         return theta_plus, theta_minus, w, self.tangency(theta_plus, q1, q2), self.tangency(theta_minus, q1, q2), rho
 
+    def _table(self, q1s: np.ndarray, q2s: np.ndarray) -> np.ndarray:
+        """:meth:`_sample` at every point (K, 6), stacked over the points as the batched engine stacks eq (8)
+        (:class:`~ffsr_pin.follow.engine.rates.BatchModel`, which the engine's tests check against the follower's
+        rates): one Pinocchio pass per point and the algebra over all of them, in place of a dozen small numpy calls
+        per point. Only the signs of f± and of |w| − 1 and ρ − |A| are read from the table (they bracket the
+        roots, which :meth:`tangency` and :meth:`ee_base` refine point by point), and round-off does not change a
+        sign that is not 0 to the last digit. Point by point where the engine's rates are not the follower's (a
+        null-space climb, an orientation task)."""
+        if self.batch is None:
+            return np.array([self._sample(a, b) for a, b in zip(q1s, q2s)])
+        follower = self.follower
+        terms = self.batch.terms(np.column_stack([q1s, q2s]), positions=True)
+        p = terms.ee[:, :2]
+        rho, alpha = np.hypot(p[:, 0], p[:, 1]), np.arctan2(p[:, 1], p[:, 0])
+        w = self.offset / rho
+        spread = np.arccos(np.clip(w, -1.0, 1.0))
+        dS1, dS2 = self.function.gradient(q1s, q2s)
+        line = cast("Line", self.problem.path)
+        table = np.empty((q1s.size, 6))
+        table[:, 2], table[:, 5] = w, rho
+        for column, theta0 in ((0, self.beta - alpha + spread), (1, self.beta - alpha - spread)):
+            c, s = np.cos(theta0), np.sin(theta0)
+            position = np.column_stack([c * p[:, 0] - s * p[:, 1], s * p[:, 0] + c * p[:, 1]])
+            d = line.displacement
+            sigma = np.clip((position - line.start) @ d / (d @ d), 0.0, 1.0)
+            velocity = np.array([follower.ee_motion(follower.parameter(x))[0] for x in sigma])
+            quaternions = np.column_stack([np.zeros((theta0.size, 2)), np.sin(theta0 / 2), np.cos(theta0 / 2)])
+            r, r_qdot, _ = self.batch.scaled_rates(terms, quaternions, follower.h_cm, velocity)
+            table[:, 0 + column] = theta0
+            table[:, 3 + column] = (dS1 * r_qdot[:, 0] + dS2 * r_qdot[:, 1]) * np.sign(r)
+        table[np.abs(w) > 1.0, 3:5] = np.nan
+        return table
+
     # -- solving along one loop -----------------------------------------------------------------------------
     def solve_loop(self, loop: LevelLoop, samples: int = LOOP_SAMPLES) -> list[Candidate]:
         """Every tangency and end-point meeting on one margin loop, by bracketing on a fine grid.
@@ -259,7 +300,7 @@ class TangencySolver:
         """
         s = np.linspace(0.0, loop.span, samples + 1)
         q1s, q2s = loop.point(s)
-        table = np.array([self._sample(a, b) for a, b in zip(q1s, q2s)])  # columns θ+, θ−, w, f+, f−, ρ
+        table = self._table(np.asarray(q1s, dtype=float), np.asarray(q2s, dtype=float))  # θ+, θ−, w, f+, f−, ρ
         valid = np.abs(table[:, 2]) <= 1.0
         f = {1: table[:, 3], -1: table[:, 4]}
         rho = table[:, 5]
