@@ -83,3 +83,41 @@ def test_edges_without_a_margin_are_refused(example1):
 
     with pytest.raises(FfsrError, match="margin"):
         planar_edges(variant(example1, singularity={"measure": "augmented", "margin": 0.0}))
+
+
+def test_the_root_searches_split_over_two_processes_give_what_one_process_gives(example1, monkeypatch):
+    """``beside``: the second half of the brackets in a forked child (CallBeside), the first here; the same
+    edges, evaluations and intervals, and the child really refined some (its MarginGap's follows are not ours)."""
+    from tqdm import tqdm
+
+    import ffsr_pin.processes as processes
+    from ffsr_pin.planners import edges as edges_module
+
+    if tqdm.monitor is not None:  # an earlier test's progress bar left tqdm's monitor thread: CallBeside would not fork
+        tqdm.monitor.exit()
+    monkeypatch.setattr(tqdm, "monitor", None)
+    monkeypatch.setattr(tqdm, "monitor_interval", 0)
+    problem = variant(example1)
+    alone = planar_edges(problem, workers=1)
+    forked = []
+    original = processes.CallBeside.__init__
+
+    def spy(self, function, *args, parallel=True):
+        original(self, function, *args, parallel=parallel)
+        forked.append(self.pid)
+
+    monkeypatch.setattr(processes.CallBeside, "__init__", spy)
+    follows = []
+    original_gap = edges_module.MarginGap.__init__
+
+    def gap_spy(self, problem):
+        original_gap(self, problem)
+        follows.append(self)
+
+    monkeypatch.setattr(edges_module.MarginGap, "__init__", gap_spy)
+    split = planar_edges(problem, workers=1, beside=True)
+    assert len(alone.edges) == 2 and forked and forked[0] is not None
+    assert [e.to_json() for e in split.edges] == [e.to_json() for e in alone.edges]
+    assert (split.inadmissible_deg, split.admissible_deg) == (alone.inadmissible_deg, alone.admissible_deg)
+    here = follows[0].follows
+    assert 0 < here < sum(e.evaluations for e in alone.edges)  # only the first bracket's follows ran here

@@ -4,8 +4,9 @@
 
 - a planar robot on a straight line: the tangency method of section IV (:mod:`ffsr_pin.planners.planar`) *and* the edge
   finder (:mod:`ffsr_pin.planners.edges`), reported together with their cross-check (they must agree); the two
-  are independent, so they run at once on two cores, the tangency method in a forked child
-  (:class:`~ffsr_pin.processes.CallBeside`; one process when ``scan.workers`` is 1);
+  are independent, so they run at once on two cores: the tangency method, then the cones and the recommendation
+  that follow from its intervals, in a forked child (:class:`~ffsr_pin.processes.CallBeside`), and the edge
+  finder here, its scan on the cores the child leaves (one process when ``scan.workers`` is 1);
 - a planar robot on any other path: the edge finder, the roots of min_σ S(θ0) − S0;
 - for a planar robot with pointing limits, either way, the plain admissible intervals intersected with each cone's
   (:mod:`ffsr_pin.planners.pointing`);
@@ -60,35 +61,55 @@ def plan(problem: Problem, progress: bool = False) -> Plan:
     :class:`~ffsr_pin.planners.base.Plan`, whose ``recommended`` is the start it recommends."""
     if problem.robot.planar:
         from ffsr_pin.planners.edges import planar_edges
-        from ffsr_pin.planners.pointing import apply_pointing
-        from ffsr_pin.planners.recommend import planar_recommendation
 
         plain = problem.without_pointing()  # the singularity band first, then the cones
-        result: PlanarPlan | EdgePlan
-        if not is_straight(problem.path):
-            result = planar_edges(plain, progress=progress)
-        else:
-            from ffsr_pin.planners.planar import plan_planar
-            from ffsr_pin.processes import CallBeside, pool_size
+        from ffsr_pin.processes import CallBeside, pool_size
 
-            # The two methods are independent: the tangency method runs in a child process while the edge
-            # finder runs here, each on a core (the same results as one after the other; see CallBeside).
-            with CallBeside(plan_planar, plain, parallel=pool_size(problem.config.scan.workers) > 1) as tangency:
-                try:
-                    edges = planar_edges(plain, progress=progress)
-                except Exception:
-                    tangency.result()  # the tangency method's error first, as when it ran first
-                    raise
-                result = tangency.result()
-            result.extras["edge_finder"] = edges.to_json()
-            result.extras["cross_check"] = cross_check(result.edges_deg, edges.edges_deg)
-        apply_pointing(problem, result)
-        result.recommendation = planar_recommendation(problem, result.admissible_deg)
-        result.recommends = True
+        cores = pool_size(problem.config.scan.workers)
+        if not is_straight(problem.path):
+            return _with_recommendation(problem, planar_edges(plain, progress=progress, beside=cores > 1))
+
+        # The two methods are independent: the tangency method, then the recommendation it leads to, runs in a
+        # child process while the edge finder runs here, each on a core (the same results as one after the other;
+        # see CallBeside), so the edge finder's scan keeps to this process; the child is done first, and the edge
+        # finder's second half of root searches takes the core it leaves.
+        with CallBeside(_tangency_plan, problem, plain, parallel=cores > 1) as tangency:
+            try:
+                edges = planar_edges(plain, workers=max(1, cores - 1), progress=progress, beside=cores > 1)
+            except Exception:
+                tangency.result()  # the tangency method's error first, as when it ran first
+                raise
+            result, plain_edges = tangency.result()
+        pointing = result.extras.pop("pointing", None)
+        result.extras["edge_finder"] = edges.to_json()
+        result.extras["cross_check"] = cross_check(plain_edges, edges.edges_deg)
+        if pointing is not None:
+            result.extras["pointing"] = pointing
         return result
     from ffsr_pin.planners.spatial import plan_spatial
 
     return plan_spatial(problem)
+
+
+def _tangency_plan(problem: Problem, plain: Problem) -> tuple[PlanarPlan, list[float]]:
+    """Section IV on ``plain`` (the problem without its pointing limits), with the cones and the recommendation
+    applied; and its edges before the cones, which the cross-check compares."""
+    from ffsr_pin.planners.planar import plan_planar
+
+    result = plan_planar(plain)
+    edges = result.edges_deg
+    return _with_recommendation(problem, result), edges
+
+
+def _with_recommendation(problem: Problem, result: PlanarPlan | EdgePlan) -> PlanarPlan | EdgePlan:
+    """A planar plan with the pointing cones applied and the recommended θ0 (in place)."""
+    from ffsr_pin.planners.pointing import apply_pointing
+    from ffsr_pin.planners.recommend import planar_recommendation
+
+    apply_pointing(problem, result)
+    result.recommendation = planar_recommendation(problem, result.admissible_deg)
+    result.recommends = True
+    return result
 
 
 __all__ = ["plan", "cross_check", "AGREEMENT_DEG", "Plan", "Recommended"]

@@ -183,31 +183,14 @@ def edge_problem(problem: Problem):
     return problem.variant(EDGE_TOLERANCES, substeps=EDGE_SUBSTEPS, diagnostics=False)
 
 
-def planar_edges(
-    problem: Problem, samples: int | None = None, workers: int | None = None, progress: bool = False
-) -> EdgePlan:
-    """The edges of the inadmissible θ0 set of a planar robot on the problem's path (see the module docstring)."""
-    from ffsr_pin.analysis.scan import scan_theta0, theta0_grid
-
-    started = time.perf_counter()
-    config = problem.config
-    if not problem.robot.planar:
-        raise FfsrError(f"{problem.robot.source}: the θ0 edge finder applies to planar robots; this one is spatial")
-    margin = float(problem.follower.margin)
-    if margin == 0.0:
-        raise FfsrError("singularity.margin is 0: the edges of the inadmissible set need a margin S0 ≠ 0")
-    samples = samples or config.plan.edge_samples
-    workers = config.scan.workers if workers is None else workers
-    scan = scan_theta0(problem, samples, workers, progress=progress, stop_at_margin=False)
-    grid = theta0_grid(samples)
+def refine_brackets(gap: MarginGap, grid: np.ndarray, changes: list[int]) -> list[Edge | list[float]]:
+    """Step 2 of the module docstring for each change of class between the coarse grid's samples ``changes[i]`` and
+    the next: the edge Brent's method finds, or the bracket [from, to] [deg] it cannot refine (f has one sign at
+    both ends, one step further too)."""
+    samples = grid.size
     step = 360.0 / samples
-    classes = [bool(s.admissible) for s in scan.samples]
-    gap = MarginGap(edge_problem(problem))
-    edges: list[Edge] = []
-    unresolved: list[list[float]] = []
-    for k in range(samples):
-        if classes[k] == classes[(k + 1) % samples]:
-            continue
+    found: list[Edge | list[float]] = []
+    for k in changes:
         a = float(grid[k])
         b = a + step
         fa, fb = gap(a), gap(b)
@@ -218,13 +201,61 @@ def planar_edges(
                     a, b, fa, fb = lo, hi, flo, fhi
                     break
             else:
-                unresolved.append([a % 360.0, b % 360.0])
+                found.append([a % 360.0, b % 360.0])
                 continue
         before = gap.evaluations
         root = float(brentq(gap, a, b, xtol=EDGE_TOLERANCE_DEG, rtol=4 * np.finfo(float).eps))
         at_root = gap(root)
         kind = "margin" if abs(at_root) < 1e-3 * gap.margin else "jump"
-        edges.append(Edge(root % 360.0, kind, at_root, gap.evaluations - before))
+        found.append(Edge(root % 360.0, kind, at_root, gap.evaluations - before))
+    return found
+
+
+def planar_edges(
+    problem: Problem,
+    samples: int | None = None,
+    workers: int | None = None,
+    progress: bool = False,
+    beside: bool = False,
+) -> EdgePlan:
+    """The edges of the inadmissible θ0 set of a planar robot on the problem's path (see the module docstring).
+
+    ``workers``: the coarse scan's processes (default ``scan.workers``). ``beside``: refine the second half of the
+    brackets in a forked child (:class:`~ffsr_pin.processes.CallBeside`) while this process refines the first: each
+    root search is a chain of a few accurate follows that only its own bracket's values steer, so the two halves
+    are independent and give what one process gives. :func:`ffsr_pin.planners.plan` asks for it, since there the
+    tangency method's child, which runs beside the whole edge finder, is done first."""
+    from ffsr_pin.analysis.scan import Classifier, scan_theta0, theta0_grid
+
+    started = time.perf_counter()
+    config = problem.config
+    if not problem.robot.planar:
+        raise FfsrError(f"{problem.robot.source}: the θ0 edge finder applies to planar robots; this one is spatial")
+    margin = float(problem.follower.margin)
+    if margin == 0.0:
+        raise FfsrError("singularity.margin is 0: the edges of the inadmissible set need a margin S0 ≠ 0")
+    samples = samples or config.plan.edge_samples
+    workers = config.scan.workers if workers is None else workers
+    grid = theta0_grid(samples)
+    if progress:
+        scanned = scan_theta0(problem, samples, workers, progress=True, stop_at_margin=False).samples
+    else:  # the scan's classifier without its progress bar, whose monitor thread would keep ``beside`` from forking
+        with Classifier(problem, workers, stop_at_margin=False) as classifier:
+            scanned = classifier(np.array([att.planar_quaternion(np.radians(t)) for t in grid]))
+    classes = [bool(s.admissible) for s in scanned]
+    gap = MarginGap(edge_problem(problem))
+    changes = [k for k in range(samples) if classes[k] != classes[(k + 1) % samples]]
+    if beside and len(changes) > 1:
+        from ffsr_pin.processes import CallBeside
+
+        half = len(changes) // 2
+        with CallBeside(refine_brackets, gap, grid, changes[half:]) as second:
+            found = refine_brackets(gap, grid, changes[:half])
+            found += second.result()
+    else:
+        found = refine_brackets(gap, grid, changes)
+    edges = [e for e in found if isinstance(e, Edge)]
+    unresolved = [e for e in found if not isinstance(e, Edge)]
     edges.sort(key=lambda e: e.theta0_deg)
     if not edges:
         interval_classes = [classes[0]]
