@@ -126,7 +126,7 @@ def test_recommended_start_is_admissible_and_beats_the_paper(example2):
 
 
 def test_the_whole_plan_integrates_section_v_beside_the_robust_start_with_the_same_results(plan):
-    """plan_spatial integrates the tangent states in a thread while the robust start drives its pool; the states,
+    """plan_spatial finds and integrates the tangent states in a thread while the robust start drives its pool; the states,
     verdicts and min |S| are those of the section V plan alone, and the recommendation that of the robust start
     alone (same scan, same search)."""
     from conftest import ROOT
@@ -137,6 +137,7 @@ def test_the_whole_plan_integrates_section_v_beside_the_robust_start_with_the_sa
     problem = Problem.from_config(load_config(ROOT / "configs" / "example2.yaml"))
     whole = spatial.plan_spatial(problem)
     assert [s.to_json() for s in whole.solutions] == [s.to_json() for s in plan.solutions]
+    assert whole.skipped == plan.skipped  # the tangent states, found in the thread too
     alone = spatial.most_robust_attitude(
         problem,
         samples=problem.config.plan.samples,

@@ -19,7 +19,9 @@ The method, for every (q1, q2) of a grid:
 3. Each tangent state is integrated back to A (its initial attitude) and the whole path A → B is followed
    from there, which tells whether that start is admissible.
 
-Beyond the paper, the plan recommends the most robust start (:mod:`ffsr_pin.planners.robust_start`).
+Beyond the paper, the plan recommends the most robust start (:mod:`ffsr_pin.planners.robust_start`). Steps 1–3
+(:func:`section_v`) run in a thread beside it, from the moment its process pool is started: they use the main
+process while the robust start mostly waits on the pool.
 """
 
 from __future__ import annotations
@@ -439,6 +441,30 @@ def plan_spatial(problem: Problem, recommend: bool = True) -> SpatialPlan:
         return SpatialPlan(follower.measure_name, follower.margin, [], [], recommend_robust_start(problem), note=note)
     require_line(problem.path, "the tangency method of section V (eqs 28-36)")
     grid = plan_grid(problem)
+    if not recommend:
+        solutions, skipped = section_v(problem, grid)
+        return SpatialPlan(follower.measure_name, follower.margin, grid, solutions, None, skipped)
+    # Section V (the tangent states and their integrations) runs in a thread beside the robust start, which mostly
+    # waits on its process pool. It gets a follower of its own (own Pinocchio data, the same robot model, which
+    # nothing writes), so the two share no mutable state, and the thread starts only once the pool's workers are
+    # forked (a fork beside a running thread can inherit its locks).
+    own = (
+        problem.variant(problem.spec.tolerances, **problem.spec.follower_options) if problem.spec is not None else None
+    )
+    plan = problem.config.plan
+    with robust_start_classifier(problem, plan.samples, problem.config.scan.workers) as classifier:
+        scanning = classifier.submit(so3_grid(plan.samples))  # forks the pool's workers, all at once
+        with ThreadPoolExecutor(max_workers=1) as beside:
+            integrating = beside.submit(section_v, own, grid) if own is not None else None
+            recommendation = recommend_robust_start(problem, classifier, classifier.collect(scanning))
+            solutions, skipped = integrating.result() if integrating is not None else section_v(problem, grid)
+    return SpatialPlan(follower.measure_name, follower.margin, grid, solutions, recommendation, skipped)
+
+
+def section_v(problem: Problem, grid: list[tuple[float, float]]) -> tuple[list[TangentSolution], list[dict]]:
+    """The tangent states at the (q1, q2) points of ``grid`` (eqs 33–36), integrated to their initial attitudes and
+    then along the path; and the points that have none, with the reason."""
+    follower = problem.follower
     tangents, skipped = [], []
     for q1, q2 in grid:
         on_margin = margin_q3(follower, q1, q2)
@@ -447,25 +473,7 @@ def plan_spatial(problem: Problem, recommend: bool = True) -> SpatialPlan:
         if not states:
             why = "no attitude makes the path tangent there" if on_margin else "no q3 puts S on the margin there"
             skipped.append({"q1": q1, "q2": q2, "why": why})
-    if not recommend:
-        return SpatialPlan(
-            follower.measure_name, follower.margin, grid, integrate_solutions(problem, tangents), None, skipped
-        )
-    # Section V's integrations run in a thread beside the robust start, which mostly waits on its process pool.
-    # They get a follower of their own (own Pinocchio data, the same robot model, which nothing writes), so the
-    # two share no mutable state, and the thread starts only once the pool's workers are forked (a fork beside a
-    # running thread can inherit its locks).
-    own = (
-        problem.variant(problem.spec.tolerances, **problem.spec.follower_options) if problem.spec is not None else None
-    )
-    plan = problem.config.plan
-    with robust_start_classifier(problem, plan.samples, problem.config.scan.workers) as classifier:
-        scanning = classifier.submit(so3_grid(plan.samples))  # forks the pool's workers, all at once
-        with ThreadPoolExecutor(max_workers=1) as beside:
-            integrating = beside.submit(integrate_solutions, own, tangents) if own is not None else None
-            recommendation = recommend_robust_start(problem, classifier, classifier.collect(scanning))
-            solutions = integrating.result() if integrating is not None else integrate_solutions(problem, tangents)
-    return SpatialPlan(follower.measure_name, follower.margin, grid, solutions, recommendation, skipped)
+    return integrate_solutions(problem, tangents), skipped
 
 
 def _with_article(path) -> str:
