@@ -107,3 +107,4 @@ def test_plan_loads_neither_the_search_nor_cma_dask_or_matplotlib():
     modules = loaded_modules("plan", "configs/example1.yaml", "--json")
     assert "ffsr_pin.planners.planar" in modules
     assert loaded(modules, "cma", "dask", "distributed", "matplotlib", "ffsr_pin.planners.search") == []
+    assert "ffsr_pin.planners.spatial" not in modules  # a planar plan's estimate needs no spatial grid

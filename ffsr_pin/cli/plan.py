@@ -37,12 +37,17 @@ def _refuse_long_plan(problem: Problem) -> None:
     has no bound known in advance (pointing cones, path spans)."""
     from ffsr_pin.cli.scan import LONG_SCAN_S, refuse_long_run, seconds_per_sample
     from ffsr_pin.config.settings import plan_follows
-    from ffsr_pin.planners.spatial import plan_grid
     from ffsr_pin.processes import pool_size
 
     config = problem.config
     planar = problem.robot.planar
-    parallel, serial = plan_follows(config.plan, planar, 0 if planar else len(plan_grid(problem)))
+    if planar:  # the spatial planner's module (and what it imports) only for a spatial plan
+        grid_points = 0
+    else:
+        from ffsr_pin.planners.spatial import plan_grid
+
+        grid_points = len(plan_grid(problem))
+    parallel, serial = plan_follows(config.plan, planar, grid_points)
     follows = max(1.0, parallel / pool_size(config.scan.workers) + serial)
     per_sample = seconds_per_sample(problem, config.plan.edge_samples, enough=LONG_SCAN_S / 10.0 / follows)
     keys = (
