@@ -365,8 +365,15 @@ def plan_planar(problem: Problem, loop_samples: int = LOOP_SAMPLES) -> PlanarPla
     levels = [lvl for lvl in levels if s_min < lvl < s_max]
     solver = TangencySolver(problem, function)
     backwards = PathFollower(
-        problem.robot, problem.path, follower.measure_name, margin, follower.h_cm, tolerances=BACK_INTEGRATION
-    )
+        problem.robot,
+        problem.path,
+        follower.measure_name,
+        margin,
+        follower.h_cm,
+        tolerances=BACK_INTEGRATION,
+        substeps=1,
+        diagnostics=False,
+    )  # only where each run ends is read (its event's state): no measure between steps, no drift or path error
     candidates: list[Candidate] = []
     for level in levels:
         for loop in level_set_loops(function, level):
