@@ -69,6 +69,11 @@ def plan(problem: Problem, progress: bool = False) -> Plan:
         if not is_straight(problem.path):
             return _with_recommendation(problem, planar_edges(plain, progress=progress, beside=cores > 1))
 
+        # Imported before the fork: the child runs them, and this process unpickles their results (PlanarPlan,
+        # RobustnessRadius), so both would load (and, without bytecode files, compile) them otherwise.
+        import ffsr_pin.analysis.robustness  # noqa: F401
+        import ffsr_pin.planners.planar  # noqa: F401
+
         # The two methods are independent: the tangency method, then the recommendation it leads to, runs in a
         # child process while the edge finder runs here, each on a core (the same results as one after the other;
         # see CallBeside), so the edge finder's scan keeps to this process; the child is done first, and the edge
