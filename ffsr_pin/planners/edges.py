@@ -225,7 +225,7 @@ def planar_edges(
     root search is a chain of a few accurate follows that only its own bracket's values steer, so the two halves
     are independent and give what one process gives. :func:`ffsr_pin.planners.plan` asks for it, since there the
     tangency method's child, which runs beside the whole edge finder, is done first."""
-    from ffsr_pin.analysis.scan import Classifier, scan_theta0, theta0_grid
+    from ffsr_pin.analysis.scan import MIN_CHUNK, Classifier, scan_theta0, theta0_grid
 
     started = time.perf_counter()
     config = problem.config
@@ -241,7 +241,10 @@ def planar_edges(
         scanned = scan_theta0(problem, samples, workers, progress=True, stop_at_margin=False).samples
     else:  # the scan's classifier without its progress bar, whose monitor thread would keep ``beside`` from forking
         with Classifier(problem, workers, stop_at_margin=False) as classifier:
-            scanned = classifier(np.array([att.planar_quaternion(np.radians(t)) for t in grid]))
+            # In one process, one batch: the engine follows each sample on its own (the same classes), and a
+            # second lockstep run would pay its per-step cost again (a third of this scan's time on Example 1).
+            whole = samples if classifier.workers == 1 else MIN_CHUNK
+            scanned = classifier(np.array([att.planar_quaternion(np.radians(t)) for t in grid]), smallest_chunk=whole)
     classes = [bool(s.admissible) for s in scanned]
     gap = MarginGap(edge_problem(problem))
     changes = [k for k in range(samples) if classes[k] != classes[(k + 1) % samples]]
