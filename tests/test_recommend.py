@@ -61,7 +61,9 @@ def test_the_radius_is_the_search_s_own_whatever_the_prediction(predicted):
 
 
 def test_the_example_1_recommendation_takes_one_engine_call(example1, monkeypatch):
-    """Example 1's interval, as the plan finds it: the 13 rounds of the search are one batch of the engine."""
+    """Example 1's interval, as the plan finds it: the 13 rounds of the search are one batch of the engine, and the
+    radius is the one the search gets from the engine round by round."""
+    from ffsr_pin.analysis.classify import classify_chunk, scan_problem
     from ffsr_pin.planners import recommend
 
     made = []
@@ -74,4 +76,9 @@ def test_the_example_1_recommendation_takes_one_engine_call(example1, monkeypatc
     monkeypatch.setattr(recommend.PrefetchedVerdicts, "__init__", spy)
     result = recommend.planar_recommendation(example1, [[270.960574981, 80.445639947]])
     assert made and made[0].calls == 1
-    assert result.robustness.shells == 21 and result.robustness.degrees == pytest.approx(84.5)
+    fast = scan_problem(example1)
+    centre = planar_quaternion(np.radians(result.theta0_deg))
+    plain = robustness_radius(lambda q: [s.admissible for s in classify_chunk(fast, q)], centre, planar=True)
+    got = result.robustness
+    assert (got.degrees, got.shells, got.outside_deg) == (plain.degrees, plain.shells, plain.outside_deg)
+    assert got.shells > 10  # many rounds of the k-section, in one call
