@@ -71,3 +71,23 @@ def test_a_new_measure_is_one_class_and_one_registry_line(example1, monkeypatch)
     assert a.stop_reason == b.stop_reason == "singularity"  # Example 1 at θ0 = 150° meets a DS (Fig. 5)
     assert a.stop_fraction == pytest.approx(b.stop_fraction, abs=1e-9)
     np.testing.assert_allclose(a.measures, 1000.0 * b.measures, rtol=1e-9, atol=1e-12)
+
+
+def test_the_stacked_closed_form_finds_the_roots_of_the_per_sample_one(example2):
+    """in_plane's batched_margin_q3 (S at q3 = 0, π/2, π from the engine's stacked terms) against margin_q3 at
+    each (q1, q2) of a grid, at the paper's margin S0 = −5 and at 0; and the base class's default (one
+    margin_q3 per point) for a measure without a stacked form."""
+    from ffsr_pin.follow.engine.rates import BatchModel
+
+    mm = example2.follower.mm
+    measure = get_measure("in_plane")
+    q1, q2 = (g.ravel() for g in np.meshgrid(np.linspace(-3.0, 3.0, 7), np.linspace(-3.0, 3.0, 9)))
+    for margin in (-5.0, 0.0):
+        stacked = measure.batched_margin_q3(mm, q1, q2, margin, BatchModel(mm).terms)
+        single = [measure.margin_q3(mm, a, b, margin) for a, b in zip(q1, q2)]
+        assert sum(len(r) for r in single) > 20 and any(not r for r in single)  # both cases: no root, two roots
+        assert [len(r) for r in stacked] == [len(r) for r in single]
+        for a, b in zip(stacked, single):
+            np.testing.assert_allclose(a, b, atol=1e-9)
+    default = Measure.batched_margin_q3(measure, mm, q1[:3], q2[:3], -5.0, None)
+    assert default == [measure.margin_q3(mm, a, b, -5.0) for a, b in zip(q1[:3], q2[:3])]

@@ -247,7 +247,15 @@ def sample_locus(problem: Problem, level: float) -> tuple[np.ndarray, dict, str]
     periodic = upper[line] - lower[line] >= 2.0 * np.pi - 1e-9
     measure = follower.measure_object
     found = []
-    for point in points:
+    if closed_form:  # the closed form at every grid point at once (one stacked evaluation of the measure)
+        from ffsr_pin.follow.engine.rates import BatchModel
+
+        grid_q = np.zeros((len(points), dof))
+        grid_q[:, others] = points
+        closed = measure.batched_margin_q3(
+            follower.mm, grid_q[:, 0], grid_q[:, 1], level, BatchModel(follower.mm).terms
+        )
+    for n_point, point in enumerate(points):
         q = np.zeros(dof)  # an idle joint stays at 0
         q[others] = point
 
@@ -256,7 +264,7 @@ def sample_locus(problem: Problem, level: float) -> tuple[np.ndarray, dict, str]
             return follower.measure(q) - level
 
         if closed_form:
-            roots = [x for x in measure.margin_q3(follower.mm, q[0], q[1], level) if lower[line] <= x <= upper[line]]
+            roots = [x for x in closed[n_point] if lower[line] <= x <= upper[line]]
         else:
             roots = _roots_on_line(g, lower[line], upper[line], periodic)
         for x in roots:

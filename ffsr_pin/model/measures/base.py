@@ -11,7 +11,8 @@ object, in one file of this package, registered in :data:`REGISTRY` (``measures/
   instead, when the measure is not defined for a robot;
 - :meth:`Measure.singular_event` — the smooth scalar whose zero the follower stops at as the DS, and
   :meth:`Measure.batched_singular_event` its batched form;
-- :meth:`Measure.margin_q3` — optionally, a closed form of the margin surface S(q1, q2, q3) = S0 (section V).
+- :meth:`Measure.margin_q3` — optionally, a closed form of the margin surface S(q1, q2, q3) = S0 (section V),
+  and :meth:`Measure.batched_margin_q3` the same over a stack of (q1, q2).
 
 Adding a measure is one file with a :class:`Measure` subclass (``value()`` is enough) plus one line of the
 registry; both followers and every command then take it from the registry.
@@ -74,6 +75,12 @@ class Measure(ABC):
     def margin_q3(self, mm, q1: float, q2: float, margin: float) -> list[float] | None:
         """Every q3 ∈ (−π, π] [rad] with value(q1, q2, q3) = margin in closed form, or None (solve numerically)."""
         return None
+
+    def batched_margin_q3(self, mm, q1: np.ndarray, q2: np.ndarray, margin: float, terms) -> list:
+        """:meth:`margin_q3` at each (q1, q2) of two stacks (K,): K lists of roots [rad] (or None). ``terms``
+        maps joint angles (M, N) to their stacked terms (the engine's ``BatchModel.terms``), for a measure whose
+        closed form is evaluated on a stack; by default each is solved on its own."""
+        return [self.margin_q3(mm, float(a), float(b), margin) for a, b in zip(q1, q2)]
 
 
 def square_or_refuse(matrix: np.ndarray, measure: str, what: str, dof: int) -> None:

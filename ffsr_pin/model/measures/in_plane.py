@@ -139,3 +139,15 @@ class InPlane(Measure):
             return []
         spread = float(np.arccos((margin - f0) / rho))
         return sorted({float(np.angle(np.exp(1j * (phase + k * spread)))) for k in (1.0, -1.0)})
+
+    def batched_margin_q3(self, mm, q1: np.ndarray, q2: np.ndarray, margin: float, terms) -> list:
+        """:meth:`margin_q3` over stacks of (q1, q2) (K,), with S at q3 = 0, π/2, π from one stacked evaluation."""
+        q1, q2 = np.asarray(q1, dtype=float), np.asarray(q2, dtype=float)
+        Q = np.column_stack([np.repeat(q1, 3), np.repeat(q2, 3), np.tile([0.0, 0.5 * np.pi, np.pi], q1.size)])
+        S = self.batched_value(mm, terms(Q)).reshape(-1, 3)
+        f0, f1, f2 = 0.5 * (S[:, 0] + S[:, 2]), S[:, 1] - 0.5 * (S[:, 0] + S[:, 2]), 0.5 * (S[:, 0] - S[:, 2])
+        rho, phase = np.hypot(f1, f2), np.arctan2(f1, f2)
+        met = (rho != 0.0) & (np.abs(margin - f0) <= rho)
+        spread = np.arccos(np.where(met, (margin - f0) / np.where(met, rho, 1.0), 1.0))
+        roots = np.angle(np.exp(1j * (phase[:, None] + np.array([1.0, -1.0]) * spread[:, None])))
+        return [sorted({float(x) for x in pair}) if ok else [] for pair, ok in zip(roots, met)]
