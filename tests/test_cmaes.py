@@ -1,4 +1,4 @@
-"""planners.cmaes: cma imported without matplotlib, which then still imports."""
+"""planners.cmaes: cma imported without matplotlib or scipy.stats, which then still import."""
 
 from __future__ import annotations
 
@@ -12,12 +12,15 @@ from ffsr_pin.planners.cmaes import load_cma
 cma = load_cma()
 assert hasattr(cma, "CMAEvolutionStrategy")
 assert not any(m.split(".")[0] in ("matplotlib", "PIL", "fontTools") for m in sys.modules), "matplotlib loaded"
+assert "scipy.stats" not in sys.modules, "scipy.stats loaded"
 import matplotlib.pyplot
+import scipy.stats
+assert cma.fitness_models._kendalltau is not scipy.stats.kendalltau  # cma kept its own
 print("ok")
 """
 
 
-def test_cma_loads_without_matplotlib_and_matplotlib_still_imports():
+def test_cma_loads_without_matplotlib_or_scipy_stats_which_still_import():
     process = subprocess.run([sys.executable, "-c", PROBE], capture_output=True, text=True, timeout=120)
     assert process.stdout.strip() == "ok", process.stderr
 
