@@ -10,7 +10,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 from ffsr_pin.analysis.classify import scan_problem
 from ffsr_pin.errors import InputValueError
@@ -28,6 +27,13 @@ REACH_SAMPLES = 64
 """Points per candidate at which its distance from the CM is checked against the reach during the search."""
 REACH_SLACK = 1e-3
 """[m] the sampled reach check keeps this far inside the shell, so the exact check of the answer passes."""
+SCORING_TOLERANCES = dict(rtol=1e-4, atol=1e-6)
+"""The engine's tolerances when it scores candidates: a hundred times a scan's (``ENGINE_TOLERANCES``), which
+takes 2.2–2.3 times fewer steps per candidate. A score only ranks candidates for CMA-ES: on 96 random splines
+about each paper example's line, min |S| moved by a median of 0.007–0.04 |S0| and at most 0.06–0.22 |S0| (the
+scan's tolerances with 12 samples a step instead of 3 move it by up to 0.01–0.04 |S0| already), and no candidate
+changed class. The answer is the per-sample
+follower's verdict with the configuration's accurate tolerances (``run._verify``), never the score's."""
 
 
 class ScoreTier:
@@ -75,7 +81,7 @@ class CandidateScorer:
         follower = self.problem.follower
         check_engine(follower, spec.config.source)
         keep_out = None if spec.box is None else KeepOut(self.problem.robot, spec.box, spec.settings.clearance)
-        self.engine = KeepOutFollower(follower, keep_out)
+        self.engine = KeepOutFollower(follower, keep_out, tolerances=SCORING_TOLERANCES)
         self.margin = abs(follower.margin)
         self.duration = float(spec.config.path.duration)
 
@@ -163,5 +169,7 @@ def decode(spec: SearchSpec, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     extra = X[:, K * d :]
     if spec.planar:
         return points, np.array([att.planar_quaternion(theta) for theta in extra[:, 0]])
+    from scipy.spatial.transform import Rotation  # here: only a spatial search of the attitude loads scipy.spatial
+
     rotations = Rotation.from_rotvec(extra) * Rotation.from_quat(spec.quaternion)
     return points, rotations.as_quat()
