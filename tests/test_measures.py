@@ -75,19 +75,21 @@ def test_a_new_measure_is_one_class_and_one_registry_line(example1, monkeypatch)
 
 def test_the_stacked_closed_form_finds_the_roots_of_the_per_sample_one(example2):
     """in_plane's batched_margin_q3 (S at q3 = 0, π/2, π from the engine's stacked terms) against margin_q3 at
-    each (q1, q2) of a grid, at the paper's margin S0 = −5 and at 0; and the base class's default (one
+    each (q1, q2) of a grid, at the paper's margin S0 = −5, at 0 and at −60 (where some have no root); and the base class's default (one
     margin_q3 per point) for a measure without a stacked form."""
     from ffsr_pin.follow.engine.rates import BatchModel
 
     mm = example2.follower.mm
     measure = get_measure("in_plane")
     q1, q2 = (g.ravel() for g in np.meshgrid(np.linspace(-3.0, 3.0, 7), np.linspace(-3.0, 3.0, 9)))
-    for margin in (-5.0, 0.0):
+    counts = []
+    for margin in (-5.0, 0.0, -60.0):
         stacked = measure.batched_margin_q3(mm, q1, q2, margin, BatchModel(mm).terms)
         single = [measure.margin_q3(mm, a, b, margin) for a, b in zip(q1, q2)]
-        assert sum(len(r) for r in single) > 20 and any(not r for r in single)  # both cases: no root, two roots
+        counts += [len(r) for r in single]
         assert [len(r) for r in stacked] == [len(r) for r in single]
         for a, b in zip(stacked, single):
             np.testing.assert_allclose(a, b, atol=1e-9)
+    assert counts.count(0) > 5 and counts.count(2) > 20  # both cases: no root, two roots
     default = Measure.batched_margin_q3(measure, mm, q1[:3], q2[:3], -5.0, None)
     assert default == [measure.margin_q3(mm, a, b, -5.0) for a, b in zip(q1[:3], q2[:3])]
