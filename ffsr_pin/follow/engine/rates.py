@@ -31,22 +31,34 @@ from ffsr_pin.model.batched_linalg import det_and_adjugate, inverse_batch
 from ffsr_pin.model.measures import get_measure
 from ffsr_pin.model.momentum import MomentumModel
 
+_PRODUCTS = np.array(
+    [
+        [5, 10, -1.0, -1.0],  # R00 = 1 − 2 (y y + z z)
+        [1, 11, 1.0, -1.0],  # R01 = 2 (x y − z w)
+        [2, 7, 1.0, 1.0],  # R02 = 2 (x z + y w)
+        [1, 11, 1.0, 1.0],  # R10 = 2 (x y + z w)
+        [0, 10, -1.0, -1.0],  # R11 = 1 − 2 (x x + z z)
+        [6, 3, 1.0, -1.0],  # R12 = 2 (y z − x w)
+        [2, 7, 1.0, -1.0],  # R20 = 2 (x z − y w)
+        [6, 3, 1.0, 1.0],  # R21 = 2 (y z + x w)
+        [0, 5, -1.0, -1.0],  # R22 = 1 − 2 (x x + y y)
+    ]
+)
+"""Each entry of R0 (row-major) as 2 (s_a P_a + s_b P_b) (+ 1 on the diagonal), P the flat 4×4 products of
+[x, y, z, w]: the terms of :func:`ffsr_pin.model.attitude.rotation_matrix`, gathered in one step. A sign ±1 is
+exact and (−u) + 1 is 1 − u, so every entry is the same number as written out term by term (signed zeros too)."""
+_FIRST, _SECOND = _PRODUCTS[:, 0].astype(int), _PRODUCTS[:, 1].astype(int)
+_FIRST_SIGN, _SECOND_SIGN = _PRODUCTS[:, 2], _PRODUCTS[:, 3]
+_DIAGONAL = [0, 4, 8]
+
 
 def rotation_matrices(quaternions: np.ndarray) -> np.ndarray:
     """R0 (K, 3, 3) of Euler parameters [e1, e2, e3, n] (K, 4), normalised first (see :func:`ffsr_pin.model.attitude.rotation_matrix`)."""
     q = quaternions / np.sqrt(np.einsum("ki,ki->k", quaternions, quaternions))[:, None]
-    x, y, z, w = q[:, 0], q[:, 1], q[:, 2], q[:, 3]
-    R = np.empty((q.shape[0], 3, 3))
-    R[:, 0, 0] = 1 - 2 * (y * y + z * z)
-    R[:, 0, 1] = 2 * (x * y - z * w)
-    R[:, 0, 2] = 2 * (x * z + y * w)
-    R[:, 1, 0] = 2 * (x * y + z * w)
-    R[:, 1, 1] = 1 - 2 * (x * x + z * z)
-    R[:, 1, 2] = 2 * (y * z - x * w)
-    R[:, 2, 0] = 2 * (x * z - y * w)
-    R[:, 2, 1] = 2 * (y * z + x * w)
-    R[:, 2, 2] = 1 - 2 * (x * x + y * y)
-    return R
+    products = (q[:, :, None] * q[:, None, :]).reshape(-1, 16)
+    R = 2.0 * (products[:, _FIRST] * _FIRST_SIGN + products[:, _SECOND] * _SECOND_SIGN)
+    R[:, _DIAGONAL] += 1.0
+    return R.reshape(-1, 3, 3)
 
 
 def quaternion_rates(quaternions: np.ndarray, omega: np.ndarray) -> np.ndarray:
