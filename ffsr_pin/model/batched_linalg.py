@@ -38,7 +38,9 @@ def det_and_adjugate(M: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         return M[..., 0, 0] * M[..., 1, 1] - M[..., 0, 1] * M[..., 1, 0], out
     if n == 3:
         flat = M.reshape(-1, 9)
-        a, b, c, d = (np.take(flat, i, axis=1) for i in _ADJUGATE_3X3)  # C-ordered, as einsum's sums expect
+        a, b, c, d = (
+            np.take(flat, _ADJUGATE_3X3, axis=1).transpose(1, 0, 2).copy()
+        )  # C-ordered, as einsum's sums expect
         adjugate = (a * b - c * d).reshape(M.shape)
         det = (
             M[..., 0, 0] * adjugate[..., 0, 0] + M[..., 0, 1] * adjugate[..., 1, 0] + M[..., 0, 2] * adjugate[..., 2, 0]

@@ -50,7 +50,7 @@ from ffsr_pin.follow.engine.orientation import OrientationRates, followed_by_eng
 from ffsr_pin.follow.engine.rates import BatchModel, BatchTerms, quaternion_rates, rotation_matrices
 from ffsr_pin.follow.engine.result import BatchResult
 from ffsr_pin.follow.engine.state import EVENTS, FollowState, Step
-from ffsr_pin.follow.engine.tableau import MAX_FACTOR, MIN_FACTOR, SAFETY, A, B, E
+from ffsr_pin.follow.engine.tableau import MAX_FACTOR, MIN_FACTOR, SAFETY, STAGE_WEIGHTS, B, E
 from ffsr_pin.follow.nullspace import gradient_configurations, log_gradient
 from ffsr_pin.follow.stop import CODES, StopReason, code
 from ffsr_pin.model.pointing import margins_deg
@@ -308,7 +308,7 @@ class BatchFollower(StepAcceptance):
         stages = np.empty((idx.size, 7, y.shape[1]))
         stages[:, 0] = st.F0[idx]
         for s in range(1, 6):
-            dy = np.einsum("mjd,j->md", stages[:, :s], np.asarray(A[s])) * hk[:, None]
+            dy = np.einsum("mjd,j->md", stages[:, :s], STAGE_WEIGHTS[s]) * hk[:, None]
             stages[:, s], _ = self.rhs(y + dy, sc, lo_k, hi_k, idx)
         y_new = y + hk[:, None] * np.einsum("mjd,j->md", stages[:, :6], B)
         stages[:, 6], terms_new = self.rhs(y_new, sc, lo_k, hi_k, idx)
@@ -323,12 +323,17 @@ class BatchFollower(StepAcceptance):
         )
         stalled = (st.steps[idx] >= self.max_steps) | (st.h[idx] < 1e-14 * np.maximum(1.0, np.abs(y[:, 0])))
         st.reason[idx[stalled & ~accepted]] = code(StopReason.STALLED)
-        if np.any(accepted):
+        if accepted.all():  # the usual case: no copies of the rows (but the terms', whose layout einsum's sums see)
+            rows = idx
+            self._accept(st, Step(rows, y, y_new, hk, stages, _select(terms_new, np.arange(idx.size))))
+        elif np.any(accepted):
             a = np.flatnonzero(accepted)
             rows = idx[a]
             self._accept(st, Step(rows, y[a], y_new[a], hk[a], stages[a], _select(terms_new, a)))
-            # out of steps while still advancing (the last step was accepted): the budget, not a singularity
-            st.reason[rows[(st.steps[rows] >= self.max_steps) & (st.reason[rows] == 0)]] = code(StopReason.BUDGET)
+        else:
+            return
+        # out of steps while still advancing (the last step was accepted): the budget, not a singularity
+        st.reason[rows[(st.steps[rows] >= self.max_steps) & (st.reason[rows] == 0)]] = code(StopReason.BUDGET)
 
     def _span(self, p: np.ndarray, direction: float, rows: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """For each p (of the samples ``rows``): the span [lo, hi] between rest points it integrates in next, and

@@ -168,7 +168,8 @@ class BatchModel:
         slower per item. The position costs a third call, which a follow's stages do without."""
         K, nv = Q.shape[0], self.model.nv
         self.passes += K
-        configurations = np.tile(self._q, (K, 1))  # base at rest at the origin, identity attitude
+        configurations = np.empty((K, self._q.size))
+        configurations[:] = self._q  # base at rest at the origin, identity attitude
         configurations[:, 7:] = Q
         model, data, fid = self.model, self.data, self.frame_id
         centroidal_map, placement, jacobian = pin.computeCentroidalMap, pin.updateFramePlacement, pin.getFrameJacobian
