@@ -1,10 +1,12 @@
 """The search's process pool: each worker builds its :class:`~ffsr_pin.planners.search.scorer.CandidateScorer`
-once, and a generation of candidates is scored in one batch per worker."""
+once, from the search's problem (a forked worker shares its loaded robot, as a scan's do), and a generation of
+candidates is scored in one batch per worker."""
 
 from __future__ import annotations
 
 import os
 from concurrent.futures import ProcessPoolExecutor
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -12,17 +14,20 @@ from ffsr_pin.planners.search.scorer import CandidateScorer, Scores
 from ffsr_pin.planners.search.settings import SearchSpec
 from ffsr_pin.processes import die_with_parent, pool_size, raise_if_interrupted, terminate_pool
 
+if TYPE_CHECKING:
+    from ffsr_pin.problem import Problem
+
 _WORKER_SCORER: CandidateScorer | None = None
 
 
-def _init_worker(spec: SearchSpec, parent_pid: int | None = None) -> None:
+def _init_worker(spec: SearchSpec, problem: Problem | None = None, parent_pid: int | None = None) -> None:
     global _WORKER_SCORER
     if parent_pid is not None:  # dies with the search; Ctrl-C is the parent's
         import warnings
 
         die_with_parent(parent_pid, ignore_interrupt=True)
         warnings.simplefilter("ignore", UserWarning)
-    _WORKER_SCORER = CandidateScorer(spec)
+    _WORKER_SCORER = CandidateScorer(spec, problem)
 
 
 def _score_in_worker(X: np.ndarray) -> Scores:
@@ -33,14 +38,15 @@ class GenerationScorer:
     """Scores a generation in one batch per process: split over a process pool as a scan's chunks are
     (:mod:`ffsr_pin.analysis.scan`), or in this process with one worker."""
 
-    def __init__(self, spec: SearchSpec) -> None:
+    def __init__(self, spec: SearchSpec, problem: Problem | None = None) -> None:
+        """``problem``: the search's problem (its robot is not loaded again); None: each worker builds its own."""
         self.workers = pool_size(spec.settings.workers)
         self.pool = None
         if self.workers == 1:
-            _init_worker(spec)
+            _init_worker(spec, problem)
         else:
             self.pool = ProcessPoolExecutor(
-                max_workers=self.workers, initializer=_init_worker, initargs=(spec, os.getpid())
+                max_workers=self.workers, initializer=_init_worker, initargs=(spec, problem, os.getpid())
             )
 
     def __call__(self, X: np.ndarray) -> Scores:

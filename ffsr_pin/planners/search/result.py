@@ -47,7 +47,8 @@ class SearchResult:
     verified: int
     robustness: RobustnessRadius | None = None
     stopped: str = ""
-    """Why the search ended: ``budget``, or CMA-ES's own termination (e.g. the score stopped improving)."""
+    """Why the search ended: ``budget``, CMA-ES's own termination (e.g. the score stopped improving), or the best
+    score's stall once an admissible candidate is known (``run.STALL_GAIN``)."""
 
     @property
     def margin(self) -> float:

@@ -33,6 +33,13 @@ SIGMA_FRACTION = 0.3
 """CMA-ES's initial step: this fraction of the line's length for the waypoints."""
 ATTITUDE_SIGMA = 1.0
 """[rad] CMA-ES's initial step of the start attitude (θ0, or the rotation vector)."""
+STALL_GENERATIONS = 5
+STALL_GAIN = 0.05
+"""The search stops once an admissible candidate is known and the best score has gained less than this over the
+last ``STALL_GENERATIONS`` generations: 0.05 |S0| is below what the scores resolve (the scoring tolerances move
+a candidate's score by up to 0.06–0.22, :data:`~ffsr_pin.planners.search.scorer.SCORING_TOLERANCES`), so a
+longer run would rank candidates on the integration's error. On Example 2's paper start the best score gains
+1.2 |S0| over the first 20 generations and 0.1 over the next 20."""
 
 
 def make_spec(problem: Problem, settings: SearchSettings, quaternion: np.ndarray) -> SearchSpec:
@@ -122,9 +129,11 @@ def search_path(
     es = cma.CMAEvolutionStrategy(x0, sigma0, options)
     archive_x, archive = [], []
     used = generations = 0
+    bests: list[float] = []  # the best score after each generation
+    stalled = False
     bar = _progress(settings.evaluations, progress)
     try:
-        with GenerationScorer(spec) as scorer:
+        with GenerationScorer(spec, problem) as scorer:
             while used < settings.evaluations and not es.stop():
                 X = np.array(es.ask())
                 take = min(len(X), settings.evaluations - used)
@@ -137,8 +146,14 @@ def search_path(
                     es.tell(list(X), list(-scores.score))  # CMA-ES minimises
                 best = max(float(np.max(a.score)) for a in archive)
                 found = sum(int(a.admissible.sum()) for a in archive)
+                bests.append(best)
                 bar.update(take)
                 bar.set_postfix_str(f"best score {best:+.3f}, admissible candidates {found}")
+                stalled = (
+                    found > 0 and len(bests) > STALL_GENERATIONS and best - bests[-1 - STALL_GENERATIONS] < STALL_GAIN
+                )
+                if stalled:
+                    break
         bar.close()
     except BaseException:
         bar.close()
@@ -146,7 +161,10 @@ def search_path(
     X = np.concatenate(archive_x)
     scores = Scores.concatenate(archive)
     result = _verify(problem, spec, X, scores, used, generations, started)
-    result.stopped = "budget" if used >= settings.evaluations else "converged (" + ", ".join(es.stop()) + ")"
+    if stalled:
+        result.stopped = f"converged (best score gained < {STALL_GAIN:g} in {STALL_GENERATIONS} generations)"
+    else:
+        result.stopped = "budget" if used >= settings.evaluations else "converged (" + ", ".join(es.stop()) + ")"
     if settings.any_attitude and result.admissible:
         result.robustness = start_robustness(problem, result, settings.workers)
     return result

@@ -8,6 +8,7 @@ CMA-ES ranks a candidate that reaches B above one that stops, and one that stops
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -19,6 +20,9 @@ from ffsr_pin.model import attitude as att
 from ffsr_pin.paths.batched import BATCHED_TYPES
 from ffsr_pin.planners.keepout import KeepOut, KeepOutFollower
 from ffsr_pin.planners.search.settings import SearchSpec
+
+if TYPE_CHECKING:
+    from ffsr_pin.problem import Problem
 
 POINTING_SCALE_DEG = 10.0
 """[deg] a pointing margin this large counts as much as a measure margin of |S0|."""
@@ -73,11 +77,14 @@ class Scores:
 
 
 class CandidateScorer:
-    """Scores candidate decision vectors (B, D) with the batched engine (one process's model and data)."""
+    """Scores candidate decision vectors (B, D) with the batched engine (one process's model and data).
 
-    def __init__(self, spec: SearchSpec) -> None:
+    ``problem``: the search's problem, whose robot the scorer's scan problem shares (a variant, not loaded again);
+    None: built from the configuration."""
+
+    def __init__(self, spec: SearchSpec, problem: Problem | None = None) -> None:
         self.spec = spec
-        self.problem = scan_problem(spec.config)
+        self.problem = scan_problem(spec.config if problem is None else problem)
         follower = self.problem.follower
         check_engine(follower, spec.config.source)
         keep_out = None if spec.box is None else KeepOut(self.problem.robot, spec.box, spec.settings.clearance)
