@@ -230,6 +230,10 @@ def engine_ratios(config_name: str, count: int, naive_count: int) -> None:
         f"  {config_name}: the engine's Pinocchio loop alone ({passes:.0f} passes per attitude): {floor * 1e3:5.2f} ms "
         f"per attitude, {floor / t_batched:.0%} of the engine; naive/that floor {t_naive / floor:5.1f}"
     )
+    print(
+        f"  {config_name}: per attitude per core, the engine {t_batched * 1e3:5.2f} ms against its Pinocchio passes "
+        f"timed bare {floor * 1e3:5.2f} ms: {t_batched / floor:4.1f}x the floor (issue 30 asks <= 3)"
+    )
 
 
 REAL_ARMS = ("ur5_spacecraft.yaml", "xarm7_spacecraft.yaml")

@@ -23,6 +23,8 @@ def _adjugate_indices_3x3() -> np.ndarray:
 
 
 _ADJUGATE_3X3 = _adjugate_indices_3x3()
+_FIRST_COLUMN = [0, 3, 6]
+"""Flat indices of adj(M)[j, 0], j = 0, 1, 2."""
 
 
 def det_and_adjugate(M: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -41,11 +43,10 @@ def det_and_adjugate(M: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         a, b, c, d = (
             np.take(flat, _ADJUGATE_3X3, axis=1).transpose(1, 0, 2).copy()
         )  # C-ordered, as einsum's sums expect
-        adjugate = (a * b - c * d).reshape(M.shape)
-        det = (
-            M[..., 0, 0] * adjugate[..., 0, 0] + M[..., 0, 1] * adjugate[..., 1, 0] + M[..., 0, 2] * adjugate[..., 2, 0]
-        )
-        return det, adjugate
+        adjugate = a * b - c * d
+        first_row = flat[:, :3] * adjugate[:, _FIRST_COLUMN]  # M[0, j] adj(M)[j, 0], summed in the order of j
+        det = first_row[:, 0] + first_row[:, 1] + first_row[:, 2]
+        return det.reshape(M.shape[:-2]), adjugate.reshape(M.shape)
     det = np.linalg.det(M)
     return det, det[..., None, None] * np.linalg.inv(M)
 

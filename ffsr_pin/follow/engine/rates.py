@@ -61,16 +61,25 @@ def rotation_matrices(quaternions: np.ndarray) -> np.ndarray:
     return R.reshape(-1, 3, 3)
 
 
+_RATE_FIRST = ([1, 2, 0, 0], [2, 0, 1, 0])  # e2 w3, e3 w1, e1 w2, e1 w1
+_RATE_SECOND = ([2, 0, 1, 1], [1, 2, 0, 1])  # e3 w2, e1 w3, e2 w1, e2 w2
+_RATE_THIRD = ([3, 3, 3, 2], [0, 1, 2, 2])  # n w1, n w2, n w3, e3 w3
+_RATE_SIGNS = np.array([-1.0, -1.0, -1.0, 1.0])
+_RATE_HALVES = np.array([0.5, 0.5, 0.5, -0.5])
+
+
 def quaternion_rates(quaternions: np.ndarray, omega: np.ndarray) -> np.ndarray:
-    """Eq (9) for a batch: (K, 4) rates of [e1, e2, e3, n] for base angular velocities ⁰ω0 (K, 3) [rad/s]."""
-    e1, e2, e3, n = quaternions.T
-    w1, w2, w3 = omega.T
-    out = np.empty_like(quaternions)
-    out[:, 0] = 0.5 * (e2 * w3 - e3 * w2 + n * w1)
-    out[:, 1] = 0.5 * (e3 * w1 - e1 * w3 + n * w2)
-    out[:, 2] = 0.5 * (e1 * w2 - e2 * w1 + n * w3)
-    out[:, 3] = -0.5 * (e1 * w1 + e2 * w2 + e3 * w3)
-    return out
+    """Eq (9) for a batch: (K, 4) rates of [e1, e2, e3, n] for base angular velocities ⁰ω0 (K, 3) [rad/s].
+
+        ė1 = ½ (e2 ω3 − e3 ω2 + n ω1),  ė2 = ½ (e3 ω1 − e1 ω3 + n ω2),  ė3 = ½ (e1 ω2 − e2 ω1 + n ω3),
+        ṅ = −½ (e1 ω1 + e2 ω2 + e3 ω3),
+
+    the four rows at once from three gathered products (a sign ±1 is exact, so each is the number written out)."""
+    q, w = quaternions, omega
+    first = q[:, _RATE_FIRST[0]] * w[:, _RATE_FIRST[1]]
+    second = q[:, _RATE_SECOND[0]] * w[:, _RATE_SECOND[1]]
+    third = q[:, _RATE_THIRD[0]] * w[:, _RATE_THIRD[1]]
+    return _RATE_HALVES * ((first + _RATE_SIGNS * second) + third)
 
 
 # -- the terms of eqs (1), (2), (5), (7) for a batch ----------------------------------------------------------
