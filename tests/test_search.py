@@ -243,3 +243,31 @@ def test_candidates_that_cannot_be_followed_fall_in_their_named_tiers(example1):
     assert scores.score[0] == ScoreTier.DEGENERATE and not scores.admissible[0]
     assert ScoreTier.DEGENERATE < scores.score[1] < ScoreTier.OUT_OF_REACH  # its excess: at least 0.1 m over |AB|
     assert scores.score[2] > ScoreTier.OUT_OF_REACH and np.isfinite(scores.min_abs_measure[2])
+
+
+def test_no_candidate_from_a_given_start_scores_above_the_bound_the_search_stops_at(example1, example2):
+    """The search stops once its best score reaches Scores.bound, so no candidate may exceed it: 48 random
+    splines about each example's line (the scorer's own tolerances), from the start whose line meets a DS; and
+    Example 1 from θ0 = 150° reaches it in two generations (min |S| on the found path is the start's own)."""
+    from ffsr_pin.planners.search import CandidateScorer, SearchSettings, make_spec
+
+    rng = np.random.default_rng(5)
+    starts = {
+        "example1": att.planar_quaternion(np.radians(150.0)),
+        "example2": np.array(PAPER_EPS0) / np.linalg.norm(PAPER_EPS0),
+    }
+    for problem in (example1, example2):
+        name = "example1" if problem is example1 else "example2"
+        spec = make_spec(problem, SearchSettings(workers=1), starts[name])
+        line = spec.start + np.outer([1 / 3, 2 / 3], spec.end - spec.start)
+        X = line.ravel() + 0.3 * spec.line_length * rng.normal(size=(48, line.size))
+        scores = CandidateScorer(spec, problem)(X)
+        measure_at_start = abs(problem.follower.measure(spec.joint_angles))
+        assert scores.bound == pytest.approx((measure_at_start - abs(problem.follower.margin)) / spec.scale, rel=1e-9)
+        assert np.isfinite(scores.min_abs_measure).sum() > 24 and np.all(scores.score <= scores.bound)
+    # Example 1: the PIW guess already keeps |S| above its start value, so the best is certain at once
+    from ffsr_pin.planners.search import search_path
+
+    result = search_path(example1, starts["example1"], SearchSettings(workers=1), progress=False)
+    assert result.admissible and result.generations == 2 and "bound" in result.stopped
+    assert result.min_abs_measure == pytest.approx(abs(example1.follower.measure(result.joint_angles)), rel=1e-6)

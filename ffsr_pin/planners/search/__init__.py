@@ -24,6 +24,12 @@ The score is maximised by CMA-ES (N. Hansen, "The CMA Evolution Strategy: A Tuto
 line's waypoints moved radially into the nearest PIW shell (:func:`piw_waypoints`; the line's own where the
 shells do not apply: h_CM ≠ 0, a pose task, no PIW).
 
+Candidates are scored with looser tolerances than a scan's (``scorer.SCORING_TOLERANCES``: a score only ranks
+them). CMA-ES runs until the budget, its own termination, or, once an admissible candidate is known, until the
+best score is certain: at its bound (from a given start no path scores above (|S(A)| − |S0|) / |S0|, since min |S|
+along a motion is at most the start's), or gaining less than ``run.STALL_GAIN`` in ``run.STALL_GENERATIONS``
+generations, below what the scores resolve.
+
 The best candidates are then followed again by the per-sample follower (the reference, accurate tolerances):
 the first that it finds admissible, that stays in the reach (checked exactly) and clear of the body along its
 trajectory is the answer; if none is, the best candidate is reported with ``admissible`` false.

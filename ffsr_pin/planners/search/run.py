@@ -130,7 +130,8 @@ def search_path(
     archive_x, archive = [], []
     used = generations = 0
     bests: list[float] = []  # the best score after each generation
-    stalled = False
+    bound = np.inf  # a score no candidate can exceed (from a given start: its own |S(A)|)
+    stalled = certain = False
     bar = _progress(settings.evaluations, progress)
     try:
         with GenerationScorer(spec, problem) as scorer:
@@ -149,10 +150,12 @@ def search_path(
                 bests.append(best)
                 bar.update(take)
                 bar.set_postfix_str(f"best score {best:+.3f}, admissible candidates {found}")
+                bound = min(bound, scores.bound)
+                certain = found > 0 and best >= bound
                 stalled = (
                     found > 0 and len(bests) > STALL_GENERATIONS and best - bests[-1 - STALL_GENERATIONS] < STALL_GAIN
                 )
-                if stalled:
+                if certain or stalled:
                     break
         bar.close()
     except BaseException:
@@ -161,7 +164,9 @@ def search_path(
     X = np.concatenate(archive_x)
     scores = Scores.concatenate(archive)
     result = _verify(problem, spec, X, scores, used, generations, started)
-    if stalled:
+    if certain:
+        result.stopped = "converged (best score at its bound: the start's own |S|)"
+    elif stalled:
         result.stopped = f"converged (best score gained < {STALL_GAIN:g} in {STALL_GENERATIONS} generations)"
     else:
         result.stopped = "budget" if used >= settings.evaluations else "converged (" + ", ".join(es.stop()) + ")"

@@ -59,12 +59,14 @@ class ScoreTier:
 
 @dataclass
 class Scores:
-    """The outcome of a batch of candidates (each array (B,))."""
+    """The outcome of a batch of candidates (each array (B,)); ``bound``: a score that no candidate can exceed
+    (inf when none is known)."""
 
     score: np.ndarray
     admissible: np.ndarray
     min_abs_measure: np.ndarray
     length: np.ndarray
+    bound: float = np.inf
 
     @classmethod
     def concatenate(cls, parts: list[Scores]) -> Scores:
@@ -72,7 +74,8 @@ class Scores:
             *(
                 np.concatenate([getattr(p, name) for p in parts])
                 for name in ("score", "admissible", "min_abs_measure", "length")
-            )
+            ),
+            bound=min((p.bound for p in parts), default=np.inf),
         )
 
 
@@ -142,7 +145,19 @@ class CandidateScorer:
             score[follow] = s - LENGTH_WEIGHT * excess
             admissible[follow] = result.admissible & (excess == 0.0)
             min_abs[follow] = result.min_abs_measure
+            bound = self._bound(result, quaternions[follow[0]]) if spec.joint_angles is not None else np.inf
+            return Scores(score, admissible, min_abs, length, bound)
         return Scores(score, admissible, min_abs, length)
+
+    def _bound(self, result, quaternion: np.ndarray) -> float:
+        """The highest score of any candidate from the one given start: min |S| along a motion is at most the
+        start's |S(A)| (the engine's running minimum starts there), and each pointing margin at most the start's,
+        so no path scores above min((|S(A)| − |S0|) / scale, min_c margin_c(A) / 10°)."""
+        bound = (abs(float(result.start_measure[0])) - self.margin) / self.spec.scale
+        if self.engine.pointing:
+            at_start = self.engine.pointing_margins(np.concatenate([np.zeros(1 + self.engine.n), quaternion])[None])
+            bound = min(bound, float(at_start.min()) / POINTING_SCALE_DEG)
+        return bound
 
 
 def check_engine(follower, source: str) -> None:
