@@ -10,7 +10,8 @@ Engine (issue 11), per attitude on one core, Examples 1 and 2: the batched engin
 follower (both classify: IK at A, follow, stop at the margin), and against a naive peer written here
 (multi-start ``fsolve`` IK, then one ``solve_ivp`` per attitude on eq (8) with ``np.linalg.solve``, stopping at
 the margin); and the engine's Pinocchio loop alone (the passes it makes, each timed bare), the floor its
-numpy work sits on.
+numpy work sits on, with the engine's time per attitude per core as a multiple of it (issue 30: within 3×). Both
+are the best of a few rounds.
 
 Real arms (issue 23), per attitude on one core: the UR5 (configs/ur5_spacecraft.yaml) and the xArm7
 (configs/xarm7_spacecraft.yaml, skipped with a note where this tree has none) classified by the batched engine,
@@ -198,6 +199,11 @@ def pinocchio_floor(problem, quats: np.ndarray) -> tuple[float, float]:
     return sum(rows.values()) / len(quats), sum(rows[p] * per_row[p] for p in rows) * 1e-6 / len(quats)
 
 
+ENGINE_ROUNDS = 3
+"""Classifications of the same chunk timed per engine figure, the fastest kept: on a shared machine one run is at
+the mercy of the load, and the Pinocchio floor it is compared with is a best of rounds too."""
+
+
 def engine_ratios(config_name: str, count: int, naive_count: int) -> None:
     """Per attitude on one core: the batched engine, the per-sample follower and the naive peer."""
     from ffsr_pin.analysis.classify import classify, classify_chunk, scan_problem
@@ -205,9 +211,11 @@ def engine_ratios(config_name: str, count: int, naive_count: int) -> None:
     problem = scan_problem(load_config(ROOT / "configs" / config_name))
     quats = _attitudes(problem, count)
     classify_chunk(problem, quats[:4])  # build the engine once, outside the timing
-    started = time.perf_counter()
-    batched = classify_chunk(problem, quats)
-    t_batched = (time.perf_counter() - started) / count
+    t_batched = float("inf")
+    for _ in range(ENGINE_ROUNDS):  # the best of a few, as the floor below is the best of its rounds
+        started = time.perf_counter()
+        batched = classify_chunk(problem, quats)
+        t_batched = min(t_batched, (time.perf_counter() - started) / count)
     started = time.perf_counter()
     per_sample = [classify(problem, q) for q in quats[: max(naive_count, count // 4)]]
     t_per = (time.perf_counter() - started) / len(per_sample)
