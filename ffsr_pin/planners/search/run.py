@@ -151,7 +151,10 @@ def search_path(
                 bar.update(take)
                 bar.set_postfix_str(f"best score {best:+.3f}, admissible candidates {found}")
                 bound = min(bound, scores.bound)
-                certain = found > 0 and best >= bound
+                best_admissible = max(
+                    (float(np.max(a.score[a.admissible])) for a in archive if a.admissible.any()), default=-np.inf
+                )
+                certain = best_admissible >= bound  # an admissible candidate no other can beat
                 stalled = (
                     found > 0 and len(bests) > STALL_GENERATIONS and best - bests[-1 - STALL_GENERATIONS] < STALL_GAIN
                 )
