@@ -38,8 +38,8 @@ STALL_GAIN = 0.05
 """The search stops once an admissible candidate is known and the best score has gained less than this over the
 last ``STALL_GENERATIONS`` generations: 0.05 |S0| is below what the scores resolve (the scoring tolerances move
 a candidate's score by up to 0.06–0.22, :data:`~ffsr_pin.planners.search.scorer.SCORING_TOLERANCES`), so a
-longer run would rank candidates on the integration's error. On Example 2's paper start the best score gains
-1.2 |S0| over the first 20 generations and 0.1 over the next 20."""
+longer run would rank candidates on the integration's error. On Example 2's paper start the best score gained
+4.1 over the first 20 generations of the budget and 0.24 over the other 20; the search stops after 24–26."""
 
 
 def make_spec(problem: Problem, settings: SearchSettings, quaternion: np.ndarray) -> SearchSpec:

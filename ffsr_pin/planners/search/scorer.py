@@ -36,8 +36,8 @@ SCORING_TOLERANCES = dict(rtol=1e-4, atol=1e-6)
 takes 2.2–2.3 times fewer steps per candidate. A score only ranks candidates for CMA-ES: on 96 random splines
 about each paper example's line, min |S| moved by a median of 0.007–0.04 |S0| and at most 0.06–0.22 |S0| (the
 scan's tolerances with 12 samples a step instead of 3 move it by up to 0.01–0.04 |S0| already), and no candidate
-changed class. The answer is the per-sample
-follower's verdict with the configuration's accurate tolerances (``run._verify``), never the score's."""
+changed class. The answer is the per-sample follower's verdict with the configuration's accurate tolerances
+(``run._verify``), never the score's."""
 
 
 class ScoreTier:
