@@ -25,7 +25,7 @@ def load_cma() -> ModuleType:
     """The ``cma`` module, imported without loading :data:`HIDDEN` (see the module docstring)."""
     hidden = [] if "cma" in sys.modules else [name for name in HIDDEN if name not in sys.modules]
     for name in hidden:
-        sys.modules[name] = None  # type: ignore[assignment]
+        sys.modules[name] = None
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # cma.s says that its plots are not available
