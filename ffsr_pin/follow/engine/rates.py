@@ -31,34 +31,55 @@ from ffsr_pin.model.batched_linalg import det_and_adjugate, inverse_batch
 from ffsr_pin.model.measures import get_measure
 from ffsr_pin.model.momentum import MomentumModel
 
+_PRODUCTS = np.array(
+    [
+        [5, 10, -1.0, -1.0],  # R00 = 1 − 2 (y y + z z)
+        [1, 11, 1.0, -1.0],  # R01 = 2 (x y − z w)
+        [2, 7, 1.0, 1.0],  # R02 = 2 (x z + y w)
+        [1, 11, 1.0, 1.0],  # R10 = 2 (x y + z w)
+        [0, 10, -1.0, -1.0],  # R11 = 1 − 2 (x x + z z)
+        [6, 3, 1.0, -1.0],  # R12 = 2 (y z − x w)
+        [2, 7, 1.0, -1.0],  # R20 = 2 (x z − y w)
+        [6, 3, 1.0, 1.0],  # R21 = 2 (y z + x w)
+        [0, 5, -1.0, -1.0],  # R22 = 1 − 2 (x x + y y)
+    ]
+)
+"""Each entry of R0 (row-major) as 2 (s_a P_a + s_b P_b) (+ 1 on the diagonal), P the flat 4×4 products of
+[x, y, z, w]: the terms of :func:`ffsr_pin.model.attitude.rotation_matrix`, gathered in one step. A sign ±1 is
+exact and (−u) + 1 is 1 − u, so every entry is the same number as written out term by term (signed zeros too)."""
+_FIRST, _SECOND = _PRODUCTS[:, 0].astype(int), _PRODUCTS[:, 1].astype(int)
+_FIRST_SIGN, _SECOND_SIGN = _PRODUCTS[:, 2], _PRODUCTS[:, 3]
+_DIAGONAL = [0, 4, 8]
+
 
 def rotation_matrices(quaternions: np.ndarray) -> np.ndarray:
     """R0 (K, 3, 3) of Euler parameters [e1, e2, e3, n] (K, 4), normalised first (see :func:`ffsr_pin.model.attitude.rotation_matrix`)."""
     q = quaternions / np.sqrt(np.einsum("ki,ki->k", quaternions, quaternions))[:, None]
-    x, y, z, w = q[:, 0], q[:, 1], q[:, 2], q[:, 3]
-    R = np.empty((q.shape[0], 3, 3))
-    R[:, 0, 0] = 1 - 2 * (y * y + z * z)
-    R[:, 0, 1] = 2 * (x * y - z * w)
-    R[:, 0, 2] = 2 * (x * z + y * w)
-    R[:, 1, 0] = 2 * (x * y + z * w)
-    R[:, 1, 1] = 1 - 2 * (x * x + z * z)
-    R[:, 1, 2] = 2 * (y * z - x * w)
-    R[:, 2, 0] = 2 * (x * z - y * w)
-    R[:, 2, 1] = 2 * (y * z + x * w)
-    R[:, 2, 2] = 1 - 2 * (x * x + y * y)
-    return R
+    products = (q[:, :, None] * q[:, None, :]).reshape(-1, 16)
+    R = 2.0 * (products[:, _FIRST] * _FIRST_SIGN + products[:, _SECOND] * _SECOND_SIGN)
+    R[:, _DIAGONAL] += 1.0
+    return R.reshape(-1, 3, 3)
+
+
+_RATE_FIRST = ([1, 2, 0, 0], [2, 0, 1, 0])  # e2 w3, e3 w1, e1 w2, e1 w1
+_RATE_SECOND = ([2, 0, 1, 1], [1, 2, 0, 1])  # e3 w2, e1 w3, e2 w1, e2 w2
+_RATE_THIRD = ([3, 3, 3, 2], [0, 1, 2, 2])  # n w1, n w2, n w3, e3 w3
+_RATE_SIGNS = np.array([-1.0, -1.0, -1.0, 1.0])
+_RATE_HALVES = np.array([0.5, 0.5, 0.5, -0.5])
 
 
 def quaternion_rates(quaternions: np.ndarray, omega: np.ndarray) -> np.ndarray:
-    """Eq (9) for a batch: (K, 4) rates of [e1, e2, e3, n] for base angular velocities ⁰ω0 (K, 3) [rad/s]."""
-    e1, e2, e3, n = quaternions.T
-    w1, w2, w3 = omega.T
-    out = np.empty_like(quaternions)
-    out[:, 0] = 0.5 * (e2 * w3 - e3 * w2 + n * w1)
-    out[:, 1] = 0.5 * (e3 * w1 - e1 * w3 + n * w2)
-    out[:, 2] = 0.5 * (e1 * w2 - e2 * w1 + n * w3)
-    out[:, 3] = -0.5 * (e1 * w1 + e2 * w2 + e3 * w3)
-    return out
+    """Eq (9) for a batch: (K, 4) rates of [e1, e2, e3, n] for base angular velocities ⁰ω0 (K, 3) [rad/s].
+
+        ė1 = ½ (e2 ω3 − e3 ω2 + n ω1),  ė2 = ½ (e3 ω1 − e1 ω3 + n ω2),  ė3 = ½ (e1 ω2 − e2 ω1 + n ω3),
+        ṅ = −½ (e1 ω1 + e2 ω2 + e3 ω3),
+
+    the four rows at once from three gathered products (a sign ±1 is exact, so each is the number written out)."""
+    q, w = quaternions, omega
+    first = q[:, _RATE_FIRST[0]] * w[:, _RATE_FIRST[1]]
+    second = q[:, _RATE_SECOND[0]] * w[:, _RATE_SECOND[1]]
+    third = q[:, _RATE_THIRD[0]] * w[:, _RATE_THIRD[1]]
+    return _RATE_HALVES * ((first + _RATE_SIGNS * second) + third)
 
 
 # -- the terms of eqs (1), (2), (5), (7) for a batch ----------------------------------------------------------
@@ -156,7 +177,8 @@ class BatchModel:
         slower per item. The position costs a third call, which a follow's stages do without."""
         K, nv = Q.shape[0], self.model.nv
         self.passes += K
-        configurations = np.tile(self._q, (K, 1))  # base at rest at the origin, identity attitude
+        configurations = np.empty((K, self._q.size))
+        configurations[:] = self._q  # base at rest at the origin, identity attitude
         configurations[:, 7:] = Q
         model, data, fid = self.model, self.data, self.frame_id
         centroidal_map, placement, jacobian = pin.computeCentroidalMap, pin.updateFramePlacement, pin.getFrameJacobian

@@ -8,9 +8,9 @@ CMA-ES ranks a candidate that reaches B above one that stops, and one that stops
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 from ffsr_pin.analysis.classify import scan_problem
 from ffsr_pin.errors import InputValueError
@@ -21,6 +21,9 @@ from ffsr_pin.paths.batched import BATCHED_TYPES
 from ffsr_pin.planners.keepout import KeepOut, KeepOutFollower
 from ffsr_pin.planners.search.settings import SearchSpec
 
+if TYPE_CHECKING:
+    from ffsr_pin.problem import Problem
+
 POINTING_SCALE_DEG = 10.0
 """[deg] a pointing margin this large counts as much as a measure margin of |S0|."""
 LENGTH_WEIGHT = 10.0
@@ -28,6 +31,13 @@ REACH_SAMPLES = 64
 """Points per candidate at which its distance from the CM is checked against the reach during the search."""
 REACH_SLACK = 1e-3
 """[m] the sampled reach check keeps this far inside the shell, so the exact check of the answer passes."""
+SCORING_TOLERANCES = dict(rtol=1e-4, atol=1e-6)
+"""The engine's tolerances when it scores candidates: a hundred times a scan's (``ENGINE_TOLERANCES``), which
+takes 2.2–2.3 times fewer steps per candidate. A score only ranks candidates for CMA-ES: on 96 random splines
+about each paper example's line, min |S| moved by a median of 0.007–0.04 |S0| and at most 0.06–0.22 |S0| (the
+scan's tolerances with 12 samples a step instead of 3 move it by up to 0.01–0.04 |S0| already), and no candidate
+changed class. The answer is the per-sample follower's verdict with the configuration's accurate tolerances
+(``run._verify``), never the score's."""
 
 
 class ScoreTier:
@@ -49,12 +59,14 @@ class ScoreTier:
 
 @dataclass
 class Scores:
-    """The outcome of a batch of candidates (each array (B,))."""
+    """The outcome of a batch of candidates (each array (B,)); ``bound``: a score that no candidate can exceed
+    (inf when none is known)."""
 
     score: np.ndarray
     admissible: np.ndarray
     min_abs_measure: np.ndarray
     length: np.ndarray
+    bound: float = np.inf
 
     @classmethod
     def concatenate(cls, parts: list[Scores]) -> Scores:
@@ -62,20 +74,24 @@ class Scores:
             *(
                 np.concatenate([getattr(p, name) for p in parts])
                 for name in ("score", "admissible", "min_abs_measure", "length")
-            )
+            ),
+            bound=min((p.bound for p in parts), default=np.inf),
         )
 
 
 class CandidateScorer:
-    """Scores candidate decision vectors (B, D) with the batched engine (one process's model and data)."""
+    """Scores candidate decision vectors (B, D) with the batched engine (one process's model and data).
 
-    def __init__(self, spec: SearchSpec) -> None:
+    ``problem``: the search's problem, whose robot the scorer's scan problem shares (a variant, not loaded again);
+    None: built from the configuration."""
+
+    def __init__(self, spec: SearchSpec, problem: Problem | None = None) -> None:
         self.spec = spec
-        self.problem = scan_problem(spec.config)
+        self.problem = scan_problem(spec.config if problem is None else problem)
         follower = self.problem.follower
         check_engine(follower, spec.config.source)
         keep_out = None if spec.box is None else KeepOut(self.problem.robot, spec.box, spec.settings.clearance)
-        self.engine = KeepOutFollower(follower, keep_out)
+        self.engine = KeepOutFollower(follower, keep_out, tolerances=SCORING_TOLERANCES)
         self.margin = abs(follower.margin)
         self.duration = float(spec.config.path.duration)
 
@@ -129,7 +145,19 @@ class CandidateScorer:
             score[follow] = s - LENGTH_WEIGHT * excess
             admissible[follow] = result.admissible & (excess == 0.0)
             min_abs[follow] = result.min_abs_measure
+            bound = self._bound(result, quaternions[follow[0]]) if spec.joint_angles is not None else np.inf
+            return Scores(score, admissible, min_abs, length, bound)
         return Scores(score, admissible, min_abs, length)
+
+    def _bound(self, result, quaternion: np.ndarray) -> float:
+        """The highest score of any candidate from the one given start: min |S| along a motion is at most the
+        start's |S(A)| (the engine's running minimum starts there), and each pointing margin at most the start's,
+        so no path scores above min((|S(A)| − |S0|) / scale, min_c margin_c(A) / 10°)."""
+        bound = (abs(float(result.start_measure[0])) - self.margin) / self.spec.scale
+        if self.engine.pointing:
+            at_start = self.engine.pointing_margins(np.concatenate([np.zeros(1 + self.engine.n), quaternion])[None])
+            bound = min(bound, float(at_start.min()) / POINTING_SCALE_DEG)
+        return bound
 
 
 def check_engine(follower, source: str) -> None:
@@ -163,5 +191,7 @@ def decode(spec: SearchSpec, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     extra = X[:, K * d :]
     if spec.planar:
         return points, np.array([att.planar_quaternion(theta) for theta in extra[:, 0]])
+    from scipy.spatial.transform import Rotation  # here: only a spatial search of the attitude loads scipy.spatial
+
     rotations = Rotation.from_rotvec(extra) * Rotation.from_quat(spec.quaternion)
     return points, rotations.as_quat()
