@@ -31,6 +31,6 @@ capture:                           # ffsr capture: the capture times scanned, an
   objective: margin                # margin | base_rate | impulse
   berth:                           # after the braking: a path in the chaser's BASE frame (it moves with the base)
     path:                          # any path: section; points [m] relative to the base, in base coordinates
-      start: [0.6439, 2.0726]      # where the braking leaves the end-effector (`ffsr capture` says so otherwise)
+      start: braking               # wherever the braking leaves the end-effector (or a point within 1 mm of it)
       end: [1.5, 1.0]              # the berthing point, a fixture on the chaser
       duration: 20.0               # [s], rest to rest

@@ -269,17 +269,35 @@ def test_capture_with_a_berth_from_the_cli(capsys, tmp_path):
     assert np.ptp(reach) < 1e-9 and np.ptp(ee[:, 0]) > 1e-3  # carried rigidly, while it moves
     status, out, err = run(capsys, "capture", config, *flags)
     assert status == 0 and "berth       6 s along capture.berth.path (base frame)" in out, err
+    for section in (  # start: braking, in a line's start or as a polyline's first point: no point to paste
+        {"path": {"start": "braking", "end": [here[0] - 0.2, here[1] + 0.15], "duration": 6.0}},
+        {
+            "path": {
+                "type": "polyline",
+                "points": ["braking", [here[0] - 0.1, here[1]], [here[0] - 0.2, here[1] + 0.15]],
+            }
+        },
+    ):
+        status, out, err = run(
+            capsys, "capture", write(tmp_path, PLANAR, capture__berth=section, **QUICK), *flags, "--json"
+        )
+        assert status == 0, err
+        b = json.loads(out)["berth"]
+        start = b["path"]["start"] if "start" in b["path"] else b["path"]["points"][0]
+        assert b["start_offset"] < 1e-12 and start == pytest.approx(here, abs=1e-4), b
 
 
-def test_the_shipped_berth_configuration_starts_where_its_braking_ends(capsys):
-    """configs/example1_berth_capture.yaml as a user runs it (default window and attitudes): its berth starts on
-    the end-effector (within the four printed decimals), reaches the berthing point, and the whole timeline
-    replays within 1 mm."""
+@pytest.mark.parametrize("attitudes", [None, "2"])
+def test_the_shipped_berth_configuration_starts_where_its_braking_ends(capsys, attitudes):
+    """configs/example1_berth_capture.yaml as a user runs it (default window and attitudes, or another grid, which
+    chooses another capture and so another end of the braking): its berth starts with ``start: braking``, exactly
+    on the end-effector, reaches the berthing point, and the whole timeline replays within 1 mm."""
     config = ROOT / "configs" / "example1_berth_capture.yaml"
-    status, out, err = run(capsys, "capture", config, "--json", "--no-progress", "--samples", "201")
+    grid = [] if attitudes is None else ["--attitudes", attitudes]
+    status, out, err = run(capsys, "capture", config, "--json", "--no-progress", "--samples", "201", *grid)
     assert status == 0, err
     payload = json.loads(out)
     b = payload["berth"]
-    assert b["start_offset"] < 1e-4 and b["admissible"] and b["stop_reason"] == "reached", b
+    assert b["start_offset"] < 1e-12 and b["admissible"] and b["stop_reason"] == "reached", b
     assert b["path"]["end"] == [1.5, 1.0] and b["path_error_max"] < 1e-6
     assert payload["replay_max_error"] < 1e-3

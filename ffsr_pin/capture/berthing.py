@@ -259,19 +259,25 @@ def berth(
     samples: int = DEFAULT_SAMPLES,
     source: str = "capture.berth",
     check: bool = True,
+    from_braking: bool = False,
 ) -> BerthResult:
     """The berthing of ``stack`` from (q0, v0), the state after the braking, along ``config`` (the parsed
     ``capture.berth.path``, base frame), judged against the margin S0 ``margin`` of ``measure`` and ``max_torque``
     [N m]. A path that starts more than :data:`START_TOLERANCE` from the end-effector is a ConfigError. ``check``:
-    follow the berthing's inertial trace with the accurate follower too (:func:`~.berth_check.follower_check`)."""
+    follow the berthing's inertial trace with the accurate follower too (:func:`~.berth_check.follower_check`).
+    ``from_braking``: the path's first point is a stand-in for where the braking leaves the end-effector (``start:
+    braking``), put there."""
     q0 = np.asarray(q0, dtype=float)
-    path = berth_path(config, stack.task_dimension, source)
     here = BaseFrameKinematics(stack, q0).position(q0[ARM_Q])
+    if from_braking:
+        config = replace(config, points=[[float(x) for x in here], *config.points[1:]])
+    path = berth_path(config, stack.task_dimension, source)
     offset = here - path.start
     if np.linalg.norm(offset) > START_TOLERANCE:
         raise ConfigError(
             f"{source}: capture.berth.path starts at {_point(path.start)}, {np.linalg.norm(offset):.4g} m from the "
-            f"end-effector after the braking, at {_point(here)} in the base frame [m]; start the path there"
+            f"end-effector after the braking, at {_point(here)} in the base frame [m]; start the path there, or at "
+            "braking (start: braking) to begin wherever the braking ends"
         )
     planner = BerthingPlanner(stack, q0, v0, BaseFramePath(path, offset), measure)
     duration = path.duration if planner.stopped is None else planner.stopped
@@ -308,6 +314,7 @@ def berth_after(plan, after, max_torque: float | None = None) -> BerthResult | N
         config.singularity.measure,
         max_torque,
         source=config.source,
+        from_braking=settings.berth_from_braking,
     )
 
 

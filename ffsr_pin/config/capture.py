@@ -11,7 +11,7 @@
       grasp: weld                # weld: the grasp closes rigidly (6-D, 3-D in the plane); point: linear rows first
       braking_s: 5.0             # [s] the braking's duration when no torque limit asks for the shortest within it
       berth:                     # optional: after the braking, a path in the chaser's BASE frame (a berthing)
-        path: {start: [1.2, 0.9], end: [1.0, 0.4], duration: 20.0}   # any path: section, points [m] in the base frame
+        path: {start: braking, end: [1.0, 0.4], duration: 20.0}   # any path: section, points [m] in the base frame
 
 The section is read from the configuration's parsed YAML (``Config.raw``) when a capture is asked for, so the other
 commands never look at it. A window with T_min ≤ 0 or T_min ≥ T_max is refused, in one line naming the key.
@@ -20,6 +20,9 @@ commands never look at it. A window with T_min ≤ 0 or T_min ≥ T_max is refus
 ``start``/``end``, or ``type`` and ``points``, and ``duration``), but its points are the end-effector's position
 *relative to the chaser's base, in the base frame* ⁰(r_E − r_0): a path fixed on the chaser, carried along as the
 stack drifts and turns (what a berthing fixture on the base is). Only position tasks (``orientation: free``).
+Its start (``start``, or the first of ``points``) may be ``braking``: the berthing then begins wherever the braking
+leaves the end-effector, which moves with the chosen T, attitude and torque limit; a start given as a point must lie
+within 1 mm of it.
 """
 
 from __future__ import annotations
@@ -59,6 +62,9 @@ class CaptureConfig:
     braking_s: float = 5.0
     berth: PathConfig | None = None
     """The berthing path after the braking (``capture.berth.path``, base frame), or None."""
+    berth_from_braking: bool = False
+    """The berthing path's start is ``braking``: wherever the braking leaves the end-effector (its first point as
+    parsed is a stand-in)."""
 
 
 def _choice(value, where: str, choices: tuple[str, ...]) -> str:
@@ -109,7 +115,20 @@ def parse_capture(data: dict, source: str) -> CaptureConfig:
         grasp=_choice(capture.get("grasp", "weld"), f"{source}: capture.grasp", GRASPS),
         braking_s=braking,
         berth=parse_berth(capture, source),
+        berth_from_braking=berth_starts_at_braking(capture),
     )
+
+
+def berth_starts_at_braking(capture: dict) -> bool:
+    """Whether ``capture.berth.path`` starts with ``braking`` (its ``start``, or its first point): the berthing then
+    begins wherever the braking leaves the end-effector, which depends on the chosen T and attitude."""
+    berth = capture.get("berth")
+    path = berth.get("path") if isinstance(berth, dict) else None
+    if not isinstance(path, dict):
+        return False
+    points = path.get("points")
+    first = points[0] if isinstance(points, list) and points else path.get("start")
+    return first == "braking"
 
 
 def parse_berth(capture: dict, source: str) -> PathConfig | None:
@@ -126,8 +145,22 @@ def parse_berth(capture: dict, source: str) -> PathConfig | None:
             f"{source}: capture.berth needs path:, the end-effector's path in the chaser's base frame "
             "(start/end or type/points [m], duration [s])"
         )
+    section = berth["path"]
+    if berth_starts_at_braking(capture):  # a stand-in start, one metre beside the next point, for the checks
+        section = dict(section)
+        key, points = ("start", None) if "points" not in section else ("points", list(section["points"]))
+        following = section.get("end") if points is None else (points[1] if len(points) > 1 else None)
+        stand_in = (
+            [float(x) + (1.0 if k == 0 else 0.0) for k, x in enumerate(following)]
+            if isinstance(following, list)
+            else following
+        )
+        if points is None:
+            section[key] = stand_in
+        else:
+            section[key] = [stand_in, *points[1:]]
     try:
-        path = parse_path({"path": berth["path"]}, source)
+        path = parse_path({"path": section}, source)
     except ConfigError as error:  # parse_path names the keys path.*: they are capture.berth.path.* here
         raise ConfigError(re.sub(r"(?<![\w.])path([.:'])", r"capture.berth.path\1", str(error))) from None
     if path.orientation != "free":

@@ -207,6 +207,22 @@ def _after_table(payload: dict) -> str:
     return key_values(rows, caption="after the grasp: the braking of the stack", key="capture-after")
 
 
+def _berth_table(payload: dict) -> str:
+    """The berthing after the braking (``capture.berth``: a path in the base frame, followed with the stack's h)."""
+    b = payload["berth"]
+    rows = [
+        ("admissible", "yes" if b["admissible"] else "no"),
+        ("stop reason", str(b["stop_reason"])),
+        ("duration [s]", number(b["duration"], 4)),
+        ("min |measure| along the berthing [scale of S0]", number(b.get("min_abs_measure"), 4)),
+        ("max |τ| of the berthing [N m]", _bracket(b["max_abs_torque"])),
+        ("end-effector off the base-frame path, max [m]", f"{b['path_error_max']:.3e}"),
+    ]
+    return key_values(
+        rows, caption="the berthing: a path in the base frame, with the stack's momentum", key="capture-berth"
+    )
+
+
 def capture_section(capture: CaptureStudy, config_name: str) -> Section:
     """The capture's section (module doc)."""
     title = "Capture of the target"
@@ -230,6 +246,8 @@ def capture_section(capture: CaptureStudy, config_name: str) -> Section:
         body += paragraph(f"No capture: {payload['approach']['stop_reason']}.")
     else:
         body += _best_table(payload) + _contact_table(payload) + _after_table(payload)
+        if payload.get("berth"):
+            body += _berth_table(payload)
     caption = "(a) min |measure| and (b) peak base rate of each T's best attitude against T, the chosen T dotted" + (
         "; (c–e) the joint angles, rates and torques of the timeline, the grasp dotted." if run.timeline else "."
     )
