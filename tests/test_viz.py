@@ -9,7 +9,6 @@ import signal
 import socket
 import subprocess
 import sys
-import tempfile
 import urllib.request
 from pathlib import Path
 
@@ -17,6 +16,7 @@ import numpy as np
 import pinocchio as pin
 import psutil
 import pytest
+from cdp import Browser
 from PIL import Image
 
 from ffsr_pin.cli import main
@@ -116,31 +116,22 @@ def test_html_is_not_overwritten_without_force(tmp_path, capsys):
     assert page.read_text() == "keep me"
 
 
-def _screenshot(page: Path, budget_ms: int, out: Path) -> np.ndarray:
-    with tempfile.TemporaryDirectory() as profile:
-        subprocess.run(
-            [
-                CHROMIUM,
-                "--headless",
-                "--no-sandbox",
-                "--disable-gpu",
-                "--enable-unsafe-swiftshader",
-                "--disable-quic",
-                "--no-first-run",
-                "--disable-background-networking",
-                "--disable-component-update",
-                "--disable-sync",
-                f"--user-data-dir={profile}",
-                "--window-size=800,600",
-                f"--virtual-time-budget={budget_ms}",
-                f"--screenshot={out}",
-                f"file://{page}",
-            ],
-            check=True,
-            stdout=subprocess.DEVNULL,
-            stderr=subprocess.DEVNULL,
-            timeout=180,
-        )
+SEEK = """(() => {{ const a = viewer.animator; a.pause(); a.seek({fraction} * a.duration);
+  return new Promise(done => requestAnimationFrame(() => requestAnimationFrame(() => done(a.duration)))); }})()"""
+
+
+def _screenshot(page: Path, fraction: float, out: Path) -> np.ndarray:
+    """The page at ``fraction`` of its animation, 800 × 600: loaded on virtual time, then meshcat's own player is
+    stopped there (``viewer.animator.seek``) rather than played through, so no screenshot waits on hundreds of
+    software-rendered frames (a 9 s playback on loaded cores once took Chromium minutes)."""
+    with Browser(width=800, height=600, timeout_s=180.0) as browser:
+        browser.open(page.as_uri(), budget_ms=1500)
+        assert browser.evaluate("viewer.animator.playing")  # the page plays its animation as it opens
+        browser.run_freely()
+        browser.call("Emulation.setDeviceMetricsOverride", width=800, height=600, deviceScaleFactor=1, mobile=False)
+        assert browser.evaluate(SEEK.format(fraction=fraction)) > 0.0  # an animation of some length
+        browser.screenshot(out)
+        assert browser.console_errors() == [] and browser.external_requests() == []
     return np.asarray(Image.open(out).convert("RGB")).astype(int)
 
 
@@ -157,8 +148,8 @@ def _masks(image: np.ndarray) -> dict[str, np.ndarray]:
 @pytest.mark.xdist_group("chromium")  # one Chromium at a time (see the README's test command)
 @pytest.mark.parametrize("name", ["example1", "example2"])
 def test_page_renders_and_the_robot_moves(pages, name, tmp_path):
-    early = _screenshot(pages[name], 500, tmp_path / "early.png")
-    late = _screenshot(pages[name], 9000, tmp_path / "late.png")  # after the 6 s playback
+    early = _screenshot(pages[name], 0.0, tmp_path / "early.png")
+    late = _screenshot(pages[name], 1.0, tmp_path / "late.png")  # the end of the playback
     for image in (early, late):
         assert image.shape == (600, 800, 3)
         assert len(np.unique(image.reshape(-1, 3), axis=0)) > 500  # not blank
@@ -289,7 +280,7 @@ def test_the_page_draws_a_curved_path_as_a_curve(tmp_path):
     for name in ("example1", "example1_arc"):
         page = tmp_path / f"{name}.html"
         assert main(["viz", str(EXAMPLE1.parent / f"{name}.yaml"), "--theta0", "10", "--html", str(page)]) == 0
-        path = _masks(_screenshot(page, 500, tmp_path / f"{name}.png"))["path"]
+        path = _masks(_screenshot(page, 0.0, tmp_path / f"{name}.png"))["path"]
         assert path.sum() > 500
         bends[name] = _off_line_pixels(path)
     assert bends["example1"] < 4.0  # a rod a few pixels thick
