@@ -141,7 +141,11 @@ class Study:
 
     def _recommended_unless(self, to_theta0_deg: float | None, to_quaternion) -> Recommended | None:
         """The plan's recommended start, the manoeuvres' default target, when no target is given (else None)."""
-        return self.plan().recommended if to_theta0_deg is None and to_quaternion is None else None
+        if to_theta0_deg is not None or to_quaternion is not None:
+            return None
+        from ffsr_pin.manoeuvre.reorient import recommended_start
+
+        return recommended_start(self.problem)
 
     def _time_samples(self, samples, phases: int) -> int:
         """``samples`` time samples (default: the commands' 801) within the commands' bounds on time samples and the memory."""

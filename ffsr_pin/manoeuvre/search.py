@@ -40,8 +40,9 @@ from ffsr_pin.manoeuvre.attitude import (
     pointing_margins_along,
     pointing_shortfall,
 )
-from ffsr_pin.manoeuvre.batched_attitude import BatchedAttitude
+from ffsr_pin.manoeuvre.batched_attitude import AttitudeBatch, BatchedAttitude
 from ffsr_pin.manoeuvre.candidates import Candidates, padded
+from ffsr_pin.manoeuvre.sensitivity import Gradients, VariationalAttitude, gradients_of
 from ffsr_pin.manoeuvre.trajectory import EndState, JointTrajectory
 from ffsr_pin.model import attitude as att
 from ffsr_pin.model.pointing import margins_deg
@@ -77,8 +78,6 @@ SEARCH_GOAL = 0.5
 error is far below it); the polish then drives the error down at the accurate tolerances."""
 COARSE_TOLERANCE_DEG = 0.01
 """[deg] The least-squares runs aim at no tighter tolerance than this (:attr:`Search.coarse_tolerance`)."""
-SEARCH_STEP = 1e-6
-"""Relative finite-difference step of the search's Jacobian (the fixed-step integrator has no step-selection noise)."""
 STALL_TOLERANCE = 1e-6
 """least_squares' ftol and xtol: a run whose relative progress falls below this has stalled in a local minimum
 (a run that succeeds ends earlier, at its goal) and gives way to the next start."""
@@ -90,8 +89,6 @@ REFINE_EVALUATIONS = 10
 """Residual evaluations of that run, per unknown + 1: the polish finishes what it leaves."""
 POLISH_GOAL = 1e-9
 """Attitude error [rad] the polish aims at, at the accurate tolerances."""
-POLISH_STEP = 1e-6
-"""Finite-difference step [rad] of the polish's Jacobian (relative for coefficients above 1 rad)."""
 POLISH_RCOND = 1e-6
 """Relative cut-off of the singular values in the polish's pseudo-inverse."""
 POLISH_MAX_STEP = 0.5
@@ -119,18 +116,17 @@ class _OutOfTime(Exception):
     """Raised inside an evaluation once the search has used its budget (:data:`SEARCH_BUDGET_S`)."""
 
 
-def _active_rows(found: Candidates, steps: np.ndarray) -> np.ndarray:
-    """Forward-difference gradients (rows × unknowns) of the pointing margins [deg] and joint-limit gaps [rad]
-    within their buffers at the centre candidate (row 0 of ``found``; row 1 + i is unknown i moved by steps[i]),
-    each at its worst sample of the centre."""
+def _active_rows(found: Candidates, gradients: Gradients) -> np.ndarray:
+    """The exact gradients (rows × unknowns) of the pointing margins [deg] and joint-limit gaps [rad] within their
+    buffers at the candidate (row 0 of ``found``), each at its worst sample."""
     rows = []
     for cone in range(found.margins.shape[-1]):
         k = int(np.argmin(found.margins[0, :, cone]))
         if found.margins[0, k, cone] < POINTING_BUFFER_DEG:
-            rows.append((found.margins[1:, k, cone] - found.margins[0, k, cone]) / steps)
+            rows.append(gradients.margins[k, cone])
     for joint in np.flatnonzero(found.gap[0] > -LIMIT_BUFFER):
-        rows.append((found.gap[1:, joint] - found.gap[0, joint]) / steps)
-    return np.array(rows).reshape(-1, steps.size)
+        rows.append(gradients.gap[joint])
+    return np.array(rows).reshape(-1, gradients.error.shape[1])
 
 
 @dataclass
@@ -152,6 +148,7 @@ class Search:
     """The search stopped at :data:`SEARCH_BUDGET_S`."""
     _batches: dict = field(default_factory=dict)
     _batch_model: BatchModel | None = None
+    _variational: VariationalAttitude | None = None
 
     @property
     def planar(self) -> bool:
@@ -208,7 +205,10 @@ class Search:
         """Eq (9) by the fixed-step integrator for each row of C (P × N·K), and what the residual needs."""
         C = np.atleast_2d(C)
         self.evaluations += C.shape[0]
-        result = self.batch(C.shape[1] // self.q_from.size, duration).solve(C)
+        return self.candidates(self.batch(C.shape[1] // self.q_from.size, duration).solve(C))
+
+    def candidates(self, result: AttitudeBatch) -> Candidates:
+        """What the residual needs of integrated candidates: attitude errors, joint-limit gaps, cone margins."""
         if self.planar:
             theta = np.unwrap(2.0 * np.arctan2(result.quaternions[..., 2], result.quaternions[..., 3]), axis=1)[:, -1]
             errors = (
@@ -229,6 +229,18 @@ class Search:
             margins = np.zeros(result.quaternions.shape[:2] + (0,))
         return Candidates(errors, gap, margins, theta)
 
+    def gradients(self, c: np.ndarray, duration: float) -> tuple[Candidates, Gradients]:
+        """The candidate c (its :class:`Candidates` row) and the exact gradients of what the residual is made of,
+        from one integration of eq (9) with its variational equation (:mod:`~ffsr_pin.manoeuvre.sensitivity`)."""
+        self.evaluations += 1
+        count = c.size // self.q_from.size
+        batch = self.batch(count, duration)
+        if self._variational is None or self._variational.batch is not batch:
+            self._variational = VariationalAttitude(batch)
+        found = self._variational.solve(c)
+        candidate = self.candidates(AttitudeBatch(batch.times, found.quaternions[None], found.joint_angles[None]))
+        return candidate, gradients_of(found, self.follower, att.rotation_matrix(self.target))
+
     def residual_rows(self, C: np.ndarray, duration: float, regulariser: float) -> tuple[np.ndarray, Candidates]:
         """The residual (P × m) of each row of C: attitude error [rad], weighted joint-limit excursions beyond
         :data:`LIMIT_BUFFER` inside the limits, the pointing penalty, regularised c. The pointing penalty is each cone's shortfall [rad] below
@@ -238,6 +250,10 @@ class Search:
         excursion (a smooth hinge, so that the finite differences stay meaningful at the bound)."""
         C = np.atleast_2d(C)
         found = self.evaluate(C, duration)
+        return self.rows(C, found, regulariser), found
+
+    def rows(self, C: np.ndarray, found: Candidates, regulariser: float) -> np.ndarray:
+        """:meth:`residual_rows` of candidates already integrated."""
         hinge = np.radians(np.maximum(0.0, POINTING_BUFFER_DEG - found.margins))  # (P, G, cones)
         short = np.swapaxes(hinge, 1, 2).reshape(C.shape[0], -1) / np.sqrt(max(hinge.shape[1], 1))
         beyond = LIMIT_WEIGHT * np.maximum(0.0, np.abs(C) - COEFFICIENT_BOUND)
@@ -249,13 +265,29 @@ class Search:
         ]
         if regulariser:
             parts.append(regulariser * C)
-        return np.concatenate(parts, axis=1), found
+        return np.concatenate(parts, axis=1)
+
+    def residual_jacobian(self, c: np.ndarray, duration: float, regulariser: float) -> tuple[np.ndarray, np.ndarray]:
+        """The residual of :meth:`residual_rows` at c and its exact Jacobian (m × N·K), row block by row block."""
+        found, grad = self.gradients(c, duration)
+        size = c.size
+        active = (POINTING_BUFFER_DEG - found.margins[0] > 0.0)[..., None]  # (G, cones, 1)
+        short = -np.radians(grad.margins) * active  # the hinge's derivative [rad per rad]
+        short = np.swapaxes(short, 0, 1).reshape(-1, size) / np.sqrt(max(found.margins.shape[1], 1))
+        parts = [
+            grad.error,
+            LIMIT_WEIGHT * grad.gap * (found.gap[0] + LIMIT_BUFFER > 0.0)[:, None],
+            POINTING_WEIGHT * short,
+            LIMIT_WEIGHT * np.diag(np.sign(c) * (np.abs(c) > COEFFICIENT_BOUND)),
+        ]
+        if regulariser:
+            parts.append(regulariser * np.eye(size))
+        return self.rows(c[None], found, regulariser)[0], np.concatenate(parts, axis=0)
 
     def fit(
         self, c0: np.ndarray, duration: float, regulariser: float, good_enough: float, evaluations: int
     ) -> np.ndarray:
-        """Levenberg–Marquardt from c0 with the Jacobian of one batch (forward differences, step :data:`SEARCH_STEP`);
-        ends early (:class:`_Converged`) at an attitude error below ``good_enough`` [rad] with every limit met."""
+        """Levenberg–Marquardt from c0 with the exact Jacobian (:meth:`residual_jacobian`); ends early (:class:`_Converged`) at an attitude error below ``good_enough`` [rad] with every limit met."""
 
         def residual(c: np.ndarray) -> np.ndarray:
             self.check_budget()
@@ -266,9 +298,7 @@ class Search:
 
         def jacobian(c: np.ndarray) -> np.ndarray:
             self.check_budget()
-            steps = SEARCH_STEP * np.maximum(1.0, np.abs(c))
-            rows, _ = self.residual_rows(np.vstack([c, c + np.diag(steps)]), duration, regulariser)
-            return ((rows[1:] - rows[0]) / steps[:, None]).T
+            return self.residual_jacobian(c, duration, regulariser)[1]
 
         try:
             return least_squares(
@@ -432,8 +462,8 @@ class Search:
 
     def polish(self, c: np.ndarray, duration: float, err: float) -> tuple[np.ndarray, float, float]:
         """Gauss–Newton minimum-norm steps, c ← c − J⁺ e, without the regulariser, until the attitude error at the
-        accurate tolerances is about :data:`POLISH_GOAL`: e by the accurate integrator, J by forward differences of
-        the fixed-step one (one batch; its error is far below the step's). A cone margin or joint angle within its
+        accurate tolerances is about :data:`POLISH_GOAL`: e by the accurate integrator, J the exact derivative of the
+        fixed-step one (:meth:`gradients`; the two integrators differ by far less than a step). A cone margin or joint angle within its
         buffer of its limit is held where it is to first order (its gradient row, right-hand side 0, joins J). A step that leaves the joint limits or
         the cones, or does not lower the error, is halved up to :data:`POLISH_HALVINGS` times, then ends it, keeping
         the last good c."""
@@ -443,10 +473,9 @@ class Search:
             if err <= POLISH_GOAL:
                 break
             e0 = self.attitude_residual(c, duration)
-            steps = POLISH_STEP * np.maximum(1.0, np.abs(c))
-            found = self.evaluate(np.vstack([c, c + np.diag(steps)]), duration)
-            J = ((found.errors[1:] - found.errors[0]) / steps[:, None]).T
-            held = _active_rows(found, steps)
+            found, grad = self.gradients(c, duration)
+            J = grad.error
+            held = _active_rows(found, grad)
             # rcond: a held margin that only the end attitude sets (a cone near the target) is collinear with J; its
             # tiny singular value would give a step of 1e7 rad, whose integration alone takes half a minute
             step = np.linalg.pinv(np.vstack([J, held]), rcond=POLISH_RCOND) @ np.concatenate(
