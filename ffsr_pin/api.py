@@ -39,6 +39,7 @@ MANOEUVRE_ARGUMENTS = (
     "max_rate",
     "max_torque",
     "duration",
+    "objective",
 )
 """The arguments :meth:`Study.reorient` and :meth:`Study.mission` share (those of ``ffsr reorient``'s flags)."""
 
@@ -125,6 +126,7 @@ class Study:
         duration: float | None = None,
         samples: int | None = None,
         progress=None,
+        objective: str | None = None,
     ):
         """``ffsr reorient``: an arm-only manoeuvre from the start state to the plan's recommended start (or the given
         target); a :class:`~ffsr_pin.manoeuvre.ReorientResult` (see :func:`ffsr_pin.manoeuvre.reorient.reorient_problem`)."""
@@ -178,7 +180,19 @@ class Study:
             max_rate=checked(g["max_rate"], bounds.MAX_RATE, "max_rate", "limits"),
             max_torque=checked(g["max_torque"], bounds.MAX_TORQUE, "max_torque", "limits"),
             duration=checked(g["duration"], bounds.DURATION_S, "duration", "limits"),
+            objective=self._objective(g["objective"]),
         )
+
+    @staticmethod
+    def _objective(objective) -> str | None:
+        """``objective`` if it is None (the default) or one of the manoeuvres' objectives, else an InputValueError."""
+        from ffsr_pin.manoeuvre.economy import OBJECTIVES
+
+        if objective is not None and objective not in OBJECTIVES:
+            raise InputValueError(
+                f"objective must be one of {', '.join(OBJECTIVES)}, got {quoted(objective)}", option="objective"
+            )
+        return objective
 
     def mission(
         self,
@@ -193,6 +207,7 @@ class Study:
         duration: float | None = None,
         samples: int | None = None,
         progress=None,
+        objective: str | None = None,
     ):
         """``ffsr mission``: :meth:`reorient` (the same arguments: θ0 [deg], quaternions, q [rad], tolerance [deg],
         max rate [rad/s], max torque [N m], duration [s]), then the path from the state it reaches, as one timeline

@@ -107,6 +107,12 @@ def test_the_timeline_is_the_reorientation_then_an_admissible_path(mission):
         )
         < 1e-9
     )
+    # the timeline's effort is its phases' (trapezoids on one time axis split at the join sample)
+    from ffsr_pin.manoeuvre.result import effort
+
+    path = effort(mission.path.trajectory, mission.path.torques)
+    for key, value in payload["effort"].items():
+        assert value == pytest.approx(payload["reorient"]["effort"][key] + path[key], rel=1e-9)
 
 
 def test_torques_and_rates_are_zero_on_both_sides_of_the_join(mission):
@@ -114,12 +120,18 @@ def test_torques_and_rates_are_zero_on_both_sides_of_the_join(mission):
     scale = float(np.max(np.abs(mission.torques)))
     assert np.max(np.abs(mission.reorient.torques[-1])) < 1e-9 * scale
     assert np.max(np.abs(mission.path.torques[0])) < 1e-9 * scale
-    assert np.max(np.abs(mission.reorient.trajectory.joint_rates[-1])) < 1e-12
+    # the reorientation's end rate is 0 by construction, up to the rounding of its power series at τ = 1 (see
+    # test_reorient.test_example1_csv_attitude_agrees_with_an_independent_integration)
+    assert np.max(np.abs(mission.reorient.trajectory.joint_rates[-1])) < 1e-10
     assert np.max(np.abs(mission.path.trajectory.joint_rates[0])) < 1e-12
-    assert np.max(np.abs(mission.reorient.trajectory.base_angular_velocity[-1])) < 1e-12
-    # and the neighbours of the join sample are small against the peak (no jump)
+    assert np.max(np.abs(mission.reorient.trajectory.base_angular_velocity[-1])) < 1e-10  # −D⁻¹ Dq q̇, as q̇
+    # and no jump: on either side the last step into the join sample is no more than twice the step before it (a
+    # jump would dwarf it; the least-travel manoeuvre ends steeply, about 10 N m per sample at 401 samples, but
+    # linearly: τ ∝ q̈ → 0 at rest with q⃛ ≠ 0)
     k = int(SAMPLES) - 1
-    assert np.max(np.abs(mission.torques[k - 1 : k + 2])) < 0.05 * scale
+    steps = np.max(np.abs(np.diff(mission.torques, axis=0)), axis=1)  # steps[i]: from sample i to i + 1
+    tiny = 1e-9 * scale
+    assert steps[k - 1] <= 2.0 * steps[k - 2] + tiny and steps[k] <= 2.0 * steps[k + 1] + tiny
 
 
 def test_the_aba_replay_of_the_whole_timeline_follows_the_path(mission):

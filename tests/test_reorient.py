@@ -224,7 +224,10 @@ def test_example1_csv_attitude_agrees_with_an_independent_integration(example1_r
     assert abs(reported[-1] - reported[0]) > np.radians(30.0)  # the base really turned
     # starts and ends at rest
     for i in (1, 2):
-        assert table[f"qdot{i}_rad_s"][0] == 0.0 and abs(table[f"qdot{i}_rad_s"][-1]) < 1e-12
+        rates = table[f"qdot{i}_rad_s"]
+        # q̇(T) = 0 by construction, up to the rounding of the power series at τ = 1: its terms, up to degree 3 + 2K
+        # with coefficients of the bump basis in the hundreds, cancel there (1e-12 with K = 2, a few 1e-12 with K = 4)
+        assert rates[0] == 0.0 and abs(rates[-1]) < 1e-10
         assert abs(table[f"tau{i}_Nm"][0]) < 1e-9 and abs(table[f"tau{i}_Nm"][-1]) < 1e-9
 
 
@@ -517,15 +520,16 @@ def _with_cone(root, centre_deg: float, within_deg: float, base: str = "configs/
 
 
 def test_a_planar_manoeuvre_keeps_the_base_inside_the_cone(root):
-    # Example 1 from θ0 = 150° to 120°: without a cone the base swings below 115° on the way. A keep-in cone
-    # allowing θ0 in [115°, 155°] (both ends 5° inside) must hold all the way: the search's penalty finds a loop that keeps it.
+    # Example 1 from θ0 = 150° to 100°: without a cone the least-travel manoeuvre swings the base above 155° on the
+    # way. A keep-in cone allowing θ0 in [95°, 155°] (both ends 5° inside) must hold all the way: the search's
+    # penalty finds a loop that keeps it, and the economy keeps it too.
     plain = ffsr_pin.load(root / "configs/example1.yaml").reorient(
-        from_theta0_deg=150.0, to_theta0_deg=120.0, samples=201
+        from_theta0_deg=150.0, to_theta0_deg=100.0, samples=201
     )
     theta0 = np.degrees(np.unwrap([2.0 * np.arctan2(q[2], q[3]) for q in plain.trajectory.quaternions]))
-    assert theta0.min() < 115.0  # the plain manoeuvre would break the cone
-    study = ffsr_pin.load(_with_cone(root, 135.0, 20.0), folder=root / "configs")
-    result = study.reorient(from_theta0_deg=150.0, to_theta0_deg=120.0, samples=201)
+    assert theta0.max() > 155.0  # the plain manoeuvre would break the cone
+    study = ffsr_pin.load(_with_cone(root, 125.0, 30.0), folder=root / "configs")
+    result = study.reorient(from_theta0_deg=150.0, to_theta0_deg=100.0, samples=201)
     payload = result.to_json()
     assert [p["name"] for p in payload["pointing"]] == ["antenna"]
     assert payload["pointing"][0]["min_margin_deg"] >= 0.0
@@ -533,9 +537,9 @@ def test_a_planar_manoeuvre_keeps_the_base_inside_the_cone(root):
     # independently of the reported summary: the angle of the base x axis from the cone's direction, sample by sample
     theta0 = np.degrees(np.unwrap([2.0 * np.arctan2(q[2], q[3]) for q in result.trajectory.quaternions]))
     assert (
-        np.all(np.abs(theta0 - 135.0) <= 20.0)
+        np.all(np.abs(theta0 - 125.0) <= 30.0)
         and theta0[0] == pytest.approx(150.0)
-        and theta0[-1] == pytest.approx(120.0, abs=1.0)
+        and theta0[-1] == pytest.approx(100.0, abs=1.0)
     )
     assert np.min(result.pointing_margins) == pytest.approx(payload["pointing"][0]["min_margin_deg"])
 

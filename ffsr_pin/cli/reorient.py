@@ -34,6 +34,7 @@ OPTION_FLAGS.setdefault("tolerance", "see --tolerance-deg")
 OPTION_FLAGS.setdefault("target", "set it with --to-theta0 DEG or --to-quat E1 E2 E3 N")
 OPTION_FLAGS.setdefault("from", "set it with --from-theta0 DEG or --from-quat E1 E2 E3 N")
 OPTION_FLAGS.setdefault("limits", "see --max-rate, --max-torque and --duration")
+OPTION_FLAGS.setdefault("objective", "see --objective")
 
 
 def add_reorient_flags(parser: argparse.ArgumentParser, start_required: bool = False) -> None:
@@ -104,6 +105,12 @@ def add_reorient_flags(parser: argparse.ArgumentParser, start_required: bool = F
         type=integer_in(3, None, "a number of time samples"),
         help="time samples of the trajectory (default 801)",
     )
+    parser.add_argument(
+        "--objective",
+        choices=("travel", "torque"),
+        help="among the manoeuvres that reach the target, the one of least joint travel Σ∫|q̇| dt (travel, the default) "
+        "or of least Σ∫τ² dt (torque)",
+    )
 
 
 def reorient_arguments(args: argparse.Namespace, problem: Problem) -> dict:
@@ -125,6 +132,7 @@ def reorient_arguments(args: argparse.Namespace, problem: Problem) -> dict:
         max_rate=args.max_rate,
         max_torque=args.max_torque,
         duration=args.duration,
+        objective=args.objective,
     )
 
 

@@ -21,7 +21,7 @@ from ffsr_pin.errors import FfsrError, ManoeuvreNotFound
 from ffsr_pin.follow.accurate import ACCURATE, PathFollower
 from ffsr_pin.manoeuvre.trajectory import JointTrajectory
 from ffsr_pin.model import attitude as att
-from ffsr_pin.model.robot import beyond_joint_limits
+from ffsr_pin.model.robot import ARM_Q, ARM_V, beyond_joint_limits
 
 LIMIT_SAMPLES = 201
 """Times at which the joint limits are checked during the search (the result is checked on its full grid)."""
@@ -48,6 +48,29 @@ def base_angular_velocity(
     return omega
 
 
+class BaseRate:
+    """⁰ω0 of eq (1) along an integration, from Pinocchio's centroidal map alone: ⁰D and ⁰D_q are the angular rows
+    of A_g at the identity base attitude (as in :meth:`~ffsr_pin.model.momentum.MomentumModel.full_terms`, which also
+    computes the end-effector terms that eq (9) does not need). Own Pinocchio data; planar: about z only."""
+
+    def __init__(self, follower: PathFollower) -> None:
+        robot, mm = follower.robot, follower.mm
+        self.model = robot.model
+        self.data = self.model.createData()
+        self.configuration = robot.pinocchio_configuration(np.zeros(robot.dof), np.array([0.0, 0.0, 0.0, 1.0]))
+        self.h_rows, self.w_cols = mm.h_rows, mm.w_cols
+
+    def __call__(
+        self, joint_angles: np.ndarray, joint_rates: np.ndarray, R0: np.ndarray, h_cm: np.ndarray
+    ) -> np.ndarray:
+        self.configuration[ARM_Q] = joint_angles
+        angular = pin.computeCentroidalMap(self.model, self.data, self.configuration)[3:][self.h_rows]
+        D, Dq = angular[:, 3:6][:, self.w_cols], angular[:, ARM_V]
+        omega = np.zeros(3)
+        omega[self.w_cols] = np.linalg.solve(D, (R0.T @ h_cm)[self.h_rows] - Dq @ joint_rates)
+        return omega
+
+
 def integrate_attitude(
     follower: PathFollower,
     joints: JointTrajectory,
@@ -61,6 +84,7 @@ def integrate_attitude(
     identity = np.eye(3)
     spinning = bool(np.any(h_cm))
     calls = [0]
+    base_rate = BaseRate(follower)
 
     def rhs(t: float, y: np.ndarray) -> np.ndarray:
         calls[0] += 1
@@ -68,8 +92,7 @@ def integrate_attitude(
             raise _TooManyTurns()
         quat = att.normalised(y)
         q, qdot = joints.state(t)
-        omega = base_angular_velocity(follower, q, qdot, att.rotation_matrix(quat) if spinning else identity, h_cm)
-        return att.quaternion_rate(quat, omega)
+        return att.quaternion_rate(quat, base_rate(q, qdot, att.rotation_matrix(quat) if spinning else identity, h_cm))
 
     options = ACCURATE if tolerances is None else tolerances
     start = att.normalised(np.asarray(quaternion, dtype=float))

@@ -6,6 +6,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
+LIMIT_BUFFER = 0.01
+"""The search penalises the joint angles closer than this [rad] to their limits and accepts a run inside them,
+so that its optimum does not sit on a limit (as :data:`POINTING_BUFFER_DEG` for the cones)."""
+POINTING_BUFFER_DEG = 0.5
+"""The search penalises a cone's margin below this [deg] and accepts a run whose margins are all ≥ 0 (the
+penalty's optimum lies a little inside the buffer); the accurate integration, which differs from the fast one by
+far less, then still keeps every margin ≥ 0 between the samples."""
+
 
 @dataclass
 class Candidates:

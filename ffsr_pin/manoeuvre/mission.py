@@ -29,6 +29,7 @@ from ffsr_pin.dynamics.torques import TorqueResult, joint_torques, write_traject
 from ffsr_pin.errors import MissionPathStops
 from ffsr_pin.manoeuvre.join import JoinJumps, join_jumps, join_trajectories
 from ffsr_pin.manoeuvre.reorient import ReorientResult, reorient_problem
+from ffsr_pin.manoeuvre.result import effort
 
 if TYPE_CHECKING:
     from ffsr_pin.problem import Problem
@@ -100,6 +101,7 @@ class MissionResult:
             "join_time": self.join_time,
             "samples": int(self.trajectory.times.size),
             "max_abs_torque": [float(x) for x in self.max_abs_torque],
+            "effort": effort(self.trajectory, self.torques),
             "replay_max_error": self.replay.max_path_error,
             "replay_max_tracking_error": self.replay.max_tracking_error,
             "replay_tolerance": REPLAY_TOLERANCE,

@@ -12,7 +12,8 @@ q_from to the end state (q_end, q̇_end, q̈_end),
 and the base attitude is the integral of eq (9) with ⁰ω0 = ⁰D⁻¹ (R0ᵀ h_CM − ⁰D_q q̇) along it
 (:mod:`~ffsr_pin.manoeuvre.attitude`). The free coefficients c are found by least squares
 (:mod:`~ffsr_pin.manoeuvre.search`) so that the final attitude meets the target inside the joint limits and the
-pointing cones; the manoeuvre is then sampled with its torques (:mod:`~ffsr_pin.manoeuvre.motion`) and checked
+pointing cones, and among those that do, one of least effort (:mod:`~ffsr_pin.manoeuvre.economy`: joint
+travel or torque); the manoeuvre is then sampled with its torques (:mod:`~ffsr_pin.manoeuvre.motion`) and checked
 (:mod:`~ffsr_pin.manoeuvre.refusals`).
 
 - q_from: the given joint angles, or the configured IK branch at the path start for the start attitude.
@@ -40,8 +41,10 @@ from ffsr_pin.dynamics.state import DEFAULT_SAMPLES
 from ffsr_pin.errors import InputValueError, ManoeuvreNotFound
 from ffsr_pin.follow.accurate import pointing_summary
 from ffsr_pin.manoeuvre.attitude import attitude_error, check_drift
+from ffsr_pin.manoeuvre.economy import DEFAULT_OBJECTIVE, OBJECTIVES
 from ffsr_pin.manoeuvre.join import path_start_state
 from ffsr_pin.manoeuvre.motion import check_implied_duration, limit_duration, peaks, sample_motion
+from ffsr_pin.manoeuvre.polish import POLISH_GOAL, polish
 from ffsr_pin.manoeuvre.refusals import (
     check_joint_angles,
     check_pointing,
@@ -50,7 +53,7 @@ from ffsr_pin.manoeuvre.refusals import (
     raise_if_over,
 )
 from ffsr_pin.manoeuvre.result import ReorientResult
-from ffsr_pin.manoeuvre.search import POLISH_GOAL, Search
+from ffsr_pin.manoeuvre.search import Search
 from ffsr_pin.manoeuvre.trajectory import EndState
 from ffsr_pin.model import attitude as att
 
@@ -84,7 +87,7 @@ def anchor_end(
     it by up to the tolerance, and the path then starts from the reached attitude, with its own q_A (the IK branch
     there) and, under h_CM ≠ 0, its own q̇_A and q̈_A (:func:`~ffsr_pin.manoeuvre.join.path_start_state`). A new end
     state moves the attitude reached a little, so the two are iterated to their fixed point x = g(x), x the end
-    state. While the polish (:meth:`Search.polish`) lowers the attitude error each round follows g; once it stalls
+    state. While the polish (:func:`~ffsr_pin.manoeuvre.polish.polish`) lowers the attitude error each round follows g; once it stalls
     (a search that met a loose tolerance in a local minimum), the rounds are Anderson-accelerated (depth 1: D. G.
     Anderson, "Iterative procedures for nonlinear integral equations", J. ACM 12(4), 1965), since the plain
     iteration contracts by only about 0.5 a round there. Raises :class:`ManoeuvreNotFound` when they do not settle.
@@ -114,7 +117,7 @@ def anchor_end(
             return c, err, excess
         if polishing:
             before = err
-            c, err, excess = search.polish(c, duration, err)
+            c, err, excess = polish(search, c, duration, err)
             polishing = err <= POLISH_GOAL or err < 0.5 * before
     if mismatch > ANCHOR_ACCEPT:
         raise ManoeuvreNotFound(
@@ -136,6 +139,7 @@ def plan_reorientation(
     duration: float | None = None,
     samples: int = DEFAULT_SAMPLES,
     progress: Callable[[str], None] | None = None,
+    objective: str = DEFAULT_OBJECTIVE,
 ) -> ReorientResult:
     """Plan the arm-only manoeuvre of the module docstring.
 
@@ -148,6 +152,8 @@ def plan_reorientation(
         duration: T [s]; default the shortest that meets the limits, or the path's duration without limits.
         samples: time samples of the reported trajectory and of the checks of the limits.
         progress: called with one line per least-squares run.
+        objective: what the manoeuvre is chosen by among those that reach the target, ``travel`` (Σⱼ ∫|q̇ⱼ| dt) or
+            ``torque`` (Σⱼ ∫τⱼ² dt) (:mod:`~ffsr_pin.manoeuvre.economy`).
     """
     started = time.monotonic()
     follower = problem.follower
@@ -171,7 +177,12 @@ def plan_reorientation(
     check_pointing(follower, quaternion, "the start attitude", option="from")
     check_pointing(follower, target, "the target attitude")
     end = path_start_state(problem, target)
+    if objective not in OBJECTIVES:
+        raise InputValueError(
+            f"the objective must be one of {', '.join(OBJECTIVES)}, got {objective!r}", option="objective"
+        )
     search = Search(follower, q_from, end, quaternion, target, h_cm, np.radians(tolerance_deg), progress)
+    search.objective = objective
     limited = max_rate is not None or max_torque is not None
     T = float(duration if duration is not None else problem.path.duration)
     zero_momentum = not np.any(h_cm)
@@ -191,7 +202,7 @@ def plan_reorientation(
             search.say(f"duration {T:.6g} s for the limits; planning again (the momentum's drift depends on it)")
             c, err, excess = search.solve(T, warm=c, polish=False)
         if err <= search.coarse_tolerance and excess == 0.0:
-            c, err, excess = search.polish(c, T, err)
+            c, err, excess = polish(search, c, T, err)
     if excess == 0.0 and err <= search.tolerance:
         c, err, excess = anchor_end(problem, search, c, T, err)
     raise_if_missed(err, excess, tolerance_deg, c, search, T)
@@ -235,4 +246,5 @@ def plan_reorientation(
         limits={"max_rate": max_rate, "max_torque": max_torque},
         pointing=pointing_summary(follower.pointing, margins, trajectory.fractions),
         pointing_margins=margins,
+        objective=objective,
     )

@@ -22,6 +22,7 @@ import numpy as np
 
 from ffsr_pin.dynamics.state import DEFAULT_SAMPLES
 from ffsr_pin.errors import InputValueError, ManoeuvreNotFound
+from ffsr_pin.manoeuvre.economy import DEFAULT_OBJECTIVE
 from ffsr_pin.manoeuvre.planner import plan_reorientation
 from ffsr_pin.manoeuvre.refusals import check_joint_angles
 from ffsr_pin.manoeuvre.result import ReorientResult
@@ -129,13 +130,16 @@ def reorient_problem(
     samples: int | None = None,
     progress: Callable[[str], None] | None = None,
     recommended: Recommended | None = None,
+    objective: str | None = None,
 ) -> ReorientResult:
     """``ffsr reorient``'s defaults, then :func:`plan_reorientation`.
 
     The start attitude: ``from_theta0_deg`` [deg] (planar) or ``from_quaternion``, else the configuration's
     ``initial``. The target: ``to_theta0_deg`` or ``to_quaternion``, else ``recommended``, the plan's recommended
     start (the caller computes it: :func:`recommended_start`), whose
-    robustness radius sets the default tolerance (:func:`default_tolerance_deg`; 1° for a given target).
+    robustness radius sets the default tolerance (:func:`default_tolerance_deg`; 1° for a given target). The
+    ``objective`` (default :data:`~ffsr_pin.manoeuvre.economy.DEFAULT_OBJECTIVE`) chooses among the manoeuvres that
+    reach the target.
     """
     if tolerance_deg is not None and not (np.isfinite(tolerance_deg) and tolerance_deg > 0.0):
         raise InputValueError(
@@ -164,4 +168,5 @@ def reorient_problem(
         duration=duration,
         samples=DEFAULT_SAMPLES if samples is None else samples,
         progress=progress,
+        objective=DEFAULT_OBJECTIVE if objective is None else objective,
     )

@@ -13,6 +13,16 @@ from ffsr_pin.manoeuvre.trajectory import JointTrajectory
 from ffsr_pin.model import attitude as att
 
 
+def effort(trajectory: Trajectory, torques: np.ndarray) -> dict:
+    """What a sampled motion costs, by the trapezoid rule on its samples: ``joint_travel_rad`` Σⱼ ∫|q̇ⱼ| dt [rad] and
+    ``torque_squared_integral`` Σⱼ ∫τⱼ² dt [N² m² s] (``torques`` K×N [N m])."""
+    times = trajectory.times
+    return {
+        "joint_travel_rad": float(np.sum(np.trapezoid(np.abs(trajectory.joint_rates), times, axis=0))),
+        "torque_squared_integral": float(np.sum(np.trapezoid(torques**2, times, axis=0))),
+    }
+
+
 @dataclass
 class ReorientResult:
     """An arm-only manoeuvre from rest at (``from_q``, ``from_quaternion``) to the path's start state at (``end_q``,
@@ -50,6 +60,8 @@ class ReorientResult:
     """Each pointing cone's smallest margin [deg] along the manoeuvre (``fraction_at_min``: of its duration)."""
     pointing_margins: np.ndarray | None = field(default=None, repr=False)
     """The margins [deg] (K×C) at the trajectory's samples."""
+    objective: str = "travel"
+    """What the manoeuvre was chosen by among those that reach the target (:mod:`~ffsr_pin.manoeuvre.economy`)."""
 
     @property
     def duration(self) -> float:
@@ -69,13 +81,8 @@ class ReorientResult:
 
     @property
     def effort(self) -> dict:
-        """What the manoeuvre costs, by the trapezoid rule on its samples: ``joint_travel_rad`` Σⱼ ∫|q̇ⱼ| dt [rad] and
-        ``torque_squared_integral`` Σⱼ ∫τⱼ² dt [N² m² s]."""
-        times = self.trajectory.times
-        return {
-            "joint_travel_rad": float(np.sum(np.trapezoid(np.abs(self.trajectory.joint_rates), times, axis=0))),
-            "torque_squared_integral": float(np.sum(np.trapezoid(self.torques**2, times, axis=0))),
-        }
+        """What the manoeuvre costs (:func:`effort`)."""
+        return effort(self.trajectory, self.torques)
 
     @property
     def turn_deg(self) -> float:
@@ -101,6 +108,7 @@ class ReorientResult:
             "target": target,
             "end": self._state(self.end_q, self.end_quaternion, self.end_ee),
             "turn_deg": self.turn_deg,
+            "objective": self.objective,
             "effort": self.effort,
             "attitude_error_deg": self.attitude_error_deg,
             "duration": self.duration,

@@ -32,6 +32,7 @@ from scipy.optimize import least_squares
 
 from ffsr_pin.follow.accurate import PathFollower
 from ffsr_pin.follow.engine.rates import BatchModel, rotation_matrices
+from ffsr_pin.manoeuvre import polish as polishing
 from ffsr_pin.manoeuvre.attitude import (
     AttitudeTooCostly,
     attitude_error,
@@ -41,7 +42,8 @@ from ffsr_pin.manoeuvre.attitude import (
     pointing_shortfall,
 )
 from ffsr_pin.manoeuvre.batched_attitude import AttitudeBatch, BatchedAttitude
-from ffsr_pin.manoeuvre.candidates import Candidates, padded
+from ffsr_pin.manoeuvre.candidates import LIMIT_BUFFER, POINTING_BUFFER_DEG, Candidates, padded
+from ffsr_pin.manoeuvre.economy import DEFAULT_OBJECTIVE, economise, effort_of
 from ffsr_pin.manoeuvre.sensitivity import Gradients, VariationalAttitude, gradients_of
 from ffsr_pin.manoeuvre.trajectory import EndState, JointTrajectory
 from ffsr_pin.model import attitude as att
@@ -50,6 +52,11 @@ from ffsr_pin.model.robot import beyond_joint_limits
 
 BASIS_COUNTS = (2, 4, 6)
 """Shape coefficients per joint tried in turn (N·K unknowns)."""
+CANDIDATES = 2
+"""Runs that reach the target, per basis size, among which the one of least effort is kept (then economised)."""
+ALTERNATIVE_EVALUATIONS = 5
+"""Residual evaluations per unknown + 1 of a run after one has reached the target: an alternative that does not
+reach it quickly is not worth the full budget (:data:`MAX_EVALUATIONS`)."""
 RANDOM_STARTS = 2
 """Screened random starts per basis size, after the start from c = 0 (see :meth:`Search.ranked`)."""
 SCREENED = 240
@@ -62,15 +69,8 @@ REGULARISER = 1e-3
 """Weight of ‖c‖ [rad] in the residual, against the attitude error [rad]."""
 LIMIT_WEIGHT = 10.0
 """Weight of the joint-limit excursion [rad] in the residual."""
-LIMIT_BUFFER = 0.01
-"""The search penalises the joint angles closer than this [rad] to their limits and accepts a run inside them,
-so that its optimum does not sit on a limit (as :data:`POINTING_BUFFER_DEG` for the cones)."""
 POINTING_WEIGHT = 10.0
 """Weight of a pointing cone's shortfall [rad] (the negative part of its smallest margin) in the residual."""
-POINTING_BUFFER_DEG = 0.5
-"""The search penalises a cone's margin below this [deg] and accepts a run whose margins are all ≥ 0 (the
-penalty's optimum lies a little inside the buffer); the accurate integration, which differs from the fast one by
-far less, then still keeps every margin ≥ 0 between the samples."""
 MAX_EVALUATIONS = 20
 """Residual evaluations per least-squares run, per unknown + 1 (Levenberg–Marquardt's count)."""
 SEARCH_GOAL = 0.5
@@ -87,16 +87,8 @@ REFINE_GOAL = 1e-7
 """Attitude error [rad] the regulariser-free run aims at on the fixed-step integrator (its error is ~1e-9 rad)."""
 REFINE_EVALUATIONS = 10
 """Residual evaluations of that run, per unknown + 1: the polish finishes what it leaves."""
-POLISH_GOAL = 1e-9
-"""Attitude error [rad] the polish aims at, at the accurate tolerances."""
-POLISH_RCOND = 1e-6
-"""Relative cut-off of the singular values in the polish's pseudo-inverse."""
-POLISH_MAX_STEP = 0.5
-"""[rad] The largest change of a coefficient in one polish step (a polish starts within the tolerance)."""
-POLISH_HALVINGS = 3
-"""Halvings of a polish step that leaves a limit or does not lower the error."""
-POLISH_ITERATIONS = 4
-"""Gauss–Newton steps of the polish at most."""
+KEPT_MOTIONS = 4
+"""Accurate integrations the search keeps (:meth:`Search.motion`)."""
 COEFFICIENT_BOUND = 4.0 * np.pi
 WILD_COEFFICIENT = 4.0 * COEFFICIENT_BOUND
 """[rad] A candidate with a larger coefficient fails without being integrated (the penalty keeps the search's
@@ -116,19 +108,6 @@ class _OutOfTime(Exception):
     """Raised inside an evaluation once the search has used its budget (:data:`SEARCH_BUDGET_S`)."""
 
 
-def _active_rows(found: Candidates, gradients: Gradients) -> np.ndarray:
-    """The exact gradients (rows × unknowns) of the pointing margins [deg] and joint-limit gaps [rad] within their
-    buffers at the candidate (row 0 of ``found``), each at its worst sample."""
-    rows = []
-    for cone in range(found.margins.shape[-1]):
-        k = int(np.argmin(found.margins[0, :, cone]))
-        if found.margins[0, k, cone] < POINTING_BUFFER_DEG:
-            rows.append(gradients.margins[k, cone])
-    for joint in np.flatnonzero(found.gap[0] > -LIMIT_BUFFER):
-        rows.append(gradients.gap[joint])
-    return np.array(rows).reshape(-1, gradients.error.shape[1])
-
-
 @dataclass
 class Search:
     follower: PathFollower
@@ -146,9 +125,12 @@ class Search:
     """Planar: the unwrapped target angle θ_target + 2πk [rad] of the current least-squares run (None: spatial)."""
     out_of_time: bool = False
     """The search stopped at :data:`SEARCH_BUDGET_S`."""
+    objective: str = DEFAULT_OBJECTIVE
+    """What the manoeuvre is chosen by among those that reach the target (:mod:`~ffsr_pin.manoeuvre.economy`)."""
     _batches: dict = field(default_factory=dict)
     _batch_model: BatchModel | None = None
     _variational: VariationalAttitude | None = None
+    _motions: dict = field(default_factory=dict)
 
     @property
     def planar(self) -> bool:
@@ -167,11 +149,21 @@ class Search:
         return bool(self.follower.pointing)
 
     def motion(self, joints: JointTrajectory, tolerances: dict | None = None):
-        """One accurate integration of eq (9) along ``joints`` (dense when there are pointing cones to sample)."""
+        """One accurate integration of eq (9) along ``joints`` (dense when there are pointing cones to sample); the
+        last :data:`KEPT_MOTIONS` at the default tolerances are kept (the polish and the anchoring ask again for
+        the manoeuvre they have just checked)."""
+        key = (joints.coefficients.tobytes(), joints.duration, joints.end.as_vector(1.0).tobytes())
+        if tolerances is None and key in self._motions:
+            return self._motions[key]
         self.evaluations += 1
-        return integrate_attitude(
+        solution = integrate_attitude(
             self.follower, joints, self.quaternion, self.h_cm, dense=self.pointed, tolerances=tolerances
         )
+        if tolerances is None:
+            self._motions[key] = solution
+            while len(self._motions) > KEPT_MOTIONS:
+                self._motions.pop(next(iter(self._motions)))
+        return solution
 
     def shortfall(self, joints: JointTrajectory, solution, buffer_deg: float) -> np.ndarray:
         """Per pointing cone, its shortfall [rad] below ``buffer_deg`` along the motion (empty without cones)."""
@@ -403,22 +395,23 @@ class Search:
             except _OutOfTime:
                 self.out_of_time = True
                 break
-            try:
-                runs = [(c0, wrap) for c0 in starts for wrap in self.wraps(c0, duration)]
+            try:  # each start towards its nearer target first (planar), the other way round after them all
+                pairs = [(c0, self.wraps(c0, duration)) for c0 in starts]
+                runs = [(c0, w[0]) for c0, w in pairs] + [(c0, x) for c0, w in pairs for x in w[1:]]
             except _OutOfTime:
                 runs = []
+            reached: list[tuple[np.ndarray, float]] = []
             for index, (c0, wrap) in enumerate(runs):
                 self.wrap = wrap
                 try:
-                    c = self.fit(
-                        c0, duration, REGULARISER, SEARCH_GOAL * self.coarse_tolerance, MAX_EVALUATIONS * (c0.size + 1)
-                    )
+                    budget = ALTERNATIVE_EVALUATIONS if reached else MAX_EVALUATIONS
+                    c = self.fit(c0, duration, REGULARISER, SEARCH_GOAL * self.coarse_tolerance, budget * (c0.size + 1))
                 except _OutOfTime:
                     self.out_of_time = True
                     break
                 finally:
                     self.wrap = None
-                err, excess = self.error(c, duration)
+                err, excess = self.fast_error(self.evaluate(c, duration))
                 self.say(
                     f"{count} coefficients per joint, start {index + 1}/{len(runs)}: attitude error "
                     f"{np.degrees(err):.4g}°, {'limit' if self.pointed else 'joint-limit'} excursion {excess:.3g} rad"
@@ -427,22 +420,37 @@ class Search:
                 if best is None or score < best[0]:
                     best = (score, c.reshape(n, count), err, excess)
                 if err <= self.coarse_tolerance and excess == 0.0:
+                    reached.append((c.reshape(n, count), err))
+                    if len(reached) == CANDIDATES:
+                        break
+            reached.sort(key=lambda r: effort_of(self, r[0], duration, self.objective))
+            checked = [(c, *self.error(c, duration)) for c, _ in reached[:1]]  # at the accurate tolerances
+            if checked and checked[0][1] <= self.coarse_tolerance and checked[0][2] == 0.0 and best is not None:
+                c, err = checked[0][0], checked[0][1]
+                economised = False
+                if not self.out_of_time:
+                    c, err, economised = economise(self, c, duration, err, self.objective)
+                if not economised:  # the economy's SLSQP already holds the error at 0, without a regulariser
                     c, err = self.refine(c, duration, err)
-                    if not polish:
-                        return c.reshape(n, count), err, excess
-                    c, err, excess = self.polish(c.reshape(n, count), duration, err)
-                    if err <= self.tolerance:
-                        return c, err, excess
-                    if err < best[2] or best[3] > 0.0:  # the polished run is the best so far
-                        best = (err, c, err, excess)
+                if not polish:
+                    return c, err, 0.0
+                c, err, excess = polishing.polish(self, c, duration, err)
+                if err <= self.tolerance:
+                    return c, err, excess
+                if err < best[2] or best[3] > 0.0:  # the polished run is the best so far
+                    best = (err, c, err, excess)
             if self.out_of_time or not runs:
                 self.out_of_time = True
                 break
-        if best is None:  # out of time before the first run ended: c = 0, checked
-            c = np.zeros((n, BASIS_COUNTS[0]))
-            err, excess = self.error(c, duration)
-            return c, err, excess
-        return best[1], best[2], best[3]
+        c = np.zeros((n, BASIS_COUNTS[0])) if best is None else best[1]  # out of time before a run ended: c = 0
+        err, excess = self.error(c, duration)  # the runs were scored on the fixed-step integrator
+        return c, err, excess
+
+    def fast_error(self, found: Candidates) -> tuple[float, float]:
+        """:meth:`error` of the first candidate of ``found`` on the fixed-step integrator (its step times)."""
+        shortfall = np.radians(np.maximum(0.0, -np.min(found.margins[0], axis=0))) if found.margins.size else []
+        excess = np.concatenate([found.excess[0], shortfall])
+        return float(np.linalg.norm(found.errors[0])), float(np.max(excess))
 
     def refine(self, c: np.ndarray, duration: float, err: float) -> tuple[np.ndarray, float]:
         """(c, its attitude error [rad]) after one more least-squares run from c without the regulariser, to
@@ -459,42 +467,6 @@ class Search:
             return c, err
         self.say(f"refined without the regulariser: attitude error {np.degrees(trial_err):.3g}°")
         return trial.reshape(c.shape), trial_err
-
-    def polish(self, c: np.ndarray, duration: float, err: float) -> tuple[np.ndarray, float, float]:
-        """Gauss–Newton minimum-norm steps, c ← c − J⁺ e, without the regulariser, until the attitude error at the
-        accurate tolerances is about :data:`POLISH_GOAL`: e by the accurate integrator, J the exact derivative of the
-        fixed-step one (:meth:`gradients`; the two integrators differ by far less than a step). A cone margin or joint angle within its
-        buffer of its limit is held where it is to first order (its gradient row, right-hand side 0, joins J). A step that leaves the joint limits or
-        the cones, or does not lower the error, is halved up to :data:`POLISH_HALVINGS` times, then ends it, keeping
-        the last good c."""
-        c = c.ravel().copy()
-        count = c.size // self.q_from.size
-        for _ in range(POLISH_ITERATIONS):
-            if err <= POLISH_GOAL:
-                break
-            e0 = self.attitude_residual(c, duration)
-            found, grad = self.gradients(c, duration)
-            J = grad.error
-            held = _active_rows(found, grad)
-            # rcond: a held margin that only the end attitude sets (a cone near the target) is collinear with J; its
-            # tiny singular value would give a step of 1e7 rad, whose integration alone takes half a minute
-            step = np.linalg.pinv(np.vstack([J, held]), rcond=POLISH_RCOND) @ np.concatenate(
-                [e0, np.zeros(held.shape[0])]
-            )
-            largest = float(np.max(np.abs(step)))
-            if largest > POLISH_MAX_STEP:
-                step *= POLISH_MAX_STEP / largest
-            for _ in range(POLISH_HALVINGS + 1):
-                trial = c - step
-                trial_err, trial_excess = self.error(trial, duration)
-                if trial_excess == 0.0 and trial_err < err:
-                    break
-                step = 0.5 * step
-            else:
-                break
-            c, err = trial, trial_err
-        self.say(f"polished at the accurate tolerances: attitude error {np.degrees(err):.3g}°")
-        return c.reshape(self.q_from.size, count), err, 0.0
 
     def attitude_residual(self, c: np.ndarray, duration: float) -> np.ndarray:
         return attitude_error(self.target, self.end_attitude(self.joints(c, duration)), self.planar)

@@ -1,0 +1,194 @@
+"""The economy of a manoeuvre: among the joint motions that reach the target, one of least effort.
+
+The objectives (what the manoeuvre is chosen by; :data:`DEFAULT_OBJECTIVE` unless asked):
+
+- ``travel``: the joints' path length Σⱼ ∫|q̇ⱼ| dt [rad]. It does not depend on the duration with zero momentum
+  (a rest-to-rest path in joint space scaled in time), so it is what a manoeuvre costs in motion whatever the
+  limits that set T; the default.
+- ``torque``: Σⱼ ∫τⱼ² dt [N² m² s], the actuators' effort, τ = H q̈ + c_h (eq 3, the reduced dynamics from Pinocchio's
+  CRBA and non-linear effects, :func:`~ffsr_pin.dynamics.inverse.reduced_dynamics`).
+
+Method: sequential least-squares quadratic programming (D. Kraft, "A software package for sequential quadratic
+programming", DFVLR-FB 88-28, 1988; ``scipy.optimize.minimize(method="SLSQP")``), from a manoeuvre that already
+reaches the target, on the search's fixed-step integration (:mod:`~ffsr_pin.manoeuvre.batched_attitude`): minimise
+the objective subject to the end's attitude error e(c) = 0, each joint's largest gap beyond its limits ≤
+−:data:`GAP_BUFFER` and every cone's margin ≥ :data:`MARGIN_BUFFER_DEG` at the step times, whose Jacobians are exact (:mod:`~ffsr_pin.manoeuvre.sensitivity`). The travel's
+|q̇| is smoothed as √(q̇² + δ²), δ = :data:`TRAVEL_SMOOTHING`, with its exact gradient, on the half-step grid by the
+trapezoid rule; the torque integral is Simpson's rule on :data:`TORQUE_SAMPLES` step times, its gradient by central differences of
+that fixed-grid sum (a smooth function of c). The economised manoeuvre is kept only when the accurate integration
+(:func:`~ffsr_pin.manoeuvre.attitude.integrate_attitude`) confirms it within the tolerance and every limit, with
+less effort; the search then polishes it as any other.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+from scipy.integrate import simpson
+from scipy.optimize import minimize
+
+from ffsr_pin.dynamics.inverse import reduced_dynamics
+from ffsr_pin.dynamics.state import space_model
+from ffsr_pin.manoeuvre.attitude import BaseRate
+from ffsr_pin.model import attitude as att
+from ffsr_pin.model.robot import base_linear_velocity
+
+if TYPE_CHECKING:
+    from ffsr_pin.manoeuvre.search import Search
+
+OBJECTIVES = ("travel", "torque")
+"""What a manoeuvre can be chosen by (see the module docstring)."""
+DEFAULT_OBJECTIVE = "travel"
+"""The objective when none is given."""
+TRAVEL_SMOOTHING = 1e-3
+"""δ [rad/s] of the smoothed |q̇| = √(q̇² + δ²) (adds at most δ T per joint to the travel)."""
+ECONOMY_COUNT = 4
+"""Shape coefficients per joint the economy works with (a manoeuvre found with fewer is padded with zeros, the same
+motion), within :data:`ECONOMY_UNKNOWNS`: more of them find a little less effort, at more cost per iteration."""
+ECONOMY_UNKNOWNS = 12
+"""At most this many unknowns are added by the padding (a 6-joint arm keeps 2 per joint)."""
+ECONOMY_ITERATIONS = 35
+"""SLSQP iterations at most."""
+GAP_BUFFER = 1e-3
+"""[rad] The economy keeps each joint this far inside its limits at the step times (an optimum sits on its active
+constraints, and the accurate integration, sampled more finely, must still find it inside)."""
+MARGIN_BUFFER_DEG = 0.05
+"""[deg] The same for the cones' margins."""
+TORQUE_SAMPLES = 21
+"""Step times at which the torque objective is evaluated (Simpson's rule: the motion is a polynomial in time)."""
+TORQUE_STEP = 1e-6
+"""[rad] Central-difference step of the torque integral's gradient."""
+
+
+class Travel:
+    """Σⱼ ∫ √(q̇ⱼ² + δ²) dt [rad] and its gradient for the K = ``count`` family of the search at T = ``duration``."""
+
+    def __init__(self, search: Search, count: int, duration: float) -> None:
+        batch = search.batch(count, duration)
+        self.n, self.count = search.q_from.size, count
+        self.rate_basis = batch._db / duration  # (K, G): ∂q̇_j/∂c_jk on the half-step grid
+        self.fixed_rates = batch._dq0 / duration  # (G, N)
+        grid = self.fixed_rates.shape[0]
+        self.weights = np.full(grid, duration / (grid - 1))
+        self.weights[[0, -1]] *= 0.5
+
+    def __call__(self, c: np.ndarray) -> tuple[float, np.ndarray]:
+        rates = self.fixed_rates + (c.reshape(self.n, self.count) @ self.rate_basis).T
+        smooth = np.sqrt(rates**2 + TRAVEL_SMOOTHING**2)
+        gradient = (self.weights[:, None] * rates / smooth).T @ self.rate_basis.T
+        return float(self.weights @ smooth.sum(axis=1)), gradient.ravel()
+
+    def value(self, c: np.ndarray) -> float:
+        return self(c)[0]
+
+
+class Torque:
+    """Σⱼ ∫ τⱼ² dt [N² m² s] by Simpson's rule on :data:`TORQUE_SAMPLES` of the step times, and its gradient, for the
+    K = ``count`` family of the search at T = ``duration``.
+
+    The torques do not depend on the base's attitude (no gravity, so the dynamics are the same in any rotated frame):
+    each sample's state is put at the identity attitude with its base-frame rates, ⁰ω0 of eq (1) at the attitude the
+    fixed-step integration reaches there (it matters only under h_CM ≠ 0) and the base's linear velocity for zero
+    linear momentum."""
+
+    def __init__(self, search: Search, count: int, duration: float) -> None:
+        self.search, self.count, self.duration = search, count, duration
+        self.model = space_model(search.follower.robot.model)
+        self.data = self.model.createData()
+        self.base_rate = BaseRate(search.follower)
+        steps = search.batch(count, duration).steps
+        self.rows = np.linspace(0, steps, TORQUE_SAMPLES).round().astype(int)
+
+    def integral(self, c: np.ndarray) -> float:
+        search = self.search
+        robot = search.follower.robot
+        found = search.batch(self.count, self.duration).solve(c[None])
+        joints = search.joints(c, self.duration)
+        times = found.times[self.rows]
+        qdots, qddots = joints.velocity(times), joints.acceleration(times)
+        identity = np.array([0.0, 0.0, 0.0, 1.0])
+        squares = np.empty(times.size)
+        for k, row in enumerate(self.rows):
+            q, quaternion = found.joint_angles[0, row], found.quaternions[0, row]
+            configuration = robot.pinocchio_configuration(q, identity)
+            omega = self.base_rate(q, qdots[k], att.rotation_matrix(quaternion), search.h_cm)
+            v = np.concatenate([np.zeros(3), omega, qdots[k]])
+            v[:3] = base_linear_velocity(self.model, self.data, configuration, v)
+            H, c_h = reduced_dynamics(self.model, configuration, v, self.data)
+            squares[k] = float(np.sum((H @ qddots[k] + c_h) ** 2))
+        return float(simpson(squares, x=times))
+
+    value = integral
+
+    def __call__(self, c: np.ndarray) -> tuple[float, np.ndarray]:
+        gradient = np.empty(c.size)
+        for p in range(c.size):
+            up, down = c.copy(), c.copy()
+            up[p] += TORQUE_STEP
+            down[p] -= TORQUE_STEP
+            gradient[p] = (self.integral(up) - self.integral(down)) / (2.0 * TORQUE_STEP)
+        return self.integral(c), gradient
+
+
+COSTS = {"travel": Travel, "torque": Torque}
+
+
+def effort_of(search: Search, c: np.ndarray, duration: float, objective: str) -> float:
+    """The ``objective`` of coefficients c (N × K) on the search's grid (see :class:`Travel`, :class:`Torque`)."""
+    return COSTS[objective](search, c.shape[1], duration).value(c.ravel())
+
+
+def economise(
+    search: Search, c: np.ndarray, duration: float, err: float, objective: str
+) -> tuple[np.ndarray, float, bool]:
+    """(c, attitude error [rad], whether it was economised) for the manoeuvre of least ``objective`` found by SLSQP
+    from c (N × K), which reaches the target inside every limit with the attitude error ``err`` [rad]: c itself
+    (padded to :data:`ECONOMY_COUNT` per joint, the same motion) when the economised one does not hold at the
+    accurate tolerances or costs no less."""
+    from ffsr_pin.manoeuvre.candidates import padded
+    from ffsr_pin.manoeuvre.search import COEFFICIENT_BOUND
+
+    n = search.q_from.size
+    count = max(c.shape[1], min(ECONOMY_COUNT, ECONOMY_UNKNOWNS // n))
+    start = padded(c, count)
+    cost = COSTS[objective](search, count, duration)
+    state: dict = {}
+
+    def gradients(x: np.ndarray):
+        key = x.tobytes()
+        if key not in state:
+            state.clear()
+            state[key] = search.gradients(x, duration)
+        return state[key]
+
+    def limits(x: np.ndarray) -> np.ndarray:
+        found = gradients(x)[0]
+        return np.concatenate([-found.gap[0] - GAP_BUFFER, found.margins[0].ravel() - MARGIN_BUFFER_DEG])
+
+    def limits_jacobian(x: np.ndarray) -> np.ndarray:
+        grad = gradients(x)[1]
+        return np.vstack([-grad.gap, grad.margins.reshape(-1, x.size)])
+
+    constraints = [
+        {"type": "eq", "fun": lambda x: gradients(x)[0].errors[0], "jac": lambda x: gradients(x)[1].error},
+        {"type": "ineq", "fun": limits, "jac": limits_jacobian},
+    ]
+    before = cost.value(start)
+    bound = COEFFICIENT_BOUND  # the search's own bound on a coefficient: no wild iterate to integrate
+    found = minimize(
+        cost,
+        start,
+        jac=True,
+        method="SLSQP",
+        bounds=[(-bound, bound)] * start.size,
+        constraints=constraints,
+        options={"maxiter": ECONOMY_ITERATIONS},
+    )
+    after = cost.value(found.x) if np.all(np.isfinite(found.x)) else np.inf
+    if after < before:
+        economised, excess = search.error(found.x, duration)
+        if economised <= search.coarse_tolerance and excess == 0.0:
+            search.say(f"least {objective}: {before:.4g} → {after:.4g} in {found.nit} SLSQP iterations")
+            return found.x.reshape(n, count), economised, True
+    return start.reshape(n, count), err, False
