@@ -9,8 +9,7 @@ with f the part fixed by the start and end states (:meth:`~ffsr_pin.manoeuvre.tr
 known in closed form for every coefficient vector c, so the configurations at which eq (1) is needed do not depend
 on the attitude. On a common grid of M steps of τ the classical fourth-order Runge–Kutta scheme (stages at t_k,
 t_k + h/2 twice and t_k + h) needs the 2M + 1 configurations τ = j / 2M only: all P × (2M + 1) of them go through
-the batched Pinocchio pass of :class:`~ffsr_pin.follow.engine.rates.BatchModel` in one call (⁰D and ⁰D⁻¹ ⁰Dq
-at each), and the quaternion stages are stacked numpy over the P candidates:
+one pass of Pinocchio's centroidal map (⁰D and ⁰D⁻¹ ⁰Dq at each, :meth:`BatchedAttitude.momentum_terms`), and the quaternion stages are stacked numpy over the P candidates:
 
     ⁰ω0 = ⁰D⁻¹ (R0ᵀ h_CM − ⁰D_q q̇)                      (eq 1 solved for the base rate, base frame [rad/s])
     ε̇ = ½ (ε× + n I) ⁰ω0,   ṅ = −½ εᵀ ⁰ω0               (eq 9)
@@ -27,12 +26,14 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import pinocchio as pin
 from numpy.polynomial.polynomial import polyval
 
 from ffsr_pin.follow.engine.rates import BatchModel, quaternion_rates, rotation_matrices
 from ffsr_pin.manoeuvre.trajectory import EndState, bump_basis
+from ffsr_pin.model.batched_linalg import inverse_batch
 from ffsr_pin.model.momentum import MomentumModel
-from ffsr_pin.model.robot import FreeFloatingRobot
+from ffsr_pin.model.robot import ARM_Q, ARM_V, FreeFloatingRobot
 
 STEPS = 100
 """Runge–Kutta steps over [0, T] (2·STEPS + 1 configurations per candidate)."""
@@ -75,6 +76,8 @@ class BatchedAttitude:
     ) -> None:
         # a position-task momentum model of the same robot: ⁰D and ⁰Dq do not depend on the task
         self.bm = batch_model if batch_model is not None else BatchModel(MomentumModel(robot))
+        self._data = self.bm.model.createData()
+        self._configuration = robot.pinocchio_configuration(np.zeros(robot.dof), np.array([0.0, 0.0, 0.0, 1.0]))
         self.q_from = np.asarray(q_from, dtype=float)
         self.end = end if isinstance(end, EndState) else EndState.at_rest(end)
         self.count, self.duration, self.steps = int(count), float(duration), int(steps)
@@ -100,19 +103,30 @@ class BatchedAttitude:
         """Eq (9) by RK4 for each row of ``coefficients`` (P, N·K), from the start attitude."""
         q, qdot = self.joints(coefficients)
         P, G, N = q.shape
-        terms = self.bm.terms(q.reshape(P * G, N))
+        D_inverse, D_inverse_Dq = self.momentum_terms(q.reshape(P * G, N))
         mm = self.bm.mm
-        D_inverse = terms.D_inverse.reshape(P, G, *terms.D_inverse.shape[1:])
         # −D⁻¹ Dq q̇ at every grid point: the part of ⁰ω0 that does not depend on the attitude
         arm_omega = np.zeros((P, G, 3))
-        arm_omega[..., mm.w_cols] = -np.einsum("gij,gj->gi", terms.D_inverse_Dq, qdot.reshape(P * G, N)).reshape(
-            P, G, -1
-        )
+        arm_omega[..., mm.w_cols] = -np.einsum("gij,gj->gi", D_inverse_Dq, qdot.reshape(P * G, N)).reshape(P, G, -1)
+        D_inverse = D_inverse.reshape(P, G, *D_inverse.shape[1:])
         if np.any(self.h_cm):
             quaternions = self._runge_kutta(arm_omega, D_inverse)
         else:
             quaternions = self._linear_runge_kutta(arm_omega)
         return AttitudeBatch(self.times, quaternions, q[:, ::2])
+
+    def momentum_terms(self, joint_angles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(⁰D⁻¹ (K, k, k), ⁰D⁻¹ ⁰D_q (K, k, N)) at each row of ``joint_angles`` (K, N): the angular rows of
+        Pinocchio's centroidal map at the identity base attitude (the momentum terms of eq 1 alone; the engine's
+        :meth:`~ffsr_pin.follow.engine.rates.BatchModel.terms` also computes the end-effector's, which eq 9 does
+        not need). Planar: the z row and column."""
+        mm = self.bm.mm
+        model, data, centroidal_map = self.bm.model, self._data, pin.computeCentroidalMap
+        configurations = np.tile(self._configuration, (joint_angles.shape[0], 1))
+        configurations[:, ARM_Q] = joint_angles
+        angular = np.array([centroidal_map(model, data, x)[3:] for x in configurations])[:, mm.h_rows]
+        D_inverse = inverse_batch(angular[:, :, 3:6][:, :, mm.w_cols])
+        return D_inverse, D_inverse @ angular[:, :, ARM_V]
 
     def _linear_runge_kutta(self, omega: np.ndarray) -> np.ndarray:
         """RK4 of the linear eq (9), ẏ = B(t) y with B = ½ Ω(⁰ω0(t)) (zero momentum: ω0 does not depend on y): each

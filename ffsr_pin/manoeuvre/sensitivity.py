@@ -88,10 +88,9 @@ class VariationalAttitude:
         w_cols = batch.bm.mm.w_cols
         c = np.asarray(coefficients, dtype=float).reshape(1, -1)
         q, qdot = (x[0] for x in batch.joints(c))  # (G, N) on the half-step grid
-        terms = batch.bm.terms(q)
-        self._D_inverse, self._D_inverse_Dq = terms.D_inverse, terms.D_inverse_Dq
+        self._D_inverse, self._D_inverse_Dq = batch.momentum_terms(q)
         arm_omega = np.zeros((q.shape[0], 3))
-        arm_omega[:, w_cols] = -np.einsum("gij,gj->gi", terms.D_inverse_Dq, qdot)
+        arm_omega[:, w_cols] = -np.einsum("gij,gj->gi", self._D_inverse_Dq, qdot)
         if np.any(batch.h_cm):
             Y, S = self._spinning(q, qdot, arm_omega)
         else:
@@ -161,17 +160,23 @@ class VariationalAttitude:
             self._momentum_derivatives(q, np.broadcast_to(u, (G, 3)), np.zeros_like(qdot)) for u in np.eye(3)[w_cols]
         ]
         D_inverse = self._D_inverse
+        # ∂ω/∂c at fixed attitude is affine in the stage's ω: its q̇ part (with the q̇ columns) and one per base rate,
+        # each stacked over the grid once
+        fixed = self._coefficient_parts(arm_part)  # (G, 3, P)
+        per_rate = [self._coefficient_parts(part) - self._coefficient_parts(np.zeros_like(part)) for part in rate_parts]
+        rate_index = np.arange(3)[w_cols]
 
         def stage(y: np.ndarray, S: np.ndarray, g: int) -> tuple[np.ndarray, np.ndarray]:
-            norm = float(np.linalg.norm(y))
+            norm = float(np.sqrt(y @ y))
             u = rotation_matrices(y[None])[0].T @ h_cm
             omega = arm_omega[g].copy()
             omega[w_cols] += D_inverse[g] @ u[h_rows]
-            dL_dq = arm_part[g] + sum(w * part[g] for w, part in zip(omega[w_cols], rate_parts))
-            d_omega = self._coefficient_parts(dL_dq, g)
-            turn = cross_matrix(u) @ (4.0 * rate_maps(y / norm).T @ S / norm)  # ∂(Rᵀh)/∂Y · Y′
-            d_omega[w_cols] += D_inverse[g] @ turn[h_rows]
+            d_omega = fixed[g].copy()
+            for i, part in zip(rate_index, per_rate):
+                d_omega += omega[i] * part[g]
             Gy = rate_maps(y)
+            turn = cross_matrix(u) @ ((4.0 / norm**2) * (Gy.T @ S))  # ∂(Rᵀh)/∂Y · Y′ (G(y/|y|) = G(y)/|y|)
+            d_omega[w_cols] += D_inverse[g] @ turn[h_rows]
             return Gy @ omega, _omega_matrices(omega) @ S + Gy @ d_omega
 
         h = batch.duration / batch.steps
