@@ -54,6 +54,9 @@ BASIS_COUNTS = (2, 4, 6)
 """Shape coefficients per joint tried in turn (N·K unknowns)."""
 CANDIDATES = 2
 """Runs that reach the target, per basis size, among which the one of least effort is kept (then economised)."""
+HANDOVER = 5.0
+"""A least-squares run hands over to the economy at this multiple of the coarse tolerance (its SLSQP, with the
+attitude error as an equality and exact Jacobians, converges on the target faster than the penalised runs)."""
 ALTERNATIVE_EVALUATIONS = 5
 """Residual evaluations per unknown + 1 of a run after one has reached the target: an alternative that does not
 reach it quickly is not worth the full budget (:data:`MAX_EVALUATIONS`)."""
@@ -401,11 +404,12 @@ class Search:
             except _OutOfTime:
                 runs = []
             reached: list[tuple[np.ndarray, float]] = []
+            near = HANDOVER * self.coarse_tolerance
             for index, (c0, wrap) in enumerate(runs):
                 self.wrap = wrap
                 try:
                     budget = ALTERNATIVE_EVALUATIONS if reached else MAX_EVALUATIONS
-                    c = self.fit(c0, duration, REGULARISER, SEARCH_GOAL * self.coarse_tolerance, budget * (c0.size + 1))
+                    c = self.fit(c0, duration, REGULARISER, near, budget * (c0.size + 1))
                 except _OutOfTime:
                     self.out_of_time = True
                     break
@@ -419,19 +423,14 @@ class Search:
                 score = err + LIMIT_WEIGHT * excess
                 if best is None or score < best[0]:
                     best = (score, c.reshape(n, count), err, excess)
-                if err <= self.coarse_tolerance and excess == 0.0:
+                if err <= near and excess == 0.0:
                     reached.append((c.reshape(n, count), err))
                     if len(reached) == CANDIDATES:
                         break
             reached.sort(key=lambda r: effort_of(self, r[0], duration, self.objective))
-            checked = [(c, *self.error(c, duration)) for c, _ in reached[:1]]  # at the accurate tolerances
-            if checked and checked[0][1] <= self.coarse_tolerance and checked[0][2] == 0.0 and best is not None:
-                c, err = checked[0][0], checked[0][1]
-                economised = False
-                if not self.out_of_time:
-                    c, err, economised = economise(self, c, duration, err, self.objective)
-                if not economised:  # the economy's SLSQP already holds the error at 0, without a regulariser
-                    c, err = self.refine(c, duration, err)
+            found = self.finish(reached[0][0], duration) if reached and best is not None else None
+            if found is not None:
+                c, err = found
                 if not polish:
                     return c, err, 0.0
                 c, err, excess = polishing.polish(self, c, duration, err)
@@ -445,6 +444,26 @@ class Search:
         c = np.zeros((n, BASIS_COUNTS[0])) if best is None else best[1]  # out of time before a run ended: c = 0
         err, excess = self.error(c, duration)  # the runs were scored on the fixed-step integrator
         return c, err, excess
+
+    def finish(self, c: np.ndarray, duration: float) -> tuple[np.ndarray, float] | None:
+        """(c, attitude error [rad]) of the manoeuvre that a run near the target (c, N × K) leads to, within the
+        coarse tolerance inside every limit at the accurate tolerances, or None. The economy (its SLSQP holds the
+        error at 0, :mod:`~ffsr_pin.manoeuvre.economy`) closes the gap when it can; otherwise the run goes on to
+        :data:`SEARCH_GOAL` and is refined without the regulariser."""
+        if not self.out_of_time:
+            c, err, economised = economise(self, c, duration, np.inf, self.objective)
+            if economised:
+                return c, err
+        try:
+            c = self.fit(
+                c.ravel(), duration, REGULARISER, SEARCH_GOAL * self.coarse_tolerance, MAX_EVALUATIONS * (c.size + 1)
+            ).reshape(c.shape)
+        except _OutOfTime:
+            self.out_of_time = True
+        err, excess = self.error(c, duration)
+        if err > self.coarse_tolerance or excess > 0.0:
+            return None
+        return self.refine(c, duration, err)
 
     def fast_error(self, found: Candidates) -> tuple[float, float]:
         """:meth:`error` of the first candidate of ``found`` on the fixed-step integrator (its step times)."""
