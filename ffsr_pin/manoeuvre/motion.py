@@ -24,9 +24,15 @@ from ffsr_pin.model.robot import ARM_V, base_linear_velocity
 
 
 def sample_motion(
-    follower: PathFollower, joints: JointTrajectory, quaternion: np.ndarray, h_cm: np.ndarray, samples: int
+    follower: PathFollower,
+    joints: JointTrajectory,
+    quaternion: np.ndarray,
+    h_cm: np.ndarray,
+    samples: int,
+    solution=None,
 ) -> tuple[Trajectory, np.ndarray, float, float]:
-    """(trajectory, joint torques K×N, largest base wrench, momentum drift) of the manoeuvre on ``samples`` times.
+    """(trajectory, joint torques K×N, largest base wrench, momentum drift) of the manoeuvre on ``samples`` times;
+    ``solution``: the dense accurate integration of eq (9) along ``joints`` from ``quaternion``, if already made.
 
     The free-floating state at each time: base position for the CM at the origin, base linear velocity for zero
     linear momentum, base angular velocity of eq (1), base acceleration from momentum conservation given q̈
@@ -35,7 +41,8 @@ def sample_motion(
     robot = follower.robot
     model = space_model(robot.model)
     data = model.createData()
-    solution = integrate_attitude(follower, joints, quaternion, h_cm, dense=True)
+    if solution is None:
+        solution = integrate_attitude(follower, joints, quaternion, h_cm, dense=True)
     times = np.linspace(0.0, joints.duration, samples)
     qs, qdots, qddots = joints.position(times), joints.velocity(times), joints.acceleration(times)
     quats = solution.sol(times).T

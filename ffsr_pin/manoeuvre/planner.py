@@ -213,7 +213,9 @@ def plan_reorientation(
         shortest = limit_duration(T, rate, torque, max_rate, max_torque)
         check_implied_duration(shortest)
         joints = joints.with_duration(shortest * (1.0 + 1e-9))
-    trajectory, torques, wrench, drift = sample_motion(follower, joints, quaternion, h_cm, samples)
+    trajectory, torques, wrench, drift = sample_motion(
+        follower, joints, quaternion, h_cm, samples, solution=search.motion(joints)
+    )
     raise_if_over(trajectory, torques, max_rate, max_torque, joints.duration, duration is not None)
     margins = follower.pointing_margins(trajectory.quaternions)
     raise_if_outside(follower, margins, trajectory.fractions)

@@ -8,7 +8,9 @@ default tolerance (a tenth of it, at most
 
 The package's modules, in the order the method reads: :mod:`~ffsr_pin.manoeuvre.trajectory` (the joint family),
 :mod:`~ffsr_pin.manoeuvre.attitude` (eqs 1, 9 along it), :mod:`~ffsr_pin.manoeuvre.batched_attitude` (the search's
-integrator), :mod:`~ffsr_pin.manoeuvre.search` (least squares for the coefficients),
+integrator), :mod:`~ffsr_pin.manoeuvre.sensitivity` (its exact Jacobian), :mod:`~ffsr_pin.manoeuvre.search` (least
+squares for the coefficients), :mod:`~ffsr_pin.manoeuvre.economy` (the least effort among the manoeuvres that reach
+the target), :mod:`~ffsr_pin.manoeuvre.polish` (at the accurate tolerances),
 :mod:`~ffsr_pin.manoeuvre.motion` (the sampled state and its torques), :mod:`~ffsr_pin.manoeuvre.refusals`,
 :mod:`~ffsr_pin.manoeuvre.result`, :mod:`~ffsr_pin.manoeuvre.planner` (all of it together).
 """

@@ -8,15 +8,21 @@ shortfall below :data:`POINTING_BUFFER_DEG` (its margin, :mod:`ffsr_pin.model.po
 small regulariser on c.
 
 - During the search eq (9) is integrated for many coefficient vectors at once by the fixed-step RK4 of
-  :mod:`~ffsr_pin.manoeuvre.batched_attitude` (one batched Pinocchio pass), so that the N·K + 1 columns of a
-  forward-difference Jacobian, passed to least_squares as ``jac``, cost one batch.
-- Starts, for K = 2, 4, 6 coefficients per joint in turn: c = 0, the best of the previous K padded with zeros,
-  and the :data:`RANDOM_STARTS` best of :data:`SCREENED` seeded random vectors, all ranked in one batch by their
-  residual (multi-start with a cheap screening, :meth:`Search.ranked`; large loops turn the base most, the ranking
-  sees which of them keep the limits).
-- A run that meets the tolerance inside every limit is refined by a run without the regulariser and polished by
-  Gauss–Newton steps whose error comes from the accurate integrator (:mod:`~ffsr_pin.manoeuvre.attitude`), holding
-  the active cone margins and joint limits to first order.
+  :mod:`~ffsr_pin.manoeuvre.batched_attitude` (one pass of Pinocchio's centroidal map), and the Jacobian passed to
+  least_squares as ``jac`` is exact: the variational equation of eq (9) along that integration
+  (:mod:`~ffsr_pin.manoeuvre.sensitivity`, Bock's internal numerical differentiation), one integration of the
+  candidate with its sensitivities where forward differences took N·K + 1.
+- Warm starts from a small table, for K = 2, 4, 6 coefficients per joint in turn: c = 0, the previous duration's
+  answer (``warm``), the best of the previous K padded with zeros, and the :data:`RANDOM_STARTS` best of
+  :data:`SCREENED` seeded random vectors, all ranked in one batch by their residual (multi-start with a cheap
+  screening, :meth:`Search.ranked`; large loops turn the base most, the ranking sees which of them keep the limits).
+  Each start is tried towards its nearer target first (planar: θ_target + 2πk), the other way round after all.
+- A run ends within :data:`HANDOVER` times the coarse tolerance inside every limit; among the first
+  :data:`CANDIDATES` that do, the one of least effort (the ``objective``) is kept and handed to the economy
+  (:mod:`~ffsr_pin.manoeuvre.economy`: SLSQP with the attitude error as an equality, which converges on the target
+  and lowers the effort), or, when the economy cannot hold it, run on to :data:`SEARCH_GOAL` and refined without the
+  regulariser. It is then polished by Gauss–Newton steps whose error comes from the accurate integrator
+  (:mod:`~ffsr_pin.manoeuvre.polish`), holding the active cone margins and joint limits to first order.
 - A search that has not succeeded within :data:`SEARCH_BUDGET_S` stops and reports its best with the limit that
   binds.
 """
@@ -152,15 +158,15 @@ class Search:
         return bool(self.follower.pointing)
 
     def motion(self, joints: JointTrajectory, tolerances: dict | None = None):
-        """One accurate integration of eq (9) along ``joints`` (dense when there are pointing cones to sample); the
-        last :data:`KEPT_MOTIONS` at the default tolerances are kept (the polish and the anchoring ask again for
-        the manoeuvre they have just checked)."""
+        """One accurate integration of eq (9) along ``joints``, dense (the cones are sampled on it, and the reported
+        trajectory); the last :data:`KEPT_MOTIONS` at the default tolerances are kept (the polish, the anchoring and
+        the sampling ask again for the manoeuvre just checked)."""
         key = (joints.coefficients.tobytes(), joints.duration, joints.end.as_vector(1.0).tobytes())
         if tolerances is None and key in self._motions:
             return self._motions[key]
         self.evaluations += 1
         solution = integrate_attitude(
-            self.follower, joints, self.quaternion, self.h_cm, dense=self.pointed, tolerances=tolerances
+            self.follower, joints, self.quaternion, self.h_cm, dense=True, tolerances=tolerances
         )
         if tolerances is None:
             self._motions[key] = solution
