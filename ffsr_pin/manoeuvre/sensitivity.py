@@ -39,9 +39,14 @@ from ffsr_pin.model.robot import ARM_Q, beyond_joint_limits
 
 def rate_maps(y: np.ndarray) -> np.ndarray:
     """G(y) (..., 4, 3) for y = [e1, e2, e3, n] (..., 4): eq (9)'s rate of y is G(y) ⁰ω0."""
-    e1, e2, e3, n = np.moveaxis(np.asarray(y, dtype=float), -1, 0)
-    rows = [[n, -e3, e2], [e3, n, -e1], [-e2, e1, n], [-e1, -e2, -e3]]
-    return 0.5 * np.moveaxis(np.array(rows), (0, 1), (-2, -1))
+    y = 0.5 * np.asarray(y, dtype=float)
+    e1, e2, e3, n = y[..., 0], y[..., 1], y[..., 2], y[..., 3]
+    out = np.empty(y.shape[:-1] + (4, 3))
+    out[..., 0, 0], out[..., 0, 1], out[..., 0, 2] = n, -e3, e2
+    out[..., 1, 0], out[..., 1, 1], out[..., 1, 2] = e3, n, -e1
+    out[..., 2, 0], out[..., 2, 1], out[..., 2, 2] = -e2, e1, n
+    out[..., 3, 0], out[..., 3, 1], out[..., 3, 2] = -e1, -e2, -e3
+    return out
 
 
 def cross_matrix(u: np.ndarray) -> np.ndarray:
