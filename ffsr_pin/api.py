@@ -129,7 +129,9 @@ class Study:
         objective: str | None = None,
     ):
         """``ffsr reorient``: an arm-only manoeuvre from the start state to the plan's recommended start (or the given
-        target); a :class:`~ffsr_pin.manoeuvre.ReorientResult` (see :func:`ffsr_pin.manoeuvre.reorient.reorient_problem`)."""
+        target); a :class:`~ffsr_pin.manoeuvre.ReorientResult` (see :func:`ffsr_pin.manoeuvre.reorient.reorient_problem`).
+        ``objective``: ``"travel"`` (the default) or ``"torque"``, what it is chosen by among the manoeuvres that
+        reach the target (:mod:`ffsr_pin.manoeuvre.economy`)."""
         from ffsr_pin.manoeuvre.reorient import reorient_problem
 
         arguments = self._manoeuvre_arguments({k: v for k, v in locals().items() if k in MANOEUVRE_ARGUMENTS})
