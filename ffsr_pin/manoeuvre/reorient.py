@@ -8,7 +8,9 @@ default tolerance (a tenth of it, at most
 
 The package's modules, in the order the method reads: :mod:`~ffsr_pin.manoeuvre.trajectory` (the joint family),
 :mod:`~ffsr_pin.manoeuvre.attitude` (eqs 1, 9 along it), :mod:`~ffsr_pin.manoeuvre.batched_attitude` (the search's
-integrator), :mod:`~ffsr_pin.manoeuvre.search` (least squares for the coefficients),
+integrator), :mod:`~ffsr_pin.manoeuvre.sensitivity` (its exact Jacobian), :mod:`~ffsr_pin.manoeuvre.search` (least
+squares for the coefficients), :mod:`~ffsr_pin.manoeuvre.economy` (the least effort among the manoeuvres that reach
+the target), :mod:`~ffsr_pin.manoeuvre.polish` (at the accurate tolerances),
 :mod:`~ffsr_pin.manoeuvre.motion` (the sampled state and its torques), :mod:`~ffsr_pin.manoeuvre.refusals`,
 :mod:`~ffsr_pin.manoeuvre.result`, :mod:`~ffsr_pin.manoeuvre.planner` (all of it together).
 """
@@ -22,6 +24,7 @@ import numpy as np
 
 from ffsr_pin.dynamics.state import DEFAULT_SAMPLES
 from ffsr_pin.errors import InputValueError, ManoeuvreNotFound
+from ffsr_pin.manoeuvre.economy import DEFAULT_OBJECTIVE
 from ffsr_pin.manoeuvre.planner import plan_reorientation
 from ffsr_pin.manoeuvre.refusals import check_joint_angles
 from ffsr_pin.manoeuvre.result import ReorientResult
@@ -43,6 +46,40 @@ __all__ = [
 
 DEFAULT_TOLERANCE_CAP_DEG = 1.0
 """The default attitude tolerance [deg]: a tenth of the target's robustness radius, at most this."""
+
+
+def recommended_start(problem: Problem) -> Recommended | None:
+    """The plan's recommended start (:attr:`ffsr_pin.planners.base.Plan.recommended` of
+    :func:`ffsr_pin.planners.plan`), from only what the recommendation needs: the default target of a manoeuvre.
+
+    A planar straight line: the tangency method alone, without the edge finder that ``ffsr plan`` runs beside it as
+    a cross-check (the plan's intervals are the tangency method's; the edges only join its JSON); any other planar
+    path: the edge finder. Either way the pointing cones, then the recommendation, as the plan does. A spatial
+    robot: the most robust start (:func:`~ffsr_pin.planners.robust_start.recommend_robust_start`), without section
+    V's tangent states, which the recommendation does not use. A test checks it against the plan's."""
+    from ffsr_pin.paths.line import is_straight
+
+    if not problem.robot.planar:
+        from ffsr_pin.planners.robust_start import recommend_robust_start
+        from ffsr_pin.planners.spatial import SpatialPlan
+
+        follower = problem.follower
+        return SpatialPlan(follower.measure_name, follower.margin, [], [], recommend_robust_start(problem)).recommended
+    from ffsr_pin.planners.pointing import apply_pointing
+    from ffsr_pin.planners.recommend import planar_recommendation
+
+    plain = problem.without_pointing()  # the singularity band first, then the cones
+    if is_straight(problem.path):
+        from ffsr_pin.planners.planar import plan_planar
+
+        result = plan_planar(plain)
+    else:
+        from ffsr_pin.planners.edges import planar_edges
+
+        result = planar_edges(plain)
+    apply_pointing(problem, result)
+    recommendation = planar_recommendation(problem, result.admissible_deg)
+    return None if recommendation is None else recommendation.recommended()
 
 
 def recommended_target(recommended: Recommended | None, problem: Problem) -> tuple[np.ndarray, float | None]:
@@ -95,13 +132,16 @@ def reorient_problem(
     samples: int | None = None,
     progress: Callable[[str], None] | None = None,
     recommended: Recommended | None = None,
+    objective: str | None = None,
 ) -> ReorientResult:
     """``ffsr reorient``'s defaults, then :func:`plan_reorientation`.
 
     The start attitude: ``from_theta0_deg`` [deg] (planar) or ``from_quaternion``, else the configuration's
     ``initial``. The target: ``to_theta0_deg`` or ``to_quaternion``, else ``recommended``, the plan's recommended
-    start (the caller plans: ``ffsr_pin.planners.plan(problem).recommended``), whose
-    robustness radius sets the default tolerance (:func:`default_tolerance_deg`; 1° for a given target).
+    start (the caller computes it: :func:`recommended_start`), whose
+    robustness radius sets the default tolerance (:func:`default_tolerance_deg`; 1° for a given target). The
+    ``objective`` (default :data:`~ffsr_pin.manoeuvre.economy.DEFAULT_OBJECTIVE`) chooses among the manoeuvres that
+    reach the target.
     """
     if tolerance_deg is not None and not (np.isfinite(tolerance_deg) and tolerance_deg > 0.0):
         raise InputValueError(
@@ -130,4 +170,5 @@ def reorient_problem(
         duration=duration,
         samples=DEFAULT_SAMPLES if samples is None else samples,
         progress=progress,
+        objective=DEFAULT_OBJECTIVE if objective is None else objective,
     )

@@ -8,15 +8,21 @@ shortfall below :data:`POINTING_BUFFER_DEG` (its margin, :mod:`ffsr_pin.model.po
 small regulariser on c.
 
 - During the search eq (9) is integrated for many coefficient vectors at once by the fixed-step RK4 of
-  :mod:`~ffsr_pin.manoeuvre.batched_attitude` (one batched Pinocchio pass), so that the N·K + 1 columns of a
-  forward-difference Jacobian, passed to least_squares as ``jac``, cost one batch.
-- Starts, for K = 2, 4, 6 coefficients per joint in turn: c = 0, the best of the previous K padded with zeros,
-  and the :data:`RANDOM_STARTS` best of :data:`SCREENED` seeded random vectors, all ranked in one batch by their
-  residual (multi-start with a cheap screening, :meth:`Search.ranked`; large loops turn the base most, the ranking
-  sees which of them keep the limits).
-- A run that meets the tolerance inside every limit is refined by a run without the regulariser and polished by
-  Gauss–Newton steps whose error comes from the accurate integrator (:mod:`~ffsr_pin.manoeuvre.attitude`), holding
-  the active cone margins and joint limits to first order.
+  :mod:`~ffsr_pin.manoeuvre.batched_attitude` (one pass of Pinocchio's centroidal map), and the Jacobian passed to
+  least_squares as ``jac`` is exact: the variational equation of eq (9) along that integration
+  (:mod:`~ffsr_pin.manoeuvre.sensitivity`, Bock's internal numerical differentiation), one integration of the
+  candidate with its sensitivities where forward differences took N·K + 1.
+- Warm starts from a small table, for K = 2, 4, 6 coefficients per joint in turn: c = 0, the previous duration's
+  answer (``warm``), the best of the previous K padded with zeros, and the :data:`RANDOM_STARTS` best of
+  :data:`SCREENED` seeded random vectors, all ranked in one batch by their residual (multi-start with a cheap
+  screening, :meth:`Search.ranked`; large loops turn the base most, the ranking sees which of them keep the limits).
+  Each start is tried towards its nearer target first (planar: θ_target + 2πk), the other way round after all.
+- A run ends within :data:`HANDOVER` times the coarse tolerance inside every limit; among the first
+  :data:`CANDIDATES` that do, the one of least effort (the ``objective``) is kept and handed to the economy
+  (:mod:`~ffsr_pin.manoeuvre.economy`: SLSQP with the attitude error as an equality, which converges on the target
+  and lowers the effort), or, when the economy cannot hold it, run on to :data:`SEARCH_GOAL` and refined without the
+  regulariser. It is then polished by Gauss–Newton steps whose error comes from the accurate integrator
+  (:mod:`~ffsr_pin.manoeuvre.polish`), holding the active cone margins and joint limits to first order.
 - A search that has not succeeded within :data:`SEARCH_BUDGET_S` stops and reports its best with the limit that
   binds.
 """
@@ -32,6 +38,7 @@ from scipy.optimize import least_squares
 
 from ffsr_pin.follow.accurate import PathFollower
 from ffsr_pin.follow.engine.rates import BatchModel, rotation_matrices
+from ffsr_pin.manoeuvre import polish as polishing
 from ffsr_pin.manoeuvre.attitude import (
     AttitudeTooCostly,
     attitude_error,
@@ -40,8 +47,10 @@ from ffsr_pin.manoeuvre.attitude import (
     pointing_margins_along,
     pointing_shortfall,
 )
-from ffsr_pin.manoeuvre.batched_attitude import BatchedAttitude
-from ffsr_pin.manoeuvre.candidates import Candidates, padded
+from ffsr_pin.manoeuvre.batched_attitude import AttitudeBatch, BatchedAttitude
+from ffsr_pin.manoeuvre.candidates import LIMIT_BUFFER, POINTING_BUFFER_DEG, Candidates, padded
+from ffsr_pin.manoeuvre.economy import DEFAULT_OBJECTIVE, economise, effort_of
+from ffsr_pin.manoeuvre.sensitivity import Gradients, VariationalAttitude, gradients_of
 from ffsr_pin.manoeuvre.trajectory import EndState, JointTrajectory
 from ffsr_pin.model import attitude as att
 from ffsr_pin.model.pointing import margins_deg
@@ -49,6 +58,14 @@ from ffsr_pin.model.robot import beyond_joint_limits
 
 BASIS_COUNTS = (2, 4, 6)
 """Shape coefficients per joint tried in turn (N·K unknowns)."""
+CANDIDATES = 2
+"""Runs that reach the target, per basis size, among which the one of least effort is kept (then economised)."""
+HANDOVER = 5.0
+"""A least-squares run hands over to the economy at this multiple of the coarse tolerance (its SLSQP, with the
+attitude error as an equality and exact Jacobians, converges on the target faster than the penalised runs)."""
+ALTERNATIVE_EVALUATIONS = 5
+"""Residual evaluations per unknown + 1 of a run after one has reached the target: an alternative that does not
+reach it quickly is not worth the full budget (:data:`MAX_EVALUATIONS`)."""
 RANDOM_STARTS = 2
 """Screened random starts per basis size, after the start from c = 0 (see :meth:`Search.ranked`)."""
 SCREENED = 240
@@ -61,15 +78,8 @@ REGULARISER = 1e-3
 """Weight of ‖c‖ [rad] in the residual, against the attitude error [rad]."""
 LIMIT_WEIGHT = 10.0
 """Weight of the joint-limit excursion [rad] in the residual."""
-LIMIT_BUFFER = 0.01
-"""The search penalises the joint angles closer than this [rad] to their limits and accepts a run inside them,
-so that its optimum does not sit on a limit (as :data:`POINTING_BUFFER_DEG` for the cones)."""
 POINTING_WEIGHT = 10.0
 """Weight of a pointing cone's shortfall [rad] (the negative part of its smallest margin) in the residual."""
-POINTING_BUFFER_DEG = 0.5
-"""The search penalises a cone's margin below this [deg] and accepts a run whose margins are all ≥ 0 (the
-penalty's optimum lies a little inside the buffer); the accurate integration, which differs from the fast one by
-far less, then still keeps every margin ≥ 0 between the samples."""
 MAX_EVALUATIONS = 20
 """Residual evaluations per least-squares run, per unknown + 1 (Levenberg–Marquardt's count)."""
 SEARCH_GOAL = 0.5
@@ -77,8 +87,6 @@ SEARCH_GOAL = 0.5
 error is far below it); the polish then drives the error down at the accurate tolerances."""
 COARSE_TOLERANCE_DEG = 0.01
 """[deg] The least-squares runs aim at no tighter tolerance than this (:attr:`Search.coarse_tolerance`)."""
-SEARCH_STEP = 1e-6
-"""Relative finite-difference step of the search's Jacobian (the fixed-step integrator has no step-selection noise)."""
 STALL_TOLERANCE = 1e-6
 """least_squares' ftol and xtol: a run whose relative progress falls below this has stalled in a local minimum
 (a run that succeeds ends earlier, at its goal) and gives way to the next start."""
@@ -88,18 +96,8 @@ REFINE_GOAL = 1e-7
 """Attitude error [rad] the regulariser-free run aims at on the fixed-step integrator (its error is ~1e-9 rad)."""
 REFINE_EVALUATIONS = 10
 """Residual evaluations of that run, per unknown + 1: the polish finishes what it leaves."""
-POLISH_GOAL = 1e-9
-"""Attitude error [rad] the polish aims at, at the accurate tolerances."""
-POLISH_STEP = 1e-6
-"""Finite-difference step [rad] of the polish's Jacobian (relative for coefficients above 1 rad)."""
-POLISH_RCOND = 1e-6
-"""Relative cut-off of the singular values in the polish's pseudo-inverse."""
-POLISH_MAX_STEP = 0.5
-"""[rad] The largest change of a coefficient in one polish step (a polish starts within the tolerance)."""
-POLISH_HALVINGS = 3
-"""Halvings of a polish step that leaves a limit or does not lower the error."""
-POLISH_ITERATIONS = 4
-"""Gauss–Newton steps of the polish at most."""
+KEPT_MOTIONS = 4
+"""Accurate integrations the search keeps (:meth:`Search.motion`)."""
 COEFFICIENT_BOUND = 4.0 * np.pi
 WILD_COEFFICIENT = 4.0 * COEFFICIENT_BOUND
 """[rad] A candidate with a larger coefficient fails without being integrated (the penalty keeps the search's
@@ -119,20 +117,6 @@ class _OutOfTime(Exception):
     """Raised inside an evaluation once the search has used its budget (:data:`SEARCH_BUDGET_S`)."""
 
 
-def _active_rows(found: Candidates, steps: np.ndarray) -> np.ndarray:
-    """Forward-difference gradients (rows × unknowns) of the pointing margins [deg] and joint-limit gaps [rad]
-    within their buffers at the centre candidate (row 0 of ``found``; row 1 + i is unknown i moved by steps[i]),
-    each at its worst sample of the centre."""
-    rows = []
-    for cone in range(found.margins.shape[-1]):
-        k = int(np.argmin(found.margins[0, :, cone]))
-        if found.margins[0, k, cone] < POINTING_BUFFER_DEG:
-            rows.append((found.margins[1:, k, cone] - found.margins[0, k, cone]) / steps)
-    for joint in np.flatnonzero(found.gap[0] > -LIMIT_BUFFER):
-        rows.append((found.gap[1:, joint] - found.gap[0, joint]) / steps)
-    return np.array(rows).reshape(-1, steps.size)
-
-
 @dataclass
 class Search:
     follower: PathFollower
@@ -150,8 +134,12 @@ class Search:
     """Planar: the unwrapped target angle θ_target + 2πk [rad] of the current least-squares run (None: spatial)."""
     out_of_time: bool = False
     """The search stopped at :data:`SEARCH_BUDGET_S`."""
+    objective: str = DEFAULT_OBJECTIVE
+    """What the manoeuvre is chosen by among those that reach the target (:mod:`~ffsr_pin.manoeuvre.economy`)."""
     _batches: dict = field(default_factory=dict)
     _batch_model: BatchModel | None = None
+    _variational: VariationalAttitude | None = None
+    _motions: dict = field(default_factory=dict)
 
     @property
     def planar(self) -> bool:
@@ -170,11 +158,21 @@ class Search:
         return bool(self.follower.pointing)
 
     def motion(self, joints: JointTrajectory, tolerances: dict | None = None):
-        """One accurate integration of eq (9) along ``joints`` (dense when there are pointing cones to sample)."""
+        """One accurate integration of eq (9) along ``joints``, dense (the cones are sampled on it, and the reported
+        trajectory); the last :data:`KEPT_MOTIONS` at the default tolerances are kept (the polish, the anchoring and
+        the sampling ask again for the manoeuvre just checked)."""
+        key = (joints.coefficients.tobytes(), joints.duration, joints.end.as_vector(1.0).tobytes())
+        if tolerances is None and key in self._motions:
+            return self._motions[key]
         self.evaluations += 1
-        return integrate_attitude(
-            self.follower, joints, self.quaternion, self.h_cm, dense=self.pointed, tolerances=tolerances
+        solution = integrate_attitude(
+            self.follower, joints, self.quaternion, self.h_cm, dense=True, tolerances=tolerances
         )
+        if tolerances is None:
+            self._motions[key] = solution
+            while len(self._motions) > KEPT_MOTIONS:
+                self._motions.pop(next(iter(self._motions)))
+        return solution
 
     def shortfall(self, joints: JointTrajectory, solution, buffer_deg: float) -> np.ndarray:
         """Per pointing cone, its shortfall [rad] below ``buffer_deg`` along the motion (empty without cones)."""
@@ -208,7 +206,10 @@ class Search:
         """Eq (9) by the fixed-step integrator for each row of C (P × N·K), and what the residual needs."""
         C = np.atleast_2d(C)
         self.evaluations += C.shape[0]
-        result = self.batch(C.shape[1] // self.q_from.size, duration).solve(C)
+        return self.candidates(self.batch(C.shape[1] // self.q_from.size, duration).solve(C))
+
+    def candidates(self, result: AttitudeBatch) -> Candidates:
+        """What the residual needs of integrated candidates: attitude errors, joint-limit gaps, cone margins."""
         if self.planar:
             theta = np.unwrap(2.0 * np.arctan2(result.quaternions[..., 2], result.quaternions[..., 3]), axis=1)[:, -1]
             errors = (
@@ -229,6 +230,18 @@ class Search:
             margins = np.zeros(result.quaternions.shape[:2] + (0,))
         return Candidates(errors, gap, margins, theta)
 
+    def gradients(self, c: np.ndarray, duration: float) -> tuple[Candidates, Gradients]:
+        """The candidate c (its :class:`Candidates` row) and the exact gradients of what the residual is made of,
+        from one integration of eq (9) with its variational equation (:mod:`~ffsr_pin.manoeuvre.sensitivity`)."""
+        self.evaluations += 1
+        count = c.size // self.q_from.size
+        batch = self.batch(count, duration)
+        if self._variational is None or self._variational.batch is not batch:
+            self._variational = VariationalAttitude(batch)
+        found = self._variational.solve(c)
+        candidate = self.candidates(AttitudeBatch(batch.times, found.quaternions[None], found.joint_angles[None]))
+        return candidate, gradients_of(found, self.follower, att.rotation_matrix(self.target))
+
     def residual_rows(self, C: np.ndarray, duration: float, regulariser: float) -> tuple[np.ndarray, Candidates]:
         """The residual (P × m) of each row of C: attitude error [rad], weighted joint-limit excursions beyond
         :data:`LIMIT_BUFFER` inside the limits, the pointing penalty, regularised c. The pointing penalty is each cone's shortfall [rad] below
@@ -238,6 +251,10 @@ class Search:
         excursion (a smooth hinge, so that the finite differences stay meaningful at the bound)."""
         C = np.atleast_2d(C)
         found = self.evaluate(C, duration)
+        return self.rows(C, found, regulariser), found
+
+    def rows(self, C: np.ndarray, found: Candidates, regulariser: float) -> np.ndarray:
+        """:meth:`residual_rows` of candidates already integrated."""
         hinge = np.radians(np.maximum(0.0, POINTING_BUFFER_DEG - found.margins))  # (P, G, cones)
         short = np.swapaxes(hinge, 1, 2).reshape(C.shape[0], -1) / np.sqrt(max(hinge.shape[1], 1))
         beyond = LIMIT_WEIGHT * np.maximum(0.0, np.abs(C) - COEFFICIENT_BOUND)
@@ -249,13 +266,29 @@ class Search:
         ]
         if regulariser:
             parts.append(regulariser * C)
-        return np.concatenate(parts, axis=1), found
+        return np.concatenate(parts, axis=1)
+
+    def residual_jacobian(self, c: np.ndarray, duration: float, regulariser: float) -> tuple[np.ndarray, np.ndarray]:
+        """The residual of :meth:`residual_rows` at c and its exact Jacobian (m × N·K), row block by row block."""
+        found, grad = self.gradients(c, duration)
+        size = c.size
+        active = (POINTING_BUFFER_DEG - found.margins[0] > 0.0)[..., None]  # (G, cones, 1)
+        short = -np.radians(grad.margins) * active  # the hinge's derivative [rad per rad]
+        short = np.swapaxes(short, 0, 1).reshape(-1, size) / np.sqrt(max(found.margins.shape[1], 1))
+        parts = [
+            grad.error,
+            LIMIT_WEIGHT * grad.gap * (found.gap[0] + LIMIT_BUFFER > 0.0)[:, None],
+            POINTING_WEIGHT * short,
+            LIMIT_WEIGHT * np.diag(np.sign(c) * (np.abs(c) > COEFFICIENT_BOUND)),
+        ]
+        if regulariser:
+            parts.append(regulariser * np.eye(size))
+        return self.rows(c[None], found, regulariser)[0], np.concatenate(parts, axis=0)
 
     def fit(
         self, c0: np.ndarray, duration: float, regulariser: float, good_enough: float, evaluations: int
     ) -> np.ndarray:
-        """Levenberg–Marquardt from c0 with the Jacobian of one batch (forward differences, step :data:`SEARCH_STEP`);
-        ends early (:class:`_Converged`) at an attitude error below ``good_enough`` [rad] with every limit met."""
+        """Levenberg–Marquardt from c0 with the exact Jacobian (:meth:`residual_jacobian`); ends early (:class:`_Converged`) at an attitude error below ``good_enough`` [rad] with every limit met."""
 
         def residual(c: np.ndarray) -> np.ndarray:
             self.check_budget()
@@ -266,9 +299,7 @@ class Search:
 
         def jacobian(c: np.ndarray) -> np.ndarray:
             self.check_budget()
-            steps = SEARCH_STEP * np.maximum(1.0, np.abs(c))
-            rows, _ = self.residual_rows(np.vstack([c, c + np.diag(steps)]), duration, regulariser)
-            return ((rows[1:] - rows[0]) / steps[:, None]).T
+            return self.residual_jacobian(c, duration, regulariser)[1]
 
         try:
             return least_squares(
@@ -373,22 +404,24 @@ class Search:
             except _OutOfTime:
                 self.out_of_time = True
                 break
-            try:
-                runs = [(c0, wrap) for c0 in starts for wrap in self.wraps(c0, duration)]
+            try:  # each start towards its nearer target first (planar), the other way round after them all
+                pairs = [(c0, self.wraps(c0, duration)) for c0 in starts]
+                runs = [(c0, w[0]) for c0, w in pairs] + [(c0, x) for c0, w in pairs for x in w[1:]]
             except _OutOfTime:
                 runs = []
+            reached: list[tuple[np.ndarray, float]] = []
+            near = HANDOVER * self.coarse_tolerance
             for index, (c0, wrap) in enumerate(runs):
                 self.wrap = wrap
                 try:
-                    c = self.fit(
-                        c0, duration, REGULARISER, SEARCH_GOAL * self.coarse_tolerance, MAX_EVALUATIONS * (c0.size + 1)
-                    )
+                    budget = ALTERNATIVE_EVALUATIONS if reached else MAX_EVALUATIONS
+                    c = self.fit(c0, duration, REGULARISER, near, budget * (c0.size + 1))
                 except _OutOfTime:
                     self.out_of_time = True
                     break
                 finally:
                     self.wrap = None
-                err, excess = self.error(c, duration)
+                err, excess = self.fast_error(self.evaluate(c, duration))
                 self.say(
                     f"{count} coefficients per joint, start {index + 1}/{len(runs)}: attitude error "
                     f"{np.degrees(err):.4g}°, {'limit' if self.pointed else 'joint-limit'} excursion {excess:.3g} rad"
@@ -396,23 +429,53 @@ class Search:
                 score = err + LIMIT_WEIGHT * excess
                 if best is None or score < best[0]:
                     best = (score, c.reshape(n, count), err, excess)
-                if err <= self.coarse_tolerance and excess == 0.0:
-                    c, err = self.refine(c, duration, err)
-                    if not polish:
-                        return c.reshape(n, count), err, excess
-                    c, err, excess = self.polish(c.reshape(n, count), duration, err)
-                    if err <= self.tolerance:
-                        return c, err, excess
-                    if err < best[2] or best[3] > 0.0:  # the polished run is the best so far
-                        best = (err, c, err, excess)
+                if err <= near and excess == 0.0:
+                    reached.append((c.reshape(n, count), err))
+                    if len(reached) == CANDIDATES:
+                        break
+            reached.sort(key=lambda r: effort_of(self, r[0], duration, self.objective))
+            found = self.finish(reached[0][0], duration) if reached and best is not None else None
+            if found is not None:
+                c, err = found
+                if not polish:
+                    return c, err, 0.0
+                c, err, excess = polishing.polish(self, c, duration, err)
+                if err <= self.tolerance:
+                    return c, err, excess
+                if err < best[2] or best[3] > 0.0:  # the polished run is the best so far
+                    best = (err, c, err, excess)
             if self.out_of_time or not runs:
                 self.out_of_time = True
                 break
-        if best is None:  # out of time before the first run ended: c = 0, checked
-            c = np.zeros((n, BASIS_COUNTS[0]))
-            err, excess = self.error(c, duration)
-            return c, err, excess
-        return best[1], best[2], best[3]
+        c = np.zeros((n, BASIS_COUNTS[0])) if best is None else best[1]  # out of time before a run ended: c = 0
+        err, excess = self.error(c, duration)  # the runs were scored on the fixed-step integrator
+        return c, err, excess
+
+    def finish(self, c: np.ndarray, duration: float) -> tuple[np.ndarray, float] | None:
+        """(c, attitude error [rad]) of the manoeuvre that a run near the target (c, N × K) leads to, within the
+        coarse tolerance inside every limit at the accurate tolerances, or None. The economy (its SLSQP holds the
+        error at 0, :mod:`~ffsr_pin.manoeuvre.economy`) closes the gap when it can; otherwise the run goes on to
+        :data:`SEARCH_GOAL` and is refined without the regulariser."""
+        if not self.out_of_time:
+            c, err, economised = economise(self, c, duration, np.inf, self.objective)
+            if economised:
+                return c, err
+        try:
+            c = self.fit(
+                c.ravel(), duration, REGULARISER, SEARCH_GOAL * self.coarse_tolerance, MAX_EVALUATIONS * (c.size + 1)
+            ).reshape(c.shape)
+        except _OutOfTime:
+            self.out_of_time = True
+        err, excess = self.error(c, duration)
+        if err > self.coarse_tolerance or excess > 0.0:
+            return None
+        return self.refine(c, duration, err)
+
+    def fast_error(self, found: Candidates) -> tuple[float, float]:
+        """:meth:`error` of the first candidate of ``found`` on the fixed-step integrator (its step times)."""
+        shortfall = np.radians(np.maximum(0.0, -np.min(found.margins[0], axis=0))) if found.margins.size else []
+        excess = np.concatenate([found.excess[0], shortfall])
+        return float(np.linalg.norm(found.errors[0])), float(np.max(excess))
 
     def refine(self, c: np.ndarray, duration: float, err: float) -> tuple[np.ndarray, float]:
         """(c, its attitude error [rad]) after one more least-squares run from c without the regulariser, to
@@ -429,43 +492,6 @@ class Search:
             return c, err
         self.say(f"refined without the regulariser: attitude error {np.degrees(trial_err):.3g}°")
         return trial.reshape(c.shape), trial_err
-
-    def polish(self, c: np.ndarray, duration: float, err: float) -> tuple[np.ndarray, float, float]:
-        """Gauss–Newton minimum-norm steps, c ← c − J⁺ e, without the regulariser, until the attitude error at the
-        accurate tolerances is about :data:`POLISH_GOAL`: e by the accurate integrator, J by forward differences of
-        the fixed-step one (one batch; its error is far below the step's). A cone margin or joint angle within its
-        buffer of its limit is held where it is to first order (its gradient row, right-hand side 0, joins J). A step that leaves the joint limits or
-        the cones, or does not lower the error, is halved up to :data:`POLISH_HALVINGS` times, then ends it, keeping
-        the last good c."""
-        c = c.ravel().copy()
-        count = c.size // self.q_from.size
-        for _ in range(POLISH_ITERATIONS):
-            if err <= POLISH_GOAL:
-                break
-            e0 = self.attitude_residual(c, duration)
-            steps = POLISH_STEP * np.maximum(1.0, np.abs(c))
-            found = self.evaluate(np.vstack([c, c + np.diag(steps)]), duration)
-            J = ((found.errors[1:] - found.errors[0]) / steps[:, None]).T
-            held = _active_rows(found, steps)
-            # rcond: a held margin that only the end attitude sets (a cone near the target) is collinear with J; its
-            # tiny singular value would give a step of 1e7 rad, whose integration alone takes half a minute
-            step = np.linalg.pinv(np.vstack([J, held]), rcond=POLISH_RCOND) @ np.concatenate(
-                [e0, np.zeros(held.shape[0])]
-            )
-            largest = float(np.max(np.abs(step)))
-            if largest > POLISH_MAX_STEP:
-                step *= POLISH_MAX_STEP / largest
-            for _ in range(POLISH_HALVINGS + 1):
-                trial = c - step
-                trial_err, trial_excess = self.error(trial, duration)
-                if trial_excess == 0.0 and trial_err < err:
-                    break
-                step = 0.5 * step
-            else:
-                break
-            c, err = trial, trial_err
-        self.say(f"polished at the accurate tolerances: attitude error {np.degrees(err):.3g}°")
-        return c.reshape(self.q_from.size, count), err, 0.0
 
     def attitude_residual(self, c: np.ndarray, duration: float) -> np.ndarray:
         return attitude_error(self.target, self.end_attitude(self.joints(c, duration)), self.planar)
