@@ -152,7 +152,7 @@ class Torque:
         return self.integral(c), gradient
 
 
-COSTS = {"travel": Travel, "torque": Torque}
+COSTS: dict[str, type[Travel] | type[Torque]] = {"travel": Travel, "torque": Torque}
 
 
 def effort_of(search: Search, c: np.ndarray, duration: float, objective: str) -> float:
