@@ -241,3 +241,32 @@ def test_rest_fractions_stop_and_restart_the_integration(example2):
         assert att.same_attitude_distance(result.end_quaternions[0], reference.end.quaternion) < 1e-7
         # min |S| is sampled (8 points per step in the follower, 3 and a parabola's vertex in the engine): 1e-3.
         assert result.min_abs_measure[0] == pytest.approx(reference.min_abs_measure, rel=1e-3)
+
+
+def test_a_refilled_window_classifies_as_the_whole_lockstep(scan2):
+    """The continuous batch (a window of 16 refilled from the queue as samples finish) against all 96 samples in
+    one lockstep: each sample's integration is its own, so only numpy's batched sums may differ, in the last bits
+    (1e-12 relative), and every outcome is the same."""
+    from ffsr_pin.follow.engine import engine_for
+    from ffsr_pin.follow.ik.start import start_states
+
+    quats = so3_grid(4096)[np.random.default_rng(3).choice(4096, 96, replace=False)]
+    joints, _ = start_states(scan2, quats)
+    ok = [k for k, q in enumerate(joints) if q is not None]
+    Q, E = np.array([joints[k] for k in ok]), quats[ok]
+    engine = engine_for(scan2)
+    window = engine.window
+    try:
+        engine.window = 16
+        refilled = engine.follow(Q, E, stop_at_margin=True)
+        engine.window = len(ok)
+        lockstep = engine.follow(Q, E, stop_at_margin=True)
+    finally:
+        engine.window = window
+    assert refilled.stop_reason == lockstep.stop_reason
+    assert len(set(lockstep.stop_reason)) > 1  # more than one way to end: the samples finish at different steps
+    np.testing.assert_array_equal(refilled.admissible, lockstep.admissible)
+    np.testing.assert_array_equal(refilled.steps, lockstep.steps)
+    np.testing.assert_allclose(refilled.min_abs_measure, lockstep.min_abs_measure, rtol=1e-12)
+    np.testing.assert_allclose(refilled.stop_fraction, lockstep.stop_fraction, rtol=1e-12, atol=1e-14)
+    np.testing.assert_allclose(refilled.end_quaternions, lockstep.end_quaternions, rtol=1e-12, atol=1e-14)

@@ -32,6 +32,14 @@ Between samples, a minimum of |measure| is estimated by the vertex of the parabo
 than the integration error, as the follower's). The earliest event is located on the dense output by the
 Illinois method (regula falsi), batched over the samples that have one (:mod:`.acceptance`).
 
+A continuous batch (as the servers of batched neural-network inference schedule requests: Yu et al., "Orca: a
+distributed serving system for transformer-based generative models", OSDI 2022, iteration-level scheduling): at most
+``window`` samples are stepped in lockstep, and when finished samples leave it below ``REFILL`` of the window it is
+refilled from the queue of the follow's waiting samples, each started where it stands (its first stage and initial
+step). So a follow of many samples no longer runs its last steps for a handful of slow rows: only the follow's very
+last samples do. Each sample's integration is its own (its step sizes, error control and events), so the batch's
+make-up changes no result beyond the last bits of numpy's batched sums.
+
 The engine's parts, one module each: the tableau (:mod:`.tableau`), the state of one follow (:mod:`.state`, as
 crocoddyl's Data objects), the acceptance of steps (:mod:`.acceptance`) and the result (:mod:`.result`). The
 stages are the only per-configuration Python (the Pinocchio loop of :class:`~.rates.BatchModel`).
@@ -64,6 +72,10 @@ ENGINE_TOLERANCES = dict(rtol=1e-6, atol=1e-8)
 """Tolerances of a batched scan: min |measure| to about 1e-4, like the follower's scan tolerances."""
 ENGINE_SUBSTEPS = 3
 """Intervals per step at which the measure is sampled from the dense output."""
+WINDOW = 256
+"""Samples integrated in lockstep at most; the others of a follow wait in a queue (see the module doc)."""
+REFILL = 0.5
+"""The lockstep is refilled from the queue when fewer than this fraction of the window still run."""
 EVALUATIONS_PER_STEP = 6
 """Dormand–Prince 5(4) evaluates the right-hand side six times per step (FSAL): a sample's step budget is the
 follower's evaluation budget (:func:`~ffsr_pin.follow.budgets.evaluation_budget`, which grows with the path's
@@ -83,6 +95,7 @@ class BatchFollower(StepAcceptance):
         tolerances: dict | None = None,
         substeps: int = ENGINE_SUBSTEPS,
         interpolate_minimum: bool = True,
+        window: int = WINDOW,
     ) -> None:
         if not supports(follower):
             raise InputValueError(
@@ -97,6 +110,8 @@ class BatchFollower(StepAcceptance):
         self.rtol, self.atol = float(tolerances["rtol"]), float(tolerances["atol"])
         self.substeps = int(substeps)
         self.interpolate_minimum = interpolate_minimum
+        self.window = int(window)
+        """Samples stepped in lockstep at most (:data:`WINDOW`)."""
         self.path = follower.path
         self.timed = follower.timed
         self.h_cm = follower.h_cm
@@ -302,13 +317,23 @@ class BatchFollower(StepAcceptance):
             use_margin=use_margin,
             stop_at_pointing=stop_at_pointing,
         )
-        idx = np.flatnonzero(reason == 0)
+        self._run(st, np.flatnonzero(reason == 0))
+        return self._result(st)
+
+    def _run(self, st: FollowState, pending: np.ndarray) -> None:
+        """Step the samples ``pending`` to their ends, at most ``window`` of them in lockstep: a continuous batch
+        (see the module doc), refilled from the queue whenever it falls below ``REFILL`` of the window."""
+        window = max(1, int(self.window))
+        idx, pending = pending[:window], pending[window:]
         if idx.size:
             st.F0[idx], st.g0[idx], st.h[idx] = self._start(st, idx)
         while idx.size:
             self._step(st, idx)
-            idx = np.flatnonzero(st.reason == 0)
-        return self._result(st)
+            idx = idx[st.reason[idx] == 0]
+            if pending.size and idx.size < REFILL * window:
+                new, pending = pending[: window - idx.size], pending[window - idx.size :]
+                st.F0[new], st.g0[new], st.h[new] = self._start(st, new)
+                idx = np.concatenate([idx, new])
 
     def _orientation_rates(self, joint_angles: np.ndarray, quaternions: np.ndarray, start_fraction, to: str):
         """Each sample's ω_E of a pose task for one follow (None for a position task): the follower's profiles,
