@@ -81,6 +81,9 @@ class FollowCaches:
     """A redundant arm's batched position model (:func:`ffsr_pin.follow.ik.redundant.position_model`)."""
     shoulder_reach: tuple[np.ndarray, float] | None = None
     """A redundant arm's shoulder and its reach (:func:`ffsr_pin.follow.ik.redundant.shoulder_reach`)."""
+    scan_variant: Problem | None = None
+    """The problem's scan variant (:func:`ffsr_pin.analysis.classify.scan_problem`), with its own caches: a scan's
+    probe and its forked workers share one engine and IK seed table."""
 
 
 @dataclass

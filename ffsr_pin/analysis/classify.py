@@ -98,8 +98,10 @@ def scan_problem(source: Config | Problem, urdf_text: str | None = None) -> Prob
     ``source``: a configuration, or a problem already built from one (its robot is not loaded again).
     ``urdf_text``: the robot's URDF text, to build it from instead of the configuration's files.
     """
-    if isinstance(source, Problem):
-        return source.variant(SCAN_TOLERANCES, substeps=SCAN_SUBSTEPS, diagnostics=False)
+    if isinstance(source, Problem):  # built once per problem: a process forked after it inherits its tables
+        if source.caches.scan_variant is None:
+            source.caches.scan_variant = source.variant(SCAN_TOLERANCES, substeps=SCAN_SUBSTEPS, diagnostics=False)
+        return source.caches.scan_variant
     return Problem.from_config(
         source, tolerances=SCAN_TOLERANCES, urdf_text=urdf_text, substeps=SCAN_SUBSTEPS, diagnostics=False
     )

@@ -122,7 +122,8 @@ class Classifier:
         stop_at_margin: bool = True,
     ) -> None:
         """``source``: a configuration, or a problem already built from it (forked workers do not load its robot
-        again)."""
+        again, and share its scan variant's engine and IK seed table when they were built before: see
+        :func:`~ffsr_pin.analysis.classify.scan_problem`)."""
         self.stop_at_margin = stop_at_margin
         self.workers = pool_size(workers)
         self.engine = engine
@@ -282,19 +283,20 @@ def scan_theta0(
 
 
 def scan_grid(
-    config: Config, samples: int, workers: int = 0, progress: bool = True, planar: bool = True, **options
+    source: Config | Problem, samples: int, workers: int = 0, progress: bool = True, planar: bool = True, **options
 ) -> ScanResult:
     """``ffsr scan``'s grid: ``samples`` θ0 over [0°, 360°) for a planar system, an SO(3) grid for a spatial one.
 
-    ``options``: ``engine``, ``refine``, ``robustness`` of :func:`scan_attitudes`.
+    ``source``: the configuration, or its problem already built (see :class:`Classifier`); ``options``:
+    ``engine``, ``refine``, ``robustness`` of :func:`scan_attitudes`.
     """
     if samples < 1:
         raise InputValueError(f"a scan needs a positive number of samples, got {samples}", option="samples")
     if planar:
-        return scan_theta0(config, samples, workers, progress, **options)
+        return scan_theta0(source, samples, workers, progress, **options)
     from ffsr_pin.model.so3 import so3_grid
 
-    return scan_attitudes(config, so3_grid(samples), workers, progress, **options)
+    return scan_attitudes(source, so3_grid(samples), workers, progress, **options)
 
 
 def _progress(total: int, enabled: bool):

@@ -220,7 +220,7 @@ def run_scan(args: argparse.Namespace) -> int:
     if not args.yes:
         refuse_long_scan(problem, samples, workers, flag, engine=not args.per_sample)
     options = dict(engine=not args.per_sample, refine=args.refine, robustness=not args.no_robustness)
-    result = scan_grid(config, samples, workers, progress=not args.no_progress, planar=problem.robot.planar, **options)
+    result = scan_grid(problem, samples, workers, progress=not args.no_progress, planar=problem.robot.planar, **options)
     if plot is not None:
         if problem.robot.planar:
             from ffsr_pin.plots.planar import scan_figure
