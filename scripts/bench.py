@@ -6,7 +6,8 @@ Core: µs per singularity-measure evaluation and per rate evaluation (eq 8) for 
 ratio to one bare ``pin.computeCentroidalMap`` call timed in the same run; one rate evaluation amortised over
 a batch of 256 (the batched engine's eq 8) against the same bare call.
 
-Engine (issue 11), per attitude on one core, Examples 1 and 2: the batched engine against the per-sample
+Engine (issue 11), per attitude on one core, Examples 1 and 2: the batched engine (one scan chunk,
+``ffsr_pin.analysis.scan.CHUNK`` attitudes, in both modes) against the per-sample
 follower (both classify: IK at A, follow, stop at the margin), and against a naive peer written here
 (multi-start ``fsolve`` IK, then one ``solve_ivp`` per attitude on eq (8) with ``np.linalg.solve``, stopping at
 the margin); and the engine's Pinocchio loop alone (the passes it makes, each timed bare), the floor its
@@ -204,8 +205,10 @@ ENGINE_ROUNDS = 3
 the mercy of the load, and the Pinocchio floor it is compared with is a best of rounds too."""
 
 
-def engine_ratios(config_name: str, count: int, naive_count: int) -> None:
-    """Per attitude on one core: the batched engine, the per-sample follower and the naive peer."""
+def engine_ratios(config_name: str, count: int, naive_count: int, per_sample_count: int) -> None:
+    """Per attitude on one core: the batched engine (``count`` attitudes in one chunk, as a scan hands a worker
+    :data:`~ffsr_pin.analysis.scan.CHUNK`), the per-sample follower (the first ``per_sample_count``) and the naive
+    peer (the first ``naive_count``)."""
     from ffsr_pin.analysis.classify import classify, classify_chunk, scan_problem
 
     problem = scan_problem(load_config(ROOT / "configs" / config_name))
@@ -217,7 +220,7 @@ def engine_ratios(config_name: str, count: int, naive_count: int) -> None:
         batched = classify_chunk(problem, quats)
         t_batched = min(t_batched, (time.perf_counter() - started) / count)
     started = time.perf_counter()
-    per_sample = [classify(problem, q) for q in quats[: max(naive_count, count // 4)]]
+    per_sample = [classify(problem, q) for q in quats[: max(naive_count, per_sample_count)]]
     t_per = (time.perf_counter() - started) / len(per_sample)
     started = time.perf_counter()
     naive = [naive_peer(problem, q) for q in quats[:naive_count]]
@@ -225,7 +228,7 @@ def engine_ratios(config_name: str, count: int, naive_count: int) -> None:
     naive_agree = sum(a == b.reached for a, b in zip(naive, batched))
     agree = sum(a.admissible == b.admissible for a, b in zip(batched, per_sample))
     print(
-        f"  {config_name}: per attitude, batched engine {t_batched * 1e3:6.2f} ms ({count} in one batch), "
+        f"  {config_name}: per attitude, batched engine {t_batched * 1e3:6.2f} ms ({count} in one scan chunk), "
         f"per-sample follower {t_per * 1e3:6.2f} ms ({len(per_sample)}), naive peer {t_naive * 1e3:6.1f} ms ({naive_count})"
     )
     print(
@@ -387,8 +390,11 @@ def main() -> int:
     print("\nbatched engine (issue 11)")
     batched_rates_ratio("example1.yaml")
     batched_rates_ratio("example2.yaml")
-    engine_ratios("example1.yaml", 128 if quick else 256, 2 if quick else 16)
-    engine_ratios("example2.yaml", 128 if quick else 256, 2 if quick else 16)
+    from ffsr_pin.analysis.scan import CHUNK
+
+    # the engine on one chunk of a scan (a continuous batch refilled as its samples finish), both modes
+    engine_ratios("example1.yaml", CHUNK, 2 if quick else 16, 32 if quick else 64)
+    engine_ratios("example2.yaml", CHUNK, 2 if quick else 16, 32 if quick else 64)
     print("\nreal arms (issue 23): per attitude on one core, as ratios to Example 2 in the same run")
     real_arms(128 if quick else 512, 64)
     print("\nredundancy resolution (issue 23): the admissible fraction with and without it")
