@@ -241,8 +241,15 @@ def nearest_failing_deg(quaternions: np.ndarray, admissible: np.ndarray, centre:
 
 def best_robustness(classifier: Classifier, result: ScanResult, planar: bool, centre: ScanSample | None = None):
     """The robustness radius of ``centre``, by default the admissible sample with the largest min |measure|
-    (None if none is); the nearest inadmissible sample brackets it from above."""
+    (None if none is); the nearest inadmissible sample brackets it from above.
+
+    Its k-section asks for one round of shells after the other, each round a call of the pool that keeps the
+    cores busy only while its ~100 attitudes run. So the search is run first on the verdicts of the scan's
+    nearest samples, every attitude it asked about is classified in one batch, and the search then runs on the
+    engine's verdicts kept from that batch (:class:`~ffsr_pin.planners.recommend.PrefetchedVerdicts`): the radius and
+    the shells are the search's own; a wrong guess only costs the calls it did not save."""
     from ffsr_pin.analysis.robustness import robustness_radius
+    from ffsr_pin.planners.recommend import PrefetchedVerdicts
 
     samples = result.samples + result.refined
     admissible = np.array([s.admissible for s in samples], dtype=bool)
@@ -250,12 +257,25 @@ def best_robustness(classifier: Classifier, result: ScanResult, planar: bool, ce
     if best is None:
         return None
     centre = centre if centre is not None else samples[best]
-    upper = nearest_failing_deg(np.array([s.quaternion for s in samples]), admissible, centre.quaternion)
-    radius = robustness_radius(
-        classifier.admissible, centre.quaternion, planar, upper_deg=upper, centre_admissible=centre.admissible
-    )
+    quaternions = np.array([s.quaternion for s in samples])
+    upper = nearest_failing_deg(quaternions, admissible, centre.quaternion)
+
+    def search(verdicts):
+        return robustness_radius(
+            verdicts, centre.quaternion, planar, upper_deg=upper, centre_admissible=centre.admissible
+        )
+
+    verdicts = PrefetchedVerdicts(lambda q: list(classifier.admissible(q)))
+    verdicts.prefetch_predicted(search, lambda q: nearest_verdicts(quaternions, admissible, q))
+    radius = search(verdicts)
     radius.centre = centre
     return radius
+
+
+def nearest_verdicts(quaternions: np.ndarray, admissible: np.ndarray, asked: np.ndarray) -> np.ndarray:
+    """The verdict of the nearest of the classified ``quaternions`` (K, 4) (largest |q · q'|, the geodesic
+    distance's order) for each of ``asked`` (M, 4): the guess the radius's prefetch runs its search on."""
+    return np.asarray(admissible, dtype=bool)[np.argmax(np.abs(asked @ quaternions.T), axis=1)]
 
 
 def scan_theta0(

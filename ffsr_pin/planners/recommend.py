@@ -116,11 +116,22 @@ class PrefetchedVerdicts:
     def prefetch(self, search: Callable[[Callable[[np.ndarray], list[bool]]], object], admissible_deg) -> None:
         """Run ``search`` with the verdicts ``admissible_deg`` predicts (planar θ0 intervals), then classify every
         attitude it asked about, in one call."""
+        self.prefetch_predicted(
+            search, lambda quaternions: [inside(np.degrees(planar_angle(q)), admissible_deg) for q in quaternions]
+        )
+
+    def prefetch_predicted(
+        self,
+        search: Callable[[Callable[[np.ndarray], list[bool]]], object],
+        predict: Callable[[np.ndarray], list[bool]],
+    ) -> None:
+        """Run ``search`` with the verdicts ``predict`` gives (attitudes (K, 4) → K guesses), then classify every
+        attitude it asked about, in one call."""
         asked: list[np.ndarray] = []
 
         def predicted(quaternions: np.ndarray) -> list[bool]:
             asked.append(np.asarray(quaternions, dtype=float).reshape(-1, 4))
-            return [inside(np.degrees(planar_angle(q)), admissible_deg) for q in asked[-1]]
+            return list(predict(asked[-1]))
 
         search(predicted)
         if asked:
