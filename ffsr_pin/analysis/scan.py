@@ -30,8 +30,10 @@ from ffsr_pin.model import attitude as att
 from ffsr_pin.problem import Problem
 from ffsr_pin.processes import die_with_parent, pool_size, raise_if_interrupted, terminate_pool
 
-CHUNK = 256
-"""Attitudes per chunk handed to a process by the batched scan."""
+CHUNK = 1024
+"""Attitudes per chunk handed to a process by the batched scan. The engine steps a chunk as a continuous batch
+(:data:`~ffsr_pin.follow.engine.integrator.WINDOW` samples in lockstep, refilled as they finish), so a chunk's
+slow tail is paid once per chunk: a few large chunks per worker instead of many of one window each."""
 
 _WORKER_PROBLEM = None
 
@@ -120,7 +122,8 @@ class Classifier:
         stop_at_margin: bool = True,
     ) -> None:
         """``source``: a configuration, or a problem already built from it (forked workers do not load its robot
-        again)."""
+        again, and share its scan variant's engine and IK seed table when they were built before: see
+        :func:`~ffsr_pin.analysis.classify.scan_problem`)."""
         self.stop_at_margin = stop_at_margin
         self.workers = pool_size(workers)
         self.engine = engine
@@ -238,8 +241,15 @@ def nearest_failing_deg(quaternions: np.ndarray, admissible: np.ndarray, centre:
 
 def best_robustness(classifier: Classifier, result: ScanResult, planar: bool, centre: ScanSample | None = None):
     """The robustness radius of ``centre``, by default the admissible sample with the largest min |measure|
-    (None if none is); the nearest inadmissible sample brackets it from above."""
+    (None if none is); the nearest inadmissible sample brackets it from above.
+
+    Its k-section asks for one round of shells after the other, each round a call of the pool that keeps the
+    cores busy only while its ~100 attitudes run. So the search is run first on the verdicts of the scan's
+    nearest samples, every attitude it asked about is classified in one batch, and the search then runs on the
+    engine's verdicts kept from that batch (:class:`~ffsr_pin.planners.recommend.PrefetchedVerdicts`): the radius and
+    the shells are the search's own; a wrong guess only costs the calls it did not save."""
     from ffsr_pin.analysis.robustness import robustness_radius
+    from ffsr_pin.planners.recommend import PrefetchedVerdicts
 
     samples = result.samples + result.refined
     admissible = np.array([s.admissible for s in samples], dtype=bool)
@@ -247,12 +257,25 @@ def best_robustness(classifier: Classifier, result: ScanResult, planar: bool, ce
     if best is None:
         return None
     centre = centre if centre is not None else samples[best]
-    upper = nearest_failing_deg(np.array([s.quaternion for s in samples]), admissible, centre.quaternion)
-    radius = robustness_radius(
-        classifier.admissible, centre.quaternion, planar, upper_deg=upper, centre_admissible=centre.admissible
-    )
+    quaternions = np.array([s.quaternion for s in samples])
+    upper = nearest_failing_deg(quaternions, admissible, centre.quaternion)
+
+    def search(verdicts):
+        return robustness_radius(
+            verdicts, centre.quaternion, planar, upper_deg=upper, centre_admissible=centre.admissible
+        )
+
+    verdicts = PrefetchedVerdicts(lambda q: list(classifier.admissible(q)))
+    verdicts.prefetch_predicted(search, lambda q: nearest_verdicts(quaternions, admissible, q))
+    radius = search(verdicts)
     radius.centre = centre
     return radius
+
+
+def nearest_verdicts(quaternions: np.ndarray, admissible: np.ndarray, asked: np.ndarray) -> np.ndarray:
+    """The verdict of the nearest of the classified ``quaternions`` (K, 4) (largest |q · q'|, the geodesic
+    distance's order) for each of ``asked`` (M, 4): the guess the radius's prefetch runs its search on."""
+    return np.asarray(admissible, dtype=bool)[np.argmax(np.abs(asked @ quaternions.T), axis=1)]
 
 
 def scan_theta0(
@@ -280,19 +303,20 @@ def scan_theta0(
 
 
 def scan_grid(
-    config: Config, samples: int, workers: int = 0, progress: bool = True, planar: bool = True, **options
+    source: Config | Problem, samples: int, workers: int = 0, progress: bool = True, planar: bool = True, **options
 ) -> ScanResult:
     """``ffsr scan``'s grid: ``samples`` θ0 over [0°, 360°) for a planar system, an SO(3) grid for a spatial one.
 
-    ``options``: ``engine``, ``refine``, ``robustness`` of :func:`scan_attitudes`.
+    ``source``: the configuration, or its problem already built (see :class:`Classifier`); ``options``:
+    ``engine``, ``refine``, ``robustness`` of :func:`scan_attitudes`.
     """
     if samples < 1:
         raise InputValueError(f"a scan needs a positive number of samples, got {samples}", option="samples")
     if planar:
-        return scan_theta0(config, samples, workers, progress, **options)
+        return scan_theta0(source, samples, workers, progress, **options)
     from ffsr_pin.model.so3 import so3_grid
 
-    return scan_attitudes(config, so3_grid(samples), workers, progress, **options)
+    return scan_attitudes(source, so3_grid(samples), workers, progress, **options)
 
 
 def _progress(total: int, enabled: bool):
