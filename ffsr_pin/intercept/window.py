@@ -287,7 +287,9 @@ def classify_window(
 def _engine_pass(first, approach, times, points, joints, pairs, samples, K, progress) -> None:
     """All pairs through the batched engine, :data:`ENGINE_CHUNK` at a time, with the engine's own tolerances and
     measure sampling, as a scan's (h_CM ≠ 0 too: in time, each sample ends at its own approach's duration)."""
-    peaks = PeakRates(first.follower)
+    # One lockstep per chunk, not the engine's refilled window of 256: bench_capture measured 0.76 ms a pair with
+    # the window and 0.56 ms in one lockstep (64 T x 64 attitudes), as the approaches end within a few steps alike.
+    peaks = PeakRates(first.follower, window=ENGINE_CHUNK)
     groups = [pairs[k : k + ENGINE_CHUNK] for k in range(0, len(pairs), ENGINE_CHUNK)]
     done = 0
     for group in groups:
