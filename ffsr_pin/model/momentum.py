@@ -93,6 +93,12 @@ class MomentumModel:
         task = 2 if robot.planar else 3
         self.task_rows = task + ((1 if robot.planar else 3) if orientation_task else 0)
         self._q = robot.pinocchio_configuration(np.zeros(self.dof), IDENTITY_QUATERNION)
+        # The same rows, as index lists into Pinocchio's 6-row Jacobian and centroidal map (for :meth:`terms`).
+        self._w_start = 2 if robot.planar else 0
+        self._h_row_slice = slice(3 + self._w_start, 6)
+        self._w_row_slice = self._h_row_slice
+        self._linear_rows = self.v_rows
+        self._task_rows = np.r_[self.v_rows, self._w_row_slice]
         self._inverse_mass = 1.0 / robot.total_mass
 
     # -- eqs (1), (2) ---------------------------------------------------------------------------------------
@@ -122,30 +128,35 @@ class MomentumModel:
         )
 
     def terms(self, joint_angles: np.ndarray) -> MomentumTerms:
-        """The terms on the system's task space: spatial as they are, planar sliced (see module doc)."""
-        full = self.full_terms(joint_angles)
-        if self.robot.planar:
-            h, w, v = self.h_rows, self.w_cols, self.v_rows
-            full = MomentumTerms(
-                D=full.D[h, w],
-                Dq=full.Dq[h],
-                J11=full.J11[v, w],
-                J12=full.J12[v],
-                ee=full.ee,
-                Jw12=full.Jw12[w],
-                ee_rotation=full.ee_rotation,
-            )
-        if not self.orientation_task:
-            return full
-        identity = np.eye(full.D.shape[1])  # ω_E = ω0 + Jw12 q̇
+        """The terms on the system's task space: spatial as they are, planar sliced (see module doc).
+
+        The same numbers as :meth:`full_terms` sliced to the task rows and stacked with the orientation rows, in
+        fewer numpy calls (this runs at every evaluation of the follower's right-hand side): at the identity
+        attitude the end-effector Jacobian's base-linear columns are exactly I (so the product with them is
+        dropped) and its angular rows are exactly [0, I, Jw12] (so a pose task's rows are read off it).
+        """
+        q = self._q
+        q[ARM_Q] = joint_angles
+        model, data = self.model, self.data
+        Ag = pin.computeCentroidalMap(model, data, q)  # also fills data.J and data.oMi
+        J = pin.getFrameJacobian(model, data, self.robot.ee_frame_id, pin.LOCAL_WORLD_ALIGNED)
+        placement = pin.updateFramePlacement(model, data, self.robot.ee_frame_id)
+        # J_rel = J_E + J_E,v v0_map with J_E,v = I: the end-effector's velocity relative to the fixed CM.
+        linear = self._linear_rows
+        if self.orientation_task:
+            J_task = J[self._task_rows, 3:]  # a copy (index list): its linear rows are corrected in place
+            J_task[: linear.stop] -= self._inverse_mass * Ag[linear, 3:]
+        else:
+            J_task = J[linear, 3:] - self._inverse_mass * Ag[linear, 3:]
+        k = self._w_start
         return MomentumTerms(
-            D=full.D,
-            Dq=full.Dq,
-            J11=np.vstack([full.J11, identity]),
-            J12=np.vstack([full.J12, full.Jw12]),
-            ee=full.ee,
-            Jw12=full.Jw12,
-            ee_rotation=full.ee_rotation,
+            D=Ag[self._h_row_slice, 3 + k : 6],
+            Dq=Ag[self._h_row_slice, 6:],
+            J11=J_task[:, k:3],
+            J12=J_task[:, 3:],
+            ee=placement.translation - data.com[0],
+            Jw12=J[self._w_row_slice, 6:],
+            ee_rotation=placement.rotation.copy(),
         )
 
     def task_velocity_in_base(
