@@ -24,6 +24,8 @@ the end-effector's motion per unit of it (:mod:`.motion`), its checks (:mod:`.di
 
 from __future__ import annotations
 
+import bisect
+
 import numpy as np
 
 from ffsr_pin.errors import (
@@ -51,7 +53,7 @@ from ffsr_pin.follow.stop import StopReason
 from ffsr_pin.model import attitude as att
 from ffsr_pin.model.linalg import regularised_inverse
 from ffsr_pin.model.measures import Measure, get_measure
-from ffsr_pin.model.momentum import MomentumModel, MomentumTerms, scaled_rates
+from ffsr_pin.model.momentum import MomentumModel, MomentumTerms, scaled_rates_in_base
 from ffsr_pin.model.pointing import PointingConstraint
 from ffsr_pin.model.robot import FreeFloatingRobot
 from ffsr_pin.paths import Path
@@ -131,6 +133,7 @@ class PathFollower(PathMotion, FollowDiagnostics):
         self.h_cm = np.zeros(3) if h_cm is None else np.asarray(h_cm, dtype=float)
         self.tolerances = dict(tolerances or ACCURATE)
         self.timed = bool(np.any(self.h_cm != 0.0))
+        self._h_values = self.h_cm.tolist()
         if path.dimension != robot.task_dimension:
             raise InputValueError(
                 f"path points have {path.dimension} coordinates but the robot is "
@@ -182,13 +185,26 @@ class PathFollower(PathMotion, FollowDiagnostics):
         orientation: OrientationProfile | None = None,
     ) -> tuple[float, np.ndarray, np.ndarray]:
         """(r, r·q̇, r·⁰ω0): eq (8) multiplied by the regulariser r, so smooth through a DS (see :meth:`ee_motion`)."""
-        R0 = att.rotation_matrix(quaternion / np.sqrt(quaternion @ quaternion))
-        velocity, angular = self.ee_motion(p, span, orientation)
         terms = self._terms(joint_angles)
-        r, r_qdot, r_omega = scaled_rates(self.mm, terms, R0, self.h_cm, velocity, self.damping, angular)
+        r, r_qdot, kept = self._kept_rates(p, terms, att.unit_values(quaternion), span, orientation)
+        r_omega = np.zeros(3)
+        r_omega[self.mm.w_cols] = kept
         if self.climb is not None:
             r_qdot, r_omega = self._add_climb(joint_angles, terms, r, r_qdot, r_omega)
         return r, r_qdot, r_omega
+
+    def _kept_rates(
+        self,
+        p: float,
+        terms: MomentumTerms,
+        unit: list[float],
+        span: tuple[float, float],
+        orientation: OrientationProfile | None,
+    ) -> tuple[float, np.ndarray, np.ndarray]:
+        """(r, r·q̇, r·⁰ω0 on the kept columns) without the climb, for unit Euler parameters ``unit`` (4 floats)."""
+        b_v = self.task_velocity_in_base(p, unit, span, orientation)
+        b_h = np.array(att.to_base(unit, self._h_values))[self.mm.h_rows] if self.timed else None
+        return scaled_rates_in_base(terms, b_v, b_h, self.damping)
 
     def _add_climb(
         self, joint_angles: np.ndarray, terms: MomentumTerms, r: float, r_qdot: np.ndarray, r_omega: np.ndarray
@@ -277,30 +293,41 @@ class PathFollower(PathMotion, FollowDiagnostics):
             int(np.searchsorted(knot_parameters, p0)),
         ]  # in all; at the last span's end crossed; its index
         span = spans[0]
+        knot_list = knot_parameters.tolist()
+        full_omega = self.mm.w_cols == slice(0, 3)  # spatial: ω0 has 3 entries; planar: ω_z only
 
         def rhs(_lam: float, y: np.ndarray) -> np.ndarray:
             evaluations[0] += 1
-            index = int(np.searchsorted(knot_parameters, y[0]))
+            values = y.tolist()
+            index = bisect.bisect_left(knot_list, values[0])  # np.searchsorted's index, on a list
             if index != evaluations[2]:
                 evaluations[1], evaluations[2] = evaluations[0], index
             if evaluations[0] > budget:
-                at = float(self.fraction(y[0]))
-                if evaluations[0] - evaluations[1] < budgets.CREEP_EVALUATIONS:
-                    raise IntegrationOutOfBudget(
-                        f"the integration ran out of its budget of {budget} evaluations at fraction {at:.4g} of the path, "
-                        f"still making progress: the path's {span_count} spans (between its waypoints) are too many or too "
-                        f"tight for it ({budgets.MAX_EVALUATIONS} + {budgets.EVALUATIONS_PER_SPAN} per span); give fewer or smoother waypoints"
-                    )
-                raise IntegrationStalled(
-                    f"the integration stalled at fraction {at:.4g} of the path after {budget} evaluations (the motion "
-                    "creeps towards a singularity); choose another start attitude"
+                out_of_budget(values[0], evaluations[0] - evaluations[1])
+            quaternion = values[1 + n :]
+            if self.climb is None:
+                r, r_qdot, kept = self._kept_rates(
+                    values[0], self._terms(y[1 : 1 + n]), att.unit_values(quaternion), span, orientation
                 )
-            r, r_qdot, r_omega = self.scaled_rates(y[0], y[1 : 1 + n], y[1 + n :], span, orientation)
-            out = np.empty_like(y)
-            out[0] = r
-            out[1 : 1 + n] = r_qdot
-            out[1 + n :] = att.quaternion_rate(y[1 + n :], r_omega)
-            return scale * out
+                omega = kept.tolist() if full_omega else [0.0, 0.0] + kept.tolist()
+            else:
+                r, r_qdot, r_omega = self.scaled_rates(values[0], y[1 : 1 + n], y[1 + n :], span, orientation)
+                omega = r_omega.tolist()
+            out = [r] + r_qdot.tolist() + att.quaternion_rate_values(quaternion, omega)
+            return np.array([scale * v for v in out])
+
+        def out_of_budget(p: float, since_span: int) -> None:
+            at = float(self.fraction(p))
+            if since_span < budgets.CREEP_EVALUATIONS:
+                raise IntegrationOutOfBudget(
+                    f"the integration ran out of its budget of {budget} evaluations at fraction {at:.4g} of the path, "
+                    f"still making progress: the path's {span_count} spans (between its waypoints) are too many or too "
+                    f"tight for it ({budgets.MAX_EVALUATIONS} + {budgets.EVALUATIONS_PER_SPAN} per span); give fewer or smoother waypoints"
+                )
+            raise IntegrationStalled(
+                f"the integration stalled at fraction {at:.4g} of the path after {budget} evaluations (the motion "
+                "creeps towards a singularity); choose another start attitude"
+            )
 
         p_target = [0.0]
 

@@ -57,6 +57,25 @@ class PathMotion:
 
         p′ is evaluated just inside ``span`` (σ from–to), so a polyline's corner takes the current segment's.
         """
+        velocity, angular = self._motion_values(p, span, orientation)
+        return np.array(velocity), None if angular is None else np.array(angular)
+
+    def task_velocity_in_base(
+        self, p: float, unit: list[float], span: tuple[float, float], orientation: OrientationProfile | None
+    ) -> np.ndarray:
+        """The task's right-hand side in the base frame, R0ᵀ ṙ_E (and R0ᵀ ω_E for a pose task), on the task rows:
+        what :meth:`~ffsr_pin.model.momentum.MomentumModel.task_velocity_in_base` gives from :meth:`ee_motion`,
+        for unit Euler parameters ``unit`` (4 floats), computed on Python floats (:func:`~ffsr_pin.model.attitude.to_base`)."""
+        velocity, angular = self._motion_values(p, span, orientation)
+        values = att.to_base(unit, velocity)[self.mm.v_rows]
+        if angular is not None:
+            values += att.to_base(unit, angular)[self.mm.w_cols]
+        return np.array(values)
+
+    def _motion_values(
+        self, p: float, span: tuple[float, float], orientation: OrientationProfile | None
+    ) -> tuple[list[float], list[float] | None]:
+        """:meth:`ee_motion` as lists of 3 floats (ω_E None for a position task)."""
         if self.timed:
             law = self.path.time_law
             sigma, rate = float(law.fraction(p)), float(law.rate(p))
@@ -68,11 +87,11 @@ class PathMotion:
             sigma = lo + nudge
         elif sigma > hi - nudge:
             sigma = hi - nudge
-        tangent = self.path.tangent(sigma)
-        velocity = tangent * rate if tangent.size == 3 else np.array([tangent[0] * rate, tangent[1] * rate, 0.0])
+        tangent = self.path.tangent(sigma).tolist()
+        velocity = [t * rate for t in tangent] + [0.0] * (3 - len(tangent))
         if not self.mm.orientation_task:
             return velocity, None
-        angular = np.zeros(3) if orientation is None else orientation.angular_rate(sigma) * rate
+        angular = [0.0, 0.0, 0.0] if orientation is None else (orientation.angular_rate(sigma) * rate).tolist()
         return velocity, angular
 
     def spans(

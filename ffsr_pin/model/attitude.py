@@ -7,6 +7,8 @@ exactly Pinocchio's free-flyer ``q[3:7] = (x, y, z, w)``. ``R0`` maps base-frame
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from ffsr_pin.errors import InputValueError
@@ -58,19 +60,51 @@ def quaternion_from_matrix(R: np.ndarray) -> np.ndarray:
     return coeffs if coeffs[3] >= 0 else -coeffs
 
 
+def unit_values(quaternion: np.ndarray | list[float]) -> list[float]:
+    """The Euler parameters divided by their norm, as four Python floats: the same numbers as
+    ``quaternion / np.sqrt(quaternion @ quaternion)`` (the squares summed in order, a correctly rounded root), without
+    the numpy calls (the follower's right-hand side normalises its state at every evaluation)."""
+    e1, e2, e3, n = quaternion.tolist() if isinstance(quaternion, np.ndarray) else quaternion
+    norm = math.sqrt(e1 * e1 + e2 * e2 + e3 * e3 + n * n)
+    return [e1 / norm, e2 / norm, e3 / norm, n / norm]
+
+
+def to_base(unit: list[float], vector: list[float]) -> list[float]:
+    """R0ᵀ v: an inertial vector (3 floats) in the base frame, for unit Euler parameters ``unit`` (4 floats).
+
+    R0's entries are Eigen's ``toRotationMatrix`` formula (what :func:`rotation_matrix` returns, bit for bit) and
+    each dot product is summed in order, as numpy's ``R0.T @ v`` does for a 3-vector: the same numbers in Python
+    floats, with no matrix built.
+    """
+    x, y, z, w = unit
+    tx, ty, tz = 2.0 * x, 2.0 * y, 2.0 * z
+    twx, twy, twz = tx * w, ty * w, tz * w
+    txx, txy, txz = tx * x, ty * x, tz * x
+    tyy, tyz, tzz = ty * y, tz * y, tz * z
+    v0, v1, v2 = vector
+    return [
+        (1.0 - (tyy + tzz)) * v0 + (txy + twz) * v1 + (txz - twy) * v2,
+        (txy - twz) * v0 + (1.0 - (txx + tzz)) * v1 + (tyz + twx) * v2,
+        (txz + twy) * v0 + (tyz - twx) * v1 + (1.0 - (txx + tyy)) * v2,
+    ]
+
+
+def quaternion_rate_values(quaternion: list[float], omega_base: list[float]) -> list[float]:
+    """Eq (9) on Python floats (4 and 3 of them): what :func:`quaternion_rate` computes, without numpy's
+    per-element overhead (the follower's right-hand side calls it at every evaluation)."""
+    e1, e2, e3, n = quaternion
+    w1, w2, w3 = omega_base
+    return [
+        0.5 * (e2 * w3 - e3 * w2 + n * w1),
+        0.5 * (e3 * w1 - e1 * w3 + n * w2),
+        0.5 * (e1 * w2 - e2 * w1 + n * w3),
+        0.5 * -(e1 * w1 + e2 * w2 + e3 * w3),
+    ]
+
+
 def quaternion_rate(quaternion: np.ndarray, omega_base: np.ndarray) -> np.ndarray:
     """Eq (9): eps_dot = ½ [eps× + n I] ⁰ω0,  n_dot = −½ epsᵀ ⁰ω0; ⁰ω0 [rad/s] in the base frame."""
-    eps, n = quaternion[:3], quaternion[3]
-    e1, e2, e3 = eps
-    w1, w2, w3 = omega_base
-    return 0.5 * np.array(
-        [
-            e2 * w3 - e3 * w2 + n * w1,
-            e3 * w1 - e1 * w3 + n * w2,
-            e1 * w2 - e2 * w1 + n * w3,
-            -(e1 * w1 + e2 * w2 + e3 * w3),
-        ]
-    )
+    return np.array(quaternion_rate_values(np.asarray(quaternion).tolist(), np.asarray(omega_base).tolist()))
 
 
 def planar_quaternion(theta0: float) -> np.ndarray:

@@ -75,6 +75,14 @@ class MomentumTerms:
         """S of eq (7): ⁰J12 − ⁰J11 ⁰D⁻¹ ⁰D_q (m×N)."""
         return self.J12 - self.J11 @ (self.D_inverse @ self.Dq)
 
+    def regularised(self, damping: float = 0.0) -> tuple[float, np.ndarray]:
+        """(r, r·S⁺) of :func:`regularised_inverse`, computed once per damping: the rates and the DS event at one
+        state share it."""
+        cache = self.__dict__.setdefault("_regularised", {})  # a frozen dataclass: its __dict__, as cached_property
+        if damping not in cache:
+            cache[damping] = regularised_inverse(self.generalized_jacobian, damping)
+        return cache[damping]
+
 
 class MomentumModel:
     """Evaluates the momentum terms of a :class:`FreeFloatingRobot` (one Pinocchio data, not thread-safe)."""
@@ -225,14 +233,30 @@ def scaled_rates(
 
     ω0 = D⁻¹ (R0ᵀ h − Dq q̇) and S q̇ = R0ᵀ ṙ_E − J11 D⁻¹ R0ᵀ h, which is eq (8) rearranged.
     """
-    b_h = (R0.T @ h_cm)[mm.h_rows]
+    b_h = (R0.T @ h_cm)[mm.h_rows] if np.any(h_cm) else None
     b_v = mm.task_velocity_in_base(R0, ee_velocity, ee_angular_velocity)
-    D_inv_bh = terms.D_inverse @ b_h
-    r, r_S_inverse = regularised_inverse(terms.generalized_jacobian, damping)
-    r_qdot = r_S_inverse @ (b_v - terms.J11 @ D_inv_bh)
+    r, r_qdot, r_omega_kept = scaled_rates_in_base(terms, b_v, b_h, damping)
     r_omega = np.zeros(3)
-    r_omega[mm.w_cols] = r * D_inv_bh - terms.D_inverse @ (terms.Dq @ r_qdot)
+    r_omega[mm.w_cols] = r_omega_kept
     return r, r_qdot, r_omega
+
+
+def scaled_rates_in_base(
+    terms: MomentumTerms, task_velocity: np.ndarray, base_momentum: np.ndarray | None, damping: float = 0.0
+) -> tuple[float, np.ndarray, np.ndarray]:
+    """:func:`scaled_rates` from the task's right-hand side already in the base frame, b_v = R0ᵀ ṙ_E (task rows),
+    and b_h = R0ᵀ h (the kept rows; None for h = 0): (r, r·q̇, r·⁰ω0 on the kept columns only).
+
+    With h = 0 the terms in D⁻¹ b_h vanish exactly (b_v − J11·0 = b_v, r·0 − x = −x), so they are skipped: the same
+    numbers, in fewer numpy calls.
+    """
+    r, r_S_inverse = terms.regularised(damping)
+    if base_momentum is None:
+        r_qdot = r_S_inverse @ task_velocity
+        return r, r_qdot, -(terms.D_inverse @ (terms.Dq @ r_qdot))
+    D_inv_bh = terms.D_inverse @ base_momentum
+    r_qdot = r_S_inverse @ (task_velocity - terms.J11 @ D_inv_bh)
+    return r, r_qdot, r * D_inv_bh - terms.D_inverse @ (terms.Dq @ r_qdot)
 
 
 def solve_rates(
