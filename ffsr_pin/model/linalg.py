@@ -26,18 +26,16 @@ def cross3(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 
 def det_small(matrix: np.ndarray) -> float:
+    """det M, written out up to 3×3 (on Python floats: the same products, without numpy's per-element overhead)."""
     n = matrix.shape[0]
     if n == 1:
         return float(matrix[0, 0])
     if n == 2:
-        return float(matrix[0, 0] * matrix[1, 1] - matrix[0, 1] * matrix[1, 0])
+        (a, b), (c, d) = matrix.tolist()
+        return a * d - b * c
     if n == 3:
-        c0, c1, c2 = matrix[:, 0], matrix[:, 1], matrix[:, 2]
-        return float(
-            c0[0] * (c1[1] * c2[2] - c1[2] * c2[1])
-            - c1[0] * (c0[1] * c2[2] - c0[2] * c2[1])
-            + c2[0] * (c0[1] * c1[2] - c0[2] * c1[1])
-        )
+        (a0, b0, c0), (a1, b1, c1), (a2, b2, c2) = matrix.tolist()  # columns (a, b, c), rows 0-2
+        return a0 * (b1 * c2 - b2 * c1) - b0 * (a1 * c2 - a2 * c1) + c0 * (a1 * b2 - a2 * b1)
     return float(np.linalg.det(matrix))
 
 
@@ -47,13 +45,16 @@ def adjugate(matrix: np.ndarray) -> np.ndarray:
     if n == 1:
         return np.ones((1, 1))
     if n == 2:
-        return np.array([[matrix[1, 1], -matrix[0, 1]], [-matrix[1, 0], matrix[0, 0]]])
+        (a, b), (c, d) = matrix.tolist()
+        return np.array([[d, -b], [-c, a]])
     if n == 3:
         return cofactors3(matrix).T
     return np.linalg.det(matrix) * np.linalg.inv(matrix)
 
 
 def inverse_small(matrix: np.ndarray) -> np.ndarray:
+    if matrix.shape[0] == 1:
+        return 1.0 / matrix  # adj / det = [[1 / m]], in one numpy call
     if matrix.shape[0] == 3:
         C = cofactors3(matrix)
         return C.T / float(matrix[0] @ C[0])
