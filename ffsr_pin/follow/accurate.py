@@ -31,8 +31,6 @@ import numpy as np
 from ffsr_pin.errors import (
     FfsrError,
     InputValueError,
-    IntegrationOutOfBudget,
-    IntegrationStalled,
     SingularStartError,
 )
 from ffsr_pin.follow import budgets
@@ -45,10 +43,10 @@ from ffsr_pin.follow.budgets import (
     path_spans,
 )
 from ffsr_pin.follow.diagnostics import FollowDiagnostics
-from ffsr_pin.follow.interior import stop_at_interior_fall
 from ffsr_pin.follow.motion import PathMotion
 from ffsr_pin.follow.nullspace import NullSpaceClimb, gradient_configurations, log_gradient
 from ffsr_pin.follow.results import FollowResult, PointingMargin, State, pointing_summary
+from ffsr_pin.follow.span import integrate_span
 from ffsr_pin.follow.stop import StopReason
 from ffsr_pin.model import attitude as att
 from ffsr_pin.model.linalg import regularised_inverse
@@ -284,7 +282,7 @@ class PathFollower(PathMotion, FollowDiagnostics):
         n = self.robot.dof
         scale = direction / r0
         start_measure = self.measure(joint_angles)
-        budget, span_count = evaluation_budget(self.path), path_spans(self.path)
+        budget = evaluation_budget(self.path)
         knots = np.union1d(self.path.rest_fractions, self.path.waypoint_fractions)
         knot_parameters = np.asarray(self.path.time_law.time(knots), dtype=float) if self.timed else knots
         evaluations = [
@@ -303,7 +301,7 @@ class PathFollower(PathMotion, FollowDiagnostics):
             if index != evaluations[2]:
                 evaluations[1], evaluations[2] = evaluations[0], index
             if evaluations[0] > budget:
-                out_of_budget(values[0], evaluations[0] - evaluations[1])
+                raise budgets.out_of_budget(self.path, float(self.fraction(values[0])), evaluations[0] - evaluations[1])
             quaternion = values[1 + n :]
             if self.climb is None:
                 r, r_qdot, kept = self._kept_rates(
@@ -316,19 +314,6 @@ class PathFollower(PathMotion, FollowDiagnostics):
             out = [r] + r_qdot.tolist() + att.quaternion_rate_values(quaternion, omega)
             return np.array([scale * v for v in out])
 
-        def out_of_budget(p: float, since_span: int) -> None:
-            at = float(self.fraction(p))
-            if since_span < budgets.CREEP_EVALUATIONS:
-                raise IntegrationOutOfBudget(
-                    f"the integration ran out of its budget of {budget} evaluations at fraction {at:.4g} of the path, "
-                    f"still making progress: the path's {span_count} spans (between its waypoints) are too many or too "
-                    f"tight for it ({budgets.MAX_EVALUATIONS} + {budgets.EVALUATIONS_PER_SPAN} per span); give fewer or smoother waypoints"
-                )
-            raise IntegrationStalled(
-                f"the integration stalled at fraction {at:.4g} of the path after {budget} evaluations (the motion "
-                "creeps towards a singularity); choose another start attitude"
-            )
-
         p_target = [0.0]
 
         def reached(_lam: float, y: np.ndarray) -> float:
@@ -338,8 +323,15 @@ class PathFollower(PathMotion, FollowDiagnostics):
 
         measure_object = self.measure_object
 
+        default_event = type(measure_object).singular_event is Measure.singular_event  # r: the rates' own
+
         def singular(_lam: float, y: np.ndarray) -> float:  # the measure's DS event (r of eq 8, see measures/base.py)
-            r = measure_object.singular_event(self._terms(y[1 : 1 + n]), self.damping)
+            terms = self._terms(y[1 : 1 + n])
+            r = (
+                terms.regularised(self.damping)[0]
+                if default_event
+                else measure_object.singular_event(terms, self.damping)
+            )
             return r / r0 if S.shape[0] == S.shape[1] or self.damping > 0.0 else r / r0 - WIDE_SINGULAR_RATIO
 
         singular.terminal, singular.direction = True, -1  # type: ignore[attr-defined]  # solve_ivp reads these
@@ -372,7 +364,9 @@ class PathFollower(PathMotion, FollowDiagnostics):
         else:
             for span in spans:  # ``rhs`` reads the current span
                 p_target[0] = self.parameter(span[1])
-                piece, index = self._integrate_span(rhs, events, y0, p_target[0], max_steps_hint)
+                piece, index = integrate_span(
+                    rhs, events, y0, p_target[0], max_steps_hint, self.tolerances, self.substeps
+                )
                 status_event = None if index is None else labels[index]
                 if status_event == StopReason.REACHED:
                     piece[0, -1] = p_target[0]  # exactly on the rest fraction (the event is found to ~1e-16)
@@ -393,37 +387,6 @@ class PathFollower(PathMotion, FollowDiagnostics):
 
         pointing_left.terminal, pointing_left.direction = True, -1  # type: ignore[attr-defined]  # solve_ivp reads these
         return pointing_left
-
-    def _integrate_span(
-        self, rhs, events, y0: np.ndarray, p_target: float, max_steps_hint: float
-    ) -> tuple[np.ndarray, int | None]:
-        """One span: the samples (columns of (p, q, ε, n)) and the index of the event that ended it (None: none)."""
-        # λ needed is about |Δp| where the path is clear; give room for the slow-down near a DS.
-        from scipy.integrate import (
-            solve_ivp,
-        )  # here, not at the top: a command that builds no follow (info) skips scipy
-
-        span = abs(p_target - y0[0])
-        if span == 0.0:
-            return y0[:, None], 0  # already at the target end
-        sol = solve_ivp(rhs, (0.0, span * max_steps_hint), y0, events=events, dense_output=True, **self.tolerances)
-        if sol.status == -1:
-            raise FfsrError(
-                f"the integration failed ({sol.message}); check that the path is within reach and that momentum "
-                "and path.duration are sensible"
-            )
-        fired = [(ev[0], i) for i, ev in enumerate(sol.t_events) if ev.size]
-        status_event = min(fired)[1] if fired else None  # the earliest event ended the integration
-        lam_end = sol.t_events[status_event][0] if status_event is not None else sol.t[-1]
-        # Sample every step at a few interior points too, so that min |measure| is not missed between steps.
-        knots = np.append(sol.t[sol.t < lam_end], lam_end)
-        lam = np.concatenate(
-            [np.linspace(a, b, self.substeps, endpoint=False) for a, b in zip(knots[:-1], knots[1:])] + [[lam_end]]
-        )
-        sol_y = sol.sol(lam)
-        if status_event is not None:
-            sol_y[:, -1] = sol.y_events[status_event][0]
-        return stop_at_interior_fall(events, sol.sol, lam, sol_y, status_event)
 
     def _result(
         self,

@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ffsr_pin.errors import IntegrationOutOfBudget, IntegrationStalled
+
 ACCURATE = dict(method="DOP853", rtol=1e-11, atol=1e-12)
 """Tolerances for a single follow: path error ~1e-9 m and momentum drift ~1e-12."""
 FAST = dict(method="RK45", rtol=1e-7, atol=1e-9)
@@ -44,3 +46,19 @@ def evaluation_budget(path) -> int:
     """Right-hand-side evaluations a follow along ``path`` may take: MAX_EVALUATIONS, plus EVALUATIONS_PER_SPAN for
     each span after the first (the batched engine's step budget is a sixth of it)."""
     return MAX_EVALUATIONS + EVALUATIONS_PER_SPAN * (path_spans(path) - 1)
+
+
+def out_of_budget(path, at: float, since_span: int) -> IntegrationOutOfBudget | IntegrationStalled:
+    """The error of a follow along ``path`` that used up its budget at path fraction ``at``, ``since_span``
+    evaluations after it last crossed a span's end: out of budget (still making progress), or stalled (creeping)."""
+    budget, span_count = evaluation_budget(path), path_spans(path)
+    if since_span < CREEP_EVALUATIONS:
+        return IntegrationOutOfBudget(
+            f"the integration ran out of its budget of {budget} evaluations at fraction {at:.4g} of the path, "
+            f"still making progress: the path's {span_count} spans (between its waypoints) are too many or too "
+            f"tight for it ({MAX_EVALUATIONS} + {EVALUATIONS_PER_SPAN} per span); give fewer or smoother waypoints"
+        )
+    return IntegrationStalled(
+        f"the integration stalled at fraction {at:.4g} of the path after {budget} evaluations (the motion "
+        "creeps towards a singularity); choose another start attitude"
+    )

@@ -8,16 +8,20 @@ from __future__ import annotations
 
 import numpy as np
 
-# Cofactor C_ij = M[i+1, j+1] M[i+2, j+2] − M[i+1, j+2] M[i+2, j+1] (indices mod 3) of a 3×3 matrix.
-_NEXT = (np.arange(3) + 1) % 3
-_AFTER = (np.arange(3) + 2) % 3
-_R1, _C1 = np.meshgrid(_NEXT, _NEXT, indexing="ij")
-_R2, _C2 = np.meshgrid(_AFTER, _AFTER, indexing="ij")
-
 
 def cofactors3(matrix: np.ndarray) -> np.ndarray:
-    """The cofactor matrix C of a 3×3 matrix M: adj(M) = Cᵀ and det(M) = M[0] · C[0]."""
-    return matrix[_R1, _C1] * matrix[_R2, _C2] - matrix[_R1, _C2] * matrix[_R2, _C1]
+    """The cofactor matrix C of a 3×3 matrix M: adj(M) = Cᵀ and det(M) = M[0] · C[0].
+
+    C_ij = M[i+1, j+1] M[i+2, j+2] − M[i+1, j+2] M[i+2, j+1] (indices mod 3), each written out on Python floats.
+    """
+    (a, b, c), (d, e, f), (g, h, i) = matrix.tolist()
+    return np.array(
+        [
+            [e * i - f * h, f * g - d * i, d * h - e * g],
+            [h * c - i * b, i * a - g * c, g * b - h * a],
+            [b * f - c * e, c * d - a * f, a * e - b * d],
+        ]
+    )
 
 
 def cross3(a: np.ndarray, b: np.ndarray) -> np.ndarray:
