@@ -18,8 +18,24 @@ the integrator steps right up to r = 0 and locates the singular point precisely:
 end-effector cannot advance along the path any further.
 
 The follower's parts, one module each: its tolerances and budget (:mod:`.budgets`), the independent variable and
-the end-effector's motion per unit of it (:mod:`.motion`), its checks (:mod:`.diagnostics`), its results
-(:mod:`.results`) and why it stops (:mod:`.stop`). Their names are importable from here as before.
+the end-effector's motion per unit of it (:mod:`.motion`), one span's integration (:mod:`.span`), its checks
+(:mod:`.diagnostics`), its results (:mod:`.results`) and why it stops (:mod:`.stop`). Their names are importable
+from here as before.
+
+Speed. The right-hand side runs thousands of times per follow on 1×1 to 6×7 matrices, where numpy's per-call
+overhead (about 1 µs), not the arithmetic, is the cost. So it makes few numpy calls, each giving the same numbers
+bit for bit as the formulation it replaced (checked on the plan's and follow's JSON):
+
+- one Pinocchio pass per state, shared by the rates, the DS event and the measure (``_terms``, keyed by q), and
+  the momentum terms read off Pinocchio's Jacobian without products by its exact identity blocks
+  (:meth:`~ffsr_pin.model.momentum.MomentumModel.terms`);
+- r and r·S⁺ computed once per state (:meth:`~ffsr_pin.model.momentum.MomentumTerms.regularised`) for both the
+  rates and the DS event; with h_CM = 0 the terms in D⁻¹ R0ᵀ h, exactly zero, are skipped
+  (:func:`~ffsr_pin.model.momentum.scaled_rates_in_base`);
+- the state's normalisation, R0ᵀ ṙ_E (Eigen's rotation-matrix formula, no matrix built) and the quaternion rate of
+  eq (9) on Python floats (:func:`~ffsr_pin.model.attitude.unit_values`, :func:`~ffsr_pin.model.attitude.to_base`,
+  :func:`~ffsr_pin.model.attitude.quaternion_rate_values`), as are the small determinants and adjugates
+  (:mod:`ffsr_pin.model.linalg`); the span's index by :func:`bisect.bisect_left` on a list.
 """
 
 from __future__ import annotations
@@ -49,7 +65,6 @@ from ffsr_pin.follow.results import FollowResult, PointingMargin, State, pointin
 from ffsr_pin.follow.span import integrate_span
 from ffsr_pin.follow.stop import StopReason
 from ffsr_pin.model import attitude as att
-from ffsr_pin.model.linalg import regularised_inverse
 from ffsr_pin.model.measures import Measure, get_measure
 from ffsr_pin.model.momentum import MomentumModel, MomentumTerms, scaled_rates_in_base
 from ffsr_pin.model.pointing import PointingConstraint
@@ -165,10 +180,6 @@ class PathFollower(PathMotion, FollowDiagnostics):
 
     def measure(self, joint_angles: np.ndarray) -> float:
         return self.measure_object.value(self.mm, joint_angles, self._terms(joint_angles))
-
-    def regulariser(self, terms: MomentumTerms) -> tuple[float, np.ndarray]:
-        """r(q) and r·S⁺ (r = det S for a square S, det(S Sᵀ) for a wide one; r = 1 with damping)."""
-        return regularised_inverse(terms.generalized_jacobian, self.damping)
 
     def ee_rotation_inertial(self, joint_angles: np.ndarray, quaternion: np.ndarray) -> np.ndarray:
         """The end-effector's orientation in the inertial frame: R0 R_E⁰(q)."""
