@@ -66,7 +66,7 @@ from ffsr_pin.follow.span import integrate_span
 from ffsr_pin.follow.stop import StopReason
 from ffsr_pin.model import attitude as att
 from ffsr_pin.model.measures import Measure, get_measure
-from ffsr_pin.model.momentum import MomentumModel, MomentumTerms, scaled_rates_in_base
+from ffsr_pin.model.momentum import NO_POSITION, MomentumModel, MomentumTerms, scaled_rates_in_base
 from ffsr_pin.model.pointing import PointingConstraint
 from ffsr_pin.model.robot import FreeFloatingRobot
 from ffsr_pin.paths import Path
@@ -162,12 +162,14 @@ class PathFollower(PathMotion, FollowDiagnostics):
             raise FfsrError(f"singularity.measure {measure!r}: {error}") from None
 
     # -- kinematics helpers ---------------------------------------------------------------------------------
-    def _terms(self, joint_angles: np.ndarray) -> MomentumTerms:
+    def _terms(self, joint_angles: np.ndarray, positions: bool = True) -> MomentumTerms:
+        """The terms at q, kept for the next call at q; ``positions``: with the end-effector's pose too."""
         key = joint_angles.tobytes()
-        if key != self._cache_key:
-            self._cache_terms = self.mm.terms(joint_angles)
+        terms = self._cache_terms
+        if terms is None or key != self._cache_key or (positions and terms.ee is NO_POSITION):
+            terms = self._cache_terms = self.mm.terms(joint_angles, positions)
             self._cache_key = key
-        return self._cache_terms
+        return terms
 
     def ee_inertial(self, joint_angles: np.ndarray, quaternion: np.ndarray) -> np.ndarray:
         """End-effector position [m] relative to the CM in the inertial frame: R0 p(q)."""
@@ -178,8 +180,8 @@ class PathFollower(PathMotion, FollowDiagnostics):
         """The registered measure named ``measure_name`` (its value, its DS event)."""
         return get_measure(self.measure_name)
 
-    def measure(self, joint_angles: np.ndarray) -> float:
-        return self.measure_object.value(self.mm, joint_angles, self._terms(joint_angles))
+    def measure(self, joint_angles: np.ndarray, positions: bool = False) -> float:
+        return self.measure_object.value(self.mm, joint_angles, self._terms(joint_angles, positions))
 
     def ee_rotation_inertial(self, joint_angles: np.ndarray, quaternion: np.ndarray) -> np.ndarray:
         """The end-effector's orientation in the inertial frame: R0 R_E⁰(q)."""
@@ -194,7 +196,7 @@ class PathFollower(PathMotion, FollowDiagnostics):
         orientation: OrientationProfile | None = None,
     ) -> tuple[float, np.ndarray, np.ndarray]:
         """(r, r·q̇, r·⁰ω0): eq (8) multiplied by the regulariser r, so smooth through a DS (see :meth:`ee_motion`)."""
-        terms = self._terms(joint_angles)
+        terms = self._terms(joint_angles, positions=False)
         r, r_qdot, kept = self._kept_rates(p, terms, att.unit_values(quaternion), span, orientation)
         r_omega = np.zeros(3)
         r_omega[self.mm.w_cols] = kept
@@ -281,7 +283,7 @@ class PathFollower(PathMotion, FollowDiagnostics):
         p0 = self.parameter(start_fraction)
 
         r0, _, _ = self.scaled_rates(p0, joint_angles, quaternion, spans[0], orientation)
-        S = self._terms(joint_angles).generalized_jacobian
+        S = self._terms(joint_angles, positions=False).generalized_jacobian
         hadamard = float(np.prod(np.linalg.norm(S, axis=0)))
         if S.shape[0] != S.shape[1]:
             hadamard = hadamard**2
@@ -296,13 +298,9 @@ class PathFollower(PathMotion, FollowDiagnostics):
         budget = evaluation_budget(self.path)
         knots = np.union1d(self.path.rest_fractions, self.path.waypoint_fractions)
         knot_parameters = np.asarray(self.path.time_law.time(knots), dtype=float) if self.timed else knots
-        evaluations = [
-            0,
-            0,
-            int(np.searchsorted(knot_parameters, p0)),
-        ]  # in all; at the last span's end crossed; its index
-        span = spans[0]
         knot_list = knot_parameters.tolist()
+        evaluations = [0, 0, int(np.searchsorted(knot_parameters, p0))]  # all; when a span end was crossed; its index
+        span = spans[0]
         full_omega = self.mm.w_cols == slice(0, 3)  # spatial: ω0 has 3 entries; planar: ω_z only
 
         def rhs(_lam: float, y: np.ndarray) -> np.ndarray:
@@ -316,7 +314,7 @@ class PathFollower(PathMotion, FollowDiagnostics):
             quaternion = values[1 + n :]
             if self.climb is None:
                 r, r_qdot, kept = self._kept_rates(
-                    values[0], self._terms(y[1 : 1 + n]), att.unit_values(quaternion), span, orientation
+                    values[0], self._terms(y[1 : 1 + n], False), att.unit_values(quaternion), span, orientation
                 )
                 omega = kept.tolist() if full_omega else [0.0, 0.0] + kept.tolist()
             else:
@@ -417,7 +415,7 @@ class PathFollower(PathMotion, FollowDiagnostics):
         else:
             fractions = np.clip(p, 0.0, 1.0)
             times = law.time(fractions)
-        measures = np.array([self.measure(q) for q in qs])
+        measures = np.array([self.measure(q, positions=self.diagnostics) for q in qs])  # ee_inertial next
         reached = status_event == StopReason.REACHED
         sign_changed = bool(np.any(np.sign(measures) != np.sign(start_measure)))
         singular_hit = status_event == StopReason.SINGULARITY

@@ -34,6 +34,10 @@ MEASURES = tuple(REGISTRY)
 
 IDENTITY_QUATERNION = np.array([0.0, 0.0, 0.0, 1.0])
 
+NO_POSITION = np.full(3, np.nan)
+"""The ``ee`` of terms computed without positions (:meth:`MomentumModel.terms`): NaN, so that a misuse shows."""
+NO_POSITION.flags.writeable = False
+
 
 @dataclass(frozen=True)
 class MomentumTerms:
@@ -135,8 +139,11 @@ class MomentumModel:
             ee_rotation=placement.rotation.copy(),
         )
 
-    def terms(self, joint_angles: np.ndarray) -> MomentumTerms:
+    def terms(self, joint_angles: np.ndarray, positions: bool = True) -> MomentumTerms:
         """The terms on the system's task space: spatial as they are, planar sliced (see module doc).
+
+        Without ``positions`` the end-effector's position and orientation are not read (the rates and the measures
+        do not need them): ``ee`` is then :data:`NO_POSITION` and ``ee_rotation`` None.
 
         The same numbers as :meth:`full_terms` sliced to the task rows and stacked with the orientation rows, in
         fewer numpy calls (this runs at every evaluation of the follower's right-hand side): at the identity
@@ -148,7 +155,6 @@ class MomentumModel:
         model, data = self.model, self.data
         Ag = pin.computeCentroidalMap(model, data, q)  # also fills data.J and data.oMi
         J = pin.getFrameJacobian(model, data, self.robot.ee_frame_id, pin.LOCAL_WORLD_ALIGNED)
-        placement = pin.updateFramePlacement(model, data, self.robot.ee_frame_id)
         # J_rel = J_E + J_E,v v0_map with J_E,v = I: the end-effector's velocity relative to the fixed CM.
         linear = self._linear_rows
         if self.orientation_task:
@@ -157,14 +163,15 @@ class MomentumModel:
         else:
             J_task = J[linear, 3:] - self._inverse_mass * Ag[linear, 3:]
         k = self._w_start
+        placement = pin.updateFramePlacement(model, data, self.robot.ee_frame_id) if positions else None
         return MomentumTerms(
             D=Ag[self._h_row_slice, 3 + k : 6],
             Dq=Ag[self._h_row_slice, 6:],
             J11=J_task[:, k:3],
             J12=J_task[:, 3:],
-            ee=placement.translation - data.com[0],
+            ee=placement.translation - data.com[0] if placement is not None else NO_POSITION,
             Jw12=J[self._w_row_slice, 6:],
-            ee_rotation=placement.rotation.copy(),
+            ee_rotation=placement.rotation.copy() if placement is not None else None,
         )
 
     def task_velocity_in_base(
