@@ -180,8 +180,8 @@ class PathFollower(PathMotion, FollowDiagnostics):
         """The registered measure named ``measure_name`` (its value, its DS event)."""
         return get_measure(self.measure_name)
 
-    def measure(self, joint_angles: np.ndarray, positions: bool = False) -> float:
-        return self.measure_object.value(self.mm, joint_angles, self._terms(joint_angles, positions))
+    def measure(self, joint_angles: np.ndarray) -> float:
+        return self.measure_object.value(self.mm, joint_angles, self._terms(joint_angles, positions=False))
 
     def ee_rotation_inertial(self, joint_angles: np.ndarray, quaternion: np.ndarray) -> np.ndarray:
         """The end-effector's orientation in the inertial frame: R0 R_E⁰(q)."""
@@ -415,7 +415,7 @@ class PathFollower(PathMotion, FollowDiagnostics):
         else:
             fractions = np.clip(p, 0.0, 1.0)
             times = law.time(fractions)
-        measures = np.array([self.measure(q, positions=self.diagnostics) for q in qs])  # ee_inertial next
+        measures = np.array([self.measure(q) for q in qs])
         reached = status_event == StopReason.REACHED
         sign_changed = bool(np.any(np.sign(measures) != np.sign(start_measure)))
         singular_hit = status_event == StopReason.SINGULARITY
