@@ -97,3 +97,20 @@ def test_attitude_distance_normalises_printed_quaternions():
     )
     assert att.same_attitude_distance(printed, turned) == pytest.approx(np.radians(0.5), rel=1e-6)
     assert att.same_attitude_distance(printed, -printed) < 1e-6
+
+
+def test_the_right_hand_sides_float_forms_are_the_matrix_forms_bit_for_bit():
+    """unit_values, to_base and quaternion_rate_values (the follower's per-evaluation forms, on Python floats)
+    give exactly q/|q|, R0ᵀ v with Pinocchio's R0, and eq (9) by the explicit matrix [[n I + eps×], [−epsᵀ]] / 2."""
+    rng = np.random.default_rng(3)
+    for _ in range(2000):
+        q = rng.normal(size=4) * (1.0 + 1e-9 * rng.normal())
+        v, omega = rng.normal(size=3), rng.normal(size=3)
+        unit = q / np.sqrt(q @ q)
+        assert att.unit_values(q) == unit.tolist()
+        assert att.to_base(att.unit_values(q), v.tolist()) == (pin.Quaternion(unit).toRotationMatrix().T @ v).tolist()
+        eps, n = q[:3], q[3]
+        E = np.vstack([n * np.eye(3) + att.skew(eps), -eps])
+        np.testing.assert_allclose(
+            att.quaternion_rate_values(q.tolist(), omega.tolist()), 0.5 * E @ omega, rtol=1e-14, atol=1e-15
+        )

@@ -249,3 +249,51 @@ def test_unknown_measure_is_refused(spatial):
 
     with pytest.raises(FfsrError, match="unknown singularity measure"):
         singularity_measure(spatial, "det", np.zeros(3))
+
+
+@pytest.mark.parametrize("robot_name", ["planar", "spatial"])
+@pytest.mark.parametrize("orientation_task", [False, True])
+def test_task_terms_are_the_full_terms_sliced_bit_for_bit(robot_name, orientation_task, request):
+    """terms() reads the task rows off Pinocchio's Jacobian past its identity blocks: the same numbers as
+    full_terms() sliced to the task rows, with the orientation rows [I, Jw12] stacked under J11, J12 (module doc)."""
+    robot = request.getfixturevalue(robot_name).robot
+    mm = MomentumModel(robot, orientation_task=orientation_task)
+    h, w, v = mm.h_rows, mm.w_cols, mm.v_rows
+    for _ in range(20):
+        q = RNG.uniform(-np.pi, np.pi, mm.dof)
+        full = mm.full_terms(q)
+        J11, J12 = full.J11[v, w], full.J12[v]
+        if orientation_task:
+            J11, J12 = np.vstack([J11, np.eye(J11.shape[1])]), np.vstack([J12, full.Jw12[w]])
+        for positions in (True, False):
+            terms = mm.terms(q, positions=positions)
+            mm.terms(q + 1.0)  # a later pass must not change terms already returned
+            for name, expected in (("D", full.D[h, w]), ("Dq", full.Dq[h]), ("J11", J11), ("J12", J12)):
+                np.testing.assert_array_equal(getattr(terms, name), expected, err_msg=name)
+            if positions:
+                np.testing.assert_array_equal(terms.ee, full.ee)
+                np.testing.assert_array_equal(terms.ee_rotation, full.ee_rotation)
+            else:
+                assert np.all(np.isnan(terms.ee)) and terms.ee_rotation is None
+
+
+def test_rates_in_the_base_frame_are_solve_rates(spatial):
+    """scaled_rates_in_base (what the follower's right-hand side calls) against eq (8) solved with the
+    rotation matrix and an independent dense solve of A [ω0; q̇] = [R0ᵀ h; R0ᵀ ṙ_E] (eq 5), with and without h."""
+    from ffsr_pin.model.momentum import scaled_rates_in_base
+
+    for h_cm in (np.zeros(3), np.array([0.3, -1.2, 0.7])):
+        q = RNG.uniform(-np.pi, np.pi, 3)
+        quat = RNG.normal(size=4)
+        quat /= np.linalg.norm(quat)
+        velocity = RNG.normal(size=3)
+        terms = spatial.terms(q)
+        unit = att.unit_values(quat)
+        base_h = np.array(att.to_base(unit, h_cm.tolist())) if np.any(h_cm) else None
+        r, r_qdot, r_omega = scaled_rates_in_base(terms, np.array(att.to_base(unit, velocity.tolist())), base_h)
+        R0 = att.rotation_matrix(quat)
+        solved = np.linalg.solve(terms.augmented, np.concatenate([R0.T @ h_cm, R0.T @ velocity]))
+        np.testing.assert_allclose(r_omega / r, solved[:3], rtol=1e-9, atol=1e-12)
+        np.testing.assert_allclose(r_qdot / r, solved[3:], rtol=1e-9, atol=1e-12)
+        rates = solve_rates(spatial, terms, R0, h_cm, velocity)
+        np.testing.assert_allclose(rates.qdot, solved[3:], rtol=1e-9, atol=1e-12)
