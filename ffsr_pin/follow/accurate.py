@@ -18,19 +18,35 @@ the integrator steps right up to r = 0 and locates the singular point precisely:
 end-effector cannot advance along the path any further.
 
 The follower's parts, one module each: its tolerances and budget (:mod:`.budgets`), the independent variable and
-the end-effector's motion per unit of it (:mod:`.motion`), its checks (:mod:`.diagnostics`), its results
-(:mod:`.results`) and why it stops (:mod:`.stop`). Their names are importable from here as before.
+the end-effector's motion per unit of it (:mod:`.motion`), one span's integration (:mod:`.span`), its checks
+(:mod:`.diagnostics`), its results (:mod:`.results`) and why it stops (:mod:`.stop`). Their names are importable
+from here as before.
+
+Speed. The right-hand side runs thousands of times per follow on 1×1 to 6×7 matrices, where numpy's per-call
+overhead (about 1 µs), not the arithmetic, is the cost. So it makes few numpy calls, each giving the same numbers
+bit for bit as the formulation it replaced (checked on the plan's and follow's JSON):
+
+- one Pinocchio pass per state, shared by the rates, the DS event and the measure (``_terms``, keyed by q), and
+  the momentum terms read off Pinocchio's Jacobian without products by its exact identity blocks
+  (:meth:`~ffsr_pin.model.momentum.MomentumModel.terms`);
+- r and r·S⁺ computed once per state (:meth:`~ffsr_pin.model.momentum.MomentumTerms.regularised`) for both the
+  rates and the DS event; with h_CM = 0 the terms in D⁻¹ R0ᵀ h, exactly zero, are skipped
+  (:func:`~ffsr_pin.model.momentum.scaled_rates_in_base`);
+- the state's normalisation, R0ᵀ ṙ_E (Eigen's rotation-matrix formula, no matrix built) and the quaternion rate of
+  eq (9) on Python floats (:func:`~ffsr_pin.model.attitude.unit_values`, :func:`~ffsr_pin.model.attitude.to_base`,
+  :func:`~ffsr_pin.model.attitude.quaternion_rate_values`), as are the small determinants and adjugates
+  (:mod:`ffsr_pin.model.linalg`); the span's index by :func:`bisect.bisect_left` on a list.
 """
 
 from __future__ import annotations
+
+import bisect
 
 import numpy as np
 
 from ffsr_pin.errors import (
     FfsrError,
     InputValueError,
-    IntegrationOutOfBudget,
-    IntegrationStalled,
     SingularStartError,
 )
 from ffsr_pin.follow import budgets
@@ -43,15 +59,14 @@ from ffsr_pin.follow.budgets import (
     path_spans,
 )
 from ffsr_pin.follow.diagnostics import FollowDiagnostics
-from ffsr_pin.follow.interior import stop_at_interior_fall
 from ffsr_pin.follow.motion import PathMotion
 from ffsr_pin.follow.nullspace import NullSpaceClimb, gradient_configurations, log_gradient
 from ffsr_pin.follow.results import FollowResult, PointingMargin, State, pointing_summary
+from ffsr_pin.follow.span import integrate_span
 from ffsr_pin.follow.stop import StopReason
 from ffsr_pin.model import attitude as att
-from ffsr_pin.model.linalg import regularised_inverse
 from ffsr_pin.model.measures import Measure, get_measure
-from ffsr_pin.model.momentum import MomentumModel, MomentumTerms, scaled_rates
+from ffsr_pin.model.momentum import NO_POSITION, MomentumModel, MomentumTerms, scaled_rates_in_base
 from ffsr_pin.model.pointing import PointingConstraint
 from ffsr_pin.model.robot import FreeFloatingRobot
 from ffsr_pin.paths import Path
@@ -131,6 +146,7 @@ class PathFollower(PathMotion, FollowDiagnostics):
         self.h_cm = np.zeros(3) if h_cm is None else np.asarray(h_cm, dtype=float)
         self.tolerances = dict(tolerances or ACCURATE)
         self.timed = bool(np.any(self.h_cm != 0.0))
+        self._h_values = self.h_cm.tolist()
         if path.dimension != robot.task_dimension:
             raise InputValueError(
                 f"path points have {path.dimension} coordinates but the robot is "
@@ -146,12 +162,14 @@ class PathFollower(PathMotion, FollowDiagnostics):
             raise FfsrError(f"singularity.measure {measure!r}: {error}") from None
 
     # -- kinematics helpers ---------------------------------------------------------------------------------
-    def _terms(self, joint_angles: np.ndarray) -> MomentumTerms:
+    def _terms(self, joint_angles: np.ndarray, positions: bool = True) -> MomentumTerms:
+        """The terms at q, kept for the next call at q; ``positions``: with the end-effector's pose too."""
         key = joint_angles.tobytes()
-        if key != self._cache_key:
-            self._cache_terms = self.mm.terms(joint_angles)
+        terms = self._cache_terms
+        if terms is None or key != self._cache_key or (positions and terms.ee is NO_POSITION):
+            terms = self._cache_terms = self.mm.terms(joint_angles, positions)
             self._cache_key = key
-        return self._cache_terms
+        return terms
 
     def ee_inertial(self, joint_angles: np.ndarray, quaternion: np.ndarray) -> np.ndarray:
         """End-effector position [m] relative to the CM in the inertial frame: R0 p(q)."""
@@ -163,11 +181,7 @@ class PathFollower(PathMotion, FollowDiagnostics):
         return get_measure(self.measure_name)
 
     def measure(self, joint_angles: np.ndarray) -> float:
-        return self.measure_object.value(self.mm, joint_angles, self._terms(joint_angles))
-
-    def regulariser(self, terms: MomentumTerms) -> tuple[float, np.ndarray]:
-        """r(q) and r·S⁺ (r = det S for a square S, det(S Sᵀ) for a wide one; r = 1 with damping)."""
-        return regularised_inverse(terms.generalized_jacobian, self.damping)
+        return self.measure_object.value(self.mm, joint_angles, self._terms(joint_angles, positions=False))
 
     def ee_rotation_inertial(self, joint_angles: np.ndarray, quaternion: np.ndarray) -> np.ndarray:
         """The end-effector's orientation in the inertial frame: R0 R_E⁰(q)."""
@@ -182,13 +196,26 @@ class PathFollower(PathMotion, FollowDiagnostics):
         orientation: OrientationProfile | None = None,
     ) -> tuple[float, np.ndarray, np.ndarray]:
         """(r, r·q̇, r·⁰ω0): eq (8) multiplied by the regulariser r, so smooth through a DS (see :meth:`ee_motion`)."""
-        R0 = att.rotation_matrix(quaternion / np.sqrt(quaternion @ quaternion))
-        velocity, angular = self.ee_motion(p, span, orientation)
-        terms = self._terms(joint_angles)
-        r, r_qdot, r_omega = scaled_rates(self.mm, terms, R0, self.h_cm, velocity, self.damping, angular)
+        terms = self._terms(joint_angles, positions=False)
+        r, r_qdot, kept = self._kept_rates(p, terms, att.unit_values(quaternion), span, orientation)
+        r_omega = np.zeros(3)
+        r_omega[self.mm.w_cols] = kept
         if self.climb is not None:
             r_qdot, r_omega = self._add_climb(joint_angles, terms, r, r_qdot, r_omega)
         return r, r_qdot, r_omega
+
+    def _kept_rates(
+        self,
+        p: float,
+        terms: MomentumTerms,
+        unit: list[float],
+        span: tuple[float, float],
+        orientation: OrientationProfile | None,
+    ) -> tuple[float, np.ndarray, np.ndarray]:
+        """(r, r·q̇, r·⁰ω0 on the kept columns) without the climb, for unit Euler parameters ``unit`` (4 floats)."""
+        b_v = self.task_velocity_in_base(p, unit, span, orientation)
+        b_h = np.array(att.to_base(unit, self._h_values))[self.mm.h_rows] if self.timed else None
+        return scaled_rates_in_base(terms, b_v, b_h, self.damping)
 
     def _add_climb(
         self, joint_angles: np.ndarray, terms: MomentumTerms, r: float, r_qdot: np.ndarray, r_omega: np.ndarray
@@ -256,7 +283,7 @@ class PathFollower(PathMotion, FollowDiagnostics):
         p0 = self.parameter(start_fraction)
 
         r0, _, _ = self.scaled_rates(p0, joint_angles, quaternion, spans[0], orientation)
-        S = self._terms(joint_angles).generalized_jacobian
+        S = self._terms(joint_angles, positions=False).generalized_jacobian
         hadamard = float(np.prod(np.linalg.norm(S, axis=0)))
         if S.shape[0] != S.shape[1]:
             hadamard = hadamard**2
@@ -268,39 +295,33 @@ class PathFollower(PathMotion, FollowDiagnostics):
         n = self.robot.dof
         scale = direction / r0
         start_measure = self.measure(joint_angles)
-        budget, span_count = evaluation_budget(self.path), path_spans(self.path)
+        budget = evaluation_budget(self.path)
         knots = np.union1d(self.path.rest_fractions, self.path.waypoint_fractions)
         knot_parameters = np.asarray(self.path.time_law.time(knots), dtype=float) if self.timed else knots
-        evaluations = [
-            0,
-            0,
-            int(np.searchsorted(knot_parameters, p0)),
-        ]  # in all; at the last span's end crossed; its index
+        knot_list = knot_parameters.tolist()
+        evaluations = [0, 0, int(np.searchsorted(knot_parameters, p0))]  # all; when a span end was crossed; its index
         span = spans[0]
+        full_omega = self.mm.w_cols == slice(0, 3)  # spatial: ω0 has 3 entries; planar: ω_z only
 
         def rhs(_lam: float, y: np.ndarray) -> np.ndarray:
             evaluations[0] += 1
-            index = int(np.searchsorted(knot_parameters, y[0]))
+            values = y.tolist()
+            index = bisect.bisect_left(knot_list, values[0])  # np.searchsorted's index, on a list
             if index != evaluations[2]:
                 evaluations[1], evaluations[2] = evaluations[0], index
             if evaluations[0] > budget:
-                at = float(self.fraction(y[0]))
-                if evaluations[0] - evaluations[1] < budgets.CREEP_EVALUATIONS:
-                    raise IntegrationOutOfBudget(
-                        f"the integration ran out of its budget of {budget} evaluations at fraction {at:.4g} of the path, "
-                        f"still making progress: the path's {span_count} spans (between its waypoints) are too many or too "
-                        f"tight for it ({budgets.MAX_EVALUATIONS} + {budgets.EVALUATIONS_PER_SPAN} per span); give fewer or smoother waypoints"
-                    )
-                raise IntegrationStalled(
-                    f"the integration stalled at fraction {at:.4g} of the path after {budget} evaluations (the motion "
-                    "creeps towards a singularity); choose another start attitude"
+                raise budgets.out_of_budget(self.path, float(self.fraction(values[0])), evaluations[0] - evaluations[1])
+            quaternion = values[1 + n :]
+            if self.climb is None:
+                r, r_qdot, kept = self._kept_rates(
+                    values[0], self._terms(y[1 : 1 + n], False), att.unit_values(quaternion), span, orientation
                 )
-            r, r_qdot, r_omega = self.scaled_rates(y[0], y[1 : 1 + n], y[1 + n :], span, orientation)
-            out = np.empty_like(y)
-            out[0] = r
-            out[1 : 1 + n] = r_qdot
-            out[1 + n :] = att.quaternion_rate(y[1 + n :], r_omega)
-            return scale * out
+                omega = kept.tolist() if full_omega else [0.0, 0.0] + kept.tolist()
+            else:
+                r, r_qdot, r_omega = self.scaled_rates(values[0], y[1 : 1 + n], y[1 + n :], span, orientation)
+                omega = r_omega.tolist()
+            out = [r] + r_qdot.tolist() + att.quaternion_rate_values(quaternion, omega)
+            return np.array([scale * v for v in out])
 
         p_target = [0.0]
 
@@ -311,8 +332,15 @@ class PathFollower(PathMotion, FollowDiagnostics):
 
         measure_object = self.measure_object
 
+        default_event = type(measure_object).singular_event is Measure.singular_event  # r: the rates' own
+
         def singular(_lam: float, y: np.ndarray) -> float:  # the measure's DS event (r of eq 8, see measures/base.py)
-            r = measure_object.singular_event(self._terms(y[1 : 1 + n]), self.damping)
+            terms = self._terms(y[1 : 1 + n])
+            r = (
+                terms.regularised(self.damping)[0]
+                if default_event
+                else measure_object.singular_event(terms, self.damping)
+            )
             return r / r0 if S.shape[0] == S.shape[1] or self.damping > 0.0 else r / r0 - WIDE_SINGULAR_RATIO
 
         singular.terminal, singular.direction = True, -1  # type: ignore[attr-defined]  # solve_ivp reads these
@@ -345,7 +373,9 @@ class PathFollower(PathMotion, FollowDiagnostics):
         else:
             for span in spans:  # ``rhs`` reads the current span
                 p_target[0] = self.parameter(span[1])
-                piece, index = self._integrate_span(rhs, events, y0, p_target[0], max_steps_hint)
+                piece, index = integrate_span(
+                    rhs, events, y0, p_target[0], max_steps_hint, self.tolerances, self.substeps
+                )
                 status_event = None if index is None else labels[index]
                 if status_event == StopReason.REACHED:
                     piece[0, -1] = p_target[0]  # exactly on the rest fraction (the event is found to ~1e-16)
@@ -366,37 +396,6 @@ class PathFollower(PathMotion, FollowDiagnostics):
 
         pointing_left.terminal, pointing_left.direction = True, -1  # type: ignore[attr-defined]  # solve_ivp reads these
         return pointing_left
-
-    def _integrate_span(
-        self, rhs, events, y0: np.ndarray, p_target: float, max_steps_hint: float
-    ) -> tuple[np.ndarray, int | None]:
-        """One span: the samples (columns of (p, q, ε, n)) and the index of the event that ended it (None: none)."""
-        # λ needed is about |Δp| where the path is clear; give room for the slow-down near a DS.
-        from scipy.integrate import (
-            solve_ivp,
-        )  # here, not at the top: a command that builds no follow (info) skips scipy
-
-        span = abs(p_target - y0[0])
-        if span == 0.0:
-            return y0[:, None], 0  # already at the target end
-        sol = solve_ivp(rhs, (0.0, span * max_steps_hint), y0, events=events, dense_output=True, **self.tolerances)
-        if sol.status == -1:
-            raise FfsrError(
-                f"the integration failed ({sol.message}); check that the path is within reach and that momentum "
-                "and path.duration are sensible"
-            )
-        fired = [(ev[0], i) for i, ev in enumerate(sol.t_events) if ev.size]
-        status_event = min(fired)[1] if fired else None  # the earliest event ended the integration
-        lam_end = sol.t_events[status_event][0] if status_event is not None else sol.t[-1]
-        # Sample every step at a few interior points too, so that min |measure| is not missed between steps.
-        knots = np.append(sol.t[sol.t < lam_end], lam_end)
-        lam = np.concatenate(
-            [np.linspace(a, b, self.substeps, endpoint=False) for a, b in zip(knots[:-1], knots[1:])] + [[lam_end]]
-        )
-        sol_y = sol.sol(lam)
-        if status_event is not None:
-            sol_y[:, -1] = sol.y_events[status_event][0]
-        return stop_at_interior_fall(events, sol.sol, lam, sol_y, status_event)
 
     def _result(
         self,

@@ -8,16 +8,20 @@ from __future__ import annotations
 
 import numpy as np
 
-# Cofactor C_ij = M[i+1, j+1] M[i+2, j+2] − M[i+1, j+2] M[i+2, j+1] (indices mod 3) of a 3×3 matrix.
-_NEXT = (np.arange(3) + 1) % 3
-_AFTER = (np.arange(3) + 2) % 3
-_R1, _C1 = np.meshgrid(_NEXT, _NEXT, indexing="ij")
-_R2, _C2 = np.meshgrid(_AFTER, _AFTER, indexing="ij")
-
 
 def cofactors3(matrix: np.ndarray) -> np.ndarray:
-    """The cofactor matrix C of a 3×3 matrix M: adj(M) = Cᵀ and det(M) = M[0] · C[0]."""
-    return matrix[_R1, _C1] * matrix[_R2, _C2] - matrix[_R1, _C2] * matrix[_R2, _C1]
+    """The cofactor matrix C of a 3×3 matrix M: adj(M) = Cᵀ and det(M) = M[0] · C[0].
+
+    C_ij = M[i+1, j+1] M[i+2, j+2] − M[i+1, j+2] M[i+2, j+1] (indices mod 3), each written out on Python floats.
+    """
+    (a, b, c), (d, e, f), (g, h, i) = matrix.tolist()
+    return np.array(
+        [
+            [e * i - f * h, f * g - d * i, d * h - e * g],
+            [h * c - i * b, i * a - g * c, g * b - h * a],
+            [b * f - c * e, c * d - a * f, a * e - b * d],
+        ]
+    )
 
 
 def cross3(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -26,18 +30,16 @@ def cross3(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 
 def det_small(matrix: np.ndarray) -> float:
+    """det M, written out up to 3×3 (on Python floats: the same products, without numpy's per-element overhead)."""
     n = matrix.shape[0]
     if n == 1:
         return float(matrix[0, 0])
     if n == 2:
-        return float(matrix[0, 0] * matrix[1, 1] - matrix[0, 1] * matrix[1, 0])
+        (a, b), (c, d) = matrix.tolist()
+        return a * d - b * c
     if n == 3:
-        c0, c1, c2 = matrix[:, 0], matrix[:, 1], matrix[:, 2]
-        return float(
-            c0[0] * (c1[1] * c2[2] - c1[2] * c2[1])
-            - c1[0] * (c0[1] * c2[2] - c0[2] * c2[1])
-            + c2[0] * (c0[1] * c1[2] - c0[2] * c1[1])
-        )
+        (a0, b0, c0), (a1, b1, c1), (a2, b2, c2) = matrix.tolist()  # columns (a, b, c), rows 0-2
+        return a0 * (b1 * c2 - b2 * c1) - b0 * (a1 * c2 - a2 * c1) + c0 * (a1 * b2 - a2 * b1)
     return float(np.linalg.det(matrix))
 
 
@@ -47,13 +49,16 @@ def adjugate(matrix: np.ndarray) -> np.ndarray:
     if n == 1:
         return np.ones((1, 1))
     if n == 2:
-        return np.array([[matrix[1, 1], -matrix[0, 1]], [-matrix[1, 0], matrix[0, 0]]])
+        (a, b), (c, d) = matrix.tolist()
+        return np.array([[d, -b], [-c, a]])
     if n == 3:
         return cofactors3(matrix).T
     return np.linalg.det(matrix) * np.linalg.inv(matrix)
 
 
 def inverse_small(matrix: np.ndarray) -> np.ndarray:
+    if matrix.shape[0] == 1:
+        return 1.0 / matrix  # adj / det = [[1 / m]], in one numpy call
     if matrix.shape[0] == 3:
         C = cofactors3(matrix)
         return C.T / float(matrix[0] @ C[0])

@@ -34,6 +34,10 @@ MEASURES = tuple(REGISTRY)
 
 IDENTITY_QUATERNION = np.array([0.0, 0.0, 0.0, 1.0])
 
+NO_POSITION = np.full(3, np.nan)
+"""The ``ee`` of terms computed without positions (:meth:`MomentumModel.terms`): NaN, so that a misuse shows."""
+NO_POSITION.flags.writeable = False
+
 
 @dataclass(frozen=True)
 class MomentumTerms:
@@ -75,6 +79,14 @@ class MomentumTerms:
         """S of eq (7): ⁰J12 − ⁰J11 ⁰D⁻¹ ⁰D_q (m×N)."""
         return self.J12 - self.J11 @ (self.D_inverse @ self.Dq)
 
+    def regularised(self, damping: float = 0.0) -> tuple[float, np.ndarray]:
+        """(r, r·S⁺) of :func:`regularised_inverse`, computed once per damping: the rates and the DS event at one
+        state share it."""
+        cache = self.__dict__.setdefault("_regularised", {})  # a frozen dataclass: its __dict__, as cached_property
+        if damping not in cache:
+            cache[damping] = regularised_inverse(self.generalized_jacobian, damping)
+        return cache[damping]
+
 
 class MomentumModel:
     """Evaluates the momentum terms of a :class:`FreeFloatingRobot` (one Pinocchio data, not thread-safe)."""
@@ -93,6 +105,12 @@ class MomentumModel:
         task = 2 if robot.planar else 3
         self.task_rows = task + ((1 if robot.planar else 3) if orientation_task else 0)
         self._q = robot.pinocchio_configuration(np.zeros(self.dof), IDENTITY_QUATERNION)
+        # The same rows, as index lists into Pinocchio's 6-row Jacobian and centroidal map (for :meth:`terms`).
+        self._w_start = 2 if robot.planar else 0
+        self._h_row_slice = slice(3 + self._w_start, 6)
+        self._w_row_slice = self._h_row_slice
+        self._linear_rows = self.v_rows
+        self._task_rows = np.r_[self.v_rows, self._w_row_slice]
         self._inverse_mass = 1.0 / robot.total_mass
 
     # -- eqs (1), (2) ---------------------------------------------------------------------------------------
@@ -121,31 +139,39 @@ class MomentumModel:
             ee_rotation=placement.rotation.copy(),
         )
 
-    def terms(self, joint_angles: np.ndarray) -> MomentumTerms:
-        """The terms on the system's task space: spatial as they are, planar sliced (see module doc)."""
-        full = self.full_terms(joint_angles)
-        if self.robot.planar:
-            h, w, v = self.h_rows, self.w_cols, self.v_rows
-            full = MomentumTerms(
-                D=full.D[h, w],
-                Dq=full.Dq[h],
-                J11=full.J11[v, w],
-                J12=full.J12[v],
-                ee=full.ee,
-                Jw12=full.Jw12[w],
-                ee_rotation=full.ee_rotation,
-            )
-        if not self.orientation_task:
-            return full
-        identity = np.eye(full.D.shape[1])  # ω_E = ω0 + Jw12 q̇
+    def terms(self, joint_angles: np.ndarray, positions: bool = True) -> MomentumTerms:
+        """The terms on the system's task space: spatial as they are, planar sliced (see module doc).
+
+        Without ``positions`` the end-effector's position and orientation are not read (the rates and the measures
+        do not need them): ``ee`` is then :data:`NO_POSITION` and ``ee_rotation`` None.
+
+        The same numbers as :meth:`full_terms` sliced to the task rows and stacked with the orientation rows, in
+        fewer numpy calls (this runs at every evaluation of the follower's right-hand side): at the identity
+        attitude the end-effector Jacobian's base-linear columns are exactly I (so the product with them is
+        dropped) and its angular rows are exactly [0, I, Jw12] (so a pose task's rows are read off it).
+        """
+        q = self._q
+        q[ARM_Q] = joint_angles
+        model, data = self.model, self.data
+        Ag = pin.computeCentroidalMap(model, data, q)  # also fills data.J and data.oMi
+        J = pin.getFrameJacobian(model, data, self.robot.ee_frame_id, pin.LOCAL_WORLD_ALIGNED)
+        # J_rel = J_E + J_E,v v0_map with J_E,v = I: the end-effector's velocity relative to the fixed CM.
+        linear = self._linear_rows
+        if self.orientation_task:
+            J_task = J[self._task_rows, 3:]  # a copy (index list): its linear rows are corrected in place
+            J_task[: linear.stop] -= self._inverse_mass * Ag[linear, 3:]
+        else:
+            J_task = J[linear, 3:] - self._inverse_mass * Ag[linear, 3:]
+        k = self._w_start
+        placement = pin.updateFramePlacement(model, data, self.robot.ee_frame_id) if positions else None
         return MomentumTerms(
-            D=full.D,
-            Dq=full.Dq,
-            J11=np.vstack([full.J11, identity]),
-            J12=np.vstack([full.J12, full.Jw12]),
-            ee=full.ee,
-            Jw12=full.Jw12,
-            ee_rotation=full.ee_rotation,
+            D=Ag[self._h_row_slice, 3 + k : 6],
+            Dq=Ag[self._h_row_slice, 6:],
+            J11=J_task[:, k:3],
+            J12=J_task[:, 3:],
+            ee=placement.translation - data.com[0] if placement is not None else NO_POSITION,
+            Jw12=J[self._w_row_slice, 6:],
+            ee_rotation=placement.rotation.copy() if placement is not None else None,
         )
 
     def task_velocity_in_base(
@@ -214,14 +240,30 @@ def scaled_rates(
 
     ω0 = D⁻¹ (R0ᵀ h − Dq q̇) and S q̇ = R0ᵀ ṙ_E − J11 D⁻¹ R0ᵀ h, which is eq (8) rearranged.
     """
-    b_h = (R0.T @ h_cm)[mm.h_rows]
+    b_h = (R0.T @ h_cm)[mm.h_rows] if np.any(h_cm) else None
     b_v = mm.task_velocity_in_base(R0, ee_velocity, ee_angular_velocity)
-    D_inv_bh = terms.D_inverse @ b_h
-    r, r_S_inverse = regularised_inverse(terms.generalized_jacobian, damping)
-    r_qdot = r_S_inverse @ (b_v - terms.J11 @ D_inv_bh)
+    r, r_qdot, r_omega_kept = scaled_rates_in_base(terms, b_v, b_h, damping)
     r_omega = np.zeros(3)
-    r_omega[mm.w_cols] = r * D_inv_bh - terms.D_inverse @ (terms.Dq @ r_qdot)
+    r_omega[mm.w_cols] = r_omega_kept
     return r, r_qdot, r_omega
+
+
+def scaled_rates_in_base(
+    terms: MomentumTerms, task_velocity: np.ndarray, base_momentum: np.ndarray | None, damping: float = 0.0
+) -> tuple[float, np.ndarray, np.ndarray]:
+    """:func:`scaled_rates` from the task's right-hand side already in the base frame, b_v = R0ᵀ ṙ_E (task rows),
+    and b_h = R0ᵀ h (the kept rows; None for h = 0): (r, r·q̇, r·⁰ω0 on the kept columns only).
+
+    With h = 0 the terms in D⁻¹ b_h vanish exactly (b_v − J11·0 = b_v, r·0 − x = −x), so they are skipped: the same
+    numbers, in fewer numpy calls.
+    """
+    r, r_S_inverse = terms.regularised(damping)
+    if base_momentum is None:
+        r_qdot = r_S_inverse @ task_velocity
+        return r, r_qdot, -(terms.D_inverse @ (terms.Dq @ r_qdot))
+    D_inv_bh = terms.D_inverse @ base_momentum
+    r_qdot = r_S_inverse @ (task_velocity - terms.J11 @ D_inv_bh)
+    return r, r_qdot, r * D_inv_bh - terms.D_inverse @ (terms.Dq @ r_qdot)
 
 
 def solve_rates(
