@@ -147,7 +147,7 @@ class Study:
         """The plan's recommended start, the manoeuvres' default target, when no target is given (else None)."""
         if to_theta0_deg is not None or to_quaternion is not None:
             return None
-        from ffsr_pin.manoeuvre.reorient import recommended_start
+        from ffsr_pin.planners.default_target import recommended_start
 
         return recommended_start(self.problem)
 

@@ -9,9 +9,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from ffsr_pin.analysis.prefetch import PrefetchedVerdicts, inside
 from ffsr_pin.analysis.robustness import robustness_radius
 from ffsr_pin.model.attitude import planar_angle, planar_quaternion
-from ffsr_pin.planners.recommend import PrefetchedVerdicts, inside
 
 CENTRE_DEG = 355.7
 

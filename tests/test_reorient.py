@@ -463,7 +463,6 @@ def test_ctrl_c_stops_a_long_search_cleanly(root, tmp_path):
     import signal
     import subprocess
     import sys
-    import time
 
     csv_path = tmp_path / "never.csv"
     env = dict(os.environ, PYTHONPATH=str(root))
@@ -492,9 +491,11 @@ def test_ctrl_c_stops_a_long_search_cleanly(root, tmp_path):
         cwd=tmp_path,
         env=env,
     )
-    time.sleep(4.0)  # past the imports, inside the search (a tolerance below the integrator's accuracy keeps it going)
+    first = process.stderr.readline()  # the search's first progress line: past the imports, inside the search
+    assert "coefficients per joint" in first, first  # (the search is fast now: a fixed sleep could outlast it)
     process.send_signal(signal.SIGINT)
     out, err = process.communicate(timeout=60)
+    err = first + err
     assert process.returncode == 130, err
     assert err.strip().splitlines()[-1] == "ffsr: interrupted"
     assert "Traceback" not in err and out == ""

@@ -246,10 +246,10 @@ def best_robustness(classifier: Classifier, result: ScanResult, planar: bool, ce
     Its k-section asks for one round of shells after the other, each round a call of the pool that keeps the
     cores busy only while its ~100 attitudes run. So the search is run first on the verdicts of the scan's
     nearest samples, every attitude it asked about is classified in one batch, and the search then runs on the
-    engine's verdicts kept from that batch (:class:`~ffsr_pin.planners.recommend.PrefetchedVerdicts`): the radius and
+    engine's verdicts kept from that batch (:class:`~ffsr_pin.analysis.prefetch.PrefetchedVerdicts`): the radius and
     the shells are the search's own; a wrong guess only costs the calls it did not save."""
+    from ffsr_pin.analysis.prefetch import PrefetchedVerdicts
     from ffsr_pin.analysis.robustness import robustness_radius
-    from ffsr_pin.planners.recommend import PrefetchedVerdicts
 
     samples = result.samples + result.refined
     admissible = np.array([s.admissible for s in samples], dtype=bool)

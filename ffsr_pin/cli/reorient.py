@@ -118,7 +118,7 @@ def reorient_arguments(args: argparse.Namespace, problem: Problem) -> dict:
     flags; without ``--to-theta0`` or ``--to-quat``, the plan's recommended start (the default target)."""
     recommended = None
     if args.to_theta0 is None and args.to_quat is None:
-        from ffsr_pin.manoeuvre.reorient import recommended_start
+        from ffsr_pin.planners.default_target import recommended_start
 
         recommended = recommended_start(problem)
     return dict(

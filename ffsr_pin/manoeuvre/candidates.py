@@ -6,6 +6,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+COEFFICIENT_BOUND = 4.0 * np.pi
+"""Largest |c_k| [rad] the search accepts without a penalty (beyond it, weighted as a joint-limit excursion)."""
 LIMIT_BUFFER = 0.01
 """The search penalises the joint angles closer than this [rad] to their limits and accepts a run inside them,
 so that its optimum does not sit on a limit (as :data:`POINTING_BUFFER_DEG` for the cones)."""

@@ -167,8 +167,7 @@ def economise(
     from c (N × K), which reaches the target inside every limit with the attitude error ``err`` [rad]: c itself
     (padded to :data:`ECONOMY_COUNT` per joint, the same motion) when the economised one does not hold at the
     accurate tolerances or costs no less."""
-    from ffsr_pin.manoeuvre.candidates import padded
-    from ffsr_pin.manoeuvre.search import COEFFICIENT_BOUND
+    from ffsr_pin.manoeuvre.candidates import COEFFICIENT_BOUND, padded
 
     n = search.q_from.size
     count = max(c.shape[1], min(ECONOMY_COUNT, ECONOMY_UNKNOWNS // n))

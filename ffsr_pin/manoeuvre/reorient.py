@@ -48,40 +48,6 @@ DEFAULT_TOLERANCE_CAP_DEG = 1.0
 """The default attitude tolerance [deg]: a tenth of the target's robustness radius, at most this."""
 
 
-def recommended_start(problem: Problem) -> Recommended | None:
-    """The plan's recommended start (:attr:`ffsr_pin.planners.base.Plan.recommended` of
-    :func:`ffsr_pin.planners.plan`), from only what the recommendation needs: the default target of a manoeuvre.
-
-    A planar straight line: the tangency method alone, without the edge finder that ``ffsr plan`` runs beside it as
-    a cross-check (the plan's intervals are the tangency method's; the edges only join its JSON); any other planar
-    path: the edge finder. Either way the pointing cones, then the recommendation, as the plan does. A spatial
-    robot: the most robust start (:func:`~ffsr_pin.planners.robust_start.recommend_robust_start`), without section
-    V's tangent states, which the recommendation does not use. A test checks it against the plan's."""
-    from ffsr_pin.paths.line import is_straight
-
-    if not problem.robot.planar:
-        from ffsr_pin.planners.robust_start import recommend_robust_start
-        from ffsr_pin.planners.spatial import SpatialPlan
-
-        follower = problem.follower
-        return SpatialPlan(follower.measure_name, follower.margin, [], [], recommend_robust_start(problem)).recommended
-    from ffsr_pin.planners.pointing import apply_pointing
-    from ffsr_pin.planners.recommend import planar_recommendation
-
-    plain = problem.without_pointing()  # the singularity band first, then the cones
-    if is_straight(problem.path):
-        from ffsr_pin.planners.planar import plan_planar
-
-        result = plan_planar(plain)
-    else:
-        from ffsr_pin.planners.edges import planar_edges
-
-        result = planar_edges(plain)
-    apply_pointing(problem, result)
-    recommendation = planar_recommendation(problem, result.admissible_deg)
-    return None if recommendation is None else recommendation.recommended()
-
-
 def recommended_target(recommended: Recommended | None, problem: Problem) -> tuple[np.ndarray, float | None]:
     """(the plan's recommended start attitude, its robustness radius [deg] or None), from the plan's
     ``recommended`` (:attr:`ffsr_pin.planners.base.Plan.recommended`, which the caller computed).
@@ -138,7 +104,7 @@ def reorient_problem(
 
     The start attitude: ``from_theta0_deg`` [deg] (planar) or ``from_quaternion``, else the configuration's
     ``initial``. The target: ``to_theta0_deg`` or ``to_quaternion``, else ``recommended``, the plan's recommended
-    start (the caller computes it: :func:`recommended_start`), whose
+    start (the caller computes it: :func:`ffsr_pin.planners.default_target.recommended_start`), whose
     robustness radius sets the default tolerance (:func:`default_tolerance_deg`; 1° for a given target). The
     ``objective`` (default :data:`~ffsr_pin.manoeuvre.economy.DEFAULT_OBJECTIVE`) chooses among the manoeuvres that
     reach the target.

@@ -48,7 +48,7 @@ from ffsr_pin.manoeuvre.attitude import (
     pointing_shortfall,
 )
 from ffsr_pin.manoeuvre.batched_attitude import AttitudeBatch, BatchedAttitude
-from ffsr_pin.manoeuvre.candidates import LIMIT_BUFFER, POINTING_BUFFER_DEG, Candidates, padded
+from ffsr_pin.manoeuvre.candidates import COEFFICIENT_BOUND, LIMIT_BUFFER, POINTING_BUFFER_DEG, Candidates, padded
 from ffsr_pin.manoeuvre.economy import DEFAULT_OBJECTIVE, economise, effort_of
 from ffsr_pin.manoeuvre.sensitivity import Gradients, VariationalAttitude, gradients_of
 from ffsr_pin.manoeuvre.trajectory import EndState, JointTrajectory
@@ -98,11 +98,9 @@ REFINE_EVALUATIONS = 10
 """Residual evaluations of that run, per unknown + 1: the polish finishes what it leaves."""
 KEPT_MOTIONS = 4
 """Accurate integrations the search keeps (:meth:`Search.motion`)."""
-COEFFICIENT_BOUND = 4.0 * np.pi
 WILD_COEFFICIENT = 4.0 * COEFFICIENT_BOUND
 """[rad] A candidate with a larger coefficient fails without being integrated (the penalty keeps the search's
 answers near :data:`COEFFICIENT_BOUND`)."""
-"""Largest |c_k| [rad] the search accepts without a penalty (beyond it, weighted as a joint-limit excursion)."""
 
 
 class _Converged(Exception):
