@@ -8,13 +8,13 @@ and is used as given, as a URDF's inertia does (:mod:`ffsr_pin.model.urdf_check`
 
 from __future__ import annotations
 
-import warnings
 from typing import Any
 
 import numpy as np
 
 from ffsr_pin.config.values import vector
 from ffsr_pin.errors import ConfigError
+from ffsr_pin.model.urdf_check import warn_if_no_rigid_body
 from ffsr_pin.quoting import quoted
 
 FORMS = "[ixx, iyy, izz], [ixx, ixy, ixz, iyy, iyz, izz] or a 3×3 matrix [kg m²]"
@@ -41,12 +41,5 @@ def inertia_matrix(value: Any, where: str) -> np.ndarray:
             f"{where} is not positive definite (principal moments {np.round(moments, 6).tolist()} kg m²); "
             "every principal moment of a rigid body is positive: check the signs of the entries"
         )
-    a, b, c = moments
-    if a + b < c - 1e-9 * c:
-        warnings.warn(
-            f"{where} has principal moments {np.round(moments, 6).tolist()} kg m², which break the triangle "
-            f"inequality ({a:.4g} + {b:.4g} < {c:.4g}): no rigid body has them; used as given",
-            UserWarning,
-            stacklevel=3,
-        )
+    warn_if_no_rigid_body(where, moments, 1e-9 * moments[2], stacklevel=3)
     return matrix

@@ -65,6 +65,20 @@ _RANGES = {
 }
 
 
+def warn_if_no_rigid_body(what: str, moments: np.ndarray, slack: float, stacklevel: int = 2) -> None:
+    """Warn, and go on with them as given, when the principal ``moments`` [kg m²] of ``what`` break the triangle
+    inequality I₁ + I₂ ≥ I₃ (which every rigid body's keep) by more than ``slack``; ``stacklevel`` as the caller's own
+    ``warnings.warn`` would take it. A URDF's links, a configuration's base and target all say it this way."""
+    a, b, c = np.sort(moments)
+    if a + b < c - slack:
+        warnings.warn(
+            f"{what} has principal moments {np.round(moments, 6).tolist()} kg m², which break the triangle "
+            f"inequality ({a:.4g} + {b:.4g} < {c:.4g}): no rigid body has them; used as given",
+            UserWarning,
+            stacklevel=stacklevel + 1,
+        )
+
+
 def _numbers(
     element,
     attribute: str,
@@ -192,14 +206,7 @@ def check_urdf(root, source: str) -> UrdfNumbers:
                 f"{source}: {where} <inertia> is not positive semi-definite (principal moments "
                 f"{np.round(moments, 6).tolist()} kg m²); check the signs of ixx … izz"
             )
-        a, b, c = np.sort(moments)
-        if a + b < c - 1e-9 * scale:
-            warnings.warn(
-                f"{source}: {where} <inertia> has principal moments {np.round(moments, 6).tolist()} kg m², which break "
-                f"the triangle inequality ({a:.4g} + {b:.4g} < {c:.4g}): no rigid body has them; used as given",
-                UserWarning,
-                stacklevel=2,
-            )
+        warn_if_no_rigid_body(f"{source}: {where} <inertia>", moments, 1e-9 * scale, stacklevel=2)
     read.root = _check_tree(root, source)
     for joint in root.findall("joint"):  # direct children: <transmission> has <joint> elements too
         name = quoted(joint.get("name", "?"))
