@@ -74,6 +74,7 @@ def _info_table(payload: dict) -> str:
         f"system      {'planar (base xy-plane)' if payload['planar'] else 'spatial'}",
         f"total mass  {payload['total_mass']:.4g} kg",
         f"end-effector frame  {payload['end_effector']}",
+        f"engine pass {'compiled loop' if payload['engine_pass']['compiled'] else 'Python loop'} ({payload['engine_pass']['reason']})",
         "",
         f"{'body of joint':<22}{'type':<22}{'mass [kg]':>10}   CM in joint frame [m]",
     ]
@@ -84,7 +85,7 @@ def _info_table(payload: dict) -> str:
 
 
 def run_info(args: argparse.Namespace) -> int:
-    from ffsr_pin.model.robot import EXAMPLE_ROBOT_DATA_PREFIX, load_robot, robot_summary
+    from ffsr_pin.model.robot import EXAMPLE_ROBOT_DATA_PREFIX, load_robot
 
     spec = args.config
     refuse_unused(
@@ -108,12 +109,21 @@ def run_info(args: argparse.Namespace) -> int:
         target = destination(args.urdf, (".urdf",), "--urdf", args.force)
         problem = load_problem(args, check_reach=False)  # a model summary needs no path
         robot = problem.robot
-        payload = robot_summary(robot)
+        payload = _summary(robot)
         if target is not None:
             stack = robot if args.with_target else None
             payload["urdf"] = str(_export_urdf(problem.config, target, args.force, stack))
         return emit(args, payload, _info_table)
-    return emit(args, robot_summary(robot), _info_table)
+    return emit(args, _summary(robot), _info_table)
+
+
+def _summary(robot) -> dict:
+    """The model summary, and the path of the batched engine's Pinocchio pass (:mod:`ffsr_pin.model.pinocchio_pass`)."""
+    from ffsr_pin.model.pinocchio_pass import path_for
+    from ffsr_pin.model.robot import robot_summary
+
+    path = path_for(robot.model, robot.ee_frame_id)
+    return {**robot_summary(robot), "engine_pass": {"compiled": path.compiled, "reason": path.reason}}
 
 
 def _export_urdf(config, target: Path, force: bool, with_target_on=None) -> Path:

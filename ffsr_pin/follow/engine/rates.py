@@ -25,11 +25,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import pinocchio as pin
 
 from ffsr_pin.model.batched_linalg import det_and_adjugate, inverse_batch
 from ffsr_pin.model.measures import get_measure
 from ffsr_pin.model.momentum import MomentumModel
+from ffsr_pin.model.pinocchio_pass import PinocchioPass
 
 _PRODUCTS = np.array(
     [
@@ -140,10 +140,6 @@ class BatchTerms:
         )
 
 
-PASS_BLOCK = 128
-"""Configurations per block of the Pinocchio pass (see :meth:`BatchModel._pinocchio_pass`)."""
-
-
 class BatchModel:
     """Evaluates the momentum terms of a robot for K configurations at once (one Pinocchio data of its own).
 
@@ -169,40 +165,20 @@ class BatchModel:
 
     def _pinocchio_pass(self, Q: np.ndarray, *, positions: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
         """The centroidal map Ag (K, 6, nv), the end-effector Jacobian (K, 6, nv) in ``LOCAL_WORLD_ALIGNED`` and,
-        with ``positions``, its position (K, 3) [m] (else None), at identity base attitude: the only
-        per-configuration Python of the engine.
+        with ``positions``, its position (K, 3) [m] (else None), at identity base attitude: the engine's only
+        per-configuration loop.
 
-        Pinocchio's outputs are appended to lists and stacked once per block of ``PASS_BLOCK`` rows: an item
-        assignment into a numpy array per call cost as much as the call, and longer lists of small arrays get
-        slower per item. The position costs a third call, which a follow's stages do without."""
-        K, nv = Q.shape[0], self.model.nv
-        self.passes += K
-        configurations = np.empty((K, self._q.size))
+        Either Pinocchio's calls in a compiled loop or the Python loop, bit for bit the same numbers (see
+        :mod:`ffsr_pin.model.pinocchio_pass`; built at the first pass, so that a model whose ``data`` is
+        replaced after construction is passed with it)."""
+        self.passes += Q.shape[0]
+        configurations = np.empty((Q.shape[0], self._q.size))
         configurations[:] = self._q  # base at rest at the origin, identity attitude
         configurations[:, 7:] = Q
-        model, data, fid = self.model, self.data, self.frame_id
-        centroidal_map, placement, jacobian = pin.computeCentroidalMap, pin.updateFramePlacement, pin.getFrameJacobian
-        frame = pin.LOCAL_WORLD_ALIGNED
-        Ag, J = np.empty((K, 6, nv)), np.empty((K, 6, nv))
-        ee = np.empty((K, 3)) if positions else None
-        for first in range(0, K, PASS_BLOCK):
-            rows = slice(first, min(first + PASS_BLOCK, K))
-            maps: list[np.ndarray] = []
-            jacobians: list[np.ndarray] = []
-            points: list[np.ndarray] = []
-            add_map, add_jacobian, add_point = maps.append, jacobians.append, points.append
-            if positions:
-                for q in list(configurations[rows]):
-                    add_map(centroidal_map(model, data, q))  # also fills data.J and data.oMi
-                    add_point(placement(model, data, fid).translation)
-                    add_jacobian(jacobian(model, data, fid, frame))
-                ee[rows] = points
-            else:
-                for q in list(configurations[rows]):
-                    add_map(centroidal_map(model, data, q))
-                    add_jacobian(jacobian(model, data, fid, frame))
-            Ag[rows], J[rows] = maps, jacobians
-        return Ag, J, ee
+        runner = vars(self).get("_runner")
+        if runner is None or runner.data is not self.data:
+            runner = self._runner = PinocchioPass(self.model, self.data, self.frame_id)
+        return runner(configurations, positions)
 
     def positions_and_jacobians(self, joint_angles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """r_E relative to the CM (K, 3) [m] and ∂r_E/∂q (K, 3, N), base frame, base held still: what inverse
