@@ -33,6 +33,12 @@ def cmeel_prefixes() -> list[Path]:
     return list(dict.fromkeys(prefix for prefix in found if prefix.is_dir()))
 
 
+def cxx11_abi(library: Path) -> int:
+    """1 when the library's C++ names use libstdc++'s C++11 string ABI (``std::__cxx11::basic_string``, mangled
+    ``St7__cxx11``), else 0: a std::string of the other ABI has another size, and so would Pinocchio's Model here."""
+    return int(b"St7__cxx11" in library.read_bytes())
+
+
 def extensions() -> list[Extension]:
     if os.environ.get("FFSR_PIN_BUILD_EXTENSION", "").strip() == "0":
         print("ffsr_pin: FFSR_PIN_BUILD_EXTENSION=0, the Pinocchio pass stays Python", file=sys.stderr)
@@ -47,13 +53,14 @@ def extensions() -> list[Extension]:
         )
         return []
     prefix = pinocchio[0]
+    abi = ("_GLIBCXX_USE_CXX11_ABI", str(cxx11_abi(prefix / "lib" / "libpinocchio_default.so")))
     python_version = f"{sys.version_info.major}{sys.version_info.minor}"
     return [
         Extension(
             "ffsr_pin.model._pinocchio_pass",
             [SOURCE],
             include_dirs=[str(prefix / "include"), str(eigen[0])],
-            define_macros=DEFINITIONS,
+            define_macros=[*DEFINITIONS, abi],
             library_dirs=[str(prefix / "lib")],
             # no rpath: `import pinocchio` (which pinocchio_pass.py does first) has loaded both by their sonames
             libraries=["pinocchio_default", f"boost_python{python_version}"],

@@ -9,6 +9,7 @@ import json
 import os
 import subprocess
 import sys
+from types import SimpleNamespace
 
 import numpy as np
 import pinocchio as pin
@@ -109,25 +110,74 @@ def test_a_missing_extension_says_so(monkeypatch):
     assert path.reason.startswith("the extension is not built") and "C++ compiler" in path.reason
 
 
-def test_a_compiled_pass_whose_numbers_differ_is_dropped_with_a_warning(example1, monkeypatch):
-    """The first configuration is compared bit for bit: a loop that is off by one ulp in one entry is not used."""
+def _fake_extension(run, sizes=lambda m: (m.nq, m.nv, m.njoints, m.nframes)) -> SimpleNamespace:
+    return SimpleNamespace(pinocchio_pass=run, model_sizes=sizes, PINOCCHIO_VERSION=pin.__version__)
+
+
+def _python_loop_into(model, data, frame_id, configurations, maps, jacobians, positions):
+    """What the extension does, by the Python loop: a fake extension whose numbers are right."""
+    Ag, J, ee = pp.python_loop(model, data, frame_id, configurations, positions is not None)
+    maps[:], jacobians[:] = Ag, J
+    if positions is not None:
+        positions[:] = ee
+
+
+def _off_by_one_ulp(model, data, frame_id, configurations, maps, jacobians, positions):
+    _python_loop_into(model, data, frame_id, configurations, maps, jacobians, positions)
+    maps[0, 3, 2] = np.nextafter(maps[0, 3, 2], np.inf)
+
+
+def _refuses(*args):
+    raise ValueError("maps: a C-contiguous float64 array of the pass's shape is needed")
+
+
+def _never_called(*args):
+    raise AssertionError("the pass ran although the sizes differ")
+
+
+@pytest.mark.parametrize(
+    "extension, reason",
+    [
+        (_fake_extension(_off_by_one_ulp), "the extension's numbers differ from Pinocchio's Python bindings"),
+        (_fake_extension(_refuses), "the extension failed on the first configuration: maps: a C-contiguous"),
+        (
+            _fake_extension(_never_called, lambda m: (m.nq + 8, m.nv, m.njoints, m.nframes)),
+            "the extension reads (nq, nv, njoints, nframes) as (",
+        ),
+    ],
+    ids=["one ulp off", "raises", "another layout"],
+)
+def test_an_extension_that_fails_its_first_check_is_dropped_with_a_warning(example1, monkeypatch, extension, reason):
+    """Before the compiled loop is trusted for a model: its sizes as the extension reads them, then the first
+    configuration bit for bit (a loop off by one ulp in one entry is not used); the Python loop's numbers after."""
     bm = BatchModel(example1.follower.mm)
-
-    def off_by_one_ulp(model, data, frame_id, configurations, maps, jacobians, positions):
-        Ag, J, ee = pp.python_loop(model, data, frame_id, configurations, positions is not None)
-        maps[:], jacobians[:] = Ag, J
-        maps[0, 3, 2] = np.nextafter(maps[0, 3, 2], np.inf)
-        if positions is not None:
-            positions[:] = ee
-
-    monkeypatch.setattr(pp, "_load", lambda: (off_by_one_ulp, pp.PassPath(True, "a test's loop")))
+    monkeypatch.setattr(pp, "_load", lambda: (extension, pp.PassPath(True, "a test's extension")))
     configurations = _configurations(bm, 5, seed=1)
     runner = pp.PinocchioPass(bm.model, bm.data, bm.frame_id)
-    with pytest.warns(UserWarning, match="differ from Pinocchio's Python bindings"):
+    with pytest.warns(UserWarning, match="takes the Python loop"):
         got = runner(configurations, True)
-    assert not runner.path.compiled
+    assert not runner.path.compiled and runner.path.reason.startswith(reason)
     for a, b in zip(got, pp.python_loop(bm.model, bm.data, bm.frame_id, configurations, True)):
         assert np.array_equal(a, b)
+
+
+def test_an_extension_that_passes_its_check_is_used(example1, monkeypatch):
+    """The check passes for a loop with the right numbers, and the loop then fills every row."""
+    bm = BatchModel(example1.follower.mm)
+    calls = []
+
+    def counting(*args):
+        calls.append(args[3].shape[0])
+        _python_loop_into(*args)
+
+    monkeypatch.setattr(pp, "_load", lambda: (_fake_extension(counting), pp.PassPath(True, "a test's extension")))
+    runner = pp.PinocchioPass(bm.model, bm.data, bm.frame_id)
+    configurations = _configurations(bm, 7, seed=2)
+    assert runner(configurations[:0], False)[0].shape == (0, 6, bm.model.nv)  # nothing to check on yet
+    got = runner(configurations, False)
+    assert runner.path.compiled and calls == [1, 7]  # the check's first row, then the pass
+    for a, b in zip(got, pp.python_loop(bm.model, bm.data, bm.frame_id, configurations, False)):
+        assert (a is None and b is None) or np.array_equal(a, b)
 
 
 @needs_compiled

@@ -123,10 +123,18 @@ namespace
       Eigen::Map<RowMajor6x>(J.data() + k * 6 * nv, 6, nv) = jacobian;
     }
   }
+  // The model's sizes as this module reads them from the C++ object: Python compares them with the bindings'
+  // before the first pass, so that a Model of another layout is found before anything is written.
+  bp::tuple model_sizes(const bp::object & model_object)
+  {
+    const Model & model = extract_reference<Model>(model_object, "Model");
+    return bp::make_tuple(model.nq, model.nv, model.njoints, model.nframes);
+  }
 } // namespace
 
 BOOST_PYTHON_MODULE(_pinocchio_pass)
 {
+  bp::def("model_sizes", &model_sizes, bp::arg("model"), "(nq, nv, njoints, nframes) as the C++ object holds them.");
   bp::def(
     "pinocchio_pass", &pinocchio_pass,
     (bp::arg("model"), bp::arg("data"), bp::arg("frame_id"), bp::arg("configurations"), bp::arg("maps"),

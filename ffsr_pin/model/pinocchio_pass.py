@@ -21,8 +21,9 @@ Why this design:
   a C++ compiler the install still succeeds, without the module, and the engine takes the Python loop. A lazy build
   at first use would put a compile of about 15 s of CPU into the first command a user runs.
 - **Checked before use.** boost.python matches a C++ type by its name, not its layout, so the module is used only
-  when it was built against the Pinocchio version imported now, and each :class:`PinocchioPass` compares its first
-  compiled configuration with the Python loop's, bit for bit, before it trusts the compiled loop.
+  when it was built against the Pinocchio version imported now (``setup.py`` also matches libstdc++'s string ABI to
+  ``libpinocchio_default``'s), and each :class:`PinocchioPass` first compares the model's sizes as the module reads
+  them with the bindings', then its first compiled configuration with the Python loop's, bit for bit.
 
 ``FFSR_PIN_COMPILED=0`` forces the Python loop; ``ffsr info`` prints which path the engine takes, and why.
 """
@@ -35,6 +36,7 @@ import os
 import warnings
 from collections.abc import Callable
 from dataclasses import dataclass
+from types import ModuleType
 
 import numpy as np
 import pinocchio as pin
@@ -63,7 +65,7 @@ class PassPath:
 
 
 @functools.cache
-def _load() -> tuple[Callable | None, PassPath]:
+def _load() -> tuple[ModuleType | None, PassPath]:
     if os.environ.get(ENVIRONMENT, "").strip() == "0":
         return None, PassPath(False, f"{ENVIRONMENT}=0")
     try:
@@ -73,7 +75,7 @@ def _load() -> tuple[Callable | None, PassPath]:
     built = module.PINOCCHIO_VERSION
     if built != pin.__version__:
         return None, PassPath(False, f"the extension was built against Pinocchio {built}, pin is {pin.__version__}")
-    return module.pinocchio_pass, PassPath(True, f"ffsr_pin's extension over Pinocchio {built}")
+    return module, PassPath(True, f"ffsr_pin's extension over Pinocchio {built}")
 
 
 def pass_path() -> PassPath:
@@ -85,7 +87,8 @@ def compiled_pass_function() -> Callable | None:
     """The extension's ``pinocchio_pass(model, data, frame_id, configurations, maps, jacobians, positions)`` when
     :func:`pass_path` allows it, else None: ``configurations`` (K, nq), ``maps`` and ``jacobians`` (K, 6, nv) and
     ``positions`` (K, 3) or None, C-contiguous float64, the last three filled in place."""
-    return _load()[0]
+    module = _load()[0]
+    return None if module is None else module.pinocchio_pass
 
 
 def python_loop(model, data, frame_id: int, configurations: np.ndarray, positions: bool) -> Outputs:
@@ -121,40 +124,57 @@ def python_loop(model, data, frame_id: int, configurations: np.ndarray, position
 
 
 class PinocchioPass:
-    """The pass for one model, its Data and frame: the compiled loop when :func:`pass_path` allows it and the first
-    configuration it is given comes out bit for bit as the Python loop's, else the Python loop."""
+    """The pass for one model, its Data and frame: the compiled loop when :func:`pass_path` allows it, the extension
+    reads the model's sizes as the bindings do, and the first configuration it is given comes out bit for bit as the
+    Python loop's; else the Python loop (with a warning when a check failed)."""
 
     def __init__(self, model, data, frame_id: int) -> None:
         self.model, self.data, self.frame_id = model, data, int(frame_id)
-        self._compiled, self.path = _load()
-        self._checked = self._compiled is None
+        self._module, self.path = _load()
+        self._checked = self._module is None
 
     def __call__(self, configurations: np.ndarray, positions: bool) -> Outputs:
         """:func:`python_loop`'s outputs for ``configurations`` (K, nq), by the path in :attr:`path`."""
         if not self._checked:
             self._check(configurations[:1])
-        if self._compiled is None:
+        if self._module is None or not self._checked:  # unchecked: an empty batch, nothing to check on
             return python_loop(self.model, self.data, self.frame_id, configurations, positions)
         return self._run_compiled(configurations, positions)
 
     def _check(self, first: np.ndarray) -> None:
-        self._checked = True
         if first.shape[0] == 0:
-            self._checked = False
+            return  # nothing to compare yet
+        self._checked = True
+        reason = self._disagreement(first)
+        if reason is None:
             return
-        compiled = self._run_compiled(first, True)
-        python = python_loop(self.model, self.data, self.frame_id, first, True)
-        if all(np.array_equal(a, b) for a, b in zip(compiled, python)):
-            return
-        self._compiled = None
-        self.path = PassPath(False, "the extension's numbers differ from Pinocchio's Python bindings")
+        self._module = None
+        self.path = PassPath(False, reason)
         warnings.warn(f"ffsr_pin: the engine's Pinocchio pass takes the {self.path.describe()}", stacklevel=3)
+
+    def _disagreement(self, first: np.ndarray) -> str | None:
+        """Why the compiled loop must not be used for this model (None: it agrees). The sizes come first: read
+        through another layout of the C++ Model they differ, before the pass writes anything."""
+        model = self.model
+        sizes = (model.nq, model.nv, model.njoints, model.nframes)
+        try:
+            seen = tuple(self._module.model_sizes(model))
+            if seen != sizes:
+                return f"the extension reads (nq, nv, njoints, nframes) as {seen}, Pinocchio's bindings as {sizes}"
+            compiled = self._run_compiled(first, True)
+        except (TypeError, ValueError) as error:
+            return f"the extension failed on the first configuration: {error}"
+        python = python_loop(model, self.data, self.frame_id, first, True)
+        if all(np.array_equal(a, b) for a, b in zip(compiled, python)):
+            return None
+        return "the extension's numbers differ from Pinocchio's Python bindings"
 
     def _run_compiled(self, configurations: np.ndarray, positions: bool) -> Outputs:
         K, nv = configurations.shape[0], self.model.nv
         Ag, J = np.empty((K, 6, nv)), np.empty((K, 6, nv))
         ee = np.empty((K, 3)) if positions else None
-        self._compiled(self.model, self.data, self.frame_id, np.ascontiguousarray(configurations), Ag, J, ee)
+        run = self._module.pinocchio_pass
+        run(self.model, self.data, self.frame_id, np.ascontiguousarray(configurations), Ag, J, ee)
         return Ag, J, ee
 
 
