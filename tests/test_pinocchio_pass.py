@@ -107,7 +107,22 @@ def test_a_missing_extension_says_so(monkeypatch):
     finally:
         pp._load.cache_clear()
     assert not path.compiled
-    assert path.reason.startswith("the extension is not built") and "C++ compiler" in path.reason
+    assert path.reason == "the extension is not built; reinstall with a C++ compiler to build it"
+
+
+def test_an_extension_that_does_not_load_says_why(monkeypatch):
+    def failing(name, *args, **kwargs):
+        raise ImportError("undefined symbol: _ZN9pinocchio")
+
+    monkeypatch.setattr(pp.importlib, "import_module", failing)
+    monkeypatch.delenv("FFSR_PIN_COMPILED", raising=False)
+    pp._load.cache_clear()
+    try:
+        path = pp.pass_path()
+    finally:
+        pp._load.cache_clear()
+    assert not path.compiled
+    assert path.reason == "the extension does not load (undefined symbol: _ZN9pinocchio); reinstall to rebuild it"
 
 
 def _fake_extension(run, sizes=lambda m: (m.nq, m.nv, m.njoints, m.nframes)) -> SimpleNamespace:

@@ -70,8 +70,10 @@ def _load() -> tuple[ModuleType | None, PassPath]:
         return None, PassPath(False, f"{ENVIRONMENT}=0")
     try:
         module = importlib.import_module(EXTENSION)
-    except ImportError as error:
-        return None, PassPath(False, f"the extension is not built: {error}; reinstall with a C++ compiler to build it")
+    except ModuleNotFoundError:
+        return None, PassPath(False, "the extension is not built; reinstall with a C++ compiler to build it")
+    except ImportError as error:  # built, but for another Python, or its libraries are not those loaded
+        return None, PassPath(False, f"the extension does not load ({error}); reinstall to rebuild it")
     built = module.PINOCCHIO_VERSION
     if built != pin.__version__:
         return None, PassPath(False, f"the extension was built against Pinocchio {built}, pin is {pin.__version__}")
