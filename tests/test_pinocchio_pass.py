@@ -72,6 +72,18 @@ def test_batch_model_terms_are_the_same_by_either_path(example2, monkeypatch):
         assert np.array_equal(getattr(default, name), getattr(python, name)), name
 
 
+def test_a_pickled_batch_model_passes_alike(example2):
+    """A BatchModel after its first pass pickles (its runner as model, data and frame) and passes the same."""
+    import pickle
+
+    bm = BatchModel(example2.follower.mm)
+    joints = np.random.default_rng(4).uniform(-np.pi, np.pi, (9, bm.dof))
+    before = bm._pinocchio_pass(joints, positions=True)
+    copy = pickle.loads(pickle.dumps(bm))
+    for a, b in zip(copy._pinocchio_pass(joints, positions=True), before):
+        assert np.array_equal(a, b)
+
+
 def test_environment_variable_forces_the_python_loop():
     """FFSR_PIN_COMPILED=0, read when the module first loads (a fresh process)."""
     code = "from ffsr_pin.model.pinocchio_pass import pass_path as p; print(p().compiled, p().reason)"

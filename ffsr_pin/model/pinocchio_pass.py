@@ -135,6 +135,10 @@ class PinocchioPass:
         self._module, self.path = _load()
         self._checked = self._module is None
 
+    def __reduce__(self):
+        """Pickles as its model, data and frame (a module does not pickle): the copy loads and checks again."""
+        return (PinocchioPass, (self.model, self.data, self.frame_id))
+
     def __call__(self, configurations: np.ndarray, positions: bool) -> Outputs:
         """:func:`python_loop`'s outputs for ``configurations`` (K, nq), by the path in :attr:`path`."""
         if not self._checked:
