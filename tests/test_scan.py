@@ -160,3 +160,36 @@ def test_the_spatial_table_lists_admissible_attitudes_only_and_says_why_the_othe
     assert "why the others are not: path start out of reach 2, left the joint limits 1" in table
     listed = table.split("the 2 admissible initial attitudes of largest min |measure|:\n")[1].splitlines()
     assert listed == ["  [0.0, 0.0, 0.0, 1.0]  min |measure| 3.0000", "  [0.0, 0.0, 0.0, 1.0]  min |measure| 2.0000"]
+
+
+def test_a_scan_without_its_progress_bar_starts_no_thread(root):
+    """A switched-off bar starts no thread (tqdm's monitor would never exit, and a second thread keeps
+    CallBeside from forking); in a fresh interpreter, where no earlier bar has started tqdm's monitor."""
+    import subprocess
+    import sys
+
+    script = (
+        "import threading\n"
+        "from ffsr_pin.analysis.scan import scan_attitudes\n"
+        "from ffsr_pin.config import load_config\n"
+        "from ffsr_pin.model.so3 import so3_grid\n"
+        f"config = load_config({str(root / 'configs' / 'example2.yaml')!r})\n"
+        "before = threading.active_count()\n"
+        "scan_attitudes(config, so3_grid(8), workers=1, progress=False)\n"
+        "print(before, threading.active_count())\n"
+    )
+    done = subprocess.run([sys.executable, "-W", "ignore", "-c", script], capture_output=True, text=True, check=True)
+    before, after = done.stdout.split()
+    assert (before, after) == ("1", "1")
+
+
+def test_a_shown_progress_bar_is_tqdms_and_a_hidden_one_is_not():
+    from ffsr_pin.progress import NoBar, progress_bar
+
+    hidden = progress_bar(False, total=3, desc="scan")
+    assert isinstance(hidden, NoBar)
+    hidden.update(2)
+    hidden.close()
+    shown = progress_bar(True, total=3, desc="scan", disable=True)  # tqdm's own switch still passes through
+    assert type(shown).__name__ == "tqdm"
+    shown.close()

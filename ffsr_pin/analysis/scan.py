@@ -14,7 +14,6 @@ each step, and skips the momentum-drift diagnostic, which a classification does 
 from __future__ import annotations
 
 import os
-import sys
 import warnings
 from collections.abc import Iterator
 from concurrent.futures import ProcessPoolExecutor
@@ -320,6 +319,7 @@ def scan_grid(
 
 
 def _progress(total: int, enabled: bool):
-    from tqdm import tqdm
+    """The scan's bar on stderr; switched off, one that starts no thread (see :mod:`ffsr_pin.progress`)."""
+    from ffsr_pin.progress import progress_bar
 
-    return tqdm(total=total, desc="scan", unit="attitude", file=sys.stderr, disable=not enabled, leave=False)
+    return progress_bar(enabled, total=total, desc="scan", unit="attitude")

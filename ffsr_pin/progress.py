@@ -1,0 +1,42 @@
+"""Progress bars on stderr that cost nothing when switched off.
+
+A ``tqdm`` bar starts its monitor thread (``tqdm.monitor_interval``) even when created with ``disable=True``, and
+that thread never exits. A process with a second thread cannot fork safely, so
+:class:`~ffsr_pin.processes.CallBeside` then runs its call in this process instead of beside it: a scan with its
+bar switched off (the edge finder's, inside ``plan``) made the plan's two halves run one after the other.
+:func:`progress_bar` therefore builds a real bar only when it is shown, and otherwise :class:`NoBar`, which
+starts nothing.
+"""
+
+from __future__ import annotations
+
+import sys
+
+
+class NoBar:
+    """The switched-off bar: the calls of a ``tqdm`` bar the toolkit makes, doing nothing."""
+
+    def update(self, n: int = 1) -> None:
+        return None
+
+    def set_postfix_str(self, text: str = "", refresh: bool = True) -> None:
+        return None
+
+    def close(self) -> None:
+        return None
+
+    def __enter__(self) -> NoBar:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        return None
+
+
+def progress_bar(enabled: bool, **options):
+    """A ``tqdm`` bar on stderr, transient (``leave=False``), with ``options`` (``total``, ``desc``, ``unit``...)
+    when ``enabled``; otherwise a :class:`NoBar` (no thread, no import of tqdm)."""
+    if not enabled:
+        return NoBar()
+    from tqdm import tqdm
+
+    return tqdm(file=sys.stderr, leave=False, **options)
