@@ -70,6 +70,16 @@ def test_batched_rates_and_measures_equal_the_momentum_layer(name, request):
             assert batched[m][k] == pytest.approx(singularity_measure(mm, m, joints[k]), rel=1e-10, abs=1e-10)
 
 
+@pytest.mark.parametrize("name", ["example1", "example2"])
+def test_the_pass_jacobians_move_the_end_effector_with_the_base_one_for_one(name, request):
+    """At the pass's base pose (origin, identity attitude) ∂v_E/∂v0 is exactly I: what BatchModel.terms adds its
+    eq (2) term in v0 by, instead of multiplying by that block (rates.py's module doc)."""
+    bm = BatchModel(request.getfixturevalue(name).follower.mm)
+    joints = np.random.default_rng(3).uniform(-np.pi, np.pi, (32, bm.dof))
+    _, J, _ = bm._pinocchio_pass(joints, positions=False)
+    np.testing.assert_array_equal(J[:, :3, :3], np.broadcast_to(np.eye(3), (32, 3, 3)))
+
+
 def test_wide_S_rates_are_the_minimum_norm_solution(root):
     """A 7-joint arm (3×7 S): the batched rates equal the per-sample minimum-norm ones."""
     problem = Problem.from_config(load_config(root / "configs" / "panda_spacecraft.yaml"))

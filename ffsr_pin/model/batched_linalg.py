@@ -23,8 +23,10 @@ def _adjugate_indices_3x3() -> np.ndarray:
 
 
 _ADJUGATE_3X3 = _adjugate_indices_3x3()
-_FIRST_COLUMN = [0, 3, 6]
+_FIRST_COLUMN = np.array([0, 3, 6])
 """Flat indices of adj(M)[j, 0], j = 0, 1, 2."""
+_FIRST_COFACTORS = _ADJUGATE_3X3[:, _FIRST_COLUMN]
+"""The indices of :data:`_ADJUGATE_3X3` for adj(M)[j, 0] alone (what the determinant needs)."""
 
 
 def det_and_adjugate(M: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -40,9 +42,7 @@ def det_and_adjugate(M: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         return M[..., 0, 0] * M[..., 1, 1] - M[..., 0, 1] * M[..., 1, 0], out
     if n == 3:
         flat = M.reshape(-1, 9)
-        a, b, c, d = (
-            np.take(flat, _ADJUGATE_3X3, axis=1).transpose(1, 0, 2).copy()
-        )  # C-ordered, as einsum's sums expect
+        a, b, c, d = np.take(flat, _ADJUGATE_3X3, axis=1).transpose(1, 0, 2)
         adjugate = a * b - c * d
         first_row = flat[:, :3] * adjugate[:, _FIRST_COLUMN]  # M[0, j] adj(M)[j, 0], summed in the order of j
         det = first_row[:, 0] + first_row[:, 1] + first_row[:, 2]
@@ -52,15 +52,18 @@ def det_and_adjugate(M: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def det_batch(M: np.ndarray) -> np.ndarray:
-    """det of each matrix of a stack (…, n, n); closed forms up to 3×3."""
-    if M.shape[-1] > 3:
+    """det of each matrix of a stack (…, n, n); closed forms up to 3×3 (for 3×3 the expansion along the first row
+    of :func:`det_and_adjugate`, the same numbers, without the adjugate's other six entries)."""
+    n = M.shape[-1]
+    if n > 3:
         return np.linalg.det(M)
-    return det_and_adjugate(M)[0]
-
-
-def adjugate_batch(M: np.ndarray) -> np.ndarray:
-    """adj(M) of each matrix of a stack, with M adj(M) = det(M) I; closed forms up to 3×3."""
-    return det_and_adjugate(M)[1]
+    if n < 3:
+        return det_and_adjugate(M)[0]
+    flat = M.reshape(-1, 9)
+    a, b, c, d = np.take(flat, _FIRST_COFACTORS, axis=1).transpose(1, 0, 2)
+    first_row = flat[:, :3] * (a * b - c * d)  # M[0, j] adj(M)[j, 0]
+    det = first_row[:, 0] + first_row[:, 1] + first_row[:, 2]
+    return det.reshape(M.shape[:-2])
 
 
 def inverse_batch(M: np.ndarray) -> np.ndarray:

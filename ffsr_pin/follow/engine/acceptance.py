@@ -69,8 +69,7 @@ class StepAcceptance:
             values[:, 1:s] = g_i.reshape(M, s - 1, events)
             measures[:, 1:s] = m_i.reshape(M, s - 1)
             joints[:, 1:s] = Yi[:, 1 : 1 + self.n].reshape(M, s - 1, self.n)
-        terms_end = step.terms
-        m_end, g_end = self._events(y_new, terms_end, st.r0[rows], st.target[rows], st.direction, st.sign[rows])
+        m_end, g_end = step.measure_end, step.events_end
         values[:, s], measures[:, s], joints[:, s] = g_end, m_end, y_new[:, 1 : 1 + self.n]
         excess = self._limit_excess(joints)  # (M, s + 1)
         margins = -values[:, :, EVENTS:]  # pointing margins [deg] at the samples, before the switches below

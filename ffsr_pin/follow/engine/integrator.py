@@ -363,15 +363,19 @@ class BatchFollower(StepAcceptance):
         )
         stalled = (st.steps[idx] >= self.max_steps) | (st.h[idx] < 1e-14 * np.maximum(1.0, np.abs(y[:, 0])))
         st.reason[idx[stalled & ~accepted]] = code(StopReason.STALLED)
-        if accepted.all():  # the usual case: no copies of the rows (but the terms', whose layout einsum's sums see)
+        if not np.any(accepted):
+            return
+        # The measure and events at the step's end from the last stage's terms (FSAL), for every row of the
+        # lockstep: the few rejected rows cost less than copying the accepted rows' terms, and each row's numbers
+        # are then the same whichever rows were accepted (the layout einsum's sums see does not change).
+        m_end, g_end = self._events(y_new, terms_new, st.r0[idx], st.target[idx], st.direction, st.sign[idx])
+        if accepted.all():  # the usual case: no copies of the rows
             rows = idx
-            self._accept(st, Step(rows, y, y_new, hk, stages, _select(terms_new, np.arange(idx.size))))
-        elif np.any(accepted):
+            self._accept(st, Step(rows, y, y_new, hk, stages, m_end, g_end))
+        else:
             a = np.flatnonzero(accepted)
             rows = idx[a]
-            self._accept(st, Step(rows, y[a], y_new[a], hk[a], stages[a], _select(terms_new, a)))
-        else:
-            return
+            self._accept(st, Step(rows, y[a], y_new[a], hk[a], stages[a], m_end[a], g_end[a]))
         # out of steps while still advancing (the last step was accepted): the budget, not a singularity
         st.reason[rows[(st.steps[rows] >= self.max_steps) & (st.reason[rows] == 0)]] = code(StopReason.BUDGET)
 

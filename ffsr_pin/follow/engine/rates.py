@@ -16,6 +16,12 @@ A 6-D (pose) task stacks the end-effector's angular velocity ω_E = ω0 + Jw12 q
 :meth:`~ffsr_pin.model.momentum.MomentumModel.terms` does: ⁰J11 gains I, ⁰J12 gains Jw12 (the angular rows of the
 same frame Jacobian), S is 6×N (3×N in the plane) and the right-hand side R0ᵀ (ṙ_E, ω_E).
 
+The pass puts the base at the origin with identity attitude. There the end-effector's linear velocity moves one
+for one with the free-flyer's translational velocity (Pinocchio's free flyer takes it in the base's frame, here the
+world's): the block J[:, :3, :3] of the ``LOCAL_WORLD_ALIGNED`` Jacobian is exactly I, so eq (2)'s term in v0 is
+added as it is, not as a stacked product (one BLAS call per 3×3 matrix; tests/test_engine.py checks the block is I
+to the bit).
+
 The conventions are those of :mod:`ffsr_pin.model.momentum` (base frame, planar slices); tests check every output
 against it at random configurations.
 """
@@ -211,7 +217,7 @@ class BatchModel:
         Ag, J, ee = self._pinocchio_pass(Q, positions=True)
         lin = Ag[:, :3]
         ee -= self.centre_of_mass(lin)
-        return ee, J[:, :3, 6:] - self._inverse_mass * (J[:, :3, :3] @ lin[:, :, 6:])
+        return ee, J[:, :3, 6:] - self._inverse_mass * lin[:, :, 6:]  # J[:, :3, :3] = I (module doc)
 
     def terms(self, joint_angles: np.ndarray, *, positions: bool = False) -> BatchTerms:
         """The terms at each row of ``joint_angles`` (K, N): one Pinocchio pass per configuration, the rest stacked.
@@ -222,7 +228,7 @@ class BatchModel:
         if ee is not None:
             ee -= self.centre_of_mass(lin)
         v0_map = -self._inverse_mass * lin[:, :, 3:]  # zero linear momentum (see MomentumModel.full_terms)
-        J_rel = J[:, :3, 3:] + J[:, :3, :3] @ v0_map
+        J_rel = J[:, :3, 3:] + v0_map  # + J[:, :3, :3] @ v0_map, with that block I (see the module doc)
         full_D, full_Dq, full_J11, full_J12 = ang[:, :, 3:6], ang[:, :, 6:], J_rel[:, :, :3], J_rel[:, :, 3:]
         mm = self.mm
         if self.robot.planar:

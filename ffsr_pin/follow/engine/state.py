@@ -13,8 +13,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ffsr_pin.follow.engine.rates import BatchTerms
-
 EVENTS = 3
 """Events before the pointing ones: reached, singular, margin; pointing constraint c is event EVENTS + c."""
 
@@ -63,11 +61,13 @@ class FollowState:
 @dataclass
 class Step:
     """The accepted trial steps of the samples ``rows`` (M,): states ``y`` before and ``y_new`` after (M, D), step
-    sizes ``h`` (M,), the seven stages (M, 7, D) and the ``terms`` at ``y_new``."""
+    sizes ``h`` (M,), the seven stages (M, 7, D), and the measure (M,) and event values (M, E) at ``y_new`` (from the
+    last stage's terms, FSAL)."""
 
     rows: np.ndarray
     y: np.ndarray
     y_new: np.ndarray
     h: np.ndarray
     stages: np.ndarray
-    terms: BatchTerms
+    measure_end: np.ndarray
+    events_end: np.ndarray
