@@ -255,8 +255,8 @@ def test_rest_fractions_stop_and_restart_the_integration(example2):
 
 def test_a_refilled_window_classifies_as_the_whole_lockstep(scan2):
     """The continuous batch (a window of 16 refilled from the queue as samples finish) against all 96 samples in
-    one lockstep: each sample's integration is its own, so only numpy's batched sums may differ, in the last bits
-    (1e-12 relative), and every outcome is the same."""
+    one lockstep: each sample's integration is its own, and every stacked operation gives a row the same numbers
+    whatever its place in the stack, so every outcome is the same to the bit."""
     from ffsr_pin.follow.engine import engine_for
     from ffsr_pin.follow.ik.start import start_states
 
@@ -277,6 +277,7 @@ def test_a_refilled_window_classifies_as_the_whole_lockstep(scan2):
     assert len(set(lockstep.stop_reason)) > 1  # more than one way to end: the samples finish at different steps
     np.testing.assert_array_equal(refilled.admissible, lockstep.admissible)
     np.testing.assert_array_equal(refilled.steps, lockstep.steps)
-    np.testing.assert_allclose(refilled.min_abs_measure, lockstep.min_abs_measure, rtol=1e-12)
-    np.testing.assert_allclose(refilled.stop_fraction, lockstep.stop_fraction, rtol=1e-12, atol=1e-14)
-    np.testing.assert_allclose(refilled.end_quaternions, lockstep.end_quaternions, rtol=1e-12, atol=1e-14)
+    np.testing.assert_array_equal(refilled.min_abs_measure, lockstep.min_abs_measure)
+    np.testing.assert_array_equal(refilled.stop_fraction, lockstep.stop_fraction)
+    np.testing.assert_array_equal(refilled.end_quaternions, lockstep.end_quaternions)
+    np.testing.assert_array_equal(refilled.end_joint_angles, lockstep.end_joint_angles)

@@ -291,7 +291,9 @@ class BatchModel:
         K = r.size
         r_omega = np.zeros((K, 3))
         if np.any(h_cm):
-            b_h = (R0T @ h_cm)[:, mm.h_rows]
+            b_h = np.einsum("kij,j->ki", R0T, h_cm)[
+                :, mm.h_rows
+            ]  # (not R0T @ h_cm: its sums depend on the row's place)
             Dinv_bh = np.einsum("kij,kj->ki", terms.D_inverse, b_h)
             rhs = b_v - np.einsum("kij,kj->ki", terms.J11, Dinv_bh)
             r_qdot = np.einsum("kij,kj->ki", rS, rhs)

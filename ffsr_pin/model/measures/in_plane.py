@@ -102,12 +102,15 @@ def in_plane_blocks(mm, terms) -> np.ndarray:
     u = cos * u0 + sin * zu + ((1.0 - cos) * (z @ u0)) * z  # u0 turned by q1 about z (Rodrigues)
     w = cos * zu + sin * zzu  # z × u
     D, Dq, J11, J12 = terms.full_D, terms.full_Dq, terms.full_J11, terms.full_J12
+    # Two-operand einsums only: a three-operand one over these strided blocks sums a row differently by its place
+    # in the stack (numpy's vector loop and its tail), so a sample's measure would depend on its batch.
+    J11_w = np.einsum("kij,kj->ki", J11, w)
     B = np.empty((a.size, 3, 3))
-    B[:, 0, 0] = np.einsum("ki,kij,kj->k", w, D, w)
+    B[:, 0, 0] = np.einsum("ki,ki->k", w, np.einsum("kij,kj->ki", D, w))
     B[:, 0, 1:] = np.einsum("ki,kij->kj", w, Dq[:, :, 1:3])
-    B[:, 1, 0] = np.einsum("ki,kij,kj->k", u, J11, w)
+    B[:, 1, 0] = np.einsum("ki,ki->k", u, J11_w)
     B[:, 1, 1:] = np.einsum("ki,kij->kj", u, J12[:, :, 1:3])
-    B[:, 2, 0] = np.einsum("i,kij,kj->k", z, J11, w)
+    B[:, 2, 0] = np.einsum("i,ki->k", z, J11_w)
     B[:, 2, 1:] = np.einsum("i,kij->kj", z, J12[:, :, 1:3])
     return B
 
