@@ -30,9 +30,9 @@ from ffsr_pin.problem import Problem
 from ffsr_pin.processes import die_with_parent, pool_size, raise_if_interrupted, terminate_pool
 
 CHUNK = 1024
-"""Attitudes per chunk handed to a process by the batched scan. The engine steps a chunk as a continuous batch
-(:data:`~ffsr_pin.follow.engine.integrator.WINDOW` samples in lockstep, refilled as they finish), so a chunk's
-slow tail is paid once per chunk: a few large chunks per worker instead of many of one window each."""
+"""Attitudes per chunk handed to a process by the batched scan. The engine steps a chunk in one lockstep (its
+:data:`~ffsr_pin.follow.engine.integrator.WINDOW`; a larger follow is a continuous batch, refilled as samples
+finish), so a chunk's slow tail is paid once per chunk: a few large chunks per worker."""
 
 _WORKER_PROBLEM = None
 

@@ -72,8 +72,12 @@ ENGINE_TOLERANCES = dict(rtol=1e-6, atol=1e-8)
 """Tolerances of a batched scan: min |measure| to about 1e-4, like the follower's scan tolerances."""
 ENGINE_SUBSTEPS = 3
 """Intervals per step at which the measure is sampled from the dense output."""
-WINDOW = 256
-"""Samples integrated in lockstep at most; the others of a follow wait in a queue (see the module doc)."""
+WINDOW = 1024
+"""Samples integrated in lockstep at most; the others of a follow wait in a queue (see the module doc). A lockstep
+step costs some hundred numpy calls whatever its rows, so the window is as large as a scan's chunk
+(:data:`~ffsr_pin.analysis.scan.CHUNK`): a chunk of Example 2 in one lockstep makes half the steps of a window of
+256 refilled at half (961 against 1976 Pinocchio loops for 1024 attitudes, 1.49 against 1.68 ms CPU per attitude).
+A row's numbers do not depend on the window (tests/test_engine.py)."""
 REFILL = 0.5
 """The lockstep is refilled from the queue when fewer than this fraction of the window still run."""
 EVALUATIONS_PER_STEP = 6
