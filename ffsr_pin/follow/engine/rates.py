@@ -33,7 +33,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from ffsr_pin.model.batched_linalg import det_and_adjugate, inverse_batch
+from ffsr_pin.model.batched_linalg import det_and_adjugate, det_batch, inverse_batch
 from ffsr_pin.model.measures import get_measure
 from ffsr_pin.model.momentum import MomentumModel
 
@@ -55,14 +55,17 @@ _PRODUCTS = np.array(
 exact and (−u) + 1 is 1 − u, so every entry is the same number as written out term by term (signed zeros too)."""
 _FIRST, _SECOND = _PRODUCTS[:, 0].astype(int), _PRODUCTS[:, 1].astype(int)
 _FIRST_SIGN, _SECOND_SIGN = _PRODUCTS[:, 2], _PRODUCTS[:, 3]
-_DIAGONAL = [0, 4, 8]
+_DIAGONAL = np.array([0, 4, 8])
+_FACTORS = np.array([_FIRST // 4, _FIRST % 4, _SECOND // 4, _SECOND % 4])
+"""(4, 9): the two factors of P_a and of P_b, indices into [x, y, z, w] (P's flat index i·4 + j is the product of
+factors i and j), gathered at once."""
 
 
 def rotation_matrices(quaternions: np.ndarray) -> np.ndarray:
     """R0 (K, 3, 3) of Euler parameters [e1, e2, e3, n] (K, 4), normalised first (see :func:`ffsr_pin.model.attitude.rotation_matrix`)."""
     q = quaternions / np.sqrt(np.einsum("ki,ki->k", quaternions, quaternions))[:, None]
-    products = (q[:, :, None] * q[:, None, :]).reshape(-1, 16)
-    R = 2.0 * (products[:, _FIRST] * _FIRST_SIGN + products[:, _SECOND] * _SECOND_SIGN)
+    a, b, c, d = q[:, _FACTORS].transpose(1, 0, 2)  # one gather (K, 4, 9), not the 16 products of each row
+    R = 2.0 * ((a * b) * _FIRST_SIGN + (c * d) * _SECOND_SIGN)
     R[:, _DIAGONAL] += 1.0
     return R.reshape(-1, 3, 3)
 
@@ -70,6 +73,8 @@ def rotation_matrices(quaternions: np.ndarray) -> np.ndarray:
 _RATE_FIRST = ([1, 2, 0, 0], [2, 0, 1, 0])  # e2 w3, e3 w1, e1 w2, e1 w1
 _RATE_SECOND = ([2, 0, 1, 1], [1, 2, 0, 1])  # e3 w2, e1 w3, e2 w1, e2 w2
 _RATE_THIRD = ([3, 3, 3, 2], [0, 1, 2, 2])  # n w1, n w2, n w3, e3 w3
+_RATE_Q = np.array([_RATE_FIRST[0], _RATE_SECOND[0], _RATE_THIRD[0]])  # (3, 4): the quaternion factors, gathered
+_RATE_W = np.array([_RATE_FIRST[1], _RATE_SECOND[1], _RATE_THIRD[1]])  # (3, 4): the ω factors
 _RATE_SIGNS = np.array([-1.0, -1.0, -1.0, 1.0])
 _RATE_HALVES = np.array([0.5, 0.5, 0.5, -0.5])
 
@@ -81,10 +86,7 @@ def quaternion_rates(quaternions: np.ndarray, omega: np.ndarray) -> np.ndarray:
         ṅ = −½ (e1 ω1 + e2 ω2 + e3 ω3),
 
     the four rows at once from three gathered products (a sign ±1 is exact, so each is the number written out)."""
-    q, w = quaternions, omega
-    first = q[:, _RATE_FIRST[0]] * w[:, _RATE_FIRST[1]]
-    second = q[:, _RATE_SECOND[0]] * w[:, _RATE_SECOND[1]]
-    third = q[:, _RATE_THIRD[0]] * w[:, _RATE_THIRD[1]]
+    first, second, third = (quaternions[:, _RATE_Q] * omega[:, _RATE_W]).transpose(1, 0, 2)
     return _RATE_HALVES * ((first + _RATE_SIGNS * second) + third)
 
 
@@ -130,6 +132,12 @@ class BatchTerms:
         self.D_inverse = inverse_batch(self.D)
         self.D_inverse_Dq = self.D_inverse @ self.Dq
         self.S = self.J12 - self.J11 @ self.D_inverse_Dq
+
+    def regulariser_value(self, damping: float = 0.0) -> np.ndarray:
+        """r alone (the DS event's, at the measure's samples), without r·S⁺ unless :meth:`regularised` made it."""
+        if "r" in vars(self):
+            return self.r
+        return BatchModel.regulariser_value(self.S, damping)
 
     def regularised(self, damping: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
         """(r, r·S⁺) of :meth:`BatchModel.regulariser` at each configuration, computed once per batch (a follow
@@ -257,6 +265,13 @@ class BatchModel:
         return get_measure(name).batched_value(self.mm, terms)
 
     # -- eq (8) ---------------------------------------------------------------------------------------------
+    @staticmethod
+    def regulariser_value(S: np.ndarray, damping: float = 0.0) -> np.ndarray:
+        """r of :meth:`regulariser` alone, the same numbers (det S or det(S Sᵀ) without the adjugate; 1 damped)."""
+        if damping > 0.0:
+            return np.ones(S.shape[0])
+        return det_batch(S if S.shape[1] == S.shape[2] else S @ np.swapaxes(S, 1, 2))
+
     @staticmethod
     def regulariser(S: np.ndarray, damping: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
         """(r, r·S⁺) for each S of the batch (see :func:`ffsr_pin.model.linalg.regularised_inverse`): with ``damping`` λ > 0, r = 1 and

@@ -59,7 +59,7 @@ class Measure(ABC):
         The default event, r of eq (8), is the engine's regulariser, computed once per stack; a measure that
         overrides :meth:`singular_event` gets it row by row unless it overrides this too."""
         if type(self).singular_event is Measure.singular_event:
-            return terms.regularised(damping)[0]
+            return terms.regulariser_value(damping)
         return np.array([self.singular_event(mm.terms(q), damping) for q in terms.joint_angles], dtype=float)
 
     def applies_to(self, mm) -> None:
