@@ -99,9 +99,13 @@ MIN_CHUNK = 48
 
 
 def chunks(quaternions: np.ndarray, workers: int, size: int = CHUNK, smallest: int = MIN_CHUNK) -> list[np.ndarray]:
-    """Consecutive chunks of at most ``size`` attitudes, at least two per worker when there are enough (chunks
-    of at least ``smallest``)."""
-    count = max(1, min(len(quaternions) // smallest, max(-(-len(quaternions) // size), 2 * workers)))
+    """Consecutive chunks of at most ``size`` attitudes, at least one per worker when there are enough (chunks
+    of at least ``smallest``).
+
+    One per worker, not two: each chunk is one lockstep, whose every step costs its numpy calls whatever its
+    rows, so a batch smaller than the workers' chunks (the robustness radius's 544 attitudes of Example 2) runs
+    fastest as one lockstep on each (measured 3.9 against 5.3 s on 2 cores, median of 4 alternated)."""
+    count = max(1, min(len(quaternions) // smallest, max(-(-len(quaternions) // size), workers)))
     return [c for c in np.array_split(quaternions, count) if len(c)]
 
 
