@@ -12,7 +12,8 @@ follower (both classify: IK at A, follow, stop at the margin), and against a nai
 (multi-start ``fsolve`` IK, then one ``solve_ivp`` per attitude on eq (8) with ``np.linalg.solve``, stopping at
 the margin); and the engine's Pinocchio loop alone (the passes it makes, each timed bare), the floor its
 numpy work sits on, with the engine's time per attitude per core as a multiple of it (issue 30: within 3×). Both
-are the best of a few rounds.
+are the best of a few rounds, on the wall clock and again in CPU seconds of this process (the figure a loaded
+machine distorts least).
 
 Real arms (issue 23), per attitude on one core: the UR5 (configs/ur5_spacecraft.yaml) and the xArm7
 (configs/xarm7_spacecraft.yaml, skipped with a note where this tree has none) classified by the batched engine,
@@ -47,9 +48,9 @@ from ffsr_pin.config import load_config  # noqa: E402
 from ffsr_pin.problem import Problem  # noqa: E402
 
 
-def best_of(fn, number: int, repeat: int = 5) -> float:
-    """Best per-call time [µs] over ``repeat`` rounds of ``number`` calls."""
-    return min(timeit.repeat(fn, number=number, repeat=repeat)) / number * 1e6
+def best_of(fn, number: int, repeat: int = 5, timer=time.perf_counter) -> float:
+    """Best per-call time [µs] over ``repeat`` rounds of ``number`` calls (``timer``: the wall clock by default)."""
+    return min(timeit.repeat(fn, number=number, repeat=repeat, timer=timer)) / number * 1e6
 
 
 def core_ratios(config_name: str, measure_names: list[str], scale: float = 1.0) -> None:
@@ -176,9 +177,10 @@ def naive_peer(problem, quaternion: np.ndarray, seeds: int = 16) -> bool:
     return sol.status == 0
 
 
-def pinocchio_floor(problem, quats: np.ndarray) -> tuple[float, float]:
+def pinocchio_floor(problem, quats: np.ndarray, timer=time.perf_counter) -> tuple[float, float]:
     """(passes, seconds) per attitude of the engine's Pinocchio loop alone (its per-configuration calls, no
-    numpy): the passes counted during one classification of ``quats``, each timed on 256 configurations."""
+    numpy): the passes counted during one classification of ``quats``, each timed on 256 configurations
+    (``timer``: the wall clock, or ``time.process_time`` for CPU seconds)."""
     from ffsr_pin.analysis.classify import classify_chunk
     from ffsr_pin.follow.engine.rates import BatchModel
 
@@ -196,7 +198,7 @@ def pinocchio_floor(problem, quats: np.ndarray) -> tuple[float, float]:
         BatchModel._pinocchio_pass = original
     bm = BatchModel(problem.follower.mm)
     Q = np.random.default_rng(0).uniform(-np.pi, np.pi, (256, bm.dof))
-    per_row = {p: best_of(lambda: bm._pinocchio_pass(Q, positions=p), 3) / 256 for p in rows}  # µs
+    per_row = {p: best_of(lambda: bm._pinocchio_pass(Q, positions=p), 3, timer=timer) / 256 for p in rows}  # µs
     return sum(rows.values()) / len(quats), sum(rows[p] * per_row[p] for p in rows) * 1e-6 / len(quats)
 
 
@@ -214,11 +216,12 @@ def engine_ratios(config_name: str, count: int, naive_count: int, per_sample_cou
     problem = scan_problem(load_config(ROOT / "configs" / config_name))
     quats = _attitudes(problem, count)
     classify_chunk(problem, quats[:4])  # build the engine once, outside the timing
-    t_batched = float("inf")
+    t_batched = cpu_batched = float("inf")
     for _ in range(ENGINE_ROUNDS):  # the best of a few, as the floor below is the best of its rounds
-        started = time.perf_counter()
+        started, cpu_started = time.perf_counter(), time.process_time()
         batched = classify_chunk(problem, quats)
         t_batched = min(t_batched, (time.perf_counter() - started) / count)
+        cpu_batched = min(cpu_batched, (time.process_time() - cpu_started) / count)
     started = time.perf_counter()
     per_sample = [classify(problem, q) for q in quats[: max(naive_count, per_sample_count)]]
     t_per = (time.perf_counter() - started) / len(per_sample)
@@ -244,6 +247,12 @@ def engine_ratios(config_name: str, count: int, naive_count: int, per_sample_cou
     print(
         f"  {config_name}: per attitude per core, the engine {t_batched * 1e3:5.2f} ms against its Pinocchio passes "
         f"timed bare {floor * 1e3:5.2f} ms: {t_batched / floor:4.1f}x the floor (issue 30 asks <= 3)"
+    )
+    _, cpu_floor = pinocchio_floor(problem, quats, timer=time.process_time)
+    print(  # CPU seconds of this process: on a loaded machine the wall clock counts other processes' slices, which
+        # a short bare loop slips between and a classification of seconds cannot
+        f"  {config_name}: the same in CPU seconds of this process: the engine {cpu_batched * 1e3:5.2f} ms, its "
+        f"passes {cpu_floor * 1e3:5.2f} ms: {cpu_batched / cpu_floor:4.1f}x"
     )
 
 
