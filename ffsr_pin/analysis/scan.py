@@ -14,7 +14,6 @@ each step, and skips the momentum-drift diagnostic, which a classification does 
 from __future__ import annotations
 
 import os
-import sys
 import warnings
 from collections.abc import Iterator
 from concurrent.futures import ProcessPoolExecutor
@@ -31,9 +30,9 @@ from ffsr_pin.problem import Problem
 from ffsr_pin.processes import die_with_parent, pool_size, raise_if_interrupted, terminate_pool
 
 CHUNK = 1024
-"""Attitudes per chunk handed to a process by the batched scan. The engine steps a chunk as a continuous batch
-(:data:`~ffsr_pin.follow.engine.integrator.WINDOW` samples in lockstep, refilled as they finish), so a chunk's
-slow tail is paid once per chunk: a few large chunks per worker instead of many of one window each."""
+"""Attitudes per chunk handed to a process by the batched scan. The engine steps a chunk in one lockstep (its
+:data:`~ffsr_pin.follow.engine.integrator.WINDOW`; a larger follow is a continuous batch, refilled as samples
+finish), so a chunk's slow tail is paid once per chunk: a few large chunks per worker."""
 
 _WORKER_PROBLEM = None
 
@@ -100,9 +99,13 @@ MIN_CHUNK = 48
 
 
 def chunks(quaternions: np.ndarray, workers: int, size: int = CHUNK, smallest: int = MIN_CHUNK) -> list[np.ndarray]:
-    """Consecutive chunks of at most ``size`` attitudes, at least two per worker when there are enough (chunks
-    of at least ``smallest``)."""
-    count = max(1, min(len(quaternions) // smallest, max(-(-len(quaternions) // size), 2 * workers)))
+    """Consecutive chunks of at most ``size`` attitudes, at least one per worker when there are enough (chunks
+    of at least ``smallest``).
+
+    One per worker, not two: each chunk is one lockstep, whose every step costs its numpy calls whatever its
+    rows, so a batch smaller than the workers' chunks (the robustness radius's 544 attitudes of Example 2) runs
+    fastest as one lockstep on each (measured 3.9 against 5.3 s on 2 cores, median of 4 alternated)."""
+    count = max(1, min(len(quaternions) // smallest, max(-(-len(quaternions) // size), workers)))
     return [c for c in np.array_split(quaternions, count) if len(c)]
 
 
@@ -320,6 +323,7 @@ def scan_grid(
 
 
 def _progress(total: int, enabled: bool):
-    from tqdm import tqdm
+    """The scan's bar on stderr; switched off, one that starts no thread (see :mod:`ffsr_pin.progress`)."""
+    from ffsr_pin.progress import progress_bar
 
-    return tqdm(total=total, desc="scan", unit="attitude", file=sys.stderr, disable=not enabled, leave=False)
+    return progress_bar(enabled, total=total, desc="scan", unit="attitude")

@@ -72,8 +72,12 @@ ENGINE_TOLERANCES = dict(rtol=1e-6, atol=1e-8)
 """Tolerances of a batched scan: min |measure| to about 1e-4, like the follower's scan tolerances."""
 ENGINE_SUBSTEPS = 3
 """Intervals per step at which the measure is sampled from the dense output."""
-WINDOW = 256
-"""Samples integrated in lockstep at most; the others of a follow wait in a queue (see the module doc)."""
+WINDOW = 1024
+"""Samples integrated in lockstep at most; the others of a follow wait in a queue (see the module doc). A lockstep
+step costs some hundred numpy calls whatever its rows, so the window is as large as a scan's chunk
+(:data:`~ffsr_pin.analysis.scan.CHUNK`): a chunk of Example 2 in one lockstep makes half the steps of a window of
+256 refilled at half (961 against 1976 Pinocchio loops for 1024 attitudes, 1.49 against 1.68 ms CPU per attitude).
+A row's numbers do not depend on the window (tests/test_engine.py)."""
 REFILL = 0.5
 """The lockstep is refilled from the queue when fewer than this fraction of the window still run."""
 EVALUATIONS_PER_STEP = 6
@@ -363,15 +367,19 @@ class BatchFollower(StepAcceptance):
         )
         stalled = (st.steps[idx] >= self.max_steps) | (st.h[idx] < 1e-14 * np.maximum(1.0, np.abs(y[:, 0])))
         st.reason[idx[stalled & ~accepted]] = code(StopReason.STALLED)
-        if accepted.all():  # the usual case: no copies of the rows (but the terms', whose layout einsum's sums see)
+        if not np.any(accepted):
+            return
+        # The measure and events at the step's end from the last stage's terms (FSAL), for every row of the
+        # lockstep: the few rejected rows cost less than copying the accepted rows' terms, and each row's numbers
+        # are then the same whichever rows were accepted (the layout einsum's sums see does not change).
+        m_end, g_end = self._events(y_new, terms_new, st.r0[idx], st.target[idx], st.direction, st.sign[idx])
+        if accepted.all():  # the usual case: no copies of the rows
             rows = idx
-            self._accept(st, Step(rows, y, y_new, hk, stages, _select(terms_new, np.arange(idx.size))))
-        elif np.any(accepted):
+            self._accept(st, Step(rows, y, y_new, hk, stages, m_end, g_end))
+        else:
             a = np.flatnonzero(accepted)
             rows = idx[a]
-            self._accept(st, Step(rows, y[a], y_new[a], hk[a], stages[a], _select(terms_new, a)))
-        else:
-            return
+            self._accept(st, Step(rows, y[a], y_new[a], hk[a], stages[a], m_end[a], g_end[a]))
         # out of steps while still advancing (the last step was accepted): the budget, not a singularity
         st.reason[rows[(st.steps[rows] >= self.max_steps) & (st.reason[rows] == 0)]] = code(StopReason.BUDGET)
 

@@ -16,6 +16,12 @@ A 6-D (pose) task stacks the end-effector's angular velocity ω_E = ω0 + Jw12 q
 :meth:`~ffsr_pin.model.momentum.MomentumModel.terms` does: ⁰J11 gains I, ⁰J12 gains Jw12 (the angular rows of the
 same frame Jacobian), S is 6×N (3×N in the plane) and the right-hand side R0ᵀ (ṙ_E, ω_E).
 
+The pass puts the base at the origin with identity attitude. There the end-effector's linear velocity moves one
+for one with the free-flyer's translational velocity (Pinocchio's free flyer takes it in the base's frame, here the
+world's): the block J[:, :3, :3] of the ``LOCAL_WORLD_ALIGNED`` Jacobian is exactly I, so eq (2)'s term in v0 is
+added as it is, not as a stacked product (one BLAS call per 3×3 matrix; tests/test_engine.py checks the block is I
+to the bit).
+
 The conventions are those of :mod:`ffsr_pin.model.momentum` (base frame, planar slices); tests check every output
 against it at random configurations.
 """
@@ -26,7 +32,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ffsr_pin.model.batched_linalg import det_and_adjugate, inverse_batch
+from ffsr_pin.model.batched_linalg import det_and_adjugate, det_batch, inverse_batch
 from ffsr_pin.model.measures import get_measure
 from ffsr_pin.model.momentum import MomentumModel
 from ffsr_pin.model.pinocchio_pass import PinocchioPass
@@ -49,14 +55,17 @@ _PRODUCTS = np.array(
 exact and (−u) + 1 is 1 − u, so every entry is the same number as written out term by term (signed zeros too)."""
 _FIRST, _SECOND = _PRODUCTS[:, 0].astype(int), _PRODUCTS[:, 1].astype(int)
 _FIRST_SIGN, _SECOND_SIGN = _PRODUCTS[:, 2], _PRODUCTS[:, 3]
-_DIAGONAL = [0, 4, 8]
+_DIAGONAL = np.array([0, 4, 8])
+_FACTORS = np.array([_FIRST // 4, _FIRST % 4, _SECOND // 4, _SECOND % 4])
+"""(4, 9): the two factors of P_a and of P_b, indices into [x, y, z, w] (P's flat index i·4 + j is the product of
+factors i and j), gathered at once."""
 
 
 def rotation_matrices(quaternions: np.ndarray) -> np.ndarray:
     """R0 (K, 3, 3) of Euler parameters [e1, e2, e3, n] (K, 4), normalised first (see :func:`ffsr_pin.model.attitude.rotation_matrix`)."""
     q = quaternions / np.sqrt(np.einsum("ki,ki->k", quaternions, quaternions))[:, None]
-    products = (q[:, :, None] * q[:, None, :]).reshape(-1, 16)
-    R = 2.0 * (products[:, _FIRST] * _FIRST_SIGN + products[:, _SECOND] * _SECOND_SIGN)
+    a, b, c, d = q[:, _FACTORS].transpose(1, 0, 2)  # one gather (K, 4, 9), not the 16 products of each row
+    R = 2.0 * ((a * b) * _FIRST_SIGN + (c * d) * _SECOND_SIGN)
     R[:, _DIAGONAL] += 1.0
     return R.reshape(-1, 3, 3)
 
@@ -64,6 +73,8 @@ def rotation_matrices(quaternions: np.ndarray) -> np.ndarray:
 _RATE_FIRST = ([1, 2, 0, 0], [2, 0, 1, 0])  # e2 w3, e3 w1, e1 w2, e1 w1
 _RATE_SECOND = ([2, 0, 1, 1], [1, 2, 0, 1])  # e3 w2, e1 w3, e2 w1, e2 w2
 _RATE_THIRD = ([3, 3, 3, 2], [0, 1, 2, 2])  # n w1, n w2, n w3, e3 w3
+_RATE_Q = np.array([_RATE_FIRST[0], _RATE_SECOND[0], _RATE_THIRD[0]])  # (3, 4): the quaternion factors, gathered
+_RATE_W = np.array([_RATE_FIRST[1], _RATE_SECOND[1], _RATE_THIRD[1]])  # (3, 4): the ω factors
 _RATE_SIGNS = np.array([-1.0, -1.0, -1.0, 1.0])
 _RATE_HALVES = np.array([0.5, 0.5, 0.5, -0.5])
 
@@ -75,10 +86,7 @@ def quaternion_rates(quaternions: np.ndarray, omega: np.ndarray) -> np.ndarray:
         ṅ = −½ (e1 ω1 + e2 ω2 + e3 ω3),
 
     the four rows at once from three gathered products (a sign ±1 is exact, so each is the number written out)."""
-    q, w = quaternions, omega
-    first = q[:, _RATE_FIRST[0]] * w[:, _RATE_FIRST[1]]
-    second = q[:, _RATE_SECOND[0]] * w[:, _RATE_SECOND[1]]
-    third = q[:, _RATE_THIRD[0]] * w[:, _RATE_THIRD[1]]
+    first, second, third = (quaternions[:, _RATE_Q] * omega[:, _RATE_W]).transpose(1, 0, 2)
     return _RATE_HALVES * ((first + _RATE_SIGNS * second) + third)
 
 
@@ -124,6 +132,12 @@ class BatchTerms:
         self.D_inverse = inverse_batch(self.D)
         self.D_inverse_Dq = self.D_inverse @ self.Dq
         self.S = self.J12 - self.J11 @ self.D_inverse_Dq
+
+    def regulariser_value(self, damping: float = 0.0) -> np.ndarray:
+        """r alone (the DS event's, at the measure's samples), without r·S⁺ unless :meth:`regularised` made it."""
+        if "r" in vars(self):
+            return self.r
+        return BatchModel.regulariser_value(self.S, damping)
 
     def regularised(self, damping: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
         """(r, r·S⁺) of :meth:`BatchModel.regulariser` at each configuration, computed once per batch (a follow
@@ -187,7 +201,7 @@ class BatchModel:
         Ag, J, ee = self._pinocchio_pass(Q, positions=True)
         lin = Ag[:, :3]
         ee -= self.centre_of_mass(lin)
-        return ee, J[:, :3, 6:] - self._inverse_mass * (J[:, :3, :3] @ lin[:, :, 6:])
+        return ee, J[:, :3, 6:] - self._inverse_mass * lin[:, :, 6:]  # J[:, :3, :3] = I (module doc)
 
     def terms(self, joint_angles: np.ndarray, *, positions: bool = False) -> BatchTerms:
         """The terms at each row of ``joint_angles`` (K, N): one Pinocchio pass per configuration, the rest stacked.
@@ -198,7 +212,7 @@ class BatchModel:
         if ee is not None:
             ee -= self.centre_of_mass(lin)
         v0_map = -self._inverse_mass * lin[:, :, 3:]  # zero linear momentum (see MomentumModel.full_terms)
-        J_rel = J[:, :3, 3:] + J[:, :3, :3] @ v0_map
+        J_rel = J[:, :3, 3:] + v0_map  # + J[:, :3, :3] @ v0_map, with that block I (see the module doc)
         full_D, full_Dq, full_J11, full_J12 = ang[:, :, 3:6], ang[:, :, 6:], J_rel[:, :, :3], J_rel[:, :, 3:]
         mm = self.mm
         if self.robot.planar:
@@ -227,6 +241,13 @@ class BatchModel:
         return get_measure(name).batched_value(self.mm, terms)
 
     # -- eq (8) ---------------------------------------------------------------------------------------------
+    @staticmethod
+    def regulariser_value(S: np.ndarray, damping: float = 0.0) -> np.ndarray:
+        """r of :meth:`regulariser` alone, the same numbers (det S or det(S Sᵀ) without the adjugate; 1 damped)."""
+        if damping > 0.0:
+            return np.ones(S.shape[0])
+        return det_batch(S if S.shape[1] == S.shape[2] else S @ np.swapaxes(S, 1, 2))
+
     @staticmethod
     def regulariser(S: np.ndarray, damping: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
         """(r, r·S⁺) for each S of the batch (see :func:`ffsr_pin.model.linalg.regularised_inverse`): with ``damping`` λ > 0, r = 1 and
@@ -261,7 +282,9 @@ class BatchModel:
         K = r.size
         r_omega = np.zeros((K, 3))
         if np.any(h_cm):
-            b_h = (R0T @ h_cm)[:, mm.h_rows]
+            b_h = np.einsum("kij,j->ki", R0T, h_cm)[
+                :, mm.h_rows
+            ]  # (not R0T @ h_cm: its sums depend on the row's place)
             Dinv_bh = np.einsum("kij,kj->ki", terms.D_inverse, b_h)
             rhs = b_v - np.einsum("kij,kj->ki", terms.J11, Dinv_bh)
             r_qdot = np.einsum("kij,kj->ki", rS, rhs)
