@@ -10,7 +10,8 @@ Engine (issue 11), per attitude on one core, Examples 1 and 2: the batched engin
 ``ffsr_pin.analysis.scan.CHUNK`` attitudes, in both modes) against the per-sample
 follower (both classify: IK at A, follow, stop at the margin), and against a naive peer written here
 (multi-start ``fsolve`` IK, then one ``solve_ivp`` per attitude on eq (8) with ``np.linalg.solve``, stopping at
-the margin); and the engine's Pinocchio loop alone (the passes it makes, each timed bare), the floor its
+the margin); and the engine's Pinocchio loop alone (the passes it makes, Pinocchio's calls from Python each timed
+bare, as issue 30 timed them; and the engine's own pass, the compiled loop where it is built), the floor its
 numpy work sits on, with the engine's time per attitude per core as a multiple of it (issue 30: within 3×). Both
 are the best of a few rounds, on the wall clock and again in CPU seconds of this process (the figure a loaded
 machine distorts least).
@@ -45,6 +46,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from ffsr_pin.config import load_config  # noqa: E402
+from ffsr_pin.model.pinocchio_pass import pass_path  # noqa: E402
 from ffsr_pin.problem import Problem  # noqa: E402
 
 
@@ -177,12 +179,15 @@ def naive_peer(problem, quaternion: np.ndarray, seeds: int = 16) -> bool:
     return sol.status == 0
 
 
-def pinocchio_floor(problem, quats: np.ndarray, timer=time.perf_counter) -> tuple[float, float]:
+def pinocchio_floor(problem, quats: np.ndarray, timer=time.perf_counter, compiled: bool = False) -> tuple[float, float]:
     """(passes, seconds) per attitude of the engine's Pinocchio loop alone (its per-configuration calls, no
     numpy): the passes counted during one classification of ``quats``, each timed on 256 configurations
-    (``timer``: the wall clock, or ``time.process_time`` for CPU seconds)."""
+    (``timer``: the wall clock, or ``time.process_time`` for CPU seconds). The floor is the issue's: Pinocchio's
+    three calls per configuration from Python, timed bare (:func:`ffsr_pin.model.pinocchio_pass.python_loop`);
+    ``compiled``: the engine's own pass instead, which is the compiled loop where the extension is built."""
     from ffsr_pin.analysis.classify import classify_chunk
     from ffsr_pin.follow.engine.rates import BatchModel
+    from ffsr_pin.model.pinocchio_pass import python_loop
 
     rows = {True: 0, False: 0}
     original = BatchModel._pinocchio_pass
@@ -198,7 +203,14 @@ def pinocchio_floor(problem, quats: np.ndarray, timer=time.perf_counter) -> tupl
         BatchModel._pinocchio_pass = original
     bm = BatchModel(problem.follower.mm)
     Q = np.random.default_rng(0).uniform(-np.pi, np.pi, (256, bm.dof))
-    per_row = {p: best_of(lambda: bm._pinocchio_pass(Q, positions=p), 3, timer=timer) / 256 for p in rows}  # µs
+    configurations = np.empty((Q.shape[0], bm._q.size))
+    configurations[:] = bm._q
+    configurations[:, 7:] = Q
+    if compiled:  # the engine's own pass (the compiled loop where it is built)
+        run = lambda p: bm._pinocchio_pass(Q, positions=p)  # noqa: E731
+    else:  # the issue's floor: Pinocchio's calls from Python, timed bare (the Python loop)
+        run = lambda p: python_loop(bm.model, bm.data, bm.frame_id, configurations, p)  # noqa: E731
+    per_row = {p: best_of(lambda: run(p), 3, timer=timer) / 256 for p in rows}  # µs
     return sum(rows.values()) / len(quats), sum(rows[p] * per_row[p] for p in rows) * 1e-6 / len(quats)
 
 
@@ -247,6 +259,11 @@ def engine_ratios(config_name: str, count: int, naive_count: int, per_sample_cou
     print(
         f"  {config_name}: per attitude per core, the engine {t_batched * 1e3:5.2f} ms against its Pinocchio passes "
         f"timed bare {floor * 1e3:5.2f} ms: {t_batched / floor:4.1f}x the floor (issue 30 asks <= 3)"
+    )
+    _, compiled_floor = pinocchio_floor(problem, quats, compiled=True)
+    print(
+        f"  {config_name}: the engine's own pass ({pass_path().describe()}): {compiled_floor * 1e3:5.2f} ms per "
+        f"attitude, {compiled_floor / t_batched:.0%} of the engine"
     )
     _, cpu_floor = pinocchio_floor(problem, quats, timer=time.process_time)
     print(  # CPU seconds of this process: on a loaded machine the wall clock counts other processes' slices, which
