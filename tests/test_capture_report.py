@@ -15,7 +15,7 @@ import re
 
 import pytest
 from capture_cases import PLANAR, write
-from test_report import _parse, _section
+from test_report import _parse, _section, duplicate_ids
 
 from ffsr_pin.cli import main
 
@@ -72,6 +72,10 @@ def test_the_capture_is_a_section_before_the_animation(capture_page):
     assert report["capture"]["capture_time"] == capture["capture_time"] is not None
     assert report["capture"]["impulse"] == pytest.approx(capture["contact"]["impulse"], rel=1e-9, abs=1e-12)
     assert "capture" in report["steps_seconds"]
+
+
+def test_every_id_of_a_page_with_a_capture_is_unique(capture_page):
+    assert duplicate_ids(capture_page[1]) == []
 
 
 def test_the_window_table_is_the_window_of_ffsr_capture(capture_page):

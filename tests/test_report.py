@@ -92,6 +92,24 @@ class _Tables(HTMLParser):
             self._cell.append(data)
 
 
+class _Ids(HTMLParser):
+    """Every ``id`` attribute of a page (those inside an ``srcdoc`` are another document's, and not seen)."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.ids: list[str] = []
+
+    def handle_starttag(self, tag, attrs):
+        self.ids += [value for name, value in attrs if name == "id"]
+
+
+def duplicate_ids(page: Path | str) -> list[str]:
+    """The ids that more than one element of the page carries (an anchor ``#id`` reaches only the first)."""
+    parser = _Ids()
+    parser.feed(page.read_text(encoding="utf-8") if isinstance(page, Path) else page)
+    return sorted({i for i in parser.ids if parser.ids.count(i) > 1})
+
+
 def _parse(page: Path | str) -> _Tables:
     parser = _Tables()
     parser.feed(page.read_text(encoding="utf-8") if isinstance(page, Path) else page)
@@ -125,6 +143,13 @@ def test_page_is_one_small_self_contained_file(pages, name):
     for key in FIGURES:
         assert re.search(rf'<figure id="{key}" class="plot"><img alt="[^"]*" src="data:image/png;base64,', text)
     assert CONFIGS[name].read_text(encoding="utf-8") in html.unescape(_section(page, "provenance"))  # verbatim
+
+
+@pytest.mark.parametrize("name", CONFIGS)
+def test_every_id_of_the_page_is_unique(pages, name):
+    """The table of contents links to each section by its id: a figure with a section's id would take the link."""
+    assert duplicate_ids(pages[name]) == []
+    assert duplicate_ids('<section id="a"><figure id="a"></figure></section>') == ["a"]  # the check can fail
 
 
 @pytest.mark.parametrize("name", CONFIGS)

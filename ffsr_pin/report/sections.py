@@ -432,7 +432,7 @@ def animation_section(study: Study) -> Section:
     frame = embedded_page(
         study.animation_html,
         "meshcat animation (self-contained, offline)",
-        "animation",
+        "figure-animation",
         print_note="The animation plays in a browser; open this page there.",
     )
     return Section("animation", "The motion in 3-D", paragraph(lead) + info + frame)
