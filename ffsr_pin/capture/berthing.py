@@ -31,7 +31,11 @@ whose machinery this reuses with the berthing's joint law). The singularity meas
 with h ≠ 0) is reported along it: the base-frame task does not stop at a DS (its Jacobian is the fixed-base one),
 but near one the end-effector could not be steered in the inertial frame, so the berthing is admissible only with
 |measure| ≥ |S0| and no change of sign, within the joint limits and the torque limit. Where ⁰J loses rank the arm
-cannot follow the path (``arm_singularity``).
+cannot follow the path (``arm_singularity``). The base's pointing cones (``pointing:``, :mod:`ffsr_pin.model.pointing`)
+hold along the berthing as along every motion of the toolkit: each cone's margin [deg] is sampled at the base
+attitudes R0(t) of the berthing, its smallest value reported with the fraction of the berthing's duration where it
+is (as the followers report theirs), and a margin below 0 makes the berthing inadmissible (``pointing``); the
+base-frame task does not stop there (the base's attitude is the stack's momentum's, not the arm's to choose).
 
 **Where it starts.** The path must start where the braking left the end-effector (in the base frame); an offset
 δ up to :data:`START_TOLERANCE` (the path's start printed with four decimals) is blended out along the time law,
@@ -46,7 +50,7 @@ eq 8 with the stack's h) follows it from the berthing's start and must find the 
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -57,6 +61,9 @@ from ffsr_pin.capture.berth_check import FollowerCheck, follower_check
 from ffsr_pin.capture.braking import DEFAULT_SAMPLES, BrakingPlanner, BrakingResult
 from ffsr_pin.errors import ConfigError, InputValueError
 from ffsr_pin.follow.budgets import ACCURATE
+from ffsr_pin.follow.results import PointingMargin, pointing_summary
+from ffsr_pin.model import attitude as att
+from ffsr_pin.model.pointing import PointingConstraint, margins_deg
 from ffsr_pin.model.robot import ARM_Q, ARM_V, FreeFloatingRobot
 from ffsr_pin.paths import PATH_TYPES, Path
 
@@ -171,10 +178,12 @@ class BerthResult:
         path: the asked path (base frame); start_offset: |δ| [m] blended out at the start.
         margin: S0; max_torque: the limit [N m] or None.
         stop_reason: ``reached``, or the first of ``arm_singularity``, ``singularity`` (the measure changes sign),
-        ``margin``, ``joint_limit``, ``max_torque``.
+        ``margin``, ``pointing`` (a cone's margin below 0), ``joint_limit``, ``max_torque``.
         path_error_max: largest distance [m] of the end-effector, in the base frame, from the path asked.
         joint_law: q(t) [rad] of the joints at any t [s] of the berthing (the integration's dense output).
         follower: the accurate follower's check (:mod:`~ffsr_pin.capture.berth_check`), None for a redundant arm.
+        pointing: each pointing cone's smallest margin [deg] along the berthing (``fraction_at_min``: of its
+        duration); empty without cones.
     """
 
     motion: BrakingResult
@@ -186,6 +195,7 @@ class BerthResult:
     path_error_max: float
     joint_law: Callable[[float], np.ndarray] = field(repr=False, compare=False, default=None)
     follower: FollowerCheck | None = None
+    pointing: list[PointingMargin] = field(default_factory=list)
 
     @property
     def admissible(self) -> bool:
@@ -215,6 +225,7 @@ class BerthResult:
             "final_q": [float(x) for x in motion.configurations[-1, ARM_Q]],
             "stack_angular_velocity_deg_s": [float(x) for x in np.degrees(motion.stack_angular_velocity)],
             "follower": None if self.follower is None else self.follower.to_json(),
+            "pointing": [p.to_json() for p in self.pointing],
         }
 
 
@@ -232,8 +243,20 @@ def berth_path(config, dimension: int, source: str) -> Path:
         raise ConfigError(f"{source}: {error}") from None
 
 
-def verdict(motion: BrakingResult, margin: float, max_torque: float | None, stopped: bool) -> str:
-    """The berthing's stop reason (:class:`BerthResult`)."""
+def pointing_margins(constraints, motion: BrakingResult) -> np.ndarray:
+    """Margins [deg] of each cone (columns) at each sample's base attitude R0 (rows) of ``motion``."""
+    rotations = np.array([att.rotation_matrix(q[3:7]) for q in motion.configurations])
+    return margins_deg(constraints, rotations)
+
+
+def verdict(
+    motion: BrakingResult,
+    margin: float,
+    max_torque: float | None,
+    stopped: bool,
+    pointing: Sequence[PointingMargin] = (),
+) -> str:
+    """The berthing's stop reason (:class:`BerthResult`); ``pointing``: the cones' smallest margins."""
     measure = motion.measure
     if stopped:
         return "arm_singularity"
@@ -241,6 +264,8 @@ def verdict(motion: BrakingResult, margin: float, max_torque: float | None, stop
         return "singularity"
     if motion.min_abs_measure < abs(margin):
         return "margin"
+    if any(p.min_margin_deg < 0.0 for p in pointing):
+        return "pointing"
     if not motion.within_joint_limits:
         return "joint_limit"
     if max_torque is not None and float(np.max(motion.max_abs_torque)) > max_torque * (1.0 + 1e-6):
@@ -260,13 +285,14 @@ def berth(
     source: str = "capture.berth",
     check: bool = True,
     from_braking: bool = False,
+    pointing: Sequence[PointingConstraint] = (),
 ) -> BerthResult:
     """The berthing of ``stack`` from (q0, v0), the state after the braking, along ``config`` (the parsed
     ``capture.berth.path``, base frame), judged against the margin S0 ``margin`` of ``measure`` and ``max_torque``
     [N m]. A path that starts more than :data:`START_TOLERANCE` from the end-effector is a ConfigError. ``check``:
     follow the berthing's inertial trace with the accurate follower too (:func:`~.berth_check.follower_check`).
     ``from_braking``: the path's first point is a stand-in for where the braking leaves the end-effector (``start:
-    braking``), put there."""
+    braking``), put there. ``pointing``: the base's pointing cones, checked along the berthing (module doc)."""
     q0 = np.asarray(q0, dtype=float)
     here = BaseFrameKinematics(stack, q0).position(q0[ARM_Q])
     if from_braking:
@@ -283,15 +309,18 @@ def berth(
     duration = path.duration if planner.stopped is None else planner.stopped
     motion = planner.plan(duration, samples)
     errors = _base_frame_errors(stack, motion, planner.path)
+    fractions = motion.times / motion.times[-1] if motion.times[-1] > 0.0 else np.zeros_like(motion.times)
+    cones = pointing_summary(pointing, pointing_margins(pointing, motion), fractions)
     result = BerthResult(
         motion=motion,
         path=planner.path,
         start_offset=float(np.linalg.norm(offset)),
         margin=float(margin),
         max_torque=max_torque,
-        stop_reason=verdict(motion, margin, max_torque, planner.stopped is not None),
+        stop_reason=verdict(motion, margin, max_torque, planner.stopped is not None, cones),
         path_error_max=errors,
         joint_law=planner._joints,
+        pointing=cones,
     )
     if not check or planner.stopped is not None:
         return result
@@ -315,6 +344,7 @@ def berth_after(plan, after, max_torque: float | None = None) -> BerthResult | N
         max_torque,
         source=config.source,
         from_braking=settings.berth_from_braking,
+        pointing=plan.setup.problem.follower.pointing,
     )
 
 

@@ -54,6 +54,7 @@ def capture_payload(plan, after=None, replay_error: float | None = None, berth=N
             payload["berth"]["start_time"] = float(after.capture_time + after.braking.times[-1])
     if plan.reorient is not None:
         payload["reorient"] = {
+            "from": _attitude(plan.reorient.from_quaternion, setup.problem.robot.planar),
             "duration": plan.offset,
             "turn_deg": plan.reorient.turn_deg,
             "end": _attitude(plan.reorient.end_quaternion, setup.problem.robot.planar),

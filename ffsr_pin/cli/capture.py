@@ -145,6 +145,10 @@ def _table(payload: dict) -> str:
                 f"berth       {b['duration']:.4g} s along capture.berth.path (base frame), min |measure| "
                 f"{b['min_abs_measure']:.4f} ({b['stop_reason']}), max |τ| {_vector(b['max_abs_torque'])} N m"
             )
+            lines += [
+                f"pointing    {p['name']} along the berthing: smallest margin {p['min_margin_deg']:.3f}°"
+                for p in b.get("pointing", [])
+            ]
     lines.append(f"{'T [s]':>9}  {'admissible':>10}  {'min |measure|':>13}  {'base rate [deg/s]':>17}  reason")
     step = max(1, len(window) // 32)
     for r in window[::step]:

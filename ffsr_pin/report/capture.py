@@ -66,17 +66,37 @@ def wants_capture(config) -> bool:
     return config.target is not None and isinstance(config.raw.get("capture"), dict)
 
 
-def run_capture_study(problem: Problem, attitudes: int = DEFAULT_ATTITUDES, animation: bool = True) -> CaptureStudy:
+REORIENT_OPTIONS = frozenset({"from", "from_q", "target", "limits", "tolerance", "objective"})
+"""The ``option`` of an InputValueError the reorientation raises (``ffsr reorient``'s flags): with a start, the
+reorientation's refusal is said in the section, as the mission section says its own."""
+
+
+def run_capture_study(
+    problem: Problem,
+    attitudes: int = DEFAULT_ATTITUDES,
+    animation: bool = True,
+    from_attitude: tuple | None = None,
+) -> CaptureStudy:
     """Plan the configuration's capture as ``ffsr capture`` does with ``attitudes`` initial attitudes, with its
-    timeline's ABA replay, and the animation unless ``animation`` is False. A configuration error (a window out of reach, a bad key) is the
-    user's and is raised; any other failure of the planning is said in the section (``error``)."""
+    timeline's ABA replay, and the animation unless ``animation`` is False. ``from_attitude``: (θ0 [deg] or None,
+    quaternion or None), the base's attitude now: the arm first reorients the base from it to the attitude the window
+    prefers, as ``ffsr capture --from-theta0 / --from-quat`` does. A configuration error (a window out of reach, a
+    bad key) is the user's and is raised; any other failure of the planning (the reorientation's included) is said
+    in the section (``error``)."""
     from ffsr_pin.intercept.run import run_capture
 
     started = time.perf_counter()
+    reorient = None
+    if from_attitude is not None:
+        reorient = {"from_theta0_deg": from_attitude[0], "from_quaternion": from_attitude[1]}
     try:
-        run = run_capture(problem, attitudes=attitudes)
-    except (ConfigError, InputValueError):
+        run = run_capture(problem, attitudes=attitudes, reorient=reorient)
+    except ConfigError:
         raise
+    except InputValueError as error:
+        if reorient is None or getattr(error, "option", None) not in REORIENT_OPTIONS:
+            raise
+        return CaptureStudy(error=f"the reorientation first: {error}", seconds=time.perf_counter() - started)
     except FfsrError as error:
         return CaptureStudy(error=str(error), seconds=time.perf_counter() - started)
     study = CaptureStudy(run=run)
@@ -217,6 +237,10 @@ def _berth_table(payload: dict) -> str:
         ("min |measure| along the berthing [scale of S0]", number(b.get("min_abs_measure"), 4)),
         ("max |τ| of the berthing [N m]", _bracket(b["max_abs_torque"])),
         ("end-effector off the base-frame path, max [m]", f"{b['path_error_max']:.3e}"),
+        *[
+            (f"pointing {p['name']}: smallest margin along the berthing [deg]", number(p["min_margin_deg"], 3))
+            for p in b.get("pointing", [])
+        ],
     ]
     return key_values(
         rows, caption="the berthing: a path in the base frame, with the stack's momentum", key="capture-berth"
@@ -242,6 +266,14 @@ def capture_section(capture: CaptureStudy, config_name: str) -> Section:
         f"admissible with some initial attitude (objective '{payload['objective']}')."
     )
     body = paragraph(lead)
+    if "reorient" in payload:
+        r = payload["reorient"]
+        body += paragraph(
+            f"From the given attitude ({_attitude(r['from'])}), the arm first turns the base {number(r['turn_deg'], 2)}° "
+            f"(an arm-only manoeuvre, as the mission section's) to {_attitude(r['end'])}, the window's preferred start, in "
+            f"{number(r['duration'], 3)} s; the target moves meanwhile, so the window is scanned again from the "
+            "reached state, and its capture times that come before the manoeuvre's end are left out."
+        )
     if payload["capture_time"] is None:
         body += paragraph(f"No capture: {payload['approach']['stop_reason']}.")
     else:
@@ -279,6 +311,8 @@ def capture_json(capture: CaptureStudy) -> dict:
         "min_abs_measure": payload["approach"]["min_abs_measure"],
         "window_admissible_fraction": payload["window_admissible_fraction"],
     }
+    if "reorient" in payload:
+        out["reorient"] = payload["reorient"]
     if payload["contact"] is not None:
         out["impulse"] = payload["contact"]["impulse"]
         out["braking_duration"] = payload["after"]["braking_duration"]

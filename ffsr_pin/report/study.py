@@ -30,8 +30,8 @@ from ffsr_pin.model import attitude as att
 
 if TYPE_CHECKING:
     from ffsr_pin.analysis.classify import ScanSample
-    from ffsr_pin.analysis.dynamics import TorqueResult
     from ffsr_pin.analysis.scan import ScanResult
+    from ffsr_pin.dynamics import TorqueResult
     from ffsr_pin.follow.accurate import FollowResult
     from ffsr_pin.manoeuvre.mission import MissionResult
     from ffsr_pin.planners.base import Plan, Recommended
@@ -224,7 +224,8 @@ def run_study(
     the meshcat scene (with the robot's meshes, the largest part of the page for a robot such as the UR5).
 
     ``capture_attitudes``: initial attitudes scanned with each capture time, when the configuration has ``target:``
-    and ``capture:`` sections (default :data:`~ffsr_pin.report.capture.DEFAULT_ATTITUDES`).
+    and ``capture:`` sections (default :data:`~ffsr_pin.report.capture.DEFAULT_ATTITUDES`); with ``mission_from``
+    the capture, too, starts from that attitude: the base reoriented first (``ffsr capture --from-theta0``).
     """
     from ffsr_pin.analysis.scan import scan_attitudes, scan_theta0
     from ffsr_pin.config import load_config
@@ -318,7 +319,7 @@ def run_study(
                     break
     lap("follow")
 
-    from ffsr_pin.analysis.dynamics import joint_torques
+    from ffsr_pin.dynamics import joint_torques
 
     torques, torque_error = None, None
     try:
@@ -350,7 +351,7 @@ def run_study(
     capture = None
     if wants_capture(config):
         attitudes = DEFAULT_ATTITUDES if capture_attitudes is None else capture_attitudes
-        capture = run_capture_study(problem, attitudes, animation)
+        capture = run_capture_study(problem, attitudes, animation, from_attitude=mission_from)
         lap("capture")
 
     def label(prefix: str, start_quaternion) -> str:
