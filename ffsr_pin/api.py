@@ -3,7 +3,7 @@
 Each method returns the result object whose ``to_json()`` is what the matching ``ffsr`` command prints
 as JSON (:class:`~ffsr_pin.follow.accurate.FollowResult`, :class:`~ffsr_pin.planners.planar.PlanarPlan` /
 :class:`~ffsr_pin.planners.edges.EdgePlan` / :class:`~ffsr_pin.planners.spatial.SpatialPlan`,
-:class:`~ffsr_pin.analysis.scan.ScanResult`, :class:`~ffsr_pin.analysis.dynamics.TorqueResult`)::
+:class:`~ffsr_pin.analysis.scan.ScanResult`, :class:`~ffsr_pin.dynamics.TorqueResult`)::
 
     import ffsr_pin
 
@@ -103,7 +103,7 @@ class Study:
 
     def torques(self, theta0_deg: float | None = None, quaternion=None, samples: int | None = None):
         """``ffsr torques``: joint torques along the motion (eq 3) and their forward-dynamics replay."""
-        from ffsr_pin.analysis.dynamics import DEFAULT_SAMPLES, joint_torques
+        from ffsr_pin.dynamics import DEFAULT_SAMPLES, joint_torques
 
         samples = (
             DEFAULT_SAMPLES if samples is None else bounds.TORQUE_SAMPLES.check(samples, "samples", option="samples")
@@ -153,7 +153,7 @@ class Study:
 
     def _time_samples(self, samples, phases: int) -> int:
         """``samples`` time samples (default: the commands' 801) within the commands' bounds on time samples and the memory."""
-        from ffsr_pin.analysis.dynamics import DEFAULT_SAMPLES
+        from ffsr_pin.dynamics import DEFAULT_SAMPLES
 
         samples = (
             DEFAULT_SAMPLES if samples is None else bounds.TORQUE_SAMPLES.check(samples, "samples", option="samples")

@@ -14,8 +14,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ffsr_pin.analysis.dynamics import joint_torques
 from ffsr_pin.config import load_config
+from ffsr_pin.dynamics import joint_torques
 from ffsr_pin.problem import Problem
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -24,9 +24,9 @@ import pytest
 import yaml
 from test_bad_input import DELETE, config_file, fails_cleanly  # noqa: E402  (the shared bad-input helpers)
 
-from ffsr_pin.analysis.dynamics import body_momentum_sums, joint_torques, rates_in_time
 from ffsr_pin.cli import main
 from ffsr_pin.config import load_config, parse_config
+from ffsr_pin.dynamics import body_momentum_sums, joint_torques, rates_in_time
 from ffsr_pin.errors import StraightLineRequired
 from ffsr_pin.follow.accurate import PathFollower
 from ffsr_pin.model import attitude as att

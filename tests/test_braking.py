@@ -6,12 +6,12 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from ffsr_pin.analysis.dynamics import reduced_dynamics
 from ffsr_pin.capture.after import grasp_and_brake, replay_capture
 from ffsr_pin.capture.braking import BrakingPlanner, braking_profile
 from ffsr_pin.capture.locked import locked_inertia
 from ffsr_pin.capture.replay import aba_replay
 from ffsr_pin.capture.target import TargetMotion, TargetSpec, TargetState
+from ffsr_pin.dynamics import reduced_dynamics
 from ffsr_pin.model import attitude as att
 from ffsr_pin.model.robot import ARM_Q, ARM_V
 from tests.test_contact import make_spec, meeting_state, planar_robot, ur5_robot

@@ -211,7 +211,7 @@ def independent_grasp(target, t: float) -> tuple[np.ndarray, np.ndarray]:
 
 def end_effector_velocity(robot, trajectory) -> tuple[np.ndarray, np.ndarray]:
     """(position, velocity) of the end-effector at the trajectory's last sample, from Pinocchio's kinematics."""
-    from ffsr_pin.analysis.dynamics import space_model
+    from ffsr_pin.dynamics import space_model
 
     model = space_model(robot.model)
     data = model.createData()
@@ -307,8 +307,8 @@ def test_a_pose_task_meets_the_grasp_frame_and_its_angular_velocity(tmp_path, ro
     is the grasp frame, turning with it (the window in the engine, the plan's approach by the accurate follower)."""
     import yaml
 
-    from ffsr_pin.analysis.dynamics import space_model
     from ffsr_pin.config import parse_config
+    from ffsr_pin.dynamics import space_model
     from ffsr_pin.intercept.plan import plan_capture
     from ffsr_pin.problem import Problem
 

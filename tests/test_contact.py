@@ -8,11 +8,11 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from ffsr_pin.analysis.dynamics import body_momentum_sums
 from ffsr_pin.capture.contact import grasp_jacobian, impact
 from ffsr_pin.capture.stack import target_model, two_body_model
 from ffsr_pin.capture.target import TargetSpec, TargetState
 from ffsr_pin.config import load_config
+from ffsr_pin.dynamics import body_momentum_sums
 from ffsr_pin.model import attitude as att
 from ffsr_pin.model.robot import load_robot
 from ffsr_pin.problem import Problem

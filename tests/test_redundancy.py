@@ -12,8 +12,8 @@ import pytest
 import yaml
 
 from ffsr_pin.analysis.classify import classify, classify_chunk, scan_problem, start_states
-from ffsr_pin.analysis.dynamics import joint_torques
 from ffsr_pin.config import RedundancyConfig, load_config
+from ffsr_pin.dynamics import joint_torques
 from ffsr_pin.follow.ik import redundant
 from ffsr_pin.follow.nullspace import NullSpaceClimb, gradient_configurations, log_gradient
 from ffsr_pin.model.so3 import so3_grid

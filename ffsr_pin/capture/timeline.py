@@ -74,7 +74,7 @@ def _target_pose(motion, times: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _phase(trajectory, torques, offset: float, motion, name: str) -> Timeline:
-    """One phase from a :class:`~ffsr_pin.analysis.dynamics.Trajectory` and its torques, from ``offset`` [s]."""
+    """One phase from a :class:`~ffsr_pin.dynamics.Trajectory` and its torques, from ``offset`` [s]."""
     times = trajectory.times + offset
     position, quaternion = _target_pose(motion, times)
     return Timeline(

@@ -8,7 +8,7 @@
 3. With ``max_torque``, each T's best attitude is checked against it (eq 3 along its approach), the next one tried
    if it fails (:data:`TORQUE_TRIES` in all).
 4. The best (T, attitude) is followed again with the accurate tolerances, and its joint torques computed (eq 3, RNEA)
-   on a time grid that ends exactly at the grasp (:func:`~ffsr_pin.analysis.dynamics.joint_torques`).
+   on a time grid that ends exactly at the grasp (:func:`~ffsr_pin.dynamics.joint_torques`).
 
 With ``from_theta0_deg`` / ``from_quaternion`` the base is first reoriented by the arm alone
 (:func:`~ffsr_pin.manoeuvre.reorient.reorient_problem`, as ``ffsr mission``) to the attitude the window prefers; the
@@ -91,7 +91,7 @@ def attitude_grid(problem: Problem, count: int) -> np.ndarray:
 @dataclass
 class CapturePlan:
     """The window, the chosen (T, attitude) (``best``, None if none works) and its accurate approach: ``torques``
-    (a :class:`~ffsr_pin.analysis.dynamics.TorqueResult` on a grid ending at the grasp); ``reorient`` the manoeuvre
+    (a :class:`~ffsr_pin.dynamics.TorqueResult` on a grid ending at the grasp); ``reorient`` the manoeuvre
     before it (or None) and ``offset`` [s] when the approach starts."""
 
     setup: CaptureSetup
@@ -141,7 +141,7 @@ def approach_for(setup: CaptureSetup, sample: WindowSample, tolerances=None, **o
 
 def approach_torques(setup: CaptureSetup, sample: WindowSample, samples: int, with_replay: bool = False):
     """The accurate approach of ``sample`` and its joint torques (eq 3) on ``samples`` times ending at the grasp."""
-    from ffsr_pin.analysis.dynamics import joint_torques
+    from ffsr_pin.dynamics import joint_torques
 
     problem = approach_for(setup, sample)
     return joint_torques(problem.follower, sample.start_joint_angles, sample.quaternion, samples, with_replay)

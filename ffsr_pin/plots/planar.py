@@ -122,7 +122,7 @@ def snapshots_figure(problem: Problem, result, count: int = 7, title: str = ""):
 
 def time_histories_figure(problem: Problem, result, title: str = ""):
     """Fig. 7: θ0, q1, q2 (a) and their rates (b) against time under the path's time law (eq 31)."""
-    from ffsr_pin.analysis.dynamics import rates_in_time
+    from ffsr_pin.dynamics import rates_in_time
 
     follower = problem.follower
     times = result.times

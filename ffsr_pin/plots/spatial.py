@@ -144,7 +144,7 @@ def snapshots_figure(
 
 def motion_curves(problem: Problem, result) -> dict[str, np.ndarray]:
     """Time histories of Fig. 10(a)–(e) under the path's time law (zero momentum: rates = d/dσ · dσ/dt)."""
-    from ffsr_pin.analysis.dynamics import rates_in_time
+    from ffsr_pin.dynamics import rates_in_time
 
     follower = problem.follower
     times = result.times
