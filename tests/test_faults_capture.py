@@ -1,0 +1,190 @@
+"""Faults of ``ffsr capture``, ``ffsr report``'s capture section and the berthing, found by a hostile review.
+
+Each test fails on the tree before its fix: the report's capture from the user's attitude, the berthing's pointing
+cones, and bad values, outputs and signals of the capture commands (one line, status 2, no traceback, nothing
+half-written).
+"""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pinocchio as pin
+import pytest
+from capture_cases import PLANAR, write
+
+from ffsr_pin.capture.berthing import berth
+from ffsr_pin.cli import main
+from ffsr_pin.config.path import PathConfig
+from ffsr_pin.model.pointing import KeepIn, KeepOut
+from tests.test_braking import LIMIT, capture
+from tests.test_capture_berth import relative_positions
+
+QUICK = {"capture__window": [5.0, 8.0], "capture__samples": 4}
+
+
+def run(capsys, *argv) -> tuple[int, str, str]:
+    status = main([str(a) for a in argv])
+    captured = capsys.readouterr()
+    return status, captured.out, captured.err
+
+
+def one_line(status: int, out: str, err: str, *words: str) -> None:
+    """The contract for bad input: status 2, nothing on stdout, one line on stderr naming ``words``."""
+    assert status == 2 and out == "" and err.count("\n") == 1 and "Traceback" not in err, (status, out, err)
+    for word in words:
+        assert word in err, err
+
+
+# -- the report's capture from the user's attitude ----------------------------------------------------------------
+
+
+def test_the_report_s_capture_starts_from_the_attitude_of_from_theta0(capsys, tmp_path):
+    """``ffsr report --from-theta0`` plans its mission from that attitude; its capture section must too, as
+    ``ffsr capture --from-theta0`` does (reorient first, the window scanned again from there)."""
+    config = write(tmp_path, PLANAR, capture__window=[12.0, 16.0], capture__samples=4)
+    page = tmp_path / "report.html"
+    flags = ["--from-theta0", "200", "--attitudes", "4"]
+    status, out, err = run(
+        capsys, "report", config, "--html", page, "--samples", "16", "--no-animation", *flags, "--json"
+    )
+    assert status == 0, err
+    report = json.loads(out)["capture"]
+    status, out, err = run(capsys, "capture", config, *flags, "--no-progress", "--json")
+    assert status == 0, err
+    capture = json.loads(out)
+    assert report["reorient"] == capture["reorient"]
+    assert report["reorient"]["from"]["theta0_deg"] % 360.0 == pytest.approx(200.0, abs=1e-9)
+    assert report["capture_time"] == capture["capture_time"] > capture["reorient"]["duration"]
+    assert report["attitude"] == capture["attitude"]
+    text = page.read_text(encoding="utf-8")
+    assert "From the given attitude (θ0 = 200.00°), the arm first turns the base" in text
+    assert "reorientation first" in text  # the best table's row
+
+
+def test_the_report_s_capture_says_why_its_reorientation_is_refused(tmp_path):
+    """A reorientation the planner refuses (a start outside a keep-in cone) is said in the capture section, as the
+    mission section says its own, not a failure of the whole report after its scan."""
+    from ffsr_pin.config import load_config
+    from ffsr_pin.problem import Problem
+    from ffsr_pin.report.capture import capture_section, run_capture_study
+
+    cone = [{"name": "antenna", "body_axis": [1, 0], "toward": [1, 0], "within_deg": 179}]
+    config = write(tmp_path, PLANAR, pointing=cone, capture__window=[12.0, 16.0], capture__samples=4)
+    problem = Problem.from_config(load_config(config))
+    study = run_capture_study(problem, 4, animation=False, from_attitude=(180.0, None))
+    assert study.run is None and study.error.startswith("the reorientation first: "), study.error
+    assert "antenna" in study.error
+    assert "No capture: the reorientation first" in capture_section(study, config.name).body
+
+
+# -- the berthing's pointing cones ---------------------------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def braked():
+    """A braked planar stack (tests/test_braking.py) and an arc of its base frame from where the braking ends."""
+    _, after = capture(True)
+    braking = after.braking
+    q0, v0 = braking.configurations[-1], braking.velocities[-1]
+    start = relative_positions(after.stack, q0[None])[0][:2]
+    points = [list(map(float, p)) for p in (start, start + [-0.1, -0.05], start + [-0.25, 0.0])]
+    return after, q0, v0, PathConfig(points=points, type="arc", duration=8.0)
+
+
+def _base_x_angles(stack, configurations: np.ndarray, direction: np.ndarray) -> np.ndarray:
+    """angle(R0·x, d) [deg] at each configuration, R0 from Pinocchio's placement of the base joint."""
+    data = stack.model.createData()
+    out = []
+    for q in configurations:
+        pin.forwardKinematics(stack.model, data, q)
+        axis = data.oMi[1].rotation[:, 0]
+        out.append(np.degrees(np.arctan2(np.linalg.norm(np.cross(axis, direction)), axis @ direction)))
+    return np.array(out)
+
+
+def test_the_berthing_checks_the_pointing_cones_along_its_motion(braked):
+    """The stack turns during the berthing (h ≠ 0). A keep-in cone about the base's x axis at the start, twice as
+    wide as the turn, is kept; one half as wide is broken, the berthing then inadmissible (``pointing``). Each
+    cone's smallest margin is limit − the largest angle, from Pinocchio's base placements."""
+    after, q0, v0, path = braked
+    plain = berth(after.stack, q0, v0, path, 0.0, max_torque=LIMIT, check=False)
+    assert plain.pointing == [] and plain.to_json()["pointing"] == []
+    start = pin.Quaternion(*np.roll(q0[3:7], 1)).toRotationMatrix()[:, 0]  # (w, x, y, z) for Eigen
+    angles = _base_x_angles(after.stack, plain.motion.configurations, start)
+    turn = float(angles.max())
+    assert turn > 1.0, turn  # the stack turns enough to tell the two cones apart
+    axis = np.array([1.0, 0.0, 0.0])
+    wide = KeepIn("wide", axis, start, 2.0 * turn)
+    narrow = KeepIn("narrow", axis, start, 0.5 * turn)
+    away = KeepOut("away", axis, -start, 90.0)  # the axis stays > 90° from −x0: kept
+    checked = berth(after.stack, q0, v0, path, 0.0, max_torque=LIMIT, check=False, pointing=(wide, narrow, away))
+    assert plain.stop_reason == "reached" and checked.stop_reason == "pointing" and not checked.admissible
+    margins = {p["name"]: p for p in checked.to_json()["pointing"]}
+    assert margins["wide"]["min_margin_deg"] == pytest.approx(2.0 * turn - turn, abs=1e-6)
+    assert margins["narrow"]["min_margin_deg"] == pytest.approx(0.5 * turn - turn, abs=1e-6)
+    assert margins["away"]["min_margin_deg"] == pytest.approx(90.0 - turn, abs=1e-6)
+    k = int(np.argmax(angles))
+    assert margins["narrow"]["fraction_at_min"] == pytest.approx(plain.motion.times[k] / plain.duration)
+    kept = berth(after.stack, q0, v0, path, 0.0, max_torque=LIMIT, check=False, pointing=(wide, away))
+    assert kept.stop_reason == "reached" and kept.admissible
+
+
+def test_capture_reports_the_berthing_s_cones(capsys, tmp_path):
+    """``ffsr capture`` passes the configuration's cones to the berthing: its JSON's ``berth.pointing`` has each
+    cone's smallest margin, and the table says it."""
+    section = {"path": {"start": "braking", "end": [1.5, 1.0], "duration": 6.0}}
+    cone = [{"name": "tracker", "body_axis": [1, 0], "away_from": [-1, 0], "beyond_deg": 1}]
+    config = write(tmp_path, PLANAR, pointing=cone, capture__berth=section, **QUICK)
+    flags = ["--theta0", "60", "--samples", "101", "--no-progress"]
+    status, out, err = run(capsys, "capture", config, *flags, "--json")
+    assert status == 0, err
+    payload = json.loads(out)
+    if payload["capture_time"] is None:
+        pytest.fail(f"no capture to berth after: {payload['approach']['stop_reason']}")
+    cones = payload["berth"]["pointing"]
+    assert [c["name"] for c in cones] == ["tracker"] and 0.0 <= cones[0]["fraction_at_min"] <= 1.0
+    assert cones[0]["min_margin_deg"] <= 179.0
+    status, out, err = run(capsys, "capture", config, *flags)
+    assert status == 0 and "tracker along the berthing: smallest margin" in out, err
+
+
+# -- the deprecated alias of the dynamics ----------------------------------------------------------------------
+
+
+def test_the_old_dynamics_module_warns_and_nothing_of_ours_imports_it():
+    """``ffsr_pin.analysis.dynamics`` (0.1.0's documented home of ``joint_torques``) still gives the package's
+    names, with a DeprecationWarning; no module, script or test of the project imports it any more."""
+    import re
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    import ffsr_pin.dynamics as dynamics
+
+    code = (
+        "import warnings, ffsr_pin.dynamics as d\n"
+        "with warnings.catch_warnings(record=True) as caught:\n"
+        "    warnings.simplefilter('always')\n"
+        "    import ffsr_pin.analysis.dynamics as old\n"
+        "print(sorted(old.__all__) == sorted(d.__all__), old.joint_torques is d.joint_torques)\n"
+        "print([str(w.message) for w in caught if w.category is DeprecationWarning])\n"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    same, warned = done.stdout.splitlines()
+    assert same == "True True" and "import ffsr_pin.dynamics instead" in warned, done.stdout
+    assert "joint_torques" in dynamics.__all__
+    root = Path(__file__).resolve().parents[1]
+    pattern = re.compile(
+        r"^\s*(from\s+ffsr_pin\.analysis\.dynamics\s+import|import\s+ffsr_pin\.analysis\.dynamics)", re.M
+    )
+    here = Path(__file__).resolve()
+    users = [
+        str(f.relative_to(root))
+        for folder in ("ffsr_pin", "scripts", "tests")
+        for f in (root / folder).rglob("*.py")
+        if f.resolve() != here and pattern.search(f.read_text(encoding="utf-8"))
+    ]
+    assert users == []
