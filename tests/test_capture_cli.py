@@ -30,8 +30,8 @@ def refused(capsys, config, *flags) -> str:
 @pytest.mark.parametrize(
     "window, words",
     [
-        ([0.0, 5.0], "T_min > 0"),
-        ([-1.0, 5.0], "T_min > 0"),
+        ([0.0, 5.0], "T_min ≥ 0.001 s"),
+        ([-1.0, 5.0], "T_min ≥ 0.001 s"),
         ([6.0, 6.0], "T_min < T_max"),
         ([8.0, 6.0], "T_min < T_max"),
     ],

@@ -188,3 +188,56 @@ def test_the_old_dynamics_module_warns_and_nothing_of_ours_imports_it():
         if f.resolve() != here and pattern.search(f.read_text(encoding="utf-8"))
     ]
     assert users == []
+
+
+# -- bad values of the capture section ---------------------------------------------------------------------------
+
+BRAKING = "braking"
+BERTH_END = [1.5, 1.0]
+
+
+def _berth(**path) -> dict:
+    return {"path": {"start": BRAKING, "end": BERTH_END, "duration": 6.0, **path}}
+
+
+@pytest.mark.parametrize(
+    "capture, words",
+    [
+        # every time of the section is bounded before anything is integrated (1e9 s ran for hours)
+        ({"window": [5.0, 1e9]}, ("capture.window's T_max is 1000000000.0 s", "at most 1000 s")),
+        ({"track_s": 1e9}, ("capture.track_s is 1000000000.0 s", "at most 1000 s")),
+        ({"braking_s": 1e4}, ("capture.braking_s is 10000.0 s", "at most 1000 s")),
+        ({"berth": _berth(duration=1e9)}, ("capture.berth.path.duration is 1000000000.0 s", "at most 1000 s")),
+        ({"window": [1e-9, 2e-9]}, ("T_min = 1e-09 s", "T_min ≥ 0.001 s")),
+        # the value as written, not as :g printed it
+        ({"track_s": -1.23456789}, ("capture.track_s must be 0 or more seconds, got -1.23456789",)),
+        ({"window": [5.0000002, 5.0000001]}, ("capture.window [5.0000002, 5.0000001] s is empty",)),
+        ({"braking_s": "-1e-3"}, ("capture.braking_s must be a positive number of seconds, got -1e-3",)),
+        # the berthing's start 'braking' stands in for a point: an error names the key the user got wrong
+        ({"berth": _berth(end="far")}, ("capture.berth.path.end must be a list of 2 or 3 numbers, got 'far'",)),
+        ({"berth": _berth(end=[float("nan"), 1.0])}, ("capture.berth.path.end[0] is nan",)),
+        (
+            {"berth": {"path": {"type": "polyline", "points": [BRAKING, BRAKING], "duration": 5.0}}},
+            ("capture.berth.path.points[1] must be a list of 2 or 3 numbers, got 'braking'",),
+        ),
+        (
+            {"berth": {"path": {"type": "polyline", "points": [BRAKING], "duration": 5.0}}},
+            ("capture.berth.path needs at least 2 points, got 1",),
+        ),
+        ({"berth": _berth(end=[1.0, 1.0, 0.0])}, ("points of 3 coordinates; this arm's base-frame task has 2",)),
+    ],
+)
+def test_a_bad_capture_value_is_one_line_naming_it(capsys, tmp_path, capture, words):
+    config = write(tmp_path, PLANAR, capture={"window": [5.0, 8.0], "samples": 4, **capture})
+    status, out, err = run(capsys, "capture", config, "--theta0", "60", "--samples", "101", "--no-progress")
+    one_line(status, out, err, *words)
+
+
+def test_a_target_that_would_turn_too_often_is_refused_before_its_prediction(capsys, tmp_path):
+    """Its attitude's integration grows with its turns: 1e4 deg/s over a 1000-s window is 3e4 turns, refused at
+    once; the bound is |I ω0| / I_min over the horizon (window end + track_s + 60 s)."""
+    config = write(tmp_path, PLANAR, target__angular_velocity_deg_s=[0.0, 0.0, 1e4], capture={"window": [5.0, 1000.0]})
+    status, out, err = run(capsys, "capture", config, "--theta0", "60", "--no-progress")
+    one_line(
+        status, out, err, "the target would turn up to 2.944e+04 times in the 1060 s", "target.angular_velocity_deg_s"
+    )

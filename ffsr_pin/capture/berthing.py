@@ -232,11 +232,7 @@ class BerthResult:
 def berth_path(config, dimension: int, source: str) -> Path:
     """The ``capture.berth.path`` section (a :class:`~ffsr_pin.config.path.PathConfig`) as a path of the arm's task
     dimension, its geometric errors named by key."""
-    if len(config.points[0]) != dimension:
-        raise ConfigError(
-            f"{source}: capture.berth.path has {len(config.points[0])} coordinates; this arm's base-frame task has "
-            f"{dimension}"
-        )
+    check_dimension(config.points, dimension, source)
     try:
         return PATH_TYPES[config.type].from_points(config.points, config.duration, where="capture.berth.path")
     except InputValueError as error:
@@ -247,6 +243,16 @@ def pointing_margins(constraints, motion: BrakingResult) -> np.ndarray:
     """Margins [deg] of each cone (columns) at each sample's base attitude R0 (rows) of ``motion``."""
     rotations = np.array([att.rotation_matrix(q[3:7]) for q in motion.configurations])
     return margins_deg(constraints, rotations)
+
+
+def check_dimension(points, dimension: int, source: str) -> None:
+    """Every point of ``capture.berth.path`` has the arm's base-frame task dimension (2 planar, 3 spatial)."""
+    wrong = next((len(p) for p in points if len(p) != dimension), None)
+    if wrong is not None:
+        raise ConfigError(
+            f"{source}: capture.berth.path has points of {wrong} coordinates; this arm's base-frame task has "
+            f"{dimension}: give each point {dimension}"
+        )
 
 
 def verdict(
@@ -295,6 +301,7 @@ def berth(
     braking``), put there. ``pointing``: the base's pointing cones, checked along the berthing (module doc)."""
     q0 = np.asarray(q0, dtype=float)
     here = BaseFrameKinematics(stack, q0).position(q0[ARM_Q])
+    check_dimension(config.points[1:] if from_braking else config.points, stack.task_dimension, source)
     if from_braking:
         config = replace(config, points=[[float(x) for x in here], *config.points[1:]])
     path = berth_path(config, stack.task_dimension, source)

@@ -27,13 +27,14 @@ within 1 mm of it.
 
 from __future__ import annotations
 
+import math
 import re
 from dataclasses import dataclass
 
 from ffsr_pin.config.path import PathConfig, parse_path
 from ffsr_pin.config.values import DURATION_RANGE, check_keys, positive_int, require_number, section, vector
 from ffsr_pin.errors import ConfigError
-from ffsr_pin.quoting import quoted
+from ffsr_pin.quoting import quoted, shortened
 
 KNOWN = {"window", "samples", "objective", "track_s", "task", "start", "grasp", "braking_s", "berth"}
 BERTH_KNOWN = {"path"}
@@ -46,6 +47,10 @@ STARTS = ("path", "posture")
 GRASPS = ("weld", "point")
 MAX_SAMPLES = 4096
 """Most values of T in one window."""
+MAX_TIME_S = 1000.0
+"""[s] the longest time of the section: T_max, ``track_s``, ``braking_s`` and the berthing's duration. The capture's
+integrations grow with the time they cover (a 1000-s braking takes 20 s here, a 10^4-s one more than 200 s, and
+its ABA replay leaves the plan by metres), so longer is refused before anything is computed."""
 
 
 @dataclass(frozen=True)
@@ -65,6 +70,20 @@ class CaptureConfig:
     berth_from_braking: bool = False
     """The berthing path's start is ``braking``: wherever the braking leaves the end-effector (its first point as
     parsed is a stand-in)."""
+
+
+def written(value) -> str:
+    """A number of the YAML as the user wrote it: the text PyYAML left a string (``1e-3``, ``-1e400``) as it is, a
+    parsed number by its shortest repr (``-1.23456789``, not ``:g``'s ``-1.23457``)."""
+    return shortened(value) if isinstance(value, str) else quoted(value)
+
+
+def _at_most(value: float, text: str, where: str) -> None:
+    if value > MAX_TIME_S:
+        raise ConfigError(
+            f"{where} is {text} s; a capture's times are at most {MAX_TIME_S:g} s (its integrations grow with them): "
+            "give a shorter one"
+        )
 
 
 def _choice(value, where: str, choices: tuple[str, ...]) -> str:
@@ -90,21 +109,28 @@ def parse_capture(data: dict, source: str) -> CaptureConfig:
     if "window" not in capture:
         raise ConfigError(f"{source}: missing capture.window: [T_min, T_max], the capture times to scan [s]")
     low, high = vector(capture["window"], f"{source}: capture.window", (2,), DURATION_RANGE[1], " s")
-    if low <= 0.0:
+    written_low, written_high = (written(x) for x in capture["window"])
+    if low < DURATION_RANGE[0]:
         raise ConfigError(
-            f"{source}: capture.window starts at T_min = {low:g} s; the approach needs time: give T_min > 0"
+            f"{source}: capture.window starts at T_min = {written_low} s; the approach needs time: give T_min ≥ "
+            f"{DURATION_RANGE[0]:g} s, the shortest path duration"
         )
     if low >= high:
-        raise ConfigError(f"{source}: capture.window [{low:g}, {high:g}] s is empty: give T_min < T_max")
+        raise ConfigError(f"{source}: capture.window [{written_low}, {written_high}] s is empty: give T_min < T_max")
+    _at_most(high, written_high, f"{source}: capture.window's T_max")
     samples = positive_int(capture, "samples", 64, f"{source}: capture.samples")
     if samples > MAX_SAMPLES:
         raise ConfigError(f"{source}: capture.samples is {samples}; at most {MAX_SAMPLES} values of T are scanned")
     track = require_number(capture.get("track_s", 0.0), f"{source}: capture.track_s", DURATION_RANGE[1], " s")
     if track < 0.0:
-        raise ConfigError(f"{source}: capture.track_s must be 0 or more seconds, got {track:g}")
+        raise ConfigError(f"{source}: capture.track_s must be 0 or more seconds, got {written(capture.get('track_s'))}")
+    _at_most(track, written(capture.get("track_s")), f"{source}: capture.track_s")
     braking = require_number(capture.get("braking_s", 5.0), f"{source}: capture.braking_s", DURATION_RANGE[1], " s")
     if braking <= 0.0:
-        raise ConfigError(f"{source}: capture.braking_s must be a positive number of seconds, got {braking:g}")
+        raise ConfigError(
+            f"{source}: capture.braking_s must be a positive number of seconds, got {written(capture.get('braking_s'))}"
+        )
+    _at_most(braking, written(capture.get("braking_s")), f"{source}: capture.braking_s")
     return CaptureConfig(
         window=(low, high),
         samples=samples,
@@ -131,6 +157,24 @@ def berth_starts_at_braking(capture: dict) -> bool:
     return first == "braking"
 
 
+def _stand_in(following) -> list[float]:
+    """A point one metre beside ``following`` (the point after ``braking``), for the path's checks; any point when
+    ``following`` is not a list of finite numbers, so that its own check names it (``end``, ``points[1]``), not the
+    stand-in's key."""
+    try:
+        numbers = [float(x) for x in following]
+        if (
+            len(numbers) in (2, 3)
+            and all(math.isfinite(x) for x in numbers)
+            and not any(isinstance(x, bool) for x in following)
+        ):
+            return [x + (1.0 if k == 0 else 0.0) for k, x in enumerate(numbers)]
+    except (TypeError, ValueError):
+        pass
+    size = len(following) if isinstance(following, list) and len(following) in (2, 3) else 2
+    return [0.0] * size
+
+
 def parse_berth(capture: dict, source: str) -> PathConfig | None:
     """``capture.berth`` (module doc), or None when absent: its ``path`` is a ``path:`` section, whose messages
     name ``capture.berth.path``."""
@@ -150,11 +194,7 @@ def parse_berth(capture: dict, source: str) -> PathConfig | None:
         section = dict(section)
         key, points = ("start", None) if "points" not in section else ("points", list(section["points"]))
         following = section.get("end") if points is None else (points[1] if len(points) > 1 else None)
-        stand_in = (
-            [float(x) + (1.0 if k == 0 else 0.0) for k, x in enumerate(following)]
-            if isinstance(following, list)
-            else following
-        )
+        stand_in = _stand_in(following)
         if points is None:
             section[key] = stand_in
         else:
@@ -163,6 +203,8 @@ def parse_berth(capture: dict, source: str) -> PathConfig | None:
         path = parse_path({"path": section}, source)
     except ConfigError as error:  # parse_path names the keys path.*: they are capture.berth.path.* here
         raise ConfigError(re.sub(r"(?<![\w.])path([.:'])", r"capture.berth.path\1", str(error))) from None
+    raw_path = berth["path"] if isinstance(berth["path"], dict) else {}
+    _at_most(path.duration, written(raw_path.get("duration", path.duration)), f"{source}: capture.berth.path.duration")
     if path.orientation != "free":
         raise ConfigError(
             f"{source}: capture.berth.path.orientation is {path.orientation}; a berthing path is a position task "

@@ -38,6 +38,8 @@ TORQUE_CHECK_SAMPLES = 201
 """Time samples of the torque check of each capture time (the chosen approach gets ``samples``)."""
 BRAKING_HORIZON = 60.0
 """[s] the target's motion is predicted this long after the window (for the braking and what follows)."""
+MAX_TARGET_TURNS = 1000
+"""The most turns of the target over its predicted motion (1000 turns take about 15 s to integrate here)."""
 MIN_APPROACH = 1e-3
 """[s] the shortest approach after a reorientation; capture times closer to its end are left out."""
 
@@ -57,6 +59,22 @@ class CaptureSetup:
         return np.linspace(*self.settings.window, self.settings.samples)
 
 
+def check_target_turns(spec, horizon: float, source: str) -> None:
+    """Refuse a target that would turn more than :data:`MAX_TARGET_TURNS` times over ``horizon`` [s]: its
+    prediction's integration grows with its turns. A torque-free body's |ω| is at most |I ω0| / I_min (its angular
+    momentum is constant, its inertia at least I_min about any axis)."""
+    inertia = np.asarray(spec.inertia, dtype=float)
+    bound = float(np.linalg.norm(inertia @ spec.angular_velocity) / np.linalg.eigvalsh(inertia)[0])  # [rad/s]
+    turns = bound * horizon / (2.0 * np.pi)
+    if turns > MAX_TARGET_TURNS:
+        raise ConfigError(
+            f"{source}: the target would turn up to {turns:.4g} times in the {horizon:.4g} s its motion is predicted "
+            f"for (capture.window's T_max + capture.track_s + {BRAKING_HORIZON:g} s, at up to {np.degrees(bound):.4g} "
+            f"deg/s); at most {MAX_TARGET_TURNS} turns are predicted: give an earlier window or a slower "
+            "target.angular_velocity_deg_s"
+        )
+
+
 def capture_setup(problem: Problem) -> CaptureSetup:
     """The capture settings and the target's predicted motion of the problem's configuration, checked."""
     from ffsr_pin.capture.target import TargetMotion
@@ -71,7 +89,9 @@ def capture_setup(problem: Problem) -> CaptureSetup:
     check_pose_task(settings, problem.robot, config.source)
     if settings.start == "posture" and config.initial.q is None:
         raise ConfigError(f"{config.source}: capture.start posture needs initial.q, the arm's joint angles [rad]")
-    motion = TargetMotion(config.target, settings.window[1] + settings.track_s + BRAKING_HORIZON)
+    horizon = settings.window[1] + settings.track_s + BRAKING_HORIZON
+    check_target_turns(config.target, horizon, config.source)
+    motion = TargetMotion(config.target, horizon)
     approach = Approach(motion, settings, problem.robot.task_dimension)
     check_window_in_reach(approach, arm_reach(problem.follower.mm), config.source)
     return CaptureSetup(problem, settings, motion, approach)
