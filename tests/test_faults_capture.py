@@ -25,7 +25,10 @@ QUICK = {"capture__window": [5.0, 8.0], "capture__samples": 4}
 
 
 def run(capsys, *argv) -> tuple[int, str, str]:
-    status = main([str(a) for a in argv])
+    try:
+        status = main([str(a) for a in argv])
+    except SystemExit as done:  # argparse's refusal of a flag's value
+        status = int(done.code)
     captured = capsys.readouterr()
     return status, captured.out, captured.err
 
@@ -241,3 +244,12 @@ def test_a_target_that_would_turn_too_often_is_refused_before_its_prediction(cap
     one_line(
         status, out, err, "the target would turn up to 2.944e+04 times in the 1060 s", "target.angular_velocity_deg_s"
     )
+
+
+@pytest.mark.parametrize("command", ["capture", "report"])
+def test_from_quat_echoes_what_was_typed(capsys, tmp_path, command):
+    """``--from-quat 1e400 0 0 1`` was read as inf and echoed as ``[inf, 0.0, 0.0, 1.0]``."""
+    config = write(tmp_path, PLANAR, **QUICK)
+    outputs = ["--html", tmp_path / "r.html"] if command == "report" else ["--no-progress"]
+    status, out, err = run(capsys, command, config, *outputs, "--from-quat", "1e400", "0", "0", "1")
+    one_line(status, out, err, "--from-quat must be a finite number", "got 1e400")

@@ -19,12 +19,16 @@ from ffsr_pin.cli import (
     bounded,
     check_sample_memory,
     emit,
+    finite_float,
     integer_in,
     load_problem,
     output_file,
     refuse_unused,
 )
 from ffsr_pin.cli.output import FIGURE_SUFFIXES, destination, write_bytes, write_figure, write_text
+
+QUATERNION_ENTRY = finite_float(-1e6, 1e6, "an Euler parameter")
+"""An entry of ``--from-quat``: a finite number, echoed as typed when it is not (``1e400``, not ``inf``)."""
 
 OBJECTIVE_WORDS = {
     "margin": "the largest min |measure| along the approach",
@@ -51,7 +55,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "--from-theta0", type=ANGLE_DEG, metavar="DEG", help="current base angle θ0 [deg]: reorient first (planar)"
     )
     start.add_argument(
-        "--from-quat", type=float, nargs=4, metavar=("E1", "E2", "E3", "N"), help="current attitude: reorient first"
+        "--from-quat",
+        type=QUATERNION_ENTRY,
+        nargs=4,
+        metavar=("E1", "E2", "E3", "N"),
+        help="current attitude: reorient first",
     )
     parser.add_argument(
         "--attitudes",

@@ -20,6 +20,7 @@ from ffsr_pin.cli import (
     refuse_unused,
     workers_type,
 )
+from ffsr_pin.cli.capture import QUATERNION_ENTRY
 from ffsr_pin.cli.output import destination, write_bytes
 
 OPTION_FLAGS.setdefault("mission_start", "set it with --from-theta0 DEG or --from-quat E1 E2 E3 N")
@@ -58,7 +59,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     start.add_argument(
         "--from-quat",
-        type=float,
+        type=QUATERNION_ENTRY,
         nargs=4,
         metavar=("E1", "E2", "E3", "N"),
         help="add the mission from this attitude (Euler parameters, scalar last)",
