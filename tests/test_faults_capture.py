@@ -253,3 +253,24 @@ def test_from_quat_echoes_what_was_typed(capsys, tmp_path, command):
     outputs = ["--html", tmp_path / "r.html"] if command == "report" else ["--no-progress"]
     status, out, err = run(capsys, command, config, *outputs, "--from-quat", "1e400", "0", "0", "1")
     one_line(status, out, err, "--from-quat must be a finite number", "got 1e400")
+
+
+def test_a_capture_its_own_replay_leaves_is_not_called_admissible(capsys, tmp_path):
+    """A 300-s braking (ordinary keys) replays 1.9 mm off the plan through ABA, open-loop: the JSON says the replay
+    does not hold, the table says so, and the report's capture is not admissible (it was, whatever the replay)."""
+    from types import SimpleNamespace
+
+    from ffsr_pin.report.capture import CaptureStudy, capture_json
+
+    config = write(tmp_path, PLANAR, capture={"window": [5.0, 8.0], "samples": 4, "braking_s": 300.0})
+    flags = ["--theta0", "60", "--samples", "101", "--no-progress"]
+    status, out, err = run(capsys, "capture", config, *flags, "--json")
+    assert status == 0, err
+    payload = json.loads(out)
+    assert payload["replay_max_error"] > payload["replay_tolerance"] == 1e-3
+    assert payload["replay_holds"] is False and payload["approach"]["admissible"]
+    assert capture_json(CaptureStudy(run=SimpleNamespace(payload=payload)))["admissible"] is False
+    held = dict(payload, replay_max_error=1e-6, replay_holds=True)
+    assert capture_json(CaptureStudy(run=SimpleNamespace(payload=held)))["admissible"] is True
+    status, out, err = run(capsys, "capture", config, *flags)
+    assert status == 0 and "verdict     NOT AS PLANNED: the replay leaves the plan by more than 0.001 m" in out, err

@@ -7,8 +7,10 @@ The JSON's keys: ``capture_time`` T [s] (null when no (T, attitude) works), ``gr
 ``base_angular_velocity_deg_s``, ``stack_angular_velocity_deg_s``), ``window`` (one row per T: ``T``,
 ``admissible``, ``min_abs_measure``, ``base_rate``, ``reason``), ``berth`` (with ``capture.berth``: ``admissible``,
 ``min_abs_measure``, ``stop_reason``, ``duration``, ``max_abs_torque``, ..., see
-:meth:`~ffsr_pin.capture.berthing.BerthResult.to_json`; else null), and ``replay_max_error`` [m] (the whole
-timeline replayed in forward dynamics, :func:`~ffsr_pin.capture.timeline.replay_timeline`).
+:meth:`~ffsr_pin.capture.berthing.BerthResult.to_json`; else null), ``replay_max_error`` [m] (the whole
+timeline replayed in forward dynamics, :func:`~ffsr_pin.capture.timeline.replay_timeline`), ``replay_tolerance``
+[m] and ``replay_holds`` (the replay within it: a plan its own replay leaves by more does not fly as planned, and no
+verdict may say otherwise).
 """
 
 from __future__ import annotations
@@ -46,8 +48,12 @@ def capture_payload(plan, after=None, replay_error: float | None = None, berth=N
         "target": {"name": config.target.name, "mass": config.target.mass},
     }
     if after is not None:
+        from ffsr_pin.dynamics.forward import REPLAY_TOLERANCE, replay_holds
+
         payload.update(after.to_json())
         payload["replay_max_error"] = replay_error
+        payload["replay_tolerance"] = REPLAY_TOLERANCE
+        payload["replay_holds"] = None if replay_error is None else replay_holds(replay_error)
     if setup.settings.berth is not None:
         payload["berth"] = None if berth is None else berth.to_json()
         if berth is not None:  # on the target's clock, as the timeline: the braking's end

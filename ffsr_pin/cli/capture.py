@@ -138,6 +138,11 @@ def _table(payload: dict) -> str:
                 "approach, impulse, braking and berthing" if payload.get("berth") else "approach, impulse and braking"
             )
             lines.append(f"replay      ABA of {phases}: end-effector within {payload['replay_max_error']:.2e} m")
+            if payload.get("replay_holds") is False:
+                lines.append(
+                    f"verdict     NOT AS PLANNED: the replay leaves the plan by more than {payload['replay_tolerance']:g} m "
+                    "(a long braking or berthing drifts open-loop; give a shorter capture.braking_s or a torque limit)"
+                )
         if payload.get("after"):
             after = payload["after"]
             lines += [

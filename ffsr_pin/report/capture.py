@@ -223,6 +223,16 @@ def _after_table(payload: dict) -> str:
             "replay (ABA: approach, impulse, braking): end-effector off the plan, max [m]",
             MISSING if payload.get("replay_max_error") is None else f"{payload['replay_max_error']:.3e}",
         ),
+        *(
+            [
+                (
+                    "replay within its tolerance",
+                    ("html", badge(bool(payload["replay_holds"]), "yes", "NO: not as planned")),
+                )
+            ]
+            if payload.get("replay_holds") is not None
+            else []
+        ),
     ]
     return key_values(rows, caption="after the grasp: the braking of the stack", key="capture-after")
 
@@ -307,7 +317,10 @@ def capture_json(capture: CaptureStudy) -> dict:
     out = {
         "capture_time": payload["capture_time"],
         "attitude": payload["attitude"],
-        "admissible": bool(payload["approach"]["admissible"]) and payload["capture_time"] is not None,
+        "admissible": bool(payload["approach"]["admissible"])
+        and payload["capture_time"] is not None
+        and payload.get("replay_holds") is not False,  # no verdict contradicts the run's own replay
+        "replay_max_error": payload.get("replay_max_error"),
         "min_abs_measure": payload["approach"]["min_abs_measure"],
         "window_admissible_fraction": payload["window_admissible_fraction"],
     }
