@@ -274,3 +274,14 @@ def test_a_capture_its_own_replay_leaves_is_not_called_admissible(capsys, tmp_pa
     assert capture_json(CaptureStudy(run=SimpleNamespace(payload=held)))["admissible"] is True
     status, out, err = run(capsys, "capture", config, *flags)
     assert status == 0 and "verdict     NOT AS PLANNED: the replay leaves the plan by more than 0.001 m" in out, err
+
+
+@pytest.mark.parametrize("command", ["capture", "report"])
+def test_a_window_of_days_needs_yes(capsys, tmp_path, command):
+    """4096 capture times × 4096 attitudes (both within their bounds) started at once, for a day or more; the
+    window is timed on a probe first, as a scan is, and refused without --yes."""
+    config = write(tmp_path, PLANAR, capture={"window": [5.0, 8.0], "samples": 4096})
+    outputs = ["--html", tmp_path / "r.html", "--samples", "8"] if command == "report" else ["--no-progress"]
+    status, out, err = run(capsys, command, config, *outputs, "--attitudes", "4096")
+    one_line(status, out, err, "the capture window of 16777216 (T, attitude) pairs would take about", "--yes")
+    assert not (tmp_path / "r.html").exists()

@@ -91,6 +91,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--html", type=output_file, metavar="FILE.html", help="a meshcat animation with the target")
     parser.add_argument("--force", action="store_true", help="overwrite existing --csv / --plot / --html files")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+    parser.add_argument("--yes", action="store_true", help="run a window estimated to take longer than ten minutes")
     add_json_flag(parser)
     parser.set_defaults(func=run_capture)
 
@@ -217,6 +218,8 @@ def run_capture(args: argparse.Namespace) -> int:
     reorient = None
     if reorienting:
         reorient = {"from_theta0_deg": args.from_theta0, "from_quaternion": args.from_quat}
+    if not args.yes:
+        refuse_long_window(problem, args.attitudes, quaternion is not None, args.max_rate, not args.per_sample)
     bar, update = _progress(not args.no_progress)
     try:
         run = run_capture(
@@ -235,6 +238,22 @@ def run_capture(args: argparse.Namespace) -> int:
     payload = run.payload
     write_outputs(args, run.plan, payload, paths, run.timeline)
     return emit(args, payload, _table)
+
+
+def refuse_long_window(problem, attitudes: int, one_attitude: bool, max_rate=None, engine: bool = True) -> None:
+    """An InputValueError when the window's pairs (``capture.samples`` × the attitudes) would take longer than ten
+    minutes, timed now on a probe of them (:func:`~ffsr_pin.intercept.plan.window_estimate`); ``--yes`` runs it."""
+    from ffsr_pin.cli.scan import refuse_long_run
+    from ffsr_pin.intercept.plan import window_estimate
+
+    seconds, per_pair, pairs = window_estimate(problem, attitudes, one_attitude, max_rate, engine)
+    refuse_long_run(
+        seconds,
+        per_pair,
+        1,
+        f"{problem.config.source}: the capture window of {pairs} (T, attitude) pairs",
+        "give fewer capture.samples or --attitudes",
+    )
 
 
 def write_outputs(args, plan, payload: dict, paths: dict, timeline=None) -> None:

@@ -90,6 +90,20 @@ def _robustness_method(study) -> dict | None:
     return method if method is not None else study.scan.to_json().get("robustness_method")
 
 
+def _refuse_long_capture(config, attitudes: int | None) -> None:
+    """The capture section's window, timed as ``ffsr capture`` times its own (only when it has more pairs than a
+    probe: the problem is built for it)."""
+    from ffsr_pin.cli.capture import refuse_long_window
+    from ffsr_pin.config.capture import parse_capture
+    from ffsr_pin.intercept.plan import PROBE_PAIRS
+    from ffsr_pin.problem import Problem
+    from ffsr_pin.report.capture import DEFAULT_ATTITUDES
+
+    attitudes = DEFAULT_ATTITUDES if attitudes is None else attitudes
+    if parse_capture(config.raw, config.source).samples * attitudes > PROBE_PAIRS:
+        refuse_long_window(Problem.from_config(config), attitudes, False)
+
+
 def run_report(args: argparse.Namespace) -> int:
     from ffsr_pin.cli.scan import SCAN_BYTES_PER_SAMPLE, refuse_long_scan
     from ffsr_pin.config import load_config
@@ -111,6 +125,8 @@ def run_report(args: argparse.Namespace) -> int:
     workers = args.workers if args.workers is not None else config.scan.workers
     if not args.yes:
         refuse_long_scan(config, samples, workers, flag)
+        if wants_capture(config):
+            _refuse_long_capture(config, args.attitudes)
     study = run_study(
         args.config,
         samples=samples,

@@ -40,6 +40,8 @@ BRAKING_HORIZON = 60.0
 """[s] the target's motion is predicted this long after the window (for the braking and what follows)."""
 MAX_TARGET_TURNS = 1000
 """The most turns of the target over its predicted motion (1000 turns take about 15 s to integrate here)."""
+PROBE_PAIRS = 64
+"""(T, attitude) pairs timed to estimate a window's run (a window this small is not timed)."""
 MIN_APPROACH = 1e-3
 """[s] the shortest approach after a reorientation; capture times closer to its end are left out."""
 
@@ -95,6 +97,35 @@ def capture_setup(problem: Problem) -> CaptureSetup:
     approach = Approach(motion, settings, problem.robot.task_dimension)
     check_window_in_reach(approach, arm_reach(problem.follower.mm), config.source)
     return CaptureSetup(problem, settings, motion, approach)
+
+
+def window_estimate(
+    problem: Problem,
+    attitudes: int,
+    one_attitude: bool = False,
+    max_rate: float | None = None,
+    engine: bool = True,
+) -> tuple[float, float, int]:
+    """(seconds, seconds per pair, pairs): how long the window's (T, attitude) pairs would take to classify here,
+    timed now on a probe of about :data:`PROBE_PAIRS` of them after one pair that builds the engine's tables
+    (nothing is timed for a window of at most :data:`PROBE_PAIRS` pairs: it is short). The engine's cost per pair
+    falls with its batch, so the probe overestimates a large window (measured: 6 ms against 2.2 ms a pair for
+    16,384 pairs): what it calls long takes minutes at least. ``attitudes``: of the grid, unless ``one_attitude``."""
+    import time
+
+    setup = capture_setup(problem)
+    quaternions = attitude_grid(problem, 1 if one_attitude else attitudes)
+    times = setup.times
+    pairs = int(times.size * len(quaternions))
+    if pairs <= PROBE_PAIRS:
+        return 0.0, 0.0, pairs
+    k = min(len(quaternions), PROBE_PAIRS)
+    n = max(1, min(times.size, PROBE_PAIRS // k))
+    classify_window(problem, setup.approach, times[:1], quaternions[:1], max_rate, engine)  # builds its tables
+    started = time.perf_counter()
+    classify_window(problem, setup.approach, times[-n:], quaternions[-k:], max_rate, engine)
+    per_pair = (time.perf_counter() - started) / (n * k)
+    return per_pair * pairs, per_pair, pairs
 
 
 def attitude_grid(problem: Problem, count: int) -> np.ndarray:
