@@ -285,3 +285,20 @@ def test_a_window_of_days_needs_yes(capsys, tmp_path, command):
     status, out, err = run(capsys, command, config, *outputs, "--attitudes", "4096")
     one_line(status, out, err, "the capture window of 16777216 (T, attitude) pairs would take about", "--yes")
     assert not (tmp_path / "r.html").exists()
+
+
+def test_a_ctrl_c_while_the_outputs_are_made_leaves_none_of_them(capsys, tmp_path, monkeypatch):
+    """The CSV was written, then the figure, then the page was rendered: a Ctrl-C during the page's seconds left a
+    run that exited 130 with its CSV and figure on disk. Everything is rendered first now."""
+    import ffsr_pin.intercept.scene as scene
+
+    def interrupted(*_args, **_kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(scene, "capture_scene_html", interrupted)
+    config = write(tmp_path, PLANAR, **QUICK)
+    outputs = {"csv": tmp_path / "t.csv", "plot": tmp_path / "t.png", "html": tmp_path / "t.html"}
+    flags = [x for key, path in outputs.items() for x in (f"--{key}", path)]
+    status, out, err = run(capsys, "capture", config, "--theta0", "60", "--samples", "101", "--no-progress", *flags)
+    assert status == 130 and "Traceback" not in err, err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["capture.yaml"]

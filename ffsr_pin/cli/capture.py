@@ -25,7 +25,7 @@ from ffsr_pin.cli import (
     output_file,
     refuse_unused,
 )
-from ffsr_pin.cli.output import FIGURE_SUFFIXES, destination, write_bytes, write_figure, write_text
+from ffsr_pin.cli.output import FIGURE_SUFFIXES, destination, render_figure, write_bytes
 
 QUATERNION_ENTRY = finite_float(-1e6, 1e6, "an Euler parameter")
 """An entry of ``--from-quat``: a finite number, echoed as typed when it is not (``1e400``, not ``inf``)."""
@@ -257,21 +257,30 @@ def refuse_long_window(problem, attitudes: int, one_attitude: bool, max_rate=Non
 
 
 def write_outputs(args, plan, payload: dict, paths: dict, timeline=None) -> None:
-    """Write ``--csv`` (the timeline), ``--plot`` and ``--html`` atomically, naming each file in ``payload``."""
+    """Write ``--csv`` (the timeline), ``--plot`` and ``--html`` atomically, naming each file in ``payload``. All are
+    rendered in memory first, then written one after the other: a Ctrl-C during the seconds of the rendering leaves
+    none of them, rather than the CSV without the figure and the page."""
+    import io
+
+    rendered: list[tuple[str, Path, bytes, str]] = []
     if paths["csv"] is not None and timeline is not None:
-        write_text(paths["csv"], timeline.write_csv, args.force, "--csv")
-        payload["csv"] = str(paths["csv"])
+        text = io.StringIO(newline="")
+        timeline.write_csv(text)
+        rendered.append(("csv", paths["csv"], text.getvalue().encode("utf-8"), "--csv"))
     if paths["plot"] is not None:
         from ffsr_pin.plots import plain
         from ffsr_pin.plots.capture import capture_figure
 
         figure = capture_figure(payload, timeline, title=plain(Path(args.config).name))
-        write_figure(paths["plot"], figure, args.force, dpi=110)
-        payload["plot"] = str(paths["plot"])
+        rendered.append(("plot", paths["plot"], render_figure(paths["plot"], figure, dpi=110), "--plot"))
     if paths["html"] is not None and timeline is not None:
         from ffsr_pin.intercept.scene import capture_scene_html
 
         html, info = capture_scene_html(plan, timeline)
-        payload["html_bytes"] = write_bytes(paths["html"], html.encode("utf-8"), args.force, "--html")
-        payload["html"] = str(paths["html"])
+        rendered.append(("html", paths["html"], html.encode("utf-8"), "--html"))
         payload["scene"] = info
+    for key, path, data, flag in rendered:
+        size = write_bytes(path, data, args.force, flag)
+        payload[key] = str(path)
+        if key == "html":
+            payload["html_bytes"] = size

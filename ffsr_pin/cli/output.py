@@ -180,14 +180,19 @@ def write_text(path: Path, write: Callable[[io.TextIOBase], None], force: bool, 
 
 def write_figure(path: Path, figure, force: bool, flag: str = "--plot", dpi: int = 120) -> Path:
     """Render a Matplotlib figure in memory, in the format of ``path``'s suffix, then write it atomically."""
+    write_bytes(path, render_figure(path, figure, dpi), force, flag)
+    return path
+
+
+def render_figure(path: Path, figure, dpi: int = 120) -> bytes:
+    """A Matplotlib figure's bytes in the format of ``path``'s suffix (the figure is closed afterwards)."""
     buffer = io.BytesIO()
     _no_surrogates(figure)
     try:
         figure.savefig(buffer, format=path.suffix.lstrip(".").lower() or "png", dpi=dpi)
     finally:
         _close(figure)
-    write_bytes(path, buffer.getvalue(), force, flag)
-    return path
+    return buffer.getvalue()
 
 
 def _no_surrogates(figure) -> None:
