@@ -302,3 +302,15 @@ def test_a_ctrl_c_while_the_outputs_are_made_leaves_none_of_them(capsys, tmp_pat
     status, out, err = run(capsys, "capture", config, "--theta0", "60", "--samples", "101", "--no-progress", *flags)
     assert status == 130 and "Traceback" not in err, err
     assert sorted(p.name for p in tmp_path.iterdir()) == ["capture.yaml"]
+
+
+def test_outputs_a_run_without_a_capture_cannot_have_are_said_not_written(capsys, tmp_path):
+    """No (T, attitude) works (a verdict, status 0): there is no timeline for --csv or --html, which were skipped
+    without a word; the figure of the window is still written."""
+    config = write(tmp_path, PLANAR, singularity__margin=500.0, capture={"window": [15.0, 16.0], "samples": 2})
+    csv, page, plot = tmp_path / "t.csv", tmp_path / "t.html", tmp_path / "t.png"
+    flags = ["--csv", csv, "--html", page, "--plot", plot, "--json"]
+    status, out, err = run(capsys, "capture", config, "--theta0", "60", "--samples", "101", "--no-progress", *flags)
+    assert status == 0 and json.loads(out)["capture_time"] is None, err
+    assert f"no timeline: --csv {csv} and --html {page} not written" in err
+    assert plot.exists() and not csv.exists() and not page.exists()

@@ -279,6 +279,17 @@ def write_outputs(args, plan, payload: dict, paths: dict, timeline=None) -> None
         html, info = capture_scene_html(plan, timeline)
         rendered.append(("html", paths["html"], html.encode("utf-8"), "--html"))
         payload["scene"] = info
+    skipped = [f"--{key} {path}" for key in ("csv", "html") if (path := paths[key]) is not None and timeline is None]
+    if skipped:
+        import sys
+
+        from ffsr_pin.quoting import printable
+
+        print(
+            f"ffsr: warning: no (T, attitude) works, so there is no timeline: {printable(' and '.join(skipped))} "
+            "not written",
+            file=sys.stderr,
+        )
     for key, path, data, flag in rendered:
         size = write_bytes(path, data, args.force, flag)
         payload[key] = str(path)
