@@ -123,6 +123,11 @@ SEARCH_CLEARANCE = Bounds(0.0, 1e6, "a length [m] ≥ 0")
 SEED = Bounds(1, 2**31 - 1, "a positive seed", integer=True)
 """the search's seed: CMA-ES's seed, so that a run repeats (0 would make CMA-ES draw a random one)."""
 
+CAPTURE_ATTITUDES = Bounds(1, 4096, "a number of initial attitudes", integer=True)
+"""capture's attitudes: the initial attitudes of the grid scanned with each capture time."""
+CAPTURE_SAMPLES = Bounds(3, 100_000, "a number of time samples", integer=True)
+"""capture's samples: the time samples of the chosen approach."""
+
 SCAN_BYTES_PER_SAMPLE = 4_000
 """Memory of one scanned attitude [bytes]: its sample, its JSON and the table (measured: ~2 kB)."""
 TORQUE_BYTES_PER_SAMPLE = 20_000

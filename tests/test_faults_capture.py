@@ -8,6 +8,7 @@ half-written).
 from __future__ import annotations
 
 import json
+import re
 
 import numpy as np
 import pinocchio as pin
@@ -314,3 +315,30 @@ def test_outputs_a_run_without_a_capture_cannot_have_are_said_not_written(capsys
     assert status == 0 and json.loads(out)["capture_time"] is None, err
     assert f"no timeline: --csv {csv} and --html {page} not written" in err
     assert plot.exists() and not csv.exists() and not page.exists()
+
+
+@pytest.fixture(scope="module")
+def study(tmp_path_factory):
+    import ffsr_pin
+
+    return ffsr_pin.load(write(tmp_path_factory.mktemp("api"), PLANAR, **QUICK))
+
+
+@pytest.mark.parametrize(
+    "arguments, words",
+    [
+        ({"attitudes": 0}, "attitudes must be an integer from 1 to 4096"),  # an IndexError
+        ({"attitudes": "x"}, "attitudes must be an integer from 1 to 4096"),  # a TypeError
+        ({"attitudes": 10**9}, "attitudes must be an integer from 1 to 4096"),  # ran unbounded
+        ({"samples": 10**9}, "samples must be an integer from 3 to 100000"),
+        ({"max_rate": -1.0}, "max_rate must be a positive number"),
+        ({"max_torque": float("nan")}, "max_torque must be a positive number"),
+        ({"from_theta0_deg": "a"}, "from_theta0_deg must be a finite number"),
+        ({"from_quaternion": [1, 0, 0]}, "from_quaternion must be 4 finite numbers"),
+    ],
+)
+def test_the_api_s_capture_takes_the_command_s_bounds(study, arguments, words):
+    from ffsr_pin.errors import InputValueError
+
+    with pytest.raises(InputValueError, match=re.escape(words)):
+        study.capture(**arguments)

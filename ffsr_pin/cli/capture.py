@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ffsr_pin.bounds import TORQUE_BYTES_PER_SAMPLE
+from ffsr_pin.bounds import CAPTURE_ATTITUDES, CAPTURE_SAMPLES, TORQUE_BYTES_PER_SAMPLE
 from ffsr_pin.cli import (
     ANGLE_DEG,
     add_attitude_flags,
@@ -20,7 +20,6 @@ from ffsr_pin.cli import (
     check_sample_memory,
     emit,
     finite_float,
-    integer_in,
     load_problem,
     output_file,
     refuse_unused,
@@ -63,7 +62,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     parser.add_argument(
         "--attitudes",
-        type=integer_in(1, 4096, "a number of initial attitudes"),
+        type=bounded(CAPTURE_ATTITUDES),
         default=32,
         metavar="N",
         help="initial attitudes of the grid scanned with each T (default 32)",
@@ -80,9 +79,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         metavar="NM",
         help="bound on every |τ_i| [N m] along the approach; the braking is then the shortest within it (else capture.braking_s)",
     )
-    parser.add_argument(
-        "--samples", type=integer_in(3, 100_000, "a number of time samples"), help="time samples of the approach (801)"
-    )
+    parser.add_argument("--samples", type=bounded(CAPTURE_SAMPLES), help="time samples of the approach (801)")
     parser.add_argument("--per-sample", action="store_true", help="classify with the per-sample follower")
     parser.add_argument(
         "--csv", type=output_file, metavar="FILE.csv", help="the timeline: approach, contact, braking (and berthing)"

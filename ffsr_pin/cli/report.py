@@ -7,7 +7,7 @@ import shlex
 import sys
 import time
 
-from ffsr_pin.bounds import SCAN_SAMPLES
+from ffsr_pin.bounds import CAPTURE_ATTITUDES, SCAN_SAMPLES
 from ffsr_pin.cli import (
     ANGLE_DEG,
     OPTION_FLAGS,
@@ -15,7 +15,6 @@ from ffsr_pin.cli import (
     bounded,
     check_sample_memory,
     emit,
-    integer_in,
     output_file,
     refuse_unused,
     workers_type,
@@ -66,7 +65,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     parser.add_argument(
         "--attitudes",
-        type=integer_in(1, 4096, "a number of initial attitudes"),
+        type=bounded(CAPTURE_ATTITUDES),
         metavar="N",
         help="with target: and capture: sections, the initial attitudes scanned with each capture time (default 32)",
     )

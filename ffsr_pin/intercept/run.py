@@ -47,6 +47,9 @@ def run_capture(
     """Plan the capture of the configuration's target: from ``quaternion`` (one attitude) or ``attitudes`` of a grid;
     ``reorient``: the reorientation first (``from_theta0_deg`` / ``from_quaternion``); limits ``max_rate`` [rad/s] and
     ``max_torque`` [N m]; ``samples`` time samples of the approach; ``replay``: replay the timeline in ABA."""
+    quaternion, attitudes, max_rate, max_torque, samples, reorient = checked_arguments(
+        quaternion, attitudes, max_rate, max_torque, samples, reorient
+    )
     from ffsr_pin.capture.berthing import berth_after
     from ffsr_pin.capture.report import capture_payload
     from ffsr_pin.capture.timeline import capture_timeline, replay_timeline
@@ -71,3 +74,30 @@ def run_capture(
         timeline = capture_timeline(plan, after, berth)
         error = replay_timeline(plan, after, berth) if replay else None
     return CaptureRun(plan, after, timeline, error, capture_payload(plan, after, error, berth), berth)
+
+
+def checked_arguments(quaternion, attitudes, max_rate, max_torque, samples, reorient):
+    """:func:`run_capture`'s arguments within ``ffsr capture``'s bounds (:mod:`ffsr_pin.bounds`), or an
+    InputValueError naming the argument: the Python API takes the command's bounds."""
+    from ffsr_pin import bounds
+
+    attitudes = bounds.CAPTURE_ATTITUDES.check(attitudes, "attitudes", option="attitudes")
+    samples = bounds.CAPTURE_SAMPLES.check(samples, "samples", option="samples")
+    bounds.check_sample_memory(samples, 2 * bounds.TORQUE_BYTES_PER_SAMPLE, "samples", option="samples")
+    if max_rate is not None:
+        max_rate = bounds.MAX_RATE.check(max_rate, "max_rate", option="limits")
+    if max_torque is not None:
+        max_torque = bounds.MAX_TORQUE.check(max_torque, "max_torque", option="limits")
+    if quaternion is not None:
+        quaternion = np.asarray(bounds.check_numbers(quaternion, 4, "quaternion", "Euler parameters"), dtype=float)
+    if reorient is not None:
+        reorient = dict(reorient)
+        if reorient.get("from_theta0_deg") is not None:
+            reorient["from_theta0_deg"] = bounds.ANGLE_DEG.check(
+                reorient["from_theta0_deg"], "from_theta0_deg", option="from"
+            )
+        if reorient.get("from_quaternion") is not None:
+            reorient["from_quaternion"] = bounds.check_numbers(
+                reorient["from_quaternion"], 4, "from_quaternion", "Euler parameters [e1, e2, e3, n]", option="from"
+            )
+    return quaternion, attitudes, max_rate, max_torque, samples, reorient
