@@ -147,11 +147,27 @@ def test_capture_reports_the_berthing_s_cones(capsys, tmp_path):
     payload = json.loads(out)
     if payload["capture_time"] is None:
         pytest.fail(f"no capture to berth after: {payload['approach']['stop_reason']}")
-    cones = payload["berth"]["pointing"]
-    assert [c["name"] for c in cones] == ["tracker"] and 0.0 <= cones[0]["fraction_at_min"] <= 1.0
-    assert cones[0]["min_margin_deg"] <= 179.0
+    for phase in ("berth", "after"):  # the braking's too
+        cones = payload[phase]["pointing"]
+        assert [c["name"] for c in cones] == ["tracker"] and 0.0 <= cones[0]["fraction_at_min"] <= 1.0
+        assert cones[0]["min_margin_deg"] <= 179.0
     status, out, err = run(capsys, "capture", config, *flags)
     assert status == 0 and "tracker along the berthing: smallest margin" in out, err
+    assert "tracker along the braking: smallest margin" in out
+
+
+def test_the_braking_s_cone_margins_are_those_of_the_base_placements(braked):
+    """pointing_along on the braking: limit − the largest angle of the base's x axis from its start direction."""
+    from ffsr_pin.capture.braking import pointing_along
+
+    after = braked[0]
+    braking = after.braking
+    start = pin.Quaternion(*np.roll(braking.configurations[0, 3:7], 1)).toRotationMatrix()[:, 0]
+    angles = _base_x_angles(after.stack, braking.configurations, start)
+    assert angles.max() > 1e-3, angles.max()  # the stack turns while it brakes
+    (margin,) = pointing_along([KeepIn("antenna", np.array([1.0, 0.0, 0.0]), start, 10.0)], braking)
+    assert margin.min_margin_deg == pytest.approx(10.0 - angles.max(), abs=1e-9)
+    assert margin.fraction_at_min == pytest.approx(braking.times[int(np.argmax(angles))] / braking.times[-1])
 
 
 # -- the deprecated alias of the dynamics ----------------------------------------------------------------------

@@ -58,12 +58,11 @@ import pinocchio as pin
 from scipy.integrate import solve_ivp
 
 from ffsr_pin.capture.berth_check import FollowerCheck, follower_check
-from ffsr_pin.capture.braking import DEFAULT_SAMPLES, BrakingPlanner, BrakingResult
+from ffsr_pin.capture.braking import DEFAULT_SAMPLES, BrakingPlanner, BrakingResult, pointing_along
 from ffsr_pin.errors import ConfigError, InputValueError
 from ffsr_pin.follow.budgets import ACCURATE
-from ffsr_pin.follow.results import PointingMargin, pointing_summary
-from ffsr_pin.model import attitude as att
-from ffsr_pin.model.pointing import PointingConstraint, margins_deg
+from ffsr_pin.follow.results import PointingMargin
+from ffsr_pin.model.pointing import PointingConstraint
 from ffsr_pin.model.robot import ARM_Q, ARM_V, FreeFloatingRobot
 from ffsr_pin.paths import PATH_TYPES, Path
 
@@ -239,12 +238,6 @@ def berth_path(config, dimension: int, source: str) -> Path:
         raise ConfigError(f"{source}: {error}") from None
 
 
-def pointing_margins(constraints, motion: BrakingResult) -> np.ndarray:
-    """Margins [deg] of each cone (columns) at each sample's base attitude R0 (rows) of ``motion``."""
-    rotations = np.array([att.rotation_matrix(q[3:7]) for q in motion.configurations])
-    return margins_deg(constraints, rotations)
-
-
 def check_dimension(points, dimension: int, source: str) -> None:
     """Every point of ``capture.berth.path`` has the arm's base-frame task dimension (2 planar, 3 spatial)."""
     wrong = next((len(p) for p in points if len(p) != dimension), None)
@@ -316,8 +309,7 @@ def berth(
     duration = path.duration if planner.stopped is None else planner.stopped
     motion = planner.plan(duration, samples)
     errors = _base_frame_errors(stack, motion, planner.path)
-    fractions = motion.times / motion.times[-1] if motion.times[-1] > 0.0 else np.zeros_like(motion.times)
-    cones = pointing_summary(pointing, pointing_margins(pointing, motion), fractions)
+    cones = pointing_along(pointing, motion)
     result = BerthResult(
         motion=motion,
         path=planner.path,

@@ -39,8 +39,10 @@ from ffsr_pin.capture.locked import StackMomentum, locked_angular_velocity, stac
 from ffsr_pin.dynamics.inverse import reduced_dynamics
 from ffsr_pin.dynamics.state import TIME_INTEGRATION
 from ffsr_pin.errors import InputValueError
+from ffsr_pin.follow.results import PointingMargin, pointing_summary
 from ffsr_pin.model import attitude as att
 from ffsr_pin.model.momentum import MomentumModel
+from ffsr_pin.model.pointing import margins_deg
 from ffsr_pin.model.robot import ARM_Q, ARM_V, BASE_V, FreeFloatingRobot
 
 DEFAULT_SAMPLES = 401
@@ -293,6 +295,20 @@ class BrakingPlanner:
         return within, ""
 
 
+def pointing_margins(constraints, motion: BrakingResult) -> np.ndarray:
+    """Margins [deg] of each cone (columns) at each sample's base attitude R0 (rows) of ``motion``."""
+    rotations = np.array([att.rotation_matrix(q[3:7]) for q in motion.configurations])
+    return margins_deg(constraints, rotations)
+
+
+def pointing_along(constraints, motion: BrakingResult) -> list[PointingMargin]:
+    """Each cone's smallest margin [deg] along a motion of the stack (a braking or a berthing), and the fraction of
+    its duration where it is."""
+    times = motion.times
+    fractions = times / times[-1] if times[-1] > 0.0 else np.zeros_like(times)
+    return pointing_summary(constraints, pointing_margins(constraints, motion), fractions)
+
+
 def brake(
     stack: FreeFloatingRobot,
     q0: np.ndarray,
@@ -326,4 +342,4 @@ def brake(
     return replace(result, duration=None if reason else duration, max_torque=max_torque, reason=reason)
 
 
-__all__ = ["BrakingPlanner", "BrakingResult", "brake", "braking_profile"]
+__all__ = ["BrakingPlanner", "BrakingResult", "brake", "braking_profile", "pointing_along", "pointing_margins"]

@@ -4,7 +4,8 @@ The JSON's keys: ``capture_time`` T [s] (null when no (T, attitude) works), ``gr
 (the chosen start's ``theta0_deg`` or ``quaternion``), ``approach`` (``admissible``, ``min_abs_measure``,
 ``stop_reason``, ``pointing``, its rates and torques), ``contact`` (``relative_velocity``, ``impulse``,
 ``momentum_before``, ``momentum_after``), ``after`` (``braking_duration``, ``max_abs_torque``,
-``base_angular_velocity_deg_s``, ``stack_angular_velocity_deg_s``), ``window`` (one row per T: ``T``,
+``base_angular_velocity_deg_s``, ``stack_angular_velocity_deg_s``, ``pointing``: each cone's smallest margin along
+the braking), ``window`` (one row per T: ``T``,
 ``admissible``, ``min_abs_measure``, ``base_rate``, ``reason``), ``berth`` (with ``capture.berth``: ``admissible``,
 ``min_abs_measure``, ``stop_reason``, ``duration``, ``max_abs_torque``, ..., see
 :meth:`~ffsr_pin.capture.berthing.BerthResult.to_json`; else null), ``replay_max_error`` [m] (the whole
@@ -48,9 +49,12 @@ def capture_payload(plan, after=None, replay_error: float | None = None, berth=N
         "target": {"name": config.target.name, "mass": config.target.mass},
     }
     if after is not None:
+        from ffsr_pin.capture.braking import pointing_along
         from ffsr_pin.dynamics.forward import REPLAY_TOLERANCE, replay_holds
 
         payload.update(after.to_json())
+        cones = pointing_along(setup.problem.follower.pointing, after.braking)
+        payload["after"]["pointing"] = [p.to_json() for p in cones]  # the base's cones along the braking
         payload["replay_max_error"] = replay_error
         payload["replay_tolerance"] = REPLAY_TOLERANCE
         payload["replay_holds"] = None if replay_error is None else replay_holds(replay_error)

@@ -149,6 +149,10 @@ def _table(payload: dict) -> str:
                 else f"braking     NONE within the torque limit: {after.get('reason')}",
                 f"after       base {_vector(after['base_angular_velocity_deg_s'])} deg/s, "
                 f"stack keeps {_vector(after['stack_angular_velocity_deg_s'])} deg/s (I_locked⁻¹ h)",
+                *[
+                    f"pointing    {p['name']} along the braking: smallest margin {p['min_margin_deg']:.3f}°"
+                    for p in after.get("pointing", [])
+                ],
             ]
         if payload.get("berth"):
             b = payload["berth"]

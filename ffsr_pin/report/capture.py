@@ -219,6 +219,10 @@ def _after_table(payload: dict) -> str:
         ("min |measure| along the braking [scale of S0]", number(a.get("min_abs_measure"), 4)),
         ("stack angular velocity I_locked⁻¹ h [deg/s]", _bracket(a["stack_angular_velocity_deg_s"], 5)),
         ("base angular velocity at rest [deg/s]", _bracket(a["base_angular_velocity_deg_s"], 5)),
+        *[
+            (f"pointing {p['name']}: smallest margin along the braking [deg]", number(p["min_margin_deg"], 3))
+            for p in a.get("pointing", [])
+        ],
         (
             "replay (ABA: approach, impulse, braking): end-effector off the plan, max [m]",
             MISSING if payload.get("replay_max_error") is None else f"{payload['replay_max_error']:.3e}",
