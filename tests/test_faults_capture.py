@@ -358,3 +358,16 @@ def test_the_api_s_capture_takes_the_command_s_bounds(study, arguments, words):
 
     with pytest.raises(InputValueError, match=re.escape(words)):
         study.capture(**arguments)
+
+
+def test_the_report_refuses_a_bad_capture_key_before_timing_its_scan(capsys, tmp_path, monkeypatch):
+    """The capture: section was first read after the scan's timing probe (8.5 s for a one-line refusal)."""
+    import ffsr_pin.cli.scan as scan
+
+    def probe(*_args, **_kwargs):
+        raise AssertionError("the scan was timed before the capture section was read")
+
+    monkeypatch.setattr(scan, "refuse_long_scan", probe)
+    config = write(tmp_path, PLANAR, capture={"window": [5.0, 8.0], "samples": 4, "windwo": 1})
+    status, out, err = run(capsys, "report", config, "--html", tmp_path / "r.html", "--samples", "8")
+    one_line(status, out, err, "unknown key capture.windwo")

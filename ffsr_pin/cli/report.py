@@ -121,6 +121,10 @@ def run_report(args: argparse.Namespace) -> int:
         {"--attitudes": args.attitudes is not None and not wants_capture(config)},
         f"here ({config.source} has no target: and capture: sections to capture)",
     )
+    if wants_capture(config):  # a bad capture: key is refused before the scan is timed
+        from ffsr_pin.config.capture import parse_capture
+
+        parse_capture(config.raw, config.source)
     workers = args.workers if args.workers is not None else config.scan.workers
     if not args.yes:
         refuse_long_scan(config, samples, workers, flag)
