@@ -371,3 +371,10 @@ def test_the_report_refuses_a_bad_capture_key_before_timing_its_scan(capsys, tmp
     config = write(tmp_path, PLANAR, capture={"window": [5.0, 8.0], "samples": 4, "windwo": 1})
     status, out, err = run(capsys, "report", config, "--html", tmp_path / "r.html", "--samples", "8")
     one_line(status, out, err, "unknown key capture.windwo")
+
+
+def test_a_capture_section_that_is_not_a_mapping_is_refused_by_the_report(capsys, tmp_path):
+    """``capture: [1, 2]`` beside a target left the page without its capture section, status 0."""
+    config = write(tmp_path, PLANAR, capture=[1, 2])
+    status, out, err = run(capsys, "report", config, "--html", tmp_path / "r.html", "--samples", "8")
+    one_line(status, out, err, "'capture' must be a mapping of keys, got [1, 2]")

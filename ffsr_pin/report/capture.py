@@ -62,8 +62,9 @@ class CaptureStudy:
 
 
 def wants_capture(config) -> bool:
-    """A configuration with ``target:`` and ``capture:`` sections has a capture section in its report."""
-    return config.target is not None and isinstance(config.raw.get("capture"), dict)
+    """A configuration with ``target:`` and ``capture:`` sections has a capture section in its report (a ``capture:``
+    that is not a mapping is then refused by its parser, not left out of the page without a word)."""
+    return config.target is not None and config.raw.get("capture") is not None
 
 
 REORIENT_OPTIONS = frozenset({"from", "from_q", "target", "limits", "tolerance", "objective"})
