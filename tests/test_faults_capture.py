@@ -378,3 +378,10 @@ def test_a_capture_section_that_is_not_a_mapping_is_refused_by_the_report(capsys
     config = write(tmp_path, PLANAR, capture=[1, 2])
     status, out, err = run(capsys, "report", config, "--html", tmp_path / "r.html", "--samples", "8")
     one_line(status, out, err, "'capture' must be a mapping of keys, got [1, 2]")
+
+
+def test_a_bad_start_attitude_of_capture_names_its_flag(capsys, tmp_path):
+    """``--from-quat 1 1 1 1`` was refused without naming the flag (and only once the window was set up)."""
+    config = write(tmp_path, PLANAR, **QUICK)
+    status, out, err = run(capsys, "capture", config, "--from-quat", "1", "1", "1", "1", "--no-progress")
+    one_line(status, out, err, "the start attitude: ", "has norm 2", "--from-theta0 DEG or --from-quat")

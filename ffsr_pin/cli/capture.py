@@ -14,6 +14,7 @@ import numpy as np
 from ffsr_pin.bounds import CAPTURE_ATTITUDES, CAPTURE_SAMPLES, TORQUE_BYTES_PER_SAMPLE
 from ffsr_pin.cli import (
     ANGLE_DEG,
+    OPTION_FLAGS,
     add_attitude_flags,
     add_json_flag,
     bounded,
@@ -25,6 +26,8 @@ from ffsr_pin.cli import (
     refuse_unused,
 )
 from ffsr_pin.cli.output import FIGURE_SUFFIXES, destination, render_figure, write_bytes
+
+OPTION_FLAGS.setdefault("from", "set it with --from-theta0 DEG or --from-quat E1 E2 E3 N")
 
 QUATERNION_ENTRY = finite_float(-1e6, 1e6, "an Euler parameter")
 """An entry of ``--from-quat``: a finite number, echoed as typed when it is not (``1e400``, not ``inf``)."""
@@ -218,6 +221,12 @@ def run_capture(args: argparse.Namespace) -> int:
         quaternion = problem.attitude(args.theta0, args.quat)
     reorient = None
     if reorienting:
+        from ffsr_pin.errors import FfsrError, InputValueError
+
+        try:  # the start attitude, checked before the window is timed and scanned
+            problem.attitude(args.from_theta0, args.from_quat)
+        except FfsrError as error:
+            raise InputValueError(f"the start attitude: {error}", option="from") from None
         reorient = {"from_theta0_deg": args.from_theta0, "from_quaternion": args.from_quat}
     if not args.yes:
         refuse_long_window(problem, args.attitudes, quaternion is not None, args.max_rate, not args.per_sample)
