@@ -11,20 +11,26 @@ from pathlib import Path
 
 import numpy as np
 
-from ffsr_pin.bounds import TORQUE_BYTES_PER_SAMPLE
+from ffsr_pin.bounds import CAPTURE_ATTITUDES, CAPTURE_SAMPLES, TORQUE_BYTES_PER_SAMPLE
 from ffsr_pin.cli import (
     ANGLE_DEG,
+    OPTION_FLAGS,
     add_attitude_flags,
     add_json_flag,
     bounded,
     check_sample_memory,
     emit,
-    integer_in,
+    finite_float,
     load_problem,
     output_file,
     refuse_unused,
 )
-from ffsr_pin.cli.output import FIGURE_SUFFIXES, destination, write_bytes, write_figure, write_text
+from ffsr_pin.cli.output import FIGURE_SUFFIXES, destination, render_figure, write_bytes
+
+OPTION_FLAGS.setdefault("from", "set it with --from-theta0 DEG or --from-quat E1 E2 E3 N")
+
+QUATERNION_ENTRY = finite_float(-1e6, 1e6, "an Euler parameter")
+"""An entry of ``--from-quat``: a finite number, echoed as typed when it is not (``1e400``, not ``inf``)."""
 
 OBJECTIVE_WORDS = {
     "margin": "the largest min |measure| along the approach",
@@ -51,11 +57,15 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "--from-theta0", type=ANGLE_DEG, metavar="DEG", help="current base angle θ0 [deg]: reorient first (planar)"
     )
     start.add_argument(
-        "--from-quat", type=float, nargs=4, metavar=("E1", "E2", "E3", "N"), help="current attitude: reorient first"
+        "--from-quat",
+        type=QUATERNION_ENTRY,
+        nargs=4,
+        metavar=("E1", "E2", "E3", "N"),
+        help="current attitude: reorient first",
     )
     parser.add_argument(
         "--attitudes",
-        type=integer_in(1, 4096, "a number of initial attitudes"),
+        type=bounded(CAPTURE_ATTITUDES),
         default=32,
         metavar="N",
         help="initial attitudes of the grid scanned with each T (default 32)",
@@ -72,9 +82,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         metavar="NM",
         help="bound on every |τ_i| [N m] along the approach; the braking is then the shortest within it (else capture.braking_s)",
     )
-    parser.add_argument(
-        "--samples", type=integer_in(3, 100_000, "a number of time samples"), help="time samples of the approach (801)"
-    )
+    parser.add_argument("--samples", type=bounded(CAPTURE_SAMPLES), help="time samples of the approach (801)")
     parser.add_argument("--per-sample", action="store_true", help="classify with the per-sample follower")
     parser.add_argument(
         "--csv", type=output_file, metavar="FILE.csv", help="the timeline: approach, contact, braking (and berthing)"
@@ -83,6 +91,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--html", type=output_file, metavar="FILE.html", help="a meshcat animation with the target")
     parser.add_argument("--force", action="store_true", help="overwrite existing --csv / --plot / --html files")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+    parser.add_argument("--yes", action="store_true", help="run a window estimated to take longer than ten minutes")
     add_json_flag(parser)
     parser.set_defaults(func=run_capture)
 
@@ -130,6 +139,11 @@ def _table(payload: dict) -> str:
                 "approach, impulse, braking and berthing" if payload.get("berth") else "approach, impulse and braking"
             )
             lines.append(f"replay      ABA of {phases}: end-effector within {payload['replay_max_error']:.2e} m")
+            if payload.get("replay_holds") is False:
+                lines.append(
+                    f"verdict     NOT AS PLANNED: the replay leaves the plan by more than {payload['replay_tolerance']:g} m "
+                    "(a long braking or berthing drifts open-loop; give a shorter capture.braking_s or a torque limit)"
+                )
         if payload.get("after"):
             after = payload["after"]
             lines += [
@@ -138,6 +152,10 @@ def _table(payload: dict) -> str:
                 else f"braking     NONE within the torque limit: {after.get('reason')}",
                 f"after       base {_vector(after['base_angular_velocity_deg_s'])} deg/s, "
                 f"stack keeps {_vector(after['stack_angular_velocity_deg_s'])} deg/s (I_locked⁻¹ h)",
+                *[
+                    f"pointing    {p['name']} along the braking: smallest margin {p['min_margin_deg']:.3f}°"
+                    for p in after.get("pointing", [])
+                ],
             ]
         if payload.get("berth"):
             b = payload["berth"]
@@ -145,6 +163,10 @@ def _table(payload: dict) -> str:
                 f"berth       {b['duration']:.4g} s along capture.berth.path (base frame), min |measure| "
                 f"{b['min_abs_measure']:.4f} ({b['stop_reason']}), max |τ| {_vector(b['max_abs_torque'])} N m"
             )
+            lines += [
+                f"pointing    {p['name']} along the berthing: smallest margin {p['min_margin_deg']:.3f}°"
+                for p in b.get("pointing", [])
+            ]
     lines.append(f"{'T [s]':>9}  {'admissible':>10}  {'min |measure|':>13}  {'base rate [deg/s]':>17}  reason")
     step = max(1, len(window) // 32)
     for r in window[::step]:
@@ -199,7 +221,15 @@ def run_capture(args: argparse.Namespace) -> int:
         quaternion = problem.attitude(args.theta0, args.quat)
     reorient = None
     if reorienting:
+        from ffsr_pin.errors import FfsrError, InputValueError
+
+        try:  # the start attitude, checked before the window is timed and scanned
+            problem.attitude(args.from_theta0, args.from_quat)
+        except FfsrError as error:
+            raise InputValueError(f"the start attitude: {error}", option="from") from None
         reorient = {"from_theta0_deg": args.from_theta0, "from_quaternion": args.from_quat}
+    if not args.yes:
+        refuse_long_window(problem, args.attitudes, quaternion is not None, args.max_rate, not args.per_sample)
     bar, update = _progress(not args.no_progress)
     try:
         run = run_capture(
@@ -220,22 +250,58 @@ def run_capture(args: argparse.Namespace) -> int:
     return emit(args, payload, _table)
 
 
+def refuse_long_window(problem, attitudes: int, one_attitude: bool, max_rate=None, engine: bool = True) -> None:
+    """An InputValueError when the window's pairs (``capture.samples`` × the attitudes) would take longer than ten
+    minutes, timed now on a probe of them (:func:`~ffsr_pin.intercept.plan.window_estimate`); ``--yes`` runs it."""
+    from ffsr_pin.cli.scan import refuse_long_run
+    from ffsr_pin.intercept.plan import window_estimate
+
+    seconds, per_pair, pairs = window_estimate(problem, attitudes, one_attitude, max_rate, engine)
+    refuse_long_run(
+        seconds,
+        per_pair,
+        1,
+        f"{problem.config.source}: the capture window of {pairs} (T, attitude) pairs",
+        "give fewer capture.samples or --attitudes",
+    )
+
+
 def write_outputs(args, plan, payload: dict, paths: dict, timeline=None) -> None:
-    """Write ``--csv`` (the timeline), ``--plot`` and ``--html`` atomically, naming each file in ``payload``."""
+    """Write ``--csv`` (the timeline), ``--plot`` and ``--html`` atomically, naming each file in ``payload``. All are
+    rendered in memory first, then written one after the other: a Ctrl-C during the seconds of the rendering leaves
+    none of them, rather than the CSV without the figure and the page."""
+    import io
+
+    rendered: list[tuple[str, Path, bytes, str]] = []
     if paths["csv"] is not None and timeline is not None:
-        write_text(paths["csv"], timeline.write_csv, args.force, "--csv")
-        payload["csv"] = str(paths["csv"])
+        text = io.StringIO(newline="")
+        timeline.write_csv(text)
+        rendered.append(("csv", paths["csv"], text.getvalue().encode("utf-8"), "--csv"))
     if paths["plot"] is not None:
         from ffsr_pin.plots import plain
         from ffsr_pin.plots.capture import capture_figure
 
         figure = capture_figure(payload, timeline, title=plain(Path(args.config).name))
-        write_figure(paths["plot"], figure, args.force, dpi=110)
-        payload["plot"] = str(paths["plot"])
+        rendered.append(("plot", paths["plot"], render_figure(paths["plot"], figure, dpi=110), "--plot"))
     if paths["html"] is not None and timeline is not None:
         from ffsr_pin.intercept.scene import capture_scene_html
 
         html, info = capture_scene_html(plan, timeline)
-        payload["html_bytes"] = write_bytes(paths["html"], html.encode("utf-8"), args.force, "--html")
-        payload["html"] = str(paths["html"])
+        rendered.append(("html", paths["html"], html.encode("utf-8"), "--html"))
         payload["scene"] = info
+    skipped = [f"--{key} {path}" for key in ("csv", "html") if (path := paths[key]) is not None and timeline is None]
+    if skipped:
+        import sys
+
+        from ffsr_pin.quoting import printable
+
+        print(
+            f"ffsr: warning: no (T, attitude) works, so there is no timeline: {printable(' and '.join(skipped))} "
+            "not written",
+            file=sys.stderr,
+        )
+    for key, path, data, flag in rendered:
+        size = write_bytes(path, data, args.force, flag)
+        payload[key] = str(path)
+        if key == "html":
+            payload["html_bytes"] = size

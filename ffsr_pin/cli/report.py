@@ -7,7 +7,7 @@ import shlex
 import sys
 import time
 
-from ffsr_pin.bounds import SCAN_SAMPLES
+from ffsr_pin.bounds import CAPTURE_ATTITUDES, SCAN_SAMPLES
 from ffsr_pin.cli import (
     ANGLE_DEG,
     OPTION_FLAGS,
@@ -15,11 +15,11 @@ from ffsr_pin.cli import (
     bounded,
     check_sample_memory,
     emit,
-    integer_in,
     output_file,
     refuse_unused,
     workers_type,
 )
+from ffsr_pin.cli.capture import QUATERNION_ENTRY
 from ffsr_pin.cli.output import destination, write_bytes
 
 OPTION_FLAGS.setdefault("mission_start", "set it with --from-theta0 DEG or --from-quat E1 E2 E3 N")
@@ -58,14 +58,14 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     start.add_argument(
         "--from-quat",
-        type=float,
+        type=QUATERNION_ENTRY,
         nargs=4,
         metavar=("E1", "E2", "E3", "N"),
         help="add the mission from this attitude (Euler parameters, scalar last)",
     )
     parser.add_argument(
         "--attitudes",
-        type=integer_in(1, 4096, "a number of initial attitudes"),
+        type=bounded(CAPTURE_ATTITUDES),
         metavar="N",
         help="with target: and capture: sections, the initial attitudes scanned with each capture time (default 32)",
     )
@@ -89,6 +89,20 @@ def _robustness_method(study) -> dict | None:
     return method if method is not None else study.scan.to_json().get("robustness_method")
 
 
+def _refuse_long_capture(config, attitudes: int | None) -> None:
+    """The capture section's window, timed as ``ffsr capture`` times its own (only when it has more pairs than a
+    probe: the problem is built for it)."""
+    from ffsr_pin.cli.capture import refuse_long_window
+    from ffsr_pin.config.capture import parse_capture
+    from ffsr_pin.intercept.plan import PROBE_PAIRS
+    from ffsr_pin.problem import Problem
+    from ffsr_pin.report.capture import DEFAULT_ATTITUDES
+
+    attitudes = DEFAULT_ATTITUDES if attitudes is None else attitudes
+    if parse_capture(config.raw, config.source).samples * attitudes > PROBE_PAIRS:
+        refuse_long_window(Problem.from_config(config), attitudes, False)
+
+
 def run_report(args: argparse.Namespace) -> int:
     from ffsr_pin.cli.scan import SCAN_BYTES_PER_SAMPLE, refuse_long_scan
     from ffsr_pin.config import load_config
@@ -107,9 +121,15 @@ def run_report(args: argparse.Namespace) -> int:
         {"--attitudes": args.attitudes is not None and not wants_capture(config)},
         f"here ({config.source} has no target: and capture: sections to capture)",
     )
+    if wants_capture(config):  # a bad capture: key is refused before the scan is timed
+        from ffsr_pin.config.capture import parse_capture
+
+        parse_capture(config.raw, config.source)
     workers = args.workers if args.workers is not None else config.scan.workers
     if not args.yes:
         refuse_long_scan(config, samples, workers, flag)
+        if wants_capture(config):
+            _refuse_long_capture(config, args.attitudes)
     study = run_study(
         args.config,
         samples=samples,

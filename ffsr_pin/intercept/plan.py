@@ -8,7 +8,7 @@
 3. With ``max_torque``, each T's best attitude is checked against it (eq 3 along its approach), the next one tried
    if it fails (:data:`TORQUE_TRIES` in all).
 4. The best (T, attitude) is followed again with the accurate tolerances, and its joint torques computed (eq 3, RNEA)
-   on a time grid that ends exactly at the grasp (:func:`~ffsr_pin.analysis.dynamics.joint_torques`).
+   on a time grid that ends exactly at the grasp (:func:`~ffsr_pin.dynamics.joint_torques`).
 
 With ``from_theta0_deg`` / ``from_quaternion`` the base is first reoriented by the arm alone
 (:func:`~ffsr_pin.manoeuvre.reorient.reorient_problem`, as ``ffsr mission``) to the attitude the window prefers; the
@@ -38,6 +38,10 @@ TORQUE_CHECK_SAMPLES = 201
 """Time samples of the torque check of each capture time (the chosen approach gets ``samples``)."""
 BRAKING_HORIZON = 60.0
 """[s] the target's motion is predicted this long after the window (for the braking and what follows)."""
+MAX_TARGET_TURNS = 1000
+"""The most turns of the target over its predicted motion (1000 turns take about 15 s to integrate here)."""
+PROBE_PAIRS = 64
+"""(T, attitude) pairs timed to estimate a window's run (a window this small is not timed)."""
 MIN_APPROACH = 1e-3
 """[s] the shortest approach after a reorientation; capture times closer to its end are left out."""
 
@@ -57,6 +61,22 @@ class CaptureSetup:
         return np.linspace(*self.settings.window, self.settings.samples)
 
 
+def check_target_turns(spec, horizon: float, source: str) -> None:
+    """Refuse a target that would turn more than :data:`MAX_TARGET_TURNS` times over ``horizon`` [s]: its
+    prediction's integration grows with its turns. A torque-free body's |ω| is at most |I ω0| / I_min (its angular
+    momentum is constant, its inertia at least I_min about any axis)."""
+    inertia = np.asarray(spec.inertia, dtype=float)
+    bound = float(np.linalg.norm(inertia @ spec.angular_velocity) / np.linalg.eigvalsh(inertia)[0])  # [rad/s]
+    turns = bound * horizon / (2.0 * np.pi)
+    if turns > MAX_TARGET_TURNS:
+        raise ConfigError(
+            f"{source}: the target would turn up to {turns:.4g} times in the {horizon:.4g} s its motion is predicted "
+            f"for (capture.window's T_max + capture.track_s + {BRAKING_HORIZON:g} s, at up to {np.degrees(bound):.4g} "
+            f"deg/s); at most {MAX_TARGET_TURNS} turns are predicted: give an earlier window or a slower "
+            "target.angular_velocity_deg_s"
+        )
+
+
 def capture_setup(problem: Problem) -> CaptureSetup:
     """The capture settings and the target's predicted motion of the problem's configuration, checked."""
     from ffsr_pin.capture.target import TargetMotion
@@ -71,10 +91,41 @@ def capture_setup(problem: Problem) -> CaptureSetup:
     check_pose_task(settings, problem.robot, config.source)
     if settings.start == "posture" and config.initial.q is None:
         raise ConfigError(f"{config.source}: capture.start posture needs initial.q, the arm's joint angles [rad]")
-    motion = TargetMotion(config.target, settings.window[1] + settings.track_s + BRAKING_HORIZON)
+    horizon = settings.window[1] + settings.track_s + BRAKING_HORIZON
+    check_target_turns(config.target, horizon, config.source)
+    motion = TargetMotion(config.target, horizon)
     approach = Approach(motion, settings, problem.robot.task_dimension)
     check_window_in_reach(approach, arm_reach(problem.follower.mm), config.source)
     return CaptureSetup(problem, settings, motion, approach)
+
+
+def window_estimate(
+    problem: Problem,
+    attitudes: int,
+    one_attitude: bool = False,
+    max_rate: float | None = None,
+    engine: bool = True,
+) -> tuple[float, float, int]:
+    """(seconds, seconds per pair, pairs): how long the window's (T, attitude) pairs would take to classify here,
+    timed now on a probe of about :data:`PROBE_PAIRS` of them after one pair that builds the engine's tables
+    (nothing is timed for a window of at most :data:`PROBE_PAIRS` pairs: it is short). The engine's cost per pair
+    falls with its batch, so the probe overestimates a large window (measured: 6 ms against 2.2 ms a pair for
+    16,384 pairs): what it calls long takes minutes at least. ``attitudes``: of the grid, unless ``one_attitude``."""
+    import time
+
+    setup = capture_setup(problem)
+    quaternions = attitude_grid(problem, 1 if one_attitude else attitudes)
+    times = setup.times
+    pairs = int(times.size * len(quaternions))
+    if pairs <= PROBE_PAIRS:
+        return 0.0, 0.0, pairs
+    k = min(len(quaternions), PROBE_PAIRS)
+    n = max(1, min(times.size, PROBE_PAIRS // k))
+    classify_window(problem, setup.approach, times[:1], quaternions[:1], max_rate, engine)  # builds its tables
+    started = time.perf_counter()
+    classify_window(problem, setup.approach, times[-n:], quaternions[-k:], max_rate, engine)
+    per_pair = (time.perf_counter() - started) / (n * k)
+    return per_pair * pairs, per_pair, pairs
 
 
 def attitude_grid(problem: Problem, count: int) -> np.ndarray:
@@ -91,7 +142,7 @@ def attitude_grid(problem: Problem, count: int) -> np.ndarray:
 @dataclass
 class CapturePlan:
     """The window, the chosen (T, attitude) (``best``, None if none works) and its accurate approach: ``torques``
-    (a :class:`~ffsr_pin.analysis.dynamics.TorqueResult` on a grid ending at the grasp); ``reorient`` the manoeuvre
+    (a :class:`~ffsr_pin.dynamics.TorqueResult` on a grid ending at the grasp); ``reorient`` the manoeuvre
     before it (or None) and ``offset`` [s] when the approach starts."""
 
     setup: CaptureSetup
@@ -141,7 +192,7 @@ def approach_for(setup: CaptureSetup, sample: WindowSample, tolerances=None, **o
 
 def approach_torques(setup: CaptureSetup, sample: WindowSample, samples: int, with_replay: bool = False):
     """The accurate approach of ``sample`` and its joint torques (eq 3) on ``samples`` times ending at the grasp."""
-    from ffsr_pin.analysis.dynamics import joint_torques
+    from ffsr_pin.dynamics import joint_torques
 
     problem = approach_for(setup, sample)
     return joint_torques(problem.follower, sample.start_joint_angles, sample.quaternion, samples, with_replay)
