@@ -323,6 +323,17 @@ def test_infinite_value(capsys, tmp_path):
     fails_cleanly(capsys, ["follow", str(bad)], "singularity.margin", "inf", "finite")
 
 
+@pytest.mark.parametrize("written", ["1.0e+400", "-2.5E+999", "9" * 400 + ".0"])
+def test_an_overflowing_number_is_echoed_as_written(capsys, tmp_path, written):
+    """A float the YAML reader parses to ±inf is named as the file spells it, not as ``inf``."""
+    text = (EXAMPLE1.read_text()).replace("margin: 5.0", f"margin: {written}")
+    assert written in text
+    bad = write(tmp_path, "bad.yaml", text.replace("../robots/", f"{EXAMPLE1.parent.parent / 'robots'}/"))
+    line = fails_cleanly(capsys, ["follow", str(bad)], "singularity.margin", "finite")
+    assert "inf" not in line.split("singularity.margin")[1].split(";")[0]
+    assert (written if len(written) < 100 else written[:90]) in line
+
+
 def test_zero_length_path(capsys, tmp_path):
     bad = config_file(tmp_path, EXAMPLE1, path__end=[2.0, 0.0])
     fails_cleanly(capsys, ["follow", str(bad)], "zero length", "[2.0, 0.0]")

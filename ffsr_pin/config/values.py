@@ -31,7 +31,8 @@ def require_number(value: Any, where: str, magnitude: float = MAX_MAGNITUDE, uni
     YAML 1.1 (PyYAML) reads ``1e-3`` or ``1.0e3`` (an exponent without a sign) as a string; such strings are
     accepted as the numbers they spell.
     """
-    typed = shortened(value) if isinstance(value, str) else None  # echoed as written, not as parsed (1e400: inf)
+    # echoed as written, not as parsed (1e400: inf): a string, or a YAML float that kept its text
+    typed = shortened(value) if isinstance(value, str) else getattr(value, "written", None)
     if isinstance(value, str):
         try:
             value = float(value)

@@ -19,8 +19,27 @@ MAX_NODES = 100_000
 """Largest number of YAML values after aliases are expanded (a billion-laughs file has 10^9)."""
 
 
+class WrittenFloat(float):
+    """A YAML float that remembers how it was written, so that a message can echo ``1.0e+400`` rather than the
+    ``inf`` it parses to (``written``: the scalar's text in the file). It is a float in every other way."""
+
+    written: str
+
+    def __new__(cls, value: float, written: str) -> WrittenFloat:
+        number = super().__new__(cls, value)
+        number.written = written
+        return number
+
+    def __reduce__(self):
+        return (WrittenFloat, (float(self), self.written))
+
+
 class _ConfigLoader(yaml.SafeLoader):
-    """PyYAML's safe loader, stricter: a key given twice in one mapping is an error (PyYAML keeps the last)."""
+    """PyYAML's safe loader, stricter: a key given twice in one mapping is an error (PyYAML keeps the last); a
+    float is a :class:`WrittenFloat`."""
+
+    def construct_yaml_float(self, node):
+        return WrittenFloat(super().construct_yaml_float(node), shortened(str(node.value)))
 
     def construct_mapping(self, node, deep=False):
         if isinstance(node, yaml.MappingNode):
@@ -42,6 +61,11 @@ class _ConfigLoader(yaml.SafeLoader):
                     )
                 seen[key] = key_node.start_mark.line + 1
         return super().construct_mapping(node, deep)
+
+
+_ConfigLoader.add_constructor("tag:yaml.org,2002:float", _ConfigLoader.construct_yaml_float)
+# a configuration's values written back (``ffsr search --yaml``) are floats to every dumper
+yaml.SafeDumper.add_representer(WrittenFloat, yaml.SafeDumper.represent_float)
 
 
 def _expanded_size(node, sizes: dict) -> int:
