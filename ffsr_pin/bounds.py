@@ -82,6 +82,9 @@ def _reads_as_number(text: str) -> bool:
 
 
 ANGLE_DEG = Bounds(-1e6, 1e6, "an angle in degrees")
+EULER_PARAMETER = Bounds(-1e6, 1e6, "an Euler parameter")
+"""A component of a quaternion given on the command line (its norm is checked after: finite first)."""
+JOINT_ANGLE_RAD = Bounds(-1e6, 1e6, "a joint angle in radians")
 """An angle given in degrees (θ0)."""
 SCAN_SAMPLES = Bounds(1, None, "a number of attitudes", integer=True)
 """The attitudes of a scan."""

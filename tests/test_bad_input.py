@@ -334,6 +334,20 @@ def test_an_overflowing_number_is_echoed_as_written(capsys, tmp_path, written):
     assert (written if len(written) < 100 else written[:90]) in line
 
 
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["follow", str(EXAMPLE2), "--quat", "1e400", "0", "0", "1"],
+        ["follow", str(EXAMPLE1), "--q", "1e999", "2"],
+    ],
+)
+def test_an_overflowing_flag_is_echoed_as_typed(capsys, argv):
+    """A flag's number that parses to ±inf is refused by its argparse type, named as typed."""
+    typed = next(a for a in argv if a.startswith("1e"))
+    line = fails_cleanly(capsys, argv, typed, "finite number")
+    assert "inf" not in line
+
+
 def test_zero_length_path(capsys, tmp_path):
     bad = config_file(tmp_path, EXAMPLE1, path__end=[2.0, 0.0])
     fails_cleanly(capsys, ["follow", str(bad)], "zero length", "[2.0, 0.0]")
@@ -444,7 +458,7 @@ def test_quaternion_within_tolerance_is_normalised_silently(capsys):
 
 
 def test_nan_quaternion(capsys):
-    fails_cleanly(capsys, ["follow", str(EXAMPLE2), "--quat", "nan", "0", "0", "1"], "NaN or infinity")
+    fails_cleanly(capsys, ["follow", str(EXAMPLE2), "--quat", "nan", "0", "0", "1"], "finite number", "got nan")
 
 
 def test_theta0_on_a_spatial_robot(capsys):

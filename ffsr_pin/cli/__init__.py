@@ -21,6 +21,8 @@ from ffsr_pin import bounds
 from ffsr_pin.bounds import check_sample_memory
 from ffsr_pin.cli.arguments import (
     ANGLE_DEG,
+    EULER_PARAMETER,
+    JOINT_ANGLE_RAD,
     PORT,
     add_attitude_flags,
     add_json_flag,
@@ -145,6 +147,8 @@ __all__ = [
     "refuse_unused",
     "PORT",
     "ANGLE_DEG",
+    "EULER_PARAMETER",
+    "JOINT_ANGLE_RAD",
     "workers_type",
     "ConfigError",
 ]

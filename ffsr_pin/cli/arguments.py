@@ -61,6 +61,8 @@ def bounded(bounds: Bounds) -> Callable[[str], int | float]:
 
 
 ANGLE_DEG = bounded(bounds.ANGLE_DEG)
+EULER_PARAMETER = bounded(bounds.EULER_PARAMETER)
+JOINT_ANGLE_RAD = bounded(bounds.JOINT_ANGLE_RAD)
 PORT = integer_in(0, 65535, "a TCP port; 0 picks a free one")
 
 
@@ -86,7 +88,7 @@ def add_attitude_flags(parser: argparse.ArgumentParser) -> None:
     group.add_argument("--theta0", type=ANGLE_DEG, metavar="DEG", help="initial base angle θ0 [deg] (planar systems)")
     group.add_argument(
         "--quat",
-        type=float,
+        type=EULER_PARAMETER,
         nargs=4,
         metavar=("E1", "E2", "E3", "N"),
         help="initial attitude, Euler parameters, scalar last",

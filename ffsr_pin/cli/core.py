@@ -8,7 +8,15 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ffsr_pin.cli import add_attitude_flags, add_json_flag, emit, load_problem, output_file, refuse_unused
+from ffsr_pin.cli import (
+    JOINT_ANGLE_RAD,
+    add_attitude_flags,
+    add_json_flag,
+    emit,
+    load_problem,
+    output_file,
+    refuse_unused,
+)
 from ffsr_pin.cli.output import FIGURE_SUFFIXES, destination, write_figure
 from ffsr_pin.errors import InputValueError
 
@@ -40,7 +48,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     follow.add_argument("config", metavar="CONFIG")
     add_attitude_flags(follow)
     follow.add_argument(
-        "--q", type=float, nargs="+", metavar="Q", help="start joint angles [rad]; the state must lie on the path"
+        "--q",
+        type=JOINT_ANGLE_RAD,
+        nargs="+",
+        metavar="Q",
+        help="start joint angles [rad]; the state must lie on the path",
     )
     follow.add_argument(
         "--to",

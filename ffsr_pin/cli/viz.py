@@ -14,6 +14,7 @@ import numpy as np
 from ffsr_pin.bounds import PLAYBACK_S
 from ffsr_pin.cli import (
     ANGLE_DEG,
+    EULER_PARAMETER,
     PORT,
     add_attitude_flags,
     add_json_flag,
@@ -40,7 +41,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     compare.add_argument(
         "--compare-quat",
-        type=float,
+        type=EULER_PARAMETER,
         nargs=4,
         metavar=("E1", "E2", "E3", "N"),
         help="also show the run from this attitude",

@@ -225,7 +225,7 @@ def run_study(
 
     ``capture_attitudes``: initial attitudes scanned with each capture time, when the configuration has ``target:``
     and ``capture:`` sections (default :data:`~ffsr_pin.report.capture.DEFAULT_ATTITUDES`); with ``mission_from``
-    the capture, too, starts from that attitude: the base reoriented first (``ffsr capture --from-theta0``).
+    the capture, too, starts from that attitude: the base reoriented first (as ``ffsr capture`` does from a given start).
     """
     from ffsr_pin.analysis.scan import scan_attitudes, scan_theta0
     from ffsr_pin.config import load_config
