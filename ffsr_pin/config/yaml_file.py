@@ -64,7 +64,7 @@ class _ConfigLoader(yaml.SafeLoader):
 
 
 _ConfigLoader.add_constructor("tag:yaml.org,2002:float", _ConfigLoader.construct_yaml_float)
-# a configuration's values written back (``ffsr search --yaml``) are floats to every dumper
+# a configuration's values written back (the search writing its answer as a configuration) are floats to every dumper
 yaml.SafeDumper.add_representer(WrittenFloat, yaml.SafeDumper.represent_float)
 
 

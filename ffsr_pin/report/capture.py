@@ -81,7 +81,7 @@ def run_capture_study(
     """Plan the configuration's capture as ``ffsr capture`` does with ``attitudes`` initial attitudes, with its
     timeline's ABA replay, and the animation unless ``animation`` is False. ``from_attitude``: (θ0 [deg] or None,
     quaternion or None), the base's attitude now: the arm first reorients the base from it to the attitude the window
-    prefers, as ``ffsr capture --from-theta0 / --from-quat`` does. A configuration error (a window out of reach, a
+    prefers, as the capture command does from a given start. A configuration error (a window out of reach, a
     bad key) is the user's and is raised; any other failure of the planning (the reorientation's included) is said
     in the section (``error``)."""
     from ffsr_pin.intercept.run import run_capture
