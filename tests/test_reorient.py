@@ -315,6 +315,8 @@ def test_example2_from_the_singular_attitude_ends_at_an_admissible_start(example
         < 1e-9
     )
     assert "theta0_deg" not in out["target"]
+    radius = plan_json("example2")["recommended"]["robustness_deg"]  # the default tolerance is the plan's radius's
+    assert out["target"]["tolerance_deg"] == pytest.approx(min(1.0, radius / 10.0))
     assert out["attitude_error_deg"] <= out["target"]["tolerance_deg"] <= 1.0
     np.testing.assert_allclose(out["end"]["q"], study.problem.start_joint_angles(target), atol=1e-9)
     np.testing.assert_allclose(out["end"]["ee"], [1.0, 0.0, 0.0], atol=1e-6)

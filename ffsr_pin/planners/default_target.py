@@ -1,16 +1,50 @@
 """The default target of a manoeuvre: the plan's recommended start, from only what the recommendation needs.
 
 ``ffsr reorient`` and ``ffsr mission`` turn the base to the plan's recommended start unless told otherwise; they
-need the recommendation, not the whole plan (:func:`recommended_start`).
+need the recommended attitude and the default tolerance it sets, a tenth of its robustness radius δ at most
+:data:`~ffsr_pin.manoeuvre.reorient.DEFAULT_TOLERANCE_CAP_DEG`, not the whole plan (:func:`recommended_start`).
+
+So the radius is not searched to its end when it is large: δ matters only up to :data:`SUFFICIENT_RADIUS_DEG`
+(ten times the cap), and when the shells at that radius and at ⅓ and ⅔ of it all pass (the inner shells the
+bisection of :mod:`ffsr_pin.analysis.robustness` checks after it ends), that radius is given, a lower bound of δ
+with the same sampled statement, which sets the same tolerance as δ itself (:func:`sufficient_radius`: one batch of
+3 shells, where the plan's k-section classified 17 to 21 shells for Examples 1 and 2). When one of them fails, the
+plan's own radius is computed, as ``ffsr plan`` does.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import TYPE_CHECKING
 
+import numpy as np
+
 if TYPE_CHECKING:
+    from ffsr_pin.analysis.robustness import RobustnessRadius
     from ffsr_pin.planners.base import Recommended
     from ffsr_pin.problem import Problem
+
+SUFFICIENT_RADIUS_DEG = 10.0
+"""[deg] A robustness radius this large sets the default tolerance's cap (a tenth of it,
+:data:`~ffsr_pin.manoeuvre.reorient.DEFAULT_TOLERANCE_CAP_DEG`); a test checks the two agree."""
+SUFFICIENT_SHELLS = (1.0 / 3.0, 2.0 / 3.0, 1.0)
+"""The shells checked, as fractions of :data:`SUFFICIENT_RADIUS_DEG`: the radius and the bisection's inner shells."""
+
+
+def sufficient_radius(
+    admissible: Callable[[np.ndarray], object], centre: np.ndarray, planar: bool
+) -> RobustnessRadius | None:
+    """:data:`SUFFICIENT_RADIUS_DEG` as a :class:`~ffsr_pin.analysis.robustness.RobustnessRadius` when every
+    attitude on its shells (:data:`SUFFICIENT_SHELLS`; ±δ in θ0 when ``planar``, else
+    :data:`~ffsr_pin.analysis.robustness.DIRECTIONS` directions each) is admissible, classified by ``admissible`` in
+    one batch; else None (the radius is smaller, or a pocket lies inside it: the caller computes it in full)."""
+    from ffsr_pin.analysis.robustness import DIRECTIONS, RobustnessRadius, shell
+
+    radii = [f * SUFFICIENT_RADIUS_DEG for f in SUFFICIENT_SHELLS]
+    attitudes = np.concatenate([shell(centre, d, planar) for d in radii])
+    if not bool(np.all(np.asarray(admissible(attitudes), dtype=bool))):
+        return None
+    return RobustnessRadius(SUFFICIENT_RADIUS_DEG, 2 if planar else DIRECTIONS, len(radii), None, None)
 
 
 def recommended_start(problem: Problem) -> Recommended | None:
@@ -19,19 +53,15 @@ def recommended_start(problem: Problem) -> Recommended | None:
 
     A planar straight line: the tangency method alone, without the edge finder that ``ffsr plan`` runs beside it as
     a cross-check (the plan's intervals are the tangency method's; the edges only join its JSON); any other planar
-    path: the edge finder. Either way the pointing cones, then the recommendation, as the plan does. A spatial
-    robot: the most robust start (:func:`~ffsr_pin.planners.robust_start.recommend_robust_start`), without section
-    V's tangent states, which the recommendation does not use. A test checks it against the plan's."""
-    from ffsr_pin.paths.line import is_straight
-
+    path: the edge finder. Either way the pointing cones, then the recommended θ0, as the plan does. A spatial
+    robot: the most robust start (:func:`~ffsr_pin.planners.robust_start.most_robust_attitude`), without section
+    V's tangent states, which the recommendation does not use. The robustness radius: :data:`SUFFICIENT_RADIUS_DEG`
+    when :func:`sufficient_radius` finds it, else the plan's. Tests check the attitude and the tolerance against
+    the plan's."""
     if not problem.robot.planar:
-        from ffsr_pin.planners.robust_start import recommend_robust_start
-        from ffsr_pin.planners.spatial import SpatialPlan
-
-        follower = problem.follower
-        return SpatialPlan(follower.measure_name, follower.margin, [], [], recommend_robust_start(problem)).recommended
+        return _spatial_start(problem)
+    from ffsr_pin.paths.line import is_straight
     from ffsr_pin.planners.pointing import apply_pointing
-    from ffsr_pin.planners.recommend import planar_recommendation
 
     plain = problem.without_pointing()  # the singularity band first, then the cones
     if is_straight(problem.path):
@@ -43,5 +73,46 @@ def recommended_start(problem: Problem) -> Recommended | None:
 
         result = planar_edges(plain)
     apply_pointing(problem, result)
-    recommendation = planar_recommendation(problem, result.admissible_deg)
-    return None if recommendation is None else recommendation.recommended()
+    return _planar_start(problem, result.admissible_deg)
+
+
+def _planar_start(problem: Problem, admissible_deg: list[list[float]]) -> Recommended | None:
+    """The recommended θ0 of the plan's intervals (:func:`~ffsr_pin.planners.recommend.widest_middle`) with
+    :func:`sufficient_radius`, else :func:`~ffsr_pin.planners.recommend.planar_recommendation`'s in full."""
+    from ffsr_pin.analysis.classify import classify_chunk, scan_problem
+    from ffsr_pin.model.attitude import planar_quaternion
+    from ffsr_pin.planners.recommend import PlanarRecommendation, planar_recommendation, widest_middle
+
+    if not admissible_deg:
+        return None
+    theta0, half_width = widest_middle(admissible_deg)
+    fast = scan_problem(problem)
+    radius = sufficient_radius(
+        lambda q: [s.admissible for s in classify_chunk(fast, q)], planar_quaternion(np.radians(theta0)), True
+    )
+    if radius is None:
+        recommendation = planar_recommendation(problem, admissible_deg)
+        return None if recommendation is None else recommendation.recommended()
+    from ffsr_pin.analysis.robustness import TOLERANCE_DEG
+
+    return PlanarRecommendation(theta0, half_width, radius, TOLERANCE_DEG).recommended()
+
+
+def _spatial_start(problem: Problem) -> Recommended | None:
+    """The most robust start with :func:`sufficient_radius`, else with the plan's radius
+    (:func:`~ffsr_pin.planners.robust_start.recommend_robust_start`), on one classifier."""
+    from ffsr_pin.model.so3 import so3_grid
+    from ffsr_pin.planners.robust_start import most_robust_attitude, recommend_robust_start, robust_start_classifier
+    from ffsr_pin.planners.spatial import SpatialPlan
+
+    plan, follower = problem.config.plan, problem.follower
+    with robust_start_classifier(problem, plan.samples, problem.config.scan.workers, radius=False) as classifier:
+        scanned = classifier(so3_grid(plan.samples))
+        found = most_robust_attitude(
+            problem, plan.samples, plan.starts, plan.evaluations, radius=False, classifier=classifier, scanned=scanned
+        )
+        if found.admissible:
+            found.robustness = sufficient_radius(classifier.admissible, found.initial_quaternion, False)
+            if found.robustness is None:
+                found = recommend_robust_start(problem, classifier, scanned)
+    return SpatialPlan(follower.measure_name, follower.margin, [], [], found).recommended

@@ -90,6 +90,13 @@ class PlanarBand:
         return {"recommended": None if self.recommendation is None else self.recommendation.to_json()}
 
 
+def widest_middle(admissible_deg: list[list[float]]) -> tuple[float, float]:
+    """(θ0, half-width) [deg]: the middle of the widest of ``admissible_deg`` (not empty) and its half-width."""
+    lo, hi = max(admissible_deg, key=lambda ab: (ab[1] - ab[0]) % 360.0 or 360.0)
+    width = (hi - lo) % 360.0 or 360.0
+    return float((lo + width / 2.0) % 360.0), width / 2.0
+
+
 def planar_recommendation(problem: Problem, admissible_deg: list[list[float]]) -> PlanarRecommendation | None:
     """The recommendation for the widest of ``admissible_deg`` ([from, to] in degrees, counter-clockwise), or None
     when no θ0 is admissible. The radius is a bisection's lower bound (to ``robustness_tolerance_deg``) and the
@@ -99,9 +106,7 @@ def planar_recommendation(problem: Problem, admissible_deg: list[list[float]]) -
     from ffsr_pin.analysis.classify import classify_chunk, scan_problem
     from ffsr_pin.analysis.robustness import TOLERANCE_DEG, robustness_radius
 
-    lo, hi = max(admissible_deg, key=lambda ab: (ab[1] - ab[0]) % 360.0 or 360.0)
-    width = (hi - lo) % 360.0 or 360.0
-    theta0 = float((lo + width / 2.0) % 360.0)
+    theta0, half_width = widest_middle(admissible_deg)
     fast = scan_problem(problem)
     centre = planar_quaternion(np.radians(theta0))
     engine = PrefetchedVerdicts(lambda q: [s.admissible for s in classify_chunk(fast, q)])
@@ -110,4 +115,4 @@ def planar_recommendation(problem: Problem, admissible_deg: list[list[float]]) -
     pointing = None
     if problem.follower.pointing:  # the cones' smallest margins along the recommended motion (accurate tolerances)
         pointing = list(problem.follow_from_attitude(planar_quaternion(np.radians(theta0))).pointing)
-    return PlanarRecommendation(theta0, width / 2.0, radius, TOLERANCE_DEG, pointing)
+    return PlanarRecommendation(theta0, half_width, radius, TOLERANCE_DEG, pointing)
