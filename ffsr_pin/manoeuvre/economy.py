@@ -14,8 +14,9 @@ The objectives (what the manoeuvre is chosen by; :data:`DEFAULT_OBJECTIVE` unles
 Method: sequential least-squares quadratic programming (D. Kraft, "A software package for sequential quadratic
 programming", DFVLR-FB 88-28, 1988; ``scipy.optimize.minimize(method="SLSQP")``), from a manoeuvre that already
 reaches the target, on the search's fixed-step integration (:mod:`~ffsr_pin.manoeuvre.batched_attitude`): minimise
-the objective subject to the end's attitude error e(c) = 0, each joint's largest gap beyond its limits ≤
-−:data:`GAP_BUFFER` and every cone's margin ≥ :data:`MARGIN_BUFFER_DEG` at the step times, whose Jacobians are exact (:mod:`~ffsr_pin.manoeuvre.sensitivity`). The travel's
+the objective subject to the end's attitude error e(c) = 0 and the limits of
+:class:`~ffsr_pin.manoeuvre.approach.Constrained` (each joint inside its limits, every cone's margin ≥ 0, with
+buffers, at the step times), whose Jacobians are exact (:mod:`~ffsr_pin.manoeuvre.sensitivity`). The travel's
 |q̇| is smoothed as √(q̇² + δ²), δ = :data:`TRAVEL_SMOOTHING`, with its exact gradient (and the tie-breaker's), on
 the half-step grid by the trapezoid rule; the torque integral is Simpson's rule on :data:`TORQUE_SAMPLES` step times, its gradient by central differences of
 that fixed-grid sum (a smooth function of c). The economised manoeuvre is kept only when the accurate integration
@@ -57,11 +58,6 @@ ECONOMY_UNKNOWNS = 12
 """At most this many unknowns are added by the padding (a 6-joint arm keeps 2 per joint)."""
 ECONOMY_ITERATIONS = 35
 """SLSQP iterations at most."""
-GAP_BUFFER = 1e-3
-"""[rad] The economy keeps each joint this far inside its limits at the step times (an optimum sits on its active
-constraints, and the accurate integration, sampled more finely, must still find it inside)."""
-MARGIN_BUFFER_DEG = 0.05
-"""[deg] The same for the cones' margins."""
 TORQUE_SAMPLES = 21
 """Step times at which the torque objective is evaluated (Simpson's rule: the motion is a polynomial in time)."""
 TORQUE_STEP = 1e-6
@@ -167,42 +163,23 @@ def economise(
     from c (N × K), which reaches the target inside every limit with the attitude error ``err`` [rad]: c itself
     (padded to :data:`ECONOMY_COUNT` per joint, the same motion) when the economised one does not hold at the
     accurate tolerances or costs no less."""
-    from ffsr_pin.manoeuvre.candidates import COEFFICIENT_BOUND, padded
+    from ffsr_pin.manoeuvre.approach import Constrained
+    from ffsr_pin.manoeuvre.candidates import padded
 
     n = search.q_from.size
     count = max(c.shape[1], min(ECONOMY_COUNT, ECONOMY_UNKNOWNS // n))
     start = padded(c, count)
     cost = COSTS[objective](search, count, duration)
-    state: dict = {}
-
-    def gradients(x: np.ndarray):
-        key = x.tobytes()
-        if key not in state:
-            state.clear()
-            state[key] = search.gradients(x, duration)
-        return state[key]
-
-    def limits(x: np.ndarray) -> np.ndarray:
-        found = gradients(x)[0]
-        return np.concatenate([-found.gap[0] - GAP_BUFFER, found.margins[0].ravel() - MARGIN_BUFFER_DEG])
-
-    def limits_jacobian(x: np.ndarray) -> np.ndarray:
-        grad = gradients(x)[1]
-        return np.vstack([-grad.gap, grad.margins.reshape(-1, x.size)])
-
-    constraints = [
-        {"type": "eq", "fun": lambda x: gradients(x)[0].errors[0], "jac": lambda x: gradients(x)[1].error},
-        {"type": "ineq", "fun": limits, "jac": limits_jacobian},
-    ]
+    constrained = Constrained(search, duration)
+    reach = {"type": "eq", "fun": lambda x: constrained(x)[0].errors[0], "jac": lambda x: constrained(x)[1].error}
     before = cost.value(start)
-    bound = COEFFICIENT_BOUND  # the search's own bound on a coefficient: no wild iterate to integrate
     found = minimize(
         cost,
         start,
         jac=True,
         method="SLSQP",
-        bounds=[(-bound, bound)] * start.size,
-        constraints=constraints,
+        bounds=constrained.bounds(start.size),
+        constraints=[reach, constrained.inequalities],
         options={"maxiter": ECONOMY_ITERATIONS},
     )
     after = cost.value(found.x) if np.all(np.isfinite(found.x)) else np.inf

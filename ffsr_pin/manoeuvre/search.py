@@ -17,7 +17,9 @@ small regulariser on c.
   :data:`SCREENED` seeded random vectors, all ranked in one batch by their residual (multi-start with a cheap
   screening, :meth:`Search.ranked`; large loops turn the base most, the ranking sees which of them keep the limits).
   Each start is tried towards its nearer target first (planar: θ_target + 2πk), the other way round after all.
-- A run ends within :data:`HANDOVER` times the coarse tolerance inside every limit; among the first
+- A run from a start is the constrained approach of :mod:`~ffsr_pin.manoeuvre.approach` (SLSQP, the limits as
+  constraints, where Levenberg–Marquardt crawled along the penalties' hinges); it ends within :data:`HANDOVER`
+  times the coarse tolerance inside every limit; among the first
   :data:`CANDIDATES` that do, the one of least effort (the ``objective``) is kept and handed to the economy
   (:mod:`~ffsr_pin.manoeuvre.economy`: SLSQP with the attitude error as an equality, which converges on the target
   and lowers the effort), or, when the economy cannot hold it, run on to :data:`SEARCH_GOAL` and refined without the
@@ -39,6 +41,7 @@ from scipy.optimize import least_squares
 from ffsr_pin.follow.accurate import PathFollower
 from ffsr_pin.follow.engine.rates import BatchModel, rotation_matrices
 from ffsr_pin.manoeuvre import polish as polishing
+from ffsr_pin.manoeuvre.approach import approach
 from ffsr_pin.manoeuvre.attitude import (
     AttitudeTooCostly,
     attitude_error,
@@ -63,9 +66,9 @@ CANDIDATES = 2
 HANDOVER = 5.0
 """A least-squares run hands over to the economy at this multiple of the coarse tolerance (its SLSQP, with the
 attitude error as an equality and exact Jacobians, converges on the target faster than the penalised runs)."""
-ALTERNATIVE_EVALUATIONS = 5
-"""Residual evaluations per unknown + 1 of a run after one has reached the target: an alternative that does not
-reach it quickly is not worth the full budget (:data:`MAX_EVALUATIONS`)."""
+ALTERNATIVE_ITERATIONS = 10
+"""SLSQP iterations of a run after one has reached the target: an alternative that does not reach it quickly is not
+worth the full :data:`~ffsr_pin.manoeuvre.approach.APPROACH_ITERATIONS`."""
 RANDOM_STARTS = 2
 """Screened random starts per basis size, after the start from c = 0 (see :meth:`Search.ranked`)."""
 SCREENED = 240
@@ -412,8 +415,7 @@ class Search:
             for index, (c0, wrap) in enumerate(runs):
                 self.wrap = wrap
                 try:
-                    budget = ALTERNATIVE_EVALUATIONS if reached else MAX_EVALUATIONS
-                    c = self.fit(c0, duration, REGULARISER, near, budget * (c0.size + 1))
+                    c = approach(self, c0, duration, near, REGULARISER, ALTERNATIVE_ITERATIONS if reached else None)
                 except _OutOfTime:
                     self.out_of_time = True
                     break
