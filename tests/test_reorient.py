@@ -225,9 +225,9 @@ def test_example1_csv_attitude_agrees_with_an_independent_integration(example1_r
     # starts and ends at rest
     for i in (1, 2):
         rates = table[f"qdot{i}_rad_s"]
-        # q̇(T) = 0 by construction, up to the rounding of the power series at τ = 1: its terms, up to degree 3 + 2K
-        # with coefficients of the bump basis in the hundreds, cancel there (1e-12 with K = 2, a few 1e-12 with K = 4)
-        assert rates[0] == 0.0 and abs(rates[-1]) < 1e-10
+        # q̇(0) = q̇(T) = 0 by construction: at τ = 1 the trajectory gives its end state's own rate, not the power
+        # series' cancelling sum (a few 1e-12 rad/s with K = 4)
+        assert rates[0] == 0.0 and abs(rates[-1]) < 1e-12
         assert abs(table[f"tau{i}_Nm"][0]) < 1e-9 and abs(table[f"tau{i}_Nm"][-1]) < 1e-9
 
 
@@ -663,6 +663,11 @@ def test_the_joint_family_ends_in_the_given_moving_state(root):
     np.testing.assert_allclose(joints.position(12.0), end.q, atol=1e-12)
     np.testing.assert_allclose(joints.velocity(12.0), end.rate, atol=1e-12)
     np.testing.assert_allclose(joints.acceleration(12.0), end.acceleration, atol=1e-12)
+    # at t = T those are the end state's own values; one ulp earlier the power series gives them too
+    just_before = np.nextafter(12.0, 0.0)
+    np.testing.assert_allclose(joints.position(just_before), end.q, atol=1e-12)
+    np.testing.assert_allclose(joints.velocity(just_before), end.rate, atol=1e-12)
+    np.testing.assert_allclose(joints.acceleration(just_before), end.acceleration, atol=1e-12)
     h = 1e-4
     for t in (1.0, 6.5, 11.9):
         np.testing.assert_allclose(

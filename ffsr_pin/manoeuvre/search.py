@@ -61,8 +61,10 @@ from ffsr_pin.model.robot import beyond_joint_limits
 
 BASIS_COUNTS = (2, 4, 6)
 """Shape coefficients per joint tried in turn (N·K unknowns)."""
-CANDIDATES = 2
-"""Runs that reach the target, per basis size, among which the one of least effort is kept (then economised)."""
+CANDIDATES = 1
+"""Runs that reach the target, per basis size, among which the one of least effort is kept (then economised). One:
+with the constrained approach the runs after the first that reached never reached it on Examples 1, 2 and the UR5,
+and cost 15-20 % of the search; the economy does the choosing."""
 HANDOVER = 5.0
 """A least-squares run hands over to the economy at this multiple of the coarse tolerance (its SLSQP, with the
 attitude error as an equality and exact Jacobians, converges on the target faster than the penalised runs)."""

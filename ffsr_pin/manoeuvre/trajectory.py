@@ -137,9 +137,15 @@ class JointTrajectory:
         return P, dP, ddP
 
     def _evaluate(self, t, order: int) -> np.ndarray:
+        """The ``order``-th derivative at t; at t = T exactly the end state's own value, which the power series gives
+        only up to the rounding of its cancelling terms (a few 1e-12 rad/s at τ = 1 with K = 4)."""
         tau = np.asarray(t, dtype=float) / self.duration
         values = polyval(tau, self._polynomials[order].T) * self.duration ** (-order)  # N (× samples)
-        return values if np.ndim(t) == 0 else values.T
+        end = (self.end.q, self.end.rate, self.end.acceleration)[order]
+        if np.ndim(t) == 0:
+            return end.copy() if tau == 1.0 else values
+        values[:, tau == 1.0] = end[:, None]
+        return values.T
 
     def position(self, t) -> np.ndarray:
         return self._evaluate(t, 0)
