@@ -1,4 +1,4 @@
-"""A lower bound of the joint travel Σⱼ ∫|q̇ⱼ| dt of any arm-only manoeuvre of a planar 2-joint arm (Example 1 by default).
+"""An estimate of the least joint travel Σⱼ ∫|q̇ⱼ| dt of any arm-only manoeuvre of a planar 2-joint arm (Example 1).
 
     python scripts/travel_lower_bound.py [CONFIG] [--from-theta0 150] [--to-theta0 355.703107464] [--step 0.1]
         [--bin 0.0025]
@@ -9,8 +9,10 @@ periodic) that carries the base angle added along each grid step (a_j at the ste
 centroidal map, in bins of ``--bin`` [rad]) reaches, after k steps, every (q, θ0) that a staircase path of L1
 length k·step reaches; the first k at which the end state (the path's start at the target, q2 modulo 2π) is reached
 at the target angle (θ_target + 2πm, within 6 bins) is the least travel of such paths. Any path's travel is
-approximated from above by staircases as the grid shrinks, so this is the least travel of every motion of the joints,
-within the grid's resolution. It takes about a quarter of an hour at the default resolution.
+approximated by staircases of the same L1 length as the grid shrinks, so this estimates the least travel of every
+motion of the joints; it is not a bound: the grid snaps the start and the end by up to half a step, and the bins
+round each step's angle (Example 1 from 150°: 13.4 rad at --step 0.2 --bin 0.005, 13.9 rad at the default). It takes
+about a quarter of an hour at the default resolution.
 """
 
 from __future__ import annotations

@@ -64,3 +64,19 @@ def test_an_inadmissible_band_on_a_checked_shell_leaves_the_radius_to_the_plan(f
 
     assert sufficient_radius(admissible, CENTRE, False) is None
     assert sufficient_radius(within(180.0), CENTRE, False) is not None
+
+
+def test_example1s_default_target_is_the_plans_and_falls_back_to_its_radius(root, plan_json, monkeypatch):
+    import ffsr_pin
+    from ffsr_pin.planners import default_target
+
+    problem = ffsr_pin.load(root / "configs/example1.yaml").problem
+    recommended = plan_json("example1")["recommended"]  # ffsr plan's (δ = 84.5°)
+    quick = default_target.recommended_start(problem)
+    assert quick.theta0_deg == pytest.approx(recommended["theta0_deg"])
+    assert quick.robustness_deg == SUFFICIENT_RADIUS_DEG < recommended["robustness_deg"]
+    # a sufficient radius beyond δ fails its shells: the plan's own radius is computed
+    monkeypatch.setattr(default_target, "SUFFICIENT_RADIUS_DEG", 150.0)
+    full = default_target.recommended_start(problem)
+    assert full.theta0_deg == quick.theta0_deg
+    assert full.robustness_deg == pytest.approx(recommended["robustness_deg"])

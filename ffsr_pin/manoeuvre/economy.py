@@ -6,8 +6,8 @@ The objectives (what the manoeuvre is chosen by; :data:`DEFAULT_OBJECTIVE` unles
   momentum (a rest-to-rest path in joint space scaled in time), so it is what a manoeuvre costs in motion whatever
   the limits that set T. A small tie-breaker λ T³ ∫ Σⱼ q̈ⱼ² dt (λ = :data:`ACCELERATION_WEIGHT`, also
   duration-free) is added: the path of least travel alone turns sharply, and buys its last few percent of travel
-  with twice the torque integral (Example 1 from 150°: 15.1 rad, 162 N m at most and Σ∫τ² dt = 6.4e4 N² m² s
-  without it; 15.4 rad, 120 N m and 2.9e4 with it), and
+  with twice the torque integral (Example 1 from 150°: 15.4 rad, 137 N m at most and Σ∫τ² dt = 5.1e4 N² m² s
+  without it; 15.9 rad, 98 N m and 2.6e4 with it), and
   an open-loop replay of such a motion drifts more.
 - ``torque``: Σⱼ ∫τⱼ² dt [N² m² s], the actuators' effort, τ = H q̈ + c_h (eq 3, the reduced dynamics from Pinocchio's
   CRBA and non-linear effects, :func:`~ffsr_pin.dynamics.inverse.reduced_dynamics`).
@@ -52,7 +52,7 @@ ACCELERATION_WEIGHT = 1e-4
 """λ of the travel objective's tie-breaker λ T³ ∫ Σⱼ q̈ⱼ² dt (dimensionless for a rest-to-rest motion)."""
 TRAVEL_SMOOTHING = 1e-3
 """δ [rad/s] of the smoothed |q̇| = √(q̇² + δ²) (adds at most δ T per joint to the travel)."""
-ECONOMY_COUNT = 6
+ECONOMY_COUNT = 4
 """Shape coefficients per joint the economy works with (a manoeuvre found with fewer is padded with zeros, the same
 motion), within :data:`ECONOMY_UNKNOWNS`: more of them find a little less effort, at more cost per iteration."""
 ECONOMY_UNKNOWNS = 12
