@@ -2,7 +2,7 @@
 
 Levenberg–Marquardt on the penalised residual (:meth:`~ffsr_pin.manoeuvre.search.Search.fit`) crawls once a cone's
 or a joint limit's hinge is active: the residual's Jacobian jumps where the hinge starts, its trust region shrinks,
-and a run on the UR5's cone spent its 260 evaluations creeping from 15° to 5°. Here the limits are constraints
+and a run on the UR5's cone spent its 260 evaluations creeping from 21° to 5.3°. Here the limits are constraints
 instead of penalties: minimise ½ |e(c)|² + ½ ρ² |c|² (e the end's attitude error [rad], ρ the search's
 regulariser) subject to each joint's largest gap beyond its limits ≤ −:data:`GAP_BUFFER` and every cone's margin ≥
 :data:`MARGIN_BUFFER_DEG` at the step times, by sequential least-squares quadratic programming (D. Kraft, "A

@@ -1,7 +1,8 @@
 """The least-squares search for the free coefficients of an arm-only manoeuvre (Tortopidis & Papadopoulos 2007, ref. [5]).
 
-The coefficients c of the joint family (:mod:`~ffsr_pin.manoeuvre.trajectory`) are found by
-``scipy.optimize.least_squares`` (Levenberg–Marquardt) so that the final attitude meets the target: the residual is
+The coefficients c of the joint family (:mod:`~ffsr_pin.manoeuvre.trajectory`) are found by least squares (from
+each start the constrained approach, then ``scipy.optimize.least_squares``, Levenberg–Marquardt, on the penalised
+residual where the economy cannot take over) so that the final attitude meets the target: the residual is
 the rotation vector of R_targetᵀ R_end (3 entries; for a planar system its z entry, the error in θ0), plus a penalty
 on the joint angles within :data:`LIMIT_BUFFER` of (or beyond) their limits, a penalty on each pointing cone's
 shortfall below :data:`POINTING_BUFFER_DEG` (its margin, :mod:`ffsr_pin.model.pointing`, at each step time) and a

@@ -106,7 +106,7 @@ def _spatial_start(problem: Problem) -> Recommended | None:
     from ffsr_pin.planners.spatial import SpatialPlan
 
     plan, follower = problem.config.plan, problem.follower
-    with robust_start_classifier(problem, plan.samples, problem.config.scan.workers, radius=False) as classifier:
+    with robust_start_classifier(problem, plan.samples, problem.config.scan.workers) as classifier:
         scanned = classifier(so3_grid(plan.samples))
         found = most_robust_attitude(
             problem, plan.samples, plan.starts, plan.evaluations, radius=False, classifier=classifier, scanned=scanned
