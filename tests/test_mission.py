@@ -120,14 +120,14 @@ def test_torques_and_rates_are_zero_on_both_sides_of_the_join(mission):
     scale = float(np.max(np.abs(mission.torques)))
     assert np.max(np.abs(mission.reorient.torques[-1])) < 1e-9 * scale
     assert np.max(np.abs(mission.path.torques[0])) < 1e-9 * scale
-    # the reorientation's end rate is 0 by construction, up to the rounding of its power series at τ = 1 (see
-    # test_reorient.test_example1_csv_attitude_agrees_with_an_independent_integration)
-    assert np.max(np.abs(mission.reorient.trajectory.joint_rates[-1])) < 1e-10
+    # the reorientation's end rate is its end state's, 0 by construction (JointTrajectory gives it at τ = 1)
+    assert np.max(np.abs(mission.reorient.trajectory.joint_rates[-1])) < 1e-12
     assert np.max(np.abs(mission.path.trajectory.joint_rates[0])) < 1e-12
-    assert np.max(np.abs(mission.reorient.trajectory.base_angular_velocity[-1])) < 1e-10  # −D⁻¹ Dq q̇, as q̇
+    assert np.max(np.abs(mission.reorient.trajectory.base_angular_velocity[-1])) < 1e-12  # −D⁻¹ Dq q̇, as q̇
     # and no jump: on either side the last step into the join sample is no more than twice the step before it (a
-    # jump would dwarf it; the least-travel manoeuvre ends steeply, about 10 N m per sample at 401 samples, but
-    # linearly: τ ∝ q̈ → 0 at rest with q⃛ ≠ 0)
+    # jump would dwarf it). Not a fraction of the peak: the least-travel manoeuvre ends steeply but linearly (τ ∝ q̈
+    # → 0 at rest with q⃛ ≠ 0), 5.04 N m in its last sample at 401 samples, 5.1 % of its 98 N m peak, after steps of
+    # 4.41 and 4.72 N m; the path's first step is 0.14 N m
     k = int(SAMPLES) - 1
     steps = np.max(np.abs(np.diff(mission.torques, axis=0)), axis=1)  # steps[i]: from sample i to i + 1
     tiny = 1e-9 * scale

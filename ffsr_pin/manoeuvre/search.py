@@ -1,7 +1,8 @@
 """The least-squares search for the free coefficients of an arm-only manoeuvre (Tortopidis & Papadopoulos 2007, ref. [5]).
 
-The coefficients c of the joint family (:mod:`~ffsr_pin.manoeuvre.trajectory`) are found by
-``scipy.optimize.least_squares`` (Levenberg–Marquardt) so that the final attitude meets the target: the residual is
+The coefficients c of the joint family (:mod:`~ffsr_pin.manoeuvre.trajectory`) are found by least squares (from
+each start the constrained approach, then ``scipy.optimize.least_squares``, Levenberg–Marquardt, on the penalised
+residual where the economy cannot take over) so that the final attitude meets the target: the residual is
 the rotation vector of R_targetᵀ R_end (3 entries; for a planar system its z entry, the error in θ0), plus a penalty
 on the joint angles within :data:`LIMIT_BUFFER` of (or beyond) their limits, a penalty on each pointing cone's
 shortfall below :data:`POINTING_BUFFER_DEG` (its margin, :mod:`ffsr_pin.model.pointing`, at each step time) and a
@@ -17,7 +18,9 @@ small regulariser on c.
   :data:`SCREENED` seeded random vectors, all ranked in one batch by their residual (multi-start with a cheap
   screening, :meth:`Search.ranked`; large loops turn the base most, the ranking sees which of them keep the limits).
   Each start is tried towards its nearer target first (planar: θ_target + 2πk), the other way round after all.
-- A run ends within :data:`HANDOVER` times the coarse tolerance inside every limit; among the first
+- A run from a start is the constrained approach of :mod:`~ffsr_pin.manoeuvre.approach` (SLSQP, the limits as
+  constraints, where Levenberg–Marquardt crawled along the penalties' hinges); it ends within :data:`HANDOVER`
+  times the coarse tolerance inside every limit; among the first
   :data:`CANDIDATES` that do, the one of least effort (the ``objective``) is kept and handed to the economy
   (:mod:`~ffsr_pin.manoeuvre.economy`: SLSQP with the attitude error as an equality, which converges on the target
   and lowers the effort), or, when the economy cannot hold it, run on to :data:`SEARCH_GOAL` and refined without the
@@ -39,6 +42,7 @@ from scipy.optimize import least_squares
 from ffsr_pin.follow.accurate import PathFollower
 from ffsr_pin.follow.engine.rates import BatchModel, rotation_matrices
 from ffsr_pin.manoeuvre import polish as polishing
+from ffsr_pin.manoeuvre.approach import approach
 from ffsr_pin.manoeuvre.attitude import (
     AttitudeTooCostly,
     attitude_error,
@@ -58,14 +62,16 @@ from ffsr_pin.model.robot import beyond_joint_limits
 
 BASIS_COUNTS = (2, 4, 6)
 """Shape coefficients per joint tried in turn (N·K unknowns)."""
-CANDIDATES = 2
-"""Runs that reach the target, per basis size, among which the one of least effort is kept (then economised)."""
+CANDIDATES = 1
+"""Runs that reach the target, per basis size, among which the one of least effort is kept (then economised). One:
+with the constrained approach the runs after the first that reached never reached it on Examples 1, 2 and the UR5,
+and cost 15-20 % of the search; the economy does the choosing."""
 HANDOVER = 5.0
 """A least-squares run hands over to the economy at this multiple of the coarse tolerance (its SLSQP, with the
 attitude error as an equality and exact Jacobians, converges on the target faster than the penalised runs)."""
-ALTERNATIVE_EVALUATIONS = 5
-"""Residual evaluations per unknown + 1 of a run after one has reached the target: an alternative that does not
-reach it quickly is not worth the full budget (:data:`MAX_EVALUATIONS`)."""
+ALTERNATIVE_ITERATIONS = 10
+"""SLSQP iterations of a run after one has reached the target: an alternative that does not reach it quickly is not
+worth the full :data:`~ffsr_pin.manoeuvre.approach.APPROACH_ITERATIONS`."""
 RANDOM_STARTS = 2
 """Screened random starts per basis size, after the start from c = 0 (see :meth:`Search.ranked`)."""
 SCREENED = 240
@@ -412,8 +418,7 @@ class Search:
             for index, (c0, wrap) in enumerate(runs):
                 self.wrap = wrap
                 try:
-                    budget = ALTERNATIVE_EVALUATIONS if reached else MAX_EVALUATIONS
-                    c = self.fit(c0, duration, REGULARISER, near, budget * (c0.size + 1))
+                    c = approach(self, c0, duration, near, REGULARISER, ALTERNATIVE_ITERATIONS if reached else None)
                 except _OutOfTime:
                     self.out_of_time = True
                     break
