@@ -14,6 +14,8 @@ from typing import TYPE_CHECKING
 from ffsr_pin.bounds import positive
 from ffsr_pin.cli import (
     ANGLE_DEG,
+    EULER_PARAMETER,
+    JOINT_ANGLE_RAD,
     OPTION_FLAGS,
     add_json_flag,
     add_output_flags,
@@ -50,14 +52,14 @@ def add_reorient_flags(parser: argparse.ArgumentParser, start_required: bool = F
     )
     start.add_argument(
         "--from-quat",
-        type=float,
+        type=EULER_PARAMETER,
         nargs=4,
         metavar=("E1", "E2", "E3", "N"),
         help="current attitude, Euler parameters, scalar last",
     )
     parser.add_argument(
         "--from-q",
-        type=float,
+        type=JOINT_ANGLE_RAD,
         nargs="+",
         metavar="Q",
         help="current joint angles [rad] (default: the configured branch at the path start)",
@@ -71,7 +73,7 @@ def add_reorient_flags(parser: argparse.ArgumentParser, start_required: bool = F
     )
     target.add_argument(
         "--to-quat",
-        type=float,
+        type=EULER_PARAMETER,
         nargs=4,
         metavar=("E1", "E2", "E3", "N"),
         help="target attitude (default: the plan's recommended start)",
