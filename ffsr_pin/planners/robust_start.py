@@ -133,8 +133,6 @@ def most_robust_attitude(
     :func:`robust_start_classifier` to use (else one is started and closed here); ``scanned``: the samples
     of its scan of ``so3_grid(samples)``, if already classified.
     """
-    from ffsr_pin.analysis.scan import ScanResult, best_robustness
-
     if classifier is None:
         with robust_start_classifier(problem, samples, workers, radius) as own:
             return most_robust_attitude(problem, samples, starts, evaluations, workers, radius, own)
@@ -161,12 +159,26 @@ def most_robust_attitude(
         pointing=final.pointing,
     )
     if radius and final.admissible:
-        from ffsr_pin.analysis.classify import ScanSample
-
-        centre = ScanSample(best_quat, True, True, final.min_abs_measure, 1.0, "reached", final.start.joint_angles)
-        result = ScanResult(scanned + [centre], problem.config.singularity.measure, problem.config.singularity.margin)
-        recommendation.robustness = best_robustness(classifier, result, planar=False, centre=centre)
+        recommendation.robustness = start_robustness(classifier, scanned, best_quat)
     return recommendation
+
+
+def start_robustness(classifier, scanned: list, centre: np.ndarray) -> RobustnessRadius:
+    """The robustness radius of the recommended start ``centre`` (admissible: the accurate follower's verdict), the
+    scan's nearest inadmissible sample bracketing it from above; each round of the k-section's shells one call
+    of the pool.
+
+    Not :func:`~ffsr_pin.analysis.scan.best_robustness`'s prefetch (one batch of the shells that the scan's nearest
+    verdicts predict): the recommended start is the scan's most robust region, whose radius reaches towards the
+    nearest failing sample, where a nearest-sample guess is wrong from the second round on (Example 2: 544 attitudes
+    prefetched for the 96 of the first round, then the 448 of the later rounds anyway). A shell is 32 follows, and a
+    round's call costs about as much again as one shell, so a prefetch pays only when it predicts every round."""
+    from ffsr_pin.analysis.robustness import robustness_radius
+    from ffsr_pin.analysis.scan import nearest_failing_deg
+
+    quaternions = np.array([s.quaternion for s in scanned])
+    upper = nearest_failing_deg(quaternions, np.array([s.admissible for s in scanned], dtype=bool), centre)
+    return robustness_radius(classifier.admissible, centre, planar=False, upper_deg=upper, centre_admissible=True)
 
 
 def recommend_robust_start(problem: Problem, classifier=None, scanned: list | None = None) -> Recommendation:
