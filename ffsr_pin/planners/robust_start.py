@@ -148,7 +148,10 @@ def most_robust_attitude(
     best_quat = att.normalised(best[int(np.argmax(best_values))])
     if best_quat[3] > 0:
         best_quat = -best_quat
-    final = problem.follow_from_attitude(best_quat)  # the configured (accurate) tolerances
+    # The radius's first round of shells depends on no verdict: the pool classifies it while this process follows
+    # the recommended start with the configured (accurate) tolerances, which decides whether there is a radius.
+    ahead = StartRobustness(classifier, scanned, best_quat) if radius else None
+    final = problem.follow_from_attitude(best_quat)
     recommendation = Recommendation(
         initial_q=final.start.joint_angles,
         initial_quaternion=best_quat,
@@ -158,27 +161,62 @@ def most_robust_attitude(
         scan_best=float(ranked[0].min_abs_measure),
         pointing=final.pointing,
     )
-    if radius and final.admissible:
-        recommendation.robustness = start_robustness(classifier, scanned, best_quat)
+    if ahead is not None and final.admissible:
+        recommendation.robustness = ahead.radius()
     return recommendation
 
 
-def start_robustness(classifier, scanned: list, centre: np.ndarray) -> RobustnessRadius:
+class _Asked(Exception):
+    """Stops a search at its first request for verdicts (:meth:`StartRobustness.__init__`)."""
+
+
+class StartRobustness:
     """The robustness radius of the recommended start ``centre`` (admissible: the accurate follower's verdict), the
     scan's nearest inadmissible sample bracketing it from above; each round of the k-section's shells one call
-    of the pool.
+    of the pool, the first submitted at once (it depends on no verdict), so that the pool works on it while the
+    caller follows the centre; :meth:`radius` then runs the search.
 
     Not :func:`~ffsr_pin.analysis.scan.best_robustness`'s prefetch (one batch of the shells that the scan's nearest
     verdicts predict): the recommended start is the scan's most robust region, whose radius reaches towards the
     nearest failing sample, where a nearest-sample guess is wrong from the second round on (Example 2: 544 attitudes
     prefetched for the 96 of the first round, then the 448 of the later rounds anyway). A shell is 32 follows, and a
     round's call costs about as much again as one shell, so a prefetch pays only when it predicts every round."""
-    from ffsr_pin.analysis.robustness import robustness_radius
-    from ffsr_pin.analysis.scan import nearest_failing_deg
 
-    quaternions = np.array([s.quaternion for s in scanned])
-    upper = nearest_failing_deg(quaternions, np.array([s.admissible for s in scanned], dtype=bool), centre)
-    return robustness_radius(classifier.admissible, centre, planar=False, upper_deg=upper, centre_admissible=True)
+    def __init__(self, classifier, scanned: list, centre: np.ndarray) -> None:
+        from ffsr_pin.analysis.scan import nearest_failing_deg
+
+        self.classifier, self.centre = classifier, centre
+        quaternions = np.array([s.quaternion for s in scanned])
+        self.upper = nearest_failing_deg(quaternions, np.array([s.admissible for s in scanned], dtype=bool), centre)
+        asked: list[np.ndarray] = []
+
+        def first(quaternions: np.ndarray) -> list[bool]:
+            asked.append(np.asarray(quaternions, dtype=float).reshape(-1, 4))
+            raise _Asked
+
+        try:
+            self._search(first)
+        except _Asked:
+            pass
+        self.first = asked[0] if asked else None
+        self.pending = None if self.first is None else classifier.submit(self.first)
+
+    def _search(self, admissible) -> RobustnessRadius:
+        from ffsr_pin.analysis.robustness import robustness_radius
+
+        return robustness_radius(admissible, self.centre, planar=False, upper_deg=self.upper, centre_admissible=True)
+
+    def radius(self) -> RobustnessRadius:
+        """The search, its first round's verdicts those of the batch submitted in advance."""
+        ahead = [] if self.pending is None else [[bool(s.admissible) for s in self.classifier.collect(self.pending)]]
+
+        def admissible(quaternions: np.ndarray) -> list[bool]:
+            quaternions = np.asarray(quaternions, dtype=float).reshape(-1, 4)
+            if ahead and self.first is not None and np.array_equal(quaternions, self.first):
+                return ahead.pop()
+            return list(self.classifier.admissible(quaternions))
+
+        return self._search(admissible)
 
 
 def recommend_robust_start(problem: Problem, classifier=None, scanned: list | None = None) -> Recommendation:
