@@ -213,14 +213,18 @@ def test_a_long_scan_is_estimated_whatever_its_sample_count(capsys, monkeypatch,
 
 
 def test_a_long_plan_is_estimated_whatever_its_follow_count(capsys, monkeypatch):
+    """The estimate runs once the tangency method's child has started and before the edge finder, and its refusal
+    ends the plan: neither method's result is used."""
     import ffsr_pin.cli.scan as cli_scan
     import ffsr_pin.planners as planners
+    import ffsr_pin.planners.edges as edges
 
     def no_plan(*args, **kwargs):
-        raise AssertionError("the plan started without an estimate")
+        raise AssertionError("the plan went on past its estimate")
 
     monkeypatch.setattr(cli_scan, "seconds_per_sample", lambda *args, **kwargs: 10.0)
-    monkeypatch.setattr(planners, "plan", no_plan)
+    monkeypatch.setattr(edges, "planar_edges", no_plan)
+    monkeypatch.setattr(planners, "_tangency_plan", no_plan)
     fails_cleanly(capsys, ["plan", str(EXAMPLE1)], "this plan", "--yes")
 
 

@@ -34,7 +34,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 def _refuse_long_plan(problem: Problem) -> None:
     """Refuse a plan estimated (:func:`ffsr_pin.config.settings.plan_follows` follows, one or a few of them timed now)
     to take longer than ten minutes, unless --yes (as ``ffsr scan``): for every plan, since what one follow costs
-    has no bound known in advance (pointing cones, path spans)."""
+    has no bound known in advance (pointing cones, path spans).
+
+    The plan calls it (:func:`ffsr_pin.planners.plan`'s ``first``) once its other processes have started, before its
+    own work: they go on meanwhile (the probe ran alone before, one core left idle), and a refusal stops them. The probe is timed in CPU seconds of its own thread, which the processes beside it do not
+    lengthen."""
+    import time
+
     from ffsr_pin.cli.scan import LONG_SCAN_S, refuse_long_run, seconds_per_sample
     from ffsr_pin.config.settings import plan_follows
     from ffsr_pin.processes import pool_size
@@ -49,7 +55,9 @@ def _refuse_long_plan(problem: Problem) -> None:
         grid_points = len(plan_grid(problem))
     parallel, serial = plan_follows(config.plan, planar, grid_points)
     follows = max(1.0, parallel / pool_size(config.scan.workers) + serial)
-    per_sample = seconds_per_sample(problem, config.plan.edge_samples, enough=LONG_SCAN_S / 10.0 / follows)
+    per_sample = seconds_per_sample(
+        problem, config.plan.edge_samples, enough=LONG_SCAN_S / 10.0 / follows, clock=time.thread_time
+    )
     keys = (
         "plan.edge_samples" if planar else "plan.samples, plan.starts × plan.evaluations or the plan.q1 × plan.q2 grid"
     )
@@ -66,15 +74,13 @@ def run_plan(args: argparse.Namespace) -> int:
     refuse_unused(args, {"--force": args.force and args.plot is None}, "without --plot")
     plot = destination(args.plot, FIGURE_SUFFIXES, "--plot", args.force)
     problem = load_problem(args)
-    if not args.yes:
-        _refuse_long_plan(problem)
     from ffsr_pin.planners import plan
 
     if plot is not None and not problem.robot.planar:
         raise InputValueError(
             "--plot draws Fig. 4b of a planar system; for a spatial one use scripts/reproduce_example2.py"
         )
-    result = plan(problem)
+    result = plan(problem, first=None if args.yes else lambda: _refuse_long_plan(problem))
     if plot is not None:
         write_figure(plot, _planar_figure(problem, result), args.force)
     payload = {**result.to_json(), "path": problem.path.to_json()}

@@ -144,14 +144,19 @@ def refuse_long_scan(source, samples: int, workers: int, flag: str, engine: bool
     )
 
 
-def seconds_per_sample(source, samples: int = 360, enough: float | None = None, engine: bool = False) -> float:
+def seconds_per_sample(
+    source, samples: int = 360, enough: float | None = None, engine: bool = False, clock=None
+) -> float:
     """The time [s] one attitude's classification takes on this machine, measured now on a few of them (the
     θ0 grid of ``samples`` for a planar system, an SO(3) grid for a spatial one) of ``source``, a configuration
     or a problem built from one. ``enough`` [s]: when the first attitude takes less, it alone is the measure.
     ``engine``: as the batched engine classifies them, in the chunks of :data:`ENGINE_PROBES` (the per-sample
-    follower is many times slower per attitude, and would call an engine scan of 20,000 samples long)."""
+    follower is many times slower per attitude, and would call an engine scan of 20,000 samples long).
+    ``clock``: what is read (default ``time.perf_counter``; ``time.thread_time`` where the probes run beside
+    the run's own processes, whose share of the cores is not the probes' cost)."""
     import time
 
+    clock = clock or time.perf_counter
     from ffsr_pin.analysis.classify import classify, classify_chunk, scan_problem
     from ffsr_pin.analysis.scan import theta0_grid
     from ffsr_pin.model import attitude as att
@@ -165,9 +170,9 @@ def seconds_per_sample(source, samples: int = 360, enough: float | None = None, 
                 if problem.robot.planar
                 else so3_grid(size)
             )
-            started = time.perf_counter()
+            started = clock()
             classify_chunk(problem, probes)
-            per_sample = (time.perf_counter() - started) / size
+            per_sample = (clock() - started) / size
             if enough is not None and per_sample < enough:
                 break
         return per_sample
@@ -176,12 +181,12 @@ def seconds_per_sample(source, samples: int = 360, enough: float | None = None, 
         if problem.robot.planar
         else list(so3_grid(16 * PROBES)[::16])
     )
-    started = time.perf_counter()
+    started = clock()
     for count, quaternion in enumerate(probes, start=1):
         classify(problem, quaternion)
-        if count == 1 and enough is not None and time.perf_counter() - started < enough:
+        if count == 1 and enough is not None and clock() - started < enough:
             break
-    return (time.perf_counter() - started) / count
+    return (clock() - started) / count
 
 
 def refuse_long_run(estimate: float, per_sample: float, workers: int, what: str, fewer: str) -> None:

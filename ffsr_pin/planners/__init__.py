@@ -19,6 +19,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import TYPE_CHECKING
 
 from ffsr_pin.paths.line import is_straight
@@ -54,11 +55,16 @@ def cross_check(tangency_deg: list[float], edges_deg: list[float]) -> dict:
     }
 
 
-def plan(problem: Problem, progress: bool = False) -> Plan:
+def plan(problem: Problem, progress: bool = False, first: Callable[[], None] | None = None) -> Plan:
     """The plan of the problem: a :class:`~ffsr_pin.planners.planar.PlanarPlan` (with the edge finder's result and the
     cross-check in ``extras``), an :class:`~ffsr_pin.planners.edges.EdgePlan` or a
     :class:`~ffsr_pin.planners.spatial.SpatialPlan` (see the module docstring); each a
-    :class:`~ffsr_pin.planners.base.Plan`, whose ``recommended`` is the start it recommends."""
+    :class:`~ffsr_pin.planners.base.Plan`, whose ``recommended`` is the start it recommends.
+
+    ``first``: called in this process before the plan's own work, once the processes that work beside it have
+    started (the tangency method's child on a line, the robust start's pool for a spatial robot), so that they use
+    the time it takes; an error it raises stops them and the plan (``ffsr plan``'s estimate of a long plan)."""
+    first = first or (lambda: None)
     if problem.robot.planar:
         from ffsr_pin.planners.edges import planar_edges
 
@@ -67,10 +73,15 @@ def plan(problem: Problem, progress: bool = False) -> Plan:
 
         cores = pool_size(problem.config.scan.workers)
         if not is_straight(problem.path):
+            first()
             return _with_recommendation(problem, planar_edges(plain, progress=progress, beside=cores > 1))
 
         # Imported before the fork: the child runs them, and this process unpickles their results (PlanarPlan,
         # RobustnessRadius), so both would load (and, without bytecode files, compile) them otherwise.
+        # Both also follow paths one by one (scipy's solve_ivp, which the first follow would import in each).
+        import scipy.integrate  # noqa: F401
+
+        import ffsr_pin.analysis.classify  # noqa: F401
         import ffsr_pin.analysis.robustness  # noqa: F401
         import ffsr_pin.planners.planar  # noqa: F401
 
@@ -79,6 +90,7 @@ def plan(problem: Problem, progress: bool = False) -> Plan:
         # see CallBeside), so the edge finder's scan keeps to this process; the child is done first, and the edge
         # finder's second half of root searches takes the core it leaves.
         with CallBeside(_tangency_plan, problem, plain, parallel=cores > 1) as tangency:
+            first()
             try:
                 edges = planar_edges(plain, workers=max(1, cores - 1), progress=progress, beside=cores > 1)
             except Exception:
@@ -93,7 +105,7 @@ def plan(problem: Problem, progress: bool = False) -> Plan:
         return result
     from ffsr_pin.planners.spatial import plan_spatial
 
-    return plan_spatial(problem)
+    return plan_spatial(problem, first=first)
 
 
 def _tangency_plan(problem: Problem, plain: Problem) -> tuple[PlanarPlan, list[float]]:

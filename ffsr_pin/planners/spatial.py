@@ -26,6 +26,7 @@ process while the robust start mostly waits on the pool.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
@@ -416,11 +417,13 @@ def tangency_applies(problem: Problem) -> bool:
     return problem.robot.dof == 3 and problem.follower.mm.task_rows == 3
 
 
-def plan_spatial(problem: Problem, recommend: bool = True) -> SpatialPlan:
+def plan_spatial(problem: Problem, recommend: bool = True, first: Callable[[], None] | None = None) -> SpatialPlan:
     """Section V: tangent states over the (q1, q2) grid, their initial attitudes, and the most robust start.
 
     Where the tangency method does not apply (an arm that is not 3-dof, or a 6-D task), the plan says so
-    and gives the most robust start found by the SO(3) scan and its optimisation.
+    and gives the most robust start found by the SO(3) scan and its optimisation. ``first``: as
+    :func:`ffsr_pin.planners.plan`'s, called once the robust start's pool has its scan (before anything else
+    where there is no pool).
     """
     from ffsr_pin.paths.line import is_straight
 
@@ -437,6 +440,8 @@ def plan_spatial(problem: Problem, recommend: bool = True) -> SpatialPlan:
             f"the tangency method of section V assumes a straight line (eqs 28–29); this path is {_with_article(problem.path)}, "
             "so the plan comes from an SO(3) scan and its optimisation"
         )
+    if note or not recommend:
+        (first or (lambda: None))()
     if note:
         return SpatialPlan(follower.measure_name, follower.margin, [], [], recommend_robust_start(problem), note=note)
     require_line(problem.path, "the tangency method of section V (eqs 28-36)")
@@ -454,6 +459,8 @@ def plan_spatial(problem: Problem, recommend: bool = True) -> SpatialPlan:
     plan = problem.config.plan
     with robust_start_classifier(problem, plan.samples, problem.config.scan.workers) as classifier:
         scanning = classifier.submit(so3_grid(plan.samples))  # forks the pool's workers, all at once
+        if first is not None:
+            first()  # while the pool scans, before the thread starts (its error then leaves no thread behind)
         with ThreadPoolExecutor(max_workers=1) as beside:
             integrating = beside.submit(section_v, own, grid) if own is not None else None
             recommendation = recommend_robust_start(problem, classifier, classifier.collect(scanning))
