@@ -2,6 +2,12 @@
 
 The arm's workspace relative to the CM is fixed in the base frame, so turning the base by θ0 can carry A out of it;
 there the path cannot even start, and the band of inadmissible θ0 gains an edge that no tangency gives.
+
+On the grid, A has the configured branch where the seeded batched search finds it exactly once
+(:func:`ffsr_pin.follow.ik.start.batch_start_joint_angles`, the scans' first search: a solution of the inverse
+kinematics on the branch, so one exists), the whole grid in one call, about 30 times cheaper than the per-attitude
+search; the per-attitude search (:meth:`~ffsr_pin.problem.Problem.start_joint_angles`) decides where it is not
+conclusive (out of reach, quickly), and between grid points as the edges are refined.
 """
 
 from __future__ import annotations
@@ -27,6 +33,7 @@ def start_reach_edges(problem: Problem, grid: int = REACH_GRID) -> list[float]:
     out of it; there the path cannot even start, and the band of inadmissible θ0 gains an edge. Found on a
     grid and refined by bisection to 1e-6 rad.
     """
+    from ffsr_pin.follow.ik.start import batch_start_joint_angles
 
     def startable(theta_rad: float) -> bool:
         try:
@@ -36,7 +43,8 @@ def start_reach_edges(problem: Problem, grid: int = REACH_GRID) -> list[float]:
         return True
 
     thetas = np.linspace(0.0, 2.0 * np.pi, grid, endpoint=False)
-    states = [startable(t) for t in thetas]
+    found = batch_start_joint_angles(problem, np.array([att.planar_quaternion(t) for t in thetas]))
+    states = [q is not None or startable(t) for q, t in zip(found, thetas)]
     edges = []
     for k in range(grid):
         a, b = thetas[k], thetas[k] + 2.0 * np.pi / grid
