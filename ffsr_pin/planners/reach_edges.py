@@ -33,6 +33,7 @@ def start_reach_edges(problem: Problem, grid: int = REACH_GRID) -> list[float]:
     out of it; there the path cannot even start, and the band of inadmissible θ0 gains an edge. Found on a
     grid and refined by bisection to 1e-6 rad.
     """
+    from ffsr_pin.analysis.classify import scan_problem
     from ffsr_pin.follow.ik.start import batch_start_joint_angles
 
     def startable(theta_rad: float) -> bool:
@@ -43,7 +44,9 @@ def start_reach_edges(problem: Problem, grid: int = REACH_GRID) -> list[float]:
         return True
 
     thetas = np.linspace(0.0, 2.0 * np.pi, grid, endpoint=False)
-    found = batch_start_joint_angles(problem, np.array([att.planar_quaternion(t) for t in thetas]))
+    # On the scan variant (the same robot and branch): its engine and IK seed table are those the recommendation's
+    # shells use next, in this process, so they are built once.
+    found = batch_start_joint_angles(scan_problem(problem), np.array([att.planar_quaternion(t) for t in thetas]))
     states = [q is not None or startable(t) for q, t in zip(found, thetas)]
     edges = []
     for k in range(grid):
