@@ -48,6 +48,7 @@ from ffsr_pin.planners.robust_start import (
     recommend_robust_start,
     robust_start_classifier,
 )
+from ffsr_pin.planners.tangent_circle import circle_cosines, circle_model
 
 if TYPE_CHECKING:
     from ffsr_pin.problem import Problem
@@ -56,7 +57,6 @@ DEFAULT_Q1 = tuple(np.linspace(-np.pi, np.pi, 6, endpoint=False) + np.pi / 6)
 """Default q1 grid [rad] of the tangency search when the configuration has no ``plan.q1``: 6 azimuths."""
 DEFAULT_Q2 = tuple(np.linspace(-np.pi, np.pi, 4, endpoint=False) + np.pi / 4)
 """Default q2 grid [rad] when the configuration has no ``plan.q2``: 4 elevations."""
-"""The (q1, q2) grid tried when the configuration has no ``plan:`` section [rad]."""
 GRADIENT_STEP = 1e-6
 """Central-difference step [rad] for ∂S/∂q (eq 35)."""
 CIRCLE_SAMPLES = 180
@@ -162,6 +162,7 @@ def tangent_attitudes(follower, joint_angles: np.ndarray) -> list[TangentState]:
     radius = float(np.linalg.norm(p))
     gradient = measure_gradient(follower, joint_angles)
     d3 = follower.path.dimension
+    batch = circle_model(follower)
     states: list[TangentState] = []
     for fraction in path_fractions_at_radius(follower.path, radius):
         x = np.concatenate([follower.path.point(fraction), np.zeros(3 - d3)])
@@ -177,7 +178,11 @@ def tangent_attitudes(follower, joint_angles: np.ndarray) -> list[TangentState]:
             return float(gradient @ qdot / (np.linalg.norm(gradient) * np.linalg.norm(qdot)))
 
         grid = np.linspace(-np.pi, np.pi, CIRCLE_SAMPLES + 1)
-        values = np.array([cosine(psi) for psi in grid])
+        values = (
+            np.array([cosine(psi) for psi in grid])
+            if batch is None
+            else circle_cosines(follower, batch, joint_angles, gradient, parameter, axis, base, grid)
+        )
         for a, b, fa, fb in zip(grid[:-1], grid[1:], values[:-1], values[1:]):
             if fa * fb < 0 and abs(fa - fb) < 1.0:  # a sign change, not a jump through a singular S
                 psi = brentq(cosine, a, b, xtol=1e-15, rtol=1e-15)
