@@ -125,6 +125,54 @@ def test_recommended_start_is_admissible_and_beats_the_paper(example2):
     assert set(best.to_json()) >= {"robustness_deg", "robustness_directions"}
 
 
+def test_the_robust_starts_radius_with_its_first_round_ahead_is_the_plain_search():
+    """StartRobustness submits the k-section's first round before the search runs and answers it from that batch:
+    the radius, its shells and the failing attitude are those of robustness_radius asking every round itself, and
+    the first round is not classified twice."""
+    from types import SimpleNamespace
+
+    from ffsr_pin.analysis.robustness import robustness_radius
+    from ffsr_pin.analysis.scan import nearest_failing_deg
+    from ffsr_pin.model.so3 import so3_grid
+    from ffsr_pin.planners.robust_start import StartRobustness
+
+    centre = att.normalised(np.array([0.1, -0.4, -0.3, -0.85]))
+    lobe = att.normalised(np.array([0.5, 0.2, -0.1, 0.8]))  # admissible: within 50° of the centre, or of this lobe
+
+    def verdict(q: np.ndarray) -> bool:
+        return min(degrees_apart(q, centre), degrees_apart(q, lobe) + 20.0) < 50.0
+
+    class Classifier:
+        calls: list[int] = []
+
+        def admissible(self, quaternions):
+            self.calls.append(len(quaternions))
+            return np.array([verdict(q) for q in quaternions])
+
+        def submit(self, quaternions):
+            return iter([[SimpleNamespace(admissible=a) for a in self.admissible(quaternions)]])
+
+        @staticmethod
+        def collect(pending):
+            return [s for chunk in pending for s in chunk]
+
+    scanned = [SimpleNamespace(quaternion=q, admissible=verdict(q)) for q in so3_grid(128)]
+    classifier = Classifier()
+    ahead = StartRobustness(classifier, scanned, centre)
+    assert len(classifier.calls) == 1  # the first round, submitted at once
+    radius = ahead.radius()
+    upper = nearest_failing_deg(
+        np.array([s.quaternion for s in scanned]), np.array([s.admissible for s in scanned]), centre
+    )
+    plain = robustness_radius(
+        lambda q: np.array([verdict(x) for x in q]), centre, planar=False, upper_deg=upper, centre_admissible=True
+    )
+    assert (radius.degrees, radius.shells, radius.outside_deg) == (plain.degrees, plain.shells, plain.outside_deg)
+    assert np.array_equal(radius.outside, plain.outside)
+    assert len(classifier.calls) == plain.shells // 3 + 1  # a call per round, the first one not again
+    assert 40.0 < radius.degrees < 50.0
+
+
 def test_the_whole_plan_integrates_section_v_beside_the_robust_start_with_the_same_results(plan):
     """plan_spatial finds and integrates the tangent states in a thread while the robust start drives its pool; the states,
     verdicts and min |S| are those of the section V plan alone, and the recommendation that of the robust start
