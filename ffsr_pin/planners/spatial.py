@@ -26,6 +26,7 @@ process while the robust start mostly waits on the pool.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
@@ -47,6 +48,7 @@ from ffsr_pin.planners.robust_start import (
     recommend_robust_start,
     robust_start_classifier,
 )
+from ffsr_pin.planners.tangent_circle import circle_cosines, circle_model
 
 if TYPE_CHECKING:
     from ffsr_pin.problem import Problem
@@ -55,7 +57,6 @@ DEFAULT_Q1 = tuple(np.linspace(-np.pi, np.pi, 6, endpoint=False) + np.pi / 6)
 """Default q1 grid [rad] of the tangency search when the configuration has no ``plan.q1``: 6 azimuths."""
 DEFAULT_Q2 = tuple(np.linspace(-np.pi, np.pi, 4, endpoint=False) + np.pi / 4)
 """Default q2 grid [rad] when the configuration has no ``plan.q2``: 4 elevations."""
-"""The (q1, q2) grid tried when the configuration has no ``plan:`` section [rad]."""
 GRADIENT_STEP = 1e-6
 """Central-difference step [rad] for ∂S/∂q (eq 35)."""
 CIRCLE_SAMPLES = 180
@@ -161,6 +162,7 @@ def tangent_attitudes(follower, joint_angles: np.ndarray) -> list[TangentState]:
     radius = float(np.linalg.norm(p))
     gradient = measure_gradient(follower, joint_angles)
     d3 = follower.path.dimension
+    batch = circle_model(follower)
     states: list[TangentState] = []
     for fraction in path_fractions_at_radius(follower.path, radius):
         x = np.concatenate([follower.path.point(fraction), np.zeros(3 - d3)])
@@ -176,7 +178,11 @@ def tangent_attitudes(follower, joint_angles: np.ndarray) -> list[TangentState]:
             return float(gradient @ qdot / (np.linalg.norm(gradient) * np.linalg.norm(qdot)))
 
         grid = np.linspace(-np.pi, np.pi, CIRCLE_SAMPLES + 1)
-        values = np.array([cosine(psi) for psi in grid])
+        values = (
+            np.array([cosine(psi) for psi in grid])
+            if batch is None
+            else circle_cosines(follower, batch, joint_angles, gradient, parameter, axis, base, grid)
+        )
         for a, b, fa, fb in zip(grid[:-1], grid[1:], values[:-1], values[1:]):
             if fa * fb < 0 and abs(fa - fb) < 1.0:  # a sign change, not a jump through a singular S
                 psi = brentq(cosine, a, b, xtol=1e-15, rtol=1e-15)
@@ -416,11 +422,13 @@ def tangency_applies(problem: Problem) -> bool:
     return problem.robot.dof == 3 and problem.follower.mm.task_rows == 3
 
 
-def plan_spatial(problem: Problem, recommend: bool = True) -> SpatialPlan:
+def plan_spatial(problem: Problem, recommend: bool = True, first: Callable[[], None] | None = None) -> SpatialPlan:
     """Section V: tangent states over the (q1, q2) grid, their initial attitudes, and the most robust start.
 
     Where the tangency method does not apply (an arm that is not 3-dof, or a 6-D task), the plan says so
-    and gives the most robust start found by the SO(3) scan and its optimisation.
+    and gives the most robust start found by the SO(3) scan and its optimisation. ``first``: as
+    :func:`ffsr_pin.planners.plan`'s, called once the robust start's pool has its scan (before anything else
+    where there is no pool).
     """
     from ffsr_pin.paths.line import is_straight
 
@@ -437,6 +445,8 @@ def plan_spatial(problem: Problem, recommend: bool = True) -> SpatialPlan:
             f"the tangency method of section V assumes a straight line (eqs 28–29); this path is {_with_article(problem.path)}, "
             "so the plan comes from an SO(3) scan and its optimisation"
         )
+    if note or not recommend:
+        (first or (lambda: None))()
     if note:
         return SpatialPlan(follower.measure_name, follower.margin, [], [], recommend_robust_start(problem), note=note)
     require_line(problem.path, "the tangency method of section V (eqs 28-36)")
@@ -454,6 +464,8 @@ def plan_spatial(problem: Problem, recommend: bool = True) -> SpatialPlan:
     plan = problem.config.plan
     with robust_start_classifier(problem, plan.samples, problem.config.scan.workers) as classifier:
         scanning = classifier.submit(so3_grid(plan.samples))  # forks the pool's workers, all at once
+        if first is not None:
+            first()  # while the pool scans, before the thread starts (its error then leaves no thread behind)
         with ThreadPoolExecutor(max_workers=1) as beside:
             integrating = beside.submit(section_v, own, grid) if own is not None else None
             recommendation = recommend_robust_start(problem, classifier, classifier.collect(scanning))
