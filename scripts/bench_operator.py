@@ -10,7 +10,12 @@ medians too. Machines are shared and noisy: quote ratios, not seconds, and read 
 
 The baseline (default ``d23d84e``, the tree the issue measured) is extracted once with ``git archive`` into the
 system's temporary folder; ``--this REV`` times a commit the same way instead of this working tree (so that the
-working tree can change while a long run goes on). Both trees run with this interpreter (the same venv).
+working tree can change while a long run goes on). Both trees run with this interpreter (the same venv). Each
+tree's bytecode is compiled once before anything is timed (``compileall``, as ``pip install`` does for an installed
+package), so both start as an operator's install does: before, the extracted baseline recompiled every module at
+every run while the working tree read its ``__pycache__``. The engine's Pinocchio pass of each tree (the compiled
+loop where the tree has it built, else the Python loop) is printed beside it; an extracted ``--this`` tree has no
+built extension.
 
 Economy: for each reorientation, the joint travel Σⱼ ∫|q̇ⱼ| dt and the torque integral Σⱼ ∫τⱼ² dt of both trees,
 from their ``--csv`` columns (trapezoids over ``time_s``), as a ratio; and the ``effort`` of the JSON where a tree
@@ -103,7 +108,21 @@ def check_imports(tree: Path) -> None:
     ).stdout.strip()
     if not Path(where).resolve().is_relative_to(tree.resolve()):
         raise SystemExit(f"bench_operator: ffsr_pin for {tree} imports from {where}; cannot compare")
-    print(f"  {tree}: ffsr_pin from {where}")
+    subprocess.run([sys.executable, "-m", "compileall", "-q", str(tree / "ffsr_pin")], check=True, capture_output=True)
+    engine = subprocess.run(
+        [sys.executable, "-c", ENGINE_PASS], cwd=tree, env=environment(tree), capture_output=True, text=True
+    ).stdout.strip()
+    print(f"  {tree}: ffsr_pin from {where}, bytecode compiled; engine pass: {engine or 'the Python loop'}")
+
+
+ENGINE_PASS = """
+try:
+    from ffsr_pin.model.pinocchio_pass import pass_path
+except ImportError:
+    pass
+else:
+    print(pass_path().describe())
+"""
 
 
 def cpu_of_children() -> float:
