@@ -271,3 +271,31 @@ def test_no_candidate_from_a_given_start_scores_above_the_bound_the_search_stops
     result = search_path(example1, starts["example1"], SearchSettings(workers=1), progress=False)
     assert result.admissible and result.generations == 2 and "bound" in result.stopped
     assert result.min_abs_measure == pytest.approx(abs(example1.follower.measure(result.joint_angles)), rel=1e-6)
+
+
+@pytest.mark.parametrize("kind", ["spline", "polyline"])
+def test_an_over_long_candidate_is_shrunk_toward_the_line_onto_the_length_limit(kind):
+    """The repair (planners/search/repair.py): each over-long path comes back to the limit, as the single path's own
+    length (Path.length, the per-sample follower's path) measures it, and no further (a little more of its
+    deviation from the line is beyond the limit); a path within the limit keeps its waypoints."""
+    from ffsr_pin.paths.batched import BATCHED_TYPES
+    from ffsr_pin.planners.search.repair import fit_length
+
+    rng = np.random.default_rng(3)
+    start, end = np.array([1.0, 0.0, 0.0]), np.array([-0.5, 0.8, 0.3317])
+    line = start + np.linspace(0.0, 1.0, 4)[:, None] * (end - start)
+    points = np.repeat(line[None], 32, axis=0)
+    points[:, 1:-1] += rng.normal(scale=0.6, size=(32, 2, 3))
+    limit = 2.0 * np.linalg.norm(end - start)
+    before = BATCHED_TYPES[kind](points, 10.0).lengths()
+    fitted, shrink = fit_length(kind, points, 10.0, limit)
+    over = before > limit
+    assert 4 <= over.sum() <= 28  # both kinds of candidate are checked
+    np.testing.assert_array_equal(fitted[~over], points[~over])
+    assert np.all(shrink[~over] == 1.0) and np.all((shrink[over] > 0.0) & (shrink[over] < 1.0))
+    np.testing.assert_allclose(fitted[:, [0, -1]], points[:, [0, -1]])  # A and B stay
+    single = np.array([BATCHED_TYPES[kind](fitted[b][None], 10.0).path(0).length for b in range(32)])
+    assert np.all(single <= limit * (1.0 + 1e-9))
+    np.testing.assert_allclose(single[over], limit, rtol=1e-6)
+    further = line + np.minimum(shrink[over] + 1e-6, 1.0)[:, None, None] * (points[over] - line)
+    assert np.all(BATCHED_TYPES[kind](further, 10.0).lengths() > limit)

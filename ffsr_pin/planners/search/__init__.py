@@ -13,11 +13,13 @@ a rotation vector [rad] from the configured attitude for a spatial one). Each ca
 start (eqs 8–9, the batched engine, a whole generation in one batch per worker) and scored by its smallest margin
 along the motion, in units of |S0| (of |S(A)| when S0 = 0):
 
-    score = min( (min_σ |S| − |S0|) / |S0|,  min_c margin_c / 10° )  − 10 · max(0, L / L_line − ratio)
+    score = min( (min_σ |S| − |S0|) / |S0|,  min_c margin_c / 10° )
 
 minus 1 and the shortfall (1 − stop fraction) when the motion does not reach B, and minus 1 plus the depth [m]
 over L_line when it enters the keep-out volume around the body (:mod:`ffsr_pin.planners.keepout`) or leaves the
-joint limits. A candidate whose curve leaves the reach (sampled at ``REACH_SAMPLES`` points) is not followed.
+joint limits. A candidate longer than ``ratio`` L_line is first shrunk toward the line onto that length
+(:mod:`~ffsr_pin.planners.search.repair`: CMA-ES is told its path's score, less a penalty on the distance of the
+repair). A candidate whose curve leaves the reach (sampled at ``REACH_SAMPLES`` points) is not followed.
 The score is maximised by CMA-ES (N. Hansen, "The CMA Evolution Strategy: A Tutorial", arXiv:1604.00772; the
 ``cma`` package), seeded so that a run repeats. A path that stays in the PIW (:mod:`ffsr_pin.analysis.workspace`,
 ``workspace_spatial``: shells of radius about the CM) cannot meet a DS from any start, so CMA-ES starts from the
@@ -35,7 +37,8 @@ the first that it finds admissible, that stays in the reach (checked exactly) an
 trajectory is the answer; if none is, the best candidate is reported with ``admissible`` false.
 
 The modules: ``settings`` (:class:`SearchSettings`, the flags; :class:`SearchSpec`, what each process is given),
-``scorer`` (the score and its named tiers, :class:`~ffsr_pin.planners.search.scorer.ScoreTier`), ``shells`` (the
+``scorer`` (the score and its named tiers, :class:`~ffsr_pin.planners.search.scorer.ScoreTier`), ``repair`` (the
+length limit as a repair), ``shells`` (the
 first guess in the PIW), ``pool`` (a generation scored over a process pool), ``result`` (:class:`SearchResult`)
 and ``run`` (:func:`search_path`: CMA-ES, then the verification).
 """

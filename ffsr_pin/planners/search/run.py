@@ -33,13 +33,18 @@ SIGMA_FRACTION = 0.3
 """CMA-ES's initial step: this fraction of the line's length for the waypoints."""
 ATTITUDE_SIGMA = 1.0
 """[rad] CMA-ES's initial step of the start attitude (θ0, or the rotation vector)."""
+REPAIR_WEIGHT = 1.0
+"""CMA-ES is told a repaired candidate's score (:mod:`~ffsr_pin.planners.search.repair`) less this times the squared
+distance of the repair (in lengths of the line), as Hansen et al. (2009) do: samples that the repair maps onto
+the same path rank by how far outside the limit they lie, so the distribution does not drift out along them;
+a repair of 0.1 |AB| costs 0.01, below what the scores resolve."""
 STALL_GENERATIONS = 5
 STALL_GAIN = 0.05
 """The search stops once an admissible candidate is known and the best score has gained less than this over the
 last ``STALL_GENERATIONS`` generations: 0.05 |S0| is below what the scores resolve (the scoring tolerances move
 a candidate's score by up to 0.06–0.22, :data:`~ffsr_pin.planners.search.scorer.SCORING_TOLERANCES`), so a
-longer run would rank candidates on the integration's error. On Example 2's paper start the best score gained
-4.1 over the first 20 generations of the budget and 0.24 over the other 20; the search stops after 24–26."""
+longer run would rank candidates on the integration's error. On Example 2's paper start (seed 1) the search
+stops after 15 generations at a best score of 10.83; the whole budget of 40 generations gives 11.1."""
 
 
 def make_spec(problem: Problem, settings: SearchSettings, quaternion: np.ndarray) -> SearchSpec:
@@ -143,8 +148,8 @@ def search_path(
                 generations += 1
                 archive_x.append(X[:take])
                 archive.append(scores)
-                if take == len(X):
-                    es.tell(list(X), list(-scores.score))  # CMA-ES minimises
+                if take == len(X):  # CMA-ES minimises; a repaired sample's score is its path's, less the penalty
+                    es.tell(list(X), list(REPAIR_WEIGHT * scores.repair**2 - scores.score))
                 best = max(float(np.max(a.score)) for a in archive)
                 found = sum(int(a.admissible.sum()) for a in archive)
                 bests.append(best)

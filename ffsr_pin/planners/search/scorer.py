@@ -1,8 +1,9 @@
 """The score of a candidate path: its smallest margin along the motion, in tiers (see the package docstring).
 
 A candidate that is followed to B is scored by its smallest margins, in units of |S0| and of 10° for the pointing
-cones, minus the length penalty. Every other outcome falls in a lower, named tier (:class:`ScoreTier`), so that
-CMA-ES ranks a candidate that reaches B above one that stops, and one that stops above one that cannot start.
+cones; a candidate longer than the length limit is first shrunk onto it (:mod:`~ffsr_pin.planners.search.repair`).
+Every other outcome falls in a lower, named tier (:class:`ScoreTier`), so that CMA-ES ranks a candidate that
+reaches B above one that stops, and one that stops above one that cannot start.
 """
 
 from __future__ import annotations
@@ -19,6 +20,7 @@ from ffsr_pin.follow.ik.start import batch_start_joint_angles
 from ffsr_pin.model import attitude as att
 from ffsr_pin.paths.batched import BATCHED_TYPES
 from ffsr_pin.planners.keepout import KeepOut, KeepOutFollower
+from ffsr_pin.planners.search.repair import fit_length
 from ffsr_pin.planners.search.settings import SearchSpec
 
 if TYPE_CHECKING:
@@ -26,7 +28,6 @@ if TYPE_CHECKING:
 
 POINTING_SCALE_DEG = 10.0
 """[deg] a pointing margin this large counts as much as a measure margin of |S0|."""
-LENGTH_WEIGHT = 10.0
 REACH_SAMPLES = 64
 """Points per candidate at which its distance from the CM is checked against the reach during the search."""
 REACH_SLACK = 1e-3
@@ -59,13 +60,15 @@ class ScoreTier:
 
 @dataclass
 class Scores:
-    """The outcome of a batch of candidates (each array (B,)); ``bound``: a score that no candidate can exceed
-    (inf when none is known)."""
+    """The outcome of a batch of candidates (each array (B,)); ``repair``: how far [m] each candidate's waypoints
+    were moved onto the length limit (:mod:`~ffsr_pin.planners.search.repair`), over the line's length;
+    ``bound``: a score that no candidate can exceed (inf when none is known)."""
 
     score: np.ndarray
     admissible: np.ndarray
     min_abs_measure: np.ndarray
     length: np.ndarray
+    repair: np.ndarray
     bound: float = np.inf
 
     @classmethod
@@ -73,7 +76,7 @@ class Scores:
         return cls(
             *(
                 np.concatenate([getattr(p, name) for p in parts])
-                for name in ("score", "admissible", "min_abs_measure", "length")
+                for name in ("score", "admissible", "min_abs_measure", "length", "repair")
             ),
             bound=min((p.bound for p in parts), default=np.inf),
         )
@@ -99,7 +102,7 @@ class CandidateScorer:
         spec, settings = self.spec, self.spec.settings
         X = np.atleast_2d(np.asarray(X, dtype=float))
         B = X.shape[0]
-        points, quaternions = decode(spec, X)
+        points, quaternions, repair = candidates(spec, X)
         score = np.full(B, ScoreTier.DEGENERATE)
         admissible = np.zeros(B, dtype=bool)
         min_abs = np.full(B, np.nan)
@@ -107,7 +110,7 @@ class CandidateScorer:
         chords = np.linalg.norm(np.diff(points, axis=1), axis=2).min(axis=1)
         ok = chords > 1e-6 * spec.line_length
         if not ok.any():
-            return Scores(score, admissible, min_abs, length)
+            return Scores(score, admissible, min_abs, length, repair)
         paths = BATCHED_TYPES[settings.kind](points[ok], self.duration)
         rows = np.flatnonzero(ok)
         length[rows] = paths.lengths()
@@ -141,13 +144,12 @@ class CandidateScorer:
                 s = np.minimum(s, result.pointing_min_deg.min(axis=1) / POINTING_SCALE_DEG)
             limit = result.joint_limit_violation
             s = np.where(limit > 0.0, np.minimum(s, 0.0) + ScoreTier.JOINT_LIMITS - limit / spec.line_length, s)
-            excess = np.maximum(length[follow] / spec.line_length - settings.max_length_ratio, 0.0)
-            score[follow] = s - LENGTH_WEIGHT * excess
-            admissible[follow] = result.admissible & (excess == 0.0)
+            score[follow] = s  # every path is within the length limit (repaired onto it)
+            admissible[follow] = result.admissible
             min_abs[follow] = result.min_abs_measure
             bound = self._bound(result, quaternions[follow[0]]) if spec.joint_angles is not None else np.inf
-            return Scores(score, admissible, min_abs, length, bound)
-        return Scores(score, admissible, min_abs, length)
+            return Scores(score, admissible, min_abs, length, repair, bound)
+        return Scores(score, admissible, min_abs, length, repair)
 
     def _bound(self, result, quaternion: np.ndarray) -> float:
         """The highest score of any candidate from the one given start: min |S| along a motion is at most the
@@ -179,7 +181,24 @@ def check_engine(follower, source: str) -> None:
 
 
 def decode(spec: SearchSpec, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(waypoints (B, K + 2, d) [m], start attitudes (B, 4)) of decision vectors (B, D)."""
+    """(waypoints (B, K + 2, d) [m], start attitudes (B, 4)) of the paths followed for decision vectors (B, D):
+    within the length limit (:func:`candidates`)."""
+    points, quaternions, _ = candidates(spec, X)
+    return points, quaternions
+
+
+def candidates(spec: SearchSpec, X: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`decode`'s waypoints and attitudes, and how far [m] the repair moved each candidate's waypoints onto
+    the length limit (:func:`~ffsr_pin.planners.search.repair.fit_length`), over the line's length."""
+    points, quaternions = _waypoints(spec, X)
+    limit = spec.settings.max_length_ratio * spec.line_length
+    fitted, _ = fit_length(spec.settings.kind, points, float(spec.config.path.duration), limit)
+    repair = np.linalg.norm((points - fitted).reshape(len(points), -1), axis=1) / spec.line_length
+    return fitted, quaternions, repair
+
+
+def _waypoints(spec: SearchSpec, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(waypoints (B, K + 2, d) [m], start attitudes (B, 4)) as the decision vectors (B, D) give them."""
     X = np.atleast_2d(np.asarray(X, dtype=float))
     K, d, B = spec.settings.waypoints, spec.start.size, X.shape[0]
     interior = X[:, : K * d].reshape(B, K, d)

@@ -1,0 +1,52 @@
+"""The length limit as a repair: a candidate longer than the limit is shrunk toward the line onto it.
+
+A candidate's waypoints W_k (k = 1 … K, between A and B) deviate from the line's own, L_k = A + k/(K + 1) (B − A).
+The path through A, L_k + s (W_k − L_k), B is the line at s = 0 (length |AB|, within any limit ≥ 1 |AB|) and the
+candidate at s = 1; when the candidate is longer than ``max_length_ratio`` |AB|, the repair takes the largest s
+(bisection, :data:`BISECTIONS` halvings) at which the path is within the limit, so every path that is followed is
+too, and the answer needs no length check to be admissible.
+
+This is the repair of infeasible candidates by projection onto the feasible set: "Baldwinian", the repaired path
+is scored and CMA-ES is told that score for its own, unrepaired sample (N. Hansen, A. S. P. Niederberger,
+L. Guzzella, P. Koumoutsakos, "A method for handling uncertainty in evolutionary optimization with an application
+to feedback control of combustion", IEEE Trans. Evol. Comput. 13(1), 2009, whose boundary handling adds a
+penalty on the squared distance of the repair; here :data:`~ffsr_pin.planners.search.run.REPAIR_WEIGHT`). The optimum of the
+search lies on the limit (a path further from the line keeps |S| higher), where a penalty on the excess length
+(the search's earlier means) makes a ridge that CMA-ES climbs slowly: on Example 2's paper start the best score
+reached 10.9 in 11–15 generations with the repair and in 21–27 without it (seeds 1–3, 24 candidates a
+generation), and the search stopped after 15, 16, 28 and 16 generations at min |S_in| 59.2–60.3 (seeds 1–4)
+where it stopped after 26, 20, 29 and 6 at 49.7–60.2.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ffsr_pin.paths.batched import BATCHED_TYPES
+
+BISECTIONS = 30
+"""Halvings of s in [0, 1]: s to 1e-9, far below what moves a score."""
+
+
+def fit_length(kind: str, points: np.ndarray, duration: float, limit: float) -> tuple[np.ndarray, np.ndarray]:
+    """The waypoints (B, K + 2, d) [m] of ``kind`` paths, those of paths longer than ``limit`` [m] shrunk toward
+    the line from the first to the last (see the module docstring), and each path's s (1: unchanged)."""
+    points = np.array(points, dtype=float)
+    B, m, _ = points.shape
+    shrink = np.ones(B)
+    with np.errstate(invalid="ignore", divide="ignore"):  # coinciding waypoints: no length, left as they are
+        over = np.flatnonzero(BATCHED_TYPES[kind](points, duration).lengths() > limit)
+    if not over.size:
+        return points, shrink
+    fractions = np.linspace(0.0, 1.0, m)[None, :, None]
+    line = points[over, :1] + fractions * (points[over, -1:] - points[over, :1])
+    deviation = points[over] - line
+    lo, hi = np.zeros(over.size), np.ones(over.size)  # the path at lo is within the limit, at hi beyond it
+    for _ in range(BISECTIONS):
+        mid = 0.5 * (lo + hi)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            beyond = BATCHED_TYPES[kind](line + mid[:, None, None] * deviation, duration).lengths() > limit
+        lo, hi = np.where(beyond, lo, mid), np.where(beyond, mid, hi)
+    points[over] = line + lo[:, None, None] * deviation
+    shrink[over] = lo
+    return points, shrink
