@@ -299,3 +299,27 @@ def test_an_over_long_candidate_is_shrunk_toward_the_line_onto_the_length_limit(
     np.testing.assert_allclose(single[over], limit, rtol=1e-6)
     further = line + np.minimum(shrink[over] + 1e-6, 1.0)[:, None, None] * (points[over] - line)
     assert np.all(BATCHED_TYPES[kind](further, 10.0).lengths() > limit)
+
+
+def test_verdicts_followed_ahead_on_a_spare_core_are_the_sequential_ones(example2, monkeypatch):
+    """With a core to spare (planners/search/verdict.py), the configured path's verdict and each generation's best
+    admissible candidate's are computed in forked children while the search goes on: the answer and every number
+    of it are those of the search that computes them afterwards, in the caller."""
+    from ffsr_pin.planners.search import SearchSettings, search_path
+    from ffsr_pin.processes import CallBeside, available_cores
+
+    if available_cores() < 2:
+        pytest.skip("one core: nothing is followed ahead")
+    forked: list[str] = []
+    fork = CallBeside._fork
+    monkeypatch.setattr(CallBeside, "_fork", lambda self: (forked.append(self.function.__name__), fork(self))[1])
+    start = np.array(PAPER_EPS0) / np.linalg.norm(PAPER_EPS0)
+    answers = []
+    for workers in (1, 2):
+        result = search_path(example2, start, SearchSettings(workers=workers, evaluations=120), progress=False)
+        out = result.to_json()
+        out.pop("seconds"), out["settings"].pop("workers", None)
+        answers.append(out)
+    assert forked.count("configured_path") == 1 and forked.count("follow_candidate") >= 1, forked
+    assert answers[0] == answers[1]
+    assert answers[0]["admissible"] is True and answers[0]["baseline"]["stop_reason"] == "singularity"

@@ -39,14 +39,15 @@ trajectory is the answer; if none is, the best candidate is reported with ``admi
 The modules: ``settings`` (:class:`SearchSettings`, the flags; :class:`SearchSpec`, what each process is given),
 ``scorer`` (the score and its named tiers, :class:`~ffsr_pin.planners.search.scorer.ScoreTier`), ``repair`` (the
 length limit as a repair), ``shells`` (the
-first guess in the PIW), ``pool`` (a generation scored over a process pool), ``result`` (:class:`SearchResult`)
-and ``run`` (:func:`search_path`: CMA-ES, then the verification).
+first guess in the PIW), ``pool`` (a generation scored over a process pool), ``verdict`` (the per-sample
+follower's verdicts, computed ahead on a spare core), ``result`` (:class:`SearchResult`) and ``run``
+(:func:`search_path`: CMA-ES, then the verification).
 """
 
 from __future__ import annotations
 
 from ffsr_pin.planners.search.result import SearchResult
-from ffsr_pin.planners.search.run import follow_candidate, make_spec, search_path, start_robustness
+from ffsr_pin.planners.search.run import make_spec, search_path, start_robustness
 from ffsr_pin.planners.search.scorer import CandidateScorer, Scores, ScoreTier, check_engine, decode
 from ffsr_pin.planners.search.settings import (
     DEFAULT_CLEARANCE,
@@ -59,6 +60,7 @@ from ffsr_pin.planners.search.settings import (
     SearchSpec,
 )
 from ffsr_pin.planners.search.shells import piw_shells, piw_waypoints
+from ffsr_pin.planners.search.verdict import follow_candidate
 
 __all__ = [
     "CandidateScorer",

@@ -1,6 +1,13 @@
 """The search's process pool: each worker builds its :class:`~ffsr_pin.planners.search.scorer.CandidateScorer`
 once, from the search's problem (a forked worker shares its loaded robot, as a scan's do), and a generation of
-candidates is scored in one batch per worker."""
+candidates is scored in one batch per worker.
+
+A generation is split over no more workers than give each :data:`MIN_ROWS` candidates: below that a batch costs
+the engine's steps, not its rows (the samples step in lockstep until the slowest is done, and each step's Python
+and numpy calls cost about the same for 12 rows as for 24). On Example 2's paper start a worker took 0.163 s of
+CPU for each half of a generation of 24 and one process 0.160 s for the whole of it, so the second worker saved
+nothing; the default population is scored in the search's own process, and the cores left over follow the best
+candidates ahead with the accurate follower (:mod:`~ffsr_pin.planners.search.run`)."""
 
 from __future__ import annotations
 
@@ -11,8 +18,11 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ffsr_pin.planners.search.scorer import CandidateScorer, Scores
-from ffsr_pin.planners.search.settings import SearchSpec
+from ffsr_pin.planners.search.settings import SearchSettings, SearchSpec
 from ffsr_pin.processes import die_with_parent, pool_size, raise_if_interrupted, terminate_pool
+
+MIN_ROWS = 24
+"""Candidates per scoring worker at least (see the module docstring)."""
 
 if TYPE_CHECKING:
     from ffsr_pin.problem import Problem
@@ -40,7 +50,7 @@ class GenerationScorer:
 
     def __init__(self, spec: SearchSpec, problem: Problem | None = None) -> None:
         """``problem``: the search's problem (its robot is not loaded again); None: each worker builds its own."""
-        self.workers = pool_size(spec.settings.workers)
+        self.workers = scoring_workers(spec.settings)
         self.pool = None
         if self.workers == 1:
             _init_worker(spec, problem)
@@ -67,3 +77,9 @@ class GenerationScorer:
             else:
                 self.pool.shutdown()
             self.pool = None
+
+
+def scoring_workers(settings: SearchSettings) -> int:
+    """The processes that score a generation: ``settings.workers`` (0: every core), but no more than give each
+    worker :data:`MIN_ROWS` of the population's candidates."""
+    return max(1, min(pool_size(settings.workers), settings.population // MIN_ROWS))

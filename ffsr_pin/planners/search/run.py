@@ -8,18 +8,19 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ffsr_pin.errors import FfsrError, InputValueError
+from ffsr_pin.errors import InputValueError
 from ffsr_pin.model import attitude as att
 from ffsr_pin.model.pointing import margins_deg
-from ffsr_pin.model.reach import arm_reach, check_path_in_reach, halton_joint_angles
-from ffsr_pin.paths.batched import BATCHED_TYPES
-from ffsr_pin.planners.keepout import KeepOut, body_box, trajectory_clearance
-from ffsr_pin.planners.search.pool import GenerationScorer
+from ffsr_pin.model.reach import arm_reach, halton_joint_angles
+from ffsr_pin.planners.keepout import KeepOut, body_box
+from ffsr_pin.planners.search.pool import GenerationScorer, scoring_workers
 from ffsr_pin.planners.search.result import SearchResult
 from ffsr_pin.planners.search.scorer import Scores, check_engine, decode
 from ffsr_pin.planners.search.settings import SearchSettings, SearchSpec
 from ffsr_pin.planners.search.shells import piw_waypoints
-from ffsr_pin.problem import build_follower, robot_urdf_text
+from ffsr_pin.planners.search.verdict import Ahead
+from ffsr_pin.problem import robot_urdf_text
+from ffsr_pin.processes import pool_size
 
 if TYPE_CHECKING:
     from ffsr_pin.analysis.robustness import RobustnessRadius
@@ -114,6 +115,20 @@ def search_path(
 
     started = time.perf_counter()
     spec = make_spec(problem, settings, quaternion)
+    with Ahead(problem, spec, parallel=pool_size(settings.workers) > scoring_workers(settings)) as ahead:
+        result, stopped = _search(problem, spec, cma, ahead, started, progress)
+    result.stopped = stopped
+    if settings.any_attitude and result.admissible:
+        result.robustness = start_robustness(problem, result, settings.workers)
+    return result
+
+
+def _search(
+    problem: Problem, spec: SearchSpec, cma, ahead: Ahead, started: float, progress: bool
+) -> tuple[SearchResult, str]:
+    """CMA-ES from the PIW guess, each generation's best admissible candidate followed ``ahead``, then the
+    verification: (the result, why the search ended)."""
+    settings = spec.settings
     K, d = settings.waypoints, spec.start.size
     x0 = piw_waypoints(problem, spec.start + np.outer(np.arange(1, K + 1) / (K + 1), spec.end - spec.start)).ravel()
     stds = np.ones(K * d)
@@ -137,6 +152,7 @@ def search_path(
     bests: list[float] = []  # the best score after each generation
     bound = np.inf  # a score no candidate can exceed (from a given start: its own |S(A)|)
     stalled = certain = False
+    ahead_score = -np.inf  # the score of the best admissible candidate so far
     bar = _progress(settings.evaluations, progress)
     try:
         with GenerationScorer(spec, problem) as scorer:
@@ -165,26 +181,35 @@ def search_path(
                 )
                 if certain or stalled:
                     break
+                if scores.admissible.any():  # a better admissible candidate: its verdict ahead, while CMA-ES goes on
+                    j = int(np.argmax(np.where(scores.admissible, scores.score, -np.inf)))
+                    if scores.score[j] > ahead_score:  # on a tie the earlier stays first, as in _verify's order
+                        ahead_score = float(scores.score[j])
+                        points, quaternions = decode(spec, X[j : j + 1])
+                        ahead.propose(used - take + j, points[0], quaternions[0])
         bar.close()
     except BaseException:
         bar.close()
         raise
     X = np.concatenate(archive_x)
     scores = Scores.concatenate(archive)
-    result = _verify(problem, spec, X, scores, used, generations, started)
+    result = _verify(problem, spec, X, scores, used, generations, started, ahead)
     if certain:
-        result.stopped = "converged (best score at its bound: the start's own |S|)"
-    elif stalled:
-        result.stopped = f"converged (best score gained < {STALL_GAIN:g} in {STALL_GENERATIONS} generations)"
-    else:
-        result.stopped = "budget" if used >= settings.evaluations else "converged (" + ", ".join(es.stop()) + ")"
-    if settings.any_attitude and result.admissible:
-        result.robustness = start_robustness(problem, result, settings.workers)
-    return result
+        return result, "converged (best score at its bound: the start's own |S|)"
+    if stalled:
+        return result, f"converged (best score gained < {STALL_GAIN:g} in {STALL_GENERATIONS} generations)"
+    return result, "budget" if used >= settings.evaluations else "converged (" + ", ".join(es.stop()) + ")"
 
 
 def _verify(
-    problem: Problem, spec: SearchSpec, X: np.ndarray, scores: Scores, used: int, generations: int, started: float
+    problem: Problem,
+    spec: SearchSpec,
+    X: np.ndarray,
+    scores: Scores,
+    used: int,
+    generations: int,
+    started: float,
+    ahead: Ahead,
 ) -> SearchResult:
     """Follow the best candidates again with the per-sample follower; the first admissible one is the answer."""
     settings = spec.settings
@@ -193,11 +218,10 @@ def _verify(
     if int(order[0]) not in candidates:
         candidates.append(int(order[0]))
     points, quaternions = decode(spec, X)
-    keep_out = None if spec.box is None else KeepOut(problem.robot, spec.box, settings.clearance)
-    names = ["path.points[0]"] + [f"path.points[{k}]" for k in range(1, points.shape[1])]
+    ahead.keep_only(candidates)
     chosen = None
     for tried, k in enumerate(candidates, start=1):
-        outcome = follow_candidate(problem, spec, points[k], quaternions[k], keep_out, names)
+        outcome = ahead.candidate(int(k), points[k], quaternions[k])
         if chosen is None or (outcome["admissible"] and not chosen[1]["admissible"]):
             chosen = (k, outcome, tried)
         if outcome["admissible"]:
@@ -212,13 +236,7 @@ def _verify(
         "singular_point": None,
     }
     if np.all(np.isfinite(outcome["joint_angles"])):  # the configured path from the same start
-        line = problem.follower.follow(outcome["joint_angles"], quaternions[k])
-        baseline.update(
-            admissible=bool(line.admissible),
-            min_abs_measure=float(line.min_abs_measure),
-            stop_reason=line.stop_reason,
-            singular_point=None if line.singular_point is None else [float(v) for v in line.singular_point],
-        )
+        baseline.update(ahead.baseline(outcome["joint_angles"], quaternions[k]))
     return SearchResult(
         path=outcome["path"],
         quaternion=quaternions[k],
@@ -246,65 +264,6 @@ def _verify(
     )
 
 
-def follow_candidate(
-    problem: Problem,
-    spec: SearchSpec,
-    points: np.ndarray,
-    quaternion: np.ndarray,
-    keep_out: KeepOut | None,
-    names: list[str],
-) -> dict:
-    """One candidate followed by the per-sample follower (the configuration's accurate tolerances), with the
-    exact reach check of its curve and its clearance from the body along the trajectory."""
-    path = BATCHED_TYPES[spec.settings.kind](points[None], float(spec.config.path.duration)).path(0)
-    out = {
-        "path": path,
-        "admissible": False,
-        "min_abs_measure": float("nan"),
-        "reached": False,
-        "clearance_m": None,
-        "rejected": None,
-        "pointing_margin_deg": None,
-        "joint_angles": spec.joint_angles,
-        "stop_reason": "out_of_reach",
-    }
-    try:
-        check_path_in_reach(path, spec.reach, names)
-        joint_angles = spec.joint_angles if spec.joint_angles is not None else problem.start_joint_angles(quaternion)
-        out["joint_angles"] = joint_angles
-        follower = build_follower(problem.config, problem.robot, path, None, {})
-        result = follower.follow(joint_angles, quaternion)
-    except FfsrError as error:
-        out["stop_reason"] = out["rejected"] = error.reason
-        if out["joint_angles"] is None:
-            out["joint_angles"] = np.full(problem.robot.dof, np.nan)
-        return out
-    clearance = None if keep_out is None else trajectory_clearance(keep_out, result.joint_angles)
-    length_ok = path.length <= spec.settings.max_length_ratio * spec.line_length * (1.0 + 1e-9)
-    clear = clearance is None or clearance >= spec.settings.clearance
-    rejected = (
-        None
-        if result.admissible and length_ok and clear
-        else "inside_margin"
-        if result.reached and not result.admissible
-        else result.stop_reason
-        if not result.admissible
-        else "too_long"
-        if not length_ok
-        else "keep_out"
-    )
-    out.update(
-        admissible=rejected is None,
-        min_abs_measure=float(result.min_abs_measure),
-        rejected=rejected,
-        reached=bool(result.reached),
-        clearance_m=clearance,
-        stop_reason=result.stop_reason,
-        pointing_margin_deg=min((p.min_margin_deg for p in result.pointing), default=None),
-    )
-    return out
-
-
 def start_robustness(problem: Problem, result: SearchResult, workers: int = 1) -> RobustnessRadius:
     """The robustness radius δ [deg] of the found start on the found path (:mod:`ffsr_pin.analysis.robustness`):
     every attitude within δ of it is admissible on that path (judged by the batched engine, as a scan's)."""
@@ -326,6 +285,11 @@ def start_robustness(problem: Problem, result: SearchResult, workers: int = 1) -
 
 
 def _progress(total: int, enabled: bool):
+    """The progress bar, without tqdm's monitor thread (every bar, even a disabled one, starts it otherwise):
+    :class:`~ffsr_pin.processes.CallBeside` forks only a process that runs one thread."""
     from tqdm import tqdm
 
-    return tqdm(total=total, desc="search", unit="path", file=sys.stderr, disable=not enabled, leave=False)
+    class Bar(tqdm):
+        monitor_interval = 0  # updated once a generation: nothing for the monitor to catch up on
+
+    return Bar(total=total, desc="search", unit="path", file=sys.stderr, disable=not enabled, leave=False)
