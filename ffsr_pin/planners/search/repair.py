@@ -24,6 +24,8 @@ import numpy as np
 
 from ffsr_pin.paths.batched import BATCHED_TYPES
 
+MIN_CHORD = 1e-6
+"""[m] consecutive waypoints closer than this make no path to measure (the batched paths refuse below 1e-9)."""
 BISECTIONS = 30
 """Halvings of s in [0, 1]: s to 1e-9, far below what moves a score."""
 
@@ -34,8 +36,7 @@ def fit_length(kind: str, points: np.ndarray, duration: float, limit: float) -> 
     points = np.array(points, dtype=float)
     B, m, _ = points.shape
     shrink = np.ones(B)
-    with np.errstate(invalid="ignore", divide="ignore"):  # coinciding waypoints: no length, left as they are
-        over = np.flatnonzero(BATCHED_TYPES[kind](points, duration).lengths() > limit)
+    over = np.flatnonzero(_lengths(kind, points, duration) > limit)
     if not over.size:
         return points, shrink
     fractions = np.linspace(0.0, 1.0, m)[None, :, None]
@@ -44,9 +45,19 @@ def fit_length(kind: str, points: np.ndarray, duration: float, limit: float) -> 
     lo, hi = np.zeros(over.size), np.ones(over.size)  # the path at lo is within the limit, at hi beyond it
     for _ in range(BISECTIONS):
         mid = 0.5 * (lo + hi)
-        with np.errstate(invalid="ignore", divide="ignore"):
-            beyond = BATCHED_TYPES[kind](line + mid[:, None, None] * deviation, duration).lengths() > limit
+        beyond = _lengths(kind, line + mid[:, None, None] * deviation, duration) > limit
         lo, hi = np.where(beyond, lo, mid), np.where(beyond, mid, hi)
     points[over] = line + lo[:, None, None] * deviation
     shrink[over] = lo
     return points, shrink
+
+
+def _lengths(kind: str, points: np.ndarray, duration: float) -> np.ndarray:
+    """The length [m] of each path (B,); NaN for one with coinciding consecutive waypoints (no path: the scorer's
+    lowest tier), or with waypoints that are not finite."""
+    chords = np.linalg.norm(np.diff(points, axis=1), axis=2)
+    valid = np.all(np.isfinite(chords), axis=1) & (np.nan_to_num(chords, nan=0.0).min(axis=1) >= MIN_CHORD)
+    out = np.full(len(points), np.nan)
+    if valid.any():
+        out[valid] = BATCHED_TYPES[kind](points[valid], duration).lengths()
+    return out
