@@ -26,8 +26,10 @@ from ffsr_pin.paths.batched import BATCHED_TYPES
 
 MIN_CHORD = 1e-6
 """[m] consecutive waypoints closer than this make no path to measure (the batched paths refuse below 1e-9)."""
-BISECTIONS = 30
-"""Halvings of s in [0, 1]: s to 1e-9, far below what moves a score."""
+TOLERANCE = 1e-9
+"""The repaired path's length is within this fraction below the limit."""
+ITERATIONS = 60
+"""Illinois steps at most (about 6 to 10 reach :data:`TOLERANCE`)."""
 
 
 def fit_length(kind: str, points: np.ndarray, duration: float, limit: float) -> tuple[np.ndarray, np.ndarray]:
@@ -42,11 +44,9 @@ def fit_length(kind: str, points: np.ndarray, duration: float, limit: float) -> 
     fractions = np.linspace(0.0, 1.0, m)[None, :, None]
     line = points[over, :1] + fractions * (points[over, -1:] - points[over, :1])
     deviation = points[over] - line
-    lo, hi = np.zeros(over.size), np.ones(over.size)  # the path at lo is within the limit, at hi beyond it
-    for _ in range(BISECTIONS):
-        mid = 0.5 * (lo + hi)
-        beyond = _lengths(kind, line + mid[:, None, None] * deviation, duration) > limit
-        lo, hi = np.where(beyond, lo, mid), np.where(beyond, mid, hi)
+    lo = _root(
+        lambda s, rows: _lengths(kind, line[rows] + s[:, None, None] * deviation[rows], duration), over.size, limit
+    )
     points[over] = line + lo[:, None, None] * deviation
     shrink[over] = lo
     return points, shrink
@@ -61,3 +61,29 @@ def _lengths(kind: str, points: np.ndarray, duration: float) -> np.ndarray:
     if valid.any():
         out[valid] = BATCHED_TYPES[kind](points[valid], duration).lengths()
     return out
+
+
+def _root(length, count: int, limit: float) -> np.ndarray:
+    """For each of ``count`` rows, the s in [0, 1] with length(s) at most ``limit`` and within :data:`TOLERANCE`
+    of it, where length(0) < limit < length(1) (``length(s, rows)``: the lengths of those rows' paths at s)."""
+    everyone = np.arange(count)
+    a, b = np.zeros(count), np.ones(count)
+    fa = length(a, everyone) - limit
+    fb = length(b, everyone) - limit
+    side = np.zeros(count, dtype=int)  # the end the last step replaced: -1 a, +1 b
+    active = everyone[~(fa >= -TOLERANCE * limit)]
+    for _ in range(ITERATIONS):
+        if not active.size:
+            break
+        c = b[active] - fb[active] * (b[active] - a[active]) / (fb[active] - fa[active])
+        c = np.where(np.isfinite(c) & (c > a[active]) & (c < b[active]), c, 0.5 * (a[active] + b[active]))
+        fc = length(c, active) - limit
+        beyond = ~(fc <= 0.0)  # a NaN length counts as beyond: s stays where the length is known
+        on_b, on_a = active[beyond], active[~beyond]
+        b[on_b], fb[on_b] = c[beyond], fc[beyond]
+        fa[on_b[side[on_b] == 1]] *= 0.5
+        a[on_a], fa[on_a] = c[~beyond], fc[~beyond]
+        fb[on_a[side[on_a] == -1]] *= 0.5
+        side[on_b], side[on_a] = 1, -1
+        active = active[~((fa[active] >= -TOLERANCE * limit) | (b[active] - a[active] < 1e-15))]
+    return a
