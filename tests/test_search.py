@@ -295,7 +295,7 @@ def test_an_over_long_candidate_is_shrunk_toward_the_line_onto_the_length_limit(
     assert np.all(shrink[~over] == 1.0) and np.all((shrink[over] > 0.0) & (shrink[over] < 1.0))
     np.testing.assert_allclose(fitted[:, [0, -1]], points[:, [0, -1]])  # A and B stay
     single = np.array([BATCHED_TYPES[kind](fitted[b][None], 10.0).path(0).length for b in range(32)])
-    assert np.all(single <= limit * (1.0 + 1e-9))
+    assert np.all(single < limit)  # strictly: the answer's own length is checked against the limit
     np.testing.assert_allclose(single[over], limit, rtol=1e-6)
     further = line + np.minimum(shrink[over] + 1e-6, 1.0)[:, None, None] * (points[over] - line)
     assert np.all(BATCHED_TYPES[kind](further, 10.0).lengths() > limit)
@@ -310,6 +310,12 @@ def test_verdicts_followed_ahead_on_a_spare_core_are_the_sequential_ones(example
 
     if available_cores() < 2:
         pytest.skip("one core: nothing is followed ahead")
+    from tqdm import tqdm
+
+    if tqdm.monitor is not None:  # an earlier test's progress bars left tqdm's thread: ffsr search runs only its own
+        tqdm.monitor.exit()
+        tqdm.monitor = None
+    monkeypatch.setattr(tqdm, "monitor_interval", 0)
     forked: list[str] = []
     fork = CallBeside._fork
     monkeypatch.setattr(CallBeside, "_fork", lambda self: (forked.append(self.function.__name__), fork(self))[1])

@@ -27,7 +27,8 @@ from ffsr_pin.paths.batched import BATCHED_TYPES
 MIN_CHORD = 1e-6
 """[m] consecutive waypoints closer than this make no path to measure (the batched paths refuse below 1e-9)."""
 TOLERANCE = 1e-9
-"""The repaired path's length is within this fraction below the limit."""
+"""The repaired path's length lies between one and two of this fraction below the limit: below it by far more than
+the single path's own quadrature (:attr:`~ffsr_pin.paths.base.Path.length`) differs from the batched one (1e-15)."""
 ITERATIONS = 60
 """Illinois steps at most (about 6 to 10 reach :data:`TOLERANCE`)."""
 
@@ -44,8 +45,9 @@ def fit_length(kind: str, points: np.ndarray, duration: float, limit: float) -> 
     fractions = np.linspace(0.0, 1.0, m)[None, :, None]
     line = points[over, :1] + fractions * (points[over, -1:] - points[over, :1])
     deviation = points[over] - line
+    target = limit * (1.0 - TOLERANCE)  # below the limit by more than two quadratures of one length differ
     lo = _root(
-        lambda s, rows: _lengths(kind, line[rows] + s[:, None, None] * deviation[rows], duration), over.size, limit
+        lambda s, rows: _lengths(kind, line[rows] + s[:, None, None] * deviation[rows], duration), over.size, target
     )
     points[over] = line + lo[:, None, None] * deviation
     shrink[over] = lo
