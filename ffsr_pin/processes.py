@@ -211,15 +211,6 @@ class CallBeside:
         os.close(write)
         self.pid, self._pipe = pid, read
 
-    def ready(self) -> bool:
-        """Whether the child is done (it has sent its value, or ended): :meth:`result` then does not wait for it.
-        True without a child (:meth:`result` computes the value then)."""
-        if self._pipe is None:
-            return True
-        import select
-
-        return bool(select.select([self._pipe], [], [], 0.0)[0])
-
     def result(self):
         """The value of ``function(*args)``: the child's, or computed here if there is none or it failed."""
         import pickle

@@ -146,21 +146,3 @@ def test_nothing_is_forked_while_other_threads_run():
     finally:
         release.set()
         other.join()
-
-
-def test_ready_says_whether_the_child_is_done_without_waiting_for_it(tmp_path, request):
-    """ready() (the search's verdicts ahead use it): False while the child still computes, True once it has sent
-    its value, and True without a child (the value is then computed when asked)."""
-    if ran_in_a_fresh_process(request):
-        return
-    pid_file = tmp_path / "pid"
-    with CallBeside(sleeps, str(pid_file)) as call:
-        assert call.pid is not None
-        assert not call.ready()
-    with CallBeside(where, 21) as call:
-        for _ in range(1000):
-            if call.ready():
-                break
-            time.sleep(0.01)
-        assert call.ready() and call.result()[1] == 42
-    assert CallBeside(where, 2, parallel=False).ready()

@@ -301,10 +301,10 @@ def test_an_over_long_candidate_is_shrunk_toward_the_line_onto_the_length_limit(
     assert np.all(BATCHED_TYPES[kind](further, 10.0).lengths() > limit)
 
 
-def test_verdicts_followed_ahead_on_a_spare_core_are_the_sequential_ones(example2, monkeypatch):
-    """With a core to spare (planners/search/verdict.py), the configured path's verdict and each generation's best
-    admissible candidate's are computed in forked children while the search goes on: the answer and every number
-    of it are those of the search that computes them afterwards, in the caller."""
+def test_the_configured_paths_verdict_followed_ahead_on_a_spare_core_is_the_sequential_one(example2, monkeypatch):
+    """With a core to spare (planners/search/verdict.py), the configured path's verdict from the given start is
+    computed in a forked child while the search goes on, and the candidates' when it ends: the answer and every
+    number of it are those of the search that computes them all afterwards, in the caller."""
     from ffsr_pin.planners.search import SearchSettings, search_path
     from ffsr_pin.processes import CallBeside, available_cores
 
@@ -326,6 +326,6 @@ def test_verdicts_followed_ahead_on_a_spare_core_are_the_sequential_ones(example
         out = result.to_json()
         out.pop("seconds"), out["settings"].pop("workers", None)
         answers.append(out)
-    assert forked.count("configured_path") == 1 and forked.count("follow_candidate") >= 1, forked
+    assert forked == ["configured_path"]
     assert answers[0] == answers[1]
     assert answers[0]["admissible"] is True and answers[0]["baseline"]["stop_reason"] == "singularity"

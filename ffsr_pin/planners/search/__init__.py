@@ -40,7 +40,7 @@ The modules: ``settings`` (:class:`SearchSettings`, the flags; :class:`SearchSpe
 ``scorer`` (the score and its named tiers, :class:`~ffsr_pin.planners.search.scorer.ScoreTier`), ``repair`` (the
 length limit as a repair), ``shells`` (the
 first guess in the PIW), ``pool`` (a generation scored over a process pool), ``verdict`` (the per-sample
-follower's verdicts, computed ahead on a spare core), ``result`` (:class:`SearchResult`) and ``run``
+follower's verdicts; the configured path's computed ahead on a spare core), ``result`` (:class:`SearchResult`) and ``run``
 (:func:`search_path`: CMA-ES, then the verification).
 """
 

@@ -6,8 +6,8 @@ A generation is split over no more workers than give each :data:`MIN_ROWS` candi
 the engine's steps, not its rows (the samples step in lockstep until the slowest is done, and each step's Python
 and numpy calls cost about the same for 12 rows as for 24). On Example 2's paper start a worker took 0.163 s of
 CPU for each half of a generation of 24 and one process 0.160 s for the whole of it, so the second worker saved
-nothing; the default population is scored in the search's own process, and the cores left over follow the best
-candidates ahead with the accurate follower (:mod:`~ffsr_pin.planners.search.run`)."""
+nothing; the default population is scored in the search's own process, and a core left over follows the
+configured path meanwhile (:mod:`~ffsr_pin.planners.search.verdict`)."""
 
 from __future__ import annotations
 

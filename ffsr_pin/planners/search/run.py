@@ -126,8 +126,8 @@ def search_path(
 def _search(
     problem: Problem, spec: SearchSpec, cma, ahead: Ahead, started: float, progress: bool
 ) -> tuple[SearchResult, str]:
-    """CMA-ES from the PIW guess, each generation's best admissible candidate followed ``ahead``, then the
-    verification: (the result, why the search ended)."""
+    """CMA-ES from the PIW guess, then the verification (the configured path's verdict from ``ahead``): (the
+    result, why the search ended)."""
     settings = spec.settings
     K, d = settings.waypoints, spec.start.size
     x0 = piw_waypoints(problem, spec.start + np.outer(np.arange(1, K + 1) / (K + 1), spec.end - spec.start)).ravel()
@@ -152,7 +152,6 @@ def _search(
     bests: list[float] = []  # the best score after each generation
     bound = np.inf  # a score no candidate can exceed (from a given start: its own |S(A)|)
     stalled = certain = False
-    ahead_score = -np.inf  # the score of the best admissible candidate so far
     bar = _progress(settings.evaluations, progress)
     try:
         with GenerationScorer(spec, problem) as scorer:
@@ -181,12 +180,6 @@ def _search(
                 )
                 if certain or stalled:
                     break
-                if scores.admissible.any():  # a better admissible candidate: its verdict ahead, while CMA-ES goes on
-                    j = int(np.argmax(np.where(scores.admissible, scores.score, -np.inf)))
-                    if scores.score[j] > ahead_score:  # on a tie the earlier stays first, as in _verify's order
-                        ahead_score = float(scores.score[j])
-                        points, quaternions = decode(spec, X[j : j + 1])
-                        ahead.propose(used - take + j, points[0], quaternions[0])
         bar.close()
     except BaseException:
         bar.close()
@@ -218,10 +211,9 @@ def _verify(
     if int(order[0]) not in candidates:
         candidates.append(int(order[0]))
     points, quaternions = decode(spec, X)
-    ahead.keep_only(candidates)
     chosen = None
     for tried, k in enumerate(candidates, start=1):
-        outcome = ahead.candidate(int(k), points[k], quaternions[k])
+        outcome = ahead.candidate(points[k], quaternions[k])
         if chosen is None or (outcome["admissible"] and not chosen[1]["admissible"]):
             chosen = (k, outcome, tried)
         if outcome["admissible"]:

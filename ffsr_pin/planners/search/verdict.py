@@ -1,13 +1,15 @@
 """The per-sample follower's verdict on a candidate path (the configuration's accurate tolerances), and on the
-configured path from the same start; computed ahead, on a core that the scoring leaves over.
+configured path from the same start, computed ahead on a core that the scoring leaves over.
 
 The search's answer is the first of its best candidates that the per-sample follower finds admissible
-(:func:`~ffsr_pin.planners.search.run.search_path`). Those follows need not wait for the last generation: with a
-spare core (:func:`~ffsr_pin.planners.search.pool.scoring_workers`), :class:`Ahead` follows the configured path
-from the given start as soon as the search begins, and the best admissible candidate of each generation while
-the next ones are scored (one at a time, each in a forked child: :class:`~ffsr_pin.processes.CallBeside`). The
-verification then reads the verdicts that are ready or under way and computes the others itself: the same
-candidates in the same order, each verdict the same follower's, so the answer is the sequential one.
+(:func:`~ffsr_pin.planners.search.run.search_path`), and its JSON gives the configured path's verdict from the
+same start. For a given start that one need not wait for the last generation: with a spare core
+(:func:`~ffsr_pin.planners.search.pool.scoring_workers`), :class:`Ahead` follows it in a forked child
+(:class:`~ffsr_pin.processes.CallBeside`) as soon as the search begins, and the verification reads it: the same
+follower's verdict, so the answer is the sequential one. The candidates themselves are followed when the search
+ends: following each generation's best ahead as well (tried) cost 2.7 s of CPU in children on Example 2's paper
+start and made the search slower on the shared 2-core machine (wall 9.6 s against 6.3 s), the children taking
+the CPU and the parent's pages being copied after each fork.
 """
 
 from __future__ import annotations
@@ -99,40 +101,21 @@ def configured_path(problem: Problem, joint_angles: np.ndarray, quaternion: np.n
 
 
 class Ahead:
-    """The verdicts of :func:`follow_candidate` and :func:`configured_path`, each computed in a forked child
-    while the search goes on (``parallel``), or here when asked for (see the module docstring). Use it as a
-    context manager: leaving the block stops the children still running."""
+    """The verdicts of :func:`follow_candidate` and :func:`configured_path`; the configured path's from the given
+    start computed in a forked child while the search goes on (``parallel``), the others here when asked for (see
+    the module docstring). Use it as a context manager: leaving the block stops a child still running."""
 
     def __init__(self, problem: Problem, spec: SearchSpec, parallel: bool) -> None:
-        self.problem, self.spec, self.parallel = problem, spec, parallel
+        self.problem, self.spec = problem, spec
         self.keep_out = None if spec.box is None else KeepOut(problem.robot, spec.box, spec.settings.clearance)
         count = spec.settings.waypoints + 2
         self.names = ["path.points[0]"] + [f"path.points[{k}]" for k in range(1, count)]
-        self.calls: dict[int, CallBeside] = {}
         self.line: CallBeside | None = None
         if parallel and spec.joint_angles is not None:  # a given start: the configured path's verdict now
             self.line = CallBeside(configured_path, problem, spec.joint_angles, spec.quaternion)
 
-    def propose(self, key: int, points: np.ndarray, quaternion: np.ndarray) -> None:
-        """Follow candidate ``key`` (its waypoints and attitude) in a child, unless another is still followed."""
-        if not self.parallel or key in self.calls or not all(call.ready() for call in self.calls.values()):
-            return
-        if self.line is not None and not self.line.ready():
-            return
-        self.calls[key] = CallBeside(
-            follow_candidate, self.problem, self.spec, points, quaternion, self.keep_out, self.names
-        )
-
-    def keep_only(self, keys) -> None:
-        """Stop following ahead the candidates that are not among ``keys`` (those the verification tries)."""
-        for key in [key for key in self.calls if key not in set(int(k) for k in keys)]:
-            self.calls.pop(key).__exit__(None, None, None)
-
-    def candidate(self, key: int, points: np.ndarray, quaternion: np.ndarray) -> dict:
-        """The verdict on candidate ``key``: the child's, or computed here."""
-        call = self.calls.get(key)
-        if call is not None:
-            return call.result()
+    def candidate(self, points: np.ndarray, quaternion: np.ndarray) -> dict:
+        """The verdict on a candidate (its waypoints and attitude)."""
         return follow_candidate(self.problem, self.spec, points, quaternion, self.keep_out, self.names)
 
     def baseline(self, joint_angles: np.ndarray, quaternion: np.ndarray) -> dict:
@@ -147,5 +130,5 @@ class Ahead:
         return self
 
     def __exit__(self, *exc) -> None:
-        for call in [*self.calls.values(), *([self.line] if self.line is not None else [])]:
-            call.__exit__(*exc)
+        if self.line is not None:
+            self.line.__exit__(*exc)
