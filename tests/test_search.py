@@ -271,3 +271,61 @@ def test_no_candidate_from_a_given_start_scores_above_the_bound_the_search_stops
     result = search_path(example1, starts["example1"], SearchSettings(workers=1), progress=False)
     assert result.admissible and result.generations == 2 and "bound" in result.stopped
     assert result.min_abs_measure == pytest.approx(abs(example1.follower.measure(result.joint_angles)), rel=1e-6)
+
+
+@pytest.mark.parametrize("kind", ["spline", "polyline"])
+def test_an_over_long_candidate_is_shrunk_toward_the_line_onto_the_length_limit(kind):
+    """The repair (planners/search/repair.py): each over-long path comes back to the limit, as the single path's own
+    length (Path.length, the per-sample follower's path) measures it, and no further (a little more of its
+    deviation from the line is beyond the limit); a path within the limit keeps its waypoints."""
+    from ffsr_pin.paths.batched import BATCHED_TYPES
+    from ffsr_pin.planners.search.repair import fit_length
+
+    rng = np.random.default_rng(3)
+    start, end = np.array([1.0, 0.0, 0.0]), np.array([-0.5, 0.8, 0.3317])
+    line = start + np.linspace(0.0, 1.0, 4)[:, None] * (end - start)
+    points = np.repeat(line[None], 32, axis=0)
+    points[:, 1:-1] += rng.normal(scale=0.6, size=(32, 2, 3))
+    limit = 2.0 * np.linalg.norm(end - start)
+    before = BATCHED_TYPES[kind](points, 10.0).lengths()
+    fitted, shrink = fit_length(kind, points, 10.0, limit)
+    over = before > limit
+    assert 4 <= over.sum() <= 28  # both kinds of candidate are checked
+    np.testing.assert_array_equal(fitted[~over], points[~over])
+    assert np.all(shrink[~over] == 1.0) and np.all((shrink[over] > 0.0) & (shrink[over] < 1.0))
+    np.testing.assert_allclose(fitted[:, [0, -1]], points[:, [0, -1]])  # A and B stay
+    single = np.array([BATCHED_TYPES[kind](fitted[b][None], 10.0).path(0).length for b in range(32)])
+    assert np.all(single < limit)  # strictly: the answer's own length is checked against the limit
+    np.testing.assert_allclose(single[over], limit, rtol=1e-6)
+    further = line + np.minimum(shrink[over] + 1e-6, 1.0)[:, None, None] * (points[over] - line)
+    assert np.all(BATCHED_TYPES[kind](further, 10.0).lengths() > limit)
+
+
+def test_the_configured_paths_verdict_followed_ahead_on_a_spare_core_is_the_sequential_one(example2, monkeypatch):
+    """With a core to spare (planners/search/verdict.py), the configured path's verdict from the given start is
+    computed in a forked child while the search goes on, and the candidates' when it ends: the answer and every
+    number of it are those of the search that computes them all afterwards, in the caller."""
+    from ffsr_pin.planners.search import SearchSettings, search_path
+    from ffsr_pin.processes import CallBeside, available_cores
+
+    if available_cores() < 2:
+        pytest.skip("one core: nothing is followed ahead")
+    from tqdm import tqdm
+
+    if tqdm.monitor is not None:  # an earlier test's progress bars left tqdm's thread: ffsr search runs only its own
+        tqdm.monitor.exit()
+        tqdm.monitor = None
+    monkeypatch.setattr(tqdm, "monitor_interval", 0)
+    forked: list[str] = []
+    fork = CallBeside._fork
+    monkeypatch.setattr(CallBeside, "_fork", lambda self: (forked.append(self.function.__name__), fork(self))[1])
+    start = np.array(PAPER_EPS0) / np.linalg.norm(PAPER_EPS0)
+    answers = []
+    for workers in (1, 2):
+        result = search_path(example2, start, SearchSettings(workers=workers, evaluations=120), progress=False)
+        out = result.to_json()
+        out.pop("seconds"), out["settings"].pop("workers", None)
+        answers.append(out)
+    assert forked == ["configured_path"]
+    assert answers[0] == answers[1]
+    assert answers[0]["admissible"] is True and answers[0]["baseline"]["stop_reason"] == "singularity"
