@@ -340,6 +340,7 @@ def test_an_overflowing_number_is_echoed_as_written(capsys, tmp_path, written):
         ["follow", str(EXAMPLE2), "--quat", "1e400", "0", "0", "1"],
         ["follow", str(EXAMPLE1), "--q", "1e999", "2"],
         ["reorient", str(EXAMPLE2), "--from-quat", "1e400", "0", "0", "1"],
+        ["search", str(EXAMPLE2), "--quat", "1e400", "0", "0", "1"],
         ["reorient", str(EXAMPLE2), "--to-quat", "0", "1e400", "0", "1"],
         ["reorient", str(EXAMPLE1), "--from-theta0", "150", "--from-q", "1e999", "1"],
     ],

@@ -14,6 +14,7 @@ import numpy as np
 from ffsr_pin import bounds
 from ffsr_pin.cli import (
     ANGLE_DEG,
+    EULER_PARAMETER,
     add_json_flag,
     add_output_flags,
     bounded,
@@ -45,7 +46,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     group.add_argument("--theta0", type=ANGLE_DEG, metavar="DEG", help="start base angle θ0 [deg] (planar systems)")
     group.add_argument(
         "--quat",
-        type=float,
+        type=EULER_PARAMETER,
         nargs=4,
         metavar=("E1", "E2", "E3", "N"),
         help="start attitude, Euler parameters, scalar last",
