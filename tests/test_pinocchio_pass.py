@@ -44,6 +44,16 @@ def _configurations(bm: BatchModel, count: int, seed: int) -> np.ndarray:
     return configurations
 
 
+def _fresh_pass_path(monkeypatch) -> pp.PassPath:
+    """The path a new pass takes, loaded again now (the environment variable unset), and forgotten after."""
+    monkeypatch.delenv("FFSR_PIN_COMPILED", raising=False)
+    pp._load.cache_clear()
+    try:
+        return pp.pass_path()
+    finally:
+        pp._load.cache_clear()
+
+
 @needs_compiled
 @pytest.mark.parametrize("name", CONFIGS)
 def test_the_compiled_loop_gives_the_python_loops_numbers_bit_for_bit(name):
@@ -100,24 +110,14 @@ def test_an_extension_built_for_another_pinocchio_is_not_used(monkeypatch):
     fake.PINOCCHIO_VERSION = "0.0.1"
     fake.pinocchio_pass = lambda *args: None
     monkeypatch.setitem(sys.modules, pp.EXTENSION, fake)
-    monkeypatch.delenv("FFSR_PIN_COMPILED", raising=False)
-    pp._load.cache_clear()
-    try:
-        path = pp.pass_path()
-    finally:
-        pp._load.cache_clear()
+    path = _fresh_pass_path(monkeypatch)
     assert not path.compiled
     assert path.reason == f"the extension was built against Pinocchio 0.0.1, pin is {pin.__version__}"
 
 
 def test_a_missing_extension_says_so(monkeypatch):
     monkeypatch.setitem(sys.modules, pp.EXTENSION, None)  # import raises ImportError
-    monkeypatch.delenv("FFSR_PIN_COMPILED", raising=False)
-    pp._load.cache_clear()
-    try:
-        path = pp.pass_path()
-    finally:
-        pp._load.cache_clear()
+    path = _fresh_pass_path(monkeypatch)
     assert not path.compiled
     assert path.reason == "the extension is not built; reinstall with a C++ compiler to build it"
 
@@ -127,12 +127,7 @@ def test_an_extension_that_does_not_load_says_why(monkeypatch):
         raise ImportError("undefined symbol: _ZN9pinocchio")
 
     monkeypatch.setattr(pp.importlib, "import_module", failing)
-    monkeypatch.delenv("FFSR_PIN_COMPILED", raising=False)
-    pp._load.cache_clear()
-    try:
-        path = pp.pass_path()
-    finally:
-        pp._load.cache_clear()
+    path = _fresh_pass_path(monkeypatch)
     assert not path.compiled
     assert path.reason == "the extension does not load (undefined symbol: _ZN9pinocchio); reinstall to rebuild it"
 
