@@ -235,7 +235,7 @@ def _berth(**path) -> dict:
         ({"braking_s": "-1e-3"}, ("capture.braking_s must be a positive number of seconds, got -1e-3",)),
         # the berthing's start 'braking' stands in for a point: an error names the key the user got wrong
         ({"berth": _berth(end="far")}, ("capture.berth.path.end must be a list of 2 or 3 numbers, got 'far'",)),
-        ({"berth": _berth(end=[float("nan"), 1.0])}, ("capture.berth.path.end[0] is nan",)),
+        ({"berth": _berth(end=[float("nan"), 1.0])}, ("capture.berth.path.end[0] is .nan",)),
         (
             {"berth": {"path": {"type": "polyline", "points": [BRAKING, BRAKING], "duration": 5.0}}},
             ("capture.berth.path.points[1] must be a list of 2 or 3 numbers, got 'braking'",),
