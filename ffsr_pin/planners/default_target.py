@@ -31,20 +31,30 @@ SUFFICIENT_SHELLS = (1.0 / 3.0, 2.0 / 3.0, 1.0)
 """The shells checked, as fractions of :data:`SUFFICIENT_RADIUS_DEG`: the radius and the bisection's inner shells."""
 
 
+def sufficient_shells(centre: np.ndarray, planar: bool) -> np.ndarray:
+    """The attitudes of :data:`SUFFICIENT_SHELLS` around ``centre`` (±δ in θ0 when ``planar``, else
+    :data:`~ffsr_pin.analysis.robustness.DIRECTIONS` directions each), shell after shell."""
+    from ffsr_pin.analysis.robustness import shell
+
+    return np.concatenate([shell(centre, f * SUFFICIENT_RADIUS_DEG, planar) for f in SUFFICIENT_SHELLS])
+
+
+def sufficient_verdict(admissible: object, planar: bool) -> RobustnessRadius | None:
+    """:data:`SUFFICIENT_RADIUS_DEG` as a :class:`~ffsr_pin.analysis.robustness.RobustnessRadius` when every one of
+    the verdicts ``admissible`` (of :func:`sufficient_shells`, in order) is admissible; else None (the radius is
+    smaller, or a pocket lies inside it: the caller computes it in full)."""
+    from ffsr_pin.analysis.robustness import DIRECTIONS, RobustnessRadius
+
+    if not bool(np.all(np.asarray(admissible, dtype=bool))):
+        return None
+    return RobustnessRadius(SUFFICIENT_RADIUS_DEG, 2 if planar else DIRECTIONS, len(SUFFICIENT_SHELLS), None, None)
+
+
 def sufficient_radius(
     admissible: Callable[[np.ndarray], object], centre: np.ndarray, planar: bool
 ) -> RobustnessRadius | None:
-    """:data:`SUFFICIENT_RADIUS_DEG` as a :class:`~ffsr_pin.analysis.robustness.RobustnessRadius` when every
-    attitude on its shells (:data:`SUFFICIENT_SHELLS`; ±δ in θ0 when ``planar``, else
-    :data:`~ffsr_pin.analysis.robustness.DIRECTIONS` directions each) is admissible, classified by ``admissible`` in
-    one batch; else None (the radius is smaller, or a pocket lies inside it: the caller computes it in full)."""
-    from ffsr_pin.analysis.robustness import DIRECTIONS, RobustnessRadius, shell
-
-    radii = [f * SUFFICIENT_RADIUS_DEG for f in SUFFICIENT_SHELLS]
-    attitudes = np.concatenate([shell(centre, d, planar) for d in radii])
-    if not bool(np.all(np.asarray(admissible(attitudes), dtype=bool))):
-        return None
-    return RobustnessRadius(SUFFICIENT_RADIUS_DEG, 2 if planar else DIRECTIONS, len(radii), None, None)
+    """:func:`sufficient_verdict` of :func:`sufficient_shells`, classified by ``admissible`` in one batch."""
+    return sufficient_verdict(admissible(sufficient_shells(centre, planar)), planar)
 
 
 def recommended_start(problem: Problem) -> Recommended | None:
@@ -102,17 +112,25 @@ def _spatial_start(problem: Problem) -> Recommended | None:
     """The most robust start with :func:`sufficient_radius`, else with the plan's radius
     (:func:`~ffsr_pin.planners.robust_start.recommend_robust_start`), on one classifier."""
     from ffsr_pin.model.so3 import so3_grid
-    from ffsr_pin.planners.robust_start import most_robust_attitude, recommend_robust_start, robust_start_classifier
+    from ffsr_pin.planners.robust_start import (
+        followed_start,
+        recommend_robust_start,
+        robust_start_classifier,
+        search_start,
+    )
     from ffsr_pin.planners.spatial import SpatialPlan
 
     plan, follower = problem.config.plan, problem.follower
     with robust_start_classifier(problem, plan.samples, problem.config.scan.workers) as classifier:
         scanned = classifier(so3_grid(plan.samples))
-        found = most_robust_attitude(
-            problem, plan.samples, plan.starts, plan.evaluations, radius=False, classifier=classifier, scanned=scanned
-        )
+        searched = search_start(problem, plan.samples, plan.starts, plan.evaluations, classifier, scanned)
+        # The shells depend only on the attitude found: the pool classifies them while this process follows it
+        # with the accurate tolerances (which decides whether there is a radius at all).
+        shells = classifier.submit(sufficient_shells(searched.quaternion, False))
+        found = followed_start(problem, searched)
+        verdicts = [s.admissible for s in classifier.collect(shells)]
         if found.admissible:
-            found.robustness = sufficient_radius(classifier.admissible, found.initial_quaternion, False)
+            found.robustness = sufficient_verdict(verdicts, False)
             if found.robustness is None:
                 found = recommend_robust_start(problem, classifier, scanned)
     return SpatialPlan(follower.measure_name, follower.margin, [], [], found).recommended

@@ -136,6 +136,32 @@ def most_robust_attitude(
     if classifier is None:
         with robust_start_classifier(problem, samples, workers, radius) as own:
             return most_robust_attitude(problem, samples, starts, evaluations, workers, radius, own)
+    searched = search_start(problem, samples, starts, evaluations, classifier, scanned)
+    # The radius's first round of shells depends on no verdict: the pool classifies it while this process follows
+    # the recommended start with the configured (accurate) tolerances, which decides whether there is a radius.
+    ahead = StartRobustness(classifier, searched.scanned, searched.quaternion) if radius else None
+    recommendation = followed_start(problem, searched)
+    if ahead is not None and recommendation.admissible:
+        recommendation.robustness = ahead.radius()
+    return recommendation
+
+
+@dataclass
+class SearchedStart:
+    """The best attitude of the SO(3) scan and its pattern search (w ≤ 0, one of ±q), before it is followed; the
+    classifications it took, and the scan's samples and best min |S|."""
+
+    quaternion: np.ndarray
+    evaluations: int
+    scanned: list
+    scan_best: float
+
+
+def search_start(
+    problem: Problem, samples: int, starts: int, evaluations: int, classifier, scanned: list | None = None
+) -> SearchedStart:
+    """The best ``starts`` of the SO(3) scan of ``so3_grid(samples)`` (``scanned``, else classified here by
+    ``classifier``), refined by :func:`pattern_search` of at most ``evaluations`` each over the pool."""
     scanned = classifier(so3_grid(samples)) if scanned is None else scanned
     ranked = sorted(scanned, key=lambda s: -s.min_abs_measure if s.admissible else np.inf)
     centres = np.array([s.quaternion for s in ranked[:starts]])
@@ -148,22 +174,21 @@ def most_robust_attitude(
     best_quat = att.normalised(best[int(np.argmax(best_values))])
     if best_quat[3] > 0:
         best_quat = -best_quat
-    # The radius's first round of shells depends on no verdict: the pool classifies it while this process follows
-    # the recommended start with the configured (accurate) tolerances, which decides whether there is a radius.
-    ahead = StartRobustness(classifier, scanned, best_quat) if radius else None
-    final = problem.follow_from_attitude(best_quat)
-    recommendation = Recommendation(
+    return SearchedStart(best_quat, count + samples + len(centres), scanned, float(ranked[0].min_abs_measure))
+
+
+def followed_start(problem: Problem, searched: SearchedStart) -> Recommendation:
+    """The :class:`Recommendation` of ``searched``, followed with the configured (accurate) tolerances; no radius."""
+    final = problem.follow_from_attitude(searched.quaternion)
+    return Recommendation(
         initial_q=final.start.joint_angles,
-        initial_quaternion=best_quat,
+        initial_quaternion=searched.quaternion,
         min_abs_measure=final.min_abs_measure,
         admissible=final.admissible,
-        evaluations=count + samples + len(centres),
-        scan_best=float(ranked[0].min_abs_measure),
+        evaluations=searched.evaluations,
+        scan_best=searched.scan_best,
         pointing=final.pointing,
     )
-    if ahead is not None and final.admissible:
-        recommendation.robustness = ahead.radius()
-    return recommendation
 
 
 class _Asked(Exception):
