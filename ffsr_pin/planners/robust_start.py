@@ -167,8 +167,12 @@ def search_start(
     centres = np.array([s.quaternion for s in ranked[:starts]])
     values = np.array([sample_robustness(s) for s in ranked[:starts]])
 
-    def evaluate(quaternions: np.ndarray) -> np.ndarray:  # each iteration's few trials, split over the pool
-        return np.array([sample_robustness(s) for s in classifier(quaternions, smallest_chunk=SEARCH_DIRECTIONS)])
+    # Each iteration's trials are one lockstep of the engine, in one process (not split over the pool): the steps of
+    # a lockstep cost their numpy calls whatever their rows, so 12 attitudes take as long as 24 (0.080 against
+    # 0.082 CPU s for Example 2's), and a split doubled the CPU for no shorter wait, on cores that section V's
+    # thread (plan) also needs.
+    def evaluate(quaternions: np.ndarray) -> np.ndarray:
+        return np.array([sample_robustness(s) for s in classifier(quaternions)])
 
     best, best_values, count = pattern_search(evaluate, centres, values, evaluations)
     best_quat = att.normalised(best[int(np.argmax(best_values))])
