@@ -110,11 +110,12 @@ def _planar_start(problem: Problem, admissible_deg: list[list[float]]) -> Recomm
 
 def _spatial_start(problem: Problem) -> Recommended | None:
     """The most robust start with :func:`sufficient_radius`, else with the plan's radius
-    (:func:`~ffsr_pin.planners.robust_start.recommend_robust_start`), on one classifier."""
+    (:class:`~ffsr_pin.planners.robust_start.StartRobustness`, as
+    :func:`~ffsr_pin.planners.robust_start.recommend_robust_start` gives it), on one classifier."""
     from ffsr_pin.model.so3 import so3_grid
     from ffsr_pin.planners.robust_start import (
+        StartRobustness,
         followed_start,
-        recommend_robust_start,
         robust_start_classifier,
         search_start,
     )
@@ -131,6 +132,6 @@ def _spatial_start(problem: Problem) -> Recommended | None:
         verdicts = [s.admissible for s in classifier.collect(shells)]
         if found.admissible:
             found.robustness = sufficient_verdict(verdicts, False)
-            if found.robustness is None:
-                found = recommend_robust_start(problem, classifier, scanned)
+            if found.robustness is None:  # the plan's radius, around the start already searched and followed
+                found.robustness = StartRobustness(classifier, searched.scanned, searched.quaternion).radius()
     return SpatialPlan(follower.measure_name, follower.margin, [], [], found).recommended
