@@ -23,10 +23,25 @@ def _adjugate_indices_3x3() -> np.ndarray:
 
 
 _ADJUGATE_3X3 = _adjugate_indices_3x3()
-_FIRST_COLUMN = np.array([0, 3, 6])
-"""Flat indices of adj(M)[j, 0], j = 0, 1, 2."""
-_FIRST_COFACTORS = _ADJUGATE_3X3[:, _FIRST_COLUMN]
-"""The indices of :data:`_ADJUGATE_3X3` for adj(M)[j, 0] alone (what the determinant needs)."""
+_FACTOR_PAIRS = _ADJUGATE_3X3[[0, 2, 1, 3]].reshape(2, 18)
+"""The same indices as two rows of factors, [a | c] over [b | d]: one gather gives (K, 2, 18), one product a·b and
+c·d at once (each entry the same product as written out)."""
+_FIRST_COFACTOR_PAIRS = _ADJUGATE_3X3[[0, 2, 1, 3]][:, [0, 3, 6]].reshape(2, 6)
+"""The pairs of :data:`_FACTOR_PAIRS` for adj(M)[j, 0], j = 0, 1, 2, alone (what the determinant needs)."""
+
+
+def _products(flat: np.ndarray, pairs: np.ndarray) -> np.ndarray:
+    """a·b − c·d (K, n) of the factor pairs ``pairs`` (2, 2n) gathered from the flat matrices (K, 9)."""
+    gathered = np.take(flat, pairs, axis=1)  # (K, 2, 2n), row-major (a fancy index would lay it out K-fastest)
+    products = gathered[:, 0] * gathered[:, 1]  # [a b | c d]
+    n = pairs.shape[1] // 2
+    return products[:, :n] - products[:, n:]
+
+
+def _first_row_det(flat: np.ndarray, first_column: np.ndarray) -> np.ndarray:
+    """det M = Σ_j M[0, j] adj(M)[j, 0], summed in the order of j (``first_column``: adj(M)[j, 0] (K, 3))."""
+    first_row = flat[:, :3] * first_column
+    return first_row[:, 0] + first_row[:, 1] + first_row[:, 2]
 
 
 def det_and_adjugate(M: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -42,10 +57,8 @@ def det_and_adjugate(M: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         return M[..., 0, 0] * M[..., 1, 1] - M[..., 0, 1] * M[..., 1, 0], out
     if n == 3:
         flat = M.reshape(-1, 9)
-        a, b, c, d = np.take(flat, _ADJUGATE_3X3, axis=1).transpose(1, 0, 2)
-        adjugate = a * b - c * d
-        first_row = flat[:, :3] * adjugate[:, _FIRST_COLUMN]  # M[0, j] adj(M)[j, 0], summed in the order of j
-        det = first_row[:, 0] + first_row[:, 1] + first_row[:, 2]
+        adjugate = _products(flat, _FACTOR_PAIRS)
+        det = _first_row_det(flat, adjugate[:, ::3])  # adj(M)[j, 0] at flat 0, 3, 6
         return det.reshape(M.shape[:-2]), adjugate.reshape(M.shape)
     det = np.linalg.det(M)
     return det, det[..., None, None] * np.linalg.inv(M)
@@ -60,10 +73,7 @@ def det_batch(M: np.ndarray) -> np.ndarray:
     if n < 3:
         return det_and_adjugate(M)[0]
     flat = M.reshape(-1, 9)
-    a, b, c, d = np.take(flat, _FIRST_COFACTORS, axis=1).transpose(1, 0, 2)
-    first_row = flat[:, :3] * (a * b - c * d)  # M[0, j] adj(M)[j, 0]
-    det = first_row[:, 0] + first_row[:, 1] + first_row[:, 2]
-    return det.reshape(M.shape[:-2])
+    return _first_row_det(flat, _products(flat, _FIRST_COFACTOR_PAIRS)).reshape(M.shape[:-2])
 
 
 def inverse_batch(M: np.ndarray) -> np.ndarray:

@@ -55,18 +55,19 @@ _PRODUCTS = np.array(
 exact and (−u) + 1 is 1 − u, so every entry is the same number as written out term by term (signed zeros too)."""
 _FIRST, _SECOND = _PRODUCTS[:, 0].astype(int), _PRODUCTS[:, 1].astype(int)
 _FIRST_SIGN, _SECOND_SIGN = _PRODUCTS[:, 2], _PRODUCTS[:, 3]
-_DIAGONAL = np.array([0, 4, 8])
-_FACTORS = np.array([_FIRST // 4, _FIRST % 4, _SECOND // 4, _SECOND % 4])
-"""(4, 9): the two factors of P_a and of P_b, indices into [x, y, z, w] (P's flat index i·4 + j is the product of
-factors i and j), gathered at once."""
+_FACTOR_PAIRS = np.array([_FIRST // 4, _SECOND // 4, _FIRST % 4, _SECOND % 4]).reshape(2, 18)
+"""(2, 18): the factors of P_a and P_b, indices into [x, y, z, w] (P's flat index i·4 + j is the product of factors i
+and j), as [first factors of P_a | of P_b] over [second factors of P_a | of P_b]: one gather, one product for all 18."""
+_PAIR_SIGNS = np.concatenate([_FIRST_SIGN, _SECOND_SIGN])
 
 
 def rotation_matrices(quaternions: np.ndarray) -> np.ndarray:
     """R0 (K, 3, 3) of Euler parameters [e1, e2, e3, n] (K, 4), normalised first (see :func:`ffsr_pin.model.attitude.rotation_matrix`)."""
     q = quaternions / np.sqrt(np.einsum("ki,ki->k", quaternions, quaternions))[:, None]
-    a, b, c, d = q[:, _FACTORS].transpose(1, 0, 2)  # one gather (K, 4, 9), not the 16 products of each row
-    R = 2.0 * ((a * b) * _FIRST_SIGN + (c * d) * _SECOND_SIGN)
-    R[:, _DIAGONAL] += 1.0
+    factors = q[:, _FACTOR_PAIRS]  # one gather (K, 2, 18), not the 16 products of each row
+    signed = (factors[:, 0] * factors[:, 1]) * _PAIR_SIGNS  # s_a P_a of the 9 entries, then s_b P_b
+    R = 2.0 * (signed[:, :9] + signed[:, 9:])
+    R[:, ::4] += 1.0  # the diagonal, flat 0, 4, 8
     return R.reshape(-1, 3, 3)
 
 
@@ -86,8 +87,8 @@ def quaternion_rates(quaternions: np.ndarray, omega: np.ndarray) -> np.ndarray:
         ṅ = −½ (e1 ω1 + e2 ω2 + e3 ω3),
 
     the four rows at once from three gathered products (a sign ±1 is exact, so each is the number written out)."""
-    first, second, third = (quaternions[:, _RATE_Q] * omega[:, _RATE_W]).transpose(1, 0, 2)
-    return _RATE_HALVES * ((first + _RATE_SIGNS * second) + third)
+    products = quaternions[:, _RATE_Q] * omega[:, _RATE_W]  # (K, 3, 4): the first, second and third terms
+    return _RATE_HALVES * ((products[:, 0] + _RATE_SIGNS * products[:, 1]) + products[:, 2])
 
 
 # -- the terms of eqs (1), (2), (5), (7) for a batch ----------------------------------------------------------
