@@ -61,11 +61,10 @@ class StepAcceptance:
         if s > 1:
             theta = np.repeat(thetas[None], M, axis=0).ravel()
             rep = np.repeat(np.arange(M), s - 1)
+            rows_i = rows[rep]
             Yi = dense(y[rep], hk[rep], coefficients[rep], theta)
             terms_i = self.bm.terms(Yi[:, 1 : 1 + self.n])
-            m_i, g_i = self._events(
-                Yi, terms_i, st.r0[rows][rep], st.target[rows][rep], st.direction, st.sign[rows][rep]
-            )
+            m_i, g_i = self._events(Yi, terms_i, st.r0[rows_i], st.target[rows_i], st.direction, st.sign[rows_i])
             values[:, 1:s] = g_i.reshape(M, s - 1, events)
             measures[:, 1:s] = m_i.reshape(M, s - 1)
             joints[:, 1:s] = Yi[:, 1 : 1 + self.n].reshape(M, s - 1, self.n)
@@ -141,7 +140,9 @@ class StepAcceptance:
         st.m_prev[rows] = m_at_end
         st.sign_changed[rows] |= changed
         exc = np.where(upto, excess, 0.0).max(axis=1)
-        exc = np.maximum(exc, self._limit_excess(y_end[:, 1 : 1 + self.n]))
+        ended = np.flatnonzero(event >= 0)  # elsewhere y_end is y_new, whose excess is in ``excess`` already
+        if ended.size:
+            exc[ended] = np.maximum(exc[ended], self._limit_excess(y_end[ended, 1 : 1 + self.n]))
         st.limit[rows] = np.maximum(st.limit[rows], exc)
 
         st.Y[rows] = y_end

@@ -62,7 +62,6 @@ from ffsr_pin.follow.engine.tableau import MAX_FACTOR, MIN_FACTOR, SAFETY, STAGE
 from ffsr_pin.follow.nullspace import gradient_configurations, log_gradient
 from ffsr_pin.follow.stop import CODES, StopReason, code
 from ffsr_pin.model.pointing import margins_deg
-from ffsr_pin.model.robot import beyond_joint_limits
 from ffsr_pin.paths.batched import BatchedPaths, SharedPath
 
 if TYPE_CHECKING:
@@ -155,10 +154,13 @@ class BatchFollower(StepAcceptance):
         upper = 1.0 - 1e-9
         if getattr(self.track, "extends_past_end", False):  # past the path's end: its smooth continuation
             upper = np.where(hi >= self._end(rows), np.inf, upper)
-        p = lo + width * np.clip((p - lo) / width, 1e-9, upper)
+        p = lo + width * np.minimum(np.maximum((p - lo) / width, 1e-9), upper)  # np.clip's numbers, one call less
         sigma = self._fraction(p, rows)
         tangent = self.track.tangent(sigma, rows)
-        out = np.zeros((p.size, 3))
+        out = np.empty((p.size, 3))  # row-major, whatever the path's layout (the einsums' sums follow it)
+        if tangent.shape[1] == 3 and self.timed:  # the product straight into it (no zeros, no copy)
+            return np.multiply(tangent, self.track.rate(p, rows)[:, None], out=out)
+        out[:, tangent.shape[1] :] = 0.0
         out[:, : tangent.shape[1]] = tangent
         if self.timed:
             out *= self.track.rate(p, rows)[:, None]
@@ -173,9 +175,16 @@ class BatchFollower(StepAcceptance):
         return out * self.track.rate(p, rows)[:, None] if self.timed else out
 
     def rhs(
-        self, Y: np.ndarray, scale: np.ndarray, lo: np.ndarray, hi: np.ndarray, rows: np.ndarray
+        self,
+        Y: np.ndarray,
+        scale: np.ndarray,
+        lo: np.ndarray,
+        hi: np.ndarray,
+        rows: np.ndarray,
+        out: np.ndarray | None = None,
     ) -> tuple[np.ndarray, BatchTerms]:
-        """dy/dλ for the states Y (M, 1 + N + 4) of the samples ``rows``, and the terms at their configurations."""
+        """dy/dλ for the states Y (M, 1 + N + 4) of the samples ``rows``, and the terms at their configurations
+        (``out``: an (M, 1 + N + 4) array to write dy/dλ into, as a step's stage; a new one if None)."""
         n = self.n
         terms, gradient = self._terms_and_gradient(Y[:, 1 : 1 + n])
         quats = Y[:, 1 + n :]
@@ -185,11 +194,12 @@ class BatchFollower(StepAcceptance):
         )
         if gradient is not None:
             r_qdot, r_omega = self._add_climb(terms, r, r_qdot, r_omega, gradient)
-        F = np.empty_like(Y)
+        F = np.empty_like(Y) if out is None else out
         F[:, 0] = r
         F[:, 1 : 1 + n] = r_qdot
         F[:, 1 + n :] = quaternion_rates(quats, r_omega)
-        return F * scale[:, None], terms
+        F *= scale[:, None]  # in place: the same products as F · scale
+        return F, terms
 
     # -- the null-space climb of a redundant arm (ffsr_pin.follow.nullspace) -----------------------------------
     def _terms_and_gradient(self, Q: np.ndarray) -> tuple[BatchTerms, np.ndarray | None]:
@@ -353,12 +363,12 @@ class BatchFollower(StepAcceptance):
         stages[:, 0] = st.F0[idx]
         for s in range(1, 6):
             dy = np.einsum("mjd,j->md", stages[:, :s], STAGE_WEIGHTS[s]) * hk[:, None]
-            stages[:, s], _ = self.rhs(y + dy, sc, lo_k, hi_k, idx)
+            self.rhs(y + dy, sc, lo_k, hi_k, idx, out=stages[:, s])
         y_new = y + hk[:, None] * np.einsum("mjd,j->md", stages[:, :6], B)
-        stages[:, 6], terms_new = self.rhs(y_new, sc, lo_k, hi_k, idx)
+        _, terms_new = self.rhs(y_new, sc, lo_k, hi_k, idx, out=stages[:, 6])
         error = hk[:, None] * np.einsum("mjd,j->md", stages, E)
         tol = self.atol + self.rtol * np.maximum(np.abs(y), np.abs(y_new))
-        err = np.sqrt(np.mean((error / tol) ** 2, axis=1))
+        err = np.sqrt(np.add.reduce((error / tol) ** 2, axis=1) / y.shape[1])  # np.mean's sum and division
         st.steps[idx] += 1
         accepted = err <= 1.0
         factor = np.where(err == 0.0, MAX_FACTOR, SAFETY * np.maximum(err, 1e-300) ** -0.2)
@@ -367,7 +377,7 @@ class BatchFollower(StepAcceptance):
         )
         stalled = (st.steps[idx] >= self.max_steps) | (st.h[idx] < 1e-14 * np.maximum(1.0, np.abs(y[:, 0])))
         st.reason[idx[stalled & ~accepted]] = code(StopReason.STALLED)
-        if not np.any(accepted):
+        if not accepted.any():
             return
         # The measure and events at the step's end from the last stage's terms (FSAL), for every row of the
         # lockstep: the few rejected rows cost less than copying the accepted rows' terms, and each row's numbers
@@ -427,7 +437,10 @@ class BatchFollower(StepAcceptance):
         return f0, g, np.minimum(np.minimum(100 * h0, h1), np.maximum(span, 1e-6))
 
     def _limit_excess(self, Q: np.ndarray) -> np.ndarray:
-        return np.maximum(0.0, np.max(beyond_joint_limits(self.bm.model, Q), axis=-1))
+        """The largest joint-limit excess [rad] of each configuration (0 inside): what
+        :func:`~ffsr_pin.model.robot.beyond_joint_limits` gives, with the limits read from the model once."""
+        beyond = np.maximum(self.bm.lower - Q, Q - self.bm.upper)
+        return np.maximum(0.0, beyond.max(axis=-1))
 
     def _result(self, st: FollowState) -> BatchResult:
         """Each sample's outcome from the state where the follow ended."""

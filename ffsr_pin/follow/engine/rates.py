@@ -281,6 +281,9 @@ class BatchModel:
             b_v = np.concatenate([b_v, task_angular_rows(R0T, ee_angular_velocity, mm.w_cols)], axis=1)
         r, rS = terms.regularised(self.damping)
         K = r.size
+        if mm.w_cols == slice(0, 3) and not np.any(h_cm):  # spatial, h = 0: every row of r ω0 at once
+            r_qdot = np.einsum("kij,kj->ki", rS, b_v)
+            return r, r_qdot, -np.einsum("kij,kj->ki", terms.D_inverse_Dq, r_qdot)
         r_omega = np.zeros((K, 3))
         if np.any(h_cm):
             b_h = np.einsum("kij,j->ki", R0T, h_cm)[
