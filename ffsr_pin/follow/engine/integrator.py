@@ -369,13 +369,13 @@ class BatchFollower(StepAcceptance):
         error = hk[:, None] * np.einsum("mjd,j->md", stages, E)
         tol = self.atol + self.rtol * np.maximum(np.abs(y), np.abs(y_new))
         err = np.sqrt(np.add.reduce((error / tol) ** 2, axis=1) / y.shape[1])  # np.mean's sum and division
-        st.steps[idx] += 1
+        steps = st.steps[idx] + 1
+        st.steps[idx] = steps
         accepted = err <= 1.0
         factor = np.where(err == 0.0, MAX_FACTOR, SAFETY * np.maximum(err, 1e-300) ** -0.2)
-        st.h[idx] = hk * np.where(
-            accepted, np.minimum(MAX_FACTOR, np.maximum(MIN_FACTOR, factor)), np.maximum(MIN_FACTOR, factor)
-        )
-        stalled = (st.steps[idx] >= self.max_steps) | (st.h[idx] < 1e-14 * np.maximum(1.0, np.abs(y[:, 0])))
+        shrink = np.maximum(MIN_FACTOR, factor)  # a rejected step's factor; an accepted one's is also capped
+        h_next = st.h[idx] = hk * np.where(accepted, np.minimum(MAX_FACTOR, shrink), shrink)
+        stalled = (steps >= self.max_steps) | (h_next < 1e-14 * np.maximum(1.0, np.abs(y[:, 0])))
         st.reason[idx[stalled & ~accepted]] = code(StopReason.STALLED)
         if not accepted.any():
             return
