@@ -204,19 +204,20 @@ class StepAcceptance:
                     Yx[kinematic], terms, r0[r_rows[tk]], target[r_rows[tk]], direction, sign[r_rows[tk]]
                 )
                 gx[kinematic] = g[np.arange(kinematic.size), pe[tk]]
-            right = gx >= 0  # the root lies in [a, x]
-            b[t] = np.where(right, x, b[t])
-            gb[t] = np.where(right, gx, gb[t])
-            a[t] = np.where(right, a[t], x)
-            ga[t] = np.where(right, ga[t], gx)
+            right = gx >= 0  # the root lies in [a, x]: x is the new b (and the root so far), else the new a
+            left = ~right
+            moved_b, moved_a = t[right], t[left]
             # Illinois: halve the stale end's value when the same side moves twice.
-            new_side = np.where(right, 1.0, -1.0)
-            ga[t] = np.where(right & (side[t] == 1.0), 0.5 * ga[t], ga[t])
-            gb[t] = np.where(~right & (side[t] == -1.0), 0.5 * gb[t], gb[t])
-            side[t] = new_side
-            root[t] = np.where(right, x, root[t])
-            y_root[t] = np.where(right[:, None], Yx, y_root[t])
-            m_root[t] = np.where(right, m, m_root[t])
+            stale_a, stale_b = t[right & (side[t] == 1.0)], t[left & (side[t] == -1.0)]
+            b[moved_b] = root[moved_b] = x[right]  # scatters of the rows that move, not np.where over them all
+            gb[moved_b] = gx[right]
+            y_root[moved_b] = Yx[right]
+            m_root[moved_b] = m[right]
+            a[moved_a] = x[left]
+            ga[moved_a] = gx[left]
+            ga[stale_a] *= 0.5
+            gb[stale_b] *= 0.5
+            side[moved_b], side[moved_a] = 1.0, -1.0
             done = (b[t] - a[t] <= LOCATE_TOLERANCE) | (gx == 0.0)
             todo = t[~done]
         missing = np.isnan(m_root)
