@@ -191,5 +191,27 @@ def test_a_shown_progress_bar_is_tqdms_and_a_hidden_one_is_not():
     hidden.update(2)
     hidden.close()
     shown = progress_bar(True, total=3, desc="scan", disable=True)  # tqdm's own switch still passes through
-    assert type(shown).__name__ == "tqdm"
+    from tqdm import tqdm
+
+    assert isinstance(shown, tqdm)
     shown.close()
+
+
+def test_a_shown_progress_bar_starts_no_monitor_thread():
+    """A shown bar has no monitor thread either (the search shows one and still forks beside it), in a fresh
+    interpreter; a plain tqdm bar there starts one, so the count can tell."""
+    import subprocess
+    import sys
+
+    script = (
+        "import io, threading\n"
+        "from ffsr_pin.progress import progress_bar\n"
+        "bar = progress_bar(True, total=3, desc='scan')\n"
+        "bar.update(1); bar.close()\n"
+        "ours = threading.active_count()\n"
+        "from tqdm import tqdm\n"
+        "plain = tqdm(total=3, file=io.StringIO()); plain.close()\n"
+        "print(ours, threading.active_count())\n"
+    )
+    done = subprocess.run([sys.executable, "-W", "ignore", "-c", script], capture_output=True, text=True, check=True)
+    assert done.stdout.split() == ["1", "2"]

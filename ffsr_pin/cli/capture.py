@@ -182,11 +182,9 @@ def _table(payload: dict) -> str:
 
 
 def _progress(enabled: bool):
-    import sys
+    from ffsr_pin.progress import progress_bar
 
-    from tqdm import tqdm
-
-    bar = tqdm(desc="capture window", unit="pair", file=sys.stderr, disable=not enabled, leave=False)
+    bar = progress_bar(enabled, desc="capture window", unit="pair")
 
     def update(done: int, total: int) -> None:
         bar.total = total

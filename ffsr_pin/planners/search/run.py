@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import sys
 import time
 from typing import TYPE_CHECKING
 
@@ -277,11 +276,8 @@ def start_robustness(problem: Problem, result: SearchResult, workers: int = 1) -
 
 
 def _progress(total: int, enabled: bool):
-    """The progress bar, without tqdm's monitor thread (every bar, even a disabled one, starts it otherwise):
-    :class:`~ffsr_pin.processes.CallBeside` forks only a process that runs one thread."""
-    from tqdm import tqdm
+    """The search's progress bar (:func:`ffsr_pin.progress.progress_bar`: no monitor thread, shown or not, so that
+    :class:`~ffsr_pin.processes.CallBeside` forks)."""
+    from ffsr_pin.progress import progress_bar
 
-    class Bar(tqdm):
-        monitor_interval = 0  # updated once a generation: nothing for the monitor to catch up on
-
-    return Bar(total=total, desc="search", unit="path", file=sys.stderr, disable=not enabled, leave=False)
+    return progress_bar(enabled, total=total, desc="search", unit="path")
