@@ -56,11 +56,11 @@ from ffsr_pin.follow.accurate import SINGULAR_START_RATIO, WIDE_SINGULAR_RATIO, 
 from ffsr_pin.follow.engine.acceptance import StepAcceptance
 from ffsr_pin.follow.engine.orientation import OrientationRates, followed_by_engine, orientation_rates, task_knots
 from ffsr_pin.follow.engine.rates import BatchModel, BatchTerms, quaternion_rates, rotation_matrices
-from ffsr_pin.follow.engine.result import BatchResult
+from ffsr_pin.follow.engine.result import BatchResult, result_of
 from ffsr_pin.follow.engine.state import EVENTS, FollowState, Step
 from ffsr_pin.follow.engine.tableau import MAX_FACTOR, MIN_FACTOR, SAFETY, STAGE_WEIGHTS, B, E
 from ffsr_pin.follow.nullspace import gradient_configurations, log_gradient
-from ffsr_pin.follow.stop import CODES, StopReason, code
+from ffsr_pin.follow.stop import StopReason, code
 from ffsr_pin.model.pointing import margins_deg
 from ffsr_pin.paths.batched import BatchedPaths, SharedPath
 
@@ -443,57 +443,8 @@ class BatchFollower(StepAcceptance):
         return np.maximum(0.0, beyond.max(axis=-1))
 
     def _result(self, st: FollowState) -> BatchResult:
-        """Each sample's outcome from the state where the follow ended."""
-        Y, reason, min_abs, sign_changed = st.Y, st.reason, st.min_abs, st.sign_changed
-        start_measure, limit, steps, pointing_min, stopped_by = (
-            st.start_measure,
-            st.limit,
-            st.steps,
-            st.pointing_min,
-            st.stopped_by,
-        )
-        n = self.n
-        names = [CODES[k] for k in reason]
-        reached = reason == code(StopReason.REACHED)
-        singular = reason == code(StopReason.SINGULARITY)
-        p = Y[:, 0]
-        fraction = np.clip(self._fraction(p, np.arange(p.size)), 0.0, 1.0)
-        quats = Y[:, 1 + n :] / np.linalg.norm(Y[:, 1 + n :], axis=1)[:, None]
-        min_abs = min_abs.copy()
-        if self.square:
-            min_abs[singular] = 0.0
-        start = reason == code(StopReason.SINGULAR_START)
-        min_abs[start] = np.nan
-        fraction = np.where(start, np.nan, fraction)
-        stopped = np.flatnonzero(stopped_by >= 0)
-        pointing_min = pointing_min.copy()
-        pointing_min[stopped, stopped_by[stopped]] = np.minimum(
-            pointing_min[stopped, stopped_by[stopped]], 0.0
-        )  # the root: 0
-        pointing_ok = np.all(pointing_min >= 0.0, axis=1)
-        admissible = reached & ~sign_changed & (min_abs >= abs(self.margin)) & (limit == 0.0) & pointing_ok
-        point = np.full((Y.shape[0], 3), np.nan)
-        if np.any(singular):
-            terms = self.bm.terms(Y[singular, 1 : 1 + n], positions=True)
-            point[singular] = np.einsum("kij,kj->ki", rotation_matrices(quats[singular]), terms.ee)
-        return BatchResult(
-            measure=self.measure_name,
-            margin=self.margin,
-            reached=reached,
-            admissible=admissible,
-            min_abs_measure=min_abs,
-            sign_changed=sign_changed,
-            stop_fraction=fraction,
-            stop_reason=names,
-            start_measure=start_measure,
-            end_joint_angles=Y[:, 1 : 1 + n].copy(),
-            end_quaternions=quats,
-            singular_point=point,
-            joint_limit_violation=limit,
-            steps=steps,
-            pointing_min_deg=pointing_min,
-            pointing_stop=[self.pointing[c].name if c >= 0 else None for c in stopped_by],
-        )
+        """Each sample's outcome from the state where the follow ended (:func:`.result.result_of`)."""
+        return result_of(self, st)
 
 
 def _select(terms: BatchTerms, rows: np.ndarray) -> BatchTerms:

@@ -3,7 +3,8 @@
 A candidate's waypoints W_k (k = 1 … K, between A and B) deviate from the line's own, L_k = A + k/(K + 1) (B − A).
 The path through A, L_k + s (W_k − L_k), B is the line at s = 0 (length |AB|, within any limit ≥ 1 |AB|) and the
 candidate at s = 1; when the candidate is longer than ``max_length_ratio`` |AB|, the repair takes the largest s
-(bisection, :data:`BISECTIONS` halvings) at which the path is within the limit, so every path that is followed is
+(the root of its length's excess over the limit by the Illinois method, regula falsi with the retained end's value
+halved: M. Dowell and P. Jarratt, BIT 11, 1971; at most :data:`ITERATIONS` steps) at which the path is within the limit, so every path that is followed is
 too, and the answer needs no length check to be admissible.
 
 This is the repair of infeasible candidates by projection onto the feasible set: "Baldwinian", the repaired path
