@@ -193,3 +193,17 @@ def test_a_cycle_is_found_also_through_a_function_level_import(tmp_path):
 def test_at_most_twelve_modules_sit_at_the_top_of_the_package():
     top = sorted(p.name for p in PACKAGE.glob("*.py"))
     assert len(top) <= 12, top
+
+
+MAX_MODULE_LINES = 500
+"""One concept per module: a module longer than this is split (the project's rule; the engine's integrator grew to
+519 lines once and was split)."""
+
+
+def test_no_module_is_longer_than_the_rule():
+    long = {
+        str(file.relative_to(ROOT)): lines
+        for file in sorted(PACKAGE.rglob("*.py"))
+        if (lines := len(file.read_text().splitlines())) > MAX_MODULE_LINES
+    }
+    assert long == {}
