@@ -305,11 +305,13 @@ def test_the_configured_paths_verdict_followed_ahead_on_a_spare_core_is_the_sequ
     """With a core to spare (planners/search/verdict.py), the configured path's verdict from the given start is
     computed in a forked child while the search goes on, and the candidates' when it ends: the answer and every
     number of it are those of the search that computes them all afterwards, in the caller."""
+    import ffsr_pin.processes
     from ffsr_pin.planners.search import SearchSettings, search_path
-    from ffsr_pin.processes import CallBeside, available_cores
+    from ffsr_pin.processes import CallBeside
 
-    if available_cores() < 2:
-        pytest.skip("one core: nothing is followed ahead")
+    # two cores as the search counts them, whatever this machine has: on one core the child would still fork and
+    # follow (only slower), so the comparison runs everywhere instead of being skipped
+    monkeypatch.setattr(ffsr_pin.processes, "available_cores", lambda: 2)
     from tqdm import tqdm
 
     if tqdm.monitor is not None:  # an earlier test's progress bars left tqdm's thread: ffsr search runs only its own
