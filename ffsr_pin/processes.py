@@ -9,11 +9,12 @@ under that.
 
 from __future__ import annotations
 
+import contextlib
 import ctypes
 import os
 import signal
 import sys
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 
 _PR_SET_PDEATHSIG = 1
 
@@ -149,6 +150,21 @@ def received_signal() -> int | None:
     """The stop signal that arrived since :func:`stop_on_signals`, if any: a library that turned its
     :class:`Interrupted` into an error of its own (numpy's import, say, into an ImportError) was interrupted."""
     return _received
+
+
+@contextlib.contextmanager
+def signals_held() -> Iterator[None]:
+    """Hold SIGINT, SIGTERM and SIGHUP for the block (``pthread_sigmask``, see sigprocmask(2)); one that arrives
+    meanwhile is delivered when the block ends. For the few instructions between creating a temporary file and
+    entering the ``try`` that removes it: a signal's exception raised there would leave the file behind."""
+    if not hasattr(signal, "pthread_sigmask"):  # not POSIX
+        yield
+        return
+    previous = signal.pthread_sigmask(signal.SIG_BLOCK, STOP_SIGNALS)
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
 
 
 def raise_if_interrupted() -> None:

@@ -439,3 +439,20 @@ def test_an_interrupt_a_library_turned_into_its_own_error_is_still_an_interrupt(
     monkeypatch.setattr(cli, "build_parser", numpy_like_import)
     assert cli.main(["info", str(EXAMPLE1)]) == 130
     assert capsys.readouterr().err == "ffsr: interrupted\n"
+
+
+def test_a_stop_signal_is_held_until_the_temporary_file_is_known():
+    # The CI run that failed: SIGTERM arrived between mkstemp and the ``try`` that removes its file.
+    from ffsr_pin.processes import Interrupted, signals_held, stop_on_signals
+
+    restore = stop_on_signals()
+    try:
+        reached = []
+        with pytest.raises(Interrupted):
+            with signals_held():
+                os.kill(os.getpid(), signal.SIGTERM)
+                time.sleep(0.01)
+                reached.append("end of the block")
+        assert reached == ["end of the block"]
+    finally:
+        restore()

@@ -54,6 +54,7 @@ from ffsr_pin.campaign.db_file import (
 )
 from ffsr_pin.campaign.summary import CaseSummary
 from ffsr_pin.errors import CampaignError
+from ffsr_pin.processes import signals_held
 
 SCHEMA = (
     """
@@ -140,22 +141,28 @@ class Store:
 
     @classmethod
     def _open_locked(cls, path: Path, lock: DbLock, campaign: Campaign, resume: bool, force: bool) -> Store:
-        if not path.exists():
-            remove_db(path)  # a -wal or -shm of an older file of that name would be read as this one's
-            store = cls(path, connect(path), lock, created=True)
-        elif force:
-            descriptor, name = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-            os.close(descriptor)
-            building = Path(name)
-            store = cls(path, connect(building), lock, building=building)
-        elif path.stat().st_size == 0:
-            store = cls(path, connect(path), lock)
-        else:
-            return cls._reopen(path, lock, campaign, resume)
+        store: Store | None = None
+        building: Path | None = None
         try:
+            if not path.exists():
+                remove_db(path)  # a -wal or -shm of an older file of that name would be read as this one's
+                store = cls(path, connect(path), lock, created=True)
+            elif force:
+                with signals_held():  # the file is known to the clean-up below before a signal can interrupt
+                    descriptor, name = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+                    os.close(descriptor)
+                    building = Path(name)
+                store = cls(path, connect(building), lock, building=building)
+            elif path.stat().st_size == 0:
+                store = cls(path, connect(path), lock)
+            else:
+                return cls._reopen(path, lock, campaign, resume)
             store._create(campaign)
         except BaseException:
-            store.close()
+            if store is not None:
+                store.close()
+            elif building is not None:
+                remove_db(building)
             raise
         return store
 

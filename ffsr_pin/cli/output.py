@@ -24,6 +24,7 @@ from typing import BinaryIO
 
 from ffsr_pin.errors import InputValueError
 from ffsr_pin.files import NOT_FOUND, file_problem
+from ffsr_pin.processes import signals_held
 from ffsr_pin.quoting import printable, shortened, without_surrogates
 
 
@@ -71,7 +72,11 @@ def _probe_folder(path: Path, flag: str) -> None:
     """Create and remove a hidden file in ``path``'s folder: a read-only file system or a folder without write
     permission is said now, naming the flag, rather than after the computation."""
     try:
-        handle, probe = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+        with signals_held():  # a signal between creating the probe and removing it would leave it behind
+            handle, probe = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+            os.close(handle)
+            with contextlib.suppress(OSError):
+                os.unlink(probe)
     except OSError as error:
         if error.errno not in (errno.EROFS, errno.EACCES, errno.EPERM):
             raise _naming(error, path) from None
@@ -80,33 +85,33 @@ def _probe_folder(path: Path, flag: str) -> None:
             f"{flag} {shortened(str(path))}: the folder {shortened(str(path.parent))} cannot be written ({why}); "
             "choose another folder"
         ) from None
-    os.close(handle)
-    with contextlib.suppress(OSError):
-        os.unlink(probe)
 
 
 @contextlib.contextmanager
 def atomic_file(path: Path, force: bool, flag: str = "the output") -> Iterator[BinaryIO]:
     """A binary file to write ``path`` through; it gets its name only when the block ends without an error."""
     path = Path(path)
+    temporary: str | None = None
+    stream: BinaryIO | None = None
     try:
-        handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    except OSError as error:
-        raise _naming(error, path) from None
-    try:
-        with os.fdopen(handle, "wb") as stream:
+        with signals_held():  # the file is known to the clean-up below before a signal can interrupt
+            handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+            stream = os.fdopen(handle, "wb")
+        with stream:
             yield stream
             stream.flush()
             os.fsync(stream.fileno())
         _publish(temporary, path, force, flag)
         announce(path)
-    except OSError as error:
-        with contextlib.suppress(OSError):
-            os.unlink(temporary)
-        raise _naming(error, path) from None
-    except BaseException:
-        with contextlib.suppress(OSError):
-            os.unlink(temporary)
+    except BaseException as error:
+        if stream is not None:
+            with contextlib.suppress(OSError):
+                stream.close()
+        if temporary is not None:
+            with contextlib.suppress(OSError):
+                os.unlink(temporary)
+        if isinstance(error, OSError):
+            raise _naming(error, path) from None
         raise
 
 
