@@ -99,15 +99,22 @@ class Interrupted(KeyboardInterrupt):
 
 _received: int | None = None
 _swallowed: int | None = None
+_holding = 0
+"""Depth of :func:`signals_held` blocks."""
+_held: int | None = None
+"""A stop signal that arrived inside a :func:`signals_held` block."""
 STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
 
 
 def _on_signal(signum: int, frame) -> None:
-    global _received
+    global _received, _held
     if _received is None:  # one clean exit: a second SIGTERM or SIGHUP does not cut the clean-up short
         for other in (signal.SIGTERM, signal.SIGHUP):
             signal.signal(other, signal.SIG_IGN)
     _received = signum
+    if _holding:
+        _held = signum  # raised when :func:`signals_held`'s block ends
+        return
     raise Interrupted(signum)
 
 
@@ -154,17 +161,21 @@ def received_signal() -> int | None:
 
 @contextlib.contextmanager
 def signals_held() -> Iterator[None]:
-    """Hold SIGINT, SIGTERM and SIGHUP for the block (``pthread_sigmask``, see sigprocmask(2)); one that arrives
-    meanwhile is delivered when the block ends. For the few instructions between creating a temporary file and
-    entering the ``try`` that removes it: a signal's exception raised there would leave the file behind."""
-    if not hasattr(signal, "pthread_sigmask"):  # not POSIX
-        yield
-        return
-    previous = signal.pthread_sigmask(signal.SIG_BLOCK, STOP_SIGNALS)
+    """Hold back the :class:`Interrupted` of SIGINT, SIGTERM and SIGHUP for the block: one that arrives meanwhile is
+    raised when the block ends. For the few instructions between creating a temporary file and entering the ``try``
+    that removes it, where the exception would leave the file behind. Python runs signal handlers in the main
+    thread whichever thread the kernel delivered the signal to, so the hold is this handler's flag, not a signal
+    mask (``pthread_sigmask`` masks one thread: a pool's or a test runner's other thread still received it).
+    Without :func:`stop_on_signals`' handlers in place, nothing is held."""
+    global _holding, _held
+    _holding += 1
     try:
         yield
     finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
+        _holding -= 1
+    if not _holding and _held is not None:
+        signum, _held = _held, None
+        raise Interrupted(signum)
 
 
 def raise_if_interrupted() -> None:

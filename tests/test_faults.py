@@ -442,17 +442,28 @@ def test_an_interrupt_a_library_turned_into_its_own_error_is_still_an_interrupt(
 
 
 def test_a_stop_signal_is_held_until_the_temporary_file_is_known():
-    # The CI run that failed: SIGTERM arrived between mkstemp and the ``try`` that removes its file.
+    # The CI run that failed: SIGTERM arrived between mkstemp and the ``try`` that removes its file. Another thread
+    # runs meanwhile, as under pytest-xdist (the one that failed a signal mask: the kernel gave it the signal).
+    import threading
+
     from ffsr_pin.processes import Interrupted, signals_held, stop_on_signals
 
+    done = threading.Event()
+    other = threading.Thread(target=done.wait, daemon=True)
+    other.start()
     restore = stop_on_signals()
     try:
         reached = []
         with pytest.raises(Interrupted):
             with signals_held():
-                os.kill(os.getpid(), signal.SIGTERM)
-                time.sleep(0.01)
+                for _ in range(3):
+                    os.kill(os.getpid(), signal.SIGTERM)
+                    time.sleep(0.01)
                 reached.append("end of the block")
         assert reached == ["end of the block"]
+        with pytest.raises(Interrupted):  # outside a hold, at once
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(1.0)
     finally:
         restore()
+        done.set()
