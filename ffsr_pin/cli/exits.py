@@ -18,10 +18,10 @@ from __future__ import annotations
 
 import errno
 import os
-import signal
 import sys
 
 from ffsr_pin.errors import FfsrError
+from ffsr_pin.program import stop_line
 from ffsr_pin.quoting import shortened
 
 OPTION_FLAGS = {
@@ -98,7 +98,7 @@ def end_now(status: int) -> None:
 
 def interrupted(signum: int, argv: list[str] | None) -> int:
     """Say that a stop signal ended the command; its status, 128 + the signal (the program itself ends now)."""
-    say("ffsr: interrupted" if signum == signal.SIGINT else f"ffsr: stopped by {signal.Signals(signum).name}")
+    say(stop_line(signum))
     if argv is None:  # the program itself: end now (see end_now)
         end_now(128 + signum)
     return 128 + signum
