@@ -10,7 +10,9 @@ the braking), ``window`` (one row per T: ``T``,
 ``min_abs_measure``, ``stop_reason``, ``duration``, ``max_abs_torque``, ..., see
 :meth:`~ffsr_pin.capture.berthing.BerthResult.to_json`; else null), ``replay_max_error`` [m] (the whole
 timeline replayed in forward dynamics, :func:`~ffsr_pin.capture.timeline.replay_timeline`), ``replay_tolerance``
-[m] and ``replay_holds`` (the replay within it: a plan its own replay leaves by more does not fly as planned, and no
+[m], ``limits`` (what bounded each joint's |q̇| and |τ| along the approach: ``max_joint_rate`` [rad/s] and
+``max_joint_torque`` [N m] per joint, null where nothing did, with ``rate_source`` and ``torque_source``: ``flag``,
+``urdf`` or ``none``, see :mod:`~ffsr_pin.capture.limits`) and ``replay_holds`` (the replay within it: a plan its own replay leaves by more does not fly as planned, and no
 verdict may say otherwise).
 """
 
@@ -46,6 +48,7 @@ def capture_payload(plan, after=None, replay_error: float | None = None, berth=N
         "window": plan.window.to_json(),
         "window_admissible_fraction": plan.window.admissible_fraction,
         "attitudes": int(len(plan.window.quaternions)),
+        "limits": None if plan.limits is None else plan.limits.to_json(),
         "target": {"name": config.target.name, "mass": config.target.mass},
     }
     if after is not None:

@@ -74,13 +74,14 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "--max-rate",
         type=bounded(positive("a joint-rate bound in rad/s")),
         metavar="RAD_S",
-        help="bound on every |q̇_i| [rad/s] along the approach",
+        help="bound on every |q̇_i| [rad/s] along the approach (default: each joint's URDF <limit velocity>)",
     )
     parser.add_argument(
         "--max-torque",
         type=bounded(positive("a joint-torque bound in N m")),
         metavar="NM",
-        help="bound on every |τ_i| [N m] along the approach; the braking is then the shortest within it (else capture.braking_s)",
+        help="bound on every |τ_i| [N m] along the approach (default: each joint's URDF <limit effort>); the braking is "
+        "then the shortest within it (else capture.braking_s)",
     )
     parser.add_argument("--samples", type=bounded(CAPTURE_SAMPLES), help="time samples of the approach (801)")
     parser.add_argument("--per-sample", action="store_true", help="classify with the per-sample follower")
@@ -167,6 +168,10 @@ def _table(payload: dict) -> str:
                 f"pointing    {p['name']} along the berthing: smallest margin {p['min_margin_deg']:.3f}°"
                 for p in b.get("pointing", [])
             ]
+    if payload.get("limits"):
+        from ffsr_pin.capture.limits import describe_json
+
+        lines.append(f"limits      {describe_json(payload['limits'])}")
     lines.append(f"{'T [s]':>9}  {'admissible':>10}  {'min |measure|':>13}  {'base rate [deg/s]':>17}  reason")
     step = max(1, len(window) // 32)
     for r in window[::step]:

@@ -6,7 +6,9 @@
    T's best attitude is named by ``capture.objective`` (Aghili 2012: the planner chooses the capture time; for
    ``impulse``, Ma, Flores-Abad & Pham: the intercept that passes the least impulse on).
 3. With ``max_torque``, each T's best attitude is checked against it (eq 3 along its approach), the next one tried
-   if it fails (:data:`TORQUE_TRIES` in all).
+   if it fails (:data:`TORQUE_TRIES` in all). Without ``max_rate`` / ``max_torque`` each joint is bounded by its
+   URDF ``<limit velocity effort>`` (:mod:`ffsr_pin.capture.limits`): the rates in the window, the torques of the
+   chosen approach, and the window's only if that approach needs more.
 4. The best (T, attitude) is followed again with the accurate tolerances, and its joint torques computed (eq 3, RNEA)
    on a time grid that ends exactly at the grasp (:func:`~ffsr_pin.dynamics.joint_torques`).
 
@@ -152,6 +154,8 @@ class CapturePlan:
     reorient: Any = None
     offset: float = 0.0
     reason: str | None = None
+    limits: Any = None
+    """The :class:`~ffsr_pin.capture.limits.ActuatorLimits` the approach was judged against."""
 
     @property
     def capture_time(self) -> float | None:
@@ -198,8 +202,9 @@ def approach_torques(setup: CaptureSetup, sample: WindowSample, samples: int, wi
     return joint_torques(problem.follower, sample.start_joint_angles, sample.quaternion, samples, with_replay)
 
 
-def enforce_torque(setup: CaptureSetup, window: WindowResult, max_torque: float) -> None:
+def enforce_torque(setup: CaptureSetup, window: WindowResult, max_torque) -> None:
     """Each T's admissible attitudes, best first by the objective, are checked against |τ| ≤ ``max_torque`` [N m]
+    (one bound, or each joint's)
     until one passes; those that fail become inadmissible (``max_torque``), and after :data:`TORQUE_TRIES` failures
     the rest too (``max_torque_unchecked``). Attitudes after the one that passes are not checked."""
     from ffsr_pin.intercept.window import ranked
@@ -211,11 +216,11 @@ def enforce_torque(setup: CaptureSetup, window: WindowResult, max_torque: float)
                 sample.admissible, sample.stop_reason = False, "max_torque_unchecked"
                 continue
             try:
-                torque = float(np.max(approach_torques(setup, sample, TORQUE_CHECK_SAMPLES).max_abs_torque))
+                torque = approach_torques(setup, sample, TORQUE_CHECK_SAMPLES).max_abs_torque
             except FfsrError as error:
                 sample.admissible, sample.stop_reason = False, error.reason
                 continue
-            if torque <= max_torque * (1.0 + 1e-6):
+            if np.all(torque <= np.asarray(max_torque) * (1.0 + 1e-6)):
                 break
             sample.admissible, sample.stop_reason = False, "max_torque"
     window.refresh()
@@ -235,10 +240,13 @@ def plan_capture(
     """Plan a capture (module doc). ``quaternions``: the initial attitudes (default: ``attitudes`` of a grid);
     ``reorient``: the keyword arguments of :func:`~ffsr_pin.manoeuvre.reorient.reorient_problem` for the manoeuvre
     first (``from_theta0_deg`` / ``from_quaternion`` ...); ``samples``: time samples of the chosen approach."""
+    from ffsr_pin.capture.limits import actuator_limits
+
     setup = capture_setup(problem)
+    limits = actuator_limits(problem.robot.model, max_rate, max_torque)
     if quaternions is None:
         quaternions = attitude_grid(problem, attitudes)
-    window = classify_window(problem, setup.approach, setup.times, quaternions, max_rate, engine, progress)
+    window = classify_window(problem, setup.approach, setup.times, quaternions, limits.rate, engine, progress)
     if setup.settings.objective == "impulse":
         contact_impulses(problem, setup.approach, window, setup.settings.grasp)
     if max_torque is not None:
@@ -246,17 +254,46 @@ def plan_capture(
     plan = CapturePlan(setup, window, None)
     ranking = window.ranking()
     if reorient is not None and ranking:
-        plan = _after_reorientation(setup, ranking[0], reorient, max_rate, max_torque, engine, progress)
+        plan = _after_reorientation(setup, ranking[0], reorient, max_rate, max_torque, engine, progress, limits)
         ranking = plan.window.ranking()
+    plan.limits = limits
     if not ranking:
         plan.reason = plan.reason or "no (T, attitude) of the window is admissible"
         return plan
     plan.best = ranking[0]
     plan.torques = approach_torques(plan.setup, plan.best, samples)
+    if max_torque is None:
+        within_urdf_torque(plan, samples)
     return plan
 
 
-def _after_reorientation(setup, preferred, reorient, max_rate, max_torque, engine, progress) -> CapturePlan:
+def within_urdf_torque(plan: CapturePlan, samples: int) -> None:
+    """Without ``max_torque``: the chosen approach within each joint's URDF effort, else the window checked against
+    it (:func:`enforce_torque`) and the next best chosen, :data:`TORQUE_TRIES` times at most; ``best`` None (with
+    the reason) when none is within it."""
+    limits = plan.limits
+    for tried in range(TORQUE_TRIES):
+        if not limits.torque_exceeded(plan.torques.max_abs_torque):
+            return
+        plan.best.admissible, plan.best.stop_reason = False, "max_torque"
+        if tried == 0:
+            enforce_torque(plan.setup, plan.window, limits.torque)
+        plan.window.refresh()
+        ranking = plan.window.ranking()
+        if not ranking:
+            break
+        plan.best = ranking[0]
+        plan.torques = approach_torques(plan.setup, plan.best, samples)
+    else:
+        if not limits.torque_exceeded(plan.torques.max_abs_torque):
+            return
+        plan.best.admissible, plan.best.stop_reason = False, "max_torque"
+        plan.window.refresh()
+    plan.best = plan.torques = None
+    plan.reason = "no (T, attitude) of the window is within the joints' torque limits (the URDF's <limit effort>)"
+
+
+def _after_reorientation(setup, preferred, reorient, max_rate, max_torque, engine, progress, limits) -> CapturePlan:
     """Reorient to the ``preferred`` sample's attitude, then scan the window again from the reached state, the
     approach starting at the manoeuvre's end."""
     from dataclasses import replace
@@ -282,7 +319,7 @@ def _after_reorientation(setup, preferred, reorient, max_rate, max_torque, engin
         approach,
         times,
         manoeuvre.end_quaternion[None],
-        max_rate,
+        limits.rate,
         engine,
         progress,
         start=(manoeuvre.end_q, manoeuvre.end_quaternion),

@@ -11,7 +11,8 @@ vertex between the samples); a pose task's orientation, each pair its own, in it
 (``engine=False``).
 
 A pair is admissible when its approach is (DS margin, joint limits, pointing cones: the follower's verdict) and its
-joint rates stay within ``max_rate`` [rad/s]. The engine records the peak |q̇| and |ω0| over its right-hand-side
+joint rates stay within ``max_rate`` [rad/s] (one bound for every joint, or one per joint: the URDF's, see
+:mod:`ffsr_pin.capture.limits`). The engine records the peak |q̇| and |ω0| over its right-hand-side
 evaluations (:class:`PeakRates`; they lie on or next to the integrated motion), the per-sample follower at its
 samples. Each T's best attitude is the admissible one that the objective prefers (:func:`ranked`):
 
@@ -58,6 +59,8 @@ class WindowSample:
     stop_fraction: float
     max_joint_rate: float = np.nan
     base_rate_deg_s: float = np.nan
+    rate_ratio: float = 0.0
+    """The peak of max_i |q̇_i| / bound_i along the approach (above 1: beyond a joint's rate bound)."""
     pointing_margin_deg: float | None = None
     start_joint_angles: np.ndarray | None = None
     start_point: np.ndarray | None = None
@@ -188,9 +191,11 @@ class PeakRates(BatchFollower):
 
     tasks: list | None = None
     """A pose task's orientation for each sample of the next follow (its own approach's), or None."""
+    rate_scale: np.ndarray | None = None
+    """1 / each joint's rate bound [s/rad] (0: not bounded), for the third peak, max_i |q̇_i| / bound_i."""
 
     def follow(self, joint_angles, quaternions, *args, **kwargs):
-        self.peaks = np.zeros((np.asarray(joint_angles).reshape(-1, self.n).shape[0], 2))
+        self.peaks = np.zeros((np.asarray(joint_angles).reshape(-1, self.n).shape[0], 3))
         return super().follow(joint_angles, quaternions, *args, **kwargs)
 
     def _orientation_rates(self, joint_angles, quaternions, start_fraction, to):
@@ -218,7 +223,9 @@ class PeakRates(BatchFollower):
                 per_p = per_p * self.track.rate_at_fraction(p.ravel(), np.repeat(rows, theta.size)).reshape(p.shape)
             joint = np.max(np.abs(F[:, :, 1 : 1 + n]), axis=2) * per_p
             base = 2.0 * np.linalg.norm(F[:, :, 1 + n :], axis=2) * per_p
-        peaks = np.stack([joint, base], axis=2)  # (M, θ, 2)
+            scale = np.zeros(n) if self.rate_scale is None else self.rate_scale
+            ratio = np.max(np.abs(F[:, :, 1 : 1 + n]) * scale, axis=2) * per_p
+        peaks = np.stack([joint, base, ratio], axis=2)  # (M, θ, 3)
         end = self.p_end if np.ndim(self.p_end) == 0 else self.p_end[rows][:, None]
         peaks[(p < 0.0) | (p > end)] = 0.0  # the step's part past the path's end (where the event stops it)
         peaks = np.where(np.isfinite(peaks), peaks, np.inf).max(axis=1)
@@ -245,14 +252,15 @@ def classify_window(
     approach: Approach,
     times: np.ndarray,
     quaternions: np.ndarray,
-    max_rate: float | None = None,
+    max_rate: float | np.ndarray | None = None,
     engine: bool = True,
     progress=None,
     start=None,
 ) -> WindowResult:
     """Every (T, attitude) of ``times`` (n,) [s] × ``quaternions`` (K, 4): IK once per attitude, then the approaches
     (module doc). ``problem``: the configuration's; ``progress(done, total)`` is called after each batch; ``start``:
-    the start state (joint angles, attitude) itself, for one attitude (after a reorientation)."""
+    the start state (joint angles, attitude) itself, for one attitude (after a reorientation); ``max_rate``: the
+    bound [rad/s] on every |q̇_i|, or each joint's (n,), +inf where none."""
     from ffsr_pin.analysis.classify import SCAN_SUBSTEPS, SCAN_TOLERANCES, scan_problem
 
     scan = scan_problem(problem)
@@ -274,22 +282,25 @@ def classify_window(
         substeps=SCAN_SUBSTEPS,
         diagnostics=False,
     )
+    bound = np.broadcast_to(np.inf if max_rate is None else np.asarray(max_rate, dtype=float), (problem.robot.dof,))
+    scale = np.where(np.isfinite(bound), 1.0 / bound, 0.0)
     if engine and supports(first.follower):
-        _engine_pass(first, approach, times, points, joints, pairs, samples, K, progress)
+        _engine_pass(first, approach, times, points, joints, pairs, samples, K, progress, scale)
     else:
-        _per_sample_pass(first, approach, times, points, joints, pairs, samples, K, progress)
+        _per_sample_pass(first, approach, times, points, joints, pairs, samples, K, progress, scale)
     for s in samples:
-        if s.admissible and max_rate is not None and s.max_joint_rate > max_rate * (1.0 + 1e-6):
+        if s.admissible and s.rate_ratio > 1.0 + 1e-6:
             s.admissible, s.stop_reason = False, "max_rate"
     return WindowResult(times, quaternions, samples, approach.settings.objective, problem.robot.planar)
 
 
-def _engine_pass(first, approach, times, points, joints, pairs, samples, K, progress) -> None:
+def _engine_pass(first, approach, times, points, joints, pairs, samples, K, progress, scale) -> None:
     """All pairs through the batched engine, :data:`ENGINE_CHUNK` at a time, with the engine's own tolerances and
     measure sampling, as a scan's (h_CM ≠ 0 too: in time, each sample ends at its own approach's duration)."""
     # One lockstep per chunk, not the engine's refilled window of 256: bench_capture measured 0.76 ms a pair with
     # the window and 0.56 ms in one lockstep (64 T x 64 attitudes), as the approaches end within a few steps alike.
     peaks = PeakRates(first.follower, window=ENGINE_CHUNK)
+    peaks.rate_scale = scale
     groups = [pairs[k : k + ENGINE_CHUNK] for k in range(0, len(pairs), ENGINE_CHUNK)]
     done = 0
     for group in groups:
@@ -305,6 +316,7 @@ def _engine_pass(first, approach, times, points, joints, pairs, samples, K, prog
             s.admissible, s.min_abs_measure = bool(result.admissible[m]), float(result.min_abs_measure[m])
             s.stop_reason, s.stop_fraction = result.stop_reason[m], float(result.stop_fraction[m])
             s.max_joint_rate, s.base_rate_deg_s = float(peaks.peaks[m, 0]), float(np.degrees(peaks.peaks[m, 1]))
+            s.rate_ratio = float(peaks.peaks[m, 2])
             if result.pointing_min_deg.size:
                 s.pointing_margin_deg = float(result.pointing_min_deg[m].min())
             s.start_joint_angles = joints[j]
@@ -322,17 +334,19 @@ def retarget(follower, approach: Approach, path, capture_time: float) -> None:
         follower.orientation_task = approach.orientation_task(path, capture_time)
 
 
-def follow_peaks(follower, result) -> tuple[float, float]:
-    """(peak |q̇|∞ [rad/s], peak |ω0| [rad/s]) at the samples of a per-sample ``result``."""
-    joint = base = 0.0
+def follow_peaks(follower, result, scale) -> tuple[float, float, float]:
+    """(peak |q̇|∞ [rad/s], peak |ω0| [rad/s], peak max_i |q̇_i| ``scale_i``) at the samples of a per-sample
+    ``result``."""
+    joint = base = ratio = 0.0
     for p, q, e in zip(result.times if follower.timed else result.fractions, result.joint_angles, result.quaternions):
         qdot, omega = follower.rates(float(p), q, e, orientation=result.orientation)
         rate = follower.per_second(float(p))
         joint, base = max(joint, float(np.max(np.abs(qdot))) * rate), max(base, float(np.linalg.norm(omega)) * rate)
-    return joint, base
+        ratio = max(ratio, float(np.max(np.abs(qdot) * scale)) * rate)
+    return joint, base, ratio
 
 
-def _per_sample_pass(first, approach, times, points, joints, pairs, samples, K, progress) -> None:
+def _per_sample_pass(first, approach, times, points, joints, pairs, samples, K, progress, scale) -> None:
     """The reference: each pair by the per-sample follower (scan tolerances, stopped at the margin)."""
     follower = first.follower
     for done, (i, j) in enumerate(pairs, start=1):
@@ -345,7 +359,7 @@ def _per_sample_pass(first, approach, times, points, joints, pairs, samples, K, 
             continue
         s.admissible, s.min_abs_measure = result.admissible, result.min_abs_measure
         s.stop_reason, s.stop_fraction = result.stop_reason, result.stop_fraction
-        joint, base = follow_peaks(follower, result)
+        joint, base, s.rate_ratio = follow_peaks(follower, result, scale)
         s.max_joint_rate, s.base_rate_deg_s = joint, float(np.degrees(base))
         s.pointing_margin_deg = min((p.min_margin_deg for p in result.pointing), default=None)
         s.start_joint_angles = joints[j]
