@@ -8,6 +8,7 @@ import shutil
 import subprocess
 import sys
 import sysconfig
+import tarfile
 import zipfile
 from pathlib import Path
 
@@ -98,21 +99,76 @@ def test_examples_refuses_a_file_or_a_missing_parent_on_one_line(tmp_path, capsy
     assert error.startswith("ffsr: error: DIR ") and message in error and error.count("\n") == 1
 
 
-def _wheel(tmp_path: Path) -> Path:
-    """Build the wheel from a copy of the package's sources (the checkout gets no build/ or egg-info)."""
-    source = tmp_path / "source"
-    source.mkdir()
-    for name in ("pyproject.toml", "README.md", "LICENSE"):
-        shutil.copy2(ROOT / name, source / name)
-    for name in ("ffsr_pin", "configs", "robots"):
-        shutil.copytree(ROOT / name, source / name, symlinks=True, ignore=shutil.ignore_patterns("__pycache__"))
-    subprocess.run(
-        [sys.executable, "-m", "pip", "wheel", "-q", "--no-deps", "--no-build-isolation", "-w", str(tmp_path), "."],
-        cwd=source,
-        check=True,
+NO_COMPILER = "/nonexistent/c++"
+EXTENSION_SOURCE = "ffsr_pin/model/_pinocchio_pass.cpp"
+
+
+def _build(hook: str, folder: Path, out: Path, env: dict | None = None) -> tuple[Path, str]:
+    """Run setuptools' PEP 517 ``hook`` (``build_sdist`` or ``build_wheel``) in ``folder`` with this Python: pip's
+    build isolation would fetch setuptools, pin and cmeel-eigen from PyPI, and the tests have no network. Returns
+    the file built and the build's output."""
+    done = subprocess.run(
+        [
+            sys.executable,
+            "-c",
+            f"import sys; from setuptools import build_meta; print(build_meta.{hook}(sys.argv[1]))",
+            out,
+        ],
+        cwd=folder,
+        env=env,
+        capture_output=True,
+        text=True,
         timeout=300,
     )
-    (wheel,) = tmp_path.glob("ffsr_pin-*.whl")
+    assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-3000:]
+    return out / done.stdout.strip().splitlines()[-1], done.stdout + done.stderr
+
+
+def _sdist(tmp_path: Path) -> Path:
+    """The sdist of a copy of the checkout's sources as a fresh clone has them (no build/, egg-info or built .so)."""
+    source = tmp_path / "source"
+    source.mkdir()
+    for name in ("pyproject.toml", "setup.py", "MANIFEST.in", "README.md", "LICENSE"):
+        shutil.copy2(ROOT / name, source / name)
+    for name in ("ffsr_pin", "configs", "robots"):
+        ignored = shutil.ignore_patterns("__pycache__", "*.so", "*.egg-info")
+        shutil.copytree(ROOT / name, source / name, symlinks=True, ignore=ignored)
+    (tmp_path / "dist").mkdir()
+    sdist, _ = _build("build_sdist", source, tmp_path / "dist")
+    return sdist
+
+
+def _without_a_compiler(tmp_path: Path) -> dict:
+    """The environment of a build whose pip fetched pin's and Eigen's headers (cmeel prefixes, where setup.py looks
+    for them; empty files suffice, as nothing gets to read them) on a machine without a C++ compiler."""
+    prefix = tmp_path / "headers" / "cmeel.prefix"
+    for name in ("include/pinocchio/config.hpp", "include/eigen3/Eigen/Core", "lib/libpinocchio_default.so"):
+        (prefix / name).parent.mkdir(parents=True, exist_ok=True)
+        (prefix / name).touch()
+    path = os.pathsep.join(filter(None, [str(prefix.parent), os.environ.get("PYTHONPATH")]))
+    compilers = dict.fromkeys(("CC", "CXX", "LDSHARED", "LDCXXSHARED"), NO_COMPILER)
+    return dict(os.environ, PYTHONPATH=path, **compilers)
+
+
+def _wheel(tmp_path: Path) -> Path:
+    """The wheel a user gets from the sdist (``pip install ffsr_pin-….tar.gz``) on a machine without a C++ compiler:
+    setup.py tries the extension of the Pinocchio pass from the sdist's source, fails, and goes on without it."""
+    sdist = _sdist(tmp_path)
+    with tarfile.open(sdist) as archive:
+        names = {name.split("/", 1)[1] for name in archive.getnames() if "/" in name}
+        archive.extractall(tmp_path / "unpacked", filter="data")
+    for name in ("setup.py", "pyproject.toml", "LICENSE", "README.md", EXTENSION_SOURCE):
+        assert name in names, f"{name} not in the sdist"
+    assert "ffsr_pin/examples/configs/example1.yaml" in names and "ffsr_pin/examples/robots/planar_2dof.urdf" in names
+    (tmp_path / "wheels").mkdir()
+    wheel, log = _build(
+        "build_wheel",
+        tmp_path / "unpacked" / sdist.name.removesuffix(".tar.gz"),
+        tmp_path / "wheels",
+        _without_a_compiler(tmp_path),
+    )
+    assert f"-c {EXTENSION_SOURCE}" in log and NO_COMPILER in log  # the compile was tried, with the sdist's source
+    assert 'building extension "ffsr_pin.model._pinocchio_pass" failed' in log
     return wheel
 
 
@@ -124,6 +180,8 @@ def test_the_wheel_installed_in_a_fresh_venv_runs_the_examples_from_any_folder(t
     names = zipfile.ZipFile(wheel).namelist()
     assert "ffsr_pin/examples/configs/example1.yaml" in names and "ffsr_pin/examples/robots/planar_2dof.urdf" in names
     assert f"ffsr_pin-{__version__}.dist-info/licenses/LICENSE" in names
+    assert "ffsr_pin/model/pinocchio_pass.py" in names  # the Python loop, the engine's pass without the extension
+    assert not [name for name in names if "_pinocchio_pass" in name]  # no compiler: no extension (nor its source)
 
     venv = tmp_path / "venv"
     subprocess.run([sys.executable, "-m", "venv", "--without-pip", str(venv)], check=True, timeout=120)
@@ -158,6 +216,17 @@ def test_the_wheel_installed_in_a_fresh_venv_runs_the_examples_from_any_folder(t
     assert version.stdout.strip() == f"ffsr_pin {__version__}"
     written = subprocess.run([ffsr, "examples", "mine"], cwd=elsewhere, env=env, capture_output=True, text=True)
     assert written.returncode == 0, written.stderr
+    info = subprocess.run(
+        [ffsr, "info", str(elsewhere / "mine" / "example1.yaml")],
+        cwd=elsewhere,
+        env=env,
+        capture_output=True,
+        text=True,
+    )
+    assert info.returncode == 0, info.stderr
+    assert (
+        "engine pass Python loop (the extension is not built; reinstall with a C++ compiler to build it)" in info.stdout
+    )
     planned = subprocess.run(
         [ffsr, "plan", str(elsewhere / "mine" / "example1.yaml"), "--json"],
         cwd=tmp_path,
