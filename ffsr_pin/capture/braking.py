@@ -46,7 +46,16 @@ from ffsr_pin.model.pointing import margins_deg
 from ffsr_pin.model.robot import ARM_Q, ARM_V, BASE_V, FreeFloatingRobot
 
 DEFAULT_SAMPLES = 401
-"""Time samples of a braking (and knots of its torque spline)."""
+"""Time samples of a braking (and knots of its torque spline), at least: see :func:`braking_samples`."""
+KNOT_SPACING = 0.25
+"""[s] the largest interval between a braking's samples. The replay splines the torques through them (as ``ffsr
+torques`` does), and the spline's error, fed to the open-loop motion of the spinning stack, grows with the interval
+in seconds, not as a fraction of the braking: 401 samples replay a 5-s braking within 2e-11 m, a 100-s one within
+7e-8 m, but a 300-s one only within 2e-4 m (0.75 s apart), 0.25 s apart within 1e-7 m."""
+MAX_SAMPLES = 4001
+"""The most samples of a braking (1000 s, the longest ``capture.braking_s``, at :data:`KNOT_SPACING`): memory and
+time stay bounded. Past a few hundred seconds the open-loop replay of the spinning stack diverges whatever the
+spacing (1000 s: 3.9 m 2.5 s apart, 5 cm 0.1 s apart), and the capture's ``replay_holds`` says so."""
 SHORTEST, LONGEST = 1e-3, 1e5
 """The range of braking durations searched [s]."""
 BRACKET = 1e-5
@@ -57,6 +66,14 @@ SEARCH_TOLERANCES = dict(method="DOP853", rtol=1e-9, atol=1e-11)
 """The base-pose integration's tolerances during that search (torques to ~1e-9 relative)."""
 AT_REST = 1e-12
 """Joint rates below this [rad/s] are at rest already: no braking."""
+
+
+def braking_samples(duration: float, samples: int = DEFAULT_SAMPLES) -> int:
+    """The time samples of a braking of ``duration`` [s]: ``samples``, or more so that they are at most
+    :data:`KNOT_SPACING` apart, up to :data:`MAX_SAMPLES` (never fewer than ``samples``)."""
+    if not np.isfinite(duration) or duration <= 0.0:
+        return samples
+    return max(samples, min(int(np.ceil(duration / KNOT_SPACING)) + 1, MAX_SAMPLES))
 
 
 def braking_profile(u: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -288,7 +305,7 @@ class BrakingPlanner:
             else:
                 over = middle
         for _ in range(8):  # the full grid may find a peak the search's grid stepped over
-            peak = self.peak_torque(within, samples)
+            peak = self.peak_torque(within, braking_samples(within, samples))
             if peak <= max_torque:
                 break
             within *= max(1.0 + BRACKET, peak / max_torque)
@@ -319,7 +336,8 @@ def brake(
     orientation_task: bool = False,
     samples: int = DEFAULT_SAMPLES,
 ) -> BrakingResult:
-    """Brake the stack from (q0, v0): for ``duration`` [s] if given, else the shortest within ``max_torque`` [N m].
+    """Brake the stack from (q0, v0): for ``duration`` [s] if given, else the shortest within ``max_torque`` [N m],
+    on ``samples`` times or more (:func:`braking_samples`: at most :data:`KNOT_SPACING` apart).
 
     With neither, an InputValueError (option ``max_torque``). A limit no duration meets gives a result whose
     ``duration`` is None, ``reason`` says why, and the trajectory is the one tried with the least peak torque (a
@@ -338,8 +356,16 @@ def brake(
             duration = 0.0
         else:
             duration, reason = planner.shortest(max_torque, samples)
-    result = planner.plan(duration, samples)
+    result = planner.plan(duration, braking_samples(duration, samples))
     return replace(result, duration=None if reason else duration, max_torque=max_torque, reason=reason)
 
 
-__all__ = ["BrakingPlanner", "BrakingResult", "brake", "braking_profile", "pointing_along", "pointing_margins"]
+__all__ = [
+    "BrakingPlanner",
+    "BrakingResult",
+    "brake",
+    "braking_profile",
+    "braking_samples",
+    "pointing_along",
+    "pointing_margins",
+]
