@@ -117,7 +117,7 @@ def test_a_stop_signal_at_fixed_instants_after_the_start(signum):
 def test_the_line_is_the_one_cli_main_says():
     """The handler of the start and the exit says the same line as :func:`ffsr_pin.cli.exits.interrupted`."""
     from ffsr_pin.cli.exits import interrupted
-    from ffsr_pin.program import stop_line
+    from ffsr_pin.stopping import stop_line
 
     assert {signum: stop_line(signum) for signum in LINES} == LINES
     assert interrupted(signal.SIGTERM, []) == 143

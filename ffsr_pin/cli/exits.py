@@ -21,8 +21,8 @@ import os
 import sys
 
 from ffsr_pin.errors import FfsrError
-from ffsr_pin.program import stop_line
 from ffsr_pin.quoting import shortened
+from ffsr_pin.stopping import stop_line
 
 OPTION_FLAGS = {
     "attitude": "set it with --theta0 DEG or --quat E1 E2 E3 N",
