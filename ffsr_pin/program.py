@@ -1,21 +1,30 @@
 """The ``ffsr`` program itself (its console script and ``python -m ffsr_pin``).
 
 :func:`ffsr_pin.cli.main` turns every way out of the program into one line on stderr, once its signal handlers
-are in place. This module is what the console script imports first; it imports nothing at the top and nothing
-but the light :mod:`ffsr_pin` package comes before it, so a Ctrl-C while Python still loads the command (the
-standard library, the subcommands) is the same ``ffsr: interrupted`` and status 130, not a traceback.
+are in place. Before that (while Python loads the command: the standard library, the subcommands) and after it
+(while the interpreter exits), a stop signal would take its default action: the process would end silently,
+killed by SIGTERM or SIGHUP, or with a KeyboardInterrupt traceback. So the first thing :func:`main` does is to
+install :func:`ffsr_pin.stopping.stop_now`, which says the same line and ends the process with the same status.
+
+This module is what the console script imports first; it imports nothing at the top and nothing but the light
+:mod:`ffsr_pin` package comes before it. Only a signal that arrives while the interpreter itself starts, before
+any line of this module runs, still takes its default action.
 """
 
 from __future__ import annotations
 
 
 def main() -> int:
+    from ffsr_pin.stopping import stop_at_once, stop_line
+
+    stop_at_once()
     try:
         from ffsr_pin.cli import main as run
 
         return run()
-    except KeyboardInterrupt:  # only before cli.main has its handlers: it catches every later one itself
+    except KeyboardInterrupt:  # one raised by the code Python imports itself (an import hook), not by a signal
+        import signal
         import sys
 
-        sys.stderr.write("ffsr: interrupted\n")
+        sys.stderr.write(stop_line(signal.SIGINT) + "\n")
         return 130
