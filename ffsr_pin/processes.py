@@ -34,7 +34,8 @@ def die_with_parent(parent_pid: int | None = None, ignore_interrupt: bool = Fals
     if ignore_interrupt:
         signal.signal(signal.SIGINT, signal.SIG_IGN)
         for inherited in (signal.SIGTERM, signal.SIGHUP):  # a forked child has the parent's handlers: die quietly
-            signal.signal(inherited, signal.SIG_DFL)
+            if signal.getsignal(inherited) != signal.SIG_IGN:  # but one ignored by the user (nohup) stays ignored
+                signal.signal(inherited, signal.SIG_DFL)
     try:
         ctypes.CDLL(None, use_errno=True).prctl(_PR_SET_PDEATHSIG, signal.SIGKILL)
     except (OSError, AttributeError):
@@ -133,11 +134,12 @@ def _on_unraisable(unraisable) -> None:
 
 
 def stop_on_signals() -> Callable[[], None]:
-    """Make SIGINT, SIGTERM and SIGHUP raise :class:`Interrupted`; returns the function that restores the
-    previous handlers. Main thread only (``signal.signal`` raises ValueError elsewhere)."""
+    """Make SIGINT, SIGTERM and SIGHUP raise :class:`Interrupted` (each one not ignored: ``nohup ffsr ...`` survives
+    the hang-up); returns the function that restores the previous handlers. Main thread only (``signal.signal`` raises ValueError elsewhere)."""
     global _received, _swallowed
     _received = _swallowed = None
-    previous = {s: signal.signal(s, _on_signal) for s in STOP_SIGNALS}
+    # A signal the program was started with ignored (nohup's SIGHUP, a background job's SIGINT) stays ignored.
+    previous = {s: signal.signal(s, _on_signal) for s in STOP_SIGNALS if signal.getsignal(s) != signal.SIG_IGN}
     previous_hook, sys.unraisablehook = sys.unraisablehook, _on_unraisable
 
     def restore() -> None:

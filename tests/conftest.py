@@ -2,11 +2,20 @@
 
 from __future__ import annotations
 
+import signal
 from pathlib import Path
 
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
+
+# The tests send SIGINT and SIGHUP to ffsr processes and check that they stop; ffsr keeps a signal it was started
+# with ignored (``nohup``), and a child inherits an ignored signal, so a suite run under nohup or as a background
+# job would see its children survive. Its processes get the terminal's dispositions.
+if signal.getsignal(signal.SIGHUP) == signal.SIG_IGN:
+    signal.signal(signal.SIGHUP, signal.SIG_DFL)
+if signal.getsignal(signal.SIGINT) == signal.SIG_IGN:
+    signal.signal(signal.SIGINT, signal.default_int_handler)
 
 
 @pytest.fixture(scope="session")

@@ -304,6 +304,36 @@ def test_a_signal_during_a_scan_stops_it_and_its_workers():
         no_survivors(workers[signum])
 
 
+def test_under_nohup_a_hang_up_does_not_stop_a_scan_or_its_workers():
+    # ``nohup ffsr scan ... &`` then logging out: the hang-up reaches the whole process group, and the user asked
+    # the run to survive it. Before, ffsr put its own handler over the ignored SIGHUP, and its workers the default.
+    process = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "ffsr_pin",
+            "scan",
+            str(EXAMPLE1),
+            "--samples",
+            "3000",
+            "--workers",
+            "2",
+            "--no-progress",
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        env=ENV,
+        preexec_fn=lambda: signal.signal(signal.SIGHUP, signal.SIG_IGN),
+        start_new_session=True,
+    )
+    workers = wait_for_workers(process, 2)
+    os.killpg(process.pid, signal.SIGHUP)
+    out, err = process.communicate(timeout=300)
+    assert process.returncode == 0, err.decode()
+    assert b"SIGHUP" not in err and b"admissible" in out.lower()
+    no_survivors(workers)
+
+
 # -- 4. files are never clobbered and never half-written ----------------------------------------------------------
 
 
