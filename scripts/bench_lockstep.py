@@ -1,0 +1,140 @@
+"""The batched engine's cost per lockstep at small batches, this tree against a baseline, and their results compared.
+
+    python scripts/bench_lockstep.py [--baseline REV] [--rounds 5] [--compare 256]
+
+The planners call the engine with small batches, one after the other (the spatial robust start classifies 128
+attitudes, then pattern-search iterations of 24; issue 30): there a lockstep's cost is its steps' fixed cost, the
+numpy calls per right-hand side, not its rows. For Examples 1 and 2 this times one ``classify_chunk`` (IK at A,
+then one batched follow) of 24 and of 128 attitudes on one process, in this tree and in the tree at ``--baseline``
+(default: ``main``, extracted with ``git archive``, with this tree's compiled Pinocchio pass copied in), each in a
+child process with ``PYTHONPATH`` set to its tree, alternated, ``--rounds`` times each; it prints the medians and
+their ratio (machines are shared and noisy: no absolute claims).
+
+``--compare N``: the classifications of N attitudes of Examples 1 and 2, the UR5 and the xArm7 from both trees,
+and their largest differences (verdicts, stop reasons, min |measure|, stop fraction, pointing margins).
+"""
+
+from __future__ import annotations
+
+import argparse
+import io
+import json
+import os
+import pickle
+import shutil
+import subprocess
+import sys
+import tarfile
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+TIMED = ("example1", "example2")
+COMPARED = ("example1", "example2", "ur5_spacecraft", "xarm7_spacecraft")
+SIZES = (24, 128)
+
+CHILD = r"""
+import pickle, sys, time, warnings
+warnings.simplefilter("ignore")
+import numpy as np
+from ffsr_pin.analysis.classify import classify_chunk, scan_problem
+from ffsr_pin.config import load_config
+from ffsr_pin.model import attitude as att
+from ffsr_pin.model.so3 import so3_grid
+from ffsr_pin.problem import Problem
+
+def attitudes(problem, count):
+    if problem.robot.planar:
+        return np.array([att.planar_quaternion(t) for t in np.arange(count) * 2 * np.pi / count])
+    return so3_grid(count)
+
+mode, root, names, count = sys.argv[1], sys.argv[2], sys.argv[3].split(","), int(sys.argv[4])
+out = {}
+for name in names:
+    problem = scan_problem(Problem.from_config(load_config(f"{root}/configs/{name}.yaml")))
+    quaternions = attitudes(problem, max(count, 8))
+    classify_chunk(problem, quaternions[:8])  # built: the engine, its pass, the IK tables
+    if mode == "time":
+        start = time.perf_counter()
+        classify_chunk(problem, quaternions[:count])
+        out[name] = time.perf_counter() - start
+    else:
+        out[name] = [s.to_json() for s in classify_chunk(problem, quaternions[:count])]
+sys.stdout.buffer.write(pickle.dumps(out))
+"""
+
+
+def baseline_tree(revision: str, folder: Path) -> Path:
+    """The files of ``revision`` (``git archive``) in ``folder``, with this tree's compiled pass beside them."""
+    archive = subprocess.run(["git", "archive", revision], cwd=ROOT, check=True, capture_output=True).stdout
+    tree = folder / "baseline"
+    with tarfile.open(fileobj=io.BytesIO(archive)) as tar:
+        tar.extractall(tree, filter="data")
+    for built in (ROOT / "ffsr_pin" / "model").glob("_pinocchio_pass*.so"):
+        shutil.copy(built, tree / "ffsr_pin" / "model" / built.name)
+    return tree
+
+
+def run(tree: Path, mode: str, names: tuple[str, ...], count: int) -> dict:
+    env = {**os.environ, "PYTHONPATH": str(tree), "PYTHONDONTWRITEBYTECODE": "1"}
+    done = subprocess.run(
+        [sys.executable, "-c", CHILD, mode, str(ROOT), ",".join(names), str(count)],
+        env=env,
+        capture_output=True,
+        check=True,
+        cwd=tree,
+    )
+    return pickle.loads(done.stdout)
+
+
+def timings(trees: dict[str, Path], rounds: int) -> None:
+    print(f"classify_chunk on one process, median of {rounds} alternated rounds [ms]")
+    print(f"{'config':<12} {'size':>5} {'baseline':>10} {'this tree':>10} {'ratio':>7}")
+    for count in SIZES:
+        seen: dict[str, list[dict]] = {label: [] for label in trees}
+        for _ in range(rounds):
+            for label, tree in trees.items():
+                seen[label].append(run(tree, "time", TIMED, count))
+        for name in TIMED:
+            base = np.median([r[name] for r in seen["baseline"]]) * 1e3
+            new = np.median([r[name] for r in seen["this tree"]]) * 1e3
+            print(f"{name:<12} {count:>5} {base:>10.1f} {new:>10.1f} {new / base:>7.2f}")
+
+
+def compare(trees: dict[str, Path], count: int) -> None:
+    print(f"\nclassifications of {count} attitudes, this tree against the baseline")
+    results = {label: run(tree, "results", COMPARED, count) for label, tree in trees.items()}
+    for name in COMPARED:
+        a, b = results["baseline"][name], results["this tree"][name]
+        verdicts = sum(x["admissible"] != y["admissible"] or x["stop_reason"] != y["stop_reason"] for x, y in zip(a, b))
+        worst = {}
+        for key in ("min_abs_measure", "stop_fraction", "pointing_margin_deg"):
+            pairs = [(x.get(key), y.get(key)) for x, y in zip(a, b) if x.get(key) is not None]
+            diffs = [abs(x - y) for x, y in pairs if not (np.isnan(x) and np.isnan(y))]
+            worst[key] = max(diffs, default=0.0)
+        same = sum(json.dumps(x) == json.dumps(y) for x, y in zip(a, b))
+        print(
+            f"{name:<18} verdicts/reasons differing {verdicts}, bit-identical samples {same}/{len(a)}, max |Δ| "
+            + ", ".join(f"{k} {v:.3g}" for k, v in worst.items())
+        )
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--baseline", default="main")
+    parser.add_argument("--rounds", type=int, default=5)
+    parser.add_argument("--compare", type=int, default=0, metavar="N")
+    parser.add_argument("--no-timing", action="store_true")
+    args = parser.parse_args()
+    with tempfile.TemporaryDirectory() as folder:
+        trees = {"baseline": baseline_tree(args.baseline, Path(folder)), "this tree": ROOT}
+        if not args.no_timing:
+            timings(trees, args.rounds)
+        if args.compare:
+            compare(trees, args.compare)
+
+
+if __name__ == "__main__":
+    main()
