@@ -10,6 +10,15 @@ from __future__ import annotations
 
 import numpy as np
 
+# ``einsum``: the C function that ``np.einsum`` calls when it is not asked to ``optimize`` (its default), called
+# directly: the same numbers, without the Python wrapper's dispatch (about 4 µs a call, as much as the sum itself on
+# the batched engine's stacks of a few dozen rows, which make some twenty of them per step).
+try:  # numpy >= 2
+    from numpy._core.multiarray import c_einsum
+except ImportError:  # pragma: no cover - numpy 1.x
+    from numpy.core.multiarray import c_einsum
+einsum = c_einsum
+
 
 def _adjugate_indices_3x3() -> np.ndarray:
     """Flat indices (4, 9) such that adj(M)[j, i] = M[i1, j1] M[i2, j2] − M[i1, j2] M[i2, j1] (i1 = i + 1 …, cyclic)."""
@@ -32,7 +41,7 @@ _FIRST_COFACTOR_PAIRS = _ADJUGATE_3X3[[0, 2, 1, 3]][:, [0, 3, 6]].reshape(2, 6)
 
 def _products(flat: np.ndarray, pairs: np.ndarray) -> np.ndarray:
     """a·b − c·d (K, n) of the factor pairs ``pairs`` (2, 2n) gathered from the flat matrices (K, 9)."""
-    gathered = np.take(flat, pairs, axis=1)  # (K, 2, 2n), row-major (a fancy index would lay it out K-fastest)
+    gathered = flat.take(pairs, axis=1)  # (K, 2, 2n), row-major (a fancy index would lay it out K-fastest)
     products = gathered[:, 0] * gathered[:, 1]  # [a b | c d]
     n = pairs.shape[1] // 2
     return products[:, :n] - products[:, n:]

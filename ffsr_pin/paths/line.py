@@ -43,7 +43,9 @@ class Line(Path):
     def tangent(self, sigma):
         if np.ndim(sigma) == 0:  # the follower's case, once per right-hand side: keep it cheap
             return self._displacement.copy()
-        return np.tile(self._displacement, (np.size(sigma), 1)).reshape(np.shape(sigma) + (self.dimension,))
+        out = np.empty(np.shape(sigma) + (self.dimension,))  # filled by broadcasting: np.tile's numbers, fewer calls
+        out[...] = self._displacement
+        return out
 
     def second_derivative(self, sigma):
         return np.zeros(np.shape(sigma) + (self.dimension,))

@@ -22,6 +22,7 @@ import numpy as np
 from ffsr_pin.follow.engine.state import EVENTS, FollowState, Step
 from ffsr_pin.follow.engine.tableau import P, dense
 from ffsr_pin.follow.stop import StopReason, code
+from ffsr_pin.model.batched_linalg import einsum
 
 LOCATE_TOLERANCE = 1e-13
 """Event location: bracket width, as a fraction of the step."""
@@ -49,7 +50,7 @@ class StepAcceptance:
         M, s = rows.size, self.substeps
         events = EVENTS + len(self.pointing)
         limit_event = events  # a joint limit met between samples (not located)
-        coefficients = np.einsum("msd,sj->mdj", stages, P)
+        coefficients = einsum("msd,sj->mdj", stages, P)
         thetas = np.arange(1, s) / s
         # Measure and event values at the interior samples and at the step's end (from the last stage's terms).
         values = np.empty((M, s + 1, events))

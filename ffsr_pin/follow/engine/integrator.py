@@ -61,8 +61,10 @@ from ffsr_pin.follow.engine.state import EVENTS, FollowState, Step
 from ffsr_pin.follow.engine.tableau import MAX_FACTOR, MIN_FACTOR, SAFETY, STAGE_WEIGHTS, B, E
 from ffsr_pin.follow.nullspace import gradient_configurations, log_gradient
 from ffsr_pin.follow.stop import StopReason, code
+from ffsr_pin.model.batched_linalg import einsum
 from ffsr_pin.model.pointing import margins_deg
 from ffsr_pin.paths.batched import BatchedPaths, SharedPath
+from ffsr_pin.paths.line import is_straight
 
 if TYPE_CHECKING:
     from ffsr_pin.problem import Problem
@@ -139,6 +141,10 @@ class BatchFollower(StepAcceptance):
         elif self.timed:
             self.p_end = np.asarray(track.time(np.ones(track.count), np.arange(track.count)), dtype=float)
         single = track.single if isinstance(track, SharedPath) else track.path(0)  # a batch's paths have equal spans
+        self._line_velocity = None
+        """ṙ_E of a shared straight line in σ, rows of one array (its tangent is constant: :meth:`ee_velocity`)."""
+        if isinstance(track, SharedPath) and not self.timed and is_straight(single):
+            self._line_velocity = np.zeros((0, 3))
         self.max_steps = evaluation_budget(single) // EVALUATIONS_PER_STEP
         """Steps (accepted or rejected) per sample after which it is abandoned as stalled (the follower's guard)."""
 
@@ -149,7 +155,12 @@ class BatchFollower(StepAcceptance):
     def ee_velocity(self, p: np.ndarray, lo: np.ndarray, hi: np.ndarray, rows: np.ndarray) -> np.ndarray:
         """ṙ_E (K, 3) per unit of p, inside the current span [lo, hi] of p (its one-sided tangent at a knot; past the
         path's end, where the last step overshoots, the path's own continuation if it ``extends_past_end``, else the
-        tangent at the end); ``rows``: the sample of each (its path)."""
+        tangent at the end); ``rows``: the sample of each (its path).
+
+        On a shared straight line in σ the tangent is the same everywhere: the rows of one array filled once (read
+        only, laid out as the general case's), without the clamp."""
+        if self._line_velocity is not None:
+            return self._constant_velocity(p.size)
         width = hi - lo
         upper = 1.0 - 1e-9
         if getattr(self.track, "extends_past_end", False):  # past the path's end: its smooth continuation
@@ -165,6 +176,15 @@ class BatchFollower(StepAcceptance):
         if self.timed:
             out *= self.track.rate(p, rows)[:, None]
         return out
+
+    def _constant_velocity(self, rows: int) -> np.ndarray:
+        """The first ``rows`` rows of :attr:`_line_velocity`, grown when a batch has more."""
+        if self._line_velocity.shape[0] < rows:
+            tangent = np.asarray(self.track.single.tangent(0.5), dtype=float)
+            self._line_velocity = np.zeros((max(rows, 2 * self._line_velocity.shape[0]), 3))
+            self._line_velocity[:, : tangent.size] = tangent
+            self._line_velocity.flags.writeable = False
+        return self._line_velocity[:rows]
 
     def ee_angular_velocity(self, p: np.ndarray, lo: np.ndarray, hi: np.ndarray, rows: np.ndarray) -> np.ndarray | None:
         """ω_E (K, 3) per unit of p of a pose task in the current span [lo, hi] of p (None for a position task)."""
@@ -218,7 +238,7 @@ class BatchFollower(StepAcceptance):
         """r·q̇ + r·q̇_N, and r·ω0 − D⁻¹ Dq (r·q̇_N), which keeps the momentum (as the follower's ``_add_climb``)."""
         term = self.climb.scaled_rates(terms.S, r, r_qdot, gradient)
         r_omega = r_omega.copy()
-        r_omega[:, self.bm.mm.w_cols] -= np.einsum("kij,kj->ki", terms.D_inverse_Dq, term)
+        r_omega[:, self.bm.mm.w_cols] -= einsum("kij,kj->ki", terms.D_inverse_Dq, term)
         return r_qdot + term, r_omega
 
     def _regulariser(self, terms: BatchTerms) -> np.ndarray:
@@ -362,11 +382,11 @@ class BatchFollower(StepAcceptance):
         stages = np.empty((idx.size, 7, y.shape[1]))
         stages[:, 0] = st.F0[idx]
         for s in range(1, 6):
-            dy = np.einsum("mjd,j->md", stages[:, :s], STAGE_WEIGHTS[s]) * hk[:, None]
+            dy = einsum("mjd,j->md", stages[:, :s], STAGE_WEIGHTS[s]) * hk[:, None]
             self.rhs(y + dy, sc, lo_k, hi_k, idx, out=stages[:, s])
-        y_new = y + hk[:, None] * np.einsum("mjd,j->md", stages[:, :6], B)
+        y_new = y + hk[:, None] * einsum("mjd,j->md", stages[:, :6], B)
         _, terms_new = self.rhs(y_new, sc, lo_k, hi_k, idx, out=stages[:, 6])
-        error = hk[:, None] * np.einsum("mjd,j->md", stages, E)
+        error = hk[:, None] * einsum("mjd,j->md", stages, E)
         tol = self.atol + self.rtol * np.maximum(np.abs(y), np.abs(y_new))
         err = np.sqrt(np.add.reduce((error / tol) ** 2, axis=1) / y.shape[1])  # np.mean's sum and division
         steps = st.steps[idx] + 1

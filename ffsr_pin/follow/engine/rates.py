@@ -32,7 +32,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ffsr_pin.model.batched_linalg import det_and_adjugate, det_batch, inverse_batch
+from ffsr_pin.model.batched_linalg import det_and_adjugate, det_batch, einsum, inverse_batch
 from ffsr_pin.model.measures import get_measure
 from ffsr_pin.model.momentum import MomentumModel
 from ffsr_pin.model.pinocchio_pass import PinocchioPass
@@ -63,7 +63,7 @@ _PAIR_SIGNS = np.concatenate([_FIRST_SIGN, _SECOND_SIGN])
 
 def rotation_matrices(quaternions: np.ndarray) -> np.ndarray:
     """R0 (K, 3, 3) of Euler parameters [e1, e2, e3, n] (K, 4), normalised first (see :func:`ffsr_pin.model.attitude.rotation_matrix`)."""
-    q = quaternions / np.sqrt(np.einsum("ki,ki->k", quaternions, quaternions))[:, None]
+    q = quaternions / np.sqrt(einsum("ki,ki->k", quaternions, quaternions))[:, None]
     factors = q[:, _FACTOR_PAIRS]  # one gather (K, 2, 18), not the 16 products of each row
     signed = (factors[:, 0] * factors[:, 1]) * _PAIR_SIGNS  # s_a P_a of the 9 entries, then s_b P_b
     R = 2.0 * (signed[:, :9] + signed[:, 9:])
@@ -106,7 +106,7 @@ def task_angular_rows(R0T: np.ndarray, ee_angular_velocity: np.ndarray | None, w
     """The angular rows R0ᵀ ω_E (K, k) of a pose task's right-hand side (ω_E (K, 3) inertial; None: zero)."""
     if ee_angular_velocity is None:
         return np.zeros((R0T.shape[0], 3))[:, w_cols]
-    return np.einsum("kij,kj->ki", R0T, ee_angular_velocity)[:, w_cols]
+    return einsum("kij,kj->ki", R0T, ee_angular_velocity)[:, w_cols]
 
 
 @dataclass
@@ -187,13 +187,22 @@ class BatchModel:
         :mod:`ffsr_pin.model.pinocchio_pass`; built at the first pass, so that a model whose ``data`` is
         replaced after construction is passed with it)."""
         self.passes += Q.shape[0]
-        configurations = np.empty((Q.shape[0], self._q.size))
-        configurations[:] = self._q  # base at rest at the origin, identity attitude
+        configurations = self._configurations(Q.shape[0])
         configurations[:, 7:] = Q
         runner = vars(self).get("_runner")
         if runner is None or runner.data is not self.data:
             runner = self._runner = PinocchioPass(self.model, self.data, self.frame_id)
         return runner(configurations, positions)
+
+    def _configurations(self, rows: int) -> np.ndarray:
+        """``rows`` rows of Pinocchio configurations, the base at rest at the origin with identity attitude: the
+        first rows of one buffer, filled with the base once (it grows when a batch has more; the pass only reads
+        it, and only the joints' columns are written)."""
+        buffer = vars(self).get("_buffer")
+        if buffer is None or buffer.shape[0] < rows:
+            buffer = self._buffer = np.empty((max(rows, 64), self._q.size))
+            buffer[:] = self._q
+        return buffer[:rows]
 
     def positions_and_jacobians(self, joint_angles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """r_E relative to the CM (K, 3) [m] and ∂r_E/∂q (K, 3, N), base frame, base held still: what inverse
@@ -276,24 +285,22 @@ class BatchModel:
         """
         mm = self.mm
         R0T = np.swapaxes(rotation_matrices(quaternions), 1, 2)
-        b_v = np.einsum("kij,kj->ki", R0T, ee_velocity)[:, mm.v_rows]
+        b_v = einsum("kij,kj->ki", R0T, ee_velocity)[:, mm.v_rows]
         if mm.orientation_task:
             b_v = np.concatenate([b_v, task_angular_rows(R0T, ee_angular_velocity, mm.w_cols)], axis=1)
         r, rS = terms.regularised(self.damping)
         K = r.size
         if mm.w_cols == slice(0, 3) and not np.any(h_cm):  # spatial, h = 0: every row of r ω0 at once
-            r_qdot = np.einsum("kij,kj->ki", rS, b_v)
-            return r, r_qdot, -np.einsum("kij,kj->ki", terms.D_inverse_Dq, r_qdot)
+            r_qdot = einsum("kij,kj->ki", rS, b_v)
+            return r, r_qdot, -einsum("kij,kj->ki", terms.D_inverse_Dq, r_qdot)
         r_omega = np.zeros((K, 3))
         if np.any(h_cm):
-            b_h = np.einsum("kij,j->ki", R0T, h_cm)[
-                :, mm.h_rows
-            ]  # (not R0T @ h_cm: its sums depend on the row's place)
-            Dinv_bh = np.einsum("kij,kj->ki", terms.D_inverse, b_h)
-            rhs = b_v - np.einsum("kij,kj->ki", terms.J11, Dinv_bh)
-            r_qdot = np.einsum("kij,kj->ki", rS, rhs)
-            r_omega[:, mm.w_cols] = r[:, None] * Dinv_bh - np.einsum("kij,kj->ki", terms.D_inverse_Dq, r_qdot)
+            b_h = einsum("kij,j->ki", R0T, h_cm)[:, mm.h_rows]  # (not R0T @ h_cm: its sums depend on the row's place)
+            Dinv_bh = einsum("kij,kj->ki", terms.D_inverse, b_h)
+            rhs = b_v - einsum("kij,kj->ki", terms.J11, Dinv_bh)
+            r_qdot = einsum("kij,kj->ki", rS, rhs)
+            r_omega[:, mm.w_cols] = r[:, None] * Dinv_bh - einsum("kij,kj->ki", terms.D_inverse_Dq, r_qdot)
         else:
-            r_qdot = np.einsum("kij,kj->ki", rS, b_v)
-            r_omega[:, mm.w_cols] = -np.einsum("kij,kj->ki", terms.D_inverse_Dq, r_qdot)
+            r_qdot = einsum("kij,kj->ki", rS, b_v)
+            r_omega[:, mm.w_cols] = -einsum("kij,kj->ki", terms.D_inverse_Dq, r_qdot)
         return r, r_qdot, r_omega

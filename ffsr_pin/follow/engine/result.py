@@ -10,6 +10,7 @@ import numpy as np
 
 from ffsr_pin.follow.engine.rates import rotation_matrices
 from ffsr_pin.follow.stop import CODES, StopReason, code
+from ffsr_pin.model.batched_linalg import einsum
 
 if TYPE_CHECKING:
     from ffsr_pin.follow.engine.integrator import BatchFollower
@@ -78,7 +79,7 @@ def result_of(engine: BatchFollower, st: FollowState) -> BatchResult:
     point = np.full((Y.shape[0], 3), np.nan)
     if np.any(singular):
         terms = engine.bm.terms(Y[singular, 1 : 1 + n], positions=True)
-        point[singular] = np.einsum("kij,kj->ki", rotation_matrices(quats[singular]), terms.ee)
+        point[singular] = einsum("kij,kj->ki", rotation_matrices(quats[singular]), terms.ee)
     return BatchResult(
         measure=engine.measure_name,
         margin=engine.margin,

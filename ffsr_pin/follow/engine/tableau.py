@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ffsr_pin.model.batched_linalg import einsum
+
 C = np.array([0.0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0])
 A = [
     [],
@@ -41,4 +43,4 @@ SAFETY, MIN_FACTOR, MAX_FACTOR = 0.9, 0.2, 10.0
 def dense(y: np.ndarray, h: np.ndarray, coefficients: np.ndarray, theta: np.ndarray) -> np.ndarray:
     """The dense output y(λ_old + θ h) for each sample (θ (M,)), from the coefficients Σ_s k_s P[s, j] (M, D, 4)."""
     powers = theta[:, None] ** np.arange(1, 5)
-    return y + h[:, None] * np.einsum("mdj,mj->md", coefficients, powers)
+    return y + h[:, None] * einsum("mdj,mj->md", coefficients, powers)

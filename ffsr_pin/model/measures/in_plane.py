@@ -16,7 +16,7 @@ import numpy as np
 import pinocchio as pin
 
 from ffsr_pin.errors import MeasureError
-from ffsr_pin.model.batched_linalg import det_batch
+from ffsr_pin.model.batched_linalg import det_batch, einsum
 from ffsr_pin.model.linalg import cross3, det_small
 from ffsr_pin.model.measures.base import Measure
 
@@ -104,14 +104,14 @@ def in_plane_blocks(mm, terms) -> np.ndarray:
     D, Dq, J11, J12 = terms.full_D, terms.full_Dq, terms.full_J11, terms.full_J12
     # Two-operand einsums only: a three-operand one over these strided blocks sums a row differently by its place
     # in the stack (numpy's vector loop and its tail), so a sample's measure would depend on its batch.
-    J11_w = np.einsum("kij,kj->ki", J11, w)
+    J11_w = einsum("kij,kj->ki", J11, w)
     B = np.empty((a.size, 3, 3))
-    B[:, 0, 0] = np.einsum("ki,ki->k", w, np.einsum("kij,kj->ki", D, w))
-    B[:, 0, 1:] = np.einsum("ki,kij->kj", w, Dq[:, :, 1:3])
-    B[:, 1, 0] = np.einsum("ki,ki->k", u, J11_w)
-    B[:, 1, 1:] = np.einsum("ki,kij->kj", u, J12[:, :, 1:3])
-    B[:, 2, 0] = np.einsum("i,ki->k", z, J11_w)
-    B[:, 2, 1:] = np.einsum("i,kij->kj", z, J12[:, :, 1:3])
+    B[:, 0, 0] = einsum("ki,ki->k", w, einsum("kij,kj->ki", D, w))
+    B[:, 0, 1:] = einsum("ki,kij->kj", w, Dq[:, :, 1:3])
+    B[:, 1, 0] = einsum("ki,ki->k", u, J11_w)
+    B[:, 1, 1:] = einsum("ki,kij->kj", u, J12[:, :, 1:3])
+    B[:, 2, 0] = einsum("i,ki->k", z, J11_w)
+    B[:, 2, 1:] = einsum("i,kij->kj", z, J12[:, :, 1:3])
     return B
 
 
