@@ -33,6 +33,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 TIMED = ("example1", "example2")
 COMPARED = ("example1", "example2", "ur5_spacecraft", "xarm7_spacecraft")
+FOLLOWED = COMPARED + ("example2_pointing", "ur5_spacecraft_pose", "example1_arc")
 SIZES = (24, 128)
 
 CHILD = r"""
@@ -60,8 +61,15 @@ for name in names:
         start = time.perf_counter()
         classify_chunk(problem, quaternions[:count])
         out[name] = time.perf_counter() - start
-    else:
+    elif mode == "results":
         out[name] = [s.to_json() for s in classify_chunk(problem, quaternions[:count])]
+    else:  # followed to the end (no margin stop) from the IK starts: every array of the engine's result
+        from ffsr_pin.follow.engine import engine_for
+        from ffsr_pin.follow.ik.start import start_states
+        joints, _ = start_states(problem, quaternions[:count])
+        ok = [k for k, q in enumerate(joints) if q is not None]
+        result = engine_for(problem).follow(np.array([joints[k] for k in ok]), quaternions[ok], stop_at_margin=False)
+        out[name] = {k: np.asarray(v) for k, v in vars(result).items() if not isinstance(v, (str, float))}
 sys.stdout.buffer.write(pickle.dumps(out))
 """
 
@@ -119,6 +127,13 @@ def compare(trees: dict[str, Path], count: int) -> None:
             f"{name:<18} verdicts/reasons differing {verdicts}, bit-identical samples {same}/{len(a)}, max |Δ| "
             + ", ".join(f"{k} {v:.3g}" for k, v in worst.items())
         )
+    print(f"\nfollowed to the end (stop_at_margin=False) from the IK starts of {count} attitudes: every result array")
+    followed = {label: run(tree, "follow", FOLLOWED, count) for label, tree in trees.items()}
+    for name in FOLLOWED:
+        a, b = followed["baseline"][name], followed["this tree"][name]
+        differing = [k for k in a if not np.array_equal(a[k], b[k], equal_nan=a[k].dtype.kind == "f")]
+        worst = max((np.nanmax(np.abs(a[k] - b[k])) for k in differing if a[k].dtype.kind == "f"), default=0.0)
+        print(f"{name:<20} arrays differing: {differing or 'none'} (max |Δ| {worst:.3g})")
 
 
 def main() -> None:

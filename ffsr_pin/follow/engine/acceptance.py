@@ -51,7 +51,6 @@ class StepAcceptance:
         events = EVENTS + len(self.pointing)
         limit_event = events  # a joint limit met between samples (not located)
         coefficients = einsum("msd,sj->mdj", stages, P)
-        thetas = np.arange(1, s) / s
         # Measure and event values at the interior samples and at the step's end (from the last stage's terms).
         values = np.empty((M, s + 1, events))
         measures = np.empty((M, s + 1))
@@ -60,7 +59,7 @@ class StepAcceptance:
         measures[:, 0] = np.nan
         joints[:, 0] = y[:, 1 : 1 + self.n]
         if s > 1:
-            theta = np.repeat(thetas[None], M, axis=0).ravel()
+            theta = np.broadcast_to(np.arange(1, s) / s, (M, s - 1)).ravel()
             rep = np.repeat(np.arange(M), s - 1)
             rows_i = rows[rep]
             Yi = dense(y[rep], hk[rep], coefficients[rep], theta)
@@ -79,17 +78,70 @@ class StepAcceptance:
             values[:, :, EVENTS:] = -1.0  # nor do the pointing limits
         fires = (values[:, :-1] < 0) & (values[:, 1:] >= 0)  # (M, s, E): event e fires in interval j
         interval_fires = fires.any(axis=2)
-        limit_hit = (excess[:, 1:] > 0) if st.use_margin else np.zeros((M, s), dtype=bool)
-        stop_interval = interval_fires | limit_hit
+        stop_interval = (interval_fires | (excess[:, 1:] > 0)) if st.use_margin else interval_fires
         has_stop = stop_interval.any(axis=1)
-        first = np.where(has_stop, np.argmax(stop_interval, axis=1), s)  # index of the interval, s: none
 
-        # Samples with no event: statistics over the whole step, advance.
-        upto = np.arange(s + 1)[None, :] <= first[:, None]  # samples up to the start of the event interval
-        theta_end = np.ones(M)
-        event = np.full(M, -1)
-        y_end = y_new.copy()
-        m_at_end = m_end.copy()
+        # Samples with no event: statistics over the whole step, advance (``upto`` None: every sample of every row,
+        # the usual step, without the masks).
+        upto = None
+        event = None
+        y_end, m_at_end = y_new, m_end
+        if has_stop.any():
+            first = np.where(has_stop, np.argmax(stop_interval, axis=1), s)  # index of the interval, s: none
+            upto = np.arange(s + 1)[None, :] <= first[:, None]  # samples up to the start of the event interval
+            event = np.full(M, -1)
+            y_end, m_at_end = self._end_at_events(
+                st, step, coefficients, values, measures, fires, interval_fires, has_stop, first, event
+            )
+
+        # Statistics: samples strictly before the event (or all), plus the end point.
+        meas = measures.copy() if upto is None else np.where(upto, measures, np.nan)
+        meas[:, 0] = np.nan
+        flipped = np.sign(measures) != st.sign[rows][:, None]
+        with np.errstate(invalid="ignore"):
+            step_min = np.nanmin(np.abs(np.concatenate([meas, m_at_end[:, None]], axis=1)), axis=1)
+            changed = np.any(
+                (flipped if upto is None else np.where(upto, flipped, False)) & ~np.isnan(measures), axis=1
+            )
+        changed |= np.sign(m_at_end) != st.sign[rows]
+        # A minimum of |measure| between samples: the vertex of the parabola through its three samples.
+        absm = np.abs(measures)
+        absm[:, 0] = np.abs(st.m_prev[rows])
+        left, mid, right = absm[:, :-2], absm[:, 1:-1], absm[:, 2:]
+        curvature = left - 2.0 * mid + right
+        dip = (mid <= left) & (mid <= right) & (curvature > 0.0)
+        if upto is not None:
+            dip &= upto[:, 2:]
+        if self.interpolate_minimum and np.any(dip):
+            vertex = np.clip(mid - (right - left) ** 2 / (8.0 * np.where(dip, curvature, 1.0)), 0.0, mid)
+            step_min = np.minimum(step_min, np.where(dip, vertex, np.inf).min(axis=1))
+        st.min_abs[rows] = np.minimum(st.min_abs[rows], step_min)
+        if self.pointing:  # the same samples, and the end point (an event's root)
+            before = (margins if upto is None else np.where(upto[:, :, None], margins, np.inf)).min(axis=1)
+            st.pointing_min[rows] = np.minimum(st.pointing_min[rows], np.minimum(before, self.pointing_margins(y_end)))
+        st.m_prev[rows] = m_at_end
+        st.sign_changed[rows] |= changed
+        exc = (excess if upto is None else np.where(upto, excess, 0.0)).max(axis=1)
+        st.Y[rows] = y_end
+        if event is None:  # no sample ends: each continues from the step's end (FSAL)
+            st.limit[rows] = np.maximum(st.limit[rows], exc)
+            st.F0[rows] = stages[:, 6]
+            st.g0[rows] = g_end
+            return
+        ended = np.flatnonzero(event >= 0)  # elsewhere y_end is y_new, whose excess is in ``excess`` already
+        if ended.size:
+            exc[ended] = np.maximum(exc[ended], self._limit_excess(y_end[ended, 1 : 1 + self.n]))
+        st.limit[rows] = np.maximum(st.limit[rows], exc)
+        self._finish(st, step, event, limit_event)
+
+    def _end_at_events(self, st, step, coefficients, values, measures, fires, interval_fires, has_stop, first, event):
+        """Where each sample with an event ends: the earliest located root of its first event interval, or the
+        sample where a joint limit is first exceeded: (y, measure) at each sample's end (the step's end where it has
+        no event), and its event written into ``event``."""
+        y, hk = step.y, step.h
+        M, s = step.rows.size, self.substeps
+        events = values.shape[2]
+        y_end, m_at_end = step.y_new.copy(), step.measure_end.copy()
         located = has_stop & interval_fires[np.arange(M), np.minimum(first, s - 1)]
         if np.any(located):
             k = np.flatnonzero(located)
@@ -104,50 +156,22 @@ class StepAcceptance:
             for kk in k:  # the earliest located event of each sample
                 mine = np.flatnonzero(pk == kk)
                 best = mine[np.argmin(root[mine])]
-                theta_end[kk], event[kk], y_end[kk], m_at_end[kk] = root[best], pe[best], y_root[best], m_root[best]
+                event[kk], y_end[kk], m_at_end[kk] = pe[best], y_root[best], m_root[best]
         # A joint limit met before any located event: stop at the sample where it is first exceeded.
         limit_only = has_stop & ~located
         if np.any(limit_only):
             k = np.flatnonzero(limit_only)
             jj = first[k] + 1
-            theta_end[k] = jj / s
-            event[k] = limit_event
+            event[k] = events
             for kk, j in zip(k, jj):
                 y_end[kk] = dense(y[kk : kk + 1], hk[kk : kk + 1], coefficients[kk : kk + 1], np.array([j / s]))[0]
                 m_at_end[kk] = measures[kk, j]
+        return y_end, m_at_end
 
-        # Statistics: samples strictly before the event (or all), plus the end point.
-        meas = np.where(upto, measures, np.nan)
-        meas[:, 0] = np.nan
-        with np.errstate(invalid="ignore"):
-            step_min = np.nanmin(np.abs(np.concatenate([meas, m_at_end[:, None]], axis=1)), axis=1)
-            changed = np.any(
-                np.where(upto, np.sign(measures) != st.sign[rows][:, None], False) & ~np.isnan(measures), axis=1
-            )
-        changed |= np.sign(m_at_end) != st.sign[rows]
-        # A minimum of |measure| between samples: the vertex of the parabola through its three samples.
-        absm = np.abs(measures)
-        absm[:, 0] = np.abs(st.m_prev[rows])
-        left, mid, right = absm[:, :-2], absm[:, 1:-1], absm[:, 2:]
-        curvature = left - 2.0 * mid + right
-        dip = (mid <= left) & (mid <= right) & (curvature > 0.0) & upto[:, 2:]
-        if self.interpolate_minimum and np.any(dip):
-            vertex = np.clip(mid - (right - left) ** 2 / (8.0 * np.where(dip, curvature, 1.0)), 0.0, mid)
-            step_min = np.minimum(step_min, np.where(dip, vertex, np.inf).min(axis=1))
-        st.min_abs[rows] = np.minimum(st.min_abs[rows], step_min)
-        if self.pointing:  # the same samples, and the end point (an event's root)
-            before = np.where(upto[:, :, None], margins, np.inf).min(axis=1)
-            st.pointing_min[rows] = np.minimum(st.pointing_min[rows], np.minimum(before, self.pointing_margins(y_end)))
-        st.m_prev[rows] = m_at_end
-        st.sign_changed[rows] |= changed
-        exc = np.where(upto, excess, 0.0).max(axis=1)
-        ended = np.flatnonzero(event >= 0)  # elsewhere y_end is y_new, whose excess is in ``excess`` already
-        if ended.size:
-            exc[ended] = np.maximum(exc[ended], self._limit_excess(y_end[ended, 1 : 1 + self.n]))
-        st.limit[rows] = np.maximum(st.limit[rows], exc)
-
-        st.Y[rows] = y_end
-        # Finish or continue each sample.
+    def _finish(self, st: FollowState, step: Step, event: np.ndarray, limit_event: int) -> None:
+        """Finish or continue each sample after a step in which some met an event (``event`` (M,), −1: none)."""
+        rows, stages, g_end = step.rows, step.stages, step.events_end
+        M = rows.size
         done_reason = np.zeros(M, dtype=int)
         done_reason[event == 1] = code(StopReason.SINGULARITY)
         done_reason[event == 2] = code(StopReason.MARGIN)
