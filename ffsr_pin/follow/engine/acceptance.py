@@ -112,7 +112,7 @@ class StepAcceptance:
         dip = (mid <= left) & (mid <= right) & (curvature > 0.0)
         if upto is not None:
             dip &= upto[:, 2:]
-        if self.interpolate_minimum and np.any(dip):
+        if self.interpolate_minimum and dip.any():
             vertex = np.clip(mid - (right - left) ** 2 / (8.0 * np.where(dip, curvature, 1.0)), 0.0, mid)
             step_min = np.minimum(step_min, np.where(dip, vertex, np.inf).min(axis=1))
         st.min_abs[rows] = np.minimum(st.min_abs[rows], step_min)
@@ -143,7 +143,7 @@ class StepAcceptance:
         events = values.shape[2]
         y_end, m_at_end = step.y_new.copy(), step.measure_end.copy()
         located = has_stop & interval_fires[np.arange(M), np.minimum(first, s - 1)]
-        if np.any(located):
+        if located.any():
             k = np.flatnonzero(located)
             j = first[k]
             pairs = [(kk, e) for kk, jj in zip(k, j) for e in range(events) if fires[kk, jj, e]]
@@ -159,7 +159,7 @@ class StepAcceptance:
                 event[kk], y_end[kk], m_at_end[kk] = pe[best], y_root[best], m_root[best]
         # A joint limit met before any located event: stop at the sample where it is first exceeded.
         limit_only = has_stop & ~located
-        if np.any(limit_only):
+        if limit_only.any():
             k = np.flatnonzero(limit_only)
             jj = first[k] + 1
             event[k] = events
@@ -180,7 +180,7 @@ class StepAcceptance:
         done_reason[by_pointing] = code(StopReason.POINTING)
         st.stopped_by[rows[by_pointing]] = event[by_pointing] - EVENTS
         at_knot = event == 0
-        if np.any(at_knot):
+        if at_knot.any():
             k = np.flatnonzero(at_knot)
             st.Y[rows[k], 0] = st.target[rows[k]]  # exactly on the rest point
             final = st.target[rows[k]] == st.p_final[rows[k]]
@@ -194,7 +194,7 @@ class StepAcceptance:
         st.F0[rows[cont]] = stages[cont, 6]
         st.g0[rows[cont]] = g_end[cont]
         restarted = at_knot & (done_reason == 0)
-        if np.any(restarted):
+        if restarted.any():
             r_ = rows[restarted]
             st.F0[r_], st.g0[r_], h_start = self._start(st, r_)
             st.h[r_] = np.minimum(st.h[r_], h_start * 10)
@@ -246,7 +246,7 @@ class StepAcceptance:
             done = (b[t] - a[t] <= LOCATE_TOLERANCE) | (gx == 0.0)
             todo = t[~done]
         missing = np.isnan(m_root)
-        if np.any(missing):  # a root of "reached", or the bracket's end itself was the first point found past the event
+        if missing.any():  # a root of "reached", or the bracket's end itself was the first point found past the event
             terms = self.bm.terms(y_root[missing][:, 1 : 1 + self.n])
             m_root[missing] = self._measure(terms)
         return root, y_root, m_root

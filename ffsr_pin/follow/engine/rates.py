@@ -64,7 +64,9 @@ _PAIR_SIGNS = np.concatenate([_FIRST_SIGN, _SECOND_SIGN])
 def rotation_matrices(quaternions: np.ndarray) -> np.ndarray:
     """R0 (K, 3, 3) of Euler parameters [e1, e2, e3, n] (K, 4), normalised first (see :func:`ffsr_pin.model.attitude.rotation_matrix`)."""
     q = quaternions / np.sqrt(einsum("ki,ki->k", quaternions, quaternions))[:, None]
-    factors = q[:, _FACTOR_PAIRS]  # one gather (K, 2, 18), not the 16 products of each row
+    # One gather (K, 2, 18), not the 16 products of each row. A fancy index (not ``take``): R's layout follows it,
+    # and the einsums over R sum by their operands' layout (R0ᵀ ṙ_E, the pointing margins).
+    factors = q[:, _FACTOR_PAIRS]
     signed = (factors[:, 0] * factors[:, 1]) * _PAIR_SIGNS  # s_a P_a of the 9 entries, then s_b P_b
     R = 2.0 * (signed[:, :9] + signed[:, 9:])
     R[:, ::4] += 1.0  # the diagonal, flat 0, 4, 8
@@ -87,7 +89,7 @@ def quaternion_rates(quaternions: np.ndarray, omega: np.ndarray) -> np.ndarray:
         ṅ = −½ (e1 ω1 + e2 ω2 + e3 ω3),
 
     the four rows at once from three gathered products (a sign ±1 is exact, so each is the number written out)."""
-    products = quaternions[:, _RATE_Q] * omega[:, _RATE_W]  # (K, 3, 4): the first, second and third terms
+    products = quaternions.take(_RATE_Q, axis=1) * omega.take(_RATE_W, axis=1)  # (K, 3, 4): the three terms
     return _RATE_HALVES * ((products[:, 0] + _RATE_SIGNS * products[:, 1]) + products[:, 2])
 
 
@@ -290,11 +292,12 @@ class BatchModel:
             b_v = np.concatenate([b_v, task_angular_rows(R0T, ee_angular_velocity, mm.w_cols)], axis=1)
         r, rS = terms.regularised(self.damping)
         K = r.size
-        if mm.w_cols == slice(0, 3) and not np.any(h_cm):  # spatial, h = 0: every row of r ω0 at once
+        h_zero = not h_cm.any()
+        if mm.w_cols == slice(0, 3) and h_zero:  # spatial, h = 0: every row of r ω0 at once
             r_qdot = einsum("kij,kj->ki", rS, b_v)
             return r, r_qdot, -einsum("kij,kj->ki", terms.D_inverse_Dq, r_qdot)
         r_omega = np.zeros((K, 3))
-        if np.any(h_cm):
+        if not h_zero:
             b_h = einsum("kij,j->ki", R0T, h_cm)[:, mm.h_rows]  # (not R0T @ h_cm: its sums depend on the row's place)
             Dinv_bh = einsum("kij,kj->ki", terms.D_inverse, b_h)
             rhs = b_v - einsum("kij,kj->ki", terms.J11, Dinv_bh)

@@ -82,24 +82,24 @@ def in_plane_block(mm, joint_angles: np.ndarray, terms=None) -> np.ndarray:
     )
 
 
-def arm_plane_frame(mm) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """z, u0 (:func:`arm_plane_geometry`), z × u0 and z × (z × u0), computed once per momentum model (kept on it
-    as ``_in_plane_frame``): what :func:`in_plane_blocks` turns by q1 at every configuration of a stack."""
+def arm_plane_frame(mm) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, float]:
+    """z, u0 (:func:`arm_plane_geometry`), z × u0, z × (z × u0) and z · u0, computed once per momentum model (kept
+    on it as ``_in_plane_frame``): what :func:`in_plane_blocks` turns by q1 at every configuration of a stack."""
     frame = getattr(mm, "_in_plane_frame", None)
     if frame is None:
         z, u0 = arm_plane_geometry(mm)
         zu = np.cross(z, u0)
-        frame = mm._in_plane_frame = (z, u0, zu, np.cross(z, zu))
+        frame = mm._in_plane_frame = (z, u0, zu, np.cross(z, zu), z @ u0)
     return frame
 
 
 def in_plane_blocks(mm, terms) -> np.ndarray:
     """The in-plane 3×3 block of A at each configuration of a stack (K, 3, 3) (see :func:`in_plane_block`);
     ``terms``: the engine's stacked terms, whose ``full_*`` keep the spatial 3-row blocks."""
-    z, u0, zu, zzu = arm_plane_frame(mm)
+    z, u0, zu, zzu, z_u0 = arm_plane_frame(mm)
     a = terms.joint_angles[:, 0]
     cos, sin = np.cos(a)[:, None], np.sin(a)[:, None]
-    u = cos * u0 + sin * zu + ((1.0 - cos) * (z @ u0)) * z  # u0 turned by q1 about z (Rodrigues)
+    u = cos * u0 + sin * zu + ((1.0 - cos) * z_u0) * z  # u0 turned by q1 about z (Rodrigues)
     w = cos * zu + sin * zzu  # z × u
     D, Dq, J11, J12 = terms.full_D, terms.full_Dq, terms.full_J11, terms.full_J12
     # Two-operand einsums only: a three-operand one over these strided blocks sums a row differently by its place
