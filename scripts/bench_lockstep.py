@@ -57,10 +57,18 @@ for name in names:
     problem = scan_problem(Problem.from_config(load_config(f"{root}/configs/{name}.yaml")))
     quaternions = attitudes(problem, max(count, 8))
     classify_chunk(problem, quaternions[:8])  # built: the engine, its pass, the IK tables
-    if mode == "time":
+    if mode == "time":  # the lockstep alone (the engine's follow from the IK starts), then the whole chunk
+        from ffsr_pin.follow.engine import engine_for
+        from ffsr_pin.follow.ik.start import start_states
+        joints, _ = start_states(problem, quaternions[:count])
+        ok = [k for k, q in enumerate(joints) if q is not None]
+        starts = np.array([joints[k] for k in ok]), quaternions[ok]
+        start = time.perf_counter()
+        engine_for(problem).follow(*starts, stop_at_margin=True)
+        lockstep = time.perf_counter() - start
         start = time.perf_counter()
         classify_chunk(problem, quaternions[:count])
-        out[name] = time.perf_counter() - start
+        out[name] = (lockstep, time.perf_counter() - start)
     elif mode == "results":
         out[name] = [s.to_json() for s in classify_chunk(problem, quaternions[:count])]
     else:  # followed to the end (no margin stop) from the IK starts: every array of the engine's result
@@ -98,17 +106,19 @@ def run(tree: Path, mode: str, names: tuple[str, ...], count: int) -> dict:
 
 
 def timings(trees: dict[str, Path], rounds: int) -> None:
-    print(f"classify_chunk on one process, median of {rounds} alternated rounds [ms]")
-    print(f"{'config':<12} {'size':>5} {'baseline':>10} {'this tree':>10} {'ratio':>7}")
+    print(f"one process, median of {rounds} alternated rounds [ms]: the lockstep (the engine's follow from the IK")
+    print("starts, stopping at the margin), and classify_chunk (IK at A, then that follow)")
+    print(f"{'config':<12} {'size':>5} {'what':<15} {'baseline':>10} {'this tree':>10} {'ratio':>7}")
     for count in SIZES:
         seen: dict[str, list[dict]] = {label: [] for label in trees}
         for _ in range(rounds):
             for label, tree in trees.items():
                 seen[label].append(run(tree, "time", TIMED, count))
         for name in TIMED:
-            base = np.median([r[name] for r in seen["baseline"]]) * 1e3
-            new = np.median([r[name] for r in seen["this tree"]]) * 1e3
-            print(f"{name:<12} {count:>5} {base:>10.1f} {new:>10.1f} {new / base:>7.2f}")
+            for part, what in enumerate(("lockstep", "classify_chunk")):
+                base = np.median([r[name][part] for r in seen["baseline"]]) * 1e3
+                new = np.median([r[name][part] for r in seen["this tree"]]) * 1e3
+                print(f"{name:<12} {count:>5} {what:<15} {base:>10.1f} {new:>10.1f} {new / base:>7.2f}")
 
 
 def compare(trees: dict[str, Path], count: int) -> None:

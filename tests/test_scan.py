@@ -215,3 +215,26 @@ def test_a_shown_progress_bar_starts_no_monitor_thread():
     )
     done = subprocess.run([sys.executable, "-W", "ignore", "-c", script], capture_output=True, text=True, check=True)
     assert done.stdout.split() == ["1", "2"]
+
+
+def _worker_tables() -> tuple[int, int]:
+    from ffsr_pin.analysis import scan
+
+    caches = scan._WORKER_PROBLEM.caches
+    return id(caches.batch_follower), id(caches.ik_seed_table)
+
+
+def test_pool_workers_fork_with_the_engine_and_seed_table_built_once(config2):
+    """A classifier over a pool, given a problem, builds its scan variant's engine and IK seed table before the
+    processes fork: each worker's are the parent's objects (the same ids in a forked copy), not built again."""
+    from ffsr_pin.analysis.scan import Classifier
+    from ffsr_pin.problem import Problem
+
+    problem = Problem.from_config(config2)
+    with Classifier(problem, workers=2) as classifier:
+        caches = problem.caches.scan_variant.caches
+        assert caches.batch_follower is not None and caches.ik_seed_table is not None
+        if classifier.pool is None or classifier.pool._mp_context.get_start_method() != "fork":
+            pytest.skip("the pool does not fork here: its workers unpickle the problem and build their own")
+        seen = {classifier.pool.submit(_worker_tables).result() for _ in range(4)}
+    assert seen == {(id(caches.batch_follower), id(caches.ik_seed_table))}

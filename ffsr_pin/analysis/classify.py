@@ -107,6 +107,16 @@ def scan_problem(source: Config | Problem, urdf_text: str | None = None) -> Prob
     )
 
 
+def prepared_scan_problem(source: Problem) -> Problem:
+    """The scan problem of ``source`` with its engine and its IK seed table built (where they apply): what a pool's
+    processes forked after this call share, instead of each building its own (about 0.1 s of CPU per process
+    for Example 2's table)."""
+    problem = scan_problem(source)
+    if engine_for(problem) is not None:
+        start_states(problem, np.array([[0.0, 0.0, 0.0, 1.0]]))  # the first IK of a problem builds its seed table
+    return problem
+
+
 _CACHE: dict = {}
 
 
@@ -165,6 +175,7 @@ __all__ = [
     "ScanSample",
     "classify",
     "classify_chunk",
+    "prepared_scan_problem",
     "scan_problem",
     "start_states",
 ]

@@ -22,7 +22,7 @@ from functools import partial
 
 import numpy as np
 
-from ffsr_pin.analysis.classify import ScanSample, classify, scan_problem
+from ffsr_pin.analysis.classify import ScanSample, classify, prepared_scan_problem, scan_problem
 from ffsr_pin.config import Config
 from ffsr_pin.errors import InputValueError
 from ffsr_pin.model import attitude as att
@@ -135,6 +135,8 @@ class Classifier:
         if self.workers == 1:
             _init_worker(source)
         else:
+            if engine and isinstance(source, Problem):  # built once here: the workers fork with them
+                prepared_scan_problem(source)
             self.pool = ProcessPoolExecutor(
                 max_workers=self.workers, initializer=_init_worker, initargs=(source, os.getpid())
             )
