@@ -204,10 +204,12 @@ class StepAcceptance:
         step's samples, and events), from the brackets [a, b] of θ with event values ga, gb; (θ, y, measure) at
         the roots."""
         y, hk, rows = step.y, step.h, step.rows
-        target, r0, direction, sign = st.target, st.r0, st.direction, st.sign
+        direction = st.direction
+        r_rows = rows[pk]
+        target, r0, sign = st.target[r_rows], st.r0[r_rows], st.sign[r_rows]  # each pair's, gathered once
+        singular = bool((pe == 1).any())  # the DS event's value is needed only where it is located
         root = b.copy()
         side = np.zeros(pk.size)
-        r_rows = rows[pk]
         y_root = dense(y[pk], hk[pk], coefficients[pk], b)
         m_root = np.full(pk.size, np.nan)
         todo = np.arange(pk.size)
@@ -215,25 +217,32 @@ class StepAcceptance:
             if not todo.size:
                 break
             t = todo
-            x = (a[t] * gb[t] - b[t] * ga[t]) / (gb[t] - ga[t])
-            x = np.where(np.isfinite(x) & (x > a[t]) & (x < b[t]), x, 0.5 * (a[t] + b[t]))
-            Yx = dense(y[pk[t]], hk[pk[t]], coefficients[pk[t]], x)
+            at, bt, gat, gbt, pt, et = a[t], b[t], ga[t], gb[t], pk[t], pe[t]
+            x = (at * gbt - bt * gat) / (gbt - gat)
+            x = np.where(np.isfinite(x) & (x > at) & (x < bt), x, 0.5 * (at + bt))
+            Yx = dense(y[pt], hk[pt], coefficients[pt], x)
             # "reached" is read off p alone; the other events need the terms at the configuration.
-            gx = direction * (Yx[:, 0] - target[r_rows[t]])
-            m = np.full(t.size, np.nan)  # the measure at a root of "reached" is evaluated once, below
-            kinematic = np.flatnonzero(pe[t] != 0)
-            if kinematic.size:
-                tk = t[kinematic]
-                terms = self.bm.terms(Yx[kinematic, 1 : 1 + self.n])
-                m[kinematic], g = self._events(
-                    Yx[kinematic], terms, r0[r_rows[tk]], target[r_rows[tk]], direction, sign[r_rows[tk]]
-                )
-                gx[kinematic] = g[np.arange(kinematic.size), pe[tk]]
+            kinematic = np.flatnonzero(et != 0)
+            if kinematic.size == t.size:  # every pair's event needs the terms (no copies of the rows)
+                terms = self.bm.terms(Yx[:, 1 : 1 + self.n])
+                m, g = self._events(Yx, terms, r0[t], target[t], direction, sign[t], singular)
+                gx = g[np.arange(t.size), et]
+            else:
+                gx = direction * (Yx[:, 0] - target[t])
+                m = np.full(t.size, np.nan)  # the measure at a root of "reached" is evaluated once, below
+                if kinematic.size:
+                    tk = t[kinematic]
+                    terms = self.bm.terms(Yx[kinematic, 1 : 1 + self.n])
+                    m[kinematic], g = self._events(
+                        Yx[kinematic], terms, r0[tk], target[tk], direction, sign[tk], singular
+                    )
+                    gx[kinematic] = g[np.arange(kinematic.size), et[kinematic]]
             right = gx >= 0  # the root lies in [a, x]: x is the new b (and the root so far), else the new a
             left = ~right
             moved_b, moved_a = t[right], t[left]
             # Illinois: halve the stale end's value when the same side moves twice.
-            stale_a, stale_b = t[right & (side[t] == 1.0)], t[left & (side[t] == -1.0)]
+            side_t = side[t]
+            stale_a, stale_b = t[right & (side_t == 1.0)], t[left & (side_t == -1.0)]
             b[moved_b] = root[moved_b] = x[right]  # scatters of the rows that move, not np.where over them all
             gb[moved_b] = gx[right]
             y_root[moved_b] = Yx[right]

@@ -160,7 +160,9 @@ class BatchFollower(StepAcceptance):
         On a shared straight line in σ the tangent is the same everywhere: the rows of one array filled once (read
         only, laid out as the general case's), without the clamp."""
         if self._line_velocity is not None:
-            return self._constant_velocity(p.size)
+            if self._line_velocity.shape[0] < p.size:  # grown when a batch has more rows
+                self._line_velocity = _line_rows(self.track.single.tangent(0.5), max(p.size, WINDOW))
+            return self._line_velocity[: p.size]
         width = hi - lo
         upper = 1.0 - 1e-9
         if getattr(self.track, "extends_past_end", False):  # past the path's end: its smooth continuation
@@ -176,15 +178,6 @@ class BatchFollower(StepAcceptance):
         if self.timed:
             out *= self.track.rate(p, rows)[:, None]
         return out
-
-    def _constant_velocity(self, rows: int) -> np.ndarray:
-        """The first ``rows`` rows of :attr:`_line_velocity`, grown when a batch has more."""
-        if self._line_velocity.shape[0] < rows:
-            tangent = np.asarray(self.track.single.tangent(0.5), dtype=float)
-            self._line_velocity = np.zeros((max(rows, 2 * self._line_velocity.shape[0]), 3))
-            self._line_velocity[:, : tangent.size] = tangent
-            self._line_velocity.flags.writeable = False
-        return self._line_velocity[:rows]
 
     def ee_angular_velocity(self, p: np.ndarray, lo: np.ndarray, hi: np.ndarray, rows: np.ndarray) -> np.ndarray | None:
         """ω_E (K, 3) per unit of p of a pose task in the current span [lo, hi] of p (None for a position task)."""
@@ -230,7 +223,7 @@ class BatchFollower(StepAcceptance):
         M = Q.shape[0]
         stacked = self.bm.terms(gradient_configurations(Q))
         gradient = log_gradient(self._measure(stacked), M)
-        return _select(stacked, np.arange(M)), gradient
+        return stacked.select(np.arange(M)), gradient
 
     def _add_climb(
         self, terms: BatchTerms, r: np.ndarray, r_qdot: np.ndarray, r_omega: np.ndarray, gradient: np.ndarray
@@ -254,15 +247,26 @@ class BatchFollower(StepAcceptance):
         return margins_deg(self.pointing, rotation_matrices(Y[:, 1 + self.n :]))
 
     def _events(
-        self, Y: np.ndarray, terms: BatchTerms, r0: np.ndarray, target: np.ndarray, direction: float, sign: np.ndarray
+        self,
+        Y: np.ndarray,
+        terms: BatchTerms,
+        r0: np.ndarray,
+        target: np.ndarray,
+        direction: float,
+        sign: np.ndarray,
+        singular: bool = True,
     ) -> tuple[np.ndarray, np.ndarray]:
         """(measure, event values (M, 3 + C)): reached, singular, margin, then −margin [deg] of each pointing
-        constraint — each fires as it becomes ≥ 0."""
+        constraint — each fires as it becomes ≥ 0 (``singular`` False: the DS event's column is left NaN, for an
+        event location that does not read it)."""
         measure = self._measure(terms)
         g = np.empty((Y.shape[0], EVENTS + len(self.pointing)))
         g[:, 0] = direction * (Y[:, 0] - target)
-        ratio = self.measure.batched_singular_event(self.bm.mm, terms, self.bm.damping) / r0
-        g[:, 1] = -ratio if self.square else WIDE_SINGULAR_RATIO - ratio
+        if singular:
+            ratio = self.measure.batched_singular_event(self.bm.mm, terms, self.bm.damping) / r0
+            g[:, 1] = -ratio if self.square else WIDE_SINGULAR_RATIO - ratio
+        else:
+            g[:, 1] = np.nan
         g[:, 2] = abs(self.margin) - sign * measure
         if self.pointing:
             g[:, EVENTS:] = -self.pointing_margins(Y)
@@ -467,11 +471,11 @@ class BatchFollower(StepAcceptance):
         return result_of(self, st)
 
 
-def _select(terms: BatchTerms, rows: np.ndarray) -> BatchTerms:
-    """The terms of some rows of a batch."""
-    out = object.__new__(BatchTerms)
-    for name, value in vars(terms).items():
-        setattr(out, name, None if value is None else value[rows])
+def _line_rows(tangent: np.ndarray, rows: int) -> np.ndarray:
+    """``rows`` rows of ṙ_E (rows, 3) along a line's tangent (its third entry 0 in the plane), read only."""
+    out = np.zeros((rows, 3))
+    out[:, : tangent.size] = tangent
+    out.flags.writeable = False
     return out
 
 

@@ -136,6 +136,13 @@ class BatchTerms:
         self.D_inverse_Dq = self.D_inverse @ self.Dq
         self.S = self.J12 - self.J11 @ self.D_inverse_Dq
 
+    def select(self, rows: np.ndarray) -> BatchTerms:
+        """The terms of some rows of the batch."""
+        out = object.__new__(BatchTerms)
+        for name, value in vars(self).items():
+            setattr(out, name, None if value is None else value[rows])
+        return out
+
     def regulariser_value(self, damping: float = 0.0) -> np.ndarray:
         """r alone (the DS event's, at the measure's samples), without r·S⁺ unless :meth:`regularised` made it."""
         if "r" in vars(self):
