@@ -382,15 +382,16 @@ class BatchFollower(StepAcceptance):
         """One Dormand–Prince step (:mod:`.tableau`) of each running sample ``idx``, with its error control; the
         accepted ones go on to :meth:`~.acceptance.StepAcceptance._accept`."""
         y, hk = st.Y[idx], st.h[idx]
+        h_column = hk[:, None]
         sc, lo_k, hi_k = st.scale[idx], st.lo[idx], st.hi[idx]
         stages = np.empty((idx.size, 7, y.shape[1]))
         stages[:, 0] = st.F0[idx]
         for s in range(1, 6):
-            dy = einsum("mjd,j->md", stages[:, :s], STAGE_WEIGHTS[s]) * hk[:, None]
+            dy = einsum("mjd,j->md", stages[:, :s], STAGE_WEIGHTS[s]) * h_column
             self.rhs(y + dy, sc, lo_k, hi_k, idx, out=stages[:, s])
-        y_new = y + hk[:, None] * einsum("mjd,j->md", stages[:, :6], B)
+        y_new = y + h_column * einsum("mjd,j->md", stages[:, :6], B)
         _, terms_new = self.rhs(y_new, sc, lo_k, hi_k, idx, out=stages[:, 6])
-        error = hk[:, None] * einsum("mjd,j->md", stages, E)
+        error = h_column * einsum("mjd,j->md", stages, E)
         tol = self.atol + self.rtol * np.maximum(np.abs(y), np.abs(y_new))
         err = np.sqrt(np.add.reduce((error / tol) ** 2, axis=1) / y.shape[1])  # np.mean's sum and division
         steps = st.steps[idx] + 1

@@ -135,6 +135,9 @@ class BatchTerms:
         self.D_inverse = inverse_batch(self.D)
         self.D_inverse_Dq = self.D_inverse @ self.Dq
         self.S = self.J12 - self.J11 @ self.D_inverse_Dq
+        self.r: np.ndarray | None = None
+        """r of eq (8), with ``r_pinv`` r·S⁺: None until :meth:`regularised` computes them."""
+        self.r_pinv: np.ndarray | None = None
 
     def select(self, rows: np.ndarray) -> BatchTerms:
         """The terms of some rows of the batch."""
@@ -145,14 +148,14 @@ class BatchTerms:
 
     def regulariser_value(self, damping: float = 0.0) -> np.ndarray:
         """r alone (the DS event's, at the measure's samples), without r·S⁺ unless :meth:`regularised` made it."""
-        if "r" in vars(self):
+        if self.r is not None:
             return self.r
         return BatchModel.regulariser_value(self.S, damping)
 
     def regularised(self, damping: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
         """(r, r·S⁺) of :meth:`BatchModel.regulariser` at each configuration, computed once per batch (a follow
         asks with one damping only)."""
-        if "r" not in vars(self):
+        if self.r is None or self.r_pinv is None:
             self.r, self.r_pinv = BatchModel.regulariser(self.S, damping)
         return self.r, self.r_pinv
 
