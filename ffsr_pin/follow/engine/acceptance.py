@@ -145,18 +145,18 @@ class StepAcceptance:
         located = has_stop & interval_fires[np.arange(M), np.minimum(first, s - 1)]
         if located.any():
             k = np.flatnonzero(located)
-            j = first[k]
-            pairs = [(kk, e) for kk, jj in zip(k, j) for e in range(events) if fires[kk, jj, e]]
-            pk = np.array([p[0] for p in pairs])
-            pe = np.array([p[1] for p in pairs])
+            which, pe = np.nonzero(fires[k, first[k]])  # the (sample, event) pairs, by sample then event
+            pk = k[which]
             grid = np.linspace(0.0, 1.0, s + 1)
             a_theta, b_theta = grid[first[pk]], grid[first[pk] + 1]
             ga, gb = values[pk, first[pk], pe], values[pk, first[pk] + 1, pe]
             root, y_root, m_root = self._locate(st, step, coefficients, pk, pe, a_theta, b_theta, ga, gb)
-            for kk in k:  # the earliest located event of each sample
-                mine = np.flatnonzero(pk == kk)
-                best = mine[np.argmin(root[mine])]
-                event[kk], y_end[kk], m_at_end[kk] = pe[best], y_root[best], m_root[best]
+            # The earliest located event of each sample (of equal roots, the first event): a stable sort by sample,
+            # then root, and each sample's first pair.
+            order = np.lexsort((root, pk))
+            best = order[np.r_[True, pk[order][1:] != pk[order][:-1]]]
+            kk = pk[best]
+            event[kk], y_end[kk], m_at_end[kk] = pe[best], y_root[best], m_root[best]
         # A joint limit met before any located event: stop at the sample where it is first exceeded.
         limit_only = has_stop & ~located
         if limit_only.any():
