@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from ffsr_pin.follow.engine.state import EVENTS, FollowState, Step
+from ffsr_pin.follow.engine.state import DEFERRED, EVENTS, FollowState, Step
 from ffsr_pin.follow.engine.tableau import P, dense
 from ffsr_pin.follow.stop import StopReason, code
 from ffsr_pin.model.batched_linalg import einsum
@@ -45,11 +45,37 @@ class StepAcceptance:
     _measure: Callable[..., Any]
 
     def _accept(self, st: FollowState, step: Step) -> None:
-        """Sample the accepted steps, find and locate their events, and advance or finish each sample."""
+        """Sample the accepted steps, find and locate their events, and advance or finish each sample; a sample
+        that stops at an event of this step is finished at the follow's end (:meth:`_conclude_deferred`)."""
+        self._sample(st, step)
+        if step.has_stop.any():
+            later = self._stopping(step)
+            if later.size:
+                st.reason[step.rows[later]] = DEFERRED  # out of the lockstep now, its root located at the end
+                st.deferred.append(step.take(later))
+                if later.size == step.rows.size:
+                    return
+                keep = np.ones(step.rows.size, dtype=bool)
+                keep[later] = False
+                step = step.take(np.flatnonzero(keep))
+        self._conclude(st, step)
+
+    def _conclude_deferred(self, st: FollowState) -> None:
+        """Locate the events of the samples that stopped at one (:data:`~.state.DEFERRED`) and finish them, all at
+        once: an event's location (the Illinois iterations) then costs its numpy calls once per follow, not once
+        per step with an event. Nothing of a stopped sample changes after its last step, and each row's numbers
+        are its own, so every result is the one the step would have given."""
+        if st.deferred:
+            step = Step.concatenate(st.deferred)
+            st.deferred = []
+            self._conclude(st, step)
+
+    def _sample(self, st: FollowState, step: Step) -> None:
+        """The measure, event values and joint-limit excess at the samples of each accepted step, and the
+        intervals where an event fires (written into ``step``)."""
         rows, y, y_new, hk, stages = step.rows, step.y, step.y_new, step.h, step.stages
         M, s = rows.size, self.substeps
         events = EVENTS + len(self.pointing)
-        limit_event = events  # a joint limit met between samples (not located)
         coefficients = einsum("msd,sj->mdj", stages, P)
         # Measure and event values at the interior samples and at the step's end (from the last stage's terms).
         values = np.empty((M, s + 1, events))
@@ -68,18 +94,35 @@ class StepAcceptance:
             values[:, 1:s] = g_i.reshape(M, s - 1, events)
             measures[:, 1:s] = m_i.reshape(M, s - 1)
             joints[:, 1:s] = Yi[:, 1 : 1 + self.n].reshape(M, s - 1, self.n)
-        m_end, g_end = step.measure_end, step.events_end
-        values[:, s], measures[:, s], joints[:, s] = g_end, m_end, y_new[:, 1 : 1 + self.n]
-        excess = self._limit_excess(joints)  # (M, s + 1)
-        margins = -values[:, :, EVENTS:]  # pointing margins [deg] at the samples, before the switches below
+        values[:, s], measures[:, s], joints[:, s] = step.events_end, step.measure_end, y_new[:, 1 : 1 + self.n]
+        step.excess = self._limit_excess(joints)  # (M, s + 1)
+        step.margins = -values[:, :, EVENTS:]  # pointing margins [deg] at the samples, before the switches below
         if not st.use_margin:
             values[:, :, 2] = -1.0  # the margin does not stop the integration
         if not st.stop_at_pointing:
             values[:, :, EVENTS:] = -1.0  # nor do the pointing limits
-        fires = (values[:, :-1] < 0) & (values[:, 1:] >= 0)  # (M, s, E): event e fires in interval j
-        interval_fires = fires.any(axis=2)
-        stop_interval = (interval_fires | (excess[:, 1:] > 0)) if st.use_margin else interval_fires
-        has_stop = stop_interval.any(axis=1)
+        step.coefficients, step.values, step.measures = coefficients, values, measures
+        step.fires = (values[:, :-1] < 0) & (values[:, 1:] >= 0)  # (M, s, E): event e fires in interval j
+        step.interval_fires = step.fires.any(axis=2)
+        excess_stops = step.excess[:, 1:] > 0
+        step.stop_interval = (step.interval_fires | excess_stops) if st.use_margin else step.interval_fires
+        step.has_stop = step.stop_interval.any(axis=1)
+
+    def _stopping(self, step: Step) -> np.ndarray:
+        """The samples (positions in ``step``) that stop at a located event of the step: its first interval with a
+        stop has an event, none of them "reached" (which may restart the sample at a rest point)."""
+        s, m = self.substeps, np.arange(step.rows.size)
+        j = np.minimum(np.argmax(step.stop_interval, axis=1), s - 1)
+        return np.flatnonzero(step.has_stop & step.interval_fires[m, j] & ~step.fires[m, j, 0])
+
+    def _conclude(self, st: FollowState, step: Step) -> None:
+        """The statistics of each sampled step up to its end or its first event, and the sample advanced or
+        finished there."""
+        rows, y_new, stages = step.rows, step.y_new, step.stages
+        M, s = rows.size, self.substeps
+        limit_event = EVENTS + len(self.pointing)  # a joint limit met between samples (not located)
+        m_end, g_end = step.measure_end, step.events_end
+        measures, excess, margins, has_stop = step.measures, step.excess, step.margins, step.has_stop
 
         # Samples with no event: statistics over the whole step, advance (``upto`` None: every sample of every row,
         # the usual step, without the masks).
@@ -87,12 +130,10 @@ class StepAcceptance:
         event = None
         y_end, m_at_end = y_new, m_end
         if has_stop.any():
-            first = np.where(has_stop, np.argmax(stop_interval, axis=1), s)  # index of the interval, s: none
+            first = np.where(has_stop, np.argmax(step.stop_interval, axis=1), s)  # the interval, s: none
             upto = np.arange(s + 1)[None, :] <= first[:, None]  # samples up to the start of the event interval
             event = np.full(M, -1)
-            y_end, m_at_end = self._end_at_events(
-                st, step, coefficients, values, measures, fires, interval_fires, has_stop, first, event
-            )
+            y_end, m_at_end = self._end_at_events(st, step, first, event)
 
         # Statistics: samples strictly before the event (or all), plus the end point.
         meas = measures.copy() if upto is None else np.where(upto, measures, np.nan)
@@ -134,11 +175,12 @@ class StepAcceptance:
         st.limit[rows] = np.maximum(st.limit[rows], exc)
         self._finish(st, step, event, limit_event)
 
-    def _end_at_events(self, st, step, coefficients, values, measures, fires, interval_fires, has_stop, first, event):
+    def _end_at_events(self, st: FollowState, step: Step, first: np.ndarray, event: np.ndarray):
         """Where each sample with an event ends: the earliest located root of its first event interval, or the
         sample where a joint limit is first exceeded: (y, measure) at each sample's end (the step's end where it has
         no event), and its event written into ``event``."""
-        y, hk = step.y, step.h
+        y, hk, coefficients, values, measures = step.y, step.h, step.coefficients, step.values, step.measures
+        fires, interval_fires, has_stop = step.fires, step.interval_fires, step.has_stop
         M, s = step.rows.size, self.substeps
         events = values.shape[2]
         y_end, m_at_end = step.y_new.copy(), step.measure_end.copy()
@@ -150,7 +192,7 @@ class StepAcceptance:
             grid = np.linspace(0.0, 1.0, s + 1)
             a_theta, b_theta = grid[first[pk]], grid[first[pk] + 1]
             ga, gb = values[pk, first[pk], pe], values[pk, first[pk] + 1, pe]
-            root, y_root, m_root = self._locate(st, step, coefficients, pk, pe, a_theta, b_theta, ga, gb)
+            root, y_root, m_root = self._locate(st, step, pk, pe, a_theta, b_theta, ga, gb)
             # The earliest located event of each sample (of equal roots, the first event): a stable sort by sample,
             # then root, and each sample's first pair.
             order = np.lexsort((root, pk))
@@ -199,11 +241,11 @@ class StepAcceptance:
             st.F0[r_], st.g0[r_], h_start = self._start(st, r_)
             st.h[r_] = np.minimum(st.h[r_], h_start * 10)
 
-    def _locate(self, st: FollowState, step: Step, coefficients, pk, pe, a, b, ga, gb):
+    def _locate(self, st: FollowState, step: Step, pk, pe, a, b, ga, gb):
         """Illinois iterations on the dense output for each (sample, event) pair ``pk``, ``pe`` (indices into the
         step's samples, and events), from the brackets [a, b] of θ with event values ga, gb; (θ, y, measure) at
         the roots."""
-        y, hk, rows = step.y, step.h, step.rows
+        y, hk, rows, coefficients = step.y, step.h, step.rows, step.coefficients
         direction = st.direction
         r_rows = rows[pk]
         target, r0, sign = st.target[r_rows], st.r0[r_rows], st.sign[r_rows]  # each pair's, gathered once

@@ -372,6 +372,7 @@ class BatchFollower(StepAcceptance):
                 new, pending = pending[: window - idx.size], pending[window - idx.size :]
                 st.F0[new], st.g0[new], st.h[new] = self._start(st, new)
                 idx = np.concatenate([idx, new])
+        self._conclude_deferred(st)
 
     def _orientation_rates(self, joint_angles: np.ndarray, quaternions: np.ndarray, start_fraction, to: str):
         """Each sample's ω_E of a pose task for one follow (None for a position task): the follower's profiles,

@@ -9,7 +9,7 @@ samples.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field, fields
 
 import numpy as np
 
@@ -56,6 +56,13 @@ class FollowState:
     """The margin (and a joint limit) stops a sample."""
     stop_at_pointing: bool
     """A pointing limit stops a sample."""
+    deferred: list = field(default_factory=list)
+    """Sampled steps (:class:`Step`) of samples that stop at an event located at the follow's end (see
+    :mod:`.acceptance`); their ``reason`` is :data:`DEFERRED` until then."""
+
+
+DEFERRED = -1
+"""``reason`` of a sample that stops at an event of its last step whose root is located at the follow's end."""
 
 
 @dataclass
@@ -71,3 +78,24 @@ class Step:
     stages: np.ndarray
     measure_end: np.ndarray
     events_end: np.ndarray
+    # Filled by the acceptance's sampling (each (M, ...)): the dense output's coefficients (M, D, 4); at the s + 1
+    # samples of the step the event values (M, s + 1, E), measure, joint-limit excess and pointing margins; in its s
+    # intervals the events that fire (M, s, E), whether any does, or a joint limit stops it; whether any stop (M,).
+    coefficients: np.ndarray | None = None
+    values: np.ndarray | None = None
+    measures: np.ndarray | None = None
+    excess: np.ndarray | None = None
+    margins: np.ndarray | None = None
+    fires: np.ndarray | None = None
+    interval_fires: np.ndarray | None = None
+    stop_interval: np.ndarray | None = None
+    has_stop: np.ndarray | None = None
+
+    def take(self, index: np.ndarray) -> Step:
+        """The samples ``index`` (positions in this step) of the step."""
+        return Step(**{f.name: None if (v := getattr(self, f.name)) is None else v[index] for f in fields(self)})
+
+    @staticmethod
+    def concatenate(steps: list[Step]) -> Step:
+        """The samples of several steps as one (their rows in order)."""
+        return Step(**{f.name: np.concatenate([getattr(s, f.name) for s in steps]) for f in fields(Step)})
