@@ -33,7 +33,13 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 TIMED = ("example1", "example2")
 COMPARED = ("example1", "example2", "ur5_spacecraft", "xarm7_spacecraft")
-FOLLOWED = COMPARED + ("example2_pointing", "ur5_spacecraft_pose", "example1_arc")
+FOLLOWED = COMPARED + (
+    "example2_pointing",
+    "ur5_spacecraft_pose",
+    "example1_arc",
+    "example1_polyline",
+    "example2_spline",
+)
 SIZES = (24, 128)
 
 CHILD = r"""

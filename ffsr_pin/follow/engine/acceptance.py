@@ -49,7 +49,7 @@ class StepAcceptance:
         that stops at an event of this step is finished at the follow's end (:meth:`_conclude_deferred`)."""
         self._sample(st, step)
         if step.has_stop.any():
-            later = self._stopping(step)
+            later = self._stopping(st, step)
             if later.size:
                 st.reason[step.rows[later]] = DEFERRED  # out of the lockstep now, its root located at the end
                 st.deferred.append(step.take(later))
@@ -108,12 +108,14 @@ class StepAcceptance:
         step.stop_interval = (step.interval_fires | excess_stops) if st.use_margin else step.interval_fires
         step.has_stop = step.stop_interval.any(axis=1)
 
-    def _stopping(self, step: Step) -> np.ndarray:
+    def _stopping(self, st: FollowState, step: Step) -> np.ndarray:
         """The samples (positions in ``step``) that stop at a located event of the step: its first interval with a
-        stop has an event, none of them "reached" (which may restart the sample at a rest point)."""
+        stop has an event, and "reached" only at the path's target end (at another rest point the sample restarts
+        from the located root)."""
         s, m = self.substeps, np.arange(step.rows.size)
         j = np.minimum(np.argmax(step.stop_interval, axis=1), s - 1)
-        return np.flatnonzero(step.has_stop & step.interval_fires[m, j] & ~step.fires[m, j, 0])
+        final = st.target[step.rows] == st.p_final[step.rows]
+        return np.flatnonzero(step.has_stop & step.interval_fires[m, j] & (final | ~step.fires[m, j, 0]))
 
     def _conclude(self, st: FollowState, step: Step) -> None:
         """The statistics of each sampled step up to its end or its first event, and the sample advanced or
