@@ -14,10 +14,9 @@ import numpy as np
 # directly: the same numbers, without the Python wrapper's dispatch (about 4 µs a call, as much as the sum itself on
 # the batched engine's stacks of a few dozen rows, which make some twenty of them per step).
 try:  # numpy >= 2
-    from numpy._core.multiarray import c_einsum
+    from numpy._core.multiarray import c_einsum as einsum
 except ImportError:  # pragma: no cover - numpy 1.x
-    from numpy.core.multiarray import c_einsum
-einsum = c_einsum
+    from numpy.core.multiarray import c_einsum as einsum  # type: ignore[no-redef]  # noqa: F401
 
 
 def _adjugate_indices_3x3() -> np.ndarray:
