@@ -1,17 +1,20 @@
 """The batched engine's cost per lockstep at small batches, this tree against a baseline, and their results compared.
 
-    python scripts/bench_lockstep.py [--baseline REV] [--rounds 5] [--compare 256]
+    python scripts/bench_lockstep.py [--baseline REV] [--rounds 5] [--compare N] [--no-timing]
 
 The planners call the engine with small batches, one after the other (the spatial robust start classifies 128
 attitudes, then pattern-search iterations of 24; issue 30): there a lockstep's cost is its steps' fixed cost, the
-numpy calls per right-hand side, not its rows. For Examples 1 and 2 this times one ``classify_chunk`` (IK at A,
-then one batched follow) of 24 and of 128 attitudes on one process, in this tree and in the tree at ``--baseline``
-(default: ``main``, extracted with ``git archive``, with this tree's compiled Pinocchio pass copied in), each in a
-child process with ``PYTHONPATH`` set to its tree, alternated, ``--rounds`` times each; it prints the medians and
-their ratio (machines are shared and noisy: no absolute claims).
+numpy calls per right-hand side, not its rows. For Examples 1 and 2 this times, on one process, the lockstep of 24
+and of 128 attitudes (the engine's follow from their IK starts, stopping at the margin) and the whole
+``classify_chunk`` (IK at A, then that follow), in this tree and in the tree at ``--baseline`` (default 67c910b,
+main when this work began, extracted with ``git archive``, with this tree's compiled Pinocchio pass copied in), each
+in a child process with ``PYTHONPATH`` set to its tree, alternated, ``--rounds`` times each. It prints the medians
+and the median of the rounds' ratios (machines are shared and noisy: no absolute claims).
 
-``--compare N``: the classifications of N attitudes of Examples 1 and 2, the UR5 and the xArm7 from both trees,
-and their largest differences (verdicts, stop reasons, min |measure|, stop fraction, pointing margins).
+``--compare N``: the classifications of N attitudes of Examples 1 and 2, the UR5 and the xArm7 from both trees and
+their largest differences (verdicts, stop reasons, min |measure|, stop fraction, pointing margins); then every array
+of the engine's result followed to the end (no margin stop) from the same IK starts, on those and on the pointing,
+pose, arc, polyline and spline configs, compared bit for bit.
 """
 
 from __future__ import annotations
@@ -113,7 +116,8 @@ def run(tree: Path, mode: str, names: tuple[str, ...], count: int) -> dict:
 
 def timings(trees: dict[str, Path], rounds: int) -> None:
     print(f"one process, median of {rounds} alternated rounds [ms]: the lockstep (the engine's follow from the IK")
-    print("starts, stopping at the margin), and classify_chunk (IK at A, then that follow)")
+    print("starts, stopping at the margin), and classify_chunk (IK at A, then that follow); the ratio is the median")
+    print("of the rounds' ratios (this tree / baseline, each pair timed one after the other)")
     print(f"{'config':<12} {'size':>5} {'what':<15} {'baseline':>10} {'this tree':>10} {'ratio':>7}")
     for count in SIZES:
         seen: dict[str, list[dict]] = {label: [] for label in trees}
@@ -122,9 +126,12 @@ def timings(trees: dict[str, Path], rounds: int) -> None:
                 seen[label].append(run(tree, "time", TIMED, count))
         for name in TIMED:
             for part, what in enumerate(("lockstep", "classify_chunk")):
-                base = np.median([r[name][part] for r in seen["baseline"]]) * 1e3
-                new = np.median([r[name][part] for r in seen["this tree"]]) * 1e3
-                print(f"{name:<12} {count:>5} {what:<15} {base:>10.1f} {new:>10.1f} {new / base:>7.2f}")
+                base = np.array([r[name][part] for r in seen["baseline"]]) * 1e3
+                new = np.array([r[name][part] for r in seen["this tree"]]) * 1e3
+                ratio = np.median(new / base)  # of the pairs timed one after the other
+                print(
+                    f"{name:<12} {count:>5} {what:<15} {np.median(base):>10.1f} {np.median(new):>10.1f} {ratio:>7.2f}"
+                )
 
 
 def compare(trees: dict[str, Path], count: int) -> None:
