@@ -209,7 +209,8 @@ class BatchModel:
     def _configurations(self, rows: int) -> np.ndarray:
         """``rows`` rows of Pinocchio configurations, the base at rest at the origin with identity attitude: the
         first rows of one buffer, filled with the base once (it grows when a batch has more; the pass only reads
-        it, and only the joints' columns are written)."""
+        it, and only the joints' columns are written). Like the Pinocchio data, it is this model's own: a thread
+        uses a model of its own (as section V's thread does, planners/spatial.py)."""
         buffer = vars(self).get("_buffer")
         if buffer is None or buffer.shape[0] < rows:
             buffer = self._buffer = np.empty((max(rows, 64), self._q.size))
