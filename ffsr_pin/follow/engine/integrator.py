@@ -61,8 +61,10 @@ from ffsr_pin.follow.engine.state import EVENTS, FollowState, Step
 from ffsr_pin.follow.engine.tableau import MAX_FACTOR, MIN_FACTOR, SAFETY, STAGE_WEIGHTS, B, E
 from ffsr_pin.follow.nullspace import gradient_configurations, log_gradient
 from ffsr_pin.follow.stop import StopReason, code
+from ffsr_pin.model.batched_linalg import einsum
 from ffsr_pin.model.pointing import margins_deg
 from ffsr_pin.paths.batched import BatchedPaths, SharedPath
+from ffsr_pin.paths.line import is_straight
 
 if TYPE_CHECKING:
     from ffsr_pin.problem import Problem
@@ -139,6 +141,10 @@ class BatchFollower(StepAcceptance):
         elif self.timed:
             self.p_end = np.asarray(track.time(np.ones(track.count), np.arange(track.count)), dtype=float)
         single = track.single if isinstance(track, SharedPath) else track.path(0)  # a batch's paths have equal spans
+        self._line_velocity = None
+        """ṙ_E of a shared straight line in σ, rows of one array (its tangent is constant: :meth:`ee_velocity`)."""
+        if isinstance(track, SharedPath) and not self.timed and is_straight(single):
+            self._line_velocity = np.zeros((0, 3))
         self.max_steps = evaluation_budget(single) // EVALUATIONS_PER_STEP
         """Steps (accepted or rejected) per sample after which it is abandoned as stalled (the follower's guard)."""
 
@@ -149,7 +155,14 @@ class BatchFollower(StepAcceptance):
     def ee_velocity(self, p: np.ndarray, lo: np.ndarray, hi: np.ndarray, rows: np.ndarray) -> np.ndarray:
         """ṙ_E (K, 3) per unit of p, inside the current span [lo, hi] of p (its one-sided tangent at a knot; past the
         path's end, where the last step overshoots, the path's own continuation if it ``extends_past_end``, else the
-        tangent at the end); ``rows``: the sample of each (its path)."""
+        tangent at the end); ``rows``: the sample of each (its path).
+
+        On a shared straight line in σ the tangent is the same everywhere: the rows of one array filled once (read
+        only, laid out as the general case's), without the clamp."""
+        if self._line_velocity is not None:
+            if self._line_velocity.shape[0] < p.size:  # grown when a batch has more rows
+                self._line_velocity = _line_rows(self.track.single.tangent(0.5), max(p.size, WINDOW))
+            return self._line_velocity[: p.size]
         width = hi - lo
         upper = 1.0 - 1e-9
         if getattr(self.track, "extends_past_end", False):  # past the path's end: its smooth continuation
@@ -210,7 +223,7 @@ class BatchFollower(StepAcceptance):
         M = Q.shape[0]
         stacked = self.bm.terms(gradient_configurations(Q))
         gradient = log_gradient(self._measure(stacked), M)
-        return _select(stacked, np.arange(M)), gradient
+        return stacked.select(np.arange(M)), gradient
 
     def _add_climb(
         self, terms: BatchTerms, r: np.ndarray, r_qdot: np.ndarray, r_omega: np.ndarray, gradient: np.ndarray
@@ -218,7 +231,7 @@ class BatchFollower(StepAcceptance):
         """r·q̇ + r·q̇_N, and r·ω0 − D⁻¹ Dq (r·q̇_N), which keeps the momentum (as the follower's ``_add_climb``)."""
         term = self.climb.scaled_rates(terms.S, r, r_qdot, gradient)
         r_omega = r_omega.copy()
-        r_omega[:, self.bm.mm.w_cols] -= np.einsum("kij,kj->ki", terms.D_inverse_Dq, term)
+        r_omega[:, self.bm.mm.w_cols] -= einsum("kij,kj->ki", terms.D_inverse_Dq, term)
         return r_qdot + term, r_omega
 
     def _regulariser(self, terms: BatchTerms) -> np.ndarray:
@@ -234,15 +247,26 @@ class BatchFollower(StepAcceptance):
         return margins_deg(self.pointing, rotation_matrices(Y[:, 1 + self.n :]))
 
     def _events(
-        self, Y: np.ndarray, terms: BatchTerms, r0: np.ndarray, target: np.ndarray, direction: float, sign: np.ndarray
+        self,
+        Y: np.ndarray,
+        terms: BatchTerms,
+        r0: np.ndarray,
+        target: np.ndarray,
+        direction: float,
+        sign: np.ndarray,
+        singular: bool = True,
     ) -> tuple[np.ndarray, np.ndarray]:
         """(measure, event values (M, 3 + C)): reached, singular, margin, then −margin [deg] of each pointing
-        constraint — each fires as it becomes ≥ 0."""
+        constraint — each fires as it becomes ≥ 0 (``singular`` False: the DS event's column is left NaN, for an
+        event location that does not read it)."""
         measure = self._measure(terms)
         g = np.empty((Y.shape[0], EVENTS + len(self.pointing)))
         g[:, 0] = direction * (Y[:, 0] - target)
-        ratio = self.measure.batched_singular_event(self.bm.mm, terms, self.bm.damping) / r0
-        g[:, 1] = -ratio if self.square else WIDE_SINGULAR_RATIO - ratio
+        if singular:
+            ratio = self.measure.batched_singular_event(self.bm.mm, terms, self.bm.damping) / r0
+            g[:, 1] = -ratio if self.square else WIDE_SINGULAR_RATIO - ratio
+        else:
+            g[:, 1] = np.nan
         g[:, 2] = abs(self.margin) - sign * measure
         if self.pointing:
             g[:, EVENTS:] = -self.pointing_margins(Y)
@@ -348,6 +372,7 @@ class BatchFollower(StepAcceptance):
                 new, pending = pending[: window - idx.size], pending[window - idx.size :]
                 st.F0[new], st.g0[new], st.h[new] = self._start(st, new)
                 idx = np.concatenate([idx, new])
+        self._conclude_deferred(st)
 
     def _orientation_rates(self, joint_angles: np.ndarray, quaternions: np.ndarray, start_fraction, to: str):
         """Each sample's ω_E of a pose task for one follow (None for a position task): the follower's profiles,
@@ -358,15 +383,16 @@ class BatchFollower(StepAcceptance):
         """One Dormand–Prince step (:mod:`.tableau`) of each running sample ``idx``, with its error control; the
         accepted ones go on to :meth:`~.acceptance.StepAcceptance._accept`."""
         y, hk = st.Y[idx], st.h[idx]
+        h_column = hk[:, None]
         sc, lo_k, hi_k = st.scale[idx], st.lo[idx], st.hi[idx]
         stages = np.empty((idx.size, 7, y.shape[1]))
         stages[:, 0] = st.F0[idx]
         for s in range(1, 6):
-            dy = np.einsum("mjd,j->md", stages[:, :s], STAGE_WEIGHTS[s]) * hk[:, None]
+            dy = einsum("mjd,j->md", stages[:, :s], STAGE_WEIGHTS[s]) * h_column
             self.rhs(y + dy, sc, lo_k, hi_k, idx, out=stages[:, s])
-        y_new = y + hk[:, None] * np.einsum("mjd,j->md", stages[:, :6], B)
+        y_new = y + h_column * einsum("mjd,j->md", stages[:, :6], B)
         _, terms_new = self.rhs(y_new, sc, lo_k, hi_k, idx, out=stages[:, 6])
-        error = hk[:, None] * np.einsum("mjd,j->md", stages, E)
+        error = h_column * einsum("mjd,j->md", stages, E)
         tol = self.atol + self.rtol * np.maximum(np.abs(y), np.abs(y_new))
         err = np.sqrt(np.add.reduce((error / tol) ** 2, axis=1) / y.shape[1])  # np.mean's sum and division
         steps = st.steps[idx] + 1
@@ -447,11 +473,11 @@ class BatchFollower(StepAcceptance):
         return result_of(self, st)
 
 
-def _select(terms: BatchTerms, rows: np.ndarray) -> BatchTerms:
-    """The terms of some rows of a batch."""
-    out = object.__new__(BatchTerms)
-    for name, value in vars(terms).items():
-        setattr(out, name, None if value is None else value[rows])
+def _line_rows(tangent: np.ndarray, rows: int) -> np.ndarray:
+    """``rows`` rows of ṙ_E (rows, 3) along a line's tangent (its third entry 0 in the plane), read only."""
+    out = np.zeros((rows, 3))
+    out[:, : tangent.size] = tangent
+    out.flags.writeable = False
     return out
 
 

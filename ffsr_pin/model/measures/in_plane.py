@@ -16,7 +16,7 @@ import numpy as np
 import pinocchio as pin
 
 from ffsr_pin.errors import MeasureError
-from ffsr_pin.model.batched_linalg import det_batch
+from ffsr_pin.model.batched_linalg import det_batch, einsum
 from ffsr_pin.model.linalg import cross3, det_small
 from ffsr_pin.model.measures.base import Measure
 
@@ -82,36 +82,36 @@ def in_plane_block(mm, joint_angles: np.ndarray, terms=None) -> np.ndarray:
     )
 
 
-def arm_plane_frame(mm) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """z, u0 (:func:`arm_plane_geometry`), z × u0 and z × (z × u0), computed once per momentum model (kept on it
-    as ``_in_plane_frame``): what :func:`in_plane_blocks` turns by q1 at every configuration of a stack."""
+def arm_plane_frame(mm) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, float]:
+    """z, u0 (:func:`arm_plane_geometry`), z × u0, z × (z × u0) and z · u0, computed once per momentum model (kept
+    on it as ``_in_plane_frame``): what :func:`in_plane_blocks` turns by q1 at every configuration of a stack."""
     frame = getattr(mm, "_in_plane_frame", None)
     if frame is None:
         z, u0 = arm_plane_geometry(mm)
         zu = np.cross(z, u0)
-        frame = mm._in_plane_frame = (z, u0, zu, np.cross(z, zu))
+        frame = mm._in_plane_frame = (z, u0, zu, np.cross(z, zu), z @ u0)
     return frame
 
 
 def in_plane_blocks(mm, terms) -> np.ndarray:
     """The in-plane 3×3 block of A at each configuration of a stack (K, 3, 3) (see :func:`in_plane_block`);
     ``terms``: the engine's stacked terms, whose ``full_*`` keep the spatial 3-row blocks."""
-    z, u0, zu, zzu = arm_plane_frame(mm)
+    z, u0, zu, zzu, z_u0 = arm_plane_frame(mm)
     a = terms.joint_angles[:, 0]
     cos, sin = np.cos(a)[:, None], np.sin(a)[:, None]
-    u = cos * u0 + sin * zu + ((1.0 - cos) * (z @ u0)) * z  # u0 turned by q1 about z (Rodrigues)
+    u = cos * u0 + sin * zu + ((1.0 - cos) * z_u0) * z  # u0 turned by q1 about z (Rodrigues)
     w = cos * zu + sin * zzu  # z × u
     D, Dq, J11, J12 = terms.full_D, terms.full_Dq, terms.full_J11, terms.full_J12
     # Two-operand einsums only: a three-operand one over these strided blocks sums a row differently by its place
     # in the stack (numpy's vector loop and its tail), so a sample's measure would depend on its batch.
-    J11_w = np.einsum("kij,kj->ki", J11, w)
+    J11_w = einsum("kij,kj->ki", J11, w)
     B = np.empty((a.size, 3, 3))
-    B[:, 0, 0] = np.einsum("ki,ki->k", w, np.einsum("kij,kj->ki", D, w))
-    B[:, 0, 1:] = np.einsum("ki,kij->kj", w, Dq[:, :, 1:3])
-    B[:, 1, 0] = np.einsum("ki,ki->k", u, J11_w)
-    B[:, 1, 1:] = np.einsum("ki,kij->kj", u, J12[:, :, 1:3])
-    B[:, 2, 0] = np.einsum("i,ki->k", z, J11_w)
-    B[:, 2, 1:] = np.einsum("i,kij->kj", z, J12[:, :, 1:3])
+    B[:, 0, 0] = einsum("ki,ki->k", w, einsum("kij,kj->ki", D, w))
+    B[:, 0, 1:] = einsum("ki,kij->kj", w, Dq[:, :, 1:3])
+    B[:, 1, 0] = einsum("ki,ki->k", u, J11_w)
+    B[:, 1, 1:] = einsum("ki,kij->kj", u, J12[:, :, 1:3])
+    B[:, 2, 0] = einsum("i,ki->k", z, J11_w)
+    B[:, 2, 1:] = einsum("i,kij->kj", z, J12[:, :, 1:3])
     return B
 
 
