@@ -1,18 +1,26 @@
 """An estimate of the least joint travel Σⱼ ∫|q̇ⱼ| dt of any arm-only manoeuvre of a planar 2-joint arm (Example 1).
 
     python scripts/travel_lower_bound.py [CONFIG] [--from-theta0 150] [--to-theta0 355.703107464] [--step 0.1]
-        [--bin 0.0025]
+        [--bin 0.0025] [--path]
 
 With zero momentum, eq (1) gives dθ0 = a1(q) dq1 + a2(q) dq2: the base angle a joint path reaches depends on the
 path only, not on its timing. A breadth-first search over a grid of (q1, q2) of spacing ``--step`` [rad] (q2
 periodic) that carries the base angle added along each grid step (a_j at the step's midpoint, from Pinocchio's
 centroidal map, in bins of ``--bin`` [rad]) reaches, after k steps, every (q, θ0) that a staircase path of L1
-length k·step reaches; the first k at which the end state (the path's start at the target, q2 modulo 2π) is reached
-at the target angle (θ_target + 2πm, within 6 bins) is the least travel of such paths. Any path's travel is
-approximated by staircases of the same L1 length as the grid shrinks, so this estimates the least travel of every
-motion of the joints; it is not a bound: the grid snaps the start and the end by up to half a step, and the bins
-round each step's angle (Example 1 from 150°: 13.4 rad at --step 0.2 --bin 0.005, 13.9 rad at the default). It takes
-about a quarter of an hour at the default resolution.
+length k·step reaches; the first k at which the end state (the path's start at the target, each joint's angle also
+one turn either way, q2 modulo 2π) is reached at the target angle (θ_target + 2πm, within 6 bins) is the least
+travel of such paths. Any path's travel is approximated by staircases of the same L1 length as the grid shrinks,
+so this estimates the least travel of every motion of the joints; it is not a bound: the grid snaps the start and
+the end by up to half a step, and the bins round each step's angle. It takes about a quarter of an hour at the
+default resolution; ``--path`` also keeps every step's reached set (bit-packed, about 20 MB per step at the
+default resolution, so use it with a coarser grid) and prints the staircase found: each joint's net turns and
+travel, and its corners.
+
+Example 1 from 150° to the recommended start: 13.4 rad at --step 0.2 --bin 0.005 (a minute and a half), 13.9 rad
+at the default. The staircase found winds joint 2 (the elbow) one whole turn (+2π) while q1 dips to −4.3 rad and
+comes back, θ0 turning −152.7° (−154.3° wanted, 1.7° inside the coarse grid's window); the shipped manoeuvre
+keeps q2 inside one turn, and its family cannot wind a joint (the end state is the path's start, q2 = 2.07 rad).
+Allowing joint 1 a whole turn either way at the end does not shorten it.
 """
 
 from __future__ import annotations
@@ -31,6 +39,7 @@ def main() -> None:
     parser.add_argument("--step", type=float, default=0.1)
     parser.add_argument("--bin", type=float, default=0.0025)
     parser.add_argument("--max-travel", type=float, default=20.0)
+    parser.add_argument("--path", action="store_true", help="print the staircase found (memory: see the docstring)")
     args = parser.parse_args()
     warnings.simplefilter("ignore")
     import ffsr_pin
@@ -58,21 +67,24 @@ def main() -> None:
 
     shift1 = np.rint(np.array([[slope(np.array([a + h / 2, b]), 0) for b in q2] for a in q1]) * h / args.bin)
     shift2 = np.rint(np.array([[slope(np.array([a, b + h2 / 2]), 1) for b in q2] for a in q1]) * h2 / args.bin)
+    shift1, shift2 = shift1.astype(int), shift2.astype(int)
     span = np.arange(-args.max_travel, args.max_travel, args.bin)
     bins = np.arange(span.size)
     zero = int(np.argmin(np.abs(span)))
-    i_end = int(np.argmin(np.abs(q1 - q_end[0])))
+    ends = [q_end[0] + 2.0 * np.pi * w for w in (0, -1, 1)]  # joint 1 at the end, also one turn either way
+    i_ends = [int(np.argmin(np.abs(q1 - e))) for e in ends if q1[0] <= e <= q1[-1]]
     j_end = int(np.argmin(np.abs((q2 - q_end[1] + np.pi) % (2.0 * np.pi) - np.pi)))
     goals = [int(round((turn + 2.0 * np.pi * m - span[0]) / args.bin)) for m in range(-3, 4)]
     goals = [g for g in goals if 0 <= g < span.size]
 
     def shifted(block: np.ndarray, shift: np.ndarray) -> np.ndarray:  # out[..., t] = block[..., t − shift]
-        index = bins[None, None, :] - shift[..., None].astype(int)
+        index = bins[None, None, :] - shift[..., None]
         inside = (index >= 0) & (index < span.size)
         return np.take_along_axis(block, np.clip(index, 0, span.size - 1), axis=2) & inside
 
     reached = np.zeros((q1.size, n2, span.size), dtype=bool)
     reached[int(np.argmin(np.abs(q1 - q_from[0]))), 0, zero] = True
+    layers = [np.packbits(reached, axis=2)] if args.path else []
     for k in range(1, int(args.max_travel / h) + 1):
         new = np.zeros_like(reached)
         new[1:] |= shifted(reached[:-1], shift1[:-1])
@@ -80,10 +92,45 @@ def main() -> None:
         new |= np.roll(shifted(reached, shift2), 1, axis=1)
         new |= shifted(np.roll(reached, -1, axis=1), -shift2)
         reached = new
-        if any(reached[i_end, j_end, max(g - 6, 0) : g + 7].any() for g in goals):
+        if args.path:
+            layers.append(np.packbits(reached, axis=2))
+        hits = [(i, b) for i in i_ends for g in goals for b in range(max(g - 6, 0), g + 7) if reached[i, j_end, b]]
+        if hits:
             print(f"least joint travel about {k * h:.2f} rad ({k} grid steps of {h:g} rad)")
+            if args.path:
+                staircase(layers, hits[0], j_end, shift1, shift2, q1, q2, span)
             return
     print(f"the end state is not reached within {args.max_travel:g} rad of travel")
+
+
+def staircase(layers, hit, j_end, shift1, shift2, q1, q2, span) -> None:
+    """Trace the staircase back from ``hit`` (q1 index, bin) through the reached sets ``layers``, and print it."""
+    n2, size = q2.size, span.size
+
+    def was_reached(k: int, i: int, j: int, b: int) -> bool:
+        return 0 <= i < q1.size and 0 <= b < size and bool(np.unpackbits(layers[k][i, j], count=size)[b])
+
+    (i, b), j = hit, j_end
+    cells = [(i, j, b)]
+    for k in range(len(layers) - 2, -1, -1):  # each step's predecessor, as the search's four moves undone
+        before = [
+            (i - 1, j, b - shift1[i - 1, j]) if i > 0 else None,
+            (i + 1, j, b + shift1[i, j]) if i + 1 < q1.size else None,
+        ]
+        before += [(i, (j - 1) % n2, b - shift2[i, (j - 1) % n2]), (i, (j + 1) % n2, b + shift2[i, j])]
+        i, j, b = next(c for c in before if c is not None and was_reached(k, *c))
+        cells.append((i, j, b))
+    cells.reverse()
+    turns = np.cumsum([0] + [(cells[s + 1][1] - cells[s][1] + n2 // 2) % n2 - n2 // 2 for s in range(len(cells) - 1)])
+    path = np.array([(q1[i], q2[0] + (q2[1] - q2[0]) * t, span[b]) for (i, _, b), t in zip(cells, turns)])
+    travel = np.abs(np.diff(path[:, :2], axis=0)).sum(axis=0)
+    net = (path[-1, :2] - path[0, :2]) / (2.0 * np.pi)
+    print(f"joint travel {travel[0]:.2f} + {travel[1]:.2f} rad; net turns of q1, q2: {net[0]:+.2f}, {net[1]:+.2f}")
+    print(f"theta0 turns {np.degrees(path[-1, 2]):+.1f} deg; corners (q1, q2 unwrapped [rad], theta0 - start [rad]):")
+    moving = np.sign(np.diff(path[:, :2], axis=0))
+    corners = [0] + [s for s in range(1, len(path) - 1) if np.any(moving[s] != moving[s - 1])] + [len(path) - 1]
+    for s in corners:
+        print(f"  {path[s, 0]:+.3f} {path[s, 1]:+.3f} {path[s, 2]:+.3f}")
 
 
 if __name__ == "__main__":

@@ -20,6 +20,10 @@ from ffsr_pin.errors import InputValueError
 
 TARGET_DEG = 355.703107464
 """Example 1's recommended start (``ffsr plan configs/example1.yaml``), given so that no plan runs."""
+TRAVEL_ESTIMATE_RAD = 13.9
+"""The least joint travel of any motion of Example 1's joints from 150° to that target, as
+``scripts/travel_lower_bound.py`` estimates it at its default grid (a quarter of an hour; 13.4 on its coarse grid):
+an estimate, not a bound (see its docstring)."""
 
 
 @pytest.fixture(scope="module")
@@ -40,6 +44,13 @@ def test_each_objective_chooses_its_own_least_effort(runs):
         np.testing.assert_allclose(out["end"]["ee"], [2.0, 0.0], atol=1e-6)
     assert travel["effort"]["joint_travel_rad"] < torque["effort"]["joint_travel_rad"]
     assert torque["effort"]["torque_squared_integral"] < travel["effort"]["torque_squared_integral"]
+
+
+def test_the_least_travel_is_within_15_percent_of_the_estimate_for_any_joint_motion(runs):
+    # 15.90 rad (16.84 before the economy, 20.94 where the economy starts): the least travel near the search's run,
+    # with joint 2 inside one turn as the end state has it; the estimate's path winds it once (economy.py)
+    travel = runs["travel"].to_json()["effort"]["joint_travel_rad"]
+    assert travel <= 1.15 * TRAVEL_ESTIMATE_RAD
 
 
 def test_the_effort_is_the_integral_of_the_csv_columns(runs):

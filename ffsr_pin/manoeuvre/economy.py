@@ -7,8 +7,7 @@ The objectives (what the manoeuvre is chosen by; :data:`DEFAULT_OBJECTIVE` unles
   the limits that set T. A small tie-breaker λ T³ ∫ Σⱼ q̈ⱼ² dt (λ = :data:`ACCELERATION_WEIGHT`, also
   duration-free) is added: the path of least travel alone turns sharply, and buys its last few percent of travel
   with twice the torque integral (Example 1 from 150°: 15.4 rad, 137 N m at most and Σ∫τ² dt = 5.1e4 N² m² s
-  without it; 15.9 rad, 98 N m and 2.6e4 with it), and
-  an open-loop replay of such a motion drifts more.
+  without it; 15.9 rad, 98 N m and 2.6e4 with it), and an open-loop replay of such a motion drifts more.
 - ``torque``: Σⱼ ∫τⱼ² dt [N² m² s], the actuators' effort, τ = H q̈ + c_h (eq 3, the reduced dynamics from Pinocchio's
   CRBA and non-linear effects, :func:`~ffsr_pin.dynamics.inverse.reduced_dynamics`).
 
@@ -23,6 +22,14 @@ the half-step grid by the trapezoid rule; the torque integral is Simpson's rule 
 that fixed-grid sum (a smooth function of c). The economised manoeuvre is kept only when the accurate integration
 (:func:`~ffsr_pin.manoeuvre.attitude.integrate_attitude`) confirms it within the tolerance and every limit, with
 less effort; the search then polishes it as any other.
+
+What it does not reach: SLSQP finds a local optimum near the manoeuvre it starts from, with the same end state
+q_end, so with each joint's net turn fixed. ``scripts/travel_lower_bound.py`` estimates the least travel of any
+joint motion (Example 1 from 150°: 13.4 rad on its coarse grid, 13.9 at its default), by a path that winds joint 2
+one whole turn (end state q_end + 2π e₂, the same configuration); this family with that end state, fitted to that
+path and economised, travels 14.6 rad (8 coefficients per joint; 14.2 without the tie-breaker, at 153 N m), against
+15.9 rad here. It is not taken: the end state is the path's start state on the IK branch (the anchoring and
+``then`` start there), and a second search costs about a second.
 """
 
 from __future__ import annotations
@@ -54,7 +61,10 @@ TRAVEL_SMOOTHING = 1e-3
 """δ [rad/s] of the smoothed |q̇| = √(q̇² + δ²) (adds at most δ T per joint to the travel)."""
 ECONOMY_COUNT = 4
 """Shape coefficients per joint the economy works with (a manoeuvre found with fewer is padded with zeros, the same
-motion), within :data:`ECONOMY_UNKNOWNS`: more of them find a little less effort, at more cost per iteration."""
+motion), within :data:`ECONOMY_UNKNOWNS`: more of them find a little less effort, at more cost per iteration
+(Example 1 from 150°: 15.90 rad of travel with 4; 15.42 with 6, for 4 % more CPU of the whole command, but 120 N m
+at most instead of 98, and a 1000 s mission's open-loop replay then leaves the path by 1.4 mm, beyond its 1 mm;
+15.25 with 8 and 120 iterations)."""
 ECONOMY_UNKNOWNS = 12
 """At most this many unknowns are added by the padding (a 6-joint arm keeps 2 per joint)."""
 ECONOMY_ITERATIONS = 35
