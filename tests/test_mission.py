@@ -126,8 +126,8 @@ def test_torques_and_rates_are_zero_on_both_sides_of_the_join(mission):
     assert np.max(np.abs(mission.reorient.trajectory.base_angular_velocity[-1])) < 1e-12  # −D⁻¹ Dq q̇, as q̇
     # and no jump: on either side the last step into the join sample is no more than twice the step before it (a
     # jump would dwarf it). Not a fraction of the peak: the least-travel manoeuvre ends steeply but linearly (τ ∝ q̈
-    # → 0 at rest with q⃛ ≠ 0), 5.04 N m in its last sample at 401 samples, 5.1 % of its 98 N m peak, after steps of
-    # 4.41 and 4.72 N m; the path's first step is 0.14 N m
+    # → 0 at rest with q⃛ ≠ 0), 3.84 N m in its last sample before the join at 401 samples, 4.1 % of its 94 N m peak,
+    # after a step of 3.65 N m; the path's first step is 0.14 N m
     k = int(SAMPLES) - 1
     steps = np.max(np.abs(np.diff(mission.torques, axis=0)), axis=1)  # steps[i]: from sample i to i + 1
     tiny = 1e-9 * scale

@@ -46,11 +46,11 @@ def test_each_objective_chooses_its_own_least_effort(runs):
     assert torque["effort"]["torque_squared_integral"] < travel["effort"]["torque_squared_integral"]
 
 
-def test_the_least_travel_is_within_15_percent_of_the_estimate_for_any_joint_motion(runs):
-    # 15.90 rad (16.84 before the economy, 20.94 where the economy starts): the least travel near the search's run,
+def test_the_least_travel_is_within_13_percent_of_the_estimate_for_any_joint_motion(runs):
+    # 15.65 rad (16.84 before the economy, 20.94 where it starts): the least travel near the search's run,
     # with joint 2 inside one turn as the end state has it; the estimate's path winds it once (economy.py)
     travel = runs["travel"].to_json()["effort"]["joint_travel_rad"]
-    assert travel <= 1.15 * TRAVEL_ESTIMATE_RAD
+    assert travel <= 1.13 * TRAVEL_ESTIMATE_RAD  # 15.71 rad: 4 coefficients per joint (15.90) fail it
 
 
 def test_the_effort_is_the_integral_of_the_csv_columns(runs):

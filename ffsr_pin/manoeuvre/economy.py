@@ -6,8 +6,9 @@ The objectives (what the manoeuvre is chosen by; :data:`DEFAULT_OBJECTIVE` unles
   momentum (a rest-to-rest path in joint space scaled in time), so it is what a manoeuvre costs in motion whatever
   the limits that set T. A small tie-breaker λ T³ ∫ Σⱼ q̈ⱼ² dt (λ = :data:`ACCELERATION_WEIGHT`, also
   duration-free) is added: the path of least travel alone turns sharply, and buys its last few percent of travel
-  with twice the torque integral (Example 1 from 150°: 15.4 rad, 137 N m at most and Σ∫τ² dt = 5.1e4 N² m² s
-  without it; 15.9 rad, 98 N m and 2.6e4 with it), and an open-loop replay of such a motion drifts more.
+  with twice the torque integral (Example 1 from 150°, 4 coefficients per joint: 15.4 rad, 137 N m at most and
+  Σ∫τ² dt = 5.1e4 N² m² s without it; 15.9 rad, 98 N m and 2.6e4 with it), and an open-loop replay of such a
+  motion drifts more.
 - ``torque``: Σⱼ ∫τⱼ² dt [N² m² s], the actuators' effort, τ = H q̈ + c_h (eq 3, the reduced dynamics from Pinocchio's
   CRBA and non-linear effects, :func:`~ffsr_pin.dynamics.inverse.reduced_dynamics`).
 
@@ -28,7 +29,7 @@ q_end, so with each joint's net turn fixed. ``scripts/travel_lower_bound.py`` es
 joint motion (Example 1 from 150°: 13.4 rad on its coarse grid, 13.9 at its default), by a path that winds joint 2
 one whole turn (end state q_end + 2π e₂, the same configuration); this family with that end state, fitted to that
 path and economised, travels 14.6 rad (8 coefficients per joint; 14.2 without the tie-breaker, at 153 N m), against
-15.9 rad here. It is not taken: the end state is the path's start state on the IK branch (the anchoring and
+15.6 rad here. It is not taken: the end state is the path's start state on the IK branch (the anchoring and
 ``then`` start there), and a second search costs about a second.
 """
 
@@ -59,12 +60,12 @@ ACCELERATION_WEIGHT = 1e-4
 """λ of the travel objective's tie-breaker λ T³ ∫ Σⱼ q̈ⱼ² dt (dimensionless for a rest-to-rest motion)."""
 TRAVEL_SMOOTHING = 1e-3
 """δ [rad/s] of the smoothed |q̇| = √(q̇² + δ²) (adds at most δ T per joint to the travel)."""
-ECONOMY_COUNT = 4
+ECONOMY_COUNT = 5
 """Shape coefficients per joint the economy works with (a manoeuvre found with fewer is padded with zeros, the same
-motion), within :data:`ECONOMY_UNKNOWNS`: more of them find a little less effort, at more cost per iteration
-(Example 1 from 150°: 15.90 rad of travel with 4; 15.42 with 6, for 4 % more CPU of the whole command, but 120 N m
-at most instead of 98, and a 1000 s mission's open-loop replay then leaves the path by 1.4 mm, beyond its 1 mm;
-15.25 with 8 and 120 iterations)."""
+motion), within :data:`ECONOMY_UNKNOWNS`. Example 1 from 150° (the only example with so few joints that the count
+binds: Example 2 and the UR5 keep 4 and 2): 15.90 rad of travel and 98 N m at most with 4; 15.65 rad and 94 N m
+with 5, at the same CPU; 15.42 rad with 6, but 120 N m, and a 1000 s mission's open-loop replay then leaves the
+path by 1.4 mm, beyond its 1 mm; 15.25 rad with 8 and 120 iterations."""
 ECONOMY_UNKNOWNS = 12
 """At most this many unknowns are added by the padding (a 6-joint arm keeps 2 per joint)."""
 ECONOMY_ITERATIONS = 35
