@@ -30,7 +30,9 @@ joint motion (Example 1 from 150°: 13.4 rad on its coarse grid, 13.9 at its def
 one whole turn (end state q_end + 2π e₂, the same configuration); this family with that end state, fitted to that
 path and economised, travels 14.6 rad (8 coefficients per joint; 14.2 without the tie-breaker, at 153 N m), against
 15.6 rad here. It is not taken: the end state is the path's start state on the IK branch (the anchoring and
-``then`` start there), and a second search costs about a second.
+``then`` start there), a second search costs about a second, and from the search's own starts (c = 0 and the
+screened random ones) that end state economises to 19.4 rad (18.3 with q2 − 2π): only a start near the
+estimate's path, which takes the estimate's minutes to find, gets to 14.6.
 """
 
 from __future__ import annotations
