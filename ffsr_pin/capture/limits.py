@@ -75,18 +75,3 @@ def actuator_limits(model, max_rate: float | None = None, max_torque: float | No
     rate, rate_source = bound(max_rate, np.asarray(model.velocityLimit, dtype=float)[ARM_V])
     torque, torque_source = bound(max_torque, np.asarray(model.effortLimit, dtype=float)[ARM_V])
     return ActuatorLimits(rate, torque, rate_source, torque_source)
-
-
-def describe_json(limits: dict) -> str:
-    """One line for the table, from the JSON's ``limits``: what bounded the approach's rates and torques."""
-
-    def part(values: list, source: str, symbol: str, unit: str, flag: str) -> str:
-        if source == "none":
-            return f"{symbol} not bounded (no URDF limit; give {flag})"
-        shown = "[" + ", ".join("∞" if x is None else f"{x:.4g}" for x in values) + "]"
-        return f"{symbol} ≤ {shown} {unit} ({flag if source == 'flag' else 'the URDF <limit>'})"
-
-    return (
-        f"{part(limits['max_joint_rate'], limits['rate_source'], '|q̇|', 'rad/s', '--max-rate')}, "
-        f"{part(limits['max_joint_torque'], limits['torque_source'], '|τ|', 'N m', '--max-torque')}"
-    )
