@@ -4,8 +4,8 @@ The capture time T is the target's clock, not a duration the planner may stretch
 milliseconds from now asks for an approach in milliseconds, with joint rates of thousands of rad/s and torques of
 10⁸ N m. Such an approach is not flyable, whatever its DS margin. So, as a robot's URDF declares what its actuators
 can do (``<limit velocity="…" effort="…"/>`` on each joint, Pinocchio's ``model.velocityLimit`` and
-``model.effortLimit``), ``ffsr capture`` bounds every joint by its own declared limits when no ``--max-rate`` /
-``--max-torque`` is given; a flag replaces the URDF's bound on every joint by its one number, as ``reorient``'s
+``model.effortLimit``), ``ffsr capture`` bounds every joint by its own declared limits when no ``max_rate`` /
+``max_torque`` is given (the command's flags); one replaces the URDF's bound on every joint by its one number, as ``reorient``'s
 flags do. A joint without a declared limit (Pinocchio's default, the largest double; or a zero or negative
 value) is not bounded, and the JSON's ``limits`` says so, so that no verdict claims more than was checked.
 """
@@ -31,7 +31,7 @@ def declared(values: np.ndarray) -> np.ndarray:
 @dataclass(frozen=True)
 class ActuatorLimits:
     """Per joint: ``rate`` [rad/s] and ``torque`` [N m] (+inf: not bounded); ``rate_source`` and ``torque_source``
-    say where each comes from: ``"flag"`` (``--max-rate`` / ``--max-torque``), ``"urdf"`` or ``"none"``."""
+    say where each comes from: ``"flag"`` (the caller's ``max_rate`` / ``max_torque``), ``"urdf"`` or ``"none"``."""
 
     rate: np.ndarray
     torque: np.ndarray
