@@ -227,6 +227,15 @@ class CallBeside:
         os.close(write)
         self.pid, self._pipe = pid, read
 
+    def ready(self) -> bool:
+        """Whether :meth:`result` would read the child's answer without waiting for it (the child has written it,
+        or ended); True without a child (then :meth:`result` computes it)."""
+        if self._pipe is None:
+            return True
+        import select
+
+        return bool(select.select([self._pipe], [], [], 0.0)[0])
+
     def result(self):
         """The value of ``function(*args)``: the child's, or computed here if there is none or it failed."""
         import pickle

@@ -146,3 +146,27 @@ def test_nothing_is_forked_while_other_threads_run():
     finally:
         release.set()
         other.join()
+
+
+def test_ready_says_whether_the_answer_is_in(tmp_path, request):
+    if ran_in_a_fresh_process(request):
+        return
+    gate = tmp_path / "gate"
+    with CallBeside(waits_for, str(gate)) as call:
+        assert call.pid is not None and not call.ready()  # the child waits for the gate
+        gate.write_text("open")
+        for _ in range(1000):
+            if call.ready():
+                break
+            time.sleep(0.01)
+        assert call.ready() and call.result() == "open"
+    with CallBeside(where, 21, parallel=False) as call:
+        assert call.ready()  # no child: result() computes it here, without waiting for anyone
+
+
+def waits_for(gate: str) -> str:
+    for _ in range(6000):
+        if os.path.exists(gate):
+            return open(gate).read()
+        time.sleep(0.01)
+    return "timed out"

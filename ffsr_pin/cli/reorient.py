@@ -2,12 +2,18 @@
 
 Tortopidis & Papadopoulos 2007 (reference [5] of the paper); see :mod:`ffsr_pin.manoeuvre.reorient`. Not
 modelled: self-collision, contact of the arm with the spacecraft body.
+
+Speed: to the default target of a spatial robot, the manoeuvre is searched while the target's verdict (its accurate
+follow and the shells that set the default tolerance) is computed in a forked child, on the core the search leaves
+(:func:`reorient_to_default_target`); the search is kept only when the verdict sets the target and tolerance it
+assumed, so the answer is the one computed one after the other.
 """
 
 from __future__ import annotations
 
 import argparse
 import sys
+from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -29,6 +35,7 @@ from ffsr_pin.cli import (
 from ffsr_pin.cli.output import FIGURE_SUFFIXES, destination, write_figure, write_text
 
 if TYPE_CHECKING:
+    from ffsr_pin.manoeuvre.result import ReorientResult
     from ffsr_pin.problem import Problem
 
 OPTION_FLAGS.setdefault("from_q", "see --from-q")
@@ -115,16 +122,10 @@ def add_reorient_flags(parser: argparse.ArgumentParser, start_required: bool = F
     )
 
 
-def reorient_arguments(args: argparse.Namespace, problem: Problem) -> dict:
-    """The keyword arguments of :func:`~ffsr_pin.manoeuvre.reorient.reorient_problem` from :func:`add_reorient_flags`'
-    flags; without ``--to-theta0`` or ``--to-quat``, the plan's recommended start (the default target)."""
-    recommended = None
-    if args.to_theta0 is None and args.to_quat is None:
-        from ffsr_pin.planners.default_target import recommended_start
-
-        recommended = recommended_start(problem)
+def flag_arguments(args: argparse.Namespace) -> dict:
+    """The keyword arguments of :func:`~ffsr_pin.manoeuvre.reorient.reorient_problem` that :func:`add_reorient_flags`'
+    flags give (all but the default target)."""
     return dict(
-        recommended=recommended,
         from_theta0_deg=args.from_theta0,
         from_quaternion=args.from_quat,
         from_q=args.from_q,
@@ -136,6 +137,89 @@ def reorient_arguments(args: argparse.Namespace, problem: Problem) -> dict:
         duration=args.duration,
         objective=args.objective,
     )
+
+
+def to_default_target(args: argparse.Namespace) -> bool:
+    """Neither ``--to-theta0`` nor ``--to-quat``: the manoeuvre turns the base to the plan's recommended start."""
+    return args.to_theta0 is None and args.to_quat is None
+
+
+def reorient_arguments(args: argparse.Namespace, problem: Problem) -> dict:
+    """:func:`flag_arguments` and, without ``--to-theta0`` or ``--to-quat``, the plan's recommended start (the default
+    target)."""
+    recommended = None
+    if to_default_target(args):
+        from ffsr_pin.planners.default_target import recommended_start
+
+        recommended = recommended_start(problem)
+    return dict(recommended=recommended, **flag_arguments(args))
+
+
+class _Superseded(Exception):
+    """Stops a manoeuvre searched towards a target ahead of its verdict once the verdict sets another one."""
+
+
+class HeldProgress:
+    """The progress lines of a manoeuvre searched ahead of its target's verdict
+    (:class:`~ffsr_pin.planners.default_target.StartAhead`): held until the verdict is in, then printed if the
+    search is kept (``holds(final)``), else dropped, and the search stopped at its next line (:class:`_Superseded`)."""
+
+    def __init__(self, progress: Callable[[str], None] | None, ahead, holds: Callable[[object], bool]) -> None:
+        self.progress, self.ahead, self.holds = progress, ahead, holds
+        self.lines: list[str] = []
+        self.kept: bool | None = None
+
+    def settle(self) -> bool:
+        """Whether the search is kept (waiting for the verdict if it is not in yet); its lines are printed if so."""
+        if self.kept is None:
+            self.kept = bool(self.holds(self.ahead.result()))
+            if self.kept:
+                for line in self.lines:
+                    self(line)
+            self.lines = []
+        return self.kept
+
+    def __call__(self, line: str) -> None:
+        if self.kept is None and self.ahead.ready() and not self.settle():
+            raise _Superseded
+        if self.kept is None:
+            self.lines.append(line)
+        elif self.kept and self.progress is not None:
+            self.progress(line)
+
+
+def reorient_to_default_target(
+    problem: Problem, options: dict, samples: int, progress: Callable[[str], None] | None
+) -> ReorientResult:
+    """:func:`~ffsr_pin.manoeuvre.reorient.reorient_problem` to the plan's recommended start, the manoeuvre's search
+    overlapped with the target's verdict: :class:`~ffsr_pin.planners.default_target.StartAhead` gives the attitude
+    once the robust start's pattern search has found it and judges it in a forked child (its accurate follow and
+    the shells that set the default tolerance, about 0.25 s for Example 2) while this process searches the
+    manoeuvre to it. Kept when the verdict sets the same target and tolerance
+    (:func:`~ffsr_pin.manoeuvre.reorient.same_target`): the manoeuvre (or the error) is then the one computed after
+    the verdict; otherwise it is searched again after the verdict, as it was before."""
+    from ffsr_pin.errors import FfsrError
+    from ffsr_pin.manoeuvre.reorient import reorient_problem, same_target
+    from ffsr_pin.planners.default_target import StartAhead
+
+    with StartAhead(problem) as ahead:
+        guess = ahead.guess
+        if guess is not None:
+            held = HeldProgress(
+                progress, ahead, lambda final: same_target(problem, guess, final, options["tolerance_deg"])
+            )
+            try:
+                result = reorient_problem(problem, samples=samples, progress=held, recommended=guess, **options)
+            except _Superseded:
+                pass
+            except FfsrError:
+                if held.settle():
+                    raise
+            else:
+                if held.settle():
+                    return result
+        final = ahead.result()
+    return reorient_problem(problem, samples=samples, progress=progress, recommended=final, **options)
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -216,14 +300,13 @@ def run_reorient(args: argparse.Namespace) -> int:
     plot_path = destination(args.plot, FIGURE_SUFFIXES, "--plot", args.force)
     csv_path = destination(args.csv, (".csv",), "--csv", args.force)
     problem = load_problem(args)
-    from ffsr_pin.manoeuvre.reorient import reorient_problem
+    progress = None if args.no_progress else print_progress
+    if to_default_target(args):
+        result = reorient_to_default_target(problem, flag_arguments(args), samples, progress)
+    else:
+        from ffsr_pin.manoeuvre.reorient import reorient_problem
 
-    result = reorient_problem(
-        problem,
-        samples=samples,
-        progress=None if args.no_progress else print_progress,
-        **reorient_arguments(args, problem),
-    )
+        result = reorient_problem(problem, samples=samples, progress=progress, recommended=None, **flag_arguments(args))
     payload = {**result.to_json(), "path": problem.path.to_json()}
     write_timeline(args, payload, result, csv_path, plot_path, reorient_figure)
     return emit(args, payload, _table)

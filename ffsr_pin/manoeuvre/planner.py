@@ -25,6 +25,10 @@ travel or torque); the manoeuvre is then sampled with its torques (:mod:`~ffsr_p
   path's duration when neither is given). With h_CM ≠ 0 the base drifts during the manoeuvre and the search is
   repeated at each new T.
 
+Speed: the path from the state the manoeuvre ends in (``then``, one accurate follow) is followed in a forked child
+(:class:`~ffsr_pin.processes.CallBeside`) while this process samples the manoeuvre and its torques, from the same
+end attitude (the sampled trajectory's last, computed alike and checked equal).
+
 Not modelled: self-collision of the arm, contact of the arm with the spacecraft body, actuator dynamics and
 flexibility. A manoeuvre can sweep the arm through the base; check it (its figure, or the meshcat scene) before use.
 """
@@ -56,8 +60,10 @@ from ffsr_pin.manoeuvre.result import ReorientResult
 from ffsr_pin.manoeuvre.search import Search
 from ffsr_pin.manoeuvre.trajectory import EndState
 from ffsr_pin.model import attitude as att
+from ffsr_pin.processes import CallBeside
 
 if TYPE_CHECKING:
+    from ffsr_pin.follow.results import FollowResult
     from ffsr_pin.problem import Problem
 
 ANCHOR_ROUNDS = 30
@@ -126,6 +132,17 @@ def anchor_end(
             option="target",
         )
     return c, err, excess
+
+
+def _signed_towards(quaternion: np.ndarray, target: np.ndarray) -> np.ndarray:
+    """``quaternion`` or −``quaternion``, whichever is nearer ``target`` in R⁴ (the same attitude)."""
+    return -quaternion if np.dot(quaternion, target) < 0.0 else quaternion
+
+
+def then_follow(follower, q_end: np.ndarray, end_quaternion: np.ndarray) -> FollowResult:
+    """The path followed from the state the manoeuvre ends in (q_end at ``end_quaternion``): ``then``."""
+    fraction = follower.check_on_path(q_end, end_quaternion)
+    return follower.follow(q_end, end_quaternion, start_fraction=fraction)
 
 
 def plan_reorientation(
@@ -213,17 +230,24 @@ def plan_reorientation(
         shortest = limit_duration(T, rate, torque, max_rate, max_torque)
         check_implied_duration(shortest)
         joints = joints.with_duration(shortest * (1.0 + 1e-9))
-    trajectory, torques, wrench, drift = sample_motion(
-        follower, joints, quaternion, h_cm, samples, solution=search.motion(joints)
-    )
-    raise_if_over(trajectory, torques, max_rate, max_torque, joints.duration, duration is not None)
-    margins = follower.pointing_margins(trajectory.quaternions)
-    raise_if_outside(follower, margins, trajectory.fractions)
-    end_quaternion = trajectory.quaternions[-1]
-    if np.dot(end_quaternion, target) < 0.0:
-        end_quaternion = -end_quaternion
-    fraction = follower.check_on_path(q_end, end_quaternion)
-    then = follower.follow(q_end, end_quaternion, start_fraction=fraction)
+    solution = search.motion(joints)
+    # The attitude the path starts from: the sampled trajectory's last, as sample_motion computes it, so that the
+    # path is followed beside the sampling (then_follow in a forked child, on the core the sampling leaves).
+    last = solution.sol(np.linspace(0.0, joints.duration, samples)).T[-1:]
+    end_quaternion = _signed_towards((last / np.linalg.norm(last, axis=1)[:, None])[0], target)
+    with CallBeside(then_follow, follower, q_end, end_quaternion) as then_beside:
+        trajectory, torques, wrench, drift = sample_motion(
+            follower, joints, quaternion, h_cm, samples, solution=solution
+        )
+        raise_if_over(trajectory, torques, max_rate, max_torque, joints.duration, duration is not None)
+        margins = follower.pointing_margins(trajectory.quaternions)
+        raise_if_outside(follower, margins, trajectory.fractions)
+        sampled_end = _signed_towards(trajectory.quaternions[-1], target)
+        if np.array_equal(sampled_end, end_quaternion):
+            then = then_beside.result()
+        else:  # not the attitude followed beside (never seen): the path from the sampled one, here
+            end_quaternion = sampled_end
+            then = then_follow(follower, q_end, end_quaternion)
     return ReorientResult(
         planar=robot.planar,
         from_q=q_from,

@@ -42,6 +42,7 @@ __all__ = [
     "plan_reorientation",
     "recommended_target",
     "reorient_problem",
+    "same_target",
 ]
 
 DEFAULT_TOLERANCE_CAP_DEG = 1.0
@@ -75,6 +76,20 @@ def recommended_target(recommended: Recommended | None, problem: Problem) -> tup
     planar = recommended.theta0_deg is not None  # a planar recommendation is a unit quaternion by construction
     target = recommended.quaternion if planar else att.check_quaternion(recommended.quaternion)
     return target, recommended.robustness_deg
+
+
+def same_target(
+    problem: Problem, first: Recommended | None, second: Recommended | None, tolerance_deg: float | None
+) -> bool:
+    """Whether :func:`reorient_problem` turns the base to the same target with the same tolerance from either
+    recommendation (``tolerance_deg``: the one given, if any), neither refused: then its manoeuvre is the same."""
+    try:
+        (a, radius_a), (b, radius_b) = recommended_target(first, problem), recommended_target(second, problem)
+    except ManoeuvreNotFound:
+        return False
+    return bool(np.array_equal(a, b)) and (
+        tolerance_deg is not None or default_tolerance_deg(radius_a) == default_tolerance_deg(radius_b)
+    )
 
 
 def default_tolerance_deg(robustness_deg: float | None) -> float:

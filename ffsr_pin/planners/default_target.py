@@ -10,6 +10,10 @@ bisection of :mod:`ffsr_pin.analysis.robustness` checks after it ends), that rad
 with the same sampled statement, which sets the same tolerance as δ itself (:func:`sufficient_radius`: one batch of
 3 shells, where the plan's k-section classified 17 to 21 shells for Examples 1 and 2). When one of them fails, the
 plan's own radius is computed, as ``ffsr plan`` does.
+
+Speed, for a spatial robot: the pattern search's trials are split over the pool's processes (nothing runs beside
+it here, unlike section V in ``ffsr plan``), and :class:`StartAhead` gives the attitude as soon as it is searched,
+its verdict computed in a forked child while the caller searches the manoeuvre to it.
 """
 
 from __future__ import annotations
@@ -22,6 +26,7 @@ import numpy as np
 if TYPE_CHECKING:
     from ffsr_pin.analysis.robustness import RobustnessRadius
     from ffsr_pin.planners.base import Recommended
+    from ffsr_pin.planners.robust_start import Recommendation, SearchedStart
     from ffsr_pin.problem import Problem
 
 SUFFICIENT_RADIUS_DEG = 10.0
@@ -108,30 +113,116 @@ def _planar_start(problem: Problem, admissible_deg: list[list[float]]) -> Recomm
     return PlanarRecommendation(theta0, half_width, radius, TOLERANCE_DEG).recommended()
 
 
+def _spatial_searched(problem: Problem, classifier) -> SearchedStart:
+    """The robust start's SO(3) scan and its pattern search, split over the pool (no section V runs beside it)."""
+    from ffsr_pin.model.so3 import so3_grid
+    from ffsr_pin.planners.robust_start import search_start
+
+    plan = problem.config.plan
+    scanned = classifier(so3_grid(plan.samples))
+    return search_start(problem, plan.samples, plan.starts, plan.evaluations, classifier, scanned, split=True)
+
+
 def _spatial_start(problem: Problem) -> Recommended | None:
     """The most robust start with :func:`sufficient_radius`, else with the plan's radius
     (:class:`~ffsr_pin.planners.robust_start.StartRobustness`, as
     :func:`~ffsr_pin.planners.robust_start.recommend_robust_start` gives it), on one classifier."""
-    from ffsr_pin.model.so3 import so3_grid
-    from ffsr_pin.planners.robust_start import (
-        StartRobustness,
-        followed_start,
-        robust_start_classifier,
-        search_start,
-    )
-    from ffsr_pin.planners.spatial import SpatialPlan
+    from ffsr_pin.planners.robust_start import followed_start, robust_start_classifier
 
-    plan, follower = problem.config.plan, problem.follower
-    with robust_start_classifier(problem, plan.samples, problem.config.scan.workers) as classifier:
-        scanned = classifier(so3_grid(plan.samples))
-        searched = search_start(problem, plan.samples, plan.starts, plan.evaluations, classifier, scanned)
+    with robust_start_classifier(problem, problem.config.plan.samples, problem.config.scan.workers) as classifier:
+        searched = _spatial_searched(problem, classifier)
         # The shells depend only on the attitude found: the pool classifies them while this process follows it
         # with the accurate tolerances (which decides whether there is a radius at all).
         shells = classifier.submit(sufficient_shells(searched.quaternion, False))
         found = followed_start(problem, searched)
         verdicts = [s.admissible for s in classifier.collect(shells)]
-        if found.admissible:
-            found.robustness = sufficient_verdict(verdicts, False)
-            if found.robustness is None:  # the plan's radius, around the start already searched and followed
-                found.robustness = StartRobustness(classifier, searched.scanned, searched.quaternion).radius()
+        return _judged(problem, searched, found, verdicts, classifier)
+
+
+def _judged(
+    problem: Problem, searched: SearchedStart, found: Recommendation, verdicts: list[bool], classifier=None
+) -> Recommended | None:
+    """The recommended start ``found`` (``searched`` followed) with its radius: :func:`sufficient_verdict` of the
+    shells' ``verdicts``, else the plan's radius around it on ``classifier`` (or on one started here)."""
+    from ffsr_pin.planners.robust_start import StartRobustness, robust_start_classifier
+    from ffsr_pin.planners.spatial import SpatialPlan
+
+    if found.admissible:
+        found.robustness = sufficient_verdict(verdicts, False)
+        if found.robustness is None and classifier is None:
+            with robust_start_classifier(problem, problem.config.plan.samples, problem.config.scan.workers) as own:
+                return _judged(problem, searched, found, verdicts, own)
+        if found.robustness is None:  # the plan's radius, around the start already searched and followed
+            found.robustness = StartRobustness(classifier, searched.scanned, searched.quaternion).radius()
+    follower = problem.follower
     return SpatialPlan(follower.measure_name, follower.margin, [], [], found).recommended
+
+
+def _verdict(problem: Problem, searched: SearchedStart) -> tuple[Recommendation, list[bool]]:
+    """``searched`` followed with the accurate tolerances, and the verdicts of its :func:`sufficient_shells` (one
+    batch of the engine): what :class:`StartAhead` computes beside the caller."""
+    from ffsr_pin.analysis.classify import classify_chunk, scan_problem
+    from ffsr_pin.planners.robust_start import followed_start
+
+    found = followed_start(problem, searched)
+    shells = classify_chunk(scan_problem(problem), sufficient_shells(searched.quaternion, False))
+    return found, [bool(s.admissible) for s in shells]
+
+
+class StartAhead:
+    """The default target's attitude before its verdict, so that the manoeuvre to it is searched meanwhile.
+
+    A spatial robot's recommended start is the attitude of the SO(3) scan and its pattern search; what follows it
+    (the accurate follow, which says whether it is admissible, and the shells of :func:`sufficient_radius`, which
+    set the default tolerance) changes the attitude no more. Here the pool is closed once the attitude is found,
+    and those two run in a forked child (:class:`~ffsr_pin.processes.CallBeside`) while the caller works on
+    :attr:`guess`: the start with the radius assumed sufficient (the common case, Example 2's, the UR5's).
+    :meth:`result` is then the real :func:`recommended_start`; the caller keeps its work only where the two set
+    the same target and tolerance. A planar robot (its attitude comes with its radius, 6 classifications later), one
+    process, or no fork: :attr:`guess` is None and :meth:`result` is computed here at once. Use it as a context
+    manager: leaving the block stops the child."""
+
+    def __init__(self, problem: Problem) -> None:
+        from ffsr_pin.planners.base import Recommended
+        from ffsr_pin.planners.robust_start import robust_start_classifier
+        from ffsr_pin.processes import CallBeside, pool_size
+
+        self.guess: Recommended | None = None
+        self._beside: CallBeside | None = None
+        self._final: list = []
+        if problem.robot.planar or pool_size(problem.config.scan.workers) < 2:
+            self._final.append(recommended_start(problem))
+            return
+        self.problem = problem
+        with robust_start_classifier(problem, problem.config.plan.samples, problem.config.scan.workers) as classifier:
+            self.searched = _spatial_searched(problem, classifier)
+        self._beside = CallBeside(_verdict, problem, self.searched)  # the pool's threads have ended: it may fork
+        if self._beside.pid is None:
+            self.result()
+            return
+        self.guess = Recommended(
+            quaternion=np.asarray(self.searched.quaternion, dtype=float),
+            joint_angles=None,
+            min_abs_measure=None,
+            robustness_deg=SUFFICIENT_RADIUS_DEG,
+            how="most robust start of ffsr plan, its radius assumed sufficient",
+        )
+
+    def ready(self) -> bool:
+        """Whether :meth:`result` would return without waiting for the child."""
+        return bool(self._final) or self._beside is None or self._beside.ready()
+
+    def result(self) -> Recommended | None:
+        """:func:`recommended_start` of the problem."""
+        if not self._final:
+            assert self._beside is not None
+            found, verdicts = self._beside.result()
+            self._final.append(_judged(self.problem, self.searched, found, verdicts))
+        return self._final[0]
+
+    def __enter__(self) -> StartAhead:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        if self._beside is not None:
+            self._beside.__exit__(*exc)

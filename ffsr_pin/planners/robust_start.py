@@ -158,21 +158,33 @@ class SearchedStart:
 
 
 def search_start(
-    problem: Problem, samples: int, starts: int, evaluations: int, classifier, scanned: list | None = None
+    problem: Problem,
+    samples: int,
+    starts: int,
+    evaluations: int,
+    classifier,
+    scanned: list | None = None,
+    split: bool = False,
 ) -> SearchedStart:
     """The best ``starts`` of the SO(3) scan of ``so3_grid(samples)`` (``scanned``, else classified here by
-    ``classifier``), refined by :func:`pattern_search` of at most ``evaluations`` each over the pool."""
+    ``classifier``), refined by :func:`pattern_search` of at most ``evaluations`` each over the pool.
+
+    ``split``: each iteration's trials split over the pool's processes, one start's :data:`SEARCH_DIRECTIONS` each,
+    for a caller that leaves the pool's other cores idle meanwhile (the default target of a manoeuvre: no
+    section V beside it). The verdicts are the same (the engine follows each attitude alone, whatever the batch)."""
     scanned = classifier(so3_grid(samples)) if scanned is None else scanned
     ranked = sorted(scanned, key=lambda s: -s.min_abs_measure if s.admissible else np.inf)
     centres = np.array([s.quaternion for s in ranked[:starts]])
     values = np.array([sample_robustness(s) for s in ranked[:starts]])
 
-    # Each iteration's trials are one lockstep of the engine, in one process (not split over the pool): the steps of
-    # a lockstep cost their numpy calls whatever their rows, so 12 attitudes take as long as 24 (0.080 against
-    # 0.082 CPU s for Example 2's), and a split doubled the CPU for no shorter wait, on cores that section V's
-    # thread (plan) also needs.
+    # Unsplit, each iteration's trials are one lockstep of the engine, in one process: the steps of a lockstep cost
+    # their numpy calls whatever their rows, so 12 attitudes cost nearly as much as 24 (0.07 against 0.10 CPU s for
+    # Example 2's), and a split adds CPU on cores that section V (plan) also needs. Split, the wait per iteration
+    # is the 12's: for a caller whose other cores would idle.
+    chunk = {"smallest_chunk": SEARCH_DIRECTIONS} if split else {}
+
     def evaluate(quaternions: np.ndarray) -> np.ndarray:
-        return np.array([sample_robustness(s) for s in classifier(quaternions)])
+        return np.array([sample_robustness(s) for s in classifier(quaternions, **chunk)])
 
     best, best_values, count = pattern_search(evaluate, centres, values, evaluations)
     best_quat = att.normalised(best[int(np.argmax(best_values))])
