@@ -20,8 +20,9 @@ The method, for every (q1, q2) of a grid:
    from there, which tells whether that start is admissible.
 
 Beyond the paper, the plan recommends the most robust start (:mod:`ffsr_pin.planners.robust_start`). Steps 1–3
-(:func:`section_v`) run in a thread beside it, from the moment its process pool is started: they use the main
-process while the robust start mostly waits on the pool.
+(:func:`section_v`) run beside it in a forked child (:class:`~ffsr_pin.processes.CallBeside`), started just before
+its process pool: they use a core while the robust start mostly waits on the pool, and share no interpreter lock
+with its accurate follow (a thread where nothing can be forked).
 """
 
 from __future__ import annotations
@@ -49,6 +50,7 @@ from ffsr_pin.planners.robust_start import (
     robust_start_classifier,
 )
 from ffsr_pin.planners.tangent_circle import circle_cosines, circle_model
+from ffsr_pin.processes import CallBeside
 
 if TYPE_CHECKING:
     from ffsr_pin.problem import Problem
@@ -454,22 +456,24 @@ def plan_spatial(problem: Problem, recommend: bool = True, first: Callable[[], N
     if not recommend:
         solutions, skipped = section_v(problem, grid)
         return SpatialPlan(follower.measure_name, follower.margin, grid, solutions, None, skipped)
-    # Section V (the tangent states and their integrations) runs in a thread beside the robust start, which mostly
-    # waits on its process pool. It gets a follower of its own (own Pinocchio data, the same robot model, which
-    # nothing writes), so the two share no mutable state, and the thread starts only once the pool's workers are
-    # forked (a fork beside a running thread can inherit its locks).
-    own = (
-        problem.variant(problem.spec.tolerances, **problem.spec.follower_options) if problem.spec is not None else None
-    )
+    # Section V runs beside the robust start, which mostly waits on its pool: in a child forked before the pool (no
+    # thread runs yet), sharing no interpreter lock with the robust start's accurate follow and pool rounds (on the
+    # critical path). Where nothing is forked (other threads run), a thread, started once the pool's workers are
+    # forked (a fork beside a thread can inherit its locks), with a follower of its own (own Pinocchio data).
     plan = problem.config.plan
-    with robust_start_classifier(problem, plan.samples, problem.config.scan.workers) as classifier:
-        scanning = classifier.submit(so3_grid(plan.samples))  # forks the pool's workers, all at once
-        if first is not None:
-            first()  # while the pool scans, before the thread starts (its error then leaves no thread behind)
-        with ThreadPoolExecutor(max_workers=1) as beside:
+    with CallBeside(section_v, problem, grid) as forked, ThreadPoolExecutor(max_workers=1) as beside:
+        with robust_start_classifier(problem, plan.samples, problem.config.scan.workers) as classifier:
+            scanning = classifier.submit(so3_grid(plan.samples))  # forks the pool's workers, all at once
+            if first is not None:
+                first()  # while the pool scans, before a thread starts (its error then leaves no thread behind)
+            own = (
+                problem.variant(problem.spec.tolerances, **problem.spec.follower_options)
+                if forked.pid is None and problem.spec is not None
+                else None
+            )
             integrating = beside.submit(section_v, own, grid) if own is not None else None
             recommendation = recommend_robust_start(problem, classifier, classifier.collect(scanning))
-            solutions, skipped = integrating.result() if integrating is not None else section_v(problem, grid)
+        solutions, skipped = integrating.result() if integrating is not None else forked.result()
     return SpatialPlan(follower.measure_name, follower.margin, grid, solutions, recommendation, skipped)
 
 
