@@ -14,9 +14,9 @@ small regulariser on c.
   (:mod:`~ffsr_pin.manoeuvre.sensitivity`, Bock's internal numerical differentiation), one integration of the
   candidate with its sensitivities where forward differences took N·K + 1.
 - Warm starts from a small table, for K = 2, 4, 6 coefficients per joint in turn: c = 0, the previous duration's
-  answer (``warm``), the best of the previous K padded with zeros, and the :data:`RANDOM_STARTS` best of
-  :data:`SCREENED` seeded random vectors, all ranked in one batch by their residual (multi-start with a cheap
-  screening, :meth:`Search.ranked`; large loops turn the base most, the ranking sees which of them keep the limits).
+  answer (``warm``), the best of the previous K padded with zeros, and the best few of a batch of seeded random
+  vectors, all ranked by their residual (multi-start with a cheap screening, :mod:`~ffsr_pin.manoeuvre.screening`;
+  large loops turn the base most, the ranking sees which of them keep the limits).
   Each start is tried towards its nearer target first (planar: θ_target + 2πk), the other way round after all.
 - A run from a start is the constrained approach of :mod:`~ffsr_pin.manoeuvre.approach` (SLSQP, the limits as
   constraints, where Levenberg–Marquardt crawled along the penalties' hinges); it ends within :data:`HANDOVER`
@@ -54,6 +54,7 @@ from ffsr_pin.manoeuvre.attitude import (
 from ffsr_pin.manoeuvre.batched_attitude import AttitudeBatch, BatchedAttitude
 from ffsr_pin.manoeuvre.candidates import COEFFICIENT_BOUND, LIMIT_BUFFER, POINTING_BUFFER_DEG, Candidates, padded
 from ffsr_pin.manoeuvre.economy import DEFAULT_OBJECTIVE, economise, effort_of
+from ffsr_pin.manoeuvre.screening import ranked
 from ffsr_pin.manoeuvre.sensitivity import Gradients, VariationalAttitude, gradients_of
 from ffsr_pin.manoeuvre.trajectory import EndState, JointTrajectory
 from ffsr_pin.model import attitude as att
@@ -72,14 +73,6 @@ attitude error as an equality and exact Jacobians, converges on the target faste
 ALTERNATIVE_ITERATIONS = 10
 """SLSQP iterations of a run after one has reached the target: an alternative that does not reach it quickly is not
 worth the full :data:`~ffsr_pin.manoeuvre.approach.APPROACH_ITERATIONS`."""
-RANDOM_STARTS = 2
-"""Screened random starts per basis size, after the start from c = 0 (see :meth:`Search.ranked`)."""
-SCREENED = 240
-"""Random coefficient vectors screened per basis size for those starts."""
-SCREEN_SCALES = (1.0, 2.0, 3.0)
-"""Their standard deviations [rad], in turn."""
-SCREEN_BATCH = 80
-"""Candidates per batch of the screening (memory: about 0.3 MB per candidate at 100 steps)."""
 REGULARISER = 1e-3
 """Weight of ‖c‖ [rad] in the residual, against the attitude error [rad]."""
 LIMIT_WEIGHT = 10.0
@@ -333,22 +326,8 @@ class Search:
     def ranked(
         self, starts: list[np.ndarray], count: int, duration: float, rng: np.random.Generator
     ) -> list[np.ndarray]:
-        """``starts`` and the :data:`RANDOM_STARTS` best of :data:`SCREENED` seeded random coefficient vectors
-        (normal, standard deviations :data:`SCREEN_SCALES` [rad] in turn), best first by the norm of their
-        residual: one batch, where a start drawn at random would cost a whole least-squares run to judge. Large
-        loops turn the base most, but only some keep the cones and the joint limits, which the ranking sees."""
-        size = self.q_from.size * count
-        scales = np.resize(np.asarray(SCREEN_SCALES, dtype=float), SCREENED)[:, None]
-        C = np.vstack([np.array(starts).reshape(-1, size), rng.normal(size=(SCREENED, size)) * scales])
-        score = np.concatenate(
-            [
-                np.linalg.norm(self.residual_rows(C[i : i + SCREEN_BATCH], duration, REGULARISER)[0], axis=1)
-                for i in range(0, C.shape[0], SCREEN_BATCH)
-            ]
-        )
-        fixed = len(starts)
-        chosen = list(range(fixed)) + [fixed + i for i in np.argsort(score[fixed:])[:RANDOM_STARTS]]
-        return [C[i] for i in sorted(chosen, key=lambda i: score[i])]
+        """:func:`~ffsr_pin.manoeuvre.screening.ranked`: ``starts`` and the best screened random starts, best first."""
+        return ranked(self, starts, count, duration, rng, REGULARISER)
 
     def wraps(self, c0: np.ndarray, duration: float) -> list[float]:
         """Planar: the two targets θ_target + 2πk nearest to where c0 ends (the turn the other way round is the
