@@ -340,3 +340,13 @@ def test_candidates_on_the_other_branch_are_rejected(plan1):
     other = [c for c in plan1.candidates if c.status == "other branch"]
     assert other, "expected tangencies of the other elbow branch among the candidates"
     assert all(c.initial_q is not None and c.initial_q[1] < 0 for c in other)
+
+
+def test_the_integrations_half_beside_give_the_plan_made_here(example1, plan1):
+    """plan_planar(beside=True) integrates half the candidates back to A, and half the interval checks, in a forked
+    child: every candidate, edge and check is the one of the plan made in one process."""
+
+    beside = plan_planar(example1, beside=True)
+    assert [c.to_json() for c in beside.candidates] == [c.to_json() for c in plan1.candidates]
+    assert [vars(c) for c in beside.checks] == [vars(c) for c in plan1.checks]
+    assert (beside.inadmissible_deg, beside.admissible_deg) == (plan1.inadmissible_deg, plan1.admissible_deg)

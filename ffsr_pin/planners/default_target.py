@@ -82,7 +82,7 @@ def recommended_start(problem: Problem) -> Recommended | None:
     if is_straight(problem.path):
         from ffsr_pin.planners.planar import plan_planar
 
-        result = plan_planar(plain)
+        result = plan_planar(plain, beside=True)  # nothing else runs: its integrations on both cores
     else:
         from ffsr_pin.planners.edges import planar_edges
 

@@ -49,6 +49,7 @@ from ffsr_pin.planners.intervals import merge_intervals, same_angle
 from ffsr_pin.planners.pointing import pointing_lines
 from ffsr_pin.planners.reach_edges import start_reach_edges
 from ffsr_pin.planners.recommend import PlanarBand, PlanarRecommendation
+from ffsr_pin.processes import CallBeside
 
 if TYPE_CHECKING:
     from ffsr_pin.paths import Line
@@ -348,8 +349,42 @@ def singularity_function(problem: Problem) -> SingularityFunction:
     return fit_singularity_function(problem.robot, problem.follower.measure)
 
 
-def plan_planar(problem: Problem, loop_samples: int = LOOP_SAMPLES) -> PlanarPlan:
-    """Section IV: the band of initial base angles θ0 at A whose path comes closer than |S0| to S = 0."""
+def _back_to_a(problem: Problem, backwards: PathFollower, c: Candidate) -> tuple[str, float | None, np.ndarray | None]:
+    """(status, θ0 [deg] at A, q at A) of candidate ``c``: integrated back to A (eq 11 backwards) unless it is a
+    start candidate or lies outside the path; "other branch" when A is reached on another IK branch."""
+    if c.kind == "tangent" and not -1e-9 <= c.fraction <= 1.0 + 1e-9:
+        return "outside path", None, None
+    quat = att.planar_quaternion(c.theta0)
+    if c.kind == "start":
+        q_a, quat_a = c.joint_angles, quat
+    else:
+        try:
+            back = backwards.follow(c.joint_angles, quat, start_fraction=float(np.clip(c.fraction, 0, 1)), to="start")
+        except FfsrError:
+            return "singular going back", None, None
+        if not back.reached:
+            return "singular going back", None, None
+        q_a, quat_a = back.end.joint_angles, back.end.quaternion
+    try:
+        configured = problem.start_joint_angles(quat_a)
+    except FfsrError:
+        configured = None
+    status = "other branch" if configured is None or np.max(np.abs(wrap_angles(configured - q_a))) > 1e-5 else c.status
+    return status, float(np.degrees(att.planar_angle(quat_a))), wrap_angles(q_a)
+
+
+def _halves(function, items: list, beside: bool) -> list:
+    """``[function(x) for x in items]``, the later half in a forked child when ``beside`` (the same values)."""
+    half = (len(items) + 1) // 2
+    with CallBeside(lambda: [function(x) for x in items[half:]], parallel=beside and len(items) > 1) as later:
+        return [function(x) for x in items[:half]] + later.result()
+
+
+def plan_planar(problem: Problem, loop_samples: int = LOOP_SAMPLES, beside: bool = False) -> PlanarPlan:
+    """Section IV: the band of initial base angles θ0 at A whose path comes closer than |S0| to S = 0.
+
+    ``beside``: the independent integrations (each candidate back to A, each interval's check) half in a forked
+    child, for a caller that leaves the second core idle (the default target of a manoeuvre)."""
     from ffsr_pin.analysis.classify import classify
 
     started = time.perf_counter()
@@ -379,34 +414,14 @@ def plan_planar(problem: Problem, loop_samples: int = LOOP_SAMPLES) -> PlanarPla
         for loop in level_set_loops(function, level):
             candidates += solver.solve_loop(loop, loop_samples)
 
-    # Integrate each candidate back to A (eq 11 backwards): its θ0 there is a candidate edge.
-    for c in candidates:
-        if c.kind == "tangent" and not -1e-9 <= c.fraction <= 1.0 + 1e-9:
-            c.status = "outside path"
-            continue
-        quat = att.planar_quaternion(c.theta0)
-        if c.kind == "start":
-            q_a, quat_a = c.joint_angles, quat
-        else:
-            try:
-                back = backwards.follow(
-                    c.joint_angles, quat, start_fraction=float(np.clip(c.fraction, 0, 1)), to="start"
-                )
-            except FfsrError:
-                c.status = "singular going back"
-                continue
-            if not back.reached:
-                c.status = "singular going back"
-                continue
-            q_a, quat_a = back.end.joint_angles, back.end.quaternion
-        c.initial_theta0_deg = float(np.degrees(att.planar_angle(quat_a)))
-        c.initial_q = wrap_angles(q_a)
-        try:
-            configured = problem.start_joint_angles(quat_a)
-        except FfsrError:
-            configured = None
-        if configured is None or np.max(np.abs(wrap_angles(configured - q_a))) > 1e-5:
-            c.status = "other branch"
+    # Integrate each candidate back to A (eq 11 backwards): its θ0 there is a candidate edge. ``beside``: the later
+    # half in a forked child (each integration is independent of the others).
+    for c, (status, theta0_deg, q_a) in zip(
+        candidates, _halves(lambda c: _back_to_a(problem, backwards, c), candidates, beside)
+    ):
+        c.status = status
+        if theta0_deg is not None:
+            c.initial_theta0_deg, c.initial_q = theta0_deg, q_a
 
     # Classify one θ0 inside each interval between consecutive candidate edges. Where the start A itself
     # leaves the configured branch's reach (the base-frame workspace turns with θ0), the band has edges too.
@@ -425,8 +440,8 @@ def plan_planar(problem: Problem, loop_samples: int = LOOP_SAMPLES) -> PlanarPla
         probes = [(a + ((b - a) % 360.0) / 2.0) % 360.0 for a, b in zip(edges, edges[1:] + edges[:1])]
         if len(edges) == 1:
             probes = [(edges[0] + 180.0) % 360.0]
-    for theta in probes:
-        sample = classify(problem, att.planar_quaternion(np.radians(theta)))
+    samples = _halves(lambda theta: classify(problem, att.planar_quaternion(np.radians(theta))), probes, beside)
+    for theta, sample in zip(probes, samples):
         checks.append(
             IntervalCheck(float(theta), bool(sample.admissible), float(sample.min_abs_measure), sample.stop_reason)
         )
