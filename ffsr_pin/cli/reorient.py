@@ -6,7 +6,8 @@ modelled: self-collision, contact of the arm with the spacecraft body.
 Speed: to the default target of a spatial robot, the manoeuvre is searched while the target's verdict (its accurate
 follow and the shells that set the default tolerance) is computed in a forked child, on the core the search leaves
 (:func:`reorient_to_default_target`); the search is kept only when the verdict sets the target and tolerance it
-assumed, so the answer is the one computed one after the other.
+assumed, so the answer is the one computed one after the other. The manoeuvre's modules (scipy.integrate with them)
+are loaded while the target's pool scans the attitudes, which do not need them.
 """
 
 from __future__ import annotations
@@ -188,8 +189,14 @@ class HeldProgress:
             self.progress(line)
 
 
+def _import_the_manoeuvre() -> None:
+    """The manoeuvre's modules (and scipy.integrate, scipy.special with them: about 0.25 s), loaded while the default
+    target's pool scans the attitudes, which it does not need them for."""
+    import ffsr_pin.manoeuvre.reorient  # noqa: F401
+
+
 def reorient_to_default_target(
-    problem: Problem, options: dict, samples: int, progress: Callable[[str], None] | None
+    problem: Problem, options: dict, samples: int | None, progress: Callable[[str], None] | None
 ) -> ReorientResult:
     """:func:`~ffsr_pin.manoeuvre.reorient.reorient_problem` to the plan's recommended start, the manoeuvre's search
     overlapped with the target's verdict: :class:`~ffsr_pin.planners.default_target.StartAhead` gives the attitude
@@ -199,10 +206,11 @@ def reorient_to_default_target(
     (:func:`~ffsr_pin.manoeuvre.reorient.same_target`): the manoeuvre (or the error) is then the one computed after
     the verdict; otherwise it is searched again after the verdict, as it was before."""
     from ffsr_pin.errors import FfsrError
-    from ffsr_pin.manoeuvre.reorient import reorient_problem, same_target
     from ffsr_pin.planners.default_target import StartAhead
 
-    with StartAhead(problem) as ahead:
+    with StartAhead(problem, meanwhile=_import_the_manoeuvre) as ahead:
+        from ffsr_pin.manoeuvre.reorient import reorient_problem, same_target
+
         guess = ahead.guess
         if guess is not None:
             held = HeldProgress(
@@ -289,14 +297,14 @@ def print_progress(line: str) -> None:
 
 
 def run_reorient(args: argparse.Namespace) -> int:
-    from ffsr_pin.cli.torques import TORQUE_BYTES_PER_SAMPLE
-    from ffsr_pin.dynamics import DEFAULT_SAMPLES
+    from ffsr_pin.bounds import TORQUE_BYTES_PER_SAMPLE
 
     refuse_unused(
         args, {"--force": args.force and args.plot is None and args.csv is None}, "here (--force needs --plot or --csv)"
     )
-    samples = DEFAULT_SAMPLES if args.samples is None else args.samples
-    check_sample_memory(samples, TORQUE_BYTES_PER_SAMPLE, "--samples")
+    samples = args.samples  # None: the manoeuvre's default (801, which fits; its module loads scipy.integrate)
+    if samples is not None:
+        check_sample_memory(samples, TORQUE_BYTES_PER_SAMPLE, "--samples")
     plot_path = destination(args.plot, FIGURE_SUFFIXES, "--plot", args.force)
     csv_path = destination(args.csv, (".csv",), "--csv", args.force)
     problem = load_problem(args)

@@ -113,13 +113,17 @@ def _planar_start(problem: Problem, admissible_deg: list[list[float]]) -> Recomm
     return PlanarRecommendation(theta0, half_width, radius, TOLERANCE_DEG).recommended()
 
 
-def _spatial_searched(problem: Problem, classifier) -> SearchedStart:
-    """The robust start's SO(3) scan and its pattern search, split over the pool (no section V runs beside it)."""
+def _spatial_searched(problem: Problem, classifier, meanwhile: Callable[[], None] | None = None) -> SearchedStart:
+    """The robust start's SO(3) scan and its pattern search, split over the pool (no section V runs beside it);
+    ``meanwhile`` is called while the pool scans."""
     from ffsr_pin.model.so3 import so3_grid
     from ffsr_pin.planners.robust_start import search_start
 
     plan = problem.config.plan
-    scanned = classifier(so3_grid(plan.samples))
+    scanning = classifier.submit(so3_grid(plan.samples))
+    if meanwhile is not None:
+        meanwhile()
+    scanned = classifier.collect(scanning)
     return search_start(problem, plan.samples, plan.starts, plan.evaluations, classifier, scanned, split=True)
 
 
@@ -179,10 +183,11 @@ class StartAhead:
     :attr:`guess`: the start with the radius assumed sufficient (the common case, Example 2's, the UR5's).
     :meth:`result` is then the real :func:`recommended_start`; the caller keeps its work only where the two set
     the same target and tolerance. A planar robot (its attitude comes with its radius, 6 classifications later), one
-    process, or no fork: :attr:`guess` is None and :meth:`result` is computed here at once. Use it as a context
-    manager: leaving the block stops the child."""
+    process, or no fork: :attr:`guess` is None and :meth:`result` is computed here at once. ``meanwhile``: called
+    while the pool scans the attitudes (the caller's own imports, say), else first. Use it as a context manager:
+    leaving the block stops the child."""
 
-    def __init__(self, problem: Problem) -> None:
+    def __init__(self, problem: Problem, meanwhile: Callable[[], None] | None = None) -> None:
         from ffsr_pin.planners.base import Recommended
         from ffsr_pin.planners.robust_start import robust_start_classifier
         from ffsr_pin.processes import CallBeside, pool_size
@@ -191,11 +196,13 @@ class StartAhead:
         self._beside: CallBeside | None = None
         self._final: list = []
         if problem.robot.planar or pool_size(problem.config.scan.workers) < 2:
+            if meanwhile is not None:
+                meanwhile()
             self._final.append(recommended_start(problem))
             return
         self.problem = problem
         with robust_start_classifier(problem, problem.config.plan.samples, problem.config.scan.workers) as classifier:
-            self.searched = _spatial_searched(problem, classifier)
+            self.searched = _spatial_searched(problem, classifier, meanwhile)
         self._beside = CallBeside(_verdict, problem, self.searched)  # the pool's threads have ended: it may fork
         if self._beside.pid is None:
             self.result()
