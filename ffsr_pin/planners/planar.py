@@ -19,7 +19,9 @@ consecutive candidate edges is then classified by following the path from one θ
 however many tangencies there are (:mod:`ffsr_pin.planners.intervals` merges them).
 
 Speed: the grid along each margin curve that brackets the tangencies is evaluated in one batch (the engine's stacked
-eq 8, :meth:`TangencySolver._table`); the brackets are then refined point by point with the follower's rates.
+eq 8, :meth:`TangencySolver._table`); the brackets are then refined point by point with the follower's rates. For a
+caller that leaves the second core idle (the default target of a manoeuvre), the independent integrations (each
+candidate back to A, each interval's check) run half in a forked child (:func:`plan_planar`'s ``beside``).
 """
 
 from __future__ import annotations

@@ -5,6 +5,9 @@ is largest.
 by a batched pattern search on rotation-vector perturbations (a compass search, :func:`pattern_search`); its
 robustness radius (:mod:`ffsr_pin.analysis.robustness`) says how exactly it must be set. Under pointing limits the
 search keeps its motion away from the cones' edges (:func:`sample_robustness`).
+
+Speed: a caller that leaves the pool's other cores idle (the default target of a manoeuvre) splits each
+pattern-search iteration over the pool, a start's trials on each process (:func:`search_start`'s ``split``).
 """
 
 from __future__ import annotations
