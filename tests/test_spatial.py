@@ -131,7 +131,7 @@ def test_the_robust_starts_radius_with_its_first_round_ahead_is_the_plain_search
     the first round is not classified twice."""
     from types import SimpleNamespace
 
-    from ffsr_pin.analysis.robustness import robustness_radius
+    from ffsr_pin.analysis.robustness import DIRECTIONS, robustness_radius
     from ffsr_pin.analysis.scan import nearest_failing_deg
     from ffsr_pin.model.so3 import so3_grid
     from ffsr_pin.planners.robust_start import StartRobustness
@@ -151,6 +151,10 @@ def test_the_robust_starts_radius_with_its_first_round_ahead_is_the_plain_search
 
         def submit(self, quaternions):
             return iter([[SimpleNamespace(admissible=a) for a in self.admissible(quaternions)]])
+
+        def __call__(self, quaternions, smallest_chunk):
+            assert smallest_chunk == DIRECTIONS  # each round split over the pool down to a shell per process
+            return self.collect(self.submit(quaternions))
 
         @staticmethod
         def collect(pending):

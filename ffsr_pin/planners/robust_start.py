@@ -251,14 +251,18 @@ class StartRobustness:
         return robustness_radius(admissible, self.centre, planar=False, upper_deg=self.upper, centre_admissible=True)
 
     def radius(self) -> RobustnessRadius:
-        """The search, its first round's verdicts those of the batch submitted in advance."""
+        """The search, its first round's verdicts those of the batch submitted in advance. Each round is split over
+        the pool down to one shell per process: the last round's two inner shells (64 attitudes, under the
+        classifier's smallest chunk) ran on one process while the other idled."""
+        from ffsr_pin.analysis.robustness import DIRECTIONS
+
         ahead = [] if self.pending is None else [[bool(s.admissible) for s in self.classifier.collect(self.pending)]]
 
         def admissible(quaternions: np.ndarray) -> list[bool]:
             quaternions = np.asarray(quaternions, dtype=float).reshape(-1, 4)
             if ahead and self.first is not None and np.array_equal(quaternions, self.first):
                 return ahead.pop()
-            return list(self.classifier.admissible(quaternions))
+            return [bool(s.admissible) for s in self.classifier(quaternions, smallest_chunk=DIRECTIONS)]
 
         return self._search(admissible)
 
