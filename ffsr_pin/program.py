@@ -9,6 +9,11 @@ install :func:`ffsr_pin.stopping.stop_now`, which says the same line and ends th
 This module is what the console script imports first; it imports nothing at the top and nothing but the light
 :mod:`ffsr_pin` package comes before it. Only a signal that arrives while the interpreter itself starts, before
 any line of this module runs, still takes its default action.
+
+The program runs OpenBLAS (numpy's and scipy's BLAS) on one thread unless ``OPENBLAS_NUM_THREADS`` says otherwise:
+its matrices are 3×3 to 6×6 (stacked by the engine) and the least-squares systems of a manoeuvre, too small for
+threads, whose spinning only took 10-15 % more CPU (``ffsr plan``, ``scan``, ``reorient``) from the processes a
+command runs on every core. It is set before numpy loads, which reads it then; a library user keeps their own.
 """
 
 from __future__ import annotations
@@ -18,6 +23,9 @@ def main() -> int:
     from ffsr_pin.stopping import stop_at_once, stop_line
 
     stop_at_once()
+    import os
+
+    os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # before numpy loads; the forked workers inherit it
     try:
         from ffsr_pin.cli import main as run
 
