@@ -135,22 +135,23 @@ def _on_unraisable(unraisable) -> None:
 
 def stop_on_signals() -> Callable[[], None]:
     """Make SIGINT, SIGTERM and SIGHUP raise :class:`Interrupted` (each one not ignored: ``nohup ffsr ...`` survives
-    the hang-up); returns the function that restores the previous handlers. Main thread only (``signal.signal`` raises ValueError elsewhere)."""
-    global _received, _swallowed
-    _received = _swallowed = None
+    the hang-up); returns the function that restores the previous handlers. Main thread only (``signal.signal``
+    raises ValueError elsewhere)."""
+    global _received, _swallowed, _held
+    _received = _swallowed = _held = None
     # A signal the program was started with ignored (nohup's SIGHUP, a background job's SIGINT) stays ignored.
     previous = {s: signal.signal(s, _on_signal) for s in STOP_SIGNALS if signal.getsignal(s) != signal.SIG_IGN}
     previous_hook, sys.unraisablehook = sys.unraisablehook, _on_unraisable
 
     def restore() -> None:
-        global _received, _swallowed
+        global _received, _swallowed, _held
+        sys.unraisablehook = previous_hook  # the state first: a signal while the handlers are put back leaves none
+        _received = _swallowed = _held = None
         for s, handler in previous.items():
             try:
                 signal.signal(s, handler)
             except (TypeError, ValueError):
                 pass
-        sys.unraisablehook = previous_hook
-        _received = _swallowed = None
 
     return restore
 
@@ -173,11 +174,11 @@ def signals_held() -> Iterator[None]:
     _holding += 1
     try:
         yield
-    finally:
+    finally:  # also when the block raised: the signal wins over the block's error (its status is the signal's)
         _holding -= 1
-    if not _holding and _held is not None:
-        signum, _held = _held, None
-        raise Interrupted(signum)
+        if not _holding and _held is not None:
+            signum, _held = _held, None
+            raise Interrupted(signum)
 
 
 def raise_if_interrupted() -> None:

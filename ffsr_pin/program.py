@@ -30,9 +30,11 @@ def main() -> int:
         from ffsr_pin.cli import main as run
 
         return run()
-    except KeyboardInterrupt:  # one raised by the code Python imports itself (an import hook), not by a signal
+    except KeyboardInterrupt as interrupt:  # outside cli.main's own handling: a signal while it says an error or
+        # restores its handlers, or a KeyboardInterrupt raised by an import hook (SIGINT's)
         import signal
         import sys
 
-        sys.stderr.write(stop_line(signal.SIGINT) + "\n")
-        return 130
+        signum = getattr(interrupt, "signum", signal.SIGINT)
+        sys.stderr.write(stop_line(signum) + "\n")
+        return 128 + signum

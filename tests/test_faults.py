@@ -497,3 +497,25 @@ def test_a_stop_signal_is_held_until_the_temporary_file_is_known():
     finally:
         restore()
         done.set()
+
+
+def test_a_signal_held_while_the_block_fails_wins_and_leaves_nothing_for_the_next_command():
+    # Review: the held signal was lost when the block raised (a mkstemp that failed), then raised by the next hold.
+    from ffsr_pin.processes import Interrupted, signals_held, stop_on_signals
+
+    restore = stop_on_signals()
+    try:
+        with pytest.raises(Interrupted) as stopped:
+            with signals_held():
+                os.kill(os.getpid(), signal.SIGTERM)
+                time.sleep(0.01)
+                raise PermissionError("the folder cannot be written")
+        assert stopped.value.signum == signal.SIGTERM
+    finally:
+        restore()
+    restore = stop_on_signals()
+    try:
+        with signals_held():
+            pass
+    finally:
+        restore()

@@ -64,6 +64,9 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return _run(argv)
     except FfsrError as error:
+        signum = received_signal()
+        if signum is not None:  # the error came of the interrupt (a library's handling of it): the signal's status
+            return interrupted(signum, argv)
         say(f"ffsr: error: {shortened(' '.join(describe_error(error).split()), 1000)}")
         return 2
     except SystemExit:  # argparse's --help, --version and usage errors: their output must reach its reader too
