@@ -208,15 +208,14 @@ class CallBeside:
         self.function, self.args = function, args
         self.pid: int | None = None
         self._pipe: int | None = None
+        self.forked = False
+        """Whether a child was started (it stays True after the child ended)."""
         import threading
 
         if parallel and hasattr(os, "fork") and threading.active_count() == 1:
             self._fork()
 
     def _fork(self) -> None:
-        import pickle
-        import warnings
-
         for stream in (sys.stdout, sys.stderr):  # what is buffered now must not be written twice
             try:
                 stream.flush()
@@ -224,26 +223,35 @@ class CallBeside:
                 pass
         read, write = os.pipe()
         parent = os.getpid()
-        pid = os.fork()
-        if pid == 0:  # the child: compute, send, leave without running the parent's clean-up
-            try:
-                os.close(read)
-                die_with_parent(parent, ignore_interrupt=True)
-                with warnings.catch_warnings(record=True) as caught:
-                    warnings.simplefilter("always", UserWarning)
-                    value = self.function(*self.args)
-                said = [(str(w.message), w.category) for w in caught if issubclass(w.category, UserWarning)]
-                payload = pickle.dumps((value, said))
-                with os.fdopen(write, "wb") as out:
-                    out.write(payload)
-            finally:
-                os._exit(0)
+        with signals_held():  # the child is known to __exit__ before a signal can interrupt
+            pid = os.fork()
+            if pid == 0:
+                self._child(parent, read, write)  # never returns
+            self.pid, self._pipe, self.forked = pid, read, True
         os.close(write)
-        self.pid, self._pipe = pid, read
+
+    def _child(self, parent: int, read: int, write: int) -> None:
+        """In the child: compute, send, leave without running the parent's clean-up (inside the parent's
+        :func:`signals_held`, so no signal's exception can carry the child into the parent's code)."""
+        import pickle
+        import warnings
+
+        try:
+            os.close(read)
+            die_with_parent(parent, ignore_interrupt=True)
+            with warnings.catch_warnings(record=True) as caught:
+                warnings.simplefilter("always", UserWarning)
+                value = self.function(*self.args)
+            said = [(str(w.message), w.category) for w in caught if issubclass(w.category, UserWarning)]
+            payload = pickle.dumps((value, said))
+            with os.fdopen(write, "wb") as out:
+                out.write(payload)
+        finally:
+            os._exit(0)
 
     def ready(self) -> bool:
-        """Whether :meth:`result` would read the child's answer without waiting for it (the child has written it,
-        or ended); True without a child (then :meth:`result` computes it)."""
+        """Whether the child's answer has begun to arrive (the child has written it, or its first 64 KiB, or ended):
+        then :meth:`result` waits no longer than the rest takes; True without a child (:meth:`result` computes it)."""
         if self._pipe is None:
             return True
         import select

@@ -155,10 +155,9 @@ def test_ready_says_whether_the_answer_is_in(tmp_path, request):
     with CallBeside(waits_for, str(gate)) as call:
         assert call.pid is not None and not call.ready()  # the child waits for the gate
         gate.write_text("open")
-        for _ in range(1000):
-            if call.ready():
-                break
-            time.sleep(0.01)
+        import select
+
+        select.select([call._pipe], [], [])  # until the child writes (no clock: a loaded machine only waits longer)
         assert call.ready() and call.result() == "open"
     with CallBeside(where, 21, parallel=False) as call:
         assert call.ready()  # no child: result() computes it here, without waiting for anyone

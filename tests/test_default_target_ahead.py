@@ -4,8 +4,11 @@ cli.reorient.reorient_to_default_target), and the path from the manoeuvre's end 
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 import pytest
+from test_call_beside import ran_in_a_fresh_process
 
 import ffsr_pin
 from ffsr_pin.cli import reorient as cli_reorient
@@ -40,6 +43,14 @@ def without_seconds(payload):
     return payload
 
 
+@pytest.fixture(autouse=True)
+def two_cores(monkeypatch):
+    """The search ahead and the follow beside on any machine (they run where two processes are available)."""
+    import ffsr_pin.processes
+
+    monkeypatch.setattr(ffsr_pin.processes, "available_cores", lambda: 2)
+
+
 @pytest.fixture(scope="module")
 def example2(root):
     return ffsr_pin.load(root / "configs/example2.yaml").problem
@@ -57,7 +68,9 @@ def in_turn(example2):
     )
 
 
-def test_the_guess_is_the_recommended_attitude_and_the_result_the_recommended_start(example2, in_turn):
+def test_the_guess_is_the_recommended_attitude_and_the_result_the_recommended_start(example2, in_turn, request):
+    if ran_in_a_fresh_process(request):  # a fork needs a process without other threads
+        return
     recommended = in_turn[0]
     with default_target.StartAhead(example2) as ahead:
         assert ahead.guess is not None  # two cores: the attitude ahead, its verdict in a child
@@ -77,18 +90,31 @@ def test_a_planar_target_is_computed_at_once(root):
 
 
 @pytest.mark.parametrize("kept", [True, False])
-def test_the_manoeuvre_searched_ahead_is_the_one_searched_after_the_verdict(example2, in_turn, monkeypatch, kept):
+def test_the_manoeuvre_searched_ahead_is_the_one_searched_after_the_verdict(
+    example2, in_turn, monkeypatch, kept, request
+):
+    if ran_in_a_fresh_process(request):  # a fork needs a process without other threads
+        return
     # kept: the verdict sets the guessed target and tolerance (Example 2's); not kept: the manoeuvre is searched
     # again after the verdict (as if it had set another tolerance), and only that search's progress is shown
     from ffsr_pin.manoeuvre import reorient as manoeuvre_reorient
 
     if not kept:
         monkeypatch.setattr(manoeuvre_reorient, "same_target", lambda *args: False)
+    guessed: list[bool] = []
+
+    class Recorded(default_target.StartAhead):
+        def __init__(self, *args, **options) -> None:
+            super().__init__(*args, **options)
+            guessed.append(self.guess is not None)
+
+    monkeypatch.setattr(default_target, "StartAhead", Recorded)
     lines: list[str] = []
     quaternion = np.array([float(x) for x in EPS0])
     result = cli_reorient.reorient_to_default_target(example2, options(from_quaternion=quaternion), 201, lines.append)
     assert without_seconds(result.to_json()) == without_seconds(in_turn[1].to_json())
     assert sum("coefficients per joint, start 1/" in line for line in lines) == 1, lines
+    assert guessed == [True]  # the manoeuvre was searched ahead of the verdict
 
 
 class Ahead:
@@ -119,14 +145,26 @@ def test_held_progress_prints_a_kept_search_in_order_and_stops_a_superseded_one(
     assert shown == [] and held.settle() is False
 
 
-def test_the_path_from_the_end_followed_beside_is_the_one_followed_here(root, monkeypatch):
+def test_the_path_from_the_end_followed_beside_is_the_one_followed_here(root, monkeypatch, request):
+    if ran_in_a_fresh_process(request):  # a fork needs a process without other threads
+        return
     from ffsr_pin.manoeuvre import planner
     from ffsr_pin.processes import CallBeside
 
     problem = ffsr_pin.load(root / "configs/example1.yaml").problem
     args = dict(problem=problem, quaternion=problem.attitude(150.0), target=problem.attitude(10.0))
+    followed_here: list[int] = []
+    then_follow = planner.then_follow
+
+    def counted(*call):
+        followed_here.append(os.getpid())
+        return then_follow(*call)
+
+    monkeypatch.setattr(planner, "then_follow", counted)
     beside = planner.plan_reorientation(**args, tolerance_deg=1.0, samples=201)
-    monkeypatch.setattr(planner, "CallBeside", lambda *call: CallBeside(*call, parallel=False))
+    assert os.getpid() not in followed_here  # followed in the child, and its answer used
+    monkeypatch.setattr(planner, "CallBeside", lambda *call, **options: CallBeside(*call, parallel=False))
     here = planner.plan_reorientation(**args, tolerance_deg=1.0, samples=201)
+    assert followed_here == [os.getpid()]
     assert without_seconds(beside.to_json()) == without_seconds(here.to_json())
     assert beside.then.admissible == here.then.admissible and beside.then.min_abs_measure == here.then.min_abs_measure

@@ -178,20 +178,30 @@ def test_the_robust_starts_radius_with_its_first_round_ahead_is_the_plain_search
 
 
 @pytest.mark.parametrize("beside", ["child", "thread"])
-def test_the_whole_plan_integrates_section_v_beside_the_robust_start_with_the_same_results(plan, beside, monkeypatch):
+def test_the_whole_plan_integrates_section_v_beside_the_robust_start_with_the_same_results(
+    plan, beside, monkeypatch, request
+):
     """plan_spatial finds and integrates the tangent states in a forked child (or, where nothing can be forked, a
     thread) while the robust start drives its pool; the states, verdicts and min |S| are those of the section V
     plan alone, and the recommendation that of the robust start alone (same scan, same search)."""
     from conftest import ROOT
 
+    import ffsr_pin.processes
     from ffsr_pin.config import load_config
     from ffsr_pin.problem import Problem
     from ffsr_pin.processes import CallBeside
 
-    if beside == "thread":
-        monkeypatch.setattr(spatial, "CallBeside", lambda *call: CallBeside(*call, parallel=False))
+    monkeypatch.setattr(ffsr_pin.processes, "available_cores", lambda: 2)  # any machine: two processes
+    made: list[CallBeside] = []
+
+    def recorded(*call, **options) -> CallBeside:
+        made.append(CallBeside(*call, **options) if beside == "child" else CallBeside(*call, parallel=False))
+        return made[-1]
+
+    monkeypatch.setattr(spatial, "CallBeside", recorded)
     problem = Problem.from_config(load_config(ROOT / "configs" / "example2.yaml"))
     whole = spatial.plan_spatial(problem)
+    assert len(made) == 1 and (made[0].forked if beside == "child" else not made[0].forked)
     assert [s.to_json() for s in whole.solutions] == [s.to_json() for s in plan.solutions]
     assert whole.skipped == plan.skipped  # the tangent states, found beside too
     alone = spatial.most_robust_attitude(

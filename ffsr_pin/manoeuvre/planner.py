@@ -60,7 +60,7 @@ from ffsr_pin.manoeuvre.result import ReorientResult
 from ffsr_pin.manoeuvre.search import Search
 from ffsr_pin.manoeuvre.trajectory import EndState
 from ffsr_pin.model import attitude as att
-from ffsr_pin.processes import CallBeside
+from ffsr_pin.processes import CallBeside, available_cores
 
 if TYPE_CHECKING:
     from ffsr_pin.follow.results import FollowResult
@@ -235,7 +235,7 @@ def plan_reorientation(
     # path is followed beside the sampling (then_follow in a forked child, on the core the sampling leaves).
     last = solution.sol(np.linspace(0.0, joints.duration, samples)).T[-1:]
     end_quaternion = _signed_towards((last / np.linalg.norm(last, axis=1)[:, None])[0], target)
-    with CallBeside(then_follow, follower, q_end, end_quaternion) as then_beside:
+    with CallBeside(then_follow, follower, q_end, end_quaternion, parallel=available_cores() > 1) as then_beside:
         trajectory, torques, wrench, drift = sample_motion(
             follower, joints, quaternion, h_cm, samples, solution=solution
         )

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ffsr_pin.processes import CallBeside
+from ffsr_pin.processes import CallBeside, available_cores
 
 RANDOM_STARTS = 2
 """Screened random starts per basis size, after the start from c = 0 (see :func:`ranked`)."""
@@ -45,7 +45,7 @@ def ranked(
         return np.concatenate([np.zeros(0), *rows])
 
     search.batch(count, duration)  # built here: the child inherits the integrator
-    with CallBeside(scores, batches[half:]) as beside:
+    with CallBeside(scores, batches[half:], parallel=available_cores() > 1) as beside:
         score = np.concatenate([scores(batches[:half]), beside.result()])
     search.evaluations = counted  # wherever they were integrated
     fixed = len(starts)

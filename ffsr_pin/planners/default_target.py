@@ -81,8 +81,10 @@ def recommended_start(problem: Problem) -> Recommended | None:
     plain = problem.without_pointing()  # the singularity band first, then the cones
     if is_straight(problem.path):
         from ffsr_pin.planners.planar import plan_planar
+        from ffsr_pin.processes import pool_size
 
-        result = plan_planar(plain, beside=True)  # nothing else runs: its integrations on both cores
+        # nothing else runs: its integrations on both cores, where the configuration gives two processes
+        result = plan_planar(plain, beside=pool_size(problem.config.scan.workers) > 1)
     else:
         from ffsr_pin.planners.edges import planar_edges
 
@@ -204,9 +206,13 @@ class StartAhead:
         with robust_start_classifier(problem, problem.config.plan.samples, problem.config.scan.workers) as classifier:
             self.searched = _spatial_searched(problem, classifier, meanwhile)
         self._beside = CallBeside(_verdict, problem, self.searched)  # the pool's threads have ended: it may fork
-        if self._beside.pid is None:
-            self.result()
-            return
+        try:
+            if self._beside.pid is None:
+                self.result()
+                return
+        except BaseException:  # not yet in the caller's ``with``: stop the child here
+            self._beside.__exit__()
+            raise
         self.guess = Recommended(
             quaternion=np.asarray(self.searched.quaternion, dtype=float),
             joint_angles=None,
@@ -223,8 +229,13 @@ class StartAhead:
         """:func:`recommended_start` of the problem."""
         if not self._final:
             assert self._beside is not None
-            found, verdicts = self._beside.result()
-            self._final.append(_judged(self.problem, self.searched, found, verdicts))
+            try:
+                found, verdicts = self._beside.result()
+                self._final.append(_judged(self.problem, self.searched, found, verdicts))
+            except Exception as error:  # asked again (the caller's clean-up), the same error, not the work again
+                self._final.append(error)
+        if isinstance(self._final[0], Exception):
+            raise self._final[0]
         return self._final[0]
 
     def __enter__(self) -> StartAhead:

@@ -50,7 +50,7 @@ from ffsr_pin.planners.robust_start import (
     robust_start_classifier,
 )
 from ffsr_pin.planners.tangent_circle import circle_cosines, circle_model
-from ffsr_pin.processes import CallBeside
+from ffsr_pin.processes import CallBeside, pool_size
 
 if TYPE_CHECKING:
     from ffsr_pin.problem import Problem
@@ -457,11 +457,11 @@ def plan_spatial(problem: Problem, recommend: bool = True, first: Callable[[], N
         solutions, skipped = section_v(problem, grid)
         return SpatialPlan(follower.measure_name, follower.margin, grid, solutions, None, skipped)
     # Section V runs beside the robust start, which mostly waits on its pool: in a child forked before the pool (no
-    # thread runs yet), sharing no interpreter lock with the robust start's accurate follow and pool rounds (on the
-    # critical path). Where nothing is forked (other threads run), a thread, started once the pool's workers are
-    # forked (a fork beside a thread can inherit its locks), with a follower of its own (own Pinocchio data).
-    plan = problem.config.plan
-    with CallBeside(section_v, problem, grid) as forked, ThreadPoolExecutor(max_workers=1) as beside:
+    # thread runs yet; where the configuration gives two processes), sharing no interpreter lock with the robust
+    # start's accurate follow and pool rounds (the critical path). Else a thread, started once the pool's workers
+    # are forked (a fork beside a thread can inherit its locks), with a follower of its own (own Pinocchio data).
+    plan, child = problem.config.plan, pool_size(problem.config.scan.workers) > 1
+    with CallBeside(section_v, problem, grid, parallel=child) as forked, ThreadPoolExecutor(1) as beside:
         with robust_start_classifier(problem, plan.samples, problem.config.scan.workers) as classifier:
             scanning = classifier.submit(so3_grid(plan.samples))  # forks the pool's workers, all at once
             if first is not None:
