@@ -519,3 +519,30 @@ def test_a_signal_held_while_the_block_fails_wins_and_leaves_nothing_for_the_nex
             pass
     finally:
         restore()
+
+
+def test_without_hard_links_the_output_is_claimed_and_a_failed_move_leaves_no_empty_file(tmp_path, monkeypatch):
+    # A file system without hard links (some network and FAT mounts): the name is claimed empty, then the full
+    # file moved onto it; a move that fails must not leave the empty claim (the next run would refuse it).
+    import errno as errors
+
+    from ffsr_pin.cli import output
+
+    def no_link(source, target):
+        raise OSError(errors.EPERM, "Operation not permitted")
+
+    monkeypatch.setattr(output.os, "link", no_link)
+    written = tmp_path / "t.csv"
+    assert output.write_bytes(written, b"a,b\n", force=False) == 4
+    umask = os.umask(0)
+    os.umask(umask)
+    assert written.read_bytes() == b"a,b\n" and written.stat().st_mode & 0o777 == 0o666 & ~umask
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["t.csv"]
+
+    def no_replace(source, target):
+        raise OSError(errors.EIO, "Input/output error")
+
+    monkeypatch.setattr(output.os, "replace", no_replace)
+    with pytest.raises(OSError):
+        output.write_bytes(tmp_path / "u.csv", b"x\n", force=False)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["t.csv"]

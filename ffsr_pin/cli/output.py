@@ -101,6 +101,10 @@ def atomic_file(path: Path, force: bool, flag: str = "the output") -> Iterator[B
             yield stream
             stream.flush()
             os.fsync(stream.fileno())
+            with contextlib.suppress(OSError):  # mkstemp makes 0600; the output has the usual mode when it appears
+                umask = os.umask(0)
+                os.umask(umask)
+                os.fchmod(stream.fileno(), 0o666 & ~umask)
         _publish(temporary, path, force, flag)
         announce(path)
     except BaseException as error:
@@ -146,12 +150,21 @@ def _publish(temporary: str, path: Path, force: bool, flag: str) -> None:
         except OSError as error:
             if error.errno not in (errno.EPERM, errno.ENOTSUP, errno.EOPNOTSUPP, errno.EXDEV, errno.EMLINK):
                 raise
-            # a file system without hard links: claim the name exclusively, then move the full file onto it
-            try:
-                os.close(os.open(path, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o666))
-            except FileExistsError:
-                raise InputValueError(f"{flag} {shortened(str(path))} exists; add --force to overwrite it") from None
-            os.replace(temporary, path)
+            # a file system without hard links: claim the name exclusively, then move the full file onto it; the
+            # empty claim never stays (held signals, and removed if the move fails)
+            with signals_held():
+                try:
+                    os.close(os.open(path, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o666))
+                except FileExistsError:
+                    raise InputValueError(
+                        f"{flag} {shortened(str(path))} exists; add --force to overwrite it"
+                    ) from None
+                try:
+                    os.replace(temporary, path)
+                except BaseException:
+                    with contextlib.suppress(OSError):
+                        os.unlink(path)
+                    raise
         else:
             os.unlink(temporary)
     with contextlib.suppress(OSError):  # the new name itself survives a crash
@@ -160,10 +173,6 @@ def _publish(temporary: str, path: Path, force: bool, flag: str) -> None:
             os.fsync(folder)
         finally:
             os.close(folder)
-    with contextlib.suppress(OSError):  # mkstemp makes 0600; an output gets the usual permissions
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(path, 0o666 & ~umask)
 
 
 def write_bytes(path: Path, data: bytes, force: bool, flag: str = "the output") -> int:
