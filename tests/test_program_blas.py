@@ -12,13 +12,24 @@ import pytest
 SCRIPT = """
 import os, sys
 import ffsr_pin.program as program
-loaded_before = "numpy" in sys.modules
+
+
+class AtNumpy:
+    # what OPENBLAS_NUM_THREADS says at the moment numpy (and OpenBLAS with it) is first imported
+    seen = "numpy not imported"
+
+    def find_spec(self, name, path=None, target=None):
+        if name == "numpy" and AtNumpy.seen == "numpy not imported":
+            AtNumpy.seen = os.environ.get("OPENBLAS_NUM_THREADS")
+        return None
+
+
+sys.meta_path.insert(0, AtNumpy())
 sys.argv = ["ffsr", "info", sys.argv[1]]
 try:
     program.main()
 finally:
-    import numpy  # noqa: F401
-    sys.stderr.write(f"RESULT {loaded_before} {os.environ.get('OPENBLAS_NUM_THREADS')}\\n")
+    sys.stderr.write(f"RESULT {AtNumpy.seen}\\n")
 """
 
 
@@ -35,4 +46,4 @@ def test_openblas_runs_on_one_thread_unless_told(root, given):
         timeout=120,
     )
     result = [line for line in run.stderr.splitlines() if line.startswith("RESULT")]
-    assert result == [f"RESULT False {given or '1'}"], run.stderr[-2000:]
+    assert result == [f"RESULT {given or '1'}"], run.stderr[-2000:]
