@@ -45,6 +45,15 @@ def alive(pid: int) -> bool:
     return True
 
 
+def without_seconds(payload):
+    """A JSON payload without its ``seconds`` (the time a computation took), to compare two runs."""
+    if isinstance(payload, dict):
+        return {k: without_seconds(v) for k, v in payload.items() if k != "seconds"}
+    if isinstance(payload, list):
+        return [without_seconds(v) for v in payload]
+    return payload
+
+
 def ran_in_a_fresh_process(request: pytest.FixtureRequest) -> bool:
     """Run this test again in a new interpreter when threads run here, and say whether it did.
 
@@ -121,13 +130,6 @@ def test_plan_on_two_cores_is_the_plan_made_one_after_the_other(example1):
 
     from ffsr_pin.planners import plan
     from ffsr_pin.problem import Problem
-
-    def without_seconds(payload):
-        if isinstance(payload, dict):
-            return {k: without_seconds(v) for k, v in payload.items() if k != "seconds"}
-        if isinstance(payload, list):
-            return [without_seconds(v) for v in payload]
-        return payload
 
     one_process = replace(example1.config, scan=replace(example1.config.scan, workers=1))
     sequential = plan(Problem.from_config(one_process))

@@ -8,7 +8,7 @@ import os
 
 import numpy as np
 import pytest
-from test_call_beside import ran_in_a_fresh_process
+from test_call_beside import ran_in_a_fresh_process, without_seconds
 
 import ffsr_pin
 from ffsr_pin.cli import reorient as cli_reorient
@@ -33,14 +33,6 @@ def options(**given) -> dict:
         objective=None,
     )
     return {**base, **given}
-
-
-def without_seconds(payload):
-    if isinstance(payload, dict):
-        return {k: without_seconds(v) for k, v in payload.items() if k != "seconds"}
-    if isinstance(payload, list):
-        return [without_seconds(v) for v in payload]
-    return payload
 
 
 @pytest.fixture(autouse=True)

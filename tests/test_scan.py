@@ -224,17 +224,20 @@ def _worker_tables() -> tuple[int, int]:
     return id(caches.batch_follower), id(caches.ik_seed_table)
 
 
-def test_pool_workers_fork_with_the_engine_and_seed_table_built_once(config2):
+def test_pool_workers_fork_with_the_engine_and_seed_table_built_once(config2, monkeypatch):
     """A classifier over a pool, given a problem, builds its scan variant's engine and IK seed table before the
     processes fork: each worker's are the parent's objects (the same ids in a forked copy), not built again."""
+    import ffsr_pin.processes
     from ffsr_pin.analysis.scan import Classifier
     from ffsr_pin.problem import Problem
 
+    monkeypatch.setattr(ffsr_pin.processes, "available_cores", lambda: 2)  # a pool of two on any machine
     problem = Problem.from_config(config2)
     with Classifier(problem, workers=2) as classifier:
         caches = problem.caches.scan_variant.caches
         assert caches.batch_follower is not None and caches.ik_seed_table is not None
-        if classifier.pool is None or classifier.pool._mp_context.get_start_method() != "fork":
+        assert classifier.pool is not None
+        if classifier.pool._mp_context.get_start_method() != "fork":  # not Linux
             pytest.skip("the pool does not fork here: its workers unpickle the problem and build their own")
         seen = {classifier.pool.submit(_worker_tables).result() for _ in range(4)}
     assert seen == {(id(caches.batch_follower), id(caches.ik_seed_table))}
