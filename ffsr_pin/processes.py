@@ -55,6 +55,15 @@ def terminate_pool(pool) -> None:
         process.join(timeout=5)
 
 
+def fork_context():
+    """The ``fork`` start method's multiprocessing context where the platform has it (a pool whose workers inherit
+    what the parent built before them), else None (the platform's default: the workers unpickle their arguments).
+    Named, not left to the default: Python 3.14 makes ``forkserver`` the default on Linux."""
+    import multiprocessing
+
+    return multiprocessing.get_context("fork") if "fork" in multiprocessing.get_all_start_methods() else None
+
+
 def available_cores() -> int:
     """The cores this process may run on (its CPU affinity), at least 1."""
     try:

@@ -237,7 +237,6 @@ def test_pool_workers_fork_with_the_engine_and_seed_table_built_once(config2, mo
         caches = problem.caches.scan_variant.caches
         assert caches.batch_follower is not None and caches.ik_seed_table is not None
         assert classifier.pool is not None
-        if classifier.pool._mp_context.get_start_method() != "fork":  # not Linux
-            pytest.skip("the pool does not fork here: its workers unpickle the problem and build their own")
+        assert classifier.pool._mp_context.get_start_method() == "fork"  # named, whatever Python's default
         seen = {classifier.pool.submit(_worker_tables).result() for _ in range(4)}
     assert seen == {(id(caches.batch_follower), id(caches.ik_seed_table))}

@@ -27,7 +27,7 @@ from ffsr_pin.config import Config
 from ffsr_pin.errors import InputValueError
 from ffsr_pin.model import attitude as att
 from ffsr_pin.problem import Problem
-from ffsr_pin.processes import die_with_parent, pool_size, raise_if_interrupted, terminate_pool
+from ffsr_pin.processes import die_with_parent, fork_context, pool_size, raise_if_interrupted, terminate_pool
 
 CHUNK = 1024
 """Attitudes per chunk handed to a process by the batched scan. The engine steps a chunk in one lockstep (its
@@ -138,7 +138,10 @@ class Classifier:
             if engine and isinstance(source, Problem):  # built once here: the workers fork with them
                 prepared_scan_problem(source)
             self.pool = ProcessPoolExecutor(
-                max_workers=self.workers, initializer=_init_worker, initargs=(source, os.getpid())
+                max_workers=self.workers,
+                mp_context=fork_context(),  # the workers inherit the engine and seed table built just above
+                initializer=_init_worker,
+                initargs=(source, os.getpid()),
             )
 
     def __enter__(self) -> Classifier:
