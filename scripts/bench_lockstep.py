@@ -20,18 +20,15 @@ pose, arc, polyline and spline configs, compared bit for bit.
 from __future__ import annotations
 
 import argparse
-import io
 import json
 import os
 import pickle
-import shutil
 import subprocess
 import sys
-import tarfile
-import tempfile
 from pathlib import Path
 
 import numpy as np
+from trees import baseline_tree  # this folder's module (a script's folder is on sys.path)
 
 ROOT = Path(__file__).resolve().parents[1]
 TIMED = ("example1", "example2")
@@ -89,17 +86,6 @@ for name in names:
         out[name] = {k: np.asarray(v) for k, v in vars(result).items() if not isinstance(v, (str, float))}
 sys.stdout.buffer.write(pickle.dumps(out))
 """
-
-
-def baseline_tree(revision: str, folder: Path) -> Path:
-    """The files of ``revision`` (``git archive``) in ``folder``, with this tree's compiled pass beside them."""
-    archive = subprocess.run(["git", "archive", revision], cwd=ROOT, check=True, capture_output=True).stdout
-    tree = folder / "baseline"
-    with tarfile.open(fileobj=io.BytesIO(archive)) as tar:
-        tar.extractall(tree, filter="data")
-    for built in (ROOT / "ffsr_pin" / "model").glob("_pinocchio_pass*.so"):
-        shutil.copy(built, tree / "ffsr_pin" / "model" / built.name)
-    return tree
 
 
 def run(tree: Path, mode: str, names: tuple[str, ...], count: int) -> dict:
@@ -166,12 +152,11 @@ def main() -> None:
     parser.add_argument("--compare", type=int, default=0, metavar="N")
     parser.add_argument("--no-timing", action="store_true")
     args = parser.parse_args()
-    with tempfile.TemporaryDirectory() as folder:
-        trees = {"baseline": baseline_tree(args.baseline, Path(folder)), "this tree": ROOT}
-        if not args.no_timing:
-            timings(trees, args.rounds)
-        if args.compare:
-            compare(trees, args.compare)
+    trees = {"baseline": baseline_tree(args.baseline, with_compiled_pass=True), "this tree": ROOT}
+    if not args.no_timing:
+        timings(trees, args.rounds)
+    if args.compare:
+        compare(trees, args.compare)
 
 
 if __name__ == "__main__":

@@ -32,11 +32,12 @@ import resource
 import statistics
 import subprocess
 import sys
-import tarfile
 import tempfile
 import time
 from dataclasses import dataclass
 from pathlib import Path
+
+from trees import baseline_tree  # this folder's module (a script's folder is on sys.path)
 
 ROOT = Path(__file__).resolve().parents[1]
 BASELINE = "d23d84e"
@@ -72,24 +73,6 @@ COMMANDS = [
     Timed("scan ex2 4096", ("scan", "configs/example2.yaml", "--samples", "4096", "--no-progress"), 0.5),
 ]
 QUICK = ("info ex1", "plan ex1")
-
-
-def baseline_tree(revision: str) -> Path:
-    """The baseline's files, extracted once (``git archive``) into the temporary folder."""
-    commit = subprocess.run(
-        ["git", "rev-parse", "--verify", f"{revision}^{{commit}}"], cwd=ROOT, check=True, capture_output=True, text=True
-    ).stdout.strip()
-    tree = Path(tempfile.gettempdir()) / f"ffsr_bench_{commit[:12]}"
-    if not (tree / ".complete").exists():
-        tree.mkdir(exist_ok=True)
-        archive = subprocess.run(["git", "archive", commit], cwd=ROOT, check=True, capture_output=True).stdout
-        with tempfile.TemporaryFile() as file:
-            file.write(archive)
-            file.seek(0)
-            with tarfile.open(fileobj=file) as tar:
-                tar.extractall(tree, filter="data")
-        (tree / ".complete").write_text(commit + "\n")
-    return tree
 
 
 def environment(tree: Path) -> dict[str, str]:
