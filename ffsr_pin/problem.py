@@ -24,7 +24,7 @@ from ffsr_pin.follow.ik import start as ik_start
 from ffsr_pin.follow.ik.per_sample import BranchCondition, IKSolution
 from ffsr_pin.follow.nullspace import configured_climb
 from ffsr_pin.model import attitude as att
-from ffsr_pin.model.reach import arm_reach, check_path_in_reach
+from ffsr_pin.model.reach import check_path_in_arm_reach
 from ffsr_pin.model.robot import FreeFloatingRobot, load_robot, robot_from_urdf_text
 from ffsr_pin.paths import PATH_TYPES, Path
 
@@ -150,7 +150,7 @@ class Problem:
             raise ConfigError(f"{config.source}: {error}") from None
         if spec.check_reach:
             try:
-                check_path_in_reach(path, arm_reach(follower.mm), config.path.point_names())
+                check_path_in_arm_reach(path, follower.mm, config.path.point_names())
             except OutOfReachError as error:
                 raise ConfigError(f"{config.source}: {error}") from None
         try:

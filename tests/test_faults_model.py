@@ -196,6 +196,41 @@ def test_a_curve_is_checked_between_its_samples():
         check_path_in_reach(spline, reach, [f"path.points[{i}]" for i in range(401)])
 
 
+def test_the_sampled_shell_lies_inside_the_reach_and_settles_only_what_it_holds(example1, example2):
+    """The sampled radii's shell lies inside the polished reach; a point between the two is accepted (by the
+    polished reach), and one beyond the reach is refused with the polished radii, as before the shortcut."""
+    from ffsr_pin.errors import OutOfReachError
+    from ffsr_pin.model.reach import arm_reach, check_path_in_arm_reach, sampled_reach
+    from ffsr_pin.paths import Line
+
+    for problem in (example1, example2):
+        mm = problem.follower.mm
+        inner, outer = sampled_reach(mm), arm_reach(mm)
+        assert outer.inner <= inner.inner < inner.outer <= outer.outer
+        assert inner.outer < outer.outer - 1e-4  # the samples miss the farthest point: the fallback is exercised
+        start = np.asarray(problem.path.start, dtype=float)
+        unit = start / np.linalg.norm(start)
+        between = Line(0.5 * (inner.outer + outer.outer) * unit, 0.5 * (inner.inner + inner.outer) * unit)
+        check_path_in_arm_reach(between, mm, ["A", "B"])
+        beyond = Line((outer.outer + 0.01) * unit, 0.5 * (inner.inner + inner.outer) * unit)
+        with pytest.raises(OutOfReachError, match=f"the arm's reach of {outer.inner:.4g}…{outer.outer:.4g} m"):
+            check_path_in_arm_reach(beyond, mm, ["A", "B"])
+
+
+def test_a_path_inside_the_sampled_shell_loads_no_optimiser():
+    """Example 2's problem is built, its reach checked, without scipy.optimize (about 0.4 s of imports)."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys; from ffsr_pin.config import load_config; from ffsr_pin.problem import Problem; "
+        f"Problem.from_config(load_config({str(EXAMPLE2)!r})); print('scipy.optimize' in sys.modules)"
+    )
+    done = subprocess.run([sys.executable, "-W", "ignore", "-c", code], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip() == "False"
+
+
 # -- 5. the follower's budget grows with the path's spans ------------------------------------------------
 
 

@@ -76,6 +76,22 @@ def test_the_table_lies_on_the_target_sphere_and_holds_every_root(example2):
     np.testing.assert_allclose(X.reshape(table.roots.shape), np.repeat(table.points[:, None], 4, axis=1), atol=1e-9)
 
 
+def test_the_nearest_grid_point_is_a_k_d_trees(example1, example2):
+    """The exhaustive nearest point against scipy's k-d tree, on the table's targets (sphere and circle) and on
+    more targets than one chunk, off the sphere too."""
+    from scipy.spatial import cKDTree
+
+    from ffsr_pin.follow.ik.seed_table import NEAREST_CHUNK
+
+    rng = np.random.default_rng(5)
+    for problem, bound in ((example1, 2), (example2, 4)):
+        table = seed_table_for(problem, BatchModel(problem.follower.mm), bound)
+        dimension = table.points.shape[1]
+        targets = rng.normal(size=(2 * NEAREST_CHUNK + 37, dimension)) * np.linalg.norm(table.points[0])
+        targets[::2] *= np.linalg.norm(table.points[0]) / np.linalg.norm(targets[::2], axis=1, keepdims=True)
+        np.testing.assert_array_equal(table.nearest(targets), cKDTree(table.points).query(targets)[1])
+
+
 def test_the_answer_does_not_depend_on_the_batch(example2):
     bm = BatchModel(example2.follower.mm)
     quats = random_attitudes(example2, 90, 5)

@@ -181,6 +181,8 @@ def seconds_per_sample(
         if problem.robot.planar
         else list(so3_grid(16 * PROBES)[::16])
     )
+    import scipy.integrate  # noqa: F401  # the accurate follower's solve_ivp, loaded before the clock: not a follow's cost
+
     started = clock()
     for count, quaternion in enumerate(probes, start=1):
         classify(problem, quaternion)

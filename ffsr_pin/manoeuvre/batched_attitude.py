@@ -26,14 +26,13 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import pinocchio as pin
 from numpy.polynomial.polynomial import polyval
 
 from ffsr_pin.follow.engine.rates import BatchModel, quaternion_rates, rotation_matrices
 from ffsr_pin.manoeuvre.trajectory import EndState, bump_basis
 from ffsr_pin.model.batched_linalg import inverse_batch
 from ffsr_pin.model.momentum import MomentumModel
-from ffsr_pin.model.robot import ARM_Q, ARM_V, FreeFloatingRobot
+from ffsr_pin.model.robot import ARM_V, FreeFloatingRobot
 
 STEPS = 100
 """Runge–Kutta steps over [0, T] (2·STEPS + 1 configurations per candidate)."""
@@ -76,8 +75,6 @@ class BatchedAttitude:
     ) -> None:
         # a position-task momentum model of the same robot: ⁰D and ⁰Dq do not depend on the task
         self.bm = batch_model if batch_model is not None else BatchModel(MomentumModel(robot))
-        self._data = self.bm.model.createData()
-        self._configuration = robot.pinocchio_configuration(np.zeros(robot.dof), np.array([0.0, 0.0, 0.0, 1.0]))
         self.q_from = np.asarray(q_from, dtype=float)
         self.end = end if isinstance(end, EndState) else EndState.at_rest(end)
         self.count, self.duration, self.steps = int(count), float(duration), int(steps)
@@ -117,14 +114,13 @@ class BatchedAttitude:
 
     def momentum_terms(self, joint_angles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(⁰D⁻¹ (K, k, k), ⁰D⁻¹ ⁰D_q (K, k, N)) at each row of ``joint_angles`` (K, N): the angular rows of
-        Pinocchio's centroidal map at the identity base attitude (the momentum terms of eq 1 alone; the engine's
+        Pinocchio's centroidal map at the identity base attitude, by the engine's pass
+        (:meth:`~ffsr_pin.follow.engine.rates.BatchModel.centroidal_maps`: the compiled loop where it is built, bit
+        for bit the Python loop's numbers). The momentum terms of eq 1 alone: the engine's
         :meth:`~ffsr_pin.follow.engine.rates.BatchModel.terms` also computes the end-effector's, which eq 9 does
-        not need). Planar: the z row and column."""
+        not need. Planar: the z row and column."""
         mm = self.bm.mm
-        model, data, centroidal_map = self.bm.model, self._data, pin.computeCentroidalMap
-        configurations = np.tile(self._configuration, (joint_angles.shape[0], 1))
-        configurations[:, ARM_Q] = joint_angles
-        angular = np.array([centroidal_map(model, data, x)[3:] for x in configurations])[:, mm.h_rows]
+        angular = self.bm.centroidal_maps(joint_angles)[:, 3:][:, mm.h_rows]
         D_inverse = inverse_batch(angular[:, :, 3:6][:, :, mm.w_cols])
         return D_inverse, D_inverse @ angular[:, :, ARM_V]
 

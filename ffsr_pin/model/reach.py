@@ -7,6 +7,9 @@ is |p(q)| whatever the base attitude: the arm reaches the shell (annulus for a p
 
 (q within the URDF's joint limits). A path point outside that shell is out of reach at every attitude. The
 radii are found by bounded truncated Newton (TNC) from the best of a spread of joint-space samples (a Halton sequence).
+The samples' own smallest and largest distances bound a shell inside it (:func:`sampled_reach`): a path inside that
+one is in reach without the optimisation, which only a path near the reach's boundary needs
+(:func:`check_path_in_arm_reach`).
 
 A path is checked between its points, not at samples only: each straight segment in closed form (the nearest
 point of a segment to the CM is the projection of the origin, clipped to the segment; the farthest is an end),
@@ -75,17 +78,31 @@ def joint_box(robot) -> tuple[np.ndarray, np.ndarray]:
     return lower, upper
 
 
-def arm_reach(mm: MomentumModel, centre: np.ndarray | None = None) -> Reach:
-    """[ρ_min, ρ_max] of |p(q) − centre| over the joint limits (in the motion plane for a planar system);
-    ``centre`` [m] (base frame, relative to the CM) is the CM itself by default."""
-    from scipy.optimize import minimize  # here: a command that checks no reach (info) does not load scipy
-
+def _sampled_radii(mm: MomentumModel, centre: np.ndarray | None):
+    """The Halton samples of the joint box, |p(q) − centre| at each, and what the polishing needs with them."""
     robot = mm.robot
     dims = [0, 1] if robot.planar else [0, 1, 2]
     centre = np.zeros(len(dims)) if centre is None else np.asarray(centre, dtype=float)[dims]
     lower, upper = joint_box(robot)
     samples = lower + (upper - lower) * (0.5 + halton_joint_angles(robot.dof, REACH_SAMPLES) / (2.0 * np.pi))
-    radii_sampled = np.array([np.linalg.norm(mm.end_effector_position(q)[dims] - centre) for q in samples])
+    radii = np.array([np.linalg.norm(mm.end_effector_position(q)[dims] - centre) for q in samples])
+    return samples, radii, dims, centre, (lower, upper)
+
+
+def sampled_reach(mm: MomentumModel) -> Reach:
+    """The smallest and largest |p(q)| [m] over the Halton samples of the joint box: a shell inside the reach
+    (each is a distance the arm takes, and the distances over the connected box form one interval), so a path
+    inside it is inside the reach without an optimisation (and without importing scipy.optimize)."""
+    radii = _sampled_radii(mm, None)[1]
+    return Reach(inner=float(np.min(radii)), outer=float(np.max(radii)))
+
+
+def arm_reach(mm: MomentumModel, centre: np.ndarray | None = None) -> Reach:
+    """[ρ_min, ρ_max] of |p(q) − centre| over the joint limits (in the motion plane for a planar system);
+    ``centre`` [m] (base frame, relative to the CM) is the CM itself by default."""
+    from scipy.optimize import minimize  # here: a command that checks no reach (info) does not load scipy
+
+    samples, radii_sampled, dims, centre, (lower, upper) = _sampled_radii(mm, centre)
 
     def squared(q: np.ndarray, sign: float) -> tuple[float, np.ndarray]:
         p, J = mm.end_effector_position_and_jacobian(q)
@@ -101,6 +118,16 @@ def arm_reach(mm: MomentumModel, centre: np.ndarray | None = None) -> Reach:
             best = min(best, float(fit.fun))
         radii[sign] = np.sqrt(max(sign * best, 0.0))
     return Reach(inner=float(radii[1.0]), outer=float(radii[-1.0]))
+
+
+def check_path_in_arm_reach(path: Path, mm: MomentumModel, names: list[str]) -> None:
+    """:func:`check_path_in_reach` against the arm's reach: first against :func:`sampled_reach`, a shell inside it,
+    which settles a path well inside (the usual case) without the optimisation; a path that leaves that shell is
+    checked against :func:`arm_reach`, whose radii the refusal names."""
+    try:
+        check_path_in_reach(path, sampled_reach(mm), names)
+    except OutOfReachError:
+        check_path_in_reach(path, arm_reach(mm), names)
 
 
 def check_point_in_reach(point: np.ndarray, reach: Reach, name: str) -> None:

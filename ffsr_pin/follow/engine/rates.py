@@ -217,6 +217,12 @@ class BatchModel:
             buffer[:] = self._q
         return buffer[:rows]
 
+    def centroidal_maps(self, joint_angles: np.ndarray) -> np.ndarray:
+        """Pinocchio's centroidal map Ag (K, 6, nv) at each row of ``joint_angles`` (K, N), the base at rest at the
+        origin with identity attitude: the pass's first output (its Jacobians are not needed here), for eq (1)'s
+        momentum terms alone (the manoeuvre's batched eq 9)."""
+        return self._pinocchio_pass(np.asarray(joint_angles, dtype=float).reshape(-1, self.dof), positions=False)[0]
+
     def positions_and_jacobians(self, joint_angles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """r_E relative to the CM (K, 3) [m] and ∂r_E/∂q (K, 3, N), base frame, base held still: what inverse
         kinematics needs, without S and D⁻¹ (the ⁰J12 of :meth:`terms`)."""

@@ -21,7 +21,6 @@ Deterministic: the grids, and so each attitude's seeds, depend on the problem on
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -29,11 +28,10 @@ from ffsr_pin.follow.engine.rates import BatchModel
 from ffsr_pin.follow.ik.descent import Descent, descend
 from ffsr_pin.model.reach import halton_joint_angles
 
-if TYPE_CHECKING:
-    from scipy.spatial import cKDTree
-
 LEVELS = {2: (16, 256), 3: (32, 512)}
 """Grid points of each level of the table, per task dimension (2: the circle, 3: the sphere)."""
+NEAREST_CHUNK = 1024
+"""Targets whose nearest grid point is found in one array operation (a (chunk, G, d) array of differences)."""
 PREDICTOR_LIMIT = 0.5
 """[rad] A predictor step longer than this (a root near a singular J) is not taken: the seed is the root itself."""
 
@@ -59,16 +57,25 @@ class SeedTable:
     roots: np.ndarray
     jacobians: np.ndarray
     complete: np.ndarray
-    tree: cKDTree
 
     @property
     def bound(self) -> int:
         return self.roots.shape[1]
 
+    def nearest(self, targets: np.ndarray) -> np.ndarray:
+        """The index (K,) of each target's nearest grid point, by its squared distance to every one of them (at most
+        512 points: the exhaustive comparison is a few array operations a chunk, and needs no k-d tree)."""
+        nearest = np.empty(targets.shape[0], dtype=np.intp)
+        for start in range(0, targets.shape[0], NEAREST_CHUNK):
+            chunk = targets[start : start + NEAREST_CHUNK]
+            gap = chunk[:, None, :] - self.points[None, :, :]
+            nearest[start : start + NEAREST_CHUNK] = np.argmin(np.einsum("kgd,kgd->kg", gap, gap), axis=1)
+        return nearest
+
     def seeds(self, targets: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(seeds (K, B, N) [rad], usable (K,)): the predicted roots of each target's nearest grid point, and
         whether that point has all B (the others are left to the exhaustive search)."""
-        _, nearest = self.tree.query(targets)
+        nearest = self.nearest(targets)
         roots, J = self.roots[nearest], self.jacobians[nearest]
         gap = np.broadcast_to((targets - self.points[nearest])[:, None, :, None], J.shape[:3] + (1,))
         usable = self.complete[nearest]
@@ -121,9 +128,7 @@ def _tabulate(
     if todo.size:
         starts = np.broadcast_to(exhaustive_seeds, (todo.size,) + exhaustive_seeds.shape)
         record(todo, descend(bm, points[todo], starts, dims, bound))
-    from scipy.spatial import cKDTree  # here: a command that builds no table (info) skips scipy
-
-    return SeedTable(points, roots, jacobians, complete, cKDTree(points))
+    return SeedTable(points, roots, jacobians, complete)
 
 
 def build_seed_table(bm: BatchModel, radius: float, dims: list[int], bound: int, exhaustive_starts: int) -> SeedTable:
