@@ -241,3 +241,33 @@ def test_the_effort_is_the_integral_of_the_rates_and_torques(root):
     assert effort["torque_squared_integral"] == pytest.approx(
         np.sum(np.trapezoid(torques**2, fine.times, axis=0)), rel=1e-3
     )
+
+
+def test_a_manoeuvre_sampled_on_two_processes_is_the_one_sampled_on_one(example2, monkeypatch):
+    """sample_motion's later half in a forked child (two cores): the same trajectory, torques, wrench and drift,
+    bit for bit, as the whole in this process; and the child was used."""
+    import ffsr_pin.processes
+    from ffsr_pin.manoeuvre.motion import SPLIT_SAMPLES, sample_motion
+    from ffsr_pin.manoeuvre.trajectory import JointTrajectory
+
+    q = example2.start_joint_angles(example2.attitude(None, None))
+    joints = JointTrajectory.make(q, q + np.array([0.6, -0.4, 0.3]), np.zeros((q.size, 2)), 10.0)
+    start, h_cm = np.array([0.0, 0.0, 0.0, 1.0]), np.array([0.0, 0.02, -0.01])
+    made: list = []
+    original = ffsr_pin.processes.CallBeside
+
+    def recorded(*call, **options):
+        made.append(original(*call, **options))
+        return made[-1]
+
+    outcomes = []
+    for cores in (1, 2):
+        monkeypatch.setattr(ffsr_pin.processes, "available_cores", lambda cores=cores: cores)
+        monkeypatch.setattr(ffsr_pin.processes, "CallBeside", recorded)
+        outcomes.append(sample_motion(example2.follower, joints, start, h_cm, SPLIT_SAMPLES + 1))
+    assert [m.forked for m in made] == [True]  # one child, on two cores only
+    (one, torques_one, wrench_one, drift_one), (two, torques_two, wrench_two, drift_two) = outcomes
+    for name in ("times", "quaternions", "base_angular_velocity", "ee", "configurations", "velocities", "accelerations"):
+        assert np.array_equal(getattr(one, name), getattr(two, name)), name
+    assert np.array_equal(torques_one, torques_two)
+    assert (wrench_one, drift_one) == (wrench_two, drift_two) and drift_one > 0.0

@@ -24,12 +24,16 @@ from ffsr_pin.model.robot import ARM_V, BASE_V
 
 def inverse_dynamics(model: pin.Model, trajectory: Trajectory) -> np.ndarray:
     """RNEA on the free-floating model: the generalized forces (K×nv); [:, :6] is the base wrench."""
+    return generalized_forces(model, trajectory.configurations, trajectory.velocities, trajectory.accelerations)
+
+
+def generalized_forces(
+    model: pin.Model, configurations: np.ndarray, velocities: np.ndarray, accelerations: np.ndarray
+) -> np.ndarray:
+    """RNEA at each row of (configurations (K, nq), velocities (K, nv), accelerations (K, nv)): (K, nv)."""
     data = model.createData()
     return np.array(
-        [
-            pin.rnea(model, data, q, v, a).copy()
-            for q, v, a in zip(trajectory.configurations, trajectory.velocities, trajectory.accelerations)
-        ]
+        [pin.rnea(model, data, q, v, a).copy() for q, v, a in zip(configurations, velocities, accelerations)]
     )
 
 

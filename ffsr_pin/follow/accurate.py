@@ -171,6 +171,11 @@ class PathFollower(PathMotion, FollowDiagnostics):
             self._cache_key = key
         return terms
 
+    def terms(self, joint_angles: np.ndarray) -> MomentumTerms:
+        """The momentum model's terms at q (with the end-effector's pose), kept for the next call at the same q
+        (:meth:`ee_inertial` at that q then reuses them)."""
+        return self._terms(joint_angles)
+
     def ee_inertial(self, joint_angles: np.ndarray, quaternion: np.ndarray) -> np.ndarray:
         """End-effector position [m] relative to the CM in the inertial frame: R0 p(q)."""
         return att.rotation_matrix(att.normalised(quaternion)) @ self._terms(joint_angles).ee

@@ -40,9 +40,10 @@ class _TooManyTurns(Exception):
 def base_angular_velocity(
     follower: PathFollower, joint_angles: np.ndarray, joint_rates: np.ndarray, R0: np.ndarray, h_cm: np.ndarray
 ) -> np.ndarray:
-    """⁰ω0 [rad/s] (base frame, 3 entries) from eq (1): ⁰D⁻¹ (R0ᵀ h_CM − ⁰D_q q̇); planar: about z only."""
+    """⁰ω0 [rad/s] (base frame, 3 entries) from eq (1): ⁰D⁻¹ (R0ᵀ h_CM − ⁰D_q q̇); planar: about z only. The terms
+    are the follower's, kept for its next call at the same q (:meth:`~ffsr_pin.follow.accurate.PathFollower.terms`)."""
     mm = follower.mm
-    terms = mm.terms(joint_angles)
+    terms = follower.terms(joint_angles)
     omega = np.zeros(3)
     omega[mm.w_cols] = terms.D_inverse @ ((R0.T @ h_cm)[mm.h_rows] - terms.Dq @ joint_rates)
     return omega

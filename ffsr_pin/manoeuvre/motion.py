@@ -13,7 +13,7 @@ import numpy as np
 import pinocchio as pin
 
 from ffsr_pin.bounds import MAX_POSITIVE
-from ffsr_pin.dynamics.inverse import inverse_dynamics
+from ffsr_pin.dynamics.inverse import generalized_forces
 from ffsr_pin.dynamics.state import Trajectory, constrained_acceleration, space_model
 from ffsr_pin.errors import ManoeuvreNotFound
 from ffsr_pin.follow.accurate import PathFollower
@@ -21,6 +21,10 @@ from ffsr_pin.manoeuvre.attitude import base_angular_velocity, integrate_attitud
 from ffsr_pin.manoeuvre.trajectory import JointTrajectory
 from ffsr_pin.model import attitude as att
 from ffsr_pin.model.robot import ARM_V, base_linear_velocity
+
+SPLIT_SAMPLES = 200
+"""From this many time samples on, the second half of them is computed in a forked child (where two cores are
+available): the samples are independent, and the caller's other core is idle here."""
 
 
 def sample_motion(
@@ -34,39 +38,36 @@ def sample_motion(
     """(trajectory, joint torques K×N, largest base wrench, momentum drift) of the manoeuvre on ``samples`` times;
     ``solution``: the dense accurate integration of eq (9) along ``joints`` from ``quaternion``, if already made.
 
-    The free-floating state at each time: base position for the CM at the origin, base linear velocity for zero
-    linear momentum, base angular velocity of eq (1), base acceleration from momentum conservation given q̈
-    (:func:`~ffsr_pin.analysis.dynamics.constrained_acceleration`); then RNEA (:func:`~ffsr_pin.analysis.dynamics.inverse_dynamics`).
+    The free-floating state at each time (:func:`free_floating_states`), then RNEA
+    (:func:`~ffsr_pin.dynamics.inverse.inverse_dynamics`). From :data:`SPLIT_SAMPLES` samples on, with two cores,
+    the later half of the states and torques are computed in a forked child
+    (:class:`~ffsr_pin.processes.CallBeside`): the same calls on the same numbers, so the same arrays.
     """
-    robot = follower.robot
-    model = space_model(robot.model)
-    data = model.createData()
+    from ffsr_pin.processes import CallBeside, available_cores
+
     if solution is None:
         solution = integrate_attitude(follower, joints, quaternion, h_cm, dense=True)
     times = np.linspace(0.0, joints.duration, samples)
     qs, qdots, qddots = joints.position(times), joints.velocity(times), joints.acceleration(times)
     quats = solution.sol(times).T
     quats /= np.linalg.norm(quats, axis=1)[:, None]
-    omegas, ee = np.empty((samples, 3)), np.empty((samples, 3))
-    configurations, velocities, accelerations = (
-        np.empty((samples, model.nq)),
-        np.empty((samples, model.nv)),
-        np.empty((samples, model.nv)),
+    model = space_model(follower.robot.model)
+    half = samples // 2 if samples >= SPLIT_SAMPLES and available_cores() > 1 else samples
+    share = (model, follower)
+    if half < samples:
+        # from the sample before the child's share, its outputs dropped: Pinocchio's data then holds what it held
+        # there in one process (a few of its values carry over, at 1e-19), so the numbers are the same bit for bit
+        before = half - 1
+        later = (*share, qs[before:], qdots[before:], qddots[before:], quats[before:], h_cm, 1)
+        with CallBeside(_states_and_forces, *later) as beside:
+            parts = [_states_and_forces(*share, qs[:half], qdots[:half], qddots[:half], quats[:half], h_cm)]
+            parts.append(beside.result())
+    else:
+        parts = [_states_and_forces(*share, qs, qdots, qddots, quats, h_cm)]
+    omegas, ee, configurations, velocities, accelerations, forces = (
+        np.concatenate([part[i] for part in parts]) for i in (0, 1, 2, 3, 4, 6)
     )
-    drift = 0.0
-    for k in range(samples):
-        omegas[k] = base_angular_velocity(follower, qs[k], qdots[k], att.rotation_matrix(quats[k]), h_cm)
-        q = robot.pinocchio_configuration(qs[k], quats[k], robot.base_position_for_fixed_cm(qs[k], quats[k]))
-        v = np.concatenate([np.zeros(3), omegas[k], qdots[k]])
-        v[:3] = base_linear_velocity(model, data, q, v)  # zero linear momentum
-        accelerations[k] = constrained_acceleration(model, data, robot.ee_frame_id, q, v, np.zeros(3), [], qddots[k])
-        configurations[k], velocities[k] = q, v
-        ee[k] = follower.ee_inertial(qs[k], quats[k])
-        h = np.array(pin.computeCentroidalMomentum(model, data, q, v).angular)
-        expected = np.asarray(h_cm, dtype=float)
-        if robot.planar:
-            h, expected = h[2:], expected[2:]
-        drift = max(drift, float(np.linalg.norm(h - expected)))
+    drift = max(part[5] for part in parts)
     trajectory = Trajectory(
         times=times,
         fractions=times / joints.duration,
@@ -80,8 +81,63 @@ def sample_motion(
         velocities=velocities,
         accelerations=accelerations,
     )
-    forces = inverse_dynamics(model, trajectory)
     return trajectory, forces[:, ARM_V].copy(), float(np.max(np.abs(forces[:, :6]))), drift
+
+
+def free_floating_states(
+    model: pin.Model,
+    follower: PathFollower,
+    qs: np.ndarray,
+    qdots: np.ndarray,
+    qddots: np.ndarray,
+    quats: np.ndarray,
+    h_cm: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, float]:
+    """(⁰ω0 (K, 3) [rad/s], r_E (K, 3) [m] inertial, configurations (K, nq), velocities (K, nv), accelerations
+    (K, nv), momentum drift [N m s]) at the joint states ``qs``, ``qdots``, ``qddots`` (K, N) and unit attitudes
+    ``quats`` (K, 4) of a manoeuvre with momentum ``h_cm``, on ``model`` (gravity off).
+
+    The free-floating state at each time: base position for the CM at the origin, base linear velocity for zero
+    linear momentum, base angular velocity of eq (1), base acceleration from momentum conservation given q̈
+    (:func:`~ffsr_pin.dynamics.state.constrained_acceleration`); the drift is the largest distance of the angular
+    momentum about the CM from ``h_cm``."""
+    robot = follower.robot
+    data = model.createData()
+    samples = qs.shape[0]
+    omegas, ee = np.empty((samples, 3)), np.empty((samples, 3))
+    configurations, velocities, accelerations = (
+        np.empty((samples, model.nq)),
+        np.empty((samples, model.nv)),
+        np.empty((samples, model.nv)),
+    )
+    expected = np.asarray(h_cm, dtype=float)
+    drift = 0.0
+    for k in range(samples):
+        omegas[k] = base_angular_velocity(follower, qs[k], qdots[k], att.rotation_matrix(quats[k]), h_cm)
+        q = robot.pinocchio_configuration(qs[k], quats[k], robot.base_position_for_fixed_cm(qs[k], quats[k]))
+        v = np.concatenate([np.zeros(3), omegas[k], qdots[k]])
+        v[:3] = base_linear_velocity(model, data, q, v)  # zero linear momentum
+        accelerations[k] = constrained_acceleration(model, data, robot.ee_frame_id, q, v, np.zeros(3), [], qddots[k])
+        configurations[k], velocities[k] = q, v
+        ee[k] = follower.ee_inertial(qs[k], quats[k])
+        h = np.array(pin.computeCentroidalMomentum(model, data, q, v).angular)
+        if robot.planar:
+            drift = max(drift, float(np.linalg.norm(h[2:] - expected[2:])))
+        else:
+            drift = max(drift, float(np.linalg.norm(h - expected)))
+    return omegas, ee, configurations, velocities, accelerations, drift
+
+
+def _states_and_forces(model, follower, qs, qdots, qddots, quats, h_cm, skip: int = 0) -> tuple:
+    """:func:`free_floating_states` and, last, their generalized forces by RNEA (K, nv), for one share of the
+    samples, less its first ``skip`` (computed for the state they leave in Pinocchio's data only; the drift, a
+    largest value, counts them, as the share before them does too)."""
+    omegas, ee, configurations, velocities, accelerations, drift = free_floating_states(
+        model, follower, qs, qdots, qddots, quats, h_cm
+    )
+    forces = generalized_forces(model, configurations, velocities, accelerations)
+    arrays = (omegas, ee, configurations, velocities, accelerations)
+    return (*(x[skip:] for x in arrays), drift, forces[skip:])
 
 
 def peaks(

@@ -19,6 +19,7 @@ its verdict computed in a forked child while the caller searches the manoeuvre t
 from __future__ import annotations
 
 from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -117,16 +118,25 @@ def _planar_start(problem: Problem, admissible_deg: list[list[float]]) -> Recomm
 
 def _spatial_searched(problem: Problem, classifier, meanwhile: Callable[[], None] | None = None) -> SearchedStart:
     """The robust start's SO(3) scan and its pattern search, split over the pool (no section V runs beside it);
-    ``meanwhile`` is called while the pool scans."""
+    ``meanwhile`` runs in a thread while the pool scans and the pattern search waits on its rounds.
+
+    The thread starts once the pool's workers are forked (at the scan's submission) and is joined before this
+    returns, so no fork happens while it runs (a fork beside a thread inherits the locks it holds). The caller's
+    imports (scipy's, about 0.5 s for a manoeuvre) took longer than Example 2's scan of 128 attitudes, and the
+    pattern search then waited for them; its five rounds mostly wait on the pool, which leaves this process's
+    interpreter to the thread."""
     from ffsr_pin.model.so3 import so3_grid
     from ffsr_pin.planners.robust_start import search_start
 
     plan = problem.config.plan
-    scanning = classifier.submit(so3_grid(plan.samples))
-    if meanwhile is not None:
-        meanwhile()
-    scanned = classifier.collect(scanning)
-    return search_start(problem, plan.samples, plan.starts, plan.evaluations, classifier, scanned, split=True)
+    scanning = classifier.submit(so3_grid(plan.samples))  # forks the pool's workers, all at once
+    with ThreadPoolExecutor(1) as beside:
+        imported = beside.submit(meanwhile) if meanwhile is not None else None
+        scanned = classifier.collect(scanning)
+        searched = search_start(problem, plan.samples, plan.starts, plan.evaluations, classifier, scanned, split=True)
+        if imported is not None:
+            imported.result()
+    return searched
 
 
 def _spatial_start(problem: Problem) -> Recommended | None:
