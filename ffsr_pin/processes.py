@@ -191,9 +191,14 @@ def signals_held() -> Iterator[None]:
 
 
 def raise_if_interrupted() -> None:
-    """Raise :class:`Interrupted` if a stop signal arrived but its exception was swallowed."""
-    if _swallowed is not None:
-        raise Interrupted(_swallowed)
+    """Raise :class:`Interrupted` if a stop signal arrived but its exception was swallowed: said unraisable
+    (:func:`_on_unraisable`), or caught by a library's bare ``except:`` (the module initialisation of Cython's
+    memoryview registers it with ``collections.abc`` under one, so a signal during the import of lxml's or
+    numpy.random's extension was lost and the command ran to its end). Called where the command goes on only if
+    no :class:`Interrupted` propagates: before its output is printed, and once it returned."""
+    signum = _swallowed if _swallowed is not None else _received
+    if signum is not None and not _holding:
+        raise Interrupted(signum)
 
 
 # -- one call beside the caller ---------------------------------------------------------------------------------

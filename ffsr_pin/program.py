@@ -10,6 +10,12 @@ This module is what the console script imports first; it imports nothing at the 
 :mod:`ffsr_pin` package comes before it. Only a signal that arrives while the interpreter itself starts, before
 any line of this module runs, still takes its default action.
 
+The console script and ``python -m ffsr_pin`` call :func:`run`, which leaves by :func:`leave`: once the command's
+output is flushed and the ``atexit`` handlers have run, the process ends without the interpreter's teardown of
+every module and object (numpy's, scipy's, Pinocchio's), which took 0.15-0.2 s of a one-second command. Where a
+thread still runs, or a stream does not flush, the interpreter exits as usual. A library caller of :func:`main`
+keeps its interpreter.
+
 The program runs OpenBLAS (numpy's and scipy's BLAS) on one thread unless ``OPENBLAS_NUM_THREADS`` says otherwise:
 its matrices are 3×3 to 6×6 (stacked by the engine) and the least-squares systems of a manoeuvre, too small for
 threads, whose spinning only took 10-15 % more CPU (``ffsr plan``, ``scan``, ``reorient``) from the processes a
@@ -17,6 +23,40 @@ command runs on every core. It is set before numpy loads, which reads it then; a
 """
 
 from __future__ import annotations
+
+from typing import NoReturn
+
+
+def run() -> NoReturn:
+    """The ``ffsr`` program: :func:`main`, then :func:`leave` with its status."""
+    leave(main())
+
+
+def leave(status: int) -> NoReturn:
+    """End the process with ``status`` as the interpreter's exit would, without its teardown: stdout and stderr
+    flushed, the ``atexit`` handlers run (multiprocessing's, logging's, temporary folders' finalizers), then
+    ``os._exit``. With another thread running (it would be joined) or a stream that does not flush (the
+    interpreter says why), the usual ``sys.exit``."""
+    import atexit
+    import os
+    import sys
+    import threading
+
+    def flushed() -> bool:
+        try:
+            for stream in (sys.stdout, sys.stderr):
+                if stream is not None:
+                    stream.flush()
+        except (OSError, ValueError):
+            return False
+        return True
+
+    if threading.active_count() > 1 or not flushed():
+        sys.exit(status)
+    atexit._run_exitfuncs()  # what the interpreter's exit runs first (CPython's own, as multiprocessing calls it)
+    if not flushed():
+        sys.exit(status)
+    os._exit(status)
 
 
 def main() -> int:

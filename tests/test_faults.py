@@ -212,7 +212,30 @@ def test_the_console_script_is_the_program_entry_point():
     import tomllib
 
     scripts = tomllib.loads((REPO / "pyproject.toml").read_text())["project"]["scripts"]
-    assert scripts == {"ffsr": "ffsr_pin.program:main"}
+    assert scripts == {"ffsr": "ffsr_pin.program:run"}
+
+
+LEAVING = """
+import atexit, sys, threading, time
+import ffsr_pin.program as program
+atexit.register(lambda: print("atexit ran", flush=True))
+if sys.argv[1] == "thread":
+    threading.Thread(target=lambda: (time.sleep(0.3), print("the thread ended", flush=True))).start()
+print("output", end="")  # left in the buffer: leave() flushes it
+program.leave(int(sys.argv[2]))
+"""
+
+
+@pytest.mark.parametrize("case", ["alone", "thread"])
+def test_the_program_leaves_with_its_status_its_output_and_its_exit_handlers(case):
+    """program.leave skips the interpreter's teardown only: the buffered output arrives, the atexit handlers run,
+    the status is the command's; a thread still running is waited for (the interpreter's usual exit)."""
+    done = subprocess.run(
+        [sys.executable, "-c", LEAVING, case, "3"], capture_output=True, text=True, env=ENV, timeout=60
+    )
+    assert done.returncode == 3, done.stderr
+    ended = "the thread ended\n" if case == "thread" else ""
+    assert done.stdout == f"output{ended}atexit ran\n" and done.stderr == ""
 
 
 def test_alias_bomb_is_refused_fast_with_bounded_memory(tmp_path):
@@ -517,6 +540,29 @@ def test_a_signal_held_while_the_block_fails_wins_and_leaves_nothing_for_the_nex
     try:
         with signals_held():
             pass
+    finally:
+        restore()
+
+
+def test_a_signal_a_library_swallowed_stops_the_command_before_its_output(capsys):
+    # A SIGTERM during the import of a Cython extension (lxml's, numpy.random's) raised inside its bare `except:`
+    # and was lost: `ffsr plan` then printed its plan and ended with 0 (test_faults_startup, 2 runs in 300).
+    import argparse
+
+    from ffsr_pin.cli.printing import emit
+    from ffsr_pin.processes import Interrupted, raise_if_interrupted, stop_on_signals
+
+    restore = stop_on_signals()
+    try:
+        raise_if_interrupted()  # nothing arrived: nothing raised
+        try:  # what the library does
+            os.kill(os.getpid(), signal.SIGTERM)
+            time.sleep(1.0)
+        except:  # noqa: E722
+            pass
+        with pytest.raises(Interrupted) as stopped:
+            emit(argparse.Namespace(json=True), {"a": 1}, str)
+        assert stopped.value.signum == signal.SIGTERM and capsys.readouterr().out == ""
     finally:
         restore()
 

@@ -267,7 +267,15 @@ def test_a_manoeuvre_sampled_on_two_processes_is_the_one_sampled_on_one(example2
         outcomes.append(sample_motion(example2.follower, joints, start, h_cm, SPLIT_SAMPLES + 1))
     assert [m.forked for m in made] == [True]  # one child, on two cores only
     (one, torques_one, wrench_one, drift_one), (two, torques_two, wrench_two, drift_two) = outcomes
-    for name in ("times", "quaternions", "base_angular_velocity", "ee", "configurations", "velocities", "accelerations"):
+    for name in (
+        "times",
+        "quaternions",
+        "base_angular_velocity",
+        "ee",
+        "configurations",
+        "velocities",
+        "accelerations",
+    ):
         assert np.array_equal(getattr(one, name), getattr(two, name)), name
     assert np.array_equal(torques_one, torques_two)
     assert (wrench_one, drift_one) == (wrench_two, drift_two) and drift_one > 0.0

@@ -32,7 +32,11 @@ def jsonable(value: Any) -> Any:
 
 
 def emit(args: argparse.Namespace, payload: dict, table: Callable[[dict], str]) -> int:
-    """Print ``payload`` as JSON with --json, else as the readable ``table``."""
+    """Print ``payload`` as JSON with --json, else as the readable ``table``; not after a stop signal whose
+    exception a library swallowed (:func:`~ffsr_pin.processes.raise_if_interrupted`)."""
+    from ffsr_pin.processes import raise_if_interrupted
+
+    raise_if_interrupted()
     if getattr(args, "json", False):
         print(json.dumps(jsonable(payload), indent=2))
     else:
