@@ -190,6 +190,13 @@ def signals_held() -> Iterator[None]:
             raise Interrupted(signum)
 
 
+def signal_handled() -> None:
+    """The command ended on a stop signal as it is meant to (the viewer on Ctrl-C): :func:`raise_if_interrupted`
+    has nothing left to raise."""
+    global _received, _swallowed
+    _received = _swallowed = None
+
+
 def raise_if_interrupted() -> None:
     """Raise :class:`Interrupted` if a stop signal arrived but its exception was swallowed: said unraisable
     (:func:`_on_unraisable`), or caught by a library's bare ``except:`` (the module initialisation of Cython's

@@ -91,6 +91,7 @@ def _table(payload: dict, dimension: int = 3) -> str:
 
 
 def run_viz(args: argparse.Namespace) -> int:
+    from ffsr_pin.processes import signal_handled
     from ffsr_pin.viz import LoopbackServer, build_scene, scene_html
 
     if not args.html and not args.serve:
@@ -141,6 +142,7 @@ def run_viz(args: argparse.Namespace) -> int:
         except KeyboardInterrupt as interrupt:
             if getattr(interrupt, "signum", signal.SIGINT) != signal.SIGINT:
                 raise
+            signal_handled()  # the viewer's end: nothing left for the program to raise
             return 0
         from ffsr_pin.viz import ViewerError
 

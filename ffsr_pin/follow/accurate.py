@@ -26,7 +26,7 @@ Speed. The right-hand side runs thousands of times per follow on 1×1 to 6×7 ma
 overhead (about 1 µs), not the arithmetic, is the cost. So it makes few numpy calls, each giving the same numbers
 bit for bit as the formulation it replaced (checked on the plan's and follow's JSON):
 
-- one Pinocchio pass per state, shared by the rates, the DS event and the measure (``_terms``, keyed by q), and
+- one Pinocchio pass per state, shared by the rates, the DS event and the measure (``terms``, keyed by q), and
   the momentum terms read off Pinocchio's Jacobian without products by its exact identity blocks
   (:meth:`~ffsr_pin.model.momentum.MomentumModel.terms`);
 - r and r·S⁺ computed once per state (:meth:`~ffsr_pin.model.momentum.MomentumTerms.regularised`) for both the
@@ -162,8 +162,9 @@ class PathFollower(PathMotion, FollowDiagnostics):
             raise FfsrError(f"singularity.measure {measure!r}: {error}") from None
 
     # -- kinematics helpers ---------------------------------------------------------------------------------
-    def _terms(self, joint_angles: np.ndarray, positions: bool = True) -> MomentumTerms:
-        """The terms at q, kept for the next call at q; ``positions``: with the end-effector's pose too."""
+    def terms(self, joint_angles: np.ndarray, positions: bool = True) -> MomentumTerms:
+        """The momentum model's terms at q, kept for the next call at q (:meth:`ee_inertial`'s, the measure's, a
+        caller's); ``positions``: with the end-effector's pose too."""
         key = joint_angles.tobytes()
         terms = self._cache_terms
         if terms is None or key != self._cache_key or (positions and terms.ee is NO_POSITION):
@@ -171,14 +172,9 @@ class PathFollower(PathMotion, FollowDiagnostics):
             self._cache_key = key
         return terms
 
-    def terms(self, joint_angles: np.ndarray) -> MomentumTerms:
-        """The momentum model's terms at q (with the end-effector's pose), kept for the next call at the same q
-        (:meth:`ee_inertial` at that q then reuses them)."""
-        return self._terms(joint_angles)
-
     def ee_inertial(self, joint_angles: np.ndarray, quaternion: np.ndarray) -> np.ndarray:
         """End-effector position [m] relative to the CM in the inertial frame: R0 p(q)."""
-        return att.rotation_matrix(att.normalised(quaternion)) @ self._terms(joint_angles).ee
+        return att.rotation_matrix(att.normalised(quaternion)) @ self.terms(joint_angles).ee
 
     @property
     def measure_object(self) -> Measure:
@@ -186,11 +182,11 @@ class PathFollower(PathMotion, FollowDiagnostics):
         return get_measure(self.measure_name)
 
     def measure(self, joint_angles: np.ndarray) -> float:
-        return self.measure_object.value(self.mm, joint_angles, self._terms(joint_angles, positions=False))
+        return self.measure_object.value(self.mm, joint_angles, self.terms(joint_angles, positions=False))
 
     def ee_rotation_inertial(self, joint_angles: np.ndarray, quaternion: np.ndarray) -> np.ndarray:
         """The end-effector's orientation in the inertial frame: R0 R_E⁰(q)."""
-        return att.rotation_matrix(att.normalised(quaternion)) @ self._terms(joint_angles).ee_rotation
+        return att.rotation_matrix(att.normalised(quaternion)) @ self.terms(joint_angles).ee_rotation
 
     def scaled_rates(
         self,
@@ -201,7 +197,7 @@ class PathFollower(PathMotion, FollowDiagnostics):
         orientation: OrientationProfile | None = None,
     ) -> tuple[float, np.ndarray, np.ndarray]:
         """(r, r·q̇, r·⁰ω0): eq (8) multiplied by the regulariser r, so smooth through a DS (see :meth:`ee_motion`)."""
-        terms = self._terms(joint_angles, positions=False)
+        terms = self.terms(joint_angles, positions=False)
         r, r_qdot, kept = self._kept_rates(p, terms, att.unit_values(quaternion), span, orientation)
         r_omega = np.zeros(3)
         r_omega[self.mm.w_cols] = kept
@@ -288,7 +284,7 @@ class PathFollower(PathMotion, FollowDiagnostics):
         p0 = self.parameter(start_fraction)
 
         r0, _, _ = self.scaled_rates(p0, joint_angles, quaternion, spans[0], orientation)
-        S = self._terms(joint_angles, positions=False).generalized_jacobian
+        S = self.terms(joint_angles, positions=False).generalized_jacobian
         hadamard = float(np.prod(np.linalg.norm(S, axis=0)))
         if S.shape[0] != S.shape[1]:
             hadamard = hadamard**2
@@ -319,7 +315,7 @@ class PathFollower(PathMotion, FollowDiagnostics):
             quaternion = values[1 + n :]
             if self.climb is None:
                 r, r_qdot, kept = self._kept_rates(
-                    values[0], self._terms(y[1 : 1 + n], False), att.unit_values(quaternion), span, orientation
+                    values[0], self.terms(y[1 : 1 + n], False), att.unit_values(quaternion), span, orientation
                 )
                 omega = kept.tolist() if full_omega else [0.0, 0.0] + kept.tolist()
             else:
@@ -340,7 +336,7 @@ class PathFollower(PathMotion, FollowDiagnostics):
         default_event = type(measure_object).singular_event is Measure.singular_event  # r: the rates' own
 
         def singular(_lam: float, y: np.ndarray) -> float:  # the measure's DS event (r of eq 8, see measures/base.py)
-            terms = self._terms(y[1 : 1 + n])
+            terms = self.terms(y[1 : 1 + n])
             r = (
                 terms.regularised(self.damping)[0]
                 if default_event

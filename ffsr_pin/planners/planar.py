@@ -220,7 +220,7 @@ class TangencySolver:
     # -- kinematics at a configuration ----------------------------------------------------------------------
     def ee_base(self, q1: float, q2: float) -> np.ndarray:
         """p(q) [m]: the end-effector relative to the CM in the base frame (x, y) — h1, h2 of eq (25)."""
-        return self.follower._terms(np.array([q1, q2], dtype=float)).ee[:2]
+        return self.follower.terms(np.array([q1, q2], dtype=float)).ee[:2]
 
     def path_angles(self, q1: float, q2: float) -> tuple[float, float, float]:
         """The two θ0 of eqs (24)–(27) that put R(θ0) p(q) on the path's line, and w = n·A / ρ (|w| ≤ 1 needed)."""
