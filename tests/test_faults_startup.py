@@ -31,6 +31,8 @@ LINES = {
     signal.SIGTERM: "ffsr: stopped by SIGTERM",
     signal.SIGHUP: "ffsr: stopped by SIGHUP",
 }
+UNRAISABLE_IN_IMPORT = "Exception ignored in: <function _get_module_lock.<locals>.cb"
+"""How Python's default unraisable hook begins where a KeyboardInterrupt hit an import's module-lock callback."""
 OURS_AFTER_THE_ENTRY = ("ffsr_pin.errors", "ffsr_pin.bounds", "ffsr_pin.cli")
 """Modules imported only after :func:`ffsr_pin.program.main` began: a line of one proves the program ran."""
 
@@ -111,7 +113,17 @@ def test_a_stop_signal_at_fixed_instants_after_the_start(signum):
         out, modules, said = finish(process)
         if process.returncode != 128 + signum and not any(m.startswith(OURS_AFTER_THE_ENTRY) for m in modules):
             continue  # the interpreter itself was starting: no line of ffsr had run
+        if signum == signal.SIGINT and before_the_handler(said):
+            continue  # Python's own SIGINT handler, before ffsr's first line, raised into an import's lock callback
         check_stopped(process, signum, out, said)
+
+
+def before_the_handler(said: list[str]) -> bool:
+    """Whether stderr shows the KeyboardInterrupt of Python's default SIGINT handler (``KeyboardInterrupt: ``,
+    no signal name: ffsr's handlers end the process at once, or raise ``Interrupted('SIGINT')``) said unraisable by
+    Python's default hook, which ffsr's replaces: the signal came while the interpreter was starting, it was
+    swallowed there, and the command then ran (about 1 run in 40 of this test under load)."""
+    return bool(said) and said[0].startswith(UNRAISABLE_IN_IMPORT) and "KeyboardInterrupt: " in said
 
 
 def test_the_line_is_the_one_cli_main_says():
