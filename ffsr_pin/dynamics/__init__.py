@@ -8,30 +8,37 @@
 - :mod:`.torques`: ``ffsr torques``: the path followed, its torques, the checks and the replay together.
 """
 
-from ffsr_pin.dynamics.forward import REPLAY_EVALUATIONS, ReplayResult, path_distance, replay
-from ffsr_pin.dynamics.inverse import (
-    inverse_dynamics,
-    momentum_checks,
-    reduced_dynamics,
-    reduced_torques,
-)
-from ffsr_pin.dynamics.state import (
-    DEFAULT_SAMPLES,
-    TIME_INTEGRATION,
-    Trajectory,
-    body_momentum_sums,
-    constrained_acceleration,
-    ee_position,
-    space_model,
-)
-from ffsr_pin.dynamics.torques import TorqueResult, check_no_singularity, joint_torques, write_trajectory_csv
-from ffsr_pin.dynamics.trajectory import (
-    plan_trajectory,
-    rate_derivative,
-    rates_in_time,
-    time_span,
-    time_span_times,
-)
+import importlib
+
+_EXPORTS = {
+    **dict.fromkeys(["REPLAY_EVALUATIONS", "ReplayResult", "path_distance", "replay"], "forward"),
+    **dict.fromkeys(["inverse_dynamics", "momentum_checks", "reduced_dynamics", "reduced_torques"], "inverse"),
+    **dict.fromkeys(
+        [
+            "DEFAULT_SAMPLES",
+            "TIME_INTEGRATION",
+            "Trajectory",
+            "body_momentum_sums",
+            "constrained_acceleration",
+            "ee_position",
+            "space_model",
+        ],
+        "state",
+    ),
+    **dict.fromkeys(["TorqueResult", "check_no_singularity", "joint_torques", "write_trajectory_csv"], "torques"),
+    **dict.fromkeys(
+        ["plan_trajectory", "rate_derivative", "rates_in_time", "time_span", "time_span_times"], "trajectory"
+    ),
+}
+"""Each name of the package and the module that defines it, imported on first use (PEP 562): a manoeuvre that
+needs the sampled state and RNEA does not load the replay's scipy.interpolate or the torques' command."""
+
+
+def __getattr__(name: str):
+    if name in _EXPORTS:
+        return getattr(importlib.import_module(f"ffsr_pin.dynamics.{_EXPORTS[name]}"), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
 
 __all__ = [
     "DEFAULT_SAMPLES",

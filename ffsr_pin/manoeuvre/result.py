@@ -7,7 +7,6 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ffsr_pin.dynamics.state import Trajectory
-from ffsr_pin.dynamics.torques import write_trajectory_csv
 from ffsr_pin.follow.accurate import FollowResult, PointingMargin
 from ffsr_pin.manoeuvre.trajectory import JointTrajectory
 from ffsr_pin.model import attitude as att
@@ -130,4 +129,6 @@ class ReorientResult:
 
     def write_csv(self, stream) -> None:
         """The trajectory as CSV, with the columns of the torques CSV (its writer, reused)."""
+        from ffsr_pin.dynamics.torques import write_trajectory_csv  # here: only --csv needs the torques' module
+
         write_trajectory_csv(stream, self.trajectory, self.torques)
