@@ -129,6 +129,6 @@ class ReorientResult:
 
     def write_csv(self, stream) -> None:
         """The trajectory as CSV, with the columns of the torques CSV (its writer, reused)."""
-        from ffsr_pin.dynamics.torques import write_trajectory_csv  # here: only --csv needs the torques' module
+        from ffsr_pin.dynamics.torques import write_trajectory_csv  # here: only a CSV needs the torques' module
 
         write_trajectory_csv(stream, self.trajectory, self.torques)
