@@ -34,13 +34,17 @@ def run() -> NoReturn:
 
 def leave(status: int) -> NoReturn:
     """End the process with ``status`` as the interpreter's exit would, without its teardown: stdout and stderr
-    flushed, the ``atexit`` handlers run (multiprocessing's, logging's, temporary folders' finalizers), then
-    ``os._exit``. With another thread running (it would be joined) or a stream that does not flush (the
-    interpreter says why), the usual ``sys.exit``."""
+    flushed, the ``atexit`` handlers run (multiprocessing's, logging's, temporary folders' finalizers), C's stdio
+    flushed (what a C or C++ library printed), then ``os._exit``. With another thread running (it would be joined),
+    a stream that does not flush (the interpreter says why), or a tracer or profiler installed (``python -m cProfile``,
+    coverage: their report is written at the usual exit), the usual ``sys.exit``."""
     import atexit
     import os
     import sys
     import threading
+
+    if sys.gettrace() is not None or sys.getprofile() is not None:
+        sys.exit(status)
 
     def flushed() -> bool:
         try:
@@ -53,9 +57,15 @@ def leave(status: int) -> NoReturn:
 
     if threading.active_count() > 1 or not flushed():
         sys.exit(status)
-    atexit._run_exitfuncs()  # what the interpreter's exit runs first (CPython's own, as multiprocessing calls it)
+    atexit._run_exitfuncs()  # what the interpreter's exit runs first (CPython's own function)
     if not flushed():
         sys.exit(status)
+    try:
+        import ctypes
+
+        ctypes.CDLL(None).fflush(None)  # every C stdio stream (C++'s iostreams are synced with them)
+    except (OSError, AttributeError):
+        pass
     os._exit(status)
 
 

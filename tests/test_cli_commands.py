@@ -108,3 +108,28 @@ def test_plan_loads_neither_the_search_nor_cma_dask_or_matplotlib():
     assert "ffsr_pin.planners.planar" in modules
     assert loaded(modules, "cma", "dask", "distributed", "matplotlib", "ffsr_pin.planners.search") == []
     assert "ffsr_pin.planners.spatial" not in modules  # a planar plan's estimate needs no spatial grid
+
+
+def test_a_scan_loads_no_scipy():
+    """The reach check settles Example 2's path in its sampled shell and the IK seed table needs no k-d tree."""
+    modules = loaded_modules("scan", "configs/example2.yaml", "--samples", "64", "--json")
+    assert "ffsr_pin.analysis.scan" in modules and loaded(modules, "scipy") == []
+
+
+def test_a_reorientation_loads_neither_the_mission_nor_the_replay():
+    modules = loaded_modules("reorient", "configs/example1.yaml", "--from-theta0", "150", "--json", "--no-progress")
+    assert "ffsr_pin.manoeuvre.planner" in modules
+    replay = ("ffsr_pin.manoeuvre.mission", "ffsr_pin.dynamics.forward", "ffsr_pin.dynamics.torques")
+    assert loaded(modules, *replay, "scipy.interpolate") == []
+
+
+@pytest.mark.parametrize("package", ["ffsr_pin.dynamics", "ffsr_pin.manoeuvre"])
+def test_a_package_that_imports_its_names_on_first_use_gives_every_one(package):
+    module = importlib.import_module(package)
+    assert set(module.__all__) <= set(dir(module))
+    for name in module.__all__:
+        value = getattr(module, name)
+        origin = getattr(value, "__module__", None)
+        assert origin is None or getattr(importlib.import_module(origin), name) is value, name
+    with pytest.raises(AttributeError, match="no attribute 'missing'"):
+        module.missing  # noqa: B018

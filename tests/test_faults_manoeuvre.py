@@ -243,29 +243,41 @@ def test_the_effort_is_the_integral_of_the_rates_and_torques(root):
     )
 
 
-def test_a_manoeuvre_sampled_on_two_processes_is_the_one_sampled_on_one(example2, monkeypatch):
+def test_a_manoeuvre_sampled_on_two_processes_is_the_one_sampled_on_one(example2, monkeypatch, request):
     """sample_motion's later half in a forked child (two cores): the same trajectory, torques, wrench and drift,
-    bit for bit, as the whole in this process; and the child was used."""
+    bit for bit, as the whole in this process; the child was forked and sent its share (this process computed
+    only its own)."""
+    from test_call_beside import ran_in_a_fresh_process
+
+    if ran_in_a_fresh_process(request):  # threads run here (an earlier test's): the fork is tested where none do
+        return
+    import ffsr_pin.manoeuvre.motion as motion
     import ffsr_pin.processes
-    from ffsr_pin.manoeuvre.motion import SPLIT_SAMPLES, sample_motion
     from ffsr_pin.manoeuvre.trajectory import JointTrajectory
 
     q = example2.start_joint_angles(example2.attitude(None, None))
     joints = JointTrajectory.make(q, q + np.array([0.6, -0.4, 0.3]), np.zeros((q.size, 2)), 10.0)
     start, h_cm = np.array([0.0, 0.0, 0.0, 1.0]), np.array([0.0, 0.02, -0.01])
     made: list = []
-    original = ffsr_pin.processes.CallBeside
+    original, states = ffsr_pin.processes.CallBeside, motion._states_and_forces
+    here: list[int] = []
 
     def recorded(*call, **options):
         made.append(original(*call, **options))
         return made[-1]
 
+    def counted(*args, **options):
+        here.append(args[2].shape[0])  # the rows computed in this process (the child's count stays there)
+        return states(*args, **options)
+
+    monkeypatch.setattr(ffsr_pin.processes, "CallBeside", recorded)
+    monkeypatch.setattr(motion, "_states_and_forces", counted)
+    samples = motion.SPLIT_SAMPLES + 1
     outcomes = []
     for cores in (1, 2):
         monkeypatch.setattr(ffsr_pin.processes, "available_cores", lambda cores=cores: cores)
-        monkeypatch.setattr(ffsr_pin.processes, "CallBeside", recorded)
-        outcomes.append(sample_motion(example2.follower, joints, start, h_cm, SPLIT_SAMPLES + 1))
-    assert [m.forked for m in made] == [True]  # one child, on two cores only
+        outcomes.append(motion.sample_motion(example2.follower, joints, start, h_cm, samples))
+    assert [m.forked for m in made] == [True] and here == [samples, samples // 2]
     (one, torques_one, wrench_one, drift_one), (two, torques_two, wrench_two, drift_two) = outcomes
     for name in (
         "times",

@@ -114,7 +114,10 @@ def test_a_stop_signal_at_fixed_instants_after_the_start(signum):
         if process.returncode != 128 + signum and not any(m.startswith(OURS_AFTER_THE_ENTRY) for m in modules):
             continue  # the interpreter itself was starting: no line of ffsr had run
         if signum == signal.SIGINT and before_the_handler(said):
-            continue  # Python's own SIGINT handler, before ffsr's first line, raised into an import's lock callback
+            # Python's own SIGINT handler, before ffsr's first line, raised into an import's lock callback: the
+            # command then ran, and must have ended as without the signal
+            assert process.returncode == 0 and out, (process.returncode, said)
+            continue
         check_stopped(process, signum, out, said)
 
 

@@ -190,8 +190,8 @@ class HeldProgress:
 
 
 def _import_the_manoeuvre() -> None:
-    """The manoeuvre's modules (and scipy.integrate, scipy.special with them: about 0.25 s), loaded while the default
-    target's pool scans the attitudes, which it does not need them for."""
+    """The manoeuvre's modules (and scipy.integrate, scipy.optimize and scipy.special with them: about 0.5 s), loaded
+    in a thread while the default target's pool scans the attitudes and its pattern search waits on the pool."""
     import ffsr_pin.manoeuvre.reorient  # noqa: F401
 
 

@@ -9,6 +9,22 @@
 """
 
 import importlib
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:  # the names as mypy and the API reference read them
+    from ffsr_pin.dynamics.forward import REPLAY_EVALUATIONS, ReplayResult, path_distance, replay
+    from ffsr_pin.dynamics.inverse import inverse_dynamics, momentum_checks, reduced_dynamics, reduced_torques
+    from ffsr_pin.dynamics.state import (
+        DEFAULT_SAMPLES,
+        TIME_INTEGRATION,
+        Trajectory,
+        body_momentum_sums,
+        constrained_acceleration,
+        ee_position,
+        space_model,
+    )
+    from ffsr_pin.dynamics.torques import TorqueResult, check_no_singularity, joint_torques, write_trajectory_csv
+    from ffsr_pin.dynamics.trajectory import plan_trajectory, rate_derivative, rates_in_time, time_span, time_span_times
 
 _EXPORTS = {
     **dict.fromkeys(["REPLAY_EVALUATIONS", "ReplayResult", "path_distance", "replay"], "forward"),
@@ -38,6 +54,10 @@ def __getattr__(name: str):
     if name in _EXPORTS:
         return getattr(importlib.import_module(f"ffsr_pin.dynamics.{_EXPORTS[name]}"), name)
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted({*globals(), *_EXPORTS})
 
 
 __all__ = [

@@ -4,6 +4,14 @@ trajectories with free shape coefficients (:mod:`~ffsr_pin.manoeuvre.trajectory`
 reorientation then the path (:mod:`~ffsr_pin.manoeuvre.mission`)."""
 
 import importlib
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:  # the names as mypy and the API reference read them
+    from ffsr_pin.errors import ManoeuvreNotFound, MissionPathStops
+    from ffsr_pin.manoeuvre.mission import MissionResult
+    from ffsr_pin.manoeuvre.planner import plan_reorientation
+    from ffsr_pin.manoeuvre.result import ReorientResult
+    from ffsr_pin.manoeuvre.trajectory import JointTrajectory
 
 _EXPORTS = {
     "plan_reorientation": "ffsr_pin.manoeuvre.planner",
@@ -21,6 +29,10 @@ def __getattr__(name: str):
     if name in _EXPORTS:
         return getattr(importlib.import_module(_EXPORTS[name]), name)
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted({*globals(), *_EXPORTS})
 
 
 __all__ = [

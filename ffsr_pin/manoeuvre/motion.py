@@ -24,7 +24,10 @@ from ffsr_pin.model.robot import ARM_V, base_linear_velocity
 
 SPLIT_SAMPLES = 200
 """From this many time samples on, the second half of them is computed in a forked child (where two cores are
-available): the samples are independent, and the caller's other core is idle here."""
+available): the samples are independent. The reorientation follows its path beside the sampling too
+(:func:`~ffsr_pin.manoeuvre.planner.then_follow`, 30-50 ms for the examples), so on two cores the three share them
+for that while: measured in ``ffsr reorient`` on Example 1, the sampling took 0.127 s against about 0.2 s in one
+process."""
 
 
 def sample_motion(
@@ -67,7 +70,7 @@ def sample_motion(
     omegas, ee, configurations, velocities, accelerations, forces = (
         np.concatenate([part[i] for part in parts]) for i in (0, 1, 2, 3, 4, 6)
     )
-    drift = max(part[5] for part in parts)
+    drift = max(float(np.max(part[5], initial=0.0)) for part in parts)
     trajectory = Trajectory(
         times=times,
         fractions=times / joints.duration,
@@ -92,15 +95,15 @@ def free_floating_states(
     qddots: np.ndarray,
     quats: np.ndarray,
     h_cm: np.ndarray,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, float]:
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """(⁰ω0 (K, 3) [rad/s], r_E (K, 3) [m] inertial, configurations (K, nq), velocities (K, nv), accelerations
-    (K, nv), momentum drift [N m s]) at the joint states ``qs``, ``qdots``, ``qddots`` (K, N) and unit attitudes
+    (K, nv), momentum drift (K,) [N m s]) at the joint states ``qs``, ``qdots``, ``qddots`` (K, N) and unit attitudes
     ``quats`` (K, 4) of a manoeuvre with momentum ``h_cm``, on ``model`` (gravity off).
 
     The free-floating state at each time: base position for the CM at the origin, base linear velocity for zero
     linear momentum, base angular velocity of eq (1), base acceleration from momentum conservation given q̈
-    (:func:`~ffsr_pin.dynamics.state.constrained_acceleration`); the drift is the largest distance of the angular
-    momentum about the CM from ``h_cm``."""
+    (:func:`~ffsr_pin.dynamics.state.constrained_acceleration`); the drift is the distance of the angular momentum
+    about the CM from ``h_cm`` at each sample."""
     robot = follower.robot
     data = model.createData()
     samples = qs.shape[0]
@@ -111,7 +114,7 @@ def free_floating_states(
         np.empty((samples, model.nv)),
     )
     expected = np.asarray(h_cm, dtype=float)
-    drift = 0.0
+    drift = np.empty(samples)
     for k in range(samples):
         omegas[k] = base_angular_velocity(follower, qs[k], qdots[k], att.rotation_matrix(quats[k]), h_cm)
         q = robot.pinocchio_configuration(qs[k], quats[k], robot.base_position_for_fixed_cm(qs[k], quats[k]))
@@ -121,23 +124,19 @@ def free_floating_states(
         configurations[k], velocities[k] = q, v
         ee[k] = follower.ee_inertial(qs[k], quats[k])
         h = np.array(pin.computeCentroidalMomentum(model, data, q, v).angular)
-        if robot.planar:
-            drift = max(drift, float(np.linalg.norm(h[2:] - expected[2:])))
-        else:
-            drift = max(drift, float(np.linalg.norm(h - expected)))
+        drift[k] = float(np.linalg.norm(h[2:] - expected[2:]) if robot.planar else np.linalg.norm(h - expected))
     return omegas, ee, configurations, velocities, accelerations, drift
 
 
 def _states_and_forces(model, follower, qs, qdots, qddots, quats, h_cm, skip: int = 0) -> tuple:
     """:func:`free_floating_states` and, last, their generalized forces by RNEA (K, nv), for one share of the
-    samples, less its first ``skip`` (computed for the state they leave in Pinocchio's data only; the drift, a
-    largest value, counts them, as the share before them does too)."""
+    samples, less its first ``skip`` (computed for the state they leave in Pinocchio's data only)."""
     omegas, ee, configurations, velocities, accelerations, drift = free_floating_states(
         model, follower, qs, qdots, qddots, quats, h_cm
     )
     forces = generalized_forces(model, configurations, velocities, accelerations)
     arrays = (omegas, ee, configurations, velocities, accelerations)
-    return (*(x[skip:] for x in arrays), drift, forces[skip:])
+    return (*(x[skip:] for x in arrays), drift[skip:], forces[skip:])
 
 
 def peaks(

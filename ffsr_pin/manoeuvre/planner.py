@@ -232,7 +232,7 @@ def plan_reorientation(
         joints = joints.with_duration(shortest * (1.0 + 1e-9))
     solution = search.motion(joints)
     # The attitude the path starts from: the sampled trajectory's last, as sample_motion computes it, so that the
-    # path is followed beside the sampling (then_follow in a forked child, on the core the sampling leaves).
+    # path is followed beside the sampling (then_follow in a forked child; the sampling forks one of its own).
     last = solution.sol(np.linspace(0.0, joints.duration, samples)).T[-1:]
     end_quaternion = _signed_towards((last / np.linalg.norm(last, axis=1)[:, None])[0], target)
     with CallBeside(then_follow, follower, q_end, end_quaternion, parallel=available_cores() > 1) as then_beside:
