@@ -67,10 +67,8 @@ def sample_motion(
             parts.append(beside.result())
     else:
         parts = [_states_and_forces(*share, qs, qdots, qddots, quats, h_cm)]
-    omegas, ee, configurations, velocities, accelerations, forces = (
-        np.concatenate([part[i] for part in parts]) for i in (0, 1, 2, 3, 4, 6)
-    )
-    drift = max(float(np.max(part[5], initial=0.0)) for part in parts)
+    omegas, ee, configurations, velocities, accelerations, drifts, forces = (np.concatenate(c) for c in zip(*parts))
+    drift = float(np.max(drifts, initial=0.0))
     trajectory = Trajectory(
         times=times,
         fractions=times / joints.duration,
