@@ -89,6 +89,45 @@ def test_spatial_radius_inside_and_outside(scan2):
     assert radius.degrees < distance <= radius.degrees + 0.25 + 1e-6
 
 
+@pytest.mark.parametrize("upper_deg", [None, 60.0])
+@pytest.mark.parametrize("limit_deg", [37.3, 58.9, 200.0])
+def test_the_round_told_ahead_is_the_one_asked_next_when_every_shell_passes(upper_deg, limit_deg):
+    """``ahead`` is told each round before it is asked for, then the round that follows if all of its shells
+    pass; when they do, that is the round the search asks for next (bit for bit, so a caller's batch answers it),
+    and the radius and shells are those of the search without ``ahead``. A pocket inside δ (here a failing cap
+    at 20° in one direction, which the inner shells find) restarts the bracket as without it."""
+    centre = att.normalised(np.array([0.2, -0.4, 0.1, 0.8]))
+    pocket = rotate(centre, np.radians(20.0) * sphere_directions(32)[5][None])[0]
+
+    def admissible(quaternions):
+        far = np.array([att.same_attitude_distance(q, centre) for q in quaternions])
+        near_pocket = np.array([att.same_attitude_distance(q, pocket) for q in quaternions])
+        return (np.degrees(far) < limit_deg) & ~((np.degrees(near_pocket) < 1.0) & (limit_deg > 100.0))
+
+    events: list[tuple[str, bytes, bool]] = []  # ("ahead", batch, _) and ("ask", batch, every shell passed)
+
+    def recording(quaternions):
+        verdicts = admissible(quaternions)
+        events.append(("ask", np.asarray(quaternions).tobytes(), bool(verdicts.all())))
+        return verdicts
+
+    guessed = robustness_radius(
+        recording, centre, False, upper_deg=upper_deg, ahead=lambda q: events.append(("ahead", q.tobytes(), False))
+    )
+    plain = robustness_radius(admissible, centre, False, upper_deg=upper_deg)
+    assert (guessed.degrees, guessed.shells, guessed.outside_deg) == (plain.degrees, plain.shells, plain.outside_deg)
+    asks = [i for i, event in enumerate(events) if event[0] == "ask"]
+    right = 0
+    for previous, i in zip([-1] + asks, asks):
+        told = [batch for kind, batch, _ in events[previous + 1 : i]]
+        assert told[0] == events[i][1] and len(told) <= 2  # the round itself, then at most its guess
+        following = next((j for j in asks if j > i), None)
+        if events[i][2] and following is not None:
+            assert told[1:] == [events[following][1]]  # every shell passed: the guess is the next round
+            right += 1
+    assert right >= 1
+
+
 def test_wilson_interval():
     lo, hi = wilson_interval(818, 1000)
     assert lo < 0.818 < hi and hi - lo == pytest.approx(2 * 1.96 * np.sqrt(0.818 * 0.182 / 1000), rel=0.02)

@@ -125,13 +125,14 @@ def test_recommended_start_is_admissible_and_beats_the_paper(example2):
     assert set(best.to_json()) >= {"robustness_deg", "robustness_directions"}
 
 
-def test_the_robust_starts_radius_with_its_first_round_ahead_is_the_plain_search():
-    """StartRobustness submits the k-section's first round before the search runs and answers it from that batch:
-    the radius, its shells and the failing attitude are those of robustness_radius asking every round itself, and
-    the first round is not classified twice."""
+def test_the_robust_starts_radius_with_its_rounds_guessed_ahead_is_the_plain_search():
+    """StartRobustness submits the k-section's first round and its guess (the round after, were every shell to
+    pass) before the search runs, each round one batch for one process, and each later round's guess beside it:
+    the radius, its shells and the failing attitude are those of robustness_radius asking every round itself; no
+    batch is classified twice, and the rounds the search asked for whose guess was right came from that batch."""
     from types import SimpleNamespace
 
-    from ffsr_pin.analysis.robustness import DIRECTIONS, robustness_radius
+    from ffsr_pin.analysis.robustness import robustness_radius
     from ffsr_pin.analysis.scan import nearest_failing_deg
     from ffsr_pin.model.so3 import so3_grid
     from ffsr_pin.planners.robust_start import StartRobustness
@@ -143,18 +144,12 @@ def test_the_robust_starts_radius_with_its_first_round_ahead_is_the_plain_search
         return min(degrees_apart(q, centre), degrees_apart(q, lobe) + 20.0) < 50.0
 
     class Classifier:
-        calls: list[int] = []
+        submitted: list[bytes] = []
 
-        def admissible(self, quaternions):
-            self.calls.append(len(quaternions))
-            return np.array([verdict(q) for q in quaternions])
-
-        def submit(self, quaternions):
-            return iter([[SimpleNamespace(admissible=a) for a in self.admissible(quaternions)]])
-
-        def __call__(self, quaternions, smallest_chunk):
-            assert smallest_chunk == DIRECTIONS  # each round split over the pool down to a shell per process
-            return self.collect(self.submit(quaternions))
+        def submit(self, quaternions, smallest_chunk):
+            assert smallest_chunk == len(quaternions)  # one batch for one process
+            self.submitted.append(np.asarray(quaternions).tobytes())
+            return iter([[SimpleNamespace(admissible=verdict(q)) for q in quaternions]])
 
         @staticmethod
         def collect(pending):
@@ -163,17 +158,24 @@ def test_the_robust_starts_radius_with_its_first_round_ahead_is_the_plain_search
     scanned = [SimpleNamespace(quaternion=q, admissible=verdict(q)) for q in so3_grid(128)]
     classifier = Classifier()
     ahead = StartRobustness(classifier, scanned, centre)
-    assert len(classifier.calls) == 1  # the first round, submitted at once
+    assert len(classifier.submitted) == 2  # the first round and its guess, submitted at once
     radius = ahead.radius()
     upper = nearest_failing_deg(
         np.array([s.quaternion for s in scanned]), np.array([s.admissible for s in scanned]), centre
     )
-    plain = robustness_radius(
-        lambda q: np.array([verdict(x) for x in q]), centre, planar=False, upper_deg=upper, centre_admissible=True
-    )
+    asked: list[bytes] = []
+
+    def plain_verdicts(quaternions):
+        asked.append(np.asarray(quaternions).tobytes())
+        return np.array([verdict(x) for x in quaternions])
+
+    plain = robustness_radius(plain_verdicts, centre, planar=False, upper_deg=upper, centre_admissible=True)
     assert (radius.degrees, radius.shells, radius.outside_deg) == (plain.degrees, plain.shells, plain.outside_deg)
     assert np.array_equal(radius.outside, plain.outside)
-    assert len(classifier.calls) == plain.shells // 3 + 1  # a call per round, the first one not again
+    assert len(set(classifier.submitted)) == len(classifier.submitted)  # no batch twice
+    assert set(asked) <= set(classifier.submitted)  # every round asked for was classified, by its own batch
+    assert ahead.verdicts.answered_ahead >= 2  # the first round, and a round guessed right
+    assert ahead.verdicts.rounds == len(classifier.submitted)
     assert 40.0 < radius.degrees < 50.0
 
 

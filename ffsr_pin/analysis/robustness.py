@@ -9,6 +9,12 @@ inadmissible sample of a scan) or the first failing shell of a doubling search; 
 shells at ⅓ and ⅔ of δ are checked too, so that δ does not straddle an inadmissible pocket that the
 bisection's shells missed. δ is a statement about the sampled directions: the result says how many.
 
+Each round's shells depend on the last round's verdicts. A caller with several processes can classify the next round
+beside the current one: ``ahead`` is told each round's attitudes, then the round that would follow were every one of
+its shells to pass, before the round's verdicts are asked for (speculative execution: the guess is right while the
+radius grows towards the bracket's upper end, Example 2's first three rounds of five). The search only reads the
+verdicts of the rounds it asks for, so the radius and the shells tested do not depend on the guess.
+
 So δ is *sampled*, not certified: every attitude tested within it (``directions`` on each of ``shells`` shells) is
 admissible, and an inadmissible pocket narrower than the directions' spacing or between two tested shells could lie
 inside it. Every JSON that gives ``robustness_deg`` says so in ``robustness_method`` (:func:`method_json`).
@@ -97,6 +103,16 @@ def shell(centre: np.ndarray, degrees: float, planar: bool, directions: int = DI
     return rotate(att.normalised(np.asarray(centre, dtype=float)), np.radians(degrees) * units)
 
 
+def sections(lo: float, hi: float) -> list[float]:
+    """A k-section round: the :data:`SECTIONS` − 1 inner radii [deg] of the bracket [lo, hi]."""
+    return list(np.linspace(lo, hi, SECTIONS + 1)[1:-1])
+
+
+def inner_shells(lo: float) -> list[float]:
+    """The radii [deg] checked once the bracket is narrow: ⅓ and ⅔ of its lower end ``lo``."""
+    return [f * lo for f in (1.0 / 3.0, 2.0 / 3.0)]
+
+
 def robustness_radius(
     admissible: Callable[[np.ndarray], np.ndarray],
     centre: np.ndarray,
@@ -105,9 +121,12 @@ def robustness_radius(
     upper_deg: float | None = None,
     tolerance_deg: float = TOLERANCE_DEG,
     centre_admissible: bool = False,
+    ahead: Callable[[np.ndarray], None] | None = None,
 ) -> RobustnessRadius:
     """δ [deg] around ``centre`` (see the module doc). ``admissible`` classifies a batch of attitudes (K, 4).
 
+    ``ahead``: told each round's attitudes (K, 4) and then those of the round that follows if all of its shells
+    pass, before ``admissible`` is asked for the round (see the module doc); it may start classifying them.
     ``upper_deg``: the distance of an attitude known to be inadmissible (a bracket end), if any.
     ``centre_admissible``: the centre is known admissible, so it is not classified again: a scan's or a
     campaign case's best sample (classified by the same engine), or the plan's recommended start (followed
@@ -120,9 +139,17 @@ def robustness_radius(
     tested = [0]
     failing: dict[float, np.ndarray] = {}
 
-    def passing(radii: list[float]) -> list[bool]:
-        """Whether each shell passes; all of them classified in one batch (so over every core at once)."""
-        attitudes = np.concatenate([shell(centre, d, planar, directions) for d in radii])
+    def attitudes_of(radii: list[float]) -> np.ndarray:
+        return np.concatenate([shell(centre, d, planar, directions) for d in radii])
+
+    def passing(radii: list[float], following: list[float] | None = None) -> list[bool]:
+        """Whether each shell passes; all of them classified in one batch. ``following``: the round asked next if
+        every one passes (for ``ahead``)."""
+        attitudes = attitudes_of(radii)
+        if ahead is not None:
+            ahead(attitudes)
+            if following:
+                ahead(attitudes_of(following))
         ok = np.asarray(admissible(attitudes), dtype=bool).reshape(len(radii), -1)
         tested[0] += len(radii)
         for d, row, shell_attitudes in zip(radii, ok, attitudes.reshape(len(radii), -1, 4)):
@@ -130,17 +157,25 @@ def robustness_radius(
                 failing[d] = shell_attitudes[np.argmin(row)]
         return [bool(row.all()) for row in ok]
 
-    if not centre_admissible and not bool(np.asarray(admissible(centre[None]))[0]):
-        return RobustnessRadius(0.0, count, 0, centre, 0.0)
+    def bracketed(lo: float, hi: float) -> list[float]:
+        """The round asked for with the bracket [lo, hi]: its sections, or the inner shells once it is narrow."""
+        return sections(lo, hi) if hi - lo > tolerance_deg else inner_shells(lo)
+
     limit = 180.0 if planar else MAX_DEG
     lo, hi = 0.0, None
     if upper_deg is not None and upper_deg < limit:
         hi = float(upper_deg)
-    else:
+    if not centre_admissible:
+        if ahead is not None:
+            ahead(centre[None])
+            ahead(attitudes_of(bracketed(lo, hi) if hi is not None else [min(START_DEG, limit)]))
+        if not bool(np.asarray(admissible(centre[None]))[0]):
+            return RobustnessRadius(0.0, count, 0, centre, 0.0)
+    if hi is None:
         degrees = START_DEG
         while hi is None:
             degrees = min(degrees, limit)
-            if passing([degrees])[0]:
+            if passing([degrees], [min(2.0 * degrees, limit)] if degrees < limit else None)[0]:
                 lo = degrees
                 if degrees >= limit:
                     return RobustnessRadius(limit, count, tested[0], None, None)
@@ -149,14 +184,14 @@ def robustness_radius(
                 hi = degrees
     while True:
         while hi - lo > tolerance_deg:  # k-section: SECTIONS − 1 shells per round, the first failing one is hi
-            radii = list(np.linspace(lo, hi, SECTIONS + 1)[1:-1])
-            ok = passing(radii)
+            radii = sections(lo, hi)
+            ok = passing(radii, bracketed(radii[-1], hi))
             first_fail = next((i for i, passed in enumerate(ok) if not passed), len(radii))
             lo, hi = (
                 (radii[first_fail - 1] if first_fail > 0 else lo),
                 (radii[first_fail] if first_fail < len(radii) else hi),
             )
-        inner = [f * lo for f in (1.0 / 3.0, 2.0 / 3.0)]
+        inner = inner_shells(lo)
         bad = next((d for d, passed in zip(inner, passing(inner)) if not passed), None)
         if bad is None:
             break

@@ -216,55 +216,50 @@ class _Asked(Exception):
 
 class StartRobustness:
     """The robustness radius of the recommended start ``centre`` (admissible: the accurate follower's verdict), the
-    scan's nearest inadmissible sample bracketing it from above; each round of the k-section's shells one call
-    of the pool, the first submitted at once (it depends on no verdict), so that the pool works on it while the
-    caller follows the centre; :meth:`radius` then runs the search.
+    scan's nearest inadmissible sample bracketing it from above. Each round of the k-section's shells is one batch
+    on one process, and the round that follows if all of its shells pass runs beside it on another
+    (:class:`~ffsr_pin.analysis.lookahead.LookaheadVerdicts`). The first round and its guess are submitted at once
+    (they depend on no verdict), so that the pool works on them while the caller follows the centre; :meth:`radius`
+    then runs the search.
 
     Not :func:`~ffsr_pin.analysis.scan.best_robustness`'s prefetch (one batch of the shells that the scan's nearest
     verdicts predict): the recommended start is the scan's most robust region, whose radius reaches towards the
     nearest failing sample, where a nearest-sample guess is wrong from the second round on (Example 2: 544 attitudes
-    prefetched for the 96 of the first round, then the 448 of the later rounds anyway). A shell is 32 follows, and a
-    round's call costs about as much again as one shell, so a prefetch pays only when it predicts every round."""
+    prefetched for the 96 of the first round, then the 448 of the later rounds anyway). The guess here is one round
+    deep and costs no wait: the process it runs on would idle otherwise."""
 
     def __init__(self, classifier, scanned: list, centre: np.ndarray) -> None:
+        from ffsr_pin.analysis.lookahead import LookaheadVerdicts
         from ffsr_pin.analysis.scan import nearest_failing_deg
 
-        self.classifier, self.centre = classifier, centre
+        self.centre = centre
         quaternions = np.array([s.quaternion for s in scanned])
         self.upper = nearest_failing_deg(quaternions, np.array([s.admissible for s in scanned], dtype=bool), centre)
-        asked: list[np.ndarray] = []
+        self.verdicts = LookaheadVerdicts(classifier)
 
-        def first(quaternions: np.ndarray) -> list[bool]:
-            asked.append(np.asarray(quaternions, dtype=float).reshape(-1, 4))
+        def asked(quaternions: np.ndarray) -> list[bool]:
             raise _Asked
 
-        try:
-            self._search(first)
+        try:  # the search's first request, after it named the first round and its guess: both are under way
+            self._search(asked)
         except _Asked:
             pass
-        self.first = asked[0] if asked else None
-        self.pending = None if self.first is None else classifier.submit(self.first)
 
     def _search(self, admissible) -> RobustnessRadius:
         from ffsr_pin.analysis.robustness import robustness_radius
 
-        return robustness_radius(admissible, self.centre, planar=False, upper_deg=self.upper, centre_admissible=True)
+        return robustness_radius(
+            admissible,
+            self.centre,
+            planar=False,
+            upper_deg=self.upper,
+            centre_admissible=True,
+            ahead=self.verdicts.ahead,
+        )
 
     def radius(self) -> RobustnessRadius:
-        """The search, its first round's verdicts those of the batch submitted in advance. Each round is split over
-        the pool down to one shell per process: the last round's two inner shells (64 attitudes, under the
-        classifier's smallest chunk) ran on one process while the other idled."""
-        from ffsr_pin.analysis.robustness import DIRECTIONS
-
-        ahead = [] if self.pending is None else [[bool(s.admissible) for s in self.classifier.collect(self.pending)]]
-
-        def admissible(quaternions: np.ndarray) -> list[bool]:
-            quaternions = np.asarray(quaternions, dtype=float).reshape(-1, 4)
-            if ahead and self.first is not None and np.array_equal(quaternions, self.first):
-                return ahead.pop()
-            return [bool(s.admissible) for s in self.classifier(quaternions, smallest_chunk=DIRECTIONS)]
-
-        return self._search(admissible)
+        """The search, each round's verdicts from the batch started for it when it was named or guessed."""
+        return self._search(self.verdicts)
 
 
 def recommend_robust_start(problem: Problem, classifier=None, scanned: list | None = None) -> Recommendation:

@@ -258,6 +258,7 @@ def _verify(
 def start_robustness(problem: Problem, result: SearchResult, workers: int = 1) -> RobustnessRadius:
     """The robustness radius δ [deg] of the found start on the found path (:mod:`ffsr_pin.analysis.robustness`):
     every attitude within δ of it is admissible on that path (judged by the batched engine, as a scan's)."""
+    from ffsr_pin.analysis.lookahead import LookaheadVerdicts
     from ffsr_pin.analysis.robustness import robustness_radius
     from ffsr_pin.analysis.scan import Classifier
     from ffsr_pin.config import parse_config
@@ -270,8 +271,13 @@ def start_robustness(problem: Problem, result: SearchResult, workers: int = 1) -
     }
     config = parse_config(raw, problem.config.source, problem.config.folder)
     with Classifier(config, workers) as classifier:
+        verdicts = LookaheadVerdicts(classifier)  # each round on one process, its guessed successor on another
         return robustness_radius(
-            classifier.admissible, result.quaternion, problem.robot.planar, centre_admissible=result.admissible
+            verdicts,
+            result.quaternion,
+            problem.robot.planar,
+            centre_admissible=result.admissible,
+            ahead=verdicts.ahead,
         )
 
 
