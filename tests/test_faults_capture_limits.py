@@ -3,7 +3,7 @@
 The fault: a window a millisecond from now asked for 2,060 rad/s and 2.3e8 N m, and every (T, attitude) was called
 admissible, as no ``--max-rate`` / ``--max-torque`` was given. Now each joint is bounded by its URDF ``<limit
 velocity effort>`` (read here independently, by Pinocchio from the URDF), a flag replaces that bound, and the JSON's
-``limits`` says what bounded the verdict (:mod:`ffsr_pin.capture.limits`).
+``limits`` says what bounded the verdict (:mod:`ffsr_pin.model.actuators`).
 """
 
 from __future__ import annotations
@@ -16,8 +16,8 @@ import pinocchio as pin
 import pytest
 import yaml
 
-from ffsr_pin.capture.limits import declared
 from ffsr_pin.cli import main
+from ffsr_pin.model.actuators import declared
 
 ROOT = Path(__file__).resolve().parents[1]
 URDF = ROOT / "robots" / "planar_2dof.urdf"

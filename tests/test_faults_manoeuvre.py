@@ -88,12 +88,23 @@ def test_under_momentum_the_mission_replay_follows_the_path(spinning_mission):
 # -- no verdict contradicts the run's own replay -------------------------------------------------------------------
 
 
-def test_a_mission_whose_replay_leaves_the_path_is_not_admissible(capsys, root):
-    # was: `mission --duration 1e-6` printed ADMISSIBLE with 1e16 N m and a replay 1.56 m off the path
+def test_a_mission_whose_replay_leaves_the_path_is_not_admissible(capsys, root, tmp_path):
+    # was: `mission --duration 1e-6` printed ADMISSIBLE with 1e16 N m and a replay 1.56 m off the path. The URDF's
+    # <limit effort velocity> now refuse that manoeuvre before its replay, so the arm here declares none (0: not
+    # bounded, ffsr_pin.model.actuators), and the replay is what judges it.
+    urdf = (
+        (root / "robots/planar_2dof.urdf")
+        .read_text()
+        .replace('effort="1000.0" velocity="100.0"', 'effort="0" velocity="0"')
+    )
+    (tmp_path / "free.urdf").write_text(urdf)
+    config = yaml.safe_load((root / "configs/example1.yaml").read_text())
+    config["robot"]["urdf"] = str(tmp_path / "free.urdf")
+    (tmp_path / "free.yaml").write_text(yaml.safe_dump(config))
     status, out, _ = run(
         capsys,
         "mission",
-        str(root / "configs/example1.yaml"),
+        str(tmp_path / "free.yaml"),
         "--from-theta0",
         "150",
         "--to-theta0",

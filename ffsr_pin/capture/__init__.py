@@ -13,7 +13,7 @@ One concept per module; nothing heavy is imported here.
 - :mod:`~ffsr_pin.capture.after`: ``grasp_and_brake`` (the whole after-grasp phase, ``to_json()`` gives the
   ``contact`` and ``after`` keys, ``timeline()`` the samples) and ``replay_capture`` (a whole capture through ABA).
 - :mod:`~ffsr_pin.capture.replay`: ABA replay on a model with any number of free-flyers.
-- :mod:`~ffsr_pin.capture.limits`: each joint's rate and torque bound the approach is judged against (the flags',
-  else the URDF's ``<limit velocity effort>``).
+- the approach is judged against each joint's rate and torque bound (the flags', else the URDF's
+  ``<limit velocity effort>``: :mod:`~ffsr_pin.model.actuators`, which ``reorient`` and ``mission`` share).
 - :mod:`~ffsr_pin.capture.urdf`: the stack as a URDF (what ``ffsr info`` writes of a configuration with a target).
 """

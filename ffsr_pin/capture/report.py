@@ -12,7 +12,7 @@ the braking), ``window`` (one row per T: ``T``,
 timeline replayed in forward dynamics, :func:`~ffsr_pin.capture.timeline.replay_timeline`), ``replay_tolerance``
 [m], ``limits`` (what bounded each joint's |q̇| and |τ| along the approach: ``max_joint_rate`` [rad/s] and
 ``max_joint_torque`` [N m] per joint, null where nothing did, with ``rate_source`` and ``torque_source``: ``flag``,
-``urdf`` or ``none``, see :mod:`~ffsr_pin.capture.limits`) and ``replay_holds`` (the replay within it: a plan its own replay leaves by more does not fly as planned, and no
+``urdf`` or ``none``, see :mod:`~ffsr_pin.model.actuators`) and ``replay_holds`` (the replay within it: a plan its own replay leaves by more does not fly as planned, and no
 verdict may say otherwise).
 """
 

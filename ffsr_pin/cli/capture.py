@@ -169,6 +169,8 @@ def _table(payload: dict) -> str:
                 for p in b.get("pointing", [])
             ]
     if payload.get("limits"):
+        from ffsr_pin.cli.limits import describe_limits
+
         lines.append(f"limits      {describe_limits(payload['limits'])}")
     lines.append(f"{'T [s]':>9}  {'admissible':>10}  {'min |measure|':>13}  {'base rate [deg/s]':>17}  reason")
     step = max(1, len(window) // 32)
@@ -306,18 +308,3 @@ def write_outputs(args, plan, payload: dict, paths: dict, timeline=None) -> None
         payload[key] = str(path)
         if key == "html":
             payload["html_bytes"] = size
-
-
-def describe_limits(limits: dict) -> str:
-    """One line for the table, from the JSON's ``limits``: what bounded the approach's rates and torques."""
-
-    def part(values: list, source: str, symbol: str, unit: str, flag: str) -> str:
-        if source == "none":
-            return f"{symbol} not bounded (no URDF limit; give {flag})"
-        shown = "[" + ", ".join("∞" if x is None else f"{x:.4g}" for x in values) + "]"
-        return f"{symbol} ≤ {shown} {unit} ({flag if source == 'flag' else 'the URDF <limit>'})"
-
-    return (
-        f"{part(limits['max_joint_rate'], limits['rate_source'], '|q̇|', 'rad/s', '--max-rate')}, "
-        f"{part(limits['max_joint_torque'], limits['torque_source'], '|τ|', 'N m', '--max-torque')}"
-    )

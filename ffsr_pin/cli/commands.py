@@ -60,7 +60,7 @@ COMMANDS: dict[str, Command] = {
 }
 
 
-HELPERS = frozenset({"arguments", "commands", "exits", "output", "printing"})
+HELPERS = frozenset({"arguments", "commands", "exits", "limits", "output", "printing"})
 """The modules of this package that register no command."""
 
 

@@ -96,19 +96,19 @@ def add_reorient_flags(parser: argparse.ArgumentParser, start_required: bool = F
         "--max-rate",
         type=bounded(positive("a joint-rate bound in rad/s")),
         metavar="RAD_S",
-        help="bound on every |q̇_i| [rad/s]; sets the duration",
+        help="bound on every |q̇_i| [rad/s], in place of the URDF's <limit velocity>; sets the duration",
     )
     parser.add_argument(
         "--max-torque",
         type=bounded(positive("a joint-torque bound in N m")),
         metavar="NM",
-        help="bound on every |τ_i| [N m]; sets the duration",
+        help="bound on every |τ_i| [N m], in place of the URDF's <limit effort>; sets the duration",
     )
     parser.add_argument(
         "--duration",
         type=bounded(positive("a duration in seconds")),
         metavar="S",
-        help="manoeuvre duration [s] (default: the shortest within the limits, else the path's duration)",
+        help="manoeuvre duration [s] (default: the shortest within the flags' limits, else the path's duration, lengthened where a URDF limit needs it)",
     )
     parser.add_argument(
         "--samples",
@@ -263,6 +263,8 @@ def attitude_text(state: dict) -> str:
 
 
 def _table(payload: dict) -> str:
+    from ffsr_pin.cli.limits import describe_limits
+
     then = payload["then"]
     verdict = (
         "ADMISSIBLE" if then["admissible"] else ("REACHED, INSIDE THE MARGIN" if then["reached"] else "NOT ADMISSIBLE")
@@ -274,6 +276,7 @@ def _table(payload: dict) -> str:
         f"error       {payload['attitude_error_deg']:.3g}° from the target",
         f"manoeuvre   {payload['duration']:.6g} s, {payload['coefficients']} coefficients ({payload['coefficients_per_joint']} per joint), "
         f"max |q̇| {vector_text(payload['max_abs_joint_rate'])} rad/s, max |τ| {vector_text(payload['max_abs_torque'], 3)} N m",
+        f"limits      {describe_limits(payload['limits'])}",
         f"checks      joint-limit violation {payload['joint_limit_violation']:.3g} rad, momentum drift {payload['momentum_drift']:.2e} N m s, "
         f"base wrench {payload['base_wrench_max']:.2e} (N, N m)",
         *[

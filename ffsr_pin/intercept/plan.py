@@ -7,7 +7,7 @@
    ``impulse``, Ma, Flores-Abad & Pham: the intercept that passes the least impulse on).
 3. With ``max_torque``, each T's best attitude is checked against it (eq 3 along its approach), the next one tried
    if it fails (:data:`TORQUE_TRIES` in all). Without ``max_rate`` / ``max_torque`` each joint is bounded by its
-   URDF ``<limit velocity effort>`` (:mod:`ffsr_pin.capture.limits`): the rates in the window, the torques of the
+   URDF ``<limit velocity effort>`` (:mod:`ffsr_pin.model.actuators`): the rates in the window, the torques of the
    chosen approach, and the window's only if that approach needs more.
 4. The best (T, attitude) is followed again with the accurate tolerances, and its joint torques computed (eq 3, RNEA)
    on a time grid that ends exactly at the grasp (:func:`~ffsr_pin.dynamics.joint_torques`).
@@ -155,7 +155,7 @@ class CapturePlan:
     offset: float = 0.0
     reason: str | None = None
     limits: Any = None
-    """The :class:`~ffsr_pin.capture.limits.ActuatorLimits` the approach was judged against."""
+    """The :class:`~ffsr_pin.model.actuators.ActuatorLimits` the approach was judged against."""
 
     @property
     def capture_time(self) -> float | None:
@@ -240,7 +240,7 @@ def plan_capture(
     """Plan a capture (module doc). ``quaternions``: the initial attitudes (default: ``attitudes`` of a grid);
     ``reorient``: the keyword arguments of :func:`~ffsr_pin.manoeuvre.reorient.reorient_problem` for the manoeuvre
     first (``from_theta0_deg`` / ``from_quaternion`` ...); ``samples``: time samples of the chosen approach."""
-    from ffsr_pin.capture.limits import actuator_limits
+    from ffsr_pin.model.actuators import actuator_limits
 
     setup = capture_setup(problem)
     limits = actuator_limits(problem.robot.model, max_rate, max_torque)

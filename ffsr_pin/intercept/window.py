@@ -12,7 +12,7 @@ vertex between the samples); a pose task's orientation, each pair its own, in it
 
 A pair is admissible when its approach is (DS margin, joint limits, pointing cones: the follower's verdict) and its
 joint rates stay within ``max_rate`` [rad/s] (one bound for every joint, or one per joint: the URDF's, see
-:mod:`ffsr_pin.capture.limits`). The engine records the peak |q̇| and |ω0| over its right-hand-side
+:mod:`ffsr_pin.model.actuators`). The engine records the peak |q̇| and |ω0| over its right-hand-side
 evaluations (:class:`PeakRates`; they lie on or next to the integrated motion), the per-sample follower at its
 samples. Each T's best attitude is the admissible one that the objective prefers (:func:`ranked`):
 

@@ -4,7 +4,7 @@ The free-floating state at each time: base position for the CM at the origin, ba
 momentum, base angular velocity of eq (1), base acceleration from momentum conservation given q̈
 (:func:`~ffsr_pin.dynamics.state.constrained_acceleration`); then RNEA
 (:func:`~ffsr_pin.dynamics.inverse.inverse_dynamics`). With zero momentum rates scale as 1/T and torques (gravity
-off) as 1/T², which gives the shortest duration within the limits (:func:`limit_duration`).
+off) as 1/T², which gives the shortest duration within the limits (:meth:`~ffsr_pin.model.actuators.ActuatorLimits.duration_for`).
 """
 
 from __future__ import annotations
@@ -139,22 +139,10 @@ def _states_and_forces(model, follower, qs, qdots, qddots, quats, h_cm, skip: in
 
 def peaks(
     follower: PathFollower, joints: JointTrajectory, quaternion: np.ndarray, h_cm: np.ndarray, samples: int
-) -> tuple[float, float]:
-    """(largest |q̇| [rad/s], largest |τ| [N m]) of the manoeuvre."""
+) -> tuple[np.ndarray, np.ndarray]:
+    """Each joint's largest |q̇_i| [rad/s] and largest |τ_i| [N m] along the manoeuvre (n,) each)."""
     trajectory, torques, _, _ = sample_motion(follower, joints, quaternion, h_cm, samples)
-    return float(np.max(np.abs(trajectory.joint_rates))), float(np.max(np.abs(torques)))
-
-
-def limit_duration(
-    duration: float, rate: float, torque: float, max_rate: float | None, max_torque: float | None
-) -> float:
-    """The shortest duration [s] that meets the limits, by the 1/T (rates) and 1/T² (torques) scalings."""
-    needed = []
-    if max_rate is not None:
-        needed.append(duration * rate / max_rate)
-    if max_torque is not None:
-        needed.append(duration * np.sqrt(torque / max_torque))
-    return float(max(needed))
+    return np.max(np.abs(trajectory.joint_rates), axis=0), np.max(np.abs(torques), axis=0)
 
 
 def check_implied_duration(longest: float) -> None:

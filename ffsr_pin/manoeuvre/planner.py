@@ -47,7 +47,7 @@ from ffsr_pin.follow.accurate import pointing_summary
 from ffsr_pin.manoeuvre.attitude import attitude_error, check_drift
 from ffsr_pin.manoeuvre.economy import DEFAULT_OBJECTIVE, OBJECTIVES
 from ffsr_pin.manoeuvre.join import path_start_state
-from ffsr_pin.manoeuvre.motion import check_implied_duration, limit_duration, peaks, sample_motion
+from ffsr_pin.manoeuvre.motion import check_implied_duration, peaks, sample_motion
 from ffsr_pin.manoeuvre.polish import POLISH_GOAL, polish
 from ffsr_pin.manoeuvre.refusals import (
     check_joint_angles,
@@ -60,6 +60,7 @@ from ffsr_pin.manoeuvre.result import ReorientResult
 from ffsr_pin.manoeuvre.search import Search
 from ffsr_pin.manoeuvre.trajectory import EndState
 from ffsr_pin.model import attitude as att
+from ffsr_pin.model.actuators import actuator_limits
 from ffsr_pin.processes import CallBeside, available_cores
 
 if TYPE_CHECKING:
@@ -145,6 +146,14 @@ def then_follow(follower, q_end: np.ndarray, end_quaternion: np.ndarray) -> Foll
     return follower.follow(q_end, end_quaternion, start_fraction=fraction)
 
 
+class _Lengthen(Exception):
+    """The manoeuvre planned at the default duration breaks a URDF limit: plan it again in ``duration`` [s]."""
+
+    def __init__(self, duration: float) -> None:
+        super().__init__(duration)
+        self.duration = duration
+
+
 def plan_reorientation(
     problem: Problem,
     quaternion: np.ndarray,
@@ -171,8 +180,39 @@ def plan_reorientation(
         progress: called with one line per least-squares run.
         objective: what the manoeuvre is chosen by among those that reach the target, ``travel`` (Σⱼ ∫|q̇ⱼ| dt) or
             ``torque`` (Σⱼ ∫τⱼ² dt) (:mod:`~ffsr_pin.manoeuvre.economy`).
+
+    Without ``max_rate`` and ``max_torque``, each joint is bounded by its URDF ``<limit velocity effort>``
+    (:mod:`~ffsr_pin.model.actuators`): a manoeuvre that breaks one at the default duration is planned again in the
+    duration that meets them all (exactly so without momentum, where it is the same path retimed), and a given
+    ``duration`` that breaks one is refused.
     """
     started = time.monotonic()
+    options = dict(from_q=from_q, max_rate=max_rate, max_torque=max_torque, samples=samples, progress=progress)
+    try:
+        return _planned(problem, quaternion, target, tolerance_deg, duration, objective, started, **options)
+    except _Lengthen as longer:
+        if progress is not None:
+            progress(
+                f"a joint breaks its URDF limit in the default duration: planning again in {longer.duration:.6g} s"
+            )
+        return _planned(problem, quaternion, target, tolerance_deg, longer.duration, objective, started, **options)
+
+
+def _planned(
+    problem: Problem,
+    quaternion: np.ndarray,
+    target: np.ndarray,
+    tolerance_deg: float,
+    duration: float | None,
+    objective: str,
+    started: float,
+    from_q: np.ndarray | None,
+    max_rate: float | None,
+    max_torque: float | None,
+    samples: int,
+    progress: Callable[[str], None] | None,
+) -> ReorientResult:
+    """:func:`plan_reorientation`; :class:`_Lengthen` when the default duration breaks a URDF limit."""
     follower = problem.follower
     robot = follower.robot
     if not (np.isfinite(tolerance_deg) and tolerance_deg > 0.0):
@@ -200,7 +240,8 @@ def plan_reorientation(
         )
     search = Search(follower, q_from, end, quaternion, target, h_cm, np.radians(tolerance_deg), progress)
     search.objective = objective
-    limited = max_rate is not None or max_torque is not None
+    limits = actuator_limits(robot.model, max_rate, max_torque)
+    limited = max_rate is not None or max_torque is not None  # the flags: T is the shortest that meets them
     T = float(duration if duration is not None else problem.path.duration)
     zero_momentum = not np.any(h_cm)
     replan = not zero_momentum and limited and duration is None  # the drift depends on T: plan again at each new T
@@ -208,12 +249,10 @@ def plan_reorientation(
     c, err, excess = search.solve(T, polish=not replan)
     if replan:
         for _ in range(DURATION_ROUNDS):
-            rate, torque = peaks(follower, search.joints(c, T), quaternion, h_cm, samples)
-            if (max_rate is None or rate <= LIMIT_SLACK * max_rate) and (
-                max_torque is None or torque <= LIMIT_SLACK * max_torque
-            ):
+            rates, torques = peaks(follower, search.joints(c, T), quaternion, h_cm, samples)
+            if limits.within(rates, torques, LIMIT_SLACK):
                 break
-            T = DURATION_OVERSHOOT * limit_duration(T, rate, torque, max_rate, max_torque)
+            T = DURATION_OVERSHOOT * limits.duration_for(T, rates, torques)
             check_drift(follower, q_from, quaternion, h_cm, T)
             check_implied_duration(T)
             search.say(f"duration {T:.6g} s for the limits; planning again (the momentum's drift depends on it)")
@@ -226,28 +265,41 @@ def plan_reorientation(
     q_end = search.end.q
     joints = search.joints(c, T)
     if zero_momentum and limited and duration is None:
-        rate, torque = peaks(follower, joints, quaternion, h_cm, samples)
-        shortest = limit_duration(T, rate, torque, max_rate, max_torque)
+        shortest = limits.duration_for(T, *peaks(follower, joints, quaternion, h_cm, samples))
         check_implied_duration(shortest)
         joints = joints.with_duration(shortest * (1.0 + 1e-9))
-    solution = search.motion(joints)
-    # The attitude the path starts from: the sampled trajectory's last, as sample_motion computes it, so that the
-    # path is followed beside the sampling (then_follow in a forked child; the sampling forks one of its own).
-    last = solution.sol(np.linspace(0.0, joints.duration, samples)).T[-1:]
-    end_quaternion = _signed_towards((last / np.linalg.norm(last, axis=1)[:, None])[0], target)
-    with CallBeside(then_follow, follower, q_end, end_quaternion, parallel=available_cores() > 1) as then_beside:
-        trajectory, torques, wrench, drift = sample_motion(
-            follower, joints, quaternion, h_cm, samples, solution=solution
-        )
-        raise_if_over(trajectory, torques, max_rate, max_torque, joints.duration, duration is not None)
-        margins = follower.pointing_margins(trajectory.quaternions)
-        raise_if_outside(follower, margins, trajectory.fractions)
-        sampled_end = _signed_towards(trajectory.quaternions[-1], target)
-        if np.array_equal(sampled_end, end_quaternion):
-            then = then_beside.result()
-        else:  # not the attitude followed beside (never seen): the path from the sampled one, here
-            end_quaternion = sampled_end
-            then = then_follow(follower, q_end, end_quaternion)
+    retimed = False
+    while True:
+        solution = search.motion(joints)
+        # The attitude the path starts from: the sampled trajectory's last, as sample_motion computes it, so that the
+        # path is followed beside the sampling (then_follow in a forked child; the sampling forks one of its own).
+        last = solution.sol(np.linspace(0.0, joints.duration, samples)).T[-1:]
+        end_quaternion = _signed_towards((last / np.linalg.norm(last, axis=1)[:, None])[0], target)
+        with CallBeside(then_follow, follower, q_end, end_quaternion, parallel=available_cores() > 1) as then_beside:
+            trajectory, torques, wrench, drift = sample_motion(
+                follower, joints, quaternion, h_cm, samples, solution=solution
+            )
+            rates, peak_torques = np.max(np.abs(trajectory.joint_rates), axis=0), np.max(np.abs(torques), axis=0)
+            if not (limited or retimed) and duration is None and not limits.within(rates, peak_torques):
+                # a URDF limit broken in the default duration: the same path retimed to meet them all (zero
+                # momentum), else planned again in a longer duration (the drift depends on T)
+                longer = limits.duration_for(joints.duration, rates, peak_torques)
+                check_implied_duration(longer)
+                if not zero_momentum:
+                    raise _Lengthen(DURATION_OVERSHOOT * longer)
+                search.say(f"a joint breaks its URDF limit in {joints.duration:.6g} s: the same path in {longer:.6g} s")
+                joints, retimed = joints.with_duration(longer * (1.0 + 1e-9)), True
+                continue
+            raise_if_over(trajectory, torques, limits, robot.joint_names, joints.duration, duration is not None)
+            margins = follower.pointing_margins(trajectory.quaternions)
+            raise_if_outside(follower, margins, trajectory.fractions)
+            sampled_end = _signed_towards(trajectory.quaternions[-1], target)
+            if np.array_equal(sampled_end, end_quaternion):
+                then = then_beside.result()
+            else:  # not the attitude followed beside (never seen): the path from the sampled one, here
+                end_quaternion = sampled_end
+                then = then_follow(follower, q_end, end_quaternion)
+        break
     return ReorientResult(
         planar=robot.planar,
         from_q=q_from,
@@ -269,7 +321,7 @@ def plan_reorientation(
         then=then,
         evaluations=search.evaluations,
         seconds=time.monotonic() - started,
-        limits={"max_rate": max_rate, "max_torque": max_torque},
+        limits={"max_rate": max_rate, "max_torque": max_torque, **limits.to_json()},
         pointing=pointing_summary(follower.pointing, margins, trajectory.fractions),
         pointing_margins=margins,
         objective=objective,

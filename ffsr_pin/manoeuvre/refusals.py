@@ -11,6 +11,7 @@ from ffsr_pin.dynamics.state import Trajectory
 from ffsr_pin.errors import InputValueError, ManoeuvreNotFound
 from ffsr_pin.follow.accurate import PathFollower
 from ffsr_pin.manoeuvre.attitude import pointing_margins_along
+from ffsr_pin.model.actuators import ActuatorLimits
 from ffsr_pin.model.robot import ARM_Q
 
 if TYPE_CHECKING:
@@ -86,24 +87,21 @@ def raise_if_missed(
 
 
 def raise_if_over(
-    trajectory: Trajectory,
-    torques: np.ndarray,
-    max_rate: float | None,
-    max_torque: float | None,
-    duration: float,
-    fixed: bool,
+    trajectory: Trajectory, torques: np.ndarray, limits: ActuatorLimits, names: list[str], duration: float, fixed: bool
 ) -> None:
-    rate, torque = float(np.max(np.abs(trajectory.joint_rates))), float(np.max(np.abs(torques)))
+    """A :class:`ManoeuvreNotFound` (option ``limits``) naming the joint furthest over its rate or torque bound
+    (``names``: the joints'), if any is (with a 1e-6 relative slack)."""
+    rates, peak_torques = np.max(np.abs(trajectory.joint_rates), axis=0), np.max(np.abs(torques), axis=0)
+    if not (limits.rate_exceeded(rates) or limits.torque_exceeded(peak_torques)):
+        return
+    kind, joint, peak, bound = limits.worst(rates, peak_torques)
+    source = limits.rate_source if kind == "rate" else limits.torque_source
+    symbol, unit = ("|q̇|", "rad/s") if kind == "rate" else ("|τ|", "N m")
+    urdf = source == "urdf"
+    whose = f" (its URDF <limit {'velocity' if kind == 'rate' else 'effort'}>)" if urdf else ""
     how = "give a longer duration" if fixed else "the search could not meet it"
-    if max_rate is not None and rate > max_rate * (1.0 + 1e-6):
-        raise ManoeuvreNotFound(
-            f"the joint-rate limit binds: the manoeuvre in {duration:.6g} s needs |q̇| up to {rate:.4g} rad/s > {max_rate:g} rad/s; "
-            f"raise the max rate or {how}",
-            option="limits",
-        )
-    if max_torque is not None and torque > max_torque * (1.0 + 1e-6):
-        raise ManoeuvreNotFound(
-            f"the joint-torque limit binds: the manoeuvre in {duration:.6g} s needs |τ| up to {torque:.4g} N m > {max_torque:g} N m; "
-            f"raise the max torque or {how}",
-            option="limits",
-        )
+    raise ManoeuvreNotFound(
+        f"the joint-{kind} limit binds: the manoeuvre in {duration:.6g} s needs {symbol} of {names[joint]} up to "
+        f"{peak:.4g} {unit} > {bound:g} {unit}{whose}; {how if urdf else f'raise the max {kind} or {how}'}",
+        option="limits",
+    )
