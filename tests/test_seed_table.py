@@ -92,6 +92,16 @@ def test_the_nearest_grid_point_is_a_k_d_trees(example1, example2):
         np.testing.assert_array_equal(table.nearest(targets), cKDTree(table.points).query(targets)[1])
 
 
+@pytest.mark.parametrize("bad", [np.nan, np.inf])
+def test_a_target_that_is_not_finite_has_no_nearest_point(example2, bad):
+    """A NaN's distances are all NaN, whose argmin is 0: refused, not seeded from the table's first point."""
+    table = seed_table_for(example2, BatchModel(example2.follower.mm), 4)
+    targets = np.repeat(table.points[:1], 3, axis=0)
+    targets[1, 0] = bad
+    with pytest.raises(ValueError, match="not finite"):
+        table.nearest(targets)
+
+
 def test_the_answer_does_not_depend_on_the_batch(example2):
     bm = BatchModel(example2.follower.mm)
     quats = random_attitudes(example2, 90, 5)

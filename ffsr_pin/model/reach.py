@@ -19,6 +19,7 @@ the shell or a point outside is found (:func:`_curve_extremes`).
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -125,8 +126,8 @@ def check_path_in_arm_reach(path: Path, mm: MomentumModel, names: list[str]) -> 
     which settles a path well inside (the usual case) without the optimisation; a path that leaves that shell is
     checked against :func:`arm_reach`, whose radii the refusal names."""
     try:
-        check_path_in_reach(path, sampled_reach(mm), names)
-    except OutOfReachError:
+        check_path_in_reach(path, sampled_reach(mm), names, unsettled_warns=False)
+    except OutOfReachError:  # outside the sampled shell, or not settled against it
         check_path_in_reach(path, arm_reach(mm), names)
 
 
@@ -143,11 +144,13 @@ def check_point_in_reach(point: np.ndarray, reach: Reach, name: str) -> None:
         )
 
 
-def check_path_in_reach(path: Path, reach: Reach, names: list[str]) -> None:
+def check_path_in_reach(path: Path, reach: Reach, names: list[str], unsettled_warns: bool = True) -> None:
     """Refuse a path whose defining points, or the curve between them, leave the reach.
 
     ``names``: how the defining points are called in the message (e.g. ``path.points[1]``), one per
-    :attr:`Path.waypoint_fractions`.
+    :attr:`Path.waypoint_fractions`. A curve inside at every point checked but not settled everywhere
+    (:func:`_curve_extremes`): a UserWarning that says so when ``unsettled_warns``, else an
+    :class:`~ffsr_pin.errors.OutOfReachError` (for a caller that checks again against a larger reach).
     """
     fractions = np.asarray(path.waypoint_fractions, dtype=float)
     for name, point in zip(names, path.position(fractions)):
@@ -156,7 +159,13 @@ def check_path_in_reach(path: Path, reach: Reach, names: list[str]) -> None:
     if isinstance(path, (Line, Polyline)):
         sigma = _segment_extremes(path, knots, reach)
     else:
-        sigma = _curve_extremes(path, knots, reach)
+        try:
+            sigma = _curve_extremes(path, knots, reach)
+        except _Unsettled as unsettled:
+            if not unsettled_warns:
+                raise
+            warnings.warn(str(unsettled), UserWarning, stacklevel=2)
+            return
     if sigma is None:
         return
     point = path.position(sigma)
@@ -196,16 +205,22 @@ def _curve_extremes(path: Path, knots: np.ndarray, reach: Reach) -> float | None
     Each span between ``knots`` starts with SPAN_POINTS points. On an interval of width h between two points the
     distance to the CM differs from the nearer end's by at most half the interval's arc length, bounded by
     h · 1.5 · (the largest speed |p′| at its ends and middle). An interval whose bound leaves the shell is split
-    into 8 and looked at again, until a point is outside or every interval is settled."""
+    into 8 and looked at again, until a point is outside or every interval is settled.
+
+    A curve that runs along the shell, closer to it than the bound can settle, may leave intervals unsettled: more
+    than :data:`MAX_INTERVALS` in a round (only the nearest to leaving are refined) or after
+    :data:`REFINE_ROUNDS`. Every point checked then lies inside, but not every stretch between them is proven to:
+    :class:`_Unsettled` says so (:func:`check_path_in_reach` turns it into a UserWarning)."""
     unit = np.linspace(0.0, 1.0, SPAN_POINTS)
     a, b = knots[:-1], knots[1:]
     points = (a[:, None] + (b - a)[:, None] * unit[None, :]).ravel()
     lo, hi = points[:-1], points[1:]
     keep = hi > lo
     lo, hi = lo[keep], hi[keep]
+    left_unsettled = False
     for _ in range(REFINE_ROUNDS):
         if lo.size == 0:
-            return None
+            break
         mid = 0.5 * (lo + hi)
         sigma = np.concatenate([lo, mid, hi])
         radius = np.linalg.norm(path.position(sigma), axis=1)
@@ -223,6 +238,7 @@ def _curve_extremes(path: Path, knots: np.ndarray, reach: Reach) -> float | None
         unsettled = np.flatnonzero(overshoot > 0.0)
         if unsettled.size > MAX_INTERVALS:  # a curve that runs along the shell: look closer where it comes nearest
             unsettled = unsettled[np.argsort(-overshoot[unsettled])[:MAX_INTERVALS]]
+            left_unsettled = True
         lo, hi = lo[unsettled], hi[unsettled]
         if lo.size:
             parts = np.linspace(0.0, 1.0, 9)
@@ -230,4 +246,14 @@ def _curve_extremes(path: Path, knots: np.ndarray, reach: Reach) -> float | None
             lo, hi = edges[:, :-1].ravel(), edges[:, 1:].ravel()
             keep = hi > lo
             lo, hi = lo[keep], hi[keep]
+    if left_unsettled or lo.size:
+        raise _Unsettled(
+            f"the {path.kind} runs along the arm's reach ({reach.inner:.4g}…{reach.outer:.4g} m from the CM) closer "
+            "than its check can settle: every point checked lies inside, but not every stretch between them is "
+            "proven to; the follow stops where the path leaves the reach"
+        )
     return None
+
+
+class _Unsettled(OutOfReachError):
+    """A curve that the check could not settle (:func:`_curve_extremes`): inside at every point checked."""

@@ -64,7 +64,11 @@ class SeedTable:
 
     def nearest(self, targets: np.ndarray) -> np.ndarray:
         """The index (K,) of each target's nearest grid point, by its squared distance to every one of them (at most
-        512 points: the exhaustive comparison is a few array operations a chunk, and needs no k-d tree)."""
+        512 points: the exhaustive comparison is a few array operations a chunk, and needs no k-d tree). A target
+        that is not finite has no nearest point: ValueError (its squared distances would all be NaN, whose argmin
+        is index 0, a wrong seed given silently)."""
+        if not np.all(np.isfinite(targets)):
+            raise ValueError(f"the IK seed table has no nearest grid point of a target that is not finite: {targets}")
         nearest = np.empty(targets.shape[0], dtype=np.intp)
         for start in range(0, targets.shape[0], NEAREST_CHUNK):
             chunk = targets[start : start + NEAREST_CHUNK]
