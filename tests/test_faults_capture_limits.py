@@ -102,3 +102,29 @@ def test_the_table_says_what_bounded_the_rates(capsys, tmp_path):
 )
 def test_an_undeclared_limit_bounds_nothing(urdf, expected):
     assert declared(np.array(urdf)).tolist() == expected
+
+
+def test_a_braking_of_the_configured_duration_is_judged_against_each_joints_urdf_effort(capsys, tmp_path):
+    """Without --max-torque the braking lasts capture.braking_s; a joint whose URDF effort it breaks makes the
+    braking's verdict false, naming the joint, and --max-torque gives the shortest braking within a limit instead."""
+    baseline = capture(capsys, window_config(tmp_path, [20.0, 40.0], 4))
+    peaks = np.array(baseline["after"]["max_abs_torque"])
+    assert baseline["after"]["within_torque_limit"] and baseline["after"]["torque_bounds"] == [1000.0, 1000.0]
+    weak = float(0.5 * peaks[1])  # joint 2's effort: half of what the braking needs (the approach needs less)
+    text = URDF.read_text()
+    at = text.rindex('effort="1000.0"')
+    (tmp_path / "weak.urdf").write_text(text[:at] + f'effort="{weak!r}"' + text[at + len('effort="1000.0"') :])
+    data = yaml.safe_load(window_config(tmp_path, [20.0, 40.0], 4).read_text())
+    data["robot"]["urdf"] = str(tmp_path / "weak.urdf")
+    (tmp_path / "weak.yaml").write_text(yaml.safe_dump(data))
+    judged = capture(capsys, tmp_path / "weak.yaml")
+    after = judged["after"]
+    assert (
+        judged["capture_time"] == baseline["capture_time"]
+        and after["max_abs_torque"] == baseline["after"]["max_abs_torque"]
+    )
+    assert after["torque_bounds"] == [1000.0, weak] and after["within_torque_limit"] is False
+    assert "joint2" in after["reason"] and "URDF <limit effort>" in after["reason"]
+    within = capture(capsys, tmp_path / "weak.yaml", "--max-torque", weak)
+    assert within["after"]["within_torque_limit"] and np.max(within["after"]["max_abs_torque"]) <= weak * (1 + 1e-6)
+    assert within["after"]["braking_duration"] > baseline["after"]["braking_duration"]

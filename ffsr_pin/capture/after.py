@@ -99,6 +99,7 @@ def grasp_and_brake(
     measure: str = "augmented",
     orientation_task: bool = False,
     samples: int = DEFAULT_SAMPLES,
+    torque_bounds: np.ndarray | None = None,
 ) -> CaptureAfter:
     """The grasp at ``capture_time`` T [s] and the braking that follows.
 
@@ -109,6 +110,8 @@ def grasp_and_brake(
         grasp: ``weld`` (rigid at once) or ``point`` (a point contact, then the weld closes).
         measure, orientation_task: the singularity measure reported along the braking, and the task it is of.
         samples: time samples of the braking.
+        torque_bounds: each joint's URDF effort [N m] a braking of a given ``duration`` is judged against
+            (:func:`~ffsr_pin.capture.braking.brake`).
     """
     spec = motion.spec
     problem = planar_problem(spec) if robot.planar else None
@@ -136,6 +139,7 @@ def grasp_and_brake(
         measure=measure,
         orientation_task=orientation_task,
         samples=samples,
+        torque_bounds=torque_bounds,
     )
     return CaptureAfter(
         capture_time=float(capture_time),

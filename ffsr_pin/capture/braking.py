@@ -97,8 +97,11 @@ class BrakingResult:
         momentum: the stack's p and h (inertial, about its CM), unchanged along it.
         stack_angular_velocity: ω = I_locked(q_end)⁻¹ h [rad/s], inertial.
         ee: K×3 end-effector positions [m], inertial.
-        max_torque: the limit [N m] or None; reason: why no duration works, or "".
+        max_torque: the limit [N m] or None; reason: why no duration works, or why the braking of a given
+        duration breaks a joint's ``torque_bounds``, or "".
         within_joint_limits: whether q stays within the model's position limits.
+        torque_bounds: each joint's URDF effort bound [N m] (inf: none) a braking of a given duration was judged
+        against, or None.
     """
 
     duration: float | None
@@ -116,6 +119,7 @@ class BrakingResult:
     max_torque: float | None
     reason: str
     within_joint_limits: bool
+    torque_bounds: np.ndarray | None = None
 
     @property
     def max_abs_torque(self) -> np.ndarray:
@@ -138,6 +142,11 @@ class BrakingResult:
             "braking_duration": self.duration,
             "max_abs_torque": [float(x) for x in self.max_abs_torque],
             "max_torque": self.max_torque,
+            **(
+                {}
+                if self.torque_bounds is None
+                else {"torque_bounds": [float(x) if np.isfinite(x) else None for x in self.torque_bounds]}
+            ),
             "within_torque_limit": self.reason == "",
             "reason": self.reason or None,
             "base_angular_velocity_deg_s": [float(x) for x in np.degrees(self.base_angular_velocity)],
@@ -335,13 +344,16 @@ def brake(
     measure: str = "augmented",
     orientation_task: bool = False,
     samples: int = DEFAULT_SAMPLES,
+    torque_bounds: np.ndarray | None = None,
 ) -> BrakingResult:
     """Brake the stack from (q0, v0): for ``duration`` [s] if given, else the shortest within ``max_torque`` [N m],
     on ``samples`` times or more (:func:`braking_samples`: at most :data:`KNOT_SPACING` apart).
 
     With neither, an InputValueError (option ``max_torque``). A limit no duration meets gives a result whose
     ``duration`` is None, ``reason`` says why, and the trajectory is the one tried with the least peak torque (a
-    verdict, not an error).
+    verdict, not an error). ``torque_bounds``: each joint's URDF effort [N m] (inf: none,
+    :mod:`~ffsr_pin.model.actuators`); a braking of a given ``duration`` whose peak |τ_i| breaks one keeps its
+    duration, and ``reason`` names the joint (a verdict too: ``within_torque_limit`` false).
     """
     planner = BrakingPlanner(stack, q0, v0, measure, orientation_task)
     reason = ""
@@ -356,8 +368,22 @@ def brake(
             duration = 0.0
         else:
             duration, reason = planner.shortest(max_torque, samples)
+    given = duration is not None and max_torque is None
     result = planner.plan(duration, braking_samples(duration, samples))
-    return replace(result, duration=None if reason else duration, max_torque=max_torque, reason=reason)
+    result = replace(result, duration=None if reason else duration, max_torque=max_torque, reason=reason)
+    if torque_bounds is None:
+        return result
+    bounds = np.asarray(torque_bounds, dtype=float)
+    over = result.max_abs_torque / bounds
+    if given and not reason and np.max(over) > 1.0 + 1e-6:
+        j = int(np.argmax(over))
+        name = stack.joint_names[j] if j < len(stack.joint_names) else f"joint {j + 1}"
+        reason = (
+            f"the braking in {duration:g} s needs |τ| of {name} up to {result.max_abs_torque[j]:.4g} N m > "
+            f"{bounds[j]:g} N m (its URDF <limit effort>): brake for longer (capture.braking_s), or within a torque "
+            "limit (the braking is then the shortest within it)"
+        )
+    return replace(result, reason=reason, torque_bounds=bounds)
 
 
 __all__ = [

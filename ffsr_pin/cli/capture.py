@@ -149,6 +149,7 @@ def _table(payload: dict) -> str:
             after = payload["after"]
             lines += [
                 f"braking     {after['braking_duration']:.4g} s, max |τ| {_vector(after['max_abs_torque'])} N m"
+                + ("" if after["within_torque_limit"] else f", NOT within the torque limit: {after.get('reason')}")
                 if after["braking_duration"] is not None
                 else f"braking     NONE within the torque limit: {after.get('reason')}",
                 f"after       base {_vector(after['base_angular_velocity_deg_s'])} deg/s, "

@@ -333,9 +333,11 @@ def _after_reorientation(setup, preferred, reorient, max_rate, max_torque, engin
 
 def after_grasp(plan: CapturePlan, max_torque: float | None = None, samples: int | None = None):
     """The grasp at the end of the approach and the braking of the stack (:func:`~ffsr_pin.capture.after.grasp_and_brake`):
-    the shortest braking within ``max_torque`` [N m] if given, else one of ``capture.braking_s``."""
+    the shortest braking within ``max_torque`` [N m] if given, else one of ``capture.braking_s``, judged against each
+    joint's URDF effort bound."""
     from ffsr_pin.capture.after import grasp_and_brake
     from ffsr_pin.capture.braking import DEFAULT_SAMPLES
+    from ffsr_pin.model.actuators import actuator_limits
 
     setup, trajectory = plan.setup, plan.torques.trajectory
     return grasp_and_brake(
@@ -350,4 +352,5 @@ def after_grasp(plan: CapturePlan, max_torque: float | None = None, samples: int
         measure=setup.problem.config.singularity.measure,
         orientation_task=setup.settings.task == "pose",
         samples=DEFAULT_SAMPLES if samples is None else samples,
+        torque_bounds=None if max_torque is not None else actuator_limits(setup.problem.robot.model).torque,
     )
