@@ -23,11 +23,11 @@ RATE, EFFORT = 1.5, 60.0
 94 N m at joint 1), above what the same path needs in 15 s."""
 
 
-def slow_example1(root: Path, folder: Path, momentum: float = 0.0) -> Path:
+def slow_example1(root: Path, folder: Path, momentum: float = 0.0, rate: float = RATE) -> Path:
     urdf = (root / "robots" / "planar_2dof.urdf").read_text()
     assert urdf.count('effort="1000.0" velocity="100.0"') == 2
     (folder / "slow.urdf").write_text(
-        urdf.replace('effort="1000.0" velocity="100.0"', f'effort="{EFFORT}" velocity="{RATE}"')
+        urdf.replace('effort="1000.0" velocity="100.0"', f'effort="{EFFORT}" velocity="{rate}"')
     )
     config = yaml.safe_load((root / "configs" / "example1.yaml").read_text())
     config["robot"]["urdf"] = str(folder / "slow.urdf")
@@ -107,12 +107,35 @@ def test_a_flag_replaces_the_urdf_bound_and_the_other_bound_stays_the_urdfs(caps
 
 
 def test_with_momentum_the_manoeuvre_is_planned_again_in_a_longer_duration(capsys, root, tmp_path):
-    status, slow, err = reorient(capsys, slow_example1(root, tmp_path, momentum=2.0))
+    """Under momentum the drift depends on T, so the retry is planned again, lengthened while a bound still binds
+    (velocity 1 rad/s: the first retry's 24.9 s still needed 1.08 rad/s), as the flag's own search does."""
+    status, slow, err = reorient(capsys, slow_example1(root, tmp_path, momentum=2.0, rate=1.0))
     assert status == 0, err
-    assert "planning again" in err or slow["duration"] > 10.0
-    assert slow["duration"] > 10.0
-    assert np.all(np.array(slow["max_abs_joint_rate"]) <= RATE * (1 + 1e-6))
+    assert slow["duration"] > 10.0 and slow["limits"]["rate_source"] == "urdf"
+    assert np.all(np.array(slow["max_abs_joint_rate"]) <= 1.0 * (1 + 1e-6))
     assert np.all(np.array(slow["max_abs_torque"]) <= EFFORT * (1 + 1e-6))
+    assert slow["then"]["admissible"]
+
+
+def test_a_retimed_manoeuvre_that_ends_beyond_the_tolerance_is_refused():
+    """The same path retimed ends where the accurate integration of the retimed motion takes it (a few 1e-10°
+    from the anchored end): beyond the tolerance, a refusal naming the retiming, not a silent miss."""
+    from ffsr_pin.errors import ManoeuvreNotFound
+    from ffsr_pin.manoeuvre.refusals import raise_if_retimed_misses
+    from ffsr_pin.model import attitude as att
+
+    target = att.planar_quaternion(np.radians(355.7))
+    off = att.planar_quaternion(np.radians(355.7 + 3e-10))
+    raise_if_retimed_misses(target, off, 1e-9, 14.46)  # within: nothing
+    with pytest.raises(ManoeuvreNotFound, match="retimed to 14.46 s .* beyond the tolerance of 1e-10°"):
+        raise_if_retimed_misses(target, off, 1e-10, 14.46)
+
+
+def test_a_tolerance_tighter_than_the_polish_reaches_is_one_line(capsys, root, tmp_path):
+    """Once an internal error: the economised best (one more coefficient per joint) padded into the next basis."""
+    status, _, err = reorient(capsys, slow_example1(root, tmp_path), "--tolerance-deg", "1e-12")
+    lines = err.strip().splitlines()
+    assert status == 2 and len(lines) == 1 and "relax the tolerance" in lines[0] and "internal" not in err, err
 
 
 def test_the_duration_that_meets_every_bound_scales_rates_as_one_over_t_and_torques_as_its_square():

@@ -111,9 +111,12 @@ def test_the_round_told_ahead_is_the_one_asked_next_when_every_shell_passes(uppe
         events.append(("ask", np.asarray(quaternions).tobytes(), bool(verdicts.all())))
         return verdicts
 
-    guessed = robustness_radius(
-        recording, centre, False, upper_deg=upper_deg, ahead=lambda q: events.append(("ahead", q.tobytes(), False))
-    )
+    def ahead(round_, following):
+        events.append(("ahead", round_.tobytes(), False))
+        if following is not None:
+            events.append(("ahead", following.tobytes(), False))
+
+    guessed = robustness_radius(recording, centre, False, upper_deg=upper_deg, ahead=ahead)
     plain = robustness_radius(admissible, centre, False, upper_deg=upper_deg)
     assert (guessed.degrees, guessed.shells, guessed.outside_deg) == (plain.degrees, plain.shells, plain.outside_deg)
     asks = [i for i, event in enumerate(events) if event[0] == "ask"]

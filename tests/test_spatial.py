@@ -145,15 +145,13 @@ def test_the_robust_starts_radius_with_its_rounds_guessed_ahead_is_the_plain_sea
 
     class Classifier:
         submitted: list[bytes] = []
+        cancelled: list[bytes] = []
 
-        def submit(self, quaternions, smallest_chunk):
-            assert smallest_chunk == len(quaternions)  # one batch for one process
-            self.submitted.append(np.asarray(quaternions).tobytes())
-            return iter([[SimpleNamespace(admissible=verdict(q)) for q in quaternions]])
-
-        @staticmethod
-        def collect(pending):
-            return [s for chunk in pending for s in chunk]
+        def submit_whole(self, quaternions):  # one batch for one process
+            key = np.asarray(quaternions).tobytes()
+            self.submitted.append(key)
+            samples = [SimpleNamespace(admissible=verdict(q)) for q in quaternions]
+            return SimpleNamespace(result=lambda: samples, cancel=lambda: self.cancelled.append(key))
 
     scanned = [SimpleNamespace(quaternion=q, admissible=verdict(q)) for q in so3_grid(128)]
     classifier = Classifier()
@@ -174,8 +172,9 @@ def test_the_robust_starts_radius_with_its_rounds_guessed_ahead_is_the_plain_sea
     assert np.array_equal(radius.outside, plain.outside)
     assert len(set(classifier.submitted)) == len(classifier.submitted)  # no batch twice
     assert set(asked) <= set(classifier.submitted)  # every round asked for was classified, by its own batch
-    assert ahead.verdicts.answered_ahead >= 2  # the first round, and a round guessed right
-    assert ahead.verdicts.rounds == len(classifier.submitted)
+    # the first round, and at least one guessed right; every other batch a wrong guess, cancelled
+    assert ahead.verdicts.answered_ahead >= 2 and ahead.verdicts.rounds == len(classifier.submitted)
+    assert set(classifier.cancelled) == set(classifier.submitted) - set(asked) and classifier.cancelled
     assert 40.0 < radius.degrees < 50.0
 
 

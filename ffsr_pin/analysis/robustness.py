@@ -121,12 +121,13 @@ def robustness_radius(
     upper_deg: float | None = None,
     tolerance_deg: float = TOLERANCE_DEG,
     centre_admissible: bool = False,
-    ahead: Callable[[np.ndarray], None] | None = None,
+    ahead: Callable[[np.ndarray, np.ndarray | None], None] | None = None,
 ) -> RobustnessRadius:
     """δ [deg] around ``centre`` (see the module doc). ``admissible`` classifies a batch of attitudes (K, 4).
 
-    ``ahead``: told each round's attitudes (K, 4) and then those of the round that follows if all of its shells
-    pass, before ``admissible`` is asked for the round (see the module doc); it may start classifying them.
+    ``ahead``: called with each round's attitudes (K, 4) and those of the round that follows if all of its shells
+    pass (None when none would), before ``admissible`` is asked for the round (see the module doc); it may start
+    classifying them.
     ``upper_deg``: the distance of an attitude known to be inadmissible (a bracket end), if any.
     ``centre_admissible``: the centre is known admissible, so it is not classified again: a scan's or a
     campaign case's best sample (classified by the same engine), or the plan's recommended start (followed
@@ -147,9 +148,7 @@ def robustness_radius(
         every one passes (for ``ahead``)."""
         attitudes = attitudes_of(radii)
         if ahead is not None:
-            ahead(attitudes)
-            if following:
-                ahead(attitudes_of(following))
+            ahead(attitudes, attitudes_of(following) if following else None)
         ok = np.asarray(admissible(attitudes), dtype=bool).reshape(len(radii), -1)
         tested[0] += len(radii)
         for d, row, shell_attitudes in zip(radii, ok, attitudes.reshape(len(radii), -1, 4)):
@@ -167,8 +166,7 @@ def robustness_radius(
         hi = float(upper_deg)
     if not centre_admissible:
         if ahead is not None:
-            ahead(centre[None])
-            ahead(attitudes_of(bracketed(lo, hi) if hi is not None else [min(START_DEG, limit)]))
+            ahead(centre[None], attitudes_of(bracketed(lo, hi) if hi is not None else [min(START_DEG, limit)]))
         if not bool(np.asarray(admissible(centre[None]))[0]):
             return RobustnessRadius(0.0, count, 0, centre, 0.0)
     if hi is None:

@@ -16,7 +16,7 @@ from __future__ import annotations
 import os
 import warnings
 from collections.abc import Iterator
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import Future, ProcessPoolExecutor
 from dataclasses import dataclass, field
 from functools import partial
 
@@ -92,6 +92,11 @@ def _classify_chunk_in_worker(quaternions: np.ndarray, stop_at_margin: bool = Tr
     from ffsr_pin.analysis.classify import classify_chunk
 
     return classify_chunk(_WORKER_PROBLEM, quaternions, stop_at_margin)
+
+
+def _classify_all_in_worker(quaternions: np.ndarray, stop_at_margin: bool = True) -> list[ScanSample]:
+    """Each attitude of ``quaternions`` by the per-sample follower, in this worker."""
+    return [_classify_in_worker(q, stop_at_margin) for q in quaternions]
 
 
 MIN_CHUNK = 48
@@ -173,6 +178,16 @@ class Classifier:
             map(work, quaternions) if self.pool is None else self.pool.map(work, quaternions, chunksize=self.chunksize)
         )
         return ([sample] for sample in samples)
+
+    def submit_whole(self, quaternions: np.ndarray) -> Future | None:
+        """Start classifying ``quaternions`` (K, 4) as one chunk on one process of the pool, at once: its Future (of
+        the samples, in order), which the caller may cancel while it waits in the pool's queue. None without a
+        pool (nothing is started: the caller classifies them when it needs them)."""
+        if self.pool is None:
+            return None
+        quaternions = np.asarray(quaternions, dtype=float).reshape(-1, 4)
+        work = _classify_chunk_in_worker if self.engine else _classify_all_in_worker
+        return self.pool.submit(work, quaternions, self.stop_at_margin)
 
     @staticmethod
     def collect(pending: Iterator[list[ScanSample]], bar=None) -> list[ScanSample]:

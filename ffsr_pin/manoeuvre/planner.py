@@ -55,6 +55,7 @@ from ffsr_pin.manoeuvre.refusals import (
     raise_if_missed,
     raise_if_outside,
     raise_if_over,
+    raise_if_retimed_misses,
 )
 from ffsr_pin.manoeuvre.result import ReorientResult
 from ffsr_pin.manoeuvre.search import Search
@@ -147,7 +148,8 @@ def then_follow(follower, q_end: np.ndarray, end_quaternion: np.ndarray) -> Foll
 
 
 class _Lengthen(Exception):
-    """The manoeuvre planned at the default duration breaks a URDF limit: plan it again in ``duration`` [s]."""
+    """The manoeuvre planned at the default duration breaks a URDF limit under momentum: plan it again from
+    ``duration`` [s], lengthened further while it still breaks one."""
 
     def __init__(self, duration: float) -> None:
         super().__init__(duration)
@@ -195,7 +197,9 @@ def plan_reorientation(
             progress(
                 f"a joint breaks its URDF limit in the default duration: planning again in {longer.duration:.6g} s"
             )
-        return _planned(problem, quaternion, target, tolerance_deg, longer.duration, objective, started, **options)
+        return _planned(
+            problem, quaternion, target, tolerance_deg, None, objective, started, start=longer.duration, **options
+        )
 
 
 def _planned(
@@ -211,8 +215,10 @@ def _planned(
     max_torque: float | None,
     samples: int,
     progress: Callable[[str], None] | None,
+    start: float | None = None,
 ) -> ReorientResult:
-    """:func:`plan_reorientation`; :class:`_Lengthen` when the default duration breaks a URDF limit."""
+    """:func:`plan_reorientation`; :class:`_Lengthen` when the default duration breaks a URDF limit under momentum.
+    ``start``: the duration [s] to plan from instead of the path's, lengthened while a limit binds (the retry)."""
     follower = problem.follower
     robot = follower.robot
     if not (np.isfinite(tolerance_deg) and tolerance_deg > 0.0):
@@ -242,9 +248,10 @@ def _planned(
     search.objective = objective
     limits = actuator_limits(robot.model, max_rate, max_torque)
     limited = max_rate is not None or max_torque is not None  # the flags: T is the shortest that meets them
-    T = float(duration if duration is not None else problem.path.duration)
+    T = float(duration if duration is not None else (start or problem.path.duration))
     zero_momentum = not np.any(h_cm)
-    replan = not zero_momentum and limited and duration is None  # the drift depends on T: plan again at each new T
+    # the drift depends on T: plan again at each new T (the flags' shortest, or the URDF's retry lengthening it)
+    replan = not zero_momentum and (limited or start is not None) and duration is None
     check_drift(follower, q_from, quaternion, h_cm, T)
     c, err, excess = search.solve(T, polish=not replan)
     if replan:
@@ -253,8 +260,8 @@ def _planned(
             if limits.within(rates, torques, LIMIT_SLACK):
                 break
             T = DURATION_OVERSHOOT * limits.duration_for(T, rates, torques)
-            check_drift(follower, q_from, quaternion, h_cm, T)
             check_implied_duration(T)
+            check_drift(follower, q_from, quaternion, h_cm, T)
             search.say(f"duration {T:.6g} s for the limits; planning again (the momentum's drift depends on it)")
             c, err, excess = search.solve(T, warm=c, polish=False)
         if err <= search.coarse_tolerance and excess == 0.0:
@@ -268,7 +275,7 @@ def _planned(
         shortest = limits.duration_for(T, *peaks(follower, joints, quaternion, h_cm, samples))
         check_implied_duration(shortest)
         joints = joints.with_duration(shortest * (1.0 + 1e-9))
-    retimed = False
+    retimed = joints.duration != T  # the same path in another duration: its attitude error is checked again
     while True:
         solution = search.motion(joints)
         # The attitude the path starts from: the sampled trajectory's last, as sample_motion computes it, so that the
@@ -280,17 +287,24 @@ def _planned(
                 follower, joints, quaternion, h_cm, samples, solution=solution
             )
             rates, peak_torques = np.max(np.abs(trajectory.joint_rates), axis=0), np.max(np.abs(torques), axis=0)
-            if not (limited or retimed) and duration is None and not limits.within(rates, peak_torques):
+            if (
+                not (limited or retimed)
+                and duration is None
+                and start is None
+                and not limits.within(rates, peak_torques)
+            ):
                 # a URDF limit broken in the default duration: the same path retimed to meet them all (zero
                 # momentum), else planned again in a longer duration (the drift depends on T)
                 longer = limits.duration_for(joints.duration, rates, peak_torques)
-                check_implied_duration(longer)
+                check_implied_duration(DURATION_OVERSHOOT * longer)
                 if not zero_momentum:
                     raise _Lengthen(DURATION_OVERSHOOT * longer)
                 search.say(f"a joint breaks its URDF limit in {joints.duration:.6g} s: the same path in {longer:.6g} s")
                 joints, retimed = joints.with_duration(longer * (1.0 + 1e-9)), True
                 continue
             raise_if_over(trajectory, torques, limits, robot.joint_names, joints.duration, duration is not None)
+            if retimed:
+                raise_if_retimed_misses(target, trajectory.quaternions[-1], tolerance_deg, joints.duration)
             margins = follower.pointing_margins(trajectory.quaternions)
             raise_if_outside(follower, margins, trajectory.fractions)
             sampled_end = _signed_towards(trajectory.quaternions[-1], target)

@@ -10,7 +10,7 @@ import numpy as np
 from ffsr_pin.dynamics.state import Trajectory
 from ffsr_pin.errors import InputValueError, ManoeuvreNotFound
 from ffsr_pin.follow.accurate import PathFollower
-from ffsr_pin.manoeuvre.attitude import pointing_margins_along
+from ffsr_pin.manoeuvre.attitude import attitude_error, pointing_margins_along
 from ffsr_pin.model.actuators import ActuatorLimits
 from ffsr_pin.model.robot import ARM_Q
 
@@ -105,3 +105,17 @@ def raise_if_over(
         f"{peak:.4g} {unit} > {bound:g} {unit}{whose}; {how if urdf else f'raise the max {kind} or {how}'}",
         option="limits",
     )
+
+
+def raise_if_retimed_misses(
+    target: np.ndarray, end_quaternion: np.ndarray, tolerance_deg: float, duration: float
+) -> None:
+    """A :class:`ManoeuvreNotFound` when the manoeuvre retimed to ``duration`` [s] for the limits (the same path in
+    joint space: without momentum the same attitude, up to the accurate integration's error) ends beyond the
+    tolerance of ``target`` (the reported error's measure)."""
+    error_deg = float(np.degrees(np.linalg.norm(attitude_error(target, end_quaternion, False))))
+    if error_deg > tolerance_deg:
+        raise ManoeuvreNotFound(
+            f"the manoeuvre retimed to {duration:.6g} s for the limits ends {error_deg:.3g}° from the target, beyond "
+            f"the tolerance of {tolerance_deg:g}° (the integration's error of the retimed motion); relax the tolerance"
+        )

@@ -379,7 +379,7 @@ class Search:
             starts = []
             if warm is not None and warm.shape[1] <= count:
                 starts.append(padded(warm, count))
-            if best is not None:
+            if best is not None and best[1].shape[1] <= count:  # an economised best may hold one more per joint
                 starts.append(padded(best[1], count))
             starts.append(np.zeros(n * count))
             try:

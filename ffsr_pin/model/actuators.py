@@ -73,7 +73,9 @@ class ActuatorLimits:
         """The shortest duration [s] at which a motion of ``duration`` [s] with these peaks (n,) each) meets every
         bound, the same path in joint space retimed: rates scale as 1/T, torques from rest to rest without
         momentum as 1/T² (max over the bounded joints of T·|q̇_i|/rate_i and T·√(|τ_i|/torque_i)); 0 when
-        nothing is bounded."""
+        nothing is bounded; inf when a peak is not finite (no duration meets it)."""
+        if not (np.all(np.isfinite(max_abs_rate)) and np.all(np.isfinite(max_abs_torque))):
+            return float("inf")
         rate_ratio = np.asarray(max_abs_rate, dtype=float) / self.rate
         torque_ratio = np.asarray(max_abs_torque, dtype=float) / self.torque
         return float(duration * max(0.0, np.max(rate_ratio), np.sqrt(np.max(torque_ratio))))

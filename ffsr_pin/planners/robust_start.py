@@ -259,7 +259,10 @@ class StartRobustness:
 
     def radius(self) -> RobustnessRadius:
         """The search, each round's verdicts from the batch started for it when it was named or guessed."""
-        return self._search(self.verdicts)
+        try:
+            return self._search(self.verdicts)
+        finally:
+            self.verdicts.close()  # the last wrong guess, if it still waits
 
 
 def recommend_robust_start(problem: Problem, classifier=None, scanned: list | None = None) -> Recommendation:

@@ -272,13 +272,16 @@ def start_robustness(problem: Problem, result: SearchResult, workers: int = 1) -
     config = parse_config(raw, problem.config.source, problem.config.folder)
     with Classifier(config, workers) as classifier:
         verdicts = LookaheadVerdicts(classifier)  # each round on one process, its guessed successor on another
-        return robustness_radius(
-            verdicts,
-            result.quaternion,
-            problem.robot.planar,
-            centre_admissible=result.admissible,
-            ahead=verdicts.ahead,
-        )
+        try:
+            return robustness_radius(
+                verdicts,
+                result.quaternion,
+                problem.robot.planar,
+                centre_admissible=result.admissible,
+                ahead=verdicts.ahead,
+            )
+        finally:
+            verdicts.close()
 
 
 def _progress(total: int, enabled: bool):
