@@ -110,6 +110,13 @@ def test_plan_loads_neither_the_search_nor_cma_dask_or_matplotlib():
     assert "ffsr_pin.planners.spatial" not in modules  # a planar plan's estimate needs no spatial grid
 
 
+def test_a_spatial_plan_loads_no_scipy_in_its_own_process():
+    """Section V's child imports scipy (its root finder, and solve_ivp for the recommended start's follow); the
+    plan's own process times the engine for its estimate and drives the pool (ffsr_pin.planners.beside)."""
+    modules = loaded_modules("plan", "configs/example2.yaml", "--json")
+    assert "ffsr_pin.planners.beside" in modules and loaded(modules, "scipy") == []
+
+
 def test_a_scan_loads_no_scipy():
     """The reach check settles Example 2's path in its sampled shell and the IK seed table needs no k-d tree."""
     modules = loaded_modules("scan", "configs/example2.yaml", "--samples", "64", "--json")

@@ -182,11 +182,13 @@ def test_the_robust_starts_radius_with_its_rounds_guessed_ahead_is_the_plain_sea
 def test_the_whole_plan_integrates_section_v_beside_the_robust_start_with_the_same_results(
     plan, beside, monkeypatch, request
 ):
-    """plan_spatial finds and integrates the tangent states in a forked child (or, where nothing can be forked, a
-    thread) while the robust start drives its pool; the states, verdicts and min |S| are those of the section V
-    plan alone, and the recommendation that of the robust start alone (same scan, same search)."""
+    """plan_spatial finds and integrates the tangent states in a forked child, which then follows the recommended
+    start (or, where nothing can be forked, a thread, the start followed here) while the robust start drives its
+    pool; the states, verdicts and min |S| are those of the section V plan alone, and the recommendation, its
+    radius included, that of the robust start alone (same scan, same search)."""
     from conftest import ROOT
 
+    import ffsr_pin.planners.beside as beside_module
     import ffsr_pin.processes
     from ffsr_pin.config import load_config
     from ffsr_pin.problem import Problem
@@ -199,7 +201,7 @@ def test_the_whole_plan_integrates_section_v_beside_the_robust_start_with_the_sa
         made.append(CallBeside(*call, **options) if beside == "child" else CallBeside(*call, parallel=False))
         return made[-1]
 
-    monkeypatch.setattr(spatial, "CallBeside", recorded)
+    monkeypatch.setattr(beside_module, "CallBeside", recorded)
     problem = Problem.from_config(load_config(ROOT / "configs" / "example2.yaml"))
     whole = spatial.plan_spatial(problem)
     assert len(made) == 1 and (made[0].forked if beside == "child" else not made[0].forked)

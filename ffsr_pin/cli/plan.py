@@ -34,7 +34,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 def _refuse_long_plan(problem: Problem) -> None:
     """Refuse a plan estimated (:func:`ffsr_pin.config.settings.plan_follows` follows, one or a few of them timed now)
     to take longer than ten minutes, unless --yes (as ``ffsr scan``): for every plan, since what one follow costs
-    has no bound known in advance (pointing cones, path spans).
+    has no bound known in advance (pointing cones, path spans). A spatial plan's follows (the SO(3) scan, the
+    pattern search, section V's integrations) are the batched engine's, so its chunks are timed, which needs no
+    scipy (the plan's process then imports none: :mod:`ffsr_pin.planners.beside`).
 
     The plan calls it (:func:`ffsr_pin.planners.plan`'s ``first``) once its other processes have started, before its
     own work: they go on meanwhile (the probe ran alone before, one core left idle), and a refusal stops them. The probe is timed in CPU seconds of its own thread, which the processes beside it do not
@@ -55,8 +57,12 @@ def _refuse_long_plan(problem: Problem) -> None:
         grid_points = len(plan_grid(problem))
     parallel, serial = plan_follows(config.plan, planar, grid_points)
     follows = max(1.0, parallel / pool_size(config.scan.workers) + serial)
-    per_sample = seconds_per_sample(
-        problem, config.plan.edge_samples, enough=LONG_SCAN_S / 10.0 / follows, clock=time.thread_time
+    per_sample = seconds_per_sample(  # a spatial plan's follows are the batched engine's (section V's too)
+        problem,
+        config.plan.edge_samples,
+        enough=LONG_SCAN_S / 10.0 / follows,
+        clock=time.thread_time,
+        engine=not planar,
     )
     keys = (
         "plan.edge_samples" if planar else "plan.samples, plan.starts × plan.evaluations or the plan.q1 × plan.q2 grid"

@@ -20,37 +20,33 @@ The method, for every (q1, q2) of a grid:
    from there, which tells whether that start is admissible.
 
 Beyond the paper, the plan recommends the most robust start (:mod:`ffsr_pin.planners.robust_start`). Steps 1–3
-(:func:`section_v`) run beside it in a forked child (:class:`~ffsr_pin.processes.CallBeside`), started just before
-its process pool: they use a core while the robust start mostly waits on the pool, and share no interpreter lock
-with its accurate follow (a thread where nothing can be forked).
+(:func:`section_v`) run beside it in a forked child, started just before its process pool, which then also follows
+the recommended start (:mod:`ffsr_pin.planners.beside`): they use a core while the robust start mostly waits on
+the pool, and only the child imports scipy.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
-from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 import numpy as np
-from scipy.optimize import brentq
 
 from ffsr_pin.errors import FfsrError
 from ffsr_pin.follow.accurate import FollowResult
 from ffsr_pin.model import attitude as att
 from ffsr_pin.model.measures import get_measure
 from ffsr_pin.model.measures.in_plane import coefficients
-from ffsr_pin.model.so3 import quaternion_from_rotation_vector, quaternion_product, so3_grid
+from ffsr_pin.model.so3 import quaternion_from_rotation_vector, quaternion_product
 from ffsr_pin.paths.line import require_line
 from ffsr_pin.planners.base import Plan, Recommended
 from ffsr_pin.planners.robust_start import (
     Recommendation,
     most_robust_attitude,
     recommend_robust_start,
-    robust_start_classifier,
 )
 from ffsr_pin.planners.tangent_circle import circle_cosines, circle_model
-from ffsr_pin.processes import CallBeside, pool_size
 
 if TYPE_CHECKING:
     from ffsr_pin.problem import Problem
@@ -88,6 +84,8 @@ def margin_q3(follower, q1: float, q2: float, margin: float | None = None, close
 
     def gap(q3: float) -> float:
         return follower.measure(np.array([q1, q2, q3])) - margin
+
+    from scipy.optimize import brentq
 
     grid = np.linspace(-np.pi, np.pi, Q3_SAMPLES + 1)
     values = [gap(x) for x in grid]
@@ -178,6 +176,8 @@ def tangent_attitudes(follower, joint_angles: np.ndarray) -> list[TangentState]:
         def cosine(psi: float) -> float:
             qdot, _ = follower.rates(parameter, joint_angles, attitude_at(psi))
             return float(gradient @ qdot / (np.linalg.norm(gradient) * np.linalg.norm(qdot)))
+
+        from scipy.optimize import brentq
 
         grid = np.linspace(-np.pi, np.pi, CIRCLE_SAMPLES + 1)
         values = (
@@ -456,24 +456,9 @@ def plan_spatial(problem: Problem, recommend: bool = True, first: Callable[[], N
     if not recommend:
         solutions, skipped = section_v(problem, grid)
         return SpatialPlan(follower.measure_name, follower.margin, grid, solutions, None, skipped)
-    # Section V runs beside the robust start, which mostly waits on its pool: in a child forked before the pool (no
-    # thread runs yet; where the configuration gives two processes), sharing no interpreter lock with the robust
-    # start's accurate follow and pool rounds (the critical path). Else a thread, started once the pool's workers
-    # are forked (a fork beside a thread can inherit its locks), with a follower of its own (own Pinocchio data).
-    plan, child = problem.config.plan, pool_size(problem.config.scan.workers) > 1
-    with CallBeside(section_v, problem, grid, parallel=child) as forked, ThreadPoolExecutor(1) as beside:
-        with robust_start_classifier(problem, plan.samples, problem.config.scan.workers) as classifier:
-            scanning = classifier.submit(so3_grid(plan.samples))  # forks the pool's workers, all at once
-            if first is not None:
-                first()  # while the pool scans, before a thread starts (its error then leaves no thread behind)
-            own = (
-                problem.variant(problem.spec.tolerances, **problem.spec.follower_options)
-                if forked.pid is None and problem.spec is not None
-                else None
-            )
-            integrating = beside.submit(section_v, own, grid) if own is not None else None
-            recommendation = recommend_robust_start(problem, classifier, classifier.collect(scanning))
-        solutions, skipped = integrating.result() if integrating is not None else forked.result()
+    from ffsr_pin.planners.beside import section_v_beside_the_robust_start
+
+    (solutions, skipped), recommendation = section_v_beside_the_robust_start(problem, grid, first)
     return SpatialPlan(follower.measure_name, follower.margin, grid, solutions, recommendation, skipped)
 
 
