@@ -149,3 +149,27 @@ def test_the_duration_that_meets_every_bound_scales_rates_as_one_over_t_and_torq
     assert limits.worst(np.array([1.0, 0.0]), np.array([0.0, 16.0])) == ("torque", 1, 16.0, 4.0)
     unbounded = ActuatorLimits(np.full(2, np.inf), np.full(2, np.inf), "none", "none")
     assert not unbounded.bounded and unbounded.duration_for(10.0, np.ones(2), np.ones(2)) == 0.0
+
+
+def test_a_mission_whose_path_phase_breaks_a_urdf_bound_is_not_admissible(capsys, root, tmp_path):
+    """The path's time law is fixed: the reorientation is retimed within the bounds, but a path phase that breaks
+    one (here 0.95 rad/s at joint 1 against 0.5) makes the mission not admissible, and says why."""
+    config = slow_example1(root, tmp_path, rate=0.5)
+    capsys.readouterr()
+    status = main(["mission", str(config), "--from-theta0", "150", "--no-progress", "--json"])
+    out, err = capsys.readouterr()
+    assert status == 0, err
+    mission = json.loads(out)
+    assert np.max(mission["reorient"]["max_abs_joint_rate"]) <= 0.5 * (1 + 1e-6)  # the reorientation, retimed
+    assert mission["path_within_limits"] is False and mission["admissible"] is False
+    assert "path phase" in mission["path_over_limits"] and "joint1" in mission["path_over_limits"]
+    status = main(["mission", str(root / "configs/example1.yaml"), "--from-theta0", "150", "--no-progress", "--json"])
+    out, err = capsys.readouterr()
+    assert status == 0 and json.loads(out)["path_within_limits"] is True, err
+
+
+def test_a_peak_that_is_not_a_number_breaks_a_bound_and_an_unbounded_joint_never_does():
+    limits = ActuatorLimits(np.array([1.0, np.inf]), np.array([10.0, np.inf]), "urdf", "urdf")
+    assert limits.rate_exceeded(np.array([np.nan, 0.0])) and not limits.rate_exceeded(np.array([0.5, np.inf]))
+    assert limits.breach(np.array([2.0, np.inf]), np.array([1.0, np.inf]), ["j1", "j2"]).startswith("|q̇| of j1 up to 2")
+    assert limits.breach(np.array([0.5, 1e9]), np.array([1.0, 1e9]), ["j1", "j2"]) == ""

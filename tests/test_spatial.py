@@ -293,3 +293,25 @@ def test_the_plan_says_which_grid_points_gave_no_tangent_state(example2):
     assert all(p["why"] == "no attitude makes the path tangent there" for p in skipped)
     assert {round(float(s.tangent.joint_angles[1]), 6) for s in plan.solutions} == {2.3}
     assert "(q1, q2) = (0.1, 1.6): no tangent state" in plan.table()
+
+
+def test_the_start_sent_to_section_vs_child_is_small_and_never_waits_for_its_reader():
+    """Only the attitude and two numbers cross the pipe (the scan's samples, 100 kB for 512, stay here): a write
+    under the pipe's 64 KiB buffer returns with no reader, so a child that died cannot hang the plan."""
+    import threading
+    from types import SimpleNamespace
+
+    from ffsr_pin.planners.beside import StartChannel
+    from ffsr_pin.planners.robust_start import SearchedStart
+
+    scanned = [SimpleNamespace(quaternion=np.ones(4), admissible=True, min_abs_measure=1.0) for _ in range(5000)]
+    searched = SearchedStart(np.array([0.0, 0.0, 0.0, 1.0]), 250, scanned, 59.6)
+    channel = StartChannel()
+    sender = threading.Thread(target=channel.send, args=(searched, True), daemon=True)
+    sender.start()
+    sender.join(timeout=10.0)
+    assert not sender.is_alive()  # no reader, yet sent
+    assert channel.receive() is searched  # here (the sending process): what was sent, whole
+    quaternion, evaluations, scan_best = channel._receiving.recv()  # what the child reads
+    assert np.array_equal(quaternion, searched.quaternion) and (evaluations, scan_best) == (250, 59.6)
+    channel.close()

@@ -44,12 +44,16 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def _table(payload: dict) -> str:
+    from ffsr_pin.cli.limits import describe_limits
+
     reorient, path = payload["reorient"], payload["path"]
     verdict = "ADMISSIBLE" if payload["admissible"] else "NOT ADMISSIBLE"
     if payload["replay_max_error"] > payload["replay_tolerance"]:
         verdict += (
             f" (the replay leaves the path by {payload['replay_max_error']:.3g} m > {payload['replay_tolerance']:g} m)"
         )
+    if payload.get("path_over_limits"):
+        verdict += f" ({payload['path_over_limits']})"
     lines = [
         f"result      {verdict}: {payload['duration']:.6g} s in all, the path from t = {payload['join_time']:.6g} s",
         f"reorient    {attitude_text(reorient['from'])} → {attitude_text(reorient['end'])} ({reorient['turn_deg']:.2f}° turn, "
@@ -65,6 +69,11 @@ def _table(payload: dict) -> str:
             for p in path.get("pointing", [])
         ],
         f"max |τ|     {vector_text(payload['max_abs_torque'], 3)} N m (per joint, both phases)",
+        *(
+            [f"limits      {describe_limits(reorient['limits'])}, both phases"]
+            if "rate_source" in reorient["limits"]
+            else []
+        ),
         f"replay      ABA of the whole timeline: end-effector within {payload['replay_max_error']:.3g} m of the path, "
         f"momentum drift {payload['momentum_drift']:.2e} N m s (scale {payload['momentum_scale']:.3g})",
         f"join        jumps |Δq| {payload['join_jumps']['q_rad']:.2g} rad, |Δq̇| {payload['join_jumps']['qdot_rad_s']:.2g} rad/s, "

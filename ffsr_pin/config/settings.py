@@ -62,11 +62,22 @@ def plan_follows(plan: PlanConfig, planar: bool, grid_points: int) -> tuple[int,
     """About how many follows a plan runs: (in parallel over the scan's processes, one after another).
 
     Planar: the edge finder's θ0 scan (``edge_samples``), then about 60 for the roots and the recommendation.
-    Spatial: the SO(3) scan (``samples``); the pattern search (``starts`` × ``evaluations``, in batches); about
-    4 per point of the (q1, q2) grid (``grid_points``) for the tangent states' integrations."""
+    Spatial, counted in the batched engine's follows (what ``ffsr plan`` times): the SO(3) scan (``samples``), the
+    pattern search (``starts`` × ``evaluations``, in batches) and the robustness radius (at most
+    :data:`RADIUS_FOLLOWS`); and section V's work at each point of the (q1, q2) grid (``grid_points``): its roots,
+    tangent attitudes and integrations, about :data:`SECTION_V_FOLLOWS_PER_POINT` follows' worth."""
     if planar:
         return plan.edge_samples, 60
-    return plan.samples + plan.starts * plan.evaluations, 4 * grid_points
+    return plan.samples + plan.starts * plan.evaluations + RADIUS_FOLLOWS, SECTION_V_FOLLOWS_PER_POINT * grid_points
+
+
+RADIUS_FOLLOWS = 1000
+"""Attitudes the robustness radius classifies at most, about: its doubling and k-section rounds of 3 shells of 32,
+each with the next round guessed beside it (Example 2: 17 shells, 704 attitudes with the guesses)."""
+SECTION_V_FOLLOWS_PER_POINT = 60
+"""Section V's work at one (q1, q2) point, in the batched engine's follows: Example 2's 6 points take about 0.6 s of
+CPU (the margin's roots, the tangent circle's brentq roots, their integrations at the plan's tolerances), about
+50 times an engine follow of its SO(3) scan (2 ms per attitude)."""
 
 
 def _bounded_count(plan: dict, key: str, default: int, source: str, minimum: int = 1) -> int:

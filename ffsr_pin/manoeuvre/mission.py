@@ -18,6 +18,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from functools import cached_property
 from typing import TYPE_CHECKING, TextIO
 
 import numpy as np
@@ -77,14 +78,30 @@ class MissionResult:
         of the path during the path phase."""
         return replay_holds(self.replay.max_path_error)
 
+    @cached_property
+    def path_over_limits(self) -> str | None:
+        """What of the path phase breaks a joint's rate or torque bound, the reorientation's (the flags', else the
+        URDF's: :mod:`~ffsr_pin.model.actuators`), or "" within them; None when the reorientation recorded no
+        per-joint bounds (nothing checked). The path's time law is fixed (``path.duration``): a verdict, not a
+        duration to stretch."""
+        from ffsr_pin.model.actuators import ActuatorLimits
+
+        if not {"max_joint_rate", "max_joint_torque", "rate_source", "torque_source"} <= set(self.reorient.limits):
+            return None
+        limits = ActuatorLimits.from_json(self.reorient.limits)
+        rates = np.max(np.abs(self.path.trajectory.joint_rates), axis=0)
+        breach = limits.breach(rates, np.max(np.abs(self.path.torques), axis=0), self.joint_names)
+        return f"the path phase needs {breach}" if breach else ""
+
     @property
     def admissible(self) -> bool:
         """The path from the reoriented state is admissible (its margin and every pointing cone hold), the
-        reorientation kept every pointing cone, and the run's own replay flies the path (:attr:`replay_holds`): no
-        verdict contradicts the replay."""
+        reorientation kept every pointing cone, the path phase keeps every joint's bounds (:attr:`path_over_limits`),
+        and the run's own replay flies the path (:attr:`replay_holds`): no verdict contradicts the replay."""
         return bool(
             self.path.follow.admissible
             and all(p.min_margin_deg >= 0.0 for p in self.reorient.pointing)
+            and not self.path_over_limits
             and self.replay_holds
         )
 
@@ -105,6 +122,8 @@ class MissionResult:
             "replay_max_error": self.replay.max_path_error,
             "replay_max_tracking_error": self.replay.max_tracking_error,
             "replay_tolerance": REPLAY_TOLERANCE,
+            "path_within_limits": None if self.path_over_limits is None else not self.path_over_limits,
+            "path_over_limits": self.path_over_limits or None,
             "join_jumps": self.jumps.to_json(),
             "momentum_drift": self.momentum_drift,
             "momentum_scale": self.angular_momentum_scale,

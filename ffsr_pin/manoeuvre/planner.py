@@ -260,8 +260,8 @@ def _planned(
             if limits.within(rates, torques, LIMIT_SLACK):
                 break
             T = DURATION_OVERSHOOT * limits.duration_for(T, rates, torques)
-            check_implied_duration(T)
             check_drift(follower, q_from, quaternion, h_cm, T)
+            check_implied_duration(T)
             search.say(f"duration {T:.6g} s for the limits; planning again (the momentum's drift depends on it)")
             c, err, excess = search.solve(T, warm=c, polish=False)
         if err <= search.coarse_tolerance and excess == 0.0:

@@ -92,17 +92,15 @@ def raise_if_over(
     """A :class:`ManoeuvreNotFound` (option ``limits``) naming the joint furthest over its rate or torque bound
     (``names``: the joints'), if any is (with a 1e-6 relative slack)."""
     rates, peak_torques = np.max(np.abs(trajectory.joint_rates), axis=0), np.max(np.abs(torques), axis=0)
-    if not (limits.rate_exceeded(rates) or limits.torque_exceeded(peak_torques)):
+    breach = limits.breach(rates, peak_torques, names)
+    if not breach:
         return
-    kind, joint, peak, bound = limits.worst(rates, peak_torques)
-    source = limits.rate_source if kind == "rate" else limits.torque_source
-    symbol, unit = ("|q̇|", "rad/s") if kind == "rate" else ("|τ|", "N m")
-    urdf = source == "urdf"
-    whose = f" (its URDF <limit {'velocity' if kind == 'rate' else 'effort'}>)" if urdf else ""
+    kind = limits.worst(rates, peak_torques)[0]
+    urdf = (limits.rate_source if kind == "rate" else limits.torque_source) == "urdf"
     how = "give a longer duration" if fixed else "the search could not meet it"
     raise ManoeuvreNotFound(
-        f"the joint-{kind} limit binds: the manoeuvre in {duration:.6g} s needs {symbol} of {names[joint]} up to "
-        f"{peak:.4g} {unit} > {bound:g} {unit}{whose}; {how if urdf else f'raise the max {kind} or {how}'}",
+        f"the joint-{kind} limit binds: the manoeuvre in {duration:.6g} s needs {breach}; "
+        f"{how if urdf else f'raise it or {how}'}",
         option="limits",
     )
 

@@ -55,12 +55,13 @@ class ActuatorLimits:
         return self.rate_bounded or self.torque_bounded
 
     def torque_exceeded(self, max_abs_torque: np.ndarray) -> bool:
-        """Whether a motion's peak |τ_i| (n,) exceeds the bound of any joint (with a 1e-6 relative slack)."""
-        return bool(np.any(np.asarray(max_abs_torque, dtype=float) > self.torque * (1.0 + 1e-6)))
+        """Whether a motion's peak |τ_i| (n,) exceeds the bound of any joint (with a 1e-6 relative slack); a peak
+        that is not a number exceeds a bound."""
+        return _exceeded(max_abs_torque, self.torque)
 
     def rate_exceeded(self, max_abs_rate: np.ndarray) -> bool:
-        """Whether a motion's peak |q̇_i| (n,) exceeds the bound of any joint (with a 1e-6 relative slack)."""
-        return bool(np.any(np.asarray(max_abs_rate, dtype=float) > self.rate * (1.0 + 1e-6)))
+        """Whether a motion's peak |q̇_i| (n,) exceeds the bound of any joint (as :meth:`torque_exceeded`)."""
+        return _exceeded(max_abs_rate, self.rate)
 
     def within(self, max_abs_rate: np.ndarray, max_abs_torque: np.ndarray, slack: float = 1.0) -> bool:
         """Whether the peaks (n,) each) are at most ``slack`` times every joint's bounds."""
@@ -83,13 +84,37 @@ class ActuatorLimits:
     def worst(self, max_abs_rate: np.ndarray, max_abs_torque: np.ndarray) -> tuple[str, int, float, float]:
         """(``"rate"`` or ``"torque"``, the joint's index, its peak, its bound) of the joint furthest over its bound
         (relative to it): what a refusal names."""
-        rate = np.asarray(max_abs_rate, dtype=float) / self.rate
-        torque = np.asarray(max_abs_torque, dtype=float) / self.torque
+        rate, torque = _ratios(max_abs_rate, self.rate), _ratios(max_abs_torque, self.torque)
         if np.max(rate) >= np.max(torque):
             j = int(np.argmax(rate))
             return "rate", j, float(max_abs_rate[j]), float(self.rate[j])
         j = int(np.argmax(torque))
         return "torque", j, float(max_abs_torque[j]), float(self.torque[j])
+
+    @classmethod
+    def from_json(cls, data: dict) -> ActuatorLimits:
+        """The limits :meth:`to_json` gave (None: not bounded)."""
+
+        def bounds(values: list) -> np.ndarray:
+            return np.array([np.inf if x is None else float(x) for x in values])
+
+        return cls(
+            bounds(data["max_joint_rate"]), bounds(data["max_joint_torque"]), data["rate_source"], data["torque_source"]
+        )
+
+    def breach(self, max_abs_rate: np.ndarray, max_abs_torque: np.ndarray, names: list[str]) -> str:
+        """What breaks a bound (the joint furthest over, its peak and bound, and where the bound comes from), or ""
+        when every peak (n,) each) is within (with a 1e-6 relative slack)."""
+        if not (self.rate_exceeded(max_abs_rate) or self.torque_exceeded(max_abs_torque)):
+            return ""
+        kind, joint, peak, bound = self.worst(max_abs_rate, max_abs_torque)
+        symbol, unit = ("|q̇|", "rad/s") if kind == "rate" else ("|τ|", "N m")
+        source = self.rate_source if kind == "rate" else self.torque_source
+        whose = (
+            f"its URDF <limit {'velocity' if kind == 'rate' else 'effort'}>" if source == "urdf" else f"the max {kind}"
+        )
+        name = names[joint] if joint < len(names) else f"joint {joint + 1}"
+        return f"{symbol} of {name} up to {peak:.4g} {unit} > {bound:g} {unit} ({whose})"
 
     def to_json(self) -> dict:
         def listed(values: np.ndarray) -> list[float | None]:
@@ -116,3 +141,15 @@ def actuator_limits(model, max_rate: float | None = None, max_torque: float | No
     rate, rate_source = bound(max_rate, np.asarray(model.velocityLimit, dtype=float)[ARM_V])
     torque, torque_source = bound(max_torque, np.asarray(model.effortLimit, dtype=float)[ARM_V])
     return ActuatorLimits(rate, torque, rate_source, torque_source)
+
+
+def _ratios(peaks: np.ndarray, bounds: np.ndarray) -> np.ndarray:
+    """Each peak over its bound: 0 where nothing bounds the joint, inf for a bounded joint's peak that is NaN."""
+    peaks = np.asarray(peaks, dtype=float)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        ratio = np.where(np.isfinite(bounds), peaks / bounds, 0.0)
+    return np.where(np.isnan(ratio), np.inf, ratio)
+
+
+def _exceeded(peaks: np.ndarray, bounds: np.ndarray) -> bool:
+    return bool(np.any(_ratios(peaks, bounds) > 1.0 + 1e-6))

@@ -31,56 +31,74 @@ if TYPE_CHECKING:
     from ffsr_pin.planners.robust_start import Recommendation, SearchedStart
     from ffsr_pin.problem import Problem
 
+SectionV = Callable[["Problem", list], tuple[list, list]]
+"""Section V on a (q1, q2) grid: (its solutions, the points it skipped)."""
+
 
 class StartChannel:
     """The searched start, from this process to the child forked before it was known: :meth:`send` here,
-    :meth:`receive` in the child (which waits for it). Called in this process instead (the child failed, or none
-    was forked, and :class:`~ffsr_pin.processes.CallBeside` computes its function here), :meth:`receive` gives what
-    was sent."""
+    :meth:`receive` in the child (which waits for it). Only what the follow reads crosses the pipe (the attitude
+    and two numbers, a few hundred bytes: a write that never waits for the reader, whose buffer holds 64 KiB; the
+    scan's samples stay here). Called in this process instead (the child failed, or none was forked, and
+    :class:`~ffsr_pin.processes.CallBeside` computes its function here), :meth:`receive` gives what was sent."""
 
     def __init__(self) -> None:
         self._receiving, self._sending = Pipe(duplex=False)
         self._owner = os.getpid()
         self._sent: SearchedStart | None = None
 
-    def send(self, searched: SearchedStart) -> None:
+    def send(self, searched: SearchedStart, forked: bool) -> None:
+        """Keep ``searched`` for :meth:`receive` here, and send it to the child if one was ``forked``."""
         self._sent = searched
-        self._sending.send(searched)
+        if forked:
+            self._sending.send((searched.quaternion, searched.evaluations, searched.scan_best))
 
     def receive(self) -> SearchedStart:
+        from ffsr_pin.planners.robust_start import SearchedStart
+
         if os.getpid() == self._owner:
             assert self._sent is not None, "receive() in the sending process before send()"
             return self._sent
-        return self._receiving.recv()
+        quaternion, evaluations, scan_best = self._receiving.recv()
+        return SearchedStart(quaternion, evaluations, [], scan_best)
+
+    def close(self) -> None:
+        self._receiving.close()
+        self._sending.close()
 
 
-def section_v_then_follow(problem: Problem, grid: list, channel: StartChannel):
-    """The child's work: section V on ``grid``, then the accurate follow of the start the channel brings."""
+def section_v_then_follow(problem: Problem, grid: list, channel: StartChannel, section_v: SectionV):
+    """The child's work: ``section_v`` on ``grid``, then the accurate follow of the start the channel brings."""
     from ffsr_pin.planners.robust_start import followed_start
-    from ffsr_pin.planners.spatial import section_v
 
     solutions = section_v(problem, grid)
     return solutions, followed_start(problem, channel.receive())
 
 
 def section_v_beside_the_robust_start(
-    problem: Problem, grid: list, first: Callable[[], None] | None
+    problem: Problem, grid: list, section_v: SectionV, first: Callable[[], None] | None
 ) -> tuple[tuple[list, list], Recommendation]:
-    """((section V's solutions, the grid points it skipped), the recommended start with its radius), section V and
-    the follow in a child beside the robust start's pool (module doc). ``first``: as
-    :func:`~ffsr_pin.planners.plan`'s, called while the pool scans."""
+    """((section V's solutions, the grid points it skipped), the recommended start with its radius): ``section_v``
+    (:func:`~ffsr_pin.planners.spatial.section_v`) and the follow in a child beside the robust start's pool
+    (module doc). ``first``: as :func:`~ffsr_pin.planners.plan`'s, called while the pool scans."""
+    channel = StartChannel()
+    try:
+        return _beside(problem, grid, section_v, first, channel)
+    finally:
+        channel.close()
+
+
+def _beside(problem: Problem, grid: list, section_v: SectionV, first: Callable[[], None] | None, channel: StartChannel):
     from ffsr_pin.planners.robust_start import (
         StartRobustness,
         recommend_robust_start,
         robust_start_classifier,
         search_start,
     )
-    from ffsr_pin.planners.spatial import section_v
 
     plan, workers = problem.config.plan, problem.config.scan.workers
-    channel = StartChannel()
     with (
-        CallBeside(section_v_then_follow, problem, grid, channel, parallel=pool_size(workers) > 1) as forked,
+        CallBeside(section_v_then_follow, problem, grid, channel, section_v, parallel=pool_size(workers) > 1) as forked,
         ThreadPoolExecutor(1) as beside,
     ):
         with robust_start_classifier(problem, plan.samples, workers) as classifier:
@@ -99,7 +117,7 @@ def section_v_beside_the_robust_start(
             searched = search_start(
                 problem, plan.samples, plan.starts, plan.evaluations, classifier, classifier.collect(scanning)
             )
-            channel.send(searched)
+            channel.send(searched, forked=forked.pid is not None)
             robustness = StartRobustness(classifier, searched.scanned, searched.quaternion).radius()
         solutions, recommendation = forked.result()
     recommendation.robustness = robustness if recommendation.admissible else None

@@ -458,7 +458,7 @@ def plan_spatial(problem: Problem, recommend: bool = True, first: Callable[[], N
         return SpatialPlan(follower.measure_name, follower.margin, grid, solutions, None, skipped)
     from ffsr_pin.planners.beside import section_v_beside_the_robust_start
 
-    (solutions, skipped), recommendation = section_v_beside_the_robust_start(problem, grid, first)
+    (solutions, skipped), recommendation = section_v_beside_the_robust_start(problem, grid, section_v, first)
     return SpatialPlan(follower.measure_name, follower.margin, grid, solutions, recommendation, skipped)
 
 
