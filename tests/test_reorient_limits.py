@@ -65,6 +65,7 @@ def test_the_urdf_limits_retime_the_same_path_to_the_shortest_duration_that_meet
     status, slow, err = reorient(capsys, slow_example1(root, tmp_path))
     assert status == 0, err
     assert slow["limits"]["rate_source"] == slow["limits"]["torque_source"] == "urdf"
+    assert (slow["limits"]["duration_from"], unbounded["limits"]["duration_from"]) == ("urdf", "path")
     assert slow["limits"]["max_joint_rate"] == [RATE, RATE] and slow["limits"]["max_joint_torque"] == [EFFORT, EFFORT]
     # the same joint path (zero momentum: its coefficients), retimed by the independent scalings of the peaks at 10 s
     assert slow["coefficients"] == unbounded["coefficients"]
@@ -94,6 +95,7 @@ def test_a_flag_replaces_the_urdf_bound_and_the_other_bound_stays_the_urdfs(caps
     status, both, err = reorient(capsys, config, "--max-rate", "5", "--max-torque", "1000")
     assert status == 0, err
     assert both["limits"]["rate_source"] == both["limits"]["torque_source"] == "flag"
+    assert both["limits"]["duration_from"] == "flags"
     assert both["limits"]["max_joint_rate"] == [5.0, 5.0]
     # the flags' shortest duration, under what the URDF's 1.5 rad/s and 60 N m would allow
     shortest = unbounded["duration"] * max(np.max(rates / 5.0), np.sqrt(np.max(torques / 1000.0)))

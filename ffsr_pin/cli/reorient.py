@@ -262,6 +262,10 @@ def attitude_text(state: dict) -> str:
     )
 
 
+def _lengthened(limits: dict) -> str:
+    return " (lengthened to meet the URDF's limits)" if limits.get("duration_from") == "urdf" else ""
+
+
 def _table(payload: dict) -> str:
     from ffsr_pin.cli.limits import describe_limits
 
@@ -274,7 +278,7 @@ def _table(payload: dict) -> str:
         f"target      {attitude_text(payload['target'])}, tolerance {payload['target']['tolerance_deg']:g}° (a turn of {payload['turn_deg']:.2f}°)",
         f"end         {attitude_text(payload['end'])}, q = {vector_text(payload['end']['q'])} rad, ee = {vector_text(payload['end']['ee'])} m",
         f"error       {payload['attitude_error_deg']:.3g}° from the target",
-        f"manoeuvre   {payload['duration']:.6g} s, {payload['coefficients']} coefficients ({payload['coefficients_per_joint']} per joint), "
+        f"manoeuvre   {payload['duration']:.6g} s{_lengthened(payload['limits'])}, {payload['coefficients']} coefficients ({payload['coefficients_per_joint']} per joint), "
         f"max |q̇| {vector_text(payload['max_abs_joint_rate'])} rad/s, max |τ| {vector_text(payload['max_abs_torque'], 3)} N m",
         f"limits      {describe_limits(payload['limits'])}",
         f"checks      joint-limit violation {payload['joint_limit_violation']:.3g} rad, momentum drift {payload['momentum_drift']:.2e} N m s, "

@@ -335,8 +335,24 @@ def _planned(
         then=then,
         evaluations=search.evaluations,
         seconds=time.monotonic() - started,
-        limits={"max_rate": max_rate, "max_torque": max_torque, **limits.to_json()},
+        limits={
+            "max_rate": max_rate,
+            "max_torque": max_torque,
+            **limits.to_json(),
+            "duration_from": _duration_from(duration, limited, start is not None or (retimed and not limited)),
+        },
         pointing=pointing_summary(follower.pointing, margins, trajectory.fractions),
         pointing_margins=margins,
         objective=objective,
     )
+
+
+def _duration_from(duration: float | None, limited: bool, lengthened: bool) -> str:
+    """Where the manoeuvre's duration came from, for the JSON's ``limits``: ``given`` (the caller's), ``flags`` (the
+    shortest within the flags' bounds), ``urdf`` (the path's, lengthened to meet a URDF bound) or ``path`` (the
+    path's duration)."""
+    if duration is not None:
+        return "given"
+    if limited:
+        return "flags"
+    return "urdf" if lengthened else "path"

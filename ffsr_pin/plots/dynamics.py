@@ -36,6 +36,17 @@ def _attitude_curves(result) -> tuple[list[tuple[str, np.ndarray]], list[tuple[s
     return angles, rates
 
 
+def _bound_lines(ax, limits: dict, key: str, source: str, peak: float) -> None:
+    """Dotted lines at ± each joint's bound (``limits[key]``, from the JSON's ``limits``) that lies within 1.5 times
+    the panel's largest |value| ``peak``: the bounds the motion was held to, where they bind (a far bound would only
+    flatten the curves)."""
+    bounds = sorted({float(b) for b in limits.get(key) or [] if b is not None and b <= 1.5 * peak})
+    for k, bound in enumerate(bounds):
+        label = f"bound ({'URDF' if limits.get(source) == 'urdf' else 'flag'})" if k == 0 else None
+        ax.axhline(bound, color="0.35", ls=":", lw=0.9, label=label)
+        ax.axhline(-bound, color="0.35", ls=":", lw=0.9)
+
+
 def torque_figure(result, title: str | None = None) -> plt.Figure:
     """Three panels: attitude and joint angles, their rates (Fig. 7 a, b), and the joint torques (Fig. 10 f)."""
     tr = result.trajectory
@@ -57,6 +68,8 @@ def torque_figure(result, title: str | None = None) -> plt.Figure:
         ax.plot(t, curve, "--", label=label)
     for i, name in enumerate(names):
         ax.plot(t, tr.joint_rates[:, i], label=f"{name} rate")
+    limits = getattr(result, "limits", None) or {}
+    _bound_lines(ax, limits, "max_joint_rate", "rate_source", float(np.max(np.abs(tr.joint_rates), initial=0.0)))
     ax.set_ylabel("rate [rad/s]")
     ax.set_title("(b) base angular velocity" + (" (inertial frame)" if not result.planar else "") + " and joint rates")
     ax.legend(loc="best", fontsize=8, ncol=2)
@@ -64,6 +77,7 @@ def torque_figure(result, title: str | None = None) -> plt.Figure:
     for i in range(len(names)):
         ax.plot(t, result.torques[:, i], label=f"τ{i + 1}")
     ax.axhline(0.0, color="0.7", lw=0.6)
+    _bound_lines(ax, limits, "max_joint_torque", "torque_source", float(np.max(np.abs(result.torques), initial=0.0)))
     ax.set_ylabel("joint torque [N m]")
     ax.set_xlabel("time [s]")
     ax.set_title("(c) joint torques of eq (3), by RNEA on the free-floating model")
