@@ -89,8 +89,9 @@ class MissionResult:
         if not {"max_joint_rate", "max_joint_torque", "rate_source", "torque_source"} <= set(self.reorient.limits):
             return None
         limits = ActuatorLimits.from_json(self.reorient.limits)
-        rates = np.max(np.abs(self.path.trajectory.joint_rates), axis=0)
-        breach = limits.breach(rates, np.max(np.abs(self.path.torques), axis=0), self.joint_names)
+        from ffsr_pin.manoeuvre.motion import joint_peaks
+
+        breach = limits.breach(*joint_peaks(self.path.trajectory, self.path.torques), self.joint_names)
         return f"the path phase needs {breach}" if breach else ""
 
     @property

@@ -142,6 +142,11 @@ def peaks(
 ) -> tuple[np.ndarray, np.ndarray]:
     """Each joint's largest |q̇_i| [rad/s] and largest |τ_i| [N m] along the manoeuvre (n,) each)."""
     trajectory, torques, _, _ = sample_motion(follower, joints, quaternion, h_cm, samples)
+    return joint_peaks(trajectory, torques)
+
+
+def joint_peaks(trajectory: Trajectory, torques: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Each joint's largest |q̇_i| [rad/s] and |τ_i| [N m] over a sampled motion (n,) each)."""
     return np.max(np.abs(trajectory.joint_rates), axis=0), np.max(np.abs(torques), axis=0)
 
 

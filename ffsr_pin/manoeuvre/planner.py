@@ -47,7 +47,7 @@ from ffsr_pin.follow.accurate import pointing_summary
 from ffsr_pin.manoeuvre.attitude import attitude_error, check_drift
 from ffsr_pin.manoeuvre.economy import DEFAULT_OBJECTIVE, OBJECTIVES
 from ffsr_pin.manoeuvre.join import path_start_state
-from ffsr_pin.manoeuvre.motion import check_implied_duration, peaks, sample_motion
+from ffsr_pin.manoeuvre.motion import check_implied_duration, joint_peaks, peaks, sample_motion
 from ffsr_pin.manoeuvre.polish import POLISH_GOAL, polish
 from ffsr_pin.manoeuvre.refusals import (
     check_joint_angles,
@@ -286,7 +286,7 @@ def _planned(
             trajectory, torques, wrench, drift = sample_motion(
                 follower, joints, quaternion, h_cm, samples, solution=solution
             )
-            rates, peak_torques = np.max(np.abs(trajectory.joint_rates), axis=0), np.max(np.abs(torques), axis=0)
+            rates, peak_torques = joint_peaks(trajectory, torques)
             if (
                 not (limited or retimed)
                 and duration is None
@@ -302,7 +302,7 @@ def _planned(
                 search.say(f"a joint breaks its URDF limit in {joints.duration:.6g} s: the same path in {longer:.6g} s")
                 joints, retimed = joints.with_duration(longer * (1.0 + 1e-9)), True
                 continue
-            raise_if_over(trajectory, torques, limits, robot.joint_names, joints.duration, duration is not None)
+            raise_if_over(rates, peak_torques, limits, robot.joint_names, joints.duration, duration is not None)
             if retimed:
                 raise_if_retimed_misses(target, trajectory.quaternions[-1], tolerance_deg, joints.duration)
             margins = follower.pointing_margins(trajectory.quaternions)

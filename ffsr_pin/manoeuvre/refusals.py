@@ -7,7 +7,6 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ffsr_pin.dynamics.state import Trajectory
 from ffsr_pin.errors import InputValueError, ManoeuvreNotFound
 from ffsr_pin.follow.accurate import PathFollower
 from ffsr_pin.manoeuvre.attitude import attitude_error, pointing_margins_along
@@ -87,11 +86,10 @@ def raise_if_missed(
 
 
 def raise_if_over(
-    trajectory: Trajectory, torques: np.ndarray, limits: ActuatorLimits, names: list[str], duration: float, fixed: bool
+    rates: np.ndarray, peak_torques: np.ndarray, limits: ActuatorLimits, names: list[str], duration: float, fixed: bool
 ) -> None:
     """A :class:`ManoeuvreNotFound` (option ``limits``) naming the joint furthest over its rate or torque bound
-    (``names``: the joints'), if any is (with a 1e-6 relative slack)."""
-    rates, peak_torques = np.max(np.abs(trajectory.joint_rates), axis=0), np.max(np.abs(torques), axis=0)
+    (``names``: the joints'; ``rates``, ``peak_torques``: each joint's peaks), if any is (1e-6 relative slack)."""
     breach = limits.breach(rates, peak_torques, names)
     if not breach:
         return
