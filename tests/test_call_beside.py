@@ -156,7 +156,8 @@ def test_ready_says_whether_the_answer_is_in(tmp_path, request):
     gate = tmp_path / "gate"
     with CallBeside(waits_for, str(gate)) as call:
         assert call.pid is not None and not call.ready()  # the child waits for the gate
-        gate.write_text("open")
+        (tmp_path / "gate.tmp").write_text("open")
+        os.replace(tmp_path / "gate.tmp", gate)  # at once: the child polls for the name, then reads it whole
         import select
 
         select.select([call._pipe], [], [])  # until the child writes (no clock: a loaded machine only waits longer)
