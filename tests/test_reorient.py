@@ -678,3 +678,22 @@ def test_the_joint_family_ends_in_the_given_moving_state(root):
     np.testing.assert_allclose(batch.joint_angles[1], joints.position(batch.times), atol=1e-12)
     accurate = integrate_attitude(problem.follower, joints, start, momentum, dense=True).sol(batch.times).T
     assert np.max(angle_between(batch.quaternions[1], accurate)) < 1e-6
+    for t in (0.0, 3.7, 12.0):  # the right-hand side's (q, q̇) is the power series' value at t
+        q, qdot = joints.state(t)
+        np.testing.assert_allclose(q, joints.position(np.nextafter(t, 0.0) if t else t), atol=1e-12)
+        np.testing.assert_allclose(qdot, joints.velocity(np.nextafter(t, 0.0) if t else t), atol=1e-12)
+
+
+def test_eq_1s_small_solve_is_numpys():
+    # the base rate's 3×3 (and planar 1×1) solve of ⁰D ω = b by cofactors, against numpy's LU, on inertias of
+    # condition up to 1e6 (⁰D is symmetric positive definite)
+    from ffsr_pin.manoeuvre.attitude import solve_small
+
+    rng = np.random.default_rng(7)
+    for condition in (1.0, 1e3, 1e6):
+        Q = np.linalg.qr(rng.normal(size=(3, 3)))[0]
+        D = Q @ np.diag([1.0, np.sqrt(condition), condition]) @ Q.T
+        b = rng.normal(size=3)
+        expected = np.linalg.solve(D, b)
+        np.testing.assert_allclose(solve_small(D, b), expected, rtol=0, atol=1e-13 * condition * np.abs(expected).max())
+    np.testing.assert_allclose(solve_small(np.array([[2.5]]), np.array([1.0])), [0.4], rtol=1e-15)

@@ -13,6 +13,8 @@ the base too often.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pinocchio as pin
 from scipy.integrate import solve_ivp
@@ -68,8 +70,29 @@ class BaseRate:
         angular = pin.computeCentroidalMap(self.model, self.data, self.configuration)[3:][self.h_rows]
         D, Dq = angular[:, 3:6][:, self.w_cols], angular[:, ARM_V]
         omega = np.zeros(3)
-        omega[self.w_cols] = np.linalg.solve(D, (R0.T @ h_cm)[self.h_rows] - Dq @ joint_rates)
+        omega[self.w_cols] = solve_small(D, (R0.T @ h_cm)[self.h_rows] - Dq @ joint_rates)
         return omega
+
+
+def solve_small(D: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """x of D x = b for the 1×1 (planar) or 3×3 ⁰D of eq (1), by Cramer's rule on Python floats (``numpy.linalg.solve``
+    spends about 10 µs on its checks for so small a system, and eq (9)'s right-hand side solves one per evaluation);
+    ⁰D is the system's inertia about the base, symmetric positive definite."""
+    if D.shape == (1, 1):
+        return b / D[0, 0]
+    if D.shape != (3, 3):
+        return np.linalg.solve(D, b)
+    (a, b_, c), (d, e, f), (g, h, i) = D.tolist()
+    x, y, z = b.tolist()
+    cofactor_a, cofactor_b, cofactor_c = e * i - f * h, f * g - d * i, d * h - e * g
+    det = a * cofactor_a + b_ * cofactor_b + c * cofactor_c
+    return np.array(
+        [
+            (cofactor_a * x + (c * h - b_ * i) * y + (b_ * f - c * e) * z) / det,
+            (cofactor_b * x + (a * i - c * g) * y + (c * d - a * f) * z) / det,
+            (cofactor_c * x + (b_ * g - a * h) * y + (a * e - b_ * d) * z) / det,
+        ]
+    )
 
 
 def integrate_attitude(
@@ -91,7 +114,7 @@ def integrate_attitude(
         calls[0] += 1
         if calls[0] > ATTITUDE_EVALUATIONS:
             raise _TooManyTurns()
-        quat = att.normalised(y)
+        quat = y / math.sqrt(y @ y)
         q, qdot = joints.state(t)
         return att.quaternion_rate(quat, base_rate(q, qdot, att.rotation_matrix(quat) if spinning else identity, h_cm))
 

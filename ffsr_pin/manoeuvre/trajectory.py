@@ -157,16 +157,18 @@ class JointTrajectory:
         return self._evaluate(t, 2)
 
     def state(self, t: float) -> tuple[np.ndarray, np.ndarray]:
-        """(q, q̇) at one time t [s], in one polynomial evaluation (what an integrator's right-hand side needs)."""
-        tau = float(t) / self.duration
-        values = polyval(tau, self._stacked.T)
+        """(q, q̇) at one time t [s], in one product of the stacked power series with the powers of τ (what an
+        integrator's right-hand side needs; numpy's ``polyval`` costs ten times as much on one scalar)."""
+        stacked, exponents = self._stacked
+        values = stacked @ ((float(t) / self.duration) ** exponents)
         n = self.q_from.size
         return values[:n], values[n:] / self.duration
 
     @cached_property
-    def _stacked(self) -> np.ndarray:
+    def _stacked(self) -> tuple[np.ndarray, np.ndarray]:
+        """The power series of q and of dq/dτ, one joint per row (2N × degree+1), and the exponents 0 … degree."""
         P, dP, _ = self._polynomials
-        return np.vstack([P, np.pad(dP, ((0, 0), (0, 1)))])
+        return np.vstack([P, np.pad(dP, ((0, 0), (0, 1)))]), np.arange(P.shape[1], dtype=float)
 
     def with_duration(self, duration: float) -> JointTrajectory:
         """The same end state reached in ``duration`` [s]. From rest to rest it is the same path in joint space (rates
