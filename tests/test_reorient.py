@@ -685,9 +685,9 @@ def test_the_joint_family_ends_in_the_given_moving_state(root):
 
 
 def test_eq_1s_small_solve_is_numpys():
-    # the base rate's 3×3 (and planar 1×1) solve of ⁰D ω = b by cofactors, against numpy's LU, on inertias of
+    # the base rate's 3×3 (and planar 1×1) solve of ⁰D ω = b by the adjugate, against numpy's LU, on inertias of
     # condition up to 1e6 (⁰D is symmetric positive definite)
-    from ffsr_pin.manoeuvre.attitude import solve_small
+    from ffsr_pin.model.linalg import solve_small
 
     rng = np.random.default_rng(7)
     for condition in (1.0, 1e3, 1e6):

@@ -23,6 +23,7 @@ from ffsr_pin.errors import FfsrError, ManoeuvreNotFound
 from ffsr_pin.follow.accurate import ACCURATE, PathFollower
 from ffsr_pin.manoeuvre.trajectory import JointTrajectory
 from ffsr_pin.model import attitude as att
+from ffsr_pin.model.linalg import solve_small
 from ffsr_pin.model.robot import ARM_Q, ARM_V, beyond_joint_limits
 
 LIMIT_SAMPLES = 201
@@ -72,27 +73,6 @@ class BaseRate:
         omega = np.zeros(3)
         omega[self.w_cols] = solve_small(D, (R0.T @ h_cm)[self.h_rows] - Dq @ joint_rates)
         return omega
-
-
-def solve_small(D: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """x of D x = b for the 1×1 (planar) or 3×3 ⁰D of eq (1), by Cramer's rule on Python floats (``numpy.linalg.solve``
-    spends about 10 µs on its checks for so small a system, and eq (9)'s right-hand side solves one per evaluation);
-    ⁰D is the system's inertia about the base, symmetric positive definite."""
-    if D.shape == (1, 1):
-        return b / D[0, 0]
-    if D.shape != (3, 3):
-        return np.linalg.solve(D, b)
-    (a, b_, c), (d, e, f), (g, h, i) = D.tolist()
-    x, y, z = b.tolist()
-    cofactor_a, cofactor_b, cofactor_c = e * i - f * h, f * g - d * i, d * h - e * g
-    det = a * cofactor_a + b_ * cofactor_b + c * cofactor_c
-    return np.array(
-        [
-            (cofactor_a * x + (c * h - b_ * i) * y + (b_ * f - c * e) * z) / det,
-            (cofactor_b * x + (a * i - c * g) * y + (c * d - a * f) * z) / det,
-            (cofactor_c * x + (b_ * g - a * h) * y + (a * e - b_ * d) * z) / det,
-        ]
-    )
 
 
 def integrate_attitude(

@@ -34,6 +34,7 @@ import pinocchio as pin
 
 from ffsr_pin.follow.engine.rates import rotation_matrices
 from ffsr_pin.manoeuvre.batched_attitude import BatchedAttitude, _omega_matrices
+from ffsr_pin.model.momentum_derivatives import MomentumDerivatives
 from ffsr_pin.model.robot import ARM_Q, beyond_joint_limits
 
 
@@ -72,20 +73,19 @@ class VariationalAttitude:
         self.batch = batch
         self.model = batch.bm.model
         self.data = self.model.createData()
+        self._derivatives = MomentumDerivatives(self.model, self.data)
         self._configuration = batch.bm.robot.pinocchio_configuration(
             np.zeros(batch.q_from.size), np.array([0.0, 0.0, 0.0, 1.0])
         )
 
     def _momentum_derivatives(self, q: np.ndarray, omega: np.ndarray, qdot: np.ndarray) -> np.ndarray:
         """∂L/∂q (G, 3, N) at each configuration q (G, N) and velocities (ω (G, 3) [rad/s] base frame, q̇ (G, N)),
-        from Pinocchio's centroidal derivatives (one call each)."""
+        from Pinocchio's centroidal derivatives (:class:`~ffsr_pin.model.momentum_derivatives.MomentumDerivatives`)."""
         G = q.shape[0]
         configurations = np.tile(self._configuration, (G, 1))
         configurations[:, 7:] = q
         velocities = np.concatenate([np.zeros((G, 3)), omega, qdot], axis=1)
-        zero = np.zeros(velocities.shape[1])
-        derivatives, model, data = pin.computeCentroidalDynamicsDerivatives, self.model, self.data
-        return np.array([derivatives(model, data, x, v, zero)[0][3:, 6:] for x, v in zip(configurations, velocities)])
+        return self._derivatives(configurations, velocities)[:, 3:, 6:]
 
     def solve(self, coefficients: np.ndarray) -> Sensitivities:
         """The candidate ``coefficients`` (N·K) integrated with its sensitivities."""

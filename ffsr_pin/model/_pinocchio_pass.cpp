@@ -9,8 +9,13 @@
 // context types Pinocchio instantiates: VectorXs, Matrix6xs), the same machine code the `pin` bindings run, so the
 // numbers are bit-identical to the Python loop's. The Model and Data are the Python objects' own C++ objects,
 // reached through boost.python's registry (the one of the wheel's libboost_python, which this module links).
+//
+// momentum_derivatives: for K states (q, v) it calls computeCentroidalDynamicsDerivatives with a = 0 per row, as
+// the bindings do (into zeroed 6 x nv matrices), and copies ∂h/∂q (dh_dq), the manoeuvre's variational equation
+// (ffsr_pin/model/momentum_derivatives.py).
 #include <boost/python.hpp>
 
+#include "pinocchio/algorithm/centroidal-derivatives.hpp"
 #include "pinocchio/algorithm/centroidal.hpp"
 #include "pinocchio/algorithm/frames.hpp"
 #include "pinocchio/multibody.hpp"
@@ -123,6 +128,38 @@ namespace
       Eigen::Map<RowMajor6x>(J.data() + k * 6 * nv, 6, nv) = jacobian;
     }
   }
+  void momentum_derivatives(
+    const bp::object & model_object,
+    const bp::object & data_object,
+    const bp::object & configurations,
+    const bp::object & velocities,
+    const bp::object & derivatives)
+  {
+    const Model & model = extract_reference<Model>(model_object, "Model");
+    Data & data = extract_reference<Data>(data_object, "Data");
+    const Py_ssize_t K = PyObject_Length(configurations.ptr());
+    if (K < 0)
+      bp::throw_error_already_set();
+    const Eigen::Index nq = model.nq, nv = model.nv;
+    const Array Q(configurations, "configurations", false, K, nq, -1);
+    const Array V(velocities, "velocities", false, K, nv, -1);
+    const Array D(derivatives, "derivatives", true, K, 6, nv);
+    pinocchio::context::VectorXs q(nq), v(nv);
+    const pinocchio::context::VectorXs a = pinocchio::context::VectorXs::Zero(nv);
+    pinocchio::context::Matrix6xs dh_dq(6, nv), dhdot_dq(6, nv), dhdot_dv(6, nv), dhdot_da(6, nv);
+    for (Py_ssize_t k = 0; k < K; ++k)
+    {
+      q = Eigen::Map<const pinocchio::context::VectorXs>(Q.data() + k * nq, nq);
+      v = Eigen::Map<const pinocchio::context::VectorXs>(V.data() + k * nv, nv);
+      dh_dq.setZero();
+      dhdot_dq.setZero();
+      dhdot_dv.setZero();
+      dhdot_da.setZero();
+      pinocchio::computeCentroidalDynamicsDerivatives(model, data, q, v, a, dh_dq, dhdot_dq, dhdot_dv, dhdot_da);
+      Eigen::Map<RowMajor6x>(D.data() + k * 6 * nv, 6, nv) = dh_dq;
+    }
+  }
+
   // The model's sizes as this module reads them from the C++ object: Python compares them with the bindings'
   // before the first pass, so that a Model of another layout is found before anything is written.
   bp::tuple model_sizes(const bp::object & model_object)
@@ -140,5 +177,9 @@ BOOST_PYTHON_MODULE(_pinocchio_pass)
     (bp::arg("model"), bp::arg("data"), bp::arg("frame_id"), bp::arg("configurations"), bp::arg("maps"),
      bp::arg("jacobians"), bp::arg("positions")),
     "Fill maps (K, 6, nv), jacobians (K, 6, nv) and positions (K, 3) or None for configurations (K, nq).");
+  bp::def(
+    "momentum_derivatives", &momentum_derivatives,
+    (bp::arg("model"), bp::arg("data"), bp::arg("configurations"), bp::arg("velocities"), bp::arg("derivatives")),
+    "Fill derivatives (K, 6, nv) with dh/dq of the centroidal momentum at configurations (K, nq), velocities (K, nv).");
   bp::scope().attr("PINOCCHIO_VERSION") = PINOCCHIO_VERSION;
 }

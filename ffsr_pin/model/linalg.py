@@ -67,6 +67,28 @@ def inverse_small(matrix: np.ndarray) -> np.ndarray:
     return adjugate(matrix) / det_small(matrix)
 
 
+def solve_small(matrix: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+    """x of M x = rhs, by the closed forms up to 3×3: x = adj(M) rhs / det M with :func:`cofactors3`'s cofactors,
+    here on Python floats throughout (numpy's solve spends ≈ 10 µs on its checks for so small a system, the
+    cofactors' array and its products 6 µs more than these floats, and eq (9)'s right-hand side solves one with ⁰D
+    at every evaluation)."""
+    if matrix.shape[0] == 1:
+        return rhs / matrix[0, 0]
+    if matrix.shape[0] != 3:
+        return np.linalg.solve(matrix, rhs)
+    (a, b, c), (d, e, f), (g, h, i) = matrix.tolist()
+    x, y, z = rhs.tolist()
+    c00, c01, c02 = e * i - f * h, f * g - d * i, d * h - e * g  # row 0 of the cofactors (column 0 of adj M)
+    det = a * c00 + b * c01 + c * c02
+    return np.array(
+        [
+            (c00 * x + (h * c - i * b) * y + (b * f - c * e) * z) / det,
+            (c01 * x + (i * a - g * c) * y + (c * d - a * f) * z) / det,
+            (c02 * x + (g * b - h * a) * y + (a * e - b * d) * z) / det,
+        ]
+    )
+
+
 def regularised_inverse(S: np.ndarray, damping: float = 0.0) -> tuple[float, np.ndarray]:
     """(r, r·S⁺): the regulariser r and r times the inverse used by eq (8), smooth through a DS.
 

@@ -89,8 +89,14 @@ def compiled_pass_function() -> Callable | None:
     """The extension's ``pinocchio_pass(model, data, frame_id, configurations, maps, jacobians, positions)`` when
     :func:`pass_path` allows it, else None: ``configurations`` (K, nq), ``maps`` and ``jacobians`` (K, 6, nv) and
     ``positions`` (K, 3) or None, C-contiguous float64, the last three filled in place."""
+    return compiled_function("pinocchio_pass")
+
+
+def compiled_function(name: str) -> Callable | None:
+    """The extension's function ``name`` when :func:`pass_path` allows the extension and it has one, else None (the
+    extension of an older ffsr_pin lacks the later functions)."""
     module = _load()[0]
-    return None if module is None else module.pinocchio_pass
+    return None if module is None else getattr(module, name, None)
 
 
 def python_loop(model, data, frame_id: int, configurations: np.ndarray, positions: bool) -> Outputs:
