@@ -100,3 +100,22 @@ def test_the_search_residual_jacobian_matches_finite_differences(root, config):
     limits = differences[errors : rows.size - 2 * c.size]  # the joint-limit and cone rows
     assert np.any(limits != 0.0) or not follower.pointing  # UR5: a cone or a joint limit is active, and checked
     assert np.max(np.abs(jacobian - differences)) < 1e-6 * np.max(np.abs(differences))
+
+
+@pytest.mark.parametrize("steps", [1, 2, 7, 100])
+def test_the_doubling_scan_is_the_step_by_step_recurrence(steps):
+    # S_{k+1} = M_k S_k + F_k and the products M_k ⋯ M_0, against the loop they replace (RK4 step matrices of a
+    # rotation: near the identity, as in eq (9)'s linear scheme)
+    from ffsr_pin.manoeuvre.sensitivity import affine_prefix, prefix_products
+
+    rng = np.random.default_rng(steps)
+    M = np.eye(4) + 0.05 * rng.normal(size=(steps, 4, 4))
+    F = rng.normal(size=(steps, 4, 6))
+    S, product = np.zeros((4, 6)), np.eye(4)
+    expected_S, expected_products = [], []
+    for k in range(steps):
+        S, product = M[k] @ S + F[k], M[k] @ product
+        expected_S.append(S)
+        expected_products.append(product)
+    np.testing.assert_allclose(affine_prefix(M, F), expected_S, rtol=0, atol=1e-13 * np.abs(expected_S).max())
+    np.testing.assert_allclose(prefix_products(M), expected_products, rtol=0, atol=1e-13)

@@ -66,6 +66,31 @@ class Sensitivities:
     basis: np.ndarray
 
 
+def affine_prefix(M: np.ndarray, F: np.ndarray) -> np.ndarray:
+    """S_1 … S_n of the recurrence S_{k+1} = M_k S_k + F_k from S_0 = 0, for M (n, 4, 4) and F (n, 4, P), by the
+    doubling scan of W. D. Hillis and G. L. Steele, "Data parallel algorithms", Commun. ACM 29(12), 1986: the affine
+    maps S ↦ M_k S + F_k compose as (M₂, F₂)∘(M₁, F₁) = (M₂ M₁, M₂ F₁ + F₂), and after the rounds of shift 1, 2,
+    4, … row k holds the composition of maps 0 … k, applied to S_0 = 0. ⌈log₂ n⌉ batched products instead of n
+    small ones from Python (0.43 against 0.87 ms for n = 100, P = 15); the same sums, associated otherwise (a
+    test compares it with the loop)."""
+    A, B = M.copy(), F.copy()
+    shift = 1
+    while shift < M.shape[0]:
+        A[shift:], B[shift:] = A[shift:] @ A[:-shift], A[shift:] @ B[:-shift] + B[shift:]
+        shift *= 2
+    return B
+
+
+def prefix_products(M: np.ndarray) -> np.ndarray:
+    """M_k ⋯ M_1 M_0 for k = 0 … n − 1 (n, 4, 4), by :func:`affine_prefix`'s doubling scan without the offsets."""
+    A = M.copy()
+    shift = 1
+    while shift < M.shape[0]:
+        A[shift:] = A[shift:] @ A[:-shift]
+        shift *= 2
+    return A
+
+
 class VariationalAttitude:
     """Eq (9) and its variational equation along one candidate of a :class:`BatchedAttitude`'s family."""
 
@@ -134,8 +159,7 @@ class VariationalAttitude:
         M = eye + (h / 6.0) * (K1 + 2.0 * K2 + 2.0 * K3 + K4)
         Y = np.empty((batch.steps + 1, 4))
         Y[0] = batch.quaternion
-        for k in range(batch.steps):
-            Y[k + 1] = M[k] @ Y[k]
+        Y[1:] = prefix_products(M) @ batch.quaternion
         y = Y[:-1]
         k1 = np.einsum("kij,kj->ki", B1, y)
         y2 = y + 0.5 * h * k1
@@ -148,8 +172,7 @@ class VariationalAttitude:
         d4 = rate_maps(y4) @ W3 + h * (B3 @ d3)
         F = (h / 6.0) * (d1 + 2.0 * d2 + 2.0 * d3 + d4)
         S = np.zeros((batch.steps + 1, 4, W.shape[2]))
-        for k in range(batch.steps):
-            S[k + 1] = M[k] @ S[k] + F[k]
+        S[1:] = affine_prefix(M, F)
         return Y, S
 
     def _spinning(self, q: np.ndarray, qdot: np.ndarray, arm_omega: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
