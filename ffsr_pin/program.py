@@ -10,11 +10,11 @@ This module is what the console script imports first; it imports nothing at the 
 :mod:`ffsr_pin` package comes before it. Only a signal that arrives while the interpreter itself starts, before
 any line of this module runs, still takes its default action.
 
-The console script and ``python -m ffsr_pin`` call :func:`run`, which leaves by :func:`leave`: once the command's
-output is flushed and the ``atexit`` handlers have run, the process ends without the interpreter's teardown of
-every module and object (numpy's, scipy's, Pinocchio's), which took 0.15-0.2 s of a one-second command. Where a
-thread still runs, or a stream does not flush, the interpreter exits as usual. A library caller of :func:`main`
-keeps its interpreter.
+The console script and ``python -m ffsr_pin`` call :func:`run`, which leaves by :func:`leave`: once other threads
+have ended, the ``atexit`` handlers have run and the command's output is flushed, the process ends without the
+interpreter's teardown of every module and object (numpy's, scipy's, Pinocchio's), which took 0.15-0.2 s of a
+one-second command (the last ``atexit`` handler, registered first, ends it). Where a stream does not flush, or a
+tracer or profiler runs, the interpreter exits as usual. A library caller of :func:`main` keeps its interpreter.
 
 The program runs OpenBLAS (numpy's and scipy's BLAS) on one thread unless ``OPENBLAS_NUM_THREADS`` says otherwise:
 its matrices are 3×3 to 6×6 (stacked by the engine) and the least-squares systems of a manoeuvre, too small for
@@ -29,44 +29,64 @@ from typing import NoReturn
 
 def run() -> NoReturn:
     """The ``ffsr`` program: :func:`main`, then :func:`leave` with its status."""
+    exit_without_teardown()
     leave(main())
 
 
-def leave(status: int) -> NoReturn:
-    """End the process with ``status`` as the interpreter's exit would, without its teardown: stdout and stderr
-    flushed, the ``atexit`` handlers run (multiprocessing's, logging's, temporary folders' finalizers), C's stdio
-    flushed (what a C or C++ library printed), then ``os._exit``. With another thread running (it would be joined),
-    a stream that does not flush (the interpreter says why), or a tracer or profiler installed (``python -m cProfile``,
-    coverage: their report is written at the usual exit), the usual ``sys.exit``."""
+_LEAVING: list[int] = []
+"""The status :func:`leave` gave, for :func:`_end_now` (empty: the interpreter's usual exit)."""
+
+
+def exit_without_teardown() -> None:
+    """Make :func:`leave` end the process without the interpreter's teardown: registers :func:`_end_now` with
+    ``atexit`` now, first of this process's handlers, so that it runs after every handler registered later (they
+    run last in, first out), multiprocessing's, logging's and temporary folders' included."""
     import atexit
+
+    atexit.unregister(_end_now)
+    atexit.register(_end_now)
+
+
+def _flushed() -> bool:
+    import sys
+
+    try:
+        for stream in (sys.stdout, sys.stderr):
+            if stream is not None:
+                stream.flush()
+    except (OSError, ValueError):
+        return False
+    return True
+
+
+def _end_now() -> None:
+    """The last ``atexit`` handler after :func:`leave`: stdout and stderr flushed, C's stdio flushed (what a C or C++
+    library printed), then ``os._exit`` with the command's status. A stream that does not flush (the interpreter
+    then says why), or a tracer or profiler installed (``python -m cProfile``, coverage: their reports are written
+    later in the exit), and the interpreter's exit goes on as usual."""
     import os
     import sys
-    import threading
 
-    if sys.gettrace() is not None or sys.getprofile() is not None:
-        sys.exit(status)
-
-    def flushed() -> bool:
-        try:
-            for stream in (sys.stdout, sys.stderr):
-                if stream is not None:
-                    stream.flush()
-        except (OSError, ValueError):
-            return False
-        return True
-
-    if threading.active_count() > 1 or not flushed():
-        sys.exit(status)
-    atexit._run_exitfuncs()  # what the interpreter's exit runs first (CPython's own function)
-    if not flushed():
-        sys.exit(status)
+    if not _LEAVING or sys.gettrace() is not None or sys.getprofile() is not None or not _flushed():
+        return
     try:
         import ctypes
 
         ctypes.CDLL(None).fflush(None)  # every C stdio stream (C++'s iostreams are synced with them)
     except (OSError, AttributeError):
         pass
-    os._exit(status)
+    os._exit(_LEAVING[-1])
+
+
+def leave(status: int) -> NoReturn:
+    """End the process with ``status`` as the interpreter's exit would: other threads joined, the ``atexit``
+    handlers run, the output flushed; after :func:`exit_without_teardown` (the program's :func:`run`), without the
+    teardown of every module and object that follows them (:func:`_end_now`). ``sys.exit`` either way: only public
+    functions of the interpreter."""
+    import sys
+
+    _LEAVING.append(int(status))
+    sys.exit(status)
 
 
 def main() -> int:
