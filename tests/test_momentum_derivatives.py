@@ -76,7 +76,8 @@ def test_dh_dq_is_the_derivative_of_the_centroidal_momentum(example2):
 
 
 def _fake(run) -> SimpleNamespace:
-    return SimpleNamespace(momentum_derivatives=run, PINOCCHIO_VERSION=pin.__version__)
+    sizes = lambda m: (m.nq, m.nv, m.njoints, m.nframes)  # noqa: E731
+    return SimpleNamespace(momentum_derivatives=run, model_sizes=sizes, PINOCCHIO_VERSION=pin.__version__)
 
 
 def test_an_extension_without_the_function_leaves_the_python_loop(example1, monkeypatch):
@@ -152,3 +153,71 @@ def test_the_extension_refuses_wrong_arguments_with_python_errors(example2):
         COMPILED(model, data, Q, V, np.empty((K, 6, nv), dtype=np.float32))
     with pytest.raises(TypeError, match="pinocchio.Data"):
         COMPILED(model, model, Q, V, out)
+
+
+def test_it_pickles_and_the_copy_checks_again(example2):
+    import pickle
+
+    model = example2.follower.robot.model
+    derivatives = md.MomentumDerivatives(model, model.createData())
+    configurations, velocities = _states(model, 3, seed=7)
+    before = derivatives(configurations, velocities)
+    copy = pickle.loads(pickle.dumps(derivatives))
+    assert np.array_equal(copy(configurations, velocities), before)
+    assert copy.compiled == derivatives.compiled
+
+
+def test_any_error_of_the_first_call_drops_the_compiled_loop(example1, monkeypatch):
+    """Not only TypeError and ValueError: Pinocchio's own RuntimeError, say, leaves the Python loop, said once."""
+    model = example1.follower.robot.model
+
+    def fails(*args):
+        raise RuntimeError("boost::bad_get")
+
+    fake = SimpleNamespace(momentum_derivatives=fails, model_sizes=lambda m: (m.nq, m.nv, m.njoints, m.nframes))
+    monkeypatch.setattr(pp, "_load", lambda: (fake, pp.PassPath(True, "a test's extension")))
+    derivatives = md.MomentumDerivatives(model, model.createData())
+    configurations, velocities = _states(model, 4, seed=8)
+    with pytest.warns(UserWarning, match="failed on the first state: boost::bad_get"):
+        got = derivatives(configurations, velocities)
+    assert not derivatives.compiled and "bad_get" in derivatives.path.reason
+    assert np.array_equal(got, md.python_loop(model, model.createData(), configurations, velocities))
+
+
+def test_a_data_of_another_model_or_another_layout_is_never_passed_to_the_compiled_loop(example1, example2):
+    model, other = example1.follower.robot.model, example2.follower.robot.model
+    derivatives = md.MomentumDerivatives(model, other.createData())
+    if not derivatives.compiled:
+        pytest.skip(derivatives.path.describe())
+    with pytest.warns(UserWarning, match="its Data is not the model's"):
+        with pytest.raises(Exception):  # noqa: B017 - the bindings' own answer to a foreign Data, whatever it is
+            derivatives(*_states(model, 2, seed=9))
+    assert not derivatives.compiled
+
+
+def test_states_of_the_wrong_shape_are_refused_without_dropping_the_compiled_loop(example2):
+    model = example2.follower.robot.model
+    derivatives = md.MomentumDerivatives(model, model.createData())
+    compiled = derivatives.compiled
+    configurations, velocities = _states(model, 2, seed=10)
+    for bad in (
+        (configurations[0], velocities[0]),
+        (configurations, velocities[:, :-1]),
+        (configurations[:1], velocities),
+    ):
+        with pytest.raises(ValueError, match="states of shapes"):
+            derivatives(*bad)
+    derivatives(configurations, velocities)
+    assert derivatives.compiled == compiled
+
+
+def test_a_nan_in_the_first_state_does_not_drop_a_compiled_loop_that_agrees(example2):
+    model = example2.follower.robot.model
+    derivatives = md.MomentumDerivatives(model, model.createData())
+    compiled = derivatives.compiled
+    configurations, velocities = _states(model, 2, seed=11)
+    velocities[0, 6] = np.nan
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        derivatives(configurations, velocities)
+    assert derivatives.compiled == compiled

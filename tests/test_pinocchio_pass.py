@@ -229,6 +229,14 @@ def test_info_says_which_path_the_engine_takes(capsys):
     config = str(ROOT / "configs" / "example2.yaml")
     path = pp.pass_path()
     assert main(["info", config, "--json"]) == 0
-    assert json.loads(capsys.readouterr().out)["engine_pass"] == {"compiled": path.compiled, "reason": path.reason}
+    payload = json.loads(capsys.readouterr().out)
+    assert payload["engine_pass"] == {"compiled": path.compiled, "reason": path.reason}
+    derivatives = payload["momentum_derivatives"]  # the manoeuvre's ∂h/∂q (tests/test_momentum_derivatives.py)
+    assert derivatives["compiled"] == (pp.compiled_function("momentum_derivatives") is not None)
     assert main(["info", config]) == 0
-    assert f"engine pass {path.describe()}" in capsys.readouterr().out
+    table = capsys.readouterr().out
+    assert f"engine pass {path.describe()}" in table
+    assert (
+        f"manoeuvre ∂h/∂q  {'compiled loop' if derivatives['compiled'] else 'Python loop'} ({derivatives['reason']})"
+        in table
+    )

@@ -697,3 +697,7 @@ def test_eq_1s_small_solve_is_numpys():
         expected = np.linalg.solve(D, b)
         np.testing.assert_allclose(solve_small(D, b), expected, rtol=0, atol=1e-13 * condition * np.abs(expected).max())
     np.testing.assert_allclose(solve_small(np.array([[2.5]]), np.array([1.0])), [0.4], rtol=1e-15)
+    two = np.array([[2.0, 1.0], [1.0, 3.0]])  # any other size: numpy's
+    np.testing.assert_allclose(solve_small(two, np.array([1.0, 2.0])), np.linalg.solve(two, [1.0, 2.0]), rtol=1e-15)
+    with pytest.raises(np.linalg.LinAlgError):  # a singular 3×3 as numpy says it, not a ZeroDivisionError
+        solve_small(np.ones((3, 3)), np.ones(3))

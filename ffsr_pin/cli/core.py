@@ -87,6 +87,7 @@ def _info_table(payload: dict) -> str:
         f"total mass  {payload['total_mass']:.4g} kg",
         f"end-effector frame  {payload['end_effector']}",
         f"engine pass {'compiled loop' if payload['engine_pass']['compiled'] else 'Python loop'} ({payload['engine_pass']['reason']})",
+        f"manoeuvre ∂h/∂q  {'compiled loop' if payload['momentum_derivatives']['compiled'] else 'Python loop'} ({payload['momentum_derivatives']['reason']})",
         "",
         f"{'body of joint':<22}{'type':<22}{'mass [kg]':>10}   CM in joint frame [m]",
     ]
@@ -130,12 +131,19 @@ def run_info(args: argparse.Namespace) -> int:
 
 
 def _summary(robot) -> dict:
-    """The model summary, and the path of the batched engine's Pinocchio pass (:mod:`ffsr_pin.model.pinocchio_pass`)."""
+    """The model summary, and the paths of the batched engine's Pinocchio pass (:mod:`ffsr_pin.model.pinocchio_pass`)
+    and of the manoeuvre's ∂h/∂q (:mod:`ffsr_pin.model.momentum_derivatives`)."""
+    from ffsr_pin.model import momentum_derivatives
     from ffsr_pin.model.pinocchio_pass import path_for
     from ffsr_pin.model.robot import robot_summary
 
     path = path_for(robot.model, robot.ee_frame_id)
-    return {**robot_summary(robot), "engine_pass": {"compiled": path.compiled, "reason": path.reason}}
+    derivatives = momentum_derivatives.path_for(robot.model)
+    return {
+        **robot_summary(robot),
+        "engine_pass": {"compiled": path.compiled, "reason": path.reason},
+        "momentum_derivatives": {"compiled": derivatives.compiled, "reason": derivatives.reason},
+    }
 
 
 def _export_urdf(config, target: Path, force: bool, with_target_on=None) -> Path:

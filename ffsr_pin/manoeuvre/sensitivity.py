@@ -70,9 +70,9 @@ def affine_prefix(M: np.ndarray, F: np.ndarray) -> np.ndarray:
     """S_1 … S_n of the recurrence S_{k+1} = M_k S_k + F_k from S_0 = 0, for M (n, 4, 4) and F (n, 4, P), by the
     doubling scan of W. D. Hillis and G. L. Steele, "Data parallel algorithms", Commun. ACM 29(12), 1986: the affine
     maps S ↦ M_k S + F_k compose as (M₂, F₂)∘(M₁, F₁) = (M₂ M₁, M₂ F₁ + F₂), and after the rounds of shift 1, 2,
-    4, … row k holds the composition of maps 0 … k, applied to S_0 = 0. ⌈log₂ n⌉ batched products instead of n
-    small ones from Python (0.43 against 0.87 ms for n = 100, P = 15); the same sums, associated otherwise (a
-    test compares it with the loop)."""
+    4, … row k holds the composition of maps 0 … k, applied to S_0 = 0. ⌈log₂ n⌉ rounds of three batched products
+    instead of n small ones from Python (with the attitudes' :func:`prefix_products`: 0.43 against 0.87 ms for the
+    two recurrences at n = 100, P = 15); the same sums, associated otherwise (a test compares it with the loop)."""
     A, B = M.copy(), F.copy()
     shift = 1
     while shift < M.shape[0]:

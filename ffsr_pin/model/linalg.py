@@ -68,18 +68,21 @@ def inverse_small(matrix: np.ndarray) -> np.ndarray:
 
 
 def solve_small(matrix: np.ndarray, rhs: np.ndarray) -> np.ndarray:
-    """x of M x = rhs, by the closed forms up to 3×3: x = adj(M) rhs / det M with :func:`cofactors3`'s cofactors,
-    here on Python floats throughout (numpy's solve spends ≈ 10 µs on its checks for so small a system, the
-    cofactors' array and its products 6 µs more than these floats, and eq (9)'s right-hand side solves one with ⁰D
-    at every evaluation)."""
-    if matrix.shape[0] == 1:
+    """x of M x = rhs for a well-conditioned M (eq (1)'s ⁰D, the system's inertia about the base: symmetric positive
+    definite): 1×1 by a division, 3×3 by x = adj(M) rhs / det M with :func:`cofactors3`'s cofactors, here on Python
+    floats throughout (the cofactors' array and its products cost 6 µs more than these floats, and eq (9)'s
+    right-hand side solves one with ⁰D at every evaluation); any other size, or a singular 3×3 (numpy's LinAlgError
+    then), by numpy's LU."""
+    if matrix.shape == (1, 1):
         return rhs / matrix[0, 0]
-    if matrix.shape[0] != 3:
+    if matrix.shape != (3, 3):
         return np.linalg.solve(matrix, rhs)
     (a, b, c), (d, e, f), (g, h, i) = matrix.tolist()
     x, y, z = rhs.tolist()
     c00, c01, c02 = e * i - f * h, f * g - d * i, d * h - e * g  # row 0 of the cofactors (column 0 of adj M)
     det = a * c00 + b * c01 + c * c02
+    if det == 0.0:
+        return np.linalg.solve(matrix, rhs)
     return np.array(
         [
             (c00 * x + (h * c - i * b) * y + (b * f - c * e) * z) / det,
