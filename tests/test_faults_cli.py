@@ -19,10 +19,10 @@ import psutil
 import pytest
 import yaml
 from test_bad_input import config_file, fails_cleanly
-from test_faults import ENV, EXAMPLE1, EXAMPLE2, PLANAR_URDF, all_fail, one_line
 
 import ffsr_pin
 from ffsr_pin.errors import FfsrError, InputValueError
+from tests.faults_support import ENV, EXAMPLE1, EXAMPLE2, PLANAR_URDF, all_fail, one_line
 
 REPO = Path(__file__).resolve().parents[1]
 

@@ -17,7 +17,8 @@ from pathlib import Path
 
 import pytest
 from test_bad_input import fails_cleanly
-from test_faults import ENV, EXAMPLE1
+
+from tests.faults_support import ENV, EXAMPLE1
 
 REPO = Path(__file__).resolve().parents[1]
 

@@ -10,7 +10,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 from test_bad_input import fails_cleanly
-from test_faults import EXAMPLE1
+
+from tests.faults_support import EXAMPLE1
 
 REPO = Path(__file__).resolve().parents[1]
 

@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 import yaml
 from test_bad_input import fails_cleanly
-from test_faults import EXAMPLE1
+
+from tests.faults_support import EXAMPLE1
 
 REPO = EXAMPLE1.parents[1]
 
