@@ -92,17 +92,24 @@ def test_an_extension_without_the_function_leaves_the_python_loop(example1, monk
     assert np.array_equal(got, md.python_loop(model, model.createData(), configurations, velocities))
 
 
-def test_an_extension_whose_first_state_differs_is_dropped_with_a_warning(example1, monkeypatch):
-    model = example1.follower.robot.model
-    calls = []
+def _recording(monkeypatch, model, calls: list, ulp_off: bool = False) -> md.MomentumDerivatives:
+    """A MomentumDerivatives on a fake extension with the bindings' numbers (one entry one ulp off, if asked),
+    which records each call's row count in ``calls``."""
 
-    def off_by_one_ulp(model, data, configurations, velocities, out):
+    def run(model, data, configurations, velocities, out):
         calls.append(configurations.shape[0])
         out[:] = md.python_loop(model, data, configurations, velocities)
-        out[0, 5, 7] = np.nextafter(out[0, 5, 7], np.inf)
+        if ulp_off:
+            out[0, 5, 7] = np.nextafter(out[0, 5, 7], np.inf)
 
-    monkeypatch.setattr(pp, "_load", lambda: (_fake(off_by_one_ulp), pp.PassPath(True, "a test's extension")))
-    derivatives = md.MomentumDerivatives(model, model.createData())
+    monkeypatch.setattr(pp, "_load", lambda: (_fake(run), pp.PassPath(True, "a test's extension")))
+    return md.MomentumDerivatives(model, model.createData())
+
+
+def test_an_extension_whose_first_state_differs_is_dropped_with_a_warning(example1, monkeypatch):
+    model = example1.follower.robot.model
+    calls: list[int] = []
+    derivatives = _recording(monkeypatch, model, calls, ulp_off=True)
     configurations, velocities = _states(model, 6, seed=5)
     with pytest.warns(UserWarning, match="differ from Pinocchio's Python bindings"):
         got = derivatives(configurations, velocities)
@@ -112,14 +119,8 @@ def test_an_extension_whose_first_state_differs_is_dropped_with_a_warning(exampl
 
 def test_an_extension_that_agrees_fills_every_row(example1, monkeypatch):
     model = example1.follower.robot.model
-    calls = []
-
-    def right(model, data, configurations, velocities, out):
-        calls.append(configurations.shape[0])
-        out[:] = md.python_loop(model, data, configurations, velocities)
-
-    monkeypatch.setattr(pp, "_load", lambda: (_fake(right), pp.PassPath(True, "a test's extension")))
-    derivatives = md.MomentumDerivatives(model, model.createData())
+    calls: list[int] = []
+    derivatives = _recording(monkeypatch, model, calls)
     configurations, velocities = _states(model, 6, seed=6)
     assert derivatives(configurations[:0], velocities[:0]).shape == (0, 6, model.nv)  # nothing to check on yet
     got = derivatives(configurations, velocities)
