@@ -17,7 +17,8 @@ default resolution, so use it with a coarser grid) and prints the staircase foun
 travel, and its corners.
 
 Example 1 from 150° to the recommended start: 13.4 rad at --step 0.2 --bin 0.005 (a minute and a half), 13.9 rad
-at the default. The staircase found winds joint 2 (the elbow) one whole turn (+2π) while q1 dips to −4.3 rad and
+at the default, 13.60 rad at --step 0.08 --bin 0.002 --max-travel 16 (47 minutes, 7 GB): the estimate does not
+converge monotonically. The staircase found winds joint 2 (the elbow) one whole turn (+2π) while q1 dips to −4.3 rad and
 comes back, θ0 turning −152.7° (−154.3° wanted, 1.7° inside the coarse grid's window); the shipped manoeuvre
 keeps q2 inside one turn, and its family cannot wind a joint (the end state is the path's start, q2 = 2.07 rad).
 Allowing joint 1 a whole turn either way at the end does not shorten it.
