@@ -22,7 +22,12 @@ from tests.conftest import ROOT
 
 CONFIGS = sorted(p.name for p in (ROOT / "configs").glob("*.yaml") if not p.name.startswith("campaign"))
 COMPILED = pp.compiled_function("momentum_derivatives")
-needs_compiled = pytest.mark.skipif(COMPILED is None, reason=f"the engine takes the {pp.pass_path().describe()}")
+# skipped only where the compiled loop is not required: under FFSR_REQUIRE_COMPILED=1 (.ci/run) such a test runs, and
+# _require_compiled fails it when the extension is missing
+needs_compiled = pytest.mark.skipif(
+    COMPILED is None and os.environ.get("FFSR_REQUIRE_COMPILED") != "1",
+    reason=f"the engine takes the {pp.pass_path().describe()}",
+)
 
 
 @pytest.fixture(autouse=True)
@@ -185,11 +190,11 @@ def test_any_error_of_the_first_call_drops_the_compiled_loop(example1, monkeypat
     assert np.array_equal(got, md.python_loop(model, model.createData(), configurations, velocities))
 
 
+@needs_compiled
 def test_a_data_of_another_model_or_another_layout_is_never_passed_to_the_compiled_loop(example1, example2):
     model, other = example1.follower.robot.model, example2.follower.robot.model
     derivatives = md.MomentumDerivatives(model, other.createData())
-    if not derivatives.compiled:
-        pytest.skip(derivatives.path.describe())
+    assert derivatives.compiled  # to be tried: the Data check comes before the first compiled call
     with pytest.warns(UserWarning, match="its Data is not the model's"):
         with pytest.raises(Exception):  # noqa: B017 - the bindings' own answer to a foreign Data, whatever it is
             derivatives(*_states(model, 2, seed=9))
