@@ -106,7 +106,7 @@ def test_the_search_residual_jacobian_matches_finite_differences(root, config):
 def test_the_doubling_scan_is_the_step_by_step_recurrence(steps):
     # S_{k+1} = M_k S_k + F_k and the products M_k ⋯ M_0, against the loop they replace (RK4 step matrices of a
     # rotation: near the identity, as in eq (9)'s linear scheme)
-    from ffsr_pin.manoeuvre.sensitivity import affine_prefix, prefix_products
+    from ffsr_pin.manoeuvre.sensitivity import affine_prefix
 
     rng = np.random.default_rng(steps)
     M = np.eye(4) + 0.05 * rng.normal(size=(steps, 4, 4))
@@ -117,5 +117,7 @@ def test_the_doubling_scan_is_the_step_by_step_recurrence(steps):
         S, product = M[k] @ S + F[k], M[k] @ product
         expected_S.append(S)
         expected_products.append(product)
-    np.testing.assert_allclose(affine_prefix(M, F), expected_S, rtol=0, atol=1e-13 * np.abs(expected_S).max())
-    np.testing.assert_allclose(prefix_products(M), expected_products, rtol=0, atol=1e-13)
+    products, sums = affine_prefix(M, F)
+    np.testing.assert_allclose(sums, expected_S, rtol=0, atol=1e-13 * np.abs(expected_S).max())
+    np.testing.assert_allclose(products, expected_products, rtol=0, atol=1e-13)
+    assert affine_prefix(M)[1] is None and np.array_equal(affine_prefix(M)[0], products)

@@ -66,29 +66,22 @@ class Sensitivities:
     basis: np.ndarray
 
 
-def affine_prefix(M: np.ndarray, F: np.ndarray) -> np.ndarray:
-    """S_1 … S_n of the recurrence S_{k+1} = M_k S_k + F_k from S_0 = 0, for M (n, 4, 4) and F (n, 4, P), by the
-    doubling scan of W. D. Hillis and G. L. Steele, "Data parallel algorithms", Commun. ACM 29(12), 1986: the affine
-    maps S ↦ M_k S + F_k compose as (M₂, F₂)∘(M₁, F₁) = (M₂ M₁, M₂ F₁ + F₂), and after the rounds of shift 1, 2,
-    4, … row k holds the composition of maps 0 … k, applied to S_0 = 0. ⌈log₂ n⌉ rounds of three batched products
-    instead of n small ones from Python (with the attitudes' :func:`prefix_products`: 0.43 against 0.87 ms for the
-    two recurrences at n = 100, P = 15); the same sums, associated otherwise (a test compares it with the loop)."""
-    A, B = M.copy(), F.copy()
+def affine_prefix(M: np.ndarray, F: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray | None]:
+    """(M_k ⋯ M_1 M_0, S_{k+1}) for k = 0 … n − 1 of the recurrence S_{k+1} = M_k S_k + F_k from S_0 = 0, for M
+    (n, 4, 4) and F (n, 4, P) (None: the products alone), by the doubling scan of W. D. Hillis and G. L. Steele,
+    "Data parallel algorithms", Commun. ACM 29(12), 1986: the affine maps S ↦ M_k S + F_k compose as
+    (M₂, F₂)∘(M₁, F₁) = (M₂ M₁, M₂ F₁ + F₂), and after the rounds of shift 1, 2, 4, … row k holds the composition
+    of maps 0 … k. ⌈log₂ n⌉ rounds of batched products instead of n small ones from Python (the attitudes' products
+    and then their sensitivities: 0.43 against 0.87 ms for the two recurrences at n = 100, P = 15); the same sums,
+    associated otherwise (a test compares it with the loop)."""
+    A, B = M.copy(), None if F is None else F.copy()
     shift = 1
     while shift < M.shape[0]:
-        A[shift:], B[shift:] = A[shift:] @ A[:-shift], A[shift:] @ B[:-shift] + B[shift:]
-        shift *= 2
-    return B
-
-
-def prefix_products(M: np.ndarray) -> np.ndarray:
-    """M_k ⋯ M_1 M_0 for k = 0 … n − 1 (n, 4, 4), by :func:`affine_prefix`'s doubling scan without the offsets."""
-    A = M.copy()
-    shift = 1
-    while shift < M.shape[0]:
+        if B is not None:
+            B[shift:] = A[shift:] @ B[:-shift] + B[shift:]
         A[shift:] = A[shift:] @ A[:-shift]
         shift *= 2
-    return A
+    return A, B
 
 
 class VariationalAttitude:
@@ -159,7 +152,7 @@ class VariationalAttitude:
         M = eye + (h / 6.0) * (K1 + 2.0 * K2 + 2.0 * K3 + K4)
         Y = np.empty((batch.steps + 1, 4))
         Y[0] = batch.quaternion
-        Y[1:] = prefix_products(M) @ batch.quaternion
+        Y[1:] = affine_prefix(M)[0] @ batch.quaternion
         y = Y[:-1]
         k1 = np.einsum("kij,kj->ki", B1, y)
         y2 = y + 0.5 * h * k1
@@ -172,7 +165,7 @@ class VariationalAttitude:
         d4 = rate_maps(y4) @ W3 + h * (B3 @ d3)
         F = (h / 6.0) * (d1 + 2.0 * d2 + 2.0 * d3 + d4)
         S = np.zeros((batch.steps + 1, 4, W.shape[2]))
-        S[1:] = affine_prefix(M, F)
+        S[1:] = affine_prefix(M, F)[1]
         return Y, S
 
     def _spinning(self, q: np.ndarray, qdot: np.ndarray, arm_omega: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
