@@ -1,7 +1,7 @@
 """An estimate of the least joint travel Σⱼ ∫|q̇ⱼ| dt of any arm-only manoeuvre of a planar 2-joint arm (Example 1).
 
     python scripts/travel_lower_bound.py [CONFIG] [--from-theta0 150] [--to-theta0 355.703107464] [--step 0.1]
-        [--bin 0.0025] [--path]
+        [--bin 0.0025] [--path] [--refine [--tolerance-deg 1]] [--random-seeds K]
 
 With zero momentum, eq (1) gives dθ0 = a1(q) dq1 + a2(q) dq2: the base angle a joint path reaches depends on the
 path only, not on its timing. A breadth-first search over a grid of (q1, q2) of spacing ``--step`` [rad] (q2
@@ -22,6 +22,13 @@ converge monotonically. The staircase found winds joint 2 (the elbow) one whole 
 comes back, θ0 turning −152.7° (−154.3° wanted, 1.7° inside the coarse grid's window); the shipped manoeuvre
 keeps q2 inside one turn, and its family cannot wind a joint (the end state is the path's start, q2 = 2.07 rad).
 Allowing joint 1 a whole turn either way at the end does not shorten it.
+
+``--refine`` turns the staircase into a motion: the least-travel polyline near it that reaches the target within
+``--tolerance-deg`` (:mod:`ffsr_pin.manoeuvre.least_travel`), with the base angle it reaches by the manoeuvre's accurate
+integrator of eq (9). Example 1 from 150°, seeded at --step 0.2 --bin 0.005 (two minutes): 13.909 rad, 1° short of
+the target's turn, the accurate integrator within 1e-7°; 13.974 rad with --tolerance-deg 1e-7. ``--random-seeds K``
+skips the grid and refines K random smooth paths in each of the nine winding classes of the end state instead (each
+joint −1, 0 or +1 turn; about a minute per path), to show how the grid's seed compares.
 """
 
 from __future__ import annotations
@@ -41,7 +48,13 @@ def main() -> None:
     parser.add_argument("--bin", type=float, default=0.0025)
     parser.add_argument("--max-travel", type=float, default=20.0)
     parser.add_argument("--path", action="store_true", help="print the staircase found (memory: see the docstring)")
+    parser.add_argument("--refine", action="store_true", help="also the least-travel path near it (implies --path)")
+    parser.add_argument("--tolerance-deg", type=float, default=1.0, help="the target's tolerance, for --refine")
+    parser.add_argument(
+        "--random-seeds", type=int, default=0, help="only refine K random paths in each winding class, no grid search"
+    )
     args = parser.parse_args()
+    args.path = args.path or args.refine
     warnings.simplefilter("ignore")
     import ffsr_pin
     from ffsr_pin.manoeuvre.attitude import BaseRate
@@ -60,6 +73,8 @@ def main() -> None:
     reach = args.max_travel / 2.0 + abs(q_end[0] - q_from[0])
     q1 = q_from[0] + h * np.arange(-int(reach / h), int(reach / h) + 1)
     q2 = q_from[1] + h2 * np.arange(n2)
+    if args.random_seeds:
+        return random_seeds(problem, q_from, q_end, args)
 
     def slope(q: np.ndarray, joint: int) -> float:
         unit = np.zeros(2)
@@ -99,7 +114,9 @@ def main() -> None:
         if hits:
             print(f"least joint travel about {k * h:.2f} rad ({k} grid steps of {h:g} rad)")
             if args.path:
-                staircase(layers, hits[0], j_end, shift1, shift2, q1, q2, span)
+                path = staircase(layers, hits[0], j_end, shift1, shift2, q1, q2, span)
+                if args.refine:
+                    refine(problem, q_from, path[:, :2], args)
             return
     print(f"the end state is not reached within {args.max_travel:g} rad of travel")
 
@@ -132,6 +149,62 @@ def staircase(layers, hit, j_end, shift1, shift2, q1, q2, span) -> None:
     corners = [0] + [s for s in range(1, len(path) - 1) if np.any(moving[s] != moving[s - 1])] + [len(path) - 1]
     for s in corners:
         print(f"  {path[s, 0]:+.3f} {path[s, 1]:+.3f} {path[s, 2]:+.3f}")
+    return path
+
+
+def refine(problem, q_from: np.ndarray, staircase: np.ndarray, args, steps: int = 60) -> None:
+    """The least-travel polyline near ``staircase`` (:mod:`ffsr_pin.manoeuvre.least_travel`, seeded with the staircase
+    resampled to ``steps`` steps), and the base angle it reaches by the manoeuvre's accurate integrator."""
+    from ffsr_pin.manoeuvre.least_travel import least_travel, sequence_end_attitude
+
+    lengths = np.abs(np.diff(staircase, axis=0)).sum(axis=1)
+    where = np.interp(
+        np.linspace(0.0, lengths.sum(), steps + 1),
+        np.concatenate([[0.0], np.cumsum(lengths)]),
+        np.arange(staircase.shape[0]),
+    )
+    seed = np.array([np.interp(where, np.arange(staircase.shape[0]), staircase[:, j]) for j in range(2)]).T
+    seed[0] = q_from
+    theta_from, theta_target = np.radians(args.from_theta0), np.radians(args.to_theta0)
+    found = least_travel(problem, q_from, seed, theta_from, theta_target, np.radians(args.tolerance_deg))
+    reached = sequence_end_attitude(problem, found.corners, theta_from)
+    print(
+        f"refined: joint travel {found.travel:.3f} rad ({'converged' if found.converged else found.message}); "
+        f"theta0 turns {np.degrees(found.turn):+.4f} deg, {np.degrees(found.delta):+.4f} deg from the target "
+        f"(tolerance {args.tolerance_deg:g}); the accurate integrator: {np.degrees(reached - theta_from):+.4f} deg"
+    )
+    print(
+        f"end state q = {np.round(found.end_q, 4).tolist()} rad (net turns of q1, q2: "
+        f"{', '.join(f'{v:+.2f}' for v in (found.end_q - q_from) / (2.0 * np.pi))})"
+    )
+
+
+def random_seeds(problem, q_from: np.ndarray, q_end: np.ndarray, args, steps: int = 60) -> None:
+    """The least-travel path from ``args.random_seeds`` random smooth paths (a straight line plus three random sine
+    modes per joint, amplitudes up to 4 rad) in each winding class of the end state, each joint −1, 0 or +1 turn:
+    which optimum the refinement finds depends on its seed, so this shows how the grid search's compares."""
+    from ffsr_pin.manoeuvre.least_travel import least_travel
+
+    rng = np.random.default_rng(0)
+    theta_from, theta_target = np.radians(args.from_theta0), np.radians(args.to_theta0)
+    tau = np.linspace(0.0, 1.0, steps + 1)[:, None]
+    best: dict = {}
+    for winding in [np.array(w, dtype=float) for w in np.ndindex(3, 3)]:
+        winding -= 1.0
+        end = q_end + 2.0 * np.pi * winding
+        for _ in range(args.random_seeds):
+            modes = rng.normal(size=(3, 2)) * rng.uniform(0.5, 4.0)
+            seed = q_from + tau * (end - q_from) + sum(m * np.sin((k + 1) * np.pi * tau) for k, m in enumerate(modes))
+            found = least_travel(
+                problem, q_from, seed, theta_from, theta_target, np.radians(args.tolerance_deg), winding
+            )
+            shown = f"{found.travel:.3f} rad" if found.converged else f"not converged ({found.message})"
+            print(f"winding {winding.astype(int).tolist()}: {shown}", flush=True)
+            key = tuple(winding.astype(int))
+            if found.converged and found.travel < best.get(key, np.inf):
+                best[key] = found.travel
+    for key, travel in sorted(best.items(), key=lambda item: item[1]):
+        print(f"least in winding {list(key)}: {travel:.3f} rad")
 
 
 if __name__ == "__main__":

@@ -20,10 +20,9 @@ from ffsr_pin.errors import InputValueError
 
 TARGET_DEG = 355.703107464
 """Example 1's recommended start (``ffsr plan configs/example1.yaml``), given so that no plan runs."""
-TRAVEL_ESTIMATE_RAD = 13.9
-"""The least joint travel of any motion of Example 1's joints from 150° to that target, as
-``scripts/travel_lower_bound.py`` estimates it at its default grid (a quarter of an hour; 13.4 on its coarse grid):
-an estimate, not a bound (see its docstring)."""
+LEAST_TRAVEL_RAD = 13.909
+"""The least joint travel found for any motion of Example 1's joints from 150° to that target within its 1°
+tolerance (ffsr_pin.manoeuvre.least_travel from the grid search's staircase; tests/test_least_travel.py pins it)."""
 
 
 @pytest.fixture(scope="module")
@@ -46,11 +45,11 @@ def test_each_objective_chooses_its_own_least_effort(runs):
     assert torque["effort"]["torque_squared_integral"] < travel["effort"]["torque_squared_integral"]
 
 
-def test_the_least_travel_is_within_13_percent_of_the_estimate_for_any_joint_motion(runs):
+def test_the_travel_is_within_13_percent_of_the_least_of_any_joint_motion(runs):
     # 15.65 rad (16.84 before the economy, 20.94 where it starts): the least travel near the search's run,
-    # with joint 2 inside one turn as the end state has it; the estimate's path winds it once (economy.py)
+    # with joint 2 inside one turn as the end state has it; the least-travel path winds it once (economy.py)
     travel = runs["travel"].to_json()["effort"]["joint_travel_rad"]
-    assert travel <= 1.13 * TRAVEL_ESTIMATE_RAD  # 15.71 rad: 4 coefficients per joint (15.90) fail it
+    assert travel <= 1.13 * LEAST_TRAVEL_RAD  # 15.72 rad: 4 coefficients per joint (15.90) fail it
 
 
 def test_the_effort_is_the_integral_of_the_csv_columns(runs):

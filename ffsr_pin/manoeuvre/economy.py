@@ -25,14 +25,15 @@ that fixed-grid sum (a smooth function of c). The economised manoeuvre is kept o
 less effort; the search then polishes it as any other.
 
 What it does not reach: SLSQP finds a local optimum near the manoeuvre it starts from, with the same end state
-q_end, so with each joint's net turn fixed. ``scripts/travel_lower_bound.py`` estimates the least travel of any
-joint motion (Example 1 from 150°: 13.4 rad on its coarse grid, 13.9 at its default), by a path that winds joint 2
-one whole turn (end state q_end + 2π e₂, the same configuration); this family with that end state, fitted to that
-path and economised, travels 14.6 rad (8 coefficients per joint; 14.2 without the tie-breaker, at 153 N m), against
-15.6 rad here. It is not taken: the end state is the path's start state on the IK branch (the anchoring and
-``then`` start there), a second search costs about a second, and from the search's own starts (c = 0 and the
-screened random ones) that end state economises to 19.4 rad (18.3 with q2 − 2π): only a start near the
-estimate's path, which takes the estimate's minutes to find, gets to 14.6.
+q_end, so with each joint's net turn fixed. The least travel of any joint motion is computed apart
+(:mod:`ffsr_pin.manoeuvre.least_travel`, seeded by ``scripts/travel_lower_bound.py``'s grid search): Example 1 from
+150°, 13.91 rad within the 1° tolerance, by a path that winds joint 2 one whole turn (end state q_end + 2π e₂, the
+same configuration), against 15.65 rad here. This family with that end state, fitted to that path and economised,
+travels 14.6 rad (8 coefficients per joint; 14.2 without the tie-breaker, at 153 N m). It is not taken: the end state
+is the path's start state on the IK branch (the anchoring and ``then`` start there), a second search costs about a
+second, and from the search's own starts (c = 0 and the screened random ones) that end state economises to 19.4 rad
+(18.3 with q2 − 2π): only a start near the least-travel path, which takes the grid search's minutes to find, gets to
+14.6.
 """
 
 from __future__ import annotations
