@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import signal
 from pathlib import Path
 
@@ -16,6 +17,15 @@ if signal.getsignal(signal.SIGHUP) == signal.SIG_IGN:
     signal.signal(signal.SIGHUP, signal.SIG_DFL)
 if signal.getsignal(signal.SIGINT) == signal.SIG_IGN:
     signal.signal(signal.SIGINT, signal.default_int_handler)
+
+
+def needs_compiled(compiled, path_description: str) -> pytest.MarkDecorator:
+    """Skip a test of a compiled loop (``compiled``, None when the extension lacks it) only where the loop is not
+    required: under FFSR_REQUIRE_COMPILED=1 (.ci/run) the test runs, and the missing extension fails it."""
+    return pytest.mark.skipif(
+        compiled is None and os.environ.get("FFSR_REQUIRE_COMPILED") != "1",
+        reason=f"the engine takes the {path_description}",
+    )
 
 
 @pytest.fixture(scope="session")

@@ -19,15 +19,11 @@ from ffsr_pin.model import momentum_derivatives as md
 from ffsr_pin.model import pinocchio_pass as pp
 from ffsr_pin.problem import Problem
 from tests.conftest import ROOT
+from tests.conftest import needs_compiled as compiled_mark
 
 CONFIGS = sorted(p.name for p in (ROOT / "configs").glob("*.yaml") if not p.name.startswith("campaign"))
 COMPILED = pp.compiled_function("momentum_derivatives")
-# skipped only where the compiled loop is not required: under FFSR_REQUIRE_COMPILED=1 (.ci/run) such a test runs, and
-# _require_compiled fails it when the extension is missing
-needs_compiled = pytest.mark.skipif(
-    COMPILED is None and os.environ.get("FFSR_REQUIRE_COMPILED") != "1",
-    reason=f"the engine takes the {pp.pass_path().describe()}",
-)
+needs_compiled = compiled_mark(COMPILED, pp.pass_path().describe())
 
 
 @pytest.fixture(autouse=True)

@@ -21,6 +21,7 @@ from ffsr_pin.follow.engine.rates import BatchModel
 from ffsr_pin.model import pinocchio_pass as pp
 from ffsr_pin.problem import Problem
 from tests.conftest import ROOT
+from tests.conftest import needs_compiled as compiled_mark
 
 CONFIGS = sorted(p.name for p in (ROOT / "configs").glob("*.yaml") if not p.name.startswith("campaign"))
 COMPILED = pp.compiled_pass_function()
@@ -32,7 +33,7 @@ def _require_compiled():
         assert COMPILED is not None, f"FFSR_REQUIRE_COMPILED=1 but {pp.pass_path().describe()}"
 
 
-needs_compiled = pytest.mark.skipif(COMPILED is None, reason=f"the engine takes the {pp.pass_path().describe()}")
+needs_compiled = compiled_mark(COMPILED, pp.pass_path().describe())
 
 
 def _configurations(bm: BatchModel, count: int, seed: int) -> np.ndarray:
