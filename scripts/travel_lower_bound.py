@@ -35,8 +35,12 @@ from __future__ import annotations
 
 import argparse
 import warnings
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from ffsr_pin.problem import Problem
 
 
 def main() -> None:
@@ -121,7 +125,7 @@ def main() -> None:
     print(f"the end state is not reached within {args.max_travel:g} rad of travel")
 
 
-def staircase(layers, hit, j_end, shift1, shift2, q1, q2, span) -> None:
+def staircase(layers, hit, j_end, shift1, shift2, q1, q2, span) -> np.ndarray:
     """Trace the staircase back from ``hit`` (q1 index, bin) through the reached sets ``layers``, and print it."""
     n2, size = q2.size, span.size
 
@@ -152,18 +156,14 @@ def staircase(layers, hit, j_end, shift1, shift2, q1, q2, span) -> None:
     return path
 
 
-def refine(problem, q_from: np.ndarray, staircase: np.ndarray, args, steps: int = 60) -> None:
+def refine(
+    problem: Problem, q_from: np.ndarray, staircase: np.ndarray, args: argparse.Namespace, steps: int = 60
+) -> None:
     """The least-travel polyline near ``staircase`` (:mod:`ffsr_pin.manoeuvre.least_travel`, seeded with the staircase
     resampled to ``steps`` steps), and the base angle it reaches by the manoeuvre's accurate integrator."""
-    from ffsr_pin.manoeuvre.least_travel import least_travel, sequence_end_attitude
+    from ffsr_pin.manoeuvre.least_travel import least_travel, resampled, sequence_end_attitude
 
-    lengths = np.abs(np.diff(staircase, axis=0)).sum(axis=1)
-    where = np.interp(
-        np.linspace(0.0, lengths.sum(), steps + 1),
-        np.concatenate([[0.0], np.cumsum(lengths)]),
-        np.arange(staircase.shape[0]),
-    )
-    seed = np.array([np.interp(where, np.arange(staircase.shape[0]), staircase[:, j]) for j in range(2)]).T
+    seed = resampled(staircase, steps)
     seed[0] = q_from
     theta_from, theta_target = np.radians(args.from_theta0), np.radians(args.to_theta0)
     found = least_travel(problem, q_from, seed, theta_from, theta_target, np.radians(args.tolerance_deg))
@@ -179,9 +179,11 @@ def refine(problem, q_from: np.ndarray, staircase: np.ndarray, args, steps: int 
     )
 
 
-def random_seeds(problem, q_from: np.ndarray, q_end: np.ndarray, args, steps: int = 60) -> None:
+def random_seeds(
+    problem: Problem, q_from: np.ndarray, q_end: np.ndarray, args: argparse.Namespace, steps: int = 60
+) -> None:
     """The least-travel path from ``args.random_seeds`` random smooth paths (a straight line plus three random sine
-    modes per joint, amplitudes up to 4 rad) in each winding class of the end state, each joint −1, 0 or +1 turn:
+    modes per joint, of normal amplitudes scaled by a factor drawn in [0.5, 4] rad) in each winding class of the end state, each joint −1, 0 or +1 turn:
     which optimum the refinement finds depends on its seed, so this shows how the grid search's compares."""
     from ffsr_pin.manoeuvre.least_travel import least_travel
 
@@ -204,7 +206,7 @@ def random_seeds(problem, q_from: np.ndarray, q_end: np.ndarray, args, steps: in
             if found.converged and found.travel < best.get(key, np.inf):
                 best[key] = found.travel
     for key, travel in sorted(best.items(), key=lambda item: item[1]):
-        print(f"least in winding {list(key)}: {travel:.3f} rad")
+        print(f"least in winding {[int(v) for v in key]}: {travel:.3f} rad")
 
 
 if __name__ == "__main__":

@@ -107,6 +107,7 @@ SLOW_MODULES_FIRST = (
     "test_mission.py",
     "test_examples.py",
     "test_edges_any_path.py",
+    "test_least_travel.py",
     "test_redundancy.py",
     "test_spatial.py",
 )

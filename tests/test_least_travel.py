@@ -18,6 +18,7 @@ from ffsr_pin.manoeuvre.least_travel import (
     end_state_at,
     holonomy,
     least_travel,
+    resampled,
     sequence_end_attitude,
 )
 from ffsr_pin.model import attitude as att
@@ -58,14 +59,6 @@ def q_from(problem):
     return problem.start_joint_angles(att.planar_quaternion(THETA_FROM))
 
 
-def _resampled(corners: np.ndarray, steps: int) -> np.ndarray:
-    lengths = np.abs(np.diff(corners, axis=0)).sum(axis=1)
-    where = np.interp(
-        np.linspace(0.0, lengths.sum(), steps + 1), np.r_[0.0, np.cumsum(lengths)], np.arange(len(corners))
-    )
-    return np.array([np.interp(where, np.arange(len(corners)), corners[:, j]) for j in range(corners.shape[1])]).T
-
-
 def test_the_holonomy_is_the_accurate_integrators_turn(problem, q_from):
     side = np.linspace(0.0, 1.2, 5)  # a closed square of 0.3-rad moves: the cycle turns the base
     square = np.vstack(
@@ -98,23 +91,30 @@ def test_the_holonomys_gradient_is_its_central_difference(problem, q_from):
 
 
 def test_the_least_travel_path_reaches_the_target(problem, q_from):
-    seed = _resampled(STAIRCASE, 60)
+    seed = resampled(STAIRCASE, 30)  # 30 steps give the 60 and 120 steps' 13.9090 rad, in half the time
     seed[0] = q_from
     tolerance = np.radians(1.0)
     found = least_travel(problem, q_from, seed, THETA_FROM, THETA_TARGET, tolerance)
     assert found.converged, found.message
-    np.testing.assert_allclose(found.end_q - found.q_from, [2.6063, 7.2361], atol=0.05)  # q2 wound one turn
     assert found.corners[-1] == pytest.approx(found.end_q, abs=1e-9)
     reached = sequence_end_attitude(problem, found.corners, THETA_FROM)
+    # within the quadrature's error on 30 steps of about 0.46 rad (4e-13 rad on 60 steps)
     assert reached - THETA_FROM == pytest.approx(found.turn, abs=1e-7)
     assert abs(found.turn - (THETA_TARGET - 2.0 * np.pi - THETA_FROM)) <= tolerance + 1e-9
-    # the end is the path's start state at the attitude reached, joint 2 one turn on
-    np.testing.assert_allclose(found.end_q, end_state_at(problem, reached, np.array([0.0, 1.0])), atol=1e-6)
+    # the end is the path's start state at the attitude reached, joint 2 one turn on (the same configuration)
+    unwound = end_state_at(problem, reached, np.zeros(2))
+    np.testing.assert_array_equal(np.rint((found.end_q - unwound) / (2.0 * np.pi)), [0.0, 1.0])
+    np.testing.assert_allclose(found.end_q, unwound + [0.0, 2.0 * np.pi], atol=1e-6)
     assert found.travel == pytest.approx(LEAST_TRAVEL_RAD, abs=1e-3)
-    assert found.travel < np.abs(np.diff(seed, axis=0)).sum() + 0.6  # the staircase missed the target by 1.6°
 
 
-def test_a_spatial_robot_is_refused(root):
+def test_a_spatial_robot_and_a_momentum_are_refused(root, tmp_path):
     spatial = ffsr_pin.load(root / "configs/example2.yaml").problem
     with pytest.raises(ValueError, match="planar"):
         Connection(spatial)
+    text = (root / "configs/example1.yaml").read_text().replace("../robots/", f"{root}/robots/")
+    text = text.replace("momentum: [0.0, 0.0, 0.0]", "momentum: [0.0, 0.0, 0.5]")
+    assert "0.5]" in text and str(root) in text
+    (tmp_path / "spinning.yaml").write_text(text)
+    with pytest.raises(ValueError, match="zero momentum"):
+        Connection(ffsr_pin.load(tmp_path / "spinning.yaml").problem)

@@ -17,12 +17,10 @@ import pytest
 import ffsr_pin
 from ffsr_pin.cli import main
 from ffsr_pin.errors import InputValueError
+from tests.test_least_travel import LEAST_TRAVEL_RAD  # the least travel found for any motion to that target
 
 TARGET_DEG = 355.703107464
 """Example 1's recommended start (``ffsr plan configs/example1.yaml``), given so that no plan runs."""
-LEAST_TRAVEL_RAD = 13.909
-"""The least joint travel found for any motion of Example 1's joints from 150° to that target within its 1°
-tolerance (ffsr_pin.manoeuvre.least_travel from the grid search's staircase; tests/test_least_travel.py pins it)."""
 
 
 @pytest.fixture(scope="module")

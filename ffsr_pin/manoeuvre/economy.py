@@ -25,7 +25,7 @@ that fixed-grid sum (a smooth function of c). The economised manoeuvre is kept o
 less effort; the search then polishes it as any other.
 
 What it does not reach: SLSQP finds a local optimum near the manoeuvre it starts from, with the same end state
-q_end, so with each joint's net turn fixed. The least travel of any joint motion is computed apart
+q_end, so with each joint's net turn fixed. The least travel found for any joint motion is computed apart
 (:mod:`ffsr_pin.manoeuvre.least_travel`, seeded by ``scripts/travel_lower_bound.py``'s grid search): Example 1 from
 150°, 13.91 rad within the 1° tolerance, by a path that winds joint 2 one whole turn (end state q_end + 2π e₂, the
 same configuration), against 15.65 rad here. This family with that end state, fitted to that path and economised,

@@ -1,7 +1,7 @@
 """The least joint travel of an arm-only reorientation of a planar robot at zero momentum: what economy can reach.
 
 With h_CM = 0, eq (1) gives the base's rate ω0 = a(q)·q̇, a(q) = −⁰D⁻¹ ⁰D_q (planar: ⁰D is the whole system's
-inertia about z at the base, a scalar, and ⁰D_q a row). The angle a joint path turns the base by,
+inertia about the CM for the base's rotation about z, a scalar, and ⁰D_q a row). The angle a joint path turns the base by,
 
     Δθ0 = ∫ a(q)·dq        [rad],
 
@@ -25,7 +25,8 @@ Nonlinear Programming*, 2nd ed., SIAM 2010, ch. 4):
   it. Which optimum depends on the seed: ``scripts/travel_lower_bound.py`` seeds it with its grid search's staircase.
 
 A polyline is itself a manoeuvre: each step a straight rest-to-rest move in joint space, whose travel is exactly
-|d_k|₁ at any timing. :func:`sequence_end_attitude` turns the base along such a sequence with the manoeuvre's
+|d_k|₁ at any timing (self-collision is not modelled, as nowhere in the manoeuvres: Example 1's least-travel path
+folds the arm at q2 = π and winds the elbow a whole turn). :func:`sequence_end_attitude` turns the base along such a sequence with the manoeuvre's
 accurate integrator of eq (9) (:func:`~ffsr_pin.manoeuvre.attitude.integrate_attitude`), an independent check of the
 holonomy computed here.
 """
@@ -49,7 +50,7 @@ if TYPE_CHECKING:
     from ffsr_pin.problem import Problem
 
 QUADRATURE_NODES = 4
-"""Gauss–Legendre nodes per step (a step of 0.25 rad integrates a to about 1e-10 rad)."""
+"""Gauss–Legendre nodes per step (a step of 0.25 rad integrates a to about 1e-13 rad)."""
 DIFFERENCE_STEP = 1e-6
 """[rad] Central-difference step of ∂a/∂q and of the end state's ∂q_end/∂θ."""
 ITERATIONS = 500
@@ -64,6 +65,10 @@ class Connection:
         robot = problem.robot
         if not robot.planar:
             raise ValueError("the least-travel analysis is for planar robots (the base turns about z)")
+        if np.any(problem.follower.h_cm):
+            raise ValueError(
+                "the least-travel analysis is for zero momentum (with h_CM ≠ 0 the turn depends on timing)"
+            )
         self.model, self.data, self.dof = robot.model, robot.model.createData(), robot.dof
         self.configuration = robot.pinocchio_configuration(np.zeros(robot.dof), np.array([0.0, 0.0, 0.0, 1.0]))
 
@@ -86,12 +91,24 @@ class Connection:
         return self.rates(points), jacobian
 
 
-def holonomy(connection: Connection, q_from: np.ndarray, steps: np.ndarray) -> tuple[float, np.ndarray]:
-    """(Δθ0 [rad] along the polyline from ``q_from`` by ``steps`` (K × N), its gradient with respect to the steps)."""
+def _nodes(q_from: np.ndarray, steps: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(the quadrature's points on each step, K × G × N [rad]; its nodes in [0, 1]; its weights)."""
     nodes, weights = np.polynomial.legendre.leggauss(QUADRATURE_NODES)
     nodes, weights = (nodes + 1.0) / 2.0, weights / 2.0
     starts = q_from + np.vstack([np.zeros(q_from.size), np.cumsum(steps, axis=0)[:-1]])
-    points = starts[:, None, :] + nodes[None, :, None] * steps[:, None, :]
+    return starts[:, None, :] + nodes[None, :, None] * steps[:, None, :], nodes, weights
+
+
+def base_turn(connection: Connection, q_from: np.ndarray, steps: np.ndarray) -> float:
+    """Δθ0 [rad] along the polyline from ``q_from`` by ``steps`` (K × N [rad])."""
+    points, _, weights = _nodes(q_from, steps)
+    a = connection.rates(points.reshape(-1, q_from.size)).reshape(points.shape)
+    return float(np.einsum("g,kgn,kn->", weights, a, steps))
+
+
+def holonomy(connection: Connection, q_from: np.ndarray, steps: np.ndarray) -> tuple[float, np.ndarray]:
+    """(Δθ0 [rad] along the polyline from ``q_from`` by ``steps`` (K × N), its gradient with respect to the steps)."""
+    points, nodes, weights = _nodes(q_from, steps)
     K, G, N = points.shape
     a, J = connection.with_jacobian(points.reshape(-1, N))
     a, J = a.reshape(K, G, N), J.reshape(K, G, N, N)
@@ -125,9 +142,22 @@ class LeastTravel:
         return self.q_from + np.vstack([np.zeros(self.q_from.size), np.cumsum(self.steps, axis=0)])
 
 
-def end_state_at(problem: Problem, theta0: float, winding: np.ndarray) -> np.ndarray:
-    """The path's start joint angles [rad] at base angle ``theta0`` [rad], each joint wound ``winding`` turns."""
-    return path_start_state(problem, att.planar_quaternion(theta0)).q + 2.0 * np.pi * winding
+def end_state_at(problem: Problem, theta0: float, winding: np.ndarray, near: np.ndarray | None = None) -> np.ndarray:
+    """The path's start joint angles [rad] at base angle ``theta0`` [rad], each joint wound ``winding`` turns; with
+    ``near`` (an unwound end state), each angle is first taken within π of it, so that the end moves continuously."""
+    q = path_start_state(problem, att.planar_quaternion(theta0)).q
+    if near is not None:
+        q = near + (q - near + np.pi) % (2.0 * np.pi) - np.pi
+    return q + 2.0 * np.pi * winding
+
+
+def resampled(corners: np.ndarray, steps: int) -> np.ndarray:
+    """The polyline through ``corners`` ((M + 1) × N [rad]) as ``steps`` + 1 vertices equally spaced in travel."""
+    lengths = np.abs(np.diff(corners, axis=0)).sum(axis=1)
+    where = np.interp(
+        np.linspace(0.0, lengths.sum(), steps + 1), np.r_[0.0, np.cumsum(lengths)], np.arange(len(corners))
+    )
+    return np.array([np.interp(where, np.arange(len(corners)), corners[:, j]) for j in range(corners.shape[1])]).T
 
 
 def least_travel(
@@ -137,7 +167,7 @@ def least_travel(
     theta_from: float,
     theta_target: float,
     tolerance: float,
-    winding=None,
+    winding: np.ndarray | None = None,
 ) -> LeastTravel:
     """The least-travel polyline near ``seed`` (its vertices, (K + 1) × N [rad], from ``q_from``; only its shape is
     used) from base angle ``theta_from`` to within ``tolerance`` [rad] of ``theta_target`` [rad] (the turn taken as
@@ -153,29 +183,31 @@ def least_travel(
     winding = np.asarray(winding, dtype=float)
     seed_steps = np.diff(seed, axis=0)
     seed_steps[-1] += end_state_at(problem, theta_target, winding) - seed[-1]
-    seed_turn = holonomy(connection, q_from, seed_steps)[0]
+    seed_turn = base_turn(connection, q_from, seed_steps)
     shortest = (theta_target - theta_from + np.pi) % (2.0 * np.pi) - np.pi
-    turn = shortest + 2.0 * np.pi * np.rint((seed_turn - shortest) / (2.0 * np.pi))
+    wanted = shortest + 2.0 * np.pi * np.rint((seed_turn - shortest) / (2.0 * np.pi))
+
+    def end_at(theta0: float) -> np.ndarray:
+        return end_state_at(problem, theta0, winding, near=end_0)
 
     def unpack(z: np.ndarray) -> tuple[np.ndarray, float]:
         return (z[: K * n] - z[K * n : 2 * K * n]).reshape(K, n), float(z[-1])
 
     def end_constraint(z: np.ndarray) -> np.ndarray:
         steps, delta = unpack(z)
-        return q_from + steps.sum(axis=0) - end_state_at(problem, theta_target + delta, winding)
+        return q_from + steps.sum(axis=0) - end_at(theta_target + delta)
 
     def end_jacobian(z: np.ndarray) -> np.ndarray:
         delta = unpack(z)[1]
-        slope = (
-            end_state_at(problem, theta_target + delta + DIFFERENCE_STEP, winding)
-            - end_state_at(problem, theta_target + delta - DIFFERENCE_STEP, winding)
-        ) / (2.0 * DIFFERENCE_STEP)
+        slope = (end_at(theta_target + delta + DIFFERENCE_STEP) - end_at(theta_target + delta - DIFFERENCE_STEP)) / (
+            2.0 * DIFFERENCE_STEP
+        )
         plus = np.tile(np.eye(n), K)
         return np.hstack([plus, -plus, -slope[:, None]])
 
     def turn_constraint(z: np.ndarray) -> float:
         steps, delta = unpack(z)
-        return holonomy(connection, q_from, steps)[0] - (turn + delta)
+        return base_turn(connection, q_from, steps) - (wanted + delta)
 
     def turn_jacobian(z: np.ndarray) -> np.ndarray:
         gradient = holonomy(connection, q_from, unpack(z)[0])[1].ravel()
@@ -200,9 +232,9 @@ def least_travel(
         q_from=q_from,
         steps=steps,
         travel=float(np.abs(steps).sum()),
-        turn=holonomy(connection, q_from, steps)[0],
+        turn=base_turn(connection, q_from, steps),
         delta=delta,
-        end_q=end_state_at(problem, theta_target + delta, winding),
+        end_q=end_at(theta_target + delta),
         converged=bool(result.success),
         message=str(result.message),
     )
@@ -211,14 +243,13 @@ def least_travel(
 def sequence_end_attitude(problem: Problem, corners: np.ndarray, theta_from: float) -> float:
     """The base angle [rad] after the straight rest-to-rest moves between successive ``corners`` ((K + 1) × N
     [rad]), each integrated by the manoeuvre's accurate integrator of eq (9) at zero momentum (1 s per move: the
-    angle does not depend on the timing)."""
+    angle does not depend on the timing). Each move's turn is unwrapped along its solution's steps."""
     follower = problem.follower
     quaternion = att.planar_quaternion(theta_from)
-    turned = 0.0
+    angles = [theta_from]
     for a, b in zip(corners[:-1], corners[1:], strict=True):
         move = JointTrajectory.make(a, b, np.zeros((a.size, 0)), 1.0)
         solution = integrate_attitude(follower, move, quaternion, np.zeros(3))
-        reached = att.normalised(solution.y[:, -1])
-        turned += (att.planar_angle(reached) - att.planar_angle(quaternion) + np.pi) % (2.0 * np.pi) - np.pi
-        quaternion = reached
-    return theta_from + turned
+        angles += [att.planar_angle(att.normalised(y)) for y in solution.y.T[1:]]
+        quaternion = att.normalised(solution.y[:, -1])
+    return float(np.unwrap(angles)[-1])
