@@ -61,14 +61,17 @@ def main() -> None:
     args.path = args.path or args.refine
     warnings.simplefilter("ignore")
     import ffsr_pin
-    from ffsr_pin.manoeuvre.attitude import BaseRate
     from ffsr_pin.manoeuvre.join import path_start_state
+    from ffsr_pin.manoeuvre.least_travel import Connection
     from ffsr_pin.model import attitude as att
 
     problem = ffsr_pin.load(args.config).problem
     if not problem.robot.planar or problem.robot.dof != 2:
         raise SystemExit("travel_lower_bound: a planar robot with 2 joints only")
-    rate = BaseRate(problem.follower)
+    try:
+        connection = Connection(problem)
+    except ValueError as refused:
+        raise SystemExit(f"travel_lower_bound: {refused}") from None
     q_from = problem.start_joint_angles(att.planar_quaternion(np.radians(args.from_theta0)))
     q_end = path_start_state(problem, att.planar_quaternion(np.radians(args.to_theta0))).q
     h, n2 = args.step, int(round(2.0 * np.pi / args.step))
@@ -80,13 +83,12 @@ def main() -> None:
     if args.random_seeds:
         return random_seeds(problem, q_from, q_end, args)
 
-    def slope(q: np.ndarray, joint: int) -> float:
-        unit = np.zeros(2)
-        unit[joint] = 1.0
-        return float(rate(q, unit, np.eye(3), np.zeros(3))[2])
+    def slopes(offset: np.ndarray, joint: int) -> np.ndarray:  # a_joint at each grid point + offset
+        grid = np.stack(np.meshgrid(q1, q2, indexing="ij"), axis=-1).reshape(-1, 2) + offset
+        return connection.rates(grid)[:, joint].reshape(q1.size, q2.size)
 
-    shift1 = np.rint(np.array([[slope(np.array([a + h / 2, b]), 0) for b in q2] for a in q1]) * h / args.bin)
-    shift2 = np.rint(np.array([[slope(np.array([a, b + h2 / 2]), 1) for b in q2] for a in q1]) * h2 / args.bin)
+    shift1 = np.rint(slopes(np.array([h / 2, 0.0]), 0) * h / args.bin)
+    shift2 = np.rint(slopes(np.array([0.0, h2 / 2]), 1) * h2 / args.bin)
     shift1, shift2 = shift1.astype(int), shift2.astype(int)
     span = np.arange(-args.max_travel, args.max_travel, args.bin)
     bins = np.arange(span.size)

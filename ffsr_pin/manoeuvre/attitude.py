@@ -64,12 +64,16 @@ class BaseRate:
         self.configuration = robot.pinocchio_configuration(np.zeros(robot.dof), np.array([0.0, 0.0, 0.0, 1.0]))
         self.h_rows, self.w_cols = mm.h_rows, mm.w_cols
 
+    def terms(self, joint_angles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(⁰D, ⁰D_q) at ``joint_angles`` [rad]: the rows of the base's rotation (planar: 1 × 1 and 1 × N)."""
+        self.configuration[ARM_Q] = joint_angles
+        angular = pin.computeCentroidalMap(self.model, self.data, self.configuration)[3:][self.h_rows]
+        return angular[:, 3:6][:, self.w_cols], angular[:, ARM_V]
+
     def __call__(
         self, joint_angles: np.ndarray, joint_rates: np.ndarray, R0: np.ndarray, h_cm: np.ndarray
     ) -> np.ndarray:
-        self.configuration[ARM_Q] = joint_angles
-        angular = pin.computeCentroidalMap(self.model, self.data, self.configuration)[3:][self.h_rows]
-        D, Dq = angular[:, 3:6][:, self.w_cols], angular[:, ARM_V]
+        D, Dq = self.terms(joint_angles)
         omega = np.zeros(3)
         omega[self.w_cols] = solve_small(D, (R0.T @ h_cm)[self.h_rows] - Dq @ joint_rates)
         return omega

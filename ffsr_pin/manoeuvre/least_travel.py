@@ -37,14 +37,12 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
-import pinocchio as pin
 from scipy.optimize import minimize
 
-from ffsr_pin.manoeuvre.attitude import integrate_attitude
+from ffsr_pin.manoeuvre.attitude import BaseRate, integrate_attitude
 from ffsr_pin.manoeuvre.join import path_start_state
 from ffsr_pin.manoeuvre.trajectory import JointTrajectory
 from ffsr_pin.model import attitude as att
-from ffsr_pin.model.robot import ARM_Q, ARM_V
 
 if TYPE_CHECKING:
     from ffsr_pin.problem import Problem
@@ -58,27 +56,25 @@ ITERATIONS = 500
 
 
 class Connection:
-    """a(q) = −⁰D⁻¹ ⁰D_q of a planar robot at zero momentum (dθ0 = a·dq [rad]), from Pinocchio's centroidal map at the
-    identity base attitude, and its Jacobian ∂a/∂q by central differences."""
+    """a(q) = −⁰D⁻¹ ⁰D_q of a planar robot at zero momentum (dθ0 = a·dq [rad]), from the terms of eq (1) that the
+    manoeuvre's integrator uses (:class:`~ffsr_pin.manoeuvre.attitude.BaseRate`), and its Jacobian ∂a/∂q by central
+    differences."""
 
     def __init__(self, problem: Problem) -> None:
-        robot = problem.robot
-        if not robot.planar:
+        if not problem.robot.planar:
             raise ValueError("the least-travel analysis is for planar robots (the base turns about z)")
         if np.any(problem.follower.h_cm):
             raise ValueError(
                 "the least-travel analysis is for zero momentum (with h_CM ≠ 0 the turn depends on timing)"
             )
-        self.model, self.data, self.dof = robot.model, robot.model.createData(), robot.dof
-        self.configuration = robot.pinocchio_configuration(np.zeros(robot.dof), np.array([0.0, 0.0, 0.0, 1.0]))
+        self.base_rate, self.dof = BaseRate(problem.follower), problem.robot.dof
 
     def rates(self, points: np.ndarray) -> np.ndarray:
         """a at each row of ``points`` (P × N joint angles [rad]): P × N [rad/rad]."""
         out = np.empty_like(points)
         for row, q in enumerate(points):
-            self.configuration[ARM_Q] = q
-            angular_z = pin.computeCentroidalMap(self.model, self.data, self.configuration)[5]
-            out[row] = -angular_z[ARM_V] / angular_z[5]
+            D, Dq = self.base_rate.terms(q)
+            out[row] = -Dq[0] / D[0, 0]
         return out
 
     def with_jacobian(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
