@@ -295,20 +295,22 @@ def classification_cost(config_name: str, count: int) -> tuple[float, float]:
     return (time.perf_counter() - started) / count, bm.passes / count
 
 
-def real_arms(reference_count: int, arm_count: int) -> None:
-    """Per attitude: each of ``REAL_ARMS`` against Example 2 in the same run, and the passes of each."""
-    t_ref, passes_ref = classification_cost("example2.yaml", reference_count)
+def real_arms(count: int) -> None:
+    """Per attitude: each of ``REAL_ARMS`` against Example 2 in the same run, each classifying ``count`` attitudes
+    (the engine's cost per attitude falls as its batch grows, so the batches are the same size), and the passes of
+    each."""
+    t_ref, passes_ref = classification_cost("example2.yaml", count)
     print(
-        f"  {'example2.yaml':<24} {t_ref * 1e3:7.2f} ms per attitude ({reference_count}), ratio   1.0, "
+        f"  {'example2.yaml':<24} {t_ref * 1e3:7.2f} ms per attitude ({count}), ratio   1.0, "
         f"{passes_ref:6.0f} Pinocchio passes per attitude (issue 23 asks <= 200)"
     )
     for name in REAL_ARMS:
         if not (ROOT / "configs" / name).exists():
             print(f"  {name:<24} skipped: configs/{name} is not in this tree")
             continue
-        t, passes = classification_cost(name, arm_count)
+        t, passes = classification_cost(name, count)
         print(
-            f"  {name:<24} {t * 1e3:7.2f} ms per attitude ({arm_count}), ratio {t / t_ref:5.1f} (issue 23 asks <= "
+            f"  {name:<24} {t * 1e3:7.2f} ms per attitude ({count}), ratio {t / t_ref:5.1f} (issue 23 asks <= "
             f"{REAL_ARM_LIMITS[name]:.0f}), {passes:6.0f} Pinocchio passes per attitude"
         )
 
@@ -422,7 +424,7 @@ def main() -> int:
     engine_ratios("example1.yaml", CHUNK, 2 if quick else 16, 32 if quick else 64)
     engine_ratios("example2.yaml", CHUNK, 2 if quick else 16, 32 if quick else 64)
     print("\nreal arms (issue 23): per attitude on one core, as ratios to Example 2 in the same run")
-    real_arms(128 if quick else 512, 64)
+    real_arms(64 if quick else 256)
     print("\nredundancy resolution (issue 23): the admissible fraction with and without it")
     redundancy_fractions(64 if quick else 512)
     if quick:
